@@ -1,0 +1,526 @@
+"""The compiled batch engine: explicit Runge-Kutta kernels with in-kernel recording.
+
+``solve`` composes a :class:`~solvers.system.System`, a method (a Butcher
+tableau) and the recorders into a numba kernel, compiled once per
+(system, method) and cached for the process. The kernel owns the time loop
+and the recording; Python only splits the paths into batches (for progress)
+and assembles the result.
+
+Layout: states ``(dim, n_paths)``; paths are cut into chunks that run in
+parallel (``numba.prange``); within a chunk the fixed-step kernel loops over
+paths innermost, so the compiler vectorises across paths. The adaptive
+kernel integrates the paths of a chunk one after another, each with its own
+step-size control.
+
+Per-path status codes: 0 ok, 1 non-finite state, 2 state beyond ``bound``,
+3 step-size control failed (adaptive: step underflow or ``max_steps``).
+A path with a non-zero status has NaN outputs; the other paths finish.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+from .recorders import Maxima, Samples
+from .system import System
+from .tableau import TABLEAUX, Tableau
+
+STATUS_OK, STATUS_NONFINITE, STATUS_BOUND, STATUS_STEP = 0, 1, 2, 3
+STATUS_MEANINGS = "ok nonfinite beyond_bound step_control_failed"
+
+FIXED_STEP_METHODS = ("rk4",)
+# fused multiply-add only: no reassociation, results stay reproducible run to run
+FASTMATH = {"contract"}
+ADAPTIVE_METHODS = ("dopri5",)
+METHODS = FIXED_STEP_METHODS + ADAPTIVE_METHODS
+
+
+@dataclass
+class Solution:
+    """Raw engine output (numpy arrays; the gear layer turns them into xarray).
+
+    Attributes
+    ----------
+    samples : list of ndarray, each (count, dim, n_paths)
+        One entry per :class:`Samples` recorder, in the order given.
+    sample_times : list of ndarray, each (count,)
+    maxima_values, maxima_times : ndarray (max_count, n_paths) or None
+        NaN-padded local maxima and their times.
+    maxima_count : ndarray (n_paths,) or None
+        Number of maxima found (may exceed ``max_count``; extras are not stored).
+    final_state : ndarray (dim, n_paths)
+    status : ndarray (n_paths,) int8
+    steps : ndarray (n_paths,) int64
+        Accepted steps per path.
+    """
+
+    samples: list
+    sample_times: list
+    maxima_values: np.ndarray | None
+    maxima_times: np.ndarray | None
+    maxima_count: np.ndarray | None
+    final_state: np.ndarray
+    status: np.ndarray
+    steps: np.ndarray
+
+
+@njit(inline="always")
+def _hermite_peak(x0, f0, x1, f1, h):
+    """Maximum of the cubic Hermite interpolant on one step.
+
+    ``p(s) = a s^3 + b s^2 + c s + d`` on ``s in [0, 1]`` with ``p(0)=x0``,
+    ``p(1)=x1``, ``p'(0)=h f0 > 0``, ``p'(1)=h f1 <= 0``. Returns ``(s*, p(s*))``
+    at the root of ``p'`` in ``[0, 1]``.
+    """
+    c = h * f0
+    b = 3.0 * (x1 - x0) - 2.0 * h * f0 - h * f1
+    a = 2.0 * (x0 - x1) + h * f0 + h * f1
+    # p'(s) = 3a s^2 + 2b s + c
+    s = -1.0
+    if abs(a) < 1e-14 * (abs(b) + abs(c)):
+        if b != 0.0:
+            s = -c / (2.0 * b)
+    else:
+        disc = b * b - 3.0 * a * c
+        if disc < 0.0:
+            disc = 0.0
+        sq = math.sqrt(disc)
+        qq = -(b + sq) if b >= 0.0 else -(b - sq)
+        r1 = qq / (3.0 * a)
+        r2 = c / qq if qq != 0.0 else -1.0
+        if 0.0 <= r1 <= 1.0:
+            s = r1
+        elif 0.0 <= r2 <= 1.0:
+            s = r2
+    if not (0.0 <= s <= 1.0):
+        s = f0 / (f0 - f1)  # linear interpolation of the derivative
+    return s, ((a * s + b) * s + c) * s + x0
+
+
+@njit(inline="always")
+def _check_state(X, j, dim, bound):
+    """Status code of column ``j``: 0 ok, 1 non-finite, 2 beyond bound."""
+    for k in range(dim):
+        v = X[k, j]
+        if not math.isfinite(v):
+            return 1
+        if abs(v) > bound:
+            return 2
+    return 0
+
+
+@lru_cache(maxsize=None)
+def _fixed_step_kernel(system: System, tableau: Tableau):
+    drift = system.drift
+    time_terms = system.time_terms
+    DIM = system.dim
+    S = len(tableau.b)
+    A = tableau.A.copy()
+    B = tableau.b.copy()
+    C = tableau.c.copy()
+
+    @njit(parallel=True, fastmath=FASTMATH)
+    def kernel(X0, P, q, t0, h, n_steps, chunk,
+               ch_start, ch_interval, ch_count, ch_offset, S_out,
+               mx_coord, mx_start, mx_val, mx_time, mx_cnt,
+               bound, check_every, status, X_end):
+        n = X0.shape[1]
+        n_chunks = (n + chunk - 1) // chunk
+        r = ch_start.shape[0]
+        M = mx_val.shape[0]
+        tol = 1e-9 * h
+        for ci in prange(n_chunks):
+            a = ci * chunk
+            e = min(n, a + chunk)
+            m = e - a
+            X = X0[:, a:e].copy()
+            Pc = P[:, a:e].copy()
+            K = np.empty((S, DIM, m))
+            Y = np.empty((DIM, m))
+            Xp = np.empty((DIM, m))
+            Fp = np.empty((DIM, m))
+            xc_prev = np.empty(m)
+            fc_prev = np.empty(m)
+            st = np.zeros(m, np.int8)
+            kc = np.zeros(r, np.int64)
+            for it in range(n_steps + 1):
+                t = t0 + it * h
+                tt = time_terms(t, q)
+                K0 = K[0]
+                for j in range(m):
+                    drift(t, tt, q, Pc, X, K0, j)
+                # samples due in (t - h, t]
+                for c in range(r):
+                    while kc[c] < ch_count[c]:
+                        ts = ch_start[c] + kc[c] * ch_interval[c]
+                        if ts > t + tol:
+                            break
+                        row = ch_offset[c] + kc[c]
+                        if ts >= t - tol or it == 0:
+                            for k in range(DIM):
+                                for j in range(m):
+                                    S_out[row, k, a + j] = X[k, j]
+                        else:
+                            th = (ts - (t - h)) / h
+                            th2 = th * th
+                            th3 = th2 * th
+                            h00 = 2.0 * th3 - 3.0 * th2 + 1.0
+                            h10 = (th3 - 2.0 * th2 + th) * h
+                            h01 = -2.0 * th3 + 3.0 * th2
+                            h11 = (th3 - th2) * h
+                            for k in range(DIM):
+                                for j in range(m):
+                                    S_out[row, k, a + j] = (h00 * Xp[k, j] + h10 * Fp[k, j]
+                                                            + h01 * X[k, j] + h11 * K0[k, j])
+                        kc[c] += 1
+                # local maxima on (t - h, t]
+                if mx_coord >= 0:
+                    if it > 0 and t - h >= mx_start - tol:
+                        for j in range(m):
+                            f0 = fc_prev[j]
+                            f1 = K0[mx_coord, j]
+                            if f0 > 0.0 and f1 <= 0.0:
+                                cnt = mx_cnt[a + j]
+                                if cnt < M:
+                                    s, val = _hermite_peak(xc_prev[j], f0, X[mx_coord, j], f1, h)
+                                    mx_val[cnt, a + j] = val
+                                    mx_time[cnt, a + j] = t - h + s * h
+                                mx_cnt[a + j] = cnt + 1
+                    for j in range(m):
+                        xc_prev[j] = X[mx_coord, j]
+                        fc_prev[j] = K0[mx_coord, j]
+                if it % check_every == 0 or it == n_steps:
+                    for j in range(m):
+                        if st[j] == 0:
+                            st[j] = _check_state(X, j, DIM, bound)
+                            if st[j] != 0:
+                                for k in range(DIM):
+                                    X[k, j] = np.nan
+                if it == n_steps:
+                    break
+                # keep the step's start when a sample falls strictly inside it
+                need = False
+                for c in range(r):
+                    if kc[c] < ch_count[c]:
+                        if ch_start[c] + kc[c] * ch_interval[c] < t + h - tol:
+                            need = True
+                if need:
+                    for k in range(DIM):
+                        for j in range(m):
+                            Xp[k, j] = X[k, j]
+                            Fp[k, j] = K0[k, j]
+                for s in range(1, S):
+                    for k in range(DIM):
+                        for j in range(m):
+                            Y[k, j] = X[k, j]
+                        for l in range(s):
+                            cf = h * A[s, l]
+                            if cf != 0.0:
+                                for j in range(m):
+                                    Y[k, j] += cf * K[l, k, j]
+                    ts = t + C[s] * h
+                    tts = time_terms(ts, q)
+                    Ks = K[s]
+                    for j in range(m):
+                        drift(ts, tts, q, Pc, Y, Ks, j)
+                for k in range(DIM):
+                    for l in range(S):
+                        cf = h * B[l]
+                        if cf != 0.0:
+                            for j in range(m):
+                                X[k, j] += cf * K[l, k, j]
+            X_end[:, a:e] = X
+            status[a:e] = st
+
+    return kernel
+
+
+@lru_cache(maxsize=None)
+def _adaptive_kernel(system: System, tableau: Tableau):
+    drift = system.drift
+    time_terms = system.time_terms
+    DIM = system.dim
+    S = len(tableau.b)
+    A = tableau.A.copy()
+    C = tableau.c.copy()
+    E = (tableau.b - tableau.b_hat).copy()
+    EXPO = -1.0 / (min(tableau.order, 4) + 1.0)  # error of the embedded order-4 solution
+
+    @njit(parallel=True)
+    def kernel(X0, P, q, t0, t1, h0, rtol, atol, max_steps, chunk,
+               ch_start, ch_interval, ch_count, ch_offset, S_out,
+               mx_coord, mx_start, mx_val, mx_time, mx_cnt,
+               bound, status, X_end, n_acc):
+        n = X0.shape[1]
+        n_chunks = (n + chunk - 1) // chunk
+        r = ch_start.shape[0]
+        M = mx_val.shape[0]
+        tol_t = 1e-12 * (1.0 + abs(t1))
+        for ci in prange(n_chunks):
+            a = ci * chunk
+            e = min(n, a + chunk)
+            m = e - a
+            X = X0[:, a:e].copy()
+            Pc = P[:, a:e].copy()
+            K = np.empty((S, DIM, m))
+            Y = np.empty((DIM, m))
+            kc = np.zeros(r, np.int64)
+            for j in range(m):
+                for c in range(r):
+                    kc[c] = 0
+                t = t0
+                drift(t, time_terms(t, q), q, Pc, X, K[0], j)
+                stj = 0
+                steps = 0
+                h = h0
+                first = True
+                while True:
+                    # record samples due at t
+                    for c in range(r):
+                        while kc[c] < ch_count[c]:
+                            ts = ch_start[c] + kc[c] * ch_interval[c]
+                            if ts > t + tol_t:
+                                break
+                            row = ch_offset[c] + kc[c]
+                            for k in range(DIM):
+                                S_out[row, k, a + j] = X[k, j]
+                            kc[c] += 1
+                    if t >= t1 - tol_t:
+                        break
+                    te = t1
+                    for c in range(r):
+                        if kc[c] < ch_count[c]:
+                            ts = ch_start[c] + kc[c] * ch_interval[c]
+                            if ts < te:
+                                te = ts
+                    accepted = False
+                    while not accepted:
+                        hs = h
+                        land = False
+                        if t + hs >= te - tol_t:
+                            hs = te - t
+                            land = True
+                        for s in range(1, S):
+                            for k in range(DIM):
+                                acc = X[k, j]
+                                for l in range(s):
+                                    acc += hs * A[s, l] * K[l, k, j]
+                                Y[k, j] = acc
+                            ts = t + C[s] * hs
+                            drift(ts, time_terms(ts, q), q, Pc, Y, K[s], j)
+                        err = 0.0
+                        finite = True
+                        for k in range(DIM):
+                            ek = 0.0
+                            for l in range(S):
+                                ek += E[l] * K[l, k, j]
+                            yk = Y[k, j]
+                            if not math.isfinite(yk):
+                                finite = False
+                            sc = atol + rtol * max(abs(X[k, j]), abs(yk))
+                            err += (hs * ek / sc) ** 2
+                        err = math.sqrt(err / DIM)
+                        if not finite:
+                            stj = 1
+                            break
+                        if err <= 1.0:
+                            accepted = True
+                            fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err ** EXPO))
+                            hn = hs * fac
+                            h = max(hn, h) if land and not first else hn
+                        else:
+                            h = hs * max(0.2, 0.9 * err ** EXPO)
+                        if h < 1e-14 * (1.0 + abs(t)):
+                            stj = 3
+                            break
+                    if stj != 0:
+                        break
+                    first = False
+                    # local maximum inside the accepted step [t, t + hs]
+                    if mx_coord >= 0 and t >= mx_start - tol_t:
+                        f0 = K[0, mx_coord, j]
+                        f1 = K[S - 1, mx_coord, j]
+                        if f0 > 0.0 and f1 <= 0.0:
+                            cnt = mx_cnt[a + j]
+                            if cnt < M:
+                                s_, val = _hermite_peak(X[mx_coord, j], f0, Y[mx_coord, j], f1, hs)
+                                mx_val[cnt, a + j] = val
+                                mx_time[cnt, a + j] = t + s_ * hs
+                            mx_cnt[a + j] = cnt + 1
+                    for k in range(DIM):
+                        X[k, j] = Y[k, j]
+                        K[0, k, j] = K[S - 1, k, j]  # first same as last
+                    t = te if land else t + hs
+                    steps += 1
+                    stj = _check_state(X, j, DIM, bound)
+                    if stj != 0:
+                        break
+                    if steps >= max_steps:
+                        stj = 3
+                        break
+                if stj != 0:
+                    for k in range(DIM):
+                        X[k, j] = np.nan
+                status[a + j] = stj
+                n_acc[a + j] = steps
+            X_end[:, a:e] = X
+
+    return kernel
+
+
+def chunk_size_for(n_paths: int, max_chunk: int = 256) -> int:
+    """Chunk length that splits ``n_paths`` evenly over the threads, at most ``max_chunk``."""
+    threads = numba.get_num_threads()
+    groups = max(1, math.ceil(n_paths / (threads * max_chunk)))
+    return max(1, math.ceil(n_paths / (threads * groups)))
+
+
+def solve(
+    system: System,
+    x0: np.ndarray,
+    params: np.ndarray,
+    constants: tuple,
+    *,
+    t_span: tuple[float, float],
+    method: str = "rk4",
+    dt: float | None = None,
+    samples: tuple[Samples, ...] | list[Samples] = (),
+    maxima: Maxima | None = None,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    max_steps: int = 50_000_000,
+    bound: float = 1e6,
+    chunk_size: int | None = None,
+    progress=None,
+) -> Solution:
+    """Integrate ``n_paths`` paths of ``system`` from ``t_span[0]`` to ``t_span[1]``.
+
+    Parameters
+    ----------
+    system : System
+    x0 : ndarray (dim, n_paths)
+        Initial states.
+    params : ndarray (n_params, n_paths)
+        Per-path parameters.
+    constants : tuple of float
+        Shared constants (``system.constant_names``).
+    t_span : (t0, t1)
+    method : {"rk4", "dopri5"}
+        ``rk4``: classic fixed step ``dt`` (``t1 - t0`` must be a whole number
+        of steps). ``dopri5``: Dormand-Prince 5(4), per-path step control with
+        error norm ``sqrt(mean((e_k / (atol + rtol max(|x_k|, |x_k_new|)))^2)) <= 1``,
+        first step ``dt`` (or ``(t1 - t0) / 1000``); steps land on every sample time.
+    samples : sequence of Samples
+    maxima : Maxima or None
+    bound : float
+        A path whose state leaves ``|x_k| <= bound`` is stopped and flagged.
+    progress : callable(n_done_paths) or None
+        Called after each batch of paths.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}; got {method!r}")
+    x0 = np.ascontiguousarray(np.asarray(x0, dtype=float))
+    params = np.ascontiguousarray(np.asarray(params, dtype=float))
+    constants = tuple(float(c) for c in constants)
+    system.check_inputs(x0, params, constants)
+    t0, t1 = (float(v) for v in t_span)
+    if not (np.isfinite(t0) and np.isfinite(t1) and t1 > t0):
+        raise ValueError(f"t_span must be finite with t1 > t0; got {t_span}")
+    if not (np.isfinite(bound) and bound > 0):
+        raise ValueError(f"bound must be > 0; got {bound}")
+    samples = tuple(samples)
+    for smp in samples:
+        if smp.start < t0 - 1e-9 * (1 + abs(t0)) or smp.times[-1] > t1 + 1e-9 * (1 + abs(t1)):
+            raise ValueError(
+                f"samples must lie in t_span {t_span}; got times {smp.times[0]} .. {smp.times[-1]}"
+            )
+    if maxima is not None and maxima.coordinate >= system.dim:
+        raise ValueError(f"maxima.coordinate must be < dim={system.dim}; got {maxima.coordinate}")
+
+    dim, n = x0.shape
+    counts = np.array([smp.count for smp in samples], dtype=np.int64)
+    offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64) if len(samples) else counts
+    ch_start = np.array([smp.start for smp in samples], dtype=float)
+    ch_interval = np.array([smp.interval for smp in samples], dtype=float)
+    S_out = np.full((int(counts.sum()), dim, n), np.nan)
+    M = maxima.max_count if maxima is not None else 0
+    mx_val = np.full((M, n), np.nan)
+    mx_time = np.full((M, n), np.nan)
+    mx_cnt = np.zeros(n, dtype=np.int64)
+    mx_coord = maxima.coordinate if maxima is not None else -1
+    mx_start = maxima.start if maxima is not None else 0.0
+    status = np.zeros(n, dtype=np.int8)
+    X_end = np.empty_like(x0)
+    steps = np.zeros(n, dtype=np.int64)
+
+    tableau = TABLEAUX[method]
+    if method in FIXED_STEP_METHODS:
+        if dt is None or not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be > 0 for method {method!r}; got {dt}")
+        n_steps = int(round((t1 - t0) / dt))
+        if n_steps < 1 or abs(n_steps * dt - (t1 - t0)) > 1e-9 * (t1 - t0):
+            raise ValueError(f"t_span length {t1 - t0} must be a whole number of steps dt={dt}")
+        kernel = _fixed_step_kernel(system, tableau)
+    else:
+        for name, val in (("rtol", rtol), ("atol", atol)):
+            if not (np.isfinite(val) and val > 0):
+                raise ValueError(f"{name} must be > 0; got {val}")
+        h0 = dt if dt is not None else (t1 - t0) / 1000.0
+        kernel = _adaptive_kernel(system, tableau)
+
+    batch = n if progress is None else max(1, min(n, 8 * numba.get_num_threads() * 64))
+    for a in range(0, n, batch):
+        e = min(n, a + batch)
+        sl = slice(a, e)
+        nb = e - a
+        chunk = chunk_size or chunk_size_for(nb)
+        # contiguous per-batch buffers, copied into the full outputs afterwards
+        sub_S = np.full((S_out.shape[0], dim, nb), np.nan)
+        sub_val = np.full((M, nb), np.nan)
+        sub_time = np.full((M, nb), np.nan)
+        sub_cnt = np.zeros(nb, dtype=np.int64)
+        sub_status = np.zeros(nb, dtype=np.int8)
+        sub_end = np.empty((dim, nb))
+        sub_x0 = np.ascontiguousarray(x0[:, sl])
+        sub_p = np.ascontiguousarray(params[:, sl])
+        rec = (ch_start, ch_interval, counts, offsets, sub_S,
+               mx_coord, mx_start, sub_val, sub_time, sub_cnt)
+        if method in FIXED_STEP_METHODS:
+            kernel(sub_x0, sub_p, constants, t0, dt, n_steps, chunk, *rec,
+                   bound, 16, sub_status, sub_end)
+            steps[sl] = n_steps
+        else:
+            sub_steps = np.zeros(nb, dtype=np.int64)
+            kernel(sub_x0, sub_p, constants, t0, t1, h0, rtol, atol, max_steps, chunk,
+                   *rec, bound, sub_status, sub_end, sub_steps)
+            steps[sl] = sub_steps
+        S_out[:, :, sl] = sub_S
+        mx_val[:, sl] = sub_val
+        mx_time[:, sl] = sub_time
+        mx_cnt[sl] = sub_cnt
+        status[sl] = sub_status
+        X_end[:, sl] = sub_end
+        if progress is not None:
+            progress(e)
+
+    bad = status != STATUS_OK
+    if bad.any():
+        S_out[:, :, bad] = np.nan
+        mx_val[:, bad] = np.nan
+        mx_time[:, bad] = np.nan
+    sample_list = [S_out[o:o + c] for o, c in zip(offsets, counts)]
+    return Solution(
+        samples=sample_list,
+        sample_times=[smp.times for smp in samples],
+        maxima_values=mx_val if maxima is not None else None,
+        maxima_times=mx_time if maxima is not None else None,
+        maxima_count=mx_cnt if maxima is not None else None,
+        final_state=X_end,
+        status=status,
+        steps=steps,
+    )

@@ -1,0 +1,19 @@
+"""stochgear: stochastic nonlinear dynamics of gear transmissions.
+
+The models (:mod:`stochgear.models`) are integrated by the generic compiled
+engine of the ``solvers`` package; results are ``xarray.Dataset`` objects.
+"""
+from importlib import metadata as _metadata
+
+from .dynamics import bifurcation, simulate
+from .models import HELICAL, SPUR, GearModel, get_model
+from .params import GearParams
+from .periodicity import classify
+
+try:
+    __version__ = _metadata.version("stochgear")
+except _metadata.PackageNotFoundError:  # running from a source tree
+    __version__ = "0+unknown"
+
+__all__ = ["GearParams", "GearModel", "HELICAL", "SPUR", "get_model", "simulate", "bifurcation", "classify",
+           "__version__"]

@@ -1,0 +1,316 @@
+"""Time histories and bifurcation diagrams of the gear models (deterministic readings).
+
+Both entry points validate every input before any work, build the per-path
+parameters and the in-kernel recorders, call :func:`solvers.solve`, and return
+an ``xarray.Dataset`` with named dimensions, attributes and a manifest.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+import solvers
+
+from .manifest import make_manifest
+from .models import GearModel, get_model
+from .params import GearParams, check_eps
+from .periodicity import classify_many
+
+INITIAL_MODES = ("fixed", "continue-up", "continue-down")
+
+
+def _check_int(value, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or int(value) != value or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}; got {value!r}")
+    return int(value)
+
+
+def check_steps_per_period(model: GearModel, params: GearParams, method: str,
+                           steps_per_period: int, eps_max: float) -> None:
+    """Refuse a fixed step beyond the scheme's linear stability limit for this model.
+
+    The limit uses the eigenvalues of the Jacobian in contact at the largest
+    stiffness ``1 + eps_max`` and out of contact (:meth:`GearModel.stiffest_eigenvalues`).
+    """
+    if method not in solvers.FIXED_STEP_METHODS:
+        return
+    h_max = solvers.max_stable_step(solvers.TABLEAUX[method],
+                                    model.stiffest_eigenvalues(params, eps_max))
+    minimum = math.ceil(params.period / h_max)
+    if steps_per_period < minimum:
+        raise ValueError(
+            f"steps_per_period={steps_per_period} is beyond the stability limit of {method!r} for the "
+            f"{model.name} model (eps up to {eps_max}); use at least {minimum} (256 recommended)"
+        )
+
+
+def _common_checks(params, eps, steps_per_period, method, model):
+    if not isinstance(params, GearParams):
+        raise ValueError(f"params must be a GearParams; got {type(params).__name__}")
+    model = get_model(model)
+    eps = np.atleast_1d(np.asarray(eps, dtype=float))
+    if eps.ndim != 1:
+        raise ValueError(f"eps must be a scalar or a 1-D array; got shape {eps.shape}")
+    check_eps(eps)
+    if method not in solvers.METHODS:
+        raise ValueError(f"method must be one of {solvers.METHODS}; got {method!r}")
+    steps_per_period = _check_int(steps_per_period, "steps_per_period", 1)
+    check_steps_per_period(model, params, method, steps_per_period, float(eps.max()))
+    return model, eps, steps_per_period
+
+
+def _initial_states(model: GearModel, params: GearParams, x0, n_eps: int) -> np.ndarray:
+    """``x0`` as (dim, n_eps); ``None`` is the static equilibrium of :meth:`GearModel.equilibrium`."""
+    dim = model.system.dim
+    if x0 is None:
+        return np.tile(model.equilibrium(params)[:, None], (1, n_eps))
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape == (dim,):
+        x0 = np.tile(x0[:, None], (1, n_eps))
+    elif x0.shape == (n_eps, dim):
+        x0 = x0.T.copy()
+    else:
+        raise ValueError(f"x0 must have shape ({dim},) or (n_eps={n_eps}, {dim}); got {x0.shape}")
+    if not np.all(np.isfinite(x0)):
+        raise ValueError("x0 must be finite")
+    return x0
+
+
+def _integrate(model, params, eps, x0, *, t_end, steps_per_period, method, samples, maxima,
+               rtol, atol, bound, progress):
+    h = params.period / steps_per_period
+    return solvers.solve(
+        model.system, x0, model.parameters(params, eps), model.constants(params),
+        t_span=(0.0, t_end), method=method, dt=h, samples=samples, maxima=maxima,
+        rtol=rtol, atol=atol, bound=bound, progress=progress,
+    )
+
+
+def _progress_bar(enabled: bool, total: int, desc: str):
+    if not enabled:
+        return None, None
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=total, desc=desc, unit="path")
+
+    def update(done):
+        bar.n = done
+        bar.refresh()
+
+    return bar, update
+
+
+def _base_coords(model: GearModel, eps: np.ndarray) -> dict:
+    return {
+        "eps": ("eps", eps, {"long_name": "mesh-stiffness variation amplitude", "units": "1"}),
+        "realisation": ("realisation", np.arange(1), {"long_name": "realisation index"}),
+        "state": ("state", list(model.state_names), {"long_name": "state coordinate"}),
+    }
+
+
+def _status_var(status: np.ndarray) -> tuple:
+    return (("eps", "realisation"), status.reshape(-1, 1),
+            {"long_name": "path status", "flag_values": np.array([0, 1, 2, 3], dtype=np.int8),
+             "flag_meanings": solvers.STATUS_MEANINGS})
+
+
+def _maxima_vars(sol, coord_name: str) -> dict:
+    return {
+        "maxima": (("eps", "realisation", "peak"), sol.maxima_values.T[:, None, :],
+                   {"long_name": f"local maxima of {coord_name} (NaN-padded)", "units": "1"}),
+        "maxima_time": (("eps", "realisation", "peak"), sol.maxima_times.T[:, None, :],
+                        {"long_name": "time of each local maximum", "units": "1"}),
+        "maxima_count": (("eps", "realisation"), sol.maxima_count[:, None],
+                         {"long_name": "number of local maxima found"}),
+    }
+
+
+def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, transient: int = 0,
+             steps_per_period: int = 256, method: str = "rk4", x0=None, stride: int = 1,
+             model="helical", rtol: float = 1e-9, atol: float = 1e-11, bound: float = 1e6,
+             progress: bool = False) -> xr.Dataset:
+    """Trajectories of the gear for one or more ``eps``.
+
+    Integrates ``transient + periods`` mesh periods ``T = 2 pi / w`` and records,
+    after the transient, the state every ``stride`` steps, the stroboscopic
+    section at ``t = kT`` and the local maxima of the mesh displacement.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``x`` (eps, realisation, time, state); ``section`` (eps, realisation,
+        sample, state); ``maxima`` (eps, realisation, peak); ``status``
+        (eps, realisation); attribute ``manifest``.
+    """
+    params = GearParams() if params is None else params
+    eps = params.eps if eps is None else eps
+    model, eps, steps_per_period = _common_checks(params, eps, steps_per_period, method, model)
+    periods = _check_int(periods, "periods", 1)
+    transient = _check_int(transient, "transient", 0)
+    stride = _check_int(stride, "stride", 1)
+    x0s = _initial_states(model, params, x0, eps.size)
+    T = params.period
+    h = T / steps_per_period
+    n_time = periods * steps_per_period // stride + 1
+    traj = solvers.Samples(transient * T, stride * h, n_time)
+    section = solvers.Samples(transient * T, T, periods + 1)
+    maxima = solvers.Maxima(model.response, transient * T, max_count=16 * periods)
+    bar, update = _progress_bar(progress, eps.size, "simulate")
+    sol = _integrate(model, params, eps, x0s, t_end=(transient + periods) * T,
+                     steps_per_period=steps_per_period, method=method, samples=[traj, section],
+                     maxima=maxima, rtol=rtol, atol=atol, bound=bound, progress=update)
+    if bar is not None:
+        bar.close()
+    coords = _base_coords(model, eps)
+    coords["time"] = ("time", traj.times, {"long_name": "dimensionless time omega_n tau", "units": "1"})
+    coords["sample"] = ("sample", np.arange(periods + 1), {"long_name": "mesh period index after the transient"})
+    resp = model.state_names[model.response]
+    ds = xr.Dataset(
+        {
+            "x": (("eps", "realisation", "time", "state"), sol.samples[0].transpose(2, 0, 1)[:, None],
+                  {"long_name": "state (displacements over the half-backlash)", "units": "1"}),
+            "section": (("eps", "realisation", "sample", "state"), sol.samples[1].transpose(2, 0, 1)[:, None],
+                        {"long_name": "stroboscopic section at t = (transient + k) T", "units": "1"}),
+            **_maxima_vars(sol, resp),
+            "status": _status_var(sol.status),
+        },
+        coords=coords,
+        attrs={
+            "title": f"stochgear simulation, {model.name}",
+            "model": model.name, "response": resp, "mesh_period": T,
+            "manifest": make_manifest("simulate", params=params.to_dict(), eps=eps, periods=periods,
+                                      transient=transient, steps_per_period=steps_per_period,
+                                      method=method, x0=x0s.T, stride=stride, model=model.name,
+                                      rtol=rtol, atol=atol, bound=bound),
+        },
+    )
+    return ds
+
+
+def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 100,
+                steps_per_period: int = 256, method: str = "rk4", x0=None, initial: str = "fixed",
+                model="helical", phase: float = 0.0, max_maxima: int | None = None,
+                tol: float = 1e-4, rtol: float = 1e-9, atol: float = 1e-11, bound: float = 1e6,
+                progress: bool = False) -> xr.Dataset:
+    """Bifurcation diagram over ``eps``: Poincare samples, local maxima and periodicity.
+
+    Parameters
+    ----------
+    params : GearParams
+    eps : array (n_eps,)
+        Stiffness-variation amplitudes, each in [0, 1].
+    transient, record : int
+        Mesh periods discarded, then recorded.
+    steps_per_period : int
+        Fixed steps per mesh period (``rk4``); first-step guess for ``dopri5``.
+    method : {"rk4", "dopri5"}
+    x0 : None, array (dim,) or (n_eps, dim)
+        Initial state; ``None`` is the static equilibrium of the mean system
+        (``f(x9) = FT``, bearing deflections from the static loads, velocities 0).
+    initial : {"fixed", "continue-up", "continue-down"}
+        ``fixed``: every eps starts from ``x0``. ``continue-up``/``-down``: eps
+        taken in increasing/decreasing order, each starting from the final
+        state of the previous one (the first from ``x0``; after a diverged
+        path, from ``x0`` again). Continuation follows one attractor through a
+        jump and shows hysteresis.
+    phase : float in [0, 1)
+        Section at ``t = (k + phase) T``.
+    tol : float
+        Periodicity tolerance (see :mod:`stochgear.periodicity`).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``poincare`` (eps, realisation, sample): the response at ``t = (transient + k + phase) T``;
+        ``section`` (eps, realisation, sample, state): the full state there;
+        ``maxima``/``maxima_time`` (eps, realisation, peak), NaN-padded;
+        ``periodicity`` (label) and ``period`` (eps, realisation); ``status``;
+        ``final_state`` (eps, realisation, state); attribute ``manifest``.
+    """
+    model, eps, steps_per_period = _common_checks(params, eps, steps_per_period, method, model)
+    transient = _check_int(transient, "transient", 0)
+    record = _check_int(record, "record", 2)
+    if initial not in INITIAL_MODES:
+        raise ValueError(f"initial must be one of {INITIAL_MODES}; got {initial!r}")
+    if not (np.isfinite(phase) and 0.0 <= phase < 1.0):
+        raise ValueError(f"phase must be in [0, 1); got {phase}")
+    if not (np.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol must be > 0; got {tol}")
+    max_maxima = 16 * record if max_maxima is None else _check_int(max_maxima, "max_maxima", 1)
+    x0s = _initial_states(model, params, x0, eps.size)
+    T = params.period
+    samples = [solvers.Samples((transient + phase) * T, T, record)]
+    maxima = solvers.Maxima(model.response, transient * T, max_count=max_maxima)
+    run = dict(t_end=(transient + record) * T, steps_per_period=steps_per_period, method=method,
+               samples=samples, maxima=maxima, rtol=rtol, atol=atol, bound=bound)
+
+    if initial == "fixed":
+        bar, update = _progress_bar(progress, eps.size, "bifurcation")
+        sol = _integrate(model, params, eps, x0s, progress=update, **run)
+        if bar is not None:
+            bar.close()
+    else:
+        sol = _continuation(model, params, eps, x0s, initial, progress, run)
+
+    section = sol.samples[0].transpose(2, 0, 1)[:, None]  # (eps, realisation, sample, state)
+    labels, periods = classify_many(section, tol=tol)
+    coords = _base_coords(model, eps)
+    coords["sample"] = ("sample", np.arange(record), {"long_name": "mesh period index after the transient"})
+    resp = model.state_names[model.response]
+    return xr.Dataset(
+        {
+            "poincare": (("eps", "realisation", "sample"), section[..., model.response],
+                         {"long_name": f"{resp} at t = (transient + k + phase) T", "units": "1"}),
+            "section": (("eps", "realisation", "sample", "state"), section,
+                        {"long_name": "full state on the stroboscopic section", "units": "1"}),
+            **_maxima_vars(sol, resp),
+            "periodicity": (("eps", "realisation"), labels,
+                            {"long_name": "periodicity class (period-k, quasi-periodic, irregular, diverged)",
+                             "tolerance": tol}),
+            "period": (("eps", "realisation"), periods, {"long_name": "period in mesh periods (0: none)"}),
+            "status": _status_var(sol.status),
+            "final_state": (("eps", "realisation", "state"), sol.final_state.T[:, None],
+                            {"long_name": "state at the end of the run", "units": "1"}),
+        },
+        coords=coords,
+        attrs={
+            "title": f"stochgear bifurcation diagram, {model.name}",
+            "model": model.name, "response": resp, "mesh_period": T,
+            "manifest": make_manifest("bifurcation", params=params.to_dict(), eps=eps, transient=transient,
+                                      record=record, steps_per_period=steps_per_period, method=method,
+                                      x0=x0s.T, initial=initial, model=model.name, phase=phase,
+                                      max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound),
+        },
+    )
+
+
+def _continuation(model, params, eps, x0s, initial, progress, run) -> solvers.Solution:
+    """Sequential sweep: each eps starts from the previous eps's final state."""
+    order = np.argsort(eps, kind="stable")
+    if initial == "continue-down":
+        order = order[::-1]
+    parts = {}
+    end = None
+    bar, _ = _progress_bar(progress, eps.size, initial)
+    for i in order:
+        start = end if end is not None and np.all(np.isfinite(end)) else x0s[:, i]
+        sol = _integrate(model, params, eps[i:i + 1], start[:, None], progress=None, **run)
+        parts[i] = sol
+        end = sol.final_state[:, 0]
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    seq = [parts[i] for i in range(eps.size)]
+    return solvers.Solution(
+        samples=[np.concatenate([s.samples[0] for s in seq], axis=2)],
+        sample_times=seq[0].sample_times,
+        maxima_values=np.concatenate([s.maxima_values for s in seq], axis=1),
+        maxima_times=np.concatenate([s.maxima_times for s in seq], axis=1),
+        maxima_count=np.concatenate([s.maxima_count for s in seq]),
+        final_state=np.concatenate([s.final_state for s in seq], axis=1),
+        status=np.concatenate([s.status for s in seq]),
+        steps=np.concatenate([s.steps for s in seq]),
+    )

@@ -1,0 +1,267 @@
+r"""The gear models, each written once as compiled drift and Jacobian (DESIGN.md §1.1).
+
+Helical 6-DOF pair, state ``x = [x1..x10] = [y1, y1', z1, z1', y2, y2', z2, z2', q, q']``
+(``q`` the relative mesh displacement along the line of action), dimensionless::
+
+    x2'  = -2 z11 x2 - 2 z15 x10       - k11 x1 - k15(t)      f(x9) - Fb1
+    x4'  = -2 z22 x4 - 2 z25 tanB x10  - k22 x3 - k25(t) tanB f(x9)
+    x6'  = -2 z33 x6 + 2 z35 x10       - k33 x5 + k35(t)      f(x9) + Fb2
+    x8'  = -2 z44 x8 + 2 z45 tanB x10  - k44 x7 - k45(t) tanB f(x9)
+    x10' = x2' - x6' - 2 z55 x10 - k55(t) f(x9) + FT + Fe w^2 sin(w t + phi_h)
+
+with ``k55(t) = 1 - eps cos(w t)``, ``k15 = k25 = rp k55``, ``k35 = k45 = rg k55``
+(``rp, rg`` the inferred coupling ratios) and the backlash dead zone ``f``.
+
+Spur 1-DOF form, state ``[q, q']``::
+
+    q'' + 2 z55 q' + k55(t) f(q) = FT + Fe w^2 sin(w t + phi_h).
+
+Per-path parameters (may differ between paths): ``eps, FT, Fe, z55`` — the swept
+amplitude and the quantities a noise model may perturb. Everything else is a
+constant shared by the paths of one call.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from solvers import System
+
+from .params import GearParams
+
+# per-path parameter rows
+P_EPS, P_FT, P_FE, P_Z55 = 0, 1, 2, 3
+PARAM_NAMES = ("eps", "FT", "Fe", "z55")
+
+# helical constants
+(H_W, H_PHI, H_B, H_FB1, H_FB2, H_Z11, H_Z22, H_Z33, H_Z44, H_Z15, H_Z25, H_Z35, H_Z45,
+ H_K11, H_K22, H_K33, H_K44, H_RP, H_RG, H_TANB) = range(20)
+HELICAL_CONSTANTS = ("w", "phi_h", "b", "Fb1", "Fb2", "z11", "z22", "z33", "z44", "z15", "z25", "z35", "z45",
+                     "k11", "k22", "k33", "k44", "coupling_pinion", "coupling_gear", "tan_beta")
+S_W, S_PHI, S_B = 0, 1, 2
+SPUR_CONSTANTS = ("w", "phi_h", "b")
+
+
+@njit(inline="always")
+def backlash(u, b):
+    """Dead zone: ``u - b`` for ``u > b``, 0 for ``|u| <= b``, ``u + b`` for ``u < -b`` (branch-free)."""
+    return max(u - b, 0.0) + min(u + b, 0.0)
+
+
+@njit(inline="always")
+def backlash_slope(u, b):
+    """``df/du``: 1 outside the backlash band, 0 inside (0 on the edges)."""
+    return 1.0 if abs(u) > b else 0.0
+
+
+@njit(inline="always")
+def mesh_time_terms(t, q):
+    """``(cos(w t), sin(w t + phi_h))``; ``w = q[0]``, ``phi_h = q[1]`` for both models."""
+    return (math.cos(q[0] * t), math.sin(q[0] * t + q[1]))
+
+
+@njit(inline="always")
+def helical_drift(t, tt, q, P, X, D, j):
+    cwt = tt[0]
+    swt = tt[1]
+    w = q[H_W]
+    tb = q[H_TANB]
+    rp = q[H_RP]
+    rg = q[H_RG]
+    x1 = X[0, j]
+    x2 = X[1, j]
+    x3 = X[2, j]
+    x4 = X[3, j]
+    x5 = X[4, j]
+    x6 = X[5, j]
+    x7 = X[6, j]
+    x8 = X[7, j]
+    x9 = X[8, j]
+    x10 = X[9, j]
+    k55 = 1.0 - P[P_EPS, j] * cwt
+    kf = k55 * backlash(x9, q[H_B])
+    a2 = -2.0 * q[H_Z11] * x2 - 2.0 * q[H_Z15] * x10 - q[H_K11] * x1 - rp * kf - q[H_FB1]
+    a4 = -2.0 * q[H_Z22] * x4 - 2.0 * q[H_Z25] * tb * x10 - q[H_K22] * x3 - rp * tb * kf
+    a6 = -2.0 * q[H_Z33] * x6 + 2.0 * q[H_Z35] * x10 - q[H_K33] * x5 + rg * kf + q[H_FB2]
+    a8 = -2.0 * q[H_Z44] * x8 + 2.0 * q[H_Z45] * tb * x10 - q[H_K44] * x7 - rg * tb * kf
+    D[0, j] = x2
+    D[1, j] = a2
+    D[2, j] = x4
+    D[3, j] = a4
+    D[4, j] = x6
+    D[5, j] = a6
+    D[6, j] = x8
+    D[7, j] = a8
+    D[8, j] = x10
+    D[9, j] = (a2 - a6 - 2.0 * P[P_Z55, j] * x10 - kf + P[P_FT, j]
+               + P[P_FE, j] * w * w * swt)
+
+
+@njit(inline="always")
+def helical_jacobian(t, tt, q, P, X, J, j):
+    for r in range(10):
+        for c in range(10):
+            J[r, c, j] = 0.0
+    tb = q[H_TANB]
+    rp = q[H_RP]
+    rg = q[H_RG]
+    kd = (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[8, j], q[H_B])  # d(k55 f)/dx9
+    for r in (0, 2, 4, 6, 8):
+        J[r, r + 1, j] = 1.0
+    J[1, 0, j] = -q[H_K11]
+    J[1, 1, j] = -2.0 * q[H_Z11]
+    J[1, 8, j] = -rp * kd
+    J[1, 9, j] = -2.0 * q[H_Z15]
+    J[3, 2, j] = -q[H_K22]
+    J[3, 3, j] = -2.0 * q[H_Z22]
+    J[3, 8, j] = -rp * tb * kd
+    J[3, 9, j] = -2.0 * q[H_Z25] * tb
+    J[5, 4, j] = -q[H_K33]
+    J[5, 5, j] = -2.0 * q[H_Z33]
+    J[5, 8, j] = rg * kd
+    J[5, 9, j] = 2.0 * q[H_Z35]
+    J[7, 6, j] = -q[H_K44]
+    J[7, 7, j] = -2.0 * q[H_Z44]
+    J[7, 8, j] = -rg * tb * kd
+    J[7, 9, j] = 2.0 * q[H_Z45] * tb
+    # x10' = x2' - x6' - 2 z55 x10 - k55 f + ...
+    for c in range(10):
+        J[9, c, j] = J[1, c, j] - J[5, c, j]
+    J[9, 8, j] -= kd
+    J[9, 9, j] -= 2.0 * P[P_Z55, j]
+
+
+@njit(inline="always")
+def spur_drift(t, tt, q, P, X, D, j):
+    w = q[S_W]
+    x = X[0, j]
+    v = X[1, j]
+    k55 = 1.0 - P[P_EPS, j] * tt[0]
+    D[0, j] = v
+    D[1, j] = (-2.0 * P[P_Z55, j] * v - k55 * backlash(x, q[S_B]) + P[P_FT, j]
+               + P[P_FE, j] * w * w * tt[1])
+
+
+@njit(inline="always")
+def spur_jacobian(t, tt, q, P, X, J, j):
+    J[0, 0, j] = 0.0
+    J[0, 1, j] = 1.0
+    J[1, 0, j] = -(1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], q[S_B])
+    J[1, 1, j] = -2.0 * P[P_Z55, j]
+
+
+HELICAL_SYSTEM = System(
+    name="helical-6dof",
+    state_names=tuple(f"x{i}" for i in range(1, 11)),
+    param_names=PARAM_NAMES,
+    constant_names=HELICAL_CONSTANTS,
+    drift=helical_drift,
+    time_terms=mesh_time_terms,
+    jacobian=helical_jacobian,
+)
+
+SPUR_SYSTEM = System(
+    name="spur-1dof",
+    state_names=("x", "v"),
+    param_names=PARAM_NAMES,
+    constant_names=SPUR_CONSTANTS,
+    drift=spur_drift,
+    time_terms=mesh_time_terms,
+    jacobian=spur_jacobian,
+)
+
+
+@dataclass(frozen=True)
+class GearModel:
+    """A gear system together with how :class:`GearParams` map onto it.
+
+    Attributes
+    ----------
+    system : solvers.System
+    response : int
+        Index of the relative mesh displacement (``x9`` helical, ``x`` spur).
+    long_names : tuple of str
+        Physical meaning of each state coordinate.
+    """
+
+    system: System
+    response: int
+    long_names: tuple[str, ...]
+
+    @property
+    def name(self) -> str:
+        return self.system.name
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return self.system.state_names
+
+    def constants(self, params: GearParams) -> tuple:
+        values = dict(params.to_dict(), tan_beta=params.tan_beta)
+        return tuple(float(values[name]) for name in self.system.constant_names)
+
+    def parameters(self, params: GearParams, eps) -> np.ndarray:
+        """Per-path parameter array ``(4, n)`` for the amplitudes ``eps`` (n,)."""
+        eps = np.atleast_1d(np.asarray(eps, dtype=float))
+        P = np.empty((len(PARAM_NAMES), eps.size))
+        P[P_EPS] = eps
+        P[P_FT] = params.FT
+        P[P_FE] = params.Fe
+        P[P_Z55] = params.z55
+        return P
+
+    def equilibrium(self, params: GearParams) -> np.ndarray:
+        """Static equilibrium of the mean system (``k55 = 1``, no error): ``f(x9) = FT``, velocities 0."""
+        q = params.b + params.FT if params.FT >= 0 else -params.b + params.FT
+        if self.system is SPUR_SYSTEM:
+            return np.array([q, 0.0])
+        tb, rp, rg, F = params.tan_beta, params.coupling_pinion, params.coupling_gear, params.FT
+        x = np.zeros(10)
+        x[0] = -(rp * F + params.Fb1) / params.k11
+        x[2] = -(rp * tb * F) / params.k22
+        x[4] = (rg * F + params.Fb2) / params.k33
+        x[6] = -(rg * tb * F) / params.k44
+        x[8] = q
+        return x
+
+    def jacobian_trace(self, params: GearParams) -> float:
+        """Constant divergence of the drift, ``trace J`` (the Lyapunov sum)."""
+        if self.system is SPUR_SYSTEM:
+            return -2.0 * params.z55
+        return -2.0 * (params.z11 + params.z22 + params.z33 + params.z44 + params.z55 + params.z15 + params.z35)
+
+    def stiffest_eigenvalues(self, params: GearParams, eps_max: float) -> np.ndarray:
+        """Eigenvalues of the Jacobian in contact at the largest stiffness ``1 + eps_max``, and out of contact."""
+        q = self.constants(params)
+        P = self.parameters(params, [eps_max, eps_max])
+        x = np.tile(self.equilibrium(params)[:, None], (1, 2))
+        x[self.response, 0] = params.b + 0.5  # in contact
+        x[self.response, 1] = 0.0  # inside the backlash band
+        t = math.pi / params.w  # cos(w t) = -1: k55 = 1 + eps
+        J = self.system.evaluate_jacobian(t, x, P, q)
+        return np.concatenate([np.linalg.eigvals(J[:, :, i]) for i in range(2)])
+
+
+HELICAL = GearModel(
+    system=HELICAL_SYSTEM,
+    response=8,
+    long_names=("pinion displacement y1", "pinion velocity y1'", "pinion axial displacement z1",
+                "pinion axial velocity z1'", "gear displacement y2", "gear velocity y2'",
+                "gear axial displacement z2", "gear axial velocity z2'",
+                "relative mesh displacement", "relative mesh velocity"),
+)
+SPUR = GearModel(system=SPUR_SYSTEM, response=0,
+                 long_names=("relative mesh displacement", "relative mesh velocity"))
+MODELS = {"helical": HELICAL, "spur": SPUR}
+
+
+def get_model(model) -> GearModel:
+    """``"helical"``, ``"spur"`` or a :class:`GearModel`."""
+    if isinstance(model, GearModel):
+        return model
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {sorted(MODELS)} or a GearModel; got {model!r}")
+    return MODELS[model]

@@ -1,0 +1,176 @@
+"""Parameters of the dimensionless helical gear pair (DESIGN.md §1.1)."""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+
+
+@dataclass(frozen=True)
+class GearParams:
+    r"""Dimensionless parameters of the 6-DOF helical gear pair; defaults are the paper's table.
+
+    Displacements are divided by the half-backlash, time is ``t = omega_n tau``.
+
+    The coupling ratios ``coupling_pinion = m_c/m_1`` and ``coupling_gear = m_c/m_2``
+    are **inferred, not given by the paper**: the scaling gives ``z_i5 = (m_c/m_i) z55``
+    and ``k_i5(t) = (m_c/m_i) k55(t)``, and the table's ``z_i5/z55 = 0.012/0.05``
+    fixes ``m_c/m_i = 0.24`` (two identical solid discs would give 0.25). They
+    multiply the time-varying mesh stiffness ``k55(t) = 1 - eps cos(w t)`` in
+    the bearing equations: ``k15 = k25 = coupling_pinion k55``,
+    ``k35 = k45 = coupling_gear k55``.
+
+    Attributes
+    ----------
+    eps : stiffness-variation amplitude (the bifurcation parameter), in [0, 1]
+    b : dimensionless half-backlash (1 by construction of the scaling)
+    Fe : transmission-error amplitude; FT : mean tangential (mesh) force
+    Fb1, Fb2 : bearing forces on pinion and gear
+    z11, z22, z33, z44 : bearing damping ratios (y1, z1, y2, z2); z55 : mesh damping ratio
+    z15, z25, z35, z45 : mesh-to-bearing damping couplings
+    k11, k22, k33, k44 : bearing stiffnesses
+    w : mesh frequency; beta_deg : helix angle in degrees; phi_h : error phase (rad)
+    coupling_pinion, coupling_gear : ``m_c/m_1`` and ``m_c/m_2`` (inferred, see above)
+    """
+
+    eps: float = 0.2
+    b: float = 1.0
+    Fe: float = 0.05
+    FT: float = 0.01
+    Fb1: float = 0.2
+    Fb2: float = 0.2
+    z11: float = 0.01
+    z22: float = 0.01
+    z33: float = 0.01
+    z44: float = 0.01
+    z55: float = 0.05
+    z15: float = 0.012
+    z25: float = 0.012
+    z35: float = 0.012
+    z45: float = 0.012
+    k11: float = 1.5
+    k22: float = 1.5
+    k33: float = 1.5
+    k44: float = 1.5
+    w: float = 0.35
+    beta_deg: float = 15.0
+    phi_h: float = 0.0
+    coupling_pinion: float = 0.24
+    coupling_gear: float = 0.24
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ValueError(f"GearParams.{f.name} must be a finite number; got {v!r}")
+            object.__setattr__(self, f.name, float(v))
+        check_eps(self.eps, "GearParams.eps")
+        for name in ("z11", "z22", "z33", "z44", "z55", "z15", "z25", "z35", "z45"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"GearParams.{name} (damping) must be >= 0; got {getattr(self, name)}")
+        for name in ("k11", "k22", "k33", "k44", "b", "w"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"GearParams.{name} must be > 0; got {getattr(self, name)}")
+        if not 0.0 <= self.beta_deg < 90.0:
+            raise ValueError(f"GearParams.beta_deg (helix angle) must be in [0, 90) degrees; got {self.beta_deg}")
+        for name in ("coupling_pinion", "coupling_gear"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"GearParams.{name} (m_c/m_i) must be in [0, 1]; got {getattr(self, name)}")
+
+    def replace(self, **changes) -> "GearParams":
+        """A copy with ``changes`` applied (validated again)."""
+        unknown = set(changes) - {f.name for f in fields(self)}
+        if unknown:
+            raise ValueError(f"unknown GearParams field(s) {sorted(unknown)}; allowed: {[f.name for f in fields(self)]}")
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @property
+    def period(self) -> float:
+        """Mesh period ``T = 2 pi / w``."""
+        return 2.0 * math.pi / self.w
+
+    @property
+    def tan_beta(self) -> float:
+        return math.tan(math.radians(self.beta_deg))
+
+    @classmethod
+    def from_physical(
+        cls,
+        *,
+        m1: float, m2: float, I1: float, I2: float, r1: float, r2: float,
+        k_mesh_mean: float, k_mesh_amplitude: float, c_mesh: float,
+        k_bearing: tuple[float, float, float, float], c_bearing: tuple[float, float, float, float],
+        backlash: float, error_amplitude: float, torque: float, mesh_frequency: float,
+        bearing_forces: tuple[float, float] = (0.0, 0.0),
+        beta_deg: float = 15.0, phi_h: float = 0.0,
+    ) -> "GearParams":
+        r"""Dimensionless parameters from physical gear data (SI units).
+
+        Inputs: masses ``m1, m2`` [kg]; polar inertias ``I1, I2`` [kg m^2]; base
+        radii ``r1, r2`` [m]; mesh stiffness mean ``K_hm`` and amplitude
+        ``K_ha`` [N/m]; mesh damping ``c_h`` [N s/m]; bearing stiffnesses
+        ``(k_y1, k_z1, k_y2, k_z2)`` [N/m] and dampings ``(c_y1, c_z1, c_y2, c_z2)``
+        [N s/m]; total backlash ``2b`` [m]; transmission-error amplitude ``e``
+        [m]; input torque ``T1`` [N m] on the pinion; mesh frequency ``Omega``
+        [rad/s]; bearing forces ``(F_b1, F_b2)`` [N].
+
+        Conversion (half-backlash ``b``, equivalent mesh mass ``m_c``)::
+
+            m_c     = I1 I2 / (I1 r2^2 + I2 r1^2)          [kg]
+            omega_n = sqrt(K_hm / m_c)                      [rad/s],  t = omega_n tau
+            w       = Omega / omega_n
+            eps     = K_ha / K_hm
+            z55     = c_h / (2 m_c omega_n),   z_ii = c_i / (2 m_i omega_n)
+            k_ii    = k_i / (m_i omega_n^2)
+            z_i5    = (m_c / m_i) z55,         k_i5 = (m_c / m_i) k55(t)
+            FT      = (T1 / r1) / (K_hm b)    (mean mesh force over K_hm b)
+            Fe      = e / b
+            Fb_i    = F_bi / (m_i omega_n^2 b)
+
+        with ``m_i = m1`` for y1, z1 and ``m2`` for y2, z2.
+        """
+        values = dict(m1=m1, m2=m2, I1=I1, I2=I2, r1=r1, r2=r2, k_mesh_mean=k_mesh_mean,
+                      backlash=backlash, mesh_frequency=mesh_frequency)
+        for name, v in values.items():
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"from_physical: {name} must be > 0; got {v}")
+        b = backlash / 2.0
+        m_c = I1 * I2 / (I1 * r2**2 + I2 * r1**2)
+        omega_n = math.sqrt(k_mesh_mean / m_c)
+        z55 = c_mesh / (2.0 * m_c * omega_n)
+        masses = (m1, m1, m2, m2)
+        z_b = [c / (2.0 * m * omega_n) for c, m in zip(c_bearing, masses)]
+        k_b = [k / (m * omega_n**2) for k, m in zip(k_bearing, masses)]
+        ratio_p, ratio_g = m_c / m1, m_c / m2
+        return cls(
+            eps=k_mesh_amplitude / k_mesh_mean, b=1.0,
+            Fe=error_amplitude / b, FT=(torque / r1) / (k_mesh_mean * b),
+            Fb1=bearing_forces[0] / (m1 * omega_n**2 * b), Fb2=bearing_forces[1] / (m2 * omega_n**2 * b),
+            z11=z_b[0], z22=z_b[1], z33=z_b[2], z44=z_b[3], z55=z55,
+            z15=ratio_p * z55, z25=ratio_p * z55, z35=ratio_g * z55, z45=ratio_g * z55,
+            k11=k_b[0], k22=k_b[1], k33=k_b[2], k44=k_b[3],
+            w=mesh_frequency / omega_n, beta_deg=beta_deg, phi_h=phi_h,
+            coupling_pinion=ratio_p, coupling_gear=ratio_g,
+        )
+
+
+EPS_RANGE = (0.0, 1.0)
+
+
+def check_eps(eps, name: str = "eps") -> None:
+    """Raise unless every ``eps`` is finite and in ``[0, 1]`` (so ``k55 = 1 - eps cos(w t) >= 0``)."""
+    import numpy as np
+
+    arr = np.asarray(eps, dtype=float)
+    if arr.size == 0:
+        raise ValueError(f"{name} must not be empty")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite; got {eps!r}")
+    lo, hi = EPS_RANGE
+    if arr.min() < lo or arr.max() > hi:
+        raise ValueError(
+            f"{name} must lie in [{lo}, {hi}] (the mesh stiffness 1 - eps cos(w t) must stay >= 0); "
+            f"got values in [{arr.min()}, {arr.max()}]"
+        )
