@@ -1,6 +1,6 @@
 # make demo : set up .venv and run the paper reproduction (results/ and a printed summary)
 # make test : set up .venv and run the test suite
-PYTHON ?= python3.11
+PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 

@@ -5,7 +5,7 @@ engine of the ``solvers`` package; results are ``xarray.Dataset`` objects.
 """
 from importlib import metadata as _metadata
 
-from .dynamics import bifurcation, simulate
+from .dynamics import bifurcation, hysteresis, simulate
 from .models import HELICAL, SPUR, GearModel, get_model
 from .params import GearParams
 from .periodicity import classify
@@ -15,5 +15,5 @@ try:
 except _metadata.PackageNotFoundError:  # running from a source tree
     __version__ = "0+unknown"
 
-__all__ = ["GearParams", "GearModel", "HELICAL", "SPUR", "get_model", "simulate", "bifurcation", "classify",
+__all__ = ["GearParams", "GearModel", "HELICAL", "SPUR", "get_model", "simulate", "bifurcation", "hysteresis", "classify",
            "__version__"]

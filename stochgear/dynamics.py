@@ -6,6 +6,7 @@ an ``xarray.Dataset`` with named dimensions, attributes and a manifest.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -217,6 +218,9 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
         jump and shows hysteresis.
     phase : float in [0, 1)
         Section at ``t = (k + phase) T``.
+    max_maxima : int or None
+        Room for local maxima per path (default ``16 * record``); the ``peak``
+        dimension is trimmed to the most found.
     tol : float
         Periodicity tolerance (see :mod:`stochgear.periodicity`).
 
@@ -229,11 +233,43 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
         ``periodicity`` (label) and ``period`` (eps, realisation); ``status``;
         ``final_state`` (eps, realisation, state); attribute ``manifest``.
     """
+    if initial not in INITIAL_MODES:
+        raise ValueError(f"initial must be one of {INITIAL_MODES}; got {initial!r}")
+    setup = _diagram_setup(params, eps, transient=transient, record=record, steps_per_period=steps_per_period,
+                           method=method, x0=x0, model=model, phase=phase, max_maxima=max_maxima, tol=tol,
+                           rtol=rtol, atol=atol, bound=bound)
+    if initial == "fixed":
+        bar, update = _progress_bar(progress, setup["eps"].size, "bifurcation")
+        sol = _integrate(setup["model"], params, setup["eps"], setup["x0"], progress=update, **setup["run"])
+        if bar is not None:
+            bar.close()
+    else:
+        (sol,) = _continuation(setup["model"], params, setup["eps"], setup["x0"], [initial], progress,
+                               setup["run"])
+    return _diagram_dataset(setup, sol, initial)
+
+
+def hysteresis(params: GearParams, eps, *, progress: bool = False, **kwargs) -> tuple[xr.Dataset, xr.Dataset]:
+    """Continuation sweeps up and down over ``eps``, computed side by side.
+
+    Same keywords as :func:`bifurcation` (without ``initial``). Returns
+    ``(sweep_up, sweep_down)``, each as :func:`bifurcation` with
+    ``initial="continue-up"`` / ``"continue-down"`` would return it.
+    """
+    if "initial" in kwargs:
+        raise ValueError("hysteresis runs both continuation sweeps; do not pass initial")
+    setup = _diagram_setup(params, eps, **kwargs)
+    directions = ["continue-up", "continue-down"]
+    sols = _continuation(setup["model"], params, setup["eps"], setup["x0"], directions, progress, setup["run"])
+    return tuple(_diagram_dataset(setup, sol, d) for sol, d in zip(sols, directions))
+
+
+def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=256, method="rk4", x0=None,
+                   model="helical", phase=0.0, max_maxima=None, tol=1e-4, rtol=1e-9, atol=1e-11, bound=1e6):
+    """Validate the diagram inputs and build the recorders (no integration)."""
     model, eps, steps_per_period = _common_checks(params, eps, steps_per_period, method, model)
     transient = _check_int(transient, "transient", 0)
     record = _check_int(record, "record", 2)
-    if initial not in INITIAL_MODES:
-        raise ValueError(f"initial must be one of {INITIAL_MODES}; got {initial!r}")
     if not (np.isfinite(phase) and 0.0 <= phase < 1.0):
         raise ValueError(f"phase must be in [0, 1); got {phase}")
     if not (np.isfinite(tol) and tol > 0):
@@ -245,17 +281,20 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
     maxima = solvers.Maxima(model.response, transient * T, max_count=max_maxima)
     run = dict(t_end=(transient + record) * T, steps_per_period=steps_per_period, method=method,
                samples=samples, maxima=maxima, rtol=rtol, atol=atol, bound=bound)
+    inputs = dict(params=params.to_dict(), eps=eps, transient=transient, record=record,
+                  steps_per_period=steps_per_period, method=method, x0=x0s.T, model=model.name, phase=phase,
+                  max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound)
+    return dict(model=model, params=params, eps=eps, x0=x0s, record=record, tol=tol, run=run, inputs=inputs)
 
-    if initial == "fixed":
-        bar, update = _progress_bar(progress, eps.size, "bifurcation")
-        sol = _integrate(model, params, eps, x0s, progress=update, **run)
-        if bar is not None:
-            bar.close()
-    else:
-        sol = _continuation(model, params, eps, x0s, initial, progress, run)
 
+def _diagram_dataset(setup, sol: solvers.Solution, initial: str) -> xr.Dataset:
+    """Assemble the bifurcation Dataset (classification included) from an engine solution."""
+    model, eps, record, tol = setup["model"], setup["eps"], setup["record"], setup["tol"]
     section = sol.samples[0].transpose(2, 0, 1)[:, None]  # (eps, realisation, sample, state)
     labels, periods = classify_many(section, tol=tol)
+    n_peaks = max(1, int(sol.maxima_count.max(initial=0)))
+    sol = dataclasses.replace(sol, maxima_values=sol.maxima_values[:n_peaks],
+                              maxima_times=sol.maxima_times[:n_peaks])
     coords = _base_coords(model, eps)
     coords["sample"] = ("sample", np.arange(record), {"long_name": "mesh period index after the transient"})
     resp = model.state_names[model.response]
@@ -277,35 +316,55 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
         coords=coords,
         attrs={
             "title": f"stochgear bifurcation diagram, {model.name}",
-            "model": model.name, "response": resp, "mesh_period": T,
-            "manifest": make_manifest("bifurcation", params=params.to_dict(), eps=eps, transient=transient,
-                                      record=record, steps_per_period=steps_per_period, method=method,
-                                      x0=x0s.T, initial=initial, model=model.name, phase=phase,
-                                      max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound),
+            "model": model.name, "response": resp, "mesh_period": setup["params"].period,
+            "initial": initial,
+            "manifest": make_manifest("bifurcation", initial=initial, **setup["inputs"]),
         },
     )
 
 
-def _continuation(model, params, eps, x0s, initial, progress, run) -> solvers.Solution:
-    """Sequential sweep: each eps starts from the previous eps's final state."""
-    order = np.argsort(eps, kind="stable")
-    if initial == "continue-down":
-        order = order[::-1]
-    parts = {}
-    end = None
-    bar, _ = _progress_bar(progress, eps.size, initial)
-    for i in order:
-        start = end if end is not None and np.all(np.isfinite(end)) else x0s[:, i]
-        sol = _integrate(model, params, eps[i:i + 1], start[:, None], progress=None, **run)
-        parts[i] = sol
-        end = sol.final_state[:, 0]
+def _continuation(model, params, eps, x0s, directions, progress, run) -> list[solvers.Solution]:
+    """Sequential sweeps, one per direction (``"continue-up"``/``"continue-down"``), run in lockstep.
+
+    Each eps starts from the final state of the previous eps of its sweep; the
+    sweeps advance together, one path each per engine call, so two sweeps use
+    two cores.
+    """
+    ascending = np.argsort(eps, kind="stable")
+    orders = [ascending if d == "continue-up" else ascending[::-1] for d in directions]
+    parts = [dict() for _ in orders]
+    ends = [None] * len(orders)
+    bar, _ = _progress_bar(progress, eps.size * len(orders), "/".join(directions))
+    for step in range(eps.size):
+        idx = np.array([order[step] for order in orders])
+        starts = np.stack([e if e is not None and np.all(np.isfinite(e)) else x0s[:, i]
+                           for e, i in zip(ends, idx)], axis=1)
+        sol = _integrate(model, params, eps[idx], starts, progress=None, **run)
+        for k, i in enumerate(idx):
+            parts[k][i] = _path(sol, k)
+            ends[k] = sol.final_state[:, k]
         if bar is not None:
-            bar.update(1)
+            bar.update(len(orders))
     if bar is not None:
         bar.close()
-    seq = [parts[i] for i in range(eps.size)]
+    return [_stack([p[i] for i in range(eps.size)]) for p in parts]
+
+
+def _path(sol: solvers.Solution, k: int) -> solvers.Solution:
+    """Path ``k`` of a solution, keeping the path axis (length 1)."""
+    sl = slice(k, k + 1)
     return solvers.Solution(
-        samples=[np.concatenate([s.samples[0] for s in seq], axis=2)],
+        samples=[s[..., sl] for s in sol.samples], sample_times=sol.sample_times,
+        maxima_values=sol.maxima_values[:, sl], maxima_times=sol.maxima_times[:, sl],
+        maxima_count=sol.maxima_count[sl], final_state=sol.final_state[:, sl],
+        status=sol.status[sl], steps=sol.steps[sl],
+    )
+
+
+def _stack(seq: list[solvers.Solution]) -> solvers.Solution:
+    """Concatenate solutions along the path axis."""
+    return solvers.Solution(
+        samples=[np.concatenate([s.samples[c] for s in seq], axis=2) for c in range(len(seq[0].samples))],
         sample_times=seq[0].sample_times,
         maxima_values=np.concatenate([s.maxima_values for s in seq], axis=1),
         maxima_times=np.concatenate([s.maxima_times for s in seq], axis=1),
