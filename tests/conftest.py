@@ -1,0 +1,50 @@
+"""Shared fixtures: small user-defined systems written against the solvers interface only."""
+import math
+
+import numpy as np
+import pytest
+from numba import njit
+
+from solvers import System
+
+
+@njit(inline="always")
+def _no_time_terms(t, q):
+    return (math.cos(t),)
+
+
+@njit(inline="always")
+def _oscillator_drift(t, tt, q, P, X, D, j):
+    # x1' = x2, x2' = -w^2 x1 (w per path), y' = y cos(t): x1 = cos(w t), y = exp(sin t)
+    w = P[0, j]
+    D[0, j] = X[1, j]
+    D[1, j] = -w * w * X[0, j]
+    D[2, j] = X[2, j] * tt[0]
+
+
+@njit(inline="always")
+def _blowup_drift(t, tt, q, P, X, D, j):
+    # x' = p x^2: x(t) = x0 / (1 - p x0 t), blows up at t = 1 / (p x0)
+    D[0, j] = P[0, j] * X[0, j] * X[0, j]
+
+
+OSCILLATOR = System(name="test-oscillator", state_names=("x1", "x2", "y"), param_names=("w",),
+                    constant_names=(), drift=_oscillator_drift, time_terms=_no_time_terms)
+BLOWUP = System(name="test-blowup", state_names=("x",), param_names=("p",), constant_names=(),
+                drift=_blowup_drift, time_terms=_no_time_terms)
+
+
+def oscillator_exact(t, w):
+    """Exact state (3, len(w)) of OSCILLATOR from x0 = (1, 0, 1)."""
+    t = np.asarray(t)[..., None]
+    return np.stack([np.cos(w * t), -w * np.sin(w * t), np.exp(np.sin(t)) * np.ones_like(w)], axis=-2)
+
+
+@pytest.fixture
+def oscillator():
+    return OSCILLATOR
+
+
+@pytest.fixture
+def blowup():
+    return BLOWUP

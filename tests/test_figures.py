@@ -1,0 +1,24 @@
+"""Figures draw what the Datasets hold."""
+import numpy as np
+from matplotlib.figure import Figure
+
+import stochgear as sg
+from stochgear import figures
+
+
+def test_figure_set():
+    p = sg.GearParams()
+    bif = sg.bifurcation(p, [0.2, 0.4], transient=30, record=20)
+    fig = figures.plot_bifurcation(bif)
+    assert isinstance(fig, Figure)
+    x, y = fig.axes[0].lines[0].get_data()
+    assert x.size == np.isfinite(bif.poincare.values).sum() and set(np.round(x, 6)) == {0.2, 0.4}
+    fig = figures.plot_poincare(bif, 0.4)
+    assert fig.axes[0].lines[0].get_xdata().size == 20
+    sim = sg.simulate(p, 0.2, periods=30, transient=20)
+    overview = figures.plot_overview(sim, 0.2)
+    assert len(overview.axes) == 4
+    th = figures.plot_time_history(sim, 0.2, periods=10)
+    assert th.axes[0].lines[0].get_xdata().size == 10 * 256 + 1
+    pp = figures.plot_phase_portrait(sim, 0.2)
+    np.testing.assert_array_equal(pp.axes[0].lines[0].get_xdata(), sim.x.sel(state="x9").values[0, 0])
