@@ -278,7 +278,6 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                 stj = 0
                 steps = 0
                 h = h0
-                first = True
                 while True:
                     # record samples due at t
                     for c in range(r):
@@ -332,7 +331,8 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                             accepted = True
                             fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err ** EXPO))
                             hn = hs * fac
-                            h = max(hn, h) if land and not first else hn
+                            # after a step shortened to land on a sample, keep the longer proposal
+                            h = max(hn, h) if land else hn
                         else:
                             h = hs * max(0.2, 0.9 * err ** EXPO)
                         if h < 1e-14 * (1.0 + abs(t)):
@@ -340,7 +340,6 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                             break
                     if stj != 0:
                         break
-                    first = False
                     # local maximum inside the accepted step [t, t + hs]
                     if mx_coord >= 0 and t >= mx_start - tol_t:
                         f0 = K[0, mx_coord, j]

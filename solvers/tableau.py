@@ -40,15 +40,18 @@ class Tableau:
     b_hat: np.ndarray | None = None
 
     def stability_function(self, z: np.ndarray) -> np.ndarray:
-        r"""``R(z) = 1 + z b^T (I - z A)^{-1} 1`` for the test equation ``x' = lambda x``, ``z = h lambda``."""
-        z = np.atleast_1d(np.asarray(z, dtype=complex))
-        s = len(self.b)
-        eye = np.eye(s)
-        ones = np.ones(s)
-        out = np.empty(z.shape, dtype=complex)
-        for idx, zi in np.ndenumerate(z):
-            out[idx] = 1.0 + zi * self.b @ np.linalg.solve(eye - zi * self.A, ones)
-        return out
+        r"""``R(z) = 1 + z b^T (I - z A)^{-1} 1`` for the test equation ``x' = lambda x``, ``z = h lambda``.
+
+        ``A`` is strictly lower triangular (explicit method), so ``(I - zA)^{-1} = sum_k z^k A^k``
+        and ``R(z) = 1 + sum_{k=0}^{s-1} (b^T A^k 1) z^{k+1}``, a polynomial.
+        """
+        z = np.asarray(z, dtype=complex)
+        coeffs = [1.0]
+        v = np.ones(len(self.b))
+        for _ in range(len(self.b)):
+            coeffs.append(float(self.b @ v))
+            v = self.A @ v
+        return np.polynomial.polynomial.polyval(z, coeffs)
 
     def is_stable(self, z: np.ndarray) -> bool:
         """True when ``|R(z)| <= 1`` for every ``z`` (eigenvalues times step)."""
@@ -106,7 +109,7 @@ def max_stable_step(tableau: Tableau, eigenvalues: np.ndarray) -> float:
         lo = hi - (s[1] - s[0])
         for _ in range(50):
             mid = 0.5 * (lo + hi)
-            if abs(tableau.stability_function(mid * lam / abs(lam))[0]) > 1.0 + 1e-12:
+            if abs(tableau.stability_function(mid * lam / abs(lam))) > 1.0 + 1e-12:
                 hi = mid
             else:
                 lo = mid
