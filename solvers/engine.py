@@ -26,6 +26,8 @@ import numba
 import numpy as np
 from numba import njit, prange
 
+from .perturbations import PiecewiseNormal
+from .random import truncated_normal
 from .recorders import Maxima, Samples
 from .system import System
 from .tableau import TABLEAUX, Tableau
@@ -128,6 +130,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau):
     def kernel(X0, P, q, t0, h, n_steps, chunk,
                ch_start, ch_interval, ch_count, ch_offset, S_out,
                mx_coord, mx_start, mx_val, mx_time, mx_cnt,
+               pw_param, pw_steps, pw_offset, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
                bound, check_every, status, X_end):
         n = X0.shape[1]
         n_chunks = (n + chunk - 1) // chunk
@@ -148,6 +151,11 @@ def _fixed_step_kernel(system: System, tableau: Tableau):
             fc_prev = np.empty(m)
             st = np.zeros(m, np.int8)
             kc = np.zeros(r, np.int64)
+            pbase = Pc[max(pw_param, 0)].copy()
+            if pw_param >= 0:
+                for j in range(m):
+                    Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
+                        pw_seed, pw_real[a + j], pw_stream, pw_offset // pw_steps, pw_truncate)
             for it in range(n_steps + 1):
                 t = t0 + it * h
                 tt = time_terms(t, q)
@@ -203,6 +211,14 @@ def _fixed_step_kernel(system: System, tableau: Tableau):
                                     X[k, j] = np.nan
                 if it == n_steps:
                     break
+                # a new interval of the piecewise perturbation starts here: redraw, re-evaluate
+                if pw_param >= 0 and it > 0 and (pw_offset + it) % pw_steps == 0:
+                    cyc = (pw_offset + it) // pw_steps
+                    for j in range(m):
+                        Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
+                            pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
+                    for j in range(m):
+                        drift(t, tt, q, Pc, X, K0, j)
                 # keep the step's start when a sample falls strictly inside it
                 need = False
                 for c in range(r):
@@ -255,6 +271,7 @@ def _adaptive_kernel(system: System, tableau: Tableau):
     def kernel(X0, P, q, t0, t1, h0, rtol, atol, max_steps, chunk,
                ch_start, ch_interval, ch_count, ch_offset, S_out,
                mx_coord, mx_start, mx_val, mx_time, mx_cnt,
+               pw_param, pw_interval, pw_start, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
                bound, status, X_end, n_acc):
         n = X0.shape[1]
         n_chunks = (n + chunk - 1) // chunk
@@ -274,6 +291,13 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                 for c in range(r):
                     kc[c] = 0
                 t = t0
+                cyc = 0
+                next_edge = np.inf
+                if pw_param >= 0:
+                    cyc = int(math.floor((t0 - pw_start) / pw_interval + 1e-9))
+                    Pc[pw_param, j] = P[pw_param, a + j] + pw_sigma[a + j] * truncated_normal(
+                        pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
+                    next_edge = pw_start + (cyc + 1) * pw_interval
                 drift(t, time_terms(t, q), q, Pc, X, K[0], j)
                 stj = 0
                 steps = 0
@@ -291,7 +315,7 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                             kc[c] += 1
                     if t >= t1 - tol_t:
                         break
-                    te = t1
+                    te = min(t1, next_edge)
                     for c in range(r):
                         if kc[c] < ch_count[c]:
                             ts = ch_start[c] + kc[c] * ch_interval[c]
@@ -359,6 +383,13 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                     stj = _check_state(X, j, DIM, bound)
                     if stj != 0:
                         break
+                    if t >= next_edge - tol_t:  # landed on an edge: redraw, re-evaluate
+                        t = next_edge
+                        cyc += 1
+                        Pc[pw_param, j] = P[pw_param, a + j] + pw_sigma[a + j] * truncated_normal(
+                            pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
+                        next_edge = pw_start + (cyc + 1) * pw_interval
+                        drift(t, time_terms(t, q), q, Pc, X, K[0], j)
                     if steps >= max_steps:
                         stj = 3
                         break
@@ -370,6 +401,16 @@ def _adaptive_kernel(system: System, tableau: Tableau):
             X_end[:, a:e] = X
 
     return kernel
+
+
+def _perturbation_args(pert: PiecewiseNormal | None, sl: slice, nb: int) -> tuple:
+    """Kernel arguments of a perturbation for the paths ``sl`` (param -1: none)."""
+    if pert is None:
+        return (-1, 1.0, 0.0, np.zeros(nb), np.zeros(nb, dtype=np.int64), np.uint64(0), 0, 1.0)
+    return (int(pert.param), float(pert.interval), float(pert.start),
+            np.ascontiguousarray(np.asarray(pert.sigma, dtype=float)[sl]),
+            np.ascontiguousarray(np.asarray(pert.realisation, dtype=np.int64)[sl]),
+            np.uint64(pert.seed), int(pert.stream), float(pert.truncate))
 
 
 def chunk_size_for(n_paths: int, max_chunk: int = 256) -> int:
@@ -390,6 +431,7 @@ def solve(
     dt: float | None = None,
     samples: tuple[Samples, ...] | list[Samples] = (),
     maxima: Maxima | None = None,
+    perturbation: PiecewiseNormal | None = None,
     rtol: float = 1e-8,
     atol: float = 1e-10,
     max_steps: int = 50_000_000,
@@ -416,6 +458,8 @@ def solve(
         first step ``dt`` (or ``(t1 - t0) / 1000``); steps land on every sample time.
     samples : sequence of Samples
     maxima : Maxima or None
+    perturbation : PiecewiseNormal or None
+        A parameter redrawn on every interval (the ODE between the edges).
     bound : float
         A path whose state leaves ``|x_k| <= bound`` is stopped and flagged.
     progress : callable(n_done_paths) or None
@@ -440,6 +484,10 @@ def solve(
             )
     if maxima is not None and maxima.coordinate >= system.dim:
         raise ValueError(f"maxima.coordinate must be < dim={system.dim}; got {maxima.coordinate}")
+    if perturbation is not None:
+        perturbation.check_paths(len(system.param_names), x0.shape[1])
+        if perturbation.start > t0 + 1e-9 * (1 + abs(t0)):
+            raise ValueError(f"perturbation.start must be <= t0={t0}; got {perturbation.start}")
 
     dim, n = x0.shape
     counts = np.array([smp.count for smp in samples], dtype=np.int64)
@@ -465,6 +513,14 @@ def solve(
         if n_steps < 1 or abs(n_steps * dt - (t1 - t0)) > 1e-9 * (t1 - t0):
             raise ValueError(f"t_span length {t1 - t0} must be a whole number of steps dt={dt}")
         kernel = _fixed_step_kernel(system, tableau)
+        pw_steps, pw_offset = 1, 0
+        if perturbation is not None:
+            pw_steps = int(round(perturbation.interval / dt))
+            pw_offset = int(round((t0 - perturbation.start) / dt))
+            if (abs(pw_steps * dt - perturbation.interval) > 1e-9 * perturbation.interval
+                    or abs(pw_offset * dt - (t0 - perturbation.start)) > 1e-9 * (1 + abs(t0))):
+                raise ValueError(f"the perturbation's edges (interval {perturbation.interval}, start "
+                                 f"{perturbation.start}) must fall on the steps of dt={dt}: no step may straddle an edge")
     else:
         for name, val in (("rtol", rtol), ("atol", atol)):
             if not (np.isfinite(val) and val > 0):
@@ -489,14 +545,15 @@ def solve(
         sub_p = np.ascontiguousarray(params[:, sl])
         rec = (ch_start, ch_interval, counts, offsets, sub_S,
                mx_coord, mx_start, sub_val, sub_time, sub_cnt)
+        pw = _perturbation_args(perturbation, sl, nb)
         if method in FIXED_STEP_METHODS:
             kernel(sub_x0, sub_p, constants, t0, dt, n_steps, chunk, *rec,
-                   bound, 16, sub_status, sub_end)
+                   pw[0], pw_steps, pw_offset, *pw[3:], bound, 16, sub_status, sub_end)
             steps[sl] = n_steps
         else:
             sub_steps = np.zeros(nb, dtype=np.int64)
             kernel(sub_x0, sub_p, constants, t0, t1, h0, rtol, atol, max_steps, chunk,
-                   *rec, bound, sub_status, sub_end, sub_steps)
+                   *rec, *pw, bound, sub_status, sub_end, sub_steps)
             steps[sl] = sub_steps
         S_out[:, :, sl] = sub_S
         mx_val[:, sl] = sub_val

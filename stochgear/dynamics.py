@@ -16,8 +16,10 @@ import solvers
 
 from .manifest import make_manifest
 from .models import GearModel, get_model
+from .noise import ConstantSample, check_noise, warn_if_stiffness_can_turn_negative
 from .params import GearParams, check_eps
 from .periodicity import classify_many
+from solvers.random import check_seed
 
 INITIAL_MODES = ("fixed", "continue-up", "continue-down")
 
@@ -79,14 +81,35 @@ def _initial_states(model: GearModel, params: GearParams, x0, n_eps: int) -> np.
     return x0
 
 
-def _integrate(model, params, eps, x0, *, t_end, steps_per_period, method, samples, maxima,
-               rtol, atol, bound, progress):
-    h = params.period / steps_per_period
-    return solvers.solve(
-        model.system, x0, model.parameters(params, eps), model.constants(params),
-        t_span=(0.0, t_end), method=method, dt=h, samples=samples, maxima=maxima,
-        rtol=rtol, atol=atol, bound=bound, progress=progress,
-    )
+def _integrate(model, params, eps, x0, *, progress=None, **run) -> solvers.Solution:
+    """Run ``len(eps) * R`` paths, eps-major: path ``e * R + r`` is (eps[e], realisation r)."""
+    R = run["realisations"]
+    real = np.tile(np.arange(R, dtype=np.int64), eps.size)
+    return _run_paths(model, params, np.repeat(eps, R), real, np.repeat(x0, R, axis=1), run, progress)
+
+
+def _run_paths(model, params, eps_paths, real, x0_paths, run, progress=None) -> solvers.Solution:
+    """Paths with explicit per-path eps (n,), realisation index (n,) and initial state (dim, n)."""
+    P, perturbation = run["noise"].prepare(model.parameters(params, eps_paths), real, run["seed"], params.period)
+    return solvers.solve(model.system, x0_paths, P, model.constants(params), t_span=(0.0, run["t_end"]),
+                         method=run["method"], dt=params.period / run["steps_per_period"], samples=run["samples"],
+                         maxima=run["maxima"], perturbation=perturbation, rtol=run["rtol"], atol=run["atol"],
+                         bound=run["bound"], progress=progress)
+
+
+def _check_noise_inputs(noise, realisations, seed, eps):
+    noise = check_noise(noise)
+    realisations = _check_int(realisations, "realisations", 1)
+    seed = check_seed(seed)
+    offsets = noise.draws(np.arange(realisations), seed) if isinstance(noise, ConstantSample) else None
+    warn_if_stiffness_can_turn_negative(noise, eps, offsets)
+    return noise, realisations, seed
+
+
+def _by_path(arr: np.ndarray, axis: int, n_eps: int, R: int) -> np.ndarray:
+    """Move the path axis of ``arr`` to the front and split it into (eps, realisation)."""
+    arr = np.moveaxis(arr, axis, 0)
+    return arr.reshape((n_eps, R) + arr.shape[1:])
 
 
 def _progress_bar(enabled: bool, total: int, desc: str):
@@ -103,33 +126,39 @@ def _progress_bar(enabled: bool, total: int, desc: str):
     return bar, update
 
 
-def _base_coords(model: GearModel, eps: np.ndarray) -> dict:
+def _base_coords(model: GearModel, eps: np.ndarray, R: int) -> dict:
     return {
         "eps": ("eps", eps, {"long_name": "mesh-stiffness variation amplitude", "units": "1"}),
-        "realisation": ("realisation", np.arange(1), {"long_name": "realisation index"}),
+        "realisation": ("realisation", np.arange(R), {"long_name": "realisation index"}),
         "state": ("state", list(model.state_names), {"long_name": "state coordinate"}),
     }
 
 
-def _status_var(status: np.ndarray) -> tuple:
-    return (("eps", "realisation"), status.reshape(-1, 1),
+def _status_var(status: np.ndarray, n_eps: int, R: int) -> tuple:
+    return (("eps", "realisation"), status.reshape(n_eps, R),
             {"long_name": "path status", "flag_values": np.array([0, 1, 2, 3], dtype=np.int8),
              "flag_meanings": solvers.STATUS_MEANINGS})
 
 
-def _maxima_vars(sol, coord_name: str) -> dict:
+def _maxima_vars(sol, coord_name: str, n_eps: int, R: int) -> dict:
     return {
-        "maxima": (("eps", "realisation", "peak"), sol.maxima_values.T[:, None, :],
+        "maxima": (("eps", "realisation", "peak"), _by_path(sol.maxima_values, 1, n_eps, R),
                    {"long_name": f"local maxima of {coord_name} (NaN-padded)", "units": "1"}),
-        "maxima_time": (("eps", "realisation", "peak"), sol.maxima_times.T[:, None, :],
+        "maxima_time": (("eps", "realisation", "peak"), _by_path(sol.maxima_times, 1, n_eps, R),
                         {"long_name": "time of each local maximum", "units": "1"}),
-        "maxima_count": (("eps", "realisation"), sol.maxima_count[:, None],
+        "maxima_count": (("eps", "realisation"), sol.maxima_count.reshape(n_eps, R),
                          {"long_name": "number of local maxima found"}),
     }
 
 
+def _noise_vars(noise, R: int, seed: int, n_cycles: int) -> dict:
+    drawn = noise.inspect(np.arange(R), seed, n_cycles)
+    return {} if drawn is None else {"noise_draws": drawn}
+
+
 def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, transient: int = 0,
              steps_per_period: int = 256, method: str = "rk4", x0=None, stride: int = 1,
+             noise=None, realisations: int = 1, seed: int = 0,
              model="helical", rtol: float = 1e-9, atol: float = 1e-11, bound: float = 1e6,
              progress: bool = False) -> xr.Dataset:
     """Trajectories of the gear for one or more ``eps``.
@@ -138,12 +167,21 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
     after the transient, the state every ``stride`` steps, the stroboscopic
     section at ``t = kT`` and the local maxima of the mesh displacement.
 
+    Parameters
+    ----------
+    noise : NoiseModel or None
+        How the perturbation is drawn (:mod:`stochgear.noise`); ``None`` is deterministic.
+    realisations : int
+        Realisations per eps (realisation ``r`` uses the same noise at every eps).
+    seed : int
+        Seed of the counter-based streams.
+
     Returns
     -------
     xarray.Dataset
         ``x`` (eps, realisation, time, state); ``section`` (eps, realisation,
         sample, state); ``maxima`` (eps, realisation, peak); ``status``
-        (eps, realisation); attribute ``manifest``.
+        (eps, realisation); ``noise_draws`` when the model draws; attribute ``manifest``.
     """
     params = GearParams() if params is None else params
     eps = params.eps if eps is None else eps
@@ -151,6 +189,7 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
     periods = _check_int(periods, "periods", 1)
     transient = _check_int(transient, "transient", 0)
     stride = _check_int(stride, "stride", 1)
+    noise, R, seed = _check_noise_inputs(noise, realisations, seed, eps)
     x0s = _initial_states(model, params, x0, eps.size)
     T = params.period
     h = T / steps_per_period
@@ -158,24 +197,26 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
     traj = solvers.Samples(transient * T, stride * h, n_time)
     section = solvers.Samples(transient * T, T, periods + 1)
     maxima = solvers.Maxima(model.response, transient * T, max_count=16 * periods)
-    bar, update = _progress_bar(progress, eps.size, "simulate")
-    sol = _integrate(model, params, eps, x0s, t_end=(transient + periods) * T,
-                     steps_per_period=steps_per_period, method=method, samples=[traj, section],
-                     maxima=maxima, rtol=rtol, atol=atol, bound=bound, progress=update)
+    bar, update = _progress_bar(progress, eps.size * R, "simulate")
+    sol = _integrate(model, params, eps, x0s, noise=noise, realisations=R, seed=seed,
+                     t_end=(transient + periods) * T, steps_per_period=steps_per_period, method=method,
+                     samples=[traj, section], maxima=maxima, rtol=rtol, atol=atol, bound=bound, progress=update)
     if bar is not None:
         bar.close()
-    coords = _base_coords(model, eps)
+    n = eps.size
+    coords = _base_coords(model, eps, R)
     coords["time"] = ("time", traj.times, {"long_name": "dimensionless time omega_n tau", "units": "1"})
     coords["sample"] = ("sample", np.arange(periods + 1), {"long_name": "mesh period index after the transient"})
     resp = model.state_names[model.response]
-    ds = xr.Dataset(
+    return xr.Dataset(
         {
-            "x": (("eps", "realisation", "time", "state"), sol.samples[0].transpose(2, 0, 1)[:, None],
+            "x": (("eps", "realisation", "time", "state"), _by_path(sol.samples[0], 2, n, R),
                   {"long_name": "state (displacements over the half-backlash)", "units": "1"}),
-            "section": (("eps", "realisation", "sample", "state"), sol.samples[1].transpose(2, 0, 1)[:, None],
+            "section": (("eps", "realisation", "sample", "state"), _by_path(sol.samples[1], 2, n, R),
                         {"long_name": "stroboscopic section at t = (transient + k) T", "units": "1"}),
-            **_maxima_vars(sol, resp),
-            "status": _status_var(sol.status),
+            **_maxima_vars(sol, resp, n, R),
+            "status": _status_var(sol.status, n, R),
+            **_noise_vars(noise, R, seed, transient + periods),
         },
         coords=coords,
         attrs={
@@ -184,14 +225,16 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
             "manifest": make_manifest("simulate", params=params.to_dict(), eps=eps, periods=periods,
                                       transient=transient, steps_per_period=steps_per_period,
                                       method=method, x0=x0s.T, stride=stride, model=model.name,
+                                      noise=noise.describe(), realisations=R, seed=seed,
                                       rtol=rtol, atol=atol, bound=bound),
         },
     )
-    return ds
+
 
 
 def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 100,
                 steps_per_period: int = 256, method: str = "rk4", x0=None, initial: str = "fixed",
+                noise=None, realisations: int = 1, seed: int = 0,
                 model="helical", phase: float = 0.0, max_maxima: int | None = None,
                 tol: float = 1e-4, rtol: float = 1e-9, atol: float = 1e-11, bound: float = 1e6,
                 progress: bool = False) -> xr.Dataset:
@@ -213,9 +256,15 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
     initial : {"fixed", "continue-up", "continue-down"}
         ``fixed``: every eps starts from ``x0``. ``continue-up``/``-down``: eps
         taken in increasing/decreasing order, each starting from the final
-        state of the previous one (the first from ``x0``; after a diverged
-        path, from ``x0`` again). Continuation follows one attractor through a
-        jump and shows hysteresis.
+        state of the previous one (per realisation; the first from ``x0``; after
+        a diverged path, from ``x0`` again). Continuation follows one attractor
+        through a jump and shows hysteresis.
+    noise : NoiseModel or None
+        How the perturbation is drawn (:mod:`stochgear.noise`); ``None`` is deterministic.
+    realisations : int
+        Realisations per eps (realisation ``r`` uses the same noise at every eps).
+    seed : int
+        Seed of the counter-based streams.
     phase : float in [0, 1)
         Section at ``t = (k + phase) T``.
     max_maxima : int or None
@@ -231,22 +280,23 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
         ``section`` (eps, realisation, sample, state): the full state there;
         ``maxima``/``maxima_time`` (eps, realisation, peak), NaN-padded;
         ``periodicity`` (label) and ``period`` (eps, realisation); ``status``;
-        ``final_state`` (eps, realisation, state); attribute ``manifest``.
+        ``final_state`` (eps, realisation, state); ``noise_draws`` when the model
+        draws; attribute ``manifest``.
     """
     if initial not in INITIAL_MODES:
         raise ValueError(f"initial must be one of {INITIAL_MODES}; got {initial!r}")
     setup = _diagram_setup(params, eps, transient=transient, record=record, steps_per_period=steps_per_period,
-                           method=method, x0=x0, model=model, phase=phase, max_maxima=max_maxima, tol=tol,
-                           rtol=rtol, atol=atol, bound=bound)
+                           method=method, x0=x0, noise=noise, realisations=realisations, seed=seed, model=model,
+                           phase=phase, max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound)
     if initial == "fixed":
-        bar, update = _progress_bar(progress, setup["eps"].size, "bifurcation")
+        bar, update = _progress_bar(progress, setup["eps"].size * setup["R"], "bifurcation")
         sol = _integrate(setup["model"], params, setup["eps"], setup["x0"], progress=update, **setup["run"])
         if bar is not None:
             bar.close()
     else:
-        (sol,) = _continuation(setup["model"], params, setup["eps"], setup["x0"], [initial], progress,
-                               setup["run"])
+        (sol,) = _continuation(setup, [initial], progress)
     return _diagram_dataset(setup, sol, initial)
+
 
 
 def hysteresis(params: GearParams, eps, *, progress: bool = False, **kwargs) -> tuple[xr.Dataset, xr.Dataset]:
@@ -260,12 +310,13 @@ def hysteresis(params: GearParams, eps, *, progress: bool = False, **kwargs) -> 
         raise ValueError("hysteresis runs both continuation sweeps; do not pass initial")
     setup = _diagram_setup(params, eps, **kwargs)
     directions = ["continue-up", "continue-down"]
-    sols = _continuation(setup["model"], params, setup["eps"], setup["x0"], directions, progress, setup["run"])
+    sols = _continuation(setup, directions, progress)
     return tuple(_diagram_dataset(setup, sol, d) for sol, d in zip(sols, directions))
 
 
 def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=256, method="rk4", x0=None,
-                   model="helical", phase=0.0, max_maxima=None, tol=1e-4, rtol=1e-9, atol=1e-11, bound=1e6):
+                   noise=None, realisations=1, seed=0, model="helical", phase=0.0, max_maxima=None, tol=1e-4,
+                   rtol=1e-9, atol=1e-11, bound=1e6):
     """Validate the diagram inputs and build the recorders (no integration)."""
     model, eps, steps_per_period = _common_checks(params, eps, steps_per_period, method, model)
     transient = _check_int(transient, "transient", 0)
@@ -275,27 +326,32 @@ def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=2
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be > 0; got {tol}")
     max_maxima = 16 * record if max_maxima is None else _check_int(max_maxima, "max_maxima", 1)
+    noise, R, seed = _check_noise_inputs(noise, realisations, seed, eps)
     x0s = _initial_states(model, params, x0, eps.size)
     T = params.period
     samples = [solvers.Samples((transient + phase) * T, T, record)]
     maxima = solvers.Maxima(model.response, transient * T, max_count=max_maxima)
-    run = dict(t_end=(transient + record) * T, steps_per_period=steps_per_period, method=method,
-               samples=samples, maxima=maxima, rtol=rtol, atol=atol, bound=bound)
+    run = dict(noise=noise, realisations=R, seed=seed, t_end=(transient + record) * T,
+               steps_per_period=steps_per_period, method=method, samples=samples, maxima=maxima,
+               rtol=rtol, atol=atol, bound=bound)
     inputs = dict(params=params.to_dict(), eps=eps, transient=transient, record=record,
                   steps_per_period=steps_per_period, method=method, x0=x0s.T, model=model.name, phase=phase,
+                  noise=noise.describe(), realisations=R, seed=seed,
                   max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound)
-    return dict(model=model, params=params, eps=eps, x0=x0s, record=record, tol=tol, run=run, inputs=inputs)
+    return dict(model=model, params=params, eps=eps, x0=x0s, R=R, noise=noise, seed=seed, record=record,
+                n_cycles=transient + record, tol=tol, run=run, inputs=inputs)
 
 
 def _diagram_dataset(setup, sol: solvers.Solution, initial: str) -> xr.Dataset:
     """Assemble the bifurcation Dataset (classification included) from an engine solution."""
-    model, eps, record, tol = setup["model"], setup["eps"], setup["record"], setup["tol"]
-    section = sol.samples[0].transpose(2, 0, 1)[:, None]  # (eps, realisation, sample, state)
+    model, eps, R, record, tol = setup["model"], setup["eps"], setup["R"], setup["record"], setup["tol"]
+    n = eps.size
+    section = _by_path(sol.samples[0], 2, n, R)  # (eps, realisation, sample, state)
     labels, periods = classify_many(section, tol=tol)
     n_peaks = max(1, int(sol.maxima_count.max(initial=0)))
     sol = dataclasses.replace(sol, maxima_values=sol.maxima_values[:n_peaks],
                               maxima_times=sol.maxima_times[:n_peaks])
-    coords = _base_coords(model, eps)
+    coords = _base_coords(model, eps, R)
     coords["sample"] = ("sample", np.arange(record), {"long_name": "mesh period index after the transient"})
     resp = model.state_names[model.response]
     return xr.Dataset(
@@ -304,14 +360,15 @@ def _diagram_dataset(setup, sol: solvers.Solution, initial: str) -> xr.Dataset:
                          {"long_name": f"{resp} at t = (transient + k + phase) T", "units": "1"}),
             "section": (("eps", "realisation", "sample", "state"), section,
                         {"long_name": "full state on the stroboscopic section", "units": "1"}),
-            **_maxima_vars(sol, resp),
+            **_maxima_vars(sol, resp, n, R),
             "periodicity": (("eps", "realisation"), labels,
                             {"long_name": "periodicity class (period-k, quasi-periodic, irregular, diverged)",
                              "tolerance": tol}),
             "period": (("eps", "realisation"), periods, {"long_name": "period in mesh periods (0: none)"}),
-            "status": _status_var(sol.status),
-            "final_state": (("eps", "realisation", "state"), sol.final_state.T[:, None],
+            "status": _status_var(sol.status, n, R),
+            "final_state": (("eps", "realisation", "state"), _by_path(sol.final_state, 1, n, R),
                             {"long_name": "state at the end of the run", "units": "1"}),
+            **_noise_vars(setup["noise"], R, setup["seed"], setup["n_cycles"]),
         },
         coords=coords,
         attrs={
@@ -323,36 +380,44 @@ def _diagram_dataset(setup, sol: solvers.Solution, initial: str) -> xr.Dataset:
     )
 
 
-def _continuation(model, params, eps, x0s, directions, progress, run) -> list[solvers.Solution]:
+def _continuation(setup, directions, progress) -> list[solvers.Solution]:
     """Sequential sweeps, one per direction (``"continue-up"``/``"continue-down"``), run in lockstep.
 
-    Each eps starts from the final state of the previous eps of its sweep; the
-    sweeps advance together, one path each per engine call, so two sweeps use
-    two cores.
+    Each eps starts, realisation by realisation, from the final state at the
+    previous eps of its sweep; the sweeps advance together, so one engine call
+    integrates ``R`` paths per direction.
     """
+    model, params, eps, x0s, R = setup["model"], setup["params"], setup["eps"], setup["x0"], setup["R"]
     ascending = np.argsort(eps, kind="stable")
     orders = [ascending if d == "continue-up" else ascending[::-1] for d in directions]
     parts = [dict() for _ in orders]
-    ends = [None] * len(orders)
-    bar, _ = _progress_bar(progress, eps.size * len(orders), "/".join(directions))
+    ends = [None] * len(orders)  # (dim, R) per sweep
+    bar, _ = _progress_bar(progress, eps.size * len(orders) * R, "/".join(directions))
     for step in range(eps.size):
-        idx = np.array([order[step] for order in orders])
-        starts = np.stack([e if e is not None and np.all(np.isfinite(e)) else x0s[:, i]
-                           for e, i in zip(ends, idx)], axis=1)
-        sol = _integrate(model, params, eps[idx], starts, progress=None, **run)
+        idx = [order[step] for order in orders]
+        starts = []
+        for end, i in zip(ends, idx):
+            start = np.repeat(x0s[:, i:i + 1], R, axis=1)
+            if end is not None:
+                ok = np.all(np.isfinite(end), axis=0)
+                start[:, ok] = end[:, ok]
+            starts.append(start)
+        # one call: eps of each sweep repeated per realisation, realisation indices 0..R-1 each
+        sol = _run_paths(model, params, np.repeat(eps[idx], R), np.tile(np.arange(R, dtype=np.int64), len(idx)),
+                         np.concatenate(starts, axis=1), setup["run"])
         for k, i in enumerate(idx):
-            parts[k][i] = _path(sol, k)
-            ends[k] = sol.final_state[:, k]
+            part = _paths(sol, slice(k * R, (k + 1) * R))
+            parts[k][i] = part
+            ends[k] = part.final_state
         if bar is not None:
-            bar.update(len(orders))
+            bar.update(len(orders) * R)
     if bar is not None:
         bar.close()
     return [_stack([p[i] for i in range(eps.size)]) for p in parts]
 
 
-def _path(sol: solvers.Solution, k: int) -> solvers.Solution:
-    """Path ``k`` of a solution, keeping the path axis (length 1)."""
-    sl = slice(k, k + 1)
+def _paths(sol: solvers.Solution, sl: slice) -> solvers.Solution:
+    """The paths ``sl`` of a solution."""
     return solvers.Solution(
         samples=[s[..., sl] for s in sol.samples], sample_times=sol.sample_times,
         maxima_values=sol.maxima_values[:, sl], maxima_times=sol.maxima_times[:, sl],

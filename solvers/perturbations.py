@@ -1,0 +1,56 @@
+"""Time-dependent perturbations of a per-path parameter, applied inside the kernels."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .random import STREAM_CYCLE, check_seed
+
+
+@dataclass(frozen=True, eq=False)
+class PiecewiseNormal:
+    r"""Parameter row ``param`` plus a fresh truncated normal draw on each interval.
+
+    On ``[start + c L, start + (c + 1) L)`` path ``j`` uses
+    ``P[param, j] + sigma[j] * z(seed, realisation[j], stream, c)``, with ``z`` the
+    standard normal truncated to ``|z| <= truncate`` by resampling
+    (:func:`solvers.random.truncated_normal`). The fixed-step kernel requires
+    the edges on step boundaries (no step straddles an edge); the adaptive
+    kernel lands a step on every edge.
+
+    Attributes
+    ----------
+    param : int
+    interval : float (L > 0); start : float
+    sigma : ndarray (n_paths,), >= 0
+    realisation : ndarray (n_paths,) of int >= 0
+    seed : int; truncate : float > 0; stream : int
+    """
+
+    param: int
+    interval: float
+    start: float
+    sigma: np.ndarray
+    realisation: np.ndarray
+    seed: int
+    truncate: float = 3.0
+    stream: int = STREAM_CYCLE
+
+    def __post_init__(self):
+        if not (np.isfinite(self.interval) and self.interval > 0):
+            raise ValueError(f"PiecewiseNormal.interval must be > 0; got {self.interval}")
+        if not (self.truncate > 0):
+            raise ValueError(f"PiecewiseNormal.truncate must be > 0; got {self.truncate}")
+        sigma = np.asarray(self.sigma, dtype=float)
+        if np.any(~np.isfinite(sigma)) or np.any(sigma < 0):
+            raise ValueError("PiecewiseNormal.sigma must be finite and >= 0")
+        check_seed(self.seed)
+
+    def check_paths(self, n_params: int, n_paths: int) -> None:
+        if not 0 <= self.param < n_params:
+            raise ValueError(f"perturbation.param must be a parameter row in [0, {n_params}); got {self.param}")
+        for name in ("sigma", "realisation"):
+            if np.shape(getattr(self, name)) != (n_paths,):
+                raise ValueError(f"perturbation.{name} must have shape (n_paths={n_paths},); "
+                                 f"got {np.shape(getattr(self, name))}")

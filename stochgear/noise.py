@@ -1,0 +1,195 @@
+r"""Readings of the paper's "random perturbation of the mesh-stiffness amplitude" (DESIGN.md §1.3).
+
+A noise model says how the perturbation ``epsD(t)`` of one *target* parameter
+is drawn on each realisation. Targets are the per-path parameters of the gear
+models, all entering the drift affinely: ``"eps"`` (stiffness amplitude, the
+default), ``"FT"`` (mean force: an input-torque fluctuation), ``"Fe"`` (error
+amplitude) and ``"z55"`` (mesh damping).
+
+Randomness is counter-based (:mod:`solvers.random`): the draws of realisation
+``r`` are a pure function of ``(seed, r, draw number)``, so a realisation is
+the same whatever the number of realisations, the batch, chunking or thread
+count. Realisation ``r`` uses the same noise at every eps of a sweep (common
+random numbers across the diagram).
+
+Interface for a model of your own: subclass :class:`NoiseModel`, validate in
+``__post_init__``, and implement ``prepare(P, realisation, seed, period)``:
+given the per-path parameters ``P`` (n_params, n_paths) and each path's
+realisation index, return ``(P_new, perturbation)`` where ``P_new`` holds any
+per-realisation constant offsets and ``perturbation`` is ``None`` or a
+:class:`solvers.PiecewiseNormal` the engine applies during the run.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+import solvers
+from solvers import random as rnd
+
+from .models import PARAM_NAMES
+
+TARGETS = PARAM_NAMES  # ("eps", "FT", "Fe", "z55")
+
+
+class NegativeStiffnessWarning(UserWarning):
+    """A realisation's stiffness amplitude can leave [0, 1], so 1 - (eps + epsD) cos(w t) can turn negative."""
+
+
+@dataclass(frozen=True)
+class NoiseModel:
+    """Base class: a perturbation of the parameter ``target`` (keyword only)."""
+
+    target: str = field(default="eps", kw_only=True)
+
+    def __post_init__(self):
+        if self.target not in TARGETS:
+            raise ValueError(f"noise target must be one of {TARGETS}; got {self.target!r}")
+
+    @property
+    def target_index(self) -> int:
+        return TARGETS.index(self.target)
+
+    @property
+    def is_random(self) -> bool:
+        return True
+
+    def describe(self) -> dict:
+        """Name and parameters, for the manifest."""
+        return {"model": type(self).__name__, **asdict(self)}
+
+    def prepare(self, P: np.ndarray, realisation: np.ndarray, seed: int, period: float):
+        raise NotImplementedError
+
+    def max_offset(self) -> float:
+        """Largest |epsD| the model can draw (for the stiffness warning)."""
+        return 0.0
+
+    def inspect(self, realisation: np.ndarray, seed: int, n_cycles: int):
+        """The drawn values as an ``xarray.DataArray`` for the result, or ``None``."""
+        return None
+
+
+def _check_sigma(sigma, truncate):
+    if not (np.isfinite(sigma) and sigma >= 0):
+        raise ValueError(f"sigma must be finite and >= 0; got {sigma}")
+    if not (truncate > 0):
+        raise ValueError(f"truncate must be > 0 (in units of sigma; inf for none); got {truncate}")
+
+
+@dataclass(frozen=True)
+class Deterministic(NoiseModel):
+    """No perturbation: ``epsD = 0``."""
+
+    @property
+    def is_random(self) -> bool:
+        return False
+
+    def prepare(self, P, realisation, seed, period):
+        return P, None
+
+
+@dataclass(frozen=True)
+class ConstantSample(NoiseModel):
+    r"""The paper's reading: one draw ``epsD ~ N(0, sigma^2)`` per realisation, held for the whole run.
+
+    The draw is truncated to ``|epsD| <= truncate * sigma`` by resampling (not
+    clipping), so its standard deviation is that of the truncated law
+    (0.9866 sigma at 3 sigma).
+    """
+
+    sigma: float = 0.03
+    truncate: float = 3.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check_sigma(self.sigma, self.truncate)
+
+    def draws(self, realisation, seed: int) -> np.ndarray:
+        """``epsD`` of each realisation index: array like ``realisation``."""
+        r = np.atleast_1d(np.asarray(realisation, dtype=np.int64))
+        z = rnd.truncated_normals(np.uint64(rnd.check_seed(seed)), r, rnd.STREAM_CONSTANT, np.zeros(1, np.int64),
+                                  float(self.truncate))[0]
+        return self.sigma * z
+
+    def prepare(self, P, realisation, seed, period):
+        P = P.copy()
+        P[self.target_index] += self.draws(realisation, seed)
+        return P, None
+
+    def max_offset(self) -> float:
+        return self.truncate * self.sigma
+
+    def inspect(self, realisation, seed, n_cycles):
+        import xarray as xr
+
+        return xr.DataArray(self.draws(realisation, seed), dims=("realisation",),
+                            attrs={"long_name": f"drawn constant perturbation of {self.target} per realisation"})
+
+
+@dataclass(frozen=True)
+class PerCycle(NoiseModel):
+    r"""A fresh truncated draw ``epsD_k ~ N(0, sigma^2)`` on every mesh cycle ``[kT, (k+1)T)``.
+
+    The edges sit on the phase of ``cos(w t)`` (``t = kT``); no integration step
+    straddles an edge (fixed steps: the edges are step boundaries; DOPRI5 lands
+    on them). Between edges the system is an ODE.
+    """
+
+    sigma: float = 0.03
+    truncate: float = 3.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check_sigma(self.sigma, self.truncate)
+
+    def draws(self, realisation, seed: int, cycles) -> np.ndarray:
+        """``epsD`` per (cycle, realisation): array (len(cycles), len(realisation))."""
+        r = np.atleast_1d(np.asarray(realisation, dtype=np.int64))
+        c = np.atleast_1d(np.asarray(cycles, dtype=np.int64))
+        z = rnd.truncated_normals(np.uint64(rnd.check_seed(seed)), r, rnd.STREAM_CYCLE, c, float(self.truncate))
+        return self.sigma * z
+
+    def prepare(self, P, realisation, seed, period):
+        pert = solvers.PiecewiseNormal(param=self.target_index, interval=period, start=0.0,
+                                       sigma=np.full(P.shape[1], self.sigma), realisation=realisation,
+                                       seed=seed, truncate=self.truncate, stream=rnd.STREAM_CYCLE)
+        return P, pert
+
+    def max_offset(self) -> float:
+        return self.truncate * self.sigma
+
+    def inspect(self, realisation, seed, n_cycles):
+        import xarray as xr
+
+        return xr.DataArray(self.draws(realisation, seed, np.arange(n_cycles)), dims=("cycle", "realisation"),
+                            attrs={"long_name": f"perturbation of {self.target} on mesh cycle [kT, (k+1)T)"})
+
+
+NOISE_MODELS = {cls.__name__: cls for cls in (Deterministic, ConstantSample, PerCycle)}
+
+
+def check_noise(noise) -> NoiseModel:
+    """``None`` (deterministic) or a :class:`NoiseModel` instance."""
+    if noise is None:
+        return Deterministic()
+    if not isinstance(noise, NoiseModel):
+        raise ValueError(f"noise must be a NoiseModel ({', '.join(NOISE_MODELS)}) or None; got {noise!r}")
+    return noise
+
+
+def warn_if_stiffness_can_turn_negative(noise: NoiseModel, eps: np.ndarray, offsets=None) -> None:
+    """Warn when ``eps + epsD`` can leave [0, 1] (allowed, but the mesh stiffness then changes sign)."""
+    if noise.target != "eps" or not noise.is_random:
+        return
+    if offsets is not None:
+        total = np.asarray(eps)[:, None] + np.asarray(offsets)[None, :]
+        worst = float(np.abs(total).max())
+    else:
+        worst = float(np.abs(np.asarray(eps)).max() + noise.max_offset())
+    if worst > 1.0:
+        warnings.warn(f"{type(noise).__name__}: eps + epsD reaches {worst:.3f} > 1 on some realisation; "
+                      f"the mesh stiffness 1 - (eps + epsD) cos(w t) turns negative there",
+                      NegativeStiffnessWarning, stacklevel=3)
