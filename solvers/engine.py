@@ -26,20 +26,22 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from .perturbations import PiecewiseNormal
-from .random import truncated_normal
+from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
+from .random import STREAM_OU, STREAM_WIENER, normal_quad, truncated_normal
 from .recorders import Maxima, Samples
 from .system import System
-from .tableau import TABLEAUX, Tableau
+from .tableau import Tableau
 
 STATUS_OK, STATUS_NONFINITE, STATUS_BOUND, STATUS_STEP = 0, 1, 2, 3
 STATUS_MEANINGS = "ok nonfinite beyond_bound step_control_failed"
 
-FIXED_STEP_METHODS = ("rk4",)
+from .schemes import METHOD_TABLE, check_method  # noqa: E402
+
+FIXED_STEP_METHODS = tuple(k for k, v in METHOD_TABLE.items() if not v.adaptive)
 # fused multiply-add only: no reassociation, results stay reproducible run to run
 FASTMATH = {"contract"}
-ADAPTIVE_METHODS = ("dopri5",)
-METHODS = FIXED_STEP_METHODS + ADAPTIVE_METHODS
+ADAPTIVE_METHODS = tuple(k for k, v in METHOD_TABLE.items() if v.adaptive)
+METHODS = tuple(METHOD_TABLE)
 
 
 @dataclass
@@ -116,27 +118,62 @@ def _check_state(X, j, dim, bound):
     return 0
 
 
+NOISE_NONE, NOISE_WHITE, NOISE_OU = 0, 1, 2
+SCHEME_CODES = {"em": 0, "milstein": 1, "heun": 2, "srk": 3}
+
+
+@njit(inline="always")
+def _no_direction(t, tt, q, P, X, G, j, k):
+    pass
+
+
+@njit(inline="always")
+def _no_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    pass
+
+
+@njit(inline="always")
+def _fill_normals(Z, seed, real, a, m, stream, block):
+    """Z[0:4, j] = four standard normals of block ``block`` for the realisation of path ``a + j``."""
+    for j in range(m):
+        z0, z1, z2, z3 = normal_quad(seed, real[a + j], stream, block, 0)
+        Z[0, j] = z0
+        Z[1, j] = z1
+        Z[2, j] = z2
+        Z[3, j] = z3
+
+
 @lru_cache(maxsize=None)
-def _fixed_step_kernel(system: System, tableau: Tableau):
+def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE_NONE, scheme: str = "em",
+                       stratonovich: bool = False):
+    """Fixed-step kernel: explicit RK ``tableau`` for the ODE readings (and between piecewise redraws),
+    an SDE scheme for white noise on one parameter, or RK with an exactly sampled OU parameter."""
     drift = system.drift
     time_terms = system.time_terms
+    direction = system.noise_direction or _no_direction
+    direction_jvp = system.noise_direction_jvp or _no_direction_jvp
     DIM = system.dim
     S = len(tableau.b)
     A = tableau.A.copy()
     B = tableau.b.copy()
     C = tableau.c.copy()
+    NOISE = noise_kind
+    SCHEME = SCHEME_CODES[scheme]
+    ITO = 0.0 if stratonovich else 1.0  # Milstein term (dW^2 - ITO h) / 2
 
     @njit(parallel=True, fastmath=FASTMATH)
     def kernel(X0, P, q, t0, h, n_steps, chunk,
                ch_start, ch_interval, ch_count, ch_offset, S_out,
                mx_coord, mx_start, mx_val, mx_time, mx_cnt,
                pw_param, pw_steps, pw_offset, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
+               nz_param, nz_sigma, nz_rho, nz_real, nz_seed,
                bound, check_every, status, X_end):
         n = X0.shape[1]
         n_chunks = (n + chunk - 1) // chunk
         r = ch_start.shape[0]
         M = mx_val.shape[0]
         tol = 1e-9 * h
+        sqrt_h = math.sqrt(h)
         for ci in prange(n_chunks):
             a = ci * chunk
             e = min(n, a + chunk)
@@ -147,15 +184,27 @@ def _fixed_step_kernel(system: System, tableau: Tableau):
             Y = np.empty((DIM, m))
             Xp = np.empty((DIM, m))
             Fp = np.empty((DIM, m))
+            G = np.empty((DIM, m))
+            G2 = np.empty((DIM, m))
+            Z = np.empty((4, m))
+            dW = np.empty(m)
+            eta = np.empty(m)
+            eta_next = np.empty(m)
             xc_prev = np.empty(m)
             fc_prev = np.empty(m)
             st = np.zeros(m, np.int8)
             kc = np.zeros(r, np.int64)
             pbase = Pc[max(pw_param, 0)].copy()
+            nbase = Pc[max(nz_param, 0)].copy()
             if pw_param >= 0:
                 for j in range(m):
                     Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
                         pw_seed, pw_real[a + j], pw_stream, pw_offset // pw_steps, pw_truncate)
+            if NOISE == NOISE_OU:  # stationary start
+                _fill_normals(Z, nz_seed, nz_real, a, m, STREAM_OU, 0)
+                for j in range(m):
+                    eta[j] = nz_sigma[a + j] * Z[0, j]
+                    Pc[nz_param, j] = nbase[j] + eta[j]
             for it in range(n_steps + 1):
                 t = t0 + it * h
                 tt = time_terms(t, q)
@@ -230,26 +279,86 @@ def _fixed_step_kernel(system: System, tableau: Tableau):
                         for j in range(m):
                             Xp[k, j] = X[k, j]
                             Fp[k, j] = K0[k, j]
-                for s in range(1, S):
-                    for k in range(DIM):
+                # random numbers of this step: four steps per Philox block
+                if NOISE != NOISE_NONE:
+                    if it % 4 == 0:
+                        _fill_normals(Z, nz_seed, nz_real, a, m,
+                                      STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU, 1 + it // 4)
+                    zi = it % 4
+                    if NOISE == NOISE_WHITE:
                         for j in range(m):
-                            Y[k, j] = X[k, j]
-                        for l in range(s):
-                            cf = h * A[s, l]
+                            dW[j] = sqrt_h * Z[zi, j]
+                    else:  # exact OU transition over the step
+                        for j in range(m):
+                            eta_next[j] = nz_rho * eta[j] + nz_sigma[a + j] * math.sqrt(1.0 - nz_rho * nz_rho) * Z[zi, j]
+                if NOISE == NOISE_WHITE and SCHEME != 3:
+                    # single-stage schemes: X += h a + s b dW (+ Milstein / Heun corrections)
+                    for j in range(m):
+                        direction(t, tt, q, Pc, X, G, j, nz_param)
+                    if SCHEME == 1:
+                        for j in range(m):
+                            direction_jvp(t, tt, q, Pc, X, G, G2, j, nz_param)
+                    if SCHEME == 2:  # stochastic Heun (Stratonovich): trapezoidal predictor-corrector
+                        for k in range(DIM):
+                            for j in range(m):
+                                Y[k, j] = X[k, j] + h * K0[k, j] + nz_sigma[a + j] * G[k, j] * dW[j]
+                        t1 = t + h
+                        tt1 = time_terms(t1, q)
+                        K1 = K[1]
+                        for j in range(m):
+                            drift(t1, tt1, q, Pc, Y, K1, j)
+                            direction(t1, tt1, q, Pc, Y, G2, j, nz_param)
+                        for k in range(DIM):
+                            for j in range(m):
+                                X[k, j] += (0.5 * h * (K0[k, j] + K1[k, j])
+                                            + 0.5 * nz_sigma[a + j] * (G[k, j] + G2[k, j]) * dW[j])
+                    else:
+                        for k in range(DIM):
+                            for j in range(m):
+                                sg = nz_sigma[a + j]
+                                inc = h * K0[k, j] + sg * G[k, j] * dW[j]
+                                if SCHEME == 1:
+                                    inc += 0.5 * sg * sg * G2[k, j] * (dW[j] * dW[j] - ITO * h)
+                                X[k, j] += inc
+                else:
+                    # Runge-Kutta stages (the ODE readings, the OU reading, and the drift part of srk)
+                    for s in range(1, S):
+                        for k in range(DIM):
+                            for j in range(m):
+                                Y[k, j] = X[k, j]
+                            for l in range(s):
+                                cf = h * A[s, l]
+                                if cf != 0.0:
+                                    for j in range(m):
+                                        Y[k, j] += cf * K[l, k, j]
+                        ts = t + C[s] * h
+                        tts = time_terms(ts, q)
+                        if NOISE == NOISE_OU:  # the OU value interpolated linearly inside the step
+                            for j in range(m):
+                                Pc[nz_param, j] = nbase[j] + eta[j] + C[s] * (eta_next[j] - eta[j])
+                        Ks = K[s]
+                        for j in range(m):
+                            drift(ts, tts, q, Pc, Y, Ks, j)
+                    for k in range(DIM):
+                        for l in range(S):
+                            cf = h * B[l]
                             if cf != 0.0:
                                 for j in range(m):
-                                    Y[k, j] += cf * K[l, k, j]
-                    ts = t + C[s] * h
-                    tts = time_terms(ts, q)
-                    Ks = K[s]
-                    for j in range(m):
-                        drift(ts, tts, q, Pc, Y, Ks, j)
-                for k in range(DIM):
-                    for l in range(S):
-                        cf = h * B[l]
-                        if cf != 0.0:
+                                    X[k, j] += cf * K[l, k, j]
+                    if NOISE == NOISE_OU:
+                        for j in range(m):
+                            eta[j] = eta_next[j]
+                            Pc[nz_param, j] = nbase[j] + eta[j]
+                    if NOISE == NOISE_WHITE:  # srk: Milstein substep for the diffusion after the drift
+                        t1 = t + h
+                        tt1 = time_terms(t1, q)
+                        for j in range(m):
+                            direction(t1, tt1, q, Pc, X, G, j, nz_param)
+                            direction_jvp(t1, tt1, q, Pc, X, G, G2, j, nz_param)
+                        for k in range(DIM):
                             for j in range(m):
-                                X[k, j] += cf * K[l, k, j]
+                                sg = nz_sigma[a + j]
+                                X[k, j] += sg * G[k, j] * dW[j] + 0.5 * sg * sg * G2[k, j] * (dW[j] * dW[j] - ITO * h)
             X_end[:, a:e] = X
             status[a:e] = st
 
@@ -413,6 +522,15 @@ def _perturbation_args(pert: PiecewiseNormal | None, sl: slice, nb: int) -> tupl
             np.uint64(pert.seed), int(pert.stream), float(pert.truncate))
 
 
+def _noise_args(noise, sl: slice, nb: int, dt: float) -> tuple:
+    """Kernel arguments (param, sigma, rho, realisation, seed) of white or OU noise for the paths ``sl``."""
+    if noise is None:
+        return (0, np.zeros(nb), 0.0, np.zeros(nb, dtype=np.int64), np.uint64(0))
+    rho = math.exp(-dt / noise.tau) if isinstance(noise, OUParam) else 0.0
+    return (int(noise.param), np.ascontiguousarray(np.asarray(noise.sigma, dtype=float)[sl]), rho,
+            np.ascontiguousarray(np.asarray(noise.realisation, dtype=np.int64)[sl]), np.uint64(noise.seed))
+
+
 def chunk_size_for(n_paths: int, max_chunk: int = 256) -> int:
     """Chunk length that splits ``n_paths`` evenly over the threads, at most ``max_chunk``."""
     threads = numba.get_num_threads()
@@ -432,6 +550,7 @@ def solve(
     samples: tuple[Samples, ...] | list[Samples] = (),
     maxima: Maxima | None = None,
     perturbation: PiecewiseNormal | None = None,
+    noise: WhiteNoiseParam | OUParam | None = None,
     rtol: float = 1e-8,
     atol: float = 1e-10,
     max_steps: int = 50_000_000,
@@ -460,13 +579,26 @@ def solve(
     maxima : Maxima or None
     perturbation : PiecewiseNormal or None
         A parameter redrawn on every interval (the ODE between the edges).
+    noise : WhiteNoiseParam or OUParam or None
+        White noise on a parameter (methods ``srk``, ``milstein``, ``em``,
+        ``heun``; see :mod:`solvers.schemes`) or an Ornstein-Uhlenbeck parameter
+        (``rk4``). Samples must then lie on the step grid.
     bound : float
         A path whose state leaves ``|x_k| <= bound`` is stopped and flagged.
     progress : callable(n_done_paths) or None
         Called after each batch of paths.
     """
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}; got {method!r}")
+    if perturbation is not None and noise is not None:
+        raise ValueError("give either perturbation or noise, not both")
+    kind = ("white" if isinstance(noise, WhiteNoiseParam) else "ou" if isinstance(noise, OUParam)
+            else "piecewise" if perturbation is not None else "none")
+    spec = check_method(method, kind, noise.calculus if kind == "white" else None)
+    if kind == "white":
+        needs = ["noise_direction"] + (["noise_direction_jvp"] if method in ("milstein", "srk") else [])
+        for attr in needs:
+            if getattr(system, attr) is None:
+                raise ValueError(f"white noise with method {method!r} needs system.{attr}; "
+                                 f"system {system.name!r} does not define it")
     x0 = np.ascontiguousarray(np.asarray(x0, dtype=float))
     params = np.ascontiguousarray(np.asarray(params, dtype=float))
     constants = tuple(float(c) for c in constants)
@@ -484,6 +616,8 @@ def solve(
             )
     if maxima is not None and maxima.coordinate >= system.dim:
         raise ValueError(f"maxima.coordinate must be < dim={system.dim}; got {maxima.coordinate}")
+    if noise is not None:
+        noise.check_paths(len(system.param_names), x0.shape[1])
     if perturbation is not None:
         perturbation.check_paths(len(system.param_names), x0.shape[1])
         if perturbation.start > t0 + 1e-9 * (1 + abs(t0)):
@@ -505,14 +639,23 @@ def solve(
     X_end = np.empty_like(x0)
     steps = np.zeros(n, dtype=np.int64)
 
-    tableau = TABLEAUX[method]
     if method in FIXED_STEP_METHODS:
         if dt is None or not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be > 0 for method {method!r}; got {dt}")
         n_steps = int(round((t1 - t0) / dt))
         if n_steps < 1 or abs(n_steps * dt - (t1 - t0)) > 1e-9 * (t1 - t0):
             raise ValueError(f"t_span length {t1 - t0} must be a whole number of steps dt={dt}")
-        kernel = _fixed_step_kernel(system, tableau)
+        if noise is not None:
+            for smp in samples:
+                for v in ((smp.start - t0) / dt, smp.interval / dt):
+                    if abs(v - round(v)) > 1e-6:
+                        raise ValueError("with noise, samples must lie on the step grid (start and interval "
+                                         f"multiples of dt={dt}); got start {smp.start}, interval {smp.interval}")
+        kernel = _fixed_step_kernel(system, spec.tableau,
+                                    {"none": NOISE_NONE, "piecewise": NOISE_NONE, "white": NOISE_WHITE,
+                                     "ou": NOISE_OU}[kind],
+                                    method if kind == "white" else "em",
+                                    kind == "white" and noise.calculus == "stratonovich")
         pw_steps, pw_offset = 1, 0
         if perturbation is not None:
             pw_steps = int(round(perturbation.interval / dt))
@@ -526,7 +669,7 @@ def solve(
             if not (np.isfinite(val) and val > 0):
                 raise ValueError(f"{name} must be > 0; got {val}")
         h0 = dt if dt is not None else (t1 - t0) / 1000.0
-        kernel = _adaptive_kernel(system, tableau)
+        kernel = _adaptive_kernel(system, spec.tableau)
 
     batch = n if progress is None else max(1, min(n, 8 * numba.get_num_threads() * 64))
     for a in range(0, n, batch):
@@ -548,7 +691,8 @@ def solve(
         pw = _perturbation_args(perturbation, sl, nb)
         if method in FIXED_STEP_METHODS:
             kernel(sub_x0, sub_p, constants, t0, dt, n_steps, chunk, *rec,
-                   pw[0], pw_steps, pw_offset, *pw[3:], bound, 16, sub_status, sub_end)
+                   pw[0], pw_steps, pw_offset, *pw[3:], *_noise_args(noise, sl, nb, dt),
+                   bound, 16, sub_status, sub_end)
             steps[sl] = n_steps
         else:
             sub_steps = np.zeros(nb, dtype=np.int64)

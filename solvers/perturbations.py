@@ -7,6 +7,8 @@ import numpy as np
 
 from .random import STREAM_CYCLE, check_seed
 
+CALCULI = ("ito", "stratonovich")
+
 
 @dataclass(frozen=True, eq=False)
 class PiecewiseNormal:
@@ -54,3 +56,58 @@ class PiecewiseNormal:
             if np.shape(getattr(self, name)) != (n_paths,):
                 raise ValueError(f"perturbation.{name} must have shape (n_paths={n_paths},); "
                                  f"got {np.shape(getattr(self, name))}")
+
+
+def _check_common(name, param, sigma, realisation, seed):
+    sigma = np.asarray(sigma, dtype=float)
+    if np.any(~np.isfinite(sigma)) or np.any(sigma < 0):
+        raise ValueError(f"{name}.sigma must be finite and >= 0")
+    check_seed(seed)
+
+
+@dataclass(frozen=True, eq=False)
+class WhiteNoiseParam:
+    r"""White noise on parameter row ``param``: ``P[param] dt -> P[param] dt + sigma dW``.
+
+    The SDE is ``dx = a dt + sigma (d a / d P[param]) dW`` (scalar noise), read
+    in the ``calculus`` given (``"ito"`` or ``"stratonovich"``). The Wiener
+    increments of path ``j`` come from the stream of ``realisation[j]``.
+    """
+
+    param: int
+    sigma: np.ndarray
+    realisation: np.ndarray
+    seed: int
+    calculus: str = "ito"
+
+    def __post_init__(self):
+        _check_common("WhiteNoiseParam", self.param, self.sigma, self.realisation, self.seed)
+        if self.calculus not in CALCULI:
+            raise ValueError(f"calculus must be one of {CALCULI}; got {self.calculus!r}")
+
+    check_paths = PiecewiseNormal.check_paths
+
+
+@dataclass(frozen=True, eq=False)
+class OUParam:
+    r"""Ornstein-Uhlenbeck perturbation ``eta`` of parameter row ``param``.
+
+    ``d eta = -eta / tau dt + sigma sqrt(2 / tau) dW``: stationary law
+    ``N(0, sigma^2)``, correlation ``exp(-|lag| / tau)``. It starts from the
+    stationary law and is sampled from its exact transition
+    ``eta_{n+1} = rho eta_n + sigma sqrt(1 - rho^2) xi``, ``rho = exp(-h / tau)``;
+    within a step the kernel interpolates it linearly.
+    """
+
+    param: int
+    sigma: np.ndarray
+    tau: float
+    realisation: np.ndarray
+    seed: int
+
+    def __post_init__(self):
+        _check_common("OUParam", self.param, self.sigma, self.realisation, self.seed)
+        if not (np.isfinite(self.tau) and self.tau > 0):
+            raise ValueError(f"tau must be > 0; got {self.tau}")
+
+    check_paths = PiecewiseNormal.check_paths

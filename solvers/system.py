@@ -14,6 +14,13 @@ numba functions that act on one column ``j`` of that layout:
 ``jacobian(t, tt, q, P, X, J, j)`` (optional)
     Writes ``J[a, b, j] = d a_a / d x_b`` at ``(t, X[:, j])``; ``J`` has shape
     ``(dim, dim, n_paths)``.
+``noise_direction(t, tt, q, P, X, G, j, k)`` (optional; needed for white noise)
+    Writes ``G[:, j] = d a / d P[k]``: the direction in which a perturbation of
+    parameter ``k`` acts. White noise on parameter ``k`` with intensity ``s``
+    is the SDE ``dx = a dt + s (d a / d P[k]) dW``.
+``noise_direction_jvp(t, tt, q, P, X, V, out, j, k)`` (optional; Milstein, srk)
+    Writes ``out[:, j] = (d/dx (d a / d P[k])) V[:, j]``, the derivative of that
+    direction along ``V``; with ``V = G`` it is the Milstein term ``g' g / s^2``.
 
 All three must be ``numba.njit`` functions; the engine inlines them into its
 kernels. Constants are shared by every path of one call (so that time-only
@@ -52,6 +59,8 @@ class System:
     drift: Callable[..., Any]
     time_terms: Callable[..., Any]
     jacobian: Callable[..., Any] | None = None
+    noise_direction: Callable[..., Any] | None = None
+    noise_direction_jvp: Callable[..., Any] | None = None
 
     @property
     def dim(self) -> int:
@@ -85,6 +94,23 @@ class System:
         tt = self.time_terms(float(t), constants)
         for j in range(x.shape[1]):
             self.drift(float(t), tt, constants, params, x, out, j)
+        return out
+
+    def evaluate_noise_direction(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple, k: int,
+                                 along: np.ndarray | None = None) -> np.ndarray:
+        """``d a / d P[k]`` for a batch (dim, n); with ``along`` (dim, n), its derivative along it. For tests."""
+        fn = self.noise_direction if along is None else self.noise_direction_jvp
+        if fn is None:
+            raise ValueError(f"system {self.name!r} defines no noise direction")
+        x = np.ascontiguousarray(x, dtype=float)
+        params = np.ascontiguousarray(params, dtype=float)
+        out = np.zeros_like(x)
+        tt = self.time_terms(float(t), constants)
+        for j in range(x.shape[1]):
+            if along is None:
+                fn(float(t), tt, constants, params, x, out, j, k)
+            else:
+                fn(float(t), tt, constants, params, x, np.ascontiguousarray(along, dtype=float), out, j, k)
         return out
 
     def evaluate_jacobian(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple) -> np.ndarray:

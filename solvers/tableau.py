@@ -87,6 +87,10 @@ DOPRI5 = Tableau(
     b_hat=np.array([5179 / 57600, 0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40]),
 )
 
+EULER = Tableau(name="euler", order=1, A=np.zeros((1, 1)), b=np.array([1.0]), c=np.array([0.0]))
+HEUN = Tableau(name="heun", order=2, A=np.array([[0.0, 0.0], [1.0, 0.0]]), b=np.array([0.5, 0.5]),
+               c=np.array([0.0, 1.0]))
+
 TABLEAUX = {t.name: t for t in (RK4, DOPRI5)}
 
 

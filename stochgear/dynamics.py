@@ -37,15 +37,16 @@ def check_steps_per_period(model: GearModel, params: GearParams, method: str,
     The limit uses the eigenvalues of the Jacobian in contact at the largest
     stiffness ``1 + eps_max`` and out of contact (:meth:`GearModel.stiffest_eigenvalues`).
     """
-    if method not in solvers.FIXED_STEP_METHODS:
+    spec = solvers.METHOD_TABLE[method]
+    if spec.adaptive:
         return
-    h_max = solvers.max_stable_step(solvers.TABLEAUX[method],
-                                    model.stiffest_eigenvalues(params, eps_max))
+    h_max = solvers.max_stable_step(spec.tableau, model.stiffest_eigenvalues(params, eps_max))
     minimum = math.ceil(params.period / h_max)
     if steps_per_period < minimum:
         raise ValueError(
             f"steps_per_period={steps_per_period} is beyond the stability limit of {method!r} for the "
-            f"{model.name} model (eps up to {eps_max}); use at least {minimum} (256 recommended)"
+            f"{model.name} model (eps up to {eps_max}); use at least {minimum}"
+            + (" (256 recommended)" if minimum <= 256 else "")
         )
 
 

@@ -135,6 +135,67 @@ def helical_jacobian(t, tt, q, P, X, J, j):
 
 
 @njit(inline="always")
+def helical_noise_direction(t, tt, q, P, X, G, j, k):
+    """``G[:, j] = d a / d P[k]`` for the targets eps, FT, Fe, z55 (each enters the drift affinely)."""
+    for r in range(10):
+        G[r, j] = 0.0
+    if k == P_EPS:
+        dkf = -tt[0] * backlash(X[8, j], q[H_B])  # d(k55 f)/d eps
+        g2 = -q[H_RP] * dkf
+        g6 = q[H_RG] * dkf
+        G[1, j] = g2
+        G[3, j] = -q[H_RP] * q[H_TANB] * dkf
+        G[5, j] = g6
+        G[7, j] = -q[H_RG] * q[H_TANB] * dkf
+        G[9, j] = g2 - g6 - dkf
+    elif k == P_FT:
+        G[9, j] = 1.0
+    elif k == P_FE:
+        G[9, j] = q[H_W] * q[H_W] * tt[1]
+    else:  # z55
+        G[9, j] = -2.0 * X[9, j]
+
+
+@njit(inline="always")
+def helical_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]``."""
+    for r in range(10):
+        out[r, j] = 0.0
+    if k == P_EPS:
+        d = -tt[0] * backlash_slope(X[8, j], q[H_B]) * V[8, j]
+        out[1, j] = -q[H_RP] * d
+        out[3, j] = -q[H_RP] * q[H_TANB] * d
+        out[5, j] = q[H_RG] * d
+        out[7, j] = -q[H_RG] * q[H_TANB] * d
+        out[9, j] = -q[H_RP] * d - q[H_RG] * d - d
+    elif k == P_Z55:
+        out[9, j] = -2.0 * V[9, j]
+
+
+@njit(inline="always")
+def spur_noise_direction(t, tt, q, P, X, G, j, k):
+    G[0, j] = 0.0
+    if k == P_EPS:
+        G[1, j] = tt[0] * backlash(X[0, j], q[S_B])
+    elif k == P_FT:
+        G[1, j] = 1.0
+    elif k == P_FE:
+        G[1, j] = q[S_W] * q[S_W] * tt[1]
+    else:
+        G[1, j] = -2.0 * X[1, j]
+
+
+@njit(inline="always")
+def spur_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    out[0, j] = 0.0
+    out[1, j] = 0.0
+    if k == P_EPS:
+        out[1, j] = tt[0] * backlash_slope(X[0, j], q[S_B]) * V[0, j]
+    elif k == P_Z55:
+        out[1, j] = -2.0 * V[1, j]
+
+
+@njit(inline="always")
 def spur_drift(t, tt, q, P, X, D, j):
     w = q[S_W]
     x = X[0, j]
@@ -161,6 +222,8 @@ HELICAL_SYSTEM = System(
     drift=helical_drift,
     time_terms=mesh_time_terms,
     jacobian=helical_jacobian,
+    noise_direction=helical_noise_direction,
+    noise_direction_jvp=helical_noise_direction_jvp,
 )
 
 SPUR_SYSTEM = System(
@@ -171,6 +234,8 @@ SPUR_SYSTEM = System(
     drift=spur_drift,
     time_terms=mesh_time_terms,
     jacobian=spur_jacobian,
+    noise_direction=spur_noise_direction,
+    noise_direction_jvp=spur_noise_direction_jvp,
 )
 
 
