@@ -166,7 +166,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                ch_start, ch_interval, ch_count, ch_offset, S_out,
                mx_coord, mx_start, mx_val, mx_time, mx_cnt,
                pw_param, pw_steps, pw_offset, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
-               nz_param, nz_sigma, nz_rho, nz_real, nz_seed,
+               nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW,
                bound, check_every, status, X_end):
         n = X0.shape[1]
         n_chunks = (n + chunk - 1) // chunk
@@ -280,12 +280,16 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                             Xp[k, j] = X[k, j]
                             Fp[k, j] = K0[k, j]
                 # random numbers of this step: four steps per Philox block
+                given = nz_dW.shape[0] > 0
                 if NOISE != NOISE_NONE:
-                    if it % 4 == 0:
+                    if it % 4 == 0 and not given:
                         _fill_normals(Z, nz_seed, nz_real, a, m,
                                       STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU, 1 + it // 4)
                     zi = it % 4
-                    if NOISE == NOISE_WHITE:
+                    if NOISE == NOISE_WHITE and given:
+                        for j in range(m):
+                            dW[j] = nz_dW[it, a + j]
+                    elif NOISE == NOISE_WHITE:
                         for j in range(m):
                             dW[j] = sqrt_h * Z[zi, j]
                     else:  # exact OU transition over the step
@@ -525,10 +529,12 @@ def _perturbation_args(pert: PiecewiseNormal | None, sl: slice, nb: int) -> tupl
 def _noise_args(noise, sl: slice, nb: int, dt: float) -> tuple:
     """Kernel arguments (param, sigma, rho, realisation, seed) of white or OU noise for the paths ``sl``."""
     if noise is None:
-        return (0, np.zeros(nb), 0.0, np.zeros(nb, dtype=np.int64), np.uint64(0))
+        return (0, np.zeros(nb), 0.0, np.zeros(nb, dtype=np.int64), np.uint64(0), np.zeros((0, nb)))
     rho = math.exp(-dt / noise.tau) if isinstance(noise, OUParam) else 0.0
+    given = getattr(noise, "increments", None)
+    given = np.zeros((0, nb)) if given is None else np.ascontiguousarray(np.asarray(given, dtype=float)[:, sl])
     return (int(noise.param), np.ascontiguousarray(np.asarray(noise.sigma, dtype=float)[sl]), rho,
-            np.ascontiguousarray(np.asarray(noise.realisation, dtype=np.int64)[sl]), np.uint64(noise.seed))
+            np.ascontiguousarray(np.asarray(noise.realisation, dtype=np.int64)[sl]), np.uint64(noise.seed), given)
 
 
 def chunk_size_for(n_paths: int, max_chunk: int = 256) -> int:
@@ -618,6 +624,11 @@ def solve(
         raise ValueError(f"maxima.coordinate must be < dim={system.dim}; got {maxima.coordinate}")
     if noise is not None:
         noise.check_paths(len(system.param_names), x0.shape[1])
+        given = getattr(noise, "increments", None)
+        if given is not None and (method not in FIXED_STEP_METHODS or dt is None
+                                  or np.shape(given) != (int(round((t1 - t0) / dt)), x0.shape[1])):
+            raise ValueError(f"noise.increments must have shape (n_steps, n_paths) for the fixed step dt; "
+                             f"got {np.shape(given)}")
     if perturbation is not None:
         perturbation.check_paths(len(system.param_names), x0.shape[1])
         if perturbation.start > t0 + 1e-9 * (1 + abs(t0)):

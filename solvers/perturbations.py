@@ -71,7 +71,9 @@ class WhiteNoiseParam:
 
     The SDE is ``dx = a dt + sigma (d a / d P[param]) dW`` (scalar noise), read
     in the ``calculus`` given (``"ito"`` or ``"stratonovich"``). The Wiener
-    increments of path ``j`` come from the stream of ``realisation[j]``.
+    increments of path ``j`` come from the stream of ``realisation[j]``
+    (:func:`solvers.random.wiener_increments`), or from ``increments``
+    (n_steps, n_paths) when given (to feed another solver's path, or nested paths).
     """
 
     param: int
@@ -79,6 +81,7 @@ class WhiteNoiseParam:
     realisation: np.ndarray
     seed: int
     calculus: str = "ito"
+    increments: np.ndarray | None = None
 
     def __post_init__(self):
         _check_common("WhiteNoiseParam", self.param, self.sigma, self.realisation, self.seed)

@@ -125,3 +125,41 @@ def check_seed(seed) -> int:
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2**64:
         raise ValueError(f"seed must be an integer in [0, 2**64); got {seed!r}")
     return int(seed)
+
+
+@njit
+def wiener_increments(seed, realisations, n_steps, dt):
+    """The Wiener increments ``(n_steps, len(realisations))`` the fixed-step kernel draws.
+
+    Step ``n`` of realisation ``r`` uses normal ``n % 4`` of the block
+    ``(1 + n // 4, r, STREAM_WIENER, 0)``, times ``sqrt(dt)``.
+    """
+    out = np.empty((n_steps, realisations.shape[0]))
+    sq = math.sqrt(dt)
+    for b in range(realisations.shape[0]):
+        for n0 in range(0, n_steps, 4):
+            z = normal_quad(seed, realisations[b], STREAM_WIENER, 1 + n0 // 4, 0)
+            for i in range(min(4, n_steps - n0)):
+                out[n0 + i, b] = sq * z[i]
+    return out
+
+
+@njit
+def ou_path(seed, realisations, n_steps, dt, sigma, tau):
+    """The OU values ``(n_steps + 1, len(realisations))`` the fixed-step kernel uses at the step times.
+
+    ``eta_0 = sigma z`` (stationary start, normal 0 of block ``(0, r, STREAM_OU, 0)``),
+    ``eta_{n+1} = rho eta_n + sigma sqrt(1 - rho^2) z_n`` with ``rho = exp(-dt / tau)`` and
+    ``z_n`` normal ``n % 4`` of block ``(1 + n // 4, r, STREAM_OU, 0)``.
+    """
+    out = np.empty((n_steps + 1, realisations.shape[0]))
+    rho = math.exp(-dt / tau)
+    kick = sigma * math.sqrt(1.0 - rho * rho)
+    for b in range(realisations.shape[0]):
+        out[0, b] = sigma * normal_quad(seed, realisations[b], STREAM_OU, 0, 0)[0]
+        for n0 in range(0, n_steps, 4):
+            z = normal_quad(seed, realisations[b], STREAM_OU, 1 + n0 // 4, 0)
+            for i in range(min(4, n_steps - n0)):
+                n = n0 + i
+                out[n + 1, b] = rho * out[n, b] + kick * z[i]
+    return out

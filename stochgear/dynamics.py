@@ -50,7 +50,8 @@ def check_steps_per_period(model: GearModel, params: GearParams, method: str,
         )
 
 
-def _common_checks(params, eps, steps_per_period, method, model):
+def _common_checks(params, eps, steps_per_period, method, model, noise):
+    """Validate the shared inputs; ``method=None`` is the noise model's default. Returns the checked values."""
     if not isinstance(params, GearParams):
         raise ValueError(f"params must be a GearParams; got {type(params).__name__}")
     model = get_model(model)
@@ -58,11 +59,11 @@ def _common_checks(params, eps, steps_per_period, method, model):
     if eps.ndim != 1:
         raise ValueError(f"eps must be a scalar or a 1-D array; got shape {eps.shape}")
     check_eps(eps)
-    if method not in solvers.METHODS:
-        raise ValueError(f"method must be one of {solvers.METHODS}; got {method!r}")
+    method = noise.default_method if method is None else method
+    solvers.check_method(method, noise.engine_kind, noise.calculus)
     steps_per_period = _check_int(steps_per_period, "steps_per_period", 1)
     check_steps_per_period(model, params, method, steps_per_period, float(eps.max()))
-    return model, eps, steps_per_period
+    return model, eps, steps_per_period, method
 
 
 def _initial_states(model: GearModel, params: GearParams, x0, n_eps: int) -> np.ndarray:
@@ -91,14 +92,15 @@ def _integrate(model, params, eps, x0, *, progress=None, **run) -> solvers.Solut
 
 def _run_paths(model, params, eps_paths, real, x0_paths, run, progress=None) -> solvers.Solution:
     """Paths with explicit per-path eps (n,), realisation index (n,) and initial state (dim, n)."""
-    P, perturbation = run["noise"].prepare(model.parameters(params, eps_paths), real, run["seed"], params.period)
+    P, engine = run["noise"].prepare(model.parameters(params, eps_paths), real, run["seed"], params.period)
     return solvers.solve(model.system, x0_paths, P, model.constants(params), t_span=(0.0, run["t_end"]),
                          method=run["method"], dt=params.period / run["steps_per_period"], samples=run["samples"],
-                         maxima=run["maxima"], perturbation=perturbation, rtol=run["rtol"], atol=run["atol"],
-                         bound=run["bound"], progress=progress)
+                         maxima=run["maxima"], rtol=run["rtol"], atol=run["atol"], bound=run["bound"],
+                         progress=progress, **engine)
 
 
 def _check_noise_inputs(noise, realisations, seed, eps):
+    eps = np.atleast_1d(np.asarray(eps, dtype=float))
     noise = check_noise(noise)
     realisations = _check_int(realisations, "realisations", 1)
     seed = check_seed(seed)
@@ -158,7 +160,7 @@ def _noise_vars(noise, R: int, seed: int, n_cycles: int) -> dict:
 
 
 def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, transient: int = 0,
-             steps_per_period: int = 256, method: str = "rk4", x0=None, stride: int = 1,
+             steps_per_period: int = 256, method: str | None = None, x0=None, stride: int = 1,
              noise=None, realisations: int = 1, seed: int = 0,
              model="helical", rtol: float = 1e-9, atol: float = 1e-11, bound: float = 1e6,
              progress: bool = False) -> xr.Dataset:
@@ -186,11 +188,11 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
     """
     params = GearParams() if params is None else params
     eps = params.eps if eps is None else eps
-    model, eps, steps_per_period = _common_checks(params, eps, steps_per_period, method, model)
+    noise, R, seed = _check_noise_inputs(noise, realisations, seed, eps)
+    model, eps, steps_per_period, method = _common_checks(params, eps, steps_per_period, method, model, noise)
     periods = _check_int(periods, "periods", 1)
     transient = _check_int(transient, "transient", 0)
     stride = _check_int(stride, "stride", 1)
-    noise, R, seed = _check_noise_inputs(noise, realisations, seed, eps)
     x0s = _initial_states(model, params, x0, eps.size)
     T = params.period
     h = T / steps_per_period
@@ -234,7 +236,7 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
 
 
 def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 100,
-                steps_per_period: int = 256, method: str = "rk4", x0=None, initial: str = "fixed",
+                steps_per_period: int = 256, method: str | None = None, x0=None, initial: str = "fixed",
                 noise=None, realisations: int = 1, seed: int = 0,
                 model="helical", phase: float = 0.0, max_maxima: int | None = None,
                 tol: float = 1e-4, rtol: float = 1e-9, atol: float = 1e-11, bound: float = 1e6,
@@ -250,7 +252,10 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
         Mesh periods discarded, then recorded.
     steps_per_period : int
         Fixed steps per mesh period (``rk4``); first-step guess for ``dopri5``.
-    method : {"rk4", "dopri5"}
+    method : str or None
+        ``rk4`` or ``dopri5`` for the ODE readings, ``rk4`` for coloured noise,
+        ``srk`` (default), ``milstein``, ``em`` or ``heun`` for white noise
+        (:data:`solvers.METHOD_TABLE`); ``None`` picks the noise model's default.
     x0 : None, array (dim,) or (n_eps, dim)
         Initial state; ``None`` is the static equilibrium of the mean system
         (``f(x9) = FT``, bearing deflections from the static loads, velocities 0).
@@ -315,11 +320,12 @@ def hysteresis(params: GearParams, eps, *, progress: bool = False, **kwargs) -> 
     return tuple(_diagram_dataset(setup, sol, d) for sol, d in zip(sols, directions))
 
 
-def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=256, method="rk4", x0=None,
+def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=256, method=None, x0=None,
                    noise=None, realisations=1, seed=0, model="helical", phase=0.0, max_maxima=None, tol=1e-4,
                    rtol=1e-9, atol=1e-11, bound=1e6):
     """Validate the diagram inputs and build the recorders (no integration)."""
-    model, eps, steps_per_period = _common_checks(params, eps, steps_per_period, method, model)
+    noise, R, seed = _check_noise_inputs(noise, realisations, seed, eps)
+    model, eps, steps_per_period, method = _common_checks(params, eps, steps_per_period, method, model, noise)
     transient = _check_int(transient, "transient", 0)
     record = _check_int(record, "record", 2)
     if not (np.isfinite(phase) and 0.0 <= phase < 1.0):
@@ -327,7 +333,6 @@ def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=2
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be > 0; got {tol}")
     max_maxima = 16 * record if max_maxima is None else _check_int(max_maxima, "max_maxima", 1)
-    noise, R, seed = _check_noise_inputs(noise, realisations, seed, eps)
     x0s = _initial_states(model, params, x0, eps.size)
     T = params.period
     samples = [solvers.Samples((transient + phase) * T, T, record)]

@@ -15,9 +15,16 @@ random numbers across the diagram).
 Interface for a model of your own: subclass :class:`NoiseModel`, validate in
 ``__post_init__``, and implement ``prepare(P, realisation, seed, period)``:
 given the per-path parameters ``P`` (n_params, n_paths) and each path's
-realisation index, return ``(P_new, perturbation)`` where ``P_new`` holds any
-per-realisation constant offsets and ``perturbation`` is ``None`` or a
-:class:`solvers.PiecewiseNormal` the engine applies during the run.
+realisation index, return ``(P_new, engine)`` where ``P_new`` holds any
+per-realisation constant offsets and ``engine`` is a dict of keywords for
+:func:`solvers.solve` (``{}``, ``{"perturbation": PiecewiseNormal(...)}`` or
+``{"noise": WhiteNoiseParam(...) / OUParam(...)}``). Set ``default_method``.
+
+Matching rule between readings (used by :meth:`WhiteNoise.matched`): an OU
+perturbation with variance ``sigma^2`` and correlation time ``tau`` has the
+spectral intensity ``2 sigma^2 tau``; white noise of intensity
+``s = sigma sqrt(2 tau)`` has the same low-frequency power. ``tau -> inf``
+recovers the constant sample, ``tau -> 0`` at fixed ``s`` the white noise.
 """
 from __future__ import annotations
 
@@ -51,6 +58,10 @@ class NoiseModel:
     @property
     def target_index(self) -> int:
         return TARGETS.index(self.target)
+
+    default_method = "rk4"
+    engine_kind = "none"  # what the engine integrates: none, piecewise, white, ou
+    calculus = None
 
     @property
     def is_random(self) -> bool:
@@ -88,7 +99,7 @@ class Deterministic(NoiseModel):
         return False
 
     def prepare(self, P, realisation, seed, period):
-        return P, None
+        return P, {}
 
 
 @dataclass(frozen=True)
@@ -117,7 +128,7 @@ class ConstantSample(NoiseModel):
     def prepare(self, P, realisation, seed, period):
         P = P.copy()
         P[self.target_index] += self.draws(realisation, seed)
-        return P, None
+        return P, {}
 
     def max_offset(self) -> float:
         return self.truncate * self.sigma
@@ -140,6 +151,7 @@ class PerCycle(NoiseModel):
 
     sigma: float = 0.03
     truncate: float = 3.0
+    engine_kind = "piecewise"
 
     def __post_init__(self):
         super().__post_init__()
@@ -156,7 +168,7 @@ class PerCycle(NoiseModel):
         pert = solvers.PiecewiseNormal(param=self.target_index, interval=period, start=0.0,
                                        sigma=np.full(P.shape[1], self.sigma), realisation=realisation,
                                        seed=seed, truncate=self.truncate, stream=rnd.STREAM_CYCLE)
-        return P, pert
+        return P, {"perturbation": pert}
 
     def max_offset(self) -> float:
         return self.truncate * self.sigma
@@ -168,7 +180,88 @@ class PerCycle(NoiseModel):
                             attrs={"long_name": f"perturbation of {self.target} on mesh cycle [kT, (k+1)T)"})
 
 
-NOISE_MODELS = {cls.__name__: cls for cls in (Deterministic, ConstantSample, PerCycle)}
+@dataclass(frozen=True)
+class WhiteNoise(NoiseModel):
+    r"""White noise on the target: ``target dt -> target dt + intensity dW``.
+
+    The SDE is ``dx = a dt + intensity (d a / d target) dW`` in the given
+    ``calculus`` (``"ito"`` or ``"stratonovich"``). For the stiffness target the
+    noise direction depends on x9 only and acts on velocities, so the
+    Ito-Stratonovich correction ``1/2 g' g`` vanishes; for the damping target
+    it does not (:meth:`correction_drift`). Default method ``srk``.
+    Use :meth:`matched` for the intensity that matches an OU reading.
+    """
+
+    intensity: float = 0.03
+    calculus: str = "ito"
+    default_method = "srk"
+    engine_kind = "white"
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not (np.isfinite(self.intensity) and self.intensity >= 0):
+            raise ValueError(f"intensity must be finite and >= 0; got {self.intensity}")
+        if self.calculus not in solvers.perturbations.CALCULI:
+            raise ValueError(f"calculus must be one of {solvers.perturbations.CALCULI}; got {self.calculus!r}")
+
+    @classmethod
+    def matched(cls, sigma: float, tau: float, **kwargs) -> "WhiteNoise":
+        """White noise with the spectral intensity of ``Coloured(sigma, tau)``: ``s = sigma sqrt(2 tau)``."""
+        _check_sigma(sigma, 1.0)
+        if not (np.isfinite(tau) and tau > 0):
+            raise ValueError(f"tau must be > 0; got {tau}")
+        return cls(intensity=float(sigma * np.sqrt(2.0 * tau)), **kwargs)
+
+    def max_offset(self) -> float:
+        """White noise has no pointwise value: no stiffness warning."""
+        return 0.0
+
+    def prepare(self, P, realisation, seed, period):
+        return P, {"noise": solvers.WhiteNoiseParam(param=self.target_index, sigma=np.full(P.shape[1], self.intensity),
+                                                    realisation=realisation, seed=seed, calculus=self.calculus)}
+
+    def correction_drift(self, model, params, x, t=0.0, eps=None):
+        r"""Ito-to-Stratonovich correction ``1/2 s^2 (d g / d x) g`` at states ``x`` (dim, n): (dim, n)."""
+        from .params import GearParams  # noqa: F401  (documented input type)
+
+        eps = params.eps if eps is None else eps
+        P = model.parameters(params, np.full(x.shape[1], eps))
+        q = model.constants(params)
+        g = model.system.evaluate_noise_direction(t, x, P, q, self.target_index)
+        return 0.5 * self.intensity**2 * model.system.evaluate_noise_direction(t, x, P, q, self.target_index, along=g)
+
+
+
+@dataclass(frozen=True)
+class Coloured(NoiseModel):
+    r"""Ornstein-Uhlenbeck perturbation: stationary ``N(0, sigma^2)``, correlation ``exp(-|lag| / tau)``.
+
+    Starts from the stationary law and is sampled from the exact transition
+    over each step (an augmented state of the kernel); the gear between steps
+    is integrated by RK4 with the perturbation interpolated linearly.
+    """
+
+    sigma: float = 0.03
+    tau: float = 17.95
+    default_method = "rk4"
+    engine_kind = "ou"
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check_sigma(self.sigma, 1.0)
+        if not (np.isfinite(self.tau) and self.tau > 0):
+            raise ValueError(f"tau must be > 0; got {self.tau}")
+
+    def prepare(self, P, realisation, seed, period):
+        return P, {"noise": solvers.OUParam(param=self.target_index, sigma=np.full(P.shape[1], self.sigma),
+                                            tau=self.tau, realisation=realisation, seed=seed)}
+
+    def max_offset(self) -> float:
+        """Four standard deviations: beyond, the OU value is reached with probability < 1e-4 per sample."""
+        return 4.0 * self.sigma
+
+
+NOISE_MODELS = {cls.__name__: cls for cls in (Deterministic, ConstantSample, PerCycle, WhiteNoise, Coloured)}
 
 
 def check_noise(noise) -> NoiseModel:

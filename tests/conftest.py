@@ -28,6 +28,26 @@ def _blowup_drift(t, tt, q, P, X, D, j):
     D[0, j] = P[0, j] * X[0, j] * X[0, j]
 
 
+@njit(inline="always")
+def _linear_drift(t, tt, q, P, X, D, j):
+    # x' = lam x + c; white noise on lam is geometric Brownian motion, on c (lam = -theta) Ornstein-Uhlenbeck
+    D[0, j] = P[0, j] * X[0, j] + P[1, j]
+
+
+@njit(inline="always")
+def _linear_direction(t, tt, q, P, X, G, j, k):
+    G[0, j] = X[0, j] if k == 0 else 1.0
+
+
+@njit(inline="always")
+def _linear_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    out[0, j] = V[0, j] if k == 0 else 0.0
+
+
+LINEAR = System(name="test-linear", state_names=("x",), param_names=("lam", "c"), constant_names=(),
+                drift=_linear_drift, time_terms=_no_time_terms, noise_direction=_linear_direction,
+                noise_direction_jvp=_linear_direction_jvp)
+
 OSCILLATOR = System(name="test-oscillator", state_names=("x1", "x2", "y"), param_names=("w",),
                     constant_names=(), drift=_oscillator_drift, time_terms=_no_time_terms)
 BLOWUP = System(name="test-blowup", state_names=("x",), param_names=("p",), constant_names=(),
@@ -38,6 +58,11 @@ def oscillator_exact(t, w):
     """Exact state (3, len(w)) of OSCILLATOR from x0 = (1, 0, 1)."""
     t = np.asarray(t)[..., None]
     return np.stack([np.cos(w * t), -w * np.sin(w * t), np.exp(np.sin(t)) * np.ones_like(w)], axis=-2)
+
+
+@pytest.fixture
+def linear():
+    return LINEAR
 
 
 @pytest.fixture
