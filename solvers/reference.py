@@ -52,3 +52,153 @@ def solve_ivp_path(system: System, x0, params, constants, t_span, *, t_eval=None
         kwargs.setdefault("jac", scipy_jac(system, params, constants))
     return solve_ivp(rhs, t_span, np.asarray(x0, dtype=float), method=method, t_eval=t_eval,
                      rtol=rtol, atol=atol, **kwargs)
+
+
+# --- SDE reference solvers (sdeint, torchsde) on the same compiled system -------------------------
+
+from functools import lru_cache  # noqa: E402
+
+from numba import njit  # noqa: E402
+
+
+@lru_cache(maxsize=None)
+def batch_functions(system: System):
+    """Compiled batch evaluators ``drift_batch(t, q, P, X, D)`` and ``direction_batch(t, q, P, X, G, k)``.
+
+    They loop the system's own column functions over all paths in one call, so
+    a reference solver pays one Python call per step, not per path.
+    """
+    drift, time_terms, direction = system.drift, system.time_terms, system.noise_direction
+
+    @njit
+    def drift_batch(t, q, P, X, D):
+        tt = time_terms(t, q)
+        for j in range(X.shape[1]):
+            drift(t, tt, q, P, X, D, j)
+
+    @njit
+    def direction_batch(t, q, P, X, G, k):
+        tt = time_terms(t, q)
+        for j in range(X.shape[1]):
+            direction(t, tt, q, P, X, G, j, k)
+
+    return drift_batch, direction_batch
+
+
+def sdeint_path(system: System, x0, params, constants, *, param: int, sigma: float, tspan,
+                method: str = "itoEuler", dW=None, generator=None):
+    """One path of ``dx = a dt + sigma (d a / d P[param]) dW`` (Ito) through sdeint.
+
+    ``method`` is ``"itoEuler"`` or ``"itoSRI2"``; ``dW`` (len(tspan) - 1, 1) feeds
+    given increments. Returns the states (len(tspan), dim).
+    """
+    import sdeint
+
+    drift_batch, direction_batch = batch_functions(system)
+    P = np.ascontiguousarray(np.asarray(params, dtype=float).reshape(-1, 1))
+    q = tuple(float(c) for c in constants)
+    X = np.empty((system.dim, 1))
+    D = np.empty((system.dim, 1))
+
+    def f(y, t):
+        X[:, 0] = y
+        drift_batch(float(t), q, P, X, D)
+        return D[:, 0].copy()
+
+    def G(y, t):
+        X[:, 0] = y
+        direction_batch(float(t), q, P, X, D, param)
+        return sigma * D.copy()
+
+    solver = {"itoEuler": sdeint.itoEuler, "itoSRI2": sdeint.itoSRI2}[method]
+    return solver(f, G, np.asarray(x0, dtype=float), np.asarray(tspan, dtype=float), dW=dW, generator=generator)
+
+
+def torchsde_paths(system: System, x0, params, constants, *, param: int, sigma: float, ts, dt: float,
+                   method: str = "euler", increments=None, sde_type: str = "ito", seed: int | None = None):
+    """Paths (len(ts), n_paths, dim) of the same SDE through torchsde (float64, scalar noise).
+
+    ``x0`` (dim, n_paths), ``params`` (n_params, n_paths). ``increments`` (n_steps, n_paths)
+    on the grid ``0, dt, 2 dt, ...`` feeds given Wiener increments; otherwise torchsde
+    draws its own (``BrownianInterval``).
+    """
+    import torch
+    import torchsde
+
+    drift_batch, direction_batch = batch_functions(system)
+    P = np.ascontiguousarray(np.asarray(params, dtype=float))
+    q = tuple(float(c) for c in constants)
+    n = P.shape[1]
+
+    class SDE(torch.nn.Module):
+        noise_type = "scalar"
+
+        def __init__(self):
+            super().__init__()
+            self.sde_type = sde_type
+
+        def f(self, t, y):
+            X = np.ascontiguousarray(y.detach().numpy().T)
+            D = np.empty_like(X)
+            drift_batch(float(t), q, P, X, D)
+            return torch.from_numpy(D.T.copy())
+
+        def g(self, t, y):
+            X = np.ascontiguousarray(y.detach().numpy().T)
+            G = np.empty_like(X)
+            direction_batch(float(t), q, P, X, G, param)
+            return torch.from_numpy(sigma * G.T.copy()).unsqueeze(-1)
+
+    y0 = torch.tensor(np.asarray(x0, dtype=float).T.copy(), dtype=torch.float64)
+    ts_t = torch.tensor(np.asarray(ts, dtype=float), dtype=torch.float64)
+    if increments is None:
+        if seed is not None:
+            torch.manual_seed(seed)
+        bm = torchsde.BrownianInterval(t0=float(ts[0]), t1=float(ts[-1]), size=(n, 1), dtype=torch.float64,
+                                       levy_area_approximation="space-time" if method == "srk" else "none")
+    else:
+        bm = GivenBrownian(np.asarray(increments, dtype=float), dt, float(ts[0]))
+    with torch.no_grad():
+        out = torchsde.sdeint(SDE(), y0, ts_t, bm=bm, method=method, dt=dt)
+    return out.numpy()
+
+
+def _given_brownian_class():
+    from torchsde._brownian import BaseBrownian
+
+    class _Given(BaseBrownian):
+        """A Brownian motion on a uniform grid from given increments (n_steps, n_paths)."""
+
+        def __init__(self, increments, dt, t0):
+            import torch
+
+            self._W = torch.from_numpy(np.vstack([np.zeros((1, increments.shape[1])),
+                                                  np.cumsum(increments, axis=0)]))[..., None]
+            self._dt, self._t0 = dt, t0
+
+        def _index(self, t):
+            k = (float(t) - self._t0) / self._dt
+            i = int(round(k))
+            if abs(k - i) > 1e-6:
+                raise ValueError(f"time {float(t)} is off the increments' grid")
+            return i
+
+        def __call__(self, ta, tb=None, return_U=False, return_A=False):
+            if tb is None:
+                return self._W[self._index(ta)]
+            return self._W[self._index(tb)] - self._W[self._index(ta)]
+
+        def __repr__(self):
+            return f"GivenBrownian(steps={self._W.shape[0] - 1}, dt={self._dt})"
+
+        dtype = property(lambda self: self._W.dtype)
+        device = property(lambda self: self._W.device)
+        shape = property(lambda self: self._W.shape[1:])
+        levy_area_approximation = property(lambda self: "none")
+
+    return _Given
+
+
+def GivenBrownian(increments, dt, t0=0.0):
+    """A torchsde Brownian motion that replays given increments on the grid ``t0 + k dt``."""
+    return _given_brownian_class()(increments, dt, t0)
