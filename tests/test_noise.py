@@ -105,4 +105,88 @@ def test_negative_stiffness_is_allowed_but_warned():
     with pytest.warns(NegativeStiffnessWarning, match="eps \\+ epsD reaches"):
         ds = sg.bifurcation(PARAMS, [0.98], transient=5, record=4, noise=PerCycle(0.05), realisations=2)
     assert ds.sizes["realisation"] == 2
-    assert Deterministic().prepare(np.ones((4, 2)), np.arange(2), 0, T)[1] is None
+    assert Deterministic().prepare(np.ones((4, 2)), np.arange(2), 0, T)[1] == {}
+
+
+# --- white and coloured readings on the gear ---------------------------------------------------
+
+from stochgear.noise import Coloured, WhiteNoise  # noqa: E402
+
+
+def finite_difference_direction(model, params, t, x, k, eps):
+    P = model.parameters(params, [eps])
+    q = model.constants(params)
+    d = 1e-6
+    Pp, Pm = P.copy(), P.copy()
+    Pp[k] += d
+    Pm[k] -= d
+    return (model.system.evaluate_drift(t, x, Pp, q) - model.system.evaluate_drift(t, x, Pm, q)) / (2 * d)
+
+
+@pytest.mark.parametrize("model", [HELICAL, sg.SPUR])
+@pytest.mark.parametrize("k", range(4))
+def test_noise_directions_are_the_parameter_derivatives_of_the_drift(model, k):
+    rng = np.random.default_rng(k)
+    x = rng.normal(0, 0.5, (model.system.dim, 1))
+    x[model.response] = 1.4
+    P = model.parameters(PARAMS, [0.4])
+    q = model.constants(PARAMS)
+    g = model.system.evaluate_noise_direction(2.1, x, P, q, k)
+    np.testing.assert_allclose(g, finite_difference_direction(model, PARAMS, 2.1, x, k, 0.4), atol=1e-8)
+    v = rng.normal(size=x.shape)
+    h = 1e-6
+    fd = (model.system.evaluate_noise_direction(2.1, x + h * v, P, q, k)
+          - model.system.evaluate_noise_direction(2.1, x - h * v, P, q, k)) / (2 * h)
+    np.testing.assert_allclose(model.system.evaluate_noise_direction(2.1, x, P, q, k, along=v), fd, atol=1e-7)
+
+
+def test_ito_stratonovich_correction_zero_for_stiffness_nonzero_for_damping():
+    rng = np.random.default_rng(0)
+    x = rng.normal(0, 0.5, (10, 50))
+    x[8] = rng.uniform(-2, 2, 50)
+    zero = WhiteNoise(0.1, target="eps").correction_drift(HELICAL, PARAMS, x, t=1.3)
+    assert np.all(zero == 0.0)
+    damping = WhiteNoise(0.1, target="z55").correction_drift(HELICAL, PARAMS, x)
+    # 1/2 s^2 (d/dx10 of -2 x10) (-2 x10) = 2 s^2 x10 on x10', nothing elsewhere
+    np.testing.assert_allclose(damping[9], 2 * 0.1**2 * x[9], rtol=1e-14)
+    assert np.all(damping[:9] == 0.0)
+
+
+def test_calculi_agree_where_the_correction_vanishes():
+    kw = dict(transient=20, record=10, realisations=3, seed=2)
+    ito = sg.bifurcation(PARAMS, [0.3], noise=WhiteNoise(0.05), **kw)
+    strat = sg.bifurcation(PARAMS, [0.3], noise=WhiteNoise(0.05, calculus="stratonovich"), **kw)
+    np.testing.assert_array_equal(ito.poincare.values, strat.poincare.values)
+    ito_d = sg.bifurcation(PARAMS, [0.3], noise=WhiteNoise(0.05, target="z55"), **kw)
+    strat_d = sg.bifurcation(PARAMS, [0.3], noise=WhiteNoise(0.05, target="z55", calculus="stratonovich"), **kw)
+    assert np.abs(ito_d.poincare.values - strat_d.poincare.values).max() > 1e-8
+
+
+def test_euler_maruyama_refused_beyond_its_stability_limit():
+    with pytest.raises(ValueError, match=r"beyond the stability limit of 'em' .* use at least 13\d\d"):
+        sg.bifurcation(PARAMS, [0.2], noise=WhiteNoise(0.03), method="em")
+    ds = sg.bifurcation(PARAMS, [0.2], noise=WhiteNoise(0.03), method="em", steps_per_period=1400,
+                        transient=5, record=3)
+    assert np.all(ds.status.values == 0)
+
+
+def test_white_and_coloured_readings_run_and_record_their_inputs():
+    for noise in (WhiteNoise(0.02), Coloured(0.03, tau=5.0), WhiteNoise.matched(0.03, 5.0)):
+        ds = sg.bifurcation(PARAMS, [0.2, 0.5], transient=30, record=10, noise=noise, realisations=4, seed=1)
+        assert ds.poincare.shape == (2, 4, 10) and np.all(ds.status.values == 0)
+        manifest = json.loads(ds.attrs["manifest"])["inputs"]
+        assert manifest["noise"]["model"] == type(noise).__name__
+        assert manifest["method"] == ("srk" if isinstance(noise, WhiteNoise) else "rk4")
+    assert WhiteNoise.matched(0.03, 5.0).intensity == pytest.approx(0.03 * np.sqrt(10.0))
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda: Coloured(0.03, tau=0.0), "tau must be > 0"),
+    (lambda: WhiteNoise(-0.1), "intensity must be finite and >= 0"),
+    (lambda: WhiteNoise(0.1, calculus="weird"), "calculus must be one of"),
+    (lambda: sg.bifurcation(PARAMS, [0.2], noise=WhiteNoise(0.1), method="dopri5"), "does not integrate 'white'"),
+    (lambda: sg.bifurcation(PARAMS, [0.2], noise=Coloured(0.1, 2.0), method="srk"), "does not integrate 'ou'"),
+])
+def test_bad_sde_input_is_refused(make, match):
+    with pytest.raises(ValueError, match=match):
+        make()
