@@ -11,7 +11,15 @@ Measures, in one process:
 3. the reference: scipy.integrate.solve_ivp RK45 (rtol 1e-6, atol 1e-9; the
    drift is the same compiled function) on a few eps over the same 700 periods,
    extrapolated linearly to 401 eps;
-and prints the ratios.
+and prints the ratios. Then the SDE part:
+4. the gear SDE with white noise on eps (intensity 0.03), 1000 paths x 50 mesh periods
+   x 256 steps: Euler-Maruyama and the default srk, in million path-steps/s, beside
+   torchsde (euler, batch, BrownianInterval; a shorter run, extrapolated) and sdeint
+   (itoEuler, per path, extrapolated), all on the same compiled drift;
+5. end to end, a white-noise bifurcation diagram (41 eps x 8 realisations x 250
+   periods) with srk at 256 steps per period against Euler-Maruyama at its stable
+   step, with the accuracy of each stated as the largest x9 error after 20 periods
+   on nested Brownian paths against srk at 4096 steps per period.
 """
 import argparse
 import time
@@ -21,7 +29,9 @@ import numpy as np
 
 import solvers
 import stochgear as sg
+from solvers import random as rnd
 from stochgear.models import HELICAL
+from stochgear.noise import WhiteNoise
 
 
 def best_of(repeats, fn):
@@ -83,6 +93,76 @@ def main():
     print(f"ratio diagram solve_ivp / stochgear cold: {base_diagram / cold:.0f}x")
     print(f"ratio kernel rate / solve_ivp rate: {rate / base_rate:.0f}x; kernel goal >= 60 M path-steps/s: "
           f"{'met' if rate >= 60 else 'not met'}")
+    sde_benchmark(params, quick=args.quick, repeats=repeats)
+
+
+def sde_benchmark(params, *, quick: bool, repeats: int):
+    T = params.period
+    q = HELICAL.constants(params)
+    n, periods, spp = (200, 5, 256) if quick else (1000, 50, 256)
+    x0 = np.tile(HELICAL.equilibrium(params)[:, None], (1, n))
+    P = HELICAL.parameters(params, np.full(n, 0.3))
+    noise = solvers.WhiteNoiseParam(param=0, sigma=np.full(n, 0.03), realisation=np.arange(n), seed=1)
+    work = n * periods * spp
+    print(f"\nSDE: white noise on eps, {n} paths x {periods} periods x {spp} steps = {work / 1e6:.1f} M path-steps")
+    rates = {}
+    for method in ("em", "srk"):
+        run = lambda: solvers.solve(HELICAL.system, x0, P, q, t_span=(0.0, periods * T), method=method,  # noqa: E731
+                                    dt=T / spp, noise=noise)
+        run()
+        best, _ = best_of(repeats, run)
+        rates[method] = work / best / 1e6
+        print(f"{method}: {rates[method]:.1f} M path-steps/s"
+              + (" (at 256 steps/period Euler-Maruyama is unstable for this model; speed only)" if method == "em" else ""))
+    try:
+        from solvers.reference import sdeint_path, torchsde_paths
+    except ImportError:
+        print("torchsde / sdeint not installed: no reference timings")
+        return
+    t_periods = 1 if quick else 2
+    t0 = time.perf_counter()
+    torchsde_paths(HELICAL.system, x0, P, q, param=0, sigma=0.03, ts=np.array([0.0, t_periods * T]), dt=T / spp,
+                   method="euler", seed=0)
+    torch_rate = n * t_periods * spp / (time.perf_counter() - t0) / 1e6
+    t0 = time.perf_counter()
+    sdeint_path(HELICAL.system, x0[:, 0], P[:, 0], q, param=0, sigma=0.03, tspan=np.arange(spp + 1) * T / spp,
+                method="itoEuler", generator=np.random.default_rng(0))
+    sdeint_rate = spp / (time.perf_counter() - t0) / 1e6
+    print(f"torchsde euler (batch of {n}, {t_periods} periods, extrapolated): {torch_rate:.3f} M path-steps/s "
+          f"-> em is {rates['em'] / torch_rate:.0f}x faster (goal >= 50x)")
+    print(f"sdeint itoEuler (one path, 1 period, extrapolated): {sdeint_rate:.4f} M path-steps/s "
+          f"-> em is {rates['em'] / sdeint_rate:.0f}x faster (goal >= 500x)")
+    print(f"goals: em >= 100 M path-steps/s: {'met' if rates['em'] >= 100 else 'not met'}; "
+          f"srk >= 50: {'met' if rates['srk'] >= 50 else 'not met'}")
+
+    # accuracy on nested Brownian paths: x9 after 20 periods against srk at 4096 steps per period
+    m, acc_periods, fine = 50, (5 if quick else 20), 4096
+    xa = np.tile(HELICAL.equilibrium(params)[:, None], (1, m))
+    Pa = HELICAL.parameters(params, np.full(m, 0.2))
+    dW = rnd.wiener_increments(np.uint64(3), np.arange(m), acc_periods * fine, T / fine)
+
+    def nested(method, steps):
+        inc = dW.reshape(-1, fine // steps, m).sum(axis=1)
+        nz = solvers.WhiteNoiseParam(param=0, sigma=np.full(m, 0.03), realisation=np.arange(m), seed=3, increments=inc)
+        return solvers.solve(HELICAL.system, xa, Pa, q, t_span=(0.0, acc_periods * T), method=method, dt=T / steps,
+                             noise=nz).final_state[8]
+
+    ref = nested("srk", fine)
+    em_steps = 2048  # the smallest power of two above Euler-Maruyama's stability limit (1347) for this model
+    err = {"srk": np.abs(nested("srk", 256) - ref).max(), "em": np.abs(nested("em", em_steps) - ref).max()}
+    eps = np.linspace(0.0, 1.0, 41)
+    kw = dict(transient=200 if not quick else 20, record=50 if not quick else 10, realisations=8, seed=1,
+              noise=WhiteNoise(0.03))
+    cost = {}
+    for method, steps in (("srk", 256), ("em", em_steps)):
+        sg.bifurcation(params, eps[:2], steps_per_period=steps, method=method, **dict(kw, transient=1, record=2))
+        t0 = time.perf_counter()
+        sg.bifurcation(params, eps, steps_per_period=steps, method=method, **kw)
+        cost[method] = time.perf_counter() - t0
+    print(f"white-noise diagram ({eps.size} eps x 8 realisations x {kw['transient'] + kw['record']} periods): "
+          f"srk at 256 steps/period {cost['srk']:.2f} s (x9 error {err['srk']:.1e}); "
+          f"em at {em_steps} {cost['em']:.2f} s (x9 error {err['em']:.1e}); "
+          f"srk is {cost['em'] / cost['srk']:.1f}x cheaper and {err['em'] / err['srk']:.1f}x more accurate")
 
 
 if __name__ == "__main__":
