@@ -145,7 +145,7 @@ def _fill_normals(Z, seed, real, a, m, stream, block):
 
 @lru_cache(maxsize=None)
 def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE_NONE, scheme: str = "em",
-                       stratonovich: bool = False):
+                       stratonovich: bool = False, target: int = 0):
     """Fixed-step kernel: explicit RK ``tableau`` for the ODE readings (and between piecewise redraws),
     an SDE scheme for white noise on one parameter, or RK with an exactly sampled OU parameter."""
     drift = system.drift
@@ -160,6 +160,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
     NOISE = noise_kind
     SCHEME = SCHEME_CODES[scheme]
     ITO = 0.0 if stratonovich else 1.0  # Milstein term (dW^2 - ITO h) / 2
+    NZ = target  # the perturbed parameter row, a compile-time constant so the direction's branches fold
 
     @njit(parallel=True, fastmath=FASTMATH)
     def kernel(X0, P, q, t0, h, n_steps, chunk,
@@ -298,10 +299,10 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                 if NOISE == NOISE_WHITE and SCHEME != 3:
                     # single-stage schemes: X += h a + s b dW (+ Milstein / Heun corrections)
                     for j in range(m):
-                        direction(t, tt, q, Pc, X, G, j, nz_param)
+                        direction(t, tt, q, Pc, X, G, j, NZ)
                     if SCHEME == 1:
                         for j in range(m):
-                            direction_jvp(t, tt, q, Pc, X, G, G2, j, nz_param)
+                            direction_jvp(t, tt, q, Pc, X, G, G2, j, NZ)
                     if SCHEME == 2:  # stochastic Heun (Stratonovich): trapezoidal predictor-corrector
                         for k in range(DIM):
                             for j in range(m):
@@ -311,7 +312,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                         K1 = K[1]
                         for j in range(m):
                             drift(t1, tt1, q, Pc, Y, K1, j)
-                            direction(t1, tt1, q, Pc, Y, G2, j, nz_param)
+                            direction(t1, tt1, q, Pc, Y, G2, j, NZ)
                         for k in range(DIM):
                             for j in range(m):
                                 X[k, j] += (0.5 * h * (K0[k, j] + K1[k, j])
@@ -357,8 +358,8 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                         t1 = t + h
                         tt1 = time_terms(t1, q)
                         for j in range(m):
-                            direction(t1, tt1, q, Pc, X, G, j, nz_param)
-                            direction_jvp(t1, tt1, q, Pc, X, G, G2, j, nz_param)
+                            direction(t1, tt1, q, Pc, X, G, j, NZ)
+                            direction_jvp(t1, tt1, q, Pc, X, G, G2, j, NZ)
                         for k in range(DIM):
                             for j in range(m):
                                 sg = nz_sigma[a + j]
@@ -666,7 +667,8 @@ def solve(
                                     {"none": NOISE_NONE, "piecewise": NOISE_NONE, "white": NOISE_WHITE,
                                      "ou": NOISE_OU}[kind],
                                     method if kind == "white" else "em",
-                                    kind == "white" and noise.calculus == "stratonovich")
+                                    kind == "white" and noise.calculus == "stratonovich",
+                                    int(noise.param) if noise is not None else 0)
         pw_steps, pw_offset = 1, 0
         if perturbation is not None:
             pw_steps = int(round(perturbation.interval / dt))

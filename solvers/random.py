@@ -47,7 +47,7 @@ def _mulhilo(a, b):
     return hi, a * b
 
 
-@njit
+@njit(inline="always")
 def philox_block(c0, c1, c2, c3, k0, k1):
     """Philox4x64 with 10 rounds: four uint64 words for counter ``(c0..c3)`` and key ``(k0, k1)``."""
     c0 = uint64(c0)
@@ -80,7 +80,7 @@ def box_muller(w0, w1):
     return r * math.cos(phi), r * math.sin(phi)
 
 
-@njit
+@njit(inline="always")
 def normal_quad(seed, realisation, stream, draw, attempt):
     """Four standard normals from the block ``(draw, realisation, stream, attempt)``."""
     w0, w1, w2, w3 = philox_block(draw, realisation, stream, attempt, seed, SALT)
