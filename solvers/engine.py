@@ -1,8 +1,11 @@
-"""The compiled batch engine: explicit Runge-Kutta kernels with in-kernel recording.
+"""The compiled batch engine: Runge-Kutta and SDE kernels with in-kernel recording.
 
-``solve`` composes a :class:`~solvers.system.System`, a method (a Butcher
-tableau) and the recorders into a numba kernel, compiled once per
-(system, method) and cached for the process. The kernel owns the time loop
+``solve`` composes a :class:`~solvers.system.System`, a method
+(:mod:`solvers.schemes`), the noise (a piecewise redraw, white noise or an OU
+parameter, :mod:`solvers.perturbations`) and the recorders into a numba
+kernel, compiled once per combination and cached for the process. Random
+numbers are drawn inside the kernel from counter-based streams
+(:mod:`solvers.random`). The kernel owns the time loop
 and the recording; Python only splits the paths into batches (for progress)
 and assembles the result.
 
@@ -577,11 +580,14 @@ def solve(
     constants : tuple of float
         Shared constants (``system.constant_names``).
     t_span : (t0, t1)
-    method : {"rk4", "dopri5"}
-        ``rk4``: classic fixed step ``dt`` (``t1 - t0`` must be a whole number
-        of steps). ``dopri5``: Dormand-Prince 5(4), per-path step control with
-        error norm ``sqrt(mean((e_k / (atol + rtol max(|x_k|, |x_k_new|)))^2)) <= 1``,
-        first step ``dt`` (or ``(t1 - t0) / 1000``); steps land on every sample time.
+    method : str
+        One of :data:`solvers.METHOD_TABLE` (what each integrates is declared
+        there and checked). ``rk4``: classic fixed step ``dt`` (``t1 - t0`` must
+        be a whole number of steps); ``em``, ``milstein``, ``heun``, ``srk``: fixed-step
+        SDE schemes for ``noise=WhiteNoiseParam``. ``dopri5``: Dormand-Prince 5(4),
+        per-path step control with error norm
+        ``sqrt(mean((e_k / (atol + rtol max(|x_k|, |x_k_new|)))^2)) <= 1``, first step
+        ``dt`` (or ``(t1 - t0) / 1000``); steps land on every sample time and edge.
     samples : sequence of Samples
     maxima : Maxima or None
     perturbation : PiecewiseNormal or None
