@@ -72,6 +72,7 @@ class NoiseModel:
         return {"model": type(self).__name__, **asdict(self)}
 
     def prepare(self, P: np.ndarray, realisation: np.ndarray, seed: int, period: float):
+        """``(P_new, engine keywords)`` for the paths; see the module docstring."""
         raise NotImplementedError
 
     def max_offset(self) -> float:
@@ -221,15 +222,16 @@ class WhiteNoise(NoiseModel):
                                                     realisation=realisation, seed=seed, calculus=self.calculus)}
 
     def correction_drift(self, model, params, x, t=0.0, eps=None):
-        r"""Ito-to-Stratonovich correction ``1/2 s^2 (d g / d x) g`` at states ``x`` (dim, n): (dim, n)."""
-        from .params import GearParams  # noqa: F401  (documented input type)
+        r"""Ito-to-Stratonovich correction ``1/2 s^2 (d g / d x) g`` at states ``x`` (dim, n): (dim, n).
 
+        ``model`` a :class:`~stochgear.models.GearModel`, ``params`` a :class:`~stochgear.GearParams`
+        (its ``eps`` unless ``eps`` is given).
+        """
         eps = params.eps if eps is None else eps
         P = model.parameters(params, np.full(x.shape[1], eps))
         q = model.constants(params)
         g = model.system.evaluate_noise_direction(t, x, P, q, self.target_index)
         return 0.5 * self.intensity**2 * model.system.evaluate_noise_direction(t, x, P, q, self.target_index, along=g)
-
 
 
 @dataclass(frozen=True)
