@@ -178,6 +178,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
         M = mx_val.shape[0]
         tol = 1e-9 * h
         sqrt_h = math.sqrt(h)
+        given = nz_dW.shape[0] > 0  # Wiener increments supplied instead of drawn
         for ci in prange(n_chunks):
             a = ci * chunk
             e = min(n, a + chunk)
@@ -284,7 +285,6 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                             Xp[k, j] = X[k, j]
                             Fp[k, j] = K0[k, j]
                 # random numbers of this step: four steps per Philox block
-                given = nz_dW.shape[0] > 0
                 if NOISE != NOISE_NONE:
                     if it % 4 == 0 and not given:
                         _fill_normals(Z, nz_seed, nz_real, a, m,

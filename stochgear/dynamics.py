@@ -13,13 +13,13 @@ import numpy as np
 import xarray as xr
 
 import solvers
+from solvers.random import check_seed
 
 from .manifest import make_manifest
 from .models import GearModel, get_model
-from .noise import ConstantSample, check_noise, warn_if_stiffness_can_turn_negative
+from .noise import check_noise, warn_if_stiffness_can_turn_negative
 from .params import GearParams, check_eps
 from .periodicity import classify_many
-from solvers.random import check_seed
 
 INITIAL_MODES = ("fixed", "continue-up", "continue-down")
 
@@ -104,8 +104,7 @@ def _check_noise_inputs(noise, realisations, seed, eps):
     noise = check_noise(noise)
     realisations = _check_int(realisations, "realisations", 1)
     seed = check_seed(seed)
-    offsets = noise.draws(np.arange(realisations), seed) if isinstance(noise, ConstantSample) else None
-    warn_if_stiffness_can_turn_negative(noise, eps, offsets)
+    warn_if_stiffness_can_turn_negative(noise, eps, np.arange(realisations), seed)
     return noise, realisations, seed
 
 

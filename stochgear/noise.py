@@ -18,7 +18,9 @@ given the per-path parameters ``P`` (n_params, n_paths) and each path's
 realisation index, return ``(P_new, engine)`` where ``P_new`` holds any
 per-realisation constant offsets and ``engine`` is a dict of keywords for
 :func:`solvers.solve` (``{}``, ``{"perturbation": PiecewiseNormal(...)}`` or
-``{"noise": WhiteNoiseParam(...) / OUParam(...)}``). Set ``default_method``.
+``{"noise": WhiteNoiseParam(...) / OUParam(...)}``). Set ``default_method`` and
+``engine_kind``, and return the extreme offsets from ``offset_range`` (for the
+negative-stiffness warning).
 
 Matching rule between readings (used by :meth:`WhiteNoise.matched`): an OU
 perturbation with variance ``sigma^2`` and correlation time ``tau`` has the
@@ -75,9 +77,9 @@ class NoiseModel:
         """``(P_new, engine keywords)`` for the paths; see the module docstring."""
         raise NotImplementedError
 
-    def max_offset(self) -> float:
-        """Largest |epsD| the model can draw (for the stiffness warning)."""
-        return 0.0
+    def offset_range(self, realisation: np.ndarray, seed: int) -> np.ndarray:
+        """The extreme values of epsD a run can meet (for the stiffness warning); array of offsets."""
+        return np.zeros(1)
 
     def inspect(self, realisation: np.ndarray, seed: int, n_cycles: int):
         """The drawn values as an ``xarray.DataArray`` for the result, or ``None``."""
@@ -131,8 +133,9 @@ class ConstantSample(NoiseModel):
         P[self.target_index] += self.draws(realisation, seed)
         return P, {}
 
-    def max_offset(self) -> float:
-        return self.truncate * self.sigma
+    def offset_range(self, realisation, seed):
+        """The drawn values themselves."""
+        return self.draws(realisation, seed)
 
     def inspect(self, realisation, seed, n_cycles):
         import xarray as xr
@@ -171,8 +174,9 @@ class PerCycle(NoiseModel):
                                        seed=seed, truncate=self.truncate, stream=rnd.STREAM_CYCLE)
         return P, {"perturbation": pert}
 
-    def max_offset(self) -> float:
-        return self.truncate * self.sigma
+    def offset_range(self, realisation, seed):
+        """The truncation band ``+-truncate sigma``."""
+        return np.array([-1.0, 1.0]) * self.truncate * self.sigma
 
     def inspect(self, realisation, seed, n_cycles):
         import xarray as xr
@@ -213,9 +217,9 @@ class WhiteNoise(NoiseModel):
             raise ValueError(f"tau must be > 0; got {tau}")
         return cls(intensity=float(sigma * np.sqrt(2.0 * tau)), **kwargs)
 
-    def max_offset(self) -> float:
+    def offset_range(self, realisation, seed):
         """White noise has no pointwise value: no stiffness warning."""
-        return 0.0
+        return np.zeros(1)
 
     def prepare(self, P, realisation, seed, period):
         return P, {"noise": solvers.WhiteNoiseParam(param=self.target_index, sigma=np.full(P.shape[1], self.intensity),
@@ -258,9 +262,9 @@ class Coloured(NoiseModel):
         return P, {"noise": solvers.OUParam(param=self.target_index, sigma=np.full(P.shape[1], self.sigma),
                                             tau=self.tau, realisation=realisation, seed=seed)}
 
-    def max_offset(self) -> float:
+    def offset_range(self, realisation, seed):
         """Four standard deviations: beyond, the OU value is reached with probability < 1e-4 per sample."""
-        return 4.0 * self.sigma
+        return np.array([-4.0, 4.0]) * self.sigma
 
 
 NOISE_MODELS = {cls.__name__: cls for cls in (Deterministic, ConstantSample, PerCycle, WhiteNoise, Coloured)}
@@ -275,15 +279,13 @@ def check_noise(noise) -> NoiseModel:
     return noise
 
 
-def warn_if_stiffness_can_turn_negative(noise: NoiseModel, eps: np.ndarray, offsets=None) -> None:
+def warn_if_stiffness_can_turn_negative(noise: NoiseModel, eps: np.ndarray, realisation: np.ndarray,
+                                        seed: int) -> None:
     """Warn when ``eps + epsD`` can leave [0, 1] (allowed, but the mesh stiffness then changes sign)."""
     if noise.target != "eps" or not noise.is_random:
         return
-    if offsets is not None:
-        total = np.asarray(eps)[:, None] + np.asarray(offsets)[None, :]
-        worst = float(np.abs(total).max())
-    else:
-        worst = float(np.abs(np.asarray(eps)).max() + noise.max_offset())
+    total = np.asarray(eps)[:, None] + noise.offset_range(realisation, seed)[None, :]
+    worst = float(np.abs(total).max())
     if worst > 1.0:
         warnings.warn(f"{type(noise).__name__}: eps + epsD reaches {worst:.3f} > 1 on some realisation; "
                       f"the mesh stiffness 1 - (eps + epsD) cos(w t) turns negative there",
