@@ -30,8 +30,8 @@ import numpy as np
 from numba import njit, prange
 
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
-from .random import STREAM_OU, STREAM_WIENER, normal_quad, truncated_normal
-from .recorders import Maxima, Samples
+from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
+from .recorders import Maxima, Samples, Tangent
 from .system import System
 from .tableau import Tableau
 
@@ -64,6 +64,8 @@ class Solution:
     status : ndarray (n_paths,) int8
     steps : ndarray (n_paths,) int64
         Accepted steps per path.
+    tangent_log : ndarray (count, vectors, n_paths) or None
+        With a :class:`Tangent` recorder: ``log R_ii`` of each recorded interval.
     """
 
     samples: list
@@ -74,6 +76,7 @@ class Solution:
     final_state: np.ndarray
     status: np.ndarray
     steps: np.ndarray
+    tangent_log: np.ndarray | None = None
 
 
 @njit(inline="always")
@@ -122,6 +125,7 @@ def _check_state(X, j, dim, bound):
 
 
 NOISE_NONE, NOISE_WHITE, NOISE_OU = 0, 1, 2
+LANES = 128  # paths per chunk of the fixed-step kernel, at most
 SCHEME_CODES = {"em": 0, "milstein": 1, "heun": 2, "srk": 3}
 
 
@@ -135,22 +139,75 @@ def _no_direction_jvp(t, tt, q, P, X, V, out, j, k):
     pass
 
 
+def _tangent_function(system: System):
+    """``tangent(t, tt, q, P, X, V, out, j, Jb)``: ``out[:, j] = J V[:, j]``, by the system's own
+    ``tangent`` or, without one, through its ``jacobian`` written into the scratch ``Jb`` (dim, dim, lanes)."""
+    if system.tangent is not None:
+        fn = system.tangent
+
+        @njit(inline="always")
+        def tangent(t, tt, q, P, X, V, out, j, Jb):
+            fn(t, tt, q, P, X, V, out, j)
+
+        return tangent
+    if system.jacobian is None:
+        return None
+    jac = system.jacobian
+    dim = system.dim
+
+    @njit(inline="always")
+    def tangent_by_jacobian(t, tt, q, P, X, V, out, j, Jb):
+        jac(t, tt, q, P, X, Jb, j)
+        for r in range(dim):
+            acc = 0.0
+            for c in range(dim):
+                acc += Jb[r, c, j] * V[c, j]
+            out[r, j] = acc
+
+    return tangent_by_jacobian
+
+
 @njit(inline="always")
-def _fill_normals(Z, seed, real, a, m, stream, block):
-    """Z[0:4, j] = four standard normals of block ``block`` for the realisation of path ``a + j``."""
-    for j in range(m):
-        z0, z1, z2, z3 = normal_quad(seed, real[a + j], stream, block, 0)
-        Z[0, j] = z0
-        Z[1, j] = z1
-        Z[2, j] = z2
-        Z[3, j] = z3
+def _no_tangent(t, tt, q, P, X, V, out, j, Jb):
+    pass
+
+
+@njit(inline="always")
+def _orthonormalise(V, nv, dim, m, dot, logs):
+    """Modified Gram-Schmidt on the vectors ``V[i, :, j]``, ``i < nv``, of each lane ``j < m``:
+    ``logs[i, j] = log R_ii`` and ``V`` becomes ``Q``."""
+    for i in range(nv):
+        Vi = V[i]
+        for l in range(i):
+            Vl = V[l]
+            for j in range(m):
+                dot[j] = 0.0
+            for k in range(dim):
+                for j in range(m):
+                    dot[j] += Vi[k, j] * Vl[k, j]
+            for k in range(dim):
+                for j in range(m):
+                    Vi[k, j] -= dot[j] * Vl[k, j]
+        for j in range(m):
+            dot[j] = 0.0
+        for k in range(dim):
+            for j in range(m):
+                dot[j] += Vi[k, j] * Vi[k, j]
+        for j in range(m):
+            nrm = math.sqrt(dot[j])
+            logs[i, j] = math.log(nrm)
+            dot[j] = 1.0 / nrm if nrm > 0.0 else 0.0
+        for k in range(dim):
+            for j in range(m):
+                Vi[k, j] *= dot[j]
 
 
 @lru_cache(maxsize=None)
 def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE_NONE, scheme: str = "em",
-                       stratonovich: bool = False, target: int = 0):
+                       stratonovich: bool = False, target: int = 0, tangent_vectors: int = 0):
     """Fixed-step kernel: explicit RK ``tableau`` for the ODE readings (and between piecewise redraws),
-    an SDE scheme for white noise on one parameter, or RK with an exactly sampled OU parameter."""
+    an SDE scheme for white noise on one parameter, or RK with an exactly sampled OU parameter;
+    with ``tangent_vectors > 0``, that many tangent vectors integrated by the same scheme's linearisation."""
     drift = system.drift
     time_terms = system.time_terms
     direction = system.noise_direction or _no_direction
@@ -164,6 +221,10 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
     SCHEME = SCHEME_CODES[scheme]
     ITO = 0.0 if stratonovich else 1.0  # Milstein term (dW^2 - ITO h) / 2
     NZ = target  # the perturbed parameter row, a compile-time constant so the direction's branches fold
+    NV = tangent_vectors
+    NV1 = max(NV, 1)  # array extents must be compile-time constants (see LANES)
+    tangent = (_tangent_function(system) or _no_tangent) if NV > 0 else _no_tangent
+    JB = 0 if NV == 0 or system.tangent is not None else DIM  # Jacobian scratch only without a tangent
 
     @njit(parallel=True, fastmath=FASTMATH)
     def kernel(X0, P, q, t0, h, n_steps, chunk,
@@ -171,11 +232,13 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                mx_coord, mx_start, mx_val, mx_time, mx_cnt,
                pw_param, pw_steps, pw_offset, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
                nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW,
+               tg_V0, tg_interval, tg_skip, tg_L,
                bound, check_every, status, X_end):
         n = X0.shape[1]
         n_chunks = (n + chunk - 1) // chunk
         r = ch_start.shape[0]
         M = mx_val.shape[0]
+        n_tg = tg_L.shape[0]
         tol = 1e-9 * h
         sqrt_h = math.sqrt(h)
         given = nz_dW.shape[0] > 0  # Wiener increments supplied instead of drawn
@@ -183,22 +246,41 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
             a = ci * chunk
             e = min(n, a + chunk)
             m = e - a
-            X = X0[:, a:e].copy()
-            Pc = P[:, a:e].copy()
-            K = np.empty((S, DIM, m))
-            Y = np.empty((DIM, m))
-            Xp = np.empty((DIM, m))
-            Fp = np.empty((DIM, m))
-            G = np.empty((DIM, m))
-            G2 = np.empty((DIM, m))
-            Z = np.empty((4, m))
-            dW = np.empty(m)
+            # LANES-wide rows: a compile-time row stride lets the compiler vectorise the drift over j
+            X = np.empty((DIM, LANES))
+            X[:, :m] = X0[:, a:e]
+            Pc = np.empty((P.shape[0], LANES))
+            Pc[:, :m] = P[:, a:e]
+            K = np.empty((S, DIM, LANES))
+            Y = np.empty((DIM, LANES))
+            Xp = np.empty((DIM, LANES))
+            Fp = np.empty((DIM, LANES))
+            G = np.empty((DIM, LANES))
+            G2 = np.empty((DIM, LANES))
+            Z = np.empty((4, LANES))
+            Cw = np.empty((4, LANES), np.uint64)  # Philox lanes
+            sgc = nz_sigma[a:e].copy()
+            sdW = np.empty(m)
+            mil = np.empty(m)
             eta = np.empty(m)
             eta_next = np.empty(m)
             xc_prev = np.empty(m)
             fc_prev = np.empty(m)
             st = np.zeros(m, np.int8)
             kc = np.zeros(r, np.int64)
+            # tangent vectors V[i] (dim, lanes), their stage slopes VK[s, i], stage points W[i]
+            V = np.empty((NV1, DIM, LANES))
+            VK = np.empty((S, NV1, DIM, LANES))
+            W = np.empty((NV1, DIM, LANES))
+            GV = np.empty((NV1, DIM, LANES))
+            GG = np.empty((DIM, LANES))
+            Jb = np.empty((JB, JB, LANES))
+            dot = np.empty(LANES)
+            logs = np.empty((NV1, LANES))
+            for i in range(NV):
+                for k in range(DIM):
+                    for j in range(m):
+                        V[i, k, j] = tg_V0[k, i]
             pbase = Pc[max(pw_param, 0)].copy()
             nbase = Pc[max(nz_param, 0)].copy()
             if pw_param >= 0:
@@ -206,7 +288,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                     Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
                         pw_seed, pw_real[a + j], pw_stream, pw_offset // pw_steps, pw_truncate)
             if NOISE == NOISE_OU:  # stationary start
-                _fill_normals(Z, nz_seed, nz_real, a, m, STREAM_OU, 0)
+                normal_quads(Z, Cw, nz_seed, nz_real, a, m, STREAM_OU, 0)
                 for j in range(m):
                     eta[j] = nz_sigma[a + j] * Z[0, j]
                     Pc[nz_param, j] = nbase[j] + eta[j]
@@ -216,6 +298,19 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                 K0 = K[0]
                 for j in range(m):
                     drift(t, tt, q, Pc, X, K0, j)
+                if NV > 0:
+                    if it > 0 and it % tg_interval == 0:  # QR step; record log R_ii after the skipped intervals
+                        _orthonormalise(V, NV, DIM, m, dot, logs)
+                        row = it // tg_interval - 1 - tg_skip
+                        if 0 <= row < n_tg:
+                            for i in range(NV):
+                                for j in range(m):
+                                    tg_L[row, i, a + j] = logs[i, j]
+                    for i in range(NV):
+                        Vi = V[i]
+                        Oi = VK[0, i]
+                        for j in range(m):
+                            tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
                 # samples due in (t - h, t]
                 for c in range(r):
                     while kc[c] < ch_count[c]:
@@ -273,6 +368,11 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                             pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
                     for j in range(m):
                         drift(t, tt, q, Pc, X, K0, j)
+                    for i in range(NV):
+                        Vi = V[i]
+                        Oi = VK[0, i]
+                        for j in range(m):
+                            tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
                 # keep the step's start when a sample falls strictly inside it
                 need = False
                 for c in range(r):
@@ -287,15 +387,15 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                 # random numbers of this step: four steps per Philox block
                 if NOISE != NOISE_NONE:
                     if it % 4 == 0 and not given:
-                        _fill_normals(Z, nz_seed, nz_real, a, m,
-                                      STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU, 1 + it // 4)
+                        normal_quads(Z, Cw, nz_seed, nz_real, a, m,
+                                     STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU, 1 + it // 4)
                     zi = it % 4
-                    if NOISE == NOISE_WHITE and given:
+                    if NOISE == NOISE_WHITE:
+                        # sdW = s dW and mil = s^2 (dW^2 - ITO h) / 2, the step's diffusion weights
                         for j in range(m):
-                            dW[j] = nz_dW[it, a + j]
-                    elif NOISE == NOISE_WHITE:
-                        for j in range(m):
-                            dW[j] = sqrt_h * Z[zi, j]
+                            dw = nz_dW[it, a + j] if given else sqrt_h * Z[zi, j]
+                            sdW[j] = sgc[j] * dw
+                            mil[j] = 0.5 * (sdW[j] * sdW[j] - ITO * h * sgc[j] * sgc[j])
                     else:  # exact OU transition over the step
                         for j in range(m):
                             eta_next[j] = nz_rho * eta[j] + nz_sigma[a + j] * math.sqrt(1.0 - nz_rho * nz_rho) * Z[zi, j]
@@ -306,28 +406,71 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                     if SCHEME == 1:
                         for j in range(m):
                             direction_jvp(t, tt, q, Pc, X, G, G2, j, NZ)
+                    for i in range(NV):  # the direction's derivative along each tangent vector, at the old X
+                        Vi = V[i]
+                        GVi = GV[i]
+                        for j in range(m):
+                            direction_jvp(t, tt, q, Pc, X, Vi, GVi, j, NZ)
                     if SCHEME == 2:  # stochastic Heun (Stratonovich): trapezoidal predictor-corrector
                         for k in range(DIM):
                             for j in range(m):
-                                Y[k, j] = X[k, j] + h * K0[k, j] + nz_sigma[a + j] * G[k, j] * dW[j]
+                                Y[k, j] = X[k, j] + h * K0[k, j] + G[k, j] * sdW[j]
                         t1 = t + h
                         tt1 = time_terms(t1, q)
                         K1 = K[1]
                         for j in range(m):
                             drift(t1, tt1, q, Pc, Y, K1, j)
                             direction(t1, tt1, q, Pc, Y, G2, j, NZ)
+                        for i in range(NV):  # linearised predictor and corrector
+                            Vi = V[i]
+                            Wi = W[i]
+                            GVi = GV[i]
+                            VK0i = VK[0, i]
+                            VK1i = VK[1, i]
+                            for k in range(DIM):
+                                for j in range(m):
+                                    Wi[k, j] = Vi[k, j] + h * VK0i[k, j] + GVi[k, j] * sdW[j]
+                            for j in range(m):
+                                tangent(t1, tt1, q, Pc, Y, Wi, VK1i, j, Jb)
+                            for j in range(m):
+                                direction_jvp(t1, tt1, q, Pc, Y, Wi, GG, j, NZ)
+                            for k in range(DIM):
+                                for j in range(m):
+                                    GVi[k, j] += GG[k, j]
                         for k in range(DIM):
                             for j in range(m):
                                 X[k, j] += (0.5 * h * (K0[k, j] + K1[k, j])
-                                            + 0.5 * nz_sigma[a + j] * (G[k, j] + G2[k, j]) * dW[j])
+                                            + 0.5 * (G[k, j] + G2[k, j]) * sdW[j])
+                        for i in range(NV):
+                            Vi = V[i]
+                            GVi = GV[i]
+                            VK0i = VK[0, i]
+                            VK1i = VK[1, i]
+                            for k in range(DIM):
+                                for j in range(m):
+                                    Vi[k, j] += 0.5 * h * (VK0i[k, j] + VK1i[k, j]) + 0.5 * GVi[k, j] * sdW[j]
                     else:
-                        for k in range(DIM):
-                            for j in range(m):
-                                sg = nz_sigma[a + j]
-                                inc = h * K0[k, j] + sg * G[k, j] * dW[j]
+                        for i in range(NV):
+                            Vi = V[i]
+                            GVi = GV[i]
+                            VK0i = VK[0, i]
+                            if SCHEME == 1:  # Milstein's term linearised: g'(g' v) (the curvature of g dropped)
+                                for j in range(m):
+                                    direction_jvp(t, tt, q, Pc, X, GVi, GG, j, NZ)
+                            for k in range(DIM):
                                 if SCHEME == 1:
-                                    inc += 0.5 * sg * sg * G2[k, j] * (dW[j] * dW[j] - ITO * h)
-                                X[k, j] += inc
+                                    for j in range(m):
+                                        Vi[k, j] += h * VK0i[k, j] + GVi[k, j] * sdW[j] + GG[k, j] * mil[j]
+                                else:
+                                    for j in range(m):
+                                        Vi[k, j] += h * VK0i[k, j] + GVi[k, j] * sdW[j]
+                        for k in range(DIM):
+                            if SCHEME == 1:
+                                for j in range(m):
+                                    X[k, j] += h * K0[k, j] + G[k, j] * sdW[j] + G2[k, j] * mil[j]
+                            else:
+                                for j in range(m):
+                                    X[k, j] += h * K0[k, j] + G[k, j] * sdW[j]
                 else:
                     # Runge-Kutta stages (the ODE readings, the OU reading, and the drift part of srk)
                     for s in range(1, S):
@@ -344,15 +487,46 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                         if NOISE == NOISE_OU:  # the OU value interpolated linearly inside the step
                             for j in range(m):
                                 Pc[nz_param, j] = nbase[j] + eta[j] + C[s] * (eta_next[j] - eta[j])
+                        for i in range(NV):  # the same stage for the variational equation dv/dt = J v
+                            Vi = V[i]
+                            Wi = W[i]
+                            for k in range(DIM):
+                                for j in range(m):
+                                    Wi[k, j] = Vi[k, j]
+                                for l in range(s):
+                                    cf = h * A[s, l]
+                                    if cf != 0.0:
+                                        for j in range(m):
+                                            Wi[k, j] += cf * VK[l, i, k, j]
                         Ks = K[s]
-                        for j in range(m):
-                            drift(ts, tts, q, Pc, Y, Ks, j)
+                        if NV == 1:  # one pass: the state's and the tangent's slope share their loads
+                            W0 = W[0]
+                            O0 = VK[s, 0]
+                            for j in range(m):
+                                drift(ts, tts, q, Pc, Y, Ks, j)
+                                tangent(ts, tts, q, Pc, Y, W0, O0, j, Jb)
+                        else:
+                            for j in range(m):
+                                drift(ts, tts, q, Pc, Y, Ks, j)
+                            for i in range(NV):
+                                Wi = W[i]
+                                Oi = VK[s, i]
+                                for j in range(m):
+                                    tangent(ts, tts, q, Pc, Y, Wi, Oi, j, Jb)
                     for k in range(DIM):
                         for l in range(S):
                             cf = h * B[l]
                             if cf != 0.0:
                                 for j in range(m):
                                     X[k, j] += cf * K[l, k, j]
+                    for i in range(NV):
+                        Vi = V[i]
+                        for k in range(DIM):
+                            for l in range(S):
+                                cf = h * B[l]
+                                if cf != 0.0:
+                                    for j in range(m):
+                                        Vi[k, j] += cf * VK[l, i, k, j]
                     if NOISE == NOISE_OU:
                         for j in range(m):
                             eta[j] = eta_next[j]
@@ -362,12 +536,22 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                         tt1 = time_terms(t1, q)
                         for j in range(m):
                             direction(t1, tt1, q, Pc, X, G, j, NZ)
+                        for j in range(m):
                             direction_jvp(t1, tt1, q, Pc, X, G, G2, j, NZ)
+                        for i in range(NV):  # the substep linearised at the same point: g' v, g'(g' v)
+                            Vi = V[i]
+                            GVi = GV[i]
+                            for j in range(m):
+                                direction_jvp(t1, tt1, q, Pc, X, Vi, GVi, j, NZ)
+                            for j in range(m):
+                                direction_jvp(t1, tt1, q, Pc, X, GVi, GG, j, NZ)
+                            for k in range(DIM):
+                                for j in range(m):
+                                    Vi[k, j] += GVi[k, j] * sdW[j] + GG[k, j] * mil[j]
                         for k in range(DIM):
                             for j in range(m):
-                                sg = nz_sigma[a + j]
-                                X[k, j] += sg * G[k, j] * dW[j] + 0.5 * sg * sg * G2[k, j] * (dW[j] * dW[j] - ITO * h)
-            X_end[:, a:e] = X
+                                X[k, j] += G[k, j] * sdW[j] + G2[k, j] * mil[j]
+            X_end[:, a:e] = X[:, :m]
             status[a:e] = st
 
     return kernel
@@ -541,7 +725,7 @@ def _noise_args(noise, sl: slice, nb: int, dt: float) -> tuple:
             np.ascontiguousarray(np.asarray(noise.realisation, dtype=np.int64)[sl]), np.uint64(noise.seed), given)
 
 
-def chunk_size_for(n_paths: int, max_chunk: int = 256) -> int:
+def chunk_size_for(n_paths: int, max_chunk: int = LANES) -> int:
     """Chunk length that splits ``n_paths`` evenly over the threads, at most ``max_chunk``."""
     threads = numba.get_num_threads()
     groups = max(1, math.ceil(n_paths / (threads * max_chunk)))
@@ -561,6 +745,7 @@ def solve(
     maxima: Maxima | None = None,
     perturbation: PiecewiseNormal | None = None,
     noise: WhiteNoiseParam | OUParam | None = None,
+    tangent: Tangent | None = None,
     rtol: float = 1e-8,
     atol: float = 1e-10,
     max_steps: int = 50_000_000,
@@ -596,6 +781,10 @@ def solve(
         White noise on a parameter (methods ``srk``, ``milstein``, ``em``,
         ``heun``; see :mod:`solvers.schemes`) or an Ornstein-Uhlenbeck parameter
         (``rk4``). Samples must then lie on the step grid.
+    tangent : Tangent or None
+        Tangent vectors integrated with the state by the linearisation of the
+        same scheme (fixed-step methods; needs ``system.tangent`` or
+        ``system.jacobian``, and ``noise_direction_jvp`` under white noise).
     bound : float
         A path whose state leaves ``|x_k| <= bound`` is stopped and flagged.
     progress : callable(n_done_paths) or None
@@ -642,6 +831,31 @@ def solve(
             raise ValueError(f"perturbation.start must be <= t0={t0}; got {perturbation.start}")
 
     dim, n = x0.shape
+    NV = 0 if tangent is None else int(tangent.vectors)
+    tg_V0 = np.zeros((dim, 1))
+    tg_interval, tg_skip = 1, 0
+    if tangent is not None:
+        if method not in FIXED_STEP_METHODS:
+            raise ValueError(f"tangent needs a fixed-step method {FIXED_STEP_METHODS}; got {method!r}")
+        if system.tangent is None and system.jacobian is None:
+            raise ValueError(f"tangent needs system.tangent or system.jacobian; system {system.name!r} has neither")
+        if kind == "white" and system.noise_direction_jvp is None:
+            raise ValueError("tangent under white noise needs system.noise_direction_jvp "
+                             f"(the diffusion's derivative); system {system.name!r} does not define it")
+        tg_V0 = tangent.initial_vectors(dim)
+        if dt is None:
+            raise ValueError("tangent needs dt")
+        tg_interval = int(round(tangent.interval / dt))
+        skip = (tangent.start - t0) / tangent.interval
+        tg_skip = int(round(skip))
+        total = int(round((t1 - t0) / dt)) // max(tg_interval, 1)
+        if tg_interval < 1 or abs(tg_interval * dt - tangent.interval) > 1e-9 * tangent.interval:
+            raise ValueError(f"Tangent.interval must be a whole number of steps dt={dt}; got {tangent.interval}")
+        if tg_skip < 0 or abs(skip - tg_skip) > 1e-6:
+            raise ValueError(f"Tangent.start - t0 must be a whole number >= 0 of intervals {tangent.interval}; "
+                             f"got start {tangent.start}")
+        if tg_skip + tangent.count > total:
+            raise ValueError(f"Tangent records {tangent.count} intervals after {tg_skip}, but t_span holds {total}")
     counts = np.array([smp.count for smp in samples], dtype=np.int64)
     offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64) if len(samples) else counts
     ch_start = np.array([smp.start for smp in samples], dtype=float)
@@ -656,6 +870,7 @@ def solve(
     status = np.zeros(n, dtype=np.int8)
     X_end = np.empty_like(x0)
     steps = np.zeros(n, dtype=np.int64)
+    tangent_log = np.full((tangent.count, NV, n), np.nan) if tangent is not None else None
 
     if method in FIXED_STEP_METHODS:
         if dt is None or not (np.isfinite(dt) and dt > 0):
@@ -674,7 +889,7 @@ def solve(
                                      "ou": NOISE_OU}[kind],
                                     method if kind == "white" else "em",
                                     kind == "white" and noise.calculus == "stratonovich",
-                                    int(noise.param) if noise is not None else 0)
+                                    int(noise.param) if noise is not None else 0, NV)
         pw_steps, pw_offset = 1, 0
         if perturbation is not None:
             pw_steps = int(round(perturbation.interval / dt))
@@ -696,6 +911,8 @@ def solve(
         sl = slice(a, e)
         nb = e - a
         chunk = chunk_size or chunk_size_for(nb)
+        if method in FIXED_STEP_METHODS:
+            chunk = min(chunk, LANES)
         # contiguous per-batch buffers, copied into the full outputs afterwards
         sub_S = np.full((S_out.shape[0], dim, nb), np.nan)
         sub_val = np.full((M, nb), np.nan)
@@ -703,6 +920,7 @@ def solve(
         sub_cnt = np.zeros(nb, dtype=np.int64)
         sub_status = np.zeros(nb, dtype=np.int8)
         sub_end = np.empty((dim, nb))
+        sub_tg = np.full((tangent.count if tangent is not None else 0, max(NV, 1), nb), np.nan)
         sub_x0 = np.ascontiguousarray(x0[:, sl])
         sub_p = np.ascontiguousarray(params[:, sl])
         rec = (ch_start, ch_interval, counts, offsets, sub_S,
@@ -711,7 +929,10 @@ def solve(
         if method in FIXED_STEP_METHODS:
             kernel(sub_x0, sub_p, constants, t0, dt, n_steps, chunk, *rec,
                    pw[0], pw_steps, pw_offset, *pw[3:], *_noise_args(noise, sl, nb, dt),
+                   tg_V0, tg_interval, tg_skip, sub_tg,
                    bound, 16, sub_status, sub_end)
+            if tangent is not None:
+                tangent_log[:, :, sl] = sub_tg
             steps[sl] = n_steps
         else:
             sub_steps = np.zeros(nb, dtype=np.int64)
@@ -732,6 +953,8 @@ def solve(
         S_out[:, :, bad] = np.nan
         mx_val[:, bad] = np.nan
         mx_time[:, bad] = np.nan
+        if tangent_log is not None:
+            tangent_log[:, :, bad] = np.nan
     sample_list = [S_out[o:o + c] for o, c in zip(offsets, counts)]
     return Solution(
         samples=sample_list,
@@ -742,4 +965,5 @@ def solve(
         final_state=X_end,
         status=status,
         steps=steps,
+        tangent_log=tangent_log,
     )

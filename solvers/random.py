@@ -7,7 +7,15 @@ run, how they are chunked, or on the thread count.
 
 ``philox_block(c0, c1, c2, c3, k0, k1)`` returns the four 64-bit words that
 ``numpy.random.Philox(counter=c - 1, key=k).random_raw(4)`` returns (numpy
-increments its counter before each block).
+increments its counter before each block); ``philox_lanes`` computes the same
+for a batch of counters with the lanes innermost, so that the compiler
+vectorises it.
+
+Normals come from a 256-layer ziggurat (Marsaglia & Tsang) laid out on the
+64-bit word as numpy's ``Generator.standard_normal`` lays it out: layer from
+the low 8 bits, sign from bit 8, a 52-bit magnitude from bits 9-60. One word
+gives one normal in about 98.8 % of cases; the rest take the wedge or tail test,
+with their extra words from an auxiliary counter range (see ``_ziggurat_slow``).
 """
 from __future__ import annotations
 
@@ -24,6 +32,11 @@ MASK32 = np.uint64(0xFFFFFFFF)
 SHIFT32 = np.uint64(32)
 SHIFT11 = np.uint64(11)
 ONE = np.uint64(1)
+BYTE = np.uint64(0xFF)
+SHIFT8 = np.uint64(8)
+SHIFT9 = np.uint64(9)
+MASK52 = np.uint64(0x000FFFFFFFFFFFFF)
+AUX_SHIFT = np.uint64(40)
 SALT = np.uint64(0x53544F4348474541)  # the second key word
 TWO_POW_M53 = 1.0 / 9007199254740992.0
 
@@ -67,26 +80,163 @@ def philox_block(c0, c1, c2, c3, k0, k1):
 
 
 @njit(inline="always")
+def philox_lanes(C0, C1, C2, C3, m, k0, k1):
+    """``philox_block`` in place on the counters ``(C0[j], C1[j], C2[j], C3[j])``, ``j < m``."""
+    k0 = uint64(k0)
+    k1 = uint64(k1)
+    for r in range(10):
+        for j in range(m):
+            c0 = C0[j]
+            c1 = C1[j]
+            c2 = C2[j]
+            c3 = C3[j]
+            hi0, lo0 = _mulhilo(M0, c0)
+            hi1, lo1 = _mulhilo(M1, c2)
+            C0[j] = hi1 ^ c1 ^ k0
+            C1[j] = lo1
+            C2[j] = hi0 ^ c3 ^ k1
+            C3[j] = lo0
+        k0 = k0 + W0
+        k1 = k1 + W1
+
+
+@njit(inline="always")
 def uniform_open(word):
     """A uint64 word to a double in (0, 1]: ``((word >> 11) + 1) 2^-53``."""
     return ((word >> SHIFT11) + ONE) * TWO_POW_M53
 
 
+def _ziggurat_tables(layers: int = 256, r: float = 3.6541528853610087963519472518,
+                     area: float = 0.0049286732339746519):
+    """Layer edges of the normal ziggurat: ``x_0 = 0 < x_1 < ... < x_255 = r``, each layer of area ``area``.
+
+    ``x_{i-1} = f^{-1}(f(x_i) + area / x_i)`` downwards from ``r`` (``f(x) = exp(-x^2/2)``); layer 0 is
+    the base strip with the tail beyond ``r``, of width ``area / f(r)``. Returns
+    ``ki`` (accept the magnitude ``m`` of layer ``i`` at once when ``m < ki[i]``: ``2^52 x_{i-1} / x_i``),
+    ``wi`` (``x_i 2^-52``: the normal is ``m wi[i]``) and ``fi`` (``f(x_i)``).
+    """
+    x = np.zeros(layers)
+    x[-1] = r
+    for i in range(layers - 1, 1, -1):
+        x[i - 1] = math.sqrt(-2.0 * math.log(math.exp(-0.5 * x[i] ** 2) + area / x[i]))
+    f = np.exp(-0.5 * x * x)
+    scale = 2.0**52
+    ki = np.zeros(layers, np.uint64)
+    ki[1:] = np.round(x[:-1] / x[1:] * scale).astype(np.uint64)
+    ki[0] = np.uint64(round(r * f[-1] / area * scale))
+    wi = x / scale
+    wi[0] = area / f[-1] / scale
+    return ki, wi, f
+
+
+ZIG_R = 3.6541528853610087963519472518
+ZIG_INV_R = 1.0 / ZIG_R
+ZIG_KI, ZIG_WI, ZIG_FI = _ziggurat_tables(r=ZIG_R)
+
+
 @njit(inline="always")
-def box_muller(w0, w1):
-    """Two independent standard normals from two uint64 words."""
-    r = math.sqrt(-2.0 * math.log(uniform_open(w0)))
-    phi = 2.0 * math.pi * uniform_open(w1)
-    return r * math.cos(phi), r * math.sin(phi)
+def _ziggurat_fast(w):
+    """``(x, accepted)``: the ziggurat candidate of word ``w``, accepted when inside its layer's core."""
+    idx = w & BYTE
+    rabs = (w >> SHIFT9) & MASK52
+    x = rabs * ZIG_WI[idx]
+    if (w >> SHIFT8) & ONE:
+        x = -x
+    return x, rabs < ZIG_KI[idx]
+
+
+@njit(inline="always")
+def _aux_word(seed, realisation, stream, draw, base, n):
+    """Word ``n`` of the auxiliary sequence: word ``n % 4`` of block ``(draw, realisation, stream, base + n // 4)``."""
+    words = philox_block(draw, realisation, stream, base + uint64(n // 4), seed, SALT)
+    return words[n % 4]
+
+
+@njit
+def _ziggurat_slow(w, seed, realisation, stream, draw, attempt, lane):
+    """The normal of a word the fast test refused: the wedge or tail test, then fresh words.
+
+    Uniforms and fresh words come in order from the auxiliary blocks
+    ``(draw, realisation, stream, attempt + (lane + 1) 2^40 + k)``, ``k = 0, 1, ...``,
+    so the result is still a pure function of the block and the lane.
+    """
+    base = uint64(attempt) + (uint64(lane + 1) << AUX_SHIFT)
+    n = 0
+    while True:
+        idx = w & BYTE
+        rabs = (w >> SHIFT9) & MASK52
+        x = rabs * ZIG_WI[idx]
+        if (w >> SHIFT8) & ONE:
+            x = -x
+        if rabs < ZIG_KI[idx]:
+            return x
+        if idx == 0:  # the tail beyond r, by Marsaglia's exponential method
+            while True:
+                xx = -ZIG_INV_R * math.log(uniform_open(_aux_word(seed, realisation, stream, draw, base, n)))
+                yy = -math.log(uniform_open(_aux_word(seed, realisation, stream, draw, base, n + 1)))
+                n += 2
+                if yy + yy > xx * xx:
+                    return -(ZIG_R + xx) if (rabs >> SHIFT8) & ONE else ZIG_R + xx
+        u = 1.0 - uniform_open(_aux_word(seed, realisation, stream, draw, base, n))  # in [0, 1)
+        n += 1
+        if (ZIG_FI[idx - 1] - ZIG_FI[idx]) * u + ZIG_FI[idx] < math.exp(-0.5 * x * x):
+            return x
+        w = _aux_word(seed, realisation, stream, draw, base, n)
+        n += 1
+
+
+@njit(inline="always")
+def _ziggurat(w, seed, realisation, stream, draw, attempt, lane):
+    x, ok = _ziggurat_fast(w)
+    if ok:
+        return x
+    return _ziggurat_slow(w, seed, realisation, stream, draw, attempt, lane)
 
 
 @njit(inline="always")
 def normal_quad(seed, realisation, stream, draw, attempt):
-    """Four standard normals from the block ``(draw, realisation, stream, attempt)``."""
+    """Four standard normals from the block ``(draw, realisation, stream, attempt)``, one per word."""
     w0, w1, w2, w3 = philox_block(draw, realisation, stream, attempt, seed, SALT)
-    z0, z1 = box_muller(w0, w1)
-    z2, z3 = box_muller(w2, w3)
-    return z0, z1, z2, z3
+    return (_ziggurat(w0, seed, realisation, stream, draw, attempt, 0),
+            _ziggurat(w1, seed, realisation, stream, draw, attempt, 1),
+            _ziggurat(w2, seed, realisation, stream, draw, attempt, 2),
+            _ziggurat(w3, seed, realisation, stream, draw, attempt, 3))
+
+
+@njit(inline="always")
+def normal_quads(Z, C, seed, realisations, a, m, stream, draw):
+    """``Z[0:4, j] = normal_quad(seed, realisations[a + j], stream, draw, 0)`` for ``j < m``, vectorised.
+
+    ``C`` is uint64 scratch of shape ``(4, >= m)``. The Philox rounds and the ziggurat's fast test run
+    over all lanes; the rare refused words are redone one by one.
+    """
+    C0 = C[0]
+    C1 = C[1]
+    C2 = C[2]
+    C3 = C[3]
+    for j in range(m):
+        C0[j] = uint64(draw)
+        C1[j] = uint64(realisations[a + j])
+        C2[j] = uint64(stream)
+        C3[j] = uint64(0)
+    philox_lanes(C0, C1, C2, C3, m, seed, SALT)
+    refused = 0
+    for i in range(4):
+        Ci = C[i]
+        Zi = Z[i]
+        for j in range(m):
+            w = Ci[j]
+            idx = w & BYTE
+            rabs = (w >> SHIFT9) & MASK52
+            x = rabs * ZIG_WI[idx]
+            Zi[j] = -x if (w >> SHIFT8) & ONE else x
+            refused += rabs >= ZIG_KI[idx]
+    if refused:
+        for i in range(4):
+            for j in range(m):
+                w = C[i, j]
+                if ((w >> SHIFT9) & MASK52) >= ZIG_KI[w & BYTE]:
+                    Z[i, j] = _ziggurat_slow(w, seed, realisations[a + j], stream, draw, 0, i)
 
 
 @njit

@@ -60,3 +60,51 @@ class Maxima:
             raise ValueError(f"Maxima.start must be finite; got {self.start}")
         if int(self.max_count) != self.max_count or self.max_count < 1:
             raise ValueError(f"Maxima.max_count must be an integer >= 1; got {self.max_count}")
+
+
+@dataclass(frozen=True)
+class Tangent:
+    """Tangent vectors integrated with the state, for Lyapunov exponents.
+
+    ``vectors`` tangent vectors ``v_i`` follow the linearised dynamics
+    ``dv = J(t, x) v dt (+ s (dg/dx) v dW)`` with the same steps (and noise) as
+    the state. Every ``interval`` (from ``t0``) they are re-orthonormalised by
+    modified Gram-Schmidt (one vector: renormalised), which is the QR step
+    ``V = Q R``; the logs ``log R_ii`` of the intervals after ``start`` are
+    recorded, ``count`` of them: ``Solution.tangent_log`` (count, vectors, n_paths).
+    The exponents are their sums over the recorded time, ``count * interval``.
+
+    ``initial`` (dim, vectors) are the starting vectors, orthonormalised; by
+    default a fixed generic orthonormal set.
+    """
+
+    vectors: int
+    interval: float
+    start: float
+    count: int
+    initial: np.ndarray | None = None
+
+    def __post_init__(self):
+        if int(self.vectors) != self.vectors or self.vectors < 1:
+            raise ValueError(f"Tangent.vectors must be an integer >= 1; got {self.vectors}")
+        if not (np.isfinite(self.interval) and self.interval > 0):
+            raise ValueError(f"Tangent.interval must be > 0; got {self.interval}")
+        if not np.isfinite(self.start):
+            raise ValueError(f"Tangent.start must be finite; got {self.start}")
+        if int(self.count) != self.count or self.count < 1:
+            raise ValueError(f"Tangent.count must be an integer >= 1; got {self.count}")
+
+    def initial_vectors(self, dim: int) -> np.ndarray:
+        """Orthonormal starting vectors (dim, vectors)."""
+        if self.vectors > dim:
+            raise ValueError(f"Tangent.vectors must be <= dim={dim}; got {self.vectors}")
+        if self.initial is None:
+            v = np.random.default_rng(20261214).standard_normal((dim, self.vectors))
+        else:
+            v = np.asarray(self.initial, dtype=float)
+            if v.shape != (dim, self.vectors) or not np.all(np.isfinite(v)):
+                raise ValueError(f"Tangent.initial must be finite with shape ({dim}, {self.vectors}); got {v.shape}")
+        q, r = np.linalg.qr(v)
+        if np.min(np.abs(np.diag(r))) < 1e-12 * np.max(np.abs(np.diag(r))):
+            raise ValueError("Tangent.initial must have linearly independent columns")
+        return np.ascontiguousarray(q * np.sign(np.diag(r)))

@@ -14,6 +14,9 @@ numba functions that act on one column ``j`` of that layout:
 ``jacobian(t, tt, q, P, X, J, j)`` (optional)
     Writes ``J[a, b, j] = d a_a / d x_b`` at ``(t, X[:, j])``; ``J`` has shape
     ``(dim, dim, n_paths)``.
+``tangent(t, tt, q, P, X, V, out, j)`` (optional; Lyapunov exponents)
+    Writes ``out[:, j] = J V[:, j]``, the drift linearised along ``V``. Without
+    it the engine multiplies by the ``jacobian`` (slower for large ``dim``).
 ``noise_direction(t, tt, q, P, X, G, j, k)`` (optional; needed for white noise)
     Writes ``G[:, j] = d a / d P[k]``: the direction in which a perturbation of
     parameter ``k`` acts. White noise on parameter ``k`` with intensity ``s``
@@ -22,7 +25,7 @@ numba functions that act on one column ``j`` of that layout:
     Writes ``out[:, j] = (d/dx (d a / d P[k])) V[:, j]``, the derivative of that
     direction along ``V``; with ``V = G`` it is the Milstein term ``g' g / s^2``.
 
-All three must be ``numba.njit`` functions; the engine inlines them into its
+All must be ``numba.njit`` functions; the engine inlines them into its
 kernels. Constants are shared by every path of one call (so that time-only
 terms are computed once); parameters may differ per path (a swept parameter,
 a perturbed one).
@@ -59,6 +62,7 @@ class System:
     drift: Callable[..., Any]
     time_terms: Callable[..., Any]
     jacobian: Callable[..., Any] | None = None
+    tangent: Callable[..., Any] | None = None
     noise_direction: Callable[..., Any] | None = None
     noise_direction_jvp: Callable[..., Any] | None = None
 
@@ -111,6 +115,20 @@ class System:
                 fn(float(t), tt, constants, params, x, out, j, k)
             else:
                 fn(float(t), tt, constants, params, x, np.ascontiguousarray(along, dtype=float), out, j, k)
+        return out
+
+    def evaluate_tangent(self, t: float, x: np.ndarray, v: np.ndarray, params: np.ndarray,
+                         constants: tuple) -> np.ndarray:
+        """``J(t, x) v`` for a batch (dim, n), by ``tangent`` (or the Jacobian when absent). For tests."""
+        x = np.ascontiguousarray(x, dtype=float)
+        v = np.ascontiguousarray(v, dtype=float)
+        params = np.ascontiguousarray(params, dtype=float)
+        if self.tangent is None:
+            return np.einsum("abn,bn->an", self.evaluate_jacobian(t, x, params, constants), v)
+        out = np.zeros_like(x)
+        tt = self.time_terms(float(t), constants)
+        for j in range(x.shape[1]):
+            self.tangent(float(t), tt, constants, params, x, v, out, j)
         return out
 
     def evaluate_jacobian(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple) -> np.ndarray:

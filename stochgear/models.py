@@ -135,6 +135,30 @@ def helical_jacobian(t, tt, q, P, X, J, j):
 
 
 @njit(inline="always")
+def helical_tangent(t, tt, q, P, X, V, out, j):
+    """``out[:, j] = J(t, X[:, j]) V[:, j]``: the drift linearised along ``V`` (backlash slope 0 or 1)."""
+    tb = q[H_TANB]
+    rp = q[H_RP]
+    rg = q[H_RG]
+    v10 = V[9, j]
+    dkf = (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[8, j], q[H_B]) * V[8, j]
+    b2 = -2.0 * q[H_Z11] * V[1, j] - 2.0 * q[H_Z15] * v10 - q[H_K11] * V[0, j] - rp * dkf
+    b4 = -2.0 * q[H_Z22] * V[3, j] - 2.0 * q[H_Z25] * tb * v10 - q[H_K22] * V[2, j] - rp * tb * dkf
+    b6 = -2.0 * q[H_Z33] * V[5, j] + 2.0 * q[H_Z35] * v10 - q[H_K33] * V[4, j] + rg * dkf
+    b8 = -2.0 * q[H_Z44] * V[7, j] + 2.0 * q[H_Z45] * tb * v10 - q[H_K44] * V[6, j] - rg * tb * dkf
+    out[0, j] = V[1, j]
+    out[1, j] = b2
+    out[2, j] = V[3, j]
+    out[3, j] = b4
+    out[4, j] = V[5, j]
+    out[5, j] = b6
+    out[6, j] = V[7, j]
+    out[7, j] = b8
+    out[8, j] = v10
+    out[9, j] = b2 - b6 - 2.0 * P[P_Z55, j] * v10 - dkf
+
+
+@njit(inline="always")
 def helical_noise_direction(t, tt, q, P, X, G, j, k):
     """``G[:, j] = d a / d P[k]`` for the targets eps, FT, Fe, z55 (each enters the drift affinely)."""
     for r in range(10):
@@ -214,6 +238,13 @@ def spur_jacobian(t, tt, q, P, X, J, j):
     J[1, 1, j] = -2.0 * P[P_Z55, j]
 
 
+@njit(inline="always")
+def spur_tangent(t, tt, q, P, X, V, out, j):
+    out[0, j] = V[1, j]
+    out[1, j] = (-2.0 * P[P_Z55, j] * V[1, j]
+                 - (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], q[S_B]) * V[0, j])
+
+
 HELICAL_SYSTEM = System(
     name="helical-6dof",
     state_names=tuple(f"x{i}" for i in range(1, 11)),
@@ -222,6 +253,7 @@ HELICAL_SYSTEM = System(
     drift=helical_drift,
     time_terms=mesh_time_terms,
     jacobian=helical_jacobian,
+    tangent=helical_tangent,
     noise_direction=helical_noise_direction,
     noise_direction_jvp=helical_noise_direction_jvp,
 )
@@ -234,6 +266,7 @@ SPUR_SYSTEM = System(
     drift=spur_drift,
     time_terms=mesh_time_terms,
     jacobian=spur_jacobian,
+    tangent=spur_tangent,
     noise_direction=spur_noise_direction,
     noise_direction_jvp=spur_noise_direction_jvp,
 )

@@ -44,9 +44,39 @@ def _linear_direction_jvp(t, tt, q, P, X, V, out, j, k):
     out[0, j] = V[0, j] if k == 0 else 0.0
 
 
+@njit(inline="always")
+def _linear_jacobian(t, tt, q, P, X, J, j):
+    J[0, 0, j] = P[0, j]
+
+
+@njit(inline="always")
+def _lorenz_drift(t, tt, q, P, X, D, j):
+    x, y, z = X[0, j], X[1, j], X[2, j]
+    D[0, j] = P[0, j] * (y - x)
+    D[1, j] = x * (P[1, j] - z) - y
+    D[2, j] = x * y - P[2, j] * z
+
+
+@njit(inline="always")
+def _lorenz_jacobian(t, tt, q, P, X, J, j):
+    x, y, z = X[0, j], X[1, j], X[2, j]
+    J[0, 0, j] = -P[0, j]
+    J[0, 1, j] = P[0, j]
+    J[0, 2, j] = 0.0
+    J[1, 0, j] = P[1, j] - z
+    J[1, 1, j] = -1.0
+    J[1, 2, j] = -x
+    J[2, 0, j] = y
+    J[2, 1, j] = x
+    J[2, 2, j] = -P[2, j]
+
+
 LINEAR = System(name="test-linear", state_names=("x",), param_names=("lam", "c"), constant_names=(),
-                drift=_linear_drift, time_terms=_no_time_terms, noise_direction=_linear_direction,
-                noise_direction_jvp=_linear_direction_jvp)
+                drift=_linear_drift, time_terms=_no_time_terms, jacobian=_linear_jacobian,
+                noise_direction=_linear_direction, noise_direction_jvp=_linear_direction_jvp)
+# Lorenz (sigma, rho, beta per path), with a Jacobian and no tangent: the engine multiplies by J
+LORENZ = System(name="test-lorenz", state_names=("x", "y", "z"), param_names=("sigma", "rho", "beta"),
+                constant_names=(), drift=_lorenz_drift, time_terms=_no_time_terms, jacobian=_lorenz_jacobian)
 
 OSCILLATOR = System(name="test-oscillator", state_names=("x1", "x2", "y"), param_names=("w",),
                     constant_names=(), drift=_oscillator_drift, time_terms=_no_time_terms)

@@ -1,4 +1,5 @@
 """Counter-based streams: Philox against numpy, and the law of the draws."""
+import numba
 import numpy as np
 import pytest
 from scipy import stats
@@ -52,3 +53,61 @@ def test_check_seed():
     for bad in (-1, 2**64, 1.5, True):
         with pytest.raises(ValueError, match="seed must be an integer"):
             rnd.check_seed(bad)
+
+
+def _philox_counter_before(c):
+    """numpy's Philox counter whose next block is ``c`` (numpy increments first)."""
+    value = sum(int(v) << (64 * i) for i, v in enumerate(c)) - 1
+    return np.array([(value >> (64 * i)) & (2**64 - 1) for i in range(4)], dtype=np.uint64)
+
+
+def test_ziggurat_follows_numpys_standard_normal_on_the_same_word():
+    # numpy's Generator.standard_normal reads a word as we do (layer, sign, 52-bit magnitude); where the
+    # first word of a block is accepted at once, both give the same normal (our layer tables are
+    # computed here, so they agree to rounding, not bit for bit)
+    seed = np.uint64(11)
+    key = np.array([seed, rnd.SALT], dtype=np.uint64)
+    compared = 0
+    for draw in range(1, 3000):
+        counter = (draw, 6, rnd.STREAM_WIENER, 0)
+        w0 = rnd.philox_block(*counter, seed, rnd.SALT)[0]
+        x, accepted = rnd._ziggurat_fast(np.uint64(w0))
+        if not accepted:
+            continue
+        ref = np.random.Generator(np.random.Philox(counter=_philox_counter_before(counter), key=key)).standard_normal()
+        assert x == pytest.approx(ref, rel=1e-12, abs=1e-13)
+        compared += 1
+    assert compared > 2900
+
+
+@numba.njit
+def _lanes_and_scalars(seed, realisations, stream, draws):
+    m = realisations.shape[0]
+    Z = np.empty((4, m))
+    C = np.empty((4, m), np.uint64)
+    lanes = np.empty((draws, 4, m))
+    scalars = np.empty((draws, 4, m))
+    for d in range(draws):
+        rnd.normal_quads(Z, C, seed, realisations, 0, m, stream, d)
+        lanes[d] = Z
+        for j in range(m):
+            z = rnd.normal_quad(seed, realisations[j], stream, d, 0)
+            for i in range(4):
+                scalars[d, i, j] = z[i]
+    return lanes, scalars
+
+
+def test_vectorised_normals_equal_the_scalar_ones_and_have_the_normal_law():
+    lanes, scalars = _lanes_and_scalars(np.uint64(5), np.arange(1000), rnd.STREAM_WIENER, 1000)
+    assert np.array_equal(lanes, scalars)  # refused words (about 1.2 %) included
+    z = lanes.ravel()  # 4 million normals
+    n = z.size
+    assert stats.kstest(z, "norm").pvalue > 1e-3
+    assert abs(z.mean()) < 5 / np.sqrt(n)
+    assert abs(z.var() - 1.0) < 5 * np.sqrt(2.0 / n)
+    assert abs(stats.kurtosis(z)) < 5 * np.sqrt(24.0 / n)
+    # the tail beyond the last layer, r = 3.654, and a band inside it, at the binomial rate
+    for lo, hi in ((rnd.ZIG_R, np.inf), (2.5, rnd.ZIG_R)):
+        p = 2 * (stats.norm.sf(lo) - stats.norm.sf(hi))
+        frac = np.mean((np.abs(z) > lo) & (np.abs(z) <= hi))
+        assert abs(frac - p) < 5 * np.sqrt(p * (1 - p) / n)
