@@ -5,7 +5,9 @@ engine of the ``solvers`` package; results are ``xarray.Dataset`` objects.
 """
 from importlib import metadata as _metadata
 
+from .chaos import zero_one_test
 from .dynamics import bifurcation, hysteresis, simulate
+from .lyapunov import lyapunov, two_trajectory_lle
 from .models import HELICAL, SPUR, GearModel, get_model
 from .params import GearParams
 from .periodicity import classify
@@ -16,4 +18,4 @@ except _metadata.PackageNotFoundError:  # running from a source tree
     __version__ = "0+unknown"
 
 __all__ = ["GearParams", "GearModel", "HELICAL", "SPUR", "get_model", "simulate", "bifurcation", "hysteresis", "classify",
-           "__version__"]
+           "lyapunov", "two_trajectory_lle", "zero_one_test", "__version__"]

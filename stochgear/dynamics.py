@@ -96,7 +96,7 @@ def _run_paths(model, params, eps_paths, real, x0_paths, run, progress=None) -> 
     return solvers.solve(model.system, x0_paths, P, model.constants(params), t_span=(0.0, run["t_end"]),
                          method=run["method"], dt=params.period / run["steps_per_period"], samples=run["samples"],
                          maxima=run["maxima"], rtol=run["rtol"], atol=run["atol"], bound=run["bound"],
-                         progress=progress, **engine)
+                         tangent=run.get("tangent"), progress=progress, **engine)
 
 
 def _check_noise_inputs(noise, realisations, seed, eps):
@@ -239,7 +239,7 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
                 noise=None, realisations: int = 1, seed: int = 0,
                 model="helical", phase: float = 0.0, max_maxima: int | None = None,
                 tol: float = 1e-4, rtol: float = 1e-9, atol: float = 1e-11, bound: float = 1e6,
-                progress: bool = False) -> xr.Dataset:
+                lyapunov: bool = False, progress: bool = False) -> xr.Dataset:
     """Bifurcation diagram over ``eps``: Poincare samples, local maxima and periodicity.
 
     Parameters
@@ -277,6 +277,10 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
         dimension is trimmed to the most found.
     tol : float
         Periodicity tolerance (see :mod:`stochgear.periodicity`).
+    lyapunov : bool
+        Also the largest Lyapunov exponent over the recorded periods, from a
+        tangent vector integrated with each path (as :func:`stochgear.lyapunov`
+        computes it; fixed-step methods).
 
     Returns
     -------
@@ -286,13 +290,15 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
         ``maxima``/``maxima_time`` (eps, realisation, peak), NaN-padded;
         ``periodicity`` (label) and ``period`` (eps, realisation); ``status``;
         ``final_state`` (eps, realisation, state); ``noise_draws`` when the model
-        draws; attribute ``manifest``.
+        draws; with ``lyapunov``, ``lle``, ``lle_stderr`` (eps, realisation) and
+        ``lle_mean``, ``lle_ci_low``, ``lle_ci_high`` (eps); attribute ``manifest``.
     """
     if initial not in INITIAL_MODES:
         raise ValueError(f"initial must be one of {INITIAL_MODES}; got {initial!r}")
     setup = _diagram_setup(params, eps, transient=transient, record=record, steps_per_period=steps_per_period,
                            method=method, x0=x0, noise=noise, realisations=realisations, seed=seed, model=model,
-                           phase=phase, max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound)
+                           phase=phase, max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound,
+                           lyapunov=lyapunov)
     if initial == "fixed":
         bar, update = _progress_bar(progress, setup["eps"].size * setup["R"], "bifurcation")
         sol = _integrate(setup["model"], params, setup["eps"], setup["x0"], progress=update, **setup["run"])
@@ -321,7 +327,7 @@ def hysteresis(params: GearParams, eps, *, progress: bool = False, **kwargs) -> 
 
 def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=256, method=None, x0=None,
                    noise=None, realisations=1, seed=0, model="helical", phase=0.0, max_maxima=None, tol=1e-4,
-                   rtol=1e-9, atol=1e-11, bound=1e6):
+                   rtol=1e-9, atol=1e-11, bound=1e6, lyapunov=False):
     """Validate the diagram inputs and build the recorders (no integration)."""
     noise, R, seed = _check_noise_inputs(noise, realisations, seed, eps)
     model, eps, steps_per_period, method = _common_checks(params, eps, steps_per_period, method, model, noise)
@@ -336,13 +342,18 @@ def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=2
     T = params.period
     samples = [solvers.Samples((transient + phase) * T, T, record)]
     maxima = solvers.Maxima(model.response, transient * T, max_count=max_maxima)
+    if not isinstance(lyapunov, bool):
+        raise ValueError(f"lyapunov must be True or False; got {lyapunov!r}")
+    if lyapunov and solvers.METHOD_TABLE[method].adaptive:
+        raise ValueError(f"lyapunov=True needs a fixed-step method; got {method!r}")
+    tangent = solvers.Tangent(vectors=1, interval=T, start=transient * T, count=record) if lyapunov else None
     run = dict(noise=noise, realisations=R, seed=seed, t_end=(transient + record) * T,
                steps_per_period=steps_per_period, method=method, samples=samples, maxima=maxima,
-               rtol=rtol, atol=atol, bound=bound)
+               rtol=rtol, atol=atol, bound=bound, tangent=tangent)
     inputs = dict(params=params.to_dict(), eps=eps, transient=transient, record=record,
                   steps_per_period=steps_per_period, method=method, x0=x0s.T, model=model.name, phase=phase,
                   noise=noise.describe(), realisations=R, seed=seed,
-                  max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound)
+                  max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound, lyapunov=lyapunov)
     return dict(model=model, params=params, eps=eps, x0=x0s, R=R, noise=noise, seed=seed, record=record,
                 n_cycles=transient + record, tol=tol, run=run, inputs=inputs)
 
@@ -374,6 +385,7 @@ def _diagram_dataset(setup, sol: solvers.Solution, initial: str) -> xr.Dataset:
             "final_state": (("eps", "realisation", "state"), _by_path(sol.final_state, 1, n, R),
                             {"long_name": "state at the end of the run", "units": "1"}),
             **_noise_vars(setup["noise"], R, setup["seed"], setup["n_cycles"]),
+            **_lle_vars(sol, setup["params"].period, n, R),
         },
         coords=coords,
         attrs={
@@ -383,6 +395,26 @@ def _diagram_dataset(setup, sol: solvers.Solution, initial: str) -> xr.Dataset:
             "manifest": make_manifest("bifurcation", initial=initial, **setup["inputs"]),
         },
     )
+
+
+def _lle_vars(sol: solvers.Solution, period: float, n_eps: int, R: int) -> dict:
+    """The largest Lyapunov exponent per path and its interval across realisations, when recorded."""
+    if sol.tangent_log is None:
+        return {}
+    from .lyapunov import confidence_interval, exponents_from_logs
+
+    est = exponents_from_logs(sol.tangent_log, period)
+    lle = est["exponents"][0].reshape(n_eps, R)
+    mean, low, high = confidence_interval(lle, axis=1)
+    unit = "1 / dimensionless time"
+    return {
+        "lle": (("eps", "realisation"), lle, {"long_name": "largest Lyapunov exponent", "units": unit}),
+        "lle_stderr": (("eps", "realisation"), est["stderr"][0].reshape(n_eps, R),
+                       {"long_name": "standard error of lle (10 batch means)", "units": unit}),
+        "lle_mean": (("eps",), mean, {"long_name": "lle mean over realisations", "units": unit}),
+        "lle_ci_low": (("eps",), low, {"long_name": "lower end of the 95% t-interval", "units": unit}),
+        "lle_ci_high": (("eps",), high, {"long_name": "upper end of the 95% t-interval", "units": unit}),
+    }
 
 
 def _continuation(setup, directions, progress) -> list[solvers.Solution]:
@@ -428,6 +460,7 @@ def _paths(sol: solvers.Solution, sl: slice) -> solvers.Solution:
         maxima_values=sol.maxima_values[:, sl], maxima_times=sol.maxima_times[:, sl],
         maxima_count=sol.maxima_count[sl], final_state=sol.final_state[:, sl],
         status=sol.status[sl], steps=sol.steps[sl],
+        tangent_log=None if sol.tangent_log is None else sol.tangent_log[:, :, sl],
     )
 
 
@@ -442,4 +475,6 @@ def _stack(seq: list[solvers.Solution]) -> solvers.Solution:
         final_state=np.concatenate([s.final_state for s in seq], axis=1),
         status=np.concatenate([s.status for s in seq]),
         steps=np.concatenate([s.steps for s in seq]),
+        tangent_log=(None if seq[0].tangent_log is None
+                     else np.concatenate([s.tangent_log for s in seq], axis=2)),
     )

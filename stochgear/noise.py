@@ -4,7 +4,8 @@ A noise model says how the perturbation ``epsD(t)`` of one *target* parameter
 is drawn on each realisation. Targets are the per-path parameters of the gear
 models, all entering the drift affinely: ``"eps"`` (stiffness amplitude, the
 default), ``"FT"`` (mean force: an input-torque fluctuation), ``"Fe"`` (error
-amplitude) and ``"z55"`` (mesh damping).
+amplitude) and ``"z55"`` (mesh damping). For a user-defined system (as in
+:func:`stochgear.lyapunov`) the target is the row index of its parameter.
 
 Randomness is counter-based (:mod:`solvers.random`): the draws of realisation
 ``r`` are a pure function of ``(seed, r, draw number)``, so a realisation is
@@ -54,12 +55,16 @@ class NoiseModel:
     target: str = field(default="eps", kw_only=True)
 
     def __post_init__(self):
-        if self.target not in TARGETS:
-            raise ValueError(f"noise target must be one of {TARGETS}; got {self.target!r}")
+        if isinstance(self.target, (int, np.integer)) and not isinstance(self.target, bool):
+            if self.target < 0:
+                raise ValueError(f"noise target as a parameter row index must be >= 0; got {self.target}")
+        elif self.target not in TARGETS:
+            raise ValueError(f"noise target must be one of {TARGETS} (or, for a user-defined system, "
+                             f"the row index of its parameter); got {self.target!r}")
 
     @property
     def target_index(self) -> int:
-        return TARGETS.index(self.target)
+        return int(self.target) if not isinstance(self.target, str) else TARGETS.index(self.target)
 
     default_method = "rk4"
     engine_kind = "none"  # what the engine integrates: none, piecewise, white, ou

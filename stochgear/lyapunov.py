@@ -1,0 +1,313 @@
+r"""Lyapunov exponents along each realisation's own path, and the two-trajectory check.
+
+Method (tangent dynamics). ``k`` tangent vectors follow the linearisation of
+the scheme that integrates the state, with the same steps and the same noise:
+``dv = J(t, x) v dt`` for the ODE readings (RK4 applied to the variational
+equation, which is the exact derivative of the RK4 step), and for white noise
+on a parameter with direction ``g = da/dp`` also ``s (dg/dx) v dW`` (and the
+linearised Milstein term ``g'(g' v)``; the curvature term ``g''[g, v]`` is
+dropped, which is exact when ``g`` is piecewise affine in the state, as for
+every gear target). Every mesh period the vectors are re-orthonormalised
+(``V = QR``, modified Gram-Schmidt); the exponents are
+
+    lambda_i = (1 / (n T)) sum_{m=1..n} log R_ii(m)
+
+over the ``n`` periods after the transient (units: 1 / dimensionless time).
+
+The backlash ``f`` is continuous with a jump in its slope at ``|x9| = b``.
+A saltation correction is needed only where the vector field jumps across a
+switching surface; here ``a(t, x)`` is continuous, so the flow is Lipschitz
+and its derivative along a path that crosses ``|x9| = b`` transversally is
+the product of the Jacobians on either side, which the tangent integration
+builds step by step (the step that straddles the crossing has an O(h) local
+error in the tangent, not an O(1) jump). The test suite checks the tangent
+estimate against the two-trajectory estimate (:func:`two_trajectory_lle`),
+which needs no Jacobian at all.
+
+Standard errors come from batch means over the recorded periods (per path);
+across realisations the mean has a t-interval.
+"""
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+from scipy import stats
+
+import solvers
+from solvers.random import check_seed
+
+from .chaos import zero_one_test
+from .manifest import make_manifest
+from .models import GearModel, get_model
+from .noise import check_noise, warn_if_stiffness_can_turn_negative
+from .params import GearParams
+
+
+def exponents_from_logs(logs: np.ndarray, interval: float, batches: int = 10) -> dict:
+    """Exponents, running estimates and batch-means standard errors from the recorded ``log R_ii``.
+
+    ``logs`` (count, k, n) -> ``exponents`` (k, n), ``running`` (count, k, n): the estimate
+    after each interval, and ``stderr`` (k, n): the standard deviation of ``batches``
+    batch means over sqrt(batches) (NaN with fewer than 2 batches).
+    """
+    count = logs.shape[0]
+    exponents = logs.sum(axis=0) / (count * interval)
+    running = np.cumsum(logs, axis=0) / (interval * np.arange(1, count + 1))[:, None, None]
+    B = min(int(batches), count)
+    if B < 2:
+        return dict(exponents=exponents, running=running, stderr=np.full(exponents.shape, np.nan))
+    size = count // B
+    means = logs[:B * size].reshape(B, size, *logs.shape[1:]).sum(axis=1) / (size * interval)
+    return dict(exponents=exponents, running=running, stderr=means.std(axis=0, ddof=1) / np.sqrt(B))
+
+
+def confidence_interval(values: np.ndarray, axis: int, confidence: float = 0.95):
+    """Mean and t-interval ``(mean, low, high)`` of ``values`` along ``axis`` (NaN with one value)."""
+    v = np.moveaxis(np.asarray(values, dtype=float), axis, -1)
+    R = v.shape[-1]
+    mean = v.mean(axis=-1)
+    if R < 2:
+        nan = np.full(mean.shape, np.nan)
+        return mean, nan, nan
+    half = stats.t.ppf(0.5 + confidence / 2, R - 1) * v.std(axis=-1, ddof=1) / np.sqrt(R)
+    return mean, mean - half, mean + half
+
+
+def _check_int(value, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}; got {value!r}")
+    return int(value)
+
+
+def _gear_setup(params, eps, model, x0, noise, R, seed, method, steps_per_period):
+    from .dynamics import _common_checks, _initial_states
+
+    params = GearParams() if params is None else params
+    eps = params.eps if eps is None else eps
+    model, eps, steps_per_period, method = _common_checks(params, eps, steps_per_period, method, model, noise)
+    warn_if_stiffness_can_turn_negative(noise, eps, np.arange(R), seed)
+    x0s = _initial_states(model, params, x0, eps.size)
+    return dict(system=model.system, P=model.parameters(params, eps), q=model.constants(params), x0=x0s,
+                period=params.period, method=method, steps_per_period=steps_per_period, response=model.response,
+                case_name="eps", cases=eps, trace=model.jacobian_trace(params), model=model.name,
+                inputs=dict(params=params.to_dict(), eps=eps, model=model.name))
+
+
+def _user_setup(system, x0, params, constants, period, noise, method, steps_per_period, response):
+    if x0 is None or params is None or constants is None:
+        raise ValueError("a user-defined system needs x0, params and constants")
+    dim, npar = system.dim, len(system.param_names)
+    x0 = np.atleast_2d(np.asarray(x0, dtype=float))
+    P = np.atleast_2d(np.asarray(params, dtype=float))
+    if x0.shape[1] != dim:
+        raise ValueError(f"x0 must have shape ({dim},) or (n_cases, {dim}); got {np.shape(x0)}")
+    if P.shape[1] != npar:
+        raise ValueError(f"params must have shape ({npar},) or (n_cases, {npar}); got {np.shape(params)}")
+    n = max(x0.shape[0], P.shape[0])
+    if x0.shape[0] not in (1, n) or P.shape[0] not in (1, n):
+        raise ValueError(f"x0 and params must have the same number of cases; got {x0.shape[0]} and {P.shape[0]}")
+    if not (np.isfinite(period) and period > 0):
+        raise ValueError(f"period (the renormalisation interval) must be > 0; got {period}")
+    if not 0 <= response < dim:
+        raise ValueError(f"response must be a state index in [0, {dim}); got {response}")
+    if noise.engine_kind != "none" and noise.target_index >= npar:
+        raise ValueError(f"noise target row {noise.target_index} is beyond the {npar} parameters {system.param_names}")
+    method = noise.default_method if method is None else method
+    solvers.check_method(method, noise.engine_kind, noise.calculus)
+    return dict(system=system, P=np.broadcast_to(P, (n, npar)).T.copy(), q=tuple(constants),
+                x0=np.broadcast_to(x0, (n, dim)).T.copy(), period=float(period), method=method,
+                steps_per_period=_check_int(steps_per_period, "steps_per_period", 1), response=response,
+                case_name="case", cases=np.arange(n), trace=None, model=system.name,
+                inputs=dict(system=system.name, x0=x0, params=P, constants=tuple(constants), period=period))
+
+
+def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int = 1, seed: int = 0,
+             transient: int = 200, periods: int = 500, steps_per_period: int = 256, spectrum=False,
+             method: str | None = None, model="helical", x0=None, params=None, constants=None,
+             period: float = 1.0, response: int = 0, batches: int = 10, confidence: float = 0.95,
+             zero_one: bool = True, bound: float = 1e6, progress: bool = False) -> xr.Dataset:
+    """Lyapunov exponents per eps (or case) and realisation, along each realisation's own noise path.
+
+    Parameters
+    ----------
+    system_or_params : GearParams, None or solvers.System
+        A :class:`GearParams` (or ``None``: the defaults) for the gear ``model``
+        swept over ``eps``; or a user-defined :class:`solvers.System` with a
+        ``jacobian`` or ``tangent``, given ``x0`` (dim,) or (n_cases, dim), ``params``
+        (n_params,) or (n_cases, n_params), ``constants`` and ``period`` (the
+        renormalisation interval, the gear's mesh period), with dimension ``case``.
+    noise : NoiseModel or None
+        As in :func:`stochgear.bifurcation` (for a user system, ``target`` is a parameter row).
+    transient, periods : int
+        Periods discarded, then averaged over.
+    spectrum : bool or int
+        ``False``: the largest exponent only; ``True``: all ``dim``; an int ``k``: the ``k`` largest.
+    batches : int
+        Batch means for the per-path standard error.
+    zero_one : bool
+        Also the 0-1 test's K on the section samples of coordinate ``response`` (gear: x9).
+    bound : float
+        A path whose state leaves ``|x_k| <= bound`` is stopped and flagged (NaN exponents).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``lle``, ``lle_stderr`` (eps, realisation); ``lle_running`` (eps, realisation, time);
+        ``lle_mean``, ``lle_ci_low``, ``lle_ci_high`` (eps): across realisations (t-interval;
+        with one realisation, the batch-means interval of that path); with a spectrum
+        ``exponents``, ``exponents_stderr`` (eps, realisation, exponent), ``exponent_sum`` and
+        ``exponents_mean`` (eps, exponent); ``zero_one_K`` (eps, realisation); ``section``
+        (eps, realisation, sample); ``status``; attribute ``manifest`` (and ``jacobian_trace``
+        for the gear: what the spectrum must sum to).
+    """
+    noise = check_noise(noise)
+    R = _check_int(realisations, "realisations", 1)
+    seed = check_seed(seed)
+    transient = _check_int(transient, "transient", 0)
+    periods = _check_int(periods, "periods", 2)
+    batches = _check_int(batches, "batches", 2)
+    if not 0 < confidence < 1:
+        raise ValueError(f"confidence must be in (0, 1); got {confidence}")
+    if isinstance(system_or_params, solvers.System):
+        setup = _user_setup(system_or_params, x0, params, constants, period, noise, method, steps_per_period,
+                            response)
+    elif system_or_params is None or isinstance(system_or_params, GearParams):
+        setup = _gear_setup(system_or_params, eps, model, x0, noise, R, seed, method, steps_per_period)
+    else:
+        raise ValueError("system_or_params must be a GearParams, None or a solvers.System; "
+                         f"got {type(system_or_params).__name__}")
+    system = setup["system"]
+    if system.tangent is None and system.jacobian is None:
+        raise ValueError(f"system {system.name!r} needs a jacobian or a tangent for Lyapunov exponents")
+    dim = system.dim
+    if spectrum is True:
+        k = dim
+    elif spectrum is False:
+        k = 1
+    else:
+        k = _check_int(spectrum, "spectrum", 1)
+        if k > dim:
+            raise ValueError(f"spectrum must be <= dim={dim}; got {k}")
+
+    T = setup["period"]
+    n_cases = setup["cases"].size
+    real = np.tile(np.arange(R, dtype=np.int64), n_cases)
+    P, engine = noise.prepare(np.repeat(setup["P"], R, axis=1), real, seed, T)
+    section = solvers.Samples(transient * T, T, periods)
+    tangent = solvers.Tangent(vectors=k, interval=T, start=transient * T, count=periods)
+    bar = None
+    update = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=n_cases * R, desc="lyapunov", unit="path")
+
+        def update(done):
+            bar.n = done
+            bar.refresh()
+
+    sol = solvers.solve(system, np.repeat(setup["x0"], R, axis=1), P, setup["q"],
+                        t_span=(0.0, (transient + periods) * T), method=setup["method"],
+                        dt=T / setup["steps_per_period"], samples=[section], tangent=tangent,
+                        bound=bound, progress=update, **engine)
+    if bar is not None:
+        bar.close()
+    est = exponents_from_logs(sol.tangent_log, T, batches)
+
+    def split(a, axis):  # path axis -> (case, realisation) in front
+        a = np.moveaxis(a, axis, 0)
+        return a.reshape((n_cases, R) + a.shape[1:])
+
+    exps = split(est["exponents"], 1)  # (case, R, k)
+    errs = split(est["stderr"], 1)
+    running = split(est["running"][:, 0], 1)  # (case, R, count)
+    case = setup["case_name"]
+    if R >= 2:
+        mean, low, high = confidence_interval(exps[..., 0], axis=1, confidence=confidence)
+    else:  # one path: the batch-means interval
+        half = stats.t.ppf(0.5 + confidence / 2, batches - 1) * errs[:, 0, 0]
+        mean, low, high = exps[:, 0, 0], exps[:, 0, 0] - half, exps[:, 0, 0] + half
+    poincare = split(sol.samples[0][:, setup["response"]], 1)  # (case, R, sample)
+    coords = {
+        case: (case, setup["cases"], {"long_name": "mesh-stiffness variation amplitude" if case == "eps"
+                                      else "case index", "units": "1"}),
+        "realisation": ("realisation", np.arange(R), {"long_name": "realisation index"}),
+        "time": ("time", (transient + np.arange(1, periods + 1)) * T,
+                 {"long_name": "time of each renormalisation", "units": "1"}),
+        "sample": ("sample", np.arange(periods), {"long_name": "period index after the transient"}),
+    }
+    unit = "1 / dimensionless time"
+    data = {
+        "lle": ((case, "realisation"), exps[..., 0], {"long_name": "largest Lyapunov exponent", "units": unit}),
+        "lle_stderr": ((case, "realisation"), errs[..., 0],
+                       {"long_name": f"standard error of lle ({batches} batch means)", "units": unit}),
+        "lle_running": ((case, "realisation", "time"), running,
+                        {"long_name": "running estimate of lle", "units": unit}),
+        "lle_mean": ((case,), mean, {"long_name": "lle mean over realisations", "units": unit}),
+        "lle_ci_low": ((case,), low, {"long_name": f"lower end of the {confidence:.0%} interval", "units": unit}),
+        "lle_ci_high": ((case,), high, {"long_name": f"upper end of the {confidence:.0%} interval", "units": unit}),
+        "section": ((case, "realisation", "sample"), poincare,
+                    {"long_name": f"{system.state_names[setup['response']]} on the section t = kT", "units": "1"}),
+        "status": ((case, "realisation"), sol.status.reshape(n_cases, R),
+                   {"long_name": "path status", "flag_values": np.array([0, 1, 2, 3], dtype=np.int8),
+                    "flag_meanings": solvers.STATUS_MEANINGS}),
+    }
+    if k > 1:
+        coords["exponent"] = ("exponent", np.arange(1, k + 1), {"long_name": "exponent index, largest first"})
+        data["exponents"] = ((case, "realisation", "exponent"), exps, {"long_name": "Lyapunov exponents",
+                                                                       "units": unit})
+        data["exponents_stderr"] = ((case, "realisation", "exponent"), errs,
+                                    {"long_name": "standard errors of the exponents", "units": unit})
+        data["exponent_sum"] = ((case, "realisation"), exps.sum(axis=-1),
+                                {"long_name": "sum of the exponents", "units": unit})
+        data["exponents_mean"] = ((case, "exponent"), exps.mean(axis=1),
+                                  {"long_name": "exponents, mean over realisations", "units": unit})
+    if zero_one:
+        data["zero_one_K"] = ((case, "realisation"), zero_one_test(poincare, seed=seed),
+                              {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"})
+    attrs = {
+        "title": f"stochgear Lyapunov exponents, {setup['model']}",
+        "model": setup["model"], "period": T,
+        "manifest": make_manifest("lyapunov", **setup["inputs"], noise=noise.describe(), realisations=R,
+                                  seed=seed, transient=transient, periods=periods,
+                                  steps_per_period=setup["steps_per_period"], method=setup["method"],
+                                  vectors=k, batches=batches, confidence=confidence, bound=bound),
+    }
+    if setup["trace"] is not None:
+        attrs["jacobian_trace"] = setup["trace"]
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def two_trajectory_lle(params: GearParams | None = None, eps=None, *, transient: int = 200, periods: int = 500,
+                       steps_per_period: int = 256, separation: float = 1e-8, model="helical",
+                       batches: int = 10) -> dict:
+    """The largest exponent of the deterministic gear by two nearby trajectories (Benettin), no Jacobian.
+
+    A copy of each path starts ``separation`` away along a fixed direction; after
+    every mesh period the distance ``d`` is measured, ``log(d / separation)``
+    accumulated, and the copy pulled back to ``separation`` along the current
+    difference. Returns ``lle`` (n_eps,) and ``stderr`` (batch means).
+    """
+    params = GearParams() if params is None else params
+    model: GearModel = get_model(model)
+    eps = np.atleast_1d(np.asarray(params.eps if eps is None else eps, dtype=float))
+    T = params.period
+    dt = T / steps_per_period
+    n = eps.size
+    P = np.concatenate([model.parameters(params, eps)] * 2, axis=1)
+    q = model.constants(params)
+    x = np.tile(model.equilibrium(params)[:, None], (1, n))
+    x = solvers.solve(model.system, x, P[:, :n], q, t_span=(0.0, transient * T), dt=dt).final_state
+    direction = np.random.default_rng(1).standard_normal(model.system.dim)
+    y = x + separation * (direction / np.linalg.norm(direction))[:, None]
+    logs = np.empty((periods, 1, n))
+    for m in range(periods):
+        t0 = (transient + m) * T
+        end = solvers.solve(model.system, np.concatenate([x, y], axis=1), P, q, t_span=(t0, t0 + T),
+                            dt=dt).final_state
+        x, y = end[:, :n], end[:, n:]
+        d = np.linalg.norm(y - x, axis=0)
+        logs[m, 0] = np.log(d / separation)
+        y = x + (y - x) * (separation / d)
+    est = exponents_from_logs(logs, T, batches)
+    return dict(lle=est["exponents"][0], stderr=est["stderr"][0])
