@@ -20,6 +20,11 @@ and prints the ratios. Then the SDE part:
    periods) with srk at 256 steps per period against Euler-Maruyama at its stable
    step, with the accuracy of each stated as the largest x9 error after 20 periods
    on nested Brownian paths against srk at 4096 steps per period.
+Then the Lyapunov part:
+6. the paper diagram with the largest Lyapunov exponent (``lyapunov=True``: tangent
+   over the last 100 transient periods and the recorded ones) beside the same
+   diagram without it, and with the tangent over all 700 periods (``warmup=600``),
+   in path-steps/s and as ratios.
 """
 import argparse
 import time
@@ -94,6 +99,34 @@ def main():
     print(f"ratio kernel rate / solve_ivp rate: {rate / base_rate:.0f}x; kernel goal >= 60 M path-steps/s: "
           f"{'met' if rate >= 60 else 'not met'}")
     sde_benchmark(params, quick=args.quick, repeats=repeats)
+    lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps)
+
+
+def lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps):
+    kw = dict(transient=transient, record=record, steps_per_period=spp)
+    runs = {
+        "plain diagram": lambda: sg.bifurcation(params, eps, **kw),
+        "diagram + LLE (default warm-up)": lambda: sg.bifurcation(params, eps, lyapunov=True, **kw),
+        "LLE, tangent over all periods": lambda: sg.lyapunov(params, eps, transient=transient, periods=record,
+                                                             warmup=transient, steps_per_period=spp,
+                                                             zero_one=False),
+    }
+    sg.bifurcation(params, eps[:2], transient=2, record=2, lyapunov=True)  # compile
+    sg.lyapunov(params, eps[:2], transient=2, periods=2, zero_one=False)
+    best = {}
+    for _ in range(repeats):  # interleaved, so that a busy moment hits every variant alike
+        for name, fn in runs.items():
+            t0 = time.perf_counter()
+            fn()
+            best[name] = min(best.get(name, np.inf), time.perf_counter() - t0)
+    print(f"\nLyapunov: {eps.size} eps x {transient}+{record} periods x {spp} steps")
+    for name, sec in best.items():
+        print(f"{name}: {sec:.2f} s = {path_steps / sec / 1e6:.1f} M path-steps/s, "
+              f"{sec / best['plain diagram']:.2f}x the plain diagram")
+    ratio = best["diagram + LLE (default warm-up)"] / best["plain diagram"]
+    print(f"goal LLE <= 2x the plain integration: {'met' if ratio <= 2 else 'not met'} ({ratio:.2f}x); "
+          f"with the tangent over all {transient + record} periods "
+          f"{best['LLE, tangent over all periods'] / best['plain diagram']:.2f}x")
 
 
 def sde_benchmark(params, *, quick: bool, repeats: int):

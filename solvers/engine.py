@@ -232,7 +232,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                mx_coord, mx_start, mx_val, mx_time, mx_cnt,
                pw_param, pw_steps, pw_offset, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
                nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW,
-               tg_V0, tg_interval, tg_skip, tg_L,
+               tg_V0, tg_begin, tg_interval, tg_skip, tg_L,
                bound, check_every, status, X_end):
         n = X0.shape[1]
         n_chunks = (n + chunk - 1) // chunk
@@ -298,15 +298,16 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                 K0 = K[0]
                 for j in range(m):
                     drift(t, tt, q, Pc, X, K0, j)
-                if NV > 0:
-                    if it > 0 and it % tg_interval == 0:  # QR step; record log R_ii after the skipped intervals
+                nv = NV if it >= tg_begin else 0  # the tangent vectors start at step tg_begin
+                if nv > 0:
+                    if it > tg_begin and it % tg_interval == 0:  # QR step; record log R_ii after the skipped ones
                         _orthonormalise(V, NV, DIM, m, dot, logs)
                         row = it // tg_interval - 1 - tg_skip
                         if 0 <= row < n_tg:
-                            for i in range(NV):
+                            for i in range(nv):
                                 for j in range(m):
                                     tg_L[row, i, a + j] = logs[i, j]
-                    for i in range(NV):
+                    for i in range(nv):
                         Vi = V[i]
                         Oi = VK[0, i]
                         for j in range(m):
@@ -368,7 +369,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                             pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
                     for j in range(m):
                         drift(t, tt, q, Pc, X, K0, j)
-                    for i in range(NV):
+                    for i in range(nv):
                         Vi = V[i]
                         Oi = VK[0, i]
                         for j in range(m):
@@ -406,7 +407,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                     if SCHEME == 1:
                         for j in range(m):
                             direction_jvp(t, tt, q, Pc, X, G, G2, j, NZ)
-                    for i in range(NV):  # the direction's derivative along each tangent vector, at the old X
+                    for i in range(nv):  # the direction's derivative along each tangent vector, at the old X
                         Vi = V[i]
                         GVi = GV[i]
                         for j in range(m):
@@ -421,7 +422,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                         for j in range(m):
                             drift(t1, tt1, q, Pc, Y, K1, j)
                             direction(t1, tt1, q, Pc, Y, G2, j, NZ)
-                        for i in range(NV):  # linearised predictor and corrector
+                        for i in range(nv):  # linearised predictor and corrector
                             Vi = V[i]
                             Wi = W[i]
                             GVi = GV[i]
@@ -441,7 +442,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                             for j in range(m):
                                 X[k, j] += (0.5 * h * (K0[k, j] + K1[k, j])
                                             + 0.5 * (G[k, j] + G2[k, j]) * sdW[j])
-                        for i in range(NV):
+                        for i in range(nv):
                             Vi = V[i]
                             GVi = GV[i]
                             VK0i = VK[0, i]
@@ -450,7 +451,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                                 for j in range(m):
                                     Vi[k, j] += 0.5 * h * (VK0i[k, j] + VK1i[k, j]) + 0.5 * GVi[k, j] * sdW[j]
                     else:
-                        for i in range(NV):
+                        for i in range(nv):
                             Vi = V[i]
                             GVi = GV[i]
                             VK0i = VK[0, i]
@@ -487,7 +488,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                         if NOISE == NOISE_OU:  # the OU value interpolated linearly inside the step
                             for j in range(m):
                                 Pc[nz_param, j] = nbase[j] + eta[j] + C[s] * (eta_next[j] - eta[j])
-                        for i in range(NV):  # the same stage for the variational equation dv/dt = J v
+                        for i in range(nv):  # the same stage for the variational equation dv/dt = J v
                             Vi = V[i]
                             Wi = W[i]
                             for k in range(DIM):
@@ -499,7 +500,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                                         for j in range(m):
                                             Wi[k, j] += cf * VK[l, i, k, j]
                         Ks = K[s]
-                        if NV == 1:  # one pass: the state's and the tangent's slope share their loads
+                        if nv == 1:  # one pass: the state's and the tangent's slope share their loads
                             W0 = W[0]
                             O0 = VK[s, 0]
                             for j in range(m):
@@ -508,7 +509,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                         else:
                             for j in range(m):
                                 drift(ts, tts, q, Pc, Y, Ks, j)
-                            for i in range(NV):
+                            for i in range(nv):
                                 Wi = W[i]
                                 Oi = VK[s, i]
                                 for j in range(m):
@@ -519,7 +520,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                             if cf != 0.0:
                                 for j in range(m):
                                     X[k, j] += cf * K[l, k, j]
-                    for i in range(NV):
+                    for i in range(nv):
                         Vi = V[i]
                         for k in range(DIM):
                             for l in range(S):
@@ -538,7 +539,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                             direction(t1, tt1, q, Pc, X, G, j, NZ)
                         for j in range(m):
                             direction_jvp(t1, tt1, q, Pc, X, G, G2, j, NZ)
-                        for i in range(NV):  # the substep linearised at the same point: g' v, g'(g' v)
+                        for i in range(nv):  # the substep linearised at the same point: g' v, g'(g' v)
                             Vi = V[i]
                             GVi = GV[i]
                             for j in range(m):
@@ -833,7 +834,7 @@ def solve(
     dim, n = x0.shape
     NV = 0 if tangent is None else int(tangent.vectors)
     tg_V0 = np.zeros((dim, 1))
-    tg_interval, tg_skip = 1, 0
+    tg_begin, tg_interval, tg_skip = 0, 1, 0
     if tangent is not None:
         if method not in FIXED_STEP_METHODS:
             raise ValueError(f"tangent needs a fixed-step method {FIXED_STEP_METHODS}; got {method!r}")
@@ -856,6 +857,11 @@ def solve(
                              f"got start {tangent.start}")
         if tg_skip + tangent.count > total:
             raise ValueError(f"Tangent records {tangent.count} intervals after {tg_skip}, but t_span holds {total}")
+        begin = t0 if tangent.begin is None else tangent.begin
+        tg_begin = int(round((begin - t0) / dt))
+        if abs(tg_begin * dt - (begin - t0)) > 1e-9 * (1 + abs(begin)) or not t0 <= begin <= tangent.start + 1e-9:
+            raise ValueError(f"Tangent.begin must be a step time in [t0, start] = [{t0}, {tangent.start}]; "
+                             f"got {tangent.begin}")
     counts = np.array([smp.count for smp in samples], dtype=np.int64)
     offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64) if len(samples) else counts
     ch_start = np.array([smp.start for smp in samples], dtype=float)
@@ -929,7 +935,7 @@ def solve(
         if method in FIXED_STEP_METHODS:
             kernel(sub_x0, sub_p, constants, t0, dt, n_steps, chunk, *rec,
                    pw[0], pw_steps, pw_offset, *pw[3:], *_noise_args(noise, sl, nb, dt),
-                   tg_V0, tg_interval, tg_skip, sub_tg,
+                   tg_V0, tg_begin, tg_interval, tg_skip, sub_tg,
                    bound, 16, sub_status, sub_end)
             if tangent is not None:
                 tangent_log[:, :, sl] = sub_tg

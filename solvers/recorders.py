@@ -75,7 +75,10 @@ class Tangent:
     The exponents are their sums over the recorded time, ``count * interval``.
 
     ``initial`` (dim, vectors) are the starting vectors, orthonormalised; by
-    default a fixed generic orthonormal set.
+    default a fixed generic orthonormal set. They start at ``begin`` (default
+    ``t0``; at most ``start``): before it the state runs alone, which saves the
+    tangent's cost over a long transient; ``start - begin`` is then the warm-up
+    in which the vectors align with the leading directions.
     """
 
     vectors: int
@@ -83,6 +86,7 @@ class Tangent:
     start: float
     count: int
     initial: np.ndarray | None = None
+    begin: float | None = None
 
     def __post_init__(self):
         if int(self.vectors) != self.vectors or self.vectors < 1:

@@ -279,8 +279,9 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
         Periodicity tolerance (see :mod:`stochgear.periodicity`).
     lyapunov : bool
         Also the largest Lyapunov exponent over the recorded periods, from a
-        tangent vector integrated with each path (as :func:`stochgear.lyapunov`
-        computes it; fixed-step methods).
+        tangent vector integrated with each path over the last 100 transient
+        periods and the recorded ones (as :func:`stochgear.lyapunov` computes it;
+        fixed-step methods).
 
     Returns
     -------
@@ -346,7 +347,10 @@ def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=2
         raise ValueError(f"lyapunov must be True or False; got {lyapunov!r}")
     if lyapunov and solvers.METHOD_TABLE[method].adaptive:
         raise ValueError(f"lyapunov=True needs a fixed-step method; got {method!r}")
-    tangent = solvers.Tangent(vectors=1, interval=T, start=transient * T, count=record) if lyapunov else None
+    from .lyapunov import TANGENT_WARMUP
+
+    tangent = (solvers.Tangent(vectors=1, interval=T, start=transient * T, count=record,
+                               begin=max(0, transient - TANGENT_WARMUP) * T) if lyapunov else None)
     run = dict(noise=noise, realisations=R, seed=seed, t_end=(transient + record) * T,
                steps_per_period=steps_per_period, method=method, samples=samples, maxima=maxima,
                rtol=rtol, atol=atol, bound=bound, tangent=tangent)

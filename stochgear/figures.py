@@ -40,6 +40,39 @@ def plot_bifurcation(ds, *, kind: str = "poincare", ax=None, markersize: float =
     return fig
 
 
+def plot_lle(ds, *, ax=None):
+    """Largest Lyapunov exponent against eps: each realisation as dots, the mean and its interval as a band."""
+    if "lle" not in ds:
+        raise ValueError("the Dataset has no 'lle': use bifurcation(..., lyapunov=True) or lyapunov()")
+    fig, ax = _axes(ax, (8, 2.8))
+    eps = ds.eps.values
+    lle = ds.lle.values  # (eps, realisation)
+    if lle.shape[1] > 1:
+        ax.plot(np.repeat(eps, lle.shape[1]), lle.ravel(), ".", color="0.6", markersize=2, label="realisations")
+        ax.fill_between(eps, ds.lle_ci_low.values, ds.lle_ci_high.values, color="C0", alpha=0.3,
+                        label="95% interval of the mean")
+    ax.plot(eps, ds.lle_mean.values if "lle_mean" in ds else lle[:, 0], color="C0", lw=1,
+            label="mean over realisations" if lle.shape[1] > 1 else "largest exponent")
+    ax.axhline(0.0, color="k", lw=0.6, ls="--")
+    ax.set_xlabel(r"$\varepsilon$ (mesh-stiffness variation amplitude)")
+    ax.set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
+    ax.set_xlim(float(eps.min()), float(eps.max()))
+    ax.legend(loc="upper left", fontsize="small")
+    return fig
+
+
+def plot_bifurcation_lle(ds, *, kind: str = "poincare", title: str | None = None):
+    """The bifurcation diagram with the largest Lyapunov exponent beneath it on the same eps axis."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True, constrained_layout=True,
+                                      gridspec_kw={"height_ratios": [2.2, 1]})
+    plot_bifurcation(ds, kind=kind, ax=top)
+    top.set_xlabel("")
+    plot_lle(ds, ax=bottom)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
 def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, ax=None):
     """Poincare map: section points ``(x, y)`` (default the response and its velocity) at one eps."""
     sel = _select(ds, eps)

@@ -43,6 +43,9 @@ from .noise import check_noise, warn_if_stiffness_can_turn_negative
 from .params import GearParams
 
 
+TANGENT_WARMUP = 100  # mesh periods of tangent integration before the averaging starts
+
+
 def exponents_from_logs(logs: np.ndarray, interval: float, batches: int = 10) -> dict:
     """Exponents, running estimates and batch-means standard errors from the recorded ``log R_ii``.
 
@@ -123,6 +126,7 @@ def _user_setup(system, x0, params, constants, period, noise, method, steps_per_
 
 def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int = 1, seed: int = 0,
              transient: int = 200, periods: int = 500, steps_per_period: int = 256, spectrum=False,
+             warmup: int = TANGENT_WARMUP,
              method: str | None = None, model="helical", x0=None, params=None, constants=None,
              period: float = 1.0, response: int = 0, batches: int = 10, confidence: float = 0.95,
              zero_one: bool = True, bound: float = 1e6, progress: bool = False) -> xr.Dataset:
@@ -140,6 +144,9 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
         As in :func:`stochgear.bifurcation` (for a user system, ``target`` is a parameter row).
     transient, periods : int
         Periods discarded, then averaged over.
+    warmup : int
+        Periods of the transient (its last ones) in which the tangent vectors already
+        run, to align with the leading directions; before them the state runs alone.
     spectrum : bool or int
         ``False``: the largest exponent only; ``True``: all ``dim``; an int ``k``: the ``k`` largest.
     batches : int
@@ -166,6 +173,7 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
     transient = _check_int(transient, "transient", 0)
     periods = _check_int(periods, "periods", 2)
     batches = _check_int(batches, "batches", 2)
+    warmup = _check_int(warmup, "warmup", 0)
     if not 0 < confidence < 1:
         raise ValueError(f"confidence must be in (0, 1); got {confidence}")
     if isinstance(system_or_params, solvers.System):
@@ -194,7 +202,8 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
     real = np.tile(np.arange(R, dtype=np.int64), n_cases)
     P, engine = noise.prepare(np.repeat(setup["P"], R, axis=1), real, seed, T)
     section = solvers.Samples(transient * T, T, periods)
-    tangent = solvers.Tangent(vectors=k, interval=T, start=transient * T, count=periods)
+    tangent = solvers.Tangent(vectors=k, interval=T, start=transient * T, count=periods,
+                              begin=max(0, transient - warmup) * T)
     bar = None
     update = None
     if progress:
@@ -271,7 +280,7 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
         "manifest": make_manifest("lyapunov", **setup["inputs"], noise=noise.describe(), realisations=R,
                                   seed=seed, transient=transient, periods=periods,
                                   steps_per_period=setup["steps_per_period"], method=setup["method"],
-                                  vectors=k, batches=batches, confidence=confidence, bound=bound),
+                                  vectors=k, warmup=warmup, batches=batches, confidence=confidence, bound=bound),
     }
     if setup["trace"] is not None:
         attrs["jacobian_trace"] = setup["trace"]

@@ -35,8 +35,8 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, params: GearP
     timings = {}
 
     t0 = time.perf_counter()
-    diagram = bifurcation(params, eps, **common)
-    timings["diagram (fixed initial state)"] = time.perf_counter() - t0
+    diagram = bifurcation(params, eps, lyapunov=True, **common)
+    timings["diagram with LLE (fixed initial state)"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     up, down = hysteresis(params, eps, **common)
     timings["sweeps up and down"] = time.perf_counter() - t0
@@ -50,6 +50,8 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, params: GearP
         ds.to_netcdf(out / f"{name}.nc")
     figures.plot_bifurcation(diagram, kind="poincare").savefig(out / "bifurcation_poincare.png", dpi=150)
     figures.plot_bifurcation(diagram, kind="maxima").savefig(out / "bifurcation_maxima.png", dpi=150)
+    figures.plot_bifurcation_lle(diagram, title="deterministic diagram and largest Lyapunov exponent").savefig(
+        out / "bifurcation_lle.png", dpi=150)
     fig = figures.plot_bifurcation(up, kind="poincare", color="tab:blue")
     figures.plot_bifurcation(down, kind="poincare", color="tab:red", ax=fig.axes[0])
     fig.axes[0].set_title("continuation: sweep up (blue), sweep down (red)")
@@ -77,6 +79,10 @@ def _summary(params, cfg, spp, rows, runs, diagram, timings) -> str:
         "",
         format_table(rows),
         "",
+        "## Largest Lyapunov exponent against the periodicity classification",
+        "",
+        _lle_agreement(diagram),
+        "",
         "## Regimes found along eps (fixed initial state)",
         "",
         "| from | to | regime |",
@@ -87,3 +93,23 @@ def _summary(params, cfg, spp, rows, runs, diagram, timings) -> str:
     lines += [f"- {name}: {sec:.1f} s" for name, sec in timings.items()]
     lines.append(f"- total: {sum(timings.values()):.1f} s")
     return "\n".join(lines) + "\n"
+
+
+def _lle_agreement(diagram) -> str:
+    """How often the sign of the LLE agrees with the class: periodic < 0, quasi-periodic ~ 0, irregular > 0."""
+    labels = diagram.periodicity.isel(realisation=0).values
+    lle = diagram.lle.isel(realisation=0).values
+    err = diagram.lle_stderr.isel(realisation=0).values
+    groups = {"periodic (LLE < 0)": (np.char.startswith(labels.astype(str), "period-"), lle < 0),
+              "quasi-periodic (abs(LLE) < max(4 s.e., 1e-3))": (labels == "quasi-periodic",
+                                                             np.abs(lle) < np.maximum(4 * err, 1e-3)),
+              "irregular (LLE > 0)": (labels == "irregular", lle > 0)}
+    lines = ["| class | eps values | LLE agrees | LLE range |", "|---|---|---|---|"]
+    for name, (mask, ok) in groups.items():
+        if mask.any():
+            lines.append(f"| {name} | {int(mask.sum())} | {int((ok & mask).sum())} | "
+                         f"{lle[mask].min():.2e} .. {lle[mask].max():.2e} |")
+    i = int(np.argmin(np.abs(diagram.eps.values - 0.2)))
+    lines += ["", f"At eps = {diagram.eps.values[i]:.3f}: LLE = {lle[i]:.5f} +- {err[i]:.1e} "
+              "(1 / dimensionless time)."]
+    return "\n".join(lines)

@@ -22,3 +22,20 @@ def test_figure_set():
     assert th.axes[0].lines[0].get_xdata().size == 10 * 256 + 1
     pp = figures.plot_phase_portrait(sim, 0.2)
     np.testing.assert_array_equal(pp.axes[0].lines[0].get_xdata(), sim.x.sel(state="x9").values[0, 0])
+
+
+def test_lle_beneath_the_diagram():
+    p = sg.GearParams()
+    bif = sg.bifurcation(p, [0.2, 0.7], transient=30, record=20, lyapunov=True, noise=None)
+    fig = figures.plot_bifurcation_lle(bif, title="t")
+    assert len(fig.axes) == 2
+    lle_line = fig.axes[1].lines[0]
+    np.testing.assert_array_equal(lle_line.get_ydata(), bif.lle_mean.values)
+    assert "Lyapunov" in fig.axes[1].get_ylabel()
+    plain = sg.bifurcation(p, [0.2], transient=3, record=3)
+    try:
+        figures.plot_lle(plain)
+    except ValueError as err:
+        assert "lyapunov=True" in str(err)
+    else:
+        raise AssertionError("plot_lle accepted a Dataset without lle")
