@@ -57,6 +57,7 @@ def main():
     spp = 256
     n_eps, transient, record = (41, 60, 10) if args.quick else (401, 600, 100)
     repeats = 1 if args.quick else 3
+    sde_repeats = 1 if args.quick else 7  # short runs on a shared machine: best of more
     eps = np.linspace(0.0, 1.0, n_eps)
     path_steps = n_eps * (transient + record) * spp
     print(f"threads: {numba.get_num_threads()}; diagram: {n_eps} eps x {transient}+{record} periods x {spp} steps "
@@ -98,7 +99,7 @@ def main():
     print(f"ratio diagram solve_ivp / stochgear cold: {base_diagram / cold:.0f}x")
     print(f"ratio kernel rate / solve_ivp rate: {rate / base_rate:.0f}x; kernel goal >= 60 M path-steps/s: "
           f"{'met' if rate >= 60 else 'not met'}")
-    sde_benchmark(params, quick=args.quick, repeats=repeats)
+    sde_benchmark(params, quick=args.quick, repeats=sde_repeats)
     lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps)
 
 
@@ -143,9 +144,9 @@ def sde_benchmark(params, *, quick: bool, repeats: int):
         run = lambda: solvers.solve(HELICAL.system, x0, P, q, t_span=(0.0, periods * T), method=method,  # noqa: E731
                                     dt=T / spp, noise=noise)
         run()
-        best, _ = best_of(repeats, run)
+        best, median = best_of(repeats, run)
         rates[method] = work / best / 1e6
-        print(f"{method}: {rates[method]:.1f} M path-steps/s"
+        print(f"{method}: {rates[method]:.1f} M path-steps/s (best of {repeats}; median {work / median / 1e6:.1f})"
               + (" (at 256 steps/period Euler-Maruyama is unstable for this model; speed only)" if method == "em" else ""))
     try:
         from solvers.reference import sdeint_path, torchsde_paths

@@ -202,6 +202,42 @@ def _orthonormalise(V, nv, dim, m, dot, logs):
                 Vi[k, j] *= dot[j]
 
 
+@njit(inline="always")
+def _stage_point(Y, X, K, A, s, h, dim, m):
+    """``Y = X + h sum_{l < s} A[s, l] K[l]``: the point of RK stage ``s`` (state or tangent)."""
+    for k in range(dim):
+        for j in range(m):
+            Y[k, j] = X[k, j]
+        for l in range(s):
+            cf = h * A[s, l]
+            if cf != 0.0:
+                for j in range(m):
+                    Y[k, j] += cf * K[l, k, j]
+
+
+@njit(inline="always")
+def _rk_combine(X, K, B, S, h, dim, m):
+    """``X += h sum_l B[l] K[l]``: the RK step from the stage slopes."""
+    for k in range(dim):
+        for l in range(S):
+            cf = h * B[l]
+            if cf != 0.0:
+                for j in range(m):
+                    X[k, j] += cf * K[l, k, j]
+
+
+@njit(inline="always")
+def _diffusion_step(X, K0, G, sdW, G2, mil, h, dim, m, milstein):
+    """``X += h K0 + G s dW`` (Euler-Maruyama), ``+ G2 s^2 (dW^2 - ITO h) / 2`` with ``milstein``."""
+    for k in range(dim):
+        if milstein:
+            for j in range(m):
+                X[k, j] += h * K0[k, j] + G[k, j] * sdW[j] + G2[k, j] * mil[j]
+        else:
+            for j in range(m):
+                X[k, j] += h * K0[k, j] + G[k, j] * sdW[j]
+
+
 @lru_cache(maxsize=None)
 def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE_NONE, scheme: str = "em",
                        stratonovich: bool = False, target: int = 0, tangent_vectors: int = 0):
@@ -458,47 +494,19 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                             if SCHEME == 1:  # Milstein's term linearised: g'(g' v) (the curvature of g dropped)
                                 for j in range(m):
                                     direction_jvp(t, tt, q, Pc, X, GVi, GG, j, NZ)
-                            for k in range(DIM):
-                                if SCHEME == 1:
-                                    for j in range(m):
-                                        Vi[k, j] += h * VK0i[k, j] + GVi[k, j] * sdW[j] + GG[k, j] * mil[j]
-                                else:
-                                    for j in range(m):
-                                        Vi[k, j] += h * VK0i[k, j] + GVi[k, j] * sdW[j]
-                        for k in range(DIM):
-                            if SCHEME == 1:
-                                for j in range(m):
-                                    X[k, j] += h * K0[k, j] + G[k, j] * sdW[j] + G2[k, j] * mil[j]
-                            else:
-                                for j in range(m):
-                                    X[k, j] += h * K0[k, j] + G[k, j] * sdW[j]
+                            _diffusion_step(Vi, VK0i, GVi, sdW, GG, mil, h, DIM, m, SCHEME == 1)
+                        _diffusion_step(X, K0, G, sdW, G2, mil, h, DIM, m, SCHEME == 1)
                 else:
                     # Runge-Kutta stages (the ODE readings, the OU reading, and the drift part of srk)
                     for s in range(1, S):
-                        for k in range(DIM):
-                            for j in range(m):
-                                Y[k, j] = X[k, j]
-                            for l in range(s):
-                                cf = h * A[s, l]
-                                if cf != 0.0:
-                                    for j in range(m):
-                                        Y[k, j] += cf * K[l, k, j]
+                        _stage_point(Y, X, K, A, s, h, DIM, m)
                         ts = t + C[s] * h
                         tts = time_terms(ts, q)
                         if NOISE == NOISE_OU:  # the OU value interpolated linearly inside the step
                             for j in range(m):
                                 Pc[nz_param, j] = nbase[j] + eta[j] + C[s] * (eta_next[j] - eta[j])
                         for i in range(nv):  # the same stage for the variational equation dv/dt = J v
-                            Vi = V[i]
-                            Wi = W[i]
-                            for k in range(DIM):
-                                for j in range(m):
-                                    Wi[k, j] = Vi[k, j]
-                                for l in range(s):
-                                    cf = h * A[s, l]
-                                    if cf != 0.0:
-                                        for j in range(m):
-                                            Wi[k, j] += cf * VK[l, i, k, j]
+                            _stage_point(W[i], V[i], VK[:, i], A, s, h, DIM, m)
                         Ks = K[s]
                         if nv == 1:  # one pass: the state's and the tangent's slope share their loads
                             W0 = W[0]
@@ -514,20 +522,9 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                                 Oi = VK[s, i]
                                 for j in range(m):
                                     tangent(ts, tts, q, Pc, Y, Wi, Oi, j, Jb)
-                    for k in range(DIM):
-                        for l in range(S):
-                            cf = h * B[l]
-                            if cf != 0.0:
-                                for j in range(m):
-                                    X[k, j] += cf * K[l, k, j]
+                    _rk_combine(X, K, B, S, h, DIM, m)
                     for i in range(nv):
-                        Vi = V[i]
-                        for k in range(DIM):
-                            for l in range(S):
-                                cf = h * B[l]
-                                if cf != 0.0:
-                                    for j in range(m):
-                                        Vi[k, j] += cf * VK[l, i, k, j]
+                        _rk_combine(V[i], VK[:, i], B, S, h, DIM, m)
                     if NOISE == NOISE_OU:
                         for j in range(m):
                             eta[j] = eta_next[j]

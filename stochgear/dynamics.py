@@ -405,20 +405,10 @@ def _lle_vars(sol: solvers.Solution, period: float, n_eps: int, R: int) -> dict:
     """The largest Lyapunov exponent per path and its interval across realisations, when recorded."""
     if sol.tangent_log is None:
         return {}
-    from .lyapunov import confidence_interval, exponents_from_logs
+    from .lyapunov import BATCHES, exponents_from_logs, lle_variables
 
-    est = exponents_from_logs(sol.tangent_log, period)
-    lle = est["exponents"][0].reshape(n_eps, R)
-    mean, low, high = confidence_interval(lle, axis=1)
-    unit = "1 / dimensionless time"
-    return {
-        "lle": (("eps", "realisation"), lle, {"long_name": "largest Lyapunov exponent", "units": unit}),
-        "lle_stderr": (("eps", "realisation"), est["stderr"][0].reshape(n_eps, R),
-                       {"long_name": "standard error of lle (10 batch means)", "units": unit}),
-        "lle_mean": (("eps",), mean, {"long_name": "lle mean over realisations", "units": unit}),
-        "lle_ci_low": (("eps",), low, {"long_name": "lower end of the 95% t-interval", "units": unit}),
-        "lle_ci_high": (("eps",), high, {"long_name": "upper end of the 95% t-interval", "units": unit}),
-    }
+    est = exponents_from_logs(sol.tangent_log, period, BATCHES)
+    return lle_variables(est["exponents"][0].reshape(n_eps, R), est["stderr"][0].reshape(n_eps, R), "eps", BATCHES)
 
 
 def _continuation(setup, directions, progress) -> list[solvers.Solution]:

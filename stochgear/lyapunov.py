@@ -37,6 +37,7 @@ import solvers
 from solvers.random import check_seed
 
 from .chaos import zero_one_test
+from .dynamics import _common_checks, _initial_states, _progress_bar
 from .manifest import make_manifest
 from .models import GearModel, get_model
 from .noise import check_noise, warn_if_stiffness_can_turn_negative
@@ -44,9 +45,10 @@ from .params import GearParams
 
 
 TANGENT_WARMUP = 100  # mesh periods of tangent integration before the averaging starts
+BATCHES = 10  # batch means for the per-path standard error
 
 
-def exponents_from_logs(logs: np.ndarray, interval: float, batches: int = 10) -> dict:
+def exponents_from_logs(logs: np.ndarray, interval: float, batches: int = BATCHES) -> dict:
     """Exponents, running estimates and batch-means standard errors from the recorded ``log R_ii``.
 
     ``logs`` (count, k, n) -> ``exponents`` (k, n), ``running`` (count, k, n): the estimate
@@ -76,6 +78,28 @@ def confidence_interval(values: np.ndarray, axis: int, confidence: float = 0.95)
     return mean, mean - half, mean + half
 
 
+UNIT = "1 / dimensionless time"
+
+
+def lle_variables(lle: np.ndarray, stderr: np.ndarray, dim: str, batches: int, confidence: float = 0.95) -> dict:
+    """Dataset variables of the largest exponent: ``lle``, ``lle_stderr`` (dim, realisation) and
+    ``lle_mean``, ``lle_ci_low``, ``lle_ci_high`` (dim): a t-interval across realisations, or with
+    one realisation the batch-means interval of that path."""
+    if lle.shape[1] >= 2:
+        mean, low, high = confidence_interval(lle, axis=1, confidence=confidence)
+    else:
+        half = stats.t.ppf(0.5 + confidence / 2, batches - 1) * stderr[:, 0]
+        mean, low, high = lle[:, 0], lle[:, 0] - half, lle[:, 0] + half
+    return {
+        "lle": ((dim, "realisation"), lle, {"long_name": "largest Lyapunov exponent", "units": UNIT}),
+        "lle_stderr": ((dim, "realisation"), stderr,
+                       {"long_name": f"standard error of lle ({batches} batch means)", "units": UNIT}),
+        "lle_mean": ((dim,), mean, {"long_name": "lle mean over realisations", "units": UNIT}),
+        "lle_ci_low": ((dim,), low, {"long_name": f"lower end of the {confidence:.0%} interval", "units": UNIT}),
+        "lle_ci_high": ((dim,), high, {"long_name": f"upper end of the {confidence:.0%} interval", "units": UNIT}),
+    }
+
+
 def _check_int(value, name: str, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}; got {value!r}")
@@ -83,8 +107,6 @@ def _check_int(value, name: str, minimum: int) -> int:
 
 
 def _gear_setup(params, eps, model, x0, noise, R, seed, method, steps_per_period):
-    from .dynamics import _common_checks, _initial_states
-
     params = GearParams() if params is None else params
     eps = params.eps if eps is None else eps
     model, eps, steps_per_period, method = _common_checks(params, eps, steps_per_period, method, model, noise)
@@ -128,7 +150,7 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
              transient: int = 200, periods: int = 500, steps_per_period: int = 256, spectrum=False,
              warmup: int = TANGENT_WARMUP,
              method: str | None = None, model="helical", x0=None, params=None, constants=None,
-             period: float = 1.0, response: int = 0, batches: int = 10, confidence: float = 0.95,
+             period: float = 1.0, response: int = 0, batches: int = BATCHES, confidence: float = 0.95,
              zero_one: bool = True, bound: float = 1e6, progress: bool = False) -> xr.Dataset:
     """Lyapunov exponents per eps (or case) and realisation, along each realisation's own noise path.
 
@@ -204,17 +226,7 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
     section = solvers.Samples(transient * T, T, periods)
     tangent = solvers.Tangent(vectors=k, interval=T, start=transient * T, count=periods,
                               begin=max(0, transient - warmup) * T)
-    bar = None
-    update = None
-    if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=n_cases * R, desc="lyapunov", unit="path")
-
-        def update(done):
-            bar.n = done
-            bar.refresh()
-
+    bar, update = _progress_bar(progress, n_cases * R, "lyapunov")
     sol = solvers.solve(system, np.repeat(setup["x0"], R, axis=1), P, setup["q"],
                         t_span=(0.0, (transient + periods) * T), method=setup["method"],
                         dt=T / setup["steps_per_period"], samples=[section], tangent=tangent,
@@ -231,11 +243,6 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
     errs = split(est["stderr"], 1)
     running = split(est["running"][:, 0], 1)  # (case, R, count)
     case = setup["case_name"]
-    if R >= 2:
-        mean, low, high = confidence_interval(exps[..., 0], axis=1, confidence=confidence)
-    else:  # one path: the batch-means interval
-        half = stats.t.ppf(0.5 + confidence / 2, batches - 1) * errs[:, 0, 0]
-        mean, low, high = exps[:, 0, 0], exps[:, 0, 0] - half, exps[:, 0, 0] + half
     poincare = split(sol.samples[0][:, setup["response"]], 1)  # (case, R, sample)
     coords = {
         case: (case, setup["cases"], {"long_name": "mesh-stiffness variation amplitude" if case == "eps"
@@ -245,16 +252,11 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
                  {"long_name": "time of each renormalisation", "units": "1"}),
         "sample": ("sample", np.arange(periods), {"long_name": "period index after the transient"}),
     }
-    unit = "1 / dimensionless time"
+    unit = UNIT
     data = {
-        "lle": ((case, "realisation"), exps[..., 0], {"long_name": "largest Lyapunov exponent", "units": unit}),
-        "lle_stderr": ((case, "realisation"), errs[..., 0],
-                       {"long_name": f"standard error of lle ({batches} batch means)", "units": unit}),
+        **lle_variables(exps[..., 0], errs[..., 0], case, batches, confidence),
         "lle_running": ((case, "realisation", "time"), running,
                         {"long_name": "running estimate of lle", "units": unit}),
-        "lle_mean": ((case,), mean, {"long_name": "lle mean over realisations", "units": unit}),
-        "lle_ci_low": ((case,), low, {"long_name": f"lower end of the {confidence:.0%} interval", "units": unit}),
-        "lle_ci_high": ((case,), high, {"long_name": f"upper end of the {confidence:.0%} interval", "units": unit}),
         "section": ((case, "realisation", "sample"), poincare,
                     {"long_name": f"{system.state_names[setup['response']]} on the section t = kT", "units": "1"}),
         "status": ((case, "realisation"), sol.status.reshape(n_cases, R),
@@ -289,7 +291,7 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
 
 def two_trajectory_lle(params: GearParams | None = None, eps=None, *, transient: int = 200, periods: int = 500,
                        steps_per_period: int = 256, separation: float = 1e-8, model="helical",
-                       batches: int = 10) -> dict:
+                       batches: int = BATCHES) -> dict:
     """The largest exponent of the deterministic gear by two nearby trajectories (Benettin), no Jacobian.
 
     A copy of each path starts ``separation`` away along a fixed direction; after

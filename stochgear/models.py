@@ -160,40 +160,63 @@ def helical_tangent(t, tt, q, P, X, V, out, j):
 
 @njit(inline="always")
 def helical_noise_direction(t, tt, q, P, X, G, j, k):
-    """``G[:, j] = d a / d P[k]`` for the targets eps, FT, Fe, z55 (each enters the drift affinely)."""
-    for r in range(10):
-        G[r, j] = 0.0
+    """``G[:, j] = d a / d P[k]`` for the targets eps, FT, Fe, z55 (each enters the drift affinely).
+
+    Only the velocity rows can be non-zero; each row is written once (so the loop over j vectorises).
+    """
+    g2 = 0.0
+    g4 = 0.0
+    g6 = 0.0
+    g8 = 0.0
     if k == P_EPS:
         dkf = -tt[0] * backlash(X[8, j], q[H_B])  # d(k55 f)/d eps
         g2 = -q[H_RP] * dkf
+        g4 = -q[H_RP] * q[H_TANB] * dkf
         g6 = q[H_RG] * dkf
-        G[1, j] = g2
-        G[3, j] = -q[H_RP] * q[H_TANB] * dkf
-        G[5, j] = g6
-        G[7, j] = -q[H_RG] * q[H_TANB] * dkf
-        G[9, j] = g2 - g6 - dkf
+        g8 = -q[H_RG] * q[H_TANB] * dkf
+        g10 = g2 - g6 - dkf
     elif k == P_FT:
-        G[9, j] = 1.0
+        g10 = 1.0
     elif k == P_FE:
-        G[9, j] = q[H_W] * q[H_W] * tt[1]
+        g10 = q[H_W] * q[H_W] * tt[1]
     else:  # z55
-        G[9, j] = -2.0 * X[9, j]
+        g10 = -2.0 * X[9, j]
+    _write_velocity_rows(G, j, g2, g4, g6, g8, g10)
 
 
 @njit(inline="always")
 def helical_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
     """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]``."""
-    for r in range(10):
-        out[r, j] = 0.0
+    o2 = 0.0
+    o4 = 0.0
+    o6 = 0.0
+    o8 = 0.0
+    o10 = 0.0
     if k == P_EPS:
         d = -tt[0] * backlash_slope(X[8, j], q[H_B]) * V[8, j]
-        out[1, j] = -q[H_RP] * d
-        out[3, j] = -q[H_RP] * q[H_TANB] * d
-        out[5, j] = q[H_RG] * d
-        out[7, j] = -q[H_RG] * q[H_TANB] * d
-        out[9, j] = -q[H_RP] * d - q[H_RG] * d - d
+        o2 = -q[H_RP] * d
+        o4 = -q[H_RP] * q[H_TANB] * d
+        o6 = q[H_RG] * d
+        o8 = -q[H_RG] * q[H_TANB] * d
+        o10 = -q[H_RP] * d - q[H_RG] * d - d
     elif k == P_Z55:
-        out[9, j] = -2.0 * V[9, j]
+        o10 = -2.0 * V[9, j]
+    _write_velocity_rows(out, j, o2, o4, o6, o8, o10)
+
+
+@njit(inline="always")
+def _write_velocity_rows(G, j, g2, g4, g6, g8, g10):
+    """Column ``j`` of a helical state-shaped array: zero displacements, the given velocities."""
+    G[0, j] = 0.0
+    G[1, j] = g2
+    G[2, j] = 0.0
+    G[3, j] = g4
+    G[4, j] = 0.0
+    G[5, j] = g6
+    G[6, j] = 0.0
+    G[7, j] = g8
+    G[8, j] = 0.0
+    G[9, j] = g10
 
 
 @njit(inline="always")
