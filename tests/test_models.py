@@ -36,6 +36,20 @@ def test_analytic_jacobian_matches_finite_differences(seed, eps, t, model):
     np.testing.assert_allclose(J, finite_difference_jacobian(model, params, t, x, eps), atol=1e-6)
 
 
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), eps=st.floats(0.0, 1.0), t=st.floats(0.0, 100.0),
+       model=st.sampled_from([HELICAL, SPUR]))
+def test_tangent_is_the_finite_difference_derivative_along_v(seed, eps, t, model):
+    rng = np.random.default_rng(seed)
+    params = sg.GearParams()
+    x = rng.normal(0.0, 0.5, model.system.dim)
+    x[model.response] = rng.choice([-1, 1]) * rng.uniform(1.05, 2.0) if rng.random() < 0.7 else rng.uniform(-0.95, 0.95)
+    v = rng.normal(size=model.system.dim)
+    P, q = model.parameters(params, [eps]), model.constants(params)
+    Jv = model.system.evaluate_tangent(t, x[:, None], v[:, None], P, q)[:, 0]
+    np.testing.assert_allclose(Jv, finite_difference_jacobian(model, params, t, x, eps) @ v, atol=1e-6)
+
+
 def test_helical_divergence_is_the_tables_constant():
     params = sg.GearParams()
     rng = np.random.default_rng(1)
