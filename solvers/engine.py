@@ -173,6 +173,16 @@ def _no_tangent(t, tt, q, P, X, V, out, j, Jb):
 
 
 @njit(inline="always")
+def _lane_dot(a, b, dot, dim, m):
+    """``dot[j] = sum_k a[k, j] b[k, j]`` for each lane ``j < m``."""
+    for j in range(m):
+        dot[j] = 0.0
+    for k in range(dim):
+        for j in range(m):
+            dot[j] += a[k, j] * b[k, j]
+
+
+@njit(inline="always")
 def _orthonormalise(V, nv, dim, m, dot, logs):
     """Modified Gram-Schmidt on the vectors ``V[i, :, j]``, ``i < nv``, of each lane ``j < m``:
     ``logs[i, j] = log R_ii`` and ``V`` becomes ``Q``."""
@@ -180,19 +190,11 @@ def _orthonormalise(V, nv, dim, m, dot, logs):
         Vi = V[i]
         for l in range(i):
             Vl = V[l]
-            for j in range(m):
-                dot[j] = 0.0
-            for k in range(dim):
-                for j in range(m):
-                    dot[j] += Vi[k, j] * Vl[k, j]
+            _lane_dot(Vi, Vl, dot, dim, m)
             for k in range(dim):
                 for j in range(m):
                     Vi[k, j] -= dot[j] * Vl[k, j]
-        for j in range(m):
-            dot[j] = 0.0
-        for k in range(dim):
-            for j in range(m):
-                dot[j] += Vi[k, j] * Vi[k, j]
+        _lane_dot(Vi, Vi, dot, dim, m)
         for j in range(m):
             nrm = math.sqrt(dot[j])
             logs[i, j] = math.log(nrm)

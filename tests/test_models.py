@@ -24,14 +24,20 @@ def finite_difference_jacobian(model, params, t, x, eps):
     return J
 
 
+def _random_state(rng, model):
+    """A random state, in contact (70 %) or inside the backlash band, away from its edges."""
+    x = rng.normal(0.0, 0.5, model.system.dim)
+    x[model.response] = rng.choice([-1, 1]) * rng.uniform(1.05, 2.0) if rng.random() < 0.7 else rng.uniform(-0.95, 0.95)
+    return x
+
+
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 2**31 - 1), eps=st.floats(0.0, 1.0), t=st.floats(0.0, 100.0),
        model=st.sampled_from([HELICAL, SPUR]))
 def test_analytic_jacobian_matches_finite_differences(seed, eps, t, model):
     rng = np.random.default_rng(seed)
     params = sg.GearParams()
-    x = rng.normal(0.0, 0.5, model.system.dim)
-    x[model.response] = rng.choice([-1, 1]) * rng.uniform(1.05, 2.0) if rng.random() < 0.7 else rng.uniform(-0.95, 0.95)
+    x = _random_state(rng, model)
     J = model.system.evaluate_jacobian(t, x[:, None], model.parameters(params, [eps]), model.constants(params))[:, :, 0]
     np.testing.assert_allclose(J, finite_difference_jacobian(model, params, t, x, eps), atol=1e-6)
 
@@ -42,8 +48,7 @@ def test_analytic_jacobian_matches_finite_differences(seed, eps, t, model):
 def test_tangent_is_the_finite_difference_derivative_along_v(seed, eps, t, model):
     rng = np.random.default_rng(seed)
     params = sg.GearParams()
-    x = rng.normal(0.0, 0.5, model.system.dim)
-    x[model.response] = rng.choice([-1, 1]) * rng.uniform(1.05, 2.0) if rng.random() < 0.7 else rng.uniform(-0.95, 0.95)
+    x = _random_state(rng, model)
     v = rng.normal(size=model.system.dim)
     P, q = model.parameters(params, [eps]), model.constants(params)
     Jv = model.system.evaluate_tangent(t, x[:, None], v[:, None], P, q)[:, 0]
