@@ -31,7 +31,7 @@ from numba import njit, prange
 
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
-from .recorders import Maxima, Samples, Tangent
+from .recorders import Histogram, Maxima, Moments, Samples, Tangent
 from .system import System
 from .tableau import Tableau
 
@@ -66,6 +66,14 @@ class Solution:
         Accepted steps per path.
     tangent_log : ndarray (count, vectors, n_paths) or None
         With a :class:`Tangent` recorder: ``log R_ii`` of each recorded interval.
+    moments : ndarray (batches, n_quantities, 6, n_paths) or None
+        With a :class:`Moments` recorder: per batch ``[S1, S2, S3, S4, min, max]``,
+        ``S_p = sum (y - c)^p`` over the batch's points, ``c = moment_shift``.
+    moment_shift : ndarray (n_quantities, n_paths) or None
+    moment_counts : ndarray (batches,) or None
+        Points per batch.
+    histograms : list of ndarray
+        One per :class:`Histogram` recorder: counts (cells..., n_paths), int64.
     """
 
     samples: list
@@ -77,6 +85,10 @@ class Solution:
     status: np.ndarray
     steps: np.ndarray
     tangent_log: np.ndarray | None = None
+    moments: np.ndarray | None = None
+    moment_shift: np.ndarray | None = None
+    moment_counts: np.ndarray | None = None
+    histograms: list | None = None
 
 
 @njit(inline="always")
@@ -173,6 +185,84 @@ def _no_tangent(t, tt, q, P, X, V, out, j, Jb):
 
 
 @njit(inline="always")
+def _no_observe(t, tt, q, P, X, out, j):
+    pass
+
+
+@njit(inline="always")
+def _quantity_row(X, OB, idx, dim):
+    """Row of quantity ``idx``: the state coordinate ``X[idx]`` or the observable ``OB[idx - dim]``."""
+    return X[idx] if idx < dim else OB[idx - dim]
+
+
+@njit(inline="always")
+def _reset_moments(Acc, nq, m):
+    for i in range(nq):
+        for j in range(m):
+            for p in range(4):
+                Acc[i, p, j] = 0.0
+            Acc[i, 4, j] = np.inf
+            Acc[i, 5, j] = -np.inf
+
+
+@njit(inline="always")
+def _accumulate_moments(Acc, Sh, X, OB, mo_q, dim, m):
+    """Add one point to the shifted power sums ``Acc[i, 0..3]`` and the extremes ``Acc[i, 4..5]``."""
+    for i in range(mo_q.shape[0]):
+        src = _quantity_row(X, OB, mo_q[i], dim)
+        A = Acc[i]
+        for j in range(m):
+            v = src[j]
+            d = v - Sh[i, j]
+            d2 = d * d
+            A[0, j] += d
+            A[1, j] += d2
+            A[2, j] += d2 * d
+            A[3, j] += d2 * d2
+            if v < A[4, j]:
+                A[4, j] = v
+            if v > A[5, j]:
+                A[5, j] = v
+
+
+@njit(inline="always")
+def _histogram_cell(v, low, inv_width, bins):
+    """Cell of ``v`` on a uniform axis: 0 below ``low``, 1..bins inside, ``bins + 1`` at or above the top."""
+    u = (v - low) * inv_width
+    if u < 0.0:
+        return 0
+    if u >= bins:
+        return bins + 1
+    return 1 + int(u)
+
+
+@njit(inline="always")
+def _accumulate_histograms(hs_out, X, OB, it, a, m, dim, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin):
+    """Count the current point of each lane in every histogram that has started."""
+    for c in range(hs_q.shape[0]):
+        if it < hs_begin[c]:
+            continue
+        src0 = _quantity_row(X, OB, hs_q[c, 0], dim)
+        lo0, iw0, nb0 = hs_lo[c, 0], hs_iw[c, 0], hs_nb[c, 0]
+        off = hs_off[c]
+        if hs_q[c, 1] < 0:
+            for j in range(m):
+                v = src0[j]
+                if v == v:
+                    hs_out[off + _histogram_cell(v, lo0, iw0, nb0), a + j] += 1
+        else:
+            src1 = _quantity_row(X, OB, hs_q[c, 1], dim)
+            lo1, iw1, nb1 = hs_lo[c, 1], hs_iw[c, 1], hs_nb[c, 1]
+            for j in range(m):
+                v0 = src0[j]
+                v1 = src1[j]
+                if v0 == v0 and v1 == v1:
+                    cell = (_histogram_cell(v0, lo0, iw0, nb0) * (nb1 + 2)
+                            + _histogram_cell(v1, lo1, iw1, nb1))
+                    hs_out[off + cell, a + j] += 1
+
+
+@njit(inline="always")
 def _lane_dot(a, b, dot, dim, m):
     """``dot[j] = sum_k a[k, j] b[k, j]`` for each lane ``j < m``."""
     for j in range(m):
@@ -263,6 +353,8 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
     NV1 = max(NV, 1)  # array extents must be compile-time constants (see LANES)
     tangent = (_tangent_function(system) or _no_tangent) if NV > 0 else _no_tangent
     JB = 0 if NV == 0 or system.tangent is not None else DIM  # Jacobian scratch only without a tangent
+    observe = system.observe or _no_observe
+    NOB1 = max(len(system.observable_names), 1)
 
     @njit(parallel=True, fastmath=FASTMATH)
     def kernel(X0, P, q, t0, h, n_steps, chunk,
@@ -271,8 +363,16 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                pw_param, pw_steps, pw_offset, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
                nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW,
                tg_V0, tg_begin, tg_interval, tg_skip, tg_L,
+               ob_need, mo_q, mo_edges, mo_out, mo_shift,
+               hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_out,
                bound, check_every, status, X_end):
         n = X0.shape[1]
+        nq = mo_q.shape[0]
+        nh = hs_q.shape[0]
+        mo_begin = mo_edges[0] if nq > 0 else n_steps + 1
+        ob_begin = mo_begin
+        for c in range(nh):
+            ob_begin = min(ob_begin, hs_begin[c])
         n_chunks = (n + chunk - 1) // chunk
         r = ch_start.shape[0]
         M = mx_val.shape[0]
@@ -319,6 +419,12 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                 for k in range(DIM):
                     for j in range(m):
                         V[i, k, j] = tg_V0[k, i]
+            # streamed statistics: observables, shifted power sums of the current batch, their shifts
+            OB = np.empty((NOB1, LANES))
+            Acc = np.empty((max(nq, 1), 6, LANES))
+            Sh = np.empty((max(nq, 1), LANES))
+            _reset_moments(Acc, nq, m)
+            cb = 0
             pbase = Pc[max(pw_param, 0)].copy()
             nbase = Pc[max(nz_param, 0)].copy()
             if pw_param >= 0:
@@ -390,6 +496,27 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                     for j in range(m):
                         xc_prev[j] = X[mx_coord, j]
                         fc_prev[j] = K0[mx_coord, j]
+                # streamed moments and histograms of the point t
+                if ob_need and it >= ob_begin:
+                    for j in range(m):
+                        observe(t, tt, q, Pc, X, OB, j)
+                if it >= mo_begin:
+                    if it == mo_begin:
+                        for i in range(nq):
+                            src = _quantity_row(X, OB, mo_q[i], DIM)
+                            for j in range(m):
+                                Sh[i, j] = src[j]
+                                mo_shift[i, a + j] = src[j]
+                    _accumulate_moments(Acc, Sh, X, OB, mo_q, DIM, m)
+                    if it + 1 == mo_edges[cb + 1]:  # the batch's last point: flush
+                        for i in range(nq):
+                            for p in range(6):
+                                for j in range(m):
+                                    mo_out[cb, i, p, a + j] = Acc[i, p, j]
+                        _reset_moments(Acc, nq, m)
+                        cb += 1
+                if nh > 0:
+                    _accumulate_histograms(hs_out, X, OB, it, a, m, DIM, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin)
                 if it % check_every == 0 or it == n_steps:
                     for j in range(m):
                         if st[j] == 0:
@@ -746,6 +873,8 @@ def solve(
     perturbation: PiecewiseNormal | None = None,
     noise: WhiteNoiseParam | OUParam | None = None,
     tangent: Tangent | None = None,
+    moments: Moments | None = None,
+    histograms: tuple[Histogram, ...] | list[Histogram] = (),
     rtol: float = 1e-8,
     atol: float = 1e-10,
     max_steps: int = 50_000_000,
@@ -785,6 +914,10 @@ def solve(
         Tangent vectors integrated with the state by the linearisation of the
         same scheme (fixed-step methods; needs ``system.tangent`` or
         ``system.jacobian``, and ``noise_direction_jvp`` under white noise).
+    moments : Moments or None
+        Streamed power sums (and extremes) of chosen quantities (fixed-step methods).
+    histograms : sequence of Histogram
+        Streamed occupation counts of one quantity or a pair (fixed-step methods).
     bound : float
         A path whose state leaves ``|x_k| <= bound`` is stopped and flagged.
     progress : callable(n_done_paths) or None
@@ -861,6 +994,8 @@ def solve(
         if abs(tg_begin * dt - (begin - t0)) > 1e-9 * (1 + abs(begin)) or not t0 <= begin <= tangent.start + 1e-9:
             raise ValueError(f"Tangent.begin must be a step time in [t0, start] = [{t0}, {tangent.start}]; "
                              f"got {tangent.begin}")
+    histograms = tuple(histograms)
+    stats = _statistics_args(system, moments, histograms, method, t0, t1, dt, x0.shape[1])
     counts = np.array([smp.count for smp in samples], dtype=np.int64)
     offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64) if len(samples) else counts
     ch_start = np.array([smp.start for smp in samples], dtype=float)
@@ -926,6 +1061,9 @@ def solve(
         sub_status = np.zeros(nb, dtype=np.int8)
         sub_end = np.empty((dim, nb))
         sub_tg = np.full((tangent.count if tangent is not None else 0, max(NV, 1), nb), np.nan)
+        sub_mo = np.full(stats["mo_out"].shape[:-1] + (nb,), np.nan)
+        sub_shift = np.full((stats["mo_q"].size, nb), np.nan)
+        sub_hs = np.zeros((stats["hs_out"].shape[0], nb), dtype=np.int64)
         sub_x0 = np.ascontiguousarray(x0[:, sl])
         sub_p = np.ascontiguousarray(params[:, sl])
         rec = (ch_start, ch_interval, counts, offsets, sub_S,
@@ -935,9 +1073,14 @@ def solve(
             kernel(sub_x0, sub_p, constants, t0, dt, n_steps, chunk, *rec,
                    pw[0], pw_steps, pw_offset, *pw[3:], *_noise_args(noise, sl, nb, dt),
                    tg_V0, tg_begin, tg_interval, tg_skip, sub_tg,
+                   stats["ob_need"], stats["mo_q"], stats["mo_edges"], sub_mo, sub_shift,
+                   *stats["hs_args"], sub_hs,
                    bound, 16, sub_status, sub_end)
             if tangent is not None:
                 tangent_log[:, :, sl] = sub_tg
+            stats["mo_out"][..., sl] = sub_mo
+            stats["mo_shift"][:, sl] = sub_shift
+            stats["hs_out"][:, sl] = sub_hs
             steps[sl] = n_steps
         else:
             sub_steps = np.zeros(nb, dtype=np.int64)
@@ -960,6 +1103,9 @@ def solve(
         mx_time[:, bad] = np.nan
         if tangent_log is not None:
             tangent_log[:, :, bad] = np.nan
+        stats["mo_out"][..., bad] = np.nan
+        stats["mo_shift"][:, bad] = np.nan
+        stats["hs_out"][:, bad] = 0
     sample_list = [S_out[o:o + c] for o, c in zip(offsets, counts)]
     return Solution(
         samples=sample_list,
@@ -971,4 +1117,66 @@ def solve(
         status=status,
         steps=steps,
         tangent_log=tangent_log,
+        moments=stats["mo_out"] if moments is not None else None,
+        moment_shift=stats["mo_shift"] if moments is not None else None,
+        moment_counts=np.diff(stats["mo_edges"]) if moments is not None else None,
+        histograms=[stats["hs_out"][o:o + int(np.prod(hst.shape))].reshape(hst.shape + (n,))
+                    for hst, o in zip(histograms, stats["hs_args"][4])],
     )
+
+
+def _first_point(start: float, t0: float, dt: float) -> int:
+    """Index of the first step grid point ``t0 + k dt >= start`` (to rounding)."""
+    return max(0, int(math.ceil((start - t0) / dt - 1e-9)))
+
+
+def _statistics_args(system: System, moments: Moments | None, histograms: tuple, method: str,
+                     t0: float, t1: float, dt: float | None, n: int) -> dict:
+    """Validate the statistics recorders; their kernel arguments and output arrays for ``n`` paths."""
+    n_quantities = len(system.quantity_names)
+    recorders = ((moments,) if moments is not None else ()) + histograms
+    if recorders and (method not in FIXED_STEP_METHODS or dt is None):
+        raise ValueError(f"moments and histograms need a fixed-step method {FIXED_STEP_METHODS} and dt; "
+                         f"got {method!r}")
+    for rec in recorders:
+        if not isinstance(rec, (Moments, Histogram)):
+            raise ValueError(f"expected a Moments or Histogram recorder; got {type(rec).__name__}")
+        for i in rec.quantities:
+            if i >= n_quantities:
+                raise ValueError(f"{type(rec).__name__}.quantities must be < {n_quantities} (the state "
+                                 f"{system.state_names} and observables {system.observable_names}); got {i}")
+        if not t0 - 1e-9 * (1 + abs(t0)) <= rec.start <= t1:
+            raise ValueError(f"{type(rec).__name__}.start must lie in t_span [{t0}, {t1}]; got {rec.start}")
+    n_steps = int(round((t1 - t0) / dt)) if recorders else 0
+    ob_need = any(i >= system.dim for rec in recorders for i in rec.quantities)
+    if ob_need and system.observe is None:
+        raise ValueError(f"system {system.name!r} defines no observables")
+    if moments is not None:
+        first = _first_point(moments.start, t0, dt)
+        points = n_steps + 1 - first
+        if points < moments.batches:
+            raise ValueError(f"Moments records {points} points after start={moments.start}, fewer than "
+                             f"batches={moments.batches}")
+        edges = first + (np.arange(moments.batches + 1) * points) // moments.batches
+        mo_q = np.array(moments.quantities, dtype=np.int64)
+        mo_out = np.full((moments.batches, mo_q.size, 6, n), np.nan)
+    else:
+        edges, mo_q, mo_out = np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 0, 6, n))
+    nh = len(histograms)
+    hs_q = np.full((nh, 2), -1, dtype=np.int64)
+    hs_lo = np.zeros((nh, 2))
+    hs_iw = np.ones((nh, 2))
+    hs_nb = np.ones((nh, 2), dtype=np.int64)
+    hs_begin = np.zeros(nh, dtype=np.int64)
+    sizes = np.array([int(np.prod(hst.shape)) for hst in histograms], dtype=np.int64)
+    hs_off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64) if nh else sizes
+    for c, hst in enumerate(histograms):
+        for k in range(len(hst.quantities)):
+            hs_q[c, k] = hst.quantities[k]
+            hs_lo[c, k] = hst.low[k]
+            hs_iw[c, k] = hst.bins[k] / (hst.high[k] - hst.low[k])
+            hs_nb[c, k] = hst.bins[k]
+        hs_begin[c] = _first_point(hst.start, t0, dt)
+    return dict(ob_need=ob_need, mo_q=mo_q, mo_edges=edges.astype(np.int64), mo_out=mo_out,
+                mo_shift=np.full((mo_q.size, n), np.nan), hs_out=np.zeros((int(sizes.sum()), n), dtype=np.int64),
+                hs_args=(hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin))

@@ -112,3 +112,91 @@ class Tangent:
         if np.min(np.abs(np.diag(r))) < 1e-12 * np.max(np.abs(np.diag(r))):
             raise ValueError("Tangent.initial must have linearly independent columns")
         return np.ascontiguousarray(q * np.sign(np.diag(r)))
+
+
+def _check_quantities(quantities, name: str) -> tuple:
+    q = tuple(quantities)
+    if not q or any(isinstance(i, bool) or int(i) != i or i < 0 for i in q):
+        raise ValueError(f"{name}.quantities must be a non-empty sequence of indices >= 0; got {quantities!r}")
+    return tuple(int(i) for i in q)
+
+
+@dataclass(frozen=True)
+class Moments:
+    """Streamed time statistics of chosen quantities over the step grid points ``t_k >= start``.
+
+    A quantity index ``i < dim`` is the state coordinate ``x_i``; ``i >= dim`` is the
+    system's observable ``i - dim`` (:attr:`System.observable_names`). The points are
+    cut into ``batches`` consecutive batches of (nearly) equal length; for each
+    batch the kernel keeps the power sums ``S_p = sum (y - c)^p``, ``p = 1..4``, of the
+    shifted value (``c``: the path's first recorded value, against cancellation),
+    and the batch minimum and maximum: O(1) memory per path, whatever the number
+    of steps. ``Solution.moments`` (batches, n_quantities, 6, n_paths) holds
+    ``[S1, S2, S3, S4, min, max]``, ``Solution.moment_shift`` (n_quantities, n_paths)
+    the shift and ``Solution.moment_counts`` (batches,) the points per batch.
+    Fixed-step methods only.
+    """
+
+    quantities: tuple
+    start: float
+    batches: int = 10
+
+    def __post_init__(self):
+        object.__setattr__(self, "quantities", _check_quantities(self.quantities, "Moments"))
+        if not np.isfinite(self.start):
+            raise ValueError(f"Moments.start must be finite; got {self.start}")
+        if isinstance(self.batches, bool) or int(self.batches) != self.batches or self.batches < 1:
+            raise ValueError(f"Moments.batches must be an integer >= 1; got {self.batches}")
+
+
+@dataclass(frozen=True)
+class Histogram:
+    """Occupation counts of one quantity, or a pair, over the step grid points ``t_k >= start``.
+
+    ``quantities`` holds one or two indices (as in :class:`Moments`); ``low``,
+    ``high`` and ``bins`` give one uniform axis per quantity. Each axis has
+    ``bins + 2`` cells: cell 0 counts values below ``low``, cells ``1..bins`` the bins
+    ``[low + (i-1) w, low + i w)`` with ``w = (high - low) / bins``, and cell
+    ``bins + 1`` values ``>= high``, so no point is lost. ``Solution.histograms`` holds
+    one array per recorder, (bins + 2, n_paths) or (bins1 + 2, bins2 + 2, n_paths).
+    Fixed-step methods only.
+    """
+
+    quantities: tuple
+    low: tuple
+    high: tuple
+    bins: tuple
+    start: float
+
+    def __post_init__(self):
+        q = _check_quantities(self.quantities, "Histogram")
+        if len(q) not in (1, 2):
+            raise ValueError(f"Histogram.quantities must hold one or two indices; got {self.quantities!r}")
+        axes = []
+        for name in ("low", "high", "bins"):
+            v = getattr(self, name)
+            v = tuple(np.atleast_1d(np.asarray(v, dtype=float)).tolist())
+            if len(v) != len(q):
+                raise ValueError(f"Histogram.{name} must have one entry per quantity ({len(q)}); got {getattr(self, name)!r}")
+            axes.append(v)
+        low, high, bins = axes
+        for lo, hi, nb in zip(low, high, bins):
+            if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+                raise ValueError(f"Histogram needs finite low < high; got low={lo}, high={hi}")
+            if int(nb) != nb or nb < 1:
+                raise ValueError(f"Histogram.bins must be integers >= 1; got {nb}")
+        if not np.isfinite(self.start):
+            raise ValueError(f"Histogram.start must be finite; got {self.start}")
+        object.__setattr__(self, "quantities", q)
+        object.__setattr__(self, "low", low)
+        object.__setattr__(self, "high", high)
+        object.__setattr__(self, "bins", tuple(int(b) for b in bins))
+
+    @property
+    def shape(self) -> tuple:
+        """Cells per axis, the under- and overflow cells included."""
+        return tuple(b + 2 for b in self.bins)
+
+    def edges(self, axis: int = 0) -> np.ndarray:
+        """The ``bins + 1`` bin edges of an axis."""
+        return np.linspace(self.low[axis], self.high[axis], self.bins[axis] + 1)

@@ -24,6 +24,11 @@ numba functions that act on one column ``j`` of that layout:
 ``noise_direction_jvp(t, tt, q, P, X, V, out, j, k)`` (optional; Milstein, srk)
     Writes ``out[:, j] = (d/dx (d a / d P[k])) V[:, j]``, the derivative of that
     direction along ``V``; with ``V = G`` it is the Milstein term ``g' g / s^2``.
+``observe(t, tt, q, P, X, out, j)`` (optional; with ``observable_names``)
+    Writes ``out[i, j]``, ``i < len(observable_names)``: derived quantities that
+    the in-kernel statistics (:class:`~solvers.recorders.Moments`,
+    :class:`~solvers.recorders.Histogram`) record beside the state, as quantity
+    index ``dim + i`` (the gear's dynamic mesh force, ...).
 
 All must be ``numba.njit`` functions; the engine inlines them into its
 kernels. Constants are shared by every path of one call (so that time-only
@@ -65,10 +70,28 @@ class System:
     tangent: Callable[..., Any] | None = None
     noise_direction: Callable[..., Any] | None = None
     noise_direction_jvp: Callable[..., Any] | None = None
+    observe: Callable[..., Any] | None = None
+    observable_names: tuple[str, ...] = ()
 
     @property
     def dim(self) -> int:
         return len(self.state_names)
+
+    @property
+    def quantity_names(self) -> tuple[str, ...]:
+        """Names of the recordable quantities: the state, then the observables (index ``dim + i``)."""
+        return self.state_names + self.observable_names
+
+    def quantity_index(self, name) -> int:
+        """Index of a quantity given by name (or already as an index) for the statistics recorders."""
+        names = self.quantity_names
+        if isinstance(name, str):
+            if name not in names:
+                raise ValueError(f"quantity must be one of {names}; got {name!r}")
+            return names.index(name)
+        if isinstance(name, bool) or int(name) != name or not 0 <= name < len(names):
+            raise ValueError(f"quantity index must be in [0, {len(names)}) ({names}); got {name!r}")
+        return int(name)
 
     def check_inputs(self, x0: np.ndarray, params: np.ndarray, constants: tuple) -> None:
         """Raise ``ValueError`` unless the arrays have this system's shapes and are finite."""
@@ -129,6 +152,18 @@ class System:
         tt = self.time_terms(float(t), constants)
         for j in range(x.shape[1]):
             self.tangent(float(t), tt, constants, params, x, v, out, j)
+        return out
+
+    def evaluate_observables(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple) -> np.ndarray:
+        """The observables for a batch: ``x`` (dim, n) -> (n_observables, n). Python-level, for tests."""
+        if self.observe is None:
+            raise ValueError(f"system {self.name!r} defines no observables")
+        x = np.ascontiguousarray(x, dtype=float)
+        params = np.ascontiguousarray(params, dtype=float)
+        out = np.zeros((len(self.observable_names), x.shape[1]))
+        tt = self.time_terms(float(t), constants)
+        for j in range(x.shape[1]):
+            self.observe(float(t), tt, constants, params, x, out, j)
         return out
 
     def evaluate_jacobian(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple) -> np.ndarray:

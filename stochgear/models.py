@@ -268,6 +268,20 @@ def spur_tangent(t, tt, q, P, X, V, out, j):
                  - (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], q[S_B]) * V[0, j])
 
 
+OBSERVABLE_NAMES = ("mesh_force",)
+
+
+def _mesh_force_observer(response, backlash_index):
+    """``observe`` writing the dynamic mesh force ``k55(t) f(q) + 2 z55 q'`` (q = x[response])."""
+
+    @njit(inline="always")
+    def observe(t, tt, q, P, X, out, j):
+        out[0, j] = ((1.0 - P[P_EPS, j] * tt[0]) * backlash(X[response, j], q[backlash_index])
+                     + 2.0 * P[P_Z55, j] * X[response + 1, j])
+
+    return observe
+
+
 HELICAL_SYSTEM = System(
     name="helical-6dof",
     state_names=tuple(f"x{i}" for i in range(1, 11)),
@@ -279,6 +293,8 @@ HELICAL_SYSTEM = System(
     tangent=helical_tangent,
     noise_direction=helical_noise_direction,
     noise_direction_jvp=helical_noise_direction_jvp,
+    observe=_mesh_force_observer(8, H_B),
+    observable_names=OBSERVABLE_NAMES,
 )
 
 SPUR_SYSTEM = System(
@@ -292,6 +308,8 @@ SPUR_SYSTEM = System(
     tangent=spur_tangent,
     noise_direction=spur_noise_direction,
     noise_direction_jvp=spur_noise_direction_jvp,
+    observe=_mesh_force_observer(0, S_B),
+    observable_names=OBSERVABLE_NAMES,
 )
 
 
