@@ -249,7 +249,7 @@ def _accumulate_histograms(hs_out, X, OB, it, a, m, dim, hs_q, hs_lo, hs_iw, hs_
             for j in range(m):
                 v = src0[j]
                 if v == v:
-                    hs_out[off + _histogram_cell(v, lo0, iw0, nb0), a + j] += 1
+                    hs_out[off + _histogram_cell(v, lo0[a + j], iw0[a + j], nb0), a + j] += 1
         else:
             src1 = _quantity_row(X, OB, hs_q[c, 1], dim)
             lo1, iw1, nb1 = hs_lo[c, 1], hs_iw[c, 1], hs_nb[c, 1]
@@ -257,8 +257,8 @@ def _accumulate_histograms(hs_out, X, OB, it, a, m, dim, hs_q, hs_lo, hs_iw, hs_
                 v0 = src0[j]
                 v1 = src1[j]
                 if v0 == v0 and v1 == v1:
-                    cell = (_histogram_cell(v0, lo0, iw0, nb0) * (nb1 + 2)
-                            + _histogram_cell(v1, lo1, iw1, nb1))
+                    cell = (_histogram_cell(v0, lo0[a + j], iw0[a + j], nb0) * (nb1 + 2)
+                            + _histogram_cell(v1, lo1[a + j], iw1[a + j], nb1))
                     hs_out[off + cell, a + j] += 1
 
 
@@ -1074,7 +1074,8 @@ def solve(
                    pw[0], pw_steps, pw_offset, *pw[3:], *_noise_args(noise, sl, nb, dt),
                    tg_V0, tg_begin, tg_interval, tg_skip, sub_tg,
                    stats["ob_need"], stats["mo_q"], stats["mo_edges"], sub_mo, sub_shift,
-                   *stats["hs_args"], sub_hs,
+                   stats["hs_args"][0], stats["hs_args"][1][..., sl].copy(), stats["hs_args"][2][..., sl].copy(),
+                   *stats["hs_args"][3:], sub_hs,
                    bound, 16, sub_status, sub_end)
             if tangent is not None:
                 tangent_log[:, :, sl] = sub_tg
@@ -1164,8 +1165,8 @@ def _statistics_args(system: System, moments: Moments | None, histograms: tuple,
         edges, mo_q, mo_out = np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 0, 6, n))
     nh = len(histograms)
     hs_q = np.full((nh, 2), -1, dtype=np.int64)
-    hs_lo = np.zeros((nh, 2))
-    hs_iw = np.ones((nh, 2))
+    hs_lo = np.zeros((nh, 2, n))  # per path
+    hs_iw = np.ones((nh, 2, n))
     hs_nb = np.ones((nh, 2), dtype=np.int64)
     hs_begin = np.zeros(nh, dtype=np.int64)
     sizes = np.array([int(np.prod(hst.shape)) for hst in histograms], dtype=np.int64)
@@ -1173,8 +1174,12 @@ def _statistics_args(system: System, moments: Moments | None, histograms: tuple,
     for c, hst in enumerate(histograms):
         for k in range(len(hst.quantities)):
             hs_q[c, k] = hst.quantities[k]
-            hs_lo[c, k] = hst.low[k]
-            hs_iw[c, k] = hst.bins[k] / (hst.high[k] - hst.low[k])
+            for v in (hst.low[k], hst.high[k]):
+                if np.ndim(v) and np.shape(v) != (n,):
+                    raise ValueError(f"a per-path Histogram range must have shape (n_paths={n},); got {np.shape(v)}")
+            lo, hi = (np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in (hst.low[k], hst.high[k]))
+            hs_lo[c, k] = lo
+            hs_iw[c, k] = hst.bins[k] / (hi - lo)
             hs_nb[c, k] = hst.bins[k]
         hs_begin[c] = _first_point(hst.start, t0, dt)
     return dict(ob_need=ob_need, mo_q=mo_q, mo_edges=edges.astype(np.int64), mo_out=mo_out,

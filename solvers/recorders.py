@@ -154,7 +154,8 @@ class Histogram:
     """Occupation counts of one quantity, or a pair, over the step grid points ``t_k >= start``.
 
     ``quantities`` holds one or two indices (as in :class:`Moments`); ``low``,
-    ``high`` and ``bins`` give one uniform axis per quantity. Each axis has
+    ``high`` and ``bins`` give one uniform axis per quantity (``low`` and ``high``
+    entries may be arrays (n_paths,): a range per path). Each axis has
     ``bins + 2`` cells: cell 0 counts values below ``low``, cells ``1..bins`` the bins
     ``[low + (i-1) w, low + i w)`` with ``w = (high - low) / bins``, and cell
     ``bins + 1`` values ``>= high``, so no point is lost. ``Solution.histograms`` holds
@@ -175,13 +176,13 @@ class Histogram:
         axes = []
         for name in ("low", "high", "bins"):
             v = getattr(self, name)
-            v = tuple(np.atleast_1d(np.asarray(v, dtype=float)).tolist())
+            v = tuple(v) if isinstance(v, (tuple, list)) else (v,)
             if len(v) != len(q):
                 raise ValueError(f"Histogram.{name} must have one entry per quantity ({len(q)}); got {getattr(self, name)!r}")
-            axes.append(v)
+            axes.append(tuple(float(e) if np.ndim(e) == 0 else np.asarray(e, dtype=float) for e in v))
         low, high, bins = axes
         for lo, hi, nb in zip(low, high, bins):
-            if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+            if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(np.asarray(hi) > lo)):
                 raise ValueError(f"Histogram needs finite low < high; got low={lo}, high={hi}")
             if int(nb) != nb or nb < 1:
                 raise ValueError(f"Histogram.bins must be integers >= 1; got {nb}")
@@ -198,5 +199,5 @@ class Histogram:
         return tuple(b + 2 for b in self.bins)
 
     def edges(self, axis: int = 0) -> np.ndarray:
-        """The ``bins + 1`` bin edges of an axis."""
+        """The bin edges of an axis: (bins + 1,), or (bins + 1, n_paths) for a range per path."""
         return np.linspace(self.low[axis], self.high[axis], self.bins[axis] + 1)

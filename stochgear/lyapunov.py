@@ -106,7 +106,7 @@ def _check_int(value, name: str, minimum: int) -> int:
     return int(value)
 
 
-def _gear_setup(params, eps, model, x0, noise, R, seed, method, steps_per_period):
+def setup_gear_cases(params, eps, model, x0, noise, R, seed, method, steps_per_period):
     params = GearParams() if params is None else params
     eps = params.eps if eps is None else eps
     model, eps, steps_per_period, method = _common_checks(params, eps, steps_per_period, method, model, noise)
@@ -118,7 +118,7 @@ def _gear_setup(params, eps, model, x0, noise, R, seed, method, steps_per_period
                 inputs=dict(params=params.to_dict(), eps=eps, model=model.name))
 
 
-def _user_setup(system, x0, params, constants, period, noise, method, steps_per_period, response):
+def setup_user_cases(system, x0, params, constants, period, noise, method, steps_per_period, response):
     if x0 is None or params is None or constants is None:
         raise ValueError("a user-defined system needs x0, params and constants")
     dim, npar = system.dim, len(system.param_names)
@@ -199,10 +199,10 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
     if not 0 < confidence < 1:
         raise ValueError(f"confidence must be in (0, 1); got {confidence}")
     if isinstance(system_or_params, solvers.System):
-        setup = _user_setup(system_or_params, x0, params, constants, period, noise, method, steps_per_period,
+        setup = setup_user_cases(system_or_params, x0, params, constants, period, noise, method, steps_per_period,
                             response)
     elif system_or_params is None or isinstance(system_or_params, GearParams):
-        setup = _gear_setup(system_or_params, eps, model, x0, noise, R, seed, method, steps_per_period)
+        setup = setup_gear_cases(system_or_params, eps, model, x0, noise, R, seed, method, steps_per_period)
     else:
         raise ValueError("system_or_params must be a GearParams, None or a solvers.System; "
                          f"got {type(system_or_params).__name__}")

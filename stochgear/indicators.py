@@ -1,0 +1,511 @@
+r"""Stationary statistics, stochastic bifurcation indicators and gear indicators, as Datasets.
+
+:func:`stationary_statistics` integrates each (eps or case, realisation) path
+once and streams, inside the kernel, the moments of chosen quantities and the
+histograms of a coordinate and of a pair (:class:`solvers.Moments`,
+:class:`solvers.Histogram`); optionally a tangent vector for the top Lyapunov
+exponent rides on the same run. The estimators and rules are those of
+:mod:`stochgear.statistics`.
+
+Gear indicators (per path, after the transient; ``q = x9`` the relative mesh
+displacement over the half-backlash ``b``):
+
+* contact zones: the fraction of time with ``q > b`` (drive-side contact),
+  ``|q| <= b`` (no contact: the contact-loss fraction) and ``q < -b``
+  (back-side contact);
+* impact regime: *no impact* when the teeth never separate; *single-sided
+  impact* when they separate and touch again on one flank only;
+  *double-sided impact* when both flanks are touched; *no contact* when they
+  never touch;
+* dynamic load factor: the maximum of the dynamic mesh force
+  ``F = k55(t) f(q) + 2 z55 q'`` over its time mean (the mean equals ``FT``
+  on a bounded path);
+* RMS of the dynamic transmission error: the standard deviation of ``q``
+  about its time mean.
+
+Critical eps (:func:`critical_eps`): a realisation is *complex* at ``eps``
+when, by the chosen criterion, ``lle - z lle_stderr > 0`` (``"lle"``), the
+0-1 test gives ``K > k_min`` (``"zero_one"``), or both (``"both"``, the
+default); its critical eps is the first eps of the grid where it is complex.
+The ensemble value is a quantile (the median by default) of the
+realisations' critical eps, with a percentile-bootstrap interval.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import xarray as xr
+from scipy import signal
+
+import solvers
+from solvers.random import check_seed
+
+from . import statistics as st
+from .chaos import zero_one_test
+from .dynamics import _progress_bar
+from .lyapunov import (BATCHES, TANGENT_WARMUP, _check_int, confidence_interval, exponents_from_logs,
+                       lle_variables, setup_gear_cases, setup_user_cases)
+from .manifest import make_manifest
+from .noise import check_noise
+from .params import GearParams
+
+GEAR_QUANTITIES = ("x9", "x10", "mesh_force")
+ZONES = ("drive-side contact", "no contact", "back-side contact")
+REGIMES = ("no impact", "single-sided impact", "double-sided impact", "no contact")
+CRITERIA = ("both", "lle", "zero_one")
+
+
+PILOT_PERIODS = 20
+
+
+def _check_range(name, given):
+    lo, hi = (float(v) for v in given)
+    if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+        raise ValueError(f"the range of {name!r} must be finite (low, high) with high > low; got {given!r}")
+    return lo, hi
+
+
+def _pilot_ranges(setup, noise, seed, transient, q_idx, n_paths_per_case):
+    """Histogram ranges per case from a pilot run of realisation 0: the transient, then
+    ``PILOT_PERIODS`` periods whose extremes ``[lo, hi]`` give ``[lo - span, hi + span]``."""
+    T = setup["period"]
+    n_cases = setup["cases"].size
+    P, engine = noise.prepare(setup["P"].copy(), np.zeros(n_cases, dtype=np.int64), seed, T)
+    sol = solvers.solve(setup["system"], setup["x0"], P, setup["q"], t_span=(0.0, (transient + PILOT_PERIODS) * T),
+                        method=setup["method"], dt=T / setup["steps_per_period"],
+                        moments=solvers.Moments(tuple(q_idx), transient * T, 1), **engine)
+    lo, hi = sol.moments[0, :, 4], sol.moments[0, :, 5]  # (nq, cases)
+    span = np.where(np.isfinite(hi - lo), hi - lo, 1.0)
+    pad = span + 1e-6 * (1.0 + np.abs(np.nan_to_num(hi + lo)))
+    lo = np.where(np.isfinite(lo), lo - pad, -1.0)
+    hi = np.where(np.isfinite(hi), hi + pad, 1.0)
+    return np.repeat(lo, n_paths_per_case, axis=1), np.repeat(hi, n_paths_per_case, axis=1)  # (nq, paths)
+
+
+def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realisations: int = 1, seed: int = 0,
+                          transient: int = 200, periods: int = 300, steps_per_period: int = 256,
+                          method: str | None = None, model="helical", quantities=None,
+                          density=None, density_range=None, density_bins: int = 240,
+                          joint=None, joint_range=None, joint_bins: int = 60,
+                          batches: int = BATCHES, confidence: float = 0.95, ensemble_times=None,
+                          lyapunov: bool = False, warmup: int = TANGENT_WARMUP, bandwidth=None,
+                          z: float = 3.0, floor: float = 0.01, x0=None, params=None, constants=None,
+                          period: float = 1.0, response: int = 0, bound: float = 1e6,
+                          progress: bool = False) -> xr.Dataset:
+    """Moments, densities, mode counts (and gear indicators, LLE) per eps (or case) and realisation.
+
+    Parameters
+    ----------
+    system_or_params : GearParams, None or solvers.System
+        As in :func:`stochgear.lyapunov` (a user system needs ``x0``, ``params``,
+        ``constants``, ``period``; its cases form the dimension ``case``).
+    transient, periods : int
+        Periods discarded, then streamed.
+    quantities : sequence of str or None
+        Quantities whose moments are streamed (state names or observables such as
+        ``"mesh_force"``); default: the gear's x9, x10 and mesh force, or a user system's state.
+    density, joint : str, (str, str) or None
+        The coordinate of the 1-D density (default: the response, x9) and the pair of
+        the joint density (gear default ``("x9", "x10")``; ``()`` for none).
+    density_range, joint_range, density_bins, joint_bins
+        Histogram ranges (gear defaults cover the paper's regimes; required for a
+        user system) and bins; points outside are counted in ``outside_fraction``.
+    batches, confidence : batch means and the level of every interval.
+    ensemble_times : sequence of int or None
+        Periods after the transient at which the ensemble moments across realisations
+        are taken (needs realisations >= 3).
+    lyapunov : bool
+        Also the top Lyapunov exponent (tangent vector over ``warmup`` transient periods
+        and the streamed ones) and the 0-1 test on the section.
+    bandwidth : float or None
+        Kernel bandwidth of the 1-D density; default Silverman's rule per eps.
+    z, floor : the mode-significance rule (:mod:`stochgear.statistics`).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``moment``, ``moment_stderr``, ``moment_low``, ``moment_high`` (eps, realisation, quantity,
+        statistic): time averages with batch-means intervals; ``moment_mean`` (+ ``_low``,
+        ``_high``) (eps, quantity, statistic): their mean over realisations (t-interval);
+        ``minimum``, ``maximum`` (eps, realisation, quantity); ``counts`` (eps, realisation, cell);
+        ``density``, ``density_stderr``, ``kde``, ``kde_stderr`` (eps, bin), pooled over
+        realisations; ``outside_fraction``, ``bandwidth``, ``modes`` (eps); ``joint_density``
+        (eps, bin_x, bin_y); with ``ensemble_times`` ``ensemble_moment`` (+ ``_low``, ``_high``)
+        (eps, ensemble_time, quantity, statistic); gear: ``contact_fraction`` (eps, realisation,
+        zone), ``contact_loss_fraction``, ``impact_regime``, ``dynamic_load_factor``, ``rms_dte``;
+        with ``lyapunov`` the variables of :func:`stochgear.lyapunov` ``lle``... and ``zero_one_K``.
+    """
+    noise = check_noise(noise)
+    R = _check_int(realisations, "realisations", 1)
+    seed = check_seed(seed)
+    transient = _check_int(transient, "transient", 0)
+    periods = _check_int(periods, "periods", 2)
+    batches = _check_int(batches, "batches", 2)
+    warmup = _check_int(warmup, "warmup", 0)
+    density_bins = _check_int(density_bins, "density_bins", 2)
+    joint_bins = _check_int(joint_bins, "joint_bins", 2)
+    if not 0 < confidence < 1:
+        raise ValueError(f"confidence must be in (0, 1); got {confidence}")
+    if not isinstance(lyapunov, bool):
+        raise ValueError(f"lyapunov must be True or False; got {lyapunov!r}")
+    for name, val in (("z", z), ("floor", floor)):
+        if not (np.isfinite(val) and val >= 0):
+            raise ValueError(f"{name} must be >= 0; got {val}")
+    gear = system_or_params is None or isinstance(system_or_params, GearParams)
+    if gear:
+        setup = setup_gear_cases(system_or_params, eps, model, x0, noise, R, seed, method, steps_per_period)
+    elif isinstance(system_or_params, solvers.System):
+        setup = setup_user_cases(system_or_params, x0, params, constants, period, noise, method, steps_per_period,
+                                 response)
+    else:
+        raise ValueError("system_or_params must be a GearParams, None or a solvers.System; "
+                         f"got {type(system_or_params).__name__}")
+    system = setup["system"]
+    names = system.quantity_names
+    resp = names[setup["response"]]
+    quantities = list(GEAR_QUANTITIES if gear else system.state_names) if quantities is None else list(quantities)
+    if gear:
+        quantities += [q for q in GEAR_QUANTITIES if q not in quantities]  # the gear indicators need them
+    q_idx = [system.quantity_index(q) for q in quantities]
+    quantities = [names[i] for i in q_idx]
+    density = resp if density is None else density
+    d_idx = system.quantity_index(density)
+    joint = (("x9", "x10") if gear and system.dim > 2 else (names[0], names[1]) if gear else ()) \
+        if joint is None else tuple(joint)
+    if joint and len(joint) != 2:
+        raise ValueError(f"joint must be a pair of quantities or (); got {joint!r}")
+    j_idx = [system.quantity_index(q) for q in joint]
+    ranges = {}
+    if density_range is not None:
+        ranges[d_idx] = _check_range(names[d_idx], density_range)
+    if j_idx and joint_range is not None:
+        if len(joint_range) != 2:
+            raise ValueError(f"joint_range must be a pair of (low, high) ranges; got {joint_range!r}")
+        for i, r in zip(j_idx, joint_range):
+            ranges[i] = _check_range(names[i], r)
+    if ensemble_times is not None:
+        ensemble_times = [_check_int(k, "ensemble_times", 0) for k in np.atleast_1d(ensemble_times).tolist()]
+        if max(ensemble_times) > periods:
+            raise ValueError(f"ensemble_times must be periods after the transient in [0, {periods}]; "
+                             f"got {ensemble_times}")
+        if R < 3:
+            raise ValueError(f"ensemble_times needs realisations >= 3; got {R}")
+    if not (bandwidth is None or (np.isfinite(bandwidth) and bandwidth > 0)):
+        raise ValueError(f"bandwidth must be > 0 or None; got {bandwidth}")
+
+    T = setup["period"]
+    start = transient * T
+    n_cases = setup["cases"].size
+    real = np.tile(np.arange(R, dtype=np.int64), n_cases)
+    missing = [i for i in [d_idx] + j_idx if i not in ranges]
+    if missing:  # a range per case, shared by its realisations
+        lo, hi = _pilot_ranges(setup, noise, seed, transient, missing, R)
+        ranges.update({i: (lo[k], hi[k]) for k, i in enumerate(missing)})
+    P, engine = noise.prepare(np.repeat(setup["P"], R, axis=1), real, seed, T)
+    hist = [solvers.Histogram((d_idx,), (ranges[d_idx][0],), (ranges[d_idx][1],), (density_bins,), start)]
+    if j_idx:
+        hist.append(solvers.Histogram(tuple(j_idx), tuple(ranges[i][0] for i in j_idx),
+                                      tuple(ranges[i][1] for i in j_idx), (joint_bins, joint_bins), start))
+    if gear:
+        b = setup["q"][system.constant_names.index("b")]
+        hist.append(solvers.Histogram((setup["response"],), (-b,), (b,), (1,), start))
+    samples = []
+    if ensemble_times is not None:
+        samples.append(solvers.Samples(start, T, periods + 1))
+    if lyapunov:
+        samples.append(solvers.Samples(start, T, periods))
+    tangent = (solvers.Tangent(vectors=1, interval=T, start=start, count=periods,
+                               begin=max(0, transient - warmup) * T) if lyapunov else None)
+    bar, update = _progress_bar(progress, n_cases * R, "statistics")
+    sol = solvers.solve(system, np.repeat(setup["x0"], R, axis=1), P, setup["q"],
+                        t_span=(0.0, (transient + periods) * T), method=setup["method"],
+                        dt=T / setup["steps_per_period"], samples=samples, tangent=tangent,
+                        moments=solvers.Moments(tuple(q_idx), start, batches), histograms=hist,
+                        bound=bound, progress=update, **engine)
+    if bar is not None:
+        bar.close()
+
+    case = setup["case_name"]
+
+    def split(a, axis=-1):  # path axis -> (case, realisation) in front
+        a = np.moveaxis(a, axis, 0)
+        return a.reshape((n_cases, R) + a.shape[1:])
+
+    mom = st.moments_from_sums(sol.moments, sol.moment_counts, sol.moment_shift, confidence)
+    per_path = {k: split(np.moveaxis(mom[k], 0, 1)) for k in ("estimate", "stderr", "low", "high")}  # (c, R, nq, 4)
+    mean, low, high = confidence_interval(per_path["estimate"], axis=1, confidence=confidence)
+    dims4 = (case, "realisation", "quantity", "statistic")
+    data = {
+        "moment": (dims4, per_path["estimate"], {"long_name": "time statistic after the transient",
+                                                 "kurtosis": "m4 / m2^2 (3 for a normal law)"}),
+        "moment_stderr": (dims4, per_path["stderr"], {"long_name": f"standard error ({batches} batch means)"}),
+        "moment_low": (dims4, per_path["low"], {"long_name": f"lower end of the {confidence:.0%} interval"}),
+        "moment_high": (dims4, per_path["high"], {"long_name": f"upper end of the {confidence:.0%} interval"}),
+        "moment_mean": ((case, "quantity", "statistic"), mean,
+                        {"long_name": "time statistic, mean over realisations"}),
+        "moment_mean_low": ((case, "quantity", "statistic"), low, {"long_name": "t-interval across realisations"}),
+        "moment_mean_high": ((case, "quantity", "statistic"), high, {"long_name": "t-interval across realisations"}),
+        "minimum": ((case, "realisation", "quantity"), split(mom["minimum"]), {"long_name": "minimum over time"}),
+        "maximum": ((case, "realisation", "quantity"), split(mom["maximum"]), {"long_name": "maximum over time"}),
+    }
+    n_paths = n_cases * R
+
+    def case_edges(i, bins):  # (cases, bins + 1): the range of each case (shared by its realisations)
+        lo, hi = (np.broadcast_to(np.asarray(v, dtype=float), (n_paths,)).reshape(n_cases, R)[:, 0]
+                  for v in ranges[i])
+        return np.linspace(lo, hi, bins + 1, axis=-1)
+
+    edges = case_edges(d_idx, density_bins)
+    counts = split(sol.histograms[0])  # (c, R, cells)
+    dens_r = np.empty((n_cases, R, density_bins))
+    outside = np.empty(n_cases)
+    kde_r = np.empty_like(dens_r)
+    bw = np.empty(n_cases)
+    for c in range(n_cases):
+        d, out = st.density_from_counts(counts[c].T, edges[c])  # (bins, R), (R,)
+        dens_r[c] = d.T
+        outside[c] = out.mean()
+        bw[c] = (float(bandwidth) if bandwidth is not None
+                 else st.silverman_bandwidth(d.mean(axis=1), edges[c], max(int(counts[c].sum()), 1)))
+        kde_r[c] = st.kernel_density(d, edges[c, 1] - edges[c, 0], bw[c]).T
+    se = lambda a: a.std(axis=1, ddof=1) / math.sqrt(R) if R > 1 else np.zeros(a[:, 0].shape)  # noqa: E731
+    kde, kde_se = kde_r.mean(axis=1), se(kde_r)
+    modes = np.array([st.count_modes(kde[c], kde_se[c], z=z, floor=floor)[0] for c in range(n_cases)])
+    coords = {
+        case: (case, setup["cases"], {"long_name": "mesh-stiffness variation amplitude" if case == "eps"
+                                      else "case index", "units": "1"}),
+        "realisation": ("realisation", np.arange(R), {"long_name": "realisation index"}),
+        "quantity": ("quantity", quantities, {"long_name": "streamed quantity"}),
+        "statistic": ("statistic", list(st.STATISTICS)),
+        "bin": ("bin", np.arange(density_bins), {"long_name": "density bin index"}),
+        "cell": ("cell", np.arange(counts.shape[-1]),
+                 {"long_name": "histogram cell: 0 below the range, 1..bins, bins+1 above"}),
+    }
+    unit = f"1 / {names[d_idx]}"
+    data.update({
+        "bin_centre": ((case, "bin"), 0.5 * (edges[:, 1:] + edges[:, :-1]),
+                       {"long_name": f"{names[d_idx]} at the bin centre", "units": "1"}),
+        "counts": ((case, "realisation", "cell"), counts, {"long_name": f"time points per cell of {names[d_idx]}"}),
+        "density": ((case, "bin"), dens_r.mean(axis=1),
+                    {"long_name": f"stationary density of {names[d_idx]} (histogram)", "units": unit}),
+        "density_stderr": ((case, "bin"), se(dens_r), {"long_name": "standard error across realisations",
+                                                       "units": unit}),
+        "kde": ((case, "bin"), kde, {"long_name": f"kernel density of {names[d_idx]}", "units": unit}),
+        "kde_stderr": ((case, "bin"), kde_se, {"long_name": "standard error across realisations", "units": unit}),
+        "outside_fraction": ((case,), outside, {"long_name": "fraction of points outside the range"}),
+        "bandwidth": ((case,), bw, {"long_name": "kernel bandwidth", "units": "1"}),
+        "modes": ((case,), modes, {"long_name": "significant modes of the kernel density",
+                                   "rule": f"prominence > max({z} se, {floor} max)"}),
+    })
+    if j_idx:
+        ex, ey = case_edges(j_idx[0], joint_bins), case_edges(j_idx[1], joint_bins)
+        jcounts = np.moveaxis(sol.histograms[1], -1, 0).reshape((n_cases, R) + sol.histograms[1].shape[:2])
+        jd = np.stack([st.density_from_counts(jcounts[c].sum(axis=0), [ex[c], ey[c]])[0] for c in range(n_cases)])
+        coords["bin_x"] = ("bin_x", np.arange(joint_bins))
+        coords["bin_y"] = ("bin_y", np.arange(joint_bins))
+        data["joint_x"] = ((case, "bin_x"), 0.5 * (ex[:, 1:] + ex[:, :-1]),
+                           {"long_name": f"{names[j_idx[0]]} at the bin centre", "units": "1"})
+        data["joint_y"] = ((case, "bin_y"), 0.5 * (ey[:, 1:] + ey[:, :-1]),
+                           {"long_name": f"{names[j_idx[1]]} at the bin centre", "units": "1"})
+        data["joint_density"] = ((case, "bin_x", "bin_y"), jd,
+                                 {"long_name": f"joint stationary density of ({names[j_idx[0]]}, {names[j_idx[1]]})"})
+    if np.nanmax(outside, initial=0.0) > 0.01:
+        warnings.warn(f"up to {np.nanmax(outside):.1%} of the points fall outside the density range; "
+                      "widen density_range", RuntimeWarning, stacklevel=2)
+    k_samp = 0
+    if ensemble_times is not None:
+        X = sol.samples[0][ensemble_times]  # (times, dim, paths)
+        times = start + T * np.asarray(ensemble_times, dtype=float)
+        rows = [X[:, i] if i < system.dim else
+                np.stack([system.evaluate_observables(t, x, P, setup["q"])[i - system.dim] for t, x in zip(times, X)])
+                for i in q_idx]
+        vals = split(np.stack(rows, axis=1))  # (c, R, times, nq)
+        ens = st.ensemble_moments(vals, axis=1, confidence=confidence)  # (4, c, times, nq)
+        dims_e = (case, "ensemble_time", "quantity", "statistic")
+        coords["ensemble_time"] = ("ensemble_time", times, {"long_name": "time of the ensemble statistics",
+                                                            "units": "1"})
+        for key, suffix in (("estimate", ""), ("stderr", "_stderr"), ("low", "_low"), ("high", "_high")):
+            data["ensemble_moment" + suffix] = (dims_e, np.moveaxis(ens[key], 0, -1),
+                                                {"long_name": f"ensemble statistic across realisations ({key}, "
+                                                              "jackknife)"})
+        k_samp = 1
+    if lyapunov:
+        est = exponents_from_logs(sol.tangent_log, T, batches)
+        data.update(lle_variables(split(est["exponents"][0]), split(est["stderr"][0]), case, batches, confidence))
+        poincare = split(sol.samples[k_samp][:, setup["response"]], 1)
+        data["zero_one_K"] = ((case, "realisation"), zero_one_test(poincare, seed=seed),
+                              {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"})
+    if gear:
+        data.update(_gear_indicators(split(sol.histograms[-1]), per_path["estimate"], split(mom["maximum"]),
+                                     quantities, case))
+        coords["zone"] = ("zone", list(ZONES))
+    status = sol.status.reshape(n_cases, R)
+    data["status"] = ((case, "realisation"), status, {"long_name": "path status",
+                                                      "flag_values": np.array([0, 1, 2, 3], dtype=np.int8),
+                                                      "flag_meanings": solvers.STATUS_MEANINGS})
+    return xr.Dataset(data, coords=coords, attrs={
+        "title": f"stochgear stationary statistics, {setup['model']}", "model": setup["model"], "period": T,
+        "density_quantity": names[d_idx], "response": resp,
+        "manifest": make_manifest("stationary_statistics", **setup["inputs"], noise=noise.describe(),
+                                  realisations=R, seed=seed, transient=transient, periods=periods,
+                                  steps_per_period=setup["steps_per_period"], method=setup["method"],
+                                  quantities=quantities, density=names[d_idx], density_range=density_range,
+                                  density_bins=density_bins, joint=list(joint), joint_range=joint_range, joint_bins=joint_bins,
+                                  batches=batches, confidence=confidence, lyapunov=lyapunov, z=z, floor=floor,
+                                  bound=bound),
+    })
+
+
+def _gear_indicators(zones, moment, maximum, quantities, case) -> dict:
+    """Contact zones, impact regime, dynamic load factor and RMS DTE from the streamed statistics."""
+    total = zones.sum(axis=-1, keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        frac = zones / total  # cells: back side (below -b), no contact, drive side (at or above b)
+    frac = frac[..., ::-1]  # -> drive, none, back
+    drive, none, back = zones[..., 2] > 0, zones[..., 1] > 0, zones[..., 0] > 0
+    regime = np.where(~drive & ~back, 3, np.where(~none, 0, np.where(drive & back, 2, 1)))
+    labels = np.asarray(REGIMES, dtype=object)[regime].astype(str)
+    labels = np.where(total[..., 0] > 0, labels, "diverged")
+    iq, iF = quantities.index("x9" if "x9" in quantities else "x"), quantities.index("mesh_force")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dlf = maximum[..., iF] / moment[..., iF, 0]
+    return {
+        "contact_fraction": ((case, "realisation", "zone"), frac, {"long_name": "fraction of time in each zone"}),
+        "contact_loss_fraction": ((case, "realisation"), frac[..., 1],
+                                  {"long_name": "fraction of time with the teeth apart (|q| <= b)"}),
+        "impact_regime": ((case, "realisation"), labels, {"long_name": "impact regime",
+                                                           "values": ", ".join(REGIMES)}),
+        "dynamic_load_factor": ((case, "realisation"), dlf,
+                                {"long_name": "max over mean of the dynamic mesh force"}),
+        "rms_dte": ((case, "realisation"), np.sqrt(moment[..., iq, 1]),
+                    {"long_name": "RMS of the dynamic transmission error (sd of q)", "units": "1"}),
+    }
+
+
+def p_bifurcations(ds: xr.Dataset) -> list[tuple]:
+    """P-bifurcation points of a :func:`stationary_statistics` Dataset: where ``modes`` changes along
+    its first dimension, ``(midpoint, left, right, modes_left, modes_right)``."""
+    dim = ds.modes.dims[0]
+    order = np.argsort(ds[dim].values)
+    return st.change_points(ds.modes.values[order], ds[dim].values[order])
+
+
+def d_bifurcations(ds: xr.Dataset) -> list[dict]:
+    """D-bifurcation points (sign changes of ``lle_mean`` with its interval) along the first dimension."""
+    if "lle_mean" not in ds:
+        raise ValueError("the Dataset has no 'lle_mean': use lyapunov=True or stochgear.lyapunov()")
+    dim = ds.lle_mean.dims[0]
+    order = np.argsort(ds[dim].values)
+    return st.d_bifurcations(ds.lle_mean.values[order], ds.lle_ci_low.values[order], ds.lle_ci_high.values[order],
+                             ds[dim].values[order])
+
+
+def complex_flags(ds: xr.Dataset, *, criterion: str = "both", z: float = 2.0, k_min: float = 0.5) -> xr.DataArray:
+    """Per (eps, realisation): complex response by ``criterion`` (module docstring)."""
+    if criterion not in CRITERIA:
+        raise ValueError(f"criterion must be one of {CRITERIA}; got {criterion!r}")
+    need = {"both": ("lle", "zero_one_K"), "lle": ("lle",), "zero_one": ("zero_one_K",)}[criterion]
+    for var in need:
+        if var not in ds:
+            raise ValueError(f"criterion {criterion!r} needs {var!r} in the Dataset (stochgear.lyapunov output)")
+    chaotic_lle = (ds.lle - z * ds.lle_stderr) > 0 if "lle" in need else True
+    chaotic_k = ds.zero_one_K > k_min if "zero_one_K" in need else True
+    return xr.DataArray(np.asarray(chaotic_lle & chaotic_k), dims=ds.lle.dims if "lle" in ds else ds.zero_one_K.dims)
+
+
+def critical_eps(ds: xr.Dataset, *, criterion: str = "both", z: float = 2.0, k_min: float = 0.5,
+                 quantile: float = 0.5, confidence: float = 0.95, n_resamples: int = 2000,
+                 seed: int = 0) -> xr.Dataset:
+    """First eps of complex response per realisation, and its ensemble quantile with a bootstrap interval.
+
+    ``ds``: a :func:`stochgear.lyapunov` Dataset over eps (``lle``, ``lle_stderr``, ``zero_one_K``).
+    Returns ``critical`` (realisation; ``inf``: not complex anywhere on the grid), and scalars
+    ``critical_eps``, ``ci_low``, ``ci_high``, ``found_fraction``.
+    """
+    if "eps" not in ds.dims:
+        raise ValueError("critical_eps needs a Dataset over eps")
+    if not 0 < quantile < 1:
+        raise ValueError(f"quantile must be in (0, 1); got {quantile}")
+    flags = complex_flags(ds, criterion=criterion, z=z, k_min=k_min)
+    order = np.argsort(ds.eps.values)
+    crit = st.first_crossing(flags.values[order], ds.eps.values[order])  # (realisation,)
+    est, low, high = st.bootstrap_quantile(crit, quantile, confidence=confidence, n_resamples=n_resamples, seed=seed)
+    return xr.Dataset(
+        {"critical": (("realisation",), crit, {"long_name": "first eps of complex response (inf: none)"}),
+         "critical_eps": ((), est, {"long_name": f"quantile {quantile} of the realisations' critical eps"}),
+         "ci_low": ((), low, {"long_name": f"{confidence:.0%} percentile-bootstrap interval"}),
+         "ci_high": ((), high, {"long_name": f"{confidence:.0%} percentile-bootstrap interval"}),
+         "found_fraction": ((), float(np.isfinite(crit).mean()), {"long_name": "realisations complex somewhere"})},
+        coords={"realisation": ds.realisation.values},
+        attrs={"criterion": criterion, "z": z, "k_min": k_min, "quantile": quantile, "confidence": confidence},
+    )
+
+
+def onset_curve(params: GearParams | None, eps, noise_for_sigma, sigmas, *, realisations: int = 16, seed: int = 0,
+                criterion: str = "both", quantile: float = 0.5, progress: bool = False, **lyapunov_kwargs) -> xr.Dataset:
+    """Critical eps against sigma for one noise reading: ``noise_for_sigma(sigma)`` gives the noise model
+    (``None`` or a Deterministic model for sigma = 0); each sigma is one :func:`stochgear.lyapunov` run.
+    Returns ``critical`` (sigma, realisation), ``critical_eps``, ``ci_low``, ``ci_high``, ``found_fraction`` (sigma)."""
+    from .lyapunov import lyapunov
+
+    sigmas = np.atleast_1d(np.asarray(sigmas, dtype=float))
+    if sigmas.ndim != 1 or not np.all(np.isfinite(sigmas)) or np.any(sigmas < 0):
+        raise ValueError(f"sigmas must be a 1-D array of values >= 0; got {sigmas!r}")
+    parts = []
+    for s in sigmas:
+        ds = lyapunov(params, eps, noise=noise_for_sigma(float(s)), realisations=realisations, seed=seed,
+                      progress=progress, **lyapunov_kwargs)
+        parts.append(critical_eps(ds, criterion=criterion, quantile=quantile, seed=seed))
+    out = xr.concat(parts, dim="sigma")
+    out = out.assign_coords(sigma=("sigma", sigmas, {"long_name": "noise intensity sigma", "units": "1"}))
+    out.attrs.update(parts[0].attrs)
+    return out
+
+
+def diagram_indicators(diagram: xr.Dataset, reference: xr.Dataset | None = None, *, tol: float = 0.02) -> xr.Dataset:
+    """Spread and cluster count of the Poincare cloud per eps of a :func:`stochgear.bifurcation` Dataset.
+
+    ``spread`` (eps): RMS distance of the samples (all realisations) to the nearest sample of the
+    ``reference`` diagram (deterministic, same eps grid) at the same eps; ``clusters``
+    (eps, realisation): single-linkage clusters of the section samples at distance ``tol``
+    (half-backlash units), and ``clusters_median`` (eps).
+    """
+    if not (np.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol must be > 0; got {tol}")
+    pc = diagram.poincare.values  # (eps, R, sample)
+    clusters = np.array([[st.cluster_count(pc[e, r], tol) for r in range(pc.shape[1])] for e in range(pc.shape[0])])
+    data = {"clusters": (("eps", "realisation"), clusters, {"long_name": f"clusters of the section at distance {tol}"}),
+            "clusters_median": (("eps",), np.median(clusters, axis=1), {"long_name": "median cluster count"})}
+    if reference is not None:
+        if not np.allclose(reference.eps.values, diagram.eps.values):
+            raise ValueError("reference must be a diagram on the same eps grid")
+        ref = reference.poincare.values
+        data["spread"] = (("eps",), np.array([st.cloud_spread(pc[e], ref[e]) for e in range(pc.shape[0])]),
+                          {"long_name": "RMS distance of the cloud to the reference diagram", "units": "1"})
+    return xr.Dataset(data, coords={"eps": diagram.eps.values, "realisation": diagram.realisation.values},
+                      attrs={"tol": tol})
+
+
+def psd(sim: xr.Dataset, *, coordinate: str | None = None, nperseg: int | None = None) -> xr.DataArray:
+    """Welch power spectral density of a coordinate of :func:`stochgear.simulate` output, averaged over
+    realisations: (eps, frequency), frequency in cycles per dimensionless time; the attribute
+    ``mesh_frequency`` is ``w / (2 pi)`` (the harmonics are its multiples)."""
+    coordinate = sim.attrs.get("response", "x9") if coordinate is None else coordinate
+    x = sim.x.sel(state=coordinate).values  # (eps, R, time)
+    t = sim.time.values
+    if t.size < 16:
+        raise ValueError(f"psd needs at least 16 time points; got {t.size}")
+    fs = 1.0 / (t[1] - t[0])
+    nperseg = min(t.size, 4096) if nperseg is None else _check_int(nperseg, "nperseg", 8)
+    ok = np.all(np.isfinite(x), axis=-1)
+    f, p = signal.welch(np.where(ok[..., None], x, 0.0), fs=fs, nperseg=nperseg, axis=-1)
+    with np.errstate(invalid="ignore"):
+        p = np.nansum(np.where(ok[..., None], p, np.nan), axis=1) / ok.sum(axis=1)[:, None]
+    mesh = 1.0 / float(sim.attrs["mesh_period"])
+    return xr.DataArray(p, dims=("eps", "frequency"),
+                        coords={"eps": sim.eps.values,
+                                "frequency": ("frequency", f, {"long_name": "frequency", "units": "1 / time"})},
+                        attrs={"long_name": f"power spectral density of {coordinate} (Welch)",
+                               "mesh_frequency": mesh, "coordinate": coordinate})

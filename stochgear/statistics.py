@@ -1,0 +1,263 @@
+r"""Moments, stationary densities and stochastic bifurcation indicators (system-independent).
+
+**Moments.** From the engine's streamed power sums (:class:`solvers.Moments`)
+of the shifted value ``d = y - c`` over ``N`` points, ``m_p = S_p / N``:
+
+    mean = c + m_1,   mu_2 = m_2 - m_1^2,   mu_3 = m_3 - 3 m_1 m_2 + 2 m_1^3,
+    mu_4 = m_4 - 4 m_1 m_3 + 6 m_1^2 m_2 - 3 m_1^4,
+    variance = mu_2,  skewness = mu_3 / mu_2^{3/2},  kurtosis = mu_4 / mu_2^2  (3 for a normal law).
+
+Time averages (one path) get **batch-means** intervals: the statistic of each
+of the ``B`` batches, ``estimate +- t_{B-1} sd_batches / sqrt(B)``. Ensemble
+averages (across realisations at one time) get **jackknife** intervals:
+the bias-corrected delete-one estimate ``n theta - (n-1) mean(theta_(i))``
+and ``+- t_{n-1} se_jack`` (for the variance this is the unbiased ``1/(n-1)`` form).
+
+**Densities.** A :class:`solvers.Histogram`'s counts divided by the total count
+and the bin width (the under- and overflow cells are reported, not
+dropped); the kernel density is the binned Gaussian estimate (the
+histogram convolved with a Gaussian of standard deviation ``bandwidth``).
+
+**P-bifurcation** (a change in the number of modes). A mode is a local
+maximum ``x_p`` of the kernel density ``f``; its *prominence* is the drop from
+``f(x_p)`` to the highest col ``x_c`` that separates it from any higher
+maximum (:func:`scipy.signal.peak_prominences`). Rule: the mode counts when
+
+    f(x_p) - f(x_c) > max(z sqrt(se(x_p)^2 + se(x_c)^2), floor * max f),
+
+``se`` the standard error of ``f`` across realisations (``z = 3``,
+``floor = 0.01`` by default; with one realisation only the floor applies).
+The P-bifurcation points are the midpoints between consecutive parameter
+values whose mode counts differ.
+
+**D-bifurcation** (a sign change of the top Lyapunov exponent). Each
+parameter value is *negative* when the interval of the mean exponent lies
+below 0, *positive* when above, *undecided* otherwise; a D-bifurcation lies
+between consecutive decided values of opposite sign, located where the
+linear interpolation of the mean crosses 0.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage, signal, stats
+
+STATISTICS = ("mean", "variance", "skewness", "kurtosis")
+
+
+def _central(m1, m2, m3, m4, shift):
+    """``(mean, variance, skewness, kurtosis)`` from the raw moments ``m_p`` of ``y - shift``."""
+    mu2 = m2 - m1 * m1
+    mu3 = m3 - 3.0 * m1 * m2 + 2.0 * m1 ** 3
+    mu4 = m4 - 4.0 * m1 * m3 + 6.0 * m1 * m1 * m2 - 3.0 * m1 ** 4
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.stack([shift + m1, mu2, mu3 / mu2 ** 1.5, mu4 / (mu2 * mu2)])
+
+
+def _t_half(confidence: float, dof: int) -> float:
+    return float(stats.t.ppf(0.5 + confidence / 2.0, dof))
+
+
+def moments_from_sums(sums: np.ndarray, counts: np.ndarray, shift: np.ndarray, confidence: float = 0.95) -> dict:
+    """Time statistics of each path from the engine's batch power sums.
+
+    ``sums`` (B, nq, 6, n) as ``Solution.moments``, ``counts`` (B,), ``shift`` (nq, n).
+    Returns ``estimate``, ``stderr``, ``low``, ``high`` (4, nq, n) for :data:`STATISTICS`
+    (pooled over the batches; intervals from the batch statistics, NaN for B < 2),
+    and ``minimum``, ``maximum`` (nq, n).
+    """
+    sums = np.asarray(sums, dtype=float)
+    counts = np.asarray(counts, dtype=float)
+    B = sums.shape[0]
+    total = sums[:, :, :4].sum(axis=0).transpose(1, 0, 2) / counts.sum()  # (4, nq, n)
+    estimate = _central(*total, shift)
+    batch = np.stack([_central(*(sums[b, :, :4] / counts[b]).transpose(1, 0, 2), shift) for b in range(B)])
+    if B >= 2:
+        stderr = batch.std(axis=0, ddof=1) / np.sqrt(B)
+        half = _t_half(confidence, B - 1) * stderr
+    else:
+        stderr = half = np.full(estimate.shape, np.nan)
+    return dict(estimate=estimate, stderr=stderr, low=estimate - half, high=estimate + half,
+                minimum=sums[:, :, 4].min(axis=0), maximum=sums[:, :, 5].max(axis=0))
+
+
+def ensemble_moments(values: np.ndarray, axis: int = -1, confidence: float = 0.95) -> dict:
+    """Statistics across realisations with jackknife intervals.
+
+    ``values`` (..., n, ...) with the realisations along ``axis`` (n >= 3). Returns
+    ``estimate`` (bias-corrected), ``stderr``, ``low``, ``high``, each (4, ...) for :data:`STATISTICS`.
+    """
+    v = np.moveaxis(np.asarray(values, dtype=float), axis, -1)
+    n = v.shape[-1]
+    if n < 3:
+        raise ValueError(f"ensemble moments need at least 3 realisations; got {n}")
+    c = v.mean(axis=-1, keepdims=True)
+    d = v - c
+    powers = np.stack([d, d * d, d ** 3, d ** 4])  # (4, ..., n)
+    total = powers.sum(axis=-1)
+    full = _central(*(total / n), c[..., 0])
+    loo = _central(*((total[..., None] - powers) / (n - 1)), c)  # delete-one, (4, ..., n)
+    loo_mean = loo.mean(axis=-1)
+    estimate = n * full - (n - 1) * loo_mean
+    stderr = np.sqrt((n - 1) / n * ((loo - loo_mean[..., None]) ** 2).sum(axis=-1))
+    half = _t_half(confidence, n - 1) * stderr
+    return dict(estimate=estimate, stderr=stderr, low=estimate - half, high=estimate + half)
+
+
+def density_from_counts(counts: np.ndarray, edges: np.ndarray | tuple) -> tuple[np.ndarray, np.ndarray]:
+    """Density on the bins and the fraction of points outside the range.
+
+    ``counts`` (cells, ...) or (cells1, cells2, ...) with the under- and overflow cells
+    of :class:`solvers.Histogram`; ``edges`` one array of bin edges per axis.
+    Returns ``density`` (bins, ...) or (bins1, bins2, ...), integrating to the inside
+    fraction, and ``outside`` (...).
+    """
+    edges = [np.asarray(edges)] if np.ndim(edges[0]) == 0 else [np.asarray(e) for e in edges]
+    counts = np.asarray(counts, dtype=float)
+    nd = len(edges)
+    total = counts.sum(axis=tuple(range(nd)))
+    inner = counts[(slice(1, -1),) * nd]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        area = np.prod([np.diff(e)[0] for e in edges])
+        density = inner / (total * area)
+        outside = 1.0 - inner.sum(axis=tuple(range(nd))) / total
+    return density, outside
+
+
+def silverman_bandwidth(density: np.ndarray, edges: np.ndarray, n_points) -> np.ndarray:
+    """Silverman's rule ``0.9 min(sd, IQR / 1.34) n^(-1/5)`` from a 1-D density (bins, ...), at least one bin."""
+    edges = np.asarray(edges)
+    width = edges[1] - edges[0]
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    mass = density * width
+    norm = mass.sum(axis=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mean = (mass * centres[:, None]).sum(axis=0) / norm if mass.ndim > 1 else (mass * centres).sum() / norm
+        c = centres[:, None] if mass.ndim > 1 else centres
+        sd = np.sqrt((mass * (c - mean) ** 2).sum(axis=0) / norm)
+        cdf = np.cumsum(mass, axis=0) / norm
+    q1 = edges[1:][np.argmax(cdf >= 0.25, axis=0)]
+    q3 = edges[1:][np.argmax(cdf >= 0.75, axis=0)]
+    spread = np.minimum(sd, (q3 - q1) / 1.34)
+    spread = np.where(spread > 0, spread, sd)
+    return np.maximum(0.9 * spread * np.asarray(n_points, dtype=float) ** -0.2, width)
+
+
+def kernel_density(density: np.ndarray, widths, bandwidth) -> np.ndarray:
+    """Binned Gaussian kernel density: ``density`` (bins, ...) or (bins1, bins2, ...) convolved with
+    a Gaussian of standard deviation ``bandwidth`` (one per axis, scalars, in data units)."""
+    widths = np.atleast_1d(np.asarray(widths, dtype=float))
+    bw = np.atleast_1d(np.asarray(bandwidth, dtype=float))
+    sigma = list(bw / widths) + [0.0] * (density.ndim - widths.size)
+    return ndimage.gaussian_filter(np.nan_to_num(np.asarray(density, dtype=float)), sigma=sigma, mode="constant",
+                                   truncate=4.0)
+
+
+def count_modes(density: np.ndarray, stderr: np.ndarray | None = None, *, z: float = 3.0,
+                floor: float = 0.01) -> tuple[int, np.ndarray]:
+    """Number of significant modes of a 1-D density (bins,) and their bin indices (module rule)."""
+    f = np.asarray(density, dtype=float)
+    if f.ndim != 1:
+        raise ValueError(f"count_modes takes a 1-D density; got shape {f.shape}")
+    if not np.any(f > 0):
+        return 0, np.zeros(0, dtype=int)
+    se = np.zeros_like(f) if stderr is None else np.nan_to_num(np.asarray(stderr, dtype=float))
+    padded = np.concatenate([[0.0], f, [0.0]])  # a mode at the edge of the range still has two flanks
+    peaks, _ = signal.find_peaks(padded, plateau_size=1)
+    if peaks.size == 0:
+        return 0, peaks
+    prominence, left, right = signal.peak_prominences(padded, peaks)
+    col = np.where(padded[left] >= padded[right], left, right)
+    at_edge = (col == 0) | (col == f.size + 1)  # the col is the zero padding
+    peaks, col = peaks - 1, np.clip(col - 1, 0, f.size - 1)
+    se_col = np.where(at_edge, 0.0, se[col])
+    threshold = np.maximum(z * np.sqrt(se[peaks] ** 2 + se_col ** 2), floor * f.max())
+    keep = prominence > threshold
+    return int(keep.sum()), peaks[keep]
+
+
+def change_points(values: np.ndarray, param: np.ndarray) -> list[tuple[float, float, float, int, int]]:
+    """Where an integer-valued indicator changes along a sorted parameter:
+    ``(midpoint, left, right, value_left, value_right)`` for each consecutive pair that differs."""
+    out = []
+    for i in range(len(param) - 1):
+        if values[i] != values[i + 1]:
+            out.append((0.5 * (param[i] + param[i + 1]), float(param[i]), float(param[i + 1]),
+                        int(values[i]), int(values[i + 1])))
+    return out
+
+
+def lle_sign(low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """-1 where the interval of the mean exponent lies below 0, +1 above, 0 undecided."""
+    low, high = np.asarray(low), np.asarray(high)
+    return np.where(high < 0, -1, np.where(low > 0, 1, 0))
+
+
+def d_bifurcations(mean: np.ndarray, low: np.ndarray, high: np.ndarray, param: np.ndarray) -> list[dict]:
+    """Sign changes of the mean top exponent along a sorted parameter (module rule).
+
+    Each entry: ``location`` (zero of the linear interpolation between the two decided
+    values), ``left``, ``right`` (those values, the bracket), ``direction`` (+1: negative
+    to positive).
+    """
+    sign = lle_sign(low, high)
+    decided = np.flatnonzero(sign != 0)
+    out = []
+    for i, k in zip(decided[:-1], decided[1:]):
+        if sign[i] != sign[k]:
+            m0, m1 = mean[i], mean[k]
+            loc = param[i] + (param[k] - param[i]) * m0 / (m0 - m1)
+            out.append(dict(location=float(loc), left=float(param[i]), right=float(param[k]),
+                            direction=int(sign[k])))
+    return out
+
+
+def first_crossing(flags: np.ndarray, param: np.ndarray) -> np.ndarray:
+    """First parameter value (sorted ``param`` (m,)) where ``flags`` (m, ...) is true; ``inf`` where never."""
+    flags = np.asarray(flags, dtype=bool)
+    idx = np.argmax(flags, axis=0)
+    return np.where(flags.any(axis=0), np.asarray(param)[idx], np.inf)
+
+
+def bootstrap_quantile(values: np.ndarray, quantile: float = 0.5, *, confidence: float = 0.95,
+                       n_resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """Sample quantile of ``values`` (n,) (``inf`` allowed: not found) and its percentile-bootstrap
+    interval over resampled realisations (:func:`scipy.stats.bootstrap`)."""
+    v = np.asarray(values, dtype=float)
+    if v.size < 2 or np.all(v == v[0]):
+        q = float(np.quantile(v, quantile, method="inverted_cdf"))
+        return q, q, q
+
+    def stat(a, axis):
+        return np.quantile(a, quantile, axis=axis, method="inverted_cdf")
+
+    res = stats.bootstrap((v,), stat, method="percentile", n_resamples=n_resamples, confidence_level=confidence,
+                          random_state=np.random.default_rng(seed))
+    return float(stat(v, 0)), float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+def cluster_count(points: np.ndarray, tol: float) -> int:
+    """Clusters of section points (N,) or (N, d) by single linkage at distance ``tol``
+    (in 1-D: the number of gaps wider than ``tol`` plus one). NaN points are ignored."""
+    from scipy.cluster.hierarchy import fclusterdata
+
+    p = np.asarray(points, dtype=float)
+    p = p[:, None] if p.ndim == 1 else p
+    p = p[np.all(np.isfinite(p), axis=1)]
+    if p.shape[0] == 0:
+        return 0
+    if p.shape[0] == 1:
+        return 1
+    return int(fclusterdata(p, t=tol, criterion="distance", method="single").max())
+
+
+def cloud_spread(points: np.ndarray, reference: np.ndarray) -> float:
+    """RMS distance from each point (N,) to the nearest reference point (M,): how far a cloud
+    lies from the deterministic set. NaN points are ignored."""
+    p = np.asarray(points, dtype=float).ravel()
+    r = np.sort(np.asarray(reference, dtype=float).ravel())
+    p, r = p[np.isfinite(p)], r[np.isfinite(r)]
+    if p.size == 0 or r.size == 0:
+        return float("nan")
+    i = np.clip(np.searchsorted(r, p), 1, r.size - 1) if r.size > 1 else np.zeros(p.size, dtype=int)
+    d = np.abs(p - r[i]) if r.size == 1 else np.minimum(np.abs(p - r[i - 1]), np.abs(p - r[i]))
+    return float(np.sqrt(np.mean(d * d)))
