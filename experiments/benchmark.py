@@ -25,6 +25,14 @@ Then the Lyapunov part:
    over the last 100 transient periods and the recorded ones) beside the same
    diagram without it, and with the tangent over all 700 periods (``warmup=600``),
    in path-steps/s and as ratios.
+Then the indicators part:
+7. the cost of the streamed statistics on the integration they ride on: the same
+   engine run (401 eps x 200 + 300 periods, RK4; and 1000 white-noise paths x 50
+   periods, srk) with only a Poincare recorder, and with the moments of x9, x10
+   and the mesh force, the x9 histogram (240 bins), the (x9, x10) histogram
+   (60 x 60) and the contact zones added; then ``stationary_statistics`` end to
+   end (pilot run for the ranges and the post-processing included) beside
+   ``bifurcation`` over the same periods.
 """
 import argparse
 import time
@@ -101,6 +109,61 @@ def main():
           f"{'met' if rate >= 60 else 'not met'}")
     sde_benchmark(params, quick=args.quick, repeats=sde_repeats)
     lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps)
+    indicators_benchmark(params, eps, spp, repeats, quick=args.quick)
+
+
+def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
+    from stochgear.indicators import stationary_statistics
+
+    T = params.period
+    q = HELICAL.constants(params)
+    system = HELICAL.system
+    x9, x10, force = (system.quantity_index(n) for n in ("x9", "x10", "mesh_force"))
+    transient, periods = (20, 30) if quick else (200, 300)
+    start = transient * T
+
+    def recorders(n):
+        lo9, hi9 = np.full(n, 0.7), np.full(n, 1.4)
+        return dict(moments=solvers.Moments((x9, x10, force), start, 10),
+                    histograms=[solvers.Histogram((x9,), (lo9,), (hi9,), (240,), start),
+                                solvers.Histogram((x9, x10), (lo9, np.full(n, -0.5)), (hi9, np.full(n, 0.5)),
+                                                  (60, 60), start),
+                                solvers.Histogram((x9,), (-params.b,), (params.b,), (1,), start)])
+
+    n_white = 100 if quick else 1000
+    cases = {
+        "RK4": dict(P=HELICAL.parameters(params, eps), engine={}, method="rk4", periods=(transient, periods)),
+        "srk, white noise": dict(P=HELICAL.parameters(params, np.full(n_white, 0.2)),
+                                 engine=dict(noise=solvers.WhiteNoiseParam(0, np.full(n_white, 0.03),
+                                                                           np.arange(n_white), 1)),
+                                 method="srk", periods=(0, 50)),
+    }
+    print(f"\nIndicators (moments of 3 quantities, 2 histograms, contact zones): best of {repeats}")
+    for name, c in cases.items():
+        n = c["P"].shape[1]
+        tr, per = c["periods"]
+        x0 = np.tile(HELICAL.equilibrium(params)[:, None], (1, n))
+        run = dict(t_span=(0.0, (tr + per) * T), method=c["method"], dt=T / spp,
+                   samples=[solvers.Samples(tr * T, T, per)], **c["engine"])
+        st_run = dict(run, **recorders(n))
+        for _ in range(2):  # compile, then measure interleaved
+            plain = best_of(1, lambda: solvers.solve(system, x0, c["P"], q, **run))[0]
+            stats = best_of(1, lambda: solvers.solve(system, x0, c["P"], q, **st_run))[0]
+        best = [plain, stats]
+        for _ in range(repeats):
+            best[0] = min(best[0], best_of(1, lambda: solvers.solve(system, x0, c["P"], q, **run))[0])
+            best[1] = min(best[1], best_of(1, lambda: solvers.solve(system, x0, c["P"], q, **st_run))[0])
+        ratio = best[1] / best[0]
+        print(f"{name} ({n} paths x {tr + per} periods): plain {best[0]:.2f} s, with the indicators {best[1]:.2f} s: "
+              f"+{100 * (ratio - 1):.0f}% (goal <= 30%: {'met' if ratio <= 1.3 else 'not met'})")
+    kw = dict(transient=transient, steps_per_period=spp)
+    stationary_statistics(params, eps[:2], transient=2, periods=10)  # compile
+    best = [np.inf, np.inf]
+    for _ in range(repeats):
+        best[0] = min(best[0], best_of(1, lambda: sg.bifurcation(params, eps, record=periods, **kw))[0])
+        best[1] = min(best[1], best_of(1, lambda: stationary_statistics(params, eps, periods=periods, **kw))[0])
+    print(f"end to end, {eps.size} eps: bifurcation {best[0]:.2f} s, stationary_statistics {best[1]:.2f} s "
+          f"({best[1] / best[0]:.2f}x; pilot run for the ranges and post-processing included)")
 
 
 def lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps):

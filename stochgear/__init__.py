@@ -7,6 +7,8 @@ from importlib import metadata as _metadata
 
 from .chaos import zero_one_test
 from .dynamics import bifurcation, hysteresis, simulate
+from .indicators import (critical_eps, d_bifurcations, diagram_indicators, onset_curve, p_bifurcations, psd,
+                         stationary_statistics)
 from .lyapunov import lyapunov, two_trajectory_lle
 from .models import HELICAL, SPUR, GearModel, get_model
 from .params import GearParams
@@ -18,4 +20,5 @@ except _metadata.PackageNotFoundError:  # running from a source tree
     __version__ = "0+unknown"
 
 __all__ = ["GearParams", "GearModel", "HELICAL", "SPUR", "get_model", "simulate", "bifurcation", "hysteresis", "classify",
-           "lyapunov", "two_trajectory_lle", "zero_one_test", "__version__"]
+           "lyapunov", "two_trajectory_lle", "zero_one_test", "stationary_statistics", "p_bifurcations",
+           "d_bifurcations", "critical_eps", "onset_curve", "diagram_indicators", "psd", "__version__"]

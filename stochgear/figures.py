@@ -151,3 +151,114 @@ def _default_pair(ds, x, y):
     resp = ds.attrs.get("response", names[0])
     i = names.index(resp)
     return x or resp, y or names[min(i + 1, len(names) - 1)]
+
+
+# --- stochastic indicators (Datasets of stochgear.indicators) ---
+
+def plot_density(stats, eps=None, *, ax=None):
+    """Stationary kernel densities of the response at the given eps (default: all), histogram as steps."""
+    fig, ax = _axes(ax)
+    dim = stats.density.dims[0]
+    values = stats[dim].values if eps is None else np.atleast_1d(eps)
+    for i, v in enumerate(values):
+        sel = stats.sel({dim: v}, method="nearest")
+        x = sel.bin_centre.values
+        ax.plot(x, sel.kde.values, color=f"C{i % 10}", lw=1.2,
+                label=f"{dim} = {float(sel[dim]):.3g} ({int(sel.modes)} mode{'s' if int(sel.modes) != 1 else ''})")
+        ax.step(x, sel.density.values, where="mid", color=f"C{i % 10}", lw=0.5, alpha=0.5)
+    ax.ticklabel_format(useOffset=False)
+    ax.set_xlabel(f"{stats.attrs.get('density_quantity', 'x9')} (dimensionless)")
+    ax.set_ylabel("stationary density")
+    ax.legend(fontsize="small")
+    ax.set_title("stationary density (kernel estimate; histogram as steps)")
+    return fig
+
+
+def plot_joint_density(stats, eps=None, *, ax=None):
+    """Joint stationary density of the pair recorded by ``stationary_statistics`` at one eps (log colour scale)."""
+    if "joint_density" not in stats:
+        raise ValueError("the Dataset has no 'joint_density': pass joint=(q1, q2)")
+    dim = stats.joint_density.dims[0]
+    sel = stats.isel({dim: 0}) if eps is None else stats.sel({dim: eps}, method="nearest")
+    fig, ax = _axes(ax, (5.5, 4.5))
+    d = sel.joint_density.values.T
+    positive = d[d > 0]
+    from matplotlib.colors import LogNorm
+
+    mesh = ax.pcolormesh(sel.joint_x.values, sel.joint_y.values, np.where(d > 0, d, np.nan), shading="nearest",
+                         norm=LogNorm(vmin=positive.min(), vmax=positive.max()) if positive.size else None)
+    fig.colorbar(mesh, ax=ax, label="density")
+    ax.ticklabel_format(useOffset=False)
+    name = stats.joint_density.attrs.get("long_name", "")
+    ax.set_xlabel("x9 (dimensionless)" if "x9" in name else "first quantity")
+    ax.set_ylabel("x10 (dimensionless)" if "x10" in name else "second quantity")
+    ax.set_title(f"joint density, {dim} = {float(sel[dim]):.3g}")
+    return fig
+
+
+def plot_pd_bifurcation(stats, *, parameter=None, title: str | None = None):
+    """P/D diagram: mode count (P-bifurcations as dashed lines) above the mean top Lyapunov exponent with
+    its interval (D-bifurcations as dotted lines). ``parameter`` (values of the first dimension) relabels
+    a user system's case index."""
+    from .indicators import d_bifurcations, p_bifurcations
+
+    dim = stats.modes.dims[0]
+    x = stats[dim].values if parameter is None else np.asarray(parameter, dtype=float)
+    to_x = (lambda v: v) if parameter is None else (lambda v: np.interp(v, np.arange(x.size), x))
+    has_lle = "lle_mean" in stats
+    fig, axes = plt.subplots(2 if has_lle else 1, 1, figsize=(7, 5 if has_lle else 2.8), sharex=True,
+                             constrained_layout=True, squeeze=False)
+    ax = axes[0, 0]
+    ax.step(x, stats.modes.values, where="mid", color="C0")
+    for change in p_bifurcations(stats):
+        ax.axvline(to_x(change[0]), color="C3", ls="--", lw=1, label="P-bifurcation")
+    ax.set_ylabel("modes of the\nstationary density")
+    ax.set_yticks(range(0, int(stats.modes.max()) + 2))
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize="small")
+    if has_lle:
+        ax = axes[1, 0]
+        ax.fill_between(x, stats.lle_ci_low.values, stats.lle_ci_high.values, color="C0", alpha=0.3,
+                        label="95% interval")
+        ax.plot(x, stats.lle_mean.values, color="C0", label="mean top Lyapunov exponent")
+        ax.axhline(0.0, color="k", lw=0.6)
+        for d in d_bifurcations(stats):
+            ax.axvline(to_x(d["location"]), color="C3", ls=":", lw=1.2, label="D-bifurcation")
+        ax.set_ylabel("top Lyapunov exponent\n(1 / time)")
+        ax.legend(fontsize="small")
+    axes[-1, 0].set_xlabel(dim if parameter is None else "parameter")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def plot_critical_eps(curves: dict, *, ax=None):
+    """Critical eps against sigma with bootstrap intervals, one line per noise reading (``{label: onset_curve}``)."""
+    fig, ax = _axes(ax)
+    for i, (label, c) in enumerate(curves.items()):
+        s, est = c.sigma.values, c.critical_eps.values
+        finite = np.isfinite(est)
+        err = np.array([est - c.ci_low.values, c.ci_high.values - est])
+        ax.errorbar(s[finite] + 0.0008 * (i - len(curves) / 2), est[finite], yerr=np.where(
+            np.isfinite(err), err, 0.0)[:, finite], marker="o", ms=4, capsize=3, label=label)
+    ax.set_xlabel(r"noise intensity $\sigma$")
+    ax.set_ylabel(r"critical $\varepsilon$ (onset of complex response)")
+    ax.legend(fontsize="small")
+    ax.set_title("onset of complex response (median over realisations, 95% bootstrap interval)")
+    return fig
+
+
+def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
+    """Welch PSD (:func:`stochgear.indicators.psd`) at one eps, mesh harmonics marked."""
+    sel = spectrum.isel(eps=0) if eps is None else spectrum.sel(eps=eps, method="nearest")
+    fig, ax = _axes(ax)
+    f = spectrum.frequency.values
+    ax.semilogy(f[1:], sel.values[1:], lw=0.8)
+    fm = spectrum.attrs["mesh_frequency"]
+    for k in range(1, harmonics + 1):
+        ax.axvline(k * fm, color="0.6", lw=0.6, ls="--")
+    ax.set_xlim(0, (harmonics + 0.5) * fm)
+    ax.set_xlabel("frequency (cycles per dimensionless time); dashed: mesh harmonics")
+    ax.set_ylabel(f"PSD of {spectrum.attrs.get('coordinate', 'x9')}")
+    ax.set_title(f"power spectral density (Welch), eps = {float(sel.eps):.3f}")
+    return fig

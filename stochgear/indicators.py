@@ -311,6 +311,15 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
                            {"long_name": f"{names[j_idx[1]]} at the bin centre", "units": "1"})
         data["joint_density"] = ((case, "bin_x", "bin_y"), jd,
                                  {"long_name": f"joint stationary density of ({names[j_idx[0]]}, {names[j_idx[1]]})"})
+        jk = np.empty_like(jd)
+        for c in range(n_cases):
+            n_c = max(int(jcounts[c].sum()), 1)
+            widths = (ex[c, 1] - ex[c, 0], ey[c, 1] - ey[c, 0])
+            bws = [st.silverman_bandwidth(jd[c].sum(axis=1 - k) * widths[1 - k], e, n_c, dimensions=2)
+                   for k, e in enumerate((ex[c], ey[c]))]
+            jk[c] = st.kernel_density(jd[c], widths, bws)
+        data["joint_kde"] = ((case, "bin_x", "bin_y"), jk, {"long_name": "kernel estimate of the joint density "
+                                                                         "(Silverman bandwidth per axis)"})
     if np.nanmax(outside, initial=0.0) > 0.01:
         warnings.warn(f"up to {np.nanmax(outside):.1%} of the points fall outside the density range; "
                       "widen density_range", RuntimeWarning, stacklevel=2)
@@ -464,19 +473,26 @@ def onset_curve(params: GearParams | None, eps, noise_for_sigma, sigmas, *, real
     return out
 
 
-def diagram_indicators(diagram: xr.Dataset, reference: xr.Dataset | None = None, *, tol: float = 0.02) -> xr.Dataset:
+def diagram_indicators(diagram: xr.Dataset, reference: xr.Dataset | None = None, *, tol: float = 0.01) -> xr.Dataset:
     """Spread and cluster count of the Poincare cloud per eps of a :func:`stochgear.bifurcation` Dataset.
 
-    ``spread`` (eps): RMS distance of the samples (all realisations) to the nearest sample of the
-    ``reference`` diagram (deterministic, same eps grid) at the same eps; ``clusters``
-    (eps, realisation): single-linkage clusters of the section samples at distance ``tol``
-    (half-backlash units), and ``clusters_median`` (eps).
+    ``spread`` (eps): RMS distance of the response samples (all realisations) to the nearest sample
+    of the ``reference`` diagram (deterministic, same eps grid) at the same eps; ``clusters``
+    (eps, realisation): single-linkage clusters of the section points (response, velocity), each
+    coordinate divided by its range over the whole diagram, at distance ``tol`` (default 1 % of
+    that range), and ``clusters_median`` (eps).
     """
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be > 0; got {tol}")
     pc = diagram.poincare.values  # (eps, R, sample)
-    clusters = np.array([[st.cluster_count(pc[e, r], tol) for r in range(pc.shape[1])] for e in range(pc.shape[0])])
-    data = {"clusters": (("eps", "realisation"), clusters, {"long_name": f"clusters of the section at distance {tol}"}),
+    names = [str(v) for v in diagram.state.values]
+    i = names.index(diagram.attrs.get("response", names[0]))
+    pts = diagram.section.values[..., i:i + 2]  # (eps, R, sample, 2)
+    scale = np.nanmax(pts, axis=(0, 1, 2)) - np.nanmin(pts, axis=(0, 1, 2))
+    pts = pts / np.where(scale > 0, scale, 1.0)
+    clusters = np.array([[st.cluster_count(pts[e, r], tol) for r in range(pc.shape[1])] for e in range(pc.shape[0])])
+    data = {"clusters": (("eps", "realisation"), clusters,
+                         {"long_name": f"clusters of the section at distance {tol} of its range"}),
             "clusters_median": (("eps",), np.median(clusters, axis=1), {"long_name": "median cluster count"})}
     if reference is not None:
         if not np.allclose(reference.eps.values, diagram.eps.values):

@@ -123,8 +123,9 @@ def density_from_counts(counts: np.ndarray, edges: np.ndarray | tuple) -> tuple[
     return density, outside
 
 
-def silverman_bandwidth(density: np.ndarray, edges: np.ndarray, n_points) -> np.ndarray:
-    """Silverman's rule ``0.9 min(sd, IQR / 1.34) n^(-1/5)`` from a 1-D density (bins, ...), at least one bin."""
+def silverman_bandwidth(density: np.ndarray, edges: np.ndarray, n_points, dimensions: int = 1) -> np.ndarray:
+    """Silverman's rule ``0.9 min(sd, IQR / 1.34) n^(-1/(4 + d))`` from a 1-D density (bins, ...) (for a
+    joint density of ``d = dimensions`` axes, apply it to each marginal), at least one bin."""
     edges = np.asarray(edges)
     width = edges[1] - edges[0]
     centres = 0.5 * (edges[1:] + edges[:-1])
@@ -139,7 +140,7 @@ def silverman_bandwidth(density: np.ndarray, edges: np.ndarray, n_points) -> np.
     q3 = edges[1:][np.argmax(cdf >= 0.75, axis=0)]
     spread = np.minimum(sd, (q3 - q1) / 1.34)
     spread = np.where(spread > 0, spread, sd)
-    return np.maximum(0.9 * spread * np.asarray(n_points, dtype=float) ** -0.2, width)
+    return np.maximum(0.9 * spread * np.asarray(n_points, dtype=float) ** (-1.0 / (4 + dimensions)), width)
 
 
 def kernel_density(density: np.ndarray, widths, bandwidth) -> np.ndarray:

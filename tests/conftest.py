@@ -103,3 +103,30 @@ def oscillator():
 @pytest.fixture
 def blowup():
     return BLOWUP
+
+
+@njit(inline="always")
+def _pitchfork_drift(t, tt, q, P, X, D, j):
+    # x' = a x - x^3 + c; white noise on c is the additive-noise pitchfork
+    x = X[0, j]
+    D[0, j] = P[0, j] * x - x * x * x + P[1, j]
+
+
+@njit(inline="always")
+def _pitchfork_jacobian(t, tt, q, P, X, J, j):
+    J[0, 0, j] = P[0, j] - 3.0 * X[0, j] * X[0, j]
+
+
+@njit(inline="always")
+def _additive_direction(t, tt, q, P, X, G, j, k):
+    G[0, j] = 1.0
+
+
+@njit(inline="always")
+def _additive_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    out[0, j] = 0.0
+
+
+PITCHFORK = System(name="test-pitchfork", state_names=("x",), param_names=("a", "c"), constant_names=(),
+                   drift=_pitchfork_drift, time_terms=_no_time_terms, jacobian=_pitchfork_jacobian,
+                   noise_direction=_additive_direction, noise_direction_jvp=_additive_direction_jvp)

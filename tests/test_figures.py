@@ -39,3 +39,23 @@ def test_lle_beneath_the_diagram():
         assert "lyapunov=True" in str(err)
     else:
         raise AssertionError("plot_lle accepted a Dataset without lle")
+
+
+def test_indicator_figures_draw_the_dataset_values():
+    from stochgear.indicators import psd, stationary_statistics
+
+    p = sg.GearParams()
+    stats = stationary_statistics(p, [0.2, 0.7], transient=30, periods=20, realisations=2,
+                                  noise=sg.noise.ConstantSample(0.02), lyapunov=True)
+    fig = figures.plot_density(stats)
+    np.testing.assert_array_equal(fig.axes[0].lines[0].get_ydata(), stats.kde.values[0])
+    assert "mode" in fig.axes[0].get_legend().get_texts()[0].get_text()
+    fig = figures.plot_joint_density(stats, 0.7)
+    assert len(fig.axes) == 2  # map and colour bar
+    fig = figures.plot_pd_bifurcation(stats)
+    np.testing.assert_array_equal(fig.axes[0].lines[0].get_ydata(), stats.modes.values)
+    np.testing.assert_array_equal(fig.axes[1].lines[0].get_ydata(), stats.lle_mean.values)
+    sim = sg.simulate(p, 0.2, periods=20, transient=10, stride=4)
+    spec = psd(sim)
+    fig = figures.plot_psd(spec, harmonics=4)
+    assert len(fig.axes[0].lines) == 1 + 4

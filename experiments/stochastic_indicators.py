@@ -1,0 +1,107 @@
+"""Measured stochastic indicators of the gear: critical eps against sigma for the four noise readings,
+the impact regime at the paper's eps = 0.2, and stationary densities.
+
+    python experiments/stochastic_indicators.py [--quick] [--out docs]
+
+1. Critical eps (first eps of complex response: LLE - 2 s.e. > 0 and 0-1 test K > 0.5;
+   median over realisations, 95 % bootstrap interval) for sigma = 0, 0.01, ..., 0.05 and
+   each reading at matched intensity (DESIGN.md 1.3): constant sample (the paper),
+   per-cycle resampling, coloured noise with correlation time one mesh period, and the
+   white noise matched to it (s = sigma sqrt(2 T)).
+2. At eps = 0.2, deterministic and with the paper's sigma = 0.03: contact fractions,
+   impact regime, dynamic load factor, RMS DTE, LLE.
+3. Densities of x9 at a few eps, deterministic beside sigma = 0.03 (constant sample).
+Writes ``critical_eps.png``, ``densities.png`` and ``indicators.md`` into ``--out``.
+"""
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+import stochgear as sg
+from stochgear import figures
+from stochgear.indicators import onset_curve, stationary_statistics
+from stochgear.noise import Coloured, ConstantSample, PerCycle, WhiteNoise
+
+
+def readings(T):
+    return {
+        "constant sample (paper)": lambda s: ConstantSample(s) if s > 0 else None,
+        "per-cycle resampling": lambda s: PerCycle(s) if s > 0 else None,
+        "coloured, tau = T": lambda s: Coloured(s, T) if s > 0 else None,
+        "white, matched to tau = T": lambda s: WhiteNoise.matched(s, T) if s > 0 else None,
+    }
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="coarser grid, fewer realisations (about a minute)")
+    parser.add_argument("--out", default="docs", help="folder for the figures and the table")
+    args = parser.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    params = sg.GearParams()
+    T = params.period
+    if args.quick:
+        eps, sigmas, R, transient, periods = np.round(np.arange(0.50, 0.751, 0.01), 10), [0.0, 0.03, 0.05], 6, 100, 100
+    else:
+        eps, sigmas, R, transient, periods = (np.round(np.arange(0.50, 0.7501, 0.005), 10),
+                                              [0.0, 0.01, 0.02, 0.03, 0.04, 0.05], 16, 200, 200)
+    lines = ["# Stochastic indicators of the gear (measured by experiments/stochastic_indicators.py)", ""]
+    t_all = time.perf_counter()
+    curves = {}
+    for name, make in readings(T).items():
+        t0 = time.perf_counter()
+        curves[name] = onset_curve(params, eps, make, sigmas, realisations=R, seed=7, transient=transient,
+                                   periods=periods)
+        print(f"{name}: {time.perf_counter() - t0:.1f} s")
+    lines += ["## Critical eps against sigma",
+              f"eps grid {eps[0]}..{eps[-1]} step {eps[1] - eps[0]:.3g}; {R} realisations; {transient} + "
+              f"{periods} periods; criterion: LLE - 2 s.e. > 0 and K > 0.5; median, 95% bootstrap interval.", "",
+              "| reading | " + " | ".join(f"sigma {s}" for s in sigmas) + " |",
+              "|---|" + "---|" * len(sigmas)]
+    for name, c in curves.items():
+        cells = [f"{float(v):.3f} [{float(lo):.3f}, {float(hi):.3f}]"
+                 for v, lo, hi in zip(c.critical_eps.values, c.ci_low.values, c.ci_high.values)]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines.append("")
+    for name, c in curves.items():
+        est = c.critical_eps.values
+        earlier = est[-1] < est[0] and c.ci_high.values[-1] < c.ci_low.values[0]
+        lines.append(f"- {name}: {est[0]:.3f} at sigma 0 -> {est[-1]:.3f} at sigma {sigmas[-1]}; the onset moves "
+                     f"earlier with non-overlapping intervals: {'yes' if earlier else 'no'}; earliest realisation "
+                     f"{np.min(c.critical.values[-1]):.3f}")
+    figures.plot_critical_eps(curves).savefig(out / "critical_eps.png", dpi=120)
+
+    lines += ["", "## Gear indicators at eps = 0.2", "",
+              "| case | contact loss | regime | min x9 | dynamic load factor | RMS DTE | LLE |", "|---|---|---|---|---|---|---|"]
+    for label, noise, r in (("deterministic", None, 1), ("constant sample sigma 0.03", ConstantSample(0.03), R)):
+        ds = stationary_statistics(params, [0.2], noise=noise, realisations=r, transient=transient, periods=periods,
+                                   lyapunov=True, seed=7)
+        regimes = sorted(set(ds.impact_regime.values.ravel()))
+        lines.append(f"| {label} | {float(ds.contact_loss_fraction.max()):.3g} (max) | {', '.join(regimes)} | "
+                     f"{float(ds.minimum.sel(quantity='x9').min()):.4f} | "
+                     f"{float(ds.dynamic_load_factor.mean()):.3f} | {float(ds.rms_dte.mean()):.4g} | "
+                     f"{float(ds.lle_mean[0]):.4g} [{float(ds.lle_ci_low[0]):.3g}, {float(ds.lle_ci_high[0]):.3g}] |")
+    lines.append(f"\n(b = {params.b}: contact is lost only where x9 < b.)")
+
+    dens_eps = [0.2, 0.4, 0.7]
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    for ax, (label, noise, r) in zip(axes, (("deterministic", None, 1),
+                                           ("constant sample, sigma = 0.03", ConstantSample(0.03), R))):
+        ds = stationary_statistics(params, dens_eps, noise=noise, realisations=r, transient=transient,
+                                   periods=periods, seed=7)
+        figures.plot_density(ds, ax=ax)
+        ax.set_title(f"density of x9, {label}")
+        lines.append(f"- densities, {label}: modes at eps {dens_eps}: {list(ds.modes.values)}")
+    fig.savefig(out / "densities.png", dpi=120)
+    lines.append(f"\nTotal time {time.perf_counter() - t_all:.0f} s.")
+    (out / "indicators.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
