@@ -28,9 +28,10 @@ Then the Lyapunov part:
 Then the indicators part:
 7. the cost of the streamed statistics on the integration they ride on: the same
    engine run (401 eps x 200 + 300 periods, RK4; and 1000 white-noise paths x 50
-   periods, srk) with only a Poincare recorder, and with the moments of x9, x10
-   and the mesh force, the x9 histogram (240 bins), the (x9, x10) histogram
-   (60 x 60) and the contact zones added; then ``stationary_statistics`` end to
+   periods, srk) with only a Poincare recorder, and with the moments of x9, x10,
+   the mesh force and the two contact indicators, the x9 histogram (240 bins)
+   and the (x9, x10) histogram (60 x 60), all on every 4th step (64 points per
+   period, the default of ``stationary_statistics``), added; then ``stationary_statistics`` end to
    end (pilot run for the ranges and the post-processing included) beside
    ``bifurcation`` over the same periods.
 """
@@ -109,7 +110,7 @@ def main():
           f"{'met' if rate >= 60 else 'not met'}")
     sde_benchmark(params, quick=args.quick, repeats=sde_repeats)
     lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps)
-    indicators_benchmark(params, eps, spp, repeats, quick=args.quick)
+    indicators_benchmark(params, eps, spp, sde_repeats, quick=args.quick)
 
 
 def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
@@ -118,17 +119,16 @@ def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
     T = params.period
     q = HELICAL.constants(params)
     system = HELICAL.system
-    x9, x10, force = (system.quantity_index(n) for n in ("x9", "x10", "mesh_force"))
+    x9, x10, force, drive, back = (system.quantity_index(n) for n in ("x9", "x10", "mesh_force", "drive_contact",
+                                                                      "back_contact"))
     transient, periods = (20, 30) if quick else (200, 300)
-    start = transient * T
 
-    def recorders(n):
+    def recorders(n, start):  # as stationary_statistics sets them up: densities on 64 points per period
         lo9, hi9 = np.full(n, 0.7), np.full(n, 1.4)
-        return dict(moments=solvers.Moments((x9, x10, force), start, 10),
-                    histograms=[solvers.Histogram((x9,), (lo9,), (hi9,), (240,), start),
+        return dict(moments=solvers.Moments((x9, x10, force, drive, back), start, 10, spp // 64),
+                    histograms=[solvers.Histogram((x9,), (lo9,), (hi9,), (240,), start, spp // 64),
                                 solvers.Histogram((x9, x10), (lo9, np.full(n, -0.5)), (hi9, np.full(n, 0.5)),
-                                                  (60, 60), start),
-                                solvers.Histogram((x9,), (-params.b,), (params.b,), (1,), start)])
+                                                  (60, 60), start, spp // 64)])
 
     n_white = 100 if quick else 1000
     cases = {
@@ -138,14 +138,14 @@ def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
                                                                            np.arange(n_white), 1)),
                                  method="srk", periods=(0, 50)),
     }
-    print(f"\nIndicators (moments of 3 quantities, 2 histograms, contact zones): best of {repeats}")
+    print(f"\nIndicators (moments of 5 quantities, 2 histograms): best of {repeats}")
     for name, c in cases.items():
         n = c["P"].shape[1]
         tr, per = c["periods"]
         x0 = np.tile(HELICAL.equilibrium(params)[:, None], (1, n))
         run = dict(t_span=(0.0, (tr + per) * T), method=c["method"], dt=T / spp,
                    samples=[solvers.Samples(tr * T, T, per)], **c["engine"])
-        st_run = dict(run, **recorders(n))
+        st_run = dict(run, **recorders(n, tr * T))
         for _ in range(2):  # compile, then measure interleaved
             plain = best_of(1, lambda: solvers.solve(system, x0, c["P"], q, **run))[0]
             stats = best_of(1, lambda: solvers.solve(system, x0, c["P"], q, **st_run))[0]
@@ -155,7 +155,7 @@ def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
             best[1] = min(best[1], best_of(1, lambda: solvers.solve(system, x0, c["P"], q, **st_run))[0])
         ratio = best[1] / best[0]
         print(f"{name} ({n} paths x {tr + per} periods): plain {best[0]:.2f} s, with the indicators {best[1]:.2f} s: "
-              f"+{100 * (ratio - 1):.0f}% (goal <= 30%: {'met' if ratio <= 1.3 else 'not met'})")
+              f"{100 * (ratio - 1):+.0f}% (goal <= 30%: {'met' if ratio <= 1.3 else 'not met'})")
     kw = dict(transient=transient, steps_per_period=spp)
     stationary_statistics(params, eps[:2], transient=2, periods=10)  # compile
     best = [np.inf, np.inf]

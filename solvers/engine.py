@@ -219,47 +219,39 @@ def _accumulate_moments(Acc, Sh, X, OB, mo_q, dim, m):
             A[1, j] += d2
             A[2, j] += d2 * d
             A[3, j] += d2 * d2
-            if v < A[4, j]:
-                A[4, j] = v
-            if v > A[5, j]:
-                A[5, j] = v
+            A[4, j] = min(A[4, j], v)  # branch-free, so that the loop vectorises
+            A[5, j] = max(A[5, j], v)
 
 
 @njit(inline="always")
-def _histogram_cell(v, low, inv_width, bins):
-    """Cell of ``v`` on a uniform axis: 0 below ``low``, 1..bins inside, ``bins + 1`` at or above the top."""
-    u = (v - low) * inv_width
-    if u < 0.0:
-        return 0
-    if u >= bins:
-        return bins + 1
-    return 1 + int(u)
+def _histogram_cells(src, lo, iw, bins, a, m, cell, scale):
+    """``cell[j] = cell[j] * scale + c_j``, ``c_j`` the cell of ``src[j]`` on a uniform axis: 0 below ``lo``,
+    ``1 + floor((v - lo) iw)`` inside, ``bins + 1`` at or above the top (NaN: 0). Branch-free: it vectorises."""
+    top = bins + 1.0
+    for j in range(m):
+        w = (src[j] - lo[a + j]) * iw[a + j] + 1.0
+        w = w if w > 0.0 else 0.0  # also NaN
+        w = w if w < top else top
+        cell[j] = cell[j] * scale + np.int64(w)
 
 
 @njit(inline="always")
-def _accumulate_histograms(hs_out, X, OB, it, a, m, dim, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin):
-    """Count the current point of each lane in every histogram that has started."""
+def _accumulate_histograms(hs_out, X, OB, it, a, m, dim, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride,
+                           cell):
+    """Count the current point of each lane in every histogram that has started (cells first, then the
+    scattered increments)."""
     for c in range(hs_q.shape[0]):
-        if it < hs_begin[c]:
+        if it < hs_begin[c] or (it - hs_begin[c]) % hs_stride[c] != 0:
             continue
-        src0 = _quantity_row(X, OB, hs_q[c, 0], dim)
-        lo0, iw0, nb0 = hs_lo[c, 0], hs_iw[c, 0], hs_nb[c, 0]
+        for j in range(m):
+            cell[j] = 0
+        _histogram_cells(_quantity_row(X, OB, hs_q[c, 0], dim), hs_lo[c, 0], hs_iw[c, 0], hs_nb[c, 0], a, m, cell, 1)
+        if hs_q[c, 1] >= 0:
+            _histogram_cells(_quantity_row(X, OB, hs_q[c, 1], dim), hs_lo[c, 1], hs_iw[c, 1], hs_nb[c, 1], a, m,
+                             cell, hs_nb[c, 1] + 2)
         off = hs_off[c]
-        if hs_q[c, 1] < 0:
-            for j in range(m):
-                v = src0[j]
-                if v == v:
-                    hs_out[off + _histogram_cell(v, lo0[a + j], iw0[a + j], nb0), a + j] += 1
-        else:
-            src1 = _quantity_row(X, OB, hs_q[c, 1], dim)
-            lo1, iw1, nb1 = hs_lo[c, 1], hs_iw[c, 1], hs_nb[c, 1]
-            for j in range(m):
-                v0 = src0[j]
-                v1 = src1[j]
-                if v0 == v0 and v1 == v1:
-                    cell = (_histogram_cell(v0, lo0[a + j], iw0[a + j], nb0) * (nb1 + 2)
-                            + _histogram_cell(v1, lo1[a + j], iw1[a + j], nb1))
-                    hs_out[off + cell, a + j] += 1
+        for j in range(m):
+            hs_out[off + cell[j], a + j] += 1
 
 
 @njit(inline="always")
@@ -363,8 +355,8 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                pw_param, pw_steps, pw_offset, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
                nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW,
                tg_V0, tg_begin, tg_interval, tg_skip, tg_L,
-               ob_need, mo_q, mo_edges, mo_out, mo_shift,
-               hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_out,
+               ob_need, mo_q, mo_edges, mo_stride, mo_out, mo_shift,
+               hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hs_out,
                bound, check_every, status, X_end):
         n = X0.shape[1]
         nq = mo_q.shape[0]
@@ -423,6 +415,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
             OB = np.empty((NOB1, LANES))
             Acc = np.empty((max(nq, 1), 6, LANES))
             Sh = np.empty((max(nq, 1), LANES))
+            hcell = np.empty(LANES, np.int64)
             _reset_moments(Acc, nq, m)
             cb = 0
             pbase = Pc[max(pw_param, 0)].copy()
@@ -497,18 +490,23 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                         xc_prev[j] = X[mx_coord, j]
                         fc_prev[j] = K0[mx_coord, j]
                 # streamed moments and histograms of the point t
-                if ob_need and it >= ob_begin:
-                    for j in range(m):
-                        observe(t, tt, q, Pc, X, OB, j)
+                if ob_need and it >= ob_begin:  # the observables, at the points some recorder counts
+                    due = it >= mo_begin and (it - mo_begin) % mo_stride == 0
+                    for c in range(nh):
+                        due = due or (it >= hs_begin[c] and (it - hs_begin[c]) % hs_stride[c] == 0)
+                    if due:
+                        for j in range(m):
+                            observe(t, tt, q, Pc, X, OB, j)
                 if it >= mo_begin:
-                    if it == mo_begin:
-                        for i in range(nq):
-                            src = _quantity_row(X, OB, mo_q[i], DIM)
-                            for j in range(m):
-                                Sh[i, j] = src[j]
-                                mo_shift[i, a + j] = src[j]
-                    _accumulate_moments(Acc, Sh, X, OB, mo_q, DIM, m)
-                    if it + 1 == mo_edges[cb + 1]:  # the batch's last point: flush
+                    if (it - mo_begin) % mo_stride == 0:
+                        if it == mo_begin:
+                            for i in range(nq):
+                                src = _quantity_row(X, OB, mo_q[i], DIM)
+                                for j in range(m):
+                                    Sh[i, j] = src[j]
+                                    mo_shift[i, a + j] = src[j]
+                        _accumulate_moments(Acc, Sh, X, OB, mo_q, DIM, m)
+                    if it + 1 == mo_edges[cb + 1]:  # the batch's last step: flush
                         for i in range(nq):
                             for p in range(6):
                                 for j in range(m):
@@ -516,7 +514,8 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                         _reset_moments(Acc, nq, m)
                         cb += 1
                 if nh > 0:
-                    _accumulate_histograms(hs_out, X, OB, it, a, m, DIM, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin)
+                    _accumulate_histograms(hs_out, X, OB, it, a, m, DIM, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin,
+                                           hs_stride, hcell)
                 if it % check_every == 0 or it == n_steps:
                     for j in range(m):
                         if st[j] == 0:
@@ -1073,7 +1072,7 @@ def solve(
             kernel(sub_x0, sub_p, constants, t0, dt, n_steps, chunk, *rec,
                    pw[0], pw_steps, pw_offset, *pw[3:], *_noise_args(noise, sl, nb, dt),
                    tg_V0, tg_begin, tg_interval, tg_skip, sub_tg,
-                   stats["ob_need"], stats["mo_q"], stats["mo_edges"], sub_mo, sub_shift,
+                   stats["ob_need"], stats["mo_q"], stats["mo_edges"], stats["mo_stride"], sub_mo, sub_shift,
                    stats["hs_args"][0], stats["hs_args"][1][..., sl].copy(), stats["hs_args"][2][..., sl].copy(),
                    *stats["hs_args"][3:], sub_hs,
                    bound, 16, sub_status, sub_end)
@@ -1120,7 +1119,7 @@ def solve(
         tangent_log=tangent_log,
         moments=stats["mo_out"] if moments is not None else None,
         moment_shift=stats["mo_shift"] if moments is not None else None,
-        moment_counts=np.diff(stats["mo_edges"]) if moments is not None else None,
+        moment_counts=stats["mo_counts"] if moments is not None else None,
         histograms=[stats["hs_out"][o:o + int(np.prod(hst.shape))].reshape(hst.shape + (n,))
                     for hst, o in zip(histograms, stats["hs_args"][4])],
     )
@@ -1154,21 +1153,26 @@ def _statistics_args(system: System, moments: Moments | None, histograms: tuple,
         raise ValueError(f"system {system.name!r} defines no observables")
     if moments is not None:
         first = _first_point(moments.start, t0, dt)
-        points = n_steps + 1 - first
+        points = (n_steps - first) // moments.stride + 1  # grid points first, first + stride, ...
         if points < moments.batches:
             raise ValueError(f"Moments records {points} points after start={moments.start}, fewer than "
                              f"batches={moments.batches}")
-        edges = first + (np.arange(moments.batches + 1) * points) // moments.batches
+        point_edges = (np.arange(moments.batches + 1) * points) // moments.batches
+        edges = first + point_edges * moments.stride  # batch b: steps [edges[b], edges[b + 1])
+        edges[-1] = n_steps + 1
+        counts = np.diff(point_edges)
         mo_q = np.array(moments.quantities, dtype=np.int64)
         mo_out = np.full((moments.batches, mo_q.size, 6, n), np.nan)
     else:
         edges, mo_q, mo_out = np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 0, 6, n))
+        counts = np.zeros(0, dtype=np.int64)
     nh = len(histograms)
     hs_q = np.full((nh, 2), -1, dtype=np.int64)
     hs_lo = np.zeros((nh, 2, n))  # per path
     hs_iw = np.ones((nh, 2, n))
     hs_nb = np.ones((nh, 2), dtype=np.int64)
     hs_begin = np.zeros(nh, dtype=np.int64)
+    hs_stride = np.array([hst.stride for hst in histograms], dtype=np.int64)
     sizes = np.array([int(np.prod(hst.shape)) for hst in histograms], dtype=np.int64)
     hs_off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64) if nh else sizes
     for c, hst in enumerate(histograms):
@@ -1182,6 +1186,7 @@ def _statistics_args(system: System, moments: Moments | None, histograms: tuple,
             hs_iw[c, k] = hst.bins[k] / (hi - lo)
             hs_nb[c, k] = hst.bins[k]
         hs_begin[c] = _first_point(hst.start, t0, dt)
-    return dict(ob_need=ob_need, mo_q=mo_q, mo_edges=edges.astype(np.int64), mo_out=mo_out,
+    return dict(ob_need=ob_need, mo_q=mo_q, mo_edges=edges.astype(np.int64), mo_counts=counts,
+                mo_stride=moments.stride if moments is not None else 1, mo_out=mo_out,
                 mo_shift=np.full((mo_q.size, n), np.nan), hs_out=np.zeros((int(sizes.sum()), n), dtype=np.int64),
-                hs_args=(hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin))
+                hs_args=(hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride))

@@ -131,7 +131,8 @@ class Moments:
     batch the kernel keeps the power sums ``S_p = sum (y - c)^p``, ``p = 1..4``, of the
     shifted value (``c``: the path's first recorded value, against cancellation),
     and the batch minimum and maximum: O(1) memory per path, whatever the number
-    of steps. ``Solution.moments`` (batches, n_quantities, 6, n_paths) holds
+    of steps. Every ``stride``-th grid point from the first one counts (as in
+    :class:`Histogram`). ``Solution.moments`` (batches, n_quantities, 6, n_paths) holds
     ``[S1, S2, S3, S4, min, max]``, ``Solution.moment_shift`` (n_quantities, n_paths)
     the shift and ``Solution.moment_counts`` (batches,) the points per batch.
     Fixed-step methods only.
@@ -140,9 +141,12 @@ class Moments:
     quantities: tuple
     start: float
     batches: int = 10
+    stride: int = 1
 
     def __post_init__(self):
         object.__setattr__(self, "quantities", _check_quantities(self.quantities, "Moments"))
+        if isinstance(self.stride, bool) or int(self.stride) != self.stride or self.stride < 1:
+            raise ValueError(f"Moments.stride must be an integer >= 1; got {self.stride}")
         if not np.isfinite(self.start):
             raise ValueError(f"Moments.start must be finite; got {self.start}")
         if isinstance(self.batches, bool) or int(self.batches) != self.batches or self.batches < 1:
@@ -158,8 +162,10 @@ class Histogram:
     entries may be arrays (n_paths,): a range per path). Each axis has
     ``bins + 2`` cells: cell 0 counts values below ``low``, cells ``1..bins`` the bins
     ``[low + (i-1) w, low + i w)`` with ``w = (high - low) / bins``, and cell
-    ``bins + 1`` values ``>= high``, so no point is lost. ``Solution.histograms`` holds
-    one array per recorder, (bins + 2, n_paths) or (bins1 + 2, bins2 + 2, n_paths).
+    ``bins + 1`` values ``>= high``, so no point is lost. Every ``stride``-th grid point
+    from the first one counts (a time density needs no more than a few dozen points per
+    forcing period, and the count is a scattered memory update). ``Solution.histograms``
+    holds one array per recorder, (bins + 2, n_paths) or (bins1 + 2, bins2 + 2, n_paths).
     Fixed-step methods only.
     """
 
@@ -168,6 +174,7 @@ class Histogram:
     high: tuple
     bins: tuple
     start: float
+    stride: int = 1
 
     def __post_init__(self):
         q = _check_quantities(self.quantities, "Histogram")
@@ -188,6 +195,8 @@ class Histogram:
                 raise ValueError(f"Histogram.bins must be integers >= 1; got {nb}")
         if not np.isfinite(self.start):
             raise ValueError(f"Histogram.start must be finite; got {self.start}")
+        if isinstance(self.stride, bool) or int(self.stride) != self.stride or self.stride < 1:
+            raise ValueError(f"Histogram.stride must be an integer >= 1; got {self.stride}")
         object.__setattr__(self, "quantities", q)
         object.__setattr__(self, "low", low)
         object.__setattr__(self, "high", high)

@@ -51,7 +51,7 @@ from .manifest import make_manifest
 from .noise import check_noise
 from .params import GearParams
 
-GEAR_QUANTITIES = ("x9", "x10", "mesh_force")
+GEAR_QUANTITIES = ("x9", "x10", "mesh_force", "drive_contact", "back_contact")
 ZONES = ("drive-side contact", "no contact", "back-side contact")
 REGIMES = ("no impact", "single-sided impact", "double-sided impact", "no contact")
 CRITERIA = ("both", "lle", "zero_one")
@@ -88,7 +88,7 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
                           transient: int = 200, periods: int = 300, steps_per_period: int = 256,
                           method: str | None = None, model="helical", quantities=None,
                           density=None, density_range=None, density_bins: int = 240,
-                          joint=None, joint_range=None, joint_bins: int = 60,
+                          joint=None, joint_range=None, joint_bins: int = 60, points_per_period: int = 64,
                           batches: int = BATCHES, confidence: float = 0.95, ensemble_times=None,
                           lyapunov: bool = False, warmup: int = TANGENT_WARMUP, bandwidth=None,
                           z: float = 3.0, floor: float = 0.01, x0=None, params=None, constants=None,
@@ -112,6 +112,11 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     density_range, joint_range, density_bins, joint_bins
         Histogram ranges (gear defaults cover the paper's regimes; required for a
         user system) and bins; points outside are counted in ``outside_fraction``.
+    points_per_period : int
+        Grid points per period that the statistics count: every ``steps_per_period // points_per_period``-th
+        step (attribute ``stride``; 4 at the default 256 steps per period). A contact shorter
+        than that stride can escape the impact regime; pass ``points_per_period=steps_per_period``
+        to count every step.
     batches, confidence : batch means and the level of every interval.
     ensemble_times : sequence of int or None
         Periods after the transient at which the ensemble moments across realisations
@@ -146,6 +151,7 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     warmup = _check_int(warmup, "warmup", 0)
     density_bins = _check_int(density_bins, "density_bins", 2)
     joint_bins = _check_int(joint_bins, "joint_bins", 2)
+    points_per_period = _check_int(points_per_period, "points_per_period", 1)
     if not 0 < confidence < 1:
         raise ValueError(f"confidence must be in (0, 1); got {confidence}")
     if not isinstance(lyapunov, bool):
@@ -204,13 +210,11 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
         lo, hi = _pilot_ranges(setup, noise, seed, transient, missing, R)
         ranges.update({i: (lo[k], hi[k]) for k, i in enumerate(missing)})
     P, engine = noise.prepare(np.repeat(setup["P"], R, axis=1), real, seed, T)
-    hist = [solvers.Histogram((d_idx,), (ranges[d_idx][0],), (ranges[d_idx][1],), (density_bins,), start)]
+    stride = max(1, setup["steps_per_period"] // points_per_period)
+    hist = [solvers.Histogram((d_idx,), (ranges[d_idx][0],), (ranges[d_idx][1],), (density_bins,), start, stride)]
     if j_idx:
         hist.append(solvers.Histogram(tuple(j_idx), tuple(ranges[i][0] for i in j_idx),
-                                      tuple(ranges[i][1] for i in j_idx), (joint_bins, joint_bins), start))
-    if gear:
-        b = setup["q"][system.constant_names.index("b")]
-        hist.append(solvers.Histogram((setup["response"],), (-b,), (b,), (1,), start))
+                                      tuple(ranges[i][1] for i in j_idx), (joint_bins, joint_bins), start, stride))
     samples = []
     if ensemble_times is not None:
         samples.append(solvers.Samples(start, T, periods + 1))
@@ -222,7 +226,7 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     sol = solvers.solve(system, np.repeat(setup["x0"], R, axis=1), P, setup["q"],
                         t_span=(0.0, (transient + periods) * T), method=setup["method"],
                         dt=T / setup["steps_per_period"], samples=samples, tangent=tangent,
-                        moments=solvers.Moments(tuple(q_idx), start, batches), histograms=hist,
+                        moments=solvers.Moments(tuple(q_idx), start, batches, stride), histograms=hist,
                         bound=bound, progress=update, **engine)
     if bar is not None:
         bar.close()
@@ -347,8 +351,8 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
         data["zero_one_K"] = ((case, "realisation"), zero_one_test(poincare, seed=seed),
                               {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"})
     if gear:
-        data.update(_gear_indicators(split(sol.histograms[-1]), per_path["estimate"], split(mom["maximum"]),
-                                     quantities, case))
+        data.update(_gear_indicators(per_path["estimate"][..., 0], per_path["estimate"][..., 1],
+                                     split(mom["maximum"]), quantities, case))
         coords["zone"] = ("zone", list(ZONES))
     status = sol.status.reshape(n_cases, R)
     data["status"] = ((case, "realisation"), status, {"long_name": "path status",
@@ -356,30 +360,32 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
                                                       "flag_meanings": solvers.STATUS_MEANINGS})
     return xr.Dataset(data, coords=coords, attrs={
         "title": f"stochgear stationary statistics, {setup['model']}", "model": setup["model"], "period": T,
-        "density_quantity": names[d_idx], "response": resp,
+        "density_quantity": names[d_idx], "response": resp, "stride": stride,
         "manifest": make_manifest("stationary_statistics", **setup["inputs"], noise=noise.describe(),
                                   realisations=R, seed=seed, transient=transient, periods=periods,
                                   steps_per_period=setup["steps_per_period"], method=setup["method"],
                                   quantities=quantities, density=names[d_idx], density_range=density_range,
-                                  density_bins=density_bins, joint=list(joint), joint_range=joint_range, joint_bins=joint_bins,
+                                  density_bins=density_bins, points_per_period=points_per_period, joint=list(joint), joint_range=joint_range, joint_bins=joint_bins,
                                   batches=batches, confidence=confidence, lyapunov=lyapunov, z=z, floor=floor,
                                   bound=bound),
     })
 
 
-def _gear_indicators(zones, moment, maximum, quantities, case) -> dict:
-    """Contact zones, impact regime, dynamic load factor and RMS DTE from the streamed statistics."""
-    total = zones.sum(axis=-1, keepdims=True)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        frac = zones / total  # cells: back side (below -b), no contact, drive side (at or above b)
-    frac = frac[..., ::-1]  # -> drive, none, back
-    drive, none, back = zones[..., 2] > 0, zones[..., 1] > 0, zones[..., 0] > 0
-    regime = np.where(~drive & ~back, 3, np.where(~none, 0, np.where(drive & back, 2, 1)))
+def _gear_indicators(mean, variance, maximum, quantities, case) -> dict:
+    """Contact zones, impact regime, dynamic load factor and RMS DTE from the streamed time means
+    ``mean`` and maxima (case, realisation, quantity) (the contact indicators are 0/1, so their
+    power sums, and the fractions, are exact)."""
+    q = {name: i for i, name in enumerate(quantities)}
+    drive, back = mean[..., q["drive_contact"]], mean[..., q["back_contact"]]
+    frac = np.stack([drive, 1.0 - drive - back, back], axis=-1)
+    touched_drive, touched_back = maximum[..., q["drive_contact"]] > 0, maximum[..., q["back_contact"]] > 0
+    regime = np.where(~touched_drive & ~touched_back, 3, np.where(frac[..., 1] == 0, 0,
+                                                                  np.where(touched_drive & touched_back, 2, 1)))
     labels = np.asarray(REGIMES, dtype=object)[regime].astype(str)
-    labels = np.where(total[..., 0] > 0, labels, "diverged")
-    iq, iF = quantities.index("x9" if "x9" in quantities else "x"), quantities.index("mesh_force")
+    labels = np.where(np.isfinite(drive), labels, "diverged")
+    iq, iF = q["x9" if "x9" in q else "x"], q["mesh_force"]
     with np.errstate(divide="ignore", invalid="ignore"):
-        dlf = maximum[..., iF] / moment[..., iF, 0]
+        dlf = maximum[..., iF] / mean[..., iF]
     return {
         "contact_fraction": ((case, "realisation", "zone"), frac, {"long_name": "fraction of time in each zone"}),
         "contact_loss_fraction": ((case, "realisation"), frac[..., 1],
@@ -388,7 +394,7 @@ def _gear_indicators(zones, moment, maximum, quantities, case) -> dict:
                                                            "values": ", ".join(REGIMES)}),
         "dynamic_load_factor": ((case, "realisation"), dlf,
                                 {"long_name": "max over mean of the dynamic mesh force"}),
-        "rms_dte": ((case, "realisation"), np.sqrt(moment[..., iq, 1]),
+        "rms_dte": ((case, "realisation"), np.sqrt(variance[..., iq]),
                     {"long_name": "RMS of the dynamic transmission error (sd of q)", "units": "1"}),
     }
 

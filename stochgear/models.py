@@ -268,16 +268,21 @@ def spur_tangent(t, tt, q, P, X, V, out, j):
                  - (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], q[S_B]) * V[0, j])
 
 
-OBSERVABLE_NAMES = ("mesh_force",)
+OBSERVABLE_NAMES = ("mesh_force", "drive_contact", "back_contact")
 
 
-def _mesh_force_observer(response, backlash_index):
-    """``observe`` writing the dynamic mesh force ``k55(t) f(q) + 2 z55 q'`` (q = x[response])."""
+def _mesh_observer(response, backlash_index):
+    """``observe`` writing, for ``q = x[response]``: the dynamic mesh force ``k55(t) f(q) + 2 z55 q'``,
+    and the contact indicators ``1[q > b]`` (drive flank) and ``1[q < -b]`` (back flank), whose time
+    means are the fractions of time in contact on each flank."""
 
     @njit(inline="always")
     def observe(t, tt, q, P, X, out, j):
-        out[0, j] = ((1.0 - P[P_EPS, j] * tt[0]) * backlash(X[response, j], q[backlash_index])
-                     + 2.0 * P[P_Z55, j] * X[response + 1, j])
+        u = X[response, j]
+        b = q[backlash_index]
+        out[0, j] = (1.0 - P[P_EPS, j] * tt[0]) * backlash(u, b) + 2.0 * P[P_Z55, j] * X[response + 1, j]
+        out[1, j] = 1.0 if u > b else 0.0
+        out[2, j] = 1.0 if u < -b else 0.0
 
     return observe
 
@@ -293,7 +298,7 @@ HELICAL_SYSTEM = System(
     tangent=helical_tangent,
     noise_direction=helical_noise_direction,
     noise_direction_jvp=helical_noise_direction_jvp,
-    observe=_mesh_force_observer(8, H_B),
+    observe=_mesh_observer(8, H_B),
     observable_names=OBSERVABLE_NAMES,
 )
 
@@ -308,7 +313,7 @@ SPUR_SYSTEM = System(
     tangent=spur_tangent,
     noise_direction=spur_noise_direction,
     noise_direction_jvp=spur_noise_direction_jvp,
-    observe=_mesh_force_observer(0, S_B),
+    observe=_mesh_observer(0, S_B),
     observable_names=OBSERVABLE_NAMES,
 )
 

@@ -34,9 +34,11 @@ def test_streamed_statistics_equal_those_of_the_stored_trajectory():
     ds = stationary_statistics(params, eps, density_range=(0.8, 1.25), density_bins=90,
                                joint_range=((0.8, 1.25), (-0.2, 0.2)), joint_bins=30, **kw)
     sim = stochgear.simulate(params, eps, **kw)
-    x = sim.x.values  # (eps, R, time, state)
+    stride = ds.attrs["stride"]  # the statistics count every stride-th step: 64 points per period
+    assert stride == 4
+    x = sim.x.values[:, :, ::stride]  # (eps, R, time, state)
     x9, x10 = x[..., 8], x[..., 9]
-    t = sim.time.values
+    t = sim.time.values[::stride]
     k55 = 1.0 - np.asarray(eps)[:, None, None] * np.cos(params.w * t)
     f = np.maximum(x9 - params.b, 0) + np.minimum(x9 + params.b, 0)
     force = k55 * f + 2 * params.z55 * x10
@@ -47,14 +49,15 @@ def test_streamed_statistics_equal_those_of_the_stored_trajectory():
         np.testing.assert_allclose(ds.minimum.sel(quantity=name).values, y.min(axis=-1), rtol=1e-12, atol=1e-16)
         np.testing.assert_allclose(ds.maximum.sel(quantity=name).values, y.max(axis=-1), rtol=1e-12, atol=1e-16)
     edges = np.linspace(0.8, 1.25, 91)
-    counts = np.apply_along_axis(lambda v: np.histogram(v, edges)[0], -1, x9)
+    h9, h10 = x9, x10
+    counts = np.apply_along_axis(lambda v: np.histogram(v, edges)[0], -1, h9)
     np.testing.assert_array_equal(ds.counts.values[..., 1:-1], counts)
-    np.testing.assert_allclose(ds.density.values, counts.mean(axis=1) / (x9.shape[-1] * (edges[1] - edges[0])),
+    np.testing.assert_allclose(ds.density.values, counts.mean(axis=1) / (h9.shape[-1] * (edges[1] - edges[0])),
                                rtol=1e-12)
-    joint = np.array([np.histogram2d(x9[e].ravel(), x10[e].ravel(),
+    joint = np.array([np.histogram2d(h9[e].ravel(), h10[e].ravel(),
                                      [edges[::3], np.linspace(-0.2, 0.2, 31)])[0] for e in range(2)])
     area = (edges[3] - edges[0]) * (0.4 / 30)
-    np.testing.assert_allclose(ds.joint_density.values, joint / (R * x9.shape[-1] * area), rtol=1e-12)
+    np.testing.assert_allclose(ds.joint_density.values, joint / (R * h9.shape[-1] * area), rtol=1e-12)
     # gear indicators, computed directly
     drive, apart, back = (x9 >= params.b).mean(-1), (np.abs(x9) < params.b).mean(-1), (x9 < -params.b).mean(-1)
     np.testing.assert_allclose(ds.contact_fraction.values, np.stack([drive, apart, back], -1), atol=1e-15)
