@@ -178,8 +178,9 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     quantities = [names[i] for i in q_idx]
     density = resp if density is None else density
     d_idx = system.quantity_index(density)
-    joint = (("x9", "x10") if gear and system.dim > 2 else (names[0], names[1]) if gear else ()) \
-        if joint is None else tuple(joint)
+    if joint is None:  # the gear's mesh displacement and velocity
+        joint = (resp, names[setup["response"] + 1]) if gear else ()
+    joint = tuple(joint)
     if joint and len(joint) != 2:
         raise ValueError(f"joint must be a pair of quantities or (); got {joint!r}")
     j_idx = [system.quantity_index(q) for q in joint]
@@ -261,22 +262,10 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
                   for v in ranges[i])
         return np.linspace(lo, hi, bins + 1, axis=-1)
 
-    edges = case_edges(d_idx, density_bins)
     counts = split(sol.histograms[0])  # (c, R, cells)
-    dens_r = np.empty((n_cases, R, density_bins))
-    outside = np.empty(n_cases)
-    kde_r = np.empty_like(dens_r)
-    bw = np.empty(n_cases)
-    for c in range(n_cases):
-        d, out = st.density_from_counts(counts[c].T, edges[c])  # (bins, R), (R,)
-        dens_r[c] = d.T
-        outside[c] = out.mean()
-        bw[c] = (float(bandwidth) if bandwidth is not None
-                 else st.silverman_bandwidth(d.mean(axis=1), edges[c], max(int(counts[c].sum()), 1)))
-        kde_r[c] = st.kernel_density(d, edges[c, 1] - edges[c, 0], bw[c]).T
-    se = lambda a: a.std(axis=1, ddof=1) / math.sqrt(R) if R > 1 else np.zeros(a[:, 0].shape)  # noqa: E731
-    kde, kde_se = kde_r.mean(axis=1), se(kde_r)
-    modes = np.array([st.count_modes(kde[c], kde_se[c], z=z, floor=floor)[0] for c in range(n_cases)])
+    density_vars = _density_vars(counts, case_edges(d_idx, density_bins), bandwidth, z, floor, case, names[d_idx])
+    data.update(density_vars)
+    outside = density_vars["outside_fraction"][1]
     coords = {
         case: (case, setup["cases"], {"long_name": "mesh-stiffness variation amplitude" if case == "eps"
                                       else "case index", "units": "1"}),
@@ -287,43 +276,12 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
         "cell": ("cell", np.arange(counts.shape[-1]),
                  {"long_name": "histogram cell: 0 below the range, 1..bins, bins+1 above"}),
     }
-    unit = f"1 / {names[d_idx]}"
-    data.update({
-        "bin_centre": ((case, "bin"), 0.5 * (edges[:, 1:] + edges[:, :-1]),
-                       {"long_name": f"{names[d_idx]} at the bin centre", "units": "1"}),
-        "counts": ((case, "realisation", "cell"), counts, {"long_name": f"time points per cell of {names[d_idx]}"}),
-        "density": ((case, "bin"), dens_r.mean(axis=1),
-                    {"long_name": f"stationary density of {names[d_idx]} (histogram)", "units": unit}),
-        "density_stderr": ((case, "bin"), se(dens_r), {"long_name": "standard error across realisations",
-                                                       "units": unit}),
-        "kde": ((case, "bin"), kde, {"long_name": f"kernel density of {names[d_idx]}", "units": unit}),
-        "kde_stderr": ((case, "bin"), kde_se, {"long_name": "standard error across realisations", "units": unit}),
-        "outside_fraction": ((case,), outside, {"long_name": "fraction of points outside the range"}),
-        "bandwidth": ((case,), bw, {"long_name": "kernel bandwidth", "units": "1"}),
-        "modes": ((case,), modes, {"long_name": "significant modes of the kernel density",
-                                   "rule": f"prominence > max({z} se, {floor} max)"}),
-    })
     if j_idx:
-        ex, ey = case_edges(j_idx[0], joint_bins), case_edges(j_idx[1], joint_bins)
         jcounts = np.moveaxis(sol.histograms[1], -1, 0).reshape((n_cases, R) + sol.histograms[1].shape[:2])
-        jd = np.stack([st.density_from_counts(jcounts[c].sum(axis=0), [ex[c], ey[c]])[0] for c in range(n_cases)])
+        data.update(_joint_vars(jcounts.sum(axis=1), case_edges(j_idx[0], joint_bins),
+                                case_edges(j_idx[1], joint_bins), case, [names[i] for i in j_idx]))
         coords["bin_x"] = ("bin_x", np.arange(joint_bins))
         coords["bin_y"] = ("bin_y", np.arange(joint_bins))
-        data["joint_x"] = ((case, "bin_x"), 0.5 * (ex[:, 1:] + ex[:, :-1]),
-                           {"long_name": f"{names[j_idx[0]]} at the bin centre", "units": "1"})
-        data["joint_y"] = ((case, "bin_y"), 0.5 * (ey[:, 1:] + ey[:, :-1]),
-                           {"long_name": f"{names[j_idx[1]]} at the bin centre", "units": "1"})
-        data["joint_density"] = ((case, "bin_x", "bin_y"), jd,
-                                 {"long_name": f"joint stationary density of ({names[j_idx[0]]}, {names[j_idx[1]]})"})
-        jk = np.empty_like(jd)
-        for c in range(n_cases):
-            n_c = max(int(jcounts[c].sum()), 1)
-            widths = (ex[c, 1] - ex[c, 0], ey[c, 1] - ey[c, 0])
-            bws = [st.silverman_bandwidth(jd[c].sum(axis=1 - k) * widths[1 - k], e, n_c, dimensions=2)
-                   for k, e in enumerate((ex[c], ey[c]))]
-            jk[c] = st.kernel_density(jd[c], widths, bws)
-        data["joint_kde"] = ((case, "bin_x", "bin_y"), jk, {"long_name": "kernel estimate of the joint density "
-                                                                         "(Silverman bandwidth per axis)"})
     if np.nanmax(outside, initial=0.0) > 0.01:
         warnings.warn(f"up to {np.nanmax(outside):.1%} of the points fall outside the density range; "
                       "widen density_range", RuntimeWarning, stacklevel=2)
@@ -369,6 +327,69 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
                                   batches=batches, confidence=confidence, lyapunov=lyapunov, z=z, floor=floor,
                                   bound=bound),
     })
+
+
+def _density_vars(counts, edges, bandwidth, z, floor, case, name) -> dict:
+    """Histogram, kernel density (each with its standard error across realisations) and mode count per case
+    from the counts (case, realisation, cells) on the bin edges (case, bins + 1)."""
+    n_cases, R = counts.shape[:2]
+    bins = edges.shape[1] - 1
+    dens_r = np.empty((n_cases, R, bins))
+    kde_r = np.empty_like(dens_r)
+    outside = np.empty(n_cases)
+    bw = np.empty(n_cases)
+    for c in range(n_cases):
+        d, out = st.density_from_counts(counts[c].T, edges[c])  # (bins, R), (R,)
+        dens_r[c] = d.T
+        outside[c] = out.mean()
+        bw[c] = (float(bandwidth) if bandwidth is not None
+                 else st.silverman_bandwidth(d.mean(axis=1), edges[c], max(int(counts[c].sum()), 1)))
+        kde_r[c] = st.kernel_density(d, edges[c, 1] - edges[c, 0], bw[c]).T
+
+    def se(a):  # standard error of the mean over realisations
+        return a.std(axis=1, ddof=1) / math.sqrt(R) if R > 1 else np.zeros(a[:, 0].shape)
+
+    kde, kde_se = kde_r.mean(axis=1), se(kde_r)
+    modes = np.array([st.count_modes(kde[c], kde_se[c], z=z, floor=floor)[0] for c in range(n_cases)])
+    unit = f"1 / {name}"
+    return {
+        "bin_centre": ((case, "bin"), 0.5 * (edges[:, 1:] + edges[:, :-1]),
+                       {"long_name": f"{name} at the bin centre", "units": "1"}),
+        "counts": ((case, "realisation", "cell"), counts, {"long_name": f"time points per cell of {name}"}),
+        "density": ((case, "bin"), dens_r.mean(axis=1),
+                    {"long_name": f"stationary density of {name} (histogram)", "units": unit}),
+        "density_stderr": ((case, "bin"), se(dens_r), {"long_name": "standard error across realisations",
+                                                       "units": unit}),
+        "kde": ((case, "bin"), kde, {"long_name": f"kernel density of {name}", "units": unit}),
+        "kde_stderr": ((case, "bin"), kde_se, {"long_name": "standard error across realisations", "units": unit}),
+        "outside_fraction": ((case,), outside, {"long_name": "fraction of points outside the range"}),
+        "bandwidth": ((case,), bw, {"long_name": "kernel bandwidth", "units": "1"}),
+        "modes": ((case,), modes, {"long_name": "significant modes of the kernel density",
+                                   "rule": f"prominence > max({z} se, {floor} max)"}),
+    }
+
+
+def _joint_vars(counts, ex, ey, case, names) -> dict:
+    """Joint histogram density and its kernel estimate per case from the counts pooled over realisations
+    (case, cells_x, cells_y) on the edges ``ex``, ``ey`` (case, bins + 1)."""
+    jd = np.stack([st.density_from_counts(counts[c], [ex[c], ey[c]])[0] for c in range(counts.shape[0])])
+    jk = np.empty_like(jd)
+    for c in range(counts.shape[0]):
+        n_c = max(int(counts[c].sum()), 1)
+        widths = (ex[c, 1] - ex[c, 0], ey[c, 1] - ey[c, 0])
+        bws = [st.silverman_bandwidth(jd[c].sum(axis=1 - k) * widths[1 - k], e, n_c, dimensions=2)
+               for k, e in enumerate((ex[c], ey[c]))]
+        jk[c] = st.kernel_density(jd[c], widths, bws)
+    pair = f"({names[0]}, {names[1]})"
+    return {
+        "joint_x": ((case, "bin_x"), 0.5 * (ex[:, 1:] + ex[:, :-1]),
+                    {"long_name": f"{names[0]} at the bin centre", "units": "1"}),
+        "joint_y": ((case, "bin_y"), 0.5 * (ey[:, 1:] + ey[:, :-1]),
+                    {"long_name": f"{names[1]} at the bin centre", "units": "1"}),
+        "joint_density": ((case, "bin_x", "bin_y"), jd, {"long_name": f"joint stationary density of {pair}"}),
+        "joint_kde": ((case, "bin_x", "bin_y"), jk,
+                      {"long_name": f"kernel estimate of the joint density of {pair} (Silverman bandwidth per axis)"}),
+    }
 
 
 def _gear_indicators(mean, variance, maximum, quantities, case) -> dict:
