@@ -58,11 +58,12 @@ def main():
         print(f"{name}: {time.perf_counter() - t0:.1f} s")
     lines += ["## Critical eps against sigma",
               f"eps grid {eps[0]}..{eps[-1]} step {eps[1] - eps[0]:.3g}; {R} realisations; {transient} + "
-              f"{periods} periods; criterion: LLE - 2 s.e. > 0 and K > 0.5; median, 95% bootstrap interval.", "",
+              f"{periods} periods; criterion: LLE - 2 s.e. > 0 and K > 0.5; median, 95% bootstrap interval "
+              "('<=': complex already at the first eps of the grid).", "",
               "| reading | " + " | ".join(f"sigma {s}" for s in sigmas) + " |",
               "|---|" + "---|" * len(sigmas)]
     for name, c in curves.items():
-        cells = [f"{float(v):.3f} [{float(lo):.3f}, {float(hi):.3f}]"
+        cells = [("<= " if v <= eps[0] else "") + f"{float(v):.3f} [{float(lo):.3f}, {float(hi):.3f}]"
                  for v, lo, hi in zip(c.critical_eps.values, c.ci_low.values, c.ci_high.values)]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     lines.append("")
@@ -96,7 +97,7 @@ def main():
                                    periods=periods, seed=7)
         figures.plot_density(ds, ax=ax)
         ax.set_title(f"density of x9, {label}")
-        lines.append(f"- densities, {label}: modes at eps {dens_eps}: {list(ds.modes.values)}")
+        lines.append(f"- densities, {label}: modes at eps {dens_eps}: {[int(k) for k in ds.modes.values]}")
     fig.savefig(out / "densities.png", dpi=120)
     lines.append(f"\nTotal time {time.perf_counter() - t_all:.0f} s.")
     (out / "indicators.md").write_text("\n".join(lines) + "\n")

@@ -160,12 +160,18 @@ def plot_density(stats, eps=None, *, ax=None):
     fig, ax = _axes(ax)
     dim = stats.density.dims[0]
     values = stats[dim].values if eps is None else np.atleast_1d(eps)
+    lo, hi = np.nan, np.nan
     for i, v in enumerate(values):
         sel = stats.sel({dim: v}, method="nearest")
         x = sel.bin_centre.values
         ax.plot(x, sel.kde.values, color=f"C{i % 10}", lw=1.2,
                 label=f"{dim} = {float(sel[dim]):.3g} ({int(sel.modes)} mode{'s' if int(sel.modes) != 1 else ''})")
         ax.step(x, sel.density.values, where="mid", color=f"C{i % 10}", lw=0.5, alpha=0.5)
+        inside = x[sel.kde.values > 1e-3 * sel.kde.values.max()]
+        if inside.size:
+            lo, hi = min(lo, inside[0]) if i else inside[0], max(hi, inside[-1]) if i else inside[-1]
+    if values.size and np.isfinite([lo, hi]).all() and hi > lo:
+        ax.set_xlim(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
     ax.ticklabel_format(useOffset=False)
     ax.set_xlabel(f"{stats.attrs.get('density_quantity', 'x9')} (dimensionless)")
     ax.set_ylabel("stationary density")
@@ -244,7 +250,7 @@ def plot_critical_eps(curves: dict, *, ax=None):
     ax.set_xlabel(r"noise intensity $\sigma$")
     ax.set_ylabel(r"critical $\varepsilon$ (onset of complex response)")
     ax.legend(fontsize="small")
-    ax.set_title("onset of complex response (median over realisations, 95% bootstrap interval)")
+    ax.set_title("onset of complex response\n(median over realisations, 95% bootstrap interval)")
     return fig
 
 

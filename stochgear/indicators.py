@@ -125,7 +125,9 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
         Also the top Lyapunov exponent (tangent vector over ``warmup`` transient periods
         and the streamed ones) and the 0-1 test on the section.
     bandwidth : float or None
-        Kernel bandwidth of the 1-D density; default Silverman's rule per eps.
+        Kernel bandwidth of the 1-D density; default Silverman's rule per eps, and for the gear's
+        response at least the RMS distance it moves between two counted points (RMS velocity times
+        the stride): a periodic orbit sampled in phase gives a comb of repeated values, not a density.
     z, floor : the mode-significance rule (:mod:`stochgear.statistics`).
 
     Returns
@@ -263,7 +265,12 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
         return np.linspace(lo, hi, bins + 1, axis=-1)
 
     counts = split(sol.histograms[0])  # (c, R, cells)
-    density_vars = _density_vars(counts, case_edges(d_idx, density_bins), bandwidth, z, floor, case, names[d_idx])
+    min_bandwidth = 0.0
+    if gear and d_idx == setup["response"]:  # at least the RMS distance the response moves between counted points
+        v = per_path["estimate"][:, :, quantities.index(names[d_idx + 1])]  # velocity statistics (c, R, 4)
+        min_bandwidth = np.sqrt(np.nanmean(v[..., 0] ** 2 + v[..., 1], axis=1)) * stride * T / setup["steps_per_period"]
+    density_vars = _density_vars(counts, case_edges(d_idx, density_bins), bandwidth, min_bandwidth, z, floor, case,
+                                 names[d_idx])
     data.update(density_vars)
     outside = density_vars["outside_fraction"][1]
     coords = {
@@ -329,21 +336,24 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     })
 
 
-def _density_vars(counts, edges, bandwidth, z, floor, case, name) -> dict:
+def _density_vars(counts, edges, bandwidth, min_bandwidth, z, floor, case, name) -> dict:
     """Histogram, kernel density (each with its standard error across realisations) and mode count per case
-    from the counts (case, realisation, cells) on the bin edges (case, bins + 1)."""
+    from the counts (case, realisation, cells) on the bin edges (case, bins + 1). The default bandwidth
+    is Silverman's, at least ``min_bandwidth`` (case,) or scalar."""
     n_cases, R = counts.shape[:2]
     bins = edges.shape[1] - 1
     dens_r = np.empty((n_cases, R, bins))
     kde_r = np.empty_like(dens_r)
     outside = np.empty(n_cases)
     bw = np.empty(n_cases)
+    min_bandwidth = np.broadcast_to(np.nan_to_num(np.asarray(min_bandwidth, dtype=float)), (n_cases,))
     for c in range(n_cases):
         d, out = st.density_from_counts(counts[c].T, edges[c])  # (bins, R), (R,)
         dens_r[c] = d.T
         outside[c] = out.mean()
         bw[c] = (float(bandwidth) if bandwidth is not None
-                 else st.silverman_bandwidth(d.mean(axis=1), edges[c], max(int(counts[c].sum()), 1)))
+                 else max(st.silverman_bandwidth(d.mean(axis=1), edges[c], max(int(counts[c].sum()), 1)),
+                          min_bandwidth[c]))
         kde_r[c] = st.kernel_density(d, edges[c, 1] - edges[c, 0], bw[c]).T
 
     def se(a):  # standard error of the mean over realisations
