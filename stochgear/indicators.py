@@ -51,7 +51,7 @@ from .manifest import make_manifest
 from .noise import check_noise
 from .params import GearParams
 
-GEAR_QUANTITIES = ("x9", "x10", "mesh_force", "drive_contact", "back_contact")
+GEAR_OBSERVABLES = ("mesh_force", "drive_contact", "back_contact")
 ZONES = ("drive-side contact", "no contact", "back-side contact")
 REGIMES = ("no impact", "single-sided impact", "double-sided impact", "no contact")
 CRITERIA = ("both", "lle", "zero_one")
@@ -173,9 +173,9 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     system = setup["system"]
     names = system.quantity_names
     resp = names[setup["response"]]
-    quantities = list(GEAR_QUANTITIES if gear else system.state_names) if quantities is None else list(quantities)
-    if gear:
-        quantities += [q for q in GEAR_QUANTITIES if q not in quantities]  # the gear indicators need them
+    gear_quantities = (resp, names[setup["response"] + 1]) + GEAR_OBSERVABLES if gear else ()
+    quantities = list(gear_quantities or system.state_names) if quantities is None else list(quantities)
+    quantities += [q for q in gear_quantities if q not in quantities]  # the gear indicators need them
     q_idx = [system.quantity_index(q) for q in quantities]
     quantities = [names[i] for i in q_idx]
     density = resp if density is None else density
@@ -317,7 +317,7 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
                               {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"})
     if gear:
         data.update(_gear_indicators(per_path["estimate"][..., 0], per_path["estimate"][..., 1],
-                                     split(mom["maximum"]), quantities, case))
+                                     split(mom["maximum"]), quantities, resp, case))
         coords["zone"] = ("zone", list(ZONES))
     status = sol.status.reshape(n_cases, R)
     data["status"] = ((case, "realisation"), status, {"long_name": "path status",
@@ -402,7 +402,7 @@ def _joint_vars(counts, ex, ey, case, names) -> dict:
     }
 
 
-def _gear_indicators(mean, variance, maximum, quantities, case) -> dict:
+def _gear_indicators(mean, variance, maximum, quantities, response, case) -> dict:
     """Contact zones, impact regime, dynamic load factor and RMS DTE from the streamed time means
     ``mean`` and maxima (case, realisation, quantity) (the contact indicators are 0/1, so their
     power sums, and the fractions, are exact)."""
@@ -414,7 +414,7 @@ def _gear_indicators(mean, variance, maximum, quantities, case) -> dict:
                                                                   np.where(touched_drive & touched_back, 2, 1)))
     labels = np.asarray(REGIMES, dtype=object)[regime].astype(str)
     labels = np.where(np.isfinite(drive), labels, "diverged")
-    iq, iF = q["x9" if "x9" in q else "x"], q["mesh_force"]
+    iq, iF = q[response], q["mesh_force"]
     with np.errstate(divide="ignore", invalid="ignore"):
         dlf = maximum[..., iF] / mean[..., iF]
     return {

@@ -212,6 +212,13 @@ def test_psd_of_the_period_one_response_peaks_at_a_mesh_harmonic():
     assert k >= 1 and abs(peak - k * fmesh) <= f[1]
 
 
+def test_spur_model_statistics_use_its_own_coordinates():
+    ds = stationary_statistics(None, [0.2], model="spur", transient=50, periods=20)
+    assert list(ds.quantity.values[:2]) == ["x", "v"] and ds.attrs["density_quantity"] == "x"
+    assert ds.impact_regime.values[0, 0] in ("no impact", "single-sided impact", "double-sided impact")
+    np.testing.assert_allclose(ds.contact_fraction.sum("zone").values, 1.0, atol=1e-12)
+
+
 def test_bad_inputs_are_refused_by_name():
     with pytest.raises(ValueError, match="quantity must be one of"):
         stationary_statistics(None, [0.2], quantities=["x99"], periods=10, transient=0)
