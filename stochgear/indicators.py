@@ -532,7 +532,7 @@ def diagram_indicators(diagram: xr.Dataset, reference: xr.Dataset | None = None,
                          {"long_name": f"clusters of the section at distance {tol} of its range"}),
             "clusters_median": (("eps",), np.median(clusters, axis=1), {"long_name": "median cluster count"})}
     if reference is not None:
-        if not np.allclose(reference.eps.values, diagram.eps.values):
+        if reference.eps.size != diagram.eps.size or not np.allclose(reference.eps.values, diagram.eps.values):
             raise ValueError("reference must be a diagram on the same eps grid")
         ref = reference.poincare.values
         data["spread"] = (("eps",), np.array([st.cloud_spread(pc[e], ref[e]) for e in range(pc.shape[0])]),
