@@ -11,14 +11,18 @@ the impact regime at the paper's eps = 0.2, and stationary densities.
 2. At eps = 0.2, deterministic and with the paper's sigma = 0.03: contact fractions,
    impact regime, dynamic load factor, RMS DTE, LLE.
 3. Densities of x9 at a few eps, deterministic beside sigma = 0.03 (constant sample).
-Writes ``critical_eps.png``, ``densities.png`` and ``indicators.md`` into ``--out``.
+4. The P/D diagram of the additive-noise pitchfork dx = (a x - x^3) dt + 0.15 dW, a user system:
+   a P-bifurcation at a = 0 and no D-bifurcation.
+Writes ``critical_eps.png``, ``densities.png``, ``pitchfork_pd.png`` and ``indicators.md`` into ``--out``.
 """
 import argparse
 import time
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
+import solvers
 import stochgear as sg
 from stochgear import figures
 from stochgear.indicators import onset_curve, stationary_statistics
@@ -32,6 +36,53 @@ def readings(T):
         "coloured, tau = T": lambda s: Coloured(s, T) if s > 0 else None,
         "white, matched to tau = T": lambda s: WhiteNoise.matched(s, T) if s > 0 else None,
     }
+
+
+@njit(inline="always")
+def _no_time_terms(t, q):
+    return (0.0,)
+
+
+@njit(inline="always")
+def _pitchfork_drift(t, tt, q, P, X, D, j):
+    x = X[0, j]
+    D[0, j] = P[0, j] * x - x * x * x + P[1, j]  # a x - x^3 + c; white noise on c
+
+
+@njit(inline="always")
+def _pitchfork_jacobian(t, tt, q, P, X, J, j):
+    J[0, 0, j] = P[0, j] - 3.0 * X[0, j] * X[0, j]
+
+
+@njit(inline="always")
+def _unit_direction(t, tt, q, P, X, G, j, k):
+    G[0, j] = 1.0
+
+
+@njit(inline="always")
+def _zero_jvp(t, tt, q, P, X, V, out, j, k):
+    out[0, j] = 0.0
+
+
+PITCHFORK = solvers.System(name="pitchfork", state_names=("x",), param_names=("a", "c"), constant_names=(),
+                           drift=_pitchfork_drift, time_terms=_no_time_terms, jacobian=_pitchfork_jacobian,
+                           noise_direction=_unit_direction, noise_direction_jvp=_zero_jvp)
+
+
+def pitchfork(out: Path, quick: bool) -> list[str]:
+    """P/D diagram of the additive-noise pitchfork over a in [-0.5, 0.5]."""
+    a = np.round(np.arange(-0.5, 0.51, 0.1), 10)
+    ds = stationary_statistics(PITCHFORK, x0=[0.0], params=np.stack([a, 0 * a], 1), constants=(), period=1.0,
+                               noise=WhiteNoise(0.15, target=1), method="em", realisations=8, transient=50,
+                               periods=500 if quick else 2000, steps_per_period=50, density_range=(-2, 2),
+                               density_bins=400, lyapunov=True, seed=1)
+    figures.plot_pd_bifurcation(ds, parameter=a, title="additive pitchfork dx = (a x - x^3) dt + 0.15 dW").savefig(
+        out / "pitchfork_pd.png", dpi=120)
+    p = [float(np.interp(c[0], np.arange(a.size), a)) for c in sg.p_bifurcations(ds)]
+    return ["", "## Additive pitchfork (P- without D-bifurcation)",
+            f"modes over a = {[float(v) for v in a]}: {[int(k) for k in ds.modes.values]}; P-bifurcation at a = {p}; "
+            f"D-bifurcations: {sg.d_bifurcations(ds)}; largest upper end of the LLE interval "
+            f"{float(ds.lle_ci_high.max()):.3f}"]
 
 
 def main():
@@ -99,6 +150,7 @@ def main():
         ax.set_title(f"density of x9, {label}")
         lines.append(f"- densities, {label}: modes at eps {dens_eps}: {[int(k) for k in ds.modes.values]}")
     fig.savefig(out / "densities.png", dpi=120)
+    lines += pitchfork(out, args.quick)
     lines.append(f"\nTotal time {time.perf_counter() - t_all:.0f} s.")
     (out / "indicators.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
