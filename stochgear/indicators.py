@@ -40,15 +40,13 @@ import xarray as xr
 from scipy import signal
 
 import solvers
-from solvers.random import check_seed
 
 from . import statistics as st
 from .chaos import zero_one_test
 from .dynamics import _progress_bar
-from .lyapunov import (BATCHES, TANGENT_WARMUP, _check_int, confidence_interval, exponents_from_logs,
-                       lle_variables, setup_gear_cases, setup_user_cases)
+from .lyapunov import (BATCHES, TANGENT_WARMUP, _check_int, check_run_inputs, confidence_interval,
+                       exponents_from_logs, lle_variables, setup_cases)
 from .manifest import make_manifest
-from .noise import check_noise
 from .params import GearParams
 
 GEAR_OBSERVABLES = ("mesh_force", "drive_contact", "back_contact")
@@ -144,32 +142,20 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
         zone), ``contact_loss_fraction``, ``impact_regime``, ``dynamic_load_factor``, ``rms_dte``;
         with ``lyapunov`` the variables of :func:`stochgear.lyapunov` ``lle``... and ``zero_one_K``.
     """
-    noise = check_noise(noise)
-    R = _check_int(realisations, "realisations", 1)
-    seed = check_seed(seed)
-    transient = _check_int(transient, "transient", 0)
-    periods = _check_int(periods, "periods", 2)
-    batches = _check_int(batches, "batches", 2)
-    warmup = _check_int(warmup, "warmup", 0)
+    noise, R, seed, transient, periods, batches, warmup = check_run_inputs(
+        noise, realisations, seed, transient, periods, batches, warmup, confidence)
     density_bins = _check_int(density_bins, "density_bins", 2)
     joint_bins = _check_int(joint_bins, "joint_bins", 2)
     points_per_period = _check_int(points_per_period, "points_per_period", 1)
-    if not 0 < confidence < 1:
-        raise ValueError(f"confidence must be in (0, 1); got {confidence}")
     if not isinstance(lyapunov, bool):
         raise ValueError(f"lyapunov must be True or False; got {lyapunov!r}")
     for name, val in (("z", z), ("floor", floor)):
         if not (np.isfinite(val) and val >= 0):
             raise ValueError(f"{name} must be >= 0; got {val}")
-    gear = system_or_params is None or isinstance(system_or_params, GearParams)
-    if gear:
-        setup = setup_gear_cases(system_or_params, eps, model, x0, noise, R, seed, method, steps_per_period)
-    elif isinstance(system_or_params, solvers.System):
-        setup = setup_user_cases(system_or_params, x0, params, constants, period, noise, method, steps_per_period,
-                                 response)
-    else:
-        raise ValueError("system_or_params must be a GearParams, None or a solvers.System; "
-                         f"got {type(system_or_params).__name__}")
+    setup = setup_cases(system_or_params, eps, model=model, x0=x0, params=params, constants=constants, period=period,
+                        noise=noise, realisations=R, seed=seed, method=method, steps_per_period=steps_per_period,
+                        response=response)
+    gear = not isinstance(system_or_params, solvers.System)
     system = setup["system"]
     names = system.quantity_names
     resp = names[setup["response"]]

@@ -106,6 +106,29 @@ def _check_int(value, name: str, minimum: int) -> int:
     return int(value)
 
 
+def check_run_inputs(noise, realisations, seed, transient, periods, batches, warmup, confidence) -> tuple:
+    """Validate the inputs shared by the per-path analyses; returns
+    ``(noise, realisations, seed, transient, periods, batches, warmup)``."""
+    noise = check_noise(noise)
+    out = (noise, _check_int(realisations, "realisations", 1), check_seed(seed), _check_int(transient, "transient", 0),
+           _check_int(periods, "periods", 2), _check_int(batches, "batches", 2), _check_int(warmup, "warmup", 0))
+    if not 0 < confidence < 1:
+        raise ValueError(f"confidence must be in (0, 1); got {confidence}")
+    return out
+
+
+def setup_cases(system_or_params, eps, *, model, x0, params, constants, period, noise, realisations, seed, method,
+                steps_per_period, response) -> dict:
+    """The cases of an analysis: the gear over ``eps`` (a GearParams or ``None``) or a user ``solvers.System``."""
+    if isinstance(system_or_params, solvers.System):
+        return setup_user_cases(system_or_params, x0, params, constants, period, noise, method, steps_per_period,
+                                response)
+    if system_or_params is None or isinstance(system_or_params, GearParams):
+        return setup_gear_cases(system_or_params, eps, model, x0, noise, realisations, seed, method, steps_per_period)
+    raise ValueError("system_or_params must be a GearParams, None or a solvers.System; "
+                     f"got {type(system_or_params).__name__}")
+
+
 def setup_gear_cases(params, eps, model, x0, noise, R, seed, method, steps_per_period):
     params = GearParams() if params is None else params
     eps = params.eps if eps is None else eps
@@ -189,23 +212,11 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
         (eps, realisation, sample); ``status``; attribute ``manifest`` (and ``jacobian_trace``
         for the gear: what the spectrum must sum to).
     """
-    noise = check_noise(noise)
-    R = _check_int(realisations, "realisations", 1)
-    seed = check_seed(seed)
-    transient = _check_int(transient, "transient", 0)
-    periods = _check_int(periods, "periods", 2)
-    batches = _check_int(batches, "batches", 2)
-    warmup = _check_int(warmup, "warmup", 0)
-    if not 0 < confidence < 1:
-        raise ValueError(f"confidence must be in (0, 1); got {confidence}")
-    if isinstance(system_or_params, solvers.System):
-        setup = setup_user_cases(system_or_params, x0, params, constants, period, noise, method, steps_per_period,
-                            response)
-    elif system_or_params is None or isinstance(system_or_params, GearParams):
-        setup = setup_gear_cases(system_or_params, eps, model, x0, noise, R, seed, method, steps_per_period)
-    else:
-        raise ValueError("system_or_params must be a GearParams, None or a solvers.System; "
-                         f"got {type(system_or_params).__name__}")
+    noise, R, seed, transient, periods, batches, warmup = check_run_inputs(
+        noise, realisations, seed, transient, periods, batches, warmup, confidence)
+    setup = setup_cases(system_or_params, eps, model=model, x0=x0, params=params, constants=constants, period=period,
+                        noise=noise, realisations=R, seed=seed, method=method, steps_per_period=steps_per_period,
+                        response=response)
     system = setup["system"]
     if system.tangent is None and system.jacobian is None:
         raise ValueError(f"system {system.name!r} needs a jacobian or a tangent for Lyapunov exponents")
