@@ -1,99 +1,290 @@
-"""Command line: ``stochgear reproduce | bifurcation | simulate``.
+"""Command line: ``stochgear reproduce | compare | bifurcation | simulate | lyapunov``.
 
-Exit codes: 0 success, 2 bad input (the message names the argument), 1 any other failure.
+Every option can also come from a TOML file (``--config run.toml``): keys are the
+option names (``steps-per-period`` or ``steps_per_period``), at the top level or in
+a table named after the subcommand; flags given on the command line override the
+file, and ``--quick`` presets sit below both.
+
+Exit codes: 0 done; 2 bad input (the message names the option or key and what is
+allowed); 3 done, but some paths diverged (flagged in the outputs, NaN there);
+130 interrupted (Ctrl-C: the outputs completed so far are kept, none half-written);
+1 any other failure.
 
 Examples::
 
-    stochgear reproduce --out results            # the paper's deterministic study
-    stochgear reproduce --quick --out /tmp/q     # coarse and fast
-    stochgear bifurcation --eps 0.3 0.5 81 --initial continue-up --out sweep.nc --plot sweep.png
-    stochgear simulate --eps 0.2 --periods 50 --transient 600 --out eps02.nc --plot eps02.png
+    stochgear reproduce                              # the paper's study into results/ (report.md)
+    stochgear reproduce --quick --out /tmp/q         # coarse and fast
+    stochgear compare --sigma 0.03 --out results/compare
+    stochgear bifurcation --eps 0.3 0.5 81 --initial continue-up --out sweep
+    stochgear bifurcation --eps 0.5 0.7 41 --noise constant --sigma 0.04 --realisations 8 --lyapunov
+    stochgear simulate --eps 0.2 --noise white --sigma 0.03 --realisations 4 --periods 50
+    stochgear lyapunov --eps 0.2 0.42 0.7 --spectrum --out lle
+    stochgear bifurcation --config run.toml --seed 3 # options from run.toml, the seed from the flag
 """
 from __future__ import annotations
 
 import argparse
 import sys
 import time
+import tomllib
+from pathlib import Path
 
 import numpy as np
 
+from .noise import READINGS
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="stochgear", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = parser.add_subparsers(dest="command", required=True)
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_FLAGGED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
-    rep = sub.add_parser("reproduce", help="run the paper's deterministic study into --out")
-    rep.add_argument("--out", default="results")
-    rep.add_argument("--quick", action="store_true", help="coarse grid and short runs")
-    rep.add_argument("--no-progress", action="store_true")
+# --quick presets per subcommand (below the TOML file and the flags)
+QUICK = {
+    "bifurcation": {"eps": [0.0, 1.0, 41], "transient": 100, "record": 40},
+    "simulate": {"transient": 100, "periods": 20},
+    "lyapunov": {"transient": 100, "periods": 100},
+}
 
-    def common(p):
+
+class BadInput(ValueError):
+    """A bad option, TOML key or value; exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's own errors (bad value, invalid choice): exit 2 with the usage
+        raise BadInput(f"{self.prog}: {message}")
+
+
+def _parser() -> tuple[argparse.ArgumentParser, dict]:
+    parser = _Parser(prog="stochgear", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    subs = {}
+
+    def add(name, help_, out):
+        p = sub.add_parser(name, help=help_, description=f"{help_}.\n\n{__doc__.split('Examples::')[1]}",
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+        p.add_argument("--config", metavar="FILE", help="TOML file with any of these options")
+        p.add_argument("--out", metavar="DIR", default=out, help=f"output folder (default {out})")
+        p.add_argument("--seed", type=int, default=0, help="seed of the counter-based noise streams (default 0)")
+        p.add_argument("--quick", action="store_true", help="coarse grid and short runs")
+        p.add_argument("--no-progress", action="store_true", help="no progress bars")
+        subs[name] = p
+        return p
+
+    add("reproduce", "run the paper's study and write report.md (claim | paper | measured | agrees)", "results")
+    cmp_ = add("compare", "the readings of the perturbation side by side at matched intensity", "results/compare")
+    cmp_.add_argument("--sigma", type=float, default=0.03, help="matched intensity sigma (default 0.03)")
+    cmp_.add_argument("--tau", type=float, default=1.0, help="OU correlation time in mesh periods (default 1)")
+    cmp_.add_argument("--readings", nargs="+", choices=READINGS[1:], default=list(READINGS[1:]),
+                      help="readings to compare (default all four)")
+
+    def engine(p, periods_name, periods_default):
         p.add_argument("--transient", type=int, default=600, help="mesh periods discarded (default 600)")
-        p.add_argument("--steps-per-period", type=int, default=256)
-        p.add_argument("--method", default="rk4", help="rk4 or dopri5")
-        p.add_argument("--model", default="helical", help="helical or spur")
-        p.add_argument("--out", help="NetCDF file to write")
-        p.add_argument("--plot", help="PNG file to write")
+        p.add_argument(periods_name, type=int, default=periods_default,
+                       help=f"mesh periods recorded (default {periods_default})")
+        p.add_argument("--steps-per-period", type=int, default=256, help="fixed steps per mesh period (default 256)")
+        p.add_argument("--method", default=None,
+                       help="rk4, dopri5 (ODE readings), srk, milstein, em, heun (white noise); default per noise")
+        p.add_argument("--model", default="helical", choices=("helical", "spur"))
+        p.add_argument("--noise", default="deterministic", choices=READINGS, help="reading of the perturbation")
+        p.add_argument("--sigma", type=float, default=0.03, help="noise intensity sigma (default 0.03)")
+        p.add_argument("--tau", type=float, default=1.0,
+                       help="OU correlation time in mesh periods; white noise is matched to it (default 1)")
+        p.add_argument("--realisations", type=int, default=1, help="realisations per eps (default 1)")
 
-    bif = sub.add_parser("bifurcation", help="bifurcation diagram over eps")
-    bif.add_argument("--eps", nargs=3, type=float, metavar=("START", "STOP", "COUNT"), default=(0.0, 1.0, 401))
-    bif.add_argument("--record", type=int, default=100, help="mesh periods recorded (default 100)")
-    bif.add_argument("--initial", default="fixed", help="fixed, continue-up or continue-down")
-    common(bif)
+    bif = add("bifurcation", "bifurcation diagram over eps (bifurcation.nc, bifurcation.png)", "results")
+    bif.add_argument("--eps", nargs=3, type=float, metavar=("START", "STOP", "COUNT"), default=[0.0, 1.0, 401])
+    bif.add_argument("--initial", default="fixed", choices=("fixed", "continue-up", "continue-down"))
+    bif.add_argument("--lyapunov", action="store_true", help="also the largest Lyapunov exponent")
+    engine(bif, "--record", 100)
 
-    sim = sub.add_parser("simulate", help="time history at one or more eps")
+    sim = add("simulate", "time histories at one or more eps (simulate.nc, simulate.png)", "results")
     sim.add_argument("--eps", nargs="+", type=float, default=[0.2])
-    sim.add_argument("--periods", type=int, default=50)
-    sim.add_argument("--stride", type=int, default=1)
-    common(sim)
-    return parser
+    sim.add_argument("--stride", type=int, default=1, help="record every stride-th step (default 1)")
+    sim.add_argument("--lyapunov", action="store_true", help="also the largest Lyapunov exponent")
+    engine(sim, "--periods", 50)
+
+    lya = add("lyapunov", "Lyapunov exponents and the 0-1 test at one or more eps (lyapunov.nc, lyapunov.png)",
+              "results")
+    lya.add_argument("--eps", nargs="+", type=float, default=[0.2, 0.42, 0.7])
+    lya.add_argument("--spectrum", action="store_true", help="all ten exponents, not only the largest")
+    engine(lya, "--periods", 300)
+    return parser, subs
 
 
-def _run(args) -> None:
+def _options(sub: argparse.ArgumentParser) -> dict:
+    """``{dest: action}`` of a subcommand's options (without help and config)."""
+    return {a.dest: a for a in sub._actions if a.option_strings and a.dest not in ("help", "config")}
+
+
+def _allowed(opts) -> str:
+    return ", ".join(sorted(d.replace("_", "-") for d in opts))
+
+
+def _convert(action, key: str, value, source: str):
+    """A TOML value for ``action``, converted and checked as the flag would be."""
+    where = f"{source}: key {key!r}"
+    if isinstance(action, argparse._StoreTrueAction):
+        if not isinstance(value, bool):
+            raise BadInput(f"{where} must be true or false; got {value!r}")
+        return value
+    if action.nargs is not None:
+        if not isinstance(value, list):
+            value = [value]
+        if isinstance(action.nargs, int) and len(value) != action.nargs:
+            raise BadInput(f"{where} must be a list of {action.nargs} values; got {value!r}")
+        if action.nargs == "+" and not value:
+            raise BadInput(f"{where} must be a non-empty list")
+        return [_scalar(action, where, v) for v in value]
+    return _scalar(action, where, value)
+
+
+def _scalar(action, where, value):
+    kind = action.type or str
+    if kind is int and not (isinstance(value, int) and not isinstance(value, bool)):
+        raise BadInput(f"{where} must be an integer; got {value!r}")
+    if kind is float and (isinstance(value, bool) or not isinstance(value, (int, float))):
+        raise BadInput(f"{where} must be a number; got {value!r}")
+    if kind is str and not isinstance(value, str):
+        raise BadInput(f"{where} must be a string; got {value!r}")
+    value = kind(value)
+    if action.choices is not None and value not in action.choices:
+        raise BadInput(f"{where} must be one of {', '.join(map(str, action.choices))}; got {value!r}")
+    return value
+
+
+def _read_config(path: str, command: str, opts: dict, commands) -> dict:
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise BadInput(f"--config: no such file {path!r}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise BadInput(f"--config {path}: not valid TOML: {exc}") from None
+    values = {k: v for k, v in data.items() if not (k in commands and isinstance(v, dict))}
+    values.update(data.get(command, {}) if isinstance(data.get(command), dict) else {})
+    out = {}
+    for key, value in values.items():
+        dest = key.replace("-", "_")
+        if dest not in opts:
+            raise BadInput(f"{path}: unknown key {key!r} for 'stochgear {command}'; allowed keys: {_allowed(opts)}")
+        out[dest] = _convert(opts[dest], key, value, path)
+    return out
+
+
+def parse(argv) -> argparse.Namespace:
+    """Flags over the TOML file over the --quick presets over the defaults."""
+    parser, subs = _parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if any(a in ("-h", "--help") for a in argv):
+        parser.parse_args(argv)  # prints the help and exits 0
+    args, extra = parser.parse_known_args(argv)
+    opts = _options(subs[args.command])
+    if extra:
+        raise BadInput(f"unknown option {extra[0]!r} for 'stochgear {args.command}'; allowed options: "
+                       + ", ".join(f"--{d}" for d in _allowed(opts).split(", ")))
+    explicit = _explicit(subs[args.command], argv[argv.index(args.command) + 1:])
+    config = _read_config(args.config, args.command, opts, subs) if args.config else {}
+    quick = explicit.get("quick", config.get("quick", False))
+    layers = [QUICK.get(args.command, {}) if quick else {}, config, explicit]
+    for layer in layers:
+        for dest, value in layer.items():
+            setattr(args, dest, value)
+    return args
+
+
+def _explicit(sub, argv) -> dict:
+    """The options given on the command line (parsed again with no defaults)."""
+    quiet = _Parser(prog=sub.prog, add_help=False, argument_default=argparse.SUPPRESS)
+    for a in sub._actions:
+        if a.option_strings and a.dest != "help":
+            kw = dict(dest=a.dest)
+            if isinstance(a, argparse._StoreTrueAction):
+                kw["action"] = "store_true"
+            else:
+                kw.update(type=a.type, nargs=a.nargs, choices=a.choices)
+            quiet.add_argument(*a.option_strings, default=argparse.SUPPRESS, **kw)
+    return vars(quiet.parse_args(argv))
+
+
+def _noise(args, params):
+    from .noise import reading
+
+    return reading(args.noise, args.sigma, args.tau * params.period)
+
+
+def _eps_grid(values) -> np.ndarray:
+    start, stop, count = values
+    if count != int(count) or count < 1:
+        raise BadInput(f"--eps COUNT must be a positive integer; got {count}")
+    return np.linspace(start, stop, int(count))
+
+
+def _run(args, log) -> int:
+    """Run one subcommand; returns the number of flagged (diverged) paths."""
     import stochgear
     from stochgear import figures
 
-    if args.command == "reproduce":
-        from stochgear.paper import reproduce
+    from .outputs import OutputFolder
 
-        reproduce(args.out, quick=args.quick, progress=not args.no_progress)
-        return
+    progress = not args.no_progress
+    if args.command == "reproduce":
+        from .paper import reproduce
+
+        return reproduce(args.out, quick=args.quick, seed=args.seed, progress=progress, log=log)["flagged"]
+    if args.command == "compare":
+        from .comparison import QUICK_COMPARE, CompareConfig, compare_readings
+
+        base = QUICK_COMPARE if args.quick else CompareConfig()
+        cfg = CompareConfig(**{**base.__dict__, "sigma": args.sigma, "tau_periods": args.tau,
+                               "readings": tuple(args.readings)})
+        return compare_readings(args.out, config=cfg, seed=args.seed, progress=progress, log=log)["flagged"]
+
     params = stochgear.GearParams()
+    noise = _noise(args, params)
+    common = dict(transient=args.transient, steps_per_period=args.steps_per_period, method=args.method,
+                  model=args.model, noise=noise, realisations=args.realisations, seed=args.seed, progress=progress)
     if args.command == "bifurcation":
-        start, stop, count = args.eps
-        if count != int(count) or count < 1:
-            raise ValueError(f"--eps COUNT must be a positive integer; got {count}")
-        ds = stochgear.bifurcation(params, np.linspace(start, stop, int(count)), transient=args.transient,
-                                   record=args.record, steps_per_period=args.steps_per_period,
-                                   method=args.method, initial=args.initial, model=args.model, progress=True)
-        fig = figures.plot_bifurcation(ds) if args.plot else None
+        ds = stochgear.bifurcation(params, _eps_grid(args.eps), record=args.record, initial=args.initial,
+                                   lyapunov=args.lyapunov, **common)
+        fig = figures.plot_bifurcation_lle(ds) if args.lyapunov else figures.plot_bifurcation(ds)
         labels, counts = np.unique(ds.periodicity.values, return_counts=True)
-        print("regimes:", ", ".join(f"{lab}: {n}" for lab, n in zip(labels, counts)))
+        log("regimes: " + ", ".join(f"{lab}: {n}" for lab, n in zip(labels, counts)))
+    elif args.command == "simulate":
+        ds = stochgear.simulate(params, args.eps, periods=args.periods, stride=args.stride, lyapunov=args.lyapunov,
+                                **common)
+        fig = figures.plot_overview(ds, args.eps[0], title=f"eps = {args.eps[0]:g}, {args.noise}")
     else:
-        ds = stochgear.simulate(params, args.eps, periods=args.periods, transient=args.transient,
-                                steps_per_period=args.steps_per_period, method=args.method,
-                                stride=args.stride, model=args.model, progress=True)
-        fig = figures.plot_overview(ds, args.eps[0]) if args.plot else None
-    print(f"flagged paths: {int((ds.status != 0).sum())} of {ds.status.size}")
-    if args.out:
-        ds.to_netcdf(args.out)
-        print(f"wrote {args.out}")
-    if fig is not None:
-        fig.savefig(args.plot, dpi=150)
-        print(f"wrote {args.plot}")
+        ds = stochgear.lyapunov(params, args.eps, periods=args.periods, spectrum=args.spectrum, **common)
+        fig = figures.plot_lle(ds.rename({"case": "eps"}) if "case" in ds.dims else ds)
+        for e, lle, k in zip(ds.eps.values, ds.lle_mean.values, ds.zero_one_K.values.mean(axis=-1)):
+            log(f"eps {float(e):g}: LLE {float(lle):.5f}, 0-1 K {float(k):.2f}")
+    folder = OutputFolder(args.out, log)
+    folder.dataset(f"{args.command}.nc", ds)
+    folder.figure(f"{args.command}.png", fig)
+    log("wrote " + ", ".join(str(p) for p in folder.written))
+    return int((ds.status != 0).sum())
 
 
 def main(argv=None) -> int:
-    args = _parser().parse_args(argv)
     t0 = time.perf_counter()
     try:
-        _run(args)
-    except ValueError as exc:
+        args = parse(argv)
+    except BadInput as exc:
         print(f"stochgear: error: {exc}", file=sys.stderr)
-        return 2
-    print(f"done in {time.perf_counter() - t0:.1f} s")
-    return 0
+        return EXIT_BAD_INPUT
+    log = print
+    try:
+        flagged = _run(args, log)
+    except KeyboardInterrupt:
+        kept = sorted(p.name for p in Path(args.out).glob("*") if not p.name.startswith(".")) \
+            if Path(args.out).is_dir() else []
+        print(f"\nstochgear: interrupted after {time.perf_counter() - t0:.1f} s; completed outputs kept in "
+              f"{args.out}: {', '.join(kept) or 'none'}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except ValueError as exc:  # the library's bad-input errors name the argument
+        print(f"stochgear: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    print(f"stochgear {args.command}: done in {time.perf_counter() - t0:.1f} s; outputs in {args.out}/; "
+          f"flagged paths: {flagged}")
+    return EXIT_FLAGGED if flagged else EXIT_OK
 
 
 if __name__ == "__main__":

@@ -162,7 +162,7 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
              steps_per_period: int = 256, method: str | None = None, x0=None, stride: int = 1,
              noise=None, realisations: int = 1, seed: int = 0,
              model="helical", rtol: float = 1e-9, atol: float = 1e-11, bound: float = 1e6,
-             progress: bool = False) -> xr.Dataset:
+             lyapunov: bool = False, progress: bool = False) -> xr.Dataset:
     """Trajectories of the gear for one or more ``eps``.
 
     Integrates ``transient + periods`` mesh periods ``T = 2 pi / w`` and records,
@@ -177,13 +177,18 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
         Realisations per eps (realisation ``r`` uses the same noise at every eps).
     seed : int
         Seed of the counter-based streams.
+    lyapunov : bool
+        Also the largest Lyapunov exponent over the recorded periods, as
+        :func:`bifurcation` computes it (fixed-step methods).
 
     Returns
     -------
     xarray.Dataset
         ``x`` (eps, realisation, time, state); ``section`` (eps, realisation,
         sample, state); ``maxima`` (eps, realisation, peak); ``status``
-        (eps, realisation); ``noise_draws`` when the model draws; attribute ``manifest``.
+        (eps, realisation); ``noise_draws`` when the model draws; with
+        ``lyapunov``, ``lle``, ``lle_stderr``, ``lle_mean``, ``lle_ci_low``,
+        ``lle_ci_high``; attribute ``manifest``.
     """
     params = GearParams() if params is None else params
     eps = params.eps if eps is None else eps
@@ -199,10 +204,12 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
     traj = solvers.Samples(transient * T, stride * h, n_time)
     section = solvers.Samples(transient * T, T, periods + 1)
     maxima = solvers.Maxima(model.response, transient * T, max_count=16 * periods)
+    tangent = _lle_tangent(lyapunov, method, transient, periods, T)
     bar, update = _progress_bar(progress, eps.size * R, "simulate")
     sol = _integrate(model, params, eps, x0s, noise=noise, realisations=R, seed=seed,
                      t_end=(transient + periods) * T, steps_per_period=steps_per_period, method=method,
-                     samples=[traj, section], maxima=maxima, rtol=rtol, atol=atol, bound=bound, progress=update)
+                     samples=[traj, section], maxima=maxima, rtol=rtol, atol=atol, bound=bound, tangent=tangent,
+                     progress=update)
     if bar is not None:
         bar.close()
     n = eps.size
@@ -219,6 +226,7 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
             **_maxima_vars(sol, resp, n, R),
             "status": _status_var(sol.status, n, R),
             **_noise_vars(noise, R, seed, transient + periods),
+            **_lle_vars(sol, T, n, R),
         },
         coords=coords,
         attrs={
@@ -228,7 +236,7 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
                                       transient=transient, steps_per_period=steps_per_period,
                                       method=method, x0=x0s.T, stride=stride, model=model.name,
                                       noise=noise.describe(), realisations=R, seed=seed,
-                                      rtol=rtol, atol=atol, bound=bound),
+                                      rtol=rtol, atol=atol, bound=bound, lyapunov=lyapunov),
         },
     )
 
@@ -292,7 +300,9 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
         ``periodicity`` (label) and ``period`` (eps, realisation); ``status``;
         ``final_state`` (eps, realisation, state); ``noise_draws`` when the model
         draws; with ``lyapunov``, ``lle``, ``lle_stderr`` (eps, realisation) and
-        ``lle_mean``, ``lle_ci_low``, ``lle_ci_high`` (eps); attribute ``manifest``.
+        ``lle_mean``, ``lle_ci_low``, ``lle_ci_high`` (eps) and, with 20 or more recorded
+        periods, the 0-1 test's ``zero_one_K`` (so :func:`stochgear.critical_eps` takes the
+        diagram); attribute ``manifest``.
     """
     if initial not in INITIAL_MODES:
         raise ValueError(f"initial must be one of {INITIAL_MODES}; got {initial!r}")
@@ -326,6 +336,21 @@ def hysteresis(params: GearParams, eps, *, progress: bool = False, **kwargs) -> 
     return tuple(_diagram_dataset(setup, sol, d) for sol, d in zip(sols, directions))
 
 
+def _lle_tangent(lyapunov, method: str, transient: int, record: int, T: float) -> solvers.Tangent | None:
+    """The tangent recorder of ``lyapunov=True``: one vector over the last ``TANGENT_WARMUP`` transient
+    periods and the ``record`` recorded ones, its growth logged once per mesh period."""
+    if not isinstance(lyapunov, bool):
+        raise ValueError(f"lyapunov must be True or False; got {lyapunov!r}")
+    if not lyapunov:
+        return None
+    if solvers.METHOD_TABLE[method].adaptive:
+        raise ValueError(f"lyapunov=True needs a fixed-step method; got {method!r}")
+    from .lyapunov import TANGENT_WARMUP
+
+    return solvers.Tangent(vectors=1, interval=T, start=transient * T, count=record,
+                           begin=max(0, transient - TANGENT_WARMUP) * T)
+
+
 def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=256, method=None, x0=None,
                    noise=None, realisations=1, seed=0, model="helical", phase=0.0, max_maxima=None, tol=1e-4,
                    rtol=1e-9, atol=1e-11, bound=1e6, lyapunov=False):
@@ -343,14 +368,7 @@ def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=2
     T = params.period
     samples = [solvers.Samples((transient + phase) * T, T, record)]
     maxima = solvers.Maxima(model.response, transient * T, max_count=max_maxima)
-    if not isinstance(lyapunov, bool):
-        raise ValueError(f"lyapunov must be True or False; got {lyapunov!r}")
-    if lyapunov and solvers.METHOD_TABLE[method].adaptive:
-        raise ValueError(f"lyapunov=True needs a fixed-step method; got {method!r}")
-    from .lyapunov import TANGENT_WARMUP
-
-    tangent = (solvers.Tangent(vectors=1, interval=T, start=transient * T, count=record,
-                               begin=max(0, transient - TANGENT_WARMUP) * T) if lyapunov else None)
+    tangent = _lle_tangent(lyapunov, method, transient, record, T)
     run = dict(noise=noise, realisations=R, seed=seed, t_end=(transient + record) * T,
                steps_per_period=steps_per_period, method=method, samples=samples, maxima=maxima,
                rtol=rtol, atol=atol, bound=bound, tangent=tangent)
@@ -390,6 +408,7 @@ def _diagram_dataset(setup, sol: solvers.Solution, initial: str) -> xr.Dataset:
                             {"long_name": "state at the end of the run", "units": "1"}),
             **_noise_vars(setup["noise"], R, setup["seed"], setup["n_cycles"]),
             **_lle_vars(sol, setup["params"].period, n, R),
+            **_zero_one_vars(sol, section[..., model.response], setup["seed"]),
         },
         coords=coords,
         attrs={
@@ -409,6 +428,16 @@ def _lle_vars(sol: solvers.Solution, period: float, n_eps: int, R: int) -> dict:
 
     est = exponents_from_logs(sol.tangent_log, period, BATCHES)
     return lle_variables(est["exponents"][0].reshape(n_eps, R), est["stderr"][0].reshape(n_eps, R), "eps", BATCHES)
+
+
+def _zero_one_vars(sol: solvers.Solution, poincare: np.ndarray, seed: int) -> dict:
+    """With the LLE, the 0-1 test's K on the section samples (eps, realisation), when there are 20 or more."""
+    if sol.tangent_log is None or poincare.shape[-1] < 20:
+        return {}
+    from .chaos import zero_one_test
+
+    return {"zero_one_K": (("eps", "realisation"), zero_one_test(poincare, seed=seed),
+                           {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"})}
 
 
 def _continuation(setup, directions, progress) -> list[solvers.Solution]:

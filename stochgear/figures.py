@@ -80,8 +80,8 @@ def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, a
     fig, ax = _axes(ax)
     ax.plot(sel.section.sel(state=x), sel.section.sel(state=y), ".", markersize=4)
     ax.ticklabel_format(useOffset=False)
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
+    ax.set_xlabel(_dimensionless(x))
+    ax.set_ylabel(_dimensionless(y))
     ax.set_title(f"Poincare map, eps = {float(sel.eps):.3f}")
     return fig
 
@@ -92,8 +92,8 @@ def plot_phase_portrait(sim, eps=None, *, x: str | None = None, y: str | None = 
     x, y = _default_pair(sim, x, y)
     fig, ax = _axes(ax)
     ax.plot(sel.x.sel(state=x), sel.x.sel(state=y), lw=0.5)
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
+    ax.set_xlabel(_dimensionless(x))
+    ax.set_ylabel(_dimensionless(y))
     ax.set_title(f"phase portrait, eps = {float(sel.eps):.3f}")
     return fig
 
@@ -109,7 +109,7 @@ def plot_time_history(sim, eps=None, *, coordinate: str | None = None, periods: 
     fig, ax = _axes(ax)
     ax.plot(series.time, series, lw=0.7)
     ax.set_xlabel("t (dimensionless)")
-    ax.set_ylabel(coordinate)
+    ax.set_ylabel(_dimensionless(coordinate))
     ax.set_title(f"time history, eps = {float(sel.eps):.3f}")
     return fig
 
@@ -144,6 +144,10 @@ def plot_overview(sim, eps=None, *, title: str | None = None):
     if title:
         fig.suptitle(title)
     return fig
+
+
+def _dimensionless(name: str) -> str:
+    return f"{name} (dimensionless)"
 
 
 def _default_pair(ds, x, y):
@@ -267,4 +271,110 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     ax.set_xlabel("frequency (cycles per dimensionless time); dashed: mesh harmonics")
     ax.set_ylabel(f"PSD of {spectrum.attrs.get('coordinate', 'x9')}")
     ax.set_title(f"power spectral density (Welch), eps = {float(sel.eps):.3f}")
+    return fig
+
+
+def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods: int = 10):
+    """Two rows (deterministic, ``noisy``) of four panels at one eps: time history, phase portrait,
+    Poincare map (all realisations) and the largest Lyapunov exponent of each realisation.
+
+    ``det`` and ``noisy`` are :func:`stochgear.simulate` Datasets at one eps with ``lyapunov=True``.
+    """
+    fig, axes = plt.subplots(2, 4, figsize=(15, 7), constrained_layout=True)
+    resp = det.attrs.get("response", "x9")
+    names = [str(s) for s in det.state.values]
+    vel = names[names.index(resp) + 1]
+    T = det.attrs["mesh_period"]
+    for row, (ds, name) in enumerate(((det, "deterministic"), (noisy, label))):
+        sel = ds.isel(eps=0)
+        t = ds.time.values
+        last = t >= t[-1] - periods * T
+        for r in range(sel.realisation.size):
+            x = sel.x.isel(realisation=r)
+            kw = dict(lw=0.6, alpha=0.8 if sel.realisation.size > 1 else 1.0)
+            axes[row, 0].plot(t[last], x.sel(state=resp).values[last], **kw)
+            axes[row, 1].plot(x.sel(state=resp).values, x.sel(state=vel).values, **kw)
+            axes[row, 2].plot(sel.section.isel(realisation=r).sel(state=resp),
+                              sel.section.isel(realisation=r).sel(state=vel), ".", ms=3)
+        axes[row, 0].set_xlabel("t (dimensionless)")
+        axes[row, 0].set_ylabel(_dimensionless(resp))
+        axes[row, 0].set_title(f"{name}: time history (last {periods} mesh periods)")
+        axes[row, 1].set_xlabel(_dimensionless(resp))
+        axes[row, 1].set_ylabel(_dimensionless(vel))
+        axes[row, 1].set_title(f"{name}: phase portrait")
+        axes[row, 2].set_xlabel(_dimensionless(resp))
+        axes[row, 2].set_ylabel(_dimensionless(vel))
+        axes[row, 2].set_title(f"{name}: Poincare map (t = kT)")
+        for ax in axes[row, 1:3]:
+            ax.ticklabel_format(useOffset=False)
+            ax.locator_params(axis="x", nbins=4)
+        lle = sel.lle.values
+        err = sel.lle_stderr.values
+        axes[row, 3].errorbar(np.arange(lle.size), lle, yerr=2 * err, fmt="o", ms=4, capsize=2,
+                              label="realisation, +- 2 s.e.")
+        axes[row, 3].axhline(0.0, color="k", lw=0.6, ls="--", label="zero")
+        axes[row, 3].set_xlabel("realisation")
+        axes[row, 3].set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
+        axes[row, 3].set_title(f"{name}: LLE (all < 0: limit cycle)" if np.all(lle < 0) else f"{name}: LLE")
+        axes[row, 3].legend(fontsize="small")
+    fig.suptitle(f"eps = {float(det.eps[0]):.3f}")
+    return fig
+
+
+def plot_sigma_diagrams(deterministic, diagrams: dict, *, kind: str = "poincare"):
+    """The deterministic diagram above the diagrams with noise (``{label: bifurcation Dataset}``), each
+    with all its realisations overlaid, on a shared eps axis."""
+    n = 1 + len(diagrams)
+    fig, axes = plt.subplots(n, 1, figsize=(8, 1.9 * n + 0.6), sharex=True, sharey=True, constrained_layout=True)
+    plot_bifurcation(deterministic, kind=kind, ax=axes[0])
+    axes[0].set_title("deterministic", fontsize="medium")
+    for ax, (label, ds) in zip(axes[1:], diagrams.items()):
+        plot_bifurcation(ds, kind=kind, ax=ax, color="tab:red")
+        ax.set_title(f"{label}: {ds.realisation.size} realisations overlaid", fontsize="medium")
+    for ax in axes[:-1]:
+        ax.set_xlabel("")
+    return fig
+
+
+def plot_lle_distributions(lle_by_label: dict, *, eps: float, ax=None):
+    """Histograms of the per-realisation largest Lyapunov exponent at one eps, one per noise reading
+    (``{label: array of exponents}``)."""
+    fig, ax = _axes(ax)
+    values = [np.asarray(v, float)[np.isfinite(v)] for v in lle_by_label.values()]
+    allv = np.concatenate(values) if values else np.zeros(0)
+    if allv.size:
+        lo, hi = allv.min(), allv.max()
+        pad = 0.05 * (hi - lo) + 1e-6
+        bins = np.linspace(lo - pad, hi + pad, 31)
+        for label, v in zip(lle_by_label, values):
+            ax.hist(v, bins=bins, histtype="step", lw=1.4, label=f"{label} ({v.size})")
+    ax.axvline(0.0, color="k", lw=0.6, ls="--")
+    ax.set_xlabel("largest Lyapunov exponent (1 / dimensionless time)")
+    ax.set_ylabel("realisations")
+    ax.set_title(f"LLE across realisations, eps = {eps:.3f}")
+    ax.legend(fontsize="small")
+    return fig
+
+
+def plot_tau_sweep(sweep, *, ax=None):
+    """Critical eps of coloured noise against its correlation time tau (in mesh periods), with the white
+    noise matched to each tau and the constant sample (the tau -> infinity limit); ``sweep`` from
+    :func:`stochgear.comparison.tau_sweep`."""
+    fig, ax = _axes(ax, (7, 4.2))
+    tau = sweep.tau_periods.values
+    for var, label, color in (("coloured", "coloured (OU), variance sigma^2", "C0"),
+                              ("white", "white, matched s = sigma sqrt(2 tau)", "C1")):
+        est = sweep[f"{var}_critical_eps"].values
+        lo, hi = sweep[f"{var}_ci_low"].values, sweep[f"{var}_ci_high"].values
+        ok = np.isfinite(est)
+        err = np.where(np.isfinite([est - lo, hi - est]), [est - lo, hi - est], 0.0)
+        ax.errorbar(tau[ok], est[ok], yerr=err[:, ok], marker="o", ms=4, capsize=3, color=color, label=label)
+    for var, label, color in (("constant", "constant sample (tau -> inf)", "C2"),
+                              ("deterministic", "deterministic", "k")):
+        ax.axhline(float(sweep[f"{var}_critical_eps"]), color=color, ls="--", lw=1, label=label)
+    ax.set_xscale("log")
+    ax.set_xlabel("correlation time tau / mesh period T")
+    ax.set_ylabel(r"critical $\varepsilon$ (median)")
+    ax.set_title(f"from the white-noise to the constant-sample limit, sigma = {float(sweep.attrs['sigma'])}")
+    ax.legend(fontsize="small")
     return fig

@@ -20,6 +20,7 @@ class Landmark:
     paper: str
     measured: str
     agrees: bool | None  # None: nothing to compare (informative row)
+    evidence: str = ""  # where to look (a figure or table of the report)
 
 
 def regime_runs(eps: np.ndarray, labels: np.ndarray) -> list[tuple[float, float, str]]:
@@ -103,7 +104,7 @@ def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list
                              "closed curves", f"{share:.2f}", None))
 
     after = end_qp if end_qp is not None else 0.5
-    doubling = _first(eps, labels == "period-2", after=after)
+    doubling = _first(eps, np.isin(labels, ("period-2", "period-4", "period-8")), after=after)
     onset = _first(eps, coarse == LABEL_IRREGULAR, after=after)
     rows.append(Landmark("first period doubling after the periodic window", "0.63", _fmt(doubling),
                          _near(doubling, 0.63, tolerance)))

@@ -295,3 +295,32 @@ def warn_if_stiffness_can_turn_negative(noise: NoiseModel, eps: np.ndarray, real
         warnings.warn(f"{type(noise).__name__}: eps + epsD reaches {worst:.3f} > 1 on some realisation; "
                       f"the mesh stiffness 1 - (eps + epsD) cos(w t) turns negative there",
                       NegativeStiffnessWarning, stacklevel=3)
+
+
+READINGS = ("deterministic", "constant", "per-cycle", "coloured", "white")
+READING_LABELS = {"deterministic": "deterministic", "constant": "constant sample (the paper)",
+                  "per-cycle": "per-cycle resampling", "coloured": "coloured (OU)",
+                  "white": "white, matched to the OU"}
+
+
+def reading(name: str, sigma: float, tau: float, *, target: str = "eps") -> NoiseModel:
+    """The noise model of one reading at matched intensity (DESIGN.md §1.3).
+
+    ``constant``: ConstantSample(sigma); ``per-cycle``: PerCycle(sigma); ``coloured``: Coloured(sigma, tau);
+    ``white``: WhiteNoise.matched(sigma, tau), intensity ``sigma sqrt(2 tau)``; ``deterministic``, or
+    ``sigma = 0``: Deterministic().
+    """
+    if name not in READINGS:
+        raise ValueError(f"reading must be one of {READINGS}; got {name!r}")
+    _check_sigma(sigma, 3.0)
+    if not (np.isfinite(tau) and tau > 0):
+        raise ValueError(f"tau must be > 0; got {tau}")
+    if name == "deterministic" or sigma == 0:
+        return Deterministic(target=target)
+    if name == "constant":
+        return ConstantSample(sigma, target=target)
+    if name == "per-cycle":
+        return PerCycle(sigma, target=target)
+    if name == "coloured":
+        return Coloured(sigma, tau, target=target)
+    return WhiteNoise.matched(sigma, tau, target=target)

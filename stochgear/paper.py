@@ -1,97 +1,342 @@
-"""The paper's deterministic study, end to end: diagrams, the eps = 0.2 panels, the landmark table.
+"""The paper's whole study, end to end, and ``report.md``: each claim beside the measured figure.
 
-Used by ``experiments/reproduce_paper.py`` and ``stochgear reproduce``.
+Used by ``stochgear reproduce`` and ``experiments/reproduce_paper.py``. Steps, each
+written into the output folder as soon as it finishes (an interrupted run keeps them):
+
+1. the deterministic diagram with the largest Lyapunov exponent beneath it;
+2. the continuation sweeps up and down (coexisting attractors, the jump);
+3. at eps = 0.2, the deterministic response beside the paper's sigma = 0.03
+   (time history, phase portrait, Poincaré map, LLE of every realisation);
+4. the diagrams for sigma = 0.01 ... 0.05 (the paper's reading, the constant
+   sample) and the table of their effects, computed: smearing, the cascade
+   obscured, the onset of complex response;
+5. our own findings: the onset and the eps = 0.2 response under the other readings.
+
+Every run integrates the tangent vector with the state (``lyapunov=True``), so the
+whole study needs one compiled kernel per noise kind.
 """
 from __future__ import annotations
 
 import time
+import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from . import figures
+from .comparison import RANDOM_READINGS, concat_readings, onset_by_reading, reading_findings, stats_by_reading
 from .dynamics import bifurcation, hysteresis, simulate
-from .landmarks import format_table, paper_landmarks, regime_runs
+from .indicators import critical_eps, diagram_indicators
+from .landmarks import Landmark, format_table, paper_landmarks, regime_runs
+from .noise import READING_LABELS, ConstantSample, NegativeStiffnessWarning
+from .outputs import OutputFolder
 from .params import GearParams
 
-FULL = dict(n_eps=401, transient=600, record=100)
-QUICK = dict(n_eps=101, transient=200, record=64)
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """Sizes of the study: eps grid, mesh periods (transient + recorded), realisations."""
+
+    n_eps: int = 401
+    transient: int = 600
+    record: int = 100
+    sigmas: tuple = (0.01, 0.02, 0.03, 0.04, 0.05)
+    sigma_realisations: int = 8
+    sigma_transient: int = 300
+    sigma_record: int = 100
+    eps02_sigma: float = 0.03
+    eps02_realisations: int = 12
+    eps02_periods: int = 100
+    readings: tuple = RANDOM_READINGS
+    reading_sigmas: tuple = (0.0, 0.02, 0.04)
+    onset_eps: tuple = (0.50, 0.75, 51)
+    reading_realisations: int = 8
+    reading_transient: int = 150
+    reading_periods: int = 150
 
 
-def reproduce(out: str | Path = "results", *, quick: bool = False, params: GearParams | None = None,
-              steps_per_period: int = 256, progress: bool = True, log=print) -> dict:
-    """Run the deterministic study and write NetCDF, PNG and ``summary.md`` into ``out``.
+FULL = StudyConfig()
+# --quick: one compiled kernel (the coloured and white readings would each compile their own)
+QUICK = StudyConfig(n_eps=101, transient=200, record=64, sigmas=(0.01, 0.03, 0.05), sigma_realisations=4,
+                    sigma_transient=150, sigma_record=64, eps02_realisations=4, eps02_periods=50,
+                    readings=("constant", "per-cycle"), reading_sigmas=(0.0, 0.04), onset_eps=(0.50, 0.70, 21),
+                    reading_realisations=4, reading_transient=100, reading_periods=100)
 
-    Returns a dict with the Datasets (``diagram``, ``sweep_up``, ``sweep_down``,
-    ``eps_0.2``), the landmark rows and the wall times in seconds.
-    """
+
+def reproduce(out: str | Path = "results", *, quick: bool = False, config: StudyConfig | None = None,
+              params: GearParams | None = None, steps_per_period: int = 256, seed: int = 0,
+              progress: bool = True, log=print) -> dict:
+    """Run the study into ``out`` (NetCDF, PNG, ``report.md``); returns the Datasets, the report rows,
+    the wall times (s) and the list of files written."""
     params = GearParams() if params is None else params
-    cfg = QUICK if quick else FULL
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    eps = np.linspace(0.0, 1.0, cfg["n_eps"])
-    common = dict(transient=cfg["transient"], record=cfg["record"], steps_per_period=steps_per_period,
-                  progress=progress)
+    cfg = config or (QUICK if quick else FULL)
+    folder = OutputFolder(out, log)
     timings = {}
+    eps = np.linspace(0.0, 1.0, cfg.n_eps)
+    det_kw = dict(transient=cfg.transient, record=cfg.record, steps_per_period=steps_per_period,
+                  progress=progress, lyapunov=True)
 
-    t0 = time.perf_counter()
-    diagram = bifurcation(params, eps, lyapunov=True, **common)
-    timings["diagram with LLE (fixed initial state)"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    up, down = hysteresis(params, eps, **common)
-    timings["sweeps up and down"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    sim = simulate(params, 0.2, periods=100, transient=cfg["transient"], steps_per_period=steps_per_period)
-    timings["eps = 0.2 time history"] = time.perf_counter() - t0
+    def step(name):
+        timings[name] = time.perf_counter()
 
-    t0 = time.perf_counter()
-    results = {"diagram": diagram, "sweep_up": up, "sweep_down": down, "eps_0.2": sim}
-    for name, ds in results.items():
-        ds.to_netcdf(out / f"{name}.nc")
-    figures.plot_bifurcation(diagram, kind="poincare").savefig(out / "bifurcation_poincare.png", dpi=150)
-    figures.plot_bifurcation(diagram, kind="maxima").savefig(out / "bifurcation_maxima.png", dpi=150)
-    figures.plot_bifurcation_lle(diagram, title="deterministic diagram and largest Lyapunov exponent").savefig(
-        out / "bifurcation_lle.png", dpi=150)
-    fig = figures.plot_bifurcation(up, kind="poincare", color="tab:blue")
-    figures.plot_bifurcation(down, kind="poincare", color="tab:red", ax=fig.axes[0])
-    fig.axes[0].set_title("continuation: sweep up (blue), sweep down (red)")
-    fig.savefig(out / "bifurcation_sweeps.png", dpi=150)
-    figures.plot_overview(sim, 0.2, title="eps = 0.2, deterministic").savefig(out / "eps_0.2.png", dpi=120)
-    timings["writing files"] = time.perf_counter() - t0
+    def done(name):
+        timings[name] = time.perf_counter() - timings[name]
+        log(f"[{name}: {timings[name]:.1f} s]")
 
-    rows = paper_landmarks(diagram, up=up, down=down)
-    runs = regime_runs(diagram.eps.values, diagram.periodicity.isel(realisation=0).values)
-    text = _summary(params, cfg, steps_per_period, rows, runs, diagram, timings)
-    (out / "summary.md").write_text(text)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", NegativeStiffnessWarning)
+        step("deterministic diagram with LLE")
+        diagram = bifurcation(params, eps, **det_kw)
+        folder.dataset("diagram.nc", diagram)
+        folder.figure("bifurcation_poincare.png", _titled(figures.plot_bifurcation(diagram, kind="poincare"),
+                                                          "deterministic diagram: Poincare samples (t = kT)"))
+        folder.figure("bifurcation_maxima.png", _titled(figures.plot_bifurcation(diagram, kind="maxima"),
+                                                        "deterministic diagram: local maxima of x9"))
+        folder.figure("bifurcation_lle.png", figures.plot_bifurcation_lle(
+            diagram, title="deterministic diagram and largest Lyapunov exponent"))
+        done("deterministic diagram with LLE")
+
+        step("sweeps up and down")
+        up, down = hysteresis(params, eps, **det_kw)
+        folder.dataset("sweep_up.nc", up)
+        folder.dataset("sweep_down.nc", down)
+        fig = figures.plot_bifurcation(up, kind="poincare", color="tab:blue")
+        figures.plot_bifurcation(down, kind="poincare", color="tab:red", ax=fig.axes[0])
+        fig.axes[0].plot([], [], ".", color="tab:blue", label="sweep up")
+        fig.axes[0].plot([], [], ".", color="tab:red", label="sweep down")
+        fig.axes[0].legend(loc="upper left")
+        fig.axes[0].set_title("continuation from the neighbouring eps: sweep up and sweep down")
+        folder.figure("bifurcation_sweeps.png", fig)
+        done("sweeps up and down")
+
+        step("eps = 0.2, deterministic and noisy")
+        sim_kw = dict(periods=cfg.eps02_periods, transient=cfg.transient, steps_per_period=steps_per_period,
+                      lyapunov=True, progress=progress)
+        sim_det = simulate(params, 0.2, **sim_kw)
+        sim_noisy = simulate(params, 0.2, noise=ConstantSample(cfg.eps02_sigma), realisations=cfg.eps02_realisations,
+                             seed=seed, **sim_kw)
+        folder.dataset("eps_0.2.nc", sim_det)
+        folder.dataset(f"eps_0.2_sigma{cfg.eps02_sigma:g}.nc", sim_noisy)
+        folder.figure("eps_0.2.png", figures.plot_noisy_beside_deterministic(
+            sim_det, sim_noisy, label=f"constant sample, sigma = {cfg.eps02_sigma:g}"))
+        folder.figure("eps_0.2_overview.png", figures.plot_overview(sim_det, 0.2, title="eps = 0.2, deterministic"))
+        done("eps = 0.2, deterministic and noisy")
+
+        step("diagrams for each sigma")
+        noisy = {}
+        for s in cfg.sigmas:
+            noisy[s] = bifurcation(params, eps, transient=cfg.sigma_transient, record=cfg.sigma_record,
+                                   steps_per_period=steps_per_period, noise=ConstantSample(s),
+                                   realisations=cfg.sigma_realisations, seed=seed, progress=progress, lyapunov=True)
+            folder.dataset(f"diagram_sigma{s:g}.nc", noisy[s])
+        folder.figure("sigma_diagrams.png", figures.plot_sigma_diagrams(
+            diagram, {f"constant sample, sigma = {s:g}": ds for s, ds in noisy.items()}))
+        effects, effect_rows = sigma_effects(diagram, noisy)
+        folder.text("sigma_effects.md", effects)
+        done("diagrams for each sigma")
+
+        step("the other readings")
+        onset_eps = np.round(np.linspace(*cfg.onset_eps[:2], int(cfg.onset_eps[2])), 10)
+        onset = onset_by_reading(params, onset_eps, cfg.reading_sigmas, cfg.readings,
+                                 realisations=cfg.reading_realisations, seed=seed, transient=cfg.reading_transient,
+                                 periods=cfg.reading_periods, progress=progress)
+        folder.dataset("readings_onset.nc", concat_readings(onset))
+        folder.figure("critical_eps.png", figures.plot_critical_eps({READING_LABELS[k]: v for k, v in onset.items()}))
+        stats = stats_by_reading(params, [0.2], cfg.eps02_sigma, cfg.readings, realisations=cfg.reading_realisations,
+                                 seed=seed, transient=cfg.reading_transient, periods=cfg.reading_periods,
+                                 progress=progress)
+        for name, ds in stats.items():
+            folder.dataset(f"readings_eps_0.2_{name}.nc", ds)
+        done("the other readings")
+
+    paper_rows = paper_landmarks(diagram, up=up, down=down) + hysteresis_rows(up, down) + \
+        eps02_rows(sim_det, sim_noisy, cfg.eps02_sigma) + effect_rows
+    own_rows = reading_findings(onset, stats, eps0=float(onset_eps[0]))
+    flagged = sum(int((ds.status != 0).sum()) for ds in (diagram, up, down, sim_det, sim_noisy, *noisy.values(),
+                                                           *stats.values()))
+    text = _report(params, cfg, steps_per_period, seed, paper_rows, own_rows, diagram, effects, timings,
+                   sorted({str(w.message) for w in caught}), flagged)
+    folder.text("report.md", text)
     log(text)
-    return {**results, "landmarks": rows, "timings": timings}
+    return {"diagram": diagram, "sweep_up": up, "sweep_down": down, "eps_0.2": sim_det, "eps_0.2_noisy": sim_noisy,
+            "sigma_diagrams": noisy, "onset": onset, "readings_eps_0.2": stats, "paper_rows": paper_rows,
+            "own_rows": own_rows, "timings": timings, "written": folder.written, "flagged": flagged}
 
 
-def _summary(params, cfg, spp, rows, runs, diagram, timings) -> str:
+def _titled(fig, title):
+    fig.axes[0].set_title(title)
+    return fig
+
+
+def hysteresis_rows(up, down, *, atol: float = 1e-3) -> list[Landmark]:
+    """Coexisting attractors: where the sweeps up and down settle on different responses."""
+    eps = up.eps.values
+    a = up.poincare.isel(realisation=0).mean("sample").values
+    b = down.sel(eps=eps).poincare.isel(realisation=0).mean("sample").values
+    differ = np.abs(a - b) > atol
+    if not differ.any():
+        return [Landmark("coexisting attractors (sweeps up and down differ)", "jump near 0.32", "none found",
+                         False, evidence="bifurcation_sweeps.png")]
+    idx = np.where(differ)[0]
+    runs = [r for r in regime_runs(eps, differ.astype(int).astype(str)) if r[2] == "1"]
+    text = ", ".join(f"{lo:.3f}-{hi:.3f}" for lo, hi, _ in runs[:6]) + (" ..." if len(runs) > 6 else "")
+    near = bool(np.any((eps[idx] > 0.25) & (eps[idx] < 0.45)))
+    return [Landmark("coexisting attractors: the sweeps up and down settle differently on", "around the jump at 0.32",
+                     text, near, evidence="bifurcation_sweeps.png")]
+
+
+def eps02_rows(det, noisy, sigma: float) -> list[Landmark]:
+    """The paper's eps = 0.2 claim: the LLE is negative with and without the perturbation."""
+    d = float(det.lle.values[0, 0])
+    de = float(det.lle_stderr.values[0, 0])
+    top = noisy.lle.values[0] + 2 * noisy.lle_stderr.values[0]
+    return [Landmark("eps = 0.2, deterministic: largest Lyapunov exponent negative", "negative",
+                     f"{d:.5f} +- {de:.1e}", bool(d + 2 * de < 0), evidence="eps_0.2.png"),
+            Landmark(f"eps = 0.2 with the random amplitude (sigma {sigma:g}): LLE negative "
+                     "in every realisation (a noisy limit cycle, not chaos)", "negative",
+                     f"{noisy.realisation.size} realisations, largest LLE + 2 s.e. {float(np.max(top)):.5f}",
+                     bool(np.all(top < 0)), evidence="eps_0.2.png")]
+
+
+def _orbit_gap(points: np.ndarray) -> float:
+    """Smallest distance between the distinct response values of a periodic orbit's section samples."""
+    p = np.unique(np.round(points[np.isfinite(points)], 6))
+    return float(np.min(np.diff(p))) if p.size > 1 else np.inf
+
+
+def sigma_effects(det, noisy: dict, *, probe: float = 0.04) -> tuple[str, list[Landmark]]:
+    """The effects of the perturbation, computed from the diagrams ``{sigma: Dataset}``: the table
+    (markdown) and the report rows for smearing, the obscured cascade and the onset."""
+    eps = det.eps.values
+    labels = det.periodicity.isel(realisation=0).values.astype(str)
+    period = det.period.isel(realisation=0).values
+    window = (eps >= 0.55) & (eps <= 0.95) & np.isin(period, (2, 4, 8))
+    quiet = eps < 0.3
+    det_onset = critical_eps(det)
+    d0 = float(det_onset.critical_eps)
+    table = ["| sigma | spread, eps < 0.3 (median) | spread, all eps (median) | deterministic period-2/4/8 eps "
+             "still resolved | critical eps, median [95 %] | earliest realisation | realisations periodic at "
+             "eps = 0.2 |", "|---|---|---|---|---|---|---|"]
+    table.append(f"| 0 | 0 | 0 | {int(window.sum())} of {int(window.sum())} | {d0:.4f} | {d0:.4f} | "
+                 f"{int(labels[np.argmin(np.abs(eps - 0.2))].startswith('period-'))} of 1 |")
+    spreads, resolved, onsets = [], [], {}
+    for s, ds in noisy.items():
+        ind = diagram_indicators(ds, det)
+        sp_quiet = float(np.nanmedian(ind.spread.values[quiet]))
+        sp_all = float(np.nanmedian(ind.spread.values))
+        ok = [ind.spread.values[e] < _orbit_gap(det.poincare.values[e, 0]) / 4 for e in np.where(window)[0]]
+        share = float(np.mean(ok)) if ok else float("nan")
+        c = critical_eps(ds)
+        onsets[s] = c
+        j = int(np.argmin(np.abs(eps - 0.2)))
+        periodic = int(np.sum(np.char.startswith(ds.periodicity.values[j].astype(str), "period-")))
+        spreads.append(sp_quiet)
+        resolved.append(share)
+        table.append(f"| {s:g} | {sp_quiet:.2e} | {sp_all:.2e} | {int(np.sum(ok))} of {len(ok)} | "
+                     f"{float(c.critical_eps):.4f} [{float(c.ci_low):.4f}, {float(c.ci_high):.4f}] | "
+                     f"{float(np.min(c.critical.values)):.4f} | {periodic} of {ds.realisation.size} |")
+    sig = np.array(list(noisy))
+    spreads, resolved = np.array(spreads), np.array(resolved)
+    rows = [Landmark("smearing grows with sigma (median RMS distance of the Poincare cloud to the deterministic "
+                     "diagram, eps < 0.3)", "smearing first, growing with sigma",
+                     ", ".join(f"{v:.1e}" for v in spreads) + f" at sigma {', '.join(f'{s:g}' for s in sig)}",
+                     bool(np.all(np.diff(spreads) > 0)), evidence="sigma_diagrams.png, sigma_effects.md")]
+    if window.any():
+        rows.append(Landmark("period-doubling cascade obscured as sigma grows (share of the deterministic "
+                             "period-2/4/8 eps where the cloud's spread stays below a quarter of the orbit's smallest gap)",
+                             "obscured as sigma grows",
+                             ", ".join(f"{v:.2f}" for v in resolved) + f" at sigma {', '.join(f'{s:g}' for s in sig)}",
+                             bool(np.all(np.diff(resolved) <= 0) and resolved[-1] < resolved[0]),
+                             evidence="sigma_diagrams.png, sigma_effects.md"))
+    k = int(np.argmin(np.abs(sig - probe)))
+    c = onsets[sig[k]]
+    earliest = float(np.min(c.critical.values))
+    rows.append(Landmark(f"onset of complex response moved earlier, sigma = {sig[k]:g}: the earliest realisation "
+                         "(what the overlaid diagram shows)", "about 0.60 (deterministic 0.63)",
+                         f"{earliest:.4f} (deterministic {d0:.4f}, shift {earliest - d0:+.4f})", bool(earliest < d0),
+                         evidence="sigma_diagrams.png, sigma_effects.md"))
+    rows.append(Landmark(f"onset of complex response moved earlier, sigma = {sig[k]:g}: the median realisation",
+                         "about 0.60 (deterministic 0.63)",
+                         f"{float(c.critical_eps):.4f} [{float(c.ci_low):.4f}, {float(c.ci_high):.4f}] "
+                         f"(deterministic {d0:.4f})", bool(float(c.ci_high) < d0),
+                         evidence="each realisation of the constant sample is the deterministic gear at eps + eta, "
+                         "eta symmetric about 0, so its onset is the deterministic onset shifted by -eta: the "
+                         "median stays, the earliest realisation moves earlier (sigma_effects.md, "
+                         "sigma_diagrams.png)"))
+    return "\n".join(table) + "\n", rows
+
+
+def _agreement(rows) -> str:
+    n = sum(r.agrees is not None for r in rows)
+    return f"{sum(bool(r.agrees) for r in rows)} of {n} checked claims agree"
+
+
+def _report(params, cfg, spp, seed, paper_rows, own_rows, diagram, effects, timings, notes, flagged) -> str:
+    disagree = [r for r in paper_rows if r.agrees is False]
     lines = [
-        "# Deterministic study of the helical gear pair",
+        "# Reproduction of the paper's study of the helical gear pair",
         "",
-        f"{cfg['n_eps']} values of eps in [0, 1]; {cfg['transient']} transient + {cfg['record']} recorded mesh "
-        f"periods; RK4 with {spp} steps per period; initial state: static equilibrium.",
-        f"Paths flagged (diverged): {int((diagram.status != 0).sum())}.",
+        f"Deterministic diagram: {cfg.n_eps} values of eps in [0, 1], {cfg.transient} transient + {cfg.record} "
+        f"recorded mesh periods, RK4 with {spp} steps per period, initial state the static equilibrium. "
+        f"Random amplitude (the paper's reading, a constant sample per realisation, truncated at 3 sigma): "
+        f"{cfg.sigma_realisations} realisations per sigma, {cfg.sigma_transient} + {cfg.sigma_record} periods; "
+        f"seed {seed}. Coupling stiffnesses inferred: k_i5(t) = {params.coupling_pinion} k55(t) (pinion), "
+        f"{params.coupling_gear} k55(t) (gear). Paths flagged (diverged): {flagged}.",
         "",
-        "## Paper landmarks (DESIGN.md §1.2) against this run",
+        "Criteria: periodicity from the Poincare samples (tolerance 1e-4); complex response = LLE - 2 s.e. > 0 "
+        "and 0-1 test K > 0.5; a landmark agrees within 0.04 of the paper's eps.",
         "",
-        format_table(rows),
+        f"## The paper's claims (DESIGN.md §1.2): {_agreement(paper_rows)}",
+        "",
+        format_table(paper_rows),
+        "",
+        "## Where we disagree with the paper, and the evidence",
+        "",
+    ]
+    lines += [f"- **{r.claim}**: paper {r.paper}, measured {r.measured}. Evidence: "
+              f"{r.evidence or 'bifurcation_lle.png and the regime table below'}." for r in disagree] or ["- nowhere"]
+    lines += [
+        "",
+        "## Effects of the random amplitude, computed from the diagrams",
+        "",
+        "Spread: RMS distance of the Poincare samples of all realisations to the nearest deterministic "
+        "sample at the same eps. Resolved: at an eps where the deterministic response has period 2, 4 or 8, "
+        "the spread is below a quarter of the smallest gap between the orbit's section values.",
+        "",
+        effects,
+        f"## Our findings: the readings of the perturbation at matched intensity: {_agreement(own_rows)}",
+        "",
+        f"Readings: {', '.join(READING_LABELS[k] for k in cfg.readings)}; coloured noise with correlation time "
+        "one mesh period T, white noise matched by s = sigma sqrt(2 T). Onset on eps "
+        f"{cfg.onset_eps[0]}..{cfg.onset_eps[1]} ({cfg.onset_eps[2]} values), {cfg.reading_realisations} "
+        f"realisations, {cfg.reading_transient} + {cfg.reading_periods} periods (median, 95 % bootstrap interval; "
+        "'<=': complex already at the first eps of the grid). `stochgear compare` runs the full comparison.",
+        "",
+        format_table(own_rows),
         "",
         "## Largest Lyapunov exponent against the periodicity classification",
         "",
         _lle_agreement(diagram),
         "",
-        "## Regimes found along eps (fixed initial state)",
+        "## Regimes along eps (deterministic, fixed initial state)",
         "",
         "| from | to | regime |",
         "|---|---|---|",
     ]
-    lines += [f"| {lo:.4f} | {hi:.4f} | {lab} |" for lo, hi, lab in runs]
-    lines += ["", "## Wall time", ""]
+    lines += [f"| {lo:.4f} | {hi:.4f} | {lab} |"
+              for lo, hi, lab in regime_runs(diagram.eps.values, diagram.periodicity.isel(realisation=0).values)]
+    lines += ["", "## Notes", ""] + ([f"- {n}" for n in notes] or ["- none"])
+    lines += ["", "## Figures", "",
+              "- `bifurcation_lle.png`: the deterministic diagram with the LLE beneath it",
+              "- `bifurcation_poincare.png`, `bifurcation_maxima.png`: the diagram as Poincare samples, as maxima",
+              "- `bifurcation_sweeps.png`: continuation up and down (the jump, hysteresis)",
+              "- `eps_0.2.png`: eps = 0.2, deterministic beside the random amplitude; `eps_0.2_overview.png`",
+              "- `sigma_diagrams.png`: the diagrams for each sigma, realisations overlaid",
+              "- `critical_eps.png`: the onset against sigma for each reading",
+              "", "## Wall time", ""]
     lines += [f"- {name}: {sec:.1f} s" for name, sec in timings.items()]
-    lines.append(f"- total: {sum(timings.values()):.1f} s")
+    lines.append(f"- total: {sum(timings.values()):.1f} s (compilation of the kernels included)")
     return "\n".join(lines) + "\n"
 
 
