@@ -1,9 +1,13 @@
-"""Reproduce the paper's deterministic study of the helical gear pair.
+"""Reproduce the paper's whole study of the helical gear pair.
 
-    python experiments/reproduce_paper.py [--out results] [--quick]
+    python experiments/reproduce_paper.py [--out results] [--quick] [--seed N] [--no-progress]
 
-Writes NetCDF files, PNG figures and summary.md into --out and prints the
-landmark table (claim | paper | measured | agrees) with the wall time.
+Deterministic diagram with the LLE beneath it; sweeps up and down; at eps = 0.2
+the deterministic response beside sigma = 0.03 (time history, phase portrait,
+Poincare map, LLE); diagrams for sigma = 0.01 ... 0.05 and their effects,
+computed; the other readings of the perturbation. Writes NetCDF files, PNG
+figures and report.md (claim | paper | measured | agrees) into --out and prints
+the report with its own wall time.
 """
 import argparse
 import time
@@ -12,14 +16,15 @@ import stochgear
 from stochgear.paper import reproduce
 
 
-def main():
+def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="results", help="output folder (default: results)")
-    parser.add_argument("--quick", action="store_true", help="coarse grid and short runs (under a minute)")
+    parser.add_argument("--quick", action="store_true", help="coarse grids and short runs (about a minute)")
+    parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     t0 = time.perf_counter()
-    reproduce(args.out, quick=args.quick, progress=not args.no_progress)
+    reproduce(args.out, quick=args.quick, seed=args.seed, progress=not args.no_progress)
     print(f"stochgear {stochgear.__version__}: study finished in {time.perf_counter() - t0:.1f} s "
           f"(compilation included); results in {args.out}/")
 

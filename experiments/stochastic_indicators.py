@@ -1,19 +1,15 @@
-"""Measured stochastic indicators of the gear: critical eps against sigma for the four noise readings,
-the impact regime at the paper's eps = 0.2, and stationary densities.
+"""Measured stochastic indicators of the gear: the impact regime at the paper's eps = 0.2, stationary
+densities, and the P/D diagram of a user system (the critical eps against sigma is
+``experiments/critical_eps.py``).
 
     python experiments/stochastic_indicators.py [--quick] [--out docs]
 
-1. Critical eps (first eps of complex response: LLE - 2 s.e. > 0 and 0-1 test K > 0.5;
-   median over realisations, 95 % bootstrap interval) for sigma = 0, 0.01, ..., 0.05 and
-   each reading at matched intensity (DESIGN.md 1.3): constant sample (the paper),
-   per-cycle resampling, coloured noise with correlation time one mesh period, and the
-   white noise matched to it (s = sigma sqrt(2 T)).
-2. At eps = 0.2, deterministic and with the paper's sigma = 0.03: contact fractions,
+1. At eps = 0.2, deterministic and with the paper's sigma = 0.03: contact fractions,
    impact regime, dynamic load factor, RMS DTE, LLE.
-3. Densities of x9 at a few eps, deterministic beside sigma = 0.03 (constant sample).
-4. The P/D diagram of the additive-noise pitchfork dx = (a x - x^3) dt + 0.15 dW, a user system:
+2. Densities of x9 at a few eps, deterministic beside sigma = 0.03 (constant sample).
+3. The P/D diagram of the additive-noise pitchfork dx = (a x - x^3) dt + 0.15 dW, a user system:
    a P-bifurcation at a = 0 and no D-bifurcation.
-Writes ``critical_eps.png``, ``densities.png``, ``pitchfork_pd.png`` and ``indicators.md`` into ``--out``.
+Writes ``densities.png``, ``pitchfork_pd.png`` and ``indicators.md`` into ``--out``.
 """
 import argparse
 import time
@@ -25,17 +21,8 @@ from numba import njit
 import solvers
 import stochgear as sg
 from stochgear import figures
-from stochgear.indicators import onset_curve, stationary_statistics
-from stochgear.noise import Coloured, ConstantSample, PerCycle, WhiteNoise
-
-
-def readings(T):
-    return {
-        "constant sample (paper)": lambda s: ConstantSample(s) if s > 0 else None,
-        "per-cycle resampling": lambda s: PerCycle(s) if s > 0 else None,
-        "coloured, tau = T": lambda s: Coloured(s, T) if s > 0 else None,
-        "white, matched to tau = T": lambda s: WhiteNoise.matched(s, T) if s > 0 else None,
-    }
+from stochgear.indicators import stationary_statistics
+from stochgear.noise import ConstantSample, WhiteNoise
 
 
 @njit(inline="always")
@@ -93,40 +80,10 @@ def main():
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     params = sg.GearParams()
-    T = params.period
-    if args.quick:
-        eps, sigmas, R, transient, periods = np.round(np.arange(0.50, 0.751, 0.01), 10), [0.0, 0.03, 0.05], 6, 100, 100
-    else:
-        eps, sigmas, R, transient, periods = (np.round(np.arange(0.50, 0.7501, 0.005), 10),
-                                              [0.0, 0.01, 0.02, 0.03, 0.04, 0.05], 16, 200, 200)
+    R, transient, periods = (6, 100, 100) if args.quick else (16, 200, 200)
     lines = ["# Stochastic indicators of the gear (measured by experiments/stochastic_indicators.py)", ""]
     t_all = time.perf_counter()
-    curves = {}
-    for name, make in readings(T).items():
-        t0 = time.perf_counter()
-        curves[name] = onset_curve(params, eps, make, sigmas, realisations=R, seed=7, transient=transient,
-                                   periods=periods)
-        print(f"{name}: {time.perf_counter() - t0:.1f} s")
-    lines += ["## Critical eps against sigma",
-              f"eps grid {eps[0]}..{eps[-1]} step {eps[1] - eps[0]:.3g}; {R} realisations; {transient} + "
-              f"{periods} periods; criterion: LLE - 2 s.e. > 0 and K > 0.5; median, 95% bootstrap interval "
-              "('<=': complex already at the first eps of the grid).", "",
-              "| reading | " + " | ".join(f"sigma {s}" for s in sigmas) + " |",
-              "|---|" + "---|" * len(sigmas)]
-    for name, c in curves.items():
-        cells = [("<= " if v <= eps[0] else "") + f"{float(v):.3f} [{float(lo):.3f}, {float(hi):.3f}]"
-                 for v, lo, hi in zip(c.critical_eps.values, c.ci_low.values, c.ci_high.values)]
-        lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    lines.append("")
-    for name, c in curves.items():
-        est = c.critical_eps.values
-        earlier = est[-1] < est[0] and c.ci_high.values[-1] < c.ci_low.values[0]
-        lines.append(f"- {name}: {est[0]:.3f} at sigma 0 -> {est[-1]:.3f} at sigma {sigmas[-1]}; the onset moves "
-                     f"earlier with non-overlapping intervals: {'yes' if earlier else 'no'}; earliest realisation "
-                     f"{np.min(c.critical.values[-1]):.3f}")
-    figures.plot_critical_eps(curves).savefig(out / "critical_eps.png", dpi=120)
-
-    lines += ["", "## Gear indicators at eps = 0.2", "",
+    lines += ["## Gear indicators at eps = 0.2", "",
               "| case | contact loss | regime | min x9 | dynamic load factor | RMS DTE | LLE |", "|---|---|---|---|---|---|---|"]
     for label, noise, r in (("deterministic", None, 1), ("constant sample sigma 0.03", ConstantSample(0.03), R)):
         ds = stationary_statistics(params, [0.2], noise=noise, realisations=r, transient=transient, periods=periods,

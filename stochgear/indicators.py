@@ -65,15 +65,18 @@ def _check_range(name, given):
     return lo, hi
 
 
-def _pilot_ranges(setup, noise, seed, transient, q_idx, n_paths_per_case):
+def _pilot_ranges(setup, noise, seed, transient, q_idx, n_paths_per_case, lyapunov):
     """Histogram ranges per case from a pilot run of realisation 0: the transient, then
-    ``PILOT_PERIODS`` periods whose extremes ``[lo, hi]`` give ``[lo - span, hi + span]``."""
+    ``PILOT_PERIODS`` periods whose extremes ``[lo, hi]`` give ``[lo - span, hi + span]``.
+    With ``lyapunov`` the pilot carries a tangent vector too, so it runs the main run's compiled kernel."""
     T = setup["period"]
     n_cases = setup["cases"].size
     P, engine = noise.prepare(setup["P"].copy(), np.zeros(n_cases, dtype=np.int64), seed, T)
+    tangent = (solvers.Tangent(vectors=1, interval=T, start=transient * T, count=PILOT_PERIODS, begin=transient * T)
+               if lyapunov else None)
     sol = solvers.solve(setup["system"], setup["x0"], P, setup["q"], t_span=(0.0, (transient + PILOT_PERIODS) * T),
                         method=setup["method"], dt=T / setup["steps_per_period"],
-                        moments=solvers.Moments(tuple(q_idx), transient * T, 1), **engine)
+                        moments=solvers.Moments(tuple(q_idx), transient * T, 1), tangent=tangent, **engine)
     lo, hi = sol.moments[0, :, 4], sol.moments[0, :, 5]  # (nq, cases)
     span = np.where(np.isfinite(hi - lo), hi - lo, 1.0)
     pad = span + 1e-6 * (1.0 + np.abs(np.nan_to_num(hi + lo)))
@@ -196,7 +199,7 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     real = np.tile(np.arange(R, dtype=np.int64), n_cases)
     missing = [i for i in [d_idx] + j_idx if i not in ranges]
     if missing:  # a range per case, shared by its realisations
-        lo, hi = _pilot_ranges(setup, noise, seed, transient, missing, R)
+        lo, hi = _pilot_ranges(setup, noise, seed, transient, missing, R, lyapunov)
         ranges.update({i: (lo[k], hi[k]) for k, i in enumerate(missing)})
     P, engine = noise.prepare(np.repeat(setup["P"], R, axis=1), real, seed, T)
     stride = max(1, setup["steps_per_period"] // points_per_period)
