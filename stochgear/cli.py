@@ -58,7 +58,7 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
     subs = {}
 
     def add(name, help_, out):
-        p = sub.add_parser(name, help=help_, description=f"{help_}.\n\n{__doc__.split('Examples::')[1]}",
+        p = sub.add_parser(name, help=help_, description=f"{help_}.\n\nExamples:{__doc__.split('Examples::')[1]}",
                            formatter_class=argparse.RawDescriptionHelpFormatter)
         p.add_argument("--config", metavar="FILE", help="TOML file with any of these options")
         p.add_argument("--out", metavar="DIR", default=out, help=f"output folder (default {out})")

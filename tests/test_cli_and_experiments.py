@@ -1,34 +1,216 @@
-"""The command line and the experiment scripts run end to end."""
+"""The command line and the experiment scripts run end to end; every output opens with xarray."""
+import importlib.util
+import json
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
+import numpy as np
+import pytest
 import xarray as xr
 
-from stochgear.cli import main
+import stochgear as sg
+from stochgear.cli import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK, main
+from stochgear.noise import ConstantSample
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_cli_bifurcation_and_simulate(tmp_path, capsys):
-    out = tmp_path / "b.nc"
-    assert main(["bifurcation", "--eps", "0.2", "0.3", "3", "--transient", "20", "--record", "10",
-                 "--out", str(out), "--plot", str(tmp_path / "b.png")]) == 0
-    assert xr.open_dataset(out).sizes["eps"] == 3 and (tmp_path / "b.png").exists()
-    assert main(["simulate", "--eps", "0.2", "--periods", "5", "--transient", "5", "--out", str(tmp_path / "s.nc")]) == 0
-    assert "regimes:" in capsys.readouterr().out
+def _open_all(folder: Path) -> dict:
+    """Every NetCDF file of a folder, opened (and loaded) with xarray; no partial file is left."""
+    assert not list(folder.glob(".*.partial"))
+    out = {}
+    for path in sorted(folder.glob("*.nc")):
+        with xr.open_dataset(path) as ds:
+            out[path.name] = ds.load()
+    return out
 
 
-def test_cli_bad_input_exits_with_code_2(capsys):
-    assert main(["bifurcation", "--eps", "0.2", "1.5", "3", "--transient", "2", "--record", "4"]) == 2
-    assert "eps must lie in" in capsys.readouterr().err
+def _manifest_inputs(ds) -> dict:
+    return json.loads(ds.attrs["manifest"])["inputs"]
 
 
-def test_reproduce_paper_quick(tmp_path):
-    proc = subprocess.run([sys.executable, str(ROOT / "experiments" / "reproduce_paper.py"), "--quick",
-                           "--no-progress", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    assert "| claim | paper | measured | agrees |" in proc.stdout
-    for name in ("diagram.nc", "sweep_up.nc", "sweep_down.nc", "eps_0.2.nc", "bifurcation_poincare.png",
-                 "eps_0.2.png", "summary.md"):
-        assert (tmp_path / name).exists(), name
+def test_bifurcation_simulate_lyapunov_subcommands_match_the_library(tmp_path, capsys):
+    out = tmp_path / "cli"
+    assert main(["bifurcation", "--quick", "--eps", "0.2", "0.7", "3", "--noise", "constant", "--sigma", "0.02",
+                 "--realisations", "2", "--seed", "4", "--lyapunov", "--out", str(out), "--no-progress"]) == EXIT_OK
+    assert main(["simulate", "--quick", "--eps", "0.2", "--out", str(out), "--no-progress"]) == EXIT_OK
+    assert main(["lyapunov", "--quick", "--eps", "0.2", "0.7", "--out", str(out), "--no-progress"]) == EXIT_OK
+    text = capsys.readouterr().out
+    assert "regimes:" in text and "flagged paths: 0" in text
+    files = _open_all(out)
+    assert set(files) == {"bifurcation.nc", "simulate.nc", "lyapunov.nc"}
+    assert all((out / f"{k}.png").stat().st_size > 10_000 for k in ("bifurcation", "simulate", "lyapunov"))
+    # the CLI's diagram is the library's for the same inputs (quick preset: 100 + 40 periods)
+    ref = sg.bifurcation(sg.GearParams(), np.linspace(0.2, 0.7, 3), transient=100, record=40, noise=ConstantSample(0.02),
+                         realisations=2, seed=4, lyapunov=True)
+    np.testing.assert_array_equal(files["bifurcation.nc"].poincare.values, ref.poincare.values)
+    np.testing.assert_array_equal(files["bifurcation.nc"].noise_draws.values, ref.noise_draws.values)
+    lle = files["lyapunov.nc"].lle.values[:, 0]
+    assert lle[0] < 0 < lle[1]  # period-1 at 0.2, chaotic at 0.7
+    assert files["simulate.nc"].x.sizes["time"] == 20 * 256 + 1
+
+
+def test_toml_config_flags_override_and_tables(tmp_path):
+    cfg = tmp_path / "run.toml"
+    cfg.write_text('transient = 30\nseed = 5\n[bifurcation]\nrecord = 12\neps = [0.2, 0.3, 2]\n'
+                   '[simulate]\nperiods = 3\n')
+    out = tmp_path / "o"
+    assert main(["bifurcation", "--config", str(cfg), "--seed", "9", "--out", str(out), "--no-progress"]) == EXIT_OK
+    inputs = _manifest_inputs(xr.open_dataset(out / "bifurcation.nc"))
+    assert inputs["transient"] == 30 and inputs["record"] == 12 and inputs["seed"] == 9  # the flag wins
+    assert inputs["eps"] == [0.2, 0.3]
+    assert main(["simulate", "--config", str(cfg), "--out", str(out), "--no-progress"]) == EXIT_OK
+    inputs = _manifest_inputs(xr.open_dataset(out / "simulate.nc"))
+    assert inputs["periods"] == 3 and inputs["transient"] == 30 and inputs["seed"] == 5
+
+
+@pytest.mark.parametrize("toml, message", [
+    ("transiant = 3\n", "unknown key 'transiant' for 'stochgear bifurcation'; allowed keys: eps, initial"),
+    ("record = 'many'\n", "key 'record' must be an integer"),
+    ("eps = [0.1, 0.2]\n", "key 'eps' must be a list of 3 values"),
+    ("noise = 'pink'\n", "key 'noise' must be one of deterministic, constant, per-cycle, coloured, white"),
+    ("lyapunov = 1\n", "key 'lyapunov' must be true or false"),
+    ("transient = \n", "not valid TOML"),
+])
+def test_bad_toml_exits_2_naming_the_key(tmp_path, capsys, toml, message):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(toml)
+    assert main(["bifurcation", "--config", str(cfg), "--out", str(tmp_path)]) == EXIT_BAD_INPUT
+    assert message in capsys.readouterr().err
+    assert not list(tmp_path.glob("*.nc"))  # refused before any work
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["bifurcation", "--bogus", "3"], "unknown option '--bogus' for 'stochgear bifurcation'; allowed options: --eps"),
+    (["bifurcation", "--noise", "pink"], "invalid choice: 'pink' (choose from 'deterministic'"),
+    (["simulate", "--periods", "x"], "argument --periods: invalid int value: 'x'"),
+    (["bifurcation", "--eps", "0.2", "1.5", "3"], "eps must lie in"),
+    (["lyapunov", "--sigma", "-1", "--noise", "white"], "sigma must be finite and >= 0"),
+    (["compare", "--readings", "red"], "invalid choice: 'red'"),
+    (["flip"], "invalid choice: 'flip'"),
+    (["bifurcation", "--config", "/no/such.toml"], "no such file"),
+])
+def test_bad_flags_exit_2_naming_the_option(capsys, argv, message):
+    assert main(argv) == EXIT_BAD_INPUT
+    assert message in capsys.readouterr().err
+
+
+def test_help_has_examples(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["bifurcation", "--help"])
+    assert exc.value.code == 0
+    text = capsys.readouterr().out
+    assert "Examples" in text and "--config" in text and "stochgear reproduce --quick" in text
+
+
+def test_reproduce_quick_report_covers_every_claim(tmp_path, capsys):
+    out = tmp_path / "results"
+    rc = main(["reproduce", "--quick", "--out", str(out), "--no-progress"])
+    assert rc == EXIT_OK
+    files = _open_all(out)
+    for name in ("diagram.nc", "sweep_up.nc", "sweep_down.nc", "eps_0.2.nc", "eps_0.2_sigma0.03.nc",
+                 "diagram_sigma0.01.nc", "diagram_sigma0.05.nc", "readings_onset.nc",
+                 "readings_eps_0.2_per-cycle.nc"):
+        assert name in files, name
+    for png in ("bifurcation_lle.png", "bifurcation_sweeps.png", "eps_0.2.png", "sigma_diagrams.png",
+                "critical_eps.png"):
+        assert (out / png).stat().st_size > 20_000, png
+    report = (out / "report.md").read_text()
+    table = [line for line in report.splitlines() if line.startswith("| ") and line.count("|") == 5]
+    # every claim of DESIGN.md 1.2 has a row with a verdict
+    for claim in ("period-1 motion from eps = 0 up to", "jump of the period-1 response", "quasi-periodic band starts",
+                  "quasi-periodic band ends", "first period doubling", "onset of irregular", "nearest to 0.74",
+                  "persistent chaos", "coexisting attractors", "eps = 0.2, deterministic: largest Lyapunov",
+                  "eps = 0.2 with the random amplitude", "smearing grows", "cascade obscured",
+                  "moved earlier, sigma = 0.03: the earliest", "moved earlier, sigma = 0.03: the median"):
+        rows = [line for line in table if claim in line]
+        assert rows, claim
+        assert rows[0].rstrip(" |").endswith(("yes", "no")), rows[0]
+    # the measured figures are those of the files: the LLE at eps = 0.2 and the deterministic onset
+    det = files["diagram.nc"]
+    lle = float(det.lle.sel(eps=0.2).values[0])
+    assert f"{lle:.5f} +-" in report
+    crit = sg.critical_eps(det)
+    assert f"deterministic {float(crit.critical_eps):.4f}" in report
+    # the noisy eps = 0.2 realisations: every LLE + 2 s.e. below zero, as the report's verdict says
+    noisy = files["eps_0.2_sigma0.03.nc"]
+    verdict = "yes" if np.all(noisy.lle.values + 2 * noisy.lle_stderr.values < 0) else "no"
+    assert [line for line in table if "eps = 0.2 with the random amplitude" in line][0].rstrip(" |").endswith(verdict)
+    assert "## Our findings" in report and "per-cycle resampling" in report
+    assert "Where we disagree" in report
+
+
+def test_compare_quick(tmp_path):
+    out = tmp_path / "cmp"
+    assert main(["compare", "--quick", "--out", str(out), "--no-progress"]) == EXIT_OK
+    files = _open_all(out)
+    for reading in ("constant", "per-cycle", "coloured", "white"):
+        assert f"diagram_{reading}.nc" in files and f"statistics_{reading}.nc" in files
+    onset = files["onset.nc"]
+    assert list(onset.reading.values) == ["constant", "per-cycle", "coloured", "white"]
+    sweep = files["tau_sweep.nc"]
+    assert sweep.tau_periods.size == 2 and np.isfinite(sweep.deterministic_critical_eps)
+    text = (out / "compare.md").read_text()
+    assert "| claim | paper | measured | agrees |" in text and "tau = 10 T" in text
+    for png in ("diagrams.png", "critical_eps.png", "lle_distributions.png", "tau_sweep.png"):
+        assert (out / png).stat().st_size > 20_000
+
+
+def _load_script(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "experiments" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_critical_eps_experiment_quick(tmp_path):
+    _load_script("critical_eps").main(["--quick", "--out", str(tmp_path)])
+    ds = xr.open_dataset(tmp_path / "critical_eps.nc")
+    assert ds.critical_eps.sizes == {"reading": 2, "sigma": 2}
+    assert (tmp_path / "critical_eps.png").exists() and "| reading |" in (tmp_path / "critical_eps.md").read_text()
+
+
+def test_compare_noise_experiment_quick(tmp_path):
+    _load_script("compare_noise").main(["--quick", "--no-progress", "--out", str(tmp_path)])
+    assert "onset.nc" in _open_all(tmp_path) and (tmp_path / "compare.md").exists()
+
+
+def test_reproduce_paper_experiment_quick(tmp_path, capsys):
+    _load_script("reproduce_paper").main(["--quick", "--no-progress", "--out", str(tmp_path)])
+    assert "study finished in" in capsys.readouterr().out
+    assert {"diagram.nc", "diagram_sigma0.03.nc"} <= set(_open_all(tmp_path)) and (tmp_path / "report.md").exists()
+
+
+def test_cli_interrupted_keeps_completed_outputs(tmp_path):
+    """Ctrl-C (SIGINT) after the first outputs: exit 130, what was written opens, nothing half-written."""
+    proc = subprocess.Popen([sys.executable, "-m", "stochgear.cli", "reproduce", "--quick", "--no-progress",
+                             "--out", str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    deadline = time.time() + 900
+    while not (tmp_path / "diagram.nc").exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.2)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == EXIT_INTERRUPTED, err
+    assert "completed outputs kept" in err and "diagram.nc" in err
+    files = _open_all(tmp_path)
+    assert "diagram.nc" in files and files["diagram.nc"].lle.notnull().all()
+    assert not (tmp_path / "report.md").exists()
+
+
+def test_readme_toml_example_is_accepted(tmp_path):
+    import re
+
+    from stochgear.cli import parse
+
+    block = re.findall(r"```toml\n(.*?)```", (ROOT / "README.md").read_text(), flags=re.S)[0]
+    cfg = tmp_path / "run.toml"
+    cfg.write_text(block)
+    args = parse(["bifurcation", "--config", str(cfg), "--seed", "9"])
+    assert (args.transient, args.seed, args.eps, args.noise, args.lyapunov) == (300, 9, [0.5, 0.7, 81.0], "constant",
+                                                                                True)
