@@ -10,7 +10,8 @@ and the recording; Python only splits the paths into batches (for progress)
 and assembles the result.
 
 Layout: states ``(dim, n_paths)``; paths are cut into chunks that run in
-parallel (``numba.prange``); within a chunk the fixed-step kernel loops over
+parallel (fixed step: a pool of threads over a ``nogil`` chunk function;
+adaptive: ``numba.prange``); within a chunk the fixed-step kernel loops over
 paths innermost, so the compiler vectorises across paths. The adaptive
 kernel integrates the paths of a chunk one after another, each with its own
 step-size control.
@@ -22,12 +23,15 @@ A path with a non-zero status has NaN outputs; the other paths finish.
 from __future__ import annotations
 
 import math
+import warnings
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numba
 import numpy as np
 from numba import njit, prange
+from numba.core.errors import NumbaPerformanceWarning
 
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
@@ -43,6 +47,11 @@ from .schemes import METHOD_TABLE, check_method  # noqa: E402
 FIXED_STEP_METHODS = tuple(k for k, v in METHOD_TABLE.items() if not v.adaptive)
 # fused multiply-add only: no reassociation, results stay reproducible run to run
 FASTMATH = {"contract"}
+# numba's parallel pipeline with every transformation off: the chunk body then vectorises as it does inside a
+# prange loop (compiled as a plain function it ran 1.4x slower), without the parallel lowering that took half
+# of the compile time; the chunks run on a pool of threads (run_chunks)
+NO_PARFORS = dict(comprehension=False, prange=False, setitem=False, reduction=False, numpy=False, stencil=False,
+                  fusion=False, inplace_binop=False)
 ADAPTIVE_METHODS = tuple(k for k, v in METHOD_TABLE.items() if v.adaptive)
 METHODS = tuple(METHOD_TABLE)
 
@@ -322,6 +331,29 @@ def _diffusion_step(X, K0, G, sdW, G2, mil, h, dim, m, milstein):
                 X[k, j] += h * K0[k, j] + G[k, j] * sdW[j]
 
 
+def run_chunks(run_chunk, n: int, chunk: int, args: tuple) -> None:
+    """Call ``run_chunk(a, e, *args)`` for the chunks ``[a, e)`` of ``n`` paths on ``numba.get_num_threads()``
+    threads (``run_chunk`` is compiled with ``nogil=True``, so they run side by side).
+
+    The first call compiles ``run_chunk`` here, in the calling thread, with numba's note that the parallel
+    options found nothing to transform silenced (they are set for the code generation, see NO_PARFORS).
+    """
+    starts = list(range(0, n, chunk))
+    if not run_chunk.signatures and starts:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NumbaPerformanceWarning)
+            run_chunk(starts[0], min(n, starts[0] + chunk), *args)
+        starts = starts[1:]
+    threads = min(numba.get_num_threads(), len(starts))
+    if threads <= 1:
+        for a in starts:
+            run_chunk(a, min(n, a + chunk), *args)
+        return
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        for future in [pool.submit(run_chunk, a, min(n, a + chunk), *args) for a in starts]:
+            future.result()
+
+
 @lru_cache(maxsize=None)
 def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE_NONE, scheme: str = "em",
                        stratonovich: bool = False, target: int = 0, tangent_vectors: int = 0):
@@ -348,337 +380,334 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
     observe = system.observe or _no_observe
     NOB1 = max(len(system.observable_names), 1)
 
-    @njit(parallel=True, fastmath=FASTMATH)
-    def kernel(X0, P, q, t0, h, n_steps, chunk,
-               ch_start, ch_interval, ch_count, ch_offset, S_out,
-               mx_coord, mx_start, mx_val, mx_time, mx_cnt,
-               pw_param, pw_steps, pw_offset, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
-               nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW,
-               tg_V0, tg_begin, tg_interval, tg_skip, tg_L,
-               ob_need, mo_q, mo_edges, mo_stride, mo_out, mo_shift,
-               hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hs_out,
-               bound, check_every, status, X_end):
-        n = X0.shape[1]
+    @njit(nogil=True, parallel=NO_PARFORS, fastmath=FASTMATH)
+    def run_chunk(a, e, X0, P, q, t0, h, n_steps, chunk, ch_start, ch_interval, ch_count, ch_offset, S_out, mx_coord,
+                  mx_start, mx_val, mx_time, mx_cnt, pw_param, pw_steps, pw_offset, pw_sigma, pw_real,
+                  pw_seed, pw_stream, pw_truncate, nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW,
+                  tg_V0, tg_begin, tg_interval, tg_skip, tg_L, ob_need, mo_q, mo_edges, mo_stride, mo_out,
+                  mo_shift, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hs_out, bound,
+                  check_every, status, X_end):
+        """Integrate the paths a:e (one chunk, at most LANES) over all the steps."""
         nq = mo_q.shape[0]
         nh = hs_q.shape[0]
         mo_begin = mo_edges[0] if nq > 0 else n_steps + 1
         ob_begin = mo_begin
         for c in range(nh):
             ob_begin = min(ob_begin, hs_begin[c])
-        n_chunks = (n + chunk - 1) // chunk
         r = ch_start.shape[0]
         M = mx_val.shape[0]
         n_tg = tg_L.shape[0]
         tol = 1e-9 * h
         sqrt_h = math.sqrt(h)
         given = nz_dW.shape[0] > 0  # Wiener increments supplied instead of drawn
-        for ci in prange(n_chunks):
-            a = ci * chunk
-            e = min(n, a + chunk)
-            m = e - a
-            # LANES-wide rows: a compile-time row stride lets the compiler vectorise the drift over j
-            X = np.empty((DIM, LANES))
-            X[:, :m] = X0[:, a:e]
-            Pc = np.empty((P.shape[0], LANES))
-            Pc[:, :m] = P[:, a:e]
-            K = np.empty((S, DIM, LANES))
-            Y = np.empty((DIM, LANES))
-            Xp = np.empty((DIM, LANES))
-            Fp = np.empty((DIM, LANES))
-            G = np.empty((DIM, LANES))
-            G2 = np.empty((DIM, LANES))
-            Z = np.empty((4, LANES))
-            Cw = np.empty((4, LANES), np.uint64)  # Philox lanes
-            sgc = nz_sigma[a:e].copy()
-            sdW = np.empty(m)
-            mil = np.empty(m)
-            eta = np.empty(m)
-            eta_next = np.empty(m)
-            xc_prev = np.empty(m)
-            fc_prev = np.empty(m)
-            st = np.zeros(m, np.int8)
-            kc = np.zeros(r, np.int64)
-            # tangent vectors V[i] (dim, lanes), their stage slopes VK[s, i], stage points W[i]
-            V = np.empty((NV1, DIM, LANES))
-            VK = np.empty((S, NV1, DIM, LANES))
-            W = np.empty((NV1, DIM, LANES))
-            GV = np.empty((NV1, DIM, LANES))
-            GG = np.empty((DIM, LANES))
-            Jb = np.empty((JB, JB, LANES))
-            dot = np.empty(LANES)
-            logs = np.empty((NV1, LANES))
-            for i in range(NV):
-                for k in range(DIM):
+        m = e - a
+        # LANES-wide rows: a compile-time row stride lets the compiler vectorise the drift over j
+        X = np.empty((DIM, LANES))
+        X[:, :m] = X0[:, a:e]
+        Pc = np.empty((P.shape[0], LANES))
+        Pc[:, :m] = P[:, a:e]
+        K = np.empty((S, DIM, LANES))
+        Y = np.empty((DIM, LANES))
+        Xp = np.empty((DIM, LANES))
+        Fp = np.empty((DIM, LANES))
+        G = np.empty((DIM, LANES))
+        G2 = np.empty((DIM, LANES))
+        Z = np.empty((4, LANES))
+        Cw = np.empty((4, LANES), np.uint64)  # Philox lanes
+        sgc = nz_sigma[a:e].copy()
+        sdW = np.empty(m)
+        mil = np.empty(m)
+        eta = np.empty(m)
+        eta_next = np.empty(m)
+        xc_prev = np.empty(m)
+        fc_prev = np.empty(m)
+        st = np.zeros(m, np.int8)
+        kc = np.zeros(r, np.int64)
+        # tangent vectors V[i] (dim, lanes), their stage slopes VK[s, i], stage points W[i]
+        V = np.empty((NV1, DIM, LANES))
+        VK = np.empty((S, NV1, DIM, LANES))
+        W = np.empty((NV1, DIM, LANES))
+        GV = np.empty((NV1, DIM, LANES))
+        GG = np.empty((DIM, LANES))
+        Jb = np.empty((JB, JB, LANES))
+        dot = np.empty(LANES)
+        logs = np.empty((NV1, LANES))
+        for i in range(NV):
+            for k in range(DIM):
+                for j in range(m):
+                    V[i, k, j] = tg_V0[k, i]
+        # streamed statistics: observables, shifted power sums of the current batch, their shifts
+        OB = np.empty((NOB1, LANES))
+        Acc = np.empty((max(nq, 1), 6, LANES))
+        Sh = np.empty((max(nq, 1), LANES))
+        hcell = np.empty(LANES, np.int64)
+        _reset_moments(Acc, nq, m)
+        cb = 0
+        pbase = Pc[max(pw_param, 0)].copy()
+        nbase = Pc[max(nz_param, 0)].copy()
+        if pw_param >= 0:
+            for j in range(m):
+                Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
+                    pw_seed, pw_real[a + j], pw_stream, pw_offset // pw_steps, pw_truncate)
+        if NOISE == NOISE_OU:  # stationary start
+            normal_quads(Z, Cw, nz_seed, nz_real, a, m, STREAM_OU, 0)
+            for j in range(m):
+                eta[j] = nz_sigma[a + j] * Z[0, j]
+                Pc[nz_param, j] = nbase[j] + eta[j]
+        for it in range(n_steps + 1):
+            t = t0 + it * h
+            tt = time_terms(t, q)
+            K0 = K[0]
+            for j in range(m):
+                drift(t, tt, q, Pc, X, K0, j)
+            nv = NV if it >= tg_begin else 0  # the tangent vectors start at step tg_begin
+            if nv > 0:
+                if it > tg_begin and it % tg_interval == 0:  # QR step; record log R_ii after the skipped ones
+                    _orthonormalise(V, NV, DIM, m, dot, logs)
+                    row = it // tg_interval - 1 - tg_skip
+                    if 0 <= row < n_tg:
+                        for i in range(nv):
+                            for j in range(m):
+                                tg_L[row, i, a + j] = logs[i, j]
+                for i in range(nv):
+                    Vi = V[i]
+                    Oi = VK[0, i]
                     for j in range(m):
-                        V[i, k, j] = tg_V0[k, i]
-            # streamed statistics: observables, shifted power sums of the current batch, their shifts
-            OB = np.empty((NOB1, LANES))
-            Acc = np.empty((max(nq, 1), 6, LANES))
-            Sh = np.empty((max(nq, 1), LANES))
-            hcell = np.empty(LANES, np.int64)
-            _reset_moments(Acc, nq, m)
-            cb = 0
-            pbase = Pc[max(pw_param, 0)].copy()
-            nbase = Pc[max(nz_param, 0)].copy()
-            if pw_param >= 0:
+                        tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
+            # samples due in (t - h, t]
+            for c in range(r):
+                while kc[c] < ch_count[c]:
+                    ts = ch_start[c] + kc[c] * ch_interval[c]
+                    if ts > t + tol:
+                        break
+                    row = ch_offset[c] + kc[c]
+                    if ts >= t - tol or it == 0:
+                        for k in range(DIM):
+                            for j in range(m):
+                                S_out[row, k, a + j] = X[k, j]
+                    else:
+                        th = (ts - (t - h)) / h
+                        th2 = th * th
+                        th3 = th2 * th
+                        h00 = 2.0 * th3 - 3.0 * th2 + 1.0
+                        h10 = (th3 - 2.0 * th2 + th) * h
+                        h01 = -2.0 * th3 + 3.0 * th2
+                        h11 = (th3 - th2) * h
+                        for k in range(DIM):
+                            for j in range(m):
+                                S_out[row, k, a + j] = (h00 * Xp[k, j] + h10 * Fp[k, j]
+                                                        + h01 * X[k, j] + h11 * K0[k, j])
+                    kc[c] += 1
+            # local maxima on (t - h, t]
+            if mx_coord >= 0:
+                if it > 0 and t - h >= mx_start - tol:
+                    for j in range(m):
+                        f0 = fc_prev[j]
+                        f1 = K0[mx_coord, j]
+                        if f0 > 0.0 and f1 <= 0.0:
+                            cnt = mx_cnt[a + j]
+                            if cnt < M:
+                                s, val = _hermite_peak(xc_prev[j], f0, X[mx_coord, j], f1, h)
+                                mx_val[cnt, a + j] = val
+                                mx_time[cnt, a + j] = t - h + s * h
+                            mx_cnt[a + j] = cnt + 1
+                for j in range(m):
+                    xc_prev[j] = X[mx_coord, j]
+                    fc_prev[j] = K0[mx_coord, j]
+            # streamed moments and histograms of the point t
+            if ob_need and it >= ob_begin:  # the observables, at the points some recorder counts
+                due = it >= mo_begin and (it - mo_begin) % mo_stride == 0
+                for c in range(nh):
+                    due = due or (it >= hs_begin[c] and (it - hs_begin[c]) % hs_stride[c] == 0)
+                if due:
+                    for j in range(m):
+                        observe(t, tt, q, Pc, X, OB, j)
+            if it >= mo_begin:
+                if (it - mo_begin) % mo_stride == 0:
+                    if it == mo_begin:
+                        for i in range(nq):
+                            src = _quantity_row(X, OB, mo_q[i], DIM)
+                            for j in range(m):
+                                Sh[i, j] = src[j]
+                                mo_shift[i, a + j] = src[j]
+                    _accumulate_moments(Acc, Sh, X, OB, mo_q, DIM, m)
+                if it + 1 == mo_edges[cb + 1]:  # the batch's last step: flush
+                    for i in range(nq):
+                        for p in range(6):
+                            for j in range(m):
+                                mo_out[cb, i, p, a + j] = Acc[i, p, j]
+                    _reset_moments(Acc, nq, m)
+                    cb += 1
+            if nh > 0:
+                _accumulate_histograms(hs_out, X, OB, it, a, m, DIM, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin,
+                                       hs_stride, hcell)
+            if it % check_every == 0 or it == n_steps:
+                for j in range(m):
+                    if st[j] == 0:
+                        st[j] = _check_state(X, j, DIM, bound)
+                        if st[j] != 0:
+                            for k in range(DIM):
+                                X[k, j] = np.nan
+            if it == n_steps:
+                break
+            # a new interval of the piecewise perturbation starts here: redraw, re-evaluate
+            if pw_param >= 0 and it > 0 and (pw_offset + it) % pw_steps == 0:
+                cyc = (pw_offset + it) // pw_steps
                 for j in range(m):
                     Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
-                        pw_seed, pw_real[a + j], pw_stream, pw_offset // pw_steps, pw_truncate)
-            if NOISE == NOISE_OU:  # stationary start
-                normal_quads(Z, Cw, nz_seed, nz_real, a, m, STREAM_OU, 0)
-                for j in range(m):
-                    eta[j] = nz_sigma[a + j] * Z[0, j]
-                    Pc[nz_param, j] = nbase[j] + eta[j]
-            for it in range(n_steps + 1):
-                t = t0 + it * h
-                tt = time_terms(t, q)
-                K0 = K[0]
+                        pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
                 for j in range(m):
                     drift(t, tt, q, Pc, X, K0, j)
-                nv = NV if it >= tg_begin else 0  # the tangent vectors start at step tg_begin
-                if nv > 0:
-                    if it > tg_begin and it % tg_interval == 0:  # QR step; record log R_ii after the skipped ones
-                        _orthonormalise(V, NV, DIM, m, dot, logs)
-                        row = it // tg_interval - 1 - tg_skip
-                        if 0 <= row < n_tg:
-                            for i in range(nv):
-                                for j in range(m):
-                                    tg_L[row, i, a + j] = logs[i, j]
-                    for i in range(nv):
-                        Vi = V[i]
-                        Oi = VK[0, i]
-                        for j in range(m):
-                            tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
-                # samples due in (t - h, t]
-                for c in range(r):
-                    while kc[c] < ch_count[c]:
-                        ts = ch_start[c] + kc[c] * ch_interval[c]
-                        if ts > t + tol:
-                            break
-                        row = ch_offset[c] + kc[c]
-                        if ts >= t - tol or it == 0:
-                            for k in range(DIM):
-                                for j in range(m):
-                                    S_out[row, k, a + j] = X[k, j]
-                        else:
-                            th = (ts - (t - h)) / h
-                            th2 = th * th
-                            th3 = th2 * th
-                            h00 = 2.0 * th3 - 3.0 * th2 + 1.0
-                            h10 = (th3 - 2.0 * th2 + th) * h
-                            h01 = -2.0 * th3 + 3.0 * th2
-                            h11 = (th3 - th2) * h
-                            for k in range(DIM):
-                                for j in range(m):
-                                    S_out[row, k, a + j] = (h00 * Xp[k, j] + h10 * Fp[k, j]
-                                                            + h01 * X[k, j] + h11 * K0[k, j])
-                        kc[c] += 1
-                # local maxima on (t - h, t]
-                if mx_coord >= 0:
-                    if it > 0 and t - h >= mx_start - tol:
-                        for j in range(m):
-                            f0 = fc_prev[j]
-                            f1 = K0[mx_coord, j]
-                            if f0 > 0.0 and f1 <= 0.0:
-                                cnt = mx_cnt[a + j]
-                                if cnt < M:
-                                    s, val = _hermite_peak(xc_prev[j], f0, X[mx_coord, j], f1, h)
-                                    mx_val[cnt, a + j] = val
-                                    mx_time[cnt, a + j] = t - h + s * h
-                                mx_cnt[a + j] = cnt + 1
+                for i in range(nv):
+                    Vi = V[i]
+                    Oi = VK[0, i]
                     for j in range(m):
-                        xc_prev[j] = X[mx_coord, j]
-                        fc_prev[j] = K0[mx_coord, j]
-                # streamed moments and histograms of the point t
-                if ob_need and it >= ob_begin:  # the observables, at the points some recorder counts
-                    due = it >= mo_begin and (it - mo_begin) % mo_stride == 0
-                    for c in range(nh):
-                        due = due or (it >= hs_begin[c] and (it - hs_begin[c]) % hs_stride[c] == 0)
-                    if due:
-                        for j in range(m):
-                            observe(t, tt, q, Pc, X, OB, j)
-                if it >= mo_begin:
-                    if (it - mo_begin) % mo_stride == 0:
-                        if it == mo_begin:
-                            for i in range(nq):
-                                src = _quantity_row(X, OB, mo_q[i], DIM)
-                                for j in range(m):
-                                    Sh[i, j] = src[j]
-                                    mo_shift[i, a + j] = src[j]
-                        _accumulate_moments(Acc, Sh, X, OB, mo_q, DIM, m)
-                    if it + 1 == mo_edges[cb + 1]:  # the batch's last step: flush
-                        for i in range(nq):
-                            for p in range(6):
-                                for j in range(m):
-                                    mo_out[cb, i, p, a + j] = Acc[i, p, j]
-                        _reset_moments(Acc, nq, m)
-                        cb += 1
-                if nh > 0:
-                    _accumulate_histograms(hs_out, X, OB, it, a, m, DIM, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin,
-                                           hs_stride, hcell)
-                if it % check_every == 0 or it == n_steps:
+                        tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
+            # keep the step's start when a sample falls strictly inside it
+            need = False
+            for c in range(r):
+                if kc[c] < ch_count[c]:
+                    if ch_start[c] + kc[c] * ch_interval[c] < t + h - tol:
+                        need = True
+            if need:
+                for k in range(DIM):
                     for j in range(m):
-                        if st[j] == 0:
-                            st[j] = _check_state(X, j, DIM, bound)
-                            if st[j] != 0:
-                                for k in range(DIM):
-                                    X[k, j] = np.nan
-                if it == n_steps:
-                    break
-                # a new interval of the piecewise perturbation starts here: redraw, re-evaluate
-                if pw_param >= 0 and it > 0 and (pw_offset + it) % pw_steps == 0:
-                    cyc = (pw_offset + it) // pw_steps
+                        Xp[k, j] = X[k, j]
+                        Fp[k, j] = K0[k, j]
+            # random numbers of this step: four steps per Philox block
+            if NOISE != NOISE_NONE:
+                if it % 4 == 0 and not given:
+                    normal_quads(Z, Cw, nz_seed, nz_real, a, m,
+                                 STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU, 1 + it // 4)
+                zi = it % 4
+                if NOISE == NOISE_WHITE:
+                    # sdW = s dW and mil = s^2 (dW^2 - ITO h) / 2, the step's diffusion weights
                     for j in range(m):
-                        Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
-                            pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
+                        dw = nz_dW[it, a + j] if given else sqrt_h * Z[zi, j]
+                        sdW[j] = sgc[j] * dw
+                        mil[j] = 0.5 * (sdW[j] * sdW[j] - ITO * h * sgc[j] * sgc[j])
+                else:  # exact OU transition over the step
                     for j in range(m):
-                        drift(t, tt, q, Pc, X, K0, j)
-                    for i in range(nv):
-                        Vi = V[i]
-                        Oi = VK[0, i]
-                        for j in range(m):
-                            tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
-                # keep the step's start when a sample falls strictly inside it
-                need = False
-                for c in range(r):
-                    if kc[c] < ch_count[c]:
-                        if ch_start[c] + kc[c] * ch_interval[c] < t + h - tol:
-                            need = True
-                if need:
+                        eta_next[j] = nz_rho * eta[j] + nz_sigma[a + j] * math.sqrt(1.0 - nz_rho * nz_rho) * Z[zi, j]
+            if NOISE == NOISE_WHITE and SCHEME != 3:
+                # single-stage schemes: X += h a + s b dW (+ Milstein / Heun corrections)
+                for j in range(m):
+                    direction(t, tt, q, Pc, X, G, j, NZ)
+                if SCHEME == 1:
+                    for j in range(m):
+                        direction_jvp(t, tt, q, Pc, X, G, G2, j, NZ)
+                for i in range(nv):  # the direction's derivative along each tangent vector, at the old X
+                    Vi = V[i]
+                    GVi = GV[i]
+                    for j in range(m):
+                        direction_jvp(t, tt, q, Pc, X, Vi, GVi, j, NZ)
+                if SCHEME == 2:  # stochastic Heun (Stratonovich): trapezoidal predictor-corrector
                     for k in range(DIM):
                         for j in range(m):
-                            Xp[k, j] = X[k, j]
-                            Fp[k, j] = K0[k, j]
-                # random numbers of this step: four steps per Philox block
-                if NOISE != NOISE_NONE:
-                    if it % 4 == 0 and not given:
-                        normal_quads(Z, Cw, nz_seed, nz_real, a, m,
-                                     STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU, 1 + it // 4)
-                    zi = it % 4
-                    if NOISE == NOISE_WHITE:
-                        # sdW = s dW and mil = s^2 (dW^2 - ITO h) / 2, the step's diffusion weights
-                        for j in range(m):
-                            dw = nz_dW[it, a + j] if given else sqrt_h * Z[zi, j]
-                            sdW[j] = sgc[j] * dw
-                            mil[j] = 0.5 * (sdW[j] * sdW[j] - ITO * h * sgc[j] * sgc[j])
-                    else:  # exact OU transition over the step
-                        for j in range(m):
-                            eta_next[j] = nz_rho * eta[j] + nz_sigma[a + j] * math.sqrt(1.0 - nz_rho * nz_rho) * Z[zi, j]
-                if NOISE == NOISE_WHITE and SCHEME != 3:
-                    # single-stage schemes: X += h a + s b dW (+ Milstein / Heun corrections)
+                            Y[k, j] = X[k, j] + h * K0[k, j] + G[k, j] * sdW[j]
+                    t1 = t + h
+                    tt1 = time_terms(t1, q)
+                    K1 = K[1]
                     for j in range(m):
-                        direction(t, tt, q, Pc, X, G, j, NZ)
-                    if SCHEME == 1:
+                        drift(t1, tt1, q, Pc, Y, K1, j)
+                        direction(t1, tt1, q, Pc, Y, G2, j, NZ)
+                    for i in range(nv):  # linearised predictor and corrector
+                        Vi = V[i]
+                        Wi = W[i]
+                        GVi = GV[i]
+                        VK0i = VK[0, i]
+                        VK1i = VK[1, i]
+                        for k in range(DIM):
+                            for j in range(m):
+                                Wi[k, j] = Vi[k, j] + h * VK0i[k, j] + GVi[k, j] * sdW[j]
                         for j in range(m):
-                            direction_jvp(t, tt, q, Pc, X, G, G2, j, NZ)
-                    for i in range(nv):  # the direction's derivative along each tangent vector, at the old X
+                            tangent(t1, tt1, q, Pc, Y, Wi, VK1i, j, Jb)
+                        for j in range(m):
+                            direction_jvp(t1, tt1, q, Pc, Y, Wi, GG, j, NZ)
+                        for k in range(DIM):
+                            for j in range(m):
+                                GVi[k, j] += GG[k, j]
+                    for k in range(DIM):
+                        for j in range(m):
+                            X[k, j] += (0.5 * h * (K0[k, j] + K1[k, j])
+                                        + 0.5 * (G[k, j] + G2[k, j]) * sdW[j])
+                    for i in range(nv):
+                        Vi = V[i]
+                        GVi = GV[i]
+                        VK0i = VK[0, i]
+                        VK1i = VK[1, i]
+                        for k in range(DIM):
+                            for j in range(m):
+                                Vi[k, j] += 0.5 * h * (VK0i[k, j] + VK1i[k, j]) + 0.5 * GVi[k, j] * sdW[j]
+                else:
+                    for i in range(nv):
+                        Vi = V[i]
+                        GVi = GV[i]
+                        VK0i = VK[0, i]
+                        if SCHEME == 1:  # Milstein's term linearised: g'(g' v) (the curvature of g dropped)
+                            for j in range(m):
+                                direction_jvp(t, tt, q, Pc, X, GVi, GG, j, NZ)
+                        _diffusion_step(Vi, VK0i, GVi, sdW, GG, mil, h, DIM, m, SCHEME == 1)
+                    _diffusion_step(X, K0, G, sdW, G2, mil, h, DIM, m, SCHEME == 1)
+            else:
+                # Runge-Kutta stages (the ODE readings, the OU reading, and the drift part of srk)
+                for s in range(1, S):
+                    _stage_point(Y, X, K, A, s, h, DIM, m)
+                    ts = t + C[s] * h
+                    tts = time_terms(ts, q)
+                    if NOISE == NOISE_OU:  # the OU value interpolated linearly inside the step
+                        for j in range(m):
+                            Pc[nz_param, j] = nbase[j] + eta[j] + C[s] * (eta_next[j] - eta[j])
+                    for i in range(nv):  # the same stage for the variational equation dv/dt = J v
+                        _stage_point(W[i], V[i], VK[:, i], A, s, h, DIM, m)
+                    Ks = K[s]
+                    if nv == 1:  # one pass: the state's and the tangent's slope share their loads
+                        W0 = W[0]
+                        O0 = VK[s, 0]
+                        for j in range(m):
+                            drift(ts, tts, q, Pc, Y, Ks, j)
+                            tangent(ts, tts, q, Pc, Y, W0, O0, j, Jb)
+                    else:
+                        for j in range(m):
+                            drift(ts, tts, q, Pc, Y, Ks, j)
+                        for i in range(nv):
+                            Wi = W[i]
+                            Oi = VK[s, i]
+                            for j in range(m):
+                                tangent(ts, tts, q, Pc, Y, Wi, Oi, j, Jb)
+                _rk_combine(X, K, B, S, h, DIM, m)
+                for i in range(nv):
+                    _rk_combine(V[i], VK[:, i], B, S, h, DIM, m)
+                if NOISE == NOISE_OU:
+                    for j in range(m):
+                        eta[j] = eta_next[j]
+                        Pc[nz_param, j] = nbase[j] + eta[j]
+                if NOISE == NOISE_WHITE:  # srk: Milstein substep for the diffusion after the drift
+                    t1 = t + h
+                    tt1 = time_terms(t1, q)
+                    for j in range(m):
+                        direction(t1, tt1, q, Pc, X, G, j, NZ)
+                    for j in range(m):
+                        direction_jvp(t1, tt1, q, Pc, X, G, G2, j, NZ)
+                    for i in range(nv):  # the substep linearised at the same point: g' v, g'(g' v)
                         Vi = V[i]
                         GVi = GV[i]
                         for j in range(m):
-                            direction_jvp(t, tt, q, Pc, X, Vi, GVi, j, NZ)
-                    if SCHEME == 2:  # stochastic Heun (Stratonovich): trapezoidal predictor-corrector
+                            direction_jvp(t1, tt1, q, Pc, X, Vi, GVi, j, NZ)
+                        for j in range(m):
+                            direction_jvp(t1, tt1, q, Pc, X, GVi, GG, j, NZ)
                         for k in range(DIM):
                             for j in range(m):
-                                Y[k, j] = X[k, j] + h * K0[k, j] + G[k, j] * sdW[j]
-                        t1 = t + h
-                        tt1 = time_terms(t1, q)
-                        K1 = K[1]
+                                Vi[k, j] += GVi[k, j] * sdW[j] + GG[k, j] * mil[j]
+                    for k in range(DIM):
                         for j in range(m):
-                            drift(t1, tt1, q, Pc, Y, K1, j)
-                            direction(t1, tt1, q, Pc, Y, G2, j, NZ)
-                        for i in range(nv):  # linearised predictor and corrector
-                            Vi = V[i]
-                            Wi = W[i]
-                            GVi = GV[i]
-                            VK0i = VK[0, i]
-                            VK1i = VK[1, i]
-                            for k in range(DIM):
-                                for j in range(m):
-                                    Wi[k, j] = Vi[k, j] + h * VK0i[k, j] + GVi[k, j] * sdW[j]
-                            for j in range(m):
-                                tangent(t1, tt1, q, Pc, Y, Wi, VK1i, j, Jb)
-                            for j in range(m):
-                                direction_jvp(t1, tt1, q, Pc, Y, Wi, GG, j, NZ)
-                            for k in range(DIM):
-                                for j in range(m):
-                                    GVi[k, j] += GG[k, j]
-                        for k in range(DIM):
-                            for j in range(m):
-                                X[k, j] += (0.5 * h * (K0[k, j] + K1[k, j])
-                                            + 0.5 * (G[k, j] + G2[k, j]) * sdW[j])
-                        for i in range(nv):
-                            Vi = V[i]
-                            GVi = GV[i]
-                            VK0i = VK[0, i]
-                            VK1i = VK[1, i]
-                            for k in range(DIM):
-                                for j in range(m):
-                                    Vi[k, j] += 0.5 * h * (VK0i[k, j] + VK1i[k, j]) + 0.5 * GVi[k, j] * sdW[j]
-                    else:
-                        for i in range(nv):
-                            Vi = V[i]
-                            GVi = GV[i]
-                            VK0i = VK[0, i]
-                            if SCHEME == 1:  # Milstein's term linearised: g'(g' v) (the curvature of g dropped)
-                                for j in range(m):
-                                    direction_jvp(t, tt, q, Pc, X, GVi, GG, j, NZ)
-                            _diffusion_step(Vi, VK0i, GVi, sdW, GG, mil, h, DIM, m, SCHEME == 1)
-                        _diffusion_step(X, K0, G, sdW, G2, mil, h, DIM, m, SCHEME == 1)
-                else:
-                    # Runge-Kutta stages (the ODE readings, the OU reading, and the drift part of srk)
-                    for s in range(1, S):
-                        _stage_point(Y, X, K, A, s, h, DIM, m)
-                        ts = t + C[s] * h
-                        tts = time_terms(ts, q)
-                        if NOISE == NOISE_OU:  # the OU value interpolated linearly inside the step
-                            for j in range(m):
-                                Pc[nz_param, j] = nbase[j] + eta[j] + C[s] * (eta_next[j] - eta[j])
-                        for i in range(nv):  # the same stage for the variational equation dv/dt = J v
-                            _stage_point(W[i], V[i], VK[:, i], A, s, h, DIM, m)
-                        Ks = K[s]
-                        if nv == 1:  # one pass: the state's and the tangent's slope share their loads
-                            W0 = W[0]
-                            O0 = VK[s, 0]
-                            for j in range(m):
-                                drift(ts, tts, q, Pc, Y, Ks, j)
-                                tangent(ts, tts, q, Pc, Y, W0, O0, j, Jb)
-                        else:
-                            for j in range(m):
-                                drift(ts, tts, q, Pc, Y, Ks, j)
-                            for i in range(nv):
-                                Wi = W[i]
-                                Oi = VK[s, i]
-                                for j in range(m):
-                                    tangent(ts, tts, q, Pc, Y, Wi, Oi, j, Jb)
-                    _rk_combine(X, K, B, S, h, DIM, m)
-                    for i in range(nv):
-                        _rk_combine(V[i], VK[:, i], B, S, h, DIM, m)
-                    if NOISE == NOISE_OU:
-                        for j in range(m):
-                            eta[j] = eta_next[j]
-                            Pc[nz_param, j] = nbase[j] + eta[j]
-                    if NOISE == NOISE_WHITE:  # srk: Milstein substep for the diffusion after the drift
-                        t1 = t + h
-                        tt1 = time_terms(t1, q)
-                        for j in range(m):
-                            direction(t1, tt1, q, Pc, X, G, j, NZ)
-                        for j in range(m):
-                            direction_jvp(t1, tt1, q, Pc, X, G, G2, j, NZ)
-                        for i in range(nv):  # the substep linearised at the same point: g' v, g'(g' v)
-                            Vi = V[i]
-                            GVi = GV[i]
-                            for j in range(m):
-                                direction_jvp(t1, tt1, q, Pc, X, Vi, GVi, j, NZ)
-                            for j in range(m):
-                                direction_jvp(t1, tt1, q, Pc, X, GVi, GG, j, NZ)
-                            for k in range(DIM):
-                                for j in range(m):
-                                    Vi[k, j] += GVi[k, j] * sdW[j] + GG[k, j] * mil[j]
-                        for k in range(DIM):
-                            for j in range(m):
-                                X[k, j] += G[k, j] * sdW[j] + G2[k, j] * mil[j]
-            X_end[:, a:e] = X[:, :m]
-            status[a:e] = st
+                            X[k, j] += G[k, j] * sdW[j] + G2[k, j] * mil[j]
+        X_end[:, a:e] = X[:, :m]
+        status[a:e] = st
+
+
+    def kernel(X0, P, q, t0, h, n_steps, chunk, *rest):
+        run_chunks(run_chunk, X0.shape[1], chunk, (X0, P, q, t0, h, n_steps, chunk) + rest)
 
     return kernel
 

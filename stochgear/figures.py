@@ -251,7 +251,7 @@ def plot_critical_eps(curves: dict, *, ax=None):
         err = np.array([est - c.ci_low.values, c.ci_high.values - est])
         ax.errorbar(s[finite] + 0.0008 * (i - len(curves) / 2), est[finite], yerr=np.where(
             np.isfinite(err), err, 0.0)[:, finite], marker="o", ms=4, capsize=3, label=label)
-    ax.set_xlabel(r"noise intensity $\sigma$")
+    ax.set_xlabel(r"noise intensity $\sigma$ (dimensionless)")
     ax.set_ylabel(r"critical $\varepsilon$ (onset of complex response)")
     ax.legend(fontsize="small")
     ax.set_title("onset of complex response\n(median over realisations, 95% bootstrap interval)")
@@ -274,13 +274,23 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     return fig
 
 
+def _pad_limits(ax, x, y, rel: float = 1e-3):
+    """Axis limits around points, at least ``rel`` of their magnitude wide (a period-1 section is one point)."""
+    for values, setter in ((np.asarray(x), ax.set_xlim), (np.asarray(y), ax.set_ylim)):
+        values = values[np.isfinite(values)]
+        if values.size:
+            lo, hi = values.min(), values.max()
+            half = max(0.55 * (hi - lo), rel * max(abs(lo), abs(hi), 1.0))
+            setter(0.5 * (lo + hi) - half, 0.5 * (lo + hi) + half)
+
+
 def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods: int = 10):
     """Two rows (deterministic, ``noisy``) of four panels at one eps: time history, phase portrait,
     Poincare map (all realisations) and the largest Lyapunov exponent of each realisation.
 
     ``det`` and ``noisy`` are :func:`stochgear.simulate` Datasets at one eps with ``lyapunov=True``.
     """
-    fig, axes = plt.subplots(2, 4, figsize=(15, 7), constrained_layout=True)
+    fig, axes = plt.subplots(2, 4, figsize=(16, 7.5), constrained_layout=True)
     resp = det.attrs.get("response", "x9")
     names = [str(s) for s in det.state.values]
     vel = names[names.index(resp) + 1]
@@ -289,23 +299,23 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
         sel = ds.isel(eps=0)
         t = ds.time.values
         last = t >= t[-1] - periods * T
-        for r in range(sel.realisation.size):
+        n = sel.realisation.size
+        for r in range(n):
             x = sel.x.isel(realisation=r)
-            kw = dict(lw=0.6, alpha=0.8 if sel.realisation.size > 1 else 1.0)
+            kw = dict(lw=0.6, alpha=0.8 if n > 1 else 1.0)
             axes[row, 0].plot(t[last], x.sel(state=resp).values[last], **kw)
             axes[row, 1].plot(x.sel(state=resp).values, x.sel(state=vel).values, **kw)
             axes[row, 2].plot(sel.section.isel(realisation=r).sel(state=resp),
-                              sel.section.isel(realisation=r).sel(state=vel), ".", ms=3)
+                              sel.section.isel(realisation=r).sel(state=vel), ".", ms=4)
+        _pad_limits(axes[row, 2], sel.section.sel(state=resp).values.ravel(), sel.section.sel(state=vel).values.ravel())
         axes[row, 0].set_xlabel("t (dimensionless)")
-        axes[row, 0].set_ylabel(_dimensionless(resp))
-        axes[row, 0].set_title(f"{name}: time history (last {periods} mesh periods)")
-        axes[row, 1].set_xlabel(_dimensionless(resp))
-        axes[row, 1].set_ylabel(_dimensionless(vel))
-        axes[row, 1].set_title(f"{name}: phase portrait")
-        axes[row, 2].set_xlabel(_dimensionless(resp))
-        axes[row, 2].set_ylabel(_dimensionless(vel))
-        axes[row, 2].set_title(f"{name}: Poincare map (t = kT)")
+        axes[row, 0].set_ylabel(f"{name}\n\n{_dimensionless(resp)}")
+        axes[row, 0].set_title(f"time history, last {periods} mesh periods", fontsize="medium")
+        axes[row, 1].set_title("phase portrait" + (f" ({n} realisations)" if n > 1 else ""), fontsize="medium")
+        axes[row, 2].set_title("Poincare map (t = kT)", fontsize="medium")
         for ax in axes[row, 1:3]:
+            ax.set_xlabel(_dimensionless(resp))
+            ax.set_ylabel(_dimensionless(vel))
             ax.ticklabel_format(useOffset=False)
             ax.locator_params(axis="x", nbins=4)
         lle = sel.lle.values
@@ -313,11 +323,13 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
         axes[row, 3].errorbar(np.arange(lle.size), lle, yerr=2 * err, fmt="o", ms=4, capsize=2,
                               label="realisation, +- 2 s.e.")
         axes[row, 3].axhline(0.0, color="k", lw=0.6, ls="--", label="zero")
+        axes[row, 3].set_xlim(-0.5, lle.size - 0.5)
         axes[row, 3].set_xlabel("realisation")
         axes[row, 3].set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
-        axes[row, 3].set_title(f"{name}: LLE (all < 0: limit cycle)" if np.all(lle < 0) else f"{name}: LLE")
-        axes[row, 3].legend(fontsize="small")
-    fig.suptitle(f"eps = {float(det.eps[0]):.3f}")
+        axes[row, 3].set_title("LLE" + (": all < 0, a limit cycle" if np.all(lle + 2 * err < 0) else ""),
+                               fontsize="medium")
+        axes[row, 3].legend(fontsize="small", loc="center right")
+    fig.suptitle(f"eps = {float(det.eps[0]):.3f}: deterministic (top) and {label} (bottom)")
     return fig
 
 

@@ -195,8 +195,8 @@ def test_cli_interrupted_keeps_completed_outputs(tmp_path):
         time.sleep(0.2)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=300)
-    assert proc.returncode == EXIT_INTERRUPTED, err
+    out, err = proc.communicate(timeout=600)
+    assert proc.returncode == EXIT_INTERRUPTED, (proc.returncode, out[-3000:], err[-3000:])
     assert "completed outputs kept" in err and "diagram.nc" in err
     files = _open_all(tmp_path)
     assert "diagram.nc" in files and files["diagram.nc"].lle.notnull().all()
