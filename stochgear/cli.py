@@ -256,7 +256,7 @@ def _run(args, log) -> int:
         fig = figures.plot_lle(ds.rename({"case": "eps"}) if "case" in ds.dims else ds)
         for e, lle, k in zip(ds.eps.values, ds.lle_mean.values, ds.zero_one_K.values.mean(axis=-1)):
             log(f"eps {float(e):g}: LLE {float(lle):.5f}, 0-1 K {float(k):.2f}")
-    folder = OutputFolder(args.out, log)
+    folder = OutputFolder(args.out)
     folder.dataset(f"{args.command}.nc", ds)
     folder.figure(f"{args.command}.png", fig)
     log("wrote " + ", ".join(str(p) for p in folder.written))

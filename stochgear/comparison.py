@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -182,7 +182,6 @@ class CompareConfig:
     stats_realisations: int = 16
     taus: tuple = (0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
     tau_realisations: int = 8
-    extra: dict = field(default_factory=dict)
 
 
 QUICK_COMPARE = CompareConfig(diagram_eps=41, diagram_realisations=2, diagram_transient=100, diagram_record=30,
@@ -201,7 +200,7 @@ def compare_readings(out: str | Path = "compare", *, quick: bool = False, config
     params = GearParams() if params is None else params
     cfg = config or (QUICK_COMPARE if quick else CompareConfig())
     readings = check_readings(cfg.readings)
-    folder = OutputFolder(out, log)
+    folder = OutputFolder(out)
     tau = cfg.tau_periods * params.period
     timings = {}
     with warnings.catch_warnings(record=True) as caught:

@@ -13,13 +13,12 @@ from pathlib import Path
 class OutputFolder:
     """Write NetCDF files, PNG figures and text into ``path``; ``written`` lists what is complete."""
 
-    def __init__(self, path: str | Path, log=print):
+    def __init__(self, path: str | Path):
         self.path = Path(path)
         if self.path.exists() and not self.path.is_dir():
             raise ValueError(f"out must be a folder; {str(self.path)!r} is a file")
         self.path.mkdir(parents=True, exist_ok=True)
         self.written: list[Path] = []
-        self._log = log
 
     def _atomic(self, name: str, write) -> Path:
         final = self.path / name

@@ -71,7 +71,7 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, config: Study
     the wall times (s) and the list of files written."""
     params = GearParams() if params is None else params
     cfg = config or (QUICK if quick else FULL)
-    folder = OutputFolder(out, log)
+    folder = OutputFolder(out)
     timings = {}
     eps = np.linspace(0.0, 1.0, cfg.n_eps)
     det_kw = dict(transient=cfg.transient, record=cfg.record, steps_per_period=steps_per_period,
