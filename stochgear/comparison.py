@@ -239,12 +239,11 @@ def compare_readings(out: str | Path = "compare", *, quick: bool = False, config
         folder.text("moments.md", moments_table(stats))
         import matplotlib.pyplot as plt
 
-        fig, axes = plt.subplots(1, len(cfg.stats_eps), figsize=(5 * len(cfg.stats_eps), 4), constrained_layout=True)
+        fig, axes = plt.subplots(len(cfg.stats_eps), 1, figsize=(8, 2.6 * len(cfg.stats_eps)), constrained_layout=True)
         for ax, e in zip(np.atleast_1d(axes), cfg.stats_eps):
             figures.plot_lle_distributions({READING_LABELS[k]: v.lle.sel(eps=e).values for k, v in stats.items()
-                                            if k != "deterministic"}, eps=e, ax=ax)
-            ax.axvline(float(stats["deterministic"].lle.sel(eps=e).values[0]), color="k", lw=1.2,
-                       label="deterministic")
+                                            if k != "deterministic"}, eps=e, ax=ax,
+                                           reference=float(stats["deterministic"].lle.sel(eps=e).values[0]))
         folder.figure("lle_distributions.png", fig)
         timings["moments and LLE distributions"] = time.perf_counter() - t0
 

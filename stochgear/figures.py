@@ -348,23 +348,23 @@ def plot_sigma_diagrams(deterministic, diagrams: dict, *, kind: str = "poincare"
     return fig
 
 
-def plot_lle_distributions(lle_by_label: dict, *, eps: float, ax=None):
-    """Histograms of the per-realisation largest Lyapunov exponent at one eps, one per noise reading
-    (``{label: array of exponents}``)."""
-    fig, ax = _axes(ax)
-    values = [np.asarray(v, float)[np.isfinite(v)] for v in lle_by_label.values()]
-    allv = np.concatenate(values) if values else np.zeros(0)
-    if allv.size:
-        lo, hi = allv.min(), allv.max()
-        pad = 0.05 * (hi - lo) + 1e-6
-        bins = np.linspace(lo - pad, hi + pad, 31)
-        for label, v in zip(lle_by_label, values):
-            ax.hist(v, bins=bins, histtype="step", lw=1.4, label=f"{label} ({v.size})")
-    ax.axvline(0.0, color="k", lw=0.6, ls="--")
+def plot_lle_distributions(lle_by_label: dict, *, eps: float, reference: float | None = None, ax=None):
+    """The per-realisation largest Lyapunov exponent at one eps, one row of dots per noise reading
+    (``{label: array of exponents}``), its median marked; ``reference``: the deterministic exponent."""
+    fig, ax = _axes(ax, (7, 0.6 * len(lle_by_label) + 2))
+    rng = np.random.default_rng(0)
+    for i, (label, v) in enumerate(lle_by_label.items()):
+        v = np.asarray(v, float)[np.isfinite(v)]
+        ax.plot(v, i + rng.uniform(-0.15, 0.15, v.size), "o", ms=4, alpha=0.7, color=f"C{i}")
+        if v.size:
+            ax.plot([np.median(v)] * 2, [i - 0.3, i + 0.3], color=f"C{i}", lw=2)
+    ax.axvline(0.0, color="k", lw=0.6, ls="--", label="zero")
+    if reference is not None:
+        ax.axvline(reference, color="k", lw=1.2, label="deterministic")
+    ax.set_yticks(range(len(lle_by_label)), [f"{k} ({np.isfinite(v).sum()})" for k, v in lle_by_label.items()])
     ax.set_xlabel("largest Lyapunov exponent (1 / dimensionless time)")
-    ax.set_ylabel("realisations")
-    ax.set_title(f"LLE across realisations, eps = {eps:.3f}")
-    ax.legend(fontsize="small")
+    ax.set_title(f"LLE of each realisation (bar: median), eps = {eps:.3f}")
+    ax.legend(fontsize="small", loc="best")
     return fig
 
 
