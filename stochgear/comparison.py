@@ -257,12 +257,12 @@ def compare_readings(out: str | Path = "compare", *, quick: bool = False, config
     rows = reading_findings(onset, {k: v.sel(eps=[cfg.stats_eps[0]]) for k, v in stats.items()},
                             eps0=float(onset_eps[0]))
     rows += tau_findings(sweep)
-    text = _compare_text(cfg, rows, stats, timings, caught, flagged=_flagged(det, *diagrams.values(),
-                                                                             *stats.values()))
+    flagged = _flagged(det, *diagrams.values(), *stats.values())
+    text = _compare_text(cfg, rows, stats, timings, caught, flagged)
     folder.text("compare.md", text)
     log(text)
     return {"diagrams": diagrams, "onset": onset, "statistics": stats, "tau_sweep": sweep, "findings": rows,
-            "timings": timings, "written": folder.written, "flagged": _flagged(det, *diagrams.values())}
+            "timings": timings, "written": folder.written, "flagged": flagged}
 
 
 def concat_readings(parts: dict) -> xr.Dataset:
