@@ -189,7 +189,9 @@ def test_cli_interrupted_keeps_completed_outputs(tmp_path):
     """Ctrl-C (SIGINT) after the first outputs: exit 130, what was written opens, nothing half-written."""
     proc = subprocess.Popen([sys.executable, "-m", "stochgear.cli", "reproduce", "--quick", "--no-progress",
                              "--out", str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
+                            env={**os.environ, "PYTHONUNBUFFERED": "1"},
+                            # as from a terminal: a shell's background job would start it with SIGINT ignored
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 900
     while not (tmp_path / "diagram.nc").exists() and proc.poll() is None and time.time() < deadline:
         time.sleep(0.2)
