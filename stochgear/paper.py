@@ -25,9 +25,10 @@ from pathlib import Path
 import numpy as np
 
 from . import figures
+from . import statistics as st
 from .comparison import RANDOM_READINGS, concat_readings, onset_by_reading, reading_findings, stats_by_reading
 from .dynamics import bifurcation, hysteresis, simulate
-from .indicators import critical_eps, diagram_indicators
+from .indicators import critical_eps
 from .landmarks import Landmark, format_table, paper_landmarks, regime_runs
 from .noise import READING_LABELS, ConstantSample, NegativeStiffnessWarning
 from .outputs import OutputFolder
@@ -221,11 +222,13 @@ def sigma_effects(det, noisy: dict, *, probe: float = 0.04) -> tuple[str, list[L
     table.append(f"| 0 | 0 | 0 | {int(window.sum())} of {int(window.sum())} | {d0:.4f} | {d0:.4f} | "
                  f"{int(labels[np.argmin(np.abs(eps - 0.2))].startswith('period-'))} of 1 |")
     spreads, resolved, onsets = [], [], {}
+    ref = det.poincare.values
     for s, ds in noisy.items():
-        ind = diagram_indicators(ds, det)
-        sp_quiet = float(np.nanmedian(ind.spread.values[quiet]))
-        sp_all = float(np.nanmedian(ind.spread.values))
-        ok = [ind.spread.values[e] < _orbit_gap(det.poincare.values[e, 0]) / 4 for e in np.where(window)[0]]
+        # the spread of diagram_indicators, without its cluster counts (not used here)
+        spread = np.array([st.cloud_spread(ds.poincare.values[e], ref[e]) for e in range(eps.size)])
+        sp_quiet = float(np.nanmedian(spread[quiet]))
+        sp_all = float(np.nanmedian(spread))
+        ok = [spread[e] < _orbit_gap(det.poincare.values[e, 0]) / 4 for e in np.where(window)[0]]
         share = float(np.mean(ok)) if ok else float("nan")
         c = critical_eps(ds)
         onsets[s] = c
