@@ -16,8 +16,9 @@ paths innermost, so the compiler vectorises across paths. The adaptive
 kernel integrates the paths of a chunk one after another, each with its own
 step-size control.
 
-Per-path status codes: 0 ok, 1 non-finite state, 2 state beyond ``bound``,
-3 step-size control failed (adaptive: step underflow or ``max_steps``).
+Per-path status codes (:data:`STATUS_MEANINGS`): 0 ok, 1 non-finite state,
+2 state beyond ``bound`` (both: diverged), 3 step-size underflow (adaptive:
+the step fell below ``1e-14 (1 + |t|)``), 4 ``max_steps`` reached (adaptive).
 A path with a non-zero status has NaN outputs; the other paths finish.
 """
 from __future__ import annotations
@@ -39,8 +40,9 @@ from .recorders import Histogram, Maxima, Moments, Samples, Tangent
 from .system import System
 from .tableau import Tableau
 
-STATUS_OK, STATUS_NONFINITE, STATUS_BOUND, STATUS_STEP = 0, 1, 2, 3
-STATUS_MEANINGS = "ok nonfinite beyond_bound step_control_failed"
+STATUS_OK, STATUS_NONFINITE, STATUS_BOUND, STATUS_UNDERFLOW, STATUS_MAX_STEPS = 0, 1, 2, 3, 4
+# CF-convention flag meanings, one word per code 0, 1, 2, ...
+STATUS_MEANINGS = "ok nonfinite beyond_bound step_underflow max_steps"
 
 from .schemes import METHOD_TABLE, check_method  # noqa: E402
 
@@ -846,8 +848,8 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                             pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
                         next_edge = pw_start + (cyc + 1) * pw_interval
                         drift(t, time_terms(t, q), q, Pc, X, K[0], j)
-                    if steps >= max_steps:
-                        stj = 3
+                    if steps >= max_steps and t < t1 - tol_t:
+                        stj = 4
                         break
                 if stj != 0:
                     for k in range(DIM):

@@ -20,6 +20,7 @@ from .models import GearModel, get_model
 from .noise import check_noise, warn_if_stiffness_can_turn_negative
 from .params import GearParams, check_eps
 from .periodicity import classify_many
+from .status import status_variable
 
 INITIAL_MODES = ("fixed", "continue-up", "continue-down")
 
@@ -137,9 +138,7 @@ def _base_coords(model: GearModel, eps: np.ndarray, R: int) -> dict:
 
 
 def _status_var(status: np.ndarray, n_eps: int, R: int) -> tuple:
-    return (("eps", "realisation"), status.reshape(n_eps, R),
-            {"long_name": "path status", "flag_values": np.array([0, 1, 2, 3], dtype=np.int8),
-             "flag_meanings": solvers.STATUS_MEANINGS})
+    return status_variable(status.reshape(n_eps, R), ("eps", "realisation"))
 
 
 def _maxima_vars(sol, coord_name: str, n_eps: int, R: int) -> dict:

@@ -48,6 +48,7 @@ from .lyapunov import (BATCHES, TANGENT_WARMUP, _check_int, check_run_inputs, co
                        exponents_from_logs, lle_variables, setup_cases)
 from .manifest import make_manifest
 from .params import GearParams
+from .status import status_variable
 
 GEAR_OBSERVABLES = ("mesh_force", "drive_contact", "back_contact")
 ZONES = ("drive-side contact", "no contact", "back-side contact")
@@ -308,10 +309,7 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
         data.update(_gear_indicators(per_path["estimate"][..., 0], per_path["estimate"][..., 1],
                                      split(mom["maximum"]), quantities, resp, case))
         coords["zone"] = ("zone", list(ZONES))
-    status = sol.status.reshape(n_cases, R)
-    data["status"] = ((case, "realisation"), status, {"long_name": "path status",
-                                                      "flag_values": np.array([0, 1, 2, 3], dtype=np.int8),
-                                                      "flag_meanings": solvers.STATUS_MEANINGS})
+    data["status"] = status_variable(sol.status.reshape(n_cases, R), (case, "realisation"))
     return xr.Dataset(data, coords=coords, attrs={
         "title": f"stochgear stationary statistics, {setup['model']}", "model": setup["model"], "period": T,
         "density_quantity": names[d_idx], "response": resp, "stride": stride,

@@ -42,6 +42,7 @@ from .manifest import make_manifest
 from .models import GearModel, get_model
 from .noise import check_noise, warn_if_stiffness_can_turn_negative
 from .params import GearParams
+from .status import status_variable
 
 
 TANGENT_WARMUP = 100  # mesh periods of tangent integration before the averaging starts
@@ -270,9 +271,7 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
                         {"long_name": "running estimate of lle", "units": unit}),
         "section": ((case, "realisation", "sample"), poincare,
                     {"long_name": f"{system.state_names[setup['response']]} on the section t = kT", "units": "1"}),
-        "status": ((case, "realisation"), sol.status.reshape(n_cases, R),
-                   {"long_name": "path status", "flag_values": np.array([0, 1, 2, 3], dtype=np.int8),
-                    "flag_meanings": solvers.STATUS_MEANINGS}),
+        "status": status_variable(sol.status.reshape(n_cases, R), (case, "realisation")),
     }
     if k > 1:
         coords["exponent"] = ("exponent", np.arange(1, k + 1), {"long_name": "exponent index, largest first"})

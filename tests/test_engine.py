@@ -74,6 +74,24 @@ def test_diverging_path_is_flagged_and_the_others_finish(blowup, method):
     np.testing.assert_allclose(sol.final_state[0, [0, 2]], exact, rtol=1e-8)
 
 
+def test_adaptive_step_failures_have_their_own_status(blowup):
+    # x' = p x^2 from 1 blows up at t = 1/p. With no practical bound the step must shrink with 1 - p t until it
+    # underflows (status 3, x then about 1e13); a path given too few steps stops with max_steps (status 4).
+    from solvers import STATUS_MEANINGS
+
+    p = np.array([0.1, 1.0, 0.2])
+    sol = solve(blowup, np.ones((1, 3)), p[None, :], (), t_span=(0.0, 2.0), method="dopri5", dt=1e-3,
+                rtol=1e-10, atol=1e-12, bound=1e300)
+    assert list(sol.status) == [0, 3, 0]
+    assert STATUS_MEANINGS.split()[3] == "step_underflow" and np.isnan(sol.final_state[0, 1])
+    few = solve(blowup, np.ones((1, 3)), p[None, :], (), t_span=(0.0, 2.0), method="dopri5", dt=1e-3,
+                rtol=1e-10, atol=1e-12, max_steps=int(sol.steps[0]))
+    assert sol.steps[2] > sol.steps[0]  # the path that finishes on its last allowed step is ok
+    assert list(few.status) == [0, 3 if sol.steps[1] < sol.steps[0] else 4, 4]
+    assert STATUS_MEANINGS.split()[4] == "max_steps" and np.all(np.isnan(few.final_state[:, 1:]))
+    assert few.final_state[0, 0] == sol.final_state[0, 0]
+
+
 def test_results_do_not_depend_on_chunking_or_batching(oscillator):
     w = np.linspace(0.5, 2.0, 37)
     kw = dict(method="rk4", dt=0.01, samples=[Samples(1.0, 0.37, 10)], maxima=Maxima(0, 0.0, 8))
