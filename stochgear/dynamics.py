@@ -85,10 +85,15 @@ def _initial_states(model: GearModel, params: GearParams, x0, n_eps: int) -> np.
 
 
 def _integrate(model, params, eps, x0, *, progress=None, **run) -> solvers.Solution:
-    """Run ``len(eps) * R`` paths, eps-major: path ``e * R + r`` is (eps[e], realisation r)."""
+    """Run ``len(eps) * R`` paths, eps-major: path ``e * R + r`` is (eps[e], realisation ``first + r``)."""
     R = run["realisations"]
-    real = np.tile(np.arange(R, dtype=np.int64), eps.size)
+    real = np.tile(_realisation_ids(run.get("first_realisation", 0), R), eps.size)
     return _run_paths(model, params, np.repeat(eps, R), real, np.repeat(x0, R, axis=1), run, progress)
+
+
+def _realisation_ids(first: int, R: int) -> np.ndarray:
+    """The realisation indices ``first, ..., first + R - 1`` (int64)."""
+    return np.arange(first, first + R, dtype=np.int64)
 
 
 def _run_paths(model, params, eps_paths, real, x0_paths, run, progress=None) -> solvers.Solution:
@@ -100,12 +105,13 @@ def _run_paths(model, params, eps_paths, real, x0_paths, run, progress=None) -> 
                          tangent=run.get("tangent"), progress=progress, **engine)
 
 
-def _check_noise_inputs(noise, realisations, seed, eps):
+def _check_noise_inputs(noise, realisations, seed, eps, first_realisation=0):
     eps = np.atleast_1d(np.asarray(eps, dtype=float))
     noise = check_noise(noise)
     realisations = _check_int(realisations, "realisations", 1)
+    first_realisation = _check_int(first_realisation, "first_realisation", 0)
     seed = check_seed(seed)
-    warn_if_stiffness_can_turn_negative(noise, eps, np.arange(realisations), seed)
+    warn_if_stiffness_can_turn_negative(noise, eps, _realisation_ids(first_realisation, realisations), seed)
     return noise, realisations, seed
 
 
@@ -129,10 +135,10 @@ def _progress_bar(enabled: bool, total: int, desc: str):
     return bar, update
 
 
-def _base_coords(model: GearModel, eps: np.ndarray, R: int) -> dict:
+def _base_coords(model: GearModel, eps: np.ndarray, R: int, first_realisation: int = 0) -> dict:
     return {
         "eps": ("eps", eps, {"long_name": "mesh-stiffness variation amplitude", "units": "1"}),
-        "realisation": ("realisation", np.arange(R), {"long_name": "realisation index"}),
+        "realisation": ("realisation", _realisation_ids(first_realisation, R), {"long_name": "realisation index"}),
         "state": ("state", list(model.state_names), {"long_name": "state coordinate"}),
     }
 
@@ -152,8 +158,8 @@ def _maxima_vars(sol, coord_name: str, n_eps: int, R: int) -> dict:
     }
 
 
-def _noise_vars(noise, R: int, seed: int, n_cycles: int) -> dict:
-    drawn = noise.inspect(np.arange(R), seed, n_cycles)
+def _noise_vars(noise, R: int, seed: int, n_cycles: int, first_realisation: int = 0) -> dict:
+    drawn = noise.inspect(_realisation_ids(first_realisation, R), seed, n_cycles)
     return {} if drawn is None else {"noise_draws": drawn}
 
 
@@ -243,7 +249,7 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
 
 def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 100,
                 steps_per_period: int = 256, method: str | None = None, x0=None, initial: str = "fixed",
-                noise=None, realisations: int = 1, seed: int = 0,
+                noise=None, realisations: int = 1, seed: int = 0, first_realisation: int = 0,
                 model="helical", phase: float = 0.0, max_maxima: int | None = None,
                 tol: float = 1e-4, rtol: float = 1e-9, atol: float = 1e-11, bound: float = 1e6,
                 lyapunov: bool = False, progress: bool = False) -> xr.Dataset:
@@ -277,6 +283,10 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
         Realisations per eps (realisation ``r`` uses the same noise at every eps).
     seed : int
         Seed of the counter-based streams.
+    first_realisation : int
+        Index of the first realisation: the run holds realisations
+        ``first_realisation ... first_realisation + realisations - 1`` of ``seed``
+        (so a set of realisations can be computed in parts, bitwise as in one run).
     phase : float in [0, 1)
         Section at ``t = (k + phase) T``.
     max_maxima : int or None
@@ -306,8 +316,8 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
     if initial not in INITIAL_MODES:
         raise ValueError(f"initial must be one of {INITIAL_MODES}; got {initial!r}")
     setup = _diagram_setup(params, eps, transient=transient, record=record, steps_per_period=steps_per_period,
-                           method=method, x0=x0, noise=noise, realisations=realisations, seed=seed, model=model,
-                           phase=phase, max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound,
+                           method=method, x0=x0, noise=noise, realisations=realisations, seed=seed,
+                           first_realisation=first_realisation, model=model, phase=phase, max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound,
                            lyapunov=lyapunov)
     if initial == "fixed":
         bar, update = _progress_bar(progress, setup["eps"].size * setup["R"], "bifurcation")
@@ -351,10 +361,11 @@ def _lle_tangent(lyapunov, method: str, transient: int, record: int, T: float) -
 
 
 def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=256, method=None, x0=None,
-                   noise=None, realisations=1, seed=0, model="helical", phase=0.0, max_maxima=None, tol=1e-4,
-                   rtol=1e-9, atol=1e-11, bound=1e6, lyapunov=False):
+                   noise=None, realisations=1, seed=0, first_realisation=0, model="helical", phase=0.0,
+                   max_maxima=None, tol=1e-4, rtol=1e-9, atol=1e-11, bound=1e6, lyapunov=False):
     """Validate the diagram inputs and build the recorders (no integration)."""
-    noise, R, seed = _check_noise_inputs(noise, realisations, seed, eps)
+    noise, R, seed = _check_noise_inputs(noise, realisations, seed, eps, first_realisation)
+    first_realisation = int(first_realisation)
     model, eps, steps_per_period, method = _common_checks(params, eps, steps_per_period, method, model, noise)
     transient = _check_int(transient, "transient", 0)
     record = _check_int(record, "record", 2)
@@ -368,14 +379,16 @@ def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=2
     samples = [solvers.Samples((transient + phase) * T, T, record)]
     maxima = solvers.Maxima(model.response, transient * T, max_count=max_maxima)
     tangent = _lle_tangent(lyapunov, method, transient, record, T)
-    run = dict(noise=noise, realisations=R, seed=seed, t_end=(transient + record) * T,
+    run = dict(noise=noise, realisations=R, seed=seed, first_realisation=first_realisation,
+               t_end=(transient + record) * T,
                steps_per_period=steps_per_period, method=method, samples=samples, maxima=maxima,
                rtol=rtol, atol=atol, bound=bound, tangent=tangent)
     inputs = dict(params=params.to_dict(), eps=eps, transient=transient, record=record,
                   steps_per_period=steps_per_period, method=method, x0=x0s.T, model=model.name, phase=phase,
-                  noise=noise.describe(), realisations=R, seed=seed,
+                  noise=noise.describe(), realisations=R, seed=seed, first_realisation=first_realisation,
                   max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound, lyapunov=lyapunov)
-    return dict(model=model, params=params, eps=eps, x0=x0s, R=R, noise=noise, seed=seed, record=record,
+    return dict(model=model, params=params, eps=eps, x0=x0s, R=R, first=first_realisation, noise=noise, seed=seed,
+                record=record,
                 n_cycles=transient + record, tol=tol, run=run, inputs=inputs)
 
 
@@ -388,7 +401,7 @@ def _diagram_dataset(setup, sol: solvers.Solution, initial: str) -> xr.Dataset:
     n_peaks = max(1, int(sol.maxima_count.max(initial=0)))
     sol = dataclasses.replace(sol, maxima_values=sol.maxima_values[:n_peaks],
                               maxima_times=sol.maxima_times[:n_peaks])
-    coords = _base_coords(model, eps, R)
+    coords = _base_coords(model, eps, R, setup["first"])
     coords["sample"] = ("sample", np.arange(record), {"long_name": "mesh period index after the transient"})
     resp = model.state_names[model.response]
     return xr.Dataset(
@@ -405,7 +418,7 @@ def _diagram_dataset(setup, sol: solvers.Solution, initial: str) -> xr.Dataset:
             "status": _status_var(sol.status, n, R),
             "final_state": (("eps", "realisation", "state"), _by_path(sol.final_state, 1, n, R),
                             {"long_name": "state at the end of the run", "units": "1"}),
-            **_noise_vars(setup["noise"], R, setup["seed"], setup["n_cycles"]),
+            **_noise_vars(setup["noise"], R, setup["seed"], setup["n_cycles"], setup["first"]),
             **_lle_vars(sol, setup["params"].period, n, R),
             **_zero_one_vars(sol, section[..., model.response], setup["seed"]),
         },
@@ -462,7 +475,7 @@ def _continuation(setup, directions, progress) -> list[solvers.Solution]:
                 start[:, ok] = end[:, ok]
             starts.append(start)
         # one call: eps of each sweep repeated per realisation, realisation indices 0..R-1 each
-        sol = _run_paths(model, params, np.repeat(eps[idx], R), np.tile(np.arange(R, dtype=np.int64), len(idx)),
+        sol = _run_paths(model, params, np.repeat(eps[idx], R), np.tile(_realisation_ids(setup["first"], R), len(idx)),
                          np.concatenate(starts, axis=1), setup["run"])
         for k, i in enumerate(idx):
             part = _paths(sol, slice(k * R, (k + 1) * R))

@@ -57,14 +57,23 @@ def exponents_from_logs(logs: np.ndarray, interval: float, batches: int = BATCHE
     batch means over sqrt(batches) (NaN with fewer than 2 batches).
     """
     count = logs.shape[0]
-    exponents = logs.sum(axis=0) / (count * interval)
-    running = np.cumsum(logs, axis=0) / (interval * np.arange(1, count + 1))[:, None, None]
+    totals = np.cumsum(logs, axis=0)
+    exponents = totals[-1] / (count * interval)
+    running = totals / (interval * np.arange(1, count + 1))[:, None, None]
     B = min(int(batches), count)
     if B < 2:
         return dict(exponents=exponents, running=running, stderr=np.full(exponents.shape, np.nan))
     size = count // B
-    means = logs[:B * size].reshape(B, size, *logs.shape[1:]).sum(axis=1) / (size * interval)
-    return dict(exponents=exponents, running=running, stderr=means.std(axis=0, ddof=1) / np.sqrt(B))
+    means = _sum_in_order(logs[:B * size].reshape(B, size, *logs.shape[1:]), axis=1) / (size * interval)
+    centred = means - _sum_in_order(means, axis=0) / B
+    return dict(exponents=exponents, running=running,
+                stderr=np.sqrt(_sum_in_order(centred ** 2, axis=0) / (B - 1)) / np.sqrt(B))
+
+
+def _sum_in_order(a: np.ndarray, axis: int) -> np.ndarray:
+    """Sum along ``axis`` term after term: the same rounding whatever the other axes' sizes (numpy's
+    ``sum`` adds pairwise along a contiguous axis, so one path alone would round differently)."""
+    return np.take(np.cumsum(a, axis=axis), -1, axis=axis)
 
 
 def confidence_interval(values: np.ndarray, axis: int, confidence: float = 0.95):

@@ -1,0 +1,425 @@
+"""Chunked, resumable sweeps over eps x sigma x reading x realisation, on local cores or a Dask cluster.
+
+A sweep is the bifurcation diagram (:func:`stochgear.bifurcation`) of every
+reading of the perturbation (:func:`stochgear.noise.reading`) at every
+intensity sigma, ``realisations`` realisations each. It is cut into chunks of
+``eps_chunk`` eps x ``realisation_chunk`` realisations of one (reading,
+sigma); each chunk is one :func:`~stochgear.bifurcation` call with
+``first_realisation`` set, so a chunk is bitwise the same paths as in one
+whole call (the noise of realisation ``r`` is a pure function of
+``(seed, r, draw)``): the result does not depend on the chunking, the worker
+count or the order the chunks finish in.
+
+The store (a folder) holds ``index.json`` (the configuration, its hash and the
+chunk list), ``chunks/<key>.nc`` (one file per finished chunk, each written
+atomically) and, once every chunk is done, ``sweep.nc``. Running the same
+sweep again on the store computes only the chunks that have no file; a store
+made by a different configuration is refused (:class:`StoreMismatch`).
+
+Chunks run in this process, one after another, each on every local core (the
+engine's threads), or with ``client=`` (a ``distributed.Client``) as tasks on
+the cluster's workers, one engine thread per task; results come back to this
+process, which writes them, so the workers need no shared file system.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .dynamics import INITIAL_MODES, _check_int, _diagram_setup
+from .manifest import make_manifest, package_versions
+from .noise import READINGS, reading
+from .outputs import OutputFolder
+from .params import GearParams, check_eps
+from .status import status_counts, status_variable
+
+STORE_FORMAT = "stochgear-sweep/1"
+# the per-path variables of a diagram that a sweep keeps (the section's full state is left out: 10x the size)
+PATH_VARIABLES = ("poincare", "maxima", "maxima_count", "periodicity", "period", "status", "final_state",
+                  "lle", "lle_stderr", "zero_one_K")
+
+
+class StoreMismatch(ValueError):
+    """The store holds chunks of a different sweep configuration."""
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    """One sweep: the grid, the run settings and the chunking.
+
+    Parameters
+    ----------
+    eps : sequence of float (n_eps,)
+        Stiffness-variation amplitudes, each in [0, 1].
+    sigmas : sequence of float (n_sigma,)
+        Matched intensities, each >= 0 (0: the deterministic gear).
+    readings : sequence of str
+        Readings of the perturbation, from :data:`stochgear.noise.READINGS`.
+    realisations : int
+        Realisations per (reading, sigma, eps); realisation ``r`` has the same noise at every eps.
+    tau_periods : float
+        OU correlation time in mesh periods; the white noise is matched to it.
+    transient, record, steps_per_period, lyapunov, initial, model, bound :
+        As in :func:`stochgear.bifurcation` (``initial`` other than ``"fixed"``
+        continues along eps, so a chunk then spans every eps).
+    seed : int
+    eps_chunk, realisation_chunk : int
+        Chunk size along eps and along the realisations.
+    params : GearParams
+    """
+
+    eps: tuple
+    sigmas: tuple = (0.03,)
+    readings: tuple = ("constant",)
+    realisations: int = 8
+    tau_periods: float = 1.0
+    transient: int = 600
+    record: int = 100
+    steps_per_period: int = 256
+    lyapunov: bool = False
+    initial: str = "fixed"
+    model: str = "helical"
+    bound: float = 1e6
+    seed: int = 0
+    eps_chunk: int = 16
+    realisation_chunk: int = 32
+    params: GearParams = field(default_factory=GearParams)
+
+    def __post_init__(self):
+        eps = np.atleast_1d(np.asarray(self.eps, dtype=float))
+        if eps.ndim != 1 or eps.size == 0:
+            raise ValueError(f"eps must be a non-empty 1-D sequence; got shape {eps.shape}")
+        check_eps(eps)
+        sigmas = np.atleast_1d(np.asarray(self.sigmas, dtype=float))
+        if sigmas.ndim != 1 or sigmas.size == 0 or not np.all(np.isfinite(sigmas) & (sigmas >= 0)):
+            raise ValueError(f"sigmas must be a non-empty sequence of finite values >= 0; got {self.sigmas!r}")
+        readings = (self.readings,) if isinstance(self.readings, str) else tuple(self.readings)
+        bad = [r for r in readings if r not in READINGS]
+        if bad or not readings:
+            raise ValueError(f"readings must be a non-empty list from {READINGS}; got {self.readings!r}")
+        if len(set(readings)) != len(readings) or len(set(sigmas.tolist())) != sigmas.size:
+            raise ValueError("readings and sigmas must not repeat a value")
+        for name in ("realisations", "eps_chunk", "realisation_chunk"):
+            _check_int(getattr(self, name), name, 1)
+        if self.initial not in INITIAL_MODES:
+            raise ValueError(f"initial must be one of {INITIAL_MODES}; got {self.initial!r}")
+        if not isinstance(self.params, GearParams):
+            raise ValueError(f"params must be a GearParams; got {type(self.params).__name__}")
+        object.__setattr__(self, "eps", tuple(eps.tolist()))
+        object.__setattr__(self, "sigmas", tuple(sigmas.tolist()))
+        object.__setattr__(self, "readings", readings)
+        for r in readings:  # every remaining input (tau, steps, method stability, ...) checked before any work
+            for s in sigmas:
+                self.setup(r, float(s))
+
+    def noise(self, name: str, sigma: float):
+        return reading(name, sigma, self.tau_periods * self.params.period)
+
+    def setup(self, name: str, sigma: float, eps=None, realisations=None, first: int = 0) -> dict:
+        """The diagram keywords of one chunk (validated by :func:`stochgear.dynamics._diagram_setup`)."""
+        kw = dict(transient=self.transient, record=self.record, steps_per_period=self.steps_per_period,
+                  noise=self.noise(name, sigma), realisations=realisations or self.realisations, seed=self.seed,
+                  first_realisation=first, model=self.model, bound=self.bound, lyapunov=self.lyapunov)
+        _diagram_setup(self.params, self.eps if eps is None else eps, **kw)
+        return kw
+
+    def to_dict(self) -> dict:
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        out["params"] = self.params.to_dict()
+        out["eps"], out["sigmas"], out["readings"] = list(self.eps), list(self.sigmas), list(self.readings)
+        return out
+
+    @property
+    def hash(self) -> str:
+        """SHA-256 of the configuration and the stochgear version: what the results depend on."""
+        text = json.dumps({"config": self.to_dict(), "stochgear": package_versions()["stochgear"]},
+                          sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    def chunks(self) -> list[Chunk]:
+        """Every chunk, reading-major, then sigma, eps block, realisation block."""
+        n, R = len(self.eps), self.realisations
+        e_step = self.eps_chunk if self.initial == "fixed" else n
+        return [Chunk(r, s, a, min(n, a + e_step), b, min(R, b + self.realisation_chunk))
+                for r in range(len(self.readings)) for s in range(len(self.sigmas))
+                for a in range(0, n, e_step) for b in range(0, R, self.realisation_chunk)]
+
+    @property
+    def path_count(self) -> int:
+        return len(self.readings) * len(self.sigmas) * len(self.eps) * self.realisations
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """Reading ``reading``, sigma ``sigma``, eps ``[e0, e1)`` and realisations ``[r0, r1)`` (indices)."""
+
+    reading: int
+    sigma: int
+    e0: int
+    e1: int
+    r0: int
+    r1: int
+
+    @property
+    def key(self) -> str:
+        return f"g{self.reading}-s{self.sigma}-e{self.e0}-{self.e1}-r{self.r0}-{self.r1}"
+
+    @property
+    def paths(self) -> int:
+        return (self.e1 - self.e0) * (self.r1 - self.r0)
+
+
+def compute_chunk(config: SweepConfig, chunk: Chunk) -> xr.Dataset:
+    """The diagram of one chunk: the :data:`PATH_VARIABLES` over (eps, realisation[, sample | peak | state]).
+
+    On a Dask worker the engine runs on one thread (the worker runs tasks side by side).
+    """
+    from .dynamics import bifurcation
+
+    _one_thread_on_a_worker()
+    name, sigma = config.readings[chunk.reading], config.sigmas[chunk.sigma]
+    eps = np.asarray(config.eps[chunk.e0:chunk.e1])
+    ds = bifurcation(config.params, eps, initial=config.initial,
+                     **config.setup(name, sigma, eps, chunk.r1 - chunk.r0, chunk.r0))
+    ds = ds[[v for v in PATH_VARIABLES if v in ds]]
+    ds.attrs = {"sweep_hash": config.hash, "chunk": chunk.key}
+    return ds
+
+
+def _one_thread_on_a_worker() -> None:
+    try:
+        from distributed import get_worker
+
+        get_worker()
+    except (ImportError, ValueError):
+        return
+    import numba
+
+    numba.set_num_threads(1)
+
+
+class SweepStore:
+    """The folder of one sweep: ``index.json``, ``chunks/<key>.nc``, ``sweep.nc``.
+
+    Opening a folder that holds another configuration's index raises
+    :class:`StoreMismatch`; a non-empty folder without an index is refused too.
+    """
+
+    def __init__(self, path: str | Path, config: SweepConfig):
+        self.path = Path(path)
+        self.config = config
+        index_file = self.path / "index.json"
+        if index_file.exists():
+            index = json.loads(index_file.read_text())
+            if index.get("hash") != config.hash:
+                raise StoreMismatch(_mismatch_message(self.path, index, config))
+        elif self.path.exists() and (not self.path.is_dir() or any(self.path.iterdir())):
+            raise ValueError(f"store must be a new or empty folder, or a sweep store (with index.json); "
+                             f"{str(self.path)!r} is neither")
+        self.folder = OutputFolder(self.path)
+        self.chunk_folder = OutputFolder(self.path / "chunks")
+        if not index_file.exists():
+            self.folder.text("index.json", json.dumps(
+                {"format": STORE_FORMAT, "hash": config.hash, "config": config.to_dict(),
+                 "chunks": [c.key for c in config.chunks()]}, indent=1, sort_keys=True))
+        for leftover in (self.path / "chunks").glob(".*.partial"):  # from a run killed mid-write
+            leftover.unlink()
+
+    def done(self) -> set[str]:
+        """Keys of the chunks whose file is complete."""
+        return {p.stem for p in (self.path / "chunks").glob("*.nc")}
+
+    def write_chunk(self, chunk: Chunk, ds: xr.Dataset) -> None:
+        self.chunk_folder.dataset(f"{chunk.key}.nc", ds)
+
+    def read_chunk(self, chunk: Chunk) -> xr.Dataset:
+        with xr.open_dataset(self.path / "chunks" / f"{chunk.key}.nc") as f:
+            ds = f.load()
+        if ds.attrs.get("sweep_hash") != self.config.hash:
+            raise StoreMismatch(f"{self.path}/chunks/{chunk.key}.nc belongs to another sweep")
+        return ds
+
+
+def _mismatch_message(path: Path, index: dict, config: SweepConfig) -> str:
+    old, new = index.get("config", {}), config.to_dict()
+    diff = [f"{k}: {old.get(k)!r} in the store, {new[k]!r} now" for k in sorted(new) if old.get(k) != new[k]]
+    why = "; ".join(diff) if diff else "the stochgear version differs"
+    return (f"store {str(path)!r} holds a different sweep ({why}); use another store folder, or delete "
+            f"this one to start again")
+
+
+@dataclass
+class SweepRun:
+    """The outcome of :func:`run_sweep`: the Dataset and what this call did."""
+
+    dataset: xr.Dataset
+    computed: list = field(default_factory=list)  # chunk keys computed by this call
+    reused: list = field(default_factory=list)  # chunk keys found finished in the store
+    status_counts: dict = field(default_factory=dict)
+    chunk_seconds: dict = field(default_factory=dict)  # wall time of each computed chunk (local runs)
+    wall_seconds: float = 0.0
+
+    @property
+    def flagged(self) -> int:
+        return sum(n for k, n in self.status_counts.items() if k != "ok")
+
+
+def run_sweep(config: SweepConfig, store: str | Path | None = None, *, client=None, progress: bool = False,
+              log=None) -> SweepRun:
+    """Run (or resume) a sweep; returns a :class:`SweepRun` whose ``dataset`` has dims
+    (reading, sigma, eps, realisation[, sample | peak | state]).
+
+    With ``store`` every finished chunk is written at once, and chunks already
+    in the store are read, not recomputed; ``sweep.nc`` is written at the end.
+    ``client`` (a ``distributed.Client``) runs the chunks on its cluster.
+    """
+    if not isinstance(config, SweepConfig):
+        raise ValueError(f"config must be a SweepConfig; got {type(config).__name__}")
+    t0 = time.perf_counter()
+    log = log or (lambda msg: None)
+    st = SweepStore(store, config) if store is not None else None
+    chunks = config.chunks()
+    done = st.done() if st is not None else set()
+    pending = [c for c in chunks if c.key not in done]
+    results, outcome = {}, SweepRun(dataset=None, reused=[c.key for c in chunks if c.key in done])
+    log(f"sweep {config.hash[:12]}: {len(chunks)} chunks, {len(outcome.reused)} already in the store, "
+        f"{len(pending)} to compute" + (f" on {_describe(client)}" if client is not None else " here"))
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(chunks), initial=len(outcome.reused), desc="sweep", unit="chunk")
+
+    def finished(chunk, ds, seconds=None):
+        if st is not None:
+            st.write_chunk(chunk, ds)
+        else:
+            results[chunk.key] = ds
+        outcome.computed.append(chunk.key)
+        if seconds is not None:
+            outcome.chunk_seconds[chunk.key] = seconds
+        log(f"chunk {chunk.key} done ({len(outcome.computed) + len(outcome.reused)}/{len(chunks)})")
+        if bar is not None:
+            bar.update(1)
+
+    try:
+        if client is None:
+            for chunk in pending:
+                t = time.perf_counter()
+                ds = compute_chunk(config, chunk)
+                finished(chunk, ds, time.perf_counter() - t)
+        else:
+            _run_on_cluster(client, config, pending, finished)
+    finally:
+        if bar is not None:
+            bar.close()
+    parts = {c.key: (results[c.key] if c.key in results else st.read_chunk(c)) for c in chunks}
+    outcome.dataset = assemble(config, parts)
+    outcome.status_counts = status_counts(outcome.dataset.status)
+    if st is not None:
+        st.folder.dataset("sweep.nc", outcome.dataset)
+    outcome.wall_seconds = time.perf_counter() - t0
+    return outcome
+
+
+def _describe(client) -> str:
+    try:
+        n = len(client.scheduler_info()["workers"])
+    except Exception:  # a client without scheduler info: say what it is
+        return type(client).__name__
+    return f"{n} Dask worker{'s' if n != 1 else ''}"
+
+
+def _run_on_cluster(client, config: SweepConfig, pending: list, finished) -> None:
+    """Submit the pending chunks; write each as it completes, in completion order."""
+    from distributed import as_completed
+
+    futures = {client.submit(compute_chunk, config, c, pure=False): c for c in pending}
+    try:
+        for future in as_completed(futures):
+            finished(futures[future], future.result())
+    except BaseException:
+        client.cancel(list(futures))
+        raise
+
+
+def assemble(config: SweepConfig, parts: dict) -> xr.Dataset:
+    """The sweep Dataset from its chunk Datasets (``{chunk key: Dataset}``); ``peak`` padded with NaN.
+
+    Adds ``lle_mean``, ``lle_ci_low``, ``lle_ci_high`` (reading, sigma, eps) across the realisations
+    when the sweep has the LLE, and the manifest.
+    """
+    chunks = config.chunks()
+    n_g, n_s, n_e, R = len(config.readings), len(config.sigmas), len(config.eps), config.realisations
+    first = parts[chunks[0].key]
+    n_peak = max(parts[c.key].sizes["peak"] for c in chunks)
+    data = {}
+    for name in (v for v in PATH_VARIABLES if v in first):
+        var = first[name]
+        tail = tuple(n_peak if d == "peak" else var.sizes[d] for d in var.dims[2:])
+        fill = "" if var.dtype.kind in "OUS" else (np.nan if var.dtype.kind == "f" else 0)
+        arr = np.full((n_g, n_s, n_e, R) + tail, fill, dtype=object if var.dtype.kind in "OUS" else var.dtype)
+        for c in chunks:
+            v = parts[c.key][name].values
+            idx = (c.reading, c.sigma, slice(c.e0, c.e1), slice(c.r0, c.r1)) + tuple(slice(0, n) for n in v.shape[2:])
+            arr[idx] = v
+        if arr.dtype == object:
+            arr = arr.astype(str)
+        data[name] = (("reading", "sigma") + var.dims, arr, dict(var.attrs))
+    data["status"] = status_variable(data["status"][1], data["status"][0])
+    if "lle" in data:
+        data.update(_lle_across_realisations(data["lle"][1], data["lle_stderr"][1]))
+    coords = {
+        "reading": ("reading", list(config.readings), {"long_name": "reading of the perturbation"}),
+        "sigma": ("sigma", np.asarray(config.sigmas), {"long_name": "matched noise intensity", "units": "1"}),
+        "eps": ("eps", np.asarray(config.eps), dict(first.eps.attrs)),
+        "realisation": ("realisation", np.arange(R), {"long_name": "realisation index"}),
+    }
+    for name in ("sample", "state"):
+        if name in first.coords:
+            coords[name] = (name, first[name].values, dict(first[name].attrs))
+    return xr.Dataset(data, coords=coords, attrs={
+        "title": "stochgear sweep: bifurcation diagrams over reading x sigma x eps x realisation",
+        "sweep_hash": config.hash,
+        "manifest": make_manifest("sweep", **config.to_dict()),
+    })
+
+
+def _lle_across_realisations(lle: np.ndarray, stderr: np.ndarray) -> dict:
+    """``lle_mean`` and its interval per (reading, sigma, eps), as :func:`stochgear.bifurcation` gives them."""
+    from .lyapunov import BATCHES, lle_variables
+
+    n_g, n_s, n_e, R = lle.shape
+    per = [lle_variables(lle[g, s], stderr[g, s], "eps", BATCHES) for g in range(n_g) for s in range(n_s)]
+    out = {}
+    for name in ("lle_mean", "lle_ci_low", "lle_ci_high"):
+        stacked = np.stack([p[name][1] for p in per]).reshape(n_g, n_s, n_e)
+        out[name] = (("reading", "sigma", "eps"), stacked, per[0][name][2])
+    return out
+
+
+def chunk_cost(run: SweepRun, config: SweepConfig) -> dict:
+    """Measured cost of the chunks computed here: seconds per chunk and per path-period (median)."""
+    by_key = {c.key: c for c in config.chunks()}
+    secs = np.array([s for s in run.chunk_seconds.values()])
+    periods = config.transient + config.record
+    per_path_period = np.array([s / (by_key[k].paths * periods) for k, s in run.chunk_seconds.items()])
+    return {"chunks": secs.size, "seconds_per_chunk": float(np.median(secs)) if secs.size else math.nan,
+            "seconds_per_path_period": float(np.median(per_path_period)) if secs.size else math.nan}
+
+
+def local_cluster(workers: int):
+    """A ``distributed`` LocalCluster of ``workers`` processes, one thread each, and its Client."""
+    workers = _check_int(workers, "workers", 1)
+    from distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    return Client(cluster)
