@@ -1,4 +1,4 @@
-"""Command line: ``stochgear reproduce | compare | bifurcation | simulate | lyapunov``.
+"""Command line: ``stochgear reproduce | compare | sweep | bifurcation | simulate | lyapunov``.
 
 Every option can also come from a TOML file (``--config run.toml``): keys are the
 option names (``steps-per-period`` or ``steps_per_period``), at the top level or in
@@ -15,6 +15,8 @@ Examples::
     stochgear reproduce                              # the paper's study into results/ (report.md)
     stochgear reproduce --quick --out /tmp/q         # coarse and fast
     stochgear compare --sigma 0.03 --out results/compare
+    stochgear sweep --eps 0.5 0.7 201 --sigmas 0.01 0.03 0.05 --realisations 100 --out big  # rerun: resumes
+    stochgear sweep --scheduler tcp://10.0.0.5:8786 --out big   # the same sweep on a Dask cluster
     stochgear bifurcation --eps 0.3 0.5 81 --initial continue-up --out sweep
     stochgear bifurcation --eps 0.5 0.7 41 --noise constant --sigma 0.04 --realisations 8 --lyapunov
     stochgear simulate --eps 0.2 --noise white --sigma 0.03 --realisations 4 --periods 50
@@ -40,6 +42,8 @@ QUICK = {
     "bifurcation": {"eps": [0.0, 1.0, 41], "transient": 100, "record": 40},
     "simulate": {"transient": 100, "periods": 20},
     "lyapunov": {"transient": 100, "periods": 100},
+    "sweep": {"eps": [0.3, 0.7, 9], "sigmas": [0.03], "readings": ["constant", "per-cycle"], "realisations": 4,
+              "transient": 50, "record": 20, "eps_chunk": 3, "realisation_chunk": 2},
 }
 
 
@@ -74,6 +78,28 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
     cmp_.add_argument("--tau", type=float, default=1.0, help="OU correlation time in mesh periods (default 1)")
     cmp_.add_argument("--readings", nargs="+", choices=READINGS[1:], default=list(READINGS[1:]),
                       help="readings to compare (default all four)")
+
+    swp = add("sweep", "diagrams over reading x sigma x eps x realisation in chunks, resumable "
+                       "(a store folder: index.json, chunks/, sweep.nc)", "results/sweep")
+    swp.add_argument("--eps", nargs=3, type=float, metavar=("START", "STOP", "COUNT"), default=[0.0, 1.0, 101])
+    swp.add_argument("--sigmas", nargs="+", type=float, default=[0.01, 0.02, 0.03, 0.04, 0.05],
+                     help="matched intensities (default 0.01 ... 0.05)")
+    swp.add_argument("--readings", nargs="+", choices=READINGS, default=list(READINGS[1:]),
+                     help="readings of the perturbation (default the four random ones)")
+    swp.add_argument("--tau", type=float, default=1.0, help="OU correlation time in mesh periods (default 1)")
+    swp.add_argument("--realisations", type=int, default=16, help="realisations per (reading, sigma, eps)")
+    swp.add_argument("--transient", type=int, default=600, help="mesh periods discarded (default 600)")
+    swp.add_argument("--record", type=int, default=100, help="mesh periods recorded (default 100)")
+    swp.add_argument("--steps-per-period", type=int, default=256, help="fixed steps per mesh period (default 256)")
+    swp.add_argument("--model", default="helical", choices=("helical", "spur"))
+    swp.add_argument("--initial", default="fixed", choices=("fixed", "continue-up", "continue-down"))
+    swp.add_argument("--lyapunov", action="store_true", help="also the largest Lyapunov exponent")
+    swp.add_argument("--eps-chunk", type=int, default=16, help="eps per chunk (default 16)")
+    swp.add_argument("--realisation-chunk", type=int, default=32, help="realisations per chunk (default 32)")
+    swp.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                     help="a Dask scheduler (tcp://host:8786) to run the chunks on; default: here, on local cores")
+    swp.add_argument("--workers", type=int, default=None,
+                     help="start a local Dask cluster of this many worker processes instead")
 
     def engine(p, periods_name, periods_default):
         p.add_argument("--transient", type=int, default=600, help="mesh periods discarded (default 600)")
@@ -237,6 +263,8 @@ def _run(args, log) -> int:
                                "readings": tuple(args.readings)})
         return compare_readings(args.out, config=cfg, seed=args.seed, progress=progress, log=log)["flagged"]
 
+    if args.command == "sweep":
+        return _sweep(args, progress, log)
     params = stochgear.GearParams()
     noise = _noise(args, params)
     common = dict(transient=args.transient, steps_per_period=args.steps_per_period, method=args.method,
@@ -261,6 +289,47 @@ def _run(args, log) -> int:
     folder.figure(f"{args.command}.png", fig)
     log("wrote " + ", ".join(str(p) for p in folder.written))
     return int((ds.status != 0).sum())
+
+
+def _sweep(args, progress, log) -> int:
+    from .status import status_summary
+    from .sweep import SweepConfig, local_cluster, run_sweep
+
+    config = SweepConfig(eps=_eps_grid(args.eps), sigmas=args.sigmas, readings=args.readings,
+                         realisations=args.realisations, tau_periods=args.tau, transient=args.transient,
+                         record=args.record, steps_per_period=args.steps_per_period, lyapunov=args.lyapunov,
+                         initial=args.initial, model=args.model, seed=args.seed, eps_chunk=args.eps_chunk,
+                         realisation_chunk=args.realisation_chunk)
+    if args.scheduler is not None and args.workers is not None:
+        raise BadInput("give --scheduler or --workers, not both")
+    client = None
+    if args.scheduler is not None:
+        client = _connect(args.scheduler)
+    elif args.workers is not None:
+        client = local_cluster(args.workers)
+    try:
+        run = run_sweep(config, args.out, client=client, progress=progress, log=log if not progress else None)
+    finally:
+        if client is not None:
+            cluster = getattr(client, "cluster", None)
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    log(f"chunks: {len(run.computed)} computed, {len(run.reused)} reused from the store")
+    log(status_summary(run.status_counts))
+    log(f"wrote {args.out}/sweep.nc")
+    return run.flagged
+
+
+def _connect(address: str):
+    try:
+        from distributed import Client
+    except ImportError:
+        raise BadInput("--scheduler needs dask.distributed (pip install 'dask[distributed]')") from None
+    try:
+        return Client(address, timeout="10s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise BadInput(f"--scheduler: no Dask scheduler answered at {address!r} ({exc})") from None
 
 
 def main(argv=None) -> int:

@@ -1,0 +1,136 @@
+"""Chunked sweeps: bitwise the one-call diagram, on a Dask cluster, resumed after SIGKILL, guarded stores."""
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import stochgear as sg
+from stochgear.status import status_counts
+from stochgear.sweep import PATH_VARIABLES, StoreMismatch, SweepConfig, SweepStore, run_sweep
+
+SMALL = dict(eps=np.linspace(0.3, 0.62, 5), sigmas=(0.0, 0.03), readings=("constant", "per-cycle"), realisations=3,
+             transient=20, record=20, lyapunov=True, seed=7)
+
+
+def test_chunks_are_bitwise_the_one_call_diagram():
+    # 5 eps x 3 realisations cut 2 x 2: uneven blocks, one of a single path
+    run = run_sweep(SweepConfig(**SMALL, eps_chunk=2, realisation_chunk=2))
+    assert len(run.computed) == 2 * 2 * 3 * 2 and not run.reused
+    cfg = SweepConfig(**SMALL)
+    for name in SMALL["readings"]:
+        for sigma in SMALL["sigmas"]:
+            ref = sg.bifurcation(sg.GearParams(), SMALL["eps"], transient=20, record=20, lyapunov=True, seed=7,
+                                 noise=cfg.noise(name, sigma), realisations=3)
+            got = run.dataset.sel(reading=name, sigma=sigma)
+            for var in PATH_VARIABLES + ("lle_mean", "lle_ci_low", "lle_ci_high"):
+                want = ref[var].values
+                have = got[var].values[..., :want.shape[-1]] if var == "maxima" else got[var].values
+                assert np.array_equal(have, want, equal_nan=want.dtype.kind == "f"), (name, sigma, var)
+            assert np.all(np.isnan(got.maxima.values[..., ref.sizes["peak"]:]))
+    assert run.status_counts == status_counts(run.dataset.status) and run.flagged == 0
+
+
+def test_a_dask_local_cluster_of_two_processes_gives_the_local_result_bitwise():
+    distributed = pytest.importorskip("distributed")
+    cfg = SweepConfig(**SMALL, eps_chunk=2, realisation_chunk=2)
+    local = run_sweep(cfg)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        with distributed.get_task_stream(client) as stream:
+            remote = run_sweep(cfg, client=client)
+        workers = {task["worker"] for task in stream.data}
+    assert len(workers) == 2  # both processes computed chunks
+    assert sorted(remote.computed) == sorted(local.computed)
+    xr.testing.assert_identical(remote.dataset, local.dataset)
+    for var in remote.dataset.data_vars:
+        a, b = remote.dataset[var].values, local.dataset[var].values
+        assert a.dtype == b.dtype and np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), var
+
+
+KILL_ARGS = ["sweep", "--eps", "0.3", "0.6", "8", "--sigmas", "0.02", "0.04", "--readings", "constant",
+             "--realisations", "4", "--transient", "150", "--record", "30", "--eps-chunk", "2",
+             "--realisation-chunk", "2", "--seed", "3", "--no-progress"]
+
+
+def test_a_sweep_killed_mid_run_resumes_without_recomputing_and_matches_an_uninterrupted_run(tmp_path):
+    store = tmp_path / "store"
+    cmd = [sys.executable, "-m", "stochgear.cli", *KILL_ARGS, "--out", str(store)]
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    chunks = store / "chunks"
+    deadline = time.time() + 600
+    while proc.poll() is None and time.time() < deadline and len(list(chunks.glob("*.nc"))) < 3:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=60)
+    assert proc.returncode == -signal.SIGKILL
+    before = {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in chunks.glob("*.nc")}
+    total = len(json.loads((store / "index.json").read_text())["chunks"])
+    assert 3 <= len(before) < total and not (store / "sweep.nc").exists()
+
+    again = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=900)
+    assert again.returncode == 0, again.stderr[-3000:]
+    computed, reused = map(int, re.search(r"chunks: (\d+) computed, (\d+) reused", again.stdout).groups())
+    assert (computed, reused) == (total - len(before), len(before))
+    for p in chunks.glob("*.nc"):  # the chunks finished before the kill are the same files, untouched
+        if p.name in before:
+            assert (p.stat().st_ino, p.stat().st_mtime_ns) == before[p.name]
+    assert not list(chunks.glob(".*.partial"))
+
+    cfg = SweepConfig(eps=np.linspace(0.3, 0.6, 8), sigmas=(0.02, 0.04), readings=("constant",), realisations=4,
+                      transient=150, record=30, eps_chunk=2, realisation_chunk=2, seed=3)
+    assert cfg.hash == json.loads((store / "index.json").read_text())["hash"]
+    uninterrupted = run_sweep(cfg).dataset
+    with xr.open_dataset(store / "sweep.nc") as resumed:
+        xr.testing.assert_identical(resumed.load(), uninterrupted)
+
+
+def test_a_store_refuses_another_configuration_and_foreign_chunks(tmp_path):
+    cfg = SweepConfig(**{**SMALL, "readings": ("constant",), "sigmas": (0.03,)}, eps_chunk=5, realisation_chunk=3)
+    run_sweep(cfg, tmp_path / "s")
+    index = (tmp_path / "s" / "index.json").read_text()
+    other = SweepConfig(**{**SMALL, "readings": ("constant",), "sigmas": (0.03,), "seed": 8},
+                        eps_chunk=5, realisation_chunk=3)
+    with pytest.raises(StoreMismatch, match=r"seed: 7 in the store, 8 now"):
+        run_sweep(other, tmp_path / "s")
+    assert (tmp_path / "s" / "index.json").read_text() == index  # nothing overwritten
+    (tmp_path / "plain").mkdir()
+    (tmp_path / "plain" / "notes.txt").write_text("x")
+    with pytest.raises(ValueError, match="store must be a new or empty folder"):
+        run_sweep(cfg, tmp_path / "plain")
+    # a chunk file copied in from another sweep's store is caught when read
+    run_sweep(other, tmp_path / "o")
+    key = cfg.chunks()[0].key
+    (tmp_path / "s" / "sweep.nc").unlink()
+    os.replace(tmp_path / "o" / "chunks" / f"{key}.nc", tmp_path / "s" / "chunks" / f"{key}.nc")
+    with pytest.raises(StoreMismatch, match="belongs to another sweep"):
+        SweepStore(tmp_path / "s", cfg).read_chunk(cfg.chunks()[0])
+
+
+def test_flagged_paths_are_counted_and_nan_and_the_others_untouched():
+    base = dict(eps=np.linspace(0.1, 0.8, 8), sigmas=(0.05,), readings=("constant",), realisations=3,
+                transient=20, record=20, lyapunov=True, eps_chunk=4, realisation_chunk=2)
+    free = run_sweep(SweepConfig(**base)).dataset
+    run = run_sweep(SweepConfig(**base, bound=1.05))
+    ds = run.dataset
+    bad = ds.status.values != 0
+    assert 0 < bad.sum() < bad.size
+    assert run.status_counts["beyond_bound"] == bad.sum() == run.flagged
+    assert run.status_counts["ok"] == (~bad).sum()
+    peaks = min(ds.sizes["peak"], free.sizes["peak"])
+    for var in ("poincare", "maxima", "final_state", "lle", "lle_stderr", "zero_one_K"):
+        v, w = (d[var].isel(peak=slice(0, peaks)) if var == "maxima" else d[var] for d in (ds, free))
+        v, w = (x.values.reshape(bad.shape + (-1,)) for x in (v, w))
+        assert np.all(np.isnan(v[bad])), var
+        if var != "maxima":
+            assert np.all(np.isfinite(v[~bad])), var
+        # a path the bound did not stop is the path of the run without it
+        assert np.array_equal(v[~bad], w[~bad], equal_nan=True), var
+    assert set(ds.periodicity.values[bad]) == {"diverged"}
