@@ -24,6 +24,7 @@ A path with a non-zero status has NaN outputs; the other paths finish.
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -34,6 +35,7 @@ import numpy as np
 from numba import njit, prange
 from numba.core.errors import NumbaPerformanceWarning
 
+from .checks import check_int, check_real
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
 from .recorders import Histogram, Maxima, Moments, Samples, Tangent
@@ -861,6 +863,20 @@ def _adaptive_kernel(system: System, tableau: Tableau):
     return kernel
 
 
+def _check_output_memory(doubles: dict) -> None:
+    """Refuse outputs (``{what: number of float64 values}``) that would not fit in this machine's memory."""
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # no such query here: leave it to the allocator
+        return
+    need = 8 * sum(doubles.values())
+    if need > total:
+        parts = ", ".join(f"{k} {8 * v / 2**30:.3g} GiB" for k, v in doubles.items() if v)
+        raise ValueError(f"the outputs need {need / 2**30:.3g} GiB ({parts}), more than this machine's "
+                         f"{total / 2**30:.3g} GiB: record fewer samples or maxima, or run fewer paths per call "
+                         f"(a sweep's chunks)")
+
+
 def _perturbation_args(pert: PiecewiseNormal | None, sl: slice, nb: int) -> tuple:
     """Kernel arguments of a perturbation for the paths ``sl`` (param -1: none)."""
     if pert is None:
@@ -971,8 +987,13 @@ def solve(
     t0, t1 = (float(v) for v in t_span)
     if not (np.isfinite(t0) and np.isfinite(t1) and t1 > t0):
         raise ValueError(f"t_span must be finite with t1 > t0; got {t_span}")
-    if not (np.isfinite(bound) and bound > 0):
-        raise ValueError(f"bound must be > 0; got {bound}")
+    bound = check_real(bound, "bound", low=0.0, low_open=True, allow_inf=True)
+    max_steps = check_int(max_steps, "max_steps", 1)
+    if method in FIXED_STEP_METHODS or dt is not None:
+        dt = check_real(dt, "dt", low=0.0, low_open=True)
+    if method not in FIXED_STEP_METHODS:
+        rtol = check_real(rtol, "rtol", low=0.0, low_open=True)
+        atol = check_real(atol, "atol", low=0.0, low_open=True)
     samples = tuple(samples)
     for smp in samples:
         if smp.start < t0 - 1e-9 * (1 + abs(t0)) or smp.times[-1] > t1 + 1e-9 * (1 + abs(t1)):
@@ -1030,8 +1051,10 @@ def solve(
     offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64) if len(samples) else counts
     ch_start = np.array([smp.start for smp in samples], dtype=float)
     ch_interval = np.array([smp.interval for smp in samples], dtype=float)
-    S_out = np.full((int(counts.sum()), dim, n), np.nan)
     M = maxima.max_count if maxima is not None else 0
+    _check_output_memory({"samples": int(counts.sum()) * dim * n, "maxima": 2 * M * n,
+                          "tangent log": 0 if tangent is None else tangent.count * NV * n})
+    S_out = np.full((int(counts.sum()), dim, n), np.nan)
     mx_val = np.full((M, n), np.nan)
     mx_time = np.full((M, n), np.nan)
     mx_cnt = np.zeros(n, dtype=np.int64)
@@ -1043,8 +1066,6 @@ def solve(
     tangent_log = np.full((tangent.count, NV, n), np.nan) if tangent is not None else None
 
     if method in FIXED_STEP_METHODS:
-        if dt is None or not (np.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt must be > 0 for method {method!r}; got {dt}")
         n_steps = int(round((t1 - t0) / dt))
         if n_steps < 1 or abs(n_steps * dt - (t1 - t0)) > 1e-9 * (t1 - t0):
             raise ValueError(f"t_span length {t1 - t0} must be a whole number of steps dt={dt}")
@@ -1069,9 +1090,6 @@ def solve(
                 raise ValueError(f"the perturbation's edges (interval {perturbation.interval}, start "
                                  f"{perturbation.start}) must fall on the steps of dt={dt}: no step may straddle an edge")
     else:
-        for name, val in (("rtol", rtol), ("atol", atol)):
-            if not (np.isfinite(val) and val > 0):
-                raise ValueError(f"{name} must be > 0; got {val}")
         h0 = dt if dt is not None else (t1 - t0) / 1000.0
         kernel = _adaptive_kernel(system, spec.tableau)
 

@@ -13,22 +13,17 @@ import numpy as np
 import xarray as xr
 
 import solvers
+from solvers.checks import check_int, check_real
 from solvers.random import check_seed
 
 from .manifest import make_manifest
 from .models import GearModel, get_model
 from .noise import check_noise, warn_if_stiffness_can_turn_negative
-from .params import GearParams, check_eps
+from .params import GearParams, check_eps, eps_array
 from .periodicity import classify_many
 from .status import status_variable
 
 INITIAL_MODES = ("fixed", "continue-up", "continue-down")
-
-
-def _check_int(value, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or int(value) != value or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}; got {value!r}")
-    return int(value)
 
 
 def check_steps_per_period(model: GearModel, params: GearParams, method: str,
@@ -53,16 +48,18 @@ def check_steps_per_period(model: GearModel, params: GearParams, method: str,
 
 def _common_checks(params, eps, steps_per_period, method, model, noise):
     """Validate the shared inputs; ``method=None`` is the noise model's default. Returns the checked values."""
+    if method is not None and not isinstance(method, str):
+        raise ValueError(f"method must be a method name or None; got {method!r}")
     if not isinstance(params, GearParams):
         raise ValueError(f"params must be a GearParams; got {type(params).__name__}")
     model = get_model(model)
-    eps = np.atleast_1d(np.asarray(eps, dtype=float))
+    eps = eps_array(eps)
     if eps.ndim != 1:
         raise ValueError(f"eps must be a scalar or a 1-D array; got shape {eps.shape}")
     check_eps(eps)
     method = noise.default_method if method is None else method
     solvers.check_method(method, noise.engine_kind, noise.calculus)
-    steps_per_period = _check_int(steps_per_period, "steps_per_period", 1)
+    steps_per_period = check_int(steps_per_period, "steps_per_period", 1)
     check_steps_per_period(model, params, method, steps_per_period, float(eps.max()))
     return model, eps, steps_per_period, method
 
@@ -105,11 +102,16 @@ def _run_paths(model, params, eps_paths, real, x0_paths, run, progress=None) -> 
                          tangent=run.get("tangent"), progress=progress, **engine)
 
 
+def _tolerances(rtol, atol, bound) -> tuple[float, float, float]:
+    return (check_real(rtol, "rtol", low=0.0, low_open=True), check_real(atol, "atol", low=0.0, low_open=True),
+            check_real(bound, "bound", low=0.0, low_open=True, allow_inf=True))
+
+
 def _check_noise_inputs(noise, realisations, seed, eps, first_realisation=0):
-    eps = np.atleast_1d(np.asarray(eps, dtype=float))
+    eps = eps_array(eps)
     noise = check_noise(noise)
-    realisations = _check_int(realisations, "realisations", 1)
-    first_realisation = _check_int(first_realisation, "first_realisation", 0)
+    realisations = check_int(realisations, "realisations", 1)
+    first_realisation = check_int(first_realisation, "first_realisation", 0)
     seed = check_seed(seed)
     warn_if_stiffness_can_turn_negative(noise, eps, _realisation_ids(first_realisation, realisations), seed)
     return noise, realisations, seed
@@ -199,9 +201,10 @@ def simulate(params: GearParams | None = None, eps=None, *, periods: int = 100, 
     eps = params.eps if eps is None else eps
     noise, R, seed = _check_noise_inputs(noise, realisations, seed, eps)
     model, eps, steps_per_period, method = _common_checks(params, eps, steps_per_period, method, model, noise)
-    periods = _check_int(periods, "periods", 1)
-    transient = _check_int(transient, "transient", 0)
-    stride = _check_int(stride, "stride", 1)
+    periods = check_int(periods, "periods", 1)
+    transient = check_int(transient, "transient", 0)
+    stride = check_int(stride, "stride", 1)
+    rtol, atol, bound = _tolerances(rtol, atol, bound)
     x0s = _initial_states(model, params, x0, eps.size)
     T = params.period
     h = T / steps_per_period
@@ -367,13 +370,14 @@ def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=2
     noise, R, seed = _check_noise_inputs(noise, realisations, seed, eps, first_realisation)
     first_realisation = int(first_realisation)
     model, eps, steps_per_period, method = _common_checks(params, eps, steps_per_period, method, model, noise)
-    transient = _check_int(transient, "transient", 0)
-    record = _check_int(record, "record", 2)
-    if not (np.isfinite(phase) and 0.0 <= phase < 1.0):
-        raise ValueError(f"phase must be in [0, 1); got {phase}")
-    if not (np.isfinite(tol) and tol > 0):
-        raise ValueError(f"tol must be > 0; got {tol}")
-    max_maxima = 16 * record if max_maxima is None else _check_int(max_maxima, "max_maxima", 1)
+    transient = check_int(transient, "transient", 0)
+    record = check_int(record, "record", 2)
+    phase = check_real(phase, "phase", low=0.0, high=1.0, high_open=True)
+    tol = check_real(tol, "tol", low=0.0, low_open=True)
+    rtol, atol, bound = _tolerances(rtol, atol, bound)
+    # a local maximum takes two steps at least: no path has more than this
+    most = record * steps_per_period // 2 + 1
+    max_maxima = min(16 * record, most) if max_maxima is None else check_int(max_maxima, "max_maxima", 1, most)
     x0s = _initial_states(model, params, x0, eps.size)
     T = params.period
     samples = [solvers.Samples((transient + phase) * T, T, record)]

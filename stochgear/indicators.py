@@ -40,11 +40,12 @@ import xarray as xr
 from scipy import signal
 
 import solvers
+from solvers.checks import check_int
 
 from . import statistics as st
 from .chaos import zero_one_test
 from .dynamics import _progress_bar
-from .lyapunov import (BATCHES, TANGENT_WARMUP, _check_int, check_run_inputs, confidence_interval,
+from .lyapunov import (BATCHES, TANGENT_WARMUP, check_run_inputs, confidence_interval,
                        exponents_from_logs, lle_variables, setup_cases)
 from .manifest import make_manifest
 from .params import GearParams
@@ -148,9 +149,9 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     """
     noise, R, seed, transient, periods, batches, warmup = check_run_inputs(
         noise, realisations, seed, transient, periods, batches, warmup, confidence)
-    density_bins = _check_int(density_bins, "density_bins", 2)
-    joint_bins = _check_int(joint_bins, "joint_bins", 2)
-    points_per_period = _check_int(points_per_period, "points_per_period", 1)
+    density_bins = check_int(density_bins, "density_bins", 2)
+    joint_bins = check_int(joint_bins, "joint_bins", 2)
+    points_per_period = check_int(points_per_period, "points_per_period", 1)
     if not isinstance(lyapunov, bool):
         raise ValueError(f"lyapunov must be True or False; got {lyapunov!r}")
     for name, val in (("z", z), ("floor", floor)):
@@ -185,7 +186,7 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
         for i, r in zip(j_idx, joint_range):
             ranges[i] = _check_range(names[i], r)
     if ensemble_times is not None:
-        ensemble_times = [_check_int(k, "ensemble_times", 0) for k in np.atleast_1d(ensemble_times).tolist()]
+        ensemble_times = [check_int(k, "ensemble_times", 0) for k in np.atleast_1d(ensemble_times).tolist()]
         if max(ensemble_times) > periods:
             raise ValueError(f"ensemble_times must be periods after the transient in [0, {periods}]; "
                              f"got {ensemble_times}")
@@ -538,7 +539,7 @@ def psd(sim: xr.Dataset, *, coordinate: str | None = None, nperseg: int | None =
     if t.size < 16:
         raise ValueError(f"psd needs at least 16 time points; got {t.size}")
     fs = 1.0 / (t[1] - t[0])
-    nperseg = min(t.size, 4096) if nperseg is None else _check_int(nperseg, "nperseg", 8)
+    nperseg = min(t.size, 4096) if nperseg is None else check_int(nperseg, "nperseg", 8)
     ok = np.all(np.isfinite(x), axis=-1)
     f, p = signal.welch(np.where(ok[..., None], x, 0.0), fs=fs, nperseg=nperseg, axis=-1)
     with np.errstate(invalid="ignore"):

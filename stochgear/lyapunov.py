@@ -34,6 +34,7 @@ import xarray as xr
 from scipy import stats
 
 import solvers
+from solvers.checks import check_int
 from solvers.random import check_seed
 
 from .chaos import zero_one_test
@@ -110,18 +111,12 @@ def lle_variables(lle: np.ndarray, stderr: np.ndarray, dim: str, batches: int, c
     }
 
 
-def _check_int(value, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}; got {value!r}")
-    return int(value)
-
-
 def check_run_inputs(noise, realisations, seed, transient, periods, batches, warmup, confidence) -> tuple:
     """Validate the inputs shared by the per-path analyses; returns
     ``(noise, realisations, seed, transient, periods, batches, warmup)``."""
     noise = check_noise(noise)
-    out = (noise, _check_int(realisations, "realisations", 1), check_seed(seed), _check_int(transient, "transient", 0),
-           _check_int(periods, "periods", 2), _check_int(batches, "batches", 2), _check_int(warmup, "warmup", 0))
+    out = (noise, check_int(realisations, "realisations", 1), check_seed(seed), check_int(transient, "transient", 0),
+           check_int(periods, "periods", 2), check_int(batches, "batches", 2), check_int(warmup, "warmup", 0))
     if not 0 < confidence < 1:
         raise ValueError(f"confidence must be in (0, 1); got {confidence}")
     return out
@@ -174,7 +169,7 @@ def setup_user_cases(system, x0, params, constants, period, noise, method, steps
     solvers.check_method(method, noise.engine_kind, noise.calculus)
     return dict(system=system, P=np.broadcast_to(P, (n, npar)).T.copy(), q=tuple(constants),
                 x0=np.broadcast_to(x0, (n, dim)).T.copy(), period=float(period), method=method,
-                steps_per_period=_check_int(steps_per_period, "steps_per_period", 1), response=response,
+                steps_per_period=check_int(steps_per_period, "steps_per_period", 1), response=response,
                 case_name="case", cases=np.arange(n), trace=None, model=system.name,
                 inputs=dict(system=system.name, x0=x0, params=P, constants=tuple(constants), period=period))
 
@@ -236,7 +231,7 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
     elif spectrum is False:
         k = 1
     else:
-        k = _check_int(spectrum, "spectrum", 1)
+        k = check_int(spectrum, "spectrum", 1)
         if k > dim:
             raise ValueError(f"spectrum must be <= dim={dim}; got {k}")
 

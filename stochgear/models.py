@@ -406,6 +406,6 @@ def get_model(model) -> GearModel:
     """``"helical"``, ``"spur"`` or a :class:`GearModel`."""
     if isinstance(model, GearModel):
         return model
-    if model not in MODELS:
+    if not isinstance(model, str) or model not in MODELS:
         raise ValueError(f"model must be one of {sorted(MODELS)} or a GearModel; got {model!r}")
     return MODELS[model]

@@ -159,6 +159,16 @@ class GearParams:
 EPS_RANGE = (0.0, 1.0)
 
 
+def eps_array(eps, name: str = "eps"):
+    """``eps`` as a 1-D float array (a scalar gives one value); anything not numeric is refused by name."""
+    import numpy as np
+
+    try:
+        return np.atleast_1d(np.asarray(eps, dtype=float))
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number or a sequence of numbers; got {eps!r}") from None
+
+
 def check_eps(eps, name: str = "eps") -> None:
     """Raise unless every ``eps`` is finite and in ``[0, 1]`` (so ``k55 = 1 - eps cos(w t) >= 0``)."""
     import numpy as np

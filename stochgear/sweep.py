@@ -34,11 +34,14 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .dynamics import INITIAL_MODES, _check_int, _diagram_setup
+from solvers.checks import check_int, check_real
+from solvers.random import check_seed
+
+from .dynamics import INITIAL_MODES, _diagram_setup
 from .manifest import make_manifest, package_versions
 from .noise import READINGS, reading
 from .outputs import OutputFolder
-from .params import GearParams, check_eps
+from .params import GearParams, check_eps, eps_array
 from .status import status_counts, status_variable
 
 STORE_FORMAT = "stochgear-sweep/1"
@@ -94,22 +97,29 @@ class SweepConfig:
     params: GearParams = field(default_factory=GearParams)
 
     def __post_init__(self):
-        eps = np.atleast_1d(np.asarray(self.eps, dtype=float))
+        eps = eps_array(self.eps)
         if eps.ndim != 1 or eps.size == 0:
             raise ValueError(f"eps must be a non-empty 1-D sequence; got shape {eps.shape}")
         check_eps(eps)
-        sigmas = np.atleast_1d(np.asarray(self.sigmas, dtype=float))
+        sigmas = eps_array(self.sigmas, "sigmas")
         if sigmas.ndim != 1 or sigmas.size == 0 or not np.all(np.isfinite(sigmas) & (sigmas >= 0)):
             raise ValueError(f"sigmas must be a non-empty sequence of finite values >= 0; got {self.sigmas!r}")
-        readings = (self.readings,) if isinstance(self.readings, str) else tuple(self.readings)
-        bad = [r for r in readings if r not in READINGS]
-        if bad or not readings:
+        readings = (self.readings,) if isinstance(self.readings, str) else self.readings
+        readings = tuple(readings) if isinstance(readings, (list, tuple)) else ()
+        if not readings or any(not isinstance(r, str) or r not in READINGS for r in readings):
             raise ValueError(f"readings must be a non-empty list from {READINGS}; got {self.readings!r}")
         if len(set(readings)) != len(readings) or len(set(sigmas.tolist())) != sigmas.size:
             raise ValueError("readings and sigmas must not repeat a value")
-        for name in ("realisations", "eps_chunk", "realisation_chunk"):
-            _check_int(getattr(self, name), name, 1)
-        if self.initial not in INITIAL_MODES:
+        for name, least in (("realisations", 1), ("eps_chunk", 1), ("realisation_chunk", 1), ("transient", 0),
+                            ("record", 2), ("steps_per_period", 1)):
+            object.__setattr__(self, name, check_int(getattr(self, name), name, least))
+        object.__setattr__(self, "seed", check_seed(self.seed))
+        object.__setattr__(self, "bound", check_real(self.bound, "bound", low=0.0, low_open=True, allow_inf=True))
+        if not isinstance(self.lyapunov, bool):
+            raise ValueError(f"lyapunov must be True or False; got {self.lyapunov!r}")
+        object.__setattr__(self, "tau_periods", check_real(self.tau_periods, "tau_periods (mesh periods)",
+                                                           low=0.0, low_open=True))
+        if not isinstance(self.initial, str) or self.initial not in INITIAL_MODES:
             raise ValueError(f"initial must be one of {INITIAL_MODES}; got {self.initial!r}")
         if not isinstance(self.params, GearParams):
             raise ValueError(f"params must be a GearParams; got {type(self.params).__name__}")
@@ -418,7 +428,7 @@ def chunk_cost(run: SweepRun, config: SweepConfig) -> dict:
 
 def local_cluster(workers: int):
     """A ``distributed`` LocalCluster of ``workers`` processes, one thread each, and its Client."""
-    workers = _check_int(workers, "workers", 1)
+    workers = check_int(workers, "workers", 1)
     from distributed import Client, LocalCluster
 
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)

@@ -1,0 +1,55 @@
+"""Argument checks shared by every entry point: a bad value is refused by name before any work."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def check_int(value, name: str, minimum: int | None = None, maximum: int | None = None) -> int:
+    """``value`` as an int; a bool, a non-integral number or anything not a number is refused.
+
+    An integral float (``256.0``, as a TOML or JSON file may give) is accepted.
+    """
+    ok = isinstance(value, (int, np.integer)) or (isinstance(value, (float, np.floating)) and math.isfinite(value)
+                                                  and float(value).is_integer())
+    if isinstance(value, (bool, np.bool_)) or not ok:
+        raise ValueError(f"{name} must be an integer{_range(minimum, maximum)}; got {value!r}")
+    out = int(value)
+    if (minimum is not None and out < minimum) or (maximum is not None and out > maximum):
+        raise ValueError(f"{name} must be an integer{_range(minimum, maximum)}; got {value!r}")
+    return out
+
+
+def check_real(value, name: str, *, low: float | None = None, high: float | None = None,
+               low_open: bool = False, high_open: bool = False, allow_inf: bool = False) -> float:
+    """``value`` as a float in the given range (finite unless ``allow_inf``); a bool, NaN, or anything not
+    a real number is refused."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a real number{_interval(low, high, low_open, high_open)}; got {value!r}")
+    out = float(value)
+    bad = math.isnan(out) or (math.isinf(out) and not allow_inf)
+    if low is not None:
+        bad |= out <= low if low_open else out < low
+    if high is not None:
+        bad |= out >= high if high_open else out > high
+    if bad:
+        raise ValueError(f"{name} must be a {'' if allow_inf else 'finite '}number"
+                         f"{_interval(low, high, low_open, high_open)}; got {value!r}")
+    return out
+
+
+def _range(minimum, maximum) -> str:
+    if minimum is not None and maximum is not None:
+        return f" in [{minimum}, {maximum}]"
+    if minimum is not None:
+        return f" >= {minimum}"
+    return f" <= {maximum}" if maximum is not None else ""
+
+
+def _interval(low, high, low_open, high_open) -> str:
+    if low is not None and high is not None:
+        return f" in {'(' if low_open else '['}{low}, {high}{')' if high_open else ']'}"
+    if low is not None:
+        return f" {'>' if low_open else '>='} {low}"
+    return f" {'<' if high_open else '<='} {high}" if high is not None else ""
