@@ -996,9 +996,9 @@ def solve(
         atol = check_real(atol, "atol", low=0.0, low_open=True)
     samples = tuple(samples)
     for smp in samples:
-        if smp.start < t0 - 1e-9 * (1 + abs(t0)) or smp.times[-1] > t1 + 1e-9 * (1 + abs(t1)):
+        if smp.start < t0 - 1e-9 * (1 + abs(t0)) or smp.last > t1 + 1e-9 * (1 + abs(t1)):
             raise ValueError(
-                f"samples must lie in t_span {t_span}; got times {smp.times[0]} .. {smp.times[-1]}"
+                f"samples must lie in t_span {t_span}; got times {smp.start} .. {smp.last}"
             )
     if maxima is not None and maxima.coordinate >= system.dim:
         raise ValueError(f"maxima.coordinate must be < dim={system.dim}; got {maxima.coordinate}")

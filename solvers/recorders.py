@@ -37,6 +37,11 @@ class Samples:
     def times(self) -> np.ndarray:
         return self.start + self.interval * np.arange(self.count)
 
+    @property
+    def last(self) -> float:
+        """The last sample time, ``start + (count - 1) interval`` (without building ``times``)."""
+        return self.start + self.interval * (self.count - 1)
+
 
 @dataclass(frozen=True)
 class Maxima:

@@ -104,9 +104,12 @@ def test_results_do_not_depend_on_chunking_or_batching(oscillator):
 
 @pytest.mark.parametrize("kwargs, match", [
     (dict(method="euler"), "method must be one of"),
-    (dict(method="rk4", dt=-0.1), "dt must be > 0"),
+    (dict(method="rk4", dt=-0.1), r"dt must be a finite number > 0\.0; got -0\.1"),
+    (dict(method="rk4", dt=None), "dt must be a real number > 0.0; got None"),
+    (dict(method="dopri5", bound="big"), "bound must be a real number > 0.0"),
+    (dict(method="dopri5", max_steps=0), "max_steps must be an integer >= 1"),
     (dict(method="rk4", dt=0.3), "whole number of steps"),
-    (dict(method="dopri5", rtol=0.0), "rtol must be > 0"),
+    (dict(method="dopri5", rtol=0.0), r"rtol must be a finite number > 0\.0"),
     (dict(method="rk4", dt=0.1, samples=[Samples(0.0, 1.0, 10)]), "samples must lie in t_span"),
     (dict(method="rk4", dt=0.1, maxima=Maxima(5, 0.0, 3)), "maxima.coordinate must be < dim"),
 ])
