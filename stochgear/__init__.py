@@ -13,6 +13,8 @@ from .lyapunov import lyapunov, two_trajectory_lle
 from .models import HELICAL, SPUR, GearModel, get_model
 from .params import GearParams
 from .periodicity import classify
+from .status import status_counts
+from .sweep import SweepConfig, run_sweep
 
 try:
     __version__ = _metadata.version("stochgear")
@@ -21,4 +23,5 @@ except _metadata.PackageNotFoundError:  # running from a source tree
 
 __all__ = ["GearParams", "GearModel", "HELICAL", "SPUR", "get_model", "simulate", "bifurcation", "hysteresis", "classify",
            "lyapunov", "two_trajectory_lle", "zero_one_test", "stationary_statistics", "p_bifurcations",
-           "d_bifurcations", "critical_eps", "onset_curve", "diagram_indicators", "psd", "__version__"]
+           "d_bifurcations", "critical_eps", "onset_curve", "diagram_indicators", "psd", "SweepConfig", "run_sweep", "status_counts",
+           "__version__"]
