@@ -16,10 +16,11 @@ atomically) and, once every chunk is done, ``sweep.nc``. Running the same
 sweep again on the store computes only the chunks that have no file; a store
 made by a different configuration is refused (:class:`StoreMismatch`).
 
-Chunks run in this process, one after another, each on every local core (the
-engine's threads), or with ``client=`` (a ``distributed.Client``) as tasks on
-the cluster's workers, one engine thread per task; results come back to this
-process, which writes them, so the workers need no shared file system.
+Chunks run in this process, side by side on the local cores (one engine
+thread each; the engine releases the GIL), or with ``client=`` (a
+``distributed.Client``) as tasks on the cluster's workers, one engine thread
+per task. Results come back to this process, which writes each as it
+finishes, so the workers need no shared file system.
 """
 from __future__ import annotations
 
@@ -28,6 +29,7 @@ import hashlib
 import json
 import math
 import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -274,7 +276,7 @@ class SweepRun:
     computed: list = field(default_factory=list)  # chunk keys computed by this call
     reused: list = field(default_factory=list)  # chunk keys found finished in the store
     status_counts: dict = field(default_factory=dict)
-    chunk_seconds: dict = field(default_factory=dict)  # wall time of each computed chunk (local runs)
+    chunk_seconds: dict = field(default_factory=dict)  # wall time of each chunk computed here (not on a cluster)
     wall_seconds: float = 0.0
 
     @property
@@ -322,10 +324,7 @@ def run_sweep(config: SweepConfig, store: str | Path | None = None, *, client=No
 
     try:
         if client is None:
-            for chunk in pending:
-                t = time.perf_counter()
-                ds = compute_chunk(config, chunk)
-                finished(chunk, ds, time.perf_counter() - t)
+            _run_here(config, pending, finished)
         else:
             _run_on_cluster(client, config, pending, finished)
     finally:
@@ -340,6 +339,37 @@ def run_sweep(config: SweepConfig, store: str | Path | None = None, *, client=No
     return outcome
 
 
+def _run_here(config: SweepConfig, pending: list, finished) -> None:
+    """The pending chunks in this process: the first alone (it compiles the kernel, on every engine thread),
+    then, with more chunks than threads, the rest side by side on ``numba.get_num_threads()`` threads, one
+    engine thread each (the engine releases the GIL), written in completion order."""
+    import numba
+
+    threads = numba.get_num_threads()
+    if len(pending) <= threads:
+        for chunk in pending:
+            finished(chunk, *_timed(config, chunk, threads))
+        return
+    finished(pending[0], *_timed(config, pending[0], threads))
+    pool = ThreadPoolExecutor(max_workers=threads)
+    try:
+        futures = {pool.submit(_timed, config, c, 1): c for c in pending[1:]}
+        for future in as_completed(futures):
+            finished(futures[future], *future.result())
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _timed(config: SweepConfig, chunk: Chunk, engine_threads: int) -> tuple:
+    """``(dataset, seconds)`` of one chunk computed with ``engine_threads`` engine threads (set for this thread)."""
+    import numba
+
+    numba.set_num_threads(engine_threads)
+    t = time.perf_counter()
+    ds = compute_chunk(config, chunk)
+    return ds, time.perf_counter() - t
+
+
 def _describe(client) -> str:
     try:
         n = len(client.scheduler_info()["workers"])
@@ -350,11 +380,11 @@ def _describe(client) -> str:
 
 def _run_on_cluster(client, config: SweepConfig, pending: list, finished) -> None:
     """Submit the pending chunks; write each as it completes, in completion order."""
-    from distributed import as_completed
+    import distributed
 
     futures = {client.submit(compute_chunk, config, c, pure=False): c for c in pending}
     try:
-        for future in as_completed(futures):
+        for future in distributed.as_completed(futures):
             finished(futures[future], future.result())
     except BaseException:
         client.cancel(list(futures))
