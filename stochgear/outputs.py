@@ -1,8 +1,9 @@
 """An output folder whose files appear only when complete.
 
-Each write goes to a hidden temporary file in the same folder and is renamed
-into place (``os.replace``, atomic on one file system), so an interrupted run
-(Ctrl-C, a kill) leaves every finished output intact and no half-written one.
+Each write goes to a hidden temporary file in the same folder, is flushed to
+disk, and is renamed into place (``os.replace``, atomic on one file system),
+so an interrupted run (Ctrl-C, a kill, a crash) leaves every finished output
+intact and no half-written one.
 """
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ class OutputFolder:
         tmp = self.path / f".{name}.partial"
         try:
             write(tmp)
+            _fsync(tmp)  # on disk before the rename, so a crash cannot leave the name on an empty file
             os.replace(tmp, final)
         finally:
             if tmp.exists():
@@ -47,3 +49,11 @@ class OutputFolder:
 
     def text(self, name: str, text: str) -> Path:
         return self._atomic(name, lambda p: p.write_text(text))
+
+
+def _fsync(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
