@@ -54,9 +54,10 @@ def test_a_dask_local_cluster_of_two_processes_gives_the_local_result_bitwise():
         assert a.dtype == b.dtype and np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), var
 
 
-KILL_ARGS = ["sweep", "--eps", "0.3", "0.6", "8", "--sigmas", "0.02", "0.04", "--readings", "constant",
-             "--realisations", "4", "--transient", "150", "--record", "30", "--eps-chunk", "2",
-             "--realisation-chunk", "2", "--seed", "3", "--no-progress"]
+# 8 chunks of 32 paths x 1230 periods: about 0.4 s each, so the kill lands mid-run
+KILL_ARGS = ["sweep", "--eps", "0.3", "0.6", "16", "--sigmas", "0.02", "0.04", "--readings", "constant",
+             "--realisations", "8", "--transient", "1200", "--record", "30", "--eps-chunk", "4",
+             "--realisation-chunk", "8", "--seed", "3", "--no-progress"]
 
 
 def test_a_sweep_killed_mid_run_resumes_without_recomputing_and_matches_an_uninterrupted_run(tmp_path):
@@ -84,8 +85,8 @@ def test_a_sweep_killed_mid_run_resumes_without_recomputing_and_matches_an_unint
             assert (p.stat().st_ino, p.stat().st_mtime_ns) == before[p.name]
     assert not list(chunks.glob(".*.partial"))
 
-    cfg = SweepConfig(eps=np.linspace(0.3, 0.6, 8), sigmas=(0.02, 0.04), readings=("constant",), realisations=4,
-                      transient=150, record=30, eps_chunk=2, realisation_chunk=2, seed=3)
+    cfg = SweepConfig(eps=np.linspace(0.3, 0.6, 16), sigmas=(0.02, 0.04), readings=("constant",), realisations=8,
+                      transient=1200, record=30, eps_chunk=4, realisation_chunk=8, seed=3)
     assert cfg.hash == json.loads((store / "index.json").read_text())["hash"]
     uninterrupted = run_sweep(cfg).dataset
     with xr.open_dataset(store / "sweep.nc") as resumed:
@@ -134,3 +135,18 @@ def test_flagged_paths_are_counted_and_nan_and_the_others_untouched():
         # a path the bound did not stop is the path of the run without it
         assert np.array_equal(v[~bad], w[~bad], equal_nan=True), var
     assert set(ds.periodicity.values[bad]) == {"diverged"}
+
+
+def test_scaling_experiment_quick(capsys):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "experiments" / "scaling.py"
+    spec = importlib.util.spec_from_file_location("scaling", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    result = module.main(["--quick"])
+    assert result["identical"]  # 1 worker, 2 workers and this process: the same bits
+    hours = [result["projection_hours"][n] for n in sorted(result["projection_hours"])]
+    assert all(h > 0 for h in hours) and hours == sorted(hours, reverse=True)
+    assert "parallel efficiency" in capsys.readouterr().out
