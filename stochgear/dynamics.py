@@ -320,8 +320,8 @@ def bifurcation(params: GearParams, eps, *, transient: int = 600, record: int = 
         raise ValueError(f"initial must be one of {INITIAL_MODES}; got {initial!r}")
     setup = _diagram_setup(params, eps, transient=transient, record=record, steps_per_period=steps_per_period,
                            method=method, x0=x0, noise=noise, realisations=realisations, seed=seed,
-                           first_realisation=first_realisation, model=model, phase=phase, max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound,
-                           lyapunov=lyapunov)
+                           first_realisation=first_realisation, model=model, phase=phase, max_maxima=max_maxima,
+                           tol=tol, rtol=rtol, atol=atol, bound=bound, lyapunov=lyapunov)
     if initial == "fixed":
         bar, update = _progress_bar(progress, setup["eps"].size * setup["R"], "bifurcation")
         sol = _integrate(setup["model"], params, setup["eps"], setup["x0"], progress=update, **setup["run"])
@@ -384,16 +384,15 @@ def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=2
     maxima = solvers.Maxima(model.response, transient * T, max_count=max_maxima)
     tangent = _lle_tangent(lyapunov, method, transient, record, T)
     run = dict(noise=noise, realisations=R, seed=seed, first_realisation=first_realisation,
-               t_end=(transient + record) * T,
-               steps_per_period=steps_per_period, method=method, samples=samples, maxima=maxima,
+               t_end=(transient + record) * T, steps_per_period=steps_per_period, method=method, samples=samples,
+               maxima=maxima,
                rtol=rtol, atol=atol, bound=bound, tangent=tangent)
     inputs = dict(params=params.to_dict(), eps=eps, transient=transient, record=record,
                   steps_per_period=steps_per_period, method=method, x0=x0s.T, model=model.name, phase=phase,
                   noise=noise.describe(), realisations=R, seed=seed, first_realisation=first_realisation,
                   max_maxima=max_maxima, tol=tol, rtol=rtol, atol=atol, bound=bound, lyapunov=lyapunov)
     return dict(model=model, params=params, eps=eps, x0=x0s, R=R, first=first_realisation, noise=noise, seed=seed,
-                record=record,
-                n_cycles=transient + record, tol=tol, run=run, inputs=inputs)
+                record=record, n_cycles=transient + record, tol=tol, run=run, inputs=inputs)
 
 
 def _diagram_dataset(setup, sol: solvers.Solution, initial: str) -> xr.Dataset:
@@ -478,9 +477,10 @@ def _continuation(setup, directions, progress) -> list[solvers.Solution]:
                 ok = np.all(np.isfinite(end), axis=0)
                 start[:, ok] = end[:, ok]
             starts.append(start)
-        # one call: eps of each sweep repeated per realisation, realisation indices 0..R-1 each
-        sol = _run_paths(model, params, np.repeat(eps[idx], R), np.tile(_realisation_ids(setup["first"], R), len(idx)),
-                         np.concatenate(starts, axis=1), setup["run"])
+        # one call: eps of each sweep repeated per realisation, the realisation indices once per sweep
+        sol = _run_paths(model, params, np.repeat(eps[idx], R),
+                         np.tile(_realisation_ids(setup["first"], R), len(idx)), np.concatenate(starts, axis=1),
+                         setup["run"])
         for k, i in enumerate(idx):
             part = _paths(sol, slice(k * R, (k + 1) * R))
             parts[k][i] = part

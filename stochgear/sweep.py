@@ -125,6 +125,8 @@ class SweepConfig:
             raise ValueError(f"initial must be one of {INITIAL_MODES}; got {self.initial!r}")
         if not isinstance(self.params, GearParams):
             raise ValueError(f"params must be a GearParams; got {type(self.params).__name__}")
+        if not isinstance(self.model, str):  # a name, so that the configuration can be stored and hashed
+            raise ValueError(f"model must be a model name ('helical' or 'spur'); got {self.model!r}")
         object.__setattr__(self, "eps", tuple(eps.tolist()))
         object.__setattr__(self, "sigmas", tuple(sigmas.tolist()))
         object.__setattr__(self, "readings", readings)

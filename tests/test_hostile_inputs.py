@@ -13,6 +13,7 @@ import stochgear.sweep
 from stochgear.cli import EXIT_BAD_INPUT, main
 
 TABLE = Path(__file__).resolve().parents[1] / "docs" / "hostile_inputs.md"
+ERRORS = {"ValueError": ValueError, "TypeError": TypeError}
 ROW = re.compile(r"^\| (API|CLI|TOML) \| `(.+)` \| (\w+(?: 2)?) \| `(.+)` \|$")
 
 
@@ -32,7 +33,7 @@ def _namespace() -> dict:
 @pytest.mark.parametrize("where, given, error, message", _rows(), ids=lambda v: v[:60] if isinstance(v, str) else v)
 def test_the_documented_error(where, given, error, message, tmp_path, capsys):
     if where == "API":
-        with warnings.catch_warnings(), pytest.raises(getattr(__builtins__, error, None) or eval(error)) as info:
+        with warnings.catch_warnings(), pytest.raises(ERRORS[error]) as info:
             warnings.simplefilter("ignore", stochgear.noise.NegativeStiffnessWarning)
             eval(given, _namespace())
         assert message in str(info.value)
