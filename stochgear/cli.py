@@ -249,6 +249,7 @@ def _run(args, log) -> int:
     from stochgear import figures
 
     from .outputs import OutputFolder
+    from .status import status_counts, status_summary
 
     progress = not args.no_progress
     if args.command == "reproduce":
@@ -288,7 +289,9 @@ def _run(args, log) -> int:
     folder.dataset(f"{args.command}.nc", ds)
     folder.figure(f"{args.command}.png", fig)
     log("wrote " + ", ".join(str(p) for p in folder.written))
-    return int((ds.status != 0).sum())
+    counts = status_counts(ds.status)
+    log(status_summary(counts))
+    return sum(n for name, n in counts.items() if name != "ok")
 
 
 def _sweep(args, progress, log) -> int:

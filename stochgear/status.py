@@ -35,4 +35,4 @@ def status_summary(counts: dict) -> str:
     """``"120 paths: 118 ok, 2 beyond_bound"``; the codes with no path are left out."""
     total = sum(counts.values())
     parts = [f"{n} {name}" for name, n in counts.items() if n]
-    return f"{total} paths: " + (", ".join(parts) if parts else "none")
+    return f"{total} path{'' if total == 1 else 's'}: " + (", ".join(parts) if parts else "none")

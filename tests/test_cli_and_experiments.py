@@ -41,6 +41,7 @@ def test_bifurcation_simulate_lyapunov_subcommands_match_the_library(tmp_path, c
     assert main(["lyapunov", "--quick", "--eps", "0.2", "0.7", "--out", str(out), "--no-progress"]) == EXIT_OK
     text = capsys.readouterr().out
     assert "regimes:" in text and "flagged paths: 0" in text
+    assert "6 paths: 6 ok" in text and "1 path: 1 ok" in text  # the status counts: bifurcation, simulate
     files = _open_all(out)
     assert set(files) == {"bifurcation.nc", "simulate.nc", "lyapunov.nc"}
     assert all((out / f"{k}.png").stat().st_size > 10_000 for k in ("bifurcation", "simulate", "lyapunov"))
