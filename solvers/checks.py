@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
@@ -37,6 +38,20 @@ def check_real(value, name: str, *, low: float | None = None, high: float | None
         raise ValueError(f"{name} must be a {'' if allow_inf else 'finite '}number"
                          f"{_interval(low, high, low_open, high_open)}; got {value!r}")
     return out
+
+
+def check_memory(doubles: dict) -> None:
+    """Refuse arrays (``{what: number of float64 values}``) that would not fit in this machine's memory."""
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # no such query here: leave it to the allocator
+        return
+    need = 8 * sum(doubles.values())
+    if need > total:
+        parts = ", ".join(f"{k} {8 * v / 2**30:.3g} GiB" for k, v in doubles.items() if v)
+        raise ValueError(f"this run needs {need / 2**30:.3g} GiB ({parts}), more than this machine's "
+                         f"{total / 2**30:.3g} GiB: record fewer samples or maxima, or run fewer paths per call "
+                         f"(a sweep's chunks)")
 
 
 def _range(minimum, maximum) -> str:

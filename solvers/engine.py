@@ -24,7 +24,6 @@ A path with a non-zero status has NaN outputs; the other paths finish.
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -35,7 +34,7 @@ import numpy as np
 from numba import njit, prange
 from numba.core.errors import NumbaPerformanceWarning
 
-from .checks import check_int, check_real
+from .checks import check_int, check_memory, check_real
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
 from .recorders import Histogram, Maxima, Moments, Samples, Tangent
@@ -863,20 +862,6 @@ def _adaptive_kernel(system: System, tableau: Tableau):
     return kernel
 
 
-def _check_output_memory(doubles: dict) -> None:
-    """Refuse outputs (``{what: number of float64 values}``) that would not fit in this machine's memory."""
-    try:
-        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):  # no such query here: leave it to the allocator
-        return
-    need = 8 * sum(doubles.values())
-    if need > total:
-        parts = ", ".join(f"{k} {8 * v / 2**30:.3g} GiB" for k, v in doubles.items() if v)
-        raise ValueError(f"the outputs need {need / 2**30:.3g} GiB ({parts}), more than this machine's "
-                         f"{total / 2**30:.3g} GiB: record fewer samples or maxima, or run fewer paths per call "
-                         f"(a sweep's chunks)")
-
-
 def _perturbation_args(pert: PiecewiseNormal | None, sl: slice, nb: int) -> tuple:
     """Kernel arguments of a perturbation for the paths ``sl`` (param -1: none)."""
     if pert is None:
@@ -1052,7 +1037,7 @@ def solve(
     ch_start = np.array([smp.start for smp in samples], dtype=float)
     ch_interval = np.array([smp.interval for smp in samples], dtype=float)
     M = maxima.max_count if maxima is not None else 0
-    _check_output_memory({"samples": int(counts.sum()) * dim * n, "maxima": 2 * M * n,
+    check_memory({"samples": int(counts.sum()) * dim * n, "maxima": 2 * M * n,
                           "tangent log": 0 if tangent is None else tangent.count * NV * n})
     S_out = np.full((int(counts.sum()), dim, n), np.nan)
     mx_val = np.full((M, n), np.nan)

@@ -13,7 +13,7 @@ import numpy as np
 import xarray as xr
 
 import solvers
-from solvers.checks import check_int, check_real
+from solvers.checks import check_int, check_memory, check_real
 from solvers.random import check_seed
 
 from .manifest import make_manifest
@@ -24,6 +24,7 @@ from .periodicity import classify_many
 from .status import status_variable
 
 INITIAL_MODES = ("fixed", "continue-up", "continue-down")
+MAX_REALISATION = 2**62  # realisation indices stay well inside int64
 
 
 def check_steps_per_period(model: GearModel, params: GearParams, method: str,
@@ -109,10 +110,13 @@ def _tolerances(rtol, atol, bound) -> tuple[float, float, float]:
 
 def _check_noise_inputs(noise, realisations, seed, eps, first_realisation=0):
     eps = eps_array(eps)
+    check_eps(eps)
     noise = check_noise(noise)
     realisations = check_int(realisations, "realisations", 1)
-    first_realisation = check_int(first_realisation, "first_realisation", 0)
+    first_realisation = check_int(first_realisation, "first_realisation", 0, MAX_REALISATION - realisations)
     seed = check_seed(seed)
+    # the per-path state, parameters and indices, before any is built
+    check_memory({"per-path inputs": eps.size * realisations * 32})
     warn_if_stiffness_can_turn_negative(noise, eps, _realisation_ids(first_realisation, realisations), seed)
     return noise, realisations, seed
 

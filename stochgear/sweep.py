@@ -255,8 +255,8 @@ class SweepStore:
         self.chunk_folder.dataset(f"{chunk.key}.nc", ds)
 
     def read_chunk(self, chunk: Chunk) -> xr.Dataset:
-        with xr.open_dataset(self.path / "chunks" / f"{chunk.key}.nc") as f:
-            ds = f.load()
+        """The chunk's Dataset, opened lazily (dask arrays; read when used)."""
+        ds = xr.open_dataset(self.path / "chunks" / f"{chunk.key}.nc", chunks={})
         if ds.attrs.get("sweep_hash") != self.config.hash:
             raise StoreMismatch(f"{self.path}/chunks/{chunk.key}.nc belongs to another sweep")
         return ds
@@ -292,7 +292,9 @@ def run_sweep(config: SweepConfig, store: str | Path | None = None, *, client=No
     (reading, sigma, eps, realisation[, sample | peak | state]).
 
     With ``store`` every finished chunk is written at once, and chunks already
-    in the store are read, not recomputed; ``sweep.nc`` is written at the end.
+    in the store are read, not recomputed; ``sweep.nc`` is written at the end,
+    chunk by chunk (the sweep need not fit in memory), and ``dataset`` is that
+    file opened lazily (dask arrays; ``.load()`` reads it).
     ``client`` (a ``distributed.Client``) runs the chunks on its cluster.
     """
     if not isinstance(config, SweepConfig):
@@ -332,11 +334,16 @@ def run_sweep(config: SweepConfig, store: str | Path | None = None, *, client=No
     finally:
         if bar is not None:
             bar.close()
-    parts = {c.key: (results[c.key] if c.key in results else st.read_chunk(c)) for c in chunks}
-    outcome.dataset = assemble(config, parts)
+    import dask
+
+    # assembled here, never on a cluster's workers (they may not see the store's files)
+    with dask.config.set(scheduler="synchronous"):
+        if st is None:
+            outcome.dataset = assemble(config, results).compute()
+        else:  # chunk by chunk from the files into sweep.nc
+            st.folder.dataset("sweep.nc", assemble(config, {c.key: st.read_chunk(c) for c in chunks}))
+            outcome.dataset = xr.open_dataset(st.path / "sweep.nc", chunks={})
     outcome.status_counts = status_counts(outcome.dataset.status)
-    if st is not None:
-        st.folder.dataset("sweep.nc", outcome.dataset)
     outcome.wall_seconds = time.perf_counter() - t0
     return outcome
 
@@ -396,29 +403,39 @@ def _run_on_cluster(client, config: SweepConfig, pending: list, finished) -> Non
 def assemble(config: SweepConfig, parts: dict) -> xr.Dataset:
     """The sweep Dataset from its chunk Datasets (``{chunk key: Dataset}``); ``peak`` padded with NaN.
 
-    Adds ``lle_mean``, ``lle_ci_low``, ``lle_ci_high`` (reading, sigma, eps) across the realisations
-    when the sweep has the LLE, and the manifest.
+    The variables are dask arrays made of the chunks' own (so chunks opened lazily from a store are
+    read only when the result is written or loaded). Adds ``lle_mean``, ``lle_ci_low``,
+    ``lle_ci_high`` (reading, sigma, eps) across the realisations when the sweep has the LLE (these
+    load ``lle``), and the manifest.
     """
+    import dask.array as da
+
     chunks = config.chunks()
-    n_g, n_s, n_e, R = len(config.readings), len(config.sigmas), len(config.eps), config.realisations
     first = parts[chunks[0].key]
     n_peak = max(parts[c.key].sizes["peak"] for c in chunks)
+    # nested [reading][sigma][eps block][realisation block], in the order config.chunks() lists them
+    grid: dict = {}
+    for c in chunks:
+        grid.setdefault(c.reading, {}).setdefault(c.sigma, {}).setdefault(c.e0, []).append(c)
     data = {}
     for name in (v for v in PATH_VARIABLES if v in first):
         var = first[name]
-        tail = tuple(n_peak if d == "peak" else var.sizes[d] for d in var.dims[2:])
-        fill = "" if var.dtype.kind in "OUS" else (np.nan if var.dtype.kind == "f" else 0)
-        arr = np.full((n_g, n_s, n_e, R) + tail, fill, dtype=object if var.dtype.kind in "OUS" else var.dtype)
-        for c in chunks:
-            v = parts[c.key][name].values
-            idx = (c.reading, c.sigma, slice(c.e0, c.e1), slice(c.r0, c.r1)) + tuple(slice(0, n) for n in v.shape[2:])
-            arr[idx] = v
-        if arr.dtype == object:
-            arr = arr.astype(str)
-        data[name] = (("reading", "sigma") + var.dims, arr, dict(var.attrs))
+
+        def piece(chunk, name=name, var=var):
+            arr = da.asarray(parts[chunk.key][name].data)
+            if "peak" in var.dims and arr.shape[-1] < n_peak:
+                pad = da.full(arr.shape[:-1] + (n_peak - arr.shape[-1],), np.nan, dtype=arr.dtype)
+                arr = da.concatenate([arr, pad], axis=-1)
+            return arr[None, None]
+
+        cat = da.concatenate  # realisation blocks (axis 3), then eps blocks (2), sigmas (1), readings (0)
+        whole = cat([cat([cat([cat([piece(c) for c in grid[g][s][e0]], axis=3) for e0 in sorted(grid[g][s])],
+                              axis=2) for s in sorted(grid[g])], axis=1) for g in sorted(grid)], axis=0)
+        data[name] = (("reading", "sigma") + var.dims, whole, dict(var.attrs))
     data["status"] = status_variable(data["status"][1], data["status"][0])
     if "lle" in data:
-        data.update(_lle_across_realisations(data["lle"][1], data["lle_stderr"][1]))
+        data.update(_lle_across_realisations(np.asarray(data["lle"][1]), np.asarray(data["lle_stderr"][1])))
+    R = config.realisations
     coords = {
         "reading": ("reading", list(config.readings), {"long_name": "reading of the perturbation"}),
         "sigma": ("sigma", np.asarray(config.sigmas), {"long_name": "matched noise intensity", "units": "1"}),
@@ -427,7 +444,7 @@ def assemble(config: SweepConfig, parts: dict) -> xr.Dataset:
     }
     for name in ("sample", "state"):
         if name in first.coords:
-            coords[name] = (name, first[name].values, dict(first[name].attrs))
+            coords[name] = (name, np.asarray(first[name].values), dict(first[name].attrs))
     return xr.Dataset(data, coords=coords, attrs={
         "title": "stochgear sweep: bifurcation diagrams over reading x sigma x eps x realisation",
         "sweep_hash": config.hash,
