@@ -7,6 +7,7 @@ option or TOML key named. A run that is accepted returns paths that are either
 """
 import dataclasses
 import math
+import os
 import warnings
 
 import numpy as np
@@ -19,7 +20,10 @@ from stochgear.cli import BadInput, parse
 from stochgear.noise import ConstantSample, NegativeStiffnessWarning, PerCycle
 from stochgear.sweep import SweepConfig
 
-SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# the same examples on every run, so that CI is reproducible; STOCHGEAR_EXPLORE=N draws N fresh ones per test
+EXPLORE = int(os.environ.get("STOCHGEAR_EXPLORE", "0"))
+SETTINGS = settings(max_examples=EXPLORE or 100, derandomize=not EXPLORE, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow])
 
 # anything a caller might pass by mistake
 HOSTILE = st.one_of(
@@ -55,9 +59,11 @@ def _run(params, kw):
        noise=st.sampled_from([None, "constant", "per-cycle"]), sigma=st.floats(0.0, 0.2))
 def test_bifurcation_refuses_by_name_or_runs_finite_or_flagged(name, value, noise, sigma):
     kw = {**BASE, name: value}
-    if isinstance(value, int) and name in ("transient", "record", "realisations", "max_maxima") and value > 12:
-        kw[name] = 12  # a valid but long run is not what is tested here
-    if name == "steps_per_period" and isinstance(value, int) and value > 400:
+    # a valid but long run is not what is tested here (an integral float counts as an integer)
+    number = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if number and name in ("transient", "record", "realisations", "max_maxima") and value > 12:
+        kw[name] = 12
+    if number and name == "steps_per_period" and value > 400:
         kw[name] = 400
     kw["noise"] = {None: None, "constant": ConstantSample(sigma), "per-cycle": PerCycle(sigma)}[noise]
     eps = kw.pop("eps")

@@ -95,7 +95,8 @@ def test_a_sweep_killed_mid_run_resumes_without_recomputing_and_matches_an_unint
 
 def test_a_store_refuses_another_configuration_and_foreign_chunks(tmp_path):
     cfg = SweepConfig(**{**SMALL, "readings": ("constant",), "sigmas": (0.03,)}, eps_chunk=5, realisation_chunk=3)
-    run_sweep(cfg, tmp_path / "s")
+    stored = run_sweep(cfg, tmp_path / "s")
+    assert stored.dataset.poincare.chunks is not None  # sweep.nc opened lazily, not loaded
     index = (tmp_path / "s" / "index.json").read_text()
     other = SweepConfig(**{**SMALL, "readings": ("constant",), "sigmas": (0.03,), "seed": 8},
                         eps_chunk=5, realisation_chunk=3)
