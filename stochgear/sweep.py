@@ -132,18 +132,17 @@ class SweepConfig:
         object.__setattr__(self, "readings", readings)
         for r in readings:  # every remaining input (tau, steps, method stability, ...) checked before any work
             for s in sigmas:
-                self.setup(r, float(s))
+                _diagram_setup(self.params, eps, **self.diagram_kwargs(r, float(s)))
 
     def noise(self, name: str, sigma: float):
         return reading(name, sigma, self.tau_periods * self.params.period)
 
-    def setup(self, name: str, sigma: float, eps=None, realisations=None, first: int = 0) -> dict:
-        """The diagram keywords of one chunk (validated by :func:`stochgear.dynamics._diagram_setup`)."""
-        kw = dict(transient=self.transient, record=self.record, steps_per_period=self.steps_per_period,
-                  noise=self.noise(name, sigma), realisations=realisations or self.realisations, seed=self.seed,
-                  first_realisation=first, model=self.model, bound=self.bound, lyapunov=self.lyapunov)
-        _diagram_setup(self.params, self.eps if eps is None else eps, **kw)
-        return kw
+    def diagram_kwargs(self, name: str, sigma: float, realisations=None, first: int = 0) -> dict:
+        """The :func:`stochgear.bifurcation` keywords of reading ``name`` at ``sigma`` (realisations
+        ``first ... first + realisations - 1``)."""
+        return dict(transient=self.transient, record=self.record, steps_per_period=self.steps_per_period,
+                    noise=self.noise(name, sigma), realisations=realisations or self.realisations, seed=self.seed,
+                    first_realisation=first, model=self.model, bound=self.bound, lyapunov=self.lyapunov)
 
     def to_dict(self) -> dict:
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
@@ -202,7 +201,7 @@ def compute_chunk(config: SweepConfig, chunk: Chunk) -> xr.Dataset:
     name, sigma = config.readings[chunk.reading], config.sigmas[chunk.sigma]
     eps = np.asarray(config.eps[chunk.e0:chunk.e1])
     ds = bifurcation(config.params, eps, initial=config.initial,
-                     **config.setup(name, sigma, eps, chunk.r1 - chunk.r0, chunk.r0))
+                     **config.diagram_kwargs(name, sigma, chunk.r1 - chunk.r0, chunk.r0))
     ds = ds[[v for v in PATH_VARIABLES if v in ds]]
     ds.attrs = {"sweep_hash": config.hash, "chunk": chunk.key}
     return ds
