@@ -103,6 +103,9 @@ def main(argv=None) -> dict:
           f"{one['wall'] / t_here:>19.2f}")
     print(f"speed-up 1 -> 2 workers {speedup:.2f}x, parallel efficiency {efficiency:.2f}; "
           f"{per_chunk:.2f} s per chunk on one worker; results bitwise identical: {same}")
+    if speedup < 1.2:
+        print(f"note: {per_chunk:.2f} s per chunk is too little work to resolve the speed-up on this machine "
+              "(task overhead and other load dominate); the projection below uses the efficiency as measured")
 
     sigma = 0.03
     readings = ("constant",) if args.quick else ("constant", "per-cycle", "coloured", "white")
@@ -126,6 +129,7 @@ def main(argv=None) -> dict:
         projection[n] = hours
         print(f"{n:>8}{hours:>10.1f}{hours / 24:>8.2f}")
     return {"one": one["wall"], "two": two["wall"], "here": t_here, "speedup": speedup, "costs": costs,
+            "efficiency": efficiency, "compile_s": compile_s, "work_s": work,
             "projection_hours": projection, "identical": same}
 
 
