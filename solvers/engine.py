@@ -37,7 +37,7 @@ from numba.core.errors import NumbaPerformanceWarning
 from .checks import check_int, check_memory, check_real
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
-from .recorders import Histogram, Maxima, Moments, Samples, Tangent
+from .recorders import Histogram, Maxima, Moments, Samples, Tangent, Variational
 from .system import System
 from .tableau import Tableau
 
@@ -78,6 +78,9 @@ class Solution:
         Accepted steps per path.
     tangent_log : ndarray (count, vectors, n_paths) or None
         With a :class:`Tangent` recorder: ``log R_ii`` of each recorded interval.
+    variational : ndarray (dim, columns, n_paths) or None
+        With a :class:`Variational` recorder: its columns at ``t1`` (the monodromy
+        ``d x(t1) / d x(t0)`` and, with a parameter, ``d x(t1) / d P[k]`` last).
     moments : ndarray (batches, n_quantities, 6, n_paths) or None
         With a :class:`Moments` recorder: per batch ``[S1, S2, S3, S4, min, max]``,
         ``S_p = sum (y - c)^p`` over the batch's points, ``c = moment_shift``.
@@ -97,6 +100,7 @@ class Solution:
     status: np.ndarray
     steps: np.ndarray
     tangent_log: np.ndarray | None = None
+    variational: np.ndarray | None = None
     moments: np.ndarray | None = None
     moment_shift: np.ndarray | None = None
     moment_counts: np.ndarray | None = None
@@ -383,11 +387,20 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
     observe = system.observe or _no_observe
     NOB1 = max(len(system.observable_names), 1)
 
+    @njit(inline="always")
+    def add_parameter_slope(t, tt, q, Pc, Y, G, O, k, m):
+        """``O[:, j] += d a / d P[k]`` at ``(t, Y[:, j])``: the forcing of the parameter column of Variational."""
+        for j in range(m):
+            direction(t, tt, q, Pc, Y, G, j, k)
+        for i in range(DIM):
+            for j in range(m):
+                O[i, j] += G[i, j]
+
     @njit(nogil=True, parallel=NO_PARFORS, fastmath=FASTMATH)
     def run_chunk(a, e, X0, P, q, t0, h, n_steps, chunk, ch_start, ch_interval, ch_count, ch_offset, S_out, mx_coord,
                   mx_start, mx_val, mx_time, mx_cnt, pw_param, pw_steps, pw_offset, pw_sigma, pw_real,
                   pw_seed, pw_stream, pw_truncate, nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW,
-                  tg_V0, tg_begin, tg_interval, tg_skip, tg_L, ob_need, mo_q, mo_edges, mo_stride, mo_out,
+                  tg_V0, tg_begin, tg_interval, tg_skip, tg_L, tg_force, V_end, ob_need, mo_q, mo_edges, mo_stride, mo_out,
                   mo_shift, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hs_out, bound,
                   check_every, status, X_end):
         """Integrate the paths a:e (one chunk, at most LANES) over all the steps."""
@@ -477,6 +490,8 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                     Oi = VK[0, i]
                     for j in range(m):
                         tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
+                if tg_force >= 0:
+                    add_parameter_slope(t, tt, q, Pc, X, G, VK[0, NV - 1], tg_force, m)
             # samples due in (t - h, t]
             for c in range(r):
                 while kc[c] < ch_count[c]:
@@ -566,6 +581,8 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                     Oi = VK[0, i]
                     for j in range(m):
                         tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
+                if nv > 0 and tg_force >= 0:
+                    add_parameter_slope(t, tt, q, Pc, X, G, VK[0, NV - 1], tg_force, m)
             # keep the step's start when a sample falls strictly inside it
             need = False
             for c in range(r):
@@ -678,6 +695,8 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                             Oi = VK[s, i]
                             for j in range(m):
                                 tangent(ts, tts, q, Pc, Y, Wi, Oi, j, Jb)
+                    if nv > 0 and tg_force >= 0:
+                        add_parameter_slope(ts, tts, q, Pc, Y, G, VK[s, NV - 1], tg_force, m)
                 _rk_combine(X, K, B, S, h, DIM, m)
                 for i in range(nv):
                     _rk_combine(V[i], VK[:, i], B, S, h, DIM, m)
@@ -707,6 +726,11 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                             X[k, j] += G[k, j] * sdW[j] + G2[k, j] * mil[j]
         X_end[:, a:e] = X[:, :m]
         status[a:e] = st
+        if V_end.shape[2] > 0:
+            for i in range(NV):
+                for k in range(DIM):
+                    for j in range(m):
+                        V_end[k, i, a + j] = V[i, k, j]
 
 
     def kernel(X0, P, q, t0, h, n_steps, chunk, *rest):
@@ -716,10 +740,31 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
 
 
 @lru_cache(maxsize=None)
-def _adaptive_kernel(system: System, tableau: Tableau):
+def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int = 0):
+    """Adaptive embedded RK ``tableau`` (first same as last), one path after another within a chunk;
+    with ``variational_columns > 0``, that many columns of the variational equations integrated by the
+    same stages and included in the error norm (so the step also shrinks where the Jacobian jumps)."""
     drift = system.drift
     time_terms = system.time_terms
+    direction = system.noise_direction or _no_direction
     DIM = system.dim
+    NV = variational_columns
+    NV1 = max(NV, 1)
+    tangent = (_tangent_function(system) or _no_tangent) if NV > 0 else _no_tangent
+    JB = 0 if NV == 0 or system.tangent is not None else DIM
+
+    @njit(inline="always")
+    def variational_slopes(t, tt, q, P, X, V, out, G, Jb, j, force):
+        """``out[i][:, j] = J V[i][:, j]`` for the NV columns; the last gains ``d a / d P[force]`` when
+        ``force >= 0`` (the parameter column of Variational)."""
+        for i in range(NV):
+            tangent(t, tt, q, P, X, V[i], out[i], j, Jb)
+        if force >= 0:
+            direction(t, tt, q, P, X, G, j, force)
+            last = out[NV - 1]
+            for k in range(DIM):
+                last[k, j] += G[k, j]
+
     S = len(tableau.b)
     A = tableau.A.copy()
     C = tableau.c.copy()
@@ -731,7 +776,7 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                ch_start, ch_interval, ch_count, ch_offset, S_out,
                mx_coord, mx_start, mx_val, mx_time, mx_cnt,
                pw_param, pw_interval, pw_start, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
-               bound, status, X_end, n_acc):
+               bound, status, X_end, n_acc, tg_V0, tg_force, V_end):
         n = X0.shape[1]
         n_chunks = (n + chunk - 1) // chunk
         r = ch_start.shape[0]
@@ -746,9 +791,18 @@ def _adaptive_kernel(system: System, tableau: Tableau):
             K = np.empty((S, DIM, m))
             Y = np.empty((DIM, m))
             kc = np.zeros(r, np.int64)
+            # variational columns V[i] (dim, paths), their stage slopes VK[s, i], stage points W[s, i]
+            V = np.empty((NV1, DIM, m))
+            VK = np.empty((S, NV1, DIM, m))
+            W = np.empty((S, NV1, DIM, m))
+            G = np.empty((DIM, m))
+            Jb = np.empty((JB, JB, m))
             for j in range(m):
                 for c in range(r):
                     kc[c] = 0
+                for i in range(NV):
+                    for k in range(DIM):
+                        V[i, k, j] = tg_V0[k, i]
                 t = t0
                 cyc = 0
                 next_edge = np.inf
@@ -758,6 +812,8 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                         pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
                     next_edge = pw_start + (cyc + 1) * pw_interval
                 drift(t, time_terms(t, q), q, Pc, X, K[0], j)
+                if NV > 0:
+                    variational_slopes(t, time_terms(t, q), q, Pc, X, V, VK[0], G, Jb, j, tg_force)
                 stj = 0
                 steps = 0
                 h = h0
@@ -794,7 +850,17 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                                     acc += hs * A[s, l] * K[l, k, j]
                                 Y[k, j] = acc
                             ts = t + C[s] * hs
-                            drift(ts, time_terms(ts, q), q, Pc, Y, K[s], j)
+                            tts = time_terms(ts, q)
+                            drift(ts, tts, q, Pc, Y, K[s], j)
+                            if NV > 0:
+                                Ws = W[s]
+                                for i in range(NV):
+                                    for k in range(DIM):
+                                        acc = V[i, k, j]
+                                        for l in range(s):
+                                            acc += hs * A[s, l] * VK[l, i, k, j]
+                                        Ws[i, k, j] = acc
+                                variational_slopes(ts, tts, q, Pc, Y, Ws, VK[s], G, Jb, j, tg_force)
                         err = 0.0
                         finite = True
                         for k in range(DIM):
@@ -806,7 +872,17 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                                 finite = False
                             sc = atol + rtol * max(abs(X[k, j]), abs(yk))
                             err += (hs * ek / sc) ** 2
-                        err = math.sqrt(err / DIM)
+                        for i in range(NV):
+                            for k in range(DIM):
+                                ek = 0.0
+                                for l in range(S):
+                                    ek += E[l] * VK[l, i, k, j]
+                                wk = W[S - 1, i, k, j]
+                                if not math.isfinite(wk):
+                                    finite = False
+                                sc = atol + rtol * max(abs(V[i, k, j]), abs(wk))
+                                err += (hs * ek / sc) ** 2
+                        err = math.sqrt(err / (DIM * (1 + NV)))
                         if not finite:
                             stj = 1
                             break
@@ -837,6 +913,10 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                     for k in range(DIM):
                         X[k, j] = Y[k, j]
                         K[0, k, j] = K[S - 1, k, j]  # first same as last
+                    for i in range(NV):
+                        for k in range(DIM):
+                            V[i, k, j] = W[S - 1, i, k, j]
+                            VK[0, i, k, j] = VK[S - 1, i, k, j]
                     t = te if land else t + hs
                     steps += 1
                     stj = _check_state(X, j, DIM, bound)
@@ -849,6 +929,8 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                             pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
                         next_edge = pw_start + (cyc + 1) * pw_interval
                         drift(t, time_terms(t, q), q, Pc, X, K[0], j)
+                        if NV > 0:
+                            variational_slopes(t, time_terms(t, q), q, Pc, X, V, VK[0], G, Jb, j, tg_force)
                     if steps >= max_steps and t < t1 - tol_t:
                         stj = 4
                         break
@@ -857,6 +939,10 @@ def _adaptive_kernel(system: System, tableau: Tableau):
                         X[k, j] = np.nan
                 status[a + j] = stj
                 n_acc[a + j] = steps
+                if V_end.shape[2] > 0:
+                    for i in range(NV):
+                        for k in range(DIM):
+                            V_end[k, i, a + j] = V[i, k, j]
             X_end[:, a:e] = X
 
     return kernel
@@ -904,6 +990,7 @@ def solve(
     perturbation: PiecewiseNormal | None = None,
     noise: WhiteNoiseParam | OUParam | None = None,
     tangent: Tangent | None = None,
+    variational: Variational | None = None,
     moments: Moments | None = None,
     histograms: tuple[Histogram, ...] | list[Histogram] = (),
     rtol: float = 1e-8,
@@ -945,6 +1032,11 @@ def solve(
         Tangent vectors integrated with the state by the linearisation of the
         same scheme (fixed-step methods; needs ``system.tangent`` or
         ``system.jacobian``, and ``noise_direction_jvp`` under white noise).
+    variational : Variational or None
+        The variational equations from ``t0`` to ``t1`` (not renormalised): the
+        derivative of the discrete flow map with respect to the initial state
+        and, optionally, one parameter (fixed-step Runge-Kutta methods, no white
+        noise; not together with ``tangent``).
     moments : Moments or None
         Streamed power sums (and extremes) of chosen quantities (fixed-step methods).
     histograms : sequence of Histogram
@@ -1002,7 +1094,30 @@ def solve(
     dim, n = x0.shape
     NV = 0 if tangent is None else int(tangent.vectors)
     tg_V0 = np.zeros((dim, 1))
-    tg_begin, tg_interval, tg_skip = 0, 1, 0
+    tg_begin, tg_interval, tg_skip, tg_force = 0, 1, 0, -1
+    if variational is not None:
+        if not isinstance(variational, Variational):
+            raise ValueError(f"variational must be a Variational; got {type(variational).__name__}")
+        if tangent is not None:
+            raise ValueError("give either tangent or variational, not both")
+        if kind == "white" or (method in FIXED_STEP_METHODS and dt is None):
+            raise ValueError(f"variational needs a Runge-Kutta method (with dt for a fixed step), without white "
+                             f"noise; got method {method!r} with {kind} noise")
+        if system.tangent is None and system.jacobian is None:
+            raise ValueError(f"variational needs system.tangent or system.jacobian; system {system.name!r} has "
+                             "neither")
+        if variational.parameter is not None:
+            if variational.parameter >= len(system.param_names):
+                raise ValueError(f"Variational.parameter must be a row < {len(system.param_names)} "
+                                 f"{system.param_names}; got {variational.parameter}")
+            if system.noise_direction is None:
+                raise ValueError(f"Variational.parameter needs system.noise_direction (d a / d P[k]); system "
+                                 f"{system.name!r} does not define it")
+            tg_force = int(variational.parameter)
+        tg_V0 = variational.initial_columns(dim)
+        NV = tg_V0.shape[1]
+        if dt is not None:
+            tg_interval = int(round((t1 - t0) / dt)) + 1  # never reached: no renormalisation
     if tangent is not None:
         if method not in FIXED_STEP_METHODS:
             raise ValueError(f"tangent needs a fixed-step method {FIXED_STEP_METHODS}; got {method!r}")
@@ -1038,7 +1153,8 @@ def solve(
     ch_interval = np.array([smp.interval for smp in samples], dtype=float)
     M = maxima.max_count if maxima is not None else 0
     check_memory({"samples": int(counts.sum()) * dim * n, "maxima": 2 * M * n,
-                          "tangent log": 0 if tangent is None else tangent.count * NV * n})
+                  "tangent log": 0 if tangent is None else tangent.count * NV * n,
+                  "variational": 0 if variational is None else dim * NV * n})
     S_out = np.full((int(counts.sum()), dim, n), np.nan)
     mx_val = np.full((M, n), np.nan)
     mx_time = np.full((M, n), np.nan)
@@ -1049,6 +1165,7 @@ def solve(
     X_end = np.empty_like(x0)
     steps = np.zeros(n, dtype=np.int64)
     tangent_log = np.full((tangent.count, NV, n), np.nan) if tangent is not None else None
+    V_end = np.full((dim, NV, n), np.nan) if variational is not None else None
 
     if method in FIXED_STEP_METHODS:
         n_steps = int(round((t1 - t0) / dt))
@@ -1076,7 +1193,7 @@ def solve(
                                  f"{perturbation.start}) must fall on the steps of dt={dt}: no step may straddle an edge")
     else:
         h0 = dt if dt is not None else (t1 - t0) / 1000.0
-        kernel = _adaptive_kernel(system, spec.tableau)
+        kernel = _adaptive_kernel(system, spec.tableau, NV if variational is not None else 0)
 
     batch = n if progress is None else max(1, min(n, 8 * numba.get_num_threads() * 64))
     for a in range(0, n, batch):
@@ -1094,6 +1211,7 @@ def solve(
         sub_status = np.zeros(nb, dtype=np.int8)
         sub_end = np.empty((dim, nb))
         sub_tg = np.full((tangent.count if tangent is not None else 0, max(NV, 1), nb), np.nan)
+        sub_V = np.full((dim, NV, nb) if variational is not None else (1, 1, 0), np.nan)
         sub_mo = np.full(stats["mo_out"].shape[:-1] + (nb,), np.nan)
         sub_shift = np.full((stats["mo_q"].size, nb), np.nan)
         sub_hs = np.zeros((stats["hs_out"].shape[0], nb), dtype=np.int64)
@@ -1105,13 +1223,15 @@ def solve(
         if method in FIXED_STEP_METHODS:
             kernel(sub_x0, sub_p, constants, t0, dt, n_steps, chunk, *rec,
                    pw[0], pw_steps, pw_offset, *pw[3:], *_noise_args(noise, sl, nb, dt),
-                   tg_V0, tg_begin, tg_interval, tg_skip, sub_tg,
+                   tg_V0, tg_begin, tg_interval, tg_skip, sub_tg, tg_force, sub_V,
                    stats["ob_need"], stats["mo_q"], stats["mo_edges"], stats["mo_stride"], sub_mo, sub_shift,
                    stats["hs_args"][0], stats["hs_args"][1][..., sl].copy(), stats["hs_args"][2][..., sl].copy(),
                    *stats["hs_args"][3:], sub_hs,
                    bound, 16, sub_status, sub_end)
             if tangent is not None:
                 tangent_log[:, :, sl] = sub_tg
+            if variational is not None:
+                V_end[:, :, sl] = sub_V
             stats["mo_out"][..., sl] = sub_mo
             stats["mo_shift"][:, sl] = sub_shift
             stats["hs_out"][:, sl] = sub_hs
@@ -1119,8 +1239,10 @@ def solve(
         else:
             sub_steps = np.zeros(nb, dtype=np.int64)
             kernel(sub_x0, sub_p, constants, t0, t1, h0, rtol, atol, max_steps, chunk,
-                   *rec, *pw, bound, sub_status, sub_end, sub_steps)
+                   *rec, *pw, bound, sub_status, sub_end, sub_steps, tg_V0, tg_force, sub_V)
             steps[sl] = sub_steps
+            if variational is not None:
+                V_end[:, :, sl] = sub_V
         S_out[:, :, sl] = sub_S
         mx_val[:, sl] = sub_val
         mx_time[:, sl] = sub_time
@@ -1137,6 +1259,8 @@ def solve(
         mx_time[:, bad] = np.nan
         if tangent_log is not None:
             tangent_log[:, :, bad] = np.nan
+        if V_end is not None:
+            V_end[:, :, bad] = np.nan
         stats["mo_out"][..., bad] = np.nan
         stats["mo_shift"][:, bad] = np.nan
         stats["hs_out"][:, bad] = 0
@@ -1151,6 +1275,7 @@ def solve(
         status=status,
         steps=steps,
         tangent_log=tangent_log,
+        variational=V_end,
         moments=stats["mo_out"] if moments is not None else None,
         moment_shift=stats["mo_shift"] if moments is not None else None,
         moment_counts=stats["mo_counts"] if moments is not None else None,

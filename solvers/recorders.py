@@ -119,6 +119,44 @@ class Tangent:
         return np.ascontiguousarray(q * np.sign(np.diag(r)))
 
 
+@dataclass(frozen=True)
+class Variational:
+    """The variational equations over the whole span, for shooting and Floquet multipliers.
+
+    Integrated with the state by the linearisation of the same scheme (so the
+    result is the exact derivative of the discrete flow map, not an
+    approximation of it), never renormalised:
+
+    * ``V' = J(t, x) V``, ``V(t0) = initial`` (dim, columns; default the
+      identity), so that ``V(t1) = d x(t1) / d x(t0) initial``: the monodromy
+      matrix when ``t1 - t0`` is the forcing period;
+    * with ``parameter = k``, one more column ``w' = J w + d a / d P[k]``,
+      ``w(t0) = 0``, so that ``w(t1) = d x(t1) / d P[k]`` (needs the system's
+      ``noise_direction``, which is that derivative).
+
+    ``Solution.variational`` (dim, columns [+ 1], n_paths) holds them at ``t1``.
+    Fixed-step Runge-Kutta methods, without white noise.
+    """
+
+    parameter: int | None = None
+    initial: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.parameter is not None and (isinstance(self.parameter, bool) or int(self.parameter) != self.parameter
+                                           or self.parameter < 0):
+            raise ValueError(f"Variational.parameter must be a parameter row >= 0 or None; got {self.parameter!r}")
+
+    def initial_columns(self, dim: int) -> np.ndarray:
+        """The starting columns (dim, columns [+ 1]): ``initial`` (or the identity), then zeros for ``w``."""
+        v = np.eye(dim) if self.initial is None else np.asarray(self.initial, dtype=float)
+        if v.ndim != 2 or v.shape[0] != dim or not 1 <= v.shape[1] <= dim or not np.all(np.isfinite(v)):
+            raise ValueError(f"Variational.initial must be finite with shape ({dim}, columns <= {dim}); "
+                             f"got {v.shape}")
+        if self.parameter is not None:
+            v = np.concatenate([v, np.zeros((dim, 1))], axis=1)
+        return np.ascontiguousarray(v)
+
+
 def _check_quantities(quantities, name: str) -> tuple:
     q = tuple(quantities)
     if not q or any(isinstance(i, bool) or int(i) != i or i < 0 for i in q):

@@ -390,3 +390,54 @@ def plot_tau_sweep(sweep, *, ax=None):
     ax.set_title(f"from the white-noise to the constant-sample limit, sigma = {float(sweep.attrs['sigma'])}")
     ax.legend(fontsize="small")
     return fig
+
+
+_BIFURCATION_STYLE = {"fold": ("s", "tab:red", "F"), "period-doubling": ("D", "tab:green", "PD"),
+                      "neimark-sacker": ("o", "tab:purple", "NS"), "branch-point": ("^", "tab:orange", "BP")}
+
+
+def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True):
+    """Continuation branches over a brute-force diagram: the response on the section against eps.
+
+    ``cont`` is a :func:`stochgear.orbits.continuation` result; each period-k branch is drawn
+    through its k section points, solid where the orbit is stable and dashed where it is not,
+    with the located bifurcations marked and labelled (F fold, PD period-doubling,
+    NS Neimark-Sacker, BP branch point). ``diagram`` (a :func:`stochgear.bifurcation`
+    result) is drawn beneath in grey.
+    """
+    fig, ax = _axes(ax, (9, 5))
+    if diagram is not None:
+        plot_bifurcation(diagram, kind="poincare", ax=ax, color="0.55")
+    resp = list(cont.state.values).index(cont.attrs["response"])
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for b in range(cont.sizes["branch"]):
+        sel = cont.on_branch.values == b
+        eps = cont.eps.values[sel]
+        stable = cont.stable.values[sel].astype(bool)
+        k = int(cont.branch_period.values[b])
+        colour = colours[int(np.log2(k)) % len(colours)]
+        for j in range(k):
+            y = cont.section.values[sel, j, resp]
+            # consecutive runs of equal stability; each run shares its end point with the next
+            cuts = np.nonzero(np.diff(stable.astype(int)))[0] + 1
+            for a, e in zip(np.r_[0, cuts], np.r_[cuts, eps.size]):
+                ax.plot(eps[a:min(e + 1, eps.size)], y[a:min(e + 1, eps.size)], color=colour, lw=1.3,
+                        ls="-" if stable[a] else "--",
+                        label=(f"period-{k} {'stable' if stable[a] else 'unstable'}" if j == 0 else None))
+    for i in range(cont.sizes["bifurcation"]):
+        kind = str(cont.bifurcation_kind.values[i])
+        marker, colour, short = _BIFURCATION_STYLE[kind]
+        e = float(cont.bifurcation_eps.values[i])
+        y = float(cont.bifurcation_state.values[i, resp])
+        ax.plot([e], [y], marker, color=colour, ms=6, mfc="none", mew=1.5)
+        if labels:
+            ax.annotate(f"{short} {e:.4f}", (e, y), textcoords="offset points", xytext=(4, 6), fontsize=7,
+                        color=colour)
+    handles, names = ax.get_legend_handles_labels()
+    seen = {}
+    for h, n in zip(handles, names):
+        seen.setdefault(n, h)
+    ax.legend(seen.values(), seen.keys(), fontsize=7, loc="upper left")
+    ax.set_xlabel(r"$\varepsilon$ (mesh-stiffness variation amplitude)")
+    ax.set_ylabel(f"{cont.attrs['response']} on the section")
+    return fig
