@@ -67,7 +67,7 @@ def main(argv=None) -> dict:
         c = row["critical"]
         print(f"{row['kind']:<17}{row['period']:>7}{row['eps']:>12.7f}  {c.real:+.6f}{c.imag:+.6f}i   "
               f"{regime_at(diagram, row['eps'] - step)} / {regime_at(diagram, row['eps'] + step)}")
-    print(f"\nbranches: " + "; ".join(f"period-{int(k)} ({int((tree.on_branch == b).sum())} points, {s})"
+    print("\nbranches: " + "; ".join(f"period-{int(k)} ({int((tree.on_branch == b).sum())} points, {s})"
                                       for b, (k, s) in enumerate(zip(tree.branch_period.values,
                                                                      tree.branch_stop.values))))
     fig = figures.plot_continuation(tree, diagram=diagram)

@@ -19,7 +19,7 @@ import numpy as np
 import xarray as xr
 
 from solvers.checks import check_int, check_real
-from solvers.periodic import (Branch, PeriodMap, ShootingError, continue_branch, multipliers, period_doubled_branch,
+from solvers.periodic import (Branch, PeriodMap, ShootingError, continue_branch, period_doubled_branch,
                               shoot)
 
 from .manifest import make_manifest
@@ -108,21 +108,30 @@ def continuation(params: GearParams | None = None, eps_range=(0.0, 1.0), *, mode
     b = 0
     while b < len(branches):
         for bif in branches[b].bifurcations:
-            # a child that came back onto its parent ends at another period-doubling of it: not started twice
-            ends = [br.orbits[-1].p for br, par in zip(branches, parents) if par == b and br.stop == "merged"]
-            if any(abs(bif.p - e) < 1e-4 for e in ends):
+            if bif.kind != "period-doubling" or 2 * bif.orbit.k > max_period:
                 continue
-            if bif.kind == "period-doubling" and 2 * bif.orbit.k <= max_period:
-                try:
-                    branches.append(period_doubled_branch(pmap, bif, (lo, hi), **kw))
-                    parents.append(b)
-                except ShootingError as err:
-                    failures.append(f"period-{2 * bif.orbit.k} branch at eps={bif.p:.6f}: {err}")
+            # a period-doubled branch often joins two period-doublings of its parent: started once
+            if any(_passes_by(br, bif) for br, par in zip(branches, parents) if par == b):
+                continue
+            try:
+                branches.append(period_doubled_branch(pmap, bif, (lo, hi), **kw))
+                parents.append(b)
+            except ShootingError as err:
+                failures.append(f"period-{2 * bif.orbit.k} branch at eps={bif.p:.6f}: {err}")
         b += 1
     return _dataset(branches, parents, gear, params, pmap, failures,
                     dict(eps_range=[lo, hi], model=gear.name, max_period=max_period, ds=ds, ds_max=ds_max,
                          max_points=max_points, phase=phase, rtol=rtol, atol=atol, locate_tol=locate_tol,
                          params=params.to_dict()))
+
+
+def _passes_by(child: Branch, bif) -> bool:
+    """The period-2k ``child`` comes within 1e-3 of the period-doubling point ``bif`` of its parent."""
+    twice = np.concatenate([bif.orbit.section, bif.orbit.section])
+    scale = 1e-3 * (1.0 + np.max(np.abs(twice)))
+    return any(abs(o.p - bif.p) < 1e-3 and min(np.max(np.abs(o.section - np.roll(twice, j, axis=0)))
+                                              for j in range(o.k)) < scale
+               for o in child.orbits)
 
 
 def _dataset(branches: list[Branch], parents: list[int], gear: GearModel, params: GearParams, pmap: PeriodMap,
@@ -180,3 +189,33 @@ def bifurcation_table(ds: xr.Dataset) -> list[dict]:
              "critical": complex(ds.critical_real.values[i], ds.critical_imag.values[i])}
             for i in range(ds.sizes["bifurcation"])]
     return sorted(rows, key=lambda r: r["eps"])
+
+
+PAPER_LANDMARKS = ((0.32, "jump (period-1 ends)"), (0.5, "periodic again (quasi-periodic window ends)"),
+                   (0.63, "first period-doubling"))
+
+
+def located_points_report(ds: xr.Dataset, diagram: xr.Dataset | None = None) -> str:
+    """Markdown: every located point (type, period, eps, critical multiplier) and, for each of the paper's
+    landmarks 0.32 / 0.5 / 0.63, the located points within 0.15 of it; with ``diagram`` the brute-force
+    regime one grid step either side of each point."""
+    rows = bifurcation_table(ds)
+    lines = ["| paper's landmark | located nearby (type, period, eps) |", "|---|---|"]
+    for eps, what in PAPER_LANDMARKS:
+        near = [r for r in rows if abs(r["eps"] - eps) <= 0.15]
+        text = "; ".join(f"{KIND_LABELS[r['kind']]} (period {r['period']}) {r['eps']:.6f}" for r in near) or "none"
+        lines.append(f"| {eps} {what} | {text} |")
+    lines += ["", "| type | period | eps | critical multiplier | brute force below / above |", "|---|---|---|---|---|"]
+    for r in rows:
+        c = r["critical"]
+        regime = ""
+        if diagram is not None:
+            grid = diagram.eps.values
+            step = float(np.min(np.diff(grid))) if grid.size > 1 else 0.0
+            label = [str(diagram.periodicity.values[int(np.argmin(np.abs(grid - r["eps"] + s * step))), 0])
+                     for s in (1, -1)]
+            regime = f"{label[0]} / {label[1]}"
+        lines.append(f"| {r['kind']} | {r['period']} | {r['eps']:.6f} | {c.real:+.6f} {c.imag:+.6f}i | {regime} |")
+    if ds.attrs.get("failures"):
+        lines += ["", f"Not started: {ds.attrs['failures']}."]
+    return "\n".join(lines)

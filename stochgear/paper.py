@@ -32,6 +32,7 @@ from .indicators import critical_eps
 from .landmarks import Landmark, format_table, paper_landmarks, regime_runs
 from .noise import READING_LABELS, ConstantSample, NegativeStiffnessWarning
 from .outputs import OutputFolder
+from .orbits import continuation, located_points_report
 from .params import GearParams
 
 
@@ -55,6 +56,7 @@ class StudyConfig:
     reading_realisations: int = 8
     reading_transient: int = 150
     reading_periods: int = 150
+    continuation_max_period: int = 4  # 0: no continuation
 
 
 FULL = StudyConfig()
@@ -62,7 +64,7 @@ FULL = StudyConfig()
 QUICK = StudyConfig(n_eps=101, transient=200, record=64, sigmas=(0.01, 0.03, 0.05), sigma_realisations=4,
                     sigma_transient=150, sigma_record=64, eps02_realisations=4, eps02_periods=50,
                     readings=("constant", "per-cycle"), reading_sigmas=(0.0, 0.04), onset_eps=(0.50, 0.70, 21),
-                    reading_realisations=4, reading_transient=100, reading_periods=100)
+                    reading_realisations=4, reading_transient=100, reading_periods=100, continuation_max_period=0)
 
 
 def reproduce(out: str | Path = "results", *, quick: bool = False, config: StudyConfig | None = None,
@@ -97,6 +99,15 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, config: Study
         folder.figure("bifurcation_lle.png", figures.plot_bifurcation_lle(
             diagram, title="deterministic diagram and largest Lyapunov exponent"))
         done("deterministic diagram with LLE")
+
+        cont = None
+        if cfg.continuation_max_period > 0:
+            step("periodic orbits by continuation")
+            cont = continuation(params, (0.0, 1.0), max_period=cfg.continuation_max_period)
+            folder.dataset("continuation.nc", cont)
+            folder.figure("continuation.png", _titled(figures.plot_continuation(cont, diagram=diagram),
+                                                      "period-k orbits by continuation over the diagram"))
+            done("periodic orbits by continuation")
 
         step("sweeps up and down")
         up, down = hysteresis(params, eps, **det_kw)
@@ -157,12 +168,13 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, config: Study
     flagged = sum(int((ds.status != 0).sum()) for ds in (diagram, up, down, sim_det, sim_noisy, *noisy.values(),
                                                            *stats.values()))
     text = _report(params, cfg, steps_per_period, seed, paper_rows, own_rows, diagram, effects, timings,
-                   sorted({str(w.message) for w in caught}), flagged)
+                   sorted({str(w.message) for w in caught}), flagged, cont)
     folder.text("report.md", text)
     log(text)
     return {"diagram": diagram, "sweep_up": up, "sweep_down": down, "eps_0.2": sim_det, "eps_0.2_noisy": sim_noisy,
             "sigma_diagrams": noisy, "onset": onset, "readings_eps_0.2": stats, "paper_rows": paper_rows,
-            "own_rows": own_rows, "timings": timings, "written": folder.written, "flagged": flagged}
+            "own_rows": own_rows, "timings": timings, "written": folder.written, "flagged": flagged,
+            "continuation": cont}
 
 
 def _titled(fig, title):
@@ -275,7 +287,8 @@ def _agreement(rows) -> str:
     return f"{sum(bool(r.agrees) for r in rows)} of {n} checked claims agree"
 
 
-def _report(params, cfg, spp, seed, paper_rows, own_rows, diagram, effects, timings, notes, flagged) -> str:
+def _report(params, cfg, spp, seed, paper_rows, own_rows, diagram, effects, timings, notes, flagged,
+            cont=None) -> str:
     disagree = [r for r in paper_rows if r.agrees is False]
     lines = [
         "# Reproduction of the paper's study of the helical gear pair",
@@ -322,6 +335,14 @@ def _report(params, cfg, spp, seed, paper_rows, own_rows, diagram, effects, timi
         "",
         _lle_agreement(diagram),
         "",
+        "## Bifurcation points located by continuation (deterministic)",
+        "",
+        ("Periodic orbits solved for by shooting and continued in eps (period 1 and the period-doubled "
+         f"branches up to period {cfg.continuation_max_period}); points located to 1e-6 in eps by their Floquet "
+         "multipliers (F fold: +1, PD period-doubling: -1, NS Neimark-Sacker: a complex pair on the unit circle). "
+         "`continuation.png` draws the branches over the diagram.\n\n" + located_points_report(cont, diagram))
+        if cont is not None else "Not run (--quick); `python experiments/continuation.py` runs it.",
+        "",
         "## Regimes along eps (deterministic, fixed initial state)",
         "",
         "| from | to | regime |",
@@ -337,6 +358,7 @@ def _report(params, cfg, spp, seed, paper_rows, own_rows, diagram, effects, timi
               "- `eps_0.2.png`: eps = 0.2, deterministic beside the random amplitude; `eps_0.2_overview.png`",
               "- `sigma_diagrams.png`: the diagrams for each sigma, realisations overlaid",
               "- `critical_eps.png`: the onset against sigma for each reading",
+              "- `continuation.png` (full run): the continued period-k orbits, solid stable, dashed unstable, over the diagram",
               "", "## Wall time", ""]
     lines += [f"- {name}: {sec:.1f} s" for name, sec in timings.items()]
     lines.append(f"- total: {sum(timings.values()):.1f} s (compilation of the kernels included)")

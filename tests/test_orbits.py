@@ -17,7 +17,7 @@ from solvers.periodic import PeriodMap, ShootingError, continue_branch, shoot
 from solvers.reference import scipy_rhs
 
 import stochgear as sg
-from stochgear.models import HELICAL, P_EPS
+from stochgear.models import HELICAL
 from stochgear.orbits import bifurcation_table, continuation, period_map, periodic_orbit
 
 
@@ -63,7 +63,9 @@ def test_mathieu_first_tongue_located_to_1e4(method):
     expected = [scipy.special.mathieu_b(1, q), scipy.special.mathieu_a(1, q)]  # -0.1102, 1.8591
     assert len(located) == 2
     assert np.allclose(located, expected, atol=1e-4), (located, expected)
-    assert all(abs(b.critical + 1) < 1e-6 for b in branch.bifurcations)
+    # the two multipliers meet at -1 there (det M = 1): a double root, so its error is the square root
+    # of the test function's, about 1e-5
+    assert all(abs(b.critical + 1) < 1e-4 for b in branch.bifurcations), [b.critical for b in branch.bifurcations]
     # inside the tongue the trivial orbit is unstable, outside it is stable (neutral: |mu| = 1)
     inside = [o for o in branch.orbits if expected[0] + 0.05 < o.p < expected[1] - 0.05]
     assert inside and all(np.max(np.abs(o.multipliers)) > 1 + 1e-6 for o in inside)
@@ -97,11 +99,12 @@ def test_monodromy_matches_finite_differences_of_scipy_flow():
         rhs = scipy_rhs(HELICAL.system, HELICAL.parameters(params, eps)[:, 0], HELICAL.constants(params))
         return solve_ivp(rhs, (0.0, T), x, method="DOP853", rtol=1e-12, atol=1e-13).y[:, -1]
 
-    d = 1e-6
+    d = 1e-5  # smaller steps drown in the adaptive step pattern's noise near the contact kinks
     fd = np.column_stack([(flow(orbit.x + d * e, 0.45) - flow(orbit.x - d * e, 0.45)) / (2 * d) for e in np.eye(10)])
     dp = (flow(orbit.x, 0.45 + d) - flow(orbit.x, 0.45 - d)) / (2 * d)
-    assert np.max(np.abs(fd - orbit.monodromy)) < 1e-5 * np.max(np.abs(fd))
-    assert np.max(np.abs(dp - orbit.d_parameter)) < 1e-5 * np.max(np.abs(dp))
+    # the differences are good to about 2e-6 (rtol 1e-12 over the step d); entries are up to 2.2
+    assert np.max(np.abs(fd - orbit.monodromy)) < 5e-6
+    assert np.max(np.abs(dp - orbit.d_parameter)) < 5e-6
     # the simulated orbit's own minimum of x9 over the period: contact is lost (x9 < 1)
     sol = solvers.solve(HELICAL.system, orbit.x[:, None], HELICAL.parameters(params, 0.45), HELICAL.constants(params),
                         t_span=(0, T), dt=T / 512, samples=(solvers.Samples(0, T / 512, 512),))
