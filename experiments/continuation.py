@@ -70,8 +70,7 @@ def main(argv=None) -> dict:
     print("\nbranches: " + "; ".join(f"period-{int(k)} ({int((tree.on_branch == b).sum())} points, {s})"
                                       for b, (k, s) in enumerate(zip(tree.branch_period.values,
                                                                      tree.branch_stop.values))))
-    fig = figures.plot_continuation(tree, diagram=diagram)
-    fig.axes[0].set_title("period-k orbits by continuation over the brute-force diagram (grey)")
+    fig = figures.plot_continuation_overview(tree, diagram)
     fig.savefig(out / "continuation.png", dpi=130)
     tree.to_netcdf(out / "continuation.nc")
     return {"compile": compile_s, "one": t_one, "tree": t_tree, "brute": t_brute, "continuation": tree,

@@ -396,16 +396,18 @@ _BIFURCATION_STYLE = {"fold": ("s", "tab:red", "F"), "period-doubling": ("D", "t
                       "neimark-sacker": ("o", "tab:purple", "NS"), "branch-point": ("^", "tab:orange", "BP")}
 
 
-def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True):
+def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_window=None):
     """Continuation branches over a brute-force diagram: the response on the section against eps.
 
     ``cont`` is a :func:`stochgear.orbits.continuation` result; each period-k branch is drawn
     through its k section points, solid where the orbit is stable and dashed where it is not,
     with the located bifurcations marked and labelled (F fold, PD period-doubling,
     NS Neimark-Sacker, BP branch point). ``diagram`` (a :func:`stochgear.bifurcation`
-    result) is drawn beneath in grey.
+    result) is drawn beneath in grey. ``eps_window`` (low, high) zooms in; a label is left out
+    where it would overlap one already written.
     """
     fig, ax = _axes(ax, (9, 5))
+    lo, hi = eps_window if eps_window is not None else (float(cont.eps.min()), float(cont.eps.max()))
     if diagram is not None:
         plot_bifurcation(diagram, kind="poincare", ax=ax, color="0.55")
     resp = list(cont.state.values).index(cont.attrs["response"])
@@ -424,15 +426,25 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True):
                 ax.plot(eps[a:min(e + 1, eps.size)], y[a:min(e + 1, eps.size)], color=colour, lw=1.3,
                         ls="-" if stable[a] else "--",
                         label=(f"period-{k} {'stable' if stable[a] else 'unstable'}" if j == 0 else None))
-    for i in range(cont.sizes["bifurcation"]):
+    inside = (cont.eps.values >= lo) & (cont.eps.values <= hi)
+    y_all = cont.section.values[inside][..., resp]
+    y_lo, y_hi = np.nanmin(y_all), np.nanmax(y_all)
+    pad = 0.08 * (y_hi - y_lo)
+    written = []
+    for i in np.argsort(cont.bifurcation_eps.values):
         kind = str(cont.bifurcation_kind.values[i])
         marker, colour, short = _BIFURCATION_STYLE[kind]
         e = float(cont.bifurcation_eps.values[i])
         y = float(cont.bifurcation_state.values[i, resp])
+        if not lo <= e <= hi:
+            continue
         ax.plot([e], [y], marker, color=colour, ms=6, mfc="none", mew=1.5)
-        if labels:
+        crowded = any(abs(e - e0) < 0.06 * (hi - lo) and abs(y - y0) < 0.06 * (y_hi - y_lo + 2 * pad)
+                      for e0, y0 in written)
+        if labels and not crowded:
             ax.annotate(f"{short} {e:.4f}", (e, y), textcoords="offset points", xytext=(4, 6), fontsize=7,
                         color=colour)
+            written.append((e, y))
     handles, names = ax.get_legend_handles_labels()
     seen = {}
     for h, n in zip(handles, names):
@@ -440,4 +452,16 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True):
     ax.legend(seen.values(), seen.keys(), fontsize=7, loc="upper left")
     ax.set_xlabel(r"$\varepsilon$ (mesh-stiffness variation amplitude)")
     ax.set_ylabel(f"{cont.attrs['response']} on the section")
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(y_lo - pad, y_hi + pad)
+    return fig
+
+
+def plot_continuation_overview(cont, diagram=None, *, window=(0.578, 0.602)):
+    """:func:`plot_continuation` over the whole eps range, and enlarged on ``window`` beneath."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 9), constrained_layout=True)
+    plot_continuation(cont, diagram=diagram, ax=top)
+    top.set_title("period-k orbits by continuation over the brute-force diagram (grey); solid stable, dashed unstable")
+    plot_continuation(cont, diagram=diagram, ax=bottom, eps_window=window)
+    bottom.set_title(f"enlarged: eps {window[0]} .. {window[1]}")
     return fig

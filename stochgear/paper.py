@@ -105,8 +105,7 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, config: Study
             step("periodic orbits by continuation")
             cont = continuation(params, (0.0, 1.0), max_period=cfg.continuation_max_period)
             folder.dataset("continuation.nc", cont)
-            folder.figure("continuation.png", _titled(figures.plot_continuation(cont, diagram=diagram),
-                                                      "period-k orbits by continuation over the diagram"))
+            folder.figure("continuation.png", figures.plot_continuation_overview(cont, diagram))
             done("periodic orbits by continuation")
 
         step("sweeps up and down")
