@@ -11,6 +11,7 @@ from .indicators import (critical_eps, d_bifurcations, diagram_indicators, onset
                          stationary_statistics)
 from .lyapunov import lyapunov, two_trajectory_lle
 from .models import HELICAL, SPUR, GearModel, get_model
+from .orbits import continuation, periodic_orbit
 from .params import GearParams
 from .periodicity import classify
 from .status import status_counts
@@ -24,4 +25,5 @@ except _metadata.PackageNotFoundError:  # running from a source tree
 __all__ = ["GearParams", "GearModel", "HELICAL", "SPUR", "get_model", "simulate", "bifurcation", "hysteresis", "classify",
            "lyapunov", "two_trajectory_lle", "zero_one_test", "stationary_statistics", "p_bifurcations",
            "d_bifurcations", "critical_eps", "onset_curve", "diagram_indicators", "psd", "SweepConfig", "run_sweep", "status_counts",
+           "continuation", "periodic_orbit",
            "__version__"]

@@ -1,4 +1,4 @@
-"""Command line: ``stochgear reproduce | compare | sweep | bifurcation | simulate | lyapunov``.
+"""Command line: ``stochgear reproduce | compare | sweep | bifurcation | simulate | lyapunov | continuation``.
 
 Every option can also come from a TOML file (``--config run.toml``): keys are the
 option names (``steps-per-period`` or ``steps_per_period``), at the top level or in
@@ -21,6 +21,7 @@ Examples::
     stochgear bifurcation --eps 0.5 0.7 41 --noise constant --sigma 0.04 --realisations 8 --lyapunov
     stochgear simulate --eps 0.2 --noise white --sigma 0.03 --realisations 4 --periods 50
     stochgear lyapunov --eps 0.2 0.42 0.7 --spectrum --out lle
+    stochgear continuation --max-period 4 --diagram 401 --out orbits   # fold / PD / NS points located
     stochgear bifurcation --config run.toml --seed 3 # options from run.toml, the seed from the flag
 """
 from __future__ import annotations
@@ -42,6 +43,7 @@ QUICK = {
     "bifurcation": {"eps": [0.0, 1.0, 41], "transient": 100, "record": 40},
     "simulate": {"transient": 100, "periods": 20},
     "lyapunov": {"transient": 100, "periods": 100},
+    "continuation": {"max_period": 2},
     "sweep": {"eps": [0.3, 0.7, 9], "sigmas": [0.03], "readings": ["constant", "per-cycle"], "realisations": 4,
               "transient": 50, "record": 20, "eps_chunk": 3, "realisation_chunk": 2},
 }
@@ -132,6 +134,16 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
     lya.add_argument("--eps", nargs="+", type=float, default=[0.2, 0.42, 0.7])
     lya.add_argument("--spectrum", action="store_true", help="all ten exponents, not only the largest")
     engine(lya, "--periods", 300)
+
+    con = add("continuation", "periodic orbits continued in eps, their Floquet multipliers and the located fold, "
+                              "period-doubling and Neimark-Sacker points (continuation.nc, .png, .md)", "results")
+    con.add_argument("--eps-range", nargs=2, type=float, metavar=("LOW", "HIGH"), default=[0.0, 1.0])
+    con.add_argument("--max-period", type=int, default=4,
+                     help="continue the period-doubled branches up to this period (default 4)")
+    con.add_argument("--model", default="helical", choices=("helical", "spur"))
+    con.add_argument("--ds-max", type=float, default=0.05, help="largest arclength step (default 0.05)")
+    con.add_argument("--diagram", type=int, default=0, metavar="COUNT",
+                     help="also a brute-force diagram on COUNT eps, drawn beneath the branches (default 0: none)")
     return parser, subs
 
 
@@ -266,6 +278,8 @@ def _run(args, log) -> int:
 
     if args.command == "sweep":
         return _sweep(args, progress, log)
+    if args.command == "continuation":
+        return _continuation(args, progress, log)
     params = stochgear.GearParams()
     noise = _noise(args, params)
     common = dict(transient=args.transient, steps_per_period=args.steps_per_period, method=args.method,
@@ -322,6 +336,34 @@ def _sweep(args, progress, log) -> int:
     log(status_summary(run.status_counts))
     log(f"wrote {args.out}/sweep.nc")
     return run.flagged
+
+
+def _continuation(args, progress, log) -> int:
+    import stochgear
+    from stochgear import figures
+
+    from .orbits import continuation, located_points_report
+    from .outputs import OutputFolder
+
+    if args.diagram < 0:
+        raise BadInput(f"--diagram must be a count >= 0; got {args.diagram}")
+    params = stochgear.GearParams()
+    cont = continuation(params, tuple(args.eps_range), model=args.model, max_period=args.max_period,
+                        ds_max=args.ds_max)
+    diagram = None
+    if args.diagram > 0:
+        diagram = stochgear.bifurcation(params, np.linspace(*args.eps_range, args.diagram), model=args.model,
+                                        progress=progress)
+    text = located_points_report(cont, diagram)
+    folder = OutputFolder(args.out)
+    folder.dataset("continuation.nc", cont)
+    folder.figure("continuation.png", figures.plot_continuation(cont, diagram=diagram))
+    folder.text("continuation.md", text + "\n")
+    log(text)
+    log(f"{cont.sizes['point']} points on {cont.sizes['branch']} branches, {cont.sizes['bifurcation']} bifurcations, "
+        f"{cont.attrs['map_evaluations']} map evaluations")
+    log("wrote " + ", ".join(str(p) for p in folder.written))
+    return 0
 
 
 def _connect(address: str):

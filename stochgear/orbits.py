@@ -94,10 +94,17 @@ def continuation(params: GearParams | None = None, eps_range=(0.0, 1.0), *, mode
         ``map_evaluations``, ``failures`` (branches that could not be started) and the manifest.
     """
     params = GearParams() if params is None else params
+    if not isinstance(params, GearParams):
+        raise ValueError(f"params must be a GearParams; got {type(params).__name__}")
+    if not isinstance(eps_range, (tuple, list, np.ndarray)) or len(eps_range) != 2:
+        raise ValueError(f"eps_range must be (low, high) with 0 <= low < high <= 1; got {eps_range!r}")
     lo, hi = (check_real(v, "eps_range", low=0.0, high=1.0) for v in eps_range)
     if not lo < hi:
         raise ValueError(f"eps_range must be (low, high) with 0 <= low < high <= 1; got {eps_range}")
     max_period = check_int(max_period, "max_period", 1, 64)
+    ds, ds_max, locate_tol = (check_real(v, name, low=0.0, low_open=True)
+                              for v, name in ((ds, "ds"), (ds_max, "ds_max"), (locate_tol, "locate_tol")))
+    max_points = check_int(max_points, "max_points", 2)
     pmap = period_map(params, model=model, phase=phase, rtol=rtol, atol=atol)
     gear = get_model(model)
     kw = dict(ds=ds, ds_max=ds_max, max_points=max_points, locate_tol=locate_tol)

@@ -217,3 +217,19 @@ def test_readme_toml_example_is_accepted(tmp_path):
     args = parse(["bifurcation", "--config", str(cfg), "--seed", "9"])
     assert (args.transient, args.seed, args.eps, args.noise, args.lyapunov) == (300, 9, [0.5, 0.7, 81.0], "constant",
                                                                                 True)
+
+
+def test_continuation_subcommand(tmp_path, capsys):
+    out = tmp_path / "orbits"
+    assert main(["continuation", "--eps-range", "0", "0.45", "--max-period", "1", "--diagram", "7", "--out", str(out),
+                 "--no-progress"]) == EXIT_OK
+    files = _open_all(out)
+    cont = files["continuation.nc"]
+    # along the branch: the non-impact orbit ends in a fold at 0.4204, the impact orbit is born in a fold at
+    # 0.2679 and turns quasi-periodic at 0.3564; it leaves the range at 0.45
+    assert list(cont.bifurcation_kind.values) == ["fold", "fold", "neimark-sacker"]
+    assert np.allclose(cont.bifurcation_eps.values, [0.4204, 0.2679, 0.3564], atol=1e-3)
+    text = (out / "continuation.md").read_text()
+    assert f"{float(cont.bifurcation_eps.values[0]):.6f}" in text and "continuation.png" in capsys.readouterr().out
+    assert main(["continuation", "--diagram", "-1", "--out", str(tmp_path / "bad")]) == EXIT_BAD_INPUT
+    assert not (tmp_path / "bad").exists()

@@ -154,10 +154,11 @@ def test_gear_bifurcations_typed_and_located(tree):
         else:
             assert abs(c.imag) > 0.1
         if kind == "fold":
-            # eps turns at the fold: the branch's points next to it all lie on one side
-            near = np.abs(tree.eps.values - row["eps"]) < 0.01
-            side = np.sign(tree.eps.values[near & (tree.on_branch.values == 0)] - row["eps"])
-            assert np.all(side == side[np.argmax(np.abs(side))]) or np.all(side <= 0) or np.all(side >= 0)
+            # eps turns at the fold: the branch's points next to it (in eps and in state) lie on one side
+            near = ((np.abs(tree.eps.values - row["eps"]) < 0.02) & (tree.on_branch.values == 0)
+                    & (np.max(np.abs(tree.fixed_point.values - x), axis=1) < 5e-3))
+            side = np.sign(tree.eps.values[near] - row["eps"])
+            assert near.sum() >= 2 and (np.all(side <= 0) or np.all(side >= 0)), (row, side)
             continue
         below, above = (shoot(pmap, x, row["eps"] + s * 2e-6) for s in (-1, 1))
         if kind == "neimark-sacker":
@@ -224,3 +225,46 @@ def test_bad_inputs_are_refused_before_work():
         solvers.Variational(parameter=-1)
     with pytest.raises(ShootingError):
         shoot(period_map(params), np.full(10, 1e3), 0.2, max_iter=1)
+
+
+def test_report_lists_the_located_points_beside_the_landmarks(tree):
+    from stochgear.orbits import PAPER_LANDMARKS, located_points_report
+    text = located_points_report(tree)
+    rows = bifurcation_table(tree)
+    for eps, _ in PAPER_LANDMARKS:
+        line = next(ln for ln in text.splitlines() if ln.startswith(f"| {eps} "))
+        near = [r for r in rows if abs(r["eps"] - eps) <= 0.15]
+        assert near and all(f"{r['eps']:.6f}" in line for r in near), line
+    for r in rows:
+        assert f"| {r['kind']} | {r['period']} | {r['eps']:.6f} |" in text
+
+
+def test_continuation_experiment_quick(capsys, tmp_path):
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "experiments" / "continuation.py"
+    spec = importlib.util.spec_from_file_location("continuation_experiment", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    result = module.main(["--quick", "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert "period-1 continuation / brute force" in out and (tmp_path / "continuation.png").exists()
+    # the period-1 branch alone is the tree's first branch, point for point
+    one, tree = result["period1"], result["continuation"]
+    n = one.sizes["point"]
+    assert np.array_equal(one.fixed_point.values, tree.fixed_point.values[:n])
+
+
+def test_reproduce_report_has_the_located_points(tmp_path):
+    """The study's report lists the continuation's points (a tiny study; --quick leaves continuation out)."""
+    import dataclasses
+    from stochgear.paper import QUICK, reproduce
+    cfg = dataclasses.replace(QUICK, n_eps=21, continuation_max_period=1)
+    result = reproduce(tmp_path / "r", config=cfg, progress=False, log=lambda *a: None)
+    report = (tmp_path / "r" / "report.md").read_text()
+    cont = result["continuation"]
+    assert "## Bifurcation points located by continuation" in report
+    for r in bifurcation_table(cont):
+        assert f"| {r['kind']} | 1 | {r['eps']:.6f} |" in report
+    assert (tmp_path / "r" / "continuation.png").stat().st_size > 20_000
+    assert (tmp_path / "r" / "continuation.nc").exists()
