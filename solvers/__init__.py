@@ -10,7 +10,8 @@ from .system import System
 from .tableau import DOPRI5, EULER, HEUN, RK4, TABLEAUX, Tableau, max_stable_step
 
 __all__ = [
-    "System", "Samples", "Maxima", "Tangent", "Variational", "Moments", "Histogram", "PiecewiseNormal", "WhiteNoiseParam", "OUParam", "random",
+    "System", "Samples", "Maxima", "Tangent", "Variational", "Moments", "Histogram", "PiecewiseNormal",
+    "WhiteNoiseParam", "OUParam", "random",
     "Method", "METHOD_TABLE", "check_method", "EULER", "HEUN", "Solution", "solve", "chunk_size_for", "Tableau", "RK4", "DOPRI5",
     "TABLEAUX", "max_stable_step", "METHODS", "FIXED_STEP_METHODS", "ADAPTIVE_METHODS", "STATUS_MEANINGS",
     "scipy_rhs", "solve_ivp_path",

@@ -400,8 +400,8 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
     def run_chunk(a, e, X0, P, q, t0, h, n_steps, chunk, ch_start, ch_interval, ch_count, ch_offset, S_out, mx_coord,
                   mx_start, mx_val, mx_time, mx_cnt, pw_param, pw_steps, pw_offset, pw_sigma, pw_real,
                   pw_seed, pw_stream, pw_truncate, nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW,
-                  tg_V0, tg_begin, tg_interval, tg_skip, tg_L, tg_force, V_end, ob_need, mo_q, mo_edges, mo_stride, mo_out,
-                  mo_shift, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hs_out, bound,
+                  tg_V0, tg_begin, tg_interval, tg_skip, tg_L, tg_force, V_end, ob_need, mo_q, mo_edges, mo_stride,
+                  mo_out, mo_shift, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hs_out, bound,
                   check_every, status, X_end):
         """Integrate the paths a:e (one chunk, at most LANES) over all the steps."""
         nq = mo_q.shape[0]
@@ -1034,9 +1034,10 @@ def solve(
         ``system.jacobian``, and ``noise_direction_jvp`` under white noise).
     variational : Variational or None
         The variational equations from ``t0`` to ``t1`` (not renormalised): the
-        derivative of the discrete flow map with respect to the initial state
-        and, optionally, one parameter (fixed-step Runge-Kutta methods, no white
-        noise; not together with ``tangent``).
+        derivative of the flow map with respect to the initial state and,
+        optionally, one parameter. Runge-Kutta methods without white noise, not
+        together with ``tangent``: fixed step (the exact derivative of the
+        discrete map) or ``dopri5``, whose error norm then includes the columns.
     moments : Moments or None
         Streamed power sums (and extremes) of chosen quantities (fixed-step methods).
     histograms : sequence of Histogram

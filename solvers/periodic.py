@@ -255,7 +255,6 @@ class Branch:
     orbits: list
     bifurcations: list
     stop: str
-    parent: int | None = None
 
     @property
     def p(self) -> np.ndarray:

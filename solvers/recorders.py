@@ -135,7 +135,9 @@ class Variational:
       ``noise_direction``, which is that derivative).
 
     ``Solution.variational`` (dim, columns [+ 1], n_paths) holds them at ``t1``.
-    Fixed-step Runge-Kutta methods, without white noise.
+    Runge-Kutta methods without white noise: fixed step, or ``dopri5``, whose
+    error norm then includes the columns (its steps shrink where the Jacobian
+    jumps, as at a backlash contact, and keep the columns accurate there).
     """
 
     parameter: int | None = None

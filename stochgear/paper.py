@@ -357,7 +357,8 @@ def _report(params, cfg, spp, seed, paper_rows, own_rows, diagram, effects, timi
               "- `eps_0.2.png`: eps = 0.2, deterministic beside the random amplitude; `eps_0.2_overview.png`",
               "- `sigma_diagrams.png`: the diagrams for each sigma, realisations overlaid",
               "- `critical_eps.png`: the onset against sigma for each reading",
-              "- `continuation.png` (full run): the continued period-k orbits, solid stable, dashed unstable, over the diagram",
+              "- `continuation.png` (full run): the continued period-k orbits, solid stable, dashed unstable, "
+              "over the diagram",
               "", "## Wall time", ""]
     lines += [f"- {name}: {sec:.1f} s" for name, sec in timings.items()]
     lines.append(f"- total: {sum(timings.values()):.1f} s (compilation of the kernels included)")
