@@ -198,20 +198,25 @@ def bifurcation_table(ds: xr.Dataset) -> list[dict]:
     return sorted(rows, key=lambda r: r["eps"])
 
 
-PAPER_LANDMARKS = ((0.32, "jump (period-1 ends)"), (0.5, "periodic again (quasi-periodic window ends)"),
-                   (0.63, "first period-doubling"))
+# the paper's landmarks (DESIGN.md 1.2) and the type of bifurcation that would make each
+PAPER_LANDMARKS = ((0.32, "jump (period-1 ends)", "fold"),
+                   (0.5, "periodic again (the quasi-periodic window ends)", "neimark-sacker"),
+                   (0.63, "first period-doubling", "period-doubling"))
 
 
 def located_points_report(ds: xr.Dataset, diagram: xr.Dataset | None = None) -> str:
-    """Markdown: every located point (type, period, eps, critical multiplier) and, for each of the paper's
-    landmarks 0.32 / 0.5 / 0.63, the located points within 0.15 of it; with ``diagram`` the brute-force
-    regime one grid step either side of each point."""
+    """Markdown: for each of the paper's landmarks 0.32 / 0.5 / 0.63, the located points of the matching
+    type within 0.15 of it and the nearest; then every located point (type, period, eps, critical
+    multiplier) and, with ``diagram``, the brute-force regime one grid step either side."""
     rows = bifurcation_table(ds)
-    lines = ["| paper's landmark | located nearby (type, period, eps) |", "|---|---|"]
-    for eps, what in PAPER_LANDMARKS:
-        near = [r for r in rows if abs(r["eps"] - eps) <= 0.15]
-        text = "; ".join(f"{KIND_LABELS[r['kind']]} (period {r['period']}) {r['eps']:.6f}" for r in near) or "none"
-        lines.append(f"| {eps} {what} | {text} |")
+    lines = ["| paper's landmark | located of that type within 0.15 (period, eps) | nearest, difference |",
+             "|---|---|---|"]
+    for eps, what, kind in PAPER_LANDMARKS:
+        near = [r for r in rows if r["kind"] == kind and abs(r["eps"] - eps) <= 0.15]
+        listed = "; ".join(f"{KIND_LABELS[kind]} (period {r['period']}) {r['eps']:.6f}" for r in near) or "none"
+        best = min(near, key=lambda r: abs(r["eps"] - eps)) if near else None
+        nearest = f"{best['eps']:.6f}, {best['eps'] - eps:+.3f}" if best else "none"
+        lines.append(f"| {eps} {what}: {kind} | {listed} | {nearest} |")
     lines += ["", "| type | period | eps | critical multiplier | brute force below / above |", "|---|---|---|---|---|"]
     for r in rows:
         c = r["critical"]

@@ -231,10 +231,12 @@ def test_report_lists_the_located_points_beside_the_landmarks(tree):
     from stochgear.orbits import PAPER_LANDMARKS, located_points_report
     text = located_points_report(tree)
     rows = bifurcation_table(tree)
-    for eps, _ in PAPER_LANDMARKS:
+    for eps, _, kind in PAPER_LANDMARKS:
         line = next(ln for ln in text.splitlines() if ln.startswith(f"| {eps} "))
-        near = [r for r in rows if abs(r["eps"] - eps) <= 0.15]
-        assert near and all(f"{r['eps']:.6f}" in line for r in near), line
+        near = [r for r in rows if r["kind"] == kind and abs(r["eps"] - eps) <= 0.15]
+        best = min(near, key=lambda r: abs(r["eps"] - eps))
+        assert all(f"{r['eps']:.6f}" in line for r in near), line
+        assert line.endswith(f"{best['eps']:.6f}, {best['eps'] - eps:+.3f} |"), line
     for r in rows:
         assert f"| {r['kind']} | {r['period']} | {r['eps']:.6f} |" in text
 
