@@ -121,10 +121,14 @@ def continuation(params: GearParams | None = None, eps_range=(0.0, 1.0), *, mode
             if any(_passes_by(br, bif) for br, par in zip(branches, parents) if par == b):
                 continue
             try:
-                branches.append(period_doubled_branch(pmap, bif, (lo, hi), **kw))
-                parents.append(b)
+                child = period_doubled_branch(pmap, bif, (lo, hi), **kw)
             except ShootingError as err:
                 failures.append(f"period-{2 * bif.orbit.k} branch at eps={bif.p:.6f}: {err}")
+                continue
+            siblings = [br for br, par in zip(branches, parents) if par == b]
+            if not any(_runs_through(child, br.orbits[0]) or _runs_through(br, child.orbits[0]) for br in siblings):
+                branches.append(child)  # (a sibling that left the range may hold the same bubble: not twice)
+                parents.append(b)
         b += 1
     return _dataset(branches, parents, gear, params, pmap, failures,
                     dict(eps_range=[lo, hi], model=gear.name, max_period=max_period, ds=ds, ds_max=ds_max,
@@ -133,12 +137,33 @@ def continuation(params: GearParams | None = None, eps_range=(0.0, 1.0), *, mode
 
 
 def _passes_by(child: Branch, bif) -> bool:
-    """The period-2k ``child`` comes within 1e-3 of the period-doubling point ``bif`` of its parent."""
+    """The period-2k ``child`` ends on its parent at the period-doubling ``bif`` (the merge lies between
+    its last two points), or comes within 1e-3 of it."""
+    if child.stop == "merged" and len(child.orbits) > 1:
+        a, b = sorted((child.orbits[-2].p, child.orbits[-1].p))
+        if a - 1e-9 <= bif.p <= b + 1e-9:
+            return True
     twice = np.concatenate([bif.orbit.section, bif.orbit.section])
     scale = 1e-3 * (1.0 + np.max(np.abs(twice)))
     return any(abs(o.p - bif.p) < 1e-3 and min(np.max(np.abs(o.section - np.roll(twice, j, axis=0)))
                                               for j in range(o.k)) < scale
                for o in child.orbits)
+
+
+def _runs_through(branch: Branch, orbit, tol: float = 2e-3) -> bool:
+    """``orbit`` (a period-k orbit, any of its k section points first) lies within ``tol`` of a chord
+    between consecutive points of ``branch``, in (eps, section) space."""
+    if orbit.k != branch.k or len(branch.orbits) < 2:
+        return False
+    z = [np.concatenate([[orbit.p], np.roll(orbit.section, j, axis=0).ravel()]) for j in range(orbit.k)]
+    pts = np.array([np.concatenate([[o.p], o.section.ravel()]) for o in branch.orbits])
+    for a, b in zip(pts[:-1], pts[1:]):
+        d = b - a
+        for zj in z:
+            t = np.clip((zj - a) @ d / max(d @ d, 1e-300), 0.0, 1.0)
+            if np.linalg.norm(a + t * d - zj) < tol:
+                return True
+    return False
 
 
 def _dataset(branches: list[Branch], parents: list[int], gear: GearModel, params: GearParams, pmap: PeriodMap,

@@ -270,3 +270,20 @@ def test_reproduce_report_has_the_located_points(tmp_path):
         assert f"| {r['kind']} | 1 | {r['eps']:.6f} |" in report
     assert (tmp_path / "r" / "continuation.png").stat().st_size > 20_000
     assert (tmp_path / "r" / "continuation.nc").exists()
+
+
+def test_spur_branches_are_each_kept_once():
+    """A period-2 bubble joins two period-doublings of the period-1 orbit: it is continued once, so no
+    period-doubling is the start or the end of two period-2 branches."""
+    cont = continuation(sg.GearParams(), (0.0, 1.0), model="spur", max_period=2)
+    pd = [r["eps"] for r in bifurcation_table(cont) if r["kind"] == "period-doubling" and r["period"] == 1]
+    assert len(pd) >= 3
+    used = {e: 0 for e in pd}
+    for b in np.nonzero(cont.branch_period.values == 2)[0]:
+        eps = cont.eps.values[cont.on_branch.values == b]
+        for e in pd:
+            starts_here = abs(eps[0] - e) < 1e-3
+            ends_here = cont.branch_stop.values[b] == "merged" and min(eps[-2:]) - 1e-9 <= e <= max(eps[-2:]) + 1e-9
+            used[e] += int(starts_here) + int(ends_here)
+        assert any(abs(eps[0] - e) < 1e-3 for e in pd)  # every period-2 branch starts at a period-doubling
+    assert max(used.values()) == 1 and sum(used.values()) >= 3, used
