@@ -347,9 +347,15 @@ def _continuation(args, progress, log) -> int:
 
     if args.diagram < 0:
         raise BadInput(f"--diagram must be a count >= 0; got {args.diagram}")
+    from solvers.periodic import ShootingError
+
     params = stochgear.GearParams()
-    cont = continuation(params, tuple(args.eps_range), model=args.model, max_period=args.max_period,
-                        ds_max=args.ds_max)
+    try:
+        cont = continuation(params, tuple(args.eps_range), model=args.model, max_period=args.max_period,
+                            ds_max=args.ds_max)
+    except ShootingError as exc:  # no period-1 orbit found at the start (the attractor there is another)
+        raise BadInput(f"--eps-range: no period-1 orbit to start from at eps = {args.eps_range[0]} ({exc}); "
+                       "start where the motion is period-1, e.g. 0") from None
     diagram = None
     if args.diagram > 0:
         diagram = stochgear.bifurcation(params, np.linspace(*args.eps_range, args.diagram), model=args.model,

@@ -233,3 +233,15 @@ def test_continuation_subcommand(tmp_path, capsys):
     assert f"{float(cont.bifurcation_eps.values[0]):.6f}" in text and "continuation.png" in capsys.readouterr().out
     assert main(["continuation", "--diagram", "-1", "--out", str(tmp_path / "bad")]) == EXIT_BAD_INPUT
     assert not (tmp_path / "bad").exists()
+
+
+def test_continuation_without_a_period1_start_exits_2(tmp_path, capsys, monkeypatch):
+    import stochgear.orbits
+    from solvers.periodic import ShootingError
+
+    def no_orbit(*args, **kwargs):
+        raise ShootingError("Newton on the period-1 map did not converge at p=0.9")
+    monkeypatch.setattr(stochgear.orbits, "continuation", no_orbit)
+    assert main(["continuation", "--eps-range", "0.9", "1", "--out", str(tmp_path / "o")]) == EXIT_BAD_INPUT
+    assert "--eps-range: no period-1 orbit to start from at eps = 0.9" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
