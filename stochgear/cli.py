@@ -342,13 +342,13 @@ def _continuation(args, progress, log) -> int:
     import stochgear
     from stochgear import figures
 
+    from solvers.periodic import ShootingError
+
     from .orbits import continuation, located_points_report
     from .outputs import OutputFolder
 
     if args.diagram < 0:
         raise BadInput(f"--diagram must be a count >= 0; got {args.diagram}")
-    from solvers.periodic import ShootingError
-
     params = stochgear.GearParams()
     try:
         cont = continuation(params, tuple(args.eps_range), model=args.model, max_period=args.max_period,

@@ -383,12 +383,11 @@ def _diagram_setup(params, eps, *, transient=600, record=100, steps_per_period=2
     most = record * steps_per_period // 2 + 1
     if max_maxima is None:
         max_maxima = min(16 * record, most)
-    elif isinstance(max_maxima, (int, float, np.integer, np.floating)) and not isinstance(max_maxima, bool) \
-            and math.isfinite(max_maxima) and max_maxima > most:
-        raise ValueError(f"max_maxima must be at most {most}: one maximum per two steps over record={record} "
-                         f"periods of steps_per_period={steps_per_period} steps; got {max_maxima}")
     else:
-        max_maxima = check_int(max_maxima, "max_maxima", 1, most)
+        max_maxima = check_int(max_maxima, "max_maxima", 1)
+        if max_maxima > most:
+            raise ValueError(f"max_maxima must be at most {most}: one maximum per two steps over record={record} "
+                             f"periods of steps_per_period={steps_per_period} steps; got {max_maxima}")
     x0s = _initial_states(model, params, x0, eps.size)
     T = params.period
     samples = [solvers.Samples((transient + phase) * T, T, record)]
