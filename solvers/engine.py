@@ -18,8 +18,12 @@ step-size control.
 
 Per-path status codes (:data:`STATUS_MEANINGS`): 0 ok, 1 non-finite state,
 2 state beyond ``bound`` (both: diverged), 3 step-size underflow (adaptive:
-the step fell below ``1e-14 (1 + |t|)``), 4 ``max_steps`` reached (adaptive).
-A path with a non-zero status has NaN outputs; the other paths finish.
+the step fell below ``1e-14 (1 + |t|)``), 4 ``max_steps`` reached (adaptive),
+5 a recorded output is not finite while the state is (a tangent vector or a
+variational column that overflowed, a moment sum beyond the float range, a
+value a user function left undefined). A path with a non-zero status has NaN
+recorded outputs (and zero histogram counts); its final state is NaN for codes
+1-4 and kept for 5. The other paths finish.
 """
 from __future__ import annotations
 
@@ -38,12 +42,13 @@ from .checks import check_int, check_memory, check_real
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
 from .recorders import Histogram, Maxima, Moments, Samples, Tangent, Variational
-from .system import System
+from .system import System, column_calls
 from .tableau import Tableau
 
 STATUS_OK, STATUS_NONFINITE, STATUS_BOUND, STATUS_UNDERFLOW, STATUS_MAX_STEPS = 0, 1, 2, 3, 4
+STATUS_NONFINITE_OUTPUT = 5
 # CF-convention flag meanings, one word per code 0, 1, 2, ...
-STATUS_MEANINGS = "ok nonfinite beyond_bound step_underflow max_steps"
+STATUS_MEANINGS = "ok nonfinite beyond_bound step_underflow max_steps nonfinite_output"
 
 from .schemes import METHOD_TABLE, check_method  # noqa: E402
 
@@ -74,6 +79,8 @@ class Solution:
         Number of maxima found (may exceed ``max_count``; extras are not stored).
     final_state : ndarray (dim, n_paths)
     status : ndarray (n_paths,) int8
+        :data:`STATUS_MEANINGS`: 0 ok; 1-4 the state diverged or the step control gave up (final state
+        NaN); 5 a recorded output is not finite (final state kept). Flagged paths have NaN records.
     steps : ndarray (n_paths,) int64
         Accepted steps per path.
     tangent_log : ndarray (count, vectors, n_paths) or None
@@ -169,18 +176,20 @@ def _no_direction_jvp(t, tt, q, P, X, V, out, j, k):
 
 def _tangent_function(system: System):
     """``tangent(t, tt, q, P, X, V, out, j, Jb)``: ``out[:, j] = J V[:, j]``, by the system's own
-    ``tangent`` or, without one, through its ``jacobian`` written into the scratch ``Jb`` (dim, dim, lanes)."""
-    if system.tangent is not None:
-        fn = system.tangent
+    ``tangent`` or, without one, through its ``jacobian`` written into the scratch ``Jb`` (dim, dim, lanes);
+    both through the zeroing calls (:func:`~solvers.system.column_calls`)."""
+    calls = column_calls(system)
+    if calls.tangent is not None:
+        fn = calls.tangent
 
         @njit(inline="always")
         def tangent(t, tt, q, P, X, V, out, j, Jb):
             fn(t, tt, q, P, X, V, out, j)
 
         return tangent
-    if system.jacobian is None:
+    if calls.jacobian is None:
         return None
-    jac = system.jacobian
+    jac = calls.jacobian
     dim = system.dim
 
     @njit(inline="always")
@@ -367,10 +376,11 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
     """Fixed-step kernel: explicit RK ``tableau`` for the ODE readings (and between piecewise redraws),
     an SDE scheme for white noise on one parameter, or RK with an exactly sampled OU parameter;
     with ``tangent_vectors > 0``, that many tangent vectors integrated by the same scheme's linearisation."""
-    drift = system.drift
+    calls = column_calls(system)  # the output rule: user functions get a zeroed output column
+    drift = calls.drift
     time_terms = system.time_terms
-    direction = system.noise_direction or _no_direction
-    direction_jvp = system.noise_direction_jvp or _no_direction_jvp
+    direction = calls.noise_direction or _no_direction
+    direction_jvp = calls.noise_direction_jvp or _no_direction_jvp
     DIM = system.dim
     S = len(tableau.b)
     A = tableau.A.copy()
@@ -384,7 +394,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
     NV1 = max(NV, 1)  # array extents must be compile-time constants (see LANES)
     tangent = (_tangent_function(system) or _no_tangent) if NV > 0 else _no_tangent
     JB = 0 if NV == 0 or system.tangent is not None else DIM  # Jacobian scratch only without a tangent
-    observe = system.observe or _no_observe
+    observe = calls.observe or _no_observe
     NOB1 = max(len(system.observable_names), 1)
 
     @njit(inline="always")
@@ -396,7 +406,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
             for j in range(m):
                 O[i, j] += G[i, j]
 
-    @njit(nogil=True, parallel=NO_PARFORS, fastmath=FASTMATH)
+    @njit(nogil=True, parallel=dict(NO_PARFORS), fastmath=FASTMATH)  # a copy: numba empties the dict
     def run_chunk(a, e, X0, P, q, t0, h, n_steps, chunk, ch_start, ch_interval, ch_count, ch_offset, S_out, mx_coord,
                   mx_start, mx_val, mx_time, mx_cnt, pw_param, pw_steps, pw_offset, pw_sigma, pw_real,
                   pw_seed, pw_stream, pw_truncate, nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW,
@@ -422,12 +432,13 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
         X[:, :m] = X0[:, a:e]
         Pc = np.empty((P.shape[0], LANES))
         Pc[:, :m] = P[:, a:e]
-        K = np.empty((S, DIM, LANES))
+        # what user functions write starts at zero (the output rule of solvers.system)
+        K = np.zeros((S, DIM, LANES))
         Y = np.empty((DIM, LANES))
         Xp = np.empty((DIM, LANES))
         Fp = np.empty((DIM, LANES))
-        G = np.empty((DIM, LANES))
-        G2 = np.empty((DIM, LANES))
+        G = np.zeros((DIM, LANES))
+        G2 = np.zeros((DIM, LANES))
         Z = np.empty((4, LANES))
         Cw = np.empty((4, LANES), np.uint64)  # Philox lanes
         sgc = nz_sigma[a:e].copy()
@@ -440,12 +451,12 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
         st = np.zeros(m, np.int8)
         kc = np.zeros(r, np.int64)
         # tangent vectors V[i] (dim, lanes), their stage slopes VK[s, i], stage points W[i]
-        V = np.empty((NV1, DIM, LANES))
-        VK = np.empty((S, NV1, DIM, LANES))
+        V = np.zeros((NV1, DIM, LANES))
+        VK = np.zeros((S, NV1, DIM, LANES))
         W = np.empty((NV1, DIM, LANES))
-        GV = np.empty((NV1, DIM, LANES))
-        GG = np.empty((DIM, LANES))
-        Jb = np.empty((JB, JB, LANES))
+        GV = np.zeros((NV1, DIM, LANES))
+        GG = np.zeros((DIM, LANES))
+        Jb = np.zeros((JB, JB, LANES))
         dot = np.empty(LANES)
         logs = np.empty((NV1, LANES))
         for i in range(NV):
@@ -453,7 +464,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                 for j in range(m):
                     V[i, k, j] = tg_V0[k, i]
         # streamed statistics: observables, shifted power sums of the current batch, their shifts
-        OB = np.empty((NOB1, LANES))
+        OB = np.zeros((NOB1, LANES))
         Acc = np.empty((max(nq, 1), 6, LANES))
         Sh = np.empty((max(nq, 1), LANES))
         hcell = np.empty(LANES, np.int64)
@@ -492,11 +503,11 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                         tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
                 if tg_force >= 0:
                     add_parameter_slope(t, tt, q, Pc, X, G, VK[0, NV - 1], tg_force, m)
-            # samples due in (t - h, t]
+            # samples due in (t - h, t] (at the last point: all the rest, which lie at t1 to rounding)
             for c in range(r):
                 while kc[c] < ch_count[c]:
                     ts = ch_start[c] + kc[c] * ch_interval[c]
-                    if ts > t + tol:
+                    if ts > t + tol and it < n_steps:
                         break
                     row = ch_offset[c] + kc[c]
                     if ts >= t - tol or it == 0:
@@ -744,9 +755,10 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
     """Adaptive embedded RK ``tableau`` (first same as last), one path after another within a chunk;
     with ``variational_columns > 0``, that many columns of the variational equations integrated by the
     same stages and included in the error norm (so the step also shrinks where the Jacobian jumps)."""
-    drift = system.drift
+    calls = column_calls(system)  # the output rule: user functions get a zeroed output column
+    drift = calls.drift
     time_terms = system.time_terms
-    direction = system.noise_direction or _no_direction
+    direction = calls.noise_direction or _no_direction
     DIM = system.dim
     NV = variational_columns
     NV1 = max(NV, 1)
@@ -788,15 +800,16 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
             m = e - a
             X = X0[:, a:e].copy()
             Pc = P[:, a:e].copy()
-            K = np.empty((S, DIM, m))
+            # what user functions write starts at zero (the output rule of solvers.system)
+            K = np.zeros((S, DIM, m))
             Y = np.empty((DIM, m))
             kc = np.zeros(r, np.int64)
             # variational columns V[i] (dim, paths), their stage slopes VK[s, i], stage points W[s, i]
-            V = np.empty((NV1, DIM, m))
-            VK = np.empty((S, NV1, DIM, m))
+            V = np.zeros((NV1, DIM, m))
+            VK = np.zeros((S, NV1, DIM, m))
             W = np.empty((S, NV1, DIM, m))
-            G = np.empty((DIM, m))
-            Jb = np.empty((JB, JB, m))
+            G = np.zeros((DIM, m))
+            Jb = np.zeros((JB, JB, m))
             for j in range(m):
                 for c in range(r):
                     kc[c] = 0
@@ -818,11 +831,11 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
                 steps = 0
                 h = h0
                 while True:
-                    # record samples due at t
+                    # record samples due at t (at t1: all the rest, which lie at t1 to rounding)
                     for c in range(r):
                         while kc[c] < ch_count[c]:
                             ts = ch_start[c] + kc[c] * ch_interval[c]
-                            if ts > t + tol_t:
+                            if ts > t + tol_t and t < t1 - tol_t:
                                 break
                             row = ch_offset[c] + kc[c]
                             for k in range(DIM):
@@ -1253,6 +1266,9 @@ def solve(
         if progress is not None:
             progress(e)
 
+    moments_out = (stats["mo_out"], stats["mo_shift"]) if moments is not None else ()
+    status[(status == STATUS_OK) & _nonfinite_records(S_out, mx_val, mx_time, mx_cnt, tangent_log, V_end,
+                                                        *moments_out)] = STATUS_NONFINITE_OUTPUT
     bad = status != STATUS_OK
     if bad.any():
         S_out[:, :, bad] = np.nan
@@ -1283,6 +1299,18 @@ def solve(
         histograms=[stats["hs_out"][o:o + int(np.prod(hst.shape))].reshape(hst.shape + (n,))
                     for hst, o in zip(histograms, stats["hs_args"][4])],
     )
+
+
+def _nonfinite_records(samples, maxima_values, maxima_times, maxima_count, *others) -> np.ndarray:
+    """Paths (n_paths,) with a non-finite recorded value: a sample, one of the ``min(count, max_count)``
+    stored maxima, or any entry of the other arrays (path axis last; ``None`` skipped)."""
+    bad = ~np.all(np.isfinite(samples), axis=(0, 1))
+    stored = np.arange(maxima_values.shape[0])[:, None] < maxima_count[None, :]
+    bad |= np.any(stored & ~(np.isfinite(maxima_values) & np.isfinite(maxima_times)), axis=0)
+    for arr in others:
+        if arr is not None:
+            bad |= ~np.all(np.isfinite(arr.reshape(-1, arr.shape[-1])), axis=0)
+    return bad
 
 
 def _first_point(start: float, t0: float, dt: float) -> int:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .system import System
+from .system import System, batch_function
 
 
 def scipy_rhs(system: System, params: np.ndarray, constants: tuple):
@@ -18,11 +18,11 @@ def scipy_rhs(system: System, params: np.ndarray, constants: tuple):
     q = tuple(float(c) for c in constants)
     X = np.empty((system.dim, 1))
     D = np.empty((system.dim, 1))
-    drift, time_terms = system.drift, system.time_terms
+    drift = batch_function(system, "drift")
 
     def rhs(t, x):
         X[:, 0] = x
-        drift(t, time_terms(t, q), q, P, X, D, 0)
+        drift(float(t), q, P, X, D)
         return D[:, 0].copy()
 
     return rhs
@@ -34,11 +34,11 @@ def scipy_jac(system: System, params: np.ndarray, constants: tuple):
     q = tuple(float(c) for c in constants)
     X = np.empty((system.dim, 1))
     J = np.zeros((system.dim, system.dim, 1))
-    jac, time_terms = system.jacobian, system.time_terms
+    jac = batch_function(system, "jacobian")
 
     def jacobian(t, x):
         X[:, 0] = x
-        jac(t, time_terms(t, q), q, P, X, J, 0)
+        jac(float(t), q, P, X, J)
         return J[:, :, 0].copy()
 
     return jacobian
@@ -56,33 +56,14 @@ def solve_ivp_path(system: System, x0, params, constants, t_span, *, t_eval=None
 
 # --- SDE reference solvers (sdeint, torchsde) on the same compiled system -------------------------
 
-from functools import lru_cache  # noqa: E402
 
-from numba import njit  # noqa: E402
-
-
-@lru_cache(maxsize=None)
 def batch_functions(system: System):
     """Compiled batch evaluators ``drift_batch(t, q, P, X, D)`` and ``direction_batch(t, q, P, X, G, k)``.
 
     They loop the system's own column functions over all paths in one call, so
     a reference solver pays one Python call per step, not per path.
     """
-    drift, time_terms, direction = system.drift, system.time_terms, system.noise_direction
-
-    @njit
-    def drift_batch(t, q, P, X, D):
-        tt = time_terms(t, q)
-        for j in range(X.shape[1]):
-            drift(t, tt, q, P, X, D, j)
-
-    @njit
-    def direction_batch(t, q, P, X, G, k):
-        tt = time_terms(t, q)
-        for j in range(X.shape[1]):
-            direction(t, tt, q, P, X, G, j, k)
-
-    return drift_batch, direction_batch
+    return batch_function(system, "drift"), batch_function(system, "noise_direction")
 
 
 def sdeint_path(system: System, x0, params, constants, *, param: int, sigma: float, tspan,

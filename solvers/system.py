@@ -31,16 +31,43 @@ numba functions that act on one column ``j`` of that layout:
     index ``dim + i`` (the gear's dynamic mesh force, ...).
 
 All must be ``numba.njit`` functions; the engine inlines them into its
-kernels. Constants are shared by every path of one call (so that time-only
+kernels.
+
+**Output rule.** Each function may write only the non-zero entries of its
+output column: before every call the engine (and every adapter that calls
+these functions: the scipy, sdeint and torchsde references, the Python-level
+``evaluate_*``) sets that column to zero (``D[:, j]``, ``J[:, :, j]``,
+``out[:, j]``, ``G[:, j]``; ``out[:len(observable_names), j]`` for ``observe``),
+so a Jacobian that writes only ``J[0, 1, j]`` and ``J[2, 2, j]``, or a branch
+that writes an entry on one side of a contact only, reads as zero elsewhere.
+A function may also accumulate into its output (``+=``). It must not read
+other entries of its output, nor any entry of the arrays it is given beyond
+column ``j`` (those belong to other paths), and must not write its inputs.
+:func:`column_calls` builds the zeroing calls.
+
+The zeroing is one store per output entry and call; in the hot loops of the
+built-in gear it would cost 4-7 % of the throughput. A system whose function
+writes every entry of its output column on every call, whatever the state,
+may say so in ``writes_every_entry`` (the gear models do, and a test checks
+it on states on both sides of every contact); the engine then calls that
+function as it is. A function named there that leaves an entry out reads
+zeros where the pattern of its writes is fixed (the scratch starts at zero)
+and stale values where it changes with the state: name only functions that
+write unconditionally. Constants are shared by every path of one call (so that time-only
 terms are computed once); parameters may differ per path (a swept parameter,
 a perturbed one).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable
+from functools import lru_cache
+from typing import Any, Callable, NamedTuple
 
 import numpy as np
+from numba import njit
+
+
+COLUMN_FUNCTIONS = ("drift", "jacobian", "tangent", "noise_direction", "noise_direction_jvp", "observe")
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,8 +83,22 @@ class System:
         Rows of the per-path parameter array ``P``.
     constant_names : tuple of str
         Entries of the shared constants tuple ``q``.
-    drift, time_terms, jacobian : numba dispatchers
+    drift, time_terms, jacobian, tangent, noise_direction, noise_direction_jvp, observe : numba dispatchers
         See the module docstring for their signatures.
+    observable_names : tuple of str
+        One name per row that ``observe`` writes.
+    writes_every_entry : frozenset of str
+        Names of the functions (``"drift"``, ``"jacobian"``, ``"tangent"``,
+        ``"noise_direction"``, ``"noise_direction_jvp"``, ``"observe"``) that
+        write every entry of their output column on every call, so that the
+        engine need not zero it first (module docstring). Default: none.
+
+    Notes
+    -----
+    Each function writes column ``j`` of its output and may leave out the
+    entries that are zero: every caller zeroes that column first (the output
+    rule of the module docstring, :func:`column_calls`). A Jacobian of the
+    Rössler system written as its six non-zero entries is right as it stands.
     """
 
     name: str
@@ -72,6 +113,16 @@ class System:
     noise_direction_jvp: Callable[..., Any] | None = None
     observe: Callable[..., Any] | None = None
     observable_names: tuple[str, ...] = ()
+    writes_every_entry: frozenset = frozenset()
+
+    def __post_init__(self):
+        names = frozenset(self.writes_every_entry)
+        unknown = sorted(n for n in names if n not in COLUMN_FUNCTIONS or getattr(self, n) is None)
+        if unknown:
+            defined = tuple(n for n in COLUMN_FUNCTIONS if getattr(self, n) is not None)
+            raise ValueError(f"writes_every_entry must name functions that system {self.name!r} defines "
+                             f"{defined}; got {unknown}")
+        object.__setattr__(self, "writes_every_entry", names)
 
     @property
     def dim(self) -> int:
@@ -114,66 +165,202 @@ class System:
             raise ValueError("constants must be finite")
 
     def evaluate_drift(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple) -> np.ndarray:
-        """``a(t, x)`` for a batch: ``x`` (dim, n), ``params`` (n_params, n) -> (dim, n). Python-level, for tests."""
-        x = np.ascontiguousarray(x, dtype=float)
-        params = np.ascontiguousarray(params, dtype=float)
-        out = np.empty_like(x)
-        tt = self.time_terms(float(t), constants)
-        for j in range(x.shape[1]):
-            self.drift(float(t), tt, constants, params, x, out, j)
+        """``a(t, x)`` for a batch: ``x`` (dim, n), ``params`` (n_params, n) -> (dim, n)."""
+        t, x, params, constants = _batch_inputs(t, x, params, constants)
+        out = np.zeros_like(x)
+        batch_function(self, "drift")(t, constants, params, x, out)
         return out
 
     def evaluate_noise_direction(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple, k: int,
                                  along: np.ndarray | None = None) -> np.ndarray:
-        """``d a / d P[k]`` for a batch (dim, n); with ``along`` (dim, n), its derivative along it. For tests."""
-        fn = self.noise_direction if along is None else self.noise_direction_jvp
-        if fn is None:
-            raise ValueError(f"system {self.name!r} defines no noise direction")
-        x = np.ascontiguousarray(x, dtype=float)
-        params = np.ascontiguousarray(params, dtype=float)
+        """``d a / d P[k]`` for a batch (dim, n); with ``along`` (dim, n), its derivative along it."""
+        name = "noise_direction" if along is None else "noise_direction_jvp"
+        if getattr(self, name) is None:
+            raise ValueError(f"system {self.name!r} defines no {name}")
+        t, x, params, constants = _batch_inputs(t, x, params, constants)
         out = np.zeros_like(x)
-        tt = self.time_terms(float(t), constants)
-        for j in range(x.shape[1]):
-            if along is None:
-                fn(float(t), tt, constants, params, x, out, j, k)
-            else:
-                fn(float(t), tt, constants, params, x, np.ascontiguousarray(along, dtype=float), out, j, k)
+        if along is None:
+            batch_function(self, name)(t, constants, params, x, out, int(k))
+        else:
+            batch_function(self, name)(t, constants, params, x, np.ascontiguousarray(along, dtype=float), out, int(k))
         return out
 
     def evaluate_tangent(self, t: float, x: np.ndarray, v: np.ndarray, params: np.ndarray,
                          constants: tuple) -> np.ndarray:
-        """``J(t, x) v`` for a batch (dim, n), by ``tangent`` (or the Jacobian when absent). For tests."""
-        x = np.ascontiguousarray(x, dtype=float)
-        v = np.ascontiguousarray(v, dtype=float)
-        params = np.ascontiguousarray(params, dtype=float)
+        """``J(t, x) v`` for a batch (dim, n), by ``tangent`` (or the Jacobian when absent)."""
         if self.tangent is None:
             return np.einsum("abn,bn->an", self.evaluate_jacobian(t, x, params, constants), v)
+        t, x, params, constants = _batch_inputs(t, x, params, constants)
         out = np.zeros_like(x)
-        tt = self.time_terms(float(t), constants)
-        for j in range(x.shape[1]):
-            self.tangent(float(t), tt, constants, params, x, v, out, j)
+        batch_function(self, "tangent")(t, constants, params, x, np.ascontiguousarray(v, dtype=float), out)
         return out
 
     def evaluate_observables(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple) -> np.ndarray:
-        """The observables for a batch: ``x`` (dim, n) -> (n_observables, n). Python-level, for tests."""
+        """The observables for a batch: ``x`` (dim, n) -> (n_observables, n)."""
         if self.observe is None:
             raise ValueError(f"system {self.name!r} defines no observables")
-        x = np.ascontiguousarray(x, dtype=float)
-        params = np.ascontiguousarray(params, dtype=float)
+        t, x, params, constants = _batch_inputs(t, x, params, constants)
         out = np.zeros((len(self.observable_names), x.shape[1]))
-        tt = self.time_terms(float(t), constants)
-        for j in range(x.shape[1]):
-            self.observe(float(t), tt, constants, params, x, out, j)
+        batch_function(self, "observe")(t, constants, params, x, out)
         return out
 
     def evaluate_jacobian(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple) -> np.ndarray:
-        """Jacobian for a batch: ``x`` (dim, n) -> (dim, dim, n). Python-level, for tests."""
+        """Jacobian for a batch: ``x`` (dim, n) -> (dim, dim, n)."""
         if self.jacobian is None:
             raise ValueError(f"system {self.name!r} has no Jacobian")
-        x = np.ascontiguousarray(x, dtype=float)
-        params = np.ascontiguousarray(params, dtype=float)
+        t, x, params, constants = _batch_inputs(t, x, params, constants)
         out = np.zeros((self.dim, self.dim, x.shape[1]))
-        tt = self.time_terms(float(t), constants)
-        for j in range(x.shape[1]):
-            self.jacobian(float(t), tt, constants, params, x, out, j)
+        batch_function(self, "jacobian")(t, constants, params, x, out)
         return out
+
+
+def _batch_inputs(t, x, params, constants) -> tuple:
+    return (float(t), np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(params, dtype=float),
+            tuple(float(c) for c in constants))
+
+
+class ColumnCalls(NamedTuple):
+    """A system's functions as every caller calls them: each first zeroes the output column it writes.
+
+    Same signatures as the system's own functions (module docstring); an entry
+    is ``None`` where the system does not define the function, and the
+    function itself where the system names it in ``writes_every_entry``. Built
+    once per system by :func:`column_calls`; inlined into the kernels, where the
+    zeroing is ``dim`` (or ``dim**2`` for the Jacobian) stores per call.
+    """
+
+    drift: Callable[..., Any]
+    jacobian: Callable[..., Any] | None
+    tangent: Callable[..., Any] | None
+    noise_direction: Callable[..., Any] | None
+    noise_direction_jvp: Callable[..., Any] | None
+    observe: Callable[..., Any] | None
+
+
+def _zero_first(fn, rows: int):
+    """``fn(t, tt, q, P, X, out, j)`` after ``out[:rows, j] = 0`` (drift, observe)."""
+
+    @njit(inline="always")
+    def call(t, tt, q, P, X, out, j):
+        for i in range(rows):
+            out[i, j] = 0.0
+        fn(t, tt, q, P, X, out, j)
+
+    return call
+
+
+def _zero_first_matrix(fn, rows: int):
+    """``fn(t, tt, q, P, X, J, j)`` after ``J[:rows, :rows, j] = 0`` (jacobian)."""
+
+    @njit(inline="always")
+    def call(t, tt, q, P, X, J, j):
+        for r in range(rows):
+            for c in range(rows):
+                J[r, c, j] = 0.0
+        fn(t, tt, q, P, X, J, j)
+
+    return call
+
+
+def _zero_first_along(fn, rows: int):
+    """``fn(t, tt, q, P, X, V, out, j)`` after ``out[:rows, j] = 0`` (tangent)."""
+
+    @njit(inline="always")
+    def call(t, tt, q, P, X, V, out, j):
+        for i in range(rows):
+            out[i, j] = 0.0
+        fn(t, tt, q, P, X, V, out, j)
+
+    return call
+
+
+def _zero_first_direction(fn, rows: int):
+    """``fn(t, tt, q, P, X, G, j, k)`` after ``G[:rows, j] = 0`` (noise_direction)."""
+
+    @njit(inline="always")
+    def call(t, tt, q, P, X, G, j, k):
+        for i in range(rows):
+            G[i, j] = 0.0
+        fn(t, tt, q, P, X, G, j, k)
+
+    return call
+
+
+def _zero_first_direction_along(fn, rows: int):
+    """``fn(t, tt, q, P, X, V, out, j, k)`` after ``out[:rows, j] = 0`` (noise_direction_jvp)."""
+
+    @njit(inline="always")
+    def call(t, tt, q, P, X, V, out, j, k):
+        for i in range(rows):
+            out[i, j] = 0.0
+        fn(t, tt, q, P, X, V, out, j, k)
+
+    return call
+
+
+@lru_cache(maxsize=None)
+def column_calls(system: System) -> ColumnCalls:
+    """The zeroing calls of ``system`` (the output rule of the module docstring), built once per system."""
+
+    def wrap(name, make, rows):
+        fn = getattr(system, name)
+        return fn if fn is None or name in system.writes_every_entry else make(fn, rows)
+
+    dim = system.dim
+    return ColumnCalls(
+        drift=wrap("drift", _zero_first, dim),
+        jacobian=wrap("jacobian", _zero_first_matrix, dim),
+        tangent=wrap("tangent", _zero_first_along, dim),
+        noise_direction=wrap("noise_direction", _zero_first_direction, dim),
+        noise_direction_jvp=wrap("noise_direction_jvp", _zero_first_direction_along, dim),
+        observe=wrap("observe", _zero_first, len(system.observable_names)),
+    )
+
+
+def _batch_loop(fn, time_terms, name: str):
+    """A compiled loop of ``fn`` (through its zeroing call) over every column of one batch."""
+    if name in ("drift", "observe", "jacobian"):
+
+        def loop(t, q, P, X, out):
+            tt = time_terms(t, q)
+            for j in range(X.shape[1]):
+                fn(t, tt, q, P, X, out, j)
+
+    elif name == "tangent":
+
+        def loop(t, q, P, X, V, out):
+            tt = time_terms(t, q)
+            for j in range(X.shape[1]):
+                fn(t, tt, q, P, X, V, out, j)
+
+    elif name == "noise_direction":
+
+        def loop(t, q, P, X, out, k):
+            tt = time_terms(t, q)
+            for j in range(X.shape[1]):
+                fn(t, tt, q, P, X, out, j, k)
+
+    else:  # noise_direction_jvp
+
+        def loop(t, q, P, X, V, out, k):
+            tt = time_terms(t, q)
+            for j in range(X.shape[1]):
+                fn(t, tt, q, P, X, V, out, j, k)
+
+    return njit(loop)
+
+
+@lru_cache(maxsize=None)
+def batch_function(system: System, name: str):
+    """The compiled batch evaluator of one of the system's functions, for the Python side.
+
+    ``drift``, ``observe``, ``jacobian``: ``f(t, q, P, X, out)``; ``tangent``:
+    ``f(t, q, P, X, V, out)``; ``noise_direction``: ``f(t, q, P, X, out, k)``;
+    ``noise_direction_jvp``: ``f(t, q, P, X, V, out, k)``. ``out`` is written
+    column by column through :func:`column_calls`. Used by the ``evaluate_*``
+    methods, the reference adapters and the stability checks.
+    """
+    if name not in COLUMN_FUNCTIONS or getattr(system, name) is None:
+        raise ValueError(f"system {system.name!r} defines no {name}")
+    fn = getattr(column_calls(system), name)
+    return _batch_loop(fn, system.time_terms, name)

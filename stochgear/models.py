@@ -29,6 +29,7 @@ import numpy as np
 from numba import njit
 
 from solvers import System
+from solvers.system import COLUMN_FUNCTIONS
 
 from .params import GearParams
 
@@ -300,6 +301,7 @@ HELICAL_SYSTEM = System(
     noise_direction_jvp=helical_noise_direction_jvp,
     observe=_mesh_observer(8, H_B),
     observable_names=OBSERVABLE_NAMES,
+    writes_every_entry=frozenset(COLUMN_FUNCTIONS),  # checked on both sides of each contact (tests)
 )
 
 SPUR_SYSTEM = System(
@@ -315,6 +317,7 @@ SPUR_SYSTEM = System(
     noise_direction_jvp=spur_noise_direction_jvp,
     observe=_mesh_observer(0, S_B),
     observable_names=OBSERVABLE_NAMES,
+    writes_every_entry=frozenset(COLUMN_FUNCTIONS),  # checked on both sides of each contact (tests)
 )
 
 

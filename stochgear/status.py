@@ -2,8 +2,10 @@
 
 Codes (:data:`solvers.STATUS_MEANINGS`): 0 ``ok``; 1 ``nonfinite`` and 2
 ``beyond_bound`` (the path diverged); 3 ``step_underflow`` and 4 ``max_steps``
-(adaptive step control gave up). A path with a non-zero status has NaN outputs;
-the other paths of the batch are unaffected.
+(adaptive step control gave up); 5 ``nonfinite_output`` (the state stayed
+finite, a recorded output did not: an overflowing tangent vector, say). A path
+with a non-zero status has NaN outputs; the other paths of the batch are
+unaffected.
 """
 from __future__ import annotations
 
