@@ -5,7 +5,6 @@ from . import random
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .schemes import METHOD_TABLE, Method, check_method
 from .recorders import Histogram, Maxima, Moments, Samples, Tangent, Variational
-from .reference import scipy_rhs, solve_ivp_path
 from .system import System
 from .tableau import DOPRI5, EULER, HEUN, RK4, TABLEAUX, Tableau, max_stable_step
 
@@ -16,3 +15,12 @@ __all__ = [
     "TABLEAUX", "max_stable_step", "METHODS", "FIXED_STEP_METHODS", "ADAPTIVE_METHODS", "STATUS_MEANINGS",
     "scipy_rhs", "solve_ivp_path",
 ]
+
+
+def __getattr__(name):
+    # the scipy reference adapters import scipy.integrate: only when asked for
+    if name in ("scipy_rhs", "solve_ivp_path", "reference"):
+        from . import reference
+
+        return reference if name == "reference" else getattr(reference, name)
+    raise AttributeError(f"module 'solvers' has no attribute {name!r}")

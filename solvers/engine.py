@@ -28,6 +28,7 @@ recorded outputs (and zero histogram counts); its final state is NaN for codes
 from __future__ import annotations
 
 import math
+import sys
 import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -36,8 +37,10 @@ from functools import lru_cache
 import numba
 import numpy as np
 from numba import njit, prange
+from numba.core.cpu_options import ParallelOptions
 from numba.core.errors import NumbaPerformanceWarning
 
+from . import kernel_cache
 from .checks import check_int, check_memory, check_real
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
@@ -57,9 +60,10 @@ FIXED_STEP_METHODS = tuple(k for k, v in METHOD_TABLE.items() if not v.adaptive)
 FASTMATH = {"contract"}
 # numba's parallel pipeline with every transformation off: the chunk body then vectorises as it does inside a
 # prange loop (compiled as a plain function it ran 1.4x slower), without the parallel lowering that took half
-# of the compile time; the chunks run on a pool of threads (run_chunks)
-NO_PARFORS = dict(comprehension=False, prange=False, setitem=False, reduction=False, numpy=False, stencil=False,
-                  fusion=False, inplace_binop=False)
+# of the compile time; the chunks run on a pool of threads (run_chunks). An options object, not a dict: numba
+# empties a dict it is given, and every later kernel (or signature) would get the full parallel pipeline.
+NO_PARFORS = ParallelOptions(dict(comprehension=False, prange=False, setitem=False, reduction=False, numpy=False,
+                                  stencil=False, fusion=False, inplace_binop=False))
 ADAPTIVE_METHODS = tuple(k for k, v in METHOD_TABLE.items() if v.adaptive)
 METHODS = tuple(METHOD_TABLE)
 
@@ -347,6 +351,26 @@ def _diffusion_step(X, K0, G, sdW, G2, mil, h, dim, m, milstein):
                 X[k, j] += h * K0[k, j] + G[k, j] * sdW[j]
 
 
+@dataclass(frozen=True)
+class Kernel:
+    """A composed kernel: ``run(*arguments)`` integrates, ``dispatcher`` is the numba function compiled for it."""
+
+    run: object
+    dispatcher: object
+    description: str
+
+    def __call__(self, *args):
+        return self.run(*args)
+
+    def compile_notice(self) -> str | None:
+        """What to tell the user before the first call when it will compile (nothing if it loads or is loaded)."""
+        if self.dispatcher.signatures or kernel_cache.is_stored(self.dispatcher):
+            return None
+        where = ("first use on this machine; loaded from the disk cache afterwards"
+                 if kernel_cache.usable_directory() is not None else "the kernel cache is off: every process compiles")
+        return f"compiling the {self.description} ({where}; usually 10-60 s)"
+
+
 def run_chunks(run_chunk, n: int, chunk: int, args: tuple) -> None:
     """Call ``run_chunk(a, e, *args)`` for the chunks ``[a, e)`` of ``n`` paths on ``numba.get_num_threads()``
     threads (``run_chunk`` is compiled with ``nogil=True``, so they run side by side).
@@ -406,7 +430,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
             for j in range(m):
                 O[i, j] += G[i, j]
 
-    @njit(nogil=True, parallel=dict(NO_PARFORS), fastmath=FASTMATH)  # a copy: numba empties the dict
+    @njit(nogil=True, parallel=NO_PARFORS, fastmath=FASTMATH)
     def run_chunk(a, e, X0, P, q, t0, h, n_steps, chunk, ch_start, ch_interval, ch_count, ch_offset, S_out, mx_coord,
                   mx_start, mx_val, mx_time, mx_cnt, pw_param, pw_steps, pw_offset, pw_sigma, pw_real,
                   pw_seed, pw_stream, pw_truncate, nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW,
@@ -744,10 +768,14 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                         V_end[k, i, a + j] = V[i, k, j]
 
 
+    kernel_cache.attach(run_chunk)
+
     def kernel(X0, P, q, t0, h, n_steps, chunk, *rest):
         run_chunks(run_chunk, X0.shape[1], chunk, (X0, P, q, t0, h, n_steps, chunk) + rest)
 
-    return kernel
+    noise = {NOISE_NONE: "", NOISE_WHITE: f", {scheme} white noise", NOISE_OU: ", OU noise"}[noise_kind]
+    tangents = f", {NV} tangent vectors" if NV else ""
+    return Kernel(kernel, run_chunk, f"fixed-step {tableau.name}{noise}{tangents} kernel for {system.name!r}")
 
 
 @lru_cache(maxsize=None)
@@ -784,7 +812,7 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
     EXPO = -1.0 / (min(tableau.order, 4) + 1.0)  # error of the embedded order-4 solution
 
     @njit(parallel=True)
-    def kernel(X0, P, q, t0, t1, h0, rtol, atol, max_steps, chunk,
+    def adaptive(X0, P, q, t0, t1, h0, rtol, atol, max_steps, chunk,
                ch_start, ch_interval, ch_count, ch_offset, S_out,
                mx_coord, mx_start, mx_val, mx_time, mx_cnt,
                pw_param, pw_interval, pw_start, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
@@ -958,7 +986,9 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
                             V_end[k, i, a + j] = V[i, k, j]
             X_end[:, a:e] = X
 
-    return kernel
+    kernel_cache.attach(adaptive)
+    columns = f", {NV} variational columns" if NV else ""
+    return Kernel(adaptive, adaptive, f"adaptive {tableau.name}{columns} kernel for {system.name!r}")
 
 
 def _perturbation_args(pert: PiecewiseNormal | None, sl: slice, nb: int) -> tuple:
@@ -1058,7 +1088,11 @@ def solve(
     bound : float
         A path whose state leaves ``|x_k| <= bound`` is stopped and flagged.
     progress : callable(n_done_paths) or None
-        Called after each batch of paths.
+        Called after each batch of paths. Before a kernel compiles (its first
+        use on this machine, :mod:`solvers.kernel_cache`; not when it is loaded
+        from the disk cache) a one-line notice goes to ``progress.compiling(message)``
+        where ``progress`` has that method (a progress bar shows it), else to
+        standard error.
     """
     if perturbation is not None and noise is not None:
         raise ValueError("give either perturbation or noise, not both")
@@ -1209,6 +1243,9 @@ def solve(
         h0 = dt if dt is not None else (t1 - t0) / 1000.0
         kernel = _adaptive_kernel(system, spec.tableau, NV if variational is not None else 0)
 
+    notice = kernel.compile_notice()
+    if notice is not None:
+        (getattr(progress, "compiling", None) or _print_notice)(notice)
     batch = n if progress is None else max(1, min(n, 8 * numba.get_num_threads() * 64))
     for a in range(0, n, batch):
         e = min(n, a + batch)
@@ -1299,6 +1336,10 @@ def solve(
         histograms=[stats["hs_out"][o:o + int(np.prod(hst.shape))].reshape(hst.shape + (n,))
                     for hst, o in zip(histograms, stats["hs_args"][4])],
     )
+
+
+def _print_notice(message: str) -> None:
+    print(f"solvers: {message}", file=sys.stderr, flush=True)
 
 
 def _nonfinite_records(samples, maxima_values, maxima_times, maxima_count, *others) -> np.ndarray:

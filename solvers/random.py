@@ -313,3 +313,14 @@ def ou_path(seed, realisations, n_steps, dt, sigma, tau):
                 n = n0 + i
                 out[n + 1, b] = rho * out[n, b] + kick * z[i]
     return out
+
+
+def _cache_on_disk() -> None:
+    """The functions called from Python (and the non-inlined ones the kernels call): compiled once per machine."""
+    from . import kernel_cache
+
+    for fn in (_ziggurat_slow, truncated_normal, truncated_normals, wiener_increments, ou_path):
+        kernel_cache.attach(fn)
+
+
+_cache_on_disk()

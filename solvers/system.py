@@ -358,9 +358,12 @@ def batch_function(system: System, name: str):
     ``f(t, q, P, X, V, out)``; ``noise_direction``: ``f(t, q, P, X, out, k)``;
     ``noise_direction_jvp``: ``f(t, q, P, X, V, out, k)``. ``out`` is written
     column by column through :func:`column_calls`. Used by the ``evaluate_*``
-    methods, the reference adapters and the stability checks.
+    methods, the reference adapters and the stability checks; compiled once
+    per machine (:mod:`solvers.kernel_cache`), like the engine's kernels.
     """
+    from . import kernel_cache
+
     if name not in COLUMN_FUNCTIONS or getattr(system, name) is None:
         raise ValueError(f"system {system.name!r} defines no {name}")
     fn = getattr(column_calls(system), name)
-    return _batch_loop(fn, system.time_terms, name)
+    return kernel_cache.attach(_batch_loop(fn, system.time_terms, name))

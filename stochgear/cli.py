@@ -1,4 +1,4 @@
-"""Command line: ``stochgear reproduce | compare | sweep | bifurcation | simulate | lyapunov | continuation``.
+"""Command line: ``stochgear reproduce | compare | sweep | bifurcation | simulate | lyapunov | continuation | cache``.
 
 Every option can also come from a TOML file (``--config run.toml``): keys are the
 option names (``steps-per-period`` or ``steps_per_period``), at the top level or in
@@ -23,6 +23,9 @@ Examples::
     stochgear lyapunov --eps 0.2 0.42 0.7 --spectrum --out lle
     stochgear continuation --max-period 4 --diagram 401 --out orbits   # fold / PD / NS points located
     stochgear bifurcation --config run.toml --seed 3 # options from run.toml, the seed from the flag
+    stochgear cache info                             # where the compiled kernels are, how many, how big, hits
+    stochgear cache warm                             # compile the standard kernels once (a cluster image, CI)
+    stochgear cache clear                            # remove them
 """
 from __future__ import annotations
 
@@ -383,8 +386,49 @@ def _connect(address: str):
         raise BadInput(f"--scheduler: no Dask scheduler answered at {address!r} ({exc})") from None
 
 
+def cache_command(argv: list, log=print) -> int:
+    """``stochgear cache info | clear | warm``: the disk cache of compiled kernels."""
+    from solvers import kernel_cache
+
+    parser = _Parser(prog="stochgear cache", description="the disk cache of compiled kernels "
+                     f"(${kernel_cache.CACHE_DIR_ENV}, default ~/.cache/stochgear/kernels)")
+    parser.add_argument("action", choices=("info", "clear", "warm"))
+    try:
+        args = parser.parse_args(argv)
+        directory = kernel_cache.cache_directory()
+        limit = kernel_cache.max_bytes()
+    except (BadInput, ValueError) as exc:
+        print(f"stochgear: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if directory is None:
+        log(f"the kernel cache is off ({kernel_cache.CACHE_DIR_ENV}=off): every process compiles its kernels")
+        return EXIT_OK
+    if args.action == "info":
+        found = kernel_cache.entries(directory)
+        size = sum(e.size for e in found)
+        log(f"location: {directory}")
+        log(f"entries: {len(found)}; size {size / 2**20:.1f} MiB of {limit / 2**20:.0f} MiB; "
+            f"hits {sum(e.hits for e in found)}")
+        for e in found:
+            log(f"  {e.name}: {e.size / 2**20:.1f} MiB, {e.hits} hits, last used "
+                f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(e.last_used))}")
+    elif args.action == "clear":
+        log(f"removed {kernel_cache.clear(directory)} entries from {directory}")
+    else:
+        from .warmup import warm_cache
+
+        t0 = time.perf_counter()
+        done = warm_cache(log)
+        log(f"warm: {done['compiled']} kernels compiled, {done['loaded']} loaded, in "
+            f"{time.perf_counter() - t0:.1f} s; cache {directory}")
+    return EXIT_OK
+
+
 def main(argv=None) -> int:
     t0 = time.perf_counter()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["cache"]:
+        return cache_command(argv[1:])
     try:
         args = parse(argv)
     except BadInput as exc:

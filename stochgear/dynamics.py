@@ -127,18 +127,29 @@ def _by_path(arr: np.ndarray, axis: int, n_eps: int, R: int) -> np.ndarray:
     return arr.reshape((n_eps, R) + arr.shape[1:])
 
 
+class _BarUpdate:
+    """The engine's progress callback on a tqdm bar; a compile notice shows in the bar until the first batch."""
+
+    def __init__(self, bar, desc: str):
+        self.bar, self.desc = bar, desc
+
+    def __call__(self, done: int) -> None:
+        if self.bar.desc != self.desc:
+            self.bar.set_description_str(self.desc, refresh=False)
+        self.bar.n = done
+        self.bar.refresh()
+
+    def compiling(self, message: str) -> None:
+        self.bar.set_description_str(f"{self.desc}: {message}")
+
+
 def _progress_bar(enabled: bool, total: int, desc: str):
     if not enabled:
         return None, None
     from tqdm.auto import tqdm
 
     bar = tqdm(total=total, desc=desc, unit="path")
-
-    def update(done):
-        bar.n = done
-        bar.refresh()
-
-    return bar, update
+    return bar, _BarUpdate(bar, desc)
 
 
 def _base_coords(model: GearModel, eps: np.ndarray, R: int, first_realisation: int = 0) -> dict:

@@ -1,0 +1,272 @@
+"""Compiled kernels cached on disk, once per machine, keyed by the fingerprint of their composition.
+
+The engine builds its kernels as numba closures over the functions of one
+composition. numba's own ``cache=True`` cannot serve them: its index key
+pickles the closure cells (a dispatcher pickles with a per-process id, so
+every process misses), and it watches only the stamp of the file that defines
+the function (a changed helper elsewhere goes unnoticed). This module gives
+such a dispatcher a numba cache of its own:
+
+* the **locator** puts the entry in :func:`cache_directory`, named after the
+  function and its fingerprint (:mod:`solvers.fingerprint`);
+* the **index key** is ``(signature, numba's target description,
+  fingerprint)`` and the index is stamped with the fingerprint, so an entry is
+  loaded only for the composition that made it;
+* the object code and the index are written by numba to temporary files and
+  renamed into place, so processes compiling the same kernel at once each
+  leave a valid entry, and a reader sees either the whole entry or none.
+
+A dispatcher whose fingerprint cannot be computed (:func:`solvers.fingerprint.fingerprint`
+returns ``None``) keeps numba's per-process compilation. The directory is
+``$STOCHGEAR_CACHE_DIR`` (``off`` disables the cache), else
+``$XDG_CACHE_HOME/stochgear/kernels`` (default ``~/.cache``); one that cannot
+be written gives one :class:`KernelCacheWarning` and per-process compilation.
+The total size is capped at ``$STOCHGEAR_CACHE_MAX_MB`` (default 2048):
+after each write, the entries used longest ago are removed first.
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+import warnings
+import weakref
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+from numba.core.caching import CompileResultCacheImpl, FunctionCache, _CacheLocator
+
+from .fingerprint import fingerprint
+
+CACHE_DIR_ENV = "STOCHGEAR_CACHE_DIR"
+CACHE_MAX_ENV = "STOCHGEAR_CACHE_MAX_MB"
+DEFAULT_MAX_MB = 2048
+HITS_SUFFIX = ".hits"  # one byte appended per load: the entry's hit count, safe under concurrent appends
+
+#: this process: kernels loaded from disk, compiled and stored, and compiled without the cache
+STATS: Counter = Counter(hits=0, misses=0, uncacheable=0)
+
+
+class KernelCacheWarning(UserWarning):
+    """The kernel cache cannot be used (the directory is not writable); kernels compile per process."""
+
+
+def cache_directory() -> Path | None:
+    """The cache directory from the environment, or ``None`` when ``STOCHGEAR_CACHE_DIR=off``."""
+    given = os.environ.get(CACHE_DIR_ENV)
+    if given is not None:
+        return None if given.strip().lower() == "off" else Path(given).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "stochgear" / "kernels"
+
+
+def max_bytes() -> int:
+    """The size cap in bytes (``STOCHGEAR_CACHE_MAX_MB``, default 2048)."""
+    text = os.environ.get(CACHE_MAX_ENV, str(DEFAULT_MAX_MB))
+    try:
+        mb = float(text)
+    except ValueError:
+        raise ValueError(f"{CACHE_MAX_ENV} must be a number of megabytes > 0; got {text!r}") from None
+    if not mb > 0:
+        raise ValueError(f"{CACHE_MAX_ENV} must be a number of megabytes > 0; got {text!r}")
+    return int(mb * 2**20)
+
+
+_checked: dict[Path, bool] = {}
+
+
+def usable_directory() -> Path | None:
+    """The cache directory if it can be written (checked once per process and path), else ``None``."""
+    directory = cache_directory()
+    if directory is None:
+        return None
+    if directory not in _checked:
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+            with tempfile.NamedTemporaryFile(dir=directory, prefix=".probe-"):
+                pass
+            _checked[directory] = True
+        except OSError as err:
+            _checked[directory] = False
+            warnings.warn(f"the kernel cache directory {str(directory)!r} cannot be written ({err.strerror or err}); "
+                          f"kernels compile in every process (set {CACHE_DIR_ENV} to a writable folder)",
+                          KernelCacheWarning, stacklevel=3)
+    return directory if _checked[directory] else None
+
+
+class _Locator(_CacheLocator):
+    """Entries of one fingerprint in the cache directory; the index is stamped with the fingerprint."""
+
+    def __init__(self, directory: Path, key: str):
+        self._directory = str(directory)
+        self._key = key
+
+    def ensure_cache_path(self):
+        os.makedirs(self._directory, exist_ok=True)
+
+    def get_cache_path(self):
+        return self._directory
+
+    def get_source_stamp(self):
+        return self._key
+
+    def get_disambiguator(self):
+        return self._key[:32]
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        return _LOCATORS.get(py_func)
+
+
+_LOCATORS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+class _Impl(CompileResultCacheImpl):
+    _locator_classes = [_Locator]
+
+
+class _FingerprintCache(FunctionCache):
+    """numba's function cache with the fingerprint as index key; counts hits, prunes after a write."""
+
+    _impl_class = _Impl
+
+    def __init__(self, py_func, key: str):
+        self._key = key
+        super().__init__(py_func)
+
+    def _index_key(self, sig, codegen):
+        return (sig, codegen.magic_tuple(), self._key)
+
+    @property
+    def index_path(self) -> Path:
+        return Path(self._cache_path) / f"{self._impl.filename_base}.nbi"
+
+    def load_overload(self, sig, target_context):
+        result = super().load_overload(sig, target_context)
+        if result is not None:
+            STATS["hits"] += 1
+            try:
+                with open(str(self.index_path)[:-4] + HITS_SUFFIX, "ab") as f:
+                    f.write(b".")
+                os.utime(self.index_path)  # last use, for the oldest-first pruning
+            except OSError:
+                pass
+        return result
+
+    def save_overload(self, sig, data):
+        STATS["misses"] += 1
+        super().save_overload(sig, data)
+        try:
+            prune(Path(self._cache_path), max_bytes())
+        except OSError:
+            pass
+
+
+def attach(dispatcher, *parts):
+    """Give a numba ``dispatcher`` the disk cache under the fingerprint of its function and ``parts``.
+
+    Returns the dispatcher. Without a usable directory, or when the
+    composition cannot be fingerprinted, the dispatcher is left as it is
+    (compiled per process).
+    """
+    directory = usable_directory()
+    if directory is None:
+        return dispatcher
+    key = fingerprint(dispatcher, *parts)
+    if key is None:
+        STATS["uncacheable"] += 1
+        return dispatcher
+    _LOCATORS[dispatcher.py_func] = _Locator(directory, key)
+    dispatcher._cache = _FingerprintCache(dispatcher.py_func, key)
+    return dispatcher
+
+
+def is_stored(dispatcher) -> bool:
+    """Whether the dispatcher has a disk entry for its composition (so a first call loads, not compiles)."""
+    cache = getattr(dispatcher, "_cache", None)
+    if not isinstance(cache, _FingerprintCache):
+        return False
+    return bool(cache._cache_file._load_index()) if cache.index_path.exists() else False
+
+
+# --- the cache as a whole: entries, size, pruning ------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One cached kernel: its files (index, object code, hit counter), total size, last use and hits."""
+
+    name: str
+    files: tuple
+    size: int
+    last_used: float
+    hits: int
+
+
+def _entry_name(filename: str) -> str | None:
+    for suffix in (".nbi", HITS_SUFFIX):
+        if filename.endswith(suffix):
+            return filename[: -len(suffix)]
+    if filename.endswith(".nbc"):  # NAME.<number>.nbc
+        return filename[:-4].rsplit(".", 1)[0]
+    return None
+
+
+def entries(directory: Path | None = None) -> list[Entry]:
+    """The entries of the cache directory, the most recently used first."""
+    directory = cache_directory() if directory is None else Path(directory)
+    if directory is None or not directory.is_dir():
+        return []
+    groups: dict[str, list[Path]] = {}
+    for path in directory.iterdir():
+        name = _entry_name(path.name)
+        if name is not None and ".tmp." not in path.name:
+            groups.setdefault(name, []).append(path)
+    found = []
+    for name, files in groups.items():
+        try:
+            stats = {f: f.stat() for f in files}
+        except FileNotFoundError:  # removed meanwhile by another process
+            continue
+        index = [f for f in files if f.suffix == ".nbi"]
+        hits = [stats[f].st_size for f in files if f.name.endswith(HITS_SUFFIX)]
+        last = max(stats[f].st_mtime for f in (index or files))
+        found.append(Entry(name, tuple(sorted(files)), sum(s.st_size for s in stats.values()), last,
+                           hits[0] if hits else 0))
+    return sorted(found, key=lambda e: e.last_used, reverse=True)
+
+
+def prune(directory: Path, limit: int) -> list[Entry]:
+    """Remove the entries used longest ago until the directory holds at most ``limit`` bytes; returns them."""
+    kept = entries(directory)
+    total = sum(e.size for e in kept)
+    removed = []
+    while kept and total > limit:
+        oldest = kept.pop()
+        for f in oldest.files:
+            try:
+                f.unlink()
+            except FileNotFoundError:
+                pass
+        total -= oldest.size
+        removed.append(oldest)
+    return removed
+
+
+def clear(directory: Path | None = None) -> int:
+    """Remove every entry (and stale temporary files); returns the number of entries removed."""
+    directory = cache_directory() if directory is None else Path(directory)
+    found = entries(directory)
+    for e in found:
+        for f in e.files:
+            try:
+                f.unlink()
+            except FileNotFoundError:
+                pass
+    if directory is not None and directory.is_dir():
+        for path in directory.glob("*.tmp.*"):
+            if time.time() - path.stat().st_mtime > 3600:  # an abandoned write, not one in progress
+                path.unlink(missing_ok=True)
+    return len(found)
+

@@ -1,0 +1,233 @@
+"""The disk cache of compiled kernels, exercised as users meet it: in fresh processes.
+
+Each run is a subprocess that integrates a small user system from a temporary module and prints its
+result and this process's cache counters. A cold run compiles (a miss) and stores; a second process
+loads (a hit) and must give the same bits; an edited drift, or an edited helper in another module,
+must compile again and give the new result; reverting must find the first entry again.
+"""
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import solvers
+from solvers import Samples, fingerprint, kernel_cache, solve
+
+from conftest import BLOWUP, OSCILLATOR
+
+RUN = textwrap.dedent("""
+    import json, sys
+    import numpy as np
+    import solvers
+    from solvers import kernel_cache
+    sys.path.insert(0, sys.argv[1])
+    import user_system
+    sol = solvers.solve(user_system.SYSTEM, np.ones((1, 3)), np.array([[0.5, 1.0, 2.0]]), (), t_span=(0.0, 2.0),
+                        method="rk4", dt=0.01, samples=[solvers.Samples(0.0, 0.5, 5)])
+    print(json.dumps({"hits": kernel_cache.STATS["hits"], "misses": kernel_cache.STATS["misses"],
+                      "final": sol.final_state[0].tolist(), "bits": sol.samples[0].tobytes().hex()}))
+""")
+
+SYSTEM_MODULE = textwrap.dedent("""
+    from numba import njit
+    import solvers
+    import user_helper
+
+    @njit(inline="always")
+    def time_terms(t, q):
+        return (0.0,)
+
+    @njit(inline="always")
+    def drift(t, tt, q, P, X, D, j):
+        D[0, j] = {factor} * user_helper.rate(P[0, j]) * X[0, j]
+
+    SYSTEM = solvers.System(name="decay", state_names=("x",), param_names=("p",), constant_names=(),
+                            drift=drift, time_terms=time_terms)
+""")
+
+HELPER_MODULE = textwrap.dedent("""
+    from numba import njit
+
+    @njit(inline="always")
+    def rate(p):
+        return -{power} * p
+""")
+
+
+def write_modules(folder, factor="1.0", power="1.0"):
+    (folder / "user_system.py").write_text(SYSTEM_MODULE.format(factor=factor))
+    (folder / "user_helper.py").write_text(HELPER_MODULE.format(power=power))
+
+
+def run(folder, cache, check=True):
+    env = dict(os.environ, STOCHGEAR_CACHE_DIR=str(cache), NUMBA_NUM_THREADS="1")
+    out = subprocess.run([sys.executable, "-c", RUN, str(folder)], env=env, capture_output=True, text=True,
+                         check=False, timeout=600)
+    if check:
+        assert out.returncode == 0, out.stderr
+    return out
+
+
+def result(out):
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def exact(rate):
+    return np.exp(rate * np.array([0.5, 1.0, 2.0]) * 2.0)
+
+
+@pytest.fixture
+def user_folder(tmp_path):
+    folder = tmp_path / "user"
+    folder.mkdir()
+    write_modules(folder)
+    return folder
+
+
+def test_a_second_process_loads_the_kernel_and_gives_the_same_bits(user_folder, tmp_path):
+    cache = tmp_path / "cache"
+    cold = run(user_folder, cache)
+    first = result(cold)
+    # the kernel, and the non-inlined random-number functions it calls: compiled and stored
+    assert first["misses"] >= 1 and first["hits"] == 0
+    assert "compiling the fixed-step rk4 kernel for 'decay'" in cold.stderr  # the notice, before the wait
+    np.testing.assert_allclose(first["final"], exact(-1.0), rtol=1e-8)
+    warm = run(user_folder, cache)
+    second = result(warm)
+    assert second["hits"] == 1 and second["misses"] == 0  # the kernel, its callees linked in
+    assert second["bits"] == first["bits"]
+    assert "compiling" not in warm.stderr
+    stored = kernel_cache.entries(cache)
+    assert sum(e.hits for e in stored) == 1 and len(stored) >= 2
+
+
+def test_an_edited_drift_or_helper_compiles_again_and_reverting_finds_the_old_entry(user_folder, tmp_path):
+    cache = tmp_path / "cache"
+    original = result(run(user_folder, cache))
+    stored = len(kernel_cache.entries(cache))
+    write_modules(user_folder, factor="3.0")  # the drift itself: a new kernel, the rest loaded
+    edited = result(run(user_folder, cache))
+    assert edited["misses"] == 1 and edited["hits"] >= 1
+    np.testing.assert_allclose(edited["final"], exact(-3.0), rtol=1e-5)
+    write_modules(user_folder, power="2.0")  # a helper in another module, the drift unchanged
+    helper = result(run(user_folder, cache))
+    assert helper["misses"] == 1
+    np.testing.assert_allclose(helper["final"], exact(-2.0), rtol=1e-5)
+    write_modules(user_folder)  # back to the first version
+    back = result(run(user_folder, cache))
+    assert back["hits"] == 1 and back["misses"] == 0 and back["bits"] == original["bits"]
+    assert len(kernel_cache.entries(cache)) == stored + 2
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes anywhere: a read-only folder cannot be made")
+def test_an_unwritable_cache_directory_warns_and_still_computes(user_folder, tmp_path):
+    cache = tmp_path / "locked"
+    cache.mkdir()
+    cache.chmod(0o500)
+    out = run(user_folder, cache / "kernels")
+    assert "KernelCacheWarning" in out.stderr and "cannot be written" in out.stderr
+    np.testing.assert_allclose(result(out)["final"], exact(-1.0), rtol=1e-8)
+
+
+def test_a_cache_path_that_is_a_file_warns_and_still_computes(user_folder, tmp_path):
+    # (what an unwritable folder does for a user who is not root: the folder cannot be made or written)
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("")
+    out = run(user_folder, blocker / "kernels")
+    assert "KernelCacheWarning" in out.stderr and "cannot be written" in out.stderr
+    got = result(out)
+    assert got["hits"] == got["misses"] == 0  # compiled without the cache
+    np.testing.assert_allclose(got["final"], exact(-1.0), rtol=1e-8)
+
+
+def test_two_processes_compiling_one_kernel_at_once_both_succeed(user_folder, tmp_path):
+    cache = tmp_path / "cache"
+    env = dict(os.environ, STOCHGEAR_CACHE_DIR=str(cache), NUMBA_NUM_THREADS="1")
+    procs = [subprocess.Popen([sys.executable, "-c", RUN, str(user_folder)], env=env, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    outs = [p.communicate(timeout=600) for p in procs]
+    assert all(p.returncode == 0 for p in procs), [o[1] for o in outs]
+    bits = {json.loads(o[0].strip().splitlines()[-1])["bits"] for o in outs}
+    assert len(bits) == 1
+    # the entry they left is valid: a third process loads it
+    third = result(run(user_folder, cache))
+    assert third["misses"] == 0 and third["hits"] >= 1 and third["bits"] in bits
+
+
+def test_the_size_cap_removes_the_entries_used_longest_ago(tmp_path):
+    for age, name in enumerate(["new", "middle", "old"]):
+        for suffix, size in ((".nbi", 100), (".1.nbc", 1000), (".hits", 2)):
+            path = tmp_path / f"k-{name}{suffix}"
+            path.write_bytes(b"x" * size)
+            os.utime(path, (1e9 - age * 100, 1e9 - age * 100))
+    found = kernel_cache.entries(tmp_path)
+    assert [e.name for e in found] == ["k-new", "k-middle", "k-old"] and found[0].hits == 2
+    removed = kernel_cache.prune(tmp_path, 1500)  # 1102 bytes each
+    assert [e.name for e in removed] == ["k-old", "k-middle"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["k-new.1.nbc", "k-new.hits", "k-new.nbi"]
+    assert kernel_cache.clear(tmp_path) == 1 and not list(tmp_path.iterdir())
+
+
+def test_a_bad_size_cap_is_refused_by_name(monkeypatch):
+    monkeypatch.setenv("STOCHGEAR_CACHE_MAX_MB", "-3")
+    with pytest.raises(ValueError, match="STOCHGEAR_CACHE_MAX_MB must be a number of megabytes > 0; got '-3'"):
+        kernel_cache.max_bytes()
+
+
+def test_fingerprints_follow_code_constants_and_closures_and_refuse_what_they_cannot_describe():
+    from numba import njit
+
+    def make(c, helper):
+        @njit
+        def f(x):
+            return helper(x) + c
+
+        return f
+
+    @njit
+    def one(x):
+        return x + 1.0
+
+    @njit
+    def two(x):
+        return x + 2.0
+
+    base = fingerprint.fingerprint(make(1.0, one))
+    assert base == fingerprint.fingerprint(make(1.0, one))  # the same composition, built again
+    assert base != fingerprint.fingerprint(make(2.0, one))  # a closure constant
+    assert base != fingerprint.fingerprint(make(1.0, two))  # a function it calls
+    assert fingerprint.fingerprint(make(object(), one)) is None  # never guess
+    arr = np.arange(3.0)
+    assert fingerprint.fingerprint(arr) != fingerprint.fingerprint(arr + 1) != fingerprint.fingerprint(arr[:2])
+
+
+def test_the_second_kernel_of_a_process_is_built_like_the_first(monkeypatch):
+    # numba's ParallelOptions empties a dict it is given: the second kernel (or signature) compiled in a process
+    # then got the full parallel pipeline, which turns the kernel's array allocations into parallel loops
+    monkeypatch.setenv("STOCHGEAR_CACHE_DIR", "off")  # compile here, so that numba's own diagnostics exist
+    solvers.engine._fixed_step_kernel.cache_clear()
+    try:
+        kernels = []
+        for system, x0, p in ((OSCILLATOR, np.array([[1.0], [0.0], [1.0]]), [[1.0]]),
+                              (BLOWUP, np.ones((1, 1)), [[0.1]])):
+            solve(system, x0, np.array(p), (), t_span=(0.0, 1.0), method="rk4", dt=0.01,
+                  samples=[Samples(0.0, 0.5, 3)])
+            kernel = solvers.engine._fixed_step_kernel(system, solvers.RK4, solvers.engine.NOISE_NONE, "em",
+                                                       False, 0, 0)
+            kernels.append(kernel.dispatcher)
+        parfors = [len(d.overloads[sig].metadata["parfor_diagnostics"].initial_parfors)
+                   for d in kernels for sig in d.signatures]
+        assert len(parfors) == 2 and parfors == [0, 0]
+        options = [d.targetoptions["parallel"] for d in kernels]
+        assert options[0] is options[1] is solvers.engine.NO_PARFORS and not _any_transformation_on(options[0])
+    finally:
+        solvers.engine._fixed_step_kernel.cache_clear()  # later tests get their disk-cached kernels again
+
+
+def _any_transformation_on(options):
+    return any(getattr(options, name) for name in ("comprehension", "prange", "setitem", "reduction", "numpy",
+                                                    "stencil", "fusion", "inplace_binop"))
