@@ -34,6 +34,13 @@ Then the indicators part:
    period, the default of ``stationary_statistics``), added; then ``stationary_statistics`` end to
    end (pilot run for the ranges and the post-processing included) beside
    ``bifurcation`` over the same periods.
+Then the kernel-cache part (``--cache-only`` runs it alone):
+8. in fresh processes with a new, empty kernel cache: ``import stochgear`` plus the first
+   ``simulate(GearParams(), 0.2, periods=5)``, the first white-noise ``srk`` run, the first
+   ``lyapunov`` and the first ``periodic_orbit`` (dopri5 with the variational columns), cold
+   (compiling) and then warm (loading), wall seconds from before the import; then the rk4, em
+   and srk throughput of a freshly compiled kernel (cache off) against the same kernel loaded
+   from the cache, in fresh processes taken in turn.
 """
 import argparse
 import time
@@ -60,7 +67,11 @@ def best_of(repeats, fn):
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="fewer eps and repeats (a smoke run)")
+    parser.add_argument("--cache-only", action="store_true", help="only the kernel-cache part (8.)")
     args = parser.parse_args()
+    if args.cache_only:
+        cache_benchmark(quick=args.quick)
+        return
     params = sg.GearParams()
     T = params.period
     spp = 256
@@ -111,6 +122,98 @@ def main():
     sde_benchmark(params, quick=args.quick, repeats=sde_repeats)
     lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps)
     indicators_benchmark(params, eps, spp, sde_repeats, quick=args.quick)
+    cache_benchmark(quick=args.quick)
+
+
+# a fresh process: the first call of one kind, timed from before ``import stochgear`` (the kernel cache from the
+# environment, STOCHGEAR_CACHE_DIR); prints JSON with the import and call times and the cache counters
+FIRST_CALL = """
+import json, sys, time
+t0 = time.perf_counter()
+import stochgear as sg
+t1 = time.perf_counter()
+kind = sys.argv[1]
+p = sg.GearParams()
+if kind == "simulate":
+    sg.simulate(p, 0.2, periods=5)
+elif kind == "srk":
+    sg.simulate(p, 0.2, periods=5, noise=sg.noise.WhiteNoise(0.03), method="srk")
+elif kind == "lyapunov":
+    sg.lyapunov(p, [0.2], transient=2, periods=20)
+else:
+    sg.periodic_orbit(p, 0.2, transient=5)
+t2 = time.perf_counter()
+from solvers import kernel_cache
+print(json.dumps({"import": t1 - t0, "call": t2 - t1, "total": t2 - t0, **kernel_cache.STATS}))
+"""
+
+# a fresh process: throughput of the gear's rk4, em and srk kernels (compiled or loaded first, not timed)
+THROUGHPUT = """
+import json, time
+import numpy as np
+import solvers
+import stochgear as sg
+from stochgear.models import HELICAL
+p = sg.GearParams()
+T = p.period
+n, periods, spp = 512, 20, 256
+x0 = np.tile(HELICAL.equilibrium(p)[:, None], (1, n))
+P = HELICAL.parameters(p, np.full(n, 0.3))
+q = HELICAL.constants(p)
+noise = solvers.WhiteNoiseParam(param=0, sigma=np.full(n, 0.03), realisation=np.arange(n), seed=1)
+rates = {}
+for method in ("rk4", "em", "srk"):
+    kw = dict(noise=noise) if method != "rk4" else {}
+    run = lambda: solvers.solve(HELICAL.system, x0, P, q, t_span=(0.0, periods * T), method=method, dt=T / spp, **kw)
+    run()
+    times = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - t0)
+    rates[method] = n * periods * spp / min(times) / 1e6
+print(json.dumps(rates))
+"""
+
+
+def _child(script: str, cache, *args) -> dict:
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, STOCHGEAR_CACHE_DIR=str(cache))
+    out = subprocess.run([sys.executable, "-c", script, *args], env=env, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def cache_benchmark(*, quick: bool):
+    """The disk kernel cache: first results in fresh processes, cold against warm, and the kernels' speed."""
+    import tempfile
+
+    print("\nKernel cache: a fresh process, import stochgear + the first call (a new, empty cache, then warm)")
+    with tempfile.TemporaryDirectory() as cache:
+        print(f"{'first call':<44}{'cold s':>8}{'warm s':>8}{'of it import':>14}{'loaded':>8}")
+        for kind, label in (("simulate", "simulate(GearParams(), 0.2, periods=5)"),
+                            ("srk", "white-noise srk simulate"), ("lyapunov", "lyapunov (rk4 + tangent)"),
+                            ("periodic_orbit", "periodic_orbit (dopri5 + variational)")):
+            cold = _child(FIRST_CALL, cache, kind)
+            warm = _child(FIRST_CALL, cache, kind)
+            print(f"{label:<44}{cold['total']:>8.2f}{warm['total']:>8.2f}{warm['import']:>14.2f}"
+                  f"{warm['hits']:>8d}")
+            assert warm["misses"] == 0, warm
+        rounds = 1 if quick else 2
+        print(f"\nkernel throughput (M path-steps/s, 512 paths, best of 5), freshly compiled (cache off) against "
+              f"loaded from the cache, {rounds} interleaved round(s) of fresh processes:")
+        fresh, cached = [], []
+        _child(THROUGHPUT, cache)  # store the three kernels
+        for _ in range(rounds):
+            fresh.append(_child(THROUGHPUT, "off"))
+            cached.append(_child(THROUGHPUT, cache))
+        for method in ("rk4", "em", "srk"):
+            f = max(r[method] for r in fresh)
+            c = max(r[method] for r in cached)
+            print(f"  {method:<5} fresh {f:7.1f}  cached {c:7.1f}  cached / fresh {c / f:5.3f}")
 
 
 def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):

@@ -1,16 +1,21 @@
 """Strong scaling of a chunked sweep on 1 and 2 local Dask workers, and a projection of the full study.
 
 The same sweep (a fixed number of chunks) runs on a LocalCluster of 1 worker
-process and of 2, one thread each, and here in this process on every core;
-each worker has compiled the kernel first (its compile time is reported
-apart). Then the cost of one path-period of each reading is measured on one
-thread, and the wall time of the full comparison study (1000 eps x 1000
-realisations x 4 readings x 5 sigmas, 600 + 100 mesh periods) on N workers is
-projected from it:
+process and of 2, one thread each, and here in this process on every core.
+The kernel is prepared here first (compiled into the disk kernel cache, or
+loaded from it when an earlier run left it there); each worker then loads it
+from the same cache (its load time is reported apart). Then the cost of one
+path-period of each reading is measured on one thread, and the wall time of
+the full comparison study (1000 eps x 1000 realisations x 4 readings x 5
+sigmas, 600 + 100 mesh periods) on N workers sharing one cache is projected
+from it:
 
-    T(N) = compile + sum_readings paths_r * periods * c_r / (N * E),
+    T(N) = compile + load + sum_readings paths_r * periods * c_r / (N * E),
 
-with ``c_r`` the measured cost per path-period on one worker thread and ``E``
+with ``compile`` the kernels compiled once (one per noise kind) and ``load``
+the time a worker takes to load them (the workers load side by side),
+
+``c_r`` the measured cost per path-period on one worker thread and ``E``
 the parallel efficiency measured at 2 workers (``T1 / (2 T2)``), taken as
 constant: the chunks are independent, and with about 10^4 chunks of a few
 seconds each the scheduler's per-task overhead (milliseconds) is negligible.
@@ -27,6 +32,7 @@ import time
 import numba
 import numpy as np
 
+from solvers import kernel_cache
 from stochgear.sweep import SweepConfig, chunk_cost, compute_chunk, local_cluster, run_sweep
 
 FULL_STUDY = dict(eps=1000, realisations=1000, readings=4, sigmas=5, periods=600 + 100)
@@ -38,7 +44,7 @@ def _tiny(config: SweepConfig) -> SweepConfig:
 
 
 def _warm(client, config: SweepConfig) -> float:
-    """Compile the kernel on every worker (one tiny chunk each); returns the wall time."""
+    """Prepare the kernel on every worker (one tiny chunk each: a load from the shared cache); the wall time."""
     tiny = _tiny(config)
     t = time.perf_counter()
     workers = list(client.scheduler_info()["workers"])
@@ -49,12 +55,12 @@ def _warm(client, config: SweepConfig) -> float:
 
 def _on_cluster(config: SweepConfig, workers: int) -> dict:
     with local_cluster(workers) as client:
-        compile_s = _warm(client, config)
+        load_s = _warm(client, config)
         t = time.perf_counter()
         run = run_sweep(config, client=client)
         wall = time.perf_counter() - t
         client.cluster.close()
-    return {"wall": wall, "compile": compile_s, "dataset": run.dataset}
+    return {"wall": wall, "load": load_s, "dataset": run.dataset}
 
 
 def _cost_per_path_period(name: str, sigma: float, quick: bool) -> float:
@@ -86,7 +92,13 @@ def main(argv=None) -> dict:
     print(f"sweep: {config.path_count} paths in {n_chunks} chunks of {config.eps_chunk * config.realisation_chunk} "
           f"paths, {config.transient + config.record} mesh periods each, constant-sample reading")
 
-    run_sweep(_tiny(config))  # compile here first
+    misses = kernel_cache.STATS["misses"]
+    t = time.perf_counter()
+    run_sweep(_tiny(config))  # compile here first (or load, if an earlier run left the kernel in the cache)
+    prepare_s = time.perf_counter() - t
+    compiled = kernel_cache.STATS["misses"] > misses
+    print(f"kernel {'compiled' if compiled else 'loaded from the cache'} here in {prepare_s:.1f} s "
+          f"({kernel_cache.cache_directory()})")
     t = time.perf_counter()
     here = run_sweep(config)
     t_here = time.perf_counter() - t
@@ -96,10 +108,10 @@ def main(argv=None) -> dict:
     speedup = one["wall"] / two["wall"]
     efficiency = speedup / 2
     per_chunk = one["wall"] / n_chunks
-    print(f"\n{'run':<34}{'wall s':>9}{'compile s':>11}{'ratio to 1 worker':>19}")
-    print(f"{'1 Dask worker (1 thread)':<34}{one['wall']:>9.2f}{one['compile']:>11.1f}{1.0:>19.2f}")
-    print(f"{'2 Dask workers (1 thread each)':<34}{two['wall']:>9.2f}{two['compile']:>11.1f}{speedup:>19.2f}")
-    print(f"{'this process, ' + str(numba.get_num_threads()) + ' engine threads':<34}{t_here:>9.2f}{'':>11}"
+    print(f"\n{'run':<34}{'wall s':>9}{'load s':>9}{'ratio to 1 worker':>19}")
+    print(f"{'1 Dask worker (1 thread)':<34}{one['wall']:>9.2f}{one['load']:>9.1f}{1.0:>19.2f}")
+    print(f"{'2 Dask workers (1 thread each)':<34}{two['wall']:>9.2f}{two['load']:>9.1f}{speedup:>19.2f}")
+    print(f"{'this process, ' + str(numba.get_num_threads()) + ' engine threads':<34}{t_here:>9.2f}{'':>9}"
           f"{one['wall'] / t_here:>19.2f}")
     print(f"speed-up 1 -> 2 workers {speedup:.2f}x, parallel efficiency {efficiency:.2f}; "
           f"{per_chunk:.2f} s per chunk on one worker; results bitwise identical: {same}")
@@ -116,7 +128,11 @@ def main(argv=None) -> dict:
     mean_cost = float(np.mean([costs.get(r, costs["constant"]) for r in ("constant", "per-cycle", "coloured", "white")]))
     paths_per_reading = FULL_STUDY["eps"] * FULL_STUDY["realisations"] * FULL_STUDY["sigmas"]
     work = paths_per_reading * FULL_STUDY["periods"] * mean_cost * FULL_STUDY["readings"]
-    compile_s = one["compile"] * (1 if args.quick else 3)  # one kernel per noise kind: piecewise, OU, white
+    # one kernel per noise kind (piecewise, OU, white): compiled once into the shared cache, loaded by each worker
+    kinds = 1 if args.quick else 3
+    recorded = kernel_cache.typical_compile_seconds("engine._fixed_step_kernel.locals.run_chunk")
+    compile_s = (prepare_s if compiled or recorded is None else recorded) * kinds  # when loaded: as it compiled
+    setup_s = compile_s + max(one["load"], two["load"]) * kinds
     print(f"\nprojection of the full study ({FULL_STUDY['eps']} eps x {FULL_STUDY['realisations']} realisations x "
           f"{FULL_STUDY['readings']} readings x {FULL_STUDY['sigmas']} sigmas, {FULL_STUDY['periods']} periods; "
           f"{work / 3600:.0f} worker-hours of integration" + (", the constant cost for every reading)" if args.quick
@@ -125,11 +141,11 @@ def main(argv=None) -> dict:
     projection = {}
     for n in (1, 2, 16, 64, 256, 1024):
         eff = 1.0 if n == 1 else efficiency
-        hours = (compile_s + work / (n * eff)) / 3600
+        hours = (setup_s + work / (n * eff)) / 3600
         projection[n] = hours
         print(f"{n:>8}{hours:>10.1f}{hours / 24:>8.2f}")
     return {"one": one["wall"], "two": two["wall"], "here": t_here, "speedup": speedup, "costs": costs,
-            "efficiency": efficiency, "compile_s": compile_s, "work_s": work,
+            "efficiency": efficiency, "compile_s": compile_s, "setup_s": setup_s, "work_s": work,
             "projection_hours": projection, "identical": same}
 
 

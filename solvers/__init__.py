@@ -20,7 +20,8 @@ __all__ = [
 def __getattr__(name):
     # the scipy reference adapters import scipy.integrate: only when asked for
     if name in ("scipy_rhs", "solve_ivp_path", "reference"):
-        from . import reference
+        from importlib import import_module
 
+        reference = import_module(".reference", __name__)
         return reference if name == "reference" else getattr(reference, name)
     raise AttributeError(f"module 'solvers' has no attribute {name!r}")

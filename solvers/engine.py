@@ -368,7 +368,9 @@ class Kernel:
             return None
         where = ("first use on this machine; loaded from the disk cache afterwards"
                  if kernel_cache.usable_directory() is not None else "the kernel cache is off: every process compiles")
-        return f"compiling the {self.description} ({where}; usually 10-60 s)"
+        typical = kernel_cache.typical_compile_seconds(kernel_cache.function_name(self.dispatcher))
+        took = f"about {typical:.0f} s here before" if typical is not None else "usually 10-60 s"
+        return f"compiling the {self.description} ({where}; {took})"
 
 
 def run_chunks(run_chunk, n: int, chunk: int, args: tuple) -> None:

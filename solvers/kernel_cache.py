@@ -43,6 +43,7 @@ CACHE_DIR_ENV = "STOCHGEAR_CACHE_DIR"
 CACHE_MAX_ENV = "STOCHGEAR_CACHE_MAX_MB"
 DEFAULT_MAX_MB = 2048
 HITS_SUFFIX = ".hits"  # one byte appended per load: the entry's hit count, safe under concurrent appends
+SECONDS_SUFFIX = ".seconds"  # how long the entry took to compile (numba's compiler-lock timer), as text
 
 #: this process: kernels loaded from disk, compiled and stored, and compiled without the cache
 STATS: Counter = Counter(hits=0, misses=0, uncacheable=0)
@@ -158,8 +159,11 @@ class _FingerprintCache(FunctionCache):
         STATS["misses"] += 1
         super().save_overload(sig, data)
         try:
+            seconds = data.metadata.get("timers", {}).get("compiler_lock")
+            if seconds is not None:
+                Path(str(self.index_path)[:-4] + SECONDS_SUFFIX).write_text(f"{seconds:.3f}")
             prune(Path(self._cache_path), max_bytes())
-        except OSError:
+        except (OSError, AttributeError):
             pass
 
 
@@ -195,17 +199,18 @@ def is_stored(dispatcher) -> bool:
 
 @dataclass(frozen=True)
 class Entry:
-    """One cached kernel: its files (index, object code, hit counter), total size, last use and hits."""
+    """One cached kernel: its files (index, object code, counters), total size, last use, hits, compile time."""
 
     name: str
     files: tuple
     size: int
     last_used: float
     hits: int
+    compile_seconds: float | None = None
 
 
 def _entry_name(filename: str) -> str | None:
-    for suffix in (".nbi", HITS_SUFFIX):
+    for suffix in (".nbi", HITS_SUFFIX, SECONDS_SUFFIX):
         if filename.endswith(suffix):
             return filename[: -len(suffix)]
     if filename.endswith(".nbc"):  # NAME.<number>.nbc
@@ -233,8 +238,33 @@ def entries(directory: Path | None = None) -> list[Entry]:
         hits = [stats[f].st_size for f in files if f.name.endswith(HITS_SUFFIX)]
         last = max(stats[f].st_mtime for f in (index or files))
         found.append(Entry(name, tuple(sorted(files)), sum(s.st_size for s in stats.values()), last,
-                           hits[0] if hits else 0))
+                           hits[0] if hits else 0, _read_seconds(files)))
     return sorted(found, key=lambda e: e.last_used, reverse=True)
+
+
+def _read_seconds(files) -> float | None:
+    for f in files:
+        if f.name.endswith(SECONDS_SUFFIX):
+            try:
+                return float(f.read_text())
+            except (OSError, ValueError):
+                return None
+    return None
+
+
+def typical_compile_seconds(function: str, directory: Path | None = None) -> float | None:
+    """Median compile time of the stored entries of one function (``"engine._fixed_step_kernel.locals.run_chunk"``),
+    or ``None`` when none has a recorded time: what the first use of a new composition of it will take here."""
+    times = [e.compile_seconds for e in entries(directory) if e.name.startswith(function + "-")
+             and e.compile_seconds is not None]
+    return float(sorted(times)[len(times) // 2]) if times else None
+
+
+def function_name(dispatcher) -> str:
+    """The part of an entry's name that names the function: ``module.qualname`` as numba writes it."""
+    py_func = dispatcher.py_func
+    module = Path(py_func.__code__.co_filename).stem
+    return f"{module}.{py_func.__qualname__}".replace("<", "").replace(">", "")
 
 
 def prune(directory: Path, limit: int) -> list[Entry]:

@@ -7,6 +7,8 @@ The public names below are imported on first use (``sg.bifurcation`` imports
 :mod:`stochgear.dynamics` then), so ``import stochgear`` costs milliseconds
 and a call pays only for what it needs.
 """
+import sys as _sys
+import types as _types
 from importlib import import_module as _import_module
 from importlib import metadata as _metadata
 
@@ -26,6 +28,11 @@ _EXPORTS = {
     "SweepConfig": "sweep", "run_sweep": "sweep",
 }
 
+# submodules, importable as attributes too (``stochgear.noise.ConstantSample`` after ``import stochgear``)
+_SUBMODULES = ("chaos", "cli", "comparison", "dynamics", "figures", "indicators", "landmarks", "lyapunov", "manifest",
+               "models", "noise", "orbits", "outputs", "paper", "params", "periodicity", "statistics", "status",
+               "sweep", "warmup")
+
 try:
     __version__ = _metadata.version("stochgear")
 except _metadata.PackageNotFoundError:  # running from a source tree
@@ -36,12 +43,30 @@ __all__ = [*_EXPORTS, "__version__"]
 
 def __getattr__(name):
     module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'stochgear' has no attribute {name!r}")
-    value = getattr(_import_module(f".{module}", __name__), name)
-    globals()[name] = value  # later look-ups skip this function
-    return value
+    if module is not None:
+        value = getattr(_import_module(f".{module}", __name__), name)
+        globals()[name] = value  # later look-ups skip this function
+        return value
+    if name in _SUBMODULES:
+        return _import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'stochgear' has no attribute {name!r}")
+
+
+class _Package(_types.ModuleType):
+    """The package module: a submodule named like a public function (``lyapunov``) does not hide the function.
+
+    Importing ``stochgear.lyapunov`` makes the import system set the package attribute ``lyapunov`` to the
+    module; the function of that name is bound instead, as when the package imported everything eagerly.
+    """
+
+    def __setattr__(self, name, value):
+        if name in _EXPORTS and isinstance(value, _types.ModuleType) and hasattr(value, name):
+            value = getattr(value, name)
+        super().__setattr__(name, value)
+
+
+_sys.modules[__name__].__class__ = _Package
 
 
 def __dir__():
-    return sorted(set(globals()) | set(_EXPORTS))
+    return sorted(set(globals()) | set(_EXPORTS) | set(_SUBMODULES))

@@ -24,7 +24,7 @@ def standard_calls() -> list[tuple[str, Callable[[], object]]]:
     """``(what, call)`` for the gear with rk4, dopri5 and srk, with and without the tangent, and the readings."""
     p = GearParams()
     eps = [0.2]
-    tiny = dict(transient=1, record=2)
+    tiny = dict(transient=1, record=20)  # 20 samples: the least the 0-1 test of lyapunov=True takes
     calls = [
         ("rk4 (deterministic, constant sample, per-cycle)", lambda: bifurcation(p, eps, **tiny)),
         ("rk4 + largest Lyapunov exponent", lambda: bifurcation(p, eps, lyapunov=True, **tiny)),

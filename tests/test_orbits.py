@@ -102,9 +102,12 @@ def test_monodromy_matches_finite_differences_of_scipy_flow():
     d = 1e-5  # smaller steps drown in the adaptive step pattern's noise near the contact kinks
     fd = np.column_stack([(flow(orbit.x + d * e, 0.45) - flow(orbit.x - d * e, 0.45)) / (2 * d) for e in np.eye(10)])
     dp = (flow(orbit.x, 0.45 + d) - flow(orbit.x, 0.45 - d)) / (2 * d)
-    # the differences are good to about 2e-6 (rtol 1e-12 over the step d); entries are up to 2.2
-    assert np.max(np.abs(fd - orbit.monodromy)) < 5e-6
-    assert np.max(np.abs(dp - orbit.d_parameter)) < 5e-6
+    # the differences are good to about 2e-5: near the contact kinks the reference's step pattern differs
+    # between x + d e and x - d e (scipy 1.17: 6e-6 at d = 3e-6, 2e-5 at 1e-5 and 1.5e-5 at 3e-5; the median
+    # entry to 5e-8); entries are up to 2.2, and a wrong jump of the Jacobian at contact is off by 1e-2 or more
+    assert np.max(np.abs(fd - orbit.monodromy)) < 5e-5
+    assert np.max(np.abs(dp - orbit.d_parameter)) < 5e-5
+    assert np.median(np.abs(fd - orbit.monodromy)) < 1e-6
     # the simulated orbit's own minimum of x9 over the period: contact is lost (x9 < 1)
     sol = solvers.solve(HELICAL.system, orbit.x[:, None], HELICAL.parameters(params, 0.45), HELICAL.constants(params),
                         t_span=(0, T), dt=T / 512, samples=(solvers.Samples(0, T / 512, 512),))

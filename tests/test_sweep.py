@@ -148,12 +148,13 @@ def test_scaling_experiment_quick(capsys):
     spec.loader.exec_module(module)
     result = module.main(["--quick"])
     assert result["identical"]  # 1 worker, 2 workers and this process: the same bits
-    # the projection is T(N) = compile + work / (N E), E = 1 at one worker and the measured T1 / (2 T2) beyond;
+    # the projection is T(N) = setup + work / (N E), E = 1 at one worker and the measured T1 / (2 T2) beyond;
     # recomputed here from the measured walls (the timings themselves are not asserted: the machine is shared)
     assert result["efficiency"] == pytest.approx(result["one"] / (2 * result["two"]))
     for n, hours in result["projection_hours"].items():
         e = 1.0 if n == 1 else result["efficiency"]
-        assert hours == pytest.approx((result["compile_s"] + result["work_s"] / (n * e)) / 3600)
+        assert hours == pytest.approx((result["setup_s"] + result["work_s"] / (n * e)) / 3600)
+    assert result["setup_s"] >= result["compile_s"] > 0  # compiled once, then loaded by each worker
     beyond_one = [result["projection_hours"][n] for n in sorted(result["projection_hours"]) if n > 1]
     assert all(h > 0 for h in beyond_one) and beyond_one == sorted(beyond_one, reverse=True)
     assert "parallel efficiency" in capsys.readouterr().out
