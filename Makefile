@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test bench setup setup-test clean
+.PHONY: demo test test-slow bench setup setup-test clean
 
 $(VENV)/.base: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,8 +25,15 @@ setup-test: $(VENV)/.test
 demo: setup
 	$(BIN)/python experiments/reproduce_paper.py --out results
 
+# one pytest worker per core (compilation runs on one core; the workers share the kernel cache), whole files
+# to a worker so that a file's module fixtures run once
+# `make test` leaves out the checks marked slow (those that compile many kernels of their own, or new ones on
+# purpose in every run); `make test-slow` runs them; CI runs both
 test: setup-test
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile -m "not slow"
+
+test-slow: setup-test
+	$(BIN)/python -m pytest -q -n auto --dist loadfile -m slow
 
 bench: setup-test
 	$(BIN)/python experiments/benchmark.py

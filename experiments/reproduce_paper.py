@@ -13,6 +13,7 @@ import argparse
 import time
 
 import stochgear
+from solvers import kernel_cache
 from stochgear.paper import reproduce
 
 
@@ -25,8 +26,12 @@ def main(argv=None):
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     reproduce(args.out, quick=args.quick, seed=args.seed, progress=not args.no_progress)
-    print(f"stochgear {stochgear.__version__}: study finished in {time.perf_counter() - t0:.1f} s "
-          f"(compilation included); results in {args.out}/")
+    wall = time.perf_counter() - t0
+    kernels = kernel_cache.STATS
+    spent = kernels["compile_seconds"] + kernels["load_seconds"]
+    print(f"stochgear {stochgear.__version__}: study finished in {wall:.1f} s; kernels: {kernels['misses']} compiled "
+          f"in {kernels['compile_seconds']:.1f} s, {kernels['hits']} loaded from the cache in "
+          f"{kernels['load_seconds']:.1f} s ({100 * spent / wall:.1f} % of the wall time); results in {args.out}/")
 
 
 if __name__ == "__main__":

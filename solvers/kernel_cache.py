@@ -45,8 +45,9 @@ DEFAULT_MAX_MB = 2048
 HITS_SUFFIX = ".hits"  # one byte appended per load: the entry's hit count, safe under concurrent appends
 SECONDS_SUFFIX = ".seconds"  # how long the entry took to compile (numba's compiler-lock timer), as text
 
-#: this process: kernels loaded from disk, compiled and stored, and compiled without the cache
-STATS: Counter = Counter(hits=0, misses=0, uncacheable=0)
+#: this process: kernels loaded from disk, compiled and stored, and compiled without the cache, and the seconds
+#: spent loading (``load_seconds``) and compiling the stored ones (``compile_seconds``, numba's compiler timer)
+STATS: Counter = Counter(hits=0, misses=0, uncacheable=0, load_seconds=0.0, compile_seconds=0.0)
 
 
 class KernelCacheWarning(UserWarning):
@@ -144,8 +145,10 @@ class _FingerprintCache(FunctionCache):
         return Path(self._cache_path) / f"{self._impl.filename_base}.nbi"
 
     def load_overload(self, sig, target_context):
+        t0 = time.perf_counter()
         result = super().load_overload(sig, target_context)
         if result is not None:
+            STATS["load_seconds"] += time.perf_counter() - t0
             STATS["hits"] += 1
             try:
                 with open(str(self.index_path)[:-4] + HITS_SUFFIX, "ab") as f:
@@ -161,6 +164,7 @@ class _FingerprintCache(FunctionCache):
         try:
             seconds = data.metadata.get("timers", {}).get("compiler_lock")
             if seconds is not None:
+                STATS["compile_seconds"] += seconds
                 Path(str(self.index_path)[:-4] + SECONDS_SUFFIX).write_text(f"{seconds:.3f}")
             prune(Path(self._cache_path), max_bytes())
         except (OSError, AttributeError):

@@ -88,6 +88,7 @@ def user_folder(tmp_path):
     return folder
 
 
+@pytest.mark.slow  # compiles new kernels on purpose, every run
 def test_a_second_process_loads_the_kernel_and_gives_the_same_bits(user_folder, tmp_path):
     cache = tmp_path / "cache"
     cold = run(user_folder, cache)
@@ -105,6 +106,7 @@ def test_a_second_process_loads_the_kernel_and_gives_the_same_bits(user_folder, 
     assert sum(e.hits for e in stored) == 1 and len(stored) >= 2
 
 
+@pytest.mark.slow  # compiles new kernels on purpose, every run
 def test_an_edited_drift_or_helper_compiles_again_and_reverting_finds_the_old_entry(user_folder, tmp_path):
     cache = tmp_path / "cache"
     original = result(run(user_folder, cache))
@@ -123,6 +125,7 @@ def test_an_edited_drift_or_helper_compiles_again_and_reverting_finds_the_old_en
     assert len(kernel_cache.entries(cache)) == stored + 2
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.geteuid() == 0, reason="root writes anywhere: a read-only folder cannot be made")
 def test_an_unwritable_cache_directory_warns_and_still_computes(user_folder, tmp_path):
     cache = tmp_path / "locked"
@@ -133,6 +136,7 @@ def test_an_unwritable_cache_directory_warns_and_still_computes(user_folder, tmp
     np.testing.assert_allclose(result(out)["final"], exact(-1.0), rtol=1e-8)
 
 
+@pytest.mark.slow  # compiles new kernels on purpose, every run
 def test_a_cache_path_that_is_a_file_warns_and_still_computes(user_folder, tmp_path):
     # (what an unwritable folder does for a user who is not root: the folder cannot be made or written)
     blocker = tmp_path / "not-a-folder"
@@ -144,6 +148,7 @@ def test_a_cache_path_that_is_a_file_warns_and_still_computes(user_folder, tmp_p
     np.testing.assert_allclose(got["final"], exact(-1.0), rtol=1e-8)
 
 
+@pytest.mark.slow  # compiles new kernels on purpose, every run
 def test_two_processes_compiling_one_kernel_at_once_both_succeed(user_folder, tmp_path):
     cache = tmp_path / "cache"
     env = dict(os.environ, STOCHGEAR_CACHE_DIR=str(cache), NUMBA_NUM_THREADS="1")
@@ -205,6 +210,7 @@ def test_fingerprints_follow_code_constants_and_closures_and_refuse_what_they_ca
     assert fingerprint.fingerprint(arr) != fingerprint.fingerprint(arr + 1) != fingerprint.fingerprint(arr[:2])
 
 
+@pytest.mark.slow  # compiles new kernels on purpose, every run
 def test_the_second_kernel_of_a_process_is_built_like_the_first(monkeypatch):
     # numba's ParallelOptions empties a dict it is given: the second kernel (or signature) compiled in a process
     # then got the full parallel pipeline, which turns the kernel's array allocations into parallel loops

@@ -24,8 +24,9 @@ def test_lorenz_spectrum_and_its_sum():
     np.testing.assert_allclose(ds.exponent_sum.values, -(10.0 + 1.0 + 8.0 / 3.0), atol=1e-6)
 
 
-@pytest.mark.parametrize("method, calculus", [("srk", "ito"), ("em", "ito"), ("milstein", "ito"),
-                                              ("srk", "stratonovich"), ("heun", "stratonovich")])
+@pytest.mark.parametrize("method, calculus", [("srk", "ito"), *(  # one kernel each: all but srk in the slow set
+    pytest.param(*case, marks=pytest.mark.slow)
+    for case in (("em", "ito"), ("milstein", "ito"), ("srk", "stratonovich"), ("heun", "stratonovich")))])
 def test_geometric_brownian_motion_exponent(method, calculus):
     # dx = lam x dt + mu x dW: exponent lam - mu^2 / 2 (Ito), lam (Stratonovich)
     lam, mu = 0.3, 0.8

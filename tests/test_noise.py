@@ -152,6 +152,7 @@ def test_ito_stratonovich_correction_zero_for_stiffness_nonzero_for_damping():
     assert np.all(damping[:9] == 0.0)
 
 
+@pytest.mark.slow  # four kernels of their own (two targets x two calculi)
 def test_calculi_agree_where_the_correction_vanishes():
     kw = dict(transient=20, record=10, realisations=3, seed=2)
     ito = sg.bifurcation(PARAMS, [0.3], noise=WhiteNoise(0.05), **kw)

@@ -52,7 +52,9 @@ def agree(a, b, k=4.5):
     assert abs(a.var() - b.var()) < k * se_var
 
 
-@pytest.mark.parametrize("our_method, their_method", [("em", "euler"), ("milstein", "milstein"), ("srk", "srk")])
+@pytest.mark.parametrize("our_method, their_method", [("em", "euler"), pytest.param("milstein", "milstein",
+                                                                                   marks=pytest.mark.slow),
+                                                       ("srk", "srk")])
 def test_ensembles_agree_with_torchsde_own_streams(our_method, their_method):
     n, steps = 2000, 1024
     x9 = ours(our_method, n, steps, periods=2, seed=3).final_state[8]
