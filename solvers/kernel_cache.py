@@ -43,10 +43,11 @@ CACHE_DIR_ENV = "STOCHGEAR_CACHE_DIR"
 CACHE_MAX_ENV = "STOCHGEAR_CACHE_MAX_MB"
 DEFAULT_MAX_MB = 2048
 HITS_SUFFIX = ".hits"  # one byte appended per load: the entry's hit count, safe under concurrent appends
-SECONDS_SUFFIX = ".seconds"  # how long the entry took to compile (numba's compiler-lock timer), as text
+SECONDS_SUFFIX = ".seconds"  # how long the entry took to compile (from the miss to the save), as text
 
 #: this process: kernels loaded from disk, compiled and stored, and compiled without the cache, and the seconds
-#: spent loading (``load_seconds``) and compiling the stored ones (``compile_seconds``, numba's compiler timer)
+#: spent loading (``load_seconds``) and compiling the stored ones (``compile_seconds``; a kernel's time includes
+#: that of the functions compiled for it)
 STATS: Counter = Counter(hits=0, misses=0, uncacheable=0, load_seconds=0.0, compile_seconds=0.0)
 
 
@@ -147,7 +148,9 @@ class _FingerprintCache(FunctionCache):
     def load_overload(self, sig, target_context):
         t0 = time.perf_counter()
         result = super().load_overload(sig, target_context)
-        if result is not None:
+        if result is None:
+            self._compile_started = time.perf_counter()  # numba compiles now, then calls save_overload
+        else:
             STATS["load_seconds"] += time.perf_counter() - t0
             STATS["hits"] += 1
             try:
@@ -162,12 +165,13 @@ class _FingerprintCache(FunctionCache):
         STATS["misses"] += 1
         super().save_overload(sig, data)
         try:
-            seconds = data.metadata.get("timers", {}).get("compiler_lock")
-            if seconds is not None:
+            started = getattr(self, "_compile_started", None)
+            if started is not None:
+                seconds = time.perf_counter() - started
                 STATS["compile_seconds"] += seconds
                 Path(str(self.index_path)[:-4] + SECONDS_SUFFIX).write_text(f"{seconds:.3f}")
             prune(Path(self._cache_path), max_bytes())
-        except (OSError, AttributeError):
+        except OSError:
             pass
 
 

@@ -410,7 +410,8 @@ def cache_command(argv: list, log=print) -> int:
         log(f"entries: {len(found)}; size {size / 2**20:.1f} MiB of {limit / 2**20:.0f} MiB; "
             f"hits {sum(e.hits for e in found)}")
         for e in found:
-            log(f"  {e.name}: {e.size / 2**20:.1f} MiB, {e.hits} hits, last used "
+            took = f", compiled in {e.compile_seconds:.1f} s" if e.compile_seconds is not None else ""
+            log(f"  {e.name}: {e.size / 2**20:.1f} MiB, {e.hits} hits{took}, last used "
                 f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(e.last_used))}")
     elif args.action == "clear":
         log(f"removed {kernel_cache.clear(directory)} entries from {directory}")
