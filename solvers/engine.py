@@ -776,7 +776,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
         run_chunks(run_chunk, X0.shape[1], chunk, (X0, P, q, t0, h, n_steps, chunk) + rest)
 
     noise = {NOISE_NONE: "", NOISE_WHITE: f", {scheme} white noise", NOISE_OU: ", OU noise"}[noise_kind]
-    tangents = f", {NV} tangent vectors" if NV else ""
+    tangents = f", {NV} tangent vector{'s' if NV > 1 else ''}" if NV else ""
     return Kernel(kernel, run_chunk, f"fixed-step {tableau.name}{noise}{tangents} kernel for {system.name!r}")
 
 
@@ -815,10 +815,10 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
 
     @njit(parallel=True)
     def adaptive(X0, P, q, t0, t1, h0, rtol, atol, max_steps, chunk,
-               ch_start, ch_interval, ch_count, ch_offset, S_out,
-               mx_coord, mx_start, mx_val, mx_time, mx_cnt,
-               pw_param, pw_interval, pw_start, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
-               bound, status, X_end, n_acc, tg_V0, tg_force, V_end):
+                 ch_start, ch_interval, ch_count, ch_offset, S_out,
+                 mx_coord, mx_start, mx_val, mx_time, mx_cnt,
+                 pw_param, pw_interval, pw_start, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
+                 bound, status, X_end, n_acc, tg_V0, tg_force, V_end):
         n = X0.shape[1]
         n_chunks = (n + chunk - 1) // chunk
         r = ch_start.shape[0]
@@ -989,7 +989,7 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
             X_end[:, a:e] = X
 
     kernel_cache.attach(adaptive)
-    columns = f", {NV} variational columns" if NV else ""
+    columns = f", {NV} variational column{'s' if NV > 1 else ''}" if NV else ""
     return Kernel(adaptive, adaptive, f"adaptive {tableau.name}{columns} kernel for {system.name!r}")
 
 
