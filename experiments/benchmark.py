@@ -156,7 +156,7 @@ import stochgear as sg
 from stochgear.models import HELICAL
 p = sg.GearParams()
 T = p.period
-n, periods, spp = 512, 20, 256
+n, periods, spp = 512, 100, 256
 x0 = np.tile(HELICAL.equilibrium(p)[:, None], (1, n))
 P = HELICAL.parameters(p, np.full(n, 0.3))
 q = HELICAL.constants(p)
@@ -202,18 +202,22 @@ def cache_benchmark(*, quick: bool):
             print(f"{label:<44}{cold['total']:>8.2f}{warm['total']:>8.2f}{warm['import']:>14.2f}"
                   f"{warm['hits']:>8d}")
             assert warm["misses"] == 0, warm
-        rounds = 1 if quick else 2
-        print(f"\nkernel throughput (M path-steps/s, 512 paths, best of 5), freshly compiled (cache off) against "
-              f"loaded from the cache, {rounds} interleaved round(s) of fresh processes:")
-        fresh, cached = [], []
-        _child(THROUGHPUT, cache)  # store the three kernels
-        for _ in range(rounds):
-            fresh.append(_child(THROUGHPUT, "off"))
-            cached.append(_child(THROUGHPUT, cache))
-        for method in ("rk4", "em", "srk"):
-            f = max(r[method] for r in fresh)
-            c = max(r[method] for r in cached)
-            print(f"  {method:<5} fresh {f:7.1f}  cached {c:7.1f}  cached / fresh {c / f:5.3f}")
+        kernel_speed_benchmark(cache, rounds=1 if quick else 3)
+
+
+def kernel_speed_benchmark(cache, *, rounds: int):
+    """rk4, em and srk throughput: freshly compiled kernels (cache off) against the same loaded from ``cache``."""
+    print(f"\nkernel throughput (M path-steps/s, 512 paths x 100 periods, best of 5), freshly compiled (cache off) "
+          f"against loaded from the cache, {rounds} interleaved round(s) of fresh processes:")
+    fresh, cached = [], []
+    _child(THROUGHPUT, cache)  # store the three kernels
+    for _ in range(rounds):
+        fresh.append(_child(THROUGHPUT, "off"))
+        cached.append(_child(THROUGHPUT, cache))
+    for method in ("rk4", "em", "srk"):
+        f = max(r[method] for r in fresh)
+        c = max(r[method] for r in cached)
+        print(f"  {method:<5} fresh {f:7.1f}  cached {c:7.1f}  cached / fresh {c / f:5.3f}")
 
 
 def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
