@@ -173,6 +173,8 @@ class _FingerprintCache(FunctionCache):
             prune(Path(self._cache_path), max_bytes())
         except OSError:
             pass
+        except ValueError as err:  # a bad STOCHGEAR_CACHE_MAX_MB: the entry is kept, the cap is not applied
+            warnings.warn(f"{err}; the cache is not pruned", KernelCacheWarning, stacklevel=2)
 
 
 def attach(dispatcher, *parts):
