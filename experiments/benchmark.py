@@ -187,21 +187,26 @@ def _child(script: str, cache, *args) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+WARM_RUNS = 5  # fresh processes per warm first call (the median is printed)
+
+
 def cache_benchmark(*, quick: bool):
     """The disk kernel cache: first results in fresh processes, cold against warm, and the kernels' speed."""
     import tempfile
 
     print("\nKernel cache: a fresh process, import stochgear + the first call (a new, empty cache, then warm)")
     with tempfile.TemporaryDirectory() as cache:
+        print(f"warm: the median of {WARM_RUNS} fresh processes")
         print(f"{'first call':<44}{'cold s':>8}{'warm s':>8}{'of it import':>14}{'loaded':>8}")
         for kind, label in (("simulate", "simulate(GearParams(), 0.2, periods=5)"),
                             ("srk", "white-noise srk simulate"), ("lyapunov", "lyapunov (rk4 + tangent)"),
                             ("periodic_orbit", "periodic_orbit (dopri5 + variational)")):
             cold = _child(FIRST_CALL, cache, kind)
-            warm = _child(FIRST_CALL, cache, kind)
-            print(f"{label:<44}{cold['total']:>8.2f}{warm['total']:>8.2f}{warm['import']:>14.2f}"
-                  f"{warm['hits']:>8d}")
-            assert warm["misses"] == 0, warm
+            warm = sorted((_child(FIRST_CALL, cache, kind) for _ in range(WARM_RUNS)), key=lambda r: r["total"])
+            median = warm[WARM_RUNS // 2]
+            print(f"{label:<44}{cold['total']:>8.2f}{median['total']:>8.2f}{median['import']:>14.2f}"
+                  f"{median['hits']:>8d}")
+            assert all(run["misses"] == 0 for run in warm), warm
         kernel_speed_benchmark(cache, rounds=1 if quick else 3)
 
 

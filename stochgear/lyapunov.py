@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 import xarray as xr
-from scipy import stats
+from scipy.special import stdtrit  # the t quantile (scipy.stats costs a second to import)
 
 import solvers
 from solvers.checks import check_int
@@ -85,7 +85,7 @@ def confidence_interval(values: np.ndarray, axis: int, confidence: float = 0.95)
     if R < 2:
         nan = np.full(mean.shape, np.nan)
         return mean, nan, nan
-    half = stats.t.ppf(0.5 + confidence / 2, R - 1) * v.std(axis=-1, ddof=1) / np.sqrt(R)
+    half = stdtrit(R - 1, 0.5 + confidence / 2) * v.std(axis=-1, ddof=1) / np.sqrt(R)
     return mean, mean - half, mean + half
 
 
@@ -99,7 +99,7 @@ def lle_variables(lle: np.ndarray, stderr: np.ndarray, dim: str, batches: int, c
     if lle.shape[1] >= 2:
         mean, low, high = confidence_interval(lle, axis=1, confidence=confidence)
     else:
-        half = stats.t.ppf(0.5 + confidence / 2, batches - 1) * stderr[:, 0]
+        half = stdtrit(batches - 1, 0.5 + confidence / 2) * stderr[:, 0]
         mean, low, high = lle[:, 0], lle[:, 0] - half, lle[:, 0] + half
     return {
         "lle": ((dim, "realisation"), lle, {"long_name": "largest Lyapunov exponent", "units": UNIT}),

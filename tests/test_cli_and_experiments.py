@@ -145,6 +145,7 @@ def test_reproduce_quick_report_covers_every_claim(tmp_path, capsys):
     assert "Where we disagree" in report
 
 
+@pytest.mark.slow  # the readings' tangent kernels of its own (the compare experiment's check runs in make test)
 def test_compare_quick(tmp_path):
     out = tmp_path / "cmp"
     assert main(["compare", "--quick", "--out", str(out), "--no-progress"]) == EXIT_OK

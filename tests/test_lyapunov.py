@@ -42,6 +42,7 @@ def test_geometric_brownian_motion_exponent(method, calculus):
     assert np.median(ds.lle_stderr.values) == pytest.approx(mu / np.sqrt(300), rel=0.35)
 
 
+@pytest.mark.slow  # a tangent kernel of its own (the additive row)
 def test_ornstein_uhlenbeck_exponent_is_minus_theta():
     theta = 0.5
     ds = sg.lyapunov(LINEAR, x0=[0.0], params=[-theta, 0.0], constants=(), period=1.0, steps_per_period=50,
@@ -49,6 +50,7 @@ def test_ornstein_uhlenbeck_exponent_is_minus_theta():
     np.testing.assert_allclose(ds.lle.values, -theta, atol=1e-8)  # additive noise: the tangent sees none
 
 
+@pytest.mark.slow  # a six-vector tangent kernel of its own
 def test_gear_spectrum_sums_to_the_trace():
     ds = sg.lyapunov(sg.GearParams(), [0.2, 0.7], transient=50, periods=100, spectrum=True, zero_one=False)
     trace = sg.HELICAL.jacobian_trace(sg.GearParams())
