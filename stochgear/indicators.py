@@ -33,6 +33,7 @@ realisations' critical eps, with a percentile-bootstrap interval.
 from __future__ import annotations
 
 import math
+import dataclasses
 import warnings
 
 import numpy as np
@@ -44,10 +45,9 @@ from solvers.checks import check_int
 
 from . import statistics as st
 from .chaos import zero_one_test
-from .dynamics import _progress_bar
-from .lyapunov import (BATCHES, TANGENT_WARMUP, check_run_inputs, confidence_interval,
-                       exponents_from_logs, lle_variables, setup_cases)
-from .manifest import make_manifest
+from .ensemble import Problem, ProgressBar, build_problem
+from .exponents import BATCHES, TANGENT_WARMUP, confidence_interval, exponents_from_logs, lle_variables
+from .lyapunov import check_averaging
 from .params import GearParams
 from .status import status_variable
 
@@ -67,18 +67,18 @@ def _check_range(name, given):
     return lo, hi
 
 
-def _pilot_ranges(setup, noise, seed, transient, q_idx, n_paths_per_case, lyapunov):
+def _pilot_ranges(problem: Problem, transient, q_idx, lyapunov):
     """Histogram ranges per case from a pilot run of realisation 0: the transient, then
     ``PILOT_PERIODS`` periods whose extremes ``[lo, hi]`` give ``[lo - span, hi + span]``.
-    With ``lyapunov`` the pilot carries a tangent vector too, so it runs the main run's compiled kernel."""
-    T = setup["period"]
-    n_cases = setup["cases"].size
-    P, engine = noise.prepare(setup["P"].copy(), np.zeros(n_cases, dtype=np.int64), seed, T)
+    With ``lyapunov`` the pilot carries a tangent vector too, so it runs the main run's compiled kernel.
+    Returns ``lo, hi`` (nq, paths)."""
+    T = problem.period
+    pilot = dataclasses.replace(problem, realisations=1, first_realisation=0)
     tangent = (solvers.Tangent(vectors=1, interval=T, start=transient * T, count=PILOT_PERIODS, begin=transient * T)
                if lyapunov else None)
-    sol = solvers.solve(setup["system"], setup["x0"], P, setup["q"], t_span=(0.0, (transient + PILOT_PERIODS) * T),
-                        method=setup["method"], dt=T / setup["steps_per_period"],
-                        moments=solvers.Moments(tuple(q_idx), transient * T, 1), tangent=tangent, **engine)
+    sol = pilot.run((transient + PILOT_PERIODS) * T, moments=solvers.Moments(tuple(q_idx), transient * T, 1),
+                    tangent=tangent)
+    n_paths_per_case = problem.realisations
     lo, hi = sol.moments[0, :, 4], sol.moments[0, :, 5]  # (nq, cases)
     span = np.where(np.isfinite(hi - lo), hi - lo, 1.0)
     pad = span + 1e-6 * (1.0 + np.abs(np.nan_to_num(hi + lo)))
@@ -95,7 +95,7 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
                           batches: int = BATCHES, confidence: float = 0.95, ensemble_times=None,
                           lyapunov: bool = False, warmup: int = TANGENT_WARMUP, bandwidth=None,
                           z: float = 3.0, floor: float = 0.01, x0=None, params=None, constants=None,
-                          period: float = 1.0, response: int = 0, bound: float = 1e6,
+                          period: float = 1.0, response=0, parameter: str | None = None, bound: float = 1e6,
                           progress: bool = False) -> xr.Dataset:
     """Moments, densities, mode counts (and gear indicators, LLE) per eps (or case) and realisation.
 
@@ -147,8 +147,8 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
         zone), ``contact_loss_fraction``, ``impact_regime``, ``dynamic_load_factor``, ``rms_dte``;
         with ``lyapunov`` the variables of :func:`stochgear.lyapunov` ``lle``... and ``zero_one_K``.
     """
-    noise, R, seed, transient, periods, batches, warmup = check_run_inputs(
-        noise, realisations, seed, transient, periods, batches, warmup, confidence)
+    transient, periods, batches, warmup, confidence = check_averaging(transient, periods, batches, warmup,
+                                                                      confidence)
     density_bins = check_int(density_bins, "density_bins", 2)
     joint_bins = check_int(joint_bins, "joint_bins", 2)
     points_per_period = check_int(points_per_period, "points_per_period", 1)
@@ -157,14 +157,16 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     for name, val in (("z", z), ("floor", floor)):
         if not (np.isfinite(val) and val >= 0):
             raise ValueError(f"{name} must be >= 0; got {val}")
-    setup = setup_cases(system_or_params, eps, model=model, x0=x0, params=params, constants=constants, period=period,
-                        noise=noise, realisations=R, seed=seed, method=method, steps_per_period=steps_per_period,
-                        response=response)
-    gear = not isinstance(system_or_params, solvers.System)
-    system = setup["system"]
+    problem = build_problem(system_or_params, eps, parameter=parameter, model=model, x0=x0, params=params,
+                            constants=constants, period=period, response=response, noise=noise,
+                            realisations=realisations, seed=seed, method=method, steps_per_period=steps_per_period,
+                            bound=bound)
+    R, seed = problem.realisations, problem.seed
+    gear = problem.gear is not None
+    system = problem.system
     names = system.quantity_names
-    resp = names[setup["response"]]
-    gear_quantities = (resp, names[setup["response"] + 1]) + GEAR_OBSERVABLES if gear else ()
+    resp = names[problem.response]
+    gear_quantities = (resp, names[problem.response + 1]) + GEAR_OBSERVABLES if gear else ()
     quantities = list(gear_quantities or system.state_names) if quantities is None else list(quantities)
     quantities += [q for q in gear_quantities if q not in quantities]  # the gear indicators need them
     q_idx = [system.quantity_index(q) for q in quantities]
@@ -172,7 +174,7 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     density = resp if density is None else density
     d_idx = system.quantity_index(density)
     if joint is None:  # the gear's mesh displacement and velocity
-        joint = (resp, names[setup["response"] + 1]) if gear else ()
+        joint = (resp, names[problem.response + 1]) if gear else ()
     joint = tuple(joint)
     if joint and len(joint) != 2:
         raise ValueError(f"joint must be a pair of quantities or (); got {joint!r}")
@@ -195,16 +197,14 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     if not (bandwidth is None or (np.isfinite(bandwidth) and bandwidth > 0)):
         raise ValueError(f"bandwidth must be > 0 or None; got {bandwidth}")
 
-    T = setup["period"]
+    T = problem.period
     start = transient * T
-    n_cases = setup["cases"].size
-    real = np.tile(np.arange(R, dtype=np.int64), n_cases)
+    n_cases = problem.n_cases
     missing = [i for i in [d_idx] + j_idx if i not in ranges]
     if missing:  # a range per case, shared by its realisations
-        lo, hi = _pilot_ranges(setup, noise, seed, transient, missing, R, lyapunov)
+        lo, hi = _pilot_ranges(problem, transient, missing, lyapunov)
         ranges.update({i: (lo[k], hi[k]) for k, i in enumerate(missing)})
-    P, engine = noise.prepare(np.repeat(setup["P"], R, axis=1), real, seed, T)
-    stride = max(1, setup["steps_per_period"] // points_per_period)
+    stride = max(1, problem.steps_per_period // points_per_period)
     hist = [solvers.Histogram((d_idx,), (ranges[d_idx][0],), (ranges[d_idx][1],), (density_bins,), start, stride)]
     if j_idx:
         hist.append(solvers.Histogram(tuple(j_idx), tuple(ranges[i][0] for i in j_idx),
@@ -216,20 +216,13 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
         samples.append(solvers.Samples(start, T, periods))
     tangent = (solvers.Tangent(vectors=1, interval=T, start=start, count=periods,
                                begin=max(0, transient - warmup) * T) if lyapunov else None)
-    bar, update = _progress_bar(progress, n_cases * R, "statistics")
-    sol = solvers.solve(system, np.repeat(setup["x0"], R, axis=1), P, setup["q"],
-                        t_span=(0.0, (transient + periods) * T), method=setup["method"],
-                        dt=T / setup["steps_per_period"], samples=samples, tangent=tangent,
-                        moments=solvers.Moments(tuple(q_idx), start, batches, stride), histograms=hist,
-                        bound=bound, progress=update, **engine)
+    bar = ProgressBar.open(progress, problem.n_paths, "statistics")
+    sol = problem.run((transient + periods) * T, samples=samples, tangent=tangent,
+                      moments=solvers.Moments(tuple(q_idx), start, batches, stride), histograms=hist, progress=bar)
     if bar is not None:
         bar.close()
-
-    case = setup["case_name"]
-
-    def split(a, axis=-1):  # path axis -> (case, realisation) in front
-        a = np.moveaxis(a, axis, 0)
-        return a.reshape((n_cases, R) + a.shape[1:])
+    case = problem.case_name
+    split = problem.split
 
     mom = st.moments_from_sums(sol.moments, sol.moment_counts, sol.moment_shift, confidence)
     per_path = {k: split(np.moveaxis(mom[k], 0, 1)) for k in ("estimate", "stderr", "low", "high")}  # (c, R, nq, 4)
@@ -257,17 +250,16 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
 
     counts = split(sol.histograms[0])  # (c, R, cells)
     min_bandwidth = 0.0
-    if gear and d_idx == setup["response"]:  # at least the RMS distance the response moves between counted points
+    if gear and d_idx == problem.response:  # at least the RMS distance the response moves between counted points
         v = per_path["estimate"][:, :, quantities.index(names[d_idx + 1])]  # velocity statistics (c, R, 4)
-        min_bandwidth = np.sqrt(np.nanmean(v[..., 0] ** 2 + v[..., 1], axis=1)) * stride * T / setup["steps_per_period"]
+        min_bandwidth = np.sqrt(np.nanmean(v[..., 0] ** 2 + v[..., 1], axis=1)) * stride * problem.dt
     density_vars = _density_vars(counts, case_edges(d_idx, density_bins), bandwidth, min_bandwidth, z, floor, case,
                                  names[d_idx])
     data.update(density_vars)
     outside = density_vars["outside_fraction"][1]
-    coords = {
-        case: (case, setup["cases"], {"long_name": "mesh-stiffness variation amplitude" if case == "eps"
-                                      else "case index", "units": "1"}),
-        "realisation": ("realisation", np.arange(R), {"long_name": "realisation index"}),
+    coords = problem.coords()
+    del coords["state"]
+    coords |= {
         "quantity": ("quantity", quantities, {"long_name": "streamed quantity"}),
         "statistic": ("statistic", list(st.STATISTICS)),
         "bin": ("bin", np.arange(density_bins), {"long_name": "density bin index"}),
@@ -287,8 +279,10 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     if ensemble_times is not None:
         X = sol.samples[0][ensemble_times]  # (times, dim, paths)
         times = start + T * np.asarray(ensemble_times, dtype=float)
+        path_parameters = problem.path_parameters()[0]
         rows = [X[:, i] if i < system.dim else
-                np.stack([system.evaluate_observables(t, x, P, setup["q"])[i - system.dim] for t, x in zip(times, X)])
+                np.stack([system.evaluate_observables(t, x, path_parameters, problem.constants)[i - system.dim]
+                          for t, x in zip(times, X)])
                 for i in q_idx]
         vals = split(np.stack(rows, axis=1))  # (c, R, times, nq)
         ens = st.ensemble_moments(vals, axis=1, confidence=confidence)  # (4, c, times, nq)
@@ -303,24 +297,22 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     if lyapunov:
         est = exponents_from_logs(sol.tangent_log, T, batches)
         data.update(lle_variables(split(est["exponents"][0]), split(est["stderr"][0]), case, batches, confidence))
-        poincare = split(sol.samples[k_samp][:, setup["response"]], 1)
+        poincare = split(sol.samples[k_samp][:, problem.response], 1)
         data["zero_one_K"] = ((case, "realisation"), zero_one_test(poincare, seed=seed),
                               {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"})
     if gear:
         data.update(_gear_indicators(per_path["estimate"][..., 0], per_path["estimate"][..., 1],
                                      split(mom["maximum"]), quantities, resp, case))
         coords["zone"] = ("zone", list(ZONES))
-    data["status"] = status_variable(sol.status.reshape(n_cases, R), (case, "realisation"))
+    data["status"] = status_variable(split(sol.status, 0), (case, "realisation"))
     return xr.Dataset(data, coords=coords, attrs={
-        "title": f"stochgear stationary statistics, {setup['model']}", "model": setup["model"], "period": T,
+        "title": f"stochgear stationary statistics, {problem.model}", "model": problem.model, "period": T,
         "density_quantity": names[d_idx], "response": resp, "stride": stride,
-        "manifest": make_manifest("stationary_statistics", **setup["inputs"], noise=noise.describe(),
-                                  realisations=R, seed=seed, transient=transient, periods=periods,
-                                  steps_per_period=setup["steps_per_period"], method=setup["method"],
-                                  quantities=quantities, density=names[d_idx], density_range=density_range,
-                                  density_bins=density_bins, points_per_period=points_per_period, joint=list(joint), joint_range=joint_range, joint_bins=joint_bins,
-                                  batches=batches, confidence=confidence, lyapunov=lyapunov, z=z, floor=floor,
-                                  bound=bound),
+        "manifest": problem.manifest("stationary_statistics", transient=transient, periods=periods,
+                                     quantities=quantities, density=names[d_idx], density_range=density_range,
+                                     density_bins=density_bins, points_per_period=points_per_period,
+                                     joint=list(joint), joint_range=joint_range, joint_bins=joint_bins,
+                                     batches=batches, confidence=confidence, lyapunov=lyapunov, z=z, floor=floor),
     })
 
 

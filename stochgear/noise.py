@@ -1,11 +1,13 @@
 r"""Readings of the paper's "random perturbation of the mesh-stiffness amplitude" (DESIGN.md §1.3).
 
 A noise model says how the perturbation ``epsD(t)`` of one *target* parameter
-is drawn on each realisation. Targets are the per-path parameters of the gear
-models, all entering the drift affinely: ``"eps"`` (stiffness amplitude, the
-default), ``"FT"`` (mean force: an input-torque fluctuation), ``"Fe"`` (error
-amplitude) and ``"z55"`` (mesh damping). For a user-defined system (as in
-:func:`stochgear.lyapunov`) the target is the row index of its parameter.
+is drawn on each realisation. The target is a parameter name of the system the
+run integrates, or its row index; it is resolved against the system's
+parameter names when the run is built (:func:`stochgear.ensemble.build_problem`).
+For the gear models the per-path parameters all enter the drift affinely:
+``"eps"`` (stiffness amplitude, the default), ``"FT"`` (mean force: an
+input-torque fluctuation), ``"Fe"`` (error amplitude) and ``"z55"`` (mesh
+damping).
 
 Randomness is counter-based (:mod:`solvers.random`): the draws of realisation
 ``r`` are a pure function of ``(seed, r, draw number)``, so a realisation is
@@ -14,9 +16,9 @@ count. Realisation ``r`` uses the same noise at every eps of a sweep (common
 random numbers across the diagram).
 
 Interface for a model of your own: subclass :class:`NoiseModel`, validate in
-``__post_init__``, and implement ``prepare(P, realisation, seed, period)``:
-given the per-path parameters ``P`` (n_params, n_paths) and each path's
-realisation index, return ``(P_new, engine)`` where ``P_new`` holds any
+``__post_init__``, and implement ``prepare(P, realisation, seed, period, row)``:
+given the per-path parameters ``P`` (n_params, n_paths), each path's
+realisation index and the target's parameter row, return ``(P_new, engine)`` where ``P_new`` holds any
 per-realisation constant offsets and ``engine`` is a dict of keywords for
 :func:`solvers.solve` (``{}``, ``{"perturbation": PiecewiseNormal(...)}`` or
 ``{"noise": WhiteNoiseParam(...) / OUParam(...)}``). Set ``default_method`` and
@@ -39,11 +41,6 @@ import numpy as np
 import solvers
 from solvers import random as rnd
 
-from .models import PARAM_NAMES
-
-TARGETS = PARAM_NAMES  # ("eps", "FT", "Fe", "z55")
-
-
 class NegativeStiffnessWarning(UserWarning):
     """A realisation's stiffness amplitude can leave [0, 1], so 1 - (eps + epsD) cos(w t) can turn negative."""
 
@@ -58,13 +55,21 @@ class NoiseModel:
         if isinstance(self.target, (int, np.integer)) and not isinstance(self.target, bool):
             if self.target < 0:
                 raise ValueError(f"noise target as a parameter row index must be >= 0; got {self.target}")
-        elif self.target not in TARGETS:
-            raise ValueError(f"noise target must be one of {TARGETS} (or, for a user-defined system, "
-                             f"the row index of its parameter); got {self.target!r}")
+        elif not (isinstance(self.target, str) and self.target.isidentifier()):
+            raise ValueError("noise target must be a parameter name (the gear: 'eps', 'FT', 'Fe' or 'z55') "
+                             f"or a parameter row index; got {self.target!r}")
 
-    @property
-    def target_index(self) -> int:
-        return int(self.target) if not isinstance(self.target, str) else TARGETS.index(self.target)
+    def target_row(self, system: solvers.System) -> int:
+        """The parameter row of ``target`` in ``system`` (a name of ``system.param_names`` or a row index)."""
+        names = system.param_names
+        if isinstance(self.target, str):
+            if self.target not in names:
+                raise ValueError(f"noise target must be one of the parameters {names} of {system.name!r} "
+                                 f"(or a row index); got {self.target!r}")
+            return names.index(self.target)
+        if self.target >= len(names):
+            raise ValueError(f"noise target row {self.target} is beyond the {len(names)} parameters {names}")
+        return int(self.target)
 
     default_method = "rk4"
     engine_kind = "none"  # what the engine integrates: none, piecewise, white, ou
@@ -78,8 +83,21 @@ class NoiseModel:
         """Name and parameters, for the manifest."""
         return {"model": type(self).__name__, **asdict(self)}
 
-    def prepare(self, P: np.ndarray, realisation: np.ndarray, seed: int, period: float):
-        """``(P_new, engine keywords)`` for the paths; see the module docstring."""
+    def prepare(self, P: np.ndarray, realisation: np.ndarray, seed: int, period: float, row: int):
+        """``(P_new, engine keywords)`` for the paths; see the module docstring.
+
+        Parameters
+        ----------
+        P : ndarray (n_params, n_paths)
+            Per-path parameters (not modified).
+        realisation : ndarray (n_paths,) of int
+            Each path's realisation index.
+        seed : int
+        period : float
+            The forcing period (the per-cycle reading redraws once per period).
+        row : int
+            The target's parameter row.
+        """
         raise NotImplementedError
 
     def offset_range(self, realisation: np.ndarray, seed: int) -> np.ndarray:
@@ -106,7 +124,7 @@ class Deterministic(NoiseModel):
     def is_random(self) -> bool:
         return False
 
-    def prepare(self, P, realisation, seed, period):
+    def prepare(self, P, realisation, seed, period, row):
         return P, {}
 
 
@@ -133,9 +151,9 @@ class ConstantSample(NoiseModel):
                                   float(self.truncate))[0]
         return self.sigma * z
 
-    def prepare(self, P, realisation, seed, period):
+    def prepare(self, P, realisation, seed, period, row):
         P = P.copy()
-        P[self.target_index] += self.draws(realisation, seed)
+        P[row] += self.draws(realisation, seed)
         return P, {}
 
     def offset_range(self, realisation, seed):
@@ -173,8 +191,8 @@ class PerCycle(NoiseModel):
         z = rnd.truncated_normals(np.uint64(rnd.check_seed(seed)), r, rnd.STREAM_CYCLE, c, float(self.truncate))
         return self.sigma * z
 
-    def prepare(self, P, realisation, seed, period):
-        pert = solvers.PiecewiseNormal(param=self.target_index, interval=period, start=0.0,
+    def prepare(self, P, realisation, seed, period, row):
+        pert = solvers.PiecewiseNormal(param=row, interval=period, start=0.0,
                                        sigma=np.full(P.shape[1], self.sigma), realisation=realisation,
                                        seed=seed, truncate=self.truncate, stream=rnd.STREAM_CYCLE)
         return P, {"perturbation": pert}
@@ -226,8 +244,8 @@ class WhiteNoise(NoiseModel):
         """White noise has no pointwise value: no stiffness warning."""
         return np.zeros(1)
 
-    def prepare(self, P, realisation, seed, period):
-        return P, {"noise": solvers.WhiteNoiseParam(param=self.target_index, sigma=np.full(P.shape[1], self.intensity),
+    def prepare(self, P, realisation, seed, period, row):
+        return P, {"noise": solvers.WhiteNoiseParam(param=row, sigma=np.full(P.shape[1], self.intensity),
                                                     realisation=realisation, seed=seed, calculus=self.calculus)}
 
     def correction_drift(self, model, params, x, t=0.0, eps=None):
@@ -239,8 +257,9 @@ class WhiteNoise(NoiseModel):
         eps = params.eps if eps is None else eps
         P = model.parameters(params, np.full(x.shape[1], eps))
         q = model.constants(params)
-        g = model.system.evaluate_noise_direction(t, x, P, q, self.target_index)
-        return 0.5 * self.intensity**2 * model.system.evaluate_noise_direction(t, x, P, q, self.target_index, along=g)
+        row = self.target_row(model.system)
+        g = model.system.evaluate_noise_direction(t, x, P, q, row)
+        return 0.5 * self.intensity**2 * model.system.evaluate_noise_direction(t, x, P, q, row, along=g)
 
 
 @dataclass(frozen=True)
@@ -263,8 +282,8 @@ class Coloured(NoiseModel):
         if not (np.isfinite(self.tau) and self.tau > 0):
             raise ValueError(f"tau must be > 0; got {self.tau}")
 
-    def prepare(self, P, realisation, seed, period):
-        return P, {"noise": solvers.OUParam(param=self.target_index, sigma=np.full(P.shape[1], self.sigma),
+    def prepare(self, P, realisation, seed, period, row):
+        return P, {"noise": solvers.OUParam(param=row, sigma=np.full(P.shape[1], self.sigma),
                                             tau=self.tau, realisation=realisation, seed=seed)}
 
     def offset_range(self, realisation, seed):

@@ -39,7 +39,7 @@ import xarray as xr
 from solvers.checks import check_int, check_real
 from solvers.random import check_seed
 
-from .dynamics import INITIAL_MODES, _diagram_setup
+from .dynamics import INITIAL_MODES, diagram_plan
 from .manifest import make_manifest, package_versions
 from .noise import READINGS, reading
 from .outputs import OutputFolder
@@ -132,7 +132,7 @@ class SweepConfig:
         object.__setattr__(self, "readings", readings)
         for r in readings:  # every remaining input (tau, steps, method stability, ...) checked before any work
             for s in sigmas:
-                _diagram_setup(self.params, eps, **self.diagram_kwargs(r, float(s)))
+                diagram_plan(self.params, eps, **self.diagram_kwargs(r, float(s)))
 
     def noise(self, name: str, sigma: float):
         return reading(name, sigma, self.tau_periods * self.params.period)
@@ -453,7 +453,7 @@ def assemble(config: SweepConfig, parts: dict) -> xr.Dataset:
 
 def _lle_across_realisations(lle: np.ndarray, stderr: np.ndarray) -> dict:
     """``lle_mean`` and its interval per (reading, sigma, eps), as :func:`stochgear.bifurcation` gives them."""
-    from .lyapunov import BATCHES, lle_variables
+    from .exponents import BATCHES, lle_variables
 
     n_g, n_s, n_e, R = lle.shape
     per = [lle_variables(lle[g, s], stderr[g, s], "eps", BATCHES) for g in range(n_g) for s in range(n_s)]

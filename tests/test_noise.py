@@ -91,7 +91,9 @@ def test_paper_claim_eps_02_stays_period_one_under_constant_sample():
 @pytest.mark.parametrize("make, match", [
     (lambda: ConstantSample(-0.1), "sigma must be finite and >= 0"),
     (lambda: PerCycle(0.1, truncate=0), "truncate must be > 0"),
-    (lambda: ConstantSample(0.1, target="mass"), "noise target must be one of"),
+    (lambda: ConstantSample(0.1, target="2 x"), "noise target must be a parameter name"),
+    (lambda: sg.bifurcation(PARAMS, [0.2], noise=ConstantSample(0.1, target="mass")),
+     r"noise target must be one of the parameters \('eps', 'FT', 'Fe', 'z55'\)"),
     (lambda: sg.bifurcation(PARAMS, [0.2], noise="white"), "noise must be a NoiseModel"),
     (lambda: sg.bifurcation(PARAMS, [0.2], noise=PerCycle(0.1), realisations=0), "realisations must be"),
     (lambda: sg.bifurcation(PARAMS, [0.2], noise=PerCycle(0.1), seed=-3), "seed must be an integer"),
@@ -105,7 +107,7 @@ def test_negative_stiffness_is_allowed_but_warned():
     with pytest.warns(NegativeStiffnessWarning, match="eps \\+ epsD reaches"):
         ds = sg.bifurcation(PARAMS, [0.98], transient=5, record=4, noise=PerCycle(0.05), realisations=2)
     assert ds.sizes["realisation"] == 2
-    assert Deterministic().prepare(np.ones((4, 2)), np.arange(2), 0, T)[1] == {}
+    assert Deterministic().prepare(np.ones((4, 2)), np.arange(2), 0, T, row=0)[1] == {}
 
 
 # --- white and coloured readings on the gear ---------------------------------------------------

@@ -112,7 +112,8 @@ def test_ou_time_averages_match_closed_forms_and_intervals_cover_at_their_rate()
 
 def _ensemble(system, x0, params, noise, t, R, dt, seed=0):
     n = R
-    P, engine = noise.prepare(np.tile(np.asarray(params, float)[:, None], (1, n)), np.arange(n), seed, 1.0)
+    P, engine = noise.prepare(np.tile(np.asarray(params, float)[:, None], (1, n)), np.arange(n), seed, 1.0,
+                              row=noise.target_row(system))
     sol = solvers.solve(system, np.full((1, n), x0), P, (), t_span=(0.0, t), method="srk", dt=dt,
                         samples=[solvers.Samples(t, 1.0, 1)], **engine)
     return sol.samples[0][0, 0]  # (n,)

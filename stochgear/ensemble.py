@@ -1,0 +1,404 @@
+r"""The ensemble layer: one validated description of a batch of runs, for the gear or any system.
+
+Every analysis (:func:`stochgear.simulate`, :func:`stochgear.bifurcation`,
+:func:`stochgear.hysteresis`, :func:`stochgear.lyapunov`,
+:func:`stochgear.stationary_statistics`) is a short function over a
+:class:`Problem`: build it (every input is checked here, once, before any
+work), add the analysis' recorders, :meth:`Problem.run` it, and shape the
+result with :meth:`Problem.split` and :meth:`Problem.coords`.
+
+A problem holds ``n_cases`` cases (the gear's eps values, the values of a
+swept parameter of a user system, or rows of user parameters), each run for
+``R`` realisations. The engine sees ``n_cases * R`` paths, case-major: path
+``c R + r`` is case ``c`` with realisation ``first_realisation + r``, so
+results split to ``(case, realisation, ...)``.
+
+Two ways in:
+
+* the gear: ``GearParams`` (or ``None``: the defaults) with ``eps``, a model
+  name, and ``x0`` (``None``: the static equilibrium). The fixed step is
+  checked against the scheme's stability limit for the stiffest mesh state;
+* any :class:`solvers.System`: ``x0`` (dim,) or (n_cases, dim), ``params``
+  (n_params,) or (n_cases, n_params), ``constants``, the forcing ``period``
+  (the section and renormalisation interval), the ``response`` coordinate,
+  and optionally the swept ``parameter`` (a name of ``system.param_names``)
+  with its values in place of eps.
+
+The noise model's ``target`` (a parameter name or row index) is resolved
+against the system's parameter names here.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import solvers
+from solvers.checks import check_int, check_memory, check_real
+from solvers.random import check_seed
+
+from .manifest import make_manifest
+from .models import GearModel, get_model
+from .noise import NoiseModel, check_noise, warn_if_stiffness_can_turn_negative
+from .params import GearParams, check_eps, eps_array
+
+MAX_REALISATION = 2**62  # realisation indices stay well inside int64
+EPS_ATTRS = {"long_name": "mesh-stiffness variation amplitude", "units": "1"}
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A validated batch of runs: ``n_cases`` cases x ``realisations`` realisations of one system.
+
+    Attributes
+    ----------
+    system : solvers.System
+    params : ndarray (n_params, n_cases)
+        Per-case parameters, before the noise model perturbs its target row.
+    constants : tuple
+        The system's shared constants.
+    x0 : ndarray (dim, n_cases)
+        Initial state of each case (shared by its realisations).
+    period : float
+        The forcing period ``T``: the section and renormalisation interval.
+    noise : NoiseModel
+        The reading of the perturbation (``Deterministic`` for none).
+    noise_row : int
+        The parameter row the noise model perturbs.
+    method : str
+        The engine method (:data:`solvers.METHOD_TABLE`).
+    steps_per_period : int
+        Fixed steps per period (the first-step guess of the adaptive methods).
+    realisations, first_realisation, seed : int
+        Realisations ``first_realisation ... first_realisation + realisations - 1`` of ``seed``.
+    response : int
+        State index of the response coordinate (the gear: x9).
+    case_name : str
+        Name of the case dimension (``eps``, the swept parameter, or ``case``).
+    cases : ndarray (n_cases,)
+        Coordinate values of the cases.
+    case_attrs : dict
+        Attributes of the case coordinate.
+    rtol, atol, bound : float
+        Adaptive tolerances; a path leaving ``|x_k| <= bound`` is stopped and flagged.
+    model : str
+        The model's (or the user system's) name.
+    inputs : dict
+        What identifies the system part in a manifest.
+    gear : GearModel or None
+        The gear model when the problem came from ``GearParams``.
+    gear_params : GearParams or None
+    """
+
+    system: solvers.System
+    params: np.ndarray
+    constants: tuple
+    x0: np.ndarray
+    period: float
+    noise: NoiseModel
+    noise_row: int
+    method: str
+    steps_per_period: int
+    realisations: int
+    first_realisation: int
+    seed: int
+    response: int
+    case_name: str
+    cases: np.ndarray
+    case_attrs: dict
+    rtol: float
+    atol: float
+    bound: float
+    model: str
+    inputs: dict = field(repr=False)
+    gear: GearModel | None = None
+    gear_params: GearParams | None = None
+
+    @property
+    def n_cases(self) -> int:
+        return self.cases.size
+
+    @property
+    def n_paths(self) -> int:
+        return self.n_cases * self.realisations
+
+    @property
+    def dt(self) -> float:
+        return self.period / self.steps_per_period
+
+    @property
+    def realisation_ids(self) -> np.ndarray:
+        """The realisation indices (R,), int64."""
+        return np.arange(self.first_realisation, self.first_realisation + self.realisations, dtype=np.int64)
+
+    @property
+    def response_name(self) -> str:
+        return self.system.state_names[self.response]
+
+    @property
+    def jacobian_trace(self) -> float | None:
+        """The gear's constant Jacobian trace (what a Lyapunov spectrum sums to); ``None`` for a user system."""
+        return None if self.gear is None else self.gear.jacobian_trace(self.gear_params)
+
+    def run(self, t_end: float, *, samples=(), maxima=None, tangent=None, moments=None, histograms=(),
+            progress=None, cases=None, x0=None) -> solvers.Solution:
+        """Integrate the paths of ``cases`` over ``[0, t_end]`` with the given recorders.
+
+        Parameters
+        ----------
+        t_end : float
+            End time (a whole number of fixed steps).
+        samples, maxima, tangent, moments, histograms
+            The engine's recorders (:mod:`solvers`).
+        progress : callable or None
+            The engine's progress callback.
+        cases : array of int (k,) or None
+            The cases to run, in this order (default all); the paths are
+            ``k * R``, case-major.
+        x0 : ndarray (dim, k * R) or None
+            Initial states per path (default: each case's ``x0``).
+
+        Returns
+        -------
+        solvers.Solution
+            With ``k * R`` paths.
+        """
+        idx = np.arange(self.n_cases) if cases is None else np.asarray(cases, dtype=int)
+        P, engine = self.path_parameters(idx)
+        start = np.repeat(self.x0[:, idx], self.realisations, axis=1) if x0 is None else x0
+        return solvers.solve(self.system, start, P, self.constants, t_span=(0.0, t_end), method=self.method,
+                             dt=self.dt, samples=list(samples), maxima=maxima, tangent=tangent, moments=moments,
+                             histograms=list(histograms), rtol=self.rtol, atol=self.atol, bound=self.bound,
+                             progress=progress, **engine)
+
+    def path_parameters(self, cases=None) -> tuple[np.ndarray, dict]:
+        """The per-path parameters (n_params, k * R) of ``cases`` (default all) after the noise model's
+        offsets, and the engine keywords of its perturbation (``{}``, ``perturbation`` or ``noise``)."""
+        idx = np.arange(self.n_cases) if cases is None else np.asarray(cases, dtype=int)
+        real = np.tile(self.realisation_ids, idx.size)
+        return self.noise.prepare(np.repeat(self.params[:, idx], self.realisations, axis=1), real, self.seed,
+                                  self.period, row=self.noise_row)
+
+    def split(self, a: np.ndarray, axis: int = -1, n_cases: int | None = None) -> np.ndarray:
+        """Move the path axis ``axis`` of ``a`` to the front and split it into (case, realisation)."""
+        a = np.moveaxis(a, axis, 0)
+        return a.reshape((self.n_cases if n_cases is None else n_cases, self.realisations) + a.shape[1:])
+
+    def coords(self) -> dict:
+        """The case, realisation and state coordinates of a result."""
+        return {
+            self.case_name: (self.case_name, self.cases, self.case_attrs),
+            "realisation": ("realisation", self.realisation_ids, {"long_name": "realisation index"}),
+            "state": ("state", list(self.system.state_names), {"long_name": "state coordinate"}),
+        }
+
+    def noise_draws(self, n_cycles: int) -> dict:
+        """``{"noise_draws": DataArray}`` when the noise model draws per realisation, else ``{}``."""
+        drawn = self.noise.inspect(self.realisation_ids, self.seed, n_cycles)
+        return {} if drawn is None else {"noise_draws": drawn}
+
+    def manifest(self, analysis: str, **extra) -> str:
+        """The manifest text: the system part, the run part and ``extra``."""
+        return make_manifest(analysis, **self.inputs, noise=self.noise.describe(), realisations=self.realisations,
+                             first_realisation=self.first_realisation, seed=self.seed, steps_per_period=self.steps_per_period, method=self.method,
+                             rtol=self.rtol, atol=self.atol, bound=self.bound, **extra)
+
+
+def build_problem(system_or_params=None, values=None, *, parameter: str | None = None, model="helical", x0=None,
+                  params=None, constants=None, period: float | None = None, response=0, noise=None,
+                  realisations: int = 1, first_realisation: int = 0, seed: int = 0, method: str | None = None,
+                  steps_per_period: int = 256, rtol: float = 1e-9, atol: float = 1e-11,
+                  bound: float = 1e6) -> Problem:
+    """Check every input of a run and lay out its cases; raises ``ValueError`` naming the argument.
+
+    Parameters
+    ----------
+    system_or_params : GearParams, None or solvers.System
+        The gear (with ``values`` the eps values, ``None``: ``params.eps``) or a user system.
+    values : array (n_cases,) or None
+        The gear's eps, or the values of a user system's swept ``parameter``.
+    parameter : str or None
+        A user system's swept parameter (one of ``system.param_names``); without it the
+        cases are the rows of ``params``.
+    model : str or GearModel
+        The gear model (``helical`` or ``spur``).
+    x0 : array (dim,) or (n_cases, dim) or None
+        Initial states (the gear: ``None`` is the static equilibrium).
+    params : array (n_params,) or (n_cases, n_params)
+        A user system's parameters.
+    constants : sequence
+        A user system's constants.
+    period : float
+        A user system's forcing period.
+    response : int or str
+        A user system's response coordinate (state index or name).
+    noise : NoiseModel or None
+    realisations, first_realisation, seed : int
+    method : str or None
+        ``None``: the noise model's default.
+    steps_per_period : int
+    rtol, atol, bound : float
+
+    Returns
+    -------
+    Problem
+    """
+    if method is not None and not isinstance(method, str):
+        raise ValueError(f"method must be a method name or None; got {method!r}")
+    noise = check_noise(noise)
+    R = check_int(realisations, "realisations", 1)
+    first = check_int(first_realisation, "first_realisation", 0, MAX_REALISATION - R)
+    seed = check_seed(seed)
+    steps_per_period = check_int(steps_per_period, "steps_per_period", 1)
+    run = dict(noise=noise, realisations=R, first_realisation=first, seed=seed,
+               rtol=check_real(rtol, "rtol", low=0.0, low_open=True),
+               atol=check_real(atol, "atol", low=0.0, low_open=True),
+               bound=check_real(bound, "bound", low=0.0, low_open=True, allow_inf=True))
+    if isinstance(system_or_params, solvers.System):
+        part = _system_cases(system_or_params, values, parameter, x0, params, constants, period, response)
+    elif system_or_params is None or isinstance(system_or_params, GearParams):
+        if parameter not in (None, "eps"):
+            raise ValueError(f"the gear sweeps eps; got parameter={parameter!r}")
+        part = _gear_cases(GearParams() if system_or_params is None else system_or_params, values, model, x0)
+    else:
+        raise ValueError("system_or_params must be a GearParams, None or a solvers.System; "
+                         f"got {type(system_or_params).__name__}")
+    system = part["system"]
+    row = noise.target_row(system) if noise.is_random else 0
+    method = noise.default_method if method is None else method
+    solvers.check_method(method, noise.engine_kind, noise.calculus)
+    check_memory({"per-path inputs": part["cases"].size * R * 32})
+    problem = Problem(method=method, steps_per_period=steps_per_period, noise_row=row, **run, **part)
+    if problem.gear is not None:
+        _check_gear_step(problem)
+        warn_if_stiffness_can_turn_negative(noise, problem.cases, problem.realisation_ids, seed)
+    return problem
+
+
+def _gear_cases(params: GearParams, eps, model, x0) -> dict:
+    model = get_model(model)
+    eps = eps_array(params.eps if eps is None else eps)
+    if eps.ndim != 1:
+        raise ValueError(f"eps must be a scalar or a 1-D array; got shape {eps.shape}")
+    check_eps(eps)
+    x0s = _gear_initial_states(model, params, x0, eps.size)
+    return dict(system=model.system, params=model.parameters(params, eps), constants=model.constants(params),
+                x0=x0s, period=params.period, response=model.response, case_name="eps", cases=eps,
+                case_attrs=EPS_ATTRS, model=model.name, gear=model, gear_params=params,
+                inputs=dict(params=params.to_dict(), eps=eps, model=model.name, x0=x0s.T))
+
+
+def _gear_initial_states(model: GearModel, params: GearParams, x0, n_eps: int) -> np.ndarray:
+    """``x0`` as (dim, n_eps); ``None`` is the static equilibrium of :meth:`GearModel.equilibrium`."""
+    dim = model.system.dim
+    if x0 is None:
+        return np.tile(model.equilibrium(params)[:, None], (1, n_eps))
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape == (dim,):
+        x0 = np.tile(x0[:, None], (1, n_eps))
+    elif x0.shape == (n_eps, dim):
+        x0 = x0.T.copy()
+    else:
+        raise ValueError(f"x0 must have shape ({dim},) or (n_eps={n_eps}, {dim}); got {x0.shape}")
+    if not np.all(np.isfinite(x0)):
+        raise ValueError("x0 must be finite")
+    return x0
+
+
+def _check_gear_step(problem: Problem) -> None:
+    """Refuse a fixed step beyond the scheme's linear stability limit for the gear.
+
+    The limit uses the eigenvalues of the Jacobian in contact at the largest
+    stiffness ``1 + eps_max`` and out of contact (:meth:`GearModel.stiffest_eigenvalues`).
+    """
+    spec = solvers.METHOD_TABLE[problem.method]
+    if spec.adaptive:
+        return
+    eps_max = float(problem.cases.max())
+    h_max = solvers.max_stable_step(spec.tableau, problem.gear.stiffest_eigenvalues(problem.gear_params, eps_max))
+    minimum = math.ceil(problem.period / h_max)
+    if problem.steps_per_period < minimum:
+        raise ValueError(
+            f"steps_per_period={problem.steps_per_period} is beyond the stability limit of {problem.method!r} "
+            f"for the {problem.model} model (eps up to {eps_max}); use at least {minimum}"
+            + (" (256 recommended)" if minimum <= 256 else "")
+        )
+
+
+def _system_cases(system: solvers.System, values, parameter, x0, params, constants, period, response) -> dict:
+    if x0 is None or params is None or constants is None or period is None:
+        raise ValueError("a user-defined system needs x0, params and constants, and its forcing period")
+    dim, names = system.dim, system.param_names
+    x0 = np.atleast_2d(np.asarray(x0, dtype=float))
+    P = np.atleast_2d(np.asarray(params, dtype=float))
+    if x0.ndim != 2 or x0.shape[1] != dim:
+        raise ValueError(f"x0 must have shape ({dim},) or (n_cases, {dim}); got {np.shape(x0)}")
+    if P.ndim != 2 or P.shape[1] != len(names):
+        raise ValueError(f"params must have shape ({len(names)},) or (n_cases, {len(names)}) for the parameters "
+                         f"{names}; got {np.shape(params)}")
+    if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(P))):
+        raise ValueError("x0 and params must be finite")
+    if parameter is not None:
+        if parameter not in names:
+            raise ValueError(f"parameter must be one of {names}; got {parameter!r}")
+        if values is None:
+            raise ValueError(f"sweeping {parameter!r} needs its values")
+        cases = np.atleast_1d(np.asarray(values, dtype=float))
+        if cases.ndim != 1 or cases.size == 0 or not np.all(np.isfinite(cases)):
+            raise ValueError(f"the values of {parameter!r} must be a non-empty finite 1-D array; got {values!r}")
+        if P.shape[0] != 1:
+            raise ValueError(f"with a swept parameter, params must be one row of shape ({len(names)},)")
+        P = np.repeat(P, cases.size, axis=0)
+        P[:, names.index(parameter)] = cases
+        case_name, case_attrs = parameter, {"long_name": f"swept parameter {parameter}"}
+    else:
+        if values is not None:
+            raise ValueError("values need a swept parameter (parameter=...) for a user-defined system")
+        cases = None
+        case_name, case_attrs = "case", {"long_name": "case index"}
+    n = max(x0.shape[0], P.shape[0])
+    if x0.shape[0] not in (1, n) or P.shape[0] not in (1, n):
+        raise ValueError(f"x0 and params must have the same number of cases; got {x0.shape[0]} and {P.shape[0]}")
+    period = check_real(period, "period", low=0.0, low_open=True)
+    if isinstance(response, str):
+        if response not in system.state_names:
+            raise ValueError(f"response must be one of the states {system.state_names}; got {response!r}")
+        response = system.state_names.index(response)
+    response = check_int(response, "response", 0, dim - 1)
+    return dict(system=system, params=np.broadcast_to(P, (n, len(names))).T.copy(), constants=tuple(constants),
+                x0=np.broadcast_to(x0, (n, dim)).T.copy(), period=period, response=response, case_name=case_name,
+                cases=np.arange(n) if cases is None else cases, case_attrs=case_attrs, model=system.name,
+                inputs=dict(system=system.name, x0=x0, params=P, constants=tuple(constants), period=period,
+                            parameter=parameter))
+
+
+class ProgressBar:
+    """The engine's progress callback on a tqdm bar; a compile notice shows in the bar until the first batch.
+
+    ``ProgressBar.open(enabled, total, desc)`` returns ``None`` when disabled.
+    """
+
+    def __init__(self, total: int, desc: str):
+        from tqdm.auto import tqdm
+
+        self.bar, self.desc = tqdm(total=total, desc=desc, unit="path"), desc
+
+    @classmethod
+    def open(cls, enabled: bool, total: int, desc: str) -> ProgressBar | None:
+        return cls(total, desc) if enabled else None
+
+    def __call__(self, done: int) -> None:
+        if self.bar.desc != self.desc:
+            self.bar.set_description_str(self.desc, refresh=False)
+        self.bar.n = done
+        self.bar.refresh()
+
+    def compiling(self, message: str) -> None:
+        self.bar.set_description_str(f"{self.desc}: {message}")
+
+    def update(self, n: int) -> None:
+        self.bar.update(n)
+
+    def close(self) -> None:
+        self.bar.close()
