@@ -16,6 +16,7 @@ from importlib import metadata as _metadata
 _EXPORTS = {
     "zero_one_test": "chaos",
     "bifurcation": "dynamics", "hysteresis": "dynamics", "simulate": "dynamics",
+    "Model": "ensemble", "Problem": "ensemble", "build_problem": "ensemble",
     "critical_eps": "indicators", "d_bifurcations": "indicators", "diagram_indicators": "indicators",
     "onset_curve": "indicators", "p_bifurcations": "indicators", "psd": "indicators",
     "stationary_statistics": "indicators",
@@ -29,8 +30,8 @@ _EXPORTS = {
 }
 
 # submodules, importable as attributes too (``stochgear.noise.ConstantSample`` after ``import stochgear``)
-_SUBMODULES = ("chaos", "cli", "comparison", "dynamics", "figures", "indicators", "landmarks", "lyapunov", "manifest",
-               "models", "noise", "orbits", "outputs", "paper", "params", "periodicity", "statistics", "status",
+_SUBMODULES = ("chaos", "cli", "comparison", "dynamics", "ensemble", "exponents", "figures", "indicators",
+               "landmarks", "lyapunov", "manifest", "models", "noise", "orbits", "outputs", "paper", "params", "periodicity", "statistics", "status",
                "sweep", "warmup")
 
 try:

@@ -29,6 +29,7 @@ against the system's parameter names here.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -256,13 +257,18 @@ def build_problem(system_or_params=None, values=None, *, parameter: str | None =
                atol=check_real(atol, "atol", low=0.0, low_open=True),
                bound=check_real(bound, "bound", low=0.0, low_open=True, allow_inf=True))
     if isinstance(system_or_params, solvers.System):
-        part = _system_cases(system_or_params, values, parameter, x0, params, constants, period, response)
+        system_or_params = Model(system_or_params, params=params, constants=() if constants is None else constants,
+                                 period=1.0 if period is None else period, x0=x0, response=response)
+    elif isinstance(system_or_params, Model) and x0 is not None:
+        system_or_params = system_or_params.replace(x0=x0)
+    if isinstance(system_or_params, Model):
+        part = system_or_params.cases(values, parameter)
     elif system_or_params is None or isinstance(system_or_params, GearParams):
         if parameter not in (None, "eps"):
             raise ValueError(f"the gear sweeps eps; got parameter={parameter!r}")
         part = _gear_cases(GearParams() if system_or_params is None else system_or_params, values, model, x0)
     else:
-        raise ValueError("system_or_params must be a GearParams, None or a solvers.System; "
+        raise ValueError("system_or_params must be a GearParams, None, a stochgear.Model or a solvers.System; "
                          f"got {type(system_or_params).__name__}")
     system = part["system"]
     row = noise.target_row(system) if noise.is_random else 0
@@ -326,51 +332,122 @@ def _check_gear_step(problem: Problem) -> None:
         )
 
 
-def _system_cases(system: solvers.System, values, parameter, x0, params, constants, period, response) -> dict:
-    if x0 is None or params is None or constants is None or period is None:
-        raise ValueError("a user-defined system needs x0, params and constants, and its forcing period")
-    dim, names = system.dim, system.param_names
-    x0 = np.atleast_2d(np.asarray(x0, dtype=float))
-    P = np.atleast_2d(np.asarray(params, dtype=float))
-    if x0.ndim != 2 or x0.shape[1] != dim:
-        raise ValueError(f"x0 must have shape ({dim},) or (n_cases, {dim}); got {np.shape(x0)}")
-    if P.ndim != 2 or P.shape[1] != len(names):
-        raise ValueError(f"params must have shape ({len(names)},) or (n_cases, {len(names)}) for the parameters "
-                         f"{names}; got {np.shape(params)}")
-    if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(P))):
-        raise ValueError("x0 and params must be finite")
-    if parameter is not None:
-        if parameter not in names:
-            raise ValueError(f"parameter must be one of {names}; got {parameter!r}")
-        if values is None:
-            raise ValueError(f"sweeping {parameter!r} needs its values")
-        cases = np.atleast_1d(np.asarray(values, dtype=float))
-        if cases.ndim != 1 or cases.size == 0 or not np.all(np.isfinite(cases)):
-            raise ValueError(f"the values of {parameter!r} must be a non-empty finite 1-D array; got {values!r}")
-        if P.shape[0] != 1:
-            raise ValueError(f"with a swept parameter, params must be one row of shape ({len(names)},)")
-        P = np.repeat(P, cases.size, axis=0)
-        P[:, names.index(parameter)] = cases
-        case_name, case_attrs = parameter, {"long_name": f"swept parameter {parameter}"}
-    else:
-        if values is not None:
-            raise ValueError("values need a swept parameter (parameter=...) for a user-defined system")
-        cases = None
-        case_name, case_attrs = "case", {"long_name": "case index"}
-    n = max(x0.shape[0], P.shape[0])
-    if x0.shape[0] not in (1, n) or P.shape[0] not in (1, n):
-        raise ValueError(f"x0 and params must have the same number of cases; got {x0.shape[0]} and {P.shape[0]}")
-    period = check_real(period, "period", low=0.0, low_open=True)
-    if isinstance(response, str):
-        if response not in system.state_names:
-            raise ValueError(f"response must be one of the states {system.state_names}; got {response!r}")
-        response = system.state_names.index(response)
-    response = check_int(response, "response", 0, dim - 1)
-    return dict(system=system, params=np.broadcast_to(P, (n, len(names))).T.copy(), constants=tuple(constants),
-                x0=np.broadcast_to(x0, (n, dim)).T.copy(), period=period, response=response, case_name=case_name,
-                cases=np.arange(n) if cases is None else cases, case_attrs=case_attrs, model=system.name,
-                inputs=dict(system=system.name, x0=x0, params=P, constants=tuple(constants), period=period,
-                            parameter=parameter))
+@dataclass(frozen=True)
+class Model:
+    """A user system with what every analysis needs: its parameters, constants, period and initial state.
+
+    The gear gets these from :class:`GearParams` and its model; any other
+    :class:`solvers.System` declares them here, once, and then takes every
+    analysis: ``sg.bifurcation(model, values, parameter="gamma")``,
+    ``sg.continuation(model, (lo, hi), parameter="omega")``, ...
+
+    Parameters
+    ----------
+    system : solvers.System
+    params : array (n_params,) or (n_cases, n_params), or dict
+        Parameter values in the order of ``system.param_names`` (a dict names them all).
+    constants : sequence
+        The system's shared constants, in the order of ``system.constant_names``.
+    period : float
+        The forcing period ``T`` (section, renormalisation and continuation
+        interval; an autonomous system takes any interval it should be sampled at).
+    x0 : array (dim,) or (n_cases, dim)
+        Initial state(s).
+    response : int or str
+        The response coordinate (state index or name): the Poincare and maxima coordinate.
+    """
+
+    system: solvers.System
+    params: np.ndarray
+    constants: tuple = ()
+    period: float = 1.0
+    x0: np.ndarray = None
+    response: int = 0
+
+    def __post_init__(self):
+        system = self.system
+        if not isinstance(system, solvers.System):
+            raise ValueError(f"system must be a solvers.System; got {type(system).__name__}")
+        dim, names = system.dim, system.param_names
+        params = self.params
+        if isinstance(params, dict):
+            unknown = set(params) - set(names)
+            if unknown or len(params) != len(names):
+                raise ValueError(f"params as a dict must name each of {names} once; got {sorted(params)}")
+            params = [params[n] for n in names]
+        if self.x0 is None or params is None:
+            raise ValueError("a user-defined system needs x0, params and constants, and its forcing period")
+        x0 = np.atleast_2d(np.asarray(self.x0, dtype=float))
+        P = np.atleast_2d(np.asarray(params, dtype=float))
+        if x0.ndim != 2 or x0.shape[1] != dim:
+            raise ValueError(f"x0 must have shape ({dim},) or (n_cases, {dim}); got {np.shape(self.x0)}")
+        if P.ndim != 2 or P.shape[1] != len(names):
+            raise ValueError(f"params must have shape ({len(names)},) or (n_cases, {len(names)}) for the "
+                             f"parameters {names}; got {np.shape(params)}")
+        if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(P))):
+            raise ValueError("x0 and params must be finite")
+        n = max(x0.shape[0], P.shape[0])
+        if x0.shape[0] not in (1, n) or P.shape[0] not in (1, n):
+            raise ValueError(f"x0 and params must have the same number of cases; got {x0.shape[0]} and "
+                             f"{P.shape[0]}")
+        if len(tuple(self.constants)) != len(system.constant_names):
+            raise ValueError(f"constants must hold the {len(system.constant_names)} values "
+                             f"{system.constant_names}; got {len(tuple(self.constants))}")
+        response = self.response
+        if isinstance(response, str):
+            if response not in system.state_names:
+                raise ValueError(f"response must be one of the states {system.state_names}; got {response!r}")
+            response = system.state_names.index(response)
+        object.__setattr__(self, "params", P)
+        object.__setattr__(self, "x0", x0)
+        object.__setattr__(self, "constants", tuple(self.constants))
+        object.__setattr__(self, "period", check_real(self.period, "period", low=0.0, low_open=True))
+        object.__setattr__(self, "response", check_int(response, "response", 0, dim - 1))
+
+    @property
+    def name(self) -> str:
+        return self.system.name
+
+    def row(self, parameter: str) -> int:
+        """The row of ``parameter`` in the system's parameters, or a ValueError naming the allowed ones."""
+        if parameter not in self.system.param_names:
+            raise ValueError(f"parameter must be one of {self.system.param_names}; got {parameter!r}")
+        return self.system.param_names.index(parameter)
+
+    def replace(self, **changes) -> Model:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def cases(self, values=None, parameter: str | None = None) -> dict:
+        """The problem fields of this model: swept over ``values`` of ``parameter``, or its rows of ``params``."""
+        names = self.system.param_names
+        P, x0 = self.params, self.x0
+        if parameter is not None:
+            row = self.row(parameter)
+            if values is None:
+                raise ValueError(f"sweeping {parameter!r} needs its values")
+            cases = np.atleast_1d(np.asarray(values, dtype=float))
+            if cases.ndim != 1 or cases.size == 0 or not np.all(np.isfinite(cases)):
+                raise ValueError(f"the values of {parameter!r} must be a non-empty finite 1-D array; got {values!r}")
+            if P.shape[0] != 1:
+                raise ValueError(f"with a swept parameter, params must be one row of shape ({len(names)},)")
+            P = np.repeat(P, cases.size, axis=0)
+            P[:, row] = cases
+            case_name, case_attrs = parameter, {"long_name": f"swept parameter {parameter}"}
+        else:
+            if values is not None:
+                raise ValueError("values need a swept parameter (parameter=...) for a user-defined system")
+            cases = None
+            case_name, case_attrs = "case", {"long_name": "case index"}
+        n = max(x0.shape[0], P.shape[0])
+        if x0.shape[0] not in (1, n):
+            raise ValueError(f"x0 must have one row or one per case ({n}); got {x0.shape[0]}")
+        return dict(system=self.system, params=np.broadcast_to(P, (n, len(names))).T.copy(),
+                    constants=self.constants, x0=np.broadcast_to(x0, (n, self.system.dim)).T.copy(),
+                    period=self.period, response=self.response, case_name=case_name,
+                    cases=np.arange(n) if cases is None else cases, case_attrs=case_attrs, model=self.name,
+                    inputs=dict(system=self.name, x0=self.x0, params=self.params, constants=self.constants,
+                                period=self.period, parameter=parameter))
 
 
 class ProgressBar:

@@ -15,6 +15,8 @@ Newton iteration stalls once the orbit loses contact).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import xarray as xr
 
@@ -22,93 +24,183 @@ from solvers.checks import check_int, check_real
 from solvers.periodic import (Branch, PeriodMap, ShootingError, continue_branch, period_doubled_branch,
                               shoot)
 
+from .ensemble import Model
 from .manifest import make_manifest
-from .models import P_EPS, GearModel, get_model
+from .models import P_EPS, get_model
 from .params import GearParams
 
 KIND_LABELS = {"fold": "F", "period-doubling": "PD", "neimark-sacker": "NS", "branch-point": "BP"}
 
 
-def period_map(params: GearParams, *, model="helical", phase: float = 0.0, rtol: float = 1e-10,
-               atol: float = 1e-12) -> PeriodMap:
-    """The stroboscopic map of the gear at ``t = (j + phase) T`` with eps free (``p`` = eps)."""
+@dataclass(frozen=True)
+class _Target:
+    """What the shooting needs of the gear or of a user :class:`~stochgear.ensemble.Model`."""
+
+    system: object
+    base: np.ndarray  # (n_params,)
+    constants: tuple
+    row: int  # the free parameter's row
+    period: float
+    x0: np.ndarray  # (dim,): the default start of the simulated guess
+    response: int
+    parameter: str
+    bounds: tuple  # the allowed range of the parameter
+    inputs: dict
+
+
+def _target(system_or_params, parameter, model) -> _Target:
+    if isinstance(system_or_params, Model):
+        m = system_or_params
+        if parameter is None:
+            raise ValueError(f"a user model needs the continued parameter (one of {m.system.param_names})")
+        if m.params.shape[0] != 1 or m.x0.shape[0] != 1:
+            raise ValueError("the model must have one row of params and one x0 for periodic orbits")
+        return _Target(m.system, m.params[0].copy(), m.constants, m.row(parameter), m.period, m.x0[0].copy(),
+                       m.response, parameter, (-np.inf, np.inf),
+                       dict(system=m.name, params=m.params[0], constants=m.constants, period=m.period,
+                            parameter=parameter, model=m.name))
+    params = GearParams() if system_or_params is None else system_or_params
     if not isinstance(params, GearParams):
-        raise ValueError(f"params must be a GearParams; got {type(params).__name__}")
-    model = get_model(model)
+        raise ValueError(f"params must be a GearParams or a stochgear.Model; got {type(params).__name__}")
+    if parameter not in (None, "eps"):
+        raise ValueError(f"the gear continues eps; got parameter={parameter!r}")
+    gear = get_model(model)
+    return _Target(gear.system, gear.parameters(params, 0.0)[:, 0], gear.constants(params), P_EPS, params.period,
+                   gear.equilibrium(params), gear.response, "eps", (0.0, 1.0),
+                   dict(params=params.to_dict(), model=gear.name))
+
+
+def period_map(system_or_params=None, *, parameter: str | None = None, model="helical", phase: float = 0.0,
+               rtol: float = 1e-10, atol: float = 1e-12) -> PeriodMap:
+    """The stroboscopic map at ``t = (j + phase) T`` with one parameter free.
+
+    Parameters
+    ----------
+    system_or_params : GearParams, None or Model
+        The gear (eps free) or a user :class:`~stochgear.ensemble.Model` (``parameter`` free).
+    parameter : str or None
+        The free parameter of a user model.
+    phase : float in [0, 1)
+    rtol, atol : float
+        ``dopri5`` tolerances of the map and its variational columns.
+
+    Returns
+    -------
+    solvers.periodic.PeriodMap
+    """
+    return _period_map(_target(system_or_params, parameter, model), phase, rtol, atol)
+
+
+def _period_map(target: _Target, phase, rtol, atol) -> PeriodMap:
     phase = check_real(phase, "phase", low=0.0, high=1.0, high_open=True)
     rtol = check_real(rtol, "rtol", low=0.0, low_open=True)
     atol = check_real(atol, "atol", low=0.0, low_open=True)
-    return PeriodMap(model.system, model.parameters(params, 0.0)[:, 0], model.constants(params), P_EPS,
-                     params.period, t0=phase * params.period, rtol=rtol, atol=atol)
+    return PeriodMap(target.system, target.base, target.constants, target.row, target.period,
+                     t0=phase * target.period, rtol=rtol, atol=atol)
 
 
-def periodic_orbit(params: GearParams, eps: float, *, period: int = 1, model="helical", x0=None,
-                   transient: int = 300, phase: float = 0.0, rtol: float = 1e-10, atol: float = 1e-12):
-    """The period-``period`` orbit at ``eps``, by Newton from a guess taken from simulation.
+def periodic_orbit(system_or_params=None, eps: float = None, *, period: int = 1, model="helical", x0=None,
+                   transient: int = 300, phase: float = 0.0, rtol: float = 1e-10, atol: float = 1e-12,
+                   parameter: str | None = None):
+    """The period-``period`` orbit at parameter value ``eps``, by Newton from a guess taken from simulation.
 
-    The guess is the state on the section after ``transient`` mesh periods from ``x0``
-    (default: the static equilibrium). Returns a :class:`solvers.periodic.Orbit`
-    (``x`` the section point, ``multipliers`` by decreasing modulus, ``stable``).
-    Raises :class:`solvers.periodic.ShootingError` if Newton does not converge (the
-    attractor found may have another period, or none).
+    Parameters
+    ----------
+    system_or_params : GearParams, None or Model
+        The gear (``eps`` the stiffness amplitude) or a user model (``eps`` the value of ``parameter``).
+    eps : float
+        The parameter value.
+    period : int
+        The orbit's period in forcing periods.
+    x0 : array (dim,) or None
+        Start of the simulated guess (default: the gear's static equilibrium, or the model's ``x0``).
+    transient : int
+        Forcing periods simulated before Newton starts.
+
+    Returns
+    -------
+    solvers.periodic.Orbit
+        ``x`` the section point, ``multipliers`` by decreasing modulus, ``stable``.
+
+    Raises
+    ------
+    solvers.periodic.ShootingError
+        If Newton does not converge (the attractor found may have another period, or none).
     """
-    eps = check_real(eps, "eps", low=0.0, high=1.0)
+    target = _target(system_or_params, parameter, model)
+    eps = check_real(eps, target.parameter, low=target.bounds[0], high=target.bounds[1])
     period = check_int(period, "period", 1, 64)
     transient = check_int(transient, "transient", 0)
-    pmap = period_map(params, model=model, phase=phase, rtol=rtol, atol=atol)
-    model = get_model(model)
-    x = model.equilibrium(params) if x0 is None else np.asarray(x0, dtype=float)
-    if x.shape != (model.system.dim,) or not np.all(np.isfinite(x)):
-        raise ValueError(f"x0 must be finite with shape ({model.system.dim},); got {x.shape}")
+    pmap = _period_map(target, phase, rtol, atol)
+    return _orbit(pmap, target, eps, period, x0, transient)
+
+
+def _orbit(pmap: PeriodMap, target: _Target, value: float, period: int, x0, transient: int):
+    dim = target.system.dim
+    x = target.x0 if x0 is None else np.asarray(x0, dtype=float)
+    if x.shape != (dim,) or not np.all(np.isfinite(x)):
+        raise ValueError(f"x0 must be finite with shape ({dim},); got {x.shape}")
     if transient > 0:
-        value = pmap(x, eps, transient, derivatives=False)
-        if not value.ok:
-            raise ShootingError(f"the simulated guess diverged at eps={eps}")
-        x = value.x_end
-    return shoot(pmap, x, eps, period)
+        value_ = pmap(x, value, transient, derivatives=False)
+        if not value_.ok:
+            raise ShootingError(f"the simulated guess diverged at {target.parameter}={value}")
+        x = value_.x_end
+    return shoot(pmap, x, value, period)
 
 
-def continuation(params: GearParams | None = None, eps_range=(0.0, 1.0), *, model="helical",
+def continuation(system_or_params=None, eps_range=(0.0, 1.0), *, model="helical",
                  max_period: int = 4, ds: float = 0.01, ds_max: float = 0.05, max_points: int = 2000,
                  phase: float = 0.0, rtol: float = 1e-10, atol: float = 1e-12,
-                 locate_tol: float = 1e-10) -> xr.Dataset:
+                 locate_tol: float = 1e-10, parameter: str | None = None, x0=None,
+                 transient: int = 300) -> xr.Dataset:
     """Continue the period-1 branch over ``eps_range`` and the period-doubled branches born from it.
 
     The period-1 orbit at ``eps_range[0]`` is found from simulation (:func:`periodic_orbit`)
     and continued by pseudo-arclength (:func:`solvers.periodic.continue_branch`) through its
-    folds until eps leaves the range. At each period-doubling point of a period-``k``
+    folds until the parameter leaves the range. At each period-doubling point of a period-``k``
     branch with ``2k <= max_period`` the period-``2k`` branch is started and continued the
     same way (it stops when it leaves the range or falls back onto its parent).
+
+    Parameters
+    ----------
+    system_or_params : GearParams, None or Model
+        The gear (continued in eps, within [0, 1]) or a user model (continued in ``parameter``).
+    eps_range : (low, high)
+        The parameter range.
+    x0, transient
+        Start and length of the simulation that gives the first orbit's guess.
 
     Returns
     -------
     xarray.Dataset
-        Per continuation ``point``: ``eps``, ``on_branch``, ``period``, ``stable``, ``fixed_point``
+        Per continuation ``point``: the parameter (variable ``eps`` for the gear, else named
+        after ``parameter``), ``on_branch``, ``period``, ``stable``, ``fixed_point``
         (point, state) on the section, ``section`` (point, sample, state) all ``period``
         section points (NaN-padded), ``multiplier_real``/``_imag`` (point, multiplier) and
         ``max_modulus``. Per ``branch``: ``branch_period``, ``branch_parent`` (-1 for the
         period-1 branch), ``branch_stop``. Per located ``bifurcation``: ``bifurcation_kind``
-        (fold, period-doubling, neimark-sacker, branch-point), ``bifurcation_eps``,
+        (fold, period-doubling, neimark-sacker, branch-point), ``bifurcation_<parameter>``,
         ``bifurcation_branch``, ``bifurcation_period``, ``critical_real``/``_imag`` (the
-        multiplier on the unit circle), ``bifurcation_state``. Attributes: ``response``,
-        ``map_evaluations``, ``failures`` (branches that could not be started) and the manifest.
+        multiplier on the unit circle), ``bifurcation_state``. Attributes: ``parameter``,
+        ``response``, ``map_evaluations``, ``failures`` (branches that could not be started)
+        and the manifest.
     """
-    params = GearParams() if params is None else params
-    if not isinstance(params, GearParams):
-        raise ValueError(f"params must be a GearParams; got {type(params).__name__}")
+    target = _target(system_or_params, parameter, model)
+    low, high = target.bounds
+    allowed = f"(low, high) with {low:g} <= low < high <= {high:g}"
     if not isinstance(eps_range, (tuple, list, np.ndarray)) or len(eps_range) != 2:
-        raise ValueError(f"eps_range must be (low, high) with 0 <= low < high <= 1; got {eps_range!r}")
-    lo, hi = (check_real(v, "eps_range", low=0.0, high=1.0) for v in eps_range)
+        raise ValueError(f"eps_range must be {allowed}; got {eps_range!r}")
+    lo, hi = (check_real(v, "eps_range", low=low, high=high) for v in eps_range)
     if not lo < hi:
-        raise ValueError(f"eps_range must be (low, high) with 0 <= low < high <= 1; got {eps_range}")
+        raise ValueError(f"eps_range must be {allowed}; got {eps_range}")
     max_period = check_int(max_period, "max_period", 1, 64)
     ds, ds_max, locate_tol = (check_real(v, name, low=0.0, low_open=True)
                               for v, name in ((ds, "ds"), (ds_max, "ds_max"), (locate_tol, "locate_tol")))
     max_points = check_int(max_points, "max_points", 2)
-    pmap = period_map(params, model=model, phase=phase, rtol=rtol, atol=atol)
-    gear = get_model(model)
+    transient = check_int(transient, "transient", 0)
+    pmap = _period_map(target, phase, rtol, atol)
     kw = dict(ds=ds, ds_max=ds_max, max_points=max_points, locate_tol=locate_tol)
-    first = periodic_orbit(params, lo, model=gear, phase=phase, rtol=rtol, atol=atol)
+    first = _orbit(pmap, target, lo, 1, x0, transient)
     branches = [continue_branch(pmap, first, (lo, hi), direction=1, **kw)]
     parents = [-1]
     failures = []
@@ -123,17 +215,17 @@ def continuation(params: GearParams | None = None, eps_range=(0.0, 1.0), *, mode
             try:
                 child = period_doubled_branch(pmap, bif, (lo, hi), **kw)
             except ShootingError as err:
-                failures.append(f"period-{2 * bif.orbit.k} branch at eps={bif.p:.6f}: {err}")
+                failures.append(f"period-{2 * bif.orbit.k} branch at {target.parameter}={bif.p:.6f}: {err}")
                 continue
             siblings = [br for br, par in zip(branches, parents) if par == b]
             if not any(_runs_through(child, br.orbits[0]) or _runs_through(br, child.orbits[0]) for br in siblings):
                 branches.append(child)  # (a sibling that left the range may hold the same bubble: not twice)
                 parents.append(b)
         b += 1
-    return _dataset(branches, parents, gear, params, pmap, failures,
-                    dict(eps_range=[lo, hi], model=gear.name, max_period=max_period, ds=ds, ds_max=ds_max,
+    return _dataset(branches, parents, target, pmap, failures,
+                    dict(eps_range=[lo, hi], max_period=max_period, ds=ds, ds_max=ds_max,
                          max_points=max_points, phase=phase, rtol=rtol, atol=atol, locate_tol=locate_tol,
-                         params=params.to_dict()))
+                         **target.inputs))
 
 
 def _passes_by(child: Branch, bif) -> bool:
@@ -166,23 +258,25 @@ def _runs_through(branch: Branch, orbit, tol: float = 2e-3) -> bool:
     return False
 
 
-def _dataset(branches: list[Branch], parents: list[int], gear: GearModel, params: GearParams, pmap: PeriodMap,
+def _dataset(branches: list[Branch], parents: list[int], target: _Target, pmap: PeriodMap,
              failures: list, inputs: dict) -> xr.Dataset:
     orbits = [(b, o) for b, br in enumerate(branches) for o in br.orbits]
-    dim = gear.system.dim
+    dim = target.system.dim
+    name = target.parameter
     kmax = max(br.k for br in branches)
     section = np.full((len(orbits), kmax, dim), np.nan)
     for i, (_, o) in enumerate(orbits):
         section[i, :o.k] = o.section
     mu = np.array([o.multipliers for _, o in orbits])
     bifs = [(b, f) for b, br in enumerate(branches) for f in br.bifurcations]
-    names = list(gear.state_names)
+    names = list(target.system.state_names)
     ds = xr.Dataset(
         {
-            "eps": ("point", np.array([o.p for _, o in orbits]), {"long_name": "mesh-stiffness variation amplitude"}),
+            name: ("point", np.array([o.p for _, o in orbits]),
+                   {"long_name": "mesh-stiffness variation amplitude" if name == "eps" else f"parameter {name}"}),
             "on_branch": ("point", np.array([b for b, _ in orbits], dtype=np.int64)),
             "period": ("point", np.array([o.k for _, o in orbits], dtype=np.int64),
-                       {"long_name": "period in mesh periods"}),
+                       {"long_name": "period in forcing periods"}),
             "stable": ("point", np.array([o.stable for _, o in orbits], dtype=np.int8),
                        {"long_name": "all Floquet multipliers inside the unit circle"}),
             "fixed_point": (("point", "state"), np.array([o.x for _, o in orbits]),
@@ -196,7 +290,7 @@ def _dataset(branches: list[Branch], parents: list[int], gear: GearModel, params
             "branch_parent": ("branch", np.array(parents, dtype=np.int64)),
             "branch_stop": ("branch", np.array([br.stop for br in branches], dtype=object)),
             "bifurcation_kind": ("bifurcation", np.array([f.kind for _, f in bifs], dtype=object)),
-            "bifurcation_eps": ("bifurcation", np.array([f.p for _, f in bifs], dtype=float)),
+            f"bifurcation_{name}": ("bifurcation", np.array([f.p for _, f in bifs], dtype=float)),
             "bifurcation_branch": ("bifurcation", np.array([b for b, _ in bifs], dtype=np.int64)),
             "bifurcation_period": ("bifurcation", np.array([f.orbit.k for _, f in bifs], dtype=np.int64)),
             "critical_real": ("bifurcation", np.array([f.critical.real for _, f in bifs], dtype=float)),
@@ -206,7 +300,7 @@ def _dataset(branches: list[Branch], parents: list[int], gear: GearModel, params
         },
         coords={"state": names, "point": np.arange(len(orbits)), "branch": np.arange(len(branches)),
                 "bifurcation": np.arange(len(bifs)), "sample": np.arange(kmax), "multiplier": np.arange(dim)},
-        attrs={"response": names[gear.response], "map_evaluations": int(pmap.evaluations[0]),
+        attrs={"parameter": name, "response": names[target.response], "map_evaluations": int(pmap.evaluations[0]),
                "failures": "; ".join(failures),
                "manifest": make_manifest("continuation", **inputs)},
     )
@@ -216,11 +310,13 @@ def _dataset(branches: list[Branch], parents: list[int], gear: GearModel, params
 def bifurcation_table(ds: xr.Dataset) -> list[dict]:
     """The located points of a :func:`continuation` result as rows (kind, eps, period, critical multiplier),
     by eps."""
-    rows = [{"kind": str(ds.bifurcation_kind.values[i]), "eps": float(ds.bifurcation_eps.values[i]),
+    name = ds.attrs.get("parameter", "eps")
+    values = ds[f"bifurcation_{name}"].values
+    rows = [{"kind": str(ds.bifurcation_kind.values[i]), name: float(values[i]),
              "period": int(ds.bifurcation_period.values[i]), "branch": int(ds.bifurcation_branch.values[i]),
              "critical": complex(ds.critical_real.values[i], ds.critical_imag.values[i])}
             for i in range(ds.sizes["bifurcation"])]
-    return sorted(rows, key=lambda r: r["eps"])
+    return sorted(rows, key=lambda r: r[name])
 
 
 # the paper's landmarks (DESIGN.md 1.2) and the type of bifurcation that would make each
