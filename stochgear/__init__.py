@@ -30,7 +30,7 @@ _EXPORTS = {
 }
 
 # submodules, importable as attributes too (``stochgear.noise.ConstantSample`` after ``import stochgear``)
-_SUBMODULES = ("chaos", "cli", "comparison", "dynamics", "ensemble", "exponents", "figures", "indicators",
+_SUBMODULES = ("chaos", "cli", "comparison", "dynamics", "ensemble", "examples", "exponents", "figures", "indicators",
                "landmarks", "lyapunov", "manifest", "models", "noise", "orbits", "outputs", "paper", "params", "periodicity", "statistics", "status",
                "sweep", "warmup")
 

@@ -450,6 +450,13 @@ class Model:
                                 period=self.period, parameter=parameter))
 
 
+def check_averaging(transient, periods, batches, warmup, confidence) -> tuple[int, int, int, int, float]:
+    """The averaging inputs of the per-path analyses, checked: ``(transient, periods, batches, warmup, confidence)``."""
+    return (check_int(transient, "transient", 0), check_int(periods, "periods", 2), check_int(batches, "batches", 2),
+            check_int(warmup, "warmup", 0),
+            check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True))
+
+
 class ProgressBar:
     """The engine's progress callback on a tqdm bar; a compile notice shows in the bar until the first batch.
 

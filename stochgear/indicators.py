@@ -45,9 +45,8 @@ from solvers.checks import check_int
 
 from . import statistics as st
 from .chaos import zero_one_test
-from .ensemble import Problem, ProgressBar, build_problem
+from .ensemble import Problem, ProgressBar, build_problem, check_averaging
 from .exponents import BATCHES, TANGENT_WARMUP, confidence_interval, exponents_from_logs, lle_variables
-from .lyapunov import check_averaging
 from .params import GearParams
 from .status import status_variable
 

@@ -33,21 +33,14 @@ import numpy as np
 import xarray as xr
 
 import solvers
-from solvers.checks import check_int, check_real
+from solvers.checks import check_int
 
 from .chaos import zero_one_test
-from .ensemble import Problem, ProgressBar, build_problem
+from .ensemble import Problem, ProgressBar, build_problem, check_averaging
 from .exponents import BATCHES, TANGENT_WARMUP, UNIT, exponents_from_logs, lle_variables
 from .models import GearModel, get_model
 from .params import GearParams
 from .status import status_variable
-
-
-def check_averaging(transient, periods, batches, warmup, confidence) -> tuple[int, int, int, int, float]:
-    """The averaging inputs of the per-path analyses, checked: ``(transient, periods, batches, warmup, confidence)``."""
-    return (check_int(transient, "transient", 0), check_int(periods, "periods", 2), check_int(batches, "batches", 2),
-            check_int(warmup, "warmup", 0),
-            check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True))
 
 
 def tangent_vectors(problem: Problem, spectrum) -> int:
