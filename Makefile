@@ -27,9 +27,12 @@ demo: setup
 
 # one pytest worker per core (compilation runs on one core; the workers share the kernel cache), whole files
 # to a worker so that a file's module fixtures run once
-# `make test` leaves out the checks marked slow (those that compile many kernels of their own, or new ones on
+# `make test` checks the style first (ruff lint and format, configured in pyproject.toml), and leaves out the checks
+# marked slow (those that compile many kernels of their own, or new ones on
 # purpose in every run); `make test-slow` runs them; CI runs both
 test: setup-test
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 	$(BIN)/python -m pytest -q -n auto --dist loadfile -m "not slow"
 
 test-slow: setup-test

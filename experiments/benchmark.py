@@ -42,6 +42,7 @@ Then the kernel-cache part (``--cache-only`` runs it alone):
    and srk throughput of a freshly compiled kernel (cache off) against the same kernel loaded
    from the cache, in fresh processes taken in turn.
 """
+
 import argparse
 import time
 
@@ -80,17 +81,22 @@ def main():
     sde_repeats = 1 if args.quick else 7  # short runs on a shared machine: best of more
     eps = np.linspace(0.0, 1.0, n_eps)
     path_steps = n_eps * (transient + record) * spp
-    print(f"threads: {numba.get_num_threads()}; diagram: {n_eps} eps x {transient}+{record} periods x {spp} steps "
-          f"= {path_steps / 1e6:.1f} M path-steps")
+    print(
+        f"threads: {numba.get_num_threads()}; diagram: {n_eps} eps x {transient}+{record} periods x {spp} steps "
+        f"= {path_steps / 1e6:.1f} M path-steps"
+    )
 
     t0 = time.perf_counter()
     sg.bifurcation(params, eps, transient=transient, record=record, steps_per_period=spp)
     cold = time.perf_counter() - t0
-    warm, warm_median = best_of(repeats, lambda: sg.bifurcation(params, eps, transient=transient, record=record,
-                                                               steps_per_period=spp))
+    warm, warm_median = best_of(
+        repeats, lambda: sg.bifurcation(params, eps, transient=transient, record=record, steps_per_period=spp)
+    )
     print(f"diagram cold (compile included): {cold:.2f} s")
-    print(f"diagram warm: best {warm:.2f} s, median {warm_median:.2f} s "
-          f"= {path_steps / warm / 1e6:.1f} M path-steps/s with recorders")
+    print(
+        f"diagram warm: best {warm:.2f} s, median {warm_median:.2f} s "
+        f"= {path_steps / warm / 1e6:.1f} M path-steps/s with recorders"
+    )
 
     n_paths, periods = 512, (10 if args.quick else 100)
     x0 = np.tile(HELICAL.equilibrium(params)[:, None], (1, n_paths))
@@ -100,25 +106,39 @@ def main():
     kernel_run()
     k_best, k_median = best_of(repeats + 2, kernel_run)
     rate = n_paths * periods * spp / k_best / 1e6
-    print(f"RK4 kernel: {rate:.1f} M path-steps/s (best), {n_paths * periods * spp / k_median / 1e6:.1f} (median); "
-          f"{n_paths} paths x {periods * spp} steps")
+    print(
+        f"RK4 kernel: {rate:.1f} M path-steps/s (best), {n_paths * periods * spp / k_median / 1e6:.1f} (median); "
+        f"{n_paths} paths x {periods * spp} steps"
+    )
 
     base_eps = [0.2, 0.5, 0.8] if not args.quick else [0.5]
     t0 = time.perf_counter()
     for e in base_eps:
-        res = solvers.solve_ivp_path(HELICAL.system, HELICAL.equilibrium(params), HELICAL.parameters(params, [e])[:, 0],
-                                     q, (0.0, (transient + record) * T), t_eval=(transient + np.arange(record)) * T,
-                                     method="RK45", rtol=1e-6, atol=1e-9)
+        res = solvers.solve_ivp_path(
+            HELICAL.system,
+            HELICAL.equilibrium(params),
+            HELICAL.parameters(params, [e])[:, 0],
+            q,
+            (0.0, (transient + record) * T),
+            t_eval=(transient + np.arange(record)) * T,
+            method="RK45",
+            rtol=1e-6,
+            atol=1e-9,
+        )
         assert res.success
     base = time.perf_counter() - t0
     base_diagram = base / len(base_eps) * n_eps
     base_rate = len(base_eps) * (transient + record) * spp / base / 1e6
-    print(f"solve_ivp RK45: {base:.2f} s for {len(base_eps)} eps -> {base_diagram:.0f} s for the diagram "
-          f"(extrapolated); {base_rate:.3f} M RK4-equivalent path-steps/s")
+    print(
+        f"solve_ivp RK45: {base:.2f} s for {len(base_eps)} eps -> {base_diagram:.0f} s for the diagram "
+        f"(extrapolated); {base_rate:.3f} M RK4-equivalent path-steps/s"
+    )
     print(f"ratio diagram solve_ivp / stochgear warm: {base_diagram / warm:.0f}x (goal >= 300x)")
     print(f"ratio diagram solve_ivp / stochgear cold: {base_diagram / cold:.0f}x")
-    print(f"ratio kernel rate / solve_ivp rate: {rate / base_rate:.0f}x; kernel goal >= 60 M path-steps/s: "
-          f"{'met' if rate >= 60 else 'not met'}")
+    print(
+        f"ratio kernel rate / solve_ivp rate: {rate / base_rate:.0f}x; kernel goal >= 60 M path-steps/s: "
+        f"{'met' if rate >= 60 else 'not met'}"
+    )
     sde_benchmark(params, quick=args.quick, repeats=sde_repeats)
     lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps)
     indicators_benchmark(params, eps, spp, sde_repeats, quick=args.quick)
@@ -198,22 +218,28 @@ def cache_benchmark(*, quick: bool):
     with tempfile.TemporaryDirectory() as cache:
         print(f"warm: the median of {WARM_RUNS} fresh processes")
         print(f"{'first call':<44}{'cold s':>8}{'warm s':>8}{'of it import':>14}{'loaded':>8}")
-        for kind, label in (("simulate", "simulate(GearParams(), 0.2, periods=5)"),
-                            ("srk", "white-noise srk simulate"), ("lyapunov", "lyapunov (rk4 + tangent)"),
-                            ("periodic_orbit", "periodic_orbit (dopri5 + variational)")):
+        for kind, label in (
+            ("simulate", "simulate(GearParams(), 0.2, periods=5)"),
+            ("srk", "white-noise srk simulate"),
+            ("lyapunov", "lyapunov (rk4 + tangent)"),
+            ("periodic_orbit", "periodic_orbit (dopri5 + variational)"),
+        ):
             cold = _child(FIRST_CALL, cache, kind)
             warm = sorted((_child(FIRST_CALL, cache, kind) for _ in range(WARM_RUNS)), key=lambda r: r["total"])
             median = warm[WARM_RUNS // 2]
-            print(f"{label:<44}{cold['total']:>8.2f}{median['total']:>8.2f}{median['import']:>14.2f}"
-                  f"{median['hits']:>8d}")
+            print(
+                f"{label:<44}{cold['total']:>8.2f}{median['total']:>8.2f}{median['import']:>14.2f}{median['hits']:>8d}"
+            )
             assert all(run["misses"] == 0 for run in warm), warm
         kernel_speed_benchmark(cache, rounds=1 if quick else 3)
 
 
 def kernel_speed_benchmark(cache, *, rounds: int):
     """rk4, em and srk throughput: freshly compiled kernels (cache off) against the same loaded from ``cache``."""
-    print(f"\nkernel throughput (M path-steps/s, 512 paths x 100 periods, best of 5), freshly compiled (cache off) "
-          f"against loaded from the cache, {rounds} interleaved round(s) of fresh processes:")
+    print(
+        f"\nkernel throughput (M path-steps/s, 512 paths x 100 periods, best of 5), freshly compiled (cache off) "
+        f"against loaded from the cache, {rounds} interleaved round(s) of fresh processes:"
+    )
     fresh, cached = [], []
     _child(THROUGHPUT, cache)  # store the three kernels
     for _ in range(rounds):
@@ -231,32 +257,45 @@ def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
     T = params.period
     q = HELICAL.constants(params)
     system = HELICAL.system
-    x9, x10, force, drive, back = (system.quantity_index(n) for n in ("x9", "x10", "mesh_force", "drive_contact",
-                                                                      "back_contact"))
+    x9, x10, force, drive, back = (
+        system.quantity_index(n) for n in ("x9", "x10", "mesh_force", "drive_contact", "back_contact")
+    )
     transient, periods = (20, 30) if quick else (200, 300)
 
     def recorders(n, start):  # as stationary_statistics sets them up: densities on 64 points per period
         lo9, hi9 = np.full(n, 0.7), np.full(n, 1.4)
-        return dict(moments=solvers.Moments((x9, x10, force, drive, back), start, 10, spp // 64),
-                    histograms=[solvers.Histogram((x9,), (lo9,), (hi9,), (240,), start, spp // 64),
-                                solvers.Histogram((x9, x10), (lo9, np.full(n, -0.5)), (hi9, np.full(n, 0.5)),
-                                                  (60, 60), start, spp // 64)])
+        return dict(
+            moments=solvers.Moments((x9, x10, force, drive, back), start, 10, spp // 64),
+            histograms=[
+                solvers.Histogram((x9,), (lo9,), (hi9,), (240,), start, spp // 64),
+                solvers.Histogram(
+                    (x9, x10), (lo9, np.full(n, -0.5)), (hi9, np.full(n, 0.5)), (60, 60), start, spp // 64
+                ),
+            ],
+        )
 
     n_white = 100 if quick else 1000
     cases = {
         "RK4": dict(P=HELICAL.parameters(params, eps), engine={}, method="rk4", periods=(transient, periods)),
-        "srk, white noise": dict(P=HELICAL.parameters(params, np.full(n_white, 0.2)),
-                                 engine=dict(noise=solvers.WhiteNoiseParam(0, np.full(n_white, 0.03),
-                                                                           np.arange(n_white), 1)),
-                                 method="srk", periods=(0, 50)),
+        "srk, white noise": dict(
+            P=HELICAL.parameters(params, np.full(n_white, 0.2)),
+            engine=dict(noise=solvers.WhiteNoiseParam(0, np.full(n_white, 0.03), np.arange(n_white), 1)),
+            method="srk",
+            periods=(0, 50),
+        ),
     }
     print(f"\nIndicators (moments of 5 quantities, 2 histograms): best of {repeats}")
     for name, c in cases.items():
         n = c["P"].shape[1]
         tr, per = c["periods"]
         x0 = np.tile(HELICAL.equilibrium(params)[:, None], (1, n))
-        run = dict(t_span=(0.0, (tr + per) * T), method=c["method"], dt=T / spp,
-                   samples=[solvers.Samples(tr * T, T, per)], **c["engine"])
+        run = dict(
+            t_span=(0.0, (tr + per) * T),
+            method=c["method"],
+            dt=T / spp,
+            samples=[solvers.Samples(tr * T, T, per)],
+            **c["engine"],
+        )
         st_run = dict(run, **recorders(n, tr * T))
         for _ in range(2):  # compile, then measure interleaved
             plain = best_of(1, lambda: solvers.solve(system, x0, c["P"], q, **run))[0]
@@ -266,16 +305,20 @@ def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
             best[0] = min(best[0], best_of(1, lambda: solvers.solve(system, x0, c["P"], q, **run))[0])
             best[1] = min(best[1], best_of(1, lambda: solvers.solve(system, x0, c["P"], q, **st_run))[0])
         ratio = best[1] / best[0]
-        print(f"{name} ({n} paths x {tr + per} periods): plain {best[0]:.2f} s, with the indicators {best[1]:.2f} s: "
-              f"{100 * (ratio - 1):+.0f}% (goal <= 30%: {'met' if ratio <= 1.3 else 'not met'})")
+        print(
+            f"{name} ({n} paths x {tr + per} periods): plain {best[0]:.2f} s, with the indicators {best[1]:.2f} s: "
+            f"{100 * (ratio - 1):+.0f}% (goal <= 30%: {'met' if ratio <= 1.3 else 'not met'})"
+        )
     kw = dict(transient=transient, steps_per_period=spp)
     stationary_statistics(params, eps[:2], transient=2, periods=10)  # compile
     best = [np.inf, np.inf]
     for _ in range(repeats):
         best[0] = min(best[0], best_of(1, lambda: sg.bifurcation(params, eps, record=periods, **kw))[0])
         best[1] = min(best[1], best_of(1, lambda: stationary_statistics(params, eps, periods=periods, **kw))[0])
-    print(f"end to end, {eps.size} eps: bifurcation {best[0]:.2f} s, stationary_statistics {best[1]:.2f} s "
-          f"({best[1] / best[0]:.2f}x; pilot run for the ranges and post-processing included)")
+    print(
+        f"end to end, {eps.size} eps: bifurcation {best[0]:.2f} s, stationary_statistics {best[1]:.2f} s "
+        f"({best[1] / best[0]:.2f}x; pilot run for the ranges and post-processing included)"
+    )
 
 
 def lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps):
@@ -283,9 +326,9 @@ def lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps)
     runs = {
         "plain diagram": lambda: sg.bifurcation(params, eps, **kw),
         "diagram + LLE (default warm-up)": lambda: sg.bifurcation(params, eps, lyapunov=True, **kw),
-        "LLE, tangent over all periods": lambda: sg.lyapunov(params, eps, transient=transient, periods=record,
-                                                             warmup=transient, steps_per_period=spp,
-                                                             zero_one=False),
+        "LLE, tangent over all periods": lambda: sg.lyapunov(
+            params, eps, transient=transient, periods=record, warmup=transient, steps_per_period=spp, zero_one=False
+        ),
     }
     sg.bifurcation(params, eps[:2], transient=2, record=2, lyapunov=True)  # compile
     sg.lyapunov(params, eps[:2], transient=2, periods=2, zero_one=False)
@@ -297,12 +340,16 @@ def lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps)
             best[name] = min(best.get(name, np.inf), time.perf_counter() - t0)
     print(f"\nLyapunov: {eps.size} eps x {transient}+{record} periods x {spp} steps")
     for name, sec in best.items():
-        print(f"{name}: {sec:.2f} s = {path_steps / sec / 1e6:.1f} M path-steps/s, "
-              f"{sec / best['plain diagram']:.2f}x the plain diagram")
+        print(
+            f"{name}: {sec:.2f} s = {path_steps / sec / 1e6:.1f} M path-steps/s, "
+            f"{sec / best['plain diagram']:.2f}x the plain diagram"
+        )
     ratio = best["diagram + LLE (default warm-up)"] / best["plain diagram"]
-    print(f"goal LLE <= 2x the plain integration: {'met' if ratio <= 2 else 'not met'} ({ratio:.2f}x); "
-          f"with the tangent over all {transient + record} periods "
-          f"{best['LLE, tangent over all periods'] / best['plain diagram']:.2f}x")
+    print(
+        f"goal LLE <= 2x the plain integration: {'met' if ratio <= 2 else 'not met'} ({ratio:.2f}x); "
+        f"with the tangent over all {transient + record} periods "
+        f"{best['LLE, tangent over all periods'] / best['plain diagram']:.2f}x"
+    )
 
 
 def sde_benchmark(params, *, quick: bool, repeats: int):
@@ -316,13 +363,23 @@ def sde_benchmark(params, *, quick: bool, repeats: int):
     print(f"\nSDE: white noise on eps, {n} paths x {periods} periods x {spp} steps = {work / 1e6:.1f} M path-steps")
     rates = {}
     for method in ("em", "srk"):
-        run = lambda: solvers.solve(HELICAL.system, x0, P, q, t_span=(0.0, periods * T), method=method,  # noqa: E731
-                                    dt=T / spp, noise=noise)
+        run = lambda: solvers.solve(
+            HELICAL.system,
+            x0,
+            P,
+            q,
+            t_span=(0.0, periods * T),
+            method=method,  # noqa: E731
+            dt=T / spp,
+            noise=noise,
+        )
         run()
         best, median = best_of(repeats, run)
         rates[method] = work / best / 1e6
-        print(f"{method}: {rates[method]:.1f} M path-steps/s (best of {repeats}; median {work / median / 1e6:.1f})"
-              + (" (at 256 steps/period Euler-Maruyama is unstable for this model; speed only)" if method == "em" else ""))
+        print(
+            f"{method}: {rates[method]:.1f} M path-steps/s (best of {repeats}; median {work / median / 1e6:.1f})"
+            + (" (at 256 steps/period Euler-Maruyama is unstable for this model; speed only)" if method == "em" else "")
+        )
     try:
         from solvers.reference import sdeint_path, torchsde_paths
     except ImportError:
@@ -330,19 +387,44 @@ def sde_benchmark(params, *, quick: bool, repeats: int):
         return
     t_periods = 1 if quick else 2
     t0 = time.perf_counter()
-    torchsde_paths(HELICAL.system, x0, P, q, param=0, sigma=0.03, ts=np.array([0.0, t_periods * T]), dt=T / spp,
-                   method="euler", seed=0)
+    torchsde_paths(
+        HELICAL.system,
+        x0,
+        P,
+        q,
+        param=0,
+        sigma=0.03,
+        ts=np.array([0.0, t_periods * T]),
+        dt=T / spp,
+        method="euler",
+        seed=0,
+    )
     torch_rate = n * t_periods * spp / (time.perf_counter() - t0) / 1e6
     t0 = time.perf_counter()
-    sdeint_path(HELICAL.system, x0[:, 0], P[:, 0], q, param=0, sigma=0.03, tspan=np.arange(spp + 1) * T / spp,
-                method="itoEuler", generator=np.random.default_rng(0))
+    sdeint_path(
+        HELICAL.system,
+        x0[:, 0],
+        P[:, 0],
+        q,
+        param=0,
+        sigma=0.03,
+        tspan=np.arange(spp + 1) * T / spp,
+        method="itoEuler",
+        generator=np.random.default_rng(0),
+    )
     sdeint_rate = spp / (time.perf_counter() - t0) / 1e6
-    print(f"torchsde euler (batch of {n}, {t_periods} periods, extrapolated): {torch_rate:.3f} M path-steps/s "
-          f"-> em is {rates['em'] / torch_rate:.0f}x faster (goal >= 50x)")
-    print(f"sdeint itoEuler (one path, 1 period, extrapolated): {sdeint_rate:.4f} M path-steps/s "
-          f"-> em is {rates['em'] / sdeint_rate:.0f}x faster (goal >= 500x)")
-    print(f"goals: em >= 100 M path-steps/s: {'met' if rates['em'] >= 100 else 'not met'}; "
-          f"srk >= 50: {'met' if rates['srk'] >= 50 else 'not met'}")
+    print(
+        f"torchsde euler (batch of {n}, {t_periods} periods, extrapolated): {torch_rate:.3f} M path-steps/s "
+        f"-> em is {rates['em'] / torch_rate:.0f}x faster (goal >= 50x)"
+    )
+    print(
+        f"sdeint itoEuler (one path, 1 period, extrapolated): {sdeint_rate:.4f} M path-steps/s "
+        f"-> em is {rates['em'] / sdeint_rate:.0f}x faster (goal >= 500x)"
+    )
+    print(
+        f"goals: em >= 100 M path-steps/s: {'met' if rates['em'] >= 100 else 'not met'}; "
+        f"srk >= 50: {'met' if rates['srk'] >= 50 else 'not met'}"
+    )
 
     # accuracy on nested Brownian paths: x9 after 20 periods against srk at 4096 steps per period
     m, acc_periods, fine = 50, (5 if quick else 20), 4096
@@ -353,25 +435,33 @@ def sde_benchmark(params, *, quick: bool, repeats: int):
     def nested(method, steps):
         inc = dW.reshape(-1, fine // steps, m).sum(axis=1)
         nz = solvers.WhiteNoiseParam(param=0, sigma=np.full(m, 0.03), realisation=np.arange(m), seed=3, increments=inc)
-        return solvers.solve(HELICAL.system, xa, Pa, q, t_span=(0.0, acc_periods * T), method=method, dt=T / steps,
-                             noise=nz).final_state[8]
+        return solvers.solve(
+            HELICAL.system, xa, Pa, q, t_span=(0.0, acc_periods * T), method=method, dt=T / steps, noise=nz
+        ).final_state[8]
 
     ref = nested("srk", fine)
     em_steps = 2048  # the smallest power of two above Euler-Maruyama's stability limit (1347) for this model
     err = {"srk": np.abs(nested("srk", 256) - ref).max(), "em": np.abs(nested("em", em_steps) - ref).max()}
     eps = np.linspace(0.0, 1.0, 41)
-    kw = dict(transient=200 if not quick else 20, record=50 if not quick else 10, realisations=8, seed=1,
-              noise=WhiteNoise(0.03))
+    kw = dict(
+        transient=200 if not quick else 20,
+        record=50 if not quick else 10,
+        realisations=8,
+        seed=1,
+        noise=WhiteNoise(0.03),
+    )
     cost = {}
     for method, steps in (("srk", 256), ("em", em_steps)):
         sg.bifurcation(params, eps[:2], steps_per_period=steps, method=method, **dict(kw, transient=1, record=2))
         t0 = time.perf_counter()
         sg.bifurcation(params, eps, steps_per_period=steps, method=method, **kw)
         cost[method] = time.perf_counter() - t0
-    print(f"white-noise diagram ({eps.size} eps x 8 realisations x {kw['transient'] + kw['record']} periods): "
-          f"srk at 256 steps/period {cost['srk']:.2f} s (x9 error {err['srk']:.1e}); "
-          f"em at {em_steps} {cost['em']:.2f} s (x9 error {err['em']:.1e}); "
-          f"srk is {cost['em'] / cost['srk']:.1f}x cheaper and {err['em'] / err['srk']:.1f}x more accurate")
+    print(
+        f"white-noise diagram ({eps.size} eps x 8 realisations x {kw['transient'] + kw['record']} periods): "
+        f"srk at 256 steps/period {cost['srk']:.2f} s (x9 error {err['srk']:.1e}); "
+        f"em at {em_steps} {cost['em']:.2f} s (x9 error {err['em']:.1e}); "
+        f"srk is {cost['em'] / cost['srk']:.1f}x cheaper and {err['em'] / err['srk']:.1f}x more accurate"
+    )
 
 
 if __name__ == "__main__":

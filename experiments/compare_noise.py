@@ -9,6 +9,7 @@ indicators, LLE distributions, and the OU correlation time swept from the
 white-noise limit to the constant-sample limit. Writes NetCDF, PNG and
 compare.md (claim | paper | measured | agrees) into --out.
 """
+
 import argparse
 import dataclasses
 import time
@@ -25,8 +26,7 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
-    cfg = dataclasses.replace(QUICK_COMPARE if args.quick else CompareConfig(), sigma=args.sigma,
-                              tau_periods=args.tau)
+    cfg = dataclasses.replace(QUICK_COMPARE if args.quick else CompareConfig(), sigma=args.sigma, tau_periods=args.tau)
     t0 = time.perf_counter()
     compare_readings(args.out, config=cfg, seed=args.seed, progress=not args.no_progress)
     print(f"comparison finished in {time.perf_counter() - t0:.1f} s; results in {args.out}/")

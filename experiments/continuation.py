@@ -9,6 +9,7 @@ bifurcation point is known from it only to the grid spacing). Prints the located
 points with their type and the brute-force regime on either side, and writes
 continuation.png (branches over the diagram) and continuation.nc into --out.
 """
+
 import argparse
 import time
 from pathlib import Path
@@ -46,18 +47,23 @@ def main(argv=None) -> dict:
     t_tree = time.perf_counter() - t
     n_grid = 101 if args.quick else 401
     t = time.perf_counter()
-    diagram = sg.bifurcation(params, np.linspace(0.0, 1.0, n_grid), transient=200 if args.quick else 600,
-                             record=64 if args.quick else 100)
+    diagram = sg.bifurcation(
+        params, np.linspace(0.0, 1.0, n_grid), transient=200 if args.quick else 600, record=64 if args.quick else 100
+    )
     t_brute = time.perf_counter() - t
 
     print(f"compile of the variational kernel (first call, apart): {compile_s:.1f} s")
     print(f"{'run':<52}{'wall s':>9}{'map calls':>11}")
     print(f"{'period-1 branch over eps in [0, 1] (continuation)':<52}{t_one:>9.2f}{one.attrs['map_evaluations']:>11}")
-    print(f"{'branch tree, periods 1..' + str(int(tree.branch_period.max())):<52}{t_tree:>9.2f}"
-          f"{tree.attrs['map_evaluations']:>11}")
+    print(
+        f"{'branch tree, periods 1..' + str(int(tree.branch_period.max())):<52}{t_tree:>9.2f}"
+        f"{tree.attrs['map_evaluations']:>11}"
+    )
     print(f"{f'brute-force diagram, {n_grid} eps (reference)':<52}{t_brute:>9.2f}")
-    print(f"period-1 continuation / brute force: {t_brute / t_one:.1f}x faster, and its points are located to "
-          f"1e-6 in eps against the grid's {1.0 / (n_grid - 1):.4f}")
+    print(
+        f"period-1 continuation / brute force: {t_brute / t_one:.1f}x faster, and its points are located to "
+        f"1e-6 in eps against the grid's {1.0 / (n_grid - 1):.4f}"
+    )
     if tree.attrs["failures"]:
         print("could not start:", tree.attrs["failures"])
 
@@ -65,16 +71,29 @@ def main(argv=None) -> dict:
     step = 1.0 / (n_grid - 1)
     for row in bifurcation_table(tree):
         c = row["critical"]
-        print(f"{row['kind']:<17}{row['period']:>7}{row['eps']:>12.7f}  {c.real:+.6f}{c.imag:+.6f}i   "
-              f"{regime_at(diagram, row['eps'] - step)} / {regime_at(diagram, row['eps'] + step)}")
-    print("\nbranches: " + "; ".join(f"period-{int(k)} ({int((tree.on_branch == b).sum())} points, {s})"
-                                      for b, (k, s) in enumerate(zip(tree.branch_period.values,
-                                                                     tree.branch_stop.values))))
+        print(
+            f"{row['kind']:<17}{row['period']:>7}{row['eps']:>12.7f}  {c.real:+.6f}{c.imag:+.6f}i   "
+            f"{regime_at(diagram, row['eps'] - step)} / {regime_at(diagram, row['eps'] + step)}"
+        )
+    print(
+        "\nbranches: "
+        + "; ".join(
+            f"period-{int(k)} ({int((tree.on_branch == b).sum())} points, {s})"
+            for b, (k, s) in enumerate(zip(tree.branch_period.values, tree.branch_stop.values))
+        )
+    )
     fig = figures.plot_continuation_overview(tree, diagram)
     fig.savefig(out / "continuation.png", dpi=130)
     tree.to_netcdf(out / "continuation.nc")
-    return {"compile": compile_s, "one": t_one, "tree": t_tree, "brute": t_brute, "continuation": tree,
-            "period1": one, "diagram": diagram}
+    return {
+        "compile": compile_s,
+        "one": t_one,
+        "tree": t_tree,
+        "brute": t_brute,
+        "continuation": tree,
+        "period1": one,
+        "diagram": diagram,
+    }
 
 
 if __name__ == "__main__":

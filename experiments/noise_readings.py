@@ -8,6 +8,7 @@
    intensity (sigma = 0.03; OU correlation time one mesh period; white noise matched by
    s = sigma sqrt(2 tau)).
 """
+
 import argparse
 import time
 from pathlib import Path
@@ -35,8 +36,9 @@ def main():
     t0 = time.perf_counter()
     eps = np.linspace(0.0, 1.0, n_eps)
     det = sg.bifurcation(params, eps, transient=transient, record=record)
-    noisy = sg.bifurcation(params, eps, transient=transient, record=record, noise=ConstantSample(0.03),
-                           realisations=R, seed=1)
+    noisy = sg.bifurcation(
+        params, eps, transient=transient, record=record, noise=ConstantSample(0.03), realisations=R, seed=1
+    )
     fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
     figures.plot_bifurcation(det, ax=axes[0])
     axes[0].set_title("deterministic")
@@ -54,8 +56,15 @@ def main():
     }
     fig, axes = plt.subplots(2, len(readings), figsize=(3.2 * len(readings), 6), constrained_layout=True)
     for i, (name, noise) in enumerate(readings.items()):
-        ds = sg.bifurcation(params, [0.2], transient=transient, record=record, noise=noise,
-                            realisations=1 if isinstance(noise, Deterministic) else 4 * R, seed=2)
+        ds = sg.bifurcation(
+            params,
+            [0.2],
+            transient=transient,
+            record=record,
+            noise=noise,
+            realisations=1 if isinstance(noise, Deterministic) else 4 * R,
+            seed=2,
+        )
         sec = ds.section.isel(eps=0)
         axes[0, i].plot(sec.sel(state="x9").values.ravel(), sec.sel(state="x10").values.ravel(), ".", ms=2)
         axes[0, i].set_title(name, fontsize=9)

@@ -9,6 +9,7 @@ computed; the other readings of the perturbation. Writes NetCDF files, PNG
 figures and report.md (claim | paper | measured | agrees) into --out and prints
 the report with its own wall time.
 """
+
 import argparse
 import time
 
@@ -29,9 +30,11 @@ def main(argv=None):
     wall = time.perf_counter() - t0
     kernels = kernel_cache.STATS
     spent = kernels["compile_seconds"] + kernels["load_seconds"]
-    print(f"stochgear {stochgear.__version__}: study finished in {wall:.1f} s; kernels: {kernels['misses']} compiled "
-          f"in {kernels['compile_seconds']:.1f} s, {kernels['hits']} loaded from the cache in "
-          f"{kernels['load_seconds']:.1f} s ({100 * spent / wall:.1f} % of the wall time); results in {args.out}/")
+    print(
+        f"stochgear {stochgear.__version__}: study finished in {wall:.1f} s; kernels: {kernels['misses']} compiled "
+        f"in {kernels['compile_seconds']:.1f} s, {kernels['hits']} loaded from the cache in "
+        f"{kernels['load_seconds']:.1f} s ({100 * spent / wall:.1f} % of the wall time); results in {args.out}/"
+    )
 
 
 if __name__ == "__main__":

@@ -23,6 +23,7 @@ seconds each the scheduler's per-task overhead (milliseconds) is negligible.
     python experiments/scaling.py            # about 6 minutes
     python experiments/scaling.py --quick    # smaller sweep, the constant-sample reading's cost only
 """
+
 from __future__ import annotations
 
 import argparse
@@ -66,8 +67,16 @@ def _on_cluster(config: SweepConfig, workers: int) -> dict:
 def _cost_per_path_period(name: str, sigma: float, quick: bool) -> float:
     """Seconds per path-period of one reading on one engine thread (kernel compiled first, not timed)."""
     eps = np.linspace(0.3, 0.7, 4)
-    cfg = SweepConfig(eps=eps, sigmas=(sigma,), readings=(name,), realisations=16 if quick else 32,
-                      transient=20 if quick else 60, record=20, eps_chunk=4, realisation_chunk=64)
+    cfg = SweepConfig(
+        eps=eps,
+        sigmas=(sigma,),
+        readings=(name,),
+        realisations=16 if quick else 32,
+        transient=20 if quick else 60,
+        record=20,
+        eps_chunk=4,
+        realisation_chunk=64,
+    )
     warm = _tiny(cfg)
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
@@ -84,21 +93,31 @@ def main(argv=None) -> dict:
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args(argv)
 
-    config = SweepConfig(eps=np.linspace(0.3, 0.7, 16 if args.quick else 32), sigmas=(0.03,),
-                         readings=("constant",), realisations=8 if args.quick else 32,
-                         transient=60 if args.quick else 400, record=40 if args.quick else 100,
-                         eps_chunk=4, realisation_chunk=8 if args.quick else 16)
+    config = SweepConfig(
+        eps=np.linspace(0.3, 0.7, 16 if args.quick else 32),
+        sigmas=(0.03,),
+        readings=("constant",),
+        realisations=8 if args.quick else 32,
+        transient=60 if args.quick else 400,
+        record=40 if args.quick else 100,
+        eps_chunk=4,
+        realisation_chunk=8 if args.quick else 16,
+    )
     n_chunks = len(config.chunks())
-    print(f"sweep: {config.path_count} paths in {n_chunks} chunks of {config.eps_chunk * config.realisation_chunk} "
-          f"paths, {config.transient + config.record} mesh periods each, constant-sample reading")
+    print(
+        f"sweep: {config.path_count} paths in {n_chunks} chunks of {config.eps_chunk * config.realisation_chunk} "
+        f"paths, {config.transient + config.record} mesh periods each, constant-sample reading"
+    )
 
     misses = kernel_cache.STATS["misses"]
     t = time.perf_counter()
     run_sweep(_tiny(config))  # compile here first (or load, if an earlier run left the kernel in the cache)
     prepare_s = time.perf_counter() - t
     compiled = kernel_cache.STATS["misses"] > misses
-    print(f"kernel {'compiled' if compiled else 'loaded from the cache'} here in {prepare_s:.1f} s "
-          f"({kernel_cache.cache_directory()})")
+    print(
+        f"kernel {'compiled' if compiled else 'loaded from the cache'} here in {prepare_s:.1f} s "
+        f"({kernel_cache.cache_directory()})"
+    )
     t = time.perf_counter()
     here = run_sweep(config)
     t_here = time.perf_counter() - t
@@ -111,13 +130,19 @@ def main(argv=None) -> dict:
     print(f"\n{'run':<34}{'wall s':>9}{'load s':>9}{'ratio to 1 worker':>19}")
     print(f"{'1 Dask worker (1 thread)':<34}{one['wall']:>9.2f}{one['load']:>9.1f}{1.0:>19.2f}")
     print(f"{'2 Dask workers (1 thread each)':<34}{two['wall']:>9.2f}{two['load']:>9.1f}{speedup:>19.2f}")
-    print(f"{'this process, ' + str(numba.get_num_threads()) + ' engine threads':<34}{t_here:>9.2f}{'':>9}"
-          f"{one['wall'] / t_here:>19.2f}")
-    print(f"speed-up 1 -> 2 workers {speedup:.2f}x, parallel efficiency {efficiency:.2f}; "
-          f"{per_chunk:.2f} s per chunk on one worker; results bitwise identical: {same}")
+    print(
+        f"{'this process, ' + str(numba.get_num_threads()) + ' engine threads':<34}{t_here:>9.2f}{'':>9}"
+        f"{one['wall'] / t_here:>19.2f}"
+    )
+    print(
+        f"speed-up 1 -> 2 workers {speedup:.2f}x, parallel efficiency {efficiency:.2f}; "
+        f"{per_chunk:.2f} s per chunk on one worker; results bitwise identical: {same}"
+    )
     if speedup < 1.2:
-        print(f"note: {per_chunk:.2f} s per chunk is too little work to resolve the speed-up on this machine "
-              "(task overhead and other load dominate); the projection below uses the efficiency as measured")
+        print(
+            f"note: {per_chunk:.2f} s per chunk is too little work to resolve the speed-up on this machine "
+            "(task overhead and other load dominate); the projection below uses the efficiency as measured"
+        )
 
     sigma = 0.03
     readings = ("constant",) if args.quick else ("constant", "per-cycle", "coloured", "white")
@@ -125,7 +150,9 @@ def main(argv=None) -> dict:
     print("\ncost per path-period on one thread (kernel compiled first):")
     for r, c in costs.items():
         print(f"  {r:<10} {c * 1e6:8.1f} us")
-    mean_cost = float(np.mean([costs.get(r, costs["constant"]) for r in ("constant", "per-cycle", "coloured", "white")]))
+    mean_cost = float(
+        np.mean([costs.get(r, costs["constant"]) for r in ("constant", "per-cycle", "coloured", "white")])
+    )
     paths_per_reading = FULL_STUDY["eps"] * FULL_STUDY["realisations"] * FULL_STUDY["sigmas"]
     work = paths_per_reading * FULL_STUDY["periods"] * mean_cost * FULL_STUDY["readings"]
     # one kernel per noise kind (piecewise, OU, white): compiled once into the shared cache, loaded by each worker
@@ -133,10 +160,12 @@ def main(argv=None) -> dict:
     recorded = kernel_cache.typical_compile_seconds("engine._fixed_step_kernel.locals.run_chunk")
     compile_s = (prepare_s if compiled or recorded is None else recorded) * kinds  # when loaded: as it compiled
     setup_s = compile_s + max(one["load"], two["load"]) * kinds
-    print(f"\nprojection of the full study ({FULL_STUDY['eps']} eps x {FULL_STUDY['realisations']} realisations x "
-          f"{FULL_STUDY['readings']} readings x {FULL_STUDY['sigmas']} sigmas, {FULL_STUDY['periods']} periods; "
-          f"{work / 3600:.0f} worker-hours of integration" + (", the constant cost for every reading)" if args.quick
-                                                            else ")"))
+    print(
+        f"\nprojection of the full study ({FULL_STUDY['eps']} eps x {FULL_STUDY['realisations']} realisations x "
+        f"{FULL_STUDY['readings']} readings x {FULL_STUDY['sigmas']} sigmas, {FULL_STUDY['periods']} periods; "
+        f"{work / 3600:.0f} worker-hours of integration"
+        + (", the constant cost for every reading)" if args.quick else ")")
+    )
     print(f"{'workers':>8}{'hours':>10}{'days':>8}")
     projection = {}
     for n in (1, 2, 16, 64, 256, 1024):
@@ -144,9 +173,19 @@ def main(argv=None) -> dict:
         hours = (setup_s + work / (n * eff)) / 3600
         projection[n] = hours
         print(f"{n:>8}{hours:>10.1f}{hours / 24:>8.2f}")
-    return {"one": one["wall"], "two": two["wall"], "here": t_here, "speedup": speedup, "costs": costs,
-            "efficiency": efficiency, "compile_s": compile_s, "setup_s": setup_s, "work_s": work,
-            "projection_hours": projection, "identical": same}
+    return {
+        "one": one["wall"],
+        "two": two["wall"],
+        "here": t_here,
+        "speedup": speedup,
+        "costs": costs,
+        "efficiency": efficiency,
+        "compile_s": compile_s,
+        "setup_s": setup_s,
+        "work_s": work,
+        "projection_hours": projection,
+        "identical": same,
+    }
 
 
 if __name__ == "__main__":

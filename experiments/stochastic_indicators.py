@@ -11,6 +11,7 @@ densities, and the P/D diagram of a user system (the critical eps against sigma 
    a P-bifurcation at a = 0 and no D-bifurcation.
 Writes ``densities.png``, ``pitchfork_pd.png`` and ``indicators.md`` into ``--out``.
 """
+
 import argparse
 import time
 from pathlib import Path
@@ -51,25 +52,50 @@ def _zero_jvp(t, tt, q, P, X, V, out, j, k):
     out[0, j] = 0.0
 
 
-PITCHFORK = solvers.System(name="pitchfork", state_names=("x",), param_names=("a", "c"), constant_names=(),
-                           drift=_pitchfork_drift, time_terms=_no_time_terms, jacobian=_pitchfork_jacobian,
-                           noise_direction=_unit_direction, noise_direction_jvp=_zero_jvp)
+PITCHFORK = solvers.System(
+    name="pitchfork",
+    state_names=("x",),
+    param_names=("a", "c"),
+    constant_names=(),
+    drift=_pitchfork_drift,
+    time_terms=_no_time_terms,
+    jacobian=_pitchfork_jacobian,
+    noise_direction=_unit_direction,
+    noise_direction_jvp=_zero_jvp,
+)
 
 
 def pitchfork(out: Path, quick: bool) -> list[str]:
     """P/D diagram of the additive-noise pitchfork over a in [-0.5, 0.5]."""
     a = np.round(np.arange(-0.5, 0.51, 0.1), 10)
-    ds = stationary_statistics(PITCHFORK, x0=[0.0], params=np.stack([a, 0 * a], 1), constants=(), period=1.0,
-                               noise=WhiteNoise(0.15, target=1), method="em", realisations=8, transient=50,
-                               periods=500 if quick else 2000, steps_per_period=50, density_range=(-2, 2),
-                               density_bins=400, lyapunov=True, seed=1)
+    ds = stationary_statistics(
+        PITCHFORK,
+        x0=[0.0],
+        params=np.stack([a, 0 * a], 1),
+        constants=(),
+        period=1.0,
+        noise=WhiteNoise(0.15, target=1),
+        method="em",
+        realisations=8,
+        transient=50,
+        periods=500 if quick else 2000,
+        steps_per_period=50,
+        density_range=(-2, 2),
+        density_bins=400,
+        lyapunov=True,
+        seed=1,
+    )
     figures.plot_pd_bifurcation(ds, parameter=a, title="additive pitchfork dx = (a x - x^3) dt + 0.15 dW").savefig(
-        out / "pitchfork_pd.png", dpi=120)
+        out / "pitchfork_pd.png", dpi=120
+    )
     p = [float(np.interp(c[0], np.arange(a.size), a)) for c in sg.p_bifurcations(ds)]
-    return ["", "## Additive pitchfork (P- without D-bifurcation)",
-            f"modes over a = {[float(v) for v in a]}: {[int(k) for k in ds.modes.values]}; P-bifurcation at a = {p}; "
-            f"D-bifurcations: {sg.d_bifurcations(ds)}; largest upper end of the LLE interval "
-            f"{float(ds.lle_ci_high.max()):.3f}"]
+    return [
+        "",
+        "## Additive pitchfork (P- without D-bifurcation)",
+        f"modes over a = {[float(v) for v in a]}: {[int(k) for k in ds.modes.values]}; P-bifurcation at a = {p}; "
+        f"D-bifurcations: {sg.d_bifurcations(ds)}; largest upper end of the LLE interval "
+        f"{float(ds.lle_ci_high.max()):.3f}",
+    ]
 
 
 def main():
@@ -83,26 +109,35 @@ def main():
     R, transient, periods = (6, 100, 100) if args.quick else (16, 200, 200)
     lines = ["# Stochastic indicators of the gear (measured by experiments/stochastic_indicators.py)", ""]
     t_all = time.perf_counter()
-    lines += ["## Gear indicators at eps = 0.2", "",
-              "| case | contact loss | regime | min x9 | dynamic load factor | RMS DTE | LLE |", "|---|---|---|---|---|---|---|"]
+    lines += [
+        "## Gear indicators at eps = 0.2",
+        "",
+        "| case | contact loss | regime | min x9 | dynamic load factor | RMS DTE | LLE |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for label, noise, r in (("deterministic", None, 1), ("constant sample sigma 0.03", ConstantSample(0.03), R)):
-        ds = stationary_statistics(params, [0.2], noise=noise, realisations=r, transient=transient, periods=periods,
-                                   lyapunov=True, seed=7)
+        ds = stationary_statistics(
+            params, [0.2], noise=noise, realisations=r, transient=transient, periods=periods, lyapunov=True, seed=7
+        )
         regimes = sorted(set(ds.impact_regime.values.ravel()))
-        lines.append(f"| {label} | {float(ds.contact_loss_fraction.max()):.3g} (max) | {', '.join(regimes)} | "
-                     f"{float(ds.minimum.sel(quantity='x9').min()):.4f} | "
-                     f"{float(ds.dynamic_load_factor.mean()):.3f} | {float(ds.rms_dte.mean()):.4g} | "
-                     f"{float(ds.lle_mean[0]):.4g} [{float(ds.lle_ci_low[0]):.3g}, {float(ds.lle_ci_high[0]):.3g}] |")
+        lines.append(
+            f"| {label} | {float(ds.contact_loss_fraction.max()):.3g} (max) | {', '.join(regimes)} | "
+            f"{float(ds.minimum.sel(quantity='x9').min()):.4f} | "
+            f"{float(ds.dynamic_load_factor.mean()):.3f} | {float(ds.rms_dte.mean()):.4g} | "
+            f"{float(ds.lle_mean[0]):.4g} [{float(ds.lle_ci_low[0]):.3g}, {float(ds.lle_ci_high[0]):.3g}] |"
+        )
     lines.append(f"\n(b = {params.b}: contact is lost only where x9 < b.)")
 
     dens_eps = [0.2, 0.4, 0.7]
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
-    for ax, (label, noise, r) in zip(axes, (("deterministic", None, 1),
-                                           ("constant sample, sigma = 0.03", ConstantSample(0.03), R))):
-        ds = stationary_statistics(params, dens_eps, noise=noise, realisations=r, transient=transient,
-                                   periods=periods, seed=7)
+    for ax, (label, noise, r) in zip(
+        axes, (("deterministic", None, 1), ("constant sample, sigma = 0.03", ConstantSample(0.03), R))
+    ):
+        ds = stationary_statistics(
+            params, dens_eps, noise=noise, realisations=r, transient=transient, periods=periods, seed=7
+        )
         figures.plot_density(ds, ax=ax)
         ax.set_title(f"density of x9, {label}")
         lines.append(f"- densities, {label}: modes at eps {dens_eps}: {[int(k) for k in ds.modes.values]}")

@@ -1,19 +1,44 @@
 """Generic compiled batch integrators; they know nothing about gears."""
-from .engine import (ADAPTIVE_METHODS, FIXED_STEP_METHODS, METHODS, STATUS_MEANINGS, Solution,
-                     chunk_size_for, solve)
+
 from . import random
+from .engine import ADAPTIVE_METHODS, FIXED_STEP_METHODS, METHODS, STATUS_MEANINGS, Solution, chunk_size_for, solve
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
-from .schemes import METHOD_TABLE, Method, check_method
 from .recorders import Histogram, Maxima, Moments, Samples, Tangent, Variational
+from .schemes import METHOD_TABLE, Method, check_method
 from .system import System
 from .tableau import DOPRI5, EULER, HEUN, RK4, TABLEAUX, Tableau, max_stable_step
 
 __all__ = [
-    "System", "Samples", "Maxima", "Tangent", "Variational", "Moments", "Histogram", "PiecewiseNormal",
-    "WhiteNoiseParam", "OUParam", "random",
-    "Method", "METHOD_TABLE", "check_method", "EULER", "HEUN", "Solution", "solve", "chunk_size_for", "Tableau", "RK4", "DOPRI5",
-    "TABLEAUX", "max_stable_step", "METHODS", "FIXED_STEP_METHODS", "ADAPTIVE_METHODS", "STATUS_MEANINGS",
-    "scipy_rhs", "solve_ivp_path",
+    "System",
+    "Samples",
+    "Maxima",
+    "Tangent",
+    "Variational",
+    "Moments",
+    "Histogram",
+    "PiecewiseNormal",
+    "WhiteNoiseParam",
+    "OUParam",
+    "random",
+    "Method",
+    "METHOD_TABLE",
+    "check_method",
+    "EULER",
+    "HEUN",
+    "Solution",
+    "solve",
+    "chunk_size_for",
+    "Tableau",
+    "RK4",
+    "DOPRI5",
+    "TABLEAUX",
+    "max_stable_step",
+    "METHODS",
+    "FIXED_STEP_METHODS",
+    "ADAPTIVE_METHODS",
+    "STATUS_MEANINGS",
+    "scipy_rhs",
+    "solve_ivp_path",
 ]
 
 

@@ -1,4 +1,5 @@
 """Argument checks shared by every entry point: a bad value is refused by name before any work."""
+
 from __future__ import annotations
 
 import math
@@ -12,8 +13,9 @@ def check_int(value, name: str, minimum: int | None = None, maximum: int | None 
 
     An integral float (``256.0``, as a TOML or JSON file may give) is accepted.
     """
-    ok = isinstance(value, (int, np.integer)) or (isinstance(value, (float, np.floating)) and math.isfinite(value)
-                                                  and float(value).is_integer())
+    ok = isinstance(value, (int, np.integer)) or (
+        isinstance(value, (float, np.floating)) and math.isfinite(value) and float(value).is_integer()
+    )
     if isinstance(value, (bool, np.bool_)) or not ok:
         raise ValueError(f"{name} must be an integer{_range(minimum, maximum)}; got {value!r}")
     out = int(value)
@@ -22,8 +24,16 @@ def check_int(value, name: str, minimum: int | None = None, maximum: int | None 
     return out
 
 
-def check_real(value, name: str, *, low: float | None = None, high: float | None = None,
-               low_open: bool = False, high_open: bool = False, allow_inf: bool = False) -> float:
+def check_real(
+    value,
+    name: str,
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = False,
+    high_open: bool = False,
+    allow_inf: bool = False,
+) -> float:
     """``value`` as a float in the given range (finite unless ``allow_inf``); a bool, NaN, or anything not
     a real number is refused."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
@@ -35,8 +45,10 @@ def check_real(value, name: str, *, low: float | None = None, high: float | None
     if high is not None:
         bad |= out >= high if high_open else out > high
     if bad:
-        raise ValueError(f"{name} must be a {'' if allow_inf else 'finite '}number"
-                         f"{_interval(low, high, low_open, high_open)}; got {value!r}")
+        raise ValueError(
+            f"{name} must be a {'' if allow_inf else 'finite '}number"
+            f"{_interval(low, high, low_open, high_open)}; got {value!r}"
+        )
     return out
 
 
@@ -49,9 +61,11 @@ def check_memory(doubles: dict) -> None:
     need = 8 * sum(doubles.values())
     if need > total:
         parts = ", ".join(f"{k} {8 * v / 2**30:.3g} GiB" for k, v in doubles.items() if v)
-        raise ValueError(f"this run needs {need / 2**30:.3g} GiB ({parts}), more than this machine's "
-                         f"{total / 2**30:.3g} GiB: record fewer samples or maxima, or run fewer paths per call "
-                         f"(a sweep's chunks)")
+        raise ValueError(
+            f"this run needs {need / 2**30:.3g} GiB ({parts}), more than this machine's "
+            f"{total / 2**30:.3g} GiB: record fewer samples or maxima, or run fewer paths per call "
+            f"(a sweep's chunks)"
+        )
 
 
 def _range(minimum, maximum) -> str:

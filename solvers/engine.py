@@ -25,6 +25,7 @@ value a user function left undefined). A path with a non-zero status has NaN
 recorded outputs (and zero histogram counts); its final state is NaN for codes
 1-4 and kept for 5. The other paths finish.
 """
+
 from __future__ import annotations
 
 import math
@@ -32,7 +33,7 @@ import sys
 import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numba
 import numpy as np
@@ -62,8 +63,18 @@ FASTMATH = {"contract"}
 # prange loop (compiled as a plain function it ran 1.4x slower), without the parallel lowering that took half
 # of the compile time; the chunks run on a pool of threads (run_chunks). An options object, not a dict: numba
 # empties a dict it is given, and every later kernel (or signature) would get the full parallel pipeline.
-NO_PARFORS = ParallelOptions(dict(comprehension=False, prange=False, setitem=False, reduction=False, numpy=False,
-                                  stencil=False, fusion=False, inplace_binop=False))
+NO_PARFORS = ParallelOptions(
+    dict(
+        comprehension=False,
+        prange=False,
+        setitem=False,
+        reduction=False,
+        numpy=False,
+        stencil=False,
+        fusion=False,
+        inplace_binop=False,
+    )
+)
 ADAPTIVE_METHODS = tuple(k for k, v in METHOD_TABLE.items() if v.adaptive)
 METHODS = tuple(METHOD_TABLE)
 
@@ -265,8 +276,7 @@ def _histogram_cells(src, lo, iw, bins, a, m, cell, scale):
 
 
 @njit(inline="always")
-def _accumulate_histograms(hs_out, X, OB, it, a, m, dim, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride,
-                           cell):
+def _accumulate_histograms(hs_out, X, OB, it, a, m, dim, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, cell):
     """Count the current point of each lane in every histogram that has started (cells first, then the
     scattered increments)."""
     for c in range(hs_q.shape[0]):
@@ -276,8 +286,16 @@ def _accumulate_histograms(hs_out, X, OB, it, a, m, dim, hs_q, hs_lo, hs_iw, hs_
             cell[j] = 0
         _histogram_cells(_quantity_row(X, OB, hs_q[c, 0], dim), hs_lo[c, 0], hs_iw[c, 0], hs_nb[c, 0], a, m, cell, 1)
         if hs_q[c, 1] >= 0:
-            _histogram_cells(_quantity_row(X, OB, hs_q[c, 1], dim), hs_lo[c, 1], hs_iw[c, 1], hs_nb[c, 1], a, m,
-                             cell, hs_nb[c, 1] + 2)
+            _histogram_cells(
+                _quantity_row(X, OB, hs_q[c, 1], dim),
+                hs_lo[c, 1],
+                hs_iw[c, 1],
+                hs_nb[c, 1],
+                a,
+                m,
+                cell,
+                hs_nb[c, 1] + 2,
+            )
         off = hs_off[c]
         for j in range(m):
             hs_out[off + cell[j], a + j] += 1
@@ -366,8 +384,11 @@ class Kernel:
         """What to tell the user before the first call when it will compile (nothing if it loads or is loaded)."""
         if self.dispatcher.signatures or kernel_cache.is_stored(self.dispatcher):
             return None
-        where = ("first use on this machine; loaded from the disk cache afterwards"
-                 if kernel_cache.usable_directory() is not None else "the kernel cache is off: every process compiles")
+        where = (
+            "first use on this machine; loaded from the disk cache afterwards"
+            if kernel_cache.usable_directory() is not None
+            else "the kernel cache is off: every process compiles"
+        )
         typical = kernel_cache.typical_compile_seconds(kernel_cache.function_name(self.dispatcher))
         took = f"about {typical:.0f} s here before" if typical is not None else "usually 10-60 s"
         return f"compiling the {self.description} ({where}; {took})"
@@ -396,9 +417,16 @@ def run_chunks(run_chunk, n: int, chunk: int, args: tuple) -> None:
             future.result()
 
 
-@lru_cache(maxsize=None)
-def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE_NONE, scheme: str = "em",
-                       stratonovich: bool = False, target: int = 0, tangent_vectors: int = 0):
+@cache
+def _fixed_step_kernel(
+    system: System,
+    tableau: Tableau,
+    noise_kind: int = NOISE_NONE,
+    scheme: str = "em",
+    stratonovich: bool = False,
+    target: int = 0,
+    tangent_vectors: int = 0,
+):
     """Fixed-step kernel: explicit RK ``tableau`` for the ODE readings (and between piecewise redraws),
     an SDE scheme for white noise on one parameter, or RK with an exactly sampled OU parameter;
     with ``tangent_vectors > 0``, that many tangent vectors integrated by the same scheme's linearisation."""
@@ -433,12 +461,66 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                 O[i, j] += G[i, j]
 
     @njit(nogil=True, parallel=NO_PARFORS, fastmath=FASTMATH)
-    def run_chunk(a, e, X0, P, q, t0, h, n_steps, chunk, ch_start, ch_interval, ch_count, ch_offset, S_out, mx_coord,
-                  mx_start, mx_val, mx_time, mx_cnt, pw_param, pw_steps, pw_offset, pw_sigma, pw_real,
-                  pw_seed, pw_stream, pw_truncate, nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW,
-                  tg_V0, tg_begin, tg_interval, tg_skip, tg_L, tg_force, V_end, ob_need, mo_q, mo_edges, mo_stride,
-                  mo_out, mo_shift, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hs_out, bound,
-                  check_every, status, X_end):
+    def run_chunk(
+        a,
+        e,
+        X0,
+        P,
+        q,
+        t0,
+        h,
+        n_steps,
+        chunk,
+        ch_start,
+        ch_interval,
+        ch_count,
+        ch_offset,
+        S_out,
+        mx_coord,
+        mx_start,
+        mx_val,
+        mx_time,
+        mx_cnt,
+        pw_param,
+        pw_steps,
+        pw_offset,
+        pw_sigma,
+        pw_real,
+        pw_seed,
+        pw_stream,
+        pw_truncate,
+        nz_param,
+        nz_sigma,
+        nz_rho,
+        nz_real,
+        nz_seed,
+        nz_dW,
+        tg_V0,
+        tg_begin,
+        tg_interval,
+        tg_skip,
+        tg_L,
+        tg_force,
+        V_end,
+        ob_need,
+        mo_q,
+        mo_edges,
+        mo_stride,
+        mo_out,
+        mo_shift,
+        hs_q,
+        hs_lo,
+        hs_iw,
+        hs_nb,
+        hs_off,
+        hs_begin,
+        hs_stride,
+        hs_out,
+        bound,
+        check_every,
+        status,
+        X_end,
+    ):
         """Integrate the paths a:e (one chunk, at most LANES) over all the steps."""
         nq = mo_q.shape[0]
         nh = hs_q.shape[0]
@@ -501,7 +583,8 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
         if pw_param >= 0:
             for j in range(m):
                 Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
-                    pw_seed, pw_real[a + j], pw_stream, pw_offset // pw_steps, pw_truncate)
+                    pw_seed, pw_real[a + j], pw_stream, pw_offset // pw_steps, pw_truncate
+                )
         if NOISE == NOISE_OU:  # stationary start
             normal_quads(Z, Cw, nz_seed, nz_real, a, m, STREAM_OU, 0)
             for j in range(m):
@@ -550,8 +633,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                         h11 = (th3 - th2) * h
                         for k in range(DIM):
                             for j in range(m):
-                                S_out[row, k, a + j] = (h00 * Xp[k, j] + h10 * Fp[k, j]
-                                                        + h01 * X[k, j] + h11 * K0[k, j])
+                                S_out[row, k, a + j] = h00 * Xp[k, j] + h10 * Fp[k, j] + h01 * X[k, j] + h11 * K0[k, j]
                     kc[c] += 1
             # local maxima on (t - h, t]
             if mx_coord >= 0:
@@ -594,8 +676,9 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                     _reset_moments(Acc, nq, m)
                     cb += 1
             if nh > 0:
-                _accumulate_histograms(hs_out, X, OB, it, a, m, DIM, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin,
-                                       hs_stride, hcell)
+                _accumulate_histograms(
+                    hs_out, X, OB, it, a, m, DIM, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hcell
+                )
             if it % check_every == 0 or it == n_steps:
                 for j in range(m):
                     if st[j] == 0:
@@ -610,7 +693,8 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                 cyc = (pw_offset + it) // pw_steps
                 for j in range(m):
                     Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
-                        pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
+                        pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate
+                    )
                 for j in range(m):
                     drift(t, tt, q, Pc, X, K0, j)
                 for i in range(nv):
@@ -634,8 +718,9 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
             # random numbers of this step: four steps per Philox block
             if NOISE != NOISE_NONE:
                 if it % 4 == 0 and not given:
-                    normal_quads(Z, Cw, nz_seed, nz_real, a, m,
-                                 STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU, 1 + it // 4)
+                    normal_quads(
+                        Z, Cw, nz_seed, nz_real, a, m, STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU, 1 + it // 4
+                    )
                 zi = it % 4
                 if NOISE == NOISE_WHITE:
                     # sdW = s dW and mil = s^2 (dW^2 - ITO h) / 2, the step's diffusion weights
@@ -686,8 +771,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                                 GVi[k, j] += GG[k, j]
                     for k in range(DIM):
                         for j in range(m):
-                            X[k, j] += (0.5 * h * (K0[k, j] + K1[k, j])
-                                        + 0.5 * (G[k, j] + G2[k, j]) * sdW[j])
+                            X[k, j] += 0.5 * h * (K0[k, j] + K1[k, j]) + 0.5 * (G[k, j] + G2[k, j]) * sdW[j]
                     for i in range(nv):
                         Vi = V[i]
                         GVi = GV[i]
@@ -769,7 +853,6 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
                     for j in range(m):
                         V_end[k, i, a + j] = V[i, k, j]
 
-
     kernel_cache.attach(run_chunk)
 
     def kernel(X0, P, q, t0, h, n_steps, chunk, *rest):
@@ -780,7 +863,7 @@ def _fixed_step_kernel(system: System, tableau: Tableau, noise_kind: int = NOISE
     return Kernel(kernel, run_chunk, f"fixed-step {tableau.name}{noise}{tangents} kernel for {system.name!r}")
 
 
-@lru_cache(maxsize=None)
+@cache
 def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int = 0):
     """Adaptive embedded RK ``tableau`` (first same as last), one path after another within a chunk;
     with ``variational_columns > 0``, that many columns of the variational equations integrated by the
@@ -814,11 +897,43 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
     EXPO = -1.0 / (min(tableau.order, 4) + 1.0)  # error of the embedded order-4 solution
 
     @njit(parallel=True)
-    def adaptive(X0, P, q, t0, t1, h0, rtol, atol, max_steps, chunk,
-                 ch_start, ch_interval, ch_count, ch_offset, S_out,
-                 mx_coord, mx_start, mx_val, mx_time, mx_cnt,
-                 pw_param, pw_interval, pw_start, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate,
-                 bound, status, X_end, n_acc, tg_V0, tg_force, V_end):
+    def adaptive(
+        X0,
+        P,
+        q,
+        t0,
+        t1,
+        h0,
+        rtol,
+        atol,
+        max_steps,
+        chunk,
+        ch_start,
+        ch_interval,
+        ch_count,
+        ch_offset,
+        S_out,
+        mx_coord,
+        mx_start,
+        mx_val,
+        mx_time,
+        mx_cnt,
+        pw_param,
+        pw_interval,
+        pw_start,
+        pw_sigma,
+        pw_real,
+        pw_seed,
+        pw_stream,
+        pw_truncate,
+        bound,
+        status,
+        X_end,
+        n_acc,
+        tg_V0,
+        tg_force,
+        V_end,
+    ):
         n = X0.shape[1]
         n_chunks = (n + chunk - 1) // chunk
         r = ch_start.shape[0]
@@ -852,7 +967,8 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
                 if pw_param >= 0:
                     cyc = int(math.floor((t0 - pw_start) / pw_interval + 1e-9))
                     Pc[pw_param, j] = P[pw_param, a + j] + pw_sigma[a + j] * truncated_normal(
-                        pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
+                        pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate
+                    )
                     next_edge = pw_start + (cyc + 1) * pw_interval
                 drift(t, time_terms(t, q), q, Pc, X, K[0], j)
                 if NV > 0:
@@ -931,12 +1047,12 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
                             break
                         if err <= 1.0:
                             accepted = True
-                            fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err ** EXPO))
+                            fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**EXPO))
                             hn = hs * fac
                             # after a step shortened to land on a sample, keep the longer proposal
                             h = max(hn, h) if land else hn
                         else:
-                            h = hs * max(0.2, 0.9 * err ** EXPO)
+                            h = hs * max(0.2, 0.9 * err**EXPO)
                         if h < 1e-14 * (1.0 + abs(t)):
                             stj = 3
                             break
@@ -969,7 +1085,8 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
                         t = next_edge
                         cyc += 1
                         Pc[pw_param, j] = P[pw_param, a + j] + pw_sigma[a + j] * truncated_normal(
-                            pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
+                            pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate
+                        )
                         next_edge = pw_start + (cyc + 1) * pw_interval
                         drift(t, time_terms(t, q), q, Pc, X, K[0], j)
                         if NV > 0:
@@ -997,10 +1114,16 @@ def _perturbation_args(pert: PiecewiseNormal | None, sl: slice, nb: int) -> tupl
     """Kernel arguments of a perturbation for the paths ``sl`` (param -1: none)."""
     if pert is None:
         return (-1, 1.0, 0.0, np.zeros(nb), np.zeros(nb, dtype=np.int64), np.uint64(0), 0, 1.0)
-    return (int(pert.param), float(pert.interval), float(pert.start),
-            np.ascontiguousarray(np.asarray(pert.sigma, dtype=float)[sl]),
-            np.ascontiguousarray(np.asarray(pert.realisation, dtype=np.int64)[sl]),
-            np.uint64(pert.seed), int(pert.stream), float(pert.truncate))
+    return (
+        int(pert.param),
+        float(pert.interval),
+        float(pert.start),
+        np.ascontiguousarray(np.asarray(pert.sigma, dtype=float)[sl]),
+        np.ascontiguousarray(np.asarray(pert.realisation, dtype=np.int64)[sl]),
+        np.uint64(pert.seed),
+        int(pert.stream),
+        float(pert.truncate),
+    )
 
 
 def _noise_args(noise, sl: slice, nb: int, dt: float) -> tuple:
@@ -1010,8 +1133,14 @@ def _noise_args(noise, sl: slice, nb: int, dt: float) -> tuple:
     rho = math.exp(-dt / noise.tau) if isinstance(noise, OUParam) else 0.0
     given = getattr(noise, "increments", None)
     given = np.zeros((0, nb)) if given is None else np.ascontiguousarray(np.asarray(given, dtype=float)[:, sl])
-    return (int(noise.param), np.ascontiguousarray(np.asarray(noise.sigma, dtype=float)[sl]), rho,
-            np.ascontiguousarray(np.asarray(noise.realisation, dtype=np.int64)[sl]), np.uint64(noise.seed), given)
+    return (
+        int(noise.param),
+        np.ascontiguousarray(np.asarray(noise.sigma, dtype=float)[sl]),
+        rho,
+        np.ascontiguousarray(np.asarray(noise.realisation, dtype=np.int64)[sl]),
+        np.uint64(noise.seed),
+        given,
+    )
 
 
 def chunk_size_for(n_paths: int, max_chunk: int = LANES) -> int:
@@ -1098,15 +1227,23 @@ def solve(
     """
     if perturbation is not None and noise is not None:
         raise ValueError("give either perturbation or noise, not both")
-    kind = ("white" if isinstance(noise, WhiteNoiseParam) else "ou" if isinstance(noise, OUParam)
-            else "piecewise" if perturbation is not None else "none")
+    kind = (
+        "white"
+        if isinstance(noise, WhiteNoiseParam)
+        else "ou"
+        if isinstance(noise, OUParam)
+        else "piecewise"
+        if perturbation is not None
+        else "none"
+    )
     spec = check_method(method, kind, noise.calculus if kind == "white" else None)
     if kind == "white":
         needs = ["noise_direction"] + (["noise_direction_jvp"] if method in ("milstein", "srk") else [])
         for attr in needs:
             if getattr(system, attr) is None:
-                raise ValueError(f"white noise with method {method!r} needs system.{attr}; "
-                                 f"system {system.name!r} does not define it")
+                raise ValueError(
+                    f"white noise with method {method!r} needs system.{attr}; system {system.name!r} does not define it"
+                )
     x0 = np.ascontiguousarray(np.asarray(x0, dtype=float))
     params = np.ascontiguousarray(np.asarray(params, dtype=float))
     constants = tuple(float(c) for c in constants)
@@ -1124,18 +1261,20 @@ def solve(
     samples = tuple(samples)
     for smp in samples:
         if smp.start < t0 - 1e-9 * (1 + abs(t0)) or smp.last > t1 + 1e-9 * (1 + abs(t1)):
-            raise ValueError(
-                f"samples must lie in t_span {t_span}; got times {smp.start} .. {smp.last}"
-            )
+            raise ValueError(f"samples must lie in t_span {t_span}; got times {smp.start} .. {smp.last}")
     if maxima is not None and maxima.coordinate >= system.dim:
         raise ValueError(f"maxima.coordinate must be < dim={system.dim}; got {maxima.coordinate}")
     if noise is not None:
         noise.check_paths(len(system.param_names), x0.shape[1])
         given = getattr(noise, "increments", None)
-        if given is not None and (method not in FIXED_STEP_METHODS or dt is None
-                                  or np.shape(given) != (int(round((t1 - t0) / dt)), x0.shape[1])):
-            raise ValueError(f"noise.increments must have shape (n_steps, n_paths) for the fixed step dt; "
-                             f"got {np.shape(given)}")
+        if given is not None and (
+            method not in FIXED_STEP_METHODS
+            or dt is None
+            or np.shape(given) != (int(round((t1 - t0) / dt)), x0.shape[1])
+        ):
+            raise ValueError(
+                f"noise.increments must have shape (n_steps, n_paths) for the fixed step dt; got {np.shape(given)}"
+            )
     if perturbation is not None:
         perturbation.check_paths(len(system.param_names), x0.shape[1])
         if perturbation.start > t0 + 1e-9 * (1 + abs(t0)):
@@ -1151,18 +1290,23 @@ def solve(
         if tangent is not None:
             raise ValueError("give either tangent or variational, not both")
         if kind == "white" or (method in FIXED_STEP_METHODS and dt is None):
-            raise ValueError(f"variational needs a Runge-Kutta method (with dt for a fixed step), without white "
-                             f"noise; got method {method!r} with {kind} noise")
+            raise ValueError(
+                f"variational needs a Runge-Kutta method (with dt for a fixed step), without white "
+                f"noise; got method {method!r} with {kind} noise"
+            )
         if system.tangent is None and system.jacobian is None:
-            raise ValueError(f"variational needs system.tangent or system.jacobian; system {system.name!r} has "
-                             "neither")
+            raise ValueError(f"variational needs system.tangent or system.jacobian; system {system.name!r} has neither")
         if variational.parameter is not None:
             if variational.parameter >= len(system.param_names):
-                raise ValueError(f"Variational.parameter must be a row < {len(system.param_names)} "
-                                 f"{system.param_names}; got {variational.parameter}")
+                raise ValueError(
+                    f"Variational.parameter must be a row < {len(system.param_names)} "
+                    f"{system.param_names}; got {variational.parameter}"
+                )
             if system.noise_direction is None:
-                raise ValueError(f"Variational.parameter needs system.noise_direction (d a / d P[k]); system "
-                                 f"{system.name!r} does not define it")
+                raise ValueError(
+                    f"Variational.parameter needs system.noise_direction (d a / d P[k]); system "
+                    f"{system.name!r} does not define it"
+                )
             tg_force = int(variational.parameter)
         tg_V0 = variational.initial_columns(dim)
         NV = tg_V0.shape[1]
@@ -1174,8 +1318,10 @@ def solve(
         if system.tangent is None and system.jacobian is None:
             raise ValueError(f"tangent needs system.tangent or system.jacobian; system {system.name!r} has neither")
         if kind == "white" and system.noise_direction_jvp is None:
-            raise ValueError("tangent under white noise needs system.noise_direction_jvp "
-                             f"(the diffusion's derivative); system {system.name!r} does not define it")
+            raise ValueError(
+                "tangent under white noise needs system.noise_direction_jvp "
+                f"(the diffusion's derivative); system {system.name!r} does not define it"
+            )
         tg_V0 = tangent.initial_vectors(dim)
         if dt is None:
             raise ValueError("tangent needs dt")
@@ -1186,15 +1332,18 @@ def solve(
         if tg_interval < 1 or abs(tg_interval * dt - tangent.interval) > 1e-9 * tangent.interval:
             raise ValueError(f"Tangent.interval must be a whole number of steps dt={dt}; got {tangent.interval}")
         if tg_skip < 0 or abs(skip - tg_skip) > 1e-6:
-            raise ValueError(f"Tangent.start - t0 must be a whole number >= 0 of intervals {tangent.interval}; "
-                             f"got start {tangent.start}")
+            raise ValueError(
+                f"Tangent.start - t0 must be a whole number >= 0 of intervals {tangent.interval}; "
+                f"got start {tangent.start}"
+            )
         if tg_skip + tangent.count > total:
             raise ValueError(f"Tangent records {tangent.count} intervals after {tg_skip}, but t_span holds {total}")
         begin = t0 if tangent.begin is None else tangent.begin
         tg_begin = int(round((begin - t0) / dt))
         if abs(tg_begin * dt - (begin - t0)) > 1e-9 * (1 + abs(begin)) or not t0 <= begin <= tangent.start + 1e-9:
-            raise ValueError(f"Tangent.begin must be a step time in [t0, start] = [{t0}, {tangent.start}]; "
-                             f"got {tangent.begin}")
+            raise ValueError(
+                f"Tangent.begin must be a step time in [t0, start] = [{t0}, {tangent.start}]; got {tangent.begin}"
+            )
     histograms = tuple(histograms)
     stats = _statistics_args(system, moments, histograms, method, t0, t1, dt, x0.shape[1])
     counts = np.array([smp.count for smp in samples], dtype=np.int64)
@@ -1202,9 +1351,14 @@ def solve(
     ch_start = np.array([smp.start for smp in samples], dtype=float)
     ch_interval = np.array([smp.interval for smp in samples], dtype=float)
     M = maxima.max_count if maxima is not None else 0
-    check_memory({"samples": int(counts.sum()) * dim * n, "maxima": 2 * M * n,
-                  "tangent log": 0 if tangent is None else tangent.count * NV * n,
-                  "variational": 0 if variational is None else dim * NV * n})
+    check_memory(
+        {
+            "samples": int(counts.sum()) * dim * n,
+            "maxima": 2 * M * n,
+            "tangent log": 0 if tangent is None else tangent.count * NV * n,
+            "variational": 0 if variational is None else dim * NV * n,
+        }
+    )
     S_out = np.full((int(counts.sum()), dim, n), np.nan)
     mx_val = np.full((M, n), np.nan)
     mx_time = np.full((M, n), np.nan)
@@ -1225,22 +1379,30 @@ def solve(
             for smp in samples:
                 for v in ((smp.start - t0) / dt, smp.interval / dt):
                     if abs(v - round(v)) > 1e-6:
-                        raise ValueError("with noise, samples must lie on the step grid (start and interval "
-                                         f"multiples of dt={dt}); got start {smp.start}, interval {smp.interval}")
-        kernel = _fixed_step_kernel(system, spec.tableau,
-                                    {"none": NOISE_NONE, "piecewise": NOISE_NONE, "white": NOISE_WHITE,
-                                     "ou": NOISE_OU}[kind],
-                                    method if kind == "white" else "em",
-                                    kind == "white" and noise.calculus == "stratonovich",
-                                    int(noise.param) if noise is not None else 0, NV)
+                        raise ValueError(
+                            "with noise, samples must lie on the step grid (start and interval "
+                            f"multiples of dt={dt}); got start {smp.start}, interval {smp.interval}"
+                        )
+        kernel = _fixed_step_kernel(
+            system,
+            spec.tableau,
+            {"none": NOISE_NONE, "piecewise": NOISE_NONE, "white": NOISE_WHITE, "ou": NOISE_OU}[kind],
+            method if kind == "white" else "em",
+            kind == "white" and noise.calculus == "stratonovich",
+            int(noise.param) if noise is not None else 0,
+            NV,
+        )
         pw_steps, pw_offset = 1, 0
         if perturbation is not None:
             pw_steps = int(round(perturbation.interval / dt))
             pw_offset = int(round((t0 - perturbation.start) / dt))
-            if (abs(pw_steps * dt - perturbation.interval) > 1e-9 * perturbation.interval
-                    or abs(pw_offset * dt - (t0 - perturbation.start)) > 1e-9 * (1 + abs(t0))):
-                raise ValueError(f"the perturbation's edges (interval {perturbation.interval}, start "
-                                 f"{perturbation.start}) must fall on the steps of dt={dt}: no step may straddle an edge")
+            if abs(pw_steps * dt - perturbation.interval) > 1e-9 * perturbation.interval or abs(
+                pw_offset * dt - (t0 - perturbation.start)
+            ) > 1e-9 * (1 + abs(t0)):
+                raise ValueError(
+                    f"the perturbation's edges (interval {perturbation.interval}, start "
+                    f"{perturbation.start}) must fall on the steps of dt={dt}: no step may straddle an edge"
+                )
     else:
         h0 = dt if dt is not None else (t1 - t0) / 1000.0
         kernel = _adaptive_kernel(system, spec.tableau, NV if variational is not None else 0)
@@ -1270,17 +1432,46 @@ def solve(
         sub_hs = np.zeros((stats["hs_out"].shape[0], nb), dtype=np.int64)
         sub_x0 = np.ascontiguousarray(x0[:, sl])
         sub_p = np.ascontiguousarray(params[:, sl])
-        rec = (ch_start, ch_interval, counts, offsets, sub_S,
-               mx_coord, mx_start, sub_val, sub_time, sub_cnt)
+        rec = (ch_start, ch_interval, counts, offsets, sub_S, mx_coord, mx_start, sub_val, sub_time, sub_cnt)
         pw = _perturbation_args(perturbation, sl, nb)
         if method in FIXED_STEP_METHODS:
-            kernel(sub_x0, sub_p, constants, t0, dt, n_steps, chunk, *rec,
-                   pw[0], pw_steps, pw_offset, *pw[3:], *_noise_args(noise, sl, nb, dt),
-                   tg_V0, tg_begin, tg_interval, tg_skip, sub_tg, tg_force, sub_V,
-                   stats["ob_need"], stats["mo_q"], stats["mo_edges"], stats["mo_stride"], sub_mo, sub_shift,
-                   stats["hs_args"][0], stats["hs_args"][1][..., sl].copy(), stats["hs_args"][2][..., sl].copy(),
-                   *stats["hs_args"][3:], sub_hs,
-                   bound, 16, sub_status, sub_end)
+            kernel(
+                sub_x0,
+                sub_p,
+                constants,
+                t0,
+                dt,
+                n_steps,
+                chunk,
+                *rec,
+                pw[0],
+                pw_steps,
+                pw_offset,
+                *pw[3:],
+                *_noise_args(noise, sl, nb, dt),
+                tg_V0,
+                tg_begin,
+                tg_interval,
+                tg_skip,
+                sub_tg,
+                tg_force,
+                sub_V,
+                stats["ob_need"],
+                stats["mo_q"],
+                stats["mo_edges"],
+                stats["mo_stride"],
+                sub_mo,
+                sub_shift,
+                stats["hs_args"][0],
+                stats["hs_args"][1][..., sl].copy(),
+                stats["hs_args"][2][..., sl].copy(),
+                *stats["hs_args"][3:],
+                sub_hs,
+                bound,
+                16,
+                sub_status,
+                sub_end,
+            )
             if tangent is not None:
                 tangent_log[:, :, sl] = sub_tg
             if variational is not None:
@@ -1291,8 +1482,27 @@ def solve(
             steps[sl] = n_steps
         else:
             sub_steps = np.zeros(nb, dtype=np.int64)
-            kernel(sub_x0, sub_p, constants, t0, t1, h0, rtol, atol, max_steps, chunk,
-                   *rec, *pw, bound, sub_status, sub_end, sub_steps, tg_V0, tg_force, sub_V)
+            kernel(
+                sub_x0,
+                sub_p,
+                constants,
+                t0,
+                t1,
+                h0,
+                rtol,
+                atol,
+                max_steps,
+                chunk,
+                *rec,
+                *pw,
+                bound,
+                sub_status,
+                sub_end,
+                sub_steps,
+                tg_V0,
+                tg_force,
+                sub_V,
+            )
             steps[sl] = sub_steps
             if variational is not None:
                 V_end[:, :, sl] = sub_V
@@ -1306,8 +1516,9 @@ def solve(
             progress(e)
 
     moments_out = (stats["mo_out"], stats["mo_shift"]) if moments is not None else ()
-    status[(status == STATUS_OK) & _nonfinite_records(S_out, mx_val, mx_time, mx_cnt, tangent_log, V_end,
-                                                        *moments_out)] = STATUS_NONFINITE_OUTPUT
+    status[
+        (status == STATUS_OK) & _nonfinite_records(S_out, mx_val, mx_time, mx_cnt, tangent_log, V_end, *moments_out)
+    ] = STATUS_NONFINITE_OUTPUT
     bad = status != STATUS_OK
     if bad.any():
         S_out[:, :, bad] = np.nan
@@ -1320,7 +1531,7 @@ def solve(
         stats["mo_out"][..., bad] = np.nan
         stats["mo_shift"][:, bad] = np.nan
         stats["hs_out"][:, bad] = 0
-    sample_list = [S_out[o:o + c] for o, c in zip(offsets, counts)]
+    sample_list = [S_out[o : o + c] for o, c in zip(offsets, counts)]
     return Solution(
         samples=sample_list,
         sample_times=[smp.times for smp in samples],
@@ -1335,8 +1546,10 @@ def solve(
         moments=stats["mo_out"] if moments is not None else None,
         moment_shift=stats["mo_shift"] if moments is not None else None,
         moment_counts=stats["mo_counts"] if moments is not None else None,
-        histograms=[stats["hs_out"][o:o + int(np.prod(hst.shape))].reshape(hst.shape + (n,))
-                    for hst, o in zip(histograms, stats["hs_args"][4])],
+        histograms=[
+            stats["hs_out"][o : o + int(np.prod(hst.shape))].reshape(hst.shape + (n,))
+            for hst, o in zip(histograms, stats["hs_args"][4])
+        ],
     )
 
 
@@ -1361,21 +1574,30 @@ def _first_point(start: float, t0: float, dt: float) -> int:
     return max(0, int(math.ceil((start - t0) / dt - 1e-9)))
 
 
-def _statistics_args(system: System, moments: Moments | None, histograms: tuple, method: str,
-                     t0: float, t1: float, dt: float | None, n: int) -> dict:
+def _statistics_args(
+    system: System,
+    moments: Moments | None,
+    histograms: tuple,
+    method: str,
+    t0: float,
+    t1: float,
+    dt: float | None,
+    n: int,
+) -> dict:
     """Validate the statistics recorders; their kernel arguments and output arrays for ``n`` paths."""
     n_quantities = len(system.quantity_names)
     recorders = ((moments,) if moments is not None else ()) + histograms
     if recorders and (method not in FIXED_STEP_METHODS or dt is None):
-        raise ValueError(f"moments and histograms need a fixed-step method {FIXED_STEP_METHODS} and dt; "
-                         f"got {method!r}")
+        raise ValueError(f"moments and histograms need a fixed-step method {FIXED_STEP_METHODS} and dt; got {method!r}")
     for rec in recorders:
         if not isinstance(rec, (Moments, Histogram)):
             raise ValueError(f"expected a Moments or Histogram recorder; got {type(rec).__name__}")
         for i in rec.quantities:
             if i >= n_quantities:
-                raise ValueError(f"{type(rec).__name__}.quantities must be < {n_quantities} (the state "
-                                 f"{system.state_names} and observables {system.observable_names}); got {i}")
+                raise ValueError(
+                    f"{type(rec).__name__}.quantities must be < {n_quantities} (the state "
+                    f"{system.state_names} and observables {system.observable_names}); got {i}"
+                )
         if not t0 - 1e-9 * (1 + abs(t0)) <= rec.start <= t1:
             raise ValueError(f"{type(rec).__name__}.start must lie in t_span [{t0}, {t1}]; got {rec.start}")
     n_steps = int(round((t1 - t0) / dt)) if recorders else 0
@@ -1386,8 +1608,9 @@ def _statistics_args(system: System, moments: Moments | None, histograms: tuple,
         first = _first_point(moments.start, t0, dt)
         points = (n_steps - first) // moments.stride + 1  # grid points first, first + stride, ...
         if points < moments.batches:
-            raise ValueError(f"Moments records {points} points after start={moments.start}, fewer than "
-                             f"batches={moments.batches}")
+            raise ValueError(
+                f"Moments records {points} points after start={moments.start}, fewer than batches={moments.batches}"
+            )
         point_edges = (np.arange(moments.batches + 1) * points) // moments.batches
         edges = first + point_edges * moments.stride  # batch b: steps [edges[b], edges[b + 1])
         edges[-1] = n_steps + 1
@@ -1417,7 +1640,14 @@ def _statistics_args(system: System, moments: Moments | None, histograms: tuple,
             hs_iw[c, k] = hst.bins[k] / (hi - lo)
             hs_nb[c, k] = hst.bins[k]
         hs_begin[c] = _first_point(hst.start, t0, dt)
-    return dict(ob_need=ob_need, mo_q=mo_q, mo_edges=edges.astype(np.int64), mo_counts=counts,
-                mo_stride=moments.stride if moments is not None else 1, mo_out=mo_out,
-                mo_shift=np.full((mo_q.size, n), np.nan), hs_out=np.zeros((int(sizes.sum()), n), dtype=np.int64),
-                hs_args=(hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride))
+    return dict(
+        ob_need=ob_need,
+        mo_q=mo_q,
+        mo_edges=edges.astype(np.int64),
+        mo_counts=counts,
+        mo_stride=moments.stride if moments is not None else 1,
+        mo_out=mo_out,
+        mo_shift=np.full((mo_q.size, n), np.nan),
+        hs_out=np.zeros((int(sizes.sum()), n), dtype=np.int64),
+        hs_args=(hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride),
+    )

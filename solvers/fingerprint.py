@@ -20,6 +20,7 @@ constant it reads, gives another fingerprint. Anything else (an arbitrary
 object in a closure, a jitclass, a ctypes pointer) cannot be described safely:
 :func:`fingerprint` then returns ``None`` and the caller compiles per process.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -45,8 +46,18 @@ def environment() -> tuple:
 
     cpu = numba.config.CPU_NAME or llvm.get_host_cpu_name()
     features = numba.config.CPU_FEATURES or llvm.get_host_cpu_features().flatten()
-    return (sys.version, platform.machine(), numba.__version__, llvmlite.__version__, np.__version__, cpu, features,
-            numba.config.OPT, numba.config.BOUNDSCHECK, numba.config.DISABLE_JIT)
+    return (
+        sys.version,
+        platform.machine(),
+        numba.__version__,
+        llvmlite.__version__,
+        np.__version__,
+        cpu,
+        features,
+        numba.config.OPT,
+        numba.config.BOUNDSCHECK,
+        numba.config.DISABLE_JIT,
+    )
 
 
 def fingerprint(*parts) -> str | None:
@@ -138,8 +149,14 @@ class _Describer:
         self.keep.append(fn)
         self.write("function", fn.__qualname__)
         if options is not None:  # sets in canonical order: their repr follows the per-process string hash
-            self.write("options", repr(sorted((k, repr(sorted(v)) if isinstance(v, (set, frozenset)) else repr(v))
-                                              for k, v in options.items())))
+            self.write(
+                "options",
+                repr(
+                    sorted(
+                        (k, repr(sorted(v)) if isinstance(v, (set, frozenset)) else repr(v)) for k, v in options.items()
+                    )
+                ),
+            )
         self._code(fn.__code__)
         self.add(fn.__defaults__)
         self.add(tuple(sorted((fn.__kwdefaults__ or {}).items())))
@@ -177,9 +194,18 @@ class _Describer:
                     self.add(value)
 
     def _code(self, code: types.CodeType) -> None:
-        self.write("code", code.co_argcount, code.co_kwonlyargcount, code.co_flags, code.co_code,
-                   getattr(code, "co_exceptiontable", b""), code.co_names, code.co_varnames, code.co_freevars,
-                   code.co_cellvars)
+        self.write(
+            "code",
+            code.co_argcount,
+            code.co_kwonlyargcount,
+            code.co_flags,
+            code.co_code,
+            getattr(code, "co_exceptiontable", b""),
+            code.co_names,
+            code.co_varnames,
+            code.co_freevars,
+            code.co_cellvars,
+        )
         for const in code.co_consts:
             if isinstance(const, types.CodeType):
                 self._code(const)

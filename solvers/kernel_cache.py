@@ -24,6 +24,7 @@ be written gives one :class:`KernelCacheWarning` and per-process compilation.
 The total size is capped at ``$STOCHGEAR_CACHE_MAX_MB`` (default 2048):
 after each write, the entries used longest ago are removed first.
 """
+
 from __future__ import annotations
 
 import os
@@ -92,9 +93,12 @@ def usable_directory() -> Path | None:
             _checked[directory] = True
         except OSError as err:
             _checked[directory] = False
-            warnings.warn(f"the kernel cache directory {str(directory)!r} cannot be written ({err.strerror or err}); "
-                          f"kernels compile in every process (set {CACHE_DIR_ENV} to a writable folder)",
-                          KernelCacheWarning, stacklevel=3)
+            warnings.warn(
+                f"the kernel cache directory {str(directory)!r} cannot be written ({err.strerror or err}); "
+                f"kernels compile in every process (set {CACHE_DIR_ENV} to a writable folder)",
+                KernelCacheWarning,
+                stacklevel=3,
+            )
     return directory if _checked[directory] else None
 
 
@@ -247,8 +251,16 @@ def entries(directory: Path | None = None) -> list[Entry]:
         index = [f for f in files if f.suffix == ".nbi"]
         hits = [stats[f].st_size for f in files if f.name.endswith(HITS_SUFFIX)]
         last = max(stats[f].st_mtime for f in (index or files))
-        found.append(Entry(name, tuple(sorted(files)), sum(s.st_size for s in stats.values()), last,
-                           hits[0] if hits else 0, _read_seconds(files)))
+        found.append(
+            Entry(
+                name,
+                tuple(sorted(files)),
+                sum(s.st_size for s in stats.values()),
+                last,
+                hits[0] if hits else 0,
+                _read_seconds(files),
+            )
+        )
     return sorted(found, key=lambda e: e.last_used, reverse=True)
 
 
@@ -265,8 +277,11 @@ def _read_seconds(files) -> float | None:
 def typical_compile_seconds(function: str, directory: Path | None = None) -> float | None:
     """Median compile time of the stored entries of one function (``"engine._fixed_step_kernel.locals.run_chunk"``),
     or ``None`` when none has a recorded time: what the first use of a new composition of it will take here."""
-    times = [e.compile_seconds for e in entries(directory) if e.name.startswith(function + "-")
-             and e.compile_seconds is not None]
+    times = [
+        e.compile_seconds
+        for e in entries(directory)
+        if e.name.startswith(function + "-") and e.compile_seconds is not None
+    ]
     return float(sorted(times)[len(times) // 2]) if times else None
 
 
@@ -309,4 +324,3 @@ def clear(directory: Path | None = None) -> int:
             if time.time() - path.stat().st_mtime > 3600:  # an abandoned write, not one in progress
                 path.unlink(missing_ok=True)
     return len(found)
-

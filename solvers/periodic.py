@@ -38,6 +38,7 @@ The module knows nothing about gears: it works on any :class:`~solvers.System`
 with a ``tangent`` (or ``jacobian``) and, for continuation, a
 ``noise_direction`` (the derivative of the drift in a parameter row).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
@@ -111,8 +112,10 @@ class PeriodMap:
     def __post_init__(self):
         params = np.asarray(self.params, dtype=float).reshape(-1)
         if params.shape != (len(self.system.param_names),) or not np.all(np.isfinite(params)):
-            raise ValueError(f"params must be finite with shape ({len(self.system.param_names)},) "
-                             f"{self.system.param_names}; got {np.shape(self.params)}")
+            raise ValueError(
+                f"params must be finite with shape ({len(self.system.param_names)},) "
+                f"{self.system.param_names}; got {np.shape(self.params)}"
+            )
         object.__setattr__(self, "params", params)
         check_int(self.parameter, "parameter", 0, len(self.system.param_names) - 1)
         check_real(self.period, "period", low=0.0, low_open=True)
@@ -130,14 +133,24 @@ class PeriodMap:
         P[self.parameter, 0] = p
         T = self.period
         self.evaluations[0] += 1
-        sol = solve(self.system, x, P, self.constants, t_span=(self.t0, self.t0 + k * T), method=self.method,
-                    dt=T / self.steps_per_period, samples=(Samples(self.t0, T, k),), bound=self.bound,
-                    rtol=self.rtol, atol=self.atol,
-                    variational=Variational(parameter=self.parameter) if derivatives else None)
+        sol = solve(
+            self.system,
+            x,
+            P,
+            self.constants,
+            t_span=(self.t0, self.t0 + k * T),
+            method=self.method,
+            dt=T / self.steps_per_period,
+            samples=(Samples(self.t0, T, k),),
+            bound=self.bound,
+            rtol=self.rtol,
+            atol=self.atol,
+            variational=Variational(parameter=self.parameter) if derivatives else None,
+        )
         ok = bool(sol.status[0] == STATUS_OK)
         if derivatives:
             V = sol.variational[:, :, 0]
-            M, dp = V[:, :self.dim], V[:, self.dim]
+            M, dp = V[:, : self.dim], V[:, self.dim]
         else:
             M, dp = np.full((self.dim, self.dim), np.nan), np.full(self.dim, np.nan)
         return MapValue(sol.final_state[:, 0].copy(), M.copy(), dp.copy(), sol.samples[0][:, :, 0].copy(), ok)
@@ -180,8 +193,17 @@ class Orbit:
 
 
 def _orbit(x, p, k, value: MapValue, iterations: int) -> Orbit:
-    return Orbit(np.asarray(x, dtype=float).copy(), float(p), int(k), value.section, value.monodromy,
-                 value.d_parameter, multipliers(value.monodromy), float(np.linalg.norm(value.x_end - x)), iterations)
+    return Orbit(
+        np.asarray(x, dtype=float).copy(),
+        float(p),
+        int(k),
+        value.section,
+        value.monodromy,
+        value.d_parameter,
+        multipliers(value.monodromy),
+        float(np.linalg.norm(value.x_end - x)),
+        iterations,
+    )
 
 
 class ShootingError(RuntimeError):
@@ -217,8 +239,10 @@ def shoot(pmap: PeriodMap, x_guess, p: float, k: int = 1, *, tol: float = 1e-10,
         else:
             break
         x, value = x + lam * dx, trial
-    raise ShootingError(f"Newton on the period-{k} map did not converge at p={p} in {max_iter} iterations "
-                        f"(residual {np.linalg.norm(value.x_end - x):.3g})")
+    raise ShootingError(
+        f"Newton on the period-{k} map did not converge at p={p} in {max_iter} iterations "
+        f"(residual {np.linalg.norm(value.x_end - x):.3g})"
+    )
 
 
 @dataclass
@@ -278,8 +302,9 @@ def _test_functions(orbit: Orbit, tau: np.ndarray) -> np.ndarray:
     return np.array([tau[-1], np.prod(mu + 1.0).real, ns, np.prod(mu - 1.0).real])
 
 
-def _correct(pmap: PeriodMap, u_pred: np.ndarray, normal: np.ndarray, k: int, tol: float,
-             max_iter: int) -> tuple[Orbit, int] | None:
+def _correct(
+    pmap: PeriodMap, u_pred: np.ndarray, normal: np.ndarray, k: int, tol: float, max_iter: int
+) -> tuple[Orbit, int] | None:
     """Newton on ``[Phi_k(x, p) - x; normal . (u - u_pred)] = 0`` from ``u_pred``; None if it fails."""
     dim = pmap.dim
     u = u_pred.copy()
@@ -333,11 +358,22 @@ def _classify(kind_index: int, orbit: Orbit) -> tuple[str, complex] | None:
     return "neimark-sacker", complex(c.real, abs(c.imag))
 
 
-def continue_branch(pmap: PeriodMap, start: Orbit, p_range: tuple[float, float], *, direction: int = 1,
-                    tangent: np.ndarray | None = None, ds: float = 0.01, ds_min: float = 1e-6,
-                    ds_max: float = 0.05, max_points: int = 2000, tol: float = 1e-10,
-                    locate_tol: float = 1e-10, parent_k: int | None = None,
-                    tests=BIFURCATION_KINDS) -> Branch:
+def continue_branch(
+    pmap: PeriodMap,
+    start: Orbit,
+    p_range: tuple[float, float],
+    *,
+    direction: int = 1,
+    tangent: np.ndarray | None = None,
+    ds: float = 0.01,
+    ds_min: float = 1e-6,
+    ds_max: float = 0.05,
+    max_points: int = 2000,
+    tol: float = 1e-10,
+    locate_tol: float = 1e-10,
+    parent_k: int | None = None,
+    tests=BIFURCATION_KINDS,
+) -> Branch:
     """Pseudo-arclength continuation of the period-``k`` orbit ``start`` while ``p`` stays in ``p_range``.
 
     Predictor ``u + ds tau``; corrector Newton in the hyperplane through it normal to ``tau``. The
@@ -359,8 +395,9 @@ def continue_branch(pmap: PeriodMap, start: Orbit, p_range: tuple[float, float],
         raise ValueError(f"p_range must be (low, high) with low < high around the start {start.p}; got {p_range}")
     if direction not in (1, -1):
         raise ValueError(f"direction must be +1 or -1; got {direction!r}")
-    ds, ds_min, ds_max = (check_real(v, name, low=0.0, low_open=True)
-                          for v, name in ((ds, "ds"), (ds_min, "ds_min"), (ds_max, "ds_max")))
+    ds, ds_min, ds_max = (
+        check_real(v, name, low=0.0, low_open=True) for v, name in ((ds, "ds"), (ds_min, "ds_min"), (ds_max, "ds_max"))
+    )
     max_points = check_int(max_points, "max_points", 1)
     k = start.k
     if tangent is None:
@@ -472,8 +509,9 @@ def _locate(pmap, u0, tau0, h, k, i, psi0, psi1, tol, locate_tol) -> Bifurcation
     return Bifurcation(kind, orbit, critical, -1, _eigenvector(orbit.monodromy, critical))
 
 
-def period_doubled_branch(pmap: PeriodMap, bif: Bifurcation, p_range: tuple[float, float], *,
-                          offsets=(1e-4, 1e-3, 1e-5), **kwargs) -> Branch:
+def period_doubled_branch(
+    pmap: PeriodMap, bif: Bifurcation, p_range: tuple[float, float], *, offsets=(1e-4, 1e-3, 1e-5), **kwargs
+) -> Branch:
     """Continue the period-``2k`` branch born at the period-doubling ``bif`` of a period-``k`` branch.
 
     At the point the period-``2k`` map has a pitchfork: its new branch leaves ``(x*, p*)``
@@ -495,5 +533,7 @@ def period_doubled_branch(pmap: PeriodMap, bif: Bifurcation, p_range: tuple[floa
             first = res[0]
             tau = _null_tangent(first, _u(first) - u0)
             return continue_branch(pmap, first, p_range, tangent=tau, parent_k=bif.orbit.k, **kwargs)
-    raise ShootingError(f"no period-{k2} orbit found next to the period-doubling at p={bif.p:.8f} "
-                        f"(offsets {list(offsets)} along its eigenvector)")
+    raise ShootingError(
+        f"no period-{k2} orbit found next to the period-doubling at p={bif.p:.8f} "
+        f"(offsets {list(offsets)} along its eigenvector)"
+    )

@@ -1,4 +1,5 @@
 """Time-dependent perturbations of a per-path parameter, applied inside the kernels."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -54,8 +55,9 @@ class PiecewiseNormal:
             raise ValueError(f"perturbation.param must be a parameter row in [0, {n_params}); got {self.param}")
         for name in ("sigma", "realisation"):
             if np.shape(getattr(self, name)) != (n_paths,):
-                raise ValueError(f"perturbation.{name} must have shape (n_paths={n_paths},); "
-                                 f"got {np.shape(getattr(self, name))}")
+                raise ValueError(
+                    f"perturbation.{name} must have shape (n_paths={n_paths},); got {np.shape(getattr(self, name))}"
+                )
 
 
 def _check_common(name, param, sigma, realisation, seed):

@@ -17,6 +17,7 @@ the low 8 bits, sign from bit 8, a 52-bit magnitude from bits 9-60. One word
 gives one normal in about 98.8 % of cases; the rest take the wedge or tail test,
 with their extra words from an auxiliary counter range (see ``_ziggurat_slow``).
 """
+
 from __future__ import annotations
 
 import math
@@ -84,7 +85,7 @@ def philox_lanes(C0, C1, C2, C3, m, k0, k1):
     """``philox_block`` in place on the counters ``(C0[j], C1[j], C2[j], C3[j])``, ``j < m``."""
     k0 = uint64(k0)
     k1 = uint64(k1)
-    for r in range(10):
+    for _round in range(10):
         for j in range(m):
             c0 = C0[j]
             c1 = C1[j]
@@ -106,8 +107,7 @@ def uniform_open(word):
     return ((word >> SHIFT11) + ONE) * TWO_POW_M53
 
 
-def _ziggurat_tables(layers: int = 256, r: float = 3.6541528853610087963519472518,
-                     area: float = 0.0049286732339746519):
+def _ziggurat_tables(layers: int = 256, r: float = 3.6541528853610087963519472518, area: float = 0.0049286732339746519):
     """Layer edges of the normal ziggurat: ``x_0 = 0 < x_1 < ... < x_255 = r``, each layer of area ``area``.
 
     ``x_{i-1} = f^{-1}(f(x_i) + area / x_i)`` downwards from ``r`` (``f(x) = exp(-x^2/2)``); layer 0 is
@@ -197,10 +197,12 @@ def _ziggurat(w, seed, realisation, stream, draw, attempt, lane):
 def normal_quad(seed, realisation, stream, draw, attempt):
     """Four standard normals from the block ``(draw, realisation, stream, attempt)``, one per word."""
     w0, w1, w2, w3 = philox_block(draw, realisation, stream, attempt, seed, SALT)
-    return (_ziggurat(w0, seed, realisation, stream, draw, attempt, 0),
-            _ziggurat(w1, seed, realisation, stream, draw, attempt, 1),
-            _ziggurat(w2, seed, realisation, stream, draw, attempt, 2),
-            _ziggurat(w3, seed, realisation, stream, draw, attempt, 3))
+    return (
+        _ziggurat(w0, seed, realisation, stream, draw, attempt, 0),
+        _ziggurat(w1, seed, realisation, stream, draw, attempt, 1),
+        _ziggurat(w2, seed, realisation, stream, draw, attempt, 2),
+        _ziggurat(w3, seed, realisation, stream, draw, attempt, 3),
+    )
 
 
 @njit(inline="always")

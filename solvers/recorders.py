@@ -3,6 +3,7 @@
 Recording happens inside the compiled time loop, so memory grows with the
 number of *records*, never with the number of steps.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -144,16 +145,16 @@ class Variational:
     initial: np.ndarray | None = None
 
     def __post_init__(self):
-        if self.parameter is not None and (isinstance(self.parameter, bool) or int(self.parameter) != self.parameter
-                                           or self.parameter < 0):
+        if self.parameter is not None and (
+            isinstance(self.parameter, bool) or int(self.parameter) != self.parameter or self.parameter < 0
+        ):
             raise ValueError(f"Variational.parameter must be a parameter row >= 0 or None; got {self.parameter!r}")
 
     def initial_columns(self, dim: int) -> np.ndarray:
         """The starting columns (dim, columns [+ 1]): ``initial`` (or the identity), then zeros for ``w``."""
         v = np.eye(dim) if self.initial is None else np.asarray(self.initial, dtype=float)
         if v.ndim != 2 or v.shape[0] != dim or not 1 <= v.shape[1] <= dim or not np.all(np.isfinite(v)):
-            raise ValueError(f"Variational.initial must be finite with shape ({dim}, columns <= {dim}); "
-                             f"got {v.shape}")
+            raise ValueError(f"Variational.initial must be finite with shape ({dim}, columns <= {dim}); got {v.shape}")
         if self.parameter is not None:
             v = np.concatenate([v, np.zeros((dim, 1))], axis=1)
         return np.ascontiguousarray(v)
@@ -230,7 +231,9 @@ class Histogram:
             v = getattr(self, name)
             v = tuple(v) if isinstance(v, (tuple, list)) else (v,)
             if len(v) != len(q):
-                raise ValueError(f"Histogram.{name} must have one entry per quantity ({len(q)}); got {getattr(self, name)!r}")
+                raise ValueError(
+                    f"Histogram.{name} must have one entry per quantity ({len(q)}); got {getattr(self, name)!r}"
+                )
             axes.append(tuple(float(e) if np.ndim(e) == 0 else np.asarray(e, dtype=float) for e in v))
         low, high, bins = axes
         for lo, hi, nb in zip(low, high, bins):

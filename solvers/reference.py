@@ -4,6 +4,7 @@ This adapter calls the system's own compiled drift (no re-typed equations)
 one path at a time. It is slow by design and exists for the tests and the
 benchmark baseline.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -44,14 +45,26 @@ def scipy_jac(system: System, params: np.ndarray, constants: tuple):
     return jacobian
 
 
-def solve_ivp_path(system: System, x0, params, constants, t_span, *, t_eval=None,
-                   method: str = "RK45", rtol: float = 1e-10, atol: float = 1e-12, **kwargs):
+def solve_ivp_path(
+    system: System,
+    x0,
+    params,
+    constants,
+    t_span,
+    *,
+    t_eval=None,
+    method: str = "RK45",
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    **kwargs,
+):
     """Integrate one path with ``scipy.integrate.solve_ivp``; returns its result object."""
     rhs = scipy_rhs(system, params, constants)
     if method in ("Radau", "BDF", "LSODA") and system.jacobian is not None:
         kwargs.setdefault("jac", scipy_jac(system, params, constants))
-    return solve_ivp(rhs, t_span, np.asarray(x0, dtype=float), method=method, t_eval=t_eval,
-                     rtol=rtol, atol=atol, **kwargs)
+    return solve_ivp(
+        rhs, t_span, np.asarray(x0, dtype=float), method=method, t_eval=t_eval, rtol=rtol, atol=atol, **kwargs
+    )
 
 
 # --- SDE reference solvers (sdeint, torchsde) on the same compiled system -------------------------
@@ -66,8 +79,19 @@ def batch_functions(system: System):
     return batch_function(system, "drift"), batch_function(system, "noise_direction")
 
 
-def sdeint_path(system: System, x0, params, constants, *, param: int, sigma: float, tspan,
-                method: str = "itoEuler", dW=None, generator=None):
+def sdeint_path(
+    system: System,
+    x0,
+    params,
+    constants,
+    *,
+    param: int,
+    sigma: float,
+    tspan,
+    method: str = "itoEuler",
+    dW=None,
+    generator=None,
+):
     """One path of ``dx = a dt + sigma (d a / d P[param]) dW`` (Ito) through sdeint.
 
     ``method`` is ``"itoEuler"`` or ``"itoSRI2"``; ``dW`` (len(tspan) - 1, 1) feeds
@@ -95,8 +119,21 @@ def sdeint_path(system: System, x0, params, constants, *, param: int, sigma: flo
     return solver(f, G, np.asarray(x0, dtype=float), np.asarray(tspan, dtype=float), dW=dW, generator=generator)
 
 
-def torchsde_paths(system: System, x0, params, constants, *, param: int, sigma: float, ts, dt: float,
-                   method: str = "euler", increments=None, sde_type: str = "ito", seed: int | None = None):
+def torchsde_paths(
+    system: System,
+    x0,
+    params,
+    constants,
+    *,
+    param: int,
+    sigma: float,
+    ts,
+    dt: float,
+    method: str = "euler",
+    increments=None,
+    sde_type: str = "ito",
+    seed: int | None = None,
+):
     """Paths (len(ts), n_paths, dim) of the same SDE through torchsde (float64, scalar noise).
 
     ``x0`` (dim, n_paths), ``params`` (n_params, n_paths). ``increments`` (n_steps, n_paths)
@@ -135,8 +172,13 @@ def torchsde_paths(system: System, x0, params, constants, *, param: int, sigma: 
     if increments is None:
         if seed is not None:
             torch.manual_seed(seed)
-        bm = torchsde.BrownianInterval(t0=float(ts[0]), t1=float(ts[-1]), size=(n, 1), dtype=torch.float64,
-                                       levy_area_approximation="space-time" if method == "srk" else "none")
+        bm = torchsde.BrownianInterval(
+            t0=float(ts[0]),
+            t1=float(ts[-1]),
+            size=(n, 1),
+            dtype=torch.float64,
+            levy_area_approximation="space-time" if method == "srk" else "none",
+        )
     else:
         bm = GivenBrownian(np.asarray(increments, dtype=float), dt, float(ts[0]))
     with torch.no_grad():
@@ -153,8 +195,9 @@ def _given_brownian_class():
         def __init__(self, increments, dt, t0):
             import torch
 
-            self._W = torch.from_numpy(np.vstack([np.zeros((1, increments.shape[1])),
-                                                  np.cumsum(increments, axis=0)]))[..., None]
+            self._W = torch.from_numpy(np.vstack([np.zeros((1, increments.shape[1])), np.cumsum(increments, axis=0)]))[
+                ..., None
+            ]
             self._dt, self._t0 = dt, t0
 
         def _index(self, t):

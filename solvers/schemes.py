@@ -3,6 +3,7 @@
 ``solve`` refuses a method that cannot integrate the problem, with a message
 that names what to use instead.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -58,8 +59,11 @@ def check_method(method: str, noise: str, calculus: str | None = None) -> Method
         raise ValueError(f"method must be one of {tuple(METHOD_TABLE)}; got {method!r}")
     m = METHOD_TABLE[method]
     if noise not in m.noises:
-        fits = [k for k, v in METHOD_TABLE.items() if noise in v.noises and (calculus is None or calculus in v.calculi
-                                                                                or not v.calculi)]
+        fits = [
+            k
+            for k, v in METHOD_TABLE.items()
+            if noise in v.noises and (calculus is None or calculus in v.calculi or not v.calculi)
+        ]
         raise ValueError(f"method {method!r} does not integrate {noise!r} noise; use one of {fits}")
     if noise == "white" and calculus not in m.calculi:
         fits = [k for k, v in METHOD_TABLE.items() if "white" in v.noises and calculus in v.calculi]

@@ -57,15 +57,16 @@ write unconditionally. Constants are shared by every path of one call (so that t
 terms are computed once); parameters may differ per path (a swept parameter,
 a perturbed one).
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
-from typing import Any, Callable, NamedTuple
+from functools import cache
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
-
 
 COLUMN_FUNCTIONS = ("drift", "jacobian", "tangent", "noise_direction", "noise_direction_jvp", "observe")
 
@@ -120,8 +121,9 @@ class System:
         unknown = sorted(n for n in names if n not in COLUMN_FUNCTIONS or getattr(self, n) is None)
         if unknown:
             defined = tuple(n for n in COLUMN_FUNCTIONS if getattr(self, n) is not None)
-            raise ValueError(f"writes_every_entry must name functions that system {self.name!r} defines "
-                             f"{defined}; got {unknown}")
+            raise ValueError(
+                f"writes_every_entry must name functions that system {self.name!r} defines {defined}; got {unknown}"
+            )
         object.__setattr__(self, "writes_every_entry", names)
 
     @property
@@ -150,8 +152,7 @@ class System:
             raise ValueError(f"x0 must have shape (dim={self.dim}, n_paths); got {x0.shape}")
         if params.ndim != 2 or params.shape != (len(self.param_names), x0.shape[1]):
             raise ValueError(
-                f"params must have shape (n_params={len(self.param_names)}, n_paths={x0.shape[1]}); "
-                f"got {params.shape}"
+                f"params must have shape (n_params={len(self.param_names)}, n_paths={x0.shape[1]}); got {params.shape}"
             )
         if len(constants) != len(self.constant_names):
             raise ValueError(
@@ -171,8 +172,9 @@ class System:
         batch_function(self, "drift")(t, constants, params, x, out)
         return out
 
-    def evaluate_noise_direction(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple, k: int,
-                                 along: np.ndarray | None = None) -> np.ndarray:
+    def evaluate_noise_direction(
+        self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple, k: int, along: np.ndarray | None = None
+    ) -> np.ndarray:
         """``d a / d P[k]`` for a batch (dim, n); with ``along`` (dim, n), its derivative along it."""
         name = "noise_direction" if along is None else "noise_direction_jvp"
         if getattr(self, name) is None:
@@ -185,8 +187,9 @@ class System:
             batch_function(self, name)(t, constants, params, x, np.ascontiguousarray(along, dtype=float), out, int(k))
         return out
 
-    def evaluate_tangent(self, t: float, x: np.ndarray, v: np.ndarray, params: np.ndarray,
-                         constants: tuple) -> np.ndarray:
+    def evaluate_tangent(
+        self, t: float, x: np.ndarray, v: np.ndarray, params: np.ndarray, constants: tuple
+    ) -> np.ndarray:
         """``J(t, x) v`` for a batch (dim, n), by ``tangent`` (or the Jacobian when absent)."""
         if self.tangent is None:
             return np.einsum("abn,bn->an", self.evaluate_jacobian(t, x, params, constants), v)
@@ -215,8 +218,12 @@ class System:
 
 
 def _batch_inputs(t, x, params, constants) -> tuple:
-    return (float(t), np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(params, dtype=float),
-            tuple(float(c) for c in constants))
+    return (
+        float(t),
+        np.ascontiguousarray(x, dtype=float),
+        np.ascontiguousarray(params, dtype=float),
+        tuple(float(c) for c in constants),
+    )
 
 
 class ColumnCalls(NamedTuple):
@@ -298,7 +305,7 @@ def _zero_first_direction_along(fn, rows: int):
     return call
 
 
-@lru_cache(maxsize=None)
+@cache
 def column_calls(system: System) -> ColumnCalls:
     """The zeroing calls of ``system`` (the output rule of the module docstring), built once per system."""
 
@@ -350,7 +357,7 @@ def _batch_loop(fn, time_terms, name: str):
     return njit(loop)
 
 
-@lru_cache(maxsize=None)
+@cache
 def batch_function(system: System, name: str):
     """The compiled batch evaluator of one of the system's functions, for the Python side.
 

@@ -6,6 +6,7 @@ A tableau ``(A, b, c)`` defines the explicit Runge-Kutta step
 
 Embedded pairs carry a second weight vector ``b_hat`` for the error estimate.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -88,8 +89,9 @@ DOPRI5 = Tableau(
 )
 
 EULER = Tableau(name="euler", order=1, A=np.zeros((1, 1)), b=np.array([1.0]), c=np.array([0.0]))
-HEUN = Tableau(name="heun", order=2, A=np.array([[0.0, 0.0], [1.0, 0.0]]), b=np.array([0.5, 0.5]),
-               c=np.array([0.0, 1.0]))
+HEUN = Tableau(
+    name="heun", order=2, A=np.array([[0.0, 0.0], [1.0, 0.0]]), b=np.array([0.5, 0.5]), c=np.array([0.0, 1.0])
+)
 
 TABLEAUX = {t.name: t for t in (RK4, DOPRI5)}
 

@@ -7,6 +7,7 @@ The public names below are imported on first use (``sg.bifurcation`` imports
 :mod:`stochgear.dynamics` then), so ``import stochgear`` costs milliseconds
 and a call pays only for what it needs.
 """
+
 import sys as _sys
 import types as _types
 from importlib import import_module as _import_module
@@ -15,24 +16,60 @@ from importlib import metadata as _metadata
 # public name -> the module that defines it
 _EXPORTS = {
     "zero_one_test": "chaos",
-    "bifurcation": "dynamics", "hysteresis": "dynamics", "simulate": "dynamics",
-    "Model": "ensemble", "Problem": "ensemble", "build_problem": "ensemble",
-    "critical_eps": "indicators", "d_bifurcations": "indicators", "diagram_indicators": "indicators",
-    "onset_curve": "indicators", "p_bifurcations": "indicators", "psd": "indicators",
+    "bifurcation": "dynamics",
+    "hysteresis": "dynamics",
+    "simulate": "dynamics",
+    "Model": "ensemble",
+    "Problem": "ensemble",
+    "build_problem": "ensemble",
+    "critical_eps": "indicators",
+    "d_bifurcations": "indicators",
+    "diagram_indicators": "indicators",
+    "onset_curve": "indicators",
+    "p_bifurcations": "indicators",
+    "psd": "indicators",
     "stationary_statistics": "indicators",
-    "lyapunov": "lyapunov", "two_trajectory_lle": "lyapunov",
-    "HELICAL": "models", "SPUR": "models", "GearModel": "models", "get_model": "models",
-    "continuation": "orbits", "periodic_orbit": "orbits",
+    "lyapunov": "lyapunov",
+    "two_trajectory_lle": "lyapunov",
+    "HELICAL": "models",
+    "SPUR": "models",
+    "GearModel": "models",
+    "get_model": "models",
+    "continuation": "orbits",
+    "periodic_orbit": "orbits",
     "GearParams": "params",
     "classify": "periodicity",
     "status_counts": "status",
-    "SweepConfig": "sweep", "run_sweep": "sweep",
+    "SweepConfig": "sweep",
+    "run_sweep": "sweep",
 }
 
 # submodules, importable as attributes too (``stochgear.noise.ConstantSample`` after ``import stochgear``)
-_SUBMODULES = ("chaos", "cli", "comparison", "dynamics", "ensemble", "examples", "exponents", "figures", "indicators",
-               "landmarks", "lyapunov", "manifest", "models", "noise", "orbits", "outputs", "paper", "params", "periodicity", "statistics", "status",
-               "sweep", "warmup")
+_SUBMODULES = (
+    "chaos",
+    "cli",
+    "comparison",
+    "dynamics",
+    "ensemble",
+    "examples",
+    "exponents",
+    "figures",
+    "indicators",
+    "landmarks",
+    "lyapunov",
+    "manifest",
+    "models",
+    "noise",
+    "orbits",
+    "outputs",
+    "paper",
+    "params",
+    "periodicity",
+    "statistics",
+    "status",
+    "sweep",
+    "warmup",
+)
 
 try:
     __version__ = _metadata.version("stochgear")

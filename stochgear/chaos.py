@@ -18,6 +18,7 @@ periodic and quasi-periodic motion and near 1 for chaotic motion
 The series is centred first (so the oscillatory term is zero); a series that does not vary (a period-1 orbit
 sampled once per period) has ``K = 0``.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -68,7 +69,7 @@ def zero_one_test(series, *, n_c: int = 100, seed: int = 0, rtol: float = 1e-9) 
         M = np.empty((c.size, n_cut))
         m = N - n_cut  # the same number of terms for every n
         for k in n:
-            M[:, k - 1] = np.mean((p[:, k:k + m] - p[:, :m]) ** 2 + (q[:, k:k + m] - q[:, :m]) ** 2, axis=1)
+            M[:, k - 1] = np.mean((p[:, k : k + m] - p[:, :m]) ** 2 + (q[:, k : k + m] - q[:, :m]) ** 2, axis=1)
         # the centred series has mean 0, so D_c = M_c: the oscillatory term vanishes
         Kc = np.array([_corr(n, d) for d in M])
         out[i] = np.median(Kc)

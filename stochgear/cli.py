@@ -27,6 +27,7 @@ Examples::
     stochgear cache warm                             # compile the standard kernels once (a cluster image, CI)
     stochgear cache clear                            # remove them
 """
+
 from __future__ import annotations
 
 import argparse
@@ -47,8 +48,16 @@ QUICK = {
     "simulate": {"transient": 100, "periods": 20},
     "lyapunov": {"transient": 100, "periods": 100},
     "continuation": {"max_period": 2},
-    "sweep": {"eps": [0.3, 0.7, 9], "sigmas": [0.03], "readings": ["constant", "per-cycle"], "realisations": 4,
-              "transient": 50, "record": 20, "eps_chunk": 3, "realisation_chunk": 2},
+    "sweep": {
+        "eps": [0.3, 0.7, 9],
+        "sigmas": [0.03],
+        "readings": ["constant", "per-cycle"],
+        "realisations": 4,
+        "transient": 50,
+        "record": 20,
+        "eps_chunk": 3,
+        "realisation_chunk": 2,
+    },
 }
 
 
@@ -67,8 +76,12 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
     subs = {}
 
     def add(name, help_, out):
-        p = sub.add_parser(name, help=help_, description=f"{help_}.\n\nExamples:{__doc__.split('Examples::')[1]}",
-                           formatter_class=argparse.RawDescriptionHelpFormatter)
+        p = sub.add_parser(
+            name,
+            help=help_,
+            description=f"{help_}.\n\nExamples:{__doc__.split('Examples::')[1]}",
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
         p.add_argument("--config", metavar="FILE", help="TOML file with any of these options")
         p.add_argument("--out", metavar="DIR", default=out, help=f"output folder (default {out})")
         p.add_argument("--seed", type=int, default=0, help="seed of the counter-based noise streams (default 0)")
@@ -81,16 +94,35 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
     cmp_ = add("compare", "the readings of the perturbation side by side at matched intensity", "results/compare")
     cmp_.add_argument("--sigma", type=float, default=0.03, help="matched intensity sigma (default 0.03)")
     cmp_.add_argument("--tau", type=float, default=1.0, help="OU correlation time in mesh periods (default 1)")
-    cmp_.add_argument("--readings", nargs="+", choices=READINGS[1:], default=list(READINGS[1:]),
-                      help="readings to compare (default all four)")
+    cmp_.add_argument(
+        "--readings",
+        nargs="+",
+        choices=READINGS[1:],
+        default=list(READINGS[1:]),
+        help="readings to compare (default all four)",
+    )
 
-    swp = add("sweep", "diagrams over reading x sigma x eps x realisation in chunks, resumable "
-                       "(a store folder: index.json, chunks/, sweep.nc)", "results/sweep")
+    swp = add(
+        "sweep",
+        "diagrams over reading x sigma x eps x realisation in chunks, resumable "
+        "(a store folder: index.json, chunks/, sweep.nc)",
+        "results/sweep",
+    )
     swp.add_argument("--eps", nargs=3, type=float, metavar=("START", "STOP", "COUNT"), default=[0.0, 1.0, 101])
-    swp.add_argument("--sigmas", nargs="+", type=float, default=[0.01, 0.02, 0.03, 0.04, 0.05],
-                     help="matched intensities (default 0.01 ... 0.05)")
-    swp.add_argument("--readings", nargs="+", choices=READINGS, default=list(READINGS[1:]),
-                     help="readings of the perturbation (default the four random ones)")
+    swp.add_argument(
+        "--sigmas",
+        nargs="+",
+        type=float,
+        default=[0.01, 0.02, 0.03, 0.04, 0.05],
+        help="matched intensities (default 0.01 ... 0.05)",
+    )
+    swp.add_argument(
+        "--readings",
+        nargs="+",
+        choices=READINGS,
+        default=list(READINGS[1:]),
+        help="readings of the perturbation (default the four random ones)",
+    )
     swp.add_argument("--tau", type=float, default=1.0, help="OU correlation time in mesh periods (default 1)")
     swp.add_argument("--realisations", type=int, default=16, help="realisations per (reading, sigma, eps)")
     swp.add_argument("--transient", type=int, default=600, help="mesh periods discarded (default 600)")
@@ -101,23 +133,36 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
     swp.add_argument("--lyapunov", action="store_true", help="also the largest Lyapunov exponent")
     swp.add_argument("--eps-chunk", type=int, default=16, help="eps per chunk (default 16)")
     swp.add_argument("--realisation-chunk", type=int, default=32, help="realisations per chunk (default 32)")
-    swp.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                     help="a Dask scheduler (tcp://host:8786) to run the chunks on; default: here, on local cores")
-    swp.add_argument("--workers", type=int, default=None,
-                     help="start a local Dask cluster of this many worker processes instead")
+    swp.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="a Dask scheduler (tcp://host:8786) to run the chunks on; default: here, on local cores",
+    )
+    swp.add_argument(
+        "--workers", type=int, default=None, help="start a local Dask cluster of this many worker processes instead"
+    )
 
     def engine(p, periods_name, periods_default):
         p.add_argument("--transient", type=int, default=600, help="mesh periods discarded (default 600)")
-        p.add_argument(periods_name, type=int, default=periods_default,
-                       help=f"mesh periods recorded (default {periods_default})")
+        p.add_argument(
+            periods_name, type=int, default=periods_default, help=f"mesh periods recorded (default {periods_default})"
+        )
         p.add_argument("--steps-per-period", type=int, default=256, help="fixed steps per mesh period (default 256)")
-        p.add_argument("--method", default=None,
-                       help="rk4, dopri5 (ODE readings), srk, milstein, em, heun (white noise); default per noise")
+        p.add_argument(
+            "--method",
+            default=None,
+            help="rk4, dopri5 (ODE readings), srk, milstein, em, heun (white noise); default per noise",
+        )
         p.add_argument("--model", default="helical", choices=("helical", "spur"))
         p.add_argument("--noise", default="deterministic", choices=READINGS, help="reading of the perturbation")
         p.add_argument("--sigma", type=float, default=0.03, help="noise intensity sigma (default 0.03)")
-        p.add_argument("--tau", type=float, default=1.0,
-                       help="OU correlation time in mesh periods; white noise is matched to it (default 1)")
+        p.add_argument(
+            "--tau",
+            type=float,
+            default=1.0,
+            help="OU correlation time in mesh periods; white noise is matched to it (default 1)",
+        )
         p.add_argument("--realisations", type=int, default=1, help="realisations per eps (default 1)")
 
     bif = add("bifurcation", "bifurcation diagram over eps (bifurcation.nc, bifurcation.png)", "results")
@@ -132,21 +177,32 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
     sim.add_argument("--lyapunov", action="store_true", help="also the largest Lyapunov exponent")
     engine(sim, "--periods", 50)
 
-    lya = add("lyapunov", "Lyapunov exponents and the 0-1 test at one or more eps (lyapunov.nc, lyapunov.png)",
-              "results")
+    lya = add(
+        "lyapunov", "Lyapunov exponents and the 0-1 test at one or more eps (lyapunov.nc, lyapunov.png)", "results"
+    )
     lya.add_argument("--eps", nargs="+", type=float, default=[0.2, 0.42, 0.7])
     lya.add_argument("--spectrum", action="store_true", help="all ten exponents, not only the largest")
     engine(lya, "--periods", 300)
 
-    con = add("continuation", "periodic orbits continued in eps, their Floquet multipliers and the located fold, "
-                              "period-doubling and Neimark-Sacker points (continuation.nc, .png, .md)", "results")
+    con = add(
+        "continuation",
+        "periodic orbits continued in eps, their Floquet multipliers and the located fold, "
+        "period-doubling and Neimark-Sacker points (continuation.nc, .png, .md)",
+        "results",
+    )
     con.add_argument("--eps-range", nargs=2, type=float, metavar=("LOW", "HIGH"), default=[0.0, 1.0])
-    con.add_argument("--max-period", type=int, default=4,
-                     help="continue the period-doubled branches up to this period (default 4)")
+    con.add_argument(
+        "--max-period", type=int, default=4, help="continue the period-doubled branches up to this period (default 4)"
+    )
     con.add_argument("--model", default="helical", choices=("helical", "spur"))
     con.add_argument("--ds-max", type=float, default=0.05, help="largest arclength step (default 0.05)")
-    con.add_argument("--diagram", type=int, default=0, metavar="COUNT",
-                     help="also a brute-force diagram on COUNT eps, drawn beneath the branches (default 0: none)")
+    con.add_argument(
+        "--diagram",
+        type=int,
+        default=0,
+        metavar="COUNT",
+        help="also a brute-force diagram on COUNT eps, drawn beneath the branches (default 0: none)",
+    )
     return parser, subs
 
 
@@ -219,9 +275,11 @@ def parse(argv) -> argparse.Namespace:
     args, extra = parser.parse_known_args(argv)
     opts = _options(subs[args.command])
     if extra:
-        raise BadInput(f"unknown option {extra[0]!r} for 'stochgear {args.command}'; allowed options: "
-                       + ", ".join(f"--{d}" for d in _allowed(opts).split(", ")))
-    explicit = _explicit(subs[args.command], argv[argv.index(args.command) + 1:])
+        raise BadInput(
+            f"unknown option {extra[0]!r} for 'stochgear {args.command}'; allowed options: "
+            + ", ".join(f"--{d}" for d in _allowed(opts).split(", "))
+        )
+    explicit = _explicit(subs[args.command], argv[argv.index(args.command) + 1 :])
     config = _read_config(args.config, args.command, opts, subs) if args.config else {}
     quick = explicit.get("quick", config.get("quick", False))
     layers = [QUICK.get(args.command, {}) if quick else {}, config, explicit]
@@ -275,8 +333,9 @@ def _run(args, log) -> int:
         from .comparison import QUICK_COMPARE, CompareConfig, compare_readings
 
         base = QUICK_COMPARE if args.quick else CompareConfig()
-        cfg = CompareConfig(**{**base.__dict__, "sigma": args.sigma, "tau_periods": args.tau,
-                               "readings": tuple(args.readings)})
+        cfg = CompareConfig(
+            **{**base.__dict__, "sigma": args.sigma, "tau_periods": args.tau, "readings": tuple(args.readings)}
+        )
         return compare_readings(args.out, config=cfg, seed=args.seed, progress=progress, log=log)["flagged"]
 
     if args.command == "sweep":
@@ -285,17 +344,27 @@ def _run(args, log) -> int:
         return _continuation(args, progress, log)
     params = stochgear.GearParams()
     noise = _noise(args, params)
-    common = dict(transient=args.transient, steps_per_period=args.steps_per_period, method=args.method,
-                  model=args.model, noise=noise, realisations=args.realisations, seed=args.seed, progress=progress)
+    common = dict(
+        transient=args.transient,
+        steps_per_period=args.steps_per_period,
+        method=args.method,
+        model=args.model,
+        noise=noise,
+        realisations=args.realisations,
+        seed=args.seed,
+        progress=progress,
+    )
     if args.command == "bifurcation":
-        ds = stochgear.bifurcation(params, _eps_grid(args.eps), record=args.record, initial=args.initial,
-                                   lyapunov=args.lyapunov, **common)
+        ds = stochgear.bifurcation(
+            params, _eps_grid(args.eps), record=args.record, initial=args.initial, lyapunov=args.lyapunov, **common
+        )
         fig = figures.plot_bifurcation_lle(ds) if args.lyapunov else figures.plot_bifurcation(ds)
         labels, counts = np.unique(ds.periodicity.values, return_counts=True)
         log("regimes: " + ", ".join(f"{lab}: {n}" for lab, n in zip(labels, counts)))
     elif args.command == "simulate":
-        ds = stochgear.simulate(params, args.eps, periods=args.periods, stride=args.stride, lyapunov=args.lyapunov,
-                                **common)
+        ds = stochgear.simulate(
+            params, args.eps, periods=args.periods, stride=args.stride, lyapunov=args.lyapunov, **common
+        )
         fig = figures.plot_overview(ds, args.eps[0], title=f"eps = {args.eps[0]:g}, {args.noise}")
     else:
         ds = stochgear.lyapunov(params, args.eps, periods=args.periods, spectrum=args.spectrum, **common)
@@ -315,11 +384,22 @@ def _sweep(args, progress, log) -> int:
     from .status import status_summary
     from .sweep import SweepConfig, local_cluster, run_sweep
 
-    config = SweepConfig(eps=_eps_grid(args.eps), sigmas=args.sigmas, readings=args.readings,
-                         realisations=args.realisations, tau_periods=args.tau, transient=args.transient,
-                         record=args.record, steps_per_period=args.steps_per_period, lyapunov=args.lyapunov,
-                         initial=args.initial, model=args.model, seed=args.seed, eps_chunk=args.eps_chunk,
-                         realisation_chunk=args.realisation_chunk)
+    config = SweepConfig(
+        eps=_eps_grid(args.eps),
+        sigmas=args.sigmas,
+        readings=args.readings,
+        realisations=args.realisations,
+        tau_periods=args.tau,
+        transient=args.transient,
+        record=args.record,
+        steps_per_period=args.steps_per_period,
+        lyapunov=args.lyapunov,
+        initial=args.initial,
+        model=args.model,
+        seed=args.seed,
+        eps_chunk=args.eps_chunk,
+        realisation_chunk=args.realisation_chunk,
+    )
     if args.scheduler is not None and args.workers is not None:
         raise BadInput("give --scheduler or --workers, not both")
     client = None
@@ -343,9 +423,8 @@ def _sweep(args, progress, log) -> int:
 
 def _continuation(args, progress, log) -> int:
     import stochgear
-    from stochgear import figures
-
     from solvers.periodic import ShootingError
+    from stochgear import figures
 
     from .orbits import continuation, located_points_report
     from .outputs import OutputFolder
@@ -354,23 +433,29 @@ def _continuation(args, progress, log) -> int:
         raise BadInput(f"--diagram must be a count >= 0; got {args.diagram}")
     params = stochgear.GearParams()
     try:
-        cont = continuation(params, tuple(args.eps_range), model=args.model, max_period=args.max_period,
-                            ds_max=args.ds_max)
+        cont = continuation(
+            params, tuple(args.eps_range), model=args.model, max_period=args.max_period, ds_max=args.ds_max
+        )
     except ShootingError as exc:  # no period-1 orbit found at the start (the attractor there is another)
-        raise BadInput(f"--eps-range: no period-1 orbit to start from at eps = {args.eps_range[0]} ({exc}); "
-                       "start where the motion is period-1, e.g. 0") from None
+        raise BadInput(
+            f"--eps-range: no period-1 orbit to start from at eps = {args.eps_range[0]} ({exc}); "
+            "start where the motion is period-1, e.g. 0"
+        ) from None
     diagram = None
     if args.diagram > 0:
-        diagram = stochgear.bifurcation(params, np.linspace(*args.eps_range, args.diagram), model=args.model,
-                                        progress=progress)
+        diagram = stochgear.bifurcation(
+            params, np.linspace(*args.eps_range, args.diagram), model=args.model, progress=progress
+        )
     text = located_points_report(cont, diagram)
     folder = OutputFolder(args.out)
     folder.dataset("continuation.nc", cont)
     folder.figure("continuation.png", figures.plot_continuation(cont, diagram=diagram))
     folder.text("continuation.md", text + "\n")
     log(text)
-    log(f"{cont.sizes['point']} points on {cont.sizes['branch']} branches, {cont.sizes['bifurcation']} bifurcations, "
-        f"{cont.attrs['map_evaluations']} map evaluations")
+    log(
+        f"{cont.sizes['point']} points on {cont.sizes['branch']} branches, {cont.sizes['bifurcation']} bifurcations, "
+        f"{cont.attrs['map_evaluations']} map evaluations"
+    )
     log("wrote " + ", ".join(str(p) for p in folder.written))
     return 0
 
@@ -390,8 +475,11 @@ def cache_command(argv: list, log=print) -> int:
     """``stochgear cache info | clear | warm``: the disk cache of compiled kernels."""
     from solvers import kernel_cache
 
-    parser = _Parser(prog="stochgear cache", description="the disk cache of compiled kernels "
-                     f"(${kernel_cache.CACHE_DIR_ENV}, default ~/.cache/stochgear/kernels)")
+    parser = _Parser(
+        prog="stochgear cache",
+        description="the disk cache of compiled kernels "
+        f"(${kernel_cache.CACHE_DIR_ENV}, default ~/.cache/stochgear/kernels)",
+    )
     parser.add_argument("action", choices=("info", "clear", "warm"))
     try:
         args = parser.parse_args(argv)
@@ -407,12 +495,16 @@ def cache_command(argv: list, log=print) -> int:
         found = kernel_cache.entries(directory)
         size = sum(e.size for e in found)
         log(f"location: {directory}")
-        log(f"entries: {len(found)}; size {size / 2**20:.1f} MiB of {limit / 2**20:.0f} MiB; "
-            f"hits {sum(e.hits for e in found)}")
+        log(
+            f"entries: {len(found)}; size {size / 2**20:.1f} MiB of {limit / 2**20:.0f} MiB; "
+            f"hits {sum(e.hits for e in found)}"
+        )
         for e in found:
             took = f", compiled in {e.compile_seconds:.1f} s" if e.compile_seconds is not None else ""
-            log(f"  {e.name}: {e.size / 2**20:.1f} MiB, {e.hits} hits{took}, last used "
-                f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(e.last_used))}")
+            log(
+                f"  {e.name}: {e.size / 2**20:.1f} MiB, {e.hits} hits{took}, last used "
+                f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(e.last_used))}"
+            )
     elif args.action == "clear":
         log(f"removed {kernel_cache.clear(directory)} entries from {directory}")
     else:
@@ -420,8 +512,10 @@ def cache_command(argv: list, log=print) -> int:
 
         t0 = time.perf_counter()
         done = warm_cache(log)
-        log(f"warm: {done['compiled']} kernels compiled, {done['loaded']} loaded, in "
-            f"{time.perf_counter() - t0:.1f} s; cache {directory}")
+        log(
+            f"warm: {done['compiled']} kernels compiled, {done['loaded']} loaded, in "
+            f"{time.perf_counter() - t0:.1f} s; cache {directory}"
+        )
     return EXIT_OK
 
 
@@ -439,16 +533,24 @@ def main(argv=None) -> int:
     try:
         flagged = _run(args, log)
     except KeyboardInterrupt:
-        kept = sorted(p.name for p in Path(args.out).glob("*") if not p.name.startswith(".")) \
-            if Path(args.out).is_dir() else []
-        print(f"\nstochgear: interrupted after {time.perf_counter() - t0:.1f} s; completed outputs kept in "
-              f"{args.out}: {', '.join(kept) or 'none'}", file=sys.stderr)
+        kept = (
+            sorted(p.name for p in Path(args.out).glob("*") if not p.name.startswith("."))
+            if Path(args.out).is_dir()
+            else []
+        )
+        print(
+            f"\nstochgear: interrupted after {time.perf_counter() - t0:.1f} s; completed outputs kept in "
+            f"{args.out}: {', '.join(kept) or 'none'}",
+            file=sys.stderr,
+        )
         return EXIT_INTERRUPTED
     except ValueError as exc:  # the library's bad-input errors name the argument
         print(f"stochgear: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    print(f"stochgear {args.command}: done in {time.perf_counter() - t0:.1f} s; outputs in {args.out}/; "
-          f"flagged paths: {flagged}")
+    print(
+        f"stochgear {args.command}: done in {time.perf_counter() - t0:.1f} s; outputs in {args.out}/; "
+        f"flagged paths: {flagged}"
+    )
     return EXIT_FLAGGED if flagged else EXIT_OK
 
 

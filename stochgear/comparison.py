@@ -18,6 +18,7 @@ Matching rule: coloured noise has variance ``sigma^2`` and correlation time ``ta
 (default one mesh period T); the white noise is matched to it by the spectral
 intensity, ``s = sigma sqrt(2 tau)``.
 """
+
 from __future__ import annotations
 
 import time
@@ -48,36 +49,82 @@ def check_readings(readings) -> tuple[str, ...]:
     return readings
 
 
-def onset_by_reading(params: GearParams, eps, sigmas, readings=RANDOM_READINGS, *, tau: float | None = None,
-                     realisations: int = 8, seed: int = 0, transient: int = 200, periods: int = 200,
-                     progress: bool = False) -> dict[str, xr.Dataset]:
+def onset_by_reading(
+    params: GearParams,
+    eps,
+    sigmas,
+    readings=RANDOM_READINGS,
+    *,
+    tau: float | None = None,
+    realisations: int = 8,
+    seed: int = 0,
+    transient: int = 200,
+    periods: int = 200,
+    progress: bool = False,
+) -> dict[str, xr.Dataset]:
     """``{reading: onset_curve Dataset}``: critical eps (sigma) for each reading; tau defaults to T."""
     readings = check_readings(readings)
     tau = params.period if tau is None else tau
     out = {}
     for name in readings:
-        out[name] = onset_curve(params, eps, lambda s, name=name: reading(name, s, tau), sigmas,
-                                realisations=realisations, seed=seed, transient=transient, periods=periods,
-                                progress=progress)
+        out[name] = onset_curve(
+            params,
+            eps,
+            lambda s, name=name: reading(name, s, tau),
+            sigmas,
+            realisations=realisations,
+            seed=seed,
+            transient=transient,
+            periods=periods,
+            progress=progress,
+        )
     return out
 
 
-def stats_by_reading(params: GearParams, eps, sigma: float, readings=RANDOM_READINGS, *, tau: float | None = None,
-                     realisations: int = 8, seed: int = 0, transient: int = 200, periods: int = 200,
-                     progress: bool = False) -> dict[str, xr.Dataset]:
+def stats_by_reading(
+    params: GearParams,
+    eps,
+    sigma: float,
+    readings=RANDOM_READINGS,
+    *,
+    tau: float | None = None,
+    realisations: int = 8,
+    seed: int = 0,
+    transient: int = 200,
+    periods: int = 200,
+    progress: bool = False,
+) -> dict[str, xr.Dataset]:
     """``{"deterministic" and each reading: stationary_statistics Dataset with the LLE}`` at ``eps``."""
     readings = check_readings(readings)
     tau = params.period if tau is None else tau
     out = {}
     for name in ("deterministic",) + readings:
-        out[name] = stationary_statistics(params, eps, noise=reading(name, sigma, tau),
-                                          realisations=1 if name == "deterministic" else realisations, seed=seed,
-                                          transient=transient, periods=periods, lyapunov=True, progress=progress)
+        out[name] = stationary_statistics(
+            params,
+            eps,
+            noise=reading(name, sigma, tau),
+            realisations=1 if name == "deterministic" else realisations,
+            seed=seed,
+            transient=transient,
+            periods=periods,
+            lyapunov=True,
+            progress=progress,
+        )
     return out
 
 
-def tau_sweep(params: GearParams, eps, sigma: float, taus_in_periods, *, realisations: int = 8, seed: int = 0,
-              transient: int = 200, periods: int = 200, progress: bool = False) -> xr.Dataset:
+def tau_sweep(
+    params: GearParams,
+    eps,
+    sigma: float,
+    taus_in_periods,
+    *,
+    realisations: int = 8,
+    seed: int = 0,
+    transient: int = 200,
+    periods: int = 200,
+    progress: bool = False,
+) -> xr.Dataset:
     """Critical eps of ``Coloured(sigma, tau)`` and of ``WhiteNoise.matched(sigma, tau)`` for each tau
     (given in mesh periods), beside the constant sample and the deterministic gear.
 
@@ -95,18 +142,30 @@ def tau_sweep(params: GearParams, eps, sigma: float, taus_in_periods, *, realisa
         return float(c.critical_eps), float(c.ci_low), float(c.ci_high)
 
     data = {}
-    for var, make in (("coloured", lambda tau: reading("coloured", sigma, tau)),
-                      ("white", lambda tau: reading("white", sigma, tau))):
+    for var, make in (
+        ("coloured", lambda tau: reading("coloured", sigma, tau)),
+        ("white", lambda tau: reading("white", sigma, tau)),
+    ):
         rows = np.array([onset(make(t * params.period)) for t in taus])
         for k, name in enumerate(("critical_eps", "ci_low", "ci_high")):
             data[f"{var}_{name}"] = (("tau_periods",), rows[:, k])
-    for var, noise, r in (("constant", reading("constant", sigma, params.period), realisations),
-                          ("deterministic", None, 1)):
+    for var, noise, r in (
+        ("constant", reading("constant", sigma, params.period), realisations),
+        ("deterministic", None, 1),
+    ):
         for name, v in zip(("critical_eps", "ci_low", "ci_high"), onset(noise, r)):
             data[f"{var}_{name}"] = ((), v)
-    return xr.Dataset(data, coords={"tau_periods": ("tau_periods", taus, {"long_name": "tau / T"})},
-                      attrs={"sigma": sigma, "eps_first": float(np.min(eps)), "eps_last": float(np.max(eps)),
-                             "realisations": realisations, "criterion": "LLE - 2 s.e. > 0 and K > 0.5; median"})
+    return xr.Dataset(
+        data,
+        coords={"tau_periods": ("tau_periods", taus, {"long_name": "tau / T"})},
+        attrs={
+            "sigma": sigma,
+            "eps_first": float(np.min(eps)),
+            "eps_last": float(np.max(eps)),
+            "realisations": realisations,
+            "criterion": "LLE - 2 s.e. > 0 and K > 0.5; median",
+        },
+    )
 
 
 def _fmt_onset(c, i, eps0) -> str:
@@ -116,8 +175,9 @@ def _fmt_onset(c, i, eps0) -> str:
     return ("<= " if v <= eps0 + 1e-12 else "") + f"{v:.3f} [{lo:.3f}, {hi:.3f}]"
 
 
-def reading_findings(onset: dict, stats: dict | None = None, *, sigma_probe: float = 0.04,
-                     eps0: float | None = None) -> list[Landmark]:
+def reading_findings(
+    onset: dict, stats: dict | None = None, *, sigma_probe: float = 0.04, eps0: float | None = None
+) -> list[Landmark]:
     """Rows claim | paper | measured | agrees comparing the readings.
 
     ``onset``: :func:`onset_by_reading` (sigma 0 included); the paper's trend is an onset moved earlier,
@@ -137,28 +197,41 @@ def reading_findings(onset: dict, stats: dict | None = None, *, sigma_probe: flo
     for name, c in onset.items():
         v, hi = float(c.critical_eps.values[i]), float(c.ci_high.values[i])
         earliest = float(np.min(c.critical.values[i]))
-        rows.append(Landmark(
-            f"onset of complex response moves earlier, {READING_LABELS[name]}, sigma = {sig[i]:g} (median)",
-            "0.60 (deterministic 0.63)", f"{_fmt_onset(c, i, eps0)}; deterministic {det:.3f}; earliest "
-            f"realisation {earliest:.3f}", bool(v < det and hi < det),
-            evidence="critical_eps.png"))
+        rows.append(
+            Landmark(
+                f"onset of complex response moves earlier, {READING_LABELS[name]}, sigma = {sig[i]:g} (median)",
+                "0.60 (deterministic 0.63)",
+                f"{_fmt_onset(c, i, eps0)}; deterministic {det:.3f}; earliest realisation {earliest:.3f}",
+                bool(v < det and hi < det),
+                evidence="critical_eps.png",
+            )
+        )
     if stats is not None:
         for name, ds in stats.items():
             if name == "deterministic":
                 continue
             e = float(ds.eps.values[0])
             high = float(ds.lle_ci_high.values[0])
-            rows.append(Landmark(
-                f"LLE at eps = {e:g} stays negative (a noisy limit cycle), {READING_LABELS[name]}",
-                "negative (constant sample, sigma 0.03)" if name == "constant" else "not studied",
-                f"mean {float(ds.lle_mean.values[0]):.5f}, 95 % interval upper end {high:.5f}; largest "
-                f"realisation {float(np.nanmax(ds.lle.values[0])):.5f}", bool(high < 0),
-                evidence="eps_0.2.png" if name == "constant" else "lle_distributions.png"))
+            rows.append(
+                Landmark(
+                    f"LLE at eps = {e:g} stays negative (a noisy limit cycle), {READING_LABELS[name]}",
+                    "negative (constant sample, sigma 0.03)" if name == "constant" else "not studied",
+                    f"mean {float(ds.lle_mean.values[0]):.5f}, 95 % interval upper end {high:.5f}; largest "
+                    f"realisation {float(np.nanmax(ds.lle.values[0])):.5f}",
+                    bool(high < 0),
+                    evidence="eps_0.2.png" if name == "constant" else "lle_distributions.png",
+                )
+            )
             minimum = float(ds.minimum.sel(quantity=ds.attrs.get("density_quantity", "x9")).values[0].min())
             loss = float(ds.contact_loss_fraction.values[0].max())
-            rows.append(Landmark(
-                f"no loss of tooth contact at eps = {e:g}, {READING_LABELS[name]}", "not studied",
-                f"min x9 {minimum:.4f} (b = 1), contact-loss fraction {loss:.3g}", None))
+            rows.append(
+                Landmark(
+                    f"no loss of tooth contact at eps = {e:g}, {READING_LABELS[name]}",
+                    "not studied",
+                    f"min x9 {minimum:.4f} (b = 1), contact-loss fraction {loss:.3g}",
+                    None,
+                )
+            )
     return rows
 
 
@@ -184,14 +257,33 @@ class CompareConfig:
     tau_realisations: int = 8
 
 
-QUICK_COMPARE = CompareConfig(diagram_eps=41, diagram_realisations=2, diagram_transient=100, diagram_record=30,
-                              onset_eps=(0.50, 0.70, 11), sigmas=(0.0, 0.03), onset_realisations=4,
-                              onset_transient=100, onset_periods=100, stats_eps=(0.2, 0.7), stats_realisations=4,
-                              taus=(0.1, 10.0), tau_realisations=4)
+QUICK_COMPARE = CompareConfig(
+    diagram_eps=41,
+    diagram_realisations=2,
+    diagram_transient=100,
+    diagram_record=30,
+    onset_eps=(0.50, 0.70, 11),
+    sigmas=(0.0, 0.03),
+    onset_realisations=4,
+    onset_transient=100,
+    onset_periods=100,
+    stats_eps=(0.2, 0.7),
+    stats_realisations=4,
+    taus=(0.1, 10.0),
+    tau_realisations=4,
+)
 
 
-def compare_readings(out: str | Path = "compare", *, quick: bool = False, config: CompareConfig | None = None,
-                     params: GearParams | None = None, seed: int = 0, progress: bool = True, log=print) -> dict:
+def compare_readings(
+    out: str | Path = "compare",
+    *,
+    quick: bool = False,
+    config: CompareConfig | None = None,
+    params: GearParams | None = None,
+    seed: int = 0,
+    progress: bool = True,
+    log=print,
+) -> dict:
     """The readings side by side at matched intensity, written into ``out`` as each part finishes:
     ``diagram_<reading>.nc`` and ``diagrams.png``; ``onset.nc`` and ``critical_eps.png``;
     ``statistics_<reading>.nc``, ``moments.md`` and ``lle_distributions.png``; ``tau_sweep.nc`` and
@@ -208,32 +300,56 @@ def compare_readings(out: str | Path = "compare", *, quick: bool = False, config
 
         t0 = time.perf_counter()
         eps = np.linspace(0.0, 1.0, cfg.diagram_eps)
-        kw = dict(transient=cfg.diagram_transient, record=cfg.diagram_record, seed=seed, progress=progress,
-                  lyapunov=True)
+        kw = dict(
+            transient=cfg.diagram_transient, record=cfg.diagram_record, seed=seed, progress=progress, lyapunov=True
+        )
         det = bifurcation(params, eps, **kw)
         folder.dataset("diagram_deterministic.nc", det)
         diagrams = {}
         for name in readings:
-            diagrams[name] = bifurcation(params, eps, noise=reading(name, cfg.sigma, tau),
-                                         realisations=cfg.diagram_realisations, **kw)
+            diagrams[name] = bifurcation(
+                params, eps, noise=reading(name, cfg.sigma, tau), realisations=cfg.diagram_realisations, **kw
+            )
             folder.dataset(f"diagram_{name}.nc", diagrams[name])
-        folder.figure("diagrams.png", figures.plot_sigma_diagrams(
-            det, {f"{READING_LABELS[k]}, sigma = {cfg.sigma}": v for k, v in diagrams.items()}))
+        folder.figure(
+            "diagrams.png",
+            figures.plot_sigma_diagrams(
+                det, {f"{READING_LABELS[k]}, sigma = {cfg.sigma}": v for k, v in diagrams.items()}
+            ),
+        )
         timings["diagrams"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
         onset_eps = np.round(np.linspace(*cfg.onset_eps[:2], int(cfg.onset_eps[2])), 10)
-        onset = onset_by_reading(params, onset_eps, cfg.sigmas, readings, tau=tau,
-                                 realisations=cfg.onset_realisations, seed=seed, transient=cfg.onset_transient,
-                                 periods=cfg.onset_periods, progress=progress)
+        onset = onset_by_reading(
+            params,
+            onset_eps,
+            cfg.sigmas,
+            readings,
+            tau=tau,
+            realisations=cfg.onset_realisations,
+            seed=seed,
+            transient=cfg.onset_transient,
+            periods=cfg.onset_periods,
+            progress=progress,
+        )
         folder.dataset("onset.nc", concat_readings(onset))
         folder.figure("critical_eps.png", figures.plot_critical_eps({READING_LABELS[k]: v for k, v in onset.items()}))
         timings["critical eps against sigma"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
-        stats = stats_by_reading(params, list(cfg.stats_eps), cfg.sigma, readings, tau=tau,
-                                 realisations=cfg.stats_realisations, seed=seed, transient=cfg.onset_transient,
-                                 periods=cfg.onset_periods, progress=progress)
+        stats = stats_by_reading(
+            params,
+            list(cfg.stats_eps),
+            cfg.sigma,
+            readings,
+            tau=tau,
+            realisations=cfg.stats_realisations,
+            seed=seed,
+            transient=cfg.onset_transient,
+            periods=cfg.onset_periods,
+            progress=progress,
+        )
         for name, ds in stats.items():
             folder.dataset(f"statistics_{name}.nc", ds)
         folder.text("moments.md", moments_table(stats))
@@ -241,28 +357,49 @@ def compare_readings(out: str | Path = "compare", *, quick: bool = False, config
 
         fig, axes = plt.subplots(len(cfg.stats_eps), 1, figsize=(8, 2.6 * len(cfg.stats_eps)), constrained_layout=True)
         for ax, e in zip(np.atleast_1d(axes), cfg.stats_eps):
-            figures.plot_lle_distributions({READING_LABELS[k]: v.lle.sel(eps=e).values for k, v in stats.items()
-                                            if k != "deterministic"}, eps=e, ax=ax,
-                                           reference=float(stats["deterministic"].lle.sel(eps=e).values[0]))
+            figures.plot_lle_distributions(
+                {READING_LABELS[k]: v.lle.sel(eps=e).values for k, v in stats.items() if k != "deterministic"},
+                eps=e,
+                ax=ax,
+                reference=float(stats["deterministic"].lle.sel(eps=e).values[0]),
+            )
         folder.figure("lle_distributions.png", fig)
         timings["moments and LLE distributions"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
-        sweep = tau_sweep(params, onset_eps, cfg.sigma, cfg.taus, realisations=cfg.tau_realisations, seed=seed,
-                          transient=cfg.onset_transient, periods=cfg.onset_periods, progress=progress)
+        sweep = tau_sweep(
+            params,
+            onset_eps,
+            cfg.sigma,
+            cfg.taus,
+            realisations=cfg.tau_realisations,
+            seed=seed,
+            transient=cfg.onset_transient,
+            periods=cfg.onset_periods,
+            progress=progress,
+        )
         folder.dataset("tau_sweep.nc", sweep)
         folder.figure("tau_sweep.png", figures.plot_tau_sweep(sweep))
         timings["OU correlation-time sweep"] = time.perf_counter() - t0
 
-    rows = reading_findings(onset, {k: v.sel(eps=[cfg.stats_eps[0]]) for k, v in stats.items()},
-                            eps0=float(onset_eps[0]))
+    rows = reading_findings(
+        onset, {k: v.sel(eps=[cfg.stats_eps[0]]) for k, v in stats.items()}, eps0=float(onset_eps[0])
+    )
     rows += tau_findings(sweep)
     flagged = _flagged(det, *diagrams.values(), *stats.values())
     text = _compare_text(cfg, rows, stats, timings, caught, flagged)
     folder.text("compare.md", text)
     log(text)
-    return {"diagrams": diagrams, "onset": onset, "statistics": stats, "tau_sweep": sweep, "findings": rows,
-            "timings": timings, "written": folder.written, "flagged": flagged}
+    return {
+        "diagrams": diagrams,
+        "onset": onset,
+        "statistics": stats,
+        "tau_sweep": sweep,
+        "findings": rows,
+        "timings": timings,
+        "written": folder.written,
+        "flagged": flagged,
+    }
 
 
 def concat_readings(parts: dict) -> xr.Dataset:
@@ -279,31 +416,49 @@ def tau_findings(sweep: xr.Dataset) -> list[Landmark]:
     lo, hi = sweep.coloured_ci_low.values, sweep.coloured_ci_high.values
     t = sweep.tau_periods.values
     wl, wh = sweep.white_ci_low.values[0], sweep.white_ci_high.values[0]
-    rows.append(Landmark(f"OU at tau = {t[0]:g} T has the onset of the matched white noise", "not studied",
-                         f"OU {c[0]:.3f} [{lo[0]:.3f}, {hi[0]:.3f}], white {w[0]:.3f} [{wl:.3f}, {wh:.3f}]",
-                         bool(max(lo[0], wl) <= min(hi[0], wh)), evidence="tau_sweep.png"))
+    rows.append(
+        Landmark(
+            f"OU at tau = {t[0]:g} T has the onset of the matched white noise",
+            "not studied",
+            f"OU {c[0]:.3f} [{lo[0]:.3f}, {hi[0]:.3f}], white {w[0]:.3f} [{wl:.3f}, {wh:.3f}]",
+            bool(max(lo[0], wl) <= min(hi[0], wh)),
+            evidence="tau_sweep.png",
+        )
+    )
     cl, ch = float(sweep.constant_ci_low), float(sweep.constant_ci_high)
-    rows.append(Landmark(f"OU at tau = {t[-1]:g} T has the onset of the constant sample", "not studied",
-                         f"OU {c[-1]:.3f} [{lo[-1]:.3f}, {hi[-1]:.3f}], constant sample "
-                         f"{float(sweep.constant_critical_eps):.3f} [{cl:.3f}, {ch:.3f}]",
-                         bool(max(lo[-1], cl) <= min(hi[-1], ch)), evidence="tau_sweep.png"))
+    rows.append(
+        Landmark(
+            f"OU at tau = {t[-1]:g} T has the onset of the constant sample",
+            "not studied",
+            f"OU {c[-1]:.3f} [{lo[-1]:.3f}, {hi[-1]:.3f}], constant sample "
+            f"{float(sweep.constant_critical_eps):.3f} [{cl:.3f}, {ch:.3f}]",
+            bool(max(lo[-1], cl) <= min(hi[-1], ch)),
+            evidence="tau_sweep.png",
+        )
+    )
     return rows
 
 
 def moments_table(stats: dict, quantity: str = "x9") -> str:
     """Markdown: mean, variance, skewness, kurtosis of ``quantity`` (mean over realisations), LLE, DLF per
     reading and eps."""
-    lines = [f"| reading | eps | mean {quantity} | variance | skewness | kurtosis | LLE (mean) | "
-             "dynamic load factor | impact regime |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        f"| reading | eps | mean {quantity} | variance | skewness | kurtosis | LLE (mean) | "
+        "dynamic load factor | impact regime |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for name, ds in stats.items():
         m = ds.moment.sel(quantity=quantity)
         for k, e in enumerate(ds.eps.values):
-            vals = [float(np.nanmean(m.sel(statistic=s).values[k])) for s in ("mean", "variance", "skewness",
-                                                                              "kurtosis")]
+            vals = [
+                float(np.nanmean(m.sel(statistic=s).values[k])) for s in ("mean", "variance", "skewness", "kurtosis")
+            ]
             regimes = ", ".join(sorted(set(str(v) for v in ds.impact_regime.values[k])))
-            lines.append(f"| {READING_LABELS[name]} | {e:g} | {vals[0]:.5f} | {vals[1]:.4g} | {vals[2]:.3f} | "
-                         f"{vals[3]:.3f} | {float(ds.lle_mean.values[k]):.4g} | "
-                         f"{float(np.nanmean(ds.dynamic_load_factor.values[k])):.3f} | {regimes} |")
+            lines.append(
+                f"| {READING_LABELS[name]} | {e:g} | {vals[0]:.5f} | {vals[1]:.4g} | {vals[2]:.3f} | "
+                f"{vals[3]:.3f} | {float(ds.lle_mean.values[k]):.4g} | "
+                f"{float(np.nanmean(ds.dynamic_load_factor.values[k])):.3f} | {regimes} |"
+            )
     return "\n".join(lines) + "\n"
 
 
@@ -312,16 +467,26 @@ def _flagged(*datasets) -> int:
 
 
 def _compare_text(cfg, rows, stats, timings, caught, flagged) -> str:
-    lines = ["# The readings of the random perturbation, side by side", "",
-             f"Matched intensity: sigma = {cfg.sigma}; coloured noise with correlation time tau = "
-             f"{cfg.tau_periods:g} T; white noise matched by s = sigma sqrt(2 tau). Critical eps: first eps with "
-             "LLE - 2 s.e. > 0 and 0-1 K > 0.5 per realisation, median over realisations with a 95 % "
-             f"bootstrap interval, on eps {cfg.onset_eps[0]}..{cfg.onset_eps[1]} ({cfg.onset_eps[2]} values), "
-             f"{cfg.onset_realisations} realisations, {cfg.onset_transient} + {cfg.onset_periods} mesh periods.",
-             f"Paths flagged (diverged): {flagged}.", "",
-             "## Findings", "", format_table(rows), "",
-             "## Moments of x9, LLE and gear indicators", "", moments_table(stats),
-             "## Notes", ""]
+    lines = [
+        "# The readings of the random perturbation, side by side",
+        "",
+        f"Matched intensity: sigma = {cfg.sigma}; coloured noise with correlation time tau = "
+        f"{cfg.tau_periods:g} T; white noise matched by s = sigma sqrt(2 tau). Critical eps: first eps with "
+        "LLE - 2 s.e. > 0 and 0-1 K > 0.5 per realisation, median over realisations with a 95 % "
+        f"bootstrap interval, on eps {cfg.onset_eps[0]}..{cfg.onset_eps[1]} ({cfg.onset_eps[2]} values), "
+        f"{cfg.onset_realisations} realisations, {cfg.onset_transient} + {cfg.onset_periods} mesh periods.",
+        f"Paths flagged (diverged): {flagged}.",
+        "",
+        "## Findings",
+        "",
+        format_table(rows),
+        "",
+        "## Moments of x9, LLE and gear indicators",
+        "",
+        moments_table(stats),
+        "## Notes",
+        "",
+    ]
     lines += [f"- {msg}" for msg in sorted({str(w.message) for w in caught})] or ["- none"]
     lines += ["", "## Wall time", ""] + [f"- {k}: {v:.1f} s" for k, v in timings.items()]
     return "\n".join(lines) + "\n"

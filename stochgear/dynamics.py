@@ -6,6 +6,7 @@ checked before any work), adds its recorders, runs it, and returns an
 dimension is ``eps`` for the gear, the swept parameter's name for a user
 system with ``parameter=...``, and ``case`` for rows of user parameters.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -30,12 +31,21 @@ def _maxima_vars(sol: solvers.Solution, problem: Problem) -> dict:
     """``maxima``, ``maxima_time`` (case, realisation, peak) and ``maxima_count`` (case, realisation)."""
     case = problem.case_name
     return {
-        "maxima": ((case, "realisation", "peak"), problem.split(sol.maxima_values, 1),
-                   {"long_name": f"local maxima of {problem.response_name} (NaN-padded)", "units": "1"}),
-        "maxima_time": ((case, "realisation", "peak"), problem.split(sol.maxima_times, 1),
-                        {"long_name": "time of each local maximum", "units": "1"}),
-        "maxima_count": ((case, "realisation"), problem.split(sol.maxima_count, 0),
-                         {"long_name": "number of local maxima found"}),
+        "maxima": (
+            (case, "realisation", "peak"),
+            problem.split(sol.maxima_values, 1),
+            {"long_name": f"local maxima of {problem.response_name} (NaN-padded)", "units": "1"},
+        ),
+        "maxima_time": (
+            (case, "realisation", "peak"),
+            problem.split(sol.maxima_times, 1),
+            {"long_name": "time of each local maximum", "units": "1"},
+        ),
+        "maxima_count": (
+            (case, "realisation"),
+            problem.split(sol.maxima_count, 0),
+            {"long_name": "number of local maxima found"},
+        ),
     }
 
 
@@ -55,8 +65,9 @@ def _lle_tangent(lyapunov, problem: Problem, transient: int, record: int) -> sol
     if problem.system.tangent is None and problem.system.jacobian is None:
         raise ValueError(f"lyapunov=True needs a jacobian or a tangent of system {problem.system.name!r}")
     T = problem.period
-    return solvers.Tangent(vectors=1, interval=T, start=transient * T, count=record,
-                           begin=max(0, transient - TANGENT_WARMUP) * T)
+    return solvers.Tangent(
+        vectors=1, interval=T, start=transient * T, count=record, begin=max(0, transient - TANGENT_WARMUP) * T
+    )
 
 
 def _lle_vars(sol: solvers.Solution, problem: Problem) -> dict:
@@ -64,24 +75,49 @@ def _lle_vars(sol: solvers.Solution, problem: Problem) -> dict:
     if sol.tangent_log is None:
         return {}
     est = exponents_from_logs(sol.tangent_log, problem.period, BATCHES)
-    return lle_variables(problem.split(est["exponents"][0], 0), problem.split(est["stderr"][0], 0),
-                         problem.case_name, BATCHES)
+    return lle_variables(
+        problem.split(est["exponents"][0], 0), problem.split(est["stderr"][0], 0), problem.case_name, BATCHES
+    )
 
 
 def _zero_one_vars(sol: solvers.Solution, problem: Problem, poincare: np.ndarray) -> dict:
     """With the LLE, the 0-1 test's K on the section samples (case, realisation), when there are 20 or more."""
     if sol.tangent_log is None or poincare.shape[-1] < 20:
         return {}
-    return {"zero_one_K": ((problem.case_name, "realisation"), zero_one_test(poincare, seed=problem.seed),
-                           {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"})}
+    return {
+        "zero_one_K": (
+            (problem.case_name, "realisation"),
+            zero_one_test(poincare, seed=problem.seed),
+            {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"},
+        )
+    }
 
 
-def simulate(system_or_params=None, eps=None, *, periods: int = 100, transient: int = 0,
-             steps_per_period: int = 256, method: str | None = None, x0=None, stride: int = 1,
-             noise=None, realisations: int = 1, seed: int = 0,
-             model="helical", rtol: float = 1e-9, atol: float = 1e-11, bound: float = 1e6,
-             lyapunov: bool = False, progress: bool = False, parameter: str | None = None, params=None,
-             constants=None, period: float | None = None, response=0) -> xr.Dataset:
+def simulate(
+    system_or_params=None,
+    eps=None,
+    *,
+    periods: int = 100,
+    transient: int = 0,
+    steps_per_period: int = 256,
+    method: str | None = None,
+    x0=None,
+    stride: int = 1,
+    noise=None,
+    realisations: int = 1,
+    seed: int = 0,
+    model="helical",
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+    bound: float = 1e6,
+    lyapunov: bool = False,
+    progress: bool = False,
+    parameter: str | None = None,
+    params=None,
+    constants=None,
+    period: float | None = None,
+    response=0,
+) -> xr.Dataset:
     """Trajectories for one or more cases (the gear's ``eps``, or the cases of a user system).
 
     Integrates ``transient + periods`` forcing periods ``T`` (the gear: the mesh
@@ -121,18 +157,32 @@ def simulate(system_or_params=None, eps=None, *, periods: int = 100, transient: 
     periods = check_int(periods, "periods", 1)
     transient = check_int(transient, "transient", 0)
     stride = check_int(stride, "stride", 1)
-    problem = build_problem(system_or_params, eps, parameter=parameter, model=model, x0=x0, params=params,
-                            constants=constants, period=period, response=response, noise=noise,
-                            realisations=realisations, seed=seed, method=method, steps_per_period=steps_per_period,
-                            rtol=rtol, atol=atol, bound=bound)
+    problem = build_problem(
+        system_or_params,
+        eps,
+        parameter=parameter,
+        model=model,
+        x0=x0,
+        params=params,
+        constants=constants,
+        period=period,
+        response=response,
+        noise=noise,
+        realisations=realisations,
+        seed=seed,
+        method=method,
+        steps_per_period=steps_per_period,
+        rtol=rtol,
+        atol=atol,
+        bound=bound,
+    )
     T, h, spp = problem.period, problem.dt, problem.steps_per_period
     traj = solvers.Samples(transient * T, stride * h, periods * spp // stride + 1)
     section = solvers.Samples(transient * T, T, periods + 1)
     maxima = solvers.Maxima(problem.response, transient * T, max_count=16 * periods)
     tangent = _lle_tangent(lyapunov, problem, transient, periods)
     bar = ProgressBar.open(progress, problem.n_paths, "simulate")
-    sol = problem.run((transient + periods) * T, samples=[traj, section], maxima=maxima, tangent=tangent,
-                      progress=bar)
+    sol = problem.run((transient + periods) * T, samples=[traj, section], maxima=maxima, tangent=tangent, progress=bar)
     if bar is not None:
         bar.close()
     case = problem.case_name
@@ -141,10 +191,16 @@ def simulate(system_or_params=None, eps=None, *, periods: int = 100, transient: 
     coords["sample"] = ("sample", np.arange(periods + 1), {"long_name": "period index after the transient"})
     return xr.Dataset(
         {
-            "x": ((case, "realisation", "time", "state"), problem.split(sol.samples[0], 2),
-                  {"long_name": "state", "units": "1"}),
-            "section": ((case, "realisation", "sample", "state"), problem.split(sol.samples[1], 2),
-                        {"long_name": "stroboscopic section at t = (transient + k) T", "units": "1"}),
+            "x": (
+                (case, "realisation", "time", "state"),
+                problem.split(sol.samples[0], 2),
+                {"long_name": "state", "units": "1"},
+            ),
+            "section": (
+                (case, "realisation", "sample", "state"),
+                problem.split(sol.samples[1], 2),
+                {"long_name": "stroboscopic section at t = (transient + k) T", "units": "1"},
+            ),
             **_maxima_vars(sol, problem),
             "status": _status_var(sol, problem),
             **problem.noise_draws(transient + periods),
@@ -153,9 +209,12 @@ def simulate(system_or_params=None, eps=None, *, periods: int = 100, transient: 
         coords=coords,
         attrs={
             "title": f"stochgear simulation, {problem.model}",
-            "model": problem.model, "response": problem.response_name, "mesh_period": T,
-            "manifest": problem.manifest("simulate", periods=periods, transient=transient, stride=stride,
-                                         lyapunov=lyapunov),
+            "model": problem.model,
+            "response": problem.response_name,
+            "mesh_period": T,
+            "manifest": problem.manifest(
+                "simulate", periods=periods, transient=transient, stride=stride, lyapunov=lyapunov
+            ),
         },
     )
 
@@ -193,14 +252,25 @@ class DiagramPlan:
     def recorders(self) -> dict:
         """The engine keywords ``samples``, ``maxima`` and ``tangent`` of the diagram."""
         T, p = self.problem.period, self.problem
-        return dict(samples=[solvers.Samples((self.transient + self.phase) * T, T, self.record)],
-                    maxima=solvers.Maxima(p.response, self.transient * T, max_count=self.max_maxima),
-                    tangent=_lle_tangent(self.lyapunov, p, self.transient, self.record))
+        return dict(
+            samples=[solvers.Samples((self.transient + self.phase) * T, T, self.record)],
+            maxima=solvers.Maxima(p.response, self.transient * T, max_count=self.max_maxima),
+            tangent=_lle_tangent(self.lyapunov, p, self.transient, self.record),
+        )
 
 
-def diagram_plan(system_or_params=None, eps=None, *, transient: int = 600, record: int = 100,
-                 phase: float = 0.0, max_maxima: int | None = None, tol: float = 1e-4, lyapunov: bool = False,
-                 **problem_inputs) -> DiagramPlan:
+def diagram_plan(
+    system_or_params=None,
+    eps=None,
+    *,
+    transient: int = 600,
+    record: int = 100,
+    phase: float = 0.0,
+    max_maxima: int | None = None,
+    tol: float = 1e-4,
+    lyapunov: bool = False,
+    **problem_inputs,
+) -> DiagramPlan:
     """Check every input of :func:`bifurcation` (no integration) and return its :class:`DiagramPlan`.
 
     ``problem_inputs`` are the keywords of :func:`stochgear.ensemble.build_problem`.
@@ -217,20 +287,44 @@ def diagram_plan(system_or_params=None, eps=None, *, transient: int = 600, recor
     else:
         max_maxima = check_int(max_maxima, "max_maxima", 1)
         if max_maxima > most:
-            raise ValueError(f"max_maxima must be at most {most}: one maximum per two steps over record={record} "
-                             f"periods of steps_per_period={problem.steps_per_period} steps; got {max_maxima}")
+            raise ValueError(
+                f"max_maxima must be at most {most}: one maximum per two steps over record={record} "
+                f"periods of steps_per_period={problem.steps_per_period} steps; got {max_maxima}"
+            )
     plan = DiagramPlan(problem, transient, record, phase, max_maxima, tol, lyapunov)
     plan.recorders()  # the tangent's checks
     return plan
 
 
-def bifurcation(system_or_params=None, eps=None, *, transient: int = 600, record: int = 100,
-                steps_per_period: int = 256, method: str | None = None, x0=None, initial: str = "fixed",
-                noise=None, realisations: int = 1, seed: int = 0, first_realisation: int = 0,
-                model="helical", phase: float = 0.0, max_maxima: int | None = None,
-                tol: float = 1e-4, rtol: float = 1e-9, atol: float = 1e-11, bound: float = 1e6,
-                lyapunov: bool = False, progress: bool = False, parameter: str | None = None, params=None,
-                constants=None, period: float | None = None, response=0) -> xr.Dataset:
+def bifurcation(
+    system_or_params=None,
+    eps=None,
+    *,
+    transient: int = 600,
+    record: int = 100,
+    steps_per_period: int = 256,
+    method: str | None = None,
+    x0=None,
+    initial: str = "fixed",
+    noise=None,
+    realisations: int = 1,
+    seed: int = 0,
+    first_realisation: int = 0,
+    model="helical",
+    phase: float = 0.0,
+    max_maxima: int | None = None,
+    tol: float = 1e-4,
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+    bound: float = 1e6,
+    lyapunov: bool = False,
+    progress: bool = False,
+    parameter: str | None = None,
+    params=None,
+    constants=None,
+    period: float | None = None,
+    response=0,
+) -> xr.Dataset:
     """Bifurcation diagram over the cases: Poincare samples, local maxima and periodicity.
 
     Parameters
@@ -296,11 +390,32 @@ def bifurcation(system_or_params=None, eps=None, *, transient: int = 600, record
     """
     if initial not in INITIAL_MODES:
         raise ValueError(f"initial must be one of {INITIAL_MODES}; got {initial!r}")
-    plan = diagram_plan(system_or_params, eps, transient=transient, record=record, phase=phase,
-                        max_maxima=max_maxima, tol=tol, lyapunov=lyapunov, steps_per_period=steps_per_period,
-                        method=method, x0=x0, noise=noise, realisations=realisations, seed=seed,
-                        first_realisation=first_realisation, model=model, rtol=rtol, atol=atol, bound=bound,
-                        parameter=parameter, params=params, constants=constants, period=period, response=response)
+    plan = diagram_plan(
+        system_or_params,
+        eps,
+        transient=transient,
+        record=record,
+        phase=phase,
+        max_maxima=max_maxima,
+        tol=tol,
+        lyapunov=lyapunov,
+        steps_per_period=steps_per_period,
+        method=method,
+        x0=x0,
+        noise=noise,
+        realisations=realisations,
+        seed=seed,
+        first_realisation=first_realisation,
+        model=model,
+        rtol=rtol,
+        atol=atol,
+        bound=bound,
+        parameter=parameter,
+        params=params,
+        constants=constants,
+        period=period,
+        response=response,
+    )
     if initial == "fixed":
         bar = ProgressBar.open(progress, plan.problem.n_paths, "bifurcation")
         sol = plan.problem.run(plan.t_end, progress=bar, **plan.recorders())
@@ -311,8 +426,7 @@ def bifurcation(system_or_params=None, eps=None, *, transient: int = 600, record
     return diagram_dataset(plan, sol, initial)
 
 
-def hysteresis(system_or_params=None, eps=None, *, progress: bool = False,
-               **kwargs) -> tuple[xr.Dataset, xr.Dataset]:
+def hysteresis(system_or_params=None, eps=None, *, progress: bool = False, **kwargs) -> tuple[xr.Dataset, xr.Dataset]:
     """Continuation sweeps up and down over the cases, computed side by side.
 
     Same keywords as :func:`bifurcation` (without ``initial``). Returns
@@ -334,26 +448,39 @@ def diagram_dataset(plan: DiagramPlan, sol: solvers.Solution, initial: str) -> x
     section = problem.split(sol.samples[0], 2)  # (case, realisation, sample, state)
     labels, periods = classify_many(section, tol=plan.tol)
     n_peaks = max(1, int(sol.maxima_count.max(initial=0)))
-    sol = dataclasses.replace(sol, maxima_values=sol.maxima_values[:n_peaks],
-                              maxima_times=sol.maxima_times[:n_peaks])
+    sol = dataclasses.replace(sol, maxima_values=sol.maxima_values[:n_peaks], maxima_times=sol.maxima_times[:n_peaks])
     coords = problem.coords()
     coords["sample"] = ("sample", np.arange(plan.record), {"long_name": "period index after the transient"})
     resp = problem.response_name
     poincare = section[..., problem.response]
     return xr.Dataset(
         {
-            "poincare": ((case, "realisation", "sample"), poincare,
-                         {"long_name": f"{resp} at t = (transient + k + phase) T", "units": "1"}),
-            "section": ((case, "realisation", "sample", "state"), section,
-                        {"long_name": "full state on the stroboscopic section", "units": "1"}),
+            "poincare": (
+                (case, "realisation", "sample"),
+                poincare,
+                {"long_name": f"{resp} at t = (transient + k + phase) T", "units": "1"},
+            ),
+            "section": (
+                (case, "realisation", "sample", "state"),
+                section,
+                {"long_name": "full state on the stroboscopic section", "units": "1"},
+            ),
             **_maxima_vars(sol, problem),
-            "periodicity": ((case, "realisation"), labels,
-                            {"long_name": "periodicity class (period-k, quasi-periodic, irregular, diverged)",
-                             "tolerance": plan.tol}),
+            "periodicity": (
+                (case, "realisation"),
+                labels,
+                {
+                    "long_name": "periodicity class (period-k, quasi-periodic, irregular, diverged)",
+                    "tolerance": plan.tol,
+                },
+            ),
             "period": ((case, "realisation"), periods, {"long_name": "period in forcing periods (0: none)"}),
             "status": _status_var(sol, problem),
-            "final_state": ((case, "realisation", "state"), problem.split(sol.final_state, 1),
-                            {"long_name": "state at the end of the run", "units": "1"}),
+            "final_state": (
+                (case, "realisation", "state"),
+                problem.split(sol.final_state, 1),
+                {"long_name": "state at the end of the run", "units": "1"},
+            ),
             **problem.noise_draws(plan.transient + plan.record),
             **_lle_vars(sol, problem),
             **_zero_one_vars(sol, problem, poincare),
@@ -361,11 +488,20 @@ def diagram_dataset(plan: DiagramPlan, sol: solvers.Solution, initial: str) -> x
         coords=coords,
         attrs={
             "title": f"stochgear bifurcation diagram, {problem.model}",
-            "model": problem.model, "response": resp, "mesh_period": problem.period,
+            "model": problem.model,
+            "response": resp,
+            "mesh_period": problem.period,
             "initial": initial,
-            "manifest": problem.manifest("bifurcation", initial=initial, transient=plan.transient,
-                                         record=plan.record, phase=plan.phase, max_maxima=plan.max_maxima,
-                                         tol=plan.tol, lyapunov=plan.lyapunov),
+            "manifest": problem.manifest(
+                "bifurcation",
+                initial=initial,
+                transient=plan.transient,
+                record=plan.record,
+                phase=plan.phase,
+                max_maxima=plan.max_maxima,
+                tol=plan.tol,
+                lyapunov=plan.lyapunov,
+            ),
         },
     )
 
@@ -389,7 +525,7 @@ def _continuation(plan: DiagramPlan, directions, progress) -> list[solvers.Solut
         idx = [order[step] for order in orders]
         starts = []
         for end, i in zip(ends, idx):
-            start = np.repeat(problem.x0[:, i:i + 1], R, axis=1)
+            start = np.repeat(problem.x0[:, i : i + 1], R, axis=1)
             if end is not None:
                 ok = np.all(np.isfinite(end), axis=0)
                 start[:, ok] = end[:, ok]
@@ -409,10 +545,14 @@ def _continuation(plan: DiagramPlan, directions, progress) -> list[solvers.Solut
 def _paths(sol: solvers.Solution, sl: slice) -> solvers.Solution:
     """The paths ``sl`` of a solution."""
     return solvers.Solution(
-        samples=[s[..., sl] for s in sol.samples], sample_times=sol.sample_times,
-        maxima_values=sol.maxima_values[:, sl], maxima_times=sol.maxima_times[:, sl],
-        maxima_count=sol.maxima_count[sl], final_state=sol.final_state[:, sl],
-        status=sol.status[sl], steps=sol.steps[sl],
+        samples=[s[..., sl] for s in sol.samples],
+        sample_times=sol.sample_times,
+        maxima_values=sol.maxima_values[:, sl],
+        maxima_times=sol.maxima_times[:, sl],
+        maxima_count=sol.maxima_count[sl],
+        final_state=sol.final_state[:, sl],
+        status=sol.status[sl],
+        steps=sol.steps[sl],
         tangent_log=None if sol.tangent_log is None else sol.tangent_log[:, :, sl],
     )
 
@@ -428,6 +568,5 @@ def _stack(seq: list[solvers.Solution]) -> solvers.Solution:
         final_state=np.concatenate([s.final_state for s in seq], axis=1),
         status=np.concatenate([s.status for s in seq]),
         steps=np.concatenate([s.steps for s in seq]),
-        tangent_log=(None if seq[0].tangent_log is None
-                     else np.concatenate([s.tangent_log for s in seq], axis=2)),
+        tangent_log=(None if seq[0].tangent_log is None else np.concatenate([s.tangent_log for s in seq], axis=2)),
     )

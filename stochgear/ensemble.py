@@ -27,6 +27,7 @@ Two ways in:
 The noise model's ``target`` (a parameter name or row index) is resolved
 against the system's parameter names here.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -142,8 +143,19 @@ class Problem:
         """The gear's constant Jacobian trace (what a Lyapunov spectrum sums to); ``None`` for a user system."""
         return None if self.gear is None else self.gear.jacobian_trace(self.gear_params)
 
-    def run(self, t_end: float, *, samples=(), maxima=None, tangent=None, moments=None, histograms=(),
-            progress=None, cases=None, x0=None) -> solvers.Solution:
+    def run(
+        self,
+        t_end: float,
+        *,
+        samples=(),
+        maxima=None,
+        tangent=None,
+        moments=None,
+        histograms=(),
+        progress=None,
+        cases=None,
+        x0=None,
+    ) -> solvers.Solution:
         """Integrate the paths of ``cases`` over ``[0, t_end]`` with the given recorders.
 
         Parameters
@@ -168,18 +180,34 @@ class Problem:
         idx = np.arange(self.n_cases) if cases is None else np.asarray(cases, dtype=int)
         P, engine = self.path_parameters(idx)
         start = np.repeat(self.x0[:, idx], self.realisations, axis=1) if x0 is None else x0
-        return solvers.solve(self.system, start, P, self.constants, t_span=(0.0, t_end), method=self.method,
-                             dt=self.dt, samples=list(samples), maxima=maxima, tangent=tangent, moments=moments,
-                             histograms=list(histograms), rtol=self.rtol, atol=self.atol, bound=self.bound,
-                             progress=progress, **engine)
+        return solvers.solve(
+            self.system,
+            start,
+            P,
+            self.constants,
+            t_span=(0.0, t_end),
+            method=self.method,
+            dt=self.dt,
+            samples=list(samples),
+            maxima=maxima,
+            tangent=tangent,
+            moments=moments,
+            histograms=list(histograms),
+            rtol=self.rtol,
+            atol=self.atol,
+            bound=self.bound,
+            progress=progress,
+            **engine,
+        )
 
     def path_parameters(self, cases=None) -> tuple[np.ndarray, dict]:
         """The per-path parameters (n_params, k * R) of ``cases`` (default all) after the noise model's
         offsets, and the engine keywords of its perturbation (``{}``, ``perturbation`` or ``noise``)."""
         idx = np.arange(self.n_cases) if cases is None else np.asarray(cases, dtype=int)
         real = np.tile(self.realisation_ids, idx.size)
-        return self.noise.prepare(np.repeat(self.params[:, idx], self.realisations, axis=1), real, self.seed,
-                                  self.period, row=self.noise_row)
+        return self.noise.prepare(
+            np.repeat(self.params[:, idx], self.realisations, axis=1), real, self.seed, self.period, row=self.noise_row
+        )
 
     def split(self, a: np.ndarray, axis: int = -1, n_cases: int | None = None) -> np.ndarray:
         """Move the path axis ``axis`` of ``a`` to the front and split it into (case, realisation)."""
@@ -201,16 +229,43 @@ class Problem:
 
     def manifest(self, analysis: str, **extra) -> str:
         """The manifest text: the system part, the run part and ``extra``."""
-        return make_manifest(analysis, **self.inputs, noise=self.noise.describe(), realisations=self.realisations,
-                             first_realisation=self.first_realisation, seed=self.seed, steps_per_period=self.steps_per_period, method=self.method,
-                             rtol=self.rtol, atol=self.atol, bound=self.bound, **extra)
+        return make_manifest(
+            analysis,
+            **self.inputs,
+            noise=self.noise.describe(),
+            realisations=self.realisations,
+            first_realisation=self.first_realisation,
+            seed=self.seed,
+            steps_per_period=self.steps_per_period,
+            method=self.method,
+            rtol=self.rtol,
+            atol=self.atol,
+            bound=self.bound,
+            **extra,
+        )
 
 
-def build_problem(system_or_params=None, values=None, *, parameter: str | None = None, model="helical", x0=None,
-                  params=None, constants=None, period: float | None = None, response=0, noise=None,
-                  realisations: int = 1, first_realisation: int = 0, seed: int = 0, method: str | None = None,
-                  steps_per_period: int = 256, rtol: float = 1e-9, atol: float = 1e-11,
-                  bound: float = 1e6) -> Problem:
+def build_problem(
+    system_or_params=None,
+    values=None,
+    *,
+    parameter: str | None = None,
+    model="helical",
+    x0=None,
+    params=None,
+    constants=None,
+    period: float | None = None,
+    response=0,
+    noise=None,
+    realisations: int = 1,
+    first_realisation: int = 0,
+    seed: int = 0,
+    method: str | None = None,
+    steps_per_period: int = 256,
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+    bound: float = 1e6,
+) -> Problem:
     """Check every input of a run and lay out its cases; raises ``ValueError`` naming the argument.
 
     Parameters
@@ -252,13 +307,24 @@ def build_problem(system_or_params=None, values=None, *, parameter: str | None =
     first = check_int(first_realisation, "first_realisation", 0, MAX_REALISATION - R)
     seed = check_seed(seed)
     steps_per_period = check_int(steps_per_period, "steps_per_period", 1)
-    run = dict(noise=noise, realisations=R, first_realisation=first, seed=seed,
-               rtol=check_real(rtol, "rtol", low=0.0, low_open=True),
-               atol=check_real(atol, "atol", low=0.0, low_open=True),
-               bound=check_real(bound, "bound", low=0.0, low_open=True, allow_inf=True))
+    run = dict(
+        noise=noise,
+        realisations=R,
+        first_realisation=first,
+        seed=seed,
+        rtol=check_real(rtol, "rtol", low=0.0, low_open=True),
+        atol=check_real(atol, "atol", low=0.0, low_open=True),
+        bound=check_real(bound, "bound", low=0.0, low_open=True, allow_inf=True),
+    )
     if isinstance(system_or_params, solvers.System):
-        system_or_params = Model(system_or_params, params=params, constants=() if constants is None else constants,
-                                 period=1.0 if period is None else period, x0=x0, response=response)
+        system_or_params = Model(
+            system_or_params,
+            params=params,
+            constants=() if constants is None else constants,
+            period=1.0 if period is None else period,
+            x0=x0,
+            response=response,
+        )
     elif isinstance(system_or_params, Model) and x0 is not None:
         system_or_params = system_or_params.replace(x0=x0)
     if isinstance(system_or_params, Model):
@@ -268,8 +334,10 @@ def build_problem(system_or_params=None, values=None, *, parameter: str | None =
             raise ValueError(f"the gear sweeps eps; got parameter={parameter!r}")
         part = _gear_cases(GearParams() if system_or_params is None else system_or_params, values, model, x0)
     else:
-        raise ValueError("system_or_params must be a GearParams, None, a stochgear.Model or a solvers.System; "
-                         f"got {type(system_or_params).__name__}")
+        raise ValueError(
+            "system_or_params must be a GearParams, None, a stochgear.Model or a solvers.System; "
+            f"got {type(system_or_params).__name__}"
+        )
     system = part["system"]
     row = noise.target_row(system) if noise.is_random else 0
     method = noise.default_method if method is None else method
@@ -289,10 +357,21 @@ def _gear_cases(params: GearParams, eps, model, x0) -> dict:
         raise ValueError(f"eps must be a scalar or a 1-D array; got shape {eps.shape}")
     check_eps(eps)
     x0s = _gear_initial_states(model, params, x0, eps.size)
-    return dict(system=model.system, params=model.parameters(params, eps), constants=model.constants(params),
-                x0=x0s, period=params.period, response=model.response, case_name="eps", cases=eps,
-                case_attrs=EPS_ATTRS, model=model.name, gear=model, gear_params=params,
-                inputs=dict(params=params.to_dict(), eps=eps, model=model.name, x0=x0s.T))
+    return dict(
+        system=model.system,
+        params=model.parameters(params, eps),
+        constants=model.constants(params),
+        x0=x0s,
+        period=params.period,
+        response=model.response,
+        case_name="eps",
+        cases=eps,
+        case_attrs=EPS_ATTRS,
+        model=model.name,
+        gear=model,
+        gear_params=params,
+        inputs=dict(params=params.to_dict(), eps=eps, model=model.name, x0=x0s.T),
+    )
 
 
 def _gear_initial_states(model: GearModel, params: GearParams, x0, n_eps: int) -> np.ndarray:
@@ -382,17 +461,20 @@ class Model:
         if x0.ndim != 2 or x0.shape[1] != dim:
             raise ValueError(f"x0 must have shape ({dim},) or (n_cases, {dim}); got {np.shape(self.x0)}")
         if P.ndim != 2 or P.shape[1] != len(names):
-            raise ValueError(f"params must have shape ({len(names)},) or (n_cases, {len(names)}) for the "
-                             f"parameters {names}; got {np.shape(params)}")
+            raise ValueError(
+                f"params must have shape ({len(names)},) or (n_cases, {len(names)}) for the "
+                f"parameters {names}; got {np.shape(params)}"
+            )
         if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(P))):
             raise ValueError("x0 and params must be finite")
         n = max(x0.shape[0], P.shape[0])
         if x0.shape[0] not in (1, n) or P.shape[0] not in (1, n):
-            raise ValueError(f"x0 and params must have the same number of cases; got {x0.shape[0]} and "
-                             f"{P.shape[0]}")
+            raise ValueError(f"x0 and params must have the same number of cases; got {x0.shape[0]} and {P.shape[0]}")
         if len(tuple(self.constants)) != len(system.constant_names):
-            raise ValueError(f"constants must hold the {len(system.constant_names)} values "
-                             f"{system.constant_names}; got {len(tuple(self.constants))}")
+            raise ValueError(
+                f"constants must hold the {len(system.constant_names)} values "
+                f"{system.constant_names}; got {len(tuple(self.constants))}"
+            )
         response = self.response
         if isinstance(response, str):
             if response not in system.state_names:
@@ -442,19 +524,37 @@ class Model:
         n = max(x0.shape[0], P.shape[0])
         if x0.shape[0] not in (1, n):
             raise ValueError(f"x0 must have one row or one per case ({n}); got {x0.shape[0]}")
-        return dict(system=self.system, params=np.broadcast_to(P, (n, len(names))).T.copy(),
-                    constants=self.constants, x0=np.broadcast_to(x0, (n, self.system.dim)).T.copy(),
-                    period=self.period, response=self.response, case_name=case_name,
-                    cases=np.arange(n) if cases is None else cases, case_attrs=case_attrs, model=self.name,
-                    inputs=dict(system=self.name, x0=self.x0, params=self.params, constants=self.constants,
-                                period=self.period, parameter=parameter))
+        return dict(
+            system=self.system,
+            params=np.broadcast_to(P, (n, len(names))).T.copy(),
+            constants=self.constants,
+            x0=np.broadcast_to(x0, (n, self.system.dim)).T.copy(),
+            period=self.period,
+            response=self.response,
+            case_name=case_name,
+            cases=np.arange(n) if cases is None else cases,
+            case_attrs=case_attrs,
+            model=self.name,
+            inputs=dict(
+                system=self.name,
+                x0=self.x0,
+                params=self.params,
+                constants=self.constants,
+                period=self.period,
+                parameter=parameter,
+            ),
+        )
 
 
 def check_averaging(transient, periods, batches, warmup, confidence) -> tuple[int, int, int, int, float]:
     """The averaging inputs of the per-path analyses, checked: ``(transient, periods, batches, warmup, confidence)``."""
-    return (check_int(transient, "transient", 0), check_int(periods, "periods", 2), check_int(batches, "batches", 2),
-            check_int(warmup, "warmup", 0),
-            check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True))
+    return (
+        check_int(transient, "transient", 0),
+        check_int(periods, "periods", 2),
+        check_int(batches, "batches", 2),
+        check_int(warmup, "warmup", 0),
+        check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True),
+    )
 
 
 class ProgressBar:

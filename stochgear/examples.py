@@ -20,6 +20,7 @@ noise direction of a perturbed parameter ``p`` is ``d(drift)/dp``: for
 noise on ``gamma`` is additive. This module is also the worked example of how
 a user writes a system: see the README's "Any system" section.
 """
+
 from __future__ import annotations
 
 import math
@@ -86,14 +87,23 @@ def _duffing_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
         out[1, j] = ((P[D_ALPHA, j] + 3.0 * P[D_BETA, j] * x * x) * V[0, j] + P[D_DELTA, j] * V[1, j]) / (w * w)
 
 
-DUFFING = System(name="duffing", state_names=("x", "v"), param_names=("delta", "alpha", "beta", "gamma", "omega"),
-                 constant_names=(), drift=_duffing_drift, time_terms=_duffing_time_terms,
-                 jacobian=_duffing_jacobian, noise_direction=_duffing_noise_direction,
-                 noise_direction_jvp=_duffing_noise_direction_jvp, writes_every_entry=frozenset({"drift"}))
+DUFFING = System(
+    name="duffing",
+    state_names=("x", "v"),
+    param_names=("delta", "alpha", "beta", "gamma", "omega"),
+    constant_names=(),
+    drift=_duffing_drift,
+    time_terms=_duffing_time_terms,
+    jacobian=_duffing_jacobian,
+    noise_direction=_duffing_noise_direction,
+    noise_direction_jvp=_duffing_noise_direction_jvp,
+    writes_every_entry=frozenset({"drift"}),
+)
 
 
-def duffing(delta: float = 0.3, alpha: float = -1.0, beta: float = 1.0, gamma: float = 0.3, omega: float = 1.2,
-            x0=(1.0, 0.0)) -> Model:
+def duffing(
+    delta: float = 0.3, alpha: float = -1.0, beta: float = 1.0, gamma: float = 0.3, omega: float = 1.2, x0=(1.0, 0.0)
+) -> Model:
     """The Duffing oscillator as a :class:`~stochgear.ensemble.Model` (period ``2 pi`` in ``tau = omega t``).
 
     The defaults are the double-well oscillator of Guckenheimer and Holmes
@@ -105,5 +115,11 @@ def duffing(delta: float = 0.3, alpha: float = -1.0, beta: float = 1.0, gamma: f
     Model
         Response ``x``, initial state ``x0`` (2,).
     """
-    return Model(DUFFING, params=np.array([delta, alpha, beta, gamma, omega]), constants=(), period=2.0 * math.pi,
-                 x0=np.asarray(x0, dtype=float), response="x")
+    return Model(
+        DUFFING,
+        params=np.array([delta, alpha, beta, gamma, omega]),
+        constants=(),
+        period=2.0 * math.pi,
+        x0=np.asarray(x0, dtype=float),
+        response="x",
+    )

@@ -10,6 +10,7 @@ The engine's tangent recorder (:class:`solvers.Tangent`) re-orthonormalises
 the logged intervals (per path); across realisations the mean has a
 t-interval.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -47,10 +48,11 @@ def exponents_from_logs(logs: np.ndarray, interval: float, batches: int = BATCHE
     if B < 2:
         return dict(exponents=exponents, running=running, stderr=np.full(exponents.shape, np.nan))
     size = count // B
-    means = _sum_in_order(logs[:B * size].reshape(B, size, *logs.shape[1:]), axis=1) / (size * interval)
+    means = _sum_in_order(logs[: B * size].reshape(B, size, *logs.shape[1:]), axis=1) / (size * interval)
     centred = means - _sum_in_order(means, axis=0) / B
-    return dict(exponents=exponents, running=running,
-                stderr=np.sqrt(_sum_in_order(centred ** 2, axis=0) / (B - 1)) / np.sqrt(B))
+    return dict(
+        exponents=exponents, running=running, stderr=np.sqrt(_sum_in_order(centred**2, axis=0) / (B - 1)) / np.sqrt(B)
+    )
 
 
 def _sum_in_order(a: np.ndarray, axis: int) -> np.ndarray:
@@ -102,8 +104,11 @@ def lle_variables(lle: np.ndarray, stderr: np.ndarray, dim: str, batches: int, c
         mean, low, high = lle[:, 0], lle[:, 0] - half, lle[:, 0] + half
     return {
         "lle": ((dim, "realisation"), lle, {"long_name": "largest Lyapunov exponent", "units": UNIT}),
-        "lle_stderr": ((dim, "realisation"), stderr,
-                       {"long_name": f"standard error of lle ({batches} batch means)", "units": UNIT}),
+        "lle_stderr": (
+            (dim, "realisation"),
+            stderr,
+            {"long_name": f"standard error of lle ({batches} batch means)", "units": UNIT},
+        ),
         "lle_mean": ((dim,), mean, {"long_name": "lle mean over realisations", "units": UNIT}),
         "lle_ci_low": ((dim,), low, {"long_name": f"lower end of the {confidence:.0%} interval", "units": UNIT}),
         "lle_ci_high": ((dim,), high, {"long_name": f"upper end of the {confidence:.0%} interval", "units": UNIT}),

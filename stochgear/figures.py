@@ -2,6 +2,7 @@
 
 Inputs are the Datasets of :func:`stochgear.bifurcation` and :func:`stochgear.simulate`.
 """
+
 from __future__ import annotations
 
 import matplotlib
@@ -49,10 +50,16 @@ def plot_lle(ds, *, ax=None):
     lle = ds.lle.values  # (eps, realisation)
     if lle.shape[1] > 1:
         ax.plot(np.repeat(eps, lle.shape[1]), lle.ravel(), ".", color="0.6", markersize=2, label="realisations")
-        ax.fill_between(eps, ds.lle_ci_low.values, ds.lle_ci_high.values, color="C0", alpha=0.3,
-                        label="95% interval of the mean")
-    ax.plot(eps, ds.lle_mean.values if "lle_mean" in ds else lle[:, 0], color="C0", lw=1,
-            label="mean over realisations" if lle.shape[1] > 1 else "largest exponent")
+        ax.fill_between(
+            eps, ds.lle_ci_low.values, ds.lle_ci_high.values, color="C0", alpha=0.3, label="95% interval of the mean"
+        )
+    ax.plot(
+        eps,
+        ds.lle_mean.values if "lle_mean" in ds else lle[:, 0],
+        color="C0",
+        lw=1,
+        label="mean over realisations" if lle.shape[1] > 1 else "largest exponent",
+    )
     ax.axhline(0.0, color="k", lw=0.6, ls="--")
     ax.set_xlabel(r"$\varepsilon$ (mesh-stiffness variation amplitude)")
     ax.set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
@@ -63,8 +70,9 @@ def plot_lle(ds, *, ax=None):
 
 def plot_bifurcation_lle(ds, *, kind: str = "poincare", title: str | None = None):
     """The bifurcation diagram with the largest Lyapunov exponent beneath it on the same eps axis."""
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True, constrained_layout=True,
-                                      gridspec_kw={"height_ratios": [2.2, 1]})
+    fig, (top, bottom) = plt.subplots(
+        2, 1, figsize=(8, 6.5), sharex=True, constrained_layout=True, gridspec_kw={"height_ratios": [2.2, 1]}
+    )
     plot_bifurcation(ds, kind=kind, ax=top)
     top.set_xlabel("")
     plot_lle(ds, ax=bottom)
@@ -159,6 +167,7 @@ def _default_pair(ds, x, y):
 
 # --- stochastic indicators (Datasets of stochgear.indicators) ---
 
+
 def plot_density(stats, eps=None, *, ax=None):
     """Stationary kernel densities of the response at the given eps (default: all), histogram as steps."""
     fig, ax = _axes(ax)
@@ -168,8 +177,13 @@ def plot_density(stats, eps=None, *, ax=None):
     for i, v in enumerate(values):
         sel = stats.sel({dim: v}, method="nearest")
         x = sel.bin_centre.values
-        ax.plot(x, sel.kde.values, color=f"C{i % 10}", lw=1.2,
-                label=f"{dim} = {float(sel[dim]):.3g} ({int(sel.modes)} mode{'s' if int(sel.modes) != 1 else ''})")
+        ax.plot(
+            x,
+            sel.kde.values,
+            color=f"C{i % 10}",
+            lw=1.2,
+            label=f"{dim} = {float(sel[dim]):.3g} ({int(sel.modes)} mode{'s' if int(sel.modes) != 1 else ''})",
+        )
         ax.step(x, sel.density.values, where="mid", color=f"C{i % 10}", lw=0.5, alpha=0.5)
         inside = x[sel.kde.values > 1e-3 * sel.kde.values.max()]
         if inside.size:
@@ -195,8 +209,13 @@ def plot_joint_density(stats, eps=None, *, ax=None):
     positive = d[d > 0]
     from matplotlib.colors import LogNorm
 
-    mesh = ax.pcolormesh(sel.joint_x.values, sel.joint_y.values, np.where(d > 0, d, np.nan), shading="nearest",
-                         norm=LogNorm(vmin=positive.min(), vmax=positive.max()) if positive.size else None)
+    mesh = ax.pcolormesh(
+        sel.joint_x.values,
+        sel.joint_y.values,
+        np.where(d > 0, d, np.nan),
+        shading="nearest",
+        norm=LogNorm(vmin=positive.min(), vmax=positive.max()) if positive.size else None,
+    )
     fig.colorbar(mesh, ax=ax, label="density")
     ax.ticklabel_format(useOffset=False)
     name = stats.joint_density.attrs.get("long_name", "")
@@ -216,8 +235,9 @@ def plot_pd_bifurcation(stats, *, parameter=None, title: str | None = None):
     x = stats[dim].values if parameter is None else np.asarray(parameter, dtype=float)
     to_x = (lambda v: v) if parameter is None else (lambda v: np.interp(v, np.arange(x.size), x))
     has_lle = "lle_mean" in stats
-    fig, axes = plt.subplots(2 if has_lle else 1, 1, figsize=(7, 5 if has_lle else 2.8), sharex=True,
-                             constrained_layout=True, squeeze=False)
+    fig, axes = plt.subplots(
+        2 if has_lle else 1, 1, figsize=(7, 5 if has_lle else 2.8), sharex=True, constrained_layout=True, squeeze=False
+    )
     ax = axes[0, 0]
     ax.step(x, stats.modes.values, where="mid", color="C0")
     for change in p_bifurcations(stats):
@@ -228,8 +248,9 @@ def plot_pd_bifurcation(stats, *, parameter=None, title: str | None = None):
         ax.legend(fontsize="small")
     if has_lle:
         ax = axes[1, 0]
-        ax.fill_between(x, stats.lle_ci_low.values, stats.lle_ci_high.values, color="C0", alpha=0.3,
-                        label="95% interval")
+        ax.fill_between(
+            x, stats.lle_ci_low.values, stats.lle_ci_high.values, color="C0", alpha=0.3, label="95% interval"
+        )
         ax.plot(x, stats.lle_mean.values, color="C0", label="mean top Lyapunov exponent")
         ax.axhline(0.0, color="k", lw=0.6)
         for d in d_bifurcations(stats):
@@ -249,8 +270,15 @@ def plot_critical_eps(curves: dict, *, ax=None):
         s, est = c.sigma.values, c.critical_eps.values
         finite = np.isfinite(est)
         err = np.array([est - c.ci_low.values, c.ci_high.values - est])
-        ax.errorbar(s[finite] + 0.0008 * (i - len(curves) / 2), est[finite], yerr=np.where(
-            np.isfinite(err), err, 0.0)[:, finite], marker="o", ms=4, capsize=3, label=label)
+        ax.errorbar(
+            s[finite] + 0.0008 * (i - len(curves) / 2),
+            est[finite],
+            yerr=np.where(np.isfinite(err), err, 0.0)[:, finite],
+            marker="o",
+            ms=4,
+            capsize=3,
+            label=label,
+        )
     ax.set_xlabel(r"noise intensity $\sigma$ (dimensionless)")
     ax.set_ylabel(r"critical $\varepsilon$ (onset of complex response)")
     ax.legend(fontsize="small")
@@ -305,8 +333,12 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
             kw = dict(lw=0.6, alpha=0.8 if n > 1 else 1.0)
             axes[row, 0].plot(t[last], x.sel(state=resp).values[last], **kw)
             axes[row, 1].plot(x.sel(state=resp).values, x.sel(state=vel).values, **kw)
-            axes[row, 2].plot(sel.section.isel(realisation=r).sel(state=resp),
-                              sel.section.isel(realisation=r).sel(state=vel), ".", ms=4)
+            axes[row, 2].plot(
+                sel.section.isel(realisation=r).sel(state=resp),
+                sel.section.isel(realisation=r).sel(state=vel),
+                ".",
+                ms=4,
+            )
         _pad_limits(axes[row, 2], sel.section.sel(state=resp).values.ravel(), sel.section.sel(state=vel).values.ravel())
         axes[row, 0].set_xlabel("t (dimensionless)")
         axes[row, 0].set_ylabel(f"{name}\n\n{_dimensionless(resp)}")
@@ -320,14 +352,16 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
             ax.locator_params(axis="x", nbins=4)
         lle = sel.lle.values
         err = sel.lle_stderr.values
-        axes[row, 3].errorbar(np.arange(lle.size), lle, yerr=2 * err, fmt="o", ms=4, capsize=2,
-                              label="realisation, +- 2 s.e.")
+        axes[row, 3].errorbar(
+            np.arange(lle.size), lle, yerr=2 * err, fmt="o", ms=4, capsize=2, label="realisation, +- 2 s.e."
+        )
         axes[row, 3].axhline(0.0, color="k", lw=0.6, ls="--", label="zero")
         axes[row, 3].set_xlim(-0.5, lle.size - 0.5)
         axes[row, 3].set_xlabel("realisation")
         axes[row, 3].set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
-        axes[row, 3].set_title("LLE" + (": all < 0, a limit cycle" if np.all(lle + 2 * err < 0) else ""),
-                               fontsize="medium")
+        axes[row, 3].set_title(
+            "LLE" + (": all < 0, a limit cycle" if np.all(lle + 2 * err < 0) else ""), fontsize="medium"
+        )
         axes[row, 3].legend(fontsize="small", loc="center right")
     fig.suptitle(f"eps = {float(det.eps[0]):.3f}: deterministic (top) and {label} (bottom)")
     return fig
@@ -353,7 +387,7 @@ def plot_lle_distributions(lle_by_label: dict, *, eps: float, reference: float |
     (``{label: array of exponents}``), its median marked; ``reference``: the deterministic exponent."""
     fig, ax = _axes(ax, (7, 0.6 * len(lle_by_label) + 2))
     rng = np.random.default_rng(0)
-    for i, (label, v) in enumerate(lle_by_label.items()):
+    for i, v in enumerate(lle_by_label.values()):
         v = np.asarray(v, float)[np.isfinite(v)]
         ax.plot(v, i + rng.uniform(-0.15, 0.15, v.size), "o", ms=4, alpha=0.7, color=f"C{i}")
         if v.size:
@@ -374,15 +408,19 @@ def plot_tau_sweep(sweep, *, ax=None):
     :func:`stochgear.comparison.tau_sweep`."""
     fig, ax = _axes(ax, (7, 4.2))
     tau = sweep.tau_periods.values
-    for var, label, color in (("coloured", "coloured (OU), variance sigma^2", "C0"),
-                              ("white", "white, matched s = sigma sqrt(2 tau)", "C1")):
+    for var, label, color in (
+        ("coloured", "coloured (OU), variance sigma^2", "C0"),
+        ("white", "white, matched s = sigma sqrt(2 tau)", "C1"),
+    ):
         est = sweep[f"{var}_critical_eps"].values
         lo, hi = sweep[f"{var}_ci_low"].values, sweep[f"{var}_ci_high"].values
         ok = np.isfinite(est)
         err = np.where(np.isfinite([est - lo, hi - est]), [est - lo, hi - est], 0.0)
         ax.errorbar(tau[ok], est[ok], yerr=err[:, ok], marker="o", ms=4, capsize=3, color=color, label=label)
-    for var, label, color in (("constant", "constant sample (tau -> inf)", "C2"),
-                              ("deterministic", "deterministic", "k")):
+    for var, label, color in (
+        ("constant", "constant sample (tau -> inf)", "C2"),
+        ("deterministic", "deterministic", "k"),
+    ):
         ax.axhline(float(sweep[f"{var}_critical_eps"]), color=color, ls="--", lw=1, label=label)
     ax.set_xscale("log")
     ax.set_xlabel("correlation time tau / mesh period T")
@@ -392,8 +430,12 @@ def plot_tau_sweep(sweep, *, ax=None):
     return fig
 
 
-_BIFURCATION_STYLE = {"fold": ("s", "tab:red", "F"), "period-doubling": ("D", "tab:green", "PD"),
-                      "neimark-sacker": ("o", "tab:purple", "NS"), "branch-point": ("^", "tab:orange", "BP")}
+_BIFURCATION_STYLE = {
+    "fold": ("s", "tab:red", "F"),
+    "period-doubling": ("D", "tab:green", "PD"),
+    "neimark-sacker": ("o", "tab:purple", "NS"),
+    "branch-point": ("^", "tab:orange", "BP"),
+}
 
 
 def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_window=None):
@@ -423,9 +465,14 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
             # consecutive runs of equal stability; each run shares its end point with the next
             cuts = np.nonzero(np.diff(stable.astype(int)))[0] + 1
             for a, e in zip(np.r_[0, cuts], np.r_[cuts, eps.size]):
-                ax.plot(eps[a:min(e + 1, eps.size)], y[a:min(e + 1, eps.size)], color=colour, lw=1.3,
-                        ls="-" if stable[a] else "--",
-                        label=(f"period-{k} {'stable' if stable[a] else 'unstable'}" if j == 0 else None))
+                ax.plot(
+                    eps[a : min(e + 1, eps.size)],
+                    y[a : min(e + 1, eps.size)],
+                    color=colour,
+                    lw=1.3,
+                    ls="-" if stable[a] else "--",
+                    label=(f"period-{k} {'stable' if stable[a] else 'unstable'}" if j == 0 else None),
+                )
     inside = (cont.eps.values >= lo) & (cont.eps.values <= hi)
     y_all = cont.section.values[inside][..., resp]
     y_lo, y_hi = np.nanmin(y_all), np.nanmax(y_all)
@@ -439,11 +486,11 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
         if not lo <= e <= hi:
             continue
         ax.plot([e], [y], marker, color=colour, ms=6, mfc="none", mew=1.5)
-        crowded = any(abs(e - e0) < 0.06 * (hi - lo) and abs(y - y0) < 0.06 * (y_hi - y_lo + 2 * pad)
-                      for e0, y0 in written)
+        crowded = any(
+            abs(e - e0) < 0.06 * (hi - lo) and abs(y - y0) < 0.06 * (y_hi - y_lo + 2 * pad) for e0, y0 in written
+        )
         if labels and not crowded:
-            ax.annotate(f"{short} {e:.4f}", (e, y), textcoords="offset points", xytext=(4, 6), fontsize=7,
-                        color=colour)
+            ax.annotate(f"{short} {e:.4f}", (e, y), textcoords="offset points", xytext=(4, 6), fontsize=7, color=colour)
             written.append((e, y))
     handles, names = ax.get_legend_handles_labels()
     seen = {}

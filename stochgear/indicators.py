@@ -30,10 +30,11 @@ default); its critical eps is the first eps of the grid where it is complex.
 The ensemble value is a quantile (the median by default) of the
 realisations' critical eps, with a percentile-bootstrap interval.
 """
+
 from __future__ import annotations
 
-import math
 import dataclasses
+import math
 import warnings
 
 import numpy as np
@@ -73,10 +74,14 @@ def _pilot_ranges(problem: Problem, transient, q_idx, lyapunov):
     Returns ``lo, hi`` (nq, paths)."""
     T = problem.period
     pilot = dataclasses.replace(problem, realisations=1, first_realisation=0)
-    tangent = (solvers.Tangent(vectors=1, interval=T, start=transient * T, count=PILOT_PERIODS, begin=transient * T)
-               if lyapunov else None)
-    sol = pilot.run((transient + PILOT_PERIODS) * T, moments=solvers.Moments(tuple(q_idx), transient * T, 1),
-                    tangent=tangent)
+    tangent = (
+        solvers.Tangent(vectors=1, interval=T, start=transient * T, count=PILOT_PERIODS, begin=transient * T)
+        if lyapunov
+        else None
+    )
+    sol = pilot.run(
+        (transient + PILOT_PERIODS) * T, moments=solvers.Moments(tuple(q_idx), transient * T, 1), tangent=tangent
+    )
     n_paths_per_case = problem.realisations
     lo, hi = sol.moments[0, :, 4], sol.moments[0, :, 5]  # (nq, cases)
     span = np.where(np.isfinite(hi - lo), hi - lo, 1.0)
@@ -86,16 +91,43 @@ def _pilot_ranges(problem: Problem, transient, q_idx, lyapunov):
     return np.repeat(lo, n_paths_per_case, axis=1), np.repeat(hi, n_paths_per_case, axis=1)  # (nq, paths)
 
 
-def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realisations: int = 1, seed: int = 0,
-                          transient: int = 200, periods: int = 300, steps_per_period: int = 256,
-                          method: str | None = None, model="helical", quantities=None,
-                          density=None, density_range=None, density_bins: int = 240,
-                          joint=None, joint_range=None, joint_bins: int = 60, points_per_period: int = 64,
-                          batches: int = BATCHES, confidence: float = 0.95, ensemble_times=None,
-                          lyapunov: bool = False, warmup: int = TANGENT_WARMUP, bandwidth=None,
-                          z: float = 3.0, floor: float = 0.01, x0=None, params=None, constants=None,
-                          period: float = 1.0, response=0, parameter: str | None = None, bound: float = 1e6,
-                          progress: bool = False) -> xr.Dataset:
+def stationary_statistics(
+    system_or_params=None,
+    eps=None,
+    *,
+    noise=None,
+    realisations: int = 1,
+    seed: int = 0,
+    transient: int = 200,
+    periods: int = 300,
+    steps_per_period: int = 256,
+    method: str | None = None,
+    model="helical",
+    quantities=None,
+    density=None,
+    density_range=None,
+    density_bins: int = 240,
+    joint=None,
+    joint_range=None,
+    joint_bins: int = 60,
+    points_per_period: int = 64,
+    batches: int = BATCHES,
+    confidence: float = 0.95,
+    ensemble_times=None,
+    lyapunov: bool = False,
+    warmup: int = TANGENT_WARMUP,
+    bandwidth=None,
+    z: float = 3.0,
+    floor: float = 0.01,
+    x0=None,
+    params=None,
+    constants=None,
+    period: float = 1.0,
+    response=0,
+    parameter: str | None = None,
+    bound: float = 1e6,
+    progress: bool = False,
+) -> xr.Dataset:
     """Moments, densities, mode counts (and gear indicators, LLE) per eps (or case) and realisation.
 
     Parameters
@@ -146,8 +178,7 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
         zone), ``contact_loss_fraction``, ``impact_regime``, ``dynamic_load_factor``, ``rms_dte``;
         with ``lyapunov`` the variables of :func:`stochgear.lyapunov` ``lle``... and ``zero_one_K``.
     """
-    transient, periods, batches, warmup, confidence = check_averaging(transient, periods, batches, warmup,
-                                                                      confidence)
+    transient, periods, batches, warmup, confidence = check_averaging(transient, periods, batches, warmup, confidence)
     density_bins = check_int(density_bins, "density_bins", 2)
     joint_bins = check_int(joint_bins, "joint_bins", 2)
     points_per_period = check_int(points_per_period, "points_per_period", 1)
@@ -156,10 +187,23 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     for name, val in (("z", z), ("floor", floor)):
         if not (np.isfinite(val) and val >= 0):
             raise ValueError(f"{name} must be >= 0; got {val}")
-    problem = build_problem(system_or_params, eps, parameter=parameter, model=model, x0=x0, params=params,
-                            constants=constants, period=period, response=response, noise=noise,
-                            realisations=realisations, seed=seed, method=method, steps_per_period=steps_per_period,
-                            bound=bound)
+    problem = build_problem(
+        system_or_params,
+        eps,
+        parameter=parameter,
+        model=model,
+        x0=x0,
+        params=params,
+        constants=constants,
+        period=period,
+        response=response,
+        noise=noise,
+        realisations=realisations,
+        seed=seed,
+        method=method,
+        steps_per_period=steps_per_period,
+        bound=bound,
+    )
     R, seed = problem.realisations, problem.seed
     gear = problem.gear is not None
     system = problem.system
@@ -189,8 +233,9 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     if ensemble_times is not None:
         ensemble_times = [check_int(k, "ensemble_times", 0) for k in np.atleast_1d(ensemble_times).tolist()]
         if max(ensemble_times) > periods:
-            raise ValueError(f"ensemble_times must be periods after the transient in [0, {periods}]; "
-                             f"got {ensemble_times}")
+            raise ValueError(
+                f"ensemble_times must be periods after the transient in [0, {periods}]; got {ensemble_times}"
+            )
         if R < 3:
             raise ValueError(f"ensemble_times needs realisations >= 3; got {R}")
     if not (bandwidth is None or (np.isfinite(bandwidth) and bandwidth > 0)):
@@ -206,18 +251,35 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     stride = max(1, problem.steps_per_period // points_per_period)
     hist = [solvers.Histogram((d_idx,), (ranges[d_idx][0],), (ranges[d_idx][1],), (density_bins,), start, stride)]
     if j_idx:
-        hist.append(solvers.Histogram(tuple(j_idx), tuple(ranges[i][0] for i in j_idx),
-                                      tuple(ranges[i][1] for i in j_idx), (joint_bins, joint_bins), start, stride))
+        hist.append(
+            solvers.Histogram(
+                tuple(j_idx),
+                tuple(ranges[i][0] for i in j_idx),
+                tuple(ranges[i][1] for i in j_idx),
+                (joint_bins, joint_bins),
+                start,
+                stride,
+            )
+        )
     samples = []
     if ensemble_times is not None:
         samples.append(solvers.Samples(start, T, periods + 1))
     if lyapunov:
         samples.append(solvers.Samples(start, T, periods))
-    tangent = (solvers.Tangent(vectors=1, interval=T, start=start, count=periods,
-                               begin=max(0, transient - warmup) * T) if lyapunov else None)
+    tangent = (
+        solvers.Tangent(vectors=1, interval=T, start=start, count=periods, begin=max(0, transient - warmup) * T)
+        if lyapunov
+        else None
+    )
     bar = ProgressBar.open(progress, problem.n_paths, "statistics")
-    sol = problem.run((transient + periods) * T, samples=samples, tangent=tangent,
-                      moments=solvers.Moments(tuple(q_idx), start, batches, stride), histograms=hist, progress=bar)
+    sol = problem.run(
+        (transient + periods) * T,
+        samples=samples,
+        tangent=tangent,
+        moments=solvers.Moments(tuple(q_idx), start, batches, stride),
+        histograms=hist,
+        progress=bar,
+    )
     if bar is not None:
         bar.close()
     case = problem.case_name
@@ -228,13 +290,15 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     mean, low, high = confidence_interval(per_path["estimate"], axis=1, confidence=confidence)
     dims4 = (case, "realisation", "quantity", "statistic")
     data = {
-        "moment": (dims4, per_path["estimate"], {"long_name": "time statistic after the transient",
-                                                 "kurtosis": "m4 / m2^2 (3 for a normal law)"}),
+        "moment": (
+            dims4,
+            per_path["estimate"],
+            {"long_name": "time statistic after the transient", "kurtosis": "m4 / m2^2 (3 for a normal law)"},
+        ),
         "moment_stderr": (dims4, per_path["stderr"], {"long_name": f"standard error ({batches} batch means)"}),
         "moment_low": (dims4, per_path["low"], {"long_name": f"lower end of the {confidence:.0%} interval"}),
         "moment_high": (dims4, per_path["high"], {"long_name": f"upper end of the {confidence:.0%} interval"}),
-        "moment_mean": ((case, "quantity", "statistic"), mean,
-                        {"long_name": "time statistic, mean over realisations"}),
+        "moment_mean": ((case, "quantity", "statistic"), mean, {"long_name": "time statistic, mean over realisations"}),
         "moment_mean_low": ((case, "quantity", "statistic"), low, {"long_name": "t-interval across realisations"}),
         "moment_mean_high": ((case, "quantity", "statistic"), high, {"long_name": "t-interval across realisations"}),
         "minimum": ((case, "realisation", "quantity"), split(mom["minimum"]), {"long_name": "minimum over time"}),
@@ -243,8 +307,7 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     n_paths = n_cases * R
 
     def case_edges(i, bins):  # (cases, bins + 1): the range of each case (shared by its realisations)
-        lo, hi = (np.broadcast_to(np.asarray(v, dtype=float), (n_paths,)).reshape(n_cases, R)[:, 0]
-                  for v in ranges[i])
+        lo, hi = (np.broadcast_to(np.asarray(v, dtype=float), (n_paths,)).reshape(n_cases, R)[:, 0] for v in ranges[i])
         return np.linspace(lo, hi, bins + 1, axis=-1)
 
     counts = split(sol.histograms[0])  # (c, R, cells)
@@ -252,8 +315,9 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
     if gear and d_idx == problem.response:  # at least the RMS distance the response moves between counted points
         v = per_path["estimate"][:, :, quantities.index(names[d_idx + 1])]  # velocity statistics (c, R, 4)
         min_bandwidth = np.sqrt(np.nanmean(v[..., 0] ** 2 + v[..., 1], axis=1)) * stride * problem.dt
-    density_vars = _density_vars(counts, case_edges(d_idx, density_bins), bandwidth, min_bandwidth, z, floor, case,
-                                 names[d_idx])
+    density_vars = _density_vars(
+        counts, case_edges(d_idx, density_bins), bandwidth, min_bandwidth, z, floor, case, names[d_idx]
+    )
     data.update(density_vars)
     outside = density_vars["outside_fraction"][1]
     coords = problem.coords()
@@ -262,57 +326,114 @@ def stationary_statistics(system_or_params=None, eps=None, *, noise=None, realis
         "quantity": ("quantity", quantities, {"long_name": "streamed quantity"}),
         "statistic": ("statistic", list(st.STATISTICS)),
         "bin": ("bin", np.arange(density_bins), {"long_name": "density bin index"}),
-        "cell": ("cell", np.arange(counts.shape[-1]),
-                 {"long_name": "histogram cell: 0 below the range, 1..bins, bins+1 above"}),
+        "cell": (
+            "cell",
+            np.arange(counts.shape[-1]),
+            {"long_name": "histogram cell: 0 below the range, 1..bins, bins+1 above"},
+        ),
     }
     if j_idx:
         jcounts = np.moveaxis(sol.histograms[1], -1, 0).reshape((n_cases, R) + sol.histograms[1].shape[:2])
-        data.update(_joint_vars(jcounts.sum(axis=1), case_edges(j_idx[0], joint_bins),
-                                case_edges(j_idx[1], joint_bins), case, [names[i] for i in j_idx]))
+        data.update(
+            _joint_vars(
+                jcounts.sum(axis=1),
+                case_edges(j_idx[0], joint_bins),
+                case_edges(j_idx[1], joint_bins),
+                case,
+                [names[i] for i in j_idx],
+            )
+        )
         coords["bin_x"] = ("bin_x", np.arange(joint_bins))
         coords["bin_y"] = ("bin_y", np.arange(joint_bins))
     if np.nanmax(outside, initial=0.0) > 0.01:
-        warnings.warn(f"up to {np.nanmax(outside):.1%} of the points fall outside the density range; "
-                      "widen density_range", RuntimeWarning, stacklevel=2)
+        warnings.warn(
+            f"up to {np.nanmax(outside):.1%} of the points fall outside the density range; widen density_range",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     k_samp = 0
     if ensemble_times is not None:
         X = sol.samples[0][ensemble_times]  # (times, dim, paths)
         times = start + T * np.asarray(ensemble_times, dtype=float)
         path_parameters = problem.path_parameters()[0]
-        rows = [X[:, i] if i < system.dim else
-                np.stack([system.evaluate_observables(t, x, path_parameters, problem.constants)[i - system.dim]
-                          for t, x in zip(times, X)])
-                for i in q_idx]
+        rows = [
+            X[:, i]
+            if i < system.dim
+            else np.stack(
+                [
+                    system.evaluate_observables(t, x, path_parameters, problem.constants)[i - system.dim]
+                    for t, x in zip(times, X)
+                ]
+            )
+            for i in q_idx
+        ]
         vals = split(np.stack(rows, axis=1))  # (c, R, times, nq)
         ens = st.ensemble_moments(vals, axis=1, confidence=confidence)  # (4, c, times, nq)
         dims_e = (case, "ensemble_time", "quantity", "statistic")
-        coords["ensemble_time"] = ("ensemble_time", times, {"long_name": "time of the ensemble statistics",
-                                                            "units": "1"})
+        coords["ensemble_time"] = (
+            "ensemble_time",
+            times,
+            {"long_name": "time of the ensemble statistics", "units": "1"},
+        )
         for key, suffix in (("estimate", ""), ("stderr", "_stderr"), ("low", "_low"), ("high", "_high")):
-            data["ensemble_moment" + suffix] = (dims_e, np.moveaxis(ens[key], 0, -1),
-                                                {"long_name": f"ensemble statistic across realisations ({key}, "
-                                                              "jackknife)"})
+            data["ensemble_moment" + suffix] = (
+                dims_e,
+                np.moveaxis(ens[key], 0, -1),
+                {"long_name": f"ensemble statistic across realisations ({key}, jackknife)"},
+            )
         k_samp = 1
     if lyapunov:
         est = exponents_from_logs(sol.tangent_log, T, batches)
         data.update(lle_variables(split(est["exponents"][0]), split(est["stderr"][0]), case, batches, confidence))
         poincare = split(sol.samples[k_samp][:, problem.response], 1)
-        data["zero_one_K"] = ((case, "realisation"), zero_one_test(poincare, seed=seed),
-                              {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"})
+        data["zero_one_K"] = (
+            (case, "realisation"),
+            zero_one_test(poincare, seed=seed),
+            {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"},
+        )
     if gear:
-        data.update(_gear_indicators(per_path["estimate"][..., 0], per_path["estimate"][..., 1],
-                                     split(mom["maximum"]), quantities, resp, case))
+        data.update(
+            _gear_indicators(
+                per_path["estimate"][..., 0],
+                per_path["estimate"][..., 1],
+                split(mom["maximum"]),
+                quantities,
+                resp,
+                case,
+            )
+        )
         coords["zone"] = ("zone", list(ZONES))
     data["status"] = status_variable(split(sol.status, 0), (case, "realisation"))
-    return xr.Dataset(data, coords=coords, attrs={
-        "title": f"stochgear stationary statistics, {problem.model}", "model": problem.model, "period": T,
-        "density_quantity": names[d_idx], "response": resp, "stride": stride,
-        "manifest": problem.manifest("stationary_statistics", transient=transient, periods=periods,
-                                     quantities=quantities, density=names[d_idx], density_range=density_range,
-                                     density_bins=density_bins, points_per_period=points_per_period,
-                                     joint=list(joint), joint_range=joint_range, joint_bins=joint_bins,
-                                     batches=batches, confidence=confidence, lyapunov=lyapunov, z=z, floor=floor),
-    })
+    return xr.Dataset(
+        data,
+        coords=coords,
+        attrs={
+            "title": f"stochgear stationary statistics, {problem.model}",
+            "model": problem.model,
+            "period": T,
+            "density_quantity": names[d_idx],
+            "response": resp,
+            "stride": stride,
+            "manifest": problem.manifest(
+                "stationary_statistics",
+                transient=transient,
+                periods=periods,
+                quantities=quantities,
+                density=names[d_idx],
+                density_range=density_range,
+                density_bins=density_bins,
+                points_per_period=points_per_period,
+                joint=list(joint),
+                joint_range=joint_range,
+                joint_bins=joint_bins,
+                batches=batches,
+                confidence=confidence,
+                lyapunov=lyapunov,
+                z=z,
+                floor=floor,
+            ),
+        },
+    )
 
 
 def _density_vars(counts, edges, bandwidth, min_bandwidth, z, floor, case, name) -> dict:
@@ -330,9 +451,11 @@ def _density_vars(counts, edges, bandwidth, min_bandwidth, z, floor, case, name)
         d, out = st.density_from_counts(counts[c].T, edges[c])  # (bins, R), (R,)
         dens_r[c] = d.T
         outside[c] = out.mean()
-        bw[c] = (float(bandwidth) if bandwidth is not None
-                 else max(st.silverman_bandwidth(d.mean(axis=1), edges[c], max(int(counts[c].sum()), 1)),
-                          min_bandwidth[c]))
+        bw[c] = (
+            float(bandwidth)
+            if bandwidth is not None
+            else max(st.silverman_bandwidth(d.mean(axis=1), edges[c], max(int(counts[c].sum()), 1)), min_bandwidth[c])
+        )
         kde_r[c] = st.kernel_density(d, edges[c, 1] - edges[c, 0], bw[c]).T
 
     def se(a):  # standard error of the mean over realisations
@@ -342,19 +465,31 @@ def _density_vars(counts, edges, bandwidth, min_bandwidth, z, floor, case, name)
     modes = np.array([st.count_modes(kde[c], kde_se[c], z=z, floor=floor)[0] for c in range(n_cases)])
     unit = f"1 / {name}"
     return {
-        "bin_centre": ((case, "bin"), 0.5 * (edges[:, 1:] + edges[:, :-1]),
-                       {"long_name": f"{name} at the bin centre", "units": "1"}),
+        "bin_centre": (
+            (case, "bin"),
+            0.5 * (edges[:, 1:] + edges[:, :-1]),
+            {"long_name": f"{name} at the bin centre", "units": "1"},
+        ),
         "counts": ((case, "realisation", "cell"), counts, {"long_name": f"time points per cell of {name}"}),
-        "density": ((case, "bin"), dens_r.mean(axis=1),
-                    {"long_name": f"stationary density of {name} (histogram)", "units": unit}),
-        "density_stderr": ((case, "bin"), se(dens_r), {"long_name": "standard error across realisations",
-                                                       "units": unit}),
+        "density": (
+            (case, "bin"),
+            dens_r.mean(axis=1),
+            {"long_name": f"stationary density of {name} (histogram)", "units": unit},
+        ),
+        "density_stderr": (
+            (case, "bin"),
+            se(dens_r),
+            {"long_name": "standard error across realisations", "units": unit},
+        ),
         "kde": ((case, "bin"), kde, {"long_name": f"kernel density of {name}", "units": unit}),
         "kde_stderr": ((case, "bin"), kde_se, {"long_name": "standard error across realisations", "units": unit}),
         "outside_fraction": ((case,), outside, {"long_name": "fraction of points outside the range"}),
         "bandwidth": ((case,), bw, {"long_name": "kernel bandwidth", "units": "1"}),
-        "modes": ((case,), modes, {"long_name": "significant modes of the kernel density",
-                                   "rule": f"prominence > max({z} se, {floor} max)"}),
+        "modes": (
+            (case,),
+            modes,
+            {"long_name": "significant modes of the kernel density", "rule": f"prominence > max({z} se, {floor} max)"},
+        ),
     }
 
 
@@ -366,18 +501,29 @@ def _joint_vars(counts, ex, ey, case, names) -> dict:
     for c in range(counts.shape[0]):
         n_c = max(int(counts[c].sum()), 1)
         widths = (ex[c, 1] - ex[c, 0], ey[c, 1] - ey[c, 0])
-        bws = [st.silverman_bandwidth(jd[c].sum(axis=1 - k) * widths[1 - k], e, n_c, dimensions=2)
-               for k, e in enumerate((ex[c], ey[c]))]
+        bws = [
+            st.silverman_bandwidth(jd[c].sum(axis=1 - k) * widths[1 - k], e, n_c, dimensions=2)
+            for k, e in enumerate((ex[c], ey[c]))
+        ]
         jk[c] = st.kernel_density(jd[c], widths, bws)
     pair = f"({names[0]}, {names[1]})"
     return {
-        "joint_x": ((case, "bin_x"), 0.5 * (ex[:, 1:] + ex[:, :-1]),
-                    {"long_name": f"{names[0]} at the bin centre", "units": "1"}),
-        "joint_y": ((case, "bin_y"), 0.5 * (ey[:, 1:] + ey[:, :-1]),
-                    {"long_name": f"{names[1]} at the bin centre", "units": "1"}),
+        "joint_x": (
+            (case, "bin_x"),
+            0.5 * (ex[:, 1:] + ex[:, :-1]),
+            {"long_name": f"{names[0]} at the bin centre", "units": "1"},
+        ),
+        "joint_y": (
+            (case, "bin_y"),
+            0.5 * (ey[:, 1:] + ey[:, :-1]),
+            {"long_name": f"{names[1]} at the bin centre", "units": "1"},
+        ),
         "joint_density": ((case, "bin_x", "bin_y"), jd, {"long_name": f"joint stationary density of {pair}"}),
-        "joint_kde": ((case, "bin_x", "bin_y"), jk,
-                      {"long_name": f"kernel estimate of the joint density of {pair} (Silverman bandwidth per axis)"}),
+        "joint_kde": (
+            (case, "bin_x", "bin_y"),
+            jk,
+            {"long_name": f"kernel estimate of the joint density of {pair} (Silverman bandwidth per axis)"},
+        ),
     }
 
 
@@ -389,8 +535,9 @@ def _gear_indicators(mean, variance, maximum, quantities, response, case) -> dic
     drive, back = mean[..., q["drive_contact"]], mean[..., q["back_contact"]]
     frac = np.stack([drive, 1.0 - drive - back, back], axis=-1)
     touched_drive, touched_back = maximum[..., q["drive_contact"]] > 0, maximum[..., q["back_contact"]] > 0
-    regime = np.where(~touched_drive & ~touched_back, 3, np.where(frac[..., 1] == 0, 0,
-                                                                  np.where(touched_drive & touched_back, 2, 1)))
+    regime = np.where(
+        ~touched_drive & ~touched_back, 3, np.where(frac[..., 1] == 0, 0, np.where(touched_drive & touched_back, 2, 1))
+    )
     labels = np.asarray(REGIMES, dtype=object)[regime].astype(str)
     labels = np.where(np.isfinite(drive), labels, "diverged")
     iq, iF = q[response], q["mesh_force"]
@@ -398,14 +545,18 @@ def _gear_indicators(mean, variance, maximum, quantities, response, case) -> dic
         dlf = maximum[..., iF] / mean[..., iF]
     return {
         "contact_fraction": ((case, "realisation", "zone"), frac, {"long_name": "fraction of time in each zone"}),
-        "contact_loss_fraction": ((case, "realisation"), frac[..., 1],
-                                  {"long_name": "fraction of time with the teeth apart (|q| <= b)"}),
-        "impact_regime": ((case, "realisation"), labels, {"long_name": "impact regime",
-                                                           "values": ", ".join(REGIMES)}),
-        "dynamic_load_factor": ((case, "realisation"), dlf,
-                                {"long_name": "max over mean of the dynamic mesh force"}),
-        "rms_dte": ((case, "realisation"), np.sqrt(variance[..., iq]),
-                    {"long_name": "RMS of the dynamic transmission error (sd of q)", "units": "1"}),
+        "contact_loss_fraction": (
+            (case, "realisation"),
+            frac[..., 1],
+            {"long_name": "fraction of time with the teeth apart (|q| <= b)"},
+        ),
+        "impact_regime": ((case, "realisation"), labels, {"long_name": "impact regime", "values": ", ".join(REGIMES)}),
+        "dynamic_load_factor": ((case, "realisation"), dlf, {"long_name": "max over mean of the dynamic mesh force"}),
+        "rms_dte": (
+            (case, "realisation"),
+            np.sqrt(variance[..., iq]),
+            {"long_name": "RMS of the dynamic transmission error (sd of q)", "units": "1"},
+        ),
     }
 
 
@@ -423,8 +574,9 @@ def d_bifurcations(ds: xr.Dataset) -> list[dict]:
         raise ValueError("the Dataset has no 'lle_mean': use lyapunov=True or stochgear.lyapunov()")
     dim = ds.lle_mean.dims[0]
     order = np.argsort(ds[dim].values)
-    return st.d_bifurcations(ds.lle_mean.values[order], ds.lle_ci_low.values[order], ds.lle_ci_high.values[order],
-                             ds[dim].values[order])
+    return st.d_bifurcations(
+        ds.lle_mean.values[order], ds.lle_ci_low.values[order], ds.lle_ci_high.values[order], ds[dim].values[order]
+    )
 
 
 def complex_flags(ds: xr.Dataset, *, criterion: str = "both", z: float = 2.0, k_min: float = 0.5) -> xr.DataArray:
@@ -440,9 +592,17 @@ def complex_flags(ds: xr.Dataset, *, criterion: str = "both", z: float = 2.0, k_
     return xr.DataArray(np.asarray(chaotic_lle & chaotic_k), dims=ds.lle.dims if "lle" in ds else ds.zero_one_K.dims)
 
 
-def critical_eps(ds: xr.Dataset, *, criterion: str = "both", z: float = 2.0, k_min: float = 0.5,
-                 quantile: float = 0.5, confidence: float = 0.95, n_resamples: int = 2000,
-                 seed: int = 0) -> xr.Dataset:
+def critical_eps(
+    ds: xr.Dataset,
+    *,
+    criterion: str = "both",
+    z: float = 2.0,
+    k_min: float = 0.5,
+    quantile: float = 0.5,
+    confidence: float = 0.95,
+    n_resamples: int = 2000,
+    seed: int = 0,
+) -> xr.Dataset:
     """First eps of complex response per realisation, and its ensemble quantile with a bootstrap interval.
 
     ``ds``: a :func:`stochgear.lyapunov` Dataset over eps (``lle``, ``lle_stderr``, ``zero_one_K``).
@@ -458,18 +618,31 @@ def critical_eps(ds: xr.Dataset, *, criterion: str = "both", z: float = 2.0, k_m
     crit = st.first_crossing(flags.values[order], ds.eps.values[order])  # (realisation,)
     est, low, high = st.bootstrap_quantile(crit, quantile, confidence=confidence, n_resamples=n_resamples, seed=seed)
     return xr.Dataset(
-        {"critical": (("realisation",), crit, {"long_name": "first eps of complex response (inf: none)"}),
-         "critical_eps": ((), est, {"long_name": f"quantile {quantile} of the realisations' critical eps"}),
-         "ci_low": ((), low, {"long_name": f"{confidence:.0%} percentile-bootstrap interval"}),
-         "ci_high": ((), high, {"long_name": f"{confidence:.0%} percentile-bootstrap interval"}),
-         "found_fraction": ((), float(np.isfinite(crit).mean()), {"long_name": "realisations complex somewhere"})},
+        {
+            "critical": (("realisation",), crit, {"long_name": "first eps of complex response (inf: none)"}),
+            "critical_eps": ((), est, {"long_name": f"quantile {quantile} of the realisations' critical eps"}),
+            "ci_low": ((), low, {"long_name": f"{confidence:.0%} percentile-bootstrap interval"}),
+            "ci_high": ((), high, {"long_name": f"{confidence:.0%} percentile-bootstrap interval"}),
+            "found_fraction": ((), float(np.isfinite(crit).mean()), {"long_name": "realisations complex somewhere"}),
+        },
         coords={"realisation": ds.realisation.values},
         attrs={"criterion": criterion, "z": z, "k_min": k_min, "quantile": quantile, "confidence": confidence},
     )
 
 
-def onset_curve(params: GearParams | None, eps, noise_for_sigma, sigmas, *, realisations: int = 16, seed: int = 0,
-                criterion: str = "both", quantile: float = 0.5, progress: bool = False, **lyapunov_kwargs) -> xr.Dataset:
+def onset_curve(
+    params: GearParams | None,
+    eps,
+    noise_for_sigma,
+    sigmas,
+    *,
+    realisations: int = 16,
+    seed: int = 0,
+    criterion: str = "both",
+    quantile: float = 0.5,
+    progress: bool = False,
+    **lyapunov_kwargs,
+) -> xr.Dataset:
     """Critical eps against sigma for one noise reading: ``noise_for_sigma(sigma)`` gives the noise model
     (``None`` or a Deterministic model for sigma = 0); each sigma is one :func:`stochgear.lyapunov` run.
     Returns ``critical`` (sigma, realisation), ``critical_eps``, ``ci_low``, ``ci_high``, ``found_fraction`` (sigma)."""
@@ -480,8 +653,15 @@ def onset_curve(params: GearParams | None, eps, noise_for_sigma, sigmas, *, real
         raise ValueError(f"sigmas must be a 1-D array of values >= 0; got {sigmas!r}")
     parts = []
     for s in sigmas:
-        ds = lyapunov(params, eps, noise=noise_for_sigma(float(s)), realisations=realisations, seed=seed,
-                      progress=progress, **lyapunov_kwargs)
+        ds = lyapunov(
+            params,
+            eps,
+            noise=noise_for_sigma(float(s)),
+            realisations=realisations,
+            seed=seed,
+            progress=progress,
+            **lyapunov_kwargs,
+        )
         parts.append(critical_eps(ds, criterion=criterion, quantile=quantile, seed=seed))
     out = xr.concat(parts, dim="sigma")
     out = out.assign_coords(sigma=("sigma", sigmas, {"long_name": "noise intensity sigma", "units": "1"}))
@@ -503,21 +683,30 @@ def diagram_indicators(diagram: xr.Dataset, reference: xr.Dataset | None = None,
     pc = diagram.poincare.values  # (eps, R, sample)
     names = [str(v) for v in diagram.state.values]
     i = names.index(diagram.attrs.get("response", names[0]))
-    pts = diagram.section.values[..., i:i + 2]  # (eps, R, sample, 2)
+    pts = diagram.section.values[..., i : i + 2]  # (eps, R, sample, 2)
     scale = np.nanmax(pts, axis=(0, 1, 2)) - np.nanmin(pts, axis=(0, 1, 2))
     pts = pts / np.where(scale > 0, scale, 1.0)
     clusters = np.array([[st.cluster_count(pts[e, r], tol) for r in range(pc.shape[1])] for e in range(pc.shape[0])])
-    data = {"clusters": (("eps", "realisation"), clusters,
-                         {"long_name": f"clusters of the section at distance {tol} of its range"}),
-            "clusters_median": (("eps",), np.median(clusters, axis=1), {"long_name": "median cluster count"})}
+    data = {
+        "clusters": (
+            ("eps", "realisation"),
+            clusters,
+            {"long_name": f"clusters of the section at distance {tol} of its range"},
+        ),
+        "clusters_median": (("eps",), np.median(clusters, axis=1), {"long_name": "median cluster count"}),
+    }
     if reference is not None:
         if reference.eps.size != diagram.eps.size or not np.allclose(reference.eps.values, diagram.eps.values):
             raise ValueError("reference must be a diagram on the same eps grid")
         ref = reference.poincare.values
-        data["spread"] = (("eps",), np.array([st.cloud_spread(pc[e], ref[e]) for e in range(pc.shape[0])]),
-                          {"long_name": "RMS distance of the cloud to the reference diagram", "units": "1"})
-    return xr.Dataset(data, coords={"eps": diagram.eps.values, "realisation": diagram.realisation.values},
-                      attrs={"tol": tol})
+        data["spread"] = (
+            ("eps",),
+            np.array([st.cloud_spread(pc[e], ref[e]) for e in range(pc.shape[0])]),
+            {"long_name": "RMS distance of the cloud to the reference diagram", "units": "1"},
+        )
+    return xr.Dataset(
+        data, coords={"eps": diagram.eps.values, "realisation": diagram.realisation.values}, attrs={"tol": tol}
+    )
 
 
 def psd(sim: xr.Dataset, *, coordinate: str | None = None, nperseg: int | None = None) -> xr.DataArray:
@@ -536,8 +725,13 @@ def psd(sim: xr.Dataset, *, coordinate: str | None = None, nperseg: int | None =
     with np.errstate(invalid="ignore"):
         p = np.nansum(np.where(ok[..., None], p, np.nan), axis=1) / ok.sum(axis=1)[:, None]
     mesh = 1.0 / float(sim.attrs["mesh_period"])
-    return xr.DataArray(p, dims=("eps", "frequency"),
-                        coords={"eps": sim.eps.values,
-                                "frequency": ("frequency", f, {"long_name": "frequency", "units": "1 / time"})},
-                        attrs={"long_name": f"power spectral density of {coordinate} (Welch)",
-                               "mesh_frequency": mesh, "coordinate": coordinate})
+    return xr.DataArray(
+        p,
+        dims=("eps", "frequency"),
+        coords={"eps": sim.eps.values, "frequency": ("frequency", f, {"long_name": "frequency", "units": "1 / time"})},
+        attrs={
+            "long_name": f"power spectral density of {coordinate} (Welch)",
+            "mesh_frequency": mesh,
+            "coordinate": coordinate,
+        },
+    )

@@ -5,6 +5,7 @@ realisation), so the comparison with the paper is computed, not described.
 A measured value agrees when it is within ``tolerance`` (default 0.04) of the
 paper's.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -80,8 +81,11 @@ def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list
 
     level = bif.poincare.isel(realisation=0).mean("sample").values[order]
     jump = _jump(eps, level, 0.2, 0.5)
-    rows.append(Landmark("jump of the period-1 response (fixed initial state)", "0.32", _fmt(jump),
-                         _near(jump, 0.32, tolerance)))
+    rows.append(
+        Landmark(
+            "jump of the period-1 response (fixed initial state)", "0.32", _fmt(jump), _near(jump, 0.32, tolerance)
+        )
+    )
     for name, sweep in (("sweep up", up), ("sweep down", down)):
         if sweep is not None:
             s_eps = sweep.eps.values
@@ -95,19 +99,29 @@ def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list
     qp_mask_band = qp & (eps > (qp_start or 0.0))
     end_qp = _first(eps, ~qp_mask_band & (eps > (qp_start or 0.0)) & (coarse == "periodic"))
     rows.append(Landmark("quasi-periodic band starts at", "0.32", _fmt(qp_start), _near(qp_start, 0.32, tolerance)))
-    rows.append(Landmark("quasi-periodic band ends (periodic again) at", "0.50", _fmt(end_qp),
-                         _near(end_qp, 0.50, tolerance)))
+    rows.append(
+        Landmark("quasi-periodic band ends (periodic again) at", "0.50", _fmt(end_qp), _near(end_qp, 0.50, tolerance))
+    )
     if qp_start is not None and end_qp is not None:
         band = (eps >= qp_start) & (eps < end_qp)
         share = float(np.mean(qp[band])) if band.any() else float("nan")
-        rows.append(Landmark("share of the band that is quasi-periodic or phase-locked (period > 4)",
-                             "closed curves", f"{share:.2f}", None))
+        rows.append(
+            Landmark(
+                "share of the band that is quasi-periodic or phase-locked (period > 4)",
+                "closed curves",
+                f"{share:.2f}",
+                None,
+            )
+        )
 
     after = end_qp if end_qp is not None else 0.5
     doubling = _first(eps, np.isin(labels, ("period-2", "period-4", "period-8")), after=after)
     onset = _first(eps, coarse == LABEL_IRREGULAR, after=after)
-    rows.append(Landmark("first period doubling after the periodic window", "0.63", _fmt(doubling),
-                         _near(doubling, 0.63, tolerance)))
+    rows.append(
+        Landmark(
+            "first period doubling after the periodic window", "0.63", _fmt(doubling), _near(doubling, 0.63, tolerance)
+        )
+    )
     rows.append(Landmark("onset of irregular (chaotic) motion", "0.63", _fmt(onset), _near(onset, 0.63, tolerance)))
 
     windows = []
@@ -117,12 +131,16 @@ def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list
                 windows.append((lo, hi, lab))
     near_074 = min(windows, key=lambda w: min(abs(w[0] - 0.74), abs(w[1] - 0.74))) if windows else None
     text = ", ".join(f"{lab} {lo:.3f}-{hi:.3f}" for lo, hi, lab in windows) or "none"
-    rows.append(Landmark("periodic windows (period <= 8) inside the chaotic zone", "period-2/4 near 0.74",
-                         text, None))
+    rows.append(Landmark("periodic windows (period <= 8) inside the chaotic zone", "period-2/4 near 0.74", text, None))
     dist = None if near_074 is None else min(abs(near_074[0] - 0.74), abs(near_074[1] - 0.74))
-    rows.append(Landmark("periodic window nearest to 0.74", "0.74",
-                         "not found" if near_074 is None else f"{near_074[2]} {near_074[0]:.3f}-{near_074[1]:.3f}",
-                         dist is not None and dist <= tolerance))
+    rows.append(
+        Landmark(
+            "periodic window nearest to 0.74",
+            "0.74",
+            "not found" if near_074 is None else f"{near_074[2]} {near_074[0]:.3f}-{near_074[1]:.3f}",
+            dist is not None and dist <= tolerance,
+        )
+    )
 
     last_periodic = None
     idx = np.where(coarse == "periodic")[0]
@@ -130,8 +148,14 @@ def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list
         last_periodic = float(eps[idx[-1]])
     tail = eps > 0.92
     share = float(np.mean(coarse[tail] == LABEL_IRREGULAR)) if tail.any() else float("nan")
-    rows.append(Landmark("persistent chaos: last periodic eps (period <= 4)", "0.92", _fmt(last_periodic),
-                         _near(last_periodic, 0.92, tolerance)))
+    rows.append(
+        Landmark(
+            "persistent chaos: last periodic eps (period <= 4)",
+            "0.92",
+            _fmt(last_periodic),
+            _near(last_periodic, 0.92, tolerance),
+        )
+    )
     rows.append(Landmark("share of eps > 0.92 that is irregular", "1.00", f"{share:.2f}", None))
     return rows
 

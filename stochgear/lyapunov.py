@@ -27,6 +27,7 @@ which needs no Jacobian at all.
 Standard errors come from batch means over the recorded periods (per path);
 across realisations the mean has a t-interval.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -58,13 +59,32 @@ def tangent_vectors(problem: Problem, spectrum) -> int:
     return k
 
 
-def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int = 1, seed: int = 0,
-             transient: int = 200, periods: int = 500, steps_per_period: int = 256, spectrum=False,
-             warmup: int = TANGENT_WARMUP,
-             method: str | None = None, model="helical", x0=None, params=None, constants=None,
-             period: float = 1.0, response=0, parameter: str | None = None, batches: int = BATCHES,
-             confidence: float = 0.95, zero_one: bool = True, bound: float = 1e6,
-             progress: bool = False) -> xr.Dataset:
+def lyapunov(
+    system_or_params=None,
+    eps=None,
+    *,
+    noise=None,
+    realisations: int = 1,
+    seed: int = 0,
+    transient: int = 200,
+    periods: int = 500,
+    steps_per_period: int = 256,
+    spectrum=False,
+    warmup: int = TANGENT_WARMUP,
+    method: str | None = None,
+    model="helical",
+    x0=None,
+    params=None,
+    constants=None,
+    period: float = 1.0,
+    response=0,
+    parameter: str | None = None,
+    batches: int = BATCHES,
+    confidence: float = 0.95,
+    zero_one: bool = True,
+    bound: float = 1e6,
+    progress: bool = False,
+) -> xr.Dataset:
     """Lyapunov exponents per case and realisation, along each realisation's own noise path.
 
     Parameters
@@ -103,17 +123,30 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
         (case, realisation, sample); ``status``; attribute ``manifest`` (and ``jacobian_trace``
         for the gear: what the spectrum must sum to). The case dimension is ``eps`` for the gear.
     """
-    transient, periods, batches, warmup, confidence = check_averaging(transient, periods, batches, warmup,
-                                                                      confidence)
-    problem = build_problem(system_or_params, eps, parameter=parameter, model=model, x0=x0, params=params,
-                            constants=constants, period=period, response=response, noise=noise,
-                            realisations=realisations, seed=seed, method=method, steps_per_period=steps_per_period,
-                            bound=bound)
+    transient, periods, batches, warmup, confidence = check_averaging(transient, periods, batches, warmup, confidence)
+    problem = build_problem(
+        system_or_params,
+        eps,
+        parameter=parameter,
+        model=model,
+        x0=x0,
+        params=params,
+        constants=constants,
+        period=period,
+        response=response,
+        noise=noise,
+        realisations=realisations,
+        seed=seed,
+        method=method,
+        steps_per_period=steps_per_period,
+        bound=bound,
+    )
     k = tangent_vectors(problem, spectrum)
     T = problem.period
     section = solvers.Samples(transient * T, T, periods)
-    tangent = solvers.Tangent(vectors=k, interval=T, start=transient * T, count=periods,
-                              begin=max(0, transient - warmup) * T)
+    tangent = solvers.Tangent(
+        vectors=k, interval=T, start=transient * T, count=periods, begin=max(0, transient - warmup) * T
+    )
     bar = ProgressBar.open(progress, problem.n_paths, "lyapunov")
     sol = problem.run((transient + periods) * T, samples=[section], tangent=tangent, progress=bar)
     if bar is not None:
@@ -126,44 +159,84 @@ def lyapunov(system_or_params=None, eps=None, *, noise=None, realisations: int =
     poincare = problem.split(sol.samples[0][:, problem.response], 1)  # (case, R, sample)
     coords = problem.coords()
     del coords["state"]
-    coords["time"] = ("time", (transient + np.arange(1, periods + 1)) * T,
-                      {"long_name": "time of each renormalisation", "units": "1"})
+    coords["time"] = (
+        "time",
+        (transient + np.arange(1, periods + 1)) * T,
+        {"long_name": "time of each renormalisation", "units": "1"},
+    )
     coords["sample"] = ("sample", np.arange(periods), {"long_name": "period index after the transient"})
     data = {
         **lle_variables(exps[..., 0], errs[..., 0], case, batches, confidence),
-        "lle_running": ((case, "realisation", "time"), running,
-                        {"long_name": "running estimate of lle", "units": UNIT}),
-        "section": ((case, "realisation", "sample"), poincare,
-                    {"long_name": f"{problem.response_name} on the section t = kT", "units": "1"}),
+        "lle_running": (
+            (case, "realisation", "time"),
+            running,
+            {"long_name": "running estimate of lle", "units": UNIT},
+        ),
+        "section": (
+            (case, "realisation", "sample"),
+            poincare,
+            {"long_name": f"{problem.response_name} on the section t = kT", "units": "1"},
+        ),
         "status": status_variable(problem.split(sol.status, 0), (case, "realisation")),
     }
     if k > 1:
         coords["exponent"] = ("exponent", np.arange(1, k + 1), {"long_name": "exponent index, largest first"})
-        data["exponents"] = ((case, "realisation", "exponent"), exps, {"long_name": "Lyapunov exponents",
-                                                                       "units": UNIT})
-        data["exponents_stderr"] = ((case, "realisation", "exponent"), errs,
-                                    {"long_name": "standard errors of the exponents", "units": UNIT})
-        data["exponent_sum"] = ((case, "realisation"), exps.sum(axis=-1),
-                                {"long_name": "sum of the exponents", "units": UNIT})
-        data["exponents_mean"] = ((case, "exponent"), exps.mean(axis=1),
-                                  {"long_name": "exponents, mean over realisations", "units": UNIT})
+        data["exponents"] = (
+            (case, "realisation", "exponent"),
+            exps,
+            {"long_name": "Lyapunov exponents", "units": UNIT},
+        )
+        data["exponents_stderr"] = (
+            (case, "realisation", "exponent"),
+            errs,
+            {"long_name": "standard errors of the exponents", "units": UNIT},
+        )
+        data["exponent_sum"] = (
+            (case, "realisation"),
+            exps.sum(axis=-1),
+            {"long_name": "sum of the exponents", "units": UNIT},
+        )
+        data["exponents_mean"] = (
+            (case, "exponent"),
+            exps.mean(axis=1),
+            {"long_name": "exponents, mean over realisations", "units": UNIT},
+        )
     if zero_one:
-        data["zero_one_K"] = ((case, "realisation"), zero_one_test(poincare, seed=problem.seed),
-                              {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"})
+        data["zero_one_K"] = (
+            (case, "realisation"),
+            zero_one_test(poincare, seed=problem.seed),
+            {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"},
+        )
     attrs = {
         "title": f"stochgear Lyapunov exponents, {problem.model}",
-        "model": problem.model, "period": T,
-        "manifest": problem.manifest("lyapunov", transient=transient, periods=periods, vectors=k, warmup=warmup,
-                                     batches=batches, confidence=confidence),
+        "model": problem.model,
+        "period": T,
+        "manifest": problem.manifest(
+            "lyapunov",
+            transient=transient,
+            periods=periods,
+            vectors=k,
+            warmup=warmup,
+            batches=batches,
+            confidence=confidence,
+        ),
     }
     if problem.jacobian_trace is not None:
         attrs["jacobian_trace"] = problem.jacobian_trace
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-def two_trajectory_lle(params: GearParams | None = None, eps=None, *, transient: int = 200, periods: int = 500,
-                       steps_per_period: int = 256, separation: float = 1e-8, model="helical",
-                       batches: int = BATCHES) -> dict:
+def two_trajectory_lle(
+    params: GearParams | None = None,
+    eps=None,
+    *,
+    transient: int = 200,
+    periods: int = 500,
+    steps_per_period: int = 256,
+    separation: float = 1e-8,
+    model="helical",
+    batches: int = BATCHES,
+) -> dict:
     """The largest exponent of the deterministic gear by two nearby trajectories (Benettin), no Jacobian.
 
     A copy of each path starts ``separation`` away along a fixed direction; after
@@ -186,8 +259,7 @@ def two_trajectory_lle(params: GearParams | None = None, eps=None, *, transient:
     logs = np.empty((periods, 1, n))
     for m in range(periods):
         t0 = (transient + m) * T
-        end = solvers.solve(model.system, np.concatenate([x, y], axis=1), P, q, t_span=(t0, t0 + T),
-                            dt=dt).final_state
+        end = solvers.solve(model.system, np.concatenate([x, y], axis=1), P, q, t_span=(t0, t0 + T), dt=dt).final_state
         x, y = end[:, :n], end[:, n:]
         d = np.linalg.norm(y - x, axis=0)
         logs[m, 0] = np.log(d / separation)

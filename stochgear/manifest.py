@@ -1,4 +1,5 @@
 """The manifest attribute stored with every result: inputs, method, versions."""
+
 from __future__ import annotations
 
 import json
@@ -34,8 +35,7 @@ def _plain(value):
 
 def make_manifest(kind: str, **inputs) -> str:
     """JSON text with the analysis ``kind``, every input given, and the package versions."""
-    return json.dumps({"analysis": kind, "inputs": _plain(inputs), "versions": package_versions()},
-                      sort_keys=True)
+    return json.dumps({"analysis": kind, "inputs": _plain(inputs), "versions": package_versions()}, sort_keys=True)
 
 
 def read_manifest(ds) -> dict:

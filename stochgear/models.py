@@ -20,6 +20,7 @@ Per-path parameters (may differ between paths): ``eps, FT, Fe, z55`` — the swe
 amplitude and the quantities a noise model may perturb. Everything else is a
 constant shared by the paths of one call.
 """
+
 from __future__ import annotations
 
 import math
@@ -38,10 +39,50 @@ P_EPS, P_FT, P_FE, P_Z55 = 0, 1, 2, 3
 PARAM_NAMES = ("eps", "FT", "Fe", "z55")
 
 # helical constants
-(H_W, H_PHI, H_B, H_FB1, H_FB2, H_Z11, H_Z22, H_Z33, H_Z44, H_Z15, H_Z25, H_Z35, H_Z45,
- H_K11, H_K22, H_K33, H_K44, H_RP, H_RG, H_TANB) = range(20)
-HELICAL_CONSTANTS = ("w", "phi_h", "b", "Fb1", "Fb2", "z11", "z22", "z33", "z44", "z15", "z25", "z35", "z45",
-                     "k11", "k22", "k33", "k44", "coupling_pinion", "coupling_gear", "tan_beta")
+(
+    H_W,
+    H_PHI,
+    H_B,
+    H_FB1,
+    H_FB2,
+    H_Z11,
+    H_Z22,
+    H_Z33,
+    H_Z44,
+    H_Z15,
+    H_Z25,
+    H_Z35,
+    H_Z45,
+    H_K11,
+    H_K22,
+    H_K33,
+    H_K44,
+    H_RP,
+    H_RG,
+    H_TANB,
+) = range(20)
+HELICAL_CONSTANTS = (
+    "w",
+    "phi_h",
+    "b",
+    "Fb1",
+    "Fb2",
+    "z11",
+    "z22",
+    "z33",
+    "z44",
+    "z15",
+    "z25",
+    "z35",
+    "z45",
+    "k11",
+    "k22",
+    "k33",
+    "k44",
+    "coupling_pinion",
+    "coupling_gear",
+    "tan_beta",
+)
 S_W, S_PHI, S_B = 0, 1, 2
 SPUR_CONSTANTS = ("w", "phi_h", "b")
 
@@ -97,8 +138,7 @@ def helical_drift(t, tt, q, P, X, D, j):
     D[6, j] = x8
     D[7, j] = a8
     D[8, j] = x10
-    D[9, j] = (a2 - a6 - 2.0 * P[P_Z55, j] * x10 - kf + P[P_FT, j]
-               + P[P_FE, j] * w * w * swt)
+    D[9, j] = a2 - a6 - 2.0 * P[P_Z55, j] * x10 - kf + P[P_FT, j] + P[P_FE, j] * w * w * swt
 
 
 @njit(inline="always")
@@ -250,8 +290,7 @@ def spur_drift(t, tt, q, P, X, D, j):
     v = X[1, j]
     k55 = 1.0 - P[P_EPS, j] * tt[0]
     D[0, j] = v
-    D[1, j] = (-2.0 * P[P_Z55, j] * v - k55 * backlash(x, q[S_B]) + P[P_FT, j]
-               + P[P_FE, j] * w * w * tt[1])
+    D[1, j] = -2.0 * P[P_Z55, j] * v - k55 * backlash(x, q[S_B]) + P[P_FT, j] + P[P_FE, j] * w * w * tt[1]
 
 
 @njit(inline="always")
@@ -265,8 +304,7 @@ def spur_jacobian(t, tt, q, P, X, J, j):
 @njit(inline="always")
 def spur_tangent(t, tt, q, P, X, V, out, j):
     out[0, j] = V[1, j]
-    out[1, j] = (-2.0 * P[P_Z55, j] * V[1, j]
-                 - (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], q[S_B]) * V[0, j])
+    out[1, j] = -2.0 * P[P_Z55, j] * V[1, j] - (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], q[S_B]) * V[0, j]
 
 
 OBSERVABLE_NAMES = ("mesh_force", "drive_contact", "back_contact")
@@ -395,13 +433,20 @@ class GearModel:
 HELICAL = GearModel(
     system=HELICAL_SYSTEM,
     response=8,
-    long_names=("pinion displacement y1", "pinion velocity y1'", "pinion axial displacement z1",
-                "pinion axial velocity z1'", "gear displacement y2", "gear velocity y2'",
-                "gear axial displacement z2", "gear axial velocity z2'",
-                "relative mesh displacement", "relative mesh velocity"),
+    long_names=(
+        "pinion displacement y1",
+        "pinion velocity y1'",
+        "pinion axial displacement z1",
+        "pinion axial velocity z1'",
+        "gear displacement y2",
+        "gear velocity y2'",
+        "gear axial displacement z2",
+        "gear axial velocity z2'",
+        "relative mesh displacement",
+        "relative mesh velocity",
+    ),
 )
-SPUR = GearModel(system=SPUR_SYSTEM, response=0,
-                 long_names=("relative mesh displacement", "relative mesh velocity"))
+SPUR = GearModel(system=SPUR_SYSTEM, response=0, long_names=("relative mesh displacement", "relative mesh velocity"))
 MODELS = {"helical": HELICAL, "spur": SPUR}
 
 

@@ -31,6 +31,7 @@ spectral intensity ``2 sigma^2 tau``; white noise of intensity
 ``s = sigma sqrt(2 tau)`` has the same low-frequency power. ``tau -> inf``
 recovers the constant sample, ``tau -> 0`` at fixed ``s`` the white noise.
 """
+
 from __future__ import annotations
 
 import warnings
@@ -40,6 +41,7 @@ import numpy as np
 
 import solvers
 from solvers import random as rnd
+
 
 class NegativeStiffnessWarning(UserWarning):
     """A realisation's stiffness amplitude can leave [0, 1], so 1 - (eps + epsD) cos(w t) can turn negative."""
@@ -56,16 +58,20 @@ class NoiseModel:
             if self.target < 0:
                 raise ValueError(f"noise target as a parameter row index must be >= 0; got {self.target}")
         elif not (isinstance(self.target, str) and self.target.isidentifier()):
-            raise ValueError("noise target must be a parameter name (the gear: 'eps', 'FT', 'Fe' or 'z55') "
-                             f"or a parameter row index; got {self.target!r}")
+            raise ValueError(
+                "noise target must be a parameter name (the gear: 'eps', 'FT', 'Fe' or 'z55') "
+                f"or a parameter row index; got {self.target!r}"
+            )
 
     def target_row(self, system: solvers.System) -> int:
         """The parameter row of ``target`` in ``system`` (a name of ``system.param_names`` or a row index)."""
         names = system.param_names
         if isinstance(self.target, str):
             if self.target not in names:
-                raise ValueError(f"noise target must be one of the parameters {names} of {system.name!r} "
-                                 f"(or a row index); got {self.target!r}")
+                raise ValueError(
+                    f"noise target must be one of the parameters {names} of {system.name!r} "
+                    f"(or a row index); got {self.target!r}"
+                )
             return names.index(self.target)
         if self.target >= len(names):
             raise ValueError(f"noise target row {self.target} is beyond the {len(names)} parameters {names}")
@@ -147,8 +153,9 @@ class ConstantSample(NoiseModel):
     def draws(self, realisation, seed: int) -> np.ndarray:
         """``epsD`` of each realisation index: array like ``realisation``."""
         r = np.atleast_1d(np.asarray(realisation, dtype=np.int64))
-        z = rnd.truncated_normals(np.uint64(rnd.check_seed(seed)), r, rnd.STREAM_CONSTANT, np.zeros(1, np.int64),
-                                  float(self.truncate))[0]
+        z = rnd.truncated_normals(
+            np.uint64(rnd.check_seed(seed)), r, rnd.STREAM_CONSTANT, np.zeros(1, np.int64), float(self.truncate)
+        )[0]
         return self.sigma * z
 
     def prepare(self, P, realisation, seed, period, row):
@@ -163,8 +170,11 @@ class ConstantSample(NoiseModel):
     def inspect(self, realisation, seed, n_cycles):
         import xarray as xr
 
-        return xr.DataArray(self.draws(realisation, seed), dims=("realisation",),
-                            attrs={"long_name": f"drawn constant perturbation of {self.target} per realisation"})
+        return xr.DataArray(
+            self.draws(realisation, seed),
+            dims=("realisation",),
+            attrs={"long_name": f"drawn constant perturbation of {self.target} per realisation"},
+        )
 
 
 @dataclass(frozen=True)
@@ -192,9 +202,16 @@ class PerCycle(NoiseModel):
         return self.sigma * z
 
     def prepare(self, P, realisation, seed, period, row):
-        pert = solvers.PiecewiseNormal(param=row, interval=period, start=0.0,
-                                       sigma=np.full(P.shape[1], self.sigma), realisation=realisation,
-                                       seed=seed, truncate=self.truncate, stream=rnd.STREAM_CYCLE)
+        pert = solvers.PiecewiseNormal(
+            param=row,
+            interval=period,
+            start=0.0,
+            sigma=np.full(P.shape[1], self.sigma),
+            realisation=realisation,
+            seed=seed,
+            truncate=self.truncate,
+            stream=rnd.STREAM_CYCLE,
+        )
         return P, {"perturbation": pert}
 
     def offset_range(self, realisation, seed):
@@ -204,8 +221,11 @@ class PerCycle(NoiseModel):
     def inspect(self, realisation, seed, n_cycles):
         import xarray as xr
 
-        return xr.DataArray(self.draws(realisation, seed, np.arange(n_cycles)), dims=("cycle", "realisation"),
-                            attrs={"long_name": f"perturbation of {self.target} on mesh cycle [kT, (k+1)T)"})
+        return xr.DataArray(
+            self.draws(realisation, seed, np.arange(n_cycles)),
+            dims=("cycle", "realisation"),
+            attrs={"long_name": f"perturbation of {self.target} on mesh cycle [kT, (k+1)T)"},
+        )
 
 
 @dataclass(frozen=True)
@@ -233,7 +253,7 @@ class WhiteNoise(NoiseModel):
             raise ValueError(f"calculus must be one of {solvers.perturbations.CALCULI}; got {self.calculus!r}")
 
     @classmethod
-    def matched(cls, sigma: float, tau: float, **kwargs) -> "WhiteNoise":
+    def matched(cls, sigma: float, tau: float, **kwargs) -> WhiteNoise:
         """White noise with the spectral intensity of ``Coloured(sigma, tau)``: ``s = sigma sqrt(2 tau)``."""
         _check_sigma(sigma, 1.0)
         if not (np.isfinite(tau) and tau > 0):
@@ -245,8 +265,15 @@ class WhiteNoise(NoiseModel):
         return np.zeros(1)
 
     def prepare(self, P, realisation, seed, period, row):
-        return P, {"noise": solvers.WhiteNoiseParam(param=row, sigma=np.full(P.shape[1], self.intensity),
-                                                    realisation=realisation, seed=seed, calculus=self.calculus)}
+        return P, {
+            "noise": solvers.WhiteNoiseParam(
+                param=row,
+                sigma=np.full(P.shape[1], self.intensity),
+                realisation=realisation,
+                seed=seed,
+                calculus=self.calculus,
+            )
+        }
 
     def correction_drift(self, model, params, x, t=0.0, eps=None):
         r"""Ito-to-Stratonovich correction ``1/2 s^2 (d g / d x) g`` at states ``x`` (dim, n): (dim, n).
@@ -283,8 +310,11 @@ class Coloured(NoiseModel):
             raise ValueError(f"tau must be > 0; got {self.tau}")
 
     def prepare(self, P, realisation, seed, period, row):
-        return P, {"noise": solvers.OUParam(param=row, sigma=np.full(P.shape[1], self.sigma),
-                                            tau=self.tau, realisation=realisation, seed=seed)}
+        return P, {
+            "noise": solvers.OUParam(
+                param=row, sigma=np.full(P.shape[1], self.sigma), tau=self.tau, realisation=realisation, seed=seed
+            )
+        }
 
     def offset_range(self, realisation, seed):
         """Four standard deviations: beyond, the OU value is reached with probability < 1e-4 per sample."""
@@ -303,23 +333,29 @@ def check_noise(noise) -> NoiseModel:
     return noise
 
 
-def warn_if_stiffness_can_turn_negative(noise: NoiseModel, eps: np.ndarray, realisation: np.ndarray,
-                                        seed: int) -> None:
+def warn_if_stiffness_can_turn_negative(noise: NoiseModel, eps: np.ndarray, realisation: np.ndarray, seed: int) -> None:
     """Warn when ``eps + epsD`` can leave [0, 1] (allowed, but the mesh stiffness then changes sign)."""
     if noise.target != "eps" or not noise.is_random:
         return
     total = np.asarray(eps)[:, None] + noise.offset_range(realisation, seed)[None, :]
     worst = float(np.abs(total).max())
     if worst > 1.0:
-        warnings.warn(f"{type(noise).__name__}: eps + epsD reaches {worst:.3f} > 1 on some realisation; "
-                      f"the mesh stiffness 1 - (eps + epsD) cos(w t) turns negative there",
-                      NegativeStiffnessWarning, stacklevel=3)
+        warnings.warn(
+            f"{type(noise).__name__}: eps + epsD reaches {worst:.3f} > 1 on some realisation; "
+            f"the mesh stiffness 1 - (eps + epsD) cos(w t) turns negative there",
+            NegativeStiffnessWarning,
+            stacklevel=3,
+        )
 
 
 READINGS = ("deterministic", "constant", "per-cycle", "coloured", "white")
-READING_LABELS = {"deterministic": "deterministic", "constant": "constant sample (the paper)",
-                  "per-cycle": "per-cycle resampling", "coloured": "coloured (OU)",
-                  "white": "white, matched to the OU"}
+READING_LABELS = {
+    "deterministic": "deterministic",
+    "constant": "constant sample (the paper)",
+    "per-cycle": "per-cycle resampling",
+    "coloured": "coloured (OU)",
+    "white": "white, matched to the OU",
+}
 
 
 def reading(name: str, sigma: float, tau: float, *, target: str = "eps") -> NoiseModel:

@@ -13,6 +13,7 @@ norm: the backlash makes the Jacobian jump where the teeth separate or meet, and
 a fixed step there makes the monodromy wrong by O(h) (measured: the fixed-step
 Newton iteration stalls once the orbit loses contact).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -21,8 +22,7 @@ import numpy as np
 import xarray as xr
 
 from solvers.checks import check_int, check_real
-from solvers.periodic import (Branch, PeriodMap, ShootingError, continue_branch, period_doubled_branch,
-                              shoot)
+from solvers.periodic import Branch, PeriodMap, ShootingError, continue_branch, period_doubled_branch, shoot
 
 from .ensemble import Model
 from .manifest import make_manifest
@@ -55,23 +55,54 @@ def _target(system_or_params, parameter, model) -> _Target:
             raise ValueError(f"a user model needs the continued parameter (one of {m.system.param_names})")
         if m.params.shape[0] != 1 or m.x0.shape[0] != 1:
             raise ValueError("the model must have one row of params and one x0 for periodic orbits")
-        return _Target(m.system, m.params[0].copy(), m.constants, m.row(parameter), m.period, m.x0[0].copy(),
-                       m.response, parameter, (-np.inf, np.inf),
-                       dict(system=m.name, params=m.params[0], constants=m.constants, period=m.period,
-                            parameter=parameter, model=m.name))
+        return _Target(
+            m.system,
+            m.params[0].copy(),
+            m.constants,
+            m.row(parameter),
+            m.period,
+            m.x0[0].copy(),
+            m.response,
+            parameter,
+            (-np.inf, np.inf),
+            dict(
+                system=m.name,
+                params=m.params[0],
+                constants=m.constants,
+                period=m.period,
+                parameter=parameter,
+                model=m.name,
+            ),
+        )
     params = GearParams() if system_or_params is None else system_or_params
     if not isinstance(params, GearParams):
         raise ValueError(f"params must be a GearParams or a stochgear.Model; got {type(params).__name__}")
     if parameter not in (None, "eps"):
         raise ValueError(f"the gear continues eps; got parameter={parameter!r}")
     gear = get_model(model)
-    return _Target(gear.system, gear.parameters(params, 0.0)[:, 0], gear.constants(params), P_EPS, params.period,
-                   gear.equilibrium(params), gear.response, "eps", (0.0, 1.0),
-                   dict(params=params.to_dict(), model=gear.name))
+    return _Target(
+        gear.system,
+        gear.parameters(params, 0.0)[:, 0],
+        gear.constants(params),
+        P_EPS,
+        params.period,
+        gear.equilibrium(params),
+        gear.response,
+        "eps",
+        (0.0, 1.0),
+        dict(params=params.to_dict(), model=gear.name),
+    )
 
 
-def period_map(system_or_params=None, *, parameter: str | None = None, model="helical", phase: float = 0.0,
-               rtol: float = 1e-10, atol: float = 1e-12) -> PeriodMap:
+def period_map(
+    system_or_params=None,
+    *,
+    parameter: str | None = None,
+    model="helical",
+    phase: float = 0.0,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+) -> PeriodMap:
     """The stroboscopic map at ``t = (j + phase) T`` with one parameter free.
 
     Parameters
@@ -95,13 +126,31 @@ def _period_map(target: _Target, phase, rtol, atol) -> PeriodMap:
     phase = check_real(phase, "phase", low=0.0, high=1.0, high_open=True)
     rtol = check_real(rtol, "rtol", low=0.0, low_open=True)
     atol = check_real(atol, "atol", low=0.0, low_open=True)
-    return PeriodMap(target.system, target.base, target.constants, target.row, target.period,
-                     t0=phase * target.period, rtol=rtol, atol=atol)
+    return PeriodMap(
+        target.system,
+        target.base,
+        target.constants,
+        target.row,
+        target.period,
+        t0=phase * target.period,
+        rtol=rtol,
+        atol=atol,
+    )
 
 
-def periodic_orbit(system_or_params=None, eps: float = None, *, period: int = 1, model="helical", x0=None,
-                   transient: int = 300, phase: float = 0.0, rtol: float = 1e-10, atol: float = 1e-12,
-                   parameter: str | None = None):
+def periodic_orbit(
+    system_or_params=None,
+    eps: float = None,
+    *,
+    period: int = 1,
+    model="helical",
+    x0=None,
+    transient: int = 300,
+    phase: float = 0.0,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    parameter: str | None = None,
+):
     """The period-``period`` orbit at parameter value ``eps``, by Newton from a guess taken from simulation.
 
     Parameters
@@ -148,11 +197,23 @@ def _orbit(pmap: PeriodMap, target: _Target, value: float, period: int, x0, tran
     return shoot(pmap, x, value, period)
 
 
-def continuation(system_or_params=None, eps_range=(0.0, 1.0), *, model="helical",
-                 max_period: int = 4, ds: float = 0.01, ds_max: float = 0.05, max_points: int = 2000,
-                 phase: float = 0.0, rtol: float = 1e-10, atol: float = 1e-12,
-                 locate_tol: float = 1e-10, parameter: str | None = None, x0=None,
-                 transient: int = 300) -> xr.Dataset:
+def continuation(
+    system_or_params=None,
+    eps_range=(0.0, 1.0),
+    *,
+    model="helical",
+    max_period: int = 4,
+    ds: float = 0.01,
+    ds_max: float = 0.05,
+    max_points: int = 2000,
+    phase: float = 0.0,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    locate_tol: float = 1e-10,
+    parameter: str | None = None,
+    x0=None,
+    transient: int = 300,
+) -> xr.Dataset:
     """Continue the period-1 branch over ``eps_range`` and the period-doubled branches born from it.
 
     The period-1 orbit at ``eps_range[0]`` is found from simulation (:func:`periodic_orbit`)
@@ -194,8 +255,10 @@ def continuation(system_or_params=None, eps_range=(0.0, 1.0), *, model="helical"
     if not lo < hi:
         raise ValueError(f"eps_range must be {allowed}; got {eps_range}")
     max_period = check_int(max_period, "max_period", 1, 64)
-    ds, ds_max, locate_tol = (check_real(v, name, low=0.0, low_open=True)
-                              for v, name in ((ds, "ds"), (ds_max, "ds_max"), (locate_tol, "locate_tol")))
+    ds, ds_max, locate_tol = (
+        check_real(v, name, low=0.0, low_open=True)
+        for v, name in ((ds, "ds"), (ds_max, "ds_max"), (locate_tol, "locate_tol"))
+    )
     max_points = check_int(max_points, "max_points", 2)
     transient = check_int(transient, "transient", 0)
     pmap = _period_map(target, phase, rtol, atol)
@@ -222,10 +285,25 @@ def continuation(system_or_params=None, eps_range=(0.0, 1.0), *, model="helical"
                 branches.append(child)  # (a sibling that left the range may hold the same bubble: not twice)
                 parents.append(b)
         b += 1
-    return _dataset(branches, parents, target, pmap, failures,
-                    dict(eps_range=[lo, hi], max_period=max_period, ds=ds, ds_max=ds_max,
-                         max_points=max_points, phase=phase, rtol=rtol, atol=atol, locate_tol=locate_tol,
-                         **target.inputs))
+    return _dataset(
+        branches,
+        parents,
+        target,
+        pmap,
+        failures,
+        dict(
+            eps_range=[lo, hi],
+            max_period=max_period,
+            ds=ds,
+            ds_max=ds_max,
+            max_points=max_points,
+            phase=phase,
+            rtol=rtol,
+            atol=atol,
+            locate_tol=locate_tol,
+            **target.inputs,
+        ),
+    )
 
 
 def _passes_by(child: Branch, bif) -> bool:
@@ -237,9 +315,11 @@ def _passes_by(child: Branch, bif) -> bool:
             return True
     twice = np.concatenate([bif.orbit.section, bif.orbit.section])
     scale = 1e-3 * (1.0 + np.max(np.abs(twice)))
-    return any(abs(o.p - bif.p) < 1e-3 and min(np.max(np.abs(o.section - np.roll(twice, j, axis=0)))
-                                              for j in range(o.k)) < scale
-               for o in child.orbits)
+    return any(
+        abs(o.p - bif.p) < 1e-3
+        and min(np.max(np.abs(o.section - np.roll(twice, j, axis=0))) for j in range(o.k)) < scale
+        for o in child.orbits
+    )
 
 
 def _runs_through(branch: Branch, orbit, tol: float = 2e-3) -> bool:
@@ -258,31 +338,47 @@ def _runs_through(branch: Branch, orbit, tol: float = 2e-3) -> bool:
     return False
 
 
-def _dataset(branches: list[Branch], parents: list[int], target: _Target, pmap: PeriodMap,
-             failures: list, inputs: dict) -> xr.Dataset:
+def _dataset(
+    branches: list[Branch], parents: list[int], target: _Target, pmap: PeriodMap, failures: list, inputs: dict
+) -> xr.Dataset:
     orbits = [(b, o) for b, br in enumerate(branches) for o in br.orbits]
     dim = target.system.dim
     name = target.parameter
     kmax = max(br.k for br in branches)
     section = np.full((len(orbits), kmax, dim), np.nan)
     for i, (_, o) in enumerate(orbits):
-        section[i, :o.k] = o.section
+        section[i, : o.k] = o.section
     mu = np.array([o.multipliers for _, o in orbits])
     bifs = [(b, f) for b, br in enumerate(branches) for f in br.bifurcations]
     names = list(target.system.state_names)
     ds = xr.Dataset(
         {
-            name: ("point", np.array([o.p for _, o in orbits]),
-                   {"long_name": "mesh-stiffness variation amplitude" if name == "eps" else f"parameter {name}"}),
+            name: (
+                "point",
+                np.array([o.p for _, o in orbits]),
+                {"long_name": "mesh-stiffness variation amplitude" if name == "eps" else f"parameter {name}"},
+            ),
             "on_branch": ("point", np.array([b for b, _ in orbits], dtype=np.int64)),
-            "period": ("point", np.array([o.k for _, o in orbits], dtype=np.int64),
-                       {"long_name": "period in forcing periods"}),
-            "stable": ("point", np.array([o.stable for _, o in orbits], dtype=np.int8),
-                       {"long_name": "all Floquet multipliers inside the unit circle"}),
-            "fixed_point": (("point", "state"), np.array([o.x for _, o in orbits]),
-                      {"long_name": "fixed point of the period-k map (section state)"}),
-            "section": (("point", "sample", "state"), section,
-                        {"long_name": "the k section points of the orbit, NaN-padded"}),
+            "period": (
+                "point",
+                np.array([o.k for _, o in orbits], dtype=np.int64),
+                {"long_name": "period in forcing periods"},
+            ),
+            "stable": (
+                "point",
+                np.array([o.stable for _, o in orbits], dtype=np.int8),
+                {"long_name": "all Floquet multipliers inside the unit circle"},
+            ),
+            "fixed_point": (
+                ("point", "state"),
+                np.array([o.x for _, o in orbits]),
+                {"long_name": "fixed point of the period-k map (section state)"},
+            ),
+            "section": (
+                ("point", "sample", "state"),
+                section,
+                {"long_name": "the k section points of the orbit, NaN-padded"},
+            ),
             "multiplier_real": (("point", "multiplier"), mu.real),
             "multiplier_imag": (("point", "multiplier"), mu.imag),
             "max_modulus": ("point", np.abs(mu).max(axis=1), {"long_name": "largest Floquet multiplier modulus"}),
@@ -295,14 +391,26 @@ def _dataset(branches: list[Branch], parents: list[int], target: _Target, pmap: 
             "bifurcation_period": ("bifurcation", np.array([f.orbit.k for _, f in bifs], dtype=np.int64)),
             "critical_real": ("bifurcation", np.array([f.critical.real for _, f in bifs], dtype=float)),
             "critical_imag": ("bifurcation", np.array([f.critical.imag for _, f in bifs], dtype=float)),
-            "bifurcation_state": (("bifurcation", "state"),
-                                  np.array([f.orbit.x for _, f in bifs], dtype=float).reshape(len(bifs), dim)),
+            "bifurcation_state": (
+                ("bifurcation", "state"),
+                np.array([f.orbit.x for _, f in bifs], dtype=float).reshape(len(bifs), dim),
+            ),
         },
-        coords={"state": names, "point": np.arange(len(orbits)), "branch": np.arange(len(branches)),
-                "bifurcation": np.arange(len(bifs)), "sample": np.arange(kmax), "multiplier": np.arange(dim)},
-        attrs={"parameter": name, "response": names[target.response], "map_evaluations": int(pmap.evaluations[0]),
-               "failures": "; ".join(failures),
-               "manifest": make_manifest("continuation", **inputs)},
+        coords={
+            "state": names,
+            "point": np.arange(len(orbits)),
+            "branch": np.arange(len(branches)),
+            "bifurcation": np.arange(len(bifs)),
+            "sample": np.arange(kmax),
+            "multiplier": np.arange(dim),
+        },
+        attrs={
+            "parameter": name,
+            "response": names[target.response],
+            "map_evaluations": int(pmap.evaluations[0]),
+            "failures": "; ".join(failures),
+            "manifest": make_manifest("continuation", **inputs),
+        },
     )
     return ds
 
@@ -312,17 +420,25 @@ def bifurcation_table(ds: xr.Dataset) -> list[dict]:
     by eps."""
     name = ds.attrs.get("parameter", "eps")
     values = ds[f"bifurcation_{name}"].values
-    rows = [{"kind": str(ds.bifurcation_kind.values[i]), name: float(values[i]),
-             "period": int(ds.bifurcation_period.values[i]), "branch": int(ds.bifurcation_branch.values[i]),
-             "critical": complex(ds.critical_real.values[i], ds.critical_imag.values[i])}
-            for i in range(ds.sizes["bifurcation"])]
+    rows = [
+        {
+            "kind": str(ds.bifurcation_kind.values[i]),
+            name: float(values[i]),
+            "period": int(ds.bifurcation_period.values[i]),
+            "branch": int(ds.bifurcation_branch.values[i]),
+            "critical": complex(ds.critical_real.values[i], ds.critical_imag.values[i]),
+        }
+        for i in range(ds.sizes["bifurcation"])
+    ]
     return sorted(rows, key=lambda r: r[name])
 
 
 # the paper's landmarks (DESIGN.md 1.2) and the type of bifurcation that would make each
-PAPER_LANDMARKS = ((0.32, "jump (period-1 ends)", "fold"),
-                   (0.5, "periodic again (the quasi-periodic window ends)", "neimark-sacker"),
-                   (0.63, "first period-doubling", "period-doubling"))
+PAPER_LANDMARKS = (
+    (0.32, "jump (period-1 ends)", "fold"),
+    (0.5, "periodic again (the quasi-periodic window ends)", "neimark-sacker"),
+    (0.63, "first period-doubling", "period-doubling"),
+)
 
 
 def located_points_report(ds: xr.Dataset, diagram: xr.Dataset | None = None) -> str:
@@ -330,8 +446,10 @@ def located_points_report(ds: xr.Dataset, diagram: xr.Dataset | None = None) -> 
     type within 0.15 of it and the nearest; then every located point (type, period, eps, critical
     multiplier) and, with ``diagram``, the brute-force regime one grid step either side."""
     rows = bifurcation_table(ds)
-    lines = ["| paper's landmark | located of that type within 0.15 (period, eps) | nearest, difference |",
-             "|---|---|---|"]
+    lines = [
+        "| paper's landmark | located of that type within 0.15 (period, eps) | nearest, difference |",
+        "|---|---|---|",
+    ]
     for eps, what, kind in PAPER_LANDMARKS:
         near = [r for r in rows if r["kind"] == kind and abs(r["eps"] - eps) <= 0.15]
         listed = "; ".join(f"{KIND_LABELS[kind]} (period {r['period']}) {r['eps']:.6f}" for r in near) or "none"
@@ -345,8 +463,9 @@ def located_points_report(ds: xr.Dataset, diagram: xr.Dataset | None = None) -> 
         if diagram is not None:
             grid = diagram.eps.values
             step = float(np.min(np.diff(grid))) if grid.size > 1 else 0.0
-            label = [str(diagram.periodicity.values[int(np.argmin(np.abs(grid - r["eps"] + s * step))), 0])
-                     for s in (1, -1)]
+            label = [
+                str(diagram.periodicity.values[int(np.argmin(np.abs(grid - r["eps"] + s * step))), 0]) for s in (1, -1)
+            ]
             regime = f"{label[0]} / {label[1]}"
         lines.append(f"| {r['kind']} | {r['period']} | {r['eps']:.6f} | {c.real:+.6f} {c.imag:+.6f}i | {regime} |")
     if ds.attrs.get("failures"):

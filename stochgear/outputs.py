@@ -5,6 +5,7 @@ disk, and is renamed into place (``os.replace``, atomic on one file system),
 so an interrupted run (Ctrl-C, a kill, a crash) leaves every finished output
 intact and no half-written one.
 """
+
 from __future__ import annotations
 
 import os

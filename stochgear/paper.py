@@ -15,6 +15,7 @@ written into the output folder as soon as it finishes (an interrupted run keeps 
 Every run integrates the tangent vector with the state (``lyapunov=True``), so the
 whole study needs one compiled kernel per noise kind.
 """
+
 from __future__ import annotations
 
 import time
@@ -31,8 +32,8 @@ from .dynamics import bifurcation, hysteresis, simulate
 from .indicators import critical_eps
 from .landmarks import Landmark, format_table, paper_landmarks, regime_runs
 from .noise import READING_LABELS, ConstantSample, NegativeStiffnessWarning
-from .outputs import OutputFolder
 from .orbits import continuation, located_points_report
+from .outputs import OutputFolder
 from .params import GearParams
 
 
@@ -61,15 +62,37 @@ class StudyConfig:
 
 FULL = StudyConfig()
 # --quick: one compiled kernel (the coloured and white readings would each compile their own)
-QUICK = StudyConfig(n_eps=101, transient=200, record=64, sigmas=(0.01, 0.03, 0.05), sigma_realisations=4,
-                    sigma_transient=150, sigma_record=64, eps02_realisations=4, eps02_periods=50,
-                    readings=("constant", "per-cycle"), reading_sigmas=(0.0, 0.04), onset_eps=(0.50, 0.70, 21),
-                    reading_realisations=4, reading_transient=100, reading_periods=100, continuation_max_period=0)
+QUICK = StudyConfig(
+    n_eps=101,
+    transient=200,
+    record=64,
+    sigmas=(0.01, 0.03, 0.05),
+    sigma_realisations=4,
+    sigma_transient=150,
+    sigma_record=64,
+    eps02_realisations=4,
+    eps02_periods=50,
+    readings=("constant", "per-cycle"),
+    reading_sigmas=(0.0, 0.04),
+    onset_eps=(0.50, 0.70, 21),
+    reading_realisations=4,
+    reading_transient=100,
+    reading_periods=100,
+    continuation_max_period=0,
+)
 
 
-def reproduce(out: str | Path = "results", *, quick: bool = False, config: StudyConfig | None = None,
-              params: GearParams | None = None, steps_per_period: int = 256, seed: int = 0,
-              progress: bool = True, log=print) -> dict:
+def reproduce(
+    out: str | Path = "results",
+    *,
+    quick: bool = False,
+    config: StudyConfig | None = None,
+    params: GearParams | None = None,
+    steps_per_period: int = 256,
+    seed: int = 0,
+    progress: bool = True,
+    log=print,
+) -> dict:
     """Run the study into ``out`` (NetCDF, PNG, ``report.md``); returns the Datasets, the report rows,
     the wall times (s) and the list of files written."""
     params = GearParams() if params is None else params
@@ -77,8 +100,9 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, config: Study
     folder = OutputFolder(out)
     timings = {}
     eps = np.linspace(0.0, 1.0, cfg.n_eps)
-    det_kw = dict(transient=cfg.transient, record=cfg.record, steps_per_period=steps_per_period,
-                  progress=progress, lyapunov=True)
+    det_kw = dict(
+        transient=cfg.transient, record=cfg.record, steps_per_period=steps_per_period, progress=progress, lyapunov=True
+    )
 
     def step(name):
         timings[name] = time.perf_counter()
@@ -92,12 +116,20 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, config: Study
         step("deterministic diagram with LLE")
         diagram = bifurcation(params, eps, **det_kw)
         folder.dataset("diagram.nc", diagram)
-        folder.figure("bifurcation_poincare.png", _titled(figures.plot_bifurcation(diagram, kind="poincare"),
-                                                          "deterministic diagram: Poincare samples (t = kT)"))
-        folder.figure("bifurcation_maxima.png", _titled(figures.plot_bifurcation(diagram, kind="maxima"),
-                                                        "deterministic diagram: local maxima of x9"))
-        folder.figure("bifurcation_lle.png", figures.plot_bifurcation_lle(
-            diagram, title="deterministic diagram and largest Lyapunov exponent"))
+        folder.figure(
+            "bifurcation_poincare.png",
+            _titled(
+                figures.plot_bifurcation(diagram, kind="poincare"), "deterministic diagram: Poincare samples (t = kT)"
+            ),
+        )
+        folder.figure(
+            "bifurcation_maxima.png",
+            _titled(figures.plot_bifurcation(diagram, kind="maxima"), "deterministic diagram: local maxima of x9"),
+        )
+        folder.figure(
+            "bifurcation_lle.png",
+            figures.plot_bifurcation_lle(diagram, title="deterministic diagram and largest Lyapunov exponent"),
+        )
         done("deterministic diagram with LLE")
 
         cont = None
@@ -122,58 +154,124 @@ def reproduce(out: str | Path = "results", *, quick: bool = False, config: Study
         done("sweeps up and down")
 
         step("eps = 0.2, deterministic and noisy")
-        sim_kw = dict(periods=cfg.eps02_periods, transient=cfg.transient, steps_per_period=steps_per_period,
-                      lyapunov=True, progress=progress)
+        sim_kw = dict(
+            periods=cfg.eps02_periods,
+            transient=cfg.transient,
+            steps_per_period=steps_per_period,
+            lyapunov=True,
+            progress=progress,
+        )
         sim_det = simulate(params, 0.2, **sim_kw)
-        sim_noisy = simulate(params, 0.2, noise=ConstantSample(cfg.eps02_sigma), realisations=cfg.eps02_realisations,
-                             seed=seed, **sim_kw)
+        sim_noisy = simulate(
+            params, 0.2, noise=ConstantSample(cfg.eps02_sigma), realisations=cfg.eps02_realisations, seed=seed, **sim_kw
+        )
         folder.dataset("eps_0.2.nc", sim_det)
         folder.dataset(f"eps_0.2_sigma{cfg.eps02_sigma:g}.nc", sim_noisy)
-        folder.figure("eps_0.2.png", figures.plot_noisy_beside_deterministic(
-            sim_det, sim_noisy, label=f"constant sample, sigma = {cfg.eps02_sigma:g}"))
+        folder.figure(
+            "eps_0.2.png",
+            figures.plot_noisy_beside_deterministic(
+                sim_det, sim_noisy, label=f"constant sample, sigma = {cfg.eps02_sigma:g}"
+            ),
+        )
         folder.figure("eps_0.2_overview.png", figures.plot_overview(sim_det, 0.2, title="eps = 0.2, deterministic"))
         done("eps = 0.2, deterministic and noisy")
 
         step("diagrams for each sigma")
         noisy = {}
         for s in cfg.sigmas:
-            noisy[s] = bifurcation(params, eps, transient=cfg.sigma_transient, record=cfg.sigma_record,
-                                   steps_per_period=steps_per_period, noise=ConstantSample(s),
-                                   realisations=cfg.sigma_realisations, seed=seed, progress=progress, lyapunov=True)
+            noisy[s] = bifurcation(
+                params,
+                eps,
+                transient=cfg.sigma_transient,
+                record=cfg.sigma_record,
+                steps_per_period=steps_per_period,
+                noise=ConstantSample(s),
+                realisations=cfg.sigma_realisations,
+                seed=seed,
+                progress=progress,
+                lyapunov=True,
+            )
             folder.dataset(f"diagram_sigma{s:g}.nc", noisy[s])
-        folder.figure("sigma_diagrams.png", figures.plot_sigma_diagrams(
-            diagram, {f"constant sample, sigma = {s:g}": ds for s, ds in noisy.items()}))
+        folder.figure(
+            "sigma_diagrams.png",
+            figures.plot_sigma_diagrams(diagram, {f"constant sample, sigma = {s:g}": ds for s, ds in noisy.items()}),
+        )
         effects, effect_rows = sigma_effects(diagram, noisy)
         folder.text("sigma_effects.md", effects)
         done("diagrams for each sigma")
 
         step("the other readings")
         onset_eps = np.round(np.linspace(*cfg.onset_eps[:2], int(cfg.onset_eps[2])), 10)
-        onset = onset_by_reading(params, onset_eps, cfg.reading_sigmas, cfg.readings,
-                                 realisations=cfg.reading_realisations, seed=seed, transient=cfg.reading_transient,
-                                 periods=cfg.reading_periods, progress=progress)
+        onset = onset_by_reading(
+            params,
+            onset_eps,
+            cfg.reading_sigmas,
+            cfg.readings,
+            realisations=cfg.reading_realisations,
+            seed=seed,
+            transient=cfg.reading_transient,
+            periods=cfg.reading_periods,
+            progress=progress,
+        )
         folder.dataset("readings_onset.nc", concat_readings(onset))
         folder.figure("critical_eps.png", figures.plot_critical_eps({READING_LABELS[k]: v for k, v in onset.items()}))
-        stats = stats_by_reading(params, [0.2], cfg.eps02_sigma, cfg.readings, realisations=cfg.reading_realisations,
-                                 seed=seed, transient=cfg.reading_transient, periods=cfg.reading_periods,
-                                 progress=progress)
+        stats = stats_by_reading(
+            params,
+            [0.2],
+            cfg.eps02_sigma,
+            cfg.readings,
+            realisations=cfg.reading_realisations,
+            seed=seed,
+            transient=cfg.reading_transient,
+            periods=cfg.reading_periods,
+            progress=progress,
+        )
         for name, ds in stats.items():
             folder.dataset(f"readings_eps_0.2_{name}.nc", ds)
         done("the other readings")
 
-    paper_rows = paper_landmarks(diagram, up=up, down=down) + hysteresis_rows(up, down) + \
-        eps02_rows(sim_det, sim_noisy, cfg.eps02_sigma) + effect_rows
+    paper_rows = (
+        paper_landmarks(diagram, up=up, down=down)
+        + hysteresis_rows(up, down)
+        + eps02_rows(sim_det, sim_noisy, cfg.eps02_sigma)
+        + effect_rows
+    )
     own_rows = reading_findings(onset, stats, eps0=float(onset_eps[0]))
-    flagged = sum(int((ds.status != 0).sum()) for ds in (diagram, up, down, sim_det, sim_noisy, *noisy.values(),
-                                                           *stats.values()))
-    text = _report(params, cfg, steps_per_period, seed, paper_rows, own_rows, diagram, effects, timings,
-                   sorted({str(w.message) for w in caught}), flagged, cont)
+    flagged = sum(
+        int((ds.status != 0).sum()) for ds in (diagram, up, down, sim_det, sim_noisy, *noisy.values(), *stats.values())
+    )
+    text = _report(
+        params,
+        cfg,
+        steps_per_period,
+        seed,
+        paper_rows,
+        own_rows,
+        diagram,
+        effects,
+        timings,
+        sorted({str(w.message) for w in caught}),
+        flagged,
+        cont,
+    )
     folder.text("report.md", text)
     log(text)
-    return {"diagram": diagram, "sweep_up": up, "sweep_down": down, "eps_0.2": sim_det, "eps_0.2_noisy": sim_noisy,
-            "sigma_diagrams": noisy, "onset": onset, "readings_eps_0.2": stats, "paper_rows": paper_rows,
-            "own_rows": own_rows, "timings": timings, "written": folder.written, "flagged": flagged,
-            "continuation": cont}
+    return {
+        "diagram": diagram,
+        "sweep_up": up,
+        "sweep_down": down,
+        "eps_0.2": sim_det,
+        "eps_0.2_noisy": sim_noisy,
+        "sigma_diagrams": noisy,
+        "onset": onset,
+        "readings_eps_0.2": stats,
+        "paper_rows": paper_rows,
+        "own_rows": own_rows,
+        "timings": timings,
+        "written": folder.written,
+        "flagged": flagged,
+        "continuation": cont,
+    }
 
 
 def _titled(fig, title):
@@ -188,14 +286,28 @@ def hysteresis_rows(up, down, *, atol: float = 1e-3) -> list[Landmark]:
     b = down.sel(eps=eps).poincare.isel(realisation=0).mean("sample").values
     differ = np.abs(a - b) > atol
     if not differ.any():
-        return [Landmark("coexisting attractors (sweeps up and down differ)", "jump near 0.32", "none found",
-                         False, evidence="bifurcation_sweeps.png")]
+        return [
+            Landmark(
+                "coexisting attractors (sweeps up and down differ)",
+                "jump near 0.32",
+                "none found",
+                False,
+                evidence="bifurcation_sweeps.png",
+            )
+        ]
     idx = np.where(differ)[0]
     runs = [r for r in regime_runs(eps, differ.astype(int).astype(str)) if r[2] == "1"]
     text = ", ".join(f"{lo:.3f}-{hi:.3f}" for lo, hi, _ in runs[:6]) + (" ..." if len(runs) > 6 else "")
     near = bool(np.any((eps[idx] > 0.25) & (eps[idx] < 0.45)))
-    return [Landmark("coexisting attractors: the sweeps up and down settle differently on", "around the jump at 0.32",
-                     text, near, evidence="bifurcation_sweeps.png")]
+    return [
+        Landmark(
+            "coexisting attractors: the sweeps up and down settle differently on",
+            "around the jump at 0.32",
+            text,
+            near,
+            evidence="bifurcation_sweeps.png",
+        )
+    ]
 
 
 def eps02_rows(det, noisy, sigma: float) -> list[Landmark]:
@@ -203,12 +315,23 @@ def eps02_rows(det, noisy, sigma: float) -> list[Landmark]:
     d = float(det.lle.values[0, 0])
     de = float(det.lle_stderr.values[0, 0])
     top = noisy.lle.values[0] + 2 * noisy.lle_stderr.values[0]
-    return [Landmark("eps = 0.2, deterministic: largest Lyapunov exponent negative", "negative",
-                     f"{d:.5f} +- {de:.1e}", bool(d + 2 * de < 0), evidence="eps_0.2.png"),
-            Landmark(f"eps = 0.2 with the random amplitude (sigma {sigma:g}): LLE negative "
-                     "in every realisation (a noisy limit cycle, not chaos)", "negative",
-                     f"{noisy.realisation.size} realisations, largest LLE + 2 s.e. {float(np.max(top)):.5f}",
-                     bool(np.all(top < 0)), evidence="eps_0.2.png")]
+    return [
+        Landmark(
+            "eps = 0.2, deterministic: largest Lyapunov exponent negative",
+            "negative",
+            f"{d:.5f} +- {de:.1e}",
+            bool(d + 2 * de < 0),
+            evidence="eps_0.2.png",
+        ),
+        Landmark(
+            f"eps = 0.2 with the random amplitude (sigma {sigma:g}): LLE negative "
+            "in every realisation (a noisy limit cycle, not chaos)",
+            "negative",
+            f"{noisy.realisation.size} realisations, largest LLE + 2 s.e. {float(np.max(top)):.5f}",
+            bool(np.all(top < 0)),
+            evidence="eps_0.2.png",
+        ),
+    ]
 
 
 def _orbit_gap(points: np.ndarray) -> float:
@@ -227,11 +350,16 @@ def sigma_effects(det, noisy: dict, *, probe: float = 0.04) -> tuple[str, list[L
     quiet = eps < 0.3
     det_onset = critical_eps(det)
     d0 = float(det_onset.critical_eps)
-    table = ["| sigma | spread, eps < 0.3 (median) | spread, all eps (median) | deterministic period-2/4/8 eps "
-             "still resolved | critical eps, median [95 %] | earliest realisation | realisations periodic at "
-             "eps = 0.2 |", "|---|---|---|---|---|---|---|"]
-    table.append(f"| 0 | 0 | 0 | {int(window.sum())} of {int(window.sum())} | {d0:.4f} | {d0:.4f} | "
-                 f"{int(labels[np.argmin(np.abs(eps - 0.2))].startswith('period-'))} of 1 |")
+    table = [
+        "| sigma | spread, eps < 0.3 (median) | spread, all eps (median) | deterministic period-2/4/8 eps "
+        "still resolved | critical eps, median [95 %] | earliest realisation | realisations periodic at "
+        "eps = 0.2 |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    table.append(
+        f"| 0 | 0 | 0 | {int(window.sum())} of {int(window.sum())} | {d0:.4f} | {d0:.4f} | "
+        f"{int(labels[np.argmin(np.abs(eps - 0.2))].startswith('period-'))} of 1 |"
+    )
     spreads, resolved, onsets = [], [], {}
     ref = det.poincare.values
     for s, ds in noisy.items():
@@ -247,37 +375,59 @@ def sigma_effects(det, noisy: dict, *, probe: float = 0.04) -> tuple[str, list[L
         periodic = int(np.sum(np.char.startswith(ds.periodicity.values[j].astype(str), "period-")))
         spreads.append(sp_quiet)
         resolved.append(share)
-        table.append(f"| {s:g} | {sp_quiet:.2e} | {sp_all:.2e} | {int(np.sum(ok))} of {len(ok)} | "
-                     f"{float(c.critical_eps):.4f} [{float(c.ci_low):.4f}, {float(c.ci_high):.4f}] | "
-                     f"{float(np.min(c.critical.values)):.4f} | {periodic} of {ds.realisation.size} |")
+        table.append(
+            f"| {s:g} | {sp_quiet:.2e} | {sp_all:.2e} | {int(np.sum(ok))} of {len(ok)} | "
+            f"{float(c.critical_eps):.4f} [{float(c.ci_low):.4f}, {float(c.ci_high):.4f}] | "
+            f"{float(np.min(c.critical.values)):.4f} | {periodic} of {ds.realisation.size} |"
+        )
     sig = np.array(list(noisy))
     spreads, resolved = np.array(spreads), np.array(resolved)
-    rows = [Landmark("smearing grows with sigma (median RMS distance of the Poincare cloud to the deterministic "
-                     "diagram, eps < 0.3)", "smearing first, growing with sigma",
-                     ", ".join(f"{v:.1e}" for v in spreads) + f" at sigma {', '.join(f'{s:g}' for s in sig)}",
-                     bool(np.all(np.diff(spreads) > 0)), evidence="sigma_diagrams.png, sigma_effects.md")]
+    rows = [
+        Landmark(
+            "smearing grows with sigma (median RMS distance of the Poincare cloud to the deterministic "
+            "diagram, eps < 0.3)",
+            "smearing first, growing with sigma",
+            ", ".join(f"{v:.1e}" for v in spreads) + f" at sigma {', '.join(f'{s:g}' for s in sig)}",
+            bool(np.all(np.diff(spreads) > 0)),
+            evidence="sigma_diagrams.png, sigma_effects.md",
+        )
+    ]
     if window.any():
-        rows.append(Landmark("period-doubling cascade obscured as sigma grows (share of the deterministic "
-                             "period-2/4/8 eps where the cloud's spread stays below a quarter of the orbit's smallest gap)",
-                             "obscured as sigma grows",
-                             ", ".join(f"{v:.2f}" for v in resolved) + f" at sigma {', '.join(f'{s:g}' for s in sig)}",
-                             bool(np.all(np.diff(resolved) <= 0) and resolved[-1] < resolved[0]),
-                             evidence="sigma_diagrams.png, sigma_effects.md"))
+        rows.append(
+            Landmark(
+                "period-doubling cascade obscured as sigma grows (share of the deterministic "
+                "period-2/4/8 eps where the cloud's spread stays below a quarter of the orbit's smallest gap)",
+                "obscured as sigma grows",
+                ", ".join(f"{v:.2f}" for v in resolved) + f" at sigma {', '.join(f'{s:g}' for s in sig)}",
+                bool(np.all(np.diff(resolved) <= 0) and resolved[-1] < resolved[0]),
+                evidence="sigma_diagrams.png, sigma_effects.md",
+            )
+        )
     k = int(np.argmin(np.abs(sig - probe)))
     c = onsets[sig[k]]
     earliest = float(np.min(c.critical.values))
-    rows.append(Landmark(f"onset of complex response moved earlier, sigma = {sig[k]:g}: the earliest realisation "
-                         "(what the overlaid diagram shows)", "about 0.60 (deterministic 0.63)",
-                         f"{earliest:.4f} (deterministic {d0:.4f}, shift {earliest - d0:+.4f})", bool(earliest < d0),
-                         evidence="sigma_diagrams.png, sigma_effects.md"))
-    rows.append(Landmark(f"onset of complex response moved earlier, sigma = {sig[k]:g}: the median realisation",
-                         "about 0.60 (deterministic 0.63)",
-                         f"{float(c.critical_eps):.4f} [{float(c.ci_low):.4f}, {float(c.ci_high):.4f}] "
-                         f"(deterministic {d0:.4f})", bool(float(c.ci_high) < d0),
-                         evidence="each realisation of the constant sample is the deterministic gear at eps + eta, "
-                         "eta symmetric about 0, so its onset is the deterministic onset shifted by -eta: the "
-                         "median stays, the earliest realisation moves earlier (sigma_effects.md, "
-                         "sigma_diagrams.png)"))
+    rows.append(
+        Landmark(
+            f"onset of complex response moved earlier, sigma = {sig[k]:g}: the earliest realisation "
+            "(what the overlaid diagram shows)",
+            "about 0.60 (deterministic 0.63)",
+            f"{earliest:.4f} (deterministic {d0:.4f}, shift {earliest - d0:+.4f})",
+            bool(earliest < d0),
+            evidence="sigma_diagrams.png, sigma_effects.md",
+        )
+    )
+    rows.append(
+        Landmark(
+            f"onset of complex response moved earlier, sigma = {sig[k]:g}: the median realisation",
+            "about 0.60 (deterministic 0.63)",
+            f"{float(c.critical_eps):.4f} [{float(c.ci_low):.4f}, {float(c.ci_high):.4f}] (deterministic {d0:.4f})",
+            bool(float(c.ci_high) < d0),
+            evidence="each realisation of the constant sample is the deterministic gear at eps + eta, "
+            "eta symmetric about 0, so its onset is the deterministic onset shifted by -eta: the "
+            "median stays, the earliest realisation moves earlier (sigma_effects.md, "
+            "sigma_diagrams.png)",
+        )
+    )
     return "\n".join(table) + "\n", rows
 
 
@@ -286,8 +436,7 @@ def _agreement(rows) -> str:
     return f"{sum(bool(r.agrees) for r in rows)} of {n} checked claims agree"
 
 
-def _report(params, cfg, spp, seed, paper_rows, own_rows, diagram, effects, timings, notes, flagged,
-            cont=None) -> str:
+def _report(params, cfg, spp, seed, paper_rows, own_rows, diagram, effects, timings, notes, flagged, cont=None) -> str:
     disagree = [r for r in paper_rows if r.agrees is False]
     lines = [
         "# Reproduction of the paper's study of the helical gear pair",
@@ -309,8 +458,11 @@ def _report(params, cfg, spp, seed, paper_rows, own_rows, diagram, effects, timi
         "## Where we disagree with the paper, and the evidence",
         "",
     ]
-    lines += [f"- **{r.claim}**: paper {r.paper}, measured {r.measured}. Evidence: "
-              f"{r.evidence or 'bifurcation_lle.png and the regime table below'}." for r in disagree] or ["- nowhere"]
+    lines += [
+        f"- **{r.claim}**: paper {r.paper}, measured {r.measured}. Evidence: "
+        f"{r.evidence or 'bifurcation_lle.png and the regime table below'}."
+        for r in disagree
+    ] or ["- nowhere"]
     lines += [
         "",
         "## Effects of the random amplitude, computed from the diagrams",
@@ -336,30 +488,41 @@ def _report(params, cfg, spp, seed, paper_rows, own_rows, diagram, effects, timi
         "",
         "## Bifurcation points located by continuation (deterministic)",
         "",
-        ("Periodic orbits solved for by shooting and continued in eps (period 1 and the period-doubled "
-         f"branches up to period {cfg.continuation_max_period}); points located to 1e-6 in eps by their Floquet "
-         "multipliers (F fold: +1, PD period-doubling: -1, NS Neimark-Sacker: a complex pair on the unit circle). "
-         "`continuation.png` draws the branches over the diagram.\n\n" + located_points_report(cont, diagram))
-        if cont is not None else "Not run (--quick); `python experiments/continuation.py` runs it.",
+        (
+            "Periodic orbits solved for by shooting and continued in eps (period 1 and the period-doubled "
+            f"branches up to period {cfg.continuation_max_period}); points located to 1e-6 in eps by their Floquet "
+            "multipliers (F fold: +1, PD period-doubling: -1, NS Neimark-Sacker: a complex pair on the unit circle). "
+            "`continuation.png` draws the branches over the diagram.\n\n" + located_points_report(cont, diagram)
+        )
+        if cont is not None
+        else "Not run (--quick); `python experiments/continuation.py` runs it.",
         "",
         "## Regimes along eps (deterministic, fixed initial state)",
         "",
         "| from | to | regime |",
         "|---|---|---|",
     ]
-    lines += [f"| {lo:.4f} | {hi:.4f} | {lab} |"
-              for lo, hi, lab in regime_runs(diagram.eps.values, diagram.periodicity.isel(realisation=0).values)]
+    lines += [
+        f"| {lo:.4f} | {hi:.4f} | {lab} |"
+        for lo, hi, lab in regime_runs(diagram.eps.values, diagram.periodicity.isel(realisation=0).values)
+    ]
     lines += ["", "## Notes", ""] + ([f"- {n}" for n in notes] or ["- none"])
-    lines += ["", "## Figures", "",
-              "- `bifurcation_lle.png`: the deterministic diagram with the LLE beneath it",
-              "- `bifurcation_poincare.png`, `bifurcation_maxima.png`: the diagram as Poincare samples, as maxima",
-              "- `bifurcation_sweeps.png`: continuation up and down (the jump, hysteresis)",
-              "- `eps_0.2.png`: eps = 0.2, deterministic beside the random amplitude; `eps_0.2_overview.png`",
-              "- `sigma_diagrams.png`: the diagrams for each sigma, realisations overlaid",
-              "- `critical_eps.png`: the onset against sigma for each reading",
-              "- `continuation.png` (full run): the continued period-k orbits, solid stable, dashed unstable, "
-              "over the diagram",
-              "", "## Wall time", ""]
+    lines += [
+        "",
+        "## Figures",
+        "",
+        "- `bifurcation_lle.png`: the deterministic diagram with the LLE beneath it",
+        "- `bifurcation_poincare.png`, `bifurcation_maxima.png`: the diagram as Poincare samples, as maxima",
+        "- `bifurcation_sweeps.png`: continuation up and down (the jump, hysteresis)",
+        "- `eps_0.2.png`: eps = 0.2, deterministic beside the random amplitude; `eps_0.2_overview.png`",
+        "- `sigma_diagrams.png`: the diagrams for each sigma, realisations overlaid",
+        "- `critical_eps.png`: the onset against sigma for each reading",
+        "- `continuation.png` (full run): the continued period-k orbits, solid stable, dashed unstable, "
+        "over the diagram",
+        "",
+        "## Wall time",
+        "",
+    ]
     lines += [f"- {name}: {sec:.1f} s" for name, sec in timings.items()]
     lines.append(f"- total: {sum(timings.values()):.1f} s (compilation of the kernels included)")
     return "\n".join(lines) + "\n"
@@ -370,16 +533,21 @@ def _lle_agreement(diagram) -> str:
     labels = diagram.periodicity.isel(realisation=0).values
     lle = diagram.lle.isel(realisation=0).values
     err = diagram.lle_stderr.isel(realisation=0).values
-    groups = {"periodic (LLE < 0)": (np.char.startswith(labels.astype(str), "period-"), lle < 0),
-              "quasi-periodic (abs(LLE) < max(4 s.e., 1e-3))": (labels == "quasi-periodic",
-                                                             np.abs(lle) < np.maximum(4 * err, 1e-3)),
-              "irregular (LLE > 0)": (labels == "irregular", lle > 0)}
+    groups = {
+        "periodic (LLE < 0)": (np.char.startswith(labels.astype(str), "period-"), lle < 0),
+        "quasi-periodic (abs(LLE) < max(4 s.e., 1e-3))": (
+            labels == "quasi-periodic",
+            np.abs(lle) < np.maximum(4 * err, 1e-3),
+        ),
+        "irregular (LLE > 0)": (labels == "irregular", lle > 0),
+    }
     lines = ["| class | eps values | LLE agrees | LLE range |", "|---|---|---|---|"]
     for name, (mask, ok) in groups.items():
         if mask.any():
-            lines.append(f"| {name} | {int(mask.sum())} | {int((ok & mask).sum())} | "
-                         f"{lle[mask].min():.2e} .. {lle[mask].max():.2e} |")
+            lines.append(
+                f"| {name} | {int(mask.sum())} | {int((ok & mask).sum())} | "
+                f"{lle[mask].min():.2e} .. {lle[mask].max():.2e} |"
+            )
     i = int(np.argmin(np.abs(diagram.eps.values - 0.2)))
-    lines += ["", f"At eps = {diagram.eps.values[i]:.3f}: LLE = {lle[i]:.5f} +- {err[i]:.1e} "
-              "(1 / dimensionless time)."]
+    lines += ["", f"At eps = {diagram.eps.values[i]:.3f}: LLE = {lle[i]:.5f} +- {err[i]:.1e} (1 / dimensionless time)."]
     return "\n".join(lines)

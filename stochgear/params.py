@@ -1,4 +1,5 @@
 """Parameters of the dimensionless helical gear pair (DESIGN.md §1.1)."""
+
 from __future__ import annotations
 
 import math
@@ -76,11 +77,13 @@ class GearParams:
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"GearParams.{name} (m_c/m_i) must be in [0, 1]; got {getattr(self, name)}")
 
-    def replace(self, **changes) -> "GearParams":
+    def replace(self, **changes) -> GearParams:
         """A copy with ``changes`` applied (validated again)."""
         unknown = set(changes) - {f.name for f in fields(self)}
         if unknown:
-            raise ValueError(f"unknown GearParams field(s) {sorted(unknown)}; allowed: {[f.name for f in fields(self)]}")
+            raise ValueError(
+                f"unknown GearParams field(s) {sorted(unknown)}; allowed: {[f.name for f in fields(self)]}"
+            )
         return replace(self, **changes)
 
     def to_dict(self) -> dict:
@@ -99,13 +102,25 @@ class GearParams:
     def from_physical(
         cls,
         *,
-        m1: float, m2: float, I1: float, I2: float, r1: float, r2: float,
-        k_mesh_mean: float, k_mesh_amplitude: float, c_mesh: float,
-        k_bearing: tuple[float, float, float, float], c_bearing: tuple[float, float, float, float],
-        backlash: float, error_amplitude: float, torque: float, mesh_frequency: float,
+        m1: float,
+        m2: float,
+        I1: float,
+        I2: float,
+        r1: float,
+        r2: float,
+        k_mesh_mean: float,
+        k_mesh_amplitude: float,
+        c_mesh: float,
+        k_bearing: tuple[float, float, float, float],
+        c_bearing: tuple[float, float, float, float],
+        backlash: float,
+        error_amplitude: float,
+        torque: float,
+        mesh_frequency: float,
         bearing_forces: tuple[float, float] = (0.0, 0.0),
-        beta_deg: float = 15.0, phi_h: float = 0.0,
-    ) -> "GearParams":
+        beta_deg: float = 15.0,
+        phi_h: float = 0.0,
+    ) -> GearParams:
         r"""Dimensionless parameters from physical gear data (SI units).
 
         Inputs: masses ``m1, m2`` [kg]; polar inertias ``I1, I2`` [kg m^2]; base
@@ -131,8 +146,17 @@ class GearParams:
 
         with ``m_i = m1`` for y1, z1 and ``m2`` for y2, z2.
         """
-        values = dict(m1=m1, m2=m2, I1=I1, I2=I2, r1=r1, r2=r2, k_mesh_mean=k_mesh_mean,
-                      backlash=backlash, mesh_frequency=mesh_frequency)
+        values = dict(
+            m1=m1,
+            m2=m2,
+            I1=I1,
+            I2=I2,
+            r1=r1,
+            r2=r2,
+            k_mesh_mean=k_mesh_mean,
+            backlash=backlash,
+            mesh_frequency=mesh_frequency,
+        )
         for name, v in values.items():
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"from_physical: {name} must be > 0; got {v}")
@@ -145,14 +169,30 @@ class GearParams:
         k_b = [k / (m * omega_n**2) for k, m in zip(k_bearing, masses)]
         ratio_p, ratio_g = m_c / m1, m_c / m2
         return cls(
-            eps=k_mesh_amplitude / k_mesh_mean, b=1.0,
-            Fe=error_amplitude / b, FT=(torque / r1) / (k_mesh_mean * b),
-            Fb1=bearing_forces[0] / (m1 * omega_n**2 * b), Fb2=bearing_forces[1] / (m2 * omega_n**2 * b),
-            z11=z_b[0], z22=z_b[1], z33=z_b[2], z44=z_b[3], z55=z55,
-            z15=ratio_p * z55, z25=ratio_p * z55, z35=ratio_g * z55, z45=ratio_g * z55,
-            k11=k_b[0], k22=k_b[1], k33=k_b[2], k44=k_b[3],
-            w=mesh_frequency / omega_n, beta_deg=beta_deg, phi_h=phi_h,
-            coupling_pinion=ratio_p, coupling_gear=ratio_g,
+            eps=k_mesh_amplitude / k_mesh_mean,
+            b=1.0,
+            Fe=error_amplitude / b,
+            FT=(torque / r1) / (k_mesh_mean * b),
+            Fb1=bearing_forces[0] / (m1 * omega_n**2 * b),
+            Fb2=bearing_forces[1] / (m2 * omega_n**2 * b),
+            z11=z_b[0],
+            z22=z_b[1],
+            z33=z_b[2],
+            z44=z_b[3],
+            z55=z55,
+            z15=ratio_p * z55,
+            z25=ratio_p * z55,
+            z35=ratio_g * z55,
+            z45=ratio_g * z55,
+            k11=k_b[0],
+            k22=k_b[1],
+            k33=k_b[2],
+            k44=k_b[3],
+            w=mesh_frequency / omega_n,
+            beta_deg=beta_deg,
+            phi_h=phi_h,
+            coupling_pinion=ratio_p,
+            coupling_gear=ratio_g,
         )
 
 

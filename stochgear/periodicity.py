@@ -21,6 +21,7 @@ Rule, applied to the section points ``p_i = (q_i, q'_i)``, ``i = 0..N-1``
 
 Paths with NaN samples (diverged) are labelled **diverged**.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -61,8 +62,10 @@ def _is_circle_rotation(points: np.ndarray, outlier_fraction: float) -> bool:
     main = np.sort(main[counts[main] > outlier_fraction * n]) if main.size == 3 else main
     return main.size < 3 or main[2] == main[0] + main[1]
 
-def classify(points: np.ndarray, *, tol: float = 1e-4, max_period: int = 32,
-             outlier_fraction: float = 0.05) -> tuple[str, int]:
+
+def classify(
+    points: np.ndarray, *, tol: float = 1e-4, max_period: int = 32, outlier_fraction: float = 0.05
+) -> tuple[str, int]:
     """Classify one path's section points ``points`` (N, d): all ``d`` coordinates are used.
 
     Returns ``(label, period)``: ``("period-k", k)``, ``("quasi-periodic", 0)``,

@@ -36,6 +36,7 @@ below 0, *positive* when above, *undecided* otherwise; a D-bifurcation lies
 between consecutive decided values of opposite sign, located where the
 linear interpolation of the mean crosses 0.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -47,10 +48,10 @@ STATISTICS = ("mean", "variance", "skewness", "kurtosis")
 def _central(m1, m2, m3, m4, shift):
     """``(mean, variance, skewness, kurtosis)`` from the raw moments ``m_p`` of ``y - shift``."""
     mu2 = m2 - m1 * m1
-    mu3 = m3 - 3.0 * m1 * m2 + 2.0 * m1 ** 3
-    mu4 = m4 - 4.0 * m1 * m3 + 6.0 * m1 * m1 * m2 - 3.0 * m1 ** 4
+    mu3 = m3 - 3.0 * m1 * m2 + 2.0 * m1**3
+    mu4 = m4 - 4.0 * m1 * m3 + 6.0 * m1 * m1 * m2 - 3.0 * m1**4
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.stack([shift + m1, mu2, mu3 / mu2 ** 1.5, mu4 / (mu2 * mu2)])
+        return np.stack([shift + m1, mu2, mu3 / mu2**1.5, mu4 / (mu2 * mu2)])
 
 
 def _t_half(confidence: float, dof: int) -> float:
@@ -76,8 +77,14 @@ def moments_from_sums(sums: np.ndarray, counts: np.ndarray, shift: np.ndarray, c
         half = _t_half(confidence, B - 1) * stderr
     else:
         stderr = half = np.full(estimate.shape, np.nan)
-    return dict(estimate=estimate, stderr=stderr, low=estimate - half, high=estimate + half,
-                minimum=sums[:, :, 4].min(axis=0), maximum=sums[:, :, 5].max(axis=0))
+    return dict(
+        estimate=estimate,
+        stderr=stderr,
+        low=estimate - half,
+        high=estimate + half,
+        minimum=sums[:, :, 4].min(axis=0),
+        maximum=sums[:, :, 5].max(axis=0),
+    )
 
 
 def ensemble_moments(values: np.ndarray, axis: int = -1, confidence: float = 0.95) -> dict:
@@ -92,7 +99,7 @@ def ensemble_moments(values: np.ndarray, axis: int = -1, confidence: float = 0.9
         raise ValueError(f"ensemble moments need at least 3 realisations; got {n}")
     c = v.mean(axis=-1, keepdims=True)
     d = v - c
-    powers = np.stack([d, d * d, d ** 3, d ** 4])  # (4, ..., n)
+    powers = np.stack([d, d * d, d**3, d**4])  # (4, ..., n)
     total = powers.sum(axis=-1)
     full = _central(*(total / n), c[..., 0])
     loo = _central(*((total[..., None] - powers) / (n - 1)), c)  # delete-one, (4, ..., n)
@@ -149,12 +156,14 @@ def kernel_density(density: np.ndarray, widths, bandwidth) -> np.ndarray:
     widths = np.atleast_1d(np.asarray(widths, dtype=float))
     bw = np.atleast_1d(np.asarray(bandwidth, dtype=float))
     sigma = list(bw / widths) + [0.0] * (density.ndim - widths.size)
-    return ndimage.gaussian_filter(np.nan_to_num(np.asarray(density, dtype=float)), sigma=sigma, mode="constant",
-                                   truncate=4.0)
+    return ndimage.gaussian_filter(
+        np.nan_to_num(np.asarray(density, dtype=float)), sigma=sigma, mode="constant", truncate=4.0
+    )
 
 
-def count_modes(density: np.ndarray, stderr: np.ndarray | None = None, *, z: float = 3.0,
-                floor: float = 0.01) -> tuple[int, np.ndarray]:
+def count_modes(
+    density: np.ndarray, stderr: np.ndarray | None = None, *, z: float = 3.0, floor: float = 0.01
+) -> tuple[int, np.ndarray]:
     """Number of significant modes of a 1-D density (bins,) and their bin indices (module rule)."""
     f = np.asarray(density, dtype=float)
     if f.ndim != 1:
@@ -171,7 +180,7 @@ def count_modes(density: np.ndarray, stderr: np.ndarray | None = None, *, z: flo
     at_edge = (col == 0) | (col == f.size + 1)  # the col is the zero padding
     peaks, col = peaks - 1, np.clip(col - 1, 0, f.size - 1)
     se_col = np.where(at_edge, 0.0, se[col])
-    threshold = np.maximum(z * np.sqrt(se[peaks] ** 2 + se_col ** 2), floor * f.max())
+    threshold = np.maximum(z * np.sqrt(se[peaks] ** 2 + se_col**2), floor * f.max())
     keep = prominence > threshold
     return int(keep.sum()), peaks[keep]
 
@@ -182,8 +191,15 @@ def change_points(values: np.ndarray, param: np.ndarray) -> list[tuple[float, fl
     out = []
     for i in range(len(param) - 1):
         if values[i] != values[i + 1]:
-            out.append((0.5 * (param[i] + param[i + 1]), float(param[i]), float(param[i + 1]),
-                        int(values[i]), int(values[i + 1])))
+            out.append(
+                (
+                    0.5 * (param[i] + param[i + 1]),
+                    float(param[i]),
+                    float(param[i + 1]),
+                    int(values[i]),
+                    int(values[i + 1]),
+                )
+            )
     return out
 
 
@@ -207,8 +223,7 @@ def d_bifurcations(mean: np.ndarray, low: np.ndarray, high: np.ndarray, param: n
         if sign[i] != sign[k]:
             m0, m1 = mean[i], mean[k]
             loc = param[i] + (param[k] - param[i]) * m0 / (m0 - m1)
-            out.append(dict(location=float(loc), left=float(param[i]), right=float(param[k]),
-                            direction=int(sign[k])))
+            out.append(dict(location=float(loc), left=float(param[i]), right=float(param[k]), direction=int(sign[k])))
     return out
 
 
@@ -219,8 +234,9 @@ def first_crossing(flags: np.ndarray, param: np.ndarray) -> np.ndarray:
     return np.where(flags.any(axis=0), np.asarray(param)[idx], np.inf)
 
 
-def bootstrap_quantile(values: np.ndarray, quantile: float = 0.5, *, confidence: float = 0.95,
-                       n_resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+def bootstrap_quantile(
+    values: np.ndarray, quantile: float = 0.5, *, confidence: float = 0.95, n_resamples: int = 2000, seed: int = 0
+) -> tuple[float, float, float]:
     """Sample quantile of ``values`` (n,) (``inf`` allowed: not found) and its percentile-bootstrap
     interval over resampled realisations (:func:`scipy.stats.bootstrap`)."""
     v = np.asarray(values, dtype=float)
@@ -231,8 +247,14 @@ def bootstrap_quantile(values: np.ndarray, quantile: float = 0.5, *, confidence:
     def stat(a, axis):
         return np.quantile(a, quantile, axis=axis, method="inverted_cdf")
 
-    res = stats.bootstrap((v,), stat, method="percentile", n_resamples=n_resamples, confidence_level=confidence,
-                          random_state=np.random.default_rng(seed))
+    res = stats.bootstrap(
+        (v,),
+        stat,
+        method="percentile",
+        n_resamples=n_resamples,
+        confidence_level=confidence,
+        random_state=np.random.default_rng(seed),
+    )
     return float(stat(v, 0)), float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 

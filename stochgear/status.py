@@ -7,6 +7,7 @@ finite, a recorded output did not: an overflowing tangent vector, say). A path
 with a non-zero status has NaN outputs; the other paths of the batch are
 unaffected.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -19,8 +20,11 @@ FLAG_VALUES = np.arange(len(MEANINGS), dtype=np.int8)
 
 def status_variable(status: np.ndarray, dims: tuple) -> tuple:
     """The ``status`` Dataset variable: ``(dims, status, attrs)`` with CF flag attributes."""
-    return (dims, np.asarray(status, dtype=np.int8),
-            {"long_name": "path status", "flag_values": FLAG_VALUES, "flag_meanings": solvers.STATUS_MEANINGS})
+    return (
+        dims,
+        np.asarray(status, dtype=np.int8),
+        {"long_name": "path status", "flag_values": FLAG_VALUES, "flag_meanings": solvers.STATUS_MEANINGS},
+    )
 
 
 def status_counts(*statuses) -> dict:

@@ -22,6 +22,7 @@ thread each; the engine releases the GIL), or with ``client=`` (a
 per task. Results come back to this process, which writes each as it
 finishes, so the workers need no shared file system.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -48,8 +49,18 @@ from .status import status_counts, status_variable
 
 STORE_FORMAT = "stochgear-sweep/1"
 # the per-path variables of a diagram that a sweep keeps (the section's full state is left out: 10x the size)
-PATH_VARIABLES = ("poincare", "maxima", "maxima_count", "periodicity", "period", "status", "final_state",
-                  "lle", "lle_stderr", "zero_one_K")
+PATH_VARIABLES = (
+    "poincare",
+    "maxima",
+    "maxima_count",
+    "periodicity",
+    "period",
+    "status",
+    "final_state",
+    "lle",
+    "lle_stderr",
+    "zero_one_K",
+)
 
 
 class StoreMismatch(ValueError):
@@ -112,15 +123,22 @@ class SweepConfig:
             raise ValueError(f"readings must be a non-empty list from {READINGS}; got {self.readings!r}")
         if len(set(readings)) != len(readings) or len(set(sigmas.tolist())) != sigmas.size:
             raise ValueError("readings and sigmas must not repeat a value")
-        for name, least in (("realisations", 1), ("eps_chunk", 1), ("realisation_chunk", 1), ("transient", 0),
-                            ("record", 2), ("steps_per_period", 1)):
+        for name, least in (
+            ("realisations", 1),
+            ("eps_chunk", 1),
+            ("realisation_chunk", 1),
+            ("transient", 0),
+            ("record", 2),
+            ("steps_per_period", 1),
+        ):
             object.__setattr__(self, name, check_int(getattr(self, name), name, least))
         object.__setattr__(self, "seed", check_seed(self.seed))
         object.__setattr__(self, "bound", check_real(self.bound, "bound", low=0.0, low_open=True, allow_inf=True))
         if not isinstance(self.lyapunov, bool):
             raise ValueError(f"lyapunov must be True or False; got {self.lyapunov!r}")
-        object.__setattr__(self, "tau_periods", check_real(self.tau_periods, "tau_periods (mesh periods)",
-                                                           low=0.0, low_open=True))
+        object.__setattr__(
+            self, "tau_periods", check_real(self.tau_periods, "tau_periods (mesh periods)", low=0.0, low_open=True)
+        )
         if not isinstance(self.initial, str) or self.initial not in INITIAL_MODES:
             raise ValueError(f"initial must be one of {INITIAL_MODES}; got {self.initial!r}")
         if not isinstance(self.params, GearParams):
@@ -140,9 +158,18 @@ class SweepConfig:
     def diagram_kwargs(self, name: str, sigma: float, realisations=None, first: int = 0) -> dict:
         """The :func:`stochgear.bifurcation` keywords of reading ``name`` at ``sigma`` (realisations
         ``first ... first + realisations - 1``)."""
-        return dict(transient=self.transient, record=self.record, steps_per_period=self.steps_per_period,
-                    noise=self.noise(name, sigma), realisations=realisations or self.realisations, seed=self.seed,
-                    first_realisation=first, model=self.model, bound=self.bound, lyapunov=self.lyapunov)
+        return dict(
+            transient=self.transient,
+            record=self.record,
+            steps_per_period=self.steps_per_period,
+            noise=self.noise(name, sigma),
+            realisations=realisations or self.realisations,
+            seed=self.seed,
+            first_realisation=first,
+            model=self.model,
+            bound=self.bound,
+            lyapunov=self.lyapunov,
+        )
 
     def to_dict(self) -> dict:
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
@@ -153,17 +180,20 @@ class SweepConfig:
     @property
     def hash(self) -> str:
         """SHA-256 of the configuration and the stochgear version: what the results depend on."""
-        text = json.dumps({"config": self.to_dict(), "stochgear": package_versions()["stochgear"]},
-                          sort_keys=True)
+        text = json.dumps({"config": self.to_dict(), "stochgear": package_versions()["stochgear"]}, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()
 
     def chunks(self) -> list[Chunk]:
         """Every chunk, reading-major, then sigma, eps block, realisation block."""
         n, R = len(self.eps), self.realisations
         e_step = self.eps_chunk if self.initial == "fixed" else n
-        return [Chunk(r, s, a, min(n, a + e_step), b, min(R, b + self.realisation_chunk))
-                for r in range(len(self.readings)) for s in range(len(self.sigmas))
-                for a in range(0, n, e_step) for b in range(0, R, self.realisation_chunk)]
+        return [
+            Chunk(r, s, a, min(n, a + e_step), b, min(R, b + self.realisation_chunk))
+            for r in range(len(self.readings))
+            for s in range(len(self.sigmas))
+            for a in range(0, n, e_step)
+            for b in range(0, R, self.realisation_chunk)
+        ]
 
     @property
     def path_count(self) -> int:
@@ -199,9 +229,10 @@ def compute_chunk(config: SweepConfig, chunk: Chunk) -> xr.Dataset:
 
     _one_thread_on_a_worker()
     name, sigma = config.readings[chunk.reading], config.sigmas[chunk.sigma]
-    eps = np.asarray(config.eps[chunk.e0:chunk.e1])
-    ds = bifurcation(config.params, eps, initial=config.initial,
-                     **config.diagram_kwargs(name, sigma, chunk.r1 - chunk.r0, chunk.r0))
+    eps = np.asarray(config.eps[chunk.e0 : chunk.e1])
+    ds = bifurcation(
+        config.params, eps, initial=config.initial, **config.diagram_kwargs(name, sigma, chunk.r1 - chunk.r0, chunk.r0)
+    )
     ds = ds[[v for v in PATH_VARIABLES if v in ds]]
     ds.attrs = {"sweep_hash": config.hash, "chunk": chunk.key}
     return ds
@@ -235,14 +266,26 @@ class SweepStore:
             if index.get("hash") != config.hash:
                 raise StoreMismatch(_mismatch_message(self.path, index, config))
         elif self.path.exists() and (not self.path.is_dir() or any(self.path.iterdir())):
-            raise ValueError(f"store must be a new or empty folder, or a sweep store (with index.json); "
-                             f"{str(self.path)!r} is neither")
+            raise ValueError(
+                f"store must be a new or empty folder, or a sweep store (with index.json); "
+                f"{str(self.path)!r} is neither"
+            )
         self.folder = OutputFolder(self.path)
         self.chunk_folder = OutputFolder(self.path / "chunks")
         if not index_file.exists():
-            self.folder.text("index.json", json.dumps(
-                {"format": STORE_FORMAT, "hash": config.hash, "config": config.to_dict(),
-                 "chunks": [c.key for c in config.chunks()]}, indent=1, sort_keys=True))
+            self.folder.text(
+                "index.json",
+                json.dumps(
+                    {
+                        "format": STORE_FORMAT,
+                        "hash": config.hash,
+                        "config": config.to_dict(),
+                        "chunks": [c.key for c in config.chunks()],
+                    },
+                    indent=1,
+                    sort_keys=True,
+                ),
+            )
         for leftover in (self.path / "chunks").glob(".*.partial"):  # from a run killed mid-write
             leftover.unlink()
 
@@ -265,8 +308,10 @@ def _mismatch_message(path: Path, index: dict, config: SweepConfig) -> str:
     old, new = index.get("config", {}), config.to_dict()
     diff = [f"{k}: {old.get(k)!r} in the store, {new[k]!r} now" for k in sorted(new) if old.get(k) != new[k]]
     why = "; ".join(diff) if diff else "the stochgear version differs"
-    return (f"store {str(path)!r} holds a different sweep ({why}); use another store folder, or delete "
-            f"this one to start again")
+    return (
+        f"store {str(path)!r} holds a different sweep ({why}); use another store folder, or delete "
+        f"this one to start again"
+    )
 
 
 @dataclass
@@ -285,8 +330,9 @@ class SweepRun:
         return sum(n for k, n in self.status_counts.items() if k != "ok")
 
 
-def run_sweep(config: SweepConfig, store: str | Path | None = None, *, client=None, progress: bool = False,
-              log=None) -> SweepRun:
+def run_sweep(
+    config: SweepConfig, store: str | Path | None = None, *, client=None, progress: bool = False, log=None
+) -> SweepRun:
     """Run (or resume) a sweep; returns a :class:`SweepRun` whose ``dataset`` has dims
     (reading, sigma, eps, realisation[, sample | peak | state]).
 
@@ -305,8 +351,10 @@ def run_sweep(config: SweepConfig, store: str | Path | None = None, *, client=No
     done = st.done() if st is not None else set()
     pending = [c for c in chunks if c.key not in done]
     results, outcome = {}, SweepRun(dataset=None, reused=[c.key for c in chunks if c.key in done])
-    log(f"sweep {config.hash[:12]}: {len(chunks)} chunks, {len(outcome.reused)} already in the store, "
-        f"{len(pending)} to compute" + (f" on {_describe(client)}" if client is not None else " here"))
+    log(
+        f"sweep {config.hash[:12]}: {len(chunks)} chunks, {len(outcome.reused)} already in the store, "
+        f"{len(pending)} to compute" + (f" on {_describe(client)}" if client is not None else " here")
+    )
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -428,8 +476,19 @@ def assemble(config: SweepConfig, parts: dict) -> xr.Dataset:
             return arr[None, None]
 
         cat = da.concatenate  # realisation blocks (axis 3), then eps blocks (2), sigmas (1), readings (0)
-        whole = cat([cat([cat([cat([piece(c) for c in grid[g][s][e0]], axis=3) for e0 in sorted(grid[g][s])],
-                              axis=2) for s in sorted(grid[g])], axis=1) for g in sorted(grid)], axis=0)
+        whole = cat(
+            [
+                cat(
+                    [
+                        cat([cat([piece(c) for c in grid[g][s][e0]], axis=3) for e0 in sorted(grid[g][s])], axis=2)
+                        for s in sorted(grid[g])
+                    ],
+                    axis=1,
+                )
+                for g in sorted(grid)
+            ],
+            axis=0,
+        )
         data[name] = (("reading", "sigma") + var.dims, whole, dict(var.attrs))
     data["status"] = status_variable(data["status"][1], data["status"][0])
     if "lle" in data:
@@ -444,11 +503,15 @@ def assemble(config: SweepConfig, parts: dict) -> xr.Dataset:
     for name in ("sample", "state"):
         if name in first.coords:
             coords[name] = (name, np.asarray(first[name].values), dict(first[name].attrs))
-    return xr.Dataset(data, coords=coords, attrs={
-        "title": "stochgear sweep: bifurcation diagrams over reading x sigma x eps x realisation",
-        "sweep_hash": config.hash,
-        "manifest": make_manifest("sweep", **config.to_dict()),
-    })
+    return xr.Dataset(
+        data,
+        coords=coords,
+        attrs={
+            "title": "stochgear sweep: bifurcation diagrams over reading x sigma x eps x realisation",
+            "sweep_hash": config.hash,
+            "manifest": make_manifest("sweep", **config.to_dict()),
+        },
+    )
 
 
 def _lle_across_realisations(lle: np.ndarray, stderr: np.ndarray) -> dict:
@@ -470,8 +533,11 @@ def chunk_cost(run: SweepRun, config: SweepConfig) -> dict:
     secs = np.array([s for s in run.chunk_seconds.values()])
     periods = config.transient + config.record
     per_path_period = np.array([s / (by_key[k].paths * periods) for k, s in run.chunk_seconds.items()])
-    return {"chunks": secs.size, "seconds_per_chunk": float(np.median(secs)) if secs.size else math.nan,
-            "seconds_per_path_period": float(np.median(per_path_period)) if secs.size else math.nan}
+    return {
+        "chunks": secs.size,
+        "seconds_per_chunk": float(np.median(secs)) if secs.size else math.nan,
+        "seconds_per_path_period": float(np.median(per_path_period)) if secs.size else math.nan,
+    }
 
 
 def local_cluster(workers: int):

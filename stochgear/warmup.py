@@ -6,6 +6,7 @@ in a fraction of a second. Each entry is a tiny call through the public API
 that needs the same kernel as the real work (the kernel depends on the
 composition, not on the number of paths or periods).
 """
+
 from __future__ import annotations
 
 import time
@@ -28,16 +29,19 @@ def standard_calls() -> list[tuple[str, Callable[[], object]]]:
     calls = [
         ("rk4 (deterministic, constant sample, per-cycle)", lambda: bifurcation(p, eps, **tiny)),
         ("rk4 + largest Lyapunov exponent", lambda: bifurcation(p, eps, lyapunov=True, **tiny)),
-        ("rk4 + Lyapunov spectrum", lambda: lyapunov(p, eps, transient=1, periods=2, spectrum=True,
-                                                     zero_one=False)),
+        ("rk4 + Lyapunov spectrum", lambda: lyapunov(p, eps, transient=1, periods=2, spectrum=True, zero_one=False)),
         ("dopri5", lambda: simulate(p, eps, periods=2, method="dopri5")),
         ("dopri5 + variational (periodic orbits)", lambda: periodic_orbit(p, 0.2, transient=2)),
     ]
     for name in ("coloured", "white"):
         noise = reading(name, 0.03, 1.0)
         calls.append((f"{name} noise", lambda noise=noise: bifurcation(p, eps, noise=noise, realisations=1, **tiny)))
-        calls.append((f"{name} noise + largest Lyapunov exponent",
-                      lambda noise=noise: bifurcation(p, eps, noise=noise, realisations=1, lyapunov=True, **tiny)))
+        calls.append(
+            (
+                f"{name} noise + largest Lyapunov exponent",
+                lambda noise=noise: bifurcation(p, eps, noise=noise, realisations=1, lyapunov=True, **tiny),
+            )
+        )
     return calls
 
 

@@ -1,4 +1,5 @@
 """Shared fixtures: small user-defined systems written against the solvers interface only."""
+
 import math
 
 import numpy as np
@@ -71,17 +72,44 @@ def _lorenz_jacobian(t, tt, q, P, X, J, j):
     J[2, 2, j] = -P[2, j]
 
 
-LINEAR = System(name="test-linear", state_names=("x",), param_names=("lam", "c"), constant_names=(),
-                drift=_linear_drift, time_terms=_no_time_terms, jacobian=_linear_jacobian,
-                noise_direction=_linear_direction, noise_direction_jvp=_linear_direction_jvp)
+LINEAR = System(
+    name="test-linear",
+    state_names=("x",),
+    param_names=("lam", "c"),
+    constant_names=(),
+    drift=_linear_drift,
+    time_terms=_no_time_terms,
+    jacobian=_linear_jacobian,
+    noise_direction=_linear_direction,
+    noise_direction_jvp=_linear_direction_jvp,
+)
 # Lorenz (sigma, rho, beta per path), with a Jacobian and no tangent: the engine multiplies by J
-LORENZ = System(name="test-lorenz", state_names=("x", "y", "z"), param_names=("sigma", "rho", "beta"),
-                constant_names=(), drift=_lorenz_drift, time_terms=_no_time_terms, jacobian=_lorenz_jacobian)
+LORENZ = System(
+    name="test-lorenz",
+    state_names=("x", "y", "z"),
+    param_names=("sigma", "rho", "beta"),
+    constant_names=(),
+    drift=_lorenz_drift,
+    time_terms=_no_time_terms,
+    jacobian=_lorenz_jacobian,
+)
 
-OSCILLATOR = System(name="test-oscillator", state_names=("x1", "x2", "y"), param_names=("w",),
-                    constant_names=(), drift=_oscillator_drift, time_terms=_no_time_terms)
-BLOWUP = System(name="test-blowup", state_names=("x",), param_names=("p",), constant_names=(),
-                drift=_blowup_drift, time_terms=_no_time_terms)
+OSCILLATOR = System(
+    name="test-oscillator",
+    state_names=("x1", "x2", "y"),
+    param_names=("w",),
+    constant_names=(),
+    drift=_oscillator_drift,
+    time_terms=_no_time_terms,
+)
+BLOWUP = System(
+    name="test-blowup",
+    state_names=("x",),
+    param_names=("p",),
+    constant_names=(),
+    drift=_blowup_drift,
+    time_terms=_no_time_terms,
+)
 
 
 def oscillator_exact(t, w):
@@ -127,6 +155,14 @@ def _additive_direction_jvp(t, tt, q, P, X, V, out, j, k):
     out[0, j] = 0.0
 
 
-PITCHFORK = System(name="test-pitchfork", state_names=("x",), param_names=("a", "c"), constant_names=(),
-                   drift=_pitchfork_drift, time_terms=_no_time_terms, jacobian=_pitchfork_jacobian,
-                   noise_direction=_additive_direction, noise_direction_jvp=_additive_direction_jvp)
+PITCHFORK = System(
+    name="test-pitchfork",
+    state_names=("x",),
+    param_names=("a", "c"),
+    constant_names=(),
+    drift=_pitchfork_drift,
+    time_terms=_no_time_terms,
+    jacobian=_pitchfork_jacobian,
+    noise_direction=_additive_direction,
+    noise_direction_jvp=_additive_direction_jvp,
+)

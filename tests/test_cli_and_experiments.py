@@ -1,4 +1,5 @@
 """The command line and the experiment scripts run end to end; every output opens with xarray."""
+
 import importlib.util
 import json
 import os
@@ -35,8 +36,31 @@ def _manifest_inputs(ds) -> dict:
 
 def test_bifurcation_simulate_lyapunov_subcommands_match_the_library(tmp_path, capsys):
     out = tmp_path / "cli"
-    assert main(["bifurcation", "--quick", "--eps", "0.2", "0.7", "3", "--noise", "constant", "--sigma", "0.02",
-                 "--realisations", "2", "--seed", "4", "--lyapunov", "--out", str(out), "--no-progress"]) == EXIT_OK
+    assert (
+        main(
+            [
+                "bifurcation",
+                "--quick",
+                "--eps",
+                "0.2",
+                "0.7",
+                "3",
+                "--noise",
+                "constant",
+                "--sigma",
+                "0.02",
+                "--realisations",
+                "2",
+                "--seed",
+                "4",
+                "--lyapunov",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == EXIT_OK
+    )
     assert main(["simulate", "--quick", "--eps", "0.2", "--out", str(out), "--no-progress"]) == EXIT_OK
     assert main(["lyapunov", "--quick", "--eps", "0.2", "0.7", "--out", str(out), "--no-progress"]) == EXIT_OK
     text = capsys.readouterr().out
@@ -46,8 +70,16 @@ def test_bifurcation_simulate_lyapunov_subcommands_match_the_library(tmp_path, c
     assert set(files) == {"bifurcation.nc", "simulate.nc", "lyapunov.nc"}
     assert all((out / f"{k}.png").stat().st_size > 10_000 for k in ("bifurcation", "simulate", "lyapunov"))
     # the CLI's diagram is the library's for the same inputs (quick preset: 100 + 40 periods)
-    ref = sg.bifurcation(sg.GearParams(), np.linspace(0.2, 0.7, 3), transient=100, record=40, noise=ConstantSample(0.02),
-                         realisations=2, seed=4, lyapunov=True)
+    ref = sg.bifurcation(
+        sg.GearParams(),
+        np.linspace(0.2, 0.7, 3),
+        transient=100,
+        record=40,
+        noise=ConstantSample(0.02),
+        realisations=2,
+        seed=4,
+        lyapunov=True,
+    )
     np.testing.assert_array_equal(files["bifurcation.nc"].poincare.values, ref.poincare.values)
     np.testing.assert_array_equal(files["bifurcation.nc"].noise_draws.values, ref.noise_draws.values)
     lle = files["lyapunov.nc"].lle.values[:, 0]
@@ -57,8 +89,9 @@ def test_bifurcation_simulate_lyapunov_subcommands_match_the_library(tmp_path, c
 
 def test_toml_config_flags_override_and_tables(tmp_path):
     cfg = tmp_path / "run.toml"
-    cfg.write_text('transient = 30\nseed = 5\n[bifurcation]\nrecord = 12\neps = [0.2, 0.3, 2]\n'
-                   '[simulate]\nperiods = 3\n')
+    cfg.write_text(
+        "transient = 30\nseed = 5\n[bifurcation]\nrecord = 12\neps = [0.2, 0.3, 2]\n[simulate]\nperiods = 3\n"
+    )
     out = tmp_path / "o"
     assert main(["bifurcation", "--config", str(cfg), "--seed", "9", "--out", str(out), "--no-progress"]) == EXIT_OK
     inputs = _manifest_inputs(xr.open_dataset(out / "bifurcation.nc"))
@@ -69,14 +102,17 @@ def test_toml_config_flags_override_and_tables(tmp_path):
     assert inputs["periods"] == 3 and inputs["transient"] == 30 and inputs["seed"] == 5
 
 
-@pytest.mark.parametrize("toml, message", [
-    ("transiant = 3\n", "unknown key 'transiant' for 'stochgear bifurcation'; allowed keys: eps, initial"),
-    ("record = 'many'\n", "key 'record' must be an integer"),
-    ("eps = [0.1, 0.2]\n", "key 'eps' must be a list of 3 values"),
-    ("noise = 'pink'\n", "key 'noise' must be one of deterministic, constant, per-cycle, coloured, white"),
-    ("lyapunov = 1\n", "key 'lyapunov' must be true or false"),
-    ("transient = \n", "not valid TOML"),
-])
+@pytest.mark.parametrize(
+    "toml, message",
+    [
+        ("transiant = 3\n", "unknown key 'transiant' for 'stochgear bifurcation'; allowed keys: eps, initial"),
+        ("record = 'many'\n", "key 'record' must be an integer"),
+        ("eps = [0.1, 0.2]\n", "key 'eps' must be a list of 3 values"),
+        ("noise = 'pink'\n", "key 'noise' must be one of deterministic, constant, per-cycle, coloured, white"),
+        ("lyapunov = 1\n", "key 'lyapunov' must be true or false"),
+        ("transient = \n", "not valid TOML"),
+    ],
+)
 def test_bad_toml_exits_2_naming_the_key(tmp_path, capsys, toml, message):
     cfg = tmp_path / "bad.toml"
     cfg.write_text(toml)
@@ -85,16 +121,22 @@ def test_bad_toml_exits_2_naming_the_key(tmp_path, capsys, toml, message):
     assert not list(tmp_path.glob("*.nc"))  # refused before any work
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["bifurcation", "--bogus", "3"], "unknown option '--bogus' for 'stochgear bifurcation'; allowed options: --eps"),
-    (["bifurcation", "--noise", "pink"], "invalid choice: 'pink' (choose from 'deterministic'"),
-    (["simulate", "--periods", "x"], "argument --periods: invalid int value: 'x'"),
-    (["bifurcation", "--eps", "0.2", "1.5", "3"], "eps must lie in"),
-    (["lyapunov", "--sigma", "-1", "--noise", "white"], "sigma must be finite and >= 0"),
-    (["compare", "--readings", "red"], "invalid choice: 'red'"),
-    (["flip"], "invalid choice: 'flip'"),
-    (["bifurcation", "--config", "/no/such.toml"], "no such file"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (
+            ["bifurcation", "--bogus", "3"],
+            "unknown option '--bogus' for 'stochgear bifurcation'; allowed options: --eps",
+        ),
+        (["bifurcation", "--noise", "pink"], "invalid choice: 'pink' (choose from 'deterministic'"),
+        (["simulate", "--periods", "x"], "argument --periods: invalid int value: 'x'"),
+        (["bifurcation", "--eps", "0.2", "1.5", "3"], "eps must lie in"),
+        (["lyapunov", "--sigma", "-1", "--noise", "white"], "sigma must be finite and >= 0"),
+        (["compare", "--readings", "red"], "invalid choice: 'red'"),
+        (["flip"], "invalid choice: 'flip'"),
+        (["bifurcation", "--config", "/no/such.toml"], "no such file"),
+    ],
+)
 def test_bad_flags_exit_2_naming_the_option(capsys, argv, message):
     assert main(argv) == EXIT_BAD_INPUT
     assert message in capsys.readouterr().err
@@ -113,21 +155,46 @@ def test_reproduce_quick_report_covers_every_claim(tmp_path, capsys):
     rc = main(["reproduce", "--quick", "--out", str(out), "--no-progress"])
     assert rc == EXIT_OK
     files = _open_all(out)
-    for name in ("diagram.nc", "sweep_up.nc", "sweep_down.nc", "eps_0.2.nc", "eps_0.2_sigma0.03.nc",
-                 "diagram_sigma0.01.nc", "diagram_sigma0.05.nc", "readings_onset.nc",
-                 "readings_eps_0.2_per-cycle.nc"):
+    for name in (
+        "diagram.nc",
+        "sweep_up.nc",
+        "sweep_down.nc",
+        "eps_0.2.nc",
+        "eps_0.2_sigma0.03.nc",
+        "diagram_sigma0.01.nc",
+        "diagram_sigma0.05.nc",
+        "readings_onset.nc",
+        "readings_eps_0.2_per-cycle.nc",
+    ):
         assert name in files, name
-    for png in ("bifurcation_lle.png", "bifurcation_sweeps.png", "eps_0.2.png", "sigma_diagrams.png",
-                "critical_eps.png"):
+    for png in (
+        "bifurcation_lle.png",
+        "bifurcation_sweeps.png",
+        "eps_0.2.png",
+        "sigma_diagrams.png",
+        "critical_eps.png",
+    ):
         assert (out / png).stat().st_size > 20_000, png
     report = (out / "report.md").read_text()
     table = [line for line in report.splitlines() if line.startswith("| ") and line.count("|") == 5]
     # every claim of DESIGN.md 1.2 has a row with a verdict
-    for claim in ("period-1 motion from eps = 0 up to", "jump of the period-1 response", "quasi-periodic band starts",
-                  "quasi-periodic band ends", "first period doubling", "onset of irregular", "nearest to 0.74",
-                  "persistent chaos", "coexisting attractors", "eps = 0.2, deterministic: largest Lyapunov",
-                  "eps = 0.2 with the random amplitude", "smearing grows", "cascade obscured",
-                  "moved earlier, sigma = 0.03: the earliest", "moved earlier, sigma = 0.03: the median"):
+    for claim in (
+        "period-1 motion from eps = 0 up to",
+        "jump of the period-1 response",
+        "quasi-periodic band starts",
+        "quasi-periodic band ends",
+        "first period doubling",
+        "onset of irregular",
+        "nearest to 0.74",
+        "persistent chaos",
+        "coexisting attractors",
+        "eps = 0.2, deterministic: largest Lyapunov",
+        "eps = 0.2 with the random amplitude",
+        "smearing grows",
+        "cascade obscured",
+        "moved earlier, sigma = 0.03: the earliest",
+        "moved earlier, sigma = 0.03: the median",
+    ):
         rows = [line for line in table if claim in line]
         assert rows, claim
         assert rows[0].rstrip(" |").endswith(("yes", "no")), rows[0]
@@ -189,11 +256,15 @@ def test_reproduce_paper_experiment_quick(tmp_path, capsys):
 
 def test_cli_interrupted_keeps_completed_outputs(tmp_path):
     """Ctrl-C (SIGINT) after the first outputs: exit 130, what was written opens, nothing half-written."""
-    proc = subprocess.Popen([sys.executable, "-m", "stochgear.cli", "reproduce", "--quick", "--no-progress",
-                             "--out", str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env={**os.environ, "PYTHONUNBUFFERED": "1"},
-                            # as from a terminal: a shell's background job would start it with SIGINT ignored
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "stochgear.cli", "reproduce", "--quick", "--no-progress", "--out", str(tmp_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        # as from a terminal: a shell's background job would start it with SIGINT ignored
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.time() + 900
     while not (tmp_path / "diagram.nc").exists() and proc.poll() is None and time.time() < deadline:
         time.sleep(0.2)
@@ -216,14 +287,35 @@ def test_readme_toml_example_is_accepted(tmp_path):
     cfg = tmp_path / "run.toml"
     cfg.write_text(block)
     args = parse(["bifurcation", "--config", str(cfg), "--seed", "9"])
-    assert (args.transient, args.seed, args.eps, args.noise, args.lyapunov) == (300, 9, [0.5, 0.7, 81.0], "constant",
-                                                                                True)
+    assert (args.transient, args.seed, args.eps, args.noise, args.lyapunov) == (
+        300,
+        9,
+        [0.5, 0.7, 81.0],
+        "constant",
+        True,
+    )
 
 
 def test_continuation_subcommand(tmp_path, capsys):
     out = tmp_path / "orbits"
-    assert main(["continuation", "--eps-range", "0", "0.45", "--max-period", "1", "--diagram", "7", "--out", str(out),
-                 "--no-progress"]) == EXIT_OK
+    assert (
+        main(
+            [
+                "continuation",
+                "--eps-range",
+                "0",
+                "0.45",
+                "--max-period",
+                "1",
+                "--diagram",
+                "7",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == EXIT_OK
+    )
     files = _open_all(out)
     cont = files["continuation.nc"]
     # along the branch: the non-impact orbit ends in a fold at 0.4204, the impact orbit is born in a fold at
@@ -242,6 +334,7 @@ def test_continuation_without_a_period1_start_exits_2(tmp_path, capsys, monkeypa
 
     def no_orbit(*args, **kwargs):
         raise ShootingError("Newton on the period-1 map did not converge at p=0.9")
+
     monkeypatch.setattr(stochgear.orbits, "continuation", no_orbit)
     assert main(["continuation", "--eps-range", "0.9", "1", "--out", str(tmp_path / "o")]) == EXIT_BAD_INPUT
     assert "--eps-range: no period-1 orbit to start from at eps = 0.9" in capsys.readouterr().err

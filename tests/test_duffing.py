@@ -1,5 +1,6 @@
 """The README's Duffing example: a user system through the gear's analyses, checked against solve_ivp and a
 brute-force sweep."""
+
 import math
 
 import numpy as np
@@ -36,8 +37,7 @@ def _least_period(points, tol=1e-6, longest=16):
 @pytest.fixture(scope="module")
 def diagram():
     gammas = [0.22, 0.32, 0.45, 0.52]  # period 1, chaos, chaos, the period-3 window
-    return sg.bifurcation(duffing(), gammas, parameter="gamma", transient=TRANSIENT, record=RECORD,
-                          lyapunov=True)
+    return sg.bifurcation(duffing(), gammas, parameter="gamma", transient=TRANSIENT, record=RECORD, lyapunov=True)
 
 
 def test_duffing_diagram_regions_agree_with_solve_ivp(diagram):
@@ -53,8 +53,12 @@ def test_duffing_diagram_regions_agree_with_solve_ivp(diagram):
         else:
             assert k == int(label.split("-")[1])
             # the same orbit: the section points agree up to the shift along the orbit
-            assert min(np.max(np.abs(ours.poincare.values[:RECORD - k] - reference[j:RECORD - k + j]))
-                       for j in range(k)) < 1e-6
+            assert (
+                min(
+                    np.max(np.abs(ours.poincare.values[: RECORD - k] - reference[j : RECORD - k + j])) for j in range(k)
+                )
+                < 1e-6
+            )
             assert float(ours.lle) < -0.05
 
 
@@ -82,8 +86,9 @@ def test_duffing_noise_readings_run_on_a_named_parameter():
     model = duffing()
     for name in ("constant", "per-cycle", "coloured", "white"):
         noise = sg.noise.reading(name, 0.02, 4 * model.period, target="gamma")
-        ds = sg.bifurcation(model, [0.22], parameter="gamma", transient=100, record=32, noise=noise,
-                            realisations=3, lyapunov=True)
+        ds = sg.bifurcation(
+            model, [0.22], parameter="gamma", transient=100, record=32, noise=noise, realisations=3, lyapunov=True
+        )
         assert ds.poincare.shape == (1, 3, 32) and ds.lle.dims == ("gamma", "realisation")
         assert np.all(ds.status.values == 0)
         spread = float(ds.poincare.std("realisation").max())

@@ -1,4 +1,5 @@
 """Gear bifurcation and simulation: scipy reference, the paper's regimes, hysteresis, failures, output."""
+
 import json
 
 import numpy as np
@@ -17,9 +18,17 @@ T = PARAMS.period
 def test_poincare_samples_of_periodic_eps_agree_with_solve_ivp(eps):
     ds = sg.bifurcation(PARAMS, [eps], transient=300, record=10)
     assert ds.periodicity.item() == "period-1"
-    ref = solve_ivp_path(HELICAL.system, HELICAL.equilibrium(PARAMS), HELICAL.parameters(PARAMS, [eps])[:, 0],
-                         HELICAL.constants(PARAMS), (0.0, 310 * T), t_eval=np.arange(300, 310) * T,
-                         method="DOP853", rtol=1e-10, atol=1e-12)
+    ref = solve_ivp_path(
+        HELICAL.system,
+        HELICAL.equilibrium(PARAMS),
+        HELICAL.parameters(PARAMS, [eps])[:, 0],
+        HELICAL.constants(PARAMS),
+        (0.0, 310 * T),
+        t_eval=np.arange(300, 310) * T,
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-12,
+    )
     np.testing.assert_allclose(ds.section.values[0, 0], ref.y.T, atol=1e-6)
     np.testing.assert_allclose(ds.poincare.values[0, 0], ref.y[8], atol=1e-6)
 
@@ -34,10 +43,14 @@ def test_dopri5_and_rk4_agree_on_a_periodic_orbit():
 # (eps, accepted classes) along the paper's sequence: period-1, jump near 0.32 into a quasi-periodic
 # band, periodic again, irregular beyond the period-doubling, chaos at the top of the range.
 PAPER_REGIMES = [
-    (0.20, {"period-1"}), (0.30, {"period-1"}),
-    (0.40, {"quasi-periodic"}), (0.42, {"quasi-periodic"}),
-    (0.52, {"period-1"}), (0.56, {"period-1"}),
-    (0.65, {"irregular"}), (0.97, {"irregular"}),
+    (0.20, {"period-1"}),
+    (0.30, {"period-1"}),
+    (0.40, {"quasi-periodic"}),
+    (0.42, {"quasi-periodic"}),
+    (0.52, {"period-1"}),
+    (0.56, {"period-1"}),
+    (0.65, {"irregular"}),
+    (0.97, {"irregular"}),
 ]
 
 
@@ -90,16 +103,19 @@ def test_diverging_paths_are_flagged_and_the_rest_finish():
     assert ds.periodicity.values[1, 0] == "diverged"
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(eps=[0.2, np.nan]), "eps must be finite"),
-    (dict(eps=[1.2]), r"eps must lie in \[0.0, 1.0\]"),
-    (dict(eps=[0.2], steps_per_period=4), "steps_per_period=4 is beyond the stability limit .* use at least"),
-    (dict(eps=[0.2], method="euler"), "method must be one of"),
-    (dict(eps=[0.2], initial="sideways"), "initial must be one of"),
-    (dict(eps=[0.2], x0=np.zeros(3)), "x0 must have shape"),
-    (dict(eps=[0.2], transient=-1), "transient must be an integer >= 0"),
-    (dict(eps=[0.2], model="worm"), "model must be one of"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(eps=[0.2, np.nan]), "eps must be finite"),
+        (dict(eps=[1.2]), r"eps must lie in \[0.0, 1.0\]"),
+        (dict(eps=[0.2], steps_per_period=4), "steps_per_period=4 is beyond the stability limit .* use at least"),
+        (dict(eps=[0.2], method="euler"), "method must be one of"),
+        (dict(eps=[0.2], initial="sideways"), "initial must be one of"),
+        (dict(eps=[0.2], x0=np.zeros(3)), "x0 must have shape"),
+        (dict(eps=[0.2], transient=-1), "transient must be an integer >= 0"),
+        (dict(eps=[0.2], model="worm"), "model must be one of"),
+    ],
+)
 def test_bad_input_is_refused_before_any_work(kwargs, match):
     with pytest.raises(ValueError, match=match):
         sg.bifurcation(PARAMS, **kwargs)

@@ -1,4 +1,5 @@
 """The batch engine on user-defined systems with known solutions."""
+
 import numpy as np
 import pytest
 
@@ -66,8 +67,19 @@ def test_maxima_are_located_by_interpolation(oscillator, method):
 def test_diverging_path_is_flagged_and_the_others_finish(blowup, method):
     p = np.array([0.1, 1.0, 0.2])  # x0 = 1: the second blows up at t = 1, the others survive t <= 2
     x0 = np.ones((1, 3))
-    sol = solve(blowup, x0, p[None, :], (), t_span=(0.0, 2.0), method=method, dt=1e-3,
-                samples=[Samples(0.0, 0.5, 5)], rtol=1e-10, atol=1e-12, bound=1e6)
+    sol = solve(
+        blowup,
+        x0,
+        p[None, :],
+        (),
+        t_span=(0.0, 2.0),
+        method=method,
+        dt=1e-3,
+        samples=[Samples(0.0, 0.5, 5)],
+        rtol=1e-10,
+        atol=1e-12,
+        bound=1e6,
+    )
     assert sol.status[1] != 0 and sol.status[0] == 0 and sol.status[2] == 0
     assert np.all(np.isnan(sol.samples[0][:, :, 1])) and np.all(np.isnan(sol.final_state[:, 1]))
     exact = 1.0 / (1.0 - p[[0, 2]] * 2.0)
@@ -80,12 +92,32 @@ def test_adaptive_step_failures_have_their_own_status(blowup):
     from solvers import STATUS_MEANINGS
 
     p = np.array([0.1, 1.0, 0.2])
-    sol = solve(blowup, np.ones((1, 3)), p[None, :], (), t_span=(0.0, 2.0), method="dopri5", dt=1e-3,
-                rtol=1e-10, atol=1e-12, bound=1e300)
+    sol = solve(
+        blowup,
+        np.ones((1, 3)),
+        p[None, :],
+        (),
+        t_span=(0.0, 2.0),
+        method="dopri5",
+        dt=1e-3,
+        rtol=1e-10,
+        atol=1e-12,
+        bound=1e300,
+    )
     assert list(sol.status) == [0, 3, 0]
     assert STATUS_MEANINGS.split()[3] == "step_underflow" and np.isnan(sol.final_state[0, 1])
-    few = solve(blowup, np.ones((1, 3)), p[None, :], (), t_span=(0.0, 2.0), method="dopri5", dt=1e-3,
-                rtol=1e-10, atol=1e-12, max_steps=int(sol.steps[0]))
+    few = solve(
+        blowup,
+        np.ones((1, 3)),
+        p[None, :],
+        (),
+        t_span=(0.0, 2.0),
+        method="dopri5",
+        dt=1e-3,
+        rtol=1e-10,
+        atol=1e-12,
+        max_steps=int(sol.steps[0]),
+    )
     assert sol.steps[2] > sol.steps[0]  # the path that finishes on its last allowed step is ok
     assert list(few.status) == [0, 3 if sol.steps[1] < sol.steps[0] else 4, 4]
     assert STATUS_MEANINGS.split()[4] == "max_steps" and np.all(np.isnan(few.final_state[:, 1:]))
@@ -102,17 +134,20 @@ def test_results_do_not_depend_on_chunking_or_batching(oscillator):
         np.testing.assert_array_equal(other.final_state, ref.final_state)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(method="euler"), "method must be one of"),
-    (dict(method="rk4", dt=-0.1), r"dt must be a finite number > 0\.0; got -0\.1"),
-    (dict(method="rk4", dt=None), "dt must be a real number > 0.0; got None"),
-    (dict(method="dopri5", bound="big"), "bound must be a real number > 0.0"),
-    (dict(method="dopri5", max_steps=0), "max_steps must be an integer >= 1"),
-    (dict(method="rk4", dt=0.3), "whole number of steps"),
-    (dict(method="dopri5", rtol=0.0), r"rtol must be a finite number > 0\.0"),
-    (dict(method="rk4", dt=0.1, samples=[Samples(0.0, 1.0, 10)]), "samples must lie in t_span"),
-    (dict(method="rk4", dt=0.1, maxima=Maxima(5, 0.0, 3)), "maxima.coordinate must be < dim"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(method="euler"), "method must be one of"),
+        (dict(method="rk4", dt=-0.1), r"dt must be a finite number > 0\.0; got -0\.1"),
+        (dict(method="rk4", dt=None), "dt must be a real number > 0.0; got None"),
+        (dict(method="dopri5", bound="big"), "bound must be a real number > 0.0"),
+        (dict(method="dopri5", max_steps=0), "max_steps must be an integer >= 1"),
+        (dict(method="rk4", dt=0.3), "whole number of steps"),
+        (dict(method="dopri5", rtol=0.0), r"rtol must be a finite number > 0\.0"),
+        (dict(method="rk4", dt=0.1, samples=[Samples(0.0, 1.0, 10)]), "samples must lie in t_span"),
+        (dict(method="rk4", dt=0.1, maxima=Maxima(5, 0.0, 3)), "maxima.coordinate must be < dim"),
+    ],
+)
 def test_bad_engine_input_is_refused(oscillator, kwargs, match):
     with pytest.raises(ValueError, match=match):
         run(oscillator, [1.0], 1.0, **kwargs)

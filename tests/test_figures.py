@@ -1,4 +1,5 @@
 """Figures draw what the Datasets hold."""
+
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -45,8 +46,9 @@ def test_indicator_figures_draw_the_dataset_values():
     from stochgear.indicators import psd, stationary_statistics
 
     p = sg.GearParams()
-    stats = stationary_statistics(p, [0.2, 0.7], transient=30, periods=20, realisations=2,
-                                  noise=sg.noise.ConstantSample(0.02), lyapunov=True)
+    stats = stationary_statistics(
+        p, [0.2, 0.7], transient=30, periods=20, realisations=2, noise=sg.noise.ConstantSample(0.02), lyapunov=True
+    )
     fig = figures.plot_density(stats)
     np.testing.assert_array_equal(fig.axes[0].lines[0].get_ydata(), stats.kde.values[0])
     assert "mode" in fig.axes[0].get_legend().get_texts()[0].get_text()

@@ -1,4 +1,5 @@
 """Every row of docs/hostile_inputs.md: the input gets the error and the message the table gives."""
+
 import re
 import shlex
 import warnings

@@ -5,6 +5,7 @@ result and this process's cache counters. A cold run compiles (a miss) and store
 loads (a hit) and must give the same bits; an edited drift, or an edited helper in another module,
 must compile again and give the new result; reverting must find the first entry again.
 """
+
 import json
 import os
 import subprocess
@@ -65,8 +66,9 @@ def write_modules(folder, factor="1.0", power="1.0"):
 
 def run(folder, cache, check=True):
     env = dict(os.environ, STOCHGEAR_CACHE_DIR=str(cache), NUMBA_NUM_THREADS="1")
-    out = subprocess.run([sys.executable, "-c", RUN, str(folder)], env=env, capture_output=True, text=True,
-                         check=False, timeout=600)
+    out = subprocess.run(
+        [sys.executable, "-c", RUN, str(folder)], env=env, capture_output=True, text=True, check=False, timeout=600
+    )
     if check:
         assert out.returncode == 0, out.stderr
     return out
@@ -152,8 +154,16 @@ def test_a_cache_path_that_is_a_file_warns_and_still_computes(user_folder, tmp_p
 def test_two_processes_compiling_one_kernel_at_once_both_succeed(user_folder, tmp_path):
     cache = tmp_path / "cache"
     env = dict(os.environ, STOCHGEAR_CACHE_DIR=str(cache), NUMBA_NUM_THREADS="1")
-    procs = [subprocess.Popen([sys.executable, "-c", RUN, str(user_folder)], env=env, stdout=subprocess.PIPE,
-                              stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", RUN, str(user_folder)],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for _ in range(2)
+    ]
     outs = [p.communicate(timeout=600) for p in procs]
     assert all(p.returncode == 0 for p in procs), [o[1] for o in outs]
     bits = {json.loads(o[0].strip().splitlines()[-1])["bits"] for o in outs}
@@ -218,15 +228,20 @@ def test_the_second_kernel_of_a_process_is_built_like_the_first(monkeypatch):
     solvers.engine._fixed_step_kernel.cache_clear()
     try:
         kernels = []
-        for system, x0, p in ((OSCILLATOR, np.array([[1.0], [0.0], [1.0]]), [[1.0]]),
-                              (BLOWUP, np.ones((1, 1)), [[0.1]])):
-            solve(system, x0, np.array(p), (), t_span=(0.0, 1.0), method="rk4", dt=0.01,
-                  samples=[Samples(0.0, 0.5, 3)])
-            kernel = solvers.engine._fixed_step_kernel(system, solvers.RK4, solvers.engine.NOISE_NONE, "em",
-                                                       False, 0, 0)
+        for system, x0, p in (
+            (OSCILLATOR, np.array([[1.0], [0.0], [1.0]]), [[1.0]]),
+            (BLOWUP, np.ones((1, 1)), [[0.1]]),
+        ):
+            solve(system, x0, np.array(p), (), t_span=(0.0, 1.0), method="rk4", dt=0.01, samples=[Samples(0.0, 0.5, 3)])
+            kernel = solvers.engine._fixed_step_kernel(
+                system, solvers.RK4, solvers.engine.NOISE_NONE, "em", False, 0, 0
+            )
             kernels.append(kernel.dispatcher)
-        parfors = [len(d.overloads[sig].metadata["parfor_diagnostics"].initial_parfors)
-                   for d in kernels for sig in d.signatures]
+        parfors = [
+            len(d.overloads[sig].metadata["parfor_diagnostics"].initial_parfors)
+            for d in kernels
+            for sig in d.signatures
+        ]
         assert len(parfors) == 2 and parfors == [0, 0]
         options = [d.targetoptions["parallel"] for d in kernels]
         assert options[0] is options[1] is solvers.engine.NO_PARFORS and not _any_transformation_on(options[0])
@@ -235,5 +250,7 @@ def test_the_second_kernel_of_a_process_is_built_like_the_first(monkeypatch):
 
 
 def _any_transformation_on(options):
-    return any(getattr(options, name) for name in ("comprehension", "prange", "setitem", "reduction", "numpy",
-                                                    "stencil", "fusion", "inplace_binop"))
+    return any(
+        getattr(options, name)
+        for name in ("comprehension", "prange", "setitem", "reduction", "numpy", "stencil", "fusion", "inplace_binop")
+    )

@@ -1,4 +1,5 @@
 """Lyapunov exponents and the 0-1 test against published values, closed forms and independent estimates."""
+
 import numpy as np
 import pytest
 
@@ -13,9 +14,18 @@ LORENZ_SPECTRUM = (0.9056, 0.0, -14.5723)  # sigma, rho, beta = 10, 28, 8/3
 
 def test_lorenz_spectrum_and_its_sum():
     # two starting points, 1000 time units after 100, QR every 0.1 (dt = 0.0025), through the Jacobian
-    ds = sg.lyapunov(LORENZ, x0=[[1.0, 1.0, 20.0], [-3.0, 2.0, 25.0]], params=[10.0, 28.0, 8.0 / 3.0],
-                     constants=(), period=0.1, steps_per_period=40, transient=1000, periods=10000,
-                     spectrum=True, zero_one=False)
+    ds = sg.lyapunov(
+        LORENZ,
+        x0=[[1.0, 1.0, 20.0], [-3.0, 2.0, 25.0]],
+        params=[10.0, 28.0, 8.0 / 3.0],
+        constants=(),
+        period=0.1,
+        steps_per_period=40,
+        transient=1000,
+        periods=10000,
+        spectrum=True,
+        zero_one=False,
+    )
     spectrum = ds.exponents.mean(("case", "realisation")).values
     assert spectrum[0] == pytest.approx(LORENZ_SPECTRUM[0], rel=0.02)
     assert abs(spectrum[1]) < 0.02 * LORENZ_SPECTRUM[0]
@@ -24,15 +34,35 @@ def test_lorenz_spectrum_and_its_sum():
     np.testing.assert_allclose(ds.exponent_sum.values, -(10.0 + 1.0 + 8.0 / 3.0), atol=1e-6)
 
 
-@pytest.mark.parametrize("method, calculus", [("srk", "ito"), *(  # one kernel each: all but srk in the slow set
-    pytest.param(*case, marks=pytest.mark.slow)
-    for case in (("em", "ito"), ("milstein", "ito"), ("srk", "stratonovich"), ("heun", "stratonovich")))])
+@pytest.mark.parametrize(
+    "method, calculus",
+    [
+        ("srk", "ito"),
+        *(  # one kernel each: all but srk in the slow set
+            pytest.param(*case, marks=pytest.mark.slow)
+            for case in (("em", "ito"), ("milstein", "ito"), ("srk", "stratonovich"), ("heun", "stratonovich"))
+        ),
+    ],
+)
 def test_geometric_brownian_motion_exponent(method, calculus):
     # dx = lam x dt + mu x dW: exponent lam - mu^2 / 2 (Ito), lam (Stratonovich)
     lam, mu = 0.3, 0.8
-    ds = sg.lyapunov(LINEAR, x0=[1.0], params=[lam, 0.0], constants=(), period=1.0, steps_per_period=200,
-                     noise=WhiteNoise(mu, calculus=calculus, target=0), method=method, realisations=24,
-                     transient=5, periods=300, seed=4, zero_one=False, bound=1e300)
+    ds = sg.lyapunov(
+        LINEAR,
+        x0=[1.0],
+        params=[lam, 0.0],
+        constants=(),
+        period=1.0,
+        steps_per_period=200,
+        noise=WhiteNoise(mu, calculus=calculus, target=0),
+        method=method,
+        realisations=24,
+        transient=5,
+        periods=300,
+        seed=4,
+        zero_one=False,
+        bound=1e300,
+    )
     expected = lam - mu**2 / 2 if calculus == "ito" else lam
     lle = ds.lle.values[0]
     sem = lle.std(ddof=1) / np.sqrt(lle.size)
@@ -45,8 +75,19 @@ def test_geometric_brownian_motion_exponent(method, calculus):
 @pytest.mark.slow  # a tangent kernel of its own (the additive row)
 def test_ornstein_uhlenbeck_exponent_is_minus_theta():
     theta = 0.5
-    ds = sg.lyapunov(LINEAR, x0=[0.0], params=[-theta, 0.0], constants=(), period=1.0, steps_per_period=50,
-                     noise=WhiteNoise(0.7, target=1), realisations=4, transient=2, periods=100, zero_one=False)
+    ds = sg.lyapunov(
+        LINEAR,
+        x0=[0.0],
+        params=[-theta, 0.0],
+        constants=(),
+        period=1.0,
+        steps_per_period=50,
+        noise=WhiteNoise(0.7, target=1),
+        realisations=4,
+        transient=2,
+        periods=100,
+        zero_one=False,
+    )
     np.testing.assert_allclose(ds.lle.values, -theta, atol=1e-8)  # additive noise: the tangent sees none
 
 
@@ -101,8 +142,9 @@ def test_tangent_and_two_trajectory_estimates_agree_on_a_chaotic_eps(regimes):
 
 
 def test_constant_sample_keeps_the_lle_negative_at_eps_02():
-    ds = sg.lyapunov(sg.GearParams(), 0.2, noise=ConstantSample(0.03), realisations=12, transient=100,
-                     periods=200, zero_one=False)
+    ds = sg.lyapunov(
+        sg.GearParams(), 0.2, noise=ConstantSample(0.03), realisations=12, transient=100, periods=200, zero_one=False
+    )
     assert np.all(ds.lle.values < 0)
     assert ds.lle_ci_high.item() < 0
 
@@ -150,11 +192,32 @@ def test_bad_input_is_refused_before_work():
         sg.lyapunov(LINEAR, x0=[1.0], params=[0.1, 0.0], constants=(), noise=WhiteNoise(0.1, target=5))
     x0 = np.ones((3, 1))
     with pytest.raises(ValueError, match="tangent needs a fixed-step method"):
-        solvers.solve(LORENZ, x0, np.array([[10.0], [28.0], [8 / 3]]), (), t_span=(0, 1), method="dopri5",
-                      tangent=solvers.Tangent(1, 0.5, 0.0, 2))
+        solvers.solve(
+            LORENZ,
+            x0,
+            np.array([[10.0], [28.0], [8 / 3]]),
+            (),
+            t_span=(0, 1),
+            method="dopri5",
+            tangent=solvers.Tangent(1, 0.5, 0.0, 2),
+        )
     with pytest.raises(ValueError, match="Tangent.interval must be a whole number of steps"):
-        solvers.solve(LORENZ, x0, np.array([[10.0], [28.0], [8 / 3]]), (), t_span=(0, 1), dt=0.01,
-                      tangent=solvers.Tangent(1, 0.015, 0.0, 2))
+        solvers.solve(
+            LORENZ,
+            x0,
+            np.array([[10.0], [28.0], [8 / 3]]),
+            (),
+            t_span=(0, 1),
+            dt=0.01,
+            tangent=solvers.Tangent(1, 0.015, 0.0, 2),
+        )
     with pytest.raises(ValueError, match="Tangent records 200 intervals"):
-        solvers.solve(LORENZ, x0, np.array([[10.0], [28.0], [8 / 3]]), (), t_span=(0, 1), dt=0.01,
-                      tangent=solvers.Tangent(1, 0.1, 0.0, 200))
+        solvers.solve(
+            LORENZ,
+            x0,
+            np.array([[10.0], [28.0], [8 / 3]]),
+            (),
+            t_span=(0, 1),
+            dt=0.01,
+            tangent=solvers.Tangent(1, 0.1, 0.0, 200),
+        )

@@ -1,4 +1,5 @@
 """Gear models: analytic Jacobians, invariants, equilibrium, parameters (independent checks)."""
+
 import math
 
 import numpy as np
@@ -20,7 +21,9 @@ def finite_difference_jacobian(model, params, t, x, eps):
         xp, xm = x.copy(), x.copy()
         xp[c] += h
         xm[c] -= h
-        J[:, c] = (sys_.evaluate_drift(t, xp[:, None], P, q)[:, 0] - sys_.evaluate_drift(t, xm[:, None], P, q)[:, 0]) / (2 * h)
+        J[:, c] = (
+            sys_.evaluate_drift(t, xp[:, None], P, q)[:, 0] - sys_.evaluate_drift(t, xm[:, None], P, q)[:, 0]
+        ) / (2 * h)
     return J
 
 
@@ -32,8 +35,12 @@ def _random_state(rng, model):
 
 
 @settings(max_examples=40, deadline=None)
-@given(seed=st.integers(0, 2**31 - 1), eps=st.floats(0.0, 1.0), t=st.floats(0.0, 100.0),
-       model=st.sampled_from([HELICAL, SPUR]))
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    eps=st.floats(0.0, 1.0),
+    t=st.floats(0.0, 100.0),
+    model=st.sampled_from([HELICAL, SPUR]),
+)
 def test_analytic_jacobian_matches_finite_differences(seed, eps, t, model):
     rng = np.random.default_rng(seed)
     params = sg.GearParams()
@@ -43,8 +50,12 @@ def test_analytic_jacobian_matches_finite_differences(seed, eps, t, model):
 
 
 @settings(max_examples=40, deadline=None)
-@given(seed=st.integers(0, 2**31 - 1), eps=st.floats(0.0, 1.0), t=st.floats(0.0, 100.0),
-       model=st.sampled_from([HELICAL, SPUR]))
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    eps=st.floats(0.0, 1.0),
+    t=st.floats(0.0, 100.0),
+    model=st.sampled_from([HELICAL, SPUR]),
+)
 def test_tangent_is_the_finite_difference_derivative_along_v(seed, eps, t, model):
     rng = np.random.default_rng(seed)
     params = sg.GearParams()
@@ -59,8 +70,9 @@ def test_helical_divergence_is_the_tables_constant():
     params = sg.GearParams()
     rng = np.random.default_rng(1)
     x = rng.normal(0, 1.0, (10, 20))
-    J = HELICAL.system.evaluate_jacobian(3.3, x, HELICAL.parameters(params, np.linspace(0, 1, 20)),
-                                         HELICAL.constants(params))
+    J = HELICAL.system.evaluate_jacobian(
+        3.3, x, HELICAL.parameters(params, np.linspace(0, 1, 20)), HELICAL.constants(params)
+    )
     # -2(z11+z22+z33+z44) - 2 z55 - 2 z15 - 2 z35 with the paper's table
     expected = -2 * (4 * 0.01) - 2 * 0.05 - 2 * 0.012 - 2 * 0.012
     np.testing.assert_allclose(np.trace(J), expected, atol=1e-14)
@@ -95,15 +107,18 @@ def test_gear_params_defaults_are_the_papers_table():
     assert p.replace(eps=0.5).eps == 0.5 and p.eps == 0.2
 
 
-@pytest.mark.parametrize("change, match", [
-    (dict(z55=-0.01), "z55 .*must be >= 0"),
-    (dict(k11=0.0), "k11 must be > 0"),
-    (dict(FT=float("nan")), "FT must be a finite number"),
-    (dict(eps=1.5), "eps must lie in"),
-    (dict(beta_deg=95.0), "beta_deg"),
-    (dict(coupling_gear=1.5), "coupling_gear"),
-    (dict(colour=1.0), "unknown GearParams field"),
-])
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        (dict(z55=-0.01), "z55 .*must be >= 0"),
+        (dict(k11=0.0), "k11 must be > 0"),
+        (dict(FT=float("nan")), "FT must be a finite number"),
+        (dict(eps=1.5), "eps must lie in"),
+        (dict(beta_deg=95.0), "beta_deg"),
+        (dict(coupling_gear=1.5), "coupling_gear"),
+        (dict(colour=1.0), "unknown GearParams field"),
+    ],
+)
 def test_bad_parameters_are_refused(change, match):
     with pytest.raises(ValueError, match=match):
         sg.GearParams().replace(**change)
@@ -115,9 +130,23 @@ def test_from_physical_identical_solid_discs():
     I = m * r**2 / 2
     omega_n = math.sqrt(k / (m / 4))
     p = sg.GearParams.from_physical(
-        m1=m, m2=m, I1=I, I2=I, r1=r, r2=r, k_mesh_mean=k, k_mesh_amplitude=0.3 * k, c_mesh=500.0,
-        k_bearing=(3e8,) * 4, c_bearing=(100.0,) * 4, backlash=2e-4, error_amplitude=5e-6,
-        torque=100.0, mesh_frequency=0.5 * omega_n, bearing_forces=(10.0, 20.0))
+        m1=m,
+        m2=m,
+        I1=I,
+        I2=I,
+        r1=r,
+        r2=r,
+        k_mesh_mean=k,
+        k_mesh_amplitude=0.3 * k,
+        c_mesh=500.0,
+        k_bearing=(3e8,) * 4,
+        c_bearing=(100.0,) * 4,
+        backlash=2e-4,
+        error_amplitude=5e-6,
+        torque=100.0,
+        mesh_frequency=0.5 * omega_n,
+        bearing_forces=(10.0, 20.0),
+    )
     assert p.coupling_pinion == pytest.approx(0.25) and p.coupling_gear == pytest.approx(0.25)
     assert p.eps == pytest.approx(0.3) and p.w == pytest.approx(0.5)
     assert p.z55 == pytest.approx(500.0 / (2 * (m / 4) * omega_n))
@@ -127,6 +156,20 @@ def test_from_physical_identical_solid_discs():
     assert p.Fe == pytest.approx(5e-6 / 1e-4)
     assert p.Fb2 == pytest.approx(20.0 / (m * omega_n**2 * 1e-4))
     with pytest.raises(ValueError, match="m1 must be > 0"):
-        sg.GearParams.from_physical(m1=-1, m2=m, I1=I, I2=I, r1=r, r2=r, k_mesh_mean=k, k_mesh_amplitude=0,
-                                    c_mesh=0, k_bearing=(1,) * 4, c_bearing=(0,) * 4, backlash=1e-4,
-                                    error_amplitude=0, torque=0, mesh_frequency=1.0)
+        sg.GearParams.from_physical(
+            m1=-1,
+            m2=m,
+            I1=I,
+            I2=I,
+            r1=r,
+            r2=r,
+            k_mesh_mean=k,
+            k_mesh_amplitude=0,
+            c_mesh=0,
+            k_bearing=(1,) * 4,
+            c_bearing=(0,) * 4,
+            backlash=1e-4,
+            error_amplitude=0,
+            torque=0,
+            mesh_frequency=1.0,
+        )

@@ -1,4 +1,5 @@
 """Noise readings: draws, reproducibility, and runs checked against independent references."""
+
 import json
 
 import numpy as np
@@ -37,17 +38,25 @@ def test_constant_sample_draws_have_the_truncated_law():
 def test_per_cycle_matches_solve_ivp_integrated_cycle_by_cycle(method, atol):
     noise = PerCycle(0.05)
     n_cycles, eps, seed = 6, 0.3, 2
-    ds = sg.simulate(PARAMS, eps, periods=n_cycles, noise=noise, realisations=2, seed=seed, method=method,
-                     rtol=1e-11, atol=1e-13)
+    ds = sg.simulate(
+        PARAMS, eps, periods=n_cycles, noise=noise, realisations=2, seed=seed, method=method, rtol=1e-11, atol=1e-13
+    )
     drawn = noise.draws(np.arange(2), seed, np.arange(n_cycles))  # (cycle, realisation)
     np.testing.assert_array_equal(ds.noise_draws.values, drawn)
     for r in range(2):
         x = HELICAL.equilibrium(PARAMS)
         ends = [x]
         for c in range(n_cycles):
-            res = solve_ivp_path(HELICAL.system, x, HELICAL.parameters(PARAMS, [eps + drawn[c, r]])[:, 0],
-                                 HELICAL.constants(PARAMS), (c * T, (c + 1) * T), method="DOP853",
-                                 rtol=1e-11, atol=1e-13)
+            res = solve_ivp_path(
+                HELICAL.system,
+                x,
+                HELICAL.parameters(PARAMS, [eps + drawn[c, r]])[:, 0],
+                HELICAL.constants(PARAMS),
+                (c * T, (c + 1) * T),
+                method="DOP853",
+                rtol=1e-11,
+                atol=1e-13,
+            )
             x = res.y[:, -1]
             ends.append(x)
         np.testing.assert_allclose(ds.section.values[0, r], np.array(ends), atol=atol)
@@ -62,6 +71,7 @@ def test_realisation_is_bitwise_identical_whatever_the_batch():
     single_eps = sg.bifurcation(PARAMS, [0.6], realisations=7, **kw)
     np.testing.assert_array_equal(single_eps.poincare.values[0], large.poincare.values[1])
     import numba
+
     threads = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
@@ -74,8 +84,9 @@ def test_realisation_is_bitwise_identical_whatever_the_batch():
 
 
 def test_noise_is_recorded_in_the_manifest_and_dims():
-    ds = sg.bifurcation(PARAMS, [0.2], transient=10, record=5, noise=ConstantSample(0.02, target="FT"),
-                        realisations=3, seed=4)
+    ds = sg.bifurcation(
+        PARAMS, [0.2], transient=10, record=5, noise=ConstantSample(0.02, target="FT"), realisations=3, seed=4
+    )
     manifest = json.loads(ds.attrs["manifest"])["inputs"]
     assert manifest["noise"] == {"model": "ConstantSample", "target": "FT", "sigma": 0.02, "truncate": 3.0}
     assert manifest["seed"] == 4 and manifest["realisations"] == 3
@@ -88,16 +99,21 @@ def test_paper_claim_eps_02_stays_period_one_under_constant_sample():
     assert float(ds.poincare.std("realisation").max()) > 0  # realisations differ: the diagram is smeared
 
 
-@pytest.mark.parametrize("make, match", [
-    (lambda: ConstantSample(-0.1), "sigma must be finite and >= 0"),
-    (lambda: PerCycle(0.1, truncate=0), "truncate must be > 0"),
-    (lambda: ConstantSample(0.1, target="2 x"), "noise target must be a parameter name"),
-    (lambda: sg.bifurcation(PARAMS, [0.2], noise=ConstantSample(0.1, target="mass")),
-     r"noise target must be one of the parameters \('eps', 'FT', 'Fe', 'z55'\)"),
-    (lambda: sg.bifurcation(PARAMS, [0.2], noise="white"), "noise must be a NoiseModel"),
-    (lambda: sg.bifurcation(PARAMS, [0.2], noise=PerCycle(0.1), realisations=0), "realisations must be"),
-    (lambda: sg.bifurcation(PARAMS, [0.2], noise=PerCycle(0.1), seed=-3), "seed must be an integer"),
-])
+@pytest.mark.parametrize(
+    "make, match",
+    [
+        (lambda: ConstantSample(-0.1), "sigma must be finite and >= 0"),
+        (lambda: PerCycle(0.1, truncate=0), "truncate must be > 0"),
+        (lambda: ConstantSample(0.1, target="2 x"), "noise target must be a parameter name"),
+        (
+            lambda: sg.bifurcation(PARAMS, [0.2], noise=ConstantSample(0.1, target="mass")),
+            r"noise target must be one of the parameters \('eps', 'FT', 'Fe', 'z55'\)",
+        ),
+        (lambda: sg.bifurcation(PARAMS, [0.2], noise="white"), "noise must be a NoiseModel"),
+        (lambda: sg.bifurcation(PARAMS, [0.2], noise=PerCycle(0.1), realisations=0), "realisations must be"),
+        (lambda: sg.bifurcation(PARAMS, [0.2], noise=PerCycle(0.1), seed=-3), "seed must be an integer"),
+    ],
+)
 def test_bad_noise_input_is_refused(make, match):
     with pytest.raises(ValueError, match=match):
         make()
@@ -137,8 +153,10 @@ def test_noise_directions_are_the_parameter_derivatives_of_the_drift(model, k):
     np.testing.assert_allclose(g, finite_difference_direction(model, PARAMS, 2.1, x, k, 0.4), atol=1e-8)
     v = rng.normal(size=x.shape)
     h = 1e-6
-    fd = (model.system.evaluate_noise_direction(2.1, x + h * v, P, q, k)
-          - model.system.evaluate_noise_direction(2.1, x - h * v, P, q, k)) / (2 * h)
+    fd = (
+        model.system.evaluate_noise_direction(2.1, x + h * v, P, q, k)
+        - model.system.evaluate_noise_direction(2.1, x - h * v, P, q, k)
+    ) / (2 * h)
     np.testing.assert_allclose(model.system.evaluate_noise_direction(2.1, x, P, q, k, along=v), fd, atol=1e-7)
 
 
@@ -168,8 +186,9 @@ def test_calculi_agree_where_the_correction_vanishes():
 def test_euler_maruyama_refused_beyond_its_stability_limit():
     with pytest.raises(ValueError, match=r"beyond the stability limit of 'em' .* use at least 13\d\d"):
         sg.bifurcation(PARAMS, [0.2], noise=WhiteNoise(0.03), method="em")
-    ds = sg.bifurcation(PARAMS, [0.2], noise=WhiteNoise(0.03), method="em", steps_per_period=1400,
-                        transient=5, record=3)
+    ds = sg.bifurcation(
+        PARAMS, [0.2], noise=WhiteNoise(0.03), method="em", steps_per_period=1400, transient=5, record=3
+    )
     assert np.all(ds.status.values == 0)
 
 
@@ -183,13 +202,16 @@ def test_white_and_coloured_readings_run_and_record_their_inputs():
     assert WhiteNoise.matched(0.03, 5.0).intensity == pytest.approx(0.03 * np.sqrt(10.0))
 
 
-@pytest.mark.parametrize("make, match", [
-    (lambda: Coloured(0.03, tau=0.0), "tau must be > 0"),
-    (lambda: WhiteNoise(-0.1), "intensity must be finite and >= 0"),
-    (lambda: WhiteNoise(0.1, calculus="weird"), "calculus must be one of"),
-    (lambda: sg.bifurcation(PARAMS, [0.2], noise=WhiteNoise(0.1), method="dopri5"), "does not integrate 'white'"),
-    (lambda: sg.bifurcation(PARAMS, [0.2], noise=Coloured(0.1, 2.0), method="srk"), "does not integrate 'ou'"),
-])
+@pytest.mark.parametrize(
+    "make, match",
+    [
+        (lambda: Coloured(0.03, tau=0.0), "tau must be > 0"),
+        (lambda: WhiteNoise(-0.1), "intensity must be finite and >= 0"),
+        (lambda: WhiteNoise(0.1, calculus="weird"), "calculus must be one of"),
+        (lambda: sg.bifurcation(PARAMS, [0.2], noise=WhiteNoise(0.1), method="dopri5"), "does not integrate 'white'"),
+        (lambda: sg.bifurcation(PARAMS, [0.2], noise=Coloured(0.1, 2.0), method="srk"), "does not integrate 'ou'"),
+    ],
+)
 def test_bad_sde_input_is_refused(make, match):
     with pytest.raises(ValueError, match=match):
         make()

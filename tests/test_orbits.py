@@ -5,6 +5,7 @@ scipy.special, finite differences of scipy's solve_ivp flow, Liouville's formula
 det M = exp(trace J * kT), the decay of a perturbation simulated by the fixed-step
 engine, and the regime of the brute-force diagram on either side of each point.
 """
+
 import math
 
 import numpy as np
@@ -13,15 +14,14 @@ import scipy.special
 from numba import njit
 
 import solvers
+import stochgear as sg
 from solvers.periodic import PeriodMap, ShootingError, continue_branch, shoot
 from solvers.reference import scipy_rhs
-
-import stochgear as sg
 from stochgear.models import HELICAL
 from stochgear.orbits import bifurcation_table, continuation, period_map, periodic_orbit
 
-
 # --- the linear Mathieu equation y'' + (a - 2 q cos 2t) y = 0 (period pi) -------------------------
+
 
 @njit(inline="always")
 def _mathieu_terms(t, q):
@@ -46,9 +46,16 @@ def _mathieu_direction(t, tt, q, P, X, G, j, k):
     G[1, j] = -X[0, j] if k == 0 else 2.0 * tt[0] * X[0, j]
 
 
-MATHIEU = solvers.System(name="mathieu", state_names=("y", "v"), param_names=("a", "q"), constant_names=("unused",),
-                         drift=_mathieu_drift, time_terms=_mathieu_terms, tangent=_mathieu_tangent,
-                         noise_direction=_mathieu_direction)
+MATHIEU = solvers.System(
+    name="mathieu",
+    state_names=("y", "v"),
+    param_names=("a", "q"),
+    constant_names=("unused",),
+    drift=_mathieu_drift,
+    time_terms=_mathieu_terms,
+    tangent=_mathieu_tangent,
+    noise_direction=_mathieu_direction,
+)
 
 
 @pytest.mark.parametrize("method", ["rk4", "dopri5"])
@@ -73,6 +80,7 @@ def test_mathieu_first_tongue_located_to_1e4(method):
 
 # --- the gear ----------------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def tree():
     return continuation(sg.GearParams(), (0.0, 1.0), max_period=2)
@@ -93,6 +101,7 @@ def test_monodromy_matches_finite_differences_of_scipy_flow():
     pmap = period_map(params)
     assert orbit.section[0, 8] > 0 and min(pmap(orbit.x, 0.45, 1).section[:, 8]) > 0
     from scipy.integrate import solve_ivp
+
     T = params.period
 
     def flow(x, eps):
@@ -109,8 +118,15 @@ def test_monodromy_matches_finite_differences_of_scipy_flow():
     assert np.max(np.abs(dp - orbit.d_parameter)) < 5e-5
     assert np.median(np.abs(fd - orbit.monodromy)) < 1e-6
     # the simulated orbit's own minimum of x9 over the period: contact is lost (x9 < 1)
-    sol = solvers.solve(HELICAL.system, orbit.x[:, None], HELICAL.parameters(params, 0.45), HELICAL.constants(params),
-                        t_span=(0, T), dt=T / 512, samples=(solvers.Samples(0, T / 512, 512),))
+    sol = solvers.solve(
+        HELICAL.system,
+        orbit.x[:, None],
+        HELICAL.parameters(params, 0.45),
+        HELICAL.constants(params),
+        t_span=(0, T),
+        dt=T / 512,
+        samples=(solvers.Samples(0, T / 512, 512),),
+    )
     assert sol.samples[0][:, 8, 0].min() < 1.0
 
 
@@ -132,8 +148,15 @@ def test_eps02_multipliers_inside_and_match_simulated_decay():
     rng = np.random.default_rng(3)
     x0 = orbit.x + 1e-3 * rng.standard_normal(10)
     T = params.period
-    sol = solvers.solve(HELICAL.system, x0[:, None], HELICAL.parameters(params, 0.2), HELICAL.constants(params),
-                        t_span=(0, 60 * T), dt=T / 256, samples=(solvers.Samples(0, T, 61),))
+    sol = solvers.solve(
+        HELICAL.system,
+        x0[:, None],
+        HELICAL.parameters(params, 0.2),
+        HELICAL.constants(params),
+        t_span=(0, 60 * T),
+        dt=T / 256,
+        samples=(solvers.Samples(0, T, 61),),
+    )
     dist = np.linalg.norm(sol.samples[0][:, :, 0] - orbit.x, axis=1)
     n = np.arange(15, 56)
     rate = math.exp(np.polyfit(n, np.log(dist[n]), 1)[0])
@@ -146,8 +169,13 @@ def test_gear_bifurcations_typed_and_located(tree):
     2e-6 either side (no continuation involved) sees the stability change there."""
     params = sg.GearParams()
     pmap = period_map(params)
-    for kind, lo, hi in (("fold", 0.25, 0.30), ("fold", 0.40, 0.45), ("neimark-sacker", 0.33, 0.38),
-                         ("neimark-sacker", 0.44, 0.50), ("period-doubling", 0.55, 0.65)):
+    for kind, lo, hi in (
+        ("fold", 0.25, 0.30),
+        ("fold", 0.40, 0.45),
+        ("neimark-sacker", 0.33, 0.38),
+        ("neimark-sacker", 0.44, 0.50),
+        ("period-doubling", 0.55, 0.65),
+    ):
         row, x = _bif(tree, kind, lo, hi)
         c = row["critical"]
         assert abs(abs(c) - 1) < 1e-6
@@ -158,8 +186,11 @@ def test_gear_bifurcations_typed_and_located(tree):
             assert abs(c.imag) > 0.1
         if kind == "fold":
             # eps turns at the fold: the branch's points next to it (in eps and in state) lie on one side
-            near = ((np.abs(tree.eps.values - row["eps"]) < 0.02) & (tree.on_branch.values == 0)
-                    & (np.max(np.abs(tree.fixed_point.values - x), axis=1) < 5e-3))
+            near = (
+                (np.abs(tree.eps.values - row["eps"]) < 0.02)
+                & (tree.on_branch.values == 0)
+                & (np.max(np.abs(tree.fixed_point.values - x), axis=1) < 5e-3)
+            )
             side = np.sign(tree.eps.values[near] - row["eps"])
             assert near.sum() >= 2 and (np.all(side <= 0) or np.all(side >= 0)), (row, side)
             continue
@@ -180,8 +211,11 @@ def test_brute_force_diagram_changes_regime_at_the_located_points(tree):
     ns, x_ns = _bif(tree, "neimark-sacker", 0.33, 0.38)
     fold, x_fold = _bif(tree, "fold", 0.40, 0.45)
     pd2, x_pd2 = _bif(tree, "period-doubling", 0.58, 0.59, period=2)
-    for point, x, delta, below, above in ((ns, x_ns, 0.006, "period-1", None), (fold, x_fold, 0.004, "period-1", None),
-                                          (pd2, x_pd2, 0.0006, "period-2", "period-4")):
+    for point, x, delta, below, above in (
+        (ns, x_ns, 0.006, "period-1", None),
+        (fold, x_fold, 0.004, "period-1", None),
+        (pd2, x_pd2, 0.0006, "period-2", "period-4"),
+    ):
         eps = [point["eps"] - delta, point["eps"] + delta]
         d = sg.bifurcation(params, eps, x0=x, transient=2500, record=64, tol=1e-5)
         labels = [str(v) for v in d.periodicity.values[:, 0]]
@@ -194,7 +228,9 @@ def test_brute_force_diagram_changes_regime_at_the_located_points(tree):
 
 def test_continuation_dataset_and_figure(tree, tmp_path):
     import xarray as xr
+
     from stochgear import figures
+
     path = tmp_path / "c.nc"
     tree.to_netcdf(path)
     back = xr.open_dataset(path)
@@ -221,9 +257,16 @@ def test_bad_inputs_are_refused_before_work():
     with pytest.raises(ValueError, match="tests"):
         continue_branch(period_map(params), periodic_orbit(params, 0.2, transient=50), (0.0, 1.0), tests=("cusp",))
     with pytest.raises(ValueError, match="tangent or variational"):
-        solvers.solve(HELICAL.system, np.zeros((10, 1)), HELICAL.parameters(params, 0.2), HELICAL.constants(params),
-                      t_span=(0, 1), dt=0.1, tangent=solvers.Tangent(1, 0.1, 0.0, 1),
-                      variational=solvers.Variational())
+        solvers.solve(
+            HELICAL.system,
+            np.zeros((10, 1)),
+            HELICAL.parameters(params, 0.2),
+            HELICAL.constants(params),
+            t_span=(0, 1),
+            dt=0.1,
+            tangent=solvers.Tangent(1, 0.1, 0.0, 1),
+            variational=solvers.Variational(),
+        )
     with pytest.raises(ValueError, match="Variational.parameter"):
         solvers.Variational(parameter=-1)
     with pytest.raises(ShootingError):
@@ -232,6 +275,7 @@ def test_bad_inputs_are_refused_before_work():
 
 def test_report_lists_the_located_points_beside_the_landmarks(tree):
     from stochgear.orbits import PAPER_LANDMARKS, located_points_report
+
     text = located_points_report(tree)
     rows = bifurcation_table(tree)
     for eps, _, kind in PAPER_LANDMARKS:
@@ -247,6 +291,7 @@ def test_report_lists_the_located_points_beside_the_landmarks(tree):
 def test_continuation_experiment_quick(capsys, tmp_path):
     import importlib.util
     from pathlib import Path
+
     path = Path(__file__).resolve().parents[1] / "experiments" / "continuation.py"
     spec = importlib.util.spec_from_file_location("continuation_experiment", path)
     module = importlib.util.module_from_spec(spec)
@@ -263,7 +308,9 @@ def test_continuation_experiment_quick(capsys, tmp_path):
 def test_reproduce_report_has_the_located_points(tmp_path):
     """The study's report lists the continuation's points (a tiny study; --quick leaves continuation out)."""
     import dataclasses
+
     from stochgear.paper import QUICK, reproduce
+
     cfg = dataclasses.replace(QUICK, n_eps=21, continuation_max_period=1)
     result = reproduce(tmp_path / "r", config=cfg, progress=False, log=lambda *a: None)
     report = (tmp_path / "r" / "report.md").read_text()

@@ -1,4 +1,5 @@
 """Periodicity classification on synthetic sequences with known character."""
+
 import numpy as np
 import pytest
 

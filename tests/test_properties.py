@@ -5,6 +5,7 @@ argument, raised before any work; the command line turns it into exit 2 with the
 option or TOML key named. A run that is accepted returns paths that are either
 ``ok`` and finite, or flagged in ``status`` with NaN outputs.
 """
+
 import dataclasses
 import math
 import os
@@ -22,19 +23,40 @@ from stochgear.sweep import SweepConfig
 
 # the same examples on every run, so that CI is reproducible; STOCHGEAR_EXPLORE=N draws N fresh ones per test
 EXPLORE = int(os.environ.get("STOCHGEAR_EXPLORE", "0"))
-SETTINGS = settings(max_examples=EXPLORE or 100, derandomize=not EXPLORE, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(
+    max_examples=EXPLORE or 100, derandomize=not EXPLORE, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
 
 # anything a caller might pass by mistake
 HOSTILE = st.one_of(
-    st.none(), st.booleans(), st.integers(-10**20, 10**20), st.integers(-3, 12),
-    st.floats(allow_nan=True, allow_infinity=True), st.floats(-2.0, 2.0),
-    st.text(max_size=6), st.lists(st.floats(-1, 2), max_size=3), st.just([[0.1, 0.2]]),
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**20), 10**20),
+    st.integers(-3, 12),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(-2.0, 2.0),
+    st.text(max_size=6),
+    st.lists(st.floats(-1, 2), max_size=3),
+    st.just([[0.1, 0.2]]),
 )
 
 # a valid, short diagram run; each example replaces one argument with a hostile value
-BASE = dict(eps=[0.2, 0.6], transient=4, record=3, steps_per_period=64, realisations=2, seed=1, phase=0.0,
-            tol=1e-4, bound=1e6, max_maxima=20, initial="fixed", method=None, lyapunov=False, first_realisation=0)
+BASE = dict(
+    eps=[0.2, 0.6],
+    transient=4,
+    record=3,
+    steps_per_period=64,
+    realisations=2,
+    seed=1,
+    phase=0.0,
+    tol=1e-4,
+    bound=1e6,
+    max_maxima=20,
+    initial="fixed",
+    method=None,
+    lyapunov=False,
+    first_realisation=0,
+)
 # the argument names a message may use for each keyword (steps_per_period: the stability limit moves with eps)
 NAMES = {"eps": ("eps", "steps_per_period"), "steps_per_period": ("steps_per_period",)}
 
@@ -55,8 +77,12 @@ def _run(params, kw):
 
 
 @SETTINGS
-@given(name=st.sampled_from(sorted(BASE)), value=HOSTILE,
-       noise=st.sampled_from([None, "constant", "per-cycle"]), sigma=st.floats(0.0, 0.2))
+@given(
+    name=st.sampled_from(sorted(BASE)),
+    value=HOSTILE,
+    noise=st.sampled_from([None, "constant", "per-cycle"]),
+    sigma=st.floats(0.0, 0.2),
+)
 def test_bifurcation_refuses_by_name_or_runs_finite_or_flagged(name, value, noise, sigma):
     kw = {**BASE, name: value}
     # a valid but long run is not what is tested here (an integral float counts as an integer)
@@ -79,8 +105,12 @@ PARAM_FIELDS = [f.name for f in dataclasses.fields(sg.GearParams) if f.type in (
 
 
 @SETTINGS
-@given(field=st.sampled_from(PARAM_FIELDS), value=st.one_of(
-    st.floats(allow_nan=True, allow_infinity=True), st.floats(-5, 5), st.floats(1e-6, 1e6), st.text(max_size=3)))
+@given(
+    field=st.sampled_from(PARAM_FIELDS),
+    value=st.one_of(
+        st.floats(allow_nan=True, allow_infinity=True), st.floats(-5, 5), st.floats(1e-6, 1e6), st.text(max_size=3)
+    ),
+)
 def test_gear_parameters_refuse_by_name_or_run_finite_or_flagged(field, value):
     try:
         params = sg.GearParams(**{field: value})
@@ -95,11 +125,29 @@ def test_gear_parameters_refuse_by_name_or_run_finite_or_flagged(field, value):
     _finite_or_flagged(ds)
 
 
-SWEEP_BASE = dict(eps=[0.2, 0.4], sigmas=[0.03], readings=["constant"], realisations=2, tau_periods=1.0,
-                  transient=4, record=3, steps_per_period=64, eps_chunk=1, realisation_chunk=1, seed=0,
-                  initial="fixed", lyapunov=False, bound=1e6, model="helical")
-SWEEP_NAMES = {"tau_periods": ("tau_periods",), "eps": ("eps", "steps_per_period"), "readings": ("readings",),
-               "sigmas": ("sigmas", "steps_per_period")}
+SWEEP_BASE = dict(
+    eps=[0.2, 0.4],
+    sigmas=[0.03],
+    readings=["constant"],
+    realisations=2,
+    tau_periods=1.0,
+    transient=4,
+    record=3,
+    steps_per_period=64,
+    eps_chunk=1,
+    realisation_chunk=1,
+    seed=0,
+    initial="fixed",
+    lyapunov=False,
+    bound=1e6,
+    model="helical",
+)
+SWEEP_NAMES = {
+    "tau_periods": ("tau_periods",),
+    "eps": ("eps", "steps_per_period"),
+    "readings": ("readings",),
+    "sigmas": ("sigmas", "steps_per_period"),
+}
 
 
 @SETTINGS
@@ -122,23 +170,50 @@ def _toml_value(value):
     if isinstance(value, str):
         return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(value, float):
-        return "nan" if math.isnan(value) else ("inf" if value == math.inf else "-inf" if value == -math.inf
-                                                 else repr(value))
+        return (
+            "nan"
+            if math.isnan(value)
+            else ("inf" if value == math.inf else "-inf" if value == -math.inf else repr(value))
+        )
     if isinstance(value, list):
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     return str(value)
 
 
-TOML_KEYS = ["eps", "transient", "record", "steps-per-period", "method", "noise", "sigma", "tau", "realisations",
-             "initial", "lyapunov", "seed", "quick", "model", "frobnicate", "eps-chunk", "scheduler"]
+TOML_KEYS = [
+    "eps",
+    "transient",
+    "record",
+    "steps-per-period",
+    "method",
+    "noise",
+    "sigma",
+    "tau",
+    "realisations",
+    "initial",
+    "lyapunov",
+    "seed",
+    "quick",
+    "model",
+    "frobnicate",
+    "eps-chunk",
+    "scheduler",
+]
 
 
 @SETTINGS
-@given(command=st.sampled_from(["bifurcation", "sweep"]), key=st.sampled_from(TOML_KEYS),
-       value=st.one_of(st.booleans(), st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True),
-                       st.text(alphabet=st.characters(codec="ascii", categories=["L", "N", "P", "Zs"]), max_size=6),
-                       st.lists(st.floats(-1, 2), max_size=4)),
-       in_table=st.booleans())
+@given(
+    command=st.sampled_from(["bifurcation", "sweep"]),
+    key=st.sampled_from(TOML_KEYS),
+    value=st.one_of(
+        st.booleans(),
+        st.integers(-(10**6), 10**6),
+        st.floats(allow_nan=True, allow_infinity=True),
+        st.text(alphabet=st.characters(codec="ascii", categories=["L", "N", "P", "Zs"]), max_size=6),
+        st.lists(st.floats(-1, 2), max_size=4),
+    ),
+    in_table=st.booleans(),
+)
 def test_toml_values_are_refused_by_key_or_taken(tmp_path_factory, command, key, value, in_table):
     path = tmp_path_factory.mktemp("toml") / "run.toml"
     path.write_text((f"[{command}]\n" if in_table else "") + f"{key} = {_toml_value(value)}\n")
@@ -149,15 +224,21 @@ def test_toml_values_are_refused_by_key_or_taken(tmp_path_factory, command, key,
         return
     dest = key.replace("-", "_")
     got = getattr(args, dest)
-    assert got == value or (isinstance(value, list) and got == [float(v) for v in value]) \
-        or (isinstance(value, (int, float)) and not isinstance(value, bool) and got == float(value)) \
-        or (isinstance(value, float) and math.isnan(value) and math.isnan(got)), (key, value, got)
+    assert (
+        got == value
+        or (isinstance(value, list) and got == [float(v) for v in value])
+        or (isinstance(value, (int, float)) and not isinstance(value, bool) and got == float(value))
+        or (isinstance(value, float) and math.isnan(value) and math.isnan(got))
+    ), (key, value, got)
 
 
 @SETTINGS
-@given(option=st.sampled_from(["--sigma", "--tau", "--realisations", "--transient", "--steps-per-period",
-                               "--noise", "--initial", "--seed"]),
-       text=st.text(alphabet="abc-.1e0 ", min_size=1, max_size=5))
+@given(
+    option=st.sampled_from(
+        ["--sigma", "--tau", "--realisations", "--transient", "--steps-per-period", "--noise", "--initial", "--seed"]
+    ),
+    text=st.text(alphabet="abc-.1e0 ", min_size=1, max_size=5),
+)
 def test_flag_values_are_refused_by_option_or_taken(option, text):
     try:
         args = parse(["bifurcation", option, text])

@@ -1,4 +1,5 @@
 """Counter-based streams: Philox against numpy, and the law of the draws."""
+
 import numba
 import numpy as np
 import pytest
@@ -7,11 +8,14 @@ from scipy import stats
 from solvers import random as rnd
 
 
-@pytest.mark.parametrize("counter, key", [
-    ((0, 0, 0, 0), (0, 0)),
-    ((5, 7, 2, 1), (123456789, rnd.SALT)),
-    ((2**64 - 1, 3, 2**63, 9), (2**64 - 1, 42)),  # the second block carries into word 1
-])
+@pytest.mark.parametrize(
+    "counter, key",
+    [
+        ((0, 0, 0, 0), (0, 0)),
+        ((5, 7, 2, 1), (123456789, rnd.SALT)),
+        ((2**64 - 1, 3, 2**63, 9), (2**64 - 1, 42)),  # the second block carries into word 1
+    ],
+)
 def test_philox_matches_numpy(counter, key):
     c = np.array(counter, dtype=np.uint64)
     ref = np.random.Philox(counter=c, key=np.array(key, dtype=np.uint64)).random_raw(8)

@@ -1,4 +1,5 @@
 """SDE schemes and streams against closed forms (GBM, OU) and on nested Brownian paths."""
+
 import numpy as np
 import pytest
 
@@ -8,15 +9,22 @@ from solvers import random as rnd
 T_END = 1.0
 
 
-def run_linear(system, lam, c, *, method, n_steps, sigma, param, increments=None, calculus="ito", seed=0,
-               x0=1.0, realisation=None):
+def run_linear(
+    system, lam, c, *, method, n_steps, sigma, param, increments=None, calculus="ito", seed=0, x0=1.0, realisation=None
+):
     n = len(lam)
-    noise = solvers.WhiteNoiseParam(param=param, sigma=np.full(n, sigma),
-                                    realisation=np.arange(n) if realisation is None else realisation,
-                                    seed=seed, calculus=calculus, increments=increments)
+    noise = solvers.WhiteNoiseParam(
+        param=param,
+        sigma=np.full(n, sigma),
+        realisation=np.arange(n) if realisation is None else realisation,
+        seed=seed,
+        calculus=calculus,
+        increments=increments,
+    )
     P = np.stack([np.asarray(lam, float), np.full(n, c)])
-    return solvers.solve(system, np.full((1, n), x0), P, (), t_span=(0.0, T_END), method=method,
-                         dt=T_END / n_steps, noise=noise).final_state[0]
+    return solvers.solve(
+        system, np.full((1, n), x0), P, (), t_span=(0.0, T_END), method=method, dt=T_END / n_steps, noise=noise
+    ).final_state[0]
 
 
 def coarsen(dW, factor):
@@ -36,10 +44,19 @@ def test_kernel_increments_are_the_documented_stream(linear):
 # (scheme, calculus, strong order expected) on geometric Brownian motion dx = lam x dt + mu x dW
 # each scheme and calculus is a kernel of its own (about 30 s to compile on a new machine): two in `make test`,
 # the rest in the slow set that CI also runs
-GBM_STRONG = [("em", "ito", 0.5), ("srk", "ito", 1.0),
-              *(pytest.param(*case, marks=pytest.mark.slow) for case in (
-                  ("milstein", "ito", 1.0), ("heun", "stratonovich", 1.0), ("srk", "stratonovich", 1.0),
-                  ("milstein", "stratonovich", 1.0)))]
+GBM_STRONG = [
+    ("em", "ito", 0.5),
+    ("srk", "ito", 1.0),
+    *(
+        pytest.param(*case, marks=pytest.mark.slow)
+        for case in (
+            ("milstein", "ito", 1.0),
+            ("heun", "stratonovich", 1.0),
+            ("srk", "stratonovich", 1.0),
+            ("milstein", "stratonovich", 1.0),
+        )
+    ),
+]
 
 
 @pytest.mark.parametrize("method, calculus, order", GBM_STRONG)
@@ -52,8 +69,17 @@ def test_strong_order_on_gbm_with_nested_paths(linear, method, calculus, order):
     exact = np.exp(drift * T_END + mu * W)
     errors, hs = [], []
     for steps in (16, 32, 64, 128, 256):
-        xT = run_linear(linear, np.full(n, lam), 0.0, method=method, n_steps=steps, sigma=mu, param=0,
-                        increments=coarsen(dW, fine // steps), calculus=calculus)
+        xT = run_linear(
+            linear,
+            np.full(n, lam),
+            0.0,
+            method=method,
+            n_steps=steps,
+            sigma=mu,
+            param=0,
+            increments=coarsen(dW, fine // steps),
+            calculus=calculus,
+        )
         errors.append(np.mean(np.abs(xT - exact)))
         hs.append(T_END / steps)
     slope = np.polyfit(np.log(hs), np.log(errors), 1)[0]
@@ -79,8 +105,16 @@ def test_strong_order_one_of_euler_maruyama_for_additive_noise(linear):
     ref = run_linear(linear, np.full(n, -theta), 0.0, method="em", n_steps=fine, sigma=s, param=1, increments=dW)
     errors, hs = [], []
     for steps in (16, 32, 64, 128):
-        xT = run_linear(linear, np.full(n, -theta), 0.0, method="em", n_steps=steps, sigma=s, param=1,
-                        increments=coarsen(dW, fine // steps))
+        xT = run_linear(
+            linear,
+            np.full(n, -theta),
+            0.0,
+            method="em",
+            n_steps=steps,
+            sigma=s,
+            param=1,
+            increments=coarsen(dW, fine // steps),
+        )
         errors.append(np.mean(np.abs(xT - ref)))
         hs.append(T_END / steps)
     slope = np.polyfit(np.log(hs), np.log(errors), 1)[0]
@@ -106,8 +140,9 @@ def test_ou_parameter_has_the_stationary_law_and_correlation(linear):
     # the kernel uses that path: x' = eta (lam = 0), RK4 with eta linear in a step is the trapezoid rule
     n = 50
     noise = solvers.OUParam(param=1, sigma=np.full(n, sigma), tau=tau, realisation=np.arange(n), seed=4)
-    sol = solvers.solve(linear, np.zeros((1, n)), np.zeros((2, n)), (), t_span=(0.0, steps * dt), method="rk4",
-                        dt=dt, noise=noise)
+    sol = solvers.solve(
+        linear, np.zeros((1, n)), np.zeros((2, n)), (), t_span=(0.0, steps * dt), method="rk4", dt=dt, noise=noise
+    )
     eta = eta[:, :n]
     np.testing.assert_allclose(sol.final_state[0], dt * (eta[1:] + eta[:-1]).sum(axis=0) / 2, atol=1e-10)
 
@@ -119,11 +154,14 @@ def test_white_noise_realisation_is_identical_whatever_the_batch(linear):
     np.testing.assert_array_equal(part, big[[7, 150, 299]])
 
 
-@pytest.mark.parametrize("method, calculus, match", [
-    ("rk4", "ito", "does not integrate 'white' noise; use one of"),
-    ("em", "stratonovich", "solves ito SDEs, not stratonovich; use one of"),
-    ("heun", "ito", "solves stratonovich SDEs, not ito"),
-])
+@pytest.mark.parametrize(
+    "method, calculus, match",
+    [
+        ("rk4", "ito", "does not integrate 'white' noise; use one of"),
+        ("em", "stratonovich", "solves ito SDEs, not stratonovich; use one of"),
+        ("heun", "ito", "solves stratonovich SDEs, not ito"),
+    ],
+)
 def test_scheme_mismatch_is_refused(linear, method, calculus, match):
     with pytest.raises(ValueError, match=match):
         run_linear(linear, [1.0], 0.0, method=method, n_steps=10, sigma=0.1, param=0, calculus=calculus)

@@ -4,6 +4,7 @@ References: numpy on stored trajectories of the same run, closed forms (OU, GBM,
 the pitchfork's stationary law), scipy's gaussian_kde, deterministic runs at
 the drawn amplitudes.
 """
+
 import numpy as np
 import pytest
 from scipy import stats as sps
@@ -11,8 +12,14 @@ from scipy import stats as sps
 import solvers
 import stochgear
 from stochgear import statistics as st
-from stochgear.indicators import (critical_eps, d_bifurcations, diagram_indicators, p_bifurcations, psd,
-                                  stationary_statistics)
+from stochgear.indicators import (
+    critical_eps,
+    d_bifurcations,
+    diagram_indicators,
+    p_bifurcations,
+    psd,
+    stationary_statistics,
+)
 from stochgear.noise import ConstantSample, WhiteNoise
 
 from conftest import LINEAR, PITCHFORK
@@ -21,8 +28,8 @@ from conftest import LINEAR, PITCHFORK
 def _moments_numpy(y, axis=-1):
     m = y.mean(axis=axis, keepdims=True)
     d = y - m
-    v = (d ** 2).mean(axis=axis)
-    return np.stack([m.squeeze(axis), v, (d ** 3).mean(axis=axis) / v ** 1.5, (d ** 4).mean(axis=axis) / v ** 2])
+    v = (d**2).mean(axis=axis)
+    return np.stack([m.squeeze(axis), v, (d**3).mean(axis=axis) / v**1.5, (d**4).mean(axis=axis) / v**2])
 
 
 def test_streamed_statistics_equal_those_of_the_stored_trajectory():
@@ -31,8 +38,15 @@ def test_streamed_statistics_equal_those_of_the_stored_trajectory():
     eps, R, tr, per = [0.2, 0.7], 3, 20, 30
     noise = WhiteNoise(0.02)
     kw = dict(noise=noise, realisations=R, seed=5, transient=tr, periods=per, steps_per_period=256)
-    ds = stationary_statistics(params, eps, density_range=(0.8, 1.25), density_bins=90,
-                               joint_range=((0.8, 1.25), (-0.2, 0.2)), joint_bins=30, **kw)
+    ds = stationary_statistics(
+        params,
+        eps,
+        density_range=(0.8, 1.25),
+        density_bins=90,
+        joint_range=((0.8, 1.25), (-0.2, 0.2)),
+        joint_bins=30,
+        **kw,
+    )
     sim = stochgear.simulate(params, eps, **kw)
     stride = ds.attrs["stride"]  # the statistics count every stride-th step: 64 points per period
     assert stride == 4
@@ -52,10 +66,12 @@ def test_streamed_statistics_equal_those_of_the_stored_trajectory():
     h9, h10 = x9, x10
     counts = np.apply_along_axis(lambda v: np.histogram(v, edges)[0], -1, h9)
     np.testing.assert_array_equal(ds.counts.values[..., 1:-1], counts)
-    np.testing.assert_allclose(ds.density.values, counts.mean(axis=1) / (h9.shape[-1] * (edges[1] - edges[0])),
-                               rtol=1e-12)
-    joint = np.array([np.histogram2d(h9[e].ravel(), h10[e].ravel(),
-                                     [edges[::3], np.linspace(-0.2, 0.2, 31)])[0] for e in range(2)])
+    np.testing.assert_allclose(
+        ds.density.values, counts.mean(axis=1) / (h9.shape[-1] * (edges[1] - edges[0])), rtol=1e-12
+    )
+    joint = np.array(
+        [np.histogram2d(h9[e].ravel(), h10[e].ravel(), [edges[::3], np.linspace(-0.2, 0.2, 31)])[0] for e in range(2)]
+    )
     area = (edges[3] - edges[0]) * (0.4 / 30)
     np.testing.assert_allclose(ds.joint_density.values, joint / (R * h9.shape[-1] * area), rtol=1e-12)
     # gear indicators, computed directly
@@ -94,9 +110,22 @@ def test_mode_count_of_a_two_normal_mixture(mu, modes):
 def test_ou_time_averages_match_closed_forms_and_intervals_cover_at_their_rate():
     """Euler-Maruyama OU (an exact AR(1): stationary variance s^2 h / (1 - (1 - theta h)^2)), 400 paths."""
     theta, s, h, R = 1.0, 1.0, 0.01, 400
-    ds = stationary_statistics(LINEAR, x0=[0.0], params=[-theta, 0.0], constants=(), period=1.0,
-                               noise=WhiteNoise(s, target=1), method="em", realisations=R, seed=11, transient=10,
-                               periods=2000, steps_per_period=int(1 / h), density_range=(-4, 4), density_bins=80)
+    ds = stationary_statistics(
+        LINEAR,
+        x0=[0.0],
+        params=[-theta, 0.0],
+        constants=(),
+        period=1.0,
+        noise=WhiteNoise(s, target=1),
+        method="em",
+        realisations=R,
+        seed=11,
+        transient=10,
+        periods=2000,
+        steps_per_period=int(1 / h),
+        density_range=(-4, 4),
+        density_bins=80,
+    )
     var = s * s * h / (1 - (1 - theta * h) ** 2)
     truth = np.array([0.0, var, 0.0, 3.0])
     low, high = ds.moment_low.values[0, :, 0], ds.moment_high.values[0, :, 0]  # (R, statistic)
@@ -112,10 +141,20 @@ def test_ou_time_averages_match_closed_forms_and_intervals_cover_at_their_rate()
 
 def _ensemble(system, x0, params, noise, t, R, dt, seed=0):
     n = R
-    P, engine = noise.prepare(np.tile(np.asarray(params, float)[:, None], (1, n)), np.arange(n), seed, 1.0,
-                              row=noise.target_row(system))
-    sol = solvers.solve(system, np.full((1, n), x0), P, (), t_span=(0.0, t), method="srk", dt=dt,
-                        samples=[solvers.Samples(t, 1.0, 1)], **engine)
+    P, engine = noise.prepare(
+        np.tile(np.asarray(params, float)[:, None], (1, n)), np.arange(n), seed, 1.0, row=noise.target_row(system)
+    )
+    sol = solvers.solve(
+        system,
+        np.full((1, n), x0),
+        P,
+        (),
+        t_span=(0.0, t),
+        method="srk",
+        dt=dt,
+        samples=[solvers.Samples(t, 1.0, 1)],
+        **engine,
+    )
     return sol.samples[0][0, 0]  # (n,)
 
 
@@ -123,8 +162,9 @@ def test_ensemble_moments_of_gbm_and_ou_match_closed_forms_with_jackknife_covera
     mu, sig, t = 0.5, 0.3, 1.0
     x = _ensemble(LINEAR, 1.0, [mu, 0.0], WhiteNoise(sig, target=0), t, 20000, 1 / 256)
     a = np.exp(sig * sig * t)
-    gbm = np.array([np.exp(mu * t), np.exp(2 * mu * t) * (a - 1), (a + 2) * np.sqrt(a - 1),
-                    a ** 4 + 2 * a ** 3 + 3 * a ** 2 - 3])
+    gbm = np.array(
+        [np.exp(mu * t), np.exp(2 * mu * t) * (a - 1), (a + 2) * np.sqrt(a - 1), a**4 + 2 * a**3 + 3 * a**2 - 3]
+    )
     whole = st.ensemble_moments(x)
     assert np.all((whole["low"] <= gbm) & (gbm <= whole["high"])), (whole["estimate"], gbm)
     groups = st.ensemble_moments(x.reshape(200, 100), axis=1)
@@ -135,7 +175,7 @@ def test_ensemble_moments_of_gbm_and_ou_match_closed_forms_with_jackknife_covera
     y = _ensemble(LINEAR, 0.0, [-1.0, 0.0], WhiteNoise(1.0, target=1), 8.0, 200000, 1 / 64)
     ou = np.array([0.0, 0.5, 0.0, 3.0])
     for size, checked in ((100, slice(0, 3)), (1000, slice(0, 4))):
-        groups = st.ensemble_moments(y[:200 * size].reshape(200, size), axis=1)
+        groups = st.ensemble_moments(y[: 200 * size].reshape(200, size), axis=1)
         cover = ((groups["low"] <= ou[:, None]) & (ou[:, None] <= groups["high"])).mean(axis=1)[checked]
         assert np.all((cover > 0.89) & (cover < 0.995)), (size, cover)
 
@@ -144,10 +184,23 @@ def test_additive_pitchfork_has_a_p_bifurcation_at_zero_and_no_d_bifurcation():
     """dx = (a x - x^3) dt + s dW: stationary density ~ exp((a x^2 / 2 - x^4 / 4) 2 / s^2), bimodal iff a > 0;
     the top exponent E[a - 3 x^2] stays negative (Crauel-Flandoli)."""
     a = np.round(np.arange(-0.5, 0.51, 0.1), 10)
-    ds = stationary_statistics(PITCHFORK, x0=[0.0], params=np.stack([a, 0 * a], 1), constants=(), period=1.0,
-                               noise=WhiteNoise(0.15, target=1), method="em", realisations=8, transient=50,
-                               periods=2000, steps_per_period=50, density_range=(-2, 2), density_bins=400,
-                               lyapunov=True, seed=1)
+    ds = stationary_statistics(
+        PITCHFORK,
+        x0=[0.0],
+        params=np.stack([a, 0 * a], 1),
+        constants=(),
+        period=1.0,
+        noise=WhiteNoise(0.15, target=1),
+        method="em",
+        realisations=8,
+        transient=50,
+        periods=2000,
+        steps_per_period=50,
+        density_range=(-2, 2),
+        density_bins=400,
+        lyapunov=True,
+        seed=1,
+    )
     expected = np.where(a > 0, 2, 1)
     np.testing.assert_array_equal(ds.modes.values, expected)
     (change,) = p_bifurcations(ds)
@@ -193,8 +246,9 @@ def test_diagram_indicators_count_the_period_and_measure_the_spread():
     ind = diagram_indicators(det, det)
     np.testing.assert_array_equal(ind.clusters.values[:, 0], [1, 4])
     np.testing.assert_array_equal(ind.spread.values, [0.0, 0.0])
-    noisy = stochgear.bifurcation(params, [0.2, 0.8], transient=300, record=64, noise=ConstantSample(0.02),
-                                  realisations=4)
+    noisy = stochgear.bifurcation(
+        params, [0.2, 0.8], transient=300, record=64, noise=ConstantSample(0.02), realisations=4
+    )
     spread = diagram_indicators(noisy, det).spread.values
     ref = np.sort(det.poincare.values[0, 0])
     assert spread[0] > 0
@@ -230,11 +284,25 @@ def test_bad_inputs_are_refused_by_name():
     with pytest.raises(ValueError, match="Histogram.bins"):
         solvers.Histogram((0,), (0.0,), (1.0,), (0,), 0.0)
     with pytest.raises(ValueError, match="fewer than batches"):
-        solvers.solve(LINEAR, np.zeros((1, 1)), np.array([[-1.0], [0.0]]), (), t_span=(0, 1), dt=0.5,
-                      moments=solvers.Moments((0,), 0.0, batches=10))
+        solvers.solve(
+            LINEAR,
+            np.zeros((1, 1)),
+            np.array([[-1.0], [0.0]]),
+            (),
+            t_span=(0, 1),
+            dt=0.5,
+            moments=solvers.Moments((0,), 0.0, batches=10),
+        )
     with pytest.raises(ValueError, match="fixed-step method"):
-        solvers.solve(LINEAR, np.zeros((1, 1)), np.array([[-1.0], [0.0]]), (), t_span=(0, 1), method="dopri5",
-                      histograms=[solvers.Histogram((0,), (0.0,), (1.0,), (4,), 0.0)])
+        solvers.solve(
+            LINEAR,
+            np.zeros((1, 1)),
+            np.array([[-1.0], [0.0]]),
+            (),
+            t_span=(0, 1),
+            method="dopri5",
+            histograms=[solvers.Histogram((0,), (0.0,), (1.0,), (4,), 0.0)],
+        )
     ds = stochgear.lyapunov(None, [0.2], transient=10, periods=20)
     with pytest.raises(ValueError, match="criterion must be one of"):
         critical_eps(ds, criterion="largest")

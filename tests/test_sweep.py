@@ -1,4 +1,5 @@
 """Chunked sweeps: bitwise the one-call diagram, on a Dask cluster, resumed after SIGKILL, guarded stores."""
+
 import json
 import os
 import re
@@ -15,8 +16,16 @@ import stochgear as sg
 from stochgear.status import status_counts
 from stochgear.sweep import PATH_VARIABLES, StoreMismatch, SweepConfig, SweepStore, run_sweep
 
-SMALL = dict(eps=np.linspace(0.3, 0.62, 5), sigmas=(0.0, 0.03), readings=("constant", "per-cycle"), realisations=3,
-             transient=20, record=20, lyapunov=True, seed=7)
+SMALL = dict(
+    eps=np.linspace(0.3, 0.62, 5),
+    sigmas=(0.0, 0.03),
+    readings=("constant", "per-cycle"),
+    realisations=3,
+    transient=20,
+    record=20,
+    lyapunov=True,
+    seed=7,
+)
 
 
 def test_chunks_are_bitwise_the_one_call_diagram():
@@ -26,14 +35,22 @@ def test_chunks_are_bitwise_the_one_call_diagram():
     cfg = SweepConfig(**SMALL)
     for name in SMALL["readings"]:
         for sigma in SMALL["sigmas"]:
-            ref = sg.bifurcation(sg.GearParams(), SMALL["eps"], transient=20, record=20, lyapunov=True, seed=7,
-                                 noise=cfg.noise(name, sigma), realisations=3)
+            ref = sg.bifurcation(
+                sg.GearParams(),
+                SMALL["eps"],
+                transient=20,
+                record=20,
+                lyapunov=True,
+                seed=7,
+                noise=cfg.noise(name, sigma),
+                realisations=3,
+            )
             got = run.dataset.sel(reading=name, sigma=sigma)
             for var in PATH_VARIABLES + ("lle_mean", "lle_ci_low", "lle_ci_high"):
                 want = ref[var].values
-                have = got[var].values[..., :want.shape[-1]] if var == "maxima" else got[var].values
+                have = got[var].values[..., : want.shape[-1]] if var == "maxima" else got[var].values
                 assert np.array_equal(have, want, equal_nan=want.dtype.kind == "f"), (name, sigma, var)
-            assert np.all(np.isnan(got.maxima.values[..., ref.sizes["peak"]:]))
+            assert np.all(np.isnan(got.maxima.values[..., ref.sizes["peak"] :]))
     assert run.status_counts == status_counts(run.dataset.status) and run.flagged == 0
 
 
@@ -41,8 +58,10 @@ def test_a_dask_local_cluster_of_two_processes_gives_the_local_result_bitwise():
     distributed = pytest.importorskip("distributed")
     cfg = SweepConfig(**SMALL, eps_chunk=2, realisation_chunk=2)
     local = run_sweep(cfg)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         with distributed.get_task_stream(client) as stream:
             remote = run_sweep(cfg, client=client)
         workers = {task["worker"] for task in stream.data}
@@ -55,9 +74,31 @@ def test_a_dask_local_cluster_of_two_processes_gives_the_local_result_bitwise():
 
 
 # 8 chunks of 32 paths x 1230 periods: about 0.4 s each, so the kill lands mid-run
-KILL_ARGS = ["sweep", "--eps", "0.3", "0.6", "16", "--sigmas", "0.02", "0.04", "--readings", "constant",
-             "--realisations", "8", "--transient", "1200", "--record", "30", "--eps-chunk", "4",
-             "--realisation-chunk", "8", "--seed", "3", "--no-progress"]
+KILL_ARGS = [
+    "sweep",
+    "--eps",
+    "0.3",
+    "0.6",
+    "16",
+    "--sigmas",
+    "0.02",
+    "0.04",
+    "--readings",
+    "constant",
+    "--realisations",
+    "8",
+    "--transient",
+    "1200",
+    "--record",
+    "30",
+    "--eps-chunk",
+    "4",
+    "--realisation-chunk",
+    "8",
+    "--seed",
+    "3",
+    "--no-progress",
+]
 
 
 def test_a_sweep_killed_mid_run_resumes_without_recomputing_and_matches_an_uninterrupted_run(tmp_path):
@@ -85,8 +126,17 @@ def test_a_sweep_killed_mid_run_resumes_without_recomputing_and_matches_an_unint
             assert (p.stat().st_ino, p.stat().st_mtime_ns) == before[p.name]
     assert not list(chunks.glob(".*.partial"))
 
-    cfg = SweepConfig(eps=np.linspace(0.3, 0.6, 16), sigmas=(0.02, 0.04), readings=("constant",), realisations=8,
-                      transient=1200, record=30, eps_chunk=4, realisation_chunk=8, seed=3)
+    cfg = SweepConfig(
+        eps=np.linspace(0.3, 0.6, 16),
+        sigmas=(0.02, 0.04),
+        readings=("constant",),
+        realisations=8,
+        transient=1200,
+        record=30,
+        eps_chunk=4,
+        realisation_chunk=8,
+        seed=3,
+    )
     assert cfg.hash == json.loads((store / "index.json").read_text())["hash"]
     uninterrupted = run_sweep(cfg).dataset
     with xr.open_dataset(store / "sweep.nc") as resumed:
@@ -98,8 +148,9 @@ def test_a_store_refuses_another_configuration_and_foreign_chunks(tmp_path):
     stored = run_sweep(cfg, tmp_path / "s")
     assert stored.dataset.poincare.chunks is not None  # sweep.nc opened lazily, not loaded
     index = (tmp_path / "s" / "index.json").read_text()
-    other = SweepConfig(**{**SMALL, "readings": ("constant",), "sigmas": (0.03,), "seed": 8},
-                        eps_chunk=5, realisation_chunk=3)
+    other = SweepConfig(
+        **{**SMALL, "readings": ("constant",), "sigmas": (0.03,), "seed": 8}, eps_chunk=5, realisation_chunk=3
+    )
     with pytest.raises(StoreMismatch, match=r"seed: 7 in the store, 8 now"):
         run_sweep(other, tmp_path / "s")
     assert (tmp_path / "s" / "index.json").read_text() == index  # nothing overwritten
@@ -117,8 +168,17 @@ def test_a_store_refuses_another_configuration_and_foreign_chunks(tmp_path):
 
 
 def test_flagged_paths_are_counted_and_nan_and_the_others_untouched():
-    base = dict(eps=np.linspace(0.1, 0.8, 8), sigmas=(0.05,), readings=("constant",), realisations=3,
-                transient=20, record=20, lyapunov=True, eps_chunk=4, realisation_chunk=2)
+    base = dict(
+        eps=np.linspace(0.1, 0.8, 8),
+        sigmas=(0.05,),
+        readings=("constant",),
+        realisations=3,
+        transient=20,
+        record=20,
+        lyapunov=True,
+        eps_chunk=4,
+        realisation_chunk=2,
+    )
     free = run_sweep(SweepConfig(**base)).dataset
     run = run_sweep(SweepConfig(**base, bound=1.05))
     ds = run.dataset

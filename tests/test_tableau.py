@@ -1,4 +1,5 @@
 """Butcher tableaux: order conditions, stability functions, stability limits (closed forms)."""
+
 import numpy as np
 import pytest
 
@@ -13,9 +14,17 @@ def order_conditions(A, b, c):
         2: [(b @ c, 1 / 2)],
         3: [(b @ c**2, 1 / 3), (b @ Ac, 1 / 6)],
         4: [(b @ c**3, 1 / 4), (b @ (c * Ac), 1 / 8), (b @ (A @ c**2), 1 / 12), (b @ (A @ Ac), 1 / 24)],
-        5: [(b @ c**4, 1 / 5), (b @ (c**2 * Ac), 1 / 10), (b @ (c * (A @ c**2)), 1 / 15),
-            (b @ (c * (A @ Ac)), 1 / 30), (b @ Ac**2, 1 / 20), (b @ (A @ c**3), 1 / 20),
-            (b @ (A @ (c * Ac)), 1 / 40), (b @ (A @ (A @ c**2)), 1 / 60), (b @ (A @ (A @ Ac)), 1 / 120)],
+        5: [
+            (b @ c**4, 1 / 5),
+            (b @ (c**2 * Ac), 1 / 10),
+            (b @ (c * (A @ c**2)), 1 / 15),
+            (b @ (c * (A @ Ac)), 1 / 30),
+            (b @ Ac**2, 1 / 20),
+            (b @ (A @ c**3), 1 / 20),
+            (b @ (A @ (c * Ac)), 1 / 40),
+            (b @ (A @ (A @ c**2)), 1 / 60),
+            (b @ (A @ (A @ Ac)), 1 / 120),
+        ],
     }
 
 

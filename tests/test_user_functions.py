@@ -3,6 +3,7 @@
 The engine zeroes each output column before it calls a user function (the rule in ``solvers.system``);
 a recorded output that is not finite flags its path (status 5, ``nonfinite_output``).
 """
+
 import math
 
 import numpy as np
@@ -57,8 +58,15 @@ def _roessler_jacobian_every_entry(t, tt, q, P, X, J, j):
 
 
 def _roessler(jacobian, name):
-    return System(name=name, state_names=("x", "y", "z"), param_names=("a", "b", "c"), constant_names=(),
-                  drift=_roessler_drift, time_terms=_roessler_time_terms, jacobian=jacobian)
+    return System(
+        name=name,
+        state_names=("x", "y", "z"),
+        param_names=("a", "b", "c"),
+        constant_names=(),
+        drift=_roessler_drift,
+        time_terms=_roessler_time_terms,
+        jacobian=jacobian,
+    )
 
 
 ROESSLER_SPARSE = _roessler(_roessler_jacobian_nonzero_entries, "roessler-sparse-jacobian")
@@ -71,16 +79,27 @@ def _roessler_exponents(system, chunk_size=None):
     rng = np.random.default_rng(11)
     x0 = np.array([1.0, 1.0, 0.0])[:, None] + rng.uniform(-2.0, 2.0, (3, N_STARTS)) * np.array([[1], [1], [0]])
     params = np.tile(np.array([[0.2], [0.2], [5.7]]), (1, N_STARTS))
-    sol = solve(system, x0, params, (), t_span=(0.0, 300.0), method="rk4", dt=0.01,
-                tangent=Tangent(vectors=3, interval=1.0, start=100.0, count=200, begin=0.0),
-                chunk_size=chunk_size)
+    sol = solve(
+        system,
+        x0,
+        params,
+        (),
+        t_span=(0.0, 300.0),
+        method="rk4",
+        dt=0.01,
+        tangent=Tangent(vectors=3, interval=1.0, start=100.0, count=200, begin=0.0),
+        chunk_size=chunk_size,
+    )
     return sol.status, sol.tangent_log.sum(axis=0) / 200.0  # (3, n)
 
 
 @pytest.fixture(scope="module")
 def roessler_runs():
-    return {"sparse": _roessler_exponents(ROESSLER_SPARSE), "sparse again": _roessler_exponents(ROESSLER_SPARSE, 7),
-            "full": _roessler_exponents(ROESSLER_FULL)}
+    return {
+        "sparse": _roessler_exponents(ROESSLER_SPARSE),
+        "sparse again": _roessler_exponents(ROESSLER_SPARSE, 7),
+        "full": _roessler_exponents(ROESSLER_FULL),
+    }
 
 
 def test_a_jacobian_of_its_nonzero_entries_gives_the_exponents_of_the_full_one(roessler_runs):
@@ -129,10 +148,19 @@ def _contact_drift(t, tt, q, P, X, D, j):
     D[1, j] = -P[0, j] * max(X[0, j] - 1.0, 0.0)
 
 
-CONTACT = System(name="contact-partial-writes", state_names=("x", "v"), param_names=("k",), constant_names=(),
-                 drift=_contact_drift, time_terms=_roessler_time_terms, jacobian=_contact_jacobian_one_side,
-                 noise_direction=_direction_one_entry, noise_direction_jvp=_direction_jvp_accumulating,
-                 observe=_observe_first_only, observable_names=("xv", "unwritten"))
+CONTACT = System(
+    name="contact-partial-writes",
+    state_names=("x", "v"),
+    param_names=("k",),
+    constant_names=(),
+    drift=_contact_drift,
+    time_terms=_roessler_time_terms,
+    jacobian=_contact_jacobian_one_side,
+    noise_direction=_direction_one_entry,
+    noise_direction_jvp=_direction_jvp_accumulating,
+    observe=_observe_first_only,
+    observable_names=("xv", "unwritten"),
+)
 
 
 def test_every_call_sees_a_zeroed_output_column_even_after_a_write_on_the_other_side():
@@ -182,14 +210,29 @@ def _tangent_breaks_after_one(t, tt, q, P, X, V, out, j):
     out[0, j] = math.inf * V[0, j] if P[0, j] > 0.5 and t > 1.0 else -V[0, j]
 
 
-BROKEN_TANGENT = System(name="broken-tangent", state_names=("x",), param_names=("broken",), constant_names=(),
-                        drift=_linear_drift, time_terms=_roessler_time_terms, tangent=_tangent_breaks_after_one)
+BROKEN_TANGENT = System(
+    name="broken-tangent",
+    state_names=("x",),
+    param_names=("broken",),
+    constant_names=(),
+    drift=_linear_drift,
+    time_terms=_roessler_time_terms,
+    tangent=_tangent_breaks_after_one,
+)
 
 
 def test_a_non_finite_exponent_is_flagged_and_its_outputs_are_nan():
-    sol = solve(BROKEN_TANGENT, np.ones((1, 3)), np.array([[0.0, 1.0, 0.0]]), (), t_span=(0.0, 4.0),
-                method="rk4", dt=0.01, samples=[Samples(0.0, 0.5, 9)],
-                tangent=Tangent(vectors=1, interval=0.5, start=0.0, count=8))
+    sol = solve(
+        BROKEN_TANGENT,
+        np.ones((1, 3)),
+        np.array([[0.0, 1.0, 0.0]]),
+        (),
+        t_span=(0.0, 4.0),
+        method="rk4",
+        dt=0.01,
+        samples=[Samples(0.0, 0.5, 9)],
+        tangent=Tangent(vectors=1, interval=0.5, start=0.0, count=8),
+    )
     meanings = STATUS_MEANINGS.split()
     assert [meanings[s] for s in sol.status] == ["ok", "nonfinite_output", "ok"]
     assert np.all(np.isnan(sol.tangent_log[:, :, 1])) and np.all(np.isnan(sol.samples[0][:, :, 1]))
@@ -203,9 +246,19 @@ def test_a_non_finite_exponent_is_flagged_and_its_outputs_are_nan():
 def test_no_uninitialised_record_past_a_path_end_or_beyond_the_maxima_count():
     # x' = p x^2 from 1: the path with p = 1 blows up at t = 1; the others record everything
     p = np.array([[0.1, 1.0, 0.2]])
-    sol = solve(BLOWUP, np.ones((1, 3)), p, (), t_span=(0.0, 2.0), method="rk4", dt=1e-3,
-                samples=[Samples(0.0, 0.25, 9)], moments=Moments((0,), start=0.5, batches=3),
-                histograms=[Histogram((0,), 0.0, 3.0, 6, start=0.0)], bound=1e6)
+    sol = solve(
+        BLOWUP,
+        np.ones((1, 3)),
+        p,
+        (),
+        t_span=(0.0, 2.0),
+        method="rk4",
+        dt=1e-3,
+        samples=[Samples(0.0, 0.25, 9)],
+        moments=Moments((0,), start=0.5, batches=3),
+        histograms=[Histogram((0,), 0.0, 3.0, 6, start=0.0)],
+        bound=1e6,
+    )
     assert sol.status[0] == sol.status[2] == 0
     assert STATUS_MEANINGS.split()[sol.status[1]] in ("nonfinite", "beyond_bound")
     ok = [0, 2]
@@ -220,12 +273,28 @@ def test_no_uninitialised_record_past_a_path_end_or_beyond_the_maxima_count():
     # a flagged path counts no point; an ok path counts every grid point once
     assert sol.histograms[0][:, 1].sum() == 0 and np.all(sol.histograms[0][:, ok].sum(axis=0) == 2001)
     # maxima: x1 = cos(w t) has 4 maxima in (0, 30] for w = 1; the store holds 2, the rest is NaN, never garbage
-    few = solve(OSCILLATOR, np.array([[1.0], [0.0], [1.0]]), np.array([[1.0]]), (), t_span=(0.0, 30.0),
-                method="rk4", dt=0.01, maxima=Maxima(0, 1.0, 2))
+    few = solve(
+        OSCILLATOR,
+        np.array([[1.0], [0.0], [1.0]]),
+        np.array([[1.0]]),
+        (),
+        t_span=(0.0, 30.0),
+        method="rk4",
+        dt=0.01,
+        maxima=Maxima(0, 1.0, 2),
+    )
     assert few.maxima_count[0] == 4 and few.status[0] == 0
     np.testing.assert_allclose(few.maxima_values[:, 0], 1.0, atol=1e-6)
-    roomy = solve(OSCILLATOR, np.array([[1.0], [0.0], [1.0]]), np.array([[1.0]]), (), t_span=(0.0, 30.0),
-                  method="rk4", dt=0.01, maxima=Maxima(0, 1.0, 9))
+    roomy = solve(
+        OSCILLATOR,
+        np.array([[1.0], [0.0], [1.0]]),
+        np.array([[1.0]]),
+        (),
+        t_span=(0.0, 30.0),
+        method="rk4",
+        dt=0.01,
+        maxima=Maxima(0, 1.0, 9),
+    )
     assert np.all(np.isnan(roomy.maxima_values[4:, 0])) and np.all(np.isnan(roomy.maxima_times[4:, 0]))
 
 
@@ -234,8 +303,18 @@ def test_a_sample_at_the_end_of_the_span_to_rounding_is_recorded(method):
     # the span admits samples up to t1 (1 + 1e-9); the last one lies just past t1 and is the final state
     t1 = 2.0
     smp = Samples(0.0, t1 * (1 + 4e-10) / 4, 5)
-    sol = solve(OSCILLATOR, np.array([[1.0], [0.0], [1.0]]), np.array([[1.0]]), (), t_span=(0.0, t1),
-                method=method, dt=0.01, samples=[smp], rtol=1e-10, atol=1e-12)
+    sol = solve(
+        OSCILLATOR,
+        np.array([[1.0], [0.0], [1.0]]),
+        np.array([[1.0]]),
+        (),
+        t_span=(0.0, t1),
+        method=method,
+        dt=0.01,
+        samples=[smp],
+        rtol=1e-10,
+        atol=1e-12,
+    )
     assert sol.status[0] == 0
     np.testing.assert_array_equal(sol.samples[0][-1, :, 0], sol.final_state[:, 0])
     assert np.isfinite(sol.samples[0]).all()
@@ -283,7 +362,17 @@ def test_the_gear_functions_write_every_entry_on_both_sides_of_each_contact(mode
 
 
 def test_writes_every_entry_names_defined_functions_only():
-    with pytest.raises(ValueError, match=r"writes_every_entry must name functions that system 'bad' defines "
-                                         r"\('drift',\); got \['jacobian'\]"):
-        System(name="bad", state_names=("x",), param_names=("p",), constant_names=(), drift=_linear_drift,
-               time_terms=_roessler_time_terms, writes_every_entry=frozenset({"jacobian"}))
+    with pytest.raises(
+        ValueError,
+        match=r"writes_every_entry must name functions that system 'bad' defines "
+        r"\('drift',\); got \['jacobian'\]",
+    ):
+        System(
+            name="bad",
+            state_names=("x",),
+            param_names=("p",),
+            constant_names=(),
+            drift=_linear_drift,
+            time_terms=_roessler_time_terms,
+            writes_every_entry=frozenset({"jacobian"}),
+        )
