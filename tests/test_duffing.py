@@ -1,7 +1,9 @@
-"""The README's Duffing example: a user system through the gear's analyses, checked against solve_ivp and a
-brute-force sweep."""
+"""The README's Duffing example, run as written: a user system through the gear's analyses, its results checked
+against solve_ivp and the brute-force sweeps."""
 
 import math
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,7 +12,18 @@ from scipy.integrate import solve_ivp
 import stochgear as sg
 from stochgear.examples import duffing
 
-TRANSIENT, RECORD = 300, 64
+README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+# the README block this file runs (tests/test_readme.py runs the others)
+MARKER = "from stochgear.examples import duffing"
+TRANSIENT, RECORD = 300, 64  # the README's diagram
+
+
+@pytest.fixture(scope="module")
+def example():
+    (block,) = [b for b in re.findall(r"```python\n(.*?)```", README, flags=re.S) if MARKER in b]
+    namespace = {}
+    exec(compile(block, "README Duffing block", "exec"), namespace)
+    return namespace
 
 
 def _solve_ivp_section(gamma, delta=0.3, alpha=-1.0, beta=1.0, omega=1.2, x0=(1.0, 0.0)):
@@ -34,18 +47,15 @@ def _least_period(points, tol=1e-6, longest=16):
     return 0
 
 
-@pytest.fixture(scope="module")
-def diagram():
-    gammas = [0.22, 0.32, 0.45, 0.52]  # period 1, chaos, chaos, the period-3 window
-    return sg.bifurcation(duffing(), gammas, parameter="gamma", transient=TRANSIENT, record=RECORD, lyapunov=True)
-
-
-def test_duffing_diagram_regions_agree_with_solve_ivp(diagram):
+def test_duffing_diagram_regions_agree_with_solve_ivp(example):
+    diagram = example["diagram"]
     assert diagram.poincare.dims == ("gamma", "realisation", "sample")
-    expected = {0.22: "period-1", 0.32: "irregular", 0.45: "irregular", 0.52: "period-3"}
+    assert diagram.sizes["sample"] == RECORD
+    expected = {0.24: "period-1", 0.32: "irregular", 0.44: "irregular", 0.52: "period-3"}
     for gamma, label in expected.items():
-        ours = diagram.sel(gamma=gamma).isel(realisation=0)
-        reference = _solve_ivp_section(gamma)
+        ours = diagram.sel(gamma=gamma, method="nearest").isel(realisation=0)
+        assert float(ours.gamma) == pytest.approx(gamma)
+        reference = _solve_ivp_section(float(ours.gamma))
         assert str(ours.periodicity.values) == label
         k = _least_period(reference)
         if label == "irregular":
@@ -53,48 +63,42 @@ def test_duffing_diagram_regions_agree_with_solve_ivp(diagram):
         else:
             assert k == int(label.split("-")[1])
             # the same orbit: the section points agree up to the shift along the orbit
-            assert (
-                min(
-                    np.max(np.abs(ours.poincare.values[: RECORD - k] - reference[j : RECORD - k + j])) for j in range(k)
-                )
-                < 1e-6
-            )
+            n = RECORD - k
+            shifts = [np.max(np.abs(ours.poincare.values[:n] - reference[j : n + j])) for j in range(k)]
+            assert min(shifts) < 1e-6
             assert float(ours.lle) < -0.05
 
 
-def test_duffing_continuation_folds_bracketed_by_the_sweeps_up_and_down():
-    model = duffing(delta=0.2, alpha=1.0, beta=1.0, gamma=0.3, omega=1.0, x0=(0.0, 0.0))  # hardening
-    branch = sg.continuation(model, (0.8, 2.0), parameter="omega", max_period=1)
+def test_duffing_continuation_folds_bracketed_by_the_sweeps_up_and_down(example):
+    branch, up, down = example["branch"], example["up"], example["down"]
     folds = sorted(r["omega"] for r in sg.orbits.bifurcation_table(branch) if r["kind"] == "fold")
     assert len(folds) == 2 and branch.attrs["parameter"] == "omega"
-    omegas = np.round(np.arange(1.25, 1.45, 0.01), 3)
-    up, down = sg.hysteresis(model, omegas, parameter="omega", transient=200, record=20, lyapunov=True)
+    omegas = up.omega.values
     amplitude_up = up.maxima.isel(realisation=0).max("peak").values
     amplitude_down = down.maxima.isel(realisation=0).max("peak").values
-    # the sweep up falls off the upper branch just after the upper fold, the sweep down jumps onto it just
-    # after the lower fold (in its direction)
+    # the sweep up falls off the upper branch just after the upper fold; in increasing omega, the sweep down
+    # is on the lower branch above the lower fold and on the upper one below it
     drop = np.argmax(np.diff(amplitude_up) < -0.3)
-    rise = np.argmax(np.diff(amplitude_down) < -0.3)  # in increasing omega: the lower branch, then the upper one
+    rise = np.argmax(np.diff(amplitude_down) < -0.3)
     assert omegas[drop] <= folds[1] <= omegas[drop + 1]
     assert omegas[rise] <= folds[0] <= omegas[rise + 1]
     # between the folds the two sweeps sit on different orbits: the hysteresis
     between = (omegas > folds[0] + 0.01) & (omegas < folds[1] - 0.01)
-    assert np.all(amplitude_up[between] > amplitude_down[between] + 0.3)
+    assert between.sum() >= 5 and np.all(amplitude_up[between] > amplitude_down[between] + 0.3)
 
 
-def test_duffing_noise_readings_run_on_a_named_parameter():
-    model = duffing()
-    for name in ("constant", "per-cycle", "coloured", "white"):
-        noise = sg.noise.reading(name, 0.02, 4 * model.period, target="gamma")
-        ds = sg.bifurcation(
-            model, [0.22], parameter="gamma", transient=100, record=32, noise=noise, realisations=3, lyapunov=True
-        )
+def test_duffing_noise_readings_run_on_a_named_parameter(example):
+    readings = example["readings"]
+    assert list(readings) == ["constant", "per-cycle", "coloured", "white"]
+    for ds in readings.values():
         assert ds.poincare.shape == (1, 3, 32) and ds.lle.dims == ("gamma", "realisation")
         assert np.all(ds.status.values == 0)
-        spread = float(ds.poincare.std("realisation").max())
-        assert spread > 0  # the realisations differ
+        assert float(ds.poincare.std("realisation").max()) > 0  # the realisations differ
         assert np.all(ds.lle.values < 0)  # the period-1 orbit stays stable under a 2 % perturbation
+    model = duffing()
     with pytest.raises(ValueError, match=r"noise target must be one of the parameters \('delta'"):
         sg.bifurcation(model, [0.22], parameter="gamma", noise=sg.noise.ConstantSample(0.1, target="eps"))
     with pytest.raises(ValueError, match="parameter must be one of"):
         sg.bifurcation(model, [0.22], parameter="mass")
+    with pytest.raises(ValueError, match="the gear sweeps eps"):
+        sg.bifurcation(sg.GearParams(), [0.2], parameter="gamma")

@@ -88,6 +88,7 @@ def test_static_equilibrium_is_a_rest_point_of_the_mean_system(model):
     assert x[model.response] == pytest.approx(1.0 + params.FT)
 
 
+@pytest.mark.slow  # a kernel of its own
 def test_helical_without_coupling_reduces_to_the_spur_model():
     # zero coupling decouples the bearings; started at their static deflection they stay there
     params = sg.GearParams(coupling_pinion=0.0, coupling_gear=0.0, z15=0.0, z25=0.0, z35=0.0, z45=0.0)

@@ -322,6 +322,7 @@ def test_reproduce_report_has_the_located_points(tmp_path):
     assert (tmp_path / "r" / "continuation.nc").exists()
 
 
+@pytest.mark.slow  # the spur model's adaptive kernels of its own
 def test_spur_branches_are_each_kept_once():
     """A period-2 bubble joins two period-doublings of the period-1 orbit: it is continued once, so no
     period-doubling is the start or the end of two period-2 branches."""

@@ -6,7 +6,8 @@ from pathlib import Path
 import pytest
 
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-BLOCKS = re.findall(r"```python\n(.*?)```", README, flags=re.S)
+# the Duffing block runs in tests/test_duffing.py, which checks its results
+BLOCKS = [b for b in re.findall(r"```python\n(.*?)```", README, flags=re.S) if "from stochgear.examples" not in b]
 
 
 def test_readme_has_examples():

@@ -130,6 +130,7 @@ def test_ou_moments_match_the_closed_form(linear):
     assert xT.var() == pytest.approx(var, rel=4 * np.sqrt(2 / n) + 2e-3)
 
 
+@pytest.mark.slow  # an OU kernel and the OU path function of its own
 def test_ou_parameter_has_the_stationary_law_and_correlation(linear):
     sigma, tau, dt, steps = 0.3, 2.0, 0.05, 4000
     eta = rnd.ou_path(np.uint64(4), np.arange(400), steps, dt, sigma, tau)

@@ -158,6 +158,7 @@ def _ensemble(system, x0, params, noise, t, R, dt, seed=0):
     return sol.samples[0][0, 0]  # (n,)
 
 
+@pytest.mark.slow  # two moment kernels of its own
 def test_ensemble_moments_of_gbm_and_ou_match_closed_forms_with_jackknife_coverage():
     mu, sig, t = 0.5, 0.3, 1.0
     x = _ensemble(LINEAR, 1.0, [mu, 0.0], WhiteNoise(sig, target=0), t, 20000, 1 / 256)

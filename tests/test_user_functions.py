@@ -102,6 +102,7 @@ def roessler_runs():
     }
 
 
+@pytest.mark.slow  # two Rössler tangent kernels of its own
 def test_a_jacobian_of_its_nonzero_entries_gives_the_exponents_of_the_full_one(roessler_runs):
     status, sparse = roessler_runs["sparse"]
     full_status, full = roessler_runs["full"]
@@ -221,6 +222,7 @@ BROKEN_TANGENT = System(
 )
 
 
+@pytest.mark.slow  # a tangent kernel of its own
 def test_a_non_finite_exponent_is_flagged_and_its_outputs_are_nan():
     sol = solve(
         BROKEN_TANGENT,
