@@ -93,12 +93,14 @@ class _Describer:
         self.keep: list = []  # keeps described functions alive, so their ids stay unique
 
     def write(self, *tokens) -> None:
+        """Feed ``tokens`` (their ``repr``) to the hash, in order."""
         for token in tokens:
             data = token if isinstance(token, bytes) else str(token).encode()
             self.hash.update(len(data).to_bytes(8, "little"))
             self.hash.update(data)
 
     def add(self, value) -> None:  # noqa: C901 - one dispatch on the kind of value
+        """Feed one value to the hash by its kind: code (recursively), arrays, numbers, containers, dispatchers."""
         if value is None or isinstance(value, (bool, int, float, complex, str)):
             self.write(type(value).__name__, repr(value))
         elif isinstance(value, bytes):

@@ -110,19 +110,24 @@ class _Locator(_CacheLocator):
         self._key = key
 
     def ensure_cache_path(self):
+        """Create the cache folder (numba's locator interface)."""
         os.makedirs(self._directory, exist_ok=True)
 
     def get_cache_path(self):
+        """The cache folder."""
         return self._directory
 
     def get_source_stamp(self):
+        """The fingerprint: an entry is valid exactly when the composition's fingerprint is the same."""
         return self._key
 
     def get_disambiguator(self):
+        """The fingerprint's first characters, which name the entry's files."""
         return self._key[:32]
 
     @classmethod
     def from_function(cls, py_func, py_file):
+        """The locator registered for ``py_func`` by :func:`attach` (numba's locator interface)."""
         return _LOCATORS.get(py_func)
 
 
@@ -147,9 +152,11 @@ class _FingerprintCache(FunctionCache):
 
     @property
     def index_path(self) -> Path:
+        """The entry's index file."""
         return Path(self._cache_path) / f"{self._impl.filename_base}.nbi"
 
     def load_overload(self, sig, target_context):
+        """Load the entry for ``sig`` (counted as a hit), or note the start of a compile."""
         t0 = time.perf_counter()
         result = super().load_overload(sig, target_context)
         if result is None:
@@ -166,6 +173,7 @@ class _FingerprintCache(FunctionCache):
         return result
 
     def save_overload(self, sig, data):
+        """Store a freshly compiled entry (counted as a miss, with its compile time), then prune to the cap."""
         STATS["misses"] += 1
         super().save_overload(sig, data)
         try:

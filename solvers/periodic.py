@@ -124,6 +124,7 @@ class PeriodMap:
 
     @property
     def dim(self) -> int:
+        """The state dimension."""
         return self.system.dim
 
     def __call__(self, x, p: float, k: int = 1, derivatives: bool = True) -> MapValue:

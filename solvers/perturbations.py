@@ -51,6 +51,7 @@ class PiecewiseNormal:
         check_seed(self.seed)
 
     def check_paths(self, n_params: int, n_paths: int) -> None:
+        """Refuse (``ValueError``) a parameter row or per-path arrays that do not fit ``n_params`` x ``n_paths``."""
         if not 0 <= self.param < n_params:
             raise ValueError(f"perturbation.param must be a parameter row in [0, {n_params}); got {self.param}")
         for name in ("sigma", "realisation"):

@@ -36,6 +36,7 @@ class Samples:
 
     @property
     def times(self) -> np.ndarray:
+        """The sample times ``start + k interval``, ``k < count`` (count,)."""
         return self.start + self.interval * np.arange(self.count)
 
     @property

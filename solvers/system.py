@@ -128,6 +128,7 @@ class System:
 
     @property
     def dim(self) -> int:
+        """The state dimension, ``len(state_names)``."""
         return len(self.state_names)
 
     @property

@@ -67,6 +67,7 @@ class BadInput(ValueError):
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse's own errors (bad value, invalid choice): exit 2 with the usage
+        """Print the usage and ``message``, exit 2."""
         raise BadInput(f"{self.prog}: {message}")
 
 
@@ -520,6 +521,10 @@ def cache_command(argv: list, log=print) -> int:
 
 
 def main(argv=None) -> int:
+    """Run the ``stochgear`` command line on ``argv`` (default ``sys.argv[1:]``).
+
+    Returns the exit code: 0, 2 (bad input), 3 (paths diverged), 130 (interrupted) or 1.
+    """
     t0 = time.perf_counter()
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["cache"]:

@@ -42,6 +42,7 @@ RANDOM_READINGS = READINGS[1:]  # constant, per-cycle, coloured, white
 
 
 def check_readings(readings) -> tuple[str, ...]:
+    """The reading names as a tuple, each a random reading of :mod:`stochgear.noise`, none twice; else a ValueError."""
     readings = tuple(readings)
     bad = [r for r in readings if r not in RANDOM_READINGS]
     if bad or not readings:

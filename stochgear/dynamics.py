@@ -247,6 +247,7 @@ class DiagramPlan:
 
     @property
     def t_end(self) -> float:
+        """The end of the run: ``(transient + record) T``."""
         return (self.transient + self.record) * self.problem.period
 
     def recorders(self) -> dict:

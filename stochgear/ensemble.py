@@ -119,14 +119,17 @@ class Problem:
 
     @property
     def n_cases(self) -> int:
+        """The number of cases."""
         return self.cases.size
 
     @property
     def n_paths(self) -> int:
+        """The number of engine paths, ``n_cases * realisations``."""
         return self.n_cases * self.realisations
 
     @property
     def dt(self) -> float:
+        """The fixed step ``period / steps_per_period``."""
         return self.period / self.steps_per_period
 
     @property
@@ -136,6 +139,7 @@ class Problem:
 
     @property
     def response_name(self) -> str:
+        """The name of the response coordinate."""
         return self.system.state_names[self.response]
 
     @property
@@ -488,6 +492,7 @@ class Model:
 
     @property
     def name(self) -> str:
+        """The system's name."""
         return self.system.name
 
     def row(self, parameter: str) -> int:
@@ -570,6 +575,7 @@ class ProgressBar:
 
     @classmethod
     def open(cls, enabled: bool, total: int, desc: str) -> ProgressBar | None:
+        """A bar of ``total`` paths, or ``None`` when not ``enabled``."""
         return cls(total, desc) if enabled else None
 
     def __call__(self, done: int) -> None:
@@ -579,10 +585,13 @@ class ProgressBar:
         self.bar.refresh()
 
     def compiling(self, message: str) -> None:
+        """Show the engine's compile notice in the bar's description."""
         self.bar.set_description_str(f"{self.desc}: {message}")
 
     def update(self, n: int) -> None:
+        """Advance the bar by ``n`` paths."""
         self.bar.update(n)
 
     def close(self) -> None:
+        """Close the bar."""
         self.bar.close()

@@ -17,6 +17,8 @@ from .periodicity import LABEL_IRREGULAR, LABEL_QUASI, is_periodic
 
 @dataclass(frozen=True)
 class Landmark:
+    """One landmark of the paper's diagram: where it lies (eps), what it is, and what we measure for it."""
+
     claim: str
     paper: str
     measured: str

@@ -12,6 +12,7 @@ _PACKAGES = ("stochgear", "numpy", "scipy", "numba", "xarray")
 
 
 def package_versions() -> dict:
+    """The Python version and the versions of stochgear and the libraries its results depend on."""
     out = {"python": platform.python_version()}
     for name in _PACKAGES:
         try:

@@ -378,13 +378,16 @@ class GearModel:
 
     @property
     def name(self) -> str:
+        """The model's name (its system's)."""
         return self.system.name
 
     @property
     def state_names(self) -> tuple[str, ...]:
+        """The state coordinates' names."""
         return self.system.state_names
 
     def constants(self, params: GearParams) -> tuple:
+        """The shared constants tuple of the model's system for ``params``."""
         values = dict(params.to_dict(), tan_beta=params.tan_beta)
         return tuple(float(values[name]) for name in self.system.constant_names)
 

@@ -83,6 +83,7 @@ class NoiseModel:
 
     @property
     def is_random(self) -> bool:
+        """Whether the model draws anything (``False`` only for :class:`Deterministic`)."""
         return True
 
     def describe(self) -> dict:
@@ -128,9 +129,11 @@ class Deterministic(NoiseModel):
 
     @property
     def is_random(self) -> bool:
+        """``False``: nothing is drawn."""
         return False
 
     def prepare(self, P, realisation, seed, period, row):
+        """``P`` unchanged, no engine keywords."""
         return P, {}
 
 
@@ -159,6 +162,7 @@ class ConstantSample(NoiseModel):
         return self.sigma * z
 
     def prepare(self, P, realisation, seed, period, row):
+        """``P`` with each realisation's draw added to row ``row``; no engine keywords."""
         P = P.copy()
         P[row] += self.draws(realisation, seed)
         return P, {}
@@ -168,6 +172,7 @@ class ConstantSample(NoiseModel):
         return self.draws(realisation, seed)
 
     def inspect(self, realisation, seed, n_cycles):
+        """The drawn constant perturbation per realisation, (realisation,)."""
         import xarray as xr
 
         return xr.DataArray(
@@ -202,6 +207,7 @@ class PerCycle(NoiseModel):
         return self.sigma * z
 
     def prepare(self, P, realisation, seed, period, row):
+        """``P`` unchanged and a :class:`solvers.PiecewiseNormal` perturbation of row ``row``, redrawn every period."""
         pert = solvers.PiecewiseNormal(
             param=row,
             interval=period,
@@ -219,6 +225,7 @@ class PerCycle(NoiseModel):
         return np.array([-1.0, 1.0]) * self.truncate * self.sigma
 
     def inspect(self, realisation, seed, n_cycles):
+        """The perturbation on each mesh cycle, (realisation, cycle)."""
         import xarray as xr
 
         return xr.DataArray(
@@ -265,6 +272,7 @@ class WhiteNoise(NoiseModel):
         return np.zeros(1)
 
     def prepare(self, P, realisation, seed, period, row):
+        """``P`` unchanged and a :class:`solvers.WhiteNoiseParam` of intensity ``intensity`` on row ``row``."""
         return P, {
             "noise": solvers.WhiteNoiseParam(
                 param=row,
@@ -310,6 +318,7 @@ class Coloured(NoiseModel):
             raise ValueError(f"tau must be > 0; got {self.tau}")
 
     def prepare(self, P, realisation, seed, period, row):
+        """``P`` unchanged and a :class:`solvers.OUParam` of ``sigma`` and ``tau`` on row ``row``."""
         return P, {
             "noise": solvers.OUParam(
                 param=row, sigma=np.full(P.shape[1], self.sigma), tau=self.tau, realisation=realisation, seed=seed

@@ -49,6 +49,7 @@ class OutputFolder:
             plt.close(fig)
 
     def text(self, name: str, text: str) -> Path:
+        """Write ``text`` to the file ``name`` atomically; returns its path."""
         return self._atomic(name, lambda p: p.write_text(text))
 
 

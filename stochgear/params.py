@@ -87,6 +87,7 @@ class GearParams:
         return replace(self, **changes)
 
     def to_dict(self) -> dict:
+        """Every parameter by name (for manifests and configuration files)."""
         return asdict(self)
 
     @property
@@ -96,6 +97,7 @@ class GearParams:
 
     @property
     def tan_beta(self) -> float:
+        """``tan`` of the helix angle."""
         return math.tan(math.radians(self.beta_deg))
 
     @classmethod

@@ -98,4 +98,5 @@ def classify_many(points: np.ndarray, **kwargs) -> tuple[np.ndarray, np.ndarray]
 
 
 def is_periodic(label: str) -> bool:
+    """Whether a periodicity label is ``period-k``."""
     return label.startswith("period-")

@@ -153,6 +153,7 @@ class SweepConfig:
                 diagram_plan(self.params, eps, **self.diagram_kwargs(r, float(s)))
 
     def noise(self, name: str, sigma: float):
+        """The noise model of reading ``name`` at ``sigma`` (correlation time ``tau_periods`` mesh periods)."""
         return reading(name, sigma, self.tau_periods * self.params.period)
 
     def diagram_kwargs(self, name: str, sigma: float, realisations=None, first: int = 0) -> dict:
@@ -172,6 +173,7 @@ class SweepConfig:
         )
 
     def to_dict(self) -> dict:
+        """The configuration as plain values (stored with the sweep and hashed)."""
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         out["params"] = self.params.to_dict()
         out["eps"], out["sigmas"], out["readings"] = list(self.eps), list(self.sigmas), list(self.readings)
@@ -197,6 +199,7 @@ class SweepConfig:
 
     @property
     def path_count(self) -> int:
+        """The number of paths of the whole sweep: readings x sigmas x eps x realisations."""
         return len(self.readings) * len(self.sigmas) * len(self.eps) * self.realisations
 
 
@@ -213,10 +216,12 @@ class Chunk:
 
     @property
     def key(self) -> str:
+        """The chunk's name in the store."""
         return f"g{self.reading}-s{self.sigma}-e{self.e0}-{self.e1}-r{self.r0}-{self.r1}"
 
     @property
     def paths(self) -> int:
+        """The number of paths in the chunk."""
         return (self.e1 - self.e0) * (self.r1 - self.r0)
 
 
@@ -294,6 +299,7 @@ class SweepStore:
         return {p.stem for p in (self.path / "chunks").glob("*.nc")}
 
     def write_chunk(self, chunk: Chunk, ds: xr.Dataset) -> None:
+        """Store the Dataset of ``chunk`` and mark it done (written whole or not at all)."""
         self.chunk_folder.dataset(f"{chunk.key}.nc", ds)
 
     def read_chunk(self, chunk: Chunk) -> xr.Dataset:
@@ -327,6 +333,7 @@ class SweepRun:
 
     @property
     def flagged(self) -> int:
+        """The number of flagged paths (status other than 0) among the computed chunks."""
         return sum(n for k, n in self.status_counts.items() if k != "ok")
 
 
