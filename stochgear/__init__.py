@@ -25,7 +25,7 @@ _EXPORTS = {
     "critical_eps": "indicators",
     "d_bifurcations": "indicators",
     "diagram_indicators": "indicators",
-    "onset_curve": "indicators",
+    "onset_curve": "comparison",
     "p_bifurcations": "indicators",
     "psd": "indicators",
     "stationary_statistics": "indicators",

@@ -31,7 +31,7 @@ import xarray as xr
 
 from . import figures
 from .dynamics import bifurcation
-from .indicators import critical_eps, onset_curve, stationary_statistics
+from .indicators import critical_eps, stationary_statistics
 from .landmarks import Landmark, format_table
 from .lyapunov import lyapunov
 from .noise import READING_LABELS, READINGS, NegativeStiffnessWarning, reading
@@ -39,6 +39,43 @@ from .outputs import OutputFolder
 from .params import GearParams
 
 RANDOM_READINGS = READINGS[1:]  # constant, per-cycle, coloured, white
+
+
+def onset_curve(
+    params: GearParams | None,
+    eps,
+    noise_for_sigma,
+    sigmas,
+    *,
+    realisations: int = 16,
+    seed: int = 0,
+    criterion: str = "both",
+    quantile: float = 0.5,
+    progress: bool = False,
+    **lyapunov_kwargs,
+) -> xr.Dataset:
+    """Critical eps against sigma for one noise reading: ``noise_for_sigma(sigma)`` gives the noise model
+    (``None`` or a Deterministic model for sigma = 0); each sigma is one :func:`stochgear.lyapunov` run.
+    Returns ``critical`` (sigma, realisation), ``critical_eps``, ``ci_low``, ``ci_high``, ``found_fraction`` (sigma)."""
+    sigmas = np.atleast_1d(np.asarray(sigmas, dtype=float))
+    if sigmas.ndim != 1 or not np.all(np.isfinite(sigmas)) or np.any(sigmas < 0):
+        raise ValueError(f"sigmas must be a 1-D array of values >= 0; got {sigmas!r}")
+    parts = []
+    for s in sigmas:
+        ds = lyapunov(
+            params,
+            eps,
+            noise=noise_for_sigma(float(s)),
+            realisations=realisations,
+            seed=seed,
+            progress=progress,
+            **lyapunov_kwargs,
+        )
+        parts.append(critical_eps(ds, criterion=criterion, quantile=quantile, seed=seed))
+    out = xr.concat(parts, dim="sigma")
+    out = out.assign_coords(sigma=("sigma", sigmas, {"long_name": "noise intensity sigma", "units": "1"}))
+    out.attrs.update(parts[0].attrs)
+    return out
 
 
 def check_readings(readings) -> tuple[str, ...]:

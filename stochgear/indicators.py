@@ -48,7 +48,6 @@ from . import statistics as st
 from .chaos import zero_one_test
 from .ensemble import Problem, ProgressBar, build_problem, check_averaging
 from .exponents import BATCHES, TANGENT_WARMUP, confidence_interval, exponents_from_logs, lle_variables
-from .params import GearParams
 from .status import status_variable
 
 GEAR_OBSERVABLES = ("mesh_force", "drive_contact", "back_contact")
@@ -628,45 +627,6 @@ def critical_eps(
         coords={"realisation": ds.realisation.values},
         attrs={"criterion": criterion, "z": z, "k_min": k_min, "quantile": quantile, "confidence": confidence},
     )
-
-
-def onset_curve(
-    params: GearParams | None,
-    eps,
-    noise_for_sigma,
-    sigmas,
-    *,
-    realisations: int = 16,
-    seed: int = 0,
-    criterion: str = "both",
-    quantile: float = 0.5,
-    progress: bool = False,
-    **lyapunov_kwargs,
-) -> xr.Dataset:
-    """Critical eps against sigma for one noise reading: ``noise_for_sigma(sigma)`` gives the noise model
-    (``None`` or a Deterministic model for sigma = 0); each sigma is one :func:`stochgear.lyapunov` run.
-    Returns ``critical`` (sigma, realisation), ``critical_eps``, ``ci_low``, ``ci_high``, ``found_fraction`` (sigma)."""
-    from .lyapunov import lyapunov
-
-    sigmas = np.atleast_1d(np.asarray(sigmas, dtype=float))
-    if sigmas.ndim != 1 or not np.all(np.isfinite(sigmas)) or np.any(sigmas < 0):
-        raise ValueError(f"sigmas must be a 1-D array of values >= 0; got {sigmas!r}")
-    parts = []
-    for s in sigmas:
-        ds = lyapunov(
-            params,
-            eps,
-            noise=noise_for_sigma(float(s)),
-            realisations=realisations,
-            seed=seed,
-            progress=progress,
-            **lyapunov_kwargs,
-        )
-        parts.append(critical_eps(ds, criterion=criterion, quantile=quantile, seed=seed))
-    out = xr.concat(parts, dim="sigma")
-    out = out.assign_coords(sigma=("sigma", sigmas, {"long_name": "noise intensity sigma", "units": "1"}))
-    out.attrs.update(parts[0].attrs)
-    return out
 
 
 def diagram_indicators(diagram: xr.Dataset, reference: xr.Dataset | None = None, *, tol: float = 0.01) -> xr.Dataset:
