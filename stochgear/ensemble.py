@@ -329,8 +329,11 @@ def build_problem(
             x0=x0,
             response=response,
         )
-    elif isinstance(system_or_params, Model) and x0 is not None:
-        system_or_params = system_or_params.replace(x0=x0)
+    elif isinstance(system_or_params, Model):
+        if params is not None or constants is not None:
+            raise ValueError("a Model carries its own params and constants; change them with Model.replace")
+        if x0 is not None:
+            system_or_params = system_or_params.replace(x0=x0)
     if isinstance(system_or_params, Model):
         part = system_or_params.cases(values, parameter)
     elif system_or_params is None or isinstance(system_or_params, GearParams):

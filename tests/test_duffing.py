@@ -100,5 +100,7 @@ def test_duffing_noise_readings_run_on_a_named_parameter(example):
         sg.bifurcation(model, [0.22], parameter="gamma", noise=sg.noise.ConstantSample(0.1, target="eps"))
     with pytest.raises(ValueError, match="parameter must be one of"):
         sg.bifurcation(model, [0.22], parameter="mass")
+    with pytest.raises(ValueError, match="a Model carries its own params and constants"):
+        sg.bifurcation(model, [0.22], parameter="gamma", params=[0.3, -1.0, 1.0, 0.3, 1.2])
     with pytest.raises(ValueError, match="the gear sweeps eps"):
         sg.bifurcation(sg.GearParams(), [0.2], parameter="gamma")
