@@ -213,10 +213,10 @@ class Problem:
             np.repeat(self.params[:, idx], self.realisations, axis=1), real, self.seed, self.period, row=self.noise_row
         )
 
-    def split(self, a: np.ndarray, axis: int = -1, n_cases: int | None = None) -> np.ndarray:
+    def split(self, a: np.ndarray, axis: int = -1) -> np.ndarray:
         """Move the path axis ``axis`` of ``a`` to the front and split it into (case, realisation)."""
         a = np.moveaxis(a, axis, 0)
-        return a.reshape((self.n_cases if n_cases is None else n_cases, self.realisations) + a.shape[1:])
+        return a.reshape((self.n_cases, self.realisations) + a.shape[1:])
 
     def coords(self) -> dict:
         """The case, realisation and state coordinates of a result."""

@@ -221,8 +221,9 @@ def lyapunov(
             confidence=confidence,
         ),
     }
-    if problem.jacobian_trace is not None:
-        attrs["jacobian_trace"] = problem.jacobian_trace
+    trace = problem.jacobian_trace
+    if trace is not None:
+        attrs["jacobian_trace"] = trace
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
