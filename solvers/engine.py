@@ -853,14 +853,15 @@ def _fixed_step_kernel(
                     for j in range(m):
                         V_end[k, i, a + j] = V[i, k, j]
 
-    kernel_cache.attach(run_chunk)
+    noise = {NOISE_NONE: "", NOISE_WHITE: f", {scheme} white noise", NOISE_OU: ", OU noise"}[noise_kind]
+    tangents = f", {NV} tangent vector{'s' if NV > 1 else ''}" if NV else ""
+    description = f"fixed-step {tableau.name}{noise}{tangents} kernel for {system.name!r}"
+    kernel_cache.attach(run_chunk, description=description)
 
     def kernel(X0, P, q, t0, h, n_steps, chunk, *rest):
         run_chunks(run_chunk, X0.shape[1], chunk, (X0, P, q, t0, h, n_steps, chunk) + rest)
 
-    noise = {NOISE_NONE: "", NOISE_WHITE: f", {scheme} white noise", NOISE_OU: ", OU noise"}[noise_kind]
-    tangents = f", {NV} tangent vector{'s' if NV > 1 else ''}" if NV else ""
-    return Kernel(kernel, run_chunk, f"fixed-step {tableau.name}{noise}{tangents} kernel for {system.name!r}")
+    return Kernel(kernel, run_chunk, description)
 
 
 @cache
@@ -1105,9 +1106,10 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
                             V_end[k, i, a + j] = V[i, k, j]
             X_end[:, a:e] = X
 
-    kernel_cache.attach(adaptive)
     columns = f", {NV} variational column{'s' if NV > 1 else ''}" if NV else ""
-    return Kernel(adaptive, adaptive, f"adaptive {tableau.name}{columns} kernel for {system.name!r}")
+    description = f"adaptive {tableau.name}{columns} kernel for {system.name!r}"
+    kernel_cache.attach(adaptive, description=description)
+    return Kernel(adaptive, adaptive, description)
 
 
 def _perturbation_args(pert: PiecewiseNormal | None, sl: slice, nb: int) -> tuple:

@@ -45,6 +45,7 @@ CACHE_MAX_ENV = "STOCHGEAR_CACHE_MAX_MB"
 DEFAULT_MAX_MB = 2048
 HITS_SUFFIX = ".hits"  # one byte appended per load: the entry's hit count, safe under concurrent appends
 SECONDS_SUFFIX = ".seconds"  # how long the entry took to compile (from the miss to the save), as text
+WHAT_SUFFIX = ".what"  # what the entry is ("fixed-step rk4 kernel for 'helical gear'"), as text
 
 #: this process: kernels loaded from disk, compiled and stored, and compiled without the cache, and the seconds
 #: spent loading (``load_seconds``) and compiling the stored ones (``compile_seconds``; a kernel's time includes
@@ -143,8 +144,9 @@ class _FingerprintCache(FunctionCache):
 
     _impl_class = _Impl
 
-    def __init__(self, py_func, key: str):
+    def __init__(self, py_func, key: str, description: str | None = None):
         self._key = key
+        self._description = description
         super().__init__(py_func)
 
     def _index_key(self, sig, codegen):
@@ -182,6 +184,8 @@ class _FingerprintCache(FunctionCache):
                 seconds = time.perf_counter() - started
                 STATS["compile_seconds"] += seconds
                 Path(str(self.index_path)[:-4] + SECONDS_SUFFIX).write_text(f"{seconds:.3f}")
+            if self._description:
+                Path(str(self.index_path)[:-4] + WHAT_SUFFIX).write_text(self._description)
             prune(Path(self._cache_path), max_bytes())
         except OSError:
             pass
@@ -189,9 +193,10 @@ class _FingerprintCache(FunctionCache):
             warnings.warn(f"{err}; the cache is not pruned", KernelCacheWarning, stacklevel=2)
 
 
-def attach(dispatcher, *parts):
+def attach(dispatcher, *parts, description: str | None = None):
     """Give a numba ``dispatcher`` the disk cache under the fingerprint of its function and ``parts``.
 
+    ``description`` (what the kernel is, for ``stochgear cache info``) is stored beside the entry.
     Returns the dispatcher. Without a usable directory, or when the
     composition cannot be fingerprinted, the dispatcher is left as it is
     (compiled per process).
@@ -204,7 +209,7 @@ def attach(dispatcher, *parts):
         STATS["uncacheable"] += 1
         return dispatcher
     _LOCATORS[dispatcher.py_func] = _Locator(directory, key)
-    dispatcher._cache = _FingerprintCache(dispatcher.py_func, key)
+    dispatcher._cache = _FingerprintCache(dispatcher.py_func, key, description)
     return dispatcher
 
 
@@ -221,7 +226,8 @@ def is_stored(dispatcher) -> bool:
 
 @dataclass(frozen=True)
 class Entry:
-    """One cached kernel: its files (index, object code, counters), total size, last use, hits, compile time."""
+    """One cached kernel: its files (index, object code, counters), total size, last use, hits, compile time,
+    and what it is (``None`` for entries stored without a description)."""
 
     name: str
     files: tuple
@@ -229,10 +235,11 @@ class Entry:
     last_used: float
     hits: int
     compile_seconds: float | None = None
+    description: str | None = None
 
 
 def _entry_name(filename: str) -> str | None:
-    for suffix in (".nbi", HITS_SUFFIX, SECONDS_SUFFIX):
+    for suffix in (".nbi", HITS_SUFFIX, SECONDS_SUFFIX, WHAT_SUFFIX):
         if filename.endswith(suffix):
             return filename[: -len(suffix)]
     if filename.endswith(".nbc"):  # NAME.<number>.nbc
@@ -267,6 +274,7 @@ def entries(directory: Path | None = None) -> list[Entry]:
                 last,
                 hits[0] if hits else 0,
                 _read_seconds(files),
+                _read_description(files),
             )
         )
     return sorted(found, key=lambda e: e.last_used, reverse=True)
@@ -278,6 +286,16 @@ def _read_seconds(files) -> float | None:
             try:
                 return float(f.read_text())
             except (OSError, ValueError):
+                return None
+    return None
+
+
+def _read_description(files) -> str | None:
+    for f in files:
+        if f.name.endswith(WHAT_SUFFIX):
+            try:
+                return f.read_text()
+            except OSError:
                 return None
     return None
 

@@ -322,7 +322,7 @@ def _cache_on_disk() -> None:
     from . import kernel_cache
 
     for fn in (_ziggurat_slow, truncated_normal, truncated_normals, wiener_increments, ou_path):
-        kernel_cache.attach(fn)
+        kernel_cache.attach(fn, description=f"random numbers: {fn.py_func.__name__}")
 
 
 _cache_on_disk()

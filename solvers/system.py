@@ -374,4 +374,6 @@ def batch_function(system: System, name: str):
     if name not in COLUMN_FUNCTIONS or getattr(system, name) is None:
         raise ValueError(f"system {system.name!r} defines no {name}")
     fn = getattr(column_calls(system), name)
-    return kernel_cache.attach(_batch_loop(fn, system.time_terms, name))
+    return kernel_cache.attach(
+        _batch_loop(fn, system.time_terms, name), description=f"batch {name} evaluator for {system.name!r}"
+    )

@@ -502,8 +502,9 @@ def cache_command(argv: list, log=print) -> int:
         )
         for e in found:
             took = f", compiled in {e.compile_seconds:.1f} s" if e.compile_seconds is not None else ""
+            what = f" ({e.description})" if e.description else ""
             log(
-                f"  {e.name}: {e.size / 2**20:.1f} MiB, {e.hits} hits{took}, last used "
+                f"  {e.name}{what}: {e.size / 2**20:.1f} MiB, {e.hits} hits{took}, last used "
                 f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(e.last_used))}"
             )
     elif args.action == "clear":

@@ -106,6 +106,8 @@ def test_a_second_process_loads_the_kernel_and_gives_the_same_bits(user_folder, 
     assert "compiling" not in warm.stderr
     stored = kernel_cache.entries(cache)
     assert sum(e.hits for e in stored) == 1 and len(stored) >= 2
+    # each entry says what it is (for `stochgear cache info`)
+    assert "fixed-step rk4 kernel for 'decay'" in {e.description for e in stored}
 
 
 @pytest.mark.slow  # compiles new kernels on purpose, every run
