@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, uint64
+from numba import float64, int64, njit, uint64
 
 M0 = np.uint64(0xD2E7470EE14C6C93)
 M1 = np.uint64(0xCA5A826395121157)
@@ -186,11 +186,20 @@ def _ziggurat_slow(w, seed, realisation, stream, draw, attempt, lane):
 
 
 @njit(inline="always")
+def _ziggurat_slow_of(w, seed, realisation, stream, draw, attempt, lane):
+    """:func:`_ziggurat_slow` with its arguments in one type each (uint64 words, an int64 lane), so that it is
+    compiled for one signature whatever integer types its callers hold."""
+    return _ziggurat_slow(
+        uint64(w), uint64(seed), uint64(realisation), uint64(stream), uint64(draw), uint64(attempt), int64(lane)
+    )
+
+
+@njit(inline="always")
 def _ziggurat(w, seed, realisation, stream, draw, attempt, lane):
     x, ok = _ziggurat_fast(w)
     if ok:
         return x
-    return _ziggurat_slow(w, seed, realisation, stream, draw, attempt, lane)
+    return _ziggurat_slow_of(w, seed, realisation, stream, draw, attempt, lane)
 
 
 @njit(inline="always")
@@ -238,16 +247,23 @@ def normal_quads(Z, C, seed, realisations, a, m, stream, draw):
             for j in range(m):
                 w = C[i, j]
                 if ((w >> SHIFT9) & MASK52) >= ZIG_KI[w & BYTE]:
-                    Z[i, j] = _ziggurat_slow(w, seed, realisations[a + j], stream, draw, 0, i)
+                    Z[i, j] = _ziggurat_slow_of(w, seed, realisations[a + j], stream, draw, 0, i)
 
 
-@njit
+@njit(inline="always")
 def truncated_normal(seed, realisation, stream, draw, truncate):
     """A standard normal conditioned on ``|z| <= truncate``, by resampling (not clipping).
 
     Candidates are the normals of the blocks ``attempt = 0, 1, ...`` in order;
-    the first inside the band is returned. A pure function of its arguments.
+    the first inside the band is returned. A pure function of its arguments
+    (integers, read as uint64, and a float). The work is done by one compiled
+    function of one signature, shared by every caller.
     """
+    return _truncated_normal(uint64(seed), uint64(realisation), uint64(stream), uint64(draw), float64(truncate))
+
+
+@njit
+def _truncated_normal(seed, realisation, stream, draw, truncate):
     attempt = 0
     while True:
         z0, z1, z2, z3 = normal_quad(seed, realisation, stream, draw, attempt)
@@ -262,9 +278,23 @@ def truncated_normal(seed, realisation, stream, draw, truncate):
         attempt += 1
 
 
+def truncated_normals(seed, realisations, stream, draws, truncate) -> np.ndarray:
+    """Array ``(len(draws), len(realisations))`` of :func:`truncated_normal` values.
+
+    ``seed`` and ``stream`` are integers, ``realisations`` and ``draws`` 1-d integer arrays (any integer
+    type: they are read as int64, and all must be non-negative).
+    """
+    return _truncated_normals(
+        np.uint64(seed),
+        np.asarray(realisations, np.int64),
+        np.uint64(stream),
+        np.asarray(draws, np.int64),
+        float(truncate),
+    )
+
+
 @njit
-def truncated_normals(seed, realisations, stream, draws, truncate):
-    """Array ``(len(draws), len(realisations))`` of :func:`truncated_normal` values."""
+def _truncated_normals(seed, realisations, stream, draws, truncate):
     out = np.empty((draws.shape[0], realisations.shape[0]))
     for a in range(draws.shape[0]):
         for b in range(realisations.shape[0]):
@@ -321,7 +351,7 @@ def _cache_on_disk() -> None:
     """The functions called from Python (and the non-inlined ones the kernels call): compiled once per machine."""
     from . import kernel_cache
 
-    for fn in (_ziggurat_slow, truncated_normal, truncated_normals, wiener_increments, ou_path):
+    for fn in (_ziggurat_slow, _truncated_normal, _truncated_normals, wiener_increments, ou_path):
         kernel_cache.attach(fn, description=f"random numbers: {fn.py_func.__name__}")
 
 
