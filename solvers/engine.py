@@ -424,12 +424,13 @@ def _fixed_step_kernel(
     noise_kind: int = NOISE_NONE,
     scheme: str = "em",
     stratonovich: bool = False,
-    target: int = 0,
     tangent_vectors: int = 0,
 ):
     """Fixed-step kernel: explicit RK ``tableau`` for the ODE readings (and between piecewise redraws),
     an SDE scheme for white noise on one parameter, or RK with an exactly sampled OU parameter;
-    with ``tangent_vectors > 0``, that many tangent vectors integrated by the same scheme's linearisation."""
+    with ``tangent_vectors > 0``, that many tangent vectors integrated by the same scheme's linearisation.
+    The perturbed parameter row is an argument of the kernel (``nz_param``), not part of the composition:
+    one kernel serves every target of a system."""
     calls = column_calls(system)  # the output rule: user functions get a zeroed output column
     drift = calls.drift
     time_terms = system.time_terms
@@ -443,7 +444,6 @@ def _fixed_step_kernel(
     NOISE = noise_kind
     SCHEME = SCHEME_CODES[scheme]
     ITO = 0.0 if stratonovich else 1.0  # Milstein term (dW^2 - ITO h) / 2
-    NZ = target  # the perturbed parameter row, a compile-time constant so the direction's branches fold
     NV = tangent_vectors
     NV1 = max(NV, 1)  # array extents must be compile-time constants (see LANES)
     tangent = (_tangent_function(system) or _no_tangent) if NV > 0 else _no_tangent
@@ -734,15 +734,15 @@ def _fixed_step_kernel(
             if NOISE == NOISE_WHITE and SCHEME != 3:
                 # single-stage schemes: X += h a + s b dW (+ Milstein / Heun corrections)
                 for j in range(m):
-                    direction(t, tt, q, Pc, X, G, j, NZ)
+                    direction(t, tt, q, Pc, X, G, j, nz_param)
                 if SCHEME == 1:
                     for j in range(m):
-                        direction_jvp(t, tt, q, Pc, X, G, G2, j, NZ)
+                        direction_jvp(t, tt, q, Pc, X, G, G2, j, nz_param)
                 for i in range(nv):  # the direction's derivative along each tangent vector, at the old X
                     Vi = V[i]
                     GVi = GV[i]
                     for j in range(m):
-                        direction_jvp(t, tt, q, Pc, X, Vi, GVi, j, NZ)
+                        direction_jvp(t, tt, q, Pc, X, Vi, GVi, j, nz_param)
                 if SCHEME == 2:  # stochastic Heun (Stratonovich): trapezoidal predictor-corrector
                     for k in range(DIM):
                         for j in range(m):
@@ -752,7 +752,7 @@ def _fixed_step_kernel(
                     K1 = K[1]
                     for j in range(m):
                         drift(t1, tt1, q, Pc, Y, K1, j)
-                        direction(t1, tt1, q, Pc, Y, G2, j, NZ)
+                        direction(t1, tt1, q, Pc, Y, G2, j, nz_param)
                     for i in range(nv):  # linearised predictor and corrector
                         Vi = V[i]
                         Wi = W[i]
@@ -765,7 +765,7 @@ def _fixed_step_kernel(
                         for j in range(m):
                             tangent(t1, tt1, q, Pc, Y, Wi, VK1i, j, Jb)
                         for j in range(m):
-                            direction_jvp(t1, tt1, q, Pc, Y, Wi, GG, j, NZ)
+                            direction_jvp(t1, tt1, q, Pc, Y, Wi, GG, j, nz_param)
                         for k in range(DIM):
                             for j in range(m):
                                 GVi[k, j] += GG[k, j]
@@ -787,7 +787,7 @@ def _fixed_step_kernel(
                         VK0i = VK[0, i]
                         if SCHEME == 1:  # Milstein's term linearised: g'(g' v) (the curvature of g dropped)
                             for j in range(m):
-                                direction_jvp(t, tt, q, Pc, X, GVi, GG, j, NZ)
+                                direction_jvp(t, tt, q, Pc, X, GVi, GG, j, nz_param)
                         _diffusion_step(Vi, VK0i, GVi, sdW, GG, mil, h, DIM, m, SCHEME == 1)
                     _diffusion_step(X, K0, G, sdW, G2, mil, h, DIM, m, SCHEME == 1)
             else:
@@ -829,16 +829,16 @@ def _fixed_step_kernel(
                     t1 = t + h
                     tt1 = time_terms(t1, q)
                     for j in range(m):
-                        direction(t1, tt1, q, Pc, X, G, j, NZ)
+                        direction(t1, tt1, q, Pc, X, G, j, nz_param)
                     for j in range(m):
-                        direction_jvp(t1, tt1, q, Pc, X, G, G2, j, NZ)
+                        direction_jvp(t1, tt1, q, Pc, X, G, G2, j, nz_param)
                     for i in range(nv):  # the substep linearised at the same point: g' v, g'(g' v)
                         Vi = V[i]
                         GVi = GV[i]
                         for j in range(m):
-                            direction_jvp(t1, tt1, q, Pc, X, Vi, GVi, j, NZ)
+                            direction_jvp(t1, tt1, q, Pc, X, Vi, GVi, j, nz_param)
                         for j in range(m):
-                            direction_jvp(t1, tt1, q, Pc, X, GVi, GG, j, NZ)
+                            direction_jvp(t1, tt1, q, Pc, X, GVi, GG, j, nz_param)
                         for k in range(DIM):
                             for j in range(m):
                                 Vi[k, j] += GVi[k, j] * sdW[j] + GG[k, j] * mil[j]
@@ -1391,7 +1391,6 @@ def solve(
             {"none": NOISE_NONE, "piecewise": NOISE_NONE, "white": NOISE_WHITE, "ou": NOISE_OU}[kind],
             method if kind == "white" else "em",
             kind == "white" and noise.calculus == "stratonovich",
-            int(noise.param) if noise is not None else 0,
             NV,
         )
         pw_steps, pw_offset = 1, 0

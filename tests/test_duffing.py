@@ -13,17 +13,27 @@ import stochgear as sg
 from stochgear.examples import duffing
 
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-# the README block this file runs (tests/test_readme.py runs the others)
+# the README blocks this file runs (tests/test_readme.py runs the others): the analyses, then the noise readings
 MARKER = "from stochgear.examples import duffing"
+BLOCKS = [b for b in re.findall(r"```python\n(.*?)```", README, flags=re.S) if MARKER in b]
 TRANSIENT, RECORD = 300, 64  # the README's diagram
+
+
+def _run(block, name):
+    namespace = {}
+    exec(compile(block, name, "exec"), namespace)
+    return namespace
 
 
 @pytest.fixture(scope="module")
 def example():
-    (block,) = [b for b in re.findall(r"```python\n(.*?)```", README, flags=re.S) if MARKER in b]
-    namespace = {}
-    exec(compile(block, "README Duffing block", "exec"), namespace)
-    return namespace
+    assert len(BLOCKS) == 2
+    return _run(BLOCKS[0], "README Duffing block")
+
+
+@pytest.fixture(scope="module")
+def readings_example():
+    return _run(BLOCKS[1], "README Duffing readings block")
 
 
 def _solve_ivp_section(gamma, delta=0.3, alpha=-1.0, beta=1.0, omega=1.2, x0=(1.0, 0.0)):
@@ -87,14 +97,18 @@ def test_duffing_continuation_folds_bracketed_by_the_sweeps_up_and_down(example)
     assert between.sum() >= 5 and np.all(amplitude_up[between] > amplitude_down[between] + 0.3)
 
 
-def test_duffing_noise_readings_run_on_a_named_parameter(example):
-    readings = example["readings"]
+@pytest.mark.slow  # the noise kernels (coloured, white) of a system no other fast test runs
+def test_duffing_noise_readings_run_on_a_named_parameter(readings_example):
+    readings = readings_example["readings"]
     assert list(readings) == ["constant", "per-cycle", "coloured", "white"]
     for ds in readings.values():
         assert ds.poincare.shape == (1, 3, 32) and ds.lle.dims == ("gamma", "realisation")
         assert np.all(ds.status.values == 0)
         assert float(ds.poincare.std("realisation").max()) > 0  # the realisations differ
         assert np.all(ds.lle.values < 0)  # the period-1 orbit stays stable under a 2 % perturbation
+
+
+def test_duffing_names_are_checked_before_any_work():
     model = duffing()
     with pytest.raises(ValueError, match=r"noise target must be one of the parameters \('delta'"):
         sg.bifurcation(model, [0.22], parameter="gamma", noise=sg.noise.ConstantSample(0.1, target="eps"))
