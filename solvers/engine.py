@@ -45,7 +45,7 @@ from . import kernel_cache
 from .checks import check_int, check_memory, check_real
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
-from .recorders import Histogram, Maxima, Moments, Samples, Tangent, Variational
+from .recorders import Histogram, Maxima, Moments, Samples, StepRecorder, Tangent, Variational
 from .system import System, column_calls
 from .tableau import Tableau
 
@@ -111,6 +111,8 @@ class Solution:
         Points per batch.
     histograms : list of ndarray
         One per :class:`Histogram` recorder: counts (cells..., n_paths), int64.
+    recorded : list
+        One result per :class:`~solvers.recorders.StepRecorder` given, in order (its ``result``).
     """
 
     samples: list
@@ -127,6 +129,7 @@ class Solution:
     moment_shift: np.ndarray | None = None
     moment_counts: np.ndarray | None = None
     histograms: list | None = None
+    recorded: list | None = None
 
 
 @njit(inline="always")
@@ -417,6 +420,31 @@ def run_chunks(run_chunk, n: int, chunk: int, args: tuple) -> None:
             future.result()
 
 
+@njit(inline="always")
+def _no_step_record(it, t, h, X, a, m, arrays):
+    pass
+
+
+def _record_then(record, index: int, rest):
+    """``record(..., arrays[index])`` and then ``rest(..., arrays)``: one link of the recorders' chain."""
+
+    @njit(inline="always")
+    def record_and_rest(it, t, h, X, a, m, arrays):
+        record(it, t, h, X, a, m, arrays[index])
+        rest(it, t, h, X, a, m, arrays)
+
+    return record_and_rest
+
+
+def _compose_step_records(records: tuple):
+    """One compiled function that calls each :class:`~solvers.recorders.StepRecorder` ``record`` in turn,
+    the ``i``-th with ``arrays[i]``: ``record_all(it, t, h, X, a, m, arrays)``."""
+    composed = _no_step_record
+    for index in range(len(records) - 1, -1, -1):
+        composed = _record_then(records[index], index, composed)
+    return composed
+
+
 @cache
 def _fixed_step_kernel(
     system: System,
@@ -425,12 +453,14 @@ def _fixed_step_kernel(
     scheme: str = "em",
     stratonovich: bool = False,
     tangent_vectors: int = 0,
+    step_records: tuple = (),
 ):
     """Fixed-step kernel: explicit RK ``tableau`` for the ODE readings (and between piecewise redraws),
     an SDE scheme for white noise on one parameter, or RK with an exactly sampled OU parameter;
     with ``tangent_vectors > 0``, that many tangent vectors integrated by the same scheme's linearisation.
     The perturbed parameter row is an argument of the kernel (``nz_param``), not part of the composition:
-    one kernel serves every target of a system."""
+    one kernel serves every target of a system. ``step_records``: the ``record`` functions of the
+    :class:`~solvers.recorders.StepRecorder` s, called in order at every step point."""
     calls = column_calls(system)  # the output rule: user functions get a zeroed output column
     drift = calls.drift
     time_terms = system.time_terms
@@ -450,6 +480,7 @@ def _fixed_step_kernel(
     JB = 0 if NV == 0 or system.tangent is not None else DIM  # Jacobian scratch only without a tangent
     observe = calls.observe or _no_observe
     NOB1 = max(len(system.observable_names), 1)
+    record_steps = _compose_step_records(step_records)
 
     @njit(inline="always")
     def add_parameter_slope(t, tt, q, Pc, Y, G, O, k, m):
@@ -520,6 +551,7 @@ def _fixed_step_kernel(
         check_every,
         status,
         X_end,
+        step_arrays,
     ):
         """Integrate the paths a:e (one chunk, at most LANES) over all the steps."""
         nq = mo_q.shape[0]
@@ -679,6 +711,7 @@ def _fixed_step_kernel(
                 _accumulate_histograms(
                     hs_out, X, OB, it, a, m, DIM, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hcell
                 )
+            record_steps(it, t, h, X, a, m, step_arrays)
             if it % check_every == 0 or it == n_steps:
                 for j in range(m):
                     if st[j] == 0:
@@ -855,7 +888,8 @@ def _fixed_step_kernel(
 
     noise = {NOISE_NONE: "", NOISE_WHITE: f", {scheme} white noise", NOISE_OU: ", OU noise"}[noise_kind]
     tangents = f", {NV} tangent vector{'s' if NV > 1 else ''}" if NV else ""
-    description = f"fixed-step {tableau.name}{noise}{tangents} kernel for {system.name!r}"
+    extra = "".join(f", {fn.py_func.__name__.strip('_')}" for fn in step_records)
+    description = f"fixed-step {tableau.name}{noise}{tangents}{extra} kernel for {system.name!r}"
     kernel_cache.attach(run_chunk, description=description)
 
     def kernel(X0, P, q, t0, h, n_steps, chunk, *rest):
@@ -1169,6 +1203,7 @@ def solve(
     variational: Variational | None = None,
     moments: Moments | None = None,
     histograms: tuple[Histogram, ...] | list[Histogram] = (),
+    recorders: tuple[StepRecorder, ...] | list[StepRecorder] = (),
     rtol: float = 1e-8,
     atol: float = 1e-10,
     max_steps: int = 50_000_000,
@@ -1218,6 +1253,9 @@ def solve(
         Streamed power sums (and extremes) of chosen quantities (fixed-step methods).
     histograms : sequence of Histogram
         Streamed occupation counts of one quantity or a pair (fixed-step methods).
+    recorders : sequence of StepRecorder
+        Recorders with compiled functions of their own (:class:`~solvers.recorders.FirstPassage`, ...),
+        called at every step point (fixed-step methods); their results are ``Solution.recorded``.
     bound : float
         A path whose state leaves ``|x_k| <= bound`` is stopped and flagged.
     progress : callable(n_done_paths) or None
@@ -1277,6 +1315,12 @@ def solve(
             raise ValueError(
                 f"noise.increments must have shape (n_steps, n_paths) for the fixed step dt; got {np.shape(given)}"
             )
+    recorders = tuple(recorders)
+    for rec in recorders:
+        if not isinstance(rec, StepRecorder):
+            raise ValueError(f"recorders must be StepRecorder objects (FirstPassage, ...); got {type(rec).__name__}")
+    if recorders and method not in FIXED_STEP_METHODS:
+        raise ValueError(f"recorders need a fixed-step method {FIXED_STEP_METHODS}; got {method!r}")
     if perturbation is not None:
         perturbation.check_paths(len(system.param_names), x0.shape[1])
         if perturbation.start > t0 + 1e-9 * (1 + abs(t0)):
@@ -1373,6 +1417,7 @@ def solve(
     tangent_log = np.full((tangent.count, NV, n), np.nan) if tangent is not None else None
     V_end = np.full((dim, NV, n), np.nan) if variational is not None else None
 
+    step_arrays = []  # per StepRecorder: (shared, per-path) arrays
     if method in FIXED_STEP_METHODS:
         n_steps = int(round((t1 - t0) / dt))
         if n_steps < 1 or abs(n_steps * dt - (t1 - t0)) > 1e-9 * (t1 - t0):
@@ -1392,7 +1437,9 @@ def solve(
             method if kind == "white" else "em",
             kind == "white" and noise.calculus == "stratonovich",
             NV,
+            tuple(rec.record for rec in recorders),
         )
+        step_arrays = [rec.arrays(dim, n, t0, dt) for rec in recorders]
         pw_steps, pw_offset = 1, 0
         if perturbation is not None:
             pw_steps = int(round(perturbation.interval / dt))
@@ -1436,6 +1483,9 @@ def solve(
         rec = (ch_start, ch_interval, counts, offsets, sub_S, mx_coord, mx_start, sub_val, sub_time, sub_cnt)
         pw = _perturbation_args(perturbation, sl, nb)
         if method in FIXED_STEP_METHODS:
+            sub_step_arrays = [
+                (shared, tuple(np.ascontiguousarray(x[..., sl]) for x in per_path)) for shared, per_path in step_arrays
+            ]
             kernel(
                 sub_x0,
                 sub_p,
@@ -1472,7 +1522,11 @@ def solve(
                 16,
                 sub_status,
                 sub_end,
+                tuple(shared + per_path for shared, per_path in sub_step_arrays),
             )
+            for (_, per_path), (_, sub) in zip(step_arrays, sub_step_arrays):
+                for whole, part in zip(per_path, sub):
+                    whole[..., sl] = part
             if tangent is not None:
                 tangent_log[:, :, sl] = sub_tg
             if variational is not None:
@@ -1551,6 +1605,7 @@ def solve(
             stats["hs_out"][o : o + int(np.prod(hst.shape))].reshape(hst.shape + (n,))
             for hst, o in zip(histograms, stats["hs_args"][4])
         ],
+        recorded=[rec.result(per_path, bad) for rec, (_, per_path) in zip(recorders, step_arrays)],
     )
 
 

@@ -2,13 +2,21 @@
 
 Recording happens inside the compiled time loop, so memory grows with the
 number of *records*, never with the number of steps.
+
+Besides the built-in recorders (samples, maxima, tangents, moments,
+histograms), any number of :class:`StepRecorder` s can be given to the
+fixed-step kernel: each brings its own compiled ``record`` function, which the
+kernel composes and calls at every step point, and its own arrays. A new
+recorder of that kind is one class here (:class:`FirstPassage` is one).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 @dataclass(frozen=True)
@@ -259,3 +267,112 @@ class Histogram:
     def edges(self, axis: int = 0) -> np.ndarray:
         """The bin edges of an axis: (bins + 1,), or (bins + 1, n_paths) for a range per path."""
         return np.linspace(self.low[axis], self.high[axis], self.bins[axis] + 1)
+
+
+class StepRecorder:
+    """A recorder composed into the fixed-step kernel as a compiled function of its own.
+
+    A subclass defines
+
+    * ``record``: a numba function ``record(it, t, h, X, a, m, arrays)`` marked
+      ``inline="always"``, called at every step point ``t = t0 + it h`` (``it = 0 .. n_steps``)
+      after the step, with the states ``X`` (dim, lanes) of the paths ``a .. a + m - 1``
+      (lane ``j`` is path ``a + j``) and the recorder's ``arrays`` (a tuple);
+    * ``arrays(dim, n_paths, t0, dt)``: ``(shared, per_path)``, two tuples of arrays: the shared
+      settings (passed as they are) and the per-path arrays (``n_paths`` on the last axis, written by
+      ``record`` and cut into the kernel's batches of paths); ``record`` gets ``shared + per_path``;
+    * ``result(per_path, flagged)``: what the recorder returns (``Solution.recorded``, in the
+      order the recorders were given), with ``flagged`` (n_paths,) bool the paths whose status is
+      not ok (their records are not to be trusted).
+
+    ``record`` is part of the kernel's composition (one kernel per set of recorder kinds); what varies
+    from run to run (levels, coordinates) belongs in the arrays, so that it does not compile a new kernel.
+    """
+
+    record = None
+
+    def arrays(self, dim: int, n_paths: int, t0: float, dt: float) -> tuple[tuple, tuple]:
+        raise NotImplementedError
+
+    def result(self, per_path: tuple, flagged: np.ndarray):
+        raise NotImplementedError
+
+
+@njit(inline="always")
+def _first_passage_record(it, t, h, X, a, m, arrays):
+    """``time[p]``: the first ``t`` at which ``sign (X[k] - level[p])`` goes from < 0 to >= 0, linearly
+    interpolated inside the step; ``previous[p]`` holds that signed distance at the last point."""
+    settings, level, time, previous = arrays
+    k = int(settings[0])
+    sign = settings[1]
+    counting = t - h >= settings[2] - 1e-9 * h  # the step (t - h, t] starts at or after ``start``
+    for j in range(m):
+        p = a + j
+        d = sign * (X[k, j] - level[p])
+        if it > 0 and counting and math.isnan(time[p]) and previous[p] < 0.0 and d >= 0.0:
+            time[p] = t - h * d / (d - previous[p])
+        previous[p] = d
+
+
+@dataclass(frozen=True)
+class FirstPassage(StepRecorder):
+    """The first time a state coordinate crosses a level, per path.
+
+    ``time[p] = inf { t > start : x_k(t) crosses level[p] }`` in the given ``direction``
+    (``"up"``: from below to at-or-above; ``"down"``: from above to at-or-below), the crossing
+    located by linear interpolation inside the step (error O(h^2) for a smooth path; for a
+    diffusion the crossing between the step points is not seen, so the times are biased late by
+    O(sqrt(h))). A path that starts beyond the level counts its first crossing after it has come
+    back. ``NaN`` where no crossing happened by the end (the time is censored at ``t1``) or the
+    path was flagged. For the gear, the first downward crossing of the backlash ``b`` by the mesh
+    displacement ``x9`` is the time to the first contact loss.
+
+    Parameters
+    ----------
+    coordinate : int
+        The state index ``k``.
+    level : float or array (n_paths,)
+        The level, one for all paths or one per path.
+    direction : {"up", "down"}
+    start : float
+        Crossings in steps that begin before ``start`` are not counted (default: from ``t0``).
+
+    The result (``Solution.recorded``) is the array of times (n_paths,).
+    """
+
+    coordinate: int
+    level: float | np.ndarray
+    direction: str = "down"
+    start: float = -math.inf
+
+    record = staticmethod(_first_passage_record)
+
+    def __post_init__(self):
+        if isinstance(self.coordinate, bool) or int(self.coordinate) != self.coordinate or self.coordinate < 0:
+            raise ValueError(f"FirstPassage.coordinate must be a state index >= 0; got {self.coordinate!r}")
+        if self.direction not in ("up", "down"):
+            raise ValueError(f"FirstPassage.direction must be 'up' or 'down'; got {self.direction!r}")
+        if not np.all(np.isfinite(np.asarray(self.level, dtype=float))):
+            raise ValueError(f"FirstPassage.level must be finite; got {self.level!r}")
+        if np.ndim(self.level) > 1:
+            raise ValueError(f"FirstPassage.level must be a number or one per path (n_paths,); got {self.level!r}")
+        if math.isnan(self.start) or self.start == math.inf:
+            raise ValueError(f"FirstPassage.start must be a number below +inf; got {self.start!r}")
+
+    def arrays(self, dim: int, n_paths: int, t0: float, dt: float) -> tuple[tuple, tuple]:
+        """The settings ``[k, sign, start]`` and the per-path level, time (NaN) and signed distance."""
+        if self.coordinate >= dim:
+            raise ValueError(f"FirstPassage.coordinate must be < dim={dim}; got {self.coordinate}")
+        level = np.asarray(self.level, dtype=float)
+        if level.ndim == 1 and level.shape != (n_paths,):
+            raise ValueError(f"FirstPassage.level must have one entry per path ({n_paths}); got {level.shape}")
+        sign = 1.0 if self.direction == "up" else -1.0
+        settings = np.array([float(self.coordinate), sign, max(self.start, t0 - 1.0)])
+        per_path = (np.broadcast_to(level, (n_paths,)).copy(), np.full(n_paths, np.nan), np.zeros(n_paths))
+        return (settings,), per_path
+
+    def result(self, per_path: tuple, flagged: np.ndarray) -> np.ndarray:
+        """The first-passage times (n_paths,), NaN where none happened or the path was flagged."""
+        time = per_path[1].copy()
+        time[flagged] = np.nan
+        return time

@@ -156,6 +156,7 @@ class Problem:
         tangent=None,
         moments=None,
         histograms=(),
+        recorders=(),
         progress=None,
         cases=None,
         x0=None,
@@ -166,8 +167,8 @@ class Problem:
         ----------
         t_end : float
             End time (a whole number of fixed steps).
-        samples, maxima, tangent, moments, histograms
-            The engine's recorders (:mod:`solvers`).
+        samples, maxima, tangent, moments, histograms, recorders
+            The engine's recorders (:mod:`solvers`; ``recorders``: its :class:`solvers.StepRecorder` s).
         progress : callable or None
             The engine's progress callback.
         cases : array of int (k,) or None
@@ -197,6 +198,7 @@ class Problem:
             tangent=tangent,
             moments=moments,
             histograms=list(histograms),
+            recorders=list(recorders),
             rtol=self.rtol,
             atol=self.atol,
             bound=self.bound,
