@@ -1,4 +1,5 @@
-"""The four readings of the random perturbation side by side at matched intensity (DESIGN.md 1.3).
+"""The four readings of the random perturbation side by side at matched intensity (see the README's
+readings section).
 
     python experiments/compare_noise.py [--out results/compare] [--quick] [--sigma 0.03] [--tau 1]
 

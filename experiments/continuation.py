@@ -18,6 +18,7 @@ import numpy as np
 
 import stochgear as sg
 from stochgear import figures
+from stochgear.landmarks import CASCADE_WINDOW
 from stochgear.orbits import bifurcation_table, continuation, periodic_orbit
 
 
@@ -82,7 +83,7 @@ def main(argv=None) -> dict:
             for b, (k, s) in enumerate(zip(tree.branch_period.values, tree.branch_stop.values))
         )
     )
-    fig = figures.plot_continuation_overview(tree, diagram)
+    fig = figures.plot_continuation_overview(tree, diagram, window=CASCADE_WINDOW)
     fig.savefig(out / "continuation.png", dpi=130)
     tree.to_netcdf(out / "continuation.nc")
     return {

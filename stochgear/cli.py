@@ -427,7 +427,8 @@ def _continuation(args, progress, log) -> int:
     from solvers.periodic import ShootingError
     from stochgear import figures
 
-    from .orbits import continuation, located_points_report
+    from .landmarks import located_points_report
+    from .orbits import continuation
     from .outputs import OutputFolder
 
     if args.diagram < 0:

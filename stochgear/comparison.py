@@ -1,4 +1,5 @@
-"""The readings of the random perturbation side by side, at matched intensity (DESIGN.md §1.3).
+"""The readings of the random perturbation side by side, at matched intensity (see the README's
+readings section).
 
 Building blocks used by ``stochgear compare``, ``stochgear reproduce`` (its own
 findings) and the experiment scripts:

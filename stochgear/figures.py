@@ -504,11 +504,21 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
     return fig
 
 
-def plot_continuation_overview(cont, diagram=None, *, window=(0.578, 0.602)):
-    """:func:`plot_continuation` over the whole eps range, and enlarged on ``window`` beneath."""
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 9), constrained_layout=True)
+def plot_continuation_overview(cont, diagram=None, *, window=None):
+    """:func:`plot_continuation` over the whole eps range and, with ``window`` (low, high), enlarged on it
+    beneath (the paper study passes the stretch where its sweeps differ)."""
+    fig, axes = plt.subplots(
+        2 if window is not None else 1,
+        1,
+        figsize=(9, 9 if window is not None else 5),
+        constrained_layout=True,
+        squeeze=False,
+    )
+    top = axes[0, 0]
     plot_continuation(cont, diagram=diagram, ax=top)
     top.set_title("period-k orbits by continuation over the brute-force diagram (grey); solid stable, dashed unstable")
-    plot_continuation(cont, diagram=diagram, ax=bottom, eps_window=window)
-    bottom.set_title(f"enlarged: eps {window[0]} .. {window[1]}")
+    if window is not None:
+        bottom = axes[1, 0]
+        plot_continuation(cont, diagram=diagram, ax=bottom, eps_window=window)
+        bottom.set_title(f"enlarged: eps {window[0]} .. {window[1]}")
     return fig

@@ -1,4 +1,4 @@
-"""The paper's deterministic landmarks (DESIGN.md §1.2) measured on a bifurcation Dataset.
+"""The paper's deterministic landmarks (README, "What the paper reproduction shows") measured on a bifurcation Dataset.
 
 Each landmark is a rule applied to the periodicity labels along eps (one
 realisation), so the comparison with the paper is computed, not described.
@@ -11,8 +11,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import xarray as xr
 
+from .orbits import KIND_LABELS, bifurcation_table
 from .periodicity import LABEL_IRREGULAR, LABEL_QUASI, is_periodic
+
+# the stretch of eps where the gear's first doubling cascade runs and its sweeps up and down differ (with the
+# defaults): the continuation figure of the study enlarges it
+CASCADE_WINDOW = (0.578, 0.602)
 
 
 @dataclass(frozen=True)
@@ -168,4 +174,44 @@ def format_table(rows: list[Landmark]) -> str:
     for r in rows:
         agrees = "" if r.agrees is None else ("yes" if r.agrees else "no")
         lines.append(f"| {r.claim} | {r.paper} | {r.measured} | {agrees} |")
+    return "\n".join(lines)
+
+
+# the paper's landmarks (README, "What the paper reproduction shows") and the type of bifurcation that would make each
+PAPER_LANDMARKS = (
+    (0.32, "jump (period-1 ends)", "fold"),
+    (0.5, "periodic again (the quasi-periodic window ends)", "neimark-sacker"),
+    (0.63, "first period-doubling", "period-doubling"),
+)
+
+
+def located_points_report(ds: xr.Dataset, diagram: xr.Dataset | None = None) -> str:
+    """Markdown: for each of the paper's landmarks 0.32 / 0.5 / 0.63, the located points of the matching
+    type within 0.15 of it and the nearest; then every located point (type, period, eps, critical
+    multiplier) and, with ``diagram``, the brute-force regime one grid step either side."""
+    rows = bifurcation_table(ds)
+    lines = [
+        "| paper's landmark | located of that type within 0.15 (period, eps) | nearest, difference |",
+        "|---|---|---|",
+    ]
+    for eps, what, kind in PAPER_LANDMARKS:
+        near = [r for r in rows if r["kind"] == kind and abs(r["eps"] - eps) <= 0.15]
+        listed = "; ".join(f"{KIND_LABELS[kind]} (period {r['period']}) {r['eps']:.6f}" for r in near) or "none"
+        best = min(near, key=lambda r: abs(r["eps"] - eps)) if near else None
+        nearest = f"{best['eps']:.6f}, {best['eps'] - eps:+.3f}" if best else "none"
+        lines.append(f"| {eps} {what}: {kind} | {listed} | {nearest} |")
+    lines += ["", "| type | period | eps | critical multiplier | brute force below / above |", "|---|---|---|---|---|"]
+    for r in rows:
+        c = r["critical"]
+        regime = ""
+        if diagram is not None:
+            grid = diagram.eps.values
+            step = float(np.min(np.diff(grid))) if grid.size > 1 else 0.0
+            label = [
+                str(diagram.periodicity.values[int(np.argmin(np.abs(grid - r["eps"] + s * step))), 0]) for s in (1, -1)
+            ]
+            regime = f"{label[0]} / {label[1]}"
+        lines.append(f"| {r['kind']} | {r['period']} | {r['eps']:.6f} | {c.real:+.6f} {c.imag:+.6f}i | {regime} |")
+    if ds.attrs.get("failures"):
+        lines += ["", f"Not started: {ds.attrs['failures']}."]
     return "\n".join(lines)

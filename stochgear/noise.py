@@ -1,4 +1,5 @@
-r"""Readings of the paper's "random perturbation of the mesh-stiffness amplitude" (DESIGN.md §1.3).
+r"""Readings of the paper's "random perturbation of the mesh-stiffness amplitude" (see the
+README's readings section).
 
 A noise model says how the perturbation ``epsD(t)`` of one *target* parameter
 is drawn on each realisation. The target is a parameter name of the system the
@@ -368,7 +369,7 @@ READING_LABELS = {
 
 
 def reading(name: str, sigma: float, tau: float, *, target: str = "eps") -> NoiseModel:
-    """The noise model of one reading at matched intensity (DESIGN.md §1.3).
+    """The noise model of one reading at matched intensity (README, "The readings of random perturbation").
 
     ``constant``: ConstantSample(sigma); ``per-cycle``: PerCycle(sigma); ``coloured``: Coloured(sigma, tau);
     ``white``: WhiteNoise.matched(sigma, tau), intensity ``sigma sqrt(2 tau)``; ``deterministic``, or

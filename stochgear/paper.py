@@ -30,9 +30,9 @@ from . import statistics as st
 from .comparison import RANDOM_READINGS, concat_readings, onset_by_reading, reading_findings, stats_by_reading
 from .dynamics import bifurcation, hysteresis, simulate
 from .indicators import critical_eps
-from .landmarks import Landmark, format_table, paper_landmarks, regime_runs
+from .landmarks import CASCADE_WINDOW, Landmark, format_table, located_points_report, paper_landmarks, regime_runs
 from .noise import READING_LABELS, ConstantSample, NegativeStiffnessWarning
-from .orbits import continuation, located_points_report
+from .orbits import continuation
 from .outputs import OutputFolder
 from .params import GearParams
 
@@ -137,7 +137,7 @@ def reproduce(
             step("periodic orbits by continuation")
             cont = continuation(params, (0.0, 1.0), max_period=cfg.continuation_max_period)
             folder.dataset("continuation.nc", cont)
-            folder.figure("continuation.png", figures.plot_continuation_overview(cont, diagram))
+            folder.figure("continuation.png", figures.plot_continuation_overview(cont, diagram, window=CASCADE_WINDOW))
             done("periodic orbits by continuation")
 
         step("sweeps up and down")
@@ -451,7 +451,7 @@ def _report(params, cfg, spp, seed, paper_rows, own_rows, diagram, effects, timi
         "Criteria: periodicity from the Poincare samples (tolerance 1e-4); complex response = LLE - 2 s.e. > 0 "
         "and 0-1 test K > 0.5; a landmark agrees within 0.04 of the paper's eps.",
         "",
-        f"## The paper's claims (DESIGN.md §1.2): {_agreement(paper_rows)}",
+        f"## The paper's claims: {_agreement(paper_rows)}",
         "",
         format_table(paper_rows),
         "",

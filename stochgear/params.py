@@ -1,4 +1,4 @@
-"""Parameters of the dimensionless helical gear pair (DESIGN.md §1.1)."""
+"""Parameters of the dimensionless helical gear pair (README, "The model")."""
 
 from __future__ import annotations
 

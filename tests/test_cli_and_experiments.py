@@ -177,7 +177,7 @@ def test_reproduce_quick_report_covers_every_claim(tmp_path, capsys):
         assert (out / png).stat().st_size > 20_000, png
     report = (out / "report.md").read_text()
     table = [line for line in report.splitlines() if line.startswith("| ") and line.count("|") == 5]
-    # every claim of DESIGN.md 1.2 has a row with a verdict
+    # every claim of the paper (README, "What the paper reproduction shows") has a row with a verdict
     for claim in (
         "period-1 motion from eps = 0 up to",
         "jump of the period-1 response",
@@ -243,6 +243,7 @@ def test_critical_eps_experiment_quick(tmp_path):
     assert (tmp_path / "critical_eps.png").exists() and "| reading |" in (tmp_path / "critical_eps.md").read_text()
 
 
+@pytest.mark.slow  # the gear's white-noise and coloured kernels with a tangent: no other fast test needs them
 def test_compare_noise_experiment_quick(tmp_path):
     _load_script("compare_noise").main(["--quick", "--no-progress", "--out", str(tmp_path)])
     assert "onset.nc" in _open_all(tmp_path) and (tmp_path / "compare.md").exists()

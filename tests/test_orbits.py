@@ -274,7 +274,7 @@ def test_bad_inputs_are_refused_before_work():
 
 
 def test_report_lists_the_located_points_beside_the_landmarks(tree):
-    from stochgear.orbits import PAPER_LANDMARKS, located_points_report
+    from stochgear.landmarks import PAPER_LANDMARKS, located_points_report
 
     text = located_points_report(tree)
     rows = bifurcation_table(tree)
