@@ -7,16 +7,10 @@ kernel, compiled once per combination and cached on disk
 (:mod:`solvers.kernel_cache`). Random numbers are drawn inside the kernel
 from counter-based streams (:mod:`solvers.random`). The kernel owns the time
 loop and the recording; Python only splits the paths into batches (for
-progress) and assembles the result.
-
-The fixed-step kernel is composed of small compiled parts, each chosen when
-the kernel is built: the scheme's step (state and tangent vectors together,
-:mod:`solvers.steps`), the noise kind's start and per-step draws (by its name,
-``none``, ``white`` or ``ou``), each built-in recorder's work at a step point
-(``_record_samples``, ``_record_maxima``, ``_record_moments``,
-``_record_histograms``, ``_renormalise_tangents``) and the
-:class:`~solvers.recorders.StepRecorder` s given to ``solve``. Its time loop
-reads: slopes at ``t``; record; check the paths; redraw; draw; step.
+progress) and assembles the result. Each scheme's step, state and tangent
+vectors together, is a small compiled function of its own
+(:mod:`solvers.steps`), chosen when the fixed-step kernel is composed, as
+are the :class:`~solvers.recorders.StepRecorder` s given to ``solve``.
 
 Layout: states ``(dim, n_paths)``; paths are cut into chunks that run in
 parallel (fixed step: a pool of threads over a ``nogil`` chunk function;
@@ -187,7 +181,9 @@ def _check_state(X, j, dim, bound):
     return 0
 
 
+NOISE_NONE, NOISE_WHITE, NOISE_OU = 0, 1, 2
 LANES = 128  # paths per chunk of the fixed-step kernel, at most
+NOISE_CODES = {"none": NOISE_NONE, "white": NOISE_WHITE, "ou": NOISE_OU}  # the noise kinds, by name
 
 
 @njit(inline="always")
@@ -392,230 +388,6 @@ def run_chunks(run_chunk, n: int, chunk: int, args: tuple) -> None:
             future.result()
 
 
-# --- the fixed-step kernel's parts: each recorder's work at a step point, the noise draws, the redraws ---------
-# (the argument tuples they unpack are laid out by solve, in the order of run_chunk's arguments)
-
-
-@njit(inline="always")
-def _statistics_begin(moments, histograms, n_steps):
-    """The first step of the moments' batches and the first at which any statistic needs the observables."""
-    mo_edges = moments[2]
-    hs_begin = histograms[5]
-    mo_begin = mo_edges[0] if moments[1].shape[0] > 0 else n_steps + 1
-    ob_begin = mo_begin
-    for c in range(hs_begin.shape[0]):
-        ob_begin = min(ob_begin, hs_begin[c])
-    return mo_begin, ob_begin
-
-
-@njit(inline="always")
-def _record_samples(samples, kc, X, Xp, Fp, K0, t, h, tol, it, n_steps, a, m, dim):
-    """The samples due in ``(t - h, t]`` (at the last point: all the rest, which lie at ``t1`` to rounding): the
-    state on a step point, else the cubic Hermite interpolant of the step's ends ``(Xp, Fp)`` and ``(X, K0)``."""
-    ch_start, ch_interval, ch_count, ch_offset, S_out = samples
-    for c in range(ch_start.shape[0]):
-        while kc[c] < ch_count[c]:
-            ts = ch_start[c] + kc[c] * ch_interval[c]
-            if ts > t + tol and it < n_steps:
-                break
-            row = ch_offset[c] + kc[c]
-            if ts >= t - tol or it == 0:
-                for k in range(dim):
-                    for j in range(m):
-                        S_out[row, k, a + j] = X[k, j]
-            else:
-                th = (ts - (t - h)) / h
-                th2 = th * th
-                th3 = th2 * th
-                h00 = 2.0 * th3 - 3.0 * th2 + 1.0
-                h10 = (th3 - 2.0 * th2 + th) * h
-                h01 = -2.0 * th3 + 3.0 * th2
-                h11 = (th3 - th2) * h
-                for k in range(dim):
-                    for j in range(m):
-                        S_out[row, k, a + j] = h00 * Xp[k, j] + h10 * Fp[k, j] + h01 * X[k, j] + h11 * K0[k, j]
-            kc[c] += 1
-
-
-@njit(inline="always")
-def _keep_step_start(samples, kc, X, K0, Xp, Fp, t, h, tol, m, dim):
-    """Keep the step's start (state and drift) when a sample falls strictly inside the step ahead."""
-    ch_start, ch_interval, ch_count, ch_offset, S_out = samples
-    need = False
-    for c in range(ch_start.shape[0]):
-        if kc[c] < ch_count[c]:
-            if ch_start[c] + kc[c] * ch_interval[c] < t + h - tol:
-                need = True
-    if need:
-        for k in range(dim):
-            for j in range(m):
-                Xp[k, j] = X[k, j]
-                Fp[k, j] = K0[k, j]
-
-
-@njit(inline="always")
-def _record_maxima(maxima, previous, X, K0, t, h, tol, it, a, m):
-    """The local maxima of the chosen coordinate on ``(t - h, t]``: where its drift turns from positive to
-    non-positive, the peak of the step's cubic Hermite interpolant (``previous``: value and slope at t - h)."""
-    mx_coord, mx_start, mx_val, mx_time, mx_cnt = maxima
-    xc_prev, fc_prev = previous
-    if mx_coord < 0:
-        return
-    if it > 0 and t - h >= mx_start - tol:
-        for j in range(m):
-            f0 = fc_prev[j]
-            f1 = K0[mx_coord, j]
-            if f0 > 0.0 and f1 <= 0.0:
-                cnt = mx_cnt[a + j]
-                if cnt < mx_val.shape[0]:
-                    s, val = _hermite_peak(xc_prev[j], f0, X[mx_coord, j], f1, h)
-                    mx_val[cnt, a + j] = val
-                    mx_time[cnt, a + j] = t - h + s * h
-                mx_cnt[a + j] = cnt + 1
-    for j in range(m):
-        xc_prev[j] = X[mx_coord, j]
-        fc_prev[j] = K0[mx_coord, j]
-
-
-@njit(inline="always")
-def _observables_due(moments, histograms, it, mo_begin):
-    """Whether the moments or a histogram counts the point of step ``it`` (so the observables are needed)."""
-    mo_stride = moments[3]
-    hs_begin, hs_stride = histograms[5], histograms[6]
-    due = it >= mo_begin and (it - mo_begin) % mo_stride == 0
-    for c in range(hs_begin.shape[0]):
-        due = due or (it >= hs_begin[c] and (it - hs_begin[c]) % hs_stride[c] == 0)
-    return due
-
-
-@njit(inline="always")
-def _record_moments(moments, Acc, Sh, cb, X, OB, it, mo_begin, a, m, dim):
-    """Add the point to the current batch's shifted power sums (the shift: each quantity's first value),
-    flush the batch on its last step; returns the batch index."""
-    ob_need, mo_q, mo_edges, mo_stride, mo_out, mo_shift = moments
-    nq = mo_q.shape[0]
-    if it >= mo_begin:
-        if (it - mo_begin) % mo_stride == 0:
-            if it == mo_begin:
-                for i in range(nq):
-                    src = _quantity_row(X, OB, mo_q[i], dim)
-                    for j in range(m):
-                        Sh[i, j] = src[j]
-                        mo_shift[i, a + j] = src[j]
-            _accumulate_moments(Acc, Sh, X, OB, mo_q, dim, m)
-        if it + 1 == mo_edges[cb + 1]:  # the batch's last step: flush
-            for i in range(nq):
-                for p in range(6):
-                    for j in range(m):
-                        mo_out[cb, i, p, a + j] = Acc[i, p, j]
-            _reset_moments(Acc, nq, m)
-            cb += 1
-    return cb
-
-
-@njit(inline="always")
-def _record_histograms(histograms, X, OB, it, a, m, dim, cell):
-    """Count the point in every histogram that has started."""
-    hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hs_out = histograms
-    if hs_q.shape[0] > 0:
-        _accumulate_histograms(
-            hs_out, X, OB, it, a, m, dim, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, cell
-        )
-
-
-@njit(inline="always")
-def _renormalise_tangents(tangents, V, nv, dim, m, dot, logs, it, a):
-    """The QR step of the tangent vectors; records ``log R_ii`` once the skipped intervals are past."""
-    tg_V0, tg_begin, tg_interval, tg_skip, tg_L, tg_force, V_end = tangents
-    _orthonormalise(V, nv, dim, m, dot, logs)
-    row = it // tg_interval - 1 - tg_skip
-    if 0 <= row < tg_L.shape[0]:
-        for i in range(nv):
-            for j in range(m):
-                tg_L[row, i, a + j] = logs[i, j]
-
-
-@njit(inline="always")
-def _check_paths(X, st, bound, m, dim):
-    """Flag the lanes whose state is not finite or beyond ``bound`` (status 1, 2) and set their state to NaN."""
-    for j in range(m):
-        if st[j] == 0:
-            st[j] = _check_state(X, j, dim, bound)
-            if st[j] != 0:
-                for k in range(dim):
-                    X[k, j] = np.nan
-
-
-@njit(inline="always")
-def _draw_piecewise(piecewise, Pc, pbase, cycle, a, m):
-    """The piecewise parameter of interval ``cycle``: its base plus sigma times the truncated normal draw."""
-    pw_param, pw_steps, pw_offset, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate = piecewise
-    if pw_param >= 0:
-        for j in range(m):
-            Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
-                pw_seed, pw_real[a + j], pw_stream, cycle, pw_truncate
-            )
-
-
-@njit(inline="always")
-def _redraw(piecewise, Pc, pbase, it, a, m):
-    """At an edge of the piecewise perturbation (not the first point), its new draw; whether there was one."""
-    pw_param, pw_steps, pw_offset = piecewise[0], piecewise[1], piecewise[2]
-    if pw_param >= 0 and it > 0 and (pw_offset + it) % pw_steps == 0:
-        _draw_piecewise(piecewise, Pc, pbase, (pw_offset + it) // pw_steps, a, m)
-        return True
-    return False
-
-
-@njit(inline="always")
-def _no_noise_start(noise, Z, Cw, Pc, draws, a, m):
-    pass
-
-
-@njit(inline="always")
-def _start_ou(noise, Z, Cw, Pc, draws, a, m):
-    """The OU parameter's stationary start: ``eta_0 = sigma z``, ``z`` normal 0 of block 0."""
-    nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW = noise
-    sdW, mil, eta, eta_next, nbase = draws
-    normal_quads(Z, Cw, nz_seed, nz_real, a, m, STREAM_OU, 0)
-    for j in range(m):
-        eta[j] = nz_sigma[a + j] * Z[0, j]
-        Pc[nz_param, j] = nbase[j] + eta[j]
-
-
-@njit(inline="always")
-def _no_noise_draw(noise, Z, Cw, sgc, draws, it, h, sqrt_h, ito, a, m):
-    pass
-
-
-@njit(inline="always")
-def _draw_white(noise, Z, Cw, sgc, draws, it, h, sqrt_h, ito, a, m):
-    """The step's diffusion weights ``sdW = s dW`` and ``mil = s^2 (dW^2 - ITO h) / 2``; the increments are
-    drawn four steps per Philox block, or read from the given ones."""
-    nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW = noise
-    sdW, mil, eta, eta_next, nbase = draws
-    given = nz_dW.shape[0] > 0
-    if it % 4 == 0 and not given:
-        normal_quads(Z, Cw, nz_seed, nz_real, a, m, STREAM_WIENER, 1 + it // 4)
-    zi = it % 4
-    for j in range(m):
-        dw = nz_dW[it, a + j] if given else sqrt_h * Z[zi, j]
-        sdW[j] = sgc[j] * dw
-        mil[j] = 0.5 * (sdW[j] * sdW[j] - ito * h * sgc[j] * sgc[j])
-
-
-@njit(inline="always")
-def _draw_ou(noise, Z, Cw, sgc, draws, it, h, sqrt_h, ito, a, m):
-    """The OU value at the step's end by its exact transition, ``eta' = rho eta + sigma sqrt(1 - rho^2) z``."""
-    nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_dW = noise
-    sdW, mil, eta, eta_next, nbase = draws
-    if it % 4 == 0:
-        normal_quads(Z, Cw, nz_seed, nz_real, a, m, STREAM_OU, 1 + it // 4)
-    zi = it % 4
-    for j in range(m):
-        eta_next[j] = nz_rho * eta[j] + nz_sigma[a + j] * math.sqrt(1.0 - nz_rho * nz_rho) * Z[zi, j]
-
-
 @njit(inline="always")
 def _no_step_record(it, t, h, X, a, m, arrays):
     pass
@@ -667,6 +439,7 @@ def _fixed_step_kernel(
     A = tableau.A.copy()
     B = tableau.b.copy()
     C = tableau.c.copy()
+    NOISE = NOISE_CODES[noise_kind]
     ITO = 0.0 if stratonovich else 1.0  # Milstein term (dW^2 - ITO h) / 2
     NV = tangent_vectors
     NV1 = max(NV, 1)  # array extents must be compile-time constants (see LANES)
@@ -688,37 +461,82 @@ def _fixed_step_kernel(
     parts = StepParts(drift, tangent, direction, direction_jvp, time_terms, add_parameter_slope, DIM, A, B, C, S, NV)
     step = step_function(noise_kind, scheme, parts)
 
-    draw_noise = {"none": _no_noise_draw, "white": _draw_white, "ou": _draw_ou}[noise_kind]
-    start_noise = _start_ou if noise_kind == "ou" else _no_noise_start
-
-    @njit(inline="always")
-    def slopes(t, tt, q, Pc, X, K0, V, VK, G, Jb, nv, tg_force, m):
-        """The drift ``K0`` at ``(t, X)`` and the active tangent vectors' slopes ``VK[0]`` (with the forcing of
-        a variational parameter column)."""
-        for j in range(m):
-            drift(t, tt, q, Pc, X, K0, j)
-        for i in range(nv):
-            Vi = V[i]
-            Oi = VK[0, i]
-            for j in range(m):
-                tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
-        if nv > 0 and tg_force >= 0:
-            add_parameter_slope(t, tt, q, Pc, X, G, VK[0, NV - 1], tg_force, m)
-
     @njit(nogil=True, parallel=NO_PARFORS, fastmath=FASTMATH)
-    def run_chunk(a, e, start, samples, maxima, piecewise, noise, tangents, moments, histograms, ends, step_arrays):
-        """Integrate the paths a:e (one chunk, at most LANES) over all the steps; ``solve`` lays out the
-        argument tuples: ``start = (X0, P, q, t0, h, n_steps)``, ``samples``, ``maxima``, ``piecewise``,
-        ``noise``, ``tangents``, ``moments``, ``histograms``, ``ends = (bound, check_every, status, X_end)``
-        and the step recorders' arrays."""
-        X0, P, q, t0, h, n_steps = start
-        tg_V0, tg_begin, tg_interval, tg_skip, tg_L, tg_force, V_end = tangents
-        bound, check_every, status, X_end = ends
-        nz_param = noise[0]
-        m = e - a
+    def run_chunk(
+        a,
+        e,
+        X0,
+        P,
+        q,
+        t0,
+        h,
+        n_steps,
+        chunk,
+        ch_start,
+        ch_interval,
+        ch_count,
+        ch_offset,
+        S_out,
+        mx_coord,
+        mx_start,
+        mx_val,
+        mx_time,
+        mx_cnt,
+        pw_param,
+        pw_steps,
+        pw_offset,
+        pw_sigma,
+        pw_real,
+        pw_seed,
+        pw_stream,
+        pw_truncate,
+        nz_param,
+        nz_sigma,
+        nz_rho,
+        nz_real,
+        nz_seed,
+        nz_dW,
+        tg_V0,
+        tg_begin,
+        tg_interval,
+        tg_skip,
+        tg_L,
+        tg_force,
+        V_end,
+        ob_need,
+        mo_q,
+        mo_edges,
+        mo_stride,
+        mo_out,
+        mo_shift,
+        hs_q,
+        hs_lo,
+        hs_iw,
+        hs_nb,
+        hs_off,
+        hs_begin,
+        hs_stride,
+        hs_out,
+        bound,
+        check_every,
+        status,
+        X_end,
+        step_arrays,
+    ):
+        """Integrate the paths a:e (one chunk, at most LANES) over all the steps."""
+        nq = mo_q.shape[0]
+        nh = hs_q.shape[0]
+        mo_begin = mo_edges[0] if nq > 0 else n_steps + 1
+        ob_begin = mo_begin
+        for c in range(nh):
+            ob_begin = min(ob_begin, hs_begin[c])
+        r = ch_start.shape[0]
+        M = mx_val.shape[0]
+        n_tg = tg_L.shape[0]
         tol = 1e-9 * h
         sqrt_h = math.sqrt(h)
-        mo_begin, ob_begin = _statistics_begin(moments, histograms, n_steps)
+        given = nz_dW.shape[0] > 0  # Wiener increments supplied instead of drawn
+        m = e - a
         # LANES-wide rows: a compile-time row stride lets the compiler vectorise the drift over j
         X = np.empty((DIM, LANES))
         X[:, :m] = X0[:, a:e]
@@ -726,22 +544,22 @@ def _fixed_step_kernel(
         Pc[:, :m] = P[:, a:e]
         # what user functions write starts at zero (the output rule of solvers.system)
         K = np.zeros((S, DIM, LANES))
-        K0 = K[0]
         Y = np.empty((DIM, LANES))
-        Xp = np.empty((DIM, LANES))  # the step's start, for samples inside the step
+        Xp = np.empty((DIM, LANES))
         Fp = np.empty((DIM, LANES))
         G = np.zeros((DIM, LANES))
         G2 = np.zeros((DIM, LANES))
         Z = np.empty((4, LANES))
         Cw = np.empty((4, LANES), np.uint64)  # Philox lanes
-        sgc = noise[1][a:e].copy()
+        sgc = nz_sigma[a:e].copy()
         sdW = np.empty(m)
         mil = np.empty(m)
         eta = np.empty(m)
         eta_next = np.empty(m)
-        previous = (np.empty(m), np.empty(m))  # the maxima coordinate and its slope at the last point
+        xc_prev = np.empty(m)
+        fc_prev = np.empty(m)
         st = np.zeros(m, np.int8)
-        kc = np.zeros(samples[0].shape[0], np.int64)  # samples taken, per Samples recorder
+        kc = np.zeros(r, np.int64)
         # tangent vectors V[i] (dim, lanes), their stage slopes VK[s, i], stage points W[i]
         V = np.zeros((NV1, DIM, LANES))
         VK = np.zeros((S, NV1, DIM, LANES))
@@ -757,49 +575,169 @@ def _fixed_step_kernel(
                     V[i, k, j] = tg_V0[k, i]
         # streamed statistics: observables, shifted power sums of the current batch, their shifts
         OB = np.zeros((NOB1, LANES))
-        nq = moments[1].shape[0]
         Acc = np.empty((max(nq, 1), 6, LANES))
         Sh = np.empty((max(nq, 1), LANES))
         hcell = np.empty(LANES, np.int64)
         _reset_moments(Acc, nq, m)
         cb = 0
-        pbase = Pc[max(piecewise[0], 0)].copy()
+        pbase = Pc[max(pw_param, 0)].copy()
         nbase = Pc[max(nz_param, 0)].copy()
-        _draw_piecewise(piecewise, Pc, pbase, piecewise[2] // piecewise[1], a, m)
-        work = (K, Y, W, VK, GV, GG, G, G2, Jb)  # the step's slopes, stage points and scratch (solvers.steps)
-        draws = (sdW, mil, eta, eta_next, nbase)
+        if pw_param >= 0:
+            for j in range(m):
+                Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
+                    pw_seed, pw_real[a + j], pw_stream, pw_offset // pw_steps, pw_truncate
+                )
+        if NOISE == NOISE_OU:  # stationary start
+            normal_quads(Z, Cw, nz_seed, nz_real, a, m, STREAM_OU, 0)
+            for j in range(m):
+                eta[j] = nz_sigma[a + j] * Z[0, j]
+                Pc[nz_param, j] = nbase[j] + eta[j]
         rows = (nz_param, tg_force)
-        start_noise(noise, Z, Cw, Pc, draws, a, m)
         for it in range(n_steps + 1):
             t = t0 + it * h
             tt = time_terms(t, q)
+            K0 = K[0]
+            for j in range(m):
+                drift(t, tt, q, Pc, X, K0, j)
             nv = NV if it >= tg_begin else 0  # the tangent vectors start at step tg_begin
-            if nv > 0 and it > tg_begin and it % tg_interval == 0:
-                _renormalise_tangents(tangents, V, NV, DIM, m, dot, logs, it, a)
-            slopes(t, tt, q, Pc, X, K0, V, VK, G, Jb, nv, tg_force, m)
-            # the recorders, at the point t
-            _record_samples(samples, kc, X, Xp, Fp, K0, t, h, tol, it, n_steps, a, m, DIM)
-            _record_maxima(maxima, previous, X, K0, t, h, tol, it, a, m)
-            if moments[0] and it >= ob_begin and _observables_due(moments, histograms, it, mo_begin):
+            if nv > 0:
+                if it > tg_begin and it % tg_interval == 0:  # QR step; record log R_ii after the skipped ones
+                    _orthonormalise(V, NV, DIM, m, dot, logs)
+                    row = it // tg_interval - 1 - tg_skip
+                    if 0 <= row < n_tg:
+                        for i in range(nv):
+                            for j in range(m):
+                                tg_L[row, i, a + j] = logs[i, j]
+                for i in range(nv):
+                    Vi = V[i]
+                    Oi = VK[0, i]
+                    for j in range(m):
+                        tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
+                if tg_force >= 0:
+                    add_parameter_slope(t, tt, q, Pc, X, G, VK[0, NV - 1], tg_force, m)
+            # samples due in (t - h, t] (at the last point: all the rest, which lie at t1 to rounding)
+            for c in range(r):
+                while kc[c] < ch_count[c]:
+                    ts = ch_start[c] + kc[c] * ch_interval[c]
+                    if ts > t + tol and it < n_steps:
+                        break
+                    row = ch_offset[c] + kc[c]
+                    if ts >= t - tol or it == 0:
+                        for k in range(DIM):
+                            for j in range(m):
+                                S_out[row, k, a + j] = X[k, j]
+                    else:
+                        th = (ts - (t - h)) / h
+                        th2 = th * th
+                        th3 = th2 * th
+                        h00 = 2.0 * th3 - 3.0 * th2 + 1.0
+                        h10 = (th3 - 2.0 * th2 + th) * h
+                        h01 = -2.0 * th3 + 3.0 * th2
+                        h11 = (th3 - th2) * h
+                        for k in range(DIM):
+                            for j in range(m):
+                                S_out[row, k, a + j] = h00 * Xp[k, j] + h10 * Fp[k, j] + h01 * X[k, j] + h11 * K0[k, j]
+                    kc[c] += 1
+            # local maxima on (t - h, t]
+            if mx_coord >= 0:
+                if it > 0 and t - h >= mx_start - tol:
+                    for j in range(m):
+                        f0 = fc_prev[j]
+                        f1 = K0[mx_coord, j]
+                        if f0 > 0.0 and f1 <= 0.0:
+                            cnt = mx_cnt[a + j]
+                            if cnt < M:
+                                s, val = _hermite_peak(xc_prev[j], f0, X[mx_coord, j], f1, h)
+                                mx_val[cnt, a + j] = val
+                                mx_time[cnt, a + j] = t - h + s * h
+                            mx_cnt[a + j] = cnt + 1
                 for j in range(m):
-                    observe(t, tt, q, Pc, X, OB, j)
-            cb = _record_moments(moments, Acc, Sh, cb, X, OB, it, mo_begin, a, m, DIM)
-            _record_histograms(histograms, X, OB, it, a, m, DIM, hcell)
+                    xc_prev[j] = X[mx_coord, j]
+                    fc_prev[j] = K0[mx_coord, j]
+            # streamed moments and histograms of the point t
+            if ob_need and it >= ob_begin:  # the observables, at the points some recorder counts
+                due = it >= mo_begin and (it - mo_begin) % mo_stride == 0
+                for c in range(nh):
+                    due = due or (it >= hs_begin[c] and (it - hs_begin[c]) % hs_stride[c] == 0)
+                if due:
+                    for j in range(m):
+                        observe(t, tt, q, Pc, X, OB, j)
+            if it >= mo_begin:
+                if (it - mo_begin) % mo_stride == 0:
+                    if it == mo_begin:
+                        for i in range(nq):
+                            src = _quantity_row(X, OB, mo_q[i], DIM)
+                            for j in range(m):
+                                Sh[i, j] = src[j]
+                                mo_shift[i, a + j] = src[j]
+                    _accumulate_moments(Acc, Sh, X, OB, mo_q, DIM, m)
+                if it + 1 == mo_edges[cb + 1]:  # the batch's last step: flush
+                    for i in range(nq):
+                        for p in range(6):
+                            for j in range(m):
+                                mo_out[cb, i, p, a + j] = Acc[i, p, j]
+                    _reset_moments(Acc, nq, m)
+                    cb += 1
+            if nh > 0:
+                _accumulate_histograms(
+                    hs_out, X, OB, it, a, m, DIM, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hcell
+                )
             record_steps(it, t, h, X, a, m, step_arrays)
             if it % check_every == 0 or it == n_steps:
-                _check_paths(X, st, bound, m, DIM)
+                for j in range(m):
+                    if st[j] == 0:
+                        st[j] = _check_state(X, j, DIM, bound)
+                        if st[j] != 0:
+                            for k in range(DIM):
+                                X[k, j] = np.nan
             if it == n_steps:
                 break
-            # the step from t to t + h
-            if _redraw(piecewise, Pc, pbase, it, a, m):  # a new interval of the piecewise perturbation
-                slopes(t, tt, q, Pc, X, K0, V, VK, G, Jb, nv, tg_force, m)
-            _keep_step_start(samples, kc, X, K0, Xp, Fp, t, h, tol, m, DIM)
-            draw_noise(noise, Z, Cw, sgc, draws, it, h, sqrt_h, ITO, a, m)
-            step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)
-        for j in range(m):  # element by element: a slice assignment to an array taken from a tuple argument
-            status[a + j] = st[j]  # is dropped by numba's parallel pipeline as dead code
-            for k in range(DIM):
-                X_end[k, a + j] = X[k, j]
+            # a new interval of the piecewise perturbation starts here: redraw, re-evaluate
+            if pw_param >= 0 and it > 0 and (pw_offset + it) % pw_steps == 0:
+                cyc = (pw_offset + it) // pw_steps
+                for j in range(m):
+                    Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
+                        pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate
+                    )
+                for j in range(m):
+                    drift(t, tt, q, Pc, X, K0, j)
+                for i in range(nv):
+                    Vi = V[i]
+                    Oi = VK[0, i]
+                    for j in range(m):
+                        tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
+                if nv > 0 and tg_force >= 0:
+                    add_parameter_slope(t, tt, q, Pc, X, G, VK[0, NV - 1], tg_force, m)
+            # keep the step's start when a sample falls strictly inside it
+            need = False
+            for c in range(r):
+                if kc[c] < ch_count[c]:
+                    if ch_start[c] + kc[c] * ch_interval[c] < t + h - tol:
+                        need = True
+            if need:
+                for k in range(DIM):
+                    for j in range(m):
+                        Xp[k, j] = X[k, j]
+                        Fp[k, j] = K0[k, j]
+            # random numbers of this step: four steps per Philox block
+            if NOISE != NOISE_NONE:
+                if it % 4 == 0 and not given:
+                    normal_quads(
+                        Z, Cw, nz_seed, nz_real, a, m, STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU, 1 + it // 4
+                    )
+                zi = it % 4
+                if NOISE == NOISE_WHITE:
+                    # sdW = s dW and mil = s^2 (dW^2 - ITO h) / 2, the step's diffusion weights
+                    for j in range(m):
+                        dw = nz_dW[it, a + j] if given else sqrt_h * Z[zi, j]
+                        sdW[j] = sgc[j] * dw
+                        mil[j] = 0.5 * (sdW[j] * sdW[j] - ITO * h * sgc[j] * sgc[j])
+                else:  # exact OU transition over the step
+                    for j in range(m):
+                        eta_next[j] = nz_rho * eta[j] + nz_sigma[a + j] * math.sqrt(1.0 - nz_rho * nz_rho) * Z[zi, j]
+            step(t, tt, q, h, m, nv, Pc, X, V, K, Y, W, VK, GV, GG, G, G2, Jb, sdW, mil, eta, eta_next, nbase, rows)
+        X_end[:, a:e] = X[:, :m]
+        status[a:e] = st
         if V_end.shape[2] > 0:
             for i in range(NV):
                 for k in range(DIM):
@@ -812,8 +750,8 @@ def _fixed_step_kernel(
     description = f"fixed-step {tableau.name}{noise}{tangents}{extra} kernel for {system.name!r}"
     kernel_cache.attach(run_chunk, description=description)
 
-    def kernel(chunk, *arguments):
-        run_chunks(run_chunk, arguments[0][0].shape[1], chunk, arguments)
+    def kernel(X0, P, q, t0, h, n_steps, chunk, *rest):
+        run_chunks(run_chunk, X0.shape[1], chunk, (X0, P, q, t0, h, n_steps, chunk) + rest)
 
     return Kernel(kernel, run_chunk, description)
 
@@ -852,18 +790,43 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
     EXPO = -1.0 / (min(tableau.order, 4) + 1.0)  # error of the embedded order-4 solution
 
     @njit(parallel=True)
-    def adaptive(start, control, samples, maxima, piecewise, ends, variational):
-        """Integrate every path, chunks in parallel (``prange``), each path with its own step control; ``solve``
-        lays out the tuples ``start = (X0, P, q, t0, t1, h0)``, ``control = (rtol, atol, max_steps, chunk)``,
-        ``samples``, ``maxima``, ``piecewise``, ``ends = (bound, status, X_end, n_acc)`` and
-        ``variational = (V0, parameter, V_end)``."""
-        X0, P, q, t0, t1, h0 = start
-        rtol, atol, max_steps, chunk = control
-        ch_start, ch_interval, ch_count, ch_offset, S_out = samples
-        mx_coord, mx_start, mx_val, mx_time, mx_cnt = maxima
-        pw_param, pw_interval, pw_start, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate = piecewise
-        bound, status, X_end, n_acc = ends
-        tg_V0, tg_force, V_end = variational
+    def adaptive(
+        X0,
+        P,
+        q,
+        t0,
+        t1,
+        h0,
+        rtol,
+        atol,
+        max_steps,
+        chunk,
+        ch_start,
+        ch_interval,
+        ch_count,
+        ch_offset,
+        S_out,
+        mx_coord,
+        mx_start,
+        mx_val,
+        mx_time,
+        mx_cnt,
+        pw_param,
+        pw_interval,
+        pw_start,
+        pw_sigma,
+        pw_real,
+        pw_seed,
+        pw_stream,
+        pw_truncate,
+        bound,
+        status,
+        X_end,
+        n_acc,
+        tg_V0,
+        tg_force,
+        V_end,
+    ):
         n = X0.shape[1]
         n_chunks = (n + chunk - 1) // chunk
         r = ch_start.shape[0]
@@ -1033,9 +996,7 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
                     for i in range(NV):
                         for k in range(DIM):
                             V_end[k, i, a + j] = V[i, k, j]
-            for j in range(m):  # element by element (a slice assignment to a tuple's array is dropped as dead)
-                for k in range(DIM):
-                    X_end[k, a + j] = X[k, j]
+            X_end[:, a:e] = X
 
     columns = f", {NV} variational column{'s' if NV > 1 else ''}" if NV else ""
     description = f"adaptive {tableau.name}{columns} kernel for {system.name!r}"
@@ -1400,22 +1361,41 @@ def solve(
                 (shared, tuple(np.ascontiguousarray(x[..., sl]) for x in per_path)) for shared, per_path in step_arrays
             ]
             kernel(
+                sub_x0,
+                sub_p,
+                constants,
+                t0,
+                dt,
+                n_steps,
                 chunk,
-                (sub_x0, sub_p, constants, t0, dt, n_steps),  # start
-                rec[:5],  # samples
-                rec[5:],  # maxima
-                (pw[0], pw_steps, pw_offset) + pw[3:],  # piecewise
-                _noise_args(noise, sl, nb, dt),  # noise
-                (tg_V0, tg_begin, tg_interval, tg_skip, sub_tg, tg_force, sub_V),  # tangents
-                (stats["ob_need"], stats["mo_q"], stats["mo_edges"], stats["mo_stride"], sub_mo, sub_shift),
-                (  # histograms
-                    stats["hs_args"][0],
-                    stats["hs_args"][1][..., sl].copy(),
-                    stats["hs_args"][2][..., sl].copy(),
-                    *stats["hs_args"][3:],
-                    sub_hs,
-                ),
-                (bound, 16, sub_status, sub_end),  # ends: bound, check every 16 steps, status, final state
+                *rec,
+                pw[0],
+                pw_steps,
+                pw_offset,
+                *pw[3:],
+                *_noise_args(noise, sl, nb, dt),
+                tg_V0,
+                tg_begin,
+                tg_interval,
+                tg_skip,
+                sub_tg,
+                tg_force,
+                sub_V,
+                stats["ob_need"],
+                stats["mo_q"],
+                stats["mo_edges"],
+                stats["mo_stride"],
+                sub_mo,
+                sub_shift,
+                stats["hs_args"][0],
+                stats["hs_args"][1][..., sl].copy(),
+                stats["hs_args"][2][..., sl].copy(),
+                *stats["hs_args"][3:],
+                sub_hs,
+                bound,
+                16,
+                sub_status,
+                sub_end,
                 tuple(shared + per_path for shared, per_path in sub_step_arrays),
             )
             for (_, per_path), (_, sub) in zip(step_arrays, sub_step_arrays):
@@ -1432,13 +1412,25 @@ def solve(
         else:
             sub_steps = np.zeros(nb, dtype=np.int64)
             kernel(
-                (sub_x0, sub_p, constants, t0, t1, h0),
-                (rtol, atol, max_steps, chunk),
-                rec[:5],
-                rec[5:],
-                pw,
-                (bound, sub_status, sub_end, sub_steps),
-                (tg_V0, tg_force, sub_V),
+                sub_x0,
+                sub_p,
+                constants,
+                t0,
+                t1,
+                h0,
+                rtol,
+                atol,
+                max_steps,
+                chunk,
+                *rec,
+                *pw,
+                bound,
+                sub_status,
+                sub_end,
+                sub_steps,
+                tg_V0,
+                tg_force,
+                sub_V,
             )
             steps[sl] = sub_steps
             if variational is not None:

@@ -94,9 +94,7 @@ def _euler_maruyama_or_milstein(parts, milstein: bool):
     direction, direction_jvp, DIM = parts.direction, parts.direction_jvp, parts.dim
 
     @njit(inline="always")
-    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):
-        K, Y, W, VK, GV, GG, G, G2, Jb = work
-        sdW, mil, eta, eta_next, nbase = draws
+    def step(t, tt, q, h, m, nv, Pc, X, V, K, Y, W, VK, GV, GG, G, G2, Jb, sdW, mil, eta, eta_next, nbase, rows):
         nz_param, tg_force = rows
         K0 = K[0]
         for j in range(m):
@@ -139,9 +137,7 @@ def stochastic_heun(parts):
     time_terms, DIM = parts.time_terms, parts.dim
 
     @njit(inline="always")
-    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):
-        K, Y, W, VK, GV, GG, G, G2, Jb = work
-        sdW, mil, eta, eta_next, nbase = draws
+    def step(t, tt, q, h, m, nv, Pc, X, V, K, Y, W, VK, GV, GG, G, G2, Jb, sdW, mil, eta, eta_next, nbase, rows):
         nz_param, tg_force = rows
         K0 = K[0]
         for j in range(m):
@@ -199,9 +195,7 @@ def runge_kutta(parts, ou: bool = False):
     A, B, C, S, NV = parts.A, parts.B, parts.C, parts.stages, parts.vectors
 
     @njit(inline="always")
-    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):
-        K, Y, W, VK, GV, GG, G, G2, Jb = work
-        sdW, mil, eta, eta_next, nbase = draws
+    def step(t, tt, q, h, m, nv, Pc, X, V, K, Y, W, VK, GV, GG, G, G2, Jb, sdW, mil, eta, eta_next, nbase, rows):
         nz_param, tg_force = rows
         for s in range(1, S):
             stage_point(Y, X, K, A, s, h, DIM, m)
@@ -252,10 +246,8 @@ def drift_rk_then_milstein(parts):
     time_terms, direction, direction_jvp, DIM = parts.time_terms, parts.direction, parts.direction_jvp, parts.dim
 
     @njit(inline="always")
-    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):
-        drift_step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)
-        K, Y, W, VK, GV, GG, G, G2, Jb = work
-        sdW, mil, eta, eta_next, nbase = draws
+    def step(t, tt, q, h, m, nv, Pc, X, V, K, Y, W, VK, GV, GG, G, G2, Jb, sdW, mil, eta, eta_next, nbase, rows):
+        drift_step(t, tt, q, h, m, nv, Pc, X, V, K, Y, W, VK, GV, GG, G, G2, Jb, sdW, mil, eta, eta_next, nbase, rows)
         nz_param, tg_force = rows
         t1 = t + h
         tt1 = time_terms(t1, q)
