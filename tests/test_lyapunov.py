@@ -36,12 +36,15 @@ def test_lorenz_spectrum_and_its_sum():
 
 @pytest.mark.parametrize(
     "method, calculus",
-    [
-        ("srk", "ito"),
-        *(  # one kernel each: all but srk in the slow set
-            pytest.param(*case, marks=pytest.mark.slow)
-            for case in (("em", "ito"), ("milstein", "ito"), ("srk", "stratonovich"), ("heun", "stratonovich"))
-        ),
+    [  # one kernel each, of its own: in the slow set (the fast set's white-noise exponent is the pitchfork's)
+        pytest.param(*case, marks=pytest.mark.slow)
+        for case in (
+            ("srk", "ito"),
+            ("em", "ito"),
+            ("milstein", "ito"),
+            ("srk", "stratonovich"),
+            ("heun", "stratonovich"),
+        )
     ],
 )
 def test_geometric_brownian_motion_exponent(method, calculus):

@@ -14,7 +14,17 @@ def test_readme_has_examples():
     assert len(BLOCKS) >= 2
 
 
-@pytest.mark.parametrize("i", range(len(BLOCKS)))
+# blocks that compile a kernel no fast check needs run in the slow set
+OWN_KERNEL = ("sg.first_passage(",)
+
+
+@pytest.mark.parametrize(
+    "i",
+    [
+        pytest.param(i, marks=pytest.mark.slow) if any(k in block for k in OWN_KERNEL) else i
+        for i, block in enumerate(BLOCKS)
+    ],
+)
 def test_readme_example_runs(i, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     exec(compile(BLOCKS[i], f"README block {i}", "exec"), {})

@@ -114,6 +114,7 @@ def test_a_jacobian_of_its_nonzero_entries_gives_the_exponents_of_the_full_one(r
     assert abs(np.mean(sparse[1])) < 0.006
 
 
+@pytest.mark.slow  # the same two Rössler tangent kernels
 def test_a_jacobian_of_its_nonzero_entries_is_bitwise_reproducible(roessler_runs):
     # another run in this process (fresh scratch memory) with another chunking
     np.testing.assert_array_equal(roessler_runs["sparse again"][1], roessler_runs["sparse"][1])
