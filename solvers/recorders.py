@@ -287,6 +287,8 @@ class StepRecorder:
 
     ``record`` is part of the kernel's composition (one kernel per set of recorder kinds); what varies
     from run to run (levels, coordinates) belongs in the arrays, so that it does not compile a new kernel.
+    Write the arrays element by element: numba's parallel pipeline, under which the kernel is compiled,
+    drops a slice assignment (``out[:, a:e] = ...``) to an array taken from a tuple argument as dead code.
     """
 
     record = None
