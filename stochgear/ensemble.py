@@ -484,16 +484,12 @@ class Model:
                 f"constants must hold the {len(system.constant_names)} values "
                 f"{system.constant_names}; got {len(tuple(self.constants))}"
             )
-        response = self.response
-        if isinstance(response, str):
-            if response not in system.state_names:
-                raise ValueError(f"response must be one of the states {system.state_names}; got {response!r}")
-            response = system.state_names.index(response)
+        response = state_index(system, self.response, "response")
         object.__setattr__(self, "params", P)
         object.__setattr__(self, "x0", x0)
         object.__setattr__(self, "constants", tuple(self.constants))
         object.__setattr__(self, "period", check_real(self.period, "period", low=0.0, low_open=True))
-        object.__setattr__(self, "response", check_int(response, "response", 0, dim - 1))
+        object.__setattr__(self, "response", response)
 
     @property
     def name(self) -> str:
@@ -554,6 +550,16 @@ class Model:
                 parameter=parameter,
             ),
         )
+
+
+def state_index(system: solvers.System, value, argument: str) -> int:
+    """The state index that ``value`` names (one of ``system.state_names``, or an index ``0 .. dim - 1``),
+    or a ValueError naming ``argument``."""
+    if isinstance(value, str):
+        if value not in system.state_names:
+            raise ValueError(f"{argument} must be one of the states {system.state_names}; got {value!r}")
+        return system.state_names.index(value)
+    return check_int(value, argument, 0, system.dim - 1)
 
 
 def check_averaging(transient, periods, batches, warmup, confidence) -> tuple[int, int, int, int, float]:

@@ -12,7 +12,7 @@ import xarray as xr
 import solvers
 from solvers.checks import check_int, check_real
 
-from .ensemble import ProgressBar, build_problem
+from .ensemble import ProgressBar, build_problem, state_index
 from .status import status_variable
 
 
@@ -75,7 +75,7 @@ def first_passage(
     problem = build_problem(system_or_params, eps, **setup)
     if solvers.METHOD_TABLE[problem.method].adaptive:
         raise ValueError(f"first_passage needs a fixed-step method; got {problem.method!r}")
-    k = _coordinate(problem, coordinate)
+    k = problem.response if coordinate is None else state_index(problem.system, coordinate, "coordinate")
     if level is None:
         if problem.gear_params is None:
             raise ValueError("level is required for a user system (the gear's default is its half-backlash b)")
@@ -141,18 +141,3 @@ def first_passage(
             ),
         },
     )
-
-
-def _coordinate(problem, coordinate) -> int:
-    """The state index of ``coordinate`` (index or name; ``None``: the response), or a ValueError naming it."""
-    names = problem.system.state_names
-    if coordinate is None:
-        return problem.response
-    if isinstance(coordinate, str):
-        if coordinate not in names:
-            raise ValueError(f"coordinate must be one of {names} or an index; got {coordinate!r}")
-        return names.index(coordinate)
-    k = check_int(coordinate, "coordinate", 0)
-    if k >= len(names):
-        raise ValueError(f"coordinate must be < dim={len(names)}; got {k}")
-    return k
