@@ -12,6 +12,24 @@ def check_int(value, name: str, minimum: int | None = None, maximum: int | None 
     """``value`` as an int; a bool, a non-integral number or anything not a number is refused.
 
     An integral float (``256.0``, as a TOML or JSON file may give) is accepted.
+
+    Parameters
+    ----------
+    value : object
+        The value given.
+    name : str
+        The argument's name, for the error message.
+    minimum, maximum : int or None
+        Inclusive bounds (``None``: none).
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, the allowed range and the value given.
     """
     ok = isinstance(value, (int, np.integer)) or (
         isinstance(value, (float, np.floating)) and math.isfinite(value) and float(value).is_integer()
@@ -35,7 +53,30 @@ def check_real(
     allow_inf: bool = False,
 ) -> float:
     """``value`` as a float in the given range (finite unless ``allow_inf``); a bool, NaN, or anything not
-    a real number is refused."""
+    a real number is refused.
+
+    Parameters
+    ----------
+    value : object
+        The value given.
+    name : str
+        The argument's name, for the error message.
+    low, high : float or None
+        Bounds (``None``: none).
+    low_open, high_open : bool
+        Whether the bound itself is excluded.
+    allow_inf : bool
+        Whether ``+-inf`` is accepted (within the bounds).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, the allowed interval and the value given.
+    """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ValueError(f"{name} must be a real number{_interval(low, high, low_open, high_open)}; got {value!r}")
     out = float(value)
@@ -53,7 +94,18 @@ def check_real(
 
 
 def check_memory(doubles: dict) -> None:
-    """Refuse arrays (``{what: number of float64 values}``) that would not fit in this machine's memory."""
+    """Refuse arrays that would not fit in this machine's memory, before any is allocated.
+
+    Parameters
+    ----------
+    doubles : dict of str to int
+        ``{what: number of float64 values}`` of the arrays a call is about to allocate.
+
+    Raises
+    ------
+    ValueError
+        Naming each part and its size when the total exceeds the physical memory.
+    """
     try:
         total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):  # no such query here: leave it to the allocator

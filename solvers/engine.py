@@ -49,6 +49,17 @@ from .checks import check_int, check_memory, check_real
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
 from .recorders import Histogram, Maxima, Moments, Samples, StepRecorder, Tangent, Variational
+from .recording import (
+    first_moment_step,
+    hermite_peak,
+    keep_step_start,
+    observables_due,
+    record_histograms,
+    record_maxima,
+    record_moments,
+    record_samples,
+    reset_moments,
+)
 from .system import System, column_calls
 from .tableau import Tableau
 
@@ -137,39 +148,6 @@ class Solution:
 
 
 @njit(inline="always")
-def _hermite_peak(x0, f0, x1, f1, h):
-    """Maximum of the cubic Hermite interpolant on one step.
-
-    ``p(s) = a s^3 + b s^2 + c s + d`` on ``s in [0, 1]`` with ``p(0)=x0``,
-    ``p(1)=x1``, ``p'(0)=h f0 > 0``, ``p'(1)=h f1 <= 0``. Returns ``(s*, p(s*))``
-    at the root of ``p'`` in ``[0, 1]``.
-    """
-    c = h * f0
-    b = 3.0 * (x1 - x0) - 2.0 * h * f0 - h * f1
-    a = 2.0 * (x0 - x1) + h * f0 + h * f1
-    # p'(s) = 3a s^2 + 2b s + c
-    s = -1.0
-    if abs(a) < 1e-14 * (abs(b) + abs(c)):
-        if b != 0.0:
-            s = -c / (2.0 * b)
-    else:
-        disc = b * b - 3.0 * a * c
-        if disc < 0.0:
-            disc = 0.0
-        sq = math.sqrt(disc)
-        qq = -(b + sq) if b >= 0.0 else -(b - sq)
-        r1 = qq / (3.0 * a)
-        r2 = c / qq if qq != 0.0 else -1.0
-        if 0.0 <= r1 <= 1.0:
-            s = r1
-        elif 0.0 <= r2 <= 1.0:
-            s = r2
-    if not (0.0 <= s <= 1.0):
-        s = f0 / (f0 - f1)  # linear interpolation of the derivative
-    return s, ((a * s + b) * s + c) * s + x0
-
-
-@njit(inline="always")
 def _check_state(X, j, dim, bound):
     """Status code of column ``j``: 0 ok, 1 non-finite, 2 beyond bound."""
     for k in range(dim):
@@ -237,78 +215,6 @@ def _no_observe(t, tt, q, P, X, out, j):
 
 
 @njit(inline="always")
-def _quantity_row(X, OB, idx, dim):
-    """Row of quantity ``idx``: the state coordinate ``X[idx]`` or the observable ``OB[idx - dim]``."""
-    return X[idx] if idx < dim else OB[idx - dim]
-
-
-@njit(inline="always")
-def _reset_moments(Acc, nq, m):
-    for i in range(nq):
-        for j in range(m):
-            for p in range(4):
-                Acc[i, p, j] = 0.0
-            Acc[i, 4, j] = np.inf
-            Acc[i, 5, j] = -np.inf
-
-
-@njit(inline="always")
-def _accumulate_moments(Acc, Sh, X, OB, mo_q, dim, m):
-    """Add one point to the shifted power sums ``Acc[i, 0..3]`` and the extremes ``Acc[i, 4..5]``."""
-    for i in range(mo_q.shape[0]):
-        src = _quantity_row(X, OB, mo_q[i], dim)
-        A = Acc[i]
-        for j in range(m):
-            v = src[j]
-            d = v - Sh[i, j]
-            d2 = d * d
-            A[0, j] += d
-            A[1, j] += d2
-            A[2, j] += d2 * d
-            A[3, j] += d2 * d2
-            A[4, j] = min(A[4, j], v)  # branch-free, so that the loop vectorises
-            A[5, j] = max(A[5, j], v)
-
-
-@njit(inline="always")
-def _histogram_cells(src, lo, iw, bins, a, m, cell, scale):
-    """``cell[j] = cell[j] * scale + c_j``, ``c_j`` the cell of ``src[j]`` on a uniform axis: 0 below ``lo``,
-    ``1 + floor((v - lo) iw)`` inside, ``bins + 1`` at or above the top (NaN: 0). Branch-free: it vectorises."""
-    top = bins + 1.0
-    for j in range(m):
-        w = (src[j] - lo[a + j]) * iw[a + j] + 1.0
-        w = w if w > 0.0 else 0.0  # also NaN
-        w = w if w < top else top
-        cell[j] = cell[j] * scale + np.int64(w)
-
-
-@njit(inline="always")
-def _accumulate_histograms(hs_out, X, OB, it, a, m, dim, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, cell):
-    """Count the current point of each lane in every histogram that has started (cells first, then the
-    scattered increments)."""
-    for c in range(hs_q.shape[0]):
-        if it < hs_begin[c] or (it - hs_begin[c]) % hs_stride[c] != 0:
-            continue
-        for j in range(m):
-            cell[j] = 0
-        _histogram_cells(_quantity_row(X, OB, hs_q[c, 0], dim), hs_lo[c, 0], hs_iw[c, 0], hs_nb[c, 0], a, m, cell, 1)
-        if hs_q[c, 1] >= 0:
-            _histogram_cells(
-                _quantity_row(X, OB, hs_q[c, 1], dim),
-                hs_lo[c, 1],
-                hs_iw[c, 1],
-                hs_nb[c, 1],
-                a,
-                m,
-                cell,
-                hs_nb[c, 1] + 2,
-            )
-        off = hs_off[c]
-        for j in range(m):
-            hs_out[off + cell[j], a + j] += 1
-
-
-@njit(inline="always")
 def _lane_dot(a, b, dot, dim, m):
     """``dot[j] = sum_k a[k, j] b[k, j]`` for each lane ``j < m``."""
     for j in range(m):
@@ -352,7 +258,14 @@ class Kernel:
         return self.run(*args)
 
     def compile_notice(self) -> str | None:
-        """What to tell the user before the first call when it will compile (nothing if it loads or is loaded)."""
+        """What to tell the user before the first call when it will compile.
+
+        Returns
+        -------
+        str or None
+            A one-line notice, or ``None`` when the kernel is already compiled in this
+            process or stored in the disk cache (:mod:`solvers.kernel_cache`).
+        """
         if self.dispatcher.signatures or kernel_cache.is_stored(self.dispatcher):
             return None
         where = (
@@ -371,6 +284,17 @@ def run_chunks(run_chunk, n: int, chunk: int, args: tuple) -> None:
 
     The first call compiles ``run_chunk`` here, in the calling thread, with numba's note that the parallel
     options found nothing to transform silenced (they are set for the code generation, see NO_PARFORS).
+
+    Parameters
+    ----------
+    run_chunk : numba dispatcher
+        The compiled chunk function, ``run_chunk(a, e, *args)`` for the paths ``a:e``.
+    n : int
+        Number of paths.
+    chunk : int
+        Paths per chunk (the last chunk may be shorter).
+    args : tuple
+        The remaining arguments, the same for every chunk.
     """
     starts = list(range(0, n, chunk))
     if not run_chunk.signatures and starts:
@@ -413,6 +337,50 @@ def _compose_step_records(records: tuple):
     return composed
 
 
+@njit(inline="always")
+def _renormalise(tangents, V, nv, it, a, m, dim, dot, logs):
+    """The QR step of the tangent vectors every ``interval`` steps after ``begin``; records ``log R_ii``
+    of the intervals after the skipped ones. ``tangents = (V0, begin, interval, skip, log (count, nv, n),
+    parameter row, V_end)``."""
+    begin, interval, skip, log_out = tangents[1], tangents[2], tangents[3], tangents[4]
+    if it > begin and it % interval == 0:
+        _orthonormalise(V, nv, dim, m, dot, logs)
+        row = it // interval - 1 - skip
+        if 0 <= row < log_out.shape[0]:
+            for i in range(nv):
+                for j in range(m):
+                    log_out[row, i, a + j] = logs[i, j]
+
+
+@njit(inline="always")
+def _redraw(piecewise, Pc, base, cycle, a, m):
+    """The piecewise perturbation's value of interval ``cycle``: ``P[param] = base + sigma z``, ``z`` the
+    truncated normal of (seed, realisation, stream, cycle). ``piecewise = (param, steps per interval,
+    offset in steps, sigma (n,), realisation (n,), seed, stream, truncate)``."""
+    param, sigma, realisation, seed, stream, truncate = (
+        piecewise[0],
+        piecewise[3],
+        piecewise[4],
+        piecewise[5],
+        piecewise[6],
+        piecewise[7],
+    )
+    for j in range(m):
+        Pc[param, j] = base[j] + sigma[a + j] * truncated_normal(seed, realisation[a + j], stream, cycle, truncate)
+
+
+@njit(inline="always")
+def _check_paths(X, st, bound, dim, m):
+    """Flag (``st[j]``, :data:`STATUS_MEANINGS`) and stop (NaN state) the lanes that left ``|x| <= bound``
+    or are not finite."""
+    for j in range(m):
+        if st[j] == 0:
+            st[j] = _check_state(X, j, dim, bound)
+            if st[j] != 0:
+                for k in range(dim):
+                    X[k, j] = np.nan
+
+
 @cache
 def _fixed_step_kernel(
     system: System,
@@ -426,19 +394,22 @@ def _fixed_step_kernel(
     """Fixed-step kernel: explicit RK ``tableau`` for the ODE readings (and between piecewise redraws),
     an SDE scheme for white noise on one parameter, or RK with an exactly sampled OU parameter;
     with ``tangent_vectors > 0``, that many tangent vectors integrated by the same scheme's linearisation.
-    The perturbed parameter row is an argument of the kernel (``nz_param``), not part of the composition:
-    one kernel serves every target of a system. ``step_records``: the ``record`` functions of the
-    :class:`~solvers.recorders.StepRecorder` s, called in order at every step point."""
+    The perturbed parameter row is an argument of the kernel, not part of the composition: one kernel
+    serves every target of a system. ``step_records``: the ``record`` functions of the
+    :class:`~solvers.recorders.StepRecorder` s, called in order at every step point.
+
+    The chunk function's arguments, after the paths ``a:e``, ``X0`` (dim, n), ``P`` (n_params, n) and
+    the constants ``q``: ``grid = (t0, h, n_steps)``, the recorders' tuples of :mod:`solvers.recording`
+    (samples, maxima), ``piecewise`` (see ``_redraw``), ``noise = (param, sigma (n,), rho, realisation (n,),
+    seed, given increments (n_steps or 0, n))``, ``tangents`` (see ``_renormalise``), the statistics
+    recorders' tuples (moments, histograms), the step recorders' arrays and ``ends = (X_end (dim, n),
+    status (n,), bound, check interval)``.
+    """
     calls = column_calls(system)  # the output rule: user functions get a zeroed output column
     drift = calls.drift
     time_terms = system.time_terms
-    direction = calls.noise_direction or _no_direction
-    direction_jvp = calls.noise_direction_jvp or _no_direction_jvp
     DIM = system.dim
     S = len(tableau.b)
-    A = tableau.A.copy()
-    B = tableau.b.copy()
-    C = tableau.c.copy()
     NOISE = NOISE_CODES[noise_kind]
     ITO = 0.0 if stratonovich else 1.0  # Milstein term (dW^2 - ITO h) / 2
     NV = tangent_vectors
@@ -448,6 +419,7 @@ def _fixed_step_kernel(
     observe = calls.observe or _no_observe
     NOB1 = max(len(system.observable_names), 1)
     record_steps = _compose_step_records(step_records)
+    direction = calls.noise_direction or _no_direction
 
     @njit(inline="always")
     def add_parameter_slope(t, tt, q, Pc, Y, G, O, k, m):
@@ -458,84 +430,73 @@ def _fixed_step_kernel(
             for j in range(m):
                 O[i, j] += G[i, j]
 
-    parts = StepParts(drift, tangent, direction, direction_jvp, time_terms, add_parameter_slope, DIM, A, B, C, S, NV)
+    parts = StepParts(
+        drift,
+        tangent,
+        direction,
+        calls.noise_direction_jvp or _no_direction_jvp,
+        time_terms,
+        add_parameter_slope,
+        DIM,
+        tableau.A.copy(),
+        tableau.b.copy(),
+        tableau.c.copy(),
+        S,
+        NV,
+    )
     step = step_function(noise_kind, scheme, parts)
 
+    @njit(inline="always")
+    def first_slopes(t, tt, q, Pc, X, K0, V, VK0, G, Jb, nv, force, m):
+        """The drift at ``(t, X)`` into ``K0`` and the tangent slopes into ``VK0``: every scheme's first stage."""
+        for j in range(m):
+            drift(t, tt, q, Pc, X, K0, j)
+        for i in range(nv):
+            Vi = V[i]
+            Oi = VK0[i]
+            for j in range(m):
+                tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
+        if nv > 0 and force >= 0:
+            add_parameter_slope(t, tt, q, Pc, X, G, VK0[NV - 1], force, m)
+
+    @njit(inline="always")
+    def start_noise(noise, Pc, base, Z, Cw, eta, a, m):
+        """The OU parameter's stationary start ``eta = sigma z`` (normal 0 of block 0 of its stream)."""
+        if NOISE == NOISE_OU:
+            param, sigma, realisation, seed = noise[0], noise[1], noise[3], noise[4]
+            normal_quads(Z, Cw, seed, realisation, a, m, STREAM_OU, 0)
+            for j in range(m):
+                eta[j] = sigma[a + j] * Z[0, j]
+                Pc[param, j] = base[j] + eta[j]
+
+    @njit(inline="always")
+    def draw_noise(noise, it, Z, Cw, sdW, mil, eta, eta_next, h, sqrt_h, a, m):
+        """The random numbers of step ``it`` (four steps per Philox block): the diffusion weights
+        ``sdW = s dW`` and ``mil = s^2 (dW^2 - ITO h) / 2`` (white), or the OU value at the step's end."""
+        sigma, rho, realisation, seed, given = noise[1], noise[2], noise[3], noise[4], noise[5]
+        supplied = given.shape[0] > 0  # Wiener increments given instead of drawn
+        if NOISE != NOISE_NONE:
+            if it % 4 == 0 and not supplied:
+                stream = STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU
+                normal_quads(Z, Cw, seed, realisation, a, m, stream, 1 + it // 4)
+            zi = it % 4
+            if NOISE == NOISE_WHITE:
+                for j in range(m):
+                    s = sigma[a + j]
+                    dw = given[it, a + j] if supplied else sqrt_h * Z[zi, j]
+                    sdW[j] = s * dw
+                    mil[j] = 0.5 * (sdW[j] * sdW[j] - ITO * h * s * s)
+            else:  # exact OU transition over the step
+                for j in range(m):
+                    eta_next[j] = rho * eta[j] + sigma[a + j] * math.sqrt(1.0 - rho * rho) * Z[zi, j]
+
     @njit(nogil=True, parallel=NO_PARFORS, fastmath=FASTMATH)
-    def run_chunk(
-        a,
-        e,
-        X0,
-        P,
-        q,
-        t0,
-        h,
-        n_steps,
-        chunk,
-        ch_start,
-        ch_interval,
-        ch_count,
-        ch_offset,
-        S_out,
-        mx_coord,
-        mx_start,
-        mx_val,
-        mx_time,
-        mx_cnt,
-        pw_param,
-        pw_steps,
-        pw_offset,
-        pw_sigma,
-        pw_real,
-        pw_seed,
-        pw_stream,
-        pw_truncate,
-        nz_param,
-        nz_sigma,
-        nz_rho,
-        nz_real,
-        nz_seed,
-        nz_dW,
-        tg_V0,
-        tg_begin,
-        tg_interval,
-        tg_skip,
-        tg_L,
-        tg_force,
-        V_end,
-        ob_need,
-        mo_q,
-        mo_edges,
-        mo_stride,
-        mo_out,
-        mo_shift,
-        hs_q,
-        hs_lo,
-        hs_iw,
-        hs_nb,
-        hs_off,
-        hs_begin,
-        hs_stride,
-        hs_out,
-        bound,
-        check_every,
-        status,
-        X_end,
-        step_arrays,
-    ):
+    def run_chunk(a, e, X0, P, q, grid, samples, maxima, piecewise, noise, tangents, moments, histograms, steps, ends):
         """Integrate the paths a:e (one chunk, at most LANES) over all the steps."""
-        nq = mo_q.shape[0]
-        nh = hs_q.shape[0]
-        mo_begin = mo_edges[0] if nq > 0 else n_steps + 1
-        ob_begin = mo_begin
-        for c in range(nh):
-            ob_begin = min(ob_begin, hs_begin[c])
-        r = ch_start.shape[0]
-        M = mx_val.shape[0]
-        n_tg = tg_L.shape[0]
-        tol = 1e-9 * h
-        sqrt_h = math.sqrt(h)
-        given = nz_dW.shape[0] > 0  # Wiener increments supplied instead of drawn
+        t0, h, n_steps = grid
+        tg_V0, tg_begin, force, V_end = tangents[0], tangents[1], tangents[5], tangents[6]
+        pw_param, pw_steps, pw_offset = piecewise[0], piecewise[1], piecewise[2]
+        X_end, status, bound, check_every = ends
         m = e - a
         # LANES-wide rows: a compile-time row stride lets the compiler vectorise the drift over j
         X = np.empty((DIM, LANES))
@@ -544,200 +505,71 @@ def _fixed_step_kernel(
         Pc[:, :m] = P[:, a:e]
         # what user functions write starts at zero (the output rule of solvers.system)
         K = np.zeros((S, DIM, LANES))
-        Y = np.empty((DIM, LANES))
-        Xp = np.empty((DIM, LANES))
-        Fp = np.empty((DIM, LANES))
-        G = np.zeros((DIM, LANES))
-        G2 = np.zeros((DIM, LANES))
-        Z = np.empty((4, LANES))
-        Cw = np.empty((4, LANES), np.uint64)  # Philox lanes
-        sgc = nz_sigma[a:e].copy()
-        sdW = np.empty(m)
-        mil = np.empty(m)
-        eta = np.empty(m)
-        eta_next = np.empty(m)
-        xc_prev = np.empty(m)
-        fc_prev = np.empty(m)
+        K0 = K[0]
+        Y, Xp, Fp = np.empty((DIM, LANES)), np.empty((DIM, LANES)), np.empty((DIM, LANES))
+        G, G2, GG = np.zeros((DIM, LANES)), np.zeros((DIM, LANES)), np.zeros((DIM, LANES))
+        Z, Cw = np.empty((4, LANES)), np.empty((4, LANES), np.uint64)  # normals, Philox lanes
+        sdW, mil, eta, eta_next = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+        previous = np.empty((2, LANES))  # the maxima's coordinate and its slope at the last point
         st = np.zeros(m, np.int8)
-        kc = np.zeros(r, np.int64)
+        kc = np.zeros(samples[0].shape[0], np.int64)
         # tangent vectors V[i] (dim, lanes), their stage slopes VK[s, i], stage points W[i]
         V = np.zeros((NV1, DIM, LANES))
         VK = np.zeros((S, NV1, DIM, LANES))
-        W = np.empty((NV1, DIM, LANES))
-        GV = np.zeros((NV1, DIM, LANES))
-        GG = np.zeros((DIM, LANES))
+        W, GV = np.empty((NV1, DIM, LANES)), np.zeros((NV1, DIM, LANES))
         Jb = np.zeros((JB, JB, LANES))
-        dot = np.empty(LANES)
-        logs = np.empty((NV1, LANES))
+        dot, logs = np.empty(LANES), np.empty((NV1, LANES))
         for i in range(NV):
             for k in range(DIM):
                 for j in range(m):
                     V[i, k, j] = tg_V0[k, i]
         # streamed statistics: observables, shifted power sums of the current batch, their shifts
+        nq = moments[1].shape[0]
         OB = np.zeros((NOB1, LANES))
-        Acc = np.empty((max(nq, 1), 6, LANES))
-        Sh = np.empty((max(nq, 1), LANES))
+        Acc, Sh = np.empty((max(nq, 1), 6, LANES)), np.empty((max(nq, 1), LANES))
         hcell = np.empty(LANES, np.int64)
-        _reset_moments(Acc, nq, m)
-        cb = 0
+        reset_moments(Acc, nq, m)
+        mo_begin, ob_begin = first_moment_step(moments, histograms, n_steps)
+        batch = 0
         pbase = Pc[max(pw_param, 0)].copy()
-        nbase = Pc[max(nz_param, 0)].copy()
+        nbase = Pc[max(noise[0], 0)].copy()
         if pw_param >= 0:
-            for j in range(m):
-                Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
-                    pw_seed, pw_real[a + j], pw_stream, pw_offset // pw_steps, pw_truncate
-                )
-        if NOISE == NOISE_OU:  # stationary start
-            normal_quads(Z, Cw, nz_seed, nz_real, a, m, STREAM_OU, 0)
-            for j in range(m):
-                eta[j] = nz_sigma[a + j] * Z[0, j]
-                Pc[nz_param, j] = nbase[j] + eta[j]
-        rows = (nz_param, tg_force)
+            _redraw(piecewise, Pc, pbase, pw_offset // pw_steps, a, m)
+        start_noise(noise, Pc, nbase, Z, Cw, eta, a, m)
+        sqrt_h = math.sqrt(h)
+        work = (K, Y, W, VK, GV, GG, G, G2, Jb)
+        draws = (sdW, mil, eta, eta_next, nbase)
+        rows = (noise[0], force)
         for it in range(n_steps + 1):
             t = t0 + it * h
             tt = time_terms(t, q)
-            K0 = K[0]
-            for j in range(m):
-                drift(t, tt, q, Pc, X, K0, j)
             nv = NV if it >= tg_begin else 0  # the tangent vectors start at step tg_begin
             if nv > 0:
-                if it > tg_begin and it % tg_interval == 0:  # QR step; record log R_ii after the skipped ones
-                    _orthonormalise(V, NV, DIM, m, dot, logs)
-                    row = it // tg_interval - 1 - tg_skip
-                    if 0 <= row < n_tg:
-                        for i in range(nv):
-                            for j in range(m):
-                                tg_L[row, i, a + j] = logs[i, j]
-                for i in range(nv):
-                    Vi = V[i]
-                    Oi = VK[0, i]
-                    for j in range(m):
-                        tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
-                if tg_force >= 0:
-                    add_parameter_slope(t, tt, q, Pc, X, G, VK[0, NV - 1], tg_force, m)
-            # samples due in (t - h, t] (at the last point: all the rest, which lie at t1 to rounding)
-            for c in range(r):
-                while kc[c] < ch_count[c]:
-                    ts = ch_start[c] + kc[c] * ch_interval[c]
-                    if ts > t + tol and it < n_steps:
-                        break
-                    row = ch_offset[c] + kc[c]
-                    if ts >= t - tol or it == 0:
-                        for k in range(DIM):
-                            for j in range(m):
-                                S_out[row, k, a + j] = X[k, j]
-                    else:
-                        th = (ts - (t - h)) / h
-                        th2 = th * th
-                        th3 = th2 * th
-                        h00 = 2.0 * th3 - 3.0 * th2 + 1.0
-                        h10 = (th3 - 2.0 * th2 + th) * h
-                        h01 = -2.0 * th3 + 3.0 * th2
-                        h11 = (th3 - th2) * h
-                        for k in range(DIM):
-                            for j in range(m):
-                                S_out[row, k, a + j] = h00 * Xp[k, j] + h10 * Fp[k, j] + h01 * X[k, j] + h11 * K0[k, j]
-                    kc[c] += 1
-            # local maxima on (t - h, t]
-            if mx_coord >= 0:
-                if it > 0 and t - h >= mx_start - tol:
-                    for j in range(m):
-                        f0 = fc_prev[j]
-                        f1 = K0[mx_coord, j]
-                        if f0 > 0.0 and f1 <= 0.0:
-                            cnt = mx_cnt[a + j]
-                            if cnt < M:
-                                s, val = _hermite_peak(xc_prev[j], f0, X[mx_coord, j], f1, h)
-                                mx_val[cnt, a + j] = val
-                                mx_time[cnt, a + j] = t - h + s * h
-                            mx_cnt[a + j] = cnt + 1
+                _renormalise(tangents, V, NV, it, a, m, DIM, dot, logs)
+            first_slopes(t, tt, q, Pc, X, K0, V, VK[0], G, Jb, nv, force, m)
+            record_samples(samples, kc, X, K0, Xp, Fp, t, h, it == 0, it == n_steps, a, m, DIM)
+            record_maxima(maxima, previous, X, K0, t, h, it == 0, a, m)
+            if observables_due(moments, histograms, it, mo_begin, ob_begin):
                 for j in range(m):
-                    xc_prev[j] = X[mx_coord, j]
-                    fc_prev[j] = K0[mx_coord, j]
-            # streamed moments and histograms of the point t
-            if ob_need and it >= ob_begin:  # the observables, at the points some recorder counts
-                due = it >= mo_begin and (it - mo_begin) % mo_stride == 0
-                for c in range(nh):
-                    due = due or (it >= hs_begin[c] and (it - hs_begin[c]) % hs_stride[c] == 0)
-                if due:
-                    for j in range(m):
-                        observe(t, tt, q, Pc, X, OB, j)
-            if it >= mo_begin:
-                if (it - mo_begin) % mo_stride == 0:
-                    if it == mo_begin:
-                        for i in range(nq):
-                            src = _quantity_row(X, OB, mo_q[i], DIM)
-                            for j in range(m):
-                                Sh[i, j] = src[j]
-                                mo_shift[i, a + j] = src[j]
-                    _accumulate_moments(Acc, Sh, X, OB, mo_q, DIM, m)
-                if it + 1 == mo_edges[cb + 1]:  # the batch's last step: flush
-                    for i in range(nq):
-                        for p in range(6):
-                            for j in range(m):
-                                mo_out[cb, i, p, a + j] = Acc[i, p, j]
-                    _reset_moments(Acc, nq, m)
-                    cb += 1
-            if nh > 0:
-                _accumulate_histograms(
-                    hs_out, X, OB, it, a, m, DIM, hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hcell
-                )
-            record_steps(it, t, h, X, a, m, step_arrays)
+                    observe(t, tt, q, Pc, X, OB, j)
+            batch = record_moments(moments, Acc, Sh, batch, X, OB, it, mo_begin, a, m, DIM)
+            record_histograms(histograms, hcell, X, OB, it, a, m, DIM)
+            record_steps(it, t, h, X, a, m, steps)
             if it % check_every == 0 or it == n_steps:
-                for j in range(m):
-                    if st[j] == 0:
-                        st[j] = _check_state(X, j, DIM, bound)
-                        if st[j] != 0:
-                            for k in range(DIM):
-                                X[k, j] = np.nan
+                _check_paths(X, st, bound, DIM, m)
             if it == n_steps:
                 break
             # a new interval of the piecewise perturbation starts here: redraw, re-evaluate
             if pw_param >= 0 and it > 0 and (pw_offset + it) % pw_steps == 0:
-                cyc = (pw_offset + it) // pw_steps
-                for j in range(m):
-                    Pc[pw_param, j] = pbase[j] + pw_sigma[a + j] * truncated_normal(
-                        pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate
-                    )
-                for j in range(m):
-                    drift(t, tt, q, Pc, X, K0, j)
-                for i in range(nv):
-                    Vi = V[i]
-                    Oi = VK[0, i]
-                    for j in range(m):
-                        tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
-                if nv > 0 and tg_force >= 0:
-                    add_parameter_slope(t, tt, q, Pc, X, G, VK[0, NV - 1], tg_force, m)
-            # keep the step's start when a sample falls strictly inside it
-            need = False
-            for c in range(r):
-                if kc[c] < ch_count[c]:
-                    if ch_start[c] + kc[c] * ch_interval[c] < t + h - tol:
-                        need = True
-            if need:
-                for k in range(DIM):
-                    for j in range(m):
-                        Xp[k, j] = X[k, j]
-                        Fp[k, j] = K0[k, j]
-            # random numbers of this step: four steps per Philox block
-            if NOISE != NOISE_NONE:
-                if it % 4 == 0 and not given:
-                    normal_quads(
-                        Z, Cw, nz_seed, nz_real, a, m, STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU, 1 + it // 4
-                    )
-                zi = it % 4
-                if NOISE == NOISE_WHITE:
-                    # sdW = s dW and mil = s^2 (dW^2 - ITO h) / 2, the step's diffusion weights
-                    for j in range(m):
-                        dw = nz_dW[it, a + j] if given else sqrt_h * Z[zi, j]
-                        sdW[j] = sgc[j] * dw
-                        mil[j] = 0.5 * (sdW[j] * sdW[j] - ITO * h * sgc[j] * sgc[j])
-                else:  # exact OU transition over the step
-                    for j in range(m):
-                        eta_next[j] = nz_rho * eta[j] + nz_sigma[a + j] * math.sqrt(1.0 - nz_rho * nz_rho) * Z[zi, j]
-            step(t, tt, q, h, m, nv, Pc, X, V, K, Y, W, VK, GV, GG, G, G2, Jb, sdW, mil, eta, eta_next, nbase, rows)
-        X_end[:, a:e] = X[:, :m]
-        status[a:e] = st
+                _redraw(piecewise, Pc, pbase, (pw_offset + it) // pw_steps, a, m)
+                first_slopes(t, tt, q, Pc, X, K0, V, VK[0], G, Jb, nv, force, m)
+            keep_step_start(samples, kc, X, K0, Xp, Fp, t, h, DIM, m)
+            draw_noise(noise, it, Z, Cw, sdW, mil, eta, eta_next, h, sqrt_h, a, m)
+            step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)
+        for j in range(m):
+            status[a + j] = st[j]
+            for k in range(DIM):
+                X_end[k, a + j] = X[k, j]
         if V_end.shape[2] > 0:
             for i in range(NV):
                 for k in range(DIM):
@@ -750,8 +582,8 @@ def _fixed_step_kernel(
     description = f"fixed-step {tableau.name}{noise}{tangents}{extra} kernel for {system.name!r}"
     kernel_cache.attach(run_chunk, description=description)
 
-    def kernel(X0, P, q, t0, h, n_steps, chunk, *rest):
-        run_chunks(run_chunk, X0.shape[1], chunk, (X0, P, q, t0, h, n_steps, chunk) + rest)
+    def kernel(X0, P, q, chunk, groups):
+        run_chunks(run_chunk, X0.shape[1], chunk, (X0, P, q) + groups)
 
     return Kernel(kernel, run_chunk, description)
 
@@ -958,7 +790,7 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
                         if f0 > 0.0 and f1 <= 0.0:
                             cnt = mx_cnt[a + j]
                             if cnt < M:
-                                s_, val = _hermite_peak(X[mx_coord, j], f0, Y[mx_coord, j], f1, hs)
+                                s_, val = hermite_peak(X[mx_coord, j], f0, Y[mx_coord, j], f1, hs)
                                 mx_val[cnt, a + j] = val
                                 mx_time[cnt, a + j] = t + s_ * hs
                             mx_cnt[a + j] = cnt + 1
@@ -1038,7 +870,20 @@ def _noise_args(noise, sl: slice, nb: int, dt: float) -> tuple:
 
 
 def chunk_size_for(n_paths: int, max_chunk: int = LANES) -> int:
-    """Chunk length that splits ``n_paths`` evenly over the threads, at most ``max_chunk``."""
+    """Chunk length that splits ``n_paths`` evenly over the threads, at most ``max_chunk``.
+
+    Parameters
+    ----------
+    n_paths : int
+        Number of paths of the batch.
+    max_chunk : int
+        Upper limit (the kernel's lane count :data:`LANES`).
+
+    Returns
+    -------
+    int
+        ``ceil(n_paths / (threads * groups))`` with the fewest ``groups`` that keep it ``<= max_chunk``.
+    """
     threads = numba.get_num_threads()
     groups = max(1, math.ceil(n_paths / (threads * max_chunk)))
     return max(1, math.ceil(n_paths / (threads * groups)))
@@ -1183,8 +1028,12 @@ def solve(
         per-path step control with error norm
         ``sqrt(mean((e_k / (atol + rtol max(|x_k|, |x_k_new|)))^2)) <= 1``, first step
         ``dt`` (or ``(t1 - t0) / 1000``); steps land on every sample time and edge.
+    dt : float or None
+        The fixed step (fixed-step methods, required), or the first step of ``dopri5``.
     samples : sequence of Samples
+        Times at which the state is stored (Hermite-interpolated between steps of an ODE method).
     maxima : Maxima or None
+        Local maxima of one coordinate (value and time), from the step's cubic interpolant.
     perturbation : PiecewiseNormal or None
         A parameter redrawn on every interval (the ODE between the edges).
     noise : WhiteNoiseParam or OUParam or None
@@ -1208,14 +1057,27 @@ def solve(
     recorders : sequence of StepRecorder
         Recorders with compiled functions of their own (:class:`~solvers.recorders.FirstPassage`, ...),
         called at every step point (fixed-step methods); their results are ``Solution.recorded``.
+    rtol, atol : float
+        Relative and absolute tolerances of ``dopri5``.
+    max_steps : int
+        Steps a ``dopri5`` path may take before it is stopped and flagged ``max_steps``.
     bound : float
         A path whose state leaves ``|x_k| <= bound`` is stopped and flagged.
+    chunk_size : int or None
+        Paths per compiled call (default: :func:`chunk_size_for`; at most :data:`LANES` for fixed steps).
     progress : callable(n_done_paths) or None
         Called after each batch of paths. Before a kernel compiles (its first
         use on this machine, :mod:`solvers.kernel_cache`; not when it is loaded
         from the disk cache) a one-line notice goes to ``progress.compiling(message)``
         where ``progress`` has that method (a progress bar shows it), else to
         standard error.
+
+    Returns
+    -------
+    Solution
+        The records, the final states ``(dim, n_paths)``, the per-path ``status``
+        (:data:`STATUS_MEANINGS`; a flagged path's records are NaN, the others are kept)
+        and the steps taken.
     """
     kind, spec = _noise_kind(system, method, noise, perturbation)
     x0 = np.ascontiguousarray(np.asarray(x0, dtype=float))
@@ -1360,43 +1222,26 @@ def solve(
             sub_step_arrays = [
                 (shared, tuple(np.ascontiguousarray(x[..., sl]) for x in per_path)) for shared, per_path in step_arrays
             ]
+            pw_kernel = (pw[0], pw_steps, pw_offset) + pw[3:]
+            hs = stats["hs_args"]
+            histogram_args = (hs[0], hs[1][..., sl].copy(), hs[2][..., sl].copy()) + hs[3:] + (sub_hs,)
             kernel(
                 sub_x0,
                 sub_p,
                 constants,
-                t0,
-                dt,
-                n_steps,
                 chunk,
-                *rec,
-                pw[0],
-                pw_steps,
-                pw_offset,
-                *pw[3:],
-                *_noise_args(noise, sl, nb, dt),
-                tg_V0,
-                tg_begin,
-                tg_interval,
-                tg_skip,
-                sub_tg,
-                tg_force,
-                sub_V,
-                stats["ob_need"],
-                stats["mo_q"],
-                stats["mo_edges"],
-                stats["mo_stride"],
-                sub_mo,
-                sub_shift,
-                stats["hs_args"][0],
-                stats["hs_args"][1][..., sl].copy(),
-                stats["hs_args"][2][..., sl].copy(),
-                *stats["hs_args"][3:],
-                sub_hs,
-                bound,
-                16,
-                sub_status,
-                sub_end,
-                tuple(shared + per_path for shared, per_path in sub_step_arrays),
+                (
+                    (t0, dt, n_steps),
+                    (ch_start, ch_interval, counts, offsets, sub_S),
+                    (mx_coord, mx_start, sub_val, sub_time, sub_cnt),
+                    pw_kernel,
+                    _noise_args(noise, sl, nb, dt),
+                    (tg_V0, tg_begin, tg_interval, tg_skip, sub_tg, tg_force, sub_V),
+                    (stats["ob_need"], stats["mo_q"], stats["mo_edges"], stats["mo_stride"], sub_mo, sub_shift),
+                    histogram_args,
+                    tuple(shared + per_path for shared, per_path in sub_step_arrays),
+                    (sub_end, sub_status, bound, 16),
+                ),
             )
             for (_, per_path), (_, sub) in zip(step_arrays, sub_step_arrays):
                 for whole, part in zip(per_path, sub):

@@ -39,7 +39,14 @@ class Unfingerprintable(TypeError):
 
 
 def environment() -> tuple:
-    """Versions and host CPU that the compiled code depends on."""
+    """Versions and host CPU that the compiled code depends on.
+
+    Returns
+    -------
+    tuple
+        Python version, machine, numba, llvmlite and numpy versions, the CPU name and
+        features numba compiles for, and numba's optimisation, bounds-check and JIT switches.
+    """
     import llvmlite
     import llvmlite.binding as llvm
     import numba
@@ -61,7 +68,20 @@ def environment() -> tuple:
 
 
 def fingerprint(*parts) -> str | None:
-    """SHA-256 hex digest of ``parts`` and :func:`environment`, or ``None`` if a part cannot be described."""
+    """SHA-256 hex digest of ``parts`` and :func:`environment`.
+
+    Parameters
+    ----------
+    *parts : object
+        What the compiled code depends on: Python functions (by their source, closure
+        values and globals, followed into the functions they call), arrays, numbers,
+        strings, tuples and dataclasses.
+
+    Returns
+    -------
+    str or None
+        The digest, or ``None`` if a part cannot be described by its content.
+    """
     describer = _Describer()
     try:
         describer.add(("environment", environment()))

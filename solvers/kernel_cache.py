@@ -58,7 +58,14 @@ class KernelCacheWarning(UserWarning):
 
 
 def cache_directory() -> Path | None:
-    """The cache directory from the environment, or ``None`` when ``STOCHGEAR_CACHE_DIR=off``."""
+    """The cache directory from the environment.
+
+    Returns
+    -------
+    Path or None
+        ``STOCHGEAR_CACHE_DIR``, else ``$XDG_CACHE_HOME/stochgear/kernels`` (``~/.cache`` without it);
+        ``None`` when ``STOCHGEAR_CACHE_DIR=off``.
+    """
     given = os.environ.get(CACHE_DIR_ENV)
     if given is not None:
         return None if given.strip().lower() == "off" else Path(given).expanduser()
@@ -67,7 +74,18 @@ def cache_directory() -> Path | None:
 
 
 def max_bytes() -> int:
-    """The size cap in bytes (``STOCHGEAR_CACHE_MAX_MB``, default 2048)."""
+    """The size cap of the cache.
+
+    Returns
+    -------
+    int
+        Bytes (``STOCHGEAR_CACHE_MAX_MB`` megabytes, default 2048).
+
+    Raises
+    ------
+    ValueError
+        When ``STOCHGEAR_CACHE_MAX_MB`` is not a number > 0.
+    """
     text = os.environ.get(CACHE_MAX_ENV, str(DEFAULT_MAX_MB))
     try:
         mb = float(text)
@@ -82,7 +100,12 @@ _checked: dict[Path, bool] = {}
 
 
 def usable_directory() -> Path | None:
-    """The cache directory if it can be written (checked once per process and path), else ``None``."""
+    """The cache directory if it can be written (checked once per process and path).
+
+    Returns
+    -------
+    Path or None
+    """
     directory = cache_directory()
     if directory is None:
         return None
@@ -196,10 +219,22 @@ class _FingerprintCache(FunctionCache):
 def attach(dispatcher, *parts, description: str | None = None):
     """Give a numba ``dispatcher`` the disk cache under the fingerprint of its function and ``parts``.
 
-    ``description`` (what the kernel is, for ``stochgear cache info``) is stored beside the entry.
-    Returns the dispatcher. Without a usable directory, or when the
-    composition cannot be fingerprinted, the dispatcher is left as it is
-    (compiled per process).
+    Without a usable directory, or when the composition cannot be fingerprinted, the
+    dispatcher is left as it is (compiled per process).
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+        A function compiled with ``njit``, not yet called.
+    *parts : object
+        What else its machine code depends on (see :func:`solvers.fingerprint.fingerprint`).
+    description : str or None
+        What the kernel is, stored beside the entry for ``stochgear cache info``.
+
+    Returns
+    -------
+    numba dispatcher
+        The same dispatcher.
     """
     directory = usable_directory()
     if directory is None:
@@ -214,7 +249,16 @@ def attach(dispatcher, *parts, description: str | None = None):
 
 
 def is_stored(dispatcher) -> bool:
-    """Whether the dispatcher has a disk entry for its composition (so a first call loads, not compiles)."""
+    """Whether the dispatcher has a disk entry for its composition (so a first call loads, not compiles).
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+
+    Returns
+    -------
+    bool
+    """
     cache = getattr(dispatcher, "_cache", None)
     if not isinstance(cache, _FingerprintCache):
         return False
@@ -248,7 +292,17 @@ def _entry_name(filename: str) -> str | None:
 
 
 def entries(directory: Path | None = None) -> list[Entry]:
-    """The entries of the cache directory, the most recently used first."""
+    """The entries of the cache directory, the most recently used first.
+
+    Parameters
+    ----------
+    directory : Path or None
+        Default: :func:`cache_directory`.
+
+    Returns
+    -------
+    list of Entry
+    """
     directory = cache_directory() if directory is None else Path(directory)
     if directory is None or not directory.is_dir():
         return []
@@ -301,8 +355,21 @@ def _read_description(files) -> str | None:
 
 
 def typical_compile_seconds(function: str, directory: Path | None = None) -> float | None:
-    """Median compile time of the stored entries of one function (``"engine._fixed_step_kernel.locals.run_chunk"``),
-    or ``None`` when none has a recorded time: what the first use of a new composition of it will take here."""
+    """Median compile time of the stored entries of one function: what the first use of a new
+    composition of it will take here.
+
+    Parameters
+    ----------
+    function : str
+        The function's part of the entry name, e.g. ``"engine._fixed_step_kernel.locals.run_chunk"``.
+    directory : Path or None
+        Default: :func:`cache_directory`.
+
+    Returns
+    -------
+    float or None
+        Seconds, or ``None`` when no entry has a recorded time.
+    """
     times = [
         e.compile_seconds
         for e in entries(directory)
@@ -312,14 +379,35 @@ def typical_compile_seconds(function: str, directory: Path | None = None) -> flo
 
 
 def function_name(dispatcher) -> str:
-    """The part of an entry's name that names the function: ``module.qualname`` as numba writes it."""
+    """The part of an entry's name that names the function: ``module.qualname`` as numba writes it.
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+
+    Returns
+    -------
+    str
+    """
     py_func = dispatcher.py_func
     module = Path(py_func.__code__.co_filename).stem
     return f"{module}.{py_func.__qualname__}".replace("<", "").replace(">", "")
 
 
 def prune(directory: Path, limit: int) -> list[Entry]:
-    """Remove the entries used longest ago until the directory holds at most ``limit`` bytes; returns them."""
+    """Remove the entries used longest ago until the directory holds at most ``limit`` bytes.
+
+    Parameters
+    ----------
+    directory : Path
+    limit : int
+        Bytes.
+
+    Returns
+    -------
+    list of Entry
+        The entries removed.
+    """
     kept = entries(directory)
     total = sum(e.size for e in kept)
     removed = []
@@ -336,7 +424,18 @@ def prune(directory: Path, limit: int) -> list[Entry]:
 
 
 def clear(directory: Path | None = None) -> int:
-    """Remove every entry (and stale temporary files); returns the number of entries removed."""
+    """Remove every entry (and stale temporary files).
+
+    Parameters
+    ----------
+    directory : Path or None
+        Default: :func:`cache_directory`.
+
+    Returns
+    -------
+    int
+        The number of entries removed.
+    """
     directory = cache_directory() if directory is None else Path(directory)
     found = entries(directory)
     for e in found:

@@ -74,7 +74,7 @@ class MapValue:
 class PeriodMap:
     """The stroboscopic map of ``system`` at the parameters ``params`` with row ``parameter`` free.
 
-    Parameters
+    Attributes
     ----------
     system : System
     params : array (n_params,)
@@ -124,7 +124,12 @@ class PeriodMap:
 
     @property
     def dim(self) -> int:
-        """The state dimension."""
+        """The state dimension.
+
+        Returns
+        -------
+        int
+        """
         return self.system.dim
 
     def __call__(self, x, p: float, k: int = 1, derivatives: bool = True) -> MapValue:
@@ -158,7 +163,17 @@ class PeriodMap:
 
 
 def multipliers(monodromy: np.ndarray) -> np.ndarray:
-    """Floquet multipliers, the eigenvalues of the monodromy (dim, dim), by decreasing modulus (complex, (dim,))."""
+    """Floquet multipliers, the eigenvalues of the monodromy, by decreasing modulus.
+
+    Parameters
+    ----------
+    monodromy : ndarray (dim, dim)
+        The derivative of the period map at the orbit.
+
+    Returns
+    -------
+    ndarray of complex (dim,)
+    """
     mu = np.linalg.eigvals(monodromy)
     return mu[np.lexsort((-mu.imag, -np.abs(mu)))]
 
@@ -184,12 +199,22 @@ class Orbit:
 
     @property
     def stable(self) -> bool:
-        """All multipliers strictly inside the unit circle."""
+        """Whether all multipliers lie strictly inside the unit circle.
+
+        Returns
+        -------
+        bool
+        """
         return bool(np.max(np.abs(self.multipliers)) < 1.0)
 
     @property
     def unstable_count(self) -> int:
-        """Multipliers outside the unit circle."""
+        """The number of multipliers outside the unit circle.
+
+        Returns
+        -------
+        int
+        """
         return int(np.sum(np.abs(self.multipliers) > 1.0))
 
 
@@ -215,7 +240,32 @@ def shoot(pmap: PeriodMap, x_guess, p: float, k: int = 1, *, tol: float = 1e-10,
     """Period-``k`` orbit at ``p`` by Newton on ``G(x) = Phi_k(x, p) - x``: ``(M - I) dx = -G``.
 
     The step is halved (at most 10 times) while it does not reduce ``|G|``. Converged when
-    ``|G| <= tol (1 + |x|)``. Raises :class:`ShootingError` otherwise.
+    ``|G| <= tol (1 + |x|)``.
+
+    Parameters
+    ----------
+    pmap : PeriodMap
+        The period map ``Phi`` and its derivatives.
+    x_guess : array_like (dim,)
+        Starting state on the section.
+    p : float
+        The parameter.
+    k : int
+        The period, in forcing periods.
+    tol : float
+        Convergence tolerance.
+    max_iter : int
+        Newton iterations at most.
+
+    Returns
+    -------
+    Orbit
+        The orbit with its monodromy ``M`` and multipliers.
+
+    Raises
+    ------
+    ShootingError
+        When Newton does not converge.
     """
     k = check_int(k, "k", 1)
     tol = check_real(tol, "tol", low=0.0, low_open=True)
@@ -264,6 +314,12 @@ class Bifurcation:
 
     @property
     def p(self) -> float:
+        """The parameter at the bifurcation.
+
+        Returns
+        -------
+        float
+        """
         return self.orbit.p
 
 
@@ -283,6 +339,12 @@ class Branch:
 
     @property
     def p(self) -> np.ndarray:
+        """The parameter of each orbit of the branch.
+
+        Returns
+        -------
+        ndarray (n_orbits,)
+        """
         return np.array([o.p for o in self.orbits])
 
 
@@ -377,15 +439,42 @@ def continue_branch(
 ) -> Branch:
     """Pseudo-arclength continuation of the period-``k`` orbit ``start`` while ``p`` stays in ``p_range``.
 
-    Predictor ``u + ds tau``; corrector Newton in the hyperplane through it normal to ``tau``. The
-    step grows by 1.5 after a corrector of at most 3 iterations (up to ``ds_max``) and is halved
-    when the corrector fails, takes more than 6, or the tangent turns by more than 30 degrees
-    (down to ``ds_min``). ``direction`` (+1 or -1) is the initial sign of ``dp`` unless
-    ``tangent`` (dim + 1,) is given. Between consecutive points the sign changes of the test
-    functions (module docstring) are located to ``locate_tol`` in arclength by Brent's method.
-    ``parent_k``: stop when a period-``k`` orbit falls back onto a period-``parent_k`` one.
-    ``tests``: the kinds of :data:`BIFURCATION_KINDS` looked for (a conservative system, whose
-    multipliers stay on the unit circle, needs ``neimark-sacker`` left out).
+    Predictor ``u + ds tau``; corrector Newton in the hyperplane through it normal to ``tau``, with
+    ``u = (x, p)`` and ``tau`` the unit tangent of the branch. The step grows by 1.5 after a corrector
+    of at most 3 iterations (up to ``ds_max``) and is halved when the corrector fails, takes more than
+    6, or the tangent turns by more than 30 degrees (down to ``ds_min``). Between consecutive points
+    the sign changes of the test functions (module docstring) are located to ``locate_tol`` in
+    arclength by Brent's method.
+
+    Parameters
+    ----------
+    pmap : PeriodMap
+    start : Orbit
+        A converged orbit (from :func:`shoot`).
+    p_range : (low, high)
+        The branch stops when ``p`` leaves it.
+    direction : {1, -1}
+        The initial sign of ``dp`` unless ``tangent`` is given.
+    tangent : ndarray (dim + 1,) or None
+        The initial tangent.
+    ds, ds_min, ds_max : float
+        First, smallest and largest arclength step.
+    max_points : int
+        Points at most.
+    tol : float
+        Corrector tolerance.
+    locate_tol : float
+        Arclength tolerance of the located bifurcations.
+    parent_k : int or None
+        Stop when a period-``k`` orbit falls back onto a period-``parent_k`` one.
+    tests : sequence of str
+        The kinds of :data:`BIFURCATION_KINDS` looked for (a conservative system, whose
+        multipliers stay on the unit circle, needs ``neimark-sacker`` left out).
+
+    Returns
+    -------
+    Branch
+        The orbits, their stability and the located bifurcations.
     """
     tests = tuple(tests)
     if not tests or any(t not in BIFURCATION_KINDS for t in tests):
@@ -521,6 +610,22 @@ def period_doubled_branch(
     the hyperplane normal to ``(v, 0)``, for the first offset ``a`` that gives a period-``2k``
     orbit (not the parent's) within ``0.01`` of ``p*``; the branch is then continued away from
     ``x*`` and stops when it returns onto the period-``k`` orbit.
+
+    Parameters
+    ----------
+    pmap : PeriodMap
+    bif : Bifurcation
+        A period-doubling point of a period-``k`` branch.
+    p_range : (low, high)
+        The new branch stops when ``p`` leaves it.
+    offsets : sequence of float
+        The distances ``a`` tried in turn.
+    **kwargs
+        Passed to :func:`continue_branch`.
+
+    Returns
+    -------
+    Branch
     """
     if bif.kind != "period-doubling":
         raise ValueError(f"bif must be a period-doubling point; got a {bif.kind}")

@@ -51,7 +51,20 @@ class PiecewiseNormal:
         check_seed(self.seed)
 
     def check_paths(self, n_params: int, n_paths: int) -> None:
-        """Refuse (``ValueError``) a parameter row or per-path arrays that do not fit ``n_params`` x ``n_paths``."""
+        """Refuse a parameter row or per-path arrays that do not fit the run.
+
+        Parameters
+        ----------
+        n_params : int
+            Rows of the run's parameter array.
+        n_paths : int
+            Paths of the run.
+
+        Raises
+        ------
+        ValueError
+            Naming the attribute, what is allowed and what was given.
+        """
         if not 0 <= self.param < n_params:
             raise ValueError(f"perturbation.param must be a parameter row in [0, {n_params}); got {self.param}")
         for name in ("sigma", "realisation"):

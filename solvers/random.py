@@ -63,7 +63,19 @@ def _mulhilo(a, b):
 
 @njit(inline="always")
 def philox_block(c0, c1, c2, c3, k0, k1):
-    """Philox4x64 with 10 rounds: four uint64 words for counter ``(c0..c3)`` and key ``(k0, k1)``."""
+    """Philox4x64 with 10 rounds: four uint64 words for counter ``(c0..c3)`` and key ``(k0, k1)``.
+
+    Parameters
+    ----------
+    c0, c1, c2, c3 : int
+        The counter words (read as uint64).
+    k0, k1 : int
+        The key words (read as uint64).
+
+    Returns
+    -------
+    tuple of 4 uint64
+    """
     c0 = uint64(c0)
     c1 = uint64(c1)
     c2 = uint64(c2)
@@ -82,7 +94,17 @@ def philox_block(c0, c1, c2, c3, k0, k1):
 
 @njit(inline="always")
 def philox_lanes(C0, C1, C2, C3, m, k0, k1):
-    """``philox_block`` in place on the counters ``(C0[j], C1[j], C2[j], C3[j])``, ``j < m``."""
+    """:func:`philox_block` in place on the counters ``(C0[j], C1[j], C2[j], C3[j])``, ``j < m``.
+
+    Parameters
+    ----------
+    C0, C1, C2, C3 : ndarray of uint64 (>= m,)
+        The counters of each lane; overwritten by the four output words.
+    m : int
+        Lanes in use.
+    k0, k1 : int
+        The key words, the same for every lane.
+    """
     k0 = uint64(k0)
     k1 = uint64(k1)
     for _round in range(10):
@@ -103,7 +125,16 @@ def philox_lanes(C0, C1, C2, C3, m, k0, k1):
 
 @njit(inline="always")
 def uniform_open(word):
-    """A uint64 word to a double in (0, 1]: ``((word >> 11) + 1) 2^-53``."""
+    """A uint64 word to a double in (0, 1]: ``((word >> 11) + 1) 2^-53``.
+
+    Parameters
+    ----------
+    word : uint64
+
+    Returns
+    -------
+    float
+    """
     return ((word >> SHIFT11) + ONE) * TWO_POW_M53
 
 
@@ -204,7 +235,21 @@ def _ziggurat(w, seed, realisation, stream, draw, attempt, lane):
 
 @njit(inline="always")
 def normal_quad(seed, realisation, stream, draw, attempt):
-    """Four standard normals from the block ``(draw, realisation, stream, attempt)``, one per word."""
+    """Four standard normals from the block ``(draw, realisation, stream, attempt)``, one per word.
+
+    Parameters
+    ----------
+    seed : int
+        The run's seed (the first key word).
+    realisation, stream, draw, attempt : int
+        The counter: which realisation, which random factor, which draw of it, which
+        resampling attempt (0 unless a caller redraws).
+
+    Returns
+    -------
+    tuple of 4 float
+        Ziggurat normals, each a pure function of the arguments and its word's index.
+    """
     w0, w1, w2, w3 = philox_block(draw, realisation, stream, attempt, seed, SALT)
     return (
         _ziggurat(w0, seed, realisation, stream, draw, attempt, 0),
@@ -218,8 +263,23 @@ def normal_quad(seed, realisation, stream, draw, attempt):
 def normal_quads(Z, C, seed, realisations, a, m, stream, draw):
     """``Z[0:4, j] = normal_quad(seed, realisations[a + j], stream, draw, 0)`` for ``j < m``, vectorised.
 
-    ``C`` is uint64 scratch of shape ``(4, >= m)``. The Philox rounds and the ziggurat's fast test run
-    over all lanes; the rare refused words are redone one by one.
+    The Philox rounds and the ziggurat's fast test run over all lanes; the rare refused
+    words are redone one by one.
+
+    Parameters
+    ----------
+    Z : ndarray (4, >= m)
+        Output: the four normals of each lane.
+    C : ndarray of uint64 (4, >= m)
+        Scratch for the counters.
+    seed : int
+        The run's seed.
+    realisations : ndarray of int64 (n,)
+        Realisation numbers of the paths; lane ``j`` is path ``a + j``.
+    a, m : int
+        The first path and the number of lanes.
+    stream, draw : int
+        The random factor and the draw.
     """
     C0 = C[0]
     C1 = C[1]
@@ -258,6 +318,17 @@ def truncated_normal(seed, realisation, stream, draw, truncate):
     the first inside the band is returned. A pure function of its arguments
     (integers, read as uint64, and a float). The work is done by one compiled
     function of one signature, shared by every caller.
+
+    Parameters
+    ----------
+    seed, realisation, stream, draw : int
+        The block counter, as in :func:`normal_quad`.
+    truncate : float
+        The band's half-width in standard deviations (``inf``: no truncation).
+
+    Returns
+    -------
+    float
     """
     return _truncated_normal(uint64(seed), uint64(realisation), uint64(stream), uint64(draw), float64(truncate))
 
@@ -279,10 +350,21 @@ def _truncated_normal(seed, realisation, stream, draw, truncate):
 
 
 def truncated_normals(seed, realisations, stream, draws, truncate) -> np.ndarray:
-    """Array ``(len(draws), len(realisations))`` of :func:`truncated_normal` values.
+    """:func:`truncated_normal` for every draw and realisation.
 
-    ``seed`` and ``stream`` are integers, ``realisations`` and ``draws`` 1-d integer arrays (any integer
-    type: they are read as int64, and all must be non-negative).
+    Parameters
+    ----------
+    seed, stream : int
+        The run's seed and the random factor.
+    realisations, draws : array_like of int (n,) and (k,)
+        Any integer type (read as int64; all must be non-negative).
+    truncate : float
+        The band's half-width in standard deviations.
+
+    Returns
+    -------
+    ndarray (k, n)
+        ``out[i, r] = truncated_normal(seed, realisations[r], stream, draws[i], truncate)``.
     """
     return _truncated_normals(
         np.uint64(seed),
@@ -303,7 +385,21 @@ def _truncated_normals(seed, realisations, stream, draws, truncate):
 
 
 def check_seed(seed) -> int:
-    """The seed as an int in [0, 2^64), or a ValueError naming it."""
+    """The seed as an int in [0, 2^64).
+
+    Parameters
+    ----------
+    seed : int
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        For a bool, a non-integer or a value outside [0, 2^64), naming ``seed``.
+    """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2**64:
         raise ValueError(f"seed must be an integer in [0, 2**64); got {seed!r}")
     return int(seed)
@@ -311,10 +407,22 @@ def check_seed(seed) -> int:
 
 @njit
 def wiener_increments(seed, realisations, n_steps, dt):
-    """The Wiener increments ``(n_steps, len(realisations))`` the fixed-step kernel draws.
+    """The Wiener increments the fixed-step kernel draws.
 
     Step ``n`` of realisation ``r`` uses normal ``n % 4`` of the block
     ``(1 + n // 4, r, STREAM_WIENER, 0)``, times ``sqrt(dt)``.
+
+    Parameters
+    ----------
+    seed : int
+    realisations : ndarray of int64 (n_paths,)
+    n_steps : int
+    dt : float
+        The step.
+
+    Returns
+    -------
+    ndarray (n_steps, n_paths)
     """
     out = np.empty((n_steps, realisations.shape[0]))
     sq = math.sqrt(dt)
@@ -328,11 +436,25 @@ def wiener_increments(seed, realisations, n_steps, dt):
 
 @njit
 def ou_path(seed, realisations, n_steps, dt, sigma, tau):
-    """The OU values ``(n_steps + 1, len(realisations))`` the fixed-step kernel uses at the step times.
+    """The OU values the fixed-step kernel uses at the step times.
 
     ``eta_0 = sigma z`` (stationary start, normal 0 of block ``(0, r, STREAM_OU, 0)``),
     ``eta_{n+1} = rho eta_n + sigma sqrt(1 - rho^2) z_n`` with ``rho = exp(-dt / tau)`` and
     ``z_n`` normal ``n % 4`` of block ``(1 + n // 4, r, STREAM_OU, 0)``.
+
+    Parameters
+    ----------
+    seed : int
+    realisations : ndarray of int64 (n_paths,)
+    n_steps : int
+    dt : float
+        The step.
+    sigma, tau : float
+        Stationary standard deviation and correlation time.
+
+    Returns
+    -------
+    ndarray (n_steps + 1, n_paths)
     """
     out = np.empty((n_steps + 1, realisations.shape[0]))
     rho = math.exp(-dt / tau)

@@ -44,12 +44,22 @@ class Samples:
 
     @property
     def times(self) -> np.ndarray:
-        """The sample times ``start + k interval``, ``k < count`` (count,)."""
+        """The sample times ``start + k interval``, ``k < count``.
+
+        Returns
+        -------
+        ndarray (count,)
+        """
         return self.start + self.interval * np.arange(self.count)
 
     @property
     def last(self) -> float:
-        """The last sample time, ``start + (count - 1) interval`` (without building ``times``)."""
+        """The last sample time, ``start + (count - 1) interval`` (without building ``times``).
+
+        Returns
+        -------
+        float
+        """
         return self.start + self.interval * (self.count - 1)
 
 
@@ -114,7 +124,22 @@ class Tangent:
             raise ValueError(f"Tangent.count must be an integer >= 1; got {self.count}")
 
     def initial_vectors(self, dim: int) -> np.ndarray:
-        """Orthonormal starting vectors (dim, vectors)."""
+        """Orthonormal starting vectors: ``initial`` or seeded normal vectors, orthonormalised.
+
+        Parameters
+        ----------
+        dim : int
+            The system's state dimension.
+
+        Returns
+        -------
+        ndarray (dim, vectors)
+
+        Raises
+        ------
+        ValueError
+            When ``vectors > dim`` or ``initial`` is not finite with shape ``(dim, vectors)``.
+        """
         if self.vectors > dim:
             raise ValueError(f"Tangent.vectors must be <= dim={dim}; got {self.vectors}")
         if self.initial is None:
@@ -160,7 +185,18 @@ class Variational:
             raise ValueError(f"Variational.parameter must be a parameter row >= 0 or None; got {self.parameter!r}")
 
     def initial_columns(self, dim: int) -> np.ndarray:
-        """The starting columns (dim, columns [+ 1]): ``initial`` (or the identity), then zeros for ``w``."""
+        """The starting columns: ``initial`` (or the identity), then a zero column for the parameter.
+
+        Parameters
+        ----------
+        dim : int
+            The system's state dimension.
+
+        Returns
+        -------
+        ndarray (dim, columns) or (dim, columns + 1)
+            The extra zero column when ``parameter`` is set.
+        """
         v = np.eye(dim) if self.initial is None else np.asarray(self.initial, dtype=float)
         if v.ndim != 2 or v.shape[0] != dim or not 1 <= v.shape[1] <= dim or not np.all(np.isfinite(v)):
             raise ValueError(f"Variational.initial must be finite with shape ({dim}, columns <= {dim}); got {v.shape}")
@@ -261,11 +297,28 @@ class Histogram:
 
     @property
     def shape(self) -> tuple:
-        """Cells per axis, the under- and overflow cells included."""
+        """Cells per axis, the under- and overflow cells included.
+
+        Returns
+        -------
+        tuple of int
+            ``bins[i] + 2`` per axis.
+        """
         return tuple(b + 2 for b in self.bins)
 
     def edges(self, axis: int = 0) -> np.ndarray:
-        """The bin edges of an axis: (bins + 1,), or (bins + 1, n_paths) for a range per path."""
+        """The bin edges of an axis.
+
+        Parameters
+        ----------
+        axis : int
+            0, or 1 for the second quantity of a pair.
+
+        Returns
+        -------
+        ndarray (bins + 1,) or (bins + 1, n_paths)
+            The second form for a range per path.
+        """
         return np.linspace(self.low[axis], self.high[axis], self.bins[axis] + 1)
 
 
@@ -294,9 +347,41 @@ class StepRecorder:
     record = None
 
     def arrays(self, dim: int, n_paths: int, t0: float, dt: float) -> tuple[tuple, tuple]:
+        """The recorder's arrays for a run.
+
+        Parameters
+        ----------
+        dim : int
+            State dimension.
+        n_paths : int
+            Paths of the run.
+        t0, dt : float
+            Start time and step.
+
+        Returns
+        -------
+        shared : tuple of ndarray
+            Settings passed as they are.
+        per_path : tuple of ndarray
+            Arrays with ``n_paths`` on the last axis, written by ``record``.
+        """
         raise NotImplementedError
 
     def result(self, per_path: tuple, flagged: np.ndarray):
+        """What the recorder returns, from its per-path arrays.
+
+        Parameters
+        ----------
+        per_path : tuple of ndarray
+            The per-path arrays of :meth:`arrays`, as ``record`` left them.
+        flagged : ndarray of bool (n_paths,)
+            Paths whose status is not ok.
+
+        Returns
+        -------
+        object
+            ``Solution.recorded``'s entry for this recorder.
+        """
         raise NotImplementedError
 
 
@@ -327,19 +412,19 @@ class FirstPassage(StepRecorder):
     O(sqrt(h))). A path that starts beyond the level counts its first crossing after it has come
     back. ``NaN`` where no crossing happened by the end (the time is censored at ``t1``) or the
     path was flagged. For the gear, the first downward crossing of the backlash ``b`` by the mesh
-    displacement ``x9`` is the time to the first contact loss.
+    displacement ``x9`` is the time to the first contact loss. The result (``Solution.recorded``)
+    is the array of times (n_paths,).
 
-    Parameters
+    Attributes
     ----------
     coordinate : int
         The state index ``k``.
-    level : float or array (n_paths,)
+    level : float or ndarray (n_paths,)
         The level, one for all paths or one per path.
     direction : {"up", "down"}
+        The direction of the crossing.
     start : float
         Crossings in steps that begin before ``start`` are not counted (default: from ``t0``).
-
-    The result (``Solution.recorded``) is the array of times (n_paths,).
     """
 
     coordinate: int
@@ -362,7 +447,22 @@ class FirstPassage(StepRecorder):
             raise ValueError(f"FirstPassage.start must be a number below +inf; got {self.start!r}")
 
     def arrays(self, dim: int, n_paths: int, t0: float, dt: float) -> tuple[tuple, tuple]:
-        """The settings ``[k, sign, start]`` and the per-path level, time (NaN) and signed distance."""
+        """The settings ``[k, sign, start]`` and the per-path level, time (NaN) and signed distance.
+
+        Parameters
+        ----------
+        dim : int
+            State dimension.
+        n_paths : int
+            Paths of the run.
+        t0, dt : float
+            Start time and step.
+
+        Returns
+        -------
+        shared : tuple of one ndarray (3,)
+        per_path : tuple of 3 ndarray (n_paths,)
+        """
         if self.coordinate >= dim:
             raise ValueError(f"FirstPassage.coordinate must be < dim={dim}; got {self.coordinate}")
         level = np.asarray(self.level, dtype=float)
@@ -374,7 +474,20 @@ class FirstPassage(StepRecorder):
         return (settings,), per_path
 
     def result(self, per_path: tuple, flagged: np.ndarray) -> np.ndarray:
-        """The first-passage times (n_paths,), NaN where none happened or the path was flagged."""
+        """The first-passage times.
+
+        Parameters
+        ----------
+        per_path : tuple of ndarray
+            Level, time and signed distance (n_paths,) each.
+        flagged : ndarray of bool (n_paths,)
+            Paths whose status is not ok.
+
+        Returns
+        -------
+        ndarray (n_paths,)
+            NaN where no crossing happened or the path was flagged.
+        """
         time = per_path[1].copy()
         time[flagged] = np.nan
         return time

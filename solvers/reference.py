@@ -14,14 +14,27 @@ from .system import System, batch_function
 
 
 def scipy_rhs(system: System, params: np.ndarray, constants: tuple):
-    """``f(t, x)`` for one path with parameter vector ``params`` (n_params,)."""
+    """The drift of one path as the right-hand side ``f(t, x)`` SciPy's integrators take.
+
+    Parameters
+    ----------
+    system : System
+    params : array_like (n_params,)
+        The path's parameters.
+    constants : tuple of float
+
+    Returns
+    -------
+    callable
+        ``f(t, x) -> ndarray (dim,)``.
+    """
     P = np.ascontiguousarray(np.asarray(params, dtype=float).reshape(-1, 1))
     q = tuple(float(c) for c in constants)
     X = np.empty((system.dim, 1))
     D = np.empty((system.dim, 1))
     drift = batch_function(system, "drift")
 
-    def rhs(t, x):
+    def rhs(t, x):  # numpydoc ignore=GL08
         X[:, 0] = x
         drift(float(t), q, P, X, D)
         return D[:, 0].copy()
@@ -30,14 +43,27 @@ def scipy_rhs(system: System, params: np.ndarray, constants: tuple):
 
 
 def scipy_jac(system: System, params: np.ndarray, constants: tuple):
-    """``J(t, x)`` for one path, from the system's analytic Jacobian."""
+    """The system's analytic Jacobian of one path as ``J(t, x)`` for SciPy's implicit integrators.
+
+    Parameters
+    ----------
+    system : System
+        A system with ``jacobian``.
+    params : array_like (n_params,)
+    constants : tuple of float
+
+    Returns
+    -------
+    callable
+        ``J(t, x) -> ndarray (dim, dim)``.
+    """
     P = np.ascontiguousarray(np.asarray(params, dtype=float).reshape(-1, 1))
     q = tuple(float(c) for c in constants)
     X = np.empty((system.dim, 1))
     J = np.zeros((system.dim, system.dim, 1))
     jac = batch_function(system, "jacobian")
 
-    def jacobian(t, x):
+    def jacobian(t, x):  # numpydoc ignore=GL08
         X[:, 0] = x
         jac(float(t), q, P, X, J)
         return J[:, :, 0].copy()
@@ -58,7 +84,28 @@ def solve_ivp_path(
     atol: float = 1e-12,
     **kwargs,
 ):
-    """Integrate one path with ``scipy.integrate.solve_ivp``; returns its result object."""
+    """Integrate one path with ``scipy.integrate.solve_ivp``.
+
+    Parameters
+    ----------
+    system : System
+    x0 : array_like (dim,)
+    params : array_like (n_params,)
+    constants : tuple of float
+    t_span : (t0, t1)
+    t_eval : array_like or None
+        Output times.
+    method : str
+        A ``solve_ivp`` method; the implicit ones get the analytic Jacobian where the system has one.
+    rtol, atol : float
+        Tolerances.
+    **kwargs
+        Passed to ``solve_ivp``.
+
+    Returns
+    -------
+    scipy.integrate OdeResult
+    """
     rhs = scipy_rhs(system, params, constants)
     if method in ("Radau", "BDF", "LSODA") and system.jacobian is not None:
         kwargs.setdefault("jac", scipy_jac(system, params, constants))
@@ -71,10 +118,21 @@ def solve_ivp_path(
 
 
 def batch_functions(system: System):
-    """Compiled batch evaluators ``drift_batch(t, q, P, X, D)`` and ``direction_batch(t, q, P, X, G, k)``.
+    """Compiled batch evaluators of the drift and the noise direction.
 
     They loop the system's own column functions over all paths in one call, so
     a reference solver pays one Python call per step, not per path.
+
+    Parameters
+    ----------
+    system : System
+
+    Returns
+    -------
+    drift_batch : callable
+        ``drift_batch(t, q, P, X, D)``: ``D (dim, n)`` from ``X (dim, n)``.
+    direction_batch : callable
+        ``direction_batch(t, q, P, X, G, k)``: ``G = d a / d P[k]`` (dim, n).
     """
     return batch_function(system, "drift"), batch_function(system, "noise_direction")
 
@@ -94,8 +152,28 @@ def sdeint_path(
 ):
     """One path of ``dx = a dt + sigma (d a / d P[param]) dW`` (Ito) through sdeint.
 
-    ``method`` is ``"itoEuler"`` or ``"itoSRI2"``; ``dW`` (len(tspan) - 1, 1) feeds
-    given increments. Returns the states (len(tspan), dim).
+    Parameters
+    ----------
+    system : System
+    x0 : array_like (dim,)
+    params : array_like (n_params,)
+    constants : tuple of float
+    param : int
+        The parameter row the white noise perturbs.
+    sigma : float
+        Noise intensity.
+    tspan : array_like (n_times,)
+        The output (and step) times.
+    method : {"itoEuler", "itoSRI2"}
+        The sdeint scheme.
+    dW : ndarray (n_times - 1, 1) or None
+        Given Wiener increments.
+    generator : numpy.random.Generator or None
+        sdeint's generator when ``dW`` is not given.
+
+    Returns
+    -------
+    ndarray (n_times, dim)
     """
     import sdeint
 
@@ -105,12 +183,12 @@ def sdeint_path(
     X = np.empty((system.dim, 1))
     D = np.empty((system.dim, 1))
 
-    def f(y, t):
+    def f(y, t):  # numpydoc ignore=GL08
         X[:, 0] = y
         drift_batch(float(t), q, P, X, D)
         return D[:, 0].copy()
 
-    def G(y, t):
+    def G(y, t):  # numpydoc ignore=GL08
         X[:, 0] = y
         direction_batch(float(t), q, P, X, D, param)
         return sigma * D.copy()
@@ -134,11 +212,34 @@ def torchsde_paths(
     sde_type: str = "ito",
     seed: int | None = None,
 ):
-    """Paths (len(ts), n_paths, dim) of the same SDE through torchsde (float64, scalar noise).
+    """Paths of the same SDE through torchsde (float64, scalar noise).
 
-    ``x0`` (dim, n_paths), ``params`` (n_params, n_paths). ``increments`` (n_steps, n_paths)
-    on the grid ``0, dt, 2 dt, ...`` feeds given Wiener increments; otherwise torchsde
-    draws its own (``BrownianInterval``).
+    Parameters
+    ----------
+    system : System
+    x0 : array_like (dim, n_paths)
+    params : array_like (n_params, n_paths)
+    constants : tuple of float
+    param : int
+        The parameter row the white noise perturbs.
+    sigma : float
+        Noise intensity.
+    ts : array_like (n_times,)
+        Output times.
+    dt : float
+        torchsde's step.
+    method : str
+        A torchsde method (``"euler"``, ``"milstein"``, ``"srk"``, ...).
+    increments : ndarray (n_steps, n_paths) or None
+        Given Wiener increments on the grid ``0, dt, 2 dt, ...``; otherwise torchsde
+        draws its own (``BrownianInterval``).
+    sde_type : {"ito", "stratonovich"}
+    seed : int or None
+        Seed of torchsde's draws.
+
+    Returns
+    -------
+    ndarray (n_times, n_paths, dim)
     """
     import torch
     import torchsde
@@ -148,20 +249,20 @@ def torchsde_paths(
     q = tuple(float(c) for c in constants)
     n = P.shape[1]
 
-    class SDE(torch.nn.Module):
+    class SDE(torch.nn.Module):  # numpydoc ignore=GL08
         noise_type = "scalar"
 
         def __init__(self):
             super().__init__()
             self.sde_type = sde_type
 
-        def f(self, t, y):
+        def f(self, t, y):  # numpydoc ignore=GL08
             X = np.ascontiguousarray(y.detach().numpy().T)
             D = np.empty_like(X)
             drift_batch(float(t), q, P, X, D)
             return torch.from_numpy(D.T.copy())
 
-        def g(self, t, y):
+        def g(self, t, y):  # numpydoc ignore=GL08
             X = np.ascontiguousarray(y.detach().numpy().T)
             G = np.empty_like(X)
             direction_batch(float(t), q, P, X, G, param)
@@ -224,5 +325,16 @@ def _given_brownian_class():
 
 
 def GivenBrownian(increments, dt, t0=0.0):
-    """A torchsde Brownian motion that replays given increments on the grid ``t0 + k dt``."""
+    """A torchsde Brownian motion that replays given increments on the grid ``t0 + k dt``.
+
+    Parameters
+    ----------
+    increments : ndarray (n_steps, n_paths)
+    dt : float
+    t0 : float
+
+    Returns
+    -------
+    torchsde.BaseBrownian
+    """
     return _given_brownian_class()(increments, dt, t0)

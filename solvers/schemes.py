@@ -54,7 +54,27 @@ METHOD_TABLE = {
 
 
 def check_method(method: str, noise: str, calculus: str | None = None) -> Method:
-    """The :class:`Method` named ``method``, or a ValueError saying what fits ``noise`` / ``calculus``."""
+    """The :class:`Method` named ``method``, checked against the noise it is asked to integrate.
+
+    Parameters
+    ----------
+    method : str
+        A key of :data:`METHOD_TABLE`.
+    noise : str
+        The run's noise kind: ``"none"``, ``"piecewise"``, ``"white"`` or ``"ou"``.
+    calculus : str or None
+        ``"ito"`` or ``"stratonovich"`` for white noise.
+
+    Returns
+    -------
+    Method
+
+    Raises
+    ------
+    ValueError
+        For an unknown method, or one that does not integrate ``noise`` / ``calculus``,
+        naming the methods that do.
+    """
     if method not in METHOD_TABLE:
         raise ValueError(f"method must be one of {tuple(METHOD_TABLE)}; got {method!r}")
     m = METHOD_TABLE[method]

@@ -94,7 +94,9 @@ def _euler_maruyama_or_milstein(parts, milstein: bool):
     direction, direction_jvp, DIM = parts.direction, parts.direction_jvp, parts.dim
 
     @njit(inline="always")
-    def step(t, tt, q, h, m, nv, Pc, X, V, K, Y, W, VK, GV, GG, G, G2, Jb, sdW, mil, eta, eta_next, nbase, rows):
+    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):
+        K, Y, W, VK, GV, GG, G, G2, Jb = work
+        sdW, mil, eta, eta_next, nbase = draws
         nz_param, tg_force = rows
         K0 = K[0]
         for j in range(m):
@@ -137,7 +139,9 @@ def stochastic_heun(parts):
     time_terms, DIM = parts.time_terms, parts.dim
 
     @njit(inline="always")
-    def step(t, tt, q, h, m, nv, Pc, X, V, K, Y, W, VK, GV, GG, G, G2, Jb, sdW, mil, eta, eta_next, nbase, rows):
+    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):
+        K, Y, W, VK, GV, GG, G, G2, Jb = work
+        sdW, mil, eta, eta_next, nbase = draws
         nz_param, tg_force = rows
         K0 = K[0]
         for j in range(m):
@@ -195,7 +199,9 @@ def runge_kutta(parts, ou: bool = False):
     A, B, C, S, NV = parts.A, parts.B, parts.C, parts.stages, parts.vectors
 
     @njit(inline="always")
-    def step(t, tt, q, h, m, nv, Pc, X, V, K, Y, W, VK, GV, GG, G, G2, Jb, sdW, mil, eta, eta_next, nbase, rows):
+    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):
+        K, Y, W, VK, GV, GG, G, G2, Jb = work
+        sdW, mil, eta, eta_next, nbase = draws
         nz_param, tg_force = rows
         for s in range(1, S):
             stage_point(Y, X, K, A, s, h, DIM, m)
@@ -246,9 +252,11 @@ def drift_rk_then_milstein(parts):
     time_terms, direction, direction_jvp, DIM = parts.time_terms, parts.direction, parts.direction_jvp, parts.dim
 
     @njit(inline="always")
-    def step(t, tt, q, h, m, nv, Pc, X, V, K, Y, W, VK, GV, GG, G, G2, Jb, sdW, mil, eta, eta_next, nbase, rows):
-        drift_step(t, tt, q, h, m, nv, Pc, X, V, K, Y, W, VK, GV, GG, G, G2, Jb, sdW, mil, eta, eta_next, nbase, rows)
-        nz_param, tg_force = rows
+    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):
+        drift_step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)
+        K, Y, W, VK, GV, GG, G, G2, Jb = work
+        sdW, mil = draws[0], draws[1]
+        nz_param = rows[0]
         t1 = t + h
         tt1 = time_terms(t1, q)
         for j in range(m):

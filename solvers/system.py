@@ -75,7 +75,7 @@ COLUMN_FUNCTIONS = ("drift", "jacobian", "tangent", "noise_direction", "noise_di
 class System:
     """A user- or library-defined system for the batch engine.
 
-    Parameters
+    Attributes
     ----------
     name : str
     state_names : tuple of str
@@ -128,16 +128,41 @@ class System:
 
     @property
     def dim(self) -> int:
-        """The state dimension, ``len(state_names)``."""
+        """The state dimension, ``len(state_names)``.
+
+        Returns
+        -------
+        int
+        """
         return len(self.state_names)
 
     @property
     def quantity_names(self) -> tuple[str, ...]:
-        """Names of the recordable quantities: the state, then the observables (index ``dim + i``)."""
+        """Names of the recordable quantities: the state, then the observables (index ``dim + i``).
+
+        Returns
+        -------
+        tuple of str
+        """
         return self.state_names + self.observable_names
 
     def quantity_index(self, name) -> int:
-        """Index of a quantity given by name (or already as an index) for the statistics recorders."""
+        """Index of a quantity for the statistics recorders.
+
+        Parameters
+        ----------
+        name : str or int
+            A name of :attr:`quantity_names`, or already an index.
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        ValueError
+            For an unknown name or an index out of range.
+        """
         names = self.quantity_names
         if isinstance(name, str):
             if name not in names:
@@ -148,7 +173,19 @@ class System:
         return int(name)
 
     def check_inputs(self, x0: np.ndarray, params: np.ndarray, constants: tuple) -> None:
-        """Raise ``ValueError`` unless the arrays have this system's shapes and are finite."""
+        """Refuse arrays without this system's shapes, or not finite.
+
+        Parameters
+        ----------
+        x0 : ndarray (dim, n_paths)
+        params : ndarray (n_params, n_paths)
+        constants : tuple of float
+
+        Raises
+        ------
+        ValueError
+            Naming the array, the expected shape and the one given.
+        """
         if x0.ndim != 2 or x0.shape[0] != self.dim:
             raise ValueError(f"x0 must have shape (dim={self.dim}, n_paths); got {x0.shape}")
         if params.ndim != 2 or params.shape != (len(self.param_names), x0.shape[1]):
@@ -167,7 +204,23 @@ class System:
             raise ValueError("constants must be finite")
 
     def evaluate_drift(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple) -> np.ndarray:
-        """``a(t, x)`` for a batch: ``x`` (dim, n), ``params`` (n_params, n) -> (dim, n)."""
+        """The drift ``a(t, x)`` for a batch.
+
+        Parameters
+        ----------
+        t : float
+            Time.
+        x : ndarray (dim, n)
+            States.
+        params : ndarray (n_params, n)
+            Per-path parameters.
+        constants : tuple of float
+            ``constant_names``.
+
+        Returns
+        -------
+        ndarray (dim, n)
+        """
         t, x, params, constants = _batch_inputs(t, x, params, constants)
         out = np.zeros_like(x)
         batch_function(self, "drift")(t, constants, params, x, out)
@@ -176,7 +229,27 @@ class System:
     def evaluate_noise_direction(
         self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple, k: int, along: np.ndarray | None = None
     ) -> np.ndarray:
-        """``d a / d P[k]`` for a batch (dim, n); with ``along`` (dim, n), its derivative along it."""
+        """The noise direction ``d a / d P[k]`` for a batch; with ``along``, its derivative along it.
+
+        Parameters
+        ----------
+        t : float
+            Time.
+        x : ndarray (dim, n)
+            States.
+        params : ndarray (n_params, n)
+            Per-path parameters.
+        constants : tuple of float
+            ``constant_names``.
+        k : int
+            The perturbed parameter row.
+        along : ndarray (dim, n) or None
+            With it, ``(d/dx (d a / d P[k])) along`` (``noise_direction_jvp``).
+
+        Returns
+        -------
+        ndarray (dim, n)
+        """
         name = "noise_direction" if along is None else "noise_direction_jvp"
         if getattr(self, name) is None:
             raise ValueError(f"system {self.name!r} defines no {name}")
@@ -191,7 +264,23 @@ class System:
     def evaluate_tangent(
         self, t: float, x: np.ndarray, v: np.ndarray, params: np.ndarray, constants: tuple
     ) -> np.ndarray:
-        """``J(t, x) v`` for a batch (dim, n), by ``tangent`` (or the Jacobian when absent)."""
+        """``J(t, x) v`` for a batch, by ``tangent`` (or the Jacobian when absent).
+
+        Parameters
+        ----------
+        t : float
+            Time.
+        x : ndarray (dim, n)
+            States.
+        v : ndarray (dim, n)
+            Tangent vectors.
+        params : ndarray (n_params, n)
+        constants : tuple of float
+
+        Returns
+        -------
+        ndarray (dim, n)
+        """
         if self.tangent is None:
             return np.einsum("abn,bn->an", self.evaluate_jacobian(t, x, params, constants), v)
         t, x, params, constants = _batch_inputs(t, x, params, constants)
@@ -200,7 +289,23 @@ class System:
         return out
 
     def evaluate_observables(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple) -> np.ndarray:
-        """The observables for a batch: ``x`` (dim, n) -> (n_observables, n)."""
+        """The observables for a batch.
+
+        Parameters
+        ----------
+        t : float
+            Time.
+        x : ndarray (dim, n)
+            States.
+        params : ndarray (n_params, n)
+            Per-path parameters.
+        constants : tuple of float
+            ``constant_names``.
+
+        Returns
+        -------
+        ndarray (n_observables, n)
+        """
         if self.observe is None:
             raise ValueError(f"system {self.name!r} defines no observables")
         t, x, params, constants = _batch_inputs(t, x, params, constants)
@@ -209,7 +314,23 @@ class System:
         return out
 
     def evaluate_jacobian(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple) -> np.ndarray:
-        """Jacobian for a batch: ``x`` (dim, n) -> (dim, dim, n)."""
+        """The Jacobian ``d a / d x`` for a batch.
+
+        Parameters
+        ----------
+        t : float
+            Time.
+        x : ndarray (dim, n)
+            States.
+        params : ndarray (n_params, n)
+            Per-path parameters.
+        constants : tuple of float
+            ``constant_names``.
+
+        Returns
+        -------
+        ndarray (dim, dim, n)
+        """
         if self.jacobian is None:
             raise ValueError(f"system {self.name!r} has no Jacobian")
         t, x, params, constants = _batch_inputs(t, x, params, constants)
@@ -308,9 +429,18 @@ def _zero_first_direction_along(fn, rows: int):
 
 @cache
 def column_calls(system: System) -> ColumnCalls:
-    """The zeroing calls of ``system`` (the output rule of the module docstring), built once per system."""
+    """The zeroing calls of ``system`` (the output rule of the module docstring), built once per system.
 
-    def wrap(name, make, rows):
+    Parameters
+    ----------
+    system : System
+
+    Returns
+    -------
+    ColumnCalls
+    """
+
+    def wrap(name, make, rows):  # numpydoc ignore=GL08
         fn = getattr(system, name)
         return fn if fn is None or name in system.writes_every_entry else make(fn, rows)
 
@@ -368,6 +498,16 @@ def batch_function(system: System, name: str):
     column by column through :func:`column_calls`. Used by the ``evaluate_*``
     methods, the reference adapters and the stability checks; compiled once
     per machine (:mod:`solvers.kernel_cache`), like the engine's kernels.
+
+    Parameters
+    ----------
+    system : System
+    name : str
+        One of :data:`COLUMN_FUNCTIONS`.
+
+    Returns
+    -------
+    numba dispatcher
     """
     from . import kernel_cache
 

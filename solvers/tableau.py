@@ -41,10 +41,19 @@ class Tableau:
     b_hat: np.ndarray | None = None
 
     def stability_function(self, z: np.ndarray) -> np.ndarray:
-        r"""``R(z) = 1 + z b^T (I - z A)^{-1} 1`` for the test equation ``x' = lambda x``, ``z = h lambda``.
+        """``R(z) = 1 + z b^T (I - z A)^{-1} 1`` for the test equation ``x' = lambda x``, ``z = h lambda``.
 
         ``A`` is strictly lower triangular (explicit method), so ``(I - zA)^{-1} = sum_k z^k A^k``
         and ``R(z) = 1 + sum_{k=0}^{s-1} (b^T A^k 1) z^{k+1}``, a polynomial.
+
+        Parameters
+        ----------
+        z : array_like of complex
+            Points ``h lambda`` of the complex plane, any shape.
+
+        Returns
+        -------
+        ndarray of complex, the shape of ``z``
         """
         z = np.asarray(z, dtype=complex)
         coeffs = [1.0]
@@ -55,7 +64,17 @@ class Tableau:
         return np.polynomial.polynomial.polyval(z, coeffs)
 
     def is_stable(self, z: np.ndarray) -> bool:
-        """True when ``|R(z)| <= 1`` for every ``z`` (eigenvalues times step)."""
+        """Whether ``|R(z)| <= 1`` for every ``z`` (eigenvalues times step).
+
+        Parameters
+        ----------
+        z : array_like of complex
+            Points ``h lambda``.
+
+        Returns
+        -------
+        bool
+        """
         return bool(np.all(np.abs(self.stability_function(z)) <= 1.0 + 1e-12))
 
 
@@ -102,6 +121,18 @@ def max_stable_step(tableau: Tableau, eigenvalues: np.ndarray) -> float:
     Each ray ``h lambda`` is scanned outwards from 0 and the first crossing of
     the stability boundary refined by bisection. Eigenvalues with positive real
     part (growth of the system itself) and zeros impose no limit.
+
+    Parameters
+    ----------
+    tableau : Tableau
+        An explicit Runge-Kutta method.
+    eigenvalues : array_like of complex
+        Eigenvalues of the linearised drift.
+
+    Returns
+    -------
+    float
+        The step limit (``inf`` when no eigenvalue imposes one).
     """
     limit = np.inf
     for lam in np.atleast_1d(np.asarray(eigenvalues, dtype=complex)):

@@ -429,7 +429,7 @@ class Model:
     analysis: ``sg.bifurcation(model, values, parameter="gamma")``,
     ``sg.continuation(model, (lo, hi), parameter="omega")``, ...
 
-    Parameters
+    Attributes
     ----------
     system : solvers.System
     params : array (n_params,) or (n_cases, n_params), or dict

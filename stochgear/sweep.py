@@ -71,7 +71,7 @@ class StoreMismatch(ValueError):
 class SweepConfig:
     """One sweep: the grid, the run settings and the chunking.
 
-    Parameters
+    Attributes
     ----------
     eps : sequence of float (n_eps,)
         Stiffness-variation amplitudes, each in [0, 1].
