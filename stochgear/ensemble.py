@@ -119,32 +119,64 @@ class Problem:
 
     @property
     def n_cases(self) -> int:
-        """The number of cases."""
+        """The number of cases.
+
+        Returns
+        -------
+        int
+        """
         return self.cases.size
 
     @property
     def n_paths(self) -> int:
-        """The number of engine paths, ``n_cases * realisations``."""
+        """The number of engine paths, ``n_cases * realisations``.
+
+        Returns
+        -------
+        int
+        """
         return self.n_cases * self.realisations
 
     @property
     def dt(self) -> float:
-        """The fixed step ``period / steps_per_period``."""
+        """The fixed step ``period / steps_per_period``.
+
+        Returns
+        -------
+        float
+        """
         return self.period / self.steps_per_period
 
     @property
     def realisation_ids(self) -> np.ndarray:
-        """The realisation indices (R,), int64."""
+        """The realisation indices.
+
+        Returns
+        -------
+        ndarray of int64 (realisations,)
+            ``first_realisation, first_realisation + 1, ...``.
+        """
         return np.arange(self.first_realisation, self.first_realisation + self.realisations, dtype=np.int64)
 
     @property
     def response_name(self) -> str:
-        """The name of the response coordinate."""
+        """The name of the response coordinate.
+
+        Returns
+        -------
+        str
+        """
         return self.system.state_names[self.response]
 
     @property
     def jacobian_trace(self) -> float | None:
-        """The gear's constant Jacobian trace (what a Lyapunov spectrum sums to); ``None`` for a user system."""
+        """The gear's constant Jacobian trace (what a Lyapunov spectrum sums to).
+
+        Returns
+        -------
+        float or None
+            ``None`` for a user system.
+        """
         return None if self.gear is None else self.gear.jacobian_trace(self.gear_params)
 
     def run(
@@ -207,8 +239,21 @@ class Problem:
         )
 
     def path_parameters(self, cases=None) -> tuple[np.ndarray, dict]:
-        """The per-path parameters (n_params, k * R) of ``cases`` (default all) after the noise model's
-        offsets, and the engine keywords of its perturbation (``{}``, ``perturbation`` or ``noise``)."""
+        """The per-path parameters of some cases after the noise model's offsets, and the engine keywords of
+        its perturbation.
+
+        Parameters
+        ----------
+        cases : array_like of int (k,) or None
+            Case indices (default all).
+
+        Returns
+        -------
+        P : ndarray (n_params, k * realisations)
+            Paths ordered case-major: path ``c * realisations + r``.
+        noise : dict
+            ``{}``, ``{"perturbation": ...}`` or ``{"noise": ...}``, the keyword of ``solvers.solve``.
+        """
         idx = np.arange(self.n_cases) if cases is None else np.asarray(cases, dtype=int)
         real = np.tile(self.realisation_ids, idx.size)
         return self.noise.prepare(
@@ -216,12 +261,31 @@ class Problem:
         )
 
     def split(self, a: np.ndarray, axis: int = -1) -> np.ndarray:
-        """Move the path axis ``axis`` of ``a`` to the front and split it into (case, realisation)."""
+        """Move the path axis of ``a`` to the front and split it into (case, realisation).
+
+        Parameters
+        ----------
+        a : ndarray
+            An engine output with a path axis of length ``n_paths``.
+        axis : int
+            The path axis.
+
+        Returns
+        -------
+        ndarray (n_cases, realisations, ...)
+            The other axes in their order.
+        """
         a = np.moveaxis(a, axis, 0)
         return a.reshape((self.n_cases, self.realisations) + a.shape[1:])
 
     def coords(self) -> dict:
-        """The case, realisation and state coordinates of a result."""
+        """The case, realisation and state coordinates of a result.
+
+        Returns
+        -------
+        dict
+            ``{name: (dim, values, attrs)}`` for ``xarray.Dataset(coords=...)``.
+        """
         return {
             self.case_name: (self.case_name, self.cases, self.case_attrs),
             "realisation": ("realisation", self.realisation_ids, {"long_name": "realisation index"}),
@@ -229,12 +293,36 @@ class Problem:
         }
 
     def noise_draws(self, n_cycles: int) -> dict:
-        """``{"noise_draws": DataArray}`` when the noise model draws per realisation, else ``{}``."""
+        """The noise model's draws for the result, when it draws per realisation.
+
+        Parameters
+        ----------
+        n_cycles : int
+            Forcing periods of the run.
+
+        Returns
+        -------
+        dict
+            ``{"noise_draws": DataArray}``, or ``{}``.
+        """
         drawn = self.noise.inspect(self.realisation_ids, self.seed, n_cycles)
         return {} if drawn is None else {"noise_draws": drawn}
 
     def manifest(self, analysis: str, **extra) -> str:
-        """The manifest text: the system part, the run part and ``extra``."""
+        """The manifest text: the system part, the run part and ``extra``.
+
+        Parameters
+        ----------
+        analysis : str
+            The analysis's name.
+        **extra
+            Its own settings.
+
+        Returns
+        -------
+        str
+            JSON.
+        """
         return make_manifest(
             analysis,
             **self.inputs,
@@ -493,21 +581,65 @@ class Model:
 
     @property
     def name(self) -> str:
-        """The system's name."""
+        """The system's name.
+
+        Returns
+        -------
+        str
+        """
         return self.system.name
 
     def row(self, parameter: str) -> int:
-        """The row of ``parameter`` in the system's parameters, or a ValueError naming the allowed ones."""
+        """The row of ``parameter`` in the system's parameters.
+
+        Parameters
+        ----------
+        parameter : str
+            One of ``system.param_names``.
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        ValueError
+            Naming the allowed parameters.
+        """
         if parameter not in self.system.param_names:
             raise ValueError(f"parameter must be one of {self.system.param_names}; got {parameter!r}")
         return self.system.param_names.index(parameter)
 
     def replace(self, **changes) -> Model:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).
+
+        Parameters
+        ----------
+        **changes
+            Fields and their new values.
+
+        Returns
+        -------
+        Model
+        """
         return dataclasses.replace(self, **changes)
 
     def cases(self, values=None, parameter: str | None = None) -> dict:
-        """The problem fields of this model: swept over ``values`` of ``parameter``, or its rows of ``params``."""
+        """The problem fields of this model: swept over ``values`` of ``parameter``, or its rows of ``params``.
+
+        Parameters
+        ----------
+        values : array_like (n_cases,) or None
+            Values of the swept parameter.
+        parameter : str or None
+            The swept parameter (default: the rows of a 2-d ``params`` are the cases).
+
+        Returns
+        -------
+        dict
+            The per-case parameters ``(n_params, n_cases)``, initial states ``(dim, n_cases)``,
+            the case coordinate's name, values and attributes, for :class:`Problem`.
+        """
         names = self.system.param_names
         P, x0 = self.params, self.x0
         if parameter is not None:
@@ -553,8 +685,25 @@ class Model:
 
 
 def state_index(system: solvers.System, value, argument: str) -> int:
-    """The state index that ``value`` names (one of ``system.state_names``, or an index ``0 .. dim - 1``),
-    or a ValueError naming ``argument``."""
+    """The state index that ``value`` names.
+
+    Parameters
+    ----------
+    system : solvers.System
+    value : str or int
+        One of ``system.state_names``, or an index ``0 .. dim - 1``.
+    argument : str
+        The argument's name, for the error message.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        Naming ``argument`` and the states.
+    """
     if isinstance(value, str):
         if value not in system.state_names:
             raise ValueError(f"{argument} must be one of the states {system.state_names}; got {value!r}")
@@ -563,7 +712,26 @@ def state_index(system: solvers.System, value, argument: str) -> int:
 
 
 def check_averaging(transient, periods, batches, warmup, confidence) -> tuple[int, int, int, int, float]:
-    """The averaging inputs of the per-path analyses, checked: ``(transient, periods, batches, warmup, confidence)``."""
+    """The averaging inputs of the per-path analyses, checked.
+
+    Parameters
+    ----------
+    transient : int
+        Forcing periods discarded (>= 0).
+    periods : int
+        Periods averaged over (>= 2).
+    batches : int
+        Batches for the batch-means interval (>= 2).
+    warmup : int
+        Periods the tangent vectors align before the exponents count (>= 0).
+    confidence : float
+        Level of the intervals, in (0, 1).
+
+    Returns
+    -------
+    tuple
+        ``(transient, periods, batches, warmup, confidence)``.
+    """
     return (
         check_int(transient, "transient", 0),
         check_int(periods, "periods", 2),
@@ -576,7 +744,12 @@ def check_averaging(transient, periods, batches, warmup, confidence) -> tuple[in
 class ProgressBar:
     """The engine's progress callback on a tqdm bar; a compile notice shows in the bar until the first batch.
 
-    ``ProgressBar.open(enabled, total, desc)`` returns ``None`` when disabled.
+    Parameters
+    ----------
+    total : int
+        Paths of the run.
+    desc : str
+        The bar's label.
     """
 
     def __init__(self, total: int, desc: str):
@@ -586,7 +759,18 @@ class ProgressBar:
 
     @classmethod
     def open(cls, enabled: bool, total: int, desc: str) -> ProgressBar | None:
-        """A bar of ``total`` paths, or ``None`` when not ``enabled``."""
+        """A bar of ``total`` paths, or ``None`` when not ``enabled``.
+
+        Parameters
+        ----------
+        enabled : bool
+        total : int
+        desc : str
+
+        Returns
+        -------
+        ProgressBar or None
+        """
         return cls(total, desc) if enabled else None
 
     def __call__(self, done: int) -> None:
@@ -596,11 +780,21 @@ class ProgressBar:
         self.bar.refresh()
 
     def compiling(self, message: str) -> None:
-        """Show the engine's compile notice in the bar's description."""
+        """Show the engine's compile notice in the bar's description.
+
+        Parameters
+        ----------
+        message : str
+        """
         self.bar.set_description_str(f"{self.desc}: {message}")
 
     def update(self, n: int) -> None:
-        """Advance the bar by ``n`` paths."""
+        """Advance the bar by ``n`` paths.
+
+        Parameters
+        ----------
+        n : int
+        """
         self.bar.update(n)
 
     def close(self) -> None:

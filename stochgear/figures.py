@@ -26,7 +26,23 @@ def _select(ds, eps, realisation=0):
 
 
 def plot_bifurcation(ds, *, kind: str = "poincare", ax=None, markersize: float = 0.6, color="k"):
-    """Bifurcation diagram: the response against eps; ``kind`` is ``"poincare"`` or ``"maxima"``."""
+    """Bifurcation diagram: the response against eps, every realisation's points.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`stochgear.bifurcation` result.
+    kind : {"poincare", "maxima"}
+        The section points or the local maxima.
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+    markersize : float
+    color : matplotlib colour
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     if kind not in ("poincare", "maxima"):
         raise ValueError(f"kind must be 'poincare' or 'maxima'; got {kind!r}")
     fig, ax = _axes(ax, (8, 4.5))
@@ -42,7 +58,19 @@ def plot_bifurcation(ds, *, kind: str = "poincare", ax=None, markersize: float =
 
 
 def plot_lle(ds, *, ax=None):
-    """Largest Lyapunov exponent against eps: each realisation as dots, the mean and its interval as a band."""
+    """Largest Lyapunov exponent against eps: each realisation as dots, the mean and its interval as a band.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result with ``lle`` (``lyapunov=True``).
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     if "lle" not in ds:
         raise ValueError("the Dataset has no 'lle': use bifurcation(..., lyapunov=True) or lyapunov()")
     fig, ax = _axes(ax, (8, 2.8))
@@ -69,7 +97,19 @@ def plot_lle(ds, *, ax=None):
 
 
 def plot_bifurcation_lle(ds, *, kind: str = "poincare", title: str | None = None):
-    """The bifurcation diagram with the largest Lyapunov exponent beneath it on the same eps axis."""
+    """The bifurcation diagram with the largest Lyapunov exponent beneath it on the same eps axis.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`stochgear.bifurcation` result with ``lle``.
+    kind : {"poincare", "maxima"}
+    title : str or None
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig, (top, bottom) = plt.subplots(
         2, 1, figsize=(8, 6.5), sharex=True, constrained_layout=True, gridspec_kw={"height_ratios": [2.2, 1]}
     )
@@ -82,7 +122,23 @@ def plot_bifurcation_lle(ds, *, kind: str = "poincare", title: str | None = None
 
 
 def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, ax=None):
-    """Poincare map: section points ``(x, y)`` (default the response and its velocity) at one eps."""
+    """Poincare map: section points ``(x, y)`` at one eps.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result with ``poincare``.
+    eps : float or None
+        The eps drawn (the nearest computed; default the first).
+    x, y : str or None
+        The state coordinates (default the response and its velocity).
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     sel = _select(ds, eps)
     x, y = _default_pair(ds, x, y)
     fig, ax = _axes(ax)
@@ -95,7 +151,23 @@ def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, a
 
 
 def plot_phase_portrait(sim, eps=None, *, x: str | None = None, y: str | None = None, ax=None):
-    """Phase portrait ``(x, y)`` of a :func:`simulate` trajectory at one eps."""
+    """Phase portrait ``(x, y)`` of a :func:`stochgear.simulate` trajectory at one eps.
+
+    Parameters
+    ----------
+    sim : xarray.Dataset
+        A :func:`stochgear.simulate` result.
+    eps : float or None
+        The eps drawn (the nearest computed; default the first).
+    x, y : str or None
+        The state coordinates (default the response and its velocity).
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     sel = _select(sim, eps)
     x, y = _default_pair(sim, x, y)
     fig, ax = _axes(ax)
@@ -107,7 +179,25 @@ def plot_phase_portrait(sim, eps=None, *, x: str | None = None, y: str | None = 
 
 
 def plot_time_history(sim, eps=None, *, coordinate: str | None = None, periods: int | None = 20, ax=None):
-    """Time history of one coordinate (default the response) over the last ``periods`` mesh periods."""
+    """Time history of one coordinate over the last ``periods`` mesh periods.
+
+    Parameters
+    ----------
+    sim : xarray.Dataset
+        A :func:`stochgear.simulate` result.
+    eps : float or None
+        The eps drawn (the nearest computed; default the first).
+    coordinate : str or None
+        The state coordinate (default the response).
+    periods : int or None
+        The periods shown (``None``: all).
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     sel = _select(sim, eps)
     coordinate = coordinate or sim.attrs.get("response", str(sim.state.values[0]))
     series = sel.x.sel(state=coordinate)
@@ -123,7 +213,23 @@ def plot_time_history(sim, eps=None, *, coordinate: str | None = None, periods: 
 
 
 def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, ax=None):
-    """Amplitude spectrum of one coordinate (mean removed, Hann window), frequency in mesh orders."""
+    """Amplitude spectrum of one coordinate (mean removed, Hann window), frequency in mesh orders.
+
+    Parameters
+    ----------
+    sim : xarray.Dataset
+        A :func:`stochgear.simulate` result.
+    eps : float or None
+        The eps drawn (the nearest computed; default the first).
+    coordinate : str or None
+        The state coordinate (default the response).
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     sel = _select(sim, eps)
     coordinate = coordinate or sim.attrs.get("response", str(sim.state.values[0]))
     series = sel.x.sel(state=coordinate).values
@@ -143,7 +249,20 @@ def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, ax=None):
 
 
 def plot_overview(sim, eps=None, *, title: str | None = None):
-    """The paper's panels at one eps: time history, phase portrait, Poincare map, spectrum."""
+    """The paper's panels at one eps: time history, phase portrait, Poincare map, spectrum.
+
+    Parameters
+    ----------
+    sim : xarray.Dataset
+        A :func:`stochgear.simulate` result.
+    eps : float or None
+        The eps drawn (the nearest computed; default the first).
+    title : str or None
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), constrained_layout=True)
     plot_time_history(sim, eps, ax=axes[0, 0])
     plot_phase_portrait(sim, eps, ax=axes[0, 1])
@@ -169,7 +288,21 @@ def _default_pair(ds, x, y):
 
 
 def plot_density(stats, eps=None, *, ax=None):
-    """Stationary kernel densities of the response at the given eps (default: all), histogram as steps."""
+    """Stationary kernel densities of the response at the given eps, the histogram as steps.
+
+    Parameters
+    ----------
+    stats : xarray.Dataset
+        A :func:`stochgear.stationary_statistics` result.
+    eps : float or sequence of float or None
+        Default: all.
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig, ax = _axes(ax)
     dim = stats.density.dims[0]
     values = stats[dim].values if eps is None else np.atleast_1d(eps)
@@ -199,7 +332,21 @@ def plot_density(stats, eps=None, *, ax=None):
 
 
 def plot_joint_density(stats, eps=None, *, ax=None):
-    """Joint stationary density of the pair recorded by ``stationary_statistics`` at one eps (log colour scale)."""
+    """Joint stationary density of the pair recorded by ``stationary_statistics`` at one eps (log colour scale).
+
+    Parameters
+    ----------
+    stats : xarray.Dataset
+        A :func:`stochgear.stationary_statistics` result with ``joint_density``.
+    eps : float or None
+        The eps drawn (the nearest computed; default the first).
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     if "joint_density" not in stats:
         raise ValueError("the Dataset has no 'joint_density': pass joint=(q1, q2)")
     dim = stats.joint_density.dims[0]
@@ -227,8 +374,20 @@ def plot_joint_density(stats, eps=None, *, ax=None):
 
 def plot_pd_bifurcation(stats, *, parameter=None, title: str | None = None):
     """P/D diagram: mode count (P-bifurcations as dashed lines) above the mean top Lyapunov exponent with
-    its interval (D-bifurcations as dotted lines). ``parameter`` (values of the first dimension) relabels
-    a user system's case index."""
+    its interval (D-bifurcations as dotted lines).
+
+    Parameters
+    ----------
+    stats : xarray.Dataset
+        A :func:`stochgear.stationary_statistics` result with the exponents.
+    parameter : array_like or None
+        Values of the first dimension, to relabel a user system's case index.
+    title : str or None
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     from .indicators import d_bifurcations, p_bifurcations
 
     dim = stats.modes.dims[0]
@@ -264,7 +423,19 @@ def plot_pd_bifurcation(stats, *, parameter=None, title: str | None = None):
 
 
 def plot_critical_eps(curves: dict, *, ax=None):
-    """Critical eps against sigma with bootstrap intervals, one line per noise reading (``{label: onset_curve}``)."""
+    """Critical eps against sigma with bootstrap intervals, one line per noise reading.
+
+    Parameters
+    ----------
+    curves : dict of str to xarray.Dataset
+        ``{label: onset curve}`` (:func:`stochgear.comparison.onset_curve`).
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig, ax = _axes(ax)
     for i, (label, c) in enumerate(curves.items()):
         s, est = c.sigma.values, c.critical_eps.values
@@ -287,7 +458,22 @@ def plot_critical_eps(curves: dict, *, ax=None):
 
 
 def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
-    """Welch PSD (:func:`stochgear.indicators.psd`) at one eps, mesh harmonics marked."""
+    """Welch PSD (:func:`stochgear.indicators.psd`) at one eps, mesh harmonics marked.
+
+    Parameters
+    ----------
+    spectrum : xarray.Dataset
+    eps : float or None
+        The eps drawn (the nearest computed; default the first).
+    harmonics : int
+        Mesh harmonics marked.
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     sel = spectrum.isel(eps=0) if eps is None else spectrum.sel(eps=eps, method="nearest")
     fig, ax = _axes(ax)
     f = spectrum.frequency.values
@@ -316,7 +502,18 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
     """Two rows (deterministic, ``noisy``) of four panels at one eps: time history, phase portrait,
     Poincare map (all realisations) and the largest Lyapunov exponent of each realisation.
 
-    ``det`` and ``noisy`` are :func:`stochgear.simulate` Datasets at one eps with ``lyapunov=True``.
+    Parameters
+    ----------
+    det, noisy : xarray.Dataset
+        :func:`stochgear.simulate` results at one eps with ``lyapunov=True``.
+    label : str
+        The noisy row's name.
+    periods : int
+        Periods of the time history.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig, axes = plt.subplots(2, 4, figsize=(16, 7.5), constrained_layout=True)
     resp = det.attrs.get("response", "x9")
@@ -368,8 +565,20 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
 
 
 def plot_sigma_diagrams(deterministic, diagrams: dict, *, kind: str = "poincare"):
-    """The deterministic diagram above the diagrams with noise (``{label: bifurcation Dataset}``), each
-    with all its realisations overlaid, on a shared eps axis."""
+    """The deterministic diagram above the diagrams with noise, each with all its realisations overlaid,
+    on a shared eps axis.
+
+    Parameters
+    ----------
+    deterministic : xarray.Dataset
+    diagrams : dict of str to xarray.Dataset
+        ``{label: bifurcation Dataset}``.
+    kind : {"poincare", "maxima"}
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     n = 1 + len(diagrams)
     fig, axes = plt.subplots(n, 1, figsize=(8, 1.9 * n + 0.6), sharex=True, sharey=True, constrained_layout=True)
     plot_bifurcation(deterministic, kind=kind, ax=axes[0])
@@ -383,8 +592,23 @@ def plot_sigma_diagrams(deterministic, diagrams: dict, *, kind: str = "poincare"
 
 
 def plot_lle_distributions(lle_by_label: dict, *, eps: float, reference: float | None = None, ax=None):
-    """The per-realisation largest Lyapunov exponent at one eps, one row of dots per noise reading
-    (``{label: array of exponents}``), its median marked; ``reference``: the deterministic exponent."""
+    """The per-realisation largest Lyapunov exponent at one eps, one row of dots per noise reading, its median marked.
+
+    Parameters
+    ----------
+    lle_by_label : dict of str to ndarray
+        ``{label: exponents (realisation,)}``.
+    eps : float
+        For the title.
+    reference : float or None
+        The deterministic exponent.
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig, ax = _axes(ax, (7, 0.6 * len(lle_by_label) + 2))
     rng = np.random.default_rng(0)
     for i, v in enumerate(lle_by_label.values()):
@@ -404,8 +628,19 @@ def plot_lle_distributions(lle_by_label: dict, *, eps: float, reference: float |
 
 def plot_tau_sweep(sweep, *, ax=None):
     """Critical eps of coloured noise against its correlation time tau (in mesh periods), with the white
-    noise matched to each tau and the constant sample (the tau -> infinity limit); ``sweep`` from
-    :func:`stochgear.comparison.tau_sweep`."""
+    noise matched to each tau and the constant sample (the tau -> infinity limit).
+
+    Parameters
+    ----------
+    sweep : xarray.Dataset
+        A :func:`stochgear.comparison.tau_sweep` result.
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig, ax = _axes(ax, (7, 4.2))
     tau = sweep.tau_periods.values
     for var, label, color in (
@@ -441,12 +676,27 @@ _BIFURCATION_STYLE = {
 def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_window=None):
     """Continuation branches over a brute-force diagram: the response on the section against eps.
 
-    ``cont`` is a :func:`stochgear.orbits.continuation` result; each period-k branch is drawn
-    through its k section points, solid where the orbit is stable and dashed where it is not,
-    with the located bifurcations marked and labelled (F fold, PD period-doubling,
-    NS Neimark-Sacker, BP branch point). ``diagram`` (a :func:`stochgear.bifurcation`
-    result) is drawn beneath in grey. ``eps_window`` (low, high) zooms in; a label is left out
-    where it would overlap one already written.
+    Each period-k branch is drawn through its k section points, solid where the orbit is stable and
+    dashed where it is not, with the located bifurcations marked and labelled (F fold, PD
+    period-doubling, NS Neimark-Sacker, BP branch point); a label is left out where it would
+    overlap one already written.
+
+    Parameters
+    ----------
+    cont : xarray.Dataset
+        A :func:`stochgear.orbits.continuation` result.
+    diagram : xarray.Dataset or None
+        A :func:`stochgear.bifurcation` result drawn beneath in grey.
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+    labels : bool
+        Label the bifurcations.
+    eps_window : (low, high) or None
+        Zoom in.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig, ax = _axes(ax, (9, 5))
     lo, hi = eps_window if eps_window is not None else (float(cont.eps.min()), float(cont.eps.max()))
@@ -505,8 +755,20 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
 
 
 def plot_continuation_overview(cont, diagram=None, *, window=None):
-    """:func:`plot_continuation` over the whole eps range and, with ``window`` (low, high), enlarged on it
-    beneath (the paper study passes the stretch where its sweeps differ)."""
+    """:func:`plot_continuation` over the whole eps range and, with ``window``, enlarged on it beneath.
+
+    Parameters
+    ----------
+    cont : xarray.Dataset
+        A :func:`stochgear.orbits.continuation` result.
+    diagram : xarray.Dataset or None
+    window : (low, high) or None
+        The stretch enlarged (the paper study passes the one where its sweeps differ).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig, axes = plt.subplots(
         2 if window is not None else 1,
         1,

@@ -65,7 +65,21 @@ class NoiseModel:
             )
 
     def target_row(self, system: solvers.System) -> int:
-        """The parameter row of ``target`` in ``system`` (a name of ``system.param_names`` or a row index)."""
+        """The parameter row of ``target`` in ``system``.
+
+        Parameters
+        ----------
+        system : solvers.System
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        ValueError
+            When ``target`` names no parameter of ``system``, or its row index is out of range.
+        """
         names = system.param_names
         if isinstance(self.target, str):
             if self.target not in names:
@@ -84,11 +98,22 @@ class NoiseModel:
 
     @property
     def is_random(self) -> bool:
-        """Whether the model draws anything (``False`` only for :class:`Deterministic`)."""
+        """Whether the model draws anything (``False`` only for :class:`Deterministic`).
+
+        Returns
+        -------
+        bool
+        """
         return True
 
     def describe(self) -> dict:
-        """Name and parameters, for the manifest."""
+        """Name and parameters, for the manifest.
+
+        Returns
+        -------
+        dict
+            ``{"model": class name, field: value, ...}``.
+        """
         return {"model": type(self).__name__, **asdict(self)}
 
     def prepare(self, P: np.ndarray, realisation: np.ndarray, seed: int, period: float, row: int):
@@ -109,11 +134,38 @@ class NoiseModel:
         raise NotImplementedError
 
     def offset_range(self, realisation: np.ndarray, seed: int) -> np.ndarray:
-        """The extreme values of epsD a run can meet (for the stiffness warning); array of offsets."""
+        """The extreme values of the target's offset a run can meet (for the stiffness warning).
+
+        Parameters
+        ----------
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+
+        Returns
+        -------
+        ndarray (k,)
+            Offsets of the target from its base value.
+        """
         return np.zeros(1)
 
     def inspect(self, realisation: np.ndarray, seed: int, n_cycles: int):
-        """The drawn values as an ``xarray.DataArray`` for the result, or ``None``."""
+        """The drawn values as an ``xarray.DataArray`` for the result, or ``None``.
+
+        Parameters
+        ----------
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+        n_cycles : int
+            Forcing periods of the run.
+
+        Returns
+        -------
+        xarray.DataArray or None
+        """
         return None
 
 
@@ -130,11 +182,37 @@ class Deterministic(NoiseModel):
 
     @property
     def is_random(self) -> bool:
-        """``False``: nothing is drawn."""
+        """``False``: nothing is drawn.
+
+        Returns
+        -------
+        bool
+        """
         return False
 
     def prepare(self, P, realisation, seed, period, row):
-        """``P`` unchanged, no engine keywords."""
+        """``P`` unchanged, no engine keyword.
+
+        Parameters
+        ----------
+        P : ndarray (n_params, n_paths)
+            The per-path parameters.
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+        period : float
+            The forcing period (the interval of a per-cycle redraw).
+        row : int
+            The target's parameter row.
+
+        Returns
+        -------
+        P : ndarray (n_params, n_paths)
+            The parameters the paths run with.
+        noise : dict
+            The keyword ``solve`` takes for it (``noise=`` or ``perturbation=``), empty for none.
+        """
         return P, {}
 
 
@@ -155,7 +233,20 @@ class ConstantSample(NoiseModel):
         _check_sigma(self.sigma, self.truncate)
 
     def draws(self, realisation, seed: int) -> np.ndarray:
-        """``epsD`` of each realisation index: array like ``realisation``."""
+        """``epsD`` (the target's offset) of each realisation: ``sigma z``, ``z`` the truncated normal of the
+        realisation's constant stream.
+
+        Parameters
+        ----------
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+
+        Returns
+        -------
+        ndarray (n_paths,)
+        """
         r = np.atleast_1d(np.asarray(realisation, dtype=np.int64))
         z = rnd.truncated_normals(
             np.uint64(rnd.check_seed(seed)), r, rnd.STREAM_CONSTANT, np.zeros(1, np.int64), float(self.truncate)
@@ -163,17 +254,65 @@ class ConstantSample(NoiseModel):
         return self.sigma * z
 
     def prepare(self, P, realisation, seed, period, row):
-        """``P`` with each realisation's draw added to row ``row``; no engine keywords."""
+        """``P`` with each realisation's draw added to row ``row``; no engine keyword.
+
+        Parameters
+        ----------
+        P : ndarray (n_params, n_paths)
+            The per-path parameters.
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+        period : float
+            The forcing period (the interval of a per-cycle redraw).
+        row : int
+            The target's parameter row.
+
+        Returns
+        -------
+        P : ndarray (n_params, n_paths)
+            The parameters the paths run with.
+        noise : dict
+            The keyword ``solve`` takes for it (``noise=`` or ``perturbation=``), empty for none.
+        """
         P = P.copy()
         P[row] += self.draws(realisation, seed)
         return P, {}
 
     def offset_range(self, realisation, seed):
-        """The drawn values themselves."""
+        """The drawn values themselves.
+
+        Parameters
+        ----------
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+
+        Returns
+        -------
+        ndarray (k,)
+            Offsets of the target from its base value.
+        """
         return self.draws(realisation, seed)
 
     def inspect(self, realisation, seed, n_cycles):
-        """The drawn constant perturbation per realisation, (realisation,)."""
+        """The drawn constant perturbation per realisation, dims ``(realisation,)``.
+
+        Parameters
+        ----------
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+        n_cycles : int
+            Forcing periods of the run.
+
+        Returns
+        -------
+        xarray.DataArray or None
+        """
         import xarray as xr
 
         return xr.DataArray(
@@ -201,14 +340,49 @@ class PerCycle(NoiseModel):
         _check_sigma(self.sigma, self.truncate)
 
     def draws(self, realisation, seed: int, cycles) -> np.ndarray:
-        """``epsD`` per (cycle, realisation): array (len(cycles), len(realisation))."""
+        """``epsD`` per cycle and realisation: ``sigma z``, ``z`` the truncated normal of (realisation, cycle).
+
+        Parameters
+        ----------
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+        cycles : array_like of int (n_cycles,)
+            Cycle numbers.
+
+        Returns
+        -------
+        ndarray (n_cycles, n_paths)
+        """
         r = np.atleast_1d(np.asarray(realisation, dtype=np.int64))
         c = np.atleast_1d(np.asarray(cycles, dtype=np.int64))
         z = rnd.truncated_normals(np.uint64(rnd.check_seed(seed)), r, rnd.STREAM_CYCLE, c, float(self.truncate))
         return self.sigma * z
 
     def prepare(self, P, realisation, seed, period, row):
-        """``P`` unchanged and a :class:`solvers.PiecewiseNormal` perturbation of row ``row``, redrawn every period."""
+        """``P`` unchanged and a :class:`solvers.PiecewiseNormal` perturbation of row ``row``, redrawn every period.
+
+        Parameters
+        ----------
+        P : ndarray (n_params, n_paths)
+            The per-path parameters.
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+        period : float
+            The forcing period (the interval of a per-cycle redraw).
+        row : int
+            The target's parameter row.
+
+        Returns
+        -------
+        P : ndarray (n_params, n_paths)
+            The parameters the paths run with.
+        noise : dict
+            The keyword ``solve`` takes for it (``noise=`` or ``perturbation=``), empty for none.
+        """
         pert = solvers.PiecewiseNormal(
             param=row,
             interval=period,
@@ -222,11 +396,38 @@ class PerCycle(NoiseModel):
         return P, {"perturbation": pert}
 
     def offset_range(self, realisation, seed):
-        """The truncation band ``+-truncate sigma``."""
+        """The truncation band ``+-truncate sigma``.
+
+        Parameters
+        ----------
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+
+        Returns
+        -------
+        ndarray (k,)
+            Offsets of the target from its base value.
+        """
         return np.array([-1.0, 1.0]) * self.truncate * self.sigma
 
     def inspect(self, realisation, seed, n_cycles):
-        """The perturbation on each mesh cycle, (realisation, cycle)."""
+        """The perturbation on each mesh cycle, dims ``(realisation, cycle)``.
+
+        Parameters
+        ----------
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+        n_cycles : int
+            Forcing periods of the run.
+
+        Returns
+        -------
+        xarray.DataArray or None
+        """
         import xarray as xr
 
         return xr.DataArray(
@@ -262,18 +463,66 @@ class WhiteNoise(NoiseModel):
 
     @classmethod
     def matched(cls, sigma: float, tau: float, **kwargs) -> WhiteNoise:
-        """White noise with the spectral intensity of ``Coloured(sigma, tau)``: ``s = sigma sqrt(2 tau)``."""
+        """White noise with the spectral intensity of ``Coloured(sigma, tau)`` at zero frequency: ``s = sigma sqrt(2 tau)``.
+
+        Parameters
+        ----------
+        sigma : float
+            The OU process's standard deviation.
+        tau : float
+            Its correlation time.
+        **kwargs
+            Other fields of :class:`WhiteNoise` (``calculus``, ``target``, ``method``).
+
+        Returns
+        -------
+        WhiteNoise
+        """
         _check_sigma(sigma, 1.0)
         if not (np.isfinite(tau) and tau > 0):
             raise ValueError(f"tau must be > 0; got {tau}")
         return cls(intensity=float(sigma * np.sqrt(2.0 * tau)), **kwargs)
 
     def offset_range(self, realisation, seed):
-        """White noise has no pointwise value: no stiffness warning."""
+        """White noise has no pointwise value: no stiffness warning.
+
+        Parameters
+        ----------
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+
+        Returns
+        -------
+        ndarray (k,)
+            Offsets of the target from its base value.
+        """
         return np.zeros(1)
 
     def prepare(self, P, realisation, seed, period, row):
-        """``P`` unchanged and a :class:`solvers.WhiteNoiseParam` of intensity ``intensity`` on row ``row``."""
+        """``P`` unchanged and a :class:`solvers.WhiteNoiseParam` of intensity ``intensity`` on row ``row``.
+
+        Parameters
+        ----------
+        P : ndarray (n_params, n_paths)
+            The per-path parameters.
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+        period : float
+            The forcing period (the interval of a per-cycle redraw).
+        row : int
+            The target's parameter row.
+
+        Returns
+        -------
+        P : ndarray (n_params, n_paths)
+            The parameters the paths run with.
+        noise : dict
+            The keyword ``solve`` takes for it (``noise=`` or ``perturbation=``), empty for none.
+        """
         return P, {
             "noise": solvers.WhiteNoiseParam(
                 param=row,
@@ -285,10 +534,23 @@ class WhiteNoise(NoiseModel):
         }
 
     def correction_drift(self, model, params, x, t=0.0, eps=None):
-        r"""Ito-to-Stratonovich correction ``1/2 s^2 (d g / d x) g`` at states ``x`` (dim, n): (dim, n).
+        """Ito-to-Stratonovich correction ``1/2 s^2 (d g / d x) g`` at states ``x``.
 
-        ``model`` a :class:`~stochgear.models.GearModel`, ``params`` a :class:`~stochgear.GearParams`
-        (its ``eps`` unless ``eps`` is given).
+        Parameters
+        ----------
+        model : stochgear.models.GearModel
+        params : stochgear.GearParams
+            The gear (its ``eps`` unless ``eps`` is given).
+        x : ndarray (dim, n)
+            States.
+        t : float
+            Time.
+        eps : float or None
+            The stiffness amplitude.
+
+        Returns
+        -------
+        ndarray (dim, n)
         """
         eps = params.eps if eps is None else eps
         P = model.parameters(params, np.full(x.shape[1], eps))
@@ -319,7 +581,28 @@ class Coloured(NoiseModel):
             raise ValueError(f"tau must be > 0; got {self.tau}")
 
     def prepare(self, P, realisation, seed, period, row):
-        """``P`` unchanged and a :class:`solvers.OUParam` of ``sigma`` and ``tau`` on row ``row``."""
+        """``P`` unchanged and a :class:`solvers.OUParam` of ``sigma`` and ``tau`` on row ``row``.
+
+        Parameters
+        ----------
+        P : ndarray (n_params, n_paths)
+            The per-path parameters.
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+        period : float
+            The forcing period (the interval of a per-cycle redraw).
+        row : int
+            The target's parameter row.
+
+        Returns
+        -------
+        P : ndarray (n_params, n_paths)
+            The parameters the paths run with.
+        noise : dict
+            The keyword ``solve`` takes for it (``noise=`` or ``perturbation=``), empty for none.
+        """
         return P, {
             "noise": solvers.OUParam(
                 param=row, sigma=np.full(P.shape[1], self.sigma), tau=self.tau, realisation=realisation, seed=seed
@@ -327,7 +610,20 @@ class Coloured(NoiseModel):
         }
 
     def offset_range(self, realisation, seed):
-        """Four standard deviations: beyond, the OU value is reached with probability < 1e-4 per sample."""
+        """Four standard deviations: beyond, the OU value is reached with probability < 1e-4 per sample.
+
+        Parameters
+        ----------
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+
+        Returns
+        -------
+        ndarray (k,)
+            Offsets of the target from its base value.
+        """
         return np.array([-4.0, 4.0]) * self.sigma
 
 
@@ -335,7 +631,22 @@ NOISE_MODELS = {cls.__name__: cls for cls in (Deterministic, ConstantSample, Per
 
 
 def check_noise(noise) -> NoiseModel:
-    """``None`` (deterministic) or a :class:`NoiseModel` instance."""
+    """The noise model a run uses.
+
+    Parameters
+    ----------
+    noise : NoiseModel or None
+        ``None``: deterministic.
+
+    Returns
+    -------
+    NoiseModel
+
+    Raises
+    ------
+    ValueError
+        For anything else, naming the noise models.
+    """
     if noise is None:
         return Deterministic()
     if not isinstance(noise, NoiseModel):
@@ -344,7 +655,16 @@ def check_noise(noise) -> NoiseModel:
 
 
 def warn_if_stiffness_can_turn_negative(noise: NoiseModel, eps: np.ndarray, realisation: np.ndarray, seed: int) -> None:
-    """Warn when ``eps + epsD`` can leave [0, 1] (allowed, but the mesh stiffness then changes sign)."""
+    """Warn when ``eps + epsD`` can leave [0, 1] (allowed, but the mesh stiffness then changes sign).
+
+    Parameters
+    ----------
+    noise : NoiseModel
+    eps : ndarray (n_eps,)
+        The stiffness amplitudes of the run.
+    realisation : ndarray of int64 (n_paths,)
+    seed : int
+    """
     if noise.target != "eps" or not noise.is_random:
         return
     total = np.asarray(eps)[:, None] + noise.offset_range(realisation, seed)[None, :]
@@ -374,6 +694,21 @@ def reading(name: str, sigma: float, tau: float, *, target: str = "eps") -> Nois
     ``constant``: ConstantSample(sigma); ``per-cycle``: PerCycle(sigma); ``coloured``: Coloured(sigma, tau);
     ``white``: WhiteNoise.matched(sigma, tau), intensity ``sigma sqrt(2 tau)``; ``deterministic``, or
     ``sigma = 0``: Deterministic().
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`READINGS`.
+    sigma : float
+        Standard deviation of the perturbation.
+    tau : float
+        Correlation time of the coloured reading (and the white reading's match).
+    target : str
+        The perturbed parameter.
+
+    Returns
+    -------
+    NoiseModel
     """
     if name not in READINGS:
         raise ValueError(f"reading must be one of {READINGS}; got {name!r}")
