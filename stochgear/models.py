@@ -89,24 +89,76 @@ SPUR_CONSTANTS = ("w", "phi_h", "b")
 
 @njit(inline="always")
 def backlash(u, b):
-    """Dead zone: ``u - b`` for ``u > b``, 0 for ``|u| <= b``, ``u + b`` for ``u < -b`` (branch-free)."""
+    """Dead zone: ``u - b`` for ``u > b``, 0 for ``|u| <= b``, ``u + b`` for ``u < -b`` (branch-free).
+
+    Parameters
+    ----------
+    u : float
+        The mesh displacement.
+    b : float
+        Half the backlash.
+
+    Returns
+    -------
+    float
+    """
     return max(u - b, 0.0) + min(u + b, 0.0)
 
 
 @njit(inline="always")
 def backlash_slope(u, b):
-    """``df/du``: 1 outside the backlash band, 0 inside (0 on the edges)."""
+    """``df/du`` of :func:`backlash`: 1 outside the backlash band, 0 inside (0 on the edges).
+
+    Parameters
+    ----------
+    u : float
+    b : float
+
+    Returns
+    -------
+    float
+    """
     return 1.0 if abs(u) > b else 0.0
 
 
 @njit(inline="always")
 def mesh_time_terms(t, q):
-    """``(cos(w t), sin(w t + phi_h))``; ``w = q[0]``, ``phi_h = q[1]`` for both models."""
+    """The time terms of both models: ``(cos(w t), sin(w t + phi_h))``.
+
+    Parameters
+    ----------
+    t : float
+    q : tuple of float
+        The constants; ``w = q[0]``, ``phi_h = q[1]``.
+
+    Returns
+    -------
+    tuple of 2 float
+    """
     return (math.cos(q[0] * t), math.sin(q[0] * t + q[1]))
 
 
 @njit(inline="always")
 def helical_drift(t, tt, q, P, X, D, j):
+    """The helical pair's drift (module docstring) of lane ``j`` into ``D[:, j]``.
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    tt : tuple of float
+        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
+    q : tuple of float
+        The system's constants.
+    P : ndarray (4, lanes)
+        Per-path parameters ``eps, FT, Fe, z55``.
+    X : ndarray (dim, lanes)
+        States.
+    D : ndarray (10, lanes)
+        Output.
+    j : int
+        The lane (path) written.
+    """
     cwt = tt[0]
     swt = tt[1]
     w = q[H_W]
@@ -143,6 +195,25 @@ def helical_drift(t, tt, q, P, X, D, j):
 
 @njit(inline="always")
 def helical_jacobian(t, tt, q, P, X, J, j):
+    """The helical pair's Jacobian ``d a / d x`` of lane ``j`` into ``J[:, :, j]``.
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    tt : tuple of float
+        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
+    q : tuple of float
+        The system's constants.
+    P : ndarray (4, lanes)
+        Per-path parameters ``eps, FT, Fe, z55``.
+    X : ndarray (dim, lanes)
+        States.
+    J : ndarray (10, 10, lanes)
+        Output.
+    j : int
+        The lane (path) written.
+    """
     for r in range(10):
         for c in range(10):
             J[r, c, j] = 0.0
@@ -177,7 +248,27 @@ def helical_jacobian(t, tt, q, P, X, J, j):
 
 @njit(inline="always")
 def helical_tangent(t, tt, q, P, X, V, out, j):
-    """``out[:, j] = J(t, X[:, j]) V[:, j]``: the drift linearised along ``V`` (backlash slope 0 or 1)."""
+    """``out[:, j] = J(t, X[:, j]) V[:, j]``: the drift linearised along ``V`` (backlash slope 0 or 1).
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    tt : tuple of float
+        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
+    q : tuple of float
+        The system's constants.
+    P : ndarray (4, lanes)
+        Per-path parameters ``eps, FT, Fe, z55``.
+    X : ndarray (dim, lanes)
+        States.
+    V : ndarray (dim, lanes)
+        The vectors the derivative is taken along.
+    out : ndarray (10, lanes)
+        Output.
+    j : int
+        The lane (path) written.
+    """
     tb = q[H_TANB]
     rp = q[H_RP]
     rg = q[H_RG]
@@ -204,6 +295,25 @@ def helical_noise_direction(t, tt, q, P, X, G, j, k):
     """``G[:, j] = d a / d P[k]`` for the targets eps, FT, Fe, z55 (each enters the drift affinely).
 
     Only the velocity rows can be non-zero; each row is written once (so the loop over j vectorises).
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    tt : tuple of float
+        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
+    q : tuple of float
+        The system's constants.
+    P : ndarray (4, lanes)
+        Per-path parameters ``eps, FT, Fe, z55``.
+    X : ndarray (dim, lanes)
+        States.
+    G : ndarray (10, lanes)
+        Output.
+    j : int
+        The lane (path) written.
+    k : int
+        The perturbed parameter row.
     """
     g2 = 0.0
     g4 = 0.0
@@ -227,7 +337,29 @@ def helical_noise_direction(t, tt, q, P, X, G, j, k):
 
 @njit(inline="always")
 def helical_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
-    """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]``."""
+    """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]``.
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    tt : tuple of float
+        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
+    q : tuple of float
+        The system's constants.
+    P : ndarray (4, lanes)
+        Per-path parameters ``eps, FT, Fe, z55``.
+    X : ndarray (dim, lanes)
+        States.
+    V : ndarray (dim, lanes)
+        The vectors the derivative is taken along.
+    out : ndarray (10, lanes)
+        Output.
+    j : int
+        The lane (path) written.
+    k : int
+        The perturbed parameter row.
+    """
     o2 = 0.0
     o4 = 0.0
     o6 = 0.0
@@ -262,6 +394,27 @@ def _write_velocity_rows(G, j, g2, g4, g6, g8, g10):
 
 @njit(inline="always")
 def spur_noise_direction(t, tt, q, P, X, G, j, k):
+    """The spur form's ``G[:, j] = d a / d P[k]``.
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    tt : tuple of float
+        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
+    q : tuple of float
+        The system's constants.
+    P : ndarray (4, lanes)
+        Per-path parameters ``eps, FT, Fe, z55``.
+    X : ndarray (dim, lanes)
+        States.
+    G : ndarray (2, lanes)
+        Output.
+    j : int
+        The lane (path) written.
+    k : int
+        The perturbed parameter row.
+    """
     G[0, j] = 0.0
     if k == P_EPS:
         G[1, j] = tt[0] * backlash(X[0, j], q[S_B])
@@ -275,6 +428,29 @@ def spur_noise_direction(t, tt, q, P, X, G, j, k):
 
 @njit(inline="always")
 def spur_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    """The spur form's ``out[:, j] = (d/dx  d a / d P[k]) V[:, j]``.
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    tt : tuple of float
+        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
+    q : tuple of float
+        The system's constants.
+    P : ndarray (4, lanes)
+        Per-path parameters ``eps, FT, Fe, z55``.
+    X : ndarray (dim, lanes)
+        States.
+    V : ndarray (dim, lanes)
+        The vectors the derivative is taken along.
+    out : ndarray (2, lanes)
+        Output.
+    j : int
+        The lane (path) written.
+    k : int
+        The perturbed parameter row.
+    """
     out[0, j] = 0.0
     out[1, j] = 0.0
     if k == P_EPS:
@@ -285,6 +461,25 @@ def spur_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
 
 @njit(inline="always")
 def spur_drift(t, tt, q, P, X, D, j):
+    """The spur form's drift of lane ``j`` into ``D[:, j]``.
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    tt : tuple of float
+        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
+    q : tuple of float
+        The system's constants.
+    P : ndarray (4, lanes)
+        Per-path parameters ``eps, FT, Fe, z55``.
+    X : ndarray (dim, lanes)
+        States.
+    D : ndarray (2, lanes)
+        Output.
+    j : int
+        The lane (path) written.
+    """
     w = q[S_W]
     x = X[0, j]
     v = X[1, j]
@@ -295,6 +490,25 @@ def spur_drift(t, tt, q, P, X, D, j):
 
 @njit(inline="always")
 def spur_jacobian(t, tt, q, P, X, J, j):
+    """The spur form's Jacobian of lane ``j`` into ``J[:, :, j]``.
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    tt : tuple of float
+        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
+    q : tuple of float
+        The system's constants.
+    P : ndarray (4, lanes)
+        Per-path parameters ``eps, FT, Fe, z55``.
+    X : ndarray (dim, lanes)
+        States.
+    J : ndarray (2, 2, lanes)
+        Output.
+    j : int
+        The lane (path) written.
+    """
     J[0, 0, j] = 0.0
     J[0, 1, j] = 1.0
     J[1, 0, j] = -(1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], q[S_B])
@@ -303,6 +517,27 @@ def spur_jacobian(t, tt, q, P, X, J, j):
 
 @njit(inline="always")
 def spur_tangent(t, tt, q, P, X, V, out, j):
+    """The spur form's ``out[:, j] = J V[:, j]``.
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    tt : tuple of float
+        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
+    q : tuple of float
+        The system's constants.
+    P : ndarray (4, lanes)
+        Per-path parameters ``eps, FT, Fe, z55``.
+    X : ndarray (dim, lanes)
+        States.
+    V : ndarray (dim, lanes)
+        The vectors the derivative is taken along.
+    out : ndarray (2, lanes)
+        Output.
+    j : int
+        The lane (path) written.
+    """
     out[0, j] = V[1, j]
     out[1, j] = -2.0 * P[P_Z55, j] * V[1, j] - (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], q[S_B]) * V[0, j]
 
@@ -378,21 +613,54 @@ class GearModel:
 
     @property
     def name(self) -> str:
-        """The model's name (its system's)."""
+        """The model's name (its system's).
+
+        Returns
+        -------
+        str
+        """
         return self.system.name
 
     @property
     def state_names(self) -> tuple[str, ...]:
-        """The state coordinates' names."""
+        """The state coordinates' names.
+
+        Returns
+        -------
+        tuple of str
+        """
         return self.system.state_names
 
     def constants(self, params: GearParams) -> tuple:
-        """The shared constants tuple of the model's system for ``params``."""
+        """The shared constants of the model's system for ``params``.
+
+        Parameters
+        ----------
+        params : GearParams
+
+        Returns
+        -------
+        tuple of float
+            In the order of ``system.constant_names``.
+        """
         values = dict(params.to_dict(), tan_beta=params.tan_beta)
         return tuple(float(values[name]) for name in self.system.constant_names)
 
     def parameters(self, params: GearParams, eps) -> np.ndarray:
-        """Per-path parameter array ``(4, n)`` for the amplitudes ``eps`` (n,)."""
+        """The per-path parameter array for the amplitudes ``eps``.
+
+        Parameters
+        ----------
+        params : GearParams
+            ``FT, Fe, z55`` of every path.
+        eps : array_like (n,)
+            The stiffness amplitude of each path.
+
+        Returns
+        -------
+        ndarray (4, n)
+            Rows ``eps, FT, Fe, z55``.
+        """
         eps = np.atleast_1d(np.asarray(eps, dtype=float))
         P = np.empty((len(PARAM_NAMES), eps.size))
         P[P_EPS] = eps
@@ -402,7 +670,16 @@ class GearModel:
         return P
 
     def equilibrium(self, params: GearParams) -> np.ndarray:
-        """Static equilibrium of the mean system (``k55 = 1``, no error): ``f(x9) = FT``, velocities 0."""
+        """Static equilibrium of the mean system (``k55 = 1``, no error): ``f(x9) = FT``, velocities 0.
+
+        Parameters
+        ----------
+        params : GearParams
+
+        Returns
+        -------
+        ndarray (dim,)
+        """
         q = params.b + params.FT if params.FT >= 0 else -params.b + params.FT
         if self.system is SPUR_SYSTEM:
             return np.array([q, 0.0])
@@ -416,13 +693,33 @@ class GearModel:
         return x
 
     def jacobian_trace(self, params: GearParams) -> float:
-        """Constant divergence of the drift, ``trace J`` (the Lyapunov sum)."""
+        """Constant divergence of the drift, ``trace J`` (the Lyapunov sum).
+
+        Parameters
+        ----------
+        params : GearParams
+
+        Returns
+        -------
+        float
+        """
         if self.system is SPUR_SYSTEM:
             return -2.0 * params.z55
         return -2.0 * (params.z11 + params.z22 + params.z33 + params.z44 + params.z55 + params.z15 + params.z35)
 
     def stiffest_eigenvalues(self, params: GearParams, eps_max: float) -> np.ndarray:
-        """Eigenvalues of the Jacobian in contact at the largest stiffness ``1 + eps_max``, and out of contact."""
+        """Eigenvalues of the Jacobian in contact at the largest stiffness ``1 + eps_max``, and out of contact.
+
+        Parameters
+        ----------
+        params : GearParams
+        eps_max : float
+            The largest stiffness amplitude of a run.
+
+        Returns
+        -------
+        ndarray of complex (2 dim,)
+        """
         q = self.constants(params)
         P = self.parameters(params, [eps_max, eps_max])
         x = np.tile(self.equilibrium(params)[:, None], (1, 2))
@@ -454,7 +751,21 @@ MODELS = {"helical": HELICAL, "spur": SPUR}
 
 
 def get_model(model) -> GearModel:
-    """``"helical"``, ``"spur"`` or a :class:`GearModel`."""
+    """The gear model named by ``model``.
+
+    Parameters
+    ----------
+    model : {"helical", "spur"} or GearModel
+
+    Returns
+    -------
+    GearModel
+
+    Raises
+    ------
+    ValueError
+        Naming the models.
+    """
     if isinstance(model, GearModel):
         return model
     if not isinstance(model, str) or model not in MODELS:

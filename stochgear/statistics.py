@@ -61,10 +61,24 @@ def _t_half(confidence: float, dof: int) -> float:
 def moments_from_sums(sums: np.ndarray, counts: np.ndarray, shift: np.ndarray, confidence: float = 0.95) -> dict:
     """Time statistics of each path from the engine's batch power sums.
 
-    ``sums`` (B, nq, 6, n) as ``Solution.moments``, ``counts`` (B,), ``shift`` (nq, n).
-    Returns ``estimate``, ``stderr``, ``low``, ``high`` (4, nq, n) for :data:`STATISTICS`
-    (pooled over the batches; intervals from the batch statistics, NaN for B < 2),
-    and ``minimum``, ``maximum`` (nq, n).
+    Pooled over the batches; the intervals from the batch statistics (NaN for ``B < 2``).
+
+    Parameters
+    ----------
+    sums : ndarray (B, nq, 6, n)
+        As ``Solution.moments``: the shifted power sums 1-4, the minimum and the maximum per batch.
+    counts : ndarray (B,)
+        Points per batch.
+    shift : ndarray (nq, n)
+        The shift of each quantity and path.
+    confidence : float
+        Level of the intervals.
+
+    Returns
+    -------
+    dict
+        ``estimate``, ``stderr``, ``low``, ``high`` (4, nq, n) for :data:`STATISTICS`, and
+        ``minimum``, ``maximum`` (nq, n).
     """
     sums = np.asarray(sums, dtype=float)
     counts = np.asarray(counts, dtype=float)
@@ -90,8 +104,18 @@ def moments_from_sums(sums: np.ndarray, counts: np.ndarray, shift: np.ndarray, c
 def ensemble_moments(values: np.ndarray, axis: int = -1, confidence: float = 0.95) -> dict:
     """Statistics across realisations with jackknife intervals.
 
-    ``values`` (..., n, ...) with the realisations along ``axis`` (n >= 3). Returns
-    ``estimate`` (bias-corrected), ``stderr``, ``low``, ``high``, each (4, ...) for :data:`STATISTICS`.
+    Parameters
+    ----------
+    values : ndarray (..., n, ...)
+        The realisations along ``axis`` (n >= 3).
+    axis : int
+    confidence : float
+        Level of the intervals.
+
+    Returns
+    -------
+    dict
+        ``estimate`` (bias-corrected), ``stderr``, ``low``, ``high``, each (4, ...) for :data:`STATISTICS`.
     """
     v = np.moveaxis(np.asarray(values, dtype=float), axis, -1)
     n = v.shape[-1]
@@ -113,10 +137,18 @@ def ensemble_moments(values: np.ndarray, axis: int = -1, confidence: float = 0.9
 def density_from_counts(counts: np.ndarray, edges: np.ndarray | tuple) -> tuple[np.ndarray, np.ndarray]:
     """Density on the bins and the fraction of points outside the range.
 
-    ``counts`` (cells, ...) or (cells1, cells2, ...) with the under- and overflow cells
-    of :class:`solvers.Histogram`; ``edges`` one array of bin edges per axis.
-    Returns ``density`` (bins, ...) or (bins1, bins2, ...), integrating to the inside
-    fraction, and ``outside`` (...).
+    Parameters
+    ----------
+    counts : ndarray (cells, ...) or (cells1, cells2, ...)
+        With the under- and overflow cells of :class:`solvers.Histogram`.
+    edges : ndarray or tuple of ndarray
+        The bin edges, one array per axis.
+
+    Returns
+    -------
+    density : ndarray (bins, ...) or (bins1, bins2, ...)
+        Integrating to the inside fraction.
+    outside : ndarray (...)
     """
     edges = [np.asarray(edges)] if np.ndim(edges[0]) == 0 else [np.asarray(e) for e in edges]
     counts = np.asarray(counts, dtype=float)
@@ -131,8 +163,24 @@ def density_from_counts(counts: np.ndarray, edges: np.ndarray | tuple) -> tuple[
 
 
 def silverman_bandwidth(density: np.ndarray, edges: np.ndarray, n_points, dimensions: int = 1) -> np.ndarray:
-    """Silverman's rule ``0.9 min(sd, IQR / 1.34) n^(-1/(4 + d))`` from a 1-D density (bins, ...) (for a
-    joint density of ``d = dimensions`` axes, apply it to each marginal), at least one bin."""
+    """Silverman's rule ``0.9 min(sd, IQR / 1.34) n^(-1/(4 + d))`` from a binned 1-D density, at least one bin.
+
+    For a joint density of ``d = dimensions`` axes, apply it to each marginal.
+
+    Parameters
+    ----------
+    density : ndarray (bins, ...)
+    edges : ndarray (bins + 1,)
+    n_points : int or ndarray (...)
+        Points the density was counted from.
+    dimensions : int
+        ``d``.
+
+    Returns
+    -------
+    ndarray (...)
+        The bandwidth, in data units.
+    """
     edges = np.asarray(edges)
     width = edges[1] - edges[0]
     centres = 0.5 * (edges[1:] + edges[:-1])
@@ -151,8 +199,20 @@ def silverman_bandwidth(density: np.ndarray, edges: np.ndarray, n_points, dimens
 
 
 def kernel_density(density: np.ndarray, widths, bandwidth) -> np.ndarray:
-    """Binned Gaussian kernel density: ``density`` (bins, ...) or (bins1, bins2, ...) convolved with
-    a Gaussian of standard deviation ``bandwidth`` (one per axis, scalars, in data units)."""
+    """Binned Gaussian kernel density: ``density`` convolved with a Gaussian of standard deviation ``bandwidth``.
+
+    Parameters
+    ----------
+    density : ndarray (bins, ...) or (bins1, bins2, ...)
+    widths : float or sequence of float
+        Bin width per axis.
+    bandwidth : float or sequence of float
+        One per axis, in data units.
+
+    Returns
+    -------
+    ndarray, the shape of ``density``
+    """
     widths = np.atleast_1d(np.asarray(widths, dtype=float))
     bw = np.atleast_1d(np.asarray(bandwidth, dtype=float))
     sigma = list(bw / widths) + [0.0] * (density.ndim - widths.size)
@@ -164,7 +224,23 @@ def kernel_density(density: np.ndarray, widths, bandwidth) -> np.ndarray:
 def count_modes(
     density: np.ndarray, stderr: np.ndarray | None = None, *, z: float = 3.0, floor: float = 0.01
 ) -> tuple[int, np.ndarray]:
-    """Number of significant modes of a 1-D density (bins,) and their bin indices (module rule)."""
+    """Number of significant modes of a 1-D density and their bin indices (module rule).
+
+    Parameters
+    ----------
+    density : ndarray (bins,)
+    stderr : ndarray (bins,) or None
+        Standard error of each bin across realisations (``None``: only the floor applies).
+    z : float
+        A mode's prominence must exceed ``z`` standard errors of the peak and its col together.
+    floor : float
+        ... and ``floor`` times the density's maximum.
+
+    Returns
+    -------
+    count : int
+    peaks : ndarray of int (count,)
+    """
     f = np.asarray(density, dtype=float)
     if f.ndim != 1:
         raise ValueError(f"count_modes takes a 1-D density; got shape {f.shape}")
@@ -186,8 +262,19 @@ def count_modes(
 
 
 def change_points(values: np.ndarray, param: np.ndarray) -> list[tuple[float, float, float, int, int]]:
-    """Where an integer-valued indicator changes along a sorted parameter:
-    ``(midpoint, left, right, value_left, value_right)`` for each consecutive pair that differs."""
+    """Where an integer-valued indicator changes along a sorted parameter.
+
+    Parameters
+    ----------
+    values : ndarray (m,)
+    param : ndarray (m,)
+        Sorted.
+
+    Returns
+    -------
+    list of tuple
+        ``(midpoint, left, right, value_left, value_right)`` for each consecutive pair that differs.
+    """
     out = []
     for i in range(len(param) - 1):
         if values[i] != values[i + 1]:
@@ -204,7 +291,17 @@ def change_points(values: np.ndarray, param: np.ndarray) -> list[tuple[float, fl
 
 
 def lle_sign(low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """-1 where the interval of the mean exponent lies below 0, +1 above, 0 undecided."""
+    """-1 where the interval of the mean exponent lies below 0, +1 above, 0 undecided.
+
+    Parameters
+    ----------
+    low, high : ndarray
+        The interval's ends.
+
+    Returns
+    -------
+    ndarray of int, their shape
+    """
     low, high = np.asarray(low), np.asarray(high)
     return np.where(high < 0, -1, np.where(low > 0, 1, 0))
 
@@ -212,9 +309,18 @@ def lle_sign(low: np.ndarray, high: np.ndarray) -> np.ndarray:
 def d_bifurcations(mean: np.ndarray, low: np.ndarray, high: np.ndarray, param: np.ndarray) -> list[dict]:
     """Sign changes of the mean top exponent along a sorted parameter (module rule).
 
-    Each entry: ``location`` (zero of the linear interpolation between the two decided
-    values), ``left``, ``right`` (those values, the bracket), ``direction`` (+1: negative
-    to positive).
+    Parameters
+    ----------
+    mean, low, high : ndarray (m,)
+        The mean exponent and its interval.
+    param : ndarray (m,)
+        Sorted.
+
+    Returns
+    -------
+    list of dict
+        ``location`` (zero of the linear interpolation between the two decided values), ``left``,
+        ``right`` (those values, the bracket), ``direction`` (+1: negative to positive).
     """
     sign = lle_sign(low, high)
     decided = np.flatnonzero(sign != 0)
@@ -228,7 +334,18 @@ def d_bifurcations(mean: np.ndarray, low: np.ndarray, high: np.ndarray, param: n
 
 
 def first_crossing(flags: np.ndarray, param: np.ndarray) -> np.ndarray:
-    """First parameter value (sorted ``param`` (m,)) where ``flags`` (m, ...) is true; ``inf`` where never."""
+    """First parameter value where ``flags`` is true; ``inf`` where never.
+
+    Parameters
+    ----------
+    flags : ndarray of bool (m, ...)
+    param : ndarray (m,)
+        Sorted.
+
+    Returns
+    -------
+    ndarray (...)
+    """
     flags = np.asarray(flags, dtype=bool)
     idx = np.argmax(flags, axis=0)
     return np.where(flags.any(axis=0), np.asarray(param)[idx], np.inf)
@@ -237,14 +354,29 @@ def first_crossing(flags: np.ndarray, param: np.ndarray) -> np.ndarray:
 def bootstrap_quantile(
     values: np.ndarray, quantile: float = 0.5, *, confidence: float = 0.95, n_resamples: int = 2000, seed: int = 0
 ) -> tuple[float, float, float]:
-    """Sample quantile of ``values`` (n,) (``inf`` allowed: not found) and its percentile-bootstrap
-    interval over resampled realisations (:func:`scipy.stats.bootstrap`)."""
+    """Sample quantile of ``values`` and its percentile-bootstrap interval over resampled realisations
+    (:func:`scipy.stats.bootstrap`).
+
+    Parameters
+    ----------
+    values : ndarray (n,)
+        ``inf`` allowed (not found).
+    quantile : float
+    confidence : float
+    n_resamples : int
+    seed : int
+
+    Returns
+    -------
+    tuple of 3 float
+        ``(quantile, low, high)``.
+    """
     v = np.asarray(values, dtype=float)
     if v.size < 2 or np.all(v == v[0]):
         q = float(np.quantile(v, quantile, method="inverted_cdf"))
         return q, q, q
 
-    def stat(a, axis):
+    def stat(a, axis):  # numpydoc ignore=GL08
         return np.quantile(a, quantile, axis=axis, method="inverted_cdf")
 
     res = stats.bootstrap(
@@ -259,8 +391,18 @@ def bootstrap_quantile(
 
 
 def cluster_count(points: np.ndarray, tol: float) -> int:
-    """Clusters of section points (N,) or (N, d) by single linkage at distance ``tol``
-    (in 1-D: the number of gaps wider than ``tol`` plus one). NaN points are ignored."""
+    """Clusters of section points by single linkage at distance ``tol`` (in 1-D: the gaps wider than
+    ``tol`` plus one). NaN points are ignored.
+
+    Parameters
+    ----------
+    points : ndarray (N,) or (N, d)
+    tol : float
+
+    Returns
+    -------
+    int
+    """
     from scipy.cluster.hierarchy import fclusterdata
 
     p = np.asarray(points, dtype=float)
@@ -274,8 +416,18 @@ def cluster_count(points: np.ndarray, tol: float) -> int:
 
 
 def cloud_spread(points: np.ndarray, reference: np.ndarray) -> float:
-    """RMS distance from each point (N,) to the nearest reference point (M,): how far a cloud
-    lies from the deterministic set. NaN points are ignored."""
+    """RMS distance from each point to the nearest reference point: how far a cloud lies from the
+    deterministic set. NaN points are ignored.
+
+    Parameters
+    ----------
+    points : ndarray (N,)
+    reference : ndarray (M,)
+
+    Returns
+    -------
+    float
+    """
     p = np.asarray(points, dtype=float).ravel()
     r = np.sort(np.asarray(reference, dtype=float).ravel())
     p, r = p[np.isfinite(p)], r[np.isfinite(r)]

@@ -153,12 +153,36 @@ class SweepConfig:
                 diagram_plan(self.params, eps, **self.diagram_kwargs(r, float(s)))
 
     def noise(self, name: str, sigma: float):
-        """The noise model of reading ``name`` at ``sigma`` (correlation time ``tau_periods`` mesh periods)."""
+        """The noise model of reading ``name`` at ``sigma`` (correlation time ``tau_periods`` mesh periods).
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`stochgear.noise.READINGS`.
+        sigma : float
+
+        Returns
+        -------
+        NoiseModel
+        """
         return reading(name, sigma, self.tau_periods * self.params.period)
 
     def diagram_kwargs(self, name: str, sigma: float, realisations=None, first: int = 0) -> dict:
-        """The :func:`stochgear.bifurcation` keywords of reading ``name`` at ``sigma`` (realisations
-        ``first ... first + realisations - 1``)."""
+        """The :func:`stochgear.bifurcation` keywords of reading ``name`` at ``sigma``.
+
+        Parameters
+        ----------
+        name : str
+        sigma : float
+        realisations : int or None
+            Default: the sweep's.
+        first : int
+            The first realisation index: realisations ``first ... first + realisations - 1``.
+
+        Returns
+        -------
+        dict
+        """
         return dict(
             transient=self.transient,
             record=self.record,
@@ -173,7 +197,12 @@ class SweepConfig:
         )
 
     def to_dict(self) -> dict:
-        """The configuration as plain values (stored with the sweep and hashed)."""
+        """The configuration as plain values (stored with the sweep and hashed).
+
+        Returns
+        -------
+        dict
+        """
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         out["params"] = self.params.to_dict()
         out["eps"], out["sigmas"], out["readings"] = list(self.eps), list(self.sigmas), list(self.readings)
@@ -181,12 +210,22 @@ class SweepConfig:
 
     @property
     def hash(self) -> str:
-        """SHA-256 of the configuration and the stochgear version: what the results depend on."""
+        """SHA-256 of the configuration and the stochgear version: what the results depend on.
+
+        Returns
+        -------
+        str
+        """
         text = json.dumps({"config": self.to_dict(), "stochgear": package_versions()["stochgear"]}, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()
 
     def chunks(self) -> list[Chunk]:
-        """Every chunk, reading-major, then sigma, eps block, realisation block."""
+        """Every chunk, reading-major, then sigma, eps block, realisation block.
+
+        Returns
+        -------
+        list of Chunk
+        """
         n, R = len(self.eps), self.realisations
         e_step = self.eps_chunk if self.initial == "fixed" else n
         return [
@@ -199,7 +238,12 @@ class SweepConfig:
 
     @property
     def path_count(self) -> int:
-        """The number of paths of the whole sweep: readings x sigmas x eps x realisations."""
+        """The number of paths of the whole sweep: readings x sigmas x eps x realisations.
+
+        Returns
+        -------
+        int
+        """
         return len(self.readings) * len(self.sigmas) * len(self.eps) * self.realisations
 
 
@@ -216,19 +260,39 @@ class Chunk:
 
     @property
     def key(self) -> str:
-        """The chunk's name in the store."""
+        """The chunk's name in the store.
+
+        Returns
+        -------
+        str
+        """
         return f"g{self.reading}-s{self.sigma}-e{self.e0}-{self.e1}-r{self.r0}-{self.r1}"
 
     @property
     def paths(self) -> int:
-        """The number of paths in the chunk."""
+        """The number of paths in the chunk.
+
+        Returns
+        -------
+        int
+        """
         return (self.e1 - self.e0) * (self.r1 - self.r0)
 
 
 def compute_chunk(config: SweepConfig, chunk: Chunk) -> xr.Dataset:
-    """The diagram of one chunk: the :data:`PATH_VARIABLES` over (eps, realisation[, sample | peak | state]).
+    """The diagram of one chunk.
 
     On a Dask worker the engine runs on one thread (the worker runs tasks side by side).
+
+    Parameters
+    ----------
+    config : SweepConfig
+    chunk : Chunk
+
+    Returns
+    -------
+    xarray.Dataset
+        The :data:`PATH_VARIABLES` over (eps, realisation[, sample | peak | state]).
     """
     from .dynamics import bifurcation
 
@@ -260,6 +324,12 @@ class SweepStore:
 
     Opening a folder that holds another configuration's index raises
     :class:`StoreMismatch`; a non-empty folder without an index is refused too.
+
+    Parameters
+    ----------
+    path : str or Path
+        The folder (created when missing).
+    config : SweepConfig
     """
 
     def __init__(self, path: str | Path, config: SweepConfig):
@@ -295,15 +365,40 @@ class SweepStore:
             leftover.unlink()
 
     def done(self) -> set[str]:
-        """Keys of the chunks whose file is complete."""
+        """Keys of the chunks whose file is complete.
+
+        Returns
+        -------
+        set of str
+        """
         return {p.stem for p in (self.path / "chunks").glob("*.nc")}
 
     def write_chunk(self, chunk: Chunk, ds: xr.Dataset) -> None:
-        """Store the Dataset of ``chunk`` and mark it done (written whole or not at all)."""
+        """Store the Dataset of ``chunk`` and mark it done (written whole or not at all).
+
+        Parameters
+        ----------
+        chunk : Chunk
+        ds : xarray.Dataset
+        """
         self.chunk_folder.dataset(f"{chunk.key}.nc", ds)
 
     def read_chunk(self, chunk: Chunk) -> xr.Dataset:
-        """The chunk's Dataset, opened lazily (dask arrays; read when used)."""
+        """The chunk's Dataset, opened lazily (dask arrays; read when used).
+
+        Parameters
+        ----------
+        chunk : Chunk
+
+        Returns
+        -------
+        xarray.Dataset
+
+        Raises
+        ------
+        StoreMismatch
+            When the file belongs to another sweep.
+        """
         ds = xr.open_dataset(self.path / "chunks" / f"{chunk.key}.nc", chunks={})
         if ds.attrs.get("sweep_hash") != self.config.hash:
             raise StoreMismatch(f"{self.path}/chunks/{chunk.key}.nc belongs to another sweep")
@@ -333,21 +428,42 @@ class SweepRun:
 
     @property
     def flagged(self) -> int:
-        """The number of flagged paths (status other than 0) among the computed chunks."""
+        """The number of flagged paths (status other than 0) among the computed chunks.
+
+        Returns
+        -------
+        int
+        """
         return sum(n for k, n in self.status_counts.items() if k != "ok")
 
 
 def run_sweep(
     config: SweepConfig, store: str | Path | None = None, *, client=None, progress: bool = False, log=None
 ) -> SweepRun:
-    """Run (or resume) a sweep; returns a :class:`SweepRun` whose ``dataset`` has dims
-    (reading, sigma, eps, realisation[, sample | peak | state]).
+    """Run (or resume) a sweep.
 
     With ``store`` every finished chunk is written at once, and chunks already
     in the store are read, not recomputed; ``sweep.nc`` is written at the end,
     chunk by chunk (the sweep need not fit in memory), and ``dataset`` is that
     file opened lazily (dask arrays; ``.load()`` reads it).
-    ``client`` (a ``distributed.Client``) runs the chunks on its cluster.
+
+    Parameters
+    ----------
+    config : SweepConfig
+    store : str or Path or None
+        The sweep's folder (:class:`SweepStore`); ``None``: in memory only.
+    client : distributed.Client or None
+        Runs the chunks on its cluster (default: here, one after another).
+    progress : bool
+        A bar over the chunks.
+    log : callable or None
+        Receives one line per finished chunk.
+
+    Returns
+    -------
+    SweepRun
+        ``dataset`` with dims (reading, sigma, eps, realisation[, sample | peak | state]), the chunk
+        timings and the status counts.
     """
     if not isinstance(config, SweepConfig):
         raise ValueError(f"config must be a SweepConfig; got {type(config).__name__}")
@@ -368,7 +484,7 @@ def run_sweep(
 
         bar = tqdm(total=len(chunks), initial=len(outcome.reused), desc="sweep", unit="chunk")
 
-    def finished(chunk, ds, seconds=None):
+    def finished(chunk, ds, seconds=None):  # numpydoc ignore=GL08
         if st is not None:
             st.write_chunk(chunk, ds)
         else:
@@ -455,12 +571,22 @@ def _run_on_cluster(client, config: SweepConfig, pending: list, finished) -> Non
 
 
 def assemble(config: SweepConfig, parts: dict) -> xr.Dataset:
-    """The sweep Dataset from its chunk Datasets (``{chunk key: Dataset}``); ``peak`` padded with NaN.
+    """The sweep Dataset from its chunk Datasets; ``peak`` padded with NaN.
 
     The variables are dask arrays made of the chunks' own (so chunks opened lazily from a store are
     read only when the result is written or loaded). Adds ``lle_mean``, ``lle_ci_low``,
     ``lle_ci_high`` (reading, sigma, eps) across the realisations when the sweep has the LLE (these
     load ``lle``), and the manifest.
+
+    Parameters
+    ----------
+    config : SweepConfig
+    parts : dict of str to xarray.Dataset
+        ``{chunk key: Dataset}`` of every chunk.
+
+    Returns
+    -------
+    xarray.Dataset
     """
     import dask.array as da
 
@@ -535,7 +661,18 @@ def _lle_across_realisations(lle: np.ndarray, stderr: np.ndarray) -> dict:
 
 
 def chunk_cost(run: SweepRun, config: SweepConfig) -> dict:
-    """Measured cost of the chunks computed here: seconds per chunk and per path-period (median)."""
+    """Measured cost of the chunks computed here.
+
+    Parameters
+    ----------
+    run : SweepRun
+    config : SweepConfig
+
+    Returns
+    -------
+    dict
+        ``chunks``, and the medians ``seconds_per_chunk`` and ``seconds_per_path_period``.
+    """
     by_key = {c.key: c for c in config.chunks()}
     secs = np.array([s for s in run.chunk_seconds.values()])
     periods = config.transient + config.record
@@ -548,7 +685,16 @@ def chunk_cost(run: SweepRun, config: SweepConfig) -> dict:
 
 
 def local_cluster(workers: int):
-    """A ``distributed`` LocalCluster of ``workers`` processes, one thread each, and its Client."""
+    """A ``distributed`` LocalCluster of ``workers`` processes, one thread each, and its Client.
+
+    Parameters
+    ----------
+    workers : int
+
+    Returns
+    -------
+    distributed.Client
+    """
     workers = check_int(workers, "workers", 1)
     from distributed import Client, LocalCluster
 
