@@ -55,9 +55,33 @@ def onset_curve(
     progress: bool = False,
     **lyapunov_kwargs,
 ) -> xr.Dataset:
-    """Critical eps against sigma for one noise reading: ``noise_for_sigma(sigma)`` gives the noise model
-    (``None`` or a Deterministic model for sigma = 0); each sigma is one :func:`stochgear.lyapunov` run.
-    Returns ``critical`` (sigma, realisation), ``critical_eps``, ``ci_low``, ``ci_high``, ``found_fraction`` (sigma)."""
+    """Critical eps against sigma for one noise reading; each sigma is one :func:`stochgear.lyapunov` run.
+
+    Parameters
+    ----------
+    params : GearParams or None
+        The gear (default ``GearParams()``).
+    eps : array_like (n_eps,)
+        The eps grid searched.
+    noise_for_sigma : callable
+        ``noise_for_sigma(sigma)``: the noise model (``None`` or a Deterministic model for sigma = 0).
+    sigmas : array_like (n_sigma,)
+        Noise intensities >= 0.
+    realisations : int
+    seed : int
+    criterion : str
+        The complexity criterion of :func:`stochgear.indicators.complex_flags`.
+    quantile : float
+        The ensemble quantile of the realisations' critical eps.
+    progress : bool
+    **lyapunov_kwargs
+        Passed to :func:`stochgear.lyapunov`.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``critical`` (sigma, realisation), ``critical_eps``, ``ci_low``, ``ci_high``, ``found_fraction`` (sigma).
+    """
     sigmas = np.atleast_1d(np.asarray(sigmas, dtype=float))
     if sigmas.ndim != 1 or not np.all(np.isfinite(sigmas)) or np.any(sigmas < 0):
         raise ValueError(f"sigmas must be a 1-D array of values >= 0; got {sigmas!r}")
@@ -80,7 +104,21 @@ def onset_curve(
 
 
 def check_readings(readings) -> tuple[str, ...]:
-    """The reading names as a tuple, each a random reading of :mod:`stochgear.noise`, none twice; else a ValueError."""
+    """The reading names, each a random reading of :mod:`stochgear.noise`, none twice.
+
+    Parameters
+    ----------
+    readings : iterable of str
+
+    Returns
+    -------
+    tuple of str
+
+    Raises
+    ------
+    ValueError
+        Naming the readings allowed.
+    """
     readings = tuple(readings)
     bad = [r for r in readings if r not in RANDOM_READINGS]
     if bad or not readings:
@@ -101,7 +139,29 @@ def onset_by_reading(
     periods: int = 200,
     progress: bool = False,
 ) -> dict[str, xr.Dataset]:
-    """``{reading: onset_curve Dataset}``: critical eps (sigma) for each reading; tau defaults to T."""
+    """The critical eps against sigma for each reading at matched intensity.
+
+    Parameters
+    ----------
+    params : GearParams
+    eps : array_like (n_eps,)
+    sigmas : array_like (n_sigma,)
+    readings : sequence of str
+    tau : float or None
+        Correlation time of the coloured reading (default the mesh period ``T``).
+    realisations : int
+        Realisations per eps.
+    seed : int
+    transient, periods : int
+        Forcing periods discarded, then averaged over.
+    progress : bool
+        Progress bars.
+
+    Returns
+    -------
+    dict of str to xarray.Dataset
+        ``{reading: onset_curve Dataset}``.
+    """
     readings = check_readings(readings)
     tau = params.period if tau is None else tau
     out = {}
@@ -133,7 +193,29 @@ def stats_by_reading(
     periods: int = 200,
     progress: bool = False,
 ) -> dict[str, xr.Dataset]:
-    """``{"deterministic" and each reading: stationary_statistics Dataset with the LLE}`` at ``eps``."""
+    """The stationary statistics with the LLE, deterministic and for each reading, at ``eps``.
+
+    Parameters
+    ----------
+    params : GearParams
+    eps : array_like (n_eps,)
+    sigma : float
+    readings : sequence of str
+    tau : float or None
+        Correlation time of the coloured reading (default the mesh period ``T``).
+    realisations : int
+        Realisations per eps.
+    seed : int
+    transient, periods : int
+        Forcing periods discarded, then averaged over.
+    progress : bool
+        Progress bars.
+
+    Returns
+    -------
+    dict of str to xarray.Dataset
+        ``{"deterministic" and each reading: stationary_statistics Dataset}``.
+    """
     readings = check_readings(readings)
     tau = params.period if tau is None else tau
     out = {}
@@ -164,18 +246,36 @@ def tau_sweep(
     periods: int = 200,
     progress: bool = False,
 ) -> xr.Dataset:
-    """Critical eps of ``Coloured(sigma, tau)`` and of ``WhiteNoise.matched(sigma, tau)`` for each tau
-    (given in mesh periods), beside the constant sample and the deterministic gear.
+    """Critical eps of ``Coloured(sigma, tau)`` and of ``WhiteNoise.matched(sigma, tau)`` for each tau,
+    beside the constant sample and the deterministic gear.
 
-    Returns ``coloured_*`` and ``white_*`` (tau_periods) and ``constant_*``, ``deterministic_*``
-    (scalars), each ``critical_eps``, ``ci_low``, ``ci_high``.
+    Parameters
+    ----------
+    params : GearParams
+    eps : array_like (n_eps,)
+    sigma : float
+    taus_in_periods : array_like (n_tau,)
+        Correlation times in mesh periods, > 0.
+    realisations : int
+        Realisations per eps.
+    seed : int
+    transient, periods : int
+        Forcing periods discarded, then averaged over.
+    progress : bool
+        Progress bars.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``coloured_*`` and ``white_*`` (tau_periods) and ``constant_*``, ``deterministic_*``
+        (scalars), each ``critical_eps``, ``ci_low``, ``ci_high``.
     """
     taus = np.asarray(taus_in_periods, dtype=float)
     if taus.ndim != 1 or taus.size == 0 or not np.all(np.isfinite(taus) & (taus > 0)):
         raise ValueError(f"taus_in_periods must be a non-empty 1-D array of values > 0; got {taus_in_periods!r}")
     kw = dict(realisations=realisations, seed=seed, transient=transient, periods=periods, progress=progress)
 
-    def onset(noise, r=realisations):
+    def onset(noise, r=realisations):  # numpydoc ignore=GL08
         ds = lyapunov(params, eps, noise=noise, **{**kw, "realisations": r})
         c = critical_eps(ds, seed=seed)
         return float(c.critical_eps), float(c.ci_low), float(c.ci_high)
@@ -219,10 +319,23 @@ def reading_findings(
 ) -> list[Landmark]:
     """Rows claim | paper | measured | agrees comparing the readings.
 
-    ``onset``: :func:`onset_by_reading` (sigma 0 included); the paper's trend is an onset moved earlier,
-    "about 0.60 at sigma = 0.04 against 0.63": a reading agrees when its median onset at the sigma
-    nearest ``sigma_probe`` lies below the deterministic one with the whole interval below it.
-    ``stats``: :func:`stats_by_reading` at eps = 0.2 (the LLE stays negative; contact).
+    The paper's trend is an onset moved earlier, "about 0.60 at sigma = 0.04 against 0.63": a reading
+    agrees when its median onset at the sigma nearest ``sigma_probe`` lies below the deterministic one
+    with the whole interval below it.
+
+    Parameters
+    ----------
+    onset : dict of str to xarray.Dataset
+        :func:`onset_by_reading` (sigma 0 included).
+    stats : dict of str to xarray.Dataset or None
+        :func:`stats_by_reading` at eps = 0.2 (the LLE stays negative; contact).
+    sigma_probe : float
+    eps0 : float or None
+        The lowest eps searched: an onset at it is written ``<= eps0`` (it may lie below the grid).
+
+    Returns
+    -------
+    list of Landmark
     """
     rows = []
     first = next(iter(onset.values()))
@@ -323,10 +436,31 @@ def compare_readings(
     progress: bool = True,
     log=print,
 ) -> dict:
-    """The readings side by side at matched intensity, written into ``out`` as each part finishes:
+    """The readings side by side at matched intensity, written into ``out`` as each part finishes.
+
     ``diagram_<reading>.nc`` and ``diagrams.png``; ``onset.nc`` and ``critical_eps.png``;
     ``statistics_<reading>.nc``, ``moments.md`` and ``lle_distributions.png``; ``tau_sweep.nc`` and
     ``tau_sweep.png``; ``compare.md`` (the findings as claim | paper | measured | agrees).
+
+    Parameters
+    ----------
+    out : str or Path
+        The folder.
+    quick : bool
+        The small configuration (:data:`QUICK_COMPARE`).
+    config : CompareConfig or None
+        Overrides ``quick``.
+    params : GearParams or None
+    seed : int
+    progress : bool
+    log : callable
+        Receives the report's text.
+
+    Returns
+    -------
+    dict
+        ``diagrams``, ``onset``, ``statistics``, ``tau_sweep``, ``findings``, ``timings``, ``written``
+        (the files), ``flagged`` (paths flagged per part).
     """
     params = GearParams() if params is None else params
     cfg = config or (QUICK_COMPARE if quick else CompareConfig())
@@ -442,14 +576,34 @@ def compare_readings(
 
 
 def concat_readings(parts: dict) -> xr.Dataset:
-    """One Dataset with a ``reading`` dimension from ``{reading: Dataset}`` of equal shape."""
+    """One Dataset with a ``reading`` dimension from Datasets of equal shape.
+
+    Parameters
+    ----------
+    parts : dict of str to xarray.Dataset
+        ``{reading: Dataset}``.
+
+    Returns
+    -------
+    xarray.Dataset
+    """
     names = list(parts)
     ds = xr.concat([parts[k] for k in names], dim="reading")
     return ds.assign_coords(reading=("reading", names))
 
 
 def tau_findings(sweep: xr.Dataset) -> list[Landmark]:
-    """Rows: at the shortest tau the OU onset is the matched white noise's; at the longest, the constant sample's."""
+    """Rows: at the shortest tau the OU onset is the matched white noise's; at the longest, the constant sample's.
+
+    Parameters
+    ----------
+    sweep : xarray.Dataset
+        A :func:`tau_sweep` result.
+
+    Returns
+    -------
+    list of Landmark
+    """
     rows = []
     c, w = sweep.coloured_critical_eps.values, sweep.white_critical_eps.values
     lo, hi = sweep.coloured_ci_low.values, sweep.coloured_ci_high.values
@@ -480,7 +634,19 @@ def tau_findings(sweep: xr.Dataset) -> list[Landmark]:
 
 def moments_table(stats: dict, quantity: str = "x9") -> str:
     """Markdown: mean, variance, skewness, kurtosis of ``quantity`` (mean over realisations), LLE, DLF per
-    reading and eps."""
+    reading and eps.
+
+    Parameters
+    ----------
+    stats : dict of str to xarray.Dataset
+        :func:`stats_by_reading`.
+    quantity : str
+        A state or observable name.
+
+    Returns
+    -------
+    str
+    """
     lines = [
         f"| reading | eps | mean {quantity} | variance | skewness | kurtosis | LLE (mean) | "
         "dynamic load factor | impact regime |",

@@ -134,15 +134,47 @@ def simulate(
         swept parameter whose values ``eps`` holds.
     eps : float or array (n_cases,)
         The gear's stiffness-variation amplitudes, or the swept parameter's values.
+    periods : int
+        Forcing periods recorded (averaged over).
+    transient : int
+        Forcing periods discarded before recording.
+    steps_per_period : int
+        Fixed steps per forcing period (the first step of an adaptive method).
+    method : str or None
+        A method of :data:`solvers.METHOD_TABLE` (``None``: the noise model's default).
+    x0 : array_like (dim,) or (n_cases, dim) or None
+        Initial states (the gear: ``None`` is the static equilibrium).
+    stride : int
+        Record the state every ``stride`` steps.
     noise : NoiseModel or None
         How the perturbation is drawn (:mod:`stochgear.noise`); ``None`` is deterministic.
     realisations : int
         Realisations per case (realisation ``r`` uses the same noise at every case).
     seed : int
         Seed of the counter-based streams.
+    model : str or GearModel
+        The gear model, ``"helical"`` or ``"spur"``.
+    rtol : float
+        Relative tolerance of an adaptive method.
+    atol : float
+        Absolute tolerance of an adaptive method.
+    bound : float
+        A path whose state leaves ``|x_k| <= bound`` is stopped and flagged (status, NaN records).
     lyapunov : bool
         Also the largest Lyapunov exponent over the recorded periods, as
         :func:`bifurcation` computes it (fixed-step methods).
+    progress : bool
+        Show a progress bar.
+    parameter : str or None
+        A user system's swept parameter (one of ``system.param_names``), whose values ``eps`` holds.
+    params : array_like (n_params,) or (n_cases, n_params) or None
+        A user system's parameters (without ``parameter``, the rows are the cases).
+    constants : sequence of float or None
+        A user system's constants.
+    period : float or None
+        A user system's forcing period (the section interval).
+    response : int or str
+        A user system's response coordinate, a state index or name.
 
     Returns
     -------
@@ -247,11 +279,23 @@ class DiagramPlan:
 
     @property
     def t_end(self) -> float:
-        """The end of the run: ``(transient + record) T``."""
+        """The end of the run: ``(transient + record) T``.
+
+        Returns
+        -------
+        float
+            The end time of the run, ``(transient + record) T``.
+        """
         return (self.transient + self.record) * self.problem.period
 
     def recorders(self) -> dict:
-        """The engine keywords ``samples``, ``maxima`` and ``tangent`` of the diagram."""
+        """The engine keywords ``samples``, ``maxima`` and ``tangent`` of the diagram.
+
+        Returns
+        -------
+        dict
+            The keywords of ``solvers.solve`` for the section samples, the maxima and the tangent.
+        """
         T, p = self.problem.period, self.problem
         return dict(
             samples=[solvers.Samples((self.transient + self.phase) * T, T, self.record)],
@@ -275,6 +319,34 @@ def diagram_plan(
     """Check every input of :func:`bifurcation` (no integration) and return its :class:`DiagramPlan`.
 
     ``problem_inputs`` are the keywords of :func:`stochgear.ensemble.build_problem`.
+
+    Parameters
+    ----------
+    system_or_params : GearParams, None or solvers.System
+        The gear (``None``: ``GearParams()``) swept over ``eps``, or a user system.
+    eps : float or array_like (n_cases,) or None
+        The gear's stiffness amplitudes (``None``: ``params.eps``), or the values of a user system's
+        swept ``parameter``.
+    transient : int
+        Forcing periods discarded before recording.
+    record : int
+        Forcing periods recorded after the transient (section samples per path).
+    phase : float
+        Section phase in [0, 1): the samples at ``t = (k + phase) T``.
+    max_maxima : int or None
+        Local maxima kept per path (default: two per period).
+    tol : float
+        Relative tolerance of the periodicity classification.
+    lyapunov : bool
+        Also the largest Lyapunov exponent of each path (``lle``, ``lle_stderr``, and across
+        realisations ``lle_mean``, ``lle_ci_low``, ``lle_ci_high``).
+    **problem_inputs
+        The keywords of :func:`stochgear.ensemble.build_problem`.
+
+    Returns
+    -------
+    DiagramPlan
+        The problem, the recorders and the run's length.
     """
     transient = check_int(transient, "transient", 0)
     record = check_int(record, "record", 2)
@@ -363,6 +435,8 @@ def bifurcation(
         Index of the first realisation: the run holds realisations
         ``first_realisation ... first_realisation + realisations - 1`` of ``seed``
         (so a set of realisations can be computed in parts, bitwise as in one run).
+    model : str or GearModel
+        The gear model, ``"helical"`` or ``"spur"``.
     phase : float in [0, 1)
         Section at ``t = (k + phase) T``.
     max_maxima : int or None
@@ -370,11 +444,29 @@ def bifurcation(
         dimension is trimmed to the most found.
     tol : float
         Periodicity tolerance (see :mod:`stochgear.periodicity`).
+    rtol : float
+        Relative tolerance of an adaptive method.
+    atol : float
+        Absolute tolerance of an adaptive method.
+    bound : float
+        A path whose state leaves ``|x_k| <= bound`` is stopped and flagged (status, NaN records).
     lyapunov : bool
         Also the largest Lyapunov exponent over the recorded periods, from a
         tangent vector integrated with each path over the last 100 transient
         periods and the recorded ones (as :func:`stochgear.lyapunov` computes it;
         fixed-step methods).
+    progress : bool
+        Show a progress bar.
+    parameter : str or None
+        A user system's swept parameter (one of ``system.param_names``), whose values ``eps`` holds.
+    params : array_like (n_params,) or (n_cases, n_params) or None
+        A user system's parameters (without ``parameter``, the rows are the cases).
+    constants : sequence of float or None
+        A user system's constants.
+    period : float or None
+        A user system's forcing period (the section interval).
+    response : int or str
+        A user system's response coordinate, a state index or name.
 
     Returns
     -------
@@ -433,6 +525,23 @@ def hysteresis(system_or_params=None, eps=None, *, progress: bool = False, **kwa
     Same keywords as :func:`bifurcation` (without ``initial``). Returns
     ``(sweep_up, sweep_down)``, each as :func:`bifurcation` with
     ``initial="continue-up"`` / ``"continue-down"`` would return it.
+
+    Parameters
+    ----------
+    system_or_params : GearParams, None or solvers.System
+        The gear (``None``: ``GearParams()``) swept over ``eps``, or a user system.
+    eps : float or array_like (n_cases,) or None
+        The gear's stiffness amplitudes (``None``: ``params.eps``), or the values of a user system's
+        swept ``parameter``.
+    progress : bool
+        Show a progress bar.
+    **kwargs
+        The keywords of :func:`bifurcation` (without ``initial``).
+
+    Returns
+    -------
+    sweep_up, sweep_down : xarray.Dataset
+        Each as :func:`bifurcation` with ``initial="continue-up"`` / ``"continue-down"`` returns it.
     """
     if "initial" in kwargs:
         raise ValueError("hysteresis runs both continuation sweeps; do not pass initial")
@@ -443,7 +552,22 @@ def hysteresis(system_or_params=None, eps=None, *, progress: bool = False, **kwa
 
 
 def diagram_dataset(plan: DiagramPlan, sol: solvers.Solution, initial: str) -> xr.Dataset:
-    """Assemble the bifurcation Dataset (classification included) from an engine solution of ``plan``."""
+    """Assemble the bifurcation Dataset (classification included) from an engine solution of ``plan``.
+
+    Parameters
+    ----------
+    plan : DiagramPlan
+        The checked inputs (:func:`diagram_plan`).
+    sol : solvers.Solution
+        The engine's result for ``plan``.
+    initial : str
+        The initial-state mode of the run (see :func:`bifurcation`).
+
+    Returns
+    -------
+    xarray.Dataset
+        As :func:`bifurcation` returns it.
+    """
     problem = plan.problem
     case = problem.case_name
     section = problem.split(sol.samples[0], 2)  # (case, realisation, sample, state)

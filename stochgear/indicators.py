@@ -134,15 +134,31 @@ def stationary_statistics(
     system_or_params : GearParams, None or solvers.System
         As in :func:`stochgear.lyapunov` (a user system needs ``x0``, ``params``,
         ``constants``, ``period``; its cases form the dimension ``case``).
+    eps : float or array_like (n_cases,) or None
+        The gear's stiffness amplitudes (``None``: ``params.eps``), or the values of a user system's
+        swept ``parameter``.
+    noise : NoiseModel or None
+        The random perturbation (:mod:`stochgear.noise`; ``None``: deterministic). For a user system
+        its ``target`` is a parameter name or row.
+    realisations : int
+        Realisations per case (independent draws of the noise).
+    seed : int
+        Seed of every draw, in [0, 2^64).
     transient, periods : int
         Periods discarded, then streamed.
+    steps_per_period : int
+        Fixed steps per forcing period (the first step of an adaptive method).
+    method : str or None
+        A method of :data:`solvers.METHOD_TABLE` (``None``: the noise model's default).
+    model : str or GearModel
+        The gear model, ``"helical"`` or ``"spur"``.
     quantities : sequence of str or None
         Quantities whose moments are streamed (state names or observables such as
         ``"mesh_force"``); default: the gear's x9, x10 and mesh force, or a user system's state.
     density, joint : str, (str, str) or None
         The coordinate of the 1-D density (default: the response, x9) and the pair of
         the joint density (gear default ``("x9", "x10")``; ``()`` for none).
-    density_range, joint_range, density_bins, joint_bins
+    density_range, joint_range, density_bins, joint_bins : (float, float) or None, and int
         Histogram ranges (gear defaults cover the paper's regimes; required for a
         user system) and bins; points outside are counted in ``outside_fraction``.
     points_per_period : int
@@ -150,18 +166,39 @@ def stationary_statistics(
         step (attribute ``stride``; 4 at the default 256 steps per period). A contact shorter
         than that stride can escape the impact regime; pass ``points_per_period=steps_per_period``
         to count every step.
-    batches, confidence : batch means and the level of every interval.
+    batches, confidence : int, float
+        Batches of the batch-means intervals, and the level of every interval.
     ensemble_times : sequence of int or None
         Periods after the transient at which the ensemble moments across realisations
         are taken (needs realisations >= 3).
     lyapunov : bool
         Also the top Lyapunov exponent (tangent vector over ``warmup`` transient periods
         and the streamed ones) and the 0-1 test on the section.
+    warmup : int
+        Periods of the transient (its last ones) in which the tangent vectors already run, to align
+        with the leading directions.
     bandwidth : float or None
         Kernel bandwidth of the 1-D density; default Silverman's rule per eps, and for the gear's
         response at least the RMS distance it moves between two counted points (RMS velocity times
         the stride): a periodic orbit sampled in phase gives a comb of repeated values, not a density.
-    z, floor : the mode-significance rule (:mod:`stochgear.statistics`).
+    z, floor : float
+        The mode-significance rule (:mod:`stochgear.statistics`).
+    x0 : array_like (dim,) or (n_cases, dim) or None
+        Initial states (the gear: ``None`` is the static equilibrium).
+    params : array_like (n_params,) or (n_cases, n_params) or None
+        A user system's parameters (without ``parameter``, the rows are the cases).
+    constants : sequence of float or None
+        A user system's constants.
+    period : float or None
+        A user system's forcing period (the section interval).
+    response : int or str
+        A user system's response coordinate, a state index or name.
+    parameter : str or None
+        A user system's swept parameter (one of ``system.param_names``), whose values ``eps`` holds.
+    bound : float
+        A path whose state leaves ``|x_k| <= bound`` is stopped and flagged (status, NaN records).
+    progress : bool
+        Show a progress bar.
 
     Returns
     -------
@@ -305,7 +342,7 @@ def stationary_statistics(
     }
     n_paths = n_cases * R
 
-    def case_edges(i, bins):  # (cases, bins + 1): the range of each case (shared by its realisations)
+    def case_edges(i, bins):  # (cases, bins + 1): the range of each case (shared by its realisations)  # numpydoc ignore=GL08
         lo, hi = (np.broadcast_to(np.asarray(v, dtype=float), (n_paths,)).reshape(n_cases, R)[:, 0] for v in ranges[i])
         return np.linspace(lo, hi, bins + 1, axis=-1)
 
@@ -561,14 +598,36 @@ def _gear_indicators(mean, variance, maximum, quantities, response, case) -> dic
 
 def p_bifurcations(ds: xr.Dataset) -> list[tuple]:
     """P-bifurcation points of a :func:`stationary_statistics` Dataset: where ``modes`` changes along
-    its first dimension, ``(midpoint, left, right, modes_left, modes_right)``."""
+        its first dimension, ``(midpoint, left, right, modes_left, modes_right)``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`stationary_statistics` result.
+
+    Returns
+    -------
+    list of tuple
+        ``(midpoint, left, right, modes_left, modes_right)`` where ``modes`` changes.
+    """
     dim = ds.modes.dims[0]
     order = np.argsort(ds[dim].values)
     return st.change_points(ds.modes.values[order], ds[dim].values[order])
 
 
 def d_bifurcations(ds: xr.Dataset) -> list[dict]:
-    """D-bifurcation points (sign changes of ``lle_mean`` with its interval) along the first dimension."""
+    """D-bifurcation points (sign changes of ``lle_mean`` with its interval) along the first dimension.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`stationary_statistics` result.
+
+    Returns
+    -------
+    list of dict
+        As :func:`stochgear.statistics.d_bifurcations`.
+    """
     if "lle_mean" not in ds:
         raise ValueError("the Dataset has no 'lle_mean': use lyapunov=True or stochgear.lyapunov()")
     dim = ds.lle_mean.dims[0]
@@ -579,7 +638,23 @@ def d_bifurcations(ds: xr.Dataset) -> list[dict]:
 
 
 def complex_flags(ds: xr.Dataset, *, criterion: str = "both", z: float = 2.0, k_min: float = 0.5) -> xr.DataArray:
-    """Per (eps, realisation): complex response by ``criterion`` (module docstring)."""
+    """Per (eps, realisation): complex response by ``criterion`` (module docstring).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`stochgear.lyapunov` result (``lle``, ``lle_stderr``, ``zero_one_K``).
+    criterion : {"both", "lle", "zero_one"}
+        Which test marks a path complex (module docstring).
+    z : float
+        Standard errors by which the exponent must exceed 0.
+    k_min : float
+        The 0-1 test's K above which the response counts as chaotic.
+
+    Returns
+    -------
+    xarray.DataArray of bool (eps, realisation)
+    """
     if criterion not in CRITERIA:
         raise ValueError(f"criterion must be one of {CRITERIA}; got {criterion!r}")
     need = {"both": ("lle", "zero_one_K"), "lle": ("lle",), "zero_one": ("zero_one_K",)}[criterion]
@@ -604,9 +679,30 @@ def critical_eps(
 ) -> xr.Dataset:
     """First eps of complex response per realisation, and its ensemble quantile with a bootstrap interval.
 
-    ``ds``: a :func:`stochgear.lyapunov` Dataset over eps (``lle``, ``lle_stderr``, ``zero_one_K``).
-    Returns ``critical`` (realisation; ``inf``: not complex anywhere on the grid), and scalars
-    ``critical_eps``, ``ci_low``, ``ci_high``, ``found_fraction``.
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`stochgear.lyapunov` result over eps (``lle``, ``lle_stderr``, ``zero_one_K``).
+    criterion : {"both", "lle", "zero_one"}
+        Which test marks a path complex (module docstring).
+    z : float
+        Standard errors by which the exponent must exceed 0.
+    k_min : float
+        The 0-1 test's K above which the response counts as chaotic.
+    quantile : float
+        The ensemble quantile of the realisations' critical eps.
+    confidence : float
+        Level of the bootstrap interval.
+    n_resamples : int
+        Bootstrap resamples.
+    seed : int
+        Seed of the bootstrap.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``critical`` (realisation; ``inf``: not complex anywhere on the grid), and scalars
+        ``critical_eps``, ``ci_low``, ``ci_high``, ``found_fraction``.
     """
     if "eps" not in ds.dims:
         raise ValueError("critical_eps needs a Dataset over eps")
@@ -632,11 +728,22 @@ def critical_eps(
 def diagram_indicators(diagram: xr.Dataset, reference: xr.Dataset | None = None, *, tol: float = 0.01) -> xr.Dataset:
     """Spread and cluster count of the Poincare cloud per eps of a :func:`stochgear.bifurcation` Dataset.
 
-    ``spread`` (eps): RMS distance of the response samples (all realisations) to the nearest sample
-    of the ``reference`` diagram (deterministic, same eps grid) at the same eps; ``clusters``
-    (eps, realisation): single-linkage clusters of the section points (response, velocity), each
-    coordinate divided by its range over the whole diagram, at distance ``tol`` (default 1 % of
-    that range), and ``clusters_median`` (eps).
+    Parameters
+    ----------
+    diagram : xarray.Dataset
+        A :func:`stochgear.bifurcation` result.
+    reference : xarray.Dataset or None
+        The deterministic diagram on the same eps grid.
+    tol : float
+        Cluster distance, as a fraction of each coordinate's range over the whole diagram.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``spread`` (eps): RMS distance of the response samples (all realisations) to the nearest sample
+        of the ``reference`` diagram at the same eps; ``clusters`` (eps, realisation): single-linkage
+        clusters of the section points (response, velocity), each coordinate divided by its range, at
+        distance ``tol``; and ``clusters_median`` (eps).
     """
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be > 0; got {tol}")
@@ -670,9 +777,23 @@ def diagram_indicators(diagram: xr.Dataset, reference: xr.Dataset | None = None,
 
 
 def psd(sim: xr.Dataset, *, coordinate: str | None = None, nperseg: int | None = None) -> xr.DataArray:
-    """Welch power spectral density of a coordinate of :func:`stochgear.simulate` output, averaged over
-    realisations: (eps, frequency), frequency in cycles per dimensionless time; the attribute
-    ``mesh_frequency`` is ``w / (2 pi)`` (the harmonics are its multiples)."""
+    """Welch power spectral density of a coordinate of :func:`stochgear.simulate` output, averaged over realisations.
+
+    Parameters
+    ----------
+    sim : xarray.Dataset
+        A :func:`stochgear.simulate` result.
+    coordinate : str or None
+        The state coordinate (default the response).
+    nperseg : int or None
+        Welch segment length (default: the record, at most 4096).
+
+    Returns
+    -------
+    xarray.DataArray (eps, frequency)
+        Frequency in cycles per dimensionless time; the attribute ``mesh_frequency`` is ``w / (2 pi)``
+        (the harmonics are its multiples).
+    """
     coordinate = sim.attrs.get("response", "x9") if coordinate is None else coordinate
     x = sim.x.sel(state=coordinate).values  # (eps, R, time)
     t = sim.time.values
