@@ -27,12 +27,14 @@ demo: setup
 
 # one pytest worker per core (compilation runs on one core; the workers share the kernel cache), whole files
 # to a worker so that a file's module fixtures run once
-# `make test` checks the style first (ruff lint and format, configured in pyproject.toml), and leaves out the checks
+# `make test` checks the style first (ruff lint and format, and numpydoc's docstring checks, configured in
+# pyproject.toml), and leaves out the checks
 # marked slow (those that compile many kernels of their own, or new ones on
 # purpose in every run); `make test-slow` runs them; CI runs both
 test: setup-test
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/numpydoc lint stochgear/*.py solvers/*.py
 	$(BIN)/python -m pytest -q -n auto --dist loadfile -m "not slow"
 
 test-slow: setup-test

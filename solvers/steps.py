@@ -54,7 +54,25 @@ class StepParts:
 
 @njit(inline="always")
 def stage_point(Y, X, K, A, s, h, dim, m):
-    """``Y = X + h sum_{l < s} A[s, l] K[l]``: the point of RK stage ``s`` (state or tangent)."""
+    """``Y = X + h sum_{l < s} A[s, l] K[l]``: the point of RK stage ``s`` (state or tangent).
+
+    Parameters
+    ----------
+    Y : ndarray (dim, lanes)
+        Output.
+    X : ndarray (dim, lanes)
+        The step's start.
+    K : ndarray (stages, dim, lanes)
+        The stage slopes so far.
+    A : ndarray (stages, stages)
+        The tableau.
+    s : int
+        The stage.
+    h : float
+        The step.
+    dim, m : int
+        Rows and lanes in use.
+    """
     for k in range(dim):
         for j in range(m):
             Y[k, j] = X[k, j]
@@ -67,7 +85,21 @@ def stage_point(Y, X, K, A, s, h, dim, m):
 
 @njit(inline="always")
 def rk_combine(X, K, B, S, h, dim, m):
-    """``X += h sum_l B[l] K[l]``: the RK step from the stage slopes."""
+    """``X += h sum_l B[l] K[l]``: the RK step from the stage slopes.
+
+    Parameters
+    ----------
+    X : ndarray (dim, lanes)
+        The state, updated.
+    K : ndarray (stages, dim, lanes)
+    B : ndarray (stages,)
+        The weights.
+    S : int
+        Stages.
+    h : float
+    dim, m : int
+        Rows and lanes in use.
+    """
     for k in range(dim):
         for l in range(S):
             cf = h * B[l]
@@ -78,7 +110,24 @@ def rk_combine(X, K, B, S, h, dim, m):
 
 @njit(inline="always")
 def diffusion_step(X, K0, G, sdW, G2, mil, h, dim, m, milstein):
-    """``X += h K0 + G s dW`` (Euler-Maruyama), ``+ G2 s^2 (dW^2 - ITO h) / 2`` with ``milstein``."""
+    """``X += h K0 + G s dW`` (Euler-Maruyama), ``+ G2 s^2 (dW^2 - ITO h) / 2`` with ``milstein``.
+
+    Parameters
+    ----------
+    X : ndarray (dim, lanes)
+        The state (or a tangent vector), updated.
+    K0 : ndarray (dim, lanes)
+        The drift (or its linearisation) at the step's start.
+    G, G2 : ndarray (dim, lanes)
+        The diffusion ``g`` and ``g' g`` (or their linearisations).
+    sdW, mil : ndarray (lanes,)
+        The weights ``s dW`` and ``s^2 (dW^2 - ITO h) / 2``.
+    h : float
+    dim, m : int
+        Rows and lanes in use.
+    milstein : bool
+        Add the Milstein term.
+    """
     for k in range(dim):
         if milstein:
             for j in range(m):
@@ -94,7 +143,7 @@ def _euler_maruyama_or_milstein(parts, milstein: bool):
     direction, direction_jvp, DIM = parts.direction, parts.direction_jvp, parts.dim
 
     @njit(inline="always")
-    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):
+    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):  # numpydoc ignore=GL08
         K, Y, W, VK, GV, GG, G, G2, Jb = work
         sdW, mil, eta, eta_next, nbase = draws
         nz_param, tg_force = rows
@@ -123,23 +172,56 @@ def _euler_maruyama_or_milstein(parts, milstein: bool):
 
 
 def euler_maruyama(parts):
-    """Euler-Maruyama: ``X += h a(t, X) + g(t, X) s dW``."""
+    """Euler-Maruyama: ``X += h a(t, X) + g(t, X) s dW``.
+
+    Parameters
+    ----------
+    parts : StepParts
+        The composition's functions, tableau, dimension and tangent count.
+
+    Returns
+    -------
+    numba dispatcher
+        ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
+    """
     return _euler_maruyama_or_milstein(parts, False)
 
 
 def milstein(parts):
-    """Milstein: Euler-Maruyama ``+ (dg/dx g)(t, X) s^2 (dW^2 - ITO h) / 2``."""
+    """Milstein: Euler-Maruyama ``+ (dg/dx g)(t, X) s^2 (dW^2 - ITO h) / 2``.
+
+    Parameters
+    ----------
+    parts : StepParts
+        The composition's functions, tableau, dimension and tangent count.
+
+    Returns
+    -------
+    numba dispatcher
+        ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
+    """
     return _euler_maruyama_or_milstein(parts, True)
 
 
 def stochastic_heun(parts):
     """Stochastic Heun (Stratonovich): the trapezoidal predictor-corrector
-    ``Y = X + h a + g s dW``, ``X += h (a(X) + a(Y)) / 2 + (g(X) + g(Y)) s dW / 2``, tangents linearised."""
+    ``Y = X + h a + g s dW``, ``X += h (a(X) + a(Y)) / 2 + (g(X) + g(Y)) s dW / 2``, tangents linearised.
+
+    Parameters
+    ----------
+    parts : StepParts
+        The composition's functions, tableau, dimension and tangent count.
+
+    Returns
+    -------
+    numba dispatcher
+        ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
+    """
     drift, tangent, direction, direction_jvp = parts.drift, parts.tangent, parts.direction, parts.direction_jvp
     time_terms, DIM = parts.time_terms, parts.dim
 
     @njit(inline="always")
-    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):
+    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):  # numpydoc ignore=GL08
         K, Y, W, VK, GV, GG, G, G2, Jb = work
         sdW, mil, eta, eta_next, nbase = draws
         nz_param, tg_force = rows
@@ -192,14 +274,26 @@ def stochastic_heun(parts):
 
 
 def runge_kutta(parts, ou: bool = False):
-    """The explicit Runge-Kutta step of the tableau (the ODE readings), the tangents by the same stages;
-    with ``ou``, the OU parameter moves linearly from ``eta`` to ``eta_next`` through the step's stages."""
+    """The explicit Runge-Kutta step of the tableau (the ODE readings), the tangents by the same stages.
+
+    Parameters
+    ----------
+    parts : StepParts
+        The composition's functions, tableau, dimension and tangent count.
+    ou : bool
+        The OU parameter moves linearly from ``eta`` to ``eta_next`` through the step's stages.
+
+    Returns
+    -------
+    numba dispatcher
+        ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
+    """
     drift, tangent, time_terms = parts.drift, parts.tangent, parts.time_terms
     add_parameter_slope, DIM = parts.add_parameter_slope, parts.dim
     A, B, C, S, NV = parts.A, parts.B, parts.C, parts.stages, parts.vectors
 
     @njit(inline="always")
-    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):
+    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):  # numpydoc ignore=GL08
         K, Y, W, VK, GV, GG, G, G2, Jb = work
         sdW, mil, eta, eta_next, nbase = draws
         nz_param, tg_force = rows
@@ -241,18 +335,40 @@ def runge_kutta(parts, ou: bool = False):
 
 
 def runge_kutta_ou(parts):
-    """:func:`runge_kutta` with an exactly sampled OU parameter."""
+    """:func:`runge_kutta` with an exactly sampled OU parameter.
+
+    Parameters
+    ----------
+    parts : StepParts
+        The composition's functions, tableau, dimension and tangent count.
+
+    Returns
+    -------
+    numba dispatcher
+        ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
+    """
     return runge_kutta(parts, ou=True)
 
 
 def drift_rk_then_milstein(parts):
     """``srk``: the tableau's RK step for the drift, then a Milstein substep for the diffusion at the new
-    point, ``X += g s dW + g' g s^2 (dW^2 - ITO h) / 2``, linearised for the tangents (``g' v``, ``g'(g' v)``)."""
+    point, ``X += g s dW + g' g s^2 (dW^2 - ITO h) / 2``, linearised for the tangents (``g' v``, ``g'(g' v)``).
+
+    Parameters
+    ----------
+    parts : StepParts
+        The composition's functions, tableau, dimension and tangent count.
+
+    Returns
+    -------
+    numba dispatcher
+        ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
+    """
     drift_step = runge_kutta(parts)
     time_terms, direction, direction_jvp, DIM = parts.time_terms, parts.direction, parts.direction_jvp, parts.dim
 
     @njit(inline="always")
-    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):
+    def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):  # numpydoc ignore=GL08
         drift_step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)
         K, Y, W, VK, GV, GG, G, G2, Jb = work
         sdW, mil = draws[0], draws[1]
@@ -292,8 +408,26 @@ STEP_BUILDERS = {
 
 
 def step_function(noise_kind: str, scheme: str, parts):
-    """The compiled step of ``scheme`` under ``noise_kind`` (``none``, ``ou``, ``white``), built over the
-    composition's ``parts`` (the system's functions, the tableau, the dimension, the tangent count)."""
+    """The compiled step of ``scheme`` under ``noise_kind``.
+
+    Parameters
+    ----------
+    noise_kind : {"none", "ou", "white"}
+    scheme : str
+        The SDE scheme under white noise (``em``, ``milstein``, ``heun``, ``srk``); otherwise ignored.
+    parts : StepParts
+        The composition's functions, tableau, dimension and tangent count.
+
+    Returns
+    -------
+    numba dispatcher
+        The step (module docstring).
+
+    Raises
+    ------
+    ValueError
+        For a pair without a builder in :data:`STEP_BUILDERS`.
+    """
     key = (noise_kind, scheme if noise_kind == "white" else "rk")
     if key not in STEP_BUILDERS:
         raise ValueError(f"no fixed-step scheme {scheme!r} for {noise_kind} noise; known: {sorted(STEP_BUILDERS)}")

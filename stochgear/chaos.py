@@ -34,12 +34,15 @@ def zero_one_test(series, *, n_c: int = 100, seed: int = 0, rtol: float = 1e-9) 
         clear answer). Series with a NaN give NaN.
     n_c : int
         Random frequencies ``c`` in ``(pi/5, 4 pi/5)`` (fixed by ``seed``).
+    seed : int
+        Seed of the random frequencies.
     rtol : float
         A series whose spread is below ``rtol (1 + |mean|)`` is constant: ``K = 0``.
 
     Returns
     -------
-    ndarray (...,): K, the median of ``K_c`` over the frequencies.
+    ndarray (...)
+        ``K``, the median of ``K_c`` over the frequencies.
     """
     phi = np.asarray(series, dtype=float)
     if phi.ndim < 1 or phi.shape[-1] < 20:

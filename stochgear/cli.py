@@ -268,7 +268,17 @@ def _read_config(path: str, command: str, opts: dict, commands) -> dict:
 
 
 def parse(argv) -> argparse.Namespace:
-    """Flags over the TOML file over the --quick presets over the defaults."""
+    """The command line's settings: flags over the TOML file over the ``--quick`` presets over the defaults.
+
+    Parameters
+    ----------
+    argv : list of str or None
+        Default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    argparse.Namespace
+    """
     parser, subs = _parser()
     argv = list(sys.argv[1:] if argv is None else argv)
     if any(a in ("-h", "--help") for a in argv):
@@ -474,7 +484,20 @@ def _connect(address: str):
 
 
 def cache_command(argv: list, log=print) -> int:
-    """``stochgear cache info | clear | warm``: the disk cache of compiled kernels."""
+    """``stochgear cache info | clear | warm``: the disk cache of compiled kernels.
+
+    Parameters
+    ----------
+    argv : list of str
+        The words after ``cache``.
+    log : callable
+        Receives the output lines.
+
+    Returns
+    -------
+    int
+        The exit code.
+    """
     from solvers import kernel_cache
 
     parser = _Parser(
@@ -523,9 +546,17 @@ def cache_command(argv: list, log=print) -> int:
 
 
 def main(argv=None) -> int:
-    """Run the ``stochgear`` command line on ``argv`` (default ``sys.argv[1:]``).
+    """Run the ``stochgear`` command line on ``argv``.
 
-    Returns the exit code: 0, 2 (bad input), 3 (paths diverged), 130 (interrupted) or 1.
+    Parameters
+    ----------
+    argv : list of str or None
+        Default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit code: 0, 2 (bad input), 3 (paths diverged), 130 (interrupted) or 1.
     """
     t0 = time.perf_counter()
     argv = sys.argv[1:] if argv is None else list(argv)

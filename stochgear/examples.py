@@ -110,6 +110,21 @@ def duffing(
     (``delta = 0.3, alpha = -1, beta = 1, omega = 1.2``), whose diagram over
     ``gamma`` runs from period 1 through period doubling to chaos.
 
+    Parameters
+    ----------
+    delta : float
+        Damping.
+    alpha : float
+        Linear stiffness (negative: two wells).
+    beta : float
+        Cubic stiffness.
+    gamma : float
+        Forcing amplitude.
+    omega : float
+        Forcing frequency.
+    x0 : array_like (2,)
+        Initial state ``(x, x')``.
+
     Returns
     -------
     Model

@@ -64,6 +64,15 @@ def _sum_in_order(a: np.ndarray, axis: int) -> np.ndarray:
 def confidence_interval(values: np.ndarray, axis: int, confidence: float = 0.95):
     """Mean and t-interval of ``values`` along ``axis``.
 
+    Parameters
+    ----------
+    values : ndarray
+        Values with the realisations along ``axis``.
+    axis : int
+        The realisation axis.
+    confidence : float
+        Level of the interval.
+
     Returns
     -------
     mean, low, high : ndarray
@@ -89,6 +98,10 @@ def lle_variables(lle: np.ndarray, stderr: np.ndarray, dim: str, batches: int, c
         Per-path exponent and its batch-means standard error.
     dim : str
         Name of the case dimension.
+    batches : int
+        Batches of the batch-means standard error.
+    confidence : float
+        Level of the interval.
 
     Returns
     -------

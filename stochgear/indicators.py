@@ -342,7 +342,8 @@ def stationary_statistics(
     }
     n_paths = n_cases * R
 
-    def case_edges(i, bins):  # (cases, bins + 1): the range of each case (shared by its realisations)  # numpydoc ignore=GL08
+    # (cases, bins + 1): the range of each case (shared by its realisations)
+    def case_edges(i, bins):  # numpydoc ignore=GL08
         lo, hi = (np.broadcast_to(np.asarray(v, dtype=float), (n_paths,)).reshape(n_cases, R)[:, 0] for v in ranges[i])
         return np.linspace(lo, hi, bins + 1, axis=-1)
 
@@ -598,7 +599,7 @@ def _gear_indicators(mean, variance, maximum, quantities, response, case) -> dic
 
 def p_bifurcations(ds: xr.Dataset) -> list[tuple]:
     """P-bifurcation points of a :func:`stationary_statistics` Dataset: where ``modes`` changes along
-        its first dimension, ``(midpoint, left, right, modes_left, modes_right)``.
+    its first dimension, ``(midpoint, left, right, modes_left, modes_right)``.
 
     Parameters
     ----------

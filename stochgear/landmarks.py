@@ -33,7 +33,18 @@ class Landmark:
 
 
 def regime_runs(eps: np.ndarray, labels: np.ndarray) -> list[tuple[float, float, str]]:
-    """Contiguous runs ``(eps_first, eps_last, label)`` of equal labels along ascending eps."""
+    """Contiguous runs of equal labels along ascending eps.
+
+    Parameters
+    ----------
+    eps : ndarray (n,)
+    labels : ndarray of str (n,)
+
+    Returns
+    -------
+    list of (float, float, str)
+        ``(eps_first, eps_last, label)``.
+    """
     order = np.argsort(eps)
     eps, labels = np.asarray(eps)[order], np.asarray(labels)[order]
     runs = []
@@ -75,7 +86,21 @@ def _jump(eps, values, lo, hi):
 
 
 def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list[Landmark]:
-    """Compare a deterministic diagram (and optional sweeps up/down) with the paper's regime sequence."""
+    """Compare a deterministic diagram (and optional sweeps up/down) with the paper's regime sequence.
+
+    Parameters
+    ----------
+    bif : xarray.Dataset
+        A deterministic :func:`stochgear.bifurcation` result over eps.
+    up, down : xarray.Dataset or None
+        The sweeps of :func:`stochgear.hysteresis`.
+    tolerance : float
+        How far in eps a landmark may lie from the paper's and agree.
+
+    Returns
+    -------
+    list of Landmark
+    """
     eps = bif.eps.values
     order = np.argsort(eps)
     eps = eps[order]
@@ -169,7 +194,16 @@ def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list
 
 
 def format_table(rows: list[Landmark]) -> str:
-    """Markdown table: claim | paper | measured | agrees."""
+    """Markdown table: claim | paper | measured | agrees.
+
+    Parameters
+    ----------
+    rows : list of Landmark
+
+    Returns
+    -------
+    str
+    """
     lines = ["| claim | paper | measured | agrees |", "|---|---|---|---|"]
     for r in rows:
         agrees = "" if r.agrees is None else ("yes" if r.agrees else "no")
@@ -188,7 +222,19 @@ PAPER_LANDMARKS = (
 def located_points_report(ds: xr.Dataset, diagram: xr.Dataset | None = None) -> str:
     """Markdown: for each of the paper's landmarks 0.32 / 0.5 / 0.63, the located points of the matching
     type within 0.15 of it and the nearest; then every located point (type, period, eps, critical
-    multiplier) and, with ``diagram``, the brute-force regime one grid step either side."""
+    multiplier) and, with ``diagram``, the brute-force regime one grid step either side.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`stochgear.orbits.continuation` result of the gear.
+    diagram : xarray.Dataset or None
+        A deterministic :func:`stochgear.bifurcation` result.
+
+    Returns
+    -------
+    str
+    """
     rows = bifurcation_table(ds)
     lines = [
         "| paper's landmark | located of that type within 0.15 (period, eps) | nearest, difference |",

@@ -45,7 +45,20 @@ from .status import status_variable
 
 
 def tangent_vectors(problem: Problem, spectrum) -> int:
-    """The number of tangent vectors ``spectrum`` asks for (``False``: 1, ``True``: dim, an int ``k``)."""
+    """The number of tangent vectors ``spectrum`` asks for (``False``: 1, ``True``: dim, an int ``k``).
+
+    Parameters
+    ----------
+    problem : Problem
+        The checked run.
+    spectrum : bool or int
+        ``False``: the largest exponent; ``True``: all ``dim``; an int ``k``: the ``k`` largest.
+
+    Returns
+    -------
+    int
+        ``False``: 1, ``True``: dim, an int ``k``: k (checked against dim).
+    """
     system = problem.system
     if system.tangent is None and system.jacobian is None:
         raise ValueError(f"system {system.name!r} needs a jacobian or a tangent for Lyapunov exponents")
@@ -96,21 +109,50 @@ def lyapunov(
         (n_params,) or (n_cases, n_params), ``constants`` and ``period`` (the
         renormalisation interval, the gear's mesh period), with dimension ``case``
         (or, with ``parameter``, the swept parameter whose values ``eps`` holds).
+    eps : float or array_like (n_cases,) or None
+        The gear's stiffness amplitudes (``None``: ``params.eps``), or the values of a user system's
+        swept ``parameter``.
     noise : NoiseModel or None
         As in :func:`stochgear.bifurcation` (for a user system, ``target`` is a parameter name or row).
+    realisations : int
+        Realisations per case (independent draws of the noise).
+    seed : int
+        Seed of every draw, in [0, 2^64).
     transient, periods : int
         Periods discarded, then averaged over.
+    steps_per_period : int
+        Fixed steps per forcing period (the first step of an adaptive method).
+    spectrum : bool or int
+        ``False``: the largest exponent only; ``True``: all ``dim``; an int ``k``: the ``k`` largest.
     warmup : int
         Periods of the transient (its last ones) in which the tangent vectors already
         run, to align with the leading directions; before them the state runs alone.
-    spectrum : bool or int
-        ``False``: the largest exponent only; ``True``: all ``dim``; an int ``k``: the ``k`` largest.
+    method : str or None
+        A method of :data:`solvers.METHOD_TABLE` (``None``: the noise model's default).
+    model : str or GearModel
+        The gear model, ``"helical"`` or ``"spur"``.
+    x0 : array_like (dim,) or (n_cases, dim) or None
+        Initial states (the gear: ``None`` is the static equilibrium).
+    params : array_like (n_params,) or (n_cases, n_params) or None
+        A user system's parameters (without ``parameter``, the rows are the cases).
+    constants : sequence of float or None
+        A user system's constants.
+    period : float
+        A user system's renormalisation interval (its forcing period; the gear: the mesh period).
+    response : int or str
+        A user system's response coordinate, a state index or name.
+    parameter : str or None
+        A user system's swept parameter (one of ``system.param_names``), whose values ``eps`` holds.
     batches : int
         Batch means for the per-path standard error.
+    confidence : float
+        Level of the intervals across realisations.
     zero_one : bool
         Also the 0-1 test's K on the section samples of coordinate ``response`` (gear: x9).
     bound : float
         A path whose state leaves ``|x_k| <= bound`` is stopped and flagged (NaN exponents).
+    progress : bool
+        Show a progress bar.
 
     Returns
     -------
@@ -243,7 +285,28 @@ def two_trajectory_lle(
     A copy of each path starts ``separation`` away along a fixed direction; after
     every mesh period the distance ``d`` is measured, ``log(d / separation)``
     accumulated, and the copy pulled back to ``separation`` along the current
-    difference. Returns ``lle`` (n_eps,) and ``stderr`` (batch means).
+    difference.
+
+    Parameters
+    ----------
+    params : GearParams or None
+        The gear (default ``GearParams()``).
+    eps : array_like (n_eps,) or None
+        Stiffness amplitudes (default ``params.eps``).
+    transient, periods : int
+        Mesh periods discarded, then averaged over.
+    steps_per_period : int
+        RK4 steps per mesh period.
+    separation : float
+        The distance of the copy.
+    model : str or GearModel
+    batches : int
+        Batches of the batch-means standard error.
+
+    Returns
+    -------
+    dict
+        ``lle`` (n_eps,) and its ``stderr`` (batch means).
     """
     params = GearParams() if params is None else params
     model: GearModel = get_model(model)

@@ -12,7 +12,12 @@ _PACKAGES = ("stochgear", "numpy", "scipy", "numba", "xarray")
 
 
 def package_versions() -> dict:
-    """The Python version and the versions of stochgear and the libraries its results depend on."""
+    """The Python version and the versions of stochgear and the libraries its results depend on.
+
+    Returns
+    -------
+    dict of str to str
+    """
     out = {"python": platform.python_version()}
     for name in _PACKAGES:
         try:
@@ -35,10 +40,31 @@ def _plain(value):
 
 
 def make_manifest(kind: str, **inputs) -> str:
-    """JSON text with the analysis ``kind``, every input given, and the package versions."""
+    """JSON text with the analysis ``kind``, every input given, and the package versions.
+
+    Parameters
+    ----------
+    kind : str
+        The analysis.
+    **inputs
+        Its inputs (arrays, numbers, strings, dataclasses, noise models).
+
+    Returns
+    -------
+    str
+    """
     return json.dumps({"analysis": kind, "inputs": _plain(inputs), "versions": package_versions()}, sort_keys=True)
 
 
 def read_manifest(ds) -> dict:
-    """The manifest of a result Dataset as a dict."""
+    """The manifest of a result Dataset as a dict.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+
+    Returns
+    -------
+    dict
+    """
     return json.loads(ds.attrs["manifest"])

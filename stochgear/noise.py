@@ -463,7 +463,7 @@ class WhiteNoise(NoiseModel):
 
     @classmethod
     def matched(cls, sigma: float, tau: float, **kwargs) -> WhiteNoise:
-        """White noise with the spectral intensity of ``Coloured(sigma, tau)`` at zero frequency: ``s = sigma sqrt(2 tau)``.
+        """White noise at the zero-frequency intensity of ``Coloured(sigma, tau)``: ``s = sigma sqrt(2 tau)``.
 
         Parameters
         ----------

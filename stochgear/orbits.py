@@ -111,6 +111,8 @@ def period_map(
         The gear (eps free) or a user :class:`~stochgear.ensemble.Model` (``parameter`` free).
     parameter : str or None
         The free parameter of a user model.
+    model : str or GearModel
+        The gear model, ``"helical"`` or ``"spur"`` (the gear only).
     phase : float in [0, 1)
     rtol, atol : float
         ``dopri5`` tolerances of the map and its variational columns.
@@ -161,10 +163,20 @@ def periodic_orbit(
         The parameter value.
     period : int
         The orbit's period in forcing periods.
+    model : str or GearModel
+        The gear model, ``"helical"`` or ``"spur"`` (the gear only).
     x0 : array (dim,) or None
         Start of the simulated guess (default: the gear's static equilibrium, or the model's ``x0``).
     transient : int
         Forcing periods simulated before Newton starts.
+    phase : float
+        Section phase in [0, 1): the map from ``t = (j + phase) T``.
+    rtol : float
+        Relative tolerance of ``dopri5`` (the map and its variational columns).
+    atol : float
+        Absolute tolerance of ``dopri5``.
+    parameter : str or None
+        The free parameter of a user model.
 
     Returns
     -------
@@ -228,7 +240,27 @@ def continuation(
         The gear (continued in eps, within [0, 1]) or a user model (continued in ``parameter``).
     eps_range : (low, high)
         The parameter range.
-    x0, transient
+    model : str or GearModel
+        The gear model, ``"helical"`` or ``"spur"`` (the gear only).
+    max_period : int
+        Period-doubled branches are followed up to this period.
+    ds : float
+        First arclength step.
+    ds_max : float
+        Largest arclength step.
+    max_points : int
+        Points per branch at most.
+    phase : float
+        Section phase in [0, 1): the map from ``t = (j + phase) T``.
+    rtol : float
+        Relative tolerance of ``dopri5`` (the map and its variational columns).
+    atol : float
+        Absolute tolerance of ``dopri5``.
+    locate_tol : float
+        Arclength tolerance of the located bifurcations.
+    parameter : str or None
+        The free parameter of a user model.
+    x0, transient : array_like (dim,) or None, and int
         Start and length of the simulation that gives the first orbit's guess.
 
     Returns
@@ -416,8 +448,19 @@ def _dataset(
 
 
 def bifurcation_table(ds: xr.Dataset) -> list[dict]:
-    """The located points of a :func:`continuation` result as rows (kind, eps, period, critical multiplier),
-    by eps."""
+    """The located points of a :func:`continuation` result as rows, by parameter value.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`continuation` result.
+
+    Returns
+    -------
+    list of dict
+        ``kind``, the parameter (by its name), ``period``, ``branch``, ``critical`` (the multiplier
+        that crossed).
+    """
     name = ds.attrs.get("parameter", "eps")
     values = ds[f"bifurcation_{name}"].values
     rows = [

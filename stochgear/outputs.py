@@ -13,7 +13,13 @@ from pathlib import Path
 
 
 class OutputFolder:
-    """Write NetCDF files, PNG figures and text into ``path``; ``written`` lists what is complete."""
+    """Write NetCDF files, PNG figures and text into ``path``; ``written`` lists what is complete.
+
+    Parameters
+    ----------
+    path : str or Path
+        The folder (created when missing).
+    """
 
     def __init__(self, path: str | Path):
         self.path = Path(path)
@@ -36,11 +42,32 @@ class OutputFolder:
         return final
 
     def dataset(self, name: str, ds) -> Path:
-        """``ds.to_netcdf`` into ``name`` (``.nc``)."""
+        """``ds.to_netcdf`` into ``name`` (``.nc``), written whole or not at all.
+
+        Parameters
+        ----------
+        name : str
+        ds : xarray.Dataset
+
+        Returns
+        -------
+        Path
+        """
         return self._atomic(name, lambda p: ds.to_netcdf(p, format="NETCDF4"))
 
     def figure(self, name: str, fig, dpi: int = 130) -> Path:
-        """``fig.savefig`` into ``name`` (``.png``); the figure is closed afterwards."""
+        """``fig.savefig`` into ``name`` (``.png``); the figure is closed afterwards.
+
+        Parameters
+        ----------
+        name : str
+        fig : matplotlib.figure.Figure
+        dpi : int
+
+        Returns
+        -------
+        Path
+        """
         import matplotlib.pyplot as plt
 
         try:
@@ -49,7 +76,17 @@ class OutputFolder:
             plt.close(fig)
 
     def text(self, name: str, text: str) -> Path:
-        """Write ``text`` to the file ``name`` atomically; returns its path."""
+        """Write ``text`` to the file ``name`` atomically.
+
+        Parameters
+        ----------
+        name : str
+        text : str
+
+        Returns
+        -------
+        Path
+        """
         return self._atomic(name, lambda p: p.write_text(text))
 
 

@@ -93,8 +93,31 @@ def reproduce(
     progress: bool = True,
     log=print,
 ) -> dict:
-    """Run the study into ``out`` (NetCDF, PNG, ``report.md``); returns the Datasets, the report rows,
-    the wall times (s) and the list of files written."""
+    """Run the study into ``out`` (NetCDF, PNG, ``report.md``).
+
+    Parameters
+    ----------
+    out : str or Path
+        The folder.
+    quick : bool
+        The small configuration (:data:`QUICK`).
+    config : StudyConfig or None
+        Overrides ``quick``.
+    params : GearParams or None
+    steps_per_period : int
+    seed : int
+    progress : bool
+    log : callable
+        Receives the report's text and the progress lines.
+
+    Returns
+    -------
+    dict
+        The Datasets (``diagram``, ``sweep_up``, ``sweep_down``, ``eps_0.2``, ``eps_0.2_noisy``,
+        ``sigma_diagrams``, ``onset``, ``readings_eps_0.2``, ``continuation``), the report rows
+        (``paper_rows``, ``own_rows``), the wall times ``timings`` (s), the files ``written`` and the
+        paths ``flagged``.
+    """
     params = GearParams() if params is None else params
     cfg = config or (QUICK if quick else FULL)
     folder = OutputFolder(out)
@@ -104,10 +127,10 @@ def reproduce(
         transient=cfg.transient, record=cfg.record, steps_per_period=steps_per_period, progress=progress, lyapunov=True
     )
 
-    def step(name):
+    def step(name):  # numpydoc ignore=GL08
         timings[name] = time.perf_counter()
 
-    def done(name):
+    def done(name):  # numpydoc ignore=GL08
         timings[name] = time.perf_counter() - timings[name]
         log(f"[{name}: {timings[name]:.1f} s]")
 
@@ -280,7 +303,19 @@ def _titled(fig, title):
 
 
 def hysteresis_rows(up, down, *, atol: float = 1e-3) -> list[Landmark]:
-    """Coexisting attractors: where the sweeps up and down settle on different responses."""
+    """Coexisting attractors: where the sweeps up and down settle on different responses.
+
+    Parameters
+    ----------
+    up, down : xarray.Dataset
+        The sweeps of :func:`stochgear.hysteresis`.
+    atol : float
+        Responses (mean section value) closer than this are the same.
+
+    Returns
+    -------
+    list of Landmark
+    """
     eps = up.eps.values
     a = up.poincare.isel(realisation=0).mean("sample").values
     b = down.sel(eps=eps).poincare.isel(realisation=0).mean("sample").values
@@ -311,7 +346,19 @@ def hysteresis_rows(up, down, *, atol: float = 1e-3) -> list[Landmark]:
 
 
 def eps02_rows(det, noisy, sigma: float) -> list[Landmark]:
-    """The paper's eps = 0.2 claim: the LLE is negative with and without the perturbation."""
+    """The paper's eps = 0.2 claim: the LLE is negative with and without the perturbation.
+
+    Parameters
+    ----------
+    det, noisy : xarray.Dataset
+        :func:`stochgear.simulate` results at eps = 0.2 with the LLE, deterministic and noisy.
+    sigma : float
+        The noisy run's intensity.
+
+    Returns
+    -------
+    list of Landmark
+    """
     d = float(det.lle.values[0, 0])
     de = float(det.lle_stderr.values[0, 0])
     top = noisy.lle.values[0] + 2 * noisy.lle_stderr.values[0]
@@ -341,8 +388,24 @@ def _orbit_gap(points: np.ndarray) -> float:
 
 
 def sigma_effects(det, noisy: dict, *, probe: float = 0.04) -> tuple[str, list[Landmark]]:
-    """The effects of the perturbation, computed from the diagrams ``{sigma: Dataset}``: the table
-    (markdown) and the report rows for smearing, the obscured cascade and the onset."""
+    """The effects of the perturbation, computed from the diagrams: the table and the report rows for
+    smearing, the obscured cascade and the onset.
+
+    Parameters
+    ----------
+    det : xarray.Dataset
+        The deterministic diagram.
+    noisy : dict of float to xarray.Dataset
+        ``{sigma: diagram}``.
+    probe : float
+        The sigma whose onset is compared with the paper's.
+
+    Returns
+    -------
+    table : str
+        Markdown.
+    rows : list of Landmark
+    """
     eps = det.eps.values
     labels = det.periodicity.isel(realisation=0).values.astype(str)
     period = det.period.isel(realisation=0).values

@@ -78,7 +78,17 @@ class GearParams:
                 raise ValueError(f"GearParams.{name} (m_c/m_i) must be in [0, 1]; got {getattr(self, name)}")
 
     def replace(self, **changes) -> GearParams:
-        """A copy with ``changes`` applied (validated again)."""
+        """A copy with ``changes`` applied (validated again).
+
+        Parameters
+        ----------
+        **changes
+            Fields and their new values.
+
+        Returns
+        -------
+        GearParams
+        """
         unknown = set(changes) - {f.name for f in fields(self)}
         if unknown:
             raise ValueError(
@@ -87,17 +97,32 @@ class GearParams:
         return replace(self, **changes)
 
     def to_dict(self) -> dict:
-        """Every parameter by name (for manifests and configuration files)."""
+        """Every parameter by name (for manifests and configuration files).
+
+        Returns
+        -------
+        dict of str to float
+        """
         return asdict(self)
 
     @property
     def period(self) -> float:
-        """Mesh period ``T = 2 pi / w``."""
+        """Mesh period ``T = 2 pi / w``.
+
+        Returns
+        -------
+        float
+        """
         return 2.0 * math.pi / self.w
 
     @property
     def tan_beta(self) -> float:
-        """``tan`` of the helix angle."""
+        """``tan`` of the helix angle.
+
+        Returns
+        -------
+        float
+        """
         return math.tan(math.radians(self.beta_deg))
 
     @classmethod
@@ -147,6 +172,41 @@ class GearParams:
             Fb_i    = F_bi / (m_i omega_n^2 b)
 
         with ``m_i = m1`` for y1, z1 and ``m2`` for y2, z2.
+
+        Parameters
+        ----------
+        m1, m2 : float
+            Masses of pinion and gear [kg].
+        I1, I2 : float
+            Polar moments of inertia [kg m^2].
+        r1, r2 : float
+            Base radii [m].
+        k_mesh_mean, k_mesh_amplitude : float
+            Mesh stiffness mean ``K_hm`` and amplitude ``K_ha`` [N/m].
+        c_mesh : float
+            Mesh damping ``c_h`` [N s/m].
+        k_bearing : (float, float, float, float)
+            Bearing stiffnesses ``(k_y1, k_z1, k_y2, k_z2)`` [N/m].
+        c_bearing : (float, float, float, float)
+            Bearing dampings ``(c_y1, c_z1, c_y2, c_z2)`` [N s/m].
+        backlash : float
+            Total backlash ``2b`` [m].
+        error_amplitude : float
+            Transmission-error amplitude ``e`` [m].
+        torque : float
+            Input torque ``T1`` on the pinion [N m].
+        mesh_frequency : float
+            Mesh frequency ``Omega`` [rad/s].
+        bearing_forces : (float, float)
+            ``(F_b1, F_b2)`` [N].
+        beta_deg : float
+            Helix angle [degrees].
+        phi_h : float
+            Phase of the transmission error [rad].
+
+        Returns
+        -------
+        GearParams
         """
         values = dict(
             m1=m1,
@@ -202,7 +262,23 @@ EPS_RANGE = (0.0, 1.0)
 
 
 def eps_array(eps, name: str = "eps"):
-    """``eps`` as a 1-D float array (a scalar gives one value); anything not numeric is refused by name."""
+    """``eps`` as a 1-D float array (a scalar gives one value).
+
+    Parameters
+    ----------
+    eps : float or array_like
+    name : str
+        The argument's name, for the error message.
+
+    Returns
+    -------
+    ndarray (n,)
+
+    Raises
+    ------
+    ValueError
+        For anything not numeric, naming ``name``.
+    """
     import numpy as np
 
     try:
@@ -212,7 +288,19 @@ def eps_array(eps, name: str = "eps"):
 
 
 def check_eps(eps, name: str = "eps") -> None:
-    """Raise unless every ``eps`` is finite and in ``[0, 1]`` (so ``k55 = 1 - eps cos(w t) >= 0``)."""
+    """Refuse eps values that are not finite or not in ``[0, 1]`` (so ``k55 = 1 - eps cos(w t) >= 0``).
+
+    Parameters
+    ----------
+    eps : ndarray
+    name : str
+        The argument's name, for the error message.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, the allowed range and the values given.
+    """
     import numpy as np
 
     arr = np.asarray(eps, dtype=float)

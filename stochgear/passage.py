@@ -53,6 +53,8 @@ def first_passage(
         Forcing periods watched, after ``transient`` periods not watched.
     confidence : float
         Level of the binomial intervals of the fraction crossed.
+    progress : bool
+        Show a progress bar.
     **setup
         The run's description, as :func:`stochgear.ensemble.build_problem` takes it (``noise``,
         ``realisations``, ``seed``, ``method``, ``steps_per_period``, ``model``, ``x0``, ``params``,

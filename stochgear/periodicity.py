@@ -66,10 +66,25 @@ def _is_circle_rotation(points: np.ndarray, outlier_fraction: float) -> bool:
 def classify(
     points: np.ndarray, *, tol: float = 1e-4, max_period: int = 32, outlier_fraction: float = 0.05
 ) -> tuple[str, int]:
-    """Classify one path's section points ``points`` (N, d): all ``d`` coordinates are used.
+    """Classify one path's section points: all ``d`` coordinates are used.
 
-    Returns ``(label, period)``: ``("period-k", k)``, ``("quasi-periodic", 0)``,
-    ``("irregular", 0)`` or ``("diverged", 0)``.
+    Parameters
+    ----------
+    points : ndarray (N, d)
+    tol : float
+        Absolute tolerance of a repeat, ``max_i |p_{i+k} - p_i|_inf <= tol`` (module docstring).
+    max_period : int
+        Periods tried.
+    outlier_fraction : float
+        Fraction of points whose nearest-neighbour offset may fall outside the three of a circle
+        rotation (the quasi-periodic test).
+
+    Returns
+    -------
+    label : str
+        ``"period-k"``, ``"quasi-periodic"``, ``"irregular"`` or ``"diverged"``.
+    period : int
+        ``k``, or 0.
     """
     points = np.asarray(points, dtype=float)
     if points.ndim != 2:
@@ -86,7 +101,19 @@ def classify(
 
 
 def classify_many(points: np.ndarray, **kwargs) -> tuple[np.ndarray, np.ndarray]:
-    """Vectorised over leading dims: ``points`` (..., N, d) -> labels (...), periods (...)."""
+    """:func:`classify` over leading dimensions.
+
+    Parameters
+    ----------
+    points : ndarray (..., N, d)
+    **kwargs
+        Passed to :func:`classify`.
+
+    Returns
+    -------
+    labels : ndarray of str (...)
+    periods : ndarray of int (...)
+    """
     points = np.asarray(points, dtype=float)
     lead = points.shape[:-2]
     flat = points.reshape((-1,) + points.shape[-2:])
@@ -98,5 +125,14 @@ def classify_many(points: np.ndarray, **kwargs) -> tuple[np.ndarray, np.ndarray]
 
 
 def is_periodic(label: str) -> bool:
-    """Whether a periodicity label is ``period-k``."""
+    """Whether a periodicity label is ``period-k``.
+
+    Parameters
+    ----------
+    label : str
+
+    Returns
+    -------
+    bool
+    """
     return label.startswith("period-")

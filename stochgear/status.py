@@ -19,7 +19,20 @@ FLAG_VALUES = np.arange(len(MEANINGS), dtype=np.int8)
 
 
 def status_variable(status: np.ndarray, dims: tuple) -> tuple:
-    """The ``status`` Dataset variable: ``(dims, status, attrs)`` with CF flag attributes."""
+    """The ``status`` Dataset variable with CF flag attributes.
+
+    Parameters
+    ----------
+    status : ndarray of int8
+        The engine's per-path codes (``solvers.STATUS_MEANINGS``).
+    dims : tuple of str
+        Its dimensions.
+
+    Returns
+    -------
+    tuple
+        ``(dims, status, attrs)``.
+    """
     return (
         dims,
         np.asarray(status, dtype=np.int8),
@@ -28,7 +41,17 @@ def status_variable(status: np.ndarray, dims: tuple) -> tuple:
 
 
 def status_counts(*statuses) -> dict:
-    """``{meaning: number of paths}`` over one or more status arrays (or DataArrays), every code listed."""
+    """The number of paths of each status over one or more status arrays, every code listed.
+
+    Parameters
+    ----------
+    *statuses : ndarray or xarray.DataArray
+
+    Returns
+    -------
+    dict of str to int
+        ``{meaning: number of paths}``.
+    """
     counts = dict.fromkeys(MEANINGS, 0)
     for status in statuses:
         values = np.asarray(status).ravel()
@@ -38,7 +61,17 @@ def status_counts(*statuses) -> dict:
 
 
 def status_summary(counts: dict) -> str:
-    """``"120 paths: 118 ok, 2 beyond_bound"``; the codes with no path are left out."""
+    """One line such as ``"120 paths: 118 ok, 2 beyond_bound"``; the codes with no path are left out.
+
+    Parameters
+    ----------
+    counts : dict of str to int
+        As :func:`status_counts` returns them.
+
+    Returns
+    -------
+    str
+    """
     total = sum(counts.values())
     parts = [f"{n} {name}" for name, n in counts.items() if n]
     return f"{total} path{'' if total == 1 else 's'}: " + (", ".join(parts) if parts else "none")

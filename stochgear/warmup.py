@@ -22,7 +22,15 @@ from .params import GearParams
 
 
 def standard_calls() -> list[tuple[str, Callable[[], object]]]:
-    """``(what, call)`` for the gear with rk4, dopri5 and srk, with and without the tangent, and the readings."""
+    """The calls that compile the kernels most work needs.
+
+    The gear with rk4, dopri5 and srk, with and without the tangent, and the readings.
+
+    Returns
+    -------
+    list of (str, callable)
+        ``(what, call)``.
+    """
     p = GearParams()
     eps = [0.2]
     tiny = dict(transient=1, record=20)  # 20 samples: the least the 0-1 test of lyapunov=True takes
@@ -46,7 +54,18 @@ def standard_calls() -> list[tuple[str, Callable[[], object]]]:
 
 
 def warm_cache(log: Callable[[str], None] = print) -> dict:
-    """Run :func:`standard_calls`; logs and returns ``{what: seconds}`` and the kernels compiled and loaded."""
+    """Run :func:`standard_calls`, so that later processes load their kernels from the disk cache.
+
+    Parameters
+    ----------
+    log : callable
+        Receives one line per call.
+
+    Returns
+    -------
+    dict
+        ``seconds`` (``{what: seconds}``), and the numbers of kernels ``compiled`` and ``loaded``.
+    """
     seconds = {}
     before = dict(kernel_cache.STATS)
     for what, call in standard_calls():
