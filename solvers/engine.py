@@ -50,7 +50,6 @@ from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
 from .recorders import Histogram, Maxima, Moments, Samples, StepRecorder, Tangent, Variational
 from .recording import (
-    first_moment_step,
     hermite_peak,
     keep_step_start,
     observables_due,
@@ -338,11 +337,9 @@ def _compose_step_records(records: tuple):
 
 
 @njit(inline="always")
-def _renormalise(tangents, V, nv, it, a, m, dim, dot, logs):
+def _renormalise(begin, interval, skip, log_out, V, nv, it, a, m, dim, dot, logs):
     """The QR step of the tangent vectors every ``interval`` steps after ``begin``; records ``log R_ii``
-    of the intervals after the skipped ones. ``tangents = (V0, begin, interval, skip, log (count, nv, n),
-    parameter row, V_end)``."""
-    begin, interval, skip, log_out = tangents[1], tangents[2], tangents[3], tangents[4]
+    (``log_out (count, nv, n)``) of the intervals after the ``skip`` first."""
     if it > begin and it % interval == 0:
         _orthonormalise(V, nv, dim, m, dot, logs)
         row = it // interval - 1 - skip
@@ -353,18 +350,9 @@ def _renormalise(tangents, V, nv, it, a, m, dim, dot, logs):
 
 
 @njit(inline="always")
-def _redraw(piecewise, Pc, base, cycle, a, m):
-    """The piecewise perturbation's value of interval ``cycle``: ``P[param] = base + sigma z``, ``z`` the
-    truncated normal of (seed, realisation, stream, cycle). ``piecewise = (param, steps per interval,
-    offset in steps, sigma (n,), realisation (n,), seed, stream, truncate)``."""
-    param, sigma, realisation, seed, stream, truncate = (
-        piecewise[0],
-        piecewise[3],
-        piecewise[4],
-        piecewise[5],
-        piecewise[6],
-        piecewise[7],
-    )
+def _redraw(param, sigma, realisation, seed, stream, truncate, Pc, base, cycle, a, m):
+    """The piecewise perturbation's value on interval ``cycle``: ``P[param] = base + sigma z``, ``z`` the
+    truncated normal of (seed, realisation, stream, cycle)."""
     for j in range(m):
         Pc[param, j] = base[j] + sigma[a + j] * truncated_normal(seed, realisation[a + j], stream, cycle, truncate)
 
@@ -460,27 +448,27 @@ def _fixed_step_kernel(
             add_parameter_slope(t, tt, q, Pc, X, G, VK0[NV - 1], force, m)
 
     @njit(inline="always")
-    def start_noise(noise, Pc, base, Z, Cw, eta, a, m):
+    def start_noise(param, sigma, realisation, seed, Pc, base, Z, Cw, eta, a, m):
         """The OU parameter's stationary start ``eta = sigma z`` (normal 0 of block 0 of its stream)."""
         if NOISE == NOISE_OU:
-            param, sigma, realisation, seed = noise[0], noise[1], noise[3], noise[4]
             normal_quads(Z, Cw, seed, realisation, a, m, STREAM_OU, 0)
             for j in range(m):
                 eta[j] = sigma[a + j] * Z[0, j]
                 Pc[param, j] = base[j] + eta[j]
 
     @njit(inline="always")
-    def draw_noise(noise, it, Z, Cw, sdW, mil, eta, eta_next, h, sqrt_h, a, m):
+    def draw_noise(sigma, rho, realisation, seed, given, it, Z, Cw, sdW, mil, eta, eta_next, h, a, m):
         """The random numbers of step ``it`` (four steps per Philox block): the diffusion weights
-        ``sdW = s dW`` and ``mil = s^2 (dW^2 - ITO h) / 2`` (white), or the OU value at the step's end."""
-        sigma, rho, realisation, seed, given = noise[1], noise[2], noise[3], noise[4], noise[5]
-        supplied = given.shape[0] > 0  # Wiener increments given instead of drawn
+        ``sdW = s dW`` and ``mil = s^2 (dW^2 - ITO h) / 2`` (white), or the OU value at the step's end.
+        ``given`` (n_steps, n): Wiener increments supplied instead of drawn (0 rows: none)."""
+        supplied = given.shape[0] > 0
         if NOISE != NOISE_NONE:
             if it % 4 == 0 and not supplied:
                 stream = STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU
                 normal_quads(Z, Cw, seed, realisation, a, m, stream, 1 + it // 4)
             zi = it % 4
             if NOISE == NOISE_WHITE:
+                sqrt_h = math.sqrt(h)
                 for j in range(m):
                     s = sigma[a + j]
                     dw = given[it, a + j] if supplied else sqrt_h * Z[zi, j]
@@ -493,9 +481,16 @@ def _fixed_step_kernel(
     @njit(nogil=True, parallel=NO_PARFORS, fastmath=FASTMATH)
     def run_chunk(a, e, X0, P, q, grid, samples, maxima, piecewise, noise, tangents, moments, histograms, steps, ends):
         """Integrate the paths a:e (one chunk, at most LANES) over all the steps."""
+        # every tuple is taken apart here, once: an array taken from a tuple inside the loop costs a
+        # reference count per step, on memory the threads share
         t0, h, n_steps = grid
-        tg_V0, tg_begin, force, V_end = tangents[0], tangents[1], tangents[5], tangents[6]
-        pw_param, pw_steps, pw_offset = piecewise[0], piecewise[1], piecewise[2]
+        sm_start, sm_interval, sm_count, sm_offset, sm_out = samples
+        mx_k, mx_start, mx_value, mx_time, mx_count = maxima
+        pw_param, pw_steps, pw_offset, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate = piecewise
+        nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_given = noise
+        tg_V0, tg_begin, tg_interval, tg_skip, tg_log, force, V_end = tangents
+        ob_need, mo_q, mo_edges, mo_stride, mo_out, mo_shift = moments
+        hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hs_out = histograms
         X_end, status, bound, check_every = ends
         m = e - a
         # LANES-wide rows: a compile-time row stride lets the compiler vectorise the drift over j
@@ -506,16 +501,17 @@ def _fixed_step_kernel(
         # what user functions write starts at zero (the output rule of solvers.system)
         K = np.zeros((S, DIM, LANES))
         K0 = K[0]
-        Y, Xp, Fp = np.empty((DIM, LANES)), np.empty((DIM, LANES)), np.empty((DIM, LANES))
-        G, G2, GG = np.zeros((DIM, LANES)), np.zeros((DIM, LANES)), np.zeros((DIM, LANES))
+        Y, G, G2, GG = np.empty((DIM, LANES)), np.zeros((DIM, LANES)), np.zeros((DIM, LANES)), np.zeros((DIM, LANES))
+        previous = np.empty((2, DIM, LANES))  # the state and drift at the step's start, for the samples
+        mx_previous = np.empty((2, LANES))  # the maxima's coordinate and its slope at the last point
         Z, Cw = np.empty((4, LANES)), np.empty((4, LANES), np.uint64)  # normals, Philox lanes
         sdW, mil, eta, eta_next = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-        previous = np.empty((2, LANES))  # the maxima's coordinate and its slope at the last point
         st = np.zeros(m, np.int8)
-        kc = np.zeros(samples[0].shape[0], np.int64)
+        kc = np.zeros(sm_start.shape[0], np.int64)
         # tangent vectors V[i] (dim, lanes), their stage slopes VK[s, i], stage points W[i]
         V = np.zeros((NV1, DIM, LANES))
         VK = np.zeros((S, NV1, DIM, LANES))
+        VK0 = VK[0]
         W, GV = np.empty((NV1, DIM, LANES)), np.zeros((NV1, DIM, LANES))
         Jb = np.zeros((JB, JB, LANES))
         dot, logs = np.empty(LANES), np.empty((NV1, LANES))
@@ -524,36 +520,47 @@ def _fixed_step_kernel(
                 for j in range(m):
                     V[i, k, j] = tg_V0[k, i]
         # streamed statistics: observables, shifted power sums of the current batch, their shifts
-        nq = moments[1].shape[0]
+        nq = mo_q.shape[0]
         OB = np.zeros((NOB1, LANES))
         Acc, Sh = np.empty((max(nq, 1), 6, LANES)), np.empty((max(nq, 1), LANES))
         hcell = np.empty(LANES, np.int64)
         reset_moments(Acc, nq, m)
-        mo_begin, ob_begin = first_moment_step(moments, histograms, n_steps)
+        mo_begin = mo_edges[0] if nq > 0 else n_steps + 1
+        ob_begin = min(mo_begin, hs_begin.min()) if hs_begin.shape[0] > 0 else mo_begin
         batch = 0
         pbase = Pc[max(pw_param, 0)].copy()
-        nbase = Pc[max(noise[0], 0)].copy()
+        nbase = Pc[max(nz_param, 0)].copy()
         if pw_param >= 0:
-            _redraw(piecewise, Pc, pbase, pw_offset // pw_steps, a, m)
-        start_noise(noise, Pc, nbase, Z, Cw, eta, a, m)
-        sqrt_h = math.sqrt(h)
+            _redraw(
+                pw_param, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate, Pc, pbase, pw_offset // pw_steps, a, m
+            )
+        start_noise(nz_param, nz_sigma, nz_real, nz_seed, Pc, nbase, Z, Cw, eta, a, m)
         work = (K, Y, W, VK, GV, GG, G, G2, Jb)
         draws = (sdW, mil, eta, eta_next, nbase)
-        rows = (noise[0], force)
+        rows = (nz_param, force)
         for it in range(n_steps + 1):
             t = t0 + it * h
             tt = time_terms(t, q)
             nv = NV if it >= tg_begin else 0  # the tangent vectors start at step tg_begin
             if nv > 0:
-                _renormalise(tangents, V, NV, it, a, m, DIM, dot, logs)
-            first_slopes(t, tt, q, Pc, X, K0, V, VK[0], G, Jb, nv, force, m)
-            record_samples(samples, kc, X, K0, Xp, Fp, t, h, it == 0, it == n_steps, a, m, DIM)
-            record_maxima(maxima, previous, X, K0, t, h, it == 0, a, m)
-            if observables_due(moments, histograms, it, mo_begin, ob_begin):
-                for j in range(m):
-                    observe(t, tt, q, Pc, X, OB, j)
-            batch = record_moments(moments, Acc, Sh, batch, X, OB, it, mo_begin, a, m, DIM)
-            record_histograms(histograms, hcell, X, OB, it, a, m, DIM)
+                _renormalise(tg_begin, tg_interval, tg_skip, tg_log, V, NV, it, a, m, DIM, dot, logs)
+            first_slopes(t, tt, q, Pc, X, K0, V, VK0, G, Jb, nv, force, m)
+            record_samples(
+                sm_start, sm_interval, sm_count, sm_offset, sm_out, kc, X, K0, previous, t, h, it, n_steps, a, m
+            )
+            if mx_k >= 0:
+                record_maxima(mx_k, mx_start, mx_value, mx_time, mx_count, mx_previous, X, K0, t, h, it, a, m)
+            if it >= ob_begin:
+                if ob_need and observables_due(it, mo_begin, mo_stride, hs_begin, hs_stride):
+                    for j in range(m):
+                        observe(t, tt, q, Pc, X, OB, j)
+                if it >= mo_begin:
+                    batch = record_moments(
+                        mo_q, mo_edges, mo_stride, mo_out, mo_shift, Acc, Sh, batch, X, OB, it, mo_begin, a, m, DIM
+                    )
+                record_histograms(
+                    hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hs_out, hcell, X, OB, it, a, m, DIM
+                )
             record_steps(it, t, h, X, a, m, steps)
             if it % check_every == 0 or it == n_steps:
                 _check_paths(X, st, bound, DIM, m)
@@ -561,10 +568,11 @@ def _fixed_step_kernel(
                 break
             # a new interval of the piecewise perturbation starts here: redraw, re-evaluate
             if pw_param >= 0 and it > 0 and (pw_offset + it) % pw_steps == 0:
-                _redraw(piecewise, Pc, pbase, (pw_offset + it) // pw_steps, a, m)
-                first_slopes(t, tt, q, Pc, X, K0, V, VK[0], G, Jb, nv, force, m)
-            keep_step_start(samples, kc, X, K0, Xp, Fp, t, h, DIM, m)
-            draw_noise(noise, it, Z, Cw, sdW, mil, eta, eta_next, h, sqrt_h, a, m)
+                cycle = (pw_offset + it) // pw_steps
+                _redraw(pw_param, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate, Pc, pbase, cycle, a, m)
+                first_slopes(t, tt, q, Pc, X, K0, V, VK0, G, Jb, nv, force, m)
+            keep_step_start(sm_start, sm_interval, sm_count, kc, X, K0, previous, t, h, m)
+            draw_noise(nz_sigma, nz_rho, nz_real, nz_seed, nz_given, it, Z, Cw, sdW, mil, eta, eta_next, h, a, m)
             step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)
         for j in range(m):
             status[a + j] = st[j]

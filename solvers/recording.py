@@ -81,20 +81,22 @@ def hermite_peak(x0, f0, x1, f1, h):
 
 
 @njit(inline="always")
-def record_samples(samples, kc, X, K0, Xp, Fp, t, h, first, last, a, m, dim):  # numpydoc ignore=PR01
-    """Store the samples due in ``(t - h, t]`` (at the ``first`` point: those at ``t0``; at the ``last``:
-    all the rest, which lie at ``t1`` to rounding): the state on a step point, else the cubic Hermite
-    interpolant between ``(Xp, Fp)`` at ``t - h`` and ``(X, K0)`` at ``t``. ``kc (r,)`` counts each
-    set's samples taken."""
-    start, interval, count, offset, out = samples
+def record_samples(
+    start, interval, count, offset, out, kc, X, K0, previous, t, h, it, n_steps, a, m
+):  # numpydoc ignore=PR01
+    """Store the samples due in ``(t - h, t]`` (at the first point: those at ``t0``; at the last: all
+    the rest, which lie at ``t1`` to rounding): the state on a step point, else the cubic Hermite
+    interpolant between ``previous = (state, drift)`` at ``t - h`` and ``(X, K0)`` at ``t``.
+    ``kc (r,)`` counts each set's samples taken."""
     tol = 1e-9 * h
+    dim = X.shape[0]
     for c in range(start.shape[0]):
         while kc[c] < count[c]:
             ts = start[c] + kc[c] * interval[c]
-            if ts > t + tol and not last:
+            if ts > t + tol and it < n_steps:
                 break
             row = offset[c] + kc[c]
-            if ts >= t - tol or first:
+            if ts >= t - tol or it == 0:
                 for k in range(dim):
                     for j in range(m):
                         out[row, k, a + j] = X[k, j]
@@ -108,14 +110,16 @@ def record_samples(samples, kc, X, K0, Xp, Fp, t, h, first, last, a, m, dim):  #
                 h11 = (th3 - th2) * h
                 for k in range(dim):
                     for j in range(m):
-                        out[row, k, a + j] = h00 * Xp[k, j] + h10 * Fp[k, j] + h01 * X[k, j] + h11 * K0[k, j]
+                        out[row, k, a + j] = (
+                            h00 * previous[0, k, j] + h10 * previous[1, k, j] + h01 * X[k, j] + h11 * K0[k, j]
+                        )
             kc[c] += 1
 
 
 @njit(inline="always")
-def keep_step_start(samples, kc, X, K0, Xp, Fp, t, h, dim, m):  # numpydoc ignore=PR01
-    """Copy the state and drift at ``t`` to ``(Xp, Fp)`` when a sample falls strictly inside ``(t, t + h)``."""
-    start, interval, count = samples[0], samples[1], samples[2]
+def keep_step_start(start, interval, count, kc, X, K0, previous, t, h, m):  # numpydoc ignore=PR01
+    """Copy the state and drift at ``t`` to ``previous (2, dim, lanes)`` when a sample falls strictly
+    inside ``(t, t + h)``."""
     tol = 1e-9 * h
     need = False
     for c in range(start.shape[0]):
@@ -123,23 +127,20 @@ def keep_step_start(samples, kc, X, K0, Xp, Fp, t, h, dim, m):  # numpydoc ignor
             if start[c] + kc[c] * interval[c] < t + h - tol:
                 need = True
     if need:
-        for k in range(dim):
+        for k in range(X.shape[0]):
             for j in range(m):
-                Xp[k, j] = X[k, j]
-                Fp[k, j] = K0[k, j]
+                previous[0, k, j] = X[k, j]
+                previous[1, k, j] = K0[k, j]
 
 
 @njit(inline="always")
-def record_maxima(maxima, previous, X, K0, t, h, first, a, m):  # numpydoc ignore=PR01
-    """Store each local maximum of the coordinate on ``(t - h, t]``, located on the step's Hermite
+def record_maxima(k, start, value, time, count, previous, X, K0, t, h, it, a, m):  # numpydoc ignore=PR01
+    """Store each local maximum of coordinate ``k >= 0`` on ``(t - h, t]``, located on the step's Hermite
     interpolant where its derivative goes from > 0 to <= 0; ``previous (2, lanes)`` holds the
     coordinate and its derivative at ``t - h`` and is updated to ``t``."""
-    k, start, value, time, count = maxima
-    if k < 0:
-        return
     tol = 1e-9 * h
     M = value.shape[0]
-    if not first and t - h >= start - tol:
+    if it > 0 and t - h >= start - tol:
         for j in range(m):
             f0 = previous[1, j]
             f1 = K0[k, j]
@@ -162,25 +163,10 @@ def quantity_row(X, OB, idx, dim):  # numpydoc ignore=PR01,RT01
 
 
 @njit(inline="always")
-def first_moment_step(moments, histograms, n_steps):  # numpydoc ignore=PR01,RT01
-    """The first step at which the moments count a point (``n_steps + 1``: never), and the first at
-    which some statistics recorder does."""
-    quantity, edges = moments[1], moments[2]
-    begin = edges[0] if quantity.shape[0] > 0 else n_steps + 1
-    any_begin = begin
-    hs_begin = histograms[5]
-    for c in range(hs_begin.shape[0]):
-        any_begin = min(any_begin, hs_begin[c])
-    return begin, any_begin
-
-
-@njit(inline="always")
-def observables_due(moments, histograms, it, begin, any_begin):  # numpydoc ignore=PR01,RT01
-    """Whether a statistics recorder counts an observable at step ``it``."""
-    if not moments[0] or it < any_begin:
-        return False
-    due = it >= begin and (it - begin) % moments[3] == 0
-    hs_begin, hs_stride = histograms[5], histograms[6]
+def observables_due(it, begin, stride, hs_begin, hs_stride):  # numpydoc ignore=PR01,RT01
+    """Whether a statistics recorder counts a point at step ``it``: the moments from ``begin`` every
+    ``stride`` steps, histogram ``c`` from ``hs_begin[c]`` every ``hs_stride[c]``."""
+    due = it >= begin and (it - begin) % stride == 0
     for c in range(hs_begin.shape[0]):
         due = due or (it >= hs_begin[c] and (it - hs_begin[c]) % hs_stride[c] == 0)
     return due
@@ -216,13 +202,12 @@ def _accumulate_moments(Acc, Sh, X, OB, quantity, dim, m):
 
 
 @njit(inline="always")
-def record_moments(moments, Acc, Sh, batch, X, OB, it, begin, a, m, dim):  # numpydoc ignore=PR01,RT01
-    """Count the point of step ``it`` in the streamed power sums (shifted by the batch's first value)
-    and flush the batch at its last step; returns the current batch number."""
-    quantity, edges, stride, out, shift = moments[1], moments[2], moments[3], moments[4], moments[5]
+def record_moments(
+    quantity, edges, stride, out, shift, Acc, Sh, batch, X, OB, it, begin, a, m, dim
+):  # numpydoc ignore=PR01,RT01
+    """Count the point of step ``it >= begin`` in the streamed power sums (shifted by the batch's first
+    value) and flush the batch at its last step; returns the current batch number."""
     nq = quantity.shape[0]
-    if it < begin:
-        return batch
     if (it - begin) % stride == 0:
         if it == begin:
             for i in range(nq):
@@ -254,20 +239,20 @@ def _histogram_cells(src, lo, iw, bins, a, m, cell, scale):
 
 
 @njit(inline="always")
-def record_histograms(histograms, cell, X, OB, it, a, m, dim):  # numpydoc ignore=PR01
+def record_histograms(
+    quantity, low, iw, bins, offset, begin, stride, out, cell, X, OB, it, a, m, dim
+):  # numpydoc ignore=PR01
     """Count the point of step ``it`` of each lane in every histogram that has started (cells first,
     then the scattered increments); ``cell`` (lanes,) is int64 scratch."""
-    quantity, low, inverse_width, bins, offset, begin, stride, out = histograms
     for c in range(quantity.shape[0]):
         if it < begin[c] or (it - begin[c]) % stride[c] != 0:
             continue
         for j in range(m):
             cell[j] = 0
-        src = quantity_row(X, OB, quantity[c, 0], dim)
-        _histogram_cells(src, low[c, 0], inverse_width[c, 0], bins[c, 0], a, m, cell, 1)
+        _histogram_cells(quantity_row(X, OB, quantity[c, 0], dim), low[c, 0], iw[c, 0], bins[c, 0], a, m, cell, 1)
         if quantity[c, 1] >= 0:
             src = quantity_row(X, OB, quantity[c, 1], dim)
-            _histogram_cells(src, low[c, 1], inverse_width[c, 1], bins[c, 1], a, m, cell, bins[c, 1] + 2)
+            _histogram_cells(src, low[c, 1], iw[c, 1], bins[c, 1], a, m, cell, bins[c, 1] + 2)
         off = offset[c]
         for j in range(m):
             out[off + cell[j], a + j] += 1
