@@ -37,6 +37,7 @@ import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import cache
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -486,12 +487,12 @@ def _fixed_step_kernel(
         t0, h, n_steps = grid
         sm_start, sm_interval, sm_count, sm_offset, sm_out = samples
         mx_k, mx_start, mx_value, mx_time, mx_count = maxima
-        pw_param, pw_steps, pw_offset, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate = piecewise
-        nz_param, nz_sigma, nz_rho, nz_real, nz_seed, nz_given = noise
-        tg_V0, tg_begin, tg_interval, tg_skip, tg_log, force, V_end = tangents
+        pw_param, pw_steps, pw_offset, pw_seed, pw_stream, pw_truncate, pw_sigma, pw_real = piecewise
+        nz_param, nz_rho, nz_seed, nz_sigma, nz_real, nz_given = noise
+        tg_V0, tg_begin, tg_interval, tg_skip, force, tg_log, V_end = tangents
         ob_need, mo_q, mo_edges, mo_stride, mo_out, mo_shift = moments
-        hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride, hs_out = histograms
-        X_end, status, bound, check_every = ends
+        hs_q, hs_nb, hs_off, hs_begin, hs_stride, hs_lo, hs_iw, hs_out = histograms
+        bound, check_every, X_end, status = ends
         m = e - a
         # LANES-wide rows: a compile-time row stride lets the compiler vectorise the drift over j
         X = np.empty((DIM, LANES))
@@ -600,7 +601,14 @@ def _fixed_step_kernel(
 def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int = 0):
     """Adaptive embedded RK ``tableau`` (first same as last), one path after another within a chunk;
     with ``variational_columns > 0``, that many columns of the variational equations integrated by the
-    same stages and included in the error norm (so the step also shrinks where the Jacobian jumps)."""
+    same stages and included in the error norm (so the step also shrinks where the Jacobian jumps).
+
+    The kernel's arguments: ``X0`` (dim, n), ``P`` (n_params, n), the constants ``q``, ``grid = (t0, t1,
+    first step, rtol, atol, max_steps, chunk)``, ``samples`` and ``maxima`` as the fixed-step kernel
+    takes them, ``piecewise = (param, interval, start, seed, stream, truncate, sigma (n,), realisation (n,))``,
+    ``ends = (bound, X_end (dim, n), status (n,), steps (n,))`` and ``variational = (V0 (dim, columns),
+    parameter row, V_end (dim, columns, n))``.
+    """
     calls = column_calls(system)  # the output rule: user functions get a zeroed output column
     drift = calls.drift
     time_terms = system.time_terms
@@ -610,223 +618,187 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
     NV1 = max(NV, 1)
     tangent = (_tangent_function(system) or _no_tangent) if NV > 0 else _no_tangent
     JB = 0 if NV == 0 or system.tangent is not None else DIM
-
-    @njit(inline="always")
-    def variational_slopes(t, tt, q, P, X, V, out, G, Jb, j, force):
-        """``out[i][:, j] = J V[i][:, j]`` for the NV columns; the last gains ``d a / d P[force]`` when
-        ``force >= 0`` (the parameter column of Variational)."""
-        for i in range(NV):
-            tangent(t, tt, q, P, X, V[i], out[i], j, Jb)
-        if force >= 0:
-            direction(t, tt, q, P, X, G, j, force)
-            last = out[NV - 1]
-            for k in range(DIM):
-                last[k, j] += G[k, j]
-
     S = len(tableau.b)
     A = tableau.A.copy()
     C = tableau.c.copy()
     E = (tableau.b - tableau.b_hat).copy()
     EXPO = -1.0 / (min(tableau.order, 4) + 1.0)  # error of the embedded order-4 solution
 
-    @njit(parallel=True)
-    def adaptive(
-        X0,
-        P,
-        q,
-        t0,
-        t1,
-        h0,
-        rtol,
-        atol,
-        max_steps,
-        chunk,
-        ch_start,
-        ch_interval,
-        ch_count,
-        ch_offset,
-        S_out,
-        mx_coord,
-        mx_start,
-        mx_val,
-        mx_time,
-        mx_cnt,
-        pw_param,
-        pw_interval,
-        pw_start,
-        pw_sigma,
-        pw_real,
-        pw_seed,
-        pw_stream,
-        pw_truncate,
-        bound,
-        status,
-        X_end,
-        n_acc,
-        tg_V0,
-        tg_force,
-        V_end,
-    ):
-        n = X0.shape[1]
-        n_chunks = (n + chunk - 1) // chunk
-        r = ch_start.shape[0]
-        M = mx_val.shape[0]
+    @njit(inline="always")
+    def slopes(t, q, P, X, V, K0, VK0, G, Jb, j, force):
+        """The drift of path ``j`` into ``K0`` and, with variational columns, ``VK0[i] = J V[i]``; the last
+        gains ``d a / d P[force]`` when ``force >= 0`` (the parameter column of Variational)."""
+        tt = time_terms(t, q)
+        drift(t, tt, q, P, X, K0, j)
+        for i in range(NV):
+            tangent(t, tt, q, P, X, V[i], VK0[i], j, Jb)
+        if NV > 0 and force >= 0:
+            direction(t, tt, q, P, X, G, j, force)
+            last = VK0[NV - 1]
+            for k in range(DIM):
+                last[k, j] += G[k, j]
+
+    @njit(inline="always")
+    def trial(t, hs, q, Pc, X, K, Y, V, VK, W, G, Jb, j, force, tolerances):
+        """The stages of a step ``hs`` from ``t`` (the new point in ``Y`` and ``W[S - 1]``) and its RMS
+        error norm over the state and the columns, ``tolerances = (rtol, atol)``; returns
+        ``(norm, every new value finite)``."""
+        rtol, atol = tolerances
+        for s in range(1, S):
+            for k in range(DIM):
+                acc = X[k, j]
+                for l in range(s):
+                    acc += hs * A[s, l] * K[l, k, j]
+                Y[k, j] = acc
+            Ws = W[s]
+            for i in range(NV):
+                for k in range(DIM):
+                    acc = V[i, k, j]
+                    for l in range(s):
+                        acc += hs * A[s, l] * VK[l, i, k, j]
+                    Ws[i, k, j] = acc
+            slopes(t + C[s] * hs, q, Pc, Y, Ws, K[s], VK[s], G, Jb, j, force)
+        err = 0.0
+        finite = True
+        for k in range(DIM):
+            ek = 0.0
+            for l in range(S):
+                ek += E[l] * K[l, k, j]
+            yk = Y[k, j]
+            finite = finite and math.isfinite(yk)
+            err += (hs * ek / (atol + rtol * max(abs(X[k, j]), abs(yk)))) ** 2
+        for i in range(NV):
+            for k in range(DIM):
+                ek = 0.0
+                for l in range(S):
+                    ek += E[l] * VK[l, i, k, j]
+                wk = W[S - 1, i, k, j]
+                finite = finite and math.isfinite(wk)
+                err += (hs * ek / (atol + rtol * max(abs(V[i, k, j]), abs(wk)))) ** 2
+        return math.sqrt(err / (DIM * (1 + NV))), finite
+
+    @njit(inline="always")
+    def advance(X, K, Y, V, VK, W, j):
+        """Move path ``j`` to the accepted point (first same as last: the last stage is the next first)."""
+        for k in range(DIM):
+            X[k, j] = Y[k, j]
+            K[0, k, j] = K[S - 1, k, j]
+        for i in range(NV):
+            for k in range(DIM):
+                V[i, k, j] = W[S - 1, i, k, j]
+                VK[0, i, k, j] = VK[S - 1, i, k, j]
+
+    @njit(inline="always")
+    def integrate_path(j, a, q, P, Pc, work, grid, samples, maxima, piecewise, ends, force):
+        """Integrate path ``a + j`` (lane ``j``) from ``t0`` to ``t1``; returns ``(status, steps)``."""
+        t0, t1, h0, rtol, atol, max_steps = grid[0], grid[1], grid[2], grid[3], grid[4], grid[5]
+        sm_start, sm_interval, sm_count, sm_offset, sm_out = samples
+        mx_k, mx_start, mx_value, mx_time, mx_count = maxima
+        pw_param, pw_interval, pw_start, pw_seed, pw_stream, pw_truncate, pw_sigma, pw_real = piecewise
+        X, K, Y, V, VK, W, G, Jb = work
+        bound = ends[0]
         tol_t = 1e-12 * (1.0 + abs(t1))
-        for ci in prange(n_chunks):
+        kc = np.zeros(sm_start.shape[0], np.int64)
+        t = t0
+        cyc = 0
+        next_edge = np.inf
+        if pw_param >= 0:
+            cyc = int(math.floor((t0 - pw_start) / pw_interval + 1e-9))
+            z = truncated_normal(pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
+            Pc[pw_param, j] = P[pw_param, a + j] + pw_sigma[a + j] * z
+            next_edge = pw_start + (cyc + 1) * pw_interval
+        slopes(t, q, Pc, X, V, K[0], VK[0], G, Jb, j, force)
+        stj = 0
+        steps = 0
+        h = h0
+        while True:
+            # record samples due at t (at t1: all the rest, which lie at t1 to rounding)
+            for c in range(sm_start.shape[0]):
+                while kc[c] < sm_count[c]:
+                    ts = sm_start[c] + kc[c] * sm_interval[c]
+                    if ts > t + tol_t and t < t1 - tol_t:
+                        break
+                    for k in range(DIM):
+                        sm_out[sm_offset[c] + kc[c], k, a + j] = X[k, j]
+                    kc[c] += 1
+            if t >= t1 - tol_t:
+                break
+            te = min(t1, next_edge)  # the step lands on the next sample time or edge
+            for c in range(sm_start.shape[0]):
+                if kc[c] < sm_count[c]:
+                    te = min(te, sm_start[c] + kc[c] * sm_interval[c])
+            accepted = False
+            while not accepted:
+                land = t + h >= te - tol_t
+                hs = te - t if land else h
+                err, finite = trial(t, hs, q, Pc, X, K, Y, V, VK, W, G, Jb, j, force, (rtol, atol))
+                if not finite:
+                    stj = STATUS_NONFINITE
+                    break
+                if err <= 1.0:
+                    accepted = True
+                    hn = hs * (5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**EXPO)))
+                    h = max(hn, h) if land else hn  # after a step shortened to land, keep the longer proposal
+                else:
+                    h = hs * max(0.2, 0.9 * err**EXPO)
+                if h < 1e-14 * (1.0 + abs(t)):
+                    stj = STATUS_UNDERFLOW
+                    break
+            if stj != 0:
+                break
+            # local maximum inside the accepted step [t, t + hs]
+            if mx_k >= 0 and t >= mx_start - tol_t:
+                f0 = K[0, mx_k, j]
+                f1 = K[S - 1, mx_k, j]
+                if f0 > 0.0 and f1 <= 0.0:
+                    cnt = mx_count[a + j]
+                    if cnt < mx_value.shape[0]:
+                        s_, val = hermite_peak(X[mx_k, j], f0, Y[mx_k, j], f1, hs)
+                        mx_value[cnt, a + j] = val
+                        mx_time[cnt, a + j] = t + s_ * hs
+                    mx_count[a + j] = cnt + 1
+            advance(X, K, Y, V, VK, W, j)
+            t = te if land else t + hs
+            steps += 1
+            stj = _check_state(X, j, DIM, bound)
+            if stj != 0:
+                break
+            if t >= next_edge - tol_t:  # landed on an edge: redraw, re-evaluate
+                t = next_edge
+                cyc += 1
+                z = truncated_normal(pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
+                Pc[pw_param, j] = P[pw_param, a + j] + pw_sigma[a + j] * z
+                next_edge = pw_start + (cyc + 1) * pw_interval
+                slopes(t, q, Pc, X, V, K[0], VK[0], G, Jb, j, force)
+            if steps >= max_steps and t < t1 - tol_t:
+                stj = STATUS_MAX_STEPS
+                break
+        return stj, steps
+
+    @njit(parallel=True)
+    def adaptive(X0, P, q, grid, samples, maxima, piecewise, ends, variational):
+        X_end, status, n_acc = ends[1], ends[2], ends[3]
+        V0, force, V_end = variational
+        chunk = grid[6]
+        n = X0.shape[1]
+        for ci in prange((n + chunk - 1) // chunk):
             a = ci * chunk
-            e = min(n, a + chunk)
-            m = e - a
-            X = X0[:, a:e].copy()
-            Pc = P[:, a:e].copy()
+            m = min(n, a + chunk) - a
+            X = X0[:, a : a + m].copy()
+            Pc = P[:, a : a + m].copy()
             # what user functions write starts at zero (the output rule of solvers.system)
             K = np.zeros((S, DIM, m))
             Y = np.empty((DIM, m))
-            kc = np.zeros(r, np.int64)
             # variational columns V[i] (dim, paths), their stage slopes VK[s, i], stage points W[s, i]
             V = np.zeros((NV1, DIM, m))
             VK = np.zeros((S, NV1, DIM, m))
             W = np.empty((S, NV1, DIM, m))
-            G = np.zeros((DIM, m))
-            Jb = np.zeros((JB, JB, m))
+            work = (X, K, Y, V, VK, W, np.zeros((DIM, m)), np.zeros((JB, JB, m)))
             for j in range(m):
-                for c in range(r):
-                    kc[c] = 0
                 for i in range(NV):
                     for k in range(DIM):
-                        V[i, k, j] = tg_V0[k, i]
-                t = t0
-                cyc = 0
-                next_edge = np.inf
-                if pw_param >= 0:
-                    cyc = int(math.floor((t0 - pw_start) / pw_interval + 1e-9))
-                    Pc[pw_param, j] = P[pw_param, a + j] + pw_sigma[a + j] * truncated_normal(
-                        pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate
-                    )
-                    next_edge = pw_start + (cyc + 1) * pw_interval
-                drift(t, time_terms(t, q), q, Pc, X, K[0], j)
-                if NV > 0:
-                    variational_slopes(t, time_terms(t, q), q, Pc, X, V, VK[0], G, Jb, j, tg_force)
-                stj = 0
-                steps = 0
-                h = h0
-                while True:
-                    # record samples due at t (at t1: all the rest, which lie at t1 to rounding)
-                    for c in range(r):
-                        while kc[c] < ch_count[c]:
-                            ts = ch_start[c] + kc[c] * ch_interval[c]
-                            if ts > t + tol_t and t < t1 - tol_t:
-                                break
-                            row = ch_offset[c] + kc[c]
-                            for k in range(DIM):
-                                S_out[row, k, a + j] = X[k, j]
-                            kc[c] += 1
-                    if t >= t1 - tol_t:
-                        break
-                    te = min(t1, next_edge)
-                    for c in range(r):
-                        if kc[c] < ch_count[c]:
-                            ts = ch_start[c] + kc[c] * ch_interval[c]
-                            if ts < te:
-                                te = ts
-                    accepted = False
-                    while not accepted:
-                        hs = h
-                        land = False
-                        if t + hs >= te - tol_t:
-                            hs = te - t
-                            land = True
-                        for s in range(1, S):
-                            for k in range(DIM):
-                                acc = X[k, j]
-                                for l in range(s):
-                                    acc += hs * A[s, l] * K[l, k, j]
-                                Y[k, j] = acc
-                            ts = t + C[s] * hs
-                            tts = time_terms(ts, q)
-                            drift(ts, tts, q, Pc, Y, K[s], j)
-                            if NV > 0:
-                                Ws = W[s]
-                                for i in range(NV):
-                                    for k in range(DIM):
-                                        acc = V[i, k, j]
-                                        for l in range(s):
-                                            acc += hs * A[s, l] * VK[l, i, k, j]
-                                        Ws[i, k, j] = acc
-                                variational_slopes(ts, tts, q, Pc, Y, Ws, VK[s], G, Jb, j, tg_force)
-                        err = 0.0
-                        finite = True
-                        for k in range(DIM):
-                            ek = 0.0
-                            for l in range(S):
-                                ek += E[l] * K[l, k, j]
-                            yk = Y[k, j]
-                            if not math.isfinite(yk):
-                                finite = False
-                            sc = atol + rtol * max(abs(X[k, j]), abs(yk))
-                            err += (hs * ek / sc) ** 2
-                        for i in range(NV):
-                            for k in range(DIM):
-                                ek = 0.0
-                                for l in range(S):
-                                    ek += E[l] * VK[l, i, k, j]
-                                wk = W[S - 1, i, k, j]
-                                if not math.isfinite(wk):
-                                    finite = False
-                                sc = atol + rtol * max(abs(V[i, k, j]), abs(wk))
-                                err += (hs * ek / sc) ** 2
-                        err = math.sqrt(err / (DIM * (1 + NV)))
-                        if not finite:
-                            stj = 1
-                            break
-                        if err <= 1.0:
-                            accepted = True
-                            fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**EXPO))
-                            hn = hs * fac
-                            # after a step shortened to land on a sample, keep the longer proposal
-                            h = max(hn, h) if land else hn
-                        else:
-                            h = hs * max(0.2, 0.9 * err**EXPO)
-                        if h < 1e-14 * (1.0 + abs(t)):
-                            stj = 3
-                            break
-                    if stj != 0:
-                        break
-                    # local maximum inside the accepted step [t, t + hs]
-                    if mx_coord >= 0 and t >= mx_start - tol_t:
-                        f0 = K[0, mx_coord, j]
-                        f1 = K[S - 1, mx_coord, j]
-                        if f0 > 0.0 and f1 <= 0.0:
-                            cnt = mx_cnt[a + j]
-                            if cnt < M:
-                                s_, val = hermite_peak(X[mx_coord, j], f0, Y[mx_coord, j], f1, hs)
-                                mx_val[cnt, a + j] = val
-                                mx_time[cnt, a + j] = t + s_ * hs
-                            mx_cnt[a + j] = cnt + 1
-                    for k in range(DIM):
-                        X[k, j] = Y[k, j]
-                        K[0, k, j] = K[S - 1, k, j]  # first same as last
-                    for i in range(NV):
-                        for k in range(DIM):
-                            V[i, k, j] = W[S - 1, i, k, j]
-                            VK[0, i, k, j] = VK[S - 1, i, k, j]
-                    t = te if land else t + hs
-                    steps += 1
-                    stj = _check_state(X, j, DIM, bound)
-                    if stj != 0:
-                        break
-                    if t >= next_edge - tol_t:  # landed on an edge: redraw, re-evaluate
-                        t = next_edge
-                        cyc += 1
-                        Pc[pw_param, j] = P[pw_param, a + j] + pw_sigma[a + j] * truncated_normal(
-                            pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate
-                        )
-                        next_edge = pw_start + (cyc + 1) * pw_interval
-                        drift(t, time_terms(t, q), q, Pc, X, K[0], j)
-                        if NV > 0:
-                            variational_slopes(t, time_terms(t, q), q, Pc, X, V, VK[0], G, Jb, j, tg_force)
-                    if steps >= max_steps and t < t1 - tol_t:
-                        stj = 4
-                        break
+                        V[i, k, j] = V0[k, i]
+                stj, steps = integrate_path(j, a, q, P, Pc, work, grid, samples, maxima, piecewise, ends, force)
                 if stj != 0:
                     for k in range(DIM):
                         X[k, j] = np.nan
@@ -836,45 +808,18 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
                     for i in range(NV):
                         for k in range(DIM):
                             V_end[k, i, a + j] = V[i, k, j]
-            X_end[:, a:e] = X
+            for k in range(DIM):
+                for j in range(m):
+                    X_end[k, a + j] = X[k, j]
 
     columns = f", {NV} variational column{'s' if NV > 1 else ''}" if NV else ""
     description = f"adaptive {tableau.name}{columns} kernel for {system.name!r}"
     kernel_cache.attach(adaptive, description=description)
-    return Kernel(adaptive, adaptive, description)
 
+    def kernel(X0, P, q, chunk, groups):
+        adaptive(X0, P, q, groups[0] + (chunk,), *groups[1:])
 
-def _perturbation_args(pert: PiecewiseNormal | None, sl: slice, nb: int) -> tuple:
-    """Kernel arguments of a perturbation for the paths ``sl`` (param -1: none)."""
-    if pert is None:
-        return (-1, 1.0, 0.0, np.zeros(nb), np.zeros(nb, dtype=np.int64), np.uint64(0), 0, 1.0)
-    return (
-        int(pert.param),
-        float(pert.interval),
-        float(pert.start),
-        np.ascontiguousarray(np.asarray(pert.sigma, dtype=float)[sl]),
-        np.ascontiguousarray(np.asarray(pert.realisation, dtype=np.int64)[sl]),
-        np.uint64(pert.seed),
-        int(pert.stream),
-        float(pert.truncate),
-    )
-
-
-def _noise_args(noise, sl: slice, nb: int, dt: float) -> tuple:
-    """Kernel arguments (param, sigma, rho, realisation, seed) of white or OU noise for the paths ``sl``."""
-    if noise is None:
-        return (0, np.zeros(nb), 0.0, np.zeros(nb, dtype=np.int64), np.uint64(0), np.zeros((0, nb)))
-    rho = math.exp(-dt / noise.tau) if isinstance(noise, OUParam) else 0.0
-    given = getattr(noise, "increments", None)
-    given = np.zeros((0, nb)) if given is None else np.ascontiguousarray(np.asarray(given, dtype=float)[:, sl])
-    return (
-        int(noise.param),
-        np.ascontiguousarray(np.asarray(noise.sigma, dtype=float)[sl]),
-        rho,
-        np.ascontiguousarray(np.asarray(noise.realisation, dtype=np.int64)[sl]),
-        np.uint64(noise.seed),
-        given,
-    )
+    return Kernel(kernel, adaptive, description)
 
 
 def chunk_size_for(n_paths: int, max_chunk: int = LANES) -> int:
@@ -991,6 +936,226 @@ def _tangent_arguments(system, tangent, variational, method, kind, t0, t1, dt, d
     return NV, tg_V0, tg_begin, tg_interval, tg_skip, tg_force
 
 
+@dataclass(frozen=True, eq=False)
+class _Part:
+    """One argument tuple of a kernel: ``shared`` settings passed as they are, then ``per_path`` arrays
+    (the path on the last axis), cut into each batch's contiguous copies; the kernel gets
+    ``shared + per_path``. With ``writes``, the batch copies are the kernel's outputs and go back."""
+
+    shared: tuple
+    per_path: tuple = ()
+    writes: bool = False
+
+    def cut(self, sl: slice) -> tuple:
+        """The per-path arrays of the paths ``sl``, contiguous."""
+        return tuple(np.ascontiguousarray(x[..., sl]) for x in self.per_path)
+
+    def store(self, sl: slice, cut: tuple) -> None:
+        """Copy a batch's outputs back into the whole arrays."""
+        if self.writes:
+            for whole, part in zip(self.per_path, cut):
+                whole[..., sl] = part
+
+
+@dataclass(frozen=True, eq=False)
+class _Run:
+    """The checked inputs of one :func:`solve` call."""
+
+    system: System
+    x0: np.ndarray
+    params: np.ndarray
+    constants: tuple
+    t0: float
+    t1: float
+    method: str
+    fixed: bool  # a fixed-step method
+    dt: float | None
+    n_steps: int  # fixed step: steps of dt; adaptive: 0
+    bound: float
+    max_steps: int
+    rtol: float
+    atol: float
+
+
+def _check_run(system, x0, params, constants, t_span, method, dt, bound, max_steps, rtol, atol) -> _Run:
+    """The arrays, the time span and the step settings of a run, checked (``ValueError`` naming the argument)."""
+    x0 = np.ascontiguousarray(np.asarray(x0, dtype=float))
+    params = np.ascontiguousarray(np.asarray(params, dtype=float))
+    constants = tuple(float(c) for c in constants)
+    system.check_inputs(x0, params, constants)
+    t0, t1 = (float(v) for v in t_span)
+    if not (np.isfinite(t0) and np.isfinite(t1) and t1 > t0):
+        raise ValueError(f"t_span must be finite with t1 > t0; got {t_span}")
+    fixed = method in FIXED_STEP_METHODS
+    if fixed or dt is not None:
+        dt = check_real(dt, "dt", low=0.0, low_open=True)
+    n_steps = 0
+    if fixed:
+        n_steps = int(round((t1 - t0) / dt))
+        if n_steps < 1 or abs(n_steps * dt - (t1 - t0)) > 1e-9 * (t1 - t0):
+            raise ValueError(f"t_span length {t1 - t0} must be a whole number of steps dt={dt}")
+    else:
+        rtol = check_real(rtol, "rtol", low=0.0, low_open=True)
+        atol = check_real(atol, "atol", low=0.0, low_open=True)
+    bound = check_real(bound, "bound", low=0.0, low_open=True, allow_inf=True)
+    max_steps = check_int(max_steps, "max_steps", 1)
+    return _Run(system, x0, params, constants, t0, t1, method, fixed, dt, n_steps, bound, max_steps, rtol, atol)
+
+
+def _check_noise(run: _Run, noise, perturbation, samples: tuple, recorders: tuple) -> None:
+    """Refuse a noise, a perturbation or recorders that do not fit the run."""
+    n_params, n = len(run.system.param_names), run.x0.shape[1]
+    if noise is not None:
+        noise.check_paths(n_params, n)
+        given = getattr(noise, "increments", None)
+        if given is not None and (not run.fixed or np.shape(given) != (run.n_steps, n)):
+            raise ValueError(
+                f"noise.increments must have shape (n_steps, n_paths) for the fixed step dt; got {np.shape(given)}"
+            )
+        for smp in samples if run.fixed else ():
+            for v in ((smp.start - run.t0) / run.dt, smp.interval / run.dt):
+                if abs(v - round(v)) > 1e-6:
+                    raise ValueError(
+                        "with noise, samples must lie on the step grid (start and interval "
+                        f"multiples of dt={run.dt}); got start {smp.start}, interval {smp.interval}"
+                    )
+    for rec in recorders:
+        if not isinstance(rec, StepRecorder):
+            raise ValueError(f"recorders must be StepRecorder objects (FirstPassage, ...); got {type(rec).__name__}")
+    if recorders and not run.fixed:
+        raise ValueError(f"recorders need a fixed-step method {FIXED_STEP_METHODS}; got {run.method!r}")
+    if perturbation is not None:
+        perturbation.check_paths(n_params, n)
+        if perturbation.start > run.t0 + 1e-9 * (1 + abs(run.t0)):
+            raise ValueError(f"perturbation.start must be <= t0={run.t0}; got {perturbation.start}")
+
+
+def _sample_parts(run: _Run, samples: tuple, maxima: Maxima | None) -> tuple[_Part, _Part]:
+    """The samples' and the maxima's kernel arguments, with their output arrays (NaN until written)."""
+    dim, n = run.x0.shape
+    for smp in samples:
+        if smp.start < run.t0 - 1e-9 * (1 + abs(run.t0)) or smp.last > run.t1 + 1e-9 * (1 + abs(run.t1)):
+            raise ValueError(f"samples must lie in t_span ({run.t0}, {run.t1}); got times {smp.start} .. {smp.last}")
+    if maxima is not None and maxima.coordinate >= dim:
+        raise ValueError(f"maxima.coordinate must be < dim={dim}; got {maxima.coordinate}")
+    counts = np.array([smp.count for smp in samples], dtype=np.int64)
+    offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64) if len(samples) else counts
+    starts = np.array([smp.start for smp in samples], dtype=float)
+    intervals = np.array([smp.interval for smp in samples], dtype=float)
+    M = maxima.max_count if maxima is not None else 0
+    check_memory({"samples": int(counts.sum()) * dim * n, "maxima": 2 * M * n})
+    out = np.full((int(counts.sum()), dim, n), np.nan)
+    sampled = _Part((starts, intervals, counts, offsets), (out,), True)
+    k, start = (maxima.coordinate, maxima.start) if maxima is not None else (-1, 0.0)
+    peaks = (np.full((M, n), np.nan), np.full((M, n), np.nan), np.zeros(n, dtype=np.int64))
+    return sampled, _Part((k, start), peaks, True)
+
+
+def _piecewise_part(run: _Run, pert: PiecewiseNormal | None) -> _Part:
+    """The piecewise perturbation's kernel arguments: ``(param, steps per interval, offset in steps)`` for a
+    fixed step (its edges must fall on steps), ``(param, interval, start)`` for an adaptive one, then
+    ``(seed, stream, truncate)`` and the per-path ``(sigma, realisation)`` (param -1: none)."""
+    n = run.x0.shape[1]
+    if pert is None:
+        return _Part((-1, 1, 0, np.uint64(0), 0, 1.0), (np.zeros(n), np.zeros(n, dtype=np.int64)))
+    where = (float(pert.interval), float(pert.start))
+    if run.fixed:
+        steps, offset = int(round(pert.interval / run.dt)), int(round((run.t0 - pert.start) / run.dt))
+        if abs(steps * run.dt - pert.interval) > 1e-9 * pert.interval or abs(
+            offset * run.dt - (run.t0 - pert.start)
+        ) > 1e-9 * (1 + abs(run.t0)):
+            raise ValueError(
+                f"the perturbation's edges (interval {pert.interval}, start {pert.start}) must fall on the "
+                f"steps of dt={run.dt}: no step may straddle an edge"
+            )
+        where = (steps, offset)
+    shared = (int(pert.param),) + where + (np.uint64(pert.seed), int(pert.stream), float(pert.truncate))
+    per_path = (np.asarray(pert.sigma, dtype=float), np.asarray(pert.realisation, dtype=np.int64))
+    return _Part(shared, per_path)
+
+
+def _noise_part(run: _Run, noise) -> _Part:
+    """White or OU noise's kernel arguments ``(param, rho, seed)``, per path ``(sigma, realisation, given
+    increments (n_steps or 0, n))``."""
+    n = run.x0.shape[1]
+    if noise is None:
+        return _Part((0, 0.0, np.uint64(0)), (np.zeros(n), np.zeros(n, dtype=np.int64), np.zeros((0, n))))
+    rho = math.exp(-run.dt / noise.tau) if isinstance(noise, OUParam) else 0.0
+    given = getattr(noise, "increments", None)
+    given = np.zeros((0, n)) if given is None else np.asarray(given, dtype=float)
+    sigma, realisation = np.asarray(noise.sigma, dtype=float), np.asarray(noise.realisation, dtype=np.int64)
+    return _Part((int(noise.param), rho, np.uint64(noise.seed)), (sigma, realisation, given))
+
+
+def _batch_arguments(groups: tuple, sl: slice) -> tuple[tuple, list]:
+    """The kernel's argument tuples for the paths ``sl`` (a group is a :class:`_Part` or a tuple of them,
+    the step recorders), and the cut per-path arrays to store back."""
+    args, cuts = [], []
+    for group in groups:
+        parts = group if isinstance(group, tuple) else (group,)
+        cut = [part.cut(sl) for part in parts]
+        cuts += zip(parts, cut)
+        joined = tuple(part.shared + c for part, c in zip(parts, cut))
+        args.append(joined if isinstance(group, tuple) else joined[0])
+    return tuple(args), cuts
+
+
+def _run_batches(kernel: Kernel, run: _Run, groups: tuple, chunk_size: int | None, progress) -> None:
+    """Call the kernel on batches of paths (one batch without ``progress``; 512 per thread with it,
+    ``progress(n_done)`` after each) and store each batch's outputs into the whole arrays."""
+    n = run.x0.shape[1]
+    notice = kernel.compile_notice()
+    if notice is not None:
+        (getattr(progress, "compiling", None) or _print_notice)(notice)
+    batch = n if progress is None else max(1, min(n, 8 * numba.get_num_threads() * 64))
+    for a in range(0, n, batch):
+        sl = slice(a, min(n, a + batch))
+        chunk = chunk_size or chunk_size_for(sl.stop - a)
+        x0, params = np.ascontiguousarray(run.x0[:, sl]), np.ascontiguousarray(run.params[:, sl])
+        args, cuts = _batch_arguments(groups, sl)
+        kernel(x0, params, run.constants, min(chunk, LANES) if run.fixed else chunk, args)
+        for part, cut in cuts:
+            part.store(sl, cut)
+        if progress is not None:
+            progress(sl.stop)
+
+
+def _tangent_parts(run: _Run, tangent, variational, kind: str) -> tuple[int, _Part]:
+    """The tangent vectors (or variational columns) of a run: their number and the kernel's arguments,
+    with the log ``(count, vectors, n)`` and the final columns ``(dim, columns, n)`` (NaN until written)."""
+    dim, n = run.x0.shape
+    NV, V0, begin, interval, skip, force = _tangent_arguments(
+        run.system, tangent, variational, run.method, kind, run.t0, run.t1, run.dt, dim
+    )
+    check_memory(
+        {
+            "tangent log": 0 if tangent is None else tangent.count * NV * n,
+            "variational": 0 if variational is None else dim * NV * n,
+        }
+    )
+    V_end = np.full((dim, NV, n) if variational is not None else (1, 1, 0), np.nan)
+    if not run.fixed:
+        return NV, _Part((V0, force), (V_end,), True)
+    log = np.full((tangent.count if tangent is not None else 0, max(NV, 1), n), np.nan)
+    return NV, _Part((V0, begin, interval, skip, force), (log, V_end), True)
+
+
+def _mark_flagged(status: np.ndarray, outputs: tuple, histograms: np.ndarray) -> np.ndarray:
+    """Flag (:data:`STATUS_NONFINITE_OUTPUT`) the ok paths with a non-finite recorded value; then set every
+    flagged path's records to NaN (its histogram counts to 0). Returns the flagged paths (n,) bool."""
+    samples, values, times, count = outputs[:4]
+    status[(status == STATUS_OK) & _nonfinite_records(samples, values, times, count, *outputs[4:])] = (
+        STATUS_NONFINITE_OUTPUT
+    )
+    bad = status != STATUS_OK
+    if bad.any():
+        for arr in (samples, values, times) + outputs[4:]:
+            if arr is not None:
+                arr[..., bad] = np.nan
+        histograms[:, bad] = 0
+    return bad
+
+
 def solve(
     system: System,
     x0: np.ndarray,
@@ -1088,92 +1253,17 @@ def solve(
         and the steps taken.
     """
     kind, spec = _noise_kind(system, method, noise, perturbation)
-    x0 = np.ascontiguousarray(np.asarray(x0, dtype=float))
-    params = np.ascontiguousarray(np.asarray(params, dtype=float))
-    constants = tuple(float(c) for c in constants)
-    system.check_inputs(x0, params, constants)
-    t0, t1 = (float(v) for v in t_span)
-    if not (np.isfinite(t0) and np.isfinite(t1) and t1 > t0):
-        raise ValueError(f"t_span must be finite with t1 > t0; got {t_span}")
-    bound = check_real(bound, "bound", low=0.0, low_open=True, allow_inf=True)
-    max_steps = check_int(max_steps, "max_steps", 1)
-    if method in FIXED_STEP_METHODS or dt is not None:
-        dt = check_real(dt, "dt", low=0.0, low_open=True)
-    if method not in FIXED_STEP_METHODS:
-        rtol = check_real(rtol, "rtol", low=0.0, low_open=True)
-        atol = check_real(atol, "atol", low=0.0, low_open=True)
-    samples = tuple(samples)
-    for smp in samples:
-        if smp.start < t0 - 1e-9 * (1 + abs(t0)) or smp.last > t1 + 1e-9 * (1 + abs(t1)):
-            raise ValueError(f"samples must lie in t_span {t_span}; got times {smp.start} .. {smp.last}")
-    if maxima is not None and maxima.coordinate >= system.dim:
-        raise ValueError(f"maxima.coordinate must be < dim={system.dim}; got {maxima.coordinate}")
-    if noise is not None:
-        noise.check_paths(len(system.param_names), x0.shape[1])
-        given = getattr(noise, "increments", None)
-        if given is not None and (
-            method not in FIXED_STEP_METHODS
-            or dt is None
-            or np.shape(given) != (int(round((t1 - t0) / dt)), x0.shape[1])
-        ):
-            raise ValueError(
-                f"noise.increments must have shape (n_steps, n_paths) for the fixed step dt; got {np.shape(given)}"
-            )
-    recorders = tuple(recorders)
-    for rec in recorders:
-        if not isinstance(rec, StepRecorder):
-            raise ValueError(f"recorders must be StepRecorder objects (FirstPassage, ...); got {type(rec).__name__}")
-    if recorders and method not in FIXED_STEP_METHODS:
-        raise ValueError(f"recorders need a fixed-step method {FIXED_STEP_METHODS}; got {method!r}")
-    if perturbation is not None:
-        perturbation.check_paths(len(system.param_names), x0.shape[1])
-        if perturbation.start > t0 + 1e-9 * (1 + abs(t0)):
-            raise ValueError(f"perturbation.start must be <= t0={t0}; got {perturbation.start}")
-
-    dim, n = x0.shape
-    NV, tg_V0, tg_begin, tg_interval, tg_skip, tg_force = _tangent_arguments(
-        system, tangent, variational, method, kind, t0, t1, dt, dim
-    )
-    histograms = tuple(histograms)
-    stats = _statistics_args(system, moments, histograms, method, t0, t1, dt, x0.shape[1])
-    counts = np.array([smp.count for smp in samples], dtype=np.int64)
-    offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64) if len(samples) else counts
-    ch_start = np.array([smp.start for smp in samples], dtype=float)
-    ch_interval = np.array([smp.interval for smp in samples], dtype=float)
-    M = maxima.max_count if maxima is not None else 0
-    check_memory(
-        {
-            "samples": int(counts.sum()) * dim * n,
-            "maxima": 2 * M * n,
-            "tangent log": 0 if tangent is None else tangent.count * NV * n,
-            "variational": 0 if variational is None else dim * NV * n,
-        }
-    )
-    S_out = np.full((int(counts.sum()), dim, n), np.nan)
-    mx_val = np.full((M, n), np.nan)
-    mx_time = np.full((M, n), np.nan)
-    mx_cnt = np.zeros(n, dtype=np.int64)
-    mx_coord = maxima.coordinate if maxima is not None else -1
-    mx_start = maxima.start if maxima is not None else 0.0
-    status = np.zeros(n, dtype=np.int8)
-    X_end = np.empty_like(x0)
-    steps = np.zeros(n, dtype=np.int64)
-    tangent_log = np.full((tangent.count, NV, n), np.nan) if tangent is not None else None
-    V_end = np.full((dim, NV, n), np.nan) if variational is not None else None
-
-    step_arrays = []  # per StepRecorder: (shared, per-path) arrays
-    if method in FIXED_STEP_METHODS:
-        n_steps = int(round((t1 - t0) / dt))
-        if n_steps < 1 or abs(n_steps * dt - (t1 - t0)) > 1e-9 * (t1 - t0):
-            raise ValueError(f"t_span length {t1 - t0} must be a whole number of steps dt={dt}")
-        if noise is not None:
-            for smp in samples:
-                for v in ((smp.start - t0) / dt, smp.interval / dt):
-                    if abs(v - round(v)) > 1e-6:
-                        raise ValueError(
-                            "with noise, samples must lie on the step grid (start and interval "
-                            f"multiples of dt={dt}); got start {smp.start}, interval {smp.interval}"
-                        )
+    run = _check_run(system, x0, params, constants, t_span, method, dt, bound, max_steps, rtol, atol)
+    samples, histograms, recorders = tuple(samples), tuple(histograms), tuple(recorders)
+    _check_noise(run, noise, perturbation, samples, recorders)
+    dim, n = run.x0.shape
+    NV, tangents = _tangent_parts(run, tangent, variational, kind)
+    stats = _statistics_args(system, moments, histograms, method, run.t0, run.t1, run.dt, n)
+    sampled, peaks = _sample_parts(run, samples, maxima)
+    piecewise = _piecewise_part(run, perturbation)
+    X_end, status, steps = np.empty_like(run.x0), np.zeros(n, dtype=np.int8), np.full(n, run.n_steps, np.int64)
+    step_parts = ()
+    if run.fixed:
         kernel = _fixed_step_kernel(
             system,
             spec.tableau,
@@ -1183,139 +1273,27 @@ def solve(
             NV,
             tuple(rec.record for rec in recorders),
         )
-        step_arrays = [rec.arrays(dim, n, t0, dt) for rec in recorders]
-        pw_steps, pw_offset = 1, 0
-        if perturbation is not None:
-            pw_steps = int(round(perturbation.interval / dt))
-            pw_offset = int(round((t0 - perturbation.start) / dt))
-            if abs(pw_steps * dt - perturbation.interval) > 1e-9 * perturbation.interval or abs(
-                pw_offset * dt - (t0 - perturbation.start)
-            ) > 1e-9 * (1 + abs(t0)):
-                raise ValueError(
-                    f"the perturbation's edges (interval {perturbation.interval}, start "
-                    f"{perturbation.start}) must fall on the steps of dt={dt}: no step may straddle an edge"
-                )
+        step_parts = tuple(_Part(*rec.arrays(dim, n, run.t0, run.dt), True) for rec in recorders)
+        ends = _Part((run.bound, 16), (X_end, status), True)
+        groups = ((run.t0, run.dt, run.n_steps), sampled, peaks, piecewise, _noise_part(run, noise), tangents)
+        groups = tuple(g if isinstance(g, _Part) else _Part(g) for g in groups)
+        groups += (stats.moments, stats.histograms, step_parts, ends)
     else:
-        h0 = dt if dt is not None else (t1 - t0) / 1000.0
         kernel = _adaptive_kernel(system, spec.tableau, NV if variational is not None else 0)
-
-    notice = kernel.compile_notice()
-    if notice is not None:
-        (getattr(progress, "compiling", None) or _print_notice)(notice)
-    batch = n if progress is None else max(1, min(n, 8 * numba.get_num_threads() * 64))
-    for a in range(0, n, batch):
-        e = min(n, a + batch)
-        sl = slice(a, e)
-        nb = e - a
-        chunk = chunk_size or chunk_size_for(nb)
-        if method in FIXED_STEP_METHODS:
-            chunk = min(chunk, LANES)
-        # contiguous per-batch buffers, copied into the full outputs afterwards
-        sub_S = np.full((S_out.shape[0], dim, nb), np.nan)
-        sub_val = np.full((M, nb), np.nan)
-        sub_time = np.full((M, nb), np.nan)
-        sub_cnt = np.zeros(nb, dtype=np.int64)
-        sub_status = np.zeros(nb, dtype=np.int8)
-        sub_end = np.empty((dim, nb))
-        sub_tg = np.full((tangent.count if tangent is not None else 0, max(NV, 1), nb), np.nan)
-        sub_V = np.full((dim, NV, nb) if variational is not None else (1, 1, 0), np.nan)
-        sub_mo = np.full(stats["mo_out"].shape[:-1] + (nb,), np.nan)
-        sub_shift = np.full((stats["mo_q"].size, nb), np.nan)
-        sub_hs = np.zeros((stats["hs_out"].shape[0], nb), dtype=np.int64)
-        sub_x0 = np.ascontiguousarray(x0[:, sl])
-        sub_p = np.ascontiguousarray(params[:, sl])
-        rec = (ch_start, ch_interval, counts, offsets, sub_S, mx_coord, mx_start, sub_val, sub_time, sub_cnt)
-        pw = _perturbation_args(perturbation, sl, nb)
-        if method in FIXED_STEP_METHODS:
-            sub_step_arrays = [
-                (shared, tuple(np.ascontiguousarray(x[..., sl]) for x in per_path)) for shared, per_path in step_arrays
-            ]
-            pw_kernel = (pw[0], pw_steps, pw_offset) + pw[3:]
-            hs = stats["hs_args"]
-            histogram_args = (hs[0], hs[1][..., sl].copy(), hs[2][..., sl].copy()) + hs[3:] + (sub_hs,)
-            kernel(
-                sub_x0,
-                sub_p,
-                constants,
-                chunk,
-                (
-                    (t0, dt, n_steps),
-                    (ch_start, ch_interval, counts, offsets, sub_S),
-                    (mx_coord, mx_start, sub_val, sub_time, sub_cnt),
-                    pw_kernel,
-                    _noise_args(noise, sl, nb, dt),
-                    (tg_V0, tg_begin, tg_interval, tg_skip, sub_tg, tg_force, sub_V),
-                    (stats["ob_need"], stats["mo_q"], stats["mo_edges"], stats["mo_stride"], sub_mo, sub_shift),
-                    histogram_args,
-                    tuple(shared + per_path for shared, per_path in sub_step_arrays),
-                    (sub_end, sub_status, bound, 16),
-                ),
-            )
-            for (_, per_path), (_, sub) in zip(step_arrays, sub_step_arrays):
-                for whole, part in zip(per_path, sub):
-                    whole[..., sl] = part
-            if tangent is not None:
-                tangent_log[:, :, sl] = sub_tg
-            if variational is not None:
-                V_end[:, :, sl] = sub_V
-            stats["mo_out"][..., sl] = sub_mo
-            stats["mo_shift"][:, sl] = sub_shift
-            stats["hs_out"][:, sl] = sub_hs
-            steps[sl] = n_steps
-        else:
-            sub_steps = np.zeros(nb, dtype=np.int64)
-            kernel(
-                sub_x0,
-                sub_p,
-                constants,
-                t0,
-                t1,
-                h0,
-                rtol,
-                atol,
-                max_steps,
-                chunk,
-                *rec,
-                *pw,
-                bound,
-                sub_status,
-                sub_end,
-                sub_steps,
-                tg_V0,
-                tg_force,
-                sub_V,
-            )
-            steps[sl] = sub_steps
-            if variational is not None:
-                V_end[:, :, sl] = sub_V
-        S_out[:, :, sl] = sub_S
-        mx_val[:, sl] = sub_val
-        mx_time[:, sl] = sub_time
-        mx_cnt[sl] = sub_cnt
-        status[sl] = sub_status
-        X_end[:, sl] = sub_end
-        if progress is not None:
-            progress(e)
-
-    moments_out = (stats["mo_out"], stats["mo_shift"]) if moments is not None else ()
-    status[
-        (status == STATUS_OK) & _nonfinite_records(S_out, mx_val, mx_time, mx_cnt, tangent_log, V_end, *moments_out)
-    ] = STATUS_NONFINITE_OUTPUT
-    bad = status != STATUS_OK
-    if bad.any():
-        S_out[:, :, bad] = np.nan
-        mx_val[:, bad] = np.nan
-        mx_time[:, bad] = np.nan
-        if tangent_log is not None:
-            tangent_log[:, :, bad] = np.nan
-        if V_end is not None:
-            V_end[:, :, bad] = np.nan
-        stats["mo_out"][..., bad] = np.nan
-        stats["mo_shift"][:, bad] = np.nan
-        stats["hs_out"][:, bad] = 0
-    sample_list = [S_out[o : o + c] for o, c in zip(offsets, counts)]
+        h0 = run.dt if run.dt is not None else (run.t1 - run.t0) / 1000.0
+        grid = _Part((run.t0, run.t1, h0, run.rtol, run.atol, run.max_steps))
+        groups = (grid, sampled, peaks, piecewise, _Part((run.bound,), (X_end, status, steps), True), tangents)
+    _run_batches(kernel, run, groups, chunk_size, progress)
+    (S_out,), (mx_val, mx_time, mx_cnt) = sampled.per_path, peaks.per_path
+    tangent_log = tangents.per_path[0] if tangent is not None else None
+    V_end = tangents.per_path[-1] if variational is not None else None
+    mo_out, mo_shift = stats.moments.per_path
+    hs_out = stats.histograms.per_path[-1]
+    recorded = (S_out, mx_val, mx_time, mx_cnt, tangent_log, V_end) + ((mo_out, mo_shift) if moments else ())
+    bad = _mark_flagged(status, recorded, hs_out)
+    offsets = sampled.shared[3]
     return Solution(
-        samples=sample_list,
+        samples=[S_out[o : o + smp.count] for o, smp in zip(offsets, samples)],
         sample_times=[smp.times for smp in samples],
         maxima_values=mx_val if maxima is not None else None,
         maxima_times=mx_time if maxima is not None else None,
@@ -1325,14 +1303,14 @@ def solve(
         steps=steps,
         tangent_log=tangent_log,
         variational=V_end,
-        moments=stats["mo_out"] if moments is not None else None,
-        moment_shift=stats["mo_shift"] if moments is not None else None,
-        moment_counts=stats["mo_counts"] if moments is not None else None,
+        moments=mo_out if moments is not None else None,
+        moment_shift=mo_shift if moments is not None else None,
+        moment_counts=stats.counts if moments is not None else None,
         histograms=[
-            stats["hs_out"][o : o + int(np.prod(hst.shape))].reshape(hst.shape + (n,))
-            for hst, o in zip(histograms, stats["hs_args"][4])
+            hs_out[o : o + int(np.prod(hst.shape))].reshape(hst.shape + (n,))
+            for hst, o in zip(histograms, stats.histograms.shared[2])
         ],
-        recorded=[rec.result(per_path, bad) for rec, (_, per_path) in zip(recorders, step_arrays)],
+        recorded=[rec.result(part.per_path, bad) for rec, part in zip(recorders, step_parts)],
     )
 
 
@@ -1352,6 +1330,16 @@ def _nonfinite_records(samples, maxima_values, maxima_times, maxima_count, *othe
     return bad
 
 
+class _Statistics(NamedTuple):
+    """The statistics recorders of a run: the moments' and the histograms' kernel arguments (with their
+    outputs, ``(batches, nq, 6, n)`` sums, ``(nq, n)`` shifts and ``(cells, n)`` counts) and the points
+    per moment batch."""
+
+    moments: _Part
+    histograms: _Part
+    counts: np.ndarray
+
+
 def _first_point(start: float, t0: float, dt: float) -> int:
     """Index of the first step grid point ``t0 + k dt >= start`` (to rounding)."""
     return max(0, int(math.ceil((start - t0) / dt - 1e-9)))
@@ -1366,7 +1354,7 @@ def _statistics_args(
     t1: float,
     dt: float | None,
     n: int,
-) -> dict:
+) -> _Statistics:
     """Validate the statistics recorders; their kernel arguments and output arrays for ``n`` paths."""
     n_quantities = len(system.quantity_names)
     recorders = ((moments,) if moments is not None else ()) + histograms
@@ -1423,14 +1411,11 @@ def _statistics_args(
             hs_iw[c, k] = hst.bins[k] / (hi - lo)
             hs_nb[c, k] = hst.bins[k]
         hs_begin[c] = _first_point(hst.start, t0, dt)
-    return dict(
-        ob_need=ob_need,
-        mo_q=mo_q,
-        mo_edges=edges.astype(np.int64),
-        mo_counts=counts,
-        mo_stride=moments.stride if moments is not None else 1,
-        mo_out=mo_out,
-        mo_shift=np.full((mo_q.size, n), np.nan),
-        hs_out=np.zeros((int(sizes.sum()), n), dtype=np.int64),
-        hs_args=(hs_q, hs_lo, hs_iw, hs_nb, hs_off, hs_begin, hs_stride),
+    mo_shift = np.full((mo_q.size, n), np.nan)
+    stride = moments.stride if moments is not None else 1
+    hs_out = np.zeros((int(sizes.sum()), n), dtype=np.int64)
+    return _Statistics(
+        _Part((ob_need, mo_q, edges.astype(np.int64), stride), (mo_out, mo_shift), True),
+        _Part((hs_q, hs_nb, hs_off, hs_begin, hs_stride), (hs_lo, hs_iw, hs_out), True),
+        counts,
     )
