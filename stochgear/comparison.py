@@ -32,12 +32,13 @@ import xarray as xr
 
 from . import figures
 from .dynamics import bifurcation
-from .indicators import critical_eps, stationary_statistics
+from .indicators import stationary_statistics
 from .landmarks import Landmark, format_table
 from .lyapunov import lyapunov
 from .noise import READING_LABELS, READINGS, NegativeStiffnessWarning, reading
 from .outputs import OutputFolder
 from .params import GearParams
+from .readouts import critical_eps
 
 RANDOM_READINGS = READINGS[1:]  # constant, per-cycle, coloured, white
 
@@ -70,7 +71,7 @@ def onset_curve(
     realisations : int
     seed : int
     criterion : str
-        The complexity criterion of :func:`stochgear.indicators.complex_flags`.
+        The complexity criterion of :func:`stochgear.readouts.complex_flags`.
     quantile : float
         The ensemble quantile of the realisations' critical eps.
     progress : bool

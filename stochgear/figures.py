@@ -11,6 +11,8 @@ matplotlib.use("Agg", force=False)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .readouts import d_bifurcations, p_bifurcations  # noqa: E402
+
 
 def _axes(ax, figsize=(6, 4)):
     if ax is None:
@@ -19,10 +21,34 @@ def _axes(ax, figsize=(6, 4)):
     return ax.figure, ax
 
 
-def _select(ds, eps, realisation=0):
-    if eps is None:
-        eps = float(ds.eps[0])
-    return ds.sel(eps=eps, method="nearest").isel(realisation=realisation)
+EPS_LABEL = r"$\varepsilon$ (mesh-stiffness variation amplitude)"
+
+
+def _case_dim(ds) -> str:
+    """The case dimension of an analysis result: ``eps`` for the gear, else the swept parameter or ``case``."""
+    if "eps" in ds.dims:
+        return "eps"
+    var = ds["status"] if "status" in getattr(ds, "data_vars", {}) else ds
+    return next(d for d in var.dims if d != "realisation")
+
+
+def _case_label(ds, dim: str) -> str:
+    """The axis label of the case dimension ``dim``."""
+    return EPS_LABEL if dim == "eps" else str(ds[dim].attrs.get("long_name", dim))
+
+
+def _select(ds, value, realisation=0):
+    """One case (the nearest to ``value``; default the first) and one realisation of ``ds``."""
+    dim = _case_dim(ds)
+    sel = ds.isel({dim: 0}) if value is None else ds.sel({dim: value}, method="nearest")
+    return sel.isel(realisation=realisation)
+
+
+def _at(sel) -> str:
+    """``"eps = 0.200"`` (or the swept parameter's name) for one selected case."""
+    scalars = [str(c) for c in sel.coords if sel[c].ndim == 0 and c != "realisation"]
+    dim = "eps" if "eps" in scalars else scalars[0]
+    return f"{dim} = {float(sel[dim]):.3f}"
 
 
 def plot_bifurcation(ds, *, kind: str = "poincare", ax=None, markersize: float = 0.6, color="k"):
@@ -46,14 +72,15 @@ def plot_bifurcation(ds, *, kind: str = "poincare", ax=None, markersize: float =
     if kind not in ("poincare", "maxima"):
         raise ValueError(f"kind must be 'poincare' or 'maxima'; got {kind!r}")
     fig, ax = _axes(ax, (8, 4.5))
-    values = ds[kind].values  # (eps, realisation, n)
-    eps = np.broadcast_to(ds.eps.values[:, None, None], values.shape)
+    dim = _case_dim(ds)
+    values = ds[kind].transpose(dim, ...).values  # (case, realisation, n)
+    cases = np.broadcast_to(ds[dim].values[:, None, None], values.shape)
     keep = np.isfinite(values)
-    ax.plot(eps[keep], values[keep], ",", color=color, markersize=markersize, rasterized=True)
+    ax.plot(cases[keep], values[keep], ",", color=color, markersize=markersize, rasterized=True)
     label = "Poincare samples" if kind == "poincare" else "local maxima"
-    ax.set_xlabel(r"$\varepsilon$ (mesh-stiffness variation amplitude)")
+    ax.set_xlabel(_case_label(ds, dim))
     ax.set_ylabel(f"{ds.attrs.get('response', 'x9')} ({label})")
-    ax.set_xlim(float(ds.eps.min()), float(ds.eps.max()))
+    ax.set_xlim(float(ds[dim].min()), float(ds[dim].max()))
     return fig
 
 
@@ -74,8 +101,9 @@ def plot_lle(ds, *, ax=None):
     if "lle" not in ds:
         raise ValueError("the Dataset has no 'lle': use bifurcation(..., lyapunov=True) or lyapunov()")
     fig, ax = _axes(ax, (8, 2.8))
-    eps = ds.eps.values
-    lle = ds.lle.values  # (eps, realisation)
+    dim = _case_dim(ds)
+    eps = ds[dim].values
+    lle = ds.lle.transpose(dim, ...).values  # (case, realisation)
     if lle.shape[1] > 1:
         ax.plot(np.repeat(eps, lle.shape[1]), lle.ravel(), ".", color="0.6", markersize=2, label="realisations")
         ax.fill_between(
@@ -89,7 +117,7 @@ def plot_lle(ds, *, ax=None):
         label="mean over realisations" if lle.shape[1] > 1 else "largest exponent",
     )
     ax.axhline(0.0, color="k", lw=0.6, ls="--")
-    ax.set_xlabel(r"$\varepsilon$ (mesh-stiffness variation amplitude)")
+    ax.set_xlabel(_case_label(ds, dim))
     ax.set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
     ax.set_xlim(float(eps.min()), float(eps.max()))
     ax.legend(loc="upper left", fontsize="small")
@@ -146,7 +174,7 @@ def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, a
     ax.ticklabel_format(useOffset=False)
     ax.set_xlabel(_dimensionless(x))
     ax.set_ylabel(_dimensionless(y))
-    ax.set_title(f"Poincare map, eps = {float(sel.eps):.3f}")
+    ax.set_title(f"Poincare map, {_at(sel)}")
     return fig
 
 
@@ -174,7 +202,7 @@ def plot_phase_portrait(sim, eps=None, *, x: str | None = None, y: str | None = 
     ax.plot(sel.x.sel(state=x), sel.x.sel(state=y), lw=0.5)
     ax.set_xlabel(_dimensionless(x))
     ax.set_ylabel(_dimensionless(y))
-    ax.set_title(f"phase portrait, eps = {float(sel.eps):.3f}")
+    ax.set_title(f"phase portrait, {_at(sel)}")
     return fig
 
 
@@ -208,7 +236,7 @@ def plot_time_history(sim, eps=None, *, coordinate: str | None = None, periods: 
     ax.plot(series.time, series, lw=0.7)
     ax.set_xlabel("t (dimensionless)")
     ax.set_ylabel(_dimensionless(coordinate))
-    ax.set_title(f"time history, eps = {float(sel.eps):.3f}")
+    ax.set_title(f"time history, {_at(sel)}")
     return fig
 
 
@@ -244,7 +272,7 @@ def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, ax=None):
         ax.set_xlim(0, 5)
     ax.set_xlabel("frequency / mesh frequency")
     ax.set_ylabel(f"amplitude of {coordinate}")
-    ax.set_title(f"spectrum, eps = {float(sel.eps):.3f}")
+    ax.set_title(f"spectrum, {_at(sel)}")
     return fig
 
 
@@ -388,8 +416,6 @@ def plot_pd_bifurcation(stats, *, parameter=None, title: str | None = None):
     -------
     matplotlib.figure.Figure
     """
-    from .indicators import d_bifurcations, p_bifurcations
-
     dim = stats.modes.dims[0]
     x = stats[dim].values if parameter is None else np.asarray(parameter, dtype=float)
     to_x = (lambda v: v) if parameter is None else (lambda v: np.interp(v, np.arange(x.size), x))
@@ -458,7 +484,7 @@ def plot_critical_eps(curves: dict, *, ax=None):
 
 
 def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
-    """Welch PSD (:func:`stochgear.indicators.psd`) at one eps, mesh harmonics marked.
+    """Welch PSD (:func:`stochgear.readouts.psd`) at one eps, mesh harmonics marked.
 
     Parameters
     ----------
@@ -474,7 +500,8 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     -------
     matplotlib.figure.Figure
     """
-    sel = spectrum.isel(eps=0) if eps is None else spectrum.sel(eps=eps, method="nearest")
+    dim = _case_dim(spectrum)
+    sel = spectrum.isel({dim: 0}) if eps is None else spectrum.sel({dim: eps}, method="nearest")
     fig, ax = _axes(ax)
     f = spectrum.frequency.values
     ax.semilogy(f[1:], sel.values[1:], lw=0.8)
@@ -484,7 +511,7 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     ax.set_xlim(0, (harmonics + 0.5) * fm)
     ax.set_xlabel("frequency (cycles per dimensionless time); dashed: mesh harmonics")
     ax.set_ylabel(f"PSD of {spectrum.attrs.get('coordinate', 'x9')}")
-    ax.set_title(f"power spectral density (Welch), eps = {float(sel.eps):.3f}")
+    ax.set_title(f"power spectral density (Welch), {dim} = {float(sel[dim]):.3f}")
     return fig
 
 
@@ -747,7 +774,7 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
     for h, n in zip(handles, names):
         seen.setdefault(n, h)
     ax.legend(seen.values(), seen.keys(), fontsize=7, loc="upper left")
-    ax.set_xlabel(r"$\varepsilon$ (mesh-stiffness variation amplitude)")
+    ax.set_xlabel(EPS_LABEL)
     ax.set_ylabel(f"{cont.attrs['response']} on the section")
     ax.set_xlim(lo, hi)
     ax.set_ylim(y_lo - pad, y_hi + pad)

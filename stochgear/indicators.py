@@ -23,12 +23,8 @@ displacement over the half-backlash ``b``):
 * RMS of the dynamic transmission error: the standard deviation of ``q``
   about its time mean.
 
-Critical eps (:func:`critical_eps`): a realisation is *complex* at ``eps``
-when, by the chosen criterion, ``lle - z lle_stderr > 0`` (``"lle"``), the
-0-1 test gives ``K > k_min`` (``"zero_one"``), or both (``"both"``, the
-default); its critical eps is the first eps of the grid where it is complex.
-The ensemble value is a quantile (the median by default) of the
-realisations' critical eps, with a percentile-bootstrap interval.
+The rules read from these Datasets (P- and D-bifurcation points, critical
+eps, PSD) are in :mod:`stochgear.readouts`.
 """
 
 from __future__ import annotations
@@ -36,10 +32,10 @@ from __future__ import annotations
 import dataclasses
 import math
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
-from scipy import signal
 
 import solvers
 from solvers.checks import check_int
@@ -53,7 +49,6 @@ from .status import status_variable
 GEAR_OBSERVABLES = ("mesh_force", "drive_contact", "back_contact")
 ZONES = ("drive-side contact", "no contact", "back-side contact")
 REGIMES = ("no impact", "single-sided impact", "double-sided impact", "no contact")
-CRITERIA = ("both", "lle", "zero_one")
 
 
 PILOT_PERIODS = 20
@@ -214,15 +209,20 @@ def stationary_statistics(
         zone), ``contact_loss_fraction``, ``impact_regime``, ``dynamic_load_factor``, ``rms_dte``;
         with ``lyapunov`` the variables of :func:`stochgear.lyapunov` ``lle``... and ``zero_one_K``.
     """
-    transient, periods, batches, warmup, confidence = check_averaging(transient, periods, batches, warmup, confidence)
-    density_bins = check_int(density_bins, "density_bins", 2)
-    joint_bins = check_int(joint_bins, "joint_bins", 2)
-    points_per_period = check_int(points_per_period, "points_per_period", 1)
-    if not isinstance(lyapunov, bool):
-        raise ValueError(f"lyapunov must be True or False; got {lyapunov!r}")
-    for name, val in (("z", z), ("floor", floor)):
-        if not (np.isfinite(val) and val >= 0):
-            raise ValueError(f"{name} must be >= 0; got {val}")
+    opts = _check_options(
+        transient=transient,
+        periods=periods,
+        batches=batches,
+        warmup=warmup,
+        confidence=confidence,
+        density_bins=density_bins,
+        joint_bins=joint_bins,
+        points_per_period=points_per_period,
+        lyapunov=lyapunov,
+        bandwidth=bandwidth,
+        z=z,
+        floor=floor,
+    )
     problem = build_problem(
         system_or_params,
         eps,
@@ -240,24 +240,191 @@ def stationary_statistics(
         steps_per_period=steps_per_period,
         bound=bound,
     )
-    R, seed = problem.realisations, problem.seed
-    gear = problem.gear is not None
+    streams = _streamed(problem, quantities, density, joint, density_range, joint_range)
+    times = _check_ensemble_times(ensemble_times, opts.periods, problem.realisations)
+    sol, ranges, stride = _run_streams(problem, streams, times, opts, progress)
+    case, split, names = problem.case_name, problem.split, problem.system.quantity_names
+    T, confidence, batches = problem.period, opts.confidence, opts.batches
+    mom = st.moments_from_sums(sol.moments, sol.moment_counts, sol.moment_shift, confidence)
+    per_path = {k: split(np.moveaxis(mom[k], 0, 1)) for k in ("estimate", "stderr", "low", "high")}  # (c, R, nq, 4)
+    data = _moment_vars(per_path, split(mom["minimum"]), split(mom["maximum"]), case, batches, confidence)
+    coords = problem.coords()
+    del coords["state"]
+    coords |= {
+        "quantity": ("quantity", [names[i] for i in streams.quantities], {"long_name": "streamed quantity"}),
+        "statistic": ("statistic", list(st.STATISTICS)),
+    }
+    histogram_data, histogram_coords = _histogram_vars(problem, sol, streams, ranges, per_path, stride, opts)
+    data.update(histogram_data)
+    coords.update(histogram_coords)
+    if times is not None:
+        t = (opts.transient + np.asarray(times, dtype=float)) * T
+        data.update(_ensemble_vars(problem, sol.samples[0][times], t, streams.quantities, confidence))
+        coords["ensemble_time"] = ("ensemble_time", t, {"long_name": "time of the ensemble statistics", "units": "1"})
+    if opts.lyapunov:
+        est = exponents_from_logs(sol.tangent_log, T, batches)
+        data.update(lle_variables(split(est["exponents"][0]), split(est["stderr"][0]), case, batches, confidence))
+        poincare = split(sol.samples[-1][:, problem.response], 1)
+        data["zero_one_K"] = (
+            (case, "realisation"),
+            zero_one_test(poincare, seed=problem.seed),
+            {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"},
+        )
+    if problem.gear is not None:
+        mean, variance, maximum = per_path["estimate"][..., 0], per_path["estimate"][..., 1], split(mom["maximum"])
+        quantity_names = [names[i] for i in streams.quantities]
+        data.update(_gear_indicators(mean, variance, maximum, quantity_names, names[problem.response], case))
+        coords["zone"] = ("zone", list(ZONES))
+    data["status"] = status_variable(split(sol.status, 0), (case, "realisation"))
+    settings = {k: getattr(opts, k) for k in ("transient", "periods", "density_bins", "points_per_period")}
+    settings |= {k: getattr(opts, k) for k in ("joint_bins", "batches", "confidence", "lyapunov", "z", "floor")}
+    manifest = problem.manifest(
+        "stationary_statistics",
+        quantities=[names[i] for i in streams.quantities],
+        density=names[streams.density],
+        density_range=density_range,
+        joint=[names[i] for i in streams.joint],
+        joint_range=joint_range,
+        **settings,
+    )
+    attrs = {
+        "title": f"stochgear stationary statistics, {problem.model}",
+        "model": problem.model,
+        "period": T,
+        "density_quantity": names[streams.density],
+        "response": names[problem.response],
+        "stride": stride,
+        "manifest": manifest,
+    }
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _histogram_vars(problem: Problem, sol, streams, ranges: dict, per_path: dict, stride: int, opts) -> tuple:
+    """The density variables (case, bin) from the first histogram, the joint density's from the second,
+    and their coordinates; warns when more than 1 % of a case's points fall outside the density range.
+
+    ``per_path`` holds the moments (case, realisation, quantity, statistic), whose velocity statistics
+    set the gear response's smallest bandwidth: the RMS distance it moves between two counted points."""
+    case, split, names = problem.case_name, problem.split, problem.system.quantity_names
+    min_bandwidth = 0.0
+    if problem.gear is not None and streams.density == problem.response:
+        v = per_path["estimate"][:, :, streams.quantities.index(streams.density + 1)]  # velocity statistics (c, R, 4)
+        min_bandwidth = np.sqrt(np.nanmean(v[..., 0] ** 2 + v[..., 1], axis=1)) * stride * problem.dt
+    counts = split(sol.histograms[0])  # (c, R, cells)
+    edges = _case_edges(problem, ranges[streams.density], opts.density_bins)
+    name = names[streams.density]
+    data = _density_vars(counts, edges, opts.bandwidth, min_bandwidth, opts.z, opts.floor, case, name)
+    coords = {
+        "bin": ("bin", np.arange(opts.density_bins), {"long_name": "density bin index"}),
+        "cell": (
+            "cell",
+            np.arange(counts.shape[-1]),
+            {"long_name": "histogram cell: 0 below the range, 1..bins, bins+1 above"},
+        ),
+    }
+    outside = data["outside_fraction"][1]
+    if np.nanmax(outside, initial=0.0) > 0.01:
+        warnings.warn(
+            f"up to {np.nanmax(outside):.1%} of the points fall outside the density range; widen density_range",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    if streams.joint:
+        jcounts = split(sol.histograms[1]).sum(axis=1)  # (c, bins, bins) pooled over realisations
+        jx, jy = (_case_edges(problem, ranges[i], opts.joint_bins) for i in streams.joint)
+        data.update(_joint_vars(jcounts, jx, jy, case, [names[i] for i in streams.joint]))
+        coords["bin_x"] = ("bin_x", np.arange(opts.joint_bins))
+        coords["bin_y"] = ("bin_y", np.arange(opts.joint_bins))
+    return data, coords
+
+
+@dataclass(frozen=True)
+class _Options:
+    """The checked settings of :func:`stationary_statistics` (its parameters of the same names)."""
+
+    transient: int
+    periods: int
+    batches: int
+    warmup: int
+    confidence: float
+    density_bins: int
+    joint_bins: int
+    points_per_period: int
+    lyapunov: bool
+    bandwidth: float | None
+    z: float
+    floor: float
+
+
+def _check_options(
+    *,
+    transient,
+    periods,
+    batches,
+    warmup,
+    confidence,
+    density_bins,
+    joint_bins,
+    points_per_period,
+    lyapunov,
+    bandwidth,
+    z,
+    floor,
+) -> _Options:
+    """Check the settings of :func:`stationary_statistics` (``ValueError`` naming the argument)."""
+    transient, periods, batches, warmup, confidence = check_averaging(transient, periods, batches, warmup, confidence)
+    if not isinstance(lyapunov, bool):
+        raise ValueError(f"lyapunov must be True or False; got {lyapunov!r}")
+    for name, val in (("z", z), ("floor", floor)):
+        if not (np.isfinite(val) and val >= 0):
+            raise ValueError(f"{name} must be >= 0; got {val}")
+    if not (bandwidth is None or (np.isfinite(bandwidth) and bandwidth > 0)):
+        raise ValueError(f"bandwidth must be > 0 or None; got {bandwidth}")
+    return _Options(
+        transient,
+        periods,
+        batches,
+        warmup,
+        confidence,
+        check_int(density_bins, "density_bins", 2),
+        check_int(joint_bins, "joint_bins", 2),
+        check_int(points_per_period, "points_per_period", 1),
+        lyapunov,
+        bandwidth,
+        float(z),
+        float(floor),
+    )
+
+
+@dataclass(frozen=True)
+class _Streams:
+    """What :func:`stationary_statistics` streams, as quantity indices of the system
+    (:attr:`solvers.System.quantity_names`): the quantities whose moments are taken, the density's
+    coordinate, the joint density's pair (or none) and the histogram ranges given (index -> (low, high))."""
+
+    quantities: tuple
+    density: int
+    joint: tuple
+    ranges: dict
+
+
+def _streamed(problem: Problem, quantities, density, joint, density_range, joint_range) -> _Streams:
+    """The quantities, densities and given ranges of :func:`stationary_statistics`, checked against the
+    system (a gear run always streams the response, its velocity and the gear observables, which its
+    indicators need)."""
     system = problem.system
     names = system.quantity_names
+    gear = problem.gear is not None
     resp = names[problem.response]
-    gear_quantities = (resp, names[problem.response + 1]) + GEAR_OBSERVABLES if gear else ()
+    velocity = names[problem.response + 1] if gear else None  # the gear's response is a displacement
+    gear_quantities = (resp, velocity) + GEAR_OBSERVABLES if gear else ()
     quantities = list(gear_quantities or system.state_names) if quantities is None else list(quantities)
-    quantities += [q for q in gear_quantities if q not in quantities]  # the gear indicators need them
-    q_idx = [system.quantity_index(q) for q in quantities]
-    quantities = [names[i] for i in q_idx]
-    density = resp if density is None else density
-    d_idx = system.quantity_index(density)
-    if joint is None:  # the gear's mesh displacement and velocity
-        joint = (resp, names[problem.response + 1]) if gear else ()
-    joint = tuple(joint)
+    quantities += [q for q in gear_quantities if q not in quantities]
+    d_idx = system.quantity_index(resp if density is None else density)
+    joint = tuple(((resp, velocity) if gear else ()) if joint is None else joint)
     if joint and len(joint) != 2:
         raise ValueError(f"joint must be a pair of quantities or (); got {joint!r}")
-    j_idx = [system.quantity_index(q) for q in joint]
+    j_idx = tuple(system.quantity_index(q) for q in joint)
     ranges = {}
     if density_range is not None:
         ranges[d_idx] = _check_range(names[d_idx], density_range)
@@ -266,44 +433,31 @@ def stationary_statistics(
             raise ValueError(f"joint_range must be a pair of (low, high) ranges; got {joint_range!r}")
         for i, r in zip(j_idx, joint_range):
             ranges[i] = _check_range(names[i], r)
-    if ensemble_times is not None:
-        ensemble_times = [check_int(k, "ensemble_times", 0) for k in np.atleast_1d(ensemble_times).tolist()]
-        if max(ensemble_times) > periods:
-            raise ValueError(
-                f"ensemble_times must be periods after the transient in [0, {periods}]; got {ensemble_times}"
-            )
-        if R < 3:
-            raise ValueError(f"ensemble_times needs realisations >= 3; got {R}")
-    if not (bandwidth is None or (np.isfinite(bandwidth) and bandwidth > 0)):
-        raise ValueError(f"bandwidth must be > 0 or None; got {bandwidth}")
+    return _Streams(tuple(system.quantity_index(q) for q in quantities), d_idx, j_idx, ranges)
 
+
+def _run_streams(problem: Problem, streams: _Streams, times: list | None, opts: _Options, progress: bool) -> tuple:
+    """Run the problem with the moments, the histograms (ranges from a pilot run where none is given),
+    the section samples of the ensemble times and of the 0-1 test, and the tangent vector of the LLE.
+
+    Returns ``(solution, ranges (index -> (low, high)), stride)``."""
+    transient, periods, lyapunov = opts.transient, opts.periods, opts.lyapunov
     T = problem.period
     start = transient * T
-    n_cases = problem.n_cases
-    missing = [i for i in [d_idx] + j_idx if i not in ranges]
+    missing = [i for i in (streams.density,) + streams.joint if i not in streams.ranges]
+    ranges = dict(streams.ranges)
     if missing:  # a range per case, shared by its realisations
         lo, hi = _pilot_ranges(problem, transient, missing, lyapunov)
         ranges.update({i: (lo[k], hi[k]) for k, i in enumerate(missing)})
-    stride = max(1, problem.steps_per_period // points_per_period)
-    hist = [solvers.Histogram((d_idx,), (ranges[d_idx][0],), (ranges[d_idx][1],), (density_bins,), start, stride)]
-    if j_idx:
-        hist.append(
-            solvers.Histogram(
-                tuple(j_idx),
-                tuple(ranges[i][0] for i in j_idx),
-                tuple(ranges[i][1] for i in j_idx),
-                (joint_bins, joint_bins),
-                start,
-                stride,
-            )
-        )
-    samples = []
-    if ensemble_times is not None:
-        samples.append(solvers.Samples(start, T, periods + 1))
+    stride = max(1, problem.steps_per_period // opts.points_per_period)
+    histograms = [_histogram(ranges, (streams.density,), opts.density_bins, start, stride)]
+    if streams.joint:
+        histograms.append(_histogram(ranges, streams.joint, opts.joint_bins, start, stride))
+    samples = [solvers.Samples(start, T, periods + 1)] if times is not None else []
     if lyapunov:
         samples.append(solvers.Samples(start, T, periods))
     tangent = (
-        solvers.Tangent(vectors=1, interval=T, start=start, count=periods, begin=max(0, transient - warmup) * T)
+        solvers.Tangent(vectors=1, interval=T, start=start, count=periods, begin=max(0, transient - opts.warmup) * T)
         if lyapunov
         else None
     )
@@ -312,20 +466,47 @@ def stationary_statistics(
         (transient + periods) * T,
         samples=samples,
         tangent=tangent,
-        moments=solvers.Moments(tuple(q_idx), start, batches, stride),
-        histograms=hist,
+        moments=solvers.Moments(streams.quantities, start, opts.batches, stride),
+        histograms=histograms,
         progress=bar,
     )
     if bar is not None:
         bar.close()
-    case = problem.case_name
-    split = problem.split
+    return sol, ranges, stride
 
-    mom = st.moments_from_sums(sol.moments, sol.moment_counts, sol.moment_shift, confidence)
-    per_path = {k: split(np.moveaxis(mom[k], 0, 1)) for k in ("estimate", "stderr", "low", "high")}  # (c, R, nq, 4)
+
+def _check_ensemble_times(ensemble_times, periods: int, realisations: int) -> list | None:
+    """The periods after the transient at which the ensemble moments are taken, checked."""
+    if ensemble_times is None:
+        return None
+    times = [check_int(k, "ensemble_times", 0) for k in np.atleast_1d(ensemble_times).tolist()]
+    if max(times) > periods:
+        raise ValueError(f"ensemble_times must be periods after the transient in [0, {periods}]; got {times}")
+    if realisations < 3:
+        raise ValueError(f"ensemble_times needs realisations >= 3; got {realisations}")
+    return times
+
+
+def _histogram(ranges: dict, quantities: tuple, bins: int, start: float, stride: int) -> solvers.Histogram:
+    """The histogram of one quantity or a pair, ``bins`` per axis, over ``ranges`` (per path or shared)."""
+    low, high = tuple(ranges[i][0] for i in quantities), tuple(ranges[i][1] for i in quantities)
+    return solvers.Histogram(quantities, low, high, (bins,) * len(quantities), start, stride)
+
+
+def _case_edges(problem: Problem, value_range, bins: int) -> np.ndarray:
+    """The bin edges (cases, bins + 1) of a range given per path or shared (the same for a case's realisations)."""
+    lo, hi = (np.broadcast_to(np.asarray(v, dtype=float), (problem.n_paths,)) for v in value_range)
+    lo, hi = (problem.split(v)[:, 0] for v in (lo, hi))
+    return np.linspace(lo, hi, bins + 1, axis=-1)
+
+
+def _moment_vars(per_path: dict, minimum, maximum, case: str, batches: int, confidence: float) -> dict:
+    """The time statistics per path (case, realisation, quantity, statistic) with their intervals, their
+    mean over realisations (t-interval), and the extremes (case, realisation, quantity)."""
     mean, low, high = confidence_interval(per_path["estimate"], axis=1, confidence=confidence)
     dims4 = (case, "realisation", "quantity", "statistic")
-    data = {
+    dims3 = (case, "quantity", "statistic")
+    return {
         "moment": (
             dims4,
             per_path["estimate"],
@@ -334,143 +515,36 @@ def stationary_statistics(
         "moment_stderr": (dims4, per_path["stderr"], {"long_name": f"standard error ({batches} batch means)"}),
         "moment_low": (dims4, per_path["low"], {"long_name": f"lower end of the {confidence:.0%} interval"}),
         "moment_high": (dims4, per_path["high"], {"long_name": f"upper end of the {confidence:.0%} interval"}),
-        "moment_mean": ((case, "quantity", "statistic"), mean, {"long_name": "time statistic, mean over realisations"}),
-        "moment_mean_low": ((case, "quantity", "statistic"), low, {"long_name": "t-interval across realisations"}),
-        "moment_mean_high": ((case, "quantity", "statistic"), high, {"long_name": "t-interval across realisations"}),
-        "minimum": ((case, "realisation", "quantity"), split(mom["minimum"]), {"long_name": "minimum over time"}),
-        "maximum": ((case, "realisation", "quantity"), split(mom["maximum"]), {"long_name": "maximum over time"}),
+        "moment_mean": (dims3, mean, {"long_name": "time statistic, mean over realisations"}),
+        "moment_mean_low": (dims3, low, {"long_name": "t-interval across realisations"}),
+        "moment_mean_high": (dims3, high, {"long_name": "t-interval across realisations"}),
+        "minimum": ((case, "realisation", "quantity"), minimum, {"long_name": "minimum over time"}),
+        "maximum": ((case, "realisation", "quantity"), maximum, {"long_name": "maximum over time"}),
     }
-    n_paths = n_cases * R
 
-    # (cases, bins + 1): the range of each case (shared by its realisations)
-    def case_edges(i, bins):  # numpydoc ignore=GL08
-        lo, hi = (np.broadcast_to(np.asarray(v, dtype=float), (n_paths,)).reshape(n_cases, R)[:, 0] for v in ranges[i])
-        return np.linspace(lo, hi, bins + 1, axis=-1)
 
-    counts = split(sol.histograms[0])  # (c, R, cells)
-    min_bandwidth = 0.0
-    if gear and d_idx == problem.response:  # at least the RMS distance the response moves between counted points
-        v = per_path["estimate"][:, :, quantities.index(names[d_idx + 1])]  # velocity statistics (c, R, 4)
-        min_bandwidth = np.sqrt(np.nanmean(v[..., 0] ** 2 + v[..., 1], axis=1)) * stride * problem.dt
-    density_vars = _density_vars(
-        counts, case_edges(d_idx, density_bins), bandwidth, min_bandwidth, z, floor, case, names[d_idx]
-    )
-    data.update(density_vars)
-    outside = density_vars["outside_fraction"][1]
-    coords = problem.coords()
-    del coords["state"]
-    coords |= {
-        "quantity": ("quantity", quantities, {"long_name": "streamed quantity"}),
-        "statistic": ("statistic", list(st.STATISTICS)),
-        "bin": ("bin", np.arange(density_bins), {"long_name": "density bin index"}),
-        "cell": (
-            "cell",
-            np.arange(counts.shape[-1]),
-            {"long_name": "histogram cell: 0 below the range, 1..bins, bins+1 above"},
-        ),
+def _ensemble_vars(problem: Problem, X: np.ndarray, times: np.ndarray, quantities: tuple, confidence: float) -> dict:
+    """The moments across realisations (jackknife intervals) of the quantities at the section states
+    ``X`` (times, dim, paths) taken at ``times``; variables (case, ensemble_time, quantity, statistic)."""
+    system = problem.system
+    path_parameters = problem.path_parameters()[0]
+    rows = []
+    for i in quantities:
+        if i < system.dim:
+            rows.append(X[:, i])
+        else:
+            observed = [system.evaluate_observables(t, x, path_parameters, problem.constants) for t, x in zip(times, X)]
+            rows.append(np.stack([o[i - system.dim] for o in observed]))
+    ens = st.ensemble_moments(problem.split(np.stack(rows, axis=1)), axis=1, confidence=confidence)  # (4, c, t, nq)
+    dims = (problem.case_name, "ensemble_time", "quantity", "statistic")
+    return {
+        "ensemble_moment" + suffix: (
+            dims,
+            np.moveaxis(ens[key], 0, -1),
+            {"long_name": f"ensemble statistic across realisations ({key}, jackknife)"},
+        )
+        for key, suffix in (("estimate", ""), ("stderr", "_stderr"), ("low", "_low"), ("high", "_high"))
     }
-    if j_idx:
-        jcounts = np.moveaxis(sol.histograms[1], -1, 0).reshape((n_cases, R) + sol.histograms[1].shape[:2])
-        data.update(
-            _joint_vars(
-                jcounts.sum(axis=1),
-                case_edges(j_idx[0], joint_bins),
-                case_edges(j_idx[1], joint_bins),
-                case,
-                [names[i] for i in j_idx],
-            )
-        )
-        coords["bin_x"] = ("bin_x", np.arange(joint_bins))
-        coords["bin_y"] = ("bin_y", np.arange(joint_bins))
-    if np.nanmax(outside, initial=0.0) > 0.01:
-        warnings.warn(
-            f"up to {np.nanmax(outside):.1%} of the points fall outside the density range; widen density_range",
-            RuntimeWarning,
-            stacklevel=2,
-        )
-    k_samp = 0
-    if ensemble_times is not None:
-        X = sol.samples[0][ensemble_times]  # (times, dim, paths)
-        times = start + T * np.asarray(ensemble_times, dtype=float)
-        path_parameters = problem.path_parameters()[0]
-        rows = [
-            X[:, i]
-            if i < system.dim
-            else np.stack(
-                [
-                    system.evaluate_observables(t, x, path_parameters, problem.constants)[i - system.dim]
-                    for t, x in zip(times, X)
-                ]
-            )
-            for i in q_idx
-        ]
-        vals = split(np.stack(rows, axis=1))  # (c, R, times, nq)
-        ens = st.ensemble_moments(vals, axis=1, confidence=confidence)  # (4, c, times, nq)
-        dims_e = (case, "ensemble_time", "quantity", "statistic")
-        coords["ensemble_time"] = (
-            "ensemble_time",
-            times,
-            {"long_name": "time of the ensemble statistics", "units": "1"},
-        )
-        for key, suffix in (("estimate", ""), ("stderr", "_stderr"), ("low", "_low"), ("high", "_high")):
-            data["ensemble_moment" + suffix] = (
-                dims_e,
-                np.moveaxis(ens[key], 0, -1),
-                {"long_name": f"ensemble statistic across realisations ({key}, jackknife)"},
-            )
-        k_samp = 1
-    if lyapunov:
-        est = exponents_from_logs(sol.tangent_log, T, batches)
-        data.update(lle_variables(split(est["exponents"][0]), split(est["stderr"][0]), case, batches, confidence))
-        poincare = split(sol.samples[k_samp][:, problem.response], 1)
-        data["zero_one_K"] = (
-            (case, "realisation"),
-            zero_one_test(poincare, seed=seed),
-            {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"},
-        )
-    if gear:
-        data.update(
-            _gear_indicators(
-                per_path["estimate"][..., 0],
-                per_path["estimate"][..., 1],
-                split(mom["maximum"]),
-                quantities,
-                resp,
-                case,
-            )
-        )
-        coords["zone"] = ("zone", list(ZONES))
-    data["status"] = status_variable(split(sol.status, 0), (case, "realisation"))
-    return xr.Dataset(
-        data,
-        coords=coords,
-        attrs={
-            "title": f"stochgear stationary statistics, {problem.model}",
-            "model": problem.model,
-            "period": T,
-            "density_quantity": names[d_idx],
-            "response": resp,
-            "stride": stride,
-            "manifest": problem.manifest(
-                "stationary_statistics",
-                transient=transient,
-                periods=periods,
-                quantities=quantities,
-                density=names[d_idx],
-                density_range=density_range,
-                density_bins=density_bins,
-                points_per_period=points_per_period,
-                joint=list(joint),
-                joint_range=joint_range,
-                joint_bins=joint_bins,
-                batches=batches,
-                confidence=confidence,
-                lyapunov=lyapunov,
-                z=z,
-                floor=floor,
-            ),
-        },
-    )
 
 
 def _density_vars(counts, edges, bandwidth, min_bandwidth, z, floor, case, name) -> dict:
@@ -595,225 +669,3 @@ def _gear_indicators(mean, variance, maximum, quantities, response, case) -> dic
             {"long_name": "RMS of the dynamic transmission error (sd of q)", "units": "1"},
         ),
     }
-
-
-def p_bifurcations(ds: xr.Dataset) -> list[tuple]:
-    """P-bifurcation points of a :func:`stationary_statistics` Dataset: where ``modes`` changes along
-    its first dimension, ``(midpoint, left, right, modes_left, modes_right)``.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        A :func:`stationary_statistics` result.
-
-    Returns
-    -------
-    list of tuple
-        ``(midpoint, left, right, modes_left, modes_right)`` where ``modes`` changes.
-    """
-    dim = ds.modes.dims[0]
-    order = np.argsort(ds[dim].values)
-    return st.change_points(ds.modes.values[order], ds[dim].values[order])
-
-
-def d_bifurcations(ds: xr.Dataset) -> list[dict]:
-    """D-bifurcation points (sign changes of ``lle_mean`` with its interval) along the first dimension.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        A :func:`stationary_statistics` result.
-
-    Returns
-    -------
-    list of dict
-        As :func:`stochgear.statistics.d_bifurcations`.
-    """
-    if "lle_mean" not in ds:
-        raise ValueError("the Dataset has no 'lle_mean': use lyapunov=True or stochgear.lyapunov()")
-    dim = ds.lle_mean.dims[0]
-    order = np.argsort(ds[dim].values)
-    return st.d_bifurcations(
-        ds.lle_mean.values[order], ds.lle_ci_low.values[order], ds.lle_ci_high.values[order], ds[dim].values[order]
-    )
-
-
-def complex_flags(ds: xr.Dataset, *, criterion: str = "both", z: float = 2.0, k_min: float = 0.5) -> xr.DataArray:
-    """Per (eps, realisation): complex response by ``criterion`` (module docstring).
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        A :func:`stochgear.lyapunov` result (``lle``, ``lle_stderr``, ``zero_one_K``).
-    criterion : {"both", "lle", "zero_one"}
-        Which test marks a path complex (module docstring).
-    z : float
-        Standard errors by which the exponent must exceed 0.
-    k_min : float
-        The 0-1 test's K above which the response counts as chaotic.
-
-    Returns
-    -------
-    xarray.DataArray of bool (eps, realisation)
-    """
-    if criterion not in CRITERIA:
-        raise ValueError(f"criterion must be one of {CRITERIA}; got {criterion!r}")
-    need = {"both": ("lle", "zero_one_K"), "lle": ("lle",), "zero_one": ("zero_one_K",)}[criterion]
-    for var in need:
-        if var not in ds:
-            raise ValueError(f"criterion {criterion!r} needs {var!r} in the Dataset (stochgear.lyapunov output)")
-    chaotic_lle = (ds.lle - z * ds.lle_stderr) > 0 if "lle" in need else True
-    chaotic_k = ds.zero_one_K > k_min if "zero_one_K" in need else True
-    return xr.DataArray(np.asarray(chaotic_lle & chaotic_k), dims=ds.lle.dims if "lle" in ds else ds.zero_one_K.dims)
-
-
-def critical_eps(
-    ds: xr.Dataset,
-    *,
-    criterion: str = "both",
-    z: float = 2.0,
-    k_min: float = 0.5,
-    quantile: float = 0.5,
-    confidence: float = 0.95,
-    n_resamples: int = 2000,
-    seed: int = 0,
-) -> xr.Dataset:
-    """First eps of complex response per realisation, and its ensemble quantile with a bootstrap interval.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        A :func:`stochgear.lyapunov` result over eps (``lle``, ``lle_stderr``, ``zero_one_K``).
-    criterion : {"both", "lle", "zero_one"}
-        Which test marks a path complex (module docstring).
-    z : float
-        Standard errors by which the exponent must exceed 0.
-    k_min : float
-        The 0-1 test's K above which the response counts as chaotic.
-    quantile : float
-        The ensemble quantile of the realisations' critical eps.
-    confidence : float
-        Level of the bootstrap interval.
-    n_resamples : int
-        Bootstrap resamples.
-    seed : int
-        Seed of the bootstrap.
-
-    Returns
-    -------
-    xarray.Dataset
-        ``critical`` (realisation; ``inf``: not complex anywhere on the grid), and scalars
-        ``critical_eps``, ``ci_low``, ``ci_high``, ``found_fraction``.
-    """
-    if "eps" not in ds.dims:
-        raise ValueError("critical_eps needs a Dataset over eps")
-    if not 0 < quantile < 1:
-        raise ValueError(f"quantile must be in (0, 1); got {quantile}")
-    flags = complex_flags(ds, criterion=criterion, z=z, k_min=k_min)
-    order = np.argsort(ds.eps.values)
-    crit = st.first_crossing(flags.values[order], ds.eps.values[order])  # (realisation,)
-    est, low, high = st.bootstrap_quantile(crit, quantile, confidence=confidence, n_resamples=n_resamples, seed=seed)
-    return xr.Dataset(
-        {
-            "critical": (("realisation",), crit, {"long_name": "first eps of complex response (inf: none)"}),
-            "critical_eps": ((), est, {"long_name": f"quantile {quantile} of the realisations' critical eps"}),
-            "ci_low": ((), low, {"long_name": f"{confidence:.0%} percentile-bootstrap interval"}),
-            "ci_high": ((), high, {"long_name": f"{confidence:.0%} percentile-bootstrap interval"}),
-            "found_fraction": ((), float(np.isfinite(crit).mean()), {"long_name": "realisations complex somewhere"}),
-        },
-        coords={"realisation": ds.realisation.values},
-        attrs={"criterion": criterion, "z": z, "k_min": k_min, "quantile": quantile, "confidence": confidence},
-    )
-
-
-def diagram_indicators(diagram: xr.Dataset, reference: xr.Dataset | None = None, *, tol: float = 0.01) -> xr.Dataset:
-    """Spread and cluster count of the Poincare cloud per eps of a :func:`stochgear.bifurcation` Dataset.
-
-    Parameters
-    ----------
-    diagram : xarray.Dataset
-        A :func:`stochgear.bifurcation` result.
-    reference : xarray.Dataset or None
-        The deterministic diagram on the same eps grid.
-    tol : float
-        Cluster distance, as a fraction of each coordinate's range over the whole diagram.
-
-    Returns
-    -------
-    xarray.Dataset
-        ``spread`` (eps): RMS distance of the response samples (all realisations) to the nearest sample
-        of the ``reference`` diagram at the same eps; ``clusters`` (eps, realisation): single-linkage
-        clusters of the section points (response, velocity), each coordinate divided by its range, at
-        distance ``tol``; and ``clusters_median`` (eps).
-    """
-    if not (np.isfinite(tol) and tol > 0):
-        raise ValueError(f"tol must be > 0; got {tol}")
-    pc = diagram.poincare.values  # (eps, R, sample)
-    names = [str(v) for v in diagram.state.values]
-    i = names.index(diagram.attrs.get("response", names[0]))
-    pts = diagram.section.values[..., i : i + 2]  # (eps, R, sample, 2)
-    scale = np.nanmax(pts, axis=(0, 1, 2)) - np.nanmin(pts, axis=(0, 1, 2))
-    pts = pts / np.where(scale > 0, scale, 1.0)
-    clusters = np.array([[st.cluster_count(pts[e, r], tol) for r in range(pc.shape[1])] for e in range(pc.shape[0])])
-    data = {
-        "clusters": (
-            ("eps", "realisation"),
-            clusters,
-            {"long_name": f"clusters of the section at distance {tol} of its range"},
-        ),
-        "clusters_median": (("eps",), np.median(clusters, axis=1), {"long_name": "median cluster count"}),
-    }
-    if reference is not None:
-        if reference.eps.size != diagram.eps.size or not np.allclose(reference.eps.values, diagram.eps.values):
-            raise ValueError("reference must be a diagram on the same eps grid")
-        ref = reference.poincare.values
-        data["spread"] = (
-            ("eps",),
-            np.array([st.cloud_spread(pc[e], ref[e]) for e in range(pc.shape[0])]),
-            {"long_name": "RMS distance of the cloud to the reference diagram", "units": "1"},
-        )
-    return xr.Dataset(
-        data, coords={"eps": diagram.eps.values, "realisation": diagram.realisation.values}, attrs={"tol": tol}
-    )
-
-
-def psd(sim: xr.Dataset, *, coordinate: str | None = None, nperseg: int | None = None) -> xr.DataArray:
-    """Welch power spectral density of a coordinate of :func:`stochgear.simulate` output, averaged over realisations.
-
-    Parameters
-    ----------
-    sim : xarray.Dataset
-        A :func:`stochgear.simulate` result.
-    coordinate : str or None
-        The state coordinate (default the response).
-    nperseg : int or None
-        Welch segment length (default: the record, at most 4096).
-
-    Returns
-    -------
-    xarray.DataArray (eps, frequency)
-        Frequency in cycles per dimensionless time; the attribute ``mesh_frequency`` is ``w / (2 pi)``
-        (the harmonics are its multiples).
-    """
-    coordinate = sim.attrs.get("response", "x9") if coordinate is None else coordinate
-    x = sim.x.sel(state=coordinate).values  # (eps, R, time)
-    t = sim.time.values
-    if t.size < 16:
-        raise ValueError(f"psd needs at least 16 time points; got {t.size}")
-    fs = 1.0 / (t[1] - t[0])
-    nperseg = min(t.size, 4096) if nperseg is None else check_int(nperseg, "nperseg", 8)
-    ok = np.all(np.isfinite(x), axis=-1)
-    f, p = signal.welch(np.where(ok[..., None], x, 0.0), fs=fs, nperseg=nperseg, axis=-1)
-    with np.errstate(invalid="ignore"):
-        p = np.nansum(np.where(ok[..., None], p, np.nan), axis=1) / ok.sum(axis=1)[:, None]
-    mesh = 1.0 / float(sim.attrs["mesh_period"])
-    return xr.DataArray(
-        p,
-        dims=("eps", "frequency"),
-        coords={"eps": sim.eps.values, "frequency": ("frequency", f, {"long_name": "frequency", "units": "1 / time"})},
-        attrs={
-            "long_name": f"power spectral density of {coordinate} (Welch)",
-            "mesh_frequency": mesh,
-            "coordinate": coordinate,
-        },
-    )

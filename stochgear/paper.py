@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import dataclass
+from contextlib import contextmanager
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -29,12 +30,12 @@ from . import figures
 from . import statistics as st
 from .comparison import RANDOM_READINGS, concat_readings, onset_by_reading, reading_findings, stats_by_reading
 from .dynamics import bifurcation, hysteresis, simulate
-from .indicators import critical_eps
 from .landmarks import CASCADE_WINDOW, Landmark, format_table, located_points_report, paper_landmarks, regime_runs
 from .noise import READING_LABELS, ConstantSample, NegativeStiffnessWarning
 from .orbits import continuation
 from .outputs import OutputFolder
 from .params import GearParams
+from .readouts import critical_eps
 
 
 @dataclass(frozen=True)
@@ -118,140 +119,25 @@ def reproduce(
         (``paper_rows``, ``own_rows``), the wall times ``timings`` (s), the files ``written`` and the
         paths ``flagged``.
     """
-    params = GearParams() if params is None else params
-    cfg = config or (QUICK if quick else FULL)
-    folder = OutputFolder(out)
-    timings = {}
-    eps = np.linspace(0.0, 1.0, cfg.n_eps)
-    det_kw = dict(
-        transient=cfg.transient, record=cfg.record, steps_per_period=steps_per_period, progress=progress, lyapunov=True
+    study = _Study(
+        GearParams() if params is None else params,
+        config or (QUICK if quick else FULL),
+        steps_per_period,
+        seed,
+        progress,
+        OutputFolder(out),
+        log,
     )
-
-    def step(name):  # numpydoc ignore=GL08
-        timings[name] = time.perf_counter()
-
-    def done(name):  # numpydoc ignore=GL08
-        timings[name] = time.perf_counter() - timings[name]
-        log(f"[{name}: {timings[name]:.1f} s]")
-
+    cfg = study.cfg
+    eps = np.linspace(0.0, 1.0, cfg.n_eps)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", NegativeStiffnessWarning)
-        step("deterministic diagram with LLE")
-        diagram = bifurcation(params, eps, **det_kw)
-        folder.dataset("diagram.nc", diagram)
-        folder.figure(
-            "bifurcation_poincare.png",
-            _titled(
-                figures.plot_bifurcation(diagram, kind="poincare"), "deterministic diagram: Poincare samples (t = kT)"
-            ),
-        )
-        folder.figure(
-            "bifurcation_maxima.png",
-            _titled(figures.plot_bifurcation(diagram, kind="maxima"), "deterministic diagram: local maxima of x9"),
-        )
-        folder.figure(
-            "bifurcation_lle.png",
-            figures.plot_bifurcation_lle(diagram, title="deterministic diagram and largest Lyapunov exponent"),
-        )
-        done("deterministic diagram with LLE")
-
-        cont = None
-        if cfg.continuation_max_period > 0:
-            step("periodic orbits by continuation")
-            cont = continuation(params, (0.0, 1.0), max_period=cfg.continuation_max_period)
-            folder.dataset("continuation.nc", cont)
-            folder.figure("continuation.png", figures.plot_continuation_overview(cont, diagram, window=CASCADE_WINDOW))
-            done("periodic orbits by continuation")
-
-        step("sweeps up and down")
-        up, down = hysteresis(params, eps, **det_kw)
-        folder.dataset("sweep_up.nc", up)
-        folder.dataset("sweep_down.nc", down)
-        fig = figures.plot_bifurcation(up, kind="poincare", color="tab:blue")
-        figures.plot_bifurcation(down, kind="poincare", color="tab:red", ax=fig.axes[0])
-        fig.axes[0].plot([], [], ".", color="tab:blue", label="sweep up")
-        fig.axes[0].plot([], [], ".", color="tab:red", label="sweep down")
-        fig.axes[0].legend(loc="upper left")
-        fig.axes[0].set_title("continuation from the neighbouring eps: sweep up and sweep down")
-        folder.figure("bifurcation_sweeps.png", fig)
-        done("sweeps up and down")
-
-        step("eps = 0.2, deterministic and noisy")
-        sim_kw = dict(
-            periods=cfg.eps02_periods,
-            transient=cfg.transient,
-            steps_per_period=steps_per_period,
-            lyapunov=True,
-            progress=progress,
-        )
-        sim_det = simulate(params, 0.2, **sim_kw)
-        sim_noisy = simulate(
-            params, 0.2, noise=ConstantSample(cfg.eps02_sigma), realisations=cfg.eps02_realisations, seed=seed, **sim_kw
-        )
-        folder.dataset("eps_0.2.nc", sim_det)
-        folder.dataset(f"eps_0.2_sigma{cfg.eps02_sigma:g}.nc", sim_noisy)
-        folder.figure(
-            "eps_0.2.png",
-            figures.plot_noisy_beside_deterministic(
-                sim_det, sim_noisy, label=f"constant sample, sigma = {cfg.eps02_sigma:g}"
-            ),
-        )
-        folder.figure("eps_0.2_overview.png", figures.plot_overview(sim_det, 0.2, title="eps = 0.2, deterministic"))
-        done("eps = 0.2, deterministic and noisy")
-
-        step("diagrams for each sigma")
-        noisy = {}
-        for s in cfg.sigmas:
-            noisy[s] = bifurcation(
-                params,
-                eps,
-                transient=cfg.sigma_transient,
-                record=cfg.sigma_record,
-                steps_per_period=steps_per_period,
-                noise=ConstantSample(s),
-                realisations=cfg.sigma_realisations,
-                seed=seed,
-                progress=progress,
-                lyapunov=True,
-            )
-            folder.dataset(f"diagram_sigma{s:g}.nc", noisy[s])
-        folder.figure(
-            "sigma_diagrams.png",
-            figures.plot_sigma_diagrams(diagram, {f"constant sample, sigma = {s:g}": ds for s, ds in noisy.items()}),
-        )
-        effects, effect_rows = sigma_effects(diagram, noisy)
-        folder.text("sigma_effects.md", effects)
-        done("diagrams for each sigma")
-
-        step("the other readings")
-        onset_eps = np.round(np.linspace(*cfg.onset_eps[:2], int(cfg.onset_eps[2])), 10)
-        onset = onset_by_reading(
-            params,
-            onset_eps,
-            cfg.reading_sigmas,
-            cfg.readings,
-            realisations=cfg.reading_realisations,
-            seed=seed,
-            transient=cfg.reading_transient,
-            periods=cfg.reading_periods,
-            progress=progress,
-        )
-        folder.dataset("readings_onset.nc", concat_readings(onset))
-        folder.figure("critical_eps.png", figures.plot_critical_eps({READING_LABELS[k]: v for k, v in onset.items()}))
-        stats = stats_by_reading(
-            params,
-            [0.2],
-            cfg.eps02_sigma,
-            cfg.readings,
-            realisations=cfg.reading_realisations,
-            seed=seed,
-            transient=cfg.reading_transient,
-            periods=cfg.reading_periods,
-            progress=progress,
-        )
-        for name, ds in stats.items():
-            folder.dataset(f"readings_eps_0.2_{name}.nc", ds)
-        done("the other readings")
+        diagram = study.deterministic_diagram(eps)
+        cont = study.continued_orbits(diagram)
+        up, down = study.sweeps(eps)
+        sim_det, sim_noisy = study.eps02()
+        noisy, effects, effect_rows = study.sigma_diagrams(diagram, eps)
+        onset_eps, onset, stats = study.other_readings()
 
     paper_rows = (
         paper_landmarks(diagram, up=up, down=down)
@@ -264,7 +150,7 @@ def reproduce(
         int((ds.status != 0).sum()) for ds in (diagram, up, down, sim_det, sim_noisy, *noisy.values(), *stats.values())
     )
     text = _report(
-        params,
+        study.params,
         cfg,
         steps_per_period,
         seed,
@@ -272,12 +158,12 @@ def reproduce(
         own_rows,
         diagram,
         effects,
-        timings,
+        study.timings,
         sorted({str(w.message) for w in caught}),
         flagged,
         cont,
     )
-    folder.text("report.md", text)
+    study.folder.text("report.md", text)
     log(text)
     return {
         "diagram": diagram,
@@ -290,11 +176,227 @@ def reproduce(
         "readings_eps_0.2": stats,
         "paper_rows": paper_rows,
         "own_rows": own_rows,
-        "timings": timings,
-        "written": folder.written,
+        "timings": study.timings,
+        "written": study.folder.written,
         "flagged": flagged,
         "continuation": cont,
     }
+
+
+@dataclass
+class _Study:
+    """The settings of one :func:`reproduce` run, its output folder and the wall time of each stage.
+
+    Each method is one stage of the study: it runs its analyses, writes their Datasets and figures
+    into the folder as soon as they are computed, logs its wall time and returns its Datasets.
+    """
+
+    params: GearParams
+    cfg: StudyConfig
+    steps_per_period: int
+    seed: int
+    progress: bool
+    folder: OutputFolder
+    log: object
+    timings: dict = field(default_factory=dict)
+
+    @contextmanager
+    def stage(self, name: str):
+        """Time the stage ``name`` into :attr:`timings` (s) and log it.
+
+        Parameters
+        ----------
+        name : str
+            The stage, as the report names it.
+
+        Yields
+        ------
+        None
+        """
+        begin = time.perf_counter()
+        yield
+        self.timings[name] = time.perf_counter() - begin
+        self.log(f"[{name}: {self.timings[name]:.1f} s]")
+
+    def deterministic(self) -> dict:
+        """The keywords of the deterministic diagrams and sweeps (with the LLE).
+
+        Returns
+        -------
+        dict
+        """
+        cfg = self.cfg
+        return dict(
+            transient=cfg.transient,
+            record=cfg.record,
+            steps_per_period=self.steps_per_period,
+            progress=self.progress,
+            lyapunov=True,
+        )
+
+    def deterministic_diagram(self, eps: np.ndarray):
+        """Stage 1: the deterministic diagram with the LLE beneath it.
+
+        Parameters
+        ----------
+        eps : ndarray (n_eps,)
+
+        Returns
+        -------
+        xarray.Dataset
+        """
+        with self.stage("deterministic diagram with LLE"):
+            diagram = bifurcation(self.params, eps, **self.deterministic())
+            self.folder.dataset("diagram.nc", diagram)
+            poincare = figures.plot_bifurcation(diagram, kind="poincare")
+            self.folder.figure(
+                "bifurcation_poincare.png", _titled(poincare, "deterministic diagram: Poincare samples (t = kT)")
+            )
+            maxima = figures.plot_bifurcation(diagram, kind="maxima")
+            self.folder.figure("bifurcation_maxima.png", _titled(maxima, "deterministic diagram: local maxima of x9"))
+            self.folder.figure(
+                "bifurcation_lle.png",
+                figures.plot_bifurcation_lle(diagram, title="deterministic diagram and largest Lyapunov exponent"),
+            )
+        return diagram
+
+    def continued_orbits(self, diagram):
+        """The periodic orbits by continuation in eps (``None`` when the configuration has none).
+
+        Parameters
+        ----------
+        diagram : xarray.Dataset
+            The deterministic diagram, drawn beneath the branches.
+
+        Returns
+        -------
+        xarray.Dataset or None
+        """
+        if self.cfg.continuation_max_period <= 0:
+            return None
+        with self.stage("periodic orbits by continuation"):
+            cont = continuation(self.params, (0.0, 1.0), max_period=self.cfg.continuation_max_period)
+            self.folder.dataset("continuation.nc", cont)
+            overview = figures.plot_continuation_overview(cont, diagram, window=CASCADE_WINDOW)
+            self.folder.figure("continuation.png", overview)
+        return cont
+
+    def sweeps(self, eps: np.ndarray) -> tuple:
+        """Stage 2: the sweeps up and down (each eps continued from its neighbour).
+
+        Parameters
+        ----------
+        eps : ndarray (n_eps,)
+
+        Returns
+        -------
+        (xarray.Dataset, xarray.Dataset)
+        """
+        with self.stage("sweeps up and down"):
+            up, down = hysteresis(self.params, eps, **self.deterministic())
+            self.folder.dataset("sweep_up.nc", up)
+            self.folder.dataset("sweep_down.nc", down)
+            fig = figures.plot_bifurcation(up, kind="poincare", color="tab:blue")
+            figures.plot_bifurcation(down, kind="poincare", color="tab:red", ax=fig.axes[0])
+            fig.axes[0].plot([], [], ".", color="tab:blue", label="sweep up")
+            fig.axes[0].plot([], [], ".", color="tab:red", label="sweep down")
+            fig.axes[0].legend(loc="upper left")
+            fig.axes[0].set_title("continuation from the neighbouring eps: sweep up and sweep down")
+            self.folder.figure("bifurcation_sweeps.png", fig)
+        return up, down
+
+    def eps02(self) -> tuple:
+        """Stage 3: eps = 0.2, deterministic and under the paper's sigma.
+
+        Returns
+        -------
+        (xarray.Dataset, xarray.Dataset)
+        """
+        cfg = self.cfg
+        with self.stage("eps = 0.2, deterministic and noisy"):
+            sim_kw = dict(
+                periods=cfg.eps02_periods,
+                transient=cfg.transient,
+                steps_per_period=self.steps_per_period,
+                lyapunov=True,
+                progress=self.progress,
+            )
+            sim_det = simulate(self.params, 0.2, **sim_kw)
+            noise = ConstantSample(cfg.eps02_sigma)
+            sim_noisy = simulate(
+                self.params, 0.2, noise=noise, realisations=cfg.eps02_realisations, seed=self.seed, **sim_kw
+            )
+            self.folder.dataset("eps_0.2.nc", sim_det)
+            self.folder.dataset(f"eps_0.2_sigma{cfg.eps02_sigma:g}.nc", sim_noisy)
+            label = f"constant sample, sigma = {cfg.eps02_sigma:g}"
+            self.folder.figure("eps_0.2.png", figures.plot_noisy_beside_deterministic(sim_det, sim_noisy, label=label))
+            overview = figures.plot_overview(sim_det, 0.2, title="eps = 0.2, deterministic")
+            self.folder.figure("eps_0.2_overview.png", overview)
+        return sim_det, sim_noisy
+
+    def sigma_diagrams(self, diagram, eps: np.ndarray) -> tuple:
+        """Stage 4: the diagrams for each sigma (the constant sample) and the table of their effects.
+
+        Parameters
+        ----------
+        diagram : xarray.Dataset
+            The deterministic diagram.
+        eps : ndarray (n_eps,)
+
+        Returns
+        -------
+        (dict, str, list of Landmark)
+            The diagrams by sigma, the effects' table and its rows.
+        """
+        cfg = self.cfg
+        with self.stage("diagrams for each sigma"):
+            noisy = {}
+            for s in cfg.sigmas:
+                noisy[s] = bifurcation(
+                    self.params,
+                    eps,
+                    transient=cfg.sigma_transient,
+                    record=cfg.sigma_record,
+                    steps_per_period=self.steps_per_period,
+                    noise=ConstantSample(s),
+                    realisations=cfg.sigma_realisations,
+                    seed=self.seed,
+                    progress=self.progress,
+                    lyapunov=True,
+                )
+                self.folder.dataset(f"diagram_sigma{s:g}.nc", noisy[s])
+            labelled = {f"constant sample, sigma = {s:g}": ds for s, ds in noisy.items()}
+            self.folder.figure("sigma_diagrams.png", figures.plot_sigma_diagrams(diagram, labelled))
+            effects, effect_rows = sigma_effects(diagram, noisy)
+            self.folder.text("sigma_effects.md", effects)
+        return noisy, effects, effect_rows
+
+    def other_readings(self) -> tuple:
+        """Stage 5: the onset of complex response and the eps = 0.2 statistics under the other readings.
+
+        Returns
+        -------
+        (ndarray, dict, dict)
+            The onset's eps grid, the onset Datasets and the statistics Datasets by reading.
+        """
+        cfg = self.cfg
+        common = dict(
+            realisations=cfg.reading_realisations,
+            seed=self.seed,
+            transient=cfg.reading_transient,
+            periods=cfg.reading_periods,
+            progress=self.progress,
+        )
+        with self.stage("the other readings"):
+            onset_eps = np.round(np.linspace(*cfg.onset_eps[:2], int(cfg.onset_eps[2])), 10)
+            onset = onset_by_reading(self.params, onset_eps, cfg.reading_sigmas, cfg.readings, **common)
+            self.folder.dataset("readings_onset.nc", concat_readings(onset))
+            by_label = {READING_LABELS[k]: v for k, v in onset.items()}
+            self.folder.figure("critical_eps.png", figures.plot_critical_eps(by_label))
+            stats = stats_by_reading(self.params, [0.2], cfg.eps02_sigma, cfg.readings, **common)
+            for name, ds in stats.items():
+                self.folder.dataset(f"readings_eps_0.2_{name}.nc", ds)
+        return onset_eps, onset, stats
 
 
 def _titled(fig, title):

@@ -43,7 +43,8 @@ def test_lle_beneath_the_diagram():
 
 
 def test_indicator_figures_draw_the_dataset_values():
-    from stochgear.indicators import psd, stationary_statistics
+    from stochgear.indicators import stationary_statistics
+    from stochgear.readouts import psd
 
     p = sg.GearParams()
     stats = stationary_statistics(

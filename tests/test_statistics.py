@@ -12,15 +12,9 @@ from scipy import stats as sps
 import solvers
 import stochgear
 from stochgear import statistics as st
-from stochgear.indicators import (
-    critical_eps,
-    d_bifurcations,
-    diagram_indicators,
-    p_bifurcations,
-    psd,
-    stationary_statistics,
-)
+from stochgear.indicators import stationary_statistics
 from stochgear.noise import ConstantSample, WhiteNoise
+from stochgear.readouts import critical_eps, d_bifurcations, diagram_indicators, p_bifurcations, psd
 
 from conftest import LINEAR, PITCHFORK
 
