@@ -47,6 +47,7 @@ from numba.core.errors import NumbaPerformanceWarning
 
 from . import kernel_cache
 from .checks import check_int, check_memory, check_real
+from .compiled import FASTMATH, kernel_part
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
 from .recorders import Histogram, Maxima, Moments, Samples, StepRecorder, Tangent, Variational
@@ -72,8 +73,6 @@ from .schemes import METHOD_TABLE, check_method  # noqa: E402
 from .steps import StepParts, step_function  # noqa: E402
 
 FIXED_STEP_METHODS = tuple(k for k, v in METHOD_TABLE.items() if not v.adaptive)
-# fused multiply-add only: no reassociation, results stay reproducible run to run
-FASTMATH = {"contract"}
 # numba's parallel pipeline with every transformation off: the chunk body then vectorises as it does inside a
 # prange loop (compiled as a plain function it ran 1.4x slower), without the parallel lowering that took half
 # of the compile time; the chunks run on a pool of threads (run_chunks). An options object, not a dict: numba
@@ -337,7 +336,7 @@ def _compose_step_records(records: tuple):
     return composed
 
 
-@njit(inline="always")
+@kernel_part
 def _renormalise(begin, interval, skip, log_out, V, nv, it, a, m, dim, dot, logs):
     """The QR step of the tangent vectors every ``interval`` steps after ``begin``; records ``log R_ii``
     (``log_out (count, nv, n)``) of the intervals after the ``skip`` first."""
@@ -350,7 +349,7 @@ def _renormalise(begin, interval, skip, log_out, V, nv, it, a, m, dim, dot, logs
                     log_out[row, i, a + j] = logs[i, j]
 
 
-@njit(inline="always")
+@kernel_part
 def _redraw(param, sigma, realisation, seed, stream, truncate, Pc, base, cycle, a, m):
     """The piecewise perturbation's value on interval ``cycle``: ``P[param] = base + sigma z``, ``z`` the
     truncated normal of (seed, realisation, stream, cycle)."""
@@ -358,7 +357,7 @@ def _redraw(param, sigma, realisation, seed, stream, truncate, Pc, base, cycle, 
         Pc[param, j] = base[j] + sigma[a + j] * truncated_normal(seed, realisation[a + j], stream, cycle, truncate)
 
 
-@njit(inline="always")
+@kernel_part
 def _check_paths(X, st, bound, dim, m):
     """Flag (``st[j]``, :data:`STATUS_MEANINGS`) and stop (NaN state) the lanes that left ``|x| <= bound``
     or are not finite."""
@@ -448,7 +447,7 @@ def _fixed_step_kernel(
         if nv > 0 and force >= 0:
             add_parameter_slope(t, tt, q, Pc, X, G, VK0[NV - 1], force, m)
 
-    @njit(inline="always")
+    @kernel_part
     def start_noise(param, sigma, realisation, seed, Pc, base, Z, Cw, eta, a, m):
         """The OU parameter's stationary start ``eta = sigma z`` (normal 0 of block 0 of its stream)."""
         if NOISE == NOISE_OU:
@@ -457,7 +456,7 @@ def _fixed_step_kernel(
                 eta[j] = sigma[a + j] * Z[0, j]
                 Pc[param, j] = base[j] + eta[j]
 
-    @njit(inline="always")
+    @kernel_part
     def draw_noise(sigma, rho, realisation, seed, given, it, Z, Cw, sdW, mil, eta, eta_next, h, a, m):
         """The random numbers of step ``it`` (four steps per Philox block): the diffusion weights
         ``sdW = s dW`` and ``mil = s^2 (dW^2 - ITO h) / 2`` (white), or the OU value at the step's end.
@@ -688,7 +687,7 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
                 V[i, k, j] = W[S - 1, i, k, j]
                 VK[0, i, k, j] = VK[S - 1, i, k, j]
 
-    @njit(inline="always")
+    @njit
     def integrate_path(j, a, q, P, Pc, work, grid, samples, maxima, piecewise, ends, force):
         """Integrate path ``a + j`` (lane ``j``) from ``t0`` to ``t1``; returns ``(status, steps)``."""
         t0, t1, h0, rtol, atol, max_steps = grid[0], grid[1], grid[2], grid[3], grid[4], grid[5]

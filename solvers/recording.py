@@ -31,6 +31,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .compiled import kernel_part
+
 
 @njit(inline="always")
 def hermite_peak(x0, f0, x1, f1, h):
@@ -80,7 +82,7 @@ def hermite_peak(x0, f0, x1, f1, h):
     return s, ((a * s + b) * s + c) * s + x0
 
 
-@njit(inline="always")
+@kernel_part
 def record_samples(
     start, interval, count, offset, out, kc, X, K0, previous, t, h, it, n_steps, a, m
 ):  # numpydoc ignore=PR01
@@ -116,7 +118,7 @@ def record_samples(
             kc[c] += 1
 
 
-@njit(inline="always")
+@kernel_part
 def keep_step_start(start, interval, count, kc, X, K0, previous, t, h, m):  # numpydoc ignore=PR01
     """Copy the state and drift at ``t`` to ``previous (2, dim, lanes)`` when a sample falls strictly
     inside ``(t, t + h)``."""
@@ -133,7 +135,7 @@ def keep_step_start(start, interval, count, kc, X, K0, previous, t, h, m):  # nu
                 previous[1, k, j] = K0[k, j]
 
 
-@njit(inline="always")
+@kernel_part
 def record_maxima(k, start, value, time, count, previous, X, K0, t, h, it, a, m):  # numpydoc ignore=PR01
     """Store each local maximum of coordinate ``k >= 0`` on ``(t - h, t]``, located on the step's Hermite
     interpolant where its derivative goes from > 0 to <= 0; ``previous (2, lanes)`` holds the
@@ -172,7 +174,7 @@ def observables_due(it, begin, stride, hs_begin, hs_stride):  # numpydoc ignore=
     return due
 
 
-@njit(inline="always")
+@kernel_part
 def reset_moments(Acc, nq, m):  # numpydoc ignore=PR01
     """Zero the power sums ``Acc[i, 0..3]`` and reset the extremes ``Acc[i, 4..5]`` to ``+-inf``."""
     for i in range(nq):
@@ -201,7 +203,7 @@ def _accumulate_moments(Acc, Sh, X, OB, quantity, dim, m):
             A[5, j] = max(A[5, j], v)
 
 
-@njit(inline="always")
+@kernel_part
 def record_moments(
     quantity, edges, stride, out, shift, Acc, Sh, batch, X, OB, it, begin, a, m, dim
 ):  # numpydoc ignore=PR01,RT01
@@ -238,7 +240,7 @@ def _histogram_cells(src, lo, iw, bins, a, m, cell, scale):
         cell[j] = cell[j] * scale + np.int64(w)
 
 
-@njit(inline="always")
+@kernel_part
 def record_histograms(
     quantity, low, iw, bins, offset, begin, stride, out, cell, X, OB, it, a, m, dim
 ):  # numpydoc ignore=PR01
