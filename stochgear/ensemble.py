@@ -401,15 +401,9 @@ def build_problem(
     first = check_int(first_realisation, "first_realisation", 0, MAX_REALISATION - R)
     seed = check_seed(seed)
     steps_per_period = check_int(steps_per_period, "steps_per_period", 1)
-    run = dict(
-        noise=noise,
-        realisations=R,
-        first_realisation=first,
-        seed=seed,
-        rtol=check_real(rtol, "rtol", low=0.0, low_open=True),
-        atol=check_real(atol, "atol", low=0.0, low_open=True),
-        bound=check_real(bound, "bound", low=0.0, low_open=True, allow_inf=True),
-    )
+    rtol = check_real(rtol, "rtol", low=0.0, low_open=True)
+    atol = check_real(atol, "atol", low=0.0, low_open=True)
+    bound = check_real(bound, "bound", low=0.0, low_open=True, allow_inf=True)
     if isinstance(system_or_params, solvers.System):
         system_or_params = Model(
             system_or_params,
@@ -435,26 +429,87 @@ def build_problem(
             "system_or_params must be a GearParams, None, a stochgear.Model or a solvers.System; "
             f"got {type(system_or_params).__name__}"
         )
-    system = part["system"]
-    row = noise.target_row(system) if noise.is_random else 0
+    row = noise.target_row(part.system) if noise.is_random else 0
     method = noise.default_method if method is None else method
     solvers.check_method(method, noise.engine_kind, noise.calculus)
-    check_memory({"per-path inputs": part["cases"].size * R * 32})
-    problem = Problem(method=method, steps_per_period=steps_per_period, noise_row=row, **run, **part)
+    check_memory({"per-path inputs": part.cases.size * R * 32})
+    problem = Problem(
+        system=part.system,
+        params=part.params,
+        constants=part.constants,
+        x0=part.x0,
+        period=part.period,
+        noise=noise,
+        noise_row=row,
+        method=method,
+        steps_per_period=steps_per_period,
+        realisations=R,
+        first_realisation=first,
+        seed=seed,
+        response=part.response,
+        case_name=part.case_name,
+        cases=part.cases,
+        case_attrs=part.case_attrs,
+        rtol=rtol,
+        atol=atol,
+        bound=bound,
+        model=part.model,
+        inputs=part.inputs,
+        gear=part.gear,
+        gear_params=part.gear_params,
+    )
     if problem.gear is not None:
         _check_gear_step(problem)
         warn_if_stiffness_can_turn_negative(noise, problem.cases, problem.realisation_ids, seed)
     return problem
 
 
-def _gear_cases(params: GearParams, eps, model, x0) -> dict:
+@dataclass(frozen=True, eq=False)
+class Cases:
+    """The system part of a :class:`Problem`: what is integrated, and its cases laid out.
+
+    Attributes
+    ----------
+    system : solvers.System
+    params : ndarray (n_params, n_cases)
+    constants : tuple
+    x0 : ndarray (dim, n_cases)
+    period : float
+    response : int
+    case_name : str
+    cases : ndarray (n_cases,)
+    case_attrs : dict
+    model : str
+    inputs : dict
+        What identifies the system part in a manifest.
+    gear : GearModel or None
+    gear_params : GearParams or None
+        As in :class:`Problem`.
+    """
+
+    system: solvers.System
+    params: np.ndarray
+    constants: tuple
+    x0: np.ndarray
+    period: float
+    response: int
+    case_name: str
+    cases: np.ndarray
+    case_attrs: dict
+    model: str
+    inputs: dict = field(repr=False)
+    gear: GearModel | None = None
+    gear_params: GearParams | None = None
+
+
+def _gear_cases(params: GearParams, eps, model, x0) -> Cases:
     model = get_model(model)
     eps = eps_array(params.eps if eps is None else eps)
     if eps.ndim != 1:
         raise ValueError(f"eps must be a scalar or a 1-D array; got shape {eps.shape}")
     check_eps(eps)
     x0s = _gear_initial_states(model, params, x0, eps.size)
-    return dict(
+    return Cases(
         system=model.system,
         params=model.parameters(params, eps),
         constants=model.constants(params),
@@ -624,7 +679,7 @@ class Model:
         """
         return dataclasses.replace(self, **changes)
 
-    def cases(self, values=None, parameter: str | None = None) -> dict:
+    def cases(self, values=None, parameter: str | None = None) -> Cases:
         """The problem fields of this model: swept over ``values`` of ``parameter``, or its rows of ``params``.
 
         Parameters
@@ -636,7 +691,7 @@ class Model:
 
         Returns
         -------
-        dict
+        Cases
             The per-case parameters ``(n_params, n_cases)``, initial states ``(dim, n_cases)``,
             the case coordinate's name, values and attributes, for :class:`Problem`.
         """
@@ -662,7 +717,7 @@ class Model:
         n = max(x0.shape[0], P.shape[0])
         if x0.shape[0] not in (1, n):
             raise ValueError(f"x0 must have one row or one per case ({n}); got {x0.shape[0]}")
-        return dict(
+        return Cases(
             system=self.system,
             params=np.broadcast_to(P, (n, len(names))).T.copy(),
             constants=self.constants,

@@ -41,6 +41,7 @@ from solvers.checks import check_int, check_real
 from solvers.random import check_seed
 
 from .dynamics import INITIAL_MODES, diagram_plan
+from .ensemble import Model
 from .manifest import make_manifest, package_versions
 from .noise import READINGS, reading
 from .outputs import OutputFolder
@@ -74,7 +75,8 @@ class SweepConfig:
     Attributes
     ----------
     eps : sequence of float (n_eps,)
-        Stiffness-variation amplitudes, each in [0, 1].
+        The swept values: the gear's stiffness-variation amplitudes, each in [0, 1], or the values of
+        a user ``system``'s ``parameter`` (the result's case dimension is then named after it).
     sigmas : sequence of float (n_sigma,)
         Matched intensities, each >= 0 (0: the deterministic gear).
     readings : sequence of str
@@ -90,6 +92,13 @@ class SweepConfig:
     eps_chunk, realisation_chunk : int
         Chunk size along eps and along the realisations.
     params : GearParams
+        The gear's parameters (with ``system``, unused).
+    system : Model or None
+        A user system (:class:`stochgear.Model`) swept instead of the gear; ``None``: the gear.
+    parameter : str or None
+        The user system's swept parameter (one of its ``param_names``; required with ``system``).
+    target : str
+        The parameter the noise perturbs (the gear: ``eps``; a user system: one of its names).
     """
 
     eps: tuple
@@ -108,12 +117,26 @@ class SweepConfig:
     eps_chunk: int = 16
     realisation_chunk: int = 32
     params: GearParams = field(default_factory=GearParams)
+    system: Model | None = None
+    parameter: str | None = None
+    target: str = "eps"
 
     def __post_init__(self):
         eps = eps_array(self.eps)
         if eps.ndim != 1 or eps.size == 0:
             raise ValueError(f"eps must be a non-empty 1-D sequence; got shape {eps.shape}")
-        check_eps(eps)
+        if self.system is None:
+            check_eps(eps)
+            if self.parameter not in (None, "eps"):
+                raise ValueError(f"the gear sweeps eps; got parameter={self.parameter!r}")
+        elif not isinstance(self.system, Model):
+            raise ValueError(f"system must be a stochgear.Model or None; got {type(self.system).__name__}")
+        elif self.parameter is None:
+            raise ValueError(f"a user system's sweep needs parameter (one of {self.system.system.param_names})")
+        else:
+            self.system.row(self.parameter)  # a name of the system's parameters
+        if not isinstance(self.target, str):
+            raise ValueError(f"target must be a parameter name; got {self.target!r}")
         sigmas = eps_array(self.sigmas, "sigmas")
         if sigmas.ndim != 1 or sigmas.size == 0 or not np.all(np.isfinite(sigmas) & (sigmas >= 0)):
             raise ValueError(f"sigmas must be a non-empty sequence of finite values >= 0; got {self.sigmas!r}")
@@ -150,7 +173,27 @@ class SweepConfig:
         object.__setattr__(self, "readings", readings)
         for r in readings:  # every remaining input (tau, steps, method stability, ...) checked before any work
             for s in sigmas:
-                diagram_plan(self.params, eps, **self.diagram_kwargs(r, float(s)))
+                diagram_plan(self.swept, eps, **self.diagram_kwargs(r, float(s)))
+
+    @property
+    def swept(self) -> GearParams | Model:
+        """What the sweep integrates: the user ``system``, or the gear's ``params``.
+
+        Returns
+        -------
+        GearParams or Model
+        """
+        return self.params if self.system is None else self.system
+
+    @property
+    def case_name(self) -> str:
+        """The name of the swept dimension: ``eps``, or the user system's ``parameter``.
+
+        Returns
+        -------
+        str
+        """
+        return "eps" if self.system is None else self.parameter
 
     def noise(self, name: str, sigma: float):
         """The noise model of reading ``name`` at ``sigma`` (correlation time ``tau_periods`` mesh periods).
@@ -165,7 +208,7 @@ class SweepConfig:
         -------
         NoiseModel
         """
-        return reading(name, sigma, self.tau_periods * self.params.period)
+        return reading(name, sigma, self.tau_periods * self.swept.period, target=self.target)
 
     def diagram_kwargs(self, name: str, sigma: float, realisations=None, first: int = 0) -> dict:
         """The :func:`stochgear.bifurcation` keywords of reading ``name`` at ``sigma``.
@@ -194,7 +237,7 @@ class SweepConfig:
             model=self.model,
             bound=self.bound,
             lyapunov=self.lyapunov,
-        )
+        ) | ({} if self.system is None else {"parameter": self.parameter})
 
     def to_dict(self) -> dict:
         """The configuration as plain values (stored with the sweep and hashed).
@@ -205,6 +248,16 @@ class SweepConfig:
         """
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         out["params"] = self.params.to_dict()
+        if self.system is not None:  # what identifies a user system: its name and every value it holds
+            m = self.system
+            out["system"] = {
+                "name": m.name,
+                "params": m.params.tolist(),
+                "constants": list(m.constants),
+                "period": m.period,
+                "x0": m.x0.tolist(),
+                "response": m.response,
+            }
         out["eps"], out["sigmas"], out["readings"] = list(self.eps), list(self.sigmas), list(self.readings)
         return out
 
@@ -300,7 +353,7 @@ def compute_chunk(config: SweepConfig, chunk: Chunk) -> xr.Dataset:
     name, sigma = config.readings[chunk.reading], config.sigmas[chunk.sigma]
     eps = np.asarray(config.eps[chunk.e0 : chunk.e1])
     ds = bifurcation(
-        config.params, eps, initial=config.initial, **config.diagram_kwargs(name, sigma, chunk.r1 - chunk.r0, chunk.r0)
+        config.swept, eps, initial=config.initial, **config.diagram_kwargs(name, sigma, chunk.r1 - chunk.r0, chunk.r0)
     )
     ds = ds[[v for v in PATH_VARIABLES if v in ds]]
     ds.attrs = {"sweep_hash": config.hash, "chunk": chunk.key}
@@ -625,12 +678,13 @@ def assemble(config: SweepConfig, parts: dict) -> xr.Dataset:
         data[name] = (("reading", "sigma") + var.dims, whole, dict(var.attrs))
     data["status"] = status_variable(data["status"][1], data["status"][0])
     if "lle" in data:
-        data.update(_lle_across_realisations(np.asarray(data["lle"][1]), np.asarray(data["lle_stderr"][1])))
-    R = config.realisations
+        lle, stderr = np.asarray(data["lle"][1]), np.asarray(data["lle_stderr"][1])
+        data.update(_lle_across_realisations(lle, stderr, config.case_name))
+    R, case = config.realisations, config.case_name
     coords = {
         "reading": ("reading", list(config.readings), {"long_name": "reading of the perturbation"}),
         "sigma": ("sigma", np.asarray(config.sigmas), {"long_name": "matched noise intensity", "units": "1"}),
-        "eps": ("eps", np.asarray(config.eps), dict(first.eps.attrs)),
+        case: (case, np.asarray(config.eps), dict(first[case].attrs)),
         "realisation": ("realisation", np.arange(R), {"long_name": "realisation index"}),
     }
     for name in ("sample", "state"):
@@ -640,23 +694,23 @@ def assemble(config: SweepConfig, parts: dict) -> xr.Dataset:
         data,
         coords=coords,
         attrs={
-            "title": "stochgear sweep: bifurcation diagrams over reading x sigma x eps x realisation",
+            "title": f"stochgear sweep: bifurcation diagrams over reading x sigma x {case} x realisation",
             "sweep_hash": config.hash,
             "manifest": make_manifest("sweep", **config.to_dict()),
         },
     )
 
 
-def _lle_across_realisations(lle: np.ndarray, stderr: np.ndarray) -> dict:
-    """``lle_mean`` and its interval per (reading, sigma, eps), as :func:`stochgear.bifurcation` gives them."""
+def _lle_across_realisations(lle: np.ndarray, stderr: np.ndarray, case: str) -> dict:
+    """``lle_mean`` and its interval per (reading, sigma, case), as :func:`stochgear.bifurcation` gives them."""
     from .exponents import BATCHES, lle_variables
 
     n_g, n_s, n_e, R = lle.shape
-    per = [lle_variables(lle[g, s], stderr[g, s], "eps", BATCHES) for g in range(n_g) for s in range(n_s)]
+    per = [lle_variables(lle[g, s], stderr[g, s], case, BATCHES) for g in range(n_g) for s in range(n_s)]
     out = {}
     for name in ("lle_mean", "lle_ci_low", "lle_ci_high"):
         stacked = np.stack([p[name][1] for p in per]).reshape(n_g, n_s, n_e)
-        out[name] = (("reading", "sigma", "eps"), stacked, per[0][name][2])
+        out[name] = (("reading", "sigma", case), stacked, per[0][name][2])
     return out
 
 

@@ -1,16 +1,19 @@
 """The README's Duffing example, run as written: a user system through the gear's analyses, its results checked
 against solve_ivp and the brute-force sweeps."""
 
+import dataclasses
 import math
 import re
 from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 from scipy.integrate import solve_ivp
 
 import stochgear as sg
 from stochgear.examples import duffing
+from stochgear.sweep import SweepConfig, run_sweep
 
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 # the README blocks this file runs (tests/test_readme.py runs the others): the analyses, then the noise readings
@@ -118,3 +121,65 @@ def test_duffing_names_are_checked_before_any_work():
         sg.bifurcation(model, [0.22], parameter="gamma", params=[0.3, -1.0, 1.0, 0.3, 1.2])
     with pytest.raises(ValueError, match="the gear sweeps eps"):
         sg.bifurcation(sg.GearParams(), [0.2], parameter="gamma")
+
+
+def test_duffing_figures_draw_against_the_swept_parameter(example):
+    # the figures read the case dimension of the Dataset: gamma here, with its own axis label and values
+    diagram = example["diagram"]
+    fig = sg.figures.plot_bifurcation_lle(diagram)
+    top, bottom = fig.axes
+    drawn = np.concatenate([line.get_xdata() for line in top.lines])
+    finite = np.isfinite(diagram.poincare.values)
+    assert np.allclose(
+        np.sort(drawn), np.sort(np.broadcast_to(diagram.gamma.values[:, None, None], finite.shape)[finite])
+    )
+    assert top.get_xlim() == pytest.approx((diagram.gamma.values.min(), diagram.gamma.values.max()))
+    assert bottom.get_xlabel() == diagram.gamma.attrs["long_name"]
+    assert np.allclose(bottom.lines[0].get_ydata(), diagram.lle.values[:, 0])
+    assert sg.figures.plot_poincare(diagram, 0.52).axes[0].get_title().endswith("gamma = 0.520")
+
+
+def test_a_duffing_sweep_over_gamma_in_chunks_and_on_dask_is_bitwise_one_call_per_reading(example):
+    # the README diagram's kernel (rk4 with a tangent vector) serves both readings: no kernel of its own
+    distributed = pytest.importorskip("distributed")
+    model, gammas = duffing(), np.array([0.24, 0.3, 0.36])
+    config = SweepConfig(
+        eps=gammas,
+        system=model,
+        parameter="gamma",
+        target="gamma",
+        sigmas=(0.02,),
+        readings=("constant", "per-cycle"),
+        realisations=3,
+        transient=20,
+        record=16,
+        lyapunov=True,
+        seed=5,
+        eps_chunk=2,
+        realisation_chunk=2,
+    )
+    local = run_sweep(config)
+    assert local.dataset.poincare.dims == ("reading", "sigma", "gamma", "realisation", "sample")
+    for name in config.readings:
+        noise = sg.noise.reading(name, 0.02, 2 * np.pi, target="gamma")
+        run = dict(transient=20, record=16, lyapunov=True, seed=5, noise=noise, realisations=3)
+        ref = sg.bifurcation(model, gammas, parameter="gamma", **run)
+        got = local.dataset.sel(reading=name, sigma=0.02)
+        for var in ("poincare", "lle", "status", "lle_mean"):
+            assert np.array_equal(got[var].values, ref[var].values, equal_nan=ref[var].dtype.kind == "f"), (name, var)
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        remote = run_sweep(config, client=client)
+    xr.testing.assert_identical(remote.dataset, local.dataset)
+    # a different user system's values make a different sweep: its store would refuse the other's chunks
+    assert SweepConfig(**{**_fields(config), "system": duffing(delta=0.31)}).hash != config.hash
+    with pytest.raises(ValueError, match="parameter"):
+        SweepConfig(eps=gammas, system=model, target="gamma")
+    with pytest.raises(ValueError, match="mass"):
+        SweepConfig(eps=gammas, system=model, parameter="mass", target="gamma")
+
+
+def _fields(config):
+    return {f.name: getattr(config, f.name) for f in dataclasses.fields(config)}
