@@ -337,16 +337,16 @@ def _compose_step_records(records: tuple):
 
 
 @kernel_part
-def _renormalise(begin, interval, skip, log_out, V, nv, it, a, m, dim, dot, logs):
-    """The QR step of the tangent vectors every ``interval`` steps after ``begin``; records ``log R_ii``
-    (``log_out (count, nv, n)``) of the intervals after the ``skip`` first."""
-    if it > begin and it % interval == 0:
-        _orthonormalise(V, nv, dim, m, dot, logs)
-        row = it // interval - 1 - skip
-        if 0 <= row < log_out.shape[0]:
-            for i in range(nv):
-                for j in range(m):
-                    log_out[row, i, a + j] = logs[i, j]
+def _renormalise(interval, skip, log_out, V, nv, it, a, m, dim, dot, logs):
+    """The QR step of the tangent vectors at step ``it`` (a multiple of ``interval``, the kernel calls it
+    every ``interval`` steps after they start); records ``log R_ii`` (``log_out (count, nv, n)``) of the
+    intervals after the ``skip`` first."""
+    _orthonormalise(V, nv, dim, m, dot, logs)
+    row = it // interval - 1 - skip
+    if 0 <= row < log_out.shape[0]:
+        for i in range(nv):
+            for j in range(m):
+                log_out[row, i, a + j] = logs[i, j]
 
 
 @kernel_part
@@ -507,7 +507,8 @@ def _fixed_step_kernel(
         Z, Cw = np.empty((4, LANES)), np.empty((4, LANES), np.uint64)  # normals, Philox lanes
         sdW, mil, eta, eta_next = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
         st = np.zeros(m, np.int8)
-        kc = np.zeros(sm_start.shape[0], np.int64)
+        n_sets = sm_start.shape[0]
+        kc = np.zeros(n_sets, np.int64)
         # tangent vectors V[i] (dim, lanes), their stage slopes VK[s, i], stage points W[i]
         V = np.zeros((NV1, DIM, LANES))
         VK = np.zeros((S, NV1, DIM, LANES))
@@ -542,12 +543,13 @@ def _fixed_step_kernel(
             t = t0 + it * h
             tt = time_terms(t, q)
             nv = NV if it >= tg_begin else 0  # the tangent vectors start at step tg_begin
-            if nv > 0:
-                _renormalise(tg_begin, tg_interval, tg_skip, tg_log, V, NV, it, a, m, DIM, dot, logs)
+            if nv > 0 and it > tg_begin and it % tg_interval == 0:
+                _renormalise(tg_interval, tg_skip, tg_log, V, NV, it, a, m, DIM, dot, logs)
             first_slopes(t, tt, q, Pc, X, K0, V, VK0, G, Jb, nv, force, m)
-            record_samples(
-                sm_start, sm_interval, sm_count, sm_offset, sm_out, kc, X, K0, previous, t, h, it, n_steps, a, m
-            )
+            if n_sets > 0:
+                record_samples(
+                    sm_start, sm_interval, sm_count, sm_offset, sm_out, kc, X, K0, previous, t, h, it, n_steps, a, m
+                )
             if mx_k >= 0:
                 record_maxima(mx_k, mx_start, mx_value, mx_time, mx_count, mx_previous, X, K0, t, h, it, a, m)
             if it >= ob_begin:
@@ -571,8 +573,11 @@ def _fixed_step_kernel(
                 cycle = (pw_offset + it) // pw_steps
                 _redraw(pw_param, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate, Pc, pbase, cycle, a, m)
                 first_slopes(t, tt, q, Pc, X, K0, V, VK0, G, Jb, nv, force, m)
-            keep_step_start(sm_start, sm_interval, sm_count, kc, X, K0, previous, t, h, m)
-            draw_noise(nz_sigma, nz_rho, nz_real, nz_seed, nz_given, it, Z, Cw, sdW, mil, eta, eta_next, h, a, m)
+            # a called part is called only where it has work to do (each call costs, every step)
+            if n_sets > 0:
+                keep_step_start(sm_start, sm_interval, sm_count, kc, X, K0, previous, t, h, m)
+            if NOISE != NOISE_NONE:
+                draw_noise(nz_sigma, nz_rho, nz_real, nz_seed, nz_given, it, Z, Cw, sdW, mil, eta, eta_next, h, a, m)
             step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)
         for j in range(m):
             status[a + j] = st[j]
