@@ -528,13 +528,15 @@ def _ensemble_vars(problem: Problem, X: np.ndarray, times: np.ndarray, quantitie
     ``X`` (times, dim, paths) taken at ``times``; variables (case, ensemble_time, quantity, statistic)."""
     system = problem.system
     path_parameters = problem.path_parameters()[0]
+    observed = None  # the observables at each time, evaluated once for all the quantities that need them
     rows = []
     for i in quantities:
         if i < system.dim:
             rows.append(X[:, i])
-        else:
+            continue
+        if observed is None:
             observed = [system.evaluate_observables(t, x, path_parameters, problem.constants) for t, x in zip(times, X)]
-            rows.append(np.stack([o[i - system.dim] for o in observed]))
+        rows.append(np.stack([o[i - system.dim] for o in observed]))
     ens = st.ensemble_moments(problem.split(np.stack(rows, axis=1)), axis=1, confidence=confidence)  # (4, c, t, nq)
     dims = (problem.case_name, "ensemble_time", "quantity", "statistic")
     return {
