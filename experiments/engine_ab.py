@@ -9,7 +9,9 @@ kernels are compiled, or loaded, not timed). Prints per round the throughput
 of the gear's rk4, em and srk kernels and of rk4 with one tangent vector
 (M path-steps/s, 512 paths x 60 periods, best of 5), and the wall time of a
 64-eps diagram with the LLE (best of 3); then the best of all rounds and the
-ratio after / before. Both trees must give the same results too:
+ratio after / before. The rates are given twice: by the wall clock, and by the
+process's CPU time (both threads), which does not count the time the machine
+gives to other work and so varies less on a shared machine. Both trees must give the same results too:
 ``--compare`` also requires the final states of each kernel's run to be the
 same bits in both.
 """
@@ -23,6 +25,8 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -43,13 +47,15 @@ tangent = solvers.Tangent(vectors=1, interval=T, start=0.0, count=periods - 1)
 out, bits = {}, {}
 for label, method, kw in (("rk4", "rk4", {}), ("em", "em", {"noise": noise}), ("srk", "srk", {"noise": noise}),
                           ("rk4 + tangent", "rk4", {"tangent": tangent})):
-    times = []
+    times, cpus = [], []
     for _ in range(5):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         sol = solvers.solve(HELICAL.system, x0, P, q, t_span=(0.0, periods * T), method=method, dt=T / spp, **kw)
         times.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
     bits[label] = sol.final_state.tobytes().hex()
     out[label] = n * periods * spp / min(times) / 1e6
+    out[label + " cpu"] = n * periods * spp / min(cpus) / 1e6
 eps = np.linspace(0.2, 0.9, 64)
 sg.bifurcation(p, eps[:2], transient=10, record=10, lyapunov=True)
 times = []
@@ -99,14 +105,21 @@ def main(argv=None) -> None:
                         f"round {r + 1} {name:<6}: {rates} M path-steps/s; "
                         f"diagram + LLE {result['rates']['diagram + LLE s']:.3f} s"
                     )
-            print(f"\nbest of {args.rounds} rounds, after / before (> 1: faster; for the diagram, before / after):")
-            for key in (*RATES, "diagram + LLE s"):
-                b = [run["rates"][key] for run in runs["before"]]
-                a = [run["rates"][key] for run in runs["after"]]
-                if key in RATES:
-                    print(f"  {key:<16} before {max(b):7.1f}  after {max(a):7.1f}  ratio {max(a) / max(b):.3f}")
+            print(
+                f"\nbest of {args.rounds} rounds, after / before (> 1: faster; for the diagram, before / after), "
+                "and the median of the rounds' ratios:"
+            )
+            for key in (*RATES, *(f"{k} cpu" for k in RATES), "diagram + LLE s"):
+                b = np.array([run["rates"][key] for run in runs["before"]])
+                a = np.array([run["rates"][key] for run in runs["after"]])
+                if key.endswith(" s"):  # a time: smaller is faster
+                    best_b, best_a, ratio, rounds = b.min(), a.min(), b.min() / a.min(), b / a
                 else:
-                    print(f"  {key:<16} before {min(b):7.3f}  after {min(a):7.3f}  ratio {min(b) / min(a):.3f}")
+                    best_b, best_a, ratio, rounds = b.max(), a.max(), a.max() / b.max(), a / b
+                print(
+                    f"  {key:<20} before {best_b:7.3f}  after {best_a:7.3f}  ratio {ratio:.3f}  "
+                    f"median of rounds {np.median(rounds):.3f}"
+                )
             same = runs["before"][0]["bits"] == runs["after"][0]["bits"]
             print(f"\nsame bits from both trees (the final states of each kernel's run): {same}")
             if args.compare and not same:

@@ -315,23 +315,16 @@ def helical_noise_direction(t, tt, q, P, X, G, j, k):
     k : int
         The perturbed parameter row.
     """
-    g2 = 0.0
-    g4 = 0.0
-    g6 = 0.0
-    g8 = 0.0
-    if k == P_EPS:
-        dkf = -tt[0] * backlash(X[8, j], q[H_B])  # d(k55 f)/d eps
-        g2 = -q[H_RP] * dkf
-        g4 = -q[H_RP] * q[H_TANB] * dkf
-        g6 = q[H_RG] * dkf
-        g8 = -q[H_RG] * q[H_TANB] * dkf
-        g10 = g2 - g6 - dkf
-    elif k == P_FT:
-        g10 = 1.0
-    elif k == P_FE:
-        g10 = q[H_W] * q[H_W] * tt[1]
-    else:  # z55
-        g10 = -2.0 * X[9, j]
+    # every candidate is computed and the row selects (no branch: the loop over j stays vectorised)
+    eps = k == P_EPS
+    dkf = -tt[0] * backlash(X[8, j], q[H_B])  # d(k55 f)/d eps
+    v10 = X[9, j]
+    g2 = -q[H_RP] * dkf if eps else 0.0
+    g4 = -q[H_RP] * q[H_TANB] * dkf if eps else 0.0
+    g6 = q[H_RG] * dkf if eps else 0.0
+    g8 = -q[H_RG] * q[H_TANB] * dkf if eps else 0.0
+    g_other = 1.0 if k == P_FT else (q[H_W] * q[H_W] * tt[1] if k == P_FE else -2.0 * v10)  # FT, Fe, z55
+    g10 = g2 - g6 - dkf if eps else g_other
     _write_velocity_rows(G, j, g2, g4, g6, g8, g10)
 
 
@@ -415,15 +408,12 @@ def spur_noise_direction(t, tt, q, P, X, G, j, k):
     k : int
         The perturbed parameter row.
     """
+    # every candidate is computed and the row selects (no branch: the loop over j stays vectorised)
+    g_eps = tt[0] * backlash(X[0, j], q[S_B])
+    v = X[1, j]
+    g_other = 1.0 if k == P_FT else (q[S_W] * q[S_W] * tt[1] if k == P_FE else -2.0 * v)  # FT, Fe, z55
     G[0, j] = 0.0
-    if k == P_EPS:
-        G[1, j] = tt[0] * backlash(X[0, j], q[S_B])
-    elif k == P_FT:
-        G[1, j] = 1.0
-    elif k == P_FE:
-        G[1, j] = q[S_W] * q[S_W] * tt[1]
-    else:
-        G[1, j] = -2.0 * X[1, j]
+    G[1, j] = g_eps if k == P_EPS else g_other
 
 
 @njit(inline="always")
