@@ -48,8 +48,9 @@ from numba.core.errors import NumbaPerformanceWarning
 from . import kernel_cache
 from .checks import check_int, check_memory, check_real
 from .compiled import FASTMATH, kernel_part
+from .drawing import draw_ou, draw_white, redraw, settle_ou, start_ou
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
-from .random import STREAM_OU, STREAM_WIENER, normal_quads, truncated_normal
+from .random import truncated_normal
 from .recorders import Histogram, Maxima, Moments, Samples, StepRecorder, Tangent, Variational
 from .recording import (
     hermite_peak,
@@ -70,7 +71,7 @@ STATUS_NONFINITE_OUTPUT = 5
 STATUS_MEANINGS = "ok nonfinite beyond_bound step_underflow max_steps nonfinite_output"
 
 from .schemes import METHOD_TABLE, check_method  # noqa: E402
-from .steps import StepParts, step_function  # noqa: E402
+from .steps import StepParts, direction_lanes, step_function  # noqa: E402
 
 FIXED_STEP_METHODS = tuple(k for k, v in METHOD_TABLE.items() if not v.adaptive)
 # numba's parallel pipeline with every transformation off: the chunk body then vectorises as it does inside a
@@ -158,9 +159,7 @@ def _check_state(X, j, dim, bound):
     return 0
 
 
-NOISE_NONE, NOISE_WHITE, NOISE_OU = 0, 1, 2
 LANES = 128  # paths per chunk of the fixed-step kernel, at most
-NOISE_CODES = {"none": NOISE_NONE, "white": NOISE_WHITE, "ou": NOISE_OU}  # the noise kinds, by name
 
 
 @njit(inline="always")
@@ -349,12 +348,27 @@ def _renormalise(interval, skip, log_out, V, nv, it, a, m, dim, dot, logs):
                 log_out[row, i, a + j] = logs[i, j]
 
 
-@kernel_part
-def _redraw(param, sigma, realisation, seed, stream, truncate, Pc, base, cycle, a, m):
-    """The piecewise perturbation's value on interval ``cycle``: ``P[param] = base + sigma z``, ``z`` the
-    truncated normal of (seed, realisation, stream, cycle)."""
-    for j in range(m):
-        Pc[param, j] = base[j] + sigma[a + j] * truncated_normal(seed, realisation[a + j], stream, cycle, truncate)
+@njit(inline="always")
+def redraw_lane(rows, sigma, realisation, seeds, streams, truncate, P, Pc, cycle, a, j):
+    """The adaptive kernel's redraw of lane ``j`` on interval ``cycle``: ``Pc[rows[p], j] = P[rows[p], a + j] +
+    sigma[p, a + j] z``.
+
+    Parameters
+    ----------
+    rows, sigma, realisation, seeds, streams, truncate : ndarray
+        The piecewise perturbations, as :func:`solvers.drawing.redraw` takes them.
+    P : ndarray (n_params, n)
+        The paths' parameters without the perturbations.
+    Pc : ndarray (n_params, lanes)
+        The chunk's parameters, updated.
+    cycle : int
+        The interval.
+    a, j : int
+        The chunk's first path and the lane.
+    """
+    for p in range(rows.shape[0]):
+        z = truncated_normal(seeds[p], realisation[p, a + j], streams[p], cycle, truncate[p])
+        Pc[rows[p], j] = P[rows[p], a + j] + sigma[p, a + j] * z
 
 
 @kernel_part
@@ -373,32 +387,34 @@ def _check_paths(X, st, bound, dim, m):
 def _fixed_step_kernel(
     system: System,
     tableau: Tableau,
-    noise_kind: str = "none",
-    scheme: str = "em",
+    scheme: str = "rk",
     stratonovich: bool = False,
     tangent_vectors: int = 0,
     step_records: tuple = (),
 ):
-    """Fixed-step kernel: explicit RK ``tableau`` for the ODE readings (and between piecewise redraws),
-    an SDE scheme for white noise on one parameter, or RK with an exactly sampled OU parameter;
-    with ``tangent_vectors > 0``, that many tangent vectors integrated by the same scheme's linearisation.
-    The perturbed parameter row is an argument of the kernel, not part of the composition: one kernel
-    serves every target of a system. ``step_records``: the ``record`` functions of the
+    """Fixed-step kernel: the explicit RK ``tableau`` (``scheme="rk"``: the ODE readings, between
+    piecewise redraws, with OU parameters) or an SDE scheme (``em``, ``milstein``, ``heun``, ``srk``) for
+    white noise on parameter rows; with ``tangent_vectors > 0``, that many tangent vectors integrated
+    by the same scheme's linearisation. The noises' number and parameter rows are arguments of the
+    kernel, not part of the composition: one kernel serves every target and every combination of
+    noises of a system. ``step_records``: the ``record`` functions of the
     :class:`~solvers.recorders.StepRecorder` s, called in order at every step point.
 
     The chunk function's arguments, after the paths ``a:e``, ``X0`` (dim, n), ``P`` (n_params, n) and
     the constants ``q``: ``grid = (t0, h, n_steps)``, the recorders' tuples of :mod:`solvers.recording`
-    (samples, maxima), ``piecewise`` (see ``_redraw``), ``noise = (param, sigma (n,), rho, realisation (n,),
-    seed, given increments (n_steps or 0, n))``, ``tangents`` (see ``_renormalise``), the statistics
-    recorders' tuples (moments, histograms), the step recorders' arrays and ``ends = (X_end (dim, n),
-    status (n,), bound, check interval)``.
+    (samples, maxima), ``piecewise = (rows (pieces,), steps per interval, offset in steps, seeds,
+    streams, truncate (pieces,), sigma, realisation (pieces, n))``, ``noise = (white, ou)`` with
+    ``white = (rows, seeds, streams (columns,), sigma, realisation (columns, n), given increments
+    (columns, n_steps or 0, n))`` and ``ou = (rows, seeds, streams, rho (ou,), sigma, realisation (ou, n))``
+    (:mod:`solvers.drawing`), ``tangents`` (see ``_renormalise``), the statistics recorders' tuples
+    (moments, histograms), the step recorders' arrays and ``ends = (bound, check interval, X_end
+    (dim, n), status (n,))``.
     """
     calls = column_calls(system)  # the output rule: user functions get a zeroed output column
     drift = calls.drift
     time_terms = system.time_terms
     DIM = system.dim
     S = len(tableau.b)
-    NOISE = NOISE_CODES[noise_kind]
     ITO = 0.0 if stratonovich else 1.0  # Milstein term (dW^2 - ITO h) / 2
     NV = tangent_vectors
     NV1 = max(NV, 1)  # array extents must be compile-time constants (see LANES)
@@ -421,7 +437,7 @@ def _fixed_step_kernel(
     parts = StepParts(
         drift,
         tangent,
-        direction,
+        direction_lanes(direction),
         calls.noise_direction_jvp or _no_direction_jvp,
         time_terms,
         add_parameter_slope,
@@ -432,7 +448,7 @@ def _fixed_step_kernel(
         S,
         NV,
     )
-    step = step_function(noise_kind, scheme, parts)
+    step = step_function(scheme, parts)
 
     @njit(inline="always")
     def first_slopes(t, tt, q, Pc, X, K0, V, VK0, G, Jb, nv, force, m):
@@ -447,36 +463,14 @@ def _fixed_step_kernel(
         if nv > 0 and force >= 0:
             add_parameter_slope(t, tt, q, Pc, X, G, VK0[NV - 1], force, m)
 
-    @kernel_part
-    def start_noise(param, sigma, realisation, seed, Pc, base, Z, Cw, eta, a, m):
-        """The OU parameter's stationary start ``eta = sigma z`` (normal 0 of block 0 of its stream)."""
-        if NOISE == NOISE_OU:
-            normal_quads(Z, Cw, seed, realisation, a, m, STREAM_OU, 0)
+    @njit(inline="always")
+    def base_rows(Pc, rows, m):
+        """``Pc[rows[r], :m]`` for each ``r``, (len(rows), LANES): the rows' values before their noise."""
+        base = np.empty((max(rows.shape[0], 1), LANES))
+        for r in range(rows.shape[0]):
             for j in range(m):
-                eta[j] = sigma[a + j] * Z[0, j]
-                Pc[param, j] = base[j] + eta[j]
-
-    @kernel_part
-    def draw_noise(sigma, rho, realisation, seed, given, it, Z, Cw, sdW, mil, eta, eta_next, h, a, m):
-        """The random numbers of step ``it`` (four steps per Philox block): the diffusion weights
-        ``sdW = s dW`` and ``mil = s^2 (dW^2 - ITO h) / 2`` (white), or the OU value at the step's end.
-        ``given`` (n_steps, n): Wiener increments supplied instead of drawn (0 rows: none)."""
-        supplied = given.shape[0] > 0
-        if NOISE != NOISE_NONE:
-            if it % 4 == 0 and not supplied:
-                stream = STREAM_WIENER if NOISE == NOISE_WHITE else STREAM_OU
-                normal_quads(Z, Cw, seed, realisation, a, m, stream, 1 + it // 4)
-            zi = it % 4
-            if NOISE == NOISE_WHITE:
-                sqrt_h = math.sqrt(h)
-                for j in range(m):
-                    s = sigma[a + j]
-                    dw = given[it, a + j] if supplied else sqrt_h * Z[zi, j]
-                    sdW[j] = s * dw
-                    mil[j] = 0.5 * (sdW[j] * sdW[j] - ITO * h * s * s)
-            else:  # exact OU transition over the step
-                for j in range(m):
-                    eta_next[j] = rho * eta[j] + sigma[a + j] * math.sqrt(1.0 - rho * rho) * Z[zi, j]
+                base[r, j] = Pc[rows[r], j]
+        return base
 
     @njit(nogil=True, parallel=NO_PARFORS, fastmath=FASTMATH)
     def run_chunk(a, e, X0, P, q, grid, samples, maxima, piecewise, noise, tangents, moments, histograms, steps, ends):
@@ -486,13 +480,16 @@ def _fixed_step_kernel(
         t0, h, n_steps = grid
         sm_start, sm_interval, sm_count, sm_offset, sm_out = samples
         mx_k, mx_start, mx_value, mx_time, mx_count = maxima
-        pw_param, pw_steps, pw_offset, pw_seed, pw_stream, pw_truncate, pw_sigma, pw_real = piecewise
-        nz_param, nz_rho, nz_seed, nz_sigma, nz_real, nz_given = noise
+        pw_rows, pw_steps, pw_offset, pw_seeds, pw_streams, pw_truncate, pw_sigma, pw_real = piecewise
+        white, ou = noise
+        w_rows, w_seeds, w_streams, w_sigma, w_real, w_given = white
+        ou_rows, ou_seeds, ou_streams, ou_rho, ou_sigma, ou_real = ou
         tg_V0, tg_begin, tg_interval, tg_skip, force, tg_log, V_end = tangents
         ob_need, mo_q, mo_edges, mo_stride, mo_out, mo_shift = moments
         hs_q, hs_nb, hs_off, hs_begin, hs_stride, hs_lo, hs_iw, hs_out = histograms
         bound, check_every, X_end, status = ends
         m = e - a
+        npw, nw, nou = pw_rows.shape[0], w_rows.shape[0], ou_rows.shape[0]
         # LANES-wide rows: a compile-time row stride lets the compiler vectorise the drift over j
         X = np.empty((DIM, LANES))
         X[:, :m] = X0[:, a:e]
@@ -502,10 +499,15 @@ def _fixed_step_kernel(
         K = np.zeros((S, DIM, LANES))
         K0 = K[0]
         Y, G, G2, GG = np.empty((DIM, LANES)), np.zeros((DIM, LANES)), np.zeros((DIM, LANES)), np.zeros((DIM, LANES))
+        # the white columns after the first: their directions and increments
+        GM, GYM = np.zeros((max(nw - 1, 1), DIM, LANES)), np.zeros((max(nw - 1, 1), DIM, LANES))
+        XE = np.zeros((DIM, LANES))
         previous = np.empty((2, DIM, LANES))  # the state and drift at the step's start, for the samples
         mx_previous = np.empty((2, LANES))  # the maxima's coordinate and its slope at the last point
-        Z, Cw = np.empty((4, LANES)), np.empty((4, LANES), np.uint64)  # normals, Philox lanes
-        sdW, mil, eta, eta_next = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+        Zw, Zo = np.empty((max(nw, 1), 4, LANES)), np.empty((max(nou, 1), 4, LANES))  # normals of each noise
+        Cw = np.empty((4, LANES), np.uint64)  # Philox lanes
+        sdW, mil = np.zeros((max(nw, 1), m)), np.zeros((max(nw, 1), m))
+        eta, eta_next = np.empty((max(nou, 1), m)), np.empty((max(nou, 1), m))
         st = np.zeros(m, np.int8)
         n_sets = sm_start.shape[0]
         kc = np.zeros(n_sets, np.int64)
@@ -513,7 +515,7 @@ def _fixed_step_kernel(
         V = np.zeros((NV1, DIM, LANES))
         VK = np.zeros((S, NV1, DIM, LANES))
         VK0 = VK[0]
-        W, GV = np.empty((NV1, DIM, LANES)), np.zeros((NV1, DIM, LANES))
+        W, GV, VE = np.empty((NV1, DIM, LANES)), np.zeros((NV1, DIM, LANES)), np.zeros((NV1, DIM, LANES))
         Jb = np.zeros((JB, JB, LANES))
         dot, logs = np.empty(LANES), np.empty((NV1, LANES))
         for i in range(NV):
@@ -529,16 +531,16 @@ def _fixed_step_kernel(
         mo_begin = mo_edges[0] if nq > 0 else n_steps + 1
         ob_begin = min(mo_begin, hs_begin.min()) if hs_begin.shape[0] > 0 else mo_begin
         batch = 0
-        pbase = Pc[max(pw_param, 0)].copy()
-        nbase = Pc[max(nz_param, 0)].copy()
-        if pw_param >= 0:
-            _redraw(
-                pw_param, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate, Pc, pbase, pw_offset // pw_steps, a, m
+        pbase, obase = base_rows(Pc, pw_rows, m), base_rows(Pc, ou_rows, m)
+        if npw > 0:
+            redraw(
+                pw_rows, pw_sigma, pw_real, pw_seeds, pw_streams, pw_truncate, Pc, pbase, pw_offset // pw_steps, a, m
             )
-        start_noise(nz_param, nz_sigma, nz_real, nz_seed, Pc, nbase, Z, Cw, eta, a, m)
-        work = (K, Y, W, VK, GV, GG, G, G2, Jb)
-        draws = (sdW, mil, eta, eta_next, nbase)
-        rows = (nz_param, force)
+        if nou > 0:
+            start_ou(ou_rows, ou_seeds, ou_streams, ou_sigma, ou_real, Pc, obase, Zo, Cw, eta, a, m)
+        work = (K, Y, W, VK, GV, GG, G, G2, Jb, GM, GYM, XE, VE)
+        draws = (sdW, mil, eta, eta_next, obase, ou_rows)
+        rows = (w_rows, force)
         for it in range(n_steps + 1):
             t = t0 + it * h
             tt = time_terms(t, q)
@@ -568,17 +570,21 @@ def _fixed_step_kernel(
                 _check_paths(X, st, bound, DIM, m)
             if it == n_steps:
                 break
-            # a new interval of the piecewise perturbation starts here: redraw, re-evaluate
-            if pw_param >= 0 and it > 0 and (pw_offset + it) % pw_steps == 0:
+            # a new interval of the piecewise perturbations starts here: redraw, re-evaluate
+            if npw > 0 and it > 0 and (pw_offset + it) % pw_steps == 0:
                 cycle = (pw_offset + it) // pw_steps
-                _redraw(pw_param, pw_sigma, pw_real, pw_seed, pw_stream, pw_truncate, Pc, pbase, cycle, a, m)
+                redraw(pw_rows, pw_sigma, pw_real, pw_seeds, pw_streams, pw_truncate, Pc, pbase, cycle, a, m)
                 first_slopes(t, tt, q, Pc, X, K0, V, VK0, G, Jb, nv, force, m)
             # a called part is called only where it has work to do (each call costs, every step)
             if n_sets > 0:
                 keep_step_start(sm_start, sm_interval, sm_count, kc, X, K0, previous, t, h, m)
-            if NOISE != NOISE_NONE:
-                draw_noise(nz_sigma, nz_rho, nz_real, nz_seed, nz_given, it, Z, Cw, sdW, mil, eta, eta_next, h, a, m)
+            if nw > 0:
+                draw_white(w_seeds, w_streams, w_sigma, w_real, w_given, it, Zw, Cw, sdW, mil, ITO, h, a, m)
+            if nou > 0:
+                draw_ou(ou_seeds, ou_streams, ou_rho, ou_sigma, ou_real, it, Zo, Cw, eta, eta_next, a, m)
             step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)
+            if nou > 0:
+                settle_ou(ou_rows, eta, eta_next, obase, Pc, m)
         for j in range(m):
             status[a + j] = st[j]
             for k in range(DIM):
@@ -589,10 +595,10 @@ def _fixed_step_kernel(
                     for j in range(m):
                         V_end[k, i, a + j] = V[i, k, j]
 
-    noise = {"none": "", "white": f", {scheme} white noise", "ou": ", OU noise"}[noise_kind]
+    scheme_name = "" if scheme == "rk" else f", {scheme} white noise"
     tangents = f", {NV} tangent vector{'s' if NV > 1 else ''}" if NV else ""
     extra = "".join(f", {fn.py_func.__name__.strip('_')}" for fn in step_records)
-    description = f"fixed-step {tableau.name}{noise}{tangents}{extra} kernel for {system.name!r}"
+    description = f"fixed-step {tableau.name}{scheme_name}{tangents}{extra} kernel for {system.name!r}"
     kernel_cache.attach(run_chunk, description=description)
 
     def kernel(X0, P, q, chunk, groups):
@@ -698,7 +704,7 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
         t0, t1, h0, rtol, atol, max_steps = grid[0], grid[1], grid[2], grid[3], grid[4], grid[5]
         sm_start, sm_interval, sm_count, sm_offset, sm_out = samples
         mx_k, mx_start, mx_value, mx_time, mx_count = maxima
-        pw_param, pw_interval, pw_start, pw_seed, pw_stream, pw_truncate, pw_sigma, pw_real = piecewise
+        pw_rows, pw_interval, pw_start, pw_seeds, pw_streams, pw_truncate, pw_sigma, pw_real = piecewise
         X, K, Y, V, VK, W, G, Jb = work
         bound = ends[0]
         tol_t = 1e-12 * (1.0 + abs(t1))
@@ -706,10 +712,9 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
         t = t0
         cyc = 0
         next_edge = np.inf
-        if pw_param >= 0:
+        if pw_rows.shape[0] > 0:
             cyc = int(math.floor((t0 - pw_start) / pw_interval + 1e-9))
-            z = truncated_normal(pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
-            Pc[pw_param, j] = P[pw_param, a + j] + pw_sigma[a + j] * z
+            redraw_lane(pw_rows, pw_sigma, pw_real, pw_seeds, pw_streams, pw_truncate, P, Pc, cyc, a, j)
             next_edge = pw_start + (cyc + 1) * pw_interval
         slopes(t, q, Pc, X, V, K[0], VK[0], G, Jb, j, force)
         stj = 0
@@ -770,8 +775,7 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
             if t >= next_edge - tol_t:  # landed on an edge: redraw, re-evaluate
                 t = next_edge
                 cyc += 1
-                z = truncated_normal(pw_seed, pw_real[a + j], pw_stream, cyc, pw_truncate)
-                Pc[pw_param, j] = P[pw_param, a + j] + pw_sigma[a + j] * z
+                redraw_lane(pw_rows, pw_sigma, pw_real, pw_seeds, pw_streams, pw_truncate, P, Pc, cyc, a, j)
                 next_edge = pw_start + (cyc + 1) * pw_interval
                 slopes(t, q, Pc, X, V, K[0], VK[0], G, Jb, j, force)
             if steps >= max_steps and t < t1 - tol_t:
@@ -846,29 +850,112 @@ def chunk_size_for(n_paths: int, max_chunk: int = LANES) -> int:
     return max(1, math.ceil(n_paths / (threads * groups)))
 
 
-def _noise_kind(system: System, method: str, noise, perturbation) -> tuple[str, object]:
-    """The run's noise kind (``none``, ``piecewise``, ``white``, ``ou``) and the method's
-    :class:`~solvers.schemes.Method`, checked against it and against what the system defines."""
-    if perturbation is not None and noise is not None:
-        raise ValueError("give either perturbation or noise, not both")
-    kind = (
-        "white"
-        if isinstance(noise, WhiteNoiseParam)
-        else "ou"
-        if isinstance(noise, OUParam)
-        else "piecewise"
-        if perturbation is not None
-        else "none"
+@dataclass(frozen=True, eq=False)
+class _Noises:
+    """The noises of one :func:`solve` call, checked: white columns, OU parameters, piecewise redraws."""
+
+    white: tuple
+    ou: tuple
+    piecewise: tuple
+
+    @property
+    def kinds(self) -> tuple:
+        """The kinds present, in the order white, ou, piecewise (``("none",)`` for none).
+
+        Returns
+        -------
+        tuple of str
+        """
+        present = tuple(
+            k for k, group in zip(("white", "ou", "piecewise"), (self.white, self.ou, self.piecewise)) if group
+        )
+        return present or ("none",)
+
+    @property
+    def calculus(self) -> str | None:
+        """The white noises' calculus (``None`` without white noise).
+
+        Returns
+        -------
+        str or None
+        """
+        return self.white[0].calculus if self.white else None
+
+    @property
+    def rows(self) -> tuple:
+        """Every noise's parameter row.
+
+        Returns
+        -------
+        tuple of int
+        """
+        return tuple(int(x.param) for x in self.white + self.ou + self.piecewise)
+
+
+def _as_tuple(value, types: tuple, name: str) -> tuple:
+    """``value`` (one object of ``types``, a sequence of them, or ``None``) as a tuple."""
+    items = () if value is None else tuple(value) if isinstance(value, (list, tuple)) else (value,)
+    for item in items:
+        if not isinstance(item, types):
+            allowed = " or ".join(t.__name__ for t in types)
+            raise ValueError(f"{name} must be {allowed}, a sequence of them, or None; got {type(item).__name__}")
+    return items
+
+
+def _noise_kind(system: System, method: str, noise, perturbation) -> tuple[_Noises, object]:
+    """The run's noises and the method's :class:`~solvers.schemes.Method`, checked against them and
+    against what the system defines: distinct parameter rows, one calculus, the directions the scheme uses."""
+    noises = _as_tuple(noise, (WhiteNoiseParam, OUParam), "noise")
+    found = _Noises(
+        white=tuple(x for x in noises if isinstance(x, WhiteNoiseParam)),
+        ou=tuple(x for x in noises if isinstance(x, OUParam)),
+        piecewise=_as_tuple(perturbation, (PiecewiseNormal,), "perturbation"),
     )
-    spec = check_method(method, kind, noise.calculus if kind == "white" else None)
-    if kind == "white":
+    rows = found.rows
+    if len(set(rows)) != len(rows):
+        raise ValueError(f"two noises on one parameter row cannot be composed; the rows given are {list(rows)}")
+    calculi = {x.calculus for x in found.white}
+    if len(calculi) > 1:
+        raise ValueError(f"the white noises of a run must share one calculus; got {sorted(calculi)}")
+    spec = check_method(method, found.kinds, found.calculus)
+    if found.white:
         needs = ["noise_direction"] + (["noise_direction_jvp"] if method in ("milstein", "srk") else [])
         for attr in needs:
             if getattr(system, attr) is None:
                 raise ValueError(
                     f"white noise with method {method!r} needs system.{attr}; system {system.name!r} does not define it"
                 )
-    return kind, spec
+    pieces = found.piecewise
+    if any((p.interval, p.start) != (pieces[0].interval, pieces[0].start) for p in pieces):
+        raise ValueError("the piecewise perturbations of a run must share their interval and start")
+    return found, spec
+
+
+def _check_commuting(run: _Run, white: tuple, method: str) -> None:
+    """Refuse Milstein and ``srk`` for white columns that do not commute: ``L^c g_d = L^d g_c``, i.e.
+    ``(d D_d / dx) D_c = (d D_c / dx) D_d`` for the directions ``D_c = d a / d P[row_c]``, checked at up to
+    eight initial states, each also moved by a deterministic random offset, at the start of the run."""
+    if len(white) < 2 or method not in ("milstein", "srk"):
+        return
+    system, take = run.system, slice(0, min(8, run.x0.shape[1]))
+    rng = np.random.default_rng(0)
+    x = run.x0[:, take]
+    x = np.concatenate([x, x + 0.1 * (1.0 + np.abs(x)) * rng.standard_normal(x.shape)], axis=1)
+    P = np.tile(run.params[:, take], (1, 2))
+    D = [system.evaluate_noise_direction(run.t0, x, P, run.constants, int(w.param)) for w in white]
+    for c in range(len(white)):
+        for d in range(c + 1, len(white)):
+            rc, rd = int(white[c].param), int(white[d].param)
+            lc_gd = system.evaluate_noise_direction(run.t0, x, P, run.constants, rd, along=D[c])
+            ld_gc = system.evaluate_noise_direction(run.t0, x, P, run.constants, rc, along=D[d])
+            scale = np.abs(lc_gd) + np.abs(ld_gc) + 1e-300
+            if not np.all(np.abs(lc_gd - ld_gc) <= 1e-9 * scale.max() + 1e-300):
+                names = system.param_names
+                raise ValueError(
+                    f"white noise on {names[rc]!r} and {names[rd]!r} is not commutative (L^c g_d != L^d g_c at "
+                    f"the initial states); method {method!r} assumes commutative noise: use 'em' (Ito) or 'heun' "
+                    "(Stratonovich)"
+                )
 
 
 def _tangent_arguments(system, tangent, variational, method, kind, t0, t1, dt, dim) -> tuple:
@@ -1006,16 +1093,21 @@ def _check_run(system, x0, params, constants, t_span, method, dt, bound, max_ste
     return _Run(system, x0, params, constants, t0, t1, method, fixed, dt, n_steps, bound, max_steps, rtol, atol)
 
 
-def _check_noise(run: _Run, noise, perturbation, samples: tuple, recorders: tuple) -> None:
-    """Refuse a noise, a perturbation or recorders that do not fit the run."""
+def _check_noise(run: _Run, noises: _Noises, samples: tuple, recorders: tuple) -> None:
+    """Refuse noises, perturbations or recorders that do not fit the run."""
     n_params, n = len(run.system.param_names), run.x0.shape[1]
-    if noise is not None:
+    for noise in noises.white + noises.ou:
         noise.check_paths(n_params, n)
-        given = getattr(noise, "increments", None)
-        if given is not None and (not run.fixed or np.shape(given) != (run.n_steps, n)):
+    given = [getattr(w, "increments", None) is not None for w in noises.white]
+    if any(given) and not all(given):
+        raise ValueError("give noise.increments for every white noise of the run, or for none")
+    for w in noises.white if all(given) else ():
+        if not run.fixed or np.shape(w.increments) != (run.n_steps, n):
             raise ValueError(
-                f"noise.increments must have shape (n_steps, n_paths) for the fixed step dt; got {np.shape(given)}"
+                "noise.increments must have shape (n_steps, n_paths) for the fixed step dt; "
+                f"got {np.shape(w.increments)}"
             )
+    if noises.white or noises.ou:
         for smp in samples if run.fixed else ():
             for v in ((smp.start - run.t0) / run.dt, smp.interval / run.dt):
                 if abs(v - round(v)) > 1e-6:
@@ -1028,10 +1120,11 @@ def _check_noise(run: _Run, noise, perturbation, samples: tuple, recorders: tupl
             raise ValueError(f"recorders must be StepRecorder objects (FirstPassage, ...); got {type(rec).__name__}")
     if recorders and not run.fixed:
         raise ValueError(f"recorders need a fixed-step method {FIXED_STEP_METHODS}; got {run.method!r}")
-    if perturbation is not None:
+    for perturbation in noises.piecewise:
         perturbation.check_paths(n_params, n)
         if perturbation.start > run.t0 + 1e-9 * (1 + abs(run.t0)):
             raise ValueError(f"perturbation.start must be <= t0={run.t0}; got {perturbation.start}")
+    _check_commuting(run, noises.white, run.method)
 
 
 def _sample_parts(run: _Run, samples: tuple, maxima: Maxima | None) -> tuple[_Part, _Part]:
@@ -1055,40 +1148,67 @@ def _sample_parts(run: _Run, samples: tuple, maxima: Maxima | None) -> tuple[_Pa
     return sampled, _Part((k, start), peaks, True)
 
 
-def _piecewise_part(run: _Run, pert: PiecewiseNormal | None) -> _Part:
-    """The piecewise perturbation's kernel arguments: ``(param, steps per interval, offset in steps)`` for a
-    fixed step (its edges must fall on steps), ``(param, interval, start)`` for an adaptive one, then
-    ``(seed, stream, truncate)`` and the per-path ``(sigma, realisation)`` (param -1: none)."""
+def _per_path(items: tuple, name: str, n: int, dtype=float) -> np.ndarray:
+    """The attribute ``name`` of each item stacked, (len(items), n)."""
+    return np.array([np.asarray(getattr(x, name), dtype=dtype) for x in items], dtype=dtype).reshape(len(items), n)
+
+
+def _piecewise_part(run: _Run, pieces: tuple) -> _Part:
+    """The piecewise perturbations' kernel arguments: ``(rows, steps per interval, offset in steps)`` for a
+    fixed step (their edges must fall on steps), ``(rows, interval, start)`` for an adaptive one, then
+    ``(seeds, streams, truncate)`` (pieces,) and the per-path ``(sigma, realisation)`` (pieces, n)."""
     n = run.x0.shape[1]
-    if pert is None:
-        return _Part((-1, 1, 0, np.uint64(0), 0, 1.0), (np.zeros(n), np.zeros(n, dtype=np.int64)))
-    where = (float(pert.interval), float(pert.start))
-    if run.fixed:
-        steps, offset = int(round(pert.interval / run.dt)), int(round((run.t0 - pert.start) / run.dt))
-        if abs(steps * run.dt - pert.interval) > 1e-9 * pert.interval or abs(
-            offset * run.dt - (run.t0 - pert.start)
-        ) > 1e-9 * (1 + abs(run.t0)):
+    where = (float(pieces[0].interval), float(pieces[0].start)) if pieces else (1.0, 0.0)
+    if run.fixed and pieces:
+        interval, start = where
+        steps, offset = int(round(interval / run.dt)), int(round((run.t0 - start) / run.dt))
+        if abs(steps * run.dt - interval) > 1e-9 * interval or abs(offset * run.dt - (run.t0 - start)) > 1e-9 * (
+            1 + abs(run.t0)
+        ):
             raise ValueError(
-                f"the perturbation's edges (interval {pert.interval}, start {pert.start}) must fall on the "
+                f"the perturbation's edges (interval {interval}, start {start}) must fall on the "
                 f"steps of dt={run.dt}: no step may straddle an edge"
             )
         where = (steps, offset)
-    shared = (int(pert.param),) + where + (np.uint64(pert.seed), int(pert.stream), float(pert.truncate))
-    per_path = (np.asarray(pert.sigma, dtype=float), np.asarray(pert.realisation, dtype=np.int64))
-    return _Part(shared, per_path)
+    elif run.fixed:
+        where = (1, 0)
+    shared = (
+        np.array([p.param for p in pieces], dtype=np.int64),
+        *where,
+        np.array([p.seed for p in pieces], dtype=np.uint64),
+        np.array([p.draw_stream for p in pieces], dtype=np.int64),
+        np.array([p.truncate for p in pieces], dtype=float),
+    )
+    return _Part(shared, (_per_path(pieces, "sigma", n), _per_path(pieces, "realisation", n, np.int64)))
 
 
-def _noise_part(run: _Run, noise) -> _Part:
-    """White or OU noise's kernel arguments ``(param, rho, seed)``, per path ``(sigma, realisation, given
-    increments (n_steps or 0, n))``."""
+def _noise_parts(run: _Run, noises: _Noises) -> tuple[_Part, _Part]:
+    """The white columns' kernel arguments ``(rows, seeds, streams)``, per path ``(sigma, realisation, given
+    increments (columns, n_steps or 0, n))``, and the OU parameters' ``(rows, seeds, streams, rho)``, per path
+    ``(sigma, realisation)``."""
     n = run.x0.shape[1]
-    if noise is None:
-        return _Part((0, 0.0, np.uint64(0)), (np.zeros(n), np.zeros(n, dtype=np.int64), np.zeros((0, n))))
-    rho = math.exp(-run.dt / noise.tau) if isinstance(noise, OUParam) else 0.0
-    given = getattr(noise, "increments", None)
-    given = np.zeros((0, n)) if given is None else np.asarray(given, dtype=float)
-    sigma, realisation = np.asarray(noise.sigma, dtype=float), np.asarray(noise.realisation, dtype=np.int64)
-    return _Part((int(noise.param), rho, np.uint64(noise.seed)), (sigma, realisation, given))
+
+    def common(items):
+        return (
+            np.array([x.param for x in items], dtype=np.int64),
+            np.array([x.seed for x in items], dtype=np.uint64),
+            np.array([x.draw_stream for x in items], dtype=np.int64),
+        )
+
+    white = noises.white
+    supplied = bool(white) and white[0].increments is not None
+    given = (
+        np.stack([np.asarray(w.increments, dtype=float) for w in white]) if supplied else np.zeros((len(white), 0, n))
+    )
+    white_part = _Part(
+        common(white), (_per_path(white, "sigma", n), _per_path(white, "realisation", n, np.int64), given)
+    )
+    rho = np.array([math.exp(-run.dt / x.tau) for x in noises.ou], dtype=float)
+    ou_part = _Part(
+        common(noises.ou) + (rho,),
+        (_per_path(noises.ou, "sigma", n), _per_path(noises.ou, "realisation", n, np.int64)),
+    )
+    return white_part, ou_part
 
 
 def _batch_arguments(groups: tuple, sl: slice) -> tuple[tuple, list]:
@@ -1124,10 +1244,11 @@ def _run_batches(kernel: Kernel, run: _Run, groups: tuple, chunk_size: int | Non
             progress(sl.stop)
 
 
-def _tangent_parts(run: _Run, tangent, variational, kind: str) -> tuple[int, _Part]:
+def _tangent_parts(run: _Run, tangent, variational, noises: _Noises) -> tuple[int, _Part]:
     """The tangent vectors (or variational columns) of a run: their number and the kernel's arguments,
     with the log ``(count, vectors, n)`` and the final columns ``(dim, columns, n)`` (NaN until written)."""
     dim, n = run.x0.shape
+    kind = noises.kinds[0]  # white when there is white noise
     NV, V0, begin, interval, skip, force = _tangent_arguments(
         run.system, tangent, variational, run.method, kind, run.t0, run.t1, run.dt, dim
     )
@@ -1171,8 +1292,8 @@ def solve(
     dt: float | None = None,
     samples: tuple[Samples, ...] | list[Samples] = (),
     maxima: Maxima | None = None,
-    perturbation: PiecewiseNormal | None = None,
-    noise: WhiteNoiseParam | OUParam | None = None,
+    perturbation: PiecewiseNormal | tuple | None = None,
+    noise: WhiteNoiseParam | OUParam | tuple | None = None,
     tangent: Tangent | None = None,
     variational: Variational | None = None,
     moments: Moments | None = None,
@@ -1211,12 +1332,16 @@ def solve(
         Times at which the state is stored (Hermite-interpolated between steps of an ODE method).
     maxima : Maxima or None
         Local maxima of one coordinate (value and time), from the step's cubic interpolant.
-    perturbation : PiecewiseNormal or None
-        A parameter redrawn on every interval (the ODE between the edges).
-    noise : WhiteNoiseParam or OUParam or None
-        White noise on a parameter (methods ``srk``, ``milstein``, ``em``,
-        ``heun``; see :mod:`solvers.schemes`) or an Ornstein-Uhlenbeck parameter
-        (``rk4``). Samples must then lie on the step grid.
+    perturbation : PiecewiseNormal, sequence of them, or None
+        Parameters redrawn on every interval (the ODE between the edges); several share
+        their interval and start.
+    noise : WhiteNoiseParam, OUParam, a sequence of them, or None
+        White noise on parameters (methods ``srk``, ``milstein``, ``em``, ``heun``; see
+        :mod:`solvers.schemes`; several white noises are the columns of a vector Wiener
+        process, and Milstein and ``srk`` need them to commute) and Ornstein-Uhlenbeck
+        parameters (``rk4``, or alongside white noise). Every noise and perturbation of a
+        run has a parameter row of its own and draws from that row's stream
+        (:func:`solvers.random.target_stream`). Samples must then lie on the step grid.
     tangent : Tangent or None
         Tangent vectors integrated with the state by the linearisation of the
         same scheme (fixed-step methods; needs ``system.tangent`` or
@@ -1256,31 +1381,30 @@ def solve(
         (:data:`STATUS_MEANINGS`; a flagged path's records are NaN, the others are kept)
         and the steps taken.
     """
-    kind, spec = _noise_kind(system, method, noise, perturbation)
+    noises, spec = _noise_kind(system, method, noise, perturbation)
     run = _check_run(system, x0, params, constants, t_span, method, dt, bound, max_steps, rtol, atol)
     samples, histograms, recorders = tuple(samples), tuple(histograms), tuple(recorders)
-    _check_noise(run, noise, perturbation, samples, recorders)
+    _check_noise(run, noises, samples, recorders)
     dim, n = run.x0.shape
-    NV, tangents = _tangent_parts(run, tangent, variational, kind)
+    NV, tangents = _tangent_parts(run, tangent, variational, noises)
     stats = _statistics_args(system, moments, histograms, method, run.t0, run.t1, run.dt, n)
     sampled, peaks = _sample_parts(run, samples, maxima)
-    piecewise = _piecewise_part(run, perturbation)
+    piecewise = _piecewise_part(run, noises.piecewise)
     X_end, status, steps = np.empty_like(run.x0), np.zeros(n, dtype=np.int8), np.full(n, run.n_steps, np.int64)
     step_parts = ()
     if run.fixed:
         kernel = _fixed_step_kernel(
             system,
             spec.tableau,
-            "none" if kind == "piecewise" else kind,  # the redraw runs the ODE kernel between its edges
-            method if kind == "white" else "em",
-            kind == "white" and noise.calculus == "stratonovich",
+            method if noises.white else "rk",  # the redraw and the OU parameter run the RK kernel
+            noises.calculus == "stratonovich",
             NV,
             tuple(rec.record for rec in recorders),
         )
         step_parts = tuple(_Part(*rec.arrays(dim, n, run.t0, run.dt), True) for rec in recorders)
         ends = _Part((run.bound, 16), (X_end, status), True)
-        groups = ((run.t0, run.dt, run.n_steps), sampled, peaks, piecewise, _noise_part(run, noise), tangents)
-        groups = tuple(g if isinstance(g, _Part) else _Part(g) for g in groups)
+        grid = _Part((run.t0, run.dt, run.n_steps))
+        groups = (grid, sampled, peaks, piecewise, _noise_parts(run, noises), tangents)
         groups += (stats.moments, stats.histograms, step_parts, ends)
     else:
         kernel = _adaptive_kernel(system, spec.tableau, NV if variational is not None else 0)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .random import STREAM_CYCLE, check_seed
+from .random import STREAM_CYCLE, STREAM_OU, STREAM_WIENER, check_seed, target_stream
 
 CALCULI = ("ito", "stratonovich")
 
@@ -20,7 +20,8 @@ class PiecewiseNormal:
     standard normal truncated to ``|z| <= truncate`` by resampling
     (:func:`solvers.random.truncated_normal`). The fixed-step kernel requires
     the edges on step boundaries (no step straddles an edge); the adaptive
-    kernel lands a step on every edge.
+    kernel lands a step on every edge. Several perturbations of one run (on
+    distinct rows) share their interval and start.
 
     Attributes
     ----------
@@ -28,7 +29,9 @@ class PiecewiseNormal:
     interval : float (L > 0); start : float
     sigma : ndarray (n_paths,), >= 0
     realisation : ndarray (n_paths,) of int >= 0
-    seed : int; truncate : float > 0; stream : int
+    seed : int; truncate : float > 0
+    stream : int or None
+        The stream id; ``None``: ``target_stream(STREAM_CYCLE, param)``, the row's own.
     """
 
     param: int
@@ -38,7 +41,17 @@ class PiecewiseNormal:
     realisation: np.ndarray
     seed: int
     truncate: float = 3.0
-    stream: int = STREAM_CYCLE
+    stream: int | None = None
+
+    @property
+    def draw_stream(self) -> int:
+        """The stream the redraws come from.
+
+        Returns
+        -------
+        int
+        """
+        return target_stream(STREAM_CYCLE, self.param) if self.stream is None else int(self.stream)
 
     def __post_init__(self):
         if not (np.isfinite(self.interval) and self.interval > 0):
@@ -87,9 +100,11 @@ class WhiteNoiseParam:
 
     The SDE is ``dx = a dt + sigma (d a / d P[param]) dW`` (scalar noise), read
     in the ``calculus`` given (``"ito"`` or ``"stratonovich"``). The Wiener
-    increments of path ``j`` come from the stream of ``realisation[j]``
-    (:func:`solvers.random.wiener_increments`), or from ``increments``
-    (n_steps, n_paths) when given (to feed another solver's path, or nested paths).
+    increments of path ``j`` come from the stream ``target_stream(STREAM_WIENER,
+    param)`` of ``realisation[j]`` (:func:`solvers.random.wiener_increments`), or
+    from ``increments`` (n_steps, n_paths) when given (to feed another solver's
+    path, or nested paths). Several on distinct rows make a vector Wiener
+    process, one independent column each.
     """
 
     param: int
@@ -106,6 +121,16 @@ class WhiteNoiseParam:
 
     check_paths = PiecewiseNormal.check_paths
 
+    @property
+    def draw_stream(self) -> int:
+        """The stream of the Wiener increments, ``target_stream(STREAM_WIENER, param)``.
+
+        Returns
+        -------
+        int
+        """
+        return target_stream(STREAM_WIENER, self.param)
+
 
 @dataclass(frozen=True, eq=False)
 class OUParam:
@@ -114,8 +139,9 @@ class OUParam:
     ``d eta = -eta / tau dt + sigma sqrt(2 / tau) dW``: stationary law
     ``N(0, sigma^2)``, correlation ``exp(-|lag| / tau)``. It starts from the
     stationary law and is sampled from its exact transition
-    ``eta_{n+1} = rho eta_n + sigma sqrt(1 - rho^2) xi``, ``rho = exp(-h / tau)``;
-    within a step the kernel interpolates it linearly.
+    ``eta_{n+1} = rho eta_n + sigma sqrt(1 - rho^2) xi``, ``rho = exp(-h / tau)``,
+    the normals from the stream ``target_stream(STREAM_OU, param)``; within a
+    Runge-Kutta step the kernel interpolates it linearly.
     """
 
     param: int
@@ -130,3 +156,13 @@ class OUParam:
             raise ValueError(f"tau must be > 0; got {self.tau}")
 
     check_paths = PiecewiseNormal.check_paths
+
+    @property
+    def draw_stream(self) -> int:
+        """The stream of the OU normals, ``target_stream(STREAM_OU, param)``.
+
+        Returns
+        -------
+        int
+        """
+        return target_stream(STREAM_OU, self.param)

@@ -43,6 +43,36 @@ TWO_POW_M53 = 1.0 / 9007199254740992.0
 
 # stream ids (counter word 2), one per use of randomness
 STREAM_CONSTANT, STREAM_CYCLE, STREAM_WIENER, STREAM_OU = 1, 2, 3, 4
+#: the bits below this of a stream id name the use; the bits above, the noise's target (parameter row)
+STREAM_TARGET_SHIFT = 8
+#: the largest target key a stream id can carry
+MAX_STREAM_TARGET = 2**40
+
+
+def target_stream(stream: int, target: int) -> int:
+    """The stream id of one use of randomness for one noise target: ``stream + (target << 8)``.
+
+    Each noise of a run draws from the stream of its kind and its target (the
+    perturbed parameter row), so that two noises never share draws and the
+    draws of one do not change when another is added to the run. Target 0
+    keeps the kind's own id (``target_stream(s, 0) == s``).
+
+    Parameters
+    ----------
+    stream : int
+        One of ``STREAM_CONSTANT``, ``STREAM_CYCLE``, ``STREAM_WIENER``, ``STREAM_OU`` (< 256).
+    target : int
+        The target's key, ``0 <= target < MAX_STREAM_TARGET``.
+
+    Returns
+    -------
+    int
+    """
+    if not 0 < stream < 2**STREAM_TARGET_SHIFT:
+        raise ValueError(f"stream must be in (0, {2**STREAM_TARGET_SHIFT}); got {stream}")
+    if not 0 <= target < MAX_STREAM_TARGET:
+        raise ValueError(f"target must be in [0, {MAX_STREAM_TARGET}); got {target}")
+    return int(stream) + (int(target) << STREAM_TARGET_SHIFT)
 
 
 @njit(inline="always")
@@ -406,11 +436,11 @@ def check_seed(seed) -> int:
 
 
 @njit
-def wiener_increments(seed, realisations, n_steps, dt):
+def wiener_increments(seed, realisations, n_steps, dt, stream=STREAM_WIENER):
     """The Wiener increments the fixed-step kernel draws.
 
     Step ``n`` of realisation ``r`` uses normal ``n % 4`` of the block
-    ``(1 + n // 4, r, STREAM_WIENER, 0)``, times ``sqrt(dt)``.
+    ``(1 + n // 4, r, stream, 0)``, times ``sqrt(dt)``.
 
     Parameters
     ----------
@@ -419,6 +449,8 @@ def wiener_increments(seed, realisations, n_steps, dt):
     n_steps : int
     dt : float
         The step.
+    stream : int
+        ``target_stream(STREAM_WIENER, row)`` for white noise on parameter row ``row``.
 
     Returns
     -------
@@ -428,19 +460,20 @@ def wiener_increments(seed, realisations, n_steps, dt):
     sq = math.sqrt(dt)
     for b in range(realisations.shape[0]):
         for n0 in range(0, n_steps, 4):
-            z = normal_quad(seed, realisations[b], STREAM_WIENER, 1 + n0 // 4, 0)
+            z = normal_quad(seed, realisations[b], stream, 1 + n0 // 4, 0)
             for i in range(min(4, n_steps - n0)):
                 out[n0 + i, b] = sq * z[i]
     return out
 
 
 @njit
-def ou_path(seed, realisations, n_steps, dt, sigma, tau):
+def ou_path(seed, realisations, n_steps, dt, sigma, tau, stream=STREAM_OU):
     """The OU values the fixed-step kernel uses at the step times.
 
-    ``eta_0 = sigma z`` (stationary start, normal 0 of block ``(0, r, STREAM_OU, 0)``),
+    ``eta_0 = sigma z`` (stationary start, normal 0 of block ``(0, r, stream, 0)``),
     ``eta_{n+1} = rho eta_n + sigma sqrt(1 - rho^2) z_n`` with ``rho = exp(-dt / tau)`` and
-    ``z_n`` normal ``n % 4`` of block ``(1 + n // 4, r, STREAM_OU, 0)``.
+    ``z_n`` normal ``n % 4`` of block ``(1 + n // 4, r, stream, 0)``; ``stream`` is
+    ``target_stream(STREAM_OU, row)`` for the OU parameter on row ``row``.
 
     Parameters
     ----------
@@ -451,6 +484,8 @@ def ou_path(seed, realisations, n_steps, dt, sigma, tau):
         The step.
     sigma, tau : float
         Stationary standard deviation and correlation time.
+    stream : int
+        ``target_stream(STREAM_OU, row)`` for the OU parameter on parameter row ``row``.
 
     Returns
     -------
@@ -460,9 +495,9 @@ def ou_path(seed, realisations, n_steps, dt, sigma, tau):
     rho = math.exp(-dt / tau)
     kick = sigma * math.sqrt(1.0 - rho * rho)
     for b in range(realisations.shape[0]):
-        out[0, b] = sigma * normal_quad(seed, realisations[b], STREAM_OU, 0, 0)[0]
+        out[0, b] = sigma * normal_quad(seed, realisations[b], stream, 0, 0)[0]
         for n0 in range(0, n_steps, 4):
-            z = normal_quad(seed, realisations[b], STREAM_OU, 1 + n0 // 4, 0)
+            z = normal_quad(seed, realisations[b], stream, 1 + n0 // 4, 0)
             for i in range(min(4, n_steps - n0)):
                 n = n0 + i
                 out[n + 1, b] = rho * out[n, b] + kick * z[i]

@@ -143,14 +143,14 @@ def sdeint_path(
     params,
     constants,
     *,
-    param: int,
-    sigma: float,
+    param,
+    sigma,
     tspan,
     method: str = "itoEuler",
     dW=None,
     generator=None,
 ):
-    """One path of ``dx = a dt + sigma (d a / d P[param]) dW`` (Ito) through sdeint.
+    """One path of ``dx = a dt + sum_c sigma_c (d a / d P[param_c]) dW_c`` (Ito) through sdeint.
 
     Parameters
     ----------
@@ -158,15 +158,15 @@ def sdeint_path(
     x0 : array_like (dim,)
     params : array_like (n_params,)
     constants : tuple of float
-    param : int
-        The parameter row the white noise perturbs.
-    sigma : float
-        Noise intensity.
+    param : int or sequence of int (m,)
+        The parameter row(s) the white noise perturbs, one Wiener process each.
+    sigma : float or sequence of float (m,)
+        Noise intensities.
     tspan : array_like (n_times,)
         The output (and step) times.
     method : {"itoEuler", "itoSRI2"}
-        The sdeint scheme.
-    dW : ndarray (n_times - 1, 1) or None
+        The sdeint scheme (``itoSRI2``: Roessler's SRI2, strong order 1 for any noise).
+    dW : ndarray (n_times - 1, m) or None
         Given Wiener increments.
     generator : numpy.random.Generator or None
         sdeint's generator when ``dW`` is not given.
@@ -178,6 +178,7 @@ def sdeint_path(
     import sdeint
 
     drift_batch, direction_batch = batch_functions(system)
+    rows, scale = np.atleast_1d(param).astype(int), np.atleast_1d(np.asarray(sigma, dtype=float))
     P = np.ascontiguousarray(np.asarray(params, dtype=float).reshape(-1, 1))
     q = tuple(float(c) for c in constants)
     X = np.empty((system.dim, 1))
@@ -190,8 +191,11 @@ def sdeint_path(
 
     def G(y, t):  # numpydoc ignore=GL08
         X[:, 0] = y
-        direction_batch(float(t), q, P, X, D, param)
-        return sigma * D.copy()
+        out = np.empty((system.dim, rows.size))
+        for c, (row, s) in enumerate(zip(rows, scale)):
+            direction_batch(float(t), q, P, X, D, int(row))
+            out[:, c] = s * D[:, 0]
+        return out
 
     solver = {"itoEuler": sdeint.itoEuler, "itoSRI2": sdeint.itoSRI2}[method]
     return solver(f, G, np.asarray(x0, dtype=float), np.asarray(tspan, dtype=float), dW=dW, generator=generator)
@@ -203,16 +207,17 @@ def torchsde_paths(
     params,
     constants,
     *,
-    param: int,
-    sigma: float,
+    param,
+    sigma,
     ts,
     dt: float,
     method: str = "euler",
     increments=None,
     sde_type: str = "ito",
     seed: int | None = None,
+    noise_type: str | None = None,
 ):
-    """Paths of the same SDE through torchsde (float64, scalar noise).
+    """Paths of the same SDE through torchsde (float64), one Wiener process per perturbed row.
 
     Parameters
     ----------
@@ -220,22 +225,26 @@ def torchsde_paths(
     x0 : array_like (dim, n_paths)
     params : array_like (n_params, n_paths)
     constants : tuple of float
-    param : int
-        The parameter row the white noise perturbs.
-    sigma : float
-        Noise intensity.
+    param : int or sequence of int (m,)
+        The parameter row(s) the white noise perturbs.
+    sigma : float or sequence of float (m,)
+        Noise intensities.
     ts : array_like (n_times,)
         Output times.
     dt : float
         torchsde's step.
     method : str
         A torchsde method (``"euler"``, ``"milstein"``, ``"srk"``, ...).
-    increments : ndarray (n_steps, n_paths) or None
+    increments : ndarray (n_steps, n_paths) or (m, n_steps, n_paths) or None
         Given Wiener increments on the grid ``0, dt, 2 dt, ...``; otherwise torchsde
         draws its own (``BrownianInterval``).
     sde_type : {"ito", "stratonovich"}
     seed : int or None
         Seed of torchsde's draws.
+    noise_type : str or None
+        torchsde's noise type: ``"scalar"`` (one row, the default there), ``"general"`` (the default
+        for several rows), ``"diagonal"`` (as many rows as states, column ``c`` acting on state ``c``
+        only) or ``"additive"``.
 
     Returns
     -------
@@ -245,12 +254,14 @@ def torchsde_paths(
     import torchsde
 
     drift_batch, direction_batch = batch_functions(system)
+    rows, scale = np.atleast_1d(param).astype(int), np.atleast_1d(np.asarray(sigma, dtype=float))
     P = np.ascontiguousarray(np.asarray(params, dtype=float))
     q = tuple(float(c) for c in constants)
-    n = P.shape[1]
+    n, m = P.shape[1], rows.size
+    kind = noise_type or ("scalar" if m == 1 else "general")
 
     class SDE(torch.nn.Module):  # numpydoc ignore=GL08
-        noise_type = "scalar"
+        noise_type = kind
 
         def __init__(self):
             super().__init__()
@@ -265,8 +276,13 @@ def torchsde_paths(
         def g(self, t, y):  # numpydoc ignore=GL08
             X = np.ascontiguousarray(y.detach().numpy().T)
             G = np.empty_like(X)
-            direction_batch(float(t), q, P, X, G, param)
-            return torch.from_numpy(sigma * G.T.copy()).unsqueeze(-1)
+            out = np.empty((n, system.dim, m))
+            for c, (row, s) in enumerate(zip(rows, scale)):
+                direction_batch(float(t), q, P, X, G, int(row))
+                out[:, :, c] = s * G.T
+            if kind == "diagonal":  # torchsde takes the diagonal itself, (batch, dim)
+                return torch.from_numpy(np.diagonal(out, axis1=1, axis2=2).copy())
+            return torch.from_numpy(out)
 
     y0 = torch.tensor(np.asarray(x0, dtype=float).T.copy(), dtype=torch.float64)
     ts_t = torch.tensor(np.asarray(ts, dtype=float), dtype=torch.float64)
@@ -276,7 +292,7 @@ def torchsde_paths(
         bm = torchsde.BrownianInterval(
             t0=float(ts[0]),
             t1=float(ts[-1]),
-            size=(n, 1),
+            size=(n, m),
             dtype=torch.float64,
             levy_area_approximation="space-time" if method == "srk" else "none",
         )
@@ -296,9 +312,9 @@ def _given_brownian_class():
         def __init__(self, increments, dt, t0):
             import torch
 
-            self._W = torch.from_numpy(np.vstack([np.zeros((1, increments.shape[1])), np.cumsum(increments, axis=0)]))[
-                ..., None
-            ]
+            dW = increments[None] if increments.ndim == 2 else increments  # (m, n_steps, n_paths)
+            W = np.concatenate([np.zeros((dW.shape[0], 1, dW.shape[2])), np.cumsum(dW, axis=1)], axis=1)
+            self._W = torch.from_numpy(np.ascontiguousarray(W.transpose(1, 2, 0)))  # (n_steps + 1, n_paths, m)
             self._dt, self._t0 = dt, t0
 
         def _index(self, t):
@@ -329,7 +345,7 @@ def GivenBrownian(increments, dt, t0=0.0):
 
     Parameters
     ----------
-    increments : ndarray (n_steps, n_paths)
+    increments : ndarray (n_steps, n_paths) or (m, n_steps, n_paths)
     dt : float
     t0 : float
 

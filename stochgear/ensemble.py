@@ -42,7 +42,7 @@ from solvers.random import check_seed
 
 from .manifest import make_manifest
 from .models import GearModel, get_model
-from .noise import NoiseModel, check_noise, warn_if_stiffness_can_turn_negative
+from .noise import Combined, NoiseModel, check_noise, warn_if_stiffness_can_turn_negative
 from .params import GearParams, check_eps, eps_array
 
 MAX_REALISATION = 2**62  # realisation indices stay well inside int64
@@ -64,10 +64,11 @@ class Problem:
         Initial state of each case (shared by its realisations).
     period : float
         The forcing period ``T``: the section and renormalisation interval.
-    noise : NoiseModel
-        The reading of the perturbation (``Deterministic`` for none).
-    noise_row : int
-        The parameter row the noise model perturbs.
+    noise : NoiseModel or Combined
+        The reading of the perturbation (``Deterministic`` for none; :class:`~stochgear.noise.Combined`
+        for several at once).
+    noise_row : int or tuple of int
+        The parameter row the noise model perturbs (one per model of a ``Combined``).
     method : str
         The engine method (:data:`solvers.METHOD_TABLE`).
     steps_per_period : int
@@ -98,8 +99,8 @@ class Problem:
     constants: tuple
     x0: np.ndarray
     period: float
-    noise: NoiseModel
-    noise_row: int
+    noise: NoiseModel | Combined
+    noise_row: int | tuple
     method: str
     steps_per_period: int
     realisations: int
@@ -303,9 +304,12 @@ class Problem:
         Returns
         -------
         dict
-            ``{"noise_draws": DataArray}``, or ``{}``.
+            ``{"noise_draws": DataArray}``, or ``{}`` (several models: ``noise_draws_<target>`` for each that
+            draws per realisation).
         """
-        drawn = self.noise.inspect(self.realisation_ids, self.seed, n_cycles)
+        drawn = self.noise.inspect(self.realisation_ids, self.seed, n_cycles, self.noise_row)
+        if isinstance(self.noise, Combined):
+            return {f"noise_draws_{target}": values for target, values in drawn.items()}
         return {} if drawn is None else {"noise_draws": drawn}
 
     def manifest(self, analysis: str, **extra) -> str:
@@ -383,7 +387,8 @@ def build_problem(
         A user system's forcing period.
     response : int or str
         A user system's response coordinate (state index or name).
-    noise : NoiseModel or None
+    noise : NoiseModel, a sequence of them, Combined, or None
+        A sequence: the models at once, each on its own target (:class:`~stochgear.noise.Combined`).
     realisations, first_realisation, seed : int
     method : str or None
         ``None``: the noise model's default.
@@ -460,7 +465,7 @@ def build_problem(
     )
     if problem.gear is not None:
         _check_gear_step(problem)
-        warn_if_stiffness_can_turn_negative(noise, problem.cases, problem.realisation_ids, seed)
+        warn_if_stiffness_can_turn_negative(noise, problem.cases, problem.realisation_ids, seed, row)
     return problem
 
 

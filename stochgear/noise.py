@@ -133,7 +133,7 @@ class NoiseModel:
         """
         raise NotImplementedError
 
-    def offset_range(self, realisation: np.ndarray, seed: int) -> np.ndarray:
+    def offset_range(self, realisation: np.ndarray, seed: int, row: int = 0) -> np.ndarray:
         """The extreme values of the target's offset a run can meet (for the stiffness warning).
 
         Parameters
@@ -142,6 +142,8 @@ class NoiseModel:
             The realisation number of each path.
         seed : int
             The run's seed.
+        row : int
+            The target's parameter row (its draws' stream).
 
         Returns
         -------
@@ -150,7 +152,7 @@ class NoiseModel:
         """
         return np.zeros(1)
 
-    def inspect(self, realisation: np.ndarray, seed: int, n_cycles: int):
+    def inspect(self, realisation: np.ndarray, seed: int, n_cycles: int, row: int = 0):
         """The drawn values as an ``xarray.DataArray`` for the result, or ``None``.
 
         Parameters
@@ -161,6 +163,8 @@ class NoiseModel:
             The run's seed.
         n_cycles : int
             Forcing periods of the run.
+        row : int
+            The target's parameter row (its draws' stream).
 
         Returns
         -------
@@ -232,9 +236,9 @@ class ConstantSample(NoiseModel):
         super().__post_init__()
         _check_sigma(self.sigma, self.truncate)
 
-    def draws(self, realisation, seed: int) -> np.ndarray:
+    def draws(self, realisation, seed: int, row: int = 0) -> np.ndarray:
         """``epsD`` (the target's offset) of each realisation: ``sigma z``, ``z`` the truncated normal of the
-        realisation's constant stream.
+        realisation's constant stream for the target's row (``target_stream(STREAM_CONSTANT, row)``).
 
         Parameters
         ----------
@@ -242,6 +246,8 @@ class ConstantSample(NoiseModel):
             The realisation number of each path.
         seed : int
             The run's seed.
+        row : int
+            The target's parameter row.
 
         Returns
         -------
@@ -249,7 +255,11 @@ class ConstantSample(NoiseModel):
         """
         r = np.atleast_1d(np.asarray(realisation, dtype=np.int64))
         z = rnd.truncated_normals(
-            np.uint64(rnd.check_seed(seed)), r, rnd.STREAM_CONSTANT, np.zeros(1, np.int64), float(self.truncate)
+            np.uint64(rnd.check_seed(seed)),
+            r,
+            rnd.target_stream(rnd.STREAM_CONSTANT, row),
+            np.zeros(1, np.int64),
+            float(self.truncate),
         )[0]
         return self.sigma * z
 
@@ -277,10 +287,10 @@ class ConstantSample(NoiseModel):
             The keyword ``solve`` takes for it (``noise=`` or ``perturbation=``), empty for none.
         """
         P = P.copy()
-        P[row] += self.draws(realisation, seed)
+        P[row] += self.draws(realisation, seed, row)
         return P, {}
 
-    def offset_range(self, realisation, seed):
+    def offset_range(self, realisation, seed, row=0):
         """The drawn values themselves.
 
         Parameters
@@ -289,15 +299,17 @@ class ConstantSample(NoiseModel):
             The realisation number of each path.
         seed : int
             The run's seed.
+        row : int
+            The target's parameter row.
 
         Returns
         -------
         ndarray (k,)
             Offsets of the target from its base value.
         """
-        return self.draws(realisation, seed)
+        return self.draws(realisation, seed, row)
 
-    def inspect(self, realisation, seed, n_cycles):
+    def inspect(self, realisation, seed, n_cycles, row=0):
         """The drawn constant perturbation per realisation, dims ``(realisation,)``.
 
         Parameters
@@ -308,6 +320,8 @@ class ConstantSample(NoiseModel):
             The run's seed.
         n_cycles : int
             Forcing periods of the run.
+        row : int
+            The target's parameter row.
 
         Returns
         -------
@@ -316,7 +330,7 @@ class ConstantSample(NoiseModel):
         import xarray as xr
 
         return xr.DataArray(
-            self.draws(realisation, seed),
+            self.draws(realisation, seed, row),
             dims=("realisation",),
             attrs={"long_name": f"drawn constant perturbation of {self.target} per realisation"},
         )
@@ -339,8 +353,9 @@ class PerCycle(NoiseModel):
         super().__post_init__()
         _check_sigma(self.sigma, self.truncate)
 
-    def draws(self, realisation, seed: int, cycles) -> np.ndarray:
-        """``epsD`` per cycle and realisation: ``sigma z``, ``z`` the truncated normal of (realisation, cycle).
+    def draws(self, realisation, seed: int, cycles, row: int = 0) -> np.ndarray:
+        """``epsD`` per cycle and realisation: ``sigma z``, ``z`` the truncated normal of (realisation, cycle)
+        in the stream of the target's row (``target_stream(STREAM_CYCLE, row)``).
 
         Parameters
         ----------
@@ -350,6 +365,8 @@ class PerCycle(NoiseModel):
             The run's seed.
         cycles : array_like of int (n_cycles,)
             Cycle numbers.
+        row : int
+            The target's parameter row.
 
         Returns
         -------
@@ -357,7 +374,8 @@ class PerCycle(NoiseModel):
         """
         r = np.atleast_1d(np.asarray(realisation, dtype=np.int64))
         c = np.atleast_1d(np.asarray(cycles, dtype=np.int64))
-        z = rnd.truncated_normals(np.uint64(rnd.check_seed(seed)), r, rnd.STREAM_CYCLE, c, float(self.truncate))
+        stream = rnd.target_stream(rnd.STREAM_CYCLE, row)
+        z = rnd.truncated_normals(np.uint64(rnd.check_seed(seed)), r, stream, c, float(self.truncate))
         return self.sigma * z
 
     def prepare(self, P, realisation, seed, period, row):
@@ -391,11 +409,10 @@ class PerCycle(NoiseModel):
             realisation=realisation,
             seed=seed,
             truncate=self.truncate,
-            stream=rnd.STREAM_CYCLE,
         )
         return P, {"perturbation": pert}
 
-    def offset_range(self, realisation, seed):
+    def offset_range(self, realisation, seed, row=0):
         """The truncation band ``+-truncate sigma``.
 
         Parameters
@@ -404,6 +421,8 @@ class PerCycle(NoiseModel):
             The realisation number of each path.
         seed : int
             The run's seed.
+        row : int
+            The target's parameter row.
 
         Returns
         -------
@@ -412,7 +431,7 @@ class PerCycle(NoiseModel):
         """
         return np.array([-1.0, 1.0]) * self.truncate * self.sigma
 
-    def inspect(self, realisation, seed, n_cycles):
+    def inspect(self, realisation, seed, n_cycles, row=0):
         """The perturbation on each mesh cycle, dims ``(realisation, cycle)``.
 
         Parameters
@@ -423,6 +442,8 @@ class PerCycle(NoiseModel):
             The run's seed.
         n_cycles : int
             Forcing periods of the run.
+        row : int
+            The target's parameter row.
 
         Returns
         -------
@@ -431,7 +452,7 @@ class PerCycle(NoiseModel):
         import xarray as xr
 
         return xr.DataArray(
-            self.draws(realisation, seed, np.arange(n_cycles)),
+            self.draws(realisation, seed, np.arange(n_cycles), row),
             dims=("cycle", "realisation"),
             attrs={"long_name": f"perturbation of {self.target} on mesh cycle [kT, (k+1)T)"},
         )
@@ -483,7 +504,7 @@ class WhiteNoise(NoiseModel):
             raise ValueError(f"tau must be > 0; got {tau}")
         return cls(intensity=float(sigma * np.sqrt(2.0 * tau)), **kwargs)
 
-    def offset_range(self, realisation, seed):
+    def offset_range(self, realisation, seed, row=0):
         """White noise has no pointwise value: no stiffness warning.
 
         Parameters
@@ -492,6 +513,8 @@ class WhiteNoise(NoiseModel):
             The realisation number of each path.
         seed : int
             The run's seed.
+        row : int
+            The target's parameter row.
 
         Returns
         -------
@@ -609,7 +632,7 @@ class Coloured(NoiseModel):
             )
         }
 
-    def offset_range(self, realisation, seed):
+    def offset_range(self, realisation, seed, row=0):
         """Four standard deviations: beyond, the OU value is reached with probability < 1e-4 per sample.
 
         Parameters
@@ -618,6 +641,8 @@ class Coloured(NoiseModel):
             The realisation number of each path.
         seed : int
             The run's seed.
+        row : int
+            The target's parameter row.
 
         Returns
         -------
@@ -625,6 +650,199 @@ class Coloured(NoiseModel):
             Offsets of the target from its base value.
         """
         return np.array([-4.0, 4.0]) * self.sigma
+
+
+@dataclass(frozen=True)
+class Combined:
+    r"""Several noise models at once, each on a target of its own: ``noise=[ConstantSample(0.03),
+    WhiteNoise(0.01, target="FT"), Coloured(0.02, 17.95, target="Fe")]``.
+
+    Each model draws from the streams of its kind and its target's row
+    (:func:`solvers.random.target_stream`): its draws are the same as when it
+    runs alone, and adding or removing another model leaves them unchanged. The
+    white-noise models are the columns of one vector Wiener process; Milstein
+    and ``srk`` need them to commute (checked when the run starts; ``em`` and
+    ``heun`` take any). An OU model alongside white noise is held over each
+    step of ``em``, ``milstein`` and ``heun`` and moves through the stages of
+    ``srk``'s drift step.
+
+    Attributes
+    ----------
+    models : tuple of NoiseModel
+        At least one, none ``Deterministic``, on distinct targets, the white ones in one calculus.
+    """
+
+    models: tuple
+
+    def __post_init__(self):
+        models = tuple(self.models) if isinstance(self.models, (list, tuple)) else (self.models,)
+        if not models:
+            raise ValueError("noise must name at least one model; got an empty sequence")
+        for model in models:
+            if isinstance(model, Combined) or not isinstance(model, NoiseModel):
+                raise ValueError(f"each noise must be a NoiseModel ({', '.join(NOISE_MODELS)}); got {model!r}")
+            if not model.is_random:
+                raise ValueError("Deterministic cannot be combined: leave it out of the list")
+        targets = [m.target for m in models]
+        if len(set(targets)) != len(targets):
+            raise ValueError(f"two noise models on one target cannot be composed; the targets given are {targets}")
+        calculi = {m.calculus for m in models if m.engine_kind == "white"}
+        if len(calculi) > 1:
+            raise ValueError(f"the white-noise models must share one calculus; got {sorted(calculi)}")
+        object.__setattr__(self, "models", models)
+
+    @property
+    def target(self) -> tuple:
+        """Every model's target.
+
+        Returns
+        -------
+        tuple
+        """
+        return tuple(m.target for m in self.models)
+
+    def target_row(self, system: solvers.System) -> tuple:
+        """The parameter row of each model's target in ``system``.
+
+        Parameters
+        ----------
+        system : solvers.System
+
+        Returns
+        -------
+        tuple of int
+
+        Raises
+        ------
+        ValueError
+            When a target names no parameter of ``system``, or two resolve to one row.
+        """
+        rows = tuple(m.target_row(system) for m in self.models)
+        if len(set(rows)) != len(rows):
+            raise ValueError(f"two noise models on one parameter row cannot be composed; rows {list(rows)}")
+        return rows
+
+    @property
+    def is_random(self) -> bool:
+        """``True``.
+
+        Returns
+        -------
+        bool
+        """
+        return True
+
+    @property
+    def default_method(self) -> str:
+        """``srk`` with white noise among the models, else ``rk4``.
+
+        Returns
+        -------
+        str
+        """
+        return "srk" if any(m.engine_kind == "white" for m in self.models) else "rk4"
+
+    @property
+    def engine_kind(self) -> tuple:
+        """The engine kinds of the models that reach the engine (a constant sample does not).
+
+        Returns
+        -------
+        tuple of str
+        """
+        return tuple(m.engine_kind for m in self.models if m.engine_kind != "none") or ("none",)
+
+    @property
+    def calculus(self) -> str | None:
+        """The white-noise models' calculus (``None`` without white noise).
+
+        Returns
+        -------
+        str or None
+        """
+        return next((m.calculus for m in self.models if m.engine_kind == "white"), None)
+
+    def describe(self) -> dict:
+        """Each model's name and parameters, for the manifest.
+
+        Returns
+        -------
+        dict
+            ``{"model": "Combined", "models": [model.describe(), ...]}``.
+        """
+        return {"model": "Combined", "models": [m.describe() for m in self.models]}
+
+    def prepare(self, P, realisation, seed, period, row):
+        """Each model's ``prepare`` in turn on its row; the engine keywords gathered into sequences.
+
+        Parameters
+        ----------
+        P : ndarray (n_params, n_paths)
+            The per-path parameters.
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+        period : float
+            The forcing period (the interval of a per-cycle redraw).
+        row : tuple of int
+            The targets' parameter rows (:meth:`target_row`).
+
+        Returns
+        -------
+        P : ndarray (n_params, n_paths)
+            The parameters the paths run with.
+        noise : dict
+            ``{"noise": (...), "perturbation": (...)}`` for ``solve``, the empty ones left out.
+        """
+        gathered = {"noise": [], "perturbation": []}
+        for model, r in zip(self.models, row):
+            P, engine = model.prepare(P, realisation, seed, period, r)
+            for key, value in engine.items():
+                gathered[key].append(value)
+        return P, {key: tuple(value) for key, value in gathered.items() if value}
+
+    def offset_range(self, realisation, seed, row):
+        """The extreme offsets of the models on the stiffness amplitude ``eps`` (the others: none).
+
+        Parameters
+        ----------
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+        row : tuple of int
+            The targets' parameter rows.
+
+        Returns
+        -------
+        ndarray (k,)
+            Offsets of eps from its base value.
+        """
+        found = [m.offset_range(realisation, seed, r) for m, r in zip(self.models, row) if m.target == "eps"]
+        return np.concatenate(found) if found else np.zeros(1)
+
+    def inspect(self, realisation, seed, n_cycles, row):
+        """The drawn values of each model that draws per realisation, by target.
+
+        Parameters
+        ----------
+        realisation : ndarray of int64 (n_paths,)
+            The realisation number of each path.
+        seed : int
+            The run's seed.
+        n_cycles : int
+            Forcing periods of the run.
+        row : tuple of int
+            The targets' parameter rows.
+
+        Returns
+        -------
+        dict
+            ``{target: xarray.DataArray}``.
+        """
+        drawn = {m.target: m.inspect(realisation, seed, n_cycles, r) for m, r in zip(self.models, row)}
+        return {target: values for target, values in drawn.items() if values is not None}
 
 
 NOISE_MODELS = {cls.__name__: cls for cls in (Deterministic, ConstantSample, PerCycle, WhiteNoise, Coloured)}
@@ -635,12 +853,12 @@ def check_noise(noise) -> NoiseModel:
 
     Parameters
     ----------
-    noise : NoiseModel or None
-        ``None``: deterministic.
+    noise : NoiseModel, Combined, a sequence of NoiseModel, or None
+        ``None``: deterministic; a sequence: the models combined (:class:`Combined`).
 
     Returns
     -------
-    NoiseModel
+    NoiseModel or Combined
 
     Raises
     ------
@@ -649,25 +867,32 @@ def check_noise(noise) -> NoiseModel:
     """
     if noise is None:
         return Deterministic()
-    if not isinstance(noise, NoiseModel):
-        raise ValueError(f"noise must be a NoiseModel ({', '.join(NOISE_MODELS)}) or None; got {noise!r}")
+    if isinstance(noise, (list, tuple)):
+        return Combined(tuple(noise))
+    if not isinstance(noise, (NoiseModel, Combined)):
+        raise ValueError(
+            f"noise must be a NoiseModel ({', '.join(NOISE_MODELS)}), a sequence of them, or None; got {noise!r}"
+        )
     return noise
 
 
-def warn_if_stiffness_can_turn_negative(noise: NoiseModel, eps: np.ndarray, realisation: np.ndarray, seed: int) -> None:
+def warn_if_stiffness_can_turn_negative(noise, eps: np.ndarray, realisation: np.ndarray, seed: int, row) -> None:
     """Warn when ``eps + epsD`` can leave [0, 1] (allowed, but the mesh stiffness then changes sign).
 
     Parameters
     ----------
-    noise : NoiseModel
+    noise : NoiseModel or Combined
     eps : ndarray (n_eps,)
         The stiffness amplitudes of the run.
     realisation : ndarray of int64 (n_paths,)
     seed : int
+    row : int or tuple of int
+        The noise's parameter row(s).
     """
-    if noise.target != "eps" or not noise.is_random:
+    targets = noise.target if isinstance(noise, Combined) else (noise.target,)
+    if "eps" not in targets or not noise.is_random:
         return
-    total = np.asarray(eps)[:, None] + noise.offset_range(realisation, seed)[None, :]
+    total = np.asarray(eps)[:, None] + noise.offset_range(realisation, seed, row)[None, :]
     worst = float(np.abs(total).max())
     if worst > 1.0:
         warnings.warn(

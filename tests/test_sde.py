@@ -35,7 +35,9 @@ def test_kernel_increments_are_the_documented_stream(linear):
     # dx = dW (lam = c = 0, additive noise on c): Euler-Maruyama is exact, x_T - x_0 = W_T
     n, steps = 500, 64
     xT = run_linear(linear, np.zeros(n), 0.0, method="em", n_steps=steps, sigma=1.0, param=1, seed=21)
-    dW = rnd.wiener_increments(np.uint64(21), np.arange(n), steps, T_END / steps)
+    # white noise on row 1 draws from that row's stream
+    stream = rnd.target_stream(rnd.STREAM_WIENER, 1)
+    dW = rnd.wiener_increments(np.uint64(21), np.arange(n), steps, T_END / steps, stream)
     np.testing.assert_allclose(xT - 1.0, dW.sum(axis=0), atol=1e-12)
     assert dW.var() == pytest.approx(T_END / steps, rel=4 * np.sqrt(2 / dW.size))
     assert abs(np.corrcoef(dW[:-1].ravel(), dW[1:].ravel())[0, 1]) < 4 / np.sqrt(dW.size)
@@ -133,7 +135,7 @@ def test_ou_moments_match_the_closed_form(linear):
 @pytest.mark.slow  # an OU kernel and the OU path function of its own
 def test_ou_parameter_has_the_stationary_law_and_correlation(linear):
     sigma, tau, dt, steps = 0.3, 2.0, 0.05, 4000
-    eta = rnd.ou_path(np.uint64(4), np.arange(400), steps, dt, sigma, tau)
+    eta = rnd.ou_path(np.uint64(4), np.arange(400), steps, dt, sigma, tau, rnd.target_stream(rnd.STREAM_OU, 1))
     assert eta.std() == pytest.approx(sigma, rel=0.03)
     for lag in (1, 10, 40):
         rho = np.mean(eta[lag:] * eta[:-lag]) / np.mean(eta * eta)

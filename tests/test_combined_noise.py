@@ -1,0 +1,223 @@
+"""Several noises in one run: white noise on several parameters (a vector Wiener process), an OU parameter
+and piecewise redraws beside it, each on its own stream; checked against sdeint, torchsde, closed-form
+moments and plain NumPy loops fed the documented draws."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+import solvers
+import stochgear as sg
+from solvers import random as rnd
+from stochgear.models import HELICAL
+from stochgear.noise import Coloured, Combined, ConstantSample, PerCycle, WhiteNoise
+
+PARAMS = sg.GearParams()
+T = PARAMS.period
+Q = HELICAL.constants(PARAMS)
+EPS, FT, FE, Z55 = (HELICAL.system.param_names.index(k) for k in ("eps", "FT", "Fe", "z55"))
+
+
+def gear_batch(n, eps=0.3):
+    return np.tile(HELICAL.equilibrium(PARAMS)[:, None], (1, n)), HELICAL.parameters(PARAMS, np.full(n, eps))
+
+
+def white(row, sigma, n, seed=1, increments=None, calculus="ito"):
+    return solvers.WhiteNoiseParam(
+        param=row,
+        sigma=np.full(n, sigma),
+        realisation=np.arange(n),
+        seed=seed,
+        calculus=calculus,
+        increments=increments,
+    )
+
+
+def gear_run(method, noise, n, steps, periods=1, perturbation=None, samples=True):
+    x0, P = gear_batch(n)
+    dt = T / steps
+    return solvers.solve(
+        HELICAL.system,
+        x0,
+        P,
+        Q,
+        t_span=(0, periods * T),
+        method=method,
+        dt=dt,
+        noise=noise,
+        perturbation=perturbation,
+        samples=[solvers.Samples(0.0, dt, periods * steps + 1)] if samples else [],
+    )
+
+
+def test_each_white_noise_draws_from_its_rows_stream():
+    # two columns drawn in the kernel are the documented streams of their rows: the run equals the same run
+    # fed those increments, bit for bit, and the first column's draws do not move when the second is added
+    n, steps, dt = 5, 256, T / 256
+    drawn = gear_run("em", [white(EPS, 0.2, n), white(FT, 0.05, n)], n, steps).final_state
+    dW = [
+        rnd.wiener_increments(np.uint64(1), np.arange(n), steps, dt, rnd.target_stream(rnd.STREAM_WIENER, r))
+        for r in (EPS, FT)
+    ]
+    given = gear_run("em", [white(EPS, 0.2, n, increments=dW[0]), white(FT, 0.05, n, increments=dW[1])], n, steps)
+    np.testing.assert_array_equal(drawn, given.final_state)
+    alone = gear_run("em", white(EPS, 0.2, n), n, steps).final_state
+    with_silent_second = gear_run("em", [white(EPS, 0.2, n), white(FT, 0.0, n)], n, steps).final_state
+    np.testing.assert_array_equal(alone, with_silent_second)
+    assert np.corrcoef(dW[0].ravel(), dW[1].ravel())[0, 1] < 4 / np.sqrt(dW[0].size)
+
+
+def test_two_white_noises_same_increments_same_paths_as_sdeint_and_torchsde():
+    from solvers.reference import sdeint_path, torchsde_paths
+
+    pytest.importorskip("sdeint")
+    pytest.importorskip("torchsde")
+    n, steps = 3, 512
+    dt = T / steps
+    dW = np.stack([rnd.wiener_increments(np.uint64(s), np.arange(n), steps, dt) for s in (1, 2)])
+    sol = gear_run("em", [white(EPS, 0.2, n, increments=dW[0]), white(FT, 0.05, n, increments=dW[1])], n, steps)
+    x0, P = gear_batch(n)
+    tspan = np.arange(steps + 1) * dt
+    for j in range(n):
+        ref = sdeint_path(
+            HELICAL.system, x0[:, j], P[:, j], Q, param=(EPS, FT), sigma=(0.2, 0.05), tspan=tspan, dW=dW[:, :, j].T
+        )
+        np.testing.assert_allclose(sol.samples[0][:, :, j], ref, atol=1e-10, rtol=0)
+    tr = torchsde_paths(HELICAL.system, x0, P, Q, param=(EPS, FT), sigma=(0.2, 0.05), ts=tspan, dt=dt, increments=dW)
+    np.testing.assert_allclose(sol.samples[0].transpose(0, 2, 1), tr, atol=1e-10, rtol=0)
+
+
+def agree(a, b, k=4.5):
+    """Means and variances of two independent samples agree within k standard errors."""
+    se_mean = np.sqrt(a.var() / a.size + b.var() / b.size)
+    assert abs(a.mean() - b.mean()) < k * se_mean
+    se_var = np.sqrt(2 * a.var() ** 2 / (a.size - 1) + 2 * b.var() ** 2 / (b.size - 1))
+    assert abs(a.var() - b.var()) < k * se_var
+
+
+def test_srk_on_a_commuting_pair_agrees_with_torchsde():
+    # eps and FT commute (the FT direction is constant, the eps direction depends on a displacement only):
+    # the Milstein substep's cross terms are in play; against torchsde's Euler scheme for general noise
+    from solvers.reference import torchsde_paths
+
+    pytest.importorskip("torchsde")
+    n, steps = 2000, 1024
+    x9 = gear_run("srk", [white(EPS, 0.2, n, seed=3), white(FT, 0.3, n, seed=3)], n, steps, 2, samples=False)
+    x0, P = gear_batch(n)
+    tr = torchsde_paths(
+        HELICAL.system,
+        x0,
+        P,
+        Q,
+        param=(EPS, FT),
+        sigma=(0.2, 0.3),
+        ts=np.array([0.0, 2 * T]),
+        dt=T / steps,
+        method="euler",
+        seed=4,
+    )
+    agree(x9.final_state[8], tr[-1, :, 8])
+
+
+def test_non_commuting_pair_is_refused_by_milstein_and_srk_and_taken_by_em():
+    # the damping direction -2 x10 depends on the velocity the stiffness direction acts on: L^c g_d != L^d g_c
+    n = 4
+    with pytest.raises(ValueError, match="not commutative.*use 'em' \\(Ito\\) or 'heun'"):
+        gear_run("srk", [white(EPS, 0.2, n), white(Z55, 0.01, n)], n, 256)
+    sol = gear_run("em", [white(EPS, 0.2, n), white(Z55, 0.01, n)], n, 256)
+    assert np.all(sol.status == 0)
+
+
+@pytest.mark.parametrize(
+    "noise, match",
+    [
+        (lambda n: [white(EPS, 0.1, n), white(EPS, 0.2, n)], "two noises on one parameter row"),
+        (lambda n: [white(EPS, 0.1, n), white(FT, 0.2, n, calculus="stratonovich")], "share one calculus"),
+        (lambda n: [white(EPS, 0.1, n), "FT"], "noise must be WhiteNoiseParam or OUParam"),
+    ],
+)
+def test_what_cannot_be_composed_is_refused(noise, match):
+    with pytest.raises(ValueError, match=match):
+        gear_run("em", noise(3), 3, 64)
+
+
+def test_em_with_two_noises_has_the_closed_form_moments(linear):
+    # dx = lam x dt + b x dW1 + s dW2 (noise on lam and on c, which do not commute):
+    # E x_T = x0 e^{lam T}; m2 = E x^2 solves m2' = (2 lam + b^2) m2 + s^2
+    n, steps, lam, b, s = 40_000, 400, -0.5, 0.6, 0.4
+    noise = [
+        solvers.WhiteNoiseParam(0, np.full(n, b), np.arange(n), 9),
+        solvers.WhiteNoiseParam(1, np.full(n, s), np.arange(n), 9),
+    ]
+    P = np.stack([np.full(n, lam), np.zeros(n)])
+    xT = solvers.solve(linear, np.ones((1, n)), P, (), t_span=(0.0, 1.0), method="em", dt=1 / steps, noise=noise)
+    xT = xT.final_state[0]
+    k = 2 * lam + b**2
+    m2 = np.exp(k) + s**2 * (np.exp(k) - 1) / k
+    assert xT.mean() == pytest.approx(np.exp(lam), abs=4.5 * xT.std() / np.sqrt(n) + 2 / steps)
+    assert (xT**2).mean() == pytest.approx(m2, abs=4.5 * (xT**2).std() / np.sqrt(n) + 4 / steps)
+
+
+def test_ou_and_white_noise_in_one_run_follow_their_documented_draws(linear):
+    # white noise on c and an OU lam: Euler-Maruyama holds the OU value over each step; a NumPy loop fed
+    # the two documented streams gives the same path
+    n, steps, dt, seed = 6, 200, 0.01, 5
+    noise = [
+        solvers.WhiteNoiseParam(1, np.full(n, 0.3), np.arange(n), seed),
+        solvers.OUParam(0, np.full(n, 0.5), 0.4, np.arange(n), seed),
+    ]
+    P = np.stack([np.full(n, -1.0), np.zeros(n)])
+    got = solvers.solve(linear, np.ones((1, n)), P, (), t_span=(0.0, steps * dt), method="em", dt=dt, noise=noise)
+    dW = rnd.wiener_increments(np.uint64(seed), np.arange(n), steps, dt, rnd.target_stream(rnd.STREAM_WIENER, 1))
+    eta = rnd.ou_path(np.uint64(seed), np.arange(n), steps, dt, 0.5, 0.4, rnd.target_stream(rnd.STREAM_OU, 0))
+    x = np.ones(n)
+    for k in range(steps):
+        x = x + dt * (-1.0 + eta[k]) * x + 0.3 * dW[k]
+    np.testing.assert_allclose(got.final_state[0], x, rtol=1e-12, atol=1e-12)
+
+
+def test_piecewise_redraws_on_two_rows_follow_their_streams():
+    # PerCycle on eps and on FT: each row redrawn on every period from its own stream; the eps draws are
+    # those of eps alone (FT silent), and the FT redraws are those PerCycle.draws documents for its row
+    n, steps = 4, 128
+    per_cycle = {r: PerCycle(0.05 if r == EPS else 0.0, target="eps" if r == EPS else "FT") for r in (EPS, FT)}
+    x0, P = gear_batch(n)
+    real = np.arange(n)
+
+    def pieces(rows):
+        return [per_cycle[r].prepare(P, real, 3, T, r)[1]["perturbation"] for r in rows]
+
+    alone = gear_run("rk4", None, n, steps, 3, perturbation=pieces([EPS])).final_state
+    both = gear_run("rk4", None, n, steps, 3, perturbation=pieces([EPS, FT])).final_state
+    np.testing.assert_array_equal(alone, both)
+    a, b = PerCycle(1.0).draws(real, 3, np.arange(5), EPS), PerCycle(1.0).draws(real, 3, np.arange(5), FT)
+    assert not np.allclose(a, b)
+    assert np.array_equal(a, PerCycle(1.0).draws(real, 3, np.arange(5)))  # row 0 keeps the kind's own stream
+
+
+def test_combined_readings_in_the_analyses():
+    # the paper's constant sample on eps, a white torque fluctuation and an OU error amplitude at once
+    noise = [ConstantSample(0.03), WhiteNoise(0.02, target="FT"), Coloured(0.05, 17.95, target="Fe")]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ds = sg.bifurcation(PARAMS, [0.3], noise=noise, realisations=3, seed=2, transient=5, record=4)
+    assert ds.attrs["manifest"].count('"model"') >= 4
+    assert "noise_draws_eps" in ds
+    alone = sg.bifurcation(PARAMS, [0.3], noise=ConstantSample(0.03), realisations=3, seed=2, transient=1, record=2)
+    np.testing.assert_array_equal(ds["noise_draws_eps"].values, alone["noise_draws"].values)
+    assert np.isfinite(ds["poincare"].values).all()
+
+
+@pytest.mark.parametrize(
+    "noise, match",
+    [
+        ([ConstantSample(0.03), WhiteNoise(0.02)], "two noise models on one target"),
+        ([ConstantSample(0.03), sg.noise.Deterministic(target="FT")], "Deterministic cannot be combined"),
+        ([WhiteNoise(0.02), WhiteNoise(0.02, target="FT", calculus="stratonovich")], "share one calculus"),
+        ([], "at least one model"),
+    ],
+)
+def test_combined_readings_refuse_what_cannot_be_composed(noise, match):
+    with pytest.raises(ValueError, match=match):
+        Combined(noise)
