@@ -391,14 +391,18 @@ def _fixed_step_kernel(
     stratonovich: bool = False,
     tangent_vectors: int = 0,
     step_records: tuple = (),
+    ou: bool = False,
+    several: bool = False,
 ):
     """Fixed-step kernel: the explicit RK ``tableau`` (``scheme="rk"``: the ODE readings, between
-    piecewise redraws, with OU parameters) or an SDE scheme (``em``, ``milstein``, ``heun``, ``srk``) for
-    white noise on parameter rows; with ``tangent_vectors > 0``, that many tangent vectors integrated
-    by the same scheme's linearisation. The noises' number and parameter rows are arguments of the
-    kernel, not part of the composition: one kernel serves every target and every combination of
-    noises of a system. ``step_records``: the ``record`` functions of the
-    :class:`~solvers.recorders.StepRecorder` s, called in order at every step point.
+    piecewise redraws) or an SDE scheme (``em``, ``milstein``, ``heun``, ``srk``) for white noise on
+    parameter rows; with ``tangent_vectors > 0``, that many tangent vectors integrated by the same
+    scheme's linearisation; with ``ou``, OU parameters beside them; with ``several``, white noise of
+    several columns. The noises' rows and numbers are arguments of the kernel: one kernel serves every
+    target of a system. What a run does not use is not compiled in (a kernel for one white column
+    compiles no code for the others, a kernel without ``ou`` none for OU parameters).
+    ``step_records``: the ``record`` functions of the :class:`~solvers.recorders.StepRecorder` s,
+    called in order at every step point.
 
     The chunk function's arguments, after the paths ``a:e``, ``X0`` (dim, n), ``P`` (n_params, n) and
     the constants ``q``: ``grid = (t0, h, n_steps)``, the recorders' tuples of :mod:`solvers.recording`
@@ -411,6 +415,7 @@ def _fixed_step_kernel(
     (dim, n), status (n,))``.
     """
     calls = column_calls(system)  # the output rule: user functions get a zeroed output column
+    WHITE, OU = scheme != "rk", ou
     drift = calls.drift
     time_terms = system.time_terms
     DIM = system.dim
@@ -425,7 +430,7 @@ def _fixed_step_kernel(
     record_steps = _compose_step_records(step_records)
     direction = calls.noise_direction or _no_direction
 
-    @njit(inline="always")
+    @kernel_part  # called, not inlined: only a Variational recorder with a parameter column uses it
     def add_parameter_slope(t, tt, q, Pc, Y, G, O, k, m):
         """``O[:, j] += d a / d P[k]`` at ``(t, Y[:, j])``: the forcing of the parameter column of Variational."""
         for j in range(m):
@@ -447,6 +452,8 @@ def _fixed_step_kernel(
         tableau.c.copy(),
         S,
         NV,
+        ou,
+        several,
     )
     step = step_function(scheme, parts)
 
@@ -536,7 +543,7 @@ def _fixed_step_kernel(
             redraw(
                 pw_rows, pw_sigma, pw_real, pw_seeds, pw_streams, pw_truncate, Pc, pbase, pw_offset // pw_steps, a, m
             )
-        if nou > 0:
+        if OU and nou > 0:
             start_ou(ou_rows, ou_seeds, ou_streams, ou_sigma, ou_real, Pc, obase, Zo, Cw, eta, a, m)
         work = (K, Y, W, VK, GV, GG, G, G2, Jb, GM, GYM, XE, VE)
         draws = (sdW, mil, eta, eta_next, obase, ou_rows)
@@ -578,12 +585,12 @@ def _fixed_step_kernel(
             # a called part is called only where it has work to do (each call costs, every step)
             if n_sets > 0:
                 keep_step_start(sm_start, sm_interval, sm_count, kc, X, K0, previous, t, h, m)
-            if nw > 0:
+            if WHITE:
                 draw_white(w_seeds, w_streams, w_sigma, w_real, w_given, it, Zw, Cw, sdW, mil, ITO, h, a, m)
-            if nou > 0:
+            if OU and nou > 0:
                 draw_ou(ou_seeds, ou_streams, ou_rho, ou_sigma, ou_real, it, Zo, Cw, eta, eta_next, a, m)
             step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)
-            if nou > 0:
+            if OU and nou > 0:
                 settle_ou(ou_rows, eta, eta_next, obase, Pc, m)
         for j in range(m):
             status[a + j] = st[j]
@@ -595,7 +602,8 @@ def _fixed_step_kernel(
                     for j in range(m):
                         V_end[k, i, a + j] = V[i, k, j]
 
-    scheme_name = "" if scheme == "rk" else f", {scheme} white noise"
+    scheme_name = "" if scheme == "rk" else f", {scheme} white noise" + (" of several columns" if several else "")
+    scheme_name += ", OU parameters" if ou else ""
     tangents = f", {NV} tangent vector{'s' if NV > 1 else ''}" if NV else ""
     extra = "".join(f", {fn.py_func.__name__.strip('_')}" for fn in step_records)
     description = f"fixed-step {tableau.name}{scheme_name}{tangents}{extra} kernel for {system.name!r}"
@@ -1400,6 +1408,8 @@ def solve(
             noises.calculus == "stratonovich",
             NV,
             tuple(rec.record for rec in recorders),
+            bool(noises.ou),
+            len(noises.white) > 1,
         )
         step_parts = tuple(_Part(*rec.arrays(dim, n, run.t0, run.dt), True) for rec in recorders)
         ends = _Part((run.bound, 16), (X_end, status), True)

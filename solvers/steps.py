@@ -68,6 +68,8 @@ class StepParts:
     C: np.ndarray
     stages: int
     vectors: int
+    ou: bool = False
+    several: bool = False
 
 
 def direction_lanes(direction):
@@ -273,7 +275,7 @@ def _euler_maruyama_or_milstein(parts, milstein: bool):
     """``X += h a + sum_c g_c s_c dW_c`` (``+`` the commutative Milstein terms); the tangents by the same
     linearised update (Milstein's term linearised as ``g'(g' v)``, the curvature of ``g`` dropped)."""
     directions, direction_jvp, DIM = parts.directions, parts.direction_jvp, parts.dim
-    more_columns = _more_columns(parts, milstein)
+    more_columns, SEVERAL = _more_columns(parts, milstein), parts.several
 
     @njit(inline="always")
     def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):  # numpydoc ignore=GL08
@@ -290,8 +292,7 @@ def _euler_maruyama_or_milstein(parts, milstein: bool):
             GVi = GV[i]
             for j in range(m):
                 direction_jvp(t, tt, q, Pc, X, Vi, GVi, j, row0)
-        more = w_rows.shape[0] > 1
-        if more:  # the other columns, at the old X and V
+        if SEVERAL and w_rows.shape[0] > 1:  # the other columns, at the old X and V
             more_columns(t, tt, q, m, nv, Pc, X, V, work, draws, w_rows)
         for i in range(nv):
             Vi = V[i]
@@ -302,7 +303,7 @@ def _euler_maruyama_or_milstein(parts, milstein: bool):
                     direction_jvp(t, tt, q, Pc, X, GVi, GG, j, row0)
             diffusion_step(Vi, VK0i, GVi, sdW0, GG, mil0, h, DIM, m, milstein)
         diffusion_step(X, K0, G, sdW0, G2, mil0, h, DIM, m, milstein)
-        if more:
+        if SEVERAL and w_rows.shape[0] > 1:
             add_more(X, V, XE, VE, nv, DIM, m)
 
     return step
@@ -413,6 +414,7 @@ def stochastic_heun(parts):
     drift, tangent, directions, direction_jvp = parts.drift, parts.tangent, parts.directions, parts.direction_jvp
     time_terms, DIM = parts.time_terms, parts.dim
     predict, correct = _heun_more_columns(parts)
+    SEVERAL = parts.several
 
     @njit(inline="always")
     def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):  # numpydoc ignore=GL08
@@ -420,19 +422,18 @@ def stochastic_heun(parts):
         sdW = draws[0]
         w_rows = rows[0]
         K0, sdW0, row0 = K[0], sdW[0], w_rows[0]
-        more = w_rows.shape[0] > 1
         directions(t, tt, q, Pc, X, G, m, row0)
         for i in range(nv):  # the direction's derivative along each tangent vector, at the old X
             Vi = V[i]
             GVi = GV[i]
             for j in range(m):
                 direction_jvp(t, tt, q, Pc, X, Vi, GVi, j, row0)
-        if more:
+        if SEVERAL and w_rows.shape[0] > 1:
             predict(t, tt, q, m, nv, Pc, X, V, work, draws, w_rows)
         for k in range(DIM):
             for j in range(m):
                 Y[k, j] = X[k, j] + h * K0[k, j] + G[k, j] * sdW0[j]
-        if more:
+        if SEVERAL and w_rows.shape[0] > 1:
             for k in range(DIM):
                 for j in range(m):
                     Y[k, j] += XE[k, j]
@@ -451,7 +452,7 @@ def stochastic_heun(parts):
             for k in range(DIM):
                 for j in range(m):
                     Wi[k, j] = Vi[k, j] + h * VK0i[k, j] + GVi[k, j] * sdW0[j]
-            if more:
+            if SEVERAL and w_rows.shape[0] > 1:
                 VEi = VE[i]
                 for k in range(DIM):
                     for j in range(m):
@@ -463,7 +464,7 @@ def stochastic_heun(parts):
             for k in range(DIM):
                 for j in range(m):
                     GVi[k, j] += GG[k, j]
-        if more:
+        if SEVERAL and w_rows.shape[0] > 1:
             correct(t1, tt1, q, m, nv, Pc, Y, W, work, draws, w_rows)
         for k in range(DIM):
             for j in range(m):
@@ -476,7 +477,7 @@ def stochastic_heun(parts):
             for k in range(DIM):
                 for j in range(m):
                     Vi[k, j] += 0.5 * h * (VK0i[k, j] + VK1i[k, j]) + 0.5 * GVi[k, j] * sdW0[j]
-        if more:
+        if SEVERAL and w_rows.shape[0] > 1:
             add_more(X, V, XE, VE, nv, DIM, m)
 
     return step
@@ -498,7 +499,7 @@ def runge_kutta(parts):
     """
     drift, tangent, time_terms = parts.drift, parts.tangent, parts.time_terms
     add_parameter_slope, DIM = parts.add_parameter_slope, parts.dim
-    A, B, C, S, NV = parts.A, parts.B, parts.C, parts.stages, parts.vectors
+    A, B, C, S, NV, OU = parts.A, parts.B, parts.C, parts.stages, parts.vectors, parts.ou
 
     @njit(inline="always")
     def step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows):  # numpydoc ignore=GL08
@@ -509,7 +510,7 @@ def runge_kutta(parts):
             stage_point(Y, X, K, A, s, h, DIM, m)
             ts = t + C[s] * h
             tts = time_terms(ts, q)
-            for r in range(ou_rows.shape[0]):  # the OU values interpolated linearly inside the step
+            for r in range(ou_rows.shape[0] if OU else 0):  # the OU values, linear inside the step
                 row = ou_rows[r]
                 for j in range(m):
                     Pc[row, j] = obase[r, j] + eta[r, j] + C[s] * (eta_next[r, j] - eta[r, j])
@@ -554,7 +555,7 @@ def drift_rk_then_milstein(parts):
         ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
     """
     drift_step = runge_kutta(parts)
-    more_columns = _more_columns(parts, True)
+    more_columns, SEVERAL = _more_columns(parts, True), parts.several
     time_terms, directions, direction_jvp = parts.time_terms, parts.directions, parts.direction_jvp
     DIM = parts.dim
 
@@ -570,8 +571,7 @@ def drift_rk_then_milstein(parts):
         directions(t1, tt1, q, Pc, X, G, m, row0)
         for j in range(m):
             direction_jvp(t1, tt1, q, Pc, X, G, G2, j, row0)
-        more = w_rows.shape[0] > 1
-        if more:  # the other columns at the same point, before it moves
+        if SEVERAL and w_rows.shape[0] > 1:  # the other columns at the same point, before it moves
             more_columns(t1, tt1, q, m, nv, Pc, X, V, work, draws, w_rows)
         for i in range(nv):  # the substep linearised at the same point: g' v, g'(g' v)
             Vi = V[i]
@@ -586,7 +586,7 @@ def drift_rk_then_milstein(parts):
         for k in range(DIM):
             for j in range(m):
                 X[k, j] += G[k, j] * sdW0[j] + G2[k, j] * mil0[j]
-        if more:
+        if SEVERAL and w_rows.shape[0] > 1:
             add_more(X, V, XE, VE, nv, DIM, m)
 
     return step

@@ -20,6 +20,7 @@ Examples::
     stochgear bifurcation --eps 0.3 0.5 81 --initial continue-up --out sweep
     stochgear bifurcation --eps 0.5 0.7 41 --noise constant --sigma 0.04 --realisations 8 --lyapunov
     stochgear simulate --eps 0.2 --noise white --sigma 0.03 --realisations 4 --periods 50
+    stochgear bifurcation --eps 0.5 0.7 41 --noise constant white@FT=0.02 --realisations 8  # two noises at once
     stochgear lyapunov --eps 0.2 0.42 0.7 --spectrum --out lle
     stochgear continuation --max-period 4 --diagram 401 --out orbits   # fold / PD / NS points located
     stochgear bifurcation --config run.toml --seed 3 # options from run.toml, the seed from the flag
@@ -38,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .noise import READINGS
+from .noise import READINGS, Combined
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_FLAGGED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -156,7 +157,15 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
             help="rk4, dopri5 (ODE readings), srk, milstein, em, heun (white noise); default per noise",
         )
         p.add_argument("--model", default="helical", choices=("helical", "spur"))
-        p.add_argument("--noise", default="deterministic", choices=READINGS, help="reading of the perturbation")
+        p.add_argument(
+            "--noise",
+            nargs="+",
+            default=["deterministic"],
+            metavar="READING[@TARGET][=SIGMA]",
+            help=f"reading of the perturbation ({', '.join(READINGS)}), on the target eps (default) or FT, Fe, "
+            "z55, at --sigma unless =SIGMA is given; several at once on distinct targets, e.g. "
+            "'--noise constant white@FT=0.02 coloured@Fe'",
+        )
         p.add_argument("--sigma", type=float, default=0.03, help="noise intensity sigma (default 0.03)")
         p.add_argument(
             "--tau",
@@ -315,9 +324,32 @@ def _explicit(sub, argv) -> dict:
 
 
 def _noise(args, params):
+    """The noise model of ``--noise`` (a list of them for several specs ``READING[@TARGET][=SIGMA]``)."""
     from .noise import reading
 
-    return reading(args.noise, args.sigma, args.tau * params.period)
+    models = []
+    for spec in args.noise:
+        name, _, sigma = spec.partition("=")
+        name, _, target = name.partition("@")
+        if name not in READINGS:
+            raise BadInput(f"--noise: reading must be one of {', '.join(READINGS)}; got {name!r} in {spec!r}")
+        try:
+            value = args.sigma if not sigma else float(sigma)
+        except ValueError:
+            raise BadInput(f"--noise: =SIGMA must be a number; got {sigma!r} in {spec!r}") from None
+        try:
+            models.append(reading(name, value, args.tau * params.period, target=target or "eps"))
+        except ValueError as exc:
+            raise BadInput(f"--noise {spec}: {exc}") from None
+    if len(models) == 1:
+        return models[0]
+    random = [m for m in models if m.is_random]
+    if not random:
+        return models[0]
+    try:
+        return Combined(tuple(random))
+    except ValueError as exc:
+        raise BadInput(f"--noise: {exc}") from None
 
 
 def _eps_grid(values) -> np.ndarray:
@@ -376,7 +408,7 @@ def _run(args, log) -> int:
         ds = stochgear.simulate(
             params, args.eps, periods=args.periods, stride=args.stride, lyapunov=args.lyapunov, **common
         )
-        fig = figures.plot_overview(ds, args.eps[0], title=f"eps = {args.eps[0]:g}, {args.noise}")
+        fig = figures.plot_overview(ds, args.eps[0], title=f"eps = {args.eps[0]:g}, {' + '.join(args.noise)}")
     else:
         ds = stochgear.lyapunov(params, args.eps, periods=args.periods, spectrum=args.spectrum, **common)
         fig = figures.plot_lle(ds.rename({"case": "eps"}) if "case" in ds.dims else ds)

@@ -108,7 +108,10 @@ def test_toml_config_flags_override_and_tables(tmp_path):
         ("transiant = 3\n", "unknown key 'transiant' for 'stochgear bifurcation'; allowed keys: eps, initial"),
         ("record = 'many'\n", "key 'record' must be an integer"),
         ("eps = [0.1, 0.2]\n", "key 'eps' must be a list of 3 values"),
-        ("noise = 'pink'\n", "key 'noise' must be one of deterministic, constant, per-cycle, coloured, white"),
+        (
+            "noise = 'pink'\n",
+            "--noise: reading must be one of deterministic, constant, per-cycle, coloured, white; got 'pink'",
+        ),
         ("lyapunov = 1\n", "key 'lyapunov' must be true or false"),
         ("transient = \n", "not valid TOML"),
     ],
@@ -128,7 +131,10 @@ def test_bad_toml_exits_2_naming_the_key(tmp_path, capsys, toml, message):
             ["bifurcation", "--bogus", "3"],
             "unknown option '--bogus' for 'stochgear bifurcation'; allowed options: --eps",
         ),
-        (["bifurcation", "--noise", "pink"], "invalid choice: 'pink' (choose from 'deterministic'"),
+        (["bifurcation", "--noise", "pink"], "--noise: reading must be one of deterministic, constant"),
+        (["bifurcation", "--noise", "white@FT=x"], "=SIGMA must be a number; got 'x'"),
+        (["bifurcation", "--noise", "white", "constant"], "two noise models on one target"),
+        (["bifurcation", "--noise", "constant", "white@torque"], "noise target must be one of the parameters"),
         (["simulate", "--periods", "x"], "argument --periods: invalid int value: 'x'"),
         (["bifurcation", "--eps", "0.2", "1.5", "3"], "eps must lie in"),
         (["lyapunov", "--sigma", "-1", "--noise", "white"], "sigma must be finite and >= 0"),
@@ -140,6 +146,21 @@ def test_bad_toml_exits_2_naming_the_key(tmp_path, capsys, toml, message):
 def test_bad_flags_exit_2_naming_the_option(capsys, argv, message):
     assert main(argv) == EXIT_BAD_INPUT
     assert message in capsys.readouterr().err
+
+
+def test_several_noises_from_the_command_line_and_toml(tmp_path):
+    from stochgear import cli
+    from stochgear.noise import Combined, reading
+
+    params = sg.GearParams()
+    args = cli.parse(["bifurcation", "--noise", "constant", "white@FT=0.02", "--sigma", "0.04", "--tau", "2"])
+    noise = cli._noise(args, params)
+    expected = (reading("constant", 0.04, 2 * params.period), reading("white", 0.02, 2 * params.period, target="FT"))
+    assert isinstance(noise, Combined) and noise.models == expected
+    cfg = tmp_path / "run.toml"
+    cfg.write_text('noise = ["constant", "coloured@Fe=0.05"]\n')
+    noise = cli._noise(cli.parse(["bifurcation", "--config", str(cfg)]), params)
+    assert noise.target == ("eps", "Fe") and noise.models[1].sigma == 0.05
 
 
 def test_help_has_examples(capsys):
@@ -292,7 +313,7 @@ def test_readme_toml_example_is_accepted(tmp_path):
         300,
         9,
         [0.5, 0.7, 81.0],
-        "constant",
+        ["constant"],
         True,
     )
 

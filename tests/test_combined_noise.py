@@ -2,6 +2,7 @@
 and piecewise redraws beside it, each on its own stream; checked against sdeint, torchsde, closed-form
 moments and plain NumPy loops fed the documented draws."""
 
+import json
 import warnings
 
 import numpy as np
@@ -96,6 +97,7 @@ def agree(a, b, k=4.5):
     assert abs(a.var() - b.var()) < k * se_var
 
 
+@pytest.mark.slow  # the gear's srk kernel for several columns: no other fast test needs it
 def test_srk_on_a_commuting_pair_agrees_with_torchsde():
     # eps and FT commute (the FT direction is constant, the eps direction depends on a displacement only):
     # the Milstein substep's cross terms are in play; against torchsde's Euler scheme for general noise
@@ -142,6 +144,7 @@ def test_what_cannot_be_composed_is_refused(noise, match):
         gear_run("em", noise(3), 3, 64)
 
 
+@pytest.mark.slow  # the linear system's kernel for several columns
 def test_em_with_two_noises_has_the_closed_form_moments(linear):
     # dx = lam x dt + b x dW1 + s dW2 (noise on lam and on c, which do not commute):
     # E x_T = x0 e^{lam T}; m2 = E x^2 solves m2' = (2 lam + b^2) m2 + s^2
@@ -159,6 +162,7 @@ def test_em_with_two_noises_has_the_closed_form_moments(linear):
     assert (xT**2).mean() == pytest.approx(m2, abs=4.5 * (xT**2).std() / np.sqrt(n) + 4 / steps)
 
 
+@pytest.mark.slow  # the linear system's kernel for several columns with an OU parameter
 def test_ou_and_white_noise_in_one_run_follow_their_documented_draws(linear):
     # white noise on c and an OU lam: Euler-Maruyama holds the OU value over each step; a NumPy loop fed
     # the two documented streams gives the same path
@@ -196,14 +200,24 @@ def test_piecewise_redraws_on_two_rows_follow_their_streams():
     assert np.array_equal(a, PerCycle(1.0).draws(real, 3, np.arange(5)))  # row 0 keeps the kind's own stream
 
 
-def test_combined_readings_in_the_analyses():
-    # the paper's constant sample on eps, a white torque fluctuation and an OU error amplitude at once
-    noise = [ConstantSample(0.03), WhiteNoise(0.02, target="FT"), Coloured(0.05, 17.95, target="Fe")]
+@pytest.mark.parametrize(
+    "noise",
+    [
+        [ConstantSample(0.03), WhiteNoise(0.02, target="FT")],
+        # the srk kernel with an OU parameter: no other fast test needs it
+        pytest.param(
+            [ConstantSample(0.03), WhiteNoise(0.02, target="FT"), Coloured(0.05, 17.95, target="Fe")],
+            marks=pytest.mark.slow,
+        ),
+    ],
+)
+def test_combined_readings_in_the_analyses(noise):
+    # the paper's constant sample on eps with a white torque fluctuation (and an OU error amplitude)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ds = sg.bifurcation(PARAMS, [0.3], noise=noise, realisations=3, seed=2, transient=5, record=4)
-    assert ds.attrs["manifest"].count('"model"') >= 4
-    assert "noise_draws_eps" in ds
+    models = json.loads(ds.attrs["manifest"])["inputs"]["noise"]["models"]
+    assert [m["model"] for m in models] == [type(m).__name__ for m in noise]
     alone = sg.bifurcation(PARAMS, [0.3], noise=ConstantSample(0.03), realisations=3, seed=2, transient=1, record=2)
     np.testing.assert_array_equal(ds["noise_draws_eps"].values, alone["noise_draws"].values)
     assert np.isfinite(ds["poincare"].values).all()
