@@ -122,6 +122,36 @@ def test_srk_on_a_commuting_pair_agrees_with_torchsde():
     agree(x9.final_state[8], tr[-1, :, 8])
 
 
+@pytest.mark.slow  # the gear's srk kernel for several columns
+def test_srk_on_a_commuting_pair_agrees_with_sdeint_sri2():
+    # sdeint's itoSRI2 (Roessler's SRI2, strong order 1 for any noise) with G of two columns, its own draws
+    from solvers.reference import sdeint_path
+
+    pytest.importorskip("sdeint")
+    n, steps = 300, 256
+    x9 = gear_run("srk", [white(EPS, 0.2, 4000, seed=5), white(FT, 0.3, 4000, seed=5)], 4000, steps, samples=False)
+    x0, P = gear_batch(1)
+    rng = np.random.default_rng(6)
+    tspan = np.arange(steps + 1) * T / steps
+    theirs = np.array(
+        [
+            sdeint_path(
+                HELICAL.system,
+                x0[:, 0],
+                P[:, 0],
+                Q,
+                param=(EPS, FT),
+                sigma=(0.2, 0.3),
+                tspan=tspan,
+                method="itoSRI2",
+                generator=rng,
+            )[-1, 8]
+            for _ in range(n)
+        ]
+    )
+    agree(x9.final_state[8], theirs)
+
+
 def test_non_commuting_pair_is_refused_by_milstein_and_srk_and_taken_by_em():
     # the damping direction -2 x10 depends on the velocity the stiffness direction acts on: L^c g_d != L^d g_c
     n = 4

@@ -199,3 +199,18 @@ def test_non_commuting_linear_noise_gives_order_one_half(method, calculus):
     assert abs(_slope(errors) - 0.5) < 0.15, errors
     with pytest.raises(ValueError, match="not commutative"):
         _final(MATRIX, P, q, x0, "milstein", "ito", _coarse(dW, 16), (1, 2), (s1, s2))
+
+
+def test_diagonal_noise_same_increments_as_torchsde_diagonal():
+    from solvers.reference import torchsde_paths
+
+    pytest.importorskip("torchsde")
+    s, x0 = np.array([0.3, 0.25]), np.array([0.0, 0.2])
+    P = np.tile(np.array([0.0, 0.0, s[0] ** 2, s[1] ** 2])[:, None], (1, N_PATHS))
+    dW = _coarse(_paths(41), 64)
+    ours = _final(SINE, P, (), x0, "em", "ito", dW, (0, 1), s)
+    x = np.tile(x0[:, None], (1, N_PATHS))
+    theirs = torchsde_paths(
+        SINE, x, P, (), param=(0, 1), sigma=s, ts=np.array([0.0, 1.0]), dt=1 / 64, increments=dW, noise_type="diagonal"
+    )
+    np.testing.assert_allclose(ours.T, theirs[-1], atol=1e-12, rtol=0)
