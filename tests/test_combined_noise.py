@@ -5,6 +5,7 @@ moments and plain NumPy loops fed the documented draws."""
 import json
 import warnings
 
+import numba
 import numpy as np
 import pytest
 
@@ -265,3 +266,25 @@ def test_combined_readings_in_the_analyses(noise):
 def test_combined_readings_refuse_what_cannot_be_composed(noise, match):
     with pytest.raises(ValueError, match=match):
         Combined(noise)
+
+
+def test_several_noises_are_the_same_whatever_the_batch_and_chunking():
+    # a realisation under two white noises is a pure function of (seed, realisation, stream, draw)
+    n, steps = 300, 64
+    x0, P = gear_batch(n)
+    noise = [white(EPS, 0.2, n, seed=13), white(FT, 0.05, n, seed=13)]
+    kw = dict(t_span=(0, T), method="em", dt=T / steps)
+    whole = solvers.solve(HELICAL.system, x0, P, Q, noise=noise, **kw).final_state
+    chunked = solvers.solve(HELICAL.system, x0, P, Q, noise=noise, chunk_size=7, **kw).final_state
+    np.testing.assert_array_equal(whole, chunked)
+    pick = np.array([7, 150, 299])
+    part = [solvers.WhiteNoiseParam(r, np.full(3, s), pick, 13) for r, s in ((EPS, 0.2), (FT, 0.05))]
+    few = solvers.solve(HELICAL.system, x0[:, pick], P[:, pick], Q, noise=part, **kw).final_state
+    np.testing.assert_array_equal(few, whole[:, pick])
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one_thread = solvers.solve(HELICAL.system, x0, P, Q, noise=noise, **kw).final_state
+    finally:
+        numba.set_num_threads(threads)
+    np.testing.assert_array_equal(one_thread, whole)
