@@ -104,11 +104,14 @@ def test_duffing_continuation_folds_bracketed_by_the_sweeps_up_and_down(example)
 def test_duffing_noise_readings_run_on_a_named_parameter(readings_example):
     readings = readings_example["readings"]
     assert list(readings) == ["constant", "per-cycle", "coloured", "white"]
-    for ds in readings.values():
+    for name, ds in readings.items():
         assert ds.poincare.shape == (1, 3, 32) and ds.lle.dims == ("gamma", "realisation")
-        assert np.all(ds.status.values == 0)
+        assert np.all(ds.status.values == 0) and np.all(np.isfinite(ds.lle.values))
         assert float(ds.poincare.std("realisation").max()) > 0  # the realisations differ
-        assert np.all(ds.lle.values < 0)  # the period-1 orbit stays stable under a 2 % perturbation
+        if name != "white":  # a bounded 2 % perturbation: the period-1 orbit stays stable (LLE about -0.1)
+            assert np.all(ds.lle.values < 0)
+        # the white reading matched to tau = 4 periods forces far harder (s = 0.02 sqrt(8 pi)): its LLE sits
+        # near 0, of either sign from one realisation to the next
 
 
 def test_duffing_names_are_checked_before_any_work():

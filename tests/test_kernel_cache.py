@@ -235,7 +235,8 @@ def test_the_second_kernel_of_a_process_is_built_like_the_first(monkeypatch):
             (BLOWUP, np.ones((1, 1)), [[0.1]]),
         ):
             solve(system, x0, np.array(p), (), t_span=(0.0, 1.0), method="rk4", dt=0.01, samples=[Samples(0.0, 0.5, 3)])
-            kernel = solvers.engine._fixed_step_kernel(system, solvers.RK4, "rk", False, 0, ())
+            # the arguments solve gives (the lru cache keys on them)
+            kernel = solvers.engine._fixed_step_kernel(system, solvers.RK4, "rk", False, 0, (), False, False)
             kernels.append(kernel.dispatcher)
         parfors = [
             len(d.overloads[sig].metadata["parfor_diagnostics"].initial_parfors)
