@@ -910,7 +910,7 @@ def _as_tuple(value, types: tuple, name: str) -> tuple:
     return items
 
 
-def _noise_kind(system: System, method: str, noise, perturbation) -> tuple[_Noises, object]:
+def _checked_noises(system: System, method: str, noise, perturbation) -> tuple[_Noises, object]:
     """The run's noises and the method's :class:`~solvers.schemes.Method`, checked against them and
     against what the system defines: distinct parameter rows, one calculus, the directions the scheme uses."""
     noises = _as_tuple(noise, (WhiteNoiseParam, OUParam), "noise")
@@ -1389,7 +1389,7 @@ def solve(
         (:data:`STATUS_MEANINGS`; a flagged path's records are NaN, the others are kept)
         and the steps taken.
     """
-    noises, spec = _noise_kind(system, method, noise, perturbation)
+    noises, spec = _checked_noises(system, method, noise, perturbation)
     run = _check_run(system, x0, params, constants, t_span, method, dt, bound, max_steps, rtol, atol)
     samples, histograms, recorders = tuple(samples), tuple(histograms), tuple(recorders)
     _check_noise(run, noises, samples, recorders)
