@@ -13,8 +13,11 @@ such a dispatcher a numba cache of its own:
   fingerprint)`` and the index is stamped with the fingerprint, so an entry is
   loaded only for the composition that made it;
 * the object code and the index are written by numba to temporary files and
-  renamed into place, so processes compiling the same kernel at once each
-  leave a valid entry, and a reader sees either the whole entry or none.
+  renamed into place, so a reader sees either the whole entry or none;
+* a process about to compile an entry takes the entry's lock file first
+  (:func:`compile_one_at_a_time`): processes that need the same kernel at once
+  (test workers, the workers of a local Dask cluster) compile it once, and
+  the others wait and load it, instead of each compiling it.
 
 A dispatcher whose fingerprint cannot be computed (:func:`solvers.fingerprint.fingerprint`
 returns ``None``) keeps numba's per-process compilation. The directory is
@@ -29,6 +32,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+import threading
 import time
 import warnings
 import weakref
@@ -36,6 +40,7 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
+import filelock
 from numba.core.caching import CompileResultCacheImpl, FunctionCache, _CacheLocator
 
 from .fingerprint import fingerprint
@@ -46,11 +51,14 @@ DEFAULT_MAX_MB = 2048
 HITS_SUFFIX = ".hits"  # one byte appended per load: the entry's hit count, safe under concurrent appends
 SECONDS_SUFFIX = ".seconds"  # how long the entry took to compile (from the miss to the save), as text
 WHAT_SUFFIX = ".what"  # what the entry is ("fixed-step rk4 kernel for 'helical gear'"), as text
+LOCK_SUFFIX = ".lock"  # held by the process compiling the entry
+#: how long a process waits for another one compiling the same entry before it compiles the entry itself
+LOCK_WAIT_SECONDS = 900.0
 
 #: this process: kernels loaded from disk, compiled and stored, and compiled without the cache, and the seconds
 #: spent loading (``load_seconds``) and compiling the stored ones (``compile_seconds``; a kernel's time includes
 #: that of the functions compiled for it)
-STATS: Counter = Counter(hits=0, misses=0, uncacheable=0, load_seconds=0.0, compile_seconds=0.0)
+STATS: Counter = Counter(hits=0, misses=0, uncacheable=0, load_seconds=0.0, compile_seconds=0.0, wait_seconds=0.0)
 
 
 class KernelCacheWarning(UserWarning):
@@ -244,8 +252,53 @@ def attach(dispatcher, *parts, description: str | None = None):
         STATS["uncacheable"] += 1
         return dispatcher
     _LOCATORS[dispatcher.py_func] = _Locator(directory, key)
-    dispatcher._cache = _FingerprintCache(dispatcher.py_func, key, description)
+    dispatcher._cache = cache = _FingerprintCache(dispatcher.py_func, key, description)
+    compile_one_at_a_time(dispatcher, str(cache.index_path)[:-4] + LOCK_SUFFIX)
     return dispatcher
+
+
+_compiling = threading.local()  # how deep this thread is in the compiles of attached dispatchers
+
+
+def compile_one_at_a_time(dispatcher, lock_path: str) -> None:
+    """Make the dispatcher's compiles take the file lock ``lock_path``, so that one process compiles the entry.
+
+    A process that finds the lock held waits (at most :data:`LOCK_WAIT_SECONDS`, then compiles anyway) and then
+    compiles, which loads the entry the other process stored. Only a thread's outermost compile waits: a compile
+    nested in another (a kernel calling a cached function) never waits while numba's compiler lock is held, so
+    two threads cannot wait on each other.
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+        Its ``compile`` (called by numba for each new signature, not on later calls) is wrapped.
+    lock_path : str
+        The entry's lock file.
+    """
+    compile_here = dispatcher.compile
+
+    def compile(sig):  # numpydoc ignore=GL08
+        depth = getattr(_compiling, "depth", 0)
+        _compiling.depth = depth + 1
+        try:
+            if depth:
+                return compile_here(sig)
+            t0 = time.perf_counter()
+            lock = filelock.FileLock(lock_path, timeout=LOCK_WAIT_SECONDS)
+            try:
+                lock.acquire()
+            except (filelock.Timeout, OSError):  # held too long, or no lock file here: compile without it
+                lock = None
+            STATS["wait_seconds"] += time.perf_counter() - t0
+            try:
+                return compile_here(sig)
+            finally:
+                if lock is not None:
+                    lock.release()
+        finally:
+            _compiling.depth = depth
+
+    dispatcher.compile = compile
 
 
 def is_stored(dispatcher) -> bool:
@@ -424,7 +477,7 @@ def prune(directory: Path, limit: int) -> list[Entry]:
 
 
 def clear(directory: Path | None = None) -> int:
-    """Remove every entry (and stale temporary files).
+    """Remove every entry (and stale temporary and lock files).
 
     Parameters
     ----------
@@ -445,7 +498,7 @@ def clear(directory: Path | None = None) -> int:
             except FileNotFoundError:
                 pass
     if directory is not None and directory.is_dir():
-        for path in directory.glob("*.tmp.*"):
-            if time.time() - path.stat().st_mtime > 3600:  # an abandoned write, not one in progress
+        for path in [*directory.glob("*.tmp.*"), *directory.glob("*" + LOCK_SUFFIX)]:
+            if time.time() - path.stat().st_mtime > 3600:  # an abandoned write or lock, not one in progress
                 path.unlink(missing_ok=True)
     return len(found)

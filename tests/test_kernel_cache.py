@@ -30,7 +30,8 @@ RUN = textwrap.dedent("""
     sol = solvers.solve(user_system.SYSTEM, np.ones((1, 3)), np.array([[0.5, 1.0, 2.0]]), (), t_span=(0.0, 2.0),
                         method="rk4", dt=0.01, samples=[solvers.Samples(0.0, 0.5, 5)])
     print(json.dumps({"hits": kernel_cache.STATS["hits"], "misses": kernel_cache.STATS["misses"],
-                      "final": sol.final_state[0].tolist(), "bits": sol.samples[0].tobytes().hex()}))
+                      "wait": kernel_cache.STATS["wait_seconds"], "final": sol.final_state[0].tolist(),
+                      "bits": sol.samples[0].tobytes().hex()}))
 """)
 
 SYSTEM_MODULE = textwrap.dedent("""
@@ -153,7 +154,7 @@ def test_a_cache_path_that_is_a_file_warns_and_still_computes(user_folder, tmp_p
 
 
 @pytest.mark.slow  # compiles new kernels on purpose, every run
-def test_two_processes_compiling_one_kernel_at_once_both_succeed(user_folder, tmp_path):
+def test_two_processes_needing_one_kernel_at_once_compile_it_once(user_folder, tmp_path):
     cache = tmp_path / "cache"
     env = dict(os.environ, STOCHGEAR_CACHE_DIR=str(cache), NUMBA_NUM_THREADS="1")
     procs = [
@@ -168,11 +169,14 @@ def test_two_processes_compiling_one_kernel_at_once_both_succeed(user_folder, tm
     ]
     outs = [p.communicate(timeout=600) for p in procs]
     assert all(p.returncode == 0 for p in procs), [o[1] for o in outs]
-    bits = {json.loads(o[0].strip().splitlines()[-1])["bits"] for o in outs}
-    assert len(bits) == 1
+    got = sorted((json.loads(o[0].strip().splitlines()[-1]) for o in outs), key=lambda r: r["misses"])
+    assert len({r["bits"] for r in got}) == 1
+    # one compiled and stored; the other waited on the entry's lock (the compile takes seconds) and loaded it
+    assert got[1]["misses"] >= 1 and got[0]["misses"] == 0 and got[0]["hits"] >= 1, got
+    assert got[0]["wait"] > 1.0, got
     # the entry they left is valid: a third process loads it
     third = result(run(user_folder, cache))
-    assert third["misses"] == 0 and third["hits"] >= 1 and third["bits"] in bits
+    assert third["misses"] == 0 and third["hits"] >= 1 and third["bits"] == got[0]["bits"]
 
 
 def test_the_size_cap_removes_the_entries_used_longest_ago(tmp_path):

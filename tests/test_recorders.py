@@ -53,20 +53,24 @@ def test_straight_paths_cross_at_their_exact_times_in_each_direction():
 
 
 def test_brownian_first_passage_times_follow_the_law_of_the_level():
-    # x = s W from 0: P(T_a <= t) = 2 (1 - Phi(a / (s sqrt t))). Watched only at the step points, the path is seen
-    # to cross later; to first order that is the law of the level a + 0.5826 s sqrt(h) (Broadie, Glasserman and
-    # Kou's continuity correction, 0.5826 = -zeta(1/2) / sqrt(2 pi))
-    n, s, a = 20000, 1.0, 1.0
-    sol = run(np.zeros(n), np.zeros(n), np.full(n, s), [solvers.FirstPassage(0, a, "up")])
-    (times,) = sol.recorded
-    shifted = a + 0.5826 * s * np.sqrt(DT)
-    for t in (0.25, 0.5, 1.0, 2.0, 4.0 - DT):
-        expected = 2.0 * (1.0 - ndtr(shifted / (s * np.sqrt(t))))
-        observed = np.mean(times <= t)  # a censored path (NaN) has not crossed by t
-        assert abs(observed - expected) < 4.0 * np.sqrt(expected * (1 - expected) / n), (t, observed, expected)
-        # the discrete watching is seen: the law of the level itself fits worse from t = 1 on
-        plain = 2.0 * (1.0 - ndtr(a / (s * np.sqrt(t))))
-        assert t < 1.0 or abs(observed - plain) > abs(observed - expected)
+    # x = s W from 0: P(T_a <= t) = 2 (1 - Phi(a / (s sqrt t))), for a level a above and, by symmetry, -a below.
+    # Watched only at the step points, the path is seen to cross later; to first order that is the law of the
+    # level a + 0.5826 s sqrt(h) (Broadie, Glasserman and Kou's continuity correction, 0.5826 = -zeta(1/2) /
+    # sqrt(2 pi)). Three recorders, as in the straight-path test (one kernel for both).
+    n, s = 20000, 1.0
+    levels = (1.0, -1.0, 0.5)
+    recorders = [solvers.FirstPassage(0, a, "up" if a > 0 else "down") for a in levels]
+    sol = run(np.zeros(n), np.zeros(n), np.full(n, s), recorders)
+    for a, times in zip(levels, sol.recorded):
+        shifted = abs(a) + 0.5826 * s * np.sqrt(DT)
+        for t in (0.25, 0.5, 1.0, 2.0, 4.0 - DT):
+            expected = 2.0 * (1.0 - ndtr(shifted / (s * np.sqrt(t))))
+            observed = np.mean(times <= t)  # a censored path (NaN) has not crossed by t
+            bound = 4.0 * np.sqrt(expected * (1 - expected) / n)
+            assert abs(observed - expected) < bound, (a, t, observed, expected)
+            # the discrete watching is seen: the law of the level itself fits worse from t = 1 on
+            plain = 2.0 * (1.0 - ndtr(abs(a) / (s * np.sqrt(t))))
+            assert t < 1.0 or abs(observed - plain) > abs(observed - expected), (a, t)
 
 
 @pytest.mark.parametrize(
