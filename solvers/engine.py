@@ -939,33 +939,6 @@ def _checked_noises(system: System, method: str, noise, perturbation) -> tuple[_
     return found, spec
 
 
-def _check_commuting(run: _Run, white: tuple, method: str) -> None:
-    """Refuse Milstein and ``srk`` for white columns that do not commute: ``L^c g_d = L^d g_c``, i.e.
-    ``(d D_d / dx) D_c = (d D_c / dx) D_d`` for the directions ``D_c = d a / d P[row_c]``, checked at up to
-    eight initial states, each also moved by a deterministic random offset, at the start of the run."""
-    if len(white) < 2 or method not in ("milstein", "srk"):
-        return
-    system, take = run.system, slice(0, min(8, run.x0.shape[1]))
-    rng = np.random.default_rng(0)
-    x = run.x0[:, take]
-    x = np.concatenate([x, x + 0.1 * (1.0 + np.abs(x)) * rng.standard_normal(x.shape)], axis=1)
-    P = np.tile(run.params[:, take], (1, 2))
-    D = [system.evaluate_noise_direction(run.t0, x, P, run.constants, int(w.param)) for w in white]
-    for c in range(len(white)):
-        for d in range(c + 1, len(white)):
-            rc, rd = int(white[c].param), int(white[d].param)
-            lc_gd = system.evaluate_noise_direction(run.t0, x, P, run.constants, rd, along=D[c])
-            ld_gc = system.evaluate_noise_direction(run.t0, x, P, run.constants, rc, along=D[d])
-            scale = np.abs(lc_gd) + np.abs(ld_gc) + 1e-300
-            if not np.all(np.abs(lc_gd - ld_gc) <= 1e-9 * scale.max() + 1e-300):
-                names = system.param_names
-                raise ValueError(
-                    f"white noise on {names[rc]!r} and {names[rd]!r} is not commutative (L^c g_d != L^d g_c at "
-                    f"the initial states); method {method!r} assumes commutative noise: use 'em' (Ito) or 'heun' "
-                    "(Stratonovich)"
-                )
-
-
 def _tangent_arguments(system, tangent, variational, method, kind, t0, t1, dt, dim) -> tuple:
     """Check a :class:`Tangent` or :class:`Variational` recorder against the run; returns the kernel's
     ``(vectors, V0 (dim, vectors), begin step, interval steps, skipped intervals, parameter row or -1)``."""
@@ -1132,7 +1105,9 @@ def _check_noise(run: _Run, noises: _Noises, samples: tuple, recorders: tuple) -
         perturbation.check_paths(n_params, n)
         if perturbation.start > run.t0 + 1e-9 * (1 + abs(run.t0)):
             raise ValueError(f"perturbation.start must be <= t0={run.t0}; got {perturbation.start}")
-    _check_commuting(run, noises.white, run.method)
+    run.system.check_noise_structure(
+        run.t0, run.x0, run.params, run.constants, [int(w.param) for w in noises.white], run.method
+    )
 
 
 def _sample_parts(run: _Run, samples: tuple, maxima: Maxima | None) -> tuple[_Part, _Part]:

@@ -69,6 +69,8 @@ import numpy as np
 from numba import njit
 
 COLUMN_FUNCTIONS = ("drift", "jacobian", "tangent", "noise_direction", "noise_direction_jvp", "observe")
+#: what a system may declare of its noise directions ``g_c = d a / d P[c]`` (the columns of the diffusion matrix)
+NOISE_STRUCTURES = ("additive", "diagonal", "commutative", "general")
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,6 +95,15 @@ class System:
         ``"noise_direction"``, ``"noise_direction_jvp"``, ``"observe"``) that
         write every entry of their output column on every call, so that the
         engine need not zero it first (module docstring). Default: none.
+    noise_structure : str or None
+        What the noise directions are, for white noise on several parameters at once (the columns ``g_c`` of
+        the diffusion matrix ``g(t, x)``, shape (dim, m)): ``"additive"`` (no ``g_c`` depends on the state),
+        ``"diagonal"`` (each ``g_c`` has one non-zero coordinate ``i_c`` of its own and depends on ``x[i_c]``
+        only), ``"commutative"`` (``L^c g_d = L^d g_c``, ``L^c = g_c . d/dx``) or ``"general"``. Additive and
+        diagonal noise commute. The engine checks a declaration at the run's initial states and refuses the
+        run when it does not hold; Milstein and ``srk`` refuse several columns of ``"general"`` noise without
+        a check (Euler-Maruyama and Heun take any). ``None`` (default): undeclared, and the commutation is
+        checked at the initial states when a scheme needs it.
 
     Notes
     -----
@@ -115,6 +126,7 @@ class System:
     observe: Callable[..., Any] | None = None
     observable_names: tuple[str, ...] = ()
     writes_every_entry: frozenset = frozenset()
+    noise_structure: str | None = None
 
     def __post_init__(self):
         names = frozenset(self.writes_every_entry)
@@ -125,6 +137,8 @@ class System:
                 f"writes_every_entry must name functions that system {self.name!r} defines {defined}; got {unknown}"
             )
         object.__setattr__(self, "writes_every_entry", names)
+        if self.noise_structure is not None and self.noise_structure not in NOISE_STRUCTURES:
+            raise ValueError(f"noise_structure must be one of {NOISE_STRUCTURES} or None; got {self.noise_structure!r}")
 
     @property
     def dim(self) -> int:
@@ -260,6 +274,108 @@ class System:
         else:
             batch_function(self, name)(t, constants, params, x, np.ascontiguousarray(along, dtype=float), out, int(k))
         return out
+
+    def check_noise_structure(
+        self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple, rows, method: str | None = None
+    ) -> None:
+        """Check white noise on the parameter ``rows`` against ``noise_structure`` (and ``method``'s needs).
+
+        The columns are ``g_c = d a / d P[rows[c]]``. The checks are numerical, at up to eight of the given
+        states, each also moved by a deterministic random offset: ``"additive"``, no column changes with the
+        state; ``"diagonal"``, each column is non-zero in one coordinate of its own and unchanged when the
+        others move; ``"commutative"`` (and undeclared noise under Milstein or ``srk``), the commutator
+        ``L^c g_d - L^d g_c`` vanishes. Milstein and ``srk`` refuse several columns of ``"general"`` noise
+        without a check. The solver calls it when a run starts.
+
+        Parameters
+        ----------
+        t : float
+            Time.
+        x : ndarray (dim, n)
+            States (the run's initial states).
+        params : ndarray (n_params, n)
+            Their parameters.
+        constants : tuple of float
+            ``constant_names``.
+        rows : sequence of int
+            The parameter rows carrying white noise.
+        method : str or None
+            The scheme: ``"milstein"`` and ``"srk"`` need commuting columns.
+
+        Raises
+        ------
+        ValueError
+            The declaration does not hold at the states, or ``method`` cannot integrate the noise.
+        """
+        rows = [int(r) for r in rows]
+        structure = self.noise_structure
+        several_strong = len(rows) >= 2 and method in ("milstein", "srk")
+        if not rows or (structure in (None, "general") and not several_strong):
+            return
+        names = self.param_names
+        label = f"system {self.name!r} declares noise_structure={structure!r}, but"
+        if structure == "general":
+            raise ValueError(
+                f"system {self.name!r} declares noise_structure='general': method {method!r} assumes commutative "
+                f"noise and the white noises on {[names[r] for r in rows]} may not commute: use 'em' (Ito) or "
+                "'heun' (Stratonovich)"
+            )
+        take = slice(0, min(8, x.shape[1]))
+        x = np.asarray(x, dtype=float)[:, take]
+        moved = x + 0.1 * (1.0 + np.abs(x)) * np.random.default_rng(0).standard_normal(x.shape)
+        P = np.asarray(params, dtype=float)[:, take]
+
+        def direction(states, row, along=None):  # numpydoc ignore=GL08
+            return self.evaluate_noise_direction(
+                t, states, np.tile(P, (1, states.shape[1] // P.shape[1])), constants, row, along=along
+            )
+
+        def same(a, b):  # numpydoc ignore=GL08
+            return np.all(np.abs(a - b) <= 1e-9 * (np.abs(a) + np.abs(b)).max() + 1e-300)
+
+        if structure == "additive":
+            for row in rows:
+                if not same(direction(x, row), direction(moved, row)):
+                    raise ValueError(f"{label} the direction of the noise on {names[row]!r} changes with the state")
+            return
+        if structure == "diagonal":
+            owners = []
+            for row in rows:
+                g = direction(x, row)
+                nonzero = np.flatnonzero(np.any(g != 0.0, axis=1) | np.any(direction(moved, row) != 0.0, axis=1))
+                if nonzero.size > 1:
+                    raise ValueError(
+                        f"{label} the noise on {names[row]!r} acts on {nonzero.size} coordinates "
+                        f"{[self.state_names[i] for i in nonzero]}"
+                    )
+                own = int(nonzero[0]) if nonzero.size else -1
+                if own in owners:
+                    raise ValueError(f"{label} two noises act on the coordinate {self.state_names[own]!r}")
+                owners.append(own)
+                others = moved.copy()
+                if own >= 0:
+                    others[own] = x[own]
+                if not same(g, direction(others, row)):
+                    raise ValueError(
+                        f"{label} the noise on {names[row]!r} changes with coordinates other than its own, "
+                        f"{self.state_names[own]!r}"
+                    )
+            return
+        if self.noise_direction_jvp is None:  # "commutative" declared for em or heun: no derivative to check by
+            return
+        both = np.concatenate([x, moved], axis=1)
+        D = [direction(both, r) for r in rows]
+        for c in range(len(rows)):
+            for d in range(c + 1, len(rows)):
+                if same(direction(both, rows[d], along=D[c]), direction(both, rows[c], along=D[d])):
+                    continue
+                pair = f"{names[rows[c]]!r} and {names[rows[d]]!r}"
+                if structure == "commutative":
+                    raise ValueError(f"{label} the white noises on {pair} do not commute at the initial states")
+                raise ValueError(
+                    f"white noise on {pair} is not commutative (L^c g_d != L^d g_c at the initial states); method "
+                    f"{method!r} assumes commutative noise: use 'em' (Ito) or 'heun' (Stratonovich)"
+                )
 
     def evaluate_tangent(
         self, t: float, x: np.ndarray, v: np.ndarray, params: np.ndarray, constants: tuple

@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .noise import READINGS, Combined
+from .noise import READINGS
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_FLAGGED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -121,9 +121,10 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
     swp.add_argument(
         "--readings",
         nargs="+",
-        choices=READINGS,
         default=list(READINGS[1:]),
-        help="readings of the perturbation (default the four random ones)",
+        help=f"readings of the perturbation ({', '.join(READINGS)}; default the four random ones), or several at "
+        "once joined by '+' as READING[@TARGET][=SIGMA] ('constant+white@FT': the constant sample on eps and white "
+        "noise on FT, both at each sigma)",
     )
     swp.add_argument("--tau", type=float, default=1.0, help="OU correlation time in mesh periods (default 1)")
     swp.add_argument("--realisations", type=int, default=16, help="realisations per (reading, sigma, eps)")
@@ -325,29 +326,10 @@ def _explicit(sub, argv) -> dict:
 
 def _noise(args, params):
     """The noise model of ``--noise`` (a list of them for several specs ``READING[@TARGET][=SIGMA]``)."""
-    from .noise import reading
+    from .noise import from_spec
 
-    models = []
-    for spec in args.noise:
-        name, _, sigma = spec.partition("=")
-        name, _, target = name.partition("@")
-        if name not in READINGS:
-            raise BadInput(f"--noise: reading must be one of {', '.join(READINGS)}; got {name!r} in {spec!r}")
-        try:
-            value = args.sigma if not sigma else float(sigma)
-        except ValueError:
-            raise BadInput(f"--noise: =SIGMA must be a number; got {sigma!r} in {spec!r}") from None
-        try:
-            models.append(reading(name, value, args.tau * params.period, target=target or "eps"))
-        except ValueError as exc:
-            raise BadInput(f"--noise {spec}: {exc}") from None
-    if len(models) == 1:
-        return models[0]
-    random = [m for m in models if m.is_random]
-    if not random:
-        return models[0]
     try:
-        return Combined(tuple(random))
+        return from_spec("+".join(args.noise), args.sigma, args.tau * params.period)
     except ValueError as exc:
         raise BadInput(f"--noise: {exc}") from None
 

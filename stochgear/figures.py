@@ -692,6 +692,40 @@ def plot_tau_sweep(sweep, *, ax=None):
     return fig
 
 
+def plot_indicator_curves(study, *, lines: str = "perturbation", title: str | None = None):
+    """Each indicator of a study over eps (one panel per variable over ``(lines, eps)``), one line per
+    entry of ``lines``, and each line's onset of complex response marked where the study has it.
+
+    Parameters
+    ----------
+    study : xarray.Dataset
+        Variables over ``(lines, eps)`` (``complex_share``, ``contact_loss``, ``dynamic_load_factor``, ...), and
+        optionally ``onset`` over ``lines``.
+    lines : str
+        The dimension drawn as separate lines.
+    title : str or None
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    names = [v for v in study.data_vars if study[v].dims == (lines, "eps")]
+    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.6), constrained_layout=True, squeeze=False)
+    eps = study.eps.values
+    for ax, name in zip(axes[0], names):
+        for i, label in enumerate(study[lines].values):
+            ax.plot(eps, study[name].values[i], marker="o", ms=3, color=f"C{i}", label=str(label))
+            if name == "complex_share" and "onset" in study and np.isfinite(float(study.onset[i])):
+                ax.axvline(float(study.onset[i]), color=f"C{i}", ls=":", lw=1)
+        ax.set_xlabel(EPS_LABEL)
+        ax.set_ylabel(str(study[name].attrs.get("long_name", name.replace("_", " "))))
+    axes[0][0].legend(fontsize="small", title=lines)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
 _BIFURCATION_STYLE = {
     "fold": ("s", "tab:red", "F"),
     "period-doubling": ("D", "tab:green", "PD"),

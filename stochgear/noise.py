@@ -949,3 +949,53 @@ def reading(name: str, sigma: float, tau: float, *, target: str = "eps") -> Nois
     if name == "coloured":
         return Coloured(sigma, tau, target=target)
     return WhiteNoise.matched(sigma, tau, target=target)
+
+
+def from_spec(spec: str, sigma: float, tau: float, *, target: str = "eps"):
+    """The noise of a reading spec: ``READING[@TARGET][=SIGMA]``, several joined by ``+``.
+
+    ``"constant"`` is :func:`reading` ``("constant", sigma, tau)`` on ``target``;
+    ``"constant+white@FT"`` is the constant sample on ``target`` together with
+    white noise on ``FT``, both at ``sigma``; ``"constant+white@FT=0.01"`` gives
+    the torque noise its own intensity. Deterministic members (or ``sigma = 0``)
+    drop out of a combination.
+
+    Parameters
+    ----------
+    spec : str
+        One member, or several joined by ``+``.
+    sigma : float
+        The intensity of the members that do not give their own.
+    tau : float
+        Correlation time of the coloured members (and the white members' match).
+    target : str
+        The target of the members that do not name their own.
+
+    Returns
+    -------
+    NoiseModel or Combined
+        The one model; a :class:`Combined` of the random members when there are several.
+
+    Raises
+    ------
+    ValueError
+        Naming the member and what is allowed: an unknown reading, a ``=SIGMA`` that is not a number, two
+        members on one target.
+    """
+    if not isinstance(spec, str) or not spec:
+        raise ValueError(f"a reading spec must be a non-empty string READING[@TARGET][=SIGMA][+...]; got {spec!r}")
+    models = []
+    for member in spec.split("+"):
+        name, _, value = member.partition("=")
+        name, _, aim = name.partition("@")
+        if name not in READINGS:
+            raise ValueError(f"reading must be one of {', '.join(READINGS)}; got {name!r} in {spec!r}")
+        try:
+            level = sigma if not value else float(value)
+        except ValueError:
+            raise ValueError(f"=SIGMA must be a number; got {value!r} in {spec!r}") from None
+        models.append(reading(name, level, tau, target=aim or target))
+    random = [m for m in models if m.is_random]
+    if len(models) == 1 or not random:
+        return models[0]
+    return Combined(tuple(random)) if len(random) > 1 else random[0]

@@ -43,7 +43,7 @@ from solvers.random import check_seed
 from .dynamics import INITIAL_MODES, diagram_plan
 from .ensemble import Model
 from .manifest import make_manifest, package_versions
-from .noise import READINGS, reading
+from .noise import READINGS, from_spec
 from .outputs import OutputFolder
 from .params import GearParams, check_eps, eps_array
 from .status import status_counts, status_variable
@@ -80,7 +80,10 @@ class SweepConfig:
     sigmas : sequence of float (n_sigma,)
         Matched intensities, each >= 0 (0: the deterministic gear).
     readings : sequence of str
-        Readings of the perturbation, from :data:`stochgear.noise.READINGS`.
+        Readings of the perturbation: names from :data:`stochgear.noise.READINGS`, or specs
+        ``READING[@TARGET][=SIGMA]`` joined by ``+`` for several noises at once (``"constant+white@FT"``: the
+        constant sample on ``target`` and white noise on ``FT``, both at the sweep's sigma;
+        :func:`stochgear.noise.from_spec`).
     realisations : int
         Realisations per (reading, sigma, eps); realisation ``r`` has the same noise at every eps.
     tau_periods : float
@@ -142,8 +145,11 @@ class SweepConfig:
             raise ValueError(f"sigmas must be a non-empty sequence of finite values >= 0; got {self.sigmas!r}")
         readings = (self.readings,) if isinstance(self.readings, str) else self.readings
         readings = tuple(readings) if isinstance(readings, (list, tuple)) else ()
-        if not readings or any(not isinstance(r, str) or r not in READINGS for r in readings):
-            raise ValueError(f"readings must be a non-empty list from {READINGS}; got {self.readings!r}")
+        if not readings or any(not isinstance(r, str) or not r for r in readings):
+            raise ValueError(
+                f"readings must be a non-empty list of readings from {READINGS} (or specs READING[@TARGET][=SIGMA] "
+                f"joined by '+'); got {self.readings!r}"
+            )
         if len(set(readings)) != len(readings) or len(set(sigmas.tolist())) != sigmas.size:
             raise ValueError("readings and sigmas must not repeat a value")
         for name, least in (
@@ -196,19 +202,19 @@ class SweepConfig:
         return "eps" if self.system is None else self.parameter
 
     def noise(self, name: str, sigma: float):
-        """The noise model of reading ``name`` at ``sigma`` (correlation time ``tau_periods`` mesh periods).
+        """The noise of reading ``name`` at ``sigma`` (correlation time ``tau_periods`` mesh periods).
 
         Parameters
         ----------
         name : str
-            One of :data:`stochgear.noise.READINGS`.
+            One of :data:`stochgear.noise.READINGS`, or a spec of several (:func:`stochgear.noise.from_spec`).
         sigma : float
 
         Returns
         -------
-        NoiseModel
+        NoiseModel or Combined
         """
-        return reading(name, sigma, self.tau_periods * self.swept.period, target=self.target)
+        return from_spec(name, sigma, self.tau_periods * self.swept.period, target=self.target)
 
     def diagram_kwargs(self, name: str, sigma: float, realisations=None, first: int = 0) -> dict:
         """The :func:`stochgear.bifurcation` keywords of reading ``name`` at ``sigma``.

@@ -270,6 +270,19 @@ def test_compare_noise_experiment_quick(tmp_path):
     assert "onset.nc" in _open_all(tmp_path) and (tmp_path / "compare.md").exists()
 
 
+@pytest.mark.slow  # the gear's OU kernel with a tangent: no fast test needs it
+def test_combined_noise_experiment_quick(tmp_path):
+    _load_script("combined_noise").main(["--quick", "--no-progress", "--out", str(tmp_path)])
+    ds = xr.open_dataset(tmp_path / "combined.nc")
+    assert list(ds.perturbation.values) == ["stiffness", "torque", "both"]
+    # matched: the torque's sd is the RMS over a mesh period of the force change of the stiffness draw
+    assert ds.sigma_torque == pytest.approx(ds.sigma * sg.GearParams().FT / np.sqrt(2.0))
+    # the paper's gear: period-1 without contact loss at eps = 0.3 and chaotic at 0.6, whichever the noise
+    share, loss = ds.complex_share, ds.contact_loss
+    assert np.all(share.sel(eps=0.3) == 0) and np.all(loss.sel(eps=0.3) == 0) and np.all(share.sel(eps=0.6) == 1)
+    assert (tmp_path / "combined.png").exists() and "| both |" in (tmp_path / "combined.md").read_text()
+
+
 def test_reproduce_paper_experiment_quick(tmp_path, capsys):
     _load_script("reproduce_paper").main(["--quick", "--no-progress", "--out", str(tmp_path)])
     assert "study finished in" in capsys.readouterr().out

@@ -2,6 +2,7 @@
 and piecewise redraws beside it, each on its own stream; checked against sdeint, torchsde, closed-form
 moments and plain NumPy loops fed the documented draws."""
 
+import dataclasses
 import json
 import warnings
 
@@ -160,6 +161,50 @@ def test_non_commuting_pair_is_refused_by_milstein_and_srk_and_taken_by_em():
         gear_run("srk", [white(EPS, 0.2, n), white(Z55, 0.01, n)], n, 256)
     sol = gear_run("em", [white(EPS, 0.2, n), white(Z55, 0.01, n)], n, 256)
     assert np.all(sol.status == 0)
+
+
+def declared(structure):
+    return dataclasses.replace(HELICAL.system, noise_structure=structure)
+
+
+@pytest.mark.parametrize(
+    "structure, rows, method, match",
+    [  # the gear's directions (at t = 0.7, where sin(w t + phi_h) != 0): FT and Fe add a state-independent
+        # force to x10; eps acts through f(x9) on the five velocities; z55 acts through -2 x10 on x10 (so it
+        # does not commute with eps)
+        ("additive", (FT, FE), "srk", None),
+        ("additive", (EPS, FT), "em", "the direction of the noise on 'eps' changes with the state"),
+        ("diagonal", (FT,), "milstein", None),
+        ("diagonal", (FT, FE), "em", "two noises act on the coordinate 'x10'"),
+        ("diagonal", (EPS,), "em", "the noise on 'eps' acts on 5 coordinates"),
+        ("diagonal", (Z55,), "em", None),
+        ("commutative", (EPS, FT), "srk", None),
+        ("commutative", (EPS, Z55), "em", "the white noises on 'eps' and 'z55' do not commute"),
+        (None, (EPS, FT), "srk", None),
+        (None, (EPS, Z55), "milstein", "not commutative .*use 'em' \\(Ito\\) or 'heun'"),
+        ("general", (EPS, FT), "em", None),
+        ("general", (EPS, FT), "srk", "declares noise_structure='general': method 'srk' assumes commutative"),
+        ("general", (EPS,), "srk", None),  # one column always commutes
+    ],
+)
+def test_a_declared_noise_structure_is_checked_at_the_initial_states(structure, rows, method, match):
+    x0, P = gear_batch(4)
+    x0[8] += np.linspace(-0.5, 0.5, 4)  # in contact and in the backlash gap
+    system = declared(structure)
+    if match is None:
+        system.check_noise_structure(0.7, x0, P, Q, rows, method)
+    else:
+        with pytest.raises(ValueError, match=match):
+            system.check_noise_structure(0.7, x0, P, Q, rows, method)
+
+
+def test_a_declaration_is_refused_before_any_work():
+    with pytest.raises(ValueError, match="noise_structure must be one of \\('additive', 'diagonal'"):
+        declared("scalar")
+    x0, P = gear_batch(3)
+    noise = [white(EPS, 0.1, 3), white(FT, 0.05, 3)]
+    with pytest.raises(ValueError, match="declares noise_structure='general'"):
+        solvers.solve(declared("general"), x0, P, Q, t_span=(0, T), method="srk", dt=T / 64, noise=noise)
 
 
 @pytest.mark.parametrize(

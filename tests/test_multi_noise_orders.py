@@ -10,6 +10,7 @@ order 1/2 there (Milstein and srk refuse such noise).
 Every system and scheme is a kernel of its own: the slow set.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -97,6 +98,7 @@ SINE = solvers.System(
     time_terms=_no_time_terms,
     noise_direction=_sine_direction,
     noise_direction_jvp=_sine_direction_jvp,
+    noise_structure="diagonal",  # checked at the initial states of every run
 )
 
 IDENTITY, ROTATION, REFLECTION = np.eye(2), np.array([[0.0, -1.0], [1.0, 0.0]]), np.diag([1.0, -1.0])
@@ -199,6 +201,12 @@ def test_non_commuting_linear_noise_gives_order_one_half(method, calculus):
     assert abs(_slope(errors) - 0.5) < 0.15, errors
     with pytest.raises(ValueError, match="not commutative"):
         _final(MATRIX, P, q, x0, "milstein", "ito", _coarse(dW, 16), (1, 2), (s1, s2))
+    # declared, the structure is checked: these matrices do not commute; the commuting pair's do
+    x, declared = np.tile(x0[:, None], (1, 4)), dataclasses.replace(MATRIX, noise_structure="commutative")
+    with pytest.raises(ValueError, match="declares noise_structure='commutative', but the white noises on 'b1'"):
+        declared.check_noise_structure(0.0, x, P[:, :4], q, (1, 2))
+    commuting = tuple(np.concatenate([IDENTITY.ravel(), ROTATION.ravel()]))
+    declared.check_noise_structure(0.0, x, P[:, :4], commuting, (1, 2))
 
 
 def test_diagonal_noise_same_increments_as_torchsde_diagonal():

@@ -13,6 +13,7 @@ import pytest
 import xarray as xr
 
 import stochgear as sg
+from stochgear.noise import ConstantSample, WhiteNoise
 from stochgear.status import status_counts
 from stochgear.sweep import PATH_VARIABLES, StoreMismatch, SweepConfig, SweepStore, run_sweep
 
@@ -54,23 +55,46 @@ def test_chunks_are_bitwise_the_one_call_diagram():
     assert run.status_counts == status_counts(run.dataset.status) and run.flagged == 0
 
 
+# several noises at once: the constant sample on eps with a white torque fluctuation (the kernel of the
+# combined-noise analyses check)
+COMBINED = dict(SMALL, sigmas=(0.03,), readings=("constant+white@FT=0.02",), lyapunov=False)
+
+
+def test_a_combined_reading_sweeps_in_chunks_bitwise_the_one_call_diagram():
+    run = run_sweep(SweepConfig(**COMBINED, eps_chunk=2, realisation_chunk=2))
+    noise = [ConstantSample(0.03), WhiteNoise.matched(0.02, sg.GearParams().period, target="FT")]
+    ref = sg.bifurcation(sg.GearParams(), SMALL["eps"], transient=20, record=20, seed=7, noise=noise, realisations=3)
+    got = run.dataset.sel(reading=COMBINED["readings"][0], sigma=0.03)
+    for var in PATH_VARIABLES:
+        if var in ref:
+            want = ref[var].values
+            have = got[var].values[..., : want.shape[-1]] if var == "maxima" else got[var].values
+            assert np.array_equal(have, want, equal_nan=want.dtype.kind == "f"), var
+    with pytest.raises(ValueError, match="two noise models on one target"):
+        SweepConfig(**dict(COMBINED, readings=("constant+white",)))
+    with pytest.raises(ValueError, match="reading must be one of"):
+        SweepConfig(**dict(COMBINED, readings=("constant+pink@FT",)))
+
+
 def test_a_dask_local_cluster_of_two_processes_gives_the_local_result_bitwise():
     distributed = pytest.importorskip("distributed")
-    cfg = SweepConfig(**SMALL, eps_chunk=2, realisation_chunk=2)
-    local = run_sweep(cfg)
+    configs = [SweepConfig(**SMALL, eps_chunk=2, realisation_chunk=2)]
+    configs.append(SweepConfig(**COMBINED, eps_chunk=2, realisation_chunk=2))  # several noises at once
+    local = [run_sweep(cfg) for cfg in configs]
     with (
         distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
         distributed.Client(cluster) as client,
     ):
         with distributed.get_task_stream(client) as stream:
-            remote = run_sweep(cfg, client=client)
+            remote = [run_sweep(cfg, client=client) for cfg in configs]
         workers = {task["worker"] for task in stream.data}
     assert len(workers) == 2  # both processes computed chunks
-    assert sorted(remote.computed) == sorted(local.computed)
-    xr.testing.assert_identical(remote.dataset, local.dataset)
-    for var in remote.dataset.data_vars:
-        a, b = remote.dataset[var].values, local.dataset[var].values
-        assert a.dtype == b.dtype and np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), var
+    for there, here in zip(remote, local):
+        assert sorted(there.computed) == sorted(here.computed)
+        xr.testing.assert_identical(there.dataset, here.dataset)
+        for var in there.dataset.data_vars:
+            a, b = there.dataset[var].values, here.dataset[var].values
+            assert a.dtype == b.dtype and np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), var
 
 
 # 8 chunks of 32 paths x 1230 periods: about 0.4 s each, so the kill lands mid-run

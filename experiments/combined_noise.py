@@ -1,0 +1,207 @@
+"""Several noises at once on the helical gear: the random stiffness amplitude alone, a fluctuating input torque
+alone, and both together, at matched intensity.
+
+    python experiments/combined_noise.py [--out results/combined] [--quick] [--sigma 0.03] [--tau 1] [--seed 0]
+
+The three perturbations:
+
+* **stiffness**: the paper's reading, one random amplitude per run, ``eps -> eps + sigma xi``
+  (``ConstantSample(sigma)``);
+* **torque**: the input torque ``FT`` as an Ornstein-Uhlenbeck process of standard deviation ``sigma_T``
+  and correlation time ``tau`` mesh periods (``Coloured(sigma_T, tau, target="FT")``);
+* **both**: the two together, each on its own stream (``noise=[ConstantSample(sigma), Coloured(...)]``),
+  so that each realisation's stiffness draw is the one of the stiffness-alone run.
+
+Matched intensity: at the static equilibrium the mesh force is ``k55 f(x9) = FT``, so a change ``d eps`` of
+the amplitude moves the force by ``d eps cos(w t) FT``, of RMS ``sigma FT / sqrt(2)`` over a mesh period;
+the torque noise is given that RMS: ``sigma_T = sigma FT / sqrt(2)``.
+
+For each perturbation and eps: the share of realisations whose response is complex (LLE > 0 by two standard
+errors, or the 0-1 test's K > 0.5), the onset of complex response (the median over the realisations of the
+first such eps, with a bootstrap interval), the fraction of time with the teeth apart, and the dynamic load
+factor (max over mean mesh force). Writes ``combined.nc``, ``combined.png`` and ``combined.md`` (table and
+findings) into ``--out``.
+"""
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+import stochgear as sg
+from stochgear import figures
+from stochgear.noise import Coloured, ConstantSample
+from stochgear.readouts import complex_flags, critical_eps
+
+FULL = dict(eps=np.round(np.linspace(0.30, 0.70, 21), 4), realisations=12, transient=300, periods=300)
+QUICK = dict(eps=np.array([0.3, 0.5, 0.6]), realisations=2, transient=30, periods=40)
+
+
+def perturbations(params: sg.GearParams, sigma: float, tau_periods: float) -> dict:
+    """The three perturbations of the study (module docstring), by name.
+
+    Parameters
+    ----------
+    params : GearParams
+        The gear (its mean torque ``FT`` and mesh period).
+    sigma : float
+        Standard deviation of the stiffness amplitude's draw.
+    tau_periods : float
+        Correlation time of the torque fluctuation, in mesh periods.
+
+    Returns
+    -------
+    dict of str to noise
+        ``stiffness``, ``torque``, ``both``.
+    """
+    sigma_torque = sigma * params.FT / np.sqrt(2.0)
+    stiffness = ConstantSample(sigma)
+    torque = Coloured(sigma_torque, tau_periods * params.period, target="FT")
+    return {"stiffness": stiffness, "torque": torque, "both": [stiffness, torque]}
+
+
+def run_study(params, sigma, tau_periods, *, eps, realisations, transient, periods, seed=0, progress=False):
+    """The indicators of each perturbation over ``eps`` (module docstring).
+
+    Parameters
+    ----------
+    params : GearParams
+    sigma, tau_periods : float
+        As in :func:`perturbations`.
+    eps : array_like (n_eps,)
+    realisations : int
+    transient, periods : int
+        Mesh periods discarded, then averaged over.
+    seed : int
+    progress : bool
+
+    Returns
+    -------
+    xarray.Dataset
+        Over (perturbation, eps): ``complex_share``, ``contact_loss``, ``dynamic_load_factor`` (realisation
+        means); over perturbation: ``onset``, ``onset_low``, ``onset_high``, ``onset_found``.
+    """
+    rows = {}
+    for name, noise in perturbations(params, sigma, tau_periods).items():
+        ds = sg.stationary_statistics(
+            params,
+            eps,
+            noise=noise,
+            realisations=realisations,
+            seed=seed,
+            transient=transient,
+            periods=periods,
+            lyapunov=True,
+            progress=progress,
+        )
+        onset = critical_eps(ds, seed=seed)
+        share = complex_flags(ds).mean("realisation").assign_attrs(long_name="share of realisations complex")
+        loss = ds.contact_loss_fraction.mean("realisation").assign_attrs(long_name="time with the teeth apart")
+        dlf = ds.dynamic_load_factor.mean("realisation").assign_attrs(long_name="dynamic load factor")
+        rows[name] = xr.Dataset(
+            {
+                "complex_share": share,
+                "contact_loss": loss,
+                "dynamic_load_factor": dlf,
+                "onset": onset.critical_eps,
+                "onset_low": onset.ci_low,
+                "onset_high": onset.ci_high,
+                "onset_found": onset.found_fraction,
+            }
+        )
+    out = xr.concat(list(rows.values()), dim=xr.DataArray(list(rows), dims="perturbation", name="perturbation"))
+    out.attrs.update(sigma=sigma, sigma_torque=sigma * params.FT / np.sqrt(2.0), tau_periods=tau_periods)
+    return out
+
+
+def _first(eps, values, level):
+    above = np.flatnonzero(np.asarray(values) > level)
+    return float(eps[above[0]]) if above.size else None
+
+
+def report(study: xr.Dataset) -> str:
+    """The table and the findings of a study, as Markdown.
+
+    Parameters
+    ----------
+    study : xarray.Dataset
+        From :func:`run_study`.
+
+    Returns
+    -------
+    str
+    """
+    eps = study.eps.values
+    lines = [
+        f"# Several noises at once: sigma = {study.sigma:g} (torque sigma_T = {study.sigma_torque:.4g}), "
+        f"tau = {study.tau_periods:g} mesh periods",
+        "",
+        "| perturbation | onset of complex response (95 % interval) | first eps with contact loss > 1 % | "
+        "dynamic load factor, mean over eps |",
+        "|---|---|---|---|",
+    ]
+    onsets = {}
+    for name in study.perturbation.values:
+        s = study.sel(perturbation=name)
+        onsets[name] = float(s.onset)
+        onset = "not on the grid" if not np.isfinite(onsets[name]) else f"{float(s.onset):.3f} "
+        if np.isfinite(onsets[name]):
+            onset += f"[{float(s.onset_low):.3f}, {float(s.onset_high):.3f}]"
+        loss = _first(eps, s.contact_loss.values, 0.01)
+        lines.append(
+            f"| {name} | {onset} | {'none' if loss is None else f'{loss:.3f}'} | "
+            f"{float(np.nanmean(s.dynamic_load_factor.values)):.3f} |"
+        )
+    lines += ["", "Findings:", ""]
+    alone = [onsets["stiffness"], onsets["torque"]]
+    if np.isfinite(onsets["both"]) and all(np.isfinite(alone)):
+        earliest = min(alone)
+        shift = onsets["both"] - earliest
+        lines.append(
+            f"- Together the two noises set the complex response in at eps = {onsets['both']:.3f}, "
+            f"{abs(shift):.3f} {'before' if shift < 0 else 'after'} the earlier of the two alone "
+            f"({'stiffness' if onsets['stiffness'] <= onsets['torque'] else 'torque'}, {earliest:.3f})."
+        )
+    dlf = {n: float(np.nanmean(study.sel(perturbation=n).dynamic_load_factor.values)) for n in onsets}
+    lines.append(
+        "- Mean dynamic load factor over the grid: "
+        + ", ".join(f"{n} {v:.3f}" for n, v in dlf.items())
+        + f"; together {'above' if dlf['both'] > max(dlf['stiffness'], dlf['torque']) else 'not above'} "
+        "either alone."
+    )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="results/combined")
+    parser.add_argument("--quick", action="store_true", help="three eps, two realisations, short runs")
+    parser.add_argument("--sigma", type=float, default=0.03, help="sd of the stiffness amplitude's draw")
+    parser.add_argument("--tau", type=float, default=1.0, help="torque correlation time in mesh periods")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--no-progress", action="store_true")
+    args = parser.parse_args(argv)
+    t0 = time.perf_counter()
+    study = run_study(
+        sg.GearParams(),
+        args.sigma,
+        args.tau,
+        seed=args.seed,
+        progress=not args.no_progress,
+        **(QUICK if args.quick else FULL),
+    )
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    study.to_netcdf(out / "combined.nc")
+    fig = figures.plot_indicator_curves(study, title="stiffness, torque and both: indicators over eps")
+    fig.savefig(out / "combined.png", dpi=120)
+    text = report(study)
+    (out / "combined.md").write_text(text)
+    print(text)
+    print(f"combined-noise study finished in {time.perf_counter() - t0:.1f} s; results in {out}/")
+
+
+if __name__ == "__main__":
+    main()
