@@ -16,11 +16,11 @@ Matched intensity: at the static equilibrium the mesh force is ``k55 f(x9) = FT`
 the amplitude moves the force by ``d eps cos(w t) FT``, of RMS ``sigma FT / sqrt(2)`` over a mesh period;
 the torque noise is given that RMS: ``sigma_T = sigma FT / sqrt(2)``.
 
-For each perturbation and eps: the share of realisations whose response is complex (LLE > 0 by two standard
-errors, or the 0-1 test's K > 0.5), the onset of complex response (the median over the realisations of the
-first such eps, with a bootstrap interval), the fraction of time with the teeth apart, and the dynamic load
-factor (max over mean mesh force). Writes ``combined.nc``, ``combined.png`` and ``combined.md`` (table and
-findings) into ``--out``.
+For each perturbation (and the deterministic gear, for reference) and eps: the share of realisations whose
+response is complex (LLE > 0 by two standard errors, and the 0-1 test's K > 0.5), the onset of complex
+response (the median over the realisations of the first such eps, with a bootstrap interval), the fraction of
+time with the teeth apart, and the dynamic load factor (max over mean mesh force). Writes ``combined.nc``,
+``combined.png`` and ``combined.md`` (table and findings) into ``--out``.
 """
 
 import argparse
@@ -54,12 +54,12 @@ def perturbations(params: sg.GearParams, sigma: float, tau_periods: float) -> di
     Returns
     -------
     dict of str to noise
-        ``stiffness``, ``torque``, ``both``.
+        ``deterministic`` (``None``, the reference), ``stiffness``, ``torque``, ``both``.
     """
     sigma_torque = sigma * params.FT / np.sqrt(2.0)
     stiffness = ConstantSample(sigma)
     torque = Coloured(sigma_torque, tau_periods * params.period, target="FT")
-    return {"stiffness": stiffness, "torque": torque, "both": [stiffness, torque]}
+    return {"deterministic": None, "stiffness": stiffness, "torque": torque, "both": [stiffness, torque]}
 
 
 def run_study(params, sigma, tau_periods, *, eps, realisations, transient, periods, seed=0, progress=False):
@@ -89,7 +89,7 @@ def run_study(params, sigma, tau_periods, *, eps, realisations, transient, perio
             params,
             eps,
             noise=noise,
-            realisations=realisations,
+            realisations=1 if noise is None else realisations,
             seed=seed,
             transient=transient,
             periods=periods,
@@ -156,13 +156,20 @@ def report(study: xr.Dataset) -> str:
         )
     lines += ["", "Findings:", ""]
     alone = [onsets["stiffness"], onsets["torque"]]
+    if np.isfinite(onsets["deterministic"]):
+        lines.append(f"- The deterministic gear's response turns complex at eps = {onsets['deterministic']:.3f}.")
     if np.isfinite(onsets["both"]) and all(np.isfinite(alone)):
         earliest = min(alone)
         shift = onsets["both"] - earliest
+        where = (
+            "at the grid point of"
+            if abs(shift) < 0.5 * np.min(np.diff(eps))
+            else f"{abs(shift):.3f} {'before' if shift < 0 else 'after'}"
+        )
         lines.append(
-            f"- Together the two noises set the complex response in at eps = {onsets['both']:.3f}, "
-            f"{abs(shift):.3f} {'before' if shift < 0 else 'after'} the earlier of the two alone "
-            f"({'stiffness' if onsets['stiffness'] <= onsets['torque'] else 'torque'}, {earliest:.3f})."
+            f"- Together the two noises set the complex response in at eps = {onsets['both']:.3f}, {where} "
+            f"the earlier of the two alone ({'stiffness' if onsets['stiffness'] <= onsets['torque'] else 'torque'}, "
+            f"{earliest:.3f}; grid step {np.min(np.diff(eps)):.3f})."
         )
     dlf = {n: float(np.nanmean(study.sel(perturbation=n).dynamic_load_factor.values)) for n in onsets}
     lines.append(

@@ -16,8 +16,8 @@ Spur 1-DOF form, state ``[q, q']``::
 
     q'' + 2 z55 q' + k55(t) f(q) = FT + Fe w^2 sin(w t + phi_h).
 
-Per-path parameters (may differ between paths): ``eps, FT, Fe, z55`` — the swept
-amplitude and the quantities a noise model may perturb. Everything else is a
+Per-path parameters (may differ between paths): ``eps, FT, Fe, z55, b`` — the swept
+amplitude and the quantities a noise model may perturb (the backlash ``b`` among them). Everything else is a
 constant shared by the paths of one call.
 """
 
@@ -35,14 +35,13 @@ from solvers.system import COLUMN_FUNCTIONS
 from .params import GearParams
 
 # per-path parameter rows
-P_EPS, P_FT, P_FE, P_Z55 = 0, 1, 2, 3
-PARAM_NAMES = ("eps", "FT", "Fe", "z55")
+P_EPS, P_FT, P_FE, P_Z55, P_B = 0, 1, 2, 3, 4
+PARAM_NAMES = ("eps", "FT", "Fe", "z55", "b")
 
 # helical constants
 (
     H_W,
     H_PHI,
-    H_B,
     H_FB1,
     H_FB2,
     H_Z11,
@@ -60,11 +59,10 @@ PARAM_NAMES = ("eps", "FT", "Fe", "z55")
     H_RP,
     H_RG,
     H_TANB,
-) = range(20)
+) = range(19)
 HELICAL_CONSTANTS = (
     "w",
     "phi_h",
-    "b",
     "Fb1",
     "Fb2",
     "z11",
@@ -83,8 +81,8 @@ HELICAL_CONSTANTS = (
     "coupling_gear",
     "tan_beta",
 )
-S_W, S_PHI, S_B = 0, 1, 2
-SPUR_CONSTANTS = ("w", "phi_h", "b")
+S_W, S_PHI = 0, 1
+SPUR_CONSTANTS = ("w", "phi_h")
 
 
 @njit(inline="always")
@@ -122,6 +120,24 @@ def backlash_slope(u, b):
 
 
 @njit(inline="always")
+def backlash_offset_slope(u, b):
+    """``df/db`` of :func:`backlash`: -1 above the backlash band, +1 below it, 0 inside (0 on the edges).
+
+    Its derivative along ``u`` is zero away from the edges: a noise on ``b`` adds no Milstein term.
+
+    Parameters
+    ----------
+    u : float
+    b : float
+
+    Returns
+    -------
+    float
+    """
+    return (-1.0 if u > b else 0.0) + (1.0 if u < -b else 0.0)
+
+
+@njit(inline="always")
 def mesh_time_terms(t, q):
     """The time terms of both models: ``(cos(w t), sin(w t + phi_h))``.
 
@@ -150,8 +166,8 @@ def helical_drift(t, tt, q, P, X, D, j):
         The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
     q : tuple of float
         The system's constants.
-    P : ndarray (4, lanes)
-        Per-path parameters ``eps, FT, Fe, z55``.
+    P : ndarray (5, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b``.
     X : ndarray (dim, lanes)
         States.
     D : ndarray (10, lanes)
@@ -176,7 +192,7 @@ def helical_drift(t, tt, q, P, X, D, j):
     x9 = X[8, j]
     x10 = X[9, j]
     k55 = 1.0 - P[P_EPS, j] * cwt
-    kf = k55 * backlash(x9, q[H_B])
+    kf = k55 * backlash(x9, P[P_B, j])
     a2 = -2.0 * q[H_Z11] * x2 - 2.0 * q[H_Z15] * x10 - q[H_K11] * x1 - rp * kf - q[H_FB1]
     a4 = -2.0 * q[H_Z22] * x4 - 2.0 * q[H_Z25] * tb * x10 - q[H_K22] * x3 - rp * tb * kf
     a6 = -2.0 * q[H_Z33] * x6 + 2.0 * q[H_Z35] * x10 - q[H_K33] * x5 + rg * kf + q[H_FB2]
@@ -205,8 +221,8 @@ def helical_jacobian(t, tt, q, P, X, J, j):
         The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
     q : tuple of float
         The system's constants.
-    P : ndarray (4, lanes)
-        Per-path parameters ``eps, FT, Fe, z55``.
+    P : ndarray (5, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b``.
     X : ndarray (dim, lanes)
         States.
     J : ndarray (10, 10, lanes)
@@ -220,7 +236,7 @@ def helical_jacobian(t, tt, q, P, X, J, j):
     tb = q[H_TANB]
     rp = q[H_RP]
     rg = q[H_RG]
-    kd = (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[8, j], q[H_B])  # d(k55 f)/dx9
+    kd = (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[8, j], P[P_B, j])  # d(k55 f)/dx9
     for r in (0, 2, 4, 6, 8):
         J[r, r + 1, j] = 1.0
     J[1, 0, j] = -q[H_K11]
@@ -258,8 +274,8 @@ def helical_tangent(t, tt, q, P, X, V, out, j):
         The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
     q : tuple of float
         The system's constants.
-    P : ndarray (4, lanes)
-        Per-path parameters ``eps, FT, Fe, z55``.
+    P : ndarray (5, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b``.
     X : ndarray (dim, lanes)
         States.
     V : ndarray (dim, lanes)
@@ -273,7 +289,7 @@ def helical_tangent(t, tt, q, P, X, V, out, j):
     rp = q[H_RP]
     rg = q[H_RG]
     v10 = V[9, j]
-    dkf = (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[8, j], q[H_B]) * V[8, j]
+    dkf = (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[8, j], P[P_B, j]) * V[8, j]
     b2 = -2.0 * q[H_Z11] * V[1, j] - 2.0 * q[H_Z15] * v10 - q[H_K11] * V[0, j] - rp * dkf
     b4 = -2.0 * q[H_Z22] * V[3, j] - 2.0 * q[H_Z25] * tb * v10 - q[H_K22] * V[2, j] - rp * tb * dkf
     b6 = -2.0 * q[H_Z33] * V[5, j] + 2.0 * q[H_Z35] * v10 - q[H_K33] * V[4, j] + rg * dkf
@@ -292,7 +308,7 @@ def helical_tangent(t, tt, q, P, X, V, out, j):
 
 @njit(inline="always")
 def helical_noise_direction(t, tt, q, P, X, G, j, k):
-    """``G[:, j] = d a / d P[k]`` for the targets eps, FT, Fe, z55 (each enters the drift affinely).
+    """``G[:, j] = d a / d P[k]`` for the targets eps, FT, Fe, z55 (each enters the drift affinely) and b.
 
     Only the velocity rows can be non-zero; each row is written once (so the loop over j vectorises).
 
@@ -304,8 +320,8 @@ def helical_noise_direction(t, tt, q, P, X, G, j, k):
         The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
     q : tuple of float
         The system's constants.
-    P : ndarray (4, lanes)
-        Per-path parameters ``eps, FT, Fe, z55``.
+    P : ndarray (5, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b``.
     X : ndarray (dim, lanes)
         States.
     G : ndarray (10, lanes)
@@ -316,15 +332,18 @@ def helical_noise_direction(t, tt, q, P, X, G, j, k):
         The perturbed parameter row.
     """
     # every candidate is computed and the row selects (no branch: the loop over j stays vectorised)
-    eps = k == P_EPS
-    dkf = -tt[0] * backlash(X[8, j], q[H_B])  # d(k55 f)/d eps
+    force = (k == P_EPS) or (k == P_B)  # the targets that act through the mesh force k55 f(x9)
+    x9, b = X[8, j], P[P_B, j]
+    dkf_eps = -tt[0] * backlash(x9, b)  # d(k55 f)/d eps
+    dkf_b = (1.0 - P[P_EPS, j] * tt[0]) * backlash_offset_slope(x9, b)  # d(k55 f)/d b
+    dkf = dkf_eps if k == P_EPS else dkf_b
     v10 = X[9, j]
-    g2 = -q[H_RP] * dkf if eps else 0.0
-    g4 = -q[H_RP] * q[H_TANB] * dkf if eps else 0.0
-    g6 = q[H_RG] * dkf if eps else 0.0
-    g8 = -q[H_RG] * q[H_TANB] * dkf if eps else 0.0
+    g2 = -q[H_RP] * dkf if force else 0.0
+    g4 = -q[H_RP] * q[H_TANB] * dkf if force else 0.0
+    g6 = q[H_RG] * dkf if force else 0.0
+    g8 = -q[H_RG] * q[H_TANB] * dkf if force else 0.0
     g_other = 1.0 if k == P_FT else (q[H_W] * q[H_W] * tt[1] if k == P_FE else -2.0 * v10)  # FT, Fe, z55
-    g10 = g2 - g6 - dkf if eps else g_other
+    g10 = g2 - g6 - dkf if force else g_other
     _write_velocity_rows(G, j, g2, g4, g6, g8, g10)
 
 
@@ -340,8 +359,8 @@ def helical_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
         The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
     q : tuple of float
         The system's constants.
-    P : ndarray (4, lanes)
-        Per-path parameters ``eps, FT, Fe, z55``.
+    P : ndarray (5, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b``.
     X : ndarray (dim, lanes)
         States.
     V : ndarray (dim, lanes)
@@ -359,7 +378,7 @@ def helical_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
     o8 = 0.0
     o10 = 0.0
     if k == P_EPS:
-        d = -tt[0] * backlash_slope(X[8, j], q[H_B]) * V[8, j]
+        d = -tt[0] * backlash_slope(X[8, j], P[P_B, j]) * V[8, j]
         o2 = -q[H_RP] * d
         o4 = -q[H_RP] * q[H_TANB] * d
         o6 = q[H_RG] * d
@@ -397,8 +416,8 @@ def spur_noise_direction(t, tt, q, P, X, G, j, k):
         The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
     q : tuple of float
         The system's constants.
-    P : ndarray (4, lanes)
-        Per-path parameters ``eps, FT, Fe, z55``.
+    P : ndarray (5, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b``.
     X : ndarray (dim, lanes)
         States.
     G : ndarray (2, lanes)
@@ -409,11 +428,13 @@ def spur_noise_direction(t, tt, q, P, X, G, j, k):
         The perturbed parameter row.
     """
     # every candidate is computed and the row selects (no branch: the loop over j stays vectorised)
-    g_eps = tt[0] * backlash(X[0, j], q[S_B])
+    x, b = X[0, j], P[P_B, j]
+    g_eps = tt[0] * backlash(x, b)
+    g_b = -(1.0 - P[P_EPS, j] * tt[0]) * backlash_offset_slope(x, b)
     v = X[1, j]
     g_other = 1.0 if k == P_FT else (q[S_W] * q[S_W] * tt[1] if k == P_FE else -2.0 * v)  # FT, Fe, z55
     G[0, j] = 0.0
-    G[1, j] = g_eps if k == P_EPS else g_other
+    G[1, j] = g_eps if k == P_EPS else (g_b if k == P_B else g_other)
 
 
 @njit(inline="always")
@@ -428,8 +449,8 @@ def spur_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
         The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
     q : tuple of float
         The system's constants.
-    P : ndarray (4, lanes)
-        Per-path parameters ``eps, FT, Fe, z55``.
+    P : ndarray (5, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b``.
     X : ndarray (dim, lanes)
         States.
     V : ndarray (dim, lanes)
@@ -444,7 +465,7 @@ def spur_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
     out[0, j] = 0.0
     out[1, j] = 0.0
     if k == P_EPS:
-        out[1, j] = tt[0] * backlash_slope(X[0, j], q[S_B]) * V[0, j]
+        out[1, j] = tt[0] * backlash_slope(X[0, j], P[P_B, j]) * V[0, j]
     elif k == P_Z55:
         out[1, j] = -2.0 * V[1, j]
 
@@ -461,8 +482,8 @@ def spur_drift(t, tt, q, P, X, D, j):
         The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
     q : tuple of float
         The system's constants.
-    P : ndarray (4, lanes)
-        Per-path parameters ``eps, FT, Fe, z55``.
+    P : ndarray (5, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b``.
     X : ndarray (dim, lanes)
         States.
     D : ndarray (2, lanes)
@@ -475,7 +496,7 @@ def spur_drift(t, tt, q, P, X, D, j):
     v = X[1, j]
     k55 = 1.0 - P[P_EPS, j] * tt[0]
     D[0, j] = v
-    D[1, j] = -2.0 * P[P_Z55, j] * v - k55 * backlash(x, q[S_B]) + P[P_FT, j] + P[P_FE, j] * w * w * tt[1]
+    D[1, j] = -2.0 * P[P_Z55, j] * v - k55 * backlash(x, P[P_B, j]) + P[P_FT, j] + P[P_FE, j] * w * w * tt[1]
 
 
 @njit(inline="always")
@@ -490,8 +511,8 @@ def spur_jacobian(t, tt, q, P, X, J, j):
         The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
     q : tuple of float
         The system's constants.
-    P : ndarray (4, lanes)
-        Per-path parameters ``eps, FT, Fe, z55``.
+    P : ndarray (5, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b``.
     X : ndarray (dim, lanes)
         States.
     J : ndarray (2, 2, lanes)
@@ -501,7 +522,7 @@ def spur_jacobian(t, tt, q, P, X, J, j):
     """
     J[0, 0, j] = 0.0
     J[0, 1, j] = 1.0
-    J[1, 0, j] = -(1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], q[S_B])
+    J[1, 0, j] = -(1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], P[P_B, j])
     J[1, 1, j] = -2.0 * P[P_Z55, j]
 
 
@@ -517,8 +538,8 @@ def spur_tangent(t, tt, q, P, X, V, out, j):
         The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
     q : tuple of float
         The system's constants.
-    P : ndarray (4, lanes)
-        Per-path parameters ``eps, FT, Fe, z55``.
+    P : ndarray (5, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b``.
     X : ndarray (dim, lanes)
         States.
     V : ndarray (dim, lanes)
@@ -528,14 +549,15 @@ def spur_tangent(t, tt, q, P, X, V, out, j):
     j : int
         The lane (path) written.
     """
+    kd = (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], P[P_B, j])  # d(k55 f)/dx
     out[0, j] = V[1, j]
-    out[1, j] = -2.0 * P[P_Z55, j] * V[1, j] - (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], q[S_B]) * V[0, j]
+    out[1, j] = -2.0 * P[P_Z55, j] * V[1, j] - kd * V[0, j]
 
 
 OBSERVABLE_NAMES = ("mesh_force", "drive_contact", "back_contact")
 
 
-def _mesh_observer(response, backlash_index):
+def _mesh_observer(response):
     """``observe`` writing, for ``q = x[response]``: the dynamic mesh force ``k55(t) f(q) + 2 z55 q'``,
     and the contact indicators ``1[q > b]`` (drive flank) and ``1[q < -b]`` (back flank), whose time
     means are the fractions of time in contact on each flank."""
@@ -543,7 +565,7 @@ def _mesh_observer(response, backlash_index):
     @njit(inline="always")
     def observe(t, tt, q, P, X, out, j):
         u = X[response, j]
-        b = q[backlash_index]
+        b = P[P_B, j]
         out[0, j] = (1.0 - P[P_EPS, j] * tt[0]) * backlash(u, b) + 2.0 * P[P_Z55, j] * X[response + 1, j]
         out[1, j] = 1.0 if u > b else 0.0
         out[2, j] = 1.0 if u < -b else 0.0
@@ -562,7 +584,7 @@ HELICAL_SYSTEM = System(
     tangent=helical_tangent,
     noise_direction=helical_noise_direction,
     noise_direction_jvp=helical_noise_direction_jvp,
-    observe=_mesh_observer(8, H_B),
+    observe=_mesh_observer(8),
     observable_names=OBSERVABLE_NAMES,
     writes_every_entry=frozenset(COLUMN_FUNCTIONS),  # checked on both sides of each contact (tests)
 )
@@ -578,7 +600,7 @@ SPUR_SYSTEM = System(
     tangent=spur_tangent,
     noise_direction=spur_noise_direction,
     noise_direction_jvp=spur_noise_direction_jvp,
-    observe=_mesh_observer(0, S_B),
+    observe=_mesh_observer(0),
     observable_names=OBSERVABLE_NAMES,
     writes_every_entry=frozenset(COLUMN_FUNCTIONS),  # checked on both sides of each contact (tests)
 )
@@ -648,8 +670,8 @@ class GearModel:
 
         Returns
         -------
-        ndarray (4, n)
-            Rows ``eps, FT, Fe, z55``.
+        ndarray (5, n)
+            Rows ``eps, FT, Fe, z55, b``.
         """
         eps = np.atleast_1d(np.asarray(eps, dtype=float))
         P = np.empty((len(PARAM_NAMES), eps.size))
@@ -657,6 +679,7 @@ class GearModel:
         P[P_FT] = params.FT
         P[P_FE] = params.Fe
         P[P_Z55] = params.z55
+        P[P_B] = params.b
         return P
 
     def equilibrium(self, params: GearParams) -> np.ndarray:

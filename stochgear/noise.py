@@ -60,7 +60,7 @@ class NoiseModel:
                 raise ValueError(f"noise target as a parameter row index must be >= 0; got {self.target}")
         elif not (isinstance(self.target, str) and self.target.isidentifier()):
             raise ValueError(
-                "noise target must be a parameter name (the gear: 'eps', 'FT', 'Fe' or 'z55') "
+                "noise target must be a parameter name (the gear: 'eps', 'FT', 'Fe', 'z55' or 'b') "
                 f"or a parameter row index; got {self.target!r}"
             )
 

@@ -274,7 +274,7 @@ def test_compare_noise_experiment_quick(tmp_path):
 def test_combined_noise_experiment_quick(tmp_path):
     _load_script("combined_noise").main(["--quick", "--no-progress", "--out", str(tmp_path)])
     ds = xr.open_dataset(tmp_path / "combined.nc")
-    assert list(ds.perturbation.values) == ["stiffness", "torque", "both"]
+    assert list(ds.perturbation.values) == ["deterministic", "stiffness", "torque", "both"]
     # matched: the torque's sd is the RMS over a mesh period of the force change of the stiffness draw
     assert ds.sigma_torque == pytest.approx(ds.sigma * sg.GearParams().FT / np.sqrt(2.0))
     # the paper's gear: period-1 without contact loss at eps = 0.3 and chaotic at 0.6, whichever the noise

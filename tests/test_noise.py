@@ -25,6 +25,17 @@ def test_constant_sample_equals_deterministic_runs_at_the_drawn_amplitudes():
         np.testing.assert_array_equal(ds.poincare.values[e_i], ref.poincare.values[:, 0])
 
 
+def test_a_random_backlash_equals_deterministic_runs_at_the_drawn_backlash():
+    # the backlash b is a per-path parameter and a noise target like eps
+    noise, x0 = ConstantSample(0.05, target="b"), HELICAL.equilibrium(PARAMS)  # one start for every b
+    ds = sg.bifurcation(PARAMS, [0.5], transient=40, record=10, noise=noise, realisations=3, seed=4, x0=x0)
+    drawn = noise.draws(np.arange(3), 4, row=HELICAL.system.param_names.index("b"))
+    np.testing.assert_array_equal(ds.noise_draws.values, drawn)
+    for r, d in enumerate(drawn):
+        ref = sg.bifurcation(PARAMS.replace(b=PARAMS.b + d), [0.5], transient=40, record=10, x0=x0)
+        np.testing.assert_array_equal(ds.poincare.values[0, r], ref.poincare.values[0, 0])
+
+
 def test_constant_sample_draws_have_the_truncated_law():
     d = ConstantSample(0.04).draws(np.arange(20000), seed=5)
     assert np.abs(d).max() <= 0.12
@@ -107,7 +118,7 @@ def test_paper_claim_eps_02_stays_period_one_under_constant_sample():
         (lambda: ConstantSample(0.1, target="2 x"), "noise target must be a parameter name"),
         (
             lambda: sg.bifurcation(PARAMS, [0.2], noise=ConstantSample(0.1, target="mass")),
-            r"noise target must be one of the parameters \('eps', 'FT', 'Fe', 'z55'\)",
+            r"noise target must be one of the parameters \('eps', 'FT', 'Fe', 'z55', 'b'\)",
         ),
         (lambda: sg.bifurcation(PARAMS, [0.2], noise="white"), "noise must be a NoiseModel"),
         (lambda: sg.bifurcation(PARAMS, [0.2], noise=PerCycle(0.1), realisations=0), "realisations must be"),
@@ -142,11 +153,12 @@ def finite_difference_direction(model, params, t, x, k, eps):
 
 
 @pytest.mark.parametrize("model", [HELICAL, sg.SPUR])
-@pytest.mark.parametrize("k", range(4))
-def test_noise_directions_are_the_parameter_derivatives_of_the_drift(model, k):
+@pytest.mark.parametrize("k", range(len(HELICAL.system.param_names)))
+@pytest.mark.parametrize("response", [1.4, -1.4])  # in contact on the drive and on the back flank
+def test_noise_directions_are_the_parameter_derivatives_of_the_drift(model, k, response):
     rng = np.random.default_rng(k)
     x = rng.normal(0, 0.5, (model.system.dim, 1))
-    x[model.response] = 1.4
+    x[model.response] = response
     P = model.parameters(PARAMS, [0.4])
     q = model.constants(PARAMS)
     g = model.system.evaluate_noise_direction(2.1, x, P, q, k)
