@@ -6,16 +6,17 @@ BIN := $(VENV)/bin
 
 .PHONY: demo test test-slow bench setup setup-test clean
 
-$(VENV)/.base: pyproject.toml
+$(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
+
+$(VENV)/.base: pyproject.toml | $(BIN)/python
 	$(BIN)/pip install --quiet -e .
 	touch $@
 
-# torch is pinned to the CPU build before torchsde asks for any torch
-$(VENV)/.test: $(VENV)/.base
-	$(BIN)/pip install --quiet torch==2.13.0
-	$(BIN)/pip install --quiet -e ".[test]"
+# one resolve for the package, the test tools and torch, pinned to the CPU build in the same request so that
+# torchsde's requirement cannot pull another torch
+$(VENV)/.test: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install --quiet torch==2.13.0 -e ".[test]"
 	touch $@
 
 setup: $(VENV)/.base

@@ -348,13 +348,14 @@ class System:
                         f"{label} the noise on {names[row]!r} acts on {nonzero.size} coordinates "
                         f"{[self.state_names[i] for i in nonzero]}"
                     )
-                own = int(nonzero[0]) if nonzero.size else -1
+                if not nonzero.size:  # zero at every state tried: nothing to place
+                    continue
+                own = int(nonzero[0])
                 if own in owners:
                     raise ValueError(f"{label} two noises act on the coordinate {self.state_names[own]!r}")
                 owners.append(own)
                 others = moved.copy()
-                if own >= 0:
-                    others[own] = x[own]
+                others[own] = x[own]
                 if not same(g, direction(others, row)):
                     raise ValueError(
                         f"{label} the noise on {names[row]!r} changes with coordinates other than its own, "

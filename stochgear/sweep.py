@@ -150,6 +150,11 @@ class SweepConfig:
                 f"readings must be a non-empty list of readings from {READINGS} (or specs READING[@TARGET][=SIGMA] "
                 f"joined by '+'); got {self.readings!r}"
             )
+        for spec in readings:  # each spec parses (its intensities are the sweep's, checked with the sigmas)
+            try:
+                from_spec(spec, 0.01, 1.0, target=self.target)
+            except ValueError as exc:
+                raise ValueError(f"readings: {exc}") from None
         if len(set(readings)) != len(readings) or len(set(sigmas.tolist())) != sigmas.size:
             raise ValueError("readings and sigmas must not repeat a value")
         for name, least in (

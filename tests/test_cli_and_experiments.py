@@ -283,10 +283,14 @@ def test_combined_noise_experiment_quick(tmp_path):
     assert (tmp_path / "combined.png").exists() and "| both |" in (tmp_path / "combined.md").read_text()
 
 
-def test_reproduce_paper_experiment_quick(tmp_path, capsys):
-    _load_script("reproduce_paper").main(["--quick", "--no-progress", "--out", str(tmp_path)])
+def test_reproduce_paper_experiment_hands_its_arguments_to_the_study(tmp_path, capsys, monkeypatch):
+    # the study itself runs in test_reproduce_quick_report_covers_every_claim (`stochgear reproduce --quick`,
+    # the same function); here the script's own part: its arguments and its closing line
+    script, calls = _load_script("reproduce_paper"), []
+    monkeypatch.setattr(script, "reproduce", lambda out, **kw: calls.append((out, kw)))
+    script.main(["--quick", "--no-progress", "--seed", "3", "--out", str(tmp_path)])
+    assert calls == [(str(tmp_path), {"quick": True, "seed": 3, "progress": False})]
     assert "study finished in" in capsys.readouterr().out
-    assert {"diagram.nc", "diagram_sigma0.03.nc"} <= set(_open_all(tmp_path)) and (tmp_path / "report.md").exists()
 
 
 def test_cli_interrupted_keeps_completed_outputs(tmp_path):

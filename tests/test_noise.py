@@ -45,7 +45,10 @@ def test_constant_sample_draws_have_the_truncated_law():
 
 # RK4 at 256 steps per period is accurate to ~1e-6 here (the backlash kink lowers its order);
 # a redraw misplaced by one step would show as ~1e-3
-@pytest.mark.parametrize("method, atol", [("rk4", 2e-5), ("dopri5", 1e-8)])
+@pytest.mark.parametrize(
+    "method, atol",
+    [("rk4", 2e-5), pytest.param("dopri5", 1e-8, marks=pytest.mark.slow)],  # the gear's plain dopri5 kernel
+)
 def test_per_cycle_matches_solve_ivp_integrated_cycle_by_cycle(method, atol):
     noise = PerCycle(0.05)
     n_cycles, eps, seed = 6, 0.3, 2

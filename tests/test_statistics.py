@@ -262,6 +262,7 @@ def test_psd_of_the_period_one_response_peaks_at_a_mesh_harmonic():
     assert k >= 1 and abs(peak - k * fmesh) <= f[1]
 
 
+@pytest.mark.slow  # the spur model's RK4 kernel: no other fast test needs it
 def test_spur_model_statistics_use_its_own_coordinates():
     ds = stationary_statistics(None, [0.2], model="spur", transient=50, periods=20)
     assert list(ds.quantity.values[:2]) == ["x", "v"] and ds.attrs["density_quantity"] == "x"
