@@ -48,8 +48,6 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .compiled import kernel_part
-
 
 @dataclass(frozen=True, eq=False)
 class StepParts:
@@ -197,10 +195,11 @@ def _more_columns(parts, milstein: bool):
     """The increments of white columns ``1 ...`` at ``(t, X)``, for Euler-Maruyama, Milstein and the
     ``srk`` substep: ``XE = sum_{c >= 1} g_c dW_c`` (``+ 1/2 sum_{(c, d) != (0, 0)} L^c g_d (dW_c dW_d -
     ITO h delta_cd)`` with ``milstein``), ``VE[i]`` its linearisation along ``V[i]`` (the curvature of
-    ``g`` dropped, as for column 0). A called part: it runs only when a run has several columns."""
+    ``g`` dropped, as for column 0). Inlined: only the kernels composed for several columns (``several``)
+    have it, and there it vectorises over the lanes as column 0 does (called, it ran 2-3 times slower)."""
     directions, direction_jvp, DIM = parts.directions, parts.direction_jvp, parts.dim
 
-    @kernel_part
+    @njit(inline="always")
     def more_columns(t, tt, q, m, nv, Pc, X, V, work, draws, w_rows):  # numpydoc ignore=GL08
         K, Y, W, VK, GV, GG, G, G2, Jb, GM, GYM, XE, VE = work
         sdW, mil = draws[0], draws[1]
@@ -347,7 +346,7 @@ def _heun_more_columns(parts):
     g_c(Y)) dW_c`` and ``VE[i] = 1/2 (VE[i] + sum (dg_c/dx)(Y) W[i] dW_c)`` at ``(t1, Y)`` (``correct``)."""
     directions, direction_jvp, DIM = parts.directions, parts.direction_jvp, parts.dim
 
-    @kernel_part
+    @njit(inline="always")  # inlined, as more_columns
     def predict(t, tt, q, m, nv, Pc, X, V, work, draws, w_rows):  # numpydoc ignore=GL08
         K, Y, W, VK, GV, GG, G, G2, Jb, GM, GYM, XE, VE = work
         sdW = draws[0]
@@ -369,7 +368,7 @@ def _heun_more_columns(parts):
                     for j in range(m):
                         VEi[k, j] += GG[k, j] * sdW[c, j]
 
-    @kernel_part
+    @njit(inline="always")
     def correct(t1, tt1, q, m, nv, Pc, Y, W, work, draws, w_rows):  # numpydoc ignore=GL08
         K, Yw, Ww, VK, GV, GG, G, G2, Jb, GM, GYM, XE, VE = work
         sdW = draws[0]
