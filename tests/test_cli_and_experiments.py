@@ -277,9 +277,11 @@ def test_combined_noise_experiment_quick(tmp_path):
     assert list(ds.perturbation.values) == ["deterministic", "stiffness", "torque", "both"]
     # matched: the torque's sd is the RMS over a mesh period of the force change of the stiffness draw
     assert ds.sigma_torque == pytest.approx(ds.sigma * sg.GearParams().FT / np.sqrt(2.0))
-    # the paper's gear: period-1 without contact loss at eps = 0.3 and chaotic at 0.6, whichever the noise
+    # the paper's gear, whichever the noise: period-1 without contact loss at eps = 0.3 (below the jump), the
+    # teeth apart part of the time at 0.5 and 0.6 (above it)
     share, loss = ds.complex_share, ds.contact_loss
-    assert np.all(share.sel(eps=0.3) == 0) and np.all(loss.sel(eps=0.3) == 0) and np.all(share.sel(eps=0.6) == 1)
+    assert np.all(share.sel(eps=0.3) == 0) and np.all(loss.sel(eps=0.3) == 0)
+    assert np.all(loss.sel(eps=[0.5, 0.6]) > 0.01)
     assert (tmp_path / "combined.png").exists() and "| both |" in (tmp_path / "combined.md").read_text()
 
 

@@ -311,7 +311,10 @@ def test_reproduce_report_has_the_located_points(tmp_path):
 
     from stochgear.paper import QUICK, reproduce
 
-    cfg = dataclasses.replace(QUICK, n_eps=21, continuation_max_period=1)
+    small = dict(sigmas=(0.03,), sigma_realisations=2, sigma_transient=50, sigma_record=32, eps02_realisations=2)
+    small |= dict(eps02_periods=20, readings=("constant",), onset_eps=(0.5, 0.7, 5), reading_realisations=2)
+    small |= dict(reading_transient=50, reading_periods=50, transient=100)
+    cfg = dataclasses.replace(QUICK, n_eps=21, continuation_max_period=1, **small)
     result = reproduce(tmp_path / "r", config=cfg, progress=False, log=lambda *a: None)
     report = (tmp_path / "r" / "report.md").read_text()
     cont = result["continuation"]
