@@ -125,6 +125,18 @@ def _final(system, P, q, x0, method, calculus, dW, rows, sigma):
     return sol.final_state
 
 
+def _rms_errors(system, P, q, x0, method, calculus, dW, rows, sigma, reference):
+    """RMS over the paths of the final-state error against ``reference`` (dim, n), one per step count of LEVELS."""
+    return [
+        np.sqrt(
+            np.mean(
+                np.sum((_final(system, P, q, x0, method, calculus, _coarse(dW, k), rows, sigma) - reference) ** 2, 0)
+            )
+        )
+        for k in LEVELS
+    ]
+
+
 def _slope(errors):
     h = 1.0 / np.array(LEVELS)
     return np.polyfit(np.log(h), np.log(errors), 1)[0]
@@ -148,16 +160,7 @@ def test_commuting_linear_noise_has_the_schemes_strong_order(method, calculus, o
     # exp(drift + s1 W1 I + s2 W2 J) with the Ito correction -(s1^2 I + s2^2 J^2) / 2 = -(s1^2 - s2^2) / 2 I
     growth = a + (0.0 if calculus == "stratonovich" else -0.5 * (s1**2 - s2**2))
     exact = np.exp(growth + s1 * W[0]) * np.einsum("abn,b->an", _expm_rotation(s2 * W[1]), x0)
-    errors = [
-        np.sqrt(
-            np.mean(
-                np.sum(
-                    (_final(MATRIX, P, q, x0, method, calculus, _coarse(dW, k), (1, 2), (s1, s2)) - exact) ** 2, axis=0
-                )
-            )
-        )
-        for k in LEVELS
-    ]
+    errors = _rms_errors(MATRIX, P, q, x0, method, calculus, dW, (1, 2), (s1, s2), exact)
     assert abs(_slope(errors) - order) < 0.15, errors
 
 
@@ -172,12 +175,7 @@ def test_diagonal_nonlinear_noise_has_the_schemes_strong_order(method, calculus,
     dW = _paths(21)
     W = dW.sum(axis=1)
     exact = np.sin(s[:, None] * W + np.arcsin(x0)[:, None])
-    errors = [
-        np.sqrt(
-            np.mean(np.sum((_final(SINE, P, (), x0, method, calculus, _coarse(dW, k), (0, 1), s) - exact) ** 2, axis=0))
-        )
-        for k in LEVELS
-    ]
+    errors = _rms_errors(SINE, P, (), x0, method, calculus, dW, (0, 1), s, exact)
     assert abs(_slope(errors) - order) < 0.15, errors
 
 
@@ -188,16 +186,7 @@ def test_non_commuting_linear_noise_gives_order_one_half(method, calculus):
     P = np.tile(np.array([a, 0.0, 0.0])[:, None], (1, N_PATHS))
     dW = _paths(31)
     ref = _final(MATRIX, P, q, x0, method, calculus, dW, (1, 2), (s1, s2))
-    errors = [
-        np.sqrt(
-            np.mean(
-                np.sum(
-                    (_final(MATRIX, P, q, x0, method, calculus, _coarse(dW, k), (1, 2), (s1, s2)) - ref) ** 2, axis=0
-                )
-            )
-        )
-        for k in LEVELS
-    ]
+    errors = _rms_errors(MATRIX, P, q, x0, method, calculus, dW, (1, 2), (s1, s2), ref)
     assert abs(_slope(errors) - 0.5) < 0.15, errors
     with pytest.raises(ValueError, match="not commutative"):
         _final(MATRIX, P, q, x0, "milstein", "ito", _coarse(dW, 16), (1, 2), (s1, s2))
