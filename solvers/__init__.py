@@ -3,7 +3,17 @@
 from . import random
 from .engine import ADAPTIVE_METHODS, FIXED_STEP_METHODS, METHODS, STATUS_MEANINGS, Solution, chunk_size_for, solve
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
-from .recorders import FirstPassage, Histogram, Maxima, Moments, Samples, StepRecorder, Tangent, Variational
+from .recorders import (
+    FirstPassage,
+    Histogram,
+    Maxima,
+    Moments,
+    PhaseSection,
+    Samples,
+    StepRecorder,
+    Tangent,
+    Variational,
+)
 from .schemes import METHOD_TABLE, Method, check_method
 from .system import System
 from .tableau import DOPRI5, EULER, HEUN, RK4, TABLEAUX, Tableau, max_stable_step
@@ -18,6 +28,7 @@ __all__ = [
     "Histogram",
     "StepRecorder",
     "FirstPassage",
+    "PhaseSection",
     "PiecewiseNormal",
     "WhiteNoiseParam",
     "OUParam",

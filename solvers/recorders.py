@@ -7,7 +7,7 @@ Besides the built-in recorders (samples, maxima, tangents, moments,
 histograms), any number of :class:`StepRecorder` s can be given to the
 fixed-step kernel: each brings its own compiled ``record`` function, which the
 kernel composes and calls at every step point, and its own arrays. A new
-recorder of that kind is one class here (:class:`FirstPassage` is one).
+recorder of that kind is one class here (:class:`FirstPassage` and :class:`PhaseSection` are).
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
+
+from .checks import check_memory
 
 
 @dataclass(frozen=True)
@@ -87,6 +89,9 @@ class Maxima:
             raise ValueError(f"Maxima.max_count must be an integer >= 1; got {self.max_count}")
 
 
+TANGENT_SEED = 20261214  # the seed of the default tangent vectors
+
+
 @dataclass(frozen=True)
 class Tangent:
     """Tangent vectors integrated with the state, for Lyapunov exponents.
@@ -143,7 +148,7 @@ class Tangent:
         if self.vectors > dim:
             raise ValueError(f"Tangent.vectors must be <= dim={dim}; got {self.vectors}")
         if self.initial is None:
-            v = np.random.default_rng(20261214).standard_normal((dim, self.vectors))
+            v = np.random.default_rng(TANGENT_SEED).standard_normal((dim, self.vectors))
         else:
             v = np.asarray(self.initial, dtype=float)
             if v.shape != (dim, self.vectors) or not np.all(np.isfinite(v)):
@@ -491,3 +496,120 @@ class FirstPassage(StepRecorder):
         time = per_path[1].copy()
         time[flagged] = np.nan
         return time
+
+
+@njit(inline="always")
+def _phase_section_record(it, t, h, X, a, m, arrays):
+    """``out[i, :, p]``: the state where ``X[k]`` first reaches ``first + i step`` (linear interpolation in
+    the step); ``index[p]`` the next level's number, ``previous[:, p]`` the state at the last point."""
+    settings, index, previous, out = arrays
+    k = int(settings[0])
+    first = settings[1]
+    step = settings[2]
+    count = int(settings[3])
+    dim = X.shape[0]
+    for j in range(m):
+        p = a + j
+        i = int(index[p])
+        now = X[k, j]
+        if it == 0:
+            while i < count and first + i * step < now:  # levels behind the start are not reached
+                i += 1
+            if i < count and first + i * step == now:
+                for r in range(dim):
+                    out[i, r, p] = X[r, j]
+                i += 1
+        else:
+            before = previous[k, p]
+            while i < count and before < first + i * step <= now:
+                f = (first + i * step - before) / (now - before)
+                for r in range(dim):
+                    out[i, r, p] = previous[r, p] + f * (X[r, j] - previous[r, p])
+                i += 1
+        index[p] = i
+        for r in range(dim):
+            previous[r, p] = X[r, j]
+
+
+@dataclass(frozen=True)
+class PhaseSection(StepRecorder):
+    """A Poincare section on a phase coordinate: the state where ``x_k`` reaches ``start + i interval``.
+
+    ``out[i] = x(t_i)`` with ``t_i`` the first time ``x_k`` reaches the level ``start + i interval``
+    (``i = 0 .. count - 1``) from below, the state interpolated linearly inside the step (error O(h^2)
+    for a smooth path). For a forcing driven by a phase state ``theta`` (``theta' = w`` plus noise),
+    ``PhaseSection(k, 2 pi n0, 2 pi, count)`` is the stroboscopic section taken on the forcing's phase
+    rather than on time. Levels below the initial phase are never reached (NaN), as are those not
+    reached by ``t1``. The result (``Solution.recorded``) has the shape of a :class:`Samples` output,
+    (count, dim, n_paths), NaN for flagged paths.
+
+    Attributes
+    ----------
+    coordinate : int
+        The phase's state index ``k``.
+    start : float
+        The first level.
+    interval : float
+        The distance between levels (> 0).
+    count : int
+        Levels recorded.
+    """
+
+    coordinate: int
+    start: float
+    interval: float
+    count: int
+
+    record = staticmethod(_phase_section_record)
+
+    def __post_init__(self):
+        if isinstance(self.coordinate, bool) or int(self.coordinate) != self.coordinate or self.coordinate < 0:
+            raise ValueError(f"PhaseSection.coordinate must be a state index >= 0; got {self.coordinate!r}")
+        if not math.isfinite(self.start):
+            raise ValueError(f"PhaseSection.start must be finite; got {self.start!r}")
+        if not (math.isfinite(self.interval) and self.interval > 0):
+            raise ValueError(f"PhaseSection.interval must be > 0; got {self.interval!r}")
+        if isinstance(self.count, bool) or int(self.count) != self.count or self.count < 1:
+            raise ValueError(f"PhaseSection.count must be an integer >= 1; got {self.count!r}")
+
+    def arrays(self, dim: int, n_paths: int, t0: float, dt: float) -> tuple[tuple, tuple]:
+        """The settings ``[k, start, interval, count]``; per path the next level, the last state and the output.
+
+        Parameters
+        ----------
+        dim : int
+            State dimension.
+        n_paths : int
+            Paths of the run.
+        t0, dt : float
+            Start time and step.
+
+        Returns
+        -------
+        shared : tuple of one ndarray (4,)
+        per_path : tuple of ndarray (n_paths,), (dim, n_paths), (count, dim, n_paths)
+        """
+        if self.coordinate >= dim:
+            raise ValueError(f"PhaseSection.coordinate must be < dim={dim}; got {self.coordinate}")
+        check_memory({"phase section": self.count * dim * n_paths})
+        settings = np.array([float(self.coordinate), float(self.start), float(self.interval), float(self.count)])
+        per_path = (np.zeros(n_paths), np.zeros((dim, n_paths)), np.full((self.count, dim, n_paths), np.nan))
+        return (settings,), per_path
+
+    def result(self, per_path: tuple, flagged: np.ndarray) -> np.ndarray:
+        """The section's states.
+
+        Parameters
+        ----------
+        per_path : tuple of ndarray
+            Next level, last state and output.
+        flagged : ndarray of bool (n_paths,)
+            Paths whose status is not ok.
+
+        Returns
+        -------
+        ndarray (count, dim, n_paths)
+        """
+        out = per_path[2].copy()
+        out[..., flagged] = np.nan
+        return out

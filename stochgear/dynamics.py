@@ -65,9 +65,7 @@ def _lle_tangent(lyapunov, problem: Problem, transient: int, record: int) -> sol
     if problem.system.tangent is None and problem.system.jacobian is None:
         raise ValueError(f"lyapunov=True needs a jacobian or a tangent of system {problem.system.name!r}")
     T = problem.period
-    return solvers.Tangent(
-        vectors=1, interval=T, start=transient * T, count=record, begin=max(0, transient - TANGENT_WARMUP) * T
-    )
+    return problem.tangent(1, start=transient * T, count=record, begin=max(0, transient - TANGENT_WARMUP) * T)
 
 
 def _lle_vars(sol: solvers.Solution, problem: Problem) -> dict:
@@ -210,7 +208,7 @@ def simulate(
     )
     T, h, spp = problem.period, problem.dt, problem.steps_per_period
     traj = solvers.Samples(transient * T, stride * h, periods * spp // stride + 1)
-    section = solvers.Samples(transient * T, T, periods + 1)
+    section = problem.section(transient, periods + 1)
     maxima = solvers.Maxima(problem.response, transient * T, max_count=16 * periods)
     tangent = _lle_tangent(lyapunov, problem, transient, periods)
     bar = ProgressBar.open(progress, problem.n_paths, "simulate")
@@ -298,7 +296,7 @@ class DiagramPlan:
         """
         T, p = self.problem.period, self.problem
         return dict(
-            samples=[solvers.Samples((self.transient + self.phase) * T, T, self.record)],
+            samples=[p.section(self.transient + self.phase, self.record)],
             maxima=solvers.Maxima(p.response, self.transient * T, max_count=self.max_maxima),
             tangent=_lle_tangent(self.lyapunov, p, self.transient, self.record),
         )

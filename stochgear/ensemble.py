@@ -41,7 +41,7 @@ from solvers.checks import check_int, check_memory, check_real
 from solvers.random import check_seed
 
 from .manifest import make_manifest
-from .models import GearModel, get_model
+from .models import GearModel, get_model, with_mesh_phase
 from .noise import Combined, NoiseModel, check_noise, warn_if_stiffness_can_turn_negative
 from .params import GearParams, check_eps, eps_array
 
@@ -160,6 +160,106 @@ class Problem:
         return np.arange(self.first_realisation, self.first_realisation + self.realisations, dtype=np.int64)
 
     @property
+    def phase(self) -> int | None:
+        """The state index of the forcing's phase (a gear phase form's ``theta``), or ``None`` (time-forced).
+
+        Returns
+        -------
+        int or None
+        """
+        return None if self.gear is None else self.gear.phase
+
+    @property
+    def tangent_dim(self) -> int:
+        """The dimension the Lyapunov exponents live in: ``dim``, less the neutral phase direction of a phase form.
+
+        Returns
+        -------
+        int
+        """
+        return self.system.dim - (self.phase is not None)
+
+    def section(self, start: float, count: int) -> solvers.Samples | solvers.PhaseSection:
+        """The stroboscopic (Poincare) section: ``count`` states, one per forcing period from ``start`` periods.
+
+        Time-forced systems sample at ``t = (start + i) T``; a phase form samples where its phase
+        reaches ``2 pi (start + i)`` (:class:`solvers.PhaseSection`), so that a random mesh frequency
+        does not smear the section. :meth:`run` takes either among its ``samples``.
+
+        Parameters
+        ----------
+        start : float
+            Forcing periods before the first sample.
+        count : int
+            Samples.
+
+        Returns
+        -------
+        solvers.Samples or solvers.PhaseSection
+        """
+        if self.phase is None:
+            return solvers.Samples(start * self.period, self.period, count)
+        return solvers.PhaseSection(self.phase, 2.0 * math.pi * start, 2.0 * math.pi, count)
+
+    def phase_lag(self, t_end: float) -> float:
+        """A bound on how far a phase form's phase can fall behind ``w t`` by ``t_end``.
+
+        A constant-type offset ``dw`` of the frequency (a per-run or per-cycle draw, an OU value) holds the
+        phase back by at most ``max(-dw) t_end``; white noise of intensity ``s`` by ``s W(t_end)``, bounded
+        by six standard deviations ``6 s sqrt(t_end)``. :meth:`run` runs that much longer when it records
+        a phase section, so that the section is complete.
+
+        Parameters
+        ----------
+        t_end : float
+            The end of the run.
+
+        Returns
+        -------
+        float
+            In radians; 0 without noise on ``w``.
+        """
+        models = self.noise.models if isinstance(self.noise, Combined) else (self.noise,)
+        rows = self.noise_row if isinstance(self.noise_row, tuple) else (self.noise_row,)
+        lag = 0.0
+        for model, row in zip(models, rows):
+            if not model.is_random or model.target != "w":
+                continue
+            if model.engine_kind == "white":
+                lag += 6.0 * model.intensity * math.sqrt(t_end)
+            else:
+                lag += max(0.0, -float(np.min(model.offset_range(self.realisation_ids, self.seed, row)))) * t_end
+        return lag
+
+    def tangent(self, vectors: int, start: float, count: int, begin: float) -> solvers.Tangent:
+        """The tangent recorder renormalised once per forcing period.
+
+        A phase form's vectors start (and stay) with a zero phase component: the phase direction
+        is neutral (its exponent is 0) and not a direction of the gear's dynamics.
+
+        Parameters
+        ----------
+        vectors : int
+            Tangent vectors (at most :attr:`tangent_dim`).
+        start, begin : float
+            The times the logs start and the vectors start (:class:`solvers.Tangent`).
+        count : int
+            Periods logged.
+
+        Returns
+        -------
+        solvers.Tangent
+        """
+        initial = None
+        if self.phase is not None:
+            # the default vectors of the time-forced model, with a zero phase row
+            reduced = np.random.default_rng(solvers.recorders.TANGENT_SEED).standard_normal((self.tangent_dim, vectors))
+            initial = np.insert(reduced, self.phase, 0.0, axis=0)
+        return solvers.Tangent(
+            vectors=vectors, interval=self.period, start=start, count=count, initial=initial, begin=begin
+        )
+
+    @property
     def response_name(self) -> str:
         """The name of the response coordinate.
 
@@ -201,7 +301,10 @@ class Problem:
         t_end : float
             End time (a whole number of fixed steps).
         samples, maxima, tangent, moments, histograms, recorders
-            The engine's recorders (:mod:`solvers`; ``recorders``: its :class:`solvers.StepRecorder` s).
+            The engine's recorders (:mod:`solvers`; ``recorders``: its :class:`solvers.StepRecorder` s);
+            ``samples`` may hold :class:`solvers.PhaseSection` s (:meth:`section`), whose states come back
+            in ``Solution.samples`` in their place; the run then goes on past ``t_end`` by the
+            :meth:`phase_lag` bound (and two steps), so that every level is reached.
         progress : callable or None
             The engine's progress callback.
         cases : array of int (k,) or None
@@ -218,7 +321,10 @@ class Problem:
         idx = np.arange(self.n_cases) if cases is None else np.asarray(cases, dtype=int)
         P, engine = self.path_parameters(idx)
         start = np.repeat(self.x0[:, idx], self.realisations, axis=1) if x0 is None else x0
-        return solvers.solve(
+        on_phase = [isinstance(s, solvers.PhaseSection) for s in samples]
+        if any(on_phase):  # run on until the phase has reached every level, however far the noise held it back
+            t_end += (math.ceil(self.phase_lag(t_end) / (self.gear_params.w * self.dt)) + 2) * self.dt
+        sol = solvers.solve(
             self.system,
             start,
             P,
@@ -226,18 +332,27 @@ class Problem:
             t_span=(0.0, t_end),
             method=self.method,
             dt=self.dt,
-            samples=list(samples),
+            samples=[s for s, phase in zip(samples, on_phase) if not phase],
             maxima=maxima,
             tangent=tangent,
             moments=moments,
             histograms=list(histograms),
-            recorders=list(recorders),
+            recorders=[s for s, phase in zip(samples, on_phase) if phase] + list(recorders),
             rtol=self.rtol,
             atol=self.atol,
             bound=self.bound,
             progress=progress,
             **engine,
         )
+        if any(on_phase):  # the phase sections back among the samples, in the order given (no fixed times)
+            n = sum(on_phase)
+            timed, times, phased = iter(sol.samples), iter(sol.sample_times), iter(sol.recorded[:n])
+            sol.samples = [next(phased) if phase else next(timed) for phase in on_phase]
+            sol.sample_times = [
+                np.full(s.count, np.nan) if phase else next(times) for s, phase in zip(samples, on_phase)
+            ]
+            sol.recorded = sol.recorded[n:]
+        return sol
 
     def path_parameters(self, cases=None) -> tuple[np.ndarray, dict]:
         """The per-path parameters of some cases after the noise model's offsets, and the engine keywords of
@@ -428,7 +543,9 @@ def build_problem(
     elif system_or_params is None or isinstance(system_or_params, GearParams):
         if parameter not in (None, "eps"):
             raise ValueError(f"the gear sweeps eps; got parameter={parameter!r}")
-        part = _gear_cases(GearParams() if system_or_params is None else system_or_params, values, model, x0)
+        targets = noise.target if isinstance(noise, Combined) else (noise.target,)
+        on_phase = noise.is_random and "w" in targets  # a random mesh frequency needs the phase as a state
+        part = _gear_cases(GearParams() if system_or_params is None else system_or_params, values, model, x0, on_phase)
     else:
         raise ValueError(
             "system_or_params must be a GearParams, None, a stochgear.Model or a solvers.System; "
@@ -507,8 +624,8 @@ class Cases:
     gear_params: GearParams | None = None
 
 
-def _gear_cases(params: GearParams, eps, model, x0) -> Cases:
-    model = get_model(model)
+def _gear_cases(params: GearParams, eps, model, x0, on_phase: bool) -> Cases:
+    model = with_mesh_phase(get_model(model)) if on_phase else get_model(model)
     eps = eps_array(params.eps if eps is None else eps)
     if eps.ndim != 1:
         raise ValueError(f"eps must be a scalar or a 1-D array; got shape {eps.shape}")
@@ -532,11 +649,14 @@ def _gear_cases(params: GearParams, eps, model, x0) -> Cases:
 
 
 def _gear_initial_states(model: GearModel, params: GearParams, x0, n_eps: int) -> np.ndarray:
-    """``x0`` as (dim, n_eps); ``None`` is the static equilibrium of :meth:`GearModel.equilibrium`."""
+    """``x0`` as (dim, n_eps); ``None`` is the static equilibrium of :meth:`GearModel.equilibrium`. A phase
+    form takes the time-forced model's states too, with the phase 0."""
     dim = model.system.dim
     if x0 is None:
         return np.tile(model.equilibrium(params)[:, None], (1, n_eps))
     x0 = np.asarray(x0, dtype=float)
+    if model.phase is not None and x0.shape in ((dim - 1,), (n_eps, dim - 1)):
+        x0 = np.insert(x0, model.phase, 0.0, axis=-1)
     if x0.shape == (dim,):
         x0 = np.tile(x0[:, None], (1, n_eps))
     elif x0.shape == (n_eps, dim):

@@ -68,11 +68,7 @@ def _pilot_ranges(problem: Problem, transient, q_idx, lyapunov):
     Returns ``lo, hi`` (nq, paths)."""
     T = problem.period
     pilot = dataclasses.replace(problem, realisations=1, first_realisation=0)
-    tangent = (
-        solvers.Tangent(vectors=1, interval=T, start=transient * T, count=PILOT_PERIODS, begin=transient * T)
-        if lyapunov
-        else None
-    )
+    tangent = problem.tangent(1, start=transient * T, count=PILOT_PERIODS, begin=transient * T) if lyapunov else None
     sol = pilot.run(
         (transient + PILOT_PERIODS) * T, moments=solvers.Moments(tuple(q_idx), transient * T, 1), tangent=tangent
     )
@@ -455,11 +451,9 @@ def _run_streams(problem: Problem, streams: _Streams, times: list | None, opts: 
         histograms.append(_histogram(ranges, streams.joint, opts.joint_bins, start, stride))
     samples = [solvers.Samples(start, T, periods + 1)] if times is not None else []
     if lyapunov:
-        samples.append(solvers.Samples(start, T, periods))
+        samples.append(problem.section(transient, periods))
     tangent = (
-        solvers.Tangent(vectors=1, interval=T, start=start, count=periods, begin=max(0, transient - opts.warmup) * T)
-        if lyapunov
-        else None
+        problem.tangent(1, start=start, count=periods, begin=max(0, transient - opts.warmup) * T) if lyapunov else None
     )
     bar = ProgressBar.open(progress, problem.n_paths, "statistics")
     sol = problem.run(

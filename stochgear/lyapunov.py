@@ -52,23 +52,25 @@ def tangent_vectors(problem: Problem, spectrum) -> int:
     problem : Problem
         The checked run.
     spectrum : bool or int
-        ``False``: the largest exponent; ``True``: all ``dim``; an int ``k``: the ``k`` largest.
+        ``False``: the largest exponent; ``True``: all ``dim`` (a phase form: ``dim - 1``, the neutral phase
+        direction left out); an int ``k``: the ``k`` largest.
 
     Returns
     -------
     int
-        ``False``: 1, ``True``: dim, an int ``k``: k (checked against dim).
+        ``False``: 1, ``True``: :attr:`Problem.tangent_dim`, an int ``k``: k (checked against it).
     """
     system = problem.system
     if system.tangent is None and system.jacobian is None:
         raise ValueError(f"system {system.name!r} needs a jacobian or a tangent for Lyapunov exponents")
     if spectrum is True:
-        return system.dim
+        return problem.tangent_dim
     if spectrum is False:
         return 1
     k = check_int(spectrum, "spectrum", 1)
-    if k > system.dim:
-        raise ValueError(f"spectrum must be <= dim={system.dim}; got {k}")
+    if k > problem.tangent_dim:
+        left_out = " (the neutral phase direction left out)" if problem.phase is not None else ""
+        raise ValueError(f"spectrum must be <= dim={problem.tangent_dim}{left_out}; got {k}")
     return k
 
 
@@ -185,10 +187,8 @@ def lyapunov(
     )
     k = tangent_vectors(problem, spectrum)
     T = problem.period
-    section = solvers.Samples(transient * T, T, periods)
-    tangent = solvers.Tangent(
-        vectors=k, interval=T, start=transient * T, count=periods, begin=max(0, transient - warmup) * T
-    )
+    section = problem.section(transient, periods)
+    tangent = problem.tangent(k, start=transient * T, count=periods, begin=max(0, transient - warmup) * T)
     bar = ProgressBar.open(progress, problem.n_paths, "lyapunov")
     sol = problem.run((transient + periods) * T, samples=[section], tangent=tangent, progress=bar)
     if bar is not None:

@@ -554,19 +554,367 @@ def spur_tangent(t, tt, q, P, X, V, out, j):
     out[1, j] = -2.0 * P[P_Z55, j] * V[1, j] - kd * V[0, j]
 
 
+# --- the random mesh phase: ``theta' = w`` (+ the noise of a reading on ``w``) in place of ``w t`` ---------
+
+P_W = 5  # the phase forms' extra per-path parameter: the mesh frequency of ``theta' = w``
+PHASE_PARAM_NAMES = PARAM_NAMES + ("w",)
+
+
+@njit(inline="always")
+def no_time_terms(t, q):
+    """The phase forms' time terms: none (their forcing reads the phase state).
+
+    Parameters
+    ----------
+    t : float
+    q : tuple of float
+
+    Returns
+    -------
+    tuple
+        Empty.
+    """
+    return ()
+
+
+@njit(inline="always")
+def mesh_phase_terms(theta, q):
+    """The phase forms' forcing terms ``(cos(theta), sin(theta + phi_h))``, ``theta`` the mesh phase.
+
+    Parameters
+    ----------
+    theta : float
+    q : tuple of float
+        The constants; ``phi_h = q[1]``.
+
+    Returns
+    -------
+    tuple of 2 float
+    """
+    return (math.cos(theta), math.sin(theta + q[1]))
+
+
+@njit(inline="always")
+def _phase_column(q, P, X, j, response, theta):
+    """``(d(k55 f)/d theta, d(Fe w^2 sin(theta + phi_h))/d theta)`` for the mesh displacement ``X[response]``."""
+    dkf = P[P_EPS, j] * math.sin(theta) * backlash(X[response, j], P[P_B, j])
+    return dkf, P[P_FE, j] * q[0] * q[0] * math.cos(theta + q[1])
+
+
+@njit(inline="always")
+def _add_helical_mesh_force_change(q, out, j, dkf, extra):
+    """Add to column ``j`` what a change ``dkf`` of the mesh force ``k55 f(x9)`` changes in the helical
+    drift (``a2 -= rp dkf``, ``a4 -= rp tanB dkf``, ``a6 += rg dkf``, ``a8 -= rg tanB dkf``,
+    ``a10 = a2 - a6 - dkf``), and ``extra`` to ``x10'``."""
+    rp, rg, tb = q[H_RP], q[H_RG], q[H_TANB]
+    out[1, j] -= rp * dkf
+    out[3, j] -= rp * tb * dkf
+    out[5, j] += rg * dkf
+    out[7, j] -= rg * tb * dkf
+    out[9, j] += extra - (rp + rg + 1.0) * dkf
+
+
+@njit(inline="always")
+def helical_phase_drift(t, tt, q, P, X, D, j):
+    """The helical pair driven by its mesh phase ``theta = x11``: :func:`helical_drift` with ``cos(theta)``,
+    ``sin(theta + phi_h)`` for ``cos(w t)``, ``sin(w t + phi_h)``, and ``theta' = P[w]``.
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    tt : tuple
+        Empty (:func:`no_time_terms`).
+    q : tuple of float
+        The system's constants.
+    P : ndarray (6, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b, w``.
+    X : ndarray (11, lanes)
+        States (``x1 .. x10, theta``).
+    D : ndarray (11, lanes)
+        Output.
+    j : int
+        The lane (path) written.
+    """
+    helical_drift(t, mesh_phase_terms(X[10, j], q), q, P, X, D, j)
+    D[10, j] = P[P_W, j]
+
+
+@njit(inline="always")
+def helical_phase_jacobian(t, tt, q, P, X, J, j):
+    """The helical phase form's Jacobian (11 x 11): :func:`helical_jacobian`, the phase column
+    ``d a / d theta`` and a zero phase row.
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (11, lanes)
+    J : ndarray (11, 11, lanes)
+        Output.
+    j : int
+    """
+    theta = X[10, j]
+    helical_jacobian(t, mesh_phase_terms(theta, q), q, P, X, J, j)
+    for c in range(11):
+        J[10, c, j] = 0.0
+    for r in range(10):
+        J[r, 10, j] = 0.0
+    dkf, dfe = _phase_column(q, P, X, j, 8, theta)
+    J[1, 10, j] = -q[H_RP] * dkf
+    J[3, 10, j] = -q[H_RP] * q[H_TANB] * dkf
+    J[5, 10, j] = q[H_RG] * dkf
+    J[7, 10, j] = -q[H_RG] * q[H_TANB] * dkf
+    J[9, 10, j] = J[1, 10, j] - J[5, 10, j] - dkf + dfe
+
+
+@njit(inline="always")
+def helical_phase_tangent(t, tt, q, P, X, V, out, j):
+    """``out[:, j] = J V[:, j]`` of the helical phase form (the phase row zero: ``V[10]`` is constant).
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (11, lanes)
+    V : ndarray (11, lanes)
+    out : ndarray (11, lanes)
+        Output.
+    j : int
+    """
+    theta = X[10, j]
+    helical_tangent(t, mesh_phase_terms(theta, q), q, P, X, V, out, j)
+    dkf, dfe = _phase_column(q, P, X, j, 8, theta)
+    v = V[10, j]
+    _add_helical_mesh_force_change(q, out, j, dkf * v, dfe * v)
+    out[10, j] = 0.0
+
+
+@njit(inline="always")
+def helical_phase_noise_direction(t, tt, q, P, X, G, j, k):
+    """``G[:, j] = d a / d P[k]`` of the helical phase form: :func:`helical_noise_direction` for the
+    parameters of the time-forced pair, the unit phase vector ``e_theta`` for ``w`` (row 5).
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (11, lanes)
+    G : ndarray (11, lanes)
+        Output.
+    j : int
+    k : int
+        The perturbed parameter row.
+    """
+    helical_noise_direction(t, mesh_phase_terms(X[10, j], q), q, P, X, G, j, k)
+    on_phase = k == P_W
+    if on_phase:
+        _write_velocity_rows(G, j, 0.0, 0.0, 0.0, 0.0, 0.0)
+    G[10, j] = 1.0 if on_phase else 0.0
+
+
+@njit(inline="always")
+def helical_phase_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]`` of the helical phase form, the phase derivative included.
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (11, lanes)
+    V : ndarray (11, lanes)
+    out : ndarray (11, lanes)
+        Output.
+    j : int
+    k : int
+        The perturbed parameter row.
+    """
+    theta = X[10, j]
+    helical_noise_direction_jvp(t, mesh_phase_terms(theta, q), q, P, X, V, out, j, k)
+    d, extra = _phase_direction_derivative(q, P, X, j, 8, theta, k)
+    v = V[10, j]
+    _add_helical_mesh_force_change(q, out, j, d * v, extra * v)
+    out[10, j] = 0.0
+
+
+@njit(inline="always")
+def _phase_direction_derivative(q, P, X, j, response, theta, k):
+    """``d/d theta`` of the noise direction of row ``k``: ``(d/d theta of d(k55 f)/d P[k],
+    d/d theta of the direct term of P[k] in the mesh equation)``."""
+    u, b = X[response, j], P[P_B, j]
+    s = math.sin(theta)
+    if k == P_EPS:  # d(k55 f)/d eps = -cos(theta) f
+        return s * backlash(u, b), 0.0
+    if k == P_B:  # d(k55 f)/d b = (1 - eps cos(theta)) df/db
+        return P[P_EPS, j] * s * backlash_offset_slope(u, b), 0.0
+    if k == P_FE:  # w^2 sin(theta + phi_h)
+        return 0.0, q[0] * q[0] * math.cos(theta + q[1])
+    return 0.0, 0.0
+
+
+@njit(inline="always")
+def spur_phase_drift(t, tt, q, P, X, D, j):
+    """The spur form driven by its mesh phase ``theta = X[2]``: :func:`spur_drift` with the phase terms
+    and ``theta' = P[w]``.
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty (:func:`no_time_terms`).
+    q : tuple of float
+    P : ndarray (6, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b, w``.
+    X : ndarray (3, lanes)
+        States (``x, v, theta``).
+    D : ndarray (3, lanes)
+        Output.
+    j : int
+    """
+    spur_drift(t, mesh_phase_terms(X[2, j], q), q, P, X, D, j)
+    D[2, j] = P[P_W, j]
+
+
+@njit(inline="always")
+def spur_phase_jacobian(t, tt, q, P, X, J, j):
+    """The spur phase form's Jacobian (3 x 3): :func:`spur_jacobian`, the phase column, a zero phase row.
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (3, lanes)
+    J : ndarray (3, 3, lanes)
+        Output.
+    j : int
+    """
+    theta = X[2, j]
+    spur_jacobian(t, mesh_phase_terms(theta, q), q, P, X, J, j)
+    dkf, dfe = _phase_column(q, P, X, j, 0, theta)
+    J[0, 2, j] = 0.0
+    J[1, 2, j] = dfe - dkf
+    J[2, 0, j] = 0.0
+    J[2, 1, j] = 0.0
+    J[2, 2, j] = 0.0
+
+
+@njit(inline="always")
+def spur_phase_tangent(t, tt, q, P, X, V, out, j):
+    """``out[:, j] = J V[:, j]`` of the spur phase form.
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (3, lanes)
+    V : ndarray (3, lanes)
+    out : ndarray (3, lanes)
+        Output.
+    j : int
+    """
+    theta = X[2, j]
+    spur_tangent(t, mesh_phase_terms(theta, q), q, P, X, V, out, j)
+    dkf, dfe = _phase_column(q, P, X, j, 0, theta)
+    out[1, j] += (dfe - dkf) * V[2, j]
+    out[2, j] = 0.0
+
+
+@njit(inline="always")
+def spur_phase_noise_direction(t, tt, q, P, X, G, j, k):
+    """``G[:, j] = d a / d P[k]`` of the spur phase form (``e_theta`` for ``w``, row 5).
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (3, lanes)
+    G : ndarray (3, lanes)
+        Output.
+    j : int
+    k : int
+        The perturbed parameter row.
+    """
+    spur_noise_direction(t, mesh_phase_terms(X[2, j], q), q, P, X, G, j, k)
+    on_phase = k == P_W
+    if on_phase:
+        G[1, j] = 0.0
+    G[2, j] = 1.0 if on_phase else 0.0
+
+
+@njit(inline="always")
+def spur_phase_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]`` of the spur phase form, the phase derivative included.
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (3, lanes)
+    V : ndarray (3, lanes)
+    out : ndarray (3, lanes)
+        Output.
+    j : int
+    k : int
+        The perturbed parameter row.
+    """
+    theta = X[2, j]
+    spur_noise_direction_jvp(t, mesh_phase_terms(theta, q), q, P, X, V, out, j, k)
+    d, extra = _phase_direction_derivative(q, P, X, j, 0, theta, k)
+    out[1, j] += (extra - d) * V[2, j]
+    out[2, j] = 0.0
+
+
 OBSERVABLE_NAMES = ("mesh_force", "drive_contact", "back_contact")
 
 
-def _mesh_observer(response):
-    """``observe`` writing, for ``q = x[response]``: the dynamic mesh force ``k55(t) f(q) + 2 z55 q'``,
+def _mesh_observer(response, phase=None):
+    """``observe`` writing, for ``q = x[response]``: the dynamic mesh force ``k55 f(q) + 2 z55 q'``,
     and the contact indicators ``1[q > b]`` (drive flank) and ``1[q < -b]`` (back flank), whose time
-    means are the fractions of time in contact on each flank."""
+    means are the fractions of time in contact on each flank. ``k55 = 1 - eps cos(w t)``, or
+    ``1 - eps cos(x[phase])`` for a phase form."""
+
+    if phase is None:
+
+        @njit(inline="always")
+        def mesh_cosine(tt, X, j):
+            return tt[0]
+
+    else:
+
+        @njit(inline="always")
+        def mesh_cosine(tt, X, j):
+            return math.cos(X[phase, j])
 
     @njit(inline="always")
     def observe(t, tt, q, P, X, out, j):
         u = X[response, j]
         b = P[P_B, j]
-        out[0, j] = (1.0 - P[P_EPS, j] * tt[0]) * backlash(u, b) + 2.0 * P[P_Z55, j] * X[response + 1, j]
+        k55 = 1.0 - P[P_EPS, j] * mesh_cosine(tt, X, j)
+        out[0, j] = k55 * backlash(u, b) + 2.0 * P[P_Z55, j] * X[response + 1, j]
         out[1, j] = 1.0 if u > b else 0.0
         out[2, j] = 1.0 if u < -b else 0.0
 
@@ -605,6 +953,38 @@ SPUR_SYSTEM = System(
     writes_every_entry=frozenset(COLUMN_FUNCTIONS),  # checked on both sides of each contact (tests)
 )
 
+HELICAL_PHASE_SYSTEM = System(
+    name="helical-6dof-phase",
+    state_names=HELICAL_SYSTEM.state_names + ("theta",),
+    param_names=PHASE_PARAM_NAMES,
+    constant_names=HELICAL_CONSTANTS,
+    drift=helical_phase_drift,
+    time_terms=no_time_terms,
+    jacobian=helical_phase_jacobian,
+    tangent=helical_phase_tangent,
+    noise_direction=helical_phase_noise_direction,
+    noise_direction_jvp=helical_phase_noise_direction_jvp,
+    observe=_mesh_observer(8, phase=10),
+    observable_names=OBSERVABLE_NAMES,
+    writes_every_entry=frozenset(COLUMN_FUNCTIONS),
+)
+
+SPUR_PHASE_SYSTEM = System(
+    name="spur-1dof-phase",
+    state_names=SPUR_SYSTEM.state_names + ("theta",),
+    param_names=PHASE_PARAM_NAMES,
+    constant_names=SPUR_CONSTANTS,
+    drift=spur_phase_drift,
+    time_terms=no_time_terms,
+    jacobian=spur_phase_jacobian,
+    tangent=spur_phase_tangent,
+    noise_direction=spur_phase_noise_direction,
+    noise_direction_jvp=spur_phase_noise_direction_jvp,
+    observe=_mesh_observer(0, phase=2),
+    observable_names=OBSERVABLE_NAMES,
+    writes_every_entry=frozenset(COLUMN_FUNCTIONS),
+)
+
 
 @dataclass(frozen=True)
 class GearModel:
@@ -617,11 +997,15 @@ class GearModel:
         Index of the relative mesh displacement (``x9`` helical, ``x`` spur).
     long_names : tuple of str
         Physical meaning of each state coordinate.
+    phase : int or None
+        Index of the mesh phase ``theta`` in the phase forms (``theta' = w``, forcing ``cos(theta)``,
+        ``sin(theta + phi_h)``); ``None``: the forcing is ``cos(w t)``, ``sin(w t + phi_h)``.
     """
 
     system: System
     response: int
     long_names: tuple[str, ...]
+    phase: int | None = None
 
     @property
     def name(self) -> str:
@@ -670,20 +1054,23 @@ class GearModel:
 
         Returns
         -------
-        ndarray (5, n)
-            Rows ``eps, FT, Fe, z55, b``.
+        ndarray (5, n), or (6, n) for a phase form
+            Rows ``eps, FT, Fe, z55, b`` (and ``w``).
         """
         eps = np.atleast_1d(np.asarray(eps, dtype=float))
-        P = np.empty((len(PARAM_NAMES), eps.size))
+        P = np.empty((len(self.system.param_names), eps.size))
         P[P_EPS] = eps
         P[P_FT] = params.FT
         P[P_FE] = params.Fe
         P[P_Z55] = params.z55
         P[P_B] = params.b
+        if self.phase is not None:
+            P[P_W] = params.w
         return P
 
     def equilibrium(self, params: GearParams) -> np.ndarray:
-        """Static equilibrium of the mean system (``k55 = 1``, no error): ``f(x9) = FT``, velocities 0.
+        """Static equilibrium of the mean system (``k55 = 1``, no error): ``f(x9) = FT``, velocities 0
+        (and the phase 0).
 
         Parameters
         ----------
@@ -694,8 +1081,8 @@ class GearModel:
         ndarray (dim,)
         """
         q = params.b + params.FT if params.FT >= 0 else -params.b + params.FT
-        if self.system is SPUR_SYSTEM:
-            return np.array([q, 0.0])
+        if self.response == 0:  # the spur forms
+            return np.array([q, 0.0] + ([0.0] if self.phase is not None else []))
         tb, rp, rg, F = params.tan_beta, params.coupling_pinion, params.coupling_gear, params.FT
         x = np.zeros(10)
         x[0] = -(rp * F + params.Fb1) / params.k11
@@ -703,7 +1090,7 @@ class GearModel:
         x[4] = (rg * F + params.Fb2) / params.k33
         x[6] = -(rg * tb * F) / params.k44
         x[8] = q
-        return x
+        return x if self.phase is None else np.append(x, 0.0)
 
     def jacobian_trace(self, params: GearParams) -> float:
         """Constant divergence of the drift, ``trace J`` (the Lyapunov sum).
@@ -715,8 +1102,9 @@ class GearModel:
         Returns
         -------
         float
+            The phase forms': the same (the phase row of their Jacobian is zero).
         """
-        if self.system is SPUR_SYSTEM:
+        if self.response == 0:  # the spur forms
             return -2.0 * params.z55
         return -2.0 * (params.z11 + params.z22 + params.z33 + params.z44 + params.z55 + params.z15 + params.z35)
 
@@ -739,6 +1127,8 @@ class GearModel:
         x[self.response, 0] = params.b + 0.5  # in contact
         x[self.response, 1] = 0.0  # inside the backlash band
         t = math.pi / params.w  # cos(w t) = -1: k55 = 1 + eps
+        if self.phase is not None:
+            x[self.phase] = math.pi
         J = self.system.evaluate_jacobian(t, x, P, q)
         return np.concatenate([np.linalg.eigvals(J[:, :, i]) for i in range(2)])
 
@@ -760,7 +1150,26 @@ HELICAL = GearModel(
     ),
 )
 SPUR = GearModel(system=SPUR_SYSTEM, response=0, long_names=("relative mesh displacement", "relative mesh velocity"))
-MODELS = {"helical": HELICAL, "spur": SPUR}
+HELICAL_PHASE = GearModel(
+    system=HELICAL_PHASE_SYSTEM, response=8, long_names=HELICAL.long_names + ("mesh phase",), phase=10
+)
+SPUR_PHASE = GearModel(system=SPUR_PHASE_SYSTEM, response=0, long_names=SPUR.long_names + ("mesh phase",), phase=2)
+MODELS = {"helical": HELICAL, "spur": SPUR, "helical-phase": HELICAL_PHASE, "spur-phase": SPUR_PHASE}
+PHASE_FORMS = {HELICAL.name: HELICAL_PHASE, SPUR.name: SPUR_PHASE}
+
+
+def with_mesh_phase(model: GearModel) -> GearModel:
+    """The phase form of a gear model (itself if it is one): the same pair with the mesh phase as a state.
+
+    Parameters
+    ----------
+    model : GearModel
+
+    Returns
+    -------
+    GearModel
+    """
+    return model if model.phase is not None else PHASE_FORMS[model.name]
 
 
 def get_model(model) -> GearModel:
@@ -768,7 +1177,7 @@ def get_model(model) -> GearModel:
 
     Parameters
     ----------
-    model : {"helical", "spur"} or GearModel
+    model : {"helical", "spur", "helical-phase", "spur-phase"} or GearModel
 
     Returns
     -------

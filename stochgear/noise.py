@@ -7,8 +7,13 @@ run integrates, or its row index; it is resolved against the system's
 parameter names when the run is built (:func:`stochgear.ensemble.build_problem`).
 For the gear models the per-path parameters all enter the drift affinely:
 ``"eps"`` (stiffness amplitude, the default), ``"FT"`` (mean force: an
-input-torque fluctuation), ``"Fe"`` (error amplitude) and ``"z55"`` (mesh
-damping).
+input-torque fluctuation), ``"Fe"`` (error amplitude), ``"z55"`` (mesh
+damping) and ``"b"`` (backlash, through the mesh force). ``"w"`` (the mesh
+frequency) runs the gear's phase form (:data:`stochgear.models.HELICAL_PHASE`,
+:data:`~stochgear.models.SPUR_PHASE`): the mesh phase ``theta`` is a state
+with ``theta' = w`` plus the reading's perturbation, the forcing reads
+``cos(theta)`` and ``sin(theta + phi_h)``, and the section is taken where
+``theta`` reaches a multiple of ``2 pi``.
 
 Randomness is counter-based (:mod:`solvers.random`): the draws of realisation
 ``r`` are a pure function of ``(seed, r, draw number)``, so a realisation is
@@ -60,7 +65,7 @@ class NoiseModel:
                 raise ValueError(f"noise target as a parameter row index must be >= 0; got {self.target}")
         elif not (isinstance(self.target, str) and self.target.isidentifier()):
             raise ValueError(
-                "noise target must be a parameter name (the gear: 'eps', 'FT', 'Fe', 'z55' or 'b') "
+                "noise target must be a parameter name (the gear: 'eps', 'FT', 'Fe', 'z55', 'b' or 'w') "
                 f"or a parameter row index; got {self.target!r}"
             )
 

@@ -80,6 +80,11 @@ def _target(system_or_params, parameter, model) -> _Target:
     if parameter not in (None, "eps"):
         raise ValueError(f"the gear continues eps; got parameter={parameter!r}")
     gear = get_model(model)
+    if gear.phase is not None:
+        raise ValueError(
+            f"model {gear.name!r} carries the mesh phase for a random frequency; periodic orbits and "
+            "continuation are deterministic: use 'helical' or 'spur'"
+        )
     return _Target(
         gear.system,
         gear.parameters(params, 0.0)[:, 0],
