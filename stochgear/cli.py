@@ -164,7 +164,8 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
             default=["deterministic"],
             metavar="READING[@TARGET][=SIGMA]",
             help=f"reading of the perturbation ({', '.join(READINGS)}), on the target eps (default) or FT, Fe, "
-            "z55, b, w (the mesh frequency: the mesh phase becomes a state), at --sigma unless =SIGMA is given; several at once on distinct targets, e.g. "
+            "z55, b, w (the mesh frequency: the mesh phase becomes a state), at --sigma unless =SIGMA is "
+            "given; several at once on distinct targets, e.g. "
             "'--noise constant white@FT=0.02 coloured@Fe'",
         )
         p.add_argument("--sigma", type=float, default=0.03, help="noise intensity sigma (default 0.03)")

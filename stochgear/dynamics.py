@@ -120,8 +120,9 @@ def simulate(
 
     Integrates ``transient + periods`` forcing periods ``T`` (the gear: the mesh
     period ``2 pi / w``) and records, after the transient, the state every
-    ``stride`` steps, the stroboscopic section at ``t = kT`` and the local maxima
-    of the response coordinate.
+    ``stride`` steps, the stroboscopic section at ``t = kT`` (a gear phase form,
+    for a noise on the mesh frequency ``w``: where its phase reaches ``2 pi k``)
+    and the local maxima of the response coordinate.
 
     Parameters
     ----------
@@ -229,7 +230,7 @@ def simulate(
             "section": (
                 (case, "realisation", "sample", "state"),
                 problem.split(sol.samples[1], 2),
-                {"long_name": "stroboscopic section at t = (transient + k) T", "units": "1"},
+                {"long_name": "stroboscopic section " + problem.section_place("transient + k"), "units": "1"},
             ),
             **_maxima_vars(sol, problem),
             "status": _status_var(sol, problem),
@@ -569,7 +570,7 @@ def diagram_dataset(plan: DiagramPlan, sol: solvers.Solution, initial: str) -> x
     problem = plan.problem
     case = problem.case_name
     section = problem.split(sol.samples[0], 2)  # (case, realisation, sample, state)
-    labels, periods = classify_many(section, tol=plan.tol)
+    labels, periods = classify_many(problem.without_phase(section), tol=plan.tol)
     n_peaks = max(1, int(sol.maxima_count.max(initial=0)))
     sol = dataclasses.replace(sol, maxima_values=sol.maxima_values[:n_peaks], maxima_times=sol.maxima_times[:n_peaks])
     coords = problem.coords()
@@ -581,7 +582,7 @@ def diagram_dataset(plan: DiagramPlan, sol: solvers.Solution, initial: str) -> x
             "poincare": (
                 (case, "realisation", "sample"),
                 poincare,
-                {"long_name": f"{resp} at t = (transient + k + phase) T", "units": "1"},
+                {"long_name": f"{resp} " + problem.section_place("transient + k + phase"), "units": "1"},
             ),
             "section": (
                 (case, "realisation", "sample", "state"),
@@ -651,7 +652,7 @@ def _continuation(plan: DiagramPlan, directions, progress) -> list[solvers.Solut
             start = np.repeat(problem.x0[:, i : i + 1], R, axis=1)
             if end is not None:
                 ok = np.all(np.isfinite(end), axis=0)
-                start[:, ok] = end[:, ok]
+                start[:, ok] = problem.restart_states(end[:, ok])
             starts.append(start)
         sol = problem.run(plan.t_end, cases=idx, x0=np.concatenate(starts, axis=1), **recorders)
         for k, i in enumerate(idx):

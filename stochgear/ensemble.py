@@ -201,13 +201,14 @@ class Problem:
             return solvers.Samples(start * self.period, self.period, count)
         return solvers.PhaseSection(self.phase, 2.0 * math.pi * start, 2.0 * math.pi, count)
 
-    def phase_lag(self, t_end: float) -> float:
-        """A bound on how far a phase form's phase can fall behind ``w t`` by ``t_end``.
+    def phase_overrun(self, t_end: float) -> float:
+        """How long a phase form must run past ``t_end`` for its phase to reach ``w t_end`` on every path.
 
-        A constant-type offset ``dw`` of the frequency (a per-run or per-cycle draw, an OU value) holds the
-        phase back by at most ``max(-dw) t_end``; white noise of intensity ``s`` by ``s W(t_end)``, bounded
-        by six standard deviations ``6 s sqrt(t_end)``. :meth:`run` runs that much longer when it records
-        a phase section, so that the section is complete.
+        A constant-type offset ``dw >= -d`` of the frequency (a per-run or per-cycle draw, an OU value:
+        their extreme offsets) turns the phase at ``w - d`` at the slowest; white noise of intensity
+        ``s`` holds it back by ``s W(t)``, bounded by six standard deviations ``L = 6 s sqrt(t_end)``.
+        The overrun is ``(d t_end + L) / (w - d)``, at most ``t_end`` (a frequency that can reach zero
+        leaves the later levels unreached: NaN). :meth:`run` adds it when it records a phase section.
 
         Parameters
         ----------
@@ -217,19 +218,68 @@ class Problem:
         Returns
         -------
         float
-            In radians; 0 without noise on ``w``.
+            0 without noise on ``w``.
         """
         models = self.noise.models if isinstance(self.noise, Combined) else (self.noise,)
         rows = self.noise_row if isinstance(self.noise_row, tuple) else (self.noise_row,)
-        lag = 0.0
+        deficit, lag = 0.0, 0.0
         for model, row in zip(models, rows):
             if not model.is_random or model.target != "w":
                 continue
             if model.engine_kind == "white":
                 lag += 6.0 * model.intensity * math.sqrt(t_end)
             else:
-                lag += max(0.0, -float(np.min(model.offset_range(self.realisation_ids, self.seed, row)))) * t_end
-        return lag
+                deficit += max(0.0, -float(np.min(model.offset_range(self.realisation_ids, self.seed, row))))
+        w = self.gear_params.w
+        if deficit >= w:
+            return t_end
+        return min(t_end, (deficit * t_end + lag) / (w - deficit))
+
+    def section_place(self, k: str) -> str:
+        """Where the section's sample ``k`` lies, for long names: ``"at t = (k) T"`` or, for a phase form,
+        ``"where the mesh phase reaches 2 pi (k)"``.
+
+        Parameters
+        ----------
+        k : str
+            The sample's period, as written in the name (``"transient + k"``).
+
+        Returns
+        -------
+        str
+        """
+        return f"at t = ({k}) T" if self.phase is None else f"where the mesh phase reaches 2 pi ({k})"
+
+    def restart_states(self, states: np.ndarray) -> np.ndarray:
+        """Final states as the initial states of a run that starts again at ``t = 0``: a phase form's phase
+        taken modulo ``2 pi`` (the time-forced models end on a whole number of periods).
+
+        Parameters
+        ----------
+        states : ndarray (dim, n)
+
+        Returns
+        -------
+        ndarray (dim, n)
+        """
+        if self.phase is None:
+            return states
+        states = states.copy()
+        states[self.phase] = np.mod(states[self.phase], 2.0 * math.pi)
+        return states
+
+    def without_phase(self, states: np.ndarray) -> np.ndarray:
+        """``states`` (..., dim) without a phase form's phase coordinate (on a section it only counts periods).
+
+        Parameters
+        ----------
+        states : ndarray (..., dim)
+
+        Returns
+        -------
+        ndarray (..., tangent_dim)
+        """
+        return states if self.phase is None else np.delete(states, self.phase, axis=-1)
 
     def tangent(self, vectors: int, start: float, count: int, begin: float) -> solvers.Tangent:
         """The tangent recorder renormalised once per forcing period.
@@ -304,7 +354,7 @@ class Problem:
             The engine's recorders (:mod:`solvers`; ``recorders``: its :class:`solvers.StepRecorder` s);
             ``samples`` may hold :class:`solvers.PhaseSection` s (:meth:`section`), whose states come back
             in ``Solution.samples`` in their place; the run then goes on past ``t_end`` by the
-            :meth:`phase_lag` bound (and two steps), so that every level is reached.
+            :meth:`phase_overrun` (and two steps), so that every level is reached.
         progress : callable or None
             The engine's progress callback.
         cases : array of int (k,) or None
@@ -323,7 +373,7 @@ class Problem:
         start = np.repeat(self.x0[:, idx], self.realisations, axis=1) if x0 is None else x0
         on_phase = [isinstance(s, solvers.PhaseSection) for s in samples]
         if any(on_phase):  # run on until the phase has reached every level, however far the noise held it back
-            t_end += (math.ceil(self.phase_lag(t_end) / (self.gear_params.w * self.dt)) + 2) * self.dt
+            t_end += (math.ceil(self.phase_overrun(t_end) / self.dt) + 2) * self.dt
         sol = solvers.solve(
             self.system,
             start,

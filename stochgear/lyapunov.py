@@ -319,6 +319,8 @@ def two_trajectory_lle(
     x = np.tile(model.equilibrium(params)[:, None], (1, n))
     x = solvers.solve(model.system, x, P[:, :n], q, t_span=(0.0, transient * T), dt=dt).final_state
     direction = np.random.default_rng(1).standard_normal(model.system.dim)
+    if model.phase is not None:
+        direction[model.phase] = 0.0  # the neutral phase direction is not one of the gear's
     y = x + separation * (direction / np.linalg.norm(direction))[:, None]
     logs = np.empty((periods, 1, n))
     for m in range(periods):

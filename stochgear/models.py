@@ -19,6 +19,14 @@ Spur 1-DOF form, state ``[q, q']``::
 Per-path parameters (may differ between paths): ``eps, FT, Fe, z55, b`` — the swept
 amplitude and the quantities a noise model may perturb (the backlash ``b`` among them). Everything else is a
 constant shared by the paths of one call.
+
+Phase forms (a random mesh frequency): the mesh phase ``theta`` is one state more (last), with
+``theta' = w`` (a per-path parameter ``w``, row 5, that a noise model perturbs: ``theta' = w + s xi`` is
+random phase modulation), and ``cos(theta)``, ``sin(theta + phi_h)`` take the place of ``cos(w t)``,
+``sin(w t + phi_h)``; the error's amplitude ``Fe w^2`` keeps the nominal ``w``. Their Jacobian has the phase
+column ``d a / d theta`` and a zero phase row, so the phase direction is neutral (a zero Lyapunov exponent,
+left out of the analyses' tangent vectors). Without noise a phase form is the time-forced model with
+``theta = w t``.
 """
 
 from __future__ import annotations

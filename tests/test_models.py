@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import stochgear as sg
-from stochgear.models import HELICAL, SPUR
+from stochgear.models import HELICAL, HELICAL_PHASE, SPUR, SPUR_PHASE
 
 
 def finite_difference_jacobian(model, params, t, x, eps):
@@ -39,7 +39,7 @@ def _random_state(rng, model):
     seed=st.integers(0, 2**31 - 1),
     eps=st.floats(0.0, 1.0),
     t=st.floats(0.0, 100.0),
-    model=st.sampled_from([HELICAL, SPUR]),
+    model=st.sampled_from([HELICAL, SPUR, HELICAL_PHASE, SPUR_PHASE]),
 )
 def test_analytic_jacobian_matches_finite_differences(seed, eps, t, model):
     rng = np.random.default_rng(seed)
@@ -54,7 +54,7 @@ def test_analytic_jacobian_matches_finite_differences(seed, eps, t, model):
     seed=st.integers(0, 2**31 - 1),
     eps=st.floats(0.0, 1.0),
     t=st.floats(0.0, 100.0),
-    model=st.sampled_from([HELICAL, SPUR]),
+    model=st.sampled_from([HELICAL, SPUR, HELICAL_PHASE, SPUR_PHASE]),
 )
 def test_tangent_is_the_finite_difference_derivative_along_v(seed, eps, t, model):
     rng = np.random.default_rng(seed)

@@ -8,7 +8,7 @@ from scipy import stats
 
 import stochgear as sg
 from solvers import solve_ivp_path
-from stochgear.models import HELICAL
+from stochgear.models import HELICAL, HELICAL_PHASE, SPUR_PHASE
 from stochgear.noise import ConstantSample, Deterministic, NegativeStiffnessWarning, PerCycle
 
 PARAMS = sg.GearParams()
@@ -155,8 +155,10 @@ def finite_difference_direction(model, params, t, x, k, eps):
     return (model.system.evaluate_drift(t, x, Pp, q) - model.system.evaluate_drift(t, x, Pm, q)) / (2 * d)
 
 
-@pytest.mark.parametrize("model", [HELICAL, sg.SPUR])
-@pytest.mark.parametrize("k", range(len(HELICAL.system.param_names)))
+@pytest.mark.parametrize(
+    ("model", "k"),
+    [(m, k) for m in (HELICAL, sg.SPUR, HELICAL_PHASE, SPUR_PHASE) for k in range(len(m.system.param_names))],
+)
 @pytest.mark.parametrize("response", [1.4, -1.4])  # in contact on the drive and on the back flank
 def test_noise_directions_are_the_parameter_derivatives_of_the_drift(model, k, response):
     rng = np.random.default_rng(k)
