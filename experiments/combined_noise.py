@@ -32,8 +32,8 @@ import xarray as xr
 
 import stochgear as sg
 from stochgear import figures
+from stochgear.comparison import indicator_table, indicators_by_perturbation
 from stochgear.noise import Coloured, ConstantSample
-from stochgear.readouts import complex_flags, critical_eps
 
 FULL = dict(eps=np.round(np.linspace(0.30, 0.70, 21), 4), realisations=12, transient=300, periods=300)
 QUICK = dict(eps=np.array([0.3, 0.5, 0.6]), realisations=2, transient=30, periods=40)
@@ -83,42 +83,18 @@ def run_study(params, sigma, tau_periods, *, eps, realisations, transient, perio
         Over (perturbation, eps): ``complex_share``, ``contact_loss``, ``dynamic_load_factor`` (realisation
         means); over perturbation: ``onset``, ``onset_low``, ``onset_high``, ``onset_found``.
     """
-    rows = {}
-    for name, noise in perturbations(params, sigma, tau_periods).items():
-        ds = sg.stationary_statistics(
-            params,
-            eps,
-            noise=noise,
-            realisations=1 if noise is None else realisations,
-            seed=seed,
-            transient=transient,
-            periods=periods,
-            lyapunov=True,
-            progress=progress,
-        )
-        onset = critical_eps(ds, seed=seed)
-        share = complex_flags(ds).mean("realisation").assign_attrs(long_name="share of realisations complex")
-        loss = ds.contact_loss_fraction.mean("realisation").assign_attrs(long_name="time with the teeth apart")
-        dlf = ds.dynamic_load_factor.mean("realisation").assign_attrs(long_name="dynamic load factor")
-        rows[name] = xr.Dataset(
-            {
-                "complex_share": share,
-                "contact_loss": loss,
-                "dynamic_load_factor": dlf,
-                "onset": onset.critical_eps,
-                "onset_low": onset.ci_low,
-                "onset_high": onset.ci_high,
-                "onset_found": onset.found_fraction,
-            }
-        )
-    out = xr.concat(list(rows.values()), dim=xr.DataArray(list(rows), dims="perturbation", name="perturbation"))
+    out = indicators_by_perturbation(
+        params,
+        perturbations(params, sigma, tau_periods),
+        eps,
+        realisations=realisations,
+        transient=transient,
+        periods=periods,
+        seed=seed,
+        progress=progress,
+    )
     out.attrs.update(sigma=sigma, sigma_torque=sigma * params.FT / np.sqrt(2.0), tau_periods=tau_periods)
     return out
-
-
-def _first(eps, values, level):
-    above = np.flatnonzero(np.asarray(values) > level)
-    return float(eps[above[0]]) if above.size else None
 
 
 def report(study: xr.Dataset) -> str:
@@ -138,22 +114,9 @@ def report(study: xr.Dataset) -> str:
         f"# Several noises at once: sigma = {study.sigma:g} (torque sigma_T = {study.sigma_torque:.4g}), "
         f"tau = {study.tau_periods:g} mesh periods",
         "",
-        "| perturbation | onset of complex response (95 % interval) | first eps with contact loss > 1 % | "
-        "dynamic load factor, mean over eps |",
-        "|---|---|---|---|",
+        *indicator_table(study),
     ]
-    onsets = {}
-    for name in study.perturbation.values:
-        s = study.sel(perturbation=name)
-        onsets[name] = float(s.onset)
-        onset = "not on the grid" if not np.isfinite(onsets[name]) else f"{float(s.onset):.3f} "
-        if np.isfinite(onsets[name]):
-            onset += f"[{float(s.onset_low):.3f}, {float(s.onset_high):.3f}]"
-        loss = _first(eps, s.contact_loss.values, 0.01)
-        lines.append(
-            f"| {name} | {onset} | {'none' if loss is None else f'{loss:.3f}'} | "
-            f"{float(np.nanmean(s.dynamic_load_factor.values)):.3f} |"
-        )
+    onsets = {name: float(study.sel(perturbation=name).onset) for name in study.perturbation.values}
     lines += ["", "Findings:", ""]
     alone = [onsets["stiffness"], onsets["torque"]]
     if np.isfinite(onsets["deterministic"]):

@@ -12,6 +12,9 @@ findings) and the experiment scripts:
 * :func:`tau_sweep`: the OU correlation time swept from the white-noise limit
   (white noise of the matched intensity ``sigma sqrt(2 tau)``) to the
   constant-sample limit (``tau -> inf``);
+* :func:`indicators_by_perturbation` and :func:`indicator_table`: the onset of
+  complex response, the contact loss and the dynamic load factor over eps for
+  any set of perturbations (several noises at once, a random mesh frequency, ...);
 * :func:`reading_findings`: the comparison as rows claim | paper | measured | agrees;
 * :func:`compare_readings`: all of it, written into a folder.
 
@@ -38,7 +41,7 @@ from .lyapunov import lyapunov
 from .noise import READING_LABELS, READINGS, NegativeStiffnessWarning, reading
 from .outputs import OutputFolder
 from .params import GearParams
-from .readouts import critical_eps
+from .readouts import complex_flags, critical_eps
 
 RANDOM_READINGS = READINGS[1:]  # constant, per-cycle, coloured, white
 
@@ -306,6 +309,109 @@ def tau_sweep(
             "criterion": "LLE - 2 s.e. > 0 and K > 0.5; median",
         },
     )
+
+
+def indicators_by_perturbation(
+    params: GearParams | None,
+    perturbations: dict,
+    eps,
+    *,
+    realisations: int,
+    transient: int,
+    periods: int,
+    seed: int = 0,
+    progress: bool = False,
+) -> xr.Dataset:
+    """The onset of complex response and the gear indicators over eps, for each perturbation.
+
+    Each perturbation runs :func:`stochgear.stationary_statistics` with the LLE (a ``None`` perturbation, the
+    deterministic reference, with one realisation). A realisation is complex when its LLE is above zero by two
+    standard errors and the 0-1 test's K exceeds 0.5 (:func:`stochgear.readouts.complex_flags`); the onset is
+    the median over the realisations of the first complex eps, with a bootstrap interval
+    (:func:`stochgear.critical_eps`).
+
+    Parameters
+    ----------
+    params : GearParams or None
+    perturbations : dict of str to noise
+        The perturbations by name: a noise model, a list of them, or ``None``.
+    eps : array_like (n_eps,)
+    realisations : int
+    transient, periods : int
+        Mesh periods discarded, then averaged over.
+    seed : int
+    progress : bool
+
+    Returns
+    -------
+    xarray.Dataset
+        Over (perturbation, eps): ``complex_share``, ``contact_loss`` (fraction of time with the teeth apart)
+        and ``dynamic_load_factor`` (max over mean mesh force), realisation means; over perturbation:
+        ``onset``, ``onset_low``, ``onset_high``, ``onset_found``.
+    """
+    params = GearParams() if params is None else params
+    rows = {}
+    for name, noise in perturbations.items():
+        ds = stationary_statistics(
+            params,
+            eps,
+            noise=noise,
+            realisations=1 if noise is None else realisations,
+            seed=seed,
+            transient=transient,
+            periods=periods,
+            lyapunov=True,
+            progress=progress,
+        )
+        onset = critical_eps(ds, seed=seed)
+        share = complex_flags(ds).mean("realisation").assign_attrs(long_name="share of realisations complex")
+        loss = ds.contact_loss_fraction.mean("realisation").assign_attrs(long_name="time with the teeth apart")
+        dlf = ds.dynamic_load_factor.mean("realisation").assign_attrs(long_name="dynamic load factor")
+        rows[name] = xr.Dataset(
+            {
+                "complex_share": share,
+                "contact_loss": loss,
+                "dynamic_load_factor": dlf,
+                "onset": onset.critical_eps,
+                "onset_low": onset.ci_low,
+                "onset_high": onset.ci_high,
+                "onset_found": onset.found_fraction,
+            }
+        )
+    return xr.concat(list(rows.values()), dim=xr.DataArray(list(rows), dims="perturbation", name="perturbation"))
+
+
+def indicator_table(study: xr.Dataset, contact_loss_level: float = 0.01) -> list[str]:
+    """The Markdown table of :func:`indicators_by_perturbation`: onset (95 % interval), the first eps with
+    contact loss above ``contact_loss_level``, and the mean dynamic load factor over eps.
+
+    Parameters
+    ----------
+    study : xarray.Dataset
+        From :func:`indicators_by_perturbation`.
+    contact_loss_level : float
+        The fraction of time apart that counts as contact loss.
+
+    Returns
+    -------
+    list of str
+        The table's lines.
+    """
+    eps = study.eps.values
+    lines = [
+        "| perturbation | onset of complex response (95 % interval) | "
+        f"first eps with contact loss > {100 * contact_loss_level:g} % | dynamic load factor, mean over eps |",
+        "|---|---|---|---|",
+    ]
+    for name in study.perturbation.values:
+        s = study.sel(perturbation=name)
+        onset = "not on the grid"
+        if np.isfinite(float(s.onset)):
+            onset = f"{float(s.onset):.3f} [{float(s.onset_low):.3f}, {float(s.onset_high):.3f}]"
+        above = np.flatnonzero(s.contact_loss.values > contact_loss_level)
+        loss = f"{eps[above[0]]:.3f}" if above.size else "none"
+        lines.append(f"| {name} | {onset} | {loss} | {float(np.nanmean(s.dynamic_load_factor.values)):.3f} |")
+    return lines
 
 
 def _fmt_onset(c, i, eps0) -> str:

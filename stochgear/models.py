@@ -39,6 +39,7 @@ from numba import njit
 
 from solvers import System
 from solvers.system import COLUMN_FUNCTIONS
+from solvers.trig import sincos
 
 from .params import GearParams
 
@@ -91,6 +92,9 @@ HELICAL_CONSTANTS = (
 )
 S_W, S_PHI = 0, 1
 SPUR_CONSTANTS = ("w", "phi_h")
+# the phase forms' constants: the time-forced model's, then cos(phi_h) and sin(phi_h)
+PHASE_TRIG = ("cos_phi_h", "sin_phi_h")
+H_COS_PHI, S_COS_PHI = len(HELICAL_CONSTANTS), len(SPUR_CONSTANTS)
 
 
 @njit(inline="always")
@@ -586,27 +590,37 @@ def no_time_terms(t, q):
 
 
 @njit(inline="always")
-def mesh_phase_terms(theta, q):
-    """The phase forms' forcing terms ``(cos(theta), sin(theta + phi_h))``, ``theta`` the mesh phase.
+def mesh_phase_terms(theta, q, i):
+    """The phase forms' forcing terms ``(cos(theta), sin(theta + phi_h), sin(theta), cos(theta + phi_h))``.
+
+    The first two take the place of the time-forced models' ``(cos(w t), sin(w t + phi_h))``; the last two
+    are their derivatives' factors. One :func:`solvers.trig.sincos` (vectorised over the paths) and the
+    constants ``q[i] = cos(phi_h)``, ``q[i + 1] = sin(phi_h)``.
 
     Parameters
     ----------
     theta : float
+        The mesh phase.
     q : tuple of float
-        The constants; ``phi_h = q[1]``.
+        The constants.
+    i : int
+        The index of ``cos(phi_h)`` in ``q``.
 
     Returns
     -------
-    tuple of 2 float
+    tuple of 4 float
     """
-    return (math.cos(theta), math.sin(theta + q[1]))
+    s, c = sincos(theta)
+    cp, sp = q[i], q[i + 1]
+    return (c, s * cp + c * sp, s, c * cp - s * sp)
 
 
 @njit(inline="always")
-def _phase_column(q, P, X, j, response, theta):
-    """``(d(k55 f)/d theta, d(Fe w^2 sin(theta + phi_h))/d theta)`` for the mesh displacement ``X[response]``."""
-    dkf = P[P_EPS, j] * math.sin(theta) * backlash(X[response, j], P[P_B, j])
-    return dkf, P[P_FE, j] * q[0] * q[0] * math.cos(theta + q[1])
+def _phase_column(q, P, X, j, response, ph):
+    """``(d(k55 f)/d theta, d(Fe w^2 sin(theta + phi_h))/d theta)`` for the mesh displacement ``X[response]``,
+    ``ph`` the :func:`mesh_phase_terms`."""
+    dkf = P[P_EPS, j] * ph[2] * backlash(X[response, j], P[P_B, j])
+    return dkf, P[P_FE, j] * q[0] * q[0] * ph[3]
 
 
 @njit(inline="always")
@@ -644,7 +658,7 @@ def helical_phase_drift(t, tt, q, P, X, D, j):
     j : int
         The lane (path) written.
     """
-    helical_drift(t, mesh_phase_terms(X[10, j], q), q, P, X, D, j)
+    helical_drift(t, mesh_phase_terms(X[10, j], q, H_COS_PHI), q, P, X, D, j)
     D[10, j] = P[P_W, j]
 
 
@@ -665,13 +679,13 @@ def helical_phase_jacobian(t, tt, q, P, X, J, j):
         Output.
     j : int
     """
-    theta = X[10, j]
-    helical_jacobian(t, mesh_phase_terms(theta, q), q, P, X, J, j)
+    ph = mesh_phase_terms(X[10, j], q, H_COS_PHI)
+    helical_jacobian(t, ph, q, P, X, J, j)
     for c in range(11):
         J[10, c, j] = 0.0
     for r in range(10):
         J[r, 10, j] = 0.0
-    dkf, dfe = _phase_column(q, P, X, j, 8, theta)
+    dkf, dfe = _phase_column(q, P, X, j, 8, ph)
     J[1, 10, j] = -q[H_RP] * dkf
     J[3, 10, j] = -q[H_RP] * q[H_TANB] * dkf
     J[5, 10, j] = q[H_RG] * dkf
@@ -696,9 +710,9 @@ def helical_phase_tangent(t, tt, q, P, X, V, out, j):
         Output.
     j : int
     """
-    theta = X[10, j]
-    helical_tangent(t, mesh_phase_terms(theta, q), q, P, X, V, out, j)
-    dkf, dfe = _phase_column(q, P, X, j, 8, theta)
+    ph = mesh_phase_terms(X[10, j], q, H_COS_PHI)
+    helical_tangent(t, ph, q, P, X, V, out, j)
+    dkf, dfe = _phase_column(q, P, X, j, 8, ph)
     v = V[10, j]
     _add_helical_mesh_force_change(q, out, j, dkf * v, dfe * v)
     out[10, j] = 0.0
@@ -723,7 +737,7 @@ def helical_phase_noise_direction(t, tt, q, P, X, G, j, k):
     k : int
         The perturbed parameter row.
     """
-    helical_noise_direction(t, mesh_phase_terms(X[10, j], q), q, P, X, G, j, k)
+    helical_noise_direction(t, mesh_phase_terms(X[10, j], q, H_COS_PHI), q, P, X, G, j, k)
     on_phase = k == P_W
     if on_phase:
         _write_velocity_rows(G, j, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -749,26 +763,25 @@ def helical_phase_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
     k : int
         The perturbed parameter row.
     """
-    theta = X[10, j]
-    helical_noise_direction_jvp(t, mesh_phase_terms(theta, q), q, P, X, V, out, j, k)
-    d, extra = _phase_direction_derivative(q, P, X, j, 8, theta, k)
+    ph = mesh_phase_terms(X[10, j], q, H_COS_PHI)
+    helical_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
+    d, extra = _phase_direction_derivative(q, P, X, j, 8, ph, k)
     v = V[10, j]
     _add_helical_mesh_force_change(q, out, j, d * v, extra * v)
     out[10, j] = 0.0
 
 
 @njit(inline="always")
-def _phase_direction_derivative(q, P, X, j, response, theta, k):
+def _phase_direction_derivative(q, P, X, j, response, ph, k):
     """``d/d theta`` of the noise direction of row ``k``: ``(d/d theta of d(k55 f)/d P[k],
-    d/d theta of the direct term of P[k] in the mesh equation)``."""
+    d/d theta of the direct term of P[k] in the mesh equation)``, ``ph`` the :func:`mesh_phase_terms`."""
     u, b = X[response, j], P[P_B, j]
-    s = math.sin(theta)
     if k == P_EPS:  # d(k55 f)/d eps = -cos(theta) f
-        return s * backlash(u, b), 0.0
+        return ph[2] * backlash(u, b), 0.0
     if k == P_B:  # d(k55 f)/d b = (1 - eps cos(theta)) df/db
-        return P[P_EPS, j] * s * backlash_offset_slope(u, b), 0.0
+        return P[P_EPS, j] * ph[2] * backlash_offset_slope(u, b), 0.0
     if k == P_FE:  # w^2 sin(theta + phi_h)
-        return 0.0, q[0] * q[0] * math.cos(theta + q[1])
+        return 0.0, q[0] * q[0] * ph[3]
     return 0.0, 0.0
 
 
@@ -791,7 +804,7 @@ def spur_phase_drift(t, tt, q, P, X, D, j):
         Output.
     j : int
     """
-    spur_drift(t, mesh_phase_terms(X[2, j], q), q, P, X, D, j)
+    spur_drift(t, mesh_phase_terms(X[2, j], q, S_COS_PHI), q, P, X, D, j)
     D[2, j] = P[P_W, j]
 
 
@@ -811,9 +824,9 @@ def spur_phase_jacobian(t, tt, q, P, X, J, j):
         Output.
     j : int
     """
-    theta = X[2, j]
-    spur_jacobian(t, mesh_phase_terms(theta, q), q, P, X, J, j)
-    dkf, dfe = _phase_column(q, P, X, j, 0, theta)
+    ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
+    spur_jacobian(t, ph, q, P, X, J, j)
+    dkf, dfe = _phase_column(q, P, X, j, 0, ph)
     J[0, 2, j] = 0.0
     J[1, 2, j] = dfe - dkf
     J[2, 0, j] = 0.0
@@ -838,9 +851,9 @@ def spur_phase_tangent(t, tt, q, P, X, V, out, j):
         Output.
     j : int
     """
-    theta = X[2, j]
-    spur_tangent(t, mesh_phase_terms(theta, q), q, P, X, V, out, j)
-    dkf, dfe = _phase_column(q, P, X, j, 0, theta)
+    ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
+    spur_tangent(t, ph, q, P, X, V, out, j)
+    dkf, dfe = _phase_column(q, P, X, j, 0, ph)
     out[1, j] += (dfe - dkf) * V[2, j]
     out[2, j] = 0.0
 
@@ -863,7 +876,7 @@ def spur_phase_noise_direction(t, tt, q, P, X, G, j, k):
     k : int
         The perturbed parameter row.
     """
-    spur_noise_direction(t, mesh_phase_terms(X[2, j], q), q, P, X, G, j, k)
+    spur_noise_direction(t, mesh_phase_terms(X[2, j], q, S_COS_PHI), q, P, X, G, j, k)
     on_phase = k == P_W
     if on_phase:
         G[1, j] = 0.0
@@ -889,9 +902,9 @@ def spur_phase_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
     k : int
         The perturbed parameter row.
     """
-    theta = X[2, j]
-    spur_noise_direction_jvp(t, mesh_phase_terms(theta, q), q, P, X, V, out, j, k)
-    d, extra = _phase_direction_derivative(q, P, X, j, 0, theta, k)
+    ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
+    spur_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
+    d, extra = _phase_direction_derivative(q, P, X, j, 0, ph, k)
     out[1, j] += (extra - d) * V[2, j]
     out[2, j] = 0.0
 
@@ -915,7 +928,7 @@ def _mesh_observer(response, phase=None):
 
         @njit(inline="always")
         def mesh_cosine(tt, X, j):
-            return math.cos(X[phase, j])
+            return sincos(X[phase, j])[1]
 
     @njit(inline="always")
     def observe(t, tt, q, P, X, out, j):
@@ -965,7 +978,7 @@ HELICAL_PHASE_SYSTEM = System(
     name="helical-6dof-phase",
     state_names=HELICAL_SYSTEM.state_names + ("theta",),
     param_names=PHASE_PARAM_NAMES,
-    constant_names=HELICAL_CONSTANTS,
+    constant_names=HELICAL_CONSTANTS + PHASE_TRIG,
     drift=helical_phase_drift,
     time_terms=no_time_terms,
     jacobian=helical_phase_jacobian,
@@ -981,7 +994,7 @@ SPUR_PHASE_SYSTEM = System(
     name="spur-1dof-phase",
     state_names=SPUR_SYSTEM.state_names + ("theta",),
     param_names=PHASE_PARAM_NAMES,
-    constant_names=SPUR_CONSTANTS,
+    constant_names=SPUR_CONSTANTS + PHASE_TRIG,
     drift=spur_phase_drift,
     time_terms=no_time_terms,
     jacobian=spur_phase_jacobian,
@@ -1047,7 +1060,8 @@ class GearModel:
         tuple of float
             In the order of ``system.constant_names``.
         """
-        values = dict(params.to_dict(), tan_beta=params.tan_beta)
+        phi = params.phi_h
+        values = dict(params.to_dict(), tan_beta=params.tan_beta, cos_phi_h=math.cos(phi), sin_phi_h=math.sin(phi))
         return tuple(float(values[name]) for name in self.system.constant_names)
 
     def parameters(self, params: GearParams, eps) -> np.ndarray:

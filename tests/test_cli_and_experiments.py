@@ -285,6 +285,26 @@ def test_combined_noise_experiment_quick(tmp_path):
     assert (tmp_path / "combined.png").exists() and "| both |" in (tmp_path / "combined.md").read_text()
 
 
+@pytest.mark.slow  # the phase form's kernels of each reading, with a tangent
+def test_mesh_frequency_experiment_quick(tmp_path):
+    _load_script("mesh_frequency").main(["--quick", "--no-progress", "--out", str(tmp_path)])
+    ds = xr.open_dataset(tmp_path / "mesh_frequency.nc")
+    assert list(ds.perturbation.values) == [
+        "deterministic",
+        "per-run frequency",
+        "per-cycle",
+        "speed fluctuation (OU)",
+        "phase modulation (white)",
+    ]
+    assert ds.sigma_w == pytest.approx(0.01 * sg.GearParams().w)
+    # a 1 % speed fluctuation leaves the regimes of a short run where they are: period-1 without contact
+    # loss at eps = 0.3 (below the jump), the teeth apart part of the time at 0.6 (above it)
+    assert np.all(ds.complex_share.sel(eps=0.3) == 0) and np.all(ds.contact_loss.sel(eps=0.3) == 0)
+    assert np.all(ds.contact_loss.sel(eps=0.6) > 0.01)
+    assert (tmp_path / "mesh_frequency.png").exists()
+    assert "| phase modulation (white) |" in (tmp_path / "mesh_frequency.md").read_text()
+
+
 def test_reproduce_paper_experiment_hands_its_arguments_to_the_study(tmp_path, capsys, monkeypatch):
     # the study itself runs in test_reproduce_quick_report_covers_every_claim (`stochgear reproduce --quick`,
     # the same function); here the script's own part: its arguments and its closing line

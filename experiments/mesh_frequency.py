@@ -1,0 +1,170 @@
+"""A random mesh frequency on the helical gear: the readings of a speed fluctuation, side by side.
+
+    python experiments/mesh_frequency.py [--out results/mesh_frequency] [--quick] [--relative 0.01] [--tau 1]
+
+The paper names the excitation frequency among the random factors of a gear pair. A noise on the mesh
+frequency ``w`` runs the gear's phase form: the mesh phase is a state, ``theta' = w + dw(t)``, the forcing
+is ``cos(theta)`` and ``sin(theta + phi_h)``, and the Poincare section is taken where the phase reaches a
+multiple of ``2 pi``. Each reading of "random perturbation" is then a model of speed fluctuation:
+
+* **per-run frequency** (``constant``): one draw ``dw ~ N(0, sigma_w^2)`` per run, a slightly different
+  steady speed on each;
+* **per-cycle** (``per-cycle``): a fresh draw on every mesh period of time;
+* **speed fluctuation** (``coloured``): ``dw`` an Ornstein-Uhlenbeck process of correlation time ``tau``;
+* **phase modulation** (``white``): ``theta' = w + s xi``, the phase diffusing as ``s W(t)``, at the
+  intensity ``s = sigma_w sqrt(2 tau)`` matched to the OU reading.
+
+``sigma_w = relative * w``. For each reading (and the deterministic gear) and eps: the share of complex
+realisations, the onset of complex response, the time with the teeth apart and the dynamic load factor
+(:func:`stochgear.comparison.indicators_by_perturbation`). Writes ``mesh_frequency.nc``,
+``mesh_frequency.png`` and ``mesh_frequency.md`` into ``--out``.
+"""
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+import stochgear as sg
+from stochgear import figures
+from stochgear.comparison import indicator_table, indicators_by_perturbation
+from stochgear.noise import reading
+
+FULL = dict(eps=np.round(np.linspace(0.30, 0.70, 21), 4), realisations=12, transient=300, periods=300)
+QUICK = dict(eps=np.array([0.3, 0.6]), realisations=2, transient=30, periods=40)
+READINGS = {
+    "per-run frequency": "constant",
+    "per-cycle": "per-cycle",
+    "speed fluctuation (OU)": "coloured",
+    "phase modulation (white)": "white",
+}
+
+
+def perturbations(params: sg.GearParams, relative: float, tau_periods: float) -> dict:
+    """The deterministic reference and the four readings on ``w`` (module docstring), by name.
+
+    Parameters
+    ----------
+    params : GearParams
+    relative : float
+        ``sigma_w / w``.
+    tau_periods : float
+        Correlation time of the OU reading (and the white reading's match), in mesh periods.
+
+    Returns
+    -------
+    dict of str to noise
+    """
+    sigma_w = relative * params.w
+    tau = tau_periods * params.period
+    return {"deterministic": None} | {name: reading(kind, sigma_w, tau, target="w") for name, kind in READINGS.items()}
+
+
+def run_study(params, relative, tau_periods, *, eps, realisations, transient, periods, seed=0, progress=False):
+    """The indicators of each reading over ``eps``.
+
+    Parameters
+    ----------
+    params : GearParams
+    relative, tau_periods : float
+        As in :func:`perturbations`.
+    eps : array_like (n_eps,)
+    realisations : int
+    transient, periods : int
+        Mesh periods discarded, then averaged over.
+    seed : int
+    progress : bool
+
+    Returns
+    -------
+    xarray.Dataset
+        :func:`stochgear.comparison.indicators_by_perturbation`'s, with ``relative``, ``sigma_w`` and
+        ``tau_periods`` in its attributes.
+    """
+    out = indicators_by_perturbation(
+        params,
+        perturbations(params, relative, tau_periods),
+        eps,
+        realisations=realisations,
+        transient=transient,
+        periods=periods,
+        seed=seed,
+        progress=progress,
+    )
+    out.attrs.update(relative=relative, sigma_w=relative * params.w, tau_periods=tau_periods)
+    return out
+
+
+def report(study: xr.Dataset) -> str:
+    """The table and the findings, as Markdown.
+
+    Parameters
+    ----------
+    study : xarray.Dataset
+        From :func:`run_study`.
+
+    Returns
+    -------
+    str
+    """
+    lines = [
+        f"# A random mesh frequency: sigma_w = {study.relative:g} w = {study.sigma_w:.4g}, "
+        f"tau = {study.tau_periods:g} mesh periods",
+        "",
+        *indicator_table(study),
+        "",
+        "Findings:",
+        "",
+    ]
+    eps = study.eps.values
+    base = study.sel(perturbation="deterministic")
+    for name in READINGS:
+        s = study.sel(perturbation=name)
+        onset, ref = float(s.onset), float(base.onset)
+        moved = (
+            "not on the grid"
+            if not np.isfinite(onset)
+            else ("as the deterministic gear's" if onset == ref else f"{onset - ref:+.3f} from the deterministic")
+        )
+        dlf = float(np.nanmean(s.dynamic_load_factor.values)) / float(np.nanmean(base.dynamic_load_factor.values))
+        apart = float(np.nanmean(s.contact_loss.values - base.contact_loss.values))
+        lines.append(
+            f"- {name}: onset {moved}; dynamic load factor x {dlf:.3f} of the deterministic (mean over eps); "
+            f"time apart {apart:+.4f} on average over eps {eps[0]:g}-{eps[-1]:g}."
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="results/mesh_frequency")
+    parser.add_argument("--quick", action="store_true", help="two eps, two realisations, short runs")
+    parser.add_argument("--relative", type=float, default=0.01, help="sd of the frequency over w")
+    parser.add_argument("--tau", type=float, default=1.0, help="OU correlation time in mesh periods")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--no-progress", action="store_true")
+    args = parser.parse_args(argv)
+    t0 = time.perf_counter()
+    study = run_study(
+        sg.GearParams(),
+        args.relative,
+        args.tau,
+        seed=args.seed,
+        progress=not args.no_progress,
+        **(QUICK if args.quick else FULL),
+    )
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    study.to_netcdf(out / "mesh_frequency.nc")
+    fig = figures.plot_indicator_curves(study, title="a random mesh frequency: indicators over eps")
+    fig.savefig(out / "mesh_frequency.png", dpi=120)
+    text = report(study)
+    (out / "mesh_frequency.md").write_text(text)
+    print(text)
+    print(f"mesh-frequency study finished in {time.perf_counter() - t0:.1f} s; results in {out}/")
+
+
+if __name__ == "__main__":
+    main()
