@@ -1,4 +1,5 @@
-"""Command line: ``stochgear reproduce | compare | sweep | bifurcation | simulate | lyapunov | continuation | cache``.
+"""Command line: ``stochgear reproduce | compare | sweep | bifurcation | simulate | lyapunov | continuation | cache |
+rerun``.
 
 Every option can also come from a TOML file (``--config run.toml``): keys are the
 option names (``steps-per-period`` or ``steps_per_period``), at the top level or in
@@ -8,7 +9,8 @@ file, and ``--quick`` presets sit below both.
 Exit codes: 0 done; 2 bad input (the message names the option or key and what is
 allowed); 3 done, but some paths diverged (flagged in the outputs, NaN there);
 130 interrupted (Ctrl-C: the outputs completed so far are kept, none half-written);
-1 any other failure.
+1 any other failure. ``stochgear rerun``: 0 the new run matches, 1 it differs, 2 bad
+input.
 
 Examples::
 
@@ -27,6 +29,7 @@ Examples::
     stochgear cache info                             # where the compiled kernels are, how many, how big, hits
     stochgear cache warm                             # compile the standard kernels once (a cluster image, CI)
     stochgear cache clear                            # remove them
+    stochgear rerun results/bifurcation.nc           # run a stored result again and compare (0 match, 1 differs)
 """
 
 from __future__ import annotations
@@ -560,6 +563,50 @@ def cache_command(argv: list, log=print) -> int:
     return EXIT_OK
 
 
+def rerun_command(argv: list, log=print) -> int:
+    """``stochgear rerun FILE``: run a stored result again from its manifest and compare.
+
+    Parameters
+    ----------
+    argv : list of str
+        The words after ``rerun``.
+    log : callable
+        Receives the output lines.
+
+    Returns
+    -------
+    int
+        0: the new run matches (bitwise, or by the comparison's rules); 1: it differs (the report says
+        where); 2: bad input (no such file, no manifest, a newer stochgear, a system that cannot be
+        imported, a digest that does not match the stored arrays).
+    """
+    from .regression import MODES, rerun
+
+    parser = _Parser(
+        prog="stochgear rerun",
+        description="run a stored result (NetCDF) again from its manifest and compare: bitwise, else path by "
+        "path where the response is periodic and by its statistics where it is not",
+    )
+    parser.add_argument("file", metavar="FILE", help="a result file (NetCDF) written by an analysis")
+    parser.add_argument("--mode", default="auto", choices=MODES, help="auto (default), pathwise or bitwise")
+    parser.add_argument("--rtol", type=float, default=1e-9, help="relative tolerance path by path (default 1e-9)")
+    parser.add_argument("--atol", type=float, default=1e-12, help="absolute tolerance path by path (default 1e-12)")
+    parser.add_argument("--alpha", type=float, default=1e-3, help="level of the distribution tests (default 1e-3)")
+    parser.add_argument("--z", type=float, default=4.0, help="standard errors an estimate may move (default 4)")
+    parser.add_argument("--save", metavar="FILE", help="also write the new result to FILE")
+    try:
+        args = parser.parse_args(argv)
+        outcome = rerun(args.file, mode=args.mode, rtol=args.rtol, atol=args.atol, alpha=args.alpha, z=args.z)
+    except (BadInput, ValueError) as exc:
+        print(f"stochgear: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    log(str(outcome))
+    if args.save:
+        outcome.result.to_netcdf(args.save)
+        log(f"wrote {args.save}")
+    return EXIT_OK if outcome.ok else EXIT_FAILED
+
+
 def main(argv=None) -> int:
     """Run the ``stochgear`` command line on ``argv``.
 
@@ -577,6 +624,8 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["cache"]:
         return cache_command(argv[1:])
+    if argv[:1] == ["rerun"]:
+        return rerun_command(argv[1:])
     try:
         args = parse(argv)
     except BadInput as exc:

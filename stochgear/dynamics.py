@@ -21,6 +21,7 @@ from solvers.checks import check_int, check_real
 from .chaos import zero_one_test
 from .ensemble import Problem, ProgressBar, build_problem
 from .exponents import BATCHES, TANGENT_WARMUP, exponents_from_logs, lle_variables
+from .manifest import stamp
 from .periodicity import classify_many
 from .status import status_variable
 
@@ -220,33 +221,35 @@ def simulate(
     coords = problem.coords()
     coords["time"] = ("time", traj.times, {"long_name": "dimensionless time", "units": "1"})
     coords["sample"] = ("sample", np.arange(periods + 1), {"long_name": "period index after the transient"})
-    return xr.Dataset(
-        {
-            "x": (
-                (case, "realisation", "time", "state"),
-                problem.split(sol.samples[0], 2),
-                {"long_name": "state", "units": "1"},
-            ),
-            "section": (
-                (case, "realisation", "sample", "state"),
-                problem.split(sol.samples[1], 2),
-                {"long_name": "stroboscopic section " + problem.section_place("transient + k"), "units": "1"},
-            ),
-            **_maxima_vars(sol, problem),
-            "status": _status_var(sol, problem),
-            **problem.noise_draws(transient + periods),
-            **_lle_vars(sol, problem),
-        },
-        coords=coords,
-        attrs={
-            "title": f"stochgear simulation, {problem.model}",
-            "model": problem.model,
-            "response": problem.response_name,
-            "mesh_period": T,
-            "manifest": problem.manifest(
-                "simulate", periods=periods, transient=transient, stride=stride, lyapunov=lyapunov
-            ),
-        },
+    return stamp(
+        xr.Dataset(
+            {
+                "x": (
+                    (case, "realisation", "time", "state"),
+                    problem.split(sol.samples[0], 2),
+                    {"long_name": "state", "units": "1"},
+                ),
+                "section": (
+                    (case, "realisation", "sample", "state"),
+                    problem.split(sol.samples[1], 2),
+                    {"long_name": "stroboscopic section " + problem.section_place("transient + k"), "units": "1"},
+                ),
+                **_maxima_vars(sol, problem),
+                "status": _status_var(sol, problem),
+                **problem.noise_draws(transient + periods),
+                **_lle_vars(sol, problem),
+            },
+            coords=coords,
+            attrs={
+                "title": f"stochgear simulation, {problem.model}",
+                "model": problem.model,
+                "response": problem.response_name,
+                "mesh_period": T,
+                "manifest": problem.manifest(
+                    "simulate", periods=periods, transient=transient, stride=stride, lyapunov=lyapunov
+                ),
+            },
+        )
     )
 
 
@@ -577,56 +580,58 @@ def diagram_dataset(plan: DiagramPlan, sol: solvers.Solution, initial: str) -> x
     coords["sample"] = ("sample", np.arange(plan.record), {"long_name": "period index after the transient"})
     resp = problem.response_name
     poincare = section[..., problem.response]
-    return xr.Dataset(
-        {
-            "poincare": (
-                (case, "realisation", "sample"),
-                poincare,
-                {"long_name": f"{resp} " + problem.section_place("transient + k + phase"), "units": "1"},
-            ),
-            "section": (
-                (case, "realisation", "sample", "state"),
-                section,
-                {"long_name": "full state on the stroboscopic section", "units": "1"},
-            ),
-            **_maxima_vars(sol, problem),
-            "periodicity": (
-                (case, "realisation"),
-                labels,
-                {
-                    "long_name": "periodicity class (period-k, quasi-periodic, irregular, diverged)",
-                    "tolerance": plan.tol,
-                },
-            ),
-            "period": ((case, "realisation"), periods, {"long_name": "period in forcing periods (0: none)"}),
-            "status": _status_var(sol, problem),
-            "final_state": (
-                (case, "realisation", "state"),
-                problem.split(sol.final_state, 1),
-                {"long_name": "state at the end of the run", "units": "1"},
-            ),
-            **problem.noise_draws(plan.transient + plan.record),
-            **_lle_vars(sol, problem),
-            **_zero_one_vars(sol, problem, poincare),
-        },
-        coords=coords,
-        attrs={
-            "title": f"stochgear bifurcation diagram, {problem.model}",
-            "model": problem.model,
-            "response": resp,
-            "mesh_period": problem.period,
-            "initial": initial,
-            "manifest": problem.manifest(
-                "bifurcation",
-                initial=initial,
-                transient=plan.transient,
-                record=plan.record,
-                phase=plan.phase,
-                max_maxima=plan.max_maxima,
-                tol=plan.tol,
-                lyapunov=plan.lyapunov,
-            ),
-        },
+    return stamp(
+        xr.Dataset(
+            {
+                "poincare": (
+                    (case, "realisation", "sample"),
+                    poincare,
+                    {"long_name": f"{resp} " + problem.section_place("transient + k + phase"), "units": "1"},
+                ),
+                "section": (
+                    (case, "realisation", "sample", "state"),
+                    section,
+                    {"long_name": "full state on the stroboscopic section", "units": "1"},
+                ),
+                **_maxima_vars(sol, problem),
+                "periodicity": (
+                    (case, "realisation"),
+                    labels,
+                    {
+                        "long_name": "periodicity class (period-k, quasi-periodic, irregular, diverged)",
+                        "tolerance": plan.tol,
+                    },
+                ),
+                "period": ((case, "realisation"), periods, {"long_name": "period in forcing periods (0: none)"}),
+                "status": _status_var(sol, problem),
+                "final_state": (
+                    (case, "realisation", "state"),
+                    problem.split(sol.final_state, 1),
+                    {"long_name": "state at the end of the run", "units": "1"},
+                ),
+                **problem.noise_draws(plan.transient + plan.record),
+                **_lle_vars(sol, problem),
+                **_zero_one_vars(sol, problem, poincare),
+            },
+            coords=coords,
+            attrs={
+                "title": f"stochgear bifurcation diagram, {problem.model}",
+                "model": problem.model,
+                "response": resp,
+                "mesh_period": problem.period,
+                "initial": initial,
+                "manifest": problem.manifest(
+                    "bifurcation",
+                    initial=initial,
+                    transient=plan.transient,
+                    record=plan.record,
+                    phase=plan.phase,
+                    max_maxima=plan.max_maxima,
+                    tol=plan.tol,
+                    lyapunov=plan.lyapunov,
+                ),
+            },
+        )
     )
 
 

@@ -40,7 +40,7 @@ import solvers
 from solvers.checks import check_int, check_memory, check_real
 from solvers.random import check_seed
 
-from .manifest import make_manifest
+from .manifest import import_path, make_manifest
 from .models import GearModel, get_model, with_mesh_phase
 from .noise import Combined, NoiseModel, check_noise, warn_if_stiffness_can_turn_negative
 from .params import GearParams, check_eps, eps_array
@@ -905,11 +905,14 @@ class Model:
             model=self.name,
             inputs=dict(
                 system=self.name,
+                system_path=import_path(self.system),
                 x0=self.x0,
                 params=self.params,
                 constants=self.constants,
                 period=self.period,
+                response=self.response,
                 parameter=parameter,
+                values=None if cases is None else cases,
             ),
         )
 

@@ -44,6 +44,7 @@ from . import statistics as st
 from .chaos import zero_one_test
 from .ensemble import Problem, ProgressBar, build_problem, check_averaging
 from .exponents import BATCHES, TANGENT_WARMUP, confidence_interval, exponents_from_logs, lle_variables
+from .manifest import stamp
 from .status import status_variable
 
 GEAR_OBSERVABLES = ("mesh_force", "drive_contact", "back_contact")
@@ -274,6 +275,7 @@ def stationary_statistics(
     data["status"] = status_variable(split(sol.status, 0), (case, "realisation"))
     settings = {k: getattr(opts, k) for k in ("transient", "periods", "density_bins", "points_per_period")}
     settings |= {k: getattr(opts, k) for k in ("joint_bins", "batches", "confidence", "lyapunov", "z", "floor")}
+    settings |= {"warmup": opts.warmup, "bandwidth": opts.bandwidth, "ensemble_times": times}
     manifest = problem.manifest(
         "stationary_statistics",
         quantities=[names[i] for i in streams.quantities],
@@ -292,7 +294,7 @@ def stationary_statistics(
         "stride": stride,
         "manifest": manifest,
     }
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    return stamp(xr.Dataset(data, coords=coords, attrs=attrs))
 
 
 def _histogram_vars(problem: Problem, sol, streams, ranges: dict, per_path: dict, stride: int, opts) -> tuple:

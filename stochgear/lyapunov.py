@@ -39,6 +39,7 @@ from solvers.checks import check_int
 from .chaos import zero_one_test
 from .ensemble import Problem, ProgressBar, build_problem, check_averaging
 from .exponents import BATCHES, TANGENT_WARMUP, UNIT, exponents_from_logs, lle_variables
+from .manifest import stamp
 from .models import GearModel, get_model
 from .params import GearParams
 from .status import status_variable
@@ -258,6 +259,8 @@ def lyapunov(
             transient=transient,
             periods=periods,
             vectors=k,
+            spectrum=spectrum,
+            zero_one=zero_one,
             warmup=warmup,
             batches=batches,
             confidence=confidence,
@@ -266,7 +269,7 @@ def lyapunov(
     trace = problem.jacobian_trace
     if trace is not None:
         attrs["jacobian_trace"] = trace
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    return stamp(xr.Dataset(data, coords=coords, attrs=attrs))
 
 
 def two_trajectory_lle(

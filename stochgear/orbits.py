@@ -25,7 +25,7 @@ from solvers.checks import check_int, check_real
 from solvers.periodic import Branch, PeriodMap, ShootingError, continue_branch, period_doubled_branch, shoot
 
 from .ensemble import Model
-from .manifest import make_manifest
+from .manifest import make_manifest, stamp
 from .models import P_EPS, get_model
 from .params import GearParams
 
@@ -449,7 +449,7 @@ def _dataset(
             "manifest": make_manifest("continuation", **inputs),
         },
     )
-    return ds
+    return stamp(ds)
 
 
 def bifurcation_table(ds: xr.Dataset) -> list[dict]:

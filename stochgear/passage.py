@@ -13,6 +13,7 @@ import solvers
 from solvers.checks import check_int, check_real
 
 from .ensemble import ProgressBar, build_problem, state_index
+from .manifest import stamp
 from .status import status_variable
 
 
@@ -109,37 +110,39 @@ def first_passage(
     coords = problem.coords()
     coords["elapsed"] = ("elapsed", elapsed, {"long_name": "time after the transient", "units": "1"})
     name = problem.system.state_names[k]
-    return xr.Dataset(
-        {
-            "time": (
-                (case, "realisation"),
-                times,
-                {"long_name": f"first {direction}ward crossing of {level:g} by {name} after the transient"},
-            ),
-            "survival": ((case, "elapsed"), survival, {"long_name": "fraction not yet crossed, S(t)"}),
-            "crossed": ((case,), fraction, {"long_name": "fraction crossed by the end"}),
-            "crossed_ci_low": ((case,), low, {"long_name": f"{confidence:.0%} Wilson interval, low"}),
-            "crossed_ci_high": ((case,), high, {"long_name": f"{confidence:.0%} Wilson interval, high"}),
-            "median_time": ((case,), median, {"long_name": "median first-passage time (NaN: under half crossed)"}),
-            "status": status_variable(problem.split(sol.status, 0), (case, "realisation")),
-            **problem.noise_draws(transient + periods),
-        },
-        coords=coords,
-        attrs={
-            "title": f"stochgear first-passage times, {problem.model}",
-            "model": problem.model,
-            "coordinate": name,
-            "level": level,
-            "direction": direction,
-            "mesh_period": T,
-            "manifest": problem.manifest(
-                "first_passage",
-                level=level,
-                coordinate=name,
-                direction=direction,
-                periods=periods,
-                transient=transient,
-                confidence=confidence,
-            ),
-        },
+    return stamp(
+        xr.Dataset(
+            {
+                "time": (
+                    (case, "realisation"),
+                    times,
+                    {"long_name": f"first {direction}ward crossing of {level:g} by {name} after the transient"},
+                ),
+                "survival": ((case, "elapsed"), survival, {"long_name": "fraction not yet crossed, S(t)"}),
+                "crossed": ((case,), fraction, {"long_name": "fraction crossed by the end"}),
+                "crossed_ci_low": ((case,), low, {"long_name": f"{confidence:.0%} Wilson interval, low"}),
+                "crossed_ci_high": ((case,), high, {"long_name": f"{confidence:.0%} Wilson interval, high"}),
+                "median_time": ((case,), median, {"long_name": "median first-passage time (NaN: under half crossed)"}),
+                "status": status_variable(problem.split(sol.status, 0), (case, "realisation")),
+                **problem.noise_draws(transient + periods),
+            },
+            coords=coords,
+            attrs={
+                "title": f"stochgear first-passage times, {problem.model}",
+                "model": problem.model,
+                "coordinate": name,
+                "level": level,
+                "direction": direction,
+                "mesh_period": T,
+                "manifest": problem.manifest(
+                    "first_passage",
+                    level=level,
+                    coordinate=name,
+                    direction=direction,
+                    periods=periods,
+                    transient=transient,
+                    confidence=confidence,
+                ),
+            },
+        )
     )
