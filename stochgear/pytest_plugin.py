@@ -71,16 +71,16 @@ class RegressionCheck:
         check_compare_options(mode, rtol, atol, alpha, z)
         request = self._request
 
-        def dump(path):
+        def dump(path):  # numpydoc ignore=GL08
             ds.to_netcdf(path)
 
-        def check(obtained, expected):
+        def check(obtained, expected):  # numpydoc ignore=GL08
             __tracebackhide__ = True
             comparison = compare(
                 load_result(expected), load_result(obtained), mode=mode, rtol=rtol, atol=atol, alpha=alpha, z=z
             )
-            if not comparison.ok:
-                pytest.fail(f"{comparison}\n(reference {expected}; this run {obtained})", pytrace=False)
+            if not comparison.ok:  # an AssertionError, which pytest-regressions turns into a rewrite on request
+                raise AssertionError(f"{comparison}\n(reference {expected}; this run {obtained})")
 
         perform_regression_check(
             datadir=request.getfixturevalue("datadir"),

@@ -8,6 +8,7 @@ import pytest
 import xarray as xr
 
 import stochgear as sg
+from solvers import kernel_cache
 from stochgear.cli import main
 from stochgear.examples import duffing
 from stochgear.manifest import digest
@@ -16,6 +17,7 @@ from stochgear.regression import compare, rerun
 PARAMS = sg.GearParams()
 PERIODIC, CHAOTIC = 0.3, 0.62  # the paper's gear: period 1 below the jump, chaotic at 0.62
 RUN = dict(transient=300, record=100, lyapunov=True)
+KERNELS = kernel_cache.cache_directory()  # before pytester gives a test a HOME of its own
 
 
 @pytest.fixture(scope="module")
@@ -125,20 +127,23 @@ def test_pinned_diagram(stochgear_regression):
 """
 
 
-def test_the_fixture_writes_a_reference_then_compares_and_regenerates_on_request(pytester):
+def test_the_fixture_writes_a_reference_then_compares_and_regenerates_on_request(pytester, monkeypatch):
+    # pytester's runs have a HOME of their own: point them at this session's kernel cache
+    monkeypatch.setenv("STOCHGEAR_CACHE_DIR", str(KERNELS) if KERNELS is not None else "off")
     pytester.makepyfile(test_pinned=PINNED.format(ft=0.01))
-    first = pytester.runpytest_inprocess("-p", "no:cacheprovider")
+    first = pytester.runpytest_subprocess("-p", "no:cacheprovider")
     first.assert_outcomes(failed=1)
     first.stdout.fnmatch_lines(["*File not found in data directory, created*"])
     reference = pytester.path / "test_pinned" / "test_pinned_diagram.nc"
     assert reference.exists()
-    pytester.runpytest_inprocess("-p", "no:cacheprovider").assert_outcomes(passed=1)
+    pytester.runpytest_subprocess("-p", "no:cacheprovider").assert_outcomes(passed=1)
     pytester.makepyfile(test_pinned=PINNED.format(ft=0.0102))
-    changed = pytester.runpytest_inprocess("-p", "no:cacheprovider")
+    changed = pytester.runpytest_subprocess("-p", "no:cacheprovider")
     changed.assert_outcomes(failed=1)
     changed.stdout.fnmatch_lines(["*case 0.3: final_state: pathwise*"])
-    regen = pytester.runpytest_inprocess("-p", "no:cacheprovider", "--force-regen")
+    regen = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--force-regen")
     regen.assert_outcomes(failed=1)  # pytest-regressions reports the rewritten file
-    pytester.runpytest_inprocess("-p", "no:cacheprovider").assert_outcomes(passed=1)
-    with xr.open_dataset(reference) as ds:
+    regen.stdout.fnmatch_lines(["*--force-regen set, regenerating file*"])
+    with xr.open_dataset(reference) as ds:  # the reference is now this run's
         assert json.loads(ds.attrs["manifest"])["inputs"]["params"]["FT"] == 0.0102
+        assert rerun(ds).bitwise
