@@ -354,7 +354,8 @@ def rerun(result, *, mode: str = "auto", rtol: float = 1e-9, atol: float = 1e-12
     Parameters
     ----------
     result : xarray.Dataset, str or Path
-        A result of :data:`ANALYSES` (or its NetCDF file).
+        A result of :data:`ANALYSES` (or its NetCDF file; a sweep store's chunk file, which keeps some of
+        the diagram's variables, is compared on those).
     mode, rtol, atol, alpha, z
         As in :func:`compare`.
 
@@ -377,7 +378,10 @@ def rerun(result, *, mode: str = "auto", rtol: float = 1e-9, atol: float = 1e-12
     if now != old:
         changed = sorted(k for k in set(now) | set(old) if now.get(k) != old.get(k))
         raise ValueError(f"the rerun's inputs differ from the manifest's in {changed}: the manifest cannot be replayed")
-    bitwise = again["digest"] == record["digest"]
+    kept = list(ds.data_vars)
+    if set(kept) < set(new.data_vars):  # a result stored with some of its variables (a sweep's chunk)
+        new = new[kept]
+    bitwise = digest(new) == record["digest"]
     comparison = Comparison(mode) if bitwise else compare(ds, new, mode=mode, rtol=rtol, atol=atol, alpha=alpha, z=z)
     return Rerun(new, bitwise, comparison)
 

@@ -42,8 +42,8 @@ from solvers.random import check_seed
 
 from .dynamics import INITIAL_MODES, diagram_plan
 from .ensemble import Model
-from .manifest import make_manifest, package_versions
-from .noise import READINGS, from_spec
+from .manifest import make_manifest, package_versions, stamp
+from .noise import READINGS, Combined, from_spec
 from .outputs import OutputFolder
 from .params import GearParams, check_eps, eps_array
 from .status import status_counts, status_variable
@@ -150,13 +150,21 @@ class SweepConfig:
                 f"readings must be a non-empty list of readings from {READINGS} (or specs READING[@TARGET][=SIGMA] "
                 f"joined by '+'); got {self.readings!r}"
             )
+        on_phase = set()  # whether each reading perturbs the mesh frequency (the gear's phase form)
         for spec in readings:  # each spec parses (its intensities are the sweep's, checked with the sigmas)
             try:
-                from_spec(spec, 0.01, 1.0, target=self.target)
+                noise = from_spec(spec, 0.01, 1.0, target=self.target)
             except ValueError as exc:
                 raise ValueError(f"readings: {exc}") from None
+            targets = noise.target if isinstance(noise, Combined) else (noise.target,)
+            on_phase.add(noise.is_random and "w" in targets)
         if len(set(readings)) != len(readings) or len(set(sigmas.tolist())) != sigmas.size:
             raise ValueError("readings and sigmas must not repeat a value")
+        if self.system is None and len(on_phase) > 1:
+            raise ValueError(
+                "readings: a noise on the mesh frequency w runs the gear's phase form (one state more), so "
+                f"readings with and without one cannot share a sweep; got {list(readings)}: sweep them apart"
+            )
         for name, least in (
             ("realisations", 1),
             ("eps_chunk", 1),
@@ -366,9 +374,10 @@ def compute_chunk(config: SweepConfig, chunk: Chunk) -> xr.Dataset:
     ds = bifurcation(
         config.swept, eps, initial=config.initial, **config.diagram_kwargs(name, sigma, chunk.r1 - chunk.r0, chunk.r0)
     )
+    manifest = ds.attrs["manifest"]
     ds = ds[[v for v in PATH_VARIABLES if v in ds]]
-    ds.attrs = {"sweep_hash": config.hash, "chunk": chunk.key}
-    return ds
+    ds.attrs = {"sweep_hash": config.hash, "chunk": chunk.key, "manifest": manifest}
+    return stamp(ds)  # the diagram's manifest, with the digest of the variables kept: a chunk reruns on its own
 
 
 def _one_thread_on_a_worker() -> None:

@@ -10,6 +10,7 @@ from scipy.integrate import solve_ivp
 import stochgear as sg
 from stochgear.models import HELICAL, HELICAL_PHASE, SPUR, SPUR_PHASE
 from stochgear.noise import Coloured, ConstantSample, WhiteNoise
+from stochgear.sweep import SweepConfig
 
 PARAMS = sg.GearParams()
 W = PARAMS.w
@@ -42,6 +43,8 @@ def test_a_noise_on_w_runs_the_phase_form_from_a_time_forced_x0_with_the_phase_z
         sg.simulate(PARAMS, 0.3, periods=2, model="spur", noise=WhiteNoise(0.01, target="phase"))
     with pytest.raises(ValueError, match="periodic orbits and continuation are deterministic"):
         sg.periodic_orbit(PARAMS, 0.3, model="spur-phase")
+    with pytest.raises(ValueError, match="readings with and without one cannot share a sweep"):
+        SweepConfig(eps=[0.3], sigmas=(0.01,), readings=("constant@w", "white"), model="spur")
 
 
 def _section_from_trajectory(x, theta_index, levels):
