@@ -580,14 +580,16 @@ def rerun_command(argv: list, log=print) -> int:
         where); 2: bad input (no such file, no manifest, a newer stochgear, a system that cannot be
         imported, a digest that does not match the stored arrays).
     """
-    from .regression import MODES, rerun
+    from .regression import MODES, rerun, rerun_store
 
     parser = _Parser(
         prog="stochgear rerun",
         description="run a stored result (NetCDF) again from its manifest and compare: bitwise, else path by "
         "path where the response is periodic and by its statistics where it is not",
     )
-    parser.add_argument("file", metavar="FILE", help="a result file (NetCDF) written by an analysis")
+    parser.add_argument(
+        "file", metavar="FILE", help="a result file (NetCDF) written by an analysis, or a sweep store's folder"
+    )
     parser.add_argument("--mode", default="auto", choices=MODES, help="auto (default), pathwise or bitwise")
     parser.add_argument("--rtol", type=float, default=1e-9, help="relative tolerance path by path (default 1e-9)")
     parser.add_argument("--atol", type=float, default=1e-12, help="absolute tolerance path by path (default 1e-12)")
@@ -596,15 +598,24 @@ def rerun_command(argv: list, log=print) -> int:
     parser.add_argument("--save", metavar="FILE", help="also write the new result to FILE")
     try:
         args = parser.parse_args(argv)
-        outcome = rerun(args.file, mode=args.mode, rtol=args.rtol, atol=args.atol, alpha=args.alpha, z=args.z)
+        options = dict(mode=args.mode, rtol=args.rtol, atol=args.atol, alpha=args.alpha, z=args.z)
+        if Path(args.file).is_dir():
+            if args.save:
+                raise BadInput("--save writes one result; FILE is a sweep store (its chunks are rerun one by one)")
+            outcomes = rerun_store(args.file, **options)
+        else:
+            outcomes = {args.file: rerun(args.file, **options)}
     except (BadInput, ValueError) as exc:
         print(f"stochgear: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    log(str(outcome))
-    if args.save:
-        outcome.result.to_netcdf(args.save)
+    for name, outcome in outcomes.items():
+        log(f"{name}: {outcome}")
+    if len(outcomes) > 1:
+        log(f"{sum(o.ok for o in outcomes.values())} of {len(outcomes)} chunks match")
+    if args.save:  # one result (refused for a store above)
+        outcomes[args.file].result.to_netcdf(args.save)
         log(f"wrote {args.save}")
-    return EXIT_OK if outcome.ok else EXIT_FAILED
+    return EXIT_OK if all(o.ok for o in outcomes.values()) else EXIT_FAILED
 
 
 def main(argv=None) -> int:

@@ -3,7 +3,8 @@ tolerances that mean something for dynamics.
 
 Every analysis stores in its ``manifest`` attribute what it was called with, the package versions, the
 platform and a digest of its arrays (:mod:`stochgear.manifest`). :func:`rerun` reads a result (a Dataset or
-a NetCDF file), checks it, runs the same analysis again and compares the two:
+a NetCDF file; :func:`rerun_store` each chunk of a sweep store), checks it, runs the same analysis again and
+compares the two:
 
 * **bitwise**: the new result's digest equals the stored one (expected on the same platform and package
   versions: the runs are bitwise reproducible);
@@ -386,6 +387,39 @@ def rerun(result, *, mode: str = "auto", rtol: float = 1e-9, atol: float = 1e-12
     return Rerun(new, bitwise, comparison)
 
 
+def rerun_store(store, **options) -> dict:
+    """Rerun every chunk of a sweep store (each is a diagram of its own, with its manifest).
+
+    Parameters
+    ----------
+    store : str or Path
+        A sweep's folder (``index.json``, ``chunks/``).
+    **options
+        As in :func:`rerun`.
+
+    Returns
+    -------
+    dict of str to Rerun
+        By chunk file name, in name order.
+
+    Raises
+    ------
+    ValueError
+        For a folder that is not a store, or a chunk that cannot be rerun.
+    """
+    folder = Path(store)
+    chunks = sorted((folder / "chunks").glob("*.nc"))
+    if not (folder / "index.json").is_file() or not chunks:
+        raise ValueError(f"{str(folder)!r} is not a sweep store with finished chunks (index.json, chunks/*.nc)")
+    out = {}
+    for path in chunks:
+        try:
+            out[path.name] = rerun(path, **options)
+        except ValueError as exc:
+            raise ValueError(f"chunk {path.name}: {exc}") from None
+    return out
+
+
 # --- comparing two results ---------------------------------------------------------------------------------
 
 
@@ -444,10 +478,7 @@ def _same(x: np.ndarray, y: np.ndarray, rtol: float, atol: float) -> np.ndarray:
     """Elementwise agreement: numbers within ``atol + rtol |y|`` (NaN equal to NaN), anything else equal."""
     x, y = np.asarray(x), np.asarray(y)
     if x.dtype.kind in "fc" or y.dtype.kind in "fc":
-        x, y = x.astype(float), y.astype(float)
-        both_nan = np.isnan(x) & np.isnan(y)
-        with np.errstate(invalid="ignore"):
-            return both_nan | (np.abs(x - y) <= atol + rtol * np.abs(y))
+        return np.isclose(x.astype(float), y.astype(float), rtol=rtol, atol=atol, equal_nan=True)
     return np.asarray(x == y)
 
 

@@ -14,7 +14,7 @@ import xarray as xr
 
 import stochgear as sg
 from stochgear.noise import ConstantSample, WhiteNoise
-from stochgear.regression import rerun
+from stochgear.regression import rerun_store
 from stochgear.status import status_counts
 from stochgear.sweep import PATH_VARIABLES, StoreMismatch, SweepConfig, SweepStore, run_sweep
 
@@ -166,8 +166,8 @@ def test_a_sweep_killed_mid_run_resumes_without_recomputing_and_matches_an_unint
     uninterrupted = run_sweep(cfg).dataset
     with xr.open_dataset(store / "sweep.nc") as resumed:
         xr.testing.assert_identical(resumed.load(), uninterrupted)
-    # each chunk is a result of its own: it reruns from its manifest, bitwise
-    assert rerun(sorted(chunks.glob("*.nc"))[-1]).bitwise
+    # each chunk is a result of its own: the store's chunks rerun from their manifests, bitwise
+    assert all(again.bitwise for again in rerun_store(store).values())
 
 
 def test_a_store_refuses_another_configuration_and_foreign_chunks(tmp_path):
