@@ -25,14 +25,12 @@ time with the teeth apart, and the dynamic load factor (max over mean mesh force
 
 import argparse
 import time
-from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
 import stochgear as sg
-from stochgear import figures
-from stochgear.comparison import indicator_table, indicators_by_perturbation
+from stochgear.comparison import indicator_table, indicators_by_perturbation, write_indicator_study
 from stochgear.noise import Coloured, ConstantSample
 
 FULL = dict(eps=np.round(np.linspace(0.30, 0.70, 21), 4), realisations=12, transient=300, periods=300)
@@ -162,13 +160,8 @@ def main(argv=None):
         progress=not args.no_progress,
         **(QUICK if args.quick else FULL),
     )
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    study.to_netcdf(out / "combined.nc")
-    fig = figures.plot_indicator_curves(study, title="stiffness, torque and both: indicators over eps")
-    fig.savefig(out / "combined.png", dpi=120)
     text = report(study)
-    (out / "combined.md").write_text(text)
+    out = write_indicator_study(study, args.out, "combined", "stiffness, torque and both: indicators over eps", text)
     print(text)
     print(f"combined-noise study finished in {time.perf_counter() - t0:.1f} s; results in {out}/")
 

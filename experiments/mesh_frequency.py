@@ -22,14 +22,12 @@ realisations, the onset of complex response, the time with the teeth apart and t
 
 import argparse
 import time
-from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
 import stochgear as sg
-from stochgear import figures
-from stochgear.comparison import indicator_table, indicators_by_perturbation
+from stochgear.comparison import indicator_table, indicators_by_perturbation, write_indicator_study
 from stochgear.noise import reading
 
 FULL = dict(eps=np.round(np.linspace(0.30, 0.70, 21), 4), realisations=12, transient=300, periods=300)
@@ -155,13 +153,8 @@ def main(argv=None):
         progress=not args.no_progress,
         **(QUICK if args.quick else FULL),
     )
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    study.to_netcdf(out / "mesh_frequency.nc")
-    fig = figures.plot_indicator_curves(study, title="a random mesh frequency: indicators over eps")
-    fig.savefig(out / "mesh_frequency.png", dpi=120)
     text = report(study)
-    (out / "mesh_frequency.md").write_text(text)
+    out = write_indicator_study(study, args.out, "mesh_frequency", "a random mesh frequency: indicators over eps", text)
     print(text)
     print(f"mesh-frequency study finished in {time.perf_counter() - t0:.1f} s; results in {out}/")
 

@@ -414,6 +414,35 @@ def indicator_table(study: xr.Dataset, contact_loss_level: float = 0.01) -> list
     return lines
 
 
+def write_indicator_study(study: xr.Dataset, out, name: str, title: str, text: str) -> Path:
+    """Write a study of :func:`indicators_by_perturbation` into ``out``: ``<name>.nc``, ``<name>.png`` (the
+    indicator curves) and ``<name>.md`` (``text``).
+
+    Parameters
+    ----------
+    study : xarray.Dataset
+    out : str or Path
+        The folder (created).
+    name : str
+        The files' stem.
+    title : str
+        The figure's title.
+    text : str
+        The Markdown report.
+
+    Returns
+    -------
+    Path
+        The folder.
+    """
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    study.to_netcdf(folder / f"{name}.nc")
+    figures.plot_indicator_curves(study, title=title).savefig(folder / f"{name}.png", dpi=120)
+    (folder / f"{name}.md").write_text(text)
+    return folder
+
+
 def _fmt_onset(c, i, eps0) -> str:
     v, lo, hi = (float(c[k].values[i]) for k in ("critical_eps", "ci_low", "ci_high"))
     if not np.isfinite(v):
