@@ -127,6 +127,7 @@ def test_pinned_diagram(stochgear_regression):
 """
 
 
+@pytest.mark.slow  # four fresh pytest processes (about 25 s)
 def test_the_fixture_writes_a_reference_then_compares_and_regenerates_on_request(pytester, monkeypatch):
     # pytester's runs have a HOME of their own: point them at this session's kernel cache
     monkeypatch.setenv("STOCHGEAR_CACHE_DIR", str(KERNELS) if KERNELS is not None else "off")
