@@ -43,6 +43,8 @@ _EXPORTS = {
     "status_counts": "status",
     "SweepConfig": "sweep",
     "run_sweep": "sweep",
+    "rerun": "regression",
+    "rerun_store": "regression",
 }
 
 # submodules, importable as attributes too (``stochgear.noise.ConstantSample`` after ``import stochgear``)
@@ -68,6 +70,7 @@ _SUBMODULES = (
     "passage",
     "periodicity",
     "readouts",
+    "regression",
     "statistics",
     "status",
     "sweep",

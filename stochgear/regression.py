@@ -349,7 +349,9 @@ def call_from_manifest(record: dict) -> tuple:
     return function, (GearParams(**inputs["params"]), np.asarray(inputs["eps"], dtype=float)), kwargs
 
 
-def rerun(result, *, mode: str = "auto", rtol: float = 1e-9, atol: float = 1e-12, alpha: float = 1e-3, z: float = 4.0):
+def rerun(
+    result, *, mode: str = "auto", rtol: float = 1e-9, atol: float = 1e-12, alpha: float = 1e-3, z: float = 4.0
+) -> Rerun:
     """Run a result again from its manifest and compare.
 
     Parameters
@@ -498,10 +500,6 @@ def _regimes(a: xr.Dataset, b: xr.Dataset, case: str) -> np.ndarray:
         return flags.reshape(flags.shape[0], -1).all(axis=1)
 
     return periodic(a) & periodic(b)
-
-
-def _where_cases(mask_by_case: np.ndarray, values: np.ndarray) -> list:
-    return [values[i].item() for i in np.flatnonzero(mask_by_case)]
 
 
 def _pathwise(a, b, names, case, cases, rtol, atol, check="pathwise") -> list[Difference]:

@@ -48,7 +48,7 @@ def test_the_digest_is_of_the_arrays_and_survives_a_netcdf_round_trip(diagram, t
 
 def test_a_stored_result_reruns_bitwise(diagram, tmp_path):
     diagram.to_netcdf(tmp_path / "d.nc")
-    again = rerun(tmp_path / "d.nc")
+    again = sg.rerun(tmp_path / "d.nc")
     assert again.bitwise and again.ok
     assert digest(again.result) == digest(diagram)
 
