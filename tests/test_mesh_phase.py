@@ -17,6 +17,7 @@ W = PARAMS.w
 T = PARAMS.period
 
 
+@pytest.mark.slow  # the phase forms' batch functions compile for about a minute
 @pytest.mark.parametrize(("phase_form", "model"), [(HELICAL_PHASE, HELICAL), (SPUR_PHASE, SPUR)])
 def test_a_phase_form_at_theta_equal_w_t_is_the_time_forced_model(phase_form, model):
     rng = np.random.default_rng(5)

@@ -34,14 +34,23 @@ def _random_state(rng, model):
     return x
 
 
+# the phase forms' batch functions compile for about a minute on a new machine: their checks run in the slow set
+FORMS = [
+    pytest.param((HELICAL, SPUR), id="time-forced"),
+    pytest.param((HELICAL_PHASE, SPUR_PHASE), id="phase-forms", marks=pytest.mark.slow),
+]
+
+
+@pytest.mark.parametrize("models", FORMS)
 @settings(max_examples=40, deadline=None)
 @given(
     seed=st.integers(0, 2**31 - 1),
     eps=st.floats(0.0, 1.0),
     t=st.floats(0.0, 100.0),
-    model=st.sampled_from([HELICAL, SPUR, HELICAL_PHASE, SPUR_PHASE]),
+    which=st.integers(0, 1),
 )
-def test_analytic_jacobian_matches_finite_differences(seed, eps, t, model):
+def test_analytic_jacobian_matches_finite_differences(models, seed, eps, t, which):
+    model = models[which]
     rng = np.random.default_rng(seed)
     params = sg.GearParams()
     x = _random_state(rng, model)
@@ -49,14 +58,16 @@ def test_analytic_jacobian_matches_finite_differences(seed, eps, t, model):
     np.testing.assert_allclose(J, finite_difference_jacobian(model, params, t, x, eps), atol=1e-6)
 
 
+@pytest.mark.parametrize("models", FORMS)
 @settings(max_examples=40, deadline=None)
 @given(
     seed=st.integers(0, 2**31 - 1),
     eps=st.floats(0.0, 1.0),
     t=st.floats(0.0, 100.0),
-    model=st.sampled_from([HELICAL, SPUR, HELICAL_PHASE, SPUR_PHASE]),
+    which=st.integers(0, 1),
 )
-def test_tangent_is_the_finite_difference_derivative_along_v(seed, eps, t, model):
+def test_tangent_is_the_finite_difference_derivative_along_v(models, seed, eps, t, which):
+    model = models[which]
     rng = np.random.default_rng(seed)
     params = sg.GearParams()
     x = _random_state(rng, model)

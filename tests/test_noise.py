@@ -157,7 +157,11 @@ def finite_difference_direction(model, params, t, x, k, eps):
 
 @pytest.mark.parametrize(
     ("model", "k"),
-    [(m, k) for m in (HELICAL, sg.SPUR, HELICAL_PHASE, SPUR_PHASE) for k in range(len(m.system.param_names))],
+    [
+        pytest.param(m, k, marks=[pytest.mark.slow] if m.phase is not None else [])  # the phase forms compile long
+        for m in (HELICAL, sg.SPUR, HELICAL_PHASE, SPUR_PHASE)
+        for k in range(len(m.system.param_names))
+    ],
 )
 @pytest.mark.parametrize("response", [1.4, -1.4])  # in contact on the drive and on the back flank
 def test_noise_directions_are_the_parameter_derivatives_of_the_drift(model, k, response):

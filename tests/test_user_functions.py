@@ -323,7 +323,10 @@ def test_a_sample_at_the_end_of_the_span_to_rounding_is_recorded(method):
     assert np.isfinite(sol.samples[0]).all()
 
 
-@pytest.mark.parametrize("model", ["helical", "spur", "helical-phase", "spur-phase"])
+@pytest.mark.parametrize(
+    "model",
+    ["helical", "spur"] + [pytest.param(m, marks=pytest.mark.slow) for m in ("helical-phase", "spur-phase")],
+)
 def test_the_gear_functions_write_every_entry_on_both_sides_of_each_contact(model):
     # the built-in models skip the engine's zeroing (writes_every_entry); their pure-Python form, run on
     # NaN-filled outputs at states in both contacts and in the backlash gap, must leave no NaN behind
