@@ -330,8 +330,17 @@ def test_cli_interrupted_keeps_completed_outputs(tmp_path):
     while not (tmp_path / "diagram.nc").exists() and proc.poll() is None and time.time() < deadline:
         time.sleep(0.2)
     assert proc.poll() is None, proc.communicate()
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=600)
+    # Ctrl-C, and again while it has not taken (as a user would): a loaded CI machine once saw a lone SIGINT
+    # sent just after the first output have no effect
+    for _ in range(20):
+        proc.send_signal(signal.SIGINT)
+        try:
+            out, err = proc.communicate(timeout=5)
+            break
+        except subprocess.TimeoutExpired:
+            continue
+    else:
+        out, err = proc.communicate(timeout=600)
     assert proc.returncode == EXIT_INTERRUPTED, (proc.returncode, out[-3000:], err[-3000:])
     assert "completed outputs kept" in err and "diagram.nc" in err
     files = _open_all(tmp_path)
