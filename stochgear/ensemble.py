@@ -42,7 +42,7 @@ from solvers.random import check_seed
 
 from .manifest import import_path, make_manifest
 from .models import GearModel, get_model, with_mesh_phase
-from .noise import Combined, NoiseModel, check_noise, warn_if_stiffness_can_turn_negative
+from .noise import Combined, NoiseModel, check_noise, targets, warn_if_stiffness_can_turn_negative
 from .params import GearParams, check_eps, eps_array
 
 MAX_REALISATION = 2**62  # realisation indices stay well inside int64
@@ -593,8 +593,7 @@ def build_problem(
     elif system_or_params is None or isinstance(system_or_params, GearParams):
         if parameter not in (None, "eps"):
             raise ValueError(f"the gear sweeps eps; got parameter={parameter!r}")
-        targets = noise.target if isinstance(noise, Combined) else (noise.target,)
-        on_phase = noise.is_random and "w" in targets  # a random mesh frequency needs the phase as a state
+        on_phase = noise.is_random and "w" in targets(noise)  # a random mesh frequency needs the phase as a state
         part = _gear_cases(GearParams() if system_or_params is None else system_or_params, values, model, x0, on_phase)
     else:
         raise ValueError(

@@ -881,6 +881,20 @@ def check_noise(noise) -> NoiseModel:
     return noise
 
 
+def targets(noise) -> tuple:
+    """The targets a noise perturbs: every model's of a :class:`Combined`, else the model's own.
+
+    Parameters
+    ----------
+    noise : NoiseModel or Combined
+
+    Returns
+    -------
+    tuple
+    """
+    return noise.target if isinstance(noise, Combined) else (noise.target,)
+
+
 def warn_if_stiffness_can_turn_negative(noise, eps: np.ndarray, realisation: np.ndarray, seed: int, row) -> None:
     """Warn when ``eps + epsD`` can leave [0, 1] (allowed, but the mesh stiffness then changes sign).
 
@@ -894,8 +908,7 @@ def warn_if_stiffness_can_turn_negative(noise, eps: np.ndarray, realisation: np.
     row : int or tuple of int
         The noise's parameter row(s).
     """
-    targets = noise.target if isinstance(noise, Combined) else (noise.target,)
-    if "eps" not in targets or not noise.is_random:
+    if "eps" not in targets(noise) or not noise.is_random:
         return
     total = np.asarray(eps)[:, None] + noise.offset_range(realisation, seed, row)[None, :]
     worst = float(np.abs(total).max())

@@ -43,7 +43,7 @@ from solvers.random import check_seed
 from .dynamics import INITIAL_MODES, diagram_plan
 from .ensemble import Model
 from .manifest import make_manifest, package_versions, stamp
-from .noise import READINGS, Combined, from_spec
+from .noise import READINGS, from_spec, targets
 from .outputs import OutputFolder
 from .params import GearParams, check_eps, eps_array
 from .status import status_counts, status_variable
@@ -156,8 +156,7 @@ class SweepConfig:
                 noise = from_spec(spec, 0.01, 1.0, target=self.target)
             except ValueError as exc:
                 raise ValueError(f"readings: {exc}") from None
-            targets = noise.target if isinstance(noise, Combined) else (noise.target,)
-            on_phase.add(noise.is_random and "w" in targets)
+            on_phase.add(noise.is_random and "w" in targets(noise))
         if len(set(readings)) != len(readings) or len(set(sigmas.tolist())) != sigmas.size:
             raise ValueError("readings and sigmas must not repeat a value")
         if self.system is None and len(on_phase) > 1:
