@@ -10,13 +10,14 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
 $(VENV)/.base: pyproject.toml | $(BIN)/python
-	$(BIN)/pip install --quiet -e .
+	$(BIN)/pip install --quiet --no-compile -e .
 	touch $@
 
 # one resolve for the package, the test tools and torch, pinned to the CPU build in the same request so that
-# torchsde's requirement cannot pull another torch
+# torchsde's requirement cannot pull another torch; --no-compile: the modules a run imports are byte-compiled
+# when first imported, not every module of every package at install (a minute less here)
 $(VENV)/.test: pyproject.toml | $(BIN)/python
-	$(BIN)/pip install --quiet torch==2.13.0 -e ".[test]"
+	$(BIN)/pip install --quiet --no-compile torch==2.13.0 -e ".[test]"
 	touch $@
 
 setup: $(VENV)/.base

@@ -63,6 +63,8 @@ def test_maxima_are_located_by_interpolation(oscillator, method):
         assert np.all(np.isnan(sol.maxima_values[n:, j]))
 
 
+# the blow-up system's rk4 and dopri5 kernels are compiled for these checks only
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["rk4", "dopri5"])
 def test_diverging_path_is_flagged_and_the_others_finish(blowup, method):
     p = np.array([0.1, 1.0, 0.2])  # x0 = 1: the second blows up at t = 1, the others survive t <= 2
@@ -86,6 +88,7 @@ def test_diverging_path_is_flagged_and_the_others_finish(blowup, method):
     np.testing.assert_allclose(sol.final_state[0, [0, 2]], exact, rtol=1e-8)
 
 
+@pytest.mark.slow
 def test_adaptive_step_failures_have_their_own_status(blowup):
     # x' = p x^2 from 1 blows up at t = 1/p. With no practical bound the step must shrink with 1 - p t until it
     # underflows (status 3, x then about 1e13); a path given too few steps stops with max_steps (status 4).

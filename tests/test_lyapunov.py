@@ -12,6 +12,7 @@ from conftest import LINEAR, LORENZ
 LORENZ_SPECTRUM = (0.9056, 0.0, -14.5723)  # sigma, rho, beta = 10, 28, 8/3
 
 
+@pytest.mark.slow  # rk4 with three tangent vectors for Lorenz: a kernel no fast check needs
 def test_lorenz_spectrum_and_its_sum():
     # two starting points, 1000 time units after 100, QR every 0.1 (dt = 0.0025), through the Jacobian
     ds = sg.lyapunov(

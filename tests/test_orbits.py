@@ -58,7 +58,9 @@ MATHIEU = solvers.System(
 )
 
 
-@pytest.mark.parametrize("method", [pytest.param("rk4", marks=pytest.mark.slow), "dopri5"])  # rk4: its own kernel
+# both compile kernels of their own (the Duffing continuation checks a user system in the fast set)
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["rk4", "dopri5"])
 def test_mathieu_first_tongue_located_to_1e4(method):
     """y = 0 loses stability where a period-2pi solution exists: the pi-map has the multiplier -1 at
     a = b1(q) and a = a1(q), the boundaries of the first instability tongue."""

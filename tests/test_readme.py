@@ -15,7 +15,7 @@ def test_readme_has_examples():
 
 
 # blocks that compile a kernel no fast check needs run in the slow set
-OWN_KERNEL = ("sg.first_passage(", 'target="w"')
+OWN_KERNEL = ("sg.first_passage(", 'target="w"', "solvers.System(")
 
 
 @pytest.mark.parametrize(

@@ -55,7 +55,9 @@ def test_a_stored_result_reruns_bitwise(diagram, tmp_path):
 
 def test_a_user_systems_result_reruns_from_its_module():
     model = duffing()
-    ds = sg.bifurcation(model, [0.24, 0.3], parameter="gamma", transient=20, record=16)
+    ds = sg.bifurcation(
+        model, [0.24, 0.3], parameter="gamma", transient=20, record=16, lyapunov=True
+    )  # the kernel test_duffing compiles
     assert json.loads(ds.attrs["manifest"])["inputs"]["system_path"] == "stochgear.examples:DUFFING"
     assert rerun(ds).bitwise
 
@@ -91,7 +93,7 @@ def test_hostile_manifests_are_refused_with_what_is_wrong(diagram, tmp_path):
     with pytest.raises(ValueError, match="do not match the digest in its manifest"):
         rerun(_with_manifest(diagram, lambda r: r.update(digest="0" * 64)))
     model = duffing()
-    ds = sg.bifurcation(model, [0.24], parameter="gamma", transient=20, record=16)
+    ds = sg.bifurcation(model, [0.24], parameter="gamma", transient=20, record=16, lyapunov=True)
     with pytest.raises(ValueError, match="system module 'no_such_lab_module' cannot be imported"):
         rerun(_with_manifest(ds, lambda r: r["inputs"].update(system_path="no_such_lab_module:SYSTEM")))
     with pytest.raises(ValueError, match="has no manifest"):

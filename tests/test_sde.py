@@ -44,14 +44,14 @@ def test_kernel_increments_are_the_documented_stream(linear):
 
 
 # (scheme, calculus, strong order expected) on geometric Brownian motion dx = lam x dt + mu x dW
-# each scheme and calculus is a kernel of its own (about 30 s to compile on a new machine): two in `make test`,
-# the rest in the slow set that CI also runs
+# each scheme and calculus is a kernel of its own (about 30 s to compile on a new machine): em (which other fast
+# checks use) in `make test`, the rest in the slow set that CI also runs
 GBM_STRONG = [
     ("em", "ito", 0.5),
-    ("srk", "ito", 1.0),
     *(
         pytest.param(*case, marks=pytest.mark.slow)
         for case in (
+            ("srk", "ito", 1.0),
             ("milstein", "ito", 1.0),
             ("heun", "stratonovich", 1.0),
             ("srk", "stratonovich", 1.0),

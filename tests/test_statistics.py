@@ -175,6 +175,7 @@ def test_ensemble_moments_of_gbm_and_ou_match_closed_forms_with_jackknife_covera
         assert np.all((cover > 0.89) & (cover < 0.995)), (size, cover)
 
 
+@pytest.mark.slow  # compiles a kernel of its own (em with a tangent vector for the pitchfork)
 def test_additive_pitchfork_has_a_p_bifurcation_at_zero_and_no_d_bifurcation():
     """dx = (a x - x^3) dt + s dW: stationary density ~ exp((a x^2 / 2 - x^4 / 4) 2 / s^2), bimodal iff a > 0;
     the top exponent E[a - 3 x^2] stays negative (Crauel-Flandoli)."""
