@@ -1,5 +1,5 @@
-"""Command line: ``stochgear reproduce | compare | sweep | bifurcation | simulate | lyapunov | continuation | cache |
-rerun``.
+"""Command line: ``stochgear reproduce | sensitivity | compare | sweep | bifurcation | simulate | lyapunov |
+continuation | cache | rerun``.
 
 Every option can also come from a TOML file (``--config run.toml``): keys are the
 option names (``steps-per-period`` or ``steps_per_period``), at the top level or in
@@ -16,6 +16,7 @@ Examples::
 
     stochgear reproduce                              # the paper's study into results/ (report.md)
     stochgear reproduce --quick --out /tmp/q         # coarse and fast
+    stochgear sensitivity --out results              # which unknown of the paper moves which landmark
     stochgear compare --sigma 0.03 --out results/compare
     stochgear sweep --eps 0.5 0.7 201 --sigmas 0.01 0.03 0.05 --realisations 100 --out big  # rerun: resumes
     stochgear sweep --scheduler tcp://10.0.0.5:8786 --out big   # the same sweep on a Dask cluster
@@ -96,6 +97,12 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
         return p
 
     add("reproduce", "run the paper's study and write report.md (claim | paper | measured | agrees)", "results")
+    add(
+        "sensitivity",
+        "each landmark of the paper's diagram against each unknown of the paper (integrator, plot, coupling, "
+        "initial state, phase) and the coupling fitted to the paper (sensitivity.md, .nc, .png)",
+        "results",
+    )
     cmp_ = add("compare", "the readings of the perturbation side by side at matched intensity", "results/compare")
     cmp_.add_argument("--sigma", type=float, default=0.03, help="matched intensity sigma (default 0.03)")
     cmp_.add_argument("--tau", type=float, default=1.0, help="OU correlation time in mesh periods (default 1)")
@@ -358,6 +365,13 @@ def _run(args, log) -> int:
         from .paper import reproduce
 
         return reproduce(args.out, quick=args.quick, seed=args.seed, progress=progress, log=log)["flagged"]
+    if args.command == "sensitivity":
+        from . import sensitivity
+
+        cfg = sensitivity.QUICK if args.quick else sensitivity.FULL
+        result = sensitivity.sensitivity_study(OutputFolder(args.out), cfg, log=log)
+        log(result.report)
+        return 0
     if args.command == "compare":
         from .comparison import QUICK_COMPARE, CompareConfig, compare_readings
 

@@ -85,6 +85,140 @@ def _jump(eps, values, lo, hi):
     return float(eps[inside[np.nanargmax(diffs)] + 1])
 
 
+#: the five landmarks of the paper's deterministic diagram that the reproduction checks, and the paper's values
+#: (read off its figures to about 0.01 in eps)
+PAPER_VALUES = {
+    "jump": 0.32,  # the jump of the period-1 response
+    "qp_end": 0.50,  # the quasi-periodic band ends (periodic again)
+    "doubling": 0.63,  # the first period doubling after that periodic window
+    "window": 0.74,  # the periodic window inside the chaotic zone
+    "chaos": 0.92,  # persistent chaos beyond it (the last periodic eps)
+}
+
+
+@dataclass(frozen=True)
+class LandmarkValues:
+    """Where each landmark of the paper's diagram lies on one measured diagram (eps; ``None``: not found).
+
+    Attributes
+    ----------
+    jump : float or None
+        eps just after the largest change of the response level in [0.2, 0.5].
+    qp_start, qp_end : float or None
+        First quasi-periodic or phase-locked (period > 4) eps after 0.2, and the first periodic eps after it.
+    doubling : float or None
+        First period-2/4/8 eps after ``qp_end`` (after 0.5 when there is none).
+    onset : float or None
+        First irregular eps after the same point.
+    windows : tuple of (float, float, str)
+        Periodic runs (period <= 8) after ``onset`` and below 0.92: ``(first eps, last eps, label)``.
+    window : float or None
+        The point of the window nearest 0.74 that is nearest 0.74 (0.74 itself when a window holds it).
+    window_label : str or None
+        That window's label and range, as ``"period-4 0.787-0.815"``.
+    chaos : float or None
+        The last periodic eps (period <= 4): persistent chaos lies beyond it.
+    chaos_share : float
+        Share of the eps above 0.92 that are irregular (NaN when there are none).
+    qp_share : float
+        Share of the band ``[qp_start, qp_end)`` that is quasi-periodic or phase-locked.
+    """
+
+    jump: float | None
+    qp_start: float | None
+    qp_end: float | None
+    doubling: float | None
+    onset: float | None
+    windows: tuple
+    window: float | None
+    window_label: str | None
+    chaos: float | None
+    chaos_share: float
+    qp_share: float
+
+    def value(self, name: str) -> float:
+        """One of the landmarks of :data:`PAPER_VALUES` as a float (NaN when not found).
+
+        Parameters
+        ----------
+        name : str
+            A key of :data:`PAPER_VALUES`.
+
+        Returns
+        -------
+        float
+        """
+        v = getattr(self, name)
+        return float("nan") if v is None else float(v)
+
+
+def landmark_values(eps, labels, level) -> LandmarkValues:
+    """Apply the landmark rules to periodicity labels and a response level along eps.
+
+    Parameters
+    ----------
+    eps : array_like (n,)
+        The cases (any order).
+    labels : array_like of str (n,)
+        Periodicity labels (``period-k``, quasi-periodic, irregular; :mod:`stochgear.periodicity`).
+    level : array_like (n,)
+        The response level whose jump is the paper's jump (the section's mean of the response).
+
+    Returns
+    -------
+    LandmarkValues
+    """
+    eps = np.asarray(eps, dtype=float)
+    order = np.argsort(eps)
+    eps, labels, level = eps[order], np.asarray(labels)[order], np.asarray(level, dtype=float)[order]
+    coarse = np.array([_coarse(lab) for lab in labels])
+    jump = _jump(eps, level, 0.2, 0.5)
+    qp = (coarse == LABEL_QUASI) | (coarse == "locked")
+    qp_start = _first(eps, qp, after=0.2)
+    qp_mask_band = qp & (eps > (qp_start or 0.0))
+    qp_end = None
+    if qp_start is not None:  # no band, no end of it
+        qp_end = _first(eps, ~qp_mask_band & (eps > qp_start) & (coarse == "periodic"))
+    qp_share = float("nan")
+    if qp_start is not None and qp_end is not None:
+        band = (eps >= qp_start) & (eps < qp_end)
+        qp_share = float(np.mean(qp[band])) if band.any() else float("nan")
+    after = qp_end if qp_end is not None else 0.5
+    doubling = _first(eps, np.isin(labels, ("period-2", "period-4", "period-8")), after=after)
+    onset = _first(eps, coarse == LABEL_IRREGULAR, after=after)
+    windows = []
+    if onset is not None:
+        for lo, hi, lab in regime_runs(eps, labels):
+            if lo > onset and hi < 0.92 and is_periodic(lab) and int(lab.split("-")[1]) <= 8:
+                windows.append((lo, hi, lab))
+    nearest = min(windows, key=lambda w: min(abs(w[0] - 0.74), abs(w[1] - 0.74))) if windows else None
+    window = None if nearest is None else float(np.clip(0.74, nearest[0], nearest[1]))
+    window_label = None if nearest is None else f"{nearest[2]} {nearest[0]:.3f}-{nearest[1]:.3f}"
+    idx = np.where(coarse == "periodic")[0]
+    chaos = float(eps[idx[-1]]) if idx.size else None
+    tail = eps > 0.92
+    chaos_share = float(np.mean(coarse[tail] == LABEL_IRREGULAR)) if tail.any() else float("nan")
+    return LandmarkValues(
+        jump, qp_start, qp_end, doubling, onset, tuple(windows), window, window_label, chaos, chaos_share, qp_share
+    )
+
+
+def diagram_landmarks(bif: xr.Dataset) -> LandmarkValues:
+    """The landmarks of a deterministic diagram as a reader of its stroboscopic section reads them.
+
+    Parameters
+    ----------
+    bif : xarray.Dataset
+        A deterministic :func:`stochgear.bifurcation` result over eps (realisation 0 is read).
+
+    Returns
+    -------
+    LandmarkValues
+    """
+    one = bif.isel(realisation=0)
+    return landmark_values(bif.eps.values, one.periodicity.values, one.poincare.mean("sample").values)
+
+
 def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list[Landmark]:
     """Compare a deterministic diagram (and optional sweeps up/down) with the paper's regime sequence.
 
@@ -101,95 +235,74 @@ def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list
     -------
     list of Landmark
     """
-    eps = bif.eps.values
-    order = np.argsort(eps)
-    eps = eps[order]
-    labels = bif.periodicity.isel(realisation=0).values[order]
-    coarse = np.array([_coarse(lab) for lab in labels])
-    period1 = labels == "period-1"
-    rows = []
-
-    end_p1 = _first(eps, ~period1)
-    rows.append(Landmark("period-1 motion from eps = 0 up to", "0.32", _fmt(end_p1), _near(end_p1, 0.32, tolerance)))
-
-    level = bif.poincare.isel(realisation=0).mean("sample").values[order]
-    jump = _jump(eps, level, 0.2, 0.5)
+    found = diagram_landmarks(bif)
+    eps = np.sort(bif.eps.values)
+    labels = bif.periodicity.isel(realisation=0).values[np.argsort(bif.eps.values)]
+    end_p1 = _first(eps, labels != "period-1")
+    rows = [Landmark("period-1 motion from eps = 0 up to", "0.32", _fmt(end_p1), _near(end_p1, 0.32, tolerance))]
     rows.append(
         Landmark(
-            "jump of the period-1 response (fixed initial state)", "0.32", _fmt(jump), _near(jump, 0.32, tolerance)
+            "jump of the period-1 response (fixed initial state)",
+            "0.32",
+            _fmt(found.jump),
+            _near(found.jump, 0.32, tolerance),
         )
     )
     for name, sweep in (("sweep up", up), ("sweep down", down)):
         if sweep is not None:
-            s_eps = sweep.eps.values
-            s_ord = np.argsort(s_eps)
-            s_level = sweep.poincare.isel(realisation=0).mean("sample").values[s_ord]
-            j = _jump(s_eps[s_ord], s_level, 0.2, 0.5)
-            rows.append(Landmark(f"jump location, {name} (hysteresis)", "0.32", _fmt(j), None))
-
-    qp = (coarse == LABEL_QUASI) | (coarse == "locked")
-    qp_start = _first(eps, qp, after=0.2)
-    qp_mask_band = qp & (eps > (qp_start or 0.0))
-    end_qp = _first(eps, ~qp_mask_band & (eps > (qp_start or 0.0)) & (coarse == "periodic"))
-    rows.append(Landmark("quasi-periodic band starts at", "0.32", _fmt(qp_start), _near(qp_start, 0.32, tolerance)))
+            rows.append(
+                Landmark(f"jump location, {name} (hysteresis)", "0.32", _fmt(diagram_landmarks(sweep).jump), None)
+            )
     rows.append(
-        Landmark("quasi-periodic band ends (periodic again) at", "0.50", _fmt(end_qp), _near(end_qp, 0.50, tolerance))
+        Landmark("quasi-periodic band starts at", "0.32", _fmt(found.qp_start), _near(found.qp_start, 0.32, tolerance))
     )
-    if qp_start is not None and end_qp is not None:
-        band = (eps >= qp_start) & (eps < end_qp)
-        share = float(np.mean(qp[band])) if band.any() else float("nan")
+    rows.append(
+        Landmark(
+            "quasi-periodic band ends (periodic again) at",
+            "0.50",
+            _fmt(found.qp_end),
+            _near(found.qp_end, 0.50, tolerance),
+        )
+    )
+    if found.qp_start is not None and found.qp_end is not None:
         rows.append(
             Landmark(
                 "share of the band that is quasi-periodic or phase-locked (period > 4)",
                 "closed curves",
-                f"{share:.2f}",
+                f"{found.qp_share:.2f}",
                 None,
             )
         )
-
-    after = end_qp if end_qp is not None else 0.5
-    doubling = _first(eps, np.isin(labels, ("period-2", "period-4", "period-8")), after=after)
-    onset = _first(eps, coarse == LABEL_IRREGULAR, after=after)
     rows.append(
         Landmark(
-            "first period doubling after the periodic window", "0.63", _fmt(doubling), _near(doubling, 0.63, tolerance)
+            "first period doubling after the periodic window",
+            "0.63",
+            _fmt(found.doubling),
+            _near(found.doubling, 0.63, tolerance),
         )
     )
-    rows.append(Landmark("onset of irregular (chaotic) motion", "0.63", _fmt(onset), _near(onset, 0.63, tolerance)))
-
-    windows = []
-    if onset is not None:
-        for lo, hi, lab in regime_runs(eps, labels):
-            if lo > onset and hi < 0.92 and is_periodic(lab) and int(lab.split("-")[1]) <= 8:
-                windows.append((lo, hi, lab))
-    near_074 = min(windows, key=lambda w: min(abs(w[0] - 0.74), abs(w[1] - 0.74))) if windows else None
-    text = ", ".join(f"{lab} {lo:.3f}-{hi:.3f}" for lo, hi, lab in windows) or "none"
+    rows.append(
+        Landmark("onset of irregular (chaotic) motion", "0.63", _fmt(found.onset), _near(found.onset, 0.63, tolerance))
+    )
+    text = ", ".join(f"{lab} {lo:.3f}-{hi:.3f}" for lo, hi, lab in found.windows) or "none"
     rows.append(Landmark("periodic windows (period <= 8) inside the chaotic zone", "period-2/4 near 0.74", text, None))
-    dist = None if near_074 is None else min(abs(near_074[0] - 0.74), abs(near_074[1] - 0.74))
     rows.append(
         Landmark(
             "periodic window nearest to 0.74",
             "0.74",
-            "not found" if near_074 is None else f"{near_074[2]} {near_074[0]:.3f}-{near_074[1]:.3f}",
-            dist is not None and dist <= tolerance,
+            found.window_label or "not found",
+            found.window is not None and abs(found.window - 0.74) <= tolerance,
         )
     )
-
-    last_periodic = None
-    idx = np.where(coarse == "periodic")[0]
-    if idx.size:
-        last_periodic = float(eps[idx[-1]])
-    tail = eps > 0.92
-    share = float(np.mean(coarse[tail] == LABEL_IRREGULAR)) if tail.any() else float("nan")
     rows.append(
         Landmark(
             "persistent chaos: last periodic eps (period <= 4)",
             "0.92",
-            _fmt(last_periodic),
-            _near(last_periodic, 0.92, tolerance),
+            _fmt(found.chaos),
+            _near(found.chaos, 0.92, tolerance),
         )
     )
-    rows.append(Landmark("share of eps > 0.92 that is irregular", "1.00", f"{share:.2f}", None))
+    rows.append(Landmark("share of eps > 0.92 that is irregular", "1.00", f"{found.chaos_share:.2f}", None))
     return rows
 
 

@@ -10,7 +10,9 @@ written into the output folder as soon as it finishes (an interrupted run keeps 
 4. the diagrams for sigma = 0.01 ... 0.05 (the paper's reading, the constant
    sample) and the table of their effects, computed: smearing, the cascade
    obscured, the onset of complex response;
-5. our own findings: the onset and the eps = 0.2 response under the other readings.
+5. our own findings: the onset and the eps = 0.2 response under the other readings;
+6. each landmark against each unknown of the paper and the coupling fitted to its
+   landmarks (:mod:`stochgear.sensitivity`; the full configuration only).
 
 Every run integrates the tangent vector with the state (``lyapunov=True``), so the
 whole study needs one compiled kernel per noise kind.
@@ -36,6 +38,8 @@ from .orbits import continuation
 from .outputs import OutputFolder
 from .params import GearParams
 from .readouts import critical_eps
+from .sensitivity import FULL as SENSITIVITY
+from .sensitivity import sensitivity_study
 
 
 @dataclass(frozen=True)
@@ -59,6 +63,7 @@ class StudyConfig:
     reading_transient: int = 150
     reading_periods: int = 150
     continuation_max_period: int = 4  # 0: no continuation
+    sensitivity: bool = True  # the landmarks against each unknown of the paper (stochgear.sensitivity)
 
 
 FULL = StudyConfig()
@@ -80,6 +85,7 @@ QUICK = StudyConfig(
     reading_transient=100,
     reading_periods=100,
     continuation_max_period=0,
+    sensitivity=False,
 )
 
 
@@ -115,7 +121,8 @@ def reproduce(
     -------
     dict
         The Datasets (``diagram``, ``sweep_up``, ``sweep_down``, ``eps_0.2``, ``eps_0.2_noisy``,
-        ``sigma_diagrams``, ``onset``, ``readings_eps_0.2``, ``continuation``), the report rows
+        ``sigma_diagrams``, ``onset``, ``readings_eps_0.2``, ``continuation``; ``sensitivity``, a
+        :class:`~stochgear.sensitivity.SensitivityResult` or ``None``), the report rows
         (``paper_rows``, ``own_rows``), the wall times ``timings`` (s), the files ``written`` and the
         paths ``flagged``.
     """
@@ -138,6 +145,7 @@ def reproduce(
         sim_det, sim_noisy = study.eps02()
         noisy, effects, effect_rows = study.sigma_diagrams(diagram, eps)
         onset_eps, onset, stats = study.other_readings()
+        sensitivity = study.unknowns()
 
     paper_rows = (
         paper_landmarks(diagram, up=up, down=down)
@@ -163,6 +171,8 @@ def reproduce(
         flagged,
         cont,
     )
+    if sensitivity is not None:
+        text += "\n\n" + sensitivity.report
     study.folder.text("report.md", text)
     log(text)
     return {
@@ -180,6 +190,7 @@ def reproduce(
         "written": study.folder.written,
         "flagged": flagged,
         "continuation": cont,
+        "sensitivity": sensitivity,
     }
 
 
@@ -259,6 +270,18 @@ class _Study:
                 figures.plot_bifurcation_lle(diagram, title="deterministic diagram and largest Lyapunov exponent"),
             )
         return diagram
+
+    def unknowns(self):
+        """Each landmark against each unknown of the paper, and the fitted coupling (``None`` when not configured).
+
+        Returns
+        -------
+        stochgear.sensitivity.SensitivityResult or None
+        """
+        if not self.cfg.sensitivity:
+            return None
+        with self.stage("the paper's unknowns (sensitivity)"):
+            return sensitivity_study(self.folder, SENSITIVITY, self.params, log=self.log)
 
     def continued_orbits(self, diagram):
         """The periodic orbits by continuation in eps (``None`` when the configuration has none).
