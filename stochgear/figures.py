@@ -892,18 +892,19 @@ def plot_landmark_effects(table, unknown: str, paper: dict, *, labels: dict | No
             raise ValueError(f"unknown {unknown!r} has no cases; the table has {sorted(set(table.unknown.values))}")
         values = table.location.values[rows, 0]
         ticks = ["default"] + [str(v) for v in table.value.values[rows[1:]]]
-    fig, ax = plt.subplots(figsize=(max(5.0, 1.1 * len(ticks) + 2.5), 4.2), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.2 * len(ticks) + 2.0), 5.2), constrained_layout=True)
     _paper_bands(ax, paper, names, precision)
     x = np.arange(len(ticks))
-    ax.axvspan(-0.4, 0.4, color="0.85", lw=0)
+    ax.axvspan(-0.45, 0.45, color="0.9", lw=0)
+    offsets = np.linspace(-0.2, 0.2, len(names))  # side by side within a case, so equal values stay visible
     for colour, k, name in zip(_LANDMARK_COLOURS, range(len(names)), names):
         text = (labels or {}).get(name, name)
-        ax.plot(x, values[:, k], "o-", color=colour, label=f"{text} (paper {paper[name]:.2f})", ms=5)
-    ax.set_xticks(x, ticks, fontsize=8)
+        ax.plot(x + offsets[k], values[:, k], "o", color=colour, label=f"{text} (paper {paper[name]:.2f})", ms=6)
+    ax.set_xticks(x, [t.replace(" ", "\n", 1) if len(t) > 10 else t for t in ticks], fontsize=8)
     ax.set_xlim(-0.6, len(ticks) - 0.4)
     ax.set_ylabel(r"$\varepsilon$ of the landmark")
-    ax.set_title(f"landmarks against the {unknown} (bands: the paper's value +- {precision:g})", fontsize=10)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set_title(f"landmarks against the {unknown}\n(bands: the paper's value $\\pm$ {precision:g})", fontsize=10)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
     return fig
 
 
@@ -952,7 +953,8 @@ def plot_coupling_curves(curves: dict, paper: dict, *, continued=None, default=N
         ):
             axes[0].plot(continued.ratio.values, continued[var].values, style, color="k", lw=1, label=text)
     axes[0].set_ylabel(r"$\varepsilon$ of the landmark")
-    axes[-1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    handles, texts = axes[0].get_legend_handles_labels()  # the landmarks and the continued points
+    axes[-1].legend(handles, texts, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig
 
 

@@ -385,7 +385,7 @@ def chi2(values: np.ndarray) -> np.ndarray:
     return np.sum((d / READING_PRECISION) ** 2, axis=-1)
 
 
-def profile_interval(grid: np.ndarray, profile: np.ndarray) -> tuple[float, float, float]:
+def profile_interval(grid: np.ndarray, profile: np.ndarray, at: int | None = None) -> tuple[float, float, float]:
     """The best value and the ``chi2 <= min + 1`` interval of a profile, by linear interpolation on the grid.
 
     Parameters
@@ -394,13 +394,16 @@ def profile_interval(grid: np.ndarray, profile: np.ndarray) -> tuple[float, floa
         Ascending parameter values.
     profile : ndarray (n,)
         The profiled misfit at each.
+    at : int or None
+        The index of the minimum the interval is taken around (default: the first least value;
+        a profile with several minima of equal depth has an interval around each).
 
     Returns
     -------
     (best, low, high) : float
         ``low``/``high`` stop at the grid's ends when the interval reaches them.
     """
-    i = int(np.argmin(profile))
+    i = int(np.argmin(profile)) if at is None else int(at)
     level = profile[i] + 1.0
     lo = hi = float(grid[i])
     j = i
@@ -458,7 +461,8 @@ class Fit:
     ----------
     reading : str
     pinion, gear : (float, float, float)
-        Best value and the ``chi2 <= min + 1`` interval ``(best, low, high)`` of each ratio (profiled).
+        The ratios at the grid's least misfit, and the ``chi2 <= min + 1`` interval of each from its
+        profile (the least misfit over the other ratio): ``(best, low, high)``.
     together : (float, float, float)
         The same for one ratio of pinion and gear together (the one-at-a-time curve).
     chi2 : float
@@ -504,11 +508,15 @@ def best_fits(joint: xr.Dataset, table: xr.Dataset, default: GearParams) -> list
         values = {name: float(best.sel(landmark=name)) for name in LANDMARKS}
         worst = max(abs(v - PAPER_VALUES[k]) if np.isfinite(v) else np.inf for k, v in values.items())
         ratios, landmarks = together
+        # the best grid point, with the interval of each ratio from its profile (a misfit with two minima of
+        # equal depth has profiles whose own minima need not be one grid point)
+        _, p_lo, p_hi = profile_interval(joint.pinion.values, c.min("gear").values, at=i)
+        _, g_lo, g_hi = profile_interval(joint.gear.values, c.min("pinion").values, at=j)
         fits.append(
             Fit(
                 str(reading),
-                profile_interval(joint.pinion.values, c.min("gear").values),
-                profile_interval(joint.gear.values, c.min("pinion").values),
+                (float(joint.pinion.values[i]), p_lo, p_hi),
+                (float(joint.gear.values[j]), g_lo, g_hi),
                 profile_interval(ratios, chi2(landmarks[:, list(table.reading.values).index(reading)])),
                 float(c.values[i, j]),
                 values,

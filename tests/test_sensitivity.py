@@ -144,3 +144,35 @@ def test_sensitivity_subcommand(tmp_path, capsys):
     assert main(["sensitivity", "--quick", "--out", str(tmp_path), "--no-progress"]) == EXIT_OK
     assert "## Why three landmarks differ" in capsys.readouterr().out
     assert (tmp_path / "sensitivity.md").exists()
+
+
+def test_the_fit_is_a_grid_point_of_least_misfit_even_with_two_minima():
+    # chi2 depends on pinion + gear only, with its least value on the anti-diagonal: two minima of equal depth at
+    # (0.1, 0.3) and (0.3, 0.1); each ratio's profile has its minimum at 0.1, which is not a least point jointly
+    from stochgear.sensitivity import best_fits
+
+    grid = np.array([0.1, 0.2, 0.3])
+    paper = np.array([PAPER_VALUES[name] for name in LANDMARKS])
+    location = np.empty((3, 3, 2, len(LANDMARKS)))
+    for i in range(3):
+        for j in range(3):
+            location[i, j] = paper + 0.01 * abs(i + j - 2) + (0.005 if (i, j) == (1, 1) else 0.0)
+    joint = xr.Dataset(
+        {"location": (("pinion", "gear", "reading", "landmark"), location)},
+        coords={"pinion": grid, "gear": grid, "reading": ["section", "maxima"], "landmark": list(LANDMARKS)},
+    )
+    joint["chi2"] = (("pinion", "gear", "reading"), chi2(location))
+    table = xr.Dataset(
+        {
+            "location": (("case", "reading", "landmark"), location[[0, 1, 2], [0, 1, 2]]),
+            "unknown": ("case", np.array(["default", "coupling (together)", "coupling (together)"])),
+            "value": ("case", np.array(["rk4, section", "0.2", "0.3"])),
+        },
+        coords={"reading": ["section", "maxima"], "landmark": list(LANDMARKS)},
+    )
+    import stochgear as sg
+
+    fit = best_fits(joint, table, sg.GearParams(coupling_pinion=0.1, coupling_gear=0.1))[0]
+    assert (fit.pinion[0], fit.gear[0]) in ((0.1, 0.3), (0.3, 0.1))
+    assert fit.chi2 == pytest.approx(chi2(location[0, 2, 0]))
+    assert (fit.pinion[1] <= fit.pinion[0] <= fit.pinion[2]) and (fit.gear[1] <= fit.gear[0] <= fit.gear[2])
