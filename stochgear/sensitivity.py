@@ -354,9 +354,8 @@ def continued_points(params: GearParams, ratios, *, transient: int = 300) -> xr.
         ns = [x["eps"] for x in rows if x["kind"] == "neimark-sacker" and 0.3 <= x["eps"] <= 0.6]
         end = max(ns) if ns else 0.5
         pd = sorted(x["eps"] for x in rows if x["kind"] == "period-doubling" and x["eps"] > end)
-        out[i] = [folds[0] if folds else np.nan, folds[-1] if folds else np.nan, max(ns) if ns else np.nan] + [
-            pd[0] if pd else np.nan
-        ]
+        first = lambda found: found[0] if found else np.nan  # noqa: E731
+        out[i] = [first(folds), folds[-1] if folds else np.nan, max(ns) if ns else np.nan, first(pd)]
         seconds[i] = time.perf_counter() - t0
     ds = xr.Dataset(
         {n: ("ratio", out[:, k], {"units": "1"}) for k, n in enumerate(names)}, coords={"ratio": list(ratios)}
@@ -364,6 +363,10 @@ def continued_points(params: GearParams, ratios, *, transient: int = 300) -> xr.
     ds["seconds"] = ("ratio", seconds, {"units": "s"})
     ds["stop"] = ("ratio", np.array(stops))
     return ds
+
+
+def _first(values) -> float:
+    return float(values[0]) if len(values) else float("nan")
 
 
 def chi2(values: np.ndarray) -> np.ndarray:
