@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from . import figures
 from .dynamics import bifurcation
 from .landmarks import PAPER_VALUES, LandmarkValues, diagram_landmarks, landmark_values
 from .orbits import bifurcation_table, continuation
@@ -695,8 +696,6 @@ def sensitivity_study(folder, cfg: SensitivityConfig = FULL, params: GearParams 
     -------
     SensitivityResult
     """
-    from . import figures
-
     t0 = time.perf_counter()
     params = GearParams() if params is None else params
     eps = np.linspace(0.0, 1.0, cfg.n_eps)
