@@ -245,7 +245,7 @@ def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list
             "jump of the period-1 response (fixed initial state)",
             "0.32",
             _fmt(found.jump),
-            _near(found.jump, 0.32, tolerance),
+            _near(found.jump, PAPER_VALUES["jump"], tolerance),
         )
     )
     for name, sweep in (("sweep up", up), ("sweep down", down)):
@@ -261,7 +261,7 @@ def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list
             "quasi-periodic band ends (periodic again) at",
             "0.50",
             _fmt(found.qp_end),
-            _near(found.qp_end, 0.50, tolerance),
+            _near(found.qp_end, PAPER_VALUES["qp_end"], tolerance),
         )
     )
     if found.qp_start is not None and found.qp_end is not None:
@@ -278,7 +278,7 @@ def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list
             "first period doubling after the periodic window",
             "0.63",
             _fmt(found.doubling),
-            _near(found.doubling, 0.63, tolerance),
+            _near(found.doubling, PAPER_VALUES["doubling"], tolerance),
         )
     )
     rows.append(
@@ -291,7 +291,7 @@ def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list
             "periodic window nearest to 0.74",
             "0.74",
             found.window_label or "not found",
-            found.window is not None and abs(found.window - 0.74) <= tolerance,
+            found.window is not None and abs(found.window - PAPER_VALUES["window"]) <= tolerance,
         )
     )
     rows.append(
@@ -299,7 +299,7 @@ def paper_landmarks(bif, *, up=None, down=None, tolerance: float = 0.04) -> list
             "persistent chaos: last periodic eps (period <= 4)",
             "0.92",
             _fmt(found.chaos),
-            _near(found.chaos, 0.92, tolerance),
+            _near(found.chaos, PAPER_VALUES["chaos"], tolerance),
         )
     )
     rows.append(Landmark("share of eps > 0.92 that is irregular", "1.00", f"{found.chaos_share:.2f}", None))
@@ -326,9 +326,9 @@ def format_table(rows: list[Landmark]) -> str:
 
 # the paper's landmarks (README, "What the paper reproduction shows") and the type of bifurcation that would make each
 PAPER_LANDMARKS = (
-    (0.32, "jump (period-1 ends)", "fold"),
-    (0.5, "periodic again (the quasi-periodic window ends)", "neimark-sacker"),
-    (0.63, "first period-doubling", "period-doubling"),
+    (PAPER_VALUES["jump"], "jump (period-1 ends)", "fold"),
+    (PAPER_VALUES["qp_end"], "periodic again (the quasi-periodic window ends)", "neimark-sacker"),
+    (PAPER_VALUES["doubling"], "first period-doubling", "period-doubling"),
 )
 
 

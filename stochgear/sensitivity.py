@@ -202,6 +202,24 @@ def maxima_landmarks(bif: xr.Dataset) -> LandmarkValues:
     return landmark_values(bif.eps.values, maxima_labels(bif), level)
 
 
+def both_readings(bif: xr.Dataset) -> np.ndarray:
+    """The landmarks of one diagram read from its section and from its maxima.
+
+    Parameters
+    ----------
+    bif : xarray.Dataset
+        A deterministic diagram.
+
+    Returns
+    -------
+    ndarray (2, n_landmarks)
+        Rows ``section`` and ``maxima``, landmarks in the order of :data:`LANDMARKS` (NaN: not found).
+    """
+    return np.array(
+        [[found.value(name) for name in LANDMARKS] for found in (diagram_landmarks(bif), maxima_landmarks(bif))]
+    )
+
+
 def run_case(case: Case, eps: np.ndarray, record: int) -> xr.Dataset:
     """The deterministic diagram of one :class:`Case` over ``eps``.
 
@@ -302,9 +320,7 @@ def measured_table(cases: list[Case], eps: np.ndarray, record: int, log=None) ->
     seconds = np.zeros(len(cases))
     for i, case in enumerate(cases):
         t0 = time.perf_counter()
-        ds = run_case(case, eps, record)
-        for k, found in enumerate((diagram_landmarks(ds), maxima_landmarks(ds))):
-            values[i, k] = [found.value(name) for name in LANDMARKS]
+        values[i] = both_readings(run_case(case, eps, record))
         seconds[i] = time.perf_counter() - t0
         if log is not None:
             log(f"  {case.unknown:<20} {str(case.value):<24} {seconds[i]:6.2f} s")
@@ -446,9 +462,7 @@ def joint_fit(params: GearParams, cfg: SensitivityConfig, eps: np.ndarray, log=N
     for i, rp in enumerate(grid):
         for j, rg in enumerate(grid):
             coupled = dataclasses.replace(params, coupling_pinion=float(rp), coupling_gear=float(rg))
-            ds = run_case(dataclasses.replace(base, params=coupled), eps, cfg.record)
-            for k, found in enumerate((diagram_landmarks(ds), maxima_landmarks(ds))):
-                values[i, j, k] = [found.value(name) for name in LANDMARKS]
+            values[i, j] = both_readings(run_case(dataclasses.replace(base, params=coupled), eps, cfg.record))
         if log is not None:
             log(f"  joint fit: pinion ratio {rp:.3f} done")
     coords = {"pinion": grid, "gear": grid, "reading": ["section", "maxima"], "landmark": list(LANDMARKS)}
