@@ -404,6 +404,27 @@ class Problem:
             sol.recorded = sol.recorded[n:]
         return sol
 
+    def realisation_chunks(self, size: int) -> list[Problem]:
+        """The problem cut into problems of at most ``size`` consecutive realisations each.
+
+        The engine draws each realisation's noise from its own counter-based streams, so the pieces
+        run anywhere (a Dask worker, in any order) give the bits of the whole.
+
+        Parameters
+        ----------
+        size : int
+            Realisations per piece (>= 1).
+
+        Returns
+        -------
+        list of Problem
+            Covering ``first_realisation ... first_realisation + realisations - 1`` in order.
+        """
+        size = check_int(size, "chunk", 1)
+        starts = range(self.first_realisation, self.first_realisation + self.realisations, size)
+        end = self.first_realisation + self.realisations
+        return [dataclasses.replace(self, first_realisation=f, realisations=min(size, end - f)) for f in starts]
+
     def path_parameters(self, cases=None) -> tuple[np.ndarray, dict]:
         """The per-path parameters of some cases after the noise model's offsets, and the engine keywords of
         its perturbation.
@@ -914,6 +935,28 @@ class Model:
                 values=None if cases is None else cases,
             ),
         )
+
+
+def map_chunks(function, items: list, client=None) -> list:
+    """``[function(item) for item in items]``, here or on a Dask cluster, in the order of ``items``.
+
+    Parameters
+    ----------
+    function : callable
+        A module-level function (it travels to the workers by reference).
+    items : list
+        Its arguments, one per call (problems, initial states, ...).
+    client : distributed.Client or None
+        ``None``: here, one after the other (the engine uses the local cores).
+
+    Returns
+    -------
+    list
+        The results, in order.
+    """
+    if client is None:
+        return [function(item) for item in items]
+    return client.gather(client.map(function, items, pure=False))
 
 
 def state_index(system: solvers.System, value, argument: str) -> int:

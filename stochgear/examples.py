@@ -138,3 +138,120 @@ def duffing(
         x0=np.asarray(x0, dtype=float),
         response="x",
     )
+
+
+# -- a bistable system with closed-form basins and switching rates ------------------------------------------
+
+W_SHEAR, W_FORCE = range(2)
+
+
+@njit(inline="always")
+def _no_time_terms(t, q):
+    return (0.0,)
+
+
+@njit(inline="always")
+def _double_well_drift(t, tt, q, P, X, D, j):
+    x, y, a = X[0, j], X[1, j], P[W_SHEAR, j]
+    u = x - a * y * y
+    D[0, j] = u - u * u * u - 2.0 * a * y * y + P[W_FORCE, j]
+    D[1, j] = -y
+
+
+@njit(inline="always")
+def _double_well_jacobian(t, tt, q, P, X, J, j):
+    x, y, a = X[0, j], X[1, j], P[W_SHEAR, j]
+    u = x - a * y * y
+    du = 1.0 - 3.0 * u * u
+    J[0, 0, j] = du
+    J[0, 1, j] = -2.0 * a * y * du - 4.0 * a * y
+    J[1, 1, j] = -1.0
+
+
+@njit(inline="always")
+def _double_well_noise_direction(t, tt, q, P, X, G, j, k):
+    # d(drift)/dP[k]
+    x, y, a = X[0, j], X[1, j], P[W_SHEAR, j]
+    if k == W_FORCE:
+        G[0, j] = 1.0
+    else:  # the shear a
+        u = x - a * y * y
+        G[0, j] = -(y * y) * (1.0 - 3.0 * u * u) - 2.0 * y * y
+
+
+@njit(inline="always")
+def _double_well_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    # (d g / d x) V; the force's direction is constant
+    if k != W_FORCE:
+        x, y, a = X[0, j], X[1, j], P[W_SHEAR, j]
+        u = x - a * y * y
+        y2 = y * y
+        du_dx, du_dy = 1.0, -2.0 * a * y
+        dg_dx = 6.0 * y2 * u * du_dx
+        dg_dy = -2.0 * y * (1.0 - 3.0 * u * u) + 6.0 * y2 * u * du_dy - 4.0 * y
+        out[0, j] = dg_dx * V[0, j] + dg_dy * V[1, j]
+
+
+DOUBLE_WELL = System(
+    name="double_well",
+    state_names=("x", "y"),
+    param_names=("a", "force"),
+    constant_names=(),
+    drift=_double_well_drift,
+    time_terms=_no_time_terms,
+    jacobian=_double_well_jacobian,
+    noise_direction=_double_well_noise_direction,
+    noise_direction_jvp=_double_well_noise_direction_jvp,
+    writes_every_entry=frozenset({"drift"}),
+)
+
+
+def double_well(a: float = 0.0, force: float = 0.0, interval: float = 0.25, x0=(1.0, 0.0)) -> Model:
+    r"""An overdamped double well, sheared so that its separatrix is a parabola: closed-form answers.
+
+    With ``u = x - a y^2``,
+
+    .. math::
+
+        x' = u - u^3 - 2 a y^2 + F, \qquad y' = -y ,
+
+    is the gradient flow ``u' = u - u^3 + F``, ``y' = -y`` seen through the shear ``x = u + a y^2``.
+    For ``F = 0`` the attractors are ``(+-1, 0)`` and the basin of ``(1, 0)`` is ``x > a y^2``
+    exactly (the separatrix ``u = 0`` is invariant), so on the box ``|x|, |y| <= L`` with
+    ``a L <= 1`` the fraction of uniform starts that reach it is ``1/2 - a L / 6``; for ``a = 0``
+    the system is symmetric under ``x -> -x`` and every symmetric start law gives one half.
+
+    White noise on the force ``F`` (``WhiteNoise(s, target="force")``) is additive,
+    ``dx = (x - x^3) dt + s dW`` on ``y = 0``: the potential ``V(x) = x^4/4 - x^2/2`` with diffusion
+    ``D = s^2/2``, whose mean first-passage time from ``x = -c`` to ``x = c`` is
+
+    .. math::
+
+        \tau(c) = \frac{1}{D} \int_{-c}^{c} e^{V(y)/D} \int_{-\infty}^{y} e^{-V(z)/D}\,dz\,dy ,
+
+    and for small ``D`` Kramers' ``tau ~ sqrt(2) pi exp(1 / (4 D))`` (barrier ``1/4``, curvatures 2 and 1).
+
+    Parameters
+    ----------
+    a : float
+        The shear of the separatrix ``x = a y^2``.
+    force : float
+        The constant force ``F`` (tilts the wells; 0: symmetric).
+    interval : float
+        The sampling interval (the "period" of an autonomous system: the section and the occupation).
+    x0 : array_like (2,)
+        Initial state ``(x, y)``.
+
+    Returns
+    -------
+    Model
+        Response ``x``.
+    """
+    return Model(
+        DOUBLE_WELL,
+        params=np.array([a, force], dtype=float),
+        constants=(),
+        period=float(interval),
+        x0=np.asarray(x0, dtype=float),
+        response="x",
+    )

@@ -436,3 +436,96 @@ def cloud_spread(points: np.ndarray, reference: np.ndarray) -> float:
     i = np.clip(np.searchsorted(r, p), 1, r.size - 1) if r.size > 1 else np.zeros(p.size, dtype=int)
     d = np.abs(p - r[i]) if r.size == 1 else np.minimum(np.abs(p - r[i - 1]), np.abs(p - r[i]))
     return float(np.sqrt(np.mean(d * d)))
+
+
+def binomial_interval(successes, trials, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+    """Wilson score intervals of binomial proportions.
+
+    Parameters
+    ----------
+    successes, trials : array_like of int (...)
+        ``trials`` may be 0 (then NaN).
+    confidence : float
+
+    Returns
+    -------
+    low, high : ndarray (...)
+    """
+    k = np.asarray(successes, dtype=np.int64)
+    n = np.asarray(trials, dtype=np.int64)
+    low, high = np.full(k.shape, np.nan), np.full(k.shape, np.nan)
+    for i in np.ndindex(k.shape):
+        if n[i] > 0:
+            ci = stats.binomtest(int(k[i]), int(n[i])).proportion_ci(confidence, method="wilson")
+            low[i], high[i] = ci.low, ci.high
+    return low, high
+
+
+def exponential_rate(durations: np.ndarray, censored: np.ndarray, confidence: float = 0.95) -> dict:
+    r"""The switching rate of exponentially distributed stays, from complete and censored ones.
+
+    With ``d`` complete stays and exposure ``E`` (the summed durations, censored ones included), the
+    maximum-likelihood rate is ``lambda = d / E`` and the mean stay ``1 / lambda``; the exact interval
+    is ``chi2_{a/2}(2 d) / (2 E) <= lambda <= chi2_{1-a/2}(2 d + 2) / (2 E)`` (``a = 1 - confidence``).
+
+    Parameters
+    ----------
+    durations : ndarray (n,)
+    censored : ndarray of bool (n,)
+    confidence : float
+
+    Returns
+    -------
+    dict
+        ``rate``, ``rate_low``, ``rate_high``, ``mean``, ``mean_low``, ``mean_high`` (floats; the mean's
+        bounds are the rate's reversed, ``inf`` with no complete stay), ``events``, ``exposure``.
+    """
+    durations = np.asarray(durations, dtype=float)
+    d = int(np.count_nonzero(~np.asarray(censored, dtype=bool)))
+    exposure = float(durations.sum())
+    alpha = 1.0 - confidence
+    if exposure <= 0.0:
+        nan = float("nan")
+        return dict(
+            rate=nan, rate_low=nan, rate_high=nan, mean=nan, mean_low=nan, mean_high=nan, events=d, exposure=0.0
+        )
+    rate = d / exposure
+    low = stats.chi2.ppf(alpha / 2, 2 * d) / (2 * exposure) if d > 0 else 0.0
+    high = stats.chi2.ppf(1 - alpha / 2, 2 * d + 2) / (2 * exposure)
+    with np.errstate(divide="ignore"):
+        return dict(
+            rate=rate,
+            rate_low=float(low),
+            rate_high=float(high),
+            mean=float(np.divide(1.0, rate)) if rate > 0 else float("inf"),
+            mean_low=float(1.0 / high),
+            mean_high=float(1.0 / low) if low > 0 else float("inf"),
+            events=d,
+            exposure=exposure,
+        )
+
+
+def survival_curve(durations: np.ndarray, censored: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """The Kaplan-Meier estimate of ``S(t) = P(stay > t)`` from complete and censored stays.
+
+    Parameters
+    ----------
+    durations : ndarray (n,)
+    censored : ndarray of bool (n,)
+    times : ndarray (m,)
+        Where to evaluate it.
+
+    Returns
+    -------
+    ndarray (m,)
+        NaN without any stay.
+    """
+    durations = np.asarray(durations, dtype=float)
+    censored = np.asarray(censored, dtype=bool)
+    if durations.size == 0:
+        return np.full(np.shape(times), np.nan)
+    if not censored.any():
+        data = durations
+    else:
+        data = stats.CensoredData(uncensored=durations[~censored], right=durations[censored])
+    return stats.ecdf(data).sf.evaluate(np.asarray(times, dtype=float))

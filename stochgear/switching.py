@@ -1,0 +1,297 @@
+r"""Noise-induced switching between coexisting attractors: occupation, residence times and switching rates.
+
+For the gear or any system. The attractors come from a deterministic identification
+(:func:`stochgear.basins.basins` or :func:`stochgear.basins.basin_fractions` at one value); every
+realisation starts on one of them and runs under a noise reading. Once per forcing period the
+section state is labelled with the attractor whose core it is in, keeping its last label between
+cores (:func:`stochgear.attractors.occupation`); the labelled paths are cut into stays
+(:func:`stochgear.attractors.residence_intervals`), the last of each path censored by the end of
+the run. Per noise model and attractor:
+
+* the occupation ``p_a(t)``, the fraction of realisations on ``a`` at ``t = kT``;
+* the survival of a stay ``S_a(t) = P(stay > t)``, by Kaplan-Meier (censored stays count while
+  observed);
+* the switching rate ``lambda_a = d_a / E_a`` (complete stays over the time spent on ``a``, censored
+  time included) with its exact chi-square interval, and the mean residence time ``1 / lambda_a``;
+* the fraction of realisations that end on each attractor (for the constant sample, which never
+  switches in time, the only answer: which attractor a realisation's draw leads to).
+
+Small-noise theory (Freidlin-Wentzell; Kramers for a gradient system) gives the Arrhenius law
+``log tau = log C + Delta / s^2`` for white noise of intensity ``s``: :func:`arrhenius_fit` fits it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from solvers.checks import check_int, check_real
+
+from .attractors import attractors_from_dataset, occupation, residence_intervals
+from .ensemble import Problem, ProgressBar, build_problem, map_chunks
+from .manifest import stamp
+from .noise import NoiseModel
+from .statistics import binomial_interval, exponential_rate, survival_curve
+
+
+def section_record(job: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """One chunk of realisations: its section states once per period (module level: it travels to Dask workers).
+
+    Parameters
+    ----------
+    job : (Problem, int)
+        The chunk's problem and the periods to run.
+
+    Returns
+    -------
+    points : ndarray (m, periods + 1, d)
+        The section states at ``t = kT``, ``k = 0 .. periods`` (a phase form: where its phase reaches
+        ``2 pi k``), the phase left out.
+    status : ndarray (m,)
+    """
+    problem, periods = job
+    sol = problem.run(periods * problem.period, samples=[problem.section(0, periods + 1)])
+    return problem.without_phase(np.transpose(sol.samples[0], (2, 0, 1))), sol.status
+
+
+def _noise_label(model: NoiseModel) -> tuple[str, float]:
+    """The reading's name and its standard deviation (or intensity), for the ``noise`` coordinates."""
+    name = type(model).__name__
+    for field in ("sigma", "intensity"):
+        if hasattr(model, field):
+            return name, float(getattr(model, field))
+    return name, 0.0
+
+
+def switching(
+    system_or_params=None,
+    eps=None,
+    *,
+    attractors: xr.Dataset,
+    start: int,
+    noises,
+    periods: int = 2000,
+    realisations: int = 200,
+    radius: float = 0.25,
+    confidence: float = 0.95,
+    chunk: int = 256,
+    client=None,
+    progress: bool = False,
+    **setup,
+) -> xr.Dataset:
+    """Occupation, residence times and switching rates of the attractors under each noise model.
+
+    Parameters
+    ----------
+    system_or_params : GearParams, None, Model or solvers.System
+    eps : float or None
+        The gear's eps (or a user system's parameter value with ``parameter``), as the attractors were found at.
+    attractors : xarray.Dataset
+        One case of :func:`stochgear.basins.basins` or :func:`~stochgear.basins.basin_fractions`
+        (``ds.sel(eps=...)``): the attractors, their cores' points and the identification scale.
+    start : int
+        The ``attractor`` every realisation starts on (at its first section point).
+    noises : NoiseModel or sequence of NoiseModel
+        The readings and intensities to compare (one run each, same seed).
+    periods : int
+        Forcing periods each realisation runs.
+    realisations : int
+        Realisations per noise model.
+    radius : float
+        The cores' radius, in the identification's scaled units.
+    confidence : float
+        Level of the intervals.
+    chunk : int
+        Realisations per engine call (memory: chunk x periods x dim doubles).
+    client : distributed.Client or None
+        Run the chunks on a Dask cluster (the same bits as here).
+    progress : bool
+        Show a progress bar.
+    **setup
+        The run's description for :func:`stochgear.ensemble.build_problem` (``seed``, ``method``,
+        ``steps_per_period``, ``model``, ``parameter``, ...), without ``noise``, ``x0``, ``realisations``.
+
+    Returns
+    -------
+    xarray.Dataset
+        Along ``noise`` (coordinates ``reading``, ``sigma``, ``noise_description``) and ``attractor``:
+        ``occupation`` (noise, elapsed, attractor); ``final_fraction`` with ``_ci_low``/``_ci_high``
+        (noise, attractor); ``rate``, ``rate_ci_low``, ``rate_ci_high``, ``mean_residence``,
+        ``mean_residence_ci_low``, ``mean_residence_ci_high``, ``switches``, ``exposure``
+        (noise, attractor); ``survival`` (noise, attractor, elapsed); ``switched`` (noise): the fraction of
+        realisations that left the start; ``status`` (noise, realisation).
+    """
+    periods = check_int(periods, "periods", 1)
+    radius = check_real(radius, "radius", low=0.0, low_open=True)
+    confidence = check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True)
+    chunk = check_int(chunk, "chunk", 1)
+    for key in ("noise", "x0", "realisations", "first_realisation"):
+        if key in setup:
+            raise ValueError(f"{key} is set by switching itself (noises=, start=, realisations=); leave it out")
+    if not isinstance(attractors, xr.Dataset):
+        raise ValueError(f"attractors must be the Dataset of stochgear.basins; got {type(attractors).__name__}")
+    found, ids, scale = attractors_from_dataset(attractors)
+    if start not in ids.tolist():
+        raise ValueError(f"start must be one of the attractors {ids.tolist()}; got {start!r}")
+    models = [noises] if isinstance(noises, NoiseModel) else list(noises)
+    if not models or not all(isinstance(m, NoiseModel) for m in models):
+        raise ValueError(f"noises must be a NoiseModel or a non-empty sequence of them; got {noises!r}")
+    x0 = found[ids.tolist().index(start)].points[0]
+    values = None if eps is None else [check_real(eps, "eps")]
+    problems = [
+        build_problem(system_or_params, values, noise=m, x0=x0, realisations=realisations, **setup) for m in models
+    ]
+    interval = problems[0].period
+    elapsed = np.arange(periods + 1) * interval
+    bar = ProgressBar.open(progress, sum(p.n_paths for p in problems), "switching")
+    out = {k: [] for k in ("occ", "final", "rate", "surv", "status", "switched")}
+    for problem in problems:
+        points, status = _record(problem, periods, chunk, client, bar)
+        labels = occupation(points, found, scale, radius)
+        _summarise(out, labels, status, len(found), interval, elapsed, confidence)
+    if bar is not None:
+        bar.close()
+    return _dataset(out, models, ids, elapsed, problems[0], start, radius, confidence, periods)
+
+
+def _record(problem: Problem, periods: int, chunk: int, client, bar) -> tuple[np.ndarray, np.ndarray]:
+    """The problem's section states, chunk by chunk (here or on the cluster)."""
+    jobs = [(piece, periods) for piece in problem.realisation_chunks(chunk)]
+    if client is not None:
+        results = map_chunks(section_record, jobs, client)
+        if bar is not None:
+            bar.update(problem.n_paths)
+    else:
+        results = []
+        for job in jobs:
+            results.append(section_record(job))
+            if bar is not None:
+                bar.update(job[0].n_paths)
+    return np.concatenate([r[0] for r in results]), np.concatenate([r[1] for r in results])
+
+
+def _summarise(out: dict, labels, status, n_att: int, interval: float, elapsed, confidence: float) -> None:
+    """One noise model's occupation, stays and rates, appended to ``out``."""
+    R = labels.shape[0]
+    occ = np.stack([(labels == a).mean(axis=0) for a in range(n_att)], axis=-1)  # (elapsed, attractor)
+    final = np.array([np.count_nonzero(labels[:, -1] == a) for a in range(n_att)])
+    stays = residence_intervals(labels, interval)
+    rates, surv = [], []
+    for a in range(n_att):
+        on = stays.attractor == a
+        rates.append(exponential_rate(stays.duration[on], stays.censored[on], confidence))
+        surv.append(survival_curve(stays.duration[on], stays.censored[on], elapsed))
+    out["occ"].append(occ)
+    out["final"].append((final, R))
+    out["rate"].append(rates)
+    out["surv"].append(np.stack(surv))
+    out["status"].append(status)
+    out["switched"].append(np.mean(np.any(labels != labels[:, :1], axis=1)))
+
+
+def _dataset(out, models, ids, elapsed, problem: Problem, start, radius, confidence, periods) -> xr.Dataset:
+    """The switching Dataset from the per-model summaries."""
+    finals = np.array([f for f, _ in out["final"]])
+    trials = np.array([[n] * finals.shape[1] for _, n in out["final"]])
+    low, high = binomial_interval(finals, trials, confidence)
+    table = {k: np.array([[r[k] for r in row] for row in out["rate"]]) for k in out["rate"][0][0]}
+    labels = [_noise_label(m) for m in models]
+    level = f"{confidence:.0%}"
+    na = ("noise", "attractor")
+    return stamp(
+        xr.Dataset(
+            {
+                "occupation": (
+                    ("noise", "elapsed", "attractor"),
+                    np.array(out["occ"]),
+                    {"long_name": "fraction on the attractor"},
+                ),
+                "final_fraction": (na, finals / trials, {"long_name": "fraction of realisations ending on it"}),
+                "final_fraction_ci_low": (na, low, {"long_name": f"{level} Wilson interval, low"}),
+                "final_fraction_ci_high": (na, high, {"long_name": f"{level} Wilson interval, high"}),
+                "rate": (na, table["rate"], {"long_name": "switching rate (complete stays per unit time on it)"}),
+                "rate_ci_low": (na, table["rate_low"], {"long_name": f"{level} chi-square interval, low"}),
+                "rate_ci_high": (na, table["rate_high"], {"long_name": f"{level} chi-square interval, high"}),
+                "mean_residence": (na, table["mean"], {"long_name": "mean residence time, 1 / rate", "units": "1"}),
+                "mean_residence_ci_low": (na, table["mean_low"], {"long_name": f"{level} interval, low"}),
+                "mean_residence_ci_high": (na, table["mean_high"], {"long_name": f"{level} interval, high"}),
+                "switches": (na, table["events"].astype(np.int64), {"long_name": "complete stays (switches away)"}),
+                "exposure": (na, table["exposure"], {"long_name": "time spent on it, censored stays included"}),
+                "survival": (
+                    ("noise", "attractor", "elapsed"),
+                    np.array(out["surv"]),
+                    {"long_name": "Kaplan-Meier S(t) of a stay"},
+                ),
+                "switched": (
+                    ("noise",),
+                    np.array(out["switched"]),
+                    {"long_name": "fraction of realisations that left the start"},
+                ),
+                "status": (("noise", "realisation"), np.array(out["status"]), {"long_name": "engine status code"}),
+            },
+            coords={
+                "noise": ("noise", np.arange(len(models))),
+                "reading": ("noise", [n for n, _ in labels]),
+                "sigma": ("noise", [s for _, s in labels], {"long_name": "the reading's sigma (white: its intensity)"}),
+                "noise_description": ("noise", [str(m.describe()) for m in models]),
+                "attractor": ("attractor", ids),
+                "elapsed": ("elapsed", elapsed, {"long_name": "time since the start", "units": "1"}),
+                "realisation": ("realisation", problem.realisation_ids),
+            },
+            attrs={
+                "title": f"stochgear noise-induced switching, {problem.model}",
+                "model": problem.model,
+                "case_name": problem.case_name,
+                "case_value": float(problem.cases[0]),
+                "start": int(start),
+                "mesh_period": problem.period,
+                "manifest": problem.manifest(
+                    "switching",
+                    noises=[m.describe() for m in models],
+                    start=int(start),
+                    radius=radius,
+                    confidence=confidence,
+                    periods=periods,
+                ),
+            },
+        )
+    )
+
+
+def arrhenius_fit(sigma, mean, low, high) -> dict:
+    r"""The Arrhenius law ``log tau = log C + Delta / sigma^2`` fitted to mean residence times.
+
+    A weighted least-squares line of ``log tau`` against ``1 / sigma^2``, each point weighted by the
+    inverse square of its interval's half-width in ``log tau``; points without a finite interval are
+    left out.
+
+    Parameters
+    ----------
+    sigma, mean, low, high : array_like (n,)
+        Intensities, mean residence times and their intervals.
+
+    Returns
+    -------
+    dict
+        ``barrier`` (``Delta``), ``barrier_stderr``, ``log_prefactor``, ``points`` (used), ``r2``.
+    """
+    sigma, mean, low, high = (np.asarray(v, dtype=float) for v in (sigma, mean, low, high))
+    ok = np.isfinite(mean) & np.isfinite(low) & np.isfinite(high) & (low > 0) & (mean > 0) & (sigma > 0)
+    if ok.sum() < 2:
+        return dict(barrier=np.nan, barrier_stderr=np.nan, log_prefactor=np.nan, points=int(ok.sum()), r2=np.nan)
+    x, y = 1.0 / sigma[ok] ** 2, np.log(mean[ok])
+    half = 0.5 * (np.log(high[ok]) - np.log(low[ok]))
+    w = 1.0 / np.maximum(half, 1e-12) ** 2
+    A = np.stack([np.ones_like(x), x], axis=1)
+    cov = np.linalg.inv(A.T @ (A * w[:, None]))
+    coef = cov @ (A.T @ (w * y))
+    fit = A @ coef
+    ss = np.sum(w * (y - np.average(y, weights=w)) ** 2)
+    r2 = 1.0 - np.sum(w * (y - fit) ** 2) / ss if ss > 0 else np.nan
+    return dict(
+        barrier=float(coef[1]),
+        barrier_stderr=float(np.sqrt(cov[1, 1])),
+        log_prefactor=float(coef[0]),
+        points=int(ok.sum()),
+        r2=float(r2),
+    )
