@@ -22,6 +22,9 @@ A cloud that fewer than ``min_paths`` paths reach is taken for paths still on th
 a basin boundary, a slow approach), not an attractor: its paths are *unsettled* (label ``-2``; a
 longer transient settles them), as a clustering by density leaves its sparse points unassigned.
 
+Groups whose features (box and mean over all their paths) then agree within ``periodic_tol`` (two
+periodic groups) or ``cloud_tol`` (otherwise) are one attractor: a torus whose paths read as
+period-k at some phases and quasi-periodic at others, or a slow spiral caught at several phases.
 The groups are formed leader-first in path order and then numbered canonically (periodic before
 clouds, by period, then by the mean of the response coordinate), so the labels do not depend on the
 order of the paths.
@@ -86,6 +89,30 @@ class Attractor:
         bool
         """
         return self.period == 0
+
+    def restricted(self, index) -> Attractor:
+        """The attractor seen in some coordinates only.
+
+        Parameters
+        ----------
+        index : array_like of int (m,)
+            The coordinates kept.
+
+        Returns
+        -------
+        Attractor
+            With ``points`` (n_points, m) and ``low``, ``high``, ``mean`` (m,).
+        """
+        index = np.asarray(index, dtype=np.int64)
+        return Attractor(
+            kind=self.kind,
+            period=self.period,
+            points=self.points[:, index],
+            low=self.low[index],
+            high=self.high[index],
+            mean=self.mean[index],
+            paths=self.paths,
+        )
 
     def features(self, scale: np.ndarray) -> np.ndarray:
         """The scaled ``(low, high, mean)`` of each coordinate.
@@ -199,7 +226,8 @@ def identify(
         else:
             group[j] = len(leaders)
             leaders.append((k, rep))
-    found = [_attractor(points, kinds, periods, group == g) for g in range(len(leaders))]
+    group = _merge_close_groups(points, kinds, periods, group, len(leaders), periodic_tol, cloud_tol, scale)
+    found = [_attractor(points, kinds, periods, group == g) for g in range(int(group.max()) + 1)]
     kept = [g for g in range(len(found)) if not (found[g].is_cloud and found[g].paths < min_paths)]
     order = sorted(kept, key=lambda g: (found[g].is_cloud, found[g].period, found[g].mean[response]))
     relabel = np.full(len(found) + 1, UNSETTLED, dtype=np.int64)
@@ -208,19 +236,53 @@ def identify(
     return relabel[group], [found[g] for g in order]
 
 
+def _merge_close_groups(points, kinds, periods, group, n_groups, periodic_tol, cloud_tol, scale) -> np.ndarray:
+    """Join groups whose features (box and mean over all their paths) agree: within ``periodic_tol`` for
+    two periodic groups, ``cloud_tol`` otherwise (one torus whose paths read as period-k at some phases
+    and quasi-periodic at others, a slow spiral caught at several phases). Returns the groups renumbered
+    0, 1, ... in order of first appearance (``-1`` kept)."""
+    if n_groups < 2:
+        return group
+    feats, periodic = [], []
+    for g in range(n_groups):
+        z = points[group == g] / scale
+        feats.append(np.concatenate([z.min(axis=(0, 1)), z.max(axis=(0, 1)), z.mean(axis=(0, 1))]))
+        periodic.append(bool(periods[group == g][0]))
+    parent = list(range(n_groups))
+
+    def root(g):  # numpydoc ignore=GL08
+        while parent[g] != g:
+            g = parent[g]
+        return g
+
+    for g in range(n_groups):
+        for h in range(g + 1, n_groups):
+            tol = periodic_tol if periodic[g] and periodic[h] else cloud_tol
+            if np.max(np.abs(feats[g] - feats[h])) <= tol:
+                parent[root(h)] = root(g)
+    roots = np.array([root(g) for g in range(n_groups)] + [-1])
+    merged = roots[group]  # group -1 indexes the appended -1
+    _, first = np.unique(merged[merged >= 0], return_index=True)
+    order = np.unique(merged[merged >= 0])[np.argsort(first)]
+    renumber = {int(r): i for i, r in enumerate(order)}
+    return np.array([renumber.get(int(m), -1) for m in merged], dtype=np.int64)
+
+
 def _cloud_features(z: np.ndarray) -> np.ndarray:
     """``(min, max, mean)`` of each coordinate of a stretch (N, d)."""
     return np.concatenate([z.min(axis=0), z.max(axis=0), z.mean(axis=0)])
 
 
 def _attractor(points: np.ndarray, kinds: np.ndarray, periods: np.ndarray, members: np.ndarray) -> Attractor:
-    """The :class:`Attractor` of the member paths."""
-    first = int(np.flatnonzero(members)[0])
-    k = int(periods[first])
+    """The :class:`Attractor` of the member paths: the most common kind; a periodic one's points from its
+    first path of that kind."""
     stretch = points[members]
     names, counts = np.unique(kinds[members], return_counts=True)
+    kind = str(names[np.argmax(counts)])
+    first = int(np.flatnonzero(members & (kinds == kind))[0])
+    k = int(periods[first])
     return Attractor(
-        kind=str(names[np.argmax(counts)]),
+        kind=kind,
         period=k,
         points=_distinct(points[first], k) if k else points[first].copy(),
         low=stretch.min(axis=(0, 1)),

@@ -1,5 +1,5 @@
-"""Command line: ``stochgear reproduce | sensitivity | compare | sweep | bifurcation | simulate | lyapunov |
-continuation | cache | rerun``.
+"""Command line: ``stochgear reproduce | sensitivity | coexistence | compare | sweep | bifurcation | simulate |
+lyapunov | continuation | cache | rerun``.
 
 Every option can also come from a TOML file (``--config run.toml``): keys are the
 option names (``steps-per-period`` or ``steps_per_period``), at the top level or in
@@ -17,6 +17,7 @@ Examples::
     stochgear reproduce                              # the paper's study into results/ (report.md)
     stochgear reproduce --quick --out /tmp/q         # coarse and fast
     stochgear sensitivity --out results              # which unknown of the paper moves which landmark
+    stochgear coexistence --grid 200 --out results   # basins, basin fractions across eps, switching under noise
     stochgear compare --sigma 0.03 --out results/compare
     stochgear sweep --eps 0.5 0.7 201 --sigmas 0.01 0.03 0.05 --realisations 100 --out big  # rerun: resumes
     stochgear sweep --scheduler tcp://10.0.0.5:8786 --out big   # the same sweep on a Dask cluster
@@ -103,6 +104,15 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
         "initial state, phase) and the coupling fitted to the paper (sensitivity.md, .nc, .png)",
         "results",
     )
+    coex = add(
+        "coexistence",
+        "the coexisting attractors of the hysteresis band: basins on (x9, x10), basin fractions across eps beside "
+        "the folds, mean residence on the non-impacting orbit under each reading (coexistence.md, .nc, .png)",
+        "results",
+    )
+    coex.add_argument("--grid", type=int, default=None, help="starts per axis of a basin picture (default 100)")
+    coex.add_argument("--samples", type=int, default=None, help="random starts per eps of the fractions (default 256)")
+    coex.add_argument("--basin-eps", type=float, nargs="+", default=None, help="eps of the basin pictures")
     cmp_ = add("compare", "the readings of the perturbation side by side at matched intensity", "results/compare")
     cmp_.add_argument("--sigma", type=float, default=0.03, help="matched intensity sigma (default 0.03)")
     cmp_.add_argument("--tau", type=float, default=1.0, help="OU correlation time in mesh periods (default 1)")
@@ -372,6 +382,8 @@ def _run(args, log) -> int:
         result = sensitivity.sensitivity_study(OutputFolder(args.out), cfg, log=log)
         log(result.report)
         return 0
+    if args.command == "coexistence":
+        return _coexistence(args, log)
     if args.command == "compare":
         from .comparison import QUICK_COMPARE, CompareConfig, compare_readings
 
@@ -630,6 +642,29 @@ def rerun_command(argv: list, log=print) -> int:
         outcomes[args.file].result.to_netcdf(args.save)
         log(f"wrote {args.save}")
     return EXIT_OK if all(o.ok for o in outcomes.values()) else EXIT_FAILED
+
+
+def _coexistence(args, log) -> int:
+    """``stochgear coexistence``: the study with the sizes given."""
+    import dataclasses
+
+    from . import coexistence
+    from .outputs import OutputFolder
+
+    cfg = coexistence.QUICK if args.quick else coexistence.FULL
+    changes = {"seed": args.seed}
+    for name, value in (("grid", args.grid), ("samples", args.samples)):
+        if value is not None:
+            if value < 2:
+                raise ValueError(f"--{name} must be an integer >= 2; got {value}")
+            changes[name] = value
+    if args.basin_eps is not None:
+        if not all(0.0 <= e <= 1.0 for e in args.basin_eps):
+            raise ValueError(f"--basin-eps must lie in [0, 1]; got {args.basin_eps}")
+        changes["basin_eps"] = tuple(args.basin_eps)
+    result = coexistence.coexistence_study(OutputFolder(args.out), dataclasses.replace(cfg, **changes), log=log)
+    log(result.report)
+    return 0
 
 
 def main(argv=None) -> int:

@@ -994,3 +994,144 @@ def plot_joint_fit(joint, diagram, paper: dict, fit_point: tuple, *, reading: st
     right.legend(fontsize=7, loc="upper left")
     right.set_title(f"diagram at the best coupling (pinion {fit_point[0]:.3f}, gear {fit_point[1]:.3f})", fontsize=10)
     return fig
+
+
+# one colour per attractor (Okabe-Ito, colour-blind safe); grey for diverged or unsettled starts
+_ATTRACTOR_COLOURS = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9", "#F0E442", "#000000")
+_NO_ATTRACTOR = "#BBBBBB"
+
+
+def _attractor_names(ds, names) -> list[str]:
+    """``names`` (one per attractor), or the attractors' kinds numbered."""
+    if names is not None:
+        return list(names)
+    return [f"{int(a)}: {k}" for a, k in zip(ds["attractor"].values, ds["kind"].values)]
+
+
+def plot_basins(ds, *, names=None, ax=None, title: str | None = None):
+    """The basins of attraction on the grid: one colour per attractor, its section points on top.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`stochgear.basins.basins` result.
+    names : sequence of str or None
+        One label per attractor (default: its kind).
+    ax : matplotlib Axes or None
+    title : str or None
+        Default: what and where.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    fig, ax = _axes(ax, figsize=(5.6, 4.6))
+    labels = _attractor_names(ds, names)
+    xname, yname = ds.attrs["x_coordinate"], ds.attrs["y_coordinate"]
+    n = ds.sizes["attractor"]
+    colours = [_NO_ATTRACTOR] + [_ATTRACTOR_COLOURS[i % len(_ATTRACTOR_COLOURS)] for i in range(n)]
+    codes = np.where(ds["basin"].values >= 0, ds["basin"].values + 1, 0)
+    xs, ys = ds[xname].values, ds[yname].values
+    ax.pcolormesh(xs, ys, codes, cmap=ListedColormap(colours), vmin=-0.5, vmax=n + 0.5, shading="nearest")
+    for i in range(n):  # the attractor itself: its section points in these two coordinates
+        pts = ds["attractor_points"].isel(attractor=i)
+        ax.plot(pts.sel(state=xname), pts.sel(state=yname), "o", ms=4, mfc="white", mec="k", mew=0.8)
+    handles = [Patch(color=colours[i + 1], label=f"{labels[i]} ({float(ds.fraction[i]):.0%})") for i in range(n)]
+    if float(ds["diverged"]) + float(ds["unsettled"]) > 0:
+        handles.append(Patch(color=_NO_ATTRACTOR, label="diverged or unsettled"))
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=8, frameon=False)
+    ax.set_xlabel(f"initial {xname}")
+    ax.set_ylabel(f"initial {yname}")
+    case = ds.attrs.get("case_name", "eps")
+    ax.set_title(
+        title or f"basins at {case} = {ds.attrs['case_value']:.3f} ({ds.sizes[xname]} x {ds.sizes[yname]} starts)"
+    )
+    return fig
+
+
+def plot_basin_fractions(ds, *, names=None, folds=(), ax=None, title: str | None = None):
+    """Basin fractions across the parameter, with their intervals and the folds beside them.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`stochgear.basins.basin_fractions` result over several values.
+    names : sequence of str or None
+        One label per attractor.
+    folds : sequence of float
+        Parameter values to mark (the folds located by continuation).
+    ax : matplotlib Axes or None
+    title : str or None
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax = _axes(ax, figsize=(6.4, 4))
+    labels = _attractor_names(ds, names)
+    case = ds.attrs.get("case_name", "eps")
+    x = ds[case].values
+    for i in range(ds.sizes["attractor"]):
+        colour = _ATTRACTOR_COLOURS[i % len(_ATTRACTOR_COLOURS)]
+        f = ds["fraction"].isel(attractor=i).values
+        ax.fill_between(
+            x,
+            ds["fraction_ci_low"].isel(attractor=i),
+            ds["fraction_ci_high"].isel(attractor=i),
+            color=colour,
+            alpha=0.2,
+            lw=0,
+        )
+        ax.plot(x, f, "o-", ms=3, color=colour, label=labels[i])
+    for k, fold in enumerate(folds):
+        ax.axvline(fold, color="0.3", ls="--", lw=1, label="fold (continuation)" if k == 0 else None)
+    ax.set_ylim(-0.03, 1.03)
+    ax.set_xlabel(_case_label(ds, case))
+    ax.set_ylabel("fraction of starts")
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
+    ax.set_title(title or f"basin fractions ({ds.attrs.get('samples', '?')} starts per value, 95% Wilson intervals)")
+    return fig
+
+
+def plot_residence(curves: dict, *, ax=None, title: str | None = None, xlabel: str = r"$\sigma$"):
+    """Mean residence time against the noise's sigma, one line per reading, with intervals.
+
+    Parameters
+    ----------
+    curves : dict
+        ``{label: (sigma (n,), mean (n,), low (n,), high (n,))}``; infinite or NaN means (no switch
+        seen) are drawn as the lower bound the run gives (an open marker at ``low``).
+    ax : matplotlib Axes or None
+    title : str or None
+    xlabel : str
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax = _axes(ax, figsize=(6.4, 4))
+    for i, (label, (sigma, mean, low, high)) in enumerate(curves.items()):
+        colour = _ATTRACTOR_COLOURS[i % len(_ATTRACTOR_COLOURS)]
+        sigma, mean, low, high = (np.asarray(v, dtype=float) for v in (sigma, mean, low, high))
+        seen = np.isfinite(mean) & (mean > 0)
+        ax.errorbar(
+            sigma[seen],
+            mean[seen],
+            yerr=[mean[seen] - low[seen], np.where(np.isfinite(high[seen]), high[seen], mean[seen]) - mean[seen]],
+            fmt="o-",
+            ms=4,
+            capsize=2,
+            color=colour,
+            label=label,
+        )
+        bound = ~seen & np.isfinite(low) & (low > 0)
+        ax.plot(sigma[bound], low[bound], "^", mfc="none", color=colour)
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("mean residence time (forcing periods)")
+    ax.legend(fontsize=8, frameon=False)
+    ax.set_title(title or "mean residence time before a switch (95% intervals; open: no switch, a lower bound)")
+    return fig

@@ -12,7 +12,10 @@ written into the output folder as soon as it finishes (an interrupted run keeps 
    obscured, the onset of complex response;
 5. our own findings: the onset and the eps = 0.2 response under the other readings;
 6. each landmark against each unknown of the paper and the coupling fitted to its
-   landmarks (:mod:`stochgear.sensitivity`; the full configuration only).
+   landmarks (:mod:`stochgear.sensitivity`; the full configuration only);
+7. the coexisting attractors of the hysteresis band: basins, basin fractions across
+   eps beside the folds, switching under each reading (:mod:`stochgear.coexistence`;
+   the full configuration only).
 
 Every run integrates the tangent vector with the state (``lyapunov=True``), so the
 whole study needs one compiled kernel per noise kind.
@@ -30,6 +33,8 @@ import numpy as np
 
 from . import figures
 from . import statistics as st
+from .coexistence import FULL as COEXISTENCE
+from .coexistence import coexistence_study
 from .comparison import RANDOM_READINGS, concat_readings, onset_by_reading, reading_findings, stats_by_reading
 from .dynamics import bifurcation, hysteresis, simulate
 from .landmarks import CASCADE_WINDOW, Landmark, format_table, located_points_report, paper_landmarks, regime_runs
@@ -64,6 +69,7 @@ class StudyConfig:
     reading_periods: int = 150
     continuation_max_period: int = 4  # 0: no continuation
     sensitivity: bool = True  # the landmarks against each unknown of the paper (stochgear.sensitivity)
+    coexistence: bool = True  # basins, fractions across eps and switching (stochgear.coexistence)
 
 
 FULL = StudyConfig()
@@ -86,6 +92,7 @@ QUICK = StudyConfig(
     reading_periods=100,
     continuation_max_period=0,
     sensitivity=False,
+    coexistence=False,
 )
 
 
@@ -122,7 +129,8 @@ def reproduce(
     dict
         The Datasets (``diagram``, ``sweep_up``, ``sweep_down``, ``eps_0.2``, ``eps_0.2_noisy``,
         ``sigma_diagrams``, ``onset``, ``readings_eps_0.2``, ``continuation``; ``sensitivity``, a
-        :class:`~stochgear.sensitivity.SensitivityResult` or ``None``), the report rows
+        :class:`~stochgear.sensitivity.SensitivityResult` or ``None``; ``coexistence``, a
+        :class:`~stochgear.coexistence.CoexistenceResult` or ``None``), the report rows
         (``paper_rows``, ``own_rows``), the wall times ``timings`` (s), the files ``written`` and the
         paths ``flagged``.
     """
@@ -146,6 +154,7 @@ def reproduce(
         noisy, effects, effect_rows = study.sigma_diagrams(diagram, eps)
         onset_eps, onset, stats = study.other_readings()
         sensitivity = study.unknowns()
+        coexisting = study.coexisting()
 
     paper_rows = (
         paper_landmarks(diagram, up=up, down=down)
@@ -171,8 +180,9 @@ def reproduce(
         flagged,
         cont,
     )
-    if sensitivity is not None:
-        text += "\n\n" + sensitivity.report
+    for part in (sensitivity, coexisting):
+        if part is not None:
+            text += "\n\n" + part.report
     study.folder.text("report.md", text)
     log(text)
     return {
@@ -191,6 +201,7 @@ def reproduce(
         "flagged": flagged,
         "continuation": cont,
         "sensitivity": sensitivity,
+        "coexistence": coexisting,
     }
 
 
@@ -282,6 +293,18 @@ class _Study:
             return None
         with self.stage("the paper's unknowns (sensitivity)"):
             return sensitivity_study(self.folder, SENSITIVITY, self.params, log=self.log)
+
+    def coexisting(self):
+        """The coexisting attractors: basins, fractions across eps, switching (``None`` when not configured).
+
+        Returns
+        -------
+        stochgear.coexistence.CoexistenceResult or None
+        """
+        if not self.cfg.coexistence:
+            return None
+        with self.stage("coexisting attractors (basins, fractions, switching)"):
+            return coexistence_study(self.folder, COEXISTENCE, self.params, log=self.log)
 
     def continued_orbits(self, diagram):
         """The periodic orbits by continuation in eps (``None`` when the configuration has none).

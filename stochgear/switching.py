@@ -73,6 +73,7 @@ def switching(
     periods: int = 2000,
     realisations: int = 200,
     radius: float = 0.25,
+    coordinates=None,
     confidence: float = 0.95,
     chunk: int = 256,
     client=None,
@@ -99,6 +100,10 @@ def switching(
         Realisations per noise model.
     radius : float
         The cores' radius, in the identification's scaled units.
+    coordinates : sequence of str or int, or None
+        The state coordinates the cores are measured in (default all but a phase form's phase): the
+        gear's mesh coordinates ``("x9", "x10")`` keep the bearings' noise-driven wobble out of the
+        distance to a core.
     confidence : float
         Level of the intervals.
     chunk : int
@@ -119,7 +124,9 @@ def switching(
         (noise, attractor); ``rate``, ``rate_ci_low``, ``rate_ci_high``, ``mean_residence``,
         ``mean_residence_ci_low``, ``mean_residence_ci_high``, ``switches``, ``exposure``
         (noise, attractor); ``survival`` (noise, attractor, elapsed); ``switched`` (noise): the fraction of
-        realisations that left the start; ``status`` (noise, realisation).
+        realisations that left the start; ``status`` (noise, realisation); ``draw`` (noise, realisation):
+        a constant sample's offset of each realisation (NaN for the other readings); ``final_attractor``
+        (noise, realisation).
     """
     periods = check_int(periods, "periods", 1)
     radius = check_real(radius, "radius", low=0.0, low_open=True)
@@ -137,6 +144,8 @@ def switching(
     if not models or not all(isinstance(m, NoiseModel) for m in models):
         raise ValueError(f"noises must be a NoiseModel or a non-empty sequence of them; got {noises!r}")
     x0 = found[ids.tolist().index(start)].points[0]
+    index = _core_coordinates(attractors, coordinates)
+    cores = [a.restricted(index) for a in found]
     values = None if eps is None else [check_real(eps, "eps")]
     problems = [
         build_problem(system_or_params, values, noise=m, x0=x0, realisations=realisations, **setup) for m in models
@@ -144,14 +153,42 @@ def switching(
     interval = problems[0].period
     elapsed = np.arange(periods + 1) * interval
     bar = ProgressBar.open(progress, sum(p.n_paths for p in problems), "switching")
-    out = {k: [] for k in ("occ", "final", "rate", "surv", "status", "switched")}
+    out = {k: [] for k in ("occ", "final", "rate", "surv", "status", "switched", "draw", "last")}
     for problem in problems:
         points, status = _record(problem, periods, chunk, client, bar)
-        labels = occupation(points, found, scale, radius)
+        labels = occupation(points[..., index], cores, scale[index], radius)
         _summarise(out, labels, status, len(found), interval, elapsed, confidence)
+        out["draw"].append(_constant_draws(problem, periods))
     if bar is not None:
         bar.close()
-    return _dataset(out, models, ids, elapsed, problems[0], start, radius, confidence, periods)
+    names = [str(attractors["state"].values[i]) for i in index]
+    return _dataset(out, models, ids, elapsed, problems[0], start, radius, names, confidence, periods)
+
+
+def _constant_draws(problem: Problem, periods: int) -> np.ndarray:
+    """Each realisation's constant draw (the constant sample), or NaN for a model that draws otherwise."""
+    drawn = problem.noise_draws(periods).get("noise_draws")
+    if drawn is None or drawn.dims != ("realisation",):
+        return np.full(problem.realisations, np.nan)
+    return np.asarray(drawn.values, dtype=float)
+
+
+def _core_coordinates(attractors: xr.Dataset, coordinates) -> np.ndarray:
+    """The indices, among the attractors' ``state`` coordinates, of the cores' coordinates."""
+    names = [str(n) for n in attractors["state"].values]
+    if coordinates is None:
+        return np.arange(len(names))
+    if isinstance(coordinates, (str, int)) or not len(coordinates):
+        raise ValueError(f"coordinates must be a non-empty sequence of state names or indices; got {coordinates!r}")
+    index = []
+    for c in coordinates:
+        if isinstance(c, str) and c in names:
+            index.append(names.index(c))
+        elif isinstance(c, (int, np.integer)) and not isinstance(c, bool) and 0 <= c < len(names):
+            index.append(int(c))
+        else:
+            raise ValueError(f"coordinates must name states of {names} (or their indices); got {c!r}")
+    return np.array(index, dtype=np.int64)
 
 
 def _record(problem: Problem, periods: int, chunk: int, client, bar) -> tuple[np.ndarray, np.ndarray]:
@@ -187,9 +224,12 @@ def _summarise(out: dict, labels, status, n_att: int, interval: float, elapsed, 
     out["surv"].append(np.stack(surv))
     out["status"].append(status)
     out["switched"].append(np.mean(np.any(labels != labels[:, :1], axis=1)))
+    out["last"].append(labels[:, -1])
 
 
-def _dataset(out, models, ids, elapsed, problem: Problem, start, radius, confidence, periods) -> xr.Dataset:
+def _dataset(
+    out, models, ids, elapsed, problem: Problem, start, radius, coordinates, confidence, periods
+) -> xr.Dataset:
     """The switching Dataset from the per-model summaries."""
     finals = np.array([f for f, _ in out["final"]])
     trials = np.array([[n] * finals.shape[1] for _, n in out["final"]])
@@ -228,6 +268,16 @@ def _dataset(out, models, ids, elapsed, problem: Problem, start, radius, confide
                     {"long_name": "fraction of realisations that left the start"},
                 ),
                 "status": (("noise", "realisation"), np.array(out["status"]), {"long_name": "engine status code"}),
+                "final_attractor": (
+                    ("noise", "realisation"),
+                    np.array(out["last"]),
+                    {"long_name": "the attractor each realisation ends on (-1: none, or diverged)"},
+                ),
+                "draw": (
+                    ("noise", "realisation"),
+                    np.array(out["draw"]),
+                    {"long_name": "the realisation's constant offset of the target (NaN: not a constant sample)"},
+                ),
             },
             coords={
                 "noise": ("noise", np.arange(len(models))),
@@ -244,12 +294,14 @@ def _dataset(out, models, ids, elapsed, problem: Problem, start, radius, confide
                 "case_name": problem.case_name,
                 "case_value": float(problem.cases[0]),
                 "start": int(start),
+                "core_coordinates": " ".join(coordinates),
                 "mesh_period": problem.period,
                 "manifest": problem.manifest(
                     "switching",
                     noises=[m.describe() for m in models],
                     start=int(start),
                     radius=radius,
+                    coordinates=list(coordinates),
                     confidence=confidence,
                     periods=periods,
                 ),

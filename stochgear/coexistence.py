@@ -1,0 +1,480 @@
+r"""The gear's coexisting attractors: basins, basin fractions across the hysteresis band, switching under noise.
+
+Between the folds of the period-1 branch (about 0.268 and 0.420) a non-impacting and an impacting
+response coexist; the impacting period-1 orbit turns into a quasi-periodic one at its
+Neimark-Sacker point (about 0.356). Which one a gear runs on decides whether it rattles. This study
+answers, for the default gear:
+
+* **from which states** it ends up rattling: the basins on the plane of the mesh coordinates
+  ``(x9, x10)`` (the other coordinates at the static equilibrium) at a few eps of the band;
+* **what fraction of start-ups** do: the basin fractions of random starts across eps, beside the
+  folds located by continuation (the fractions must fall to 0 and rise from 0 there);
+* **how long noise leaves it quiet**: started on the non-impacting orbit at one eps of the band,
+  the mean residence time before a switch against sigma for each reading of the perturbation of
+  eps (per cycle, coloured, white; for the constant sample the fraction of realisations that end
+  impacting, against the fraction of draws that carry eps past the fold).
+
+The attractors are identified generically (:mod:`stochgear.attractors`) and named here by contact:
+an attractor whose ``x9`` stays above the half-backlash ``b`` over a stretch is *non-impacting*,
+one that falls below it *impacting* (contact loss), one that also falls below ``-b``
+*double-sided* (back-side impacts).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import xarray as xr
+
+import solvers
+
+from . import figures
+from .basins import basin_fractions, basins
+from .ensemble import build_problem
+from .noise import reading
+from .orbits import continuation
+from .params import GearParams
+from .switching import arrhenius_fit, switching
+
+READINGS = ("per-cycle", "coloured", "white")
+
+
+@dataclass(frozen=True)
+class CoexistenceConfig:
+    """The sizes of the study.
+
+    Attributes
+    ----------
+    basin_eps : tuple of float
+        Where the basins are drawn.
+    grid : int
+        Starts per axis of a basin picture.
+    x9, x10 : (float, float)
+        The ranges of the initial mesh displacement and velocity (basins and random starts).
+    fraction_eps : tuple of float
+        The values the fractions are continued over.
+    samples : int
+        Random starts per value.
+    transient, record : int
+        Forcing periods before the final stretch, and its section points.
+    switching_eps : float
+        Where the switching runs start (on the non-impacting orbit).
+    sigmas : dict
+        ``{reading: sigmas}`` for the switching runs (each reading's own range: at matched sigma white
+        noise switches far more often, :func:`stochgear.noise.reading`).
+    constant_sigmas : tuple of float
+        The constant sample's sigmas.
+    periods, realisations : int
+        Each switching run's length and size.
+    continuation_range : (float, float)
+        Where the period-1 branch is continued (its folds).
+    seed : int
+    """
+
+    basin_eps: tuple = (0.30, 0.35, 0.40)
+    grid: int = 100
+    x9: tuple = (-1.0, 3.0)
+    x10: tuple = (-1.5, 1.5)
+    fraction_eps: tuple = tuple(np.round(np.arange(0.22, 0.465, 0.01), 2))
+    samples: int = 256
+    transient: int = 1000
+    record: int = 32
+    switching_eps: float = 0.35
+    sigmas: dict = field(
+        default_factory=lambda: {
+            "per-cycle": (0.04, 0.05, 0.06, 0.07, 0.08),
+            "coloured": (0.04, 0.05, 0.06, 0.07, 0.08),
+            "white": (0.012, 0.014, 0.016, 0.019, 0.023),
+        }
+    )
+    constant_sigmas: tuple = (0.02, 0.04, 0.06, 0.08, 0.10)
+    periods: int = 4000
+    realisations: int = 64
+    continuation_range: tuple = (0.2, 0.5)
+    seed: int = 0
+
+
+FULL = CoexistenceConfig()
+QUICK = CoexistenceConfig(
+    basin_eps=(0.35,),
+    grid=16,
+    fraction_eps=(0.24, 0.30, 0.36, 0.44),
+    samples=32,
+    transient=600,
+    sigmas={"per-cycle": (0.06, 0.08)},
+    constant_sigmas=(0.06,),
+    periods=600,
+    realisations=8,
+)
+
+
+def contact_names(params: GearParams, eps: float, attractors: xr.Dataset, periods: int = 32) -> list[str]:
+    """Name each attractor by contact: non-impacting, impacting or double-sided (with its kind).
+
+    Each attractor's first section point is run ``periods`` periods (64 samples a period); the lowest
+    ``x9`` against ``b`` and ``-b`` names it.
+
+    Parameters
+    ----------
+    params : GearParams
+    eps : float
+    attractors : xarray.Dataset
+        One case of a basins or fractions Dataset (``attractor_points`` (attractor, point, state)).
+    periods : int
+        Periods watched.
+
+    Returns
+    -------
+    list of str
+        One per attractor, ``"non-impacting period-1"``, ``"impacting quasi-periodic"``, ...; where two
+        would read the same, each gets its lowest ``x9`` (``"impacting period-1, x9 >= 0.982"``): a
+        low-amplitude orbit near the upper fold grazes the backlash and loses contact too.
+    """
+    points = attractors["attractor_points"].isel(point=0).values  # (attractor, state)
+    present = np.all(np.isfinite(points), axis=1)
+    names = ["absent"] * points.shape[0]
+    if not present.any():
+        return names
+    problem = build_problem(params, [eps], x0=None, realisations=int(present.sum()))
+    T = problem.period
+    dense = solvers.Samples(0.0, T / 64, 64 * periods)
+    sol = problem.run(periods * T, samples=[dense], x0=points[present].T.copy())
+    lowest = sol.samples[0][:, problem.response].min(axis=0)
+    for i, low in zip(np.flatnonzero(present), lowest):
+        contact = "non-impacting" if low > params.b else "impacting" if low > -params.b else "double-sided"
+        names[i] = f"{contact} {attractors['kind'].values[i]}"
+    for i, low in zip(np.flatnonzero(present), lowest):
+        if names.count(names[i]) > 1 or any(n.startswith(names[i] + ",") for n in names):
+            names[i] = f"{names[i]}, x9 >= {low:.3f}"
+    return names
+
+
+@dataclass
+class CoexistenceResult:
+    """What :func:`coexistence_study` measured and wrote.
+
+    Attributes
+    ----------
+    basins : dict
+        ``{eps: Dataset}`` of :func:`stochgear.basins.basins`.
+    fractions : xarray.Dataset
+        :func:`stochgear.basins.basin_fractions` across ``fraction_eps``.
+    names : list of str
+        The fractions' attractors, named by contact.
+    folds : list of float
+        The period-1 branch's folds, by continuation.
+    neimark_sacker : list of float
+    switching : dict
+        ``{reading: Dataset}`` of :func:`stochgear.switching.switching` (``constant`` included).
+    quiet : int
+        The non-impacting attractor the switching runs start on.
+    fits : dict
+        ``{reading: arrhenius_fit(...)}`` of the mean residence on the quiet orbit.
+    report : str
+        The report's section (Markdown).
+    seconds : dict
+        Wall time of each part.
+    """
+
+    basins: dict
+    fractions: xr.Dataset
+    names: list
+    folds: list
+    neimark_sacker: list
+    switching: dict
+    quiet: int
+    fits: dict
+    report: str
+    seconds: dict
+
+
+def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams | None = None, log=print):
+    """Basins, fractions across eps beside the folds, and switching under each reading; files and report.
+
+    Writes ``coexistence_basins_<eps>.nc``/``.png``, ``coexistence_fractions.nc``/``.png``,
+    ``coexistence_switching_<reading>.nc``, ``coexistence_residence.png`` and ``coexistence.md``.
+
+    Parameters
+    ----------
+    folder : stochgear.outputs.OutputFolder
+    cfg : CoexistenceConfig
+    params : GearParams or None
+    log : callable
+
+    Returns
+    -------
+    CoexistenceResult
+    """
+    params = GearParams() if params is None else params
+    seconds = {}
+    settle = dict(transient=cfg.transient, record=cfg.record, seed=cfg.seed)
+    t0 = time.perf_counter()
+    cont = continuation(params, cfg.continuation_range, max_period=1)
+    kinds, where = cont["bifurcation_kind"].values, cont["bifurcation_eps"].values
+    folds = sorted(float(e) for k, e in zip(kinds, where) if k == "fold")
+    ns = sorted(float(e) for k, e in zip(kinds, where) if k == "neimark-sacker")
+    seconds["continuation"] = time.perf_counter() - t0
+    log(f"coexistence: folds {[round(f, 4) for f in folds]}, Neimark-Sacker {[round(f, 4) for f in ns]}")
+
+    found = {}
+    for eps in cfg.basin_eps:
+        t0 = time.perf_counter()
+        ds = basins(
+            params,
+            eps,
+            x=("x9", np.linspace(*cfg.x9, cfg.grid)),
+            y=("x10", np.linspace(*cfg.x10, cfg.grid)),
+            **settle,
+        )
+        seconds[f"basins {eps:g}"] = time.perf_counter() - t0
+        names = contact_names(params, eps, ds)
+        found[eps] = ds.assign_coords(name=("attractor", names))
+        folder.dataset(f"coexistence_basins_{eps:g}.nc", found[eps])
+        folder.figure(f"coexistence_basins_{eps:g}.png", figures.plot_basins(ds, names=names))
+        log(f"coexistence: basins at eps = {eps:g}: {dict(zip(names, np.round(ds.fraction.values, 3)))}")
+
+    t0 = time.perf_counter()
+    box = {"x9": cfg.x9, "x10": cfg.x10}
+    fr = basin_fractions(params, np.asarray(cfg.fraction_eps), starts=box, samples=cfg.samples, **settle)
+    seconds["fractions"] = time.perf_counter() - t0
+    names = _fraction_names(params, fr)
+    fr = fr.assign_coords(name=("attractor", names))
+    folder.dataset("coexistence_fractions.nc", fr)
+    folder.figure("coexistence_fractions.png", figures.plot_basin_fractions(fr, names=names, folds=folds))
+
+    t0 = time.perf_counter()
+    start_set = basins(
+        params, cfg.switching_eps, x=("x9", np.linspace(*cfg.x9, 6)), y=("x10", np.linspace(*cfg.x10, 6)), **settle
+    )
+    start_names = contact_names(params, cfg.switching_eps, start_set)
+    quiet = next(i for i, n in enumerate(start_names) if n.startswith("non-impacting"))
+    runs = dict(
+        attractors=start_set,
+        start=quiet,
+        periods=cfg.periods,
+        realisations=cfg.realisations,
+        coordinates=("x9", "x10"),
+        seed=cfg.seed,
+    )
+    tau = params.period  # the coloured reading's correlation time: one mesh period
+    sw, fits = {}, {}
+    for name, sigmas in cfg.sigmas.items():
+        sw[name] = switching(params, cfg.switching_eps, noises=[reading(name, s, tau) for s in sigmas], **runs)
+        on = sw[name].sel(attractor=quiet)
+        fits[name] = arrhenius_fit(sigmas, on.mean_residence, on.mean_residence_ci_low, on.mean_residence_ci_high)
+    sw["constant"] = switching(
+        params, cfg.switching_eps, noises=[reading("constant", s, tau) for s in cfg.constant_sigmas], **runs
+    )
+    seconds["switching"] = time.perf_counter() - t0
+    for name, ds in sw.items():
+        folder.dataset(f"coexistence_switching_{name}.nc", ds.assign_coords(name=("attractor", start_names)))
+    curves = {
+        name: tuple(
+            v / params.period if k else v
+            for k, v in enumerate(
+                (
+                    np.asarray(cfg.sigmas[name]),
+                    ds.mean_residence.sel(attractor=quiet).values,
+                    ds.mean_residence_ci_low.sel(attractor=quiet).values,
+                    ds.mean_residence_ci_high.sel(attractor=quiet).values,
+                )
+            )
+        )
+        for name, ds in sw.items()
+        if name != "constant"
+    }
+    folder.figure(
+        "coexistence_residence.png",
+        figures.plot_residence(
+            curves,
+            title=f"mean residence on the non-impacting orbit at eps = {cfg.switching_eps:g} (95% intervals)",
+            xlabel=r"$\sigma$ of the perturbation of $\varepsilon$",
+        ),
+    )
+    text = report_section(found, fr, names, folds, ns, sw, quiet, fits, cfg, params, seconds)
+    folder.text("coexistence.md", text)
+    return CoexistenceResult(found, fr, names, folds, ns, sw, quiet, fits, text, seconds)
+
+
+def _fraction_names(params: GearParams, fr: xr.Dataset) -> list[str]:
+    """Each attractor of a fraction continuation named by contact where it is first present."""
+    case = fr.attrs["case_name"]
+    names = []
+    for a in range(fr.sizes["attractor"]):
+        present = np.flatnonzero(np.isfinite(fr.fraction.values[:, a]))
+        one = fr.isel({case: int(present[0])})
+        names.append(contact_names(params, float(one[case]), one.isel(attractor=[a]))[0])
+    return names
+
+
+def constant_sample_check(sw: xr.Dataset, eps: float, fold: float, quiet: int) -> dict:
+    """For the constant sample: the realisations that end off the quiet orbit against those whose draw
+    carries eps past the upper fold (where the quiet orbit no longer exists).
+
+    Parameters
+    ----------
+    sw : xarray.Dataset
+        The constant sample's switching Dataset (its ``draw`` per realisation).
+    eps : float
+    fold : float
+        The upper fold.
+    quiet : int
+
+    Returns
+    -------
+    dict
+        ``{sigma: (ended off the quiet orbit, drawn past the fold, realisations where the two disagree)}``.
+    """
+    out = {}
+    for i, sigma in enumerate(sw.sigma.values):
+        past = eps + sw.draw.values[i] > fold
+        off = sw.final_attractor.values[i] != quiet
+        out[float(sigma)] = (float(np.mean(off)), float(np.mean(past)), int(np.count_nonzero(off != past)))
+    return out
+
+
+def report_section(found, fr, names, folds, ns, sw, quiet, fits, cfg, params, seconds) -> str:
+    """The report's section on the coexisting attractors (Markdown).
+
+    Parameters
+    ----------
+    found : dict
+        ``{eps: basins Dataset}`` (with the ``name`` coordinate).
+    fr : xarray.Dataset
+        The fraction continuation.
+    names : list of str
+    folds, ns : list of float
+        The continuation's folds and Neimark-Sacker points.
+    sw : dict
+        ``{reading: switching Dataset}``.
+    quiet : int
+    fits : dict
+    cfg : CoexistenceConfig
+    params : GearParams
+    seconds : dict
+
+    Returns
+    -------
+    str
+    """
+    eps = fr.eps.values
+    lines = [
+        "## Coexisting attractors: basins, fractions across eps, switching under noise",
+        "",
+        f"Continuation of the period-1 branch over {cfg.continuation_range}: folds at "
+        + ", ".join(f"{f:.4f}" for f in folds)
+        + "; Neimark-Sacker points at "
+        + ", ".join(f"{f:.4f}" for f in ns)
+        + ".",
+        "",
+        f"Basins on the (x9, x10) plane, {cfg.grid} x {cfg.grid} starts, the other coordinates at the static "
+        f"equilibrium, {cfg.transient} transient periods:",
+        "",
+        "| eps | attractor | fraction of the grid | 95% interval |",
+        "|---|---|---|---|",
+    ]
+    for e, ds in found.items():
+        for i in range(ds.sizes["attractor"]):
+            lines.append(
+                f"| {e:g} | {ds.name.values[i]} | {float(ds.fraction[i]):.3f} | "
+                f"[{float(ds.fraction_ci_low[i]):.3f}, {float(ds.fraction_ci_high[i]):.3f}] |"
+            )
+    lines += [
+        "",
+        f"Basin fractions of {cfg.samples} uniform starts in x9 in {cfg.x9}, x10 in {cfg.x10}, at "
+        f"{eps.size} eps from {eps[0]:g} to {eps[-1]:g}, the attractors matched from one eps to the next:",
+        "",
+        "| attractor | present from | to | born at | died at |",
+        "|---|---|---|---|---|",
+    ]
+    for a, name in enumerate(names):
+        present = np.flatnonzero(np.isfinite(fr.fraction.values[:, a]))
+        lines.append(
+            f"| {name} | {eps[present[0]]:g} | {eps[present[-1]]:g} | {_or_dash(fr.born.values[a])} | "
+            f"{_or_dash(fr.died.values[a])} |"
+        )
+    lines += ["", "Where the fractions start and stop, against the points located by continuation:", ""]
+    lines += [f"- {line}" for line in fold_agreement(fr, names, {"fold": folds, "Neimark-Sacker": ns})]
+    lines += [
+        "",
+        f"Switching: {cfg.realisations} realisations of {cfg.periods} periods, started on the non-impacting "
+        f"orbit at eps = {cfg.switching_eps:g}, cores in (x9, x10); mean residence on it in mesh periods "
+        "(95% chi-square interval; a run with no switch gives only a lower bound):",
+        "",
+        "| reading | sigma | switches | mean residence | interval | Arrhenius barrier (R^2) |",
+        "|---|---|---|---|---|---|",
+    ]
+    T = params.period
+    for name, ds in sw.items():
+        if name == "constant":
+            continue
+        on = ds.sel(attractor=quiet)
+        fit = fits[name]
+        for i, s in enumerate(cfg.sigmas[name]):
+            barrier = f"{fit['barrier']:.2e} +- {fit['barrier_stderr']:.1e} ({fit['r2']:.3f})" if i == 0 else ""
+            lines.append(
+                f"| {name} | {s:g} | {int(on.switches[i])} | {float(on.mean_residence[i]) / T:.0f} | "
+                f"[{float(on.mean_residence_ci_low[i]) / T:.0f}, {float(on.mean_residence_ci_high[i]) / T:.0f}] | "
+                f"{barrier} |"
+            )
+    upper = max(folds) if folds else np.nan
+    check = constant_sample_check(sw["constant"], cfg.switching_eps, upper, quiet)
+    lines += [
+        "",
+        "The Arrhenius barrier is the slope of log(mean residence) against 1/sigma^2 (small-noise theory: "
+        "a straight line), fitted by weighted least squares. The white reading is at matched sigma: "
+        "intensity sigma sqrt(2 tau), tau one mesh period.",
+        "",
+        f"Constant sample: a realisation's eps stays eps + draw for the whole run, so it leaves the quiet orbit only "
+        f"if its draw carries eps past the upper fold {upper:.4f}:",
+        "",
+        "| sigma | ended off the quiet orbit | drawn past the fold | realisations where the two differ |",
+        "|---|---|---|---|",
+    ]
+    lines += [f"| {s:g} | {a:.3f} | {b:.3f} | {n} |" for s, (a, b, n) in check.items()]
+    lines += ["", "Wall times (s): " + ", ".join(f"{k} {v:.0f}" for k, v in seconds.items()) + "."]
+    return "\n".join(lines)
+
+
+def fold_agreement(fr: xr.Dataset, names: list, located: dict) -> list[str]:
+    """Where each attractor's fractions start and stop, against the nearest located bifurcation (one line each).
+
+    Parameters
+    ----------
+    fr : xarray.Dataset
+        The fraction continuation.
+    names : list of str
+    located : dict
+        ``{"fold": [eps, ...], "Neimark-Sacker": [...]}`` from continuation.
+
+    Returns
+    -------
+    list of str
+        "<name> appears between e0 and e1; nearest: fold 0.2679 (inside)".
+    """
+    eps = fr.eps.values
+    points = [(e, kind) for kind, values in located.items() for e in values]
+    out = []
+    for a, name in enumerate(names):
+        present = np.flatnonzero(np.isfinite(fr.fraction.values[:, a]))
+        edges = []
+        if present[0] > 0:
+            edges.append(("appears", eps[present[0] - 1], eps[present[0]]))
+        if present[-1] < eps.size - 1:
+            edges.append(("disappears", eps[present[-1]], eps[present[-1] + 1]))
+        for label, lo, hi in edges:
+            text = f"{name} {label} between {lo:g} and {hi:g}"
+            if points:
+                e, kind = min(points, key=lambda p: abs(p[0] - 0.5 * (lo + hi)))
+                text += (
+                    f"; nearest located point: {kind} {e:.4f} ({'inside' if lo <= e <= hi else 'outside'} that step)"
+                )
+            out.append(text)
+    return out
+
+
+def _or_dash(value: float) -> str:
+    """``value`` as ``0.27``, or a dash for NaN."""
+    return "-" if not np.isfinite(value) else f"{value:g}"
