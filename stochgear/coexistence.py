@@ -31,6 +31,7 @@ import xarray as xr
 import solvers
 
 from . import figures
+from .attractors import attractors_from_dataset, match_orbits
 from .basins import basin_fractions, basins
 from .ensemble import build_problem
 from .noise import reading
@@ -48,11 +49,14 @@ class CoexistenceConfig:
     Attributes
     ----------
     basin_eps : tuple of float
-        Where the basins are drawn.
+        Where the basins are drawn near the orbits.
     grid : int
         Starts per axis of a basin picture.
+    near_x9, near_x10 : (float, float)
+        The window around the two orbits (where the basins spiral).
     x9, x10 : (float, float)
-        The ranges of the initial mesh displacement and velocity (basins and random starts).
+        The wide ranges of the initial mesh displacement and velocity: the random starts, and one basin
+        picture at ``switching_eps`` (where the basins intermingle).
     fraction_eps : tuple of float
         The values the fractions are continued over.
     samples : int
@@ -75,6 +79,8 @@ class CoexistenceConfig:
 
     basin_eps: tuple = (0.30, 0.35, 0.40)
     grid: int = 100
+    near_x9: tuple = (0.9, 1.12)
+    near_x10: tuple = (-0.08, 0.08)
     x9: tuple = (-1.0, 3.0)
     x10: tuple = (-1.5, 1.5)
     fraction_eps: tuple = tuple(np.round(np.arange(0.22, 0.465, 0.01), 2))
@@ -108,6 +114,73 @@ QUICK = CoexistenceConfig(
     periods=600,
     realisations=8,
 )
+
+
+def continued_orbits_at(cont: xr.Dataset, eps: float) -> list[tuple[np.ndarray, bool]]:
+    """The period-1 orbits the continuation passes at ``eps``: their section points, and whether stable.
+
+    Between two neighbouring points of a branch that bracket ``eps`` the fixed point is interpolated
+    linearly in eps (the branch's steps are small against its curvature); its stability is that of the
+    end on its side of a bifurcation located inside the step (the nearer end when none is).
+
+    Parameters
+    ----------
+    cont : xarray.Dataset
+        A :func:`stochgear.continuation` result.
+    eps : float
+
+    Returns
+    -------
+    list of (ndarray (1, dim), bool)
+    """
+    e, branch = cont.eps.values, cont.on_branch.values
+    x, stable = cont.fixed_point.values, cont.stable.values.astype(bool)
+    out = []
+    for i in range(e.size - 1):
+        if (
+            branch[i] != branch[i + 1]
+            or cont.period.values[i] != 1
+            or not min(e[i], e[i + 1]) <= eps <= max(e[i], e[i + 1])
+        ):
+            continue
+        w = 0.0 if e[i + 1] == e[i] else (eps - e[i]) / (e[i + 1] - e[i])
+        side = i if w < 0.5 else i + 1
+        if stable[i] != stable[i + 1]:
+            inside = [b for b in cont.bifurcation_eps.values if min(e[i], e[i + 1]) <= b <= max(e[i], e[i + 1])]
+            if inside:
+                side = i if (eps - inside[0]) * (e[i] - inside[0]) > 0 else i + 1
+        out.append((((1 - w) * x[i] + w * x[i + 1])[None, :], bool(stable[side])))
+    return out
+
+
+def match_continued(attractors: xr.Dataset, cont: xr.Dataset, eps: float, tol: float = 0.05) -> list[str]:
+    """For each attractor of a basins Dataset, the continuation orbit it is (``"stable orbit"``, ...) or ``"-"``.
+
+    Parameters
+    ----------
+    attractors : xarray.Dataset
+        One case of a basins or fractions Dataset.
+    cont : xarray.Dataset
+    eps : float
+    tol : float
+        Largest scaled Hausdorff distance (:func:`stochgear.attractors.match_orbits`).
+
+    Returns
+    -------
+    list of str
+        One per ``attractor`` of the Dataset (``"absent"`` where a fractions case lacks it).
+    """
+    found, ids, scale = attractors_from_dataset(attractors)
+    orbits = continued_orbits_at(cont, eps)
+    which = dict(zip(ids.tolist(), match_orbits(found, [o for o, _ in orbits], scale, tol)))
+    out = []
+    for a in attractors["attractor"].values.tolist():
+        w = which.get(a)
+        if w is None:
+            out.append("absent")
+        else:
+            out.append("-" if w < 0 else f"{'stable' if orbits[w][1] else 'unstable'} period-1 of the continuation")
+    return out
 
 
 def contact_names(params: GearParams, eps: float, attractors: xr.Dataset, periods: int = 32) -> list[str]:
@@ -158,7 +231,7 @@ class CoexistenceResult:
     Attributes
     ----------
     basins : dict
-        ``{eps: Dataset}`` of :func:`stochgear.basins.basins`.
+        ``{(eps, "near" or "wide"): Dataset}`` of :func:`stochgear.basins.basins`.
     fractions : xarray.Dataset
         :func:`stochgear.basins.basin_fractions` across ``fraction_eps``.
     names : list of str
@@ -193,8 +266,9 @@ class CoexistenceResult:
 def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams | None = None, log=print):
     """Basins, fractions across eps beside the folds, and switching under each reading; files and report.
 
-    Writes ``coexistence_basins_<eps>.nc``/``.png``, ``coexistence_fractions.nc``/``.png``,
-    ``coexistence_switching_<reading>.nc``, ``coexistence_residence.png`` and ``coexistence.md``.
+    Writes ``coexistence_basins_<eps>_<near|wide>.nc``, ``coexistence_basins.png``,
+    ``coexistence_fractions.nc``/``.png``, ``coexistence_switching_<reading>.nc``,
+    ``coexistence_residence.png`` and ``coexistence.md``.
 
     Parameters
     ----------
@@ -219,21 +293,21 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
     log(f"coexistence: folds {[round(f, 4) for f in folds]}, Neimark-Sacker {[round(f, 4) for f in ns]}")
 
     found = {}
-    for eps in cfg.basin_eps:
+    windows = [(eps, "near", cfg.near_x9, cfg.near_x10) for eps in cfg.basin_eps]
+    windows.append((cfg.switching_eps, "wide", cfg.x9, cfg.x10))
+    fig, axes = figures.plt.subplots(1, len(windows), figsize=(4.6 * len(windows), 4.8), constrained_layout=True)
+    for ax, (eps, where, x9, x10) in zip(np.atleast_1d(axes), windows):
         t0 = time.perf_counter()
-        ds = basins(
-            params,
-            eps,
-            x=("x9", np.linspace(*cfg.x9, cfg.grid)),
-            y=("x10", np.linspace(*cfg.x10, cfg.grid)),
-            **settle,
-        )
-        seconds[f"basins {eps:g}"] = time.perf_counter() - t0
+        ds = basins(params, eps, x=("x9", np.linspace(*x9, cfg.grid)), y=("x10", np.linspace(*x10, cfg.grid)), **settle)
+        seconds[f"basins {eps:g} {where}"] = time.perf_counter() - t0
         names = contact_names(params, eps, ds)
-        found[eps] = ds.assign_coords(name=("attractor", names))
-        folder.dataset(f"coexistence_basins_{eps:g}.nc", found[eps])
-        folder.figure(f"coexistence_basins_{eps:g}.png", figures.plot_basins(ds, names=names))
-        log(f"coexistence: basins at eps = {eps:g}: {dict(zip(names, np.round(ds.fraction.values, 3)))}")
+        ds = ds.assign_coords(name=("attractor", names), continued=("attractor", match_continued(ds, cont, eps)))
+        found[(eps, where)] = ds
+        folder.dataset(f"coexistence_basins_{eps:g}_{where}.nc", ds)
+        figures.plot_basins(ds, names=names, ax=ax, title=f"eps = {eps:g}, {where}")
+        log(f"coexistence: basins at eps = {eps:g} ({where}): {dict(zip(names, np.round(ds.fraction.values, 3)))}")
+    fig.suptitle("basins of attraction on (x9, x10), the other coordinates at the static equilibrium", fontsize=11)
+    folder.figure("coexistence_basins.png", fig)
 
     t0 = time.perf_counter()
     box = {"x9": cfg.x9, "x10": cfg.x10}
@@ -289,8 +363,9 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
         "coexistence_residence.png",
         figures.plot_residence(
             curves,
-            title=f"mean residence on the non-impacting orbit at eps = {cfg.switching_eps:g} (95% intervals)",
-            xlabel=r"$\sigma$ of the perturbation of $\varepsilon$",
+            fits=fits,
+            title=f"mean residence on the non-impacting orbit at eps = {cfg.switching_eps:g} before a switch",
+            xlabel=r"$\sigma$ of the perturbation of $\varepsilon$ (white: matched)",
         ),
     )
     text = report_section(found, fr, names, folds, ns, sw, quiet, fits, cfg, params, seconds)
@@ -370,16 +445,18 @@ def report_section(found, fr, names, folds, ns, sw, quiet, fits, cfg, params, se
         + ".",
         "",
         f"Basins on the (x9, x10) plane, {cfg.grid} x {cfg.grid} starts, the other coordinates at the static "
-        f"equilibrium, {cfg.transient} transient periods:",
+        f"equilibrium, {cfg.transient} transient periods; near the orbits (x9 in {cfg.near_x9}, x10 in "
+        f"{cfg.near_x10}) and wide (x9 in {cfg.x9}, x10 in {cfg.x10}):",
         "",
-        "| eps | attractor | fraction of the grid | 95% interval |",
-        "|---|---|---|---|",
+        "| eps | window | attractor | fraction of the grid | 95% interval | matched to |",
+        "|---|---|---|---|---|---|",
     ]
-    for e, ds in found.items():
+    for (e, where), ds in found.items():
         for i in range(ds.sizes["attractor"]):
             lines.append(
-                f"| {e:g} | {ds.name.values[i]} | {float(ds.fraction[i]):.3f} | "
-                f"[{float(ds.fraction_ci_low[i]):.3f}, {float(ds.fraction_ci_high[i]):.3f}] |"
+                f"| {e:g} | {where} | {ds.name.values[i]} | {float(ds.fraction[i]):.3f} | "
+                f"[{float(ds.fraction_ci_low[i]):.3f}, {float(ds.fraction_ci_high[i]):.3f}] | "
+                f"{ds.continued.values[i]} |"
             )
     lines += [
         "",

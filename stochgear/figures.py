@@ -1096,31 +1096,37 @@ def plot_basin_fractions(ds, *, names=None, folds=(), ax=None, title: str | None
     return fig
 
 
-def plot_residence(curves: dict, *, ax=None, title: str | None = None, xlabel: str = r"$\sigma$"):
-    """Mean residence time against the noise's sigma, one line per reading, with intervals.
+def plot_residence(curves: dict, *, fits: dict | None = None, title: str | None = None, xlabel: str = r"$\sigma$"):
+    """Mean residence time against the noise's sigma, one line per reading, and its Arrhenius plot.
 
     Parameters
     ----------
     curves : dict
         ``{label: (sigma (n,), mean (n,), low (n,), high (n,))}``; infinite or NaN means (no switch
         seen) are drawn as the lower bound the run gives (an open marker at ``low``).
-    ax : matplotlib Axes or None
+    fits : dict or None
+        ``{label: stochgear.switching.arrhenius_fit(...)}``: adds a second panel, ``log tau`` against
+        ``1 / sigma^2`` with the fitted lines (small-noise theory: straight).
     title : str or None
+        The figure's title.
     xlabel : str
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    fig, ax = _axes(ax, figsize=(6.4, 4))
+    panels = 2 if fits else 1
+    fig, axes = plt.subplots(1, panels, figsize=(5.2 * panels, 4), constrained_layout=True, squeeze=False)
+    ax = axes[0, 0]
     for i, (label, (sigma, mean, low, high)) in enumerate(curves.items()):
         colour = _ATTRACTOR_COLOURS[i % len(_ATTRACTOR_COLOURS)]
         sigma, mean, low, high = (np.asarray(v, dtype=float) for v in (sigma, mean, low, high))
         seen = np.isfinite(mean) & (mean > 0)
+        top = np.where(np.isfinite(high[seen]), high[seen], mean[seen])
         ax.errorbar(
             sigma[seen],
             mean[seen],
-            yerr=[mean[seen] - low[seen], np.where(np.isfinite(high[seen]), high[seen], mean[seen]) - mean[seen]],
+            yerr=[mean[seen] - low[seen], top - mean[seen]],
             fmt="o-",
             ms=4,
             capsize=2,
@@ -1129,9 +1135,31 @@ def plot_residence(curves: dict, *, ax=None, title: str | None = None, xlabel: s
         )
         bound = ~seen & np.isfinite(low) & (low > 0)
         ax.plot(sigma[bound], low[bound], "^", mfc="none", color=colour)
+        if fits and label in fits and np.isfinite(fits[label]["barrier"]):
+            right = axes[0, 1]
+            x = 1.0 / sigma[seen] ** 2
+            right.errorbar(
+                x,
+                mean[seen],
+                yerr=[mean[seen] - low[seen], top - mean[seen]],
+                fmt="o",
+                ms=4,
+                capsize=2,
+                color=colour,
+                label=f"{label}: slope {fits[label]['barrier']:.2g}",
+            )
+            line = np.linspace(x.min(), x.max(), 50)
+            right.plot(line, np.exp(fits[label]["log_prefactor"] + fits[label]["barrier"] * line), "-", color=colour)
     ax.set_yscale("log")
     ax.set_xlabel(xlabel)
     ax.set_ylabel("mean residence time (forcing periods)")
     ax.legend(fontsize=8, frameon=False)
-    ax.set_title(title or "mean residence time before a switch (95% intervals; open: no switch, a lower bound)")
+    ax.set_title("95% intervals; open: no switch seen (a lower bound)", fontsize=9)
+    if fits:
+        right = axes[0, 1]
+        right.set_yscale("log")
+        right.set_xlabel(r"$1 / \sigma^2$")
+        right.set_title("Arrhenius: log(residence) linear in 1/sigma^2", fontsize=9)
+        right.legend(fontsize=8, frameon=False)
+    fig.suptitle(title or "mean residence time before a switch", fontsize=11)
     return fig

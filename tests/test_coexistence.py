@@ -1,0 +1,88 @@
+"""The gear's coexisting attractors against the folds and orbits its continuation locates.
+
+The continuation (shooting with dopri5, independent of the fixed-step runs and of the identification)
+locates the period-1 branch's folds; the basin fractions of random starts must show one attractor
+outside the band and two inside it, and the attractors must be the continuation's stable orbits.
+"""
+
+import numpy as np
+import pytest
+
+import stochgear as sg
+from stochgear.basins import basin_fractions, basins
+from stochgear.coexistence import contact_names, continued_orbits_at, match_continued
+from stochgear.noise import ConstantSample
+from stochgear.switching import switching
+
+SETTLE = dict(transient=1000, record=32)
+BOX = {"x9": (-1.0, 3.0), "x10": (-1.5, 1.5)}
+
+
+@pytest.fixture(scope="module")
+def folds():
+    cont = sg.continuation(sg.GearParams(), (0.2, 0.5), max_period=1)
+    kinds, where = cont.bifurcation_kind.values, cont.bifurcation_eps.values
+    return cont, sorted(float(e) for k, e in zip(kinds, where) if k == "fold")
+
+
+@pytest.fixture(scope="module")
+def band_basins():
+    """The (x9, x10) basins at eps = 0.35, a coarse grid."""
+    return basins(
+        sg.GearParams(), 0.35, x=("x9", np.linspace(-1, 3, 12)), y=("x10", np.linspace(-1.5, 1.5, 12)), **SETTLE
+    )
+
+
+def test_the_fractions_show_one_attractor_outside_the_folds_and_two_inside(folds):
+    cont, (low, high) = folds
+    eps = np.array([0.26, 0.28, 0.41, 0.43])
+    assert eps[0] < low < eps[1] and eps[2] < high < eps[3]  # the grid brackets each fold
+    fr = basin_fractions(sg.GearParams(), eps, starts=BOX, samples=128, seed=2, **SETTLE)
+    present = np.isfinite(fr.fraction.values)
+    assert present.sum(axis=1).tolist() == [1, 2, 2, 1]
+    assert np.allclose(np.nansum(fr.fraction.values, axis=1), 1.0)
+    outside = [
+        fr.isel(eps=0, attractor=np.flatnonzero(present[0])),
+        fr.isel(eps=3, attractor=np.flatnonzero(present[3])),
+    ]
+    assert outside[0].fraction.values.tolist() == [1.0] and outside[1].fraction.values.tolist() == [1.0]
+    names = [contact_names(sg.GearParams(), e, one)[0] for e, one in zip((0.26, 0.43), outside)]
+    assert names[0].startswith("non-impacting") and names[1].startswith("impacting")
+    # inside the band: at 0.28 both attractors are orbits the continuation finds stable there; at 0.41,
+    # past the Neimark-Sacker point of the impacting orbit, one is and the other is the torus around it
+    stable = {
+        c: sorted(m for m, p in zip(match_continued(fr.isel(eps=c), cont, eps[c]), present[c]) if p) for c in (1, 2)
+    }
+    assert stable[1] == ["stable period-1 of the continuation"] * 2
+    assert stable[2] == ["-", "stable period-1 of the continuation"]
+    assert [s for _, s in continued_orbits_at(cont, eps[2])].count(True) == 1
+    assert len(continued_orbits_at(cont, 0.35)) == 3  # the branch passes 0.35 three times: two stable, one saddle
+
+
+def test_the_basins_at_eps_035_hold_a_rattling_and_a_quiet_orbit(band_basins, folds):
+    names = contact_names(sg.GearParams(), 0.35, band_basins)
+    assert sorted(names) == ["impacting period-1", "non-impacting period-1"]
+    assert match_continued(band_basins, folds[0], 0.35) == ["stable period-1 of the continuation"] * 2
+    assert 0.2 < float(band_basins.fraction.min()) and float(band_basins.fraction.sum()) == 1.0
+
+
+def test_a_constant_sample_leaves_the_quiet_orbit_where_its_draw_carries_eps_past_the_fold(band_basins, folds):
+    _, (low, high) = folds
+    quiet = contact_names(sg.GearParams(), 0.35, band_basins).index("non-impacting period-1")
+    sw = switching(
+        sg.GearParams(),
+        0.35,
+        attractors=band_basins,
+        start=quiet,
+        noises=ConstantSample(0.06),
+        periods=400,
+        realisations=48,
+        coordinates=("x9", "x10"),
+        seed=5,
+    )
+    eps = 0.35 + sw.draw.values[0]
+    ended = sw.final_attractor.values[0]
+    assert np.all(ended[eps > high] != quiet)  # the quiet orbit does not exist there
+    assert np.all(ended[eps < low] == quiet)  # the only attractor there
+    assert np.any(eps > high) and np.any(eps < low)
+    assert float(sw.switched[0]) == np.mean(ended != quiet)  # no switch back and forth in time
