@@ -183,11 +183,8 @@ def match_continued(attractors: xr.Dataset, cont: xr.Dataset, eps: float, tol: f
     return out
 
 
-def contact_names(params: GearParams, eps: float, attractors: xr.Dataset, periods: int = 32) -> list[str]:
-    """Name each attractor by contact: non-impacting, impacting or double-sided (with its kind).
-
-    Each attractor's first section point is run ``periods`` periods (64 samples a period); the lowest
-    ``x9`` against ``b`` and ``-b`` names it.
+def lowest_x9(params: GearParams, eps: float, attractors: xr.Dataset, periods: int = 32) -> np.ndarray:
+    """The lowest mesh displacement ``x9`` on each attractor: its first section point run ``periods`` periods.
 
     Parameters
     ----------
@@ -196,32 +193,57 @@ def contact_names(params: GearParams, eps: float, attractors: xr.Dataset, period
     attractors : xarray.Dataset
         One case of a basins or fractions Dataset (``attractor_points`` (attractor, point, state)).
     periods : int
+        Periods watched, 64 samples a period.
+
+    Returns
+    -------
+    ndarray (n_attractors,)
+        NaN for an attractor absent from the case.
+    """
+    points = attractors["attractor_points"].isel(point=0).values  # (attractor, state)
+    present = np.all(np.isfinite(points), axis=1)
+    lowest = np.full(points.shape[0], np.nan)
+    if present.any():
+        problem = build_problem(params, [eps], realisations=int(present.sum()))
+        T = problem.period
+        dense = solvers.Samples(0.0, T / 64, 64 * periods)
+        sol = problem.run(periods * T, samples=[dense], x0=points[present].T.copy())
+        lowest[present] = sol.samples[0][:, problem.response].min(axis=0)
+    return lowest
+
+
+def contact_names(params: GearParams, eps: float, attractors: xr.Dataset, periods: int = 32) -> list[str]:
+    """Name each attractor by contact: non-impacting, impacting or double-sided, with its kind.
+
+    The lowest ``x9`` over a stretch (:func:`lowest_x9`) above the half-backlash ``b``: non-impacting
+    (drive-side contact kept); between ``-b`` and ``b``: impacting (contact lost); below ``-b``:
+    double-sided (back-side impacts too). Near the upper fold the quiet orbit grazes the backlash and
+    reads impacting too; where two attractors would read the same, each gets its lowest ``x9``.
+
+    Parameters
+    ----------
+    params : GearParams
+    eps : float
+    attractors : xarray.Dataset
+        One case of a basins or fractions Dataset.
+    periods : int
         Periods watched.
 
     Returns
     -------
     list of str
-        One per attractor, ``"non-impacting period-1"``, ``"impacting quasi-periodic"``, ...; where two
-        would read the same, each gets its lowest ``x9`` (``"impacting period-1, x9 >= 0.982"``): a
-        low-amplitude orbit near the upper fold grazes the backlash and loses contact too.
+        One per attractor (``"absent"`` where a fractions case lacks it): ``"non-impacting period-1"``,
+        ``"impacting quasi-periodic"``, ``"impacting period-1, x9 >= 0.982"``, ...
     """
-    points = attractors["attractor_points"].isel(point=0).values  # (attractor, state)
-    present = np.all(np.isfinite(points), axis=1)
-    names = ["absent"] * points.shape[0]
-    if not present.any():
-        return names
-    problem = build_problem(params, [eps], x0=None, realisations=int(present.sum()))
-    T = problem.period
-    dense = solvers.Samples(0.0, T / 64, 64 * periods)
-    sol = problem.run(periods * T, samples=[dense], x0=points[present].T.copy())
-    lowest = sol.samples[0][:, problem.response].min(axis=0)
-    for i, low in zip(np.flatnonzero(present), lowest):
+    lowest = lowest_x9(params, eps, attractors, periods)
+    names = []
+    for low, kind in zip(lowest, attractors["kind"].values):
+        if not np.isfinite(low):
+            names.append("absent")
+            continue
         contact = "non-impacting" if low > params.b else "impacting" if low > -params.b else "double-sided"
-        names[i] = f"{contact} {attractors['kind'].values[i]}"
-    for i, low in zip(np.flatnonzero(present), lowest):
-        if names.count(names[i]) > 1 or any(n.startswith(names[i] + ",") for n in names):
-            names[i] = f"{names[i]}, x9 >= {low:.3f}"
-    return names
+        names.append(f"{contact} {kind}")
+    return [f"{n}, x9 >= {low:.3f}" if names.count(n) > 1 else n for n, low in zip(names, lowest)]
 
 
 @dataclass
@@ -301,7 +323,11 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
         ds = basins(params, eps, x=("x9", np.linspace(*x9, cfg.grid)), y=("x10", np.linspace(*x10, cfg.grid)), **settle)
         seconds[f"basins {eps:g} {where}"] = time.perf_counter() - t0
         names = contact_names(params, eps, ds)
-        ds = ds.assign_coords(name=("attractor", names), continued=("attractor", match_continued(ds, cont, eps)))
+        ds = ds.assign_coords(
+            name=("attractor", names),
+            lowest_x9=("attractor", lowest_x9(params, eps, ds)),
+            continued=("attractor", match_continued(ds, cont, eps)),
+        )
         found[(eps, where)] = ds
         folder.dataset(f"coexistence_basins_{eps:g}_{where}.nc", ds)
         figures.plot_basins(ds, names=names, ax=ax, title=f"eps = {eps:g}, {where}")
@@ -448,13 +474,14 @@ def report_section(found, fr, names, folds, ns, sw, quiet, fits, cfg, params, se
         f"equilibrium, {cfg.transient} transient periods; near the orbits (x9 in {cfg.near_x9}, x10 in "
         f"{cfg.near_x10}) and wide (x9 in {cfg.x9}, x10 in {cfg.x10}):",
         "",
-        "| eps | window | attractor | fraction of the grid | 95% interval | matched to |",
-        "|---|---|---|---|---|---|",
+        "| eps | window | attractor | lowest x9 | fraction of the grid | 95% interval | matched to |",
+        "|---|---|---|---|---|---|---|",
     ]
     for (e, where), ds in found.items():
         for i in range(ds.sizes["attractor"]):
             lines.append(
-                f"| {e:g} | {where} | {ds.name.values[i]} | {float(ds.fraction[i]):.3f} | "
+                f"| {e:g} | {where} | {ds.name.values[i]} | {float(ds.lowest_x9[i]):.4f} | "
+                f"{float(ds.fraction[i]):.3f} | "
                 f"[{float(ds.fraction_ci_low[i]):.3f}, {float(ds.fraction_ci_high[i]):.3f}] | "
                 f"{ds.continued.values[i]} |"
             )

@@ -6,7 +6,10 @@ wells are born and die at the folds ``F = -+2 / (3 sqrt 3)``, and under additive
 first-passage time between the cores is a double integral.
 """
 
+import json
 import math
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,6 +23,18 @@ from stochgear.switching import arrhenius_fit, switching
 
 SETTLE = dict(transient=160, record=8, max_period=4)  # 40 time units at the interval 0.25
 FOLD = 2.0 / (3.0 * math.sqrt(3.0))  # |F| beyond which one well is gone
+README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+MARKER = "from stochgear.examples import double_well"
+# the README's block on the double well (tests/test_readme.py leaves it to this file, which checks its results)
+BLOCKS = [b for b in re.findall(r"```python\n(.*?)```", README, flags=re.S) if MARKER in b]
+
+
+@pytest.fixture(scope="module")
+def example():
+    assert len(BLOCKS) == 1
+    namespace = {}
+    exec(compile(BLOCKS[0], "README double-well block", "exec"), namespace)
+    return namespace
 
 
 def _circle(n, k, phase=0):
@@ -74,11 +89,10 @@ def test_stays_are_cut_at_core_entries_and_the_last_is_censored():
     assert occupation(path, found, np.ones(1), radius=0.1).tolist() == [[0, 0, 0, 1, 1, 0]]
 
 
-def test_the_sheared_double_well_has_the_parabola_for_its_basin_boundary_and_the_closed_form_fractions():
+def test_the_sheared_double_well_has_the_parabola_for_its_basin_boundary_and_the_closed_form_fractions(example):
     a, L = 0.3, 2.0
-    xs, ys = np.linspace(-L, L, 41), np.linspace(-L, L, 41)
-    ds = basins(double_well(a=a), x=("x", xs), y=("y", ys), **SETTLE)
-    X, Y = np.meshgrid(xs, ys)
+    ds = example["grid"]
+    X, Y = np.meshgrid(ds.x.values, ds.y.values)
     right = int(np.argmax(ds.attractor_mean.sel(state="x").values))
     off = np.abs(X - a * Y**2) > 1e-9  # starts on the separatrix stay on the saddle's stable manifold
     assert np.array_equal(ds.basin.values[off] == right, (X > a * Y**2)[off])
@@ -95,11 +109,8 @@ def test_the_sheared_double_well_has_the_parabola_for_its_basin_boundary_and_the
     assert np.all(sym.unsettled.values == 0.0) and np.all(sym.diverged.values == 0.0)
 
 
-def test_fraction_continuation_loses_each_well_at_its_fold():
-    forces = np.round(np.arange(-0.6, 0.61, 0.05), 2)
-    fr = basin_fractions(
-        double_well(), forces, parameter="force", starts={"x": (-2, 2), "y": (-2, 2)}, samples=400, **SETTLE
-    )
+def test_fraction_continuation_loses_each_well_at_its_fold(example):
+    forces, fr = example["forces"], example["fr"]
     assert fr.sizes["attractor"] == 2  # one identity per well across every force
     left, right = np.argsort(fr.attractor_mean.sel(state="x").values[fr.sizes["force"] // 2])
     present = np.isfinite(fr.fraction.values)
@@ -124,28 +135,11 @@ def _mfpt(c, s):
     return integrate.quad(lambda y: np.exp(V(y) / D) * inner(y), -c, c)[0] / D
 
 
-@pytest.fixture(scope="module")
-def wells():
-    """The double well's two attractors, identified without noise."""
-    return basins(double_well(), x=("x", np.linspace(-2, 2, 8)), y=("y", np.array([-1.0, 1.0])), **SETTLE)
-
-
-def test_switching_rates_match_the_exact_mean_first_passage_time_over_a_range_of_intensities(wells):
-    sigmas = [0.4, 0.5, 0.6]
+def test_switching_rates_match_the_exact_mean_first_passage_time_over_a_range_of_intensities(example):
+    sw, wells = example["sw"], example["wells"]
+    sigmas = [float(m.intensity) for m in example["noises"]]
     radius = 0.2  # the cores are |x -+ 1| <= radius * scale_x = 0.4
-    sw = switching(
-        double_well(interval=0.01),
-        attractors=wells,
-        start=0,
-        noises=[WhiteNoise(s, target="force") for s in sigmas],
-        periods=50000,
-        realisations=100,
-        radius=radius,
-        confidence=0.99,
-        steps_per_period=2,
-        method="em",
-        seed=7,
-    )
+    assert json.loads(sw.attrs["manifest"])["inputs"]["radius"] == radius
     edge = 1.0 - radius * float(wells.scale.sel(state="x"))
     exact = np.array([_mfpt(edge, s) for s in sigmas])
     for attractor in (0, 1):  # each well, by symmetry the same law
@@ -166,8 +160,9 @@ def test_switching_rates_match_the_exact_mean_first_passage_time_over_a_range_of
     assert np.allclose(sw.occupation.sum("attractor").values[:, 1:], 1.0)
 
 
-def test_basins_and_switching_give_the_same_bits_on_a_dask_cluster(wells):
+def test_basins_and_switching_give_the_same_bits_on_a_dask_cluster(example):
     distributed = pytest.importorskip("distributed")
+    wells = example["wells"]
     grid = dict(x=("x", np.linspace(-2, 2, 9)), y=("y", np.linspace(-2, 2, 5)), chunk=16, **SETTLE)
     run = dict(attractors=wells, start=1, noises=[WhiteNoise(0.5, target="force")], periods=2000, chunk=8)
     local = (
@@ -215,7 +210,8 @@ def test_bad_input_is_refused_before_any_work(call, message):
         call()
 
 
-def test_switching_refuses_a_start_that_is_not_an_attractor(wells):
+def test_switching_refuses_a_start_that_is_not_an_attractor(example):
+    wells = example["wells"]
     with pytest.raises(ValueError, match="start must be one of"):
         switching(double_well(), attractors=wells, start=5, noises=WhiteNoise(0.1, target="force"))
     with pytest.raises(ValueError, match="x0 is set by switching"):

@@ -86,3 +86,15 @@ def test_a_constant_sample_leaves_the_quiet_orbit_where_its_draw_carries_eps_pas
     assert np.all(ended[eps < low] == quiet)  # the only attractor there
     assert np.any(eps > high) and np.any(eps < low)
     assert float(sw.switched[0]) == np.mean(ended != quiet)  # no switch back and forth in time
+
+
+@pytest.mark.slow  # the quick study through the command line: the per-cycle reading's kernel without a tangent
+def test_coexistence_subcommand_writes_the_study(tmp_path, capsys):
+    from stochgear.cli import EXIT_OK, main
+
+    assert main(["coexistence", "--quick", "--out", str(tmp_path), "--no-progress"]) == EXIT_OK
+    out = capsys.readouterr().out
+    assert "## Coexisting attractors" in out and "nearest located point: fold" in out
+    for name in ("coexistence.md", "coexistence_basins.png", "coexistence_fractions.png", "coexistence_residence.png"):
+        assert (tmp_path / name).exists(), name
+    assert main(["coexistence", "--quick", "--grid", "1", "--out", str(tmp_path), "--no-progress"]) == 2
