@@ -41,7 +41,15 @@ TRANSIENT, RECORD = 1000, 32
 def benchmark(grid: int) -> None:
     params = sg.GearParams()
     axes = dict(x=("x9", np.linspace(-1.0, 3.0, grid)), y=("x10", np.linspace(-1.5, 1.5, grid)))
-    basins(params, 0.35, x=("x9", np.linspace(-1, 3, 4)), y=("x10", np.linspace(-1.5, 1.5, 4)), transient=2, record=4)
+    basins(
+        params,
+        0.35,
+        x=("x9", np.linspace(-1, 3, 4)),
+        y=("x10", np.linspace(-1.5, 1.5, 4)),
+        transient=2,
+        record=4,
+        max_period=2,
+    )
     n = grid * grid
     steps = n * (TRANSIENT + RECORD + 1) * 256
     t0 = time.perf_counter()

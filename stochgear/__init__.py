@@ -16,6 +16,9 @@ from importlib import metadata as _metadata
 # public name -> the module that defines it
 _EXPORTS = {
     "zero_one_test": "chaos",
+    "basins": "basins",
+    "basin_fractions": "basins",
+    "switching": "switching",
     "bifurcation": "dynamics",
     "hysteresis": "dynamics",
     "simulate": "dynamics",
@@ -49,7 +52,9 @@ _EXPORTS = {
 
 # submodules, importable as attributes too (``stochgear.noise.ConstantSample`` after ``import stochgear``)
 _SUBMODULES = (
+    "attractors",
     "chaos",
+    "coexistence",
     "cli",
     "comparison",
     "dynamics",

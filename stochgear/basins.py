@@ -44,8 +44,8 @@ class Settle:
         Section points in the final stretch (>= 4).
     periodic_tol, cloud_tol : float
         :func:`stochgear.attractors.identify`'s tolerances (scaled).
-    max_period : int
-        Periods the classification tries (at most ``record // 2``).
+    max_period : int or None
+        Periods the classification tries, at most ``record // 2`` (``None``: 16, or ``record // 2`` if less).
     min_paths : int
         Fewest paths of a cloud taken for an attractor (fewer: unsettled).
     chunk : int
@@ -53,13 +53,14 @@ class Settle:
     """
 
     def __init__(
-        self, transient=300, record=64, periodic_tol=1e-2, cloud_tol=0.1, max_period=16, min_paths=3, chunk=CHUNK
+        self, transient=300, record=64, periodic_tol=1e-2, cloud_tol=0.1, max_period=None, min_paths=3, chunk=CHUNK
     ):
         self.transient = check_int(transient, "transient", 0)
         self.record = check_int(record, "record", 4)
         self.periodic_tol = check_real(periodic_tol, "periodic_tol", low=0.0, low_open=True)
         self.cloud_tol = check_real(cloud_tol, "cloud_tol", low=0.0, low_open=True)
-        self.max_period = check_int(max_period, "max_period", 1, self.record // 2)
+        limit = self.record // 2
+        self.max_period = min(16, limit) if max_period is None else check_int(max_period, "max_period", 1, limit)
         self.min_paths = check_int(min_paths, "min_paths", 1)
         self.chunk = check_int(chunk, "chunk", 1)
 
@@ -212,7 +213,7 @@ def basins(
     record: int = 64,
     periodic_tol: float = 1e-2,
     cloud_tol: float = 0.1,
-    max_period: int = 16,
+    max_period: int | None = None,
     min_paths: int = 3,
     confidence: float = 0.95,
     chunk: int = CHUNK,
@@ -240,8 +241,8 @@ def basins(
         Forcing periods run before the final stretch, and its section points.
     periodic_tol, cloud_tol : float
         Identification tolerances, scaled by the coordinates' ranges.
-    max_period : int
-        Periods the classification tries.
+    max_period : int or None
+        Periods the classification tries (``None``: 16, or ``record // 2`` if less).
     min_paths : int
         Fewest paths of a cloud taken for an attractor (fewer: unsettled, label ``-2``).
     confidence : float
@@ -383,7 +384,7 @@ def basin_fractions(
     record: int = 64,
     periodic_tol: float = 1e-2,
     cloud_tol: float = 0.1,
-    max_period: int = 16,
+    max_period: int | None = None,
     min_paths: int = 3,
     match_tol: float = 0.25,
     confidence: float = 0.95,

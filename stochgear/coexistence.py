@@ -330,7 +330,11 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
         )
         found[(eps, where)] = ds
         folder.dataset(f"coexistence_basins_{eps:g}_{where}.nc", ds)
-        figures.plot_basins(ds, names=names, ax=ax, title=f"eps = {eps:g}, {where}")
+        # one colour per branch in every panel: the quiet (highest lowest x9) first, as in the fractions figure
+        rank = np.argsort(np.argsort(-ds.lowest_x9.values))
+        palette = figures.attractor_colours(ds.sizes["attractor"])
+        colours = [palette[r] for r in rank]
+        figures.plot_basins(ds, names=names, colours=colours, ax=ax, title=f"eps = {eps:g}, {where}")
         log(f"coexistence: basins at eps = {eps:g} ({where}): {dict(zip(names, np.round(ds.fraction.values, 3)))}")
     fig.suptitle("basins of attraction on (x9, x10), the other coordinates at the static equilibrium", fontsize=11)
     folder.figure("coexistence_basins.png", fig)
@@ -359,32 +363,25 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
         seed=cfg.seed,
     )
     tau = params.period  # the coloured reading's correlation time: one mesh period
-    sw, fits = {}, {}
+    sw = {}
     for name, sigmas in cfg.sigmas.items():
         sw[name] = switching(params, cfg.switching_eps, noises=[reading(name, s, tau) for s in sigmas], **runs)
-        on = sw[name].sel(attractor=quiet)
-        fits[name] = arrhenius_fit(sigmas, on.mean_residence, on.mean_residence_ci_low, on.mean_residence_ci_high)
     sw["constant"] = switching(
         params, cfg.switching_eps, noises=[reading("constant", s, tau) for s in cfg.constant_sigmas], **runs
     )
     seconds["switching"] = time.perf_counter() - t0
     for name, ds in sw.items():
         folder.dataset(f"coexistence_switching_{name}.nc", ds.assign_coords(name=("attractor", start_names)))
-    curves = {
-        name: tuple(
-            v / params.period if k else v
-            for k, v in enumerate(
-                (
-                    np.asarray(cfg.sigmas[name]),
-                    ds.mean_residence.sel(attractor=quiet).values,
-                    ds.mean_residence_ci_low.sel(attractor=quiet).values,
-                    ds.mean_residence_ci_high.sel(attractor=quiet).values,
-                )
-            )
+    curves = {  # in mesh periods, against each reading's sigma
+        name: (np.asarray(cfg.sigmas[name]),)
+        + tuple(
+            ds[v].sel(attractor=quiet).values / params.period
+            for v in ("mean_residence", "mean_residence_ci_low", "mean_residence_ci_high")
         )
         for name, ds in sw.items()
         if name != "constant"
     }
+    fits = {name: arrhenius_fit(*curve) for name, curve in curves.items()}
     folder.figure(
         "coexistence_residence.png",
         figures.plot_residence(

@@ -1001,6 +1001,20 @@ _ATTRACTOR_COLOURS = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#5
 _NO_ATTRACTOR = "#BBBBBB"
 
 
+def attractor_colours(n: int) -> tuple:
+    """The first ``n`` colours of the attractor palette (Okabe-Ito).
+
+    Parameters
+    ----------
+    n : int
+
+    Returns
+    -------
+    tuple of str
+    """
+    return tuple(_ATTRACTOR_COLOURS[i % len(_ATTRACTOR_COLOURS)] for i in range(n))
+
+
 def _attractor_names(ds, names) -> list[str]:
     """``names`` (one per attractor), or the attractors' kinds numbered."""
     if names is not None:
@@ -1008,7 +1022,7 @@ def _attractor_names(ds, names) -> list[str]:
     return [f"{int(a)}: {k}" for a, k in zip(ds["attractor"].values, ds["kind"].values)]
 
 
-def plot_basins(ds, *, names=None, ax=None, title: str | None = None):
+def plot_basins(ds, *, names=None, colours=None, ax=None, title: str | None = None):
     """The basins of attraction on the grid: one colour per attractor, its section points on top.
 
     Parameters
@@ -1017,6 +1031,9 @@ def plot_basins(ds, *, names=None, ax=None, title: str | None = None):
         A :func:`stochgear.basins.basins` result.
     names : sequence of str or None
         One label per attractor (default: its kind).
+    colours : sequence of colours or None
+        One per attractor (default: the palette in the attractors' order), to keep an attractor's
+        colour across several pictures.
     ax : matplotlib Axes or None
     title : str or None
         Default: what and where.
@@ -1032,7 +1049,8 @@ def plot_basins(ds, *, names=None, ax=None, title: str | None = None):
     labels = _attractor_names(ds, names)
     xname, yname = ds.attrs["x_coordinate"], ds.attrs["y_coordinate"]
     n = ds.sizes["attractor"]
-    colours = [_NO_ATTRACTOR] + [_ATTRACTOR_COLOURS[i % len(_ATTRACTOR_COLOURS)] for i in range(n)]
+    own = colours if colours is not None else [_ATTRACTOR_COLOURS[i % len(_ATTRACTOR_COLOURS)] for i in range(n)]
+    colours = [_NO_ATTRACTOR] + list(own)
     codes = np.where(ds["basin"].values >= 0, ds["basin"].values + 1, 0)
     xs, ys = ds[xname].values, ds[yname].values
     ax.pcolormesh(xs, ys, codes, cmap=ListedColormap(colours), vmin=-0.5, vmax=n + 0.5, shading="nearest")
