@@ -128,26 +128,21 @@ def final_stretch(job: tuple) -> tuple[np.ndarray, np.ndarray]:
 
 def _settle(problem: Problem, starts: np.ndarray, settle: Settle, client, bar) -> tuple[np.ndarray, np.ndarray]:
     """Every start (dim, n) run to its final stretch, in chunks: ``(n, record, d)`` points and ``(n,)`` status."""
-    pieces = problem.realisation_chunks(settle.chunk)
     jobs, at = [], 0
-    for piece in pieces:
+    for piece in problem.realisation_chunks(settle.chunk):
         jobs.append((piece, starts[:, at : at + piece.realisations], settle.transient, settle.record))
         at += piece.realisations
-    results = []
-    for done in _batches(jobs, client):
-        results.extend(done)
-        if bar is not None:
-            bar.update(sum(job[1].shape[1] for job in jobs[len(results) - len(done) : len(results)]))
-    return np.concatenate([r[0] for r in results]), np.concatenate([r[1] for r in results])
-
-
-def _batches(jobs: list, client):
-    """The results of ``jobs`` in order: one at a time here (for the progress bar), all at once on a cluster."""
     if client is not None:
-        yield map_chunks(final_stretch, jobs, client)
-        return
-    for job in jobs:
-        yield [final_stretch(job)]
+        results = map_chunks(final_stretch, jobs, client)
+        if bar is not None:
+            bar.update(starts.shape[1])
+    else:
+        results = []
+        for job in jobs:  # one at a time, for the progress bar
+            results.append(final_stretch(job))
+            if bar is not None:
+                bar.update(job[0].realisations)
+    return np.concatenate([r[0] for r in results]), np.concatenate([r[1] for r in results])
 
 
 def _one_case_problem(system_or_params, value, n: int, setup: dict) -> Problem:
@@ -182,7 +177,7 @@ def _base_state(problem: Problem, at) -> np.ndarray:
     return at
 
 
-def _identified_variables(labels, attractors, state_names, case_dims=()) -> dict:
+def _identified_variables(attractors, state_names, case_dims=()) -> dict:
     """The attractor variables with their kind and period."""
     rows = [attractors] if not case_dims else attractors
     first = {}
@@ -305,7 +300,7 @@ def basins(
                 "diverged": ((), np.mean(labels == DIVERGED), {"long_name": "fraction of starts diverged"}),
                 "unsettled": ((), np.mean(labels == UNSETTLED), {"long_name": "fraction of starts unsettled"}),
                 "status": ((yname, xname), status.reshape(ys.size, xs.size), {"long_name": "engine status code"}),
-                **_identified_variables(labels, attractors, names),
+                **_identified_variables(attractors, names),
             },
             coords={
                 xname: (xname, xs, {"long_name": f"initial {xname}"}),
@@ -492,7 +487,7 @@ def basin_fractions(
                 "born": (("attractor",), born, {"long_name": f"first {case} it is found at (NaN: the first value)"}),
                 "died": (("attractor",), died, {"long_name": f"first {case} after its last (NaN: lives to the end)"}),
                 "merged_into": (("attractor",), merged_into, {"long_name": "attractor it merged into (-1: none)"}),
-                **_identified_variables(None, table, names, (case,)),
+                **_identified_variables(table, names, (case,)),
             },
             coords={
                 case: (case, values, probe.case_attrs),

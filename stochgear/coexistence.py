@@ -39,8 +39,6 @@ from .orbits import continuation
 from .params import GearParams
 from .switching import arrhenius_fit, switching
 
-READINGS = ("per-cycle", "coloured", "white")
-
 
 @dataclass(frozen=True)
 class CoexistenceConfig:
@@ -212,7 +210,9 @@ def lowest_x9(params: GearParams, eps: float, attractors: xr.Dataset, periods: i
     return lowest
 
 
-def contact_names(params: GearParams, eps: float, attractors: xr.Dataset, periods: int = 32) -> list[str]:
+def contact_names(
+    params: GearParams, eps: float, attractors: xr.Dataset, periods: int = 32, lowest: np.ndarray | None = None
+) -> list[str]:
     """Name each attractor by contact: non-impacting, impacting or double-sided, with its kind.
 
     The lowest ``x9`` over a stretch (:func:`lowest_x9`) above the half-backlash ``b``: non-impacting
@@ -228,6 +228,8 @@ def contact_names(params: GearParams, eps: float, attractors: xr.Dataset, period
         One case of a basins or fractions Dataset.
     periods : int
         Periods watched.
+    lowest : ndarray (n_attractors,) or None
+        :func:`lowest_x9`, when already at hand.
 
     Returns
     -------
@@ -235,7 +237,7 @@ def contact_names(params: GearParams, eps: float, attractors: xr.Dataset, period
         One per attractor (``"absent"`` where a fractions case lacks it): ``"non-impacting period-1"``,
         ``"impacting quasi-periodic"``, ``"impacting period-1, x9 >= 0.982"``, ...
     """
-    lowest = lowest_x9(params, eps, attractors, periods)
+    lowest = lowest_x9(params, eps, attractors, periods) if lowest is None else lowest
     names = []
     for low, kind in zip(lowest, attractors["kind"].values):
         if not np.isfinite(low):
@@ -313,6 +315,10 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
     ns = sorted(float(e) for k, e in zip(kinds, where) if k == "neimark-sacker")
     seconds["continuation"] = time.perf_counter() - t0
     log(f"coexistence: folds {[round(f, 4) for f in folds]}, Neimark-Sacker {[round(f, 4) for f in ns]}")
+    if len(folds) < 2 or not folds[0] < cfg.switching_eps < folds[-1]:
+        raise ValueError(
+            f"switching_eps={cfg.switching_eps} must lie between the folds {folds}, where two orbits coexist"
+        )
 
     found = {}
     windows = [(eps, "near", cfg.near_x9, cfg.near_x10) for eps in cfg.basin_eps]
@@ -322,10 +328,11 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
         t0 = time.perf_counter()
         ds = basins(params, eps, x=("x9", np.linspace(*x9, cfg.grid)), y=("x10", np.linspace(*x10, cfg.grid)), **settle)
         seconds[f"basins {eps:g} {where}"] = time.perf_counter() - t0
-        names = contact_names(params, eps, ds)
+        lowest = lowest_x9(params, eps, ds)
+        names = contact_names(params, eps, ds, lowest=lowest)
         ds = ds.assign_coords(
             name=("attractor", names),
-            lowest_x9=("attractor", lowest_x9(params, eps, ds)),
+            lowest_x9=("attractor", lowest),
             continued=("attractor", match_continued(ds, cont, eps)),
         )
         found[(eps, where)] = ds
@@ -353,7 +360,11 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
         params, cfg.switching_eps, x=("x9", np.linspace(*cfg.x9, 6)), y=("x10", np.linspace(*cfg.x10, 6)), **settle
     )
     start_names = contact_names(params, cfg.switching_eps, start_set)
-    quiet = next(i for i, n in enumerate(start_names) if n.startswith("non-impacting"))
+    quiet = next((i for i, n in enumerate(start_names) if n.startswith("non-impacting")), None)
+    if quiet is None:
+        raise ValueError(
+            f"switching_eps={cfg.switching_eps} must lie where a non-impacting orbit exists; found {start_names}"
+        )
     runs = dict(
         attractors=start_set,
         start=quiet,

@@ -14,6 +14,7 @@ from solvers.checks import check_int, check_real
 
 from .ensemble import ProgressBar, build_problem, state_index
 from .manifest import stamp
+from .statistics import binomial_interval
 from .status import status_variable
 
 
@@ -70,8 +71,6 @@ def first_passage(
         end (of the paths not flagged) and its Wilson interval; ``median_time`` (case): ``S^-1(1/2)``,
         NaN while fewer than half crossed; ``status`` (case, realisation).
     """
-    from scipy.stats import binomtest
-
     periods = check_int(periods, "periods", 1)
     transient = check_int(transient, "transient", 0)
     confidence = check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True)
@@ -99,11 +98,9 @@ def first_passage(
         survival = 1.0 - crossed_by / n_ok[:, None]
         crossed = np.isfinite(times).sum(axis=1)
         fraction = crossed / n_ok
-    low, high, median = (np.full(problem.n_cases, np.nan) for _ in range(3))
+    low, high = binomial_interval(crossed, n_ok, confidence)
+    median = np.full(problem.n_cases, np.nan)
     for c in range(problem.n_cases):
-        if n_ok[c] > 0:
-            ci = binomtest(int(crossed[c]), int(n_ok[c])).proportion_ci(confidence, method="wilson")
-            low[c], high[c] = ci.low, ci.high
         if 2 * crossed[c] >= n_ok[c] > 0:
             median[c] = np.quantile(np.where(np.isfinite(times[c]), times[c], np.inf)[ok[c]], 0.5, method="lower")
     case = problem.case_name
