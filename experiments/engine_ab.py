@@ -14,14 +14,6 @@ process's CPU time (both threads), which does not count the time the machine
 gives to other work and so varies less on a shared machine. Both trees must give the same results too:
 ``--compare`` also requires the final states of each kernel's run to be the
 same bits in both.
-
-``--instructions`` counts instead of timing: each kernel (and the diagram with
-the LLE) runs on one thread (``NUMBA_NUM_THREADS=1``) in a fresh process under
-``perf stat`` (user-space instructions and cycles), once short and once long;
-the difference of the two counts over the difference of the path-steps is the
-kernel's cost per path-step, free of the process's start, the imports and the
-kernel loading. Instructions do not depend on what else the machine runs, so
-two trees compare to a fraction of a per cent where wall times scatter by tens.
 """
 
 from __future__ import annotations
@@ -77,38 +69,6 @@ print(json.dumps({"rates": out, "bits": bits}))
 
 RATES = ("rk4", "em", "srk", "rk4 + tangent")
 
-COUNT = """
-import sys
-import numpy as np
-import solvers
-import stochgear as sg
-from stochgear.models import HELICAL
-label, periods = sys.argv[1], int(sys.argv[2])
-p = sg.GearParams()
-T = p.period
-n, spp = 256, 256
-if label == "diagram + LLE":
-    sg.bifurcation(p, np.linspace(0.2, 0.9, 16), transient=periods, record=20, lyapunov=True)
-    raise SystemExit
-x0 = np.tile(HELICAL.equilibrium(p)[:, None], (1, n))
-P = HELICAL.parameters(p, np.full(n, 0.3))
-q = HELICAL.constants(p)
-noise = solvers.WhiteNoiseParam(param=0, sigma=np.full(n, 0.03), realisation=np.arange(n), seed=1)
-kw = {"em": {"noise": noise}, "srk": {"noise": noise}}.get(label, {})
-if label == "rk4 + tangent":
-    kw = {"tangent": solvers.Tangent(vectors=1, interval=T, start=0.0, count=periods - 1)}
-method = {"rk4 + tangent": "rk4"}.get(label, label)
-solvers.solve(HELICAL.system, x0, P, q, t_span=(0.0, periods * T), method=method, dt=T / spp, **kw)
-"""
-# (short, long) periods of each count: the difference is what is counted
-COUNT_PERIODS = {
-    "rk4": (10, 60),
-    "em": (10, 60),
-    "srk": (10, 60),
-    "rk4 + tangent": (10, 60),
-    "diagram + LLE": (20, 120),
-}
-
 
 def _measure(tree: Path, cache: Path) -> dict:
     env = dict(os.environ, STOCHGEAR_CACHE_DIR=str(cache), PYTHONPATH=str(tree))
@@ -116,51 +76,11 @@ def _measure(tree: Path, cache: Path) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def _count(tree: Path, cache: Path, label: str, periods: int) -> tuple[float, float]:
-    """User-space instructions and cycles of one single-threaded run (``COUNT``) under ``perf stat``."""
-    env = dict(os.environ, STOCHGEAR_CACHE_DIR=str(cache), PYTHONPATH=str(tree), NUMBA_NUM_THREADS="1")
-    cmd = ["perf", "stat", "-x", ",", "-e", "instructions:u,cycles:u", sys.executable, "-c", COUNT, label, str(periods)]
-    out = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True, check=True)
-    counts = {}
-    for line in out.stderr.splitlines():
-        fields = line.split(",")
-        if len(fields) > 2 and fields[2].split(":")[0] in ("instructions", "cycles"):
-            counts[fields[2].split(":")[0]] = float(fields[0])
-    return counts["instructions"], counts["cycles"]
-
-
-def _counts(trees: dict, caches: dict, rounds: int) -> None:
-    """Per path-step (per eps-period for the diagram) instructions and cycles of each tree, and the ratios."""
-    per_step = {name: {label: [] for label in COUNT_PERIODS} for name in trees}
-    for r in range(rounds):
-        for label, (short, long) in COUNT_PERIODS.items():
-            steps = 16 * (long - short) if label == "diagram + LLE" else 256 * (long - short) * 256
-            for name in trees:
-                (i0, c0), (i1, c1) = (_count(trees[name], caches[name], label, k) for k in (short, long))
-                per_step[name][label].append(((i1 - i0) / steps, (c1 - c0) / steps))
-                unit = "eps-period" if label == "diagram + LLE" else "path-step"
-                print(
-                    f"round {r + 1} {name:<6} {label:<14} {per_step[name][label][-1][0]:12.1f} instructions, "
-                    f"{per_step[name][label][-1][1]:12.1f} cycles per {unit}"
-                )
-    print("\nmedians of the rounds, after / before (< 1: fewer):")
-    for label in COUNT_PERIODS:
-        b = np.median(np.array(per_step["before"][label]), axis=0)
-        a = np.median(np.array(per_step["after"][label]), axis=0)
-        print(
-            f"  {label:<14} instructions {b[0]:10.1f} -> {a[0]:10.1f} ratio {a[0] / b[0]:.4f};  "
-            f"cycles {b[1]:10.1f} -> {a[1]:10.1f} ratio {a[1] / b[1]:.4f}"
-        )
-
-
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--before", required=True, help="the commit (or branch, tag) to compare against")
     parser.add_argument("--rounds", type=int, default=4, help="interleaved rounds of fresh processes (default 4)")
     parser.add_argument("--compare", action="store_true", help="also require the same bits from both trees")
-    parser.add_argument(
-        "--instructions", action="store_true", help="count instructions and cycles per path-step with perf stat"
-    )
     parser.add_argument(
         "--caches", type=Path, default=None, help="keep the two kernel caches in DIR/before and DIR/after (reruns load)"
     )
@@ -175,9 +95,6 @@ def main(argv=None) -> None:
             caches = {name: (args.caches or Path(tmp)) / name for name in trees}
             for name in trees:  # compile (or load) every kernel once, untimed
                 _measure(trees[name], caches[name])
-            if args.instructions:
-                _counts(trees, caches, args.rounds)
-                return
             runs = {name: [] for name in trees}
             for r in range(args.rounds):
                 for name in trees:
