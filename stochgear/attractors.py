@@ -226,7 +226,8 @@ def identify(
         else:
             group[j] = len(leaders)
             leaders.append((k, rep))
-    group = _merge_close_groups(points, kinds, periods, group, len(leaders), periodic_tol, cloud_tol, scale)
+    first = [_attractor(points, kinds, periods, group == g) for g in range(len(leaders))]
+    group = _merge_close_groups(first, group, periodic_tol, cloud_tol, scale)
     found = [_attractor(points, kinds, periods, group == g) for g in range(int(group.max()) + 1)]
     kept = [g for g in range(len(found)) if not (found[g].is_cloud and found[g].paths < min_paths)]
     order = sorted(kept, key=lambda g: (found[g].is_cloud, found[g].period, found[g].mean[response]))
@@ -236,18 +237,16 @@ def identify(
     return relabel[group], [found[g] for g in order]
 
 
-def _merge_close_groups(points, kinds, periods, group, n_groups, periodic_tol, cloud_tol, scale) -> np.ndarray:
+def _merge_close_groups(groups: list, group, periodic_tol, cloud_tol, scale) -> np.ndarray:
     """Join groups whose features (box and mean over all their paths) agree: within ``periodic_tol`` for
     two periodic groups, ``cloud_tol`` otherwise (one torus whose paths read as period-k at some phases
     and quasi-periodic at others, a slow spiral caught at several phases). Returns the groups renumbered
     0, 1, ... in order of first appearance (``-1`` kept)."""
+    n_groups = len(groups)
     if n_groups < 2:
         return group
-    feats, periodic = [], []
-    for g in range(n_groups):
-        z = points[group == g] / scale
-        feats.append(np.concatenate([z.min(axis=(0, 1)), z.max(axis=(0, 1)), z.mean(axis=(0, 1))]))
-        periodic.append(bool(periods[group == g][0]))
+    feats = [a.features(scale) for a in groups]
+    periodic = [not a.is_cloud for a in groups]
     parent = list(range(n_groups))
 
     def root(g):  # numpydoc ignore=GL08

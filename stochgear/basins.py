@@ -26,7 +26,7 @@ import xarray as xr
 from solvers.checks import check_int, check_real
 
 from .attractors import DIVERGED, UNSETTLED, attractor_variables, coordinate_scale, identify, match_attractors
-from .ensemble import Problem, ProgressBar, build_problem, map_chunks, state_index
+from .ensemble import Problem, ProgressBar, build_problem, map_chunks, section_points, state_index
 from .manifest import stamp
 from .statistics import binomial_interval
 
@@ -105,43 +105,14 @@ class Settle:
         )
 
 
-def final_stretch(job: tuple) -> tuple[np.ndarray, np.ndarray]:
-    """One chunk of starts run to its final stretch (module level: it travels to Dask workers).
-
-    Parameters
-    ----------
-    job : (Problem, ndarray (dim, m), int, int)
-        The chunk's problem (``m`` realisations), its initial states, ``transient`` and ``record``.
-
-    Returns
-    -------
-    points : ndarray (m, record, d)
-        The section points, a phase form's phase left out (NaN for a flagged path).
-    status : ndarray (m,)
-        The engine's codes.
-    """
-    problem, x0, transient, record = job
-    sol = problem.run((transient + record) * problem.period, samples=[problem.section(transient + 1, record)], x0=x0)
-    points = np.transpose(sol.samples[0], (2, 0, 1))  # (count, dim, m) -> (m, count, dim)
-    return problem.without_phase(points), sol.status
-
-
 def _settle(problem: Problem, starts: np.ndarray, settle: Settle, client, bar) -> tuple[np.ndarray, np.ndarray]:
     """Every start (dim, n) run to its final stretch, in chunks: ``(n, record, d)`` points and ``(n,)`` status."""
     jobs, at = [], 0
     for piece in problem.realisation_chunks(settle.chunk):
-        jobs.append((piece, starts[:, at : at + piece.realisations], settle.transient, settle.record))
+        jobs.append((piece, settle.transient + 1, settle.record, starts[:, at : at + piece.realisations]))
         at += piece.realisations
-    if client is not None:
-        results = map_chunks(final_stretch, jobs, client)
-        if bar is not None:
-            bar.update(starts.shape[1])
-    else:
-        results = []
-        for job in jobs:  # one at a time, for the progress bar
-            results.append(final_stretch(job))
-            if bar is not None:
-                bar.update(job[0].realisations)
+    done = None if bar is None else (lambda job: bar.update(job[0].realisations))
+    results = map_chunks(section_points, jobs, client, done)
     return np.concatenate([r[0] for r in results]), np.concatenate([r[1] for r in results])
 
 
@@ -327,15 +298,12 @@ def basins(
 
 def _reduced_names(problem: Problem) -> list[str]:
     """The state names without a phase form's phase (the coordinates of the section points)."""
-    names = list(problem.system.state_names)
-    if problem.phase is not None:
-        del names[problem.phase]
-    return names
+    return [str(n) for n in problem.without_phase(np.array(problem.system.state_names))]
 
 
 def _reduced_index(problem: Problem, k: int) -> int:
     """State index ``k`` among the coordinates without a phase form's phase."""
-    return k - (problem.phase is not None and k > problem.phase)
+    return _reduced_names(problem).index(problem.system.state_names[k])
 
 
 def uniform_starts(box: dict) -> Callable:

@@ -937,7 +937,7 @@ class Model:
         )
 
 
-def map_chunks(function, items: list, client=None) -> list:
+def map_chunks(function, items: list, client=None, done=None) -> list:
     """``[function(item) for item in items]``, here or on a Dask cluster, in the order of ``items``.
 
     Parameters
@@ -948,15 +948,48 @@ def map_chunks(function, items: list, client=None) -> list:
         Its arguments, one per call (problems, initial states, ...).
     client : distributed.Client or None
         ``None``: here, one after the other (the engine uses the local cores).
+    done : callable or None
+        Called with each item once its result is in (here: after each call; on a cluster: all at the end),
+        for a progress bar.
 
     Returns
     -------
     list
         The results, in order.
     """
-    if client is None:
-        return [function(item) for item in items]
-    return client.gather(client.map(function, items, pure=False))
+    if client is not None:
+        results = client.gather(client.map(function, items, pure=False))
+        for item in items if done is not None else ():
+            done(item)
+        return results
+    results = []
+    for item in items:
+        results.append(function(item))
+        if done is not None:
+            done(item)
+    return results
+
+
+def section_points(job: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """One chunk of a problem run to the last of its section samples (module level: it travels to Dask workers).
+
+    Parameters
+    ----------
+    job : (Problem, float, int, ndarray (dim, m) or None)
+        The chunk's problem (``m`` paths), the section's first sample and number of samples
+        (:meth:`Problem.section`), and the initial states (``None``: the problem's own).
+
+    Returns
+    -------
+    points : ndarray (m, count, d)
+        The section states, a phase form's phase left out (:meth:`Problem.without_phase`; NaN for a
+        flagged path).
+    status : ndarray (m,)
+        The engine's codes.
+    """
+    problem, start, count, x0 = job
+    sol = problem.run((start + count - 1) * problem.period, samples=[problem.section(start, count)], x0=x0)
+    return problem.without_phase(np.transpose(sol.samples[0], (2, 0, 1))), sol.status
 
 
 def state_index(system: solvers.System, value, argument: str) -> int:

@@ -492,17 +492,16 @@ def exponential_rate(durations: np.ndarray, censored: np.ndarray, confidence: fl
     rate = d / exposure
     low = stats.chi2.ppf(alpha / 2, 2 * d) / (2 * exposure) if d > 0 else 0.0
     high = stats.chi2.ppf(1 - alpha / 2, 2 * d + 2) / (2 * exposure)
-    with np.errstate(divide="ignore"):
-        return dict(
-            rate=rate,
-            rate_low=float(low),
-            rate_high=float(high),
-            mean=float(np.divide(1.0, rate)) if rate > 0 else float("inf"),
-            mean_low=float(1.0 / high),
-            mean_high=float(1.0 / low) if low > 0 else float("inf"),
-            events=d,
-            exposure=exposure,
-        )
+    return dict(
+        rate=rate,
+        rate_low=float(low),
+        rate_high=float(high),
+        mean=1.0 / rate if rate > 0 else float("inf"),
+        mean_low=float(1.0 / high),
+        mean_high=float(1.0 / low) if low > 0 else float("inf"),
+        events=d,
+        exposure=exposure,
+    )
 
 
 def survival_curve(durations: np.ndarray, censored: np.ndarray, times: np.ndarray) -> np.ndarray:

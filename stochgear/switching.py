@@ -28,30 +28,10 @@ import xarray as xr
 from solvers.checks import check_int, check_real
 
 from .attractors import attractors_from_dataset, occupation, residence_intervals
-from .ensemble import Problem, ProgressBar, build_problem, map_chunks
+from .ensemble import Problem, ProgressBar, build_problem, map_chunks, section_points
 from .manifest import stamp
 from .noise import NoiseModel
 from .statistics import binomial_interval, exponential_rate, survival_curve
-
-
-def section_record(job: tuple) -> tuple[np.ndarray, np.ndarray]:
-    """One chunk of realisations: its section states once per period (module level: it travels to Dask workers).
-
-    Parameters
-    ----------
-    job : (Problem, int)
-        The chunk's problem and the periods to run.
-
-    Returns
-    -------
-    points : ndarray (m, periods + 1, d)
-        The section states at ``t = kT``, ``k = 0 .. periods`` (a phase form: where its phase reaches
-        ``2 pi k``), the phase left out.
-    status : ndarray (m,)
-    """
-    problem, periods = job
-    sol = problem.run(periods * problem.period, samples=[problem.section(0, periods + 1)])
-    return problem.without_phase(np.transpose(sol.samples[0], (2, 0, 1))), sol.status
 
 
 def _noise_label(model: NoiseModel) -> tuple[str, float]:
@@ -192,18 +172,10 @@ def _core_coordinates(attractors: xr.Dataset, coordinates) -> np.ndarray:
 
 
 def _record(problem: Problem, periods: int, chunk: int, client, bar) -> tuple[np.ndarray, np.ndarray]:
-    """The problem's section states, chunk by chunk (here or on the cluster)."""
-    jobs = [(piece, periods) for piece in problem.realisation_chunks(chunk)]
-    if client is not None:
-        results = map_chunks(section_record, jobs, client)
-        if bar is not None:
-            bar.update(problem.n_paths)
-    else:
-        results = []
-        for job in jobs:
-            results.append(section_record(job))
-            if bar is not None:
-                bar.update(job[0].n_paths)
+    """The problem's section states at ``t = kT``, ``k = 0 .. periods``, chunk by chunk (here or on the cluster)."""
+    jobs = [(piece, 0, periods + 1, None) for piece in problem.realisation_chunks(chunk)]
+    done = None if bar is None else (lambda job: bar.update(job[0].n_paths))
+    results = map_chunks(section_points, jobs, client, done)
     return np.concatenate([r[0] for r in results]), np.concatenate([r[1] for r in results])
 
 
