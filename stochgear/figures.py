@@ -1,6 +1,8 @@
 """The paper's figure set; every function returns a ``matplotlib.figure.Figure``.
 
-Inputs are the Datasets of :func:`stochgear.bifurcation` and :func:`stochgear.simulate`.
+Inputs are the Datasets of :func:`stochgear.bifurcation` and :func:`stochgear.simulate` and of the
+other analyses. Every function draws under the one style of :mod:`stochgear.style` (sizes, fonts,
+the colour-blind-safe palette, the minimum span around degenerate data and the tick rules).
 """
 
 from __future__ import annotations
@@ -10,8 +12,10 @@ import matplotlib
 matplotlib.use("Agg", force=False)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from .readouts import d_bifurcations, p_bifurcations  # noqa: E402
+from .style import BACKGROUND, HIGHLIGHT, NEUTRAL, PALETTE, REFERENCE, colour, frame, note_if_empty, styled  # noqa: E402
 
 
 def _axes(ax, figsize=(6, 4)):
@@ -51,6 +55,14 @@ def _at(sel) -> str:
     return f"{dim} = {float(sel[dim]):.3f}"
 
 
+def _case_limits(ax, cases) -> None:
+    """The case axis from the first to the last case; one case sits in the middle of a 2 % wide axis."""
+    lo, hi = float(np.min(cases)), float(np.max(cases))
+    half = 0.0 if hi > lo else 0.01 * max(abs(lo), 1.0)
+    ax.set_xlim(lo - half, hi + half)
+
+
+@styled
 def plot_bifurcation(ds, *, kind: str = "poincare", ax=None, markersize: float = 0.6, color="k"):
     """Bifurcation diagram: the response against eps, every realisation's points.
 
@@ -71,6 +83,7 @@ def plot_bifurcation(ds, *, kind: str = "poincare", ax=None, markersize: float =
     """
     if kind not in ("poincare", "maxima"):
         raise ValueError(f"kind must be 'poincare' or 'maxima'; got {kind!r}")
+    own = ax is None
     fig, ax = _axes(ax, (8, 4.5))
     dim = _case_dim(ds)
     values = ds[kind].transpose(dim, ...).values  # (case, realisation, n)
@@ -79,11 +92,17 @@ def plot_bifurcation(ds, *, kind: str = "poincare", ax=None, markersize: float =
     ax.plot(cases[keep], values[keep], ",", color=color, markersize=markersize, rasterized=True)
     label = "Poincare samples" if kind == "poincare" else "local maxima"
     ax.set_xlabel(_case_label(ds, dim))
-    ax.set_ylabel(f"{ds.attrs.get('response', 'x9')} ({label})")
-    ax.set_xlim(float(ds[dim].min()), float(ds[dim].max()))
+    ax.set_ylabel(f"{ds.attrs.get('response', 'x9')} ({label}, dimensionless)")
+    _case_limits(ax, ds[dim].values)
+    frame(ax, [], values[keep], share=0.02)
+    note_if_empty(ax)
+    if own:
+        n = values.shape[1]
+        ax.set_title(f"bifurcation diagram: {label} against the parameter ({n} realisation{'s' if n != 1 else ''})")
     return fig
 
 
+@styled
 def plot_lle(ds, *, ax=None):
     """Largest Lyapunov exponent against eps: each realisation as dots, the mean and its interval as a band.
 
@@ -100,30 +119,43 @@ def plot_lle(ds, *, ax=None):
     """
     if "lle" not in ds:
         raise ValueError("the Dataset has no 'lle': use bifurcation(..., lyapunov=True) or lyapunov()")
+    own = ax is None
     fig, ax = _axes(ax, (8, 2.8))
     dim = _case_dim(ds)
     eps = ds[dim].values
     lle = ds.lle.transpose(dim, ...).values  # (case, realisation)
-    if lle.shape[1] > 1:
-        ax.plot(np.repeat(eps, lle.shape[1]), lle.ravel(), ".", color="0.6", markersize=2, label="realisations")
+    many = lle.shape[1] > 1
+    if many:
+        ax.plot(np.repeat(eps, lle.shape[1]), lle.ravel(), ".", color=BACKGROUND, markersize=2, label="realisations")
         ax.fill_between(
-            eps, ds.lle_ci_low.values, ds.lle_ci_high.values, color="C0", alpha=0.3, label="95% interval of the mean"
+            eps,
+            ds.lle_ci_low.values,
+            ds.lle_ci_high.values,
+            color=colour(0),
+            alpha=0.3,
+            label="95% interval of the mean",
         )
-    ax.plot(
-        eps,
-        ds.lle_mean.values if "lle_mean" in ds else lle[:, 0],
-        color="C0",
-        lw=1,
-        label="mean over realisations" if lle.shape[1] > 1 else "largest exponent",
-    )
-    ax.axhline(0.0, color="k", lw=0.6, ls="--")
+    mean = ds.lle_mean.values if "lle_mean" in ds else lle[:, 0]
+    ax.plot(eps, mean, ".-" if eps.size < 3 else "-", color=colour(0), label="mean" if many else "largest exponent")
+    ax.axhline(0.0, color=REFERENCE, lw=0.6, ls="--", label="zero")
     ax.set_xlabel(_case_label(ds, dim))
     ax.set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
-    ax.set_xlim(float(eps.min()), float(eps.max()))
-    ax.legend(loc="upper left", fontsize="small")
+    _case_limits(ax, eps)
+    finite = lle[np.isfinite(lle)]
+    frame(ax, [], np.r_[finite, 0.0], share=0.0)
+    if not note_if_empty(ax):
+        _legend_beside(ax)
+    if own:
+        ax.set_title("largest Lyapunov exponent (negative: a stable orbit; positive: chaos)")
     return fig
 
 
+def _legend_beside(ax, **kwargs) -> None:
+    """The legend to the right of the axes, off the data."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, **kwargs)
+
+
+@styled
 def plot_bifurcation_lle(ds, *, kind: str = "poincare", title: str | None = None):
     """The bifurcation diagram with the largest Lyapunov exponent beneath it on the same eps axis.
 
@@ -133,6 +165,7 @@ def plot_bifurcation_lle(ds, *, kind: str = "poincare", title: str | None = None
         A :func:`stochgear.bifurcation` result with ``lle``.
     kind : {"poincare", "maxima"}
     title : str or None
+        Default: what the two panels show.
 
     Returns
     -------
@@ -144,24 +177,90 @@ def plot_bifurcation_lle(ds, *, kind: str = "poincare", title: str | None = None
     plot_bifurcation(ds, kind=kind, ax=top)
     top.set_xlabel("")
     plot_lle(ds, ax=bottom)
-    if title:
-        fig.suptitle(title)
+    n = ds.sizes.get("realisation", 1)
+    fig.suptitle(
+        title
+        or f"bifurcation diagram ({n} realisation{'s' if n != 1 else ''}) and the largest Lyapunov exponent beneath"
+    )
     return fig
 
 
-def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, ax=None):
+def _runs(cases: np.ndarray, marked: np.ndarray) -> list[tuple[float, float]]:
+    """The stretches ``(first, last)`` of consecutive marked cases."""
+    runs, start = [], None
+    for i, m in enumerate(marked):
+        if m and start is None:
+            start = i
+        if start is not None and (not m or i == marked.size - 1):
+            runs.append((float(cases[start]), float(cases[i if m else i - 1])))
+            start = None
+    return runs
+
+
+@styled
+def plot_sweeps(up, down, *, differ=None, meaning: str = "where they settle differently", kind: str = "poincare"):
+    """The sweeps up and down (each eps continued from its neighbour) one above the other on shared axes,
+    the eps where they settle differently shaded in both.
+
+    Parameters
+    ----------
+    up, down : xarray.Dataset
+        The sweeps of :func:`stochgear.hysteresis`, on the same eps.
+    differ : array_like of bool (n_eps,) or None
+        Where the two sweeps differ (for the paper study, :func:`stochgear.paper.sweeps_differ`).
+    meaning : str
+        What ``differ`` marks, for the title.
+    kind : {"poincare", "maxima"}
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6.2), sharex=True, sharey=True, constrained_layout=True)
+    eps = up.eps.values
+    marked = np.zeros(eps.size, dtype=bool) if differ is None else np.asarray(differ, dtype=bool)
+    if marked.shape != eps.shape:
+        raise ValueError(f"differ must have one entry per eps ({eps.size}); got shape {marked.shape}")
+    step = np.min(np.diff(eps)) if eps.size > 1 else 0.0
+    for ax, ds, i, where in ((axes[0], up, 0, "below"), (axes[1], down, 1, "above")):
+        for lo, hi in _runs(eps, marked):
+            ax.axvspan(lo - step / 2, hi + step / 2, color=HIGHLIGHT, alpha=0.45, lw=0)
+        plot_bifurcation(ds, kind=kind, ax=ax, color=colour(i))
+        direction = "up" if i == 0 else "down"
+        ax.set_title(f"sweep {direction}: each eps started from the attractor at the eps {where}", fontsize="medium")
+    axes[0].set_xlabel("")
+    every = np.concatenate([ds[kind].values.ravel() for ds in (up, down)])
+    frame(axes[0], [], every, share=0.02)
+    if differ is None:
+        said = "where they differ not marked"
+    elif marked.any():
+        said = f"shaded: the {int(marked.sum())} eps {meaning}"
+    else:
+        said = "they agree at every eps"
+    fig.suptitle(f"continuation from the neighbouring eps: sweep up and sweep down\n({said})")
+    return fig
+
+
+@styled
+def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, ax=None, reference=None):
     """Poincare map: section points ``(x, y)`` at one eps.
+
+    A period-1 orbit's section is one point: the axes are then at least a tenth of the reference
+    extent wide (:func:`stochgear.style.frame`), not autoscaled to its rounding-level spread.
 
     Parameters
     ----------
     ds : xarray.Dataset
-        A result with ``poincare``.
+        A result with ``section``.
     eps : float or None
         The eps drawn (the nearest computed; default the first).
     x, y : str or None
         The state coordinates (default the response and its velocity).
     ax : matplotlib.axes.Axes or None
         Draw into it (default: a new figure).
+    reference : (array_like, array_like) or None
+        Values whose range sets the minimum span (default: the trajectory ``x`` at this eps when the
+        Dataset has one, else the section points at every eps).
 
     Returns
     -------
@@ -170,14 +269,20 @@ def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, a
     sel = _select(ds, eps)
     x, y = _default_pair(ds, x, y)
     fig, ax = _axes(ax)
-    ax.plot(sel.section.sel(state=x), sel.section.sel(state=y), ".", markersize=4)
-    ax.ticklabel_format(useOffset=False)
+    points = sel.section
+    ax.plot(points.sel(state=x), points.sel(state=y), ".", markersize=4)
+    if reference is None:
+        whole = sel.x if "x" in ds else ds.section
+        reference = (whole.sel(state=x).values, whole.sel(state=y).values)
+    frame(ax, points.sel(state=x).values, points.sel(state=y).values, reference=reference)
+    note_if_empty(ax)
     ax.set_xlabel(_dimensionless(x))
     ax.set_ylabel(_dimensionless(y))
-    ax.set_title(f"Poincare map, {_at(sel)}")
+    ax.set_title(f"Poincare map (once a mesh period), {_at(sel)}")
     return fig
 
 
+@styled
 def plot_phase_portrait(sim, eps=None, *, x: str | None = None, y: str | None = None, ax=None):
     """Phase portrait ``(x, y)`` of a :func:`stochgear.simulate` trajectory at one eps.
 
@@ -199,13 +304,17 @@ def plot_phase_portrait(sim, eps=None, *, x: str | None = None, y: str | None = 
     sel = _select(sim, eps)
     x, y = _default_pair(sim, x, y)
     fig, ax = _axes(ax)
-    ax.plot(sel.x.sel(state=x), sel.x.sel(state=y), lw=0.5)
+    xs, ys = sel.x.sel(state=x).values, sel.x.sel(state=y).values
+    ax.plot(xs, ys, lw=0.5)
+    frame(ax, xs, ys, share=0.0)
+    note_if_empty(ax)
     ax.set_xlabel(_dimensionless(x))
     ax.set_ylabel(_dimensionless(y))
     ax.set_title(f"phase portrait, {_at(sel)}")
     return fig
 
 
+@styled
 def plot_time_history(sim, eps=None, *, coordinate: str | None = None, periods: int | None = 20, ax=None):
     """Time history of one coordinate over the last ``periods`` mesh periods.
 
@@ -234,14 +343,25 @@ def plot_time_history(sim, eps=None, *, coordinate: str | None = None, periods: 
         series = series.where(series.time >= t_last - periods * sim.attrs["mesh_period"], drop=True)
     fig, ax = _axes(ax)
     ax.plot(series.time, series, lw=0.7)
+    ax.set_xlim(float(series.time[0]), float(series.time[-1]))
+    frame(ax, [], series.values, share=0.0)
+    note_if_empty(ax)
     ax.set_xlabel("t (dimensionless)")
     ax.set_ylabel(_dimensionless(coordinate))
-    ax.set_title(f"time history, {_at(sel)}")
+    shown = f"last {periods} mesh periods" if periods is not None else "the whole record"
+    ax.set_title(f"time history ({shown}), {_at(sel)}")
     return fig
 
 
-def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, ax=None):
+#: the spectrum is drawn down to this share of its highest peak (below it: rounding and window leakage)
+SPECTRUM_FLOOR = 1e-8
+
+
+@styled
+def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, orders: float = 5.0, ax=None):
     """Amplitude spectrum of one coordinate (mean removed, Hann window), frequency in mesh orders.
+
+    Amplitudes below :data:`SPECTRUM_FLOOR` of the highest peak are left out.
 
     Parameters
     ----------
@@ -251,6 +371,8 @@ def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, ax=None):
         The eps drawn (the nearest computed; default the first).
     coordinate : str or None
         The state coordinate (default the response).
+    orders : float
+        The highest mesh order drawn.
     ax : matplotlib.axes.Axes or None
         Draw into it (default: a new figure).
 
@@ -268,16 +390,23 @@ def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, ax=None):
         window = np.hanning(series.size)
         amp = np.abs(np.fft.rfft((series - series.mean()) * window)) * 2 / window.sum()
         order = np.fft.rfftfreq(series.size, d=t[1] - t[0]) * sim.attrs["mesh_period"]
-        ax.semilogy(order[1:], amp[1:], lw=0.7)
-        ax.set_xlim(0, 5)
+        shown = (order > 0) & (order <= orders)
+        peak = amp[shown].max(initial=0.0)
+        if peak > 0:
+            ax.semilogy(order[shown], np.where(amp[shown] >= SPECTRUM_FLOOR * peak, amp[shown], np.nan), lw=0.7)
+    ax.set_xlim(0, orders)
+    note_if_empty(ax, "no spectrum: the signal is constant or diverged")
     ax.set_xlabel("frequency / mesh frequency")
-    ax.set_ylabel(f"amplitude of {coordinate}")
-    ax.set_title(f"spectrum, {_at(sel)}")
+    ax.set_ylabel(f"amplitude of {coordinate} (dimensionless)")
+    ax.set_title(f"amplitude spectrum, {_at(sel)}")
     return fig
 
 
+@styled
 def plot_overview(sim, eps=None, *, title: str | None = None):
     """The paper's panels at one eps: time history, phase portrait, Poincare map, spectrum.
+
+    The Poincare map is at least a tenth of the phase portrait's extent wide.
 
     Parameters
     ----------
@@ -286,6 +415,7 @@ def plot_overview(sim, eps=None, *, title: str | None = None):
     eps : float or None
         The eps drawn (the nearest computed; default the first).
     title : str or None
+        What the run is (default: its eps); the figure's title adds what the panels show.
 
     Returns
     -------
@@ -296,8 +426,9 @@ def plot_overview(sim, eps=None, *, title: str | None = None):
     plot_phase_portrait(sim, eps, ax=axes[0, 1])
     plot_poincare(sim, eps, ax=axes[1, 0])
     plot_spectrum(sim, eps, ax=axes[1, 1])
-    if title:
-        fig.suptitle(title)
+    what = title or _at(_select(sim, eps))
+    response = sim.attrs.get("response", str(sim.state.values[0]))
+    fig.suptitle(f"{what}: time history, phase portrait, Poincare map and spectrum of {response}")
     return fig
 
 
@@ -315,6 +446,7 @@ def _default_pair(ds, x, y):
 # --- stochastic indicators (Datasets of stochgear.indicators) ---
 
 
+@styled
 def plot_density(stats, eps=None, *, ax=None):
     """Stationary kernel densities of the response at the given eps, the histogram as steps.
 
@@ -334,31 +466,39 @@ def plot_density(stats, eps=None, *, ax=None):
     fig, ax = _axes(ax)
     dim = stats.density.dims[0]
     values = stats[dim].values if eps is None else np.atleast_1d(eps)
-    lo, hi = np.nan, np.nan
-    for i, v in enumerate(values):
-        sel = stats.sel({dim: v}, method="nearest")
-        x = sel.bin_centre.values
-        ax.plot(
-            x,
-            sel.kde.values,
-            color=f"C{i % 10}",
-            lw=1.2,
-            label=f"{dim} = {float(sel[dim]):.3g} ({int(sel.modes)} mode{'s' if int(sel.modes) != 1 else ''})",
-        )
-        ax.step(x, sel.density.values, where="mid", color=f"C{i % 10}", lw=0.5, alpha=0.5)
-        inside = x[sel.kde.values > 1e-3 * sel.kde.values.max()]
+    picked = [stats.sel({dim: v}, method="nearest") for v in values]
+    # the window: where any density is above a thousandth of its peak
+    lo, hi = np.inf, -np.inf
+    for sel in picked:
+        x, kde = sel.bin_centre.values, sel.kde.values
+        inside = x[kde > 1e-3 * np.nanmax(kde, initial=0.0)]
         if inside.size:
-            lo, hi = min(lo, inside[0]) if i else inside[0], max(hi, inside[-1]) if i else inside[-1]
-    if values.size and np.isfinite([lo, hi]).all() and hi > lo:
-        ax.set_xlim(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
-    ax.ticklabel_format(useOffset=False)
+            lo, hi = min(lo, inside[0]), max(hi, inside[-1])
+    if hi > lo:
+        lo, hi = lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)
+    for i, sel in enumerate(picked):
+        x = sel.bin_centre.values
+        shown = (x >= lo) & (x <= hi) if hi > lo else np.isfinite(x)
+        modes = int(sel.modes)
+        ax.plot(
+            x[shown],
+            sel.kde.values[shown],
+            color=colour(i),
+            lw=1.2,
+            label=f"{dim} = {float(sel[dim]):.3g} ({modes} mode{'s' if modes != 1 else ''})",
+        )
+        ax.step(x[shown], sel.density.values[shown], where="mid", color=colour(i), lw=0.5, alpha=0.5)
+    if hi > lo:
+        ax.set_xlim(lo, hi)
+    note_if_empty(ax)
     ax.set_xlabel(f"{stats.attrs.get('density_quantity', 'x9')} (dimensionless)")
-    ax.set_ylabel("stationary density")
-    ax.legend(fontsize="small")
+    ax.set_ylabel("stationary density (1 / dimensionless)")
+    ax.legend(loc="best")
     ax.set_title("stationary density (kernel estimate; histogram as steps)")
     return fig
 
 
+@styled
 def plot_joint_density(stats, eps=None, *, ax=None):
     """Joint stationary density of the pair recorded by ``stationary_statistics`` at one eps (log colour scale).
 
@@ -400,6 +540,7 @@ def plot_joint_density(stats, eps=None, *, ax=None):
     return fig
 
 
+@styled
 def plot_pd_bifurcation(stats, *, parameter=None, title: str | None = None):
     """P/D diagram: mode count (P-bifurcations as dashed lines) above the mean top Lyapunov exponent with
     its interval (D-bifurcations as dotted lines).
@@ -424,30 +565,35 @@ def plot_pd_bifurcation(stats, *, parameter=None, title: str | None = None):
         2 if has_lle else 1, 1, figsize=(7, 5 if has_lle else 2.8), sharex=True, constrained_layout=True, squeeze=False
     )
     ax = axes[0, 0]
-    ax.step(x, stats.modes.values, where="mid", color="C0")
-    for change in p_bifurcations(stats):
-        ax.axvline(to_x(change[0]), color="C3", ls="--", lw=1, label="P-bifurcation")
+    ax.step(x, stats.modes.values, where="mid", color=colour(0), marker="o" if x.size < 3 else None)
+    for k, change in enumerate(p_bifurcations(stats)):
+        ax.axvline(to_x(change[0]), color=colour(1), ls="--", lw=1, label="P-bifurcation" if k == 0 else None)
     ax.set_ylabel("modes of the\nstationary density")
-    ax.set_yticks(range(0, int(stats.modes.max()) + 2))
+    top = int(stats.modes.max()) + 1
+    ax.set_ylim(-0.3, top + 0.3)
+    ax.set_yticks(range(0, top + 1))
     if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize="small")
+        _legend_beside(ax)
     if has_lle:
         ax = axes[1, 0]
         ax.fill_between(
-            x, stats.lle_ci_low.values, stats.lle_ci_high.values, color="C0", alpha=0.3, label="95% interval"
+            x, stats.lle_ci_low.values, stats.lle_ci_high.values, color=colour(0), alpha=0.3, label="95% interval"
         )
-        ax.plot(x, stats.lle_mean.values, color="C0", label="mean top Lyapunov exponent")
-        ax.axhline(0.0, color="k", lw=0.6)
-        for d in d_bifurcations(stats):
-            ax.axvline(to_x(d["location"]), color="C3", ls=":", lw=1.2, label="D-bifurcation")
+        ax.plot(x, stats.lle_mean.values, color=colour(0), marker="o" if x.size < 3 else None, label="mean")
+        ax.axhline(0.0, color=REFERENCE, lw=0.6)
+        for k, d in enumerate(d_bifurcations(stats)):
+            ax.axvline(to_x(d["location"]), color=colour(1), ls=":", lw=1.2, label="D-bifurcation" if k == 0 else None)
         ax.set_ylabel("top Lyapunov exponent\n(1 / time)")
-        ax.legend(fontsize="small")
-    axes[-1, 0].set_xlabel(dim if parameter is None else "parameter")
-    if title:
-        fig.suptitle(title)
+        _legend_beside(ax)
+    _case_limits(axes[-1, 0], x)
+    axes[-1, 0].set_xlabel(_case_label(stats, dim) if parameter is None else "parameter")
+    fig.suptitle(
+        title or "stochastic bifurcations: P (the density's modes change)\nand D (the top exponent crosses zero)"
+    )
     return fig
 
 
+@styled
 def plot_critical_eps(curves: dict, *, ax=None):
     """Critical eps against sigma with bootstrap intervals, one line per noise reading.
 
@@ -463,26 +609,28 @@ def plot_critical_eps(curves: dict, *, ax=None):
     matplotlib.figure.Figure
     """
     fig, ax = _axes(ax)
+    sigmas = np.unique(np.concatenate([c.sigma.values for c in curves.values()]))
+    step = np.min(np.diff(sigmas)) if sigmas.size > 1 else max(abs(float(sigmas[0])), 1.0)
     for i, (label, c) in enumerate(curves.items()):
         s, est = c.sigma.values, c.critical_eps.values
         finite = np.isfinite(est)
         err = np.array([est - c.ci_low.values, c.ci_high.values - est])
-        ax.errorbar(
-            s[finite] + 0.0008 * (i - len(curves) / 2),
+        ax.errorbar(  # side by side at each sigma, so that equal values stay visible
+            s[finite] + 0.12 * step * (i - (len(curves) - 1) / 2) / max(len(curves) - 1, 1),
             est[finite],
             yerr=np.where(np.isfinite(err), err, 0.0)[:, finite],
             marker="o",
-            ms=4,
-            capsize=3,
-            label=label,
+            color=colour(i),
+            label=label + ("" if finite.all() else f" (none found at {np.sum(~finite)} sigma)"),
         )
     ax.set_xlabel(r"noise intensity $\sigma$ (dimensionless)")
     ax.set_ylabel(r"critical $\varepsilon$ (onset of complex response)")
-    ax.legend(fontsize="small")
+    ax.legend(loc="best")
     ax.set_title("onset of complex response\n(median over realisations, 95% bootstrap interval)")
     return fig
 
 
+@styled
 def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     """Welch PSD (:func:`stochgear.readouts.psd`) at one eps, mesh harmonics marked.
 
@@ -504,30 +652,26 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     sel = spectrum.isel({dim: 0}) if eps is None else spectrum.sel({dim: eps}, method="nearest")
     fig, ax = _axes(ax)
     f = spectrum.frequency.values
-    ax.semilogy(f[1:], sel.values[1:], lw=0.8)
     fm = spectrum.attrs["mesh_frequency"]
+    shown = (f > 0) & (f <= (harmonics + 0.5) * fm)
+    ax.semilogy(f[shown], np.where(sel.values[shown] > 0, sel.values[shown], np.nan), lw=0.8)
     for k in range(1, harmonics + 1):
-        ax.axvline(k * fm, color="0.6", lw=0.6, ls="--")
+        ax.axvline(k * fm, color=BACKGROUND, lw=0.6, ls="--")
     ax.set_xlim(0, (harmonics + 0.5) * fm)
-    ax.set_xlabel("frequency (cycles per dimensionless time); dashed: mesh harmonics")
-    ax.set_ylabel(f"PSD of {spectrum.attrs.get('coordinate', 'x9')}")
-    ax.set_title(f"power spectral density (Welch), {dim} = {float(sel[dim]):.3f}")
+    note_if_empty(ax)
+    ax.set_xlabel("frequency (cycles per dimensionless time)")
+    ax.set_ylabel(f"PSD of {spectrum.attrs.get('coordinate', 'x9')} (per frequency)")
+    ax.set_title(f"power spectral density (Welch), {dim} = {float(sel[dim]):.3f}; dashed: mesh harmonics")
     return fig
 
 
-def _pad_limits(ax, x, y, rel: float = 1e-3):
-    """Axis limits around points, at least ``rel`` of their magnitude wide (a period-1 section is one point)."""
-    for values, setter in ((np.asarray(x), ax.set_xlim), (np.asarray(y), ax.set_ylim)):
-        values = values[np.isfinite(values)]
-        if values.size:
-            lo, hi = values.min(), values.max()
-            half = max(0.55 * (hi - lo), rel * max(abs(lo), abs(hi), 1.0))
-            setter(0.5 * (lo + hi) - half, 0.5 * (lo + hi) + half)
-
-
+@styled
 def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods: int = 10):
     """Two rows (deterministic, ``noisy``) of four panels at one eps: time history, phase portrait,
     Poincare map (all realisations) and the largest Lyapunov exponent of each realisation.
+
+    The rows share each column's axes, so the noisy row reads against the deterministic one; the
+    Poincare maps are at least a tenth of the phase portraits' extent wide.
 
     Parameters
     ----------
@@ -543,54 +687,79 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
     matplotlib.figure.Figure
     """
     fig, axes = plt.subplots(2, 4, figsize=(16, 7.5), constrained_layout=True)
+    for c in range(4):  # each column's rows on one scale; the exponents' realisation axes apart
+        if c < 3:
+            axes[1, c].sharex(axes[0, c])
+        axes[1, c].sharey(axes[0, c])
     resp = det.attrs.get("response", "x9")
     names = [str(s) for s in det.state.values]
     vel = names[names.index(resp) + 1]
     T = det.attrs["mesh_period"]
-    for row, (ds, name) in enumerate(((det, "deterministic"), (noisy, label))):
-        sel = ds.isel(eps=0)
+    both = [ds.isel(eps=0) for ds in (det, noisy)]
+    trajectory = [np.concatenate([sel.x.sel(state=c).values.ravel() for sel in both]) for c in (resp, vel)]
+    section = [np.concatenate([sel.section.sel(state=c).values.ravel() for sel in both]) for c in (resp, vel)]
+    for row, (sel, name) in enumerate(zip(both, ("deterministic", label))):
+        ds = det if row == 0 else noisy
         t = ds.time.values
         last = t >= t[-1] - periods * T
         n = sel.realisation.size
         for r in range(n):
             x = sel.x.isel(realisation=r)
-            kw = dict(lw=0.6, alpha=0.8 if n > 1 else 1.0)
+            kw = dict(lw=0.6, alpha=0.8 if n > 1 else 1.0, color=colour(r))
             axes[row, 0].plot(t[last], x.sel(state=resp).values[last], **kw)
             axes[row, 1].plot(x.sel(state=resp).values, x.sel(state=vel).values, **kw)
-            axes[row, 2].plot(
-                sel.section.isel(realisation=r).sel(state=resp),
-                sel.section.isel(realisation=r).sel(state=vel),
-                ".",
-                ms=4,
-            )
-        _pad_limits(axes[row, 2], sel.section.sel(state=resp).values.ravel(), sel.section.sel(state=vel).values.ravel())
-        axes[row, 0].set_xlabel("t (dimensionless)")
+            points = sel.section.isel(realisation=r)
+            axes[row, 2].plot(points.sel(state=resp), points.sel(state=vel), ".", ms=4, color=colour(r))
+        diverged = int(np.sum(~np.isfinite(sel.lle.values)))
+        gone = f", {diverged} diverged" if diverged else ""
         axes[row, 0].set_ylabel(f"{name}\n\n{_dimensionless(resp)}")
         axes[row, 0].set_title(f"time history, last {periods} mesh periods", fontsize="medium")
-        axes[row, 1].set_title("phase portrait" + (f" ({n} realisations)" if n > 1 else ""), fontsize="medium")
+        axes[row, 1].set_title("phase portrait" + (f" ({n} realisations{gone})" if n > 1 else gone), fontsize="medium")
         axes[row, 2].set_title("Poincare map (t = kT)", fontsize="medium")
-        for ax in axes[row, 1:3]:
-            ax.set_xlabel(_dimensionless(resp))
-            ax.set_ylabel(_dimensionless(vel))
-            ax.ticklabel_format(useOffset=False)
-            ax.locator_params(axis="x", nbins=4)
-        lle = sel.lle.values
-        err = sel.lle_stderr.values
-        axes[row, 3].errorbar(
-            np.arange(lle.size), lle, yerr=2 * err, fmt="o", ms=4, capsize=2, label="realisation, +- 2 s.e."
-        )
-        axes[row, 3].axhline(0.0, color="k", lw=0.6, ls="--", label="zero")
-        axes[row, 3].set_xlim(-0.5, lle.size - 0.5)
-        axes[row, 3].set_xlabel("realisation")
-        axes[row, 3].set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
-        axes[row, 3].set_title(
-            "LLE" + (": all < 0, a limit cycle" if np.all(lle + 2 * err < 0) else ""), fontsize="medium"
-        )
-        axes[row, 3].legend(fontsize="small", loc="center right")
-    fig.suptitle(f"eps = {float(det.eps[0]):.3f}: deterministic (top) and {label} (bottom)")
+        _lle_by_realisation(axes[row, 3], sel.lle.values, sel.lle_stderr.values)
+        for ax in axes[row, :3]:
+            note_if_empty(ax)
+    axes[1, 0].set_xlabel("t (dimensionless)")
+    for ax in axes[1, 1:3]:
+        ax.set_xlabel(_dimensionless(resp))
+    for ax in axes[:, 1:3].ravel():
+        ax.set_ylabel(_dimensionless(vel))
+    times = np.concatenate([ds.time.values for ds in (det, noisy)])
+    axes[0, 0].set_xlim(times.max() - periods * T, times.max())
+    frame(axes[0, 0], [], trajectory[0], share=0.0)
+    frame(axes[0, 1], *trajectory, share=0.0)
+    frame(axes[0, 2], *section, reference=trajectory)
+    exponents = np.concatenate([sel.lle.values.ravel() for sel in both])
+    frame(axes[0, 3], [], np.r_[exponents[np.isfinite(exponents)], 0.0], share=0.0)
+    fig.suptitle(f"eps = {float(det.eps[0]):.3f}: deterministic (top) and {label} (bottom), on shared axes")
     return fig
 
 
+def _lle_by_realisation(ax, lle, stderr) -> None:
+    """The largest exponent of each realisation with +- 2 standard errors; one realisation as its value."""
+    lle, stderr = np.asarray(lle, dtype=float), np.asarray(stderr, dtype=float)
+    n = lle.size
+    ax.errorbar(np.arange(n), lle, yerr=2 * stderr, fmt="o", ms=4, color=colour(0), label="+- 2 s.e.")
+    ax.axhline(0.0, color=REFERENCE, lw=0.6, ls="--", label="zero")
+    ax.set_xlim(-0.5, n - 0.5)
+    finite = lle[np.isfinite(lle)]
+    frame(ax, [], np.r_[finite, 0.0], share=0.0)
+    ax.set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
+    verdict = ": all < 0, a limit cycle" if finite.size and np.all(finite + 2 * stderr[np.isfinite(lle)] < 0) else ""
+    if n == 1:
+        ax.set_xticks([])
+        ax.set_xlabel("the one path")
+        text = f"{lle[0]:.4g} +- {2 * stderr[0]:.1g}" if np.isfinite(lle[0]) else "diverged"
+        ax.annotate(text, (0, lle[0] if np.isfinite(lle[0]) else 0.0), xytext=(8, 0), textcoords="offset points")
+        ax.set_title("LLE" + verdict, fontsize="medium")
+    else:
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_xlabel("realisation")
+        ax.set_title(f"LLE of each realisation{verdict}", fontsize="medium")
+    ax.legend(loc="best")
+
+
+@styled
 def plot_sigma_diagrams(deterministic, diagrams: dict, *, kind: str = "poincare"):
     """The deterministic diagram above the diagrams with noise, each with all its realisations overlaid,
     on a shared eps axis.
@@ -611,13 +780,18 @@ def plot_sigma_diagrams(deterministic, diagrams: dict, *, kind: str = "poincare"
     plot_bifurcation(deterministic, kind=kind, ax=axes[0])
     axes[0].set_title("deterministic", fontsize="medium")
     for ax, (label, ds) in zip(axes[1:], diagrams.items()):
-        plot_bifurcation(ds, kind=kind, ax=ax, color="tab:red")
+        plot_bifurcation(ds, kind=kind, ax=ax, color=colour(1))
         ax.set_title(f"{label}: {ds.realisation.size} realisations overlaid", fontsize="medium")
     for ax in axes[:-1]:
         ax.set_xlabel("")
+    every = np.concatenate([ds[kind].values.ravel() for ds in (deterministic, *diagrams.values())])
+    frame(axes[0], [], every, share=0.02)
+    what = "Poincare samples" if kind == "poincare" else "local maxima"
+    fig.suptitle(f"bifurcation diagrams ({what}) without noise and under each noise, on one scale")
     return fig
 
 
+@styled
 def plot_lle_distributions(lle_by_label: dict, *, eps: float, reference: float | None = None, ax=None):
     """The per-realisation largest Lyapunov exponent at one eps, one row of dots per noise reading, its median marked.
 
@@ -640,19 +814,24 @@ def plot_lle_distributions(lle_by_label: dict, *, eps: float, reference: float |
     rng = np.random.default_rng(0)
     for i, v in enumerate(lle_by_label.values()):
         v = np.asarray(v, float)[np.isfinite(v)]
-        ax.plot(v, i + rng.uniform(-0.15, 0.15, v.size), "o", ms=4, alpha=0.7, color=f"C{i}")
+        ax.plot(v, i + rng.uniform(-0.15, 0.15, v.size), "o", ms=4, alpha=0.7, color=colour(i))
         if v.size:
-            ax.plot([np.median(v)] * 2, [i - 0.3, i + 0.3], color=f"C{i}", lw=2)
-    ax.axvline(0.0, color="k", lw=0.6, ls="--", label="zero")
+            ax.plot([np.median(v)] * 2, [i - 0.3, i + 0.3], color=colour(i), lw=2)
+    ax.axvline(0.0, color=REFERENCE, lw=0.6, ls="--", label="zero")
     if reference is not None:
-        ax.axvline(reference, color="k", lw=1.2, label="deterministic")
+        ax.axvline(reference, color=REFERENCE, lw=1.2, label="deterministic")
+    every = np.concatenate([np.asarray(v, float).ravel() for v in lle_by_label.values()] + [[0.0]])
+    frame(ax, every[np.isfinite(every)], [], share=0.0)
+    ax.set_ylim(-0.5, len(lle_by_label) - 0.5)
     ax.set_yticks(range(len(lle_by_label)), [f"{k} ({np.isfinite(v).sum()})" for k, v in lle_by_label.items()])
+    ax.set_ylabel("reading (realisations)")
     ax.set_xlabel("largest Lyapunov exponent (1 / dimensionless time)")
     ax.set_title(f"LLE of each realisation (bar: median), eps = {eps:.3f}")
-    ax.legend(fontsize="small", loc="best")
+    _legend_beside(ax)
     return fig
 
 
+@styled
 def plot_tau_sweep(sweep, *, ax=None):
     """Critical eps of coloured noise against its correlation time tau (in mesh periods), with the white
     noise matched to each tau and the constant sample (the tau -> infinity limit).
@@ -671,8 +850,8 @@ def plot_tau_sweep(sweep, *, ax=None):
     fig, ax = _axes(ax, (7, 4.2))
     tau = sweep.tau_periods.values
     for var, label, color in (
-        ("coloured", "coloured (OU), variance sigma^2", "C0"),
-        ("white", "white, matched s = sigma sqrt(2 tau)", "C1"),
+        ("coloured", "coloured (OU), variance sigma^2", colour(0)),
+        ("white", "white, matched s = sigma sqrt(2 tau)", colour(1)),
     ):
         est = sweep[f"{var}_critical_eps"].values
         lo, hi = sweep[f"{var}_ci_low"].values, sweep[f"{var}_ci_high"].values
@@ -680,18 +859,19 @@ def plot_tau_sweep(sweep, *, ax=None):
         err = np.where(np.isfinite([est - lo, hi - est]), [est - lo, hi - est], 0.0)
         ax.errorbar(tau[ok], est[ok], yerr=err[:, ok], marker="o", ms=4, capsize=3, color=color, label=label)
     for var, label, color in (
-        ("constant", "constant sample (tau -> inf)", "C2"),
-        ("deterministic", "deterministic", "k"),
+        ("constant", "constant sample (tau -> inf)", colour(2)),
+        ("deterministic", "deterministic", REFERENCE),
     ):
         ax.axhline(float(sweep[f"{var}_critical_eps"]), color=color, ls="--", lw=1, label=label)
     ax.set_xscale("log")
     ax.set_xlabel("correlation time tau / mesh period T")
     ax.set_ylabel(r"critical $\varepsilon$ (median)")
     ax.set_title(f"from the white-noise to the constant-sample limit, sigma = {float(sweep.attrs['sigma'])}")
-    ax.legend(fontsize="small")
+    _legend_beside(ax)
     return fig
 
 
+@styled
 def plot_indicator_curves(study, *, lines: str = "perturbation", title: str | None = None):
     """Each indicator of a study over eps (one panel per variable over ``(lines, eps)``), one line per
     entry of ``lines``, and each line's onset of complex response marked where the study has it.
@@ -715,25 +895,25 @@ def plot_indicator_curves(study, *, lines: str = "perturbation", title: str | No
     eps = study.eps.values
     for ax, name in zip(axes[0], names):
         for i, label in enumerate(study[lines].values):
-            ax.plot(eps, study[name].values[i], marker="o", ms=3, color=f"C{i}", label=str(label))
+            ax.plot(eps, study[name].values[i], marker="o", ms=3, color=colour(i), label=str(label))
             if name == "complex_share" and "onset" in study and np.isfinite(float(study.onset[i])):
-                ax.axvline(float(study.onset[i]), color=f"C{i}", ls=":", lw=1)
+                ax.axvline(float(study.onset[i]), color=colour(i), ls=":", lw=1)
         ax.set_xlabel(EPS_LABEL)
         ax.set_ylabel(str(study[name].attrs.get("long_name", name.replace("_", " "))))
-    axes[0][0].legend(fontsize="small", title=lines)
-    if title:
-        fig.suptitle(title)
+    _legend_beside(axes[0][-1], title=lines)
+    fig.suptitle(title or f"indicators against eps, one line per {lines} (dotted: onset of complex response)")
     return fig
 
 
 _BIFURCATION_STYLE = {
-    "fold": ("s", "tab:red", "F"),
-    "period-doubling": ("D", "tab:green", "PD"),
-    "neimark-sacker": ("o", "tab:purple", "NS"),
-    "branch-point": ("^", "tab:orange", "BP"),
+    "fold": ("s", colour(1), "F"),
+    "period-doubling": ("D", colour(2), "PD"),
+    "neimark-sacker": ("o", colour(4), "NS"),
+    "branch-point": ("^", colour(3), "BP"),
 }
 
 
+@styled
 def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_window=None):
     """Continuation branches over a brute-force diagram: the response on the section against eps.
 
@@ -759,18 +939,21 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
     -------
     matplotlib.figure.Figure
     """
+    own = ax is None
     fig, ax = _axes(ax, (9, 5))
     lo, hi = eps_window if eps_window is not None else (float(cont.eps.min()), float(cont.eps.max()))
+    y_drawn = []
     if diagram is not None:
-        plot_bifurcation(diagram, kind="poincare", ax=ax, color="0.55")
+        shown = diagram.sel(eps=slice(lo, hi)) if eps_window is not None else diagram
+        plot_bifurcation(shown, kind="poincare", ax=ax, color=BACKGROUND)
+        y_drawn.append(shown.poincare.values.ravel())
     resp = list(cont.state.values).index(cont.attrs["response"])
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for b in range(cont.sizes["branch"]):
-        sel = cont.on_branch.values == b
+        sel = (cont.on_branch.values == b) & (cont.eps.values >= lo) & (cont.eps.values <= hi)
         eps = cont.eps.values[sel]
         stable = cont.stable.values[sel].astype(bool)
         k = int(cont.branch_period.values[b])
-        colour = colours[int(np.log2(k)) % len(colours)]
+        branch_colour = colour(int(np.log2(k)))
         for j in range(k):
             y = cont.section.values[sel, j, resp]
             # consecutive runs of equal stability; each run shares its end point with the next
@@ -779,42 +962,50 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
                 ax.plot(
                     eps[a : min(e + 1, eps.size)],
                     y[a : min(e + 1, eps.size)],
-                    color=colour,
+                    color=branch_colour,
                     lw=1.3,
                     ls="-" if stable[a] else "--",
                     label=(f"period-{k} {'stable' if stable[a] else 'unstable'}" if j == 0 else None),
                 )
     inside = (cont.eps.values >= lo) & (cont.eps.values <= hi)
-    y_all = cont.section.values[inside][..., resp]
+    y_drawn.append(cont.section.values[inside][..., resp].ravel())
+    y_all = np.concatenate(y_drawn)
     y_lo, y_hi = np.nanmin(y_all), np.nanmax(y_all)
     pad = 0.08 * (y_hi - y_lo)
     written = []
     for i in np.argsort(cont.bifurcation_eps.values):
         kind = str(cont.bifurcation_kind.values[i])
-        marker, colour, short = _BIFURCATION_STYLE[kind]
+        marker, mark_colour, short = _BIFURCATION_STYLE[kind]
         e = float(cont.bifurcation_eps.values[i])
         y = float(cont.bifurcation_state.values[i, resp])
         if not lo <= e <= hi:
             continue
-        ax.plot([e], [y], marker, color=colour, ms=6, mfc="none", mew=1.5)
+        ax.plot([e], [y], marker, color=mark_colour, ms=6, mfc="none", mew=1.5)
         crowded = any(
             abs(e - e0) < 0.06 * (hi - lo) and abs(y - y0) < 0.06 * (y_hi - y_lo + 2 * pad) for e0, y0 in written
         )
         if labels and not crowded:
-            ax.annotate(f"{short} {e:.4f}", (e, y), textcoords="offset points", xytext=(4, 6), fontsize=7, color=colour)
+            ax.annotate(
+                f"{short} {e:.4f}", (e, y), textcoords="offset points", xytext=(4, 6), fontsize=7, color=mark_colour
+            )
             written.append((e, y))
     handles, names = ax.get_legend_handles_labels()
     seen = {}
     for h, n in zip(handles, names):
         seen.setdefault(n, h)
-    ax.legend(seen.values(), seen.keys(), fontsize=7, loc="upper left")
+    ax.legend(seen.values(), seen.keys(), loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.set_xlabel(EPS_LABEL)
     ax.set_ylabel(f"{cont.attrs['response']} on the section")
     ax.set_xlim(lo, hi)
     ax.set_ylim(y_lo - pad, y_hi + pad)
+    if own:
+        ax.set_title(
+            "period-k orbits by continuation" + (" over the brute-force diagram (grey)" if diagram is not None else "")
+        )
     return fig
 
 
+@styled
 def plot_continuation_overview(cont, diagram=None, *, window=None):
     """:func:`plot_continuation` over the whole eps range and, with ``window``, enlarged on it beneath.
 
@@ -839,26 +1030,28 @@ def plot_continuation_overview(cont, diagram=None, *, window=None):
     )
     top = axes[0, 0]
     plot_continuation(cont, diagram=diagram, ax=top)
-    top.set_title("period-k orbits by continuation over the brute-force diagram (grey); solid stable, dashed unstable")
+    top.set_title("the whole range")
     if window is not None:
         bottom = axes[1, 0]
         plot_continuation(cont, diagram=diagram, ax=bottom, eps_window=window)
         bottom.set_title(f"enlarged: eps {window[0]} .. {window[1]}")
+    fig.suptitle(
+        "period-k orbits by continuation"
+        + (" over the brute-force diagram (grey)" if diagram is not None else "")
+        + "; solid stable, dashed unstable"
+    )
     return fig
-
-
-# one colour per landmark of the sensitivity figures (Okabe-Ito, colour-blind safe)
-_LANDMARK_COLOURS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00")
 
 
 def _paper_bands(ax, paper: dict, names, precision: float, horizontal: bool = True):
     """The paper's value of each landmark as a band of its reading precision, in the landmark's colour."""
-    for colour, name in zip(_LANDMARK_COLOURS, names):
+    for band_colour, name in zip(PALETTE, names):
         value = paper[name]
         span = ax.axhspan if horizontal else ax.axvspan
-        span(value - precision, value + precision, color=colour, alpha=0.15, lw=0)
+        span(value - precision, value + precision, color=band_colour, alpha=0.15, lw=0)
 
 
+@styled
 def plot_landmark_effects(table, unknown: str, paper: dict, *, labels: dict | None = None, precision: float = 0.01):
     """Each landmark of the paper's diagram against one unknown: the measured eps per case, the paper's as a band.
 
@@ -895,19 +1088,21 @@ def plot_landmark_effects(table, unknown: str, paper: dict, *, labels: dict | No
     fig, ax = plt.subplots(figsize=(max(6.0, 1.2 * len(ticks) + 2.0), 5.2), constrained_layout=True)
     _paper_bands(ax, paper, names, precision)
     x = np.arange(len(ticks))
-    ax.axvspan(-0.45, 0.45, color="0.9", lw=0)
+    ax.axvspan(-0.45, 0.45, color="0.92", lw=0)
     offsets = np.linspace(-0.2, 0.2, len(names))  # side by side within a case, so equal values stay visible
-    for colour, k, name in zip(_LANDMARK_COLOURS, range(len(names)), names):
+    for landmark_colour, k, name in zip(PALETTE, range(len(names)), names):
         text = (labels or {}).get(name, name)
-        ax.plot(x + offsets[k], values[:, k], "o", color=colour, label=f"{text} (paper {paper[name]:.2f})", ms=6)
-    ax.set_xticks(x, [t.replace(" ", "\n", 1) if len(t) > 10 else t for t in ticks], fontsize=8)
+        ax.plot(x + offsets[k], values[:, k], "o", color=landmark_colour, label=f"{text} (paper {paper[name]:.2f})")
+    ax.set_xticks(x, [t.replace(" ", "\n", 1) if len(t) > 10 else t for t in ticks])
     ax.set_xlim(-0.6, len(ticks) - 0.4)
+    ax.set_xlabel("reading of the diagram" if unknown == "reading" else f"{unknown} (grey: the default case)")
     ax.set_ylabel(r"$\varepsilon$ of the landmark")
-    ax.set_title(f"landmarks against the {unknown}\n(bands: the paper's value $\\pm$ {precision:g})", fontsize=10)
-    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
+    ax.set_title(f"landmarks against the {unknown}\n(bands: the paper's value $\\pm$ {precision:g})")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
     return fig
 
 
+@styled
 def plot_coupling_curves(curves: dict, paper: dict, *, continued=None, default=None, labels=None, precision=0.01):
     """The landmarks as curves of the coupling ratio: together, pinion apart, gear apart, one panel each.
 
@@ -938,8 +1133,8 @@ def plot_coupling_curves(curves: dict, paper: dict, *, continued=None, default=N
     axes = np.atleast_1d(axes)
     for ax, (title, (ratios, values)) in zip(axes, curves.items()):
         _paper_bands(ax, paper, names, precision)
-        for colour, k, name in zip(_LANDMARK_COLOURS, range(len(names)), names):
-            ax.plot(ratios, values[:, k], "o-", color=colour, ms=4, label=(labels or {}).get(name, name))
+        for landmark_colour, k, name in zip(PALETTE, range(len(names)), names):
+            ax.plot(ratios, values[:, k], "o-", color=landmark_colour, label=(labels or {}).get(name, name))
         if default is not None:
             ax.axvline(default, color="0.5", ls=":", lw=1)
         ax.set_title(title, fontsize=10)
@@ -958,6 +1153,7 @@ def plot_coupling_curves(curves: dict, paper: dict, *, continued=None, default=N
     return fig
 
 
+@styled
 def plot_joint_fit(joint, diagram, paper: dict, fit_point: tuple, *, reading: str = "section"):
     """The misfit over the (pinion, gear) coupling grid beside the diagram redrawn at the best point.
 
@@ -989,16 +1185,11 @@ def plot_joint_fit(joint, diagram, paper: dict, fit_point: tuple, *, reading: st
     left.set_ylabel(r"pinion ratio $m_c/m_1$")
     left.set_title(f"misfit to the paper's landmarks ({reading})", fontsize=10)
     plot_bifurcation(diagram, ax=right)
-    for colour, (name, value) in zip(_LANDMARK_COLOURS, paper.items()):
-        right.axvline(value, color=colour, lw=1.2, alpha=0.8, label=f"paper: {name} {value:.2f}")
+    for landmark_colour, (name, value) in zip(PALETTE, paper.items()):
+        right.axvline(value, color=landmark_colour, lw=1.2, alpha=0.8, label=f"paper: {name} {value:.2f}")
     right.legend(fontsize=7, loc="upper left")
     right.set_title(f"diagram at the best coupling (pinion {fit_point[0]:.3f}, gear {fit_point[1]:.3f})", fontsize=10)
     return fig
-
-
-# one colour per attractor (Okabe-Ito, colour-blind safe); grey for diverged or unsettled starts
-_ATTRACTOR_COLOURS = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9", "#F0E442", "#000000")
-_NO_ATTRACTOR = "#BBBBBB"
 
 
 def attractor_colours(n: int) -> tuple:
@@ -1012,7 +1203,7 @@ def attractor_colours(n: int) -> tuple:
     -------
     tuple of str
     """
-    return tuple(_ATTRACTOR_COLOURS[i % len(_ATTRACTOR_COLOURS)] for i in range(n))
+    return tuple(colour(i) for i in range(n))
 
 
 def _attractor_names(ds, names) -> list[str]:
@@ -1022,6 +1213,7 @@ def _attractor_names(ds, names) -> list[str]:
     return [f"{int(a)}: {k}" for a, k in zip(ds["attractor"].values, ds["kind"].values)]
 
 
+@styled
 def plot_basins(ds, *, names=None, colours=None, ax=None, title: str | None = None):
     """The basins of attraction on the grid: one colour per attractor, its section points on top.
 
@@ -1049,8 +1241,8 @@ def plot_basins(ds, *, names=None, colours=None, ax=None, title: str | None = No
     labels = _attractor_names(ds, names)
     xname, yname = ds.attrs["x_coordinate"], ds.attrs["y_coordinate"]
     n = ds.sizes["attractor"]
-    own = colours if colours is not None else [_ATTRACTOR_COLOURS[i % len(_ATTRACTOR_COLOURS)] for i in range(n)]
-    colours = [_NO_ATTRACTOR] + list(own)
+    own = colours if colours is not None else attractor_colours(n)
+    colours = [NEUTRAL] + list(own)
     codes = np.where(ds["basin"].values >= 0, ds["basin"].values + 1, 0)
     xs, ys = ds[xname].values, ds[yname].values
     ax.pcolormesh(xs, ys, codes, cmap=ListedColormap(colours), vmin=-0.5, vmax=n + 0.5, shading="nearest")
@@ -1059,7 +1251,7 @@ def plot_basins(ds, *, names=None, colours=None, ax=None, title: str | None = No
         ax.plot(pts.sel(state=xname), pts.sel(state=yname), "o", ms=4, mfc="white", mec="k", mew=0.8)
     handles = [Patch(color=colours[i + 1], label=f"{labels[i]} ({float(ds.fraction[i]):.0%})") for i in range(n)]
     if float(ds["diverged"]) + float(ds["unsettled"]) > 0:
-        handles.append(Patch(color=_NO_ATTRACTOR, label="diverged or unsettled"))
+        handles.append(Patch(color=NEUTRAL, label="diverged or unsettled"))
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=8, frameon=False)
     ax.set_xlabel(f"initial {xname}")
     ax.set_ylabel(f"initial {yname}")
@@ -1070,6 +1262,7 @@ def plot_basins(ds, *, names=None, colours=None, ax=None, title: str | None = No
     return fig
 
 
+@styled
 def plot_basin_fractions(ds, *, names=None, folds=(), ax=None, title: str | None = None):
     """Basin fractions across the parameter, with their intervals and the folds beside them.
 
@@ -1093,17 +1286,17 @@ def plot_basin_fractions(ds, *, names=None, folds=(), ax=None, title: str | None
     case = ds.attrs.get("case_name", "eps")
     x = ds[case].values
     for i in range(ds.sizes["attractor"]):
-        colour = _ATTRACTOR_COLOURS[i % len(_ATTRACTOR_COLOURS)]
+        line_colour = colour(i)
         f = ds["fraction"].isel(attractor=i).values
         ax.fill_between(
             x,
             ds["fraction_ci_low"].isel(attractor=i),
             ds["fraction_ci_high"].isel(attractor=i),
-            color=colour,
+            color=line_colour,
             alpha=0.2,
             lw=0,
         )
-        ax.plot(x, f, "o-", ms=3, color=colour, label=labels[i])
+        ax.plot(x, f, "o-", ms=3, color=line_colour, label=labels[i])
     for k, fold in enumerate(folds):
         ax.axvline(fold, color="0.3", ls="--", lw=1, label="fold (continuation)" if k == 0 else None)
     ax.set_ylim(-0.03, 1.03)
@@ -1114,6 +1307,7 @@ def plot_basin_fractions(ds, *, names=None, folds=(), ax=None, title: str | None
     return fig
 
 
+@styled
 def plot_residence(curves: dict, *, fits: dict | None = None, title: str | None = None, xlabel: str = r"$\sigma$"):
     """Mean residence time against the noise's sigma, one line per reading, and its Arrhenius plot.
 
@@ -1137,7 +1331,7 @@ def plot_residence(curves: dict, *, fits: dict | None = None, title: str | None 
     fig, axes = plt.subplots(1, panels, figsize=(5.2 * panels, 4), constrained_layout=True, squeeze=False)
     ax = axes[0, 0]
     for i, (label, (sigma, mean, low, high)) in enumerate(curves.items()):
-        colour = _ATTRACTOR_COLOURS[i % len(_ATTRACTOR_COLOURS)]
+        line_colour = colour(i)
         sigma, mean, low, high = (np.asarray(v, dtype=float) for v in (sigma, mean, low, high))
         seen = np.isfinite(mean) & (mean > 0)
         top = np.where(np.isfinite(high[seen]), high[seen], mean[seen])
@@ -1148,11 +1342,11 @@ def plot_residence(curves: dict, *, fits: dict | None = None, title: str | None 
             fmt="o-",
             ms=4,
             capsize=2,
-            color=colour,
+            color=line_colour,
             label=label,
         )
         bound = ~seen & np.isfinite(low) & (low > 0)
-        ax.plot(sigma[bound], low[bound], "^", mfc="none", color=colour)
+        ax.plot(sigma[bound], low[bound], "^", mfc="none", color=line_colour)
         if fits and label in fits and np.isfinite(fits[label]["barrier"]):
             right = axes[0, 1]
             x = 1.0 / sigma[seen] ** 2
@@ -1163,11 +1357,13 @@ def plot_residence(curves: dict, *, fits: dict | None = None, title: str | None 
                 fmt="o",
                 ms=4,
                 capsize=2,
-                color=colour,
+                color=line_colour,
                 label=f"{label}: slope {fits[label]['barrier']:.2g}",
             )
             line = np.linspace(x.min(), x.max(), 50)
-            right.plot(line, np.exp(fits[label]["log_prefactor"] + fits[label]["barrier"] * line), "-", color=colour)
+            right.plot(
+                line, np.exp(fits[label]["log_prefactor"] + fits[label]["barrier"] * line), "-", color=line_colour
+            )
     ax.set_yscale("log")
     ax.set_xlabel(xlabel)
     ax.set_ylabel("mean residence time (forcing periods)")
@@ -1177,6 +1373,7 @@ def plot_residence(curves: dict, *, fits: dict | None = None, title: str | None 
         right = axes[0, 1]
         right.set_yscale("log")
         right.set_xlabel(r"$1 / \sigma^2$")
+        right.set_ylabel("mean residence time (forcing periods)")
         right.set_title("Arrhenius: log(residence) linear in 1/sigma^2", fontsize=9)
         right.legend(fontsize=8, frameon=False)
     fig.suptitle(title or "mean residence time before a switch", fontsize=11)

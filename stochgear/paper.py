@@ -342,12 +342,12 @@ class _Study:
             up, down = hysteresis(self.params, eps, **self.deterministic())
             self.folder.dataset("sweep_up.nc", up)
             self.folder.dataset("sweep_down.nc", down)
-            fig = figures.plot_bifurcation(up, kind="poincare", color="tab:blue")
-            figures.plot_bifurcation(down, kind="poincare", color="tab:red", ax=fig.axes[0])
-            fig.axes[0].plot([], [], ".", color="tab:blue", label="sweep up")
-            fig.axes[0].plot([], [], ".", color="tab:red", label="sweep down")
-            fig.axes[0].legend(loc="upper left")
-            fig.axes[0].set_title("continuation from the neighbouring eps: sweep up and sweep down")
+            fig = figures.plot_sweeps(
+                up,
+                down,
+                differ=sweeps_differ(up, down, atol=SWEEPS_ATOL),
+                meaning=f"where their mean section values differ by more than {SWEEPS_ATOL:g}",
+            )
             self.folder.figure("bifurcation_sweeps.png", fig)
         return up, down
 
@@ -450,7 +450,33 @@ def _titled(fig, title):
     return fig
 
 
-def hysteresis_rows(up, down, *, atol: float = 1e-3) -> list[Landmark]:
+#: sweeps whose mean section values are closer than this settle on the same response
+SWEEPS_ATOL = 1e-3
+
+
+def sweeps_differ(up, down, *, atol: float = SWEEPS_ATOL) -> np.ndarray:
+    """Where the sweeps up and down settle on different responses: their mean section values apart by
+    more than ``atol``.
+
+    Parameters
+    ----------
+    up, down : xarray.Dataset
+        The sweeps of :func:`stochgear.hysteresis` (the first realisation is compared).
+    atol : float
+        Responses closer than this are the same.
+
+    Returns
+    -------
+    ndarray of bool (n_eps,)
+        On ``up``'s eps.
+    """
+    eps = up.eps.values
+    a = up.poincare.isel(realisation=0).mean("sample").values
+    b = down.sel(eps=eps).poincare.isel(realisation=0).mean("sample").values
+    return np.abs(a - b) > atol
+
+
+def hysteresis_rows(up, down, *, atol: float = SWEEPS_ATOL) -> list[Landmark]:
     """Coexisting attractors: where the sweeps up and down settle on different responses.
 
     Parameters
@@ -465,9 +491,7 @@ def hysteresis_rows(up, down, *, atol: float = 1e-3) -> list[Landmark]:
     list of Landmark
     """
     eps = up.eps.values
-    a = up.poincare.isel(realisation=0).mean("sample").values
-    b = down.sel(eps=eps).poincare.isel(realisation=0).mean("sample").values
-    differ = np.abs(a - b) > atol
+    differ = sweeps_differ(up, down, atol=atol)
     if not differ.any():
         return [
             Landmark(

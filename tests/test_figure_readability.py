@@ -1,0 +1,165 @@
+"""Every figure function on the regimes that stress it, checked as a reader would see it.
+
+The data are synthetic (:mod:`figure_data`), so no kernel runs; :func:`readability.problems` inspects
+the rendered artists (tick labels that overlap or run to many digits, data outside the axes, empty
+panels, legends over data, missing labels or titles).
+"""
+
+import figure_data as data
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+import xarray as xr
+from readability import problems
+
+from stochgear import figures
+
+WIDE = np.linspace(0.0, 1.0, 201)
+NARROW = np.linspace(0.2, 0.2001, 11)
+SINGLE = [0.2]
+
+
+def _table():
+    """A sensitivity table: two landmarks, the default case and two cases of one unknown."""
+    location = np.array([[[0.32, 0.5], [0.33, 0.52]], [[0.30, 0.49], [0.31, 0.5]], [[0.35, np.nan], [0.36, 0.55]]])
+    return xr.Dataset(
+        {
+            "location": (("case", "reading", "landmark"), location),
+            "unknown": ("case", ["default", "transient", "transient"]),
+            "value": ("case", ["", "100 periods", "400 periods"]),
+        },
+        coords={"reading": ["section", "maxima"], "landmark": ["jump", "band_end"]},
+    )
+
+
+PAPER = {"jump": 0.32, "band_end": 0.5}
+
+
+def _joint():
+    pinion, gear = np.linspace(0.1, 0.4, 7), np.linspace(0.1, 0.4, 7)
+    chi2 = 1 + (pinion[:, None] - 0.24) ** 2 * 100 + (gear[None, :] - 0.3) ** 2 * 50
+    return xr.Dataset(
+        {"chi2": (("pinion", "gear", "reading"), np.stack([chi2, 2 * chi2], axis=-1))},
+        coords={"pinion": pinion, "gear": gear, "reading": ["section", "maxima"]},
+    )
+
+
+CASES = {
+    # the diagram and its exponent
+    "bifurcation wide": lambda: figures.plot_bifurcation(data.diagram(WIDE)),
+    "bifurcation narrow period-1": lambda: figures.plot_bifurcation(data.diagram(NARROW, "period-1")),
+    "bifurcation single eps": lambda: figures.plot_bifurcation(data.diagram(SINGLE, "period-1")),
+    "bifurcation diverged": lambda: figures.plot_bifurcation(data.diagram(WIDE, "diverged")),
+    "bifurcation many realisations": lambda: figures.plot_bifurcation(data.diagram(WIDE, realisations=8)),
+    "lle one realisation": lambda: figures.plot_lle(data.diagram(WIDE)),
+    "lle many realisations": lambda: figures.plot_lle(data.diagram(WIDE, realisations=8)),
+    "lle single eps": lambda: figures.plot_lle(data.diagram(SINGLE, "period-1")),
+    "bifurcation_lle wide": lambda: figures.plot_bifurcation_lle(data.diagram(WIDE, realisations=4)),
+    "bifurcation_lle narrow period-1": lambda: figures.plot_bifurcation_lle(data.diagram(NARROW, "period-1")),
+    "sweeps": lambda: figures.plot_sweeps(
+        data.diagram(WIDE), data.diagram(WIDE, realisations=1), differ=(WIDE > 0.3) & (WIDE < 0.42)
+    ),
+    "sweeps single eps": lambda: figures.plot_sweeps(data.diagram(SINGLE), data.diagram(SINGLE)),
+    # one eps
+    "poincare period-1": lambda: figures.plot_poincare(data.simulation("period-1")),
+    "poincare of a diagram's period-1 case": lambda: figures.plot_poincare(data.diagram(NARROW, "period-1"), 0.2),
+    "poincare chaotic": lambda: figures.plot_poincare(data.simulation("chaotic")),
+    "poincare diverged": lambda: figures.plot_poincare(data.simulation("diverged")),
+    "phase portrait period-1": lambda: figures.plot_phase_portrait(data.simulation("period-1")),
+    "phase portrait diverged": lambda: figures.plot_phase_portrait(data.simulation("diverged")),
+    "time history chaotic": lambda: figures.plot_time_history(data.simulation("chaotic"), periods=10),
+    "spectrum period-1": lambda: figures.plot_spectrum(data.simulation("period-1")),
+    "spectrum diverged": lambda: figures.plot_spectrum(data.simulation("diverged")),
+    "overview period-1": lambda: figures.plot_overview(data.simulation("period-1"), 0.2, title="eps = 0.2"),
+    "overview chaotic": lambda: figures.plot_overview(data.simulation("chaotic")),
+    "overview diverged": lambda: figures.plot_overview(data.simulation("diverged")),
+    "noisy beside deterministic": lambda: figures.plot_noisy_beside_deterministic(
+        data.simulation("period-1"), data.simulation("period-1", realisations=12), label="noisy"
+    ),
+    "noisy beside deterministic, some diverged": lambda: figures.plot_noisy_beside_deterministic(
+        data.simulation("period-1"), data.simulation("some-diverged", realisations=3), label="noisy"
+    ),
+    "sigma diagrams": lambda: figures.plot_sigma_diagrams(
+        data.diagram(WIDE),
+        {"sigma 0.01": data.diagram(WIDE, realisations=4), "all diverged": data.diagram(WIDE, "diverged")},
+    ),
+    # indicators
+    "density": lambda: figures.plot_density(data.statistics([0.2, 0.4, 0.6, 0.8])),
+    "density degenerate": lambda: figures.plot_density(data.statistics([0.2], degenerate=True)),
+    "joint density": lambda: figures.plot_joint_density(data.statistics([0.2, 0.6]), 0.6),
+    "joint density degenerate": lambda: figures.plot_joint_density(data.statistics([0.2], degenerate=True)),
+    "pd bifurcation": lambda: figures.plot_pd_bifurcation(data.statistics(np.linspace(0.1, 0.9, 17))),
+    "pd bifurcation single eps": lambda: figures.plot_pd_bifurcation(data.statistics([0.3])),
+    "psd": lambda: figures.plot_psd(data.spectrum()),
+    "critical eps": lambda: figures.plot_critical_eps(
+        {"constant": data.onset_curve([0.0, 0.02, 0.04]), "white": data.onset_curve([0.0, 0.02, 0.04], shift=-0.02)}
+    ),
+    "critical eps, wide sigma, one missing": lambda: figures.plot_critical_eps(
+        {"a": data.onset_curve([0.0, 0.1, 0.2], missing=True), "b": data.onset_curve([0.0, 0.1, 0.2], shift=0.01)}
+    ),
+    "lle distributions": lambda: figures.plot_lle_distributions(
+        {"constant": np.r_[-0.01, -0.012, -0.009], "white": np.r_[0.01, 0.02, np.nan]}, eps=0.6, reference=-0.01
+    ),
+    "lle distributions one value": lambda: figures.plot_lle_distributions({"only": np.r_[-0.01]}, eps=0.2),
+    "tau sweep": lambda: figures.plot_tau_sweep(data.tau_sweep()),
+    "indicator curves": lambda: figures.plot_indicator_curves(
+        xr.Dataset(
+            {
+                "complex_share": (("perturbation", "eps"), np.array([np.linspace(0, 1, 9), np.linspace(0, 0.8, 9)])),
+                "contact_loss": (("perturbation", "eps"), np.array([np.linspace(0, 0.3, 9), np.linspace(0, 0.2, 9)])),
+                "onset": ("perturbation", [0.5, np.nan]),
+            },
+            coords={"perturbation": ["constant", "white"], "eps": np.linspace(0.1, 0.9, 9)},
+        ),
+        title="indicators",
+    ),
+    # continuation
+    "continuation": lambda: figures.plot_continuation(data.continuation(), diagram=data.diagram(WIDE)),
+    "continuation window": lambda: figures.plot_continuation(
+        data.continuation(), diagram=data.diagram(WIDE), eps_window=(0.45, 0.55)
+    ),
+    "continuation overview": lambda: figures.plot_continuation_overview(
+        data.continuation(), data.diagram(WIDE), window=(0.45, 0.55)
+    ),
+    # sensitivity
+    "landmark effects": lambda: figures.plot_landmark_effects(_table(), "transient", PAPER),
+    "landmark effects, reading": lambda: figures.plot_landmark_effects(_table(), "reading", PAPER),
+    "coupling curves": lambda: figures.plot_coupling_curves(
+        {
+            "together": (np.linspace(0.1, 0.4, 7), np.c_[np.linspace(0.5, 0.28, 7), np.linspace(0.7, 0.45, 7)]),
+            "pinion apart": (np.linspace(0.1, 0.4, 7), np.c_[np.linspace(0.49, 0.3, 7), np.linspace(0.65, 0.5, 7)]),
+        },
+        PAPER,
+        default=0.24,
+    ),
+    "joint fit": lambda: figures.plot_joint_fit(_joint(), data.diagram(WIDE), PAPER, (0.24, 0.3)),
+    # coexistence
+    "basins": lambda: figures.plot_basins(data.basins()),
+    "basins, many attractors": lambda: figures.plot_basins(data.basins(attractors=5, diverged_share=0.0)),
+    "basin fractions": lambda: figures.plot_basin_fractions(
+        data.basin_fractions(np.linspace(0.2, 0.46, 27)), folds=[0.27, 0.42]
+    ),
+    "basin fractions single value": lambda: figures.plot_basin_fractions(data.basin_fractions([0.35])),
+    "residence": lambda: figures.plot_residence(
+        {
+            "per-cycle": (
+                np.r_[0.04, 0.06, 0.08],
+                np.r_[2000.0, 200, 30],
+                np.r_[1600.0, 150, 25],
+                np.r_[2500.0, 260, 36],
+            ),
+            "white": (np.r_[0.04, 0.06, 0.08], np.r_[np.inf, 600, 50], np.r_[4000.0, 500, 40], np.r_[np.nan, 700, 60]),
+        },
+        fits={"per-cycle": {"barrier": 8e-3, "log_prefactor": 2.0}},
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_reads_at_once(case):
+    fig = CASES[case]()
+    try:
+        found = problems(fig)
+        assert not found, "\n".join(found)
+    finally:
+        plt.close(fig)
