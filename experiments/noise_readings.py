@@ -13,15 +13,12 @@ import argparse
 import time
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-import stochgear as sg  # noqa: E402
-from stochgear import figures  # noqa: E402
-from stochgear.noise import Coloured, ConstantSample, Deterministic, PerCycle, WhiteNoise  # noqa: E402
+import stochgear as sg
+from stochgear import figures
+from stochgear.noise import Coloured, ConstantSample, Deterministic, PerCycle, WhiteNoise
+from stochgear.style import panels
 
 
 def main():
@@ -39,11 +36,7 @@ def main():
     noisy = sg.bifurcation(
         params, eps, transient=transient, record=record, noise=ConstantSample(0.03), realisations=R, seed=1
     )
-    fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
-    figures.plot_bifurcation(det, ax=axes[0])
-    axes[0].set_title("deterministic")
-    figures.plot_bifurcation(noisy, ax=axes[1], color="tab:red")
-    axes[1].set_title(f"ConstantSample(sigma = 0.03): {R} realisations overlaid")
+    fig = figures.plot_sigma_diagrams(det, {"ConstantSample(sigma = 0.03)": noisy})
     fig.savefig(out / "smeared_diagram.png", dpi=110)
 
     tau = params.period
@@ -54,30 +47,22 @@ def main():
         "Coloured(0.03, tau=T)": Coloured(0.03, tau=tau),
         "WhiteNoise.matched(0.03, T)": WhiteNoise.matched(0.03, tau),
     }
-    fig, axes = plt.subplots(2, len(readings), figsize=(3.2 * len(readings), 6), constrained_layout=True)
-    for i, (name, noise) in enumerate(readings.items()):
-        ds = sg.bifurcation(
-            params,
-            [0.2],
-            transient=transient,
-            record=record,
-            noise=noise,
-            realisations=1 if isinstance(noise, Deterministic) else 4 * R,
-            seed=2,
-        )
-        sec = ds.section.isel(eps=0)
-        axes[0, i].plot(sec.sel(state="x9").values.ravel(), sec.sel(state="x10").values.ravel(), ".", ms=2)
-        axes[0, i].set_title(name, fontsize=9)
-        axes[0, i].set_xlabel("x9")
-        axes[0, i].ticklabel_format(useOffset=False)
-        peaks = ds.maxima.values[np.isfinite(ds.maxima.values)]
-        axes[1, i].hist(peaks, bins=40, range=(peaks.min() - 1e-4, peaks.max() + 1e-4))
-        axes[1, i].set_xlabel("local maxima of x9")
-        for ax in axes[:, i]:
-            ax.locator_params(axis="x", nbins=3)
-            ax.ticklabel_format(useOffset=False)
-    axes[0, 0].set_ylabel("x10 (Poincare section)")
-    fig.suptitle("eps = 0.2: the readings of the random perturbation")
+    title = "eps = 0.2 under each reading of the random perturbation: Poincare map (top), local maxima (bottom)"
+    with panels(2, len(readings), title=title, figsize=(3.2 * len(readings), 6.4)) as (fig, axes):
+        for i, (name, noise) in enumerate(readings.items()):
+            ds = sg.bifurcation(
+                params,
+                [0.2],
+                transient=transient,
+                record=record,
+                noise=noise,
+                realisations=1 if isinstance(noise, Deterministic) else 4 * R,
+                seed=2,
+            )
+            figures.plot_poincare(ds, 0.2, ax=axes[0, i])
+            axes[0, i].set_title(name)
+            figures.plot_peak_histogram(ds, 0.2, ax=axes[1, i])
+            axes[1, i].set_title("")
     fig.savefig(out / "noise_readings_eps02.png", dpi=100)
     print(f"figures in {out}/ after {time.perf_counter() - t0:.1f} s")
 

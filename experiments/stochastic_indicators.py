@@ -24,6 +24,7 @@ import stochgear as sg
 from stochgear import figures
 from stochgear.indicators import stationary_statistics
 from stochgear.noise import ConstantSample, WhiteNoise
+from stochgear.style import panels
 
 
 @njit(inline="always")
@@ -129,18 +130,17 @@ def main():
     lines.append(f"\n(b = {params.b}: contact is lost only where x9 < b.)")
 
     dens_eps = [0.2, 0.4, 0.7]
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
-    for ax, (label, noise, r) in zip(
-        axes, (("deterministic", None, 1), ("constant sample, sigma = 0.03", ConstantSample(0.03), R))
-    ):
-        ds = stationary_statistics(
-            params, dens_eps, noise=noise, realisations=r, transient=transient, periods=periods, seed=7
-        )
-        figures.plot_density(ds, ax=ax)
-        ax.set_title(f"density of x9, {label}")
-        lines.append(f"- densities, {label}: modes at eps {dens_eps}: {[int(k) for k in ds.modes.values]}")
+    title = "stationary density of x9 (kernel estimate; histogram as steps)"
+    with panels(1, 2, title=title, figsize=(11, 4.2)) as (fig, axes):
+        for ax, (label, noise, r) in zip(
+            axes[0], (("deterministic", None, 1), ("constant sample, sigma = 0.03", ConstantSample(0.03), R))
+        ):
+            ds = stationary_statistics(
+                params, dens_eps, noise=noise, realisations=r, transient=transient, periods=periods, seed=7
+            )
+            figures.plot_density(ds, ax=ax)
+            ax.set_title(label)
+            lines.append(f"- densities, {label}: modes at eps {dens_eps}: {[int(k) for k in ds.modes.values]}")
     fig.savefig(out / "densities.png", dpi=120)
     lines += pitchfork(out, args.quick)
     lines.append(f"\nTotal time {time.perf_counter() - t_all:.0f} s.")

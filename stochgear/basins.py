@@ -247,7 +247,7 @@ def basins(
     starts = np.repeat(base[:, None], n, axis=1)
     gx, gy = np.meshgrid(xs, ys)  # (ny, nx): row-major over y then x
     starts[kx], starts[ky] = gx.ravel(), gy.ravel()
-    bar = ProgressBar.open(progress, n, "basins")
+    bar = ProgressBar.open(progress, n, "basins", client=client)
     points, status = _settle(problem, starts, settle, client, bar)
     if bar is not None:
         bar.close()
@@ -409,7 +409,7 @@ def basin_fractions(
     x0 = np.asarray(law(rng, samples, base, probe.system), dtype=float)
     if x0.shape != (probe.system.dim, samples) or not np.all(np.isfinite(x0)):
         raise ValueError(f"starts must give finite states of shape ({probe.system.dim}, {samples}); got {x0.shape}")
-    bar = ProgressBar.open(progress, samples * values.size, "basin fractions")
+    bar = ProgressBar.open(progress, samples * values.size, "basin fractions", client=client)
     finals = []
     for value in values:
         problem = _one_case_problem(system_or_params, None if eps is None else float(value), samples, setup)

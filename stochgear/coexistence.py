@@ -37,6 +37,7 @@ from .ensemble import build_problem
 from .noise import reading
 from .orbits import continuation
 from .params import GearParams
+from .style import panels
 from .switching import arrhenius_fit, switching
 
 
@@ -323,8 +324,7 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
     found = {}
     windows = [(eps, "near", cfg.near_x9, cfg.near_x10) for eps in cfg.basin_eps]
     windows.append((cfg.switching_eps, "wide", cfg.x9, cfg.x10))
-    fig, axes = figures.plt.subplots(1, len(windows), figsize=(4.6 * len(windows), 4.8), constrained_layout=True)
-    for ax, (eps, where, x9, x10) in zip(np.atleast_1d(axes), windows):
+    for eps, where, x9, x10 in windows:
         t0 = time.perf_counter()
         ds = basins(params, eps, x=("x9", np.linspace(*x9, cfg.grid)), y=("x10", np.linspace(*x10, cfg.grid)), **settle)
         seconds[f"basins {eps:g} {where}"] = time.perf_counter() - t0
@@ -337,13 +337,16 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
         )
         found[(eps, where)] = ds
         folder.dataset(f"coexistence_basins_{eps:g}_{where}.nc", ds)
-        # one colour per branch in every panel: the quiet (highest lowest x9) first, as in the fractions figure
-        rank = np.argsort(np.argsort(-ds.lowest_x9.values))
-        palette = figures.attractor_colours(ds.sizes["attractor"])
-        colours = [palette[r] for r in rank]
-        figures.plot_basins(ds, names=names, colours=colours, ax=ax, title=f"eps = {eps:g}, {where}")
         log(f"coexistence: basins at eps = {eps:g} ({where}): {dict(zip(names, np.round(ds.fraction.values, 3)))}")
-    fig.suptitle("basins of attraction on (x9, x10), the other coordinates at the static equilibrium", fontsize=11)
+    title = "basins of attraction on (x9, x10), the other coordinates at the static equilibrium"
+    with panels(1, len(windows), title=title, figsize=(4.6 * len(windows), 4.8)) as (fig, axes):
+        for ax, ((eps, where), ds) in zip(axes[0], found.items()):
+            # one colour per branch in every panel: the quiet (highest lowest x9) first, as in the fractions figure
+            rank = np.argsort(np.argsort(-ds.lowest_x9.values))
+            palette = figures.attractor_colours(ds.sizes["attractor"])
+            colours = [palette[r] for r in rank]
+            names = list(ds.name.values)
+            figures.plot_basins(ds, names=names, colours=colours, ax=ax, title=f"eps = {eps:g}, {where}")
     folder.figure("coexistence_basins.png", fig)
 
     t0 = time.perf_counter()

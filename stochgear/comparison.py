@@ -42,6 +42,7 @@ from .noise import READING_LABELS, READINGS, NegativeStiffnessWarning, reading
 from .outputs import OutputFolder
 from .params import GearParams
 from .readouts import complex_flags, critical_eps
+from .style import panels
 
 RANDOM_READINGS = READINGS[1:]  # constant, per-cycle, coloured, white
 
@@ -662,16 +663,15 @@ def compare_readings(
         for name, ds in stats.items():
             folder.dataset(f"statistics_{name}.nc", ds)
         folder.text("moments.md", moments_table(stats))
-        import matplotlib.pyplot as plt
-
-        fig, axes = plt.subplots(len(cfg.stats_eps), 1, figsize=(8, 2.6 * len(cfg.stats_eps)), constrained_layout=True)
-        for ax, e in zip(np.atleast_1d(axes), cfg.stats_eps):
-            figures.plot_lle_distributions(
-                {READING_LABELS[k]: v.lle.sel(eps=e).values for k, v in stats.items() if k != "deterministic"},
-                eps=e,
-                ax=ax,
-                reference=float(stats["deterministic"].lle.sel(eps=e).values[0]),
-            )
+        title = "largest Lyapunov exponent of each realisation under each reading"
+        with panels(len(cfg.stats_eps), 1, title=title, figsize=(8, 2.6 * len(cfg.stats_eps))) as (fig, axes):
+            for ax, e in zip(axes[:, 0], cfg.stats_eps):
+                figures.plot_lle_distributions(
+                    {READING_LABELS[k]: v.lle.sel(eps=e).values for k, v in stats.items() if k != "deterministic"},
+                    eps=e,
+                    ax=ax,
+                    reference=float(stats["deterministic"].lle.sel(eps=e).values[0]),
+                )
         folder.figure("lle_distributions.png", fig)
         timings["moments and LLE distributions"] = time.perf_counter() - t0
 

@@ -949,8 +949,8 @@ def map_chunks(function, items: list, client=None, done=None) -> list:
     client : distributed.Client or None
         ``None``: here, one after the other (the engine uses the local cores).
     done : callable or None
-        Called with each item once its result is in (here: after each call; on a cluster: all at the end),
-        for a progress bar.
+        Called with each item once its result is in (here: after each call; on a cluster: as each
+        finishes), for a progress bar.
 
     Returns
     -------
@@ -958,9 +958,16 @@ def map_chunks(function, items: list, client=None, done=None) -> list:
         The results, in order.
     """
     if client is not None:
-        results = client.gather(client.map(function, items, pure=False))
-        for item in items if done is not None else ():
-            done(item)
+        from distributed import as_completed
+
+        futures = client.map(function, items, pure=False)
+        index = {f.key: i for i, f in enumerate(futures)}
+        results = [None] * len(items)
+        for future in as_completed(futures):
+            i = index[future.key]
+            results[i] = future.result()
+            if done is not None:
+                done(items[i])
         return results
     results = []
     for item in items:
@@ -1050,23 +1057,32 @@ def check_averaging(transient, periods, batches, warmup, confidence) -> tuple[in
 
 
 class ProgressBar:
-    """The engine's progress callback on a tqdm bar; a compile notice shows in the bar until the first batch.
+    """The engine's progress callback on a tqdm bar; until the first paths are done, the bar says why it waits.
+
+    A compile notice from the engine (:meth:`compiling`), or, for a run on a cluster, that each worker
+    loads or compiles its kernel before its first chunk, shows in the bar's description until the
+    bar first moves.
 
     Parameters
     ----------
     total : int
-        Paths of the run.
+        Paths (or chunks) of the run.
     desc : str
         The bar's label.
+    unit : str
+        What ``total`` counts.
     """
 
-    def __init__(self, total: int, desc: str):
+    #: what a bar on a cluster run says until the first chunk is in
+    CLUSTER_NOTICE = "waiting for the workers (each loads or compiles its kernel before its first chunk)"
+
+    def __init__(self, total: int, desc: str, unit: str = "path"):
         from tqdm.auto import tqdm
 
-        self.bar, self.desc = tqdm(total=total, desc=desc, unit="path"), desc
+        self.bar, self.desc = tqdm(total=total, desc=desc, unit=unit), desc
 
     @classmethod
-    def open(cls, enabled: bool, total: int, desc: str) -> ProgressBar | None:
+    def open(cls, enabled: bool, total: int, desc: str, *, client=None, unit: str = "path") -> ProgressBar | None:
         """A bar of ``total`` paths, or ``None`` when not ``enabled``.
 
         Parameters
@@ -1074,27 +1090,47 @@ class ProgressBar:
         enabled : bool
         total : int
         desc : str
+        client : distributed.Client or None
+            The run's cluster: the bar then says it waits for the workers until the first chunk is in.
+        unit : str
 
         Returns
         -------
         ProgressBar or None
         """
-        return cls(total, desc) if enabled else None
+        if not enabled:
+            return None
+        bar = cls(total, desc, unit)
+        if client is not None:
+            bar.waiting(cls.CLUSTER_NOTICE)
+        return bar
 
     def __call__(self, done: int) -> None:
-        if self.bar.desc != self.desc:
-            self.bar.set_description_str(self.desc, refresh=False)
+        self._restore()
         self.bar.n = done
         self.bar.refresh()
 
-    def compiling(self, message: str) -> None:
-        """Show the engine's compile notice in the bar's description.
+    def _restore(self) -> None:
+        if self.bar.desc != self.desc:
+            self.bar.set_description_str(self.desc, refresh=False)
+
+    def waiting(self, message: str) -> None:
+        """Say in the bar's description why it has not moved yet (until it first moves).
 
         Parameters
         ----------
         message : str
         """
         self.bar.set_description_str(f"{self.desc}: {message}")
+
+    def compiling(self, message: str) -> None:
+        """Show the engine's compile notice in the bar's description (the engine calls it before compiling).
+
+        Parameters
+        ----------
+        message : str
+        """
+        self.waiting(message)
 
     def update(self, n: int) -> None:
         """Advance the bar by ``n`` paths.
@@ -1103,6 +1139,7 @@ class ProgressBar:
         ----------
         n : int
         """
+        self._restore()
         self.bar.update(n)
 
     def close(self) -> None:

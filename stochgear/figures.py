@@ -243,7 +243,7 @@ def plot_sweeps(up, down, *, differ=None, meaning: str = "where they settle diff
 
 @styled
 def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, ax=None, reference=None):
-    """Poincare map: section points ``(x, y)`` at one eps.
+    """Poincare map: section points ``(x, y)`` of every realisation at one eps.
 
     A period-1 orbit's section is one point: the axes are then at least a tenth of the reference
     extent wide (:func:`stochgear.style.frame`), not autoscaled to its rounding-level spread.
@@ -266,19 +266,55 @@ def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, a
     -------
     matplotlib.figure.Figure
     """
-    sel = _select(ds, eps)
+    dim = _case_dim(ds)
+    case = ds.isel({dim: 0}) if eps is None else ds.sel({dim: eps}, method="nearest")
     x, y = _default_pair(ds, x, y)
     fig, ax = _axes(ax)
-    points = sel.section
-    ax.plot(points.sel(state=x), points.sel(state=y), ".", markersize=4)
+    xs, ys = case.section.sel(state=x).values.ravel(), case.section.sel(state=y).values.ravel()
+    ax.plot(xs, ys, ".", markersize=4 if xs.size < 2000 else 1.5)
     if reference is None:
-        whole = sel.x if "x" in ds else ds.section
+        whole = case.x if "x" in ds else ds.section
         reference = (whole.sel(state=x).values, whole.sel(state=y).values)
-    frame(ax, points.sel(state=x).values, points.sel(state=y).values, reference=reference)
+    frame(ax, xs, ys, reference=reference)
     note_if_empty(ax)
     ax.set_xlabel(_dimensionless(x))
     ax.set_ylabel(_dimensionless(y))
-    ax.set_title(f"Poincare map (once a mesh period), {_at(sel)}")
+    n = case.sizes.get("realisation", 1)
+    ax.set_title(f"Poincare map (once a mesh period){f', {n} realisations' if n > 1 else ''}, {_at(case)}")
+    return fig
+
+
+@styled
+def plot_peak_histogram(ds, eps=None, *, ax=None, bins: int = 40):
+    """Histogram of the response's local maxima over every realisation at one eps.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result with ``maxima``.
+    eps : float or None
+        The eps drawn (the nearest computed; default the first).
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+    bins : int
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    dim = _case_dim(ds)
+    case = ds.isel({dim: 0}) if eps is None else ds.sel({dim: eps}, method="nearest")
+    fig, ax = _axes(ax)
+    peaks = case.maxima.values[np.isfinite(case.maxima.values)]
+    if peaks.size:  # one peak value (a period-1 orbit) still gets bins 1e-3 of its size wide in all
+        mid, half = 0.5 * (peaks.min() + peaks.max()), 0.5 * np.ptp(peaks)
+        half = max(half, 5e-4 * max(abs(mid), 1e-12))
+        ax.hist(peaks, bins=bins, range=(mid - 1.05 * half, mid + 1.05 * half), color=colour(0))
+    note_if_empty(ax)
+    response = ds.attrs.get("response", "x9")
+    ax.set_xlabel(f"local maxima of {response} (dimensionless)")
+    ax.set_ylabel("count")
+    ax.set_title(f"local maxima of {response}, {_at(case)}")
     return fig
 
 

@@ -18,6 +18,7 @@ The rules a reader relies on:
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import re
 import threading
@@ -104,6 +105,40 @@ def styled(draw):
             _drawing.depth = depth
 
     return wrapper
+
+
+@contextlib.contextmanager
+def panels(nrows: int = 1, ncols: int = 1, *, title: str, **subplots):
+    """A figure of several panels drawn in the style: ``with panels(1, 3, title=...) as (fig, axes):``.
+
+    Inside the block :data:`RC` applies (to the caller's own text as to the figure functions drawn
+    with ``ax=``); on leaving it the figure gets its title and is tidied (:func:`tidy`).
+
+    Parameters
+    ----------
+    nrows, ncols : int
+    title : str
+        What the figure shows.
+    **subplots
+        Passed to ``matplotlib.pyplot.subplots`` (``figsize``, ``sharex``, ...); constrained layout and
+        ``squeeze=False`` are set.
+
+    Yields
+    ------
+    (matplotlib.figure.Figure, ndarray of matplotlib.axes.Axes (nrows, ncols))
+    """
+    import matplotlib.pyplot as plt
+
+    depth = getattr(_drawing, "depth", 0)
+    _drawing.depth = depth + 1
+    try:
+        with mpl.rc_context(RC):
+            fig, axes = plt.subplots(nrows, ncols, constrained_layout=True, squeeze=False, **subplots)
+            yield fig, axes
+            fig.suptitle(title)
+            tidy(fig)
+    finally:
+        _drawing.depth = depth
 
 
 def frame(ax, x, y, *, reference=None, share: float = 0.1) -> None:

@@ -41,7 +41,7 @@ from solvers.checks import check_int, check_real
 from solvers.random import check_seed
 
 from .dynamics import INITIAL_MODES, diagram_plan
-from .ensemble import Model
+from .ensemble import Model, ProgressBar
 from .manifest import make_manifest, package_versions, stamp
 from .noise import READINGS, from_spec, targets
 from .outputs import OutputFolder
@@ -550,11 +550,7 @@ def run_sweep(
         f"sweep {config.hash[:12]}: {len(chunks)} chunks, {len(outcome.reused)} already in the store, "
         f"{len(pending)} to compute" + (f" on {_describe(client)}" if client is not None else " here")
     )
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=len(chunks), initial=len(outcome.reused), desc="sweep", unit="chunk")
+    bar = ProgressBar.open(progress and bool(pending), len(pending), "sweep", client=client, unit="chunk")
 
     def finished(chunk, ds, seconds=None):  # numpydoc ignore=GL08
         if st is not None:

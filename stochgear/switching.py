@@ -132,7 +132,7 @@ def switching(
     ]
     interval = problems[0].period
     elapsed = np.arange(periods + 1) * interval
-    bar = ProgressBar.open(progress, sum(p.n_paths for p in problems), "switching")
+    bar = ProgressBar.open(progress, sum(p.n_paths for p in problems), "switching", client=client)
     out = {k: [] for k in ("occ", "final", "rate", "surv", "status", "switched", "draw", "last")}
     for problem in problems:
         points, status = _record(problem, periods, chunk, client, bar)

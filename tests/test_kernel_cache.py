@@ -25,10 +25,13 @@ RUN = textwrap.dedent("""
     import numpy as np
     import solvers
     from solvers import kernel_cache
+    from stochgear.ensemble import ProgressBar
     sys.path.insert(0, sys.argv[1])
     import user_system
+    bar = ProgressBar(3, "decay run")
     sol = solvers.solve(user_system.SYSTEM, np.ones((1, 3)), np.array([[0.5, 1.0, 2.0]]), (), t_span=(0.0, 2.0),
-                        method="rk4", dt=0.01, samples=[solvers.Samples(0.0, 0.5, 5)])
+                        method="rk4", dt=0.01, samples=[solvers.Samples(0.0, 0.5, 5)], progress=bar)
+    bar.close()
     print(json.dumps({"hits": kernel_cache.STATS["hits"], "misses": kernel_cache.STATS["misses"],
                       "wait": kernel_cache.STATS["wait_seconds"], "final": sol.final_state[0].tolist(),
                       "bits": sol.samples[0].tobytes().hex()}))
@@ -98,7 +101,8 @@ def test_a_second_process_loads_the_kernel_and_gives_the_same_bits(user_folder, 
     first = result(cold)
     # the kernel, and the non-inlined random-number functions it calls: compiled and stored
     assert first["misses"] >= 1 and first["hits"] == 0
-    assert "compiling the fixed-step rk4 kernel for 'decay'" in cold.stderr  # the notice, before the wait
+    # the notice, in the progress bar, before the wait
+    assert "decay run: compiling the fixed-step rk4 kernel for 'decay'" in cold.stderr
     np.testing.assert_allclose(first["final"], exact(-1.0), rtol=1e-8)
     warm = run(user_folder, cache)
     second = result(warm)
@@ -259,3 +263,21 @@ def _any_transformation_on(options):
         getattr(options, name)
         for name in ("comprehension", "prange", "setitem", "reduction", "numpy", "stencil", "fusion", "inplace_binop")
     )
+
+
+def test_a_progress_bar_says_why_it_waits_until_it_first_moves():
+    from stochgear.ensemble import ProgressBar
+
+    on_cluster = ProgressBar.open(True, 10, "basins", client=object())
+    assert on_cluster.bar.desc == f"basins: {ProgressBar.CLUSTER_NOTICE}"
+    on_cluster.update(2)  # the first chunk is in: the notice has done its work
+    assert on_cluster.bar.desc == "basins" and on_cluster.bar.n == 2
+    on_cluster.close()
+    here = ProgressBar.open(True, 10, "simulate")
+    assert here.bar.desc == "simulate"
+    here.compiling("compiling the fixed-step rk4 kernel (about 20 s here before)")
+    assert here.bar.desc == "simulate: compiling the fixed-step rk4 kernel (about 20 s here before)"
+    here(5)
+    assert here.bar.desc == "simulate" and here.bar.n == 5
+    here.close()
+    assert ProgressBar.open(False, 10, "off") is None
