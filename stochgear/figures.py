@@ -820,6 +820,9 @@ def plot_sigma_diagrams(deterministic, diagrams: dict, *, kind: str = "poincare"
         ax.set_title(f"{label}: {ds.realisation.size} realisations overlaid", fontsize="medium")
     for ax in axes[:-1]:
         ax.set_xlabel("")
+    fig.supylabel(axes[0].get_ylabel(), fontsize=plt.rcParams["axes.labelsize"])  # one label for the column
+    for ax in axes:
+        ax.set_ylabel("")
     every = np.concatenate([ds[kind].values.ravel() for ds in (deterministic, *diagrams.values())])
     frame(axes[0], [], every, share=0.02)
     what = "Poincare samples" if kind == "poincare" else "local maxima"
@@ -941,11 +944,12 @@ def plot_indicator_curves(study, *, lines: str = "perturbation", title: str | No
     return fig
 
 
+# marker, colour and short name of each located bifurcation (black: the colours belong to the branches)
 _BIFURCATION_STYLE = {
-    "fold": ("s", colour(1), "F"),
-    "period-doubling": ("D", colour(2), "PD"),
-    "neimark-sacker": ("o", colour(4), "NS"),
-    "branch-point": ("^", colour(3), "BP"),
+    "fold": ("s", "k", "F"),
+    "period-doubling": ("D", "k", "PD"),
+    "neimark-sacker": ("o", "k", "NS"),
+    "branch-point": ("^", "k", "BP"),
 }
 
 
@@ -978,6 +982,8 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
     own = ax is None
     fig, ax = _axes(ax, (9, 5))
     lo, hi = eps_window if eps_window is not None else (float(cont.eps.min()), float(cont.eps.max()))
+    if eps_window is None and diagram is not None:  # the whole of both
+        lo, hi = min(lo, float(diagram.eps.min())), max(hi, float(diagram.eps.max()))
     y_drawn = []
     if diagram is not None:
         shown = diagram.sel(eps=slice(lo, hi)) if eps_window is not None else diagram
@@ -987,6 +993,8 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
     for b in range(cont.sizes["branch"]):
         sel = (cont.on_branch.values == b) & (cont.eps.values >= lo) & (cont.eps.values <= hi)
         eps = cont.eps.values[sel]
+        if not eps.size:  # the branch lies outside the window
+            continue
         stable = cont.stable.values[sel].astype(bool)
         k = int(cont.branch_period.values[b])
         branch_colour = colour(int(np.log2(k)))
@@ -1289,8 +1297,8 @@ def plot_basins(ds, *, names=None, colours=None, ax=None, title: str | None = No
     if float(ds["diverged"]) + float(ds["unsettled"]) > 0:
         handles.append(Patch(color=NEUTRAL, label="diverged or unsettled"))
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=8, frameon=False)
-    ax.set_xlabel(f"initial {xname}")
-    ax.set_ylabel(f"initial {yname}")
+    ax.set_xlabel(f"initial {_dimensionless(xname)}")
+    ax.set_ylabel(f"initial {_dimensionless(yname)}")
     case = ds.attrs.get("case_name", "eps")
     ax.set_title(
         title or f"basins at {case} = {ds.attrs['case_value']:.3f} ({ds.sizes[xname]} x {ds.sizes[yname]} starts)"
@@ -1344,7 +1352,9 @@ def plot_basin_fractions(ds, *, names=None, folds=(), ax=None, title: str | None
 
 
 @styled
-def plot_residence(curves: dict, *, fits: dict | None = None, title: str | None = None, xlabel: str = r"$\sigma$"):
+def plot_residence(
+    curves: dict, *, fits: dict | None = None, title: str | None = None, xlabel: str = r"noise intensity $\sigma$"
+):
     """Mean residence time against the noise's sigma, one line per reading, and its Arrhenius plot.
 
     Parameters

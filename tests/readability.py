@@ -8,7 +8,8 @@
 * a legend inside the axes that covers data points;
 * a panel with data but no axis label, where no panel sharing that axis carries one;
 * a figure with no title at all;
-* text (titles, labels, legends, annotations) running off the figure.
+* text (titles, labels, legends, annotations) running off the figure, and titles or axis labels
+  running into each other.
 
 It knows nothing of how :mod:`stochgear.figures` draws: only matplotlib's artists.
 """
@@ -150,10 +151,20 @@ def problems(fig) -> list[str]:
                 ("y", ax.get_ylabel(), ax.get_shared_y_axes().get_siblings(ax)),
             ):
                 others = [o.get_xlabel() if letter == "x" else o.get_ylabel() for o in shared]
+                figure_label = fig._supxlabel if letter == "x" else fig._supylabel
+                others.append(figure_label.get_text() if figure_label is not None else "")
                 if not label and not any(others):
                     found.append(f"{name}: no {letter} label")
     if not titled:
         found.append("the figure has no title")
+    headings = [fig._suptitle, fig._supxlabel, fig._supylabel]
+    headings += [t for ax in fig.axes for t in (ax.title, ax.xaxis.label, ax.yaxis.label)]
+    headings = [t for t in headings if t is not None and t.get_visible() and t.get_text().strip()]
+    boxes = [t.get_window_extent(renderer) for t in headings]
+    for i in range(len(headings)):
+        for j in range(i + 1, len(headings)):
+            if _overlaps(boxes[i], boxes[j], slack=1.0):
+                found.append(f"{headings[i].get_text()[:30]!r} and {headings[j].get_text()[:30]!r} run into each other")
     page = fig.bbox
     ticks = {id(t) for ax in fig.axes for axis in (ax.xaxis, ax.yaxis) for t in axis.get_ticklabels(which="both")}
     for text in fig.findobj(Text):  # tick labels are checked above, and those outside the view are not drawn

@@ -114,7 +114,7 @@ CASES = {
         title="indicators",
     ),
     # continuation
-    "continuation": lambda: figures.plot_continuation(data.continuation(), diagram=data.diagram(WIDE)),
+    "continuation": lambda: figures.plot_continuation(data.continuation(0.9), diagram=data.diagram(WIDE)),
     "continuation window": lambda: figures.plot_continuation(
         data.continuation(), diagram=data.diagram(WIDE), eps_window=(0.45, 0.55)
     ),
