@@ -63,7 +63,9 @@ def _case_limits(ax, cases) -> None:
 
 
 @styled
-def plot_bifurcation(ds, *, kind: str = "poincare", ax=None, markersize: float = 0.6, color="k"):
+def plot_bifurcation(
+    ds, *, kind: str = "poincare", ax=None, markersize: float = 0.6, color="k", title: str | None = None
+):
     """Bifurcation diagram: the response against eps, every realisation's points.
 
     Parameters
@@ -76,6 +78,8 @@ def plot_bifurcation(ds, *, kind: str = "poincare", ax=None, markersize: float =
         Draw into it (default: a new figure).
     markersize : float
     color : matplotlib colour
+    title : str or None
+        Default (in a new figure): what the diagram shows.
 
     Returns
     -------
@@ -96,9 +100,11 @@ def plot_bifurcation(ds, *, kind: str = "poincare", ax=None, markersize: float =
     _case_limits(ax, ds[dim].values)
     frame(ax, [], values[keep], share=0.02)
     note_if_empty(ax)
-    if own:
+    if title is not None or own:
         n = values.shape[1]
-        ax.set_title(f"bifurcation diagram: {label} against the parameter ({n} realisation{'s' if n != 1 else ''})")
+        ax.set_title(
+            title or f"bifurcation diagram: {label} against the parameter ({n} realisation{'s' if n != 1 else ''})"
+        )
     return fig
 
 

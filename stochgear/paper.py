@@ -270,12 +270,12 @@ class _Study:
         with self.stage("deterministic diagram with LLE"):
             diagram = bifurcation(self.params, eps, **self.deterministic())
             self.folder.dataset("diagram.nc", diagram)
-            poincare = figures.plot_bifurcation(diagram, kind="poincare")
-            self.folder.figure(
-                "bifurcation_poincare.png", _titled(poincare, "deterministic diagram: Poincare samples (t = kT)")
+            poincare = figures.plot_bifurcation(
+                diagram, kind="poincare", title="deterministic diagram: Poincare samples (t = kT)"
             )
-            maxima = figures.plot_bifurcation(diagram, kind="maxima")
-            self.folder.figure("bifurcation_maxima.png", _titled(maxima, "deterministic diagram: local maxima of x9"))
+            self.folder.figure("bifurcation_poincare.png", poincare)
+            maxima = figures.plot_bifurcation(diagram, kind="maxima", title="deterministic diagram: local maxima of x9")
+            self.folder.figure("bifurcation_maxima.png", maxima)
             self.folder.figure(
                 "bifurcation_lle.png",
                 figures.plot_bifurcation_lle(diagram, title="deterministic diagram and largest Lyapunov exponent"),
@@ -443,11 +443,6 @@ class _Study:
             for name, ds in stats.items():
                 self.folder.dataset(f"readings_eps_0.2_{name}.nc", ds)
         return onset_eps, onset, stats
-
-
-def _titled(fig, title):
-    fig.axes[0].set_title(title)
-    return fig
 
 
 #: sweeps whose mean section values are closer than this settle on the same response

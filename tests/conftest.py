@@ -166,3 +166,23 @@ PITCHFORK = System(
     noise_direction=_additive_direction,
     noise_direction_jvp=_additive_direction_jvp,
 )
+
+
+@pytest.fixture(autouse=True)
+def saved_figures_read_at_once(monkeypatch):
+    """Every figure a test saves (the studies', the experiments', the command line's) passes the readability
+    checks of :mod:`readability` (the problems of all of them are listed when the test ends)."""
+    from matplotlib.figure import Figure
+
+    from readability import problems
+
+    found = []
+    save = Figure.savefig
+
+    def checked(fig, fname, *args, **kwargs):
+        found.extend(f"{getattr(fname, 'name', fname)}: {p}" for p in problems(fig))
+        return save(fig, fname, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", checked)
+    yield
+    assert not found, "figures that do not read at once:\n" + "\n".join(found)

@@ -163,3 +163,18 @@ def test_reads_at_once(case):
         assert not found, "\n".join(found)
     finally:
         plt.close(fig)
+
+
+def test_the_checks_flag_a_section_autoscaled_to_its_rounding_noise():
+    # the Poincare panel of a period-1 orbit as it was before the style: autoscaled to a spread of rounding
+    # size and labelled in full
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.plot(1.0123668706787 + 1e-13 * np.arange(5), 0.0042611042560 + 2e-16 * np.arange(5), ".")
+    ax.ticklabel_format(useOffset=False)
+    ax.set(title="Poincare map", xlabel="x9", ylabel="x10")
+    ax.legend(["section"], loc="center")
+    found = problems(fig)
+    plt.close(fig)
+    assert any("overlap" in f for f in found)
+    assert any("more than 6 digits" in f for f in found)
+    assert any("legend covers" in f for f in found)
