@@ -48,11 +48,13 @@ def _select(ds, value, realisation=0):
     return sel.isel(realisation=realisation)
 
 
-def _at(sel) -> str:
-    """``"eps = 0.200"`` (or the swept parameter's name) for one selected case."""
+def _at(sel, ds=None) -> str:
+    """``"eps = 0.200"`` (or the swept parameter's name) for one selected case, and which realisation it is
+    when ``ds``, the Dataset it was selected from, has several."""
     scalars = [str(c) for c in sel.coords if sel[c].ndim == 0 and c != "realisation"]
     dim = "eps" if "eps" in scalars else scalars[0]
-    return f"{dim} = {float(sel[dim]):.3f}"
+    n = ds.sizes.get("realisation", 1) if ds is not None else 1
+    return f"{dim} = {float(sel[dim]):.3f}" + (f", realisation 1 of {n}" if n > 1 else "")
 
 
 def _case_limits(ax, cases) -> None:
@@ -352,7 +354,7 @@ def plot_phase_portrait(sim, eps=None, *, x: str | None = None, y: str | None = 
     note_if_empty(ax)
     ax.set_xlabel(_dimensionless(x))
     ax.set_ylabel(_dimensionless(y))
-    ax.set_title(f"phase portrait, {_at(sel)}")
+    ax.set_title(f"phase portrait, {_at(sel, sim)}")
     return fig
 
 
@@ -391,7 +393,7 @@ def plot_time_history(sim, eps=None, *, coordinate: str | None = None, periods: 
     ax.set_xlabel("t (dimensionless)")
     ax.set_ylabel(_dimensionless(coordinate))
     shown = f"last {periods} mesh periods" if periods is not None else "the whole record"
-    ax.set_title(f"time history ({shown}), {_at(sel)}")
+    ax.set_title(f"time history ({shown}), {_at(sel, sim)}")
     return fig
 
 
@@ -440,7 +442,7 @@ def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, orders: float
     note_if_empty(ax, "no spectrum: the signal is constant or diverged")
     ax.set_xlabel("frequency / mesh frequency")
     ax.set_ylabel(f"amplitude of {coordinate} (dimensionless)")
-    ax.set_title(f"amplitude spectrum, {_at(sel)}")
+    ax.set_title(f"amplitude spectrum, {_at(sel, sim)}")
     return fig
 
 

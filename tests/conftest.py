@@ -173,7 +173,6 @@ def saved_figures_read_at_once(monkeypatch):
     """Every figure a test saves (the studies', the experiments', the command line's) passes the readability
     checks of :mod:`readability` (the problems of all of them are listed when the test ends)."""
     from matplotlib.figure import Figure
-
     from readability import problems
 
     found = []
