@@ -149,13 +149,19 @@ def plot_lle(ds, *, ax=None):
     ax.set_xlabel(_case_label(ds, dim))
     ax.set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
     _case_limits(ax, eps)
-    finite = lle[np.isfinite(lle)]
-    frame(ax, [], np.r_[finite, 0.0], share=0.0)
+    _around_zero(ax, lle)
     if not note_if_empty(ax):
         _legend_beside(ax)
     if own:
         ax.set_title("largest Lyapunov exponent (negative: a stable orbit; positive: chaos)")
     return fig
+
+
+def _around_zero(ax, exponents, axis: str = "y") -> None:
+    """Limits around the finite exponents and zero (the sign is what an exponent says)."""
+    values = np.asarray(exponents, dtype=float).ravel()
+    values = np.r_[values[np.isfinite(values)], 0.0]
+    frame(ax, values if axis == "x" else [], values if axis == "y" else [], share=0.0)
 
 
 def _legend_beside(ax, **kwargs) -> None:
@@ -773,8 +779,7 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
     frame(axes[0, 0], [], trajectory[0], share=0.0)
     frame(axes[0, 1], *trajectory, share=0.0)
     frame(axes[0, 2], *section, reference=trajectory)
-    exponents = np.concatenate([sel.lle.values.ravel() for sel in both])
-    frame(axes[0, 3], [], np.r_[exponents[np.isfinite(exponents)], 0.0], share=0.0)
+    _around_zero(axes[0, 3], np.concatenate([sel.lle.values.ravel() for sel in both]))
     fig.suptitle(f"eps = {float(det.eps[0]):.3f}: deterministic (top) and {label} (bottom), on shared axes")
     return fig
 
@@ -786,8 +791,8 @@ def _lle_by_realisation(ax, lle, stderr) -> None:
     ax.errorbar(np.arange(n), lle, yerr=2 * stderr, fmt="o", ms=4, color=colour(0), label="+- 2 s.e.")
     ax.axhline(0.0, color=REFERENCE, lw=0.6, ls="--", label="zero")
     ax.set_xlim(-0.5, n - 0.5)
+    _around_zero(ax, lle)
     finite = lle[np.isfinite(lle)]
-    frame(ax, [], np.r_[finite, 0.0], share=0.0)
     ax.set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
     verdict = ": all < 0, a limit cycle" if finite.size and np.all(finite + 2 * stderr[np.isfinite(lle)] < 0) else ""
     if n == 1:
@@ -867,8 +872,7 @@ def plot_lle_distributions(lle_by_label: dict, *, eps: float, reference: float |
     ax.axvline(0.0, color=REFERENCE, lw=0.6, ls="--", label="zero")
     if reference is not None:
         ax.axvline(reference, color=REFERENCE, lw=1.2, label="deterministic")
-    every = np.concatenate([np.asarray(v, float).ravel() for v in lle_by_label.values()] + [[0.0]])
-    frame(ax, every[np.isfinite(every)], [], share=0.0)
+    _around_zero(ax, np.concatenate([np.asarray(v, float).ravel() for v in lle_by_label.values()]), axis="x")
     ax.set_ylim(-0.5, len(lle_by_label) - 0.5)
     ax.set_yticks(range(len(lle_by_label)), [f"{k} ({np.isfinite(v).sum()})" for k, v in lle_by_label.items()])
     ax.set_ylabel("reading (realisations)")
@@ -1137,7 +1141,7 @@ def plot_landmark_effects(table, unknown: str, paper: dict, *, labels: dict | No
             raise ValueError(f"unknown {unknown!r} has no cases; the table has {sorted(set(table.unknown.values))}")
         values = table.location.values[rows, 0]
         ticks = ["default"] + [str(v) for v in table.value.values[rows[1:]]]
-    fig, ax = plt.subplots(figsize=(max(6.0, 1.2 * len(ticks) + 2.0), 5.2), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.2 * len(ticks) + 2.0) + 3.0, 4.6), constrained_layout=True)
     _paper_bands(ax, paper, names, precision)
     x = np.arange(len(ticks))
     ax.axvspan(-0.45, 0.45, color="0.92", lw=0)
@@ -1150,7 +1154,7 @@ def plot_landmark_effects(table, unknown: str, paper: dict, *, labels: dict | No
     ax.set_xlabel("reading of the diagram" if unknown == "reading" else f"{unknown} (grey: the default case)")
     ax.set_ylabel(r"$\varepsilon$ of the landmark")
     ax.set_title(f"landmarks against the {unknown}\n(bands: the paper's value $\\pm$ {precision:g})")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
+    _legend_beside(ax)
     return fig
 
 

@@ -26,13 +26,14 @@ def _table():
         {
             "location": (("case", "reading", "landmark"), location),
             "unknown": ("case", ["default", "transient", "transient"]),
-            "value": ("case", ["", "100 periods", "400 periods"]),
+            "value": ("case", ["", "dopri5 tight", "dopri5 ode45 defaults"]),
         },
         coords={"reading": ["section", "maxima"], "landmark": ["jump", "band_end"]},
     )
 
 
 PAPER = {"jump": 0.32, "band_end": 0.5}
+LABELS = {"jump": "jump of the period-1 response", "band_end": "end of the quasi-periodic band (last eps)"}
 
 
 def _joint():
@@ -122,8 +123,8 @@ CASES = {
         data.continuation(), data.diagram(WIDE), window=(0.45, 0.55)
     ),
     # sensitivity
-    "landmark effects": lambda: figures.plot_landmark_effects(_table(), "transient", PAPER),
-    "landmark effects, reading": lambda: figures.plot_landmark_effects(_table(), "reading", PAPER),
+    "landmark effects": lambda: figures.plot_landmark_effects(_table(), "transient", PAPER, labels=LABELS),
+    "landmark effects, reading": lambda: figures.plot_landmark_effects(_table(), "reading", PAPER, labels=LABELS),
     "coupling curves": lambda: figures.plot_coupling_curves(
         {
             "together": (np.linspace(0.1, 0.4, 7), np.c_[np.linspace(0.5, 0.28, 7), np.linspace(0.7, 0.45, 7)]),
