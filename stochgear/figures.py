@@ -230,11 +230,13 @@ def plot_sweeps(up, down, *, differ=None, meaning: str = "where they settle diff
     -------
     matplotlib.figure.Figure
     """
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6.2), sharex=True, sharey=True, constrained_layout=True)
     eps = up.eps.values
+    if not np.array_equal(eps, down.eps.values):
+        raise ValueError(f"up and down must be on the same eps; got {eps.size} and {down.eps.size} values")
     marked = np.zeros(eps.size, dtype=bool) if differ is None else np.asarray(differ, dtype=bool)
     if marked.shape != eps.shape:
         raise ValueError(f"differ must have one entry per eps ({eps.size}); got shape {marked.shape}")
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6.2), sharex=True, sharey=True, constrained_layout=True)
     step = np.min(np.diff(eps)) if eps.size > 1 else 0.0
     for ax, ds, i, where in ((axes[0], up, 0, "below"), (axes[1], down, 1, "above")):
         for lo, hi in _runs(eps, marked):

@@ -11,7 +11,7 @@ The rules a reader relies on:
   are instead at least a share of a reference extent wide (the trajectory the points lie on).
 * **Ticks that do not run into each other** (:func:`tidy`): tick labels are written in full (no
   offset), which :func:`frame` keeps to five significant digits; after the layout is drawn, an axis
-  whose tick labels overlap gets fewer ticks, category labels that overlap are turned, and an axis
+  whose tick labels overlap gets fewer ticks, category labels that overlap are turned upright, and an axis
   whose labels still need more than six digits (a narrow band far from zero) gets an offset.
 * **No blank panels** (:func:`note_if_empty`): a panel without a finite value says why.
 """
@@ -134,7 +134,11 @@ def panels(nrows: int = 1, ncols: int = 1, *, title: str, **subplots):
     try:
         with mpl.rc_context(RC):
             fig, axes = plt.subplots(nrows, ncols, constrained_layout=True, squeeze=False, **subplots)
-            yield fig, axes
+            try:
+                yield fig, axes
+            except BaseException:
+                plt.close(fig)
+                raise
             fig.suptitle(title)
             tidy(fig)
     finally:
@@ -201,7 +205,7 @@ def note_if_empty(ax, message: str = "no finite values (every path diverged)") -
     return True
 
 
-def _labels(axis, renderer) -> list:
+def _labels(axis) -> list:
     """The major tick labels drawn: visible, written, at a tick inside the view."""
     lo, hi = sorted(axis.get_view_interval())
     slack = 1e-9 * max(hi - lo, 1e-300)
@@ -220,8 +224,8 @@ def _overlapping(labels, renderer) -> bool:
 def tidy(fig):
     """Lay the figure out and thin the ticks of every axis whose tick labels overlap.
 
-    A numeric axis gets fewer ticks (at most three rounds); an axis of category labels has its labels
-    turned by 30 degrees; a numeric axis whose labels need more than six digits is written with an
+    A numeric axis gets fewer ticks (at most three rounds); an x axis of category labels has its
+    labels turned upright; a numeric axis whose labels need more than six digits is written with an
     offset.
 
     Parameters
@@ -238,19 +242,17 @@ def tidy(fig):
     for ax in fig.axes:
         for axis in (ax.xaxis, ax.yaxis):
             formatter = axis.get_major_formatter()
-            long = any(len(re.findall(r"[0-9]", t.get_text())) > 6 for t in _labels(axis, renderer))
+            long = any(len(re.findall(r"[0-9]", t.get_text())) > 6 for t in _labels(axis))
             if long and isinstance(formatter, ScalarFormatter):
                 formatter.set_useOffset(True)
                 fig.canvas.draw()
             for _ in range(3):
-                labels = _labels(axis, renderer)
+                labels = _labels(axis)
                 if not _overlapping(labels, renderer):
                     break
                 locator = axis.get_major_locator()
-                if isinstance(locator, FixedLocator):
-                    for t in labels:
-                        t.set_rotation(30)
-                        t.set_horizontalalignment("right")
+                if isinstance(locator, FixedLocator) and axis is ax.xaxis:
+                    axis.set_tick_params(labelrotation=90)
                 elif isinstance(locator, MaxNLocator) and axis.get_scale() == "linear":
                     axis.set_major_locator(MaxNLocator(nbins=max(2, len(labels) // 2), steps=[1, 2, 2.5, 5, 10]))
                 else:

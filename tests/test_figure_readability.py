@@ -19,14 +19,17 @@ NARROW = np.linspace(0.2, 0.2001, 11)
 SINGLE = [0.2]
 
 
-def _table():
-    """A sensitivity table: two landmarks, the default case and two cases of one unknown."""
-    location = np.array([[[0.32, 0.5], [0.33, 0.52]], [[0.30, 0.49], [0.31, 0.5]], [[0.35, np.nan], [0.36, 0.55]]])
+def _table(cases: int = 2):
+    """A sensitivity table: two landmarks, the default case and ``cases`` cases of one unknown."""
+    rng = np.random.default_rng(3)
+    location = np.array([0.32, 0.5]) + rng.normal(0, 0.02, (cases + 1, 2, 2))
+    location[-1, 0, 1] = np.nan  # a landmark not found
+    names = ["dopri5 tight", "dopri5 ode45 defaults"] + [f"rk4 at {64 * 2**k} steps a period" for k in range(cases)]
     return xr.Dataset(
         {
             "location": (("case", "reading", "landmark"), location),
-            "unknown": ("case", ["default", "transient", "transient"]),
-            "value": ("case", ["", "dopri5 tight", "dopri5 ode45 defaults"]),
+            "unknown": ("case", ["default"] + ["integrator"] * cases),
+            "value": ("case", [""] + names[:cases]),
         },
         coords={"reading": ["section", "maxima"], "landmark": ["jump", "band_end"]},
     )
@@ -123,7 +126,8 @@ CASES = {
         data.continuation(), data.diagram(WIDE), window=(0.45, 0.55)
     ),
     # sensitivity
-    "landmark effects": lambda: figures.plot_landmark_effects(_table(), "transient", PAPER, labels=LABELS),
+    "landmark effects": lambda: figures.plot_landmark_effects(_table(), "integrator", PAPER, labels=LABELS),
+    "landmark effects, many cases": lambda: figures.plot_landmark_effects(_table(8), "integrator", PAPER),
     "landmark effects, reading": lambda: figures.plot_landmark_effects(_table(), "reading", PAPER, labels=LABELS),
     "coupling curves": lambda: figures.plot_coupling_curves(
         {
@@ -179,3 +183,23 @@ def test_the_checks_flag_a_section_autoscaled_to_its_rounding_noise():
     assert any("overlap" in f for f in found)
     assert any("more than 6 digits" in f for f in found)
     assert any("legend covers" in f for f in found)
+
+
+def test_a_panels_figure_with_crowded_categories_and_ticks_is_tidied():
+    from stochgear import style
+
+    title = "eight long categories and a narrow band far from zero"
+    with style.panels(1, 2, title=title, figsize=(5, 3)) as (fig, axes):
+        left, right = axes[0]
+        left.plot(np.arange(8), np.arange(8.0), "o")
+        left.set_xticks(range(8), [f"case number {k}" for k in range(8)])
+        left.set(xlabel="case", ylabel="value")
+        right.plot(np.linspace(12200.0, 12560.0, 50), np.linspace(0, 1, 50))
+        right.set(xlabel="t (dimensionless)", ylabel="share")
+    try:
+        found = problems(fig)
+        assert not found, "\n".join(found)
+        assert left.xaxis.get_ticklabels()[0].get_rotation() == 90  # the categories turned upright
+        assert len(right.get_xticks()) <= 6  # the times thinned
+    finally:
+        plt.close(fig)
