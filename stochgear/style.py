@@ -151,8 +151,9 @@ def frame(ax, x, y, *, reference=None, share: float = 0.1) -> None:
     Each axis spans ``max(1.1 (max - min), share extent, 1e-3 |midpoint|)`` about the points' midpoint
     (the last term keeps tick labels to five significant digits), where
     ``extent`` is the range of the reference values on that axis (for a Poincare map, the trajectory
-    the section points lie on), or, without a usable reference, ``max(|midpoint|, 1)``; a span that
-    is still zero becomes ``0.1 max(|midpoint|, 1)``.
+    the section points lie on), or, without a reference wider than ``1e-6 |midpoint|``, the
+    midpoint's size ``|midpoint|`` (1 at zero); a span that is still zero becomes
+    ``0.1 max(|midpoint|, 1)``.
 
     Parameters
     ----------
@@ -174,7 +175,9 @@ def frame(ax, x, y, *, reference=None, share: float = 0.1) -> None:
         mid = 0.5 * (lo + hi)
         ref = np.asarray(ref if ref is not None else [], dtype=float).ravel()
         ref = ref[np.isfinite(ref)]
-        extent = float(np.ptp(ref)) if ref.size and np.ptp(ref) > 0 else max(abs(mid), 1.0)
+        extent = float(np.ptp(ref)) if ref.size else 0.0
+        if extent <= 1e-6 * abs(mid):  # no reference, or one as degenerate as the points: their own size
+            extent = abs(mid) or 1.0
         half = 0.5 * max(1.1 * (hi - lo), share * extent, 1e-3 * abs(mid)) or 0.05 * max(abs(mid), 1.0)
         setter(mid - half, mid + half)
 
@@ -192,6 +195,8 @@ def note_if_empty(ax, message: str = "no finite values (every path diverged)") -
     bool
         Whether the panel was empty.
     """
+    if any(np.isfinite(p.get_bbox().get_points()).all() for p in ax.patches if p.get_transform() == ax.transData):
+        return False  # bars of a histogram
     for artist in [*ax.lines, *ax.collections]:
         data = artist.get_xydata() if hasattr(artist, "get_xydata") else artist.get_offsets()
         if np.isfinite(np.asarray(data, dtype=float)).all(axis=-1).any():

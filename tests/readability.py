@@ -4,7 +4,7 @@
 
 * tick labels of one axis that overlap, and tick or offset labels of more than 6 digits;
 * data points outside the axes' limits (artists in data coordinates only);
-* an empty panel: no finite data point, image or written message;
+* an empty panel: no finite data point, bar, image or written message, and a message written over data;
 * a legend inside the axes that covers data points;
 * a panel with data but no axis label, where no panel sharing that axis carries one;
 * a figure with no title at all;
@@ -128,9 +128,20 @@ def problems(fig) -> list[str]:
                 found.append(f"{name}: {outside} of {len(points)} points of {artist.get_label()!r} outside the axes")
             finite_points += len(points)
             drawn.append(points)
+        bars = [p for p in ax.patches if p.get_visible() and p.get_transform() == ax.transData]
+        for bar in bars:  # a histogram's bars: their corners in data coordinates
+            corners = bar.get_bbox().get_points()
+            if np.isfinite(corners).all():
+                finite_points += 1
+                outside = int((~_inside(corners, ax)).sum())
+                if outside:
+                    found.append(f"{name}: a bar of {bar.get_label()!r} outside the axes")
         has_image = bool(ax.images) or any(isinstance(c, QuadMesh) for c in ax.collections)
         if finite_points == 0 and not has_image and not ax.texts:
             found.append(f"{name}: empty panel (no finite data, image or message)")
+        middle = [t for t in ax.texts if t.get_transform() == ax.transAxes and t.get_position() == (0.5, 0.5)]
+        if middle and (finite_points or has_image):
+            found.append(f"{name}: the message {middle[0].get_text()!r} is written over data")
         legend = ax.get_legend()
         if legend is not None and drawn:
             box = legend.get_window_extent(renderer)

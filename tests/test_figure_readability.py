@@ -67,7 +67,11 @@ CASES = {
     # one eps
     "poincare period-1": lambda: figures.plot_poincare(data.simulation("period-1")),
     "poincare of a diagram's period-1 case": lambda: figures.plot_poincare(data.diagram(NARROW, "period-1"), 0.2),
+    "poincare of a one-eps period-1 diagram": lambda: figures.plot_poincare(data.diagram(SINGLE, "period-1")),
     "poincare chaotic": lambda: figures.plot_poincare(data.simulation("chaotic")),
+    "peak histogram period-1": lambda: figures.plot_peak_histogram(data.diagram(SINGLE, "period-1")),
+    "peak histogram many realisations": lambda: figures.plot_peak_histogram(data.diagram(WIDE, realisations=8), 0.9),
+    "peak histogram diverged": lambda: figures.plot_peak_histogram(data.diagram(SINGLE, "diverged")),
     "poincare diverged": lambda: figures.plot_poincare(data.simulation("diverged")),
     "phase portrait period-1": lambda: figures.plot_phase_portrait(data.simulation("period-1")),
     "phase portrait diverged": lambda: figures.plot_phase_portrait(data.simulation("diverged")),
