@@ -195,7 +195,7 @@ def note_if_empty(ax, message: str = "no finite values (every path diverged)") -
     bool
         Whether the panel was empty.
     """
-    if any(np.isfinite(p.get_bbox().get_points()).all() for p in ax.patches if p.get_transform() == ax.transData):
+    if any(np.isfinite(p.get_bbox().get_points()).all() for p in ax.patches if p.get_data_transform() == ax.transData):
         return False  # bars of a histogram
     for artist in [*ax.lines, *ax.collections]:
         data = artist.get_xydata() if hasattr(artist, "get_xydata") else artist.get_offsets()

@@ -128,7 +128,7 @@ def problems(fig) -> list[str]:
                 found.append(f"{name}: {outside} of {len(points)} points of {artist.get_label()!r} outside the axes")
             finite_points += len(points)
             drawn.append(points)
-        bars = [p for p in ax.patches if p.get_visible() and p.get_transform() == ax.transData]
+        bars = [p for p in ax.patches if p.get_visible() and p.get_data_transform() == ax.transData]
         for bar in bars:  # a histogram's bars: their corners in data coordinates
             corners = bar.get_bbox().get_points()
             if np.isfinite(corners).all():
