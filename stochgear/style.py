@@ -57,7 +57,6 @@ RC = {
     "legend.borderaxespad": 0.4,
     "axes.formatter.useoffset": False,
     "image.cmap": "viridis",
-    "savefig.dpi": 130,
 }
 
 
