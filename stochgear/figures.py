@@ -41,11 +41,15 @@ def _case_label(ds, dim: str) -> str:
     return EPS_LABEL if dim == "eps" else str(ds[dim].attrs.get("long_name", dim))
 
 
+def _case(ds, value):
+    """One case of ``ds`` (the nearest to ``value``; default the first), every realisation."""
+    dim = _case_dim(ds)
+    return ds.isel({dim: 0}) if value is None else ds.sel({dim: value}, method="nearest")
+
+
 def _select(ds, value, realisation=0):
     """One case (the nearest to ``value``; default the first) and one realisation of ``ds``."""
-    dim = _case_dim(ds)
-    sel = ds.isel({dim: 0}) if value is None else ds.sel({dim: value}, method="nearest")
-    return sel.isel(realisation=realisation)
+    return _case(ds, value).isel(realisation=realisation)
 
 
 def _at(sel, ds=None) -> str:
@@ -282,8 +286,7 @@ def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, a
     -------
     matplotlib.figure.Figure
     """
-    dim = _case_dim(ds)
-    case = ds.isel({dim: 0}) if eps is None else ds.sel({dim: eps}, method="nearest")
+    case = _case(ds, eps)
     x, y = _default_pair(ds, x, y)
     fig, ax = _axes(ax)
     xs, ys = case.section.sel(state=x).values.ravel(), case.section.sel(state=y).values.ravel()
@@ -318,8 +321,7 @@ def plot_peak_histogram(ds, eps=None, *, ax=None, bins: int = 40):
     -------
     matplotlib.figure.Figure
     """
-    dim = _case_dim(ds)
-    case = ds.isel({dim: 0}) if eps is None else ds.sel({dim: eps}, method="nearest")
+    case = _case(ds, eps)
     fig, ax = _axes(ax)
     peaks = case.maxima.values[np.isfinite(case.maxima.values)]
     if peaks.size:  # one peak value (a period-1 orbit) still gets bins 1e-3 of its size wide in all
@@ -570,7 +572,7 @@ def plot_joint_density(stats, eps=None, *, ax=None):
     if "joint_density" not in stats:
         raise ValueError("the Dataset has no 'joint_density': pass joint=(q1, q2)")
     dim = stats.joint_density.dims[0]
-    sel = stats.isel({dim: 0}) if eps is None else stats.sel({dim: eps}, method="nearest")
+    sel = _case(stats, eps)
     fig, ax = _axes(ax, (5.5, 4.5))
     d = sel.joint_density.values.T
     positive = d[d > 0]
@@ -701,7 +703,7 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     matplotlib.figure.Figure
     """
     dim = _case_dim(spectrum)
-    sel = spectrum.isel({dim: 0}) if eps is None else spectrum.sel({dim: eps}, method="nearest")
+    sel = _case(spectrum, eps)
     fig, ax = _axes(ax)
     f = spectrum.frequency.values
     fm = spectrum.attrs["mesh_frequency"]
