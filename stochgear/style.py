@@ -241,7 +241,7 @@ def tidy(fig):
     matplotlib.figure.Figure
         ``fig``.
     """
-    fig.canvas.draw()
+    fig.draw_without_rendering()
     renderer = fig.canvas.get_renderer()
     for ax in fig.axes:
         for axis in (ax.xaxis, ax.yaxis):
@@ -249,7 +249,7 @@ def tidy(fig):
             long = any(len(re.findall(r"[0-9]", t.get_text())) > 6 for t in _labels(axis))
             if long and isinstance(formatter, ScalarFormatter):
                 formatter.set_useOffset(True)
-                fig.canvas.draw()
+                fig.draw_without_rendering()
             for _ in range(3):
                 labels = _labels(axis)
                 if not _overlapping(labels, renderer):
@@ -261,5 +261,5 @@ def tidy(fig):
                     axis.set_major_locator(MaxNLocator(nbins=max(2, len(labels) // 2), steps=[1, 2, 2.5, 5, 10]))
                 else:
                     break
-                fig.canvas.draw()
+                fig.draw_without_rendering()
     return fig

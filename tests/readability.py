@@ -84,7 +84,7 @@ def problems(fig) -> list[str]:
     -------
     list of str
     """
-    fig.canvas.draw()
+    fig.draw_without_rendering()
     renderer = fig.canvas.get_renderer()
     found = []
     titled = bool(fig._suptitle is not None and fig._suptitle.get_text())
