@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 
 import stochgear
 import stochgear.noise
@@ -25,7 +26,7 @@ def _rows():
 
 
 def _namespace() -> dict:
-    ns = {"np": np, "P": stochgear.GearParams()}
+    ns = {"np": np, "xr": xr, "P": stochgear.GearParams()}
     for module in (stochgear, stochgear.noise, stochgear.sweep):
         ns.update({k: getattr(module, k) for k in dir(module) if not k.startswith("_")})
     return ns
