@@ -77,6 +77,18 @@ def colour(i: int) -> str:
 _drawing = threading.local()  # how deep this thread is in styled figure functions (one calling another)
 
 
+@contextlib.contextmanager
+def _drawing_in_style():
+    """Apply :data:`RC` for the block; yields whether this is the outermost styled drawing of the thread."""
+    depth = getattr(_drawing, "depth", 0)
+    _drawing.depth = depth + 1
+    try:
+        with mpl.rc_context(RC):
+            yield depth == 0
+    finally:
+        _drawing.depth = depth
+
+
 def styled(draw):
     """Decorate a figure function: draw it under :data:`RC`, then :func:`tidy` the figure it returns.
 
@@ -94,14 +106,9 @@ def styled(draw):
 
     @functools.wraps(draw)
     def wrapper(*args, **kwargs):  # numpydoc ignore=GL08
-        depth = getattr(_drawing, "depth", 0)
-        _drawing.depth = depth + 1
-        try:
-            with mpl.rc_context(RC):
-                fig = draw(*args, **kwargs)
-                return tidy(fig) if depth == 0 else fig
-        finally:
-            _drawing.depth = depth
+        with _drawing_in_style() as outermost:
+            fig = draw(*args, **kwargs)
+            return tidy(fig) if outermost else fig
 
     return wrapper
 
@@ -128,20 +135,15 @@ def panels(nrows: int = 1, ncols: int = 1, *, title: str, **subplots):
     """
     import matplotlib.pyplot as plt
 
-    depth = getattr(_drawing, "depth", 0)
-    _drawing.depth = depth + 1
-    try:
-        with mpl.rc_context(RC):
-            fig, axes = plt.subplots(nrows, ncols, constrained_layout=True, squeeze=False, **subplots)
-            try:
-                yield fig, axes
-            except BaseException:
-                plt.close(fig)
-                raise
-            fig.suptitle(title)
-            tidy(fig)
-    finally:
-        _drawing.depth = depth
+    with _drawing_in_style():
+        fig, axes = plt.subplots(nrows, ncols, constrained_layout=True, squeeze=False, **subplots)
+        try:
+            yield fig, axes
+        except BaseException:
+            plt.close(fig)
+            raise
+        fig.suptitle(title)
+        tidy(fig)
 
 
 def frame(ax, x, y, *, reference=None, share: float = 0.1) -> None:
