@@ -26,14 +26,40 @@ returns ``None``) keeps numba's per-process compilation. The directory is
 be written gives one :class:`KernelCacheWarning` and per-process compilation.
 The total size is capped at ``$STOCHGEAR_CACHE_MAX_MB`` (default 2048):
 after each write, the entries used longest ago are removed first.
+
+**A damaged entry is a miss.** Each index and object-code file is framed as
+``MAGIC + SHA-256(payload) + payload``, and the data file is written before the
+index that names it. An entry that cannot be read, is truncated, fails its
+digest, does not unpickle, names a missing or foreign payload, or was written
+by another numba or cache format, gives one :class:`KernelCacheWarning` naming
+the entry and the fault; its files are removed (moved aside when they cannot
+be), and the kernel compiles and is stored again. A fault in a side file
+(hit count, compile time, description, lock) never costs the kernel. A save
+that fails (a full disk) leaves no entry, warns, and the run goes on.
+
+**Trust.** Loading an entry runs code, as importing a ``.pyc`` does. Entries
+are therefore loaded only from a folder that no other user can write to (not
+group- or world-writable unless sticky, owned by this user) and only when
+the entry's own files are owned by this user and writable by no one else.
+Otherwise the run warns once, with the fix, and compiles in memory.
+``STOCHGEAR_CACHE_TRUST=shared`` accepts a folder and entries that the
+group can write to and other users own (a team sharing one folder); a
+world-writable file is refused in every mode.
 """
 
 from __future__ import annotations
 
+import contextlib
+import glob
+import hashlib
 import os
+import pickle
+import shutil
+import stat
 import tempfile
 import threading
 import time
+import uuid
 import warnings
 import weakref
 from collections import Counter
@@ -41,12 +67,19 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import filelock
-from numba.core.caching import CompileResultCacheImpl, FunctionCache, _CacheLocator
+from numba.core.caching import CompileResultCacheImpl, FunctionCache, IndexDataCacheFile, _CacheLocator
+from numba.core.serialize import dumps
 
 from .fingerprint import fingerprint
 
 CACHE_DIR_ENV = "STOCHGEAR_CACHE_DIR"
 CACHE_MAX_ENV = "STOCHGEAR_CACHE_MAX_MB"
+CACHE_TRUST_ENV = "STOCHGEAR_CACHE_TRUST"
+TRUST_MODES = ("owner", "shared")
+#: the start of every index and object-code file: the format, then the SHA-256 of the rest
+MAGIC = b"stochgear-kernel-cache-1\n"
+DIGEST_BYTES = 32
+ASIDE_MARK = ".damaged-"  # a damaged file that could not be removed is renamed NAME.damaged-<id>
 DEFAULT_MAX_MB = 2048
 HITS_SUFFIX = ".hits"  # one byte appended per load: the entry's hit count, safe under concurrent appends
 SECONDS_SUFFIX = ".seconds"  # how long the entry took to compile (from the miss to the save), as text
@@ -62,7 +95,72 @@ STATS: Counter = Counter(hits=0, misses=0, uncacheable=0, load_seconds=0.0, comp
 
 
 class KernelCacheWarning(UserWarning):
-    """The kernel cache cannot be used (the directory is not writable); kernels compile per process."""
+    """The kernel cache cannot be used as it is: a folder that cannot be written or is not trusted, a
+    damaged entry (removed and compiled again), or a save that failed. The run goes on."""
+
+
+class DamagedEntry(Exception):
+    """A cache file that cannot be used: what is wrong with it, in words."""
+
+
+class UntrustedEntry(Exception):
+    """A cache file that another user can write to: why, in words."""
+
+
+_warned: set = set()  # the trust warnings said in this process (said once each)
+
+
+def _warn_once(key, message: str) -> None:
+    if key not in _warned:
+        _warned.add(key)
+        warnings.warn(message, KernelCacheWarning, stacklevel=4)
+
+
+def trust_mode() -> str:
+    """Who may write to the cache folder and its entries, from ``STOCHGEAR_CACHE_TRUST``.
+
+    Returns
+    -------
+    str
+        ``"owner"`` (default: only this user) or ``"shared"`` (also the folder's group, and entries
+        owned by other users).
+
+    Raises
+    ------
+    ValueError
+        When the variable holds another value.
+    """
+    mode = os.environ.get(CACHE_TRUST_ENV, "owner").strip().lower() or "owner"
+    if mode not in TRUST_MODES:
+        raise ValueError(f"{CACHE_TRUST_ENV} must be one of {', '.join(TRUST_MODES)}; got {mode!r}")
+    return mode
+
+
+def untrusted_reason(st: os.stat_result, mode: str | None = None) -> str | None:
+    """Why a cache folder or file with status ``st`` must not be trusted, or ``None`` when it may be.
+
+    Parameters
+    ----------
+    st : os.stat_result
+        Of the folder or the file.
+    mode : str or None
+        :func:`trust_mode` (default: from the environment).
+
+    Returns
+    -------
+    str or None
+    """
+    mode = trust_mode() if mode is None else mode
+    sticky_dir = stat.S_ISDIR(st.st_mode) and st.st_mode & stat.S_ISVTX
+    if st.st_mode & stat.S_IWOTH and not sticky_dir:
+        return "every user can write to it"
+    if mode == "shared":
+        return None
+    if st.st_uid != os.geteuid():
+        return f"it is owned by another user (uid {st.st_uid})"
+    if st.st_mode & stat.S_IWGRP and not sticky_dir:
+        return "its group can write to it"
+    return None
 
 
 def cache_directory() -> Path | None:
@@ -119,7 +217,7 @@ def usable_directory() -> Path | None:
         return None
     if directory not in _checked:
         try:
-            directory.mkdir(parents=True, exist_ok=True)
+            directory.mkdir(parents=True, exist_ok=True, mode=0o755)
             with tempfile.NamedTemporaryFile(dir=directory, prefix=".probe-"):
                 pass
             _checked[directory] = True
@@ -131,6 +229,18 @@ def usable_directory() -> Path | None:
                 KernelCacheWarning,
                 stacklevel=3,
             )
+        else:
+            why = untrusted_reason(directory.stat())
+            if why is not None:
+                _checked[directory] = False
+                warnings.warn(
+                    f"the kernel cache directory {str(directory)!r} is not trusted ({why}; loading an entry runs "
+                    f"its code); kernels compile in memory. Fix: chmod go-w {str(directory)!r} and own it, set "
+                    f"{CACHE_DIR_ENV} to a folder of your own, or {CACHE_TRUST_ENV}=shared if everyone who can "
+                    "write there is trusted",
+                    KernelCacheWarning,
+                    stacklevel=3,
+                )
     return directory if _checked[directory] else None
 
 
@@ -170,15 +280,208 @@ class _Impl(CompileResultCacheImpl):
     _locator_classes = [_Locator]
 
 
+def frame(payload: bytes) -> bytes:
+    """``payload`` as stored: :data:`MAGIC`, its SHA-256, then the payload.
+
+    Parameters
+    ----------
+    payload : bytes
+
+    Returns
+    -------
+    bytes
+    """
+    return MAGIC + hashlib.sha256(payload).digest() + payload
+
+
+def unframe(raw: bytes) -> bytes:
+    """The payload of a stored file, checked against its digest.
+
+    Parameters
+    ----------
+    raw : bytes
+        The file's content.
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    DamagedEntry
+        When the file is empty, of another format or cut short, or its digest does not match.
+    """
+    if not raw:
+        raise DamagedEntry("the file is empty")
+    if not raw.startswith(MAGIC):
+        raise DamagedEntry("the file is not in this cache's format (another stochgear version, or overwritten)")
+    digest, payload = raw[len(MAGIC) : len(MAGIC) + DIGEST_BYTES], raw[len(MAGIC) + DIGEST_BYTES :]
+    if hashlib.sha256(payload).digest() != digest:
+        raise DamagedEntry("its digest does not match its content (cut short or changed)")
+    return payload
+
+
+def read_stored(path: str | Path) -> bytes:
+    """The checked payload of one index or object-code file, opened only when no one else can write to it.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    FileNotFoundError
+        When there is no such file.
+    UntrustedEntry
+        When another user can write to the file (:func:`untrusted_reason`).
+    DamagedEntry
+        When the file cannot be read, or is damaged (:func:`unframe`).
+    """
+    try:
+        with open(path, "rb") as f:
+            why = untrusted_reason(os.fstat(f.fileno()))  # of the file opened, not of a name swapped meanwhile
+            if why is not None:
+                raise UntrustedEntry(f"{Path(path).name}: {why}")
+            raw = f.read()
+    except (FileNotFoundError, UntrustedEntry):
+        raise
+    except IsADirectoryError:
+        raise DamagedEntry("a folder stands where the file should be") from None
+    except OSError as err:
+        raise DamagedEntry(f"it cannot be read ({err.strerror or err})") from None
+    return unframe(raw)
+
+
+def _unpickle(payload: bytes, what: str):
+    try:
+        return pickle.loads(payload)
+    except Exception as err:  # whatever a damaged pickle raises
+        raise DamagedEntry(f"its {what} does not unpickle ({type(err).__name__}: {err})") from None
+
+
+class _CheckedCacheFile(IndexDataCacheFile):
+    """numba's index and object-code files, each framed by :func:`frame` and read by :func:`read_stored`; the
+    object code is written before the index that names it, and written files are readable by all and
+    writable by this user only."""
+
+    def _load_index(self):
+        try:
+            payload = read_stored(self._index_path)
+        except FileNotFoundError:
+            return {}
+        record = _unpickle(payload, "index")
+        if not (isinstance(record, tuple) and len(record) == 3 and isinstance(record[2], dict)):
+            raise DamagedEntry("its index is not an index of this cache")
+        version, stamp, overloads = record
+        if version != self._version:
+            raise DamagedEntry(f"it was written by numba {version}, not this numba {self._version}")
+        return overloads if stamp == self._source_stamp else {}
+
+    def _save_index(self, overloads):
+        with self._open_for_write(self._index_path) as f:
+            f.write(frame(dumps((self._version, self._source_stamp, overloads))))
+
+    def load(self, key):
+        """The object code stored for ``key``, or ``None`` when there is none.
+
+        Parameters
+        ----------
+        key : tuple
+            numba's index key.
+
+        Returns
+        -------
+        object or None
+        """
+        name = self._load_index().get(key)
+        if name is None:
+            return None
+        if not isinstance(name, str) or os.sep in name or not name.endswith(".nbc"):
+            raise DamagedEntry(f"its index names {name!r}, not an object-code file of this entry")
+        try:
+            payload = read_stored(self._data_path(name))
+        except FileNotFoundError:
+            raise DamagedEntry(f"its index names {name}, which is missing") from None
+        return _unpickle(payload, "object code")
+
+    def save(self, key, data):
+        """Store ``data`` for ``key``: the object code first, then the index that names it.
+
+        Parameters
+        ----------
+        key : tuple
+            numba's index key.
+        data : object
+            The reduced compile result.
+        """
+        overloads = self._load_index()
+        name = overloads.get(key)
+        if name is None:
+            taken = set(overloads.values())
+            name = next(n for n in (self._data_name(i) for i in range(1, len(taken) + 2)) if n not in taken)
+        with self._open_for_write(self._data_path(name)) as f:
+            f.write(frame(self._dump(data)))
+        self._save_index({**overloads, key: name})
+
+    @contextlib.contextmanager
+    def _open_for_write(self, filepath):
+        tmp = f"{filepath}.tmp.{uuid.uuid4().hex[:16]}"
+        try:
+            with open(tmp, "wb") as f:
+                yield f
+                f.flush()
+                os.fsync(f.fileno())  # on disk before the rename: a crash cannot leave the name on a short file
+            os.chmod(tmp, 0o644)  # whatever the umask: an entry that its group can write would not be trusted
+            os.replace(tmp, filepath)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+            raise
+
+
+def remove_files(paths) -> list[Path]:
+    """Remove files (or folders standing where a file should be); rename aside what cannot be removed.
+
+    Parameters
+    ----------
+    paths : iterable of str or Path
+
+    Returns
+    -------
+    list of Path
+        The paths that could be neither removed nor renamed.
+    """
+    stuck = []
+    for path in map(Path, paths):
+        try:
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path)
+            else:
+                path.unlink(missing_ok=True)
+        except OSError:
+            try:
+                path.rename(path.with_name(f"{path.name}{ASIDE_MARK}{uuid.uuid4().hex[:8]}"))
+            except OSError:
+                stuck.append(path)
+    return stuck
+
+
 class _FingerprintCache(FunctionCache):
-    """numba's function cache with the fingerprint as index key; counts hits, prunes after a write."""
+    """numba's function cache with the fingerprint as index key; counts hits, prunes after a write; a damaged
+    entry is removed and counts as a miss, an untrusted one is left alone and the kernel compiles in memory."""
 
     _impl_class = _Impl
 
     def __init__(self, py_func, key: str, description: str | None = None):
         self._key = key
         self._description = description
+        self._in_memory = False  # set when the entry must not be loaded or written (untrusted, or stuck)
         super().__init__(py_func)
+        self._cache_file = _CheckedCacheFile(self._cache_path, self._impl.filename_base, key)
 
     def _index_key(self, sig, codegen):
         return (sig, codegen.magic_tuple(), self._key)
@@ -188,35 +491,117 @@ class _FingerprintCache(FunctionCache):
         """The entry's index file."""
         return Path(self._cache_path) / f"{self._impl.filename_base}.nbi"
 
+    def side_file(self, suffix: str) -> Path:
+        """The entry's file with ``suffix`` (:data:`HITS_SUFFIX`, :data:`SECONDS_SUFFIX`, ...)."""
+        return Path(str(self.index_path)[:-4] + suffix)
+
+    def entry_files(self) -> list[Path]:
+        """Every file of the entry but its lock."""
+        base = self._impl.filename_base
+        return [
+            p
+            for p in Path(self._cache_path).glob(glob.escape(base) + ".*")
+            if _entry_name(p.name) == base and ".tmp." not in p.name
+        ]
+
     def load_overload(self, sig, target_context):
-        """Load the entry for ``sig`` (counted as a hit), or note the start of a compile."""
+        """Load the entry for ``sig`` (counted as a hit), or note the start of a compile (a miss, also when
+        the entry is damaged: it is removed, with a warning)."""
         t0 = time.perf_counter()
-        result = super().load_overload(sig, target_context)
-        if result is None:
-            self._compile_started = time.perf_counter()  # numba compiles now, then calls save_overload
-        else:
+        self._compile_started = t0  # numba compiles if nothing loads, then calls save_overload
+        if self._in_memory:
+            return None
+        try:
+            result = super().load_overload(sig, target_context)
+        except UntrustedEntry as why:
+            self._in_memory = True
+            _warn_once(
+                ("entry", self._cache_path),
+                f"kernel cache entries in {self._cache_path!r} are not loaded when another user can write to "
+                f"them ({why}); this kernel compiles in memory. Fix: remove the entry (stochgear cache verify "
+                f"--fix), or set {CACHE_TRUST_ENV}=shared if everyone who can write there is trusted",
+            )
+            return None
+        except Exception as err:  # DamagedEntry, or a payload that numba cannot rebuild
+            self.discard(str(err) if isinstance(err, DamagedEntry) else f"{type(err).__name__}: {err}")
+            return None
+        if result is not None:
             STATS["load_seconds"] += time.perf_counter() - t0
             STATS["hits"] += 1
-            try:
-                with open(str(self.index_path)[:-4] + HITS_SUFFIX, "ab") as f:
-                    f.write(b".")
-                os.utime(self.index_path)  # last use, for the oldest-first pruning
-            except OSError:
-                pass
+            self._count_hit()
         return result
 
-    def save_overload(self, sig, data):
-        """Store a freshly compiled entry (counted as a miss, with its compile time), then prune to the cap."""
-        STATS["misses"] += 1
-        super().save_overload(sig, data)
+    def _count_hit(self) -> None:
+        """One more hit, and the last use for the pruning; a damaged side file is reset (the hit count to one)
+        or removed (compile time, description), never a reason to recompile."""
+        for suffix in (SECONDS_SUFFIX, WHAT_SUFFIX):
+            path = self.side_file(suffix)
+            if path.exists() and _side_file_fault(suffix, path) is not None:
+                remove_files([path])
+        hits = self.side_file(HITS_SUFFIX)
         try:
-            started = getattr(self, "_compile_started", None)
+            if hits.exists() and _side_file_fault(HITS_SUFFIX, hits) is not None:
+                remove_files([hits])
+            with open(hits, "ab") as f:
+                f.write(b".")
+            os.utime(self.index_path)  # last use, for the oldest-first pruning
+        except OSError:
+            pass
+
+    def discard(self, why: str) -> None:
+        """Remove the entry's files after a fault, with one warning naming the entry and the fault.
+
+        Parameters
+        ----------
+        why : str
+        """
+        stuck = remove_files(self.entry_files())
+        if stuck:
+            self._in_memory = True
+        warnings.warn(
+            f"kernel cache entry {self._impl.filename_base} in {self._cache_path!r} is damaged ({why}); "
+            + (
+                "it is removed and the kernel compiled again"
+                if not stuck
+                else f"it could not be removed ({', '.join(p.name for p in stuck)}): the kernel compiles in memory"
+            ),
+            KernelCacheWarning,
+            stacklevel=2,
+        )
+
+    def save_overload(self, sig, data):
+        """Store a freshly compiled entry (counted as a miss, with its compile time), then prune to the cap.
+
+        A save that fails (a full disk, a damaged index that cannot be removed) warns and leaves no entry.
+        """
+        STATS["misses"] += 1
+        if self._in_memory:
+            return
+        try:
+            try:
+                super().save_overload(sig, data)
+            except DamagedEntry as why:  # an index damaged since the load: start the entry afresh
+                self.discard(str(why))
+                if self._in_memory:
+                    return
+                super().save_overload(sig, data)
+        except (OSError, DamagedEntry, UntrustedEntry) as err:
+            remove_files(self.entry_files())  # no half entry: an index without its object code is no entry
+            reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
+            _warn_once(
+                ("save", self._cache_path, reason),
+                f"the kernel could not be stored in {self._cache_path!r} ({reason}); it was compiled and the run "
+                "goes on, and the next process compiles it again",
+            )
+            return
+        started = getattr(self, "_compile_started", None)
+        if started is not None:
+            STATS["compile_seconds"] += time.perf_counter() - started
+        try:
             if started is not None:
-                seconds = time.perf_counter() - started
-                STATS["compile_seconds"] += seconds
-                Path(str(self.index_path)[:-4] + SECONDS_SUFFIX).write_text(f"{seconds:.3f}")
+                self.side_file(SECONDS_SUFFIX).write_text(f"{time.perf_counter() - started:.3f}")
             if self._description:
-                Path(str(self.index_path)[:-4] + WHAT_SUFFIX).write_text(self._description)
+                self.side_file(WHAT_SUFFIX).write_text(self._description)
             prune(Path(self._cache_path), max_bytes())
         except OSError:
             pass
@@ -284,11 +669,7 @@ def compile_one_at_a_time(dispatcher, lock_path: str) -> None:
             if depth:
                 return compile_here(sig)
             t0 = time.perf_counter()
-            lock = filelock.FileLock(lock_path, timeout=LOCK_WAIT_SECONDS)
-            try:
-                lock.acquire()
-            except (filelock.Timeout, OSError):  # held too long, or no lock file here: compile without it
-                lock = None
+            lock = _acquire(lock_path)
             STATS["wait_seconds"] += time.perf_counter() - t0
             try:
                 return compile_here(sig)
@@ -299,6 +680,34 @@ def compile_one_at_a_time(dispatcher, lock_path: str) -> None:
             _compiling.depth = depth
 
     dispatcher.compile = compile
+
+
+def _acquire(lock_path: str):
+    """The entry's lock, held; ``None`` when it is held too long elsewhere or cannot be taken (then the compile
+    goes on without it). A folder or other non-file standing at the lock's path is removed first."""
+    for attempt in range(2):
+        lock = filelock.FileLock(lock_path, timeout=LOCK_WAIT_SECONDS)
+        try:
+            lock.acquire()
+            return lock
+        except filelock.Timeout:
+            return None
+        except OSError as err:
+            path = Path(lock_path)
+            if attempt == 0 and path.exists() and not path.is_file() and not remove_files([path]):
+                warnings.warn(
+                    f"kernel cache lock {path.name} was not a file; it is removed",
+                    KernelCacheWarning,
+                    stacklevel=4,
+                )
+                continue
+            _warn_once(
+                ("lock", lock_path),
+                f"kernel cache lock {path.name} cannot be taken ({err.strerror or err}); the kernel compiles "
+                "without it",
+            )
+            return None
+    return None
 
 
 def is_stored(dispatcher) -> bool:
@@ -315,7 +724,10 @@ def is_stored(dispatcher) -> bool:
     cache = getattr(dispatcher, "_cache", None)
     if not isinstance(cache, _FingerprintCache):
         return False
-    return bool(cache._cache_file._load_index()) if cache.index_path.exists() else False
+    try:
+        return bool(cache._cache_file._load_index())
+    except (DamagedEntry, UntrustedEntry):  # found, and handled, when the kernel is first called
+        return False
 
 
 # --- the cache as a whole: entries, size, pruning ------------------------------------------------------------
@@ -362,7 +774,7 @@ def entries(directory: Path | None = None) -> list[Entry]:
     groups: dict[str, list[Path]] = {}
     for path in directory.iterdir():
         name = _entry_name(path.name)
-        if name is not None and ".tmp." not in path.name:
+        if name is not None and ".tmp." not in path.name and ASIDE_MARK not in path.name:
             groups.setdefault(name, []).append(path)
     found = []
     for name, files in groups.items():
@@ -401,7 +813,7 @@ def _read_description(files) -> str | None:
     for f in files:
         if f.name.endswith(WHAT_SUFFIX):
             try:
-                return f.read_text()
+                return f.read_text(errors="replace")
             except OSError:
                 return None
     return None
@@ -466,11 +878,7 @@ def prune(directory: Path, limit: int) -> list[Entry]:
     removed = []
     while kept and total > limit:
         oldest = kept.pop()
-        for f in oldest.files:
-            try:
-                f.unlink()
-            except FileNotFoundError:
-                pass
+        remove_files(oldest.files)
         total -= oldest.size
         removed.append(oldest)
     return removed
@@ -492,13 +900,137 @@ def clear(directory: Path | None = None) -> int:
     directory = cache_directory() if directory is None else Path(directory)
     found = entries(directory)
     for e in found:
-        for f in e.files:
-            try:
-                f.unlink()
-            except FileNotFoundError:
-                pass
+        remove_files(e.files)
     if directory is not None and directory.is_dir():
+        remove_files(directory.glob(f"*{ASIDE_MARK}*"))
         for path in [*directory.glob("*.tmp.*"), *directory.glob("*" + LOCK_SUFFIX)]:
-            if time.time() - path.stat().st_mtime > 3600:  # an abandoned write or lock, not one in progress
-                path.unlink(missing_ok=True)
+            with contextlib.suppress(OSError):  # an abandoned write or lock, not one in progress
+                if time.time() - path.stat().st_mtime > 3600:
+                    remove_files([path])
     return len(found)
+
+
+@dataclass(frozen=True)
+class Fault:
+    """One damaged or untrusted file of the cache: its entry, the file's name, and what is wrong."""
+
+    entry: str
+    file: str
+    what: str
+
+
+def verify(directory: Path | None = None, fix: bool = False) -> list[Fault]:
+    """Read every entry of the cache and report the files that a run would not use.
+
+    Each index is read as a load reads it: its owner and permissions (:func:`untrusted_reason`), its format
+    and digest (:func:`unframe`), its pickle and numba version; so are the owner, format and digest of each
+    object-code file it names (not unpickled: no code runs). Side files are checked too: a hit count that is
+    not a count, a compile time that is not a number, a description that is not text, a lock that is not a
+    file; so are object-code files no index names (left by a failed save) and files moved aside earlier.
+
+    Parameters
+    ----------
+    directory : Path or None
+        Default: :func:`cache_directory`.
+    fix : bool
+        Remove what is reported: a damaged entry whole, a damaged side file alone.
+
+    Returns
+    -------
+    list of Fault
+    """
+    directory = cache_directory() if directory is None else Path(directory)
+    if directory is None or not directory.is_dir():
+        return []
+    faults: list[Fault] = []
+    remove: list[Path] = []
+    for e in entries(directory):
+        by_suffix = {p.name[len(e.name) :]: p for p in e.files}
+        whole = _verify_code(e.name, by_suffix, faults)
+        if whole:
+            remove.extend(e.files)
+            continue
+        for suffix, path in by_suffix.items():
+            why = _side_file_fault(suffix, path)
+            if why is not None:
+                faults.append(Fault(e.name, path.name, why))
+                remove.append(path)
+    for path in directory.glob(f"*{ASIDE_MARK}*"):
+        faults.append(Fault(path.name.split(ASIDE_MARK)[0], path.name, "moved aside after an earlier fault"))
+        remove.append(path)
+    for path in directory.glob("*" + LOCK_SUFFIX):
+        if not path.is_file():
+            faults.append(Fault(path.name[: -len(LOCK_SUFFIX)], path.name, "the lock is not a file"))
+            remove.append(path)
+    if fix:
+        remove_files(remove)
+    return faults
+
+
+def _verify_code(name: str, by_suffix: dict, faults: list) -> bool:
+    """Check the index and object code of one entry; ``True`` when the entry is damaged as a whole."""
+    index = by_suffix.get(".nbi")
+    named: set = set()
+    if index is None:
+        if any(s.endswith(".nbc") for s in by_suffix):
+            faults.append(Fault(name, name + ".nbi", "object code without an index (a save that did not finish)"))
+            return True
+        return False
+    try:
+        record = _unpickle(read_stored(index), "index")
+        if not (isinstance(record, tuple) and len(record) == 3 and isinstance(record[2], dict)):
+            raise DamagedEntry("its index is not an index of this cache")
+        if record[0] != numba_version():
+            raise DamagedEntry(f"it was written by numba {record[0]}, not this numba {numba_version()}")
+        named = set(record[2].values())
+        for data in sorted(named):
+            if not isinstance(data, str) or data[len(name) :] not in by_suffix:
+                raise DamagedEntry(f"its index names {data!r}, which is missing")
+            read_stored(by_suffix[data[len(name) :]])  # owner, format and digest; not unpickled: no code is run
+    except (DamagedEntry, UntrustedEntry) as why:
+        faults.append(Fault(name, index.name, str(why)))
+        return True
+    except FileNotFoundError:
+        return False  # removed meanwhile by another process
+    orphans = [s for s in by_suffix if s.endswith(".nbc") and name + s not in named]
+    if orphans:
+        faults.append(Fault(name, name + orphans[0], "object code no index names (a save that did not finish)"))
+        return True
+    return False
+
+
+def _side_file_fault(suffix: str, path: Path) -> str | None:
+    """What is wrong with one side file of an entry, or ``None``."""
+    if suffix not in (HITS_SUFFIX, SECONDS_SUFFIX, WHAT_SUFFIX):
+        return None
+    if not path.is_file():
+        return "a folder stands where the file should be"
+    try:
+        raw = path.read_bytes()
+    except OSError as err:
+        return f"it cannot be read ({err.strerror or err})"
+    if suffix == HITS_SUFFIX and raw.strip(b".") != b"":
+        return "the hit count is not a count"
+    if suffix == SECONDS_SUFFIX:
+        try:
+            float(raw.decode())
+        except ValueError:
+            return "the compile time is not a number"
+    if suffix == WHAT_SUFFIX:
+        try:
+            raw.decode()
+        except UnicodeDecodeError:
+            return "the description is not text"
+    return None
+
+
+def numba_version() -> str:
+    """The numba version this process runs (entries written by another one are not loaded).
+
+    Returns
+    -------
+    str
+    """
+    import numba
+
+    return numba.__version__

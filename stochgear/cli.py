@@ -528,7 +528,7 @@ def _connect(address: str):
 
 
 def cache_command(argv: list, log=print) -> int:
-    """``stochgear cache info | clear | warm``: the disk cache of compiled kernels.
+    """``stochgear cache info | clear | warm | verify [--fix]``: the disk cache of compiled kernels.
 
     Parameters
     ----------
@@ -540,7 +540,7 @@ def cache_command(argv: list, log=print) -> int:
     Returns
     -------
     int
-        The exit code.
+        The exit code; for ``verify``, 1 when a damaged or untrusted file was found (removed with ``--fix``).
     """
     from solvers import kernel_cache
 
@@ -549,7 +549,8 @@ def cache_command(argv: list, log=print) -> int:
         description="the disk cache of compiled kernels "
         f"(${kernel_cache.CACHE_DIR_ENV}, default ~/.cache/stochgear/kernels)",
     )
-    parser.add_argument("action", choices=("info", "clear", "warm"))
+    parser.add_argument("action", choices=("info", "clear", "warm", "verify"))
+    parser.add_argument("--fix", action="store_true", help="verify: remove the damaged and untrusted files found")
     try:
         args = parser.parse_args(argv)
         directory = kernel_cache.cache_directory()
@@ -575,6 +576,15 @@ def cache_command(argv: list, log=print) -> int:
                 f"  {e.name}{what}: {e.size / 2**20:.1f} MiB, {e.hits} hits{took}, last used "
                 f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(e.last_used))}"
             )
+    elif args.action == "verify":
+        faults = kernel_cache.verify(directory, fix=args.fix)
+        for f in faults:
+            log(f"  {f.file}: {f.what}" + (" (removed)" if args.fix else ""))
+        log(
+            f"{len(faults)} damaged or untrusted file{'s' if len(faults) != 1 else ''} in {directory}"
+            + ("" if args.fix or not faults else "; `stochgear cache verify --fix` removes them")
+        )
+        return EXIT_FAILED if faults else EXIT_OK
     elif args.action == "clear":
         log(f"removed {kernel_cache.clear(directory)} entries from {directory}")
     else:

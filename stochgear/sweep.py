@@ -29,7 +29,9 @@ import dataclasses
 import hashlib
 import json
 import math
+import shutil
 import time
+import warnings
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -42,13 +44,14 @@ from solvers.random import check_seed
 
 from .dynamics import INITIAL_MODES, diagram_plan
 from .ensemble import Model, ProgressBar
-from .manifest import make_manifest, package_versions, stamp
+from .manifest import digest, make_manifest, package_versions, stamp
 from .noise import READINGS, from_spec, targets
 from .outputs import OutputFolder
 from .params import GearParams, check_eps, eps_array
 from .status import status_counts, status_variable
 
 STORE_FORMAT = "stochgear-sweep/1"
+STORE_FILES = {"index.json", "chunks", "sweep.nc", ".sweep.nc.partial", ".index.json.partial"}  # what a store holds
 # the per-path variables of a diagram that a sweep keeps (the section's full state is left out: 10x the size)
 PATH_VARIABLES = (
     "poincare",
@@ -391,11 +394,54 @@ def _one_thread_on_a_worker() -> None:
     numba.set_num_threads(1)
 
 
+class StoreRepairWarning(UserWarning):
+    """A damaged part of a sweep store was set aside: a chunk that is computed again, an index rebuilt."""
+
+
+def chunk_fault(path: Path, config: SweepConfig) -> str | None:
+    """What is wrong with one stored chunk file, or ``None`` when it is whole and of this sweep.
+
+    The file is read completely: it must open, belong to ``config`` (its ``sweep_hash``), and its arrays must
+    match the digest in its manifest (:func:`stochgear.manifest.digest`).
+
+    Parameters
+    ----------
+    path : Path
+        A chunk file.
+    config : SweepConfig
+
+    Returns
+    -------
+    str or None
+    """
+    try:
+        with xr.open_dataset(path) as ds:
+            ds.load()
+            if ds.attrs.get("sweep_hash") != config.hash:
+                return "it belongs to another sweep"
+            stored = json.loads(ds.attrs["manifest"]).get("digest")
+            if digest(ds) != stored:
+                return "its arrays do not match the digest in its manifest"
+    except Exception as err:  # whatever a damaged file raises (HDF errors, truncation, missing attributes)
+        return f"it cannot be read ({type(err).__name__}: {err})"
+    return None
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    else:
+        path.unlink(missing_ok=True)
+
+
 class SweepStore:
     """The folder of one sweep: ``index.json``, ``chunks/<key>.nc``, ``sweep.nc``.
 
     Opening a folder that holds another configuration's index raises
-    :class:`StoreMismatch`; a non-empty folder without an index is refused too.
+    :class:`StoreMismatch`; a non-empty folder without an index is refused too. A damaged ``index.json``
+    (not JSON, not an index, unreadable) is rebuilt from the configuration, with a
+    :class:`StoreRepairWarning`, when every chunk that reads belongs to this sweep; when one belongs to
+    another, :class:`StoreMismatch` names the file and what to do.
 
     Parameters
     ----------
@@ -408,10 +454,16 @@ class SweepStore:
         self.path = Path(path)
         self.config = config
         index_file = self.path / "index.json"
-        if index_file.exists():
-            index = json.loads(index_file.read_text())
-            if index.get("hash") != config.hash:
+        fresh = not index_file.exists()
+        if not fresh:
+            index, why = _read_index(index_file)
+            if index is None:
+                self._rebuild_index(index_file, why)
+                fresh = True
+            elif index.get("hash") != config.hash:
                 raise StoreMismatch(_mismatch_message(self.path, index, config))
+        elif (self.path / "chunks").is_dir() and {p.name for p in self.path.iterdir()} <= STORE_FILES:
+            self._rebuild_index(index_file, "it is missing")  # a store that lost its index, nothing else
         elif self.path.exists() and (not self.path.is_dir() or any(self.path.iterdir())):
             raise ValueError(
                 f"store must be a new or empty folder, or a sweep store (with index.json); "
@@ -419,7 +471,7 @@ class SweepStore:
             )
         self.folder = OutputFolder(self.path)
         self.chunk_folder = OutputFolder(self.path / "chunks")
-        if not index_file.exists():
+        if fresh:
             self.folder.text(
                 "index.json",
                 json.dumps(
@@ -436,14 +488,53 @@ class SweepStore:
         for leftover in (self.path / "chunks").glob(".*.partial"):  # from a run killed mid-write
             leftover.unlink()
 
+    def _rebuild_index(self, index_file: Path, why: str) -> None:
+        """Check that the store's readable chunks are this sweep's, then drop the damaged index."""
+        foreign = []
+        for path in sorted((self.path / "chunks").glob("*.nc")):
+            try:
+                with xr.open_dataset(path) as ds:
+                    if ds.attrs.get("sweep_hash") != self.config.hash:
+                        foreign.append(path.name)
+            except Exception:  # a damaged chunk: computed again later, no evidence either way
+                continue
+        if foreign:
+            raise StoreMismatch(
+                f"{str(index_file)!r} is damaged ({why}) and cannot be rebuilt: the store's chunks "
+                f"({', '.join(foreign[:3])}{', ...' if len(foreign) > 3 else ''}) belong to another sweep; use "
+                f"another store folder, or delete {str(self.path)!r} to start again"
+            )
+        _remove(index_file)
+        warnings.warn(
+            f"{str(index_file)!r} is damaged ({why}); rebuilt from this sweep's configuration (its chunks "
+            "that read are kept)",
+            StoreRepairWarning,
+            stacklevel=3,
+        )
+
     def done(self) -> set[str]:
-        """Keys of the chunks whose file is complete.
+        """Keys of the chunks whose file is complete, of this sweep and matches its digest.
+
+        A chunk file that fails :func:`chunk_fault` is removed, with one :class:`StoreRepairWarning` naming
+        it, so that it is computed again.
 
         Returns
         -------
         set of str
         """
-        return {p.stem for p in (self.path / "chunks").glob("*.nc")}
+        keys = set()
+        for path in sorted((self.path / "chunks").glob("*.nc")):
+            why = chunk_fault(path, self.config)
+            if why is None:
+                keys.add(path.stem)
+                continue
+            _remove(path)
+            warnings.warn(
+                f"chunk {str(path)!r} of the sweep store is damaged ({why}); it is computed again",
+                StoreRepairWarning,
+                stacklevel=2,
+            )
+        return keys
 
     def write_chunk(self, chunk: Chunk, ds: xr.Dataset) -> None:
         """Store the Dataset of ``chunk`` and mark it done (written whole or not at all).
@@ -475,6 +566,21 @@ class SweepStore:
         if ds.attrs.get("sweep_hash") != self.config.hash:
             raise StoreMismatch(f"{self.path}/chunks/{chunk.key}.nc belongs to another sweep")
         return ds
+
+
+def _read_index(index_file: Path) -> tuple[dict | None, str]:
+    """The store's index, or ``None`` and what is wrong with it."""
+    try:
+        index = json.loads(index_file.read_text())
+    except IsADirectoryError:
+        return None, "a folder stands where the file should be"
+    except OSError as err:
+        return None, f"it cannot be read ({err.strerror or err})"
+    except ValueError as err:  # not JSON, not UTF-8
+        return None, f"it is not JSON ({err})"
+    if not isinstance(index, dict) or not isinstance(index.get("hash"), str):
+        return None, "it is not a sweep index (no hash)"
+    return index, ""
 
 
 def _mismatch_message(path: Path, index: dict, config: SweepConfig) -> str:
