@@ -37,7 +37,10 @@ Examples::
 from __future__ import annotations
 
 import argparse
+import math
+import signal
 import sys
+import threading
 import time
 import tomllib
 from pathlib import Path
@@ -46,7 +49,16 @@ import numpy as np
 
 from .noise import READINGS
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_FLAGGED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_FLAGGED, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 3, 130, 143
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM received: the run stops as after Ctrl-C, keeping its completed outputs."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
 
 # --quick presets per subcommand (below the TOML file and the flags)
 QUICK = {
@@ -356,9 +368,17 @@ def _noise(args, params):
 
 
 def _eps_grid(values) -> np.ndarray:
+    from solvers.checks import check_memory
+
     start, stop, count = values
-    if count != int(count) or count < 1:
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise BadInput(f"--eps START and STOP must be finite numbers; got {start}, {stop}")
+    if not math.isfinite(count) or count != int(count) or count < 1:
         raise BadInput(f"--eps COUNT must be a positive integer; got {count}")
+    try:
+        check_memory({"the eps grid": int(count)})
+    except ValueError as exc:
+        raise BadInput(f"--eps COUNT {int(count)} is too large: {exc}") from None
     return np.linspace(start, stop, int(count))
 
 
@@ -367,9 +387,10 @@ def _run(args, log) -> int:
     import stochgear
     from stochgear import figures
 
-    from .outputs import OutputFolder
+    from .outputs import OutputFolder, writable_folder
     from .status import status_counts, status_summary
 
+    writable_folder(args.out, "--out")  # before any work: a run never ends on an output it cannot write
     progress = not args.no_progress
     if args.command == "reproduce":
         from .paper import reproduce
@@ -688,7 +709,8 @@ def main(argv=None) -> int:
     Returns
     -------
     int
-        The exit code: 0, 2 (bad input), 3 (paths diverged), 130 (interrupted) or 1.
+        The exit code: 0, 2 (bad input), 3 (paths diverged), 130 (interrupted), 143 (SIGTERM) or 1 (an
+        output that could not be written, or another failure).
     """
     t0 = time.perf_counter()
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -702,23 +724,34 @@ def main(argv=None) -> int:
         print(f"stochgear: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     log = print
+    from .outputs import OutputWriteError
+
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None  # a scheduler's kill: as Ctrl-C
     try:
         flagged = _run(args, log)
-    except KeyboardInterrupt:
+    except OutputWriteError as exc:
+        print(f"stochgear: error: {exc.strerror}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt as stop:
         kept = (
             sorted(p.name for p in Path(args.out).glob("*") if not p.name.startswith("."))
             if Path(args.out).is_dir()
             else []
         )
+        how = "terminated (SIGTERM)" if isinstance(stop, Terminated) else "interrupted"
         print(
-            f"\nstochgear: interrupted after {time.perf_counter() - t0:.1f} s; completed outputs kept in "
+            f"\nstochgear: {how} after {time.perf_counter() - t0:.1f} s; completed outputs kept in "
             f"{args.out}: {', '.join(kept) or 'none'}",
             file=sys.stderr,
         )
-        return EXIT_INTERRUPTED
+        return EXIT_TERMINATED if isinstance(stop, Terminated) else EXIT_INTERRUPTED
     except ValueError as exc:  # the library's bad-input errors name the argument
         print(f"stochgear: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
     print(
         f"stochgear {args.command}: done in {time.perf_counter() - t0:.1f} s; outputs in {args.out}/; "
         f"flagged paths: {flagged}"

@@ -25,6 +25,7 @@ finishes, so the workers need no shared file system.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -32,7 +33,7 @@ import math
 import shutil
 import time
 import warnings
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -46,12 +47,13 @@ from .dynamics import INITIAL_MODES, diagram_plan
 from .ensemble import Model, ProgressBar
 from .manifest import digest, make_manifest, package_versions, stamp
 from .noise import READINGS, from_spec, targets
-from .outputs import OutputFolder
+from .outputs import OutputFolder, partial_owner_is_gone, writable_folder
 from .params import GearParams, check_eps, eps_array
 from .status import status_counts, status_variable
 
 STORE_FORMAT = "stochgear-sweep/1"
-STORE_FILES = {"index.json", "chunks", "sweep.nc", ".sweep.nc.partial", ".index.json.partial"}  # what a store holds
+STORE_FILES = {"index.json", "chunks", "sweep.nc"}  # what a store holds, besides hidden temporary and lock files
+STORE_LOCK = ".store.lock"  # held while a run opens the store (checks or writes its index)
 # the per-path variables of a diagram that a sweep keeps (the section's full state is left out: 10x the size)
 PATH_VARIABLES = (
     "poincare",
@@ -451,9 +453,25 @@ class SweepStore:
     """
 
     def __init__(self, path: str | Path, config: SweepConfig):
+        import filelock
+
         self.path = Path(path)
         self.config = config
+        if self.path.exists() and not self.path.is_dir():
+            raise ValueError(f"store must be a new or empty folder, or a sweep store; {str(self.path)!r} is a file")
+        writable_folder(self.path, "store")
+        self._claims: dict[str, object] = {}
+        with filelock.FileLock(self.path / STORE_LOCK, thread_local=False):  # one run at a time opens the store
+            self._open_index()
+        for leftover in (self.path / "chunks").glob(".*.partial"):  # from a run of this host that was killed
+            if partial_owner_is_gone(leftover):
+                with contextlib.suppress(OSError):
+                    leftover.unlink()
+
+    def _open_index(self) -> None:
+        config = self.config
         index_file = self.path / "index.json"
+        visible = {p.name for p in self.path.iterdir() if not p.name.startswith(".")}
         fresh = not index_file.exists()
         if not fresh:
             index, why = _read_index(index_file)
@@ -462,9 +480,9 @@ class SweepStore:
                 fresh = True
             elif index.get("hash") != config.hash:
                 raise StoreMismatch(_mismatch_message(self.path, index, config))
-        elif (self.path / "chunks").is_dir() and {p.name for p in self.path.iterdir()} <= STORE_FILES:
+        elif "chunks" in visible and visible <= STORE_FILES:
             self._rebuild_index(index_file, "it is missing")  # a store that lost its index, nothing else
-        elif self.path.exists() and (not self.path.is_dir() or any(self.path.iterdir())):
+        elif visible:
             raise ValueError(
                 f"store must be a new or empty folder, or a sweep store (with index.json); "
                 f"{str(self.path)!r} is neither"
@@ -485,8 +503,6 @@ class SweepStore:
                     sort_keys=True,
                 ),
             )
-        for leftover in (self.path / "chunks").glob(".*.partial"):  # from a run killed mid-write
-            leftover.unlink()
 
     def _rebuild_index(self, index_file: Path, why: str) -> None:
         """Check that the store's readable chunks are this sweep's, then drop the damaged index."""
@@ -522,19 +538,70 @@ class SweepStore:
         -------
         set of str
         """
-        keys = set()
-        for path in sorted((self.path / "chunks").glob("*.nc")):
-            why = chunk_fault(path, self.config)
-            if why is None:
-                keys.add(path.stem)
-                continue
-            _remove(path)
-            warnings.warn(
-                f"chunk {str(path)!r} of the sweep store is damaged ({why}); it is computed again",
-                StoreRepairWarning,
-                stacklevel=2,
-            )
-        return keys
+        return {path.stem for path in sorted((self.path / "chunks").glob("*.nc")) if self._whole(path)}
+
+    def is_done(self, chunk: Chunk) -> bool:
+        """Whether the chunk's file is there and whole (a damaged one is removed, as by :meth:`done`).
+
+        Parameters
+        ----------
+        chunk : Chunk
+
+        Returns
+        -------
+        bool
+        """
+        path = self.path / "chunks" / f"{chunk.key}.nc"
+        return path.exists() and self._whole(path)
+
+    def _whole(self, path: Path) -> bool:
+        why = chunk_fault(path, self.config)
+        if why is None:
+            return True
+        _remove(path)
+        warnings.warn(
+            f"chunk {str(path)!r} of the sweep store is damaged ({why}); it is computed again",
+            StoreRepairWarning,
+            stacklevel=3,
+        )
+        return False
+
+    def claim(self, chunk: Chunk, wait: bool) -> bool:
+        """Take the chunk's lock (``chunks/.KEY.lock``), so that no other run computes it meanwhile.
+
+        Parameters
+        ----------
+        chunk : Chunk
+        wait : bool
+            Wait for a run that holds it (else return at once).
+
+        Returns
+        -------
+        bool
+            Whether this run now holds the chunk (released by :meth:`release`).
+        """
+        import filelock
+
+        lock = filelock.FileLock(self.path / "chunks" / f".{chunk.key}.lock", thread_local=False)
+        try:
+            lock.acquire(timeout=-1 if wait else 0)
+        except filelock.Timeout:
+            return False
+        self._claims[chunk.key] = lock
+        return True
+
+    def release(self, chunk: Chunk | None = None) -> None:
+        """Release the lock of ``chunk`` (default: of every chunk this run holds).
+
+        Parameters
+        ----------
+        chunk : Chunk or None
+        """
+        keys = list(self._claims) if chunk is None else [chunk.key]
+        for key in keys:
+            lock = self._claims.pop(key, None)
+            if lock is not None:
+                lock.release()
 
     def write_chunk(self, chunk: Chunk, ds: xr.Dataset) -> None:
         """Store the Dataset of ``chunk`` and mark it done (written whole or not at all).
@@ -661,6 +728,7 @@ def run_sweep(
     def finished(chunk, ds, seconds=None):  # numpydoc ignore=GL08
         if st is not None:
             st.write_chunk(chunk, ds)
+            st.release(chunk)
         else:
             results[chunk.key] = ds
         outcome.computed.append(chunk.key)
@@ -670,14 +738,23 @@ def run_sweep(
         if bar is not None:
             bar.update(1)
 
+    def reused_elsewhere(chunk):  # numpydoc ignore=GL08
+        outcome.reused.append(chunk.key)
+        log(f"chunk {chunk.key} computed by another run ({len(outcome.computed) + len(outcome.reused)}/{len(chunks)})")
+        if bar is not None:
+            bar.update(1)
+
+    mine = _claimed(st, pending, reused_elsewhere)
     try:
         if client is None:
-            _run_here(config, pending, finished)
+            _run_here(config, mine, finished)
         else:
-            _run_on_cluster(client, config, pending, finished)
+            _run_on_cluster(client, config, mine, finished)
     finally:
         if bar is not None:
             bar.close()
+        if st is not None:
+            st.release()
     import dask
 
     # assembled here, never on a cluster's workers (they may not see the store's files)
@@ -692,23 +769,69 @@ def run_sweep(
     return outcome
 
 
-def _run_here(config: SweepConfig, pending: list, finished) -> None:
-    """The pending chunks in this process: the first alone (it compiles the kernel, on every engine thread),
-    then, with more chunks than threads, the rest side by side on ``numba.get_num_threads()`` threads, one
-    engine thread each (the engine releases the GIL), written in completion order."""
+#: yielded by :func:`_claimed` before it waits on another run's chunk: finish (and release) what is in flight
+DRAIN = object()
+
+
+def _claimed(st: SweepStore | None, pending: list, reused_elsewhere):
+    """The pending chunks this run computes, in order.
+
+    With a store, each chunk is claimed (:meth:`SweepStore.claim`) before it is yielded. A chunk that
+    another run holds is passed over, and after the others waited for: then it is reused if that run
+    finished it, else computed here. Before each wait :data:`DRAIN` is yielded, so that this run holds
+    no chunk while it waits (two runs waiting on each other's chunks cannot deadlock).
+    """
+    if st is None:
+        yield from pending
+        return
+    held_elsewhere = []
+    for chunk in pending:
+        if not st.claim(chunk, wait=False):
+            held_elsewhere.append(chunk)
+        elif st.is_done(chunk):  # finished by another run since this one looked
+            st.release(chunk)
+            reused_elsewhere(chunk)
+        else:
+            yield chunk
+    for chunk in held_elsewhere:
+        yield DRAIN
+        st.claim(chunk, wait=True)
+        if st.is_done(chunk):
+            st.release(chunk)
+            reused_elsewhere(chunk)
+        else:
+            yield chunk
+
+
+def _run_here(config: SweepConfig, chunks, finished) -> None:
+    """The chunks in this process: the first alone (it compiles the kernel, on every engine thread), then
+    the rest side by side on ``numba.get_num_threads()`` threads, one engine thread each (the engine releases
+    the GIL), at most two per thread in flight, written in completion order."""
     import numba
 
     threads = numba.get_num_threads()
-    if len(pending) <= threads:
-        for chunk in pending:
-            finished(chunk, *_timed(config, chunk, threads))
-        return
-    finished(pending[0], *_timed(config, pending[0], threads))
+    first = True
+    in_flight: dict = {}
     pool = ThreadPoolExecutor(max_workers=threads)
+
+    def drain(left: int) -> None:  # numpydoc ignore=GL08
+        while len(in_flight) > left:
+            finished_now, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+            for future in finished_now:
+                finished(in_flight.pop(future), *future.result())
+
     try:
-        futures = {pool.submit(_timed, config, c, 1): c for c in pending[1:]}
-        for future in as_completed(futures):
-            finished(futures[future], *future.result())
+        for chunk in chunks:
+            if chunk is DRAIN:
+                drain(0)
+            elif first or threads == 1:
+                drain(0)
+                finished(chunk, *_timed(config, chunk, threads))
+                first = False
+            else:
+                drain(2 * threads - 1)
+                in_flight[pool.submit(_timed, config, chunk, 1)] = chunk
+        drain(0)
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
 
@@ -731,16 +854,35 @@ def _describe(client) -> str:
     return f"{n} Dask worker{'s' if n != 1 else ''}"
 
 
-def _run_on_cluster(client, config: SweepConfig, pending: list, finished) -> None:
-    """Submit the pending chunks; write each as it completes, in completion order."""
+def _run_on_cluster(client, config: SweepConfig, chunks, finished) -> None:
+    """Submit the chunks (at most four per worker, and 16, in flight); write each as it completes, in
+    completion order."""
     import distributed
 
-    futures = {client.submit(compute_chunk, config, c, pure=False): c for c in pending}
     try:
-        for future in distributed.as_completed(futures):
-            finished(futures[future], future.result())
+        limit = max(16, 4 * len(client.scheduler_info()["workers"]))
+    except Exception:  # a client without scheduler info
+        limit = 16
+    in_flight: dict = {}
+    completed = distributed.as_completed()
+
+    def drain(left: int) -> None:  # numpydoc ignore=GL08
+        while len(in_flight) > left:
+            future = next(completed)
+            finished(in_flight.pop(future), future.result())
+
+    try:
+        for chunk in chunks:
+            if chunk is DRAIN:
+                drain(0)
+                continue
+            drain(limit - 1)
+            future = client.submit(compute_chunk, config, chunk, pure=False)
+            in_flight[future] = chunk
+            completed.add(future)
+        drain(0)
     except BaseException:
-        client.cancel(list(futures))
+        client.cancel(list(in_flight))
         raise
 
 
