@@ -390,7 +390,7 @@ def _run(args, log) -> int:
     from .outputs import OutputFolder, writable_folder
     from .status import status_counts, status_summary
 
-    writable_folder(args.out, "--out")  # before any work: a run never ends on an output it cannot write
+    writable_folder(args.out, "--out", create=False)  # before any work: a run never ends on what it cannot write
     progress = not args.no_progress
     if args.command == "reproduce":
         from .paper import reproduce

@@ -612,6 +612,11 @@ def build_problem(
     if isinstance(system_or_params, Model):
         part = system_or_params.cases(values, parameter)
     elif system_or_params is None or isinstance(system_or_params, GearParams):
+        if period is not None:
+            raise ValueError(
+                "period is a user system's forcing period; the gear's is its mesh period 2 pi / GearParams.w, "
+                f"so leave period out (or change w); got period={period!r}"
+            )
         if parameter not in (None, "eps"):
             raise ValueError(f"the gear sweeps eps; got parameter={parameter!r}")
         on_phase = noise.is_random and "w" in targets(noise)  # a random mesh frequency needs the phase as a state
@@ -718,13 +723,33 @@ def _gear_cases(params: GearParams, eps, model, x0, on_phase: bool) -> Cases:
     )
 
 
+def numbers(value, name: str) -> np.ndarray:
+    """``value`` as a float array, or a ``ValueError`` naming ``name`` when it holds something else.
+
+    Parameters
+    ----------
+    value : array_like
+    name : str
+        The argument, for the error.
+
+    Returns
+    -------
+    ndarray of float
+    """
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        shown = repr(value) if len(repr(value)) < 80 else repr(value)[:77] + "..."
+        raise ValueError(f"{name} must be a number or an array of numbers; got {shown}") from None
+
+
 def _gear_initial_states(model: GearModel, params: GearParams, x0, n_eps: int) -> np.ndarray:
     """``x0`` as (dim, n_eps); ``None`` is the static equilibrium of :meth:`GearModel.equilibrium`. A phase
     form takes the time-forced model's states too, with the phase 0."""
     dim = model.system.dim
     if x0 is None:
         return np.tile(model.equilibrium(params)[:, None], (1, n_eps))
-    x0 = np.asarray(x0, dtype=float)
+    x0 = numbers(x0, "x0")
     if model.phase is not None and x0.shape in ((dim - 1,), (n_eps, dim - 1)):
         x0 = np.insert(x0, model.phase, 0.0, axis=-1)
     if x0.shape == (dim,):
@@ -803,8 +828,8 @@ class Model:
             params = [params[n] for n in names]
         if self.x0 is None or params is None:
             raise ValueError("a user-defined system needs x0, params and constants, and its forcing period")
-        x0 = np.atleast_2d(np.asarray(self.x0, dtype=float))
-        P = np.atleast_2d(np.asarray(params, dtype=float))
+        x0 = np.atleast_2d(numbers(self.x0, "x0"))
+        P = np.atleast_2d(numbers(params, "params"))
         if x0.ndim != 2 or x0.shape[1] != dim:
             raise ValueError(f"x0 must have shape ({dim},) or (n_cases, {dim}); got {np.shape(self.x0)}")
         if P.ndim != 2 or P.shape[1] != len(names):

@@ -153,8 +153,28 @@ def stamp(ds):
     """
     record = json.loads(ds.attrs["manifest"])
     record["digest"] = digest(ds)
+    record["manifest_digest"] = manifest_digest(record)
     ds.attrs["manifest"] = json.dumps(record, sort_keys=True)
     return ds
+
+
+def manifest_digest(record: dict) -> str:
+    """SHA-256 of a manifest's own content: the analysis, its inputs, the versions, the platform and the
+    digest of the arrays (every key but ``manifest_digest``), so that a changed input is caught as surely as a
+    changed array.
+
+    Parameters
+    ----------
+    record : dict
+        A manifest.
+
+    Returns
+    -------
+    str
+        Hexadecimal.
+    """
+    body = {k: v for k, v in record.items() if k != "manifest_digest"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
 
 
 def read_manifest(ds) -> dict:

@@ -46,15 +46,17 @@ def _why(err: OSError, folder: Path) -> str:
     return f"{err.strerror or err} ({folder})"
 
 
-def writable_folder(path: str | Path, name: str = "out") -> Path:
-    """Create the folder ``path`` if needed and check that a file can be written in it (a probe file,
-    removed at once).
+def writable_folder(path: str | Path, name: str = "out", create: bool = True) -> Path:
+    """Check that files can be written in the folder ``path`` (a probe file, removed at once), creating it
+    when ``create``; else probing the nearest folder above it that exists, where it will be made.
 
     Parameters
     ----------
     path : str or Path
     name : str
         The argument's name, for the error (``"out"``, ``"--out"``).
+    create : bool
+        Make the folder now (else nothing is left behind).
 
     Returns
     -------
@@ -69,20 +71,25 @@ def writable_folder(path: str | Path, name: str = "out") -> Path:
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise ValueError(f"{name} must be a folder; {str(path)!r} is a file")
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except (FileExistsError, NotADirectoryError):
+    existing = path
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
         raise ValueError(f"{name} {str(path)!r} cannot be made: a part of its path is a file") from None
-    except OSError as err:
-        raise ValueError(f"{name} {str(path)!r} cannot be made: {_why(err, path)}") from None
-    probe = path / f".probe{_unique()}"
+    if create:
+        try:
+            path.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise ValueError(f"{name} {str(path)!r} cannot be made: {_why(err, path)}") from None
+        existing = path
+    probe = existing / f".probe{_unique()}"
     try:
         with open(probe, "wb") as f:
             f.write(b"probe")
             f.flush()
             os.fsync(f.fileno())
     except OSError as err:
-        raise ValueError(f"{name} {str(path)!r} cannot be written: {_why(err, path)}") from None
+        raise ValueError(f"{name} {str(path)!r} cannot be written: {_why(err, existing)}") from None
     finally:
         with contextlib.suppress(OSError):
             probe.unlink()

@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+from packaging.version import InvalidVersion, Version
 from scipy import stats
 
 import solvers
@@ -45,7 +46,7 @@ from .dynamics import bifurcation, simulate
 from .ensemble import Model
 from .indicators import stationary_statistics
 from .lyapunov import lyapunov
-from .manifest import digest, package_versions
+from .manifest import digest, manifest_digest, package_versions
 from .models import MODELS
 from .noise import NOISE_MODELS, Combined
 from .params import GearParams
@@ -186,17 +187,6 @@ class Rerun:
 # --- reading a result --------------------------------------------------------------------------------------
 
 
-def _version(text: str) -> tuple:
-    """A version string's leading numbers, ``"0.10.2"`` -> ``(0, 10, 2)``."""
-    parts = []
-    for piece in str(text).split("."):
-        digits = "".join(ch for ch in piece if ch.isdigit())
-        if not digits:
-            break
-        parts.append(int(digits))
-    return tuple(parts)
-
-
 def load_result(result) -> xr.Dataset:
     """A result as a Dataset: given as one, or the path of a NetCDF file.
 
@@ -251,9 +241,26 @@ def checked_manifest(ds: xr.Dataset) -> dict:
         record = json.loads(ds.attrs["manifest"])
     except (TypeError, json.JSONDecodeError) as exc:
         raise ValueError(f"the result's manifest is not valid JSON: {exc}") from None
-    made = record.get("versions", {}).get("stochgear", "0")
+    if not isinstance(record, dict):
+        raise ValueError(f"the result's manifest is not a manifest: a JSON {type(record).__name__}, not an object")
+    for key, kind in (("analysis", str), ("inputs", dict), ("versions", dict)):
+        if not isinstance(record.get(key), kind):
+            raise ValueError(
+                f"the result's manifest has no {key!r} {'object' if kind is dict else 'name'}: it was not written "
+                "by a stochgear analysis, or was edited"
+            )
+    if "manifest_digest" in record and manifest_digest(record) != record["manifest_digest"]:
+        raise ValueError(
+            "the result's manifest does not match its own digest: its inputs (or versions) were changed after the "
+            "run, so a rerun would not test what ran"
+        )
+    made = record["versions"].get("stochgear", "0")
     here = package_versions()["stochgear"]
-    if _version(made) > _version(here):
+    try:
+        made_version = Version(str(made))
+    except InvalidVersion:
+        raise ValueError(f"the result's manifest gives versions.stochgear {made!r}, which is not a version") from None
+    if made_version > Version(here):
         raise ValueError(
             f"the result was made by stochgear {made}, newer than this one ({here}): "
             f"rerun it with stochgear {made} or later"
@@ -320,6 +327,15 @@ def call_from_manifest(record: dict) -> tuple:
     ValueError
         For an analysis that cannot be rerun, an unknown model or noise, a system that cannot be imported.
     """
+    if not isinstance(record, dict) or not isinstance(record.get("inputs"), dict):
+        raise ValueError("the manifest has no 'inputs' object: it was not written by a stochgear analysis")
+    try:
+        return _call_from_manifest(record)
+    except (KeyError, TypeError, AttributeError) as exc:
+        raise ValueError(f"the manifest's inputs cannot be replayed ({type(exc).__name__}: {exc})") from None
+
+
+def _call_from_manifest(record: dict) -> tuple:
     analysis = record.get("analysis")
     if analysis not in ANALYSES:
         raise ValueError(f"rerun takes the results of {', '.join(ANALYSES)}; this one is from {analysis!r}")

@@ -11,8 +11,8 @@ import stochgear as sg
 from solvers import kernel_cache
 from stochgear.cli import main
 from stochgear.examples import duffing
-from stochgear.manifest import digest
-from stochgear.regression import compare, rerun
+from stochgear.manifest import digest, manifest_digest
+from stochgear.regression import call_from_manifest, compare, rerun
 
 PARAMS = sg.GearParams()
 PERIODIC, CHAOTIC = 0.3, 0.62  # the paper's gear: period 1 below the jump, chaotic at 0.62
@@ -25,11 +25,14 @@ def diagram():
     return sg.bifurcation(PARAMS, [PERIODIC, CHAOTIC], **RUN)
 
 
-def _with_manifest(ds, change):
-    """A copy of ``ds`` whose manifest ``change(record)`` edited."""
+def _with_manifest(ds, change, sealed=True):
+    """A copy of ``ds`` whose manifest ``change(record)`` edited; ``sealed``: with the manifest's own digest
+    computed again (a manifest written that way), else as a hand edit leaves it."""
     out = ds.copy()
     record = json.loads(ds.attrs["manifest"])
     change(record)
+    if sealed and isinstance(record, dict):
+        record["manifest_digest"] = manifest_digest(record)
     out.attrs["manifest"] = json.dumps(record)
     return out
 
@@ -85,6 +88,27 @@ def test_a_real_change_fails_both_and_is_reported_at_the_eps_where_it_differs(di
     edited = _with_manifest(diagram, lambda r: r["inputs"]["params"].update(FT=0.0102))
     again = rerun(edited)
     assert not again.bitwise and not again.ok and PERIODIC in again.comparison.cases_differing()
+
+
+def test_an_edited_manifest_is_refused_before_any_work(diagram):
+    # a hand edit of an input (or a version): refused, not rerun and blamed on reproducibility
+    for change in (
+        lambda r: r["inputs"]["params"].update(FT=0.0102),
+        lambda r: r["inputs"].update(transient=10**12),
+        lambda r: r["versions"].update(stochgear="0.0.1"),
+    ):
+        with pytest.raises(ValueError, match="does not match its own digest: its inputs"):
+            rerun(_with_manifest(diagram, change, sealed=False))
+    with pytest.raises(ValueError, match="versions.stochgear 'banana', which is not a version"):
+        rerun(_with_manifest(diagram, lambda r: r["versions"].update(stochgear="banana")))
+    with pytest.raises(ValueError, match="the result's manifest is not a manifest: a JSON list"):
+        rerun(_with_manifest(diagram, lambda r: r.clear() or None, sealed=False).assign_attrs(manifest="[1, 2, 3]"))
+    with pytest.raises(ValueError, match="the result's manifest has no 'inputs' object"):
+        rerun(_with_manifest(diagram, lambda r: r.pop("inputs")))
+    with pytest.raises(ValueError, match="the manifest has no 'inputs' object"):
+        call_from_manifest({"analysis": "bifurcation"})
+    with pytest.raises(ValueError, match="the manifest's inputs cannot be replayed"):
+        call_from_manifest({**json.loads(diagram.attrs["manifest"]), "inputs": {"model": "helical-6dof"}})
 
 
 def test_hostile_manifests_are_refused_with_what_is_wrong(diagram, tmp_path):
