@@ -903,6 +903,7 @@ def clear(directory: Path | None = None) -> int:
         remove_files(e.files)
     if directory is not None and directory.is_dir():
         remove_files(directory.glob(f"*{ASIDE_MARK}*"))
+        remove_files(directory.glob("system-check-*.ok"))  # systems checked (solvers.system_check): check again
         for path in [*directory.glob("*.tmp.*"), *directory.glob("*" + LOCK_SUFFIX)]:
             with contextlib.suppress(OSError):  # an abandoned write or lock, not one in progress
                 if time.time() - path.stat().st_mtime > 3600:

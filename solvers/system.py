@@ -186,6 +186,36 @@ class System:
             raise ValueError(f"quantity index must be in [0, {len(names)}) ({names}); got {name!r}")
         return int(name)
 
+    def check(self, states, params, constants=(), *, t: float = 0.0, rows=None, rtol=1e-5, atol=1e-7) -> int:
+        """Check the Jacobian, tangent, noise directions and their jvps against central differences of the
+        drift at ``states``, through bounds-checked copies of the functions
+        (:func:`solvers.system_check.check_system`).
+
+        Parameters
+        ----------
+        states : array_like (n, dim) or (dim,)
+        params : array_like (n, n_params) or (n_params,)
+        constants : tuple of float
+        t : float
+        rows : sequence of int or None
+            The parameter rows whose noise directions are checked (default: all).
+        rtol, atol : float
+            The tolerance on each entry.
+
+        Returns
+        -------
+        int
+            The number of entries compared.
+
+        Raises
+        ------
+        solvers.system_check.SystemCheckError
+            Naming the first entry that differs, or a function that indexes outside its arrays.
+        """
+        from .system_check import check_system
+
+        return check_system(self, states, params, constants, t=t, rows=rows, rtol=rtol, atol=atol)
+
     def check_inputs(self, x0: np.ndarray, params: np.ndarray, constants: tuple) -> None:
         """Refuse arrays without this system's shapes, or not finite.
 

@@ -629,6 +629,8 @@ def build_problem(
     row = noise.target_row(part.system) if noise.is_random else 0
     method = noise.default_method if method is None else method
     solvers.check_method(method, noise.engine_kind, noise.calculus)
+    if isinstance(system_or_params, Model) and system_or_params.check:
+        _check_user_system(part, noise)
     check_memory({"per-path inputs": part.cases.size * R * 32})
     problem = Problem(
         system=part.system,
@@ -723,6 +725,19 @@ def _gear_cases(params: GearParams, eps, model, x0, on_phase: bool) -> Cases:
     )
 
 
+def _check_user_system(part: Cases, noise) -> None:
+    """The first-use check of a user system's derivatives, at the cases' initial states (at most four) and
+    the same states moved a little (off any special point), on the rows that carry white noise."""
+    from solvers.system_check import check_once
+
+    models = noise.models if isinstance(noise, Combined) else (noise,)
+    rows = sorted({m.target_row(part.system) for m in models if m.is_random and m.engine_kind == "white"})
+    take = slice(0, min(4, part.x0.shape[1]))
+    x, p = part.x0[:, take].T, part.params[:, take].T
+    moved = x + 0.05 * (1.0 + np.abs(x)) * np.random.default_rng(7).standard_normal(x.shape)
+    check_once(part.system, np.vstack([x, moved]), np.vstack([p, p]), part.constants, rows=rows)
+
+
 def numbers(value, name: str) -> np.ndarray:
     """``value`` as a float array, or a ``ValueError`` naming ``name`` when it holds something else.
 
@@ -806,6 +821,11 @@ class Model:
         Initial state(s).
     response : int or str
         The response coordinate (state index or name): the Poincare and maxima coordinate.
+    check : bool
+        Check the system's Jacobian, tangent and noise directions against central differences of its
+        drift, with bounds-checked copies of its functions, the first time this system is used on this
+        machine (:func:`solvers.system_check.check_once`; a wrong derivative is a
+        :class:`~solvers.system_check.SystemCheckError` before any work). ``False`` skips it.
     """
 
     system: solvers.System
@@ -814,6 +834,7 @@ class Model:
     period: float = 1.0
     x0: np.ndarray = None
     response: int = 0
+    check: bool = True
 
     def __post_init__(self):
         system = self.system

@@ -113,7 +113,7 @@ def stationary_statistics(
     x0=None,
     params=None,
     constants=None,
-    period: float = 1.0,
+    period: float | None = None,
     response=0,
     parameter: str | None = None,
     bound: float = 1e6,

@@ -92,7 +92,7 @@ def lyapunov(
     x0=None,
     params=None,
     constants=None,
-    period: float = 1.0,
+    period: float | None = None,
     response=0,
     parameter: str | None = None,
     batches: int = BATCHES,
@@ -140,8 +140,9 @@ def lyapunov(
         A user system's parameters (without ``parameter``, the rows are the cases).
     constants : sequence of float or None
         A user system's constants.
-    period : float
-        A user system's renormalisation interval (its forcing period; the gear: the mesh period).
+    period : float or None
+        A user system's renormalisation interval (its forcing period; default 1). The gear's is its mesh
+        period ``2 pi / GearParams.w`` and takes none.
     response : int or str
         A user system's response coordinate, a state index or name.
     parameter : str or None
