@@ -109,6 +109,7 @@ def test_every_row_of_the_table_has_a_test():
     assert {r.replace("-", "_") for r in ROWS} <= names
 
 
+@pytest.mark.slow  # a fresh process per row
 def test_sigint_in_netcdf_write(tmp_path):
     out = _cli([*BIFURCATION, "--out", str(tmp_path / "D")], SIGNAL_IN_CLOSE.format(name="SIGINT"))
     assert out.returncode == 130, out.stderr[-2000:]
@@ -116,6 +117,7 @@ def test_sigint_in_netcdf_write(tmp_path):
     assert _whole(tmp_path / "D" / "bifurcation.nc") and not _partials(tmp_path / "D")
 
 
+@pytest.mark.slow  # a fresh process per row
 def test_sigterm_in_netcdf_write(tmp_path):
     out = _cli([*BIFURCATION, "--out", str(tmp_path / "D")], SIGNAL_IN_CLOSE.format(name="SIGTERM"))
     assert out.returncode == 143, out.stderr[-2000:]
@@ -123,6 +125,7 @@ def test_sigterm_in_netcdf_write(tmp_path):
     assert _whole(tmp_path / "D" / "bifurcation.nc") and not _partials(tmp_path / "D")
 
 
+@pytest.mark.slow  # a fresh process per row
 def test_sigint_in_figure_write(tmp_path):
     out = _cli([*BIFURCATION, "--out", str(tmp_path / "D")], SIGINT_IN_FIGURE)
     assert out.returncode == 130, out.stderr[-2000:]
@@ -131,6 +134,7 @@ def test_sigint_in_figure_write(tmp_path):
     assert not _partials(tmp_path / "D")
 
 
+@pytest.mark.slow  # a fresh process per row
 def test_keyboard_interrupt_in_write(tmp_path):
     out = _cli([*BIFURCATION, "--out", str(tmp_path / "D")], INTERRUPT_IN_WRITE)
     assert out.returncode == 130, out.stderr[-2000:]
@@ -138,6 +142,7 @@ def test_keyboard_interrupt_in_write(tmp_path):
     assert not (tmp_path / "D" / "bifurcation.nc").exists() and not _partials(tmp_path / "D")
 
 
+@pytest.mark.slow  # a fresh process per row
 def test_disk_full(tmp_path):
     out = _cli([*BIFURCATION, "--out", str(tmp_path / "D")], DISK_FULL)
     assert out.returncode == 1, out.stderr[-2000:]
@@ -155,6 +160,7 @@ def _umount(where: Path) -> None:
     subprocess.run(["umount", str(where)], capture_output=True)
 
 
+@pytest.mark.slow  # a fresh process per row
 def test_disk_full_tmpfs(tmp_path):
     disk = tmp_path / "small"
     if not _mount_tmpfs(disk, "size=24k"):
@@ -204,6 +210,7 @@ def test_out_read_only(tmp_path, capsys):
         _umount(disk)
 
 
+@pytest.mark.slow  # a fresh process per row
 def test_two_sweeps_one_store(tmp_path):
     store = tmp_path / "S"
     env = {**os.environ, "PYTHONUNBUFFERED": "1", "NUMBA_NUM_THREADS": "1"}

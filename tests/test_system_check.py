@@ -160,6 +160,7 @@ def test_the_shared_test_systems_pass():
     assert check_system(LINEAR, [[0.7], [-1.2]], [-0.5, 0.3]) > 0
 
 
+@pytest.mark.slow  # compiles the damped system's tangent kernels
 def test_an_analysis_checks_a_new_system_once_before_any_work_and_check_false_skips_it():
     bad = damped(jacobian=_jacobian_without_damping, tangent=None)
     model = sg.Model(bad, params=PARAMS, period=2 * np.pi, x0=[0.5, 0.0])
