@@ -260,7 +260,11 @@ def checked_manifest(ds: xr.Dataset) -> dict:
         made_version = Version(str(made))
     except InvalidVersion:
         raise ValueError(f"the result's manifest gives versions.stochgear {made!r}, which is not a version") from None
-    if made_version > Version(here):
+    try:
+        newer = made_version > Version(here)
+    except InvalidVersion:  # this stochgear's own version unknown (not installed as a package): no order to check
+        newer = False
+    if newer:
         raise ValueError(
             f"the result was made by stochgear {made}, newer than this one ({here}): "
             f"rerun it with stochgear {made} or later"
