@@ -363,6 +363,35 @@ def _unpickle(payload: bytes, what: str):
         raise DamagedEntry(f"its {what} does not unpickle ({type(err).__name__}: {err})") from None
 
 
+def read_index(path: str | Path) -> tuple:
+    """The checked content of one index file: ``(stamp, overloads)``, written by this numba.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    stamp : str
+        The fingerprint the index was written for.
+    overloads : dict
+        numba's index key to object-code file name.
+
+    Raises
+    ------
+    FileNotFoundError, UntrustedEntry, DamagedEntry
+        As :func:`read_stored`; also ``DamagedEntry`` for a pickle that is not an index of this cache, or one
+        written by another numba version.
+    """
+    record = _unpickle(read_stored(path), "index")
+    if not (isinstance(record, tuple) and len(record) == 3 and isinstance(record[2], dict)):
+        raise DamagedEntry("its index is not an index of this cache")
+    version, stamp, overloads = record
+    if version != numba_version():
+        raise DamagedEntry(f"it was written by numba {version}, not this numba {numba_version()}")
+    return stamp, overloads
+
+
 class _CheckedCacheFile(IndexDataCacheFile):
     """numba's index and object-code files, each framed by :func:`frame` and read by :func:`read_stored`; the
     object code is written before the index that names it, and written files are readable by all and
@@ -370,15 +399,9 @@ class _CheckedCacheFile(IndexDataCacheFile):
 
     def _load_index(self):
         try:
-            payload = read_stored(self._index_path)
+            stamp, overloads = read_index(self._index_path)
         except FileNotFoundError:
             return {}
-        record = _unpickle(payload, "index")
-        if not (isinstance(record, tuple) and len(record) == 3 and isinstance(record[2], dict)):
-            raise DamagedEntry("its index is not an index of this cache")
-        version, stamp, overloads = record
-        if version != self._version:
-            raise DamagedEntry(f"it was written by numba {version}, not this numba {self._version}")
         return overloads if stamp == self._source_stamp else {}
 
     def _save_index(self, overloads):
@@ -978,12 +1001,7 @@ def _verify_code(name: str, by_suffix: dict, faults: list) -> bool:
             return True
         return False
     try:
-        record = _unpickle(read_stored(index), "index")
-        if not (isinstance(record, tuple) and len(record) == 3 and isinstance(record[2], dict)):
-            raise DamagedEntry("its index is not an index of this cache")
-        if record[0] != numba_version():
-            raise DamagedEntry(f"it was written by numba {record[0]}, not this numba {numba_version()}")
-        named = set(record[2].values())
+        named = set(read_index(index)[1].values())
         for data in sorted(named):
             if not isinstance(data, str) or data[len(name) :] not in by_suffix:
                 raise DamagedEntry(f"its index names {data!r}, which is missing")

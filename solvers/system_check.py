@@ -22,6 +22,8 @@ seen on this machine (a marker file in the kernel cache) and in this process.
 from __future__ import annotations
 
 import threading
+from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -42,7 +44,9 @@ class SystemCheckError(ValueError):
     """A system's derivative (or a write of one of its functions) does not match its drift."""
 
 
+@cache
 def _bounds_checked(fn):
+    """A copy of the numba function ``fn`` compiled with bounds checking (once per function and process)."""
     return njit(boundscheck=True)(fn.py_func)
 
 
@@ -90,31 +94,50 @@ class _Calls:
         return self._call("noise_direction_jvp", (self.system.dim,), P, x, v, int(k))
 
 
+@dataclass(frozen=True)
 class Quotients:
-    """Difference quotients of ``f`` at ``x`` along ``direction``: central with steps ``h`` and ``h / 4``, and
-    whether ``f`` is smooth there (the forward and backward quotients agree: not on a kink).
+    """Difference quotients along a direction: central with steps ``h`` and ``h / 4``, and whether the
+    function is smooth there (the forward and backward quotients agree: not on a kink).
 
-    Parameters
+    Attributes
     ----------
-    f : callable
-        ``f(x) -> ndarray``.
-    x : ndarray
-        The point.
-    direction : ndarray
-        The direction, shaped as ``x``.
-    h : float
-        The step.
+    central, fine : ndarray
+        The central quotients with steps ``h`` and ``h / 4``.
+    smooth : ndarray of bool
+        Where the forward and backward quotients agree.
     """
 
-    def __init__(self, f, x: np.ndarray, direction: np.ndarray, h: float):
-        here, up, down = f(x), f(x + h * direction), f(x - h * direction)
-        self.central = (up - down) / (2.0 * h)
-        self.fine = (f(x + 0.25 * h * direction) - f(x - 0.25 * h * direction)) / (0.5 * h)
-        forward, backward = (up - here) / h, (here - down) / h
-        self.smooth = np.abs(forward - backward) <= 1e-3 * (1.0 + np.abs(self.central))
+    central: np.ndarray
+    fine: np.ndarray
+    smooth: np.ndarray
 
-    @staticmethod
-    def stack(columns: list) -> Quotients:
+    @classmethod
+    def of(cls, f, x: np.ndarray, direction: np.ndarray, h: float) -> Quotients:
+        """The quotients of ``f`` at ``x`` along ``direction``.
+
+        Parameters
+        ----------
+        f : callable
+            ``f(x) -> ndarray``.
+        x : ndarray
+            The point.
+        direction : ndarray
+            The direction, shaped as ``x``.
+        h : float
+            The step.
+
+        Returns
+        -------
+        Quotients
+        """
+        here, up, down = f(x), f(x + h * direction), f(x - h * direction)
+        central = (up - down) / (2.0 * h)
+        fine = (f(x + 0.25 * h * direction) - f(x - 0.25 * h * direction)) / (0.5 * h)
+        forward, backward = (up - here) / h, (here - down) / h
+        return cls(central, fine, np.abs(forward - backward) <= 1e-3 * (1.0 + np.abs(central)))
+
+    @classmethod
+    def stack(cls, columns: list) -> Quotients:
         """The quotients of several directions side by side (the columns of a Jacobian).
 
         Parameters
@@ -125,10 +148,7 @@ class Quotients:
         -------
         Quotients
         """
-        out = object.__new__(Quotients)
-        for name in ("central", "fine", "smooth"):
-            setattr(out, name, np.stack([getattr(c, name) for c in columns], axis=-1))
-        return out
+        return cls(*(np.stack([getattr(c, name) for c in columns], axis=-1) for name in ("central", "fine", "smooth")))
 
     def times(self, v: np.ndarray) -> Quotients:
         """The stacked quotients applied to ``v`` (smooth where every column is).
@@ -141,10 +161,7 @@ class Quotients:
         -------
         Quotients
         """
-        out = object.__new__(Quotients)
-        out.central, out.fine = self.central @ v, self.fine @ v
-        out.smooth = self.smooth.all(axis=-1)
-        return out
+        return Quotients(self.central @ v, self.fine @ v, self.smooth.all(axis=-1))
 
 
 def _first_difference(given, q: Quotients, rtol: float, atol: float):
@@ -232,7 +249,7 @@ def check_system(
         h = 1e-6 * (1.0 + np.abs(x))
         drift = lambda states, p=p: calls.drift(p, states)  # noqa: E731
         if system.jacobian is not None or system.tangent is not None:
-            columns = Quotients.stack([Quotients(drift, x, np.eye(system.dim)[b], h[b]) for b in range(system.dim)])
+            columns = Quotients.stack([Quotients.of(drift, x, np.eye(system.dim)[b], h[b]) for b in range(system.dim)])
         if system.jacobian is not None:
             J = calls.jacobian(p, x)
             entry = _first_difference(J, columns, rtol, atol)
@@ -250,7 +267,7 @@ def check_system(
                 fail("tangent", entry, x, out[entry], along.central[entry], "the drift's derivative along V")
         for k in rows if system.noise_direction is not None else ():
             G = calls.direction(p, x, k)
-            by_p = Quotients(lambda q, x=x: calls.drift(q, x), p, np.eye(len(p))[k], 1e-6 * (1.0 + abs(p[k])))
+            by_p = Quotients.of(lambda q, x=x: calls.drift(q, x), p, np.eye(len(p))[k], 1e-6 * (1.0 + abs(p[k])))
             entry = _first_difference(G, by_p, rtol, atol)
             compared += G.size
             if entry is not None:
@@ -259,7 +276,7 @@ def check_system(
             if system.noise_direction_jvp is not None:
                 v = rng.standard_normal(system.dim)
                 out = calls.direction_jvp(p, x, v, k)
-                along = Quotients(lambda s, k=k, p=p: calls.direction(p, s, k), x, v, 1e-6 * (1.0 + np.abs(x).max()))
+                along = Quotients.of(lambda s, k=k, p=p: calls.direction(p, s, k), x, v, 1e-6 * (1.0 + np.abs(x).max()))
                 entry = _first_difference(out, along, rtol, atol)
                 compared += out.size
                 if entry is not None:

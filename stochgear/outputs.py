@@ -173,10 +173,12 @@ class OutputFolder:
     ----------
     path : str or Path
         The folder (created when missing, and checked writable: :func:`writable_folder`).
+    name : str
+        What the folder is called in an error (the argument that gave it).
     """
 
-    def __init__(self, path: str | Path):
-        self.path = writable_folder(path)
+    def __init__(self, path: str | Path, name: str = "out"):
+        self.path = writable_folder(path, name)
         self.written: list[Path] = []
 
     def _atomic(self, name: str, write) -> Path:

@@ -47,7 +47,7 @@ from .dynamics import INITIAL_MODES, diagram_plan
 from .ensemble import Model, ProgressBar
 from .manifest import digest, make_manifest, package_versions, stamp
 from .noise import READINGS, from_spec, targets
-from .outputs import OutputFolder, partial_owner_is_gone, writable_folder
+from .outputs import OutputFolder, partial_owner_is_gone
 from .params import GearParams, check_eps, eps_array
 from .status import status_counts, status_variable
 
@@ -457,9 +457,7 @@ class SweepStore:
 
         self.path = Path(path)
         self.config = config
-        if self.path.exists() and not self.path.is_dir():
-            raise ValueError(f"store must be a new or empty folder, or a sweep store; {str(self.path)!r} is a file")
-        writable_folder(self.path, "store")
+        self.folder = OutputFolder(self.path, "store")  # made and checked writable before the lock is taken in it
         self._claims: dict[str, object] = {}
         with filelock.FileLock(self.path / STORE_LOCK, thread_local=False):  # one run at a time opens the store
             self._open_index()
@@ -487,8 +485,7 @@ class SweepStore:
                 f"store must be a new or empty folder, or a sweep store (with index.json); "
                 f"{str(self.path)!r} is neither"
             )
-        self.folder = OutputFolder(self.path)
-        self.chunk_folder = OutputFolder(self.path / "chunks")
+        self.chunk_folder = OutputFolder(self.path / "chunks", "store")
         if fresh:
             self.folder.text(
                 "index.json",

@@ -123,13 +123,13 @@ def _flip_byte(suffix):
 
 def _old_numba(cache):
     path = _one(cache, ".nbi")
-    version, stamp, overloads = kernel_cache._unpickle(kernel_cache.read_stored(path), "index")
+    stamp, overloads = kernel_cache.read_index(path)
     path.write_bytes(kernel_cache.frame(__import__("pickle").dumps(("0.1.0", stamp, overloads))))
 
 
 def _numba_format(cache):  # an index as numba itself writes it (an earlier stochgear)
     path = _one(cache, ".nbi")
-    _, stamp, overloads = kernel_cache._unpickle(kernel_cache.read_stored(path), "index")
+    stamp, overloads = kernel_cache.read_index(path)
     pickle = __import__("pickle")
     path.write_bytes(pickle.dumps(kernel_cache.numba_version()) + pickle.dumps((stamp, overloads)))
 
@@ -166,23 +166,18 @@ builtins.open = _filling
 """
 
 KILL_WHILE_SAVING = """
-import os, signal
+import contextlib, os, signal
 from solvers import kernel_cache
-def _killed(data):
-    def write(self_, chunk):
-        half = chunk[: len(chunk) // 2]
-        self_._f.write(half); self_._f.flush()
-        os.kill(os.getpid(), signal.SIGKILL)
-    return write
 _open = kernel_cache._CheckedCacheFile._open_for_write
-import contextlib
+class _Dying:  # writes half of what it is given, then the process is killed
+    def __init__(self, f): self._f = f
+    def write(self, data):
+        self._f.write(data[: len(data) // 2]); self._f.flush()
+        os.kill(os.getpid(), signal.SIGKILL)
 @contextlib.contextmanager
 def _dying(self, filepath):
     with _open(self, filepath) as f:
-        class _F:
-            def __init__(s, f): s._f = f
-            write = _killed(None)
-        yield _F(f)
+        yield _Dying(f)
 kernel_cache._CheckedCacheFile._open_for_write = _dying
 """
 
@@ -246,11 +241,10 @@ def _rows(section: str) -> list[tuple[str, str, str]]:
 
 
 def _run(folder, cache, prelude="", env=None):
-    env = dict(os.environ, STOCHGEAR_CACHE_DIR=str(cache), NUMBA_NUM_THREADS="1", **(env or {}))
-    env.pop("STOCHGEAR_CACHE_TRUST", None) if "STOCHGEAR_CACHE_TRUST" not in (env or {}) else None
+    outer = {k: v for k, v in os.environ.items() if k != "STOCHGEAR_CACHE_TRUST"}  # only a row sets the trust
     return subprocess.run(
         [sys.executable, "-W", "always", "-c", RUN, str(folder), prelude],
-        env=env,
+        env=dict(outer, STOCHGEAR_CACHE_DIR=str(cache), NUMBA_NUM_THREADS="1", **(env or {})),
         capture_output=True,
         text=True,
         timeout=600,

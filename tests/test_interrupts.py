@@ -104,24 +104,22 @@ def _whole(path: Path) -> bool:
     return True
 
 
+#: the rows run by test_signal_in_netcdf_write: (row, signal, exit code)
+SIGNAL_ROWS = (("sigint-in-netcdf-write", "SIGINT", 130), ("sigterm-in-netcdf-write", "SIGTERM", 143))
+
+
 def test_every_row_of_the_table_has_a_test():
     names = {n[len("test_") :] for n in globals() if n.startswith("test_")}
+    names |= {row.replace("-", "_") for row, _, _ in SIGNAL_ROWS}
     assert {r.replace("-", "_") for r in ROWS} <= names
 
 
 @pytest.mark.slow  # a fresh process per row
-def test_sigint_in_netcdf_write(tmp_path):
-    out = _cli([*BIFURCATION, "--out", str(tmp_path / "D")], SIGNAL_IN_CLOSE.format(name="SIGINT"))
-    assert out.returncode == 130, out.stderr[-2000:]
-    assert ROWS["sigint-in-netcdf-write"] in out.stderr
-    assert _whole(tmp_path / "D" / "bifurcation.nc") and not _partials(tmp_path / "D")
-
-
-@pytest.mark.slow  # a fresh process per row
-def test_sigterm_in_netcdf_write(tmp_path):
-    out = _cli([*BIFURCATION, "--out", str(tmp_path / "D")], SIGNAL_IN_CLOSE.format(name="SIGTERM"))
-    assert out.returncode == 143, out.stderr[-2000:]
-    assert ROWS["sigterm-in-netcdf-write"] in out.stderr
+@pytest.mark.parametrize(("row", "name", "code"), SIGNAL_ROWS, ids=[r for r, _, _ in SIGNAL_ROWS])
+def test_signal_in_netcdf_write(row, name, code, tmp_path):
+    out = _cli([*BIFURCATION, "--out", str(tmp_path / "D")], SIGNAL_IN_CLOSE.format(name=name))
+    assert out.returncode == code, out.stderr[-2000:]
+    assert ROWS[row] in out.stderr
     assert _whole(tmp_path / "D" / "bifurcation.nc") and not _partials(tmp_path / "D")
 
 
