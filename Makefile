@@ -36,7 +36,7 @@ demo: setup
 test: setup-test
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/numpydoc lint stochgear/*.py solvers/*.py
+	$(BIN)/numpydoc lint $$(find stochgear solvers -name "*.py")
 	$(BIN)/python -m pytest -q -n auto --dist loadfile -m "not slow"
 
 test-slow: setup-test

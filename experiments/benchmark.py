@@ -52,8 +52,8 @@ import numpy as np
 import solvers
 import stochgear as sg
 from solvers import random as rnd
-from stochgear.models import HELICAL
-from stochgear.noise import WhiteNoise
+from stochgear.models.gear.forms import HELICAL
+from stochgear.noise.readings import WhiteNoise
 
 
 def best_of(repeats, fn):
@@ -173,7 +173,7 @@ import json, time
 import numpy as np
 import solvers
 import stochgear as sg
-from stochgear.models import HELICAL
+from stochgear.models.gear.forms import HELICAL
 p = sg.GearParams()
 T = p.period
 n, periods, spp = 512, 100, 256
@@ -252,7 +252,7 @@ def kernel_speed_benchmark(cache, *, rounds: int):
 
 
 def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
-    from stochgear.indicators import stationary_statistics
+    from stochgear.analysis.indicators import stationary_statistics
 
     T = params.period
     q = HELICAL.constants(params)

@@ -3,7 +3,7 @@
     python experiments/coexistence.py [--out results/coexistence] [--quick]
     python experiments/coexistence.py --benchmark [--grid 200]
 
-The study (:func:`stochgear.coexistence.coexistence_study`): the basins on the (x9, x10) plane at a
+The study (:func:`stochgear.paper.coexistence.coexistence_study`): the basins on the (x9, x10) plane at a
 few eps of the hysteresis band, the basin fractions of random starts across eps beside the folds
 located by continuation, and the mean residence time on the non-impacting orbit against sigma under
 each reading. Writes the figures, the Datasets and coexistence.md into --out and prints the section.
@@ -30,10 +30,10 @@ import numpy as np
 
 import solvers
 import stochgear as sg
-from stochgear import coexistence
-from stochgear.basins import basin_fractions, basins
-from stochgear.ensemble import build_problem
-from stochgear.outputs import OutputFolder
+from stochgear.analysis.basin import basin_fractions, basins
+from stochgear.core.outputs import OutputFolder
+from stochgear.core.problem import build_problem
+from stochgear.paper import coexistence
 
 TRANSIENT, RECORD = 1000, 32
 

@@ -30,8 +30,8 @@ import numpy as np
 import xarray as xr
 
 import stochgear as sg
-from stochgear.comparison import indicator_table, indicators_by_perturbation, write_indicator_study
-from stochgear.noise import Coloured, ConstantSample
+from stochgear.noise.readings import Coloured, ConstantSample
+from stochgear.paper.readings import indicator_table, indicators_by_perturbation, write_indicator_study
 
 FULL = dict(eps=np.round(np.linspace(0.30, 0.70, 21), 4), realisations=12, transient=300, periods=300)
 QUICK = dict(eps=np.array([0.3, 0.5, 0.6]), realisations=2, transient=30, periods=40)

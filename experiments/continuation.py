@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 
 import stochgear as sg
-from stochgear import figures
-from stochgear.landmarks import CASCADE_WINDOW
-from stochgear.orbits import bifurcation_table, continuation, periodic_orbit
+from stochgear import plotting as figures
+from stochgear.analysis.orbits import bifurcation_table, continuation, periodic_orbit
+from stochgear.paper.landmarks import CASCADE_WINDOW
 
 
 def regime_at(diagram, eps: float) -> str:

@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 
 import stochgear as sg
-from stochgear import figures
-from stochgear.comparison import concat_readings, onset_by_reading
-from stochgear.noise import READING_LABELS
+from stochgear import plotting as figures
+from stochgear.noise.catalogue import READING_LABELS
+from stochgear.paper.readings import concat_readings, onset_by_reading
 
 
 def main(argv=None):

@@ -16,7 +16,7 @@ multiple of ``2 pi``. Each reading of "random perturbation" is then a model of s
 
 ``sigma_w = relative * w``. For each reading (and the deterministic gear) and eps: the share of complex
 realisations, the onset of complex response, the time with the teeth apart and the dynamic load factor
-(:func:`stochgear.comparison.indicators_by_perturbation`). Writes ``mesh_frequency.nc``,
+(:func:`stochgear.paper.readings.indicators_by_perturbation`). Writes ``mesh_frequency.nc``,
 ``mesh_frequency.png`` and ``mesh_frequency.md`` into ``--out``.
 """
 
@@ -27,8 +27,8 @@ import numpy as np
 import xarray as xr
 
 import stochgear as sg
-from stochgear.comparison import indicator_table, indicators_by_perturbation, write_indicator_study
-from stochgear.noise import reading
+from stochgear.noise.catalogue import reading
+from stochgear.paper.readings import indicator_table, indicators_by_perturbation, write_indicator_study
 
 FULL = dict(eps=np.round(np.linspace(0.30, 0.70, 21), 4), realisations=12, transient=300, periods=300)
 QUICK = dict(eps=np.array([0.3, 0.6]), realisations=2, transient=30, periods=40)
@@ -78,7 +78,7 @@ def run_study(params, relative, tau_periods, *, eps, realisations, transient, pe
     Returns
     -------
     xarray.Dataset
-        :func:`stochgear.comparison.indicators_by_perturbation`'s, with ``relative``, ``sigma_w`` and
+        :func:`stochgear.paper.readings.indicators_by_perturbation`'s, with ``relative``, ``sigma_w`` and
         ``tau_periods`` in its attributes.
     """
     out = indicators_by_perturbation(

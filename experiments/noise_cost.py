@@ -26,7 +26,7 @@ import numpy as np
 
 import solvers
 import stochgear as sg
-from stochgear.models import HELICAL
+from stochgear.models.gear.forms import HELICAL
 
 ROWS = {name: HELICAL.system.param_names.index(name) for name in ("eps", "FT", "Fe", "z55")}
 CONFIGS = (

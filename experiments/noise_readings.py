@@ -16,9 +16,10 @@ from pathlib import Path
 import numpy as np
 
 import stochgear as sg
-from stochgear import figures
-from stochgear.noise import Coloured, ConstantSample, Deterministic, PerCycle, WhiteNoise
-from stochgear.style import panels
+from stochgear import plotting as figures
+from stochgear.noise.base import Deterministic
+from stochgear.noise.readings import Coloured, ConstantSample, PerCycle, WhiteNoise
+from stochgear.plotting.style import panels
 
 
 def main():

@@ -2,7 +2,7 @@
 
     python experiments/paper_sensitivity.py [--out results/sensitivity] [--quick]
 
-Runs :func:`stochgear.sensitivity.sensitivity_study`: the jump, the end of the
+Runs :func:`stochgear.paper.sensitivity.sensitivity_study`: the jump, the end of the
 quasi-periodic band, the first period doubling, the window nearest 0.74 and the
 onset of persistent chaos against the integrator (rk4; dopri5 tight and at
 ode45's default tolerances), the plot (section or maxima), the coupling ratio
@@ -19,8 +19,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from stochgear import sensitivity
-from stochgear.outputs import OutputFolder
+from stochgear.core.outputs import OutputFolder
+from stochgear.paper import sensitivity
 
 
 def main(argv=None):

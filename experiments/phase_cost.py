@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 import stochgear as sg
-from stochgear.noise import WhiteNoise
+from stochgear.noise.readings import WhiteNoise
 
 PAIRS = (
     ("rk4, deterministic", dict(model="helical"), dict(model="helical-phase")),

@@ -15,7 +15,7 @@ import time
 
 import stochgear
 from solvers import kernel_cache
-from stochgear.paper import reproduce
+from stochgear.paper.reproduction import reproduce
 
 
 def main(argv=None):

@@ -46,7 +46,7 @@ import json, time
 import numpy as np
 t0 = time.perf_counter()
 from solvers.system_check import check_system
-from stochgear.examples import duffing
+from stochgear.models.examples import duffing
 model = duffing()
 x = np.vstack([model.x0, model.x0 + 0.1])
 check_system(model.system, x, model.params, model.constants)
@@ -84,7 +84,8 @@ def kernel_cache_cost() -> None:
 def store_cost(quick: bool) -> None:
     import numpy as np
 
-    from stochgear.sweep import SweepConfig, SweepStore, run_sweep
+    from stochgear.runs.store import SweepStore
+    from stochgear.runs.sweep import SweepConfig, run_sweep
 
     config = SweepConfig(
         eps=np.linspace(0.3, 0.6, 8 if quick else 24),

@@ -34,7 +34,7 @@ import numba
 import numpy as np
 
 from solvers import kernel_cache
-from stochgear.sweep import SweepConfig, chunk_cost, compute_chunk, local_cluster, run_sweep
+from stochgear.runs.sweep import SweepConfig, chunk_cost, compute_chunk, local_cluster, run_sweep
 
 FULL_STUDY = dict(eps=1000, realisations=1000, readings=4, sigmas=5, periods=600 + 100)
 

@@ -21,10 +21,10 @@ from numba import njit
 
 import solvers
 import stochgear as sg
-from stochgear import figures
-from stochgear.indicators import stationary_statistics
-from stochgear.noise import ConstantSample, WhiteNoise
-from stochgear.style import panels
+from stochgear import plotting as figures
+from stochgear.analysis.indicators import stationary_statistics
+from stochgear.noise.readings import ConstantSample, WhiteNoise
+from stochgear.plotting.style import panels
 
 
 @njit(inline="always")

@@ -1,86 +1,66 @@
 """stochgear: stochastic nonlinear dynamics of gear transmissions.
 
-The models (:mod:`stochgear.models`) are integrated by the generic compiled
-engine of the ``solvers`` package; results are ``xarray.Dataset`` objects.
+The package is laid out along its seams:
 
-The public names below are imported on first use (``sg.bifurcation`` imports
-:mod:`stochgear.dynamics` then), so ``import stochgear`` costs milliseconds
-and a call pays only for what it needs.
+* :mod:`stochgear.core`: a run's description (:class:`Model`, :class:`Problem`), manifests, path status and
+  output folders;
+* :mod:`stochgear.noise`: the readings of a random perturbation, behind one interface;
+* :mod:`stochgear.models`: the gear (time and phase forms) and the example systems;
+* :mod:`stochgear.analysis`: the analyses, one module each, side by side;
+* :mod:`stochgear.plotting`: the figures of the analyses' Datasets, in one style;
+* :mod:`stochgear.runs`: runs at scale and for regression suites (sweeps, reruns, the pytest fixture, the
+  kernel-cache warm-up);
+* :mod:`stochgear.paper`: the paper's study, its sensitivity study, landmarks, coexistence and the readings
+  compared.
+
+The compiled engine is the separate ``solvers`` package; results are ``xarray.Dataset`` objects. The public
+names below are imported on first use (``sg.bifurcation`` imports :mod:`stochgear.analysis.response` then),
+so ``import stochgear`` costs milliseconds and a call pays only for what it needs.
 """
 
-import sys as _sys
-import types as _types
-from importlib import import_module as _import_module
 from importlib import metadata as _metadata
+
+from . import _moved
+from ._lazy import lazy_exports
 
 # public name -> the module that defines it
 _EXPORTS = {
-    "zero_one_test": "chaos",
-    "basins": "basins",
-    "basin_fractions": "basins",
-    "switching": "switching",
-    "bifurcation": "dynamics",
-    "hysteresis": "dynamics",
-    "simulate": "dynamics",
-    "Model": "ensemble",
-    "Problem": "ensemble",
-    "build_problem": "ensemble",
-    "critical_eps": "readouts",
-    "d_bifurcations": "readouts",
-    "diagram_indicators": "readouts",
-    "onset_curve": "comparison",
-    "p_bifurcations": "readouts",
-    "psd": "readouts",
-    "stationary_statistics": "indicators",
-    "lyapunov": "lyapunov",
-    "two_trajectory_lle": "lyapunov",
-    "HELICAL": "models",
-    "SPUR": "models",
-    "GearModel": "models",
-    "get_model": "models",
-    "continuation": "orbits",
-    "periodic_orbit": "orbits",
-    "first_passage": "passage",
-    "GearParams": "params",
-    "classify": "periodicity",
-    "status_counts": "status",
-    "SweepConfig": "sweep",
-    "run_sweep": "sweep",
-    "rerun": "regression",
-    "rerun_store": "regression",
+    "zero_one_test": "stochgear.analysis.chaos",
+    "basins": "stochgear.analysis.basin",
+    "basin_fractions": "stochgear.analysis.basin",
+    "switching": "stochgear.analysis.transitions",
+    "bifurcation": "stochgear.analysis.response",
+    "hysteresis": "stochgear.analysis.response",
+    "simulate": "stochgear.analysis.response",
+    "Model": "stochgear.core.model",
+    "Problem": "stochgear.core.problem",
+    "build_problem": "stochgear.core.problem",
+    "critical_eps": "stochgear.analysis.readouts",
+    "d_bifurcations": "stochgear.analysis.readouts",
+    "diagram_indicators": "stochgear.analysis.readouts",
+    "onset_curve": "stochgear.paper.readings",
+    "p_bifurcations": "stochgear.analysis.readouts",
+    "psd": "stochgear.analysis.readouts",
+    "stationary_statistics": "stochgear.analysis.indicators",
+    "lyapunov": "stochgear.analysis.exponents",
+    "two_trajectory_lle": "stochgear.analysis.exponents",
+    "HELICAL": "stochgear.models.gear.forms",
+    "SPUR": "stochgear.models.gear.forms",
+    "GearModel": "stochgear.models.gear.forms",
+    "get_model": "stochgear.models.gear.forms",
+    "continuation": "stochgear.analysis.orbits",
+    "periodic_orbit": "stochgear.analysis.orbits",
+    "first_passage": "stochgear.analysis.passage",
+    "GearParams": "stochgear.models.gear.params",
+    "classify": "stochgear.analysis.periodicity",
+    "status_counts": "stochgear.core.status",
+    "SweepConfig": "stochgear.runs.sweep",
+    "run_sweep": "stochgear.runs.sweep",
+    "rerun": "stochgear.runs.regression",
+    "rerun_store": "stochgear.runs.regression",
 }
-
-# submodules, importable as attributes too (``stochgear.noise.ConstantSample`` after ``import stochgear``)
-_SUBMODULES = (
-    "attractors",
-    "chaos",
-    "coexistence",
-    "cli",
-    "comparison",
-    "dynamics",
-    "ensemble",
-    "examples",
-    "exponents",
-    "figures",
-    "indicators",
-    "landmarks",
-    "lyapunov",
-    "manifest",
-    "models",
-    "noise",
-    "orbits",
-    "outputs",
-    "paper",
-    "params",
-    "passage",
-    "periodicity",
-    "readouts",
-    "regression",
-    "statistics",
-    "status",
-    "sweep",
-    "warmup",
-)
+# the subpackages, importable as attributes too (``stochgear.noise.readings.ConstantSample`` after ``import stochgear``)
+_SUBPACKAGES = ("core", "noise", "models", "analysis", "plotting", "runs", "paper", "cli")
 
 try:
     __version__ = _metadata.version("stochgear")
@@ -89,33 +69,9 @@ except _metadata.PackageNotFoundError:  # running from a source tree
 
 __all__ = [*_EXPORTS, "__version__"]
 
-
-def __getattr__(name):
-    module = _EXPORTS.get(name)
-    if module is not None:
-        value = getattr(_import_module(f".{module}", __name__), name)
-        globals()[name] = value  # later look-ups skip this function
-        return value
-    if name in _SUBMODULES:
-        return _import_module(f".{name}", __name__)
-    raise AttributeError(f"module 'stochgear' has no attribute {name!r}")
-
-
-class _Package(_types.ModuleType):
-    """The package module: a submodule named like a public function (``lyapunov``) does not hide the function.
-
-    Importing ``stochgear.lyapunov`` makes the import system set the package attribute ``lyapunov`` to the
-    module; the function of that name is bound instead, as when the package imported everything eagerly.
-    """
-
-    def __setattr__(self, name, value):
-        if name in _EXPORTS and isinstance(value, _types.ModuleType) and hasattr(value, name):
-            value = getattr(value, name)
-        super().__setattr__(name, value)
-
-
-_sys.modules[__name__].__class__ = _Package
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_EXPORTS) | set(_SUBMODULES))
+_moved.install()
+__getattr__, __dir__ = lazy_exports(
+    __name__,
+    _EXPORTS | {name: f"stochgear.{name}" for name in _SUBPACKAGES},
+    {old.rpartition(".")[2]: old for old in _moved.MOVED if old.rpartition(".")[2] not in _EXPORTS},
+)

@@ -47,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .noise import READINGS
+from stochgear.noise.catalogue import READINGS
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_FLAGGED, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 3, 130, 143
 
@@ -359,7 +359,7 @@ def _explicit(sub, argv) -> dict:
 
 def _noise(args, params):
     """The noise model of ``--noise`` (a list of them for several specs ``READING[@TARGET][=SIGMA]``)."""
-    from .noise import from_spec
+    from stochgear.noise.catalogue import from_spec
 
     try:
         return from_spec("+".join(args.noise), args.sigma, args.tau * params.period)
@@ -385,19 +385,18 @@ def _eps_grid(values) -> np.ndarray:
 def _run(args, log) -> int:
     """Run one subcommand; returns the number of flagged (diverged) paths."""
     import stochgear
-    from stochgear import figures
-
-    from .outputs import OutputFolder, writable_folder
-    from .status import status_counts, status_summary
+    from stochgear import plotting as figures
+    from stochgear.core.outputs import OutputFolder, writable_folder
+    from stochgear.core.status import status_counts, status_summary
 
     writable_folder(args.out, "--out", create=False)  # before any work: a run never ends on what it cannot write
     progress = not args.no_progress
     if args.command == "reproduce":
-        from .paper import reproduce
+        from stochgear.paper.reproduction import reproduce
 
         return reproduce(args.out, quick=args.quick, seed=args.seed, progress=progress, log=log)["flagged"]
     if args.command == "sensitivity":
-        from . import sensitivity
+        from stochgear.paper import sensitivity
 
         cfg = sensitivity.QUICK if args.quick else sensitivity.FULL
         result = sensitivity.sensitivity_study(OutputFolder(args.out), cfg, log=log)
@@ -406,7 +405,7 @@ def _run(args, log) -> int:
     if args.command == "coexistence":
         return _coexistence(args, log)
     if args.command == "compare":
-        from .comparison import QUICK_COMPARE, CompareConfig, compare_readings
+        from stochgear.paper.readings import QUICK_COMPARE, CompareConfig, compare_readings
 
         base = QUICK_COMPARE if args.quick else CompareConfig()
         cfg = CompareConfig(
@@ -457,8 +456,8 @@ def _run(args, log) -> int:
 
 
 def _sweep(args, progress, log) -> int:
-    from .status import status_summary
-    from .sweep import SweepConfig, local_cluster, run_sweep
+    from stochgear.core.status import status_summary
+    from stochgear.runs.sweep import SweepConfig, local_cluster, run_sweep
 
     config = SweepConfig(
         eps=_eps_grid(args.eps),
@@ -500,11 +499,10 @@ def _sweep(args, progress, log) -> int:
 def _continuation(args, progress, log) -> int:
     import stochgear
     from solvers.periodic import ShootingError
-    from stochgear import figures
-
-    from .landmarks import located_points_report
-    from .orbits import continuation
-    from .outputs import OutputFolder
+    from stochgear import plotting as figures
+    from stochgear.analysis.orbits import continuation
+    from stochgear.core.outputs import OutputFolder
+    from stochgear.paper.landmarks import located_points_report
 
     if args.diagram < 0:
         raise BadInput(f"--diagram must be a count >= 0; got {args.diagram}")
@@ -609,7 +607,7 @@ def cache_command(argv: list, log=print) -> int:
     elif args.action == "clear":
         log(f"removed {kernel_cache.clear(directory)} entries from {directory}")
     else:
-        from .warmup import warm_cache
+        from stochgear.runs.warmup import warm_cache
 
         t0 = time.perf_counter()
         done = warm_cache(log)
@@ -637,7 +635,7 @@ def rerun_command(argv: list, log=print) -> int:
         where); 2: bad input (no such file, no manifest, a newer stochgear, a system that cannot be
         imported, a digest that does not match the stored arrays).
     """
-    from .regression import MODES, rerun, rerun_store
+    from stochgear.runs.regression import MODES, rerun, rerun_store
 
     parser = _Parser(
         prog="stochgear rerun",
@@ -679,8 +677,8 @@ def _coexistence(args, log) -> int:
     """``stochgear coexistence``: the study with the sizes given."""
     import dataclasses
 
-    from . import coexistence
-    from .outputs import OutputFolder
+    from stochgear.core.outputs import OutputFolder
+    from stochgear.paper import coexistence
 
     cfg = coexistence.QUICK if args.quick else coexistence.FULL
     changes = {"seed": args.seed}
@@ -724,7 +722,7 @@ def main(argv=None) -> int:
         print(f"stochgear: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     log = print
-    from .outputs import OutputWriteError
+    from stochgear.core.outputs import OutputWriteError
 
     main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None  # a scheduler's kill: as Ctrl-C

@@ -203,7 +203,7 @@ def statistics(eps, *, bimodal_from: float = 0.5, degenerate: bool = False):
 
 
 def spectrum(eps=(0.2,)):
-    """A :func:`stochgear.readouts.psd`-shaped result: peaks at the mesh harmonics over a floor.
+    """A :func:`stochgear.analysis.readouts.psd`-shaped result: peaks at the mesh harmonics over a floor.
 
     Parameters
     ----------
@@ -225,7 +225,7 @@ def spectrum(eps=(0.2,)):
 
 
 def onset_curve(sigma, *, shift: float = 0.0, missing: bool = False):
-    """A :func:`stochgear.comparison.onset_curve`-shaped result.
+    """A :func:`stochgear.paper.readings.onset_curve`-shaped result.
 
     Parameters
     ----------
@@ -250,7 +250,7 @@ def onset_curve(sigma, *, shift: float = 0.0, missing: bool = False):
 
 
 def tau_sweep(tau_periods=(0.1, 0.3, 1.0, 3.0, 10.0, 30.0)):
-    """A :func:`stochgear.comparison.tau_sweep`-shaped result.
+    """A :func:`stochgear.paper.readings.tau_sweep`-shaped result.
 
     Parameters
     ----------
@@ -274,7 +274,7 @@ def tau_sweep(tau_periods=(0.1, 0.3, 1.0, 3.0, 10.0, 30.0)):
 
 
 def continuation(eps_high: float = 1.0):
-    """A :func:`stochgear.orbits.continuation`-shaped result: a period-1 branch that period-doubles at
+    """A :func:`stochgear.analysis.orbits.continuation`-shaped result: a period-1 branch that period-doubles at
     the middle of the range into a stable period-2 branch, with a fold near the start.
 
     Parameters
@@ -317,7 +317,7 @@ def continuation(eps_high: float = 1.0):
 
 
 def basins(n: int = 40, *, attractors: int = 2, diverged_share: float = 0.1):
-    """A :func:`stochgear.basins.basins`-shaped result: interleaved spiral basins with a diverged corner.
+    """A :func:`stochgear.analysis.basin.basins`-shaped result: interleaved spiral basins with a diverged corner.
 
     Parameters
     ----------
@@ -358,7 +358,7 @@ def basins(n: int = 40, *, attractors: int = 2, diverged_share: float = 0.1):
 
 
 def basin_fractions(eps):
-    """A :func:`stochgear.basins.basin_fractions`-shaped result: a second attractor born, the first dying.
+    """A :func:`stochgear.analysis.basin.basin_fractions`-shaped result: a second attractor born, the first dying.
 
     Parameters
     ----------

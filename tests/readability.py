@@ -11,7 +11,7 @@
 * text (titles, labels, legends, annotations) running off the figure, and titles or axis labels
   running into each other.
 
-It knows nothing of how :mod:`stochgear.figures` draws: only matplotlib's artists.
+It knows nothing of how :mod:`stochgear.plotting` draws: only matplotlib's artists.
 """
 
 from __future__ import annotations

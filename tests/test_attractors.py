@@ -1,6 +1,6 @@
 """Attractors, basins, basin fractions and noise-induced switching, against closed forms.
 
-The sheared double well (:func:`stochgear.examples.double_well`) has its answers in closed form: the
+The sheared double well (:func:`stochgear.models.examples.double_well`) has its answers in closed form: the
 basin boundary is the parabola ``x = a y^2``, a uniform box gives the fraction ``1/2 - a L / 6``, the
 wells are born and die at the folds ``F = -+2 / (3 sqrt 3)``, and under additive white noise the mean
 first-passage time between the cores is a double integral.
@@ -15,16 +15,16 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from stochgear.attractors import UNSETTLED, identify, match_attractors, occupation, residence_intervals
-from stochgear.basins import basin_fractions, basins
-from stochgear.examples import double_well
-from stochgear.noise import WhiteNoise
-from stochgear.switching import arrhenius_fit, switching
+from stochgear.analysis.attractors import UNSETTLED, identify, match_attractors, occupation, residence_intervals
+from stochgear.analysis.basin import basin_fractions, basins
+from stochgear.analysis.transitions import arrhenius_fit, switching
+from stochgear.models.examples import double_well
+from stochgear.noise.readings import WhiteNoise
 
 SETTLE = dict(transient=160, record=8, max_period=4)  # 40 time units at the interval 0.25
 FOLD = 2.0 / (3.0 * math.sqrt(3.0))  # |F| beyond which one well is gone
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-MARKER = "from stochgear.examples import double_well"
+MARKER = "from stochgear.models.examples import double_well"
 # the README's block on the double well (tests/test_readme.py leaves it to this file, which checks its results)
 BLOCKS = [b for b in re.findall(r"```python\n(.*?)```", README, flags=re.S) if MARKER in b]
 

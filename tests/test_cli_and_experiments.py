@@ -15,7 +15,7 @@ import xarray as xr
 
 import stochgear as sg
 from stochgear.cli import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK, main
-from stochgear.noise import ConstantSample
+from stochgear.noise.readings import ConstantSample
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -150,7 +150,8 @@ def test_bad_flags_exit_2_naming_the_option(capsys, argv, message):
 
 def test_several_noises_from_the_command_line_and_toml(tmp_path):
     from stochgear import cli
-    from stochgear.noise import Combined, reading
+    from stochgear.noise.catalogue import reading
+    from stochgear.noise.combined import Combined
 
     params = sg.GearParams()
     args = cli.parse(["bifurcation", "--noise", "constant", "white@FT=0.02", "--sigma", "0.04", "--tau", "2"])
@@ -399,13 +400,13 @@ def test_continuation_subcommand(tmp_path, capsys):
 
 
 def test_continuation_without_a_period1_start_exits_2(tmp_path, capsys, monkeypatch):
-    import stochgear.orbits
+    import stochgear.analysis.orbits
     from solvers.periodic import ShootingError
 
     def no_orbit(*args, **kwargs):
         raise ShootingError("Newton on the period-1 map did not converge at p=0.9")
 
-    monkeypatch.setattr(stochgear.orbits, "continuation", no_orbit)
+    monkeypatch.setattr(stochgear.analysis.orbits, "continuation", no_orbit)
     assert main(["continuation", "--eps-range", "0.9", "1", "--out", str(tmp_path / "o")]) == EXIT_BAD_INPUT
     assert "--eps-range: no period-1 orbit to start from at eps = 0.9" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()

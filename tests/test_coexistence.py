@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 import stochgear as sg
-from stochgear.basins import basin_fractions, basins
-from stochgear.coexistence import contact_names, continued_orbits_at, match_continued
-from stochgear.noise import ConstantSample
-from stochgear.switching import switching
+from stochgear.analysis.basin import basin_fractions, basins
+from stochgear.analysis.transitions import switching
+from stochgear.noise.readings import ConstantSample
+from stochgear.paper.coexistence import contact_names, continued_orbits_at, match_continued
 
 SETTLE = dict(transient=1000, record=32)
 BOX = {"x9": (-1.0, 3.0), "x10": (-1.5, 1.5)}

@@ -13,8 +13,9 @@ import pytest
 import solvers
 import stochgear as sg
 from solvers import random as rnd
-from stochgear.models import HELICAL
-from stochgear.noise import Coloured, Combined, ConstantSample, PerCycle, WhiteNoise
+from stochgear.models.gear.forms import HELICAL
+from stochgear.noise.combined import Combined
+from stochgear.noise.readings import Coloured, ConstantSample, PerCycle, WhiteNoise
 
 PARAMS = sg.GearParams()
 T = PARAMS.period

@@ -12,12 +12,12 @@ import xarray as xr
 from scipy.integrate import solve_ivp
 
 import stochgear as sg
-from stochgear.examples import duffing
-from stochgear.sweep import SweepConfig, run_sweep
+from stochgear.models.examples import duffing
+from stochgear.runs.sweep import SweepConfig, run_sweep
 
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 # the README blocks this file runs (tests/test_readme.py runs the others): the analyses, then the noise readings
-MARKER = "from stochgear.examples import duffing"
+MARKER = "from stochgear.models.examples import duffing"
 BLOCKS = [b for b in re.findall(r"```python\n(.*?)```", README, flags=re.S) if MARKER in b]
 TRANSIENT, RECORD = 300, 64  # the README's diagram
 
@@ -84,7 +84,7 @@ def test_duffing_diagram_regions_agree_with_solve_ivp(example):
 
 def test_duffing_continuation_folds_bracketed_by_the_sweeps_up_and_down(example):
     branch, up, down = example["branch"], example["up"], example["down"]
-    folds = sorted(r["omega"] for r in sg.orbits.bifurcation_table(branch) if r["kind"] == "fold")
+    folds = sorted(r["omega"] for r in sg.analysis.orbits.bifurcation_table(branch) if r["kind"] == "fold")
     assert len(folds) == 2 and branch.attrs["parameter"] == "omega"
     omegas = up.omega.values
     amplitude_up = up.maxima.isel(realisation=0).max("peak").values
@@ -129,7 +129,7 @@ def test_duffing_names_are_checked_before_any_work():
 def test_duffing_figures_draw_against_the_swept_parameter(example):
     # the figures read the case dimension of the Dataset: gamma here, with its own axis label and values
     diagram = example["diagram"]
-    fig = sg.figures.plot_bifurcation_lle(diagram)
+    fig = sg.plotting.plot_bifurcation_lle(diagram)
     top, bottom = fig.axes
     drawn = np.concatenate([line.get_xdata() for line in top.lines])
     finite = np.isfinite(diagram.poincare.values)
@@ -139,7 +139,7 @@ def test_duffing_figures_draw_against_the_swept_parameter(example):
     assert top.get_xlim() == pytest.approx((diagram.gamma.values.min(), diagram.gamma.values.max()))
     assert bottom.get_xlabel() == diagram.gamma.attrs["long_name"]
     assert np.allclose(bottom.lines[0].get_ydata(), diagram.lle.values[:, 0])
-    assert sg.figures.plot_poincare(diagram, 0.52).axes[0].get_title().endswith("gamma = 0.520")
+    assert sg.plotting.plot_poincare(diagram, 0.52).axes[0].get_title().endswith("gamma = 0.520")
 
 
 def test_a_duffing_sweep_over_gamma_in_chunks_and_on_dask_is_bitwise_one_call_per_reading(example):

@@ -8,7 +8,7 @@ import xarray as xr
 
 import stochgear as sg
 from solvers import solve_ivp_path
-from stochgear.models import HELICAL
+from stochgear.models.gear.forms import HELICAL
 
 PARAMS = sg.GearParams()
 T = PARAMS.period

@@ -12,7 +12,8 @@ import pytest
 import xarray as xr
 from readability import problems
 
-from stochgear import figures
+from stochgear import plotting as figures
+from stochgear.paper import figures as paper_figures
 
 WIDE = np.linspace(0.0, 1.0, 201)
 NARROW = np.linspace(0.2, 0.2001, 11)
@@ -130,10 +131,10 @@ CASES = {
         data.continuation(), data.diagram(WIDE), window=(0.45, 0.55)
     ),
     # sensitivity
-    "landmark effects": lambda: figures.plot_landmark_effects(_table(), "integrator", PAPER, labels=LABELS),
-    "landmark effects, many cases": lambda: figures.plot_landmark_effects(_table(8), "integrator", PAPER),
-    "landmark effects, reading": lambda: figures.plot_landmark_effects(_table(), "reading", PAPER, labels=LABELS),
-    "coupling curves": lambda: figures.plot_coupling_curves(
+    "landmark effects": lambda: paper_figures.plot_landmark_effects(_table(), "integrator", PAPER, labels=LABELS),
+    "landmark effects, many cases": lambda: paper_figures.plot_landmark_effects(_table(8), "integrator", PAPER),
+    "landmark effects, reading": lambda: paper_figures.plot_landmark_effects(_table(), "reading", PAPER, labels=LABELS),
+    "coupling curves": lambda: paper_figures.plot_coupling_curves(
         {
             "together": (np.linspace(0.1, 0.4, 7), np.c_[np.linspace(0.5, 0.28, 7), np.linspace(0.7, 0.45, 7)]),
             "pinion apart": (np.linspace(0.1, 0.4, 7), np.c_[np.linspace(0.49, 0.3, 7), np.linspace(0.65, 0.5, 7)]),
@@ -141,7 +142,7 @@ CASES = {
         PAPER,
         default=0.24,
     ),
-    "joint fit": lambda: figures.plot_joint_fit(_joint(), data.diagram(WIDE), PAPER, (0.24, 0.3)),
+    "joint fit": lambda: paper_figures.plot_joint_fit(_joint(), data.diagram(WIDE), PAPER, (0.24, 0.3)),
     # coexistence
     "basins": lambda: figures.plot_basins(data.basins()),
     "basins, many attractors": lambda: figures.plot_basins(data.basins(attractors=5, diverged_share=0.0)),
@@ -190,7 +191,7 @@ def test_the_checks_flag_a_section_autoscaled_to_its_rounding_noise():
 
 
 def test_a_panels_figure_with_crowded_categories_and_ticks_is_tidied():
-    from stochgear import style
+    from stochgear.plotting import style
 
     title = "eight long categories and a narrow band far from zero"
     with style.panels(1, 2, title=title, figsize=(5, 3)) as (fig, axes):

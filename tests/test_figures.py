@@ -4,7 +4,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 import stochgear as sg
-from stochgear import figures
+from stochgear import plotting as figures
 
 
 def test_figure_set():
@@ -43,8 +43,8 @@ def test_lle_beneath_the_diagram():
 
 
 def test_indicator_figures_draw_the_dataset_values():
-    from stochgear.indicators import stationary_statistics
-    from stochgear.readouts import psd
+    from stochgear.analysis.indicators import stationary_statistics
+    from stochgear.analysis.readouts import psd
 
     p = sg.GearParams()
     stats = stationary_statistics(

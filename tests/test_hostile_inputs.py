@@ -11,7 +11,7 @@ import xarray as xr
 
 import stochgear
 import stochgear.noise
-import stochgear.sweep
+import stochgear.runs.sweep
 from stochgear.cli import EXIT_BAD_INPUT, main
 
 TABLE = Path(__file__).resolve().parents[1] / "docs" / "hostile_inputs.md"
@@ -27,7 +27,7 @@ def _rows():
 
 def _namespace() -> dict:
     ns = {"np": np, "xr": xr, "P": stochgear.GearParams()}
-    for module in (stochgear, stochgear.noise, stochgear.sweep):
+    for module in (stochgear, stochgear.noise, stochgear.runs.sweep):
         ns.update({k: getattr(module, k) for k in dir(module) if not k.startswith("_")})
     return ns
 
@@ -36,7 +36,7 @@ def _namespace() -> dict:
 def test_the_documented_error(where, given, error, message, tmp_path, capsys):
     if where == "API":
         with warnings.catch_warnings(), pytest.raises(ERRORS[error]) as info:
-            warnings.simplefilter("ignore", stochgear.noise.NegativeStiffnessWarning)
+            warnings.simplefilter("ignore", stochgear.models.gear.checks.NegativeStiffnessWarning)
             eval(given, _namespace())
         assert message in str(info.value)
         return
@@ -49,7 +49,7 @@ def test_the_documented_error(where, given, error, message, tmp_path, capsys):
         path.write_text(text.replace("⏎", "\n") + "\n")
         argv = [command, "--config", str(path)]
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", stochgear.noise.NegativeStiffnessWarning)
+        warnings.simplefilter("ignore", stochgear.models.gear.checks.NegativeStiffnessWarning)
         assert main([*argv, "--out", str(tmp_path / "out"), "--no-progress"]) == EXIT_BAD_INPUT
     err = capsys.readouterr().err
     assert message in err, err

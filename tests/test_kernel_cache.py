@@ -25,7 +25,7 @@ RUN = textwrap.dedent("""
     import numpy as np
     import solvers
     from solvers import kernel_cache
-    from stochgear.ensemble import ProgressBar
+    from stochgear.core.execution import ProgressBar
     sys.path.insert(0, sys.argv[1])
     import user_system
     bar = ProgressBar(3, "decay run")
@@ -266,7 +266,7 @@ def _any_transformation_on(options):
 
 
 def test_a_progress_bar_says_why_it_waits_until_it_first_moves():
-    from stochgear.ensemble import ProgressBar
+    from stochgear.core.execution import ProgressBar
 
     on_cluster = ProgressBar.open(True, 10, "basins", client=object())
     assert on_cluster.bar.desc == f"basins: {ProgressBar.CLUSTER_NOTICE}"

@@ -5,7 +5,7 @@ import pytest
 
 import solvers
 import stochgear as sg
-from stochgear.noise import ConstantSample, WhiteNoise
+from stochgear.noise.readings import ConstantSample, WhiteNoise
 
 from conftest import LINEAR, LORENZ
 

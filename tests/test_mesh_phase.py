@@ -8,9 +8,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import stochgear as sg
-from stochgear.models import HELICAL, HELICAL_PHASE, SPUR, SPUR_PHASE
-from stochgear.noise import Coloured, ConstantSample, WhiteNoise
-from stochgear.sweep import SweepConfig
+from stochgear.models.gear.forms import HELICAL, HELICAL_PHASE, SPUR, SPUR_PHASE
+from stochgear.noise.readings import Coloured, ConstantSample, WhiteNoise
+from stochgear.runs.sweep import SweepConfig
 
 PARAMS = sg.GearParams()
 W = PARAMS.w

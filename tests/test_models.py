@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import stochgear as sg
-from stochgear.models import HELICAL, HELICAL_PHASE, SPUR, SPUR_PHASE
+from stochgear.models.gear.forms import HELICAL, HELICAL_PHASE, SPUR, SPUR_PHASE
 
 
 def finite_difference_jacobian(model, params, t, x, eps):

@@ -8,8 +8,10 @@ from scipy import stats
 
 import stochgear as sg
 from solvers import solve_ivp_path
-from stochgear.models import HELICAL, HELICAL_PHASE, SPUR_PHASE
-from stochgear.noise import ConstantSample, Deterministic, NegativeStiffnessWarning, PerCycle
+from stochgear.models.gear.checks import NegativeStiffnessWarning
+from stochgear.models.gear.forms import HELICAL, HELICAL_PHASE, SPUR_PHASE
+from stochgear.noise.base import Deterministic
+from stochgear.noise.readings import ConstantSample, PerCycle
 
 PARAMS = sg.GearParams()
 T = PARAMS.period
@@ -142,7 +144,7 @@ def test_negative_stiffness_is_allowed_but_warned():
 
 # --- white and coloured readings on the gear ---------------------------------------------------
 
-from stochgear.noise import Coloured, WhiteNoise  # noqa: E402
+from stochgear.noise.readings import Coloured, WhiteNoise  # noqa: E402
 
 
 def finite_difference_direction(model, params, t, x, k, eps):

@@ -1,4 +1,4 @@
-"""Periodic orbits, Floquet multipliers and continuation (solvers.periodic, stochgear.orbits).
+"""Periodic orbits, Floquet multipliers and continuation (solvers.periodic, stochgear.analysis.orbits).
 
 References independent of the code under test: the Mathieu characteristic values of
 scipy.special, finite differences of scipy's solve_ivp flow, Liouville's formula
@@ -17,8 +17,8 @@ import solvers
 import stochgear as sg
 from solvers.periodic import PeriodMap, ShootingError, continue_branch, shoot
 from solvers.reference import scipy_rhs
-from stochgear.models import HELICAL
-from stochgear.orbits import bifurcation_table, continuation, period_map, periodic_orbit
+from stochgear.analysis.orbits import bifurcation_table, continuation, period_map, periodic_orbit
+from stochgear.models.gear.forms import HELICAL
 
 # --- the linear Mathieu equation y'' + (a - 2 q cos 2t) y = 0 (period pi) -------------------------
 
@@ -231,7 +231,7 @@ def test_brute_force_diagram_changes_regime_at_the_located_points(tree):
 def test_continuation_dataset_and_figure(tree, tmp_path):
     import xarray as xr
 
-    from stochgear import figures
+    from stochgear import plotting as figures
 
     path = tmp_path / "c.nc"
     tree.to_netcdf(path)
@@ -276,7 +276,7 @@ def test_bad_inputs_are_refused_before_work():
 
 
 def test_report_lists_the_located_points_beside_the_landmarks(tree):
-    from stochgear.landmarks import PAPER_LANDMARKS, located_points_report
+    from stochgear.paper.landmarks import PAPER_LANDMARKS, located_points_report
 
     text = located_points_report(tree)
     rows = bifurcation_table(tree)
@@ -311,7 +311,7 @@ def test_reproduce_report_has_the_located_points(tmp_path):
     """The study's report lists the continuation's points (a tiny study; --quick leaves continuation out)."""
     import dataclasses
 
-    from stochgear.paper import QUICK, reproduce
+    from stochgear.paper.reproduction import QUICK, reproduce
 
     small = dict(sigmas=(0.03,), sigma_realisations=2, sigma_transient=50, sigma_record=32, eps02_realisations=2)
     small |= dict(eps02_periods=20, readings=("constant",), onset_eps=(0.5, 0.7, 5), reading_realisations=2)

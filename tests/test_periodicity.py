@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from stochgear.periodicity import classify, classify_many
+from stochgear.analysis.periodicity import classify, classify_many
 
 
 def curve(theta):

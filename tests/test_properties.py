@@ -18,8 +18,9 @@ from hypothesis import strategies as st
 
 import stochgear as sg
 from stochgear.cli import BadInput, parse
-from stochgear.noise import ConstantSample, NegativeStiffnessWarning, PerCycle
-from stochgear.sweep import SweepConfig
+from stochgear.models.gear.checks import NegativeStiffnessWarning
+from stochgear.noise.readings import ConstantSample, PerCycle
+from stochgear.runs.sweep import SweepConfig
 
 # the same examples on every run, so that CI is reproducible; STOCHGEAR_EXPLORE=N draws N fresh ones per test
 EXPLORE = int(os.environ.get("STOCHGEAR_EXPLORE", "0"))

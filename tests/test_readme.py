@@ -7,7 +7,9 @@ import pytest
 
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 # the Duffing block runs in tests/test_duffing.py, which checks its results
-BLOCKS = [b for b in re.findall(r"```python\n(.*?)```", README, flags=re.S) if "from stochgear.examples" not in b]
+BLOCKS = [
+    b for b in re.findall(r"```python\n(.*?)```", README, flags=re.S) if "from stochgear.models.examples" not in b
+]
 
 
 def test_readme_has_examples():

@@ -7,7 +7,7 @@ import solvers
 import stochgear as sg
 from solvers import random as rnd
 from solvers.reference import sdeint_path, torchsde_paths
-from stochgear.models import HELICAL
+from stochgear.models.gear.forms import HELICAL
 
 pytest.importorskip("sdeint")
 pytest.importorskip("torchsde")

@@ -10,9 +10,9 @@ import xarray as xr
 import stochgear as sg
 from solvers import kernel_cache
 from stochgear.cli import main
-from stochgear.examples import duffing
-from stochgear.manifest import digest, manifest_digest
-from stochgear.regression import call_from_manifest, compare, rerun
+from stochgear.core.manifest import digest, manifest_digest
+from stochgear.models.examples import duffing
+from stochgear.runs.regression import call_from_manifest, compare, rerun
 
 PARAMS = sg.GearParams()
 PERIODIC, CHAOTIC = 0.3, 0.62  # the paper's gear: period 1 below the jump, chaotic at 0.62
@@ -61,7 +61,7 @@ def test_a_user_systems_result_reruns_from_its_module():
     ds = sg.bifurcation(
         model, [0.24, 0.3], parameter="gamma", transient=20, record=16, lyapunov=True
     )  # the kernel test_duffing compiles
-    assert json.loads(ds.attrs["manifest"])["inputs"]["system_path"] == "stochgear.examples:DUFFING"
+    assert json.loads(ds.attrs["manifest"])["inputs"]["system_path"] == "stochgear.models.examples:DUFFING"
     assert rerun(ds).bitwise
 
 

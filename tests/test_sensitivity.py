@@ -8,8 +8,8 @@ import pytest
 import xarray as xr
 
 from stochgear.cli import EXIT_OK, main
-from stochgear.landmarks import PAPER_VALUES, landmark_values
-from stochgear.sensitivity import LANDMARKS, MISSING_DISTANCE, chi2, maxima_labels, profile_interval
+from stochgear.paper.landmarks import PAPER_VALUES, landmark_values
+from stochgear.paper.sensitivity import LANDMARKS, MISSING_DISTANCE, chi2, maxima_labels, profile_interval
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -149,7 +149,7 @@ def test_sensitivity_subcommand(tmp_path, capsys):
 def test_the_fit_is_a_grid_point_of_least_misfit_even_with_two_minima():
     # chi2 depends on pinion + gear only, with its least value on the anti-diagonal: two minima of equal depth at
     # (0.1, 0.3) and (0.3, 0.1); each ratio's profile has its minimum at 0.1, which is not a least point jointly
-    from stochgear.sensitivity import best_fits
+    from stochgear.paper.sensitivity import best_fits
 
     grid = np.array([0.1, 0.2, 0.3])
     paper = np.array([PAPER_VALUES[name] for name in LANDMARKS])

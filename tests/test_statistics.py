@@ -11,10 +11,10 @@ from scipy import stats as sps
 
 import solvers
 import stochgear
-from stochgear import statistics as st
-from stochgear.indicators import stationary_statistics
-from stochgear.noise import ConstantSample, WhiteNoise
-from stochgear.readouts import critical_eps, d_bifurcations, diagram_indicators, p_bifurcations, psd
+from stochgear.analysis import statistics as st
+from stochgear.analysis.indicators import stationary_statistics
+from stochgear.analysis.readouts import critical_eps, d_bifurcations, diagram_indicators, p_bifurcations, psd
+from stochgear.noise.readings import ConstantSample, WhiteNoise
 
 from conftest import LINEAR, PITCHFORK
 

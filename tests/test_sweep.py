@@ -13,10 +13,11 @@ import pytest
 import xarray as xr
 
 import stochgear as sg
-from stochgear.noise import ConstantSample, WhiteNoise
-from stochgear.regression import rerun_store
-from stochgear.status import status_counts
-from stochgear.sweep import PATH_VARIABLES, StoreMismatch, SweepConfig, SweepStore, run_sweep
+from stochgear.core.status import status_counts
+from stochgear.noise.readings import ConstantSample, WhiteNoise
+from stochgear.runs.regression import rerun_store
+from stochgear.runs.store import StoreMismatch, SweepStore
+from stochgear.runs.sweep import PATH_VARIABLES, SweepConfig, run_sweep
 
 SMALL = dict(
     eps=np.linspace(0.3, 0.62, 5),

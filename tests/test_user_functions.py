@@ -330,7 +330,7 @@ def test_a_sample_at_the_end_of_the_span_to_rounding_is_recorded(method):
 def test_the_gear_functions_write_every_entry_on_both_sides_of_each_contact(model):
     # the built-in models skip the engine's zeroing (writes_every_entry); their pure-Python form, run on
     # NaN-filled outputs at states in both contacts and in the backlash gap, must leave no NaN behind
-    from stochgear.models import get_model
+    from stochgear.models.gear.forms import get_model
 
     gear = get_model(model)
     system = gear.system

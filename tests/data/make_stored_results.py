@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 
 import stochgear as sg
-from stochgear.examples import duffing
-from stochgear.noise import ConstantSample, WhiteNoise
+from stochgear.models.examples import duffing
+from stochgear.noise.readings import ConstantSample, WhiteNoise
 
 HERE = Path(__file__).parent / "stored"
 GEAR = sg.GearParams()

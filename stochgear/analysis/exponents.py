@@ -1,0 +1,437 @@
+r"""Lyapunov exponents along each realisation's own path (:func:`lyapunov`), the two-trajectory check
+(:func:`two_trajectory_lle`), and the estimates from the engine's tangent logs with their intervals.
+
+The engine's tangent recorder (:class:`solvers.Tangent`) re-orthonormalises
+``k`` tangent vectors every interval ``T`` (``V = QR``) and logs
+``log R_ii``. Over ``n`` logged intervals the exponents are
+
+    lambda_i = (1 / (n T)) sum_{m=1..n} log R_ii(m)
+
+(units: 1 / dimensionless time). Standard errors come from batch means over
+the logged intervals (per path); across realisations the mean has a
+t-interval.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+from scipy.special import stdtrit  # the t quantile (scipy.stats costs a second to import)
+
+import solvers
+from solvers.checks import check_int
+from stochgear.analysis.chaos import zero_one_test
+from stochgear.core.execution import ProgressBar
+from stochgear.core.manifest import stamp
+from stochgear.core.problem import Problem, build_problem, check_averaging
+from stochgear.core.status import status_variable
+from stochgear.models.gear.forms import GearModel, get_model
+from stochgear.models.gear.params import GearParams
+
+TANGENT_WARMUP = 100  # periods of tangent integration before the averaging starts
+
+
+BATCHES = 10  # batch means for the per-path standard error
+
+
+UNIT = "1 / dimensionless time"
+
+
+def exponents_from_logs(logs: np.ndarray, interval: float, batches: int = BATCHES) -> dict:
+    """Exponents, running estimates and batch-means standard errors from the recorded ``log R_ii``.
+
+    Parameters
+    ----------
+    logs : ndarray (count, k, n)
+        ``log R_ii`` per interval, vector and path.
+    interval : float
+        The renormalisation interval ``T``.
+    batches : int
+        Batch means for the standard error.
+
+    Returns
+    -------
+    dict
+        ``exponents`` (k, n); ``running`` (count, k, n): the estimate after each
+        interval; ``stderr`` (k, n): the standard deviation of ``batches`` batch
+        means over sqrt(batches) (NaN with fewer than 2 batches).
+    """
+    count = logs.shape[0]
+    totals = np.cumsum(logs, axis=0)
+    exponents = totals[-1] / (count * interval)
+    running = totals / (interval * np.arange(1, count + 1))[:, None, None]
+    B = min(int(batches), count)
+    if B < 2:
+        return dict(exponents=exponents, running=running, stderr=np.full(exponents.shape, np.nan))
+    size = count // B
+    means = _sum_in_order(logs[: B * size].reshape(B, size, *logs.shape[1:]), axis=1) / (size * interval)
+    centred = means - _sum_in_order(means, axis=0) / B
+    return dict(
+        exponents=exponents, running=running, stderr=np.sqrt(_sum_in_order(centred**2, axis=0) / (B - 1)) / np.sqrt(B)
+    )
+
+
+def _sum_in_order(a: np.ndarray, axis: int) -> np.ndarray:
+    """Sum along ``axis`` term after term: the same rounding whatever the other axes' sizes (numpy's
+    ``sum`` adds pairwise along a contiguous axis, so one path alone would round differently)."""
+    return np.take(np.cumsum(a, axis=axis), -1, axis=axis)
+
+
+def confidence_interval(values: np.ndarray, axis: int, confidence: float = 0.95):
+    """Mean and t-interval of ``values`` along ``axis``.
+
+    Parameters
+    ----------
+    values : ndarray
+        Values with the realisations along ``axis``.
+    axis : int
+        The realisation axis.
+    confidence : float
+        Level of the interval.
+
+    Returns
+    -------
+    mean, low, high : ndarray
+        ``values`` reduced over ``axis``; ``low``/``high`` are
+        ``mean -/+ t_{(1+c)/2, R-1} s / sqrt(R)`` (NaN with one value).
+    """
+    v = np.moveaxis(np.asarray(values, dtype=float), axis, -1)
+    R = v.shape[-1]
+    mean = v.mean(axis=-1)
+    if R < 2:
+        nan = np.full(mean.shape, np.nan)
+        return mean, nan, nan
+    half = stdtrit(R - 1, 0.5 + confidence / 2) * v.std(axis=-1, ddof=1) / np.sqrt(R)
+    return mean, mean - half, mean + half
+
+
+def lle_variables(lle: np.ndarray, stderr: np.ndarray, dim: str, batches: int, confidence: float = 0.95) -> dict:
+    """Dataset variables of the largest exponent.
+
+    Parameters
+    ----------
+    lle, stderr : ndarray (n_cases, R)
+        Per-path exponent and its batch-means standard error.
+    dim : str
+        Name of the case dimension.
+    batches : int
+        Batches of the batch-means standard error.
+    confidence : float
+        Level of the interval.
+
+    Returns
+    -------
+    dict
+        ``lle``, ``lle_stderr`` (dim, realisation) and ``lle_mean``, ``lle_ci_low``,
+        ``lle_ci_high`` (dim): a t-interval across realisations, or with one
+        realisation the batch-means interval of that path.
+    """
+    if lle.shape[1] >= 2:
+        mean, low, high = confidence_interval(lle, axis=1, confidence=confidence)
+    else:
+        half = stdtrit(batches - 1, 0.5 + confidence / 2) * stderr[:, 0]
+        mean, low, high = lle[:, 0], lle[:, 0] - half, lle[:, 0] + half
+    return {
+        "lle": ((dim, "realisation"), lle, {"long_name": "largest Lyapunov exponent", "units": UNIT}),
+        "lle_stderr": (
+            (dim, "realisation"),
+            stderr,
+            {"long_name": f"standard error of lle ({batches} batch means)", "units": UNIT},
+        ),
+        "lle_mean": ((dim,), mean, {"long_name": "lle mean over realisations", "units": UNIT}),
+        "lle_ci_low": ((dim,), low, {"long_name": f"lower end of the {confidence:.0%} interval", "units": UNIT}),
+        "lle_ci_high": ((dim,), high, {"long_name": f"upper end of the {confidence:.0%} interval", "units": UNIT}),
+    }
+
+
+def tangent_vectors(problem: Problem, spectrum) -> int:
+    """The number of tangent vectors ``spectrum`` asks for (``False``: 1, ``True``: dim, an int ``k``).
+
+    Parameters
+    ----------
+    problem : Problem
+        The checked run.
+    spectrum : bool or int
+        ``False``: the largest exponent; ``True``: all ``dim`` (a phase form: ``dim - 1``, the neutral phase
+        direction left out); an int ``k``: the ``k`` largest.
+
+    Returns
+    -------
+    int
+        ``False``: 1, ``True``: :attr:`Problem.tangent_dim`, an int ``k``: k (checked against it).
+    """
+    system = problem.system
+    if system.tangent is None and system.jacobian is None:
+        raise ValueError(f"system {system.name!r} needs a jacobian or a tangent for Lyapunov exponents")
+    if spectrum is True:
+        return problem.tangent_dim
+    if spectrum is False:
+        return 1
+    k = check_int(spectrum, "spectrum", 1)
+    if k > problem.tangent_dim:
+        left_out = " (the neutral phase direction left out)" if problem.phase is not None else ""
+        raise ValueError(f"spectrum must be <= dim={problem.tangent_dim}{left_out}; got {k}")
+    return k
+
+
+def lyapunov(
+    system_or_params=None,
+    eps=None,
+    *,
+    noise=None,
+    realisations: int = 1,
+    seed: int = 0,
+    transient: int = 200,
+    periods: int = 500,
+    steps_per_period: int = 256,
+    spectrum=False,
+    warmup: int = TANGENT_WARMUP,
+    method: str | None = None,
+    model="helical",
+    x0=None,
+    params=None,
+    constants=None,
+    period: float | None = None,
+    response=0,
+    parameter: str | None = None,
+    batches: int = BATCHES,
+    confidence: float = 0.95,
+    zero_one: bool = True,
+    bound: float = 1e6,
+    progress: bool = False,
+) -> xr.Dataset:
+    """Lyapunov exponents per case and realisation, along each realisation's own noise path.
+
+    Parameters
+    ----------
+    system_or_params : GearParams, None or solvers.System
+        A :class:`GearParams` (or ``None``: the defaults) for the gear ``model``
+        swept over ``eps``; or a user-defined :class:`solvers.System` with a
+        ``jacobian`` or ``tangent``, given ``x0`` (dim,) or (n_cases, dim), ``params``
+        (n_params,) or (n_cases, n_params), ``constants`` and ``period`` (the
+        renormalisation interval, the gear's mesh period), with dimension ``case``
+        (or, with ``parameter``, the swept parameter whose values ``eps`` holds).
+    eps : float or array_like (n_cases,) or None
+        The gear's stiffness amplitudes (``None``: ``params.eps``), or the values of a user system's
+        swept ``parameter``.
+    noise : NoiseModel or None
+        As in :func:`stochgear.bifurcation` (for a user system, ``target`` is a parameter name or row).
+    realisations : int
+        Realisations per case (independent draws of the noise).
+    seed : int
+        Seed of every draw, in [0, 2^64).
+    transient, periods : int
+        Periods discarded, then averaged over.
+    steps_per_period : int
+        Fixed steps per forcing period (the first step of an adaptive method).
+    spectrum : bool or int
+        ``False``: the largest exponent only; ``True``: all ``dim``; an int ``k``: the ``k`` largest.
+    warmup : int
+        Periods of the transient (its last ones) in which the tangent vectors already
+        run, to align with the leading directions; before them the state runs alone.
+    method : str or None
+        A method of :data:`solvers.METHOD_TABLE` (``None``: the noise model's default).
+    model : str or GearModel
+        The gear model, ``"helical"`` or ``"spur"``.
+    x0 : array_like (dim,) or (n_cases, dim) or None
+        Initial states (the gear: ``None`` is the static equilibrium).
+    params : array_like (n_params,) or (n_cases, n_params) or None
+        A user system's parameters (without ``parameter``, the rows are the cases).
+    constants : sequence of float or None
+        A user system's constants.
+    period : float or None
+        A user system's renormalisation interval (its forcing period; default 1). The gear's is its mesh
+        period ``2 pi / GearParams.w`` and takes none.
+    response : int or str
+        A user system's response coordinate, a state index or name.
+    parameter : str or None
+        A user system's swept parameter (one of ``system.param_names``), whose values ``eps`` holds.
+    batches : int
+        Batch means for the per-path standard error.
+    confidence : float
+        Level of the intervals across realisations.
+    zero_one : bool
+        Also the 0-1 test's K on the section samples of coordinate ``response`` (gear: x9).
+    bound : float
+        A path whose state leaves ``|x_k| <= bound`` is stopped and flagged (NaN exponents).
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``lle``, ``lle_stderr`` (case, realisation); ``lle_running`` (case, realisation, time);
+        ``lle_mean``, ``lle_ci_low``, ``lle_ci_high`` (case): across realisations (t-interval;
+        with one realisation, the batch-means interval of that path); with a spectrum
+        ``exponents``, ``exponents_stderr`` (case, realisation, exponent), ``exponent_sum`` and
+        ``exponents_mean`` (case, exponent); ``zero_one_K`` (case, realisation); ``section``
+        (case, realisation, sample); ``status``; attribute ``manifest`` (and ``jacobian_trace``
+        for the gear: what the spectrum must sum to). The case dimension is ``eps`` for the gear.
+    """
+    transient, periods, batches, warmup, confidence = check_averaging(transient, periods, batches, warmup, confidence)
+    problem = build_problem(
+        system_or_params,
+        eps,
+        parameter=parameter,
+        model=model,
+        x0=x0,
+        params=params,
+        constants=constants,
+        period=period,
+        response=response,
+        noise=noise,
+        realisations=realisations,
+        seed=seed,
+        method=method,
+        steps_per_period=steps_per_period,
+        bound=bound,
+    )
+    k = tangent_vectors(problem, spectrum)
+    T = problem.period
+    section = problem.section(transient, periods)
+    tangent = problem.tangent(k, start=transient * T, count=periods, begin=max(0, transient - warmup) * T)
+    bar = ProgressBar.open(progress, problem.n_paths, "lyapunov")
+    sol = problem.run((transient + periods) * T, samples=[section], tangent=tangent, progress=bar)
+    if bar is not None:
+        bar.close()
+    est = exponents_from_logs(sol.tangent_log, T, batches)
+    exps = problem.split(est["exponents"], 1)  # (case, R, k)
+    errs = problem.split(est["stderr"], 1)
+    running = problem.split(est["running"][:, 0], 1)  # (case, R, count)
+    case = problem.case_name
+    poincare = problem.split(sol.samples[0][:, problem.response], 1)  # (case, R, sample)
+    coords = problem.coords()
+    del coords["state"]
+    coords["time"] = (
+        "time",
+        (transient + np.arange(1, periods + 1)) * T,
+        {"long_name": "time of each renormalisation", "units": "1"},
+    )
+    coords["sample"] = ("sample", np.arange(periods), {"long_name": "period index after the transient"})
+    data = {
+        **lle_variables(exps[..., 0], errs[..., 0], case, batches, confidence),
+        "lle_running": (
+            (case, "realisation", "time"),
+            running,
+            {"long_name": "running estimate of lle", "units": UNIT},
+        ),
+        "section": (
+            (case, "realisation", "sample"),
+            poincare,
+            {"long_name": f"{problem.response_name} on the section t = kT", "units": "1"},
+        ),
+        "status": status_variable(problem.split(sol.status, 0), (case, "realisation")),
+    }
+    if k > 1:
+        coords["exponent"] = ("exponent", np.arange(1, k + 1), {"long_name": "exponent index, largest first"})
+        data["exponents"] = (
+            (case, "realisation", "exponent"),
+            exps,
+            {"long_name": "Lyapunov exponents", "units": UNIT},
+        )
+        data["exponents_stderr"] = (
+            (case, "realisation", "exponent"),
+            errs,
+            {"long_name": "standard errors of the exponents", "units": UNIT},
+        )
+        data["exponent_sum"] = (
+            (case, "realisation"),
+            exps.sum(axis=-1),
+            {"long_name": "sum of the exponents", "units": UNIT},
+        )
+        data["exponents_mean"] = (
+            (case, "exponent"),
+            exps.mean(axis=1),
+            {"long_name": "exponents, mean over realisations", "units": UNIT},
+        )
+    if zero_one:
+        data["zero_one_K"] = (
+            (case, "realisation"),
+            zero_one_test(poincare, seed=problem.seed),
+            {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"},
+        )
+    attrs = {
+        "title": f"stochgear Lyapunov exponents, {problem.model}",
+        "model": problem.model,
+        "period": T,
+        "manifest": problem.manifest(
+            "lyapunov",
+            transient=transient,
+            periods=periods,
+            vectors=k,
+            spectrum=spectrum,
+            zero_one=zero_one,
+            warmup=warmup,
+            batches=batches,
+            confidence=confidence,
+        ),
+    }
+    trace = problem.jacobian_trace
+    if trace is not None:
+        attrs["jacobian_trace"] = trace
+    return stamp(xr.Dataset(data, coords=coords, attrs=attrs))
+
+
+def two_trajectory_lle(
+    params: GearParams | None = None,
+    eps=None,
+    *,
+    transient: int = 200,
+    periods: int = 500,
+    steps_per_period: int = 256,
+    separation: float = 1e-8,
+    model="helical",
+    batches: int = BATCHES,
+) -> dict:
+    """The largest exponent of the deterministic gear by two nearby trajectories (Benettin), no Jacobian.
+
+    A copy of each path starts ``separation`` away along a fixed direction; after
+    every mesh period the distance ``d`` is measured, ``log(d / separation)``
+    accumulated, and the copy pulled back to ``separation`` along the current
+    difference.
+
+    Parameters
+    ----------
+    params : GearParams or None
+        The gear (default ``GearParams()``).
+    eps : array_like (n_eps,) or None
+        Stiffness amplitudes (default ``params.eps``).
+    transient, periods : int
+        Mesh periods discarded, then averaged over.
+    steps_per_period : int
+        RK4 steps per mesh period.
+    separation : float
+        The distance of the copy.
+    model : str or GearModel
+    batches : int
+        Batches of the batch-means standard error.
+
+    Returns
+    -------
+    dict
+        ``lle`` (n_eps,) and its ``stderr`` (batch means).
+    """
+    params = GearParams() if params is None else params
+    model: GearModel = get_model(model)
+    eps = np.atleast_1d(np.asarray(params.eps if eps is None else eps, dtype=float))
+    T = params.period
+    dt = T / steps_per_period
+    n = eps.size
+    P = np.concatenate([model.parameters(params, eps)] * 2, axis=1)
+    q = model.constants(params)
+    x = np.tile(model.equilibrium(params)[:, None], (1, n))
+    x = solvers.solve(model.system, x, P[:, :n], q, t_span=(0.0, transient * T), dt=dt).final_state
+    direction = np.random.default_rng(1).standard_normal(model.system.dim)
+    if model.phase is not None:
+        direction[model.phase] = 0.0  # the neutral phase direction is not one of the gear's
+    y = x + separation * (direction / np.linalg.norm(direction))[:, None]
+    logs = np.empty((periods, 1, n))
+    for m in range(periods):
+        t0 = (transient + m) * T
+        end = solvers.solve(model.system, np.concatenate([x, y], axis=1), P, q, t_span=(t0, t0 + T), dt=dt).final_state
+        x, y = end[:, :n], end[:, n:]
+        d = np.linalg.norm(y - x, axis=0)
+        logs[m, 0] = np.log(d / separation)
+        y = x + (y - x) * (separation / d)
+    est = exponents_from_logs(logs, T, batches)
+    return dict(lle=est["exponents"][0], stderr=est["stderr"][0])

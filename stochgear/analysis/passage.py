@@ -1,0 +1,146 @@
+"""First-passage times across realisations: when a coordinate first crosses a level (the gear: contact loss).
+
+For the gear, ``x9`` is the dynamic transmission error over the half-backlash ``b`` and the teeth are in
+contact on the drive side while ``x9 > b``; the first downward crossing of ``b`` is the first contact loss.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+import solvers
+from solvers.checks import check_int, check_real
+from stochgear.analysis.statistics import binomial_interval
+from stochgear.core.execution import ProgressBar
+from stochgear.core.manifest import stamp
+from stochgear.core.model import state_index
+from stochgear.core.problem import build_problem
+from stochgear.core.status import status_variable
+
+
+def first_passage(
+    system_or_params=None,
+    eps=None,
+    *,
+    level: float | None = None,
+    coordinate=None,
+    direction: str = "down",
+    periods: int = 100,
+    transient: int = 0,
+    confidence: float = 0.95,
+    progress: bool = False,
+    **setup,
+) -> xr.Dataset:
+    """The first time each path's coordinate crosses a level, and its distribution over the realisations.
+
+    The time is counted from the end of the transient: ``T_r = inf {t > 0 : x_k(t_tr + t)`` crosses the
+    level``}`` (crossings located by linear interpolation inside the step; see
+    :class:`solvers.FirstPassage`). A path that has not crossed by the end is censored at
+    ``periods T``; the survival function ``S(t) = P(T > t)`` is then estimated, without bias, by the
+    fraction of realisations that have not crossed by ``t`` (every path is observed to the same time).
+
+    Parameters
+    ----------
+    system_or_params : GearParams, None or solvers.System
+        The gear swept over ``eps``, or a user system (with ``x0``, ``params``, ... in ``setup``).
+    eps : float or array (n_cases,)
+        The gear's eps, or the swept parameter's values.
+    level : float or None
+        The level; ``None`` for the gear is its half-backlash ``b`` (required for a user system).
+    coordinate : int, str or None
+        The state coordinate (index or name); ``None`` is the response coordinate (the gear: ``x9``).
+    direction : {"down", "up"}
+        ``down``: from above to at-or-below the level (the gear's contact loss); ``up``: the reverse.
+    periods, transient : int
+        Forcing periods watched, after ``transient`` periods not watched.
+    confidence : float
+        Level of the binomial intervals of the fraction crossed.
+    progress : bool
+        Show a progress bar.
+    **setup
+        The run's description, as :func:`stochgear.core.problem.build_problem` takes it (``noise``,
+        ``realisations``, ``seed``, ``method``, ``steps_per_period``, ``model``, ``x0``, ``params``,
+        ``constants``, ``period``, ``response``, ``parameter``, ``rtol``, ``atol``, ``bound``).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``time`` (case, realisation): the first-passage times, NaN where censored or flagged;
+        ``survival`` (case, elapsed): ``S(t)`` at whole periods ``t = k T``, ``k = 0 .. periods``;
+        ``crossed``, ``crossed_ci_low``, ``crossed_ci_high`` (case): the fraction that crossed by the
+        end (of the paths not flagged) and its Wilson interval; ``median_time`` (case): ``S^-1(1/2)``,
+        NaN while fewer than half crossed; ``status`` (case, realisation).
+    """
+    periods = check_int(periods, "periods", 1)
+    transient = check_int(transient, "transient", 0)
+    confidence = check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True)
+    problem = build_problem(system_or_params, eps, **setup)
+    if solvers.METHOD_TABLE[problem.method].adaptive:
+        raise ValueError(f"first_passage needs a fixed-step method; got {problem.method!r}")
+    k = problem.response if coordinate is None else state_index(problem.system, coordinate, "coordinate")
+    if level is None:
+        if problem.gear_params is None:
+            raise ValueError("level is required for a user system (the gear's default is its half-backlash b)")
+        level = problem.gear_params.b
+    level = check_real(level, "level")
+    T = problem.period
+    recorder = solvers.FirstPassage(k, level, direction, start=transient * T)
+    bar = ProgressBar.open(progress, problem.n_paths, "first passage")
+    sol = problem.run((transient + periods) * T, recorders=[recorder], progress=bar)
+    if bar is not None:
+        bar.close()
+    times = problem.split(sol.recorded[0] - transient * T, 0)  # (case, realisation)
+    ok = problem.split(sol.status == 0, 0)
+    elapsed = np.arange(periods + 1) * T
+    n_ok = ok.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        crossed_by = (times[:, :, None] <= elapsed[None, None, :]).sum(axis=1)
+        survival = 1.0 - crossed_by / n_ok[:, None]
+        crossed = np.isfinite(times).sum(axis=1)
+        fraction = crossed / n_ok
+    low, high = binomial_interval(crossed, n_ok, confidence)
+    median = np.full(problem.n_cases, np.nan)
+    for c in range(problem.n_cases):
+        if 2 * crossed[c] >= n_ok[c] > 0:
+            median[c] = np.quantile(np.where(np.isfinite(times[c]), times[c], np.inf)[ok[c]], 0.5, method="lower")
+    case = problem.case_name
+    coords = problem.coords()
+    coords["elapsed"] = ("elapsed", elapsed, {"long_name": "time after the transient", "units": "1"})
+    name = problem.system.state_names[k]
+    return stamp(
+        xr.Dataset(
+            {
+                "time": (
+                    (case, "realisation"),
+                    times,
+                    {"long_name": f"first {direction}ward crossing of {level:g} by {name} after the transient"},
+                ),
+                "survival": ((case, "elapsed"), survival, {"long_name": "fraction not yet crossed, S(t)"}),
+                "crossed": ((case,), fraction, {"long_name": "fraction crossed by the end"}),
+                "crossed_ci_low": ((case,), low, {"long_name": f"{confidence:.0%} Wilson interval, low"}),
+                "crossed_ci_high": ((case,), high, {"long_name": f"{confidence:.0%} Wilson interval, high"}),
+                "median_time": ((case,), median, {"long_name": "median first-passage time (NaN: under half crossed)"}),
+                "status": status_variable(problem.split(sol.status, 0), (case, "realisation")),
+                **problem.noise_draws(transient + periods),
+            },
+            coords=coords,
+            attrs={
+                "title": f"stochgear first-passage times, {problem.model}",
+                "model": problem.model,
+                "coordinate": name,
+                "level": level,
+                "direction": direction,
+                "mesh_period": T,
+                "manifest": problem.manifest(
+                    "first_passage",
+                    level=level,
+                    coordinate=name,
+                    direction=direction,
+                    periods=periods,
+                    transient=transient,
+                    confidence=confidence,
+                ),
+            },
+        )
+    )

@@ -1,0 +1,25 @@
+"""The helical (and spur) gear pair: parameters, compiled drift and Jacobian, and the gear's own checks.
+
+* :mod:`~stochgear.models.gear.params`: :class:`GearParams`, the dimensionless parameters;
+* :mod:`~stochgear.models.gear.kernels`: the time forms' compiled functions (backlash, mesh terms, drift,
+  Jacobian, tangent, noise directions);
+* :mod:`~stochgear.models.gear.phase_kernels`: the phase forms (the mesh phase as a state);
+* :mod:`~stochgear.models.gear.forms`: the systems and :class:`GearModel` (``HELICAL``, ``SPUR`` and their
+  phase forms);
+* :mod:`~stochgear.models.gear.checks`: the warning when a perturbation can make the stiffness negative.
+"""
+
+from stochgear._lazy import lazy_exports
+
+_EXPORTS = {
+    "GearParams": "stochgear.models.gear.params",
+    "GearModel": "stochgear.models.gear.forms",
+    "HELICAL": "stochgear.models.gear.forms",
+    "SPUR": "stochgear.models.gear.forms",
+    "HELICAL_PHASE": "stochgear.models.gear.forms",
+    "SPUR_PHASE": "stochgear.models.gear.forms",
+    "get_model": "stochgear.models.gear.forms",
+    "NegativeStiffnessWarning": "stochgear.models.gear.checks",
+}
+__all__ = list(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

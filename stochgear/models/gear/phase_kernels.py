@@ -1,0 +1,374 @@
+"""The gear's phase forms: the mesh phase ``theta`` as a state with ``theta' = w``, the forcing read as
+``cos(theta)`` and ``sin(theta + phi_h)``, for a perturbed mesh frequency ``w``."""
+
+from __future__ import annotations
+
+from numba import njit
+
+from solvers.trig import sincos
+from stochgear.models.gear.kernels import (
+    H_COS_PHI,
+    H_RG,
+    H_RP,
+    H_TANB,
+    P_B,
+    P_EPS,
+    P_FE,
+    PARAM_NAMES,
+    S_COS_PHI,
+    backlash,
+    backlash_offset_slope,
+    helical_drift,
+    helical_jacobian,
+    helical_noise_direction,
+    helical_noise_direction_jvp,
+    helical_tangent,
+    spur_drift,
+    spur_jacobian,
+    spur_noise_direction,
+    spur_noise_direction_jvp,
+    spur_tangent,
+    write_velocity_rows,
+)
+
+P_W = 5  # the phase forms' extra per-path parameter: the mesh frequency of ``theta' = w``
+
+
+PHASE_PARAM_NAMES = PARAM_NAMES + ("w",)
+
+
+@njit(inline="always")
+def no_time_terms(t, q):
+    """The phase forms' time terms: none (their forcing reads the phase state).
+
+    Parameters
+    ----------
+    t : float
+    q : tuple of float
+
+    Returns
+    -------
+    tuple
+        Empty.
+    """
+    return ()
+
+
+@njit(inline="always")
+def mesh_phase_terms(theta, q, i):
+    """The phase forms' forcing terms ``(cos(theta), sin(theta + phi_h), sin(theta), cos(theta + phi_h))``.
+
+    The first two take the place of the time-forced models' ``(cos(w t), sin(w t + phi_h))``; the last two
+    are their derivatives' factors. One :func:`solvers.trig.sincos` (vectorised over the paths) and the
+    constants ``q[i] = cos(phi_h)``, ``q[i + 1] = sin(phi_h)``.
+
+    Parameters
+    ----------
+    theta : float
+        The mesh phase.
+    q : tuple of float
+        The constants.
+    i : int
+        The index of ``cos(phi_h)`` in ``q``.
+
+    Returns
+    -------
+    tuple of 4 float
+    """
+    s, c = sincos(theta)
+    cp, sp = q[i], q[i + 1]
+    return (c, s * cp + c * sp, s, c * cp - s * sp)
+
+
+@njit(inline="always")
+def _phase_column(q, P, X, j, response, ph):
+    """``(d(k55 f)/d theta, d(Fe w^2 sin(theta + phi_h))/d theta)`` for the mesh displacement ``X[response]``,
+    ``ph`` the :func:`mesh_phase_terms`."""
+    dkf = P[P_EPS, j] * ph[2] * backlash(X[response, j], P[P_B, j])
+    return dkf, P[P_FE, j] * q[0] * q[0] * ph[3]
+
+
+@njit(inline="always")
+def _add_helical_mesh_force_change(q, out, j, dkf, extra):
+    """Add to column ``j`` what a change ``dkf`` of the mesh force ``k55 f(x9)`` changes in the helical
+    drift (``a2 -= rp dkf``, ``a4 -= rp tanB dkf``, ``a6 += rg dkf``, ``a8 -= rg tanB dkf``,
+    ``a10 = a2 - a6 - dkf``), and ``extra`` to ``x10'``."""
+    rp, rg, tb = q[H_RP], q[H_RG], q[H_TANB]
+    out[1, j] -= rp * dkf
+    out[3, j] -= rp * tb * dkf
+    out[5, j] += rg * dkf
+    out[7, j] -= rg * tb * dkf
+    out[9, j] += extra - (rp + rg + 1.0) * dkf
+
+
+@njit(inline="always")
+def helical_phase_drift(t, tt, q, P, X, D, j):
+    """The helical pair driven by its mesh phase ``theta = x11``: :func:`helical_drift` with ``cos(theta)``,
+    ``sin(theta + phi_h)`` for ``cos(w t)``, ``sin(w t + phi_h)``, and ``theta' = P[w]``.
+
+    Parameters
+    ----------
+    t : float
+        Time.
+    tt : tuple
+        Empty (:func:`no_time_terms`).
+    q : tuple of float
+        The system's constants.
+    P : ndarray (6, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b, w``.
+    X : ndarray (11, lanes)
+        States (``x1 .. x10, theta``).
+    D : ndarray (11, lanes)
+        Output.
+    j : int
+        The lane (path) written.
+    """
+    helical_drift(t, mesh_phase_terms(X[10, j], q, H_COS_PHI), q, P, X, D, j)
+    D[10, j] = P[P_W, j]
+
+
+@njit(inline="always")
+def helical_phase_jacobian(t, tt, q, P, X, J, j):
+    """The helical phase form's Jacobian (11 x 11): :func:`helical_jacobian`, the phase column
+    ``d a / d theta`` and a zero phase row.
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (11, lanes)
+    J : ndarray (11, 11, lanes)
+        Output.
+    j : int
+    """
+    ph = mesh_phase_terms(X[10, j], q, H_COS_PHI)
+    helical_jacobian(t, ph, q, P, X, J, j)
+    for c in range(11):
+        J[10, c, j] = 0.0
+    for r in range(10):
+        J[r, 10, j] = 0.0
+    dkf, dfe = _phase_column(q, P, X, j, 8, ph)
+    J[1, 10, j] = -q[H_RP] * dkf
+    J[3, 10, j] = -q[H_RP] * q[H_TANB] * dkf
+    J[5, 10, j] = q[H_RG] * dkf
+    J[7, 10, j] = -q[H_RG] * q[H_TANB] * dkf
+    J[9, 10, j] = J[1, 10, j] - J[5, 10, j] - dkf + dfe
+
+
+@njit(inline="always")
+def helical_phase_tangent(t, tt, q, P, X, V, out, j):
+    """``out[:, j] = J V[:, j]`` of the helical phase form (the phase row zero: ``V[10]`` is constant).
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (11, lanes)
+    V : ndarray (11, lanes)
+    out : ndarray (11, lanes)
+        Output.
+    j : int
+    """
+    ph = mesh_phase_terms(X[10, j], q, H_COS_PHI)
+    helical_tangent(t, ph, q, P, X, V, out, j)
+    dkf, dfe = _phase_column(q, P, X, j, 8, ph)
+    v = V[10, j]
+    _add_helical_mesh_force_change(q, out, j, dkf * v, dfe * v)
+    out[10, j] = 0.0
+
+
+@njit(inline="always")
+def helical_phase_noise_direction(t, tt, q, P, X, G, j, k):
+    """``G[:, j] = d a / d P[k]`` of the helical phase form: :func:`helical_noise_direction` for the
+    parameters of the time-forced pair, the unit phase vector ``e_theta`` for ``w`` (row 5).
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (11, lanes)
+    G : ndarray (11, lanes)
+        Output.
+    j : int
+    k : int
+        The perturbed parameter row.
+    """
+    helical_noise_direction(t, mesh_phase_terms(X[10, j], q, H_COS_PHI), q, P, X, G, j, k)
+    on_phase = k == P_W
+    if on_phase:
+        write_velocity_rows(G, j, 0.0, 0.0, 0.0, 0.0, 0.0)
+    G[10, j] = 1.0 if on_phase else 0.0
+
+
+@njit(inline="always")
+def helical_phase_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]`` of the helical phase form, the phase derivative included.
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (11, lanes)
+    V : ndarray (11, lanes)
+    out : ndarray (11, lanes)
+        Output.
+    j : int
+    k : int
+        The perturbed parameter row.
+    """
+    ph = mesh_phase_terms(X[10, j], q, H_COS_PHI)
+    helical_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
+    d, extra = _phase_direction_derivative(q, P, X, j, 8, ph, k)
+    v = V[10, j]
+    _add_helical_mesh_force_change(q, out, j, d * v, extra * v)
+    out[10, j] = 0.0
+
+
+@njit(inline="always")
+def _phase_direction_derivative(q, P, X, j, response, ph, k):
+    """``d/d theta`` of the noise direction of row ``k``: ``(d/d theta of d(k55 f)/d P[k],
+    d/d theta of the direct term of P[k] in the mesh equation)``, ``ph`` the :func:`mesh_phase_terms`."""
+    u, b = X[response, j], P[P_B, j]
+    if k == P_EPS:  # d(k55 f)/d eps = -cos(theta) f
+        return ph[2] * backlash(u, b), 0.0
+    if k == P_B:  # d(k55 f)/d b = (1 - eps cos(theta)) df/db
+        return P[P_EPS, j] * ph[2] * backlash_offset_slope(u, b), 0.0
+    if k == P_FE:  # w^2 sin(theta + phi_h)
+        return 0.0, q[0] * q[0] * ph[3]
+    return 0.0, 0.0
+
+
+@njit(inline="always")
+def spur_phase_drift(t, tt, q, P, X, D, j):
+    """The spur form driven by its mesh phase ``theta = X[2]``: :func:`spur_drift` with the phase terms
+    and ``theta' = P[w]``.
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty (:func:`no_time_terms`).
+    q : tuple of float
+    P : ndarray (6, lanes)
+        Per-path parameters ``eps, FT, Fe, z55, b, w``.
+    X : ndarray (3, lanes)
+        States (``x, v, theta``).
+    D : ndarray (3, lanes)
+        Output.
+    j : int
+    """
+    spur_drift(t, mesh_phase_terms(X[2, j], q, S_COS_PHI), q, P, X, D, j)
+    D[2, j] = P[P_W, j]
+
+
+@njit(inline="always")
+def spur_phase_jacobian(t, tt, q, P, X, J, j):
+    """The spur phase form's Jacobian (3 x 3): :func:`spur_jacobian`, the phase column, a zero phase row.
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (3, lanes)
+    J : ndarray (3, 3, lanes)
+        Output.
+    j : int
+    """
+    ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
+    spur_jacobian(t, ph, q, P, X, J, j)
+    dkf, dfe = _phase_column(q, P, X, j, 0, ph)
+    J[0, 2, j] = 0.0
+    J[1, 2, j] = dfe - dkf
+    J[2, 0, j] = 0.0
+    J[2, 1, j] = 0.0
+    J[2, 2, j] = 0.0
+
+
+@njit(inline="always")
+def spur_phase_tangent(t, tt, q, P, X, V, out, j):
+    """``out[:, j] = J V[:, j]`` of the spur phase form.
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (3, lanes)
+    V : ndarray (3, lanes)
+    out : ndarray (3, lanes)
+        Output.
+    j : int
+    """
+    ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
+    spur_tangent(t, ph, q, P, X, V, out, j)
+    dkf, dfe = _phase_column(q, P, X, j, 0, ph)
+    out[1, j] += (dfe - dkf) * V[2, j]
+    out[2, j] = 0.0
+
+
+@njit(inline="always")
+def spur_phase_noise_direction(t, tt, q, P, X, G, j, k):
+    """``G[:, j] = d a / d P[k]`` of the spur phase form (``e_theta`` for ``w``, row 5).
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (3, lanes)
+    G : ndarray (3, lanes)
+        Output.
+    j : int
+    k : int
+        The perturbed parameter row.
+    """
+    spur_noise_direction(t, mesh_phase_terms(X[2, j], q, S_COS_PHI), q, P, X, G, j, k)
+    on_phase = k == P_W
+    if on_phase:
+        G[1, j] = 0.0
+    G[2, j] = 1.0 if on_phase else 0.0
+
+
+@njit(inline="always")
+def spur_phase_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]`` of the spur phase form, the phase derivative included.
+
+    Parameters
+    ----------
+    t : float
+    tt : tuple
+        Empty.
+    q : tuple of float
+    P : ndarray (6, lanes)
+    X : ndarray (3, lanes)
+    V : ndarray (3, lanes)
+    out : ndarray (3, lanes)
+        Output.
+    j : int
+    k : int
+        The perturbed parameter row.
+    """
+    ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
+    spur_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
+    d, extra = _phase_direction_derivative(q, P, X, j, 0, ph, k)
+    out[1, j] += (extra - d) * V[2, j]
+    out[2, j] = 0.0

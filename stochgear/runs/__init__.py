@@ -1,0 +1,20 @@
+"""Runs at scale and for regression suites.
+
+* :mod:`~stochgear.runs.sweep` and :mod:`~stochgear.runs.store`: chunked, resumable sweeps on local cores or
+  a Dask cluster, and their store on disk;
+* :mod:`~stochgear.runs.regression`: rerun a result from its manifest and compare;
+* :mod:`~stochgear.runs.pytest_plugin`: the ``stochgear_regression`` fixture;
+* :mod:`~stochgear.runs.warmup`: compile the standard compositions into the kernel cache.
+"""
+
+from stochgear._lazy import lazy_exports
+
+_EXPORTS = {
+    "SweepConfig": "stochgear.runs.sweep",
+    "run_sweep": "stochgear.runs.sweep",
+    "rerun": "stochgear.runs.regression",
+    "rerun_store": "stochgear.runs.regression",
+    "compare": "stochgear.runs.regression",
+}
+__all__ = list(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

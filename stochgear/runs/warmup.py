@@ -1,0 +1,79 @@
+"""Compile the standard compositions into the kernel cache once (``stochgear cache warm``).
+
+A cluster image, a CI job or a new laptop runs this once; afterwards every
+process loads these kernels from the disk cache (:mod:`solvers.kernel_cache`)
+in a fraction of a second. Each entry is a tiny call through the public API
+that needs the same kernel as the real work (the kernel depends on the
+composition, not on the number of paths or periods).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+from solvers import kernel_cache
+from stochgear.analysis.exponents import lyapunov
+from stochgear.analysis.orbits import periodic_orbit
+from stochgear.analysis.response import bifurcation, simulate
+from stochgear.models.gear.params import GearParams
+from stochgear.noise.catalogue import reading
+
+
+def standard_calls() -> list[tuple[str, Callable[[], object]]]:
+    """The calls that compile the kernels most work needs.
+
+    The gear with rk4, dopri5 and srk, with and without the tangent, and the readings.
+
+    Returns
+    -------
+    list of (str, callable)
+        ``(what, call)``.
+    """
+    p = GearParams()
+    eps = [0.2]
+    tiny = dict(transient=1, record=20)  # 20 samples: the least the 0-1 test of lyapunov=True takes
+    calls = [
+        ("rk4 (deterministic, constant sample, per-cycle)", lambda: bifurcation(p, eps, **tiny)),
+        ("rk4 + largest Lyapunov exponent", lambda: bifurcation(p, eps, lyapunov=True, **tiny)),
+        ("rk4 + Lyapunov spectrum", lambda: lyapunov(p, eps, transient=1, periods=2, spectrum=True, zero_one=False)),
+        ("dopri5", lambda: simulate(p, eps, periods=2, method="dopri5")),
+        ("dopri5 + variational (periodic orbits)", lambda: periodic_orbit(p, 0.2, transient=2)),
+    ]
+    for name in ("coloured", "white"):
+        noise = reading(name, 0.03, 1.0)
+        calls.append((f"{name} noise", lambda noise=noise: bifurcation(p, eps, noise=noise, realisations=1, **tiny)))
+        calls.append(
+            (
+                f"{name} noise + largest Lyapunov exponent",
+                lambda noise=noise: bifurcation(p, eps, noise=noise, realisations=1, lyapunov=True, **tiny),
+            )
+        )
+    return calls
+
+
+def warm_cache(log: Callable[[str], None] = print) -> dict:
+    """Run :func:`standard_calls`, so that later processes load their kernels from the disk cache.
+
+    Parameters
+    ----------
+    log : callable
+        Receives one line per call.
+
+    Returns
+    -------
+    dict
+        ``seconds`` (``{what: seconds}``), and the numbers of kernels ``compiled`` and ``loaded``.
+    """
+    seconds = {}
+    before = dict(kernel_cache.STATS)
+    for what, call in standard_calls():
+        misses = kernel_cache.STATS["misses"]
+        t0 = time.perf_counter()
+        call()
+        seconds[what] = time.perf_counter() - t0
+        done = "compiled" if kernel_cache.STATS["misses"] > misses else "loaded"
+        log(f"{what}: {done} in {seconds[what]:.1f} s")
+    compiled = kernel_cache.STATS["misses"] - before["misses"]
+    loaded = kernel_cache.STATS["hits"] - before["hits"]
+    return {"seconds": seconds, "compiled": compiled, "loaded": loaded}
