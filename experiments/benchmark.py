@@ -87,10 +87,11 @@ def main():
     )
 
     t0 = time.perf_counter()
-    sg.bifurcation(params, eps, transient=transient, record=record, steps_per_period=spp)
+    sg.bifurcation(params, eps, transient=transient, record=record, run=sg.Run(steps_per_period=spp))
     cold = time.perf_counter() - t0
     warm, warm_median = best_of(
-        repeats, lambda: sg.bifurcation(params, eps, transient=transient, record=record, steps_per_period=spp)
+        repeats,
+        lambda: sg.bifurcation(params, eps, transient=transient, record=record, run=sg.Run(steps_per_period=spp)),
     )
     print(f"diagram cold (compile included): {cold:.2f} s")
     print(
@@ -157,7 +158,7 @@ p = sg.GearParams()
 if kind == "simulate":
     sg.simulate(p, 0.2, periods=5)
 elif kind == "srk":
-    sg.simulate(p, 0.2, periods=5, noise=sg.noise.WhiteNoise(0.03), method="srk")
+    sg.simulate(p, 0.2, periods=5, noise=sg.noise.WhiteNoise(0.03, target="eps"), method="srk")
 elif kind == "lyapunov":
     sg.lyapunov(p, [0.2], transient=2, periods=20)
 else:
@@ -310,11 +311,14 @@ def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
             f"{100 * (ratio - 1):+.0f}% (goal <= 30%: {'met' if ratio <= 1.3 else 'not met'})"
         )
     kw = dict(transient=transient, steps_per_period=spp)
-    stationary_statistics(params, eps[:2], transient=2, periods=10)  # compile
+    stationary_statistics(params, eps[:2], averaging=sg.Averaging(transient=2, periods=10))  # compile
     best = [np.inf, np.inf]
     for _ in range(repeats):
         best[0] = min(best[0], best_of(1, lambda: sg.bifurcation(params, eps, record=periods, **kw))[0])
-        best[1] = min(best[1], best_of(1, lambda: stationary_statistics(params, eps, periods=periods, **kw))[0])
+        best[1] = min(
+            best[1],
+            best_of(1, lambda: stationary_statistics(params, eps, averaging=sg.Averaging(periods=periods), **kw))[0],
+        )
     print(
         f"end to end, {eps.size} eps: bifurcation {best[0]:.2f} s, stationary_statistics {best[1]:.2f} s "
         f"({best[1] / best[0]:.2f}x; pilot run for the ranges and post-processing included)"
@@ -327,11 +331,15 @@ def lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps)
         "plain diagram": lambda: sg.bifurcation(params, eps, **kw),
         "diagram + LLE (default warm-up)": lambda: sg.bifurcation(params, eps, lyapunov=True, **kw),
         "LLE, tangent over all periods": lambda: sg.lyapunov(
-            params, eps, transient=transient, periods=record, warmup=transient, steps_per_period=spp, zero_one=False
+            params,
+            eps,
+            zero_one=False,
+            run=sg.Run(steps_per_period=spp),
+            averaging=sg.Averaging(transient=transient, periods=record, warmup=transient),
         ),
     }
     sg.bifurcation(params, eps[:2], transient=2, record=2, lyapunov=True)  # compile
-    sg.lyapunov(params, eps[:2], transient=2, periods=2, zero_one=False)
+    sg.lyapunov(params, eps[:2], zero_one=False, averaging=sg.Averaging(transient=2, periods=2))
     best = {}
     for _ in range(repeats):  # interleaved, so that a busy moment hits every variant alike
         for name, fn in runs.items():
@@ -448,13 +456,15 @@ def sde_benchmark(params, *, quick: bool, repeats: int):
         record=50 if not quick else 10,
         realisations=8,
         seed=1,
-        noise=WhiteNoise(0.03),
+        noise=WhiteNoise(0.03, target="eps"),
     )
     cost = {}
     for method, steps in (("srk", 256), ("em", em_steps)):
-        sg.bifurcation(params, eps[:2], steps_per_period=steps, method=method, **dict(kw, transient=1, record=2))
+        sg.bifurcation(
+            params, eps[:2], run=sg.Run(method=method, steps_per_period=steps), **dict(kw, transient=1, record=2)
+        )
         t0 = time.perf_counter()
-        sg.bifurcation(params, eps, steps_per_period=steps, method=method, **kw)
+        sg.bifurcation(params, eps, run=sg.Run(method=method, steps_per_period=steps), **kw)
         cost[method] = time.perf_counter() - t0
     print(
         f"white-noise diagram ({eps.size} eps x 8 realisations x {kw['transient'] + kw['record']} periods): "

@@ -46,19 +46,17 @@ def benchmark(grid: int) -> None:
         0.35,
         x=("x9", np.linspace(-1, 3, 4)),
         y=("x10", np.linspace(-1.5, 1.5, 4)),
-        transient=2,
-        record=4,
-        max_period=2,
+        settle=sg.Settle(transient=2, record=4, max_period=2),
     )
     n = grid * grid
     steps = n * (TRANSIENT + RECORD + 1) * 256
     t0 = time.perf_counter()
-    ds = basins(params, 0.35, **axes, transient=TRANSIENT, record=RECORD)
+    ds = basins(params, 0.35, settle=sg.Settle(transient=TRANSIENT, record=RECORD), **axes)
     t_basins = time.perf_counter() - t0
     print(f"1. basins {grid} x {grid} at eps 0.35: {t_basins:.1f} s, {steps / t_basins / 1e6:.1f} M path-steps/s")
     print(f"   attractors: {list(zip(ds.kind.values, np.round(ds.fraction.values, 4)))}")
 
-    problem = build_problem(params, [0.35], realisations=n)
+    problem = build_problem(params, [0.35], run=sg.Run(realisations=n))
     x0 = np.repeat(problem.x0, n, axis=1)
     gx, gy = np.meshgrid(axes["x"][1], axes["y"][1])
     x0[8], x0[9] = gx.ravel(), gy.ravel()
@@ -89,7 +87,7 @@ def benchmark(grid: int) -> None:
     band = np.round(np.arange(0.26, 0.435, 0.01), 2)
     box = {"x9": (-1.0, 3.0), "x10": (-1.5, 1.5)}
     t0 = time.perf_counter()
-    fr = basin_fractions(params, band, starts=box, samples=256, transient=TRANSIENT, record=RECORD)
+    fr = basin_fractions(params, band, starts=box, samples=256, settle=sg.Settle(transient=TRANSIENT, record=RECORD))
     t_fr = time.perf_counter() - t0
     print(f"4. basin fractions over the band, {band.size} eps x 256 starts: {t_fr:.1f} s")
     print(f"   attractors followed: {fr.sizes['attractor']}, unsettled starts at most {float(fr.unsettled.max()):.3f}")

@@ -6,11 +6,11 @@ alone, and both together, at matched intensity.
 The three perturbations:
 
 * **stiffness**: the paper's reading, one random amplitude per run, ``eps -> eps + sigma xi``
-  (``ConstantSample(sigma)``);
+  (``ConstantSample(sigma, target="eps")``);
 * **torque**: the input torque ``FT`` as an Ornstein-Uhlenbeck process of standard deviation ``sigma_T``
   and correlation time ``tau`` mesh periods (``Coloured(sigma_T, tau, target="FT")``);
-* **both**: the two together, each on its own stream (``noise=[ConstantSample(sigma), Coloured(...)]``),
-  so that each realisation's stiffness draw is the one of the stiffness-alone run.
+* **both**: the two together, each on its own stream
+  (``noise=[ConstantSample(sigma, target="eps"), Coloured(..., target="FT")]``), so that each realisation's stiffness draw is the one of the stiffness-alone run.
 
 Matched intensity: at the static equilibrium the mesh force is ``k55 f(x9) = FT``, so a change ``d eps`` of
 the amplitude moves the force by ``d eps cos(w t) FT``, of RMS ``sigma FT / sqrt(2)`` over a mesh period;
@@ -55,7 +55,7 @@ def perturbations(params: sg.GearParams, sigma: float, tau_periods: float) -> di
         ``deterministic`` (``None``, the reference), ``stiffness``, ``torque``, ``both``.
     """
     sigma_torque = sigma * params.FT / np.sqrt(2.0)
-    stiffness = ConstantSample(sigma)
+    stiffness = ConstantSample(sigma, target="eps")
     torque = Coloured(sigma_torque, tau_periods * params.period, target="FT")
     return {"deterministic": None, "stiffness": stiffness, "torque": torque, "both": [stiffness, torque]}
 

@@ -2,7 +2,7 @@
 
     python experiments/noise_readings.py [--out docs] [--quick]
 
-1. the paper's smeared diagram: ConstantSample(0.03), realisations overlaid, against
+1. the paper's smeared diagram: ConstantSample(0.03, target="eps"), realisations overlaid, against
    the deterministic diagram;
 2. at eps = 0.2, the Poincare clouds and x9 histograms of the five readings at matched
    intensity (sigma = 0.03; OU correlation time one mesh period; white noise matched by
@@ -35,7 +35,11 @@ def main():
     eps = np.linspace(0.0, 1.0, n_eps)
     det = sg.bifurcation(params, eps, transient=transient, record=record)
     noisy = sg.bifurcation(
-        params, eps, transient=transient, record=record, noise=ConstantSample(0.03), realisations=R, seed=1
+        params,
+        eps,
+        transient=transient,
+        record=record,
+        run=sg.Run(noise=ConstantSample(0.03, target="eps"), realisations=R, seed=1),
     )
     fig = figures.plot_sigma_diagrams(det, {"ConstantSample(sigma = 0.03)": noisy})
     fig.savefig(out / "smeared_diagram.png", dpi=110)
@@ -43,10 +47,10 @@ def main():
     tau = params.period
     readings = {
         "deterministic": Deterministic(),
-        "ConstantSample(0.03)": ConstantSample(0.03),
-        "PerCycle(0.03)": PerCycle(0.03),
-        "Coloured(0.03, tau=T)": Coloured(0.03, tau=tau),
-        "WhiteNoise.matched(0.03, T)": WhiteNoise.matched(0.03, tau),
+        "ConstantSample(0.03)": ConstantSample(0.03, target="eps"),
+        "PerCycle(0.03)": PerCycle(0.03, target="eps"),
+        "Coloured(0.03, tau=T)": Coloured(0.03, tau=tau, target="eps"),
+        "WhiteNoise.matched(0.03, T)": WhiteNoise.matched(0.03, tau, target="eps"),
     }
     title = "eps = 0.2 under each reading of the random perturbation: Poincare map (top), local maxima (bottom)"
     with panels(2, len(readings), title=title, figsize=(3.2 * len(readings), 6.4)) as (fig, axes):
@@ -56,9 +60,7 @@ def main():
                 [0.2],
                 transient=transient,
                 record=record,
-                noise=noise,
-                realisations=1 if isinstance(noise, Deterministic) else 4 * R,
-                seed=2,
+                run=sg.Run(noise=noise, realisations=1 if isinstance(noise, Deterministic) else 4 * R, seed=2),
             )
             figures.plot_poincare(ds, 0.2, ax=axes[0, i])
             axes[0, i].set_title(name)

@@ -57,7 +57,7 @@ def main(argv=None) -> None:
     print(f"{'':22s} {'wall s':>10s} {'CPU s':>11s} {'wall s':>10s} {'CPU s':>11s} {'wall':>6s} {'CPU':>7s}")
     for label, before, after in PAIRS:
         runs = [
-            lambda kw=kw: sg.bifurcation(params, eps, realisations=args.realisations, **common, **kw)
+            lambda kw=kw: sg.bifurcation(params, eps, run=sg.Run(realisations=args.realisations), **common, **kw)
             for kw in (before, after)
         ]
         for run in runs:  # compile or load, and warm

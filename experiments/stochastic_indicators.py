@@ -70,21 +70,11 @@ def pitchfork(out: Path, quick: bool) -> list[str]:
     """P/D diagram of the additive-noise pitchfork over a in [-0.5, 0.5]."""
     a = np.round(np.arange(-0.5, 0.51, 0.1), 10)
     ds = stationary_statistics(
-        PITCHFORK,
-        x0=[0.0],
-        params=np.stack([a, 0 * a], 1),
-        constants=(),
-        period=1.0,
-        noise=WhiteNoise(0.15, target=1),
-        method="em",
-        realisations=8,
-        transient=50,
-        periods=500 if quick else 2000,
-        steps_per_period=50,
-        density_range=(-2, 2),
-        density_bins=400,
+        sg.Model(PITCHFORK, x0=[0.0], params=np.stack([a, 0 * a], 1), constants=(), period=1.0),
         lyapunov=True,
-        seed=1,
+        run=sg.Run(noise=WhiteNoise(0.15, target=1), realisations=8, seed=1, method="em", steps_per_period=50),
+        averaging=sg.Averaging(transient=50, periods=500 if quick else 2000),
+        density=sg.Density(range=(-2, 2), bins=400),
     )
     figures.plot_pd_bifurcation(ds, parameter=a, title="additive pitchfork dx = (a x - x^3) dt + 0.15 dW").savefig(
         out / "pitchfork_pd.png", dpi=120
@@ -116,9 +106,16 @@ def main():
         "| case | contact loss | regime | min x9 | dynamic load factor | RMS DTE | LLE |",
         "|---|---|---|---|---|---|---|",
     ]
-    for label, noise, r in (("deterministic", None, 1), ("constant sample sigma 0.03", ConstantSample(0.03), R)):
+    for label, noise, r in (
+        ("deterministic", None, 1),
+        ("constant sample sigma 0.03", ConstantSample(0.03, target="eps"), R),
+    ):
         ds = stationary_statistics(
-            params, [0.2], noise=noise, realisations=r, transient=transient, periods=periods, lyapunov=True, seed=7
+            params,
+            [0.2],
+            lyapunov=True,
+            run=sg.Run(noise=noise, realisations=r, seed=7),
+            averaging=sg.Averaging(transient=transient, periods=periods),
         )
         regimes = sorted(set(ds.impact_regime.values.ravel()))
         lines.append(
@@ -133,10 +130,14 @@ def main():
     title = "stationary density of x9 (kernel estimate; histogram as steps)"
     with panels(1, 2, title=title, figsize=(11, 4.2)) as (fig, axes):
         for ax, (label, noise, r) in zip(
-            axes[0], (("deterministic", None, 1), ("constant sample, sigma = 0.03", ConstantSample(0.03), R))
+            axes[0],
+            (("deterministic", None, 1), ("constant sample, sigma = 0.03", ConstantSample(0.03, target="eps"), R)),
         ):
             ds = stationary_statistics(
-                params, dens_eps, noise=noise, realisations=r, transient=transient, periods=periods, seed=7
+                params,
+                dens_eps,
+                run=sg.Run(noise=noise, realisations=r, seed=7),
+                averaging=sg.Averaging(transient=transient, periods=periods),
             )
             figures.plot_density(ds, ax=ax)
             ax.set_title(label)

@@ -362,7 +362,7 @@ def _noise(args, params):
     from stochgear.noise.catalogue import from_spec
 
     try:
-        return from_spec("+".join(args.noise), args.sigma, args.tau * params.period)
+        return from_spec("+".join(args.noise), args.sigma, args.tau * params.period, target="eps")
     except ValueError as exc:
         raise BadInput(f"--noise: {exc}") from None
 
@@ -418,31 +418,42 @@ def _run(args, log) -> int:
     if args.command == "continuation":
         return _continuation(args, progress, log)
     params = stochgear.GearParams()
-    noise = _noise(args, params)
-    common = dict(
-        transient=args.transient,
-        steps_per_period=args.steps_per_period,
-        method=args.method,
-        model=args.model,
-        noise=noise,
+    gear = stochgear.Gear(params, model=args.model)
+    run = stochgear.Run(
+        noise=_noise(args, params),
         realisations=args.realisations,
         seed=args.seed,
+        method=args.method,
+        steps_per_period=args.steps_per_period,
         progress=progress,
     )
     if args.command == "bifurcation":
         ds = stochgear.bifurcation(
-            params, _eps_grid(args.eps), record=args.record, initial=args.initial, lyapunov=args.lyapunov, **common
+            gear,
+            _eps_grid(args.eps),
+            run,
+            transient=args.transient,
+            record=args.record,
+            initial=args.initial,
+            lyapunov=args.lyapunov,
         )
         fig = figures.plot_bifurcation_lle(ds) if args.lyapunov else figures.plot_bifurcation(ds)
         labels, counts = np.unique(ds.periodicity.values, return_counts=True)
         log("regimes: " + ", ".join(f"{lab}: {n}" for lab, n in zip(labels, counts)))
     elif args.command == "simulate":
         ds = stochgear.simulate(
-            params, args.eps, periods=args.periods, stride=args.stride, lyapunov=args.lyapunov, **common
+            gear,
+            args.eps,
+            run,
+            periods=args.periods,
+            transient=args.transient,
+            stride=args.stride,
+            lyapunov=args.lyapunov,
         )
         fig = figures.plot_overview(ds, args.eps[0], title=f"eps = {args.eps[0]:g}, {' + '.join(args.noise)}")
     else:
-        ds = stochgear.lyapunov(params, args.eps, periods=args.periods, spectrum=args.spectrum, **common)
+        averaging = stochgear.Averaging(transient=args.transient, periods=args.periods)
+        ds = stochgear.lyapunov(gear, args.eps, run, averaging=averaging, spectrum=args.spectrum)
         fig = figures.plot_lle(ds.rename({"case": "eps"}) if "case" in ds.dims else ds)
         for e, lle, k in zip(ds.eps.values, ds.lle_mean.values, ds.zero_one_K.values.mean(axis=-1)):
             log(f"eps {float(e):g}: LLE {float(lle):.5f}, 0-1 K {float(k):.2f}")
@@ -509,7 +520,10 @@ def _continuation(args, progress, log) -> int:
     params = stochgear.GearParams()
     try:
         cont = continuation(
-            params, tuple(args.eps_range), model=args.model, max_period=args.max_period, ds_max=args.ds_max
+            stochgear.Gear(params, model=args.model),
+            tuple(args.eps_range),
+            max_period=args.max_period,
+            ds_max=args.ds_max,
         )
     except ShootingError as exc:  # no period-1 orbit found at the start (the attractor there is another)
         raise BadInput(
@@ -519,7 +533,9 @@ def _continuation(args, progress, log) -> int:
     diagram = None
     if args.diagram > 0:
         diagram = stochgear.bifurcation(
-            params, np.linspace(*args.eps_range, args.diagram), model=args.model, progress=progress
+            stochgear.Gear(params, model=args.model),
+            np.linspace(*args.eps_range, args.diagram),
+            run=stochgear.Run(progress=progress),
         )
     text = located_points_report(cont, diagram)
     folder = OutputFolder(args.out)

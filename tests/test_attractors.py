@@ -16,8 +16,9 @@ import pytest
 from scipy import integrate
 
 from stochgear.analysis.attractors import UNSETTLED, identify, match_attractors, occupation, residence_intervals
-from stochgear.analysis.basin import basin_fractions, basins
+from stochgear.analysis.basin import Settle, basin_fractions, basins
 from stochgear.analysis.transitions import arrhenius_fit, switching
+from stochgear.core.run import Run
 from stochgear.models.examples import double_well
 from stochgear.noise.readings import WhiteNoise
 
@@ -98,12 +99,12 @@ def test_the_sheared_double_well_has_the_parabola_for_its_basin_boundary_and_the
     assert np.array_equal(ds.basin.values[off] == right, (X > a * Y**2)[off])
     assert set(np.unique(ds.basin.values[off])) == {0, right}
     box = {"x": (-L, L), "y": (-L, L)}
-    fr = basin_fractions(double_well(a=a), starts=box, samples=4000, seed=3, **SETTLE)
+    fr = basin_fractions(double_well(a=a), starts=box, samples=4000, run=Run(seed=3), **SETTLE)
     expected = 0.5 - a * L / 6.0
     right = int(np.argmax(fr.attractor_mean.sel(state="x").values[0]))
     assert fr.fraction_ci_low.values[0, right] <= expected <= fr.fraction_ci_high.values[0, right]
     # the symmetric well (a = 0): one half, whatever the symmetric law
-    sym = basin_fractions(double_well(a=0.0), starts=box, samples=4000, seed=4, **SETTLE)
+    sym = basin_fractions(double_well(a=0.0), starts=box, samples=4000, run=Run(seed=4), **SETTLE)
     assert sym.sizes["attractor"] == 2
     assert np.all(sym.fraction_ci_low.values <= 0.5) and np.all(0.5 <= sym.fraction_ci_high.values)
     assert np.all(sym.unsettled.values == 0.0) and np.all(sym.diverged.values == 0.0)
@@ -167,29 +168,29 @@ def test_basins_and_switching_give_the_same_bits_on_a_dask_cluster(example):
     run = dict(attractors=wells, start=1, noises=[WhiteNoise(0.5, target="force")], periods=2000, chunk=8)
     local = (
         basins(double_well(a=0.3), **grid),
-        switching(double_well(interval=0.01), realisations=20, **run, steps_per_period=2, method="em", seed=11),
+        switching(
+            double_well(interval=0.01), run=Run(realisations=20, seed=11, method="em", steps_per_period=2), **run
+        ),
     )
     with (
         distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
         distributed.Client(cluster) as client,
     ):
         remote = (
-            basins(double_well(a=0.3), client=client, **grid),
+            basins(double_well(a=0.3), run=Run(client=client), **grid),
             switching(
                 double_well(interval=0.01),
-                realisations=20,
-                client=client,
+                run=Run(realisations=20, seed=11, method="em", steps_per_period=2, client=client),
                 **run,
-                steps_per_period=2,
-                method="em",
-                seed=11,
             ),
         )
     for here, there in zip(local, remote):
         for name in here.data_vars:
             assert np.array_equal(here[name].values, there[name].values, equal_nan=here[name].dtype.kind == "f"), name
     # and another seed is another run
-    other = switching(double_well(interval=0.01), realisations=20, **run, steps_per_period=2, method="em", seed=12)
+    other = switching(
+        double_well(interval=0.01), run=Run(realisations=20, seed=12, method="em", steps_per_period=2), **run
+    )
     assert not np.array_equal(other.occupation.values, local[1].occupation.values)
 
 
@@ -199,10 +200,15 @@ def test_basins_and_switching_give_the_same_bits_on_a_dask_cluster(example):
         (lambda: basins(double_well(), x=("x", [0.0, 1.0]), y=("x", [0.0, 1.0])), "two different"),
         (lambda: basins(double_well(), x=("z", [0.0, 1.0]), y=("y", [0.0, 1.0])), "x must be one of the states"),
         (lambda: basins(double_well(), x=("x", [0.0]), y=("y", [0.0, 1.0])), "at least 2"),
-        (lambda: basins(double_well(), x=("x", [0, 1]), y=("y", [0, 1]), record=2), "record"),
+        (lambda: basins(double_well(), x=("x", [0, 1]), y=("y", [0, 1]), settle=Settle(record=2)), "record"),
         (lambda: basin_fractions(double_well(), starts={"x": (1, 0)}), r"starts\['x'\]"),
         (lambda: basin_fractions(double_well(), starts=3), "starts must be"),
-        (lambda: basins(double_well(), x=("x", [0, 1]), y=("y", [0, 1]), noise=WhiteNoise(0.1)), "deterministic"),
+        (
+            lambda: basins(
+                double_well(), x=("x", [0, 1]), y=("y", [0, 1]), run=Run(noise=WhiteNoise(0.1, target="eps"))
+            ),
+            "deterministic",
+        ),
     ],
 )
 def test_bad_input_is_refused_before_any_work(call, message):
@@ -215,4 +221,4 @@ def test_switching_refuses_a_start_that_is_not_an_attractor(example):
     with pytest.raises(ValueError, match="start must be one of"):
         switching(double_well(), attractors=wells, start=5, noises=WhiteNoise(0.1, target="force"))
     with pytest.raises(ValueError, match="x0 is set by switching"):
-        switching(double_well(), attractors=wells, start=0, noises=WhiteNoise(0.1, target="force"), x0=[0, 0])
+        switching(double_well().replace(x0=[0, 0]), attractors=wells, start=0, noises=WhiteNoise(0.1, target="force"))

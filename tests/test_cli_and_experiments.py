@@ -75,10 +75,8 @@ def test_bifurcation_simulate_lyapunov_subcommands_match_the_library(tmp_path, c
         np.linspace(0.2, 0.7, 3),
         transient=100,
         record=40,
-        noise=ConstantSample(0.02),
-        realisations=2,
-        seed=4,
         lyapunov=True,
+        run=sg.Run(noise=ConstantSample(0.02, target="eps"), realisations=2, seed=4),
     )
     np.testing.assert_array_equal(files["bifurcation.nc"].poincare.values, ref.poincare.values)
     np.testing.assert_array_equal(files["bifurcation.nc"].noise_draws.values, ref.noise_draws.values)

@@ -37,7 +37,7 @@ def test_the_fractions_show_one_attractor_outside_the_folds_and_two_inside(folds
     cont, (low, high) = folds
     eps = np.array([0.26, 0.28, 0.41, 0.43])
     assert eps[0] < low < eps[1] and eps[2] < high < eps[3]  # the grid brackets each fold
-    fr = basin_fractions(sg.GearParams(), eps, starts=BOX, samples=128, seed=2, **SETTLE)
+    fr = basin_fractions(sg.GearParams(), eps, starts=BOX, samples=128, run=sg.Run(seed=2), **SETTLE)
     present = np.isfinite(fr.fraction.values)
     assert present.sum(axis=1).tolist() == [1, 2, 2, 1]
     assert np.allclose(np.nansum(fr.fraction.values, axis=1), 1.0)
@@ -74,11 +74,10 @@ def test_a_constant_sample_leaves_the_quiet_orbit_where_its_draw_carries_eps_pas
         0.35,
         attractors=band_basins,
         start=quiet,
-        noises=ConstantSample(0.06),
+        noises=ConstantSample(0.06, target="eps"),
         periods=400,
-        realisations=48,
         coordinates=("x9", "x10"),
-        seed=5,
+        run=sg.Run(realisations=48, seed=5),
     )
     eps = 0.35 + sw.draw.values[0]
     ended = sw.final_attractor.values[0]

@@ -272,18 +272,23 @@ def test_piecewise_redraws_on_two_rows_follow_their_streams():
     alone = gear_run("rk4", None, n, steps, 3, perturbation=pieces([EPS])).final_state
     both = gear_run("rk4", None, n, steps, 3, perturbation=pieces([EPS, FT])).final_state
     np.testing.assert_array_equal(alone, both)
-    a, b = PerCycle(1.0).draws(real, 3, np.arange(5), EPS), PerCycle(1.0).draws(real, 3, np.arange(5), FT)
+    a, b = (
+        PerCycle(1.0, target="eps").draws(real, 3, np.arange(5), EPS),
+        PerCycle(1.0, target="eps").draws(real, 3, np.arange(5), FT),
+    )
     assert not np.allclose(a, b)
-    assert np.array_equal(a, PerCycle(1.0).draws(real, 3, np.arange(5)))  # row 0 keeps the kind's own stream
+    assert np.array_equal(
+        a, PerCycle(1.0, target="eps").draws(real, 3, np.arange(5))
+    )  # row 0 keeps the kind's own stream
 
 
 @pytest.mark.parametrize(
     "noise",
     [
-        [ConstantSample(0.03), WhiteNoise(0.02, target="FT")],
+        [ConstantSample(0.03, target="eps"), WhiteNoise(0.02, target="FT")],
         # the srk kernel with an OU parameter: no other fast test needs it
         pytest.param(
-            [ConstantSample(0.03), WhiteNoise(0.02, target="FT"), Coloured(0.05, 17.95, target="Fe")],
+            [ConstantSample(0.03, target="eps"), WhiteNoise(0.02, target="FT"), Coloured(0.05, 17.95, target="Fe")],
             marks=pytest.mark.slow,
         ),
     ],
@@ -292,10 +297,16 @@ def test_combined_readings_in_the_analyses(noise):
     # the paper's constant sample on eps with a white torque fluctuation (and an OU error amplitude)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ds = sg.bifurcation(PARAMS, [0.3], noise=noise, realisations=3, seed=2, transient=5, record=4)
+        ds = sg.bifurcation(PARAMS, [0.3], transient=5, record=4, run=sg.Run(noise=noise, realisations=3, seed=2))
     models = json.loads(ds.attrs["manifest"])["inputs"]["noise"]["models"]
     assert [m["model"] for m in models] == [type(m).__name__ for m in noise]
-    alone = sg.bifurcation(PARAMS, [0.3], noise=ConstantSample(0.03), realisations=3, seed=2, transient=1, record=2)
+    alone = sg.bifurcation(
+        PARAMS,
+        [0.3],
+        transient=1,
+        record=2,
+        run=sg.Run(noise=ConstantSample(0.03, target="eps"), realisations=3, seed=2),
+    )
     np.testing.assert_array_equal(ds["noise_draws_eps"].values, alone["noise_draws"].values)
     assert np.isfinite(ds["poincare"].values).all()
 
@@ -303,9 +314,12 @@ def test_combined_readings_in_the_analyses(noise):
 @pytest.mark.parametrize(
     "noise, match",
     [
-        ([ConstantSample(0.03), WhiteNoise(0.02)], "two noise models on one target"),
-        ([ConstantSample(0.03), sg.noise.Deterministic(target="FT")], "Deterministic cannot be combined"),
-        ([WhiteNoise(0.02), WhiteNoise(0.02, target="FT", calculus="stratonovich")], "share one calculus"),
+        ([ConstantSample(0.03, target="eps"), WhiteNoise(0.02, target="eps")], "two noise models on one target"),
+        ([ConstantSample(0.03, target="eps"), sg.noise.Deterministic(target="FT")], "Deterministic cannot be combined"),
+        (
+            [WhiteNoise(0.02, target="eps"), WhiteNoise(0.02, target="FT", calculus="stratonovich")],
+            "share one calculus",
+        ),
         ([], "at least one model"),
     ],
 )

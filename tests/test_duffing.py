@@ -117,11 +117,11 @@ def test_duffing_noise_readings_run_on_a_named_parameter(readings_example):
 def test_duffing_names_are_checked_before_any_work():
     model = duffing()
     with pytest.raises(ValueError, match=r"noise target must be one of the parameters \('delta'"):
-        sg.bifurcation(model, [0.22], parameter="gamma", noise=sg.noise.ConstantSample(0.1, target="eps"))
+        sg.bifurcation(model, [0.22], parameter="gamma", run=sg.Run(noise=sg.noise.ConstantSample(0.1, target="eps")))
     with pytest.raises(ValueError, match="parameter must be one of"):
         sg.bifurcation(model, [0.22], parameter="mass")
     with pytest.raises(ValueError, match="a Model carries its own params and constants"):
-        sg.bifurcation(model, [0.22], parameter="gamma", params=[0.3, -1.0, 1.0, 0.3, 1.2])
+        sg.bifurcation(sg.Model(model, params=[0.3, -1.0, 1.0, 0.3, 1.2]), [0.22], parameter="gamma")
     with pytest.raises(ValueError, match="the gear sweeps eps"):
         sg.bifurcation(sg.GearParams(), [0.2], parameter="gamma")
 

@@ -36,7 +36,7 @@ def test_poincare_samples_of_periodic_eps_agree_with_solve_ivp(eps):
 def test_dopri5_and_rk4_agree_on_a_periodic_orbit():
     kw = dict(transient=200, record=5)
     rk = sg.bifurcation(PARAMS, [0.2, 0.55], **kw)
-    dp = sg.bifurcation(PARAMS, [0.2, 0.55], method="dopri5", rtol=1e-10, atol=1e-12, **kw)
+    dp = sg.bifurcation(PARAMS, [0.2, 0.55], run=sg.Run(method="dopri5", rtol=1e-10, atol=1e-12), **kw)
     np.testing.assert_allclose(rk.section.values, dp.section.values, atol=1e-6)
 
 
@@ -72,7 +72,9 @@ def test_continuation_shows_the_hysteresis_of_the_jump():
     gap = up_b.poincare.mean("sample") - down_b.poincare.mean("sample")
     assert float(gap.min()) > 0.005
     # each branch is an attractor in its own right: restarting from its end state stays on it
-    again = sg.bifurcation(PARAMS, up_b.eps.values, transient=100, record=20, x0=down_b.final_state.values[:, 0])
+    again = sg.bifurcation(
+        sg.Gear(PARAMS, x0=down_b.final_state.values[:, 0]), up_b.eps.values, transient=100, record=20
+    )
     np.testing.assert_allclose(again.poincare.values, down_b.poincare.values, atol=1e-5)
     single = sg.bifurcation(PARAMS, eps, transient=400, record=20, initial="continue-up")
     np.testing.assert_array_equal(single.poincare.values, up.poincare.values)
@@ -96,7 +98,7 @@ def test_simulate_returns_trajectory_section_and_maxima():
 
 
 def test_diverging_paths_are_flagged_and_the_rest_finish():
-    ds = sg.bifurcation(PARAMS, [0.2, 0.9], transient=20, record=10, bound=1.05)
+    ds = sg.bifurcation(PARAMS, [0.2, 0.9], transient=20, record=10, run=sg.Run(bound=1.05))
     # at eps = 0.9 the response exceeds the bound, at 0.2 it stays near x9 = 1.01
     assert list(ds.status.values[:, 0]) == [0, 2]
     assert np.all(np.isnan(ds.poincare.values[1])) and np.all(np.isfinite(ds.poincare.values[0]))

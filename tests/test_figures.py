@@ -27,7 +27,7 @@ def test_figure_set():
 
 def test_lle_beneath_the_diagram():
     p = sg.GearParams()
-    bif = sg.bifurcation(p, [0.2, 0.7], transient=30, record=20, lyapunov=True, noise=None)
+    bif = sg.bifurcation(p, [0.2, 0.7], transient=30, record=20, lyapunov=True, run=sg.Run(noise=None))
     fig = figures.plot_bifurcation_lle(bif, title="t")
     assert len(fig.axes) == 2
     lle_line = fig.axes[1].lines[0]
@@ -48,7 +48,11 @@ def test_indicator_figures_draw_the_dataset_values():
 
     p = sg.GearParams()
     stats = stationary_statistics(
-        p, [0.2, 0.7], transient=30, periods=20, realisations=2, noise=sg.noise.ConstantSample(0.02), lyapunov=True
+        p,
+        [0.2, 0.7],
+        lyapunov=True,
+        run=sg.Run(noise=sg.noise.ConstantSample(0.02, target="eps"), realisations=2),
+        averaging=sg.Averaging(transient=30, periods=20),
     )
     fig = figures.plot_density(stats)
     np.testing.assert_array_equal(fig.axes[0].lines[0].get_ydata(), stats.kde.values[0])

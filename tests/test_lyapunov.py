@@ -16,16 +16,13 @@ LORENZ_SPECTRUM = (0.9056, 0.0, -14.5723)  # sigma, rho, beta = 10, 28, 8/3
 def test_lorenz_spectrum_and_its_sum():
     # two starting points, 1000 time units after 100, QR every 0.1 (dt = 0.0025), through the Jacobian
     ds = sg.lyapunov(
-        LORENZ,
-        x0=[[1.0, 1.0, 20.0], [-3.0, 2.0, 25.0]],
-        params=[10.0, 28.0, 8.0 / 3.0],
-        constants=(),
-        period=0.1,
-        steps_per_period=40,
-        transient=1000,
-        periods=10000,
+        sg.Model(
+            LORENZ, x0=[[1.0, 1.0, 20.0], [-3.0, 2.0, 25.0]], params=[10.0, 28.0, 8.0 / 3.0], constants=(), period=0.1
+        ),
         spectrum=True,
         zero_one=False,
+        run=sg.Run(steps_per_period=40),
+        averaging=sg.Averaging(transient=1000, periods=10000),
     )
     spectrum = ds.exponents.mean(("case", "realisation")).values
     assert spectrum[0] == pytest.approx(LORENZ_SPECTRUM[0], rel=0.02)
@@ -52,20 +49,17 @@ def test_geometric_brownian_motion_exponent(method, calculus):
     # dx = lam x dt + mu x dW: exponent lam - mu^2 / 2 (Ito), lam (Stratonovich)
     lam, mu = 0.3, 0.8
     ds = sg.lyapunov(
-        LINEAR,
-        x0=[1.0],
-        params=[lam, 0.0],
-        constants=(),
-        period=1.0,
-        steps_per_period=200,
-        noise=WhiteNoise(mu, calculus=calculus, target=0),
-        method=method,
-        realisations=24,
-        transient=5,
-        periods=300,
-        seed=4,
+        sg.Model(LINEAR, x0=[1.0], params=[lam, 0.0], constants=(), period=1.0),
         zero_one=False,
-        bound=1e300,
+        run=sg.Run(
+            noise=WhiteNoise(mu, calculus=calculus, target=0),
+            realisations=24,
+            seed=4,
+            method=method,
+            steps_per_period=200,
+            bound=1e300,
+        ),
+        averaging=sg.Averaging(transient=5, periods=300),
     )
     expected = lam - mu**2 / 2 if calculus == "ito" else lam
     lle = ds.lle.values[0]
@@ -80,24 +74,19 @@ def test_geometric_brownian_motion_exponent(method, calculus):
 def test_ornstein_uhlenbeck_exponent_is_minus_theta():
     theta = 0.5
     ds = sg.lyapunov(
-        LINEAR,
-        x0=[0.0],
-        params=[-theta, 0.0],
-        constants=(),
-        period=1.0,
-        steps_per_period=50,
-        noise=WhiteNoise(0.7, target=1),
-        realisations=4,
-        transient=2,
-        periods=100,
+        sg.Model(LINEAR, x0=[0.0], params=[-theta, 0.0], constants=(), period=1.0),
         zero_one=False,
+        run=sg.Run(noise=WhiteNoise(0.7, target=1), realisations=4, steps_per_period=50),
+        averaging=sg.Averaging(transient=2, periods=100),
     )
     np.testing.assert_allclose(ds.lle.values, -theta, atol=1e-8)  # additive noise: the tangent sees none
 
 
 @pytest.mark.slow  # a six-vector tangent kernel of its own
 def test_gear_spectrum_sums_to_the_trace():
-    ds = sg.lyapunov(sg.GearParams(), [0.2, 0.7], transient=50, periods=100, spectrum=True, zero_one=False)
+    ds = sg.lyapunov(
+        sg.GearParams(), [0.2, 0.7], spectrum=True, zero_one=False, averaging=sg.Averaging(transient=50, periods=100)
+    )
     trace = sg.HELICAL.jacobian_trace(sg.GearParams())
     assert trace == pytest.approx(-0.228)
     assert ds.attrs["jacobian_trace"] == trace
@@ -108,7 +97,7 @@ def test_gear_spectrum_sums_to_the_trace():
 def regimes():
     eps = [0.2, 0.4, 0.45, 0.7, 0.8, 0.95]
     params = sg.GearParams()
-    ds = sg.lyapunov(params, eps, transient=300, periods=600)
+    ds = sg.lyapunov(params, eps, averaging=sg.Averaging(transient=300, periods=600))
     classes = sg.bifurcation(params, eps, transient=300, record=300).periodicity.values[:, 0]
     return ds, classes
 
@@ -147,7 +136,11 @@ def test_tangent_and_two_trajectory_estimates_agree_on_a_chaotic_eps(regimes):
 
 def test_constant_sample_keeps_the_lle_negative_at_eps_02():
     ds = sg.lyapunov(
-        sg.GearParams(), 0.2, noise=ConstantSample(0.03), realisations=12, transient=100, periods=200, zero_one=False
+        sg.GearParams(),
+        0.2,
+        zero_one=False,
+        run=sg.Run(noise=ConstantSample(0.03, target="eps"), realisations=12),
+        averaging=sg.Averaging(transient=100, periods=200),
     )
     assert np.all(ds.lle.values < 0)
     assert ds.lle_ci_high.item() < 0
@@ -157,7 +150,7 @@ def test_bifurcation_carries_the_same_lle():
     params = sg.GearParams()
     eps = [0.3, 0.7]
     diagram = sg.bifurcation(params, eps, transient=40, record=60, lyapunov=True)
-    direct = sg.lyapunov(params, eps, transient=40, periods=60, zero_one=False)
+    direct = sg.lyapunov(params, eps, zero_one=False, averaging=sg.Averaging(transient=40, periods=60))
     np.testing.assert_array_equal(diagram.lle.values, direct.lle.values)
     assert "lle_stderr" in diagram and diagram.lle.dims == ("eps", "realisation")
 
@@ -187,13 +180,15 @@ def test_bad_input_is_refused_before_work():
     with pytest.raises(ValueError, match="spectrum must be <= dim=10"):
         sg.lyapunov(sg.GearParams(), 0.2, spectrum=11)
     with pytest.raises(ValueError, match="periods must be an integer >= 2"):
-        sg.lyapunov(sg.GearParams(), 0.2, periods=1)
+        sg.lyapunov(sg.GearParams(), 0.2, averaging=sg.Averaging(periods=1))
     with pytest.raises(ValueError, match="needs x0, params and constants"):
         sg.lyapunov(LORENZ)
     with pytest.raises(ValueError, match="system_or_params must be"):
         sg.lyapunov("helical")
     with pytest.raises(ValueError, match="noise target row 5"):
-        sg.lyapunov(LINEAR, x0=[1.0], params=[0.1, 0.0], constants=(), noise=WhiteNoise(0.1, target=5))
+        sg.lyapunov(
+            sg.Model(LINEAR, x0=[1.0], params=[0.1, 0.0], constants=()), run=sg.Run(noise=WhiteNoise(0.1, target=5))
+        )
     x0 = np.ones((3, 1))
     with pytest.raises(ValueError, match="tangent needs a fixed-step method"):
         solvers.solve(

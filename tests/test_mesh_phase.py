@@ -35,15 +35,19 @@ def test_a_phase_form_at_theta_equal_w_t_is_the_time_forced_model(phase_form, mo
 @pytest.mark.slow  # the kernel above
 def test_a_noise_on_w_runs_the_phase_form_from_a_time_forced_x0_with_the_phase_zero():
     x0 = SPUR.equilibrium(PARAMS) + [0.1, 0.0]
-    ds = sg.simulate(PARAMS, 0.3, periods=2, model="spur", x0=x0, noise=WhiteNoise(1e-14, target="w"))
+    ds = sg.simulate(
+        sg.Gear(PARAMS, model="spur", x0=x0), 0.3, periods=2, run=sg.Run(noise=WhiteNoise(1e-14, target="w"))
+    )
     assert list(ds.state.values) == ["x", "v", "theta"]
     np.testing.assert_array_equal(ds.x.values[0, 0, 0], np.append(x0, 0.0))
     with pytest.raises(ValueError, match=r"x0 must have shape \(3,\)"):
-        sg.simulate(PARAMS, 0.3, periods=2, model="spur", x0=[1.0], noise=WhiteNoise(0.01, target="w"))
+        sg.simulate(
+            sg.Gear(PARAMS, model="spur", x0=[1.0]), 0.3, periods=2, run=sg.Run(noise=WhiteNoise(0.01, target="w"))
+        )
     with pytest.raises(ValueError, match="target must be one of"):
-        sg.simulate(PARAMS, 0.3, periods=2, model="spur", noise=WhiteNoise(0.01, target="phase"))
+        sg.simulate(sg.Gear(PARAMS, model="spur"), 0.3, periods=2, run=sg.Run(noise=WhiteNoise(0.01, target="phase")))
     with pytest.raises(ValueError, match="periodic orbits and continuation are deterministic"):
-        sg.periodic_orbit(PARAMS, 0.3, model="spur-phase")
+        sg.periodic_orbit(sg.Gear(PARAMS, model="spur-phase"), 0.3)
     with pytest.raises(ValueError, match="readings with and without one cannot share a sweep"):
         SweepConfig(eps=[0.3], sigmas=(0.01,), readings=("constant@w", "white"), model="spur")
 
@@ -66,7 +70,11 @@ def test_random_phase_modulation_follows_the_brownian_law_and_the_section_lies_o
     s, R, transient, periods = 0.05, 240, 3, 12
     noise = WhiteNoise(s, target="w")
     ds = sg.simulate(
-        PARAMS, 0.3, periods=periods, transient=transient, model="spur", noise=noise, realisations=R, seed=4
+        sg.Gear(PARAMS, model="spur"),
+        0.3,
+        periods=periods,
+        transient=transient,
+        run=sg.Run(noise=noise, realisations=R, seed=4),
     )
     assert ds.sizes["state"] == 3 and (ds.status.values == 0).all()
     x = ds.x.values[0]  # (realisation, time, state)
@@ -93,7 +101,11 @@ def test_random_phase_modulation_follows_the_brownian_law_and_the_section_lies_o
 def test_a_vanishing_phase_noise_gives_the_time_forced_section():
     # the same kernel at s ~ 0: the phase section is the stroboscopic section t = kT of the time-forced spur
     ds = sg.simulate(
-        PARAMS, 0.3, periods=12, transient=3, model="spur", noise=WhiteNoise(1e-14, target="w"), realisations=1
+        sg.Gear(PARAMS, model="spur"),
+        0.3,
+        periods=12,
+        transient=3,
+        run=sg.Run(noise=WhiteNoise(1e-14, target="w"), realisations=1),
     )
     q, P = SPUR.constants(PARAMS), SPUR.parameters(PARAMS, [0.3])
 
@@ -111,8 +123,8 @@ def test_a_vanishing_phase_noise_gives_the_time_forced_section():
 def test_the_helical_phase_form_without_noise_draws_the_time_forced_diagram_and_exponent():
     eps = [0.3, 0.9, 0.62]  # two periodic responses, then a chaotic one (where rounding differences grow)
     kw = dict(transient=60, record=12, lyapunov=True)
-    a = sg.bifurcation(PARAMS, eps, model="helical", **kw)
-    b = sg.bifurcation(PARAMS, eps, model="helical-phase", **kw)
+    a = sg.bifurcation(sg.Gear(PARAMS, model="helical"), eps, **kw)
+    b = sg.bifurcation(sg.Gear(PARAMS, model="helical-phase"), eps, **kw)
     np.testing.assert_allclose(b.poincare.values[:2], a.poincare.values[:2], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(b.lle.values[:2], a.lle.values[:2], rtol=1e-6, atol=1e-9)
     np.testing.assert_array_equal(b.periodicity.values, a.periodicity.values)
@@ -121,8 +133,12 @@ def test_the_helical_phase_form_without_noise_draws_the_time_forced_diagram_and_
 
 @pytest.mark.slow  # a kernel of its own
 def test_the_spur_phase_forms_spectrum_is_the_time_forced_spectrum_without_the_neutral_phase():
-    a = sg.lyapunov(PARAMS, [0.3, 0.7], model="spur", spectrum=True, transient=40, periods=60)
-    b = sg.lyapunov(PARAMS, [0.3, 0.7], model="spur-phase", spectrum=True, transient=40, periods=60)
+    a = sg.lyapunov(
+        sg.Gear(PARAMS, model="spur"), [0.3, 0.7], spectrum=True, averaging=sg.Averaging(transient=40, periods=60)
+    )
+    b = sg.lyapunov(
+        sg.Gear(PARAMS, model="spur-phase"), [0.3, 0.7], spectrum=True, averaging=sg.Averaging(transient=40, periods=60)
+    )
     assert b.sizes["exponent"] == 2
     np.testing.assert_allclose(b.exponents.values, a.exponents.values, rtol=1e-6, atol=1e-9)
     np.testing.assert_allclose(b.exponents.values.sum(axis=-1), SPUR.jacobian_trace(PARAMS), atol=1e-6)
@@ -134,7 +150,10 @@ def test_a_coloured_frequency_offsets_the_phase_by_the_integrated_ou_law():
     # Var = 2 sigma^2 tau^2 (t/tau - 1 + e^-t/tau)
     sigma, tau, R = 0.01, 2 * T, 300
     ds = sg.simulate(
-        PARAMS, 0.3, periods=6, model="spur", noise=Coloured(sigma, tau, target="w"), realisations=R, seed=9
+        sg.Gear(PARAMS, model="spur"),
+        0.3,
+        periods=6,
+        run=sg.Run(noise=Coloured(sigma, tau, target="w"), realisations=R, seed=9),
     )
     t = ds.time.values
     lag = ds.x.values[0, :, :, 2] - W * t  # (realisation, time)
@@ -146,7 +165,12 @@ def test_a_coloured_frequency_offsets_the_phase_by_the_integrated_ou_law():
 
 @pytest.mark.slow  # a kernel of its own
 def test_a_per_run_frequency_turns_the_phase_at_its_drawn_rate():
-    ds = sg.simulate(PARAMS, 0.3, periods=5, model="spur", noise=ConstantSample(0.02, target="w"), realisations=6)
+    ds = sg.simulate(
+        sg.Gear(PARAMS, model="spur"),
+        0.3,
+        periods=5,
+        run=sg.Run(noise=ConstantSample(0.02, target="w"), realisations=6),
+    )
     rate = W + ds.noise_draws.values  # (realisation,)
     theta = ds.x.values[0, :, :, 2]  # (realisation, time)
     np.testing.assert_allclose(theta, rate[:, None] * ds.time.values[None, :], rtol=1e-12, atol=1e-12)

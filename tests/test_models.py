@@ -103,8 +103,8 @@ def test_static_equilibrium_is_a_rest_point_of_the_mean_system(model):
 def test_helical_without_coupling_reduces_to_the_spur_model():
     # zero coupling decouples the bearings; started at their static deflection they stay there
     params = sg.GearParams(coupling_pinion=0.0, coupling_gear=0.0, z15=0.0, z25=0.0, z35=0.0, z45=0.0)
-    h = sg.simulate(params, [0.3, 0.6], periods=30, model="helical")
-    s = sg.simulate(params, [0.3, 0.6], periods=30, model="spur")
+    h = sg.simulate(sg.Gear(params, model="helical"), [0.3, 0.6], periods=30)
+    s = sg.simulate(sg.Gear(params, model="spur"), [0.3, 0.6], periods=30)
     np.testing.assert_allclose(h.x.sel(state="x9").values, s.x.sel(state="x").values, atol=1e-12)
     np.testing.assert_allclose(h.x.sel(state="x10").values, s.x.sel(state="v").values, atol=1e-12)
 

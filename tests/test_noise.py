@@ -18,8 +18,8 @@ T = PARAMS.period
 
 
 def test_constant_sample_equals_deterministic_runs_at_the_drawn_amplitudes():
-    noise = ConstantSample(0.03)
-    ds = sg.bifurcation(PARAMS, [0.2, 0.5], transient=40, record=10, noise=noise, realisations=4, seed=11)
+    noise = ConstantSample(0.03, target="eps")
+    ds = sg.bifurcation(PARAMS, [0.2, 0.5], transient=40, record=10, run=sg.Run(noise=noise, realisations=4, seed=11))
     drawn = ds.noise_draws.values
     np.testing.assert_array_equal(drawn, noise.draws(np.arange(4), 11))
     for e_i, e in enumerate([0.2, 0.5]):
@@ -30,16 +30,18 @@ def test_constant_sample_equals_deterministic_runs_at_the_drawn_amplitudes():
 def test_a_random_backlash_equals_deterministic_runs_at_the_drawn_backlash():
     # the backlash b is a per-path parameter and a noise target like eps
     noise, x0 = ConstantSample(0.05, target="b"), HELICAL.equilibrium(PARAMS)  # one start for every b
-    ds = sg.bifurcation(PARAMS, [0.5], transient=40, record=10, noise=noise, realisations=3, seed=4, x0=x0)
+    ds = sg.bifurcation(
+        sg.Gear(PARAMS, x0=x0), [0.5], transient=40, record=10, run=sg.Run(noise=noise, realisations=3, seed=4)
+    )
     drawn = noise.draws(np.arange(3), 4, row=HELICAL.system.param_names.index("b"))
     np.testing.assert_array_equal(ds.noise_draws.values, drawn)
     for r, d in enumerate(drawn):
-        ref = sg.bifurcation(PARAMS.replace(b=PARAMS.b + d), [0.5], transient=40, record=10, x0=x0)
+        ref = sg.bifurcation(sg.Gear(PARAMS.replace(b=PARAMS.b + d), x0=x0), [0.5], transient=40, record=10)
         np.testing.assert_array_equal(ds.poincare.values[0, r], ref.poincare.values[0, 0])
 
 
 def test_constant_sample_draws_have_the_truncated_law():
-    d = ConstantSample(0.04).draws(np.arange(20000), seed=5)
+    d = ConstantSample(0.04, target="eps").draws(np.arange(20000), seed=5)
     assert np.abs(d).max() <= 0.12
     sd = 0.04 * stats.truncnorm(-3, 3).std()
     assert d.std() == pytest.approx(sd, abs=4 * sd / np.sqrt(2 * d.size))
@@ -52,10 +54,13 @@ def test_constant_sample_draws_have_the_truncated_law():
     [("rk4", 2e-5), pytest.param("dopri5", 1e-8, marks=pytest.mark.slow)],  # the gear's plain dopri5 kernel
 )
 def test_per_cycle_matches_solve_ivp_integrated_cycle_by_cycle(method, atol):
-    noise = PerCycle(0.05)
+    noise = PerCycle(0.05, target="eps")
     n_cycles, eps, seed = 6, 0.3, 2
     ds = sg.simulate(
-        PARAMS, eps, periods=n_cycles, noise=noise, realisations=2, seed=seed, method=method, rtol=1e-11, atol=1e-13
+        PARAMS,
+        eps,
+        periods=n_cycles,
+        run=sg.Run(noise=noise, realisations=2, seed=seed, method=method, rtol=1e-11, atol=1e-13),
     )
     drawn = noise.draws(np.arange(2), seed, np.arange(n_cycles))  # (cycle, realisation)
     np.testing.assert_array_equal(ds.noise_draws.values, drawn)
@@ -79,29 +84,33 @@ def test_per_cycle_matches_solve_ivp_integrated_cycle_by_cycle(method, atol):
 
 
 def test_realisation_is_bitwise_identical_whatever_the_batch():
-    noise = PerCycle(0.03)
+    noise = PerCycle(0.03, target="eps")
     kw = dict(transient=20, record=10, noise=noise, seed=9)
-    small = sg.bifurcation(PARAMS, [0.3, 0.6], realisations=3, **kw)
-    large = sg.bifurcation(PARAMS, [0.3, 0.6], realisations=7, **kw)
+    small = sg.bifurcation(PARAMS, [0.3, 0.6], run=sg.Run(realisations=3), **kw)
+    large = sg.bifurcation(PARAMS, [0.3, 0.6], run=sg.Run(realisations=7), **kw)
     np.testing.assert_array_equal(small.poincare.values, large.poincare.values[:, :3])
-    single_eps = sg.bifurcation(PARAMS, [0.6], realisations=7, **kw)
+    single_eps = sg.bifurcation(PARAMS, [0.6], run=sg.Run(realisations=7), **kw)
     np.testing.assert_array_equal(single_eps.poincare.values[0], large.poincare.values[1])
     import numba
 
     threads = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
-        one_thread = sg.bifurcation(PARAMS, [0.3, 0.6], realisations=7, **kw)
+        one_thread = sg.bifurcation(PARAMS, [0.3, 0.6], run=sg.Run(realisations=7), **kw)
     finally:
         numba.set_num_threads(threads)
     np.testing.assert_array_equal(one_thread.poincare.values, large.poincare.values)
-    other_seed = sg.bifurcation(PARAMS, [0.3, 0.6], realisations=3, **dict(kw, seed=10))
+    other_seed = sg.bifurcation(PARAMS, [0.3, 0.6], run=sg.Run(realisations=3), **dict(kw, seed=10))
     assert not np.array_equal(other_seed.poincare.values, small.poincare.values)
 
 
 def test_noise_is_recorded_in_the_manifest_and_dims():
     ds = sg.bifurcation(
-        PARAMS, [0.2], transient=10, record=5, noise=ConstantSample(0.02, target="FT"), realisations=3, seed=4
+        PARAMS,
+        [0.2],
+        transient=10,
+        record=5,
+        run=sg.Run(noise=ConstantSample(0.02, target="FT"), realisations=3, seed=4),
     )
     manifest = json.loads(ds.attrs["manifest"])["inputs"]
     assert manifest["noise"] == {"model": "ConstantSample", "target": "FT", "sigma": 0.02, "truncate": 3.0}
@@ -110,7 +119,13 @@ def test_noise_is_recorded_in_the_manifest_and_dims():
 
 
 def test_paper_claim_eps_02_stays_period_one_under_constant_sample():
-    ds = sg.bifurcation(PARAMS, [0.2], transient=600, record=100, noise=ConstantSample(0.03), realisations=8, seed=1)
+    ds = sg.bifurcation(
+        PARAMS,
+        [0.2],
+        transient=600,
+        record=100,
+        run=sg.Run(noise=ConstantSample(0.03, target="eps"), realisations=8, seed=1),
+    )
     assert np.all(ds.periodicity.values == "period-1")
     assert float(ds.poincare.std("realisation").max()) > 0  # realisations differ: the diagram is smeared
 
@@ -118,16 +133,22 @@ def test_paper_claim_eps_02_stays_period_one_under_constant_sample():
 @pytest.mark.parametrize(
     "make, match",
     [
-        (lambda: ConstantSample(-0.1), "sigma must be finite and >= 0"),
-        (lambda: PerCycle(0.1, truncate=0), "truncate must be > 0"),
+        (lambda: ConstantSample(-0.1, target="eps"), "sigma must be finite and >= 0"),
+        (lambda: PerCycle(0.1, truncate=0, target="eps"), "truncate must be > 0"),
         (lambda: ConstantSample(0.1, target="2 x"), "noise target must be a parameter name"),
         (
-            lambda: sg.bifurcation(PARAMS, [0.2], noise=ConstantSample(0.1, target="mass")),
+            lambda: sg.bifurcation(PARAMS, [0.2], run=sg.Run(noise=ConstantSample(0.1, target="mass"))),
             r"noise target must be one of the parameters \('eps', 'FT', 'Fe', 'z55', 'b'\)",
         ),
-        (lambda: sg.bifurcation(PARAMS, [0.2], noise="white"), "noise must be a NoiseModel"),
-        (lambda: sg.bifurcation(PARAMS, [0.2], noise=PerCycle(0.1), realisations=0), "realisations must be"),
-        (lambda: sg.bifurcation(PARAMS, [0.2], noise=PerCycle(0.1), seed=-3), "seed must be an integer"),
+        (lambda: sg.bifurcation(PARAMS, [0.2], run=sg.Run(noise="white")), "noise must be a NoiseModel"),
+        (
+            lambda: sg.bifurcation(PARAMS, [0.2], run=sg.Run(noise=PerCycle(0.1, target="eps"), realisations=0)),
+            "realisations must be",
+        ),
+        (
+            lambda: sg.bifurcation(PARAMS, [0.2], run=sg.Run(noise=PerCycle(0.1, target="eps"), seed=-3)),
+            "seed must be an integer",
+        ),
     ],
 )
 def test_bad_noise_input_is_refused(make, match):
@@ -137,7 +158,9 @@ def test_bad_noise_input_is_refused(make, match):
 
 def test_negative_stiffness_is_allowed_but_warned():
     with pytest.warns(NegativeStiffnessWarning, match="eps \\+ epsD reaches"):
-        ds = sg.bifurcation(PARAMS, [0.98], transient=5, record=4, noise=PerCycle(0.05), realisations=2)
+        ds = sg.bifurcation(
+            PARAMS, [0.98], transient=5, record=4, run=sg.Run(noise=PerCycle(0.05, target="eps"), realisations=2)
+        )
     assert ds.sizes["realisation"] == 2
     assert Deterministic().prepare(np.ones((4, 2)), np.arange(2), 0, T, row=0)[1] == {}
 
@@ -198,41 +221,61 @@ def test_ito_stratonovich_correction_zero_for_stiffness_nonzero_for_damping():
 @pytest.mark.slow  # four kernels of their own (two targets x two calculi)
 def test_calculi_agree_where_the_correction_vanishes():
     kw = dict(transient=20, record=10, realisations=3, seed=2)
-    ito = sg.bifurcation(PARAMS, [0.3], noise=WhiteNoise(0.05), **kw)
-    strat = sg.bifurcation(PARAMS, [0.3], noise=WhiteNoise(0.05, calculus="stratonovich"), **kw)
+    ito = sg.bifurcation(PARAMS, [0.3], run=sg.Run(noise=WhiteNoise(0.05, target="eps")), **kw)
+    strat = sg.bifurcation(
+        PARAMS, [0.3], run=sg.Run(noise=WhiteNoise(0.05, calculus="stratonovich", target="eps")), **kw
+    )
     np.testing.assert_array_equal(ito.poincare.values, strat.poincare.values)
-    ito_d = sg.bifurcation(PARAMS, [0.3], noise=WhiteNoise(0.05, target="z55"), **kw)
-    strat_d = sg.bifurcation(PARAMS, [0.3], noise=WhiteNoise(0.05, target="z55", calculus="stratonovich"), **kw)
+    ito_d = sg.bifurcation(PARAMS, [0.3], run=sg.Run(noise=WhiteNoise(0.05, target="z55")), **kw)
+    strat_d = sg.bifurcation(
+        PARAMS, [0.3], run=sg.Run(noise=WhiteNoise(0.05, target="z55", calculus="stratonovich")), **kw
+    )
     assert np.abs(ito_d.poincare.values - strat_d.poincare.values).max() > 1e-8
 
 
 def test_euler_maruyama_refused_beyond_its_stability_limit():
     with pytest.raises(ValueError, match=r"beyond the stability limit of 'em' .* use at least 13\d\d"):
-        sg.bifurcation(PARAMS, [0.2], noise=WhiteNoise(0.03), method="em")
+        sg.bifurcation(PARAMS, [0.2], run=sg.Run(noise=WhiteNoise(0.03, target="eps"), method="em"))
     ds = sg.bifurcation(
-        PARAMS, [0.2], noise=WhiteNoise(0.03), method="em", steps_per_period=1400, transient=5, record=3
+        PARAMS,
+        [0.2],
+        transient=5,
+        record=3,
+        run=sg.Run(noise=WhiteNoise(0.03, target="eps"), method="em", steps_per_period=1400),
     )
     assert np.all(ds.status.values == 0)
 
 
 def test_white_and_coloured_readings_run_and_record_their_inputs():
-    for noise in (WhiteNoise(0.02), Coloured(0.03, tau=5.0), WhiteNoise.matched(0.03, 5.0)):
-        ds = sg.bifurcation(PARAMS, [0.2, 0.5], transient=30, record=10, noise=noise, realisations=4, seed=1)
+    for noise in (
+        WhiteNoise(0.02, target="eps"),
+        Coloured(0.03, tau=5.0, target="eps"),
+        WhiteNoise.matched(0.03, 5.0, target="eps"),
+    ):
+        ds = sg.bifurcation(
+            PARAMS, [0.2, 0.5], transient=30, record=10, run=sg.Run(noise=noise, realisations=4, seed=1)
+        )
         assert ds.poincare.shape == (2, 4, 10) and np.all(ds.status.values == 0)
         manifest = json.loads(ds.attrs["manifest"])["inputs"]
         assert manifest["noise"]["model"] == type(noise).__name__
         assert manifest["method"] == ("srk" if isinstance(noise, WhiteNoise) else "rk4")
-    assert WhiteNoise.matched(0.03, 5.0).intensity == pytest.approx(0.03 * np.sqrt(10.0))
+    assert WhiteNoise.matched(0.03, 5.0, target="eps").intensity == pytest.approx(0.03 * np.sqrt(10.0))
 
 
 @pytest.mark.parametrize(
     "make, match",
     [
-        (lambda: Coloured(0.03, tau=0.0), "tau must be > 0"),
-        (lambda: WhiteNoise(-0.1), "intensity must be finite and >= 0"),
-        (lambda: WhiteNoise(0.1, calculus="weird"), "calculus must be one of"),
-        (lambda: sg.bifurcation(PARAMS, [0.2], noise=WhiteNoise(0.1), method="dopri5"), "does not integrate 'white'"),
-        (lambda: sg.bifurcation(PARAMS, [0.2], noise=Coloured(0.1, 2.0), method="srk"), "does not integrate 'ou'"),
+        (lambda: Coloured(0.03, tau=0.0, target="eps"), "tau must be > 0"),
+        (lambda: WhiteNoise(-0.1, target="eps"), "intensity must be finite and >= 0"),
+        (lambda: WhiteNoise(0.1, calculus="weird", target="eps"), "calculus must be one of"),
+        (
+            lambda: sg.bifurcation(PARAMS, [0.2], run=sg.Run(noise=WhiteNoise(0.1, target="eps"), method="dopri5")),
+            "does not integrate 'white'",
+        ),
+        (
+            lambda: sg.bifurcation(PARAMS, [0.2], run=sg.Run(noise=Coloured(0.1, 2.0, target="eps"), method="srk")),
+            "does not integrate 'ou'",
+        ),
     ],
 )
 def test_bad_sde_input_is_refused(make, match):

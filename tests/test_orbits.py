@@ -219,12 +219,12 @@ def test_brute_force_diagram_changes_regime_at_the_located_points(tree):
         (pd2, x_pd2, 0.0006, "period-2", "period-4"),
     ):
         eps = [point["eps"] - delta, point["eps"] + delta]
-        d = sg.bifurcation(params, eps, x0=x, transient=2500, record=64, tol=1e-5)
+        d = sg.bifurcation(sg.Gear(params, x0=x), eps, transient=2500, record=64, tol=1e-5)
         labels = [str(v) for v in d.periodicity.values[:, 0]]
         assert labels[0] == below, (point, labels)
         assert labels[1] != below and (above is None or labels[1] == above), (point, labels)
     # after the fold the section point is far from the non-impact orbit (x9 about 1.019 there)
-    d = sg.bifurcation(params, [fold["eps"] + 0.004], x0=x_fold, transient=600, record=64)
+    d = sg.bifurcation(sg.Gear(params, x0=x_fold), [fold["eps"] + 0.004], transient=600, record=64)
     assert np.max(np.abs(d.poincare.values - x_fold[8])) > 1e-2
 
 
@@ -331,7 +331,7 @@ def test_reproduce_report_has_the_located_points(tmp_path):
 def test_spur_branches_are_each_kept_once():
     """A period-2 bubble joins two period-doublings of the period-1 orbit: it is continued once, so no
     period-doubling is the start or the end of two period-2 branches."""
-    cont = continuation(sg.GearParams(), (0.0, 1.0), model="spur", max_period=2)
+    cont = continuation(sg.Gear(sg.GearParams(), model="spur"), (0.0, 1.0), max_period=2)
     pd = [r["eps"] for r in bifurcation_table(cont) if r["kind"] == "period-doubling" and r["period"] == 1]
     assert len(pd) >= 3
     used = {e: 0 for e in pd}

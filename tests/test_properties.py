@@ -92,7 +92,11 @@ def test_bifurcation_refuses_by_name_or_runs_finite_or_flagged(name, value, nois
         kw[name] = 12
     if number and name == "steps_per_period" and value > 400:
         kw[name] = 400
-    kw["noise"] = {None: None, "constant": ConstantSample(sigma), "per-cycle": PerCycle(sigma)}[noise]
+    kw["noise"] = {
+        None: None,
+        "constant": ConstantSample(sigma, target="eps"),
+        "per-cycle": PerCycle(sigma, target="eps"),
+    }[noise]
     eps = kw.pop("eps")
     try:
         ds = _run(sg.GearParams(), dict(kw, eps=eps))

@@ -9,6 +9,8 @@ import pytest
 from scipy.special import ndtr
 
 import solvers
+from stochgear.core.model import Model
+from stochgear.core.run import Run
 
 from conftest import LINEAR
 
@@ -111,7 +113,7 @@ def test_gear_contact_loss_times_match_the_trajectory_and_their_distribution():
 
     # eps = 0.5: the gear rattles; with a random stiffness amplitude (3 %) each realisation loses contact at its
     # own time. Reference: the first step of the stride-1 trajectory at or below b, interpolated linearly
-    noise = sg.noise.ConstantSample(0.03)
+    noise = sg.noise.ConstantSample(0.03, target="eps")
     common = dict(periods=30, transient=10, noise=noise, realisations=12, seed=4)
     fp = sg.first_passage(sg.GearParams(), [0.2, 0.5], **common)
     traj = sg.simulate(sg.GearParams(), [0.2, 0.5], **common)
@@ -144,6 +146,8 @@ def test_first_passage_refuses_bad_input_by_name():
     with pytest.raises(ValueError, match="coordinate must be one of"):
         sg.first_passage(sg.GearParams(), 0.3, coordinate="x42")
     with pytest.raises(ValueError, match="level is required for a user system"):
-        sg.first_passage(LINEAR, None, x0=[0.0], params=[0.0, 1.0], constants=(), period=1.0, method="rk4")
+        sg.first_passage(
+            Model(LINEAR, x0=[0.0], params=[0.0, 1.0], constants=(), period=1.0), None, run=Run(method="rk4")
+        )
     with pytest.raises(ValueError, match="first_passage needs a fixed-step method"):
-        sg.first_passage(sg.GearParams(), 0.3, method="dopri5")
+        sg.first_passage(sg.GearParams(), 0.3, run=Run(method="dopri5"))

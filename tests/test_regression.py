@@ -68,7 +68,7 @@ def test_a_user_systems_result_reruns_from_its_module():
 def test_a_chaotic_eps_passes_the_statistical_compare_and_fails_the_pathwise_one(diagram):
     x0 = np.tile(sg.HELICAL.equilibrium(PARAMS), (2, 1))
     x0[:, 8] += 1e-12
-    nudged = sg.bifurcation(PARAMS, [PERIODIC, CHAOTIC], x0=x0, **RUN)
+    nudged = sg.bifurcation(sg.Gear(PARAMS, x0=x0), [PERIODIC, CHAOTIC], **RUN)
     auto = compare(diagram, nudged)
     assert auto.regimes == {PERIODIC: "periodic", CHAOTIC: "statistical"}
     assert auto.ok, str(auto)

@@ -30,15 +30,13 @@ def test_streamed_statistics_equal_those_of_the_stored_trajectory():
     """Moments, extremes, histogram, joint histogram and gear indicators against numpy on the same paths."""
     params = stochgear.GearParams()
     eps, R, tr, per = [0.2, 0.7], 3, 20, 30
-    noise = WhiteNoise(0.02)
+    noise = WhiteNoise(0.02, target="eps")
     kw = dict(noise=noise, realisations=R, seed=5, transient=tr, periods=per, steps_per_period=256)
     ds = stationary_statistics(
         params,
         eps,
-        density_range=(0.8, 1.25),
-        density_bins=90,
-        joint_range=((0.8, 1.25), (-0.2, 0.2)),
-        joint_bins=30,
+        density=stochgear.Density(range=(0.8, 1.25), bins=90),
+        joint=stochgear.Joint(range=((0.8, 1.25), (-0.2, 0.2)), bins=30),
         **kw,
     )
     sim = stochgear.simulate(params, eps, **kw)
@@ -105,20 +103,12 @@ def test_ou_time_averages_match_closed_forms_and_intervals_cover_at_their_rate()
     """Euler-Maruyama OU (an exact AR(1): stationary variance s^2 h / (1 - (1 - theta h)^2)), 400 paths."""
     theta, s, h, R = 1.0, 1.0, 0.01, 400
     ds = stationary_statistics(
-        LINEAR,
-        x0=[0.0],
-        params=[-theta, 0.0],
-        constants=(),
-        period=1.0,
-        noise=WhiteNoise(s, target=1),
-        method="em",
-        realisations=R,
-        seed=11,
-        transient=10,
-        periods=2000,
-        steps_per_period=int(1 / h),
-        density_range=(-4, 4),
-        density_bins=80,
+        stochgear.Model(LINEAR, x0=[0.0], params=[-theta, 0.0], constants=(), period=1.0),
+        run=stochgear.Run(
+            noise=WhiteNoise(s, target=1), realisations=R, seed=11, method="em", steps_per_period=int(1 / h)
+        ),
+        averaging=stochgear.Averaging(transient=10, periods=2000),
+        density=stochgear.Density(range=(-4, 4), bins=80),
     )
     var = s * s * h / (1 - (1 - theta * h) ** 2)
     truth = np.array([0.0, var, 0.0, 3.0])
@@ -181,21 +171,11 @@ def test_additive_pitchfork_has_a_p_bifurcation_at_zero_and_no_d_bifurcation():
     the top exponent E[a - 3 x^2] stays negative (Crauel-Flandoli)."""
     a = np.round(np.arange(-0.5, 0.51, 0.1), 10)
     ds = stationary_statistics(
-        PITCHFORK,
-        x0=[0.0],
-        params=np.stack([a, 0 * a], 1),
-        constants=(),
-        period=1.0,
-        noise=WhiteNoise(0.15, target=1),
-        method="em",
-        realisations=8,
-        transient=50,
-        periods=2000,
-        steps_per_period=50,
-        density_range=(-2, 2),
-        density_bins=400,
+        stochgear.Model(PITCHFORK, x0=[0.0], params=np.stack([a, 0 * a], 1), constants=(), period=1.0),
         lyapunov=True,
-        seed=1,
+        run=stochgear.Run(noise=WhiteNoise(0.15, target=1), realisations=8, seed=1, method="em", steps_per_period=50),
+        averaging=stochgear.Averaging(transient=50, periods=2000),
+        density=stochgear.Density(range=(-2, 2), bins=400),
     )
     expected = np.where(a > 0, 2, 1)
     np.testing.assert_array_equal(ds.modes.values, expected)
@@ -217,9 +197,9 @@ def test_d_bifurcation_rule_on_a_known_sign_change():
 def test_critical_eps_of_constant_sample_equals_deterministic_runs_at_the_drawn_amplitudes():
     params = stochgear.GearParams()
     eps = np.round(np.arange(0.55, 0.80, 0.01), 10)
-    noise, R, seed = ConstantSample(0.03), 4, 2
+    noise, R, seed = ConstantSample(0.03, target="eps"), 4, 2
     kw = dict(transient=200, periods=200, seed=seed)
-    ds = stochgear.lyapunov(params, eps, noise=noise, realisations=R, **kw)
+    ds = stochgear.lyapunov(params, eps, run=stochgear.Run(noise=noise, realisations=R), **kw)
     crit = critical_eps(ds)
     draws = noise.draws(np.arange(R), seed)
     det = stochgear.lyapunov(params, (eps[:, None] + draws[None, :]).ravel(), **kw)
@@ -243,7 +223,11 @@ def test_diagram_indicators_count_the_period_and_measure_the_spread():
     np.testing.assert_array_equal(ind.clusters.values[:, 0], [1, 4])
     np.testing.assert_array_equal(ind.spread.values, [0.0, 0.0])
     noisy = stochgear.bifurcation(
-        params, [0.2, 0.8], transient=300, record=64, noise=ConstantSample(0.02), realisations=4
+        params,
+        [0.2, 0.8],
+        transient=300,
+        record=64,
+        run=stochgear.Run(noise=ConstantSample(0.02, target="eps"), realisations=4),
     )
     spread = diagram_indicators(noisy, det).spread.values
     ref = np.sort(det.poincare.values[0, 0])
@@ -265,7 +249,9 @@ def test_psd_of_the_period_one_response_peaks_at_a_mesh_harmonic():
 
 @pytest.mark.slow  # the spur model's RK4 kernel: no other fast test needs it
 def test_spur_model_statistics_use_its_own_coordinates():
-    ds = stationary_statistics(None, [0.2], model="spur", transient=50, periods=20)
+    ds = stationary_statistics(
+        stochgear.Gear(None, model="spur"), [0.2], averaging=stochgear.Averaging(transient=50, periods=20)
+    )
     assert list(ds.quantity.values[:2]) == ["x", "v"] and ds.attrs["density_quantity"] == "x"
     assert ds.impact_regime.values[0, 0] in ("no impact", "single-sided impact", "double-sided impact")
     np.testing.assert_allclose(ds.contact_fraction.sum("zone").values, 1.0, atol=1e-12)
@@ -273,11 +259,16 @@ def test_spur_model_statistics_use_its_own_coordinates():
 
 def test_bad_inputs_are_refused_by_name():
     with pytest.raises(ValueError, match="quantity must be one of"):
-        stationary_statistics(None, [0.2], quantities=["x99"], periods=10, transient=0)
+        stationary_statistics(None, [0.2], quantities=["x99"], averaging=stochgear.Averaging(transient=0, periods=10))
     with pytest.raises(ValueError, match="range of 'x9'"):
-        stationary_statistics(None, [0.2], density_range=(1.0, 0.5), periods=10, transient=0)
+        stationary_statistics(
+            None,
+            [0.2],
+            averaging=stochgear.Averaging(transient=0, periods=10),
+            density=stochgear.Density(range=(1.0, 0.5)),
+        )
     with pytest.raises(ValueError, match="ensemble_times needs realisations >= 3"):
-        stationary_statistics(None, [0.2], ensemble_times=[1], periods=10, transient=0)
+        stationary_statistics(None, [0.2], ensemble_times=[1], averaging=stochgear.Averaging(transient=0, periods=10))
     with pytest.raises(ValueError, match="Histogram.bins"):
         solvers.Histogram((0,), (0.0,), (1.0,), (0,), 0.0)
     with pytest.raises(ValueError, match="fewer than batches"):
@@ -300,6 +291,6 @@ def test_bad_inputs_are_refused_by_name():
             method="dopri5",
             histograms=[solvers.Histogram((0,), (0.0,), (1.0,), (4,), 0.0)],
         )
-    ds = stochgear.lyapunov(None, [0.2], transient=10, periods=20)
+    ds = stochgear.lyapunov(None, [0.2], averaging=stochgear.Averaging(transient=10, periods=20))
     with pytest.raises(ValueError, match="criterion must be one of"):
         critical_eps(ds, criterion="largest")

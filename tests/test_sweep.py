@@ -44,9 +44,7 @@ def test_chunks_are_bitwise_the_one_call_diagram():
                 transient=20,
                 record=20,
                 lyapunov=True,
-                seed=7,
-                noise=cfg.noise(name, sigma),
-                realisations=3,
+                run=sg.Run(noise=cfg.noise(name, sigma), realisations=3, seed=7),
             )
             got = run.dataset.sel(reading=name, sigma=sigma)
             for var in PATH_VARIABLES + ("lle_mean", "lle_ci_low", "lle_ci_high"):
@@ -64,8 +62,10 @@ COMBINED = dict(SMALL, sigmas=(0.03,), readings=("constant+white@FT=0.02",), lya
 
 def test_a_combined_reading_sweeps_in_chunks_bitwise_the_one_call_diagram():
     run = run_sweep(SweepConfig(**COMBINED, eps_chunk=2, realisation_chunk=2))
-    noise = [ConstantSample(0.03), WhiteNoise.matched(0.02, sg.GearParams().period, target="FT")]
-    ref = sg.bifurcation(sg.GearParams(), SMALL["eps"], transient=20, record=20, seed=7, noise=noise, realisations=3)
+    noise = [ConstantSample(0.03, target="eps"), WhiteNoise.matched(0.02, sg.GearParams().period, target="FT")]
+    ref = sg.bifurcation(
+        sg.GearParams(), SMALL["eps"], transient=20, record=20, run=sg.Run(noise=noise, realisations=3, seed=7)
+    )
     got = run.dataset.sel(reading=COMBINED["readings"][0], sigma=0.03)
     for var in PATH_VARIABLES:
         if var in ref:

@@ -165,12 +165,16 @@ def test_an_analysis_checks_a_new_system_once_before_any_work_and_check_false_sk
     bad = damped(jacobian=_jacobian_without_damping, tangent=None)
     model = sg.Model(bad, params=PARAMS, period=2 * np.pi, x0=[0.5, 0.0])
     with pytest.raises(SystemCheckError, match=r"jacobian\[1, 1\]"):
-        sg.lyapunov(model, periods=5)
+        sg.lyapunov(model, averaging=sg.Averaging(periods=5))
     # unchecked, the wrong Jacobian gives a wrong exponent: 0 instead of -z = -0.05 (x'' + 2 z x' + x = F cos t)
-    unchecked = sg.lyapunov(sg.Model(bad, params=PARAMS, period=2 * np.pi, x0=[0.5, 0.0], check=False), periods=40)
+    unchecked = sg.lyapunov(
+        sg.Model(bad, params=PARAMS, period=2 * np.pi, x0=[0.5, 0.0], check=False), averaging=sg.Averaging(periods=40)
+    )
     assert abs(float(unchecked.lle_mean.values.ravel()[0])) < 0.01
     good = damped(tangent=None)
     assert check_once(good, STATES, PARAMS) in (True, False)  # (a marker from an earlier run may exist)
     assert check_once(good, STATES, PARAMS) is False  # seen: not checked again
-    right = sg.lyapunov(sg.Model(good, params=PARAMS, period=2 * np.pi, x0=[0.5, 0.0]), periods=40)
+    right = sg.lyapunov(
+        sg.Model(good, params=PARAMS, period=2 * np.pi, x0=[0.5, 0.0]), averaging=sg.Averaging(periods=40)
+    )
     assert float(right.lle_mean.values.ravel()[0]) == pytest.approx(-0.05, abs=0.01)

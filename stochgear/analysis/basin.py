@@ -19,6 +19,7 @@ same bits). The last ``record`` section points of each path go to
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
@@ -37,40 +38,64 @@ from stochgear.core.execution import ProgressBar, map_chunks, section_points
 from stochgear.core.manifest import stamp
 from stochgear.core.model import state_index
 from stochgear.core.problem import Problem, build_problem
+from stochgear.core.registry import analysis
+from stochgear.core.run import Run, as_run
 
 CHUNK = 8192  # starts per engine call: bounds the section record's memory (chunk x record x dim doubles)
 
 
+@dataclass(frozen=True)
 class Settle:
-    """How long each start runs and how its final stretch is grouped (checked once).
+    """How long each start runs and how its final stretch is grouped into attractors (checked once).
 
-    Parameters
+    Attributes
     ----------
     transient : int
         Forcing periods before the final stretch.
     record : int
         Section points in the final stretch (>= 4).
     periodic_tol, cloud_tol : float
-        :func:`stochgear.analysis.attractors.identify`'s tolerances (scaled).
+        :func:`stochgear.analysis.attractors.identify`'s tolerances (scaled by the coordinates' ranges).
     max_period : int or None
         Periods the classification tries, at most ``record // 2`` (``None``: 16, or ``record // 2`` if less).
     min_paths : int
-        Fewest paths of a cloud taken for an attractor (fewer: unsettled).
+        Fewest paths of a cloud taken for an attractor (fewer: unsettled, label ``-2``).
     chunk : int
-        Starts per engine call.
+        Starts per engine call (memory: chunk x record x dim doubles).
     """
 
-    def __init__(
-        self, transient=300, record=64, periodic_tol=1e-2, cloud_tol=0.1, max_period=None, min_paths=3, chunk=CHUNK
-    ):
-        self.transient = check_int(transient, "transient", 0)
-        self.record = check_int(record, "record", 4)
-        self.periodic_tol = check_real(periodic_tol, "periodic_tol", low=0.0, low_open=True)
-        self.cloud_tol = check_real(cloud_tol, "cloud_tol", low=0.0, low_open=True)
-        limit = self.record // 2
-        self.max_period = min(16, limit) if max_period is None else check_int(max_period, "max_period", 1, limit)
-        self.min_paths = check_int(min_paths, "min_paths", 1)
-        self.chunk = check_int(chunk, "chunk", 1)
+    transient: int = 300
+    record: int = 64
+    periodic_tol: float = 1e-2
+    cloud_tol: float = 0.1
+    max_period: int | None = None
+    min_paths: int = 3
+    chunk: int = CHUNK
+
+    def __post_init__(self):
+        record = check_int(self.record, "record", 4)
+        checked = {
+            "transient": check_int(self.transient, "transient", 0),
+            "record": record,
+            "periodic_tol": check_real(self.periodic_tol, "periodic_tol", low=0.0, low_open=True),
+            "cloud_tol": check_real(self.cloud_tol, "cloud_tol", low=0.0, low_open=True),
+            "min_paths": check_int(self.min_paths, "min_paths", 1),
+            "chunk": check_int(self.chunk, "chunk", 1),
+        }
+        if self.max_period is not None:
+            checked["max_period"] = check_int(self.max_period, "max_period", 1, record // 2)
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
+
+    @property
+    def periods_tried(self) -> int:
+        """The periods the classification tries: ``max_period``, or 16 (``record // 2`` if less).
+
+        Returns
+        -------
+        int
+        """
+        return min(16, self.record // 2) if self.max_period is None else self.max_period
 
     def to_dict(self) -> dict:
         """The settings, for a manifest.
@@ -84,7 +109,7 @@ class Settle:
             record=self.record,
             periodic_tol=self.periodic_tol,
             cloud_tol=self.cloud_tol,
-            max_period=self.max_period,
+            max_period=self.periods_tried,
             min_paths=self.min_paths,
         )
 
@@ -108,7 +133,7 @@ class Settle:
             response=response,
             periodic_tol=self.periodic_tol,
             cloud_tol=self.cloud_tol,
-            max_period=self.max_period,
+            max_period=self.periods_tried,
             min_paths=self.min_paths,
         )
 
@@ -124,15 +149,40 @@ def _settle(problem: Problem, starts: np.ndarray, settle: Settle, client, bar) -
     return np.concatenate([r[0] for r in results]), np.concatenate([r[1] for r in results])
 
 
-def _one_case_problem(system_or_params, value, n: int, setup: dict) -> Problem:
-    """The problem of ``n`` deterministic starts at one parameter value."""
-    if setup.get("noise") is not None:
-        raise ValueError("basins and basin fractions are deterministic: noise must be None (see stochgear.switching)")
-    for key in ("realisations", "first_realisation"):
-        if key in setup:
-            raise ValueError(f"{key} is set by the number of starts here; leave it out")
+def _one_case_problem(system, value, run: Run, n: int, parameter) -> Problem:
+    """The problem of ``n`` deterministic starts at one parameter value (the run's realisations are the starts)."""
+    if run.noise.is_random:
+        raise ValueError(
+            "basins and basin fractions are deterministic: the run's noise must be None (see stochgear.switching)"
+        )
+    if run.realisations != 1 or run.first_realisation != 0:
+        raise ValueError("the run's realisations are set by the number of starts here; leave them at 1 and 0")
     values = None if value is None else [value]
-    return build_problem(system_or_params, values, realisations=n, **setup)
+    return build_problem(system, values, run.replace(realisations=n), parameter=parameter)
+
+
+def _checked_settle(settle) -> Settle:
+    """``settle`` checked to be a :class:`Settle`."""
+    if not isinstance(settle, Settle):
+        raise ValueError(f"settle must be a stochgear.analysis.basin.Settle; got {type(settle).__name__}")
+    return settle
+
+
+# the flat keywords of the earlier signatures that fold into a Settle
+SETTLE_KEYWORDS = {
+    name: name for name in ("transient", "record", "periodic_tol", "cloud_tol", "max_period", "min_paths", "chunk")
+}
+
+
+def _replay_grid(inputs: dict) -> dict:
+    """A manifest's inputs as :func:`basins` takes them: the grid's axes as tuples, the run's realisations
+    (the grid's starts) left to the grid."""
+    return inputs | {"x": tuple(inputs["x"]), "y": tuple(inputs["y"]), "realisations": 1}
+
+
+def _replay_fractions(inputs: dict) -> dict:
+    """A manifest's inputs as :func:`basin_fractions` takes them: the box of starts as a dict."""
+    return inputs | {"starts": dict(inputs["starts"])}
 
 
 def _coordinate_values(problem: Problem, axis, name: str) -> tuple[int, np.ndarray]:
@@ -176,24 +226,18 @@ def _identified_variables(attractors, state_names, case_dims=()) -> dict:
     }
 
 
+@analysis("basins", replay=_replay_grid, groups={"settle": (Settle, SETTLE_KEYWORDS)})
 def basins(
-    system_or_params=None,
-    eps=None,
+    system,
+    value=None,
+    run: Run | None = None,
     *,
+    parameter: str | None = None,
     x,
     y,
     at=None,
-    transient: int = 300,
-    record: int = 64,
-    periodic_tol: float = 1e-2,
-    cloud_tol: float = 0.1,
-    max_period: int | None = None,
-    min_paths: int = 3,
+    settle: Settle = Settle(),
     confidence: float = 0.95,
-    chunk: int = CHUNK,
-    client=None,
-    progress: bool = False,
-    **setup,
 ) -> xr.Dataset:
     """The basins of attraction on a grid of two state coordinates.
 
@@ -203,34 +247,25 @@ def basins(
 
     Parameters
     ----------
-    system_or_params : GearParams, None, Model or solvers.System
-        The gear, or a user system (with ``parameter`` and its value as ``eps``, or its own params).
-    eps : float or None
-        The gear's eps (``None``: ``params.eps``) or the swept parameter's value.
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    value : float or None
+        The swept parameter's value (the gear: eps; ``None``: ``GearParams.eps``).
+    run : Run or None
+        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
+        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
+    parameter : str or None
+        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        a user system without one runs the rows of its ``params``).
     x, y : (coordinate, values)
         The grid's axes: a state name or index and its values (nx,), (ny,).
     at : array_like (dim,) or None
         The other coordinates (default: the problem's initial state; the gear: the static equilibrium).
-    transient, record : int
-        Forcing periods run before the final stretch, and its section points.
-    periodic_tol, cloud_tol : float
-        Identification tolerances, scaled by the coordinates' ranges.
-    max_period : int or None
-        Periods the classification tries (``None``: 16, or ``record // 2`` if less).
-    min_paths : int
-        Fewest paths of a cloud taken for an attractor (fewer: unsettled, label ``-2``).
+    settle : Settle
+        How long each start runs and how its final stretch is grouped into attractors.
     confidence : float
         Level of the fractions' Wilson intervals.
-    chunk : int
-        Starts per engine call.
-    client : distributed.Client or None
-        Run the chunks on a Dask cluster (the same bits as here).
-    progress : bool
-        Show a progress bar.
-    **setup
-        The run's description for :func:`stochgear.core.problem.build_problem` (``model``, ``method``,
-        ``steps_per_period``, ``seed``, ``params``, ``constants``, ``period``, ``response``,
-        ``parameter``, ...), without noise.
 
     Returns
     -------
@@ -241,22 +276,23 @@ def basins(
         ``attractor_low``/``_high``/``_mean`` (attractor, state), ``attractor_paths``; ``scale`` (state)
         the identification's scales; ``diverged``, ``unsettled``: the fractions of such starts.
     """
-    settle = Settle(transient, record, periodic_tol, cloud_tol, max_period, min_paths, chunk)
+    settle = _checked_settle(settle)
     confidence = check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True)
-    value = None if eps is None else check_real(eps, "eps")
-    probe = _one_case_problem(system_or_params, value, 1, setup)
+    value = None if value is None else check_real(value, "value")
+    run = as_run(run)
+    probe = _one_case_problem(system, value, run, 1, parameter)
     kx, xs = _coordinate_values(probe, x, "x")
     ky, ys = _coordinate_values(probe, y, "y")
     if kx == ky:
         raise ValueError(f"x and y must be two different coordinates; both are {probe.system.state_names[kx]!r}")
     base = _base_state(probe, at)
     n = xs.size * ys.size
-    problem = _one_case_problem(system_or_params, value, n, setup)
+    problem = _one_case_problem(system, value, run, n, parameter)
     starts = np.repeat(base[:, None], n, axis=1)
     gx, gy = np.meshgrid(xs, ys)  # (ny, nx): row-major over y then x
     starts[kx], starts[ky] = gx.ravel(), gy.ravel()
-    bar = ProgressBar.open(progress, n, "basins", client=client)
-    points, status = _settle(problem, starts, settle, client, bar)
+    bar = ProgressBar.open(run.progress, n, "basins", client=run.client)
+    points, status = _settle(problem, starts, settle, run.client, bar)
     if bar is not None:
         bar.close()
     scale = coordinate_scale(points)
@@ -317,6 +353,9 @@ def _reduced_index(problem: Problem, k: int) -> int:
 def uniform_starts(box: dict) -> Callable:
     """A start law: each named coordinate uniform on its interval, the others at the base state.
 
+    The coordinates are drawn in the order of the state (``x9`` before ``x10``), whatever the order of ``box``:
+    a manifest stores the box with its keys sorted, and the same box gives the same starts.
+
     Parameters
     ----------
     box : dict
@@ -336,33 +375,28 @@ def uniform_starts(box: dict) -> Callable:
 
     def law(rng, n, base, system):  # numpydoc ignore=GL08
         out = np.repeat(base[:, None], n, axis=1)
-        for key, (lo, hi) in box.items():
-            out[state_index(system, key, "starts")] = rng.uniform(lo, hi, n)
+        rows = sorted((state_index(system, key, "starts"), bounds) for key, bounds in box.items())
+        for row, (lo, hi) in rows:  # in state order: the draws do not depend on the order the box is written in
+            out[row] = rng.uniform(lo, hi, n)
         return out
 
     law.box = dict(box)
     return law
 
 
+@analysis("basin_fractions", replay=_replay_fractions, groups={"settle": (Settle, SETTLE_KEYWORDS)})
 def basin_fractions(
-    system_or_params=None,
-    eps=None,
+    system,
+    values=None,
+    run: Run | None = None,
     *,
+    parameter: str | None = None,
     starts,
     samples: int = 1000,
     at=None,
-    transient: int = 300,
-    record: int = 64,
-    periodic_tol: float = 1e-2,
-    cloud_tol: float = 0.1,
-    max_period: int | None = None,
-    min_paths: int = 3,
+    settle: Settle = Settle(),
     match_tol: float = 0.25,
     confidence: float = 0.95,
-    chunk: int = CHUNK,
-    client=None,
-    progress: bool = False,
-    **setup,
 ) -> xr.Dataset:
     """Basin fractions from random starts, continued across the parameter with the attractors matched.
 
@@ -376,9 +410,17 @@ def basin_fractions(
 
     Parameters
     ----------
-    system_or_params : GearParams, None, Model or solvers.System
-    eps : float or array (n_cases,)
-        The gear's eps (or a user system's swept parameter values), in the order to continue over.
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    values : float, array_like (n_cases,) or None
+        The swept parameter's values, one case each (the gear: eps; ``None``: ``GearParams.eps``).
+    run : Run or None
+        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
+        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
+    parameter : str or None
+        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        a user system without one runs the rows of its ``params``).
     starts : dict or callable
         ``{coordinate: (low, high)}`` (uniform, :func:`uniform_starts`), or ``law(rng, n, base, system)``
         returning ``(dim, n)`` initial states from a ``numpy.random.Generator``.
@@ -386,12 +428,12 @@ def basin_fractions(
         Starts at each value.
     at : array_like (dim,) or None
         The base state of the coordinates a law does not draw.
-    transient, record, periodic_tol, cloud_tol, max_period, min_paths, confidence, chunk, client, progress
-        As in :func:`basins`.
+    settle : Settle
+        How long each start runs and how its final stretch is grouped into attractors.
     match_tol : float
         Largest scaled feature distance of two attractors of neighbouring values matched as one.
-    **setup
-        As in :func:`basins` (``seed`` also seeds the starts).
+    confidence : float
+        Level of the fractions' Wilson intervals.
 
     Returns
     -------
@@ -403,25 +445,26 @@ def basin_fractions(
         it is seen at and the first value after its last (NaN: at the ends); ``merged_into``
         (attractor): ``-1`` or the attractor it merged into; ``scale`` (state).
     """
-    settle = Settle(transient, record, periodic_tol, cloud_tol, max_period, min_paths, chunk)
+    settle = _checked_settle(settle)
     samples = check_int(samples, "samples", 1)
     match_tol = check_real(match_tol, "match_tol", low=0.0, low_open=True)
     confidence = check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True)
     law = uniform_starts(starts) if isinstance(starts, dict) else starts
     if not callable(law):
         raise ValueError(f"starts must be a dict {{coordinate: (low, high)}} or a callable law; got {starts!r}")
-    probe = build_problem(system_or_params, eps, **{k: v for k, v in setup.items() if k != "noise"})
-    values = probe.cases
+    run = as_run(run)
+    probe = build_problem(system, values, run.replace(noise=None), parameter=parameter)
+    given, values = values, probe.cases
     base = _base_state(probe, at)
     rng = np.random.default_rng(probe.seed)
     x0 = np.asarray(law(rng, samples, base, probe.system), dtype=float)
     if x0.shape != (probe.system.dim, samples) or not np.all(np.isfinite(x0)):
         raise ValueError(f"starts must give finite states of shape ({probe.system.dim}, {samples}); got {x0.shape}")
-    bar = ProgressBar.open(progress, samples * values.size, "basin fractions", client=client)
+    bar = ProgressBar.open(run.progress, samples * values.size, "basin fractions", client=run.client)
     finals = []
     for value in values:
-        problem = _one_case_problem(system_or_params, None if eps is None else float(value), samples, setup)
-        finals.append(_settle(problem, x0, settle, client, bar))
+        problem = _one_case_problem(system, None if given is None else float(value), run, samples, parameter)
+        finals.append(_settle(problem, x0, settle, run.client, bar))
     if bar is not None:
         bar.close()
     scale = coordinate_scale(np.concatenate([f[0] for f in finals]))

@@ -19,19 +19,19 @@ import xarray as xr
 from scipy.special import stdtrit  # the t quantile (scipy.stats costs a second to import)
 
 import solvers
-from solvers.checks import check_int
+from solvers.checks import check_int, check_real
 from stochgear.analysis.chaos import zero_one_test
 from stochgear.core.execution import ProgressBar
 from stochgear.core.manifest import stamp
-from stochgear.core.problem import Problem, build_problem, check_averaging
+from stochgear.core.problem import Problem, build_problem
+from stochgear.core.registry import analysis
+from stochgear.core.run import AVERAGING_FIELDS, AVERAGING_KEYWORDS, Averaging, Run, as_averaging, as_run
 from stochgear.core.status import status_variable
-from stochgear.models.gear.forms import GearModel, get_model
-from stochgear.models.gear.params import GearParams
 
-TANGENT_WARMUP = 100  # periods of tangent integration before the averaging starts
+TANGENT_WARMUP = Averaging.warmup  # periods of tangent integration before the averaging starts
 
 
-BATCHES = 10  # batch means for the per-path standard error
+BATCHES = Averaging.batches  # batch means for the per-path standard error
 
 
 UNIT = "1 / dimensionless time"
@@ -174,88 +174,39 @@ def tangent_vectors(problem: Problem, spectrum) -> int:
     return k
 
 
+@analysis("lyapunov", groups={"averaging": (Averaging, AVERAGING_KEYWORDS)})
 def lyapunov(
-    system_or_params=None,
-    eps=None,
+    system,
+    values=None,
+    run: Run | None = None,
     *,
-    noise=None,
-    realisations: int = 1,
-    seed: int = 0,
-    transient: int = 200,
-    periods: int = 500,
-    steps_per_period: int = 256,
-    spectrum=False,
-    warmup: int = TANGENT_WARMUP,
-    method: str | None = None,
-    model="helical",
-    x0=None,
-    params=None,
-    constants=None,
-    period: float | None = None,
-    response=0,
     parameter: str | None = None,
-    batches: int = BATCHES,
-    confidence: float = 0.95,
+    averaging: Averaging = Averaging(),
+    spectrum=False,
     zero_one: bool = True,
-    bound: float = 1e6,
-    progress: bool = False,
 ) -> xr.Dataset:
     """Lyapunov exponents per case and realisation, along each realisation's own noise path.
 
     Parameters
     ----------
-    system_or_params : GearParams, None or solvers.System
-        A :class:`GearParams` (or ``None``: the defaults) for the gear ``model``
-        swept over ``eps``; or a user-defined :class:`solvers.System` with a
-        ``jacobian`` or ``tangent``, given ``x0`` (dim,) or (n_cases, dim), ``params``
-        (n_params,) or (n_cases, n_params), ``constants`` and ``period`` (the
-        renormalisation interval, the gear's mesh period), with dimension ``case``
-        (or, with ``parameter``, the swept parameter whose values ``eps`` holds).
-    eps : float or array_like (n_cases,) or None
-        The gear's stiffness amplitudes (``None``: ``params.eps``), or the values of a user system's
-        swept ``parameter``.
-    noise : NoiseModel or None
-        As in :func:`stochgear.bifurcation` (for a user system, ``target`` is a parameter name or row).
-    realisations : int
-        Realisations per case (independent draws of the noise).
-    seed : int
-        Seed of every draw, in [0, 2^64).
-    transient, periods : int
-        Periods discarded, then averaged over.
-    steps_per_period : int
-        Fixed steps per forcing period (the first step of an adaptive method).
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    values : float, array_like (n_cases,) or None
+        The swept parameter's values, one case each (the gear: eps; ``None``: ``GearParams.eps``).
+    run : Run or None
+        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
+        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
+    parameter : str or None
+        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        a user system without one runs the rows of its ``params``).
+    averaging : Averaging
+        The transient, the periods averaged over, the batch means, the tangent warm-up and the level of
+        the intervals across realisations (:class:`stochgear.Averaging`).
     spectrum : bool or int
         ``False``: the largest exponent only; ``True``: all ``dim``; an int ``k``: the ``k`` largest.
-    warmup : int
-        Periods of the transient (its last ones) in which the tangent vectors already
-        run, to align with the leading directions; before them the state runs alone.
-    method : str or None
-        A method of :data:`solvers.METHOD_TABLE` (``None``: the noise model's default).
-    model : str or GearModel
-        The gear model, ``"helical"`` or ``"spur"``.
-    x0 : array_like (dim,) or (n_cases, dim) or None
-        Initial states (the gear: ``None`` is the static equilibrium).
-    params : array_like (n_params,) or (n_cases, n_params) or None
-        A user system's parameters (without ``parameter``, the rows are the cases).
-    constants : sequence of float or None
-        A user system's constants.
-    period : float or None
-        A user system's renormalisation interval (its forcing period; default 1). The gear's is its mesh
-        period ``2 pi / GearParams.w`` and takes none.
-    response : int or str
-        A user system's response coordinate, a state index or name.
-    parameter : str or None
-        A user system's swept parameter (one of ``system.param_names``), whose values ``eps`` holds.
-    batches : int
-        Batch means for the per-path standard error.
-    confidence : float
-        Level of the intervals across realisations.
     zero_one : bool
         Also the 0-1 test's K on the section samples of coordinate ``response`` (gear: x9).
-    bound : float
-        A path whose state leaves ``|x_k| <= bound`` is stopped and flagged (NaN exponents).
-    progress : bool
-        Show a progress bar.
 
     Returns
     -------
@@ -268,29 +219,15 @@ def lyapunov(
         (case, realisation, sample); ``status``; attribute ``manifest`` (and ``jacobian_trace``
         for the gear: what the spectrum must sum to). The case dimension is ``eps`` for the gear.
     """
-    transient, periods, batches, warmup, confidence = check_averaging(transient, periods, batches, warmup, confidence)
-    problem = build_problem(
-        system_or_params,
-        eps,
-        parameter=parameter,
-        model=model,
-        x0=x0,
-        params=params,
-        constants=constants,
-        period=period,
-        response=response,
-        noise=noise,
-        realisations=realisations,
-        seed=seed,
-        method=method,
-        steps_per_period=steps_per_period,
-        bound=bound,
-    )
+    averaging = as_averaging(averaging)
+    transient, periods, batches, warmup, confidence = (getattr(averaging, k) for k in AVERAGING_FIELDS)
+    run = as_run(run)
+    problem = build_problem(system, values, run, parameter=parameter)
     k = tangent_vectors(problem, spectrum)
     T = problem.period
     section = problem.section(transient, periods)
     tangent = problem.tangent(k, start=transient * T, count=periods, begin=max(0, transient - warmup) * T)
-    bar = ProgressBar.open(progress, problem.n_paths, "lyapunov")
+    bar = ProgressBar.open(run.progress, problem.n_paths, "lyapunov")
     sol = problem.run((transient + periods) * T, samples=[section], tangent=tangent, progress=bar)
     if bar is not None:
         bar.close()
@@ -372,63 +309,67 @@ def lyapunov(
     return stamp(xr.Dataset(data, coords=coords, attrs=attrs))
 
 
+@analysis("two_trajectory_lle", stamps=False)
 def two_trajectory_lle(
-    params: GearParams | None = None,
-    eps=None,
+    system,
+    values=None,
+    run: Run | None = None,
     *,
+    parameter: str | None = None,
     transient: int = 200,
     periods: int = 500,
-    steps_per_period: int = 256,
     separation: float = 1e-8,
-    model="helical",
     batches: int = BATCHES,
 ) -> dict:
-    """The largest exponent of the deterministic gear by two nearby trajectories (Benettin), no Jacobian.
+    """The largest exponent of a deterministic system by two nearby trajectories (Benettin), no Jacobian.
 
     A copy of each path starts ``separation`` away along a fixed direction; after
-    every mesh period the distance ``d`` is measured, ``log(d / separation)``
+    every forcing period the distance ``d`` is measured, ``log(d / separation)``
     accumulated, and the copy pulled back to ``separation`` along the current
-    difference.
+    difference (the run's fixed step; no noise).
 
     Parameters
     ----------
-    params : GearParams or None
-        The gear (default ``GearParams()``).
-    eps : array_like (n_eps,) or None
-        Stiffness amplitudes (default ``params.eps``).
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    values : float, array_like (n_cases,) or None
+        The swept parameter's values, one case each (the gear: eps; ``None``: ``GearParams.eps``).
+    run : Run or None
+        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
+        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
+    parameter : str or None
+        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        a user system without one runs the rows of its ``params``).
     transient, periods : int
-        Mesh periods discarded, then averaged over.
-    steps_per_period : int
-        RK4 steps per mesh period.
+        Forcing periods discarded, then averaged over.
     separation : float
         The distance of the copy.
-    model : str or GearModel
     batches : int
         Batches of the batch-means standard error.
 
     Returns
     -------
     dict
-        ``lle`` (n_eps,) and its ``stderr`` (batch means).
+        ``lle`` (n_cases,) and its ``stderr`` (batch means).
     """
-    params = GearParams() if params is None else params
-    model: GearModel = get_model(model)
-    eps = np.atleast_1d(np.asarray(params.eps if eps is None else eps, dtype=float))
-    T = params.period
-    dt = T / steps_per_period
-    n = eps.size
-    P = np.concatenate([model.parameters(params, eps)] * 2, axis=1)
-    q = model.constants(params)
-    x = np.tile(model.equilibrium(params)[:, None], (1, n))
-    x = solvers.solve(model.system, x, P[:, :n], q, t_span=(0.0, transient * T), dt=dt).final_state
-    direction = np.random.default_rng(1).standard_normal(model.system.dim)
-    if model.phase is not None:
-        direction[model.phase] = 0.0  # the neutral phase direction is not one of the gear's
+    problem = build_problem(system, values, run, parameter=parameter)
+    if problem.noise.is_random:
+        raise ValueError("two_trajectory_lle follows deterministic trajectories: the run takes no noise")
+    transient, periods = check_int(transient, "transient", 0), check_int(periods, "periods", 1)
+    separation = check_real(separation, "separation", low=0.0, low_open=True)
+    T, dt, n = problem.period, problem.dt, problem.n_cases
+    P = np.concatenate([problem.params] * 2, axis=1)
+    q, system = problem.constants, problem.system
+    x = solvers.solve(system, problem.x0, P[:, :n], q, t_span=(0.0, transient * T), dt=dt).final_state
+    direction = np.random.default_rng(1).standard_normal(system.dim)
+    if problem.phase is not None:
+        direction[problem.phase] = 0.0  # the neutral phase direction is not one of the dynamics'
     y = x + separation * (direction / np.linalg.norm(direction))[:, None]
     logs = np.empty((periods, 1, n))
     for m in range(periods):
         t0 = (transient + m) * T
-        end = solvers.solve(model.system, np.concatenate([x, y], axis=1), P, q, t_span=(t0, t0 + T), dt=dt).final_state
+        end = solvers.solve(system, np.concatenate([x, y], axis=1), P, q, t_span=(t0, t0 + T), dt=dt).final_state
         x, y = end[:, :n], end[:, n:]
         d = np.linalg.norm(y - x, axis=0)
         logs[m, 0] = np.log(d / separation)

@@ -1,4 +1,4 @@
-r"""Stationary statistics, stochastic bifurcation indicators and gear indicators, as Datasets.
+r"""Stationary statistics and stochastic bifurcation indicators, as Datasets.
 
 :func:`stationary_statistics` integrates each (eps or case, realisation) path
 once and streams, inside the kernel, the moments of chosen quantities and the
@@ -7,21 +7,8 @@ histograms of a coordinate and of a pair (:class:`solvers.Moments`,
 exponent rides on the same run. The estimators and rules are those of
 :mod:`stochgear.analysis.statistics`.
 
-Gear indicators (per path, after the transient; ``q = x9`` the relative mesh
-displacement over the half-backlash ``b``):
-
-* contact zones: the fraction of time with ``q > b`` (drive-side contact),
-  ``|q| <= b`` (no contact: the contact-loss fraction) and ``q < -b``
-  (back-side contact);
-* impact regime: *no impact* when the teeth never separate; *single-sided
-  impact* when they separate and touch again on one flank only;
-  *double-sided impact* when both flanks are touched; *no contact* when they
-  never touch;
-* dynamic load factor: the maximum of the dynamic mesh force
-  ``F = k55(t) f(q) + 2 z55 q'`` over its time mean (the mean equals ``FT``
-  on a bounded path);
-* RMS of the dynamic transmission error: the standard deviation of ``q``
-  about its time mean.
+A model adds its own indicators through its hooks (the gear: the contact zones, the impact regime, the
+dynamic load factor and the RMS transmission error, :mod:`stochgear.models.gear.indicators`).
 
 The rules read from these Datasets (P- and D-bifurcation points, critical
 eps, PSD) are in :mod:`stochgear.analysis.readouts`.
@@ -42,27 +29,91 @@ from solvers.checks import check_int
 from stochgear.analysis import statistics as st
 from stochgear.analysis.chaos import zero_one_test
 from stochgear.analysis.exponents import (
-    BATCHES,
-    TANGENT_WARMUP,
     confidence_interval,
     exponents_from_logs,
     lle_variables,
 )
 from stochgear.core.execution import ProgressBar
 from stochgear.core.manifest import stamp
-from stochgear.core.problem import Problem, build_problem, check_averaging
+from stochgear.core.problem import Problem, build_problem
+from stochgear.core.registry import analysis
+from stochgear.core.run import AVERAGING_KEYWORDS, Averaging, Run, as_run
 from stochgear.core.status import status_variable
 
-GEAR_OBSERVABLES = ("mesh_force", "drive_contact", "back_contact")
-
-
-ZONES = ("drive-side contact", "no contact", "back-side contact")
-
-
-REGIMES = ("no impact", "single-sided impact", "double-sided impact", "no contact")
-
-
 PILOT_PERIODS = 20
+
+
+@dataclass(frozen=True)
+class Density:
+    """The 1-D stationary density of one quantity, and the rule that counts its modes.
+
+    Attributes
+    ----------
+    quantity : str or None
+        A state name or observable (default: the response coordinate).
+    range : (float, float) or None
+        The histogram's range (default: from a short pilot run of each case, padded); points outside are
+        counted in ``outside_fraction``.
+    bins : int
+        Histogram bins, ``>= 2``.
+    bandwidth : float or None
+        Kernel bandwidth of the density estimate (default: Silverman's rule per case, and for a response
+        whose model names its velocity, the gear's, at least the RMS distance it moves between two counted
+        points: a periodic orbit sampled in phase gives a comb of repeated values, not a density).
+    z, floor : float
+        The mode-significance rule (:mod:`stochgear.analysis.statistics`), ``>= 0``.
+    """
+
+    quantity: str | None = None
+    range: tuple | None = None
+    bins: int = 240
+    bandwidth: float | None = None
+    z: float = 3.0
+    floor: float = 0.01
+
+    def __post_init__(self):
+        object.__setattr__(self, "bins", check_int(self.bins, "density bins", 2))
+        for name in ("z", "floor"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be >= 0; got {value}")
+            object.__setattr__(self, name, float(value))
+        if not (self.bandwidth is None or (np.isfinite(self.bandwidth) and self.bandwidth > 0)):
+            raise ValueError(f"bandwidth must be > 0 or None; got {self.bandwidth}")
+
+
+@dataclass(frozen=True)
+class Joint:
+    """The joint stationary density of two quantities.
+
+    Attributes
+    ----------
+    quantities : (str, str), () or None
+        The pair (default: the model's, the gear's ``("x9", "x10")``; a user system's none); ``()`` for none.
+    range : ((float, float), (float, float)) or None
+        The histogram's ranges (default: from the pilot run).
+    bins : int
+        Bins along each axis, ``>= 2``.
+    """
+
+    quantities: tuple | None = None
+    range: tuple | None = None
+    bins: int = 60
+
+    def __post_init__(self):
+        object.__setattr__(self, "bins", check_int(self.bins, "joint bins", 2))
+
+
+# the flat keywords of the earlier signature that fold into the option objects
+DENSITY_KEYWORDS = {
+    "density": "quantity",
+    "density_range": "range",
+    "density_bins": "bins",
+    "bandwidth": "bandwidth",
+    "z": "z",
+    "floor": "floor",
+}
+JOINT_KEYWORDS = {"joint": "quantities", "joint_range": "range", "joint_bins": "bins"}
 
 
 def _check_range(name, given):
@@ -92,115 +143,65 @@ def _pilot_ranges(problem: Problem, transient, q_idx, lyapunov):
     return np.repeat(lo, n_paths_per_case, axis=1), np.repeat(hi, n_paths_per_case, axis=1)  # (nq, paths)
 
 
+@analysis(
+    "stationary_statistics",
+    groups={
+        "averaging": (Averaging, AVERAGING_KEYWORDS),
+        "density": (Density, DENSITY_KEYWORDS),
+        "joint": (Joint, JOINT_KEYWORDS),
+    },
+)
 def stationary_statistics(
-    system_or_params=None,
-    eps=None,
+    system,
+    values=None,
+    run: Run | None = None,
     *,
-    noise=None,
-    realisations: int = 1,
-    seed: int = 0,
-    transient: int = 200,
-    periods: int = 300,
-    steps_per_period: int = 256,
-    method: str | None = None,
-    model="helical",
+    parameter: str | None = None,
+    averaging: Averaging = Averaging(periods=300),
     quantities=None,
-    density=None,
-    density_range=None,
-    density_bins: int = 240,
-    joint=None,
-    joint_range=None,
-    joint_bins: int = 60,
+    density: Density = Density(),
+    joint: Joint = Joint(),
     points_per_period: int = 64,
-    batches: int = BATCHES,
-    confidence: float = 0.95,
     ensemble_times=None,
     lyapunov: bool = False,
-    warmup: int = TANGENT_WARMUP,
-    bandwidth=None,
-    z: float = 3.0,
-    floor: float = 0.01,
-    x0=None,
-    params=None,
-    constants=None,
-    period: float | None = None,
-    response=0,
-    parameter: str | None = None,
-    bound: float = 1e6,
-    progress: bool = False,
 ) -> xr.Dataset:
     """Moments, densities, mode counts (and gear indicators, LLE) per eps (or case) and realisation.
 
     Parameters
     ----------
-    system_or_params : GearParams, None or solvers.System
-        As in :func:`stochgear.lyapunov` (a user system needs ``x0``, ``params``,
-        ``constants``, ``period``; its cases form the dimension ``case``).
-    eps : float or array_like (n_cases,) or None
-        The gear's stiffness amplitudes (``None``: ``params.eps``), or the values of a user system's
-        swept ``parameter``.
-    noise : NoiseModel or None
-        The random perturbation (:mod:`stochgear.noise`; ``None``: deterministic). For a user system
-        its ``target`` is a parameter name or row.
-    realisations : int
-        Realisations per case (independent draws of the noise).
-    seed : int
-        Seed of every draw, in [0, 2^64).
-    transient, periods : int
-        Periods discarded, then streamed.
-    steps_per_period : int
-        Fixed steps per forcing period (the first step of an adaptive method).
-    method : str or None
-        A method of :data:`solvers.METHOD_TABLE` (``None``: the noise model's default).
-    model : str or GearModel
-        The gear model, ``"helical"`` or ``"spur"``.
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    values : float, array_like (n_cases,) or None
+        The swept parameter's values, one case each (the gear: eps; ``None``: ``GearParams.eps``).
+    run : Run or None
+        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
+        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
+    parameter : str or None
+        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        a user system without one runs the rows of its ``params``).
+    averaging : Averaging
+        The transient, the periods streamed, the batch means and the level of every interval, and the
+        tangent warm-up with ``lyapunov`` (:class:`stochgear.Averaging`).
     quantities : sequence of str or None
         Quantities whose moments are streamed (state names or observables such as
-        ``"mesh_force"``); default: the gear's x9, x10 and mesh force, or a user system's state.
-    density, joint : str, (str, str) or None
-        The coordinate of the 1-D density (default: the response, x9) and the pair of
-        the joint density (gear default ``("x9", "x10")``; ``()`` for none).
-    density_range, joint_range, density_bins, joint_bins : (float, float) or None, and int
-        Histogram ranges (gear defaults cover the paper's regimes; required for a
-        user system) and bins; points outside are counted in ``outside_fraction``.
+        ``"mesh_force"``); default: the state. The model adds what its indicators need (the gear: x9, x10
+        and the mesh observables).
+    density : Density
+        The 1-D density: its quantity, range, bins, bandwidth and mode rule (:class:`stochgear.Density`).
+    joint : Joint
+        The joint density: its pair, ranges and bins (:class:`stochgear.Joint`).
     points_per_period : int
         Grid points per period that the statistics count: every ``steps_per_period // points_per_period``-th
         step (attribute ``stride``; 4 at the default 256 steps per period). A contact shorter
         than that stride can escape the impact regime; pass ``points_per_period=steps_per_period``
         to count every step.
-    batches, confidence : int, float
-        Batches of the batch-means intervals, and the level of every interval.
     ensemble_times : sequence of int or None
         Periods after the transient at which the ensemble moments across realisations
         are taken (needs realisations >= 3).
     lyapunov : bool
         Also the top Lyapunov exponent (tangent vector over ``warmup`` transient periods
         and the streamed ones) and the 0-1 test on the section.
-    warmup : int
-        Periods of the transient (its last ones) in which the tangent vectors already run, to align
-        with the leading directions.
-    bandwidth : float or None
-        Kernel bandwidth of the 1-D density; default Silverman's rule per eps, and for the gear's
-        response at least the RMS distance it moves between two counted points (RMS velocity times
-        the stride): a periodic orbit sampled in phase gives a comb of repeated values, not a density.
-    z, floor : float
-        The mode-significance rule (:mod:`stochgear.analysis.statistics`).
-    x0 : array_like (dim,) or (n_cases, dim) or None
-        Initial states (the gear: ``None`` is the static equilibrium).
-    params : array_like (n_params,) or (n_cases, n_params) or None
-        A user system's parameters (without ``parameter``, the rows are the cases).
-    constants : sequence of float or None
-        A user system's constants.
-    period : float or None
-        A user system's forcing period (the section interval).
-    response : int or str
-        A user system's response coordinate, a state index or name.
-    parameter : str or None
-        A user system's swept parameter (one of ``system.param_names``), whose values ``eps`` holds.
-    bound : float
-        A path whose state leaves ``|x_k| <= bound`` is stopped and flagged (status, NaN records).
-    progress : bool
-        Show a progress bar.
 
     Returns
     -------
@@ -212,44 +213,17 @@ def stationary_statistics(
         ``density``, ``density_stderr``, ``kde``, ``kde_stderr`` (eps, bin), pooled over
         realisations; ``outside_fraction``, ``bandwidth``, ``modes`` (eps); ``joint_density``
         (eps, bin_x, bin_y); with ``ensemble_times`` ``ensemble_moment`` (+ ``_low``, ``_high``)
-        (eps, ensemble_time, quantity, statistic); gear: ``contact_fraction`` (eps, realisation,
-        zone), ``contact_loss_fraction``, ``impact_regime``, ``dynamic_load_factor``, ``rms_dte``;
-        with ``lyapunov`` the variables of :func:`stochgear.lyapunov` ``lle``... and ``zero_one_K``.
+        (eps, ensemble_time, quantity, statistic); the model's own indicators (the gear: ``contact_fraction``
+        (eps, realisation, zone), ``contact_loss_fraction``, ``impact_regime``, ``dynamic_load_factor``,
+        ``rms_dte``); with ``lyapunov`` the variables of :func:`stochgear.lyapunov` ``lle``... and ``zero_one_K``.
     """
-    opts = _check_options(
-        transient=transient,
-        periods=periods,
-        batches=batches,
-        warmup=warmup,
-        confidence=confidence,
-        density_bins=density_bins,
-        joint_bins=joint_bins,
-        points_per_period=points_per_period,
-        lyapunov=lyapunov,
-        bandwidth=bandwidth,
-        z=z,
-        floor=floor,
-    )
-    problem = build_problem(
-        system_or_params,
-        eps,
-        parameter=parameter,
-        model=model,
-        x0=x0,
-        params=params,
-        constants=constants,
-        period=period,
-        response=response,
-        noise=noise,
-        realisations=realisations,
-        seed=seed,
-        method=method,
-        steps_per_period=steps_per_period,
-        bound=bound,
-    )
-    streams = _streamed(problem, quantities, density, joint, density_range, joint_range)
+    averaging, density, joint = _option_objects(averaging, density, joint)
+    opts = _check_options(averaging, density, joint, points_per_period, lyapunov)
+    run = as_run(run)
+    problem = build_problem(system, values, run, parameter=parameter)
+    streams = _streamed(problem, quantities, density.quantity, joint.quantities, density.range, joint.range)
     times = _check_ensemble_times(ensemble_times, opts.periods, problem.realisations)
-    sol, ranges, stride = _run_streams(problem, streams, times, opts, progress)
+    sol, ranges, stride = _run_streams(problem, streams, times, opts, run.progress)
     case, split, names = problem.case_name, problem.split, problem.system.quantity_names
     T, confidence, batches = problem.period, opts.confidence, opts.batches
     mom = st.moments_from_sums(sol.moments, sol.moment_counts, sol.moment_shift, confidence)
@@ -277,11 +251,12 @@ def stationary_statistics(
             zero_one_test(poincare, seed=problem.seed),
             {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"},
         )
-    if problem.gear is not None:
-        mean, variance, maximum = per_path["estimate"][..., 0], per_path["estimate"][..., 1], split(mom["maximum"])
-        quantity_names = [names[i] for i in streams.quantities]
-        data.update(_gear_indicators(mean, variance, maximum, quantity_names, names[problem.response], case))
-        coords["zone"] = ("zone", list(ZONES))
+    mean, variance, maximum = per_path["estimate"][..., 0], per_path["estimate"][..., 1], split(mom["maximum"])
+    quantity_names = [names[i] for i in streams.quantities]
+    response = names[problem.response]
+    extra, extra_coords = problem.source.indicators(mean, variance, maximum, quantity_names, response, case)
+    data.update(extra)
+    coords.update(extra_coords)
     data["status"] = status_variable(split(sol.status, 0), (case, "realisation"))
     settings = {k: getattr(opts, k) for k in ("transient", "periods", "density_bins", "points_per_period")}
     settings |= {k: getattr(opts, k) for k in ("joint_bins", "batches", "confidence", "lyapunov", "z", "floor")}
@@ -290,9 +265,9 @@ def stationary_statistics(
         "stationary_statistics",
         quantities=[names[i] for i in streams.quantities],
         density=names[streams.density],
-        density_range=density_range,
+        density_range=density.range,
         joint=[names[i] for i in streams.joint],
-        joint_range=joint_range,
+        joint_range=joint.range,
         **settings,
     )
     attrs = {
@@ -312,11 +287,14 @@ def _histogram_vars(problem: Problem, sol, streams, ranges: dict, per_path: dict
     and their coordinates; warns when more than 1 % of a case's points fall outside the density range.
 
     ``per_path`` holds the moments (case, realisation, quantity, statistic), whose velocity statistics
-    set the gear response's smallest bandwidth: the RMS distance it moves between two counted points."""
+    set the smallest bandwidth of a response whose model names its velocity (the gear's): the RMS distance it
+    moves between two counted points."""
     case, split, names = problem.case_name, problem.split, problem.system.quantity_names
     min_bandwidth = 0.0
-    if problem.gear is not None and streams.density == problem.response:
-        v = per_path["estimate"][:, :, streams.quantities.index(streams.density + 1)]  # velocity statistics (c, R, 4)
+    pair = problem.source.observed(problem.system, problem.response)[1]
+    if pair and streams.density == problem.response:  # the response's velocity is the pair's second
+        velocity = problem.system.quantity_index(pair[1])
+        v = per_path["estimate"][:, :, streams.quantities.index(velocity)]  # velocity statistics (c, R, 4)
         min_bandwidth = np.sqrt(np.nanmean(v[..., 0] ** 2 + v[..., 1], axis=1)) * stride * problem.dt
     counts = split(sol.histograms[0])  # (c, R, cells)
     edges = _case_edges(problem, ranges[streams.density], opts.density_bins)
@@ -364,43 +342,35 @@ class _Options:
     floor: float
 
 
-def _check_options(
-    *,
-    transient,
-    periods,
-    batches,
-    warmup,
-    confidence,
-    density_bins,
-    joint_bins,
-    points_per_period,
-    lyapunov,
-    bandwidth,
-    z,
-    floor,
-) -> _Options:
-    """Check the settings of :func:`stationary_statistics` (``ValueError`` naming the argument)."""
-    transient, periods, batches, warmup, confidence = check_averaging(transient, periods, batches, warmup, confidence)
+def _option_objects(averaging, density, joint) -> tuple:
+    """The option objects of :func:`stationary_statistics`, each checked to be of its class."""
+    for name, value, cls in (
+        ("averaging", averaging, Averaging),
+        ("density", density, Density),
+        ("joint", joint, Joint),
+    ):
+        if not isinstance(value, cls):
+            raise ValueError(f"{name} must be a stochgear.{cls.__name__}; got {type(value).__name__}")
+    return averaging, density, joint
+
+
+def _check_options(averaging: Averaging, density: Density, joint: Joint, points_per_period, lyapunov) -> _Options:
+    """The settings of :func:`stationary_statistics` in one record (``ValueError`` naming the argument)."""
     if not isinstance(lyapunov, bool):
         raise ValueError(f"lyapunov must be True or False; got {lyapunov!r}")
-    for name, val in (("z", z), ("floor", floor)):
-        if not (np.isfinite(val) and val >= 0):
-            raise ValueError(f"{name} must be >= 0; got {val}")
-    if not (bandwidth is None or (np.isfinite(bandwidth) and bandwidth > 0)):
-        raise ValueError(f"bandwidth must be > 0 or None; got {bandwidth}")
     return _Options(
-        transient,
-        periods,
-        batches,
-        warmup,
-        confidence,
-        check_int(density_bins, "density_bins", 2),
-        check_int(joint_bins, "joint_bins", 2),
+        averaging.transient,
+        averaging.periods,
+        averaging.batches,
+        averaging.warmup,
+        averaging.confidence,
+        density.bins,
+        joint.bins,
         check_int(points_per_period, "points_per_period", 1),
         lyapunov,
-        bandwidth,
-        float(z),
-        float(floor),
+        density.bandwidth,
+        density.z,
+        density.floor,
     )
 
 
@@ -422,14 +392,12 @@ def _streamed(problem: Problem, quantities, density, joint, density_range, joint
     indicators need)."""
     system = problem.system
     names = system.quantity_names
-    gear = problem.gear is not None
     resp = names[problem.response]
-    velocity = names[problem.response + 1] if gear else None  # the gear's response is a displacement
-    gear_quantities = (resp, velocity) + GEAR_OBSERVABLES if gear else ()
-    quantities = list(gear_quantities or system.state_names) if quantities is None else list(quantities)
-    quantities += [q for q in gear_quantities if q not in quantities]
+    observed, pair = problem.source.observed(system, problem.response)  # what the model's indicators need
+    quantities = list(observed or system.state_names) if quantities is None else list(quantities)
+    quantities += [q for q in observed if q not in quantities]
     d_idx = system.quantity_index(resp if density is None else density)
-    joint = tuple(((resp, velocity) if gear else ()) if joint is None else joint)
+    joint = tuple(pair if joint is None else joint)
     if joint and len(joint) != 2:
         raise ValueError(f"joint must be a pair of quantities or (); got {joint!r}")
     j_idx = tuple(system.quantity_index(q) for q in joint)
@@ -642,38 +610,5 @@ def _joint_vars(counts, ex, ey, case, names) -> dict:
             (case, "bin_x", "bin_y"),
             jk,
             {"long_name": f"kernel estimate of the joint density of {pair} (Silverman bandwidth per axis)"},
-        ),
-    }
-
-
-def _gear_indicators(mean, variance, maximum, quantities, response, case) -> dict:
-    """Contact zones, impact regime, dynamic load factor and RMS DTE from the streamed time means
-    ``mean`` and maxima (case, realisation, quantity) (the contact indicators are 0/1, so their
-    power sums, and the fractions, are exact)."""
-    q = {name: i for i, name in enumerate(quantities)}
-    drive, back = mean[..., q["drive_contact"]], mean[..., q["back_contact"]]
-    frac = np.stack([drive, 1.0 - drive - back, back], axis=-1)
-    touched_drive, touched_back = maximum[..., q["drive_contact"]] > 0, maximum[..., q["back_contact"]] > 0
-    regime = np.where(
-        ~touched_drive & ~touched_back, 3, np.where(frac[..., 1] == 0, 0, np.where(touched_drive & touched_back, 2, 1))
-    )
-    labels = np.asarray(REGIMES, dtype=object)[regime].astype(str)
-    labels = np.where(np.isfinite(drive), labels, "diverged")
-    iq, iF = q[response], q["mesh_force"]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dlf = maximum[..., iF] / mean[..., iF]
-    return {
-        "contact_fraction": ((case, "realisation", "zone"), frac, {"long_name": "fraction of time in each zone"}),
-        "contact_loss_fraction": (
-            (case, "realisation"),
-            frac[..., 1],
-            {"long_name": "fraction of time with the teeth apart (|q| <= b)"},
-        ),
-        "impact_regime": ((case, "realisation"), labels, {"long_name": "impact regime", "values": ", ".join(REGIMES)}),
-        "dynamic_load_factor": ((case, "realisation"), dlf, {"long_name": "max over mean of the dynamic mesh force"}),
-        "rms_dte": (
-            (case, "realisation"),
-            np.sqrt(variance[..., iq]),
-            {"long_name": "RMS of the dynamic transmission error (sd of q)", "units": "1"},
         ),
     }

@@ -1,4 +1,4 @@
-r"""Periodic orbits of the deterministic gear, their Floquet multipliers, and continuation in eps.
+r"""Periodic orbits of a deterministic model, their Floquet multipliers, and continuation in one parameter.
 
 A brute-force diagram shows where the regimes change only to its grid and only
 for the attractor its initial state finds. Here the period-``k`` orbits are
@@ -22,12 +22,10 @@ import numpy as np
 import xarray as xr
 
 from solvers.checks import check_int, check_real
-from solvers.periodic import Branch, PeriodMap, ShootingError, continue_branch, period_doubled_branch, shoot
+from solvers.periodic import Branch, Orbit, PeriodMap, ShootingError, continue_branch, period_doubled_branch, shoot
 from stochgear.core.manifest import make_manifest, stamp
-from stochgear.core.model import Model
-from stochgear.models.gear.forms import get_model
-from stochgear.models.gear.kernels import P_EPS
-from stochgear.models.gear.params import GearParams
+from stochgear.core.model import as_model
+from stochgear.core.registry import analysis
 
 KIND_LABELS = {"fold": "F", "period-doubling": "PD", "neimark-sacker": "NS", "branch-point": "BP"}
 
@@ -48,62 +46,42 @@ class _Target:
     inputs: dict
 
 
-def _target(system_or_params, parameter, model) -> _Target:
-    if isinstance(system_or_params, Model):
-        m = system_or_params
-        if parameter is None:
-            raise ValueError(f"a user model needs the continued parameter (one of {m.system.param_names})")
-        if m.params.shape[0] != 1 or m.x0.shape[0] != 1:
-            raise ValueError("the model must have one row of params and one x0 for periodic orbits")
-        return _Target(
-            m.system,
-            m.params[0].copy(),
-            m.constants,
-            m.row(parameter),
-            m.period,
-            m.x0[0].copy(),
-            m.response,
-            parameter,
-            (-np.inf, np.inf),
-            dict(
-                system=m.name,
-                params=m.params[0],
-                constants=m.constants,
-                period=m.period,
-                parameter=parameter,
-                model=m.name,
-            ),
-        )
-    params = GearParams() if system_or_params is None else system_or_params
-    if not isinstance(params, GearParams):
-        raise ValueError(f"params must be a GearParams or a stochgear.Model; got {type(params).__name__}")
-    if parameter not in (None, "eps"):
-        raise ValueError(f"the gear continues eps; got parameter={parameter!r}")
-    gear = get_model(model)
-    if gear.phase is not None:
+def _target(system, parameter) -> _Target:
+    """What the shooting needs of a model: its system, base parameters, the free parameter's row and range,
+    and the default start of the simulated guess (the model's initial state; the gear's static equilibrium)."""
+    model = as_model(system)
+    parameter = model.default_parameter if parameter is None else parameter
+    if parameter is None:
+        raise ValueError("a user model needs the continued parameter: parameter= one of its param_names")
+    row = model.row(parameter)
+    # the model's own swept parameter (the gear's eps) is set by the shooting; a user model keeps its row
+    part = model.cases([0.0], parameter) if parameter == model.default_parameter else model.cases()
+    if model.phase is not None or part.source.phase is not None:
         raise ValueError(
-            f"model {gear.name!r} carries the mesh phase for a random frequency; periodic orbits and "
-            "continuation are deterministic: use 'helical' or 'spur'"
+            f"model {model.name!r} carries the forcing phase as a state (for a random frequency); periodic "
+            "orbits and continuation are deterministic: use its time-forced form"
         )
+    if part.params.shape[1] != 1:
+        raise ValueError("the model must have one row of params and one x0 for periodic orbits")
+    inputs = {k: v for k, v in part.inputs.items() if k not in ("eps", "values")}
     return _Target(
-        gear.system,
-        gear.parameters(params, 0.0)[:, 0],
-        gear.constants(params),
-        P_EPS,
-        params.period,
-        gear.equilibrium(params),
-        gear.response,
-        "eps",
-        (0.0, 1.0),
-        dict(params=params.to_dict(), model=gear.name),
+        part.system,
+        part.params[:, 0].copy(),
+        part.constants,
+        row,
+        part.period,
+        part.x0[:, 0].copy(),
+        part.response,
+        parameter,
+        model.parameter_bounds(parameter),
+        inputs | {"parameter": parameter} if "system" in inputs else inputs,
     )
 
 
 def period_map(
-    system_or_params=None,
+    system,
     *,
     parameter: str | None = None,
-    model="helical",
     phase: float = 0.0,
     rtol: float = 1e-10,
     atol: float = 1e-12,
@@ -112,12 +90,12 @@ def period_map(
 
     Parameters
     ----------
-    system_or_params : GearParams, None or Model
-        The gear (eps free) or a user :class:`~stochgear.core.model.Model` (``parameter`` free).
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
     parameter : str or None
-        The free parameter of a user model.
-    model : str or GearModel
-        The gear model, ``"helical"`` or ``"spur"`` (the gear only).
+        The free parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        required for a user model).
     phase : float in [0, 1)
     rtol, atol : float
         ``dopri5`` tolerances of the map and its variational columns.
@@ -126,7 +104,7 @@ def period_map(
     -------
     solvers.periodic.PeriodMap
     """
-    return _period_map(_target(system_or_params, parameter, model), phase, rtol, atol)
+    return _period_map(_target(system, parameter), phase, rtol, atol)
 
 
 def _period_map(target: _Target, phase, rtol, atol) -> PeriodMap:
@@ -146,32 +124,30 @@ def _period_map(target: _Target, phase, rtol, atol) -> PeriodMap:
 
 
 def periodic_orbit(
-    system_or_params=None,
-    eps: float = None,
+    system,
+    value: float | None = None,
     *,
+    parameter: str | None = None,
     period: int = 1,
-    model="helical",
-    x0=None,
     transient: int = 300,
     phase: float = 0.0,
     rtol: float = 1e-10,
     atol: float = 1e-12,
-    parameter: str | None = None,
-):
+) -> Orbit:
     """The period-``period`` orbit at parameter value ``eps``, by Newton from a guess taken from simulation.
 
     Parameters
     ----------
-    system_or_params : GearParams, None or Model
-        The gear (``eps`` the stiffness amplitude) or a user model (``eps`` the value of ``parameter``).
-    eps : float
-        The parameter value.
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    value : float
+        The free parameter's value at the orbit.
+    parameter : str or None
+        The free parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        required for a user model).
     period : int
         The orbit's period in forcing periods.
-    model : str or GearModel
-        The gear model, ``"helical"`` or ``"spur"`` (the gear only).
-    x0 : array (dim,) or None
-        Start of the simulated guess (default: the gear's static equilibrium, or the model's ``x0``).
     transient : int
         Forcing periods simulated before Newton starts.
     phase : float
@@ -180,8 +156,6 @@ def periodic_orbit(
         Relative tolerance of ``dopri5`` (the map and its variational columns).
     atol : float
         Absolute tolerance of ``dopri5``.
-    parameter : str or None
-        The free parameter of a user model.
 
     Returns
     -------
@@ -193,19 +167,18 @@ def periodic_orbit(
     solvers.periodic.ShootingError
         If Newton does not converge (the attractor found may have another period, or none).
     """
-    target = _target(system_or_params, parameter, model)
-    eps = check_real(eps, target.parameter, low=target.bounds[0], high=target.bounds[1])
+    target = _target(system, parameter)
+    if value is None:
+        raise ValueError(f"value is required: the value of {target.parameter} the orbit is at")
+    value = check_real(value, target.parameter, low=target.bounds[0], high=target.bounds[1])
     period = check_int(period, "period", 1, 64)
     transient = check_int(transient, "transient", 0)
     pmap = _period_map(target, phase, rtol, atol)
-    return _orbit(pmap, target, eps, period, x0, transient)
+    return _orbit(pmap, target, value, period, transient)
 
 
-def _orbit(pmap: PeriodMap, target: _Target, value: float, period: int, x0, transient: int):
-    dim = target.system.dim
-    x = target.x0 if x0 is None else np.asarray(x0, dtype=float)
-    if x.shape != (dim,) or not np.all(np.isfinite(x)):
-        raise ValueError(f"x0 must be finite with shape ({dim},); got {x.shape}")
+def _orbit(pmap: PeriodMap, target: _Target, value: float, period: int, transient: int):
+    x = target.x0
     if transient > 0:
         value_ = pmap(x, value, transient, derivatives=False)
         if not value_.ok:
@@ -214,11 +187,17 @@ def _orbit(pmap: PeriodMap, target: _Target, value: float, period: int, x0, tran
     return shoot(pmap, x, value, period)
 
 
+def _replay(inputs: dict) -> dict:
+    """A manifest's inputs as :func:`continuation` takes them: the span under its name."""
+    return inputs | {"span": tuple(inputs["eps_range"])}
+
+
+@analysis("continuation", replay=_replay)
 def continuation(
-    system_or_params=None,
-    eps_range=(0.0, 1.0),
+    system,
+    span=(0.0, 1.0),
     *,
-    model="helical",
+    parameter: str | None = None,
     max_period: int = 4,
     ds: float = 0.01,
     ds_max: float = 0.05,
@@ -227,13 +206,11 @@ def continuation(
     rtol: float = 1e-10,
     atol: float = 1e-12,
     locate_tol: float = 1e-10,
-    parameter: str | None = None,
-    x0=None,
     transient: int = 300,
 ) -> xr.Dataset:
-    """Continue the period-1 branch over ``eps_range`` and the period-doubled branches born from it.
+    """Continue the period-1 branch over ``span`` and the period-doubled branches born from it.
 
-    The period-1 orbit at ``eps_range[0]`` is found from simulation (:func:`periodic_orbit`)
+    The period-1 orbit at ``span[0]`` is found from simulation (:func:`periodic_orbit`)
     and continued by pseudo-arclength (:func:`solvers.periodic.continue_branch`) through its
     folds until the parameter leaves the range. At each period-doubling point of a period-``k``
     branch with ``2k <= max_period`` the period-``2k`` branch is started and continued the
@@ -241,12 +218,14 @@ def continuation(
 
     Parameters
     ----------
-    system_or_params : GearParams, None or Model
-        The gear (continued in eps, within [0, 1]) or a user model (continued in ``parameter``).
-    eps_range : (low, high)
-        The parameter range.
-    model : str or GearModel
-        The gear model, ``"helical"`` or ``"spur"`` (the gear only).
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    span : (float, float)
+        The parameter's range, ``low < high`` (the gear's eps within [0, 1]).
+    parameter : str or None
+        The free parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        required for a user model).
     max_period : int
         Period-doubled branches are followed up to this period.
     ds : float
@@ -263,10 +242,9 @@ def continuation(
         Absolute tolerance of ``dopri5``.
     locate_tol : float
         Arclength tolerance of the located bifurcations.
-    parameter : str or None
-        The free parameter of a user model.
-    x0, transient : array_like (dim,) or None, and int
-        Start and length of the simulation that gives the first orbit's guess.
+    transient : int
+        Forcing periods simulated from the model's initial state (the gear's static equilibrium) for the first
+        orbit's guess.
 
     Returns
     -------
@@ -283,14 +261,14 @@ def continuation(
         ``response``, ``map_evaluations``, ``failures`` (branches that could not be started)
         and the manifest.
     """
-    target = _target(system_or_params, parameter, model)
+    target = _target(system, parameter)
     low, high = target.bounds
     allowed = f"(low, high) with {low:g} <= low < high <= {high:g}"
-    if not isinstance(eps_range, (tuple, list, np.ndarray)) or len(eps_range) != 2:
-        raise ValueError(f"eps_range must be {allowed}; got {eps_range!r}")
-    lo, hi = (check_real(v, "eps_range", low=low, high=high) for v in eps_range)
+    if not isinstance(span, (tuple, list, np.ndarray)) or len(span) != 2:
+        raise ValueError(f"span must be {allowed}; got {span!r}")
+    lo, hi = (check_real(v, "span", low=low, high=high) for v in span)
     if not lo < hi:
-        raise ValueError(f"eps_range must be {allowed}; got {eps_range}")
+        raise ValueError(f"span must be {allowed}; got {span}")
     max_period = check_int(max_period, "max_period", 1, 64)
     ds, ds_max, locate_tol = (
         check_real(v, name, low=0.0, low_open=True)
@@ -300,7 +278,7 @@ def continuation(
     transient = check_int(transient, "transient", 0)
     pmap = _period_map(target, phase, rtol, atol)
     kw = dict(ds=ds, ds_max=ds_max, max_points=max_points, locate_tol=locate_tol)
-    first = _orbit(pmap, target, lo, 1, x0, transient)
+    first = _orbit(pmap, target, lo, 1, transient)
     branches = [continue_branch(pmap, first, (lo, hi), direction=1, **kw)]
     parents = [-1]
     failures = []
@@ -329,7 +307,8 @@ def continuation(
         pmap,
         failures,
         dict(
-            eps_range=[lo, hi],
+            eps_range=[lo, hi],  # the span, under its name of the first manifests
+            transient=transient,
             max_period=max_period,
             ds=ds,
             ds_max=ds_max,

@@ -16,21 +16,24 @@ from stochgear.core.execution import ProgressBar
 from stochgear.core.manifest import stamp
 from stochgear.core.model import state_index
 from stochgear.core.problem import build_problem
+from stochgear.core.registry import analysis
+from stochgear.core.run import Run, as_run
 from stochgear.core.status import status_variable
 
 
+@analysis("first_passage")
 def first_passage(
-    system_or_params=None,
-    eps=None,
+    system,
+    values=None,
+    run: Run | None = None,
     *,
+    parameter: str | None = None,
     level: float | None = None,
     coordinate=None,
     direction: str = "down",
     periods: int = 100,
     transient: int = 0,
     confidence: float = 0.95,
-    progress: bool = False,
-    **setup,
 ) -> xr.Dataset:
     """The first time each path's coordinate crosses a level, and its distribution over the realisations.
 
@@ -42,12 +45,19 @@ def first_passage(
 
     Parameters
     ----------
-    system_or_params : GearParams, None or solvers.System
-        The gear swept over ``eps``, or a user system (with ``x0``, ``params``, ... in ``setup``).
-    eps : float or array (n_cases,)
-        The gear's eps, or the swept parameter's values.
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    values : float, array_like (n_cases,) or None
+        The swept parameter's values, one case each (the gear: eps; ``None``: ``GearParams.eps``).
+    run : Run or None
+        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
+        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
+    parameter : str or None
+        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        a user system without one runs the rows of its ``params``).
     level : float or None
-        The level; ``None`` for the gear is its half-backlash ``b`` (required for a user system).
+        The level; ``None``: the model's contact level (the gear's half-backlash ``b``; a user system has none).
     coordinate : int, str or None
         The state coordinate (index or name); ``None`` is the response coordinate (the gear: ``x9``).
     direction : {"down", "up"}
@@ -56,12 +66,6 @@ def first_passage(
         Forcing periods watched, after ``transient`` periods not watched.
     confidence : float
         Level of the binomial intervals of the fraction crossed.
-    progress : bool
-        Show a progress bar.
-    **setup
-        The run's description, as :func:`stochgear.core.problem.build_problem` takes it (``noise``,
-        ``realisations``, ``seed``, ``method``, ``steps_per_period``, ``model``, ``x0``, ``params``,
-        ``constants``, ``period``, ``response``, ``parameter``, ``rtol``, ``atol``, ``bound``).
 
     Returns
     -------
@@ -75,18 +79,19 @@ def first_passage(
     periods = check_int(periods, "periods", 1)
     transient = check_int(transient, "transient", 0)
     confidence = check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True)
-    problem = build_problem(system_or_params, eps, **setup)
+    run = as_run(run)
+    problem = build_problem(system, values, run, parameter=parameter)
     if solvers.METHOD_TABLE[problem.method].adaptive:
         raise ValueError(f"first_passage needs a fixed-step method; got {problem.method!r}")
     k = problem.response if coordinate is None else state_index(problem.system, coordinate, "coordinate")
     if level is None:
-        if problem.gear_params is None:
-            raise ValueError("level is required for a user system (the gear's default is its half-backlash b)")
-        level = problem.gear_params.b
+        level = problem.source.contact_level
+        if level is None:
+            raise ValueError(f"level is required: {problem.model} has no contact level of its own (the gear's is b)")
     level = check_real(level, "level")
     T = problem.period
     recorder = solvers.FirstPassage(k, level, direction, start=transient * T)
-    bar = ProgressBar.open(progress, problem.n_paths, "first passage")
+    bar = ProgressBar.open(run.progress, problem.n_paths, "first passage")
     sol = problem.run((transient + periods) * T, recorders=[recorder], progress=bar)
     if bar is not None:
         bar.close()

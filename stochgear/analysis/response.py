@@ -23,6 +23,8 @@ from stochgear.analysis.periodicity import classify_many
 from stochgear.core.execution import ProgressBar
 from stochgear.core.manifest import stamp
 from stochgear.core.problem import Problem, build_problem
+from stochgear.core.registry import analysis
+from stochgear.core.run import Run, as_run
 from stochgear.core.status import status_variable
 
 INITIAL_MODES = ("fixed", "continue-up", "continue-down")
@@ -92,30 +94,17 @@ def _zero_one_vars(sol: solvers.Solution, problem: Problem, poincare: np.ndarray
     }
 
 
+@analysis("simulate")
 def simulate(
-    system_or_params=None,
-    eps=None,
+    system,
+    values=None,
+    run: Run | None = None,
     *,
+    parameter: str | None = None,
     periods: int = 100,
     transient: int = 0,
-    steps_per_period: int = 256,
-    method: str | None = None,
-    x0=None,
     stride: int = 1,
-    noise=None,
-    realisations: int = 1,
-    seed: int = 0,
-    model="helical",
-    rtol: float = 1e-9,
-    atol: float = 1e-11,
-    bound: float = 1e6,
     lyapunov: bool = False,
-    progress: bool = False,
-    parameter: str | None = None,
-    params=None,
-    constants=None,
-    period: float | None = None,
-    response=0,
 ) -> xr.Dataset:
     """Trajectories for one or more cases (the gear's ``eps``, or the cases of a user system).
 
@@ -127,54 +116,26 @@ def simulate(
 
     Parameters
     ----------
-    system_or_params : GearParams, None or solvers.System
-        The gear (``None``: the defaults) swept over ``eps``, or a user system
-        given ``x0``, ``params``, ``constants``, ``period`` and ``response``
-        (see :func:`stochgear.core.problem.build_problem`), with ``parameter`` the
-        swept parameter whose values ``eps`` holds.
-    eps : float or array (n_cases,)
-        The gear's stiffness-variation amplitudes, or the swept parameter's values.
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    values : float, array_like (n_cases,) or None
+        The swept parameter's values, one case each (the gear: eps; ``None``: ``GearParams.eps``).
+    run : Run or None
+        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
+        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
+    parameter : str or None
+        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        a user system without one runs the rows of its ``params``).
     periods : int
         Forcing periods recorded (averaged over).
     transient : int
         Forcing periods discarded before recording.
-    steps_per_period : int
-        Fixed steps per forcing period (the first step of an adaptive method).
-    method : str or None
-        A method of :data:`solvers.METHOD_TABLE` (``None``: the noise model's default).
-    x0 : array_like (dim,) or (n_cases, dim) or None
-        Initial states (the gear: ``None`` is the static equilibrium).
     stride : int
         Record the state every ``stride`` steps.
-    noise : NoiseModel or None
-        How the perturbation is drawn (:mod:`stochgear.noise`); ``None`` is deterministic.
-    realisations : int
-        Realisations per case (realisation ``r`` uses the same noise at every case).
-    seed : int
-        Seed of the counter-based streams.
-    model : str or GearModel
-        The gear model, ``"helical"`` or ``"spur"``.
-    rtol : float
-        Relative tolerance of an adaptive method.
-    atol : float
-        Absolute tolerance of an adaptive method.
-    bound : float
-        A path whose state leaves ``|x_k| <= bound`` is stopped and flagged (status, NaN records).
     lyapunov : bool
         Also the largest Lyapunov exponent over the recorded periods, as
         :func:`bifurcation` computes it (fixed-step methods).
-    progress : bool
-        Show a progress bar.
-    parameter : str or None
-        A user system's swept parameter (one of ``system.param_names``), whose values ``eps`` holds.
-    params : array_like (n_params,) or (n_cases, n_params) or None
-        A user system's parameters (without ``parameter``, the rows are the cases).
-    constants : sequence of float or None
-        A user system's constants.
-    period : float or None
-        A user system's forcing period (the section interval).
-    response : int or str
-        A user system's response coordinate, a state index or name.
 
     Returns
     -------
@@ -189,31 +150,14 @@ def simulate(
     periods = check_int(periods, "periods", 1)
     transient = check_int(transient, "transient", 0)
     stride = check_int(stride, "stride", 1)
-    problem = build_problem(
-        system_or_params,
-        eps,
-        parameter=parameter,
-        model=model,
-        x0=x0,
-        params=params,
-        constants=constants,
-        period=period,
-        response=response,
-        noise=noise,
-        realisations=realisations,
-        seed=seed,
-        method=method,
-        steps_per_period=steps_per_period,
-        rtol=rtol,
-        atol=atol,
-        bound=bound,
-    )
+    run = as_run(run)
+    problem = build_problem(system, values, run, parameter=parameter)
     T, h, spp = problem.period, problem.dt, problem.steps_per_period
     traj = solvers.Samples(transient * T, stride * h, periods * spp // stride + 1)
     section = problem.section(transient, periods + 1)
     maxima = solvers.Maxima(problem.response, transient * T, max_count=16 * periods)
     tangent = _lle_tangent(lyapunov, problem, transient, periods)
-    bar = ProgressBar.open(progress, problem.n_paths, "simulate")
+    bar = ProgressBar.open(run.progress, problem.n_paths, "simulate")
     sol = problem.run((transient + periods) * T, samples=[traj, section], maxima=maxima, tangent=tangent, progress=bar)
     if bar is not None:
         bar.close()
@@ -307,28 +251,33 @@ class DiagramPlan:
 
 
 def diagram_plan(
-    system_or_params=None,
-    eps=None,
+    system,
+    values=None,
+    run: Run | None = None,
     *,
+    parameter: str | None = None,
     transient: int = 600,
     record: int = 100,
     phase: float = 0.0,
     max_maxima: int | None = None,
     tol: float = 1e-4,
     lyapunov: bool = False,
-    **problem_inputs,
 ) -> DiagramPlan:
     """Check every input of :func:`bifurcation` (no integration) and return its :class:`DiagramPlan`.
 
-    ``problem_inputs`` are the keywords of :func:`stochgear.core.problem.build_problem`.
-
     Parameters
     ----------
-    system_or_params : GearParams, None or solvers.System
-        The gear (``None``: ``GearParams()``) swept over ``eps``, or a user system.
-    eps : float or array_like (n_cases,) or None
-        The gear's stiffness amplitudes (``None``: ``params.eps``), or the values of a user system's
-        swept ``parameter``.
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    values : float, array_like (n_cases,) or None
+        The swept parameter's values, one case each (the gear: eps; ``None``: ``GearParams.eps``).
+    run : Run or None
+        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
+        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
+    parameter : str or None
+        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        a user system without one runs the rows of its ``params``).
     transient : int
         Forcing periods discarded before recording.
     record : int
@@ -342,8 +291,6 @@ def diagram_plan(
     lyapunov : bool
         Also the largest Lyapunov exponent of each path (``lle``, ``lle_stderr``, and across
         realisations ``lle_mean``, ``lle_ci_low``, ``lle_ci_high``).
-    **problem_inputs
-        The keywords of :func:`stochgear.core.problem.build_problem`.
 
     Returns
     -------
@@ -354,7 +301,7 @@ def diagram_plan(
     record = check_int(record, "record", 2)
     phase = check_real(phase, "phase", low=0.0, high=1.0, high_open=True)
     tol = check_real(tol, "tol", low=0.0, low_open=True)
-    problem = build_problem(system_or_params, eps, **problem_inputs)
+    problem = build_problem(system, values, run, parameter=parameter)
     # a local maximum takes two steps at least: no path has more than this
     most = record * problem.steps_per_period // 2 + 1
     if max_maxima is None:
@@ -371,74 +318,44 @@ def diagram_plan(
     return plan
 
 
+@analysis("bifurcation")
 def bifurcation(
-    system_or_params=None,
-    eps=None,
+    system,
+    values=None,
+    run: Run | None = None,
     *,
+    parameter: str | None = None,
     transient: int = 600,
     record: int = 100,
-    steps_per_period: int = 256,
-    method: str | None = None,
-    x0=None,
     initial: str = "fixed",
-    noise=None,
-    realisations: int = 1,
-    seed: int = 0,
-    first_realisation: int = 0,
-    model="helical",
     phase: float = 0.0,
     max_maxima: int | None = None,
     tol: float = 1e-4,
-    rtol: float = 1e-9,
-    atol: float = 1e-11,
-    bound: float = 1e6,
     lyapunov: bool = False,
-    progress: bool = False,
-    parameter: str | None = None,
-    params=None,
-    constants=None,
-    period: float | None = None,
-    response=0,
 ) -> xr.Dataset:
     """Bifurcation diagram over the cases: Poincare samples, local maxima and periodicity.
 
     Parameters
     ----------
-    system_or_params : GearParams, None or solvers.System
-        The gear swept over ``eps``, or a user system (``x0``, ``params``,
-        ``constants``, ``period``, ``response``, and ``parameter``: the swept
-        parameter whose values ``eps`` holds; see :func:`stochgear.core.problem.build_problem`).
-    eps : array (n_cases,)
-        The gear's stiffness-variation amplitudes, each in [0, 1]; or the swept parameter's values.
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    values : float, array_like (n_cases,) or None
+        The swept parameter's values, one case each (the gear: eps; ``None``: ``GearParams.eps``).
+    run : Run or None
+        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
+        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
+    parameter : str or None
+        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        a user system without one runs the rows of its ``params``).
     transient, record : int
         Periods discarded, then recorded.
-    steps_per_period : int
-        Fixed steps per period (``rk4``); first-step guess for ``dopri5``.
-    method : str or None
-        ``rk4`` or ``dopri5`` for the ODE readings, ``rk4`` for coloured noise,
-        ``srk`` (default), ``milstein``, ``em`` or ``heun`` for white noise
-        (:data:`solvers.METHOD_TABLE`); ``None`` picks the noise model's default.
-    x0 : None, array (dim,) or (n_cases, dim)
-        Initial state; for the gear ``None`` is the static equilibrium of the mean
-        system (``f(x9) = FT``, bearing deflections from the static loads, velocities 0).
     initial : {"fixed", "continue-up", "continue-down"}
         ``fixed``: every case starts from ``x0``. ``continue-up``/``-down``: cases
         taken in increasing/decreasing order of their value, each starting from the
         final state of the previous one (per realisation; the first from ``x0``;
         after a diverged path, from ``x0`` again). Continuation follows one attractor
         through a jump and shows hysteresis.
-    noise : NoiseModel or None
-        How the perturbation is drawn (:mod:`stochgear.noise`); ``None`` is deterministic.
-    realisations : int
-        Realisations per case (realisation ``r`` uses the same noise at every case).
-    seed : int
-        Seed of the counter-based streams.
-    first_realisation : int
-        Index of the first realisation: the run holds realisations
-        ``first_realisation ... first_realisation + realisations - 1`` of ``seed``
-        (so a set of realisations can be computed in parts, bitwise as in one run).
-    model : str or GearModel
-        The gear model, ``"helical"`` or ``"spur"``.
     phase : float in [0, 1)
         Section at ``t = (k + phase) T``.
     max_maxima : int or None
@@ -446,29 +363,11 @@ def bifurcation(
         dimension is trimmed to the most found.
     tol : float
         Periodicity tolerance (see :mod:`stochgear.analysis.periodicity`).
-    rtol : float
-        Relative tolerance of an adaptive method.
-    atol : float
-        Absolute tolerance of an adaptive method.
-    bound : float
-        A path whose state leaves ``|x_k| <= bound`` is stopped and flagged (status, NaN records).
     lyapunov : bool
         Also the largest Lyapunov exponent over the recorded periods, from a
         tangent vector integrated with each path over the last 100 transient
         periods and the recorded ones (as :func:`stochgear.lyapunov` computes it;
         fixed-step methods).
-    progress : bool
-        Show a progress bar.
-    parameter : str or None
-        A user system's swept parameter (one of ``system.param_names``), whose values ``eps`` holds.
-    params : array_like (n_params,) or (n_cases, n_params) or None
-        A user system's parameters (without ``parameter``, the rows are the cases).
-    constants : sequence of float or None
-        A user system's constants.
-    period : float or None
-        A user system's forcing period (the section interval).
-    response : int or str
-        A user system's response coordinate, a state index or name.
 
     Returns
     -------
@@ -485,71 +384,84 @@ def bifurcation(
     """
     if initial not in INITIAL_MODES:
         raise ValueError(f"initial must be one of {INITIAL_MODES}; got {initial!r}")
+    run = as_run(run)
     plan = diagram_plan(
-        system_or_params,
-        eps,
+        system,
+        values,
+        run,
+        parameter=parameter,
         transient=transient,
         record=record,
         phase=phase,
         max_maxima=max_maxima,
         tol=tol,
         lyapunov=lyapunov,
-        steps_per_period=steps_per_period,
-        method=method,
-        x0=x0,
-        noise=noise,
-        realisations=realisations,
-        seed=seed,
-        first_realisation=first_realisation,
-        model=model,
-        rtol=rtol,
-        atol=atol,
-        bound=bound,
-        parameter=parameter,
-        params=params,
-        constants=constants,
-        period=period,
-        response=response,
     )
     if initial == "fixed":
-        bar = ProgressBar.open(progress, plan.problem.n_paths, "bifurcation")
+        bar = ProgressBar.open(run.progress, plan.problem.n_paths, "bifurcation")
         sol = plan.problem.run(plan.t_end, progress=bar, **plan.recorders())
         if bar is not None:
             bar.close()
     else:
-        (sol,) = _continuation(plan, [initial], progress)
+        (sol,) = _continuation(plan, [initial], run.progress)
     return diagram_dataset(plan, sol, initial)
 
 
-def hysteresis(system_or_params=None, eps=None, *, progress: bool = False, **kwargs) -> tuple[xr.Dataset, xr.Dataset]:
+@analysis("hysteresis", stamps=False)
+def hysteresis(
+    system,
+    values=None,
+    run: Run | None = None,
+    *,
+    parameter: str | None = None,
+    transient: int = 600,
+    record: int = 100,
+    phase: float = 0.0,
+    max_maxima: int | None = None,
+    tol: float = 1e-4,
+    lyapunov: bool = False,
+) -> tuple[xr.Dataset, xr.Dataset]:
     """Continuation sweeps up and down over the cases, computed side by side.
 
-    Same keywords as :func:`bifurcation` (without ``initial``). Returns
-    ``(sweep_up, sweep_down)``, each as :func:`bifurcation` with
-    ``initial="continue-up"`` / ``"continue-down"`` would return it.
+    The options are :func:`bifurcation`'s (without ``initial``). Returns ``(sweep_up, sweep_down)``, each as
+    :func:`bifurcation` with ``initial="continue-up"`` / ``"continue-down"`` would return it.
 
     Parameters
     ----------
-    system_or_params : GearParams, None or solvers.System
-        The gear (``None``: ``GearParams()``) swept over ``eps``, or a user system.
-    eps : float or array_like (n_cases,) or None
-        The gear's stiffness amplitudes (``None``: ``params.eps``), or the values of a user system's
-        swept ``parameter``.
-    progress : bool
-        Show a progress bar.
-    **kwargs
-        The keywords of :func:`bifurcation` (without ``initial``).
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    values : float, array_like (n_cases,) or None
+        The swept parameter's values, one case each (the gear: eps; ``None``: ``GearParams.eps``).
+    run : Run or None
+        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
+        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
+    parameter : str or None
+        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        a user system without one runs the rows of its ``params``).
+    transient, record, phase, max_maxima, tol, lyapunov
+        As in :func:`bifurcation`.
 
     Returns
     -------
     sweep_up, sweep_down : xarray.Dataset
         Each as :func:`bifurcation` with ``initial="continue-up"`` / ``"continue-down"`` returns it.
     """
-    if "initial" in kwargs:
-        raise ValueError("hysteresis runs both continuation sweeps; do not pass initial")
-    plan = diagram_plan(system_or_params, eps, **kwargs)
+    run = as_run(run)
+    plan = diagram_plan(
+        system,
+        values,
+        run,
+        parameter=parameter,
+        transient=transient,
+        record=record,
+        phase=phase,
+        max_maxima=max_maxima,
+        tol=tol,
+        lyapunov=lyapunov,
+    )
     directions = ["continue-up", "continue-down"]
-    sols = _continuation(plan, directions, progress)
+    sols = _continuation(plan, directions, run.progress)
     return tuple(diagram_dataset(plan, sol, d) for sol, d in zip(sols, directions))
 
 

@@ -30,8 +30,12 @@ from stochgear.analysis.attractors import attractors_from_dataset, occupation, r
 from stochgear.analysis.statistics import binomial_interval, exponential_rate, survival_curve
 from stochgear.core.execution import ProgressBar, map_chunks, section_points
 from stochgear.core.manifest import stamp
+from stochgear.core.model import as_model
 from stochgear.core.problem import Problem, build_problem
+from stochgear.core.registry import analysis
+from stochgear.core.run import Run, as_run
 from stochgear.noise.base import NoiseModel
+from stochgear.noise.catalogue import from_description
 
 
 def _noise_label(model: NoiseModel) -> tuple[str, float]:
@@ -43,30 +47,79 @@ def _noise_label(model: NoiseModel) -> tuple[str, float]:
     return name, 0.0
 
 
+ATTRACTOR_VARIABLES = (
+    "kind",
+    "period",
+    "attractor_points",
+    "attractor_low",
+    "attractor_high",
+    "attractor_mean",
+    "attractor_paths",
+)
+
+
+def attractor_record(attractors: xr.Dataset) -> dict:
+    """What switching reads of the attractors, as plain data for its manifest (:func:`switching` reruns from it).
+
+    Parameters
+    ----------
+    attractors : xarray.Dataset
+        One case of a basins result.
+
+    Returns
+    -------
+    dict
+        ``xarray.Dataset.to_dict`` of the attractor variables, the ``state`` and ``scale`` coordinates.
+    """
+    keep = attractors[list(ATTRACTOR_VARIABLES)].reset_coords(drop=True).assign_coords(scale=attractors["scale"])
+    for name in keep.variables:
+        keep[name].attrs = {}
+    keep.attrs = {}
+    return keep.to_dict(data="list")
+
+
+def _replay(inputs: dict) -> dict:
+    """A manifest's inputs as :func:`switching` takes them: the attractors and the noise models rebuilt, the
+    start state left to ``start``."""
+    changed = dict(inputs)
+    changed["attractors"] = xr.Dataset.from_dict(inputs["attractors"])
+    changed["noises"] = [from_description(d) for d in inputs["noises"]]
+    changed["noise"] = None
+    return changed
+
+
+@analysis("switching", replay=_replay)
 def switching(
-    system_or_params=None,
-    eps=None,
+    system,
+    value=None,
+    run: Run | None = None,
     *,
+    parameter: str | None = None,
     attractors: xr.Dataset,
     start: int,
     noises,
     periods: int = 2000,
-    realisations: int = 200,
     radius: float = 0.25,
     coordinates=None,
     confidence: float = 0.95,
     chunk: int = 256,
-    client=None,
-    progress: bool = False,
-    **setup,
 ) -> xr.Dataset:
     """Occupation, residence times and switching rates of the attractors under each noise model.
 
     Parameters
     ----------
-    system_or_params : GearParams, None, Model or solvers.System
-    eps : float or None
-        The gear's eps (or a user system's parameter value with ``parameter``), as the attractors were found at.
+    system : Model, Gear or GearParams
+        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
+        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+    value : float or None
+        The swept parameter's value (the gear: eps; ``None``: ``GearParams.eps``).
+    run : Run or None
+        How the paths are integrated: realisations, seed, method, steps, tolerances, bound, progress and
+        cluster (:class:`stochgear.Run`; its noise is left out: ``noises`` are compared; ``None``: 200
+        realisations).
+    parameter : str or None
+        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
+        a user system without one runs the rows of its ``params``).
     attractors : xarray.Dataset
         One case of :func:`stochgear.analysis.basin.basins` or :func:`~stochgear.analysis.basin.basin_fractions`
         (``ds.sel(eps=...)``): the attractors, their cores' points and the identification scale.
@@ -76,8 +129,6 @@ def switching(
         The readings and intensities to compare (one run each, same seed).
     periods : int
         Forcing periods each realisation runs.
-    realisations : int
-        Realisations per noise model.
     radius : float
         The cores' radius, in the identification's scaled units.
     coordinates : sequence of str or int, or None
@@ -88,13 +139,6 @@ def switching(
         Level of the intervals.
     chunk : int
         Realisations per engine call (memory: chunk x periods x dim doubles).
-    client : distributed.Client or None
-        Run the chunks on a Dask cluster (the same bits as here).
-    progress : bool
-        Show a progress bar.
-    **setup
-        The run's description for :func:`stochgear.core.problem.build_problem` (``seed``, ``method``,
-        ``steps_per_period``, ``model``, ``parameter``, ...), without ``noise``, ``x0``, ``realisations``.
 
     Returns
     -------
@@ -112,9 +156,9 @@ def switching(
     radius = check_real(radius, "radius", low=0.0, low_open=True)
     confidence = check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True)
     chunk = check_int(chunk, "chunk", 1)
-    for key in ("noise", "x0", "realisations", "first_realisation"):
-        if key in setup:
-            raise ValueError(f"{key} is set by switching itself (noises=, start=, realisations=); leave it out")
+    run = Run(realisations=200) if run is None else as_run(run)
+    if run.noise.is_random:
+        raise ValueError("switching runs each of noises= in turn: leave the run's noise out")
     if not isinstance(attractors, xr.Dataset):
         raise ValueError(f"attractors must be the Dataset of stochgear.basins; got {type(attractors).__name__}")
     found, ids, scale = attractors_from_dataset(attractors)
@@ -126,23 +170,23 @@ def switching(
     x0 = found[ids.tolist().index(start)].points[0]
     index = _core_coordinates(attractors, coordinates)
     cores = [a.restricted(index) for a in found]
-    values = None if eps is None else [check_real(eps, "eps")]
-    problems = [
-        build_problem(system_or_params, values, noise=m, x0=x0, realisations=realisations, **setup) for m in models
-    ]
+    values = None if value is None else [check_real(value, "value")]
+    model = as_model(system).replace(x0=x0)
+    problems = [build_problem(model, values, run.replace(noise=m), parameter=parameter) for m in models]
     interval = problems[0].period
     elapsed = np.arange(periods + 1) * interval
-    bar = ProgressBar.open(progress, sum(p.n_paths for p in problems), "switching", client=client)
+    bar = ProgressBar.open(run.progress, sum(p.n_paths for p in problems), "switching", client=run.client)
     out = {k: [] for k in ("occ", "final", "rate", "surv", "status", "switched", "draw", "last")}
     for problem in problems:
-        points, status = _record(problem, periods, chunk, client, bar)
+        points, status = _record(problem, periods, chunk, run.client, bar)
         labels = occupation(points[..., index], cores, scale[index], radius)
         _summarise(out, labels, status, len(found), interval, elapsed, confidence)
         out["draw"].append(_constant_draws(problem, periods))
     if bar is not None:
         bar.close()
     names = [str(attractors["state"].values[i]) for i in index]
-    return _dataset(out, models, ids, elapsed, problems[0], start, radius, names, confidence, periods)
+    record = attractor_record(attractors)
+    return _dataset(out, models, ids, elapsed, problems[0], start, radius, names, confidence, periods, record)
 
 
 def _constant_draws(problem: Problem, periods: int) -> np.ndarray:
@@ -200,7 +244,7 @@ def _summarise(out: dict, labels, status, n_att: int, interval: float, elapsed, 
 
 
 def _dataset(
-    out, models, ids, elapsed, problem: Problem, start, radius, coordinates, confidence, periods
+    out, models, ids, elapsed, problem: Problem, start, radius, coordinates, confidence, periods, record
 ) -> xr.Dataset:
     """The switching Dataset from the per-model summaries."""
     finals = np.array([f for f, _ in out["final"]])
@@ -276,6 +320,7 @@ def _dataset(
                     coordinates=list(coordinates),
                     confidence=confidence,
                     periods=periods,
+                    attractors=record,
                 ),
             },
         )

@@ -16,6 +16,8 @@ _EXPORTS = {
     "Cases": "stochgear.core.model",
     "Problem": "stochgear.core.problem",
     "build_problem": "stochgear.core.problem",
+    "Run": "stochgear.core.run",
+    "Averaging": "stochgear.core.run",
 }
 __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -11,11 +11,173 @@ import numpy as np
 import solvers
 from solvers.checks import check_int, check_real
 from stochgear.core.manifest import import_path
-from stochgear.models.gear.forms import GearModel, get_model, with_mesh_phase
-from stochgear.models.gear.params import GearParams, check_eps, eps_array
 from stochgear.noise.combined import Combined
 
-EPS_ATTRS = {"long_name": "mesh-stiffness variation amplitude", "units": "1"}
+
+class ModelBase:
+    """What the problem layer asks of a model: its cases, and the hooks of its own rules.
+
+    A model lays out its cases (:meth:`cases`) and may add rules of its own through the hooks below, whose
+    defaults add nothing. :class:`Model` (any :class:`solvers.System`) and the gear
+    (:class:`stochgear.models.gear.pair.Gear`) are the two in the package.
+    """
+
+    @property
+    def name(self) -> str:
+        """The model's name, for titles and manifests.
+
+        Returns
+        -------
+        str
+        """
+        raise NotImplementedError
+
+    @property
+    def default_parameter(self) -> str | None:
+        """The parameter the cases sweep when none is named (the gear: ``"eps"``), or ``None``.
+
+        Returns
+        -------
+        str or None
+        """
+        return None
+
+    @property
+    def phase(self) -> int | None:
+        """The state index of the forcing's phase (a phase form), or ``None`` for a time-forced system.
+
+        Returns
+        -------
+        int or None
+        """
+        return None
+
+    @property
+    def phase_rate(self) -> float:
+        """How fast the phase turns (a phase form's forcing frequency).
+
+        Returns
+        -------
+        float
+        """
+        raise NotImplementedError("a time-forced model has no phase")
+
+    @property
+    def contact_level(self) -> float | None:
+        """A level the first-passage analysis crosses when given none (the gear: its half-backlash), or ``None``.
+
+        Returns
+        -------
+        float or None
+        """
+        return None
+
+    def cases(self, values=None, parameter: str | None = None, noise=None) -> Cases:
+        """The cases of a run.
+
+        Parameters
+        ----------
+        values : array_like (n_cases,) or None
+            Values of the swept parameter.
+        parameter : str or None
+            The swept parameter.
+        noise : NoiseModel, Combined or None
+            The run's noise (a model may choose its form by it).
+
+        Returns
+        -------
+        Cases
+        """
+        raise NotImplementedError
+
+    def row(self, parameter: str) -> int:
+        """The row of ``parameter`` in the per-path parameters.
+
+        Parameters
+        ----------
+        parameter : str
+
+        Returns
+        -------
+        int
+        """
+        raise NotImplementedError
+
+    def replace(self, **changes) -> ModelBase:
+        """A copy with some fields changed (checked again).
+
+        Parameters
+        ----------
+        **changes
+            Fields and their new values.
+
+        Returns
+        -------
+        ModelBase
+        """
+        raise NotImplementedError
+
+    def parameter_bounds(self, parameter: str) -> tuple[float, float]:
+        """The range a continuation of ``parameter`` stays in (default: unbounded).
+
+        Parameters
+        ----------
+        parameter : str
+
+        Returns
+        -------
+        tuple of float
+        """
+        self.row(parameter)
+        return (-np.inf, np.inf)
+
+    def check_problem(self, problem) -> None:
+        """The model's own checks of a built problem (default none).
+
+        Parameters
+        ----------
+        problem : stochgear.core.problem.Problem
+        """
+
+    def jacobian_trace(self) -> float | None:
+        """A constant Jacobian trace (what a Lyapunov spectrum sums to), or ``None`` when it is not constant.
+
+        Returns
+        -------
+        float or None
+        """
+        return None
+
+    def observed(self, system: solvers.System, response: int) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """The quantities the stationary statistics always stream for this model, and the default joint pair.
+
+        Parameters
+        ----------
+        system : solvers.System
+        response : int
+
+        Returns
+        -------
+        quantities, joint : tuple of str
+            Both empty by default.
+        """
+        return (), ()
+
+    def indicators(self, mean, variance, maximum, quantities, response: str, case: str) -> tuple[dict, dict]:
+        """The model's own indicators from the streamed statistics (default none).
+
+        Parameters
+        ----------
+        mean, variance, maximum : ndarray (n_cases, realisations, n_quantities)
+        quantities : list of str
+        response : str
+        case : str
+
+        Returns
+        -------
+        variables, coords : dict
+        """
+        return {}, {}
 
 
 @dataclass(frozen=True, eq=False)
@@ -34,11 +196,11 @@ class Cases:
     cases : ndarray (n_cases,)
     case_attrs : dict
     model : str
+        The model's name.
+    source : ModelBase
+        The model the cases came from (with its hooks).
     inputs : dict
         What identifies the system part in a manifest.
-    gear : GearModel or None
-    gear_params : GearParams or None
-        As in :class:`Problem`.
     """
 
     system: solvers.System
@@ -51,68 +213,63 @@ class Cases:
     cases: np.ndarray
     case_attrs: dict
     model: str
+    source: ModelBase
     inputs: dict = field(repr=False)
-    gear: GearModel | None = None
-    gear_params: GearParams | None = None
 
 
-def gear_cases(params: GearParams, eps, model, x0, on_phase: bool) -> Cases:
-    """The gear's cases: one per eps, from the static equilibrium unless ``x0`` is given.
-
-    Parameters
-    ----------
-    params : GearParams
-    eps : float, array_like (n_cases,) or None
-        ``None``: ``params.eps``.
-    model : str or GearModel
-    x0 : array_like (dim,) or (n_cases, dim) or None
-    on_phase : bool
-        Run the phase form (a random mesh frequency).
-
-    Returns
-    -------
-    Cases
-    """
-    model = with_mesh_phase(get_model(model)) if on_phase else get_model(model)
-    eps = eps_array(params.eps if eps is None else eps)
-    if eps.ndim != 1:
-        raise ValueError(f"eps must be a scalar or a 1-D array; got shape {eps.shape}")
-    check_eps(eps)
-    x0s = _gear_initial_states(model, params, x0, eps.size)
-    return Cases(
-        system=model.system,
-        params=model.parameters(params, eps),
-        constants=model.constants(params),
-        x0=x0s,
-        period=params.period,
-        response=model.response,
-        case_name="eps",
-        cases=eps,
-        case_attrs=EPS_ATTRS,
-        model=model.name,
-        gear=model,
-        gear_params=params,
-        inputs=dict(params=params.to_dict(), eps=eps, model=model.name, x0=x0s.T),
-    )
-
-
-def check_user_system(part: Cases, noise) -> None:
+def check_user_system(problem) -> None:
     """The first-use check of a user system's derivatives, at the cases' initial states (at most four) and
     the same states moved a little (off any special point), on the rows that carry white noise.
 
     Parameters
     ----------
-    part : Cases
-    noise : NoiseModel or Combined
+    problem : stochgear.core.problem.Problem
     """
     from solvers.system_check import check_once
 
+    noise, system = problem.noise, problem.system
     models = noise.models if isinstance(noise, Combined) else (noise,)
-    rows = sorted({m.target_row(part.system) for m in models if m.is_random and m.engine_kind == "white"})
-    take = slice(0, min(4, part.x0.shape[1]))
-    x, p = part.x0[:, take].T, part.params[:, take].T
+    rows = sorted({m.target_row(system) for m in models if m.is_random and m.engine_kind == "white"})
+    take = slice(0, min(4, problem.x0.shape[1]))
+    x, p = problem.x0[:, take].T, problem.params[:, take].T
     moved = x + 0.05 * (1.0 + np.abs(x)) * np.random.default_rng(7).standard_normal(x.shape)
-    check_once(part.system, np.vstack([x, moved]), np.vstack([p, p]), part.constants, rows=rows)
+    check_once(system, np.vstack([x, moved]), np.vstack([p, p]), problem.constants, rows=rows)
+
+
+def as_model(system) -> ModelBase:
+    """``system`` as a :class:`ModelBase`: a model itself, or what stands for one (an object with an
+    ``as_model()`` method: a ``GearParams`` stands for the helical gear).
+
+    Parameters
+    ----------
+    system : ModelBase or an object with ``as_model()``
+
+    Returns
+    -------
+    ModelBase
+
+    Raises
+    ------
+    ValueError
+        For anything else, naming what is allowed (a bare :class:`solvers.System` needs its parameters,
+        constants, period and initial state: a :class:`Model`).
+    """
+    if isinstance(system, ModelBase):
+        return system
+    convert = getattr(system, "as_model", None)
+    if callable(convert) and not isinstance(system, type):
+        model = convert()
+        if isinstance(model, ModelBase):
+            return model
+    if isinstance(system, solvers.System):
+        raise ValueError(
+            "a solvers.System needs its parameters, constants, forcing period and initial state: pass "
+            "stochgear.Model(system, params=..., constants=..., period=..., x0=...)"
+        )
+    raise ValueError(
+        "system must be a stochgear.Model, or the gear (stochgear.Gear, or its stochgear.GearParams); "
+        f"got {type(system).__name__}"
+    )
 
 
 def numbers(value, name: str) -> np.ndarray:
@@ -135,28 +292,8 @@ def numbers(value, name: str) -> np.ndarray:
         raise ValueError(f"{name} must be a number or an array of numbers; got {shown}") from None
 
 
-def _gear_initial_states(model: GearModel, params: GearParams, x0, n_eps: int) -> np.ndarray:
-    """``x0`` as (dim, n_eps); ``None`` is the static equilibrium of :meth:`GearModel.equilibrium`. A phase
-    form takes the time-forced model's states too, with the phase 0."""
-    dim = model.system.dim
-    if x0 is None:
-        return np.tile(model.equilibrium(params)[:, None], (1, n_eps))
-    x0 = numbers(x0, "x0")
-    if model.phase is not None and x0.shape in ((dim - 1,), (n_eps, dim - 1)):
-        x0 = np.insert(x0, model.phase, 0.0, axis=-1)
-    if x0.shape == (dim,):
-        x0 = np.tile(x0[:, None], (1, n_eps))
-    elif x0.shape == (n_eps, dim):
-        x0 = x0.T.copy()
-    else:
-        raise ValueError(f"x0 must have shape ({dim},) or (n_eps={n_eps}, {dim}); got {x0.shape}")
-    if not np.all(np.isfinite(x0)):
-        raise ValueError("x0 must be finite")
-    return x0
-
-
 @dataclass(frozen=True)
-class Model:
+class Model(ModelBase):
     """A user system with what every analysis needs: its parameters, constants, period and initial state.
 
     The gear gets these from :class:`GearParams` and its model; any other
@@ -263,6 +400,16 @@ class Model:
             raise ValueError(f"parameter must be one of {self.system.param_names}; got {parameter!r}")
         return self.system.param_names.index(parameter)
 
+    def check_problem(self, problem) -> None:
+        """The first-use check of the system's derivatives (:func:`check_user_system`), unless ``check`` is off.
+
+        Parameters
+        ----------
+        problem : stochgear.core.problem.Problem
+        """
+        if self.check:
+            check_user_system(problem)
+
     def replace(self, **changes) -> Model:
         """A copy with some fields changed (validated again).
 
@@ -277,7 +424,7 @@ class Model:
         """
         return dataclasses.replace(self, **changes)
 
-    def cases(self, values=None, parameter: str | None = None) -> Cases:
+    def cases(self, values=None, parameter: str | None = None, noise=None) -> Cases:
         """The problem fields of this model: swept over ``values`` of ``parameter``, or its rows of ``params``.
 
         Parameters
@@ -286,6 +433,8 @@ class Model:
             Values of the swept parameter.
         parameter : str or None
             The swept parameter (default: the rows of a 2-d ``params`` are the cases).
+        noise : NoiseModel, Combined or None
+            Not used: a user system has one form.
 
         Returns
         -------
@@ -326,6 +475,7 @@ class Model:
             cases=np.arange(n) if cases is None else cases,
             case_attrs=case_attrs,
             model=self.name,
+            source=self,
             inputs=dict(
                 system=self.name,
                 system_path=import_path(self.system),

@@ -1,31 +1,21 @@
-r"""The ensemble layer: one validated description of a batch of runs, for the gear or any system.
+r"""A validated batch of runs: :class:`Problem`, built by :func:`build_problem` from a model, its cases and
+a :class:`~stochgear.core.run.Run`.
 
-Every analysis (:func:`stochgear.simulate`, :func:`stochgear.bifurcation`,
-:func:`stochgear.hysteresis`, :func:`stochgear.lyapunov`,
-:func:`stochgear.stationary_statistics`) is a short function over a
-:class:`Problem`: build it (every input is checked here, once, before any
-work), add the analysis' recorders, :meth:`Problem.run` it, and shape the
+Every analysis is a short function over a :class:`Problem`: build it (every input is checked here or where
+it entered, once, before any work), add the analysis' recorders, :meth:`Problem.run` it, and shape the
 result with :meth:`Problem.split` and :meth:`Problem.coords`.
 
-A problem holds ``n_cases`` cases (the gear's eps values, the values of a
-swept parameter of a user system, or rows of user parameters), each run for
-``R`` realisations. The engine sees ``n_cases * R`` paths, case-major: path
-``c R + r`` is case ``c`` with realisation ``first_realisation + r``, so
-results split to ``(case, realisation, ...)``.
+A problem holds ``n_cases`` cases (the values of a swept parameter, such as the gear's eps, or rows of a
+user system's parameters), each run for ``R`` realisations. The engine sees ``n_cases * R`` paths,
+case-major: path ``c R + r`` is case ``c`` with realisation ``first_realisation + r``, so results split to
+``(case, realisation, ...)``.
 
-Two ways in:
-
-* the gear: ``GearParams`` (or ``None``: the defaults) with ``eps``, a model
-  name, and ``x0`` (``None``: the static equilibrium). The fixed step is
-  checked against the scheme's stability limit for the stiffest mesh state;
-* any :class:`solvers.System`: ``x0`` (dim,) or (n_cases, dim), ``params``
-  (n_params,) or (n_cases, n_params), ``constants``, the forcing ``period``
-  (the section and renormalisation interval), the ``response`` coordinate,
-  and optionally the swept ``parameter`` (a name of ``system.param_names``)
-  with its values in place of eps.
-
-The noise model's ``target`` (a parameter name or row index) is resolved
-against the system's parameter names here.
+The model is a :class:`~stochgear.core.model.ModelBase`: a :class:`~stochgear.core.model.Model` (any
+:class:`solvers.System` with its parameters, constants, period and initial state) or the gear
+(:class:`stochgear.models.gear.pair.Gear`; a ``GearParams`` stands for it). The model lays out the cases
+and adds its own rules through its hooks (the gear checks its step against the scheme's stability limit).
+The noise model's ``target`` (a parameter name or row index) is resolved against the system's parameter
+names here.
 """
 
 from __future__ import annotations
@@ -38,16 +28,11 @@ import numpy as np
 
 import solvers
 from solvers.checks import check_int, check_memory, check_real
-from solvers.random import check_seed
 from stochgear.core.manifest import make_manifest
-from stochgear.core.model import Model, check_user_system, gear_cases
-from stochgear.models.gear.checks import warn_if_stiffness_can_turn_negative
-from stochgear.models.gear.forms import GearModel
-from stochgear.models.gear.params import GearParams
+from stochgear.core.model import ModelBase, as_model
+from stochgear.core.run import as_run
 from stochgear.noise.base import NoiseModel
-from stochgear.noise.combined import Combined, check_noise, targets
-
-MAX_REALISATION = 2**62  # realisation indices stay well inside int64
+from stochgear.noise.combined import Combined
 
 
 @dataclass(frozen=True)
@@ -90,9 +75,8 @@ class Problem:
         The model's (or the user system's) name.
     inputs : dict
         What identifies the system part in a manifest.
-    gear : GearModel or None
-        The gear model when the problem came from ``GearParams``.
-    gear_params : GearParams or None
+    source : ModelBase
+        The model the problem came from, with its hooks (the gear's, or a user system's).
     """
 
     system: solvers.System
@@ -115,9 +99,8 @@ class Problem:
     atol: float
     bound: float
     model: str
+    source: ModelBase
     inputs: dict = field(repr=False)
-    gear: GearModel | None = None
-    gear_params: GearParams | None = None
 
     @property
     def n_cases(self) -> int:
@@ -168,7 +151,7 @@ class Problem:
         -------
         int or None
         """
-        return None if self.gear is None else self.gear.phase
+        return self.source.phase
 
     @property
     def tangent_dim(self) -> int:
@@ -231,7 +214,7 @@ class Problem:
                 lag += 6.0 * model.intensity * math.sqrt(t_end)
             else:
                 deficit += max(0.0, -float(np.min(model.offset_range(self.realisation_ids, self.seed, row))))
-        w = self.gear_params.w
+        w = self.source.phase_rate
         if deficit >= w:
             return t_end
         return min(t_end, (deficit * t_end + lag) / (w - deficit))
@@ -322,14 +305,14 @@ class Problem:
 
     @property
     def jacobian_trace(self) -> float | None:
-        """The gear's constant Jacobian trace (what a Lyapunov spectrum sums to).
+        """The model's constant Jacobian trace (what a Lyapunov spectrum sums to; the gear's).
 
         Returns
         -------
         float or None
-            ``None`` for a user system.
+            ``None`` when the model has none.
         """
-        return None if self.gear is None else self.gear.jacobian_trace(self.gear_params)
+        return self.source.jacobian_trace()
 
     def run(
         self,
@@ -530,109 +513,34 @@ class Problem:
         )
 
 
-def build_problem(
-    system_or_params=None,
-    values=None,
-    *,
-    parameter: str | None = None,
-    model="helical",
-    x0=None,
-    params=None,
-    constants=None,
-    period: float | None = None,
-    response=0,
-    noise=None,
-    realisations: int = 1,
-    first_realisation: int = 0,
-    seed: int = 0,
-    method: str | None = None,
-    steps_per_period: int = 256,
-    rtol: float = 1e-9,
-    atol: float = 1e-11,
-    bound: float = 1e6,
-) -> Problem:
-    """Check every input of a run and lay out its cases; raises ``ValueError`` naming the argument.
+def build_problem(system, values=None, run=None, *, parameter: str | None = None) -> Problem:
+    """Check the inputs of a run and lay out its cases; raises ``ValueError`` naming the argument.
 
     Parameters
     ----------
-    system_or_params : GearParams, None or solvers.System
-        The gear (with ``values`` the eps values, ``None``: ``params.eps``) or a user system.
-    values : array (n_cases,) or None
-        The gear's eps, or the values of a user system's swept ``parameter``.
+    system : ModelBase or an object with ``as_model()``
+        A :class:`~stochgear.core.model.Model`, the gear (:class:`~stochgear.models.gear.pair.Gear`), or what
+        stands for one (a ``GearParams``: the helical gear from its static equilibrium).
+    values : array_like (n_cases,) or None
+        The values of the swept ``parameter`` (the gear: eps; ``None``: ``GearParams.eps``).
+    run : Run or None
+        How the paths are integrated (:class:`~stochgear.core.run.Run`; ``None``: the default run).
     parameter : str or None
-        A user system's swept parameter (one of ``system.param_names``); without it the
-        cases are the rows of ``params``.
-    model : str or GearModel
-        The gear model (``helical`` or ``spur``).
-    x0 : array (dim,) or (n_cases, dim) or None
-        Initial states (the gear: ``None`` is the static equilibrium).
-    params : array (n_params,) or (n_cases, n_params)
-        A user system's parameters.
-    constants : sequence
-        A user system's constants.
-    period : float
-        A user system's forcing period.
-    response : int or str
-        A user system's response coordinate (state index or name).
-    noise : NoiseModel, a sequence of them, Combined, or None
-        A sequence: the models at once, each on its own target (:class:`~stochgear.noise.combined.Combined`).
-    realisations, first_realisation, seed : int
-    method : str or None
-        ``None``: the noise model's default.
-    steps_per_period : int
-    rtol, atol, bound : float
+        The swept parameter (default: the model's, the gear's eps; a user system without one runs the rows
+        of its ``params``).
 
     Returns
     -------
     Problem
     """
-    if method is not None and not isinstance(method, str):
-        raise ValueError(f"method must be a method name or None; got {method!r}")
-    noise = check_noise(noise)
-    R = check_int(realisations, "realisations", 1)
-    first = check_int(first_realisation, "first_realisation", 0, MAX_REALISATION - R)
-    seed = check_seed(seed)
-    steps_per_period = check_int(steps_per_period, "steps_per_period", 1)
-    rtol = check_real(rtol, "rtol", low=0.0, low_open=True)
-    atol = check_real(atol, "atol", low=0.0, low_open=True)
-    bound = check_real(bound, "bound", low=0.0, low_open=True, allow_inf=True)
-    if isinstance(system_or_params, solvers.System):
-        system_or_params = Model(
-            system_or_params,
-            params=params,
-            constants=() if constants is None else constants,
-            period=1.0 if period is None else period,
-            x0=x0,
-            response=response,
-        )
-    elif isinstance(system_or_params, Model):
-        if params is not None or constants is not None:
-            raise ValueError("a Model carries its own params and constants; change them with Model.replace")
-        if x0 is not None:
-            system_or_params = system_or_params.replace(x0=x0)
-    if isinstance(system_or_params, Model):
-        part = system_or_params.cases(values, parameter)
-    elif system_or_params is None or isinstance(system_or_params, GearParams):
-        if period is not None:
-            raise ValueError(
-                "period is a user system's forcing period; the gear's is its mesh period 2 pi / GearParams.w, "
-                f"so leave period out (or change w); got period={period!r}"
-            )
-        if parameter not in (None, "eps"):
-            raise ValueError(f"the gear sweeps eps; got parameter={parameter!r}")
-        on_phase = noise.is_random and "w" in targets(noise)  # a random mesh frequency needs the phase as a state
-        part = gear_cases(GearParams() if system_or_params is None else system_or_params, values, model, x0, on_phase)
-    else:
-        raise ValueError(
-            "system_or_params must be a GearParams, None, a stochgear.Model or a solvers.System; "
-            f"got {type(system_or_params).__name__}"
-        )
+    model = as_model(system)
+    run = as_run(run)
+    noise = run.noise
+    part = model.cases(values, parameter, noise)
     row = noise.target_row(part.system) if noise.is_random else 0
-    method = noise.default_method if method is None else method
+    method = noise.default_method if run.method is None else run.method
     solvers.check_method(method, noise.engine_kind, noise.calculus)
-    if isinstance(system_or_params, Model) and system_or_params.check:
-        check_user_system(part, noise)
-    check_memory({"per-path inputs": part.cases.size * R * 32})
+    check_memory({"per-path inputs": part.cases.size * run.realisations * 32})
     problem = Problem(
         system=part.system,
         params=part.params,
@@ -642,46 +550,23 @@ def build_problem(
         noise=noise,
         noise_row=row,
         method=method,
-        steps_per_period=steps_per_period,
-        realisations=R,
-        first_realisation=first,
-        seed=seed,
+        steps_per_period=run.steps_per_period,
+        realisations=run.realisations,
+        first_realisation=run.first_realisation,
+        seed=run.seed,
         response=part.response,
         case_name=part.case_name,
         cases=part.cases,
         case_attrs=part.case_attrs,
-        rtol=rtol,
-        atol=atol,
-        bound=bound,
+        rtol=run.rtol,
+        atol=run.atol,
+        bound=run.bound,
         model=part.model,
+        source=part.source,
         inputs=part.inputs,
-        gear=part.gear,
-        gear_params=part.gear_params,
     )
-    if problem.gear is not None:
-        _check_gear_step(problem)
-        warn_if_stiffness_can_turn_negative(noise, problem.cases, problem.realisation_ids, seed, row)
+    part.source.check_problem(problem)
     return problem
-
-
-def _check_gear_step(problem: Problem) -> None:
-    """Refuse a fixed step beyond the scheme's linear stability limit for the gear.
-
-    The limit uses the eigenvalues of the Jacobian in contact at the largest
-    stiffness ``1 + eps_max`` and out of contact (:meth:`GearModel.stiffest_eigenvalues`).
-    """
-    spec = solvers.METHOD_TABLE[problem.method]
-    if spec.adaptive:
-        return
-    eps_max = float(problem.cases.max())
-    h_max = solvers.max_stable_step(spec.tableau, problem.gear.stiffest_eigenvalues(problem.gear_params, eps_max))
-    minimum = math.ceil(problem.period / h_max)
-    if problem.steps_per_period < minimum:
-        raise ValueError(
-            f"steps_per_period={problem.steps_per_period} is beyond the stability limit of {problem.method!r} "
-            f"for the {problem.model} model (eps up to {eps_max}); use at least {minimum}"
-            + (" (256 recommended)" if minimum <= 256 else "")
-        )
 
 
 def check_averaging(transient, periods, batches, warmup, confidence) -> tuple[int, int, int, int, float]:

@@ -2,7 +2,8 @@
 
 An analysis takes the system and its cases, one ``Run`` and its own options::
 
-    sg.bifurcation(sg.GearParams(), eps, sg.Run(noise=WhiteNoise(0.01), realisations=8, seed=3), record=64)
+    run = sg.Run(noise=WhiteNoise(0.01, target="eps"), realisations=8, seed=3)
+    sg.bifurcation(sg.GearParams(), eps, run, record=64)
 
 The run says what the noise is, how many realisations of it and of which seed, the integration method, its
 fixed steps per forcing period (the first-step guess of the adaptive methods), the adaptive tolerances and
@@ -14,13 +15,16 @@ when the problem is built (:func:`stochgear.core.problem.build_problem`).
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from solvers.checks import check_int, check_real
 from solvers.random import check_seed
 from stochgear.noise.combined import check_noise
 
 MAX_REALISATION = 2**62  # realisation indices stay well inside int64
+AVERAGING_FIELDS = ("transient", "periods", "batches", "warmup", "confidence")
+# the flat keywords of the earlier signatures that fold into an Averaging
+AVERAGING_KEYWORDS = {name: name for name in AVERAGING_FIELDS}
 FIELDS = ("noise", "realisations", "first_realisation", "seed", "method", "steps_per_period", "rtol", "atol", "bound")
 
 
@@ -49,6 +53,16 @@ class Run:
     bound : float
         A path whose state leaves ``|x_k| <= bound`` is stopped and flagged (status, NaN records); ``inf``
         for none.
+    progress : bool
+        Show a progress bar.
+    client : distributed.Client or None
+        Run the chunks on a Dask cluster, for the analyses that split their paths into chunks (the same bits
+        as here).
+
+    Notes
+    -----
+    ``progress`` and ``client`` say where and how visibly the paths run, not what they compute: a manifest
+    records the other fields.
     """
 
     noise: object = None
@@ -60,6 +74,8 @@ class Run:
     rtol: float = 1e-9
     atol: float = 1e-11
     bound: float = 1e6
+    progress: bool = False
+    client: object = field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
         if self.method is not None and not isinstance(self.method, str):
@@ -77,6 +93,8 @@ class Run:
             "atol": check_real(self.atol, "atol", low=0.0, low_open=True),
             "bound": check_real(self.bound, "bound", low=0.0, low_open=True, allow_inf=True),
         }
+        if not isinstance(self.progress, bool):
+            raise ValueError(f"progress must be True or False; got {self.progress!r}")
         for name, value in checked.items():
             object.__setattr__(self, name, value)
 
@@ -119,3 +137,77 @@ def as_run(run) -> Run:
             f"bound) or None; got {type(run).__name__}"
         )
     return run
+
+
+@dataclass(frozen=True)
+class Averaging:
+    """The averaging window of the per-path estimates: Lyapunov exponents and stationary statistics.
+
+    Each path runs ``transient`` forcing periods, then ``periods`` more over which its time averages are
+    taken; their standard errors come from ``batches`` batch means, and every interval is at level
+    ``confidence``. Tangent vectors run over the last ``warmup`` transient periods already, to align with
+    the leading directions before the exponents count.
+
+    Attributes
+    ----------
+    transient : int
+        Forcing periods discarded, ``>= 0``.
+    periods : int
+        Forcing periods averaged over, ``>= 2``.
+    batches : int
+        Batches of the batch-means standard errors, ``>= 2``.
+    warmup : int
+        Transient periods the tangent vectors run, ``>= 0``.
+    confidence : float
+        Level of the intervals, in (0, 1).
+    """
+
+    transient: int = 200
+    periods: int = 500
+    batches: int = 10
+    warmup: int = 100
+    confidence: float = 0.95
+
+    def __post_init__(self):
+        checked = {
+            "transient": check_int(self.transient, "transient", 0),
+            "periods": check_int(self.periods, "periods", 2),
+            "batches": check_int(self.batches, "batches", 2),
+            "warmup": check_int(self.warmup, "warmup", 0),
+            "confidence": check_real(self.confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True),
+        }
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
+
+    def to_dict(self) -> dict:
+        """The fields, for a manifest.
+
+        Returns
+        -------
+        dict
+        """
+        return dataclasses.asdict(self)
+
+
+def as_averaging(averaging) -> Averaging:
+    """``averaging`` checked to be an :class:`Averaging`.
+
+    Parameters
+    ----------
+    averaging : Averaging
+
+    Returns
+    -------
+    Averaging
+
+    Raises
+    ------
+    ValueError
+        For anything else.
+    """
+    if not isinstance(averaging, Averaging):
+        raise ValueError(
+            "averaging must be a stochgear.Averaging (transient, periods, batches, warmup, confidence); "
+            f"got {type(averaging).__name__}"
+        )
+    return averaging

@@ -20,6 +20,7 @@ _EXPORTS = {
     "HELICAL_PHASE_SYSTEM": "stochgear.models.gear.forms",
     "SPUR_PHASE_SYSTEM": "stochgear.models.gear.forms",
     "GearParams": "stochgear.models.gear.params",
+    "Gear": "stochgear.models.gear.pair",
 }
 # the names of the flat layout kept here for one release
 _MOVED = {

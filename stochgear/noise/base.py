@@ -49,19 +49,24 @@ import solvers
 
 @dataclass(frozen=True)
 class NoiseModel:
-    """Base class: a perturbation of the parameter ``target`` (keyword only)."""
+    """Base class: a perturbation of the parameter ``target`` (keyword only, required: a parameter name of the
+    system the run integrates, or its row index)."""
 
-    target: str = field(default="eps", kw_only=True)
+    target: str | int | None = field(default=None, kw_only=True)
 
     def __post_init__(self):
+        if self.target is None and self.is_random:
+            raise ValueError(
+                f"{type(self).__name__} needs target=: the parameter it perturbs, a name of the system's "
+                "param_names (the gear's stiffness amplitude: target='eps') or a row index"
+            )
+        if self.target is None:
+            return
         if isinstance(self.target, (int, np.integer)) and not isinstance(self.target, bool):
             if self.target < 0:
                 raise ValueError(f"noise target as a parameter row index must be >= 0; got {self.target}")
         elif not (isinstance(self.target, str) and self.target.isidentifier()):
-            raise ValueError(
-                "noise target must be a parameter name (the gear: 'eps', 'FT', 'Fe', 'z55', 'b' or 'w') "
-                f"or a parameter row index; got {self.target!r}"
-            )
+            raise ValueError(f"noise target must be a parameter name or a parameter row index; got {self.target!r}")
 
     def target_row(self, system: solvers.System) -> int:
         """The parameter row of ``target`` in ``system``.
@@ -192,7 +197,16 @@ def check_sigma(sigma, truncate) -> None:
 
 @dataclass(frozen=True)
 class Deterministic(NoiseModel):
-    """No perturbation: ``epsD = 0``."""
+    """No perturbation (``target`` is not needed)."""
+
+    def describe(self) -> dict:
+        """``{"model": "Deterministic"}``: nothing is drawn, so no target is named.
+
+        Returns
+        -------
+        dict
+        """
+        return {"model": type(self).__name__}
 
     @property
     def is_random(self) -> bool:

@@ -7,7 +7,7 @@ import numpy as np
 
 from stochgear.noise.base import Deterministic, NoiseModel, check_sigma
 from stochgear.noise.combined import Combined
-from stochgear.noise.readings import Coloured, ConstantSample, PerCycle, WhiteNoise
+from stochgear.noise.readings import NOISE_MODELS, Coloured, ConstantSample, PerCycle, WhiteNoise
 
 READINGS = ("deterministic", "constant", "per-cycle", "coloured", "white")
 
@@ -21,12 +21,12 @@ READING_LABELS = {
 }
 
 
-def reading(name: str, sigma: float, tau: float, *, target: str = "eps") -> NoiseModel:
+def reading(name: str, sigma: float, tau: float, *, target) -> NoiseModel:
     """The noise model of one reading at matched intensity (README, "The readings of random perturbation").
 
     ``constant``: ConstantSample(sigma); ``per-cycle``: PerCycle(sigma); ``coloured``: Coloured(sigma, tau);
-    ``white``: WhiteNoise.matched(sigma, tau), intensity ``sigma sqrt(2 tau)``; ``deterministic``, or
-    ``sigma = 0``: Deterministic().
+    ``white``: WhiteNoise.matched(sigma, tau), intensity ``sigma sqrt(2 tau)``, each on ``target``;
+    ``deterministic``, or ``sigma = 0``: Deterministic().
 
     Parameters
     ----------
@@ -59,7 +59,7 @@ def reading(name: str, sigma: float, tau: float, *, target: str = "eps") -> Nois
     return WhiteNoise.matched(sigma, tau, target=target)
 
 
-def from_spec(spec: str, sigma: float, tau: float, *, target: str = "eps"):
+def from_spec(spec: str, sigma: float, tau: float, *, target):
     """The noise of a reading spec: ``READING[@TARGET][=SIGMA]``, several joined by ``+``.
 
     ``"constant"`` is :func:`reading` ``("constant", sigma, tau)`` on ``target``;
@@ -107,3 +107,29 @@ def from_spec(spec: str, sigma: float, tau: float, *, target: str = "eps"):
     if len(models) == 1 or not random:
         return models[0]
     return Combined(tuple(random)) if len(random) > 1 else random[0]
+
+
+def from_description(description):
+    """A noise model from its ``describe()`` dict (a manifest's ``noise``), or ``None``.
+
+    Parameters
+    ----------
+    description : dict or None
+
+    Returns
+    -------
+    NoiseModel, Combined or None
+
+    Raises
+    ------
+    ValueError
+        For a model that is not one of stochgear's.
+    """
+    if description is None:
+        return None
+    name = description.get("model")
+    if name == "Combined":
+        return Combined(tuple(from_description(d) for d in description["models"]))
+    if name not in NOISE_MODELS:
+        raise ValueError(f"the noise model {name!r} is not one of stochgear's ({', '.join(NOISE_MODELS)})")
+    return NOISE_MODELS[name](**{k: v for k, v in description.items() if k != "model"})

@@ -14,7 +14,7 @@ from stochgear.noise.readings import NOISE_MODELS
 
 @dataclass(frozen=True)
 class Combined:
-    r"""Several noise models at once, each on a target of its own: ``noise=[ConstantSample(0.03),
+    r"""Several noise models at once, each on a target of its own: ``noise=[ConstantSample(0.03, target="eps"),
     WhiteNoise(0.01, target="FT"), Coloured(0.02, 17.95, target="Fe")]``.
 
     Each model draws from the streams of its kind and its target's row

@@ -31,10 +31,11 @@ import xarray as xr
 import solvers
 from stochgear import plotting as figures
 from stochgear.analysis.attractors import attractors_from_dataset, match_orbits
-from stochgear.analysis.basin import basin_fractions, basins
+from stochgear.analysis.basin import Settle, basin_fractions, basins
 from stochgear.analysis.orbits import continuation
 from stochgear.analysis.transitions import arrhenius_fit, switching
 from stochgear.core.problem import build_problem
+from stochgear.core.run import Run
 from stochgear.models.gear.params import GearParams
 from stochgear.noise.catalogue import reading
 from stochgear.plotting.style import panels
@@ -204,7 +205,7 @@ def lowest_x9(params: GearParams, eps: float, attractors: xr.Dataset, periods: i
     present = np.all(np.isfinite(points), axis=1)
     lowest = np.full(points.shape[0], np.nan)
     if present.any():
-        problem = build_problem(params, [eps], realisations=int(present.sum()))
+        problem = build_problem(params, [eps], run=Run(realisations=int(present.sum())))
         T = problem.period
         dense = solvers.Samples(0.0, T / 64, 64 * periods)
         sol = problem.run(periods * T, samples=[dense], x0=points[present].T.copy())
@@ -309,7 +310,8 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
     """
     params = GearParams() if params is None else params
     seconds = {}
-    settle = dict(transient=cfg.transient, record=cfg.record, seed=cfg.seed)
+    settle = Settle(transient=cfg.transient, record=cfg.record)
+    seeded = Run(seed=cfg.seed)
     t0 = time.perf_counter()
     cont = continuation(params, cfg.continuation_range, max_period=1)
     kinds, where = cont["bifurcation_kind"].values, cont["bifurcation_eps"].values
@@ -327,7 +329,8 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
     windows.append((cfg.switching_eps, "wide", cfg.x9, cfg.x10))
     for eps, where, x9, x10 in windows:
         t0 = time.perf_counter()
-        ds = basins(params, eps, x=("x9", np.linspace(*x9, cfg.grid)), y=("x10", np.linspace(*x10, cfg.grid)), **settle)
+        grid = dict(x=("x9", np.linspace(*x9, cfg.grid)), y=("x10", np.linspace(*x10, cfg.grid)))
+        ds = basins(params, eps, seeded, settle=settle, **grid)
         seconds[f"basins {eps:g} {where}"] = time.perf_counter() - t0
         lowest = lowest_x9(params, eps, ds)
         names = contact_names(params, eps, ds, lowest=lowest)
@@ -352,7 +355,7 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
 
     t0 = time.perf_counter()
     box = {"x9": cfg.x9, "x10": cfg.x10}
-    fr = basin_fractions(params, np.asarray(cfg.fraction_eps), starts=box, samples=cfg.samples, **settle)
+    fr = basin_fractions(params, np.asarray(cfg.fraction_eps), seeded, starts=box, samples=cfg.samples, settle=settle)
     seconds["fractions"] = time.perf_counter() - t0
     names = _fraction_names(params, fr)
     fr = fr.assign_coords(name=("attractor", names))
@@ -369,21 +372,15 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
         raise ValueError(
             f"switching_eps={cfg.switching_eps} must lie where a non-impacting orbit exists; found {start_names}"
         )
-    runs = dict(
-        attractors=start_set,
-        start=quiet,
-        periods=cfg.periods,
-        realisations=cfg.realisations,
-        coordinates=("x9", "x10"),
-        seed=cfg.seed,
-    )
+    runs = dict(attractors=start_set, start=quiet, periods=cfg.periods, coordinates=("x9", "x10"))
+    many = Run(realisations=cfg.realisations, seed=cfg.seed)
     tau = params.period  # the coloured reading's correlation time: one mesh period
     sw = {}
     for name, sigmas in cfg.sigmas.items():
-        sw[name] = switching(params, cfg.switching_eps, noises=[reading(name, s, tau) for s in sigmas], **runs)
-    sw["constant"] = switching(
-        params, cfg.switching_eps, noises=[reading("constant", s, tau) for s in cfg.constant_sigmas], **runs
-    )
+        noises = [reading(name, s, tau, target="eps") for s in sigmas]
+        sw[name] = switching(params, cfg.switching_eps, many, noises=noises, **runs)
+    constant = [reading("constant", s, tau, target="eps") for s in cfg.constant_sigmas]
+    sw["constant"] = switching(params, cfg.switching_eps, many, noises=constant, **runs)
     seconds["switching"] = time.perf_counter() - t0
     for name, ds in sw.items():
         folder.dataset(f"coexistence_switching_{name}.nc", ds.assign_coords(name=("attractor", start_names)))

@@ -39,6 +39,7 @@ from stochgear.analysis.indicators import stationary_statistics
 from stochgear.analysis.readouts import complex_flags, critical_eps
 from stochgear.analysis.response import bifurcation
 from stochgear.core.outputs import OutputFolder
+from stochgear.core.run import Averaging, Run
 from stochgear.models.gear.checks import NegativeStiffnessWarning
 from stochgear.models.gear.params import GearParams
 from stochgear.noise.catalogue import READING_LABELS, READINGS, reading
@@ -59,7 +60,7 @@ def onset_curve(
     criterion: str = "both",
     quantile: float = 0.5,
     progress: bool = False,
-    **lyapunov_kwargs,
+    averaging: Averaging = Averaging(),
 ) -> xr.Dataset:
     """Critical eps against sigma for one noise reading; each sigma is one :func:`stochgear.lyapunov` run.
 
@@ -80,8 +81,8 @@ def onset_curve(
     quantile : float
         The ensemble quantile of the realisations' critical eps.
     progress : bool
-    **lyapunov_kwargs
-        Passed to :func:`stochgear.lyapunov`.
+    averaging : Averaging
+        The averaging window of each :func:`stochgear.lyapunov` run.
 
     Returns
     -------
@@ -96,11 +97,8 @@ def onset_curve(
         ds = lyapunov(
             params,
             eps,
-            noise=noise_for_sigma(float(s)),
-            realisations=realisations,
-            seed=seed,
-            progress=progress,
-            **lyapunov_kwargs,
+            run=Run(noise=noise_for_sigma(float(s)), realisations=realisations, seed=seed, progress=progress),
+            averaging=averaging,
         )
         parts.append(critical_eps(ds, criterion=criterion, quantile=quantile, seed=seed))
     out = xr.concat(parts, dim="sigma")
@@ -175,13 +173,12 @@ def onset_by_reading(
         out[name] = onset_curve(
             params,
             eps,
-            lambda s, name=name: reading(name, s, tau),
+            lambda s, name=name: reading(name, s, tau, target="eps"),
             sigmas,
             realisations=realisations,
             seed=seed,
-            transient=transient,
-            periods=periods,
             progress=progress,
+            averaging=Averaging(transient=transient, periods=periods),
         )
     return out
 
@@ -229,13 +226,14 @@ def stats_by_reading(
         out[name] = stationary_statistics(
             params,
             eps,
-            noise=reading(name, sigma, tau),
-            realisations=1 if name == "deterministic" else realisations,
-            seed=seed,
-            transient=transient,
-            periods=periods,
             lyapunov=True,
-            progress=progress,
+            run=Run(
+                noise=reading(name, sigma, tau, target="eps"),
+                realisations=1 if name == "deterministic" else realisations,
+                seed=seed,
+                progress=progress,
+            ),
+            averaging=Averaging(transient=transient, periods=periods),
         )
     return out
 
@@ -252,7 +250,7 @@ def tau_sweep(
     periods: int = 200,
     progress: bool = False,
 ) -> xr.Dataset:
-    """Critical eps of ``Coloured(sigma, tau)`` and of ``WhiteNoise.matched(sigma, tau)`` for each tau,
+    """Critical eps of ``Coloured(sigma, tau)`` and of ``WhiteNoise.matched(sigma, tau)`` (on eps) for each tau,
     beside the constant sample and the deterministic gear.
 
     Parameters
@@ -279,23 +277,23 @@ def tau_sweep(
     taus = np.asarray(taus_in_periods, dtype=float)
     if taus.ndim != 1 or taus.size == 0 or not np.all(np.isfinite(taus) & (taus > 0)):
         raise ValueError(f"taus_in_periods must be a non-empty 1-D array of values > 0; got {taus_in_periods!r}")
-    kw = dict(realisations=realisations, seed=seed, transient=transient, periods=periods, progress=progress)
+    averaging = Averaging(transient=transient, periods=periods)
 
     def onset(noise, r=realisations):  # numpydoc ignore=GL08
-        ds = lyapunov(params, eps, noise=noise, **{**kw, "realisations": r})
+        ds = lyapunov(params, eps, Run(noise=noise, realisations=r, seed=seed, progress=progress), averaging=averaging)
         c = critical_eps(ds, seed=seed)
         return float(c.critical_eps), float(c.ci_low), float(c.ci_high)
 
     data = {}
     for var, make in (
-        ("coloured", lambda tau: reading("coloured", sigma, tau)),
-        ("white", lambda tau: reading("white", sigma, tau)),
+        ("coloured", lambda tau: reading("coloured", sigma, tau, target="eps")),
+        ("white", lambda tau: reading("white", sigma, tau, target="eps")),
     ):
         rows = np.array([onset(make(t * params.period)) for t in taus])
         for k, name in enumerate(("critical_eps", "ci_low", "ci_high")):
             data[f"{var}_{name}"] = (("tau_periods",), rows[:, k])
     for var, noise, r in (
-        ("constant", reading("constant", sigma, params.period), realisations),
+        ("constant", reading("constant", sigma, params.period, target="eps"), realisations),
         ("deterministic", None, 1),
     ):
         for name, v in zip(("critical_eps", "ci_low", "ci_high"), onset(noise, r)):
@@ -357,13 +355,9 @@ def indicators_by_perturbation(
         ds = stationary_statistics(
             params,
             eps,
-            noise=noise,
-            realisations=1 if noise is None else realisations,
-            seed=seed,
-            transient=transient,
-            periods=periods,
             lyapunov=True,
-            progress=progress,
+            run=Run(noise=noise, realisations=1 if noise is None else realisations, seed=seed, progress=progress),
+            averaging=Averaging(transient=transient, periods=periods),
         )
         onset = critical_eps(ds, seed=seed)
         share = complex_flags(ds).mean("realisation").assign_attrs(long_name="share of realisations complex")
@@ -611,15 +605,21 @@ def compare_readings(
 
         t0 = time.perf_counter()
         eps = np.linspace(0.0, 1.0, cfg.diagram_eps)
-        kw = dict(
-            transient=cfg.diagram_transient, record=cfg.diagram_record, seed=seed, progress=progress, lyapunov=True
-        )
-        det = bifurcation(params, eps, **kw)
+        kw = dict(transient=cfg.diagram_transient, record=cfg.diagram_record, lyapunov=True)
+        det = bifurcation(params, eps, Run(seed=seed, progress=progress), **kw)
         folder.dataset("diagram_deterministic.nc", det)
         diagrams = {}
         for name in readings:
             diagrams[name] = bifurcation(
-                params, eps, noise=reading(name, cfg.sigma, tau), realisations=cfg.diagram_realisations, **kw
+                params,
+                eps,
+                Run(
+                    noise=reading(name, cfg.sigma, tau, target="eps"),
+                    realisations=cfg.diagram_realisations,
+                    seed=seed,
+                    progress=progress,
+                ),
+                **kw,
             )
             folder.dataset(f"diagram_{name}.nc", diagrams[name])
         folder.figure(

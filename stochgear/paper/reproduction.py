@@ -37,6 +37,7 @@ from stochgear.analysis.orbits import continuation
 from stochgear.analysis.readouts import critical_eps
 from stochgear.analysis.response import bifurcation, hysteresis, simulate
 from stochgear.core.outputs import OutputFolder
+from stochgear.core.run import Run
 from stochgear.models.gear.checks import NegativeStiffnessWarning
 from stochgear.models.gear.params import GearParams
 from stochgear.noise.catalogue import READING_LABELS
@@ -258,7 +259,7 @@ class _Study:
         self.log(f"[{name}: {self.timings[name]:.1f} s]")
 
     def deterministic(self) -> dict:
-        """The keywords of the deterministic diagrams and sweeps (with the LLE).
+        """The run and options of the deterministic diagrams and sweeps (with the LLE).
 
         Returns
         -------
@@ -266,10 +267,9 @@ class _Study:
         """
         cfg = self.cfg
         return dict(
+            run=Run(steps_per_period=self.steps_per_period, progress=self.progress),
             transient=cfg.transient,
             record=cfg.record,
-            steps_per_period=self.steps_per_period,
-            progress=self.progress,
             lyapunov=True,
         )
 
@@ -377,18 +377,12 @@ class _Study:
         """
         cfg = self.cfg
         with self.stage("eps = 0.2, deterministic and noisy"):
-            sim_kw = dict(
-                periods=cfg.eps02_periods,
-                transient=cfg.transient,
-                steps_per_period=self.steps_per_period,
-                lyapunov=True,
-                progress=self.progress,
-            )
-            sim_det = simulate(self.params, 0.2, **sim_kw)
-            noise = ConstantSample(cfg.eps02_sigma)
-            sim_noisy = simulate(
-                self.params, 0.2, noise=noise, realisations=cfg.eps02_realisations, seed=self.seed, **sim_kw
-            )
+            sim_kw = dict(periods=cfg.eps02_periods, transient=cfg.transient, lyapunov=True)
+            run = Run(steps_per_period=self.steps_per_period, progress=self.progress)
+            sim_det = simulate(self.params, 0.2, run, **sim_kw)
+            noise = ConstantSample(cfg.eps02_sigma, target="eps")
+            noisy = run.replace(noise=noise, realisations=cfg.eps02_realisations, seed=self.seed)
+            sim_noisy = simulate(self.params, 0.2, noisy, **sim_kw)
             self.folder.dataset("eps_0.2.nc", sim_det)
             self.folder.dataset(f"eps_0.2_sigma{cfg.eps02_sigma:g}.nc", sim_noisy)
             label = f"constant sample, sigma = {cfg.eps02_sigma:g}"
@@ -420,12 +414,14 @@ class _Study:
                     eps,
                     transient=cfg.sigma_transient,
                     record=cfg.sigma_record,
-                    steps_per_period=self.steps_per_period,
-                    noise=ConstantSample(s),
-                    realisations=cfg.sigma_realisations,
-                    seed=self.seed,
-                    progress=self.progress,
                     lyapunov=True,
+                    run=Run(
+                        noise=ConstantSample(s, target="eps"),
+                        realisations=cfg.sigma_realisations,
+                        seed=self.seed,
+                        steps_per_period=self.steps_per_period,
+                        progress=self.progress,
+                    ),
                 )
                 self.folder.dataset(f"diagram_sigma{s:g}.nc", noisy[s])
             labelled = {f"constant sample, sigma = {s:g}": ds for s, ds in noisy.items()}

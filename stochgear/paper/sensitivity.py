@@ -42,6 +42,8 @@ import xarray as xr
 
 from stochgear.analysis.orbits import bifurcation_table, continuation
 from stochgear.analysis.response import bifurcation
+from stochgear.core.run import Run
+from stochgear.models.gear.pair import Gear
 from stochgear.models.gear.params import GearParams
 from stochgear.paper import figures as paper_figures
 from stochgear.paper.landmarks import PAPER_VALUES, LandmarkValues, diagram_landmarks, landmark_values
@@ -245,16 +247,13 @@ def run_case(case: Case, eps: np.ndarray, record: int) -> xr.Dataset:
     """
     x0 = None if case.start == "equilibrium" else np.zeros(10)
     return bifurcation(
-        case.params,
+        Gear(case.params, x0=x0),
         eps,
         transient=case.transient,
         record=record,
-        method=case.method,
-        rtol=case.rtol,
-        atol=case.atol,
         initial=case.initial,
-        x0=x0,
         phase=case.phase,
+        run=Run(method=case.method, rtol=case.rtol, atol=case.atol),
     )
 
 

@@ -41,35 +41,23 @@ from packaging.version import InvalidVersion, Version
 from scipy import stats
 
 import solvers
-from stochgear.analysis.exponents import lyapunov
-from stochgear.analysis.indicators import stationary_statistics
-from stochgear.analysis.passage import first_passage
 from stochgear.analysis.periodicity import classify_many
-from stochgear.analysis.response import bifurcation, simulate
 from stochgear.core.manifest import digest, manifest_digest, package_versions
 from stochgear.core.model import Model
+from stochgear.core.registry import fold_groups, registered
+from stochgear.core.run import FIELDS as RUN_FIELDS
+from stochgear.core.run import Run
+from stochgear.models import examples
 from stochgear.models.gear.forms import MODELS
+from stochgear.models.gear.pair import Gear
 from stochgear.models.gear.params import GearParams
-from stochgear.noise.combined import Combined
-from stochgear.noise.readings import NOISE_MODELS
-
-ANALYSES = {
-    "simulate": simulate,
-    "bifurcation": bifurcation,
-    "lyapunov": lyapunov,
-    "stationary_statistics": stationary_statistics,
-    "first_passage": first_passage,
-}
-
+from stochgear.noise.catalogue import from_description
 
 MODES = ("auto", "pathwise", "bitwise")
 
 
-#: the inputs of the system part and the noise, handled by :func:`call_from_manifest` itself
-_SYSTEM_KEYS = ("params", "eps", "model", "x0", "system", "system_path", "constants", "period", "response")
-
-
-_SYSTEM_KEYS += ("parameter", "values", "noise")
+# the inputs that are not an analysis' own options: the system part, the cases and the run
+_NOT_OPTIONS = {"system", "values", "value", "run", "parameter"}
 
 
 #: variables whose values are samples of the response, compared as distributions where it is not periodic
@@ -286,18 +274,6 @@ def checked_manifest(ds: xr.Dataset) -> dict:
     return record
 
 
-def _noise_from_description(description):
-    """A noise model from its ``describe()`` dict."""
-    if description is None:
-        return None
-    name = description.get("model")
-    if name == "Combined":
-        return Combined(tuple(_noise_from_description(d) for d in description["models"]))
-    if name not in NOISE_MODELS:
-        raise ValueError(f"the manifest's noise model {name!r} is not one of stochgear's ({', '.join(NOISE_MODELS)})")
-    return NOISE_MODELS[name](**{k: v for k, v in description.items() if k != "model"})
-
-
 def _user_system(inputs: dict) -> solvers.System:
     """The user system of a manifest, imported from its recorded path."""
     path = inputs.get("system_path")
@@ -328,7 +304,7 @@ def call_from_manifest(record: dict) -> tuple:
     Returns
     -------
     function : callable
-        The analysis (:data:`ANALYSES`).
+        The analysis (:func:`stochgear.core.registry.registered`).
     args : tuple
         Its positional arguments (the system part and the cases).
     kwargs : dict
@@ -348,32 +324,113 @@ def call_from_manifest(record: dict) -> tuple:
 
 def _call_from_manifest(record: dict) -> tuple:
     analysis = record.get("analysis")
-    if analysis not in ANALYSES:
-        raise ValueError(f"rerun takes the results of {', '.join(ANALYSES)}; this one is from {analysis!r}")
-    function = ANALYSES[analysis]
-    inputs = dict(record["inputs"])
-    accepted = inspect.signature(function).parameters
-    takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in accepted.values())
-    kwargs = {k: v for k, v in inputs.items() if k not in _SYSTEM_KEYS and (takes_any or k in accepted)}
-    kwargs["noise"] = _noise_from_description(inputs.get("noise"))
+    rerunnable = registered()
+    if analysis not in rerunnable:
+        raise ValueError(f"rerun takes the results of {', '.join(rerunnable)}; this one is from {analysis!r}")
+    entry = rerunnable[analysis]
+    inputs = migrated(analysis, record["inputs"])
+    if entry.replay is not None:
+        inputs = entry.replay(inputs)
+    accepted = inspect.signature(entry.function).parameters
+    system, values = _system_from_inputs(inputs)
+    kwargs = {}
+    if "run" in accepted:
+        run = {k: inputs[k] for k in RUN_FIELDS if k in inputs}
+        kwargs["run"] = Run(**run | {"noise": from_description(inputs.get("noise"))})
+    if "parameter" in accepted and inputs.get("parameter") is not None:
+        kwargs["parameter"] = inputs["parameter"]
+    own = {k: v for k, v in inputs.items() if k in accepted and k not in _NOT_OPTIONS}
+    kwargs |= fold_groups(entry, own | {k: v for k, v in inputs.items() if k in entry.grouped})
+    args = (system,)
+    if "values" in accepted:
+        args += (values,)
+    elif "value" in accepted:
+        args += (None if values is None else float(np.ravel(values)[0]),)
+    return entry.function, args, kwargs
+
+
+def _system_from_inputs(inputs: dict) -> tuple:
+    """The model and the case values a manifest's inputs describe: a user system imported from its module
+    (``system_path``), or the gear from its parameters, form and initial states."""
     if "system" in inputs:
         model = Model(
             _user_system(inputs),
             params=np.asarray(inputs["params"], dtype=float),
             constants=tuple(inputs["constants"]),
             period=inputs["period"],
-            x0=np.asarray(inputs["x0"], dtype=float),
-            response=inputs["response"],
+            x0=_one_row_if_equal(np.asarray(inputs["x0"], dtype=float)),
+            response=inputs.get("response", 0),
         )
-        if inputs.get("parameter") is not None:
-            kwargs["parameter"] = inputs["parameter"]
-        return function, (model, inputs.get("values")), kwargs
+        return model, inputs.get("values")
     names = {m.name: key for key, m in MODELS.items()}
     if inputs.get("model") not in names:
         raise ValueError(f"the manifest's model {inputs.get('model')!r} is not one of {sorted(names)}")
-    kwargs["model"] = names[inputs["model"]]
-    kwargs["x0"] = np.asarray(inputs["x0"], dtype=float)
-    return function, (GearParams(**inputs["params"]), np.asarray(inputs["eps"], dtype=float)), kwargs
+    x0 = inputs.get("x0")
+    gear = Gear(
+        GearParams(**inputs["params"]),
+        model=names[inputs["model"]],
+        x0=None if x0 is None else _one_row_if_equal(np.asarray(x0, dtype=float)),
+    )
+    return gear, None if inputs.get("eps") is None else np.asarray(inputs["eps"], dtype=float)
+
+
+def _one_row_if_equal(x0: np.ndarray) -> np.ndarray:
+    """Initial states (n, dim) that are all one state as that state (dim,), so that a problem of other cases
+    (an analysis run case by case) takes them too; the same bits either way."""
+    if x0.ndim == 2 and x0.shape[0] > 1 and np.all(x0 == x0[:1]):
+        return x0[0]
+    return x0
+
+
+def migrated(analysis: str, inputs: dict) -> dict:
+    """A manifest's inputs as this release writes them.
+
+    The manifests of stochgear 0.1 differ in three ways, each undone here:
+
+    * a deterministic run's noise named the gear's ``eps`` as its target (noise models have no default
+      target now, and a deterministic one none);
+    * the example systems lived in ``stochgear.examples`` (now :mod:`stochgear.models.examples`);
+    * a continuation of a user system stored its parameters as one row (``params`` (n_params,)), the system's
+      name as ``model``, and neither ``system_path`` nor ``x0``: the example systems are found by name, and
+      start from their factory's default state (:func:`stochgear.models.examples.duffing`, ...).
+
+    Parameters
+    ----------
+    analysis : str
+    inputs : dict
+
+    Returns
+    -------
+    dict
+        A new dict.
+    """
+    out = dict(inputs)
+    noise = out.get("noise")
+    if isinstance(noise, dict) and noise.get("model") == "Deterministic":
+        out["noise"] = {"model": "Deterministic"}
+    path = out.get("system_path")
+    if isinstance(path, str) and path.startswith("stochgear.examples:"):
+        out["system_path"] = "stochgear.models.examples:" + path.partition(":")[2]
+    if analysis == "continuation" and "system" in out and "system_path" not in out:
+        params = np.asarray(out["params"], dtype=float)
+        out["params"] = params[None, :].tolist() if params.ndim == 1 else params.tolist()
+        if out.get("model") == out["system"]:
+            del out["model"]
+        out["system_path"] = _example_path(out["system"])
+        out.setdefault("response", 0)
+        if "x0" not in out and out["system_path"] is not None:  # the example's default start, unrecorded then
+            factory = getattr(examples, out["system"], None)
+            if callable(factory):
+                out["x0"] = np.asarray(factory().x0, dtype=float).tolist()
+    return out
+
+
+def _example_path(name: str) -> str | None:
+    """The ``module:NAME`` of the example system called ``name``, or ``None``."""
+    for attr, value in vars(examples).items():
+        if isinstance(value, solvers.System) and value.name == name and not attr.startswith("_"):
+            return f"stochgear.models.examples:{attr}"
+    return None
 
 
 def rerun(
@@ -384,8 +441,9 @@ def rerun(
     Parameters
     ----------
     result : xarray.Dataset, str or Path
-        A result of :data:`ANALYSES` (or its NetCDF file; a sweep store's chunk file, which keeps some of
-        the diagram's variables, is compared on those).
+        A result of an analysis that stamps a manifest (:func:`stochgear.core.registry.registered`), or its
+        NetCDF file (a sweep store's chunk file, which keeps some of the diagram's variables, is compared
+        on those).
     mode, rtol, atol, alpha, z
         As in :func:`compare`.
 
@@ -404,9 +462,9 @@ def rerun(
     function, args, kwargs = call_from_manifest(record)
     new = function(*args, **kwargs)
     again = json.loads(new.attrs["manifest"])
-    old, now = record["inputs"], again["inputs"]
-    if now != old:
-        changed = sorted(k for k in set(now) | set(old) if now.get(k) != old.get(k))
+    old, now = migrated(record["analysis"], record["inputs"]), again["inputs"]
+    changed = sorted(k for k in old if now.get(k) != old[k])  # what the manifest holds; newer keys are defaults
+    if changed:
         raise ValueError(f"the rerun's inputs differ from the manifest's in {changed}: the manifest cannot be replayed")
     kept = list(ds.data_vars)
     if set(kept) < set(new.data_vars):  # a result stored with some of its variables (a sweep's chunk)

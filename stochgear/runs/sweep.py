@@ -43,7 +43,9 @@ from stochgear.analysis.response import INITIAL_MODES, diagram_plan
 from stochgear.core.execution import ProgressBar
 from stochgear.core.manifest import make_manifest, package_versions, stamp
 from stochgear.core.model import Model
+from stochgear.core.run import Run
 from stochgear.core.status import status_counts, status_variable
+from stochgear.models.gear.pair import Gear
 from stochgear.models.gear.params import GearParams, check_eps, eps_array
 from stochgear.noise.catalogue import READINGS, from_spec
 from stochgear.noise.combined import targets
@@ -190,14 +192,14 @@ class SweepConfig:
                 diagram_plan(self.swept, eps, **self.diagram_kwargs(r, float(s)))
 
     @property
-    def swept(self) -> GearParams | Model:
-        """What the sweep integrates: the user ``system``, or the gear's ``params``.
+    def swept(self) -> Gear | Model:
+        """What the sweep integrates: the user ``system``, or the gear of ``params`` and ``model``.
 
         Returns
         -------
-        GearParams or Model
+        Gear or Model
         """
-        return self.params if self.system is None else self.system
+        return Gear(self.params, model=self.model) if self.system is None else self.system
 
     @property
     def case_name(self) -> str:
@@ -226,7 +228,7 @@ class SweepConfig:
         return from_spec(name, sigma, self.tau_periods * self.swept.period, target=self.target)
 
     def diagram_kwargs(self, name: str, sigma: float, realisations=None, first: int = 0) -> dict:
-        """The :func:`stochgear.bifurcation` keywords of reading ``name`` at ``sigma``.
+        """The run and options of :func:`stochgear.bifurcation` for reading ``name`` at ``sigma``.
 
         Parameters
         ----------
@@ -240,19 +242,18 @@ class SweepConfig:
         Returns
         -------
         dict
+            ``run`` (:class:`stochgear.Run`) and the diagram's options.
         """
-        return dict(
-            transient=self.transient,
-            record=self.record,
-            steps_per_period=self.steps_per_period,
+        run = Run(
             noise=self.noise(name, sigma),
             realisations=realisations or self.realisations,
-            seed=self.seed,
             first_realisation=first,
-            model=self.model,
+            seed=self.seed,
+            steps_per_period=self.steps_per_period,
             bound=self.bound,
-            lyapunov=self.lyapunov,
-        ) | ({} if self.system is None else {"parameter": self.parameter})
+        )
+        options = dict(run=run, transient=self.transient, record=self.record, lyapunov=self.lyapunov)
+        return options | ({} if self.system is None else {"parameter": self.parameter})
 
     def to_dict(self) -> dict:
         """The configuration as plain values (stored with the sweep and hashed).

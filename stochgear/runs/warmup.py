@@ -16,6 +16,7 @@ from solvers import kernel_cache
 from stochgear.analysis.exponents import lyapunov
 from stochgear.analysis.orbits import periodic_orbit
 from stochgear.analysis.response import bifurcation, simulate
+from stochgear.core.run import Averaging, Run
 from stochgear.models.gear.params import GearParams
 from stochgear.noise.catalogue import reading
 
@@ -36,17 +37,22 @@ def standard_calls() -> list[tuple[str, Callable[[], object]]]:
     calls = [
         ("rk4 (deterministic, constant sample, per-cycle)", lambda: bifurcation(p, eps, **tiny)),
         ("rk4 + largest Lyapunov exponent", lambda: bifurcation(p, eps, lyapunov=True, **tiny)),
-        ("rk4 + Lyapunov spectrum", lambda: lyapunov(p, eps, transient=1, periods=2, spectrum=True, zero_one=False)),
-        ("dopri5", lambda: simulate(p, eps, periods=2, method="dopri5")),
+        (
+            "rk4 + Lyapunov spectrum",
+            lambda: lyapunov(p, eps, spectrum=True, zero_one=False, averaging=Averaging(transient=1, periods=2)),
+        ),
+        ("dopri5", lambda: simulate(p, eps, periods=2, run=Run(method="dopri5"))),
         ("dopri5 + variational (periodic orbits)", lambda: periodic_orbit(p, 0.2, transient=2)),
     ]
     for name in ("coloured", "white"):
-        noise = reading(name, 0.03, 1.0)
-        calls.append((f"{name} noise", lambda noise=noise: bifurcation(p, eps, noise=noise, realisations=1, **tiny)))
+        noise = reading(name, 0.03, 1.0, target="eps")
+        calls.append(
+            (f"{name} noise", lambda noise=noise: bifurcation(p, eps, run=Run(noise=noise, realisations=1), **tiny))
+        )
         calls.append(
             (
                 f"{name} noise + largest Lyapunov exponent",
-                lambda noise=noise: bifurcation(p, eps, noise=noise, realisations=1, lyapunov=True, **tiny),
+                lambda noise=noise: bifurcation(p, eps, lyapunov=True, run=Run(noise=noise, realisations=1), **tiny),
             )
         )
     return calls

@@ -13,6 +13,7 @@ from stochgear._lazy import lazy_exports
 
 _EXPORTS = {
     "GearParams": "stochgear.models.gear.params",
+    "Gear": "stochgear.models.gear.pair",
     "GearModel": "stochgear.models.gear.forms",
     "HELICAL": "stochgear.models.gear.forms",
     "SPUR": "stochgear.models.gear.forms",

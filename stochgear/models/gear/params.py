@@ -96,6 +96,18 @@ class GearParams:
             )
         return replace(self, **changes)
 
+    def as_model(self):
+        """The helical gear of these parameters, from its static equilibrium: what an analysis runs when
+        given a ``GearParams`` (:class:`stochgear.models.gear.pair.Gear` names another form or start).
+
+        Returns
+        -------
+        stochgear.models.gear.pair.Gear
+        """
+        from stochgear.models.gear.pair import Gear
+
+        return Gear(self)
+
     def to_dict(self) -> dict:
         """Every parameter by name (for manifests and configuration files).
 
