@@ -10,7 +10,8 @@ The three perturbations:
 * **torque**: the input torque ``FT`` as an Ornstein-Uhlenbeck process of standard deviation ``sigma_T``
   and correlation time ``tau`` mesh periods (``Coloured(sigma_T, tau, target="FT")``);
 * **both**: the two together, each on its own stream
-  (``noise=[ConstantSample(sigma, target="eps"), Coloured(..., target="FT")]``), so that each realisation's stiffness draw is the one of the stiffness-alone run.
+  (``noise=[ConstantSample(sigma, target="eps"), Coloured(..., target="FT")]``), so that each
+  realisation's stiffness draw is the one of the stiffness-alone run.
 
 Matched intensity: at the static equilibrium the mesh force is ``k55 f(x9) = FT``, so a change ``d eps`` of
 the amplitude moves the force by ``d eps cos(w t) FT``, of RMS ``sigma FT / sqrt(2)`` over a mesh period;

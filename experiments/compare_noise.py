@@ -15,7 +15,7 @@ import argparse
 import dataclasses
 import time
 
-from stochgear.paper.readings import QUICK_COMPARE, CompareConfig, compare_readings
+from stochgear.paper.comparison import QUICK_COMPARE, CompareConfig, compare_readings
 
 
 def main(argv=None):

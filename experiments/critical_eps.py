@@ -19,7 +19,8 @@ import numpy as np
 import stochgear as sg
 from stochgear import plotting as figures
 from stochgear.noise.catalogue import READING_LABELS
-from stochgear.paper.readings import concat_readings, onset_by_reading
+from stochgear.paper.comparison import concat_readings
+from stochgear.paper.readings import onset_by_reading
 
 
 def main(argv=None):

@@ -396,16 +396,16 @@ def _run(args, log) -> int:
 
         return reproduce(args.out, quick=args.quick, seed=args.seed, progress=progress, log=log)["flagged"]
     if args.command == "sensitivity":
-        from stochgear.paper import sensitivity
+        from stochgear.paper import sensitivity, sensitivity_study
 
         cfg = sensitivity.QUICK if args.quick else sensitivity.FULL
-        result = sensitivity.sensitivity_study(OutputFolder(args.out), cfg, log=log)
+        result = sensitivity_study.sensitivity_study(OutputFolder(args.out), cfg, log=log)
         log(result.report)
         return 0
     if args.command == "coexistence":
         return _coexistence(args, log)
     if args.command == "compare":
-        from stochgear.paper.readings import QUICK_COMPARE, CompareConfig, compare_readings
+        from stochgear.paper.comparison import QUICK_COMPARE, CompareConfig, compare_readings
 
         base = QUICK_COMPARE if args.quick else CompareConfig()
         cfg = CompareConfig(

@@ -220,5 +220,6 @@ def test_switching_refuses_a_start_that_is_not_an_attractor(example):
     wells = example["wells"]
     with pytest.raises(ValueError, match="start must be one of"):
         switching(double_well(), attractors=wells, start=5, noises=WhiteNoise(0.1, target="force"))
-    with pytest.raises(ValueError, match="x0 is set by switching"):
-        switching(double_well().replace(x0=[0, 0]), attractors=wells, start=0, noises=WhiteNoise(0.1, target="force"))
+    noise = WhiteNoise(0.1, target="force")
+    with pytest.raises(ValueError, match="leave the run's noise out"):
+        switching(double_well(), None, Run(noise=noise), attractors=wells, start=0, noises=noise)

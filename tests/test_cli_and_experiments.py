@@ -154,7 +154,10 @@ def test_several_noises_from_the_command_line_and_toml(tmp_path):
     params = sg.GearParams()
     args = cli.parse(["bifurcation", "--noise", "constant", "white@FT=0.02", "--sigma", "0.04", "--tau", "2"])
     noise = cli._noise(args, params)
-    expected = (reading("constant", 0.04, 2 * params.period), reading("white", 0.02, 2 * params.period, target="FT"))
+    expected = (
+        reading("constant", 0.04, 2 * params.period, target="eps"),
+        reading("white", 0.02, 2 * params.period, target="FT"),
+    )
     assert isinstance(noise, Combined) and noise.models == expected
     cfg = tmp_path / "run.toml"
     cfg.write_text('noise = ["constant", "coloured@Fe=0.05"]\n')

@@ -120,7 +120,7 @@ def test_duffing_names_are_checked_before_any_work():
         sg.bifurcation(model, [0.22], parameter="gamma", run=sg.Run(noise=sg.noise.ConstantSample(0.1, target="eps")))
     with pytest.raises(ValueError, match="parameter must be one of"):
         sg.bifurcation(model, [0.22], parameter="mass")
-    with pytest.raises(ValueError, match="a Model carries its own params and constants"):
+    with pytest.raises(ValueError, match="system must be a solvers.System; got Model"):
         sg.bifurcation(sg.Model(model, params=[0.3, -1.0, 1.0, 0.3, 1.2]), [0.22], parameter="gamma")
     with pytest.raises(ValueError, match="the gear sweeps eps"):
         sg.bifurcation(sg.GearParams(), [0.2], parameter="gamma")

@@ -181,9 +181,9 @@ def test_bad_input_is_refused_before_work():
         sg.lyapunov(sg.GearParams(), 0.2, spectrum=11)
     with pytest.raises(ValueError, match="periods must be an integer >= 2"):
         sg.lyapunov(sg.GearParams(), 0.2, averaging=sg.Averaging(periods=1))
-    with pytest.raises(ValueError, match="needs x0, params and constants"):
+    with pytest.raises(ValueError, match="a solvers.System needs its parameters, constants"):
         sg.lyapunov(LORENZ)
-    with pytest.raises(ValueError, match="system_or_params must be"):
+    with pytest.raises(ValueError, match="system must be a stochgear.Model"):
         sg.lyapunov("helical")
     with pytest.raises(ValueError, match="noise target row 5"):
         sg.lyapunov(

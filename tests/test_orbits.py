@@ -248,7 +248,7 @@ def test_continuation_dataset_and_figure(tree, tmp_path):
 
 def test_bad_inputs_are_refused_before_work():
     params = sg.GearParams()
-    with pytest.raises(ValueError, match="eps_range"):
+    with pytest.raises(ValueError, match="span must be"):
         continuation(params, (0.6, 0.2))
     with pytest.raises(ValueError, match="max_period"):
         continuation(params, (0.0, 1.0), max_period=0)

@@ -145,7 +145,7 @@ def test_first_passage_refuses_bad_input_by_name():
 
     with pytest.raises(ValueError, match="coordinate must be one of"):
         sg.first_passage(sg.GearParams(), 0.3, coordinate="x42")
-    with pytest.raises(ValueError, match="level is required for a user system"):
+    with pytest.raises(ValueError, match="level is required: test-linear has no contact level"):
         sg.first_passage(
             Model(LINEAR, x0=[0.0], params=[0.0, 1.0], constants=(), period=1.0), None, run=Run(method="rk4")
         )

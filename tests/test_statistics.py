@@ -250,7 +250,7 @@ def test_psd_of_the_period_one_response_peaks_at_a_mesh_harmonic():
 @pytest.mark.slow  # the spur model's RK4 kernel: no other fast test needs it
 def test_spur_model_statistics_use_its_own_coordinates():
     ds = stationary_statistics(
-        stochgear.Gear(None, model="spur"), [0.2], averaging=stochgear.Averaging(transient=50, periods=20)
+        stochgear.Gear(model="spur"), [0.2], averaging=stochgear.Averaging(transient=50, periods=20)
     )
     assert list(ds.quantity.values[:2]) == ["x", "v"] and ds.attrs["density_quantity"] == "x"
     assert ds.impact_regime.values[0, 0] in ("no impact", "single-sided impact", "double-sided impact")
@@ -259,16 +259,20 @@ def test_spur_model_statistics_use_its_own_coordinates():
 
 def test_bad_inputs_are_refused_by_name():
     with pytest.raises(ValueError, match="quantity must be one of"):
-        stationary_statistics(None, [0.2], quantities=["x99"], averaging=stochgear.Averaging(transient=0, periods=10))
+        stationary_statistics(
+            stochgear.GearParams(), [0.2], quantities=["x99"], averaging=stochgear.Averaging(transient=0, periods=10)
+        )
     with pytest.raises(ValueError, match="range of 'x9'"):
         stationary_statistics(
-            None,
+            stochgear.GearParams(),
             [0.2],
             averaging=stochgear.Averaging(transient=0, periods=10),
             density=stochgear.Density(range=(1.0, 0.5)),
         )
     with pytest.raises(ValueError, match="ensemble_times needs realisations >= 3"):
-        stationary_statistics(None, [0.2], ensemble_times=[1], averaging=stochgear.Averaging(transient=0, periods=10))
+        stationary_statistics(
+            stochgear.GearParams(), [0.2], ensemble_times=[1], averaging=stochgear.Averaging(transient=0, periods=10)
+        )
     with pytest.raises(ValueError, match="Histogram.bins"):
         solvers.Histogram((0,), (0.0,), (1.0,), (0,), 0.0)
     with pytest.raises(ValueError, match="fewer than batches"):
@@ -291,6 +295,6 @@ def test_bad_inputs_are_refused_by_name():
             method="dopri5",
             histograms=[solvers.Histogram((0,), (0.0,), (1.0,), (4,), 0.0)],
         )
-    ds = stochgear.lyapunov(None, [0.2], averaging=stochgear.Averaging(transient=10, periods=20))
+    ds = stochgear.lyapunov(stochgear.GearParams(), [0.2], averaging=stochgear.Averaging(transient=10, periods=20))
     with pytest.raises(ValueError, match="criterion must be one of"):
         critical_eps(ds, criterion="largest")

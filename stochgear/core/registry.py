@@ -187,13 +187,11 @@ def fold_groups(entry: Analysis, options: dict) -> dict:
 
 
 def registered() -> dict[str, Analysis]:
-    """The analyses whose results carry a manifest, by name (every analysis module imported first).
+    """The analyses imported so far whose results carry a manifest, by name (:mod:`stochgear.runs.regression`
+    imports every analysis module, so that its reruns find them all).
 
     Returns
     -------
     dict
     """
-    import stochgear.analysis  # noqa: F401 (the package)
-    from stochgear.analysis import basin, exponents, indicators, orbits, passage, response, transitions  # noqa: F401
-
     return {name: entry for name, entry in ANALYSES.items() if entry.stamps}

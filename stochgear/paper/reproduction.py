@@ -44,6 +44,7 @@ from stochgear.noise.catalogue import READING_LABELS
 from stochgear.noise.readings import ConstantSample
 from stochgear.paper.coexistence import FULL as COEXISTENCE
 from stochgear.paper.coexistence import coexistence_study
+from stochgear.paper.comparison import concat_readings, reading_findings
 from stochgear.paper.landmarks import (
     CASCADE_WINDOW,
     Landmark,
@@ -52,15 +53,9 @@ from stochgear.paper.landmarks import (
     paper_landmarks,
     regime_runs,
 )
-from stochgear.paper.readings import (
-    RANDOM_READINGS,
-    concat_readings,
-    onset_by_reading,
-    reading_findings,
-    stats_by_reading,
-)
+from stochgear.paper.readings import RANDOM_READINGS, onset_by_reading, stats_by_reading
 from stochgear.paper.sensitivity import FULL as SENSITIVITY
-from stochgear.paper.sensitivity import sensitivity_study
+from stochgear.paper.sensitivity_study import sensitivity_study
 
 
 @dataclass(frozen=True)
@@ -147,7 +142,7 @@ def reproduce(
     dict
         The Datasets (``diagram``, ``sweep_up``, ``sweep_down``, ``eps_0.2``, ``eps_0.2_noisy``,
         ``sigma_diagrams``, ``onset``, ``readings_eps_0.2``, ``continuation``; ``sensitivity``, a
-        :class:`~stochgear.paper.sensitivity.SensitivityResult` or ``None``; ``coexistence``, a
+        :class:`~stochgear.paper.sensitivity_study.SensitivityResult` or ``None``; ``coexistence``, a
         :class:`~stochgear.paper.coexistence.CoexistenceResult` or ``None``), the report rows
         (``paper_rows``, ``own_rows``), the wall times ``timings`` (s), the files ``written`` and the
         paths ``flagged``.
@@ -304,7 +299,7 @@ class _Study:
 
         Returns
         -------
-        stochgear.paper.sensitivity.SensitivityResult or None
+        stochgear.paper.sensitivity_study.SensitivityResult or None
         """
         if not self.cfg.sensitivity:
             return None
