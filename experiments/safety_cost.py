@@ -26,16 +26,16 @@ FIRST_RESULT = """
 import json, time
 t0 = time.perf_counter()
 import stochgear as sg
-from solvers import kernel_cache
+from solvers import cache_files, kernel_cache
 checking = [0.0, 0]
-_unframe = kernel_cache.unframe
+_unframe = cache_files.unframe
 def unframe(raw):  # the digest check of every file a load reads, timed
     t = time.perf_counter()
     out = _unframe(raw)
     checking[0] += time.perf_counter() - t
     checking[1] += len(raw)
     return out
-kernel_cache.unframe = unframe
+cache_files.unframe = unframe
 sg.simulate(sg.GearParams(), 0.2, periods=5, progress=False)
 print(json.dumps({"wall": time.perf_counter() - t0, "load": kernel_cache.STATS["load_seconds"],
                   "hits": kernel_cache.STATS["hits"], "check": checking[0], "bytes": checking[1]}))

@@ -157,7 +157,7 @@ def main(argv=None) -> dict:
     work = paths_per_reading * FULL_STUDY["periods"] * mean_cost * FULL_STUDY["readings"]
     # one kernel per noise kind (piecewise, OU, white): compiled once into the shared cache, loaded by each worker
     kinds = 1 if args.quick else 3
-    recorded = kernel_cache.typical_compile_seconds("engine._fixed_step_kernel.locals.run_chunk")
+    recorded = kernel_cache.typical_compile_seconds("kernels._fixed_step_kernel.locals.run_chunk")
     compile_s = (prepare_s if compiled or recorded is None else recorded) * kinds  # when loaded: as it compiled
     setup_s = compile_s + max(one["load"], two["load"]) * kinds
     print(

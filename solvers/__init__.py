@@ -1,7 +1,8 @@
 """Generic compiled batch integrators; they know nothing about gears."""
 
 from . import random
-from .engine import ADAPTIVE_METHODS, FIXED_STEP_METHODS, METHODS, STATUS_MEANINGS, Solution, chunk_size_for, solve
+from .engine import ADAPTIVE_METHODS, FIXED_STEP_METHODS, METHODS, Solution, solve
+from .kernels import STATUS_MEANINGS, chunk_size_for
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .recorders import (
     FirstPassage,

@@ -47,7 +47,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .checks import check_int, check_real
-from .engine import STATUS_OK, solve
+from .engine import solve
+from .kernels import STATUS_OK
 from .recorders import Samples, Variational
 from .system import System
 

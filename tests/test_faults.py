@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from solvers import kernel_cache
+from solvers import cache_files, kernel_cache
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE = ROOT / "docs" / "faults.md"
@@ -123,19 +123,19 @@ def _flip_byte(suffix):
 
 def _old_numba(cache):
     path = _one(cache, ".nbi")
-    stamp, overloads = kernel_cache.read_index(path)
-    path.write_bytes(kernel_cache.frame(__import__("pickle").dumps(("0.1.0", stamp, overloads))))
+    stamp, overloads = cache_files.read_index(path)
+    path.write_bytes(cache_files.frame(__import__("pickle").dumps(("0.1.0", stamp, overloads))))
 
 
 def _numba_format(cache):  # an index as numba itself writes it (an earlier stochgear)
     path = _one(cache, ".nbi")
-    stamp, overloads = kernel_cache.read_index(path)
+    stamp, overloads = cache_files.read_index(path)
     pickle = __import__("pickle")
-    path.write_bytes(pickle.dumps(kernel_cache.numba_version()) + pickle.dumps((stamp, overloads)))
+    path.write_bytes(pickle.dumps(cache_files.numba_version()) + pickle.dumps((stamp, overloads)))
 
 
 def _foreign_payload(cache):  # a whole, well-framed file that holds something else
-    _one(cache, ".nbc").write_bytes(kernel_cache.frame(__import__("pickle").dumps({"not": "object code"})))
+    _one(cache, ".nbc").write_bytes(cache_files.frame(__import__("pickle").dumps({"not": "object code"})))
 
 
 UNREADABLE = """
@@ -167,7 +167,7 @@ builtins.open = _filling
 
 KILL_WHILE_SAVING = """
 import contextlib, os, signal
-from solvers import kernel_cache
+from solvers import cache_files, kernel_cache
 _open = kernel_cache._CheckedCacheFile._open_for_write
 class _Dying:  # writes half of what it is given, then the process is killed
     def __init__(self, f): self._f = f
@@ -384,17 +384,17 @@ def test_a_failed_write_leaves_no_file_and_says_no_space(tmp_path, monkeypatch):
 
 def test_framing_detects_every_cut_and_any_flipped_byte():
     payload = bytes(range(256)) * 4
-    framed = kernel_cache.frame(payload)
-    assert kernel_cache.unframe(framed) == payload
-    for n in (0, 1, len(kernel_cache.MAGIC), len(framed) // 2, len(framed) - 1):
-        with pytest.raises(kernel_cache.DamagedEntry):
-            kernel_cache.unframe(framed[:n])
+    framed = cache_files.frame(payload)
+    assert cache_files.unframe(framed) == payload
+    for n in (0, 1, len(cache_files.MAGIC), len(framed) // 2, len(framed) - 1):
+        with pytest.raises(cache_files.DamagedEntry):
+            cache_files.unframe(framed[:n])
     rng = np.random.default_rng(1)
     for i in rng.integers(0, len(framed), 20):
         flipped = bytearray(framed)
         flipped[i] ^= 1 << int(rng.integers(8))
-        with pytest.raises(kernel_cache.DamagedEntry):
-            kernel_cache.unframe(bytes(flipped))
+        with pytest.raises(cache_files.DamagedEntry):
+            cache_files.unframe(bytes(flipped))
 
 
 @pytest.mark.parametrize(
@@ -413,7 +413,7 @@ def test_trust_follows_the_owner_and_the_write_bits(mode, bits, owner, trusted_a
     uid = os.geteuid() if owner else os.geteuid() + 1
     st = os.stat_result((mode | bits, 0, 0, 1, uid, 0, 0, 0, 0, 0))
     for trust, expected in trusted_as.items():
-        assert (kernel_cache.untrusted_reason(st, trust) is None) == expected, (oct(mode), trust)
+        assert (cache_files.untrusted_reason(st, trust) is None) == expected, (oct(mode), trust)
 
 
 # ---- an engine kernel: the scenario of a user's damaged cache -----------------------------------------------
@@ -428,7 +428,7 @@ def test_a_truncated_engine_kernel_is_compiled_again_with_the_same_bits(tmp_path
     tk.write_modules(folder)
     cache = tmp_path / "cache"
     clean = tk.result(tk.run(folder, cache))
-    (code,) = cache.glob("engine.*run_chunk*.nbc")
+    (code,) = cache.glob("kernels.*run_chunk*.nbc")
     code.write_bytes(code.read_bytes()[: code.stat().st_size // 2])
     out = tk.run(folder, cache)
     assert "KernelCacheWarning" in out.stderr and "is damaged" in out.stderr, out.stderr

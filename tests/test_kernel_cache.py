@@ -235,7 +235,7 @@ def test_the_second_kernel_of_a_process_is_built_like_the_first(monkeypatch):
     # numba's ParallelOptions empties a dict it is given: the second kernel (or signature) compiled in a process
     # then got the full parallel pipeline, which turns the kernel's array allocations into parallel loops
     monkeypatch.setenv("STOCHGEAR_CACHE_DIR", "off")  # compile here, so that numba's own diagnostics exist
-    solvers.engine._fixed_step_kernel.cache_clear()
+    solvers.kernels._fixed_step_kernel.cache_clear()
     try:
         kernels = []
         for system, x0, p in (
@@ -244,7 +244,7 @@ def test_the_second_kernel_of_a_process_is_built_like_the_first(monkeypatch):
         ):
             solve(system, x0, np.array(p), (), t_span=(0.0, 1.0), method="rk4", dt=0.01, samples=[Samples(0.0, 0.5, 3)])
             # the arguments solve gives (the lru cache keys on them)
-            kernel = solvers.engine._fixed_step_kernel(system, solvers.RK4, "rk", False, 0, (), False, False)
+            kernel = solvers.kernels._fixed_step_kernel(system, solvers.RK4, "rk", False, 0, (), False, False)
             kernels.append(kernel.dispatcher)
         parfors = [
             len(d.overloads[sig].metadata["parfor_diagnostics"].initial_parfors)
@@ -253,9 +253,9 @@ def test_the_second_kernel_of_a_process_is_built_like_the_first(monkeypatch):
         ]
         assert len(parfors) == 2 and parfors == [0, 0]
         options = [d.targetoptions["parallel"] for d in kernels]
-        assert options[0] is options[1] is solvers.engine.NO_PARFORS and not _any_transformation_on(options[0])
+        assert options[0] is options[1] is solvers.kernels.NO_PARFORS and not _any_transformation_on(options[0])
     finally:
-        solvers.engine._fixed_step_kernel.cache_clear()  # later tests get their disk-cached kernels again
+        solvers.kernels._fixed_step_kernel.cache_clear()  # later tests get their disk-cached kernels again
 
 
 def _any_transformation_on(options):

@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 import stochgear as sg
 from stochgear.models.gear.forms import HELICAL, HELICAL_PHASE, SPUR, SPUR_PHASE
+from stochgear.models.gear.params import Bearings, Mesh, Wheel
 
 
 def finite_difference_jacobian(model, params, t, x, eps):
@@ -141,23 +142,14 @@ def test_from_physical_identical_solid_discs():
     m, r, k = 2.0, 0.05, 2e8
     I = m * r**2 / 2
     omega_n = math.sqrt(k / (m / 4))
+    wheel = Wheel(mass=m, inertia=I, base_radius=r)
     p = sg.GearParams.from_physical(
-        m1=m,
-        m2=m,
-        I1=I,
-        I2=I,
-        r1=r,
-        r2=r,
-        k_mesh_mean=k,
-        k_mesh_amplitude=0.3 * k,
-        c_mesh=500.0,
-        k_bearing=(3e8,) * 4,
-        c_bearing=(100.0,) * 4,
-        backlash=2e-4,
-        error_amplitude=5e-6,
+        pinion=wheel,
+        gear=wheel,
+        mesh=Mesh(stiffness_mean=k, stiffness_amplitude=0.3 * k, damping=500.0, backlash=2e-4, error_amplitude=5e-6),
+        bearings=Bearings(stiffness=(3e8,) * 4, damping=(100.0,) * 4, forces=(10.0, 20.0)),
         torque=100.0,
         mesh_frequency=0.5 * omega_n,
-        bearing_forces=(10.0, 20.0),
     )
     assert p.coupling_pinion == pytest.approx(0.25) and p.coupling_gear == pytest.approx(0.25)
     assert p.eps == pytest.approx(0.3) and p.w == pytest.approx(0.5)
@@ -169,19 +161,10 @@ def test_from_physical_identical_solid_discs():
     assert p.Fb2 == pytest.approx(20.0 / (m * omega_n**2 * 1e-4))
     with pytest.raises(ValueError, match="m1 must be > 0"):
         sg.GearParams.from_physical(
-            m1=-1,
-            m2=m,
-            I1=I,
-            I2=I,
-            r1=r,
-            r2=r,
-            k_mesh_mean=k,
-            k_mesh_amplitude=0,
-            c_mesh=0,
-            k_bearing=(1,) * 4,
-            c_bearing=(0,) * 4,
-            backlash=1e-4,
-            error_amplitude=0,
-            torque=0,
+            pinion=Wheel(-1.0, I, r),
+            gear=wheel,
+            mesh=Mesh(k, 0.0, 0.0, 1e-4, 0.0),
+            bearings=Bearings((1.0,) * 4, (0.0,) * 4),
+            torque=0.0,
             mesh_frequency=1.0,
         )

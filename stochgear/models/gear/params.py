@@ -7,6 +7,67 @@ from dataclasses import asdict, dataclass, fields, replace
 
 
 @dataclass(frozen=True)
+class Wheel:
+    """One wheel of the pair, for :meth:`GearParams.from_physical` (SI units).
+
+    Attributes
+    ----------
+    mass : float
+        [kg]
+    inertia : float
+        Polar moment of inertia [kg m^2].
+    base_radius : float
+        [m]
+    """
+
+    mass: float
+    inertia: float
+    base_radius: float
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """The mesh, for :meth:`GearParams.from_physical` (SI units).
+
+    Attributes
+    ----------
+    stiffness_mean, stiffness_amplitude : float
+        Mesh stiffness mean ``K_hm`` and amplitude ``K_ha`` [N/m].
+    damping : float
+        Mesh damping ``c_h`` [N s/m].
+    backlash : float
+        Total backlash ``2b`` [m].
+    error_amplitude : float
+        Transmission-error amplitude ``e`` [m].
+    """
+
+    stiffness_mean: float
+    stiffness_amplitude: float
+    damping: float
+    backlash: float
+    error_amplitude: float
+
+
+@dataclass(frozen=True)
+class Bearings:
+    """The bearings, for :meth:`GearParams.from_physical` (SI units).
+
+    Attributes
+    ----------
+    stiffness : (float, float, float, float)
+        ``(k_y1, k_z1, k_y2, k_z2)`` [N/m].
+    damping : (float, float, float, float)
+        ``(c_y1, c_z1, c_y2, c_z2)`` [N s/m].
+    forces : (float, float)
+        ``(F_b1, F_b2)`` [N].
+    """
+
+    stiffness: tuple
+    damping: tuple
+    forces: tuple = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
 class GearParams:
     r"""Dimensionless parameters of the 6-DOF helical gear pair; defaults are the paper's table.
 
@@ -141,34 +202,23 @@ class GearParams:
     def from_physical(
         cls,
         *,
-        m1: float,
-        m2: float,
-        I1: float,
-        I2: float,
-        r1: float,
-        r2: float,
-        k_mesh_mean: float,
-        k_mesh_amplitude: float,
-        c_mesh: float,
-        k_bearing: tuple[float, float, float, float],
-        c_bearing: tuple[float, float, float, float],
-        backlash: float,
-        error_amplitude: float,
+        pinion: Wheel,
+        gear: Wheel,
+        mesh: Mesh,
+        bearings: Bearings,
         torque: float,
         mesh_frequency: float,
-        bearing_forces: tuple[float, float] = (0.0, 0.0),
         beta_deg: float = 15.0,
         phi_h: float = 0.0,
     ) -> GearParams:
         r"""Dimensionless parameters from physical gear data (SI units).
 
-        Inputs: masses ``m1, m2`` [kg]; polar inertias ``I1, I2`` [kg m^2]; base
-        radii ``r1, r2`` [m]; mesh stiffness mean ``K_hm`` and amplitude
-        ``K_ha`` [N/m]; mesh damping ``c_h`` [N s/m]; bearing stiffnesses
-        ``(k_y1, k_z1, k_y2, k_z2)`` [N/m] and dampings ``(c_y1, c_z1, c_y2, c_z2)``
-        [N s/m]; total backlash ``2b`` [m]; transmission-error amplitude ``e``
-        [m]; input torque ``T1`` [N m] on the pinion; mesh frequency ``Omega``
-        [rad/s]; bearing forces ``(F_b1, F_b2)`` [N].
+        Inputs: each wheel's mass ``m_i`` [kg], polar inertia ``I_i`` [kg m^2] and base radius ``r_i`` [m]
+        (:class:`Wheel`); the mesh stiffness mean ``K_hm`` and amplitude ``K_ha`` [N/m], its damping ``c_h``
+        [N s/m], the total backlash ``2b`` [m] and the transmission-error amplitude ``e`` [m] (:class:`Mesh`);
+        the bearing stiffnesses ``(k_y1, k_z1, k_y2, k_z2)`` [N/m], dampings ``(c_y1, c_z1, c_y2, c_z2)``
+        [N s/m] and forces ``(F_b1, F_b2)`` [N] (:class:`Bearings`); the input torque ``T1`` [N m] on the
+        pinion; the mesh frequency ``Omega`` [rad/s].
 
         Conversion (half-backlash ``b``, equivalent mesh mass ``m_c``)::
 
@@ -187,30 +237,16 @@ class GearParams:
 
         Parameters
         ----------
-        m1, m2 : float
-            Masses of pinion and gear [kg].
-        I1, I2 : float
-            Polar moments of inertia [kg m^2].
-        r1, r2 : float
-            Base radii [m].
-        k_mesh_mean, k_mesh_amplitude : float
-            Mesh stiffness mean ``K_hm`` and amplitude ``K_ha`` [N/m].
-        c_mesh : float
-            Mesh damping ``c_h`` [N s/m].
-        k_bearing : (float, float, float, float)
-            Bearing stiffnesses ``(k_y1, k_z1, k_y2, k_z2)`` [N/m].
-        c_bearing : (float, float, float, float)
-            Bearing dampings ``(c_y1, c_z1, c_y2, c_z2)`` [N s/m].
-        backlash : float
-            Total backlash ``2b`` [m].
-        error_amplitude : float
-            Transmission-error amplitude ``e`` [m].
+        pinion, gear : Wheel
+            Mass, polar inertia and base radius of each wheel.
+        mesh : Mesh
+            Stiffness mean and amplitude, damping, total backlash and transmission-error amplitude.
+        bearings : Bearings
+            Stiffnesses, dampings and forces of the four bearing directions.
         torque : float
             Input torque ``T1`` on the pinion [N m].
         mesh_frequency : float
             Mesh frequency ``Omega`` [rad/s].
-        bearing_forces : (float, float)
-            ``(F_b1, F_b2)`` [N].
         beta_deg : float
             Helix angle [degrees].
         phi_h : float
@@ -220,6 +256,11 @@ class GearParams:
         -------
         GearParams
         """
+        m1, I1, r1 = pinion.mass, pinion.inertia, pinion.base_radius
+        m2, I2, r2 = gear.mass, gear.inertia, gear.base_radius
+        k_mesh_mean, k_mesh_amplitude, c_mesh = mesh.stiffness_mean, mesh.stiffness_amplitude, mesh.damping
+        backlash, error_amplitude = mesh.backlash, mesh.error_amplitude
+        k_bearing, c_bearing, bearing_forces = bearings.stiffness, bearings.damping, bearings.forces
         values = dict(
             m1=m1,
             m2=m2,
