@@ -300,101 +300,27 @@ def _check_paths(X, st, bound, dim, m):
                     X[k, j] = np.nan
 
 
-@cache
-def _fixed_step_kernel(
-    system: System,
-    tableau: Tableau,
-    scheme: str = "rk",
-    stratonovich: bool = False,
-    tangent_vectors: int = 0,
-    step_records: tuple = (),
-    ou: bool = False,
-    several: bool = False,
-):
-    """Fixed-step kernel: the explicit RK ``tableau`` (``scheme="rk"``: the ODE readings, between
-    piecewise redraws) or an SDE scheme (``em``, ``milstein``, ``heun``, ``srk``) for white noise on
-    parameter rows; with ``tangent_vectors > 0``, that many tangent vectors integrated by the same
-    scheme's linearisation; with ``ou``, OU parameters beside them; with ``several``, white noise of
-    several columns. The noises' rows and numbers are arguments of the kernel: one kernel serves every
-    target of a system. What a run does not use is not compiled in (a kernel for one white column
-    compiles no code for the others, a kernel without ``ou`` none for OU parameters).
-    ``step_records``: the ``record`` functions of the :class:`~solvers.recorders.StepRecorder` s,
-    called in order at every step point.
-
-    The chunk function's arguments, after the paths ``a:e``, ``X0`` (dim, n), ``P`` (n_params, n) and
-    the constants ``q``: ``grid = (t0, h, n_steps)``, the recorders' tuples of :mod:`solvers.recording`
-    (samples, maxima), ``piecewise = (rows (pieces,), steps per interval, offset in steps, seeds,
-    streams, truncate (pieces,), sigma, realisation (pieces, n))``, ``noise = (white, ou)`` with
-    ``white = (rows, seeds, streams (columns,), sigma, realisation (columns, n), given increments
-    (columns, n_steps or 0, n))`` and ``ou = (rows, seeds, streams, rho (ou,), sigma, realisation (ou, n))``
-    (:mod:`solvers.drawing`), ``tangents`` (see ``_renormalise``), the statistics recorders' tuples
-    (moments, histograms), the step recorders' arrays and ``ends = (bound, check interval, X_end
-    (dim, n), status (n,))``.
-    """
-    calls = column_calls(system)  # the output rule: user functions get a zeroed output column
-    WHITE, OU = scheme != "rk", ou
-    drift = calls.drift
-    time_terms = system.time_terms
-    DIM = system.dim
-    S = len(tableau.b)
-    ITO = 0.0 if stratonovich else 1.0  # Milstein term (dW^2 - ITO h) / 2
-    NV = tangent_vectors
-    NV1 = max(NV, 1)  # array extents must be compile-time constants (see LANES)
-    tangent = (_tangent_function(system) or _no_tangent) if NV > 0 else _no_tangent
-    JB = 0 if NV == 0 or system.tangent is not None else DIM  # Jacobian scratch only without a tangent
-    observe = calls.observe or _no_observe
-    NOB1 = max(len(system.observable_names), 1)
-    record_steps = _compose_step_records(step_records)
-    direction = calls.noise_direction or _no_direction
-
-    @kernel_part  # called, not inlined: only a Variational recorder with a parameter column uses it
-    def add_parameter_slope(t, tt, q, Pc, Y, G, O, k, m):
-        """``O[:, j] += d a / d P[k]`` at ``(t, Y[:, j])``: the forcing of the parameter column of Variational."""
-        for j in range(m):
-            direction(t, tt, q, Pc, Y, G, j, k)
-        for i in range(DIM):
-            for j in range(m):
-                O[i, j] += G[i, j]
-
-    parts = StepParts(
-        drift,
-        tangent,
-        direction_lanes(direction),
-        calls.noise_direction_jvp or _no_direction_jvp,
-        time_terms,
-        add_parameter_slope,
-        DIM,
-        tableau.A.copy(),
-        tableau.b.copy(),
-        tableau.c.copy(),
-        S,
-        NV,
-        ou,
-        several,
-    )
-    step = step_function(scheme, parts)
-
-    @njit(inline="always")
-    def first_slopes(t, tt, q, Pc, X, K0, V, VK0, G, Jb, nv, force, m):
-        """The drift at ``(t, X)`` into ``K0`` and the tangent slopes into ``VK0``: every scheme's first stage."""
-        for j in range(m):
-            drift(t, tt, q, Pc, X, K0, j)
+@njit(inline="always")
+def _store_ends(st, X, V, status, X_end, V_end, nv, dim, a, m):
+    """The chunk's status and final states (and tangent vectors, when ``V_end`` has room) into the paths
+    ``a .. a + m - 1`` of the whole arrays."""
+    for j in range(m):
+        status[a + j] = st[j]
+        for k in range(dim):
+            X_end[k, a + j] = X[k, j]
+    if V_end.shape[2] > 0:
         for i in range(nv):
-            Vi = V[i]
-            Oi = VK0[i]
-            for j in range(m):
-                tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
-        if nv > 0 and force >= 0:
-            add_parameter_slope(t, tt, q, Pc, X, G, VK0[NV - 1], force, m)
+            for k in range(dim):
+                for j in range(m):
+                    V_end[k, i, a + j] = V[i, k, j]
 
-    @njit(inline="always")
-    def base_rows(Pc, rows, m):
-        """``Pc[rows[r], :m]`` for each ``r``, (len(rows), LANES): the rows' values before their noise."""
-        base = np.empty((max(rows.shape[0], 1), LANES))
-        for r in range(rows.shape[0]):
-            for j in range(m):
-                base[r, j] = Pc[rows[r], j]
-        return base
+
+def _fixed_step_loop(
+    DIM, S, NV, NV1, JB, NOB1, WHITE, OU, ITO, first_slopes, base_rows, step, observe, record_steps, time_terms
+):
+    """The fixed-step chunk loop over the parts :func:`_fixed_step_kernel` composed (its closure: the
+    dimensions, the flags of the noises a run uses, the first-stage slopes, the scheme's step, the observer,
+    the step recorders and the time terms); the arguments of the chunk function are documented there."""
 
     @njit(nogil=True, parallel=NO_PARFORS, fastmath=FASTMATH)
     def run_chunk(a, e, X0, P, q, grid, samples, maxima, piecewise, noise, tangents, moments, histograms, steps, ends):
@@ -509,15 +435,110 @@ def _fixed_step_kernel(
             step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)
             if OU and nou > 0:
                 settle_ou(ou_rows, eta, eta_next, obase, Pc, m)
+        _store_ends(st, X, V, status, X_end, V_end, NV, DIM, a, m)
+
+    return run_chunk
+
+
+@cache
+def _fixed_step_kernel(
+    system: System,
+    tableau: Tableau,
+    scheme: str = "rk",
+    stratonovich: bool = False,
+    tangent_vectors: int = 0,
+    step_records: tuple = (),
+    ou: bool = False,
+    several: bool = False,
+):
+    """Fixed-step kernel: the explicit RK ``tableau`` (``scheme="rk"``: the ODE readings, between
+    piecewise redraws) or an SDE scheme (``em``, ``milstein``, ``heun``, ``srk``) for white noise on
+    parameter rows; with ``tangent_vectors > 0``, that many tangent vectors integrated by the same
+    scheme's linearisation; with ``ou``, OU parameters beside them; with ``several``, white noise of
+    several columns. The noises' rows and numbers are arguments of the kernel: one kernel serves every
+    target of a system. What a run does not use is not compiled in (a kernel for one white column
+    compiles no code for the others, a kernel without ``ou`` none for OU parameters).
+    ``step_records``: the ``record`` functions of the :class:`~solvers.recorders.StepRecorder` s,
+    called in order at every step point.
+
+    The chunk function's arguments, after the paths ``a:e``, ``X0`` (dim, n), ``P`` (n_params, n) and
+    the constants ``q``: ``grid = (t0, h, n_steps)``, the recorders' tuples of :mod:`solvers.recording`
+    (samples, maxima), ``piecewise = (rows (pieces,), steps per interval, offset in steps, seeds,
+    streams, truncate (pieces,), sigma, realisation (pieces, n))``, ``noise = (white, ou)`` with
+    ``white = (rows, seeds, streams (columns,), sigma, realisation (columns, n), given increments
+    (columns, n_steps or 0, n))`` and ``ou = (rows, seeds, streams, rho (ou,), sigma, realisation (ou, n))``
+    (:mod:`solvers.drawing`), ``tangents`` (see ``_renormalise``), the statistics recorders' tuples
+    (moments, histograms), the step recorders' arrays and ``ends = (bound, check interval, X_end
+    (dim, n), status (n,))``.
+    """
+    calls = column_calls(system)  # the output rule: user functions get a zeroed output column
+    WHITE, OU = scheme != "rk", ou
+    drift = calls.drift
+    time_terms = system.time_terms
+    DIM = system.dim
+    S = len(tableau.b)
+    ITO = 0.0 if stratonovich else 1.0  # Milstein term (dW^2 - ITO h) / 2
+    NV = tangent_vectors
+    NV1 = max(NV, 1)  # array extents must be compile-time constants (see LANES)
+    tangent = (_tangent_function(system) or _no_tangent) if NV > 0 else _no_tangent
+    JB = 0 if NV == 0 or system.tangent is not None else DIM  # Jacobian scratch only without a tangent
+    observe = calls.observe or _no_observe
+    NOB1 = max(len(system.observable_names), 1)
+    record_steps = _compose_step_records(step_records)
+    direction = calls.noise_direction or _no_direction
+
+    @kernel_part  # called, not inlined: only a Variational recorder with a parameter column uses it
+    def add_parameter_slope(t, tt, q, Pc, Y, G, O, k, m):
+        """``O[:, j] += d a / d P[k]`` at ``(t, Y[:, j])``: the forcing of the parameter column of Variational."""
         for j in range(m):
-            status[a + j] = st[j]
-            for k in range(DIM):
-                X_end[k, a + j] = X[k, j]
-        if V_end.shape[2] > 0:
-            for i in range(NV):
-                for k in range(DIM):
-                    for j in range(m):
-                        V_end[k, i, a + j] = V[i, k, j]
+            direction(t, tt, q, Pc, Y, G, j, k)
+        for i in range(DIM):
+            for j in range(m):
+                O[i, j] += G[i, j]
+
+    parts = StepParts(
+        drift,
+        tangent,
+        direction_lanes(direction),
+        calls.noise_direction_jvp or _no_direction_jvp,
+        time_terms,
+        add_parameter_slope,
+        DIM,
+        tableau.A.copy(),
+        tableau.b.copy(),
+        tableau.c.copy(),
+        S,
+        NV,
+        ou,
+        several,
+    )
+    step = step_function(scheme, parts)
+
+    @njit(inline="always")
+    def first_slopes(t, tt, q, Pc, X, K0, V, VK0, G, Jb, nv, force, m):
+        """The drift at ``(t, X)`` into ``K0`` and the tangent slopes into ``VK0``: every scheme's first stage."""
+        for j in range(m):
+            drift(t, tt, q, Pc, X, K0, j)
+        for i in range(nv):
+            Vi = V[i]
+            Oi = VK0[i]
+            for j in range(m):
+                tangent(t, tt, q, Pc, X, Vi, Oi, j, Jb)
+        if nv > 0 and force >= 0:
+            add_parameter_slope(t, tt, q, Pc, X, G, VK0[NV - 1], force, m)
+
+    @njit(inline="always")
+    def base_rows(Pc, rows, m):
+        """``Pc[rows[r], :m]`` for each ``r``, (len(rows), LANES): the rows' values before their noise."""
+        base = np.empty((max(rows.shape[0], 1), LANES))
+        for r in range(rows.shape[0]):
+            for j in range(m):
+                base[r, j] = Pc[rows[r], j]
+        return base
+
+    run_chunk = _fixed_step_loop(
+        DIM, S, NV, NV1, JB, NOB1, WHITE, OU, ITO, first_slopes, base_rows, step, observe, record_steps, time_terms
+    )
 
     scheme_name = "" if scheme == "rk" else f", {scheme} white noise" + (" of several columns" if several else "")
     scheme_name += ", OU parameters" if ou else ""
@@ -532,32 +553,9 @@ def _fixed_step_kernel(
     return Kernel(kernel, run_chunk, description)
 
 
-@cache
-def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int = 0):
-    """Adaptive embedded RK ``tableau`` (first same as last), one path after another within a chunk;
-    with ``variational_columns > 0``, that many columns of the variational equations integrated by the
-    same stages and included in the error norm (so the step also shrinks where the Jacobian jumps).
-
-    The kernel's arguments: ``X0`` (dim, n), ``P`` (n_params, n), the constants ``q``, ``grid = (t0, t1,
-    first step, rtol, atol, max_steps, chunk)``, ``samples`` and ``maxima`` as the fixed-step kernel
-    takes them, ``piecewise = (param, interval, start, seed, stream, truncate, sigma (n,), realisation (n,))``,
-    ``ends = (bound, X_end (dim, n), status (n,), steps (n,))`` and ``variational = (V0 (dim, columns),
-    parameter row, V_end (dim, columns, n))``.
-    """
-    calls = column_calls(system)  # the output rule: user functions get a zeroed output column
-    drift = calls.drift
-    time_terms = system.time_terms
-    direction = calls.noise_direction or _no_direction
-    DIM = system.dim
-    NV = variational_columns
-    NV1 = max(NV, 1)
-    tangent = (_tangent_function(system) or _no_tangent) if NV > 0 else _no_tangent
-    JB = 0 if NV == 0 or system.tangent is not None else DIM
-    S = len(tableau.b)
-    A = tableau.A.copy()
-    C = tableau.c.copy()
-    E = (tableau.b - tableau.b_hat).copy()
-    EXPO = -1.0 / (min(tableau.order, 4) + 1.0)  # error of the embedded order-4 solution
+def _adaptive_stages(drift, time_terms, direction, DIM, NV, tangent, S, A, C, E):
+    """The adaptive scheme's parts for one path: the first-stage slopes (state and variational columns), a trial
+    step with its error norm, and the advance to the accepted point (:func:`_adaptive_kernel`'s closure)."""
 
     @njit(inline="always")
     def slopes(t, q, P, X, V, K0, VK0, G, Jb, j, force):
@@ -622,6 +620,13 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
             for k in range(DIM):
                 V[i, k, j] = W[S - 1, i, k, j]
                 VK[0, i, k, j] = VK[S - 1, i, k, j]
+
+    return slopes, trial, advance
+
+
+def _adaptive_path(DIM, S, EXPO, slopes, trial, advance):
+    """One path integrated by the adaptive scheme from its first point to ``t1``, its samples, maxima and piecewise
+    redraws recorded on the way (:func:`_adaptive_kernel`'s closure)."""
 
     @njit
     def integrate_path(j, a, q, P, Pc, work, grid, samples, maxima, piecewise, ends, force):
@@ -707,6 +712,40 @@ def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int 
                 stj = STATUS_MAX_STEPS
                 break
         return stj, steps
+
+    return integrate_path
+
+
+@cache
+def _adaptive_kernel(system: System, tableau: Tableau, variational_columns: int = 0):
+    """Adaptive embedded RK ``tableau`` (first same as last), one path after another within a chunk;
+    with ``variational_columns > 0``, that many columns of the variational equations integrated by the
+    same stages and included in the error norm (so the step also shrinks where the Jacobian jumps).
+
+    The kernel's arguments: ``X0`` (dim, n), ``P`` (n_params, n), the constants ``q``, ``grid = (t0, t1,
+    first step, rtol, atol, max_steps, chunk)``, ``samples`` and ``maxima`` as the fixed-step kernel
+    takes them, ``piecewise = (param, interval, start, seed, stream, truncate, sigma (n,), realisation (n,))``,
+    ``ends = (bound, X_end (dim, n), status (n,), steps (n,))`` and ``variational = (V0 (dim, columns),
+    parameter row, V_end (dim, columns, n))``.
+    """
+    calls = column_calls(system)  # the output rule: user functions get a zeroed output column
+    drift = calls.drift
+    time_terms = system.time_terms
+    direction = calls.noise_direction or _no_direction
+    DIM = system.dim
+    NV = variational_columns
+    NV1 = max(NV, 1)
+    tangent = (_tangent_function(system) or _no_tangent) if NV > 0 else _no_tangent
+    JB = 0 if NV == 0 or system.tangent is not None else DIM
+    S = len(tableau.b)
+    A = tableau.A.copy()
+    C = tableau.c.copy()
+    E = (tableau.b - tableau.b_hat).copy()
+    EXPO = -1.0 / (min(tableau.order, 4) + 1.0)  # error of the embedded order-4 solution
+
+    slopes, trial, advance = _adaptive_stages(drift, time_terms, direction, DIM, NV, tangent, S, A, C, E)
+
+    integrate_path = _adaptive_path(DIM, S, EXPO, slopes, trial, advance)
 
     @njit(parallel=True)
     def adaptive(X0, P, q, grid, samples, maxima, piecewise, ends, variational):

@@ -89,26 +89,8 @@ class _Parser(argparse.ArgumentParser):
         raise BadInput(f"{self.prog}: {message}")
 
 
-def _parser() -> tuple[argparse.ArgumentParser, dict]:
-    parser = _Parser(prog="stochgear", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    subs = {}
-
-    def add(name, help_, out):
-        p = sub.add_parser(
-            name,
-            help=help_,
-            description=f"{help_}.\n\nExamples:{__doc__.split('Examples::')[1]}",
-            formatter_class=argparse.RawDescriptionHelpFormatter,
-        )
-        p.add_argument("--config", metavar="FILE", help="TOML file with any of these options")
-        p.add_argument("--out", metavar="DIR", default=out, help=f"output folder (default {out})")
-        p.add_argument("--seed", type=int, default=0, help="seed of the counter-based noise streams (default 0)")
-        p.add_argument("--quick", action="store_true", help="coarse grid and short runs")
-        p.add_argument("--no-progress", action="store_true", help="no progress bars")
-        subs[name] = p
-        return p
-
+def _study_commands(add) -> None:
+    """The commands of the paper's studies: reproduce, sensitivity, coexistence, compare."""
     add("reproduce", "run the paper's study and write report.md (claim | paper | measured | agrees)", "results")
     add(
         "sensitivity",
@@ -136,6 +118,9 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
         help="readings to compare (default all four)",
     )
 
+
+def _sweep_command(add) -> None:
+    """The sweep command."""
     swp = add(
         "sweep",
         "diagrams over reading x sigma x eps x realisation in chunks, resumable "
@@ -178,56 +163,64 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
         "--workers", type=int, default=None, help="start a local Dask cluster of this many worker processes instead"
     )
 
-    def engine(p, periods_name, periods_default):
-        p.add_argument("--transient", type=int, default=600, help="mesh periods discarded (default 600)")
-        p.add_argument(
-            periods_name, type=int, default=periods_default, help=f"mesh periods recorded (default {periods_default})"
-        )
-        p.add_argument("--steps-per-period", type=int, default=256, help="fixed steps per mesh period (default 256)")
-        p.add_argument(
-            "--method",
-            default=None,
-            help="rk4, dopri5 (ODE readings), srk, milstein, em, heun (white noise); default per noise",
-        )
-        p.add_argument("--model", default="helical", choices=("helical", "spur"))
-        p.add_argument(
-            "--noise",
-            nargs="+",
-            default=["deterministic"],
-            metavar="READING[@TARGET][=SIGMA]",
-            help=f"reading of the perturbation ({', '.join(READINGS)}), on the target eps (default) or FT, Fe, "
-            "z55, b, w (the mesh frequency: the mesh phase becomes a state), at --sigma unless =SIGMA is "
-            "given; several at once on distinct targets, e.g. "
-            "'--noise constant white@FT=0.02 coloured@Fe'",
-        )
-        p.add_argument("--sigma", type=float, default=0.03, help="noise intensity sigma (default 0.03)")
-        p.add_argument(
-            "--tau",
-            type=float,
-            default=1.0,
-            help="OU correlation time in mesh periods; white noise is matched to it (default 1)",
-        )
-        p.add_argument("--realisations", type=int, default=1, help="realisations per eps (default 1)")
 
+def _engine_options(p, periods_name: str, periods_default: int) -> None:
+    """The run's options of the commands that integrate the gear directly."""
+    p.add_argument("--transient", type=int, default=600, help="mesh periods discarded (default 600)")
+    p.add_argument(
+        periods_name, type=int, default=periods_default, help=f"mesh periods recorded (default {periods_default})"
+    )
+    p.add_argument("--steps-per-period", type=int, default=256, help="fixed steps per mesh period (default 256)")
+    p.add_argument(
+        "--method",
+        default=None,
+        help="rk4, dopri5 (ODE readings), srk, milstein, em, heun (white noise); default per noise",
+    )
+    p.add_argument("--model", default="helical", choices=("helical", "spur"))
+    p.add_argument(
+        "--noise",
+        nargs="+",
+        default=["deterministic"],
+        metavar="READING[@TARGET][=SIGMA]",
+        help=f"reading of the perturbation ({', '.join(READINGS)}), on the target eps (default) or FT, Fe, "
+        "z55, b, w (the mesh frequency: the mesh phase becomes a state), at --sigma unless =SIGMA is "
+        "given; several at once on distinct targets, e.g. "
+        "'--noise constant white@FT=0.02 coloured@Fe'",
+    )
+    p.add_argument("--sigma", type=float, default=0.03, help="noise intensity sigma (default 0.03)")
+    p.add_argument(
+        "--tau",
+        type=float,
+        default=1.0,
+        help="OU correlation time in mesh periods; white noise is matched to it (default 1)",
+    )
+    p.add_argument("--realisations", type=int, default=1, help="realisations per eps (default 1)")
+
+
+def _run_commands(add) -> None:
+    """The commands that integrate the gear: bifurcation, simulate, lyapunov."""
     bif = add("bifurcation", "bifurcation diagram over eps (bifurcation.nc, bifurcation.png)", "results")
     bif.add_argument("--eps", nargs=3, type=float, metavar=("START", "STOP", "COUNT"), default=[0.0, 1.0, 401])
     bif.add_argument("--initial", default="fixed", choices=("fixed", "continue-up", "continue-down"))
     bif.add_argument("--lyapunov", action="store_true", help="also the largest Lyapunov exponent")
-    engine(bif, "--record", 100)
+    _engine_options(bif, "--record", 100)
 
     sim = add("simulate", "time histories at one or more eps (simulate.nc, simulate.png)", "results")
     sim.add_argument("--eps", nargs="+", type=float, default=[0.2])
     sim.add_argument("--stride", type=int, default=1, help="record every stride-th step (default 1)")
     sim.add_argument("--lyapunov", action="store_true", help="also the largest Lyapunov exponent")
-    engine(sim, "--periods", 50)
+    _engine_options(sim, "--periods", 50)
 
     lya = add(
         "lyapunov", "Lyapunov exponents and the 0-1 test at one or more eps (lyapunov.nc, lyapunov.png)", "results"
     )
     lya.add_argument("--eps", nargs="+", type=float, default=[0.2, 0.42, 0.7])
     lya.add_argument("--spectrum", action="store_true", help="all ten exponents, not only the largest")
-    engine(lya, "--periods", 300)
+    _engine_options(lya, "--periods", 300)
 
+
+def _continuation_command(add) -> None:
+    """The continuation command."""
     con = add(
         "continuation",
         "periodic orbits continued in eps, their Floquet multipliers and the located fold, "
@@ -247,6 +240,32 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
         metavar="COUNT",
         help="also a brute-force diagram on COUNT eps, drawn beneath the branches (default 0: none)",
     )
+
+
+def _parser() -> tuple[argparse.ArgumentParser, dict]:
+    parser = _Parser(prog="stochgear", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    subs = {}
+
+    def add(name, help_, out):
+        p = sub.add_parser(
+            name,
+            help=help_,
+            description=f"{help_}.\n\nExamples:{__doc__.split('Examples::')[1]}",
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
+        p.add_argument("--config", metavar="FILE", help="TOML file with any of these options")
+        p.add_argument("--out", metavar="DIR", default=out, help=f"output folder (default {out})")
+        p.add_argument("--seed", type=int, default=0, help="seed of the counter-based noise streams (default 0)")
+        p.add_argument("--quick", action="store_true", help="coarse grid and short runs")
+        p.add_argument("--no-progress", action="store_true", help="no progress bars")
+        subs[name] = p
+        return p
+
+    _study_commands(add)
+    _sweep_command(add)
+    _run_commands(add)
+    _continuation_command(add)
     return parser, subs
 
 
@@ -577,7 +596,7 @@ def cache_command(argv: list, log=print) -> int:
     int
         The exit code; for ``verify``, 1 when a damaged or untrusted file was found (removed with ``--fix``).
     """
-    from solvers import kernel_cache
+    from solvers import cache_verify, kernel_cache
 
     parser = _Parser(
         prog="stochgear cache",
@@ -612,7 +631,7 @@ def cache_command(argv: list, log=print) -> int:
                 f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(e.last_used))}"
             )
     elif args.action == "verify":
-        faults = kernel_cache.verify(directory, fix=args.fix)
+        faults = cache_verify.verify(directory, fix=args.fix)
         for f in faults:
             log(f"  {f.file}: {f.what}" + (" (removed)" if args.fix else ""))
         log(

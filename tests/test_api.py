@@ -47,6 +47,22 @@ def test_no_public_function_takes_more_than_twelve_parameters():
     assert wide == []
 
 
+def _function_lengths(path: Path):
+    """(name, lines) of every function in ``path``, nested ones too, its docstring not counted."""
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.FunctionDef):
+            body = node.body
+            doc = isinstance(body[0], ast.Expr) and isinstance(getattr(body[0], "value", None), ast.Constant)
+            start = body[1].lineno if doc and len(body) > 1 else body[0].lineno
+            yield node.name, node.end_lineno - start + 1
+
+
+def test_no_function_exceeds_120_lines():
+    paths = [*PACKAGE.rglob("*.py"), *(PACKAGE.parent / "solvers").glob("*.py")]
+    long = [f"{p.name}:{name} ({n})" for p in paths for name, n in _function_lengths(p) if n > 120]
+    assert long == []
+
+
 def test_no_module_exceeds_800_lines():
     long = {
         str(p.relative_to(PACKAGE.parent)): n

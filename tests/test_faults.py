@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from solvers import cache_files, kernel_cache
+from solvers import cache_files, cache_verify, kernel_cache
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE = ROOT / "docs" / "faults.md"
@@ -167,7 +167,7 @@ builtins.open = _filling
 
 KILL_WHILE_SAVING = """
 import contextlib, os, signal
-from solvers import cache_files, kernel_cache
+from solvers import cache_files, cache_verify, kernel_cache
 _open = kernel_cache._CheckedCacheFile._open_for_write
 class _Dying:  # writes half of what it is given, then the process is killed
     def __init__(self, f): self._f = f
@@ -322,7 +322,7 @@ def _try_cache_row(row, template, workdir) -> str | None:
         left = _result(after)
         if left["hits"] != 1 or left["misses"] != 0 or _warnings(after):
             return f"the cache is not whole after the fault: {left}, {_warnings(after)}"
-        faults = kernel_cache.verify(cache)
+        faults = cache_verify.verify(cache)
         if faults:
             return f"stochgear cache verify still finds {faults}"
     return None
@@ -351,7 +351,7 @@ def test_cache_verify_reports_damaged_entries_and_fix_removes_them(template, tmp
     folder, clean, bits = template
     cache = tmp_path / "cache"
     shutil.copytree(clean, cache)
-    assert kernel_cache.verify(cache) == []
+    assert cache_verify.verify(cache) == []
     _cut(".nbc")(cache)
     _write(".hits", b"xx")(cache)
     from stochgear.cli import main
@@ -359,7 +359,7 @@ def test_cache_verify_reports_damaged_entries_and_fix_removes_them(template, tmp
     os.environ["STOCHGEAR_CACHE_DIR"], before = str(cache), os.environ.get("STOCHGEAR_CACHE_DIR")
     try:
         assert main(["cache", "verify"]) == 1
-        assert len(kernel_cache.verify(cache)) == 1  # the damaged entry, reported once (its hit count with it)
+        assert len(cache_verify.verify(cache)) == 1  # the damaged entry, reported once (its hit count with it)
         assert main(["cache", "verify", "--fix"]) == 1
         assert main(["cache", "verify"]) == 0
     finally:
