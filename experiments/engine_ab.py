@@ -35,7 +35,7 @@ import json, sys, time
 import numpy as np
 import solvers
 import stochgear as sg
-from stochgear.models.gear.forms import HELICAL
+HELICAL = sg.HELICAL  # the same name in every tree
 p = sg.GearParams()
 T = p.period
 n, periods, spp = 512, 60, 256

@@ -2,7 +2,7 @@
 
     python experiments/paper_sensitivity.py [--out results/sensitivity] [--quick]
 
-Runs :func:`stochgear.paper.sensitivity_study.sensitivity_study`: the jump, the end of the
+Runs :func:`stochgear.paper.sensitivity_report.sensitivity_study`: the jump, the end of the
 quasi-periodic band, the first period doubling, the window nearest 0.74 and the
 onset of persistent chaos against the integrator (rk4; dopri5 tight and at
 ode45's default tolerances), the plot (section or maxima), the coupling ratio
@@ -20,7 +20,7 @@ import argparse
 import time
 
 from stochgear.core.outputs import OutputFolder
-from stochgear.paper import sensitivity, sensitivity_study
+from stochgear.paper import sensitivity, sensitivity_report
 
 
 def main(argv=None):
@@ -30,7 +30,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     cfg = sensitivity.QUICK if args.quick else sensitivity.FULL
-    result = sensitivity_study.sensitivity_study(OutputFolder(args.out), cfg)
+    result = sensitivity_report.sensitivity_study(OutputFolder(args.out), cfg)
     print(result.report)
     print(f"\nwall time {time.perf_counter() - t0:.1f} s")
     return result

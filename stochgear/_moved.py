@@ -46,7 +46,7 @@ MOVED = {
     "stochgear.pytest_plugin": ("stochgear.runs.pytest_plugin",),
     "stochgear.readouts": ("stochgear.analysis.readouts",),
     "stochgear.regression": ("stochgear.runs.regression",),
-    "stochgear.sensitivity": ("stochgear.paper.sensitivity", "stochgear.paper.sensitivity_study"),
+    "stochgear.sensitivity": ("stochgear.paper.sensitivity", "stochgear.paper.sensitivity_report"),
     "stochgear.statistics": ("stochgear.analysis.statistics",),
     "stochgear.status": ("stochgear.core.status",),
     "stochgear.style": ("stochgear.plotting.style",),

@@ -415,10 +415,10 @@ def _run(args, log) -> int:
 
         return reproduce(args.out, quick=args.quick, seed=args.seed, progress=progress, log=log)["flagged"]
     if args.command == "sensitivity":
-        from stochgear.paper import sensitivity, sensitivity_study
+        from stochgear.paper import sensitivity, sensitivity_report
 
         cfg = sensitivity.QUICK if args.quick else sensitivity.FULL
-        result = sensitivity_study.sensitivity_study(OutputFolder(args.out), cfg, log=log)
+        result = sensitivity_report.sensitivity_study(OutputFolder(args.out), cfg, log=log)
         log(result.report)
         return 0
     if args.command == "coexistence":

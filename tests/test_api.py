@@ -118,7 +118,7 @@ def test_the_old_wide_spelling_runs_with_a_deprecation_warning_and_gives_the_sam
         old = sg.bifurcation(PARAMS, eps=[0.3], noise=noise, realisations=3, seed=7, transient=20, record=8)
     np.testing.assert_array_equal(old.poincare.values, new.poincare.values)
     assert old.attrs["manifest"].split('"platform"')[0] == new.attrs["manifest"].split('"platform"')[0]
-    with pytest.warns(DeprecationWarning, match="averaging=Averaging"):
+    with pytest.warns(DeprecationWarning, match=r"averaging=sg.Averaging\(transient=..., periods=...\)"):
         a = sg.lyapunov(PARAMS, [0.3], transient=20, periods=30, zero_one=False)
     b = sg.lyapunov(PARAMS, [0.3], averaging=sg.Averaging(transient=20, periods=30), zero_one=False)
     np.testing.assert_array_equal(a.lle.values, b.lle.values)

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
+import stochgear as sg
 from stochgear.analysis.attractors import UNSETTLED, identify, match_attractors, occupation, residence_intervals
 from stochgear.analysis.basin import Settle, basin_fractions, basins
 from stochgear.analysis.transitions import arrhenius_fit, switching
@@ -22,7 +23,7 @@ from stochgear.core.run import Run
 from stochgear.models.examples import double_well
 from stochgear.noise.readings import WhiteNoise
 
-SETTLE = dict(transient=160, record=8, max_period=4)  # 40 time units at the interval 0.25
+SETTLE = Settle(transient=160, record=8, max_period=4)  # 40 time units at the interval 0.25
 FOLD = 2.0 / (3.0 * math.sqrt(3.0))  # |F| beyond which one well is gone
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 MARKER = "from stochgear.models.examples import double_well"
@@ -99,12 +100,12 @@ def test_the_sheared_double_well_has_the_parabola_for_its_basin_boundary_and_the
     assert np.array_equal(ds.basin.values[off] == right, (X > a * Y**2)[off])
     assert set(np.unique(ds.basin.values[off])) == {0, right}
     box = {"x": (-L, L), "y": (-L, L)}
-    fr = basin_fractions(double_well(a=a), starts=box, samples=4000, run=Run(seed=3), **SETTLE)
+    fr = basin_fractions(double_well(a=a), starts=box, samples=4000, run=Run(seed=3), settle=SETTLE)
     expected = 0.5 - a * L / 6.0
     right = int(np.argmax(fr.attractor_mean.sel(state="x").values[0]))
     assert fr.fraction_ci_low.values[0, right] <= expected <= fr.fraction_ci_high.values[0, right]
     # the symmetric well (a = 0): one half, whatever the symmetric law
-    sym = basin_fractions(double_well(a=0.0), starts=box, samples=4000, run=Run(seed=4), **SETTLE)
+    sym = basin_fractions(double_well(a=0.0), starts=box, samples=4000, run=Run(seed=4), settle=SETTLE)
     assert sym.sizes["attractor"] == 2
     assert np.all(sym.fraction_ci_low.values <= 0.5) and np.all(0.5 <= sym.fraction_ci_high.values)
     assert np.all(sym.unsettled.values == 0.0) and np.all(sym.diverged.values == 0.0)
@@ -164,7 +165,7 @@ def test_switching_rates_match_the_exact_mean_first_passage_time_over_a_range_of
 def test_basins_and_switching_give_the_same_bits_on_a_dask_cluster(example):
     distributed = pytest.importorskip("distributed")
     wells = example["wells"]
-    grid = dict(x=("x", np.linspace(-2, 2, 9)), y=("y", np.linspace(-2, 2, 5)), chunk=16, **SETTLE)
+    grid = dict(x=("x", np.linspace(-2, 2, 9)), y=("y", np.linspace(-2, 2, 5)), settle=SETTLE.replace(chunk=16))
     run = dict(attractors=wells, start=1, noises=[WhiteNoise(0.5, target="force")], periods=2000, chunk=8)
     local = (
         basins(double_well(a=0.3), **grid),
@@ -192,6 +193,22 @@ def test_basins_and_switching_give_the_same_bits_on_a_dask_cluster(example):
         double_well(interval=0.01), run=Run(realisations=20, seed=12, method="em", steps_per_period=2), **run
     )
     assert not np.array_equal(other.occupation.values, local[1].occupation.values)
+
+
+def test_basins_and_switching_rerun_bitwise_from_their_manifests(example):
+    # switching's manifest holds the attractors it was given, so a stored result reruns on its own
+    sw = switching(
+        double_well(interval=0.01),
+        run=Run(realisations=8, seed=11, method="em", steps_per_period=2),
+        attractors=example["wells"],
+        start=1,
+        noises=[WhiteNoise(0.5, target="force")],
+        periods=500,
+    )
+    grid = basins(double_well(a=0.3), x=("x", np.linspace(-2, 2, 5)), y=("y", np.linspace(-2, 2, 3)), settle=SETTLE)
+    for ds in (sw, grid):
+        again = sg.rerun(ds)
+        assert again.bitwise and again.ok
 
 
 @pytest.mark.parametrize(

@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 
 import stochgear as sg
-from stochgear.analysis.basin import basin_fractions, basins
+from stochgear.analysis.basin import Settle, basin_fractions, basins
 from stochgear.analysis.transitions import switching
 from stochgear.noise.readings import ConstantSample
 from stochgear.paper.coexistence import contact_names, continued_orbits_at, match_continued
 
-SETTLE = dict(transient=1000, record=32)
+SETTLE = Settle(transient=1000, record=32)
 BOX = {"x9": (-1.0, 3.0), "x10": (-1.5, 1.5)}
 
 
@@ -29,15 +29,20 @@ def folds():
 def band_basins():
     """The (x9, x10) basins at eps = 0.35, a coarse grid."""
     return basins(
-        sg.GearParams(), 0.35, x=("x9", np.linspace(-1, 3, 12)), y=("x10", np.linspace(-1.5, 1.5, 12)), **SETTLE
+        sg.GearParams(), 0.35, x=("x9", np.linspace(-1, 3, 12)), y=("x10", np.linspace(-1.5, 1.5, 12)), settle=SETTLE
     )
+
+
+def test_a_continuation_reruns_bitwise_from_its_manifest(folds):
+    again = sg.rerun(folds[0])
+    assert again.bitwise and again.ok
 
 
 def test_the_fractions_show_one_attractor_outside_the_folds_and_two_inside(folds):
     cont, (low, high) = folds
     eps = np.array([0.26, 0.28, 0.41, 0.43])
     assert eps[0] < low < eps[1] and eps[2] < high < eps[3]  # the grid brackets each fold
-    fr = basin_fractions(sg.GearParams(), eps, starts=BOX, samples=128, run=sg.Run(seed=2), **SETTLE)
+    fr = basin_fractions(sg.GearParams(), eps, starts=BOX, samples=128, run=sg.Run(seed=2), settle=SETTLE)
     present = np.isfinite(fr.fraction.values)
     assert present.sum(axis=1).tolist() == [1, 2, 2, 1]
     assert np.allclose(np.nansum(fr.fraction.values, axis=1), 1.0)

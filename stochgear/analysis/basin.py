@@ -18,6 +18,7 @@ same bits). The last ``record`` section points of each path go to
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -86,6 +87,20 @@ class Settle:
             checked["max_period"] = check_int(self.max_period, "max_period", 1, record // 2)
         for name, value in checked.items():
             object.__setattr__(self, name, value)
+
+    def replace(self, **changes) -> Settle:
+        """A copy with some fields changed (checked again).
+
+        Parameters
+        ----------
+        **changes
+            Fields of :class:`Settle` and their new values.
+
+        Returns
+        -------
+        Settle
+        """
+        return dataclasses.replace(self, **changes)
 
     @property
     def periods_tried(self) -> int:

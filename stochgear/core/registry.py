@@ -109,27 +109,25 @@ def _fold(name: str, function: Callable, args: tuple, kwargs: dict, moved: dict,
     """The call with the earlier flat keywords folded into the run, the model and the option objects."""
     signature = inspect.signature(function)
     call = dict(signature.bind_partial(*args, **kwargs).arguments)
-    if "eps" in moved and "values" not in signature.parameters and "value" in signature.parameters:
-        call["value"] = moved.pop("eps")
-    if "eps" in moved:
-        call["values"] = moved.pop("eps")
+    old_names = sorted(moved)
+    if "eps" in moved:  # a user system's swept values were called eps
+        call["value" if "values" not in signature.parameters else "values"] = moved.pop("eps")
     run_part = {k: moved.pop(k) for k in list(moved) if k in RUN_KEYWORDS}
     system_part = {k: moved.pop(k) for k in list(moved) if k in SYSTEM_KEYWORDS}
-    spelled = []
+    spelled = {}
     if run_part:
         call["run"] = as_run(call.get("run")).replace(**run_part)
-        spelled.append("run=sg.Run(" + ", ".join(f"{k}=..." for k in run_part) + ")")
+        spelled["run"] = "run=sg.Run(" + ", ".join(f"{k}=..." for k in run_part) + ")"
     if system_part:
         call["system"] = _model_with(call.get("system"), system_part)
-        spelled.append("the system as a stochgear.Model or stochgear.Gear with " + ", ".join(system_part))
-    folded = _fold_into(signature, call, moved, grouped)
-    call.update(folded)
-    for old in moved:
-        key, cls, new = grouped[old]
-        spelled.append(f"{key}={cls.__name__}({new}=...)")
+        spelled["system"] = "the system as a stochgear.Model or stochgear.Gear with " + ", ".join(system_part)
+    call.update(_fold_into(signature, call, moved, grouped))
+    for key in dict.fromkeys(grouped[old][0] for old in moved):
+        fields_ = ", ".join(f"{grouped[old][2]}=..." for old in moved if grouped[old][0] == key)
+        spelled[key] = f"{key}=sg.{grouped[next(o for o in moved if grouped[o][0] == key)][1].__name__}({fields_})"
     warnings.warn(
-        f"{name}: the keywords {', '.join(sorted(set(run_part) | set(system_part) | set(moved)))} of the old "
-        f"signature go in the next release; pass {'; '.join(spelled)}",
+        f"{name}: the keywords {', '.join(old_names)} of the old signature go in the next release; "
+        f"pass {', '.join(spelled.values())}",
         DeprecationWarning,
         stacklevel=3,
     )

@@ -1,12 +1,11 @@
-r"""Readings of the paper's "random perturbation of the mesh-stiffness amplitude" (see the
-README's readings section).
+r"""The interface of a reading of "random perturbation" (:class:`NoiseModel`), and :class:`Deterministic`.
 
 A noise model says how the perturbation ``epsD(t)`` of one *target* parameter
 is drawn on each realisation. The target is a parameter name of the system the
 run integrates, or its row index; it is resolved against the system's
 parameter names when the run is built (:func:`stochgear.core.problem.build_problem`).
 For the gear models the per-path parameters all enter the drift affinely:
-``"eps"`` (stiffness amplitude, the default), ``"FT"`` (mean force: an
+``"eps"`` (stiffness amplitude), ``"FT"`` (mean force: an
 input-torque fluctuation), ``"Fe"`` (error amplitude), ``"z55"`` (mesh
 damping) and ``"b"`` (backlash, through the mesh force). ``"w"`` (the mesh
 frequency) runs the gear's phase form (:data:`stochgear.models.gear.forms.HELICAL_PHASE`,

@@ -1,5 +1,13 @@
-"""The paper's study, reproduced: the study and ``report.md`` (:mod:`~stochgear.paper.reproduction`), the
-sensitivity study, the landmarks, the coexisting attractors, the readings compared, and their figures.
+"""The paper's study, reproduced.
+
+* :mod:`~stochgear.paper.reproduction`: the whole study and ``report.md`` (its names are this package's);
+* :mod:`~stochgear.paper.sensitivity` and :mod:`~stochgear.paper.sensitivity_report`: each landmark against
+  each unknown of the paper, the fits, and the study end to end;
+* :mod:`~stochgear.paper.landmarks`: the paper's landmarks, measured on a diagram;
+* :mod:`~stochgear.paper.coexistence`: the coexisting attractors of the hysteresis band;
+* :mod:`~stochgear.paper.readings` and :mod:`~stochgear.paper.comparison`: the readings measured side by side,
+  and the comparison end to end (``stochgear compare``);
+* :mod:`~stochgear.paper.figures`: the sensitivity study's figures.
 """
 
 from stochgear._lazy import lazy_exports

@@ -55,7 +55,7 @@ from stochgear.paper.landmarks import (
 )
 from stochgear.paper.readings import RANDOM_READINGS, onset_by_reading, stats_by_reading
 from stochgear.paper.sensitivity import FULL as SENSITIVITY
-from stochgear.paper.sensitivity_study import sensitivity_study
+from stochgear.paper.sensitivity_report import sensitivity_study
 
 
 @dataclass(frozen=True)
@@ -142,7 +142,7 @@ def reproduce(
     dict
         The Datasets (``diagram``, ``sweep_up``, ``sweep_down``, ``eps_0.2``, ``eps_0.2_noisy``,
         ``sigma_diagrams``, ``onset``, ``readings_eps_0.2``, ``continuation``; ``sensitivity``, a
-        :class:`~stochgear.paper.sensitivity_study.SensitivityResult` or ``None``; ``coexistence``, a
+        :class:`~stochgear.paper.sensitivity_report.SensitivityResult` or ``None``; ``coexistence``, a
         :class:`~stochgear.paper.coexistence.CoexistenceResult` or ``None``), the report rows
         (``paper_rows``, ``own_rows``), the wall times ``timings`` (s), the files ``written`` and the
         paths ``flagged``.
@@ -299,7 +299,7 @@ class _Study:
 
         Returns
         -------
-        stochgear.paper.sensitivity_study.SensitivityResult or None
+        stochgear.paper.sensitivity_report.SensitivityResult or None
         """
         if not self.cfg.sensitivity:
             return None

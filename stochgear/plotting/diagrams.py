@@ -1,4 +1,5 @@
-"""The paper's figure set; every function returns a ``matplotlib.figure.Figure``.
+"""Figures of diagrams: bifurcation diagrams and exponents, sweeps, sigma diagrams, critical-eps curves,
+indicator curves and continuation; every function returns a ``matplotlib.figure.Figure``.
 
 Inputs are the Datasets of :func:`stochgear.bifurcation` and :func:`stochgear.simulate` and of the
 other analyses. Every function draws under the one style of :mod:`stochgear.plotting.style` (sizes, fonts,
@@ -70,7 +71,7 @@ def plot_bifurcation(
     ax.plot(cases[keep], values[keep], ",", color=color, markersize=markersize, rasterized=True)
     label = "Poincare samples" if kind == "poincare" else "local maxima"
     ax.set_xlabel(case_label(ds, dim))
-    ax.set_ylabel(f"{ds.attrs.get('response', 'x9')} ({label}, dimensionless)")
+    ax.set_ylabel(f"{ds.attrs.get('response', 'the response')} ({label}, dimensionless)")
     case_limits(ax, ds[dim].values)
     frame(ax, [], values[keep], share=0.02)
     note_if_empty(ax)
@@ -333,7 +334,7 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
         if c < 3:
             axes[1, c].sharex(axes[0, c])
         axes[1, c].sharey(axes[0, c])
-    resp = det.attrs.get("response", "x9")
+    resp = det.attrs.get("response", "the response")
     names = [str(s) for s in det.state.values]
     vel = names[names.index(resp) + 1]
     T = det.attrs["mesh_period"]

@@ -87,7 +87,7 @@ def plot_peak_histogram(ds, eps=None, *, ax=None, bins: int = 40):
         half = max(half, 5e-4 * max(abs(mid), 1e-12))
         ax.hist(peaks, bins=bins, range=(mid - 1.05 * half, mid + 1.05 * half), color=colour(0))
     note_if_empty(ax)
-    response = ds.attrs.get("response", "x9")
+    response = ds.attrs.get("response", "the response")
     ax.set_xlabel(f"local maxima of {response} (dimensionless)")
     ax.set_ylabel("count")
     ax.set_title(f"local maxima of {response}, {at_label(case)}")
@@ -216,7 +216,7 @@ def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, orders: float
 
 @styled
 def plot_overview(sim, eps=None, *, title: str | None = None):
-    """The paper's panels at one eps: time history, phase portrait, Poincare map, spectrum.
+    """Four panels at one case: time history, phase portrait, Poincare map, spectrum.
 
     The Poincare map is at least a tenth of the phase portrait's extent wide.
 
@@ -289,7 +289,7 @@ def plot_density(stats, eps=None, *, ax=None):
     if hi > lo:
         ax.set_xlim(lo, hi)
     note_if_empty(ax)
-    ax.set_xlabel(f"{stats.attrs.get('density_quantity', 'x9')} (dimensionless)")
+    ax.set_xlabel(f"{stats.attrs.get('density_quantity', 'the quantity')} (dimensionless)")
     ax.set_ylabel("stationary density (1 / dimensionless)")
     ax.legend(loc="best")
     ax.set_title("stationary density (kernel estimate; histogram as steps)")
@@ -331,9 +331,10 @@ def plot_joint_density(stats, eps=None, *, ax=None):
     )
     fig.colorbar(mesh, ax=ax, label="density")
     ax.ticklabel_format(useOffset=False)
-    name = stats.joint_density.attrs.get("long_name", "")
-    ax.set_xlabel("x9 (dimensionless)" if "x9" in name else "first quantity")
-    ax.set_ylabel("x10 (dimensionless)" if "x10" in name else "second quantity")
+    pair = stats.joint_density.attrs.get("long_name", "").rpartition(" of ")[2].strip("()").split(", ")
+    first, second = pair if len(pair) == 2 else ("first quantity", "second quantity")
+    ax.set_xlabel(dimensionless(first))
+    ax.set_ylabel(dimensionless(second))
     ax.set_title(f"joint density, {dim} = {float(sel[dim]):.3g}")
     return fig
 
@@ -368,6 +369,6 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     ax.set_xlim(0, (harmonics + 0.5) * fm)
     note_if_empty(ax)
     ax.set_xlabel("frequency (cycles per dimensionless time)")
-    ax.set_ylabel(f"PSD of {spectrum.attrs.get('coordinate', 'x9')} (per frequency)")
+    ax.set_ylabel(f"PSD of {spectrum.attrs.get('coordinate', 'the coordinate')} (per frequency)")
     ax.set_title(f"power spectral density (Welch), {dim} = {float(sel[dim]):.3f}; dashed: mesh harmonics")
     return fig

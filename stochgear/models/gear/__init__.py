@@ -6,6 +6,9 @@
 * :mod:`~stochgear.models.gear.phase_kernels`: the phase forms (the mesh phase as a state);
 * :mod:`~stochgear.models.gear.forms`: the systems and :class:`GearModel` (``HELICAL``, ``SPUR`` and their
   phase forms);
+* :mod:`~stochgear.models.gear.pair`: :class:`Gear`, the gear as a model: its cases (one per eps) and its
+  rules as hooks (the step limit, the negative-stiffness warning, the contact level, the Jacobian trace, the
+  contact indicators of :mod:`~stochgear.models.gear.indicators`);
 * :mod:`~stochgear.models.gear.checks`: the warning when a perturbation can make the stiffness negative.
 """
 
