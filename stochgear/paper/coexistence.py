@@ -363,9 +363,8 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
     folder.figure("coexistence_fractions.png", figures.plot_basin_fractions(fr, names=names, folds=folds))
 
     t0 = time.perf_counter()
-    start_set = basins(
-        params, cfg.switching_eps, x=("x9", np.linspace(*cfg.x9, 6)), y=("x10", np.linspace(*cfg.x10, 6)), **settle
-    )
+    grid = dict(x=("x9", np.linspace(*cfg.x9, 6)), y=("x10", np.linspace(*cfg.x10, 6)))
+    start_set = basins(params, cfg.switching_eps, seeded, settle=settle, **grid)
     start_names = contact_names(params, cfg.switching_eps, start_set)
     quiet = next((i for i, n in enumerate(start_names) if n.startswith("non-impacting")), None)
     if quiet is None:
