@@ -310,15 +310,15 @@ def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
             f"{name} ({n} paths x {tr + per} periods): plain {best[0]:.2f} s, with the indicators {best[1]:.2f} s: "
             f"{100 * (ratio - 1):+.0f}% (goal <= 30%: {'met' if ratio <= 1.3 else 'not met'})"
         )
-    kw = dict(transient=transient, steps_per_period=spp)
+    run = sg.Run(steps_per_period=spp)
     stationary_statistics(params, eps[:2], averaging=sg.Averaging(transient=2, periods=10))  # compile
+    averaging = sg.Averaging(transient=transient, periods=periods)
     best = [np.inf, np.inf]
     for _ in range(repeats):
-        best[0] = min(best[0], best_of(1, lambda: sg.bifurcation(params, eps, record=periods, **kw))[0])
-        best[1] = min(
-            best[1],
-            best_of(1, lambda: stationary_statistics(params, eps, averaging=sg.Averaging(periods=periods), **kw))[0],
+        best[0] = min(
+            best[0], best_of(1, lambda: sg.bifurcation(params, eps, run, transient=transient, record=periods))[0]
         )
+        best[1] = min(best[1], best_of(1, lambda: stationary_statistics(params, eps, run, averaging=averaging))[0])
     print(
         f"end to end, {eps.size} eps: bifurcation {best[0]:.2f} s, stationary_statistics {best[1]:.2f} s "
         f"({best[1] / best[0]:.2f}x; pilot run for the ranges and post-processing included)"
@@ -326,7 +326,7 @@ def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
 
 
 def lyapunov_benchmark(params, eps, transient, record, spp, repeats, path_steps):
-    kw = dict(transient=transient, record=record, steps_per_period=spp)
+    kw = dict(run=sg.Run(steps_per_period=spp), transient=transient, record=record)
     runs = {
         "plain diagram": lambda: sg.bifurcation(params, eps, **kw),
         "diagram + LLE (default warm-up)": lambda: sg.bifurcation(params, eps, lyapunov=True, **kw),
@@ -451,20 +451,14 @@ def sde_benchmark(params, *, quick: bool, repeats: int):
     em_steps = 2048  # the smallest power of two above Euler-Maruyama's stability limit (1347) for this model
     err = {"srk": np.abs(nested("srk", 256) - ref).max(), "em": np.abs(nested("em", em_steps) - ref).max()}
     eps = np.linspace(0.0, 1.0, 41)
-    kw = dict(
-        transient=200 if not quick else 20,
-        record=50 if not quick else 10,
-        realisations=8,
-        seed=1,
-        noise=WhiteNoise(0.03, target="eps"),
-    )
+    kw = dict(transient=200 if not quick else 20, record=50 if not quick else 10)
+    noisy = sg.Run(noise=WhiteNoise(0.03, target="eps"), realisations=8, seed=1)
     cost = {}
     for method, steps in (("srk", 256), ("em", em_steps)):
-        sg.bifurcation(
-            params, eps[:2], run=sg.Run(method=method, steps_per_period=steps), **dict(kw, transient=1, record=2)
-        )
+        run = noisy.replace(method=method, steps_per_period=steps)
+        sg.bifurcation(params, eps[:2], run, transient=1, record=2)
         t0 = time.perf_counter()
-        sg.bifurcation(params, eps, run=sg.Run(method=method, steps_per_period=steps), **kw)
+        sg.bifurcation(params, eps, run, **kw)
         cost[method] = time.perf_counter() - t0
     print(
         f"white-noise diagram ({eps.size} eps x 8 realisations x {kw['transient'] + kw['record']} periods): "

@@ -28,9 +28,10 @@ import numpy as np
 import stochgear as sg
 from stochgear.noise.readings import WhiteNoise
 
+# (label, (the time-forced gear, its noise), (the phase form, its noise))
 PAIRS = (
-    ("rk4, deterministic", dict(model="helical"), dict(model="helical-phase")),
-    ("srk, white noise", dict(noise=WhiteNoise(0.01, target="eps")), dict(noise=WhiteNoise(0.01, target="w"))),
+    ("rk4, deterministic", ("helical", None), ("helical-phase", None)),
+    ("srk, white noise", ("helical", WhiteNoise(0.01, target="eps")), ("helical", WhiteNoise(0.01, target="w"))),
 )
 
 
@@ -57,8 +58,10 @@ def main(argv=None) -> None:
     print(f"{'':22s} {'wall s':>10s} {'CPU s':>11s} {'wall s':>10s} {'CPU s':>11s} {'wall':>6s} {'CPU':>7s}")
     for label, before, after in PAIRS:
         runs = [
-            lambda kw=kw: sg.bifurcation(params, eps, run=sg.Run(realisations=args.realisations), **common, **kw)
-            for kw in (before, after)
+            lambda form=form, noise=noise: sg.bifurcation(
+                sg.Gear(params, form), eps, sg.Run(noise=noise, realisations=args.realisations), **common
+            )
+            for form, noise in (before, after)
         ]
         for run in runs:  # compile or load, and warm
             run()
