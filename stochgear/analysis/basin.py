@@ -262,17 +262,9 @@ def basins(
 
     Parameters
     ----------
-    system : Model, Gear or GearParams
-        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
-        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
-    value : float or None
-        The swept parameter's value (the gear: eps; ``None``: ``GearParams.eps``).
-    run : Run or None
-        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
-        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
-    parameter : str or None
-        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
-        a user system without one runs the rows of its ``params``).
+    system, value, run, parameter
+        The model (a :class:`stochgear.Model`, or the gear: :class:`stochgear.Gear` or a ``GearParams``), its
+        case, the :class:`stochgear.Run` and the swept parameter (:func:`stochgear.core.problem.build_problem`).
     x, y : (coordinate, values)
         The grid's axes: a state name or index and its values (nx,), (ny,).
     at : array_like (dim,) or None
@@ -425,17 +417,9 @@ def basin_fractions(
 
     Parameters
     ----------
-    system : Model, Gear or GearParams
-        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
-        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
-    values : float, array_like (n_cases,) or None
-        The swept parameter's values, one case each (the gear: eps; ``None``: ``GearParams.eps``).
-    run : Run or None
-        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
-        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
-    parameter : str or None
-        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
-        a user system without one runs the rows of its ``params``).
+    system, values, run, parameter
+        The model (a :class:`stochgear.Model`, or the gear: :class:`stochgear.Gear` or a ``GearParams``), its
+        cases, the :class:`stochgear.Run` and the swept parameter (:func:`stochgear.core.problem.build_problem`).
     starts : dict or callable
         ``{coordinate: (low, high)}`` (uniform, :func:`uniform_starts`), or ``law(rng, n, base, system)``
         returning ``(dim, n)`` initial states from a ``numpy.random.Generator``.

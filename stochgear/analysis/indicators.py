@@ -169,17 +169,9 @@ def stationary_statistics(
 
     Parameters
     ----------
-    system : Model, Gear or GearParams
-        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
-        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
-    values : float, array_like (n_cases,) or None
-        The swept parameter's values, one case each (the gear: eps; ``None``: ``GearParams.eps``).
-    run : Run or None
-        How the paths are integrated: noise, realisations, seed, method, steps, tolerances, bound,
-        progress and cluster (:class:`stochgear.Run`; ``None``: the default run).
-    parameter : str or None
-        The swept parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
-        a user system without one runs the rows of its ``params``).
+    system, values, run, parameter
+        The model (a :class:`stochgear.Model`, or the gear: :class:`stochgear.Gear` or a ``GearParams``), its
+        cases, the :class:`stochgear.Run` and the swept parameter (:func:`stochgear.core.problem.build_problem`).
     averaging : Averaging
         The transient, the periods streamed, the batch means and the level of every interval, and the
         tangent warm-up with ``lyapunov`` (:class:`stochgear.Averaging`).
