@@ -13,6 +13,20 @@ import stochgear
 from stochgear import _moved
 
 
+@pytest.fixture(autouse=True)
+def _package_as_it_was():
+    """An old path imported here rebinds ``stochgear.<name>`` to its module: put back what was there, so that
+    the tests after these see the functions."""
+    before, modules = dict(vars(stochgear)), set(sys.modules)
+    yield
+    for name in set(vars(stochgear)) - set(before):
+        delattr(stochgear, name)
+    vars(stochgear).update(before)
+    for name in set(sys.modules) - modules:
+        if name in _moved.MOVED:
+            del sys.modules[name]
+
+
 @pytest.mark.parametrize("old", sorted(_moved.MOVED))
 def test_an_old_module_path_imports_with_a_deprecation_warning_and_gives_the_moved_objects(old):
     sys.modules.pop(old, None)

@@ -198,11 +198,13 @@ def test_critical_eps_of_constant_sample_equals_deterministic_runs_at_the_drawn_
     params = stochgear.GearParams()
     eps = np.round(np.arange(0.55, 0.80, 0.01), 10)
     noise, R, seed = ConstantSample(0.03, target="eps"), 4, 2
-    kw = dict(transient=200, periods=200, seed=seed)
-    ds = stochgear.lyapunov(params, eps, run=stochgear.Run(noise=noise, realisations=R), **kw)
+    averaging = stochgear.Averaging(transient=200, periods=200)
+    ds = stochgear.lyapunov(params, eps, stochgear.Run(noise=noise, realisations=R, seed=seed), averaging=averaging)
     crit = critical_eps(ds)
     draws = noise.draws(np.arange(R), seed)
-    det = stochgear.lyapunov(params, (eps[:, None] + draws[None, :]).ravel(), **kw)
+    det = stochgear.lyapunov(
+        params, (eps[:, None] + draws[None, :]).ravel(), stochgear.Run(seed=seed), averaging=averaging
+    )
     lle = det.lle.values.reshape(eps.size, R)
     se = det.lle_stderr.values.reshape(eps.size, R)
     K = det.zero_one_K.values.reshape(eps.size, R)
