@@ -1,8 +1,9 @@
 """Generic compiled batch integrators; they know nothing about gears."""
 
 from . import random
+from .chunks import chunk_size_for
 from .engine import ADAPTIVE_METHODS, FIXED_STEP_METHODS, METHODS, Solution, solve
-from .kernels import STATUS_MEANINGS, chunk_size_for
+from .kernels import STATUS_MEANINGS
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .recorders import (
     FirstPassage,

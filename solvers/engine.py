@@ -40,14 +40,13 @@ import numba
 import numpy as np
 
 from .checks import check_int, check_memory, check_real
+from .chunks import LANES, chunk_size_for
 from .kernels import (
-    LANES,
     STATUS_NONFINITE_OUTPUT,
     STATUS_OK,
     Kernel,
     _adaptive_kernel,
     _fixed_step_kernel,
-    chunk_size_for,
 )
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .recorders import Histogram, Maxima, Moments, Samples, StepRecorder, Tangent, Variational

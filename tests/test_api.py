@@ -53,8 +53,8 @@ def _function_lengths(path: Path):
         if isinstance(node, ast.FunctionDef):
             body = node.body
             doc = isinstance(body[0], ast.Expr) and isinstance(getattr(body[0], "value", None), ast.Constant)
-            start = body[1].lineno if doc and len(body) > 1 else body[0].lineno
-            yield node.name, node.end_lineno - start + 1
+            doc_lines = body[0].end_lineno - body[0].lineno + 1 if doc else 0
+            yield node.name, node.end_lineno - node.lineno + 1 - doc_lines
 
 
 def test_no_function_exceeds_120_lines():
@@ -64,11 +64,9 @@ def test_no_function_exceeds_120_lines():
 
 
 def test_no_module_exceeds_800_lines():
-    long = {
-        str(p.relative_to(PACKAGE.parent)): n
-        for p in PACKAGE.rglob("*.py")
-        if (n := len(p.read_text().splitlines())) > 800
-    }
+    paths = [*PACKAGE.rglob("*.py"), *(PACKAGE.parent / "solvers").glob("*.py")]
+    lines = {str(p.relative_to(PACKAGE.parent)): len(p.read_text().splitlines()) for p in paths}
+    long = {p: n for p, n in lines.items() if n > 800}
     assert long == {}
 
 

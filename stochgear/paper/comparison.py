@@ -191,21 +191,15 @@ def compare_readings(
         t0 = time.perf_counter()
         eps = np.linspace(0.0, 1.0, cfg.diagram_eps)
         kw = dict(transient=cfg.diagram_transient, record=cfg.diagram_record, lyapunov=True)
-        det = bifurcation(params, eps, Run(seed=seed, progress=progress), **kw)
+        run = Run(seed=seed, progress=progress)
+        det = bifurcation(params, eps, run, **kw)
         folder.dataset("diagram_deterministic.nc", det)
         diagrams = {}
         for name in readings:
-            diagrams[name] = bifurcation(
-                params,
-                eps,
-                Run(
-                    noise=reading(name, cfg.sigma, tau, target="eps"),
-                    realisations=cfg.diagram_realisations,
-                    seed=seed,
-                    progress=progress,
-                ),
-                **kw,
+            noisy = run.replace(
+                noise=reading(name, cfg.sigma, tau, target="eps"), realisations=cfg.diagram_realisations
             )
+            diagrams[name] = bifurcation(params, eps, noisy, **kw)
             folder.dataset(f"diagram_{name}.nc", diagrams[name])
         folder.figure(
             "diagrams.png",
