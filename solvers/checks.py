@@ -25,6 +25,7 @@ def check_int(value, name: str, minimum: int | None = None, maximum: int | None 
     Returns
     -------
     int
+        ``value`` as a Python int.
 
     Raises
     ------
@@ -71,6 +72,7 @@ def check_real(
     Returns
     -------
     float
+        ``value`` as a Python float.
 
     Raises
     ------

@@ -424,6 +424,7 @@ def check_seed(seed) -> int:
     Returns
     -------
     int
+        The seed as a Python int.
 
     Raises
     ------

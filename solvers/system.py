@@ -171,6 +171,7 @@ class System:
         Returns
         -------
         int
+            The quantity's row in what a recorder records.
 
         Raises
         ------
@@ -205,7 +206,7 @@ class System:
         Returns
         -------
         int
-            The number of entries compared.
+            How many entries were compared.
 
         Raises
         ------

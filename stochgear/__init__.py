@@ -21,50 +21,34 @@ so ``import stochgear`` costs milliseconds and a call pays only for what it need
 from importlib import metadata as _metadata
 
 from . import _moved
-from ._lazy import lazy_exports
+from ._lazy import by_module, lazy_exports
 
 # public name -> the module that defines it
-_EXPORTS = {
-    "zero_one_test": "stochgear.analysis.chaos",
-    "basins": "stochgear.analysis.basin",
-    "basin_fractions": "stochgear.analysis.basin",
-    "switching": "stochgear.analysis.transitions",
-    "bifurcation": "stochgear.analysis.response",
-    "hysteresis": "stochgear.analysis.response",
-    "simulate": "stochgear.analysis.response",
-    "Model": "stochgear.core.model",
-    "Run": "stochgear.core.run",
-    "Averaging": "stochgear.core.run",
-    "Gear": "stochgear.models.gear.pair",
-    "Density": "stochgear.analysis.indicators",
-    "Joint": "stochgear.analysis.indicators",
-    "Settle": "stochgear.analysis.basin",
-    "Problem": "stochgear.core.problem",
-    "build_problem": "stochgear.core.problem",
-    "critical_eps": "stochgear.analysis.readouts",
-    "d_bifurcations": "stochgear.analysis.readouts",
-    "diagram_indicators": "stochgear.analysis.readouts",
-    "onset_curve": "stochgear.paper.readings",
-    "p_bifurcations": "stochgear.analysis.readouts",
-    "psd": "stochgear.analysis.readouts",
-    "stationary_statistics": "stochgear.analysis.indicators",
-    "lyapunov": "stochgear.analysis.exponents",
-    "two_trajectory_lle": "stochgear.analysis.exponents",
-    "HELICAL": "stochgear.models.gear.forms",
-    "SPUR": "stochgear.models.gear.forms",
-    "GearModel": "stochgear.models.gear.forms",
-    "get_model": "stochgear.models.gear.forms",
-    "continuation": "stochgear.analysis.orbits",
-    "periodic_orbit": "stochgear.analysis.orbits",
-    "first_passage": "stochgear.analysis.passage",
-    "GearParams": "stochgear.models.gear.params",
-    "classify": "stochgear.analysis.periodicity",
-    "status_counts": "stochgear.core.status",
-    "SweepConfig": "stochgear.runs.sweep",
-    "run_sweep": "stochgear.runs.sweep",
-    "rerun": "stochgear.runs.regression",
-    "rerun_store": "stochgear.runs.regression",
-}
+_EXPORTS = by_module(
+    "stochgear",
+    {
+        "analysis.chaos": ("zero_one_test",),
+        "analysis.basin": ("basins", "basin_fractions", "Settle"),
+        "analysis.transitions": ("switching",),
+        "analysis.response": ("bifurcation", "hysteresis", "simulate"),
+        "core.model": ("Model",),
+        "core.run": ("Run", "Averaging"),
+        "models.gear.pair": ("Gear",),
+        "analysis.indicators": ("Density", "Joint", "stationary_statistics"),
+        "core.problem": ("Problem", "build_problem"),
+        "analysis.readouts": ("critical_eps", "d_bifurcations", "diagram_indicators", "p_bifurcations", "psd"),
+        "paper.readings": ("onset_curve",),
+        "analysis.exponents": ("lyapunov", "two_trajectory_lle"),
+        "models.gear.forms": ("HELICAL", "SPUR", "GearModel", "get_model"),
+        "analysis.orbits": ("continuation", "periodic_orbit"),
+        "analysis.passage": ("first_passage",),
+        "models.gear.params": ("GearParams",),
+        "analysis.periodicity": ("classify",),
+        "core.status": ("status_counts",),
+        "runs.sweep": ("SweepConfig", "run_sweep"),
+        "runs.regression": ("rerun", "rerun_store"),
+    },
+)
 # the subpackages, importable as attributes too (``stochgear.noise.readings.ConstantSample`` after ``import stochgear``)
 _SUBPACKAGES = ("core", "noise", "models", "analysis", "plotting", "runs", "paper", "cli")
 

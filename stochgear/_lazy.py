@@ -57,3 +57,21 @@ def lazy_exports(package: str, names: dict[str, str], moved: dict[str, str] | No
         return sorted(set(vars(sys.modules[package])) | set(names))
 
     return __getattr__, __dir__
+
+
+def by_module(prefix: str, table: dict[str, tuple[str, ...]]) -> dict[str, str]:
+    """A package's public names, listed by the module that defines them, as the name -> module table.
+
+    Parameters
+    ----------
+    prefix : str
+        The dotted package the modules lie in.
+    table : dict
+        Module, relative to ``prefix`` -> the names it defines.
+
+    Returns
+    -------
+    dict
+        Name -> the module's dotted name, in the table's order, for :func:`lazy_exports`.
+    """
+    return {name: f"{prefix}.{module}" for module, names in table.items() for name in names}

@@ -12,23 +12,21 @@
   classes, rules read from diagrams, and the system-independent estimators.
 """
 
-from stochgear._lazy import lazy_exports
+from stochgear._lazy import by_module, lazy_exports
 
-_EXPORTS = {
-    "simulate": "stochgear.analysis.response",
-    "bifurcation": "stochgear.analysis.response",
-    "hysteresis": "stochgear.analysis.response",
-    "lyapunov": "stochgear.analysis.exponents",
-    "two_trajectory_lle": "stochgear.analysis.exponents",
-    "stationary_statistics": "stochgear.analysis.indicators",
-    "periodic_orbit": "stochgear.analysis.orbits",
-    "continuation": "stochgear.analysis.orbits",
-    "first_passage": "stochgear.analysis.passage",
-    "basins": "stochgear.analysis.basin",
-    "basin_fractions": "stochgear.analysis.basin",
-    "switching": "stochgear.analysis.transitions",
-    "zero_one_test": "stochgear.analysis.chaos",
-    "classify": "stochgear.analysis.periodicity",
-}
+_EXPORTS = by_module(
+    "stochgear.analysis",
+    {
+        "response": ("simulate", "bifurcation", "hysteresis"),
+        "exponents": ("lyapunov", "two_trajectory_lle"),
+        "indicators": ("stationary_statistics",),
+        "orbits": ("periodic_orbit", "continuation"),
+        "passage": ("first_passage",),
+        "basin": ("basins", "basin_fractions"),
+        "transitions": ("switching",),
+        "chaos": ("zero_one_test",),
+        "periodicity": ("classify",),
+    },
+)
 __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -9,15 +9,15 @@
   manifest of a result, the per-path status codes, output folders whose files appear only when complete.
 """
 
-from stochgear._lazy import lazy_exports
+from stochgear._lazy import by_module, lazy_exports
 
-_EXPORTS = {
-    "Model": "stochgear.core.model",
-    "Cases": "stochgear.core.model",
-    "Problem": "stochgear.core.problem",
-    "build_problem": "stochgear.core.problem",
-    "Run": "stochgear.core.run",
-    "Averaging": "stochgear.core.run",
-}
+_EXPORTS = by_module(
+    "stochgear.core",
+    {
+        "model": ("Model", "Cases"),
+        "problem": ("Problem", "build_problem"),
+        "run": ("Run", "Averaging"),
+    },
+)
 __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -390,6 +390,7 @@ class Model(ModelBase):
         Returns
         -------
         int
+            The parameter's row in the per-path parameter array.
 
         Raises
         ------

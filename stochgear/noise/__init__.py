@@ -7,29 +7,23 @@
 * :mod:`~stochgear.noise.catalogue`: the readings by name, and noise models from a text spec.
 """
 
-from stochgear._lazy import lazy_exports
+from stochgear._lazy import by_module, lazy_exports
 
-_EXPORTS = {
-    "NoiseModel": "stochgear.noise.base",
-    "check_sigma": "stochgear.noise.base",
-    "Deterministic": "stochgear.noise.base",
-    "ConstantSample": "stochgear.noise.readings",
-    "PerCycle": "stochgear.noise.readings",
-    "WhiteNoise": "stochgear.noise.readings",
-    "Coloured": "stochgear.noise.readings",
-    "NOISE_MODELS": "stochgear.noise.readings",
-    "Combined": "stochgear.noise.combined",
-    "check_noise": "stochgear.noise.combined",
-    "targets": "stochgear.noise.combined",
-    "READINGS": "stochgear.noise.catalogue",
-    "READING_LABELS": "stochgear.noise.catalogue",
-    "reading": "stochgear.noise.catalogue",
-    "from_spec": "stochgear.noise.catalogue",
-}
+_EXPORTS = by_module(
+    "stochgear.noise",
+    {
+        "base": ("NoiseModel", "check_sigma", "Deterministic"),
+        "readings": ("ConstantSample", "PerCycle", "WhiteNoise", "Coloured", "NOISE_MODELS"),
+        "combined": ("Combined", "check_noise", "targets"),
+        "catalogue": ("READINGS", "READING_LABELS", "reading", "from_spec"),
+    },
+)
 # the names of the flat layout kept here for one release
-_MOVED = {
-    "NegativeStiffnessWarning": "stochgear.models.gear.checks",
-    "warn_if_stiffness_can_turn_negative": "stochgear.models.gear.checks",
-}
+_MOVED = by_module(
+    "stochgear",
+    {
+        "models.gear.checks": ("NegativeStiffnessWarning", "warn_if_stiffness_can_turn_negative"),
+    },
+)
 __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, _MOVED)

@@ -77,6 +77,7 @@ class NoiseModel:
         Returns
         -------
         int
+            The target's row in ``system``'s per-path parameters.
 
         Raises
         ------
@@ -201,9 +202,7 @@ class Deterministic(NoiseModel):
     def describe(self) -> dict:
         """``{"model": "Deterministic"}``: nothing is drawn, so no target is named.
 
-        Returns
-        -------
-        dict
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.describe`.
         """
         return {"model": type(self).__name__}
 
@@ -211,33 +210,13 @@ class Deterministic(NoiseModel):
     def is_random(self) -> bool:
         """``False``: nothing is drawn.
 
-        Returns
-        -------
-        bool
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.is_random`.
         """
         return False
 
     def prepare(self, P, realisation, seed, period, row):
         """``P`` unchanged, no engine keyword.
 
-        Parameters
-        ----------
-        P : ndarray (n_params, n_paths)
-            The per-path parameters.
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        period : float
-            The forcing period (the interval of a per-cycle redraw).
-        row : int
-            The target's parameter row.
-
-        Returns
-        -------
-        P : ndarray (n_params, n_paths)
-            The parameters the paths run with.
-        noise : dict
-            The keyword ``solve`` takes for it (``noise=`` or ``perturbation=``), empty for none.
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.prepare`.
         """
         return P, {}

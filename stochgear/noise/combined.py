@@ -137,16 +137,10 @@ class Combined:
 
         Parameters
         ----------
-        P : ndarray (n_params, n_paths)
-            The per-path parameters.
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        period : float
-            The forcing period (the interval of a per-cycle redraw).
+        P, realisation, seed, period
+            As :meth:`stochgear.noise.base.NoiseModel.prepare`.
         row : tuple of int
-            The targets' parameter rows (:meth:`target_row`).
+            The targets' parameter rows (:meth:`target_row`), one per model.
 
         Returns
         -------
@@ -167,12 +161,10 @@ class Combined:
 
         Parameters
         ----------
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
+        realisation, seed
+            As :meth:`stochgear.noise.base.NoiseModel.offset_range`.
         row : tuple of int
-            The targets' parameter rows.
+            The targets' parameter rows, one per model.
 
         Returns
         -------
@@ -187,14 +179,10 @@ class Combined:
 
         Parameters
         ----------
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        n_cycles : int
-            Forcing periods of the run.
+        realisation, seed, n_cycles
+            As :meth:`stochgear.noise.base.NoiseModel.inspect`.
         row : tuple of int
-            The targets' parameter rows.
+            The targets' parameter rows, one per model.
 
         Returns
         -------

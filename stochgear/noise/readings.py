@@ -58,25 +58,7 @@ class ConstantSample(NoiseModel):
     def prepare(self, P, realisation, seed, period, row):
         """``P`` with each realisation's draw added to row ``row``; no engine keyword.
 
-        Parameters
-        ----------
-        P : ndarray (n_params, n_paths)
-            The per-path parameters.
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        period : float
-            The forcing period (the interval of a per-cycle redraw).
-        row : int
-            The target's parameter row.
-
-        Returns
-        -------
-        P : ndarray (n_params, n_paths)
-            The parameters the paths run with.
-        noise : dict
-            The keyword ``solve`` takes for it (``noise=`` or ``perturbation=``), empty for none.
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.prepare`.
         """
         P = P.copy()
         P[row] += self.draws(realisation, seed, row)
@@ -85,39 +67,14 @@ class ConstantSample(NoiseModel):
     def offset_range(self, realisation, seed, row=0):
         """The drawn values themselves.
 
-        Parameters
-        ----------
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        row : int
-            The target's parameter row.
-
-        Returns
-        -------
-        ndarray (k,)
-            Offsets of the target from its base value.
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.offset_range`.
         """
         return self.draws(realisation, seed, row)
 
     def inspect(self, realisation, seed, n_cycles, row=0):
         """The drawn constant perturbation per realisation, dims ``(realisation,)``.
 
-        Parameters
-        ----------
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        n_cycles : int
-            Forcing periods of the run.
-        row : int
-            The target's parameter row.
-
-        Returns
-        -------
-        xarray.DataArray or None
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.inspect`.
         """
         import xarray as xr
 
@@ -173,25 +130,7 @@ class PerCycle(NoiseModel):
     def prepare(self, P, realisation, seed, period, row):
         """``P`` unchanged and a :class:`solvers.PiecewiseNormal` perturbation of row ``row``, redrawn every period.
 
-        Parameters
-        ----------
-        P : ndarray (n_params, n_paths)
-            The per-path parameters.
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        period : float
-            The forcing period (the interval of a per-cycle redraw).
-        row : int
-            The target's parameter row.
-
-        Returns
-        -------
-        P : ndarray (n_params, n_paths)
-            The parameters the paths run with.
-        noise : dict
-            The keyword ``solve`` takes for it (``noise=`` or ``perturbation=``), empty for none.
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.prepare`.
         """
         pert = solvers.PiecewiseNormal(
             param=row,
@@ -207,39 +146,14 @@ class PerCycle(NoiseModel):
     def offset_range(self, realisation, seed, row=0):
         """The truncation band ``+-truncate sigma``.
 
-        Parameters
-        ----------
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        row : int
-            The target's parameter row.
-
-        Returns
-        -------
-        ndarray (k,)
-            Offsets of the target from its base value.
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.offset_range`.
         """
         return np.array([-1.0, 1.0]) * self.truncate * self.sigma
 
     def inspect(self, realisation, seed, n_cycles, row=0):
         """The perturbation on each mesh cycle, dims ``(realisation, cycle)``.
 
-        Parameters
-        ----------
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        n_cycles : int
-            Forcing periods of the run.
-        row : int
-            The target's parameter row.
-
-        Returns
-        -------
-        xarray.DataArray or None
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.inspect`.
         """
         import xarray as xr
 
@@ -299,44 +213,14 @@ class WhiteNoise(NoiseModel):
     def offset_range(self, realisation, seed, row=0):
         """White noise has no pointwise value: no stiffness warning.
 
-        Parameters
-        ----------
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        row : int
-            The target's parameter row.
-
-        Returns
-        -------
-        ndarray (k,)
-            Offsets of the target from its base value.
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.offset_range`.
         """
         return np.zeros(1)
 
     def prepare(self, P, realisation, seed, period, row):
         """``P`` unchanged and a :class:`solvers.WhiteNoiseParam` of intensity ``intensity`` on row ``row``.
 
-        Parameters
-        ----------
-        P : ndarray (n_params, n_paths)
-            The per-path parameters.
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        period : float
-            The forcing period (the interval of a per-cycle redraw).
-        row : int
-            The target's parameter row.
-
-        Returns
-        -------
-        P : ndarray (n_params, n_paths)
-            The parameters the paths run with.
-        noise : dict
-            The keyword ``solve`` takes for it (``noise=`` or ``perturbation=``), empty for none.
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.prepare`.
         """
         return P, {
             "noise": solvers.WhiteNoiseParam(
@@ -398,25 +282,7 @@ class Coloured(NoiseModel):
     def prepare(self, P, realisation, seed, period, row):
         """``P`` unchanged and a :class:`solvers.OUParam` of ``sigma`` and ``tau`` on row ``row``.
 
-        Parameters
-        ----------
-        P : ndarray (n_params, n_paths)
-            The per-path parameters.
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        period : float
-            The forcing period (the interval of a per-cycle redraw).
-        row : int
-            The target's parameter row.
-
-        Returns
-        -------
-        P : ndarray (n_params, n_paths)
-            The parameters the paths run with.
-        noise : dict
-            The keyword ``solve`` takes for it (``noise=`` or ``perturbation=``), empty for none.
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.prepare`.
         """
         return P, {
             "noise": solvers.OUParam(
@@ -427,19 +293,7 @@ class Coloured(NoiseModel):
     def offset_range(self, realisation, seed, row=0):
         """Four standard deviations: beyond, the OU value is reached with probability < 1e-4 per sample.
 
-        Parameters
-        ----------
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        row : int
-            The target's parameter row.
-
-        Returns
-        -------
-        ndarray (k,)
-            Offsets of the target from its base value.
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.offset_range`.
         """
         return np.array([-4.0, 4.0]) * self.sigma
 

@@ -10,18 +10,23 @@
 * :mod:`~stochgear.paper.figures`: the sensitivity study's figures.
 """
 
-from stochgear._lazy import lazy_exports
+from stochgear._lazy import by_module, lazy_exports
 
-_EXPORTS = {
-    "StudyConfig": "stochgear.paper.reproduction",
-    "FULL": "stochgear.paper.reproduction",
-    "QUICK": "stochgear.paper.reproduction",
-    "reproduce": "stochgear.paper.reproduction",
-    "SWEEPS_ATOL": "stochgear.paper.reproduction",
-    "sweeps_differ": "stochgear.paper.reproduction",
-    "hysteresis_rows": "stochgear.paper.reproduction",
-    "eps02_rows": "stochgear.paper.reproduction",
-    "sigma_effects": "stochgear.paper.reproduction",
-}
+_EXPORTS = by_module(
+    "stochgear.paper",
+    {
+        "reproduction": (
+            "StudyConfig",
+            "FULL",
+            "QUICK",
+            "reproduce",
+            "SWEEPS_ATOL",
+            "sweeps_differ",
+            "hysteresis_rows",
+            "eps02_rows",
+            "sigma_effects",
+        ),
+    },
+)
 __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -7,36 +7,40 @@ style of :mod:`stochgear.plotting.style`.
 * :mod:`~stochgear.plotting.axes`: the helpers the figures share.
 """
 
-from stochgear._lazy import lazy_exports
+from stochgear._lazy import by_module, lazy_exports
 
-_EXPORTS = {
-    "plot_bifurcation": "stochgear.plotting.diagrams",
-    "plot_lle": "stochgear.plotting.diagrams",
-    "plot_bifurcation_lle": "stochgear.plotting.diagrams",
-    "plot_sweeps": "stochgear.plotting.diagrams",
-    "plot_pd_bifurcation": "stochgear.plotting.diagrams",
-    "plot_critical_eps": "stochgear.plotting.diagrams",
-    "plot_noisy_beside_deterministic": "stochgear.plotting.diagrams",
-    "plot_sigma_diagrams": "stochgear.plotting.diagrams",
-    "plot_lle_distributions": "stochgear.plotting.diagrams",
-    "plot_tau_sweep": "stochgear.plotting.diagrams",
-    "plot_indicator_curves": "stochgear.plotting.diagrams",
-    "plot_continuation": "stochgear.plotting.diagrams",
-    "plot_continuation_overview": "stochgear.plotting.diagrams",
-    "plot_poincare": "stochgear.plotting.responses",
-    "plot_peak_histogram": "stochgear.plotting.responses",
-    "plot_phase_portrait": "stochgear.plotting.responses",
-    "plot_time_history": "stochgear.plotting.responses",
-    "SPECTRUM_FLOOR": "stochgear.plotting.responses",
-    "plot_spectrum": "stochgear.plotting.responses",
-    "plot_overview": "stochgear.plotting.responses",
-    "plot_density": "stochgear.plotting.responses",
-    "plot_joint_density": "stochgear.plotting.responses",
-    "plot_psd": "stochgear.plotting.responses",
-    "attractor_colours": "stochgear.plotting.attractors",
-    "plot_basins": "stochgear.plotting.attractors",
-    "plot_basin_fractions": "stochgear.plotting.attractors",
-    "plot_residence": "stochgear.plotting.attractors",
-}
+_EXPORTS = by_module(
+    "stochgear.plotting",
+    {
+        "diagrams": (
+            "plot_bifurcation",
+            "plot_lle",
+            "plot_bifurcation_lle",
+            "plot_sweeps",
+            "plot_pd_bifurcation",
+            "plot_critical_eps",
+            "plot_noisy_beside_deterministic",
+            "plot_sigma_diagrams",
+            "plot_lle_distributions",
+            "plot_tau_sweep",
+            "plot_indicator_curves",
+            "plot_continuation",
+            "plot_continuation_overview",
+        ),
+        "responses": (
+            "plot_poincare",
+            "plot_peak_histogram",
+            "plot_phase_portrait",
+            "plot_time_history",
+            "SPECTRUM_FLOOR",
+            "plot_spectrum",
+            "plot_overview",
+            "plot_density",
+            "plot_joint_density",
+            "plot_psd",
+        ),
+        "attractors": ("attractor_colours", "plot_basins", "plot_basin_fractions", "plot_residence"),
+    },
+)
 __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

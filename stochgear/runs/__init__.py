@@ -7,14 +7,14 @@
 * :mod:`~stochgear.runs.warmup`: compile the standard compositions into the kernel cache.
 """
 
-from stochgear._lazy import lazy_exports
+from stochgear._lazy import by_module, lazy_exports
 
-_EXPORTS = {
-    "SweepConfig": "stochgear.runs.sweep",
-    "run_sweep": "stochgear.runs.sweep",
-    "rerun": "stochgear.runs.regression",
-    "rerun_store": "stochgear.runs.regression",
-    "compare": "stochgear.runs.regression",
-}
+_EXPORTS = by_module(
+    "stochgear.runs",
+    {
+        "sweep": ("SweepConfig", "run_sweep"),
+        "regression": ("rerun", "rerun_store", "compare"),
+    },
+)
 __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -12,18 +12,16 @@
 * :mod:`~stochgear.models.gear.checks`: the warning when a perturbation can make the stiffness negative.
 """
 
-from stochgear._lazy import lazy_exports
+from stochgear._lazy import by_module, lazy_exports
 
-_EXPORTS = {
-    "GearParams": "stochgear.models.gear.params",
-    "Gear": "stochgear.models.gear.pair",
-    "GearModel": "stochgear.models.gear.forms",
-    "HELICAL": "stochgear.models.gear.forms",
-    "SPUR": "stochgear.models.gear.forms",
-    "HELICAL_PHASE": "stochgear.models.gear.forms",
-    "SPUR_PHASE": "stochgear.models.gear.forms",
-    "get_model": "stochgear.models.gear.forms",
-    "NegativeStiffnessWarning": "stochgear.models.gear.checks",
-}
+_EXPORTS = by_module(
+    "stochgear.models.gear",
+    {
+        "params": ("GearParams",),
+        "pair": ("Gear",),
+        "forms": ("GearModel", "HELICAL", "SPUR", "HELICAL_PHASE", "SPUR_PHASE", "get_model"),
+        "checks": ("NegativeStiffnessWarning",),
+    },
+)
 __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -27,6 +27,22 @@ random phase modulation), and ``cos(theta)``, ``sin(theta + phi_h)`` take the pl
 column ``d a / d theta`` and a zero phase row, so the phase direction is neutral (a zero Lyapunov exponent,
 left out of the analyses' tangent vectors). Without noise a phase form is the time-forced model with
 ``theta = w t``.
+
+Kernel arguments. Every kernel function here and in :mod:`stochgear.models.gear.phase_kernels` takes, in
+this order, some of:
+
+* ``t`` (float): the time;
+* ``tt`` (tuple of float): the time terms ``(cos(w t), sin(w t + phi_h))`` of :func:`mesh_time_terms`
+  (the phase forms' are empty);
+* ``q`` (tuple of float): the system's constants, :data:`HELICAL_CONSTANTS` or :data:`SPUR_CONSTANTS`;
+* ``P`` (ndarray (5, lanes)): the per-path parameters ``eps, FT, Fe, z55, b`` (the phase forms' are
+  (6, lanes), ``w`` last);
+* ``X`` (ndarray (dim, lanes)): the states, ``dim`` 10 (helical) or 2 (spur), one more for a phase form;
+* the array written, column ``j`` only: ``D`` (dim, lanes) the drift, ``J`` (dim, dim, lanes) the
+  Jacobian, ``G`` (dim, lanes) the noise direction ``d a / d P[k]``, or ``out`` (dim, lanes) a derivative
+  along the vectors ``V`` (dim, lanes);
+* ``j`` (int): the lane (path) written;
+* ``k`` (int): the perturbed parameter row.
 """
 
 from __future__ import annotations
@@ -177,20 +193,7 @@ def helical_drift(t, tt, q, P, X, D, j):
 
     Parameters
     ----------
-    t : float
-        Time.
-    tt : tuple of float
-        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
-    q : tuple of float
-        The system's constants.
-    P : ndarray (5, lanes)
-        Per-path parameters ``eps, FT, Fe, z55, b``.
-    X : ndarray (dim, lanes)
-        States.
-    D : ndarray (10, lanes)
-        Output.
-    j : int
-        The lane (path) written.
+    t, tt, q, P, X, D, j : the kernel arguments (the module docstring lists them)
     """
     cwt = tt[0]
     swt = tt[1]
@@ -232,20 +235,7 @@ def helical_jacobian(t, tt, q, P, X, J, j):
 
     Parameters
     ----------
-    t : float
-        Time.
-    tt : tuple of float
-        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
-    q : tuple of float
-        The system's constants.
-    P : ndarray (5, lanes)
-        Per-path parameters ``eps, FT, Fe, z55, b``.
-    X : ndarray (dim, lanes)
-        States.
-    J : ndarray (10, 10, lanes)
-        Output.
-    j : int
-        The lane (path) written.
+    t, tt, q, P, X, J, j : the kernel arguments (the module docstring lists them)
     """
     for r in range(10):
         for c in range(10):
@@ -285,22 +275,7 @@ def helical_tangent(t, tt, q, P, X, V, out, j):
 
     Parameters
     ----------
-    t : float
-        Time.
-    tt : tuple of float
-        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
-    q : tuple of float
-        The system's constants.
-    P : ndarray (5, lanes)
-        Per-path parameters ``eps, FT, Fe, z55, b``.
-    X : ndarray (dim, lanes)
-        States.
-    V : ndarray (dim, lanes)
-        The vectors the derivative is taken along.
-    out : ndarray (10, lanes)
-        Output.
-    j : int
-        The lane (path) written.
+    t, tt, q, P, X, V, out, j : the kernel arguments (the module docstring lists them)
     """
     tb = q[H_TANB]
     rp = q[H_RP]
@@ -331,22 +306,7 @@ def helical_noise_direction(t, tt, q, P, X, G, j, k):
 
     Parameters
     ----------
-    t : float
-        Time.
-    tt : tuple of float
-        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
-    q : tuple of float
-        The system's constants.
-    P : ndarray (5, lanes)
-        Per-path parameters ``eps, FT, Fe, z55, b``.
-    X : ndarray (dim, lanes)
-        States.
-    G : ndarray (10, lanes)
-        Output.
-    j : int
-        The lane (path) written.
-    k : int
-        The perturbed parameter row.
+    t, tt, q, P, X, G, j, k : the kernel arguments (the module docstring lists them)
     """
     # every candidate is computed and the row selects (no branch: the loop over j stays vectorised)
     force = (k == P_EPS) or (k == P_B)  # the targets that act through the mesh force k55 f(x9)
@@ -370,24 +330,7 @@ def helical_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
 
     Parameters
     ----------
-    t : float
-        Time.
-    tt : tuple of float
-        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
-    q : tuple of float
-        The system's constants.
-    P : ndarray (5, lanes)
-        Per-path parameters ``eps, FT, Fe, z55, b``.
-    X : ndarray (dim, lanes)
-        States.
-    V : ndarray (dim, lanes)
-        The vectors the derivative is taken along.
-    out : ndarray (10, lanes)
-        Output.
-    j : int
-        The lane (path) written.
-    k : int
-        The perturbed parameter row.
+    t, tt, q, P, X, V, out, j, k : the kernel arguments (the module docstring lists them)
     """
     o2 = 0.0
     o4 = 0.0
@@ -436,22 +379,7 @@ def spur_noise_direction(t, tt, q, P, X, G, j, k):
 
     Parameters
     ----------
-    t : float
-        Time.
-    tt : tuple of float
-        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
-    q : tuple of float
-        The system's constants.
-    P : ndarray (5, lanes)
-        Per-path parameters ``eps, FT, Fe, z55, b``.
-    X : ndarray (dim, lanes)
-        States.
-    G : ndarray (2, lanes)
-        Output.
-    j : int
-        The lane (path) written.
-    k : int
-        The perturbed parameter row.
+    t, tt, q, P, X, G, j, k : the kernel arguments (the module docstring lists them)
     """
     # every candidate is computed and the row selects (no branch: the loop over j stays vectorised)
     x, b = X[0, j], P[P_B, j]
@@ -469,24 +397,7 @@ def spur_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
 
     Parameters
     ----------
-    t : float
-        Time.
-    tt : tuple of float
-        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
-    q : tuple of float
-        The system's constants.
-    P : ndarray (5, lanes)
-        Per-path parameters ``eps, FT, Fe, z55, b``.
-    X : ndarray (dim, lanes)
-        States.
-    V : ndarray (dim, lanes)
-        The vectors the derivative is taken along.
-    out : ndarray (2, lanes)
-        Output.
-    j : int
-        The lane (path) written.
-    k : int
-        The perturbed parameter row.
+    t, tt, q, P, X, V, out, j, k : the kernel arguments (the module docstring lists them)
     """
     out[0, j] = 0.0
     out[1, j] = 0.0
@@ -502,20 +413,7 @@ def spur_drift(t, tt, q, P, X, D, j):
 
     Parameters
     ----------
-    t : float
-        Time.
-    tt : tuple of float
-        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
-    q : tuple of float
-        The system's constants.
-    P : ndarray (5, lanes)
-        Per-path parameters ``eps, FT, Fe, z55, b``.
-    X : ndarray (dim, lanes)
-        States.
-    D : ndarray (2, lanes)
-        Output.
-    j : int
-        The lane (path) written.
+    t, tt, q, P, X, D, j : the kernel arguments (the module docstring lists them)
     """
     w = q[S_W]
     x = X[0, j]
@@ -531,20 +429,7 @@ def spur_jacobian(t, tt, q, P, X, J, j):
 
     Parameters
     ----------
-    t : float
-        Time.
-    tt : tuple of float
-        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
-    q : tuple of float
-        The system's constants.
-    P : ndarray (5, lanes)
-        Per-path parameters ``eps, FT, Fe, z55, b``.
-    X : ndarray (dim, lanes)
-        States.
-    J : ndarray (2, 2, lanes)
-        Output.
-    j : int
-        The lane (path) written.
+    t, tt, q, P, X, J, j : the kernel arguments (the module docstring lists them)
     """
     J[0, 0, j] = 0.0
     J[0, 1, j] = 1.0
@@ -558,22 +443,7 @@ def spur_tangent(t, tt, q, P, X, V, out, j):
 
     Parameters
     ----------
-    t : float
-        Time.
-    tt : tuple of float
-        The time terms ``(cos(w t), sin(w t + phi_h))`` (:func:`mesh_time_terms`).
-    q : tuple of float
-        The system's constants.
-    P : ndarray (5, lanes)
-        Per-path parameters ``eps, FT, Fe, z55, b``.
-    X : ndarray (dim, lanes)
-        States.
-    V : ndarray (dim, lanes)
-        The vectors the derivative is taken along.
-    out : ndarray (2, lanes)
-        Output.
-    j : int
-        The lane (path) written.
+    t, tt, q, P, X, V, out, j : the kernel arguments (the module docstring lists them)
     """
     kd = (1.0 - P[P_EPS, j] * tt[0]) * backlash_slope(X[0, j], P[P_B, j])  # d(k55 f)/dx
     out[0, j] = V[1, j]

@@ -156,6 +156,7 @@ class Gear(ModelBase):
         Returns
         -------
         int
+            The row of ``eps``.
 
         Raises
         ------

@@ -1,5 +1,9 @@
 """The gear's phase forms: the mesh phase ``theta`` as a state with ``theta' = w``, the forcing read as
-``cos(theta)`` and ``sin(theta + phi_h)``, for a perturbed mesh frequency ``w``."""
+``cos(theta)`` and ``sin(theta + phi_h)``, for a perturbed mesh frequency ``w``.
+
+The kernel arguments are those of :mod:`stochgear.models.gear.kernels` (its docstring), with ``tt`` empty
+(:func:`no_time_terms`), ``P`` (6, lanes) with ``w`` last, and ``X`` (dim + 1, lanes) with the phase last.
+"""
 
 from __future__ import annotations
 
@@ -108,20 +112,7 @@ def helical_phase_drift(t, tt, q, P, X, D, j):
 
     Parameters
     ----------
-    t : float
-        Time.
-    tt : tuple
-        Empty (:func:`no_time_terms`).
-    q : tuple of float
-        The system's constants.
-    P : ndarray (6, lanes)
-        Per-path parameters ``eps, FT, Fe, z55, b, w``.
-    X : ndarray (11, lanes)
-        States (``x1 .. x10, theta``).
-    D : ndarray (11, lanes)
-        Output.
-    j : int
-        The lane (path) written.
+    t, tt, q, P, X, D, j : the kernel arguments (the module docstring)
     """
     helical_drift(t, mesh_phase_terms(X[10, j], q, H_COS_PHI), q, P, X, D, j)
     D[10, j] = P[P_W, j]
@@ -134,15 +125,7 @@ def helical_phase_jacobian(t, tt, q, P, X, J, j):
 
     Parameters
     ----------
-    t : float
-    tt : tuple
-        Empty.
-    q : tuple of float
-    P : ndarray (6, lanes)
-    X : ndarray (11, lanes)
-    J : ndarray (11, 11, lanes)
-        Output.
-    j : int
+    t, tt, q, P, X, J, j : the kernel arguments (the module docstring)
     """
     ph = mesh_phase_terms(X[10, j], q, H_COS_PHI)
     helical_jacobian(t, ph, q, P, X, J, j)
@@ -164,16 +147,7 @@ def helical_phase_tangent(t, tt, q, P, X, V, out, j):
 
     Parameters
     ----------
-    t : float
-    tt : tuple
-        Empty.
-    q : tuple of float
-    P : ndarray (6, lanes)
-    X : ndarray (11, lanes)
-    V : ndarray (11, lanes)
-    out : ndarray (11, lanes)
-        Output.
-    j : int
+    t, tt, q, P, X, V, out, j : the kernel arguments (the module docstring)
     """
     ph = mesh_phase_terms(X[10, j], q, H_COS_PHI)
     helical_tangent(t, ph, q, P, X, V, out, j)
@@ -190,17 +164,7 @@ def helical_phase_noise_direction(t, tt, q, P, X, G, j, k):
 
     Parameters
     ----------
-    t : float
-    tt : tuple
-        Empty.
-    q : tuple of float
-    P : ndarray (6, lanes)
-    X : ndarray (11, lanes)
-    G : ndarray (11, lanes)
-        Output.
-    j : int
-    k : int
-        The perturbed parameter row.
+    t, tt, q, P, X, G, j, k : the kernel arguments (the module docstring)
     """
     helical_noise_direction(t, mesh_phase_terms(X[10, j], q, H_COS_PHI), q, P, X, G, j, k)
     on_phase = k == P_W
@@ -215,18 +179,7 @@ def helical_phase_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
 
     Parameters
     ----------
-    t : float
-    tt : tuple
-        Empty.
-    q : tuple of float
-    P : ndarray (6, lanes)
-    X : ndarray (11, lanes)
-    V : ndarray (11, lanes)
-    out : ndarray (11, lanes)
-        Output.
-    j : int
-    k : int
-        The perturbed parameter row.
+    t, tt, q, P, X, V, out, j, k : the kernel arguments (the module docstring)
     """
     ph = mesh_phase_terms(X[10, j], q, H_COS_PHI)
     helical_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
@@ -257,17 +210,7 @@ def spur_phase_drift(t, tt, q, P, X, D, j):
 
     Parameters
     ----------
-    t : float
-    tt : tuple
-        Empty (:func:`no_time_terms`).
-    q : tuple of float
-    P : ndarray (6, lanes)
-        Per-path parameters ``eps, FT, Fe, z55, b, w``.
-    X : ndarray (3, lanes)
-        States (``x, v, theta``).
-    D : ndarray (3, lanes)
-        Output.
-    j : int
+    t, tt, q, P, X, D, j : the kernel arguments (the module docstring)
     """
     spur_drift(t, mesh_phase_terms(X[2, j], q, S_COS_PHI), q, P, X, D, j)
     D[2, j] = P[P_W, j]
@@ -279,15 +222,7 @@ def spur_phase_jacobian(t, tt, q, P, X, J, j):
 
     Parameters
     ----------
-    t : float
-    tt : tuple
-        Empty.
-    q : tuple of float
-    P : ndarray (6, lanes)
-    X : ndarray (3, lanes)
-    J : ndarray (3, 3, lanes)
-        Output.
-    j : int
+    t, tt, q, P, X, J, j : the kernel arguments (the module docstring)
     """
     ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
     spur_jacobian(t, ph, q, P, X, J, j)
@@ -305,16 +240,7 @@ def spur_phase_tangent(t, tt, q, P, X, V, out, j):
 
     Parameters
     ----------
-    t : float
-    tt : tuple
-        Empty.
-    q : tuple of float
-    P : ndarray (6, lanes)
-    X : ndarray (3, lanes)
-    V : ndarray (3, lanes)
-    out : ndarray (3, lanes)
-        Output.
-    j : int
+    t, tt, q, P, X, V, out, j : the kernel arguments (the module docstring)
     """
     ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
     spur_tangent(t, ph, q, P, X, V, out, j)
@@ -329,17 +255,7 @@ def spur_phase_noise_direction(t, tt, q, P, X, G, j, k):
 
     Parameters
     ----------
-    t : float
-    tt : tuple
-        Empty.
-    q : tuple of float
-    P : ndarray (6, lanes)
-    X : ndarray (3, lanes)
-    G : ndarray (3, lanes)
-        Output.
-    j : int
-    k : int
-        The perturbed parameter row.
+    t, tt, q, P, X, G, j, k : the kernel arguments (the module docstring)
     """
     spur_noise_direction(t, mesh_phase_terms(X[2, j], q, S_COS_PHI), q, P, X, G, j, k)
     on_phase = k == P_W
@@ -354,18 +270,7 @@ def spur_phase_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
 
     Parameters
     ----------
-    t : float
-    tt : tuple
-        Empty.
-    q : tuple of float
-    P : ndarray (6, lanes)
-    X : ndarray (3, lanes)
-    V : ndarray (3, lanes)
-    out : ndarray (3, lanes)
-        Output.
-    j : int
-    k : int
-        The perturbed parameter row.
+    t, tt, q, P, X, V, out, j, k : the kernel arguments (the module docstring)
     """
     ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
     spur_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
