@@ -265,15 +265,11 @@ def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
 
     def recorders(n, start):  # as stationary_statistics sets them up: densities on 64 points per period
         lo9, hi9 = np.full(n, 0.7), np.full(n, 1.4)
-        return dict(
-            moments=solvers.Moments((x9, x10, force, drive, back), start, 10, spp // 64),
-            histograms=[
-                solvers.Histogram((x9,), (lo9,), (hi9,), (240,), start, spp // 64),
-                solvers.Histogram(
-                    (x9, x10), (lo9, np.full(n, -0.5)), (hi9, np.full(n, 0.5)), (60, 60), start, spp // 64
-                ),
-            ],
-        )
+        return [
+            solvers.Moments((x9, x10, force, drive, back), start, 10, spp // 64),
+            solvers.Histogram((x9,), (lo9,), (hi9,), (240,), start, spp // 64),
+            solvers.Histogram((x9, x10), (lo9, np.full(n, -0.5)), (hi9, np.full(n, 0.5)), (60, 60), start, spp // 64),
+        ]
 
     n_white = 100 if quick else 1000
     cases = {
@@ -294,10 +290,10 @@ def indicators_benchmark(params, eps, spp, repeats, *, quick: bool):
             t_span=(0.0, (tr + per) * T),
             method=c["method"],
             dt=T / spp,
-            samples=[solvers.Samples(tr * T, T, per)],
+            record=[solvers.Samples(tr * T, T, per)],
             **c["engine"],
         )
-        st_run = dict(run, **recorders(n, tr * T))
+        st_run = dict(run, record=run["record"] + recorders(n, tr * T))
         for _ in range(2):  # compile, then measure interleaved
             plain = best_of(1, lambda: solvers.solve(system, x0, c["P"], q, **run))[0]
             stats = best_of(1, lambda: solvers.solve(system, x0, c["P"], q, **st_run))[0]
@@ -405,7 +401,7 @@ def sde_benchmark(params, *, quick: bool, repeats: int):
         ts=np.array([0.0, t_periods * T]),
         dt=T / spp,
         method="euler",
-        seed=0,
+        brownian=0,
     )
     torch_rate = n * t_periods * spp / (time.perf_counter() - t0) / 1e6
     t0 = time.perf_counter()

@@ -24,15 +24,12 @@ time with the teeth apart, and the dynamic load factor (max over mean mesh force
 ``combined.png`` and ``combined.md`` (table and findings) into ``--out``.
 """
 
-import argparse
-import time
-
 import numpy as np
 import xarray as xr
 
 import stochgear as sg
 from stochgear.noise.readings import Coloured, ConstantSample
-from stochgear.paper.readings import indicator_table, indicators_by_perturbation, write_indicator_study
+from stochgear.paper.readings import IndicatorStudy, indicator_table
 
 FULL = dict(eps=np.round(np.linspace(0.30, 0.70, 21), 4), realisations=12, transient=300, periods=300)
 QUICK = dict(eps=np.array([0.3, 0.5, 0.6]), realisations=2, transient=30, periods=40)
@@ -61,39 +58,20 @@ def perturbations(params: sg.GearParams, sigma: float, tau_periods: float) -> di
     return {"deterministic": None, "stiffness": stiffness, "torque": torque, "both": [stiffness, torque]}
 
 
-def run_study(params, sigma, tau_periods, *, eps, realisations, transient, periods, seed=0, progress=False):
-    """The indicators of each perturbation over ``eps`` (module docstring).
+def study_attrs(params: sg.GearParams, sigma: float, tau_periods: float) -> dict:
+    """The study's attributes: ``sigma``, the matched torque ``sigma_torque`` and ``tau_periods``.
 
     Parameters
     ----------
     params : GearParams
     sigma, tau_periods : float
         As in :func:`perturbations`.
-    eps : array_like (n_eps,)
-    realisations : int
-    transient, periods : int
-        Mesh periods discarded, then averaged over.
-    seed : int
-    progress : bool
 
     Returns
     -------
-    xarray.Dataset
-        Over (perturbation, eps): ``complex_share``, ``contact_loss``, ``dynamic_load_factor`` (realisation
-        means); over perturbation: ``onset``, ``onset_low``, ``onset_high``, ``onset_found``.
+    dict
     """
-    out = indicators_by_perturbation(
-        params,
-        perturbations(params, sigma, tau_periods),
-        eps,
-        realisations=realisations,
-        transient=transient,
-        periods=periods,
-        seed=seed,
-        progress=progress,
-    )
-    out.attrs.update(sigma=sigma, sigma_torque=sigma * params.FT / np.sqrt(2.0), tau_periods=tau_periods)
-    return out
+    return dict(sigma=sigma, sigma_torque=sigma * params.FT / np.sqrt(2.0), tau_periods=tau_periods)
 
 
 def report(study: xr.Dataset) -> str:
@@ -102,7 +80,7 @@ def report(study: xr.Dataset) -> str:
     Parameters
     ----------
     study : xarray.Dataset
-        From :func:`run_study`.
+        From :meth:`stochgear.paper.readings.IndicatorStudy.run`.
 
     Returns
     -------
@@ -143,28 +121,30 @@ def report(study: xr.Dataset) -> str:
     return "\n".join(lines) + "\n"
 
 
+STUDY = IndicatorStudy(
+    name="combined",
+    title="stiffness, torque and both: indicators over eps",
+    strength=("--sigma", 0.03, "sd of the stiffness amplitude's draw"),
+    perturbations=perturbations,
+    attrs=study_attrs,
+    report=report,
+    full=FULL,
+    quick=QUICK,
+)
+
+
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="results/combined")
-    parser.add_argument("--quick", action="store_true", help="three eps, two realisations, short runs")
-    parser.add_argument("--sigma", type=float, default=0.03, help="sd of the stiffness amplitude's draw")
-    parser.add_argument("--tau", type=float, default=1.0, help="torque correlation time in mesh periods")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--no-progress", action="store_true")
-    args = parser.parse_args(argv)
-    t0 = time.perf_counter()
-    study = run_study(
-        sg.GearParams(),
-        args.sigma,
-        args.tau,
-        seed=args.seed,
-        progress=not args.no_progress,
-        **(QUICK if args.quick else FULL),
-    )
-    text = report(study)
-    out = write_indicator_study(study, args.out, "combined", "stiffness, torque and both: indicators over eps", text)
-    print(text)
-    print(f"combined-noise study finished in {time.perf_counter() - t0:.1f} s; results in {out}/")
+    """Run the study from the command line (module docstring).
+
+    Parameters
+    ----------
+    argv : list of str or None
+
+    Returns
+    -------
+    xarray.Dataset
+    """
+    return STUDY.main(argv, __doc__)
 
 
 if __name__ == "__main__":

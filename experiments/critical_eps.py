@@ -44,9 +44,8 @@ def main(argv=None):
         )
         readings = ("constant", "per-cycle", "coloured", "white")
     t0 = time.perf_counter()
-    curves = onset_by_reading(
-        sg.GearParams(), eps, sigmas, readings, realisations=R, seed=args.seed, transient=transient, periods=periods
-    )
+    run, averaging = sg.Run(realisations=R, seed=args.seed), sg.Averaging(transient=transient, periods=periods)
+    curves = onset_by_reading(sg.GearParams(), eps, sigmas, readings, run=run, averaging=averaging)
     concat_readings(curves).to_netcdf(out / "critical_eps.nc")
     figures.plot_critical_eps({READING_LABELS[k]: v for k, v in curves.items()}).savefig(
         out / "critical_eps.png", dpi=120

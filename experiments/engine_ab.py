@@ -45,8 +45,10 @@ q = HELICAL.constants(p)
 noise = solvers.WhiteNoiseParam(param=0, sigma=np.full(n, 0.03), realisation=np.arange(n), seed=1)
 tangent = solvers.Tangent(vectors=1, interval=T, start=0.0, count=periods - 1)
 out, bits = {}, {}
+# the recorders' keyword of this tree's solve: record=[...] since 0.2, tangent= before
+tangent_kw = {"record": [tangent]} if hasattr(solvers, "Options") else {"tangent": tangent}
 for label, method, kw in (("rk4", "rk4", {}), ("em", "em", {"noise": noise}), ("srk", "srk", {"noise": noise}),
-                          ("rk4 + tangent", "rk4", {"tangent": tangent})):
+                          ("rk4 + tangent", "rk4", tangent_kw)):
     times, cpus = [], []
     for _ in range(5):
         t0, c0 = time.perf_counter(), time.process_time()

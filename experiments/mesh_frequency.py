@@ -20,15 +20,12 @@ realisations, the onset of complex response, the time with the teeth apart and t
 ``mesh_frequency.png`` and ``mesh_frequency.md`` into ``--out``.
 """
 
-import argparse
-import time
-
 import numpy as np
 import xarray as xr
 
 import stochgear as sg
 from stochgear.noise.catalogue import reading
-from stochgear.paper.readings import indicator_table, indicators_by_perturbation, write_indicator_study
+from stochgear.paper.readings import IndicatorStudy, indicator_table
 
 FULL = dict(eps=np.round(np.linspace(0.30, 0.70, 21), 4), realisations=12, transient=300, periods=300)
 QUICK = dict(eps=np.array([0.3, 0.6]), realisations=2, transient=30, periods=40)
@@ -60,39 +57,20 @@ def perturbations(params: sg.GearParams, relative: float, tau_periods: float) ->
     return {"deterministic": None} | {name: reading(kind, sigma_w, tau, target="w") for name, kind in READINGS.items()}
 
 
-def run_study(params, relative, tau_periods, *, eps, realisations, transient, periods, seed=0, progress=False):
-    """The indicators of each reading over ``eps``.
+def study_attrs(params: sg.GearParams, relative: float, tau_periods: float) -> dict:
+    """The study's attributes: ``relative``, ``sigma_w`` and ``tau_periods``.
 
     Parameters
     ----------
     params : GearParams
     relative, tau_periods : float
         As in :func:`perturbations`.
-    eps : array_like (n_eps,)
-    realisations : int
-    transient, periods : int
-        Mesh periods discarded, then averaged over.
-    seed : int
-    progress : bool
 
     Returns
     -------
-    xarray.Dataset
-        :func:`stochgear.paper.readings.indicators_by_perturbation`'s, with ``relative``, ``sigma_w`` and
-        ``tau_periods`` in its attributes.
+    dict
     """
-    out = indicators_by_perturbation(
-        params,
-        perturbations(params, relative, tau_periods),
-        eps,
-        realisations=realisations,
-        transient=transient,
-        periods=periods,
-        seed=seed,
-        progress=progress,
-    )
-    out.attrs.update(relative=relative, sigma_w=relative * params.w, tau_periods=tau_periods)
-    return out
+    return dict(relative=relative, sigma_w=relative * params.w, tau_periods=tau_periods)
 
 
 def report(study: xr.Dataset) -> str:
@@ -101,7 +79,7 @@ def report(study: xr.Dataset) -> str:
     Parameters
     ----------
     study : xarray.Dataset
-        From :func:`run_study`.
+        From :meth:`stochgear.paper.readings.IndicatorStudy.run`.
 
     Returns
     -------
@@ -135,28 +113,30 @@ def report(study: xr.Dataset) -> str:
     return "\n".join(lines) + "\n"
 
 
+STUDY = IndicatorStudy(
+    name="mesh_frequency",
+    title="a random mesh frequency: indicators over eps",
+    strength=("--relative", 0.01, "sd of the frequency over w"),
+    perturbations=perturbations,
+    attrs=study_attrs,
+    report=report,
+    full=FULL,
+    quick=QUICK,
+)
+
+
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="results/mesh_frequency")
-    parser.add_argument("--quick", action="store_true", help="two eps, two realisations, short runs")
-    parser.add_argument("--relative", type=float, default=0.01, help="sd of the frequency over w")
-    parser.add_argument("--tau", type=float, default=1.0, help="OU correlation time in mesh periods")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--no-progress", action="store_true")
-    args = parser.parse_args(argv)
-    t0 = time.perf_counter()
-    study = run_study(
-        sg.GearParams(),
-        args.relative,
-        args.tau,
-        seed=args.seed,
-        progress=not args.no_progress,
-        **(QUICK if args.quick else FULL),
-    )
-    text = report(study)
-    out = write_indicator_study(study, args.out, "mesh_frequency", "a random mesh frequency: indicators over eps", text)
-    print(text)
-    print(f"mesh-frequency study finished in {time.perf_counter() - t0:.1f} s; results in {out}/")
+    """Run the study from the command line (module docstring).
+
+    Parameters
+    ----------
+    argv : list of str or None
+
+    Returns
+    -------
+    xarray.Dataset
+    """
+    return STUDY.main(argv, __doc__)
 
 
 if __name__ == "__main__":

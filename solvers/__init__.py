@@ -1,6 +1,7 @@
 """Generic compiled batch integrators; they know nothing about gears."""
 
 from . import random
+from .arguments import Options
 from .chunks import chunk_size_for
 from .engine import ADAPTIVE_METHODS, FIXED_STEP_METHODS, METHODS, Solution, solve
 from .kernels import STATUS_MEANINGS
@@ -21,6 +22,7 @@ from .system import System
 from .tableau import DOPRI5, EULER, HEUN, RK4, TABLEAUX, Tableau, max_stable_step
 
 __all__ = [
+    "Options",
     "System",
     "Samples",
     "Maxima",

@@ -39,6 +39,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from .arguments import Options, fold_legacy, sort_noise, sort_records
 from .checks import check_int, check_memory, check_real
 from .chunks import LANES, chunk_size_for
 from .kernels import (
@@ -48,8 +49,8 @@ from .kernels import (
     _adaptive_kernel,
     _fixed_step_kernel,
 )
-from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
-from .recorders import Histogram, Maxima, Moments, Samples, StepRecorder, Tangent, Variational
+from .perturbations import OUParam, WhiteNoiseParam
+from .recorders import Histogram, Maxima, Moments, StepRecorder, Variational
 from .schemes import METHOD_TABLE, check_method
 from .system import System
 
@@ -157,24 +158,14 @@ class _Noises:
         return tuple(int(x.param) for x in self.white + self.ou + self.piecewise)
 
 
-def _as_tuple(value, types: tuple, name: str) -> tuple:
-    """``value`` (one object of ``types``, a sequence of them, or ``None``) as a tuple."""
-    items = () if value is None else tuple(value) if isinstance(value, (list, tuple)) else (value,)
-    for item in items:
-        if not isinstance(item, types):
-            allowed = " or ".join(t.__name__ for t in types)
-            raise ValueError(f"{name} must be {allowed}, a sequence of them, or None; got {type(item).__name__}")
-    return items
-
-
-def _checked_noises(system: System, method: str, noise, perturbation) -> tuple[_Noises, object]:
-    """The run's noises and the method's :class:`~solvers.schemes.Method`, checked against them and
-    against what the system defines: distinct parameter rows, one calculus, the directions the scheme uses."""
-    noises = _as_tuple(noise, (WhiteNoiseParam, OUParam), "noise")
+def _checked_noises(system: System, method: str, noises: tuple, piecewise: tuple) -> tuple[_Noises, object]:
+    """The run's noises (:func:`solvers.arguments.sort_noise`) and the method's
+    :class:`~solvers.schemes.Method`, checked against them and against what the system defines: distinct
+    parameter rows, one calculus, the directions the scheme uses."""
     found = _Noises(
         white=tuple(x for x in noises if isinstance(x, WhiteNoiseParam)),
         ou=tuple(x for x in noises if isinstance(x, OUParam)),
-        piecewise=_as_tuple(perturbation, (PiecewiseNormal,), "perturbation"),
+        piecewise=piecewise,
     )
     rows = found.rows
     if len(set(rows)) != len(rows):
@@ -530,21 +521,11 @@ def solve(
     t_span: tuple[float, float],
     method: str = "rk4",
     dt: float | None = None,
-    samples: tuple[Samples, ...] | list[Samples] = (),
-    maxima: Maxima | None = None,
-    perturbation: PiecewiseNormal | tuple | None = None,
-    noise: WhiteNoiseParam | OUParam | tuple | None = None,
-    tangent: Tangent | None = None,
-    variational: Variational | None = None,
-    moments: Moments | None = None,
-    histograms: tuple[Histogram, ...] | list[Histogram] = (),
-    recorders: tuple[StepRecorder, ...] | list[StepRecorder] = (),
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
-    max_steps: int = 50_000_000,
-    bound: float = 1e6,
-    chunk_size: int | None = None,
+    record=(),
+    noise=None,
+    options: Options = Options(),
     progress=None,
+    **legacy,
 ) -> Solution:
     """Integrate ``n_paths`` paths of ``system`` from ``t_span[0]`` to ``t_span[1]``.
 
@@ -568,51 +549,41 @@ def solve(
         ``dt`` (or ``(t1 - t0) / 1000``); steps land on every sample time and edge.
     dt : float or None
         The fixed step (fixed-step methods, required), or the first step of ``dopri5``.
-    samples : sequence of Samples
-        Times at which the state is stored (Hermite-interpolated between steps of an ODE method).
-    maxima : Maxima or None
-        Local maxima of one coordinate (value and time), from the step's cubic interpolant.
-    perturbation : PiecewiseNormal, sequence of them, or None
-        Parameters redrawn on every interval (the ODE between the edges); several share
-        their interval and start.
-    noise : WhiteNoiseParam, OUParam, a sequence of them, or None
+    record : recorder or sequence of recorders
+        What is recorded (:mod:`solvers.recorders`), each told by its type
+        (:func:`solvers.arguments.sort_records`): :class:`Samples`, times at which the state is stored
+        (Hermite-interpolated between steps of an ODE method); :class:`Maxima`, local maxima of one
+        coordinate (value and time) from the step's cubic interpolant; :class:`Tangent`, tangent vectors
+        integrated with the state by the linearisation of the same scheme (fixed-step methods; needs
+        ``system.tangent`` or ``system.jacobian``, and ``noise_direction_jvp`` under white noise);
+        :class:`Variational`, the variational equations from ``t0`` to ``t1`` (not renormalised): the
+        derivative of the flow map with respect to the initial state and, optionally, one parameter
+        (Runge-Kutta methods without white noise, not together with ``tangent``; fixed step, the exact
+        derivative of the discrete map, or ``dopri5``, whose error norm then includes the columns);
+        :class:`Moments`, streamed power sums (and extremes) of chosen quantities, and :class:`Histogram`,
+        streamed occupation counts of one quantity or a pair (fixed-step methods); a
+        :class:`~solvers.recorders.StepRecorder` (:class:`~solvers.recorders.FirstPassage`, ...) with
+        compiled functions of its own, called at every step point (fixed-step methods), whose results
+        are ``Solution.recorded``.
+    noise : WhiteNoiseParam, OUParam, PiecewiseNormal, a sequence of them, or None
         White noise on parameters (methods ``srk``, ``milstein``, ``em``, ``heun``; see
         :mod:`solvers.schemes`; several white noises are the columns of a vector Wiener
-        process, and Milstein and ``srk`` need them to commute) and Ornstein-Uhlenbeck
-        parameters (``rk4``, or alongside white noise). Every noise and perturbation of a
-        run has a parameter row of its own and draws from that row's stream
+        process, and Milstein and ``srk`` need them to commute), Ornstein-Uhlenbeck
+        parameters (``rk4``, or alongside white noise) and parameters redrawn on every interval
+        (:class:`PiecewiseNormal`, the ODE between the edges; several share their interval and start).
+        Every noise of a run has a parameter row of its own and draws from that row's stream
         (:func:`solvers.random.target_stream`). Samples must then lie on the step grid.
-    tangent : Tangent or None
-        Tangent vectors integrated with the state by the linearisation of the
-        same scheme (fixed-step methods; needs ``system.tangent`` or
-        ``system.jacobian``, and ``noise_direction_jvp`` under white noise).
-    variational : Variational or None
-        The variational equations from ``t0`` to ``t1`` (not renormalised): the
-        derivative of the flow map with respect to the initial state and,
-        optionally, one parameter. Runge-Kutta methods without white noise, not
-        together with ``tangent``: fixed step (the exact derivative of the
-        discrete map) or ``dopri5``, whose error norm then includes the columns.
-    moments : Moments or None
-        Streamed power sums (and extremes) of chosen quantities (fixed-step methods).
-    histograms : sequence of Histogram
-        Streamed occupation counts of one quantity or a pair (fixed-step methods).
-    recorders : sequence of StepRecorder
-        Recorders with compiled functions of their own (:class:`~solvers.recorders.FirstPassage`, ...),
-        called at every step point (fixed-step methods); their results are ``Solution.recorded``.
-    rtol, atol : float
-        Relative and absolute tolerances of ``dopri5``.
-    max_steps : int
-        Steps a ``dopri5`` path may take before it is stopped and flagged ``max_steps``.
-    bound : float
-        A path whose state leaves ``|x_k| <= bound`` is stopped and flagged.
-    chunk_size : int or None
-        Paths per compiled call (default: :func:`chunk_size_for`; at most :data:`LANES` for fixed steps).
+    options : Options
+        The tolerances of ``dopri5``, its step limit, the bound beyond which a path is stopped and flagged,
+        and the paths per compiled call (:class:`solvers.arguments.Options`).
     progress : callable(n_done_paths) or None
         Called after each batch of paths. Before a kernel compiles (its first
         use on this machine, :mod:`solvers.kernel_cache`; not when it is loaded
         from the disk cache) a one-line notice goes to ``progress.compiling(message)``
         where ``progress`` has that method (a progress bar shows it), else to
         standard error.
+    **legacy
+        The keywords of the earlier signature, for one release (:mod:`solvers.arguments`).
 
     Returns
     -------
@@ -621,9 +592,14 @@ def solve(
         (:data:`STATUS_MEANINGS`; a flagged path's records are NaN, the others are kept)
         and the steps taken.
     """
-    noises, spec = _checked_noises(system, method, noise, perturbation)
-    run = _check_run(system, x0, params, constants, t_span, method, dt, bound, max_steps, rtol, atol)
-    samples, histograms, recorders = tuple(samples), tuple(histograms), tuple(recorders)
+    record, noise, options = fold_legacy(record, noise, options, legacy)
+    if not isinstance(options, Options):
+        raise ValueError(f"options must be a solvers.Options; got {type(options).__name__}")
+    samples, maxima, tangent, variational, moments, histograms, recorders = sort_records(record)
+    noises, spec = _checked_noises(system, method, *sort_noise(noise))
+    o = options
+    run = _check_run(system, x0, params, constants, t_span, method, dt, o.bound, o.max_steps, o.rtol, o.atol)
+    chunk_size = o.chunk_size
     _check_noise(run, noises, samples, recorders)
     dim, n = run.x0.shape
     NV, tangents = _tangent_parts(run, tangent, variational, noises)

@@ -46,6 +46,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import brentq
 
+from .arguments import Options
 from .checks import check_int, check_real
 from .engine import solve
 from .kernels import STATUS_OK
@@ -148,11 +149,8 @@ class PeriodMap:
             t_span=(self.t0, self.t0 + k * T),
             method=self.method,
             dt=T / self.steps_per_period,
-            samples=(Samples(self.t0, T, k),),
-            bound=self.bound,
-            rtol=self.rtol,
-            atol=self.atol,
-            variational=Variational(parameter=self.parameter) if derivatives else None,
+            record=(Samples(self.t0, T, k), Variational(parameter=self.parameter) if derivatives else None),
+            options=Options(rtol=self.rtol, atol=self.atol, bound=self.bound),
         )
         ok = bool(sol.status[0] == STATUS_OK)
         if derivatives:
@@ -422,6 +420,29 @@ def _classify(kind_index: int, orbit: Orbit) -> tuple[str, complex] | None:
     return "neimark-sacker", complex(c.real, abs(c.imag))
 
 
+@dataclass(frozen=True)
+class ArcSteps:
+    """The arclength steps of :func:`continue_branch`, checked when made.
+
+    Attributes
+    ----------
+    ds, ds_min, ds_max : float
+        First, smallest and largest arclength step, each ``> 0``.
+    max_points : int
+        Points of a branch at most, ``>= 1``.
+    """
+
+    ds: float = 0.01
+    ds_min: float = 1e-6
+    ds_max: float = 0.05
+    max_points: int = 2000
+
+    def __post_init__(self):
+        for name in ("ds", "ds_min", "ds_max"):
+            object.__setattr__(self, name, check_real(getattr(self, name), name, low=0.0, low_open=True))
+        object.__setattr__(self, "max_points", check_int(self.max_points, "max_points", 1))
+
+
 def continue_branch(
     pmap: PeriodMap,
     start: Orbit,
@@ -429,10 +450,7 @@ def continue_branch(
     *,
     direction: int = 1,
     tangent: np.ndarray | None = None,
-    ds: float = 0.01,
-    ds_min: float = 1e-6,
-    ds_max: float = 0.05,
-    max_points: int = 2000,
+    steps: ArcSteps = ArcSteps(),
     tol: float = 1e-10,
     locate_tol: float = 1e-10,
     parent_k: int | None = None,
@@ -458,10 +476,8 @@ def continue_branch(
         The initial sign of ``dp`` unless ``tangent`` is given.
     tangent : ndarray (dim + 1,) or None
         The initial tangent.
-    ds, ds_min, ds_max : float
-        First, smallest and largest arclength step.
-    max_points : int
-        Points at most.
+    steps : ArcSteps
+        The first, smallest and largest arclength step and the most points.
     tol : float
         Corrector tolerance.
     locate_tol : float
@@ -486,10 +502,9 @@ def continue_branch(
         raise ValueError(f"p_range must be (low, high) with low < high around the start {start.p}; got {p_range}")
     if direction not in (1, -1):
         raise ValueError(f"direction must be +1 or -1; got {direction!r}")
-    ds, ds_min, ds_max = (
-        check_real(v, name, low=0.0, low_open=True) for v, name in ((ds, "ds"), (ds_min, "ds_min"), (ds_max, "ds_max"))
-    )
-    max_points = check_int(max_points, "max_points", 1)
+    if not isinstance(steps, ArcSteps):
+        raise ValueError(f"steps must be an ArcSteps; got {steps!r}")
+    ds, ds_min, ds_max, max_points = steps.ds, steps.ds_min, steps.ds_max, steps.max_points
     k = start.k
     if tangent is None:
         tau = _null_tangent(start, None)

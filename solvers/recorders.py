@@ -452,21 +452,10 @@ class FirstPassage(StepRecorder):
             raise ValueError(f"FirstPassage.start must be a number below +inf; got {self.start!r}")
 
     def arrays(self, dim: int, n_paths: int, t0: float, dt: float) -> tuple[tuple, tuple]:
-        """The settings ``[k, sign, start]`` and the per-path level, time (NaN) and signed distance.
+        """The settings ``[k, sign, start]`` (3,) and, each (n_paths,), the per-path level, time (NaN) and signed
+        distance.
 
-        Parameters
-        ----------
-        dim : int
-            State dimension.
-        n_paths : int
-            Paths of the run.
-        t0, dt : float
-            Start time and step.
-
-        Returns
-        -------
-        shared : tuple of one ndarray (3,)
-        per_path : tuple of 3 ndarray (n_paths,)
+        Parameters and returns as :meth:`solvers.recorders.StepRecorder.arrays`.
         """
         if self.coordinate >= dim:
             raise ValueError(f"FirstPassage.coordinate must be < dim={dim}; got {self.coordinate}")
@@ -573,21 +562,10 @@ class PhaseSection(StepRecorder):
             raise ValueError(f"PhaseSection.count must be an integer >= 1; got {self.count!r}")
 
     def arrays(self, dim: int, n_paths: int, t0: float, dt: float) -> tuple[tuple, tuple]:
-        """The settings ``[k, start, interval, count]``; per path the next level, the last state and the output.
+        """The settings ``[k, start, interval, count]`` (4,); per path the next level (n_paths,), the last state
+        (dim, n_paths) and the output (count, dim, n_paths).
 
-        Parameters
-        ----------
-        dim : int
-            State dimension.
-        n_paths : int
-            Paths of the run.
-        t0, dt : float
-            Start time and step.
-
-        Returns
-        -------
-        shared : tuple of one ndarray (4,)
-        per_path : tuple of ndarray (n_paths,), (dim, n_paths), (count, dim, n_paths)
+        Parameters and returns as :meth:`solvers.recorders.StepRecorder.arrays`.
         """
         if self.coordinate >= dim:
             raise ValueError(f"PhaseSection.coordinate must be < dim={dim}; got {self.coordinate}")

@@ -212,9 +212,8 @@ def torchsde_paths(
     ts,
     dt: float,
     method: str = "euler",
-    increments=None,
+    brownian=None,
     sde_type: str = "ito",
-    seed: int | None = None,
     noise_type: str | None = None,
 ):
     """Paths of the same SDE through torchsde (float64), one Wiener process per perturbed row.
@@ -235,12 +234,10 @@ def torchsde_paths(
         torchsde's step.
     method : str
         A torchsde method (``"euler"``, ``"milstein"``, ``"srk"``, ...).
-    increments : ndarray (n_steps, n_paths) or (m, n_steps, n_paths) or None
-        Given Wiener increments on the grid ``0, dt, 2 dt, ...``; otherwise torchsde
-        draws its own (``BrownianInterval``).
+    brownian : ndarray (n_steps, n_paths) or (m, n_steps, n_paths), int or None
+        Given Wiener increments on the grid ``0, dt, 2 dt, ...``; or torchsde draws its own
+        (``BrownianInterval``), from the seed ``brownian`` when it is an int.
     sde_type : {"ito", "stratonovich"}
-    seed : int or None
-        Seed of torchsde's draws.
     noise_type : str or None
         torchsde's noise type: ``"scalar"`` (one row, the default there), ``"general"`` (the default
         for several rows), ``"diagonal"`` (as many rows as states, column ``c`` acting on state ``c``
@@ -286,9 +283,9 @@ def torchsde_paths(
 
     y0 = torch.tensor(np.asarray(x0, dtype=float).T.copy(), dtype=torch.float64)
     ts_t = torch.tensor(np.asarray(ts, dtype=float), dtype=torch.float64)
-    if increments is None:
-        if seed is not None:
-            torch.manual_seed(seed)
+    if brownian is None or isinstance(brownian, (int, np.integer)):
+        if brownian is not None:
+            torch.manual_seed(int(brownian))
         bm = torchsde.BrownianInterval(
             t0=float(ts[0]),
             t1=float(ts[-1]),
@@ -297,7 +294,7 @@ def torchsde_paths(
             levy_area_approximation="space-time" if method == "srk" else "none",
         )
     else:
-        bm = GivenBrownian(np.asarray(increments, dtype=float), dt, float(ts[0]))
+        bm = GivenBrownian(np.asarray(brownian, dtype=float), dt, float(ts[0]))
     with torch.no_grad():
         out = torchsde.sdeint(SDE(), y0, ts_t, bm=bm, method=method, dt=dt)
     return out.numpy()

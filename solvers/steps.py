@@ -311,15 +311,7 @@ def _euler_maruyama_or_milstein(parts, milstein: bool):
 def euler_maruyama(parts):
     """Euler-Maruyama: ``X += h a(t, X) + sum_c g_c(t, X) s_c dW_c``.
 
-    Parameters
-    ----------
-    parts : StepParts
-        The composition's functions, tableau, dimension and tangent count.
-
-    Returns
-    -------
-    numba dispatcher
-        ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
+    Parameters and returns as :func:`step_function`.
     """
     return _euler_maruyama_or_milstein(parts, False)
 
@@ -327,15 +319,7 @@ def euler_maruyama(parts):
 def milstein(parts):
     """Milstein: Euler-Maruyama ``+ 1/2 sum_{c,d} (dg_d/dx g_c)(t, X) (dW_c dW_d - ITO h delta_cd)``.
 
-    Parameters
-    ----------
-    parts : StepParts
-        The composition's functions, tableau, dimension and tangent count.
-
-    Returns
-    -------
-    numba dispatcher
-        ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
+    Parameters and returns as :func:`step_function`.
     """
     return _euler_maruyama_or_milstein(parts, True)
 
@@ -400,15 +384,7 @@ def stochastic_heun(parts):
     ``Y = X + h a + sum_c g_c s_c dW_c``, ``X += h (a(X) + a(Y)) / 2 + sum_c (g_c(X) + g_c(Y)) s_c dW_c / 2``,
     tangents linearised. Any noise structure (strong order 1 for commutative noise, 1/2 otherwise).
 
-    Parameters
-    ----------
-    parts : StepParts
-        The composition's functions, tableau, dimension and tangent count.
-
-    Returns
-    -------
-    numba dispatcher
-        ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
+    Parameters and returns as :func:`step_function`.
     """
     drift, tangent, directions, direction_jvp = parts.drift, parts.tangent, parts.directions, parts.direction_jvp
     time_terms, DIM = parts.time_terms, parts.dim
@@ -486,15 +462,7 @@ def runge_kutta(parts):
     """The explicit Runge-Kutta step of the tableau (the ODE readings), the tangents by the same stages;
     the OU parameters (``draws``) move linearly from ``eta`` to ``eta_next`` through the stages.
 
-    Parameters
-    ----------
-    parts : StepParts
-        The composition's functions, tableau, dimension and tangent count.
-
-    Returns
-    -------
-    numba dispatcher
-        ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
+    Parameters and returns as :func:`step_function`.
     """
     drift, tangent, time_terms = parts.drift, parts.tangent, parts.time_terms
     add_parameter_slope, DIM = parts.add_parameter_slope, parts.dim
@@ -543,15 +511,7 @@ def drift_rk_then_milstein(parts):
     """``srk``: the tableau's RK step for the drift, then a Milstein substep for the diffusion at the new
     point, ``X += sum_c g_c s_c dW_c +`` the commutative Milstein terms, linearised for the tangents.
 
-    Parameters
-    ----------
-    parts : StepParts
-        The composition's functions, tableau, dimension and tangent count.
-
-    Returns
-    -------
-    numba dispatcher
-        ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
+    Parameters and returns as :func:`step_function`.
     """
     drift_step = runge_kutta(parts)
     more_columns, SEVERAL = _more_columns(parts, True), parts.several
@@ -614,7 +574,7 @@ def step_function(scheme: str, parts):
     Returns
     -------
     numba dispatcher
-        The step (module docstring).
+        ``step(t, tt, q, h, m, nv, Pc, X, V, work, draws, rows)`` (module docstring), inlined into the kernel.
 
     Raises
     ------

@@ -62,7 +62,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, partial
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -278,14 +278,8 @@ class System:
 
         Parameters
         ----------
-        t : float
-            Time.
-        x : ndarray (dim, n)
-            States.
-        params : ndarray (n_params, n)
-            Per-path parameters.
-        constants : tuple of float
-            ``constant_names``.
+        t, x, params, constants
+            As :meth:`evaluate_drift`.
         k : int
             The perturbed parameter row.
         along : ndarray (dim, n) or None
@@ -416,14 +410,12 @@ class System:
 
         Parameters
         ----------
-        t : float
-            Time.
-        x : ndarray (dim, n)
-            States.
+        t, x
+            As :meth:`evaluate_drift`.
         v : ndarray (dim, n)
             Tangent vectors.
-        params : ndarray (n_params, n)
-        constants : tuple of float
+        params, constants
+            As :meth:`evaluate_drift`.
 
         Returns
         -------
@@ -441,14 +433,8 @@ class System:
 
         Parameters
         ----------
-        t : float
-            Time.
-        x : ndarray (dim, n)
-            States.
-        params : ndarray (n_params, n)
-            Per-path parameters.
-        constants : tuple of float
-            ``constant_names``.
+        t, x, params, constants
+            As :meth:`evaluate_drift`.
 
         Returns
         -------
@@ -466,14 +452,8 @@ class System:
 
         Parameters
         ----------
-        t : float
-            Time.
-        x : ndarray (dim, n)
-            States.
-        params : ndarray (n_params, n)
-            Per-path parameters.
-        constants : tuple of float
-            ``constant_names``.
+        t, x, params, constants
+            As :meth:`evaluate_drift`.
 
         Returns
         -------
@@ -514,13 +494,18 @@ class ColumnCalls(NamedTuple):
     observe: Callable[..., Any] | None
 
 
+@njit(inline="always")
+def _clear_column(out, j, rows):
+    for i in range(rows):
+        out[i, j] = 0.0
+
+
 def _zero_first(fn, rows: int):
     """``fn(t, tt, q, P, X, out, j)`` after ``out[:rows, j] = 0`` (drift, observe)."""
 
     @njit(inline="always")
     def call(t, tt, q, P, X, out, j):
-        for i in range(rows):
-            out[i, j] = 0.0
+        _clear_column(out, j, rows)
         fn(t, tt, q, P, X, out, j)
 
     return call
@@ -544,33 +529,28 @@ def _zero_first_along(fn, rows: int):
 
     @njit(inline="always")
     def call(t, tt, q, P, X, V, out, j):
-        for i in range(rows):
-            out[i, j] = 0.0
+        _clear_column(out, j, rows)
         fn(t, tt, q, P, X, V, out, j)
 
     return call
 
 
-def _zero_first_direction(fn, rows: int):
-    """``fn(t, tt, q, P, X, G, j, k)`` after ``G[:rows, j] = 0`` (noise_direction)."""
+def _zero_first_direction(fn, rows: int, along: bool):
+    """``fn(t, tt, q, P, X, G, j, k)`` after ``G[:rows, j] = 0`` (noise_direction), or with ``along``
+    ``fn(t, tt, q, P, X, V, out, j, k)`` after ``out[:rows, j] = 0`` (noise_direction_jvp)."""
+    if along:
+
+        @njit(inline="always")
+        def call_along(t, tt, q, P, X, V, out, j, k):
+            _clear_column(out, j, rows)
+            fn(t, tt, q, P, X, V, out, j, k)
+
+        return call_along
 
     @njit(inline="always")
     def call(t, tt, q, P, X, G, j, k):
-        for i in range(rows):
-            G[i, j] = 0.0
+        _clear_column(G, j, rows)
         fn(t, tt, q, P, X, G, j, k)
-
-    return call
-
-
-def _zero_first_direction_along(fn, rows: int):
-    """``fn(t, tt, q, P, X, V, out, j, k)`` after ``out[:rows, j] = 0`` (noise_direction_jvp)."""
-
-    @njit(inline="always")
-    def call(t, tt, q, P, X, V, out, j, k):
-        for i in range(rows):
-            out[i, j] = 0.0
-        fn(t, tt, q, P, X, V, out, j, k)
 
     return call
 
@@ -597,8 +577,8 @@ def column_calls(system: System) -> ColumnCalls:
         drift=wrap("drift", _zero_first, dim),
         jacobian=wrap("jacobian", _zero_first_matrix, dim),
         tangent=wrap("tangent", _zero_first_along, dim),
-        noise_direction=wrap("noise_direction", _zero_first_direction, dim),
-        noise_direction_jvp=wrap("noise_direction_jvp", _zero_first_direction_along, dim),
+        noise_direction=wrap("noise_direction", partial(_zero_first_direction, along=False), dim),
+        noise_direction_jvp=wrap("noise_direction_jvp", partial(_zero_first_direction, along=True), dim),
         observe=wrap("observe", _zero_first, len(system.observable_names)),
     )
 

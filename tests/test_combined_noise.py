@@ -88,7 +88,7 @@ def test_two_white_noises_same_increments_same_paths_as_sdeint_and_torchsde():
             HELICAL.system, x0[:, j], P[:, j], Q, param=(EPS, FT), sigma=(0.2, 0.05), tspan=tspan, dW=dW[:, :, j].T
         )
         np.testing.assert_allclose(sol.samples[0][:, :, j], ref, atol=1e-10, rtol=0)
-    tr = torchsde_paths(HELICAL.system, x0, P, Q, param=(EPS, FT), sigma=(0.2, 0.05), ts=tspan, dt=dt, increments=dW)
+    tr = torchsde_paths(HELICAL.system, x0, P, Q, param=(EPS, FT), sigma=(0.2, 0.05), ts=tspan, dt=dt, brownian=dW)
     np.testing.assert_allclose(sol.samples[0].transpose(0, 2, 1), tr, atol=1e-10, rtol=0)
 
 
@@ -120,7 +120,7 @@ def test_srk_on_a_commuting_pair_agrees_with_torchsde():
         ts=np.array([0.0, 2 * T]),
         dt=T / steps,
         method="euler",
-        seed=4,
+        brownian=4,
     )
     agree(x9.final_state[8], tr[-1, :, 8])
 

@@ -208,6 +208,6 @@ def test_diagonal_noise_same_increments_as_torchsde_diagonal():
     ours = _final(SINE, P, (), x0, "em", "ito", dW, (0, 1), s)
     x = np.tile(x0[:, None], (1, N_PATHS))
     theirs = torchsde_paths(
-        SINE, x, P, (), param=(0, 1), sigma=s, ts=np.array([0.0, 1.0]), dt=1 / 64, increments=dW, noise_type="diagonal"
+        SINE, x, P, (), param=(0, 1), sigma=s, ts=np.array([0.0, 1.0]), dt=1 / 64, brownian=dW, noise_type="diagonal"
     )
     np.testing.assert_allclose(ours.T, theirs[-1], atol=1e-12, rtol=0)

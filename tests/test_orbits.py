@@ -15,7 +15,7 @@ from numba import njit
 
 import solvers
 import stochgear as sg
-from solvers.periodic import PeriodMap, ShootingError, continue_branch, shoot
+from solvers.periodic import ArcSteps, PeriodMap, ShootingError, continue_branch, shoot
 from solvers.reference import scipy_rhs
 from stochgear.analysis.orbits import bifurcation_table, continuation, period_map, periodic_orbit
 from stochgear.models.gear.forms import HELICAL
@@ -67,7 +67,7 @@ def test_mathieu_first_tongue_located_to_1e4(method):
     q = 1.0
     pmap = PeriodMap(MATHIEU, np.array([0.0, q]), (0.0,), 0, math.pi, steps_per_period=512, method=method)
     start = shoot(pmap, np.zeros(2), -0.3)
-    branch = continue_branch(pmap, start, (-0.3, 2.2), ds_max=0.05, tests=("period-doubling",))
+    branch = continue_branch(pmap, start, (-0.3, 2.2), steps=ArcSteps(ds_max=0.05), tests=("period-doubling",))
     located = sorted(b.p for b in branch.bifurcations)
     expected = [scipy.special.mathieu_b(1, q), scipy.special.mathieu_a(1, q)]  # -0.1102, 1.8591
     assert len(located) == 2

@@ -51,7 +51,7 @@ def test_same_increments_same_paths_as_sdeint_and_torchsde():
     for j in range(n):
         ref = sdeint_path(HELICAL.system, x0[:, j], P[:, j], Q, param=0, sigma=SIGMA, tspan=tspan, dW=dW[:, j : j + 1])
         np.testing.assert_allclose(sol.samples[0][:, :, j], ref, atol=1e-10, rtol=0)
-    tr = torchsde_paths(HELICAL.system, x0, P, Q, param=0, sigma=SIGMA, ts=tspan, dt=dt, increments=dW)
+    tr = torchsde_paths(HELICAL.system, x0, P, Q, param=0, sigma=SIGMA, ts=tspan, dt=dt, brownian=dW)
     np.testing.assert_allclose(sol.samples[0].transpose(0, 2, 1), tr, atol=1e-10, rtol=0)
 
 
@@ -81,7 +81,7 @@ def test_ensembles_agree_with_torchsde_own_streams(our_method, their_method):
         ts=np.array([0.0, 2 * T]),
         dt=T / steps,
         method=their_method,
-        seed=4,
+        brownian=4,
     )
     agree(x9, tr[-1, :, 8])
 

@@ -22,7 +22,16 @@ import numpy as np
 import xarray as xr
 
 from solvers.checks import check_int, check_real
-from solvers.periodic import Branch, Orbit, PeriodMap, ShootingError, continue_branch, period_doubled_branch, shoot
+from solvers.periodic import (
+    ArcSteps,
+    Branch,
+    Orbit,
+    PeriodMap,
+    ShootingError,
+    continue_branch,
+    period_doubled_branch,
+    shoot,
+)
 from stochgear.core.manifest import make_manifest, stamp
 from stochgear.core.model import as_model
 from stochgear.core.registry import analysis
@@ -277,7 +286,7 @@ def continuation(
     max_points = check_int(max_points, "max_points", 2)
     transient = check_int(transient, "transient", 0)
     pmap = _period_map(target, phase, rtol, atol)
-    kw = dict(ds=ds, ds_max=ds_max, max_points=max_points, locate_tol=locate_tol)
+    kw = dict(steps=ArcSteps(ds=ds, ds_max=ds_max, max_points=max_points), locate_tol=locate_tol)
     first = _orbit(pmap, target, lo, 1, transient)
     branches = [continue_branch(pmap, first, (lo, hi), direction=1, **kw)]
     parents = [-1]

@@ -366,17 +366,10 @@ class Problem:
             t_span=(0.0, t_end),
             method=self.method,
             dt=self.dt,
-            samples=[s for s, phase in zip(samples, on_phase) if not phase],
-            maxima=maxima,
-            tangent=tangent,
-            moments=moments,
-            histograms=list(histograms),
-            recorders=[s for s, phase in zip(samples, on_phase) if phase] + list(recorders),
-            rtol=self.rtol,
-            atol=self.atol,
-            bound=self.bound,
+            record=[*samples, maxima, tangent, moments, *histograms, *recorders],
+            noise=[*engine.get("noise", ()), *engine.get("perturbation", ())],
+            options=solvers.Options(rtol=self.rtol, atol=self.atol, bound=self.bound),
             progress=progress,
-            **engine,
         )
         if any(on_phase):  # the phase sections back among the samples, in the order given (no fixed times)
             n = sum(on_phase)

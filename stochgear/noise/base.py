@@ -161,14 +161,10 @@ class NoiseModel:
 
         Parameters
         ----------
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
+        realisation, seed, row
+            As :meth:`offset_range`.
         n_cycles : int
             Forcing periods of the run.
-        row : int
-            The target's parameter row (its draws' stream).
 
         Returns
         -------

@@ -34,12 +34,8 @@ class ConstantSample(NoiseModel):
 
         Parameters
         ----------
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
-        row : int
-            The target's parameter row.
+        realisation, seed, row
+            As :meth:`stochgear.noise.base.NoiseModel.prepare`.
 
         Returns
         -------
@@ -108,10 +104,8 @@ class PerCycle(NoiseModel):
 
         Parameters
         ----------
-        realisation : ndarray of int64 (n_paths,)
-            The realisation number of each path.
-        seed : int
-            The run's seed.
+        realisation, seed
+            As :meth:`stochgear.noise.base.NoiseModel.prepare`.
         cycles : array_like of int (n_cycles,)
             Cycle numbers.
         row : int

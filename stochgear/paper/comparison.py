@@ -15,7 +15,7 @@ import xarray as xr
 from stochgear import plotting as figures
 from stochgear.analysis.response import bifurcation
 from stochgear.core.outputs import OutputFolder
-from stochgear.core.run import Run
+from stochgear.core.run import Averaging, Run
 from stochgear.models.gear.checks import NegativeStiffnessWarning
 from stochgear.models.gear.params import GearParams
 from stochgear.noise.catalogue import READING_LABELS, reading
@@ -211,17 +211,15 @@ def compare_readings(
 
         t0 = time.perf_counter()
         onset_eps = np.round(np.linspace(*cfg.onset_eps[:2], int(cfg.onset_eps[2])), 10)
+        averaging = Averaging(transient=cfg.onset_transient, periods=cfg.onset_periods)
         onset = onset_by_reading(
             params,
             onset_eps,
             cfg.sigmas,
             readings,
             tau=tau,
-            realisations=cfg.onset_realisations,
-            seed=seed,
-            transient=cfg.onset_transient,
-            periods=cfg.onset_periods,
-            progress=progress,
+            run=Run(realisations=cfg.onset_realisations, seed=seed, progress=progress),
+            averaging=averaging,
         )
         folder.dataset("onset.nc", concat_readings(onset))
         folder.figure("critical_eps.png", figures.plot_critical_eps({READING_LABELS[k]: v for k, v in onset.items()}))
@@ -234,11 +232,8 @@ def compare_readings(
             cfg.sigma,
             readings,
             tau=tau,
-            realisations=cfg.stats_realisations,
-            seed=seed,
-            transient=cfg.onset_transient,
-            periods=cfg.onset_periods,
-            progress=progress,
+            run=Run(realisations=cfg.stats_realisations, seed=seed, progress=progress),
+            averaging=averaging,
         )
         for name, ds in stats.items():
             folder.dataset(f"statistics_{name}.nc", ds)
@@ -261,11 +256,8 @@ def compare_readings(
             onset_eps,
             cfg.sigma,
             cfg.taus,
-            realisations=cfg.tau_realisations,
-            seed=seed,
-            transient=cfg.onset_transient,
-            periods=cfg.onset_periods,
-            progress=progress,
+            run=Run(realisations=cfg.tau_realisations, seed=seed, progress=progress),
+            averaging=averaging,
         )
         folder.dataset("tau_sweep.nc", sweep)
         folder.figure("tau_sweep.png", figures.plot_tau_sweep(sweep))

@@ -15,6 +15,7 @@ findings) and the experiment scripts:
 * :func:`indicators_by_perturbation` and :func:`indicator_table`: the onset of
   complex response, the contact loss and the dynamic load factor over eps for
   any set of perturbations (several noises at once, a random mesh frequency, ...);
+* :class:`IndicatorStudy`: an experiment script's study of those, its command line, report and files;
 * :func:`reading_findings`: the comparison as rows claim | paper | measured | agrees;
 * :func:`compare_readings`: all of it, written into a folder.
 
@@ -25,6 +26,10 @@ intensity, ``s = sigma sqrt(2 tau)``.
 
 from __future__ import annotations
 
+import argparse
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -34,11 +39,33 @@ from stochgear import plotting as figures
 from stochgear.analysis.exponents import lyapunov
 from stochgear.analysis.indicators import stationary_statistics
 from stochgear.analysis.readouts import complex_flags, critical_eps
-from stochgear.core.run import Averaging, Run
+from stochgear.core.run import Averaging, Run, as_averaging, as_run
 from stochgear.models.gear.params import GearParams
 from stochgear.noise.catalogue import READINGS, reading
 
 RANDOM_READINGS = READINGS[1:]  # constant, per-cycle, coloured, white
+
+
+#: The readings' default run: 8 realisations per eps of seed 0 (each reading sets the noise).
+READING_RUN = Run(realisations=8)
+#: The readings' default averaging: 200 forcing periods discarded, then 200 averaged over.
+READING_AVERAGING = Averaging(transient=200, periods=200)
+
+
+def reading_run(run: Run | None, noise) -> Run:
+    """``run`` with ``noise``; a deterministic one (``noise`` None) with one realisation.
+
+    Parameters
+    ----------
+    run : Run or None
+    noise : noise model, sequence of them, or None
+
+    Returns
+    -------
+    Run
+    """
+    run = as_run(run)
+    return run.replace(noise=noise, realisations=run.realisations if noise is not None else 1)
 
 
 def onset_curve(
@@ -129,11 +156,8 @@ def onset_by_reading(
     readings=RANDOM_READINGS,
     *,
     tau: float | None = None,
-    realisations: int = 8,
-    seed: int = 0,
-    transient: int = 200,
-    periods: int = 200,
-    progress: bool = False,
+    run: Run = READING_RUN,
+    averaging: Averaging = READING_AVERAGING,
 ) -> dict[str, xr.Dataset]:
     """The critical eps against sigma for each reading at matched intensity.
 
@@ -145,13 +169,11 @@ def onset_by_reading(
     readings : sequence of str
     tau : float or None
         Correlation time of the coloured reading (default the mesh period ``T``).
-    realisations : int
-        Realisations per eps.
-    seed : int
-    transient, periods : int
-        Forcing periods discarded, then averaged over.
-    progress : bool
-        Progress bars.
+    run : Run
+        The realisations per eps, seed and progress bars (:data:`READING_RUN`); each reading's noise
+        replaces its ``noise``, and the deterministic reference runs one realisation.
+    averaging : Averaging
+        The forcing periods discarded, then averaged over (:data:`READING_AVERAGING`).
 
     Returns
     -------
@@ -160,6 +182,7 @@ def onset_by_reading(
     """
     readings = check_readings(readings)
     tau = params.period if tau is None else tau
+    run, averaging = as_run(run), as_averaging(averaging)
     out = {}
     for name in readings:
         out[name] = onset_curve(
@@ -167,10 +190,10 @@ def onset_by_reading(
             eps,
             lambda s, name=name: reading(name, s, tau, target="eps"),
             sigmas,
-            realisations=realisations,
-            seed=seed,
-            progress=progress,
-            averaging=Averaging(transient=transient, periods=periods),
+            realisations=run.realisations,
+            seed=run.seed,
+            progress=run.progress,
+            averaging=averaging,
         )
     return out
 
@@ -182,11 +205,8 @@ def stats_by_reading(
     readings=RANDOM_READINGS,
     *,
     tau: float | None = None,
-    realisations: int = 8,
-    seed: int = 0,
-    transient: int = 200,
-    periods: int = 200,
-    progress: bool = False,
+    run: Run = READING_RUN,
+    averaging: Averaging = READING_AVERAGING,
 ) -> dict[str, xr.Dataset]:
     """The stationary statistics with the LLE, deterministic and for each reading, at ``eps``.
 
@@ -198,13 +218,11 @@ def stats_by_reading(
     readings : sequence of str
     tau : float or None
         Correlation time of the coloured reading (default the mesh period ``T``).
-    realisations : int
-        Realisations per eps.
-    seed : int
-    transient, periods : int
-        Forcing periods discarded, then averaged over.
-    progress : bool
-        Progress bars.
+    run : Run
+        The realisations per eps, seed and progress bars (:data:`READING_RUN`); each reading's noise
+        replaces its ``noise``, and the deterministic reference runs one realisation.
+    averaging : Averaging
+        The forcing periods discarded, then averaged over (:data:`READING_AVERAGING`).
 
     Returns
     -------
@@ -213,19 +231,15 @@ def stats_by_reading(
     """
     readings = check_readings(readings)
     tau = params.period if tau is None else tau
+    run, averaging = as_run(run), as_averaging(averaging)
     out = {}
     for name in ("deterministic",) + readings:
         out[name] = stationary_statistics(
             params,
             eps,
             lyapunov=True,
-            run=Run(
-                noise=reading(name, sigma, tau, target="eps"),
-                realisations=1 if name == "deterministic" else realisations,
-                seed=seed,
-                progress=progress,
-            ),
-            averaging=Averaging(transient=transient, periods=periods),
+            run=reading_run(run, reading(name, sigma, tau, target="eps")),
+            averaging=averaging,
         )
     return out
 
@@ -236,11 +250,8 @@ def tau_sweep(
     sigma: float,
     taus_in_periods,
     *,
-    realisations: int = 8,
-    seed: int = 0,
-    transient: int = 200,
-    periods: int = 200,
-    progress: bool = False,
+    run: Run = READING_RUN,
+    averaging: Averaging = READING_AVERAGING,
 ) -> xr.Dataset:
     """Critical eps of ``Coloured(sigma, tau)`` and of ``WhiteNoise.matched(sigma, tau)`` (on eps) for each tau,
     beside the constant sample and the deterministic gear.
@@ -252,13 +263,11 @@ def tau_sweep(
     sigma : float
     taus_in_periods : array_like (n_tau,)
         Correlation times in mesh periods, > 0.
-    realisations : int
-        Realisations per eps.
-    seed : int
-    transient, periods : int
-        Forcing periods discarded, then averaged over.
-    progress : bool
-        Progress bars.
+    run : Run
+        The realisations per eps, seed and progress bars (:data:`READING_RUN`); each reading's noise
+        replaces its ``noise``, and the deterministic reference runs one realisation.
+    averaging : Averaging
+        The forcing periods discarded, then averaged over (:data:`READING_AVERAGING`).
 
     Returns
     -------
@@ -269,11 +278,11 @@ def tau_sweep(
     taus = np.asarray(taus_in_periods, dtype=float)
     if taus.ndim != 1 or taus.size == 0 or not np.all(np.isfinite(taus) & (taus > 0)):
         raise ValueError(f"taus_in_periods must be a non-empty 1-D array of values > 0; got {taus_in_periods!r}")
-    averaging = Averaging(transient=transient, periods=periods)
+    run, averaging = as_run(run), as_averaging(averaging)
 
-    def onset(noise, r=realisations):  # numpydoc ignore=GL08
-        ds = lyapunov(params, eps, Run(noise=noise, realisations=r, seed=seed, progress=progress), averaging=averaging)
-        c = critical_eps(ds, seed=seed)
+    def onset(noise):  # numpydoc ignore=GL08
+        ds = lyapunov(params, eps, reading_run(run, noise), averaging=averaging)
+        c = critical_eps(ds, seed=run.seed)
         return float(c.critical_eps), float(c.ci_low), float(c.ci_high)
 
     data = {}
@@ -284,11 +293,8 @@ def tau_sweep(
         rows = np.array([onset(make(t * params.period)) for t in taus])
         for k, name in enumerate(("critical_eps", "ci_low", "ci_high")):
             data[f"{var}_{name}"] = (("tau_periods",), rows[:, k])
-    for var, noise, r in (
-        ("constant", reading("constant", sigma, params.period, target="eps"), realisations),
-        ("deterministic", None, 1),
-    ):
-        for name, v in zip(("critical_eps", "ci_low", "ci_high"), onset(noise, r)):
+    for var, noise in (("constant", reading("constant", sigma, params.period, target="eps")), ("deterministic", None)):
+        for name, v in zip(("critical_eps", "ci_low", "ci_high"), onset(noise)):
             data[f"{var}_{name}"] = ((), v)
     return xr.Dataset(
         data,
@@ -297,7 +303,7 @@ def tau_sweep(
             "sigma": sigma,
             "eps_first": float(np.min(eps)),
             "eps_last": float(np.max(eps)),
-            "realisations": realisations,
+            "realisations": run.realisations,
             "criterion": "LLE - 2 s.e. > 0 and K > 0.5; median",
         },
     )
@@ -308,11 +314,8 @@ def indicators_by_perturbation(
     perturbations: dict,
     eps,
     *,
-    realisations: int,
-    transient: int,
-    periods: int,
-    seed: int = 0,
-    progress: bool = False,
+    run: Run = READING_RUN,
+    averaging: Averaging = READING_AVERAGING,
 ) -> xr.Dataset:
     """The onset of complex response and the gear indicators over eps, for each perturbation.
 
@@ -328,11 +331,11 @@ def indicators_by_perturbation(
     perturbations : dict of str to noise
         The perturbations by name: a noise model, a list of them, or ``None``.
     eps : array_like (n_eps,)
-    realisations : int
-    transient, periods : int
-        Mesh periods discarded, then averaged over.
-    seed : int
-    progress : bool
+    run : Run
+        The realisations per eps, seed and progress bars; each perturbation replaces its ``noise``, and a
+        ``None`` perturbation runs one realisation.
+    averaging : Averaging
+        The mesh periods discarded, then averaged over.
 
     Returns
     -------
@@ -342,16 +345,17 @@ def indicators_by_perturbation(
         ``onset``, ``onset_low``, ``onset_high``, ``onset_found``.
     """
     params = GearParams() if params is None else params
+    run, averaging = as_run(run), as_averaging(averaging)
     rows = {}
     for name, noise in perturbations.items():
         ds = stationary_statistics(
             params,
             eps,
             lyapunov=True,
-            run=Run(noise=noise, realisations=1 if noise is None else realisations, seed=seed, progress=progress),
-            averaging=Averaging(transient=transient, periods=periods),
+            run=reading_run(run, noise),
+            averaging=averaging,
         )
-        onset = critical_eps(ds, seed=seed)
+        onset = critical_eps(ds, seed=run.seed)
         share = complex_flags(ds).mean("realisation").assign_attrs(long_name="share of realisations complex")
         loss = ds.contact_loss_fraction.mean("realisation").assign_attrs(long_name="time with the teeth apart")
         dlf = ds.dynamic_load_factor.mean("realisation").assign_attrs(long_name="dynamic load factor")
@@ -429,3 +433,96 @@ def write_indicator_study(study: xr.Dataset, out, name: str, title: str, text: s
     figures.plot_indicator_curves(study, title=title).savefig(folder / f"{name}.png", dpi=120)
     (folder / f"{name}.md").write_text(text)
     return folder
+
+
+@dataclass(frozen=True)
+class IndicatorStudy:
+    """An experiment script's study: :func:`indicators_by_perturbation` over eps for a set of perturbations
+    made from one strength and a correlation time, its report and its files.
+
+    Attributes
+    ----------
+    name : str
+        The files' stem (``<name>.nc``, ``.png``, ``.md``) and the default folder ``results/<name>``.
+    title : str
+        The figure's title.
+    strength : tuple of (str, float, str)
+        The strength's command-line option, default and help (``("--sigma", 0.03, "...")``).
+    perturbations : callable
+        ``perturbations(params, strength, tau_periods) -> dict`` of named noises.
+    attrs : callable
+        ``attrs(params, strength, tau_periods) -> dict``, stored in the result's attributes.
+    report : callable
+        ``report(study) -> str``, the Markdown report.
+    full, quick : dict
+        The keywords of :func:`indicators_by_perturbation` (``eps``, ``realisations``, ``transient``,
+        ``periods``) of a full and a ``--quick`` run.
+    """
+
+    name: str
+    title: str
+    strength: tuple
+    perturbations: Callable
+    attrs: Callable
+    report: Callable
+    full: dict
+    quick: dict
+
+    def run(self, params: GearParams, strength: float, tau_periods: float, *, quick=False, seed=0, progress=False):
+        """The study's Dataset at one strength.
+
+        Parameters
+        ----------
+        params : GearParams
+        strength, tau_periods : float
+            As :attr:`perturbations` takes them.
+        quick : bool
+            The :attr:`quick` schedule instead of :attr:`full`.
+        seed : int
+        progress : bool
+
+        Returns
+        -------
+        xarray.Dataset
+            :func:`indicators_by_perturbation`'s, :attr:`attrs` added.
+        """
+        schedule = self.quick if quick else self.full
+        noises = self.perturbations(params, strength, tau_periods)
+        run = Run(realisations=schedule["realisations"], seed=seed, progress=progress)
+        averaging = Averaging(transient=schedule["transient"], periods=schedule["periods"])
+        out = indicators_by_perturbation(params, noises, schedule["eps"], run=run, averaging=averaging)
+        out.attrs.update(self.attrs(params, strength, tau_periods))
+        return out
+
+    def main(self, argv=None, description: str | None = None) -> xr.Dataset:
+        """The script's command line: run, write the files into ``--out``, print the report.
+
+        Parameters
+        ----------
+        argv : list of str or None
+            The arguments (``None``: ``sys.argv[1:]``).
+        description : str or None
+            The ``--help`` text (the script's docstring).
+
+        Returns
+        -------
+        xarray.Dataset
+        """
+        parser = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
+        option, default, help_text = self.strength
+        parser.add_argument("--out", default=f"results/{self.name}")
+        parser.add_argument("--quick", action="store_true", help="a few eps, two realisations, short runs")
+        parser.add_argument(option, dest="strength", type=float, default=default, help=help_text)
+        parser.add_argument("--tau", type=float, default=1.0, help="the correlation time in mesh periods")
+        parser.add_argument("--seed", type=int, default=0)
+        parser.add_argument("--no-progress", action="store_true")
+        args = parser.parse_args(argv)
+        t0 = time.perf_counter()
+        study = self.run(
+            GearParams(), args.strength, args.tau, quick=args.quick, seed=args.seed, progress=not args.no_progress
+        )
+        text = self.report(study)
+        out = write_indicator_study(study, args.out, self.name, self.title, text)
+        print(text)
+        print(f"{self.name} study finished in {time.perf_counter() - t0:.1f} s; results in {out}/")
+        return study

@@ -37,7 +37,7 @@ from stochgear.analysis.orbits import continuation
 from stochgear.analysis.readouts import critical_eps
 from stochgear.analysis.response import bifurcation, hysteresis, simulate
 from stochgear.core.outputs import OutputFolder
-from stochgear.core.run import Run
+from stochgear.core.run import Averaging, Run
 from stochgear.models.gear.checks import NegativeStiffnessWarning
 from stochgear.models.gear.params import GearParams
 from stochgear.noise.catalogue import READING_LABELS
@@ -435,11 +435,8 @@ class _Study:
         """
         cfg = self.cfg
         common = dict(
-            realisations=cfg.reading_realisations,
-            seed=self.seed,
-            transient=cfg.reading_transient,
-            periods=cfg.reading_periods,
-            progress=self.progress,
+            run=Run(realisations=cfg.reading_realisations, seed=self.seed, progress=self.progress),
+            averaging=Averaging(transient=cfg.reading_transient, periods=cfg.reading_periods),
         )
         with self.stage("the other readings"):
             onset_eps = np.round(np.linspace(*cfg.onset_eps[:2], int(cfg.onset_eps[2])), 10)
