@@ -134,16 +134,7 @@ STUDY = IndicatorStudy(
 
 
 def main(argv=None):
-    """Run the study from the command line (module docstring).
-
-    Parameters
-    ----------
-    argv : list of str or None
-
-    Returns
-    -------
-    xarray.Dataset
-    """
+    """Run the study from the command line (module docstring); returns its Dataset."""
     return STUDY.main(argv, __doc__)
 
 

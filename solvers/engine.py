@@ -50,7 +50,7 @@ from .kernels import (
     _fixed_step_kernel,
 )
 from .perturbations import OUParam, WhiteNoiseParam
-from .recorders import Histogram, Maxima, Moments, StepRecorder, Variational
+from .recorders import Histogram, Maxima, Moments, Variational
 from .schemes import METHOD_TABLE, check_method
 from .system import System
 
@@ -344,9 +344,6 @@ def _check_noise(run: _Run, noises: _Noises, samples: tuple, recorders: tuple) -
                         "with noise, samples must lie on the step grid (start and interval "
                         f"multiples of dt={run.dt}); got start {smp.start}, interval {smp.interval}"
                     )
-    for rec in recorders:
-        if not isinstance(rec, StepRecorder):
-            raise ValueError(f"recorders must be StepRecorder objects (FirstPassage, ...); got {type(rec).__name__}")
     if recorders and not run.fixed:
         raise ValueError(f"recorders need a fixed-step method {FIXED_STEP_METHODS}; got {run.method!r}")
     for perturbation in noises.piecewise:

@@ -19,12 +19,18 @@ PACKAGE = Path(sg.__file__).parent
 PARAMS = sg.GearParams()
 
 
+def _compiled(node) -> bool:
+    """Whether a function is compiled by numba (its arrays are its arguments, positionally)."""
+    return any(word in ast.unparse(d) for d in node.decorator_list for word in ("njit", "numba", "kernel_part"))
+
+
 def _public_functions():
-    """(module path, qualified name, parameter count) of every public function and method in the package."""
-    for path in sorted(PACKAGE.rglob("*.py")):
+    """(module path, qualified name, parameter count) of every public function and method in the package and
+    the engine, the engine's compiled functions left out."""
+    for path in sorted([*PACKAGE.rglob("*.py"), *(PACKAGE.parent / "solvers").rglob("*.py")]):
         tree = ast.parse(path.read_text())
         for node in tree.body:
-            items = [(node.name, node)] if isinstance(node, ast.FunctionDef) else []
+            items = [(node.name, node)] if isinstance(node, ast.FunctionDef) and not _compiled(node) else []
             if isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
                 items += [(f"{node.name}.{f.name}", f) for f in node.body if isinstance(f, ast.FunctionDef)]
             for name, fn in items:

@@ -38,6 +38,10 @@ def white(row, sigma, n, seed=1, increments=None, calculus="ito"):
     )
 
 
+def _listed(value) -> list:
+    return [] if value is None else list(value) if isinstance(value, (list, tuple)) else [value]
+
+
 def gear_run(method, noise, n, steps, periods=1, perturbation=None, samples=True):
     x0, P = gear_batch(n)
     dt = T / steps
@@ -49,9 +53,8 @@ def gear_run(method, noise, n, steps, periods=1, perturbation=None, samples=True
         t_span=(0, periods * T),
         method=method,
         dt=dt,
-        noise=noise,
-        perturbation=perturbation,
-        samples=[solvers.Samples(0.0, dt, periods * steps + 1)] if samples else [],
+        noise=[*_listed(noise), *_listed(perturbation)],
+        record=[solvers.Samples(0.0, dt, periods * steps + 1)] if samples else [],
     )
 
 
@@ -213,7 +216,7 @@ def test_a_declaration_is_refused_before_any_work():
     [
         (lambda n: [white(EPS, 0.1, n), white(EPS, 0.2, n)], "two noises on one parameter row"),
         (lambda n: [white(EPS, 0.1, n), white(FT, 0.2, n, calculus="stratonovich")], "share one calculus"),
-        (lambda n: [white(EPS, 0.1, n), "FT"], "noise must be WhiteNoiseParam or OUParam"),
+        (lambda n: [white(EPS, 0.1, n), "FT"], "noise must be WhiteNoiseParam, OUParam or PiecewiseNormal"),
     ],
 )
 def test_what_cannot_be_composed_is_refused(noise, match):
@@ -335,7 +338,9 @@ def test_several_noises_are_the_same_whatever_the_batch_and_chunking():
     noise = [white(EPS, 0.2, n, seed=13), white(FT, 0.05, n, seed=13)]
     kw = dict(t_span=(0, T), method="em", dt=T / steps)
     whole = solvers.solve(HELICAL.system, x0, P, Q, noise=noise, **kw).final_state
-    chunked = solvers.solve(HELICAL.system, x0, P, Q, noise=noise, chunk_size=7, **kw).final_state
+    chunked = solvers.solve(
+        HELICAL.system, x0, P, Q, noise=noise, **kw, options=solvers.Options(chunk_size=7)
+    ).final_state
     np.testing.assert_array_equal(whole, chunked)
     pick = np.array([7, 150, 299])
     part = [solvers.WhiteNoiseParam(r, np.full(3, s), pick, 13) for r, s in ((EPS, 0.2), (FT, 0.05))]

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from solvers import Maxima, Samples, solve
+from solvers import Maxima, Options, Samples, solve
 from tests.conftest import oscillator_exact
 
 X0 = np.array([1.0, 0.0, 1.0])
@@ -77,10 +77,8 @@ def test_diverging_path_is_flagged_and_the_others_finish(blowup, method):
         t_span=(0.0, 2.0),
         method=method,
         dt=1e-3,
-        samples=[Samples(0.0, 0.5, 5)],
-        rtol=1e-10,
-        atol=1e-12,
-        bound=1e6,
+        record=[*[Samples(0.0, 0.5, 5)]],
+        options=Options(rtol=1e-10, atol=1e-12, bound=1e6),
     )
     assert sol.status[1] != 0 and sol.status[0] == 0 and sol.status[2] == 0
     assert np.all(np.isnan(sol.samples[0][:, :, 1])) and np.all(np.isnan(sol.final_state[:, 1]))
@@ -103,9 +101,7 @@ def test_adaptive_step_failures_have_their_own_status(blowup):
         t_span=(0.0, 2.0),
         method="dopri5",
         dt=1e-3,
-        rtol=1e-10,
-        atol=1e-12,
-        bound=1e300,
+        options=Options(rtol=1e-10, atol=1e-12, bound=1e300),
     )
     assert list(sol.status) == [0, 3, 0]
     assert STATUS_MEANINGS.split()[3] == "step_underflow" and np.isnan(sol.final_state[0, 1])
@@ -117,9 +113,7 @@ def test_adaptive_step_failures_have_their_own_status(blowup):
         t_span=(0.0, 2.0),
         method="dopri5",
         dt=1e-3,
-        rtol=1e-10,
-        atol=1e-12,
-        max_steps=int(sol.steps[0]),
+        options=Options(rtol=1e-10, atol=1e-12, max_steps=int(sol.steps[0])),
     )
     assert sol.steps[2] > sol.steps[0]  # the path that finishes on its last allowed step is ok
     assert list(few.status) == [0, 3 if sol.steps[1] < sol.steps[0] else 4, 4]
@@ -163,3 +157,24 @@ def test_bad_shapes_and_nan_are_refused(oscillator):
         solve(oscillator, np.zeros((3, 1)), np.full((1, 1), np.nan), (), t_span=(0, 1), dt=0.1)
     with pytest.raises(ValueError, match="Samples.interval"):
         Samples(0.0, 0.0, 3)
+
+
+def test_the_earlier_solve_keywords_give_the_same_bits_with_a_warning_naming_the_new_form(oscillator):
+    w = np.array([1.0, 2.0])
+    new = run(oscillator, w, 3.0, method="rk4", dt=0.01, record=[Samples(0.5, 0.25, 4), Maxima(0, 0.0, 8)])
+    with pytest.warns(DeprecationWarning, match=r"solve\(samples=, maxima=, bound=\) is deprecated: .*record="):
+        old = run(
+            oscillator,
+            w,
+            3.0,
+            method="rk4",
+            dt=0.01,
+            samples=[Samples(0.5, 0.25, 4)],
+            maxima=Maxima(0, 0.0, 8),
+            bound=1e6,
+        )
+    np.testing.assert_array_equal(new.samples[0], old.samples[0])
+    np.testing.assert_array_equal(new.maxima_values, old.maxima_values)
+    np.testing.assert_array_equal(new.final_state, old.final_state)
+    with pytest.raises(TypeError, match=r"unexpected keyword arguments \['sample'\]"):
+        run(oscillator, w, 3.0, method="rk4", dt=0.01, sample=[Samples(0.5, 0.25, 4)])

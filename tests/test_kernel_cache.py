@@ -242,7 +242,9 @@ def test_the_second_kernel_of_a_process_is_built_like_the_first(monkeypatch):
             (OSCILLATOR, np.array([[1.0], [0.0], [1.0]]), [[1.0]]),
             (BLOWUP, np.ones((1, 1)), [[0.1]]),
         ):
-            solve(system, x0, np.array(p), (), t_span=(0.0, 1.0), method="rk4", dt=0.01, samples=[Samples(0.0, 0.5, 3)])
+            solve(
+                system, x0, np.array(p), (), t_span=(0.0, 1.0), method="rk4", dt=0.01, record=[*[Samples(0.0, 0.5, 3)]]
+            )
             # the arguments solve gives (the lru cache keys on them)
             kernel = solvers.kernels._fixed_step_kernel(system, solvers.RK4, "rk", False, 0, (), False, False)
             kernels.append(kernel.dispatcher)

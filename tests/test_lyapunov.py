@@ -198,7 +198,7 @@ def test_bad_input_is_refused_before_work():
             (),
             t_span=(0, 1),
             method="dopri5",
-            tangent=solvers.Tangent(1, 0.5, 0.0, 2),
+            record=[solvers.Tangent(1, 0.5, 0.0, 2)],
         )
     with pytest.raises(ValueError, match="Tangent.interval must be a whole number of steps"):
         solvers.solve(
@@ -208,7 +208,7 @@ def test_bad_input_is_refused_before_work():
             (),
             t_span=(0, 1),
             dt=0.01,
-            tangent=solvers.Tangent(1, 0.015, 0.0, 2),
+            record=[solvers.Tangent(1, 0.015, 0.0, 2)],
         )
     with pytest.raises(ValueError, match="Tangent records 200 intervals"):
         solvers.solve(
@@ -218,5 +218,5 @@ def test_bad_input_is_refused_before_work():
             (),
             t_span=(0, 1),
             dt=0.01,
-            tangent=solvers.Tangent(1, 0.1, 0.0, 200),
+            record=[solvers.Tangent(1, 0.1, 0.0, 200)],
         )

@@ -127,7 +127,7 @@ def test_monodromy_matches_finite_differences_of_scipy_flow():
         HELICAL.constants(params),
         t_span=(0, T),
         dt=T / 512,
-        samples=(solvers.Samples(0, T / 512, 512),),
+        record=[*(solvers.Samples(0, T / 512, 512),)],
     )
     assert sol.samples[0][:, 8, 0].min() < 1.0
 
@@ -157,7 +157,7 @@ def test_eps02_multipliers_inside_and_match_simulated_decay():
         HELICAL.constants(params),
         t_span=(0, 60 * T),
         dt=T / 256,
-        samples=(solvers.Samples(0, T, 61),),
+        record=[*(solvers.Samples(0, T, 61),)],
     )
     dist = np.linalg.norm(sol.samples[0][:, :, 0] - orbit.x, axis=1)
     n = np.arange(15, 56)
@@ -266,8 +266,7 @@ def test_bad_inputs_are_refused_before_work():
             HELICAL.constants(params),
             t_span=(0, 1),
             dt=0.1,
-            tangent=solvers.Tangent(1, 0.1, 0.0, 1),
-            variational=solvers.Variational(),
+            record=[solvers.Tangent(1, 0.1, 0.0, 1), solvers.Variational()],
         )
     with pytest.raises(ValueError, match="Variational.parameter"):
         solvers.Variational(parameter=-1)

@@ -31,7 +31,7 @@ def run(x0, slope, sigma, recorders, t_end=4.0):
         method="em",
         dt=DT,
         noise=noise,
-        recorders=recorders,
+        record=recorders,
     )
 
 
@@ -93,8 +93,10 @@ def test_bad_uses_are_refused_before_any_work():
         run([0.0], [1.0], [0.0], [solvers.FirstPassage(1, 0.0)])
     with pytest.raises(ValueError, match=r"FirstPassage.level must have one entry per path \(2\)"):
         run([0.0, 0.0], [1.0, 1.0], [0.0, 0.0], [solvers.FirstPassage(0, np.zeros(3))])
-    with pytest.raises(ValueError, match="recorders must be StepRecorder objects"):
-        run([0.0], [1.0], [0.0], [solvers.Samples(0.0, 1.0, 2)])
+    with pytest.raises(ValueError, match="record must hold Samples, .*StepRecorder objects; got int"):
+        run([0.0], [1.0], [0.0], [3])
+    with pytest.raises(ValueError, match="record holds 2 Maxima recorders; a run takes at most one"):
+        run([0.0], [1.0], [0.0], [solvers.Maxima(0, 0.0, 4), solvers.Maxima(0, 0.0, 4)])
     with pytest.raises(ValueError, match="recorders need a fixed-step method"):
         solvers.solve(
             LINEAR,
@@ -103,7 +105,7 @@ def test_bad_uses_are_refused_before_any_work():
             (),
             t_span=(0.0, 1.0),
             method="dopri5",
-            recorders=[solvers.FirstPassage(0, 1.0)],
+            record=[*[solvers.FirstPassage(0, 1.0)]],
         )
 
 

@@ -37,7 +37,7 @@ def ours(method, n, steps, periods=1, increments=None, seed=0):
         method=method,
         dt=dt,
         noise=noise,
-        samples=[solvers.Samples(0.0, dt, periods * steps + 1)],
+        record=[*[solvers.Samples(0.0, dt, periods * steps + 1)]],
     )
 
 

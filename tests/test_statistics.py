@@ -136,8 +136,8 @@ def _ensemble(system, x0, params, noise, t, R, dt, seed=0):
         t_span=(0.0, t),
         method="srk",
         dt=dt,
-        samples=[solvers.Samples(t, 1.0, 1)],
         **engine,
+        record=[*[solvers.Samples(t, 1.0, 1)]],
     )
     return sol.samples[0][0, 0]  # (n,)
 
@@ -285,7 +285,7 @@ def test_bad_inputs_are_refused_by_name():
             (),
             t_span=(0, 1),
             dt=0.5,
-            moments=solvers.Moments((0,), 0.0, batches=10),
+            record=[solvers.Moments((0,), 0.0, batches=10)],
         )
     with pytest.raises(ValueError, match="fixed-step method"):
         solvers.solve(
@@ -295,7 +295,7 @@ def test_bad_inputs_are_refused_by_name():
             (),
             t_span=(0, 1),
             method="dopri5",
-            histograms=[solvers.Histogram((0,), (0.0,), (1.0,), (4,), 0.0)],
+            record=[*[solvers.Histogram((0,), (0.0,), (1.0,), (4,), 0.0)]],
         )
     ds = stochgear.lyapunov(stochgear.GearParams(), [0.2], averaging=stochgear.Averaging(transient=10, periods=20))
     with pytest.raises(ValueError, match="criterion must be one of"):

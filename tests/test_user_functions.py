@@ -87,8 +87,8 @@ def _roessler_exponents(system, chunk_size=None):
         t_span=(0.0, 300.0),
         method="rk4",
         dt=0.01,
-        tangent=Tangent(vectors=3, interval=1.0, start=100.0, count=200, begin=0.0),
-        chunk_size=chunk_size,
+        record=[Tangent(vectors=3, interval=1.0, start=100.0, count=200, begin=0.0)],
+        options=solvers.Options(chunk_size=chunk_size),
     )
     return sol.status, sol.tangent_log.sum(axis=0) / 200.0  # (3, n)
 
@@ -233,8 +233,7 @@ def test_a_non_finite_exponent_is_flagged_and_its_outputs_are_nan():
         t_span=(0.0, 4.0),
         method="rk4",
         dt=0.01,
-        samples=[Samples(0.0, 0.5, 9)],
-        tangent=Tangent(vectors=1, interval=0.5, start=0.0, count=8),
+        record=[*[Samples(0.0, 0.5, 9)], Tangent(vectors=1, interval=0.5, start=0.0, count=8)],
     )
     meanings = STATUS_MEANINGS.split()
     assert [meanings[s] for s in sol.status] == ["ok", "nonfinite_output", "ok"]
@@ -257,10 +256,12 @@ def test_no_uninitialised_record_past_a_path_end_or_beyond_the_maxima_count():
         t_span=(0.0, 2.0),
         method="rk4",
         dt=1e-3,
-        samples=[Samples(0.0, 0.25, 9)],
-        moments=Moments((0,), start=0.5, batches=3),
-        histograms=[Histogram((0,), 0.0, 3.0, 6, start=0.0)],
-        bound=1e6,
+        record=[
+            *[Samples(0.0, 0.25, 9)],
+            Moments((0,), start=0.5, batches=3),
+            *[Histogram((0,), 0.0, 3.0, 6, start=0.0)],
+        ],
+        options=solvers.Options(bound=1e6),
     )
     assert sol.status[0] == sol.status[2] == 0
     assert STATUS_MEANINGS.split()[sol.status[1]] in ("nonfinite", "beyond_bound")
@@ -284,7 +285,7 @@ def test_no_uninitialised_record_past_a_path_end_or_beyond_the_maxima_count():
         t_span=(0.0, 30.0),
         method="rk4",
         dt=0.01,
-        maxima=Maxima(0, 1.0, 2),
+        record=[Maxima(0, 1.0, 2)],
     )
     assert few.maxima_count[0] == 4 and few.status[0] == 0
     np.testing.assert_allclose(few.maxima_values[:, 0], 1.0, atol=1e-6)
@@ -296,7 +297,7 @@ def test_no_uninitialised_record_past_a_path_end_or_beyond_the_maxima_count():
         t_span=(0.0, 30.0),
         method="rk4",
         dt=0.01,
-        maxima=Maxima(0, 1.0, 9),
+        record=[Maxima(0, 1.0, 9)],
     )
     assert np.all(np.isnan(roomy.maxima_values[4:, 0])) and np.all(np.isnan(roomy.maxima_times[4:, 0]))
 
@@ -314,9 +315,8 @@ def test_a_sample_at_the_end_of_the_span_to_rounding_is_recorded(method):
         t_span=(0.0, t1),
         method=method,
         dt=0.01,
-        samples=[smp],
-        rtol=1e-10,
-        atol=1e-12,
+        record=[*[smp]],
+        options=solvers.Options(rtol=1e-10, atol=1e-12),
     )
     assert sol.status[0] == 0
     np.testing.assert_array_equal(sol.samples[0][-1, :, 0], sol.final_state[:, 0])

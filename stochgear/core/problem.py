@@ -367,7 +367,7 @@ class Problem:
             method=self.method,
             dt=self.dt,
             record=[*samples, maxima, tangent, moments, *histograms, *recorders],
-            noise=[*engine.get("noise", ()), *engine.get("perturbation", ())],
+            noise=[x for key in ("noise", "perturbation") for x in _as_sequence(engine.get(key))],
             options=solvers.Options(rtol=self.rtol, atol=self.atol, bound=self.bound),
             progress=progress,
         )
@@ -590,3 +590,8 @@ def check_averaging(transient, periods, batches, warmup, confidence) -> tuple[in
         check_int(warmup, "warmup", 0),
         check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True),
     )
+
+
+def _as_sequence(value) -> tuple:
+    """An engine keyword's value (one object, a sequence of them, or ``None``) as a tuple."""
+    return () if value is None else tuple(value) if isinstance(value, (list, tuple)) else (value,)

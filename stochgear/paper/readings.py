@@ -212,17 +212,12 @@ def stats_by_reading(
 
     Parameters
     ----------
-    params : GearParams
-    eps : array_like (n_eps,)
+    params, eps
+        As :func:`onset_by_reading`.
     sigma : float
-    readings : sequence of str
-    tau : float or None
-        Correlation time of the coloured reading (default the mesh period ``T``).
-    run : Run
-        The realisations per eps, seed and progress bars (:data:`READING_RUN`); each reading's noise
-        replaces its ``noise``, and the deterministic reference runs one realisation.
-    averaging : Averaging
-        The forcing periods discarded, then averaged over (:data:`READING_AVERAGING`).
+        The intensity of each reading.
+    readings, tau, run, averaging
+        As :func:`onset_by_reading`.
 
     Returns
     -------
@@ -263,11 +258,8 @@ def tau_sweep(
     sigma : float
     taus_in_periods : array_like (n_tau,)
         Correlation times in mesh periods, > 0.
-    run : Run
-        The realisations per eps, seed and progress bars (:data:`READING_RUN`); each reading's noise
-        replaces its ``noise``, and the deterministic reference runs one realisation.
-    averaging : Averaging
-        The forcing periods discarded, then averaged over (:data:`READING_AVERAGING`).
+    run, averaging
+        As :func:`onset_by_reading`.
 
     Returns
     -------
