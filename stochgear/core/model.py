@@ -373,24 +373,14 @@ class Model(ModelBase):
     def name(self) -> str:
         """The system's name.
 
-        Returns
-        -------
-        str
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.name`.
         """
         return self.system.name
 
     def row(self, parameter: str) -> int:
         """The row of ``parameter`` in the system's parameters.
 
-        Parameters
-        ----------
-        parameter : str
-            One of ``system.param_names``.
-
-        Returns
-        -------
-        int
-            The parameter's row in the per-path parameter array.
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.row`.
 
         Raises
         ------
@@ -404,9 +394,7 @@ class Model(ModelBase):
     def check_problem(self, problem) -> None:
         """The first-use check of the system's derivatives (:func:`check_user_system`), unless ``check`` is off.
 
-        Parameters
-        ----------
-        problem : stochgear.core.problem.Problem
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.check_problem`.
         """
         if self.check:
             check_user_system(problem)
@@ -414,34 +402,14 @@ class Model(ModelBase):
     def replace(self, **changes) -> Model:
         """A copy with some fields changed (validated again).
 
-        Parameters
-        ----------
-        **changes
-            Fields and their new values.
-
-        Returns
-        -------
-        Model
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.replace`.
         """
         return dataclasses.replace(self, **changes)
 
     def cases(self, values=None, parameter: str | None = None, noise=None) -> Cases:
         """The problem fields of this model: swept over ``values`` of ``parameter``, or its rows of ``params``.
 
-        Parameters
-        ----------
-        values : array_like (n_cases,) or None
-            Values of the swept parameter.
-        parameter : str or None
-            The swept parameter (default: the rows of a 2-d ``params`` are the cases).
-        noise : NoiseModel, Combined or None
-            Not used: a user system has one form.
-
-        Returns
-        -------
-        Cases
-            The per-case parameters ``(n_params, n_cases)``, initial states ``(dim, n_cases)``,
-            the case coordinate's name, values and attributes, for :class:`Problem`.
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.cases`.
         """
         names = self.system.param_names
         P, x0 = self.params, self.x0

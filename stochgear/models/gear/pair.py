@@ -60,9 +60,7 @@ class Gear(ModelBase):
     def name(self) -> str:
         """The form's name (``helical-6dof``, ...).
 
-        Returns
-        -------
-        str
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.name`.
         """
         return self.model.name
 
@@ -70,9 +68,7 @@ class Gear(ModelBase):
     def default_parameter(self) -> str:
         """The gear's cases are eps values.
 
-        Returns
-        -------
-        str
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.default_parameter`.
         """
         return "eps"
 
@@ -80,9 +76,7 @@ class Gear(ModelBase):
     def phase(self) -> int | None:
         """The state index of the mesh phase in a phase form, else ``None``.
 
-        Returns
-        -------
-        int or None
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.phase`.
         """
         return self.model.phase
 
@@ -100,9 +94,7 @@ class Gear(ModelBase):
     def phase_rate(self) -> float:
         """The mesh frequency ``w``: how fast a phase form's phase turns.
 
-        Returns
-        -------
-        float
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.phase_rate`.
         """
         return self.params.w
 
@@ -110,37 +102,21 @@ class Gear(ModelBase):
     def contact_level(self) -> float:
         """The half-backlash ``b``: ``x9`` below it is contact loss.
 
-        Returns
-        -------
-        float
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.contact_level`.
         """
         return self.params.b
 
     def replace(self, **changes) -> Gear:
-        """A copy with some fields changed (checked again).
+        """A copy with some of ``params``, ``model``, ``x0`` changed (checked again).
 
-        Parameters
-        ----------
-        **changes
-            ``params``, ``model``, ``x0``.
-
-        Returns
-        -------
-        Gear
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.replace`.
         """
         return dataclasses.replace(self, **changes)
 
     def parameter_bounds(self, parameter: str) -> tuple[float, float]:
         """The allowed range of eps, ``[0, 1]``.
 
-        Parameters
-        ----------
-        parameter : str
-            ``"eps"``.
-
-        Returns
-        -------
-        tuple of float
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.parameter_bounds`.
         """
         self.row(parameter)
         return EPS_RANGE
@@ -148,15 +124,7 @@ class Gear(ModelBase):
     def row(self, parameter: str) -> int:
         """The row of eps in the per-path parameters.
 
-        Parameters
-        ----------
-        parameter : str
-            ``"eps"``: the gear sweeps eps.
-
-        Returns
-        -------
-        int
-            The row of ``eps``.
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.row`.
 
         Raises
         ------
@@ -168,20 +136,11 @@ class Gear(ModelBase):
         return 0
 
     def cases(self, values=None, parameter: str | None = None, noise=None) -> Cases:
-        """One case per eps, from the static equilibrium unless ``x0`` is given.
+        """One case per eps (``values``; ``None``: ``params.eps``), from the static equilibrium unless ``x0`` is
+        given; ``parameter`` is ``None`` or ``"eps"``, and a random mesh frequency (a noise on ``"w"``) runs the
+        phase form.
 
-        Parameters
-        ----------
-        values : float, array_like (n_cases,) or None
-            The eps values; ``None``: ``params.eps``.
-        parameter : str or None
-            ``None`` or ``"eps"``.
-        noise : NoiseModel, Combined or None
-            A random mesh frequency (a noise on ``"w"``) runs the phase form.
-
-        Returns
-        -------
-        Cases
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.cases`.
         """
         if parameter not in (None, "eps"):
             self.row(parameter)
@@ -210,9 +169,7 @@ class Gear(ModelBase):
     def check_problem(self, problem) -> None:
         """The step against the scheme's stability limit, and the negative-stiffness warning.
 
-        Parameters
-        ----------
-        problem : stochgear.core.problem.Problem
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.check_problem`.
 
         Raises
         ------
@@ -227,26 +184,14 @@ class Gear(ModelBase):
     def jacobian_trace(self) -> float:
         """The gear's constant Jacobian trace: what a Lyapunov spectrum sums to.
 
-        Returns
-        -------
-        float
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.jacobian_trace`.
         """
         return self.model.jacobian_trace(self.params)
 
     def observed(self, system: solvers.System, response: int) -> tuple[tuple[str, ...], tuple[str, ...]]:
         """What the stationary statistics always stream, and the default joint density.
 
-        Parameters
-        ----------
-        system : solvers.System
-        response : int
-
-        Returns
-        -------
-        quantities : tuple of str
-            ``x9``, ``x10`` and the mesh observables.
-        joint : tuple of str
-            ``(x9, x10)``.
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.observed`.
         """
         names = system.quantity_names
         pair = (names[response], names[response + 1])  # the response is a displacement, then its velocity
@@ -256,16 +201,7 @@ class Gear(ModelBase):
         """The contact indicators of the stationary statistics
         (:func:`stochgear.models.gear.indicators.contact_indicators`).
 
-        Parameters
-        ----------
-        mean, variance, maximum : ndarray (n_cases, realisations, n_quantities)
-        quantities : list of str
-        response : str
-        case : str
-
-        Returns
-        -------
-        variables, coords : dict
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.indicators`.
         """
         return contact_indicators(mean, variance, maximum, quantities, response, case)
 
