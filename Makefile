@@ -1,10 +1,11 @@
 # make demo : set up .venv and run the paper reproduction (results/ and a printed summary)
 # make test : set up .venv (with the reference solvers) and run the test suite
+# make docs : build the documentation site into docs/_build/html
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test test-slow bench setup setup-test clean
+.PHONY: demo test test-slow docs bench setup setup-test clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -17,7 +18,7 @@ $(VENV)/.base: pyproject.toml | $(BIN)/python
 # torchsde's requirement cannot pull another torch; --no-compile: the modules a run imports are byte-compiled
 # when first imported, not every module of every package at install (a minute less here)
 $(VENV)/.test: pyproject.toml | $(BIN)/python
-	$(BIN)/pip install --quiet --no-compile torch==2.13.0 -e ".[test]"
+	$(BIN)/pip install --quiet --no-compile torch==2.13.0 -e ".[test,docs]"
 	touch $@
 
 setup: $(VENV)/.base
@@ -41,6 +42,11 @@ test: setup-test
 
 test-slow: setup-test
 	$(BIN)/python -m pytest -q -n auto --dist loadfile -m slow
+	$(MAKE) docs SPHINXOPTS="-W --keep-going -n"
+
+# the documentation site into docs/_build/html (the gallery's examples run; warnings are errors in test-slow)
+docs: setup-test
+	$(BIN)/sphinx-build -q -b html $(SPHINXOPTS) docs docs/_build/html
 
 bench: setup-test
 	$(BIN)/python experiments/benchmark.py

@@ -1,4 +1,4 @@
-"""The four readings of the random perturbation side by side at matched intensity (see the README's
+"""The four readings of the random perturbation side by side at matched intensity (see the documentation's
 readings section).
 
     python experiments/compare_noise.py [--out results/compare] [--quick] [--sigma 0.03] [--tau 1]

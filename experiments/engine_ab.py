@@ -86,6 +86,7 @@ def main(argv=None) -> None:
     parser.add_argument(
         "--caches", type=Path, default=None, help="keep the two kernel caches in DIR/before and DIR/after (reruns load)"
     )
+    parser.add_argument("--record", type=Path, default=None, help="also write the table as a record file (JSON)")
     args = parser.parse_args(argv)
     if args.rounds < 1:
         parser.error("--rounds must be >= 1")
@@ -111,6 +112,7 @@ def main(argv=None) -> None:
                 f"\nbest of {args.rounds} rounds, after / before (> 1: faster; for the diagram, before / after), "
                 "and the median of the rounds' ratios:"
             )
+            rows = []
             for key in (*RATES, *(f"{k} cpu" for k in RATES), "diagram + LLE s"):
                 b = np.array([run["rates"][key] for run in runs["before"]])
                 a = np.array([run["rates"][key] for run in runs["after"]])
@@ -122,8 +124,24 @@ def main(argv=None) -> None:
                     f"  {key:<20} before {best_b:7.3f}  after {best_a:7.3f}  ratio {ratio:.3f}  "
                     f"median of rounds {np.median(rounds):.3f}"
                 )
+                rows.append([key, round(best_b, 3), round(best_a, 3), round(ratio, 3), round(np.median(rounds), 3)])
             same = runs["before"][0]["bits"] == runs["after"][0]["bits"]
             print(f"\nsame bits from both trees (the final states of each kernel's run): {same}")
+            if args.record is not None:
+                from record import write_record
+
+                caption = (
+                    f"this tree against {args.before}: best of {args.rounds} rounds (M path-steps/s; the diagram "
+                    f"with the LLE in seconds); ratio > 1: faster; same bits from both trees: {same}"
+                )
+                columns = ["measure", "before", "after", "ratio", "median of rounds"]
+                write_record(
+                    args.record,
+                    title="The engine against an earlier commit",
+                    command=f"python experiments/engine_ab.py --before {args.before} --rounds {args.rounds}",
+                    tables=[{"caption": caption, "columns": columns, "rows": rows}],
+                )
+                print(f"record written to {args.record}")
             if args.compare and not same:
                 raise SystemExit("the two trees give different results")
         finally:

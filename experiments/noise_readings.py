@@ -1,4 +1,4 @@
-"""The readings of the random perturbation side by side (figures for the README).
+"""The readings of the random perturbation side by side (figures for the documentation).
 
     python experiments/noise_readings.py [--out docs] [--quick]
 

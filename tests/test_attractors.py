@@ -8,8 +8,6 @@ first-passage time between the cores is a double integral.
 
 import json
 import math
-import re
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,20 +20,20 @@ from stochgear.analysis.transitions import arrhenius_fit, switching
 from stochgear.core.run import Run
 from stochgear.models.examples import double_well
 from stochgear.noise.readings import WhiteNoise
+from tests.doc_blocks import blocks
 
 SETTLE = Settle(transient=160, record=8, max_period=4)  # 40 time units at the interval 0.25
 FOLD = 2.0 / (3.0 * math.sqrt(3.0))  # |F| beyond which one well is gone
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 MARKER = "from stochgear.models.examples import double_well"
-# the README's block on the double well (tests/test_readme.py leaves it to this file, which checks its results)
-BLOCKS = [b for b in re.findall(r"```python\n(.*?)```", README, flags=re.S) if MARKER in b]
+# the guide's block on the double well (tests/test_readme.py leaves it to this file, which checks its results)
+BLOCKS = [code for _, code in blocks(marker=MARKER)]
 
 
 @pytest.fixture(scope="module")
 def example():
     assert len(BLOCKS) == 1
     namespace = {}
-    exec(compile(BLOCKS[0], "README double-well block", "exec"), namespace)
+    exec(compile(BLOCKS[0], "the double-well block", "exec"), namespace)
     return namespace
 
 

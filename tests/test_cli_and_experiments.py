@@ -200,7 +200,7 @@ def test_reproduce_quick_report_covers_every_claim(tmp_path, capsys):
         assert (out / png).stat().st_size > 20_000, png
     report = (out / "report.md").read_text()
     table = [line for line in report.splitlines() if line.startswith("| ") and line.count("|") == 5]
-    # every claim of the paper (README, "What the paper reproduction shows") has a row with a verdict
+    # every claim of the paper (docs/paper.md, "What the paper reproduction shows") has a row with a verdict
     for claim in (
         "period-1 motion from eps = 0 up to",
         "jump of the period-1 response",
@@ -351,11 +351,10 @@ def test_cli_interrupted_keeps_completed_outputs(tmp_path):
 
 
 def test_readme_toml_example_is_accepted(tmp_path):
-    import re
-
     from stochgear.cli import parse
+    from tests.doc_blocks import blocks
 
-    block = re.findall(r"```toml\n(.*?)```", (ROOT / "README.md").read_text(), flags=re.S)[0]
+    block = blocks("toml")[0][1]
     cfg = tmp_path / "run.toml"
     cfg.write_text(block)
     args = parse(["bifurcation", "--config", str(cfg), "--seed", "9"])

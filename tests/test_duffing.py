@@ -1,10 +1,8 @@
-"""The README's Duffing example, run as written: a user system through the gear's analyses, its results checked
+"""The guide's Duffing example, run as written: a user system through the gear's analyses, its results checked
 against solve_ivp and the brute-force sweeps."""
 
 import dataclasses
 import math
-import re
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,12 +12,12 @@ from scipy.integrate import solve_ivp
 import stochgear as sg
 from stochgear.models.examples import duffing
 from stochgear.runs.sweep import SweepConfig, run_sweep
+from tests.doc_blocks import blocks
 
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-# the README blocks this file runs (tests/test_readme.py runs the others): the analyses, then the noise readings
+# the guide's blocks this file runs (tests/test_readme.py runs the others): the analyses, then the noise readings
 MARKER = "from stochgear.models.examples import duffing"
-BLOCKS = [b for b in re.findall(r"```python\n(.*?)```", README, flags=re.S) if MARKER in b]
-TRANSIENT, RECORD = 300, 64  # the README's diagram
+BLOCKS = [code for _, code in blocks(marker=MARKER)]
+TRANSIENT, RECORD = 300, 64  # the guide's diagram
 
 
 def _run(block, name):
@@ -31,12 +29,12 @@ def _run(block, name):
 @pytest.fixture(scope="module")
 def example():
     assert len(BLOCKS) == 2
-    return _run(BLOCKS[0], "README Duffing block")
+    return _run(BLOCKS[0], "the Duffing block")
 
 
 @pytest.fixture(scope="module")
 def readings_example():
-    return _run(BLOCKS[1], "README Duffing readings block")
+    return _run(BLOCKS[1], "the Duffing readings block")
 
 
 def _solve_ivp_section(gamma, delta=0.3, alpha=-1.0, beta=1.0, omega=1.2, x0=(1.0, 0.0)):
@@ -143,7 +141,7 @@ def test_duffing_figures_draw_against_the_swept_parameter(example):
 
 
 def test_a_duffing_sweep_over_gamma_in_chunks_and_on_dask_is_bitwise_one_call_per_reading(example):
-    # the README diagram's kernel (rk4 with a tangent vector) serves both readings: no kernel of its own
+    # the guide diagram's kernel (rk4 with a tangent vector) serves both readings: no kernel of its own
     distributed = pytest.importorskip("distributed")
     model, gammas = duffing(), np.array([0.24, 0.3, 0.36])
     config = SweepConfig(

@@ -1,15 +1,13 @@
-"""The README's Python examples run as written."""
-
-import re
-from pathlib import Path
+"""The Python examples of the README and of the documentation's pages run as written."""
 
 import pytest
 
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-# the Duffing block runs in tests/test_duffing.py, which checks its results
-BLOCKS = [
-    b for b in re.findall(r"```python\n(.*?)```", README, flags=re.S) if "from stochgear.models.examples" not in b
-]
+from tests.doc_blocks import blocks
+
+# the Duffing and double-well blocks run in tests/test_duffing.py and tests/test_attractors.py, which check
+# their results
+NAMED = [(name, code) for name, code in blocks() if "from stochgear.models.examples" not in code]
+BLOCKS = [code for _, code in NAMED]
 
 
 def test_readme_has_examples():
@@ -26,7 +24,8 @@ OWN_KERNEL = ("sg.first_passage(", 'target="w"', "solvers.System(")
         pytest.param(i, marks=pytest.mark.slow) if any(k in block for k in OWN_KERNEL) else i
         for i, block in enumerate(BLOCKS)
     ],
+    ids=[name for name, _ in NAMED],
 )
 def test_readme_example_runs(i, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    exec(compile(BLOCKS[i], f"README block {i}", "exec"), {})
+    exec(compile(BLOCKS[i], NAMED[i][0], "exec"), {})

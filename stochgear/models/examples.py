@@ -18,7 +18,7 @@ Parameters (per path) ``delta, alpha, beta, gamma, omega``; no constants. The
 noise direction of a perturbed parameter ``p`` is ``d(drift)/dp``: for
 ``gamma`` it is ``(0, cos(tau) / omega)``, a function of time only, so white
 noise on ``gamma`` is additive. This module is also the worked example of how
-a user writes a system: see the README's "Any system" section.
+a user writes a system: see the documentation's "Your own system on the engine".
 """
 
 from __future__ import annotations

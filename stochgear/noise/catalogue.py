@@ -22,7 +22,7 @@ READING_LABELS = {
 
 
 def reading(name: str, sigma: float, tau: float, *, target) -> NoiseModel:
-    """The noise model of one reading at matched intensity (README, "The readings of random perturbation").
+    """The noise model of one reading at matched intensity (the documentation, "The readings of random perturbation").
 
     ``constant``: ConstantSample(sigma); ``per-cycle``: PerCycle(sigma); ``coloured``: Coloured(sigma, tau);
     ``white``: WhiteNoise.matched(sigma, tau), intensity ``sigma sqrt(2 tau)``, each on ``target``;

@@ -1,4 +1,4 @@
-"""The paper's deterministic landmarks (README, "What the paper reproduction shows") measured on a bifurcation Dataset.
+"""The paper's deterministic landmarks (the documentation, "The paper's reproduction") measured on a bifurcation Dataset.
 
 Each landmark is a rule applied to the periodicity labels along eps (one
 realisation), so the comparison with the paper is computed, not described.
@@ -324,7 +324,7 @@ def format_table(rows: list[Landmark]) -> str:
     return "\n".join(lines)
 
 
-# the paper's landmarks (README, "What the paper reproduction shows") and the type of bifurcation that would make each
+# the paper's landmarks (the documentation, "The paper's reproduction") and the type of bifurcation that would make each
 PAPER_LANDMARKS = (
     (PAPER_VALUES["jump"], "jump (period-1 ends)", "fold"),
     (PAPER_VALUES["qp_end"], "periodic again (the quasi-periodic window ends)", "neimark-sacker"),

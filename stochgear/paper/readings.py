@@ -1,4 +1,4 @@
-"""The readings of the random perturbation side by side, at matched intensity (see the README's
+"""The readings of the random perturbation side by side, at matched intensity (see the documentation's
 readings section).
 
 Building blocks used by ``stochgear compare``, ``stochgear reproduce`` (its own

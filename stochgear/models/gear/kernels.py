@@ -1,4 +1,4 @@
-r"""The gear models, each written once as compiled drift and Jacobian (README, "The model").
+r"""The gear models, each written once as compiled drift and Jacobian (the documentation, "The model").
 
 Helical 6-DOF pair, state ``x = [x1..x10] = [y1, y1', z1, z1', y2, y2', z2, z2', q, q']``
 (``q`` the relative mesh displacement along the line of action), dimensionless::

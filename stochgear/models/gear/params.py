@@ -1,4 +1,4 @@
-"""Parameters of the dimensionless helical gear pair (README, "The model")."""
+"""Parameters of the dimensionless helical gear pair (the documentation, "The model")."""
 
 from __future__ import annotations
 
