@@ -42,9 +42,9 @@ test: setup-test
 
 test-slow: setup-test
 	$(BIN)/python -m pytest -q -n auto --dist loadfile -m slow
-	$(MAKE) docs SPHINXOPTS="-W --keep-going -n"
 
-# the documentation site into docs/_build/html (the gallery's examples run; warnings are errors in test-slow)
+# the documentation site into docs/_build/html (the gallery's examples run); tests/test_docs.py builds it in the
+# slow set with warnings as errors
 docs: setup-test
 	$(BIN)/sphinx-build -q -b html $(SPHINXOPTS) docs docs/_build/html
 

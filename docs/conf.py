@@ -24,6 +24,7 @@ extensions = [
     "sphinx.ext.mathjax",
     "sphinx_gallery.gen_gallery",
     "performance",
+    "aliases",
 ]
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 exclude_patterns = ["_build", "before", "examples/README.rst", "gallery/*.ipynb", "gallery/*.py", "gallery/*.zip"]
@@ -57,3 +58,23 @@ sphinx_gallery_conf = {
 html_theme = "furo"
 html_title = f"stochgear {release}"
 html_static_path = []
+
+# a dataclass field's default (a dict of tuples) shown in a signature is not a type to link
+nitpick_ignore_regex = [("py:class", r"\(.*")]
+
+
+def skip_data_attributes(app, what, name, obj, skip, options):
+    """A class's plain data attributes (its dataclass fields, class constants) are described in its Attributes
+    section; autodoc would list each again, empty."""
+    from sphinx.ext import autodoc
+
+    sentinels = (autodoc.INSTANCEATTR, autodoc.SLOTSATTR, autodoc.UNINITIALIZED_ATTR)
+    plain = (int, float, str, bool, tuple, frozenset, dict, type(None))
+    if what == "class" and (any(obj is s for s in sentinels) or isinstance(obj, plain)):
+        return True
+    return None
+
+
+def setup(app):
+    """Connect :func:`skip_data_attributes`."""
+    app.connect("autodoc-skip-member", skip_data_attributes)

@@ -19,7 +19,7 @@ paths innermost, so the compiler vectorises across paths. The adaptive
 kernel integrates the paths of a chunk one after another, each with its own
 step-size control.
 
-Per-path status codes (:data:`STATUS_MEANINGS`): 0 ok, 1 non-finite state,
+Per-path status codes (:data:`~solvers.kernels.STATUS_MEANINGS`): 0 ok, 1 non-finite state,
 2 state beyond ``bound`` (both: diverged), 3 step-size underflow (adaptive:
 the step fell below ``1e-14 (1 + |t|)``), 4 ``max_steps`` reached (adaptive),
 5 a recorded output is not finite while the state is (a tangent vector or a
@@ -70,7 +70,7 @@ class Solution:
     Attributes
     ----------
     samples : list of ndarray, each (count, dim, n_paths)
-        One entry per :class:`Samples` recorder, in the order given.
+        One entry per :class:`~solvers.recorders.Samples` recorder, in the order given.
     sample_times : list of ndarray, each (count,)
     maxima_values, maxima_times : ndarray (max_count, n_paths) or None
         NaN-padded local maxima and their times.
@@ -78,23 +78,23 @@ class Solution:
         Number of maxima found (may exceed ``max_count``; extras are not stored).
     final_state : ndarray (dim, n_paths)
     status : ndarray (n_paths,) int8
-        :data:`STATUS_MEANINGS`: 0 ok; 1-4 the state diverged or the step control gave up (final state
+        :data:`~solvers.kernels.STATUS_MEANINGS`: 0 ok; 1-4 the state diverged or the step control gave up (final state
         NaN); 5 a recorded output is not finite (final state kept). Flagged paths have NaN records.
     steps : ndarray (n_paths,) int64
         Accepted steps per path.
     tangent_log : ndarray (count, vectors, n_paths) or None
-        With a :class:`Tangent` recorder: ``log R_ii`` of each recorded interval.
+        With a :class:`~solvers.recorders.Tangent` recorder: ``log R_ii`` of each recorded interval.
     variational : ndarray (dim, columns, n_paths) or None
-        With a :class:`Variational` recorder: its columns at ``t1`` (the monodromy
+        With a :class:`~solvers.recorders.Variational` recorder: its columns at ``t1`` (the monodromy
         ``d x(t1) / d x(t0)`` and, with a parameter, ``d x(t1) / d P[k]`` last).
     moments : ndarray (batches, n_quantities, 6, n_paths) or None
-        With a :class:`Moments` recorder: per batch ``[S1, S2, S3, S4, min, max]``,
+        With a :class:`~solvers.recorders.Moments` recorder: per batch ``[S1, S2, S3, S4, min, max]``,
         ``S_p = sum (y - c)^p`` over the batch's points, ``c = moment_shift``.
     moment_shift : ndarray (n_quantities, n_paths) or None
     moment_counts : ndarray (batches,) or None
         Points per batch.
     histograms : list of ndarray
-        One per :class:`Histogram` recorder: counts (cells..., n_paths), int64.
+        One per :class:`~solvers.recorders.Histogram` recorder: counts (cells..., n_paths), int64.
     recorded : list
         One result per :class:`~solvers.recorders.StepRecorder` given, in order (its ``result``).
     """
@@ -188,7 +188,7 @@ def _checked_noises(system: System, method: str, noises: tuple, piecewise: tuple
 
 
 def _tangent_arguments(system, tangent, variational, method, kind, t0, t1, dt, dim) -> tuple:
-    """Check a :class:`Tangent` or :class:`Variational` recorder against the run; returns the kernel's
+    """Check a :class:`~solvers.recorders.Tangent` or :class:`~solvers.recorders.Variational` recorder against the run; returns the kernel's
     ``(vectors, V0 (dim, vectors), begin step, interval steps, skipped intervals, parameter row or -1)``."""
     NV = 0 if tangent is None else int(tangent.vectors)
     tg_V0 = np.zeros((dim, 1))
@@ -548,16 +548,16 @@ def solve(
         The fixed step (fixed-step methods, required), or the first step of ``dopri5``.
     record : recorder or sequence of recorders
         What is recorded (:mod:`solvers.recorders`), each told by its type
-        (:func:`solvers.arguments.sort_records`): :class:`Samples`, times at which the state is stored
-        (Hermite-interpolated between steps of an ODE method); :class:`Maxima`, local maxima of one
-        coordinate (value and time) from the step's cubic interpolant; :class:`Tangent`, tangent vectors
+        (:func:`solvers.arguments.sort_records`): :class:`~solvers.recorders.Samples`, times at which the state is stored
+        (Hermite-interpolated between steps of an ODE method); :class:`~solvers.recorders.Maxima`, local maxima of one
+        coordinate (value and time) from the step's cubic interpolant; :class:`~solvers.recorders.Tangent`, tangent vectors
         integrated with the state by the linearisation of the same scheme (fixed-step methods; needs
         ``system.tangent`` or ``system.jacobian``, and ``noise_direction_jvp`` under white noise);
-        :class:`Variational`, the variational equations from ``t0`` to ``t1`` (not renormalised): the
+        :class:`~solvers.recorders.Variational`, the variational equations from ``t0`` to ``t1`` (not renormalised): the
         derivative of the flow map with respect to the initial state and, optionally, one parameter
         (Runge-Kutta methods without white noise, not together with ``tangent``; fixed step, the exact
         derivative of the discrete map, or ``dopri5``, whose error norm then includes the columns);
-        :class:`Moments`, streamed power sums (and extremes) of chosen quantities, and :class:`Histogram`,
+        :class:`~solvers.recorders.Moments`, streamed power sums (and extremes) of chosen quantities, and :class:`~solvers.recorders.Histogram`,
         streamed occupation counts of one quantity or a pair (fixed-step methods); a
         :class:`~solvers.recorders.StepRecorder` (:class:`~solvers.recorders.FirstPassage`, ...) with
         compiled functions of its own, called at every step point (fixed-step methods), whose results
@@ -567,7 +567,7 @@ def solve(
         :mod:`solvers.schemes`; several white noises are the columns of a vector Wiener
         process, and Milstein and ``srk`` need them to commute), Ornstein-Uhlenbeck
         parameters (``rk4``, or alongside white noise) and parameters redrawn on every interval
-        (:class:`PiecewiseNormal`, the ODE between the edges; several share their interval and start).
+        (:class:`~solvers.perturbations.PiecewiseNormal`, the ODE between the edges; several share their interval and start).
         Every noise of a run has a parameter row of its own and draws from that row's stream
         (:func:`solvers.random.target_stream`). Samples must then lie on the step grid.
     options : Options
@@ -586,7 +586,7 @@ def solve(
     -------
     Solution
         The records, the final states ``(dim, n_paths)``, the per-path ``status``
-        (:data:`STATUS_MEANINGS`; a flagged path's records are NaN, the others are kept)
+        (:data:`~solvers.kernels.STATUS_MEANINGS`; a flagged path's records are NaN, the others are kept)
         and the steps taken.
     """
     record, noise, options = fold_legacy(record, noise, options, legacy)

@@ -19,14 +19,14 @@ so one call gives ``\Phi_k``, the monodromy ``M = \partial\Phi_k/\partial x`` an
   functions between consecutive points, then located by Brent's method along the
   arclength:
 
-  ============== ==================================================== =================
+  =============== ==================================================== ======================
   type            test function                                        multiplier
-  ============== ==================================================== =================
+  =============== ==================================================== ======================
   fold            ``tau_p``, the parameter component of the tangent    ``+1`` (turning point)
   period-doubling ``det(M + I) = prod (mu_i + 1)``                     ``-1``
   Neimark-Sacker  ``prod_{i<j} (mu_i mu_j - 1)`` (bialternate)         ``e^{+-i theta}``
   branch point    ``det(M - I)`` without a turn of ``tau_p``           ``+1``
-  ============== ==================================================== =================
+  =============== ==================================================== ======================
 
   A sign change of the Neimark-Sacker function with no complex pair on the unit
   circle at the located point (a neutral saddle, ``mu_i mu_j = 1`` for two real

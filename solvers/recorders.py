@@ -222,7 +222,7 @@ class Moments:
     """Streamed time statistics of chosen quantities over the step grid points ``t_k >= start``.
 
     A quantity index ``i < dim`` is the state coordinate ``x_i``; ``i >= dim`` is the
-    system's observable ``i - dim`` (:attr:`System.observable_names`). The points are
+    system's observable ``i - dim`` (:attr:`solvers.system.System.observable_names`). The points are
     cut into ``batches`` consecutive batches of (nearly) equal length; for each
     batch the kernel keeps the power sums ``S_p = sum (y - c)^p``, ``p = 1..4``, of the
     shifted value (``c``: the path's first recorded value, against cancellation),

@@ -19,7 +19,7 @@ from stochgear.models.examples import double_well
 settle = sg.Settle(transient=160, record=8, max_period=4)
 grid = basins(double_well(a=0.3), x=("x", np.linspace(-2, 2, 61)), y=("y", np.linspace(-2, 2, 61)), settle=settle)
 print("attractors:", list(grid.kind.values), "fractions:", grid.fraction.values.round(3))
-plotting.plot_basins(grid, title="basins of the sheared double well (a = 0.3)")
+fig_basins = plotting.plot_basins(grid, title="basins of the sheared double well (a = 0.3)")
 
 wells = basins(double_well(), x=("x", np.linspace(-2, 2, 8)), y=("y", [-1.0, 1.0]), settle=settle)
 noises = [sg.noise.WhiteNoise(s, target="force") for s in (0.45, 0.5, 0.6)]
@@ -35,4 +35,4 @@ curves = {
 }
 fits = {name: arrhenius_fit(*curve) for name, curve in curves.items()}
 print("Arrhenius barriers (2 dV = 0.5 exactly):", [round(f["barrier"], 3) for f in fits.values()])
-plotting.plot_residence(curves, fits=fits, title="mean residence time in each well")
+fig = plotting.plot_residence(curves, fits=fits, title="mean residence time in each well")

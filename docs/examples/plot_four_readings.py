@@ -23,4 +23,4 @@ for name in ("constant", "per-cycle", "coloured", "white"):
     diagrams[name] = sg.bifurcation(params, eps, sg.Run(noise=noise, realisations=4, seed=1), **settings)
     spread = float(np.nanstd(diagrams[name].poincare.values[2]))
     print(f"{name:>10}: spread of the section at eps = {eps[2]:.3f}: {spread:.2e}")
-plotting.plot_sigma_diagrams(deterministic, diagrams)
+fig = plotting.plot_sigma_diagrams(deterministic, diagrams)

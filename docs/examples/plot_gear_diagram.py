@@ -17,6 +17,6 @@ params = sg.GearParams()
 eps = np.linspace(0.05, 0.95, 46)
 diagram = sg.bifurcation(params, eps, transient=300, record=48, lyapunov=True)
 
-complex_eps = eps[diagram.lle.values[:, 0] > 0.01]
-print(f"largest exponent above 0.01 at {complex_eps.size} of {eps.size} eps, first at eps = {complex_eps.min():.2f}")
-plotting.plot_bifurcation_lle(diagram)
+chaotic = eps[diagram.lle.values[:, 0] > 0.01]
+print(f"exponent above 0.01 at {chaotic.size} of {eps.size} eps, the first at eps = {chaotic.min():.2f}")
+fig = plotting.plot_bifurcation_lle(diagram)

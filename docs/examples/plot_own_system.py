@@ -19,10 +19,10 @@ diagram = sg.bifurcation(duffing(), gammas, parameter="gamma", transient=300, re
 print("periodicity at gamma 0.20, 0.28, 0.40:", diagram.periodicity.sel(gamma=[0.2, 0.28, 0.4]).values[:, 0])
 
 orbit = sg.periodic_orbit(duffing(), 0.2, parameter="gamma")
-print("period-1 orbit at gamma = 0.2, |multipliers|:", np.abs(orbit.multipliers.values).round(4))
+print("period-1 orbit at gamma = 0.2, |multipliers|:", np.abs(orbit.multipliers).round(4))
 
 hardening = duffing(delta=0.2, alpha=1.0, beta=1.0, gamma=0.3, x0=(0.0, 0.0))
 branch = sg.continuation(hardening, (0.8, 2.0), parameter="omega", max_period=1)
 folds = [r["omega"] for r in sg.analysis.orbits.bifurcation_table(branch) if r["kind"] == "fold"]
 print("folds of the frequency response at omega =", np.round(folds, 4))
-plotting.plot_bifurcation_lle(diagram)
+fig = plotting.plot_bifurcation_lle(diagram)

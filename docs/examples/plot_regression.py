@@ -25,4 +25,4 @@ result.to_netcdf(folder / "pinned.nc")
 stored = xr.load_dataset(folder / "pinned.nc")
 again = sg.rerun(stored)
 print(again)  # bitwise: the digests of the stored and the new run agree
-plotting.plot_bifurcation(stored)
+fig = plotting.plot_bifurcation(stored)

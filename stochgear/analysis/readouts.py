@@ -27,13 +27,13 @@ CRITERIA = ("both", "lle", "zero_one")
 
 
 def p_bifurcations(ds: xr.Dataset) -> list[tuple]:
-    """P-bifurcation points of a :func:`stationary_statistics` Dataset: where ``modes`` changes along
+    """P-bifurcation points of a :func:`~stochgear.analysis.indicators.stationary_statistics` Dataset: where ``modes`` changes along
     its first dimension, ``(midpoint, left, right, modes_left, modes_right)``.
 
     Parameters
     ----------
     ds : xarray.Dataset
-        A :func:`stationary_statistics` result.
+        A :func:`~stochgear.analysis.indicators.stationary_statistics` result.
 
     Returns
     -------
@@ -51,7 +51,7 @@ def d_bifurcations(ds: xr.Dataset) -> list[dict]:
     Parameters
     ----------
     ds : xarray.Dataset
-        A :func:`stationary_statistics` result.
+        A :func:`~stochgear.analysis.indicators.stationary_statistics` result.
 
     Returns
     -------

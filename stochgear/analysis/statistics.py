@@ -21,7 +21,7 @@ histogram convolved with a Gaussian of standard deviation ``bandwidth``).
 **P-bifurcation** (a change in the number of modes). A mode is a local
 maximum ``x_p`` of the kernel density ``f``; its *prominence* is the drop from
 ``f(x_p)`` to the highest col ``x_c`` that separates it from any higher
-maximum (:func:`scipy.signal.peak_prominences`). Rule: the mode counts when
+maximum (``scipy.signal.peak_prominences``). Rule: the mode counts when
 
     f(x_p) - f(x_c) > max(z sqrt(se(x_p)^2 + se(x_c)^2), floor * max f),
 
@@ -355,7 +355,7 @@ def bootstrap_quantile(
     values: np.ndarray, quantile: float = 0.5, *, confidence: float = 0.95, n_resamples: int = 2000, seed: int = 0
 ) -> tuple[float, float, float]:
     """Sample quantile of ``values`` and its percentile-bootstrap interval over resampled realisations
-    (:func:`scipy.stats.bootstrap`).
+    (``scipy.stats.bootstrap``).
 
     Parameters
     ----------

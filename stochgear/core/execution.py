@@ -1,4 +1,4 @@
-"""Running a problem's chunks here or on a Dask cluster (:func:`map_chunks`), the section points of a chunk,
+"""Running a problem's chunks here or on a Dask cluster (:func:`~stochgear.core.execution.map_chunks`), the section points of a chunk,
 and the progress bar."""
 
 from __future__ import annotations
@@ -53,12 +53,12 @@ def section_points(job: tuple) -> tuple[np.ndarray, np.ndarray]:
     ----------
     job : (Problem, float, int, ndarray (dim, m) or None)
         The chunk's problem (``m`` paths), the section's first sample and number of samples
-        (:meth:`Problem.section`), and the initial states (``None``: the problem's own).
+        (:meth:`stochgear.core.problem.Problem.section`), and the initial states (``None``: the problem's own).
 
     Returns
     -------
     points : ndarray (m, count, d)
-        The section states, a phase form's phase left out (:meth:`Problem.without_phase`; NaN for a
+        The section states, a phase form's phase left out (:meth:`stochgear.core.problem.Problem.without_phase`; NaN for a
         flagged path).
     status : ndarray (m,)
         The engine's codes.

@@ -182,7 +182,7 @@ class ModelBase:
 
 @dataclass(frozen=True, eq=False)
 class Cases:
-    """The system part of a :class:`Problem`: what is integrated, and its cases laid out.
+    """The system part of a :class:`~stochgear.core.problem.Problem`: what is integrated, and its cases laid out.
 
     Attributes
     ----------
@@ -296,7 +296,7 @@ def numbers(value, name: str) -> np.ndarray:
 class Model(ModelBase):
     """A user system with what every analysis needs: its parameters, constants, period and initial state.
 
-    The gear gets these from :class:`GearParams` and its model; any other
+    The gear gets these from :class:`~stochgear.models.gear.params.GearParams` and its model; any other
     :class:`solvers.System` declares them here, once, and then takes every
     analysis: ``sg.bifurcation(model, values, parameter="gamma")``,
     ``sg.continuation(model, (lo, hi), parameter="omega")``, ...

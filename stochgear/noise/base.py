@@ -30,7 +30,7 @@ per-realisation constant offsets and ``engine`` is a dict of keywords for
 ``engine_kind``, and return the extreme offsets from ``offset_range`` (for the
 negative-stiffness warning).
 
-Matching rule between readings (used by :meth:`WhiteNoise.matched`): an OU
+Matching rule between readings (used by :meth:`stochgear.noise.readings.WhiteNoise.matched`): an OU
 perturbation with variance ``sigma^2`` and correlation time ``tau`` has the
 spectral intensity ``2 sigma^2 tau``; white noise of intensity
 ``s = sigma sqrt(2 tau)`` has the same low-frequency power. ``tau -> inf``

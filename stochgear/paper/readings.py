@@ -16,8 +16,8 @@ findings) and the experiment scripts:
   complex response, the contact loss and the dynamic load factor over eps for
   any set of perturbations (several noises at once, a random mesh frequency, ...);
 * :class:`IndicatorStudy`: an experiment script's study of those, its command line, report and files;
-* :func:`reading_findings`: the comparison as rows claim | paper | measured | agrees;
-* :func:`compare_readings`: all of it, written into a folder.
+* :func:`~stochgear.paper.comparison.reading_findings`: the comparison as rows claim | paper | measured | agrees;
+* :func:`~stochgear.paper.comparison.compare_readings`: all of it, written into a folder.
 
 Matching rule: coloured noise has variance ``sigma^2`` and correlation time ``tau``
 (default one mesh period T); the white noise is matched to it by the spectral

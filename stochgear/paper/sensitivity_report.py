@@ -74,7 +74,7 @@ def sensitivity_study(folder, cfg: SensitivityConfig = FULL, params: GearParams 
     folder : stochgear.core.outputs.OutputFolder
         Where the files go.
     cfg : SensitivityConfig
-        :data:`FULL` or :data:`QUICK` (or sizes of one's own).
+        :data:`FULL` or :data:`~stochgear.paper.sensitivity.QUICK` (or sizes of one's own).
     params : GearParams or None
         The default gear.
     log : callable

@@ -14,7 +14,7 @@ The store (a folder) holds ``index.json`` (the configuration, its hash and the
 chunk list), ``chunks/<key>.nc`` (one file per finished chunk, each written
 atomically) and, once every chunk is done, ``sweep.nc``. Running the same
 sweep again on the store computes only the chunks that have no file; a store
-made by a different configuration is refused (:class:`StoreMismatch`).
+made by a different configuration is refused (:class:`~stochgear.runs.store.StoreMismatch`).
 
 Chunks run in this process, side by side on the local cores (one engine
 thread each; the engine releases the GIL), or with ``client=`` (a
