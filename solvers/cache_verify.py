@@ -31,8 +31,10 @@ class Fault:
 def verify(directory: Path | None = None, fix: bool = False) -> list[Fault]:
     """Read every entry of the cache and report the files that a run would not use.
 
-    Each index is read as a load reads it: its owner and permissions (:func:`~solvers.cache_files.untrusted_reason`), its format
-    and digest (:func:`~solvers.cache_files.unframe`), its pickle and numba version; so are the owner, format and digest of each
+    Each index is read as a load reads it: its owner and permissions (:func:`~solvers.cache_files.untrusted_reason`),
+    its format
+    and digest (:func:`~solvers.cache_files.unframe`), its pickle and numba version; so are the owner, format and
+    digest of each
     object-code file it names (not unpickled: no code runs). Side files are checked too: a hit count that is
     not a count, a compile time that is not a number, a description that is not text, a lock that is not a
     file; so are object-code files no index names (left by a failed save) and files moved aside earlier.

@@ -188,7 +188,8 @@ def _checked_noises(system: System, method: str, noises: tuple, piecewise: tuple
 
 
 def _tangent_arguments(system, tangent, variational, method, kind, t0, t1, dt, dim) -> tuple:
-    """Check a :class:`~solvers.recorders.Tangent` or :class:`~solvers.recorders.Variational` recorder against the run; returns the kernel's
+    """Check a :class:`~solvers.recorders.Tangent` or :class:`~solvers.recorders.Variational` recorder against the
+    run; returns the kernel's
     ``(vectors, V0 (dim, vectors), begin step, interval steps, skipped intervals, parameter row or -1)``."""
     NV = 0 if tangent is None else int(tangent.vectors)
     tg_V0 = np.zeros((dim, 1))
@@ -548,16 +549,19 @@ def solve(
         The fixed step (fixed-step methods, required), or the first step of ``dopri5``.
     record : recorder or sequence of recorders
         What is recorded (:mod:`solvers.recorders`), each told by its type
-        (:func:`solvers.arguments.sort_records`): :class:`~solvers.recorders.Samples`, times at which the state is stored
+        (:func:`solvers.arguments.sort_records`): :class:`~solvers.recorders.Samples`, times at which the state is
+        stored
         (Hermite-interpolated between steps of an ODE method); :class:`~solvers.recorders.Maxima`, local maxima of one
-        coordinate (value and time) from the step's cubic interpolant; :class:`~solvers.recorders.Tangent`, tangent vectors
+        coordinate (value and time) from the step's cubic interpolant; :class:`~solvers.recorders.Tangent`, tangent
+        vectors
         integrated with the state by the linearisation of the same scheme (fixed-step methods; needs
         ``system.tangent`` or ``system.jacobian``, and ``noise_direction_jvp`` under white noise);
         :class:`~solvers.recorders.Variational`, the variational equations from ``t0`` to ``t1`` (not renormalised): the
         derivative of the flow map with respect to the initial state and, optionally, one parameter
         (Runge-Kutta methods without white noise, not together with ``tangent``; fixed step, the exact
         derivative of the discrete map, or ``dopri5``, whose error norm then includes the columns);
-        :class:`~solvers.recorders.Moments`, streamed power sums (and extremes) of chosen quantities, and :class:`~solvers.recorders.Histogram`,
+        :class:`~solvers.recorders.Moments`, streamed power sums (and extremes) of chosen quantities, and
+        :class:`~solvers.recorders.Histogram`,
         streamed occupation counts of one quantity or a pair (fixed-step methods); a
         :class:`~solvers.recorders.StepRecorder` (:class:`~solvers.recorders.FirstPassage`, ...) with
         compiled functions of its own, called at every step point (fixed-step methods), whose results
@@ -567,7 +571,8 @@ def solve(
         :mod:`solvers.schemes`; several white noises are the columns of a vector Wiener
         process, and Milstein and ``srk`` need them to commute), Ornstein-Uhlenbeck
         parameters (``rk4``, or alongside white noise) and parameters redrawn on every interval
-        (:class:`~solvers.perturbations.PiecewiseNormal`, the ODE between the edges; several share their interval and start).
+        (:class:`~solvers.perturbations.PiecewiseNormal`, the ODE between the edges; several share their interval and
+        start).
         Every noise of a run has a parameter row of its own and draws from that row's stream
         (:func:`solvers.random.target_stream`). Samples must then lie on the step grid.
     options : Options

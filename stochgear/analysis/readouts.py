@@ -27,7 +27,8 @@ CRITERIA = ("both", "lle", "zero_one")
 
 
 def p_bifurcations(ds: xr.Dataset) -> list[tuple]:
-    """P-bifurcation points of a :func:`~stochgear.analysis.indicators.stationary_statistics` Dataset: where ``modes`` changes along
+    """P-bifurcation points of a :func:`~stochgear.analysis.indicators.stationary_statistics` Dataset: where ``modes``
+    changes along
     its first dimension, ``(midpoint, left, right, modes_left, modes_right)``.
 
     Parameters

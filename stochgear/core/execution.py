@@ -1,4 +1,5 @@
-"""Running a problem's chunks here or on a Dask cluster (:func:`~stochgear.core.execution.map_chunks`), the section points of a chunk,
+"""Running a problem's chunks here or on a Dask cluster (:func:`~stochgear.core.execution.map_chunks`), the section
+points of a chunk,
 and the progress bar."""
 
 from __future__ import annotations
@@ -58,7 +59,8 @@ def section_points(job: tuple) -> tuple[np.ndarray, np.ndarray]:
     Returns
     -------
     points : ndarray (m, count, d)
-        The section states, a phase form's phase left out (:meth:`stochgear.core.problem.Problem.without_phase`; NaN for a
+        The section states, a phase form's phase left out (:meth:`stochgear.core.problem.Problem.without_phase`; NaN
+        for a
         flagged path).
     status : ndarray (m,)
         The engine's codes.

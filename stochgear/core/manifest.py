@@ -1,5 +1,6 @@
 """The manifest attribute stored with every result: the analysis, its inputs, the package versions, the
-platform and a digest of the outputs (:func:`~stochgear.core.manifest.digest`), so that a result can be run again and compared
+platform and a digest of the outputs (:func:`~stochgear.core.manifest.digest`), so that a result can be run again and
+compared
 (:mod:`stochgear.runs.regression`)."""
 
 from __future__ import annotations

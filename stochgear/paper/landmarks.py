@@ -1,4 +1,5 @@
-"""The paper's deterministic landmarks (the documentation, "The paper's reproduction") measured on a bifurcation Dataset.
+"""The paper's deterministic landmarks (the documentation, "The paper's reproduction") measured on a bifurcation
+Dataset.
 
 Each landmark is a rule applied to the periodicity labels along eps (one
 realisation), so the comparison with the paper is computed, not described.
