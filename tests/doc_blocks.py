@@ -2,6 +2,7 @@
 them."""
 
 import re
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -16,3 +17,29 @@ def blocks(language: str = "python", marker: str | None = None) -> list[tuple[st
             if marker is None or marker in code:
                 found.append((f"{page.relative_to(ROOT)}:{i}", code))
     return found
+
+
+EXPECTED = re.compile(r"#\s*->\s*(.*)$")
+
+
+def run_block(code: str, name: str, namespace: dict | None = None) -> dict:
+    """Run a block; each ``print(...)`` line that ends in ``# -> TEXT`` must print ``TEXT`` the first time it
+    runs (whitespace runs compared as one space). Returns the namespace, with ``__printed__`` the printed
+    text by line number."""
+    printed: dict[int, list[str]] = {}
+
+    def capture(*args, sep=" ", end="\n", **kwargs):
+        line = sys._getframe(1).f_lineno
+        printed.setdefault(line, []).append(sep.join(str(a) for a in args))
+
+    namespace = {} if namespace is None else namespace
+    namespace["print"] = capture
+    exec(compile(code, name, "exec"), namespace)
+    for number, line in enumerate(code.split("\n"), start=1):
+        m = EXPECTED.search(line)
+        if m and line.lstrip().startswith("print("):
+            assert number in printed, f"{name}, line {number}: the print did not run"
+            got, want = " ".join(printed[number][0].split()), " ".join(m.group(1).split())
+            assert got == want, f"{name}, line {number}: printed {got!r}, the page says {want!r}"
+    namespace["__printed__"] = printed
+    return namespace

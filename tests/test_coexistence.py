@@ -102,3 +102,19 @@ def test_coexistence_subcommand_writes_the_study(tmp_path, capsys):
     for name in ("coexistence.md", "coexistence_basins.png", "coexistence_fractions.png", "coexistence_residence.png"):
         assert (tmp_path / name).exists(), name
     assert main(["coexistence", "--quick", "--grid", "1", "--out", str(tmp_path), "--no-progress"]) == 2
+
+
+def test_the_basin_panels_name_each_attractor_by_identity_with_its_contact_as_a_qualifier():
+    from stochgear.paper.coexistence import identity_names
+
+    p = sg.GearParams()  # b = 1: a lowest x9 of 0.9999 grazes the backlash
+    kinds = ["period-1", "period-1"]
+    near_the_fold = identity_names(p, [0.9999, 0.42], kinds)  # the quiet orbit grazes at eps = 0.4
+    in_the_band = identity_names(p, [0.31, 1.05], kinds)  # the attractors in the other order
+    assert near_the_fold == ["quiet orbit (period-1, grazing)", "rattling orbit (period-1, impacting)"]
+    assert in_the_band == ["rattling orbit (period-1, impacting)", "quiet orbit (period-1, no contact loss)"]
+    assert identity_names(p, [np.nan, -1.2, 0.5], ["period-1", "irregular", "quasi-periodic"]) == [
+        "absent",
+        "rattling orbit (irregular, double-sided impacts)",
+        "quiet orbit (quasi-periodic, impacting)",
+    ]

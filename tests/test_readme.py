@@ -1,8 +1,9 @@
-"""The Python examples of the README and of the documentation's pages run as written."""
+"""The Python examples of the README and of the documentation's pages run as written, and print what the page
+says they print (a ``print(...)  # -> TEXT`` line)."""
 
 import pytest
 
-from tests.doc_blocks import blocks
+from tests.doc_blocks import blocks, run_block
 
 # the Duffing and double-well blocks run in tests/test_duffing.py and tests/test_attractors.py, which check
 # their results
@@ -28,4 +29,4 @@ OWN_KERNEL = ("sg.first_passage(", 'target="w"', "solvers.System(")
 )
 def test_readme_example_runs(i, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    exec(compile(BLOCKS[i], NAMED[i][0], "exec"), {})
+    run_block(BLOCKS[i], NAMED[i][0])

@@ -251,6 +251,50 @@ def contact_names(
     return [f"{n}, x9 >= {low:.3f}" if names.count(n) > 1 else n for n, low in zip(names, lowest)]
 
 
+#: how near the backlash ``b`` (relative) the lowest x9 of an orbit counts as grazing it
+GRAZING = 1e-2
+
+
+def identity_names(params: GearParams, lowest, kinds) -> list[str]:
+    """The attractors of one case named by identity, the same in every panel: by decreasing lowest ``x9``, the
+    ``"quiet orbit"``, the ``"rattling orbit"``, then ``"attractor 3"``, ...; each qualified by its kind and
+    contact state: ``"quiet orbit (period-1, grazing)"``.
+
+    The contact state reads the lowest ``x9`` against the backlash: above ``b`` no contact loss, within
+    :data:`GRAZING` of ``b`` grazing, between ``-b`` and ``b`` impacting, below ``-b`` double-sided impacts.
+
+    Parameters
+    ----------
+    params : GearParams
+    lowest : array_like (n_attractors,)
+        Each attractor's lowest ``x9`` (:func:`lowest_x9`; NaN where absent).
+    kinds : sequence of str
+        Each attractor's kind (``period-1``, ``quasi-periodic``, ...).
+
+    Returns
+    -------
+    list of str
+        One per attractor, ``"absent"`` where its lowest ``x9`` is NaN.
+    """
+    lowest = np.asarray(lowest, dtype=float)
+    order = np.argsort(-np.where(np.isfinite(lowest), lowest, -np.inf), kind="stable")
+    identity = {
+        int(a): ("quiet orbit", "rattling orbit")[r] if r < 2 else f"attractor {r + 1}" for r, a in enumerate(order)
+    }
+    b = params.b
+    names = []
+    for a, (low, kind) in enumerate(zip(lowest, kinds)):
+        if not np.isfinite(low):
+            names.append("absent")
+            continue
+        if abs(low - b) <= GRAZING * b:
+            contact = "grazing"
+        else:
+            contact = "no contact loss" if low > b else "impacting" if low > -b else "double-sided impacts"
+        names.append(f"{identity[a]} ({kind}, {contact})")
+    return names
+
+
 @dataclass
 class CoexistenceResult:
     """What :func:`coexistence_study` measured and wrote.
@@ -349,7 +393,7 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
             rank = np.argsort(np.argsort(-ds.lowest_x9.values))
             palette = figures.attractor_colours(ds.sizes["attractor"])
             colours = [palette[r] for r in rank]
-            names = list(ds.name.values)
+            names = identity_names(params, ds.lowest_x9.values, ds["kind"].values)
             figures.plot_basins(ds, names=names, colours=colours, ax=ax, title=f"eps = {eps:g}, {where}")
     folder.figure("coexistence_basins.png", fig)
 
