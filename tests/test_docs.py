@@ -66,3 +66,18 @@ def test_the_site_builds_without_warnings_and_documents_every_public_name(tmp_pa
         page = (out / "gallery" / f"{example.stem}.html").read_text()
         assert "unexpectedly failed" not in page and "Traceback" not in page, example.name
         assert f"sphx_glr_{example.stem}_001.png" in page, f"{example.name} drew no figure"
+
+
+def test_every_file_the_pages_name_exists():
+    import re
+
+    pages = [ROOT / "README.md", *(p for p in (ROOT / "docs").rglob("*.md") if "_build" not in p.parts)]
+    named = {
+        (page.relative_to(ROOT), path)
+        for page in pages
+        for path in re.findall(
+            r"`((?:tests|experiments|solvers|stochgear|docs)/[\w/.-]+\.(?:py|md|png|nc))`", page.read_text()
+        )
+    }
+    missing = sorted(f"{page}: {path}" for page, path in named if not (ROOT / path).exists())
+    assert missing == []
