@@ -44,10 +44,13 @@ Then the kernel-cache part (``--cache-only`` runs it alone):
 """
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
+from record import Tee, write_record
 
 import solvers
 import stochgear as sg
@@ -69,7 +72,36 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="fewer eps and repeats (a smoke run)")
     parser.add_argument("--cache-only", action="store_true", help="only the kernel-cache part (8.)")
+    parser.add_argument("--record", type=Path, default=None, help="also write the results as a record file (JSON)")
     args = parser.parse_args()
+    tee = None
+    if args.record is not None:
+        tee = sys.stdout = Tee(sys.stdout)
+    try:
+        _run(args)
+    finally:
+        if tee is not None:
+            sys.stdout = tee.stream
+            flags = " ".join(f for f, on in (("--quick", args.quick), ("--cache-only", args.cache_only)) if on)
+            rows = [[key, value] for key, value in SUMMARY.items()]
+            tables = (
+                [{"caption": "The headline figures", "columns": ["measure", "value"], "rows": rows}] if rows else []
+            )
+            write_record(
+                args.record,
+                title="The engine's benchmark" + (" (quick)" if args.quick else ""),
+                command=f"python experiments/benchmark.py {flags}".strip(),
+                tables=tables,
+                output=tee.text,
+            )
+            print(f"record written to {args.record}")
+
+
+# the headline figures of a run, for its record file
+SUMMARY: dict = {}
+
+
+def _run(args):
     if args.cache_only:
         cache_benchmark(quick=args.quick)
         return
@@ -135,6 +167,15 @@ def main():
         f"(extrapolated); {base_rate:.3f} M RK4-equivalent path-steps/s"
     )
     print(f"ratio diagram solve_ivp / stochgear warm: {base_diagram / warm:.0f}x (goal >= 300x)")
+    SUMMARY.update(
+        {
+            "diagram warm, best (s)": round(warm, 3),
+            "diagram cold, compile included (s)": round(cold, 2),
+            "RK4 kernel (M path-steps/s)": round(rate, 1),
+            "solve_ivp RK45 for the diagram, extrapolated (s)": round(base_diagram, 0),
+            "diagram: solve_ivp / stochgear, warm": round(base_diagram / warm, 0),
+        }
+    )
     print(f"ratio diagram solve_ivp / stochgear cold: {base_diagram / cold:.0f}x")
     print(
         f"ratio kernel rate / solve_ivp rate: {rate / base_rate:.0f}x; kernel goal >= 60 M path-steps/s: "

@@ -40,6 +40,8 @@ def machine() -> dict:
         "memory": memory,
         "system": f"{platform.system()} {platform.release()}",
         "python": platform.python_version(),
+        # set in some CI images: every process then byte-compiles what it imports (a warm first call pays for it)
+        "PYTHONDONTWRITEBYTECODE": os.environ.get("PYTHONDONTWRITEBYTECODE", ""),
     }
 
 
@@ -52,11 +54,32 @@ def commit() -> str:
     return git("rev-parse", "--short", "HEAD") + ("+" if git("status", "--porcelain", "--untracked-files=no") else "")
 
 
-def write_record(path, *, title: str, command: str, tables: list[dict]) -> Path:
-    """Write a record file (module docstring) and return its path."""
+def write_record(path, *, title: str, command: str, tables: list[dict], output: str | None = None) -> Path:
+    """Write a record file (module docstring), with the script's printed ``output`` when given; return its
+    path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
     data = {"title": title, "command": command, "date": now, "commit": commit(), "machine": machine(), "tables": tables}
+    if output is not None:
+        data["output"] = output
     path.write_text(json.dumps(data, indent=1) + "\n")
     return path
+
+
+class Tee:
+    """Standard output written through to the terminal and kept, for a record's ``output``."""
+
+    def __init__(self, stream):
+        self.stream, self.parts = stream, []
+
+    def write(self, text):
+        self.parts.append(text)
+        return self.stream.write(text)
+
+    def flush(self):
+        self.stream.flush()
+
+    @property
+    def text(self) -> str:
+        return "".join(self.parts)

@@ -27,7 +27,9 @@ def render(records: list[dict]) -> str:
             f"## {rec['title']} ({rec['date'][:10]})",
             "",
             f"`{rec['command']}` at commit `{rec['commit']}`, {rec['date']}, on {m['processor']}, "
-            f"{m['cores']} logical cores, {m['memory']}, {m['system']}, Python {m['python']}.",
+            f"{m['cores']} logical cores, {m['memory']}, {m['system']}, Python {m['python']}"
+            + (f", PYTHONDONTWRITEBYTECODE={m['PYTHONDONTWRITEBYTECODE']}" if m.get("PYTHONDONTWRITEBYTECODE") else "")
+            + ".",
             "",
         ]
         for table in rec["tables"]:
@@ -35,6 +37,8 @@ def render(records: list[dict]) -> str:
             parts.append("|" + "---|" * len(table["columns"]))
             parts += ["| " + " | ".join(_cell(v) for v in row) + " |" for row in table["rows"]]
             parts.append("")
+        if rec.get("output"):
+            parts += ["What the script printed:", "", "```text", rec["output"].rstrip(), "```", ""]
     if not records:
         parts.append("No record file is committed yet.\n")
     return "\n".join(parts)
