@@ -575,9 +575,9 @@ def solve(
         start).
         Every noise of a run has a parameter row of its own and draws from that row's stream
         (:func:`solvers.random.target_stream`). Samples must then lie on the step grid.
-    options : Options
+    options : Options or None
         The tolerances of ``dopri5``, its step limit, the bound beyond which a path is stopped and flagged,
-        and the paths per compiled call (:class:`solvers.arguments.Options`).
+        and the paths per compiled call (:class:`solvers.arguments.Options`; ``None``: the defaults).
     progress : callable(n_done_paths) or None
         Called after each batch of paths. Before a kernel compiles (its first
         use on this machine, :mod:`solvers.kernel_cache`; not when it is loaded
@@ -594,9 +594,10 @@ def solve(
         (:data:`~solvers.kernels.STATUS_MEANINGS`; a flagged path's records are NaN, the others are kept)
         and the steps taken.
     """
-    record, noise, options = fold_legacy(record, noise, options, legacy)
+    options = Options() if options is None else options
     if not isinstance(options, Options):
-        raise ValueError(f"options must be a solvers.Options; got {type(options).__name__}")
+        raise ValueError(f"options must be a solvers.Options or None; got {type(options).__name__}")
+    record, noise, options = fold_legacy(record, noise, options, legacy)
     samples, maxima, tangent, variational, moments, histograms, recorders = sort_records(record)
     noises, spec = _checked_noises(system, method, *sort_noise(noise))
     o = options

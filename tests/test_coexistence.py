@@ -108,13 +108,12 @@ def test_the_basin_panels_name_each_attractor_by_identity_with_its_contact_as_a_
     from stochgear.paper.coexistence import identity_names
 
     p = sg.GearParams()  # b = 1: a lowest x9 of 0.9999 grazes the backlash
-    kinds = ["period-1", "period-1"]
-    near_the_fold = identity_names(p, [0.9999, 0.42], kinds)  # the quiet orbit grazes at eps = 0.4
-    in_the_band = identity_names(p, [0.31, 1.05], kinds)  # the attractors in the other order
-    assert near_the_fold == ["quiet orbit (period-1, grazing)", "rattling orbit (period-1, impacting)"]
-    assert in_the_band == ["rattling orbit (period-1, impacting)", "quiet orbit (period-1, no contact loss)"]
-    assert identity_names(p, [np.nan, -1.2, 0.5], ["period-1", "irregular", "quasi-periodic"]) == [
+    near_the_fold = identity_names(p, [0.9999, 0.42])  # the quiet orbit grazes at eps = 0.4
+    in_the_band = identity_names(p, [0.31, 1.05])  # the attractors in the other order
+    assert near_the_fold == ["quiet orbit, grazing", "rattling orbit, impacting"]
+    assert in_the_band == ["rattling orbit, impacting", "quiet orbit, no impacts"]
+    assert identity_names(p, [np.nan, -1.2, 0.5]) == [
         "absent",
-        "rattling orbit (irregular, double-sided impacts)",
-        "quiet orbit (quasi-periodic, impacting)",
+        "rattling orbit, double-sided impacts",
+        "quiet orbit, impacting",
     ]

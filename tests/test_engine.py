@@ -178,3 +178,8 @@ def test_the_earlier_solve_keywords_give_the_same_bits_with_a_warning_naming_the
     np.testing.assert_array_equal(new.final_state, old.final_state)
     with pytest.raises(TypeError, match=r"unexpected keyword arguments \['sample'\]"):
         run(oscillator, w, 3.0, method="rk4", dt=0.01, sample=[Samples(0.5, 0.25, 4)])
+
+
+def test_options_must_be_an_options_object(oscillator):
+    with pytest.raises(ValueError, match="options must be a solvers.Options or None; got dict"):
+        run(oscillator, np.array([1.0]), 1.0, method="rk4", dt=0.01, options={"bound": 1e3})

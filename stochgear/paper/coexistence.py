@@ -255,12 +255,12 @@ def contact_names(
 GRAZING = 1e-2
 
 
-def identity_names(params: GearParams, lowest, kinds) -> list[str]:
+def identity_names(params: GearParams, lowest) -> list[str]:
     """The attractors of one case named by identity, the same in every panel: by decreasing lowest ``x9``, the
-    ``"quiet orbit"``, the ``"rattling orbit"``, then ``"attractor 3"``, ...; each qualified by its kind and
-    contact state: ``"quiet orbit (period-1, grazing)"``.
+    ``"quiet orbit"``, the ``"rattling orbit"``, then ``"attractor 3"``, ...; each qualified by its contact
+    state: ``"quiet orbit, grazing"`` (the kind is in the basins Dataset and the report's table).
 
-    The contact state reads the lowest ``x9`` against the backlash: above ``b`` no contact loss, within
+    The contact state reads the lowest ``x9`` against the backlash: above ``b`` no impacts, within
     :data:`GRAZING` of ``b`` grazing, between ``-b`` and ``b`` impacting, below ``-b`` double-sided impacts.
 
     Parameters
@@ -268,8 +268,6 @@ def identity_names(params: GearParams, lowest, kinds) -> list[str]:
     params : GearParams
     lowest : array_like (n_attractors,)
         Each attractor's lowest ``x9`` (:func:`lowest_x9`; NaN where absent).
-    kinds : sequence of str
-        Each attractor's kind (``period-1``, ``quasi-periodic``, ...).
 
     Returns
     -------
@@ -283,15 +281,15 @@ def identity_names(params: GearParams, lowest, kinds) -> list[str]:
     }
     b = params.b
     names = []
-    for a, (low, kind) in enumerate(zip(lowest, kinds)):
+    for a, low in enumerate(lowest):
         if not np.isfinite(low):
             names.append("absent")
             continue
         if abs(low - b) <= GRAZING * b:
             contact = "grazing"
         else:
-            contact = "no contact loss" if low > b else "impacting" if low > -b else "double-sided impacts"
-        names.append(f"{identity[a]} ({kind}, {contact})")
+            contact = "no impacts" if low > b else "impacting" if low > -b else "double-sided impacts"
+        names.append(f"{identity[a]}, {contact}")
     return names
 
 
@@ -393,7 +391,7 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
             rank = np.argsort(np.argsort(-ds.lowest_x9.values))
             palette = figures.attractor_colours(ds.sizes["attractor"])
             colours = [palette[r] for r in rank]
-            names = identity_names(params, ds.lowest_x9.values, ds["kind"].values)
+            names = identity_names(params, ds.lowest_x9.values)
             figures.plot_basins(ds, names=names, colours=colours, ax=ax, title=f"eps = {eps:g}, {where}")
     folder.figure("coexistence_basins.png", fig)
 
