@@ -50,6 +50,7 @@ from pathlib import Path
 
 import numba
 import numpy as np
+from engine_ab import GEAR_BATCH
 from record import Tee, write_record
 
 import solvers
@@ -210,19 +211,7 @@ print(json.dumps({"import": t1 - t0, "call": t2 - t1, "total": t2 - t0, **kernel
 """
 
 # a fresh process: throughput of the gear's rk4, em and srk kernels (compiled or loaded first, not timed)
-THROUGHPUT = """
-import json, time
-import numpy as np
-import solvers
-import stochgear as sg
-from stochgear.models.gear.forms import HELICAL
-p = sg.GearParams()
-T = p.period
-n, periods, spp = 512, 100, 256
-x0 = np.tile(HELICAL.equilibrium(p)[:, None], (1, n))
-P = HELICAL.parameters(p, np.full(n, 0.3))
-q = HELICAL.constants(p)
-noise = solvers.WhiteNoiseParam(param=0, sigma=np.full(n, 0.03), realisation=np.arange(n), seed=1)
+THROUGHPUT_TIMED = """
 rates = {}
 for method in ("rk4", "em", "srk"):
     kw = dict(noise=noise) if method != "rk4" else {}
@@ -236,6 +225,7 @@ for method in ("rk4", "em", "srk"):
     rates[method] = n * periods * spp / min(times) / 1e6
 print(json.dumps(rates))
 """
+THROUGHPUT = GEAR_BATCH.format(periods=100) + THROUGHPUT_TIMED
 
 
 def _child(script: str, cache, *args) -> dict:

@@ -31,7 +31,7 @@ import numpy as np
 import solvers
 import stochgear as sg
 from stochgear.analysis.basin import basin_fractions, basins
-from stochgear.core.outputs import OutputFolder
+from stochgear.core.outputs import run_study
 from stochgear.core.problem import build_problem
 from stochgear.paper import coexistence
 
@@ -102,12 +102,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.benchmark:
         return benchmark(args.grid)
-    t0 = time.perf_counter()
-    cfg = coexistence.QUICK if args.quick else coexistence.FULL
-    result = coexistence.coexistence_study(OutputFolder(args.out), cfg)
-    print(result.report)
-    print(f"\nwall time {time.perf_counter() - t0:.1f} s")
-    return result
+    return run_study(coexistence.coexistence_study, args.out, coexistence.QUICK if args.quick else coexistence.FULL)
 
 
 if __name__ == "__main__":

@@ -31,6 +31,9 @@ import stochgear as sg
 from stochgear.noise.readings import Coloured, ConstantSample
 from stochgear.paper.readings import IndicatorStudy, indicator_table
 
+NAME = "combined"
+TITLE = "stiffness, torque and both: indicators over eps"
+STRENGTH = ("--sigma", 0.03, "sd of the stiffness amplitude's draw")  # the command-line option, its default and help
 FULL = dict(eps=np.round(np.linspace(0.30, 0.70, 21), 4), realisations=12, transient=300, periods=300)
 QUICK = dict(eps=np.array([0.3, 0.5, 0.6]), realisations=2, transient=30, periods=40)
 
@@ -59,18 +62,7 @@ def perturbations(params: sg.GearParams, sigma: float, tau_periods: float) -> di
 
 
 def study_attrs(params: sg.GearParams, sigma: float, tau_periods: float) -> dict:
-    """The study's attributes: ``sigma``, the matched torque ``sigma_torque`` and ``tau_periods``.
-
-    Parameters
-    ----------
-    params : GearParams
-    sigma, tau_periods : float
-        As in :func:`perturbations`.
-
-    Returns
-    -------
-    dict
-    """
+    """The study's attributes (a dict): ``sigma``, the matched torque ``sigma_torque`` and ``tau_periods``."""
     return dict(sigma=sigma, sigma_torque=sigma * params.FT / np.sqrt(2.0), tau_periods=tau_periods)
 
 
@@ -121,21 +113,8 @@ def report(study: xr.Dataset) -> str:
     return "\n".join(lines) + "\n"
 
 
-STUDY = IndicatorStudy(
-    name="combined",
-    title="stiffness, torque and both: indicators over eps",
-    strength=("--sigma", 0.03, "sd of the stiffness amplitude's draw"),
-    perturbations=perturbations,
-    attrs=study_attrs,
-    report=report,
-    full=FULL,
-    quick=QUICK,
-)
-
-
-def main(argv=None):
-    """Run the study from the command line (module docstring); returns its Dataset."""
-    return STUDY.main(argv, __doc__)
+# the command line: main(argv=None) runs the study and returns its Dataset
+main = IndicatorStudy.from_script(globals()).main
 
 
 if __name__ == "__main__":

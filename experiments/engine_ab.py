@@ -30,7 +30,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
-MEASURE = """
+# the gear batch both benchmarks time: 512 paths at eps = 0.3, white noise on eps (sigma 0.03), `periods`
+# forcing periods of 256 steps; self-contained, so that it runs in any tree of the A/B comparison
+GEAR_BATCH = """
 import json, sys, time
 import numpy as np
 import solvers
@@ -38,11 +40,14 @@ import stochgear as sg
 HELICAL = sg.HELICAL  # the same name in every tree
 p = sg.GearParams()
 T = p.period
-n, periods, spp = 512, 60, 256
+n, periods, spp = 512, {periods}, 256
 x0 = np.tile(HELICAL.equilibrium(p)[:, None], (1, n))
 P = HELICAL.parameters(p, np.full(n, 0.3))
 q = HELICAL.constants(p)
 noise = solvers.WhiteNoiseParam(param=0, sigma=np.full(n, 0.03), realisation=np.arange(n), seed=1)
+"""
+
+TIMED = """
 tangent = solvers.Tangent(vectors=1, interval=T, start=0.0, count=periods - 1)
 out, bits = {}, {}
 # the recorders' keyword of this tree's solve: record=[...] since 0.2, tangent= before
@@ -68,6 +73,7 @@ for _ in range(3):
 out["diagram + LLE s"] = min(times)
 print(json.dumps({"rates": out, "bits": bits}))
 """
+MEASURE = GEAR_BATCH.format(periods=60) + TIMED
 
 RATES = ("rk4", "em", "srk", "rk4 + tangent")
 

@@ -27,6 +27,9 @@ import stochgear as sg
 from stochgear.noise.catalogue import reading
 from stochgear.paper.readings import IndicatorStudy, indicator_table
 
+NAME = "mesh_frequency"
+TITLE = "a random mesh frequency: indicators over eps"
+STRENGTH = ("--relative", 0.01, "sd of the frequency over w")  # the command-line option, its default and help
 FULL = dict(eps=np.round(np.linspace(0.30, 0.70, 21), 4), realisations=12, transient=300, periods=300)
 QUICK = dict(eps=np.array([0.3, 0.6]), realisations=2, transient=30, periods=40)
 READINGS = {
@@ -58,33 +61,12 @@ def perturbations(params: sg.GearParams, relative: float, tau_periods: float) ->
 
 
 def study_attrs(params: sg.GearParams, relative: float, tau_periods: float) -> dict:
-    """The study's attributes: ``relative``, ``sigma_w`` and ``tau_periods``.
-
-    Parameters
-    ----------
-    params : GearParams
-    relative, tau_periods : float
-        As in :func:`perturbations`.
-
-    Returns
-    -------
-    dict
-    """
+    """The study's attributes (a dict): ``relative``, ``sigma_w = relative w`` and ``tau_periods``."""
     return dict(relative=relative, sigma_w=relative * params.w, tau_periods=tau_periods)
 
 
 def report(study: xr.Dataset) -> str:
-    """The table and the findings, as Markdown.
-
-    Parameters
-    ----------
-    study : xarray.Dataset
-        From :meth:`stochgear.paper.readings.IndicatorStudy.run`.
-
-    Returns
-    -------
-    str
-    """
+    """The table and the findings of a study (:meth:`stochgear.paper.readings.IndicatorStudy.run`), as Markdown."""
     lines = [
         f"# A random mesh frequency: sigma_w = {study.relative:g} w = {study.sigma_w:.4g}, "
         f"tau = {study.tau_periods:g} mesh periods",
@@ -113,21 +95,8 @@ def report(study: xr.Dataset) -> str:
     return "\n".join(lines) + "\n"
 
 
-STUDY = IndicatorStudy(
-    name="mesh_frequency",
-    title="a random mesh frequency: indicators over eps",
-    strength=("--relative", 0.01, "sd of the frequency over w"),
-    perturbations=perturbations,
-    attrs=study_attrs,
-    report=report,
-    full=FULL,
-    quick=QUICK,
-)
-
-
-def main(argv=None):
-    """Run the study from the command line (module docstring); returns its Dataset."""
-    return STUDY.main(argv, __doc__)
+# the command line: main(argv=None) runs the study and returns its Dataset
+main = IndicatorStudy.from_script(globals()).main
 
 
 if __name__ == "__main__":

@@ -17,9 +17,8 @@ runs (well under a minute once the kernels are compiled).
 from __future__ import annotations
 
 import argparse
-import time
 
-from stochgear.core.outputs import OutputFolder
+from stochgear.core.outputs import run_study
 from stochgear.paper import sensitivity, sensitivity_report
 
 
@@ -28,12 +27,9 @@ def main(argv=None):
     parser.add_argument("--out", default="results/sensitivity")
     parser.add_argument("--quick", action="store_true")
     args = parser.parse_args(argv)
-    t0 = time.perf_counter()
-    cfg = sensitivity.QUICK if args.quick else sensitivity.FULL
-    result = sensitivity_report.sensitivity_study(OutputFolder(args.out), cfg)
-    print(result.report)
-    print(f"\nwall time {time.perf_counter() - t0:.1f} s")
-    return result
+    return run_study(
+        sensitivity_report.sensitivity_study, args.out, sensitivity.QUICK if args.quick else sensitivity.FULL
+    )
 
 
 if __name__ == "__main__":

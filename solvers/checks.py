@@ -58,10 +58,8 @@ def check_real(
 
     Parameters
     ----------
-    value : object
-        The value given.
-    name : str
-        The argument's name, for the error message.
+    value, name
+        As :func:`check_int` takes them.
     low, high : float or None
         Bounds (``None``: none).
     low_open, high_open : bool

@@ -681,9 +681,7 @@ def typical_compile_seconds(function: str, directory: Path | None = None) -> flo
 def function_name(dispatcher) -> str:
     """The part of an entry's name that names the function: ``module.qualname`` as numba writes it.
 
-    Parameters
-    ----------
-    dispatcher : numba dispatcher
+    Parameters as :func:`is_stored`.
 
     Returns
     -------

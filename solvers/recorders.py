@@ -192,10 +192,7 @@ class Variational:
     def initial_columns(self, dim: int) -> np.ndarray:
         """The starting columns: ``initial`` (or the identity), then a zero column for the parameter.
 
-        Parameters
-        ----------
-        dim : int
-            The system's state dimension.
+        Parameters as :meth:`Tangent.initial_vectors`.
 
         Returns
         -------

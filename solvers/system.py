@@ -431,10 +431,7 @@ class System:
     def evaluate_observables(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple) -> np.ndarray:
         """The observables for a batch.
 
-        Parameters
-        ----------
-        t, x, params, constants
-            As :meth:`evaluate_drift`.
+        Parameters as :meth:`evaluate_drift`.
 
         Returns
         -------
@@ -450,10 +447,7 @@ class System:
     def evaluate_jacobian(self, t: float, x: np.ndarray, params: np.ndarray, constants: tuple) -> np.ndarray:
         """The Jacobian ``d a / d x`` for a batch.
 
-        Parameters
-        ----------
-        t, x, params, constants
-            As :meth:`evaluate_drift`.
+        Parameters as :meth:`evaluate_drift`.
 
         Returns
         -------

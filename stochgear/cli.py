@@ -656,12 +656,7 @@ def cache_command(argv: list, log=print) -> int:
 def rerun_command(argv: list, log=print) -> int:
     """``stochgear rerun FILE``: run a stored result again from its manifest and compare.
 
-    Parameters
-    ----------
-    argv : list of str
-        The words after ``rerun``.
-    log : callable
-        Receives the output lines.
+    Parameters as :func:`cache_command`, ``argv`` the words after ``rerun``.
 
     Returns
     -------

@@ -418,8 +418,7 @@ def basin_fractions(
     Parameters
     ----------
     system, values, run, parameter
-        The model (a :class:`stochgear.Model`, or the gear: :class:`stochgear.Gear` or a ``GearParams``), its
-        cases, the :class:`stochgear.Run` and the swept parameter (:func:`stochgear.core.problem.build_problem`).
+        The model, its cases, the run and the swept parameter: :func:`~stochgear.core.problem.build_problem`.
     starts : dict or callable
         ``{coordinate: (low, high)}`` (uniform, :func:`uniform_starts`), or ``law(rng, n, base, system)``
         returning ``(dim, n)`` initial states from a ``numpy.random.Generator``.

@@ -187,11 +187,15 @@ def lyapunov(
 ) -> xr.Dataset:
     """Lyapunov exponents per case and realisation, along each realisation's own noise path.
 
+    Each path carries ``k`` tangent vectors, ``v' = A(t, x) v`` with ``A = df/dx`` (and the noise's own
+    Jacobian term on a stochastic path), from ``transient - warmup`` periods on, re-orthonormalised by QR
+    every forcing period ``T``. Over the ``n = periods`` recorded periods,
+    ``lambda_i = (1 / (n T)) sum_j log R_ii(j)``; its standard error is that of ``batches`` batch means.
+
     Parameters
     ----------
     system, values, run, parameter
-        The model (a :class:`stochgear.Model`, or the gear: :class:`stochgear.Gear` or a ``GearParams``), its
-        cases, the :class:`stochgear.Run` and the swept parameter (:func:`stochgear.core.problem.build_problem`).
+        The model, its cases, the run and the swept parameter: :func:`~stochgear.core.problem.build_problem`.
     averaging : Averaging
         The transient, the periods averaged over, the batch means, the tangent warm-up and the level of
         the intervals across realisations (:class:`stochgear.Averaging`).
@@ -323,8 +327,7 @@ def two_trajectory_lle(
     Parameters
     ----------
     system, values, run, parameter
-        The model (a :class:`stochgear.Model`, or the gear: :class:`stochgear.Gear` or a ``GearParams``), its
-        cases, the :class:`stochgear.Run` and the swept parameter (:func:`stochgear.core.problem.build_problem`).
+        The model, its cases, the run and the swept parameter: :func:`~stochgear.core.problem.build_problem`.
     transient, periods : int
         Forcing periods discarded, then averaged over.
     separation : float

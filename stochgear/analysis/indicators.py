@@ -167,11 +167,15 @@ def stationary_statistics(
 ) -> xr.Dataset:
     """Moments, densities, mode counts (and gear indicators, LLE) per eps (or case) and realisation.
 
+    Each path is streamed for ``periods`` periods after the transient, one point every
+    ``steps_per_period // points_per_period`` steps: the time averages ``E[q^p]`` (``p = 1..4``) of each
+    quantity with batch-means intervals, the histogram and kernel density of one quantity, its modes,
+    the joint histogram of a pair, and the model's own indicators. Nothing of the path is stored.
+
     Parameters
     ----------
     system, values, run, parameter
-        The model (a :class:`stochgear.Model`, or the gear: :class:`stochgear.Gear` or a ``GearParams``), its
-        cases, the :class:`stochgear.Run` and the swept parameter (:func:`stochgear.core.problem.build_problem`).
+        The model, its cases, the run and the swept parameter: :func:`~stochgear.core.problem.build_problem`.
     averaging : Averaging
         The transient, the periods streamed, the batch means and the level of every interval, and the
         tangent warm-up with ``lyapunov`` (:class:`stochgear.Averaging`).

@@ -97,11 +97,14 @@ def period_map(
 ) -> PeriodMap:
     """The stroboscopic map at ``t = (j + phase) T`` with one parameter free.
 
+    ``P(x, p)`` takes the state at ``t0 = phase T`` to the state one forcing period ``T`` later
+    (``dopri5``), with the monodromy ``dP/dx`` and the parameter derivative ``dP/dp`` from the
+    variational equations integrated alongside.
+
     Parameters
     ----------
     system : Model, Gear or GearParams
-        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
-        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+        What is run, as :func:`~stochgear.core.model.as_model` takes it (a ``GearParams``: the helical gear).
     parameter : str or None
         The free parameter, one of the system's ``param_names`` (default: the model's, the gear's eps;
         required for a user model).
@@ -145,11 +148,14 @@ def periodic_orbit(
 ) -> Orbit:
     """The period-``period`` orbit at parameter value ``eps``, by Newton from a guess taken from simulation.
 
+    Newton's method solves ``P^k(x) - x = 0`` (``k = period``, ``P`` the :func:`period_map`) from the
+    state after ``transient`` simulated periods. The multipliers are the eigenvalues of the monodromy
+    ``dP^k/dx`` at the solution; the orbit is stable when every one lies inside the unit circle.
+
     Parameters
     ----------
     system : Model, Gear or GearParams
-        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
-        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+        What is run, as :func:`~stochgear.core.model.as_model` takes it (a ``GearParams``: the helical gear).
     value : float
         The free parameter's value at the orbit.
     parameter : str or None
@@ -228,8 +234,7 @@ def continuation(
     Parameters
     ----------
     system : Model, Gear or GearParams
-        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
-        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+        What is run, as :func:`~stochgear.core.model.as_model` takes it (a ``GearParams``: the helical gear).
     span : (float, float)
         The parameter's range, ``low < high`` (the gear's eps within [0, 1]).
     parameter : str or None

@@ -46,8 +46,7 @@ def first_passage(
     Parameters
     ----------
     system, values, run, parameter
-        The model (a :class:`stochgear.Model`, or the gear: :class:`stochgear.Gear` or a ``GearParams``), its
-        cases, the :class:`stochgear.Run` and the swept parameter (:func:`stochgear.core.problem.build_problem`).
+        The model, its cases, the run and the swept parameter: :func:`~stochgear.core.problem.build_problem`.
     level : float or None
         The level; ``None``: the model's contact level (the gear's half-backlash ``b``; a user system has none).
     coordinate : int, str or None

@@ -49,10 +49,7 @@ def p_bifurcations(ds: xr.Dataset) -> list[tuple]:
 def d_bifurcations(ds: xr.Dataset) -> list[dict]:
     """D-bifurcation points (sign changes of ``lle_mean`` with its interval) along the first dimension.
 
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        A :func:`~stochgear.analysis.indicators.stationary_statistics` result.
+    Parameters as :func:`p_bifurcations`.
 
     Returns
     -------

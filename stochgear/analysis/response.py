@@ -117,8 +117,7 @@ def simulate(
     Parameters
     ----------
     system, values, run, parameter
-        The model (a :class:`stochgear.Model`, or the gear: :class:`stochgear.Gear` or a ``GearParams``), its
-        cases, the :class:`stochgear.Run` and the swept parameter (:func:`stochgear.core.problem.build_problem`).
+        The model, its cases, the run and the swept parameter: :func:`~stochgear.core.problem.build_problem`.
     periods : int
         Forcing periods recorded (averaged over).
     transient : int
@@ -257,11 +256,13 @@ def diagram_plan(
 ) -> DiagramPlan:
     """Check every input of :func:`bifurcation` (no integration) and return its :class:`DiagramPlan`.
 
+    Every check that :func:`bifurcation` and :func:`hysteresis` make runs here, before a path is
+    integrated; a :class:`stochgear.runs.sweep.SweepConfig` plans each of its diagrams the same way.
+
     Parameters
     ----------
     system, values, run, parameter
-        The model (a :class:`stochgear.Model`, or the gear: :class:`stochgear.Gear` or a ``GearParams``), its
-        cases, the :class:`stochgear.Run` and the swept parameter (:func:`stochgear.core.problem.build_problem`).
+        The model, its cases, the run and the swept parameter: :func:`~stochgear.core.problem.build_problem`.
     transient : int
         Forcing periods discarded before recording.
     record : int
@@ -319,11 +320,16 @@ def bifurcation(
 ) -> xr.Dataset:
     """Bifurcation diagram over the cases: Poincare samples, local maxima and periodicity.
 
+    Each case and realisation runs ``transient + record`` periods ``T``; the section samples
+    ``x(t_k)``, ``t_k = (transient + k + phase) T`` for ``k < record``, are classified as period-``p``
+    for the smallest ``p`` with ``max_k |x(t_{k+p}) - x(t_k)| <= tol`` (else quasi-periodic or irregular:
+    :mod:`stochgear.analysis.periodicity`), and the local maxima of the response coordinate after the
+    transient are kept.
+
     Parameters
     ----------
     system, values, run, parameter
-        The model (a :class:`stochgear.Model`, or the gear: :class:`stochgear.Gear` or a ``GearParams``), its
-        cases, the :class:`stochgear.Run` and the swept parameter (:func:`stochgear.core.problem.build_problem`).
+        The model, its cases, the run and the swept parameter: :func:`~stochgear.core.problem.build_problem`.
     transient, record : int
         Periods discarded, then recorded.
     initial : {"fixed", "continue-up", "continue-down"}
@@ -405,8 +411,7 @@ def hysteresis(
     Parameters
     ----------
     system, values, run, parameter
-        The model (a :class:`stochgear.Model`, or the gear: :class:`stochgear.Gear` or a ``GearParams``), its
-        cases, the :class:`stochgear.Run` and the swept parameter (:func:`stochgear.core.problem.build_problem`).
+        The model, its cases, the run and the swept parameter: :func:`~stochgear.core.problem.build_problem`.
     transient, record, phase, max_maxima, tol, lyapunov
         As in :func:`bifurcation`.
 

@@ -109,8 +109,7 @@ def switching(
     Parameters
     ----------
     system : Model, Gear or GearParams
-        What is run: a :class:`stochgear.Model` (any :class:`solvers.System`) or the gear
-        (:class:`stochgear.Gear`; a ``GearParams`` runs the helical gear from its static equilibrium).
+        What is run, as :func:`~stochgear.core.model.as_model` takes it (a ``GearParams``: the helical gear).
     value : float or None
         The swept parameter's value (the gear: eps; ``None``: ``GearParams.eps``).
     run : Run or None

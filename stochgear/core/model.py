@@ -100,6 +100,11 @@ class ModelBase:
         Returns
         -------
         int
+
+        Raises
+        ------
+        ValueError
+            For a parameter the model does not have, naming those it has.
         """
         raise NotImplementedError
 
@@ -378,14 +383,9 @@ class Model(ModelBase):
         return self.system.name
 
     def row(self, parameter: str) -> int:
-        """The row of ``parameter`` in the system's parameters.
+        """The row of ``parameter`` in the system's parameters, any of its ``param_names``.
 
         Parameters and returns as :meth:`stochgear.core.model.ModelBase.row`.
-
-        Raises
-        ------
-        ValueError
-            Naming the allowed parameters.
         """
         if parameter not in self.system.param_names:
             raise ValueError(f"parameter must be one of {self.system.param_names}; got {parameter!r}")

@@ -25,6 +25,7 @@ import signal
 import socket
 import sys
 import threading
+import time
 import uuid
 from pathlib import Path
 
@@ -249,6 +250,33 @@ class OutputFolder:
         Path
         """
         return self._atomic(name, lambda p: p.write_text(text))
+
+
+def run_study(study, out: str | Path, config, log=print):
+    """Run a study into the folder ``out`` as its experiment script does: print its report and the wall time.
+
+    Parameters
+    ----------
+    study : callable
+        ``study(folder, config)``, returning a result with a ``report`` (str): the studies of
+        :mod:`stochgear.paper`.
+    out : str or Path
+        The output folder (an :class:`OutputFolder`, checked before the study starts).
+    config : object
+        The study's configuration.
+    log : callable
+        Receives the report and the wall-time line.
+
+    Returns
+    -------
+    object
+        The study's result.
+    """
+    t0 = time.perf_counter()
+    result = study(OutputFolder(out), config)
+    log(result.report)
+    log(f"\nwall time {time.perf_counter() - t0:.1f} s")
+    return result
 
 
 def _fsync(path: Path) -> None:

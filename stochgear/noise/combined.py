@@ -64,9 +64,7 @@ class Combined:
     def target_row(self, system: solvers.System) -> tuple:
         """The parameter row of each model's target in ``system``.
 
-        Parameters
-        ----------
-        system : solvers.System
+        Parameters as :meth:`stochgear.noise.base.NoiseModel.target_row`.
 
         Returns
         -------
@@ -224,12 +222,14 @@ def check_noise(noise) -> NoiseModel:
 def targets(noise) -> tuple:
     """The targets a noise perturbs: every model's of a :class:`Combined`, else the model's own.
 
+    A target is a name among the system's ``param_names``; :meth:`Combined.target_row` gives their rows.
+
     Parameters
     ----------
     noise : NoiseModel or Combined
 
     Returns
     -------
-    tuple
+    tuple of str
     """
     return noise.target if isinstance(noise, Combined) else (noise.target,)

@@ -449,6 +449,8 @@ class IndicatorStudy:
     full, quick : dict
         The keywords of :func:`indicators_by_perturbation` (``eps``, ``realisations``, ``transient``,
         ``periods``) of a full and a ``--quick`` run.
+    description : str or None
+        The command line's ``--help`` text (a script's docstring).
     """
 
     name: str
@@ -459,6 +461,36 @@ class IndicatorStudy:
     report: Callable
     full: dict
     quick: dict
+    description: str | None = None
+
+    @classmethod
+    def from_script(cls, namespace: dict) -> IndicatorStudy:
+        """The study an experiment script defines at its top level.
+
+        The script names it by ``NAME``, ``TITLE``, ``STRENGTH``, ``FULL`` and ``QUICK`` (the attributes of the
+        same names, lower case) and the functions ``perturbations``, ``study_attrs`` and ``report``; its
+        docstring is the :attr:`description`.
+
+        Parameters
+        ----------
+        namespace : dict
+            The script's ``globals()``.
+
+        Returns
+        -------
+        IndicatorStudy
+
+        Raises
+        ------
+        KeyError
+            Naming the first of those names the script lacks.
+        """
+        fields = dict(name="NAME", title="TITLE", strength="STRENGTH", full="FULL", quick="QUICK")
+        fields |= dict(perturbations="perturbations", attrs="study_attrs", report="report")
+        missing = [name for name in fields.values() if name not in namespace]
+        if missing:
+            raise KeyError(f"an indicator-study script defines {sorted(fields.values())}; this one lacks {missing}")
+        return cls(**{field: namespace[name] for field, name in fields.items()}, description=namespace.get("__doc__"))
 
     def run(self, params: GearParams, strength: float, tau_periods: float, *, quick=False, seed=0, progress=False):
         """The study's Dataset at one strength.
@@ -494,12 +526,13 @@ class IndicatorStudy:
         argv : list of str or None
             The arguments (``None``: ``sys.argv[1:]``).
         description : str or None
-            The ``--help`` text (the script's docstring).
+            The ``--help`` text (default: :attr:`description`).
 
         Returns
         -------
         xarray.Dataset
         """
+        description = self.description if description is None else description
         parser = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
         option, default, help_text = self.strength
         parser.add_argument("--out", default=f"results/{self.name}")

@@ -214,10 +214,7 @@ def maxima_landmarks(bif: xr.Dataset) -> LandmarkValues:
 def both_readings(bif: xr.Dataset) -> np.ndarray:
     """The landmarks of one diagram read from its section and from its maxima.
 
-    Parameters
-    ----------
-    bif : xarray.Dataset
-        A deterministic diagram.
+    Parameters as :func:`maxima_landmarks`.
 
     Returns
     -------

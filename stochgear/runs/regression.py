@@ -217,13 +217,7 @@ def checked_manifest(ds: xr.Dataset) -> dict:
     """The manifest of a result, checked: present, made by this stochgear or an older one, and with a
     digest that matches the stored arrays.
 
-    Parameters
-    ----------
-    ds : xarray.Dataset
-
-    Returns
-    -------
-    dict
+    Parameters and returns as :func:`stochgear.core.manifest.read_manifest`.
 
     Raises
     ------

@@ -85,71 +85,82 @@ def _mesh_observer(response, phase=None):
     return observe
 
 
-HELICAL_SYSTEM = System(
-    name="helical-6dof",
-    state_names=tuple(f"x{i}" for i in range(1, 11)),
-    param_names=PARAM_NAMES,
-    constant_names=HELICAL_CONSTANTS,
-    drift=helical_drift,
-    time_terms=mesh_time_terms,
-    jacobian=helical_jacobian,
-    tangent=helical_tangent,
-    noise_direction=helical_noise_direction,
-    noise_direction_jvp=helical_noise_direction_jvp,
-    observe=_mesh_observer(8),
-    observable_names=OBSERVABLE_NAMES,
-    writes_every_entry=frozenset(COLUMN_FUNCTIONS),  # checked on both sides of each contact (tests)
+def _gear_system(name: str, state_names: tuple, constants: tuple, kernels: tuple, phase: int | None = None) -> System:
+    """One form of the gear: its kernels with the gear's parameters, observables and phase convention.
+
+    Parameters
+    ----------
+    name : str
+    state_names : tuple of str
+        The state without the mesh phase (a phase form appends ``theta``).
+    constants : tuple of str
+        The constants' names without the phase form's ``PHASE_TRIG``.
+    kernels : tuple of callable
+        ``(drift, jacobian, tangent, noise_direction, noise_direction_jvp)``.
+    phase : int or None
+        The row of the mesh phase ``theta`` in a phase form; ``None``: the time-forced form.
+
+    Returns
+    -------
+    solvers.System
+    """
+    drift, jacobian, tangent, direction, direction_jvp = kernels
+    timed = phase is None
+    return System(
+        name=name,
+        state_names=state_names if timed else state_names + ("theta",),
+        param_names=PARAM_NAMES if timed else PHASE_PARAM_NAMES,
+        constant_names=constants if timed else constants + PHASE_TRIG,
+        drift=drift,
+        time_terms=mesh_time_terms if timed else no_time_terms,
+        jacobian=jacobian,
+        tangent=tangent,
+        noise_direction=direction,
+        noise_direction_jvp=direction_jvp,
+        observe=_mesh_observer(len(state_names) - 2, phase=phase),
+        observable_names=OBSERVABLE_NAMES,
+        writes_every_entry=frozenset(COLUMN_FUNCTIONS),  # checked on both sides of each contact (tests)
+    )
+
+
+HELICAL_STATES = tuple(f"x{i}" for i in range(1, 11))
+HELICAL_SYSTEM = _gear_system(
+    "helical-6dof",
+    HELICAL_STATES,
+    HELICAL_CONSTANTS,
+    (helical_drift, helical_jacobian, helical_tangent, helical_noise_direction, helical_noise_direction_jvp),
 )
-
-
-SPUR_SYSTEM = System(
-    name="spur-1dof",
-    state_names=("x", "v"),
-    param_names=PARAM_NAMES,
-    constant_names=SPUR_CONSTANTS,
-    drift=spur_drift,
-    time_terms=mesh_time_terms,
-    jacobian=spur_jacobian,
-    tangent=spur_tangent,
-    noise_direction=spur_noise_direction,
-    noise_direction_jvp=spur_noise_direction_jvp,
-    observe=_mesh_observer(0),
-    observable_names=OBSERVABLE_NAMES,
-    writes_every_entry=frozenset(COLUMN_FUNCTIONS),  # checked on both sides of each contact (tests)
+SPUR_SYSTEM = _gear_system(
+    "spur-1dof",
+    ("x", "v"),
+    SPUR_CONSTANTS,
+    (spur_drift, spur_jacobian, spur_tangent, spur_noise_direction, spur_noise_direction_jvp),
 )
-
-
-HELICAL_PHASE_SYSTEM = System(
-    name="helical-6dof-phase",
-    state_names=HELICAL_SYSTEM.state_names + ("theta",),
-    param_names=PHASE_PARAM_NAMES,
-    constant_names=HELICAL_CONSTANTS + PHASE_TRIG,
-    drift=helical_phase_drift,
-    time_terms=no_time_terms,
-    jacobian=helical_phase_jacobian,
-    tangent=helical_phase_tangent,
-    noise_direction=helical_phase_noise_direction,
-    noise_direction_jvp=helical_phase_noise_direction_jvp,
-    observe=_mesh_observer(8, phase=10),
-    observable_names=OBSERVABLE_NAMES,
-    writes_every_entry=frozenset(COLUMN_FUNCTIONS),
+HELICAL_PHASE_SYSTEM = _gear_system(
+    "helical-6dof-phase",
+    HELICAL_STATES,
+    HELICAL_CONSTANTS,
+    (
+        helical_phase_drift,
+        helical_phase_jacobian,
+        helical_phase_tangent,
+        helical_phase_noise_direction,
+        helical_phase_noise_direction_jvp,
+    ),
+    phase=10,
 )
-
-
-SPUR_PHASE_SYSTEM = System(
-    name="spur-1dof-phase",
-    state_names=SPUR_SYSTEM.state_names + ("theta",),
-    param_names=PHASE_PARAM_NAMES,
-    constant_names=SPUR_CONSTANTS + PHASE_TRIG,
-    drift=spur_phase_drift,
-    time_terms=no_time_terms,
-    jacobian=spur_phase_jacobian,
-    tangent=spur_phase_tangent,
-    noise_direction=spur_phase_noise_direction,
-    noise_direction_jvp=spur_phase_noise_direction_jvp,
-    observe=_mesh_observer(0, phase=2),
-    observable_names=OBSERVABLE_NAMES,
-    writes_every_entry=frozenset(COLUMN_FUNCTIONS),
+SPUR_PHASE_SYSTEM = _gear_system(
+    "spur-1dof-phase",
+    ("x", "v"),
+    SPUR_CONSTANTS,
+    (
+        spur_phase_drift,
+        spur_phase_jacobian,
+        spur_phase_tangent,
+        spur_phase_noise_direction,
+        spur_phase_noise_direction_jvp,
+    ),
+    phase=2,
 )
 
 

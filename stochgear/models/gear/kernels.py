@@ -140,14 +140,7 @@ def backlash(u, b):
 def backlash_slope(u, b):
     """``df/du`` of :func:`backlash`: 1 outside the backlash band, 0 inside (0 on the edges).
 
-    Parameters
-    ----------
-    u : float
-    b : float
-
-    Returns
-    -------
-    float
+    Parameters and returns as :func:`backlash`.
     """
     return 1.0 if abs(u) > b else 0.0
 
@@ -158,14 +151,7 @@ def backlash_offset_slope(u, b):
 
     Its derivative along ``u`` is zero away from the edges: a noise on ``b`` adds no Milstein term.
 
-    Parameters
-    ----------
-    u : float
-    b : float
-
-    Returns
-    -------
-    float
+    Parameters and returns as :func:`backlash`.
     """
     return (-1.0 if u > b else 0.0) + (1.0 if u < -b else 0.0)
 

@@ -122,14 +122,9 @@ class Gear(ModelBase):
         return EPS_RANGE
 
     def row(self, parameter: str) -> int:
-        """The row of eps in the per-path parameters.
+        """The row of eps in the per-path parameters: the gear sweeps eps and no other parameter.
 
         Parameters and returns as :meth:`stochgear.core.model.ModelBase.row`.
-
-        Raises
-        ------
-        ValueError
-            For any other parameter.
         """
         if parameter != "eps":
             raise ValueError(f"the gear sweeps eps; got parameter={parameter!r}")
