@@ -720,10 +720,7 @@ def prune(directory: Path, limit: int) -> list[Entry]:
 def clear(directory: Path | None = None) -> int:
     """Remove every entry (and stale temporary and lock files).
 
-    Parameters
-    ----------
-    directory : Path or None
-        Default: :func:`cache_directory`.
+    Parameters as :func:`entries`.
 
     Returns
     -------

@@ -11,8 +11,51 @@ from .random import STREAM_CYCLE, STREAM_OU, STREAM_WIENER, check_seed, target_s
 CALCULI = ("ito", "stratonovich")
 
 
+class ParameterNoise:
+    """What the perturbations of a parameter row share: their draws' stream and the check of their arrays.
+
+    A subclass names the kind of its draws in ``STREAM`` (a stream id of :mod:`solvers.random`) and has the
+    fields ``param`` (the row), ``sigma`` and ``realisation`` (n_paths,).
+    """
+
+    STREAM = 0
+
+    @property
+    def draw_stream(self) -> int:
+        """The stream the draws come from, ``target_stream(STREAM, param)``: the row's own for each kind.
+
+        Returns
+        -------
+        int
+        """
+        return target_stream(self.STREAM, self.param)
+
+    def check_paths(self, n_params: int, n_paths: int) -> None:
+        """Refuse a parameter row or per-path arrays that do not fit the run.
+
+        Parameters
+        ----------
+        n_params : int
+            Rows of the run's parameter array.
+        n_paths : int
+            Paths of the run.
+
+        Raises
+        ------
+        ValueError
+            Naming the attribute, what is allowed and what was given.
+        """
+        if not 0 <= self.param < n_params:
+            raise ValueError(f"perturbation.param must be a parameter row in [0, {n_params}); got {self.param}")
+        for name in ("sigma", "realisation"):
+            if np.shape(getattr(self, name)) != (n_paths,):
+                raise ValueError(
+                    f"perturbation.{name} must have shape (n_paths={n_paths},); got {np.shape(getattr(self, name))}"
+                )
+
+
 @dataclass(frozen=True, eq=False)
-class PiecewiseNormal:
+class PiecewiseNormal(ParameterNoise):
     r"""Parameter row ``param`` plus a fresh truncated normal draw on each interval.
 
     On ``[start + c L, start + (c + 1) L)`` path ``j`` uses
@@ -43,15 +86,15 @@ class PiecewiseNormal:
     truncate: float = 3.0
     stream: int | None = None
 
+    STREAM = STREAM_CYCLE
+
     @property
     def draw_stream(self) -> int:
-        """The stream the redraws come from.
+        """The stream the redraws come from: ``stream``, else the row's own.
 
-        Returns
-        -------
-        int
+        Parameters and returns as :meth:`ParameterNoise.draw_stream`.
         """
-        return target_stream(STREAM_CYCLE, self.param) if self.stream is None else int(self.stream)
+        return super().draw_stream if self.stream is None else int(self.stream)
 
     def __post_init__(self):
         if not (np.isfinite(self.interval) and self.interval > 0):
@@ -63,29 +106,6 @@ class PiecewiseNormal:
             raise ValueError("PiecewiseNormal.sigma must be finite and >= 0")
         check_seed(self.seed)
 
-    def check_paths(self, n_params: int, n_paths: int) -> None:
-        """Refuse a parameter row or per-path arrays that do not fit the run.
-
-        Parameters
-        ----------
-        n_params : int
-            Rows of the run's parameter array.
-        n_paths : int
-            Paths of the run.
-
-        Raises
-        ------
-        ValueError
-            Naming the attribute, what is allowed and what was given.
-        """
-        if not 0 <= self.param < n_params:
-            raise ValueError(f"perturbation.param must be a parameter row in [0, {n_params}); got {self.param}")
-        for name in ("sigma", "realisation"):
-            if np.shape(getattr(self, name)) != (n_paths,):
-                raise ValueError(
-                    f"perturbation.{name} must have shape (n_paths={n_paths},); got {np.shape(getattr(self, name))}"
-                )
-
 
 def _check_common(name, param, sigma, realisation, seed):
     sigma = np.asarray(sigma, dtype=float)
@@ -95,7 +115,7 @@ def _check_common(name, param, sigma, realisation, seed):
 
 
 @dataclass(frozen=True, eq=False)
-class WhiteNoiseParam:
+class WhiteNoiseParam(ParameterNoise):
     r"""White noise on parameter row ``param``: ``P[param] dt -> P[param] dt + sigma dW``.
 
     The SDE is ``dx = a dt + sigma (d a / d P[param]) dW`` (scalar noise), read
@@ -119,21 +139,11 @@ class WhiteNoiseParam:
         if self.calculus not in CALCULI:
             raise ValueError(f"calculus must be one of {CALCULI}; got {self.calculus!r}")
 
-    check_paths = PiecewiseNormal.check_paths
-
-    @property
-    def draw_stream(self) -> int:
-        """The stream of the Wiener increments, ``target_stream(STREAM_WIENER, param)``.
-
-        Returns
-        -------
-        int
-        """
-        return target_stream(STREAM_WIENER, self.param)
+    STREAM = STREAM_WIENER
 
 
 @dataclass(frozen=True, eq=False)
-class OUParam:
+class OUParam(ParameterNoise):
     r"""Ornstein-Uhlenbeck perturbation ``eta`` of parameter row ``param``.
 
     ``d eta = -eta / tau dt + sigma sqrt(2 / tau) dW``: stationary law
@@ -155,14 +165,4 @@ class OUParam:
         if not (np.isfinite(self.tau) and self.tau > 0):
             raise ValueError(f"tau must be > 0; got {self.tau}")
 
-    check_paths = PiecewiseNormal.check_paths
-
-    @property
-    def draw_stream(self) -> int:
-        """The stream of the OU normals, ``target_stream(STREAM_OU, param)``.
-
-        Returns
-        -------
-        int
-        """
-        return target_stream(STREAM_OU, self.param)
+    STREAM = STREAM_OU

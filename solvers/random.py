@@ -25,20 +25,14 @@ import math
 import numpy as np
 from numba import float64, int64, njit, uint64
 
-M0 = np.uint64(0xD2E7470EE14C6C93)
-M1 = np.uint64(0xCA5A826395121157)
-W0 = np.uint64(0x9E3779B97F4A7C15)
-W1 = np.uint64(0xBB67AE8584CAA73B)
-MASK32 = np.uint64(0xFFFFFFFF)
-SHIFT32 = np.uint64(32)
-SHIFT11 = np.uint64(11)
-ONE = np.uint64(1)
-BYTE = np.uint64(0xFF)
-SHIFT8 = np.uint64(8)
-SHIFT9 = np.uint64(9)
-MASK52 = np.uint64(0x000FFFFFFFFFFFFF)
-AUX_SHIFT = np.uint64(40)
+# the Philox4x64 round multipliers and Weyl key increments
+M0, M1 = np.uint64(0xD2E7470EE14C6C93), np.uint64(0xCA5A826395121157)
+W0, W1 = np.uint64(0x9E3779B97F4A7C15), np.uint64(0xBB67AE8584CAA73B)
 SALT = np.uint64(0x53544F4348474541)  # the second key word
+# word arithmetic: 32-bit halves, bytes, the 52-bit mantissa, the shifts the draws use
+MASK32, SHIFT32, ONE, BYTE = np.uint64(0xFFFFFFFF), np.uint64(32), np.uint64(1), np.uint64(0xFF)
+MASK52, SHIFT8, SHIFT9, SHIFT11 = np.uint64(0x000FFFFFFFFFFFFF), np.uint64(8), np.uint64(9), np.uint64(11)
+AUX_SHIFT = np.uint64(40)
 TWO_POW_M53 = 1.0 / 9007199254740992.0
 
 # stream ids (counter word 2), one per use of randomness
@@ -478,11 +472,8 @@ def ou_path(seed, realisations, n_steps, dt, sigma, tau, stream=STREAM_OU):
 
     Parameters
     ----------
-    seed : int
-    realisations : ndarray of int64 (n_paths,)
-    n_steps : int
-    dt : float
-        The step.
+    seed, realisations, n_steps, dt
+        As :func:`wiener_increments` takes them.
     sigma, tau : float
         Stationary standard deviation and correlation time.
     stream : int

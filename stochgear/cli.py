@@ -729,10 +729,7 @@ def _coexistence(args, log) -> int:
 def main(argv=None) -> int:
     """Run the ``stochgear`` command line on ``argv``.
 
-    Parameters
-    ----------
-    argv : list of str or None
-        Default ``sys.argv[1:]``.
+    Parameters as :func:`parse`.
 
     Returns
     -------

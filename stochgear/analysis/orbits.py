@@ -248,12 +248,8 @@ def continuation(
         Largest arclength step.
     max_points : int
         Points per branch at most.
-    phase : float
-        Section phase in [0, 1): the map from ``t = (j + phase) T``.
-    rtol : float
-        Relative tolerance of ``dopri5`` (the map and its variational columns).
-    atol : float
-        Absolute tolerance of ``dopri5``.
+    phase, rtol, atol
+        As :func:`periodic_orbit` takes them.
     locate_tol : float
         Arclength tolerance of the located bifurcations.
     transient : int

@@ -111,12 +111,8 @@ def critical_eps(
     ----------
     ds : xarray.Dataset
         A :func:`stochgear.lyapunov` result over eps (``lle``, ``lle_stderr``, ``zero_one_K``).
-    criterion : {"both", "lle", "zero_one"}
-        Which test marks a path complex (module docstring).
-    z : float
-        Standard errors by which the exponent must exceed 0.
-    k_min : float
-        The 0-1 test's K above which the response counts as chaotic.
+    criterion, z, k_min
+        As :func:`complex_flags` takes them.
     quantile : float
         The ensemble quantile of the realisations' critical eps.
     confidence : float

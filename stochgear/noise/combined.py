@@ -82,11 +82,9 @@ class Combined:
 
     @property
     def is_random(self) -> bool:
-        """``True``.
+        """``True``: a combination of noises always draws.
 
-        Returns
-        -------
-        bool
+        Parameters and returns as :meth:`stochgear.noise.base.NoiseModel.is_random`.
         """
         return True
 
@@ -206,7 +204,7 @@ def check_noise(noise) -> NoiseModel:
     Raises
     ------
     ValueError
-        For anything else, naming the noise models.
+        For any other value: the error names the noise models of :mod:`stochgear.noise`.
     """
     if noise is None:
         return Deterministic()

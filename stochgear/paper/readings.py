@@ -161,6 +161,9 @@ def onset_by_reading(
 ) -> dict[str, xr.Dataset]:
     """The critical eps against sigma for each reading at matched intensity.
 
+    Each reading runs :func:`onset_curve` over ``sigmas``: at each sigma, the Lyapunov exponent and the 0-1
+    test of every realisation over ``eps``, and the first eps of complex response with its interval.
+
     Parameters
     ----------
     params : GearParams

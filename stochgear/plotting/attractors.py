@@ -162,31 +162,14 @@ def plot_residence(
         sigma, mean, low, high = (np.asarray(v, dtype=float) for v in (sigma, mean, low, high))
         seen = np.isfinite(mean) & (mean > 0)
         top = np.where(np.isfinite(high[seen]), high[seen], mean[seen])
-        ax.errorbar(
-            sigma[seen],
-            mean[seen],
-            yerr=[mean[seen] - low[seen], top - mean[seen]],
-            fmt="o-",
-            ms=4,
-            capsize=2,
-            color=line_colour,
-            label=label,
-        )
+        bars = dict(yerr=[mean[seen] - low[seen], top - mean[seen]], ms=4, capsize=2, color=line_colour)
+        ax.errorbar(sigma[seen], mean[seen], fmt="o-", label=label, **bars)
         bound = ~seen & np.isfinite(low) & (low > 0)
         ax.plot(sigma[bound], low[bound], "^", mfc="none", color=line_colour)
         if fits and label in fits and np.isfinite(fits[label]["barrier"]):
             right = axes[0, 1]
             x = 1.0 / sigma[seen] ** 2
-            right.errorbar(
-                x,
-                mean[seen],
-                yerr=[mean[seen] - low[seen], top - mean[seen]],
-                fmt="o",
-                ms=4,
-                capsize=2,
-                color=line_colour,
-                label=f"{label}: slope {fits[label]['barrier']:.2g}",
-            )
+            right.errorbar(x, mean[seen], fmt="o", label=f"{label}: slope {fits[label]['barrier']:.2g}", **bars)
             line = np.linspace(x.min(), x.max(), 50)
             right.plot(
                 line, np.exp(fits[label]["log_prefactor"] + fits[label]["barrier"] * line), "-", color=line_colour
