@@ -51,7 +51,7 @@ from pathlib import Path
 import numba
 import numpy as np
 from engine_ab import GEAR_BATCH
-from record import Tee, write_record
+from record import recording
 
 import solvers
 import stochgear as sg
@@ -75,27 +75,13 @@ def main():
     parser.add_argument("--cache-only", action="store_true", help="only the kernel-cache part (8.)")
     parser.add_argument("--record", type=Path, default=None, help="also write the results as a record file (JSON)")
     args = parser.parse_args()
-    tee = None
-    if args.record is not None:
-        tee = sys.stdout = Tee(sys.stdout)
-    try:
+    flags = " ".join(f for f, on in (("--quick", args.quick), ("--cache-only", args.cache_only)) if on)
+    title = "The engine's benchmark" + (" (quick)" if args.quick else "")
+    with recording(args.record, title=title, command=f"python experiments/benchmark.py {flags}".strip()) as tables:
         _run(args)
-    finally:
-        if tee is not None:
-            sys.stdout = tee.stream
-            flags = " ".join(f for f, on in (("--quick", args.quick), ("--cache-only", args.cache_only)) if on)
-            rows = [[key, value] for key, value in SUMMARY.items()]
-            tables = (
-                [{"caption": "The headline figures", "columns": ["measure", "value"], "rows": rows}] if rows else []
-            )
-            write_record(
-                args.record,
-                title="The engine's benchmark" + (" (quick)" if args.quick else ""),
-                command=f"python experiments/benchmark.py {flags}".strip(),
-                tables=tables,
-                output=tee.text,
-            )
-            print(f"record written to {args.record}")
+        rows = [[key, value] for key, value in SUMMARY.items()]
+        if rows:
+            tables.append({"caption": "The headline figures", "columns": ["measure", "value"], "rows": rows})
 
 
 # the headline figures of a run, for its record file
@@ -232,7 +218,6 @@ def _child(script: str, cache, *args) -> dict:
     import json
     import os
     import subprocess
-    import sys
 
     env = dict(os.environ, STOCHGEAR_CACHE_DIR=str(cache))
     out = subprocess.run([sys.executable, "-c", script, *args], env=env, capture_output=True, text=True, check=True)

@@ -1,7 +1,7 @@
 """What each added noise costs per path-step: the gear under one, two and three white noises, and with an
 OU parameter beside them.
 
-    python experiments/noise_cost.py [--paths 512] [--periods 40] [--repeats 5]
+    python experiments/noise_cost.py [--paths 512] [--periods 40] [--repeats 5] [--record FILE.json]
 
 Runs the gear (eps = 0.3, 256 steps per mesh period for srk, 1536 for em,
 which is unstable below about 1347) under white noise on ``eps``, then on
@@ -21,8 +21,10 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
+from record import recording
 
 import solvers
 import stochgear as sg
@@ -72,16 +74,24 @@ def main(argv=None) -> None:
     parser.add_argument("--paths", type=int, default=512)
     parser.add_argument("--periods", type=int, default=40)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--record", type=Path, default=None, help="also write the results as a record file (JSON)")
     args = parser.parse_args(argv)
     if min(args.paths, args.periods, args.repeats) < 1:
         parser.error("--paths, --periods and --repeats must be >= 1")
-    for method in ("em", "srk"):
-        rows = measure(method, args.paths, args.periods, args.repeats)
-        base = rows[0][2]
-        print(f"\n{method}: M path-steps/s (wall, CPU) and the added CPU cost per path-step over white noise on eps")
-        for label, wall, cpu in rows:
-            extra = (1e3 / cpu - 1e3 / base) if label != rows[0][0] else 0.0
-            print(f"  {label:<24} wall {wall:7.1f}  cpu {cpu:7.1f}  +{extra:6.1f} ns per path-step")
+    command = f"python experiments/noise_cost.py --paths {args.paths} --periods {args.periods} --repeats {args.repeats}"
+    with recording(args.record, title="What each added noise costs", command=command) as tables:
+        for method in ("em", "srk"):
+            rows = measure(method, args.paths, args.periods, args.repeats)
+            base = rows[0][2]
+            print(f"\n{method}: M path-steps/s (wall, CPU), the CPU cost per path-step added to white noise on eps")
+            table = []
+            for label, wall, cpu in rows:
+                extra = (1e3 / cpu - 1e3 / base) if label != rows[0][0] else 0.0
+                print(f"  {label:<24} wall {wall:7.1f}  cpu {cpu:7.1f}  +{extra:6.1f} ns per path-step")
+                table.append([label, round(wall, 1), round(cpu, 1), round(extra, 1)])
+            columns = ["noises", "M path-steps/s (wall)", "M path-steps/s (CPU)", "added ns per path-step (CPU)"]
+            caption = f"{method}, {args.paths} paths x {args.periods} periods"
+            tables.append({"caption": caption, "columns": columns, "rows": table})
 
 
 if __name__ == "__main__":

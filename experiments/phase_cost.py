@@ -1,6 +1,6 @@
 """What the random mesh frequency costs: the gear's phase form against the time-forced gear.
 
-    python experiments/phase_cost.py [--cases 32] [--realisations 8] [--periods 60] [--repeats 5]
+    python experiments/phase_cost.py [--cases 32] [--realisations 8] [--periods 60] [--repeats 5] [--record FILE.json]
 
 A noise on the mesh frequency ``w`` runs the gear's phase form: the mesh phase
 ``theta`` is one more state, the forcing ``cos(theta)``, ``sin(theta + phi_h)``
@@ -22,8 +22,10 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
+from record import recording
 
 import stochgear as sg
 from stochgear.noise.readings import WhiteNoise
@@ -49,29 +51,40 @@ def main(argv=None) -> None:
     ap.add_argument("--realisations", type=int, default=8)
     ap.add_argument("--periods", type=int, default=60)
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--record", type=Path, default=None, help="also write the results as a record file (JSON)")
     args = ap.parse_args(argv)
     params = sg.GearParams()
     eps = np.linspace(0.2, 0.8, args.cases)
     common = dict(transient=args.periods // 2, record=args.periods - args.periods // 2)
-    print(f"{args.cases} eps x {args.realisations} realisations, {args.periods} mesh periods, 256 steps per period")
-    print(f"{'':22s} {'time-forced':>22s} {'phase form':>22s} {'ratio':>14s}")
-    print(f"{'':22s} {'wall s':>10s} {'CPU s':>11s} {'wall s':>10s} {'CPU s':>11s} {'wall':>6s} {'CPU':>7s}")
-    for label, before, after in PAIRS:
-        runs = [
-            lambda form=form, noise=noise: sg.bifurcation(
-                sg.Gear(params, form), eps, sg.Run(noise=noise, realisations=args.realisations), **common
-            )
-            for form, noise in (before, after)
-        ]
-        for run in runs:  # compile or load, and warm
-            run()
-        best = [[np.inf, np.inf], [np.inf, np.inf]]
-        for _ in range(args.repeats):
-            for i, run in enumerate(runs):  # interleaved
-                wall, cpu = timed(run)
-                best[i] = [min(best[i][0], wall), min(best[i][1], cpu)]
-        (w0, c0), (w1, c1) = best
-        print(f"{label:22s} {w0:10.3f} {c0:11.3f} {w1:10.3f} {c1:11.3f} {w1 / w0:6.3f} {c1 / c0:7.3f}")
+    size = f"{args.cases} eps x {args.realisations} realisations, {args.periods} mesh periods, 256 steps per period"
+    command = (
+        f"python experiments/phase_cost.py --cases {args.cases} --realisations {args.realisations} "
+        f"--periods {args.periods} --repeats {args.repeats}"
+    )
+    with recording(args.record, title="What the random mesh frequency costs", command=command) as tables:
+        print(size)
+        print(f"{'':22s} {'time-forced':>22s} {'phase form':>22s} {'ratio':>14s}")
+        print(f"{'':22s} {'wall s':>10s} {'CPU s':>11s} {'wall s':>10s} {'CPU s':>11s} {'wall':>6s} {'CPU':>7s}")
+        rows = []
+        for label, before, after in PAIRS:
+            runs = [
+                lambda form=form, noise=noise: sg.bifurcation(
+                    sg.Gear(params, form), eps, sg.Run(noise=noise, realisations=args.realisations), **common
+                )
+                for form, noise in (before, after)
+            ]
+            for run in runs:  # compile or load, and warm
+                run()
+            best = [[np.inf, np.inf], [np.inf, np.inf]]
+            for _ in range(args.repeats):
+                for i, run in enumerate(runs):  # interleaved
+                    wall, cpu = timed(run)
+                    best[i] = [min(best[i][0], wall), min(best[i][1], cpu)]
+            (w0, c0), (w1, c1) = best
+            print(f"{label:22s} {w0:10.3f} {c0:11.3f} {w1:10.3f} {c1:11.3f} {w1 / w0:6.3f} {c1 / c0:7.3f}")
+            rows.append([label, *(round(v, 3) for v in (w0, c0, w1, c1, w1 / w0, c1 / c0))])
+        columns = ["run", "time-forced wall s", "CPU s", "phase form wall s", "CPU s", "ratio wall", "ratio CPU"]
+        tables.append({"caption": f"bifurcation diagrams, {size}", "columns": columns, "rows": rows})
 
 
 if __name__ == "__main__":

@@ -8,11 +8,13 @@ processor, cores, memory, operating system and Python) and the tables, each a ca
 performance page.
 """
 
+import contextlib
 import datetime
 import json
 import os
 import platform
 import subprocess
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -83,3 +85,20 @@ class Tee:
     @property
     def text(self) -> str:
         return "".join(self.parts)
+
+
+@contextlib.contextmanager
+def recording(path, *, title: str, command: str):
+    """Keep what the block prints, and the tables it appends to the list this yields; at the end write them
+    as a record file at ``path`` (module docstring). With ``path`` None, nothing is kept or written."""
+    tables: list[dict] = []
+    if path is None:
+        yield tables
+        return
+    tee = sys.stdout = Tee(sys.stdout)
+    try:
+        yield tables
+    finally:
+        sys.stdout = tee.stream
+        write_record(path, title=title, command=command, tables=tables, output=tee.text)
+        print(f"record written to {path}")

@@ -75,7 +75,7 @@ def check_real(
     Raises
     ------
     ValueError
-        Naming ``name``, the allowed interval and the value given.
+        As :func:`check_int`'s, with the allowed interval.
     """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ValueError(f"{name} must be a real number{_interval(low, high, low_open, high_open)}; got {value!r}")

@@ -200,6 +200,17 @@ def _more_columns(parts, milstein: bool):
     directions, direction_jvp, DIM = parts.directions, parts.direction_jvp, parts.dim
 
     @njit(inline="always")
+    def add_levy(t, tt, q, Pc, X, along, GG, out, sdW, mil, c, d, m, row):
+        """``out += (d g_d / dx) along`` weighted by the iterated integral of columns ``c``, ``d``: ``mil[c]``
+        on the diagonal, ``dW_c dW_d / 2`` off it (the commutative form); ``GG`` the work array."""
+        for j in range(m):
+            direction_jvp(t, tt, q, Pc, X, along, GG, j, row)
+        for k in range(DIM):
+            for j in range(m):
+                w = mil[c, j] if c == d else 0.5 * sdW[c, j] * sdW[d, j]
+                out[k, j] += GG[k, j] * w
+
+    @njit(inline="always")
     def more_columns(t, tt, q, m, nv, Pc, X, V, work, draws, w_rows):  # numpydoc ignore=GL08
         K, Y, W, VK, GV, GG, G, G2, Jb, GM, GYM, XE, VE = work
         sdW, mil = draws[0], draws[1]
@@ -216,13 +227,7 @@ def _more_columns(parts, milstein: bool):
             for c in range(nw):
                 for d in range(nw):
                     if c + d > 0:
-                        Gc = _column(G, GM, c)
-                        for j in range(m):
-                            direction_jvp(t, tt, q, Pc, X, Gc, GG, j, w_rows[d])
-                        for k in range(DIM):
-                            for j in range(m):
-                                w = mil[c, j] if c == d else 0.5 * sdW[c, j] * sdW[d, j]
-                                XE[k, j] += GG[k, j] * w
+                        add_levy(t, tt, q, Pc, X, _column(G, GM, c), GG, XE, sdW, mil, c, d, m, w_rows[d])
         for i in range(nv):
             VEi = VE[i]
             _zero(VEi, DIM, m)
@@ -236,12 +241,7 @@ def _more_columns(parts, milstein: bool):
                 if milstein:
                     for d in range(nw):
                         if c + d > 0:
-                            for j in range(m):
-                                direction_jvp(t, tt, q, Pc, X, Y, GG, j, w_rows[d])
-                            for k in range(DIM):
-                                for j in range(m):
-                                    w = mil[c, j] if c == d else 0.5 * sdW[c, j] * sdW[d, j]
-                                    VEi[k, j] += GG[k, j] * w
+                            add_levy(t, tt, q, Pc, X, Y, GG, VEi, sdW, mil, c, d, m, w_rows[d])
 
     return more_columns
 

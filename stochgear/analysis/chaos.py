@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
+MIN_SAMPLES = 20  # the shortest series the test takes
+
 
 def zero_one_test(series, *, n_c: int = 100, seed: int = 0, rtol: float = 1e-9) -> np.ndarray:
     """``K`` of the 0-1 test for each series.
@@ -45,8 +47,8 @@ def zero_one_test(series, *, n_c: int = 100, seed: int = 0, rtol: float = 1e-9) 
         ``K``, the median of ``K_c`` over the frequencies.
     """
     phi = np.asarray(series, dtype=float)
-    if phi.ndim < 1 or phi.shape[-1] < 20:
-        raise ValueError(f"series must have at least 20 samples along its last axis; got shape {phi.shape}")
+    if phi.ndim < 1 or phi.shape[-1] < MIN_SAMPLES:
+        raise ValueError(f"series must have at least {MIN_SAMPLES} samples along its last axis; got shape {phi.shape}")
     if int(n_c) != n_c or n_c < 1:
         raise ValueError(f"n_c must be an integer >= 1; got {n_c!r}")
     lead = phi.shape[:-1]

@@ -20,7 +20,7 @@ from scipy.special import stdtrit  # the t quantile (scipy.stats costs a second 
 
 import solvers
 from solvers.checks import check_int, check_real
-from stochgear.analysis.chaos import zero_one_test
+from stochgear.analysis.chaos import MIN_SAMPLES, zero_one_test
 from stochgear.core.execution import ProgressBar
 from stochgear.core.manifest import stamp
 from stochgear.core.problem import Problem, build_problem
@@ -202,7 +202,8 @@ def lyapunov(
     spectrum : bool or int
         ``False``: the largest exponent only; ``True``: all ``dim``; an int ``k``: the ``k`` largest.
     zero_one : bool
-        Also the 0-1 test's K on the section samples of coordinate ``response`` (gear: x9).
+        Also the 0-1 test's K on the section samples of coordinate ``response`` (gear: x9); needs
+        ``averaging.periods >= 20``.
 
     Returns
     -------
@@ -217,6 +218,11 @@ def lyapunov(
     """
     averaging = as_averaging(averaging)
     transient, periods, batches, warmup, confidence = (getattr(averaging, k) for k in AVERAGING_FIELDS)
+    if zero_one and periods < MIN_SAMPLES:
+        raise ValueError(
+            f"zero_one=True needs at least {MIN_SAMPLES} section samples, one a period: averaging.periods >= "
+            f"{MIN_SAMPLES}; got periods={periods} (pass zero_one=False for a shorter run)"
+        )
     run = as_run(run)
     problem = build_problem(system, values, run, parameter=parameter)
     k = tangent_vectors(problem, spectrum)

@@ -27,7 +27,7 @@ import xarray as xr
 import solvers
 from solvers.checks import check_int
 from stochgear.analysis import statistics as st
-from stochgear.analysis.chaos import zero_one_test
+from stochgear.analysis.chaos import MIN_SAMPLES, zero_one_test
 from stochgear.analysis.exponents import (
     confidence_interval,
     exponents_from_logs,
@@ -197,7 +197,7 @@ def stationary_statistics(
         are taken (needs realisations >= 3).
     lyapunov : bool
         Also the top Lyapunov exponent (tangent vector over ``warmup`` transient periods
-        and the streamed ones) and the 0-1 test on the section.
+        and the streamed ones) and, with 20 or more streamed periods, the 0-1 test on the section.
 
     Returns
     -------
@@ -242,11 +242,12 @@ def stationary_statistics(
         est = exponents_from_logs(sol.tangent_log, T, batches)
         data.update(lle_variables(split(est["exponents"][0]), split(est["stderr"][0]), case, batches, confidence))
         poincare = split(sol.samples[-1][:, problem.response], 1)
-        data["zero_one_K"] = (
-            (case, "realisation"),
-            zero_one_test(poincare, seed=problem.seed),
-            {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"},
-        )
+        if poincare.shape[-1] >= MIN_SAMPLES:
+            data["zero_one_K"] = (
+                (case, "realisation"),
+                zero_one_test(poincare, seed=problem.seed),
+                {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"},
+            )
     mean, variance, maximum = per_path["estimate"][..., 0], per_path["estimate"][..., 1], split(mom["maximum"])
     quantity_names = [names[i] for i in streams.quantities]
     response = names[problem.response]

@@ -17,7 +17,7 @@ import xarray as xr
 
 import solvers
 from solvers.checks import check_int, check_real
-from stochgear.analysis.chaos import zero_one_test
+from stochgear.analysis.chaos import MIN_SAMPLES, zero_one_test
 from stochgear.analysis.exponents import BATCHES, TANGENT_WARMUP, exponents_from_logs, lle_variables
 from stochgear.analysis.periodicity import classify_many
 from stochgear.core.execution import ProgressBar
@@ -83,7 +83,7 @@ def _lle_vars(sol: solvers.Solution, problem: Problem) -> dict:
 
 def _zero_one_vars(sol: solvers.Solution, problem: Problem, poincare: np.ndarray) -> dict:
     """With the LLE, the 0-1 test's K on the section samples (case, realisation), when there are 20 or more."""
-    if sol.tangent_log is None or poincare.shape[-1] < 20:
+    if sol.tangent_log is None or poincare.shape[-1] < MIN_SAMPLES:
         return {}
     return {
         "zero_one_K": (
@@ -224,6 +224,15 @@ class DiagramPlan:
             The end time of the run, ``(transient + record) T``.
         """
         return (self.transient + self.record) * self.problem.period
+
+    def options(self) -> dict:
+        """The diagram's options by name: every attribute but the problem, as a manifest records them.
+
+        Returns
+        -------
+        dict
+        """
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "problem"}
 
     def recorders(self) -> dict:
         """The engine keywords ``samples``, ``maxima`` and ``tangent`` of the diagram.
@@ -505,16 +514,7 @@ def diagram_dataset(plan: DiagramPlan, sol: solvers.Solution, initial: str) -> x
                 "response": resp,
                 "mesh_period": problem.period,
                 "initial": initial,
-                "manifest": problem.manifest(
-                    "bifurcation",
-                    initial=initial,
-                    transient=plan.transient,
-                    record=plan.record,
-                    phase=plan.phase,
-                    max_maxima=plan.max_maxima,
-                    tol=plan.tol,
-                    lyapunov=plan.lyapunov,
-                ),
+                "manifest": problem.manifest("bifurcation", initial=initial, **plan.options()),
             },
         )
     )

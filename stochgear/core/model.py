@@ -24,52 +24,27 @@ class ModelBase:
 
     @property
     def name(self) -> str:
-        """The model's name, for titles and manifests.
-
-        Returns
-        -------
-        str
-        """
+        """The model's name, for titles and manifests."""
         raise NotImplementedError
 
     @property
     def default_parameter(self) -> str | None:
-        """The parameter the cases sweep when none is named (the gear: ``"eps"``), or ``None``.
-
-        Returns
-        -------
-        str or None
-        """
+        """The parameter the cases sweep when none is named (the gear: ``"eps"``), or ``None``."""
         return None
 
     @property
     def phase(self) -> int | None:
-        """The state index of the forcing's phase (a phase form), or ``None`` for a time-forced system.
-
-        Returns
-        -------
-        int or None
-        """
+        """The state index of the forcing's phase (a phase form), or ``None`` for a time-forced system."""
         return None
 
     @property
     def phase_rate(self) -> float:
-        """How fast the phase turns (a phase form's forcing frequency).
-
-        Returns
-        -------
-        float
-        """
+        """How fast the phase turns (a phase form's forcing frequency)."""
         raise NotImplementedError("a time-forced model has no phase")
 
     @property
     def contact_level(self) -> float | None:
-        """A level the first-passage analysis crosses when given none (the gear: its half-backlash), or ``None``.
-
-        Returns
-        -------
-        float or None
-        """
+        """A level the first-passage analysis crosses when given none (the gear: its half-backlash), or ``None``."""
         return None
 
     def cases(self, values=None, parameter: str | None = None, noise=None) -> Cases:
@@ -91,7 +66,8 @@ class ModelBase:
         raise NotImplementedError
 
     def row(self, parameter: str) -> int:
-        """The row of ``parameter`` in the per-path parameters.
+        """The row of ``parameter`` in the per-path parameters; a ``ValueError`` for a parameter the model does
+        not have names those it has.
 
         Parameters
         ----------
@@ -100,11 +76,6 @@ class ModelBase:
         Returns
         -------
         int
-
-        Raises
-        ------
-        ValueError
-            For a parameter the model does not have, naming those it has.
         """
         raise NotImplementedError
 

@@ -34,6 +34,9 @@ from stochgear.core.run import as_run
 from stochgear.noise.base import NoiseModel
 from stochgear.noise.combined import Combined
 
+# the fields of a Run that a Problem keeps as they are (its noise and method are resolved by build_problem)
+RUN_FIELDS = ("steps_per_period", "realisations", "first_realisation", "seed", "rtol", "atol", "bound")
+
 
 @dataclass(frozen=True)
 class Problem:
@@ -490,20 +493,8 @@ class Problem:
         str
             JSON.
         """
-        return make_manifest(
-            analysis,
-            **self.inputs,
-            noise=self.noise.describe(),
-            realisations=self.realisations,
-            first_realisation=self.first_realisation,
-            seed=self.seed,
-            steps_per_period=self.steps_per_period,
-            method=self.method,
-            rtol=self.rtol,
-            atol=self.atol,
-            bound=self.bound,
-            **extra,
-        )
+        run = {name: getattr(self, name) for name in RUN_FIELDS}  # the keys are sorted in the text
+        return make_manifest(analysis, **self.inputs, noise=self.noise.describe(), method=self.method, **run, **extra)
 
 
 def build_problem(system, values=None, run=None, *, parameter: str | None = None) -> Problem:
@@ -534,30 +525,10 @@ def build_problem(system, values=None, run=None, *, parameter: str | None = None
     method = noise.default_method if run.method is None else run.method
     solvers.check_method(method, noise.engine_kind, noise.calculus)
     check_memory({"per-path inputs": part.cases.size * run.realisations * 32})
-    problem = Problem(
-        system=part.system,
-        params=part.params,
-        constants=part.constants,
-        x0=part.x0,
-        period=part.period,
-        noise=noise,
-        noise_row=row,
-        method=method,
-        steps_per_period=run.steps_per_period,
-        realisations=run.realisations,
-        first_realisation=run.first_realisation,
-        seed=run.seed,
-        response=part.response,
-        case_name=part.case_name,
-        cases=part.cases,
-        case_attrs=part.case_attrs,
-        rtol=run.rtol,
-        atol=run.atol,
-        bound=run.bound,
-        model=part.model,
-        source=part.source,
-        inputs=part.inputs,
-    )
+    # the problem is the cases' fields, the run's integration fields, and what was resolved here
+    taken = {f.name: getattr(part, f.name) for f in dataclasses.fields(part)}
+    taken |= {name: getattr(run, name) for name in RUN_FIELDS}
+    problem = Problem(**taken, noise=noise, noise_row=row, method=method)
     part.source.check_problem(problem)
     return problem
 

@@ -208,9 +208,7 @@ def spur_phase_drift(t, tt, q, P, X, D, j):
     """The spur form driven by its mesh phase ``theta = X[2]``: :func:`spur_drift` with the phase terms
     and ``theta' = P[w]``.
 
-    Parameters
-    ----------
-    t, tt, q, P, X, D, j : the kernel arguments (the module docstring)
+    Parameters and returns as :func:`helical_phase_drift`.
     """
     spur_drift(t, mesh_phase_terms(X[2, j], q, S_COS_PHI), q, P, X, D, j)
     D[2, j] = P[P_W, j]
@@ -220,9 +218,7 @@ def spur_phase_drift(t, tt, q, P, X, D, j):
 def spur_phase_jacobian(t, tt, q, P, X, J, j):
     """The spur phase form's Jacobian (3 x 3): :func:`spur_jacobian`, the phase column, a zero phase row.
 
-    Parameters
-    ----------
-    t, tt, q, P, X, J, j : the kernel arguments (the module docstring)
+    Parameters and returns as :func:`helical_phase_jacobian`.
     """
     ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
     spur_jacobian(t, ph, q, P, X, J, j)
@@ -238,9 +234,7 @@ def spur_phase_jacobian(t, tt, q, P, X, J, j):
 def spur_phase_tangent(t, tt, q, P, X, V, out, j):
     """``out[:, j] = J V[:, j]`` of the spur phase form.
 
-    Parameters
-    ----------
-    t, tt, q, P, X, V, out, j : the kernel arguments (the module docstring)
+    Parameters and returns as :func:`helical_phase_tangent`.
     """
     ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
     spur_tangent(t, ph, q, P, X, V, out, j)
@@ -253,9 +247,7 @@ def spur_phase_tangent(t, tt, q, P, X, V, out, j):
 def spur_phase_noise_direction(t, tt, q, P, X, G, j, k):
     """``G[:, j] = d a / d P[k]`` of the spur phase form (``e_theta`` for ``w``, row 5).
 
-    Parameters
-    ----------
-    t, tt, q, P, X, G, j, k : the kernel arguments (the module docstring)
+    Parameters and returns as :func:`helical_phase_noise_direction`.
     """
     spur_noise_direction(t, mesh_phase_terms(X[2, j], q, S_COS_PHI), q, P, X, G, j, k)
     on_phase = k == P_W
@@ -268,9 +260,7 @@ def spur_phase_noise_direction(t, tt, q, P, X, G, j, k):
 def spur_phase_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
     """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]`` of the spur phase form, the phase derivative included.
 
-    Parameters
-    ----------
-    t, tt, q, P, X, V, out, j, k : the kernel arguments (the module docstring)
+    Parameters and returns as :func:`helical_phase_noise_direction_jvp`.
     """
     ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
     spur_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
