@@ -66,11 +66,14 @@ nitpick_ignore_regex = [("py:class", r"\(.*")]
 def skip_data_attributes(app, what, name, obj, skip, options):
     """A class's plain data attributes (its dataclass fields, class constants) are described in its Attributes
     section; autodoc would list each again, empty."""
+    # a field without a default has no class attribute: autodoc passes one of its sentinels (their module and
+    # names changed between Sphinx 8 and 9, so they are told by the module of their type)
     from sphinx.ext import autodoc
 
-    sentinels = (autodoc.INSTANCEATTR, autodoc.SLOTSATTR, autodoc.UNINITIALIZED_ATTR)
+    named = [getattr(autodoc, n, None) for n in ("INSTANCEATTR", "SLOTSATTR", "UNINITIALIZED_ATTR")]
+    sentinel = type(obj).__module__.startswith("sphinx.ext.autodoc") or any(obj is s for s in named if s)
     plain = (int, float, str, bool, tuple, frozenset, dict, type(None))
-    if what == "class" and (any(obj is s for s in sentinels) or isinstance(obj, plain)):
+    if what == "class" and (sentinel or isinstance(obj, plain)):
         return True
     return None
 

@@ -22,6 +22,7 @@ seconds each the scheduler's per-task overhead (milliseconds) is negligible.
 
     python experiments/scaling.py            # about 6 minutes
     python experiments/scaling.py --quick    # smaller sweep, the constant-sample reading's cost only
+    python experiments/scaling.py --record docs/benchmarks/scaling.json
 """
 
 from __future__ import annotations
@@ -29,9 +30,11 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
+from record import recording
 
 from solvers import kernel_cache
 from stochgear.runs.sweep import SweepConfig, chunk_cost, compute_chunk, local_cluster, run_sweep
@@ -91,17 +94,42 @@ def _cost_per_path_period(name: str, sigma: float, quick: bool) -> float:
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--record", type=Path, default=None, help="also write the results as a record file (JSON)")
     args = ap.parse_args(argv)
+    command = "python experiments/scaling.py" + (" --quick" if args.quick else "")
+    with recording(args.record, title="Strong scaling of a sweep", command=command) as tables:
+        result = _measure(args.quick)
+        tables += _tables(result)
+    return result
 
+
+def _tables(result: dict) -> list[dict]:
+    """The record's tables: the sweep's wall times, the cost per path-period, the projection."""
+    walls = [
+        ["1 Dask worker (1 thread)", round(result["one"], 2), 1.0],
+        ["2 Dask workers (1 thread each)", round(result["two"], 2), round(result["speedup"], 2)],
+        ["this process, every core", round(result["here"], 2), round(result["one"] / result["here"], 2)],
+    ]
+    costs = [[r, round(c * 1e6, 1)] for r, c in result["costs"].items()]
+    projection = [[n, round(h, 1), round(h / 24, 2)] for n, h in result["projection_hours"].items()]
+    return [
+        {"caption": "the same sweep on 1 and 2 workers", "columns": ["run", "wall s", "speed-up"], "rows": walls},
+        {"caption": "cost per path-period on one thread", "columns": ["reading", "us"], "rows": costs},
+        {"caption": "projection of the full study", "columns": ["workers", "hours", "days"], "rows": projection},
+    ]
+
+
+def _measure(quick: bool) -> dict:
+    """The measurements and the projection (module docstring), printed as they come."""
     config = SweepConfig(
-        eps=np.linspace(0.3, 0.7, 16 if args.quick else 32),
+        eps=np.linspace(0.3, 0.7, 16 if quick else 32),
         sigmas=(0.03,),
         readings=("constant",),
-        realisations=8 if args.quick else 32,
-        transient=60 if args.quick else 400,
-        record=40 if args.quick else 100,
+        realisations=8 if quick else 32,
+        transient=60 if quick else 400,
+        record=40 if quick else 100,
         eps_chunk=4,
-        realisation_chunk=8 if args.quick else 16,
+        realisation_chunk=8 if quick else 16,
     )
     n_chunks = len(config.chunks())
     print(
@@ -145,8 +173,8 @@ def main(argv=None) -> dict:
         )
 
     sigma = 0.03
-    readings = ("constant",) if args.quick else ("constant", "per-cycle", "coloured", "white")
-    costs = {r: _cost_per_path_period(r, sigma, args.quick) for r in readings}
+    readings = ("constant",) if quick else ("constant", "per-cycle", "coloured", "white")
+    costs = {r: _cost_per_path_period(r, sigma, quick) for r in readings}
     print("\ncost per path-period on one thread (kernel compiled first):")
     for r, c in costs.items():
         print(f"  {r:<10} {c * 1e6:8.1f} us")
@@ -156,15 +184,14 @@ def main(argv=None) -> dict:
     paths_per_reading = FULL_STUDY["eps"] * FULL_STUDY["realisations"] * FULL_STUDY["sigmas"]
     work = paths_per_reading * FULL_STUDY["periods"] * mean_cost * FULL_STUDY["readings"]
     # one kernel per noise kind (piecewise, OU, white): compiled once into the shared cache, loaded by each worker
-    kinds = 1 if args.quick else 3
+    kinds = 1 if quick else 3
     recorded = kernel_cache.typical_compile_seconds("kernels._fixed_step_kernel.locals.run_chunk")
     compile_s = (prepare_s if compiled or recorded is None else recorded) * kinds  # when loaded: as it compiled
     setup_s = compile_s + max(one["load"], two["load"]) * kinds
     print(
         f"\nprojection of the full study ({FULL_STUDY['eps']} eps x {FULL_STUDY['realisations']} realisations x "
         f"{FULL_STUDY['readings']} readings x {FULL_STUDY['sigmas']} sigmas, {FULL_STUDY['periods']} periods; "
-        f"{work / 3600:.0f} worker-hours of integration"
-        + (", the constant cost for every reading)" if args.quick else ")")
+        f"{work / 3600:.0f} worker-hours of integration" + (", the constant cost for every reading)" if quick else ")")
     )
     print(f"{'workers':>8}{'hours':>10}{'days':>8}")
     projection = {}

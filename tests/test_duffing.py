@@ -163,8 +163,8 @@ def test_a_duffing_sweep_over_gamma_in_chunks_and_on_dask_is_bitwise_one_call_pe
     assert local.dataset.poincare.dims == ("reading", "sigma", "gamma", "realisation", "sample")
     for name in config.readings:
         noise = sg.noise.reading(name, 0.02, 2 * np.pi, target="gamma")
-        run = dict(transient=20, record=16, lyapunov=True, seed=5, noise=noise, realisations=3)
-        ref = sg.bifurcation(model, gammas, parameter="gamma", **run)
+        run = sg.Run(seed=5, noise=noise, realisations=3)
+        ref = sg.bifurcation(model, gammas, run, parameter="gamma", transient=20, record=16, lyapunov=True)
         got = local.dataset.sel(reading=name, sigma=0.02)
         for var in ("poincare", "lle", "status", "lle_mean"):
             assert np.array_equal(got[var].values, ref[var].values, equal_nan=ref[var].dtype.kind == "f"), (name, var)

@@ -106,21 +106,24 @@ def test_diverging_paths_are_flagged_and_the_rest_finish():
 
 
 @pytest.mark.parametrize(
-    "kwargs, match",
+    "call, match",
     [
-        (dict(eps=[0.2, np.nan]), "eps must be finite"),
-        (dict(eps=[1.2]), r"eps must lie in \[0.0, 1.0\]"),
-        (dict(eps=[0.2], steps_per_period=4), "steps_per_period=4 is beyond the stability limit .* use at least"),
-        (dict(eps=[0.2], method="euler"), "method must be one of"),
-        (dict(eps=[0.2], initial="sideways"), "initial must be one of"),
-        (dict(eps=[0.2], x0=np.zeros(3)), "x0 must have shape"),
-        (dict(eps=[0.2], transient=-1), "transient must be an integer >= 0"),
-        (dict(eps=[0.2], model="worm"), "model must be one of"),
+        (lambda: sg.bifurcation(PARAMS, [0.2, np.nan]), "eps must be finite"),
+        (lambda: sg.bifurcation(PARAMS, [1.2]), r"eps must lie in \[0.0, 1.0\]"),
+        (
+            lambda: sg.bifurcation(PARAMS, [0.2], sg.Run(steps_per_period=4)),
+            "steps_per_period=4 is beyond the stability limit .* use at least",
+        ),
+        (lambda: sg.bifurcation(PARAMS, [0.2], sg.Run(method="euler")), "method must be one of"),
+        (lambda: sg.bifurcation(PARAMS, [0.2], initial="sideways"), "initial must be one of"),
+        (lambda: sg.bifurcation(sg.Gear(PARAMS, x0=np.zeros(3)), [0.2]), "x0 must have shape"),
+        (lambda: sg.bifurcation(PARAMS, [0.2], transient=-1), "transient must be an integer >= 0"),
+        (lambda: sg.bifurcation(sg.Gear(PARAMS, model="worm"), [0.2]), "model must be one of"),
     ],
 )
-def test_bad_input_is_refused_before_any_work(kwargs, match):
+def test_bad_input_is_refused_before_any_work(call, match):
     with pytest.raises(ValueError, match=match):
-        sg.bifurcation(PARAMS, **kwargs)
+        call()
 
 
 def test_dataset_has_metadata_manifest_and_survives_netcdf(tmp_path):

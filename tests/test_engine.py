@@ -29,7 +29,7 @@ def test_dopri5_converges_with_order_five(oscillator):
     w = np.array([1.0, 1.7])
     errors, steps = [], []
     for rtol in (1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
-        sol = run(oscillator, w, 5.0, method="dopri5", rtol=rtol, atol=rtol * 1e-2)
+        sol = run(oscillator, w, 5.0, method="dopri5", options=Options(rtol=rtol, atol=rtol * 1e-2))
         errors.append(np.abs(sol.final_state - oscillator_exact(5.0, w)).max())
         steps.append(sol.steps.mean())
     slope = np.polyfit(np.log(steps), np.log(errors), 1)[0]
@@ -41,7 +41,8 @@ def test_samples_on_and_off_grid_match_the_exact_solution(oscillator, method):
     w = np.array([0.8, 1.3, 2.1])
     on_grid = Samples(0.5, 0.25, 20)
     off_grid = Samples(0.5 + 0.0137, 0.31, 15)
-    sol = run(oscillator, w, 6.0, method=method, dt=0.01, samples=[on_grid, off_grid], rtol=1e-10, atol=1e-12)
+    tight = Options(rtol=1e-10, atol=1e-12)
+    sol = run(oscillator, w, 6.0, method=method, dt=0.01, record=[on_grid, off_grid], options=tight)
     for smp, got in zip((on_grid, off_grid), sol.samples):
         assert got.shape == (smp.count, 3, 3)
         np.testing.assert_allclose(got, oscillator_exact(smp.times, w), atol=1e-7)
@@ -51,7 +52,8 @@ def test_samples_on_and_off_grid_match_the_exact_solution(oscillator, method):
 def test_maxima_are_located_by_interpolation(oscillator, method):
     # x1 = cos(w t): maxima at t = 2 pi k / w with value 1
     w = np.array([1.0, 2.5])
-    sol = run(oscillator, w, 30.0, method=method, dt=0.02, maxima=Maxima(0, 1.0, 20), rtol=1e-9, atol=1e-12)
+    tight = Options(rtol=1e-9, atol=1e-12)
+    sol = run(oscillator, w, 30.0, method=method, dt=0.02, record=[Maxima(0, 1.0, 20)], options=tight)
     for j, wj in enumerate(w):
         k = np.arange(1, int(30.0 * wj / (2 * np.pi)) + 1)
         expected = 2 * np.pi * k / wj
@@ -123,9 +125,10 @@ def test_adaptive_step_failures_have_their_own_status(blowup):
 
 def test_results_do_not_depend_on_chunking_or_batching(oscillator):
     w = np.linspace(0.5, 2.0, 37)
-    kw = dict(method="rk4", dt=0.01, samples=[Samples(1.0, 0.37, 10)], maxima=Maxima(0, 0.0, 8))
+    kw = dict(method="rk4", dt=0.01, record=[Samples(1.0, 0.37, 10), Maxima(0, 0.0, 8)])
     ref = run(oscillator, w, 5.0, **kw)
-    for other in (run(oscillator, w, 5.0, chunk_size=5, **kw), run(oscillator, w, 5.0, progress=lambda n: None, **kw)):
+    chunked = run(oscillator, w, 5.0, options=Options(chunk_size=5), **kw)
+    for other in (chunked, run(oscillator, w, 5.0, progress=lambda n: None, **kw)):
         np.testing.assert_array_equal(other.samples[0], ref.samples[0])
         np.testing.assert_array_equal(other.maxima_values, ref.maxima_values)
         np.testing.assert_array_equal(other.final_state, ref.final_state)
@@ -137,16 +140,18 @@ def test_results_do_not_depend_on_chunking_or_batching(oscillator):
         (dict(method="euler"), "method must be one of"),
         (dict(method="rk4", dt=-0.1), r"dt must be a finite number > 0\.0; got -0\.1"),
         (dict(method="rk4", dt=None), "dt must be a real number > 0.0; got None"),
-        (dict(method="dopri5", bound="big"), "bound must be a real number > 0.0"),
-        (dict(method="dopri5", max_steps=0), "max_steps must be an integer >= 1"),
+        (dict(method="dopri5", options=dict(bound="big")), "bound must be a real number > 0.0"),
+        (dict(method="dopri5", options=dict(max_steps=0)), "max_steps must be an integer >= 1"),
         (dict(method="rk4", dt=0.3), "whole number of steps"),
-        (dict(method="dopri5", rtol=0.0), r"rtol must be a finite number > 0\.0"),
-        (dict(method="rk4", dt=0.1, samples=[Samples(0.0, 1.0, 10)]), "samples must lie in t_span"),
-        (dict(method="rk4", dt=0.1, maxima=Maxima(5, 0.0, 3)), "maxima.coordinate must be < dim"),
+        (dict(method="dopri5", options=dict(rtol=0.0)), r"rtol must be a finite number > 0\.0"),
+        (dict(method="rk4", dt=0.1, record=[Samples(0.0, 1.0, 10)]), "samples must lie in t_span"),
+        (dict(method="rk4", dt=0.1, record=[Maxima(5, 0.0, 3)]), "maxima.coordinate must be < dim"),
     ],
 )
 def test_bad_engine_input_is_refused(oscillator, kwargs, match):
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(ValueError, match=match):  # Options checks its fields when made
+        if "options" in kwargs:
+            kwargs = dict(kwargs, options=Options(**kwargs["options"]))
         run(oscillator, [1.0], 1.0, **kwargs)
 
 

@@ -85,22 +85,22 @@ def test_per_cycle_matches_solve_ivp_integrated_cycle_by_cycle(method, atol):
 
 def test_realisation_is_bitwise_identical_whatever_the_batch():
     noise = PerCycle(0.03, target="eps")
-    kw = dict(transient=20, record=10, noise=noise, seed=9)
-    small = sg.bifurcation(PARAMS, [0.3, 0.6], run=sg.Run(realisations=3), **kw)
-    large = sg.bifurcation(PARAMS, [0.3, 0.6], run=sg.Run(realisations=7), **kw)
+    kw = dict(transient=20, record=10)
+    small = sg.bifurcation(PARAMS, [0.3, 0.6], run=sg.Run(noise=noise, seed=9, realisations=3), **kw)
+    large = sg.bifurcation(PARAMS, [0.3, 0.6], run=sg.Run(noise=noise, seed=9, realisations=7), **kw)
     np.testing.assert_array_equal(small.poincare.values, large.poincare.values[:, :3])
-    single_eps = sg.bifurcation(PARAMS, [0.6], run=sg.Run(realisations=7), **kw)
+    single_eps = sg.bifurcation(PARAMS, [0.6], run=sg.Run(noise=noise, seed=9, realisations=7), **kw)
     np.testing.assert_array_equal(single_eps.poincare.values[0], large.poincare.values[1])
     import numba
 
     threads = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
-        one_thread = sg.bifurcation(PARAMS, [0.3, 0.6], run=sg.Run(realisations=7), **kw)
+        one_thread = sg.bifurcation(PARAMS, [0.3, 0.6], run=sg.Run(noise=noise, seed=9, realisations=7), **kw)
     finally:
         numba.set_num_threads(threads)
     np.testing.assert_array_equal(one_thread.poincare.values, large.poincare.values)
-    other_seed = sg.bifurcation(PARAMS, [0.3, 0.6], run=sg.Run(realisations=3), **dict(kw, seed=10))
+    other_seed = sg.bifurcation(PARAMS, [0.3, 0.6], run=sg.Run(noise=noise, seed=10, realisations=3), **kw)
     assert not np.array_equal(other_seed.poincare.values, small.poincare.values)
 
 

@@ -71,10 +71,18 @@ def _finite_or_flagged(ds):
     assert set(ds.periodicity.values[bad]) <= {"diverged"}
 
 
+# the keywords that belong to the Run; the others are the diagram's own
+RUN_KEYS = ("noise", "realisations", "first_realisation", "seed", "method", "steps_per_period", "bound")
+
+
 def _run(params, kw):
+    """``bifurcation`` of ``kw`` (the case values under ``eps``), its run's keywords as a :class:`stochgear.Run`."""
+    kw = dict(kw)
+    eps = kw.pop("eps")
+    run = {k: kw.pop(k) for k in RUN_KEYS if k in kw}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NegativeStiffnessWarning)  # documented and allowed
-        return sg.bifurcation(params, **kw)
+        return sg.bifurcation(params, eps, sg.Run(**run), **kw)
 
 
 @SETTINGS
@@ -256,4 +264,4 @@ def test_flag_values_are_refused_by_option_or_taken(option, text):
 @pytest.mark.parametrize("bad", [{"eps": ["0.2", "a"]}, {"eps": {"a": 1}}])
 def test_non_numeric_eps_is_named(bad):
     with pytest.raises(ValueError, match="eps must be a number or a sequence of numbers"):
-        sg.bifurcation(sg.GearParams(), **bad)
+        sg.bifurcation(sg.GearParams(), bad["eps"])

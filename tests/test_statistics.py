@@ -31,15 +31,16 @@ def test_streamed_statistics_equal_those_of_the_stored_trajectory():
     params = stochgear.GearParams()
     eps, R, tr, per = [0.2, 0.7], 3, 20, 30
     noise = WhiteNoise(0.02, target="eps")
-    kw = dict(noise=noise, realisations=R, seed=5, transient=tr, periods=per, steps_per_period=256)
+    run = stochgear.Run(noise=noise, realisations=R, seed=5, steps_per_period=256)
     ds = stationary_statistics(
         params,
         eps,
+        run,
+        averaging=stochgear.Averaging(transient=tr, periods=per),
         density=stochgear.Density(range=(0.8, 1.25), bins=90),
         joint=stochgear.Joint(range=((0.8, 1.25), (-0.2, 0.2)), bins=30),
-        **kw,
     )
-    sim = stochgear.simulate(params, eps, **kw)
+    sim = stochgear.simulate(params, eps, run, transient=tr, periods=per)
     stride = ds.attrs["stride"]  # the statistics count every stride-th step: 64 points per period
     assert stride == 4
     x = sim.x.values[:, :, ::stride]  # (eps, R, time, state)

@@ -226,11 +226,12 @@ def test_flagged_paths_are_counted_and_nan_and_the_others_untouched():
     assert set(ds.periodicity.values[bad]) == {"diverged"}
 
 
-def test_scaling_experiment_quick(capsys):
+def test_scaling_experiment_quick(capsys, monkeypatch):
     import importlib.util
     from pathlib import Path
 
     path = Path(__file__).resolve().parents[1] / "experiments" / "scaling.py"
+    monkeypatch.syspath_prepend(str(path.parent))  # as `python experiments/scaling.py` runs it: record.py beside it
     spec = importlib.util.spec_from_file_location("scaling", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
