@@ -665,7 +665,7 @@ def rerun_command(argv: list, log=print) -> int:
         where); 2: bad input (no such file, no manifest, a newer stochgear, a system that cannot be
         imported, a digest that does not match the stored arrays).
     """
-    from stochgear.runs.regression import MODES, rerun, rerun_store
+    from stochgear.runs.regression import MODES, Rules, rerun, rerun_store
 
     parser = _Parser(
         prog="stochgear rerun",
@@ -683,13 +683,13 @@ def rerun_command(argv: list, log=print) -> int:
     parser.add_argument("--save", metavar="FILE", help="also write the new result to FILE")
     try:
         args = parser.parse_args(argv)
-        options = dict(mode=args.mode, rtol=args.rtol, atol=args.atol, alpha=args.alpha, z=args.z)
+        rules = Rules(mode=args.mode, rtol=args.rtol, atol=args.atol, alpha=args.alpha, z=args.z)
         if Path(args.file).is_dir():
             if args.save:
                 raise BadInput("--save writes one result; FILE is a sweep store (its chunks are rerun one by one)")
-            outcomes = rerun_store(args.file, **options)
+            outcomes = rerun_store(args.file, rules=rules)
         else:
-            outcomes = {args.file: rerun(args.file, **options)}
+            outcomes = {args.file: rerun(args.file, rules=rules)}
     except (BadInput, ValueError) as exc:
         print(f"stochgear: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -12,7 +12,7 @@ from solvers import kernel_cache
 from stochgear.cli import main
 from stochgear.core.manifest import digest, manifest_digest
 from stochgear.models.examples import duffing
-from stochgear.runs.regression import call_from_manifest, compare, rerun
+from stochgear.runs.regression import Rules, call_from_manifest, compare, rerun
 
 PARAMS = sg.GearParams()
 PERIODIC, CHAOTIC = 0.3, 0.62  # the paper's gear: period 1 below the jump, chaotic at 0.62
@@ -72,15 +72,21 @@ def test_a_chaotic_eps_passes_the_statistical_compare_and_fails_the_pathwise_one
     auto = compare(diagram, nudged)
     assert auto.regimes == {PERIODIC: "periodic", CHAOTIC: "statistical"}
     assert auto.ok, str(auto)
-    pathwise = compare(diagram, nudged, mode="pathwise")
+    pathwise = compare(diagram, nudged, rules=Rules(mode="pathwise"))
     assert pathwise.cases_differing() == [CHAOTIC]  # the periodic response forgets the nudge
     assert "case 0.62: poincare: pathwise" in str(pathwise)
+    # the 0.1 keywords: the same comparison, with a warning that spells the new call
+    with pytest.warns(DeprecationWarning, match=r"compare\(mode=\) is deprecated .*rules=Rules\(mode='pathwise'\)"):
+        old = compare(diagram, nudged, mode="pathwise")
+    assert old == pathwise
+    with pytest.raises(TypeError, match=r"unexpected keyword arguments \['tolerance'\]"):
+        compare(diagram, nudged, tolerance=1e-6)
 
 
 def test_a_real_change_fails_both_and_is_reported_at_the_eps_where_it_differs(diagram):
     changed = sg.bifurcation(sg.GearParams(FT=0.0102), [PERIODIC, CHAOTIC], **RUN)
     for mode in ("auto", "pathwise"):
-        found = compare(diagram, changed, mode=mode)
+        found = compare(diagram, changed, rules=Rules(mode=mode))
         assert not found.ok and PERIODIC in found.cases_differing(), (mode, str(found))
     with pytest.raises(AssertionError, match=r"case 0.3: final_state: pathwise: largest difference"):
         compare(diagram, changed).raise_if_different()
@@ -124,8 +130,17 @@ def test_hostile_manifests_are_refused_with_what_is_wrong(diagram, tmp_path):
         rerun(xr.Dataset({"x": ("t", [1.0])}))
     with pytest.raises(ValueError, match="does not exist"):
         rerun(tmp_path / "missing.nc")
-    with pytest.raises(ValueError, match="mode must be one of"):
-        compare(diagram, diagram, mode="roughly")
+    for bad, match in (
+        (dict(mode="roughly"), "mode must be one of"),
+        (dict(rtol=-1.0), "rtol must be a finite number >= 0"),
+        (dict(z=float("inf")), "z must be a finite number >= 0"),
+        (dict(alpha=1.0), r"alpha must be in \(0, 1\)"),
+        (dict(atol=True), "atol must be a finite number >= 0"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            Rules(**bad)
+    with pytest.raises(ValueError, match="rules must be a stochgear.runs.regression.Rules; got dict"):
+        compare(diagram, diagram, rules={"mode": "bitwise"})
 
 
 def test_the_rerun_command_exits_0_on_a_match_1_on_a_difference_2_on_bad_input(diagram, tmp_path, capsys):

@@ -295,14 +295,10 @@ def lyapunov(
         "period": T,
         "manifest": problem.manifest(
             "lyapunov",
-            transient=transient,
-            periods=periods,
+            **{name: getattr(averaging, name) for name in AVERAGING_FIELDS},
             vectors=k,
             spectrum=spectrum,
             zero_one=zero_one,
-            warmup=warmup,
-            batches=batches,
-            confidence=confidence,
         ),
     }
     trace = problem.jacobian_trace

@@ -13,7 +13,7 @@ _EXPORTS = by_module(
     "stochgear.runs",
     {
         "sweep": ("SweepConfig", "run_sweep"),
-        "regression": ("rerun", "rerun_store", "compare"),
+        "regression": ("rerun", "rerun_store", "compare", "Rules"),
     },
 )
 __all__ = list(_EXPORTS)

@@ -34,17 +34,7 @@ class RegressionCheck:
     def __init__(self, request):
         self._request = request
 
-    def check(
-        self,
-        ds,
-        *,
-        basename: str | None = None,
-        mode: str = "auto",
-        rtol: float = 1e-9,
-        atol: float = 1e-12,
-        alpha: float = 1e-3,
-        z: float = 4.0,
-    ) -> None:
+    def check(self, ds, *, basename: str | None = None, rules=None, **legacy) -> None:
         """Compare ``ds`` with the stored reference (written on the first run).
 
         Parameters
@@ -53,8 +43,11 @@ class RegressionCheck:
             A result of a stochgear analysis.
         basename : str or None
             The reference's file name without ``.nc`` (default: the test's name).
-        mode, rtol, atol, alpha, z
-            As in :func:`stochgear.runs.regression.compare`.
+        rules : stochgear.runs.regression.Rules or None
+            How the result is compared with the reference (default ``Rules()``:
+            :func:`stochgear.runs.regression.compare`).
+        **legacy
+            The 0.1 keywords ``mode``, ``rtol``, ``atol``, ``alpha``, ``z``, for one release.
 
         Raises
         ------
@@ -66,9 +59,9 @@ class RegressionCheck:
             from pytest_regressions.common import perform_regression_check
         except ImportError:
             pytest.fail("stochgear_regression needs pytest-regressions: pip install pytest-regressions")
-        from stochgear.runs.regression import check_compare_options, compare, load_result
+        from stochgear.runs.regression import Rules, compare, folded_rules, load_result
 
-        check_compare_options(mode, rtol, atol, alpha, z)
+        rules = folded_rules(Rules() if rules is None else rules, legacy, "stochgear_regression.check")
         request = self._request
 
         def dump(path):  # numpydoc ignore=GL08
@@ -76,9 +69,7 @@ class RegressionCheck:
 
         def check(obtained, expected):  # numpydoc ignore=GL08
             __tracebackhide__ = True
-            comparison = compare(
-                load_result(expected), load_result(obtained), mode=mode, rtol=rtol, atol=atol, alpha=alpha, z=z
-            )
+            comparison = compare(load_result(expected), load_result(obtained), rules=rules)
             if not comparison.ok:  # an AssertionError, which pytest-regressions turns into a rewrite on request
                 raise AssertionError(f"{comparison}\n(reference {expected}; this run {obtained})")
 

@@ -23,15 +23,18 @@ compares the two:
   - ``status`` always path by path (a path that diverged in one and not in the other is a difference).
 
 ``mode="pathwise"`` compares every value path by path (the right test for a deterministic change on a
-stable system), ``mode="bitwise"`` asks for equal arrays.
+stable system), ``mode="bitwise"`` asks for equal arrays. The mode and the tolerances are one :class:`Rules`,
+checked when it is made.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import inspect
 import json
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -55,6 +58,82 @@ from stochgear.models.gear.params import GearParams
 from stochgear.noise.catalogue import from_description
 
 MODES = ("auto", "pathwise", "bitwise")
+
+
+@dataclass(frozen=True)
+class Rules:
+    """How :func:`compare` judges two results (module docstring), each value checked when the rules are made.
+
+    Attributes
+    ----------
+    mode : {"auto", "pathwise", "bitwise"}
+        ``auto``: path by path where the response is periodic, by statistics elsewhere.
+    rtol, atol : float
+        The path-by-path tolerance, ``|a - b| <= atol + rtol |b|`` (finite, >= 0).
+    alpha : float
+        Level of the two-sample tests of the distributions, in (0, 1).
+    z : float
+        Standard errors an estimate may move by (finite, >= 0).
+    """
+
+    mode: str = "auto"
+    rtol: float = 1e-9
+    atol: float = 1e-12
+    alpha: float = 1e-3
+    z: float = 4.0
+
+    def __post_init__(self):
+        if self.mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}; got {self.mode!r}")
+        for name in ("rtol", "atol", "z"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0; got {value!r}")
+        if isinstance(self.alpha, bool) or not (isinstance(self.alpha, (int, float)) and 0 < self.alpha < 1):
+            raise ValueError(f"alpha must be in (0, 1); got {self.alpha!r}")
+
+
+RULE_FIELDS = tuple(f.name for f in dataclasses.fields(Rules))
+
+
+def folded_rules(rules: Rules, legacy: dict, caller: str) -> Rules:
+    """``rules`` with the 0.1 keywords (``mode=``, ``rtol=``, ...) folded in, with a ``DeprecationWarning``
+    that names the new call.
+
+    Parameters
+    ----------
+    rules : Rules
+    legacy : dict
+        The other keywords the caller was given.
+    caller : str
+        Its name, for the messages.
+
+    Returns
+    -------
+    Rules
+
+    Raises
+    ------
+    TypeError
+        For a keyword that is not one of :class:`Rules`' fields.
+    ValueError
+        For ``rules`` that is not a :class:`Rules`, or a folded value it refuses.
+    """
+    unknown = sorted(set(legacy) - set(RULE_FIELDS))
+    if unknown:
+        raise TypeError(f"{caller}() got unexpected keyword arguments {unknown}")
+    if not isinstance(rules, Rules):
+        raise ValueError(f"rules must be a stochgear.runs.regression.Rules; got {type(rules).__name__}")
+    if legacy:
+        spelled = ", ".join(f"{k}={v!r}" for k, v in legacy.items())
+        warnings.warn(
+            f"{caller}({', '.join(f'{k}=' for k in legacy)}) is deprecated and goes in the next release: pass "
+            f"rules=Rules({spelled})",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+        rules = dataclasses.replace(rules, **legacy)
+    return rules
 
 
 # the inputs that are not an analysis' own options: the system part, the cases and the run
@@ -428,9 +507,7 @@ def _example_path(name: str) -> str | None:
     return None
 
 
-def rerun(
-    result, *, mode: str = "auto", rtol: float = 1e-9, atol: float = 1e-12, alpha: float = 1e-3, z: float = 4.0
-) -> Rerun:
+def rerun(result, *, rules: Rules = Rules(), **legacy) -> Rerun:
     """Run a result again from its manifest and compare.
 
     Parameters
@@ -439,8 +516,11 @@ def rerun(
         A result of an analysis that stamps a manifest (:func:`stochgear.core.registry.registered`), or its
         NetCDF file (a sweep store's chunk file, which keeps some of the diagram's variables, is compared
         on those).
-    mode, rtol, atol, alpha, z
-        As in :func:`compare`.
+    rules : Rules
+        How the new result is compared when it is not bitwise the stored one (:func:`compare`).
+    **legacy
+        The 0.1 keywords ``mode``, ``rtol``, ``atol``, ``alpha``, ``z``, for one release
+        (:func:`folded_rules`).
 
     Returns
     -------
@@ -451,7 +531,7 @@ def rerun(
     ValueError
         When the result cannot be rerun (:func:`checked_manifest`, :func:`call_from_manifest`).
     """
-    check_compare_options(mode, rtol, atol, alpha, z)
+    rules = folded_rules(rules, legacy, "rerun")
     ds = load_result(result)
     record = checked_manifest(ds)
     function, args, kwargs = call_from_manifest(record)
@@ -465,19 +545,19 @@ def rerun(
     if set(kept) < set(new.data_vars):  # a result stored with some of its variables (a sweep's chunk)
         new = new[kept]
     bitwise = digest(new) == record["digest"]
-    comparison = Comparison(mode) if bitwise else compare(ds, new, mode=mode, rtol=rtol, atol=atol, alpha=alpha, z=z)
+    comparison = Comparison(rules.mode) if bitwise else compare(ds, new, rules=rules)
     return Rerun(new, bitwise, comparison)
 
 
-def rerun_store(store, **options) -> dict:
+def rerun_store(store, *, rules: Rules = Rules(), **legacy) -> dict:
     """Rerun every chunk of a sweep store (each is a diagram of its own, with its manifest).
 
     Parameters
     ----------
     store : str or Path
         A sweep's folder (``index.json``, ``chunks/``).
-    **options
-        As in :func:`rerun`.
+    rules, **legacy
+        As :func:`rerun` takes them.
 
     Returns
     -------
@@ -489,6 +569,7 @@ def rerun_store(store, **options) -> dict:
     ValueError
         For a folder that is not a store, or a chunk that cannot be rerun.
     """
+    rules = folded_rules(rules, legacy, "rerun_store")
     folder = Path(store)
     chunks = sorted((folder / "chunks").glob("*.nc"))
     if not (folder / "index.json").is_file() or not chunks:
@@ -496,31 +577,10 @@ def rerun_store(store, **options) -> dict:
     out = {}
     for path in chunks:
         try:
-            out[path.name] = rerun(path, **options)
+            out[path.name] = rerun(path, rules=rules)
         except ValueError as exc:
             raise ValueError(f"chunk {path.name}: {exc}") from None
     return out
-
-
-def check_compare_options(mode, rtol, atol, alpha, z) -> None:
-    """Refuse options :func:`compare` cannot use.
-
-    Parameters
-    ----------
-    mode : str
-    rtol, atol, alpha, z : float
-
-    Raises
-    ------
-    ValueError
-    """
-    if mode not in MODES:
-        raise ValueError(f"mode must be one of {MODES}; got {mode!r}")
-    for name, value in (("rtol", rtol), ("atol", atol), ("z", z)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-            raise ValueError(f"{name} must be a finite number >= 0; got {value!r}")
-    if not (isinstance(alpha, (int, float)) and 0 < alpha < 1):
-        raise ValueError(f"alpha must be in (0, 1); got {alpha!r}")
 
 
 def _case_dim(ds: xr.Dataset) -> str | None:
@@ -655,35 +715,25 @@ def _statistical(a, b, case, cases, alpha, z) -> list[Difference]:
     return out
 
 
-def compare(
-    reference: xr.Dataset,
-    result: xr.Dataset,
-    *,
-    mode: str = "auto",
-    rtol: float = 1e-9,
-    atol: float = 1e-12,
-    alpha: float = 1e-3,
-    z: float = 4.0,
-) -> Comparison:
+def compare(reference: xr.Dataset, result: xr.Dataset, *, rules: Rules = Rules(), **legacy) -> Comparison:
     """Compare two results of the same analysis case by case (module docstring: the rules).
 
     Parameters
     ----------
     reference, result : xarray.Dataset
         Results with the same variables and coordinates.
-    mode : {"auto", "pathwise", "bitwise"}
-    rtol, atol : float
-        The path-by-path tolerance, ``|a - b| <= atol + rtol |b|``.
-    alpha : float
-        Level of the two-sample tests of the distributions.
-    z : float
-        Standard errors an estimate may move by.
+    rules : Rules
+        The mode and the tolerances.
+    **legacy
+        The 0.1 keywords ``mode``, ``rtol``, ``atol``, ``alpha``, ``z``, for one release
+        (:func:`folded_rules`).
 
     Returns
     -------
     Comparison
     """
-    check_compare_options(mode, rtol, atol, alpha, z)
+    rules = folded_rules(rules, legacy, "compare")
+    mode, rtol, atol = rules.mode, rules.rtol, rules.atol
     reference, result = _padded(load_result(reference), load_result(result))
     layout = _layout(reference, result)
     if layout:
@@ -699,6 +749,6 @@ def compare(
     regimes = {values[i].item(): "periodic" if periodic[i] else "statistical" for i in range(values.size)}
     differences = _pathwise(reference, result, names, case, periodic, rtol, atol)
     differences += _pathwise(reference, result, ["status"], case, ~periodic, 0.0, 0.0, "status")
-    differences += _statistical(reference, result, case, ~periodic, alpha, z)
+    differences += _statistical(reference, result, case, ~periodic, rules.alpha, rules.z)
     differences.sort(key=lambda d: (d.case is not None, d.case if d.case is not None else 0, d.variable))
     return Comparison(mode, regimes, differences)
