@@ -1,0 +1,663 @@
+r"""The small-noise response of a stable periodic orbit: the covariance of the deviation, for every reading of
+"random perturbation", without Monte Carlo.
+
+Around a stable orbit ``x*(t)`` of period ``K T`` (``T`` the forcing period) a small perturbation ``eta`` of a
+parameter ``p`` moves the state by ``d = x - x*``, which to first order obeys
+
+.. math:: d' = A(t) d + g(t)\,\eta(t), \qquad A = \partial f / \partial x, \quad g = \partial f / \partial p,
+
+both evaluated on the orbit. With ``Phi(t)`` the fundamental matrix from the section time ``t0``
+(``Phi(t0) = I``, ``M = Phi(t0 + K T)`` the monodromy) and ``b(t) = \int_{t0}^t Phi(t, s) g(s) ds`` the
+response to a unit step of ``p`` from ``t0``, each reading is one covariance ``C(t)`` (per unit sigma; the
+prediction at sigma is ``sigma^2 C``):
+
+* **white noise** (``WhiteNoise(s)``, Ito or Stratonovich: the same at first order),
+  ``C' = A C + C A^T + g g^T``. Its periodic solution starts from the discrete Lyapunov equation
+  ``C0 = M C0 M^T + Q``, ``Q`` the covariance gained over one orbit period from ``C = 0``
+  (``scipy.linalg.solve_discrete_lyapunov``); then ``C(t) = Phi C0 Phi^T + Q(t)``.
+* **coloured noise** (``Coloured(sigma, tau)``): the same for the state augmented by the OU variable,
+  ``eta' = -eta / tau + sqrt(2 / tau) xi``, so that ``A_aug = [[A, g], [0, -1/tau]]``; the state's block of
+  the augmented covariance.
+* **per-cycle resampling** (``PerCycle(sigma)``): a new ``eta_j`` each forcing period, independent of the
+  state it meets. Over period ``j``, ``d(t) = Phi(t, jT) d_j + beta_j(t) eta_j`` with
+  ``beta_j(t) = b(t) - Phi(t, jT) b(jT)``, so ``C(t) = Phi(t, jT) C_j Phi(t, jT)^T + v beta_j beta_j^T``;
+  the section's covariance is the fixed point over the ``K`` periods (for ``K = 1``,
+  ``C0 = M C0 M^T + v b b^T``, ``b = dPhi/dp``).
+* **a constant sample** (``ConstantSample(sigma)``, the paper's reading): one ``eta`` per run moves the orbit
+  itself, ``x*(t; p + eta) = x* + x' eta + x'' eta^2 / 2``, with ``x'(t0) = (I - M)^{-1} b(t0 + K T)`` (the
+  fixed point's derivative) and ``x'(t) = Phi x'(t0) + b(t)``; ``x''`` from the orbits at ``p +- h``. So the
+  mean moves by ``x'' v sigma^2 / 2`` and the variance is ``x' x'^T v sigma^2 + x'' x''^T (m4 - v^2)
+  sigma^4 / 4``.
+* **several noises at once** (a ``Combined``): independent parts, so their covariances (and mean shifts) add.
+
+``v`` and ``m4`` are the second and fourth moments of the standard normal truncated to ``+-truncate``
+(1 and 3 without truncation). The prediction is undefined where a multiplier reaches the unit circle (the
+deviation is not damped); such an orbit is refused.
+
+**A non-smooth drift.** The gear's backlash ``f(u) = u - b`` above the band, 0 inside, ``u + b`` below, is
+continuous with a jump in its slope. Where ``x9`` crosses ``+-b`` the vector field is continuous, so the
+saltation matrix ``S = I + (f^+ - f^-) n^T / (n^T f^-)`` is the identity: ``A(t)`` jumps, the linearisation
+does not. The variational and covariance equations are integrated through the crossings by adaptive steps
+(``dopri5``-like ``DOP853``, steps shrinking at the kink), so no correction is applied, orbit inside one
+contact region or not; the tests compare the monodromy with finite differences on an orbit that loses
+contact every period.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import xarray as xr
+from scipy.integrate import solve_ivp
+
+import solvers
+from solvers.checks import check_int, check_real
+from solvers.periodic import Orbit, PeriodMap, shoot
+from stochgear.analysis.orbits import periodic_orbit
+from stochgear.core.model import as_model
+from stochgear.core.problem import build_problem
+from stochgear.core.run import Run, as_run
+from stochgear.noise.combined import Combined
+from stochgear.noise.readings import Coloured, ConstantSample, PerCycle, WhiteNoise
+
+#: the readings the linear response covers, by the noise model's class
+READINGS = (WhiteNoise, Coloured, PerCycle, ConstantSample)
+
+#: how near the unit circle (in modulus) a multiplier makes the prediction undefined
+MARGIN = 1e-6
+
+#: the relative step of the orbits at ``p +- h`` that give a constant sample's second-order term
+SECOND_ORDER_STEP = 1e-3
+
+
+def truncated_moments(truncate: float) -> tuple[float, float]:
+    """The second and fourth moments of the standard normal truncated to ``[-a, a]`` by resampling.
+
+    With ``Z = 2 Phi(a) - 1`` and ``phi`` the normal density, ``m2 = 1 - 2 a phi(a) / Z`` and
+    ``m4 = 3 m2 - 2 a^3 phi(a) / Z`` (from ``int x^n phi = (n - 1) int x^(n-2) phi - 2 a^(n-1) phi(a)``).
+
+    Parameters
+    ----------
+    truncate : float
+        ``a > 0``; ``inf`` for no truncation.
+
+    Returns
+    -------
+    m2, m4 : float
+    """
+    if math.isinf(truncate):
+        return 1.0, 3.0
+    a = float(truncate)
+    density = math.exp(-0.5 * a * a) / math.sqrt(2.0 * math.pi)
+    mass = math.erf(a / math.sqrt(2.0))
+    m2 = 1.0 - 2.0 * a * density / mass
+    return m2, 3.0 * m2 - 2.0 * a**3 * density / mass
+
+
+@dataclass(frozen=True)
+class Linearisation:
+    """The orbit and its linearisation on a grid over one orbit period, for one perturbed parameter row.
+
+    Attributes
+    ----------
+    times : ndarray (n_times,)
+        ``t0 + K T j / P``, ``P`` points a forcing period (every section time ``t0 + j T`` is on the grid).
+    state : ndarray (n_times, dim)
+        The orbit ``x*(t)``.
+    phi : ndarray (n_times, dim, dim)
+        ``Phi(t)``, the fundamental matrix from ``t0``.
+    b : ndarray (n_times, dim)
+        The response to a unit step of the parameter from ``t0``.
+    white : ndarray (n_times, dim, dim)
+        ``Q(t)``: the covariance gained from ``C(t0) = 0`` under unit white noise on the parameter.
+    per_period : int
+        ``P``.
+    """
+
+    times: np.ndarray
+    state: np.ndarray
+    phi: np.ndarray
+    b: np.ndarray
+    white: np.ndarray
+    per_period: int
+
+    @property
+    def monodromy(self) -> np.ndarray:
+        """``M = Phi(t0 + K T)`` (dim, dim).
+
+        Returns
+        -------
+        ndarray
+        """
+        return self.phi[-1]
+
+
+class OrbitFields:
+    """The drift, its Jacobian and the noise direction of one parameter row, at one state of one path.
+
+    Parameters
+    ----------
+    system : solvers.System
+    params : ndarray (n_params,)
+    constants : tuple of float
+    row : int
+        The perturbed parameter row.
+    """
+
+    def __init__(self, system: solvers.System, params: np.ndarray, constants: tuple, row: int):
+        n = system.dim
+        self.dim, self.row = n, int(row)
+        self.P = np.ascontiguousarray(np.asarray(params, dtype=float).reshape(-1, 1))
+        self.q = tuple(float(c) for c in constants)
+        self.X, self.D = np.empty((n, 1)), np.empty((n, 1))
+        self.J, self.G = np.zeros((n, n, 1)), np.zeros((n, 1))
+        self.drift = solvers.system.batch_function(system, "drift")
+        self.jacobian = solvers.system.batch_function(system, "jacobian")
+        self.direction = solvers.system.batch_function(system, "noise_direction")
+
+    def __call__(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(f, A, g)`` at ``(t, x)``: the drift (dim,), ``df/dx`` (dim, dim) and ``df/dp`` (dim,).
+
+        Parameters
+        ----------
+        t : float
+        x : ndarray (dim,)
+
+        Returns
+        -------
+        f, A, g : ndarray
+        """
+        self.X[:, 0] = x
+        self.J[:] = 0.0  # a function may write only its non-zero entries
+        self.G[:] = 0.0
+        self.drift(float(t), self.q, self.P, self.X, self.D)
+        self.jacobian(float(t), self.q, self.P, self.X, self.J)
+        self.direction(float(t), self.q, self.P, self.X, self.G, self.row)
+        return self.D[:, 0].copy(), self.J[:, :, 0], self.G[:, 0]
+
+
+def linearise(fields: OrbitFields, x0, t0: float, T: float, periods: int, per_period: int, tolerances) -> Linearisation:
+    """Integrate the orbit from ``x0`` with ``Phi``, ``b`` and the white-noise covariance ``Q`` (module docstring).
+
+    Parameters
+    ----------
+    fields : OrbitFields
+    x0 : array_like (dim,)
+        The orbit's section point at ``t0``.
+    t0, T : float
+        The section time and the forcing period.
+    periods : int
+        ``K``: the orbit's period in forcing periods.
+    per_period : int
+        Grid points a forcing period.
+    tolerances : (float, float)
+        ``rtol, atol`` of ``DOP853``.
+
+    Returns
+    -------
+    Linearisation
+    """
+    n = fields.dim
+    sizes = (n, n * n, n, n * n)
+    cuts = np.cumsum(sizes)[:-1]
+
+    def rhs(t, y):  # numpydoc ignore=GL08
+        x, phi, b, Q = np.split(y, cuts)
+        f, A, g = fields(t, x)
+        phi, Q = phi.reshape(n, n), Q.reshape(n, n)
+        AQ = A @ Q
+        return np.concatenate([f, (A @ phi).ravel(), A @ b + g, (AQ + AQ.T + np.outer(g, g)).ravel()])
+
+    y0 = np.concatenate([np.asarray(x0, dtype=float), np.eye(n).ravel(), np.zeros(n), np.zeros(n * n)])
+    times = t0 + T * np.arange(periods * per_period + 1) / per_period
+    rtol, atol = tolerances
+    sol = solve_ivp(rhs, (times[0], times[-1]), y0, method="DOP853", t_eval=times, rtol=rtol, atol=atol)
+    if not sol.success:
+        raise ValueError(f"the linearisation along the orbit failed: {sol.message}")
+    x, phi, b, Q = np.split(sol.y.T, cuts, axis=1)
+    return Linearisation(times, x, phi.reshape(-1, n, n), b, Q.reshape(-1, n, n), per_period)
+
+
+def coloured_covariance(fields: OrbitFields, lin: Linearisation, tau: float, tolerances) -> np.ndarray:
+    """The periodic covariance (n_times, dim, dim) under unit-variance OU noise of correlation time ``tau``.
+
+    The state augmented by the OU variable: ``A_aug = [[A, g], [0, -1/tau]]``, driven by ``sqrt(2/tau) xi``
+    on the last coordinate; the fixed point of ``C = M_aug C M_aug^T + Z`` over one orbit period.
+
+    Parameters
+    ----------
+    fields : OrbitFields
+    lin : Linearisation
+        The orbit (its grid and states).
+    tau : float
+    tolerances : (float, float)
+
+    Returns
+    -------
+    ndarray
+        The state's block of the augmented covariance.
+    """
+    n = fields.dim
+    m = n + 1
+    cut = m * m
+    start = lin.state[0]
+
+    def rhs(t, y):  # numpydoc ignore=GL08
+        x, phi, Z = y[:n], y[n : n + cut].reshape(m, m), y[n + cut :].reshape(m, m)
+        f, A, g = fields(t, x)
+        Aa = np.zeros((m, m))
+        Aa[:n, :n], Aa[:n, n], Aa[n, n] = A, g, -1.0 / tau
+        AZ = Aa @ Z
+        drive = np.zeros((m, m))
+        drive[n, n] = 2.0 / tau
+        return np.concatenate([f, (Aa @ phi).ravel(), (AZ + AZ.T + drive).ravel()])
+
+    y0 = np.concatenate([start, np.eye(m).ravel(), np.zeros(cut)])
+    rtol, atol = tolerances
+    sol = solve_ivp(rhs, (lin.times[0], lin.times[-1]), y0, method="DOP853", t_eval=lin.times, rtol=rtol, atol=atol)
+    if not sol.success:
+        raise ValueError(f"the coloured-noise linearisation failed: {sol.message}")
+    phi = sol.y[n : n + cut].T.reshape(-1, m, m)
+    Z = sol.y[n + cut :].T.reshape(-1, m, m)
+    C0 = scipy.linalg.solve_discrete_lyapunov(phi[-1], Z[-1])
+    C = phi @ C0 @ np.transpose(phi, (0, 2, 1)) + Z
+    return C[:, :n, :n]
+
+
+def white_covariance(lin: Linearisation) -> np.ndarray:
+    """The periodic covariance (n_times, dim, dim) under unit white noise: ``Phi C0 Phi^T + Q(t)``.
+
+    Parameters
+    ----------
+    lin : Linearisation
+
+    Returns
+    -------
+    ndarray
+    """
+    C0 = scipy.linalg.solve_discrete_lyapunov(lin.monodromy, lin.white[-1])
+    return lin.phi @ C0 @ np.transpose(lin.phi, (0, 2, 1)) + lin.white
+
+
+def per_cycle_covariance(lin: Linearisation, variance: float) -> np.ndarray:
+    """The periodic covariance (n_times, dim, dim) under a fresh draw of variance ``variance`` each forcing
+    period (module docstring).
+
+    Parameters
+    ----------
+    lin : Linearisation
+    variance : float
+        ``v``: the draw's variance per unit sigma.
+
+    Returns
+    -------
+    ndarray
+    """
+    P = lin.per_period
+    periods = (lin.times.size - 1) // P
+    inverse = [np.linalg.inv(lin.phi[j * P]) for j in range(periods)]
+
+    def sweep(C_start):  # numpydoc ignore=GL08
+        out = np.empty_like(lin.phi)
+        C = C_start
+        for j in range(periods):
+            a = j * P
+            for i in range(a, a + P + 1):
+                step = lin.phi[i] @ inverse[j]  # Phi(t, jT)
+                beta = lin.b[i] - step @ lin.b[a]
+                out[i] = step @ C @ step.T + variance * np.outer(beta, beta)
+            C = out[a + P]
+        return out
+
+    gained = sweep(np.zeros_like(lin.phi[0]))[-1]
+    return sweep(scipy.linalg.solve_discrete_lyapunov(lin.monodromy, gained))
+
+
+def orbit_derivative(lin: Linearisation) -> np.ndarray:
+    """``dx*(t)/dp`` (n_times, dim): ``Phi(t) (I - M)^{-1} b(t0 + K T) + b(t)``.
+
+    Parameters
+    ----------
+    lin : Linearisation
+
+    Returns
+    -------
+    ndarray
+    """
+    n = lin.phi.shape[1]
+    start = np.linalg.solve(np.eye(n) - lin.monodromy, lin.b[-1])
+    return lin.phi @ start + lin.b
+
+
+def _orbit_states(fields: OrbitFields, x0, times, tolerances) -> np.ndarray:
+    """The orbit from ``x0`` on ``times`` (n_times, dim), the state alone."""
+    rtol, atol = tolerances
+    sol = solve_ivp(
+        lambda t, x: fields(t, x)[0], (times[0], times[-1]), x0, method="DOP853", t_eval=times, rtol=rtol, atol=atol
+    )
+    if not sol.success:
+        raise ValueError(f"the neighbouring orbit could not be integrated: {sol.message}")
+    return sol.y.T
+
+
+def orbit_curvature(pmap: PeriodMap, orbit: Orbit, lin: Linearisation, fields_at, tolerances) -> np.ndarray:
+    """``d^2 x*(t)/dp^2`` (n_times, dim) by central differences of the orbits at ``p +- h``.
+
+    Parameters
+    ----------
+    pmap : solvers.periodic.PeriodMap
+        The period map with the perturbed row free.
+    orbit : solvers.periodic.Orbit
+        The orbit at ``p`` on that map.
+    lin : Linearisation
+    fields_at : callable
+        ``fields_at(p) -> OrbitFields`` with the row at ``p``.
+    tolerances : (float, float)
+
+    Returns
+    -------
+    ndarray
+    """
+    h = SECOND_ORDER_STEP * max(abs(orbit.p), 1.0)
+    sides = []
+    for p in (orbit.p - h, orbit.p + h):
+        near = shoot(pmap, orbit.x, p, orbit.k)
+        sides.append(_orbit_states(fields_at(p), near.x, lin.times, tolerances))
+    return (sides[0] - 2.0 * lin.state + sides[1]) / (h * h)
+
+
+def _checked_orbit(orbit: Orbit) -> None:
+    worst = float(np.max(np.abs(orbit.multipliers)))
+    if worst >= 1.0:
+        raise ValueError(
+            f"the orbit is unstable (largest multiplier modulus {worst:.6g} >= 1): a small-noise response is "
+            "defined around a stable orbit only"
+        )
+    if worst > 1.0 - MARGIN:
+        raise ValueError(
+            f"a multiplier lies within {MARGIN:g} of the unit circle (modulus {worst:.9g}): the deviation is not "
+            "damped there and the linear response is undefined (a fold, period doubling or torus is at hand)"
+        )
+
+
+def _parts(noise) -> tuple:
+    parts = noise.models if isinstance(noise, Combined) else (noise,)
+    for part in parts:
+        if not isinstance(part, READINGS):
+            names = ", ".join(cls.__name__ for cls in READINGS)
+            raise ValueError(f"run.noise: the linear response covers {names}; got {type(part).__name__}")
+    return parts
+
+
+def _label(part) -> str:
+    return f"{type(part).__name__}@{part.target}"
+
+
+def _strength(part) -> float:
+    return float(part.intensity if isinstance(part, WhiteNoise) else part.sigma)
+
+
+def _peaks(values: np.ndarray) -> np.ndarray:
+    """Indices of the local maxima of a periodic series (the last point repeats the first)."""
+    v = values[:-1]
+    if np.ptp(v) <= 1e-9 * (1.0 + np.max(np.abs(v))):  # a fixed point: no maxima
+        return np.array([], dtype=int)
+    return np.flatnonzero((v > np.roll(v, 1)) & (v >= np.roll(v, -1)))
+
+
+def linear_response(
+    system,
+    value: float | None = None,
+    run: Run | None = None,
+    *,
+    parameter: str | None = None,
+    period: int = 1,
+    orbit: Orbit | None = None,
+    points: int = 128,
+    transient: int = 300,
+    phase: float = 0.0,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+) -> xr.Dataset:
+    """The small-noise covariance of a stable periodic orbit under ``run.noise``, with no Monte Carlo.
+
+    Each reading of the noise (module docstring) gives a covariance of the deviation from the orbit over its
+    period; the prediction at the noise's sigma is ``sigma^2`` times the one per unit sigma (plus, for a
+    constant sample, the second-order mean shift and variance). A ``Combined`` noise sums its parts.
+
+    Parameters
+    ----------
+    system, value, run, parameter
+        The model, the swept parameter's value at the orbit, the run (only its ``noise`` is used) and the swept
+        parameter (:func:`~stochgear.core.problem.build_problem`).
+    period : int
+        The orbit's period in forcing periods ``K``.
+    orbit : solvers.periodic.Orbit or None
+        The orbit (from :func:`~stochgear.analysis.orbits.periodic_orbit` or a continuation branch); default:
+        found by :func:`~stochgear.analysis.orbits.periodic_orbit` at ``value``.
+    points : int
+        Grid points a forcing period (>= 8).
+    transient : int
+        Forcing periods simulated for the orbit's guess (with ``orbit=None``).
+    phase : float in [0, 1)
+        The section at ``t0 = phase T``.
+    rtol, atol : float
+        Tolerances of the orbit's shooting and of the integration along it.
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``reading`` (each noise model, ``"total"`` last), ``time`` (the grid over one orbit period) and
+        ``state``: ``orbit`` (time, state); ``covariance`` (reading, time, state, state_), ``sd`` and
+        ``mean_shift`` (reading, time, state) at the noise's sigma; ``sd_per_sigma`` (reading, time, state),
+        first order; ``section_covariance`` (reading, point, state, state_) at the ``K`` section times;
+        ``poincare_spread`` (reading): the RMS distance of the Poincare cloud of the response coordinate to
+        the orbit's section points; ``maxima_spread`` (reading, peak): the standard deviation of the
+        response at each local maximum of the orbit (a maximum moves by the deviation there, to first
+        order); ``multiplier_modulus`` (multiplier); with a model's ``contact_level`` (the gear: ``x9 = b``),
+        ``contact_sigma`` (reading): the sigma at which the 3-sigma band of the response first reaches it
+        (:func:`level_sigma`).
+
+    Raises
+    ------
+    ValueError
+        Before any integration: no noise, a reading it does not cover, an unstable orbit, or a multiplier
+        within ``1e-6`` of the unit circle.
+    """
+    run = as_run(run)
+    if not run.noise.is_random:
+        raise ValueError("run.noise is needed: the linear response is the response to a noise")
+    parts = _parts(run.noise)
+    period = check_int(period, "period", 1, 64)
+    points = check_int(points, "points", 8)
+    rtol = check_real(rtol, "rtol", low=0.0, low_open=True)
+    atol = check_real(atol, "atol", low=0.0, low_open=True)
+    problem = build_problem(system, None if value is None else [value], Run(noise=run.noise), parameter=parameter)
+    if orbit is None:
+        if value is None and problem.cases.size == 1:
+            value = float(problem.cases[0])
+        orbit = periodic_orbit(
+            system, value, parameter=parameter, period=period, transient=transient, phase=phase, rtol=rtol, atol=atol
+        )
+    elif not isinstance(orbit, Orbit):
+        raise ValueError(f"orbit must be a solvers.periodic.Orbit or None; got {type(orbit).__name__}")
+    _checked_orbit(orbit)
+    model = as_model(system)
+    sys_, params, constants = problem.system, problem.params[:, 0].copy(), problem.constants
+    swept = model.row(parameter or model.default_parameter) if (parameter or model.default_parameter) else None
+    if swept is not None:
+        params[swept] = orbit.p
+    T = problem.period
+    t0 = check_real(phase, "phase", low=0.0, high=1.0, high_open=True) * T
+    tolerances = (rtol, atol)
+    covs, shifts, units = [], [], []
+    lin = None
+    for part in parts:
+        row = part.target_row(sys_)
+        fields = OrbitFields(sys_, params, constants, row)
+        lin = linearise(fields, orbit.x, t0, T, orbit.k, points, tolerances)
+        s2 = _strength(part) ** 2
+        shift = np.zeros_like(lin.state)
+        if isinstance(part, WhiteNoise):
+            unit = white_covariance(lin)
+        elif isinstance(part, Coloured):
+            unit = coloured_covariance(fields, lin, float(part.tau), tolerances)
+        elif isinstance(part, PerCycle):
+            unit = per_cycle_covariance(lin, truncated_moments(part.truncate)[0])
+        else:
+            v, m4 = truncated_moments(part.truncate)
+            first = orbit_derivative(lin)
+            pmap = PeriodMap(sys_, params, constants, row, T, t0=t0, rtol=rtol, atol=atol)
+            here = shoot(pmap, orbit.x, float(params[row]), orbit.k)
+
+            def fields_at(p, row=row):  # numpydoc ignore=GL08
+                moved = params.copy()
+                moved[row] = p
+                return OrbitFields(sys_, moved, constants, row)
+
+            second = orbit_curvature(pmap, here, lin, fields_at, tolerances)
+            unit = v * first[:, :, None] * first[:, None, :]
+            shift = 0.5 * v * s2 * second
+        cov = unit * s2
+        if isinstance(part, ConstantSample):  # the second-order variance
+            cov = cov + 0.25 * (m4 - v * v) * s2 * s2 * second[:, :, None] * second[:, None, :]
+        covs.append(cov)
+        shifts.append(shift)
+        units.append(unit)
+    covs.append(sum(covs))
+    shifts.append(sum(shifts))
+    units.append(np.full_like(units[0], np.nan))  # the total has no one sigma
+    labels = [_label(p) for p in parts] + ["total"]
+    strengths = [_strength(p) for p in parts]
+    result = _dataset(problem, orbit, lin, (np.array(covs), np.array(shifts), np.array(units)), labels, T)
+    result.attrs["sigma"] = strengths
+    return _with_contact(result, model)
+
+
+def _diagonal_std(covs: np.ndarray) -> np.ndarray:
+    """The standard deviations (..., dim) of covariances (..., dim, dim)."""
+    return np.sqrt(np.clip(np.diagonal(covs, axis1=-2, axis2=-1), 0.0, None))
+
+
+def _dataset(problem, orbit, lin, moments, labels, T) -> xr.Dataset:
+    """The result (:func:`linear_response`'s Returns) from the covariances, mean shifts and first-order
+    covariances per unit sigma, each (reading, time, ...)."""
+    covs, shifts, units = moments
+    names = list(problem.system.state_names)
+    r = problem.response
+    std, per_sigma = _diagonal_std(covs), _diagonal_std(units)
+    sections = np.arange(orbit.k) * lin.per_period
+    section_cov = covs[:, sections]
+    spread = np.sqrt(np.mean(section_cov[:, :, r, r] + shifts[:, sections, r] ** 2, axis=1))
+    peaks = _peaks(lin.state[:, r])
+    coords = {
+        "reading": ("reading", labels),
+        "time": ("time", lin.times, {"long_name": "time over one orbit period", "units": "1"}),
+        "state": ("state", names),
+        "state_": ("state_", names),
+        "point": ("point", np.arange(orbit.k), {"long_name": "section point of the orbit"}),
+        "peak": ("peak", np.arange(peaks.size), {"long_name": "local maximum of the response on the orbit"}),
+        "multiplier": ("multiplier", np.arange(orbit.multipliers.size)),
+    }
+    data = {
+        "orbit": (("time", "state"), lin.state, {"long_name": "the periodic orbit"}),
+        "covariance": (("reading", "time", "state", "state_"), covs, {"long_name": "covariance of the deviation"}),
+        "sd": (("reading", "time", "state"), std, {"long_name": "standard deviation of the deviation"}),
+        "sd_per_sigma": (("reading", "time", "state"), per_sigma, {"long_name": "std per unit sigma, first order"}),
+        "mean_shift": (("reading", "time", "state"), shifts, {"long_name": "mean of the deviation (second order)"}),
+        "section_covariance": (("reading", "point", "state", "state_"), section_cov),
+        "poincare_spread": (("reading",), spread, {"long_name": f"RMS distance of the section cloud of {names[r]}"}),
+        "maxima_time": (("peak",), lin.times[peaks]),
+        "maxima_spread": (("reading", "peak"), std[:, peaks, r], {"long_name": f"std of {names[r]} at its maxima"}),
+        "multiplier_modulus": (("multiplier",), np.abs(orbit.multipliers)),
+    }
+    attrs = {
+        "title": f"stochgear linear response, {problem.model}",
+        "model": problem.model,
+        "response": names[r],
+        "value": float(orbit.p),
+        "orbit_period": int(orbit.k),
+        "forcing_period": float(T),
+    }
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _with_contact(ds: xr.Dataset, model) -> xr.Dataset:
+    """``ds`` with ``contact_sigma`` where the model has a contact level (the gear: ``x9 = b``)."""
+    level = model.contact_level
+    if level is None:
+        return ds
+    response = ds.attrs["response"]
+    sigmas = [level_sigma(ds.isel(reading=i), response, level) for i in range(ds.sizes["reading"] - 1)]
+    ds["contact_sigma"] = (
+        ("reading",),
+        np.array(sigmas + [np.nan]),
+        {"long_name": f"sigma at which the 3-sigma band of {response} reaches {level:g}"},
+    )
+    ds.attrs["contact_level"] = float(level)
+    return ds
+
+
+def level_sigma(result: xr.Dataset, coordinate: str, level: float, band: float = 3.0) -> float:
+    """The sigma at which the ``band``-sigma band of ``coordinate`` first reaches ``level``, to first order.
+
+    ``min_t |x*(t) - level| / (band s(t))`` with ``s`` the standard deviation per unit sigma; 0 when the orbit
+    itself reaches the level.
+
+    Parameters
+    ----------
+    result : xarray.Dataset
+        One reading of a :func:`linear_response` result (``result.isel(reading=i)``).
+    coordinate : str
+        A state name.
+    level : float
+    band : float
+        How many standard deviations wide the band is.
+
+    Returns
+    -------
+    float
+    """
+    x = result.orbit.sel(state=coordinate).values
+    s = result.sd_per_sigma.sel(state=coordinate).values
+    gap = x - level
+    if np.any(gap <= 0) != np.all(gap <= 0) or np.any(gap == 0):
+        return 0.0
+    with np.errstate(divide="ignore"):
+        return float(np.min(np.abs(gap) / (band * s)))
+
+
+def section_ellipse(result: xr.Dataset, coordinates, point: int = 0, levels=(1, 2, 3), n: int = 73) -> np.ndarray:
+    """The ``levels``-sigma ellipses of the section covariance in two coordinates, around the section point.
+
+    Parameters
+    ----------
+    result : xarray.Dataset
+        One reading of a :func:`linear_response` result.
+    coordinates : (str, str)
+        Two state names.
+    point : int
+        The section point (``0 .. K - 1``).
+    levels : sequence of float
+        The ellipses' sizes in standard deviations.
+    n : int
+        Points a closed ellipse.
+
+    Returns
+    -------
+    ndarray (n_levels, n, 2)
+        For level ``k``, ``centre + k L (cos a, sin a)``, ``L L^T`` the 2 x 2 covariance.
+    """
+    a, b = coordinates
+    C = result.section_covariance.isel(point=point).sel(state=[a, b], state_=[a, b]).values
+    index = int(point) * (result.time.size - 1) // int(result.attrs["orbit_period"])
+    centre = result.orbit.isel(time=index).sel(state=[a, b]).values
+    centre = centre + result.mean_shift.isel(time=index).sel(state=[a, b]).values
+    w, V = np.linalg.eigh(C)
+    L = V * np.sqrt(np.clip(w, 0.0, None))
+    angle = np.linspace(0.0, 2.0 * np.pi, n)
+    circle = np.stack([np.cos(angle), np.sin(angle)], axis=-1)  # (n, 2)
+    return np.array([centre + k * circle @ L.T for k in levels])

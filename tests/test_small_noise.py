@@ -1,0 +1,169 @@
+"""The small-noise linear response of periodic orbits against closed forms that share no code with it: the
+Ornstein-Uhlenbeck process (white and coloured drive, per-cycle and per-run draws), geometric noise on a
+linear rate, the damped oscillator under additive noise; the truncated normal's moments by quadrature; the
+gear's monodromy along the linearisation against the engine's variational columns on an orbit that loses
+contact; and the refusals."""
+
+import math
+
+import numpy as np
+import pytest
+from numba import njit
+from scipy.integrate import quad
+
+import solvers
+import stochgear as sg
+from stochgear.analysis.small_noise import (
+    OrbitFields,
+    level_sigma,
+    linear_response,
+    linearise,
+    section_ellipse,
+    truncated_moments,
+)
+from stochgear.noise.readings import Coloured, ConstantSample, PerCycle, WhiteNoise
+from tests.conftest import LINEAR
+
+TAU = 0.7  # x' = -x / TAU + c: an OU process in x when c is white
+UNTRUNCATED = float("inf")
+
+
+def _ou_model():
+    return sg.Model(LINEAR, params=(-1.0 / TAU, 0.5), constants=(), period=2.0 * np.pi, x0=(0.3,))
+
+
+def _variance(ds, reading=0):
+    return float(ds.covariance.isel(reading=reading, time=0).values[0, 0])
+
+
+@pytest.mark.parametrize("truncate", [1.0, 2.0, 3.0])
+def test_the_truncated_normal_moments_match_quadrature(truncate):
+    mass = quad(lambda x: math.exp(-0.5 * x * x), -truncate, truncate)[0]
+    m2 = quad(lambda x: x * x * math.exp(-0.5 * x * x), -truncate, truncate)[0] / mass
+    m4 = quad(lambda x: x**4 * math.exp(-0.5 * x * x), -truncate, truncate)[0] / mass
+    assert truncated_moments(truncate) == pytest.approx((m2, m4), rel=1e-12)
+    assert truncated_moments(UNTRUNCATED) == (1.0, 3.0)
+
+
+def test_each_reading_of_a_noise_on_an_ou_process_matches_its_closed_form():
+    model, s = _ou_model(), 0.2
+    run = lambda noise: sg.Run(noise=noise)  # noqa: E731
+    white = linear_response(model, 0.5, run(WhiteNoise(s, target="c")), parameter="c")
+    assert _variance(white) == pytest.approx(s**2 * TAU / 2, rel=1e-8)  # the OU variance s^2 tau / 2
+    # geometric: d' = -d / tau + x* s xi, x* = c tau
+    rate = linear_response(model, 0.5, run(WhiteNoise(s, target="lam")), parameter="c")
+    assert _variance(rate) == pytest.approx(s**2 * (0.5 * TAU) ** 2 * TAU / 2, rel=1e-8)
+    # an OU drive of correlation time b: var x = s^2 a^2 b / (a + b), a = TAU
+    b = 1.3
+    coloured = linear_response(model, 0.5, run(Coloured(s, b, target="c")), parameter="c")
+    assert _variance(coloured) == pytest.approx(s**2 * TAU**2 * b / (TAU + b), rel=1e-8)
+    # a fresh draw each period T: x_{k+1} = m x_k + (1 - m) tau eta_k, m = exp(-T / tau)
+    m = math.exp(-2.0 * np.pi / TAU)
+    per_cycle = linear_response(model, 0.5, run(PerCycle(s, truncate=UNTRUNCATED, target="c")), parameter="c")
+    assert _variance(per_cycle) == pytest.approx((1 - m) ** 2 * TAU**2 * s**2 / (1 - m * m), rel=1e-8)
+    # one draw per run moves the fixed point c tau by tau eta; the truncation's variance scales it
+    for truncate in (UNTRUNCATED, 3.0):
+        constant = linear_response(model, 0.5, run(ConstantSample(s, truncate=truncate, target="c")), parameter="c")
+        assert _variance(constant) == pytest.approx(truncated_moments(truncate)[0] * (s * TAU) ** 2, rel=1e-6)
+        assert abs(float(constant.mean_shift.isel(reading=0, time=0, state=0))) < 1e-6  # linear in c: no mean shift
+    # several at once: the parts add; the total has no one sigma per unit
+    both = linear_response(model, 0.5, run([WhiteNoise(s, target="c"), WhiteNoise(s, target="lam")]), parameter="c")
+    assert list(both.reading.values) == ["WhiteNoise@c", "WhiteNoise@lam", "total"]
+    assert _variance(both, 2) == pytest.approx(_variance(white) + _variance(rate), rel=1e-10)
+    assert np.all(np.isnan(both.sd_per_sigma.sel(reading="total")))
+
+
+@njit(inline="always")
+def _oscillator_terms(t, q):
+    return (math.cos(q[0] * t),)
+
+
+@njit(inline="always")
+def _oscillator_drift(t, tt, q, P, X, D, j):
+    # x'' + 2 z w x' + w^2 x = F cos(W t) + f
+    w, z = P[0, j], P[1, j]
+    D[0, j] = X[1, j]
+    D[1, j] = -w * w * X[0, j] - 2.0 * z * w * X[1, j] + P[2, j] * tt[0] + P[3, j]
+
+
+@njit(inline="always")
+def _oscillator_jacobian(t, tt, q, P, X, J, j):
+    w, z = P[0, j], P[1, j]
+    J[0, 1, j] = 1.0
+    J[1, 0, j] = -w * w
+    J[1, 1, j] = -2.0 * z * w
+
+
+@njit(inline="always")
+def _oscillator_direction(t, tt, q, P, X, G, j, k):
+    G[0, j] = 0.0
+    G[1, j] = tt[0] if k == 2 else (1.0 if k == 3 else 0.0)
+
+
+@njit(inline="always")
+def _oscillator_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    out[0, j] = 0.0
+    out[1, j] = 0.0
+
+
+FORCED = solvers.System(
+    name="test-forced-oscillator",
+    state_names=("x", "v"),
+    param_names=("w", "z", "F", "f"),
+    constant_names=("W",),
+    drift=_oscillator_drift,
+    time_terms=_oscillator_terms,
+    jacobian=_oscillator_jacobian,
+    noise_direction=_oscillator_direction,
+    noise_direction_jvp=_oscillator_direction_jvp,
+)
+
+
+def test_the_forced_damped_oscillator_under_additive_noise_has_its_stationary_covariance():
+    w, z, W, s = 1.3, 0.15, 0.8, 0.05
+    model = sg.Model(FORCED, params=(w, z, 0.4, 0.0), constants=(W,), period=2 * np.pi / W, x0=(0.0, 0.0))
+    ds = linear_response(model, 0.0, sg.Run(noise=WhiteNoise(s, target="f")), parameter="f", points=64)
+    C = ds.covariance.isel(reading=0).values  # (time, 2, 2): stationary, whatever the forcing
+    expected = np.diag([s**2 / (4 * z * w**3), s**2 / (4 * z * w)])
+    np.testing.assert_allclose(C, np.broadcast_to(expected, C.shape), rtol=1e-7, atol=1e-12)
+    # the section ellipses: k-sigma around the section point, with the axes of the covariance
+    ellipse = section_ellipse(ds.isel(reading=0), ("x", "v"))
+    centre = ds.orbit.isel(time=0).values
+    radii = np.sqrt(np.diag(expected))
+    for k, curve in zip((1, 2, 3), ellipse):
+        np.testing.assert_allclose(np.sum(((curve - centre) / (k * radii)) ** 2, axis=1), 1.0, rtol=1e-6)
+    # the band of x reaches a level L at sigma = min |x* - L| / (3 sd per sigma)
+    level = float(ds.orbit.sel(state="x").max()) + 0.1
+    sd = ds.sd_per_sigma.isel(reading=0).sel(state="x").values
+    expected_sigma = np.min((level - ds.orbit.sel(state="x").values) / (3 * sd))
+    assert level_sigma(ds.isel(reading=0), "x", level) == pytest.approx(expected_sigma)
+    assert level_sigma(ds.isel(reading=0), "x", 0.0) == 0.0  # the orbit itself crosses 0
+
+
+def test_the_gear_linearisation_through_contact_loss_has_the_engines_monodromy():
+    """At eps = 0.45 the quiet orbit loses contact every period: the Jacobian jumps, the vector field does
+    not (no saltation), and the monodromy integrated through the kinks is the engine's variational one."""
+    params = sg.GearParams()
+    orbit = sg.periodic_orbit(params, 0.45)
+    problem = sg.core.problem.build_problem(params, [0.45])
+    fields = OrbitFields(problem.system, problem.params[:, 0], problem.constants, 0)
+    lin = linearise(fields, orbit.x, 0.0, problem.period, 1, 64, (1e-10, 1e-12))
+    assert np.min(lin.state[:, 8]) < params.b < np.max(lin.state[:, 8])  # x9 crosses the backlash
+    np.testing.assert_allclose(lin.monodromy, orbit.monodromy, atol=2e-6 * np.abs(orbit.monodromy).max())
+    np.testing.assert_allclose(lin.b[-1], orbit.d_parameter, atol=2e-6 * np.abs(orbit.d_parameter).max())
+
+
+def test_bad_inputs_are_refused_before_any_integration():
+    model = _ou_model()
+    with pytest.raises(ValueError, match="run.noise is needed"):
+        linear_response(model, 0.5, sg.Run(), parameter="c")
+    unstable = sg.Model(LINEAR, params=(0.4, 0.5), constants=(), period=2.0 * np.pi, x0=(-1.25,))
+    with pytest.raises(ValueError, match="the orbit is unstable"):
+        linear_response(unstable, 0.5, sg.Run(noise=WhiteNoise(0.1, target="c")), parameter="c", transient=0)
+    neutral = sg.Model(LINEAR, params=(-1e-9, 0.0), constants=(), period=2.0 * np.pi, x0=(0.0,))
+    with pytest.raises(ValueError, match="within 1e-06 of the unit circle"):
+        linear_response(neutral, 0.0, sg.Run(noise=WhiteNoise(0.1, target="c")), parameter="c", transient=0)
+    with pytest.raises(ValueError, match="points must be an integer >= 8"):
+        linear_response(model, 0.5, sg.Run(noise=WhiteNoise(0.1, target="c")), parameter="c", points=4)
+    with pytest.raises(ValueError, match="orbit must be a solvers.periodic.Orbit"):
+        linear_response(model, 0.5, sg.Run(noise=WhiteNoise(0.1, target="c")), parameter="c", orbit="x")
