@@ -167,3 +167,9 @@ def test_bad_inputs_are_refused_before_any_integration():
         linear_response(model, 0.5, sg.Run(noise=WhiteNoise(0.1, target="c")), parameter="c", points=4)
     with pytest.raises(ValueError, match="orbit must be a solvers.periodic.Orbit"):
         linear_response(model, 0.5, sg.Run(noise=WhiteNoise(0.1, target="c")), parameter="c", orbit="x")
+
+
+def test_a_stored_prediction_reruns_bitwise_from_its_manifest():
+    ds = linear_response(_ou_model(), 0.5, sg.Run(noise=PerCycle(0.2, target="c")), parameter="c", points=16)
+    again = sg.rerun(ds)
+    assert again.bitwise, str(again.comparison)

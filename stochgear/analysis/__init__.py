@@ -4,6 +4,7 @@
 * :mod:`~stochgear.analysis.exponents`: Lyapunov exponents along each realisation;
 * :mod:`~stochgear.analysis.indicators`: stationary statistics and stochastic bifurcation indicators;
 * :mod:`~stochgear.analysis.orbits`: periodic orbits, Floquet multipliers and continuation;
+* :mod:`~stochgear.analysis.small_noise`: the small-noise covariance of a periodic orbit, without Monte Carlo;
 * :mod:`~stochgear.analysis.passage`: first-passage times;
 * :mod:`~stochgear.analysis.attractors`, :mod:`~stochgear.analysis.basin`,
   :mod:`~stochgear.analysis.transitions`: attractors, basins and basin fractions, noise-induced switching;
@@ -21,6 +22,7 @@ _EXPORTS = by_module(
         "exponents": ("lyapunov", "two_trajectory_lle"),
         "indicators": ("stationary_statistics",),
         "orbits": ("periodic_orbit", "continuation"),
+        "small_noise": ("linear_response",),
         "passage": ("first_passage",),
         "basin": ("basins", "basin_fractions"),
         "transitions": ("switching",),

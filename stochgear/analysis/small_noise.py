@@ -45,6 +45,7 @@ contact every period.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -57,8 +58,10 @@ import solvers
 from solvers.checks import check_int, check_real
 from solvers.periodic import Orbit, PeriodMap, shoot
 from stochgear.analysis.orbits import periodic_orbit
+from stochgear.core.manifest import stamp
 from stochgear.core.model import as_model
 from stochgear.core.problem import build_problem
+from stochgear.core.registry import analysis
 from stochgear.core.run import Run, as_run
 from stochgear.noise.combined import Combined
 from stochgear.noise.readings import Coloured, ConstantSample, PerCycle, WhiteNoise
@@ -69,8 +72,10 @@ READINGS = (WhiteNoise, Coloured, PerCycle, ConstantSample)
 #: how near the unit circle (in modulus) a multiplier makes the prediction undefined
 MARGIN = 1e-6
 
-#: the relative step of the orbits at ``p +- h`` that give a constant sample's second-order term
-SECOND_ORDER_STEP = 1e-3
+#: the relative step of the orbits at ``p +- h`` that give a constant sample's second-order term, and the
+#: tolerances they are found and integrated to (a second difference divides their errors by ``h^2``)
+SECOND_ORDER_STEP = 3e-3
+SECOND_ORDER_TOLERANCES = (1e-12, 1e-14)
 
 
 def truncated_moments(truncate: float) -> tuple[float, float]:
@@ -343,30 +348,36 @@ def _orbit_states(fields: OrbitFields, x0, times, tolerances) -> np.ndarray:
     return sol.y.T
 
 
-def orbit_curvature(pmap: PeriodMap, orbit: Orbit, lin: Linearisation, fields_at, tolerances) -> np.ndarray:
-    """``d^2 x*(t)/dp^2`` (n_times, dim) by central differences of the orbits at ``p +- h``.
+def orbit_curvature(pmap: PeriodMap, x0, p: float, lin: Linearisation, fields_at) -> np.ndarray:
+    """``d^2 x*(t)/dp^2`` (n_times, dim) by central differences of the orbits at ``p`` and ``p +- h``, each
+    found and integrated to :data:`SECOND_ORDER_TOLERANCES`.
 
     Parameters
     ----------
     pmap : solvers.periodic.PeriodMap
         The period map with the perturbed row free.
-    orbit : solvers.periodic.Orbit
-        The orbit at ``p`` on that map.
+    x0 : ndarray (dim,)
+        The orbit's section point at ``p``.
+    p : float
+        The perturbed row's value.
     lin : Linearisation
+        The orbit's grid and period.
     fields_at : callable
         ``fields_at(p) -> OrbitFields`` with the row at ``p``.
-    tolerances : (float, float)
 
     Returns
     -------
     ndarray
     """
-    h = SECOND_ORDER_STEP * max(abs(orbit.p), 1.0)
-    sides = []
-    for p in (orbit.p - h, orbit.p + h):
-        near = shoot(pmap, orbit.x, p, orbit.k)
-        sides.append(_orbit_states(fields_at(p), near.x, lin.times, tolerances))
-    return (sides[0] - 2.0 * lin.state + sides[1]) / (h * h)
+    h = SECOND_ORDER_STEP * max(abs(p), 1.0)
+    rtol, atol = SECOND_ORDER_TOLERANCES
+    tight = dataclasses.replace(pmap, rtol=rtol, atol=atol)
+    k = (lin.times.size - 1) // lin.per_period
+    states = []
+    for value in (p - h, p, p + h):
+        near = shoot(tight, x0, value, k)
+        states.append(_orbit_states(fields_at(value), near.x, lin.times, SECOND_ORDER_TOLERANCES))
+    return (states[0] - 2.0 * states[1] + states[2]) / (h * h)
 
 
 def _checked_orbit(orbit: Orbit) -> None:
@@ -408,19 +419,18 @@ def _peaks(values: np.ndarray) -> np.ndarray:
     return np.flatnonzero((v > np.roll(v, 1)) & (v >= np.roll(v, -1)))
 
 
+@analysis("linear_response")
 def linear_response(
     system,
     value: float | None = None,
     run: Run | None = None,
     *,
     parameter: str | None = None,
-    period: int = 1,
+    orbit_period: int = 1,
     orbit: Orbit | None = None,
     points: int = 128,
     transient: int = 300,
     phase: float = 0.0,
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
 ) -> xr.Dataset:
     """The small-noise covariance of a stable periodic orbit under ``run.noise``, with no Monte Carlo.
 
@@ -431,10 +441,11 @@ def linear_response(
     Parameters
     ----------
     system, value, run, parameter
-        The model, the swept parameter's value at the orbit, the run (only its ``noise`` is used) and the swept
-        parameter (:func:`~stochgear.core.problem.build_problem`).
-    period : int
-        The orbit's period in forcing periods ``K``.
+        The model, the swept parameter's value at the orbit, the run (its ``noise``, and its ``rtol`` and
+        ``atol`` for the orbit's shooting and the integration along it) and the swept parameter
+        (:func:`~stochgear.core.problem.build_problem`).
+    orbit_period : int
+        The orbit's period in forcing periods ``K`` (with ``orbit=None``).
     orbit : solvers.periodic.Orbit or None
         The orbit (from :func:`~stochgear.analysis.orbits.periodic_orbit` or a continuation branch); default:
         found by :func:`~stochgear.analysis.orbits.periodic_orbit` at ``value``.
@@ -444,8 +455,6 @@ def linear_response(
         Forcing periods simulated for the orbit's guess (with ``orbit=None``).
     phase : float in [0, 1)
         The section at ``t0 = phase T``.
-    rtol, atol : float
-        Tolerances of the orbit's shooting and of the integration along it.
 
     Returns
     -------
@@ -471,19 +480,26 @@ def linear_response(
     if not run.noise.is_random:
         raise ValueError("run.noise is needed: the linear response is the response to a noise")
     parts = _parts(run.noise)
-    period = check_int(period, "period", 1, 64)
+    orbit_period = check_int(orbit_period, "orbit_period", 1, 64)
     points = check_int(points, "points", 8)
-    rtol = check_real(rtol, "rtol", low=0.0, low_open=True)
-    atol = check_real(atol, "atol", low=0.0, low_open=True)
-    problem = build_problem(system, None if value is None else [value], Run(noise=run.noise), parameter=parameter)
-    if orbit is None:
-        if value is None and problem.cases.size == 1:
-            value = float(problem.cases[0])
-        orbit = periodic_orbit(
-            system, value, parameter=parameter, period=period, transient=transient, phase=phase, rtol=rtol, atol=atol
-        )
-    elif not isinstance(orbit, Orbit):
+    rtol, atol = run.rtol, run.atol
+    if orbit is not None and not isinstance(orbit, Orbit):
         raise ValueError(f"orbit must be a solvers.periodic.Orbit or None; got {type(orbit).__name__}")
+    if orbit is not None:
+        value = float(orbit.p)  # the orbit's own value, so that the manifest replays it
+    problem = build_problem(system, None if value is None else [value], run, parameter=parameter)
+    value = float(problem.cases[0]) if value is None else value
+    if orbit is None:
+        orbit = periodic_orbit(
+            system,
+            value,
+            parameter=parameter,
+            period=orbit_period,
+            transient=transient,
+            phase=phase,
+            rtol=rtol,
+            atol=atol,
+        )
     _checked_orbit(orbit)
     model = as_model(system)
     sys_, params, constants = problem.system, problem.params[:, 0].copy(), problem.constants
@@ -511,14 +527,13 @@ def linear_response(
             v, m4 = truncated_moments(part.truncate)
             first = orbit_derivative(lin)
             pmap = PeriodMap(sys_, params, constants, row, T, t0=t0, rtol=rtol, atol=atol)
-            here = shoot(pmap, orbit.x, float(params[row]), orbit.k)
 
             def fields_at(p, row=row):  # numpydoc ignore=GL08
                 moved = params.copy()
                 moved[row] = p
                 return OrbitFields(sys_, moved, constants, row)
 
-            second = orbit_curvature(pmap, here, lin, fields_at, tolerances)
+            second = orbit_curvature(pmap, orbit.x, float(params[row]), lin, fields_at)
             unit = v * first[:, :, None] * first[:, None, :]
             shift = 0.5 * v * s2 * second
         cov = unit * s2
@@ -534,7 +549,10 @@ def linear_response(
     strengths = [_strength(p) for p in parts]
     result = _dataset(problem, orbit, lin, (np.array(covs), np.array(shifts), np.array(units)), labels, T)
     result.attrs["sigma"] = strengths
-    return _with_contact(result, model)
+    result.attrs["manifest"] = problem.manifest(
+        "linear_response", orbit_period=orbit.k, points=points, transient=transient, phase=phase
+    )
+    return stamp(_with_contact(result, model))
 
 
 def _diagonal_std(covs: np.ndarray) -> np.ndarray:

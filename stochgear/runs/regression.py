@@ -44,7 +44,16 @@ from packaging.version import InvalidVersion, Version
 from scipy import stats
 
 import solvers
-from stochgear.analysis import basin, exponents, indicators, orbits, passage, response, transitions  # noqa: F401
+from stochgear.analysis import (  # noqa: F401  (each registers its analyses)
+    basin,
+    exponents,
+    indicators,
+    orbits,
+    passage,
+    response,
+    small_noise,
+    transitions,
+)
 from stochgear.analysis.periodicity import classify_many
 from stochgear.core.manifest import digest, manifest_digest, package_versions
 from stochgear.core.model import Model
