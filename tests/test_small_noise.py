@@ -13,14 +13,8 @@ from scipy.integrate import quad
 
 import solvers
 import stochgear as sg
-from stochgear.analysis.small_noise import (
-    OrbitFields,
-    level_sigma,
-    linear_response,
-    linearise,
-    section_ellipse,
-    truncated_moments,
-)
+from stochgear.analysis.linearisation import OrbitFields, linearise, truncated_moments
+from stochgear.analysis.small_noise import level_sigma, linear_response, section_ellipse
 from stochgear.noise.readings import Coloured, ConstantSample, PerCycle, WhiteNoise
 from tests.conftest import LINEAR
 
@@ -96,14 +90,19 @@ def _oscillator_jacobian(t, tt, q, P, X, J, j):
 
 @njit(inline="always")
 def _oscillator_direction(t, tt, q, P, X, G, j, k):
+    # w: parametric (the stiffness w^2 and the damping 2 z w), F: the forcing, f: additive
+    w, z = P[0, j], P[1, j]
     G[0, j] = 0.0
-    G[1, j] = tt[0] if k == 2 else (1.0 if k == 3 else 0.0)
+    if k == 0:
+        G[1, j] = -2.0 * w * X[0, j] - 2.0 * z * X[1, j]
+    else:
+        G[1, j] = tt[0] if k == 2 else (1.0 if k == 3 else 0.0)
 
 
 @njit(inline="always")
 def _oscillator_direction_jvp(t, tt, q, P, X, V, out, j, k):
     out[0, j] = 0.0
-    out[1, j] = 0.0
+    out[1, j] = -2.0 * P[0, j] * V[0, j] - 2.0 * P[1, j] * V[1, j] if k == 0 else 0.0
 
 
 FORCED = solvers.System(

@@ -45,19 +45,22 @@ contact every period.
 
 from __future__ import annotations
 
-import dataclasses
-import math
-from dataclasses import dataclass
-
 import numpy as np
-import scipy.linalg
 import xarray as xr
-from scipy.integrate import solve_ivp
 
-import solvers
 from solvers.checks import check_int, check_real
-from solvers.periodic import Orbit, PeriodMap, shoot
-from stochgear.analysis.orbits import periodic_orbit
+from solvers.periodic import Orbit, PeriodMap, ShootingError, shoot
+from stochgear.analysis.linearisation import (
+    OrbitFields,
+    coloured_covariance,
+    linearise,
+    orbit_curvature,
+    orbit_derivative,
+    per_cycle_covariance,
+    truncated_moments,
+    white_covariance,
+)
+from stochgear.analysis.orbits import period_map, periodic_orbit
 from stochgear.core.manifest import stamp
 from stochgear.core.model import as_model
 from stochgear.core.problem import build_problem
@@ -71,313 +74,6 @@ READINGS = (WhiteNoise, Coloured, PerCycle, ConstantSample)
 
 #: how near the unit circle (in modulus) a multiplier makes the prediction undefined
 MARGIN = 1e-6
-
-#: the relative step of the orbits at ``p +- h`` that give a constant sample's second-order term, and the
-#: tolerances they are found and integrated to (a second difference divides their errors by ``h^2``)
-SECOND_ORDER_STEP = 3e-3
-SECOND_ORDER_TOLERANCES = (1e-12, 1e-14)
-
-
-def truncated_moments(truncate: float) -> tuple[float, float]:
-    """The second and fourth moments of the standard normal truncated to ``[-a, a]`` by resampling.
-
-    With ``Z = 2 Phi(a) - 1`` and ``phi`` the normal density, ``m2 = 1 - 2 a phi(a) / Z`` and
-    ``m4 = 3 m2 - 2 a^3 phi(a) / Z`` (from ``int x^n phi = (n - 1) int x^(n-2) phi - 2 a^(n-1) phi(a)``).
-
-    Parameters
-    ----------
-    truncate : float
-        ``a > 0``; ``inf`` for no truncation.
-
-    Returns
-    -------
-    m2, m4 : float
-    """
-    if math.isinf(truncate):
-        return 1.0, 3.0
-    a = float(truncate)
-    density = math.exp(-0.5 * a * a) / math.sqrt(2.0 * math.pi)
-    mass = math.erf(a / math.sqrt(2.0))
-    m2 = 1.0 - 2.0 * a * density / mass
-    return m2, 3.0 * m2 - 2.0 * a**3 * density / mass
-
-
-@dataclass(frozen=True)
-class Linearisation:
-    """The orbit and its linearisation on a grid over one orbit period, for one perturbed parameter row.
-
-    Attributes
-    ----------
-    times : ndarray (n_times,)
-        ``t0 + K T j / P``, ``P`` points a forcing period (every section time ``t0 + j T`` is on the grid).
-    state : ndarray (n_times, dim)
-        The orbit ``x*(t)``.
-    phi : ndarray (n_times, dim, dim)
-        ``Phi(t)``, the fundamental matrix from ``t0``.
-    b : ndarray (n_times, dim)
-        The response to a unit step of the parameter from ``t0``.
-    white : ndarray (n_times, dim, dim)
-        ``Q(t)``: the covariance gained from ``C(t0) = 0`` under unit white noise on the parameter.
-    per_period : int
-        ``P``.
-    """
-
-    times: np.ndarray
-    state: np.ndarray
-    phi: np.ndarray
-    b: np.ndarray
-    white: np.ndarray
-    per_period: int
-
-    @property
-    def monodromy(self) -> np.ndarray:
-        """``M = Phi(t0 + K T)`` (dim, dim).
-
-        Returns
-        -------
-        ndarray
-        """
-        return self.phi[-1]
-
-
-class OrbitFields:
-    """The drift, its Jacobian and the noise direction of one parameter row, at one state of one path.
-
-    Parameters
-    ----------
-    system : solvers.System
-    params : ndarray (n_params,)
-    constants : tuple of float
-    row : int
-        The perturbed parameter row.
-    """
-
-    def __init__(self, system: solvers.System, params: np.ndarray, constants: tuple, row: int):
-        n = system.dim
-        self.dim, self.row = n, int(row)
-        self.P = np.ascontiguousarray(np.asarray(params, dtype=float).reshape(-1, 1))
-        self.q = tuple(float(c) for c in constants)
-        self.X, self.D = np.empty((n, 1)), np.empty((n, 1))
-        self.J, self.G = np.zeros((n, n, 1)), np.zeros((n, 1))
-        self.drift = solvers.system.batch_function(system, "drift")
-        self.jacobian = solvers.system.batch_function(system, "jacobian")
-        self.direction = solvers.system.batch_function(system, "noise_direction")
-
-    def __call__(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(f, A, g)`` at ``(t, x)``: the drift (dim,), ``df/dx`` (dim, dim) and ``df/dp`` (dim,).
-
-        Parameters
-        ----------
-        t : float
-        x : ndarray (dim,)
-
-        Returns
-        -------
-        f, A, g : ndarray
-        """
-        self.X[:, 0] = x
-        self.J[:] = 0.0  # a function may write only its non-zero entries
-        self.G[:] = 0.0
-        self.drift(float(t), self.q, self.P, self.X, self.D)
-        self.jacobian(float(t), self.q, self.P, self.X, self.J)
-        self.direction(float(t), self.q, self.P, self.X, self.G, self.row)
-        return self.D[:, 0].copy(), self.J[:, :, 0], self.G[:, 0]
-
-
-def linearise(fields: OrbitFields, x0, t0: float, T: float, periods: int, per_period: int, tolerances) -> Linearisation:
-    """Integrate the orbit from ``x0`` with ``Phi``, ``b`` and the white-noise covariance ``Q`` (module docstring).
-
-    Parameters
-    ----------
-    fields : OrbitFields
-    x0 : array_like (dim,)
-        The orbit's section point at ``t0``.
-    t0, T : float
-        The section time and the forcing period.
-    periods : int
-        ``K``: the orbit's period in forcing periods.
-    per_period : int
-        Grid points a forcing period.
-    tolerances : (float, float)
-        ``rtol, atol`` of ``DOP853``.
-
-    Returns
-    -------
-    Linearisation
-    """
-    n = fields.dim
-    sizes = (n, n * n, n, n * n)
-    cuts = np.cumsum(sizes)[:-1]
-
-    def rhs(t, y):  # numpydoc ignore=GL08
-        x, phi, b, Q = np.split(y, cuts)
-        f, A, g = fields(t, x)
-        phi, Q = phi.reshape(n, n), Q.reshape(n, n)
-        AQ = A @ Q
-        return np.concatenate([f, (A @ phi).ravel(), A @ b + g, (AQ + AQ.T + np.outer(g, g)).ravel()])
-
-    y0 = np.concatenate([np.asarray(x0, dtype=float), np.eye(n).ravel(), np.zeros(n), np.zeros(n * n)])
-    times = t0 + T * np.arange(periods * per_period + 1) / per_period
-    rtol, atol = tolerances
-    sol = solve_ivp(rhs, (times[0], times[-1]), y0, method="DOP853", t_eval=times, rtol=rtol, atol=atol)
-    if not sol.success:
-        raise ValueError(f"the linearisation along the orbit failed: {sol.message}")
-    x, phi, b, Q = np.split(sol.y.T, cuts, axis=1)
-    return Linearisation(times, x, phi.reshape(-1, n, n), b, Q.reshape(-1, n, n), per_period)
-
-
-def coloured_covariance(fields: OrbitFields, lin: Linearisation, tau: float, tolerances) -> np.ndarray:
-    """The periodic covariance (n_times, dim, dim) under unit-variance OU noise of correlation time ``tau``.
-
-    The state augmented by the OU variable: ``A_aug = [[A, g], [0, -1/tau]]``, driven by ``sqrt(2/tau) xi``
-    on the last coordinate; the fixed point of ``C = M_aug C M_aug^T + Z`` over one orbit period.
-
-    Parameters
-    ----------
-    fields : OrbitFields
-    lin : Linearisation
-        The orbit (its grid and states).
-    tau : float
-    tolerances : (float, float)
-
-    Returns
-    -------
-    ndarray
-        The state's block of the augmented covariance.
-    """
-    n = fields.dim
-    m = n + 1
-    cut = m * m
-    start = lin.state[0]
-
-    def rhs(t, y):  # numpydoc ignore=GL08
-        x, phi, Z = y[:n], y[n : n + cut].reshape(m, m), y[n + cut :].reshape(m, m)
-        f, A, g = fields(t, x)
-        Aa = np.zeros((m, m))
-        Aa[:n, :n], Aa[:n, n], Aa[n, n] = A, g, -1.0 / tau
-        AZ = Aa @ Z
-        drive = np.zeros((m, m))
-        drive[n, n] = 2.0 / tau
-        return np.concatenate([f, (Aa @ phi).ravel(), (AZ + AZ.T + drive).ravel()])
-
-    y0 = np.concatenate([start, np.eye(m).ravel(), np.zeros(cut)])
-    rtol, atol = tolerances
-    sol = solve_ivp(rhs, (lin.times[0], lin.times[-1]), y0, method="DOP853", t_eval=lin.times, rtol=rtol, atol=atol)
-    if not sol.success:
-        raise ValueError(f"the coloured-noise linearisation failed: {sol.message}")
-    phi = sol.y[n : n + cut].T.reshape(-1, m, m)
-    Z = sol.y[n + cut :].T.reshape(-1, m, m)
-    C0 = scipy.linalg.solve_discrete_lyapunov(phi[-1], Z[-1])
-    C = phi @ C0 @ np.transpose(phi, (0, 2, 1)) + Z
-    return C[:, :n, :n]
-
-
-def white_covariance(lin: Linearisation) -> np.ndarray:
-    """The periodic covariance (n_times, dim, dim) under unit white noise: ``Phi C0 Phi^T + Q(t)``.
-
-    Parameters
-    ----------
-    lin : Linearisation
-
-    Returns
-    -------
-    ndarray
-    """
-    C0 = scipy.linalg.solve_discrete_lyapunov(lin.monodromy, lin.white[-1])
-    return lin.phi @ C0 @ np.transpose(lin.phi, (0, 2, 1)) + lin.white
-
-
-def per_cycle_covariance(lin: Linearisation, variance: float) -> np.ndarray:
-    """The periodic covariance (n_times, dim, dim) under a fresh draw of variance ``variance`` each forcing
-    period (module docstring).
-
-    Parameters
-    ----------
-    lin : Linearisation
-    variance : float
-        ``v``: the draw's variance per unit sigma.
-
-    Returns
-    -------
-    ndarray
-    """
-    P = lin.per_period
-    periods = (lin.times.size - 1) // P
-    inverse = [np.linalg.inv(lin.phi[j * P]) for j in range(periods)]
-
-    def sweep(C_start):  # numpydoc ignore=GL08
-        out = np.empty_like(lin.phi)
-        C = C_start
-        for j in range(periods):
-            a = j * P
-            for i in range(a, a + P + 1):
-                step = lin.phi[i] @ inverse[j]  # Phi(t, jT)
-                beta = lin.b[i] - step @ lin.b[a]
-                out[i] = step @ C @ step.T + variance * np.outer(beta, beta)
-            C = out[a + P]
-        return out
-
-    gained = sweep(np.zeros_like(lin.phi[0]))[-1]
-    return sweep(scipy.linalg.solve_discrete_lyapunov(lin.monodromy, gained))
-
-
-def orbit_derivative(lin: Linearisation) -> np.ndarray:
-    """``dx*(t)/dp`` (n_times, dim): ``Phi(t) (I - M)^{-1} b(t0 + K T) + b(t)``.
-
-    Parameters
-    ----------
-    lin : Linearisation
-
-    Returns
-    -------
-    ndarray
-    """
-    n = lin.phi.shape[1]
-    start = np.linalg.solve(np.eye(n) - lin.monodromy, lin.b[-1])
-    return lin.phi @ start + lin.b
-
-
-def _orbit_states(fields: OrbitFields, x0, times, tolerances) -> np.ndarray:
-    """The orbit from ``x0`` on ``times`` (n_times, dim), the state alone."""
-    rtol, atol = tolerances
-    sol = solve_ivp(
-        lambda t, x: fields(t, x)[0], (times[0], times[-1]), x0, method="DOP853", t_eval=times, rtol=rtol, atol=atol
-    )
-    if not sol.success:
-        raise ValueError(f"the neighbouring orbit could not be integrated: {sol.message}")
-    return sol.y.T
-
-
-def orbit_curvature(pmap: PeriodMap, x0, p: float, lin: Linearisation, fields_at) -> np.ndarray:
-    """``d^2 x*(t)/dp^2`` (n_times, dim) by central differences of the orbits at ``p`` and ``p +- h``, each
-    found and integrated to :data:`SECOND_ORDER_TOLERANCES`.
-
-    Parameters
-    ----------
-    pmap : solvers.periodic.PeriodMap
-        The period map with the perturbed row free.
-    x0 : ndarray (dim,)
-        The orbit's section point at ``p``.
-    p : float
-        The perturbed row's value.
-    lin : Linearisation
-        The orbit's grid and period.
-    fields_at : callable
-        ``fields_at(p) -> OrbitFields`` with the row at ``p``.
-
-    Returns
-    -------
-    ndarray
-    """
-    h = SECOND_ORDER_STEP * max(abs(p), 1.0)
-    rtol, atol = SECOND_ORDER_TOLERANCES
-    tight = dataclasses.replace(pmap, rtol=rtol, atol=atol)
-    k = (lin.times.size - 1) // lin.per_period
-    states = []
-    for value in (p - h, p, p + h):
-        near = shoot(tight, x0, value, k)
-        states.append(_orbit_states(fields_at(value), near.x, lin.times, SECOND_ORDER_TOLERANCES))
-    return (states[0] - 2.0 * states[1] + states[2]) / (h * h)
 
 
 def _checked_orbit(orbit: Orbit) -> None:
@@ -679,3 +375,164 @@ def section_ellipse(result: xr.Dataset, coordinates, point: int = 0, levels=(1, 
     angle = np.linspace(0.0, 2.0 * np.pi, n)
     circle = np.stack([np.cos(angle), np.sin(angle)], axis=-1)  # (n, 2)
     return np.array([centre + k * circle @ L.T for k in levels])
+
+
+@analysis("linear_response_along")
+def linear_response_along(
+    system,
+    values=None,
+    run: Run | None = None,
+    *,
+    parameter: str | None = None,
+    orbit_period: int = 1,
+    points: int = 64,
+    transient: int = 300,
+    phase: float = 0.0,
+) -> xr.Dataset:
+    """:func:`linear_response` along the branch of one orbit over the cases, followed from the first.
+
+    The orbit at the smallest value is found by :func:`~stochgear.analysis.orbits.periodic_orbit` and followed
+    value by value by Newton from the previous one. The prediction grows as a multiplier approaches the unit
+    circle (at a fold, a period doubling or a torus the deviation is no longer damped); past the last orbit
+    within ``1e-6`` of it, or where Newton fails, the cases are NaN.
+
+    Parameters
+    ----------
+    system, values, run, parameter
+        The model, its cases, the run (its noise and tolerances) and the swept parameter
+        (:func:`~stochgear.core.problem.build_problem`).
+    orbit_period, points, transient, phase
+        As :func:`linear_response` takes them.
+
+    Returns
+    -------
+    xarray.Dataset
+        Over the cases (``eps`` for the gear) and ``reading``: ``poincare_spread`` at the noise's sigma and
+        ``spread_per_sigma`` (the response's section standard deviation per unit sigma, first order);
+        ``contact_sigma`` with a model's contact level; ``largest_multiplier`` (case), its modulus;
+        ``section`` (case, state), the orbit's section point; attribute ``manifest``.
+    """
+    run = as_run(run)
+    problem = build_problem(system, values, run, parameter=parameter)
+    values = np.sort(problem.cases.astype(float))
+    pmap = period_map(system, parameter=parameter, phase=phase, rtol=run.rtol, atol=run.atol)
+    orbit = periodic_orbit(
+        system,
+        values[0],
+        parameter=parameter,
+        period=orbit_period,
+        transient=transient,
+        phase=phase,
+        rtol=run.rtol,
+        atol=run.atol,
+    )
+    rows = []
+    for value in values:
+        if orbit is not None:
+            try:
+                orbit = shoot(pmap, orbit.x, float(value), orbit.k)
+            except ShootingError:
+                orbit = None
+        if orbit is None or np.max(np.abs(orbit.multipliers)) > 1.0 - MARGIN:
+            rows.append(None)
+            orbit = None  # the branch has ended or lost stability: not followed past it
+            continue
+        rows.append(
+            (linear_response(system, value, run, parameter=parameter, orbit=orbit, points=points, phase=phase), orbit)
+        )
+    return stamp(_along_dataset(problem, values, rows, run, (orbit_period, points, transient, phase)))
+
+
+def _along_dataset(problem, values, rows, run, options) -> xr.Dataset:
+    """:func:`linear_response_along`'s Dataset from the per-case results (``None`` where there is none)."""
+    first = next((r[0] for r in rows if r is not None), None)
+    if first is None:
+        raise ValueError("no stable orbit on the branch from its first value: nothing to predict")
+    labels, names, response = list(first.reading.values), list(first.state.values), first.attrs["response"]
+    n, k, d = values.size, len(labels), len(names)
+    spread, per_sigma, contact = np.full((n, k), np.nan), np.full((n, k), np.nan), np.full((n, k), np.nan)
+    largest, section = np.full(n, np.nan), np.full((n, d), np.nan)
+    for i, row in enumerate(rows):
+        if row is None:
+            continue
+        ds, orbit = row
+        spread[i] = ds.poincare_spread.values
+        per_sigma[i] = ds.sd_per_sigma.isel(time=0).sel(state=response).values
+        if "contact_sigma" in ds:
+            contact[i] = ds.contact_sigma.values
+        largest[i], section[i] = np.max(np.abs(orbit.multipliers)), orbit.x
+    case = problem.case_name
+    data = {
+        "poincare_spread": (
+            (case, "reading"),
+            spread,
+            {"long_name": f"RMS distance of the section cloud of {response}"},
+        ),
+        "spread_per_sigma": ((case, "reading"), per_sigma, {"long_name": "section sd of the response per unit sigma"}),
+        "largest_multiplier": ((case,), largest, {"long_name": "largest multiplier modulus"}),
+        "section": ((case, "state"), section, {"long_name": "the orbit's section point"}),
+    }
+    if "contact_sigma" in first:
+        data["contact_sigma"] = ((case, "reading"), contact, first.contact_sigma.attrs)
+    coords = {case: (case, values, problem.case_attrs), "reading": ("reading", labels), "state": ("state", names)}
+    orbit_period, points, transient, phase = options
+    attrs = {
+        "title": f"stochgear linear response along a branch, {problem.model}",
+        "model": problem.model,
+        "response": response,
+        "sigma": first.attrs["sigma"],
+        "manifest": problem.manifest(
+            "linear_response_along", orbit_period=orbit_period, points=points, transient=transient, phase=phase
+        ),
+    }
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def early_warning(along: xr.Dataset, deterministic: xr.Dataset, noisy: xr.Dataset, threshold: float = 0.2):
+    """Where a Monte Carlo diagram's spread departs from the prediction, ahead of the branch's end.
+
+    The measured spread at each case is the RMS distance of the noisy diagram's section samples (every
+    realisation) to the nearest deterministic sample at that case; the prediction is ``along``'s
+    ``poincare_spread`` of its first reading. The departure is the first case, walking the branch towards its
+    end (the last stable case), from which the two differ by more than ``threshold`` relatively.
+
+    Parameters
+    ----------
+    along : xarray.Dataset
+        A :func:`linear_response_along` result at the noisy diagram's sigma.
+    deterministic, noisy : xarray.Dataset
+        :func:`~stochgear.analysis.response.bifurcation` results over the same cases, without and with the
+        noise.
+    threshold : float
+        The relative departure, ``|measured / predicted - 1|``.
+
+    Returns
+    -------
+    dict
+        ``departure`` (the case value, NaN when none), ``end`` (the last case with a stable orbit), ``ahead``
+        (``end - departure``), and ``ratio`` (n_cases,), measured over predicted.
+    """
+    case = next(iter(along.poincare_spread.dims))
+    grid = along[case].values
+    predicted = along.poincare_spread.isel(reading=0).values
+    clean = deterministic.poincare.sel({case: grid}, method="nearest").values[:, 0, :]  # (case, sample)
+    cloud = noisy.poincare.sel({case: grid}, method="nearest").values  # (case, realisation, sample)
+    measured = np.full(grid.size, np.nan)
+    for i in range(grid.size):
+        points = cloud[i].ravel()
+        points = points[np.isfinite(points)]
+        reference = clean[i][np.isfinite(clean[i])]
+        if points.size and reference.size:
+            measured[i] = np.sqrt(np.mean(np.min((points[:, None] - reference[None, :]) ** 2, axis=1)))
+    ratio = measured / predicted
+    stable = np.flatnonzero(np.isfinite(predicted))
+    end = float(grid[stable[-1]]) if stable.size else float("nan")
+    off = np.flatnonzero(np.isfinite(ratio) & (np.abs(ratio - 1.0) > threshold))
+    # the departure that persists to the branch's end: the first case after the last one within the threshold
+    within = np.flatnonzero(np.isfinite(ratio) & (np.abs(ratio - 1.0) <= threshold))
+    departure = float("nan")
+    if off.size and within.size and off[-1] > within[-1]:
+        departure = float(grid[within[-1] + 1])
+    elif off.size and not within.size:
+        departure = float(grid[off[0]])
+    return {"departure": departure, "end": end, "ahead": end - departure, "ratio": ratio}

@@ -1,0 +1,326 @@
+r"""The linearisation along a periodic orbit that the small-noise response is built from
+(:mod:`stochgear.analysis.small_noise` states the equations): the orbit with its fundamental matrix
+``Phi(t)``, the response ``b(t)`` to a step of a parameter, and the covariance each reading of the noise
+gives, integrated by ``scipy.integrate.solve_ivp`` (``DOP853``) on the system's own compiled drift, Jacobian
+and noise direction.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from scipy.integrate import solve_ivp
+
+import solvers
+from solvers.periodic import PeriodMap, shoot
+
+#: the relative step of the orbits at ``p +- h`` that give a constant sample's second-order term, and the
+#: tolerances they are found and integrated to (a second difference divides their errors by ``h^2``)
+SECOND_ORDER_STEP = 3e-3
+SECOND_ORDER_TOLERANCES = (1e-12, 1e-14)
+
+
+def truncated_moments(truncate: float) -> tuple[float, float]:
+    """The second and fourth moments of the standard normal truncated to ``[-a, a]`` by resampling.
+
+    With ``Z = 2 Phi(a) - 1`` and ``phi`` the normal density, ``m2 = 1 - 2 a phi(a) / Z`` and
+    ``m4 = 3 m2 - 2 a^3 phi(a) / Z`` (from ``int x^n phi = (n - 1) int x^(n-2) phi - 2 a^(n-1) phi(a)``).
+
+    Parameters
+    ----------
+    truncate : float
+        ``a > 0``; ``inf`` for no truncation.
+
+    Returns
+    -------
+    m2, m4 : float
+    """
+    if math.isinf(truncate):
+        return 1.0, 3.0
+    a = float(truncate)
+    density = math.exp(-0.5 * a * a) / math.sqrt(2.0 * math.pi)
+    mass = math.erf(a / math.sqrt(2.0))
+    m2 = 1.0 - 2.0 * a * density / mass
+    return m2, 3.0 * m2 - 2.0 * a**3 * density / mass
+
+
+@dataclass(frozen=True)
+class Linearisation:
+    """The orbit and its linearisation on a grid over one orbit period, for one perturbed parameter row.
+
+    Attributes
+    ----------
+    times : ndarray (n_times,)
+        ``t0 + K T j / P``, ``P`` points a forcing period (every section time ``t0 + j T`` is on the grid).
+    state : ndarray (n_times, dim)
+        The orbit ``x*(t)``.
+    phi : ndarray (n_times, dim, dim)
+        ``Phi(t)``, the fundamental matrix from ``t0``.
+    b : ndarray (n_times, dim)
+        The response to a unit step of the parameter from ``t0``.
+    white : ndarray (n_times, dim, dim)
+        ``Q(t)``: the covariance gained from ``C(t0) = 0`` under unit white noise on the parameter.
+    per_period : int
+        ``P``.
+    """
+
+    times: np.ndarray
+    state: np.ndarray
+    phi: np.ndarray
+    b: np.ndarray
+    white: np.ndarray
+    per_period: int
+
+    @property
+    def monodromy(self) -> np.ndarray:
+        """``M = Phi(t0 + K T)`` (dim, dim).
+
+        Returns
+        -------
+        ndarray
+        """
+        return self.phi[-1]
+
+
+class OrbitFields:
+    """The drift, its Jacobian and the noise direction of one parameter row, at one state of one path.
+
+    Parameters
+    ----------
+    system : solvers.System
+    params : ndarray (n_params,)
+    constants : tuple of float
+    row : int
+        The perturbed parameter row.
+    """
+
+    def __init__(self, system: solvers.System, params: np.ndarray, constants: tuple, row: int):
+        n = system.dim
+        self.dim, self.row = n, int(row)
+        self.P = np.ascontiguousarray(np.asarray(params, dtype=float).reshape(-1, 1))
+        self.q = tuple(float(c) for c in constants)
+        self.X, self.D = np.empty((n, 1)), np.empty((n, 1))
+        self.J, self.G = np.zeros((n, n, 1)), np.zeros((n, 1))
+        self.drift = solvers.system.batch_function(system, "drift")
+        self.jacobian = solvers.system.batch_function(system, "jacobian")
+        self.direction = solvers.system.batch_function(system, "noise_direction")
+
+    def __call__(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(f, A, g)`` at ``(t, x)``: the drift (dim,), ``df/dx`` (dim, dim) and ``df/dp`` (dim,).
+
+        Parameters
+        ----------
+        t : float
+        x : ndarray (dim,)
+
+        Returns
+        -------
+        f, A, g : ndarray
+        """
+        self.X[:, 0] = x
+        self.J[:] = 0.0  # a function may write only its non-zero entries
+        self.G[:] = 0.0
+        self.drift(float(t), self.q, self.P, self.X, self.D)
+        self.jacobian(float(t), self.q, self.P, self.X, self.J)
+        self.direction(float(t), self.q, self.P, self.X, self.G, self.row)
+        return self.D[:, 0].copy(), self.J[:, :, 0], self.G[:, 0]
+
+
+def linearise(fields: OrbitFields, x0, t0: float, T: float, periods: int, per_period: int, tolerances) -> Linearisation:
+    """Integrate the orbit from ``x0`` with ``Phi``, ``b`` and the white-noise covariance ``Q`` (module docstring).
+
+    Parameters
+    ----------
+    fields : OrbitFields
+    x0 : array_like (dim,)
+        The orbit's section point at ``t0``.
+    t0, T : float
+        The section time and the forcing period.
+    periods : int
+        ``K``: the orbit's period in forcing periods.
+    per_period : int
+        Grid points a forcing period.
+    tolerances : (float, float)
+        ``rtol, atol`` of ``DOP853``.
+
+    Returns
+    -------
+    Linearisation
+    """
+    n = fields.dim
+    sizes = (n, n * n, n, n * n)
+    cuts = np.cumsum(sizes)[:-1]
+
+    def rhs(t, y):  # numpydoc ignore=GL08
+        x, phi, b, Q = np.split(y, cuts)
+        f, A, g = fields(t, x)
+        phi, Q = phi.reshape(n, n), Q.reshape(n, n)
+        AQ = A @ Q
+        return np.concatenate([f, (A @ phi).ravel(), A @ b + g, (AQ + AQ.T + np.outer(g, g)).ravel()])
+
+    y0 = np.concatenate([np.asarray(x0, dtype=float), np.eye(n).ravel(), np.zeros(n), np.zeros(n * n)])
+    times = t0 + T * np.arange(periods * per_period + 1) / per_period
+    rtol, atol = tolerances
+    sol = solve_ivp(rhs, (times[0], times[-1]), y0, method="DOP853", t_eval=times, rtol=rtol, atol=atol)
+    if not sol.success:
+        raise ValueError(f"the linearisation along the orbit failed: {sol.message}")
+    x, phi, b, Q = np.split(sol.y.T, cuts, axis=1)
+    return Linearisation(times, x, phi.reshape(-1, n, n), b, Q.reshape(-1, n, n), per_period)
+
+
+def coloured_covariance(fields: OrbitFields, lin: Linearisation, tau: float, tolerances) -> np.ndarray:
+    """The periodic covariance (n_times, dim, dim) under unit-variance OU noise of correlation time ``tau``.
+
+    The state augmented by the OU variable: ``A_aug = [[A, g], [0, -1/tau]]``, driven by ``sqrt(2/tau) xi``
+    on the last coordinate; the fixed point of ``C = M_aug C M_aug^T + Z`` over one orbit period.
+
+    Parameters
+    ----------
+    fields : OrbitFields
+    lin : Linearisation
+        The orbit (its grid and states).
+    tau : float
+    tolerances : (float, float)
+
+    Returns
+    -------
+    ndarray
+        The state's block of the augmented covariance.
+    """
+    n = fields.dim
+    m = n + 1
+    cut = m * m
+    start = lin.state[0]
+
+    def rhs(t, y):  # numpydoc ignore=GL08
+        x, phi, Z = y[:n], y[n : n + cut].reshape(m, m), y[n + cut :].reshape(m, m)
+        f, A, g = fields(t, x)
+        Aa = np.zeros((m, m))
+        Aa[:n, :n], Aa[:n, n], Aa[n, n] = A, g, -1.0 / tau
+        AZ = Aa @ Z
+        drive = np.zeros((m, m))
+        drive[n, n] = 2.0 / tau
+        return np.concatenate([f, (Aa @ phi).ravel(), (AZ + AZ.T + drive).ravel()])
+
+    y0 = np.concatenate([start, np.eye(m).ravel(), np.zeros(cut)])
+    rtol, atol = tolerances
+    sol = solve_ivp(rhs, (lin.times[0], lin.times[-1]), y0, method="DOP853", t_eval=lin.times, rtol=rtol, atol=atol)
+    if not sol.success:
+        raise ValueError(f"the coloured-noise linearisation failed: {sol.message}")
+    phi = sol.y[n : n + cut].T.reshape(-1, m, m)
+    Z = sol.y[n + cut :].T.reshape(-1, m, m)
+    C0 = scipy.linalg.solve_discrete_lyapunov(phi[-1], Z[-1])
+    C = phi @ C0 @ np.transpose(phi, (0, 2, 1)) + Z
+    return C[:, :n, :n]
+
+
+def white_covariance(lin: Linearisation) -> np.ndarray:
+    """The periodic covariance (n_times, dim, dim) under unit white noise: ``Phi C0 Phi^T + Q(t)``.
+
+    Parameters
+    ----------
+    lin : Linearisation
+
+    Returns
+    -------
+    ndarray
+    """
+    C0 = scipy.linalg.solve_discrete_lyapunov(lin.monodromy, lin.white[-1])
+    return lin.phi @ C0 @ np.transpose(lin.phi, (0, 2, 1)) + lin.white
+
+
+def per_cycle_covariance(lin: Linearisation, variance: float) -> np.ndarray:
+    """The periodic covariance (n_times, dim, dim) under a fresh draw of variance ``variance`` each forcing
+    period (module docstring).
+
+    Parameters
+    ----------
+    lin : Linearisation
+    variance : float
+        ``v``: the draw's variance per unit sigma.
+
+    Returns
+    -------
+    ndarray
+    """
+    P = lin.per_period
+    periods = (lin.times.size - 1) // P
+    inverse = [np.linalg.inv(lin.phi[j * P]) for j in range(periods)]
+
+    def sweep(C_start):  # numpydoc ignore=GL08
+        out = np.empty_like(lin.phi)
+        C = C_start
+        for j in range(periods):
+            a = j * P
+            for i in range(a, a + P + 1):
+                step = lin.phi[i] @ inverse[j]  # Phi(t, jT)
+                beta = lin.b[i] - step @ lin.b[a]
+                out[i] = step @ C @ step.T + variance * np.outer(beta, beta)
+            C = out[a + P]
+        return out
+
+    gained = sweep(np.zeros_like(lin.phi[0]))[-1]
+    return sweep(scipy.linalg.solve_discrete_lyapunov(lin.monodromy, gained))
+
+
+def orbit_derivative(lin: Linearisation) -> np.ndarray:
+    """``dx*(t)/dp`` (n_times, dim): ``Phi(t) (I - M)^{-1} b(t0 + K T) + b(t)``.
+
+    Parameters
+    ----------
+    lin : Linearisation
+
+    Returns
+    -------
+    ndarray
+    """
+    n = lin.phi.shape[1]
+    start = np.linalg.solve(np.eye(n) - lin.monodromy, lin.b[-1])
+    return lin.phi @ start + lin.b
+
+
+def _orbit_states(fields: OrbitFields, x0, times, tolerances) -> np.ndarray:
+    """The orbit from ``x0`` on ``times`` (n_times, dim), the state alone."""
+    rtol, atol = tolerances
+    sol = solve_ivp(
+        lambda t, x: fields(t, x)[0], (times[0], times[-1]), x0, method="DOP853", t_eval=times, rtol=rtol, atol=atol
+    )
+    if not sol.success:
+        raise ValueError(f"the neighbouring orbit could not be integrated: {sol.message}")
+    return sol.y.T
+
+
+def orbit_curvature(pmap: PeriodMap, x0, p: float, lin: Linearisation, fields_at) -> np.ndarray:
+    """``d^2 x*(t)/dp^2`` (n_times, dim) by central differences of the orbits at ``p`` and ``p +- h``, each
+    found and integrated to :data:`SECOND_ORDER_TOLERANCES`.
+
+    Parameters
+    ----------
+    pmap : solvers.periodic.PeriodMap
+        The period map with the perturbed row free.
+    x0 : ndarray (dim,)
+        The orbit's section point at ``p``.
+    p : float
+        The perturbed row's value.
+    lin : Linearisation
+        The orbit's grid and period.
+    fields_at : callable
+        ``fields_at(p) -> OrbitFields`` with the row at ``p``.
+
+    Returns
+    -------
+    ndarray
+    """
+    h = SECOND_ORDER_STEP * max(abs(p), 1.0)
+    rtol, atol = SECOND_ORDER_TOLERANCES
+    tight = dataclasses.replace(pmap, rtol=rtol, atol=atol)
+    k = (lin.times.size - 1) // lin.per_period
+    states = []
+    for value in (p - h, p, p + h):
+        near = shoot(tight, x0, value, k)
+        states.append(_orbit_states(fields_at(value), near.x, lin.times, SECOND_ORDER_TOLERANCES))
+    return (states[0] - 2.0 * states[1] + states[2]) / (h * h)
