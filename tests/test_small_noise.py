@@ -172,3 +172,41 @@ def test_a_stored_prediction_reruns_bitwise_from_its_manifest():
     ds = linear_response(_ou_model(), 0.5, sg.Run(noise=PerCycle(0.2, target="c")), parameter="c", points=16)
     again = sg.rerun(ds)
     assert again.bitwise, str(again.comparison)
+
+
+def test_along_a_branch_the_prediction_grows_as_the_multiplier_nears_the_unit_circle_and_stops_past_it():
+    """x' = lam x + c under white noise on c: var = s^2 / (2 |lam|), multiplier exp(lam T); past lam = 0 the
+    fixed point is unstable and the cases are NaN."""
+    s, T = 0.1, 2.0 * np.pi
+    model = sg.Model(LINEAR, params=(-1.0, 0.5), constants=(), period=T, x0=(0.5,))
+    lam = np.array([-2.0, -1.0, -0.5, -0.1, -0.02, 0.05, 0.1])
+    along = sg.analysis.small_noise.linear_response_along(
+        model, lam, sg.Run(noise=WhiteNoise(s, target="c")), parameter="lam", points=16, transient=0
+    )
+    stable = lam < 0
+    np.testing.assert_allclose(along.spread_per_sigma.values[stable, 0], np.sqrt(1 / (2 * -lam[stable])), rtol=1e-7)
+    np.testing.assert_allclose(along.largest_multiplier.values[stable], np.exp(lam[stable] * T), rtol=1e-6, atol=1e-9)
+    assert np.all(np.isnan(along.poincare_spread.values[~stable]))
+    np.testing.assert_allclose(along.section.values[stable, 0], -0.5 / lam[stable], rtol=1e-8)
+
+
+def test_early_warning_finds_where_a_cloud_leaves_the_prediction_for_good():
+    import xarray as xr
+
+    grid = np.linspace(0.0, 1.0, 11)
+    predicted = np.full(grid.size, 0.01)
+    predicted[-2:] = np.nan  # the branch ends at 0.8
+    along = xr.Dataset(
+        {"poincare_spread": (("eps", "reading"), predicted[:, None])}, coords={"eps": grid, "reading": ["x"]}
+    )
+    clean = xr.Dataset({"poincare": (("eps", "realisation", "sample"), np.zeros((grid.size, 1, 1)))}, {"eps": grid})
+    factor = np.ones(grid.size)
+    factor[3] = 1.5  # a single excursion, back within 20 % after it
+    factor[6:] = [1.3, 1.6, 2.0, 3.0, 3.0]  # off for good from 0.6
+    rng = np.random.default_rng(1)
+    cloud = rng.choice([-1.0, 1.0], size=(grid.size, 50, 4)) * (0.01 * factor)[:, None, None]  # RMS = 0.01 f
+    noisy = xr.Dataset({"poincare": (("eps", "realisation", "sample"), cloud)}, {"eps": grid})
+    found = sg.analysis.small_noise.early_warning(along, clean, noisy)
+    np.testing.assert_allclose(found["ratio"][:9], factor[:9])
+    assert found["departure"] == pytest.approx(0.6) and found["end"] == pytest.approx(0.8)
+    assert found["ahead"] == pytest.approx(0.2)

@@ -283,20 +283,10 @@ def orbit_derivative(lin: Linearisation) -> np.ndarray:
     return lin.phi @ start + lin.b
 
 
-def _orbit_states(fields: OrbitFields, x0, times, tolerances) -> np.ndarray:
-    """The orbit from ``x0`` on ``times`` (n_times, dim), the state alone."""
-    rtol, atol = tolerances
-    sol = solve_ivp(
-        lambda t, x: fields(t, x)[0], (times[0], times[-1]), x0, method="DOP853", t_eval=times, rtol=rtol, atol=atol
-    )
-    if not sol.success:
-        raise ValueError(f"the neighbouring orbit could not be integrated: {sol.message}")
-    return sol.y.T
-
-
-def orbit_curvature(pmap: PeriodMap, x0, p: float, lin: Linearisation, fields_at) -> np.ndarray:
+def orbit_curvature(pmap: PeriodMap, x0, p: float, lin: Linearisation) -> np.ndarray:
     """``d^2 x*(t)/dp^2`` (n_times, dim) by central differences of the orbits at ``p`` and ``p +- h``, each
-    found and integrated to :data:`SECOND_ORDER_TOLERANCES`.
+    found by Newton and integrated (the three in one run of the engine's ``dopri5``) to
+    :data:`SECOND_ORDER_TOLERANCES`.
 
     Parameters
     ----------
@@ -308,8 +298,6 @@ def orbit_curvature(pmap: PeriodMap, x0, p: float, lin: Linearisation, fields_at
         The perturbed row's value.
     lin : Linearisation
         The orbit's grid and period.
-    fields_at : callable
-        ``fields_at(p) -> OrbitFields`` with the row at ``p``.
 
     Returns
     -------
@@ -319,8 +307,21 @@ def orbit_curvature(pmap: PeriodMap, x0, p: float, lin: Linearisation, fields_at
     rtol, atol = SECOND_ORDER_TOLERANCES
     tight = dataclasses.replace(pmap, rtol=rtol, atol=atol)
     k = (lin.times.size - 1) // lin.per_period
-    states = []
-    for value in (p - h, p, p + h):
-        near = shoot(tight, x0, value, k)
-        states.append(_orbit_states(fields_at(value), near.x, lin.times, SECOND_ORDER_TOLERANCES))
+    values = np.array([p - h, p, p + h])
+    starts = np.stack([shoot(tight, x0, v, k).x for v in values], axis=1)  # (dim, 3)
+    params = np.repeat(pmap.params[:, None], 3, axis=1)
+    params[pmap.parameter] = values
+    T, t0 = pmap.period, lin.times[0]
+    grid = solvers.Samples(t0, T / lin.per_period, lin.times.size)
+    sol = solvers.solve(
+        pmap.system,
+        starts,
+        params,
+        pmap.constants,
+        t_span=(t0, lin.times[-1]),
+        method="dopri5",
+        record=[grid],
+        options=solvers.Options(rtol=rtol, atol=atol),
+    )
+    states = np.moveaxis(sol.samples[0], 2, 0)  # (3, n_times, dim)
     return (states[0] - 2.0 * states[1] + states[2]) / (h * h)

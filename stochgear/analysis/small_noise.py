@@ -61,6 +61,7 @@ from stochgear.analysis.linearisation import (
     white_covariance,
 )
 from stochgear.analysis.orbits import period_map, periodic_orbit
+from stochgear.analysis.statistics import cloud_spread
 from stochgear.core.manifest import stamp
 from stochgear.core.model import as_model
 from stochgear.core.problem import build_problem
@@ -224,12 +225,7 @@ def linear_response(
             first = orbit_derivative(lin)
             pmap = PeriodMap(sys_, params, constants, row, T, t0=t0, rtol=rtol, atol=atol)
 
-            def fields_at(p, row=row):  # numpydoc ignore=GL08
-                moved = params.copy()
-                moved[row] = p
-                return OrbitFields(sys_, moved, constants, row)
-
-            second = orbit_curvature(pmap, orbit.x, float(params[row]), lin, fields_at)
+            second = orbit_curvature(pmap, orbit.x, float(params[row]), lin)
             unit = v * first[:, :, None] * first[:, None, :]
             shift = 0.5 * v * s2 * second
         cov = unit * s2
@@ -492,9 +488,10 @@ def early_warning(along: xr.Dataset, deterministic: xr.Dataset, noisy: xr.Datase
     """Where a Monte Carlo diagram's spread departs from the prediction, ahead of the branch's end.
 
     The measured spread at each case is the RMS distance of the noisy diagram's section samples (every
-    realisation) to the nearest deterministic sample at that case; the prediction is ``along``'s
-    ``poincare_spread`` of its first reading. The departure is the first case, walking the branch towards its
-    end (the last stable case), from which the two differ by more than ``threshold`` relatively.
+    realisation) to the nearest deterministic sample at that case
+    (:func:`~stochgear.analysis.statistics.cloud_spread`); the prediction is ``along``'s ``poincare_spread``
+    of its first reading. The departure is the first case on the branch from which the two differ by more
+    than ``threshold`` relatively all the way to the branch's end (its last stable case).
 
     Parameters
     ----------
@@ -517,22 +514,13 @@ def early_warning(along: xr.Dataset, deterministic: xr.Dataset, noisy: xr.Datase
     predicted = along.poincare_spread.isel(reading=0).values
     clean = deterministic.poincare.sel({case: grid}, method="nearest").values[:, 0, :]  # (case, sample)
     cloud = noisy.poincare.sel({case: grid}, method="nearest").values  # (case, realisation, sample)
-    measured = np.full(grid.size, np.nan)
-    for i in range(grid.size):
-        points = cloud[i].ravel()
-        points = points[np.isfinite(points)]
-        reference = clean[i][np.isfinite(clean[i])]
-        if points.size and reference.size:
-            measured[i] = np.sqrt(np.mean(np.min((points[:, None] - reference[None, :]) ** 2, axis=1)))
+    measured = np.array([cloud_spread(cloud[i], clean[i]) for i in range(grid.size)])
     ratio = measured / predicted
     stable = np.flatnonzero(np.isfinite(predicted))
     end = float(grid[stable[-1]]) if stable.size else float("nan")
-    off = np.flatnonzero(np.isfinite(ratio) & (np.abs(ratio - 1.0) > threshold))
-    # the departure that persists to the branch's end: the first case after the last one within the threshold
-    within = np.flatnonzero(np.isfinite(ratio) & (np.abs(ratio - 1.0) <= threshold))
-    departure = float("nan")
-    if off.size and within.size and off[-1] > within[-1]:
-        departure = float(grid[within[-1] + 1])
-    elif off.size and not within.size:
-        departure = float(grid[off[0]])
+    # the departure that lasts to the branch's end: the first stable case after the last one within the threshold
+    on = stable[np.isfinite(ratio[stable])]
+    within = on[np.abs(ratio[on] - 1.0) <= threshold]
+    after = on[on > within[-1]] if within.size else on
+    departure = float(grid[after[0]]) if after.size else float("nan")
     return {"departure": departure, "end": end, "ahead": end - departure, "ratio": ratio}
