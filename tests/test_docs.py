@@ -164,3 +164,17 @@ def test_every_file_the_pages_name_exists():
     }
     missing = sorted(f"{page}: {path}" for page, path in named if not (ROOT / path).exists())
     assert missing == []
+
+
+def test_no_table_row_of_a_page_has_a_pipe_inside_code():
+    """A ``|`` inside backticks still splits a Markdown table's cell: the row renders shifted."""
+    import re
+
+    pages = [ROOT / "README.md", *(p for p in (ROOT / "docs").rglob("*.md") if "_build" not in p.parts)]
+    bad = [
+        f"{page.relative_to(ROOT)}:{n}"
+        for page in pages
+        for n, line in enumerate(page.read_text().splitlines(), 1)
+        if line.startswith("|") and any("|" in span for span in re.findall(r"`([^`]*)`", line))
+    ]
+    assert bad == []

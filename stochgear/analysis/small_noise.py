@@ -157,9 +157,9 @@ def linear_response(
     -------
     xarray.Dataset
         Over ``reading`` (each noise model, ``"total"`` last), ``time`` (the grid over one orbit period) and
-        ``state``: ``orbit`` (time, state); ``covariance`` (reading, time, state, state_), ``sd`` and
+        ``state``: ``orbit`` (time, state); ``covariance`` (reading, time, state, ``state_``), ``sd`` and
         ``mean_shift`` (reading, time, state) at the noise's sigma; ``sd_per_sigma`` (reading, time, state),
-        first order; ``section_covariance`` (reading, point, state, state_) at the ``K`` section times;
+        first order; ``section_covariance`` (reading, point, state, ``state_``) at the ``K`` section times;
         ``poincare_spread`` (reading): the RMS distance of the Poincare cloud of the response coordinate to
         the orbit's section points; ``maxima_spread`` (reading, peak): the standard deviation of the
         response at each local maximum of the orbit (a maximum moves by the deviation there, to first
