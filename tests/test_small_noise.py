@@ -210,3 +210,19 @@ def test_early_warning_finds_where_a_cloud_leaves_the_prediction_for_good():
     np.testing.assert_allclose(found["ratio"][:9], factor[:9])
     assert found["departure"] == pytest.approx(0.6) and found["end"] == pytest.approx(0.8)
     assert found["ahead"] == pytest.approx(0.2)
+
+
+def test_the_studys_section_puts_the_prediction_beside_the_diagrams_spread():
+    from stochgear.paper.small_noise_study import small_noise_section
+
+    params = sg.GearParams()
+    eps = np.round(np.linspace(0.0, 0.6, 121), 4)  # the quiet branch and the jump near 0.36
+    diagram = sg.bifurcation(params, eps, transient=300, record=4)
+    run = sg.Run(noise=ConstantSample(0.01, target="eps"), realisations=64, seed=4)
+    noisy = {0.01: sg.bifurcation(params, eps, run, transient=300, record=4)}
+    result = small_noise_section(params, diagram, noisy)
+    (row,) = result.rows
+    assert row["measured"] / row["predicted"] == pytest.approx(1.0, abs=0.25)  # 64 draws: about 9 % error
+    # the cloud leaves the quiet orbit at the jump, ahead of the branch's end near the upper fold
+    assert row["departure"] < row["end"] and 0.3 < row["departure"] < 0.45
+    assert "| 0.01 |" in result.report and "Predicted contact loss at eps = 0.2" in result.report

@@ -56,6 +56,7 @@ from stochgear.paper.landmarks import (
 from stochgear.paper.readings import RANDOM_READINGS, onset_by_reading, stats_by_reading
 from stochgear.paper.sensitivity import FULL as SENSITIVITY
 from stochgear.paper.sensitivity_report import sensitivity_study
+from stochgear.paper.small_noise_study import small_noise_section
 
 
 @dataclass(frozen=True)
@@ -141,7 +142,8 @@ def reproduce(
     -------
     dict
         The Datasets (``diagram``, ``sweep_up``, ``sweep_down``, ``eps_0.2``, ``eps_0.2_noisy``,
-        ``sigma_diagrams``, ``onset``, ``readings_eps_0.2``, ``continuation``; ``sensitivity``, a
+        ``sigma_diagrams``, ``onset``, ``readings_eps_0.2``, ``continuation``; ``small_noise``, a
+        :class:`~stochgear.paper.small_noise_study.SmallNoiseResult`; ``sensitivity``, a
         :class:`~stochgear.paper.sensitivity_report.SensitivityResult` or ``None``; ``coexistence``, a
         :class:`~stochgear.paper.coexistence.CoexistenceResult` or ``None``), the report rows
         (``paper_rows``, ``own_rows``), the wall times ``timings`` (s), the files ``written`` and the
@@ -165,6 +167,9 @@ def reproduce(
         up, down = study.sweeps(eps)
         sim_det, sim_noisy = study.eps02()
         noisy, effects, effect_rows = study.sigma_diagrams(diagram, eps)
+        with study.stage("the small-noise prediction"):
+            small = small_noise_section(study.params, diagram, noisy)
+            study.folder.dataset("small_noise_along.nc", small.along)
         onset_eps, onset, stats = study.other_readings()
         sensitivity = study.unknowns()
         coexisting = study.coexisting()
@@ -193,7 +198,7 @@ def reproduce(
         flagged,
         cont,
     )
-    for part in (sensitivity, coexisting):
+    for part in (small, sensitivity, coexisting):
         if part is not None:
             text += "\n\n" + part.report
     study.folder.text("report.md", text)
@@ -213,6 +218,7 @@ def reproduce(
         "written": study.folder.written,
         "flagged": flagged,
         "continuation": cont,
+        "small_noise": small,
         "sensitivity": sensitivity,
         "coexistence": coexisting,
     }
