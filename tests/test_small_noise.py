@@ -2,7 +2,8 @@
 Ornstein-Uhlenbeck process (white and coloured drive, per-cycle and per-run draws), geometric noise on a
 linear rate, the damped oscillator under additive noise; the truncated normal's moments by quadrature; the
 gear's monodromy along the linearisation against the engine's variational columns on an orbit that loses
-contact; and the refusals."""
+contact; and the refusals. The checks on the test systems are slow (they compile those systems' kernels);
+the gear's reuse the compositions of the orbit tests."""
 
 import math
 
@@ -39,6 +40,7 @@ def test_the_truncated_normal_moments_match_quadrature(truncate):
     assert truncated_moments(UNTRUNCATED) == (1.0, 3.0)
 
 
+@pytest.mark.slow  # the test systems' shooting and linearisation kernels of their own
 def test_each_reading_of_a_noise_on_an_ou_process_matches_its_closed_form():
     model, s = _ou_model(), 0.2
     run = lambda noise: sg.Run(noise=noise)  # noqa: E731
@@ -118,6 +120,7 @@ FORCED = solvers.System(
 )
 
 
+@pytest.mark.slow  # the test systems' shooting and linearisation kernels of their own
 def test_the_forced_damped_oscillator_under_additive_noise_has_its_stationary_covariance():
     w, z, W, s = 1.3, 0.15, 0.8, 0.05
     model = sg.Model(FORCED, params=(w, z, 0.4, 0.0), constants=(W,), period=2 * np.pi / W, x0=(0.0, 0.0))
@@ -152,6 +155,7 @@ def test_the_gear_linearisation_through_contact_loss_has_the_engines_monodromy()
     np.testing.assert_allclose(lin.b[-1], orbit.d_parameter, atol=2e-6 * np.abs(orbit.d_parameter).max())
 
 
+@pytest.mark.slow  # the test systems' shooting and linearisation kernels of their own
 def test_bad_inputs_are_refused_before_any_integration():
     model = _ou_model()
     with pytest.raises(ValueError, match="run.noise is needed"):
@@ -168,12 +172,14 @@ def test_bad_inputs_are_refused_before_any_integration():
         linear_response(model, 0.5, sg.Run(noise=WhiteNoise(0.1, target="c")), parameter="c", orbit="x")
 
 
+@pytest.mark.slow  # the test systems' shooting and linearisation kernels of their own
 def test_a_stored_prediction_reruns_bitwise_from_its_manifest():
     ds = linear_response(_ou_model(), 0.5, sg.Run(noise=PerCycle(0.2, target="c")), parameter="c", points=16)
     again = sg.rerun(ds)
     assert again.bitwise, str(again.comparison)
 
 
+@pytest.mark.slow  # the test systems' shooting and linearisation kernels of their own
 def test_along_a_branch_the_prediction_grows_as_the_multiplier_nears_the_unit_circle_and_stops_past_it():
     """x' = lam x + c under white noise on c: var = s^2 / (2 |lam|), multiplier exp(lam T); past lam = 0 the
     fixed point is unstable and the cases are NaN."""

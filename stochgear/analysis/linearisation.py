@@ -7,7 +7,6 @@ and noise direction.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -18,10 +17,8 @@ from scipy.integrate import solve_ivp
 import solvers
 from solvers.periodic import PeriodMap, shoot
 
-#: the relative step of the orbits at ``p +- h`` that give a constant sample's second-order term, and the
-#: tolerances they are found and integrated to (a second difference divides their errors by ``h^2``)
+#: the relative step of the orbits at ``p +- h`` that give a constant sample's second-order term
 SECOND_ORDER_STEP = 3e-3
-SECOND_ORDER_TOLERANCES = (1e-12, 1e-14)
 
 
 def truncated_moments(truncate: float) -> tuple[float, float]:
@@ -283,10 +280,12 @@ def orbit_derivative(lin: Linearisation) -> np.ndarray:
     return lin.phi @ start + lin.b
 
 
-def orbit_curvature(pmap: PeriodMap, x0, p: float, lin: Linearisation) -> np.ndarray:
-    """``d^2 x*(t)/dp^2`` (n_times, dim) by central differences of the orbits at ``p`` and ``p +- h``, each
-    found by Newton and integrated (the three in one run of the engine's ``dopri5``) to
-    :data:`SECOND_ORDER_TOLERANCES`.
+def orbit_curvature(pmap: PeriodMap, x0, p: float, lin: Linearisation, fields_at, tolerances) -> np.ndarray:
+    """``d^2 x*(t)/dp^2`` (n_times, dim): the central difference of ``dx*(t)/dp`` (:func:`orbit_derivative`)
+    between the orbits at ``p +- h``, each found by Newton and linearised as the orbit at ``p`` is.
+
+    A difference of first derivatives divides their errors by ``2 h``, not ``h^2``: the run's tolerances
+    are enough.
 
     Parameters
     ----------
@@ -298,30 +297,20 @@ def orbit_curvature(pmap: PeriodMap, x0, p: float, lin: Linearisation) -> np.nda
         The perturbed row's value.
     lin : Linearisation
         The orbit's grid and period.
+    fields_at : callable
+        ``fields_at(value) -> OrbitFields`` with the perturbed row at ``value``.
+    tolerances : (float, float)
+        ``rtol, atol`` of the linearisations.
 
     Returns
     -------
     ndarray
     """
     h = SECOND_ORDER_STEP * max(abs(p), 1.0)
-    rtol, atol = SECOND_ORDER_TOLERANCES
-    tight = dataclasses.replace(pmap, rtol=rtol, atol=atol)
     k = (lin.times.size - 1) // lin.per_period
-    values = np.array([p - h, p, p + h])
-    starts = np.stack([shoot(tight, x0, v, k).x for v in values], axis=1)  # (dim, 3)
-    params = np.repeat(pmap.params[:, None], 3, axis=1)
-    params[pmap.parameter] = values
     T, t0 = pmap.period, lin.times[0]
-    grid = solvers.Samples(t0, T / lin.per_period, lin.times.size)
-    sol = solvers.solve(
-        pmap.system,
-        starts,
-        params,
-        pmap.constants,
-        t_span=(t0, lin.times[-1]),
-        method="dopri5",
-        record=[grid],
-        options=solvers.Options(rtol=rtol, atol=atol),
-    )
-    states = np.moveaxis(sol.samples[0], 2, 0)  # (3, n_times, dim)
-    return (states[0] - 2.0 * states[1] + states[2]) / (h * h)
+    slopes = []
+    for value in (p - h, p + h):
+        near = shoot(pmap, x0, value, k)
+        slopes.append(orbit_derivative(linearise(fields_at(value), near.x, t0, T, k, lin.per_period, tolerances)))
+    return (slopes[1] - slopes[0]) / (2.0 * h)

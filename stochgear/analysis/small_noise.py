@@ -225,7 +225,12 @@ def linear_response(
             first = orbit_derivative(lin)
             pmap = PeriodMap(sys_, params, constants, row, T, t0=t0, rtol=rtol, atol=atol)
 
-            second = orbit_curvature(pmap, orbit.x, float(params[row]), lin)
+            def fields_at(value, row=row):  # numpydoc ignore=GL08
+                moved = params.copy()
+                moved[row] = value
+                return OrbitFields(sys_, moved, constants, row)
+
+            second = orbit_curvature(pmap, orbit.x, float(params[row]), lin, fields_at, tolerances)
             unit = v * first[:, :, None] * first[:, None, :]
             shift = 0.5 * v * s2 * second
         cov = unit * s2
