@@ -410,3 +410,16 @@ def test_continuation_without_a_period1_start_exits_2(tmp_path, capsys, monkeypa
     assert main(["continuation", "--eps-range", "0.9", "1", "--out", str(tmp_path / "o")]) == EXIT_BAD_INPUT
     assert "--eps-range: no period-1 orbit to start from at eps = 0.9" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_linear_response_subcommand(tmp_path, capsys):
+    """One eps: the Dataset of linear_response and each reading's spread printed; several: the branch."""
+    assert main(["linear-response", "--eps", "0.2", "--noise", "constant", "--out", str(tmp_path)]) == EXIT_OK
+    ds = xr.open_dataset(tmp_path / "linear_response.nc")
+    direct = sg.linear_response(sg.GearParams(), 0.2, sg.Run(noise=ConstantSample(0.01, target="eps")), points=64)
+    np.testing.assert_array_equal(ds.poincare_spread.values, direct.poincare_spread.values)
+    assert f"Poincare spread {float(direct.poincare_spread[0]):.4g}" in capsys.readouterr().out
+    assert main(["linear-response", "--eps", "0.1", "0.2", "--out", str(tmp_path)]) == EXIT_OK
+    assert xr.open_dataset(tmp_path / "linear_response_along.nc").sizes["eps"] == 2
+    assert main(["linear-response", "--noise", "deterministic", "--out", str(tmp_path)]) == EXIT_BAD_INPUT
+    assert "run.noise is needed" in capsys.readouterr().err

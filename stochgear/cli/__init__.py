@@ -1,5 +1,5 @@
 """Command line: ``stochgear reproduce | sensitivity | coexistence | compare | sweep | bifurcation | simulate |
-lyapunov | continuation | cache | rerun``.
+lyapunov | continuation | linear-response | cache | rerun``.
 
 Every option can also come from a TOML file (``--config run.toml``): keys are the
 option names (``steps-per-period`` or ``steps_per_period``), at the top level or in
@@ -27,6 +27,7 @@ Examples::
     stochgear bifurcation --eps 0.5 0.7 41 --noise constant white@FT=0.02 --realisations 8  # two noises at once
     stochgear lyapunov --eps 0.2 0.42 0.7 --spectrum --out lle
     stochgear continuation --max-period 4 --diagram 401 --out orbits   # fold / PD / NS points located
+    stochgear linear-response --eps 0.2 --noise white --sigma 0.01   # the noisy spread without Monte Carlo
     stochgear bifurcation --config run.toml --seed 3 # options from run.toml, the seed from the flag
     stochgear cache info                             # where the compiled kernels are, how many, how big, hits
     stochgear cache warm                             # compile the standard kernels once (a cluster image, CI)
@@ -83,7 +84,9 @@ class BadInput(ValueError):
     """A bad option, TOML key or value; exit code 2."""
 
 
-class _Parser(argparse.ArgumentParser):
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are :class:`BadInput` (exit code 2), so that ``main`` reports them."""
+
     def error(self, message):  # argparse's own errors (bad value, invalid choice): exit 2 with the usage
         """Print the usage and ``message``, exit 2."""
         raise BadInput(f"{self.prog}: {message}")
@@ -242,9 +245,49 @@ def _continuation_command(add) -> None:
     )
 
 
+def _small_noise_command(add) -> None:
+    """The linear-response command."""
+    lin = add(
+        "linear-response",
+        "the small-noise covariance of the gear's period-1 orbit under a noise, without Monte Carlo: at one eps "
+        "(linear_response.nc), or along the branch over several (linear_response_along.nc)",
+        "results",
+    )
+    lin.add_argument("--eps", nargs="+", type=float, default=[0.2], help="one eps, or the branch's (default 0.2)")
+    lin.add_argument("--model", default="helical", choices=("helical", "spur"))
+    lin.add_argument("--noise", nargs="+", default=["constant"], metavar="READING[@TARGET][=SIGMA]")
+    lin.add_argument("--sigma", type=float, default=0.01, help="noise intensity sigma (default 0.01)")
+    lin.add_argument("--tau", type=float, default=1.0, help="OU correlation time in mesh periods (default 1)")
+    lin.add_argument("--points", type=int, default=64, help="grid points a mesh period (default 64)")
+
+
+def _linear_response(args, log) -> int:
+    """``stochgear linear-response``: one orbit or a branch; logs each reading's spread and contact sigma."""
+    import stochgear
+    from stochgear.analysis.small_noise import linear_response, linear_response_along
+    from stochgear.core.outputs import OutputFolder
+
+    params = stochgear.GearParams()
+    gear, run = stochgear.Gear(params, model=args.model), stochgear.Run(noise=_noise(args, params))
+    if len(args.eps) == 1:
+        ds, name = linear_response(gear, args.eps[0], run, points=args.points), "linear_response"
+        for i, reading in enumerate(ds.reading.values[:-1]):
+            contact = f", contact loss from sigma {float(ds.contact_sigma[i]):.4g}" if "contact_sigma" in ds else ""
+            log(f"{reading}: Poincare spread {float(ds.poincare_spread[i]):.4g}{contact}")
+    else:
+        ds = linear_response_along(gear, args.eps, run, points=args.points)
+        name = "linear_response_along"
+        for e, spread, top in zip(ds.eps.values, ds.poincare_spread.values[:, 0], ds.largest_multiplier.values):
+            log(f"eps {float(e):g}: Poincare spread {spread:.4g}, largest multiplier {top:.4f}")
+    folder = OutputFolder(args.out)
+    folder.dataset(f"{name}.nc", ds)
+    log("wrote " + ", ".join(str(p) for p in folder.written))
+    return 0
+
+
 def _parser() -> tuple[argparse.ArgumentParser, dict]:
-    parser = _Parser(prog="stochgear", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser = Parser(prog="stochgear", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     subs = {}
 
     def add(name, help_, out):
@@ -266,6 +309,7 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
     _sweep_command(add)
     _run_commands(add)
     _continuation_command(add)
+    _small_noise_command(add)
     return parser, subs
 
 
@@ -364,7 +408,7 @@ def parse(argv) -> argparse.Namespace:
 
 def _explicit(sub, argv) -> dict:
     """The options given on the command line (parsed again with no defaults)."""
-    quiet = _Parser(prog=sub.prog, add_help=False, argument_default=argparse.SUPPRESS)
+    quiet = Parser(prog=sub.prog, add_help=False, argument_default=argparse.SUPPRESS)
     for a in sub._actions:
         if a.option_strings and a.dest != "help":
             kw = dict(dest=a.dest)
@@ -436,6 +480,8 @@ def _run(args, log) -> int:
         return _sweep(args, progress, log)
     if args.command == "continuation":
         return _continuation(args, progress, log)
+    if args.command == "linear-response":
+        return _linear_response(args, log)
     params = stochgear.GearParams()
     gear = stochgear.Gear(params, model=args.model)
     run = stochgear.Run(
@@ -581,128 +627,6 @@ def _connect(address: str):
         raise BadInput(f"--scheduler: no Dask scheduler answered at {address!r} ({exc})") from None
 
 
-def cache_command(argv: list, log=print) -> int:
-    """``stochgear cache info | clear | warm | verify [--fix]``: the disk cache of compiled kernels.
-
-    Parameters
-    ----------
-    argv : list of str
-        The words after ``cache``.
-    log : callable
-        Receives the output lines.
-
-    Returns
-    -------
-    int
-        The exit code; for ``verify``, 1 when a damaged or untrusted file was found (removed with ``--fix``).
-    """
-    from solvers import cache_verify, kernel_cache
-
-    parser = _Parser(
-        prog="stochgear cache",
-        description="the disk cache of compiled kernels "
-        f"(${kernel_cache.CACHE_DIR_ENV}, default ~/.cache/stochgear/kernels)",
-    )
-    parser.add_argument("action", choices=("info", "clear", "warm", "verify"))
-    parser.add_argument("--fix", action="store_true", help="verify: remove the damaged and untrusted files found")
-    try:
-        args = parser.parse_args(argv)
-        directory = kernel_cache.cache_directory()
-        limit = kernel_cache.max_bytes()
-    except (BadInput, ValueError) as exc:
-        print(f"stochgear: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    if directory is None:
-        log(f"the kernel cache is off ({kernel_cache.CACHE_DIR_ENV}=off): every process compiles its kernels")
-        return EXIT_OK
-    if args.action == "info":
-        found = kernel_cache.entries(directory)
-        size = sum(e.size for e in found)
-        log(f"location: {directory}")
-        log(
-            f"entries: {len(found)}; size {size / 2**20:.1f} MiB of {limit / 2**20:.0f} MiB; "
-            f"hits {sum(e.hits for e in found)}"
-        )
-        for e in found:
-            took = f", compiled in {e.compile_seconds:.1f} s" if e.compile_seconds is not None else ""
-            what = f" ({e.description})" if e.description else ""
-            log(
-                f"  {e.name}{what}: {e.size / 2**20:.1f} MiB, {e.hits} hits{took}, last used "
-                f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(e.last_used))}"
-            )
-    elif args.action == "verify":
-        faults = cache_verify.verify(directory, fix=args.fix)
-        for f in faults:
-            log(f"  {f.file}: {f.what}" + (" (removed)" if args.fix else ""))
-        log(
-            f"{len(faults)} damaged or untrusted file{'s' if len(faults) != 1 else ''} in {directory}"
-            + ("" if args.fix or not faults else "; `stochgear cache verify --fix` removes them")
-        )
-        return EXIT_FAILED if faults else EXIT_OK
-    elif args.action == "clear":
-        log(f"removed {kernel_cache.clear(directory)} entries from {directory}")
-    else:
-        from stochgear.runs.warmup import warm_cache
-
-        t0 = time.perf_counter()
-        done = warm_cache(log)
-        log(
-            f"warm: {done['compiled']} kernels compiled, {done['loaded']} loaded, in "
-            f"{time.perf_counter() - t0:.1f} s; cache {directory}"
-        )
-    return EXIT_OK
-
-
-def rerun_command(argv: list, log=print) -> int:
-    """``stochgear rerun FILE``: run a stored result again from its manifest and compare.
-
-    Parameters as :func:`cache_command`, ``argv`` the words after ``rerun``.
-
-    Returns
-    -------
-    int
-        0: the new run matches (bitwise, or by the comparison's rules); 1: it differs (the report says
-        where); 2: bad input (no such file, no manifest, a newer stochgear, a system that cannot be
-        imported, a digest that does not match the stored arrays).
-    """
-    from stochgear.runs.regression import MODES, Rules, rerun, rerun_store
-
-    parser = _Parser(
-        prog="stochgear rerun",
-        description="run a stored result (NetCDF) again from its manifest and compare: bitwise, else path by "
-        "path where the response is periodic and by its statistics where it is not",
-    )
-    parser.add_argument(
-        "file", metavar="FILE", help="a result file (NetCDF) written by an analysis, or a sweep store's folder"
-    )
-    parser.add_argument("--mode", default="auto", choices=MODES, help="auto (default), pathwise or bitwise")
-    parser.add_argument("--rtol", type=float, default=1e-9, help="relative tolerance path by path (default 1e-9)")
-    parser.add_argument("--atol", type=float, default=1e-12, help="absolute tolerance path by path (default 1e-12)")
-    parser.add_argument("--alpha", type=float, default=1e-3, help="level of the distribution tests (default 1e-3)")
-    parser.add_argument("--z", type=float, default=4.0, help="standard errors an estimate may move (default 4)")
-    parser.add_argument("--save", metavar="FILE", help="also write the new result to FILE")
-    try:
-        args = parser.parse_args(argv)
-        rules = Rules(mode=args.mode, rtol=args.rtol, atol=args.atol, alpha=args.alpha, z=args.z)
-        if Path(args.file).is_dir():
-            if args.save:
-                raise BadInput("--save writes one result; FILE is a sweep store (its chunks are rerun one by one)")
-            outcomes = rerun_store(args.file, rules=rules)
-        else:
-            outcomes = {args.file: rerun(args.file, rules=rules)}
-    except (BadInput, ValueError) as exc:
-        print(f"stochgear: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    for name, outcome in outcomes.items():
-        log(f"{name}: {outcome}")
-    if len(outcomes) > 1:
-        log(f"{sum(o.ok for o in outcomes.values())} of {len(outcomes)} chunks match")
-    if args.save:  # one result (refused for a store above)
-        outcomes[args.file].result.to_netcdf(args.save)
-        log(f"wrote {args.save}")
-    return EXIT_OK if all(o.ok for o in outcomes.values()) else EXIT_FAILED
-
-
 def _coexistence(args, log) -> int:
     """``stochgear coexistence``: the study with the sizes given."""
     import dataclasses
@@ -739,10 +663,10 @@ def main(argv=None) -> int:
     """
     t0 = time.perf_counter()
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv[:1] == ["cache"]:
-        return cache_command(argv[1:])
-    if argv[:1] == ["rerun"]:
-        return rerun_command(argv[1:])
+    if argv[:1] in (["cache"], ["rerun"]):
+        from stochgear.cli import tools
+
+        return (tools.cache_command if argv[0] == "cache" else tools.rerun_command)(argv[1:])
     try:
         args = parse(argv)
     except BadInput as exc:
@@ -782,7 +706,3 @@ def main(argv=None) -> int:
         f"flagged paths: {flagged}"
     )
     return EXIT_FLAGGED if flagged else EXIT_OK
-
-
-if __name__ == "__main__":
-    sys.exit(main())

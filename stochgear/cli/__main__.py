@@ -1,0 +1,7 @@
+"""``python -m stochgear.cli``: the command line."""
+
+import sys
+
+from stochgear.cli import main
+
+sys.exit(main())
