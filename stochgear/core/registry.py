@@ -68,9 +68,9 @@ def analysis(name: str, *, replay: Callable | None = None, groups: dict | None =
     name : str
         The analysis' name in manifests (:func:`stochgear.rerun` finds it by this name).
     replay : callable or None
-        As :attr:`Analysis.replay`.
+        As ``Analysis.replay``.
     groups : dict or None
-        As :attr:`Analysis.groups`.
+        As ``Analysis.groups``.
     stamps : bool
         Whether its results carry a manifest (and so can be rerun).
 

@@ -472,7 +472,7 @@ class IndicatorStudy:
 
         The script names it by ``NAME``, ``TITLE``, ``STRENGTH``, ``FULL`` and ``QUICK`` (the attributes of the
         same names, lower case) and the functions ``perturbations``, ``study_attrs`` and ``report``; its
-        docstring is the :attr:`description`.
+        docstring is the ``description``.
 
         Parameters
         ----------
@@ -502,16 +502,16 @@ class IndicatorStudy:
         ----------
         params : GearParams
         strength, tau_periods : float
-            As :attr:`perturbations` takes them.
+            As ``perturbations`` takes them.
         quick : bool
-            The :attr:`quick` schedule instead of :attr:`full`.
+            The ``quick`` schedule instead of ``full``.
         seed : int
         progress : bool
 
         Returns
         -------
         xarray.Dataset
-            :func:`indicators_by_perturbation`'s, :attr:`attrs` added.
+            :func:`indicators_by_perturbation`'s, ``attrs`` added.
         """
         schedule = self.quick if quick else self.full
         noises = self.perturbations(params, strength, tau_periods)
@@ -529,7 +529,7 @@ class IndicatorStudy:
         argv : list of str or None
             The arguments (``None``: ``sys.argv[1:]``).
         description : str or None
-            The ``--help`` text (default: :attr:`description`).
+            The ``--help`` text (default: ``description``).
 
         Returns
         -------
