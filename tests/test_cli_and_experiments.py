@@ -412,6 +412,7 @@ def test_continuation_without_a_period1_start_exits_2(tmp_path, capsys, monkeypa
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow  # a branch of the gear's orbits
 def test_linear_response_subcommand(tmp_path, capsys):
     """One eps: the Dataset of linear_response and each reading's spread printed; several: the branch."""
     assert main(["linear-response", "--eps", "0.2", "--noise", "constant", "--out", str(tmp_path)]) == EXIT_OK

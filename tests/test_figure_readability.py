@@ -49,6 +49,15 @@ def _joint():
     )
 
 
+def _along(lost: bool = False) -> xr.Dataset:
+    """A linear_response_along result's shape: the spread per unit sigma over eps (NaN past the branch)."""
+    eps = np.linspace(0.05, 0.4, 12)
+    spread = np.where(eps < 0.38, 1.0 + 2.0 * eps, np.nan) * (np.nan if lost else 1.0)
+    return xr.Dataset(
+        {"spread_per_sigma": (("eps", "reading"), spread[:, None])}, coords={"eps": eps, "reading": ["x"]}
+    )
+
+
 CASES = {
     # the diagram and its exponent
     "bifurcation wide": lambda: figures.plot_bifurcation(data.diagram(WIDE)),
@@ -111,6 +120,12 @@ CASES = {
     ),
     "lle distributions one value": lambda: figures.plot_lle_distributions({"only": np.r_[-0.01]}, eps=0.2),
     "tau sweep": lambda: figures.plot_tau_sweep(data.tau_sweep()),
+    "spread against prediction": lambda: figures.plot_spread_against_prediction(
+        _along(), {0.01: np.linspace(0.011, 0.03, 12), 0.05: np.linspace(0.05, 0.2, 12)}, {0.01: 0.36, 0.05: np.nan}
+    ),
+    "spread against prediction, branch lost": lambda: figures.plot_spread_against_prediction(
+        _along(lost=True), {0.02: np.full(12, np.nan)}
+    ),
     "indicator curves": lambda: figures.plot_indicator_curves(
         xr.Dataset(
             {

@@ -320,9 +320,8 @@ def test_reproduce_report_has_the_located_points(tmp_path):
     report = (tmp_path / "r" / "report.md").read_text()
     cont = result["continuation"]
     assert "## Bifurcation points located by continuation" in report
-    assert (
-        "## The smearing predicted without Monte Carlo" in report and (tmp_path / "r" / "small_noise_along.nc").exists()
-    )
+    assert "## The smearing predicted without Monte Carlo" in report
+    assert all((tmp_path / "r" / f).exists() for f in ("small_noise_along.nc", "small_noise_spread.png"))
     for r in bifurcation_table(cont):
         assert f"| {r['kind']} | 1 | {r['eps']:.6f} |" in report
     assert (tmp_path / "r" / "continuation.png").stat().st_size > 20_000

@@ -2,8 +2,8 @@
 Ornstein-Uhlenbeck process (white and coloured drive, per-cycle and per-run draws), geometric noise on a
 linear rate, the damped oscillator under additive noise; the truncated normal's moments by quadrature; the
 gear's monodromy along the linearisation against the engine's variational columns on an orbit that loses
-contact; and the refusals. The checks on the test systems are slow (they compile those systems' kernels);
-the gear's reuse the compositions of the orbit tests."""
+contact; and the refusals. All but the kernel-free checks are in the slow set: the test systems compile
+kernels of their own, and the gear's orbits and diagrams take seconds each."""
 
 import math
 
@@ -142,6 +142,7 @@ def test_the_forced_damped_oscillator_under_additive_noise_has_its_stationary_co
     assert level_sigma(ds.isel(reading=0), "x", 0.0) == 0.0  # the orbit itself crosses 0
 
 
+@pytest.mark.slow  # the gear's orbits and diagrams: seconds each, kept out of the fast set
 def test_the_gear_linearisation_through_contact_loss_has_the_engines_monodromy():
     """At eps = 0.45 the quiet orbit loses contact every period: the Jacobian jumps, the vector field does
     not (no saltation), and the monodromy integrated through the kinks is the engine's variational one."""
@@ -218,6 +219,7 @@ def test_early_warning_finds_where_a_cloud_leaves_the_prediction_for_good():
     assert found["ahead"] == pytest.approx(0.2)
 
 
+@pytest.mark.slow  # the gear's orbits and diagrams: seconds each, kept out of the fast set
 def test_the_studys_section_puts_the_prediction_beside_the_diagrams_spread():
     from stochgear.paper.small_noise_study import small_noise_section
 

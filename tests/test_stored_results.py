@@ -17,9 +17,13 @@ STORED = sorted((Path(__file__).parent / "data" / "stored").glob("*.nc"))
 OWN_KERNELS = {"duffing_simulate", "duffing_first_passage", "duffing_stationary_statistics"}
 
 
+# the analyses 0.1 did not have: their reruns are checked where they are tested (tests/test_small_noise.py)
+SINCE_0_2 = {"linear_response", "linear_response_along"}
+
+
 def test_every_analysis_that_stamps_a_manifest_has_a_stored_result():
     analyses = {json.loads(xr.open_dataset(p).attrs["manifest"])["analysis"] for p in STORED}
-    assert analyses == set(registered()) - {"switching"}  # switching's 0.1 manifests held no attractors
+    assert analyses == set(registered()) - {"switching"} - SINCE_0_2  # switching's 0.1 manifests held no attractors
 
 
 @pytest.mark.parametrize(

@@ -170,6 +170,7 @@ def reproduce(
         with study.stage("the small-noise prediction"):
             small = small_noise_section(study.params, diagram, noisy)
             study.folder.dataset("small_noise_along.nc", small.along)
+            study.folder.figure("small_noise_spread.png", small.figure())
         onset_eps, onset, stats = study.other_readings()
         sensitivity = study.unknowns()
         coexisting = study.coexisting()

@@ -15,6 +15,7 @@ from stochgear.analysis.statistics import cloud_spread
 from stochgear.core.run import Run
 from stochgear.models.gear.params import GearParams
 from stochgear.noise.readings import ConstantSample, WhiteNoise
+from stochgear.plotting.diagrams import plot_spread_against_prediction
 
 #: the quiet branch the prediction follows (the report's "eps < 0.3" median is taken on it), every ``STRIDE``-th
 #: eps of the diagram
@@ -37,6 +38,8 @@ class SmallNoiseResult:
     rows : list of dict
         Per sigma: ``sigma``, ``measured`` and ``predicted`` (medians over eps < 0.3), ``departure``, ``end``,
         ``ahead``.
+    measured : dict of float to ndarray
+        Per sigma, the measured spread on ``along``'s eps.
     report : str
         The Markdown section.
     """
@@ -44,7 +47,19 @@ class SmallNoiseResult:
     along: xr.Dataset
     at_02: dict
     rows: list
+    measured: dict
     report: str
+
+    def figure(self):
+        """The measured spreads per unit sigma over the prediction, the departures marked
+        (:func:`~stochgear.plotting.diagrams.plot_spread_against_prediction`).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        departures = {r["sigma"]: r["departure"] for r in self.rows}
+        return plot_spread_against_prediction(self.along, self.measured, departures)
 
 
 def small_noise_section(params: GearParams, diagram: xr.Dataset, noisy: dict) -> SmallNoiseResult:
@@ -75,7 +90,7 @@ def small_noise_section(params: GearParams, diagram: xr.Dataset, noisy: dict) ->
     }
     per_sigma = along.spread_per_sigma.isel(reading=0)
     quiet = grid < QUIET
-    rows = []
+    rows, curves = [], {}
     for sigma, ds in noisy.items():
         at = xr.Dataset(
             {"poincare_spread": (("eps", "reading"), per_sigma.values[:, None] * sigma)},
@@ -85,6 +100,7 @@ def small_noise_section(params: GearParams, diagram: xr.Dataset, noisy: dict) ->
         clean = diagram.poincare.sel(eps=grid, method="nearest").values
         cloud = ds.poincare.sel(eps=grid, method="nearest").values
         measured = np.array([cloud_spread(cloud[i], clean[i]) for i in range(grid.size)])
+        curves[float(sigma)] = measured
         rows.append(
             {
                 "sigma": float(sigma),
@@ -93,7 +109,7 @@ def small_noise_section(params: GearParams, diagram: xr.Dataset, noisy: dict) ->
                 **{k: warning[k] for k in ("departure", "end", "ahead")},
             }
         )
-    return SmallNoiseResult(along, at_02, rows, _report(along, at_02, rows))
+    return SmallNoiseResult(along, at_02, rows, curves, _report(along, at_02, rows))
 
 
 def _report(along: xr.Dataset, at_02: dict, rows: list) -> str:
@@ -126,7 +142,8 @@ def _report(along: xr.Dataset, at_02: dict, rows: list) -> str:
         "",
         "Predicted contact loss at eps = 0.2 (the sigma at which the 3-sigma band of x9 first reaches the "
         "backlash b): " + ", ".join(f"{name} {value:.4f}" for name, value in contact.items()) + ". "
-        f"Largest multiplier modulus on the branch: {largest:.4f}.",
+        f"Largest multiplier modulus on the branch: {largest:.4f}. `small_noise_spread.png` draws the measured "
+        "spreads per unit sigma over the prediction along the branch.",
     ]
     return "\n".join(lines) + "\n"
 

@@ -21,6 +21,7 @@ _EXPORTS = by_module(
             "plot_critical_eps",
             "plot_noisy_beside_deterministic",
             "plot_sigma_diagrams",
+            "plot_spread_against_prediction",
             "plot_lle_distributions",
             "plot_tau_sweep",
             "plot_indicator_curves",

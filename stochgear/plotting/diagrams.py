@@ -437,6 +437,44 @@ def plot_sigma_diagrams(deterministic, diagrams: dict, *, kind: str = "poincare"
 
 
 @styled
+def plot_spread_against_prediction(along, measured: dict, departures: dict | None = None, *, ax=None):
+    """The spread of noisy diagrams per unit sigma against the small-noise prediction along the branch.
+
+    Parameters
+    ----------
+    along : xarray.Dataset
+        A :func:`~stochgear.analysis.small_noise.linear_response_along` result (its ``spread_per_sigma``,
+        first reading).
+    measured : dict of float to ndarray
+        ``{sigma: spread (n_cases,)}`` on ``along``'s cases, each to be divided by its sigma.
+    departures : dict of float to float or None
+        ``{sigma: case}`` where each departs from the prediction
+        (:func:`~stochgear.analysis.small_noise.early_warning`), marked by a vertical line.
+    ax : matplotlib.axes.Axes or None
+        Draw into it (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax = figure_axes(ax, (7.5, 4))
+    case = next(iter(along.spread_per_sigma.dims))
+    grid = along[case].values
+    ax.plot(grid, along.spread_per_sigma.isel(reading=0).values, color=REFERENCE, lw=1.6, label="predicted")
+    for i, (sigma, spread) in enumerate(measured.items()):
+        ax.plot(grid, np.asarray(spread) / sigma, "o", ms=3, color=colour(i), label=f"measured, sigma = {sigma:g}")
+        where = (departures or {}).get(sigma, np.nan)
+        if np.isfinite(where):
+            ax.axvline(where, color=colour(i), lw=0.8, ls="--")
+    ax.set_xlabel(f"{case} (the swept parameter)")
+    ax.set_ylabel("Poincare spread per unit sigma")
+    ax.set_title("spread of the noisy diagrams against the linear response; dashed: departure by > 20 %")
+    ax.legend(fontsize=8, loc="upper left")
+    note_if_empty(ax)
+    return fig
+
+
+@styled
 def plot_lle_distributions(lle_by_label: dict, *, eps: float, reference: float | None = None, ax=None):
     """The per-realisation largest Lyapunov exponent at one eps, one row of dots per noise reading, its median marked.
 
