@@ -165,7 +165,7 @@ def test_an_analysis_checks_a_new_system_once_before_any_work_and_check_false_sk
     bad = damped(jacobian=_jacobian_without_damping, tangent=None)
     model = sg.Model(bad, params=PARAMS, period=2 * np.pi, x0=[0.5, 0.0])
     with pytest.raises(SystemCheckError, match=r"jacobian\[1, 1\]"):
-        sg.lyapunov(model, averaging=sg.Averaging(periods=5))
+        sg.lyapunov(model, averaging=sg.Averaging(periods=5), zero_one=False)
     # unchecked, the wrong Jacobian gives a wrong exponent: 0 instead of -z = -0.05 (x'' + 2 z x' + x = F cos t)
     unchecked = sg.lyapunov(
         sg.Model(bad, params=PARAMS, period=2 * np.pi, x0=[0.5, 0.0], check=False), averaging=sg.Averaging(periods=40)
