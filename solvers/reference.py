@@ -137,6 +137,64 @@ def batch_functions(system: System):
     return batch_function(system, "drift"), batch_function(system, "noise_direction")
 
 
+class WhiteDrive:
+    """A batch of paths of ``dx = a(t, x; P) dt + sum_c sigma_c (d a / d P[row_c]) dW_c``, for the reference solvers.
+
+    Parameters
+    ----------
+    system : System
+    params : array_like (n_params, n_paths)
+        The paths' parameters.
+    constants : tuple of float
+    param : int or sequence of int (m,)
+        The parameter row(s) the white noise perturbs, one Wiener process each.
+    sigma : float or sequence of float (m,)
+        Noise intensities.
+    """
+
+    def __init__(self, system: System, params, constants, param, sigma):
+        self.system = system
+        self.drift_batch, self.direction_batch = batch_functions(system)
+        self.rows = np.atleast_1d(param).astype(int)
+        self.scale = np.atleast_1d(np.asarray(sigma, dtype=float))
+        self.P = np.ascontiguousarray(np.asarray(params, dtype=float))
+        self.q = tuple(float(c) for c in constants)
+
+    def drift(self, t: float, X: np.ndarray) -> np.ndarray:
+        """The drift of every path.
+
+        Parameters
+        ----------
+        t : float
+            The time.
+        X : ndarray (dim, n_paths)
+            The paths' states, one column each.
+
+        Returns
+        -------
+        ndarray (dim, n_paths)
+        """
+        D = np.empty_like(X)
+        self.drift_batch(float(t), self.q, self.P, X, D)
+        return D
+
+    def columns(self, t: float, X: np.ndarray) -> np.ndarray:
+        """The noise columns ``sigma_c d a / d P[row_c]`` of every path.
+
+        Parameters as :meth:`drift`.
+
+        Returns
+        -------
+        ndarray (n_paths, dim, m)
+        """
+        G = np.empty_like(X)
+        out = np.empty((X.shape[1], self.system.dim, self.rows.size))
+        for c, (row, s) in enumerate(zip(self.rows, self.scale)):
+            self.direction_batch(float(t), self.q, self.P, X, G, int(row))
+            out[:, :, c] = s * G.T
+        return out
+
+
 def sdeint_path(
     system: System,
     x0,
@@ -156,12 +214,14 @@ def sdeint_path(
     ----------
     system : System
     x0 : array_like (dim,)
+        The initial state.
     params : array_like (n_params,)
+        The path's parameters.
     constants : tuple of float
     param : int or sequence of int (m,)
-        The parameter row(s) the white noise perturbs, one Wiener process each.
+        The perturbed rows, one Wiener process each (:class:`WhiteDrive`).
     sigma : float or sequence of float (m,)
-        Noise intensities.
+        Their intensities.
     tspan : array_like (n_times,)
         The output (and step) times.
     method : {"itoEuler", "itoSRI2"}
@@ -177,25 +237,13 @@ def sdeint_path(
     """
     import sdeint
 
-    drift_batch, direction_batch = batch_functions(system)
-    rows, scale = np.atleast_1d(param).astype(int), np.atleast_1d(np.asarray(sigma, dtype=float))
-    P = np.ascontiguousarray(np.asarray(params, dtype=float).reshape(-1, 1))
-    q = tuple(float(c) for c in constants)
-    X = np.empty((system.dim, 1))
-    D = np.empty((system.dim, 1))
+    drive = WhiteDrive(system, np.asarray(params, dtype=float).reshape(-1, 1), constants, param, sigma)
 
     def f(y, t):  # numpydoc ignore=GL08
-        X[:, 0] = y
-        drift_batch(float(t), q, P, X, D)
-        return D[:, 0].copy()
+        return drive.drift(t, np.ascontiguousarray(y.reshape(-1, 1)))[:, 0]
 
     def G(y, t):  # numpydoc ignore=GL08
-        X[:, 0] = y
-        out = np.empty((system.dim, rows.size))
-        for c, (row, s) in enumerate(zip(rows, scale)):
-            direction_batch(float(t), q, P, X, D, int(row))
-            out[:, c] = s * D[:, 0]
-        return out
+        return drive.columns(t, np.ascontiguousarray(y.reshape(-1, 1)))[0]
 
     solver = {"itoEuler": sdeint.itoEuler, "itoSRI2": sdeint.itoSRI2}[method]
     return solver(f, G, np.asarray(x0, dtype=float), np.asarray(tspan, dtype=float), dW=dW, generator=generator)
@@ -207,10 +255,10 @@ def torchsde_paths(
     params,
     constants,
     *,
-    param,
-    sigma,
     ts,
     dt: float,
+    param,
+    sigma,
     method: str = "euler",
     brownian=None,
     sde_type: str = "ito",
@@ -224,14 +272,14 @@ def torchsde_paths(
     x0 : array_like (dim, n_paths)
     params : array_like (n_params, n_paths)
     constants : tuple of float
-    param : int or sequence of int (m,)
-        The parameter row(s) the white noise perturbs.
-    sigma : float or sequence of float (m,)
-        Noise intensities.
     ts : array_like (n_times,)
         Output times.
     dt : float
         torchsde's step.
+    param : int or sequence of int (m,)
+        The perturbed rows, as in :class:`WhiteDrive`.
+    sigma : float or sequence of float (m,)
+        Their intensities.
     method : str
         A torchsde method (``"euler"``, ``"milstein"``, ``"srk"``, ...).
     brownian : ndarray (n_steps, n_paths) or (m, n_steps, n_paths), int or None
@@ -250,11 +298,8 @@ def torchsde_paths(
     import torch
     import torchsde
 
-    drift_batch, direction_batch = batch_functions(system)
-    rows, scale = np.atleast_1d(param).astype(int), np.atleast_1d(np.asarray(sigma, dtype=float))
-    P = np.ascontiguousarray(np.asarray(params, dtype=float))
-    q = tuple(float(c) for c in constants)
-    n, m = P.shape[1], rows.size
+    drive = WhiteDrive(system, params, constants, param, sigma)
+    n, m = drive.P.shape[1], drive.rows.size
     kind = noise_type or ("scalar" if m == 1 else "general")
 
     class SDE(torch.nn.Module):  # numpydoc ignore=GL08
@@ -265,18 +310,10 @@ def torchsde_paths(
             self.sde_type = sde_type
 
         def f(self, t, y):  # numpydoc ignore=GL08
-            X = np.ascontiguousarray(y.detach().numpy().T)
-            D = np.empty_like(X)
-            drift_batch(float(t), q, P, X, D)
-            return torch.from_numpy(D.T.copy())
+            return torch.from_numpy(drive.drift(t, np.ascontiguousarray(y.detach().numpy().T)).T.copy())
 
         def g(self, t, y):  # numpydoc ignore=GL08
-            X = np.ascontiguousarray(y.detach().numpy().T)
-            G = np.empty_like(X)
-            out = np.empty((n, system.dim, m))
-            for c, (row, s) in enumerate(zip(rows, scale)):
-                direction_batch(float(t), q, P, X, G, int(row))
-                out[:, :, c] = s * G.T
+            out = drive.columns(t, np.ascontiguousarray(y.detach().numpy().T))
             if kind == "diagonal":  # torchsde takes the diagonal itself, (batch, dim)
                 return torch.from_numpy(np.diagonal(out, axis1=1, axis2=2).copy())
             return torch.from_numpy(out)

@@ -40,7 +40,7 @@ _EXPORTS = by_module(
         "paper.readings": ("onset_curve",),
         "analysis.exponents": ("lyapunov", "two_trajectory_lle"),
         "models.gear.forms": ("HELICAL", "SPUR", "GearModel", "get_model"),
-        "analysis.orbits": ("continuation", "periodic_orbit"),
+        "analysis.orbits": ("continuation", "continued_orbit", "periodic_orbit"),
         "analysis.small_noise": ("linear_response",),
         "analysis.passage": ("first_passage",),
         "models.gear.params": ("GearParams",),

@@ -58,6 +58,27 @@ def _along(lost: bool = False) -> xr.Dataset:
     )
 
 
+def _band(lost: bool = False) -> tuple:
+    """A linear_response_along result with its orbit, and the period-1 diagrams at two sigmas scattered about
+    that orbit by the predicted spread (the larger sigma: a third of the realisations on another orbit)."""
+    along = _along(lost)
+    eps = along.eps.values
+    centre = np.zeros((eps.size, len(data.STATES)))
+    centre[:, 2] = 0.9 + 0.2 * (0.6 + 0.01 * eps)  # the diagram's period-1 x9
+    along["section"] = (("eps", "state"), centre)
+    along = along.assign_coords(state=data.STATES)
+    along.attrs["response"] = "x9"
+    rng = np.random.default_rng(5)
+    diagrams = {}
+    for sigma in (0.01, 0.05):
+        ds = data.diagram(eps, "period-1", realisations=6)
+        scatter = rng.normal(0.0, 1.0, ds.poincare.shape) * (sigma * (1.0 + 2.0 * eps))[:, None, None]
+        if sigma > 0.01:
+            scatter[eps > 0.3, :2] += 0.2
+        diagrams[sigma] = ds.assign(poincare=ds.poincare + scatter)
+    return along, diagrams
+
+
 CASES = {
     # the diagram and its exponent
     "bifurcation wide": lambda: figures.plot_bifurcation(data.diagram(WIDE)),
@@ -126,6 +147,8 @@ CASES = {
     "spread against prediction, branch lost": lambda: figures.plot_spread_against_prediction(
         _along(lost=True), {0.02: np.full(12, np.nan)}
     ),
+    "diagrams over band": lambda: figures.plot_diagrams_over_band(*_band()),
+    "diagrams over band, branch lost": lambda: figures.plot_diagrams_over_band(*_band(lost=True)),
     "indicator curves": lambda: figures.plot_indicator_curves(
         xr.Dataset(
             {

@@ -321,7 +321,10 @@ def test_reproduce_report_has_the_located_points(tmp_path):
     cont = result["continuation"]
     assert "## Bifurcation points located by continuation" in report
     assert "## The smearing predicted without Monte Carlo" in report
-    assert all((tmp_path / "r" / f).exists() for f in ("small_noise_along.nc", "small_noise_spread.png"))
+    assert all(
+        (tmp_path / "r" / f).exists()
+        for f in ("small_noise_along.nc", "small_noise_spread.png", "small_noise_band.png")
+    )
     for r in bifurcation_table(cont):
         assert f"| {r['kind']} | 1 | {r['eps']:.6f} |" in report
     assert (tmp_path / "r" / "continuation.png").stat().st_size > 20_000

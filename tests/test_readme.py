@@ -15,16 +15,14 @@ def test_readme_has_examples():
     assert len(BLOCKS) >= 2
 
 
-# blocks that compile a kernel no fast check needs run in the slow set
+# blocks that compile a kernel no fast check needs, or continue a branch (seconds), run in the slow set
 OWN_KERNEL = ("sg.first_passage(", 'target="w"', "solvers.System(")
+SLOW = (*OWN_KERNEL, "sg.continuation(")
 
 
 @pytest.mark.parametrize(
     "i",
-    [
-        pytest.param(i, marks=pytest.mark.slow) if any(k in block for k in OWN_KERNEL) else i
-        for i, block in enumerate(BLOCKS)
-    ],
+    [pytest.param(i, marks=pytest.mark.slow) if any(k in block for k in SLOW) else i for i, block in enumerate(BLOCKS)],
     ids=[name for name, _ in NAMED],
 )
 def test_readme_example_runs(i, tmp_path, monkeypatch):

@@ -197,6 +197,27 @@ def test_along_a_branch_the_prediction_grows_as_the_multiplier_nears_the_unit_ci
     np.testing.assert_allclose(along.section.values[stable, 0], -0.5 / lam[stable], rtol=1e-8)
 
 
+@pytest.mark.slow  # the test systems' shooting and linearisation kernels of their own
+def test_an_orbit_taken_from_a_continuation_point_gives_the_closed_form_spread():
+    """x' = lam x + c continued in lam: each point's orbit, re-shot from the stored fixed point, is the
+    fixed point -c / lam, and its white-noise variance is s^2 / (2 |lam|)."""
+    s, T = 0.1, 2.0 * np.pi
+    model = sg.Model(LINEAR, params=(-1.0, 0.5), constants=(), period=T, x0=(0.5,))
+    cont = sg.continuation(model, (-2.0, -0.2), parameter="lam", max_period=1, ds_max=0.2, transient=0)
+    run = sg.Run(noise=WhiteNoise(s, target="c"))
+    for point in (0, cont.sizes["point"] // 2, cont.sizes["point"] - 1):
+        lam = float(cont.lam[point])
+        orbit = sg.continued_orbit(model, cont, point)
+        assert orbit.p == lam and orbit.k == 1
+        np.testing.assert_allclose(orbit.x, [-0.5 / lam], rtol=1e-9)
+        ds = linear_response(model, run=run, parameter="lam", orbit=orbit, points=16)
+        np.testing.assert_allclose(float(ds.sd_per_sigma[0, 0, 0]), math.sqrt(1 / (2 * -lam)), rtol=1e-7)
+    with pytest.raises(ValueError, match="continued must be a stochgear.continuation result"):
+        sg.continued_orbit(model, ds, 0)
+    with pytest.raises(ValueError, match="point"):
+        sg.continued_orbit(model, cont, cont.sizes["point"])
+
+
 def test_early_warning_finds_where_a_cloud_leaves_the_prediction_for_good():
     import xarray as xr
 

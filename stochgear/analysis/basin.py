@@ -332,16 +332,20 @@ def basins(
                 "scale": ("state", scale, {"long_name": "identification scale of each coordinate"}),
             },
             attrs={
-                "title": f"stochgear basins of attraction, {problem.model}",
-                "model": problem.model,
+                **problem.attrs(
+                    "basins",
+                    "basins of attraction",
+                    x=[xname, xs],
+                    y=[yname, ys],
+                    at=base,
+                    confidence=confidence,
+                    **settle.to_dict(),
+                ),
                 "case_name": problem.case_name,
                 "case_value": float(problem.cases[0]),
                 "x_coordinate": xname,
                 "y_coordinate": yname,
                 "mesh_period": problem.period,
-                "manifest": problem.manifest(
-                    "basins", x=[xname, xs], y=[yname, ys], at=base, confidence=confidence, **settle.to_dict()
-                ),
             },
         )
     )
@@ -513,13 +517,9 @@ def basin_fractions(
                 "scale": ("state", scale, {"long_name": "identification scale of each coordinate"}),
             },
             attrs={
-                "title": f"stochgear basin fractions, {probe.model}",
-                "model": probe.model,
-                "case_name": case,
-                "samples": samples,
-                "mesh_period": probe.period,
-                "manifest": probe.manifest(
+                **probe.attrs(
                     "basin_fractions",
+                    "basin fractions",
                     samples=samples,
                     starts=getattr(law, "box", repr(law)),
                     at=base,
@@ -527,6 +527,9 @@ def basin_fractions(
                     confidence=confidence,
                     **settle.to_dict(),
                 ),
+                "case_name": case,
+                "samples": samples,
+                "mesh_period": probe.period,
             },
         )
     )

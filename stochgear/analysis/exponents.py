@@ -289,17 +289,10 @@ def lyapunov(
             zero_one_test(poincare, seed=problem.seed),
             {"long_name": "0-1 test K on the section samples (0 regular, 1 chaotic)"},
         )
+    options = {name: getattr(averaging, name) for name in AVERAGING_FIELDS}
     attrs = {
-        "title": f"stochgear Lyapunov exponents, {problem.model}",
-        "model": problem.model,
+        **problem.attrs("lyapunov", "Lyapunov exponents", **options, vectors=k, spectrum=spectrum, zero_one=zero_one),
         "period": T,
-        "manifest": problem.manifest(
-            "lyapunov",
-            **{name: getattr(averaging, name) for name in AVERAGING_FIELDS},
-            vectors=k,
-            spectrum=spectrum,
-            zero_one=zero_one,
-        ),
     }
     trace = problem.jacobian_trace
     if trace is not None:

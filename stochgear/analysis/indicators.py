@@ -258,8 +258,9 @@ def stationary_statistics(
     settings = {k: getattr(opts, k) for k in ("transient", "periods", "density_bins", "points_per_period")}
     settings |= {k: getattr(opts, k) for k in ("joint_bins", "batches", "confidence", "lyapunov", "z", "floor")}
     settings |= {"warmup": opts.warmup, "bandwidth": opts.bandwidth, "ensemble_times": times}
-    manifest = problem.manifest(
+    attrs = problem.attrs(
         "stationary_statistics",
+        "stationary statistics",
         quantities=[names[i] for i in streams.quantities],
         density=names[streams.density],
         density_range=density.range,
@@ -267,14 +268,11 @@ def stationary_statistics(
         joint_range=joint.range,
         **settings,
     )
-    attrs = {
-        "title": f"stochgear stationary statistics, {problem.model}",
-        "model": problem.model,
+    attrs |= {
         "period": T,
         "density_quantity": names[streams.density],
         "response": names[problem.response],
         "stride": stride,
-        "manifest": manifest,
     }
     return stamp(xr.Dataset(data, coords=coords, attrs=attrs))
 

@@ -210,9 +210,29 @@ def coloured_covariance(fields: OrbitFields, lin: Linearisation, tau: float, tol
         raise ValueError(f"the coloured-noise linearisation failed: {sol.message}")
     phi = sol.y[n : n + cut].T.reshape(-1, m, m)
     Z = sol.y[n + cut :].T.reshape(-1, m, m)
-    C0 = scipy.linalg.solve_discrete_lyapunov(phi[-1], Z[-1])
-    C = phi @ C0 @ np.transpose(phi, (0, 2, 1)) + Z
-    return C[:, :n, :n]
+    return periodic_covariance(phi, Z)[:, :n, :n]
+
+
+def periodic_covariance(phi: np.ndarray, gained: np.ndarray) -> np.ndarray:
+    """The periodic solution ``C(t) = Phi(t) C0 Phi(t)^T + Q(t)``, with ``C0 = M C0 M^T + Q(t0 + K T)``.
+
+    ``Q(t)`` is the covariance gained from ``C = 0`` at the section over ``[t0, t]``, and ``M = Phi(t0 + K T)``
+    the monodromy; ``C0`` solves the discrete Lyapunov equation (``scipy.linalg.solve_discrete_lyapunov``).
+
+    Parameters
+    ----------
+    phi : ndarray (n_times, m, m)
+        The fundamental matrix on the orbit's grid, ``Phi(t0) = I``.
+    gained : ndarray (n_times, m, m)
+        ``Q(t)`` on the same grid.
+
+    Returns
+    -------
+    ndarray (n_times, m, m)
+        The covariance over the orbit; its first entry is ``C0``.
+    """
+    C0 = scipy.linalg.solve_discrete_lyapunov(phi[-1], gained[-1])
+    return phi @ C0 @ np.transpose(phi, (0, 2, 1)) + gained
 
 
 def white_covariance(lin: Linearisation) -> np.ndarray:
@@ -221,13 +241,14 @@ def white_covariance(lin: Linearisation) -> np.ndarray:
     Parameters
     ----------
     lin : Linearisation
+        Its ``phi`` and ``white`` (the ``Q(t)`` of unit white noise on the parameter).
 
     Returns
     -------
     ndarray
+        ``C(t)`` per unit ``s^2``, by :func:`periodic_covariance` of the gained ``Q(t)``.
     """
-    C0 = scipy.linalg.solve_discrete_lyapunov(lin.monodromy, lin.white[-1])
-    return lin.phi @ C0 @ np.transpose(lin.phi, (0, 2, 1)) + lin.white
+    return periodic_covariance(lin.phi, lin.white)
 
 
 def per_cycle_covariance(lin: Linearisation, variance: float) -> np.ndarray:
@@ -243,25 +264,21 @@ def per_cycle_covariance(lin: Linearisation, variance: float) -> np.ndarray:
     Returns
     -------
     ndarray
+        ``C(t)`` per unit sigma^2, by :func:`periodic_covariance` of the covariance gained over the period.
     """
     P = lin.per_period
     periods = (lin.times.size - 1) // P
     inverse = [np.linalg.inv(lin.phi[j * P]) for j in range(periods)]
-
-    def sweep(C_start):  # numpydoc ignore=GL08
-        out = np.empty_like(lin.phi)
-        C = C_start
-        for j in range(periods):
-            a = j * P
-            for i in range(a, a + P + 1):
-                step = lin.phi[i] @ inverse[j]  # Phi(t, jT)
-                beta = lin.b[i] - step @ lin.b[a]
-                out[i] = step @ C @ step.T + variance * np.outer(beta, beta)
-            C = out[a + P]
-        return out
-
-    gained = sweep(np.zeros_like(lin.phi[0]))[-1]
-    return sweep(scipy.linalg.solve_discrete_lyapunov(lin.monodromy, gained))
+    gained = np.empty_like(lin.phi)  # Q(t): from C = 0 at t0; the draws are fresh each period
+    C = np.zeros_like(lin.phi[0])
+    for j in range(periods):
+        a = j * P
+        for i in range(a, a + P + 1):
+            step = lin.phi[i] @ inverse[j]  # Phi(t, jT)
+            beta = lin.b[i] - step @ lin.b[a]
+            gained[i] = step @ C @ step.T + variance * np.outer(beta, beta)
+        C = gained[a + P]
+    return periodic_covariance(lin.phi, gained)
 
 
 def orbit_derivative(lin: Linearisation) -> np.ndarray:
@@ -270,10 +287,12 @@ def orbit_derivative(lin: Linearisation) -> np.ndarray:
     Parameters
     ----------
     lin : Linearisation
+        Its ``phi``, ``monodromy`` and ``b`` (the state's response to a step in the row).
 
     Returns
     -------
     ndarray
+        The orbit's shift per unit change of the perturbed row, at each time of the grid.
     """
     n = lin.phi.shape[1]
     start = np.linalg.solve(np.eye(n) - lin.monodromy, lin.b[-1])

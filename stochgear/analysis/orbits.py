@@ -16,6 +16,7 @@ Newton iteration stalls once the orbit loses contact).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -200,6 +201,48 @@ def _orbit(pmap: PeriodMap, target: _Target, value: float, period: int, transien
             raise ShootingError(f"the simulated guess diverged at {target.parameter}={value}")
         x = value_.x_end
     return shoot(pmap, x, value, period)
+
+
+def continued_orbit(system, continued: xr.Dataset, point: int) -> Orbit:
+    """The orbit at one point of a :func:`continuation` result, as :func:`periodic_orbit` returns it.
+
+    Newton starts from the point's ``fixed_point`` at its parameter value, on the result's own section and
+    tolerances (from its manifest), so it stops at once on the branch; the orbit then carries the monodromy
+    and the parameter derivative the analyses of an orbit need (:func:`stochgear.linear_response`).
+
+    Parameters
+    ----------
+    system : Model, System or GearParams
+        The system ``continued`` was computed for.
+    continued : xarray.Dataset
+        A :func:`continuation` result.
+    point : int
+        The index along its ``point`` dimension (any branch, stable or not).
+
+    Returns
+    -------
+    solvers.periodic.Orbit
+
+    Raises
+    ------
+    ValueError
+        Before any integration, when ``continued`` is not a continuation result of a system of this size, or
+        ``point`` is out of range.
+    """
+    record = json.loads(continued.attrs.get("manifest", "{}"))
+    if record.get("analysis") != "continuation":
+        raise ValueError("continued must be a stochgear.continuation result (its manifest names the analysis)")
+    point = check_int(point, "point", 0, continued.sizes["point"] - 1)
+    inputs, name = record["inputs"], continued.attrs["parameter"]
+    target = _target(system, name)
+    if target.system.dim != continued.sizes["state"]:
+        raise ValueError(
+            f"continued has {continued.sizes['state']} states; the system given has {target.system.dim}: "
+            "pass the system it was computed for"
+        )
+    pmap = _period_map(target, inputs["phase"], inputs["rtol"], inputs["atol"])
+    at = continued.isel(point=point)
+    return shoot(pmap, at.fixed_point.values, float(at[name]), int(at.period))
 
 
 def _replay(inputs: dict) -> dict:

@@ -122,14 +122,9 @@ def first_passage(
             },
             coords=coords,
             attrs={
-                "title": f"stochgear first-passage times, {problem.model}",
-                "model": problem.model,
-                "coordinate": name,
-                "level": level,
-                "direction": direction,
-                "mesh_period": T,
-                "manifest": problem.manifest(
+                **problem.attrs(
                     "first_passage",
+                    "first-passage times",
                     level=level,
                     coordinate=name,
                     direction=direction,
@@ -137,6 +132,10 @@ def first_passage(
                     transient=transient,
                     confidence=confidence,
                 ),
+                "coordinate": name,
+                "level": level,
+                "direction": direction,
+                "mesh_period": T,
             },
         )
     )

@@ -176,13 +176,11 @@ def simulate(
             },
             coords=coords,
             attrs={
-                "title": f"stochgear simulation, {problem.model}",
-                "model": problem.model,
+                **problem.attrs(
+                    "simulate", "simulation", periods=periods, transient=transient, stride=stride, lyapunov=lyapunov
+                ),
                 "response": problem.response_name,
                 "mesh_period": T,
-                "manifest": problem.manifest(
-                    "simulate", periods=periods, transient=transient, stride=stride, lyapunov=lyapunov
-                ),
             },
         )
     )
@@ -509,12 +507,10 @@ def diagram_dataset(plan: DiagramPlan, sol: solvers.Solution, initial: str) -> x
             },
             coords=coords,
             attrs={
-                "title": f"stochgear bifurcation diagram, {problem.model}",
-                "model": problem.model,
+                **problem.attrs("bifurcation", "bifurcation diagram", initial=initial, **plan.options()),
                 "response": resp,
                 "mesh_period": problem.period,
                 "initial": initial,
-                "manifest": problem.manifest("bifurcation", initial=initial, **plan.options()),
             },
         )
     )

@@ -477,14 +477,11 @@ def _along_dataset(problem, values, rows, run, options) -> xr.Dataset:
         data["contact_sigma"] = ((case, "reading"), contact, first.contact_sigma.attrs)
     coords = {case: (case, values, problem.case_attrs), "reading": ("reading", labels), "state": ("state", names)}
     orbit_period, points, transient, phase = options
+    options = dict(orbit_period=orbit_period, points=points, transient=transient, phase=phase)
     attrs = {
-        "title": f"stochgear linear response along a branch, {problem.model}",
-        "model": problem.model,
+        **problem.attrs("linear_response_along", "linear response along a branch", **options),
         "response": response,
         "sigma": first.attrs["sigma"],
-        "manifest": problem.manifest(
-            "linear_response_along", orbit_period=orbit_period, points=points, transient=transient, phase=phase
-        ),
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)
 

@@ -304,15 +304,9 @@ def _dataset(
                 "realisation": ("realisation", problem.realisation_ids),
             },
             attrs={
-                "title": f"stochgear noise-induced switching, {problem.model}",
-                "model": problem.model,
-                "case_name": problem.case_name,
-                "case_value": float(problem.cases[0]),
-                "start": int(start),
-                "core_coordinates": " ".join(coordinates),
-                "mesh_period": problem.period,
-                "manifest": problem.manifest(
+                **problem.attrs(
                     "switching",
+                    "noise-induced switching",
                     noises=[m.describe() for m in models],
                     start=int(start),
                     radius=radius,
@@ -321,6 +315,11 @@ def _dataset(
                     periods=periods,
                     attractors=record,
                 ),
+                "case_name": problem.case_name,
+                "case_value": float(problem.cases[0]),
+                "start": int(start),
+                "core_coordinates": " ".join(coordinates),
+                "mesh_period": problem.period,
             },
         )
     )

@@ -167,6 +167,30 @@ def _sweep_command(add) -> None:
     )
 
 
+def _noise_options(p, noise_default: str, sigma_default: float) -> None:
+    """The model and its noises: ``--model``, ``--noise``, ``--sigma`` and ``--tau``."""
+    p.add_argument("--model", default="helical", choices=("helical", "spur"))
+    p.add_argument(
+        "--noise",
+        nargs="+",
+        default=[noise_default],
+        metavar="READING[@TARGET][=SIGMA]",
+        help=f"reading of the perturbation ({', '.join(READINGS)}), on the target eps (default) or FT, Fe, "
+        "z55, b, w (the mesh frequency: the mesh phase becomes a state), at --sigma unless =SIGMA is "
+        "given; several at once on distinct targets, e.g. "
+        f"'--noise constant white@FT=0.02 coloured@Fe' (default {noise_default})",
+    )
+    p.add_argument(
+        "--sigma", type=float, default=sigma_default, help=f"noise intensity sigma (default {sigma_default})"
+    )
+    p.add_argument(
+        "--tau",
+        type=float,
+        default=1.0,
+        help="OU correlation time in mesh periods; white noise is matched to it (default 1)",
+    )
+
+
 def _engine_options(p, periods_name: str, periods_default: int) -> None:
     """The run's options of the commands that integrate the gear directly."""
     p.add_argument("--transient", type=int, default=600, help="mesh periods discarded (default 600)")
@@ -179,24 +203,7 @@ def _engine_options(p, periods_name: str, periods_default: int) -> None:
         default=None,
         help="rk4, dopri5 (ODE readings), srk, milstein, em, heun (white noise); default per noise",
     )
-    p.add_argument("--model", default="helical", choices=("helical", "spur"))
-    p.add_argument(
-        "--noise",
-        nargs="+",
-        default=["deterministic"],
-        metavar="READING[@TARGET][=SIGMA]",
-        help=f"reading of the perturbation ({', '.join(READINGS)}), on the target eps (default) or FT, Fe, "
-        "z55, b, w (the mesh frequency: the mesh phase becomes a state), at --sigma unless =SIGMA is "
-        "given; several at once on distinct targets, e.g. "
-        "'--noise constant white@FT=0.02 coloured@Fe'",
-    )
-    p.add_argument("--sigma", type=float, default=0.03, help="noise intensity sigma (default 0.03)")
-    p.add_argument(
-        "--tau",
-        type=float,
-        default=1.0,
-        help="OU correlation time in mesh periods; white noise is matched to it (default 1)",
-    )
+    _noise_options(p, "deterministic", 0.03)
     p.add_argument("--realisations", type=int, default=1, help="realisations per eps (default 1)")
 
 
@@ -254,10 +261,7 @@ def _small_noise_command(add) -> None:
         "results",
     )
     lin.add_argument("--eps", nargs="+", type=float, default=[0.2], help="one eps, or the branch's (default 0.2)")
-    lin.add_argument("--model", default="helical", choices=("helical", "spur"))
-    lin.add_argument("--noise", nargs="+", default=["constant"], metavar="READING[@TARGET][=SIGMA]")
-    lin.add_argument("--sigma", type=float, default=0.01, help="noise intensity sigma (default 0.01)")
-    lin.add_argument("--tau", type=float, default=1.0, help="OU correlation time in mesh periods (default 1)")
+    _noise_options(lin, "constant", 0.01)
     lin.add_argument("--points", type=int, default=64, help="grid points a mesh period (default 64)")
 
 
@@ -535,22 +539,10 @@ def _sweep(args, progress, log) -> int:
     from stochgear.core.status import status_summary
     from stochgear.runs.sweep import SweepConfig, local_cluster, run_sweep
 
-    config = SweepConfig(
-        eps=_eps_grid(args.eps),
-        sigmas=args.sigmas,
-        readings=args.readings,
-        realisations=args.realisations,
-        tau_periods=args.tau,
-        transient=args.transient,
-        record=args.record,
-        steps_per_period=args.steps_per_period,
-        lyapunov=args.lyapunov,
-        initial=args.initial,
-        model=args.model,
-        seed=args.seed,
-        eps_chunk=args.eps_chunk,
-        realisation_chunk=args.realisation_chunk,
-    )
+    # the sweep command's options carry SweepConfig's field names; --eps is a grid, --tau in mesh periods
+    given = ("sigmas", "readings", "realisations", "transient", "record", "steps_per_period", "lyapunov")
+    given += ("initial", "model", "seed", "eps_chunk", "realisation_chunk")
+    config = SweepConfig(eps=_eps_grid(args.eps), tau_periods=args.tau, **{name: getattr(args, name) for name in given})
     if args.scheduler is not None and args.workers is not None:
         raise BadInput("give --scheduler or --workers, not both")
     client = None

@@ -496,6 +496,29 @@ class Problem:
         run = {name: getattr(self, name) for name in RUN_FIELDS}  # the keys are sorted in the text
         return make_manifest(analysis, **self.inputs, noise=self.noise.describe(), method=self.method, **run, **extra)
 
+    def attrs(self, analysis: str, title: str, **extra) -> dict:
+        """The attributes every analysis's Dataset starts from: its title, the model and the manifest.
+
+        Parameters
+        ----------
+        analysis : str
+            The analysis's name, as :meth:`manifest` records it.
+        title : str
+            What the Dataset holds; the title reads ``"stochgear <title>, <model>"``.
+        **extra
+            The analysis's own settings, for :meth:`manifest`.
+
+        Returns
+        -------
+        dict
+            ``{"title", "model", "manifest"}``; the analysis adds its own attributes to it.
+        """
+        return {
+            "title": f"stochgear {title}, {self.model}",
+            "model": self.model,
+            "manifest": self.manifest(analysis, **extra),
+        }
+
 
 def build_problem(system, values=None, run=None, *, parameter: str | None = None) -> Problem:
     """Check the inputs of a run and lay out its cases; raises ``ValueError`` naming the argument.

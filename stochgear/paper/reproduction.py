@@ -171,6 +171,7 @@ def reproduce(
             small = small_noise_section(study.params, diagram, noisy)
             study.folder.dataset("small_noise_along.nc", small.along)
             study.folder.figure("small_noise_spread.png", small.figure())
+            study.folder.figure("small_noise_band.png", small.band_figure())
         onset_eps, onset, stats = study.other_readings()
         sensitivity = study.unknowns()
         coexisting = study.coexisting()

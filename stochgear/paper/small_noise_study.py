@@ -15,7 +15,7 @@ from stochgear.analysis.statistics import cloud_spread
 from stochgear.core.run import Run
 from stochgear.models.gear.params import GearParams
 from stochgear.noise.readings import ConstantSample, WhiteNoise
-from stochgear.plotting.diagrams import plot_spread_against_prediction
+from stochgear.plotting.predictions import plot_diagrams_over_band, plot_spread_against_prediction
 
 #: the quiet branch the prediction follows (the report's "eps < 0.3" median is taken on it), every ``STRIDE``-th
 #: eps of the diagram
@@ -40,6 +40,8 @@ class SmallNoiseResult:
         ``ahead``.
     measured : dict of float to ndarray
         Per sigma, the measured spread on ``along``'s eps.
+    noisy : dict of float to xarray.Dataset
+        The diagrams for each sigma the spreads were measured on.
     report : str
         The Markdown section.
     """
@@ -48,11 +50,12 @@ class SmallNoiseResult:
     at_02: dict
     rows: list
     measured: dict
+    noisy: dict
     report: str
 
     def figure(self):
         """The measured spreads per unit sigma over the prediction, the departures marked
-        (:func:`~stochgear.plotting.diagrams.plot_spread_against_prediction`).
+        (:func:`~stochgear.plotting.predictions.plot_spread_against_prediction`).
 
         Returns
         -------
@@ -60,6 +63,16 @@ class SmallNoiseResult:
         """
         departures = {r["sigma"]: r["departure"] for r in self.rows}
         return plot_spread_against_prediction(self.along, self.measured, departures)
+
+    def band_figure(self):
+        """The diagrams for each sigma about the quiet orbit, over the predicted bands
+        (:func:`~stochgear.plotting.predictions.plot_diagrams_over_band`).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        return plot_diagrams_over_band(self.along, self.noisy)
 
 
 def small_noise_section(params: GearParams, diagram: xr.Dataset, noisy: dict) -> SmallNoiseResult:
@@ -109,7 +122,7 @@ def small_noise_section(params: GearParams, diagram: xr.Dataset, noisy: dict) ->
                 **{k: warning[k] for k in ("departure", "end", "ahead")},
             }
         )
-    return SmallNoiseResult(along, at_02, rows, curves, _report(along, at_02, rows))
+    return SmallNoiseResult(along, at_02, rows, curves, dict(noisy), _report(along, at_02, rows))
 
 
 def _report(along: xr.Dataset, at_02: dict, rows: list) -> str:
@@ -143,7 +156,8 @@ def _report(along: xr.Dataset, at_02: dict, rows: list) -> str:
         "Predicted contact loss at eps = 0.2 (the sigma at which the 3-sigma band of x9 first reaches the "
         "backlash b): " + ", ".join(f"{name} {value:.4f}" for name, value in contact.items()) + ". "
         f"Largest multiplier modulus on the branch: {largest:.4f}. `small_noise_spread.png` draws the measured "
-        "spreads per unit sigma over the prediction along the branch.",
+        "spreads per unit sigma over the prediction along the branch; `small_noise_band.png` draws each "
+        "diagram's section samples about the orbit over the predicted 1-, 2- and 3-sigma bands.",
     ]
     return "\n".join(lines) + "\n"
 

@@ -4,6 +4,7 @@ style of :mod:`stochgear.plotting.style`.
 * :mod:`~stochgear.plotting.diagrams`: bifurcation diagrams, exponents, sweeps, continuation;
 * :mod:`~stochgear.plotting.responses`: Poincare sections, phase portraits, time histories, spectra, densities;
 * :mod:`~stochgear.plotting.attractors`: basins, basin fractions, residence times;
+* :mod:`~stochgear.plotting.predictions`: the small-noise prediction beside Monte Carlo;
 * :mod:`~stochgear.plotting.axes`: the helpers the figures share.
 """
 
@@ -21,7 +22,6 @@ _EXPORTS = by_module(
             "plot_critical_eps",
             "plot_noisy_beside_deterministic",
             "plot_sigma_diagrams",
-            "plot_spread_against_prediction",
             "plot_lle_distributions",
             "plot_tau_sweep",
             "plot_indicator_curves",
@@ -40,6 +40,7 @@ _EXPORTS = by_module(
             "plot_joint_density",
             "plot_psd",
         ),
+        "predictions": ("plot_spread_against_prediction", "plot_diagrams_over_band"),
         "attractors": ("attractor_colours", "plot_basins", "plot_basin_fractions", "plot_residence"),
     },
 )

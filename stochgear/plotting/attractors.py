@@ -58,6 +58,7 @@ def plot_basins(ds, *, names=None, colours=None, ax=None, title: str | None = No
     Returns
     -------
     matplotlib.figure.Figure
+        The figure of ``ax`` (a new one by default): the basin picture and its legend of attractors.
     """
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
@@ -105,6 +106,7 @@ def plot_basin_fractions(ds, *, names=None, folds=(), ax=None, title: str | None
     Returns
     -------
     matplotlib.figure.Figure
+        One panel: each attractor's fraction with its interval band, the folds as vertical lines.
     """
     fig, ax = figure_axes(ax, figsize=(6.4, 4))
     labels = _attractor_names(ds, names)
@@ -153,6 +155,7 @@ def plot_residence(
     Returns
     -------
     matplotlib.figure.Figure
+        The residence panel, and with ``fits`` the Arrhenius panel beside it.
     """
     panels = 2 if fits else 1
     fig, axes = plt.subplots(1, panels, figsize=(5.2 * panels, 4), constrained_layout=True, squeeze=False)

@@ -59,6 +59,7 @@ def plot_bifurcation(
     Returns
     -------
     matplotlib.figure.Figure
+        The diagram's figure (``ax``'s figure when one is given).
     """
     if kind not in ("poincare", "maxima"):
         raise ValueError(f"kind must be 'poincare' or 'maxima'; got {kind!r}")
@@ -97,6 +98,7 @@ def plot_lle(ds, *, ax=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The exponent's figure, with the zero line drawn.
     """
     if "lle" not in ds:
         raise ValueError("the Dataset has no 'lle': use bifurcation(..., lyapunov=True) or lyapunov()")
@@ -145,6 +147,7 @@ def plot_bifurcation_lle(ds, *, kind: str = "poincare", title: str | None = None
     Returns
     -------
     matplotlib.figure.Figure
+        Two rows sharing the eps axis: the diagram on top, the exponent below.
     """
     fig, (top, bottom) = plt.subplots(
         2, 1, figsize=(8, 6.5), sharex=True, constrained_layout=True, gridspec_kw={"height_ratios": [2.2, 1]}
@@ -190,6 +193,7 @@ def plot_sweeps(up, down, *, differ=None, meaning: str = "where they settle diff
     Returns
     -------
     matplotlib.figure.Figure
+        The sweep up on top, the sweep down beneath, on shared axes.
     """
     eps = up.eps.values
     if not np.array_equal(eps, down.eps.values):
@@ -234,6 +238,7 @@ def plot_pd_bifurcation(stats, *, parameter=None, title: str | None = None):
     Returns
     -------
     matplotlib.figure.Figure
+        Two rows on one eps axis: the P panel (modes) and the D panel (exponent).
     """
     dim = stats.modes.dims[0]
     x = stats[dim].values if parameter is None else np.asarray(parameter, dtype=float)
@@ -285,6 +290,7 @@ def plot_critical_eps(curves: dict, *, ax=None):
     Returns
     -------
     matplotlib.figure.Figure
+        A single panel of critical eps with bootstrap intervals per reading.
     """
     fig, ax = figure_axes(ax)
     sigmas = np.unique(np.concatenate([c.sigma.values for c in curves.values()]))
@@ -328,6 +334,7 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
     Returns
     -------
     matplotlib.figure.Figure
+        Eight panels in two rows of four.
     """
     fig, axes = plt.subplots(2, 4, figsize=(16, 7.5), constrained_layout=True)
     for c in range(4):  # each column's rows on one scale; the exponents' realisation axes apart
@@ -416,6 +423,7 @@ def plot_sigma_diagrams(deterministic, diagrams: dict, *, kind: str = "poincare"
     Returns
     -------
     matplotlib.figure.Figure
+        One row per diagram, the deterministic one first, all on one eps axis.
     """
     n = 1 + len(diagrams)
     fig, axes = plt.subplots(n, 1, figsize=(8, 1.9 * n + 0.6), sharex=True, sharey=True, constrained_layout=True)
@@ -437,44 +445,6 @@ def plot_sigma_diagrams(deterministic, diagrams: dict, *, kind: str = "poincare"
 
 
 @styled
-def plot_spread_against_prediction(along, measured: dict, departures: dict | None = None, *, ax=None):
-    """The spread of noisy diagrams per unit sigma against the small-noise prediction along the branch.
-
-    Parameters
-    ----------
-    along : xarray.Dataset
-        A :func:`~stochgear.analysis.small_noise.linear_response_along` result (its ``spread_per_sigma``,
-        first reading).
-    measured : dict of float to ndarray
-        ``{sigma: spread (n_cases,)}`` on ``along``'s cases, each to be divided by its sigma.
-    departures : dict of float to float or None
-        ``{sigma: case}`` where each departs from the prediction
-        (:func:`~stochgear.analysis.small_noise.early_warning`), marked by a vertical line.
-    ax : matplotlib.axes.Axes or None
-        Draw into it (default: a new figure).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    fig, ax = figure_axes(ax, (7.5, 4))
-    case = next(iter(along.spread_per_sigma.dims))
-    grid = along[case].values
-    ax.plot(grid, along.spread_per_sigma.isel(reading=0).values, color=REFERENCE, lw=1.6, label="predicted")
-    for i, (sigma, spread) in enumerate(measured.items()):
-        ax.plot(grid, np.asarray(spread) / sigma, "o", ms=3, color=colour(i), label=f"measured, sigma = {sigma:g}")
-        where = (departures or {}).get(sigma, np.nan)
-        if np.isfinite(where):
-            ax.axvline(where, color=colour(i), lw=0.8, ls="--")
-    ax.set_xlabel(f"{case} (the swept parameter)")
-    ax.set_ylabel("Poincare spread per unit sigma")
-    ax.set_title("spread of the noisy diagrams against the linear response; dashed: departure by > 20 %")
-    ax.legend(fontsize=8, loc="upper left")
-    note_if_empty(ax)
-    return fig
-
-
-@styled
 def plot_lle_distributions(lle_by_label: dict, *, eps: float, reference: float | None = None, ax=None):
     """The per-realisation largest Lyapunov exponent at one eps, one row of dots per noise reading, its median marked.
 
@@ -492,6 +462,7 @@ def plot_lle_distributions(lle_by_label: dict, *, eps: float, reference: float |
     Returns
     -------
     matplotlib.figure.Figure
+        A dot strip per reading.
     """
     fig, ax = figure_axes(ax, (7, 0.6 * len(lle_by_label) + 2))
     rng = np.random.default_rng(0)
@@ -528,6 +499,7 @@ def plot_tau_sweep(sweep, *, ax=None):
     Returns
     -------
     matplotlib.figure.Figure
+        Critical eps against tau on a log axis, the constant-sample and deterministic values as dashed lines.
     """
     fig, ax = figure_axes(ax, (7, 4.2))
     tau = sweep.tau_periods.values
@@ -571,6 +543,7 @@ def plot_indicator_curves(study, *, lines: str = "perturbation", title: str | No
     Returns
     -------
     matplotlib.figure.Figure
+        One row of panels, an indicator each, against eps.
     """
     names = [v for v in study.data_vars if study[v].dims == (lines, "eps")]
     fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.6), constrained_layout=True, squeeze=False)
@@ -621,6 +594,7 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
     Returns
     -------
     matplotlib.figure.Figure
+        The branches' figure; stable parts solid, unstable dashed, the located points marked.
     """
     own = ax is None
     fig, ax = figure_axes(ax, (9, 5))
@@ -707,6 +681,7 @@ def plot_continuation_overview(cont, diagram=None, *, window=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The whole range on top and, with ``window``, its enlargement beneath.
     """
     fig, axes = plt.subplots(
         2 if window is not None else 1,

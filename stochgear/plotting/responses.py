@@ -43,6 +43,7 @@ def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, a
     Returns
     -------
     matplotlib.figure.Figure
+        The section cloud's figure.
     """
     case = case_of(ds, eps)
     x, y = default_pair(ds, x, y)
@@ -78,6 +79,7 @@ def plot_peak_histogram(ds, eps=None, *, ax=None, bins: int = 40):
     Returns
     -------
     matplotlib.figure.Figure
+        A histogram panel of the maxima, counted over every realisation.
     """
     case = case_of(ds, eps)
     fig, ax = figure_axes(ax)
@@ -112,6 +114,7 @@ def plot_phase_portrait(sim, eps=None, *, x: str | None = None, y: str | None = 
     Returns
     -------
     matplotlib.figure.Figure
+        The portrait's figure, the trajectory as one line.
     """
     sel = select_case(sim, eps)
     x, y = default_pair(sim, x, y)
@@ -146,6 +149,7 @@ def plot_time_history(sim, eps=None, *, coordinate: str | None = None, periods: 
     Returns
     -------
     matplotlib.figure.Figure
+        A panel of the coordinate against dimensionless time.
     """
     sel = select_case(sim, eps)
     coordinate = coordinate or sim.attrs.get("response", str(sim.state.values[0]))
@@ -191,6 +195,7 @@ def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, orders: float
     Returns
     -------
     matplotlib.figure.Figure
+        The spectrum on a log amplitude axis, against mesh orders.
     """
     sel = select_case(sim, eps)
     coordinate = coordinate or sim.attrs.get("response", str(sim.state.values[0]))
@@ -232,6 +237,7 @@ def plot_overview(sim, eps=None, *, title: str | None = None):
     Returns
     -------
     matplotlib.figure.Figure
+        A 2 x 2 grid of the four panels, titled by the case.
     """
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), constrained_layout=True)
     plot_time_history(sim, eps, ax=axes[0, 0])
@@ -260,6 +266,7 @@ def plot_density(stats, eps=None, *, ax=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The densities' panel, one colour per eps with its mode count in the legend.
     """
     fig, ax = figure_axes(ax)
     dim = stats.density.dims[0]
@@ -312,6 +319,7 @@ def plot_joint_density(stats, eps=None, *, ax=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The joint density as a log-scaled colour map with its colour bar.
     """
     if "joint_density" not in stats:
         raise ValueError("the Dataset has no 'joint_density': pass joint=(q1, q2)")
@@ -356,6 +364,7 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The PSD on a log axis, the mesh harmonics as dashed lines.
     """
     dim = case_dim(spectrum)
     sel = case_of(spectrum, eps)
