@@ -30,6 +30,10 @@ import types
 
 import numpy as np
 
+#: the suffix that :func:`solvers.kernel_cache.distinguish` adds to a compiled function's qualified name (its
+#: content's digest); a fingerprint reads the name without it, so tagging changes no fingerprint
+NAME_TAG = "__v"
+
 # top-level packages whose code is described by their version (in the key), not by their source
 LIBRARIES = frozenset({"builtins", "math", "cmath", "operator", "numpy", "numba", "llvmlite"})
 
@@ -89,6 +93,45 @@ def fingerprint(*parts) -> str | None:
     except Unfingerprintable:
         return None
     return describer.hash.hexdigest()
+
+
+def reached_dispatchers(dispatcher) -> list:
+    """Every numba dispatcher ``dispatcher`` calls, itself first, followed through closure cells and the
+    globals its code names (library code left out), each once.
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+
+    Returns
+    -------
+    list of numba dispatchers
+    """
+    found, seen, stack = [], set(), [dispatcher]
+    while stack:
+        value = stack.pop()
+        if id(value) in seen:
+            continue
+        seen.add(id(value))
+        if _is_dispatcher(value):
+            found.append(value)
+            fn = value.py_func
+        elif isinstance(value, types.FunctionType) and not _library_name(value.__module__):
+            fn = value
+        elif isinstance(value, (tuple, list)):
+            stack.extend(value)
+            continue
+        else:
+            continue
+        for cell in fn.__closure__ or ():
+            try:
+                stack.append(cell.cell_contents)
+            except ValueError:
+                pass
+        for name in _code_names(fn.__code__):
+            if name in fn.__globals__:
+                stack.append(fn.__globals__[name])
+    return found
 
 
 def _library_name(module_name: str | None) -> bool:
@@ -169,7 +212,7 @@ class _Describer:
             return
         self.seen[key] = len(self.seen)
         self.keep.append(fn)
-        self.write("function", fn.__qualname__)
+        self.write("function", fn.__qualname__.partition(NAME_TAG)[0])  # the name before any content tag
         if options is not None:  # sets in canonical order: their repr follows the per-process string hash
             self.write(
                 "options",

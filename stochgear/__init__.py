@@ -42,6 +42,7 @@ _EXPORTS = by_module(
         "models.gear.forms": ("HELICAL", "SPUR", "GearModel", "get_model"),
         "analysis.orbits": ("continuation", "continued_orbit", "periodic_orbit"),
         "analysis.small_noise": ("linear_response",),
+        "analysis.barriers": ("escape",),
         "analysis.passage": ("first_passage",),
         "models.gear.params": ("GearParams",),
         "analysis.periodicity": ("classify",),

@@ -283,3 +283,36 @@ def test_a_progress_bar_says_why_it_waits_until_it_first_moves():
     assert here.bar.desc == "simulate" and here.bar.n == 5
     here.close()
     assert ProgressBar.open(False, 10, "off") is None
+
+
+MONODROMY = """
+import json, sys
+import numpy as np
+from stochgear.analysis.orbits import period_map
+from stochgear.models.examples import double_well
+
+pm = period_map(double_well(), parameter="force")
+x = np.array([1.0, 0.0])
+if sys.argv[1] == "values":
+    print(json.dumps(pm(x, 0.0, derivatives=False).x_end.tolist()))
+else:
+    print(json.dumps(np.diag(pm(x, 0.0).monodromy).tolist()))
+"""
+
+
+@pytest.mark.slow  # compiles two kernels on purpose, in separate processes
+def test_two_variants_of_one_kernel_stored_by_different_processes_keep_their_own_code(tmp_path):
+    """The adaptive kernel without and with variational columns, compiled in two processes, then both loaded
+    in a third: the monodromy at the well (1, 0) of the double well over 0.25 is diag(e^-0.5, e^-0.25)."""
+    env = dict(os.environ, STOCHGEAR_CACHE_DIR=str(tmp_path / "cache"), NUMBA_NUM_THREADS="1")
+
+    def call(what):  # numpydoc ignore=GL08
+        out = subprocess.run(
+            [sys.executable, "-c", MONODROMY, what], env=env, capture_output=True, text=True, timeout=600, check=False
+        )
+        assert out.returncode == 0, out.stderr
+        return json.loads(out.stdout.strip().splitlines()[-1])
+
+    call("values")  # stores the kernel without variational columns
+    for _ in range(2):  # compiles and stores the one with them; then loads both
+        np.testing.assert_allclose(call("monodromy"), np.exp([-0.5, -0.25]), rtol=1e-8)

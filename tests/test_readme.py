@@ -15,9 +15,10 @@ def test_readme_has_examples():
     assert len(BLOCKS) >= 2
 
 
-# blocks that compile a kernel no fast check needs, or continue a branch (seconds), run in the slow set
+# blocks that compile a kernel no fast check needs, continue a branch or minimise an action (seconds) run in
+# the slow set
 OWN_KERNEL = ("sg.first_passage(", 'target="w"', "solvers.System(")
-SLOW = (*OWN_KERNEL, "sg.continuation(")
+SLOW = (*OWN_KERNEL, "sg.continuation(", "sg.escape(")
 
 
 @pytest.mark.parametrize(

@@ -18,7 +18,7 @@ OWN_KERNELS = {"duffing_simulate", "duffing_first_passage", "duffing_stationary_
 
 
 # the analyses 0.1 did not have: their reruns are checked where they are tested (tests/test_small_noise.py)
-SINCE_0_2 = {"linear_response", "linear_response_along"}
+SINCE_0_2 = {"linear_response", "linear_response_along", "escape"}
 
 
 def test_every_analysis_that_stamps_a_manifest_has_a_stored_result():

@@ -5,6 +5,8 @@
 * :mod:`~stochgear.analysis.indicators`: stationary statistics and stochastic bifurcation indicators;
 * :mod:`~stochgear.analysis.orbits`: periodic orbits, Floquet multipliers and continuation;
 * :mod:`~stochgear.analysis.small_noise`: the small-noise covariance of a periodic orbit, without Monte Carlo;
+* :mod:`~stochgear.analysis.barriers` (with :mod:`~stochgear.analysis.action`): minimum-action escape paths
+  and barriers;
 * :mod:`~stochgear.analysis.passage`: first-passage times;
 * :mod:`~stochgear.analysis.attractors`, :mod:`~stochgear.analysis.basin`,
   :mod:`~stochgear.analysis.transitions`: attractors, basins and basin fractions, noise-induced switching;
@@ -21,8 +23,9 @@ _EXPORTS = by_module(
         "response": ("simulate", "bifurcation", "hysteresis"),
         "exponents": ("lyapunov", "two_trajectory_lle"),
         "indicators": ("stationary_statistics",),
-        "orbits": ("periodic_orbit", "continuation"),
+        "orbits": ("periodic_orbit", "continued_orbit", "continuation"),
         "small_noise": ("linear_response",),
+        "barriers": ("escape",),
         "passage": ("first_passage",),
         "basin": ("basins", "basin_fractions"),
         "transitions": ("switching",),

@@ -1,0 +1,325 @@
+r"""Minimum-action escape from a stable periodic orbit, for every reading of "random perturbation": the
+barrier ``Delta W`` that sets the Arrhenius law ``log tau ~ Delta W / sigma^2``, the most probable escape
+path and the noise history that drives it.
+
+For small noise of strength ``sigma`` the probability of a path is ``exp(-S / sigma^2)`` to leading order
+(Freidlin-Wentzell), and the mean residence on an attractor grows as ``exp(Delta W / sigma^2)``, ``Delta W``
+the least action of a path from the attractor to its basin's boundary. For a periodically forced system
+the boundary is the stable manifold of the saddle-type periodic orbit between the attractors, and the least
+action is that of a path from the stable orbit to the saddle orbit. Each reading defines its own action:
+
+* **white noise** (``WhiteNoise(s, target=p)``, Ito or Stratonovich: the same at leading order), the
+  optimal-control form ``S = 1/2 int |u|^2 dt`` subject to ``x' = f(x, t) + g(x, t) u``, ``g = df/dp``. The
+  noise acts along one direction of the state: rank-deficient, which is why the control form is used rather
+  than a metric on the state's velocity;
+* **coloured noise** (``Coloured(sigma, tau)``): the state augmented by the OU offset ``y`` of the parameter,
+  ``x' = f(x, t; p + y)``, ``y' = -y / tau + sqrt(2 / tau) u``, so that the white noise drives ``y`` alone;
+  both ends have ``y = 0``;
+* **per-cycle resampling** (``PerCycle(sigma)``): the discrete action ``1/2 sum_k eta_k^2`` over the section
+  map, ``x_{k+1} = P(x_k; p + eta_k)``, one control a forcing period;
+* **a constant sample** (``ConstantSample(sigma)``, the paper's reading): the orbit survives a draw as long
+  as ``p + eta`` stays short of the fold where it ends, so ``Delta W = eta*^2 / 2`` with ``eta* = |fold - p|``
+  exactly (a Gaussian tail); the fraction of realisations off the orbit is that tail at each sigma
+  (:func:`off_orbit_fraction`);
+* **several noises at once** (a ``Combined`` of white and coloured noises): one path with a control for each,
+  the action the sum of the parts' ``1/2 int u^2``, each scaled by its strength relative to the largest.
+
+**The method** (:mod:`stochgear.analysis.action`): direct shooting on the control, which is held over each
+RK4 step of the path; the end condition (the saddle orbit's state after the given number of forcing periods,
+at the same phase) by an augmented Lagrangian; the gradient by the discrete adjoint of the same RK4 steps,
+through the system's compiled drift, Jacobian and noise direction. Shooting handles a rank-deficient noise
+and a time-periodic drift as they are (the control has as many entries as the noise), needs no metric on the
+state, and the adjoint of the integrator is exact for the discrete path, kinks of the backlash included (the
+vector field is continuous there; its Jacobian is taken on each side). The start is at ``t0 = phase T`` on the
+stable orbit; as the horizon grows, the path rests on the stable orbit and near the saddle for free, so the
+action converges to the barrier whatever the phase, and the escape's own phase is read off the noise history.
+
+The reported barrier is per unit ``sigma^2`` of the reading (``intensity^2`` for white noise): the slope of
+``log tau`` against ``1 / sigma^2``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from solvers.checks import check_int, check_real
+from solvers.periodic import Orbit
+from stochgear.analysis.action import ActionProblem, Controls, SectionActionProblem, least_action, least_action_section
+from stochgear.analysis.orbits import period_map
+from stochgear.core.manifest import stamp
+from stochgear.core.model import as_model
+from stochgear.core.problem import build_problem
+from stochgear.core.registry import analysis
+from stochgear.core.run import Run, as_run
+from stochgear.noise.combined import Combined
+from stochgear.noise.readings import Coloured, ConstantSample, PerCycle, WhiteNoise
+
+
+def _state(orbit, name: str, dim: int) -> np.ndarray:
+    """The section state of an :class:`Orbit` or an array, checked."""
+    x = np.asarray(orbit.x if isinstance(orbit, Orbit) else orbit, dtype=float)
+    if x.shape != (dim,) or not np.all(np.isfinite(x)):
+        raise ValueError(f"{name} must be a solvers.periodic.Orbit or a finite state of shape ({dim},)")
+    return x
+
+
+def _parts(noise) -> list:
+    """The noise's parts, checked to be readings the escape covers, one kind of action among them."""
+    parts = list(noise.models) if isinstance(noise, Combined) else [noise]
+    for part in parts:
+        if not isinstance(part, (WhiteNoise, Coloured, PerCycle, ConstantSample)):
+            raise ValueError(f"escape covers WhiteNoise, Coloured, PerCycle and ConstantSample; got {part!r}")
+    discrete = [p for p in parts if isinstance(p, (PerCycle, ConstantSample))]
+    if discrete and len(parts) > 1:
+        raise ValueError(
+            "several noises at once: escape takes white and coloured noises together (one continuous path); "
+            f"{type(discrete[0]).__name__} is computed on its own"
+        )
+    return parts
+
+
+def _strength(part) -> float:
+    return float(part.intensity if isinstance(part, WhiteNoise) else part.sigma)
+
+
+@analysis("escape")
+def escape(
+    system,
+    value: float | None = None,
+    run: Run | None = None,
+    *,
+    parameter: str | None = None,
+    start=None,
+    target=None,
+    periods: int = 20,
+    phase: float = 0.0,
+    fold: float | None = None,
+) -> xr.Dataset:
+    """The least action of an escape from the orbit ``start`` to the saddle orbit ``target`` under ``run.noise``.
+
+    Each reading's action is the module docstring's; the path starts on ``start`` at ``t0 = phase T`` and
+    ends on ``target`` ``periods`` forcing periods later, at the same phase.
+
+    Parameters
+    ----------
+    system, value, run, parameter
+        The model, the swept parameter's value, the run (its ``noise``: one reading, or a ``Combined`` of white
+        and coloured noises; its ``steps_per_period``, the RK4 steps a forcing period of the controlled path,
+        at least 8) and the swept parameter (:func:`~stochgear.core.problem.build_problem`).
+    start : solvers.periodic.Orbit or array_like (dim,)
+        The stable orbit left, or its state on the section at ``phase`` (a fixed point of the period map).
+    target : solvers.periodic.Orbit or array_like (dim,)
+        The saddle-type orbit on the basin's boundary (from :func:`~stochgear.analysis.orbits.continued_orbit`
+        on an unstable point of a continuation), or its state on the same section. Not needed for a constant
+        sample.
+    periods : int
+        The escape's horizon in forcing periods (``>= 1``); the action converges as it grows.
+    phase : float in [0, 1)
+        The section phase of ``start`` and ``target``.
+    fold : float or None
+        For a constant sample: the value of the swept parameter at which ``start``'s branch ends.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``barrier`` (per unit sigma^2 of the reading; the Arrhenius slope), ``exponent`` (``barrier /
+        sigma^2`` at the run's sigma), ``converged``, ``residual`` (the end condition's miss),
+        ``escape_phase`` (the phase in the forcing period where the noise is strongest), and over ``time``
+        ``path`` (time, state) and ``noise_history`` (time, noise) for the path-based readings; attribute
+        ``manifest``. A run that did not converge has ``converged = 0`` and ``barrier`` NaN, its residual kept.
+
+    Raises
+    ------
+    ValueError
+        Before any work: no noise or one escape does not cover, an unstable ``start``, a stable ``target``,
+        a ``start`` equal to ``target``, or a reading without a noise direction.
+    """
+    run = as_run(run)
+    if not run.noise.is_random:
+        raise ValueError("run.noise is needed: the escape is driven by a noise")
+    parts = _parts(run.noise)
+    periods = check_int(periods, "periods", 1)
+    steps_per_period = check_int(run.steps_per_period, "run.steps_per_period", 8)
+    phase = check_real(phase, "phase", low=0.0, high=1.0, high_open=True)
+    problem = build_problem(system, None if value is None else [value], run, parameter=parameter)
+    sys_, T = problem.system, problem.period
+    if isinstance(start, Orbit) and not start.stable:
+        raise ValueError("start must be a stable orbit: the escape leaves an attractor")
+    if isinstance(target, Orbit) and target.stable:
+        raise ValueError("target must be the saddle-type orbit on the basin's boundary; it is stable")
+    x_start = _state(start, "start", sys_.dim)
+    if isinstance(parts[0], ConstantSample):
+        result = _constant(parts[0], problem, fold)
+    else:
+        x_end = _state(target, "target", sys_.dim)
+        if np.allclose(x_start, x_end, rtol=1e-9, atol=1e-12):
+            raise ValueError("target is start: give the saddle orbit on the basin's boundary")
+        for part in parts:
+            if sys_.noise_direction is None:
+                raise ValueError(f"{sys_.name!r} defines no noise direction, which {part!r} needs")
+        if isinstance(parts[0], PerCycle):
+            result = _per_cycle(parts[0], system, problem, parameter, x_start, x_end, periods, phase)
+        else:
+            result = _continuous(parts, problem, x_start, x_end, periods, steps_per_period, phase)
+    result.attrs["manifest"] = problem.manifest(
+        "escape",
+        start=x_start,
+        target=None if target is None else _state(target, "target", sys_.dim),
+        periods=periods,
+        phase=phase,
+        fold=fold,
+    )
+    result.attrs |= {"model": problem.model, "forcing_period": float(T), "value": float(problem.cases[0])}
+    return stamp(result)
+
+
+def _continuous(parts, problem, x_start, x_end, periods, steps_per_period, phase) -> xr.Dataset:
+    """White and coloured noises: the controlled path over ``periods`` forcing periods."""
+    sys_, T = problem.system, problem.period
+    white = [p for p in parts if isinstance(p, WhiteNoise)]
+    coloured = [p for p in parts if isinstance(p, Coloured)]
+    ordered = white + coloured
+    reference = max(_strength(p) for p in ordered)
+    controls = Controls(
+        white_rows=tuple(p.target_row(sys_) for p in white),
+        coloured_rows=tuple(p.target_row(sys_) for p in coloured),
+        taus=tuple(float(p.tau) for p in coloured),
+        gains=tuple(_strength(p) / reference for p in ordered),
+    )
+    extra = np.zeros(len(coloured))  # the OU offsets: 0 on both orbits
+    steps = periods * steps_per_period
+    h = T / steps_per_period
+    t0 = phase * T
+    action = ActionProblem(
+        sys_,
+        problem.params[:, 0].copy(),
+        problem.constants,
+        controls,
+        np.r_[x_start, extra],
+        np.r_[x_end, extra],
+        t0,
+        h,
+        steps,
+    )
+    found = least_action(action)
+    times = t0 + h * np.arange(steps + 1)
+    strongest = int(np.argmax(np.sum(found.controls**2, axis=1)))
+    names = list(problem.system.state_names) + [f"y_{p.target}" for p in coloured]
+    labels = [f"{type(p).__name__}@{p.target}" for p in ordered]
+    return _dataset(
+        found,
+        reference,
+        ((times[strongest] + 0.5 * h) % T) / T,
+        {
+            "path": (("time", "coordinate"), found.path),
+            "noise_history": (("time_", "noise"), found.controls * np.asarray(controls.arrays()[3])),
+        },
+        {"time": times, "coordinate": names, "time_": times[:-1] + 0.5 * h, "noise": labels},
+    )
+
+
+def _per_cycle(part, system, problem, parameter, x_start, x_end, periods, phase) -> xr.Dataset:
+    """Per-cycle draws: one control a forcing period over the section map."""
+    model = as_model(system)
+    swept = parameter or model.default_parameter
+    if part.target != swept:
+        raise ValueError(
+            f"a per-cycle escape needs the noise on the swept parameter {swept!r}; it is on {part.target!r}"
+        )
+    pmap = period_map(system, parameter=parameter, phase=phase)
+    value = float(problem.cases[0])
+    found = least_action_section(SectionActionProblem(pmap, value, 1.0, x_start, x_end, periods))
+    T = problem.period
+    strongest = int(np.argmax(found.controls[:, 0] ** 2))
+    return _dataset(
+        found,
+        _strength(part),
+        phase,
+        {
+            "path": (("period", "coordinate"), found.path),
+            "noise_history": (("draw", "noise"), found.controls),
+            "strongest_draw": ((), strongest),
+        },
+        {
+            "period": np.arange(periods + 1) * T,
+            "coordinate": list(problem.system.state_names),
+            "draw": np.arange(periods),
+            "noise": [f"PerCycle@{part.target}"],
+        },
+    )
+
+
+def _constant(part, problem, fold) -> xr.Dataset:
+    """A constant sample: the Gaussian tail past the fold."""
+    if fold is None:
+        raise ValueError("a constant sample's escape needs fold=: the value where the start orbit's branch ends")
+    fold = check_real(fold, "fold")
+    distance = abs(fold - float(problem.cases[0]))
+    if distance == 0:
+        raise ValueError("fold is the value itself: the orbit has no margin to leave")
+    sigma = _strength(part)
+    barrier = 0.5 * distance**2
+    ds = xr.Dataset(
+        {
+            "barrier": ((), barrier, {"long_name": "least action per unit sigma^2: eta*^2 / 2"}),
+            "exponent": ((), barrier / sigma**2 if sigma > 0 else np.inf),
+            "eta_star": ((), distance, {"long_name": "the smallest draw that passes the fold"}),
+            "off_fraction": ((), off_orbit_fraction(distance, sigma, part.truncate)),
+            "converged": ((), np.int8(1)),
+            "residual": ((), 0.0),
+        }
+    )
+    ds.attrs |= {"reading": "ConstantSample", "fold": float(fold), "sigma": sigma, "truncate": float(part.truncate)}
+    return ds
+
+
+def off_orbit_fraction(eta_star: float, sigma, truncate: float = 3.0):
+    """The fraction of constant-sample realisations whose draw passes the fold, ``P(eta > eta*)``.
+
+    The draw is ``sigma z`` with ``z`` the standard normal truncated to ``[-a, a]`` by resampling:
+    ``P = (Phi(a) - Phi(eta* / sigma)) / (2 Phi(a) - 1)`` for ``eta* / sigma < a``, else 0.
+
+    Parameters
+    ----------
+    eta_star : float
+        The distance to the fold, ``> 0``.
+    sigma : float or array_like
+        The draw's sigma.
+    truncate : float
+        ``a`` (``inf`` for none).
+
+    Returns
+    -------
+    float or ndarray
+    """
+    sigma = np.asarray(sigma, dtype=float)
+    cdf = np.vectorize(lambda z: 0.5 * (1.0 + math.erf(z / math.sqrt(2.0))))
+    a = float(truncate)
+    with np.errstate(divide="ignore"):
+        z = np.where(sigma > 0, eta_star / np.where(sigma > 0, sigma, 1.0), np.inf)
+    top = 1.0 if math.isinf(a) else float(cdf(a))
+    mass = 2.0 * top - 1.0
+    out = np.where(z < a, (top - cdf(np.minimum(z, 40.0))) / mass, 0.0)
+    return float(out) if out.ndim == 0 else out
+
+
+def _dataset(found, sigma, escape_phase, variables, coords) -> xr.Dataset:
+    barrier = found.action if found.converged else np.nan
+    ds = xr.Dataset(
+        {
+            "barrier": ((), barrier, {"long_name": "least action per unit sigma^2 (the Arrhenius slope)"}),
+            "action": ((), found.action, {"long_name": "the action of the path found, converged or not"}),
+            "exponent": ((), barrier / sigma**2 if sigma > 0 else np.inf),
+            "converged": ((), np.int8(found.converged)),
+            "residual": ((), found.residual, {"long_name": "miss of the end condition"}),
+            "iterations": ((), found.iterations),
+            "escape_phase": ((), escape_phase, {"long_name": "phase of the strongest noise in the forcing period"}),
+            **variables,
+        },
+        coords=coords,
+    )
+    ds.attrs |= {"sigma": sigma, "message": found.message}
+    return ds
