@@ -134,6 +134,37 @@ def reached_dispatchers(dispatcher) -> list:
     return found
 
 
+def distinguish(dispatcher) -> bool:
+    """Give every function ``dispatcher`` calls a qualified name that says what it computes.
+
+    Numba names a compiled function by its qualified name and a counter of the process. The variants
+    that one factory builds (an adaptive kernel with and without variational columns, say) share the
+    qualified name of their inner functions; compiled in two processes, their stored object code can hold
+    one symbol name for two different functions, and a process that loads both links one variant's kernel
+    to the other's inner function. Each function's name gets the fingerprint of its own code and closure
+    (:data:`NAME_TAG` and 12 hex digits), so equal names mean equal code; a function
+    compiled before keeps the symbol it was compiled under in this process.
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+
+    Returns
+    -------
+    bool
+        Whether every function could be fingerprinted (otherwise the kernel is not stored).
+    """
+    for reached in reached_dispatchers(dispatcher):
+        fn = reached.py_func
+        if NAME_TAG in fn.__qualname__:
+            continue
+        key = fingerprint(reached)
+        if key is None:
+            return False
+        fn.__qualname__ = f"{fn.__qualname__}{NAME_TAG}{key[:12]}"
+    return True
+
+
 def _library_name(module_name: str | None) -> bool:
     return bool(module_name) and module_name.split(".")[0] in LIBRARIES
 

@@ -82,7 +82,7 @@ from .cache_files import (
     unpickle,
     untrusted_reason,
 )
-from .fingerprint import NAME_TAG, fingerprint, reached_dispatchers
+from .fingerprint import distinguish, fingerprint
 
 CACHE_DIR_ENV = "STOCHGEAR_CACHE_DIR"
 
@@ -445,37 +445,6 @@ class _FingerprintCache(FunctionCache):
             pass
         except ValueError as err:  # a bad STOCHGEAR_CACHE_MAX_MB: the entry is kept, the cap is not applied
             warnings.warn(f"{err}; the cache is not pruned", KernelCacheWarning, stacklevel=2)
-
-
-def distinguish(dispatcher) -> bool:
-    """Give every function ``dispatcher`` calls a qualified name that says what it computes.
-
-    Numba names a compiled function by its qualified name and a counter of the process. The variants
-    that one factory builds (an adaptive kernel with and without variational columns, say) share the
-    qualified name of their inner functions; compiled in two processes, their stored object code can hold
-    one symbol name for two different functions, and a process that loads both links one variant's kernel
-    to the other's inner function. Each function's name gets the fingerprint of its own code and closure
-    (:data:`solvers.fingerprint.NAME_TAG` and 12 hex digits), so equal names mean equal code; a function
-    compiled before keeps the symbol it was compiled under in this process.
-
-    Parameters
-    ----------
-    dispatcher : numba dispatcher
-
-    Returns
-    -------
-    bool
-        Whether every function could be fingerprinted (otherwise the kernel is not stored).
-    """
-    for reached in reached_dispatchers(dispatcher):
-        fn = reached.py_func
-        if NAME_TAG in fn.__qualname__:
-            continue
-        key = fingerprint(reached)
-        if key is None:
-            return False
-        fn.__qualname__ = f"{fn.__qualname__}{NAME_TAG}{key[:12]}"
-    return True
 
 
 def attach(dispatcher, *parts, description: str | None = None):

@@ -26,7 +26,7 @@ SETTLE = Settle(transient=160, record=8, max_period=4)  # 40 time units at the i
 FOLD = 2.0 / (3.0 * math.sqrt(3.0))  # |F| beyond which one well is gone
 MARKER = "from stochgear.models.examples import double_well"
 # the guide's block on the double well (tests/test_readme.py leaves it to this file, which checks its results)
-BLOCKS = [code for _, code in blocks(marker=MARKER)]
+BLOCKS = [code for name, code in blocks(marker=MARKER) if name.startswith("docs/guide/attractors.md")]
 
 
 @pytest.fixture(scope="module")

@@ -12,6 +12,7 @@ import stochgear as sg
 from stochgear.analysis.barriers import off_orbit_fraction
 from stochgear.models.examples import double_well
 from stochgear.noise.readings import ConstantSample, PerCycle, WhiteNoise
+from tests.doc_blocks import blocks, run_block
 from tests.test_escape_systems import MAIER_STEIN, UNDERDAMPED
 
 pytestmark = pytest.mark.slow
@@ -57,7 +58,7 @@ def test_per_cycle_draws_on_a_short_interval_approach_the_white_noise_barrier():
     """A draw of variance sigma^2 held over dt adds sigma^2 dt^2 of variance, white noise of intensity^2
     sigma^2 dt: the per-cycle barrier times dt tends to the white one, 1/2."""
     dt = 0.25
-    run = sg.Run(noise=PerCycle(0.1, target="force"))
+    run = sg.Run(noise=PerCycle(0.1, target="force"), steps_per_period=8)
     ds = sg.escape(double_well(interval=dt), 0.0, run, parameter="force", start=WELL, target=SADDLE, periods=40)
     assert ds.converged == 1
     assert float(ds.barrier) * dt == pytest.approx(0.5, rel=0.01)
@@ -100,3 +101,25 @@ def test_bad_inputs_are_refused_before_any_work():
     stable = sg.periodic_orbit(model, 0.0, parameter="force", transient=20)
     with pytest.raises(ValueError, match="target must be the saddle-type orbit"):
         sg.escape(model, 0.0, run, parameter="force", start=WELL, target=stable)
+
+
+def test_the_guides_example_prints_the_barrier_it_states():
+    (name, code), *_ = [(n, c) for n, c in blocks(marker="sg.escape(") if n.startswith("docs/guide/escape.md")]
+    run_block(code, name)
+
+
+def test_the_gears_white_noise_barrier_is_resolution_free_and_vanishes_at_the_upper_fold():
+    """The study's section at eps = 0.35: the white barrier at two horizons and two resolutions within 1 %,
+    falling towards zero across the band as the quiet orbit's fold nears; the constant sample's fold is the
+    continuation's and its predicted share off the orbit the truncated tail."""
+    from stochgear.paper.escape_study import escape_section
+
+    result = escape_section(sg.GearParams())
+    values = [r["barrier"] for r in result.checks]
+    assert np.ptp(values) < 0.01 * np.mean(values)
+    band = np.array([b for _, b in result.band])
+    assert np.all(np.diff(band) < 0) and band[-1] < 0.02 * band[0]
+    assert 0.41 < result.fold < 0.43
+    eta = float(result.barriers["constant"].eta_star)
+    assert eta == pytest.approx(result.fold - 0.35)
+    assert "| 0.06 | " in result.report and "## Why and how fast noise" in result.report

@@ -74,7 +74,7 @@ def _band(lost: bool = False) -> tuple:
         ds = data.diagram(eps, "period-1", realisations=6)
         scatter = rng.normal(0.0, 1.0, ds.poincare.shape) * (sigma * (1.0 + 2.0 * eps))[:, None, None]
         if sigma > 0.01:
-            scatter[eps > 0.3, :2] += 0.2
+            scatter[eps > 0.3, :2] += 0.9  # beyond the scale: drawn at the edge
         diagrams[sigma] = ds.assign(poincare=ds.poincare + scatter)
     return along, diagrams
 

@@ -10,7 +10,8 @@ coloured noise; the control ``u = (u_w, u_c)`` has one entry per white and per c
     x' = f(x, t; p + \sum_c y_c e_{r_c}) + \sum_w u_w\, g_w(x, t; p + \sum_c y_c e_{r_c}), \qquad
     y_c' = -y_c / \tau_c + \sqrt{2 / \tau_c}\, u_c,
 
-with ``g_w = d f / d p_{r_w}`` the noise direction of the white noise's parameter row ``r_w``. The noise
+with ``g_w = d f / d p_{r_w}`` the noise direction of the white noise's parameter row ``r_w``; a *held* row
+takes the control itself as its offset, ``p_r + u`` (a per-cycle draw, one value a forcing period). The noise
 enters through ``m`` directions of a ``dim + m_c`` dimensional state: rank-deficient whenever ``m`` is
 smaller, as for every noise on a parameter. The action of a path is ``1/2 int |u|^2 dt``.
 
@@ -47,14 +48,17 @@ class Controls:
         The parameter row of each coloured noise.
     taus : tuple of float
         Each coloured noise's correlation time, ``> 0``.
+    held_rows : tuple of int
+        Rows whose offset is the control itself, ``p + a u`` (a draw held over a forcing period).
     gains : tuple of float
-        Each control's strength relative to the reference one (white first, then coloured; default all 1):
+        Each control's strength relative to the reference one (white, coloured, then held; default all 1):
         several noises at once scale one small parameter.
     """
 
     white_rows: tuple = ()
     coloured_rows: tuple = ()
     taus: tuple = ()
+    held_rows: tuple = ()
     gains: tuple | None = None
 
     @property
@@ -65,10 +69,10 @@ class Controls:
         -------
         int
         """
-        return len(self.white_rows) + len(self.coloured_rows)
+        return len(self.white_rows) + len(self.coloured_rows) + len(self.held_rows)
 
     def arrays(self) -> tuple:
-        """The kernel's arguments: ``(white_rows, coloured_rows, taus, gains)`` as arrays.
+        """The kernel's arguments: ``(white_rows, coloured_rows, taus, held_rows, gains)`` as arrays.
 
         Returns
         -------
@@ -79,6 +83,7 @@ class Controls:
             np.asarray(self.white_rows, dtype=np.int64),
             np.asarray(self.coloured_rows, dtype=np.int64),
             np.asarray(self.taus, dtype=float),
+            np.asarray(self.held_rows, dtype=np.int64),
             gains,
         )
 
@@ -101,16 +106,19 @@ def _field_functions(system: solvers.System):
     n = system.dim
 
     @njit
-    def shifted(base, P, coloured, z):
-        """``P`` with each coloured row at ``base + y``."""
+    def shifted(base, P, coloured, held, gains, z, u):
+        """``P`` with each coloured row at ``base + y`` and each held row at ``base + a u``."""
         P[:, 0] = base
         for c in range(coloured.size):
             P[coloured[c], 0] = base[coloured[c]] + z[n + c]
+        first = u.size - held.size
+        for k in range(held.size):
+            P[held[k], 0] = base[held[k]] + gains[first + k] * u[first + k]
 
     @njit
-    def field(t, q, base, P, white, coloured, taus, gains, z, u, X, D, G, out):
+    def field(t, q, base, P, white, coloured, taus, held, gains, z, u, X, D, G, out):
         """``out = z'`` at ``(t, z)`` under the control ``u``."""
-        shifted(base, P, coloured, z)
+        shifted(base, P, coloured, held, gains, z, u)
         tt = time_terms(t, q)
         X[:, 0] = z[:n]
         drift(t, tt, q, P, X, D, 0)
@@ -150,9 +158,9 @@ def _field_functions(system: solvers.System):
                 X[j, 0] = x
 
     @njit
-    def transposed(t, q, base, P, white, coloured, taus, gains, z, u, lam, X, J, G, V, dG, M, gz, gu):
+    def transposed(t, q, base, P, white, coloured, taus, held, gains, z, u, lam, X, J, G, V, dG, M, gz, gu):
         """``gz = (dF/dz)^T lam`` and ``gu = (dF/du)^T lam`` at ``(t, z, u)``."""
-        shifted(base, P, coloured, z)
+        shifted(base, P, coloured, held, gains, z, u)
         tt = time_terms(t, q)
         X[:, 0] = z[:n]
         jacobian(t, tt, q, P, X, J, 0)
@@ -173,6 +181,10 @@ def _field_functions(system: solvers.System):
             direction(t, tt, q, P, X, G, 0, coloured[c])
             gz[n + c] = _dot(G, lam, n) - lam[n + c] / taus[c]
             gu[mw + c] = gains[mw + c] * math.sqrt(2.0 / taus[c]) * lam[n + c]
+        first = mw + coloured.size
+        for k in range(held.size):
+            direction(t, tt, q, P, X, G, 0, held[k])
+            gu[first + k] = gains[first + k] * _dot(G, lam, n)
 
     return field, transposed
 
@@ -183,7 +195,7 @@ def _make_kernels(system: solvers.System):
     n = system.dim
 
     @njit
-    def forward(t0, h, q, base, white, coloured, taus, gains, z0, U, stages):
+    def forward(t0, h, q, base, white, coloured, taus, held, gains, z0, U, stages):
         """Integrate from ``z0`` under ``U`` (N, m); ``stages`` (N, 4, dz) gets each step's stage states.
         Returns the end state and whether every state stayed finite."""
         dz = z0.size
@@ -194,20 +206,20 @@ def _make_kernels(system: solvers.System):
         for i in range(U.shape[0]):
             t, u = t0 + i * h, U[i]
             stages[i, 0] = z
-            field(t, q, base, P, white, coloured, taus, gains, z, u, X, D, G, k1)
+            field(t, q, base, P, white, coloured, taus, held, gains, z, u, X, D, G, k1)
             stages[i, 1] = z + 0.5 * h * k1
-            field(t + 0.5 * h, q, base, P, white, coloured, taus, gains, stages[i, 1], u, X, D, G, k2)
+            field(t + 0.5 * h, q, base, P, white, coloured, taus, held, gains, stages[i, 1], u, X, D, G, k2)
             stages[i, 2] = z + 0.5 * h * k2
-            field(t + 0.5 * h, q, base, P, white, coloured, taus, gains, stages[i, 2], u, X, D, G, k3)
+            field(t + 0.5 * h, q, base, P, white, coloured, taus, held, gains, stages[i, 2], u, X, D, G, k3)
             stages[i, 3] = z + h * k3
-            field(t + h, q, base, P, white, coloured, taus, gains, stages[i, 3], u, X, D, G, k4)
+            field(t + h, q, base, P, white, coloured, taus, held, gains, stages[i, 3], u, X, D, G, k4)
             z = z + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             if not np.all(np.isfinite(z)):
                 return z, False
         return z, True
 
     @njit
-    def backward(t0, h, q, base, white, coloured, taus, gains, U, stages, w_end, grad):
+    def backward(t0, h, q, base, white, coloured, taus, held, gains, U, stages, w_end, grad):
         """The adjoint of :func:`forward`: ``grad`` (N, m) gets ``d phi / d u_k`` for ``d phi / d z_N = w_end``.
         Returns ``d phi / d z_0``."""
         dz = w_end.size
@@ -215,6 +227,7 @@ def _make_kernels(system: solvers.System):
         P = np.empty((base.size, 1))
         X, G, V, dG = np.empty((n, 1)), np.empty((n, 1)), np.empty((n, 1)), np.empty((n, 1))
         J, M = np.zeros((n, n, 1)), np.empty((n, n))
+        work = (X, J, G, V, dG, M)
         gz, gu = np.empty(dz), np.empty(m)
         lam = w_end.copy()
         times = (0.0, 0.5, 0.5, 1.0)
@@ -227,27 +240,8 @@ def _make_kernels(system: solvers.System):
             carried = np.zeros(dz)  # the adjoint of k_s from stage s + 1
             for s in range(3, -1, -1):
                 b = h * weights[s] * lam + carried
-                transposed(
-                    t + times[s] * h,
-                    q,
-                    base,
-                    P,
-                    white,
-                    coloured,
-                    taus,
-                    gains,
-                    stages[i, s],
-                    u,
-                    b,
-                    X,
-                    J,
-                    G,
-                    V,
-                    dG,
-                    M,
-                    gz,
-                    gu,
-                )
+                at = t + times[s] * h
+                transposed(at, q, base, P, white, coloured, taus, held, gains, stages[i, s], u, b, *work, gz, gu)
                 total += gz
                 grad[i] += gu
                 if s > 0:
@@ -367,165 +361,108 @@ class ActionProblem:
 
 
 @dataclass(frozen=True)
-class SectionActionProblem:
-    """The per-cycle least-action problem: ``x_{k+1} = P(x_k; p + a eta_k)`` over ``steps`` forcing periods,
-    with the action ``1/2 sum_k eta_k^2`` (one control a period, ``h = 1``).
+class HeldActionProblem:
+    """Per-cycle draws: the controls of an :class:`ActionProblem` on held rows, one value a forcing period.
+
+    The draw ``eta_k`` shifts the held row over period ``k`` (``x' = f(x, t; p + eta_k)``), and the action is
+    ``1/2 sum_k eta_k^2``: one control a period, ``h = 1``.
 
     Attributes
     ----------
-    pmap : solvers.periodic.PeriodMap
-        The period map with the perturbed row free.
-    p : float
-        The row's unperturbed value.
-    gain : float
-        ``a``, the draw's scale (1: per unit sigma).
-    start, end : ndarray (dim,)
-        The section points left and reached.
-    steps : int
-        The forcing periods.
+    inner : ActionProblem
+        The path, its controls on ``held_rows`` only, over whole forcing periods.
+    per_period : int
+        The inner problem's steps a forcing period.
     """
 
-    pmap: object
-    p: float
-    gain: float
-    start: np.ndarray
-    end: np.ndarray
-    steps: int
+    inner: ActionProblem
+    per_period: int
     h = 1.0
-    controls = Controls(white_rows=(0,))  # one control
 
-    def integrate(self, U: np.ndarray) -> tuple[np.ndarray, list, bool]:
-        """The section points under the draws ``U`` (steps, 1).
-
-        Parameters
-        ----------
-        U : ndarray (steps, 1)
+    @property
+    def steps(self) -> int:
+        """The forcing periods.
 
         Returns
         -------
-        end : ndarray (dim,)
-        maps : list of solvers.periodic.MapValue
-            Each period's map, with its monodromy and parameter derivative.
-        finite : bool
+        int
         """
-        x, maps = self.start, []
-        for k in range(self.steps):
-            value = self.pmap(x, self.p + self.gain * float(U[k, 0]))
-            if not value.ok:
-                return np.full_like(x, np.nan), maps, False
-            maps.append(value)
-            x = value.x_end
-        return x, maps, True
+        return self.inner.steps // self.per_period
 
-    def path(self, maps: list, end: np.ndarray) -> np.ndarray:
-        """The section points, ``(steps + 1, dim)``.
+    @property
+    def controls(self) -> Controls:
+        """The inner problem's controls.
 
-        Parameters
-        ----------
-        maps : list of solvers.periodic.MapValue
-        end : ndarray (dim,)
+        Returns
+        -------
+        Controls
+        """
+        return self.inner.controls
+
+    @property
+    def start(self) -> np.ndarray:
+        """The state left.
 
         Returns
         -------
         ndarray
         """
-        return np.vstack([self.start[None, :], *(m.x_end[None, :] for m in maps)])
+        return self.inner.start
 
-    def gradient(self, U: np.ndarray, maps: list, w_end: np.ndarray) -> np.ndarray:
-        """``d phi / d U`` (steps, 1) by the adjoint of the maps: ``lambda_k = M_k^T lambda_{k+1}``.
-
-        Parameters
-        ----------
-        U : ndarray (steps, 1)
-        maps : list of solvers.periodic.MapValue
-        w_end : ndarray (dim,)
+    @property
+    def end(self) -> np.ndarray:
+        """The state reached.
 
         Returns
         -------
         ndarray
         """
-        grad, lam = np.empty_like(U), w_end
-        for k in range(self.steps - 1, -1, -1):
-            grad[k, 0] = self.gain * float(maps[k].d_parameter @ lam)
-            lam = maps[k].monodromy.T @ lam
-        return grad
+        return self.inner.end
 
+    def integrate(self, V: np.ndarray):
+        """The path under the draws ``V`` (periods, m), each held over its period.
 
-def section_jacobian(problem: SectionActionProblem, maps: list) -> np.ndarray:
-    """``d x_N / d eta`` (dim, steps): column ``k`` is ``a M_{N-1} ... M_{k+1} dP/dp (x_k)``.
+        Parameters
+        ----------
+        V : ndarray (periods, m)
 
-    Parameters
-    ----------
-    problem : SectionActionProblem
-    maps : list of solvers.periodic.MapValue
-        From :meth:`SectionActionProblem.integrate`.
+        Returns
+        -------
+        end, stages, finite
+            As :meth:`ActionProblem.integrate`.
+        """
+        return self.inner.integrate(np.repeat(V, self.per_period, axis=0))
 
-    Returns
-    -------
-    ndarray
-    """
-    J = np.empty((problem.start.size, problem.steps))
-    Q = np.eye(problem.start.size)
-    for k in range(problem.steps - 1, -1, -1):
-        J[:, k] = problem.gain * (Q @ maps[k].d_parameter)
-        Q = Q @ maps[k].monodromy
-    return J
+    def path(self, stages: np.ndarray, end: np.ndarray) -> np.ndarray:
+        """The states at the start of each period, and the end, ``(periods + 1, dz)``.
 
+        Parameters
+        ----------
+        stages : ndarray
+        end : ndarray (dz,)
 
-def least_action_section(
-    problem: SectionActionProblem, guess: np.ndarray | None = None, *, tol: float = 1e-7, iterations: int = 200
-) -> ActionPath:
-    r"""Minimise ``1/2 |eta|^2`` over the draws that take ``problem.start`` to ``problem.end``, by Gauss-Newton.
+        Returns
+        -------
+        ndarray
+        """
+        return self.inner.path(stages, end)[:: self.per_period]
 
-    Each step is the least-norm solution of the linearised end condition,
-    ``eta <- J^T (J J^T)^+ (J eta - c(eta))`` (``J`` from :func:`section_jacobian`), halved while the miss
-    ``|c|`` does not fall; its fixed point ``eta = J^T nu``, ``c = 0`` is the problem's optimality condition.
+    def gradient(self, V: np.ndarray, stages: np.ndarray, w_end: np.ndarray) -> np.ndarray:
+        """``d phi / d V``: the inner gradient summed over each period's steps.
 
-    Parameters
-    ----------
-    problem : SectionActionProblem
-    guess : ndarray (steps, 1) or None
-        The first draws (default: zero).
-    tol : float
-        The end residual accepted, relative to ``max(1, |end - start|)``.
-    iterations : int
-        The most Gauss-Newton steps.
+        Parameters
+        ----------
+        V : ndarray (periods, m)
+        stages : ndarray
+        w_end : ndarray (dz,)
 
-    Returns
-    -------
-    ActionPath
-        ``converged`` is False where the steps ran out or stalled.
-    """
-    eta = np.zeros(problem.steps) if guess is None else np.array(guess, dtype=float).reshape(problem.steps)
-    scale = max(1.0, float(np.linalg.norm(problem.end - problem.start)))
-    end, maps, finite = problem.integrate(eta[:, None])
-    evaluations, message, converged = 1, "", False
-    for _ in range(iterations):
-        c = end - problem.end
-        J = section_jacobian(problem, maps)
-        target = np.linalg.lstsq(J @ J.T, J @ eta - c, rcond=1e-12)[0]
-        step = J.T @ target - eta
-        if np.linalg.norm(c) <= tol * scale and np.linalg.norm(step) <= 1e-9 * max(1.0, np.linalg.norm(eta)):
-            converged, message = True, "the end condition is met and the draws are stationary"
-            break
-        for _ in range(30):
-            trial = eta + step
-            t_end, t_maps, t_finite = problem.integrate(trial[:, None])
-            evaluations += 1
-            miss = np.linalg.norm(t_end - problem.end) if t_finite else np.inf
-            if miss < max(np.linalg.norm(c), tol * scale) * 1.5 or miss <= tol * scale:
-                break
-            step *= 0.5
-        else:
-            message = "the Gauss-Newton step found no point nearer the end"
-            break
-        eta, end, maps, finite = trial, t_end, t_maps, t_finite
-    else:
-        message = f"no convergence in {iterations} steps"
-    residual = float(np.linalg.norm(end - problem.end))
-    converged = converged and finite
-    path = problem.path(maps, end)
-    return ActionPath(0.5 * float(eta @ eta), eta[:, None], path, residual, converged, evaluations, message)
+        Returns
+        -------
+        ndarray (periods, m)
+        """
+        U = np.repeat(V, self.per_period, axis=0)
+        grad = self.inner.gradient(U, stages, w_end)
+        return grad.reshape(self.steps, self.per_period, -1).sum(axis=1)
 
 
 @dataclass(frozen=True)
@@ -559,7 +496,7 @@ class ActionPath:
 
 
 def least_action(
-    problem: ActionProblem, guess: np.ndarray | None = None, *, tol: float = 1e-7, rounds: int = 12
+    problem: ActionProblem, guess: np.ndarray | None = None, *, tol: float = 1e-6, rounds: int = 12
 ) -> ActionPath:
     r"""Minimise the action over the controls that take ``problem.start`` to ``problem.end``.
 

@@ -15,8 +15,10 @@ action is that of a path from the stable orbit to the saddle orbit. Each reading
 * **coloured noise** (``Coloured(sigma, tau)``): the state augmented by the OU offset ``y`` of the parameter,
   ``x' = f(x, t; p + y)``, ``y' = -y / tau + sqrt(2 / tau) u``, so that the white noise drives ``y`` alone;
   both ends have ``y = 0``;
-* **per-cycle resampling** (``PerCycle(sigma)``): the discrete action ``1/2 sum_k eta_k^2`` over the section
-  map, ``x_{k+1} = P(x_k; p + eta_k)``, one control a forcing period;
+* **per-cycle resampling** (``PerCycle(sigma)``): the discrete action ``1/2 sum_k eta_k^2``, one draw a
+  forcing period held over it, ``x' = f(x, t; p + eta_k)``. The reading's draws are truncated at
+  ``+-truncate sigma``, so a path whose largest draw is ``eta_max`` exists only for ``sigma >= eta_max /
+  truncate`` (``largest_draw``): below that the truncated reading cannot escape at all;
 * **a constant sample** (``ConstantSample(sigma)``, the paper's reading): the orbit survives a draw as long
   as ``p + eta`` stays short of the fold where it ends, so ``Delta W = eta*^2 / 2`` with ``eta* = |fold - p|``
   exactly (a Gaussian tail); the fraction of realisations off the orbit is that tail at each sigma
@@ -47,10 +49,8 @@ import xarray as xr
 
 from solvers.checks import check_int, check_real
 from solvers.periodic import Orbit
-from stochgear.analysis.action import ActionProblem, Controls, SectionActionProblem, least_action, least_action_section
-from stochgear.analysis.orbits import period_map
+from stochgear.analysis.action import ActionProblem, Controls, HeldActionProblem, least_action
 from stochgear.core.manifest import stamp
-from stochgear.core.model import as_model
 from stochgear.core.problem import build_problem
 from stochgear.core.registry import analysis
 from stochgear.core.run import Run, as_run
@@ -161,7 +161,7 @@ def escape(
             if sys_.noise_direction is None:
                 raise ValueError(f"{sys_.name!r} defines no noise direction, which {part!r} needs")
         if isinstance(parts[0], PerCycle):
-            result = _per_cycle(parts[0], system, problem, parameter, x_start, x_end, periods, phase)
+            result = _per_cycle(parts[0], problem, x_start, x_end, periods, steps_per_period, phase)
         else:
             result = _continuous(parts, problem, x_start, x_end, periods, steps_per_period, phase)
     result.attrs["manifest"] = problem.manifest(
@@ -215,25 +215,29 @@ def _continuous(parts, problem, x_start, x_end, periods, steps_per_period, phase
         ((times[strongest] + 0.5 * h) % T) / T,
         {
             "path": (("time", "coordinate"), found.path),
-            "noise_history": (("time_", "noise"), found.controls * np.asarray(controls.arrays()[3])),
+            "noise_history": (("time_", "noise"), found.controls * np.asarray(controls.arrays()[-1])),
         },
         {"time": times, "coordinate": names, "time_": times[:-1] + 0.5 * h, "noise": labels},
     )
 
 
-def _per_cycle(part, system, problem, parameter, x_start, x_end, periods, phase) -> xr.Dataset:
-    """Per-cycle draws: one control a forcing period over the section map."""
-    model = as_model(system)
-    swept = parameter or model.default_parameter
-    if part.target != swept:
-        raise ValueError(
-            f"a per-cycle escape needs the noise on the swept parameter {swept!r}; it is on {part.target!r}"
-        )
-    pmap = period_map(system, parameter=parameter, phase=phase)
-    value = float(problem.cases[0])
-    found = least_action_section(SectionActionProblem(pmap, value, 1.0, x_start, x_end, periods))
-    T = problem.period
-    strongest = int(np.argmax(found.controls[:, 0] ** 2))
+def _per_cycle(part, problem, x_start, x_end, periods, steps_per_period, phase) -> xr.Dataset:
+    """Per-cycle draws: one control a forcing period, held over it (:class:`HeldActionProblem`)."""
+    sys_, T = problem.system, problem.period
+    controls = Controls(held_rows=(part.target_row(sys_),))
+    inner = ActionProblem(
+        sys_,
+        problem.params[:, 0].copy(),
+        problem.constants,
+        controls,
+        x_start,
+        x_end,
+        phase * T,
+        T / steps_per_period,
+        periods * steps_per_period,
+    )
+    found = least_action(HeldActionProblem(inner, steps_per_period))
+    draws = found.controls[:, 0]
     return _dataset(
         found,
         _strength(part),
@@ -241,11 +245,11 @@ def _per_cycle(part, system, problem, parameter, x_start, x_end, periods, phase)
         {
             "path": (("period", "coordinate"), found.path),
             "noise_history": (("draw", "noise"), found.controls),
-            "strongest_draw": ((), strongest),
+            "largest_draw": ((), float(np.max(np.abs(draws))), {"long_name": "largest |eta_k| of the path"}),
         },
         {
-            "period": np.arange(periods + 1) * T,
-            "coordinate": list(problem.system.state_names),
+            "period": phase * T + np.arange(periods + 1) * T,
+            "coordinate": list(sys_.state_names),
             "draw": np.arange(periods),
             "noise": [f"PerCycle@{part.target}"],
         },

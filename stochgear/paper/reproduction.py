@@ -45,6 +45,7 @@ from stochgear.noise.readings import ConstantSample
 from stochgear.paper.coexistence import FULL as COEXISTENCE
 from stochgear.paper.coexistence import coexistence_study
 from stochgear.paper.comparison import concat_readings, reading_findings
+from stochgear.paper.escape_study import escape_after
 from stochgear.paper.landmarks import (
     CASCADE_WINDOW,
     Landmark,
@@ -175,6 +176,7 @@ def reproduce(
         onset_eps, onset, stats = study.other_readings()
         sensitivity = study.unknowns()
         coexisting = study.coexisting()
+        escaping = coexisting and escape_after(coexisting, study.params, study.folder, study.stage)
 
     paper_rows = (
         paper_landmarks(diagram, up=up, down=down)
@@ -200,7 +202,7 @@ def reproduce(
         flagged,
         cont,
     )
-    for part in (small, sensitivity, coexisting):
+    for part in (small, sensitivity, coexisting, escaping):
         if part is not None:
             text += "\n\n" + part.report
     study.folder.text("report.md", text)
@@ -223,6 +225,7 @@ def reproduce(
         "small_noise": small,
         "sensitivity": sensitivity,
         "coexistence": coexisting,
+        "escape": escaping,
     }
 
 

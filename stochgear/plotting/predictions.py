@@ -76,7 +76,8 @@ def plot_diagrams_over_band(along, diagrams: dict, *, levels=(1, 2, 3)):
     Returns
     -------
     matplotlib.figure.Figure
-        A row per sigma on one case axis, the bands shaded from the widest, the samples as dots.
+        A row per sigma on one case axis, the bands shaded from the widest, the samples as dots (those
+        beyond 2.5 times the widest band as ticks at the edge).
     """
     case = next(iter(along.spread_per_sigma.dims))
     grid = along[case].values
@@ -97,11 +98,17 @@ def plot_diagrams_over_band(along, diagrams: dict, *, levels=(1, 2, 3)):
             ax.fill_between(grid[on], -half, half, color=REFERENCE, alpha=0.12 + 0.12 * j, lw=0, label=f"{k:g} sigma")
         cloud = ds.poincare.sel({case: grid[on]}, method="nearest").values  # (case, realisation, sample)
         deviation = cloud - centre[on][:, None, None]
-        xs = np.broadcast_to(grid[on][:, None, None], deviation.shape)
-        ax.plot(xs.ravel(), deviation.ravel(), ".", ms=1.5, color=colour(1), label="Monte Carlo")
+        xs = np.broadcast_to(grid[on][:, None, None], deviation.shape).ravel()
         widest = max(shades) * sigma * np.nanmax(unit[on], initial=0.0)
-        limit = 2.5 * widest if widest > 0 else 1.0  # the samples that left the band run off the scale
-        off = int(np.sum(np.abs(deviation) > limit))
+        limit = 2.5 * widest if widest > 0 else 1.0
+        values = deviation.ravel()
+        inside = np.abs(values) <= limit
+        off = int(np.sum(~inside & np.isfinite(values)))
+        ax.plot(xs[inside], values[inside], ".", ms=1.5, color=colour(1), label="Monte Carlo")
+        beyond = ~inside & np.isfinite(values)  # the samples that left the band, drawn at the edge
+        if beyond.any():
+            edge = 0.97 * limit * np.sign(values[beyond])
+            ax.plot(xs[beyond], edge, "|", ms=4, color=colour(2), label="beyond the scale")
         ax.set_ylim(-limit, limit)
         title = f"sigma = {sigma:g}: {ds.realisation.size} realisations; {off} samples beyond the scale"
         ax.set_title(title, fontsize="medium")

@@ -1,0 +1,234 @@
+"""The study's escape section: the least action of a switch off the quiet, non-impacting orbit at eps = 0.35
+under each reading (:func:`stochgear.escape`), the Arrhenius slopes it predicts beside the ones the
+coexistence study measured, the constant sample's predicted share off the orbit beside the measured one, and
+the white-noise barrier across the hysteresis band, which vanishes at the upper fold."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from solvers.periodic import ShootingError, shoot
+from stochgear.analysis.barriers import escape, off_orbit_fraction
+from stochgear.analysis.orbits import continuation, period_map
+from stochgear.core.run import Run
+from stochgear.models.gear.params import GearParams
+from stochgear.noise.readings import Coloured, ConstantSample, PerCycle, WhiteNoise
+from stochgear.paper.coexistence import constant_sample_check
+
+#: where the switching runs start, and the continuation that finds the quiet and saddle orbits there
+EPS, SPAN = 0.35, (0.25, 0.45)
+#: the horizons (forcing periods) and RK4 steps a mesh period of the gear's escapes: two of each, to show the
+#: action does not depend on them
+HORIZONS, RESOLUTIONS = (16, 24), (128, 256)
+#: the eps of the white-noise barrier across the band
+BAND = (0.30, 0.34, 0.38, 0.40, 0.41, 0.415)
+
+
+@dataclass
+class EscapeResult:
+    """What :func:`escape_section` computed.
+
+    Attributes
+    ----------
+    barriers : dict of str to xarray.Dataset
+        Per reading, the :func:`stochgear.escape` result at :data:`EPS` (the longer horizon).
+    checks : list of dict
+        The barrier of white noise at each horizon and resolution.
+    band : list of tuple
+        ``(eps, barrier)`` of white noise across the hysteresis band.
+    fold : float
+        The upper fold of the quiet branch.
+    report : str
+        The Markdown section.
+    """
+
+    barriers: dict
+    checks: list
+    band: list
+    fold: float
+    report: str
+
+
+def orbit_pair(params: GearParams, cont: xr.Dataset, eps: float):
+    """The stable quiet orbit and the saddle orbit at ``eps``, by Newton from the nearest points of ``cont``: the
+    quiet branch up to its first fold, the saddle branch from there to the next fold.
+
+    Parameters
+    ----------
+    params : GearParams
+    cont : xarray.Dataset
+        A period-1 :func:`~stochgear.analysis.orbits.continuation` over the hysteresis band.
+    eps : float
+
+    Returns
+    -------
+    quiet, saddle : solvers.periodic.Orbit
+    """
+    pmap = period_map(params)
+    values, stable = cont.eps.values, cont.stable.values.astype(bool)
+    first_unstable = int(np.argmax(~stable))  # the quiet branch ends at the upper fold, where the saddle begins
+    after = first_unstable + int(np.argmax(stable[first_unstable:]))  # ... and the saddle at the lower fold
+    quiet_points = np.arange(first_unstable)
+    saddle_points = np.arange(first_unstable, after)
+    quiet = quiet_points[np.argmin(np.abs(values[quiet_points] - eps))]
+    saddle = saddle_points[np.argmin(np.abs(values[saddle_points] - eps))]
+    return (
+        shoot(pmap, cont.fixed_point.values[quiet], eps, 1),
+        shoot(pmap, cont.fixed_point.values[saddle], eps, 1),
+    )
+
+
+def escape_section(params: GearParams, measured: dict | None = None, constant: dict | None = None) -> EscapeResult:
+    """The barriers at :data:`EPS` per reading, their checks, the band's barriers and the report section.
+
+    Parameters
+    ----------
+    params : GearParams
+    measured : dict or None
+        The coexistence study's Arrhenius fits, ``{reading: {"barrier", "barrier_stderr", ...}}``.
+    constant : dict or None
+        The coexistence study's constant-sample check, ``{sigma: (ended off, drawn past the fold, differ)}``.
+
+    Returns
+    -------
+    EscapeResult
+    """
+    cont = continuation(params, SPAN, max_period=1)
+    quiet, saddle = orbit_pair(params, cont, EPS)
+    folds = cont.bifurcation_eps.values[cont.bifurcation_kind.values == "fold"]
+    fold = float(folds[folds > EPS].min())
+    T = params.period
+    readings = {
+        "white (matched)": WhiteNoise.matched(0.02, T, target="eps"),
+        "coloured": Coloured(0.05, T, target="eps"),
+        "per-cycle": PerCycle(0.05, target="eps"),
+    }
+    barriers, checks = {}, []
+    for name, noise in readings.items():
+        barriers[name] = escape(
+            params,
+            EPS,
+            Run(noise=noise, steps_per_period=RESOLUTIONS[0]),
+            start=quiet,
+            target=saddle,
+            periods=HORIZONS[-1],
+        )
+    for periods in HORIZONS:
+        for steps in RESOLUTIONS:
+            if (periods, steps) == (HORIZONS[-1], RESOLUTIONS[0]):
+                ds = barriers["white (matched)"]
+            else:
+                run = Run(noise=readings["white (matched)"], steps_per_period=steps)
+                ds = escape(params, EPS, run, start=quiet, target=saddle, periods=periods)
+            checks.append({"periods": periods, "steps": steps, "barrier": float(ds.barrier)})
+    barriers["constant"] = escape(params, EPS, Run(noise=ConstantSample(0.05, target="eps")), start=quiet, fold=fold)
+    band = []
+    for eps in BAND:
+        try:
+            a, s = orbit_pair(params, cont, eps)
+        except ShootingError:
+            band.append((eps, float("nan")))
+            continue
+        run = Run(noise=readings["white (matched)"], steps_per_period=RESOLUTIONS[0])
+        band.append((eps, float(escape(params, eps, run, start=a, target=s, periods=HORIZONS[0]).barrier)))
+    report = _report(barriers, checks, band, fold, T, measured or {}, constant or {})
+    return EscapeResult(barriers, checks, band, fold, report)
+
+
+def escape_after(coexisting, params: GearParams, folder, stage) -> EscapeResult:
+    """:func:`escape_section` beside a coexistence study's measurements; writes each reading's Dataset.
+
+    Parameters
+    ----------
+    coexisting : stochgear.paper.coexistence.CoexistenceResult
+        Its Arrhenius fits, folds, quiet orbit and constant-sample switching runs.
+    params : GearParams
+    folder : stochgear.core.outputs.OutputFolder
+        Where ``escape_<reading>.nc`` is written.
+    stage : callable
+        The study's ``stage(name)`` context, which logs and times the work.
+
+    Returns
+    -------
+    EscapeResult
+    """
+    with stage("minimum-action escape"):
+        fold = min(f for f in coexisting.folds if f > EPS)
+        constant = constant_sample_check(coexisting.switching["constant"], EPS, fold, coexisting.quiet)
+        result = escape_section(params, coexisting.fits, constant)
+        for name, ds in result.barriers.items():
+            folder.dataset(f"escape_{name.split()[0]}.nc", ds)
+    return result
+
+
+def _slope(name: str, barrier: float, T: float) -> float:
+    """The Arrhenius slope against the coexistence study's sigma: white noise is at matched intensity
+    ``s = sigma sqrt(2 tau)``, ``tau = T``, so its slope in ``1 / sigma^2`` is the barrier per ``s^2`` over
+    ``2 T``."""
+    return barrier / (2.0 * T) if name.startswith("white") else barrier
+
+
+def _report(barriers, checks, band, fold, T, measured, constant) -> str:
+    lines = [
+        "## Why and how fast noise knocks the gear off its quiet orbit",
+        "",
+        f"The least action of a path from the quiet, non-impacting orbit at eps = {EPS} to the saddle orbit "
+        "between the folds (`stochgear.escape`: shooting on the noise history with the adjoint of its RK4 "
+        "steps) predicts the slope of log(mean residence) against 1/sigma^2 for each reading. The white "
+        "reading is at matched sigma, as in the switching runs above.",
+        "",
+        "| reading | barrier (per sigma^2 of the reading) | predicted slope | measured slope | measured / "
+        "predicted | converged | phase of the strongest noise |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    keys = {"white (matched)": "white", "coloured": "coloured", "per-cycle": "per-cycle"}
+    for name, key in keys.items():
+        ds = barriers[name]
+        barrier = float(ds.barrier)
+        slope = _slope(name, barrier, T)
+        fit = measured.get(key, {})
+        got = float(fit.get("barrier", np.nan))
+        ratio = got / slope if np.isfinite(got) and np.isfinite(slope) and slope > 0 else np.nan
+        lines.append(
+            f"| {name} | {_num(barrier)} | {_num(slope)} | {_num(got)} | {_num(ratio, '.2f')} | "
+            f"{'yes' if int(ds.converged) else f'no (residual {float(ds.residual):.1e})'} | "
+            f"{float(ds.escape_phase):.2f} |"
+        )
+    c = barriers["constant"]
+    lines += [
+        "",
+        f"The constant sample leaves the quiet orbit when its draw passes the upper fold at {fold:.4f}: "
+        f"eta* = {float(c.eta_star):.4f}, barrier eta*^2/2 = {float(c.barrier):.5f} per sigma^2, exact. "
+        "The share of realisations past the fold is the truncated Gaussian tail:",
+        "",
+        "| sigma | predicted off the quiet orbit | measured (ended off the quiet orbit) |",
+        "|---|---|---|",
+    ]
+    for sigma in sorted(constant) or (0.02, 0.04, 0.06, 0.08, 0.10):
+        predicted = off_orbit_fraction(float(c.eta_star), sigma, float(c.attrs["truncate"]))
+        got = constant.get(sigma, (np.nan,))[0]
+        lines.append(f"| {sigma:g} | {predicted:.1%} | {_num(got, '.1%')} |")
+    lines += [
+        "",
+        "The white-noise barrier (per s^2) does not depend on the horizon or the resolution: "
+        + ", ".join(f"{r['barrier']:.5f} ({r['periods']} periods, {r['steps']} steps a period)" for r in checks)
+        + ". Across the hysteresis band it falls to zero at the upper fold: "
+        + ", ".join(f"eps {e:g}: {_num(b)}" for e, b in band)
+        + ".",
+    ]
+    per_cycle = barriers["per-cycle"]
+    if "largest_draw" in per_cycle:
+        largest = float(per_cycle.largest_draw)
+        lines += [
+            "",
+            f"The per-cycle path's largest draw is {largest:.4f}; the reading truncates its draws at 3 sigma, so "
+            f"below sigma = {largest / 3:.4f} the truncated reading cannot take this path at all.",
+        ]
+    return "\n".join(lines) + "\n"
+
+
+def _num(value: float, spec: str = ".3e") -> str:
+    return "-" if not np.isfinite(value) else format(value, spec)
