@@ -148,6 +148,7 @@ def distinguish(dispatcher) -> bool:
     Parameters
     ----------
     dispatcher : numba dispatcher
+        A kernel about to be given the disk cache; it and every function it calls are named.
 
     Returns
     -------

@@ -78,6 +78,6 @@ def test_parametric_noise_on_a_forced_oscillators_stiffness_matches_monte_carlo(
     model = sg.Model(FORCED, params=(w, z, 0.4, 0.0), constants=(W,), period=2 * np.pi / W, x0=(0.0, 0.0))
     noise = WhiteNoise(s, target="w")  # g = (0, -2 w x - 2 z v): the deviation is driven by the orbit itself
     predicted = linear_response(model, w, sg.Run(noise=noise), parameter="w").section_covariance
-    measured = _section_covariance(model, w, noise, 100_000, parameter="w", record=1)  # 10^5 independent paths
+    measured = _section_covariance(model, w, noise, 100_000, parameter="w", record=2)  # 10^5 independent paths
     C = predicted.isel(reading=0, point=0).values
     np.testing.assert_allclose(np.diag(measured), np.diag(C), rtol=0.03)
