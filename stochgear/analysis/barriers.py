@@ -151,15 +151,16 @@ def escape(
     if isinstance(target, Orbit) and target.stable:
         raise ValueError("target must be the saddle-type orbit on the basin's boundary; it is stable")
     x_start = _state(start, "start", sys_.dim)
+    x_end = None if target is None else _state(target, "target", sys_.dim)
     if isinstance(parts[0], ConstantSample):
         result = _constant(parts[0], problem, fold)
     else:
-        x_end = _state(target, "target", sys_.dim)
+        if x_end is None:
+            raise ValueError(f"target is needed for {parts[0]!r}: the saddle orbit on the basin's boundary")
         if np.allclose(x_start, x_end, rtol=1e-9, atol=1e-12):
             raise ValueError("target is start: give the saddle orbit on the basin's boundary")
-        for part in parts:
-            if sys_.noise_direction is None:
-                raise ValueError(f"{sys_.name!r} defines no noise direction, which {part!r} needs")
+        if sys_.noise_direction is None:
+            raise ValueError(f"{sys_.name!r} defines no noise direction, which {parts[0]!r} needs")
         if isinstance(parts[0], PerCycle):
             result = _per_cycle(parts[0], problem, x_start, x_end, periods, steps_per_period, phase)
         else:
@@ -167,7 +168,7 @@ def escape(
     result.attrs["manifest"] = problem.manifest(
         "escape",
         start=x_start,
-        target=None if target is None else _state(target, "target", sys_.dim),
+        target=x_end,
         periods=periods,
         phase=phase,
         fold=fold,
