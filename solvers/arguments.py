@@ -37,6 +37,13 @@ class Options:
     chunk_size : int or None
         Paths per compiled call (default: :func:`solvers.chunks.chunk_size_for`; at most
         :data:`solvers.chunks.LANES` for fixed steps).
+    compile : {"optimised", "development", "auto"} or None
+        How the kernel is compiled (:mod:`solvers.development`): with the system's functions inlined
+        (``"optimised"``), or called through pointers from an engine compiled once per state dimension, so
+        that a changed drift compiles in about a second and runs several times slower (``"development"``);
+        ``"auto"`` takes the optimised kernel where it is compiled and development mode while the
+        system's functions keep changing. ``None``: the environment variable ``STOCHGEAR_COMPILE``, else
+        ``"optimised"``.
     """
 
     rtol: float = 1e-8
@@ -44,6 +51,7 @@ class Options:
     max_steps: int = 50_000_000
     bound: float = 1e6
     chunk_size: int | None = None
+    compile: str | None = None
 
 
 class Records(NamedTuple):

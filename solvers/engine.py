@@ -39,6 +39,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from . import development
 from .arguments import Options, fold_legacy, sort_noise, sort_records
 from .checks import check_int, check_memory, check_real
 from .chunks import LANES, chunk_size_for
@@ -453,9 +454,10 @@ def _batch_arguments(groups: tuple, sl: slice) -> tuple[tuple, list]:
     return tuple(args), cuts
 
 
-def _run_batches(kernel: Kernel, run: _Run, groups: tuple, chunk_size: int | None, progress) -> None:
-    """Call the kernel on batches of paths (one batch without ``progress``; 512 per thread with it,
-    ``progress(n_done)`` after each) and store each batch's outputs into the whole arrays."""
+def _run_batches(kernel: Kernel, run: _Run, constants: tuple, groups: tuple, chunk_size: int | None, progress) -> None:
+    """Call the kernel (with the ``constants`` it takes) on batches of paths (one batch without ``progress``;
+    512 per thread with it, ``progress(n_done)`` after each) and store each batch's outputs into the whole
+    arrays."""
     n = run.x0.shape[1]
     notice = kernel.compile_notice()
     if notice is not None:
@@ -466,7 +468,7 @@ def _run_batches(kernel: Kernel, run: _Run, groups: tuple, chunk_size: int | Non
         chunk = chunk_size or chunk_size_for(sl.stop - a)
         x0, params = np.ascontiguousarray(run.x0[:, sl]), np.ascontiguousarray(run.params[:, sl])
         args, cuts = _batch_arguments(groups, sl)
-        kernel(x0, params, run.constants, min(chunk, LANES) if run.fixed else chunk, args)
+        kernel(x0, params, constants, min(chunk, LANES) if run.fixed else chunk, args)
         for part, cut in cuts:
             part.store(sl, cut)
         if progress is not None:
@@ -601,6 +603,7 @@ def solve(
     samples, maxima, tangent, variational, moments, histograms, recorders = sort_records(record)
     noises, spec = _checked_noises(system, method, *sort_noise(noise))
     o = options
+    compile_mode = development.check_compile(o.compile)
     run = _check_run(system, x0, params, constants, t_span, method, dt, o.bound, o.max_steps, o.rtol, o.atol)
     chunk_size = o.chunk_size
     _check_noise(run, noises, samples, recorders)
@@ -612,27 +615,35 @@ def solve(
     X_end, status, steps = np.empty_like(run.x0), np.zeros(n, dtype=np.int8), np.full(n, run.n_steps, np.int64)
     step_parts = ()
     if run.fixed:
-        kernel = _fixed_step_kernel(
-            system,
-            spec.tableau,
-            method if noises.white else "rk",  # the redraw and the OU parameter run the RK kernel
-            noises.calculus == "stratonovich",
-            NV,
-            tuple(rec.record for rec in recorders),
-            bool(noises.ou),
-            len(noises.white) > 1,
-        )
+
+        def build(kernel_system):  # numpydoc ignore=GL08
+            return _fixed_step_kernel(
+                kernel_system,
+                spec.tableau,
+                method if noises.white else "rk",  # the redraw and the OU parameter run the RK kernel
+                noises.calculus == "stratonovich",
+                NV,
+                tuple(rec.record for rec in recorders),
+                bool(noises.ou),
+                len(noises.white) > 1,
+            )
+
         step_parts = tuple(_Part(*rec.arrays(dim, n, run.t0, run.dt), True) for rec in recorders)
         ends = _Part((run.bound, 16), (X_end, status), True)
         grid = _Part((run.t0, run.dt, run.n_steps))
         groups = (grid, sampled, peaks, piecewise, _noise_parts(run, noises), tangents)
         groups += (stats.moments, stats.histograms, step_parts, ends)
     else:
-        kernel = _adaptive_kernel(system, spec.tableau, NV if variational is not None else 0)
+
+        def build(kernel_system):  # numpydoc ignore=GL08
+            return _adaptive_kernel(kernel_system, spec.tableau, NV if variational is not None else 0)
+
         h0 = run.dt if run.dt is not None else (run.t1 - run.t0) / 1000.0
         grid = _Part((run.t0, run.t1, h0, run.rtol, run.atol, run.max_steps))
         groups = (grid, sampled, peaks, piecewise, _Part((run.bound,), (X_end, status, steps), True), tangents)
-    _run_batches(kernel, run, groups, chunk_size, progress)
+    needed = _called_functions(run, noises, NV, tangents, stats)
+    kernel, constants = development.kernel_and_constants(run.system, run.constants, compile_mode, build, needed)
+    _run_batches(kernel, run, constants, groups, chunk_size, progress)
     (S_out,), (mx_val, mx_time, mx_cnt) = sampled.per_path, peaks.per_path
     tangent_log = tangents.per_path[0] if tangent is not None else None
     V_end = tangents.per_path[-1] if variational is not None else None
@@ -661,6 +672,24 @@ def solve(
         ],
         recorded=[rec.result(part.per_path, bad) for rec, part in zip(recorders, step_parts)],
     )
+
+
+def _called_functions(run: _Run, noises: _Noises, NV: int, tangents: _Part, stats: _Statistics) -> frozenset:
+    """The functions of the system a run calls: the drift; the linearisation with tangent vectors or
+    variational columns; the noise direction under white noise or with a parameter column; its derivative
+    under white noise for every scheme but Euler-Maruyama, and with tangent vectors; the observables when a
+    statistics recorder asks for one."""
+    needed = {"drift"}
+    force = tangents.shared[-1]
+    if NV > 0:
+        needed |= {"tangent", "jacobian"}
+    if noises.white or (NV > 0 and force >= 0):
+        needed.add("noise_direction")
+    if noises.white and (run.method != "em" or NV > 0):
+        needed.add("noise_direction_jvp")
+    if stats.moments.shared[0]:
+        needed.add("observe")
+    return frozenset(needed)
 
 
 def _print_notice(message: str) -> None:

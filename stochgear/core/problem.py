@@ -35,7 +35,7 @@ from stochgear.noise.base import NoiseModel
 from stochgear.noise.combined import Combined
 
 # the fields of a Run that a Problem keeps as they are (its noise and method are resolved by build_problem)
-RUN_FIELDS = ("steps_per_period", "realisations", "first_realisation", "seed", "rtol", "atol", "bound")
+RUN_FIELDS = ("steps_per_period", "realisations", "first_realisation", "seed", "rtol", "atol", "bound", "compile")
 
 
 @dataclass(frozen=True)
@@ -74,6 +74,8 @@ class Problem:
         Attributes of the case coordinate.
     rtol, atol, bound : float
         Adaptive tolerances; a path leaving ``|x_k| <= bound`` is stopped and flagged.
+    compile : str
+        The engine's compile mode (:class:`~stochgear.core.run.Run`).
     model : str
         The model's (or the user system's) name.
     inputs : dict
@@ -101,6 +103,7 @@ class Problem:
     rtol: float
     atol: float
     bound: float
+    compile: str
     model: str
     source: ModelBase
     inputs: dict = field(repr=False)
@@ -371,7 +374,7 @@ class Problem:
             dt=self.dt,
             record=[*samples, maxima, tangent, moments, *histograms, *recorders],
             noise=[x for key in ("noise", "perturbation") for x in _as_sequence(engine.get(key))],
-            options=solvers.Options(rtol=self.rtol, atol=self.atol, bound=self.bound),
+            options=solvers.Options(rtol=self.rtol, atol=self.atol, bound=self.bound, compile=self.compile),
             progress=progress,
         )
         if any(on_phase):  # the phase sections back among the samples, in the order given (no fixed times)
@@ -494,6 +497,8 @@ class Problem:
             JSON.
         """
         run = {name: getattr(self, name) for name in RUN_FIELDS}  # the keys are sorted in the text
+        if run["compile"] == "optimised":  # recorded only where it is not the default (earlier digests hold)
+            del run["compile"]
         return make_manifest(analysis, **self.inputs, noise=self.noise.describe(), method=self.method, **run, **extra)
 
     def attrs(self, analysis: str, title: str, **extra) -> dict:

@@ -18,6 +18,7 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from solvers.checks import check_int, check_real
+from solvers.development import check_compile
 from solvers.random import check_seed
 from stochgear.noise.combined import check_noise
 
@@ -25,7 +26,18 @@ MAX_REALISATION = 2**62  # realisation indices stay well inside int64
 AVERAGING_FIELDS = ("transient", "periods", "batches", "warmup", "confidence")
 # the flat keywords of the earlier signatures that fold into an Averaging
 AVERAGING_KEYWORDS = {name: name for name in AVERAGING_FIELDS}
-FIELDS = ("noise", "realisations", "first_realisation", "seed", "method", "steps_per_period", "rtol", "atol", "bound")
+FIELDS = (
+    "noise",
+    "realisations",
+    "first_realisation",
+    "seed",
+    "method",
+    "steps_per_period",
+    "rtol",
+    "atol",
+    "bound",
+    "compile",
+)
 
 
 @dataclass(frozen=True)
@@ -53,6 +65,14 @@ class Run:
     bound : float
         A path whose state leaves ``|x_k| <= bound`` is stopped and flagged (status, NaN records); ``inf``
         for none.
+    compile : {"optimised", "development", "auto"} or None
+        How the engine compiles the kernel (:mod:`solvers.development`): ``"optimised"``, the system's
+        functions inlined (the fastest run, tens of seconds to compile a changed system);
+        ``"development"``, an engine compiled once per state dimension that calls the functions through
+        pointers (a changed drift compiles in about a second, the run is several times slower, the last bits
+        may differ); ``"auto"``, the optimised kernel where it is compiled and development mode while the
+        system's functions keep changing. ``None``: the environment variable ``STOCHGEAR_COMPILE``, else
+        ``"optimised"``. A manifest records a mode other than ``"optimised"``.
     progress : bool
         Show a progress bar.
     client : distributed.Client or None
@@ -74,6 +94,7 @@ class Run:
     rtol: float = 1e-9
     atol: float = 1e-11
     bound: float = 1e6
+    compile: str | None = None
     progress: bool = False
     client: object = field(default=None, repr=False, compare=False)
 
@@ -92,6 +113,7 @@ class Run:
             "rtol": check_real(self.rtol, "rtol", low=0.0, low_open=True),
             "atol": check_real(self.atol, "atol", low=0.0, low_open=True),
             "bound": check_real(self.bound, "bound", low=0.0, low_open=True, allow_inf=True),
+            "compile": check_compile(self.compile),
         }
         if not isinstance(self.progress, bool):
             raise ValueError(f"progress must be True or False; got {self.progress!r}")

@@ -418,7 +418,8 @@ def _call_from_manifest(record: dict) -> tuple:
     system, values = _system_from_inputs(inputs)
     kwargs = {}
     if "run" in accepted:
-        run = {k: inputs[k] for k in RUN_FIELDS if k in inputs}
+        # a manifest without a compile mode was run optimised, whatever STOCHGEAR_COMPILE says here
+        run = {k: inputs[k] for k in RUN_FIELDS if k in inputs} | {"compile": inputs.get("compile", "optimised")}
         kwargs["run"] = Run(**run | {"noise": from_description(inputs.get("noise"))})
     if "parameter" in accepted and inputs.get("parameter") is not None:
         kwargs["parameter"] = inputs["parameter"]
