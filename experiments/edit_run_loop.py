@@ -171,7 +171,8 @@ first = time.perf_counter()
 sol = run()
 again = time.perf_counter()
 print(json.dumps({"import": imported - start, "first": first - start, "run": again - first,
-                  "path_steps": m.N * m.STEPS, "ok": int((sol.status == 0).sum())}))
+                  "path_steps": m.N * m.STEPS, "ok": int((sol.status == 0).sum()),
+                  "mean_final": [float(v) for v in sol.final_state.mean(axis=1)]}))
 """
 
 
@@ -272,14 +273,15 @@ else:  # the helical gear, time-forced (spec: its constants and parameters, by n
     args = jnp.full(N, 0.3)
 t1 = steps * dt
 def one(y, a, key):
+    adjoint = dfx.RecursiveCheckpointAdjoint()
     if method == "rk4":
         terms, solver = dfx.ODETerm(f), dfx.Tsit5()
     else:
-        bm = dfx.VirtualBrownianTree(0.0, t1, tol=dt / 2, shape=(), key=key)
+        bm = dfx.UnsafeBrownianPath(shape=(), key=key)  # fixed steps: no tree needed
         terms = dfx.MultiTerm(dfx.ODETerm(f), dfx.ControlTerm(lambda t, y, a: g(t, y, a), bm))
-        solver = dfx.Euler()
+        solver, adjoint = dfx.Euler(), dfx.ForwardMode()  # no gradients here: nothing to checkpoint
     sol = dfx.diffeqsolve(terms, solver, 0.0, t1, dt, y, args=a, saveat=dfx.SaveAt(t1=True),
-                          stepsize_controller=dfx.ConstantStepSize(), max_steps=steps + 1)
+                          stepsize_controller=dfx.ConstantStepSize(), max_steps=steps + 1, adjoint=adjoint)
     return sol.ys[-1]
 keys = jax.random.split(jax.random.PRNGKey(0), N)
 run = jax.jit(jax.vmap(one))
@@ -289,7 +291,8 @@ first = time.perf_counter()
 out = run(y0, args, keys).block_until_ready()
 again = time.perf_counter()
 print(json.dumps({"import": imported - start, "first": first - start, "run": again - first,
-                  "path_steps": N * steps, "ok": int(jnp.isfinite(out).all(axis=1).sum())}))
+                  "path_steps": N * steps, "ok": int(jnp.isfinite(out).all(axis=1).sum()),
+                  "mean_final": [float(v) for v in out.mean(axis=0)]}))
 """
 
 

@@ -32,6 +32,7 @@ Examples::
     stochgear bifurcation --config run.toml --seed 3 # options from run.toml, the seed from the flag
     stochgear cache info                             # where the compiled kernels are, how many, how big, hits
     stochgear cache warm                             # compile the standard kernels once (a cluster image, CI)
+    stochgear cache warm --development 3 10          # ... and the development engines of these state dimensions
     stochgear cache clear                            # remove them
     stochgear rerun results/bifurcation.nc           # run a stored result again and compare (0 match, 1 differs)
 """

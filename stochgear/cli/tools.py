@@ -34,8 +34,18 @@ def cache_command(argv: list, log=print) -> int:
     )
     parser.add_argument("action", choices=("info", "clear", "warm", "verify"))
     parser.add_argument("--fix", action="store_true", help="verify: remove the damaged and untrusted files found")
+    parser.add_argument(
+        "--development",
+        nargs="+",
+        type=int,
+        default=(),
+        metavar="DIM",
+        help="warm: also build the development engines (compile='development') of these state dimensions",
+    )
     try:
         args = parser.parse_args(argv)
+        if any(d < 1 for d in args.development):
+            raise BadInput(f"--development takes state dimensions >= 1; got {list(args.development)}")
         directory = kernel_cache.cache_directory()
         limit = kernel_cache.max_bytes()
     except (BadInput, ValueError) as exc:
@@ -74,7 +84,7 @@ def cache_command(argv: list, log=print) -> int:
         from stochgear.runs.warmup import warm_cache
 
         t0 = time.perf_counter()
-        done = warm_cache(log)
+        done = warm_cache(log, development=args.development)
         log(
             f"warm: {done['compiled']} kernels compiled, {done['loaded']} loaded, in "
             f"{time.perf_counter() - t0:.1f} s; cache {directory}"
@@ -112,6 +122,8 @@ def rerun_command(argv: list, log=print) -> int:
     parser.add_argument("--save", metavar="FILE", help="also write the new result to FILE")
     try:
         args = parser.parse_args(argv)
+        if any(d < 1 for d in args.development):
+            raise BadInput(f"--development takes state dimensions >= 1; got {list(args.development)}")
         rules = Rules(mode=args.mode, rtol=args.rtol, atol=args.atol, alpha=args.alpha, z=args.z)
         if Path(args.file).is_dir():
             if args.save:

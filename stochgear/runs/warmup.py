@@ -20,6 +20,10 @@ import sys
 import time
 from collections.abc import Callable
 
+import numpy as np
+from numba import njit
+
+import solvers
 from solvers import kernel_cache
 from stochgear.analysis.exponents import lyapunov
 from stochgear.analysis.orbits import periodic_orbit
@@ -66,13 +70,71 @@ def standard_calls() -> list[tuple[str, Callable[[], object]]]:
     return calls
 
 
-def warm_cache(log: Callable[[str], None] = print) -> dict:
+@njit(inline="always")
+def _decay_time_terms(t, q):
+    return (0.0,)
+
+
+@njit(inline="always")
+def _decay(t, tt, q, P, X, D, j):
+    for k in range(X.shape[0]):
+        D[k, j] = -X[k, j]
+
+
+@njit(inline="always")
+def _first_row(t, tt, q, P, X, G, j, k):
+    G[0, j] = 1.0
+
+
+def development_calls(dims) -> list[tuple[str, Callable[[], object]]]:
+    """The calls that build the development engine (:mod:`solvers.development`) of each state dimension, for
+    ``rk4`` and ``em``, for a system without a Jacobian or observables.
+
+    Parameters
+    ----------
+    dims : sequence of int
+        The state dimensions.
+
+    Returns
+    -------
+    list of (str, callable)
+        ``(what, call)``.
+    """
+    calls = []
+    options = solvers.Options(compile="development")
+    for dim in dims:
+        system = solvers.System(
+            name=f"decay, dim {dim}",
+            state_names=tuple(f"x{k}" for k in range(dim)),
+            param_names=("p",),
+            constant_names=(),
+            drift=_decay,
+            time_terms=_decay_time_terms,
+            noise_direction=_first_row,
+        )
+        x0, P = np.ones((dim, 1)), np.zeros((1, 1))
+        noise = solvers.WhiteNoiseParam(param=0, sigma=np.full(1, 0.1), realisation=np.zeros(1, np.int64), seed=0)
+        for method, kw in (("rk4", {}), ("em", {"noise": noise})):
+            calls.append(
+                (
+                    f"development engine, dim {dim}, {method}",
+                    lambda system=system, x0=x0, P=P, method=method, kw=kw: solvers.solve(
+                        system, x0, P, (), t_span=(0.0, 1.0), method=method, dt=0.5, options=options, **kw
+                    ),
+                )
+            )
+    return calls
+
+
+def warm_cache(log: Callable[[str], None] = print, development=()) -> dict:
     """Run :func:`standard_calls`, so that later processes load their kernels from the disk cache.
 
     Parameters
     ----------
     log : callable
         Receives one line per call.
+    development : sequence of int
+        State dimensions whose development engines are built too (:func:`development_calls`).
 
     Returns
     -------
@@ -81,7 +143,7 @@ def warm_cache(log: Callable[[str], None] = print) -> dict:
     """
     seconds = {}
     before = dict(kernel_cache.STATS)
-    for what, call in standard_calls():
+    for what, call in standard_calls() + development_calls(development):
         misses = kernel_cache.STATS["misses"]
         t0 = time.perf_counter()
         call()
