@@ -1,6 +1,6 @@
 """A researcher's edit-run loop: the time to the first result of a new or edited system, both compile modes.
 
-    python experiments/edit_run_loop.py [--jax-python PATH] [--systems lorenz duffing gear] [--out FILE]
+    python experiments/edit_run_loop.py [--jax-python PATH] [--systems lorenz duffing gear] [--record FILE]
 
 Each measurement is a fresh process, timed from its start to its result, for three systems a user writes:
 
@@ -29,22 +29,22 @@ of Lorenz and Duffing and the gear's ODE are run by diffrax (``Tsit5`` and ``Eul
 step, ``vmap`` over the paths, ``jit``) in fresh processes: the first run (compile and run) and the run
 alone. diffrax keeps no compiled code between processes here, so each of its steps costs its first run.
 
-Prints a table and writes the measurements as JSON (``--out``, default
-``docs/benchmarks/edit_run_loop.json``), with the date and the machine.
+Prints a table per system and scheme; with ``--record FILE`` (``docs/benchmarks/edit_run_loop.json``) also
+writes them as a record file for the performance page, with the date, commit and machine.
 """
 
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from record import recording
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -125,7 +125,7 @@ from stochgear.models.gear import kernels
 
 @njit(inline="always")
 def drift(t, tt, q, P, X, D, j):
-    sg.HELICAL.system.drift(t, tt, q, P, X, D, j)
+    kernels.helical_drift(t, tt, q, P, X, D, j)
     u = kernels.backlash(X[8, j], P[kernels.P_B, j])
     D[9, j] -= {c} * u * u * u{extra}
 
@@ -332,18 +332,56 @@ def measure_diffrax(python: str, system: str, method: str) -> list[dict]:
     return rows
 
 
-def _table(rows: list[dict]) -> str:
-    lines = [
-        "| system | scheme | mode | step | first result (s) | of it, import (s) | run alone (s) | M path-steps/s |",
-        "|---|---|---|---|---|---|---|---|",
+COLUMNS = [
+    "system",
+    "scheme",
+    "mode",
+    "step",
+    "first result (s)",
+    "of it, import (s)",
+    "run alone (s)",
+    "M path-steps/s",
+]
+
+
+def _row(r: dict) -> list:
+    rate = r["path_steps"] / r["run"] / 1e6
+    return [
+        r["system"],
+        r["method"],
+        r["mode"],
+        r["step"],
+        round(r["first"], 2),
+        round(r["import"], 2),
+        round(r["run"], 3),
+        round(rate, 1),
     ]
+
+
+def _table(rows: list[dict]) -> str:
+    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    return "\n".join(lines + ["| " + " | ".join(str(v) for v in _row(r)) + " |" for r in rows])
+
+
+def tables(rows: list[dict]) -> list[dict]:
+    """The record's tables: every measurement, and the first results side by side."""
+    side = {}
     for r in rows:
-        rate = r["path_steps"] / r["run"] / 1e6
-        lines.append(
-            f"| {r['system']} | {r['method']} | {r['mode']} | {r['step']} | {r['first']:.2f} | {r['import']:.2f} "
-            f"| {r['run']:.3f} | {rate:.1f} |"
-        )
-    return "\n".join(lines)
+        side.setdefault((r["system"], r["method"], r["step"]), {})[r["mode"]] = round(r["first"], 2)
+    steps = ("new system", "second process", "edited constant", "edited drift")
+    summary = [
+        [system, method, step, *(marks.get(mode, "") for mode in ("optimised", "development", "diffrax"))]
+        for (system, method, step), marks in side.items()
+        if step in steps
+    ]
+    return [
+        {
+            "caption": "Time to the first result of a fresh process (s), by mode",
+            "columns": ["system", "scheme", "step", "optimised", "development", "diffrax"],
+            "rows": summary,
+        },
+        {"caption": "Every measurement", "columns": COLUMNS, "rows": [_row(r) for r in rows]},
+    ]
 
 
 def main() -> None:  # numpydoc ignore=GL08
@@ -351,26 +389,24 @@ def main() -> None:  # numpydoc ignore=GL08
     parser.add_argument("--jax-python", help="a Python with jax, jaxlib and diffrax")
     parser.add_argument("--systems", nargs="+", default=list(TEMPLATES), choices=list(TEMPLATES))
     parser.add_argument("--methods", nargs="+", default=["rk4", "em"], choices=["rk4", "em"])
-    parser.add_argument("--out", default=str(ROOT / "docs" / "benchmarks" / "edit_run_loop.json"))
+    parser.add_argument("--record", type=Path, default=None, help="also write the results as a record file (JSON)")
     args = parser.parse_args()
-    rows = []
-    with tempfile.TemporaryDirectory() as tmp:
-        workdir = Path(tmp)
-        for system in args.systems:
-            for method in args.methods:
-                for mode in ("optimised", "development"):
-                    rows += measure_stochgear(sys.executable, system, method, mode, workdir)
-                    print(_table(rows[-4:]), flush=True)
-                if args.jax_python and not (system == "gear" and method == "em"):
-                    rows += measure_diffrax(args.jax_python, system, method)
-    print(_table(rows))
-    record = {
-        "date": datetime.date.today().isoformat(),
-        "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.python_version()}",
-        "rows": rows,
-    }
-    Path(args.out).write_text(json.dumps(record, indent=1))
-    print(f"written {args.out}")
+    flags = ["--systems", *args.systems, "--methods", *args.methods]
+    flags += ["--jax-python", "PY"] if args.jax_python else []
+    command = "python experiments/edit_run_loop.py " + " ".join(flags)
+    title = "The edit-run loop: first results of a new and an edited system"
+    with recording(args.record, title=title, command=command) as out:
+        rows = []
+        with tempfile.TemporaryDirectory() as tmp:
+            workdir = Path(tmp)
+            for system in args.systems:
+                for method in args.methods:
+                    for mode in ("optimised", "development"):
+                        rows += measure_stochgear(sys.executable, system, method, mode, workdir)
+                    if args.jax_python and not (system == "gear" and method == "em"):
+                        rows += measure_diffrax(args.jax_python, system, method)
+                    print(_table([r for r in rows if r["system"] == system and r["method"] == method]), flush=True)
+        out += tables(rows)
 
 
 if __name__ == "__main__":

@@ -158,9 +158,16 @@ def warm_cache(log: Callable[[str], None] = print, development=()) -> dict:
     return {"seconds": seconds, "compiled": compiled, "loaded": loaded, "bytecode": written}
 
 
+@njit
+def _increment(x):
+    return x + 1
+
+
 def import_everything() -> int:
     """Import every module of stochgear and solvers (and so what they import: numpy, scipy, numba, xarray,
-    matplotlib), without running a kernel.
+    matplotlib), and what the first run imports on its way: numba's compiler (by compiling one tiny function)
+    and ``dask.array``, which xarray imports when it first checks whether an array is a dask array. No
+    kernel runs.
 
     Returns
     -------
@@ -176,6 +183,9 @@ def import_everything() -> int:
         for info in pkgutil.walk_packages(package.__path__, package.__name__ + "."):
             if not info.name.endswith("__main__"):
                 importlib.import_module(info.name)
+    _increment(1)
+    if importlib.util.find_spec("dask") is not None:
+        importlib.import_module("dask.array")
     return len(sys.modules)
 
 
