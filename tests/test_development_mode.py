@@ -139,3 +139,11 @@ def test_auto_takes_development_mode_while_a_systems_functions_keep_changing(mon
     assert development.choose("auto", second, not_compiled) == "development"
     assert development.choose("auto", second, _Kernel(None)) == "optimised"  # compiled already: the fast run
     assert development.choose("optimised", second, not_compiled) == "optimised"
+
+
+def test_cache_warm_refuses_a_dimension_below_one(capsys):
+    from stochgear.cli import EXIT_BAD_INPUT
+    from stochgear.cli.tools import cache_command
+
+    assert cache_command(["warm", "--development", "3", "0"]) == EXIT_BAD_INPUT
+    assert "--development takes state dimensions >= 1" in capsys.readouterr().err

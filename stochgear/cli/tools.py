@@ -122,8 +122,6 @@ def rerun_command(argv: list, log=print) -> int:
     parser.add_argument("--save", metavar="FILE", help="also write the new result to FILE")
     try:
         args = parser.parse_args(argv)
-        if any(d < 1 for d in args.development):
-            raise BadInput(f"--development takes state dimensions >= 1; got {list(args.development)}")
         rules = Rules(mode=args.mode, rtol=args.rtol, atol=args.atol, alpha=args.alpha, z=args.z)
         if Path(args.file).is_dir():
             if args.save:
