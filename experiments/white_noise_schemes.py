@@ -3,14 +3,15 @@ so the cost of a simulated mesh period.
 
     python experiments/white_noise_schemes.py [--paths 512] [--periods 8] [--repeats 8] [--record FILE.json]
 
-The gear (eps = 0.3) under white noise on ``eps`` (sigma 0.03), for ``em``, ``milstein``, ``heun`` and
-``srk``. Each scheme's least stable steps per mesh period comes from its drift tableau's linear stability
-limit at the gear's stiffest state (:func:`solvers.max_stable_step`, the rule the gear's model applies
-before a run); every scheme is timed at 2048 steps per period, where all are stable (a diverged path costs
-less than a live one, so a rate measured beyond the limit is not the scheme's). Prints the throughput (M
-path-steps/s by the process's CPU time, both threads, best of the repeats, the schemes interleaved) and its
-ratio to ``em``'s, and the cost of one mesh period of one path at the scheme's least stable step and at the
-gear's default 256 steps per period (where that is stable).
+The gear (eps = 0.3) under Ito white noise on ``eps`` (sigma 0.03), for ``em``, ``milstein`` and ``srk``
+(``heun`` integrates Stratonovich SDEs). Each scheme's least stable steps per mesh period comes from its
+drift tableau's linear stability limit at the gear's stiffest state (:func:`solvers.max_stable_step`, the
+rule the gear's model applies before a run); every scheme is timed at 2048 steps per period, where all are
+stable (a diverged path costs less than a live one, so a rate measured beyond the limit is not the
+scheme's). Prints the throughput (M path-steps per CPU-second: the process's CPU time over both threads,
+best of the repeats, the schemes interleaved) and its ratio to ``em``'s, and the CPU time of one mesh period
+of one path at the scheme's least stable step and at the gear's default 256 steps per period (where that
+is stable).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import solvers
 import stochgear as sg
 from stochgear.models.gear.forms import HELICAL
 
-SCHEMES = ("em", "milstein", "heun", "srk")
+SCHEMES = ("em", "milstein", "srk")  # the Ito schemes (heun integrates Stratonovich SDEs)
 TIMED_STEPS = 2048  # steps per period where every scheme is stable
 DEFAULT_STEPS = 256
 
