@@ -428,7 +428,8 @@ def kernel_and_constants(system: System, constants: tuple, mode: str, build, nee
     constants : tuple
         ``constants``, or in development mode the callables (:func:`pointers`).
     """
-    note_system(system)
+    if mode != "optimised":  # the history auto reads: kept by the runs that may take development mode
+        note_system(system)
     mode = choose(mode, system, build(system)) if mode == "auto" else mode
     if mode == "development":
         return build(stand_in_for(system)), pointers(system, constants, needed)

@@ -347,3 +347,15 @@ def test_spur_branches_are_each_kept_once():
             used[e] += int(starts_here) + int(ends_here)
         assert any(abs(eps[0] - e) < 1e-3 for e in pd)  # every period-2 branch starts at a period-doubling
     assert max(used.values()) == 1 and sum(used.values()) >= 3, used
+
+
+def test_bifurcation_points_are_the_tables_values_of_one_kind_in_order(tree):
+    from stochgear.analysis.orbits import bifurcation_points
+
+    folds = bifurcation_points(tree, "fold")
+    assert folds == sorted(
+        float(e) for k, e in zip(tree.bifurcation_kind.values, tree.bifurcation_eps.values) if k == "fold"
+    )
+    assert len(folds) >= 2 and any(0.25 < f < 0.30 for f in folds) and any(0.40 < f < 0.45 for f in folds)
+    with pytest.raises(ValueError, match="kind must be one of"):
+        bifurcation_points(tree, "saddle-node")

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import numpy as np
 import xarray as xr
-from scipy.special import stdtrit  # the t quantile (scipy.stats costs a second to import)
 
 import solvers
 from solvers.checks import check_int, check_real
@@ -35,6 +34,14 @@ BATCHES = Averaging.batches  # batch means for the per-path standard error
 
 
 UNIT = "1 / dimensionless time"
+
+
+def _t_quantile(dof, p):
+    """Student's t quantile (``scipy.special.stdtrit``; imported here, on first use: a run that reports no
+    interval does not pay its 0.1 s, and ``scipy.stats`` would cost a second)."""
+    from scipy.special import stdtrit
+
+    return stdtrit(dof, p)
 
 
 def exponents_from_logs(logs: np.ndarray, interval: float, batches: int = BATCHES) -> dict:
@@ -101,7 +108,7 @@ def confidence_interval(values: np.ndarray, axis: int, confidence: float = 0.95)
     if R < 2:
         nan = np.full(mean.shape, np.nan)
         return mean, nan, nan
-    half = stdtrit(R - 1, 0.5 + confidence / 2) * v.std(axis=-1, ddof=1) / np.sqrt(R)
+    half = _t_quantile(R - 1, 0.5 + confidence / 2) * v.std(axis=-1, ddof=1) / np.sqrt(R)
     return mean, mean - half, mean + half
 
 
@@ -129,7 +136,7 @@ def lle_variables(lle: np.ndarray, stderr: np.ndarray, dim: str, batches: int, c
     if lle.shape[1] >= 2:
         mean, low, high = confidence_interval(lle, axis=1, confidence=confidence)
     else:
-        half = stdtrit(batches - 1, 0.5 + confidence / 2) * stderr[:, 0]
+        half = _t_quantile(batches - 1, 0.5 + confidence / 2) * stderr[:, 0]
         mean, low, high = lle[:, 0], lle[:, 0] - half, lle[:, 0] + half
     return {
         "lle": ((dim, "realisation"), lle, {"long_name": "largest Lyapunov exponent", "units": UNIT}),

@@ -484,6 +484,33 @@ def _dataset(
     return stamp(ds)
 
 
+def bifurcation_points(ds: xr.Dataset, kind: str) -> list[float]:
+    """The parameter values of the located points of one kind in a :func:`continuation` result.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`continuation` result.
+    kind : str
+        One of :data:`KIND_LABELS` (``"fold"``, ``"period-doubling"``, ``"neimark-sacker"``,
+        ``"branch-point"``).
+
+    Returns
+    -------
+    list of float
+        In increasing order.
+
+    Raises
+    ------
+    ValueError
+        For another ``kind``.
+    """
+    if kind not in KIND_LABELS:
+        raise ValueError(f"kind must be one of {tuple(KIND_LABELS)}; got {kind!r}")
+    name = ds.attrs.get("parameter", "eps")
+    return sorted(row[name] for row in bifurcation_table(ds) if row["kind"] == kind)
+
+
 def bifurcation_table(ds: xr.Dataset) -> list[dict]:
     """The located points of a :func:`continuation` result as rows, by parameter value.
 

@@ -50,6 +50,7 @@ def run_escape(args, noise, log, bad_input) -> int:
     """
 
     import stochgear
+    from stochgear.analysis.orbits import bifurcation_points
     from stochgear.core.outputs import OutputFolder
     from stochgear.noise.readings import ConstantSample
     from stochgear.paper.escape_study import SPAN, orbit_pair
@@ -59,7 +60,7 @@ def run_escape(args, noise, log, bad_input) -> int:
         raise bad_input("--model: escape follows the helical gear's quiet and saddle orbits; got " + args.model)
     params = stochgear.GearParams()
     cont = stochgear.continuation(params, SPAN, max_period=1)
-    folds = sorted(float(e) for k, e in zip(cont.bifurcation_kind.values, cont.bifurcation_eps.values) if k == "fold")
+    folds = bifurcation_points(cont, "fold")
     if len(folds) < 2 or not folds[0] < args.eps < folds[-1]:
         raise bad_input(f"--eps must lie between the folds {[round(f, 4) for f in folds]}, where the orbits coexist")
     quiet, saddle = orbit_pair(params, cont, args.eps)

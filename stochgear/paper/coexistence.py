@@ -32,7 +32,7 @@ import solvers
 from stochgear import plotting as figures
 from stochgear.analysis.attractors import attractors_from_dataset, match_orbits
 from stochgear.analysis.basin import Settle, basin_fractions, basins
-from stochgear.analysis.orbits import continuation
+from stochgear.analysis.orbits import bifurcation_points, continuation
 from stochgear.analysis.transitions import arrhenius_fit, switching
 from stochgear.core.problem import build_problem
 from stochgear.core.run import Run
@@ -356,9 +356,7 @@ def coexistence_study(folder, cfg: CoexistenceConfig = FULL, params: GearParams 
     seeded = Run(seed=cfg.seed)
     t0 = time.perf_counter()
     cont = continuation(params, cfg.continuation_range, max_period=1)
-    kinds, where = cont["bifurcation_kind"].values, cont["bifurcation_eps"].values
-    folds = sorted(float(e) for k, e in zip(kinds, where) if k == "fold")
-    ns = sorted(float(e) for k, e in zip(kinds, where) if k == "neimark-sacker")
+    folds, ns = bifurcation_points(cont, "fold"), bifurcation_points(cont, "neimark-sacker")
     seconds["continuation"] = time.perf_counter() - t0
     log(f"coexistence: folds {[round(f, 4) for f in folds]}, Neimark-Sacker {[round(f, 4) for f in ns]}")
     if len(folds) < 2 or not folds[0] < cfg.switching_eps < folds[-1]:

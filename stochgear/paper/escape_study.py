@@ -12,7 +12,7 @@ import xarray as xr
 
 from solvers.periodic import ShootingError, shoot
 from stochgear.analysis.barriers import escape, off_orbit_fraction
-from stochgear.analysis.orbits import continuation, period_map
+from stochgear.analysis.orbits import bifurcation_points, continuation, period_map
 from stochgear.analysis.transitions import arrhenius_fit
 from stochgear.core.run import Run
 from stochgear.models.gear.params import GearParams
@@ -107,8 +107,7 @@ def escape_section(params: GearParams, measured: dict | None = None, constant: d
     """
     cont = continuation(params, SPAN, max_period=1)
     quiet, saddle = orbit_pair(params, cont, EPS)
-    folds = cont.bifurcation_eps.values[cont.bifurcation_kind.values == "fold"]
-    fold = float(folds[folds > EPS].min())
+    fold = min(f for f in bifurcation_points(cont, "fold") if f > EPS)
     T = params.period
     readings = path_readings(T)
     barriers, checks = {}, []
