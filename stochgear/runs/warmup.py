@@ -181,8 +181,12 @@ def import_everything() -> int:
 
     for package in (stochgear, solvers):
         for info in pkgutil.walk_packages(package.__path__, package.__name__ + "."):
-            if not info.name.endswith("__main__"):
+            if info.name.endswith("__main__"):
+                continue
+            try:
                 importlib.import_module(info.name)
+            except ModuleNotFoundError:  # an optional dependency not installed (pytest, for the plugin)
+                continue
     _increment(1)
     if importlib.util.find_spec("dask") is not None:
         importlib.import_module("dask.array")
