@@ -350,3 +350,21 @@ def test_the_bytecode_of_imported_modules_is_written_once_and_read_with_writing_
     code = "import stale_probe; print(stale_probe.VALUE)"
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "1"
+
+
+def test_the_set_ups_imports_pass_over_a_module_whose_optional_dependency_is_missing(monkeypatch):
+    """``make setup`` installs no pytest, and the bytecode step must not fail on the pytest plugin."""
+    import importlib
+
+    from stochgear.runs import warmup
+
+    real, skipped = importlib.import_module, []
+
+    def without_pytest(name, package=None):
+        if name == "stochgear.runs.pytest_plugin":
+            skipped.append(name)
+            raise ModuleNotFoundError("No module named 'pytest'", name="pytest")
+        return real(name, package)
+
+    monkeypatch.setattr(warmup.importlib, "import_module", without_pytest)
+    assert warmup.import_everything() > 0 and skipped == ["stochgear.runs.pytest_plugin"]
