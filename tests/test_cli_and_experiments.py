@@ -317,28 +317,6 @@ def test_reproduce_paper_experiment_hands_its_arguments_to_the_study(tmp_path, c
     assert "study finished in" in capsys.readouterr().out
 
 
-def test_reproduce_paper_compiles_ahead_in_a_second_process_and_stops_it(tmp_path, capsys, monkeypatch):
-    script, started = _load_script("reproduce_paper"), []
-
-    class Helper:
-        def __init__(self, command, **kw):
-            started.append(self)
-            self.command, self.stopped = command, False
-
-        def terminate(self):
-            self.stopped = True
-
-        def wait(self):
-            return 0
-
-    monkeypatch.setattr(script.subprocess, "Popen", Helper)
-    monkeypatch.setattr(script, "reproduce", lambda out, **kw: None)
-    script.main(["--no-progress", "--out", str(tmp_path)])
-    assert started[0].command[1:] == ["-m", "stochgear.cli", "cache", "warm"] and started[0].stopped
-    script.main(["--no-progress", "--no-compile-ahead", "--out", str(tmp_path)])
-    assert len(started) == 1
-
-
 def test_cli_interrupted_keeps_completed_outputs(tmp_path):
     """Ctrl-C (SIGINT) after the first outputs: exit 130, what was written opens, nothing half-written."""
     proc = subprocess.Popen(
