@@ -5,9 +5,10 @@ loop over the lanes vectorises; the price is that every change of a drift compil
 (tens of seconds). While a model is being written that is the loop a researcher lives in. In development
 mode (``solvers.solve(..., options=solvers.Options(compile="development"))``) the engine is compiled once per
 state dimension and composition against a *stand-in* system whose functions call ``q[i](...)``: the
-system's own functions, each compiled on its own as a C callable (:func:`numba.cfunc`, about a second) with
-its constants frozen in. The stand-in's kernel is the same on every machine-wide call, so it is stored in
-the kernel cache (:mod:`solvers.kernel_cache`) and loaded, and an edited drift compiles only its callable.
+system's own functions, each compiled on its own as a C callable (``numba.cfunc``, about a second) with
+its constants frozen in. The stand-in's kernel is the same for every system of that dimension, so it is
+stored in the kernel cache (:mod:`solvers.kernel_cache`) and loaded, and an edited drift compiles only its
+callable.
 
 A call through a pointer cannot be inlined, so the lanes no longer vectorise: a run is several times slower
 than the optimised kernel, and its last bits may differ from it (the floating-point flags are the same,
@@ -18,8 +19,9 @@ The stand-in passes each function the per-path parameters ``P``, the state ``X``
 ``time_terms(t, q)`` itself, with ``q`` the run's constants.
 
 ``"auto"`` chooses per run: the optimised kernel where it is already compiled on this machine, development
-mode where a system of the same name was compiled with other functions in the last day (its functions
-keep changing), and otherwise the optimised kernel (:func:`choose`).
+mode where a system of the same name was run with other functions in the last day (its functions keep
+changing; the runs in ``"auto"`` or ``"development"`` mode keep that history beside the kernels), and
+otherwise the optimised kernel (:func:`choose`).
 """
 
 from __future__ import annotations
