@@ -7,6 +7,7 @@ from .engine import ADAPTIVE_METHODS, FIXED_STEP_METHODS, METHODS, Solution, sol
 from .kernels import STATUS_MEANINGS
 from .perturbations import OUParam, PiecewiseNormal, WhiteNoiseParam
 from .recorders import (
+    Crossings,
     FirstPassage,
     Histogram,
     Maxima,
@@ -32,6 +33,7 @@ __all__ = [
     "Histogram",
     "StepRecorder",
     "FirstPassage",
+    "Crossings",
     "PhaseSection",
     "PiecewiseNormal",
     "WhiteNoiseParam",

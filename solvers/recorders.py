@@ -7,7 +7,7 @@ Besides the built-in recorders (samples, maxima, tangents, moments,
 histograms), any number of :class:`StepRecorder` s can be given to the
 fixed-step kernel: each brings its own compiled ``record`` function, which the
 kernel composes and calls at every step point, and its own arrays. A new
-recorder of that kind is one class here (:class:`FirstPassage` and :class:`PhaseSection` are).
+recorder of that kind is one class here (:class:`FirstPassage`, :class:`PhaseSection` and :class:`Crossings` are).
 """
 
 from __future__ import annotations
@@ -588,3 +588,109 @@ class PhaseSection(StepRecorder):
         out = per_path[2].copy()
         out[..., flagged] = np.nan
         return out
+
+
+@njit(inline="always")
+def _crossings_record(it, t, h, X, a, m, arrays):
+    """Per level ``i`` and path ``p``: ``count[i, p]`` crossings of ``levels[i]`` by ``X[k]`` in the direction
+    ``sign``, the first and last crossing times (linear interpolation inside the step); ``previous[i, p]`` holds
+    the signed distance at the last point."""
+    settings, levels, count, first, last, previous = arrays
+    k = int(settings[0])
+    sign = settings[1]
+    counting = t - h >= settings[2] - 1e-9 * h  # the step (t - h, t] starts at or after ``start``
+    n_levels = levels.shape[0]
+    for j in range(m):
+        p = a + j
+        x = X[k, j]
+        for i in range(n_levels):
+            d = sign * (x - levels[i])
+            if it > 0 and counting and previous[i, p] < 0.0 and d >= 0.0:
+                crossed_at = t - h * d / (d - previous[i, p])
+                if count[i, p] == 0.0:
+                    first[i, p] = crossed_at
+                last[i, p] = crossed_at
+                count[i, p] += 1.0
+            previous[i, p] = d
+
+
+@dataclass(frozen=True)
+class Crossings(StepRecorder):
+    """Every crossing of a set of levels by a state coordinate, counted per path, with the first and last times.
+
+    A crossing of ``levels[i]`` in the ``"up"`` direction is a step ``(t - h, t]`` at whose start
+    ``x_k < levels[i]`` and at whose end ``x_k >= levels[i]`` (``"down"``: the reverse), on the step grid: the
+    count is that of the sign changes of ``x_k - levels[i]`` over the grid points from ``start``, which a stored
+    trajectory sampled at every step gives exactly. Two crossings inside one step are not seen, so for a
+    diffusion the count is of the grid path (the time-continuous path crosses infinitely often near each
+    crossing). The crossing times are located by linear interpolation inside the step. Nothing of the path is
+    stored: O(levels) memory per path. ``Solution.recorded`` holds ``(count, first, last)``, each
+    (n_levels, n_paths): the counts (float, exact integers) and the first and last crossing times (NaN where
+    none, or for a flagged path, whose count is NaN too).
+
+    Attributes
+    ----------
+    coordinate : int
+        The state index ``k``.
+    levels : float or sequence of float
+        The levels, shared by every path.
+    direction : {"up", "down"}
+        The direction counted.
+    start : float
+        Crossings in steps that begin before ``start`` are not counted (default: from ``t0``).
+    """
+
+    coordinate: int
+    levels: tuple
+    direction: str = "up"
+    start: float = -math.inf
+
+    record = staticmethod(_crossings_record)
+
+    def __post_init__(self):
+        if isinstance(self.coordinate, bool) or int(self.coordinate) != self.coordinate or self.coordinate < 0:
+            raise ValueError(f"Crossings.coordinate must be a state index >= 0; got {self.coordinate!r}")
+        if self.direction not in ("up", "down"):
+            raise ValueError(f"Crossings.direction must be 'up' or 'down'; got {self.direction!r}")
+        levels = np.atleast_1d(np.asarray(self.levels, dtype=float))
+        if levels.ndim != 1 or levels.size == 0 or not np.all(np.isfinite(levels)):
+            raise ValueError(f"Crossings.levels must be one or more finite numbers; got {self.levels!r}")
+        if math.isnan(self.start) or self.start == math.inf:
+            raise ValueError(f"Crossings.start must be a number below +inf; got {self.start!r}")
+        object.__setattr__(self, "levels", tuple(float(v) for v in levels))
+
+    def arrays(self, dim: int, n_paths: int, t0: float, dt: float) -> tuple[tuple, tuple]:
+        """The settings ``[k, sign, start]`` (3,) and the levels (n_levels,); per path the count, first and last
+        time and signed distance, (n_levels, n_paths) each.
+
+        Parameters and returns as :meth:`solvers.recorders.StepRecorder.arrays`.
+        """
+        if self.coordinate >= dim:
+            raise ValueError(f"Crossings.coordinate must be < dim={dim}; got {self.coordinate}")
+        n = len(self.levels)
+        check_memory({"crossings": 4 * n * n_paths})
+        sign = 1.0 if self.direction == "up" else -1.0
+        settings = np.array([float(self.coordinate), sign, max(self.start, t0 - 1.0)])
+        shape = (n, n_paths)
+        per_path = (np.zeros(shape), np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(shape))
+        return (settings, np.array(self.levels)), per_path
+
+    def result(self, per_path: tuple, flagged: np.ndarray) -> tuple:
+        """The counts and the first and last crossing times.
+
+        Parameters
+        ----------
+        per_path : tuple of ndarray
+            Count, first time, last time and signed distance, (n_levels, n_paths) each.
+        flagged : ndarray of bool (n_paths,)
+            Paths whose status is not ok.
+
+        Returns
+        -------
+        tuple of 3 ndarray (n_levels, n_paths)
+            ``(count, first, last)``, NaN for the flagged paths.
+        """
+        count, first, last = (a.copy() for a in per_path[:3])
+        for a in (count, first, last):
+            a[:, flagged] = np.nan
+        return count, first, last

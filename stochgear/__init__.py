@@ -44,6 +44,7 @@ _EXPORTS = by_module(
         "analysis.small_noise": ("linear_response",),
         "analysis.barriers": ("escape",),
         "analysis.passage": ("first_passage",),
+        "analysis.reliability": ("crossing_rate",),
         "models.gear.params": ("GearParams",),
         "analysis.periodicity": ("classify",),
         "core.status": ("status_counts",),

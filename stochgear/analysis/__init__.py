@@ -8,6 +8,7 @@
 * :mod:`~stochgear.analysis.barriers` (with :mod:`~stochgear.analysis.action`): minimum-action escape paths
   and barriers;
 * :mod:`~stochgear.analysis.passage`: first-passage times;
+* :mod:`~stochgear.analysis.reliability`: crossing rates, counted and by Rice's formula, and the reliability;
 * :mod:`~stochgear.analysis.attractors`, :mod:`~stochgear.analysis.basin`,
   :mod:`~stochgear.analysis.transitions`: attractors, basins and basin fractions, noise-induced switching;
 * :mod:`~stochgear.analysis.chaos`, :mod:`~stochgear.analysis.periodicity`,
@@ -27,6 +28,7 @@ _EXPORTS = by_module(
         "small_noise": ("linear_response",),
         "barriers": ("escape",),
         "passage": ("first_passage",),
+        "reliability": ("crossing_rate",),
         "basin": ("basins", "basin_fractions"),
         "transitions": ("switching",),
         "chaos": ("zero_one_test",),

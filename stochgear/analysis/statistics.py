@@ -39,6 +39,8 @@ linear interpolation of the mean crosses 0.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy import ndimage, signal, stats
 
@@ -528,3 +530,94 @@ def survival_curve(durations: np.ndarray, censored: np.ndarray, times: np.ndarra
     else:
         data = stats.CensoredData(uncensored=durations[~censored], right=durations[censored])
     return stats.ecdf(data).sf.evaluate(np.asarray(times, dtype=float))
+
+
+def rice_rate(mean, variance, velocity_variance, levels) -> np.ndarray:
+    r"""Rice's crossing rate of a level by a stationary Gaussian process.
+
+    .. math:: \nu^+(a) = \frac{1}{2\pi}\sqrt{\frac{m_2}{m_0}}\,\exp\!\left(-\frac{(a - \mu)^2}{2 m_0}\right)
+
+    with ``m0`` the variance of the process, ``m2`` that of its derivative and ``mu`` its mean; the rate of
+    downward crossings is the same.
+
+    Parameters
+    ----------
+    mean, variance, velocity_variance : array_like (...)
+        ``mu``, ``m0 > 0`` and ``m2`` of each process.
+    levels : array_like (n_levels,)
+        The levels ``a``.
+
+    Returns
+    -------
+    ndarray (..., n_levels)
+        Crossings per unit time (NaN where ``m0`` is not positive).
+    """
+    mu, m0, m2 = (np.asarray(v, dtype=float)[..., None] for v in (mean, variance, velocity_variance))
+    a = np.asarray(levels, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rate = np.sqrt(m2 / m0) / (2.0 * np.pi) * np.exp(-((a - mu) ** 2) / (2.0 * m0))
+    return np.where(m0 > 0, rate, np.nan)
+
+
+def rice_rate_from_joint(counts: np.ndarray, x_edges: np.ndarray, v_edges: np.ndarray, levels, direction="up"):
+    r"""Rice's crossing rate from the joint density of a process and its derivative, whatever its law.
+
+    .. math:: \nu^+(a) = \int_0^\infty v\, p(a, v)\, dv, \qquad \nu^-(a) = \int_{-\infty}^0 |v|\, p(a, v)\, dv
+
+    with ``p`` the histogram density (piecewise constant in ``v``, so each bin adds
+    ``p (max(v_hi, 0)^2 - max(v_lo, 0)^2) / 2``), read at ``a`` by linear interpolation between the ``x`` bin
+    centres (the nearest bin's value within half a bin of the range's edges, zero beyond them).
+
+    Parameters
+    ----------
+    counts : ndarray (..., bins_x + 2, bins_v + 2)
+        Occupation counts with an under- and overflow cell on each axis (:class:`solvers.Histogram`); every cell
+        counts in the total.
+    x_edges, v_edges : ndarray (bins_x + 1,), (bins_v + 1,)
+        The bin edges.
+    levels : array_like (n_levels,)
+    direction : {"up", "down"}
+
+    Returns
+    -------
+    ndarray (..., n_levels)
+        Crossings per unit time.
+    """
+    counts = np.asarray(counts, dtype=float)
+    total = counts.sum(axis=(-2, -1))
+    dx, dv = np.diff(x_edges), np.diff(v_edges)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        density = counts[..., 1:-1, 1:-1] / (total[..., None, None] * dx[:, None] * dv[None, :])
+    lo, hi = (v_edges[:-1], v_edges[1:]) if direction == "up" else (-v_edges[1:], -v_edges[:-1])
+    weight = (np.maximum(hi, 0.0) ** 2 - np.maximum(lo, 0.0) ** 2) / 2.0  # the integral of |v| over each bin's side
+    flux = (density * weight).sum(axis=-1)  # (..., bins_x): the rate density along x
+    centres = (x_edges[:-1] + x_edges[1:]) / 2.0
+    a = np.asarray(levels, dtype=float)
+    inside = (a >= x_edges[0]) & (a <= x_edges[-1])
+    rate = np.stack([np.interp(a, centres, f) for f in flux.reshape(-1, flux.shape[-1])])
+    return np.where(inside, rate, 0.0).reshape(flux.shape[:-1] + a.shape)
+
+
+def mean_interval(values: np.ndarray, axis: int, confidence: float = 0.95) -> tuple:
+    """The mean of the finite values along ``axis`` and its t-interval ``mean -/+ t_{(1+c)/2, n-1} s / sqrt(n)``.
+
+    Parameters
+    ----------
+    values : ndarray
+        With the independent samples (realisations) along ``axis``; NaN entries (flagged paths) are left out.
+    axis : int
+    confidence : float
+
+    Returns
+    -------
+    mean, low, high : ndarray
+        ``values`` reduced over ``axis``; the interval NaN where fewer than two values are finite.
+    """
+    v = np.moveaxis(np.asarray(values, dtype=float), axis, -1)
+    n = np.isfinite(v).sum(axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN slices give NaN
+        mean = np.nanmean(v, axis=-1)
+        sd = np.nanstd(v, axis=-1, ddof=1)
+        half = np.where(n >= 2, stats.t.ppf(0.5 + confidence / 2.0, np.maximum(n - 1, 1)) * sd / np.sqrt(n), np.nan)
+    return mean, mean - half, mean + half
