@@ -14,14 +14,14 @@ $(BIN)/python:
 # every module of every package at install (a minute less here), and not again in every process where
 # PYTHONDONTWRITEBYTECODE is set (which reads bytecode but never writes it)
 $(VENV)/.base: pyproject.toml | $(BIN)/python
-	$(BIN)/pip install --quiet --no-compile -e .
+	$(BIN)/pip install --quiet --no-compile -e ".[fatigue]"
 	$(BIN)/python -m stochgear.runs.warmup
 	touch $@
 
 # one resolve for the package, the test tools and torch, pinned to the CPU build in the same request so that
 # torchsde's requirement cannot pull another torch
 $(VENV)/.test: pyproject.toml | $(BIN)/python
-	$(BIN)/pip install --quiet --no-compile torch==2.13.0 -e ".[test,docs]"
+	$(BIN)/pip install --quiet --no-compile torch==2.13.0 -e ".[test,docs,fatigue]"
 	$(BIN)/python -m stochgear.runs.warmup
 	touch $@
 

@@ -45,6 +45,7 @@ _EXPORTS = by_module(
         "analysis.barriers": ("escape",),
         "analysis.passage": ("first_passage",),
         "analysis.reliability": ("crossing_rate",),
+        "analysis.damage": ("fatigue", "SNCurve"),
         "models.gear.params": ("GearParams",),
         "analysis.periodicity": ("classify",),
         "core.status": ("status_counts",),

@@ -9,6 +9,7 @@
   and barriers;
 * :mod:`~stochgear.analysis.passage`: first-passage times;
 * :mod:`~stochgear.analysis.reliability`: crossing rates, counted and by Rice's formula, and the reliability;
+* :mod:`~stochgear.analysis.damage`: fatigue damage by rainflow and Miner and by the spectral methods;
 * :mod:`~stochgear.analysis.attractors`, :mod:`~stochgear.analysis.basin`,
   :mod:`~stochgear.analysis.transitions`: attractors, basins and basin fractions, noise-induced switching;
 * :mod:`~stochgear.analysis.chaos`, :mod:`~stochgear.analysis.periodicity`,
@@ -29,6 +30,7 @@ _EXPORTS = by_module(
         "barriers": ("escape",),
         "passage": ("first_passage",),
         "reliability": ("crossing_rate",),
+        "damage": ("fatigue", "SNCurve", "Scales"),
         "basin": ("basins", "basin_fractions"),
         "transitions": ("switching",),
         "chaos": ("zero_one_test",),

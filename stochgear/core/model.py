@@ -47,6 +47,12 @@ class ModelBase:
         """A level the first-passage analysis crosses when given none (the gear: its half-backlash), or ``None``."""
         return None
 
+    @property
+    def load_quantity(self) -> str | None:
+        """The quantity whose fatigue damage the fatigue analysis counts when given none (the gear: its dynamic
+        mesh force), or ``None``."""
+        return None
+
     def cases(self, values=None, parameter: str | None = None, noise=None) -> Cases:
         """The cases of a run.
 

@@ -106,6 +106,14 @@ class Gear(ModelBase):
         """
         return self.params.b
 
+    @property
+    def load_quantity(self) -> str:
+        """The dynamic mesh force ``k55 f(x9) + 2 z55 x10``: what the fatigue analysis counts.
+
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.load_quantity`.
+        """
+        return "mesh_force"
+
     def replace(self, **changes) -> Gear:
         """A copy with some of ``params``, ``model``, ``x0`` changed (checked again).
 

@@ -198,6 +198,35 @@ class GearParams:
         """
         return math.tan(math.radians(self.beta_deg))
 
+    @staticmethod
+    def physical_scales(*, pinion: Wheel, gear: Wheel, mesh: Mesh):
+        r"""The physical units of the dimensionless gear of :meth:`from_physical`: its force and time scales.
+
+        One unit of the dimensionless mesh force ``k55 f(x9) + 2 z55 x10`` is ``K_hm b`` newtons (``b`` the
+        half-backlash) and one unit of time is ``1 / omega_n`` seconds, ``omega_n = sqrt(K_hm / m_c)``. The
+        fatigue analysis takes them to count a physical load and give the life in hours.
+
+        Parameters
+        ----------
+        pinion, gear : Wheel
+        mesh : Mesh
+            As for :meth:`from_physical`.
+
+        Returns
+        -------
+        stochgear.analysis.damage.Scales
+        """
+        from stochgear.analysis.damage import Scales
+
+        I1, r1, I2, r2 = pinion.inertia, pinion.base_radius, gear.inertia, gear.base_radius
+        given = dict(I1=I1, I2=I2, r1=r1, r2=r2, k_mesh_mean=mesh.stiffness_mean, backlash=mesh.backlash)
+        for name, v in given.items():
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"physical_scales: {name} must be > 0; got {v}")
+        m_c = I1 * I2 / (I1 * r2**2 + I2 * r1**2)
+        omega_n = math.sqrt(mesh.stiffness_mean / m_c)
+        return Scales(force=mesh.stiffness_mean * mesh.backlash / 2.0, time=1.0 / omega_n)
+
     @classmethod
     def from_physical(
         cls,
