@@ -626,7 +626,8 @@ class Crossings(StepRecorder):
     crossing). The crossing times are located by linear interpolation inside the step. Nothing of the path is
     stored: O(levels) memory per path. ``Solution.recorded`` holds ``(count, first, last)``, each
     (n_levels, n_paths): the counts (float, exact integers) and the first and last crossing times (NaN where
-    none, or for a flagged path, whose count is NaN too).
+    none). A path stopped by the engine (its status not ok: a blow-up past the bound) keeps what it recorded
+    before it stopped, so that a crossing on the way out is not lost; its status says how far to trust it.
 
     Attributes
     ----------
@@ -676,21 +677,18 @@ class Crossings(StepRecorder):
         return (settings, np.array(self.levels)), per_path
 
     def result(self, per_path: tuple, flagged: np.ndarray) -> tuple:
-        """The counts and the first and last crossing times.
+        """The counts and the first and last crossing times, a flagged path's as it left them.
 
         Parameters
         ----------
         per_path : tuple of ndarray
             Count, first time, last time and signed distance, (n_levels, n_paths) each.
         flagged : ndarray of bool (n_paths,)
-            Paths whose status is not ok.
+            Paths whose status is not ok (not used: their records up to the stop are kept).
 
         Returns
         -------
         tuple of 3 ndarray (n_levels, n_paths)
-            ``(count, first, last)``, NaN for the flagged paths.
+            ``(count, first, last)``.
         """
-        count, first, last = (a.copy() for a in per_path[:3])
-        for a in (count, first, last):
-            a[:, flagged] = np.nan
-        return count, first, last
+        return tuple(a.copy() for a in per_path[:3])

@@ -45,6 +45,8 @@ _EXPORTS = by_module(
         "analysis.barriers": ("escape",),
         "analysis.passage": ("first_passage",),
         "analysis.reliability": ("crossing_rate",),
+        "analysis.ramps": ("run_up",),
+        "core.profile": ("Profile",),
         "analysis.damage": ("fatigue", "SNCurve"),
         "models.gear.params": ("GearParams",),
         "analysis.periodicity": ("classify",),

@@ -8,6 +8,7 @@
 * :mod:`~stochgear.analysis.barriers` (with :mod:`~stochgear.analysis.action`): minimum-action escape paths
   and barriers;
 * :mod:`~stochgear.analysis.passage`: first-passage times;
+* :mod:`~stochgear.analysis.ramps`: run-up and coast-down through a resonance, the jump and its lag;
 * :mod:`~stochgear.analysis.reliability`: crossing rates, counted and by Rice's formula, and the reliability;
 * :mod:`~stochgear.analysis.damage`: fatigue damage by rainflow and Miner and by the spectral methods;
 * :mod:`~stochgear.analysis.attractors`, :mod:`~stochgear.analysis.basin`,
@@ -30,6 +31,7 @@ _EXPORTS = by_module(
         "barriers": ("escape",),
         "passage": ("first_passage",),
         "reliability": ("crossing_rate",),
+        "ramps": ("run_up", "lag_exponent"),
         "damage": ("fatigue", "SNCurve", "Scales"),
         "basin": ("basins", "basin_fractions"),
         "transitions": ("switching",),

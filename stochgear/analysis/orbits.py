@@ -338,8 +338,8 @@ def continuation(
     b = 0
     while b < len(branches):
         for bif in branches[b].bifurcations:
-            if bif.kind != "period-doubling" or 2 * bif.orbit.k > max_period:
-                continue
+            if bif.kind != "period-doubling" or 2 * bif.orbit.k > max_period or not lo < bif.p < hi:
+                continue  # (a branch's last step may locate a doubling just past the span: not followed)
             # a period-doubled branch often joins two period-doublings of its parent: started once
             if any(_passes_by(br, bif) for br, par in zip(branches, parents) if par == b):
                 continue

@@ -234,7 +234,9 @@ def _rates(problem: Problem, sol, levels, edges, direction, averaging: Averaging
     case, split, confidence = problem.case_name, problem.split, averaging.confidence
     T = problem.period
     duration = averaging.periods * T
-    count, first, _ = sol.recorded[0]
+    count, first, _ = (a.copy() for a in sol.recorded[0])
+    flagged = sol.status != 0  # a stopped path counted over a shorter time: left out
+    count[:, flagged], first[:, flagged] = np.nan, np.nan
     count = split(count, 1)  # (case, realisation, level)
     rate = count / duration
     mean, low, high = st.mean_interval(rate, 1, confidence)

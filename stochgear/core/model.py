@@ -10,7 +10,9 @@ import numpy as np
 
 import solvers
 from solvers.checks import check_int, check_real
+from solvers.profiles import drive_parameter
 from stochgear.core.manifest import import_path
+from stochgear.core.profile import Profile
 from stochgear.noise.combined import Combined
 
 
@@ -52,6 +54,26 @@ class ModelBase:
         """The quantity whose fatigue damage the fatigue analysis counts when given none (the gear: its dynamic
         mesh force), or ``None``."""
         return None
+
+    def driven(self, profile, parameter: str | None = None) -> ModelBase:
+        """The model with a parameter following a profile in time (a run-up's speed).
+
+        Parameters
+        ----------
+        profile : stochgear.core.profile.Profile
+        parameter : str or None
+            The parameter driven; ``None``: the model's own (the gear's mesh frequency).
+
+        Returns
+        -------
+        ModelBase
+
+        Raises
+        ------
+        ValueError
+            By default: the model has none.
+        """
+        raise ValueError(f"model {self.name!r} has no parameter a profile can drive")
 
     def cases(self, values=None, parameter: str | None = None, noise=None) -> Cases:
         """The cases of a run.
@@ -375,6 +397,23 @@ class Model(ModelBase):
         """
         if self.check:
             check_user_system(problem)
+
+    def driven(self, profile, parameter: str | None = None) -> Model:
+        """The model with ``parameter`` following ``profile`` (:func:`solvers.profiles.drive_parameter`).
+
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.driven`; ``parameter`` is required, one
+        of the system's ``param_names``. The profile's knots are appended to every case's parameters.
+        """
+        if not isinstance(profile, Profile):
+            raise ValueError(f"profile must be a stochgear.Profile; got {type(profile).__name__}")
+        if parameter is None:
+            raise ValueError(f"driving a user model needs parameter= one of {self.system.param_names}")
+        row = self.row(parameter)
+        fn, rows = profile.engine()
+        system = drive_parameter(self.system, row, fn, rows)
+        P = np.hstack([self.params, profile.rows(self.params.shape[0]).T])
+        P[:, row] = profile.evaluate(0.0)[0]
+        return dataclasses.replace(self, system=system, params=P)
 
     def replace(self, **changes) -> Model:
         """A copy with some fields changed (validated again).

@@ -57,6 +57,7 @@ from stochgear.analysis import (  # noqa: F401  (each registers its analyses)
 from stochgear.analysis.periodicity import classify_many
 from stochgear.core.manifest import digest, manifest_digest, package_versions
 from stochgear.core.model import Model
+from stochgear.core.profile import Profile
 from stochgear.core.registry import fold_groups, registered
 from stochgear.core.run import FIELDS as RUN_FIELDS
 from stochgear.core.run import Run
@@ -447,13 +448,19 @@ def _system_from_inputs(inputs: dict) -> tuple:
         )
         return model, inputs.get("values")
     names = {m.name: key for key, m in MODELS.items()}
-    if inputs.get("model") not in names:
+    model, speed = inputs.get("model"), inputs.get("speed")
+    if speed is not None:  # a driven form: its phase form with the profile
+        if "times" not in speed:
+            raise ValueError(f"the manifest's speed is a compiled function ({speed}): no rerun can rebuild it")
+        model, speed = str(model).replace("-driven", "-phase"), Profile.table(speed["times"], speed["values"])
+    if model not in names:
         raise ValueError(f"the manifest's model {inputs.get('model')!r} is not one of {sorted(names)}")
     x0 = inputs.get("x0")
     gear = Gear(
         GearParams(**inputs["params"]),
-        model=names[inputs["model"]],
+        model=names[model],
         x0=None if x0 is None else _one_row_if_equal(np.asarray(x0, dtype=float)),
+        speed=speed,
     )
     return gear, None if inputs.get("eps") is None else np.asarray(inputs["eps"], dtype=float)
 

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -13,6 +14,7 @@ from solvers import System
 from solvers.system import COLUMN_FUNCTIONS
 from solvers.trig import sincos
 from stochgear.models.gear.kernels import (
+    H_COS_PHI,
     HELICAL_CONSTANTS,
     P_B,
     P_EPS,
@@ -21,6 +23,7 @@ from stochgear.models.gear.kernels import (
     P_Z55,
     PARAM_NAMES,
     PHASE_TRIG,
+    S_COS_PHI,
     SPUR_CONSTANTS,
     backlash,
     helical_drift,
@@ -39,13 +42,16 @@ from stochgear.models.gear.params import GearParams
 from stochgear.models.gear.phase_kernels import (
     P_W,
     PHASE_PARAM_NAMES,
+    driven_terms,
     helical_phase_drift,
+    helical_phase_functions,
     helical_phase_jacobian,
     helical_phase_noise_direction,
     helical_phase_noise_direction_jvp,
     helical_phase_tangent,
     no_time_terms,
     spur_phase_drift,
+    spur_phase_functions,
     spur_phase_jacobian,
     spur_phase_noise_direction,
     spur_phase_noise_direction_jvp,
@@ -55,11 +61,24 @@ from stochgear.models.gear.phase_kernels import (
 OBSERVABLE_NAMES = ("mesh_force", "drive_contact", "back_contact")
 
 
-def _mesh_observer(response, phase=None):
-    """``observe`` writing, for ``q = x[response]``: the dynamic mesh force ``k55 f(q) + 2 z55 q'``,
-    and the contact indicators ``1[q > b]`` (drive flank) and ``1[q < -b]`` (back flank), whose time
-    means are the fractions of time in contact on each flank. ``k55 = 1 - eps cos(w t)``, or
-    ``1 - eps cos(x[phase])`` for a phase form."""
+def mesh_observer(response: int, phase: int | None = None):
+    """The gear's ``observe``: for ``q = x[response]``, the dynamic mesh force ``k55 f(q) + 2 z55 q'`` and the
+    contact indicators ``1[q > b]`` (drive flank) and ``1[q < -b]`` (back flank), whose time means are the
+    fractions of time in contact on each flank.
+
+    Parameters
+    ----------
+    response : int
+        The state row of the mesh displacement.
+    phase : int or None
+        The row of the mesh phase: ``k55 = 1 - eps cos(x[phase])``; ``None``: ``1 - eps tt[0]`` (the time terms'
+        ``cos(w t)``).
+
+    Returns
+    -------
+    numba dispatcher
+        ``observe(t, tt, q, P, X, out, j)``.
+    """
 
     if phase is None:
 
@@ -74,7 +93,7 @@ def _mesh_observer(response, phase=None):
             return sincos(X[phase, j])[1]
 
     @njit(inline="always")
-    def observe(t, tt, q, P, X, out, j):
+    def observe(t, tt, q, P, X, out, j):  # numpydoc ignore=GL08
         u = X[response, j]
         b = P[P_B, j]
         k55 = 1.0 - P[P_EPS, j] * mesh_cosine(tt, X, j)
@@ -117,7 +136,7 @@ def _gear_system(name: str, state_names: tuple, constants: tuple, kernels: tuple
         tangent=tangent,
         noise_direction=direction,
         noise_direction_jvp=direction_jvp,
-        observe=_mesh_observer(len(state_names) - 2, phase=phase),
+        observe=mesh_observer(len(state_names) - 2, phase=phase),
         observable_names=OBSERVABLE_NAMES,
         writes_every_entry=frozenset(COLUMN_FUNCTIONS),  # checked on both sides of each contact (tests)
     )
@@ -178,12 +197,16 @@ class GearModel:
     phase : int or None
         Index of the mesh phase ``theta`` in the phase forms (``theta' = w``, forcing ``cos(theta)``,
         ``sin(theta + phi_h)``); ``None``: the forcing is ``cos(w t)``, ``sin(w t + phi_h)``.
+    profile : stochgear.core.profile.Profile or None
+        A driven form's speed profile ``w(t)`` (:func:`driven_form`), whose knots follow the five parameters of
+        the time form; ``None``: a constant mesh frequency.
     """
 
     system: System
     response: int
     long_names: tuple[str, ...]
     phase: int | None = None
+    profile: object = None
 
     @property
     def name(self) -> str:
@@ -233,8 +256,8 @@ class GearModel:
 
         Returns
         -------
-        ndarray (5, n), or (6, n) for a phase form
-            Rows ``eps, FT, Fe, z55, b`` (and ``w``).
+        ndarray (5, n), (6, n) for a phase form, (5 + 2 k, n) for a driven form of ``k`` knots
+            Rows ``eps, FT, Fe, z55, b`` (and ``w``, or the profile's knots).
         """
         eps = np.atleast_1d(np.asarray(eps, dtype=float))
         P = np.empty((len(self.system.param_names), eps.size))
@@ -243,7 +266,9 @@ class GearModel:
         P[P_FE] = params.Fe
         P[P_Z55] = params.z55
         P[P_B] = params.b
-        if self.phase is not None:
+        if self.profile is not None:
+            P[len(PARAM_NAMES) :] = self.profile.rows(eps.size)
+        elif self.phase is not None:
             P[P_W] = params.w
         return P
 
@@ -359,6 +384,55 @@ def with_mesh_phase(model: GearModel) -> GearModel:
     GearModel
     """
     return model if model.phase is not None else PHASE_FORMS[model.name]
+
+
+_DRIVEN: dict = {}
+
+
+def driven_form(model: GearModel, profile) -> GearModel:
+    """The gear driven through a speed profile: the phase form of ``model`` with ``theta' = w(t)``.
+
+    The mesh equation's error forcing follows the speed: ``Fe (w^2 sin(theta + phi_h) - w' cos(theta + phi_h))``
+    (:func:`stochgear.models.gear.phase_kernels.driven_terms`). The per-path parameters are the time form's
+    five, then the profile's knots; the system is one per form and profile kind (every ramp shares one, a
+    table of ``n`` knots one per ``n``, a compiled function one of its own).
+
+    Parameters
+    ----------
+    model : GearModel
+        A phase form.
+    profile : stochgear.core.profile.Profile
+
+    Returns
+    -------
+    GearModel
+
+    Raises
+    ------
+    ValueError
+        For a time-forced form, with the phase form to use.
+    """
+    if model.phase is None:
+        phase_name = next(k for k, v in MODELS.items() if v is PHASE_FORMS[model.name])
+        raise ValueError(
+            f"a speed profile drives the mesh phase, a state of the phase forms: use model={phase_name!r} "
+            f"for the {model.name} pair"
+        )
+    fn, rows = profile.engine()
+    base = HELICAL_PHASE if model.response == 8 else SPUR_PHASE  # a phase or a driven form: its pair's phase form
+    key = (base.name, fn)
+    if key not in _DRIVEN:
+        helical = base.response == 8
+        cos_index = H_COS_PHI if helical else S_COS_PHI
+        terms = driven_terms(base.phase, cos_index, fn, len(PARAM_NAMES))
+        kernels = (helical_phase_functions if helical else spur_phase_functions)(terms)
+        constants = HELICAL_CONSTANTS if helical else SPUR_CONSTANTS
+        states = HELICAL_STATES if helical else ("x", "v")
+        system = _gear_system(base.name.replace("-phase", "-driven"), states, constants, kernels, phase=base.phase)
+        names = PARAM_NAMES + profile.row_names()
+        _DRIVEN[key] = dataclasses.replace(system, param_names=names)
+    system = _DRIVEN[key]
+    return GearModel(system, base.response, base.long_names, phase=base.phase, profile=profile)
 
 
 def get_model(model) -> GearModel:

@@ -18,9 +18,11 @@ import numpy as np
 
 import solvers
 from stochgear.core.model import Cases, ModelBase, numbers
+from stochgear.core.profile import Profile
 from stochgear.models.gear.checks import warn_if_stiffness_can_turn_negative
-from stochgear.models.gear.forms import GearModel, get_model, with_mesh_phase
+from stochgear.models.gear.forms import GearModel, driven_form, get_model, with_mesh_phase
 from stochgear.models.gear.indicators import OBSERVED, contact_indicators
+from stochgear.models.gear.kernels import PARAM_NAMES
 from stochgear.models.gear.params import EPS_RANGE, GearParams, check_eps, eps_array
 from stochgear.noise.combined import targets
 
@@ -43,16 +45,28 @@ class Gear(ModelBase):
     x0 : array_like (dim,) or (n_cases, dim) or None
         Initial states; ``None`` is the static equilibrium (:meth:`GearModel.equilibrium`). A phase form
         takes the time form's states too, with the phase 0.
+    speed : stochgear.core.profile.Profile or None
+        The mesh frequency as a function of time, ``w(t) > 0`` (a run-up or coast-down): the phase form runs
+        with ``theta' = w(t)`` and the error's forcing follows the speed
+        (:func:`~stochgear.models.gear.forms.driven_form`). Only a phase form takes one; ``params.w`` is then
+        the reference the kernels scale by, and the forcing period is that of the fastest speed.
     """
 
     params: GearParams = field(default_factory=GearParams)
     model: str | GearModel = "helical"
     x0: np.ndarray | None = None
+    speed: Profile | None = None
 
     def __post_init__(self):
         if not isinstance(self.params, GearParams):
             raise ValueError(f"params must be a GearParams; got {type(self.params).__name__}")
-        object.__setattr__(self, "model", get_model(self.model))
+        model = get_model(self.model)
+        if self.speed is not None:
+            if not isinstance(self.speed, Profile):
+                raise ValueError(f"speed must be a stochgear.Profile or None; got {type(self.speed).__name__}")
+            self.speed.check_positive("the mesh frequency w")
+            model = driven_form(model, self.speed)
+        object.__setattr__(self, "model", model)
         if self.x0 is not None:
             object.__setattr__(self, "x0", numbers(self.x0, "x0"))
 
@@ -82,21 +96,21 @@ class Gear(ModelBase):
 
     @property
     def period(self) -> float:
-        """The mesh period ``2 pi / w``: the forcing period of every time form.
+        """The mesh period ``2 pi / w``: the forcing period of every time form (of the fastest speed of a profile).
 
         Returns
         -------
         float
         """
-        return self.params.period
+        return self.params.period if self.speed is None else 2.0 * math.pi / self.speed.extremes[1]
 
     @property
     def phase_rate(self) -> float:
-        """The mesh frequency ``w``: how fast a phase form's phase turns.
+        """The mesh frequency ``w``: how fast a phase form's phase turns (a profile's slowest).
 
         Parameters and returns as :meth:`stochgear.core.model.ModelBase.phase_rate`.
         """
-        return self.params.w
+        return self.params.w if self.speed is None else self.speed.extremes[0]
 
     @property
     def contact_level(self) -> float:
@@ -113,6 +127,16 @@ class Gear(ModelBase):
         Parameters and returns as :meth:`stochgear.core.model.ModelBase.load_quantity`.
         """
         return "mesh_force"
+
+    def driven(self, profile, parameter: str | None = None) -> Gear:
+        """The gear with its mesh frequency following ``profile`` (``speed=profile``; a phase form only).
+
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.driven`; ``parameter`` is ``None`` or
+        ``"w"``.
+        """
+        if parameter not in (None, "w"):
+            raise ValueError(f"a profile drives the gear's mesh frequency w; got parameter={parameter!r}")
+        return self.replace(speed=profile)
 
     def replace(self, **changes) -> Gear:
         """A copy with some of ``params``, ``model``, ``x0`` changed (checked again).
@@ -148,6 +172,13 @@ class Gear(ModelBase):
         if parameter not in (None, "eps"):
             self.row(parameter)
         on_phase = noise is not None and noise.is_random and "w" in targets(noise)
+        if self.speed is not None and noise is not None and noise.is_random:
+            off = [target for target in targets(noise) if target not in PARAM_NAMES]
+            if off:
+                raise ValueError(
+                    f"a gear driven by a speed profile takes noise on {PARAM_NAMES}; got target {off[0]!r} "
+                    "(its mesh frequency follows the profile)"
+                )
         model = with_mesh_phase(self.model) if on_phase else self.model
         eps = eps_array(self.params.eps if values is None else values)
         if eps.ndim != 1:
@@ -159,14 +190,15 @@ class Gear(ModelBase):
             params=model.parameters(self.params, eps),
             constants=model.constants(self.params),
             x0=x0,
-            period=self.params.period,
+            period=self.period,
             response=model.response,
             case_name="eps",
             cases=eps,
             case_attrs=EPS_ATTRS,
             model=model.name,
             source=self.replace(model=model),
-            inputs=dict(params=self.params.to_dict(), eps=eps, model=model.name, x0=x0.T),
+            inputs=dict(params=self.params.to_dict(), eps=eps, model=model.name, x0=x0.T)
+            | ({} if self.speed is None else {"speed": self.speed.describe()}),
         )
 
     def check_problem(self, problem) -> None:

@@ -105,88 +105,206 @@ def _add_helical_mesh_force_change(q, out, j, dkf, extra):
     out[9, j] += extra - (rp + rg + 1.0) * dkf
 
 
-@njit(inline="always")
-def helical_phase_drift(t, tt, q, P, X, D, j):
-    """The helical pair driven by its mesh phase ``theta = x11``: :func:`helical_drift` with ``cos(theta)``,
-    ``sin(theta + phi_h)`` for ``cos(w t)``, ``sin(w t + phi_h)``, and ``theta' = P[w]``.
+def helical_phase_functions(terms):
+    """The helical pair driven by its mesh phase ``theta = x11``, its forcing terms given by ``terms``.
 
     Parameters
     ----------
-    t, tt, q, P, X, D, j : the kernel arguments (the module docstring)
+    terms : numba dispatcher
+        ``terms(t, tt, q, P, X, j) -> (cos(theta), s, sin(theta), ds/dtheta, theta')`` with ``s`` what multiplies
+        ``Fe w^2`` in the mesh equation (``sin(theta + phi_h)`` at a constant speed): :func:`phase_terms` or
+        :func:`driven_terms`.
+
+    Returns
+    -------
+    tuple of 5 numba dispatchers
+        ``(drift, jacobian, tangent, noise_direction, noise_direction_jvp)``: :func:`helical_drift` and its
+        derivatives with the terms for ``cos(w t)``, ``sin(w t + phi_h)``, the phase column ``d a / d theta``, a
+        zero phase row, and the unit phase vector ``e_theta`` as the direction of ``w`` (row 5).
     """
-    helical_drift(t, mesh_phase_terms(X[10, j], q, H_COS_PHI), q, P, X, D, j)
-    D[10, j] = P[P_W, j]
+
+    @njit(inline="always")
+    def drift(t, tt, q, P, X, D, j):  # numpydoc ignore=GL08
+        ph = terms(t, tt, q, P, X, j)
+        helical_drift(t, ph, q, P, X, D, j)
+        D[10, j] = ph[4]
+
+    @njit(inline="always")
+    def jacobian(t, tt, q, P, X, J, j):  # numpydoc ignore=GL08
+        ph = terms(t, tt, q, P, X, j)
+        helical_jacobian(t, ph, q, P, X, J, j)
+        for c in range(11):
+            J[10, c, j] = 0.0
+        for r in range(10):
+            J[r, 10, j] = 0.0
+        dkf, dfe = _phase_column(q, P, X, j, 8, ph)
+        J[1, 10, j] = -q[H_RP] * dkf
+        J[3, 10, j] = -q[H_RP] * q[H_TANB] * dkf
+        J[5, 10, j] = q[H_RG] * dkf
+        J[7, 10, j] = -q[H_RG] * q[H_TANB] * dkf
+        J[9, 10, j] = J[1, 10, j] - J[5, 10, j] - dkf + dfe
+
+    @njit(inline="always")
+    def tangent(t, tt, q, P, X, V, out, j):  # numpydoc ignore=GL08
+        ph = terms(t, tt, q, P, X, j)
+        helical_tangent(t, ph, q, P, X, V, out, j)
+        dkf, dfe = _phase_column(q, P, X, j, 8, ph)
+        v = V[10, j]
+        _add_helical_mesh_force_change(q, out, j, dkf * v, dfe * v)
+        out[10, j] = 0.0
+
+    @njit(inline="always")
+    def noise_direction(t, tt, q, P, X, G, j, k):  # numpydoc ignore=GL08
+        helical_noise_direction(t, terms(t, tt, q, P, X, j), q, P, X, G, j, k)
+        on_phase = k == P_W
+        if on_phase:
+            write_velocity_rows(G, j, 0.0, 0.0, 0.0, 0.0, 0.0)
+        G[10, j] = 1.0 if on_phase else 0.0
+
+    @njit(inline="always")
+    def noise_direction_jvp(t, tt, q, P, X, V, out, j, k):  # numpydoc ignore=GL08
+        ph = terms(t, tt, q, P, X, j)
+        helical_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
+        d, extra = _phase_direction_derivative(q, P, X, j, 8, ph, k)
+        v = V[10, j]
+        _add_helical_mesh_force_change(q, out, j, d * v, extra * v)
+        out[10, j] = 0.0
+
+    return drift, jacobian, tangent, noise_direction, noise_direction_jvp
 
 
-@njit(inline="always")
-def helical_phase_jacobian(t, tt, q, P, X, J, j):
-    """The helical phase form's Jacobian (11 x 11): :func:`helical_jacobian`, the phase column
-    ``d a / d theta`` and a zero phase row.
+def spur_phase_functions(terms):
+    """The spur form driven by its mesh phase ``theta = X[2]``, its forcing terms given by ``terms``.
 
     Parameters
     ----------
-    t, tt, q, P, X, J, j : the kernel arguments (the module docstring)
+    terms : numba dispatcher
+        As for :func:`helical_phase_functions`.
+
+    Returns
+    -------
+    tuple of 5 numba dispatchers
+        ``(drift, jacobian, tangent, noise_direction, noise_direction_jvp)`` of the spur form (3 x 3).
     """
-    ph = mesh_phase_terms(X[10, j], q, H_COS_PHI)
-    helical_jacobian(t, ph, q, P, X, J, j)
-    for c in range(11):
-        J[10, c, j] = 0.0
-    for r in range(10):
-        J[r, 10, j] = 0.0
-    dkf, dfe = _phase_column(q, P, X, j, 8, ph)
-    J[1, 10, j] = -q[H_RP] * dkf
-    J[3, 10, j] = -q[H_RP] * q[H_TANB] * dkf
-    J[5, 10, j] = q[H_RG] * dkf
-    J[7, 10, j] = -q[H_RG] * q[H_TANB] * dkf
-    J[9, 10, j] = J[1, 10, j] - J[5, 10, j] - dkf + dfe
+
+    @njit(inline="always")
+    def drift(t, tt, q, P, X, D, j):  # numpydoc ignore=GL08
+        ph = terms(t, tt, q, P, X, j)
+        spur_drift(t, ph, q, P, X, D, j)
+        D[2, j] = ph[4]
+
+    @njit(inline="always")
+    def jacobian(t, tt, q, P, X, J, j):  # numpydoc ignore=GL08
+        ph = terms(t, tt, q, P, X, j)
+        spur_jacobian(t, ph, q, P, X, J, j)
+        dkf, dfe = _phase_column(q, P, X, j, 0, ph)
+        J[0, 2, j] = 0.0
+        J[1, 2, j] = dfe - dkf
+        J[2, 0, j] = 0.0
+        J[2, 1, j] = 0.0
+        J[2, 2, j] = 0.0
+
+    @njit(inline="always")
+    def tangent(t, tt, q, P, X, V, out, j):  # numpydoc ignore=GL08
+        ph = terms(t, tt, q, P, X, j)
+        spur_tangent(t, ph, q, P, X, V, out, j)
+        dkf, dfe = _phase_column(q, P, X, j, 0, ph)
+        out[1, j] += (dfe - dkf) * V[2, j]
+        out[2, j] = 0.0
+
+    @njit(inline="always")
+    def noise_direction(t, tt, q, P, X, G, j, k):  # numpydoc ignore=GL08
+        spur_noise_direction(t, terms(t, tt, q, P, X, j), q, P, X, G, j, k)
+        on_phase = k == P_W
+        if on_phase:
+            G[1, j] = 0.0
+        G[2, j] = 1.0 if on_phase else 0.0
+
+    @njit(inline="always")
+    def noise_direction_jvp(t, tt, q, P, X, V, out, j, k):  # numpydoc ignore=GL08
+        ph = terms(t, tt, q, P, X, j)
+        spur_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
+        d, extra = _phase_direction_derivative(q, P, X, j, 0, ph, k)
+        out[1, j] += (extra - d) * V[2, j]
+        out[2, j] = 0.0
+
+    return drift, jacobian, tangent, noise_direction, noise_direction_jvp
 
 
-@njit(inline="always")
-def helical_phase_tangent(t, tt, q, P, X, V, out, j):
-    """``out[:, j] = J V[:, j]`` of the helical phase form (the phase row zero: ``V[10]`` is constant).
+def phase_terms(phase: int, i: int):
+    """The phase forms' terms at a constant speed: :func:`mesh_phase_terms` of ``X[phase]`` and ``theta' = P[w]``.
 
     Parameters
     ----------
-    t, tt, q, P, X, V, out, j : the kernel arguments (the module docstring)
+    phase : int
+        The state row of ``theta``.
+    i : int
+        The index of ``cos(phi_h)`` in the constants.
+
+    Returns
+    -------
+    numba dispatcher
+        ``terms(t, tt, q, P, X, j)`` for :func:`helical_phase_functions`.
     """
-    ph = mesh_phase_terms(X[10, j], q, H_COS_PHI)
-    helical_tangent(t, ph, q, P, X, V, out, j)
-    dkf, dfe = _phase_column(q, P, X, j, 8, ph)
-    v = V[10, j]
-    _add_helical_mesh_force_change(q, out, j, dkf * v, dfe * v)
-    out[10, j] = 0.0
+
+    @njit(inline="always")
+    def terms(t, tt, q, P, X, j):  # numpydoc ignore=GL08
+        c, s, si, co = mesh_phase_terms(X[phase, j], q, i)
+        return (c, s, si, co, P[P_W, j])
+
+    return terms
 
 
-@njit(inline="always")
-def helical_phase_noise_direction(t, tt, q, P, X, G, j, k):
-    """``G[:, j] = d a / d P[k]`` of the helical phase form: :func:`helical_noise_direction` for the
-    parameters of the time-forced pair, the unit phase vector ``e_theta`` for ``w`` (row 5).
+def driven_terms(phase: int, i: int, profile, first: int):
+    r"""The driven forms' terms: the mesh frequency follows a profile ``w(t)``, and the error's forcing its speed.
+
+    With ``theta' = w(t)``, the transmission error ``e = Fe sin(theta + phi_h)`` forces the mesh equation with
+    ``-e'' = Fe (w^2 sin(theta + phi_h) - w' cos(theta + phi_h))``. The terms divide that by the nominal
+    ``w0^2 = q[0]^2``, which the kernels multiply back (:func:`helical_drift` reads ``Fe w0^2 s``).
 
     Parameters
     ----------
-    t, tt, q, P, X, G, j, k : the kernel arguments (the module docstring)
+    phase : int
+        The state row of ``theta``.
+    i : int
+        The index of ``cos(phi_h)`` in the constants.
+    profile : numba dispatcher
+        ``profile(t, P, j, first) -> (w, w')`` (:mod:`solvers.profiles`).
+    first : int
+        The profile's first parameter row.
+
+    Returns
+    -------
+    numba dispatcher
+        ``terms(t, tt, q, P, X, j)`` for :func:`helical_phase_functions`.
     """
-    helical_noise_direction(t, mesh_phase_terms(X[10, j], q, H_COS_PHI), q, P, X, G, j, k)
-    on_phase = k == P_W
-    if on_phase:
-        write_velocity_rows(G, j, 0.0, 0.0, 0.0, 0.0, 0.0)
-    G[10, j] = 1.0 if on_phase else 0.0
+
+    @njit(inline="always")
+    def terms(t, tt, q, P, X, j):  # numpydoc ignore=GL08
+        w, dw = profile(t, P, j, first)
+        c, sin_f, si, cos_f = mesh_phase_terms(X[phase, j], q, i)
+        a = w * w / (q[0] * q[0])
+        b = dw / (q[0] * q[0])
+        return (c, a * sin_f - b * cos_f, si, a * cos_f + b * sin_f, w)
+
+    return terms
 
 
-@njit(inline="always")
-def helical_phase_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
-    """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]`` of the helical phase form, the phase derivative included.
+(
+    helical_phase_drift,
+    helical_phase_jacobian,
+    helical_phase_tangent,
+    helical_phase_noise_direction,
+    helical_phase_noise_direction_jvp,
+) = helical_phase_functions(phase_terms(10, H_COS_PHI))
 
-    Parameters
-    ----------
-    t, tt, q, P, X, V, out, j, k : the kernel arguments (the module docstring)
-    """
-    ph = mesh_phase_terms(X[10, j], q, H_COS_PHI)
-    helical_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
-    d, extra = _phase_direction_derivative(q, P, X, j, 8, ph, k)
-    v = V[10, j]
-    _add_helical_mesh_force_change(q, out, j, d * v, extra * v)
-    out[10, j] = 0.0
+(
+    spur_phase_drift,
+    spur_phase_jacobian,
+    spur_phase_tangent,
+    spur_phase_noise_direction,
+    spur_phase_noise_direction_jvp,
+) = spur_phase_functions(phase_terms(2, S_COS_PHI))
 
 
 @njit(inline="always")
@@ -201,69 +319,3 @@ def _phase_direction_derivative(q, P, X, j, response, ph, k):
     if k == P_FE:  # w^2 sin(theta + phi_h)
         return 0.0, q[0] * q[0] * ph[3]
     return 0.0, 0.0
-
-
-@njit(inline="always")
-def spur_phase_drift(t, tt, q, P, X, D, j):
-    """The spur form driven by its mesh phase ``theta = X[2]``: :func:`spur_drift` with the phase terms
-    and ``theta' = P[w]``.
-
-    Parameters and returns as :func:`helical_phase_drift`.
-    """
-    spur_drift(t, mesh_phase_terms(X[2, j], q, S_COS_PHI), q, P, X, D, j)
-    D[2, j] = P[P_W, j]
-
-
-@njit(inline="always")
-def spur_phase_jacobian(t, tt, q, P, X, J, j):
-    """The spur phase form's Jacobian (3 x 3): :func:`spur_jacobian`, the phase column, a zero phase row.
-
-    Parameters and returns as :func:`helical_phase_jacobian`.
-    """
-    ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
-    spur_jacobian(t, ph, q, P, X, J, j)
-    dkf, dfe = _phase_column(q, P, X, j, 0, ph)
-    J[0, 2, j] = 0.0
-    J[1, 2, j] = dfe - dkf
-    J[2, 0, j] = 0.0
-    J[2, 1, j] = 0.0
-    J[2, 2, j] = 0.0
-
-
-@njit(inline="always")
-def spur_phase_tangent(t, tt, q, P, X, V, out, j):
-    """``out[:, j] = J V[:, j]`` of the spur phase form.
-
-    Parameters and returns as :func:`helical_phase_tangent`.
-    """
-    ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
-    spur_tangent(t, ph, q, P, X, V, out, j)
-    dkf, dfe = _phase_column(q, P, X, j, 0, ph)
-    out[1, j] += (dfe - dkf) * V[2, j]
-    out[2, j] = 0.0
-
-
-@njit(inline="always")
-def spur_phase_noise_direction(t, tt, q, P, X, G, j, k):
-    """``G[:, j] = d a / d P[k]`` of the spur phase form (``e_theta`` for ``w``, row 5).
-
-    Parameters and returns as :func:`helical_phase_noise_direction`.
-    """
-    spur_noise_direction(t, mesh_phase_terms(X[2, j], q, S_COS_PHI), q, P, X, G, j, k)
-    on_phase = k == P_W
-    if on_phase:
-        G[1, j] = 0.0
-    G[2, j] = 1.0 if on_phase else 0.0
-
-
-@njit(inline="always")
-def spur_phase_noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
-    """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]`` of the spur phase form, the phase derivative included.
-
-    Parameters and returns as :func:`helical_phase_noise_direction_jvp`.
-    """
-    ph = mesh_phase_terms(X[2, j], q, S_COS_PHI)
-    spur_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
-    d, extra = _phase_direction_derivative(q, P, X, j, 0, ph, k)
-    out[1, j] += (extra - d) * V[2, j]
-    out[2, j] = 0.0

@@ -1,0 +1,249 @@
+r"""Run-up and coast-down: a parameter swept through a resonance at a finite rate (the gear's mesh frequency).
+
+:func:`run_up` integrates a model whose parameter follows each of several profiles
+(:class:`stochgear.Profile`, :meth:`stochgear.core.model.ModelBase.driven`), with any reading of the noise. In
+the kernel it records every crossing of a level (:class:`solvers.Crossings`) and, in ``windows`` windows of
+time, the extremes and mean of the response and of the model's load (:class:`solvers.Moments`). It reports:
+
+* the **jump**: the profile's value at the first crossing (for the gear, ``x9`` down through ``b``: the teeth
+  first separate, the jump onto the rattling branch in a run-up), and the **release**: its value at the last
+  crossing (contact loss ends: the jump off that branch in a coast-down);
+* the envelope of the response over the windows, and the **peak response**: the largest half peak-to-peak
+  amplitude of a window, and the profile's value there.
+
+Near a saddle-node (fold) a slow sweep at rate ``r`` jumps late, by a lag ``~ c r^(2/3)``, since the normal
+form ``x' = x^2 + r t`` escapes at ``r^(1/3) t = 2.3381`` (the magnitude of the first zero of ``Ai``). Given
+the fold that continuation finds, :func:`lag_exponent` fits that exponent over the rates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+import solvers
+from solvers.checks import check_int, check_real
+from stochgear.core.execution import ProgressBar
+from stochgear.core.manifest import stamp
+from stochgear.core.model import as_model, state_index
+from stochgear.core.problem import build_problem
+from stochgear.core.profile import Profile
+from stochgear.core.registry import analysis
+from stochgear.core.run import Run, as_run
+from stochgear.core.status import status_variable
+
+DIRECTIONS = ("up", "down")
+
+
+def _profiles(profiles) -> tuple:
+    """``profiles`` as a non-empty tuple of :class:`Profile`."""
+    seq = (profiles,) if isinstance(profiles, Profile) else tuple(profiles)
+    if not seq or not all(isinstance(p, Profile) for p in seq):
+        raise ValueError(f"profiles must be one or more stochgear.Profile; got {profiles!r}")
+    return seq
+
+
+@analysis("run_up")
+def run_up(
+    system,
+    values=None,
+    run: Run | None = None,
+    *,
+    parameter: str | None = None,
+    profiles,
+    driven: str | None = None,
+    level: float | None = None,
+    coordinate=None,
+    direction: str = "down",
+    windows: int = 400,
+) -> xr.Dataset:
+    """Sweep a model's parameter along each profile and record where each path jumps and how large it swings.
+
+    Parameters
+    ----------
+    system, values, run, parameter
+        The model, its cases, the run and the swept case parameter (the gear's eps):
+        :func:`~stochgear.core.problem.build_problem`.
+    profiles : Profile or sequence of Profile
+        The sweeps: each runs for its duration (rounded up to whole steps), the paths of all cases and
+        realisations together.
+    driven : str or None
+        The parameter the profiles drive; ``None``: the model's own (the gear's mesh frequency ``w``, of a
+        phase form).
+    level : float or None
+        The level whose crossings are the jumps; ``None``: the model's contact level (the gear's ``b``).
+    coordinate : int, str or None
+        The coordinate that crosses it and whose envelope is recorded; ``None``: the response (``x9``).
+    direction : {"down", "up"}
+        The crossings counted (the gear's contact loss is downward).
+    windows : int
+        Windows of the envelope per profile, ``>= 2``.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``jump_time``, ``release_time`` (profile, case, realisation): the first and last crossing (NaN: none);
+        ``jump_value``, ``release_value``: the profile's value there; ``crossings``: their number;
+        ``peak``, ``peak_value`` (profile, case, realisation, quantity): the largest half peak-to-peak amplitude
+        over the windows and the profile's value there; ``envelope_low``, ``envelope_high``,
+        ``envelope_mean`` (profile, case, realisation, window, quantity); ``window_value`` (profile, window):
+        the profile's value at each window's middle; ``rate``, ``start_value``, ``end_value``,
+        ``duration`` (profile); ``status`` (profile, case, realisation). The quantities are the coordinate and
+        the model's load (the gear's mesh force).
+
+    Raises
+    ------
+    ValueError
+        For bad settings, naming the argument, before any path runs.
+    """
+    profiles = _profiles(profiles)
+    if direction not in DIRECTIONS:
+        raise ValueError(f"direction must be 'up' or 'down'; got {direction!r}")
+    windows = check_int(windows, "windows", 2)
+    run = as_run(run)
+    model = as_model(system)
+    problems = [build_problem(model.driven(p, driven), values, run, parameter=parameter) for p in profiles]
+    first = problems[0]
+    if solvers.METHOD_TABLE[first.method].adaptive:
+        raise ValueError(f"run_up needs a fixed-step method; got {first.method!r}")
+    k = first.response if coordinate is None else state_index(first.system, coordinate, "coordinate")
+    if level is None:
+        level = first.source.contact_level
+        if level is None:
+            raise ValueError(f"level is required: {first.model} has no contact level of its own (the gear's is b)")
+    level = check_real(level, "level")
+    load = first.source.load_quantity
+    quantities = (k,) + (() if load is None else (first.system.quantity_index(load),))
+    parts = [
+        _sweep(problem, profile, k, level, direction, quantities, windows, run.progress)
+        for problem, profile in zip(problems, profiles)
+    ]
+    return _dataset(first, profiles, parts, quantities, level, direction, windows)
+
+
+def _sweep(problem, profile: Profile, k: int, level: float, direction: str, quantities: tuple, windows: int, progress):
+    """One profile's run: the crossings and the windows' moments; the per-path arrays of :func:`run_up`."""
+    n_steps = math.ceil(profile.duration / problem.dt - 1e-9)
+    t_end = n_steps * problem.dt
+    if n_steps + 1 < windows:
+        raise ValueError(f"windows={windows} exceeds the {n_steps + 1} step points of a profile of {t_end:g}")
+    moments = solvers.Moments(quantities, 0.0, windows, 1)
+    crossings = solvers.Crossings(k, (level,), direction)
+    bar = ProgressBar.open(progress, problem.n_paths, "run-up")
+    sol = problem.run(t_end, moments=moments, recorders=[crossings], progress=bar)
+    if bar is not None:
+        bar.close()
+    count, first, last = (a[0] for a in sol.recorded[0])  # (n_paths,) each
+    edges = np.concatenate([[0], np.cumsum(sol.moment_counts)]) * problem.dt
+    middle = (edges[:-1] + edges[1:] - problem.dt) / 2.0  # the middle of each window's points
+    low, high = sol.moments[:, :, 4, :], sol.moments[:, :, 5, :]  # (windows, quantities, paths)
+    mean = sol.moments[:, :, 0, :] / sol.moment_counts[:, None, None] + sol.moment_shift[None]
+    return dict(count=count, first=first, last=last, low=low, high=high, mean=mean, middle=middle, status=sol.status)
+
+
+def _dataset(problem, profiles, parts, quantities, level, direction, windows) -> xr.Dataset:
+    """The Dataset of :func:`run_up` from the profiles' runs."""
+    split = problem.split
+    case = problem.case_name
+    names = problem.system.quantity_names
+    per = ("profile", case, "realisation")
+
+    def stack(key, axis=-1):  # numpydoc ignore=GL08
+        return np.stack([split(part[key], axis) for part in parts])
+
+    def value_at(times):  # numpydoc ignore=GL08
+        return np.stack([p.evaluate(np.nan_to_num(t, nan=0.0))[0] for p, t in zip(profiles, times)])
+
+    first, last = stack("first"), stack("last")
+    jump, release = np.where(np.isnan(first), np.nan, value_at(first)), np.where(np.isnan(last), np.nan, value_at(last))
+    low, high, mean = (stack(key) for key in ("low", "high", "mean"))  # (profile, case, realisation, window, quantity)
+    middle = np.stack([part["middle"] for part in parts])  # (profile, window)
+    window_value = np.stack([p.evaluate(m)[0] for p, m in zip(profiles, middle)])
+    swing = (high - low) / 2.0
+    where = np.nanargmax(np.where(np.isfinite(swing), swing, -np.inf), axis=3)  # (profile, case, real, quantity)
+    peak = np.take_along_axis(swing, where[:, :, :, None, :], axis=3)[:, :, :, 0, :]
+    values = np.broadcast_to(window_value[:, None, None, :, None], swing.shape)
+    peak_value = np.take_along_axis(values, where[:, :, :, None, :], axis=3)[:, :, :, 0, :]
+    status = stack("status", 0)
+    flagged = status != 0
+    peak[flagged], peak_value[flagged] = np.nan, np.nan
+    coords = problem.coords()
+    del coords["state"]
+    coords |= {
+        "profile": ("profile", np.arange(len(profiles)), {"long_name": "profile index"}),
+        "window": ("window", np.arange(windows), {"long_name": "time window of the envelope"}),
+        "quantity": ("quantity", [names[q] for q in quantities], {"long_name": "recorded quantity"}),
+    }
+    quantity = names[quantities[0]]
+    data = {
+        "jump_time": (per, first, {"long_name": f"first {direction}ward crossing of {level:g} by {quantity}"}),
+        "release_time": (per, last, {"long_name": f"last {direction}ward crossing of {level:g} by {quantity}"}),
+        "jump_value": (per, jump, {"long_name": "the profile's value at the first crossing"}),
+        "release_value": (per, release, {"long_name": "the profile's value at the last crossing"}),
+        "crossings": (per, stack("count"), {"long_name": "crossings counted"}),
+        "peak": ((*per, "quantity"), peak, {"long_name": "largest half peak-to-peak amplitude of a window"}),
+        "peak_value": ((*per, "quantity"), peak_value, {"long_name": "the profile's value at the peak"}),
+        "envelope_low": ((*per, "window", "quantity"), low, {"long_name": "smallest value in the window"}),
+        "envelope_high": ((*per, "window", "quantity"), high, {"long_name": "largest value in the window"}),
+        "envelope_mean": ((*per, "window", "quantity"), mean, {"long_name": "mean over the window"}),
+        "window_value": (("profile", "window"), window_value, {"long_name": "the profile's value mid-window"}),
+        "rate": (("profile",), [p.rate for p in profiles], {"long_name": "largest |dp/dt| of the profile"}),
+        "start_value": (("profile",), [p.evaluate(0.0)[0] for p in profiles], {"long_name": "value at t = 0"}),
+        "end_value": (("profile",), [p.evaluate(p.duration)[0] for p in profiles], {"long_name": "final value"}),
+        "duration": (("profile",), [p.duration for p in profiles], {"long_name": "duration", "units": "1"}),
+        "status": status_variable(status, per),
+    }
+    attrs = problem.attrs(
+        "run_up",
+        "run-up",
+        profiles=[p.describe() for p in profiles],
+        level=level,
+        coordinate=quantity,
+        direction=direction,
+        windows=windows,
+    )
+    attrs |= {"level": level, "coordinate": quantity, "direction": direction}
+    return stamp(xr.Dataset(data, coords=coords, attrs=attrs))
+
+
+def lag_exponent(rates, lags, confidence: float = 0.95) -> dict:
+    r"""The exponent ``a`` of ``lag = c r^a``, by least squares on ``log lag`` against ``log r``.
+
+    Parameters
+    ----------
+    rates : array_like (n,)
+        Sweep rates, ``> 0``.
+    lags : array_like (n,)
+        The jumps' distances past the fold (``|jump - fold|``), ``> 0``; non-finite ones are left out.
+    confidence : float
+        Level of the exponent's t-interval.
+
+    Returns
+    -------
+    dict
+        ``exponent``, ``exponent_low``, ``exponent_high``, ``coefficient`` (``c``) and ``decades`` (the span of
+        the rates used, in decades).
+
+    Raises
+    ------
+    ValueError
+        With fewer than three usable points.
+    """
+    from scipy import stats
+
+    confidence = check_real(confidence, "confidence", low=0.0, high=1.0, low_open=True, high_open=True)
+    r, lag = np.asarray(rates, dtype=float), np.abs(np.asarray(lags, dtype=float))
+    use = np.isfinite(r) & np.isfinite(lag) & (r > 0) & (lag > 0)
+    if use.sum() < 3:
+        raise ValueError(f"lag_exponent needs at least three rates with a lag; got {int(use.sum())}")
+    fit = stats.linregress(np.log(r[use]), np.log(lag[use]))
+    half = stats.t.ppf(0.5 + confidence / 2.0, use.sum() - 2) * fit.stderr
+    return dict(
+        exponent=fit.slope,
+        exponent_low=fit.slope - half,
+        exponent_high=fit.slope + half,
+        coefficient=math.exp(fit.intercept),
+        decades=float(np.log10(r[use].max() / r[use].min())),
+    )
