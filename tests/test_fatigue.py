@@ -111,7 +111,7 @@ def test_rainflow_and_the_narrow_band_form_agree_on_a_gaussian_narrow_band_proce
     run = sg.Run(noise=Coloured(sigma, tau, target="F"), realisations=128, seed=4, steps_per_period=64)
     ds = fatigue(oscillator(zeta), None, run, quantity="x", sn=sn, transient=30, periods=400, segment_periods=64)
     closed = narrow_band_closed_form(S[0, 0], S[1, 1], sn)
-    rates = ds.damage_rate_mean.sel(method=["rainflow", "narrowband", "dirlik", "tovo_benasciutti"]).values[0]
+    rates = ds.damage_rate_mean.sel(estimate=["rainflow", "narrowband", "dirlik", "tovo_benasciutti"]).values[0]
     np.testing.assert_allclose(rates, closed, rtol=0.05)
 
 

@@ -128,7 +128,7 @@ def test_the_normal_forms_escape_is_at_the_zero_of_airy():
         profile = sg.Profile.ramp(-mu0, 1.0, rate=r)
         model = sg.Model(SADDLE_NODE, params=[-mu0], period=1.0, x0=[-math.sqrt(mu0)])
         run = sg.Run(steps_per_period=int(math.ceil(20 / r ** (1 / 3))), bound=1e8)
-        ds = sg.run_up(model, None, run, profiles=profile, driven="mu", level=1e4, direction="up", windows=8)
+        ds = sg.run_up(model, None, run, profiles=profile, driven="mu", level=1e4, direction="up")
         escape = float(ds.jump_time.values[0, 0, 0]) - mu0 / r
         times.append(r ** (1 / 3) * escape)
         lags.append(float(ds.jump_value.values[0, 0, 0]))  # mu at the escape: the lag past the fold mu = 0

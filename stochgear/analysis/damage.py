@@ -33,6 +33,7 @@ import xarray as xr
 import solvers
 from solvers.checks import check_int, check_real
 from stochgear.analysis import statistics as st
+from stochgear.analysis.exponents import BATCHES, TANGENT_WARMUP, exponents_from_logs, lle_variables
 from stochgear.core.execution import ProgressBar
 from stochgear.core.manifest import stamp
 from stochgear.core.problem import Problem, build_problem
@@ -216,7 +217,7 @@ def _check_methods(methods) -> tuple:
     return methods
 
 
-def load_history(problem: Problem, quantity: int, start: float, stride: int, points: int, progress) -> tuple:
+def load_history(problem: Problem, quantity: int, start: float, stride: int, points: int, progress, tangent=None):
     """A quantity of every path at the step points ``start + i stride h``, ``i < points``, recorded in the kernel.
 
     The moments recorder with one point per batch keeps each point's value as that batch's extremes, so a state
@@ -232,6 +233,8 @@ def load_history(problem: Problem, quantity: int, start: float, stride: int, poi
         The first point's time (a step point).
     stride, points : int
     progress : bool
+    tangent : solvers.Tangent or None
+        A tangent vector riding on the run (the Lyapunov exponent).
 
     Returns
     -------
@@ -241,7 +244,7 @@ def load_history(problem: Problem, quantity: int, start: float, stride: int, poi
     """
     moments = solvers.Moments((quantity,), start, points, stride)
     bar = ProgressBar.open(progress, problem.n_paths, "load history")
-    sol = problem.run(start + (points - 1) * stride * problem.dt, moments=moments, progress=bar)
+    sol = problem.run(start + (points - 1) * stride * problem.dt, moments=moments, tangent=tangent, progress=bar)
     if bar is not None:
         bar.close()
     history = sol.moments[:, 0, 4, :].copy()  # the batch minimum of a one-point batch is the point
@@ -264,6 +267,7 @@ def fatigue(
     points_per_period: int | None = None,
     methods=tuple(SPECTRAL_METHODS),
     segment_periods: int = 32,
+    lyapunov: bool = False,
 ) -> xr.Dataset:
     """The fatigue damage rate and life of a model's load, by rainflow and Miner and by the spectral methods.
 
@@ -289,17 +293,20 @@ def fatigue(
         The spectral methods (:data:`SPECTRAL_METHODS`).
     segment_periods : int
         Periods per Welch segment of the PSD.
+    lyapunov : bool
+        Also the largest Lyapunov exponent of each path over the recorded periods (as :func:`stochgear.simulate`
+        gives it); its tangent vector rides on the same run.
 
     Returns
     -------
     xarray.Dataset
-        ``damage_rate`` (case, realisation, method): damage per unit time (per second with ``scales``) by
+        ``damage_rate`` (case, realisation, estimate): damage per unit time (per second with ``scales``) by
         ``"rainflow"`` and each spectral method; ``damage_rate_mean``, ``damage_rate_low``, ``damage_rate_high``
-        (case, method) over the realisations; ``life`` (case, method): ``1 / damage_rate_mean`` (hours with
-        ``scales``, else units of time); ``deviation`` (case, method): each method's mean rate over rainflow's,
+        (case, estimate) over the realisations; ``life`` (case, estimate): ``1 / damage_rate_mean`` (hours with
+        ``scales``, else units of time); ``deviation`` (case, estimate): each method's mean rate over rainflow's,
         minus 1; ``cycle_rate`` (case, realisation): rainflow cycles per unit time; ``load_mean``,
         ``load_std``, ``bandwidth`` (case, realisation): the load's mean, standard deviation and irregularity
-        factor ``alpha2``; ``status``.
+        factor ``alpha2``; ``status``; with ``lyapunov`` the variables of :func:`stochgear.lyapunov` ``lle``...
 
     Raises
     ------
@@ -331,15 +338,22 @@ def fatigue(
     stride = spp // points_per_period
     points = periods * spp // stride + 1
     T = problem.period
-    history, sol = load_history(problem, q, transient * T, stride, points, run.progress)
+    if not isinstance(lyapunov, bool):
+        raise ValueError(f"lyapunov must be True or False; got {lyapunov!r}")
+    tangent = problem.tangent(1, transient * T, periods, max(0, transient - TANGENT_WARMUP) * T) if lyapunov else None
+    history, sol = load_history(problem, q, transient * T, stride, points, run.progress, tangent)
     force, time = (1.0, 1.0) if scales is None else (scales.force, scales.time)
     dt = stride * problem.dt * time
     rates, extras = _damage_rates(history * force, dt, sn, methods, segment_periods * points_per_period)
     data = _variables(problem, rates, extras, scales)
     data["status"] = status_variable(problem.split(sol.status, 0), (problem.case_name, "realisation"))
+    if lyapunov:
+        est = exponents_from_logs(sol.tangent_log, T, BATCHES)
+        lle, stderr = (problem.split(est[key][0], 0) for key in ("exponents", "stderr"))
+        data.update(lle_variables(lle, stderr, problem.case_name, BATCHES))
     coords = problem.coords()
     del coords["state"]
-    coords["method"] = ("method", ["rainflow", *methods], {"long_name": "damage estimate"})
+    coords["estimate"] = ("estimate", ["rainflow", *methods], {"long_name": "how the damage is estimated"})
     attrs = problem.attrs(
         "fatigue",
         "fatigue damage",
@@ -351,6 +365,7 @@ def fatigue(
         points_per_period=points_per_period,
         methods=list(methods),
         segment_periods=segment_periods,
+        lyapunov=lyapunov,
     )
     attrs |= {"quantity": name, "rate_unit": "1/s" if scales else "1/unit time", "life_unit": "h" if scales else "1"}
     return stamp(xr.Dataset(data, coords=coords, attrs=attrs))
@@ -376,7 +391,7 @@ def _damage_rates(history: np.ndarray, dt: float, sn: SNCurve, methods: tuple, s
 def _variables(problem: Problem, rates: np.ndarray, extras: np.ndarray, scales) -> dict:
     """The Dataset variables of :func:`fatigue` but the status."""
     case, split = problem.case_name, problem.split
-    per_path = split(rates, 0)  # (case, realisation, method)
+    per_path = split(rates, 0)  # (case, realisation, estimate)
     mean, low, high = st.mean_interval(per_path, 1)
     with np.errstate(divide="ignore", invalid="ignore"):
         life = 1.0 / mean / (3600.0 if scales is not None else 1.0)
@@ -385,12 +400,12 @@ def _variables(problem: Problem, rates: np.ndarray, extras: np.ndarray, scales) 
     per = (case, "realisation")
     cycle_rate, load_mean, load_std, bandwidth = (split(e, 0) for e in extras)
     return {
-        "damage_rate": ((*per, "method"), per_path, {"long_name": "fatigue damage rate", "units": unit}),
-        "damage_rate_mean": ((case, "method"), mean, {"long_name": "damage rate, mean over realisations"}),
-        "damage_rate_low": ((case, "method"), low, {"long_name": "95% t-interval, low"}),
-        "damage_rate_high": ((case, "method"), high, {"long_name": "95% t-interval, high"}),
-        "life": ((case, "method"), life, {"long_name": "fatigue life", "units": "h" if scales is not None else "1"}),
-        "deviation": ((case, "method"), deviation, {"long_name": "mean damage rate over rainflow's, minus 1"}),
+        "damage_rate": ((*per, "estimate"), per_path, {"long_name": "fatigue damage rate", "units": unit}),
+        "damage_rate_mean": ((case, "estimate"), mean, {"long_name": "damage rate, mean over realisations"}),
+        "damage_rate_low": ((case, "estimate"), low, {"long_name": "95% t-interval, low"}),
+        "damage_rate_high": ((case, "estimate"), high, {"long_name": "95% t-interval, high"}),
+        "life": ((case, "estimate"), life, {"long_name": "fatigue life", "units": "h" if scales is not None else "1"}),
+        "deviation": ((case, "estimate"), deviation, {"long_name": "mean damage rate over rainflow's, minus 1"}),
         "cycle_rate": (per, cycle_rate, {"long_name": "rainflow cycles per unit time"}),
         "load_mean": (per, load_mean, {"long_name": "mean load"}),
         "load_std": (per, load_std, {"long_name": "standard deviation of the load"}),

@@ -2,12 +2,15 @@ r"""Run-up and coast-down: a parameter swept through a resonance at a finite rat
 
 :func:`run_up` integrates a model whose parameter follows each of several profiles
 (:class:`stochgear.Profile`, :meth:`stochgear.core.model.ModelBase.driven`), with any reading of the noise. In
-the kernel it records every crossing of a level (:class:`solvers.Crossings`) and, in ``windows`` windows of
-time, the extremes and mean of the response and of the model's load (:class:`solvers.Moments`). It reports:
+the kernel it records every crossing of a level (:class:`solvers.Crossings`) and, in windows of a few forcing
+periods, the extremes and mean of the response and of the model's load (:class:`solvers.Moments`). It reports:
 
 * the **jump**: the profile's value at the first crossing (for the gear, ``x9`` down through ``b``: the teeth
   first separate, the jump onto the rattling branch in a run-up), and the **release**: its value at the last
   crossing (contact loss ends: the jump off that branch in a coast-down);
+* the **swing jump**: the profile's value where the half peak-to-peak amplitude of the response changes most
+  from one window to the next (a jump between branches of the steady response, whether or not the contact
+  changes there);
 * the envelope of the response over the windows, and the **peak response**: the largest half peak-to-peak
   amplitude of a window, and the profile's value there.
 
@@ -24,7 +27,7 @@ import numpy as np
 import xarray as xr
 
 import solvers
-from solvers.checks import check_int, check_real
+from solvers.checks import check_real
 from stochgear.core.execution import ProgressBar
 from stochgear.core.manifest import stamp
 from stochgear.core.model import as_model, state_index
@@ -57,7 +60,7 @@ def run_up(
     level: float | None = None,
     coordinate=None,
     direction: str = "down",
-    windows: int = 400,
+    window_periods: float = 2.0,
 ) -> xr.Dataset:
     """Sweep a model's parameter along each profile and record where each path jumps and how large it swings.
 
@@ -78,20 +81,24 @@ def run_up(
         The coordinate that crosses it and whose envelope is recorded; ``None``: the response (``x9``).
     direction : {"down", "up"}
         The crossings counted (the gear's contact loss is downward).
-    windows : int
-        Windows of the envelope per profile, ``>= 2``.
+    window_periods : float
+        The envelope's window, in forcing periods (the model's; a driven gear's is that of its fastest speed),
+        ``> 0``: a profile of duration ``D`` has ``floor(D / (window_periods T))`` windows, at least two. The
+        swing jump is located to one window, ``rate x window`` in the profile's value.
 
     Returns
     -------
     xarray.Dataset
         ``jump_time``, ``release_time`` (profile, case, realisation): the first and last crossing (NaN: none);
         ``jump_value``, ``release_value``: the profile's value there; ``crossings``: their number;
+        ``swing_jump_value`` (profile, case, realisation): the profile's value between the two windows whose
+        half peak-to-peak amplitudes of the coordinate differ most;
         ``peak``, ``peak_value`` (profile, case, realisation, quantity): the largest half peak-to-peak amplitude
         over the windows and the profile's value there; ``envelope_low``, ``envelope_high``,
         ``envelope_mean`` (profile, case, realisation, window, quantity); ``window_value`` (profile, window):
-        the profile's value at each window's middle; ``rate``, ``start_value``, ``end_value``,
-        ``duration`` (profile); ``status`` (profile, case, realisation). The quantities are the coordinate and
-        the model's load (the gear's mesh force).
+        the profile's value at each window's middle (NaN past a shorter profile's windows); ``rate``,
+        ``start_value``, ``end_value``, ``duration`` (profile); ``status`` (profile, case, realisation). The
+        quantities are the coordinate and the model's load (the gear's mesh force).
 
     Raises
     ------
@@ -101,7 +108,7 @@ def run_up(
     profiles = _profiles(profiles)
     if direction not in DIRECTIONS:
         raise ValueError(f"direction must be 'up' or 'down'; got {direction!r}")
-    windows = check_int(windows, "windows", 2)
+    window_periods = check_real(window_periods, "window_periods", low=0.0, low_open=True)
     run = as_run(run)
     model = as_model(system)
     problems = [build_problem(model.driven(p, driven), values, run, parameter=parameter) for p in profiles]
@@ -117,18 +124,19 @@ def run_up(
     load = first.source.load_quantity
     quantities = (k,) + (() if load is None else (first.system.quantity_index(load),))
     parts = [
-        _sweep(problem, profile, k, level, direction, quantities, windows, run.progress)
+        _sweep(problem, profile, k, level, direction, quantities, window_periods, run.progress)
         for problem, profile in zip(problems, profiles)
     ]
-    return _dataset(first, profiles, parts, quantities, level, direction, windows)
+    return _dataset(first, profiles, parts, quantities, level, direction, window_periods)
 
 
-def _sweep(problem, profile: Profile, k: int, level: float, direction: str, quantities: tuple, windows: int, progress):
+def _sweep(problem, profile: Profile, k: int, level: float, direction: str, quantities: tuple, periods, progress):
     """One profile's run: the crossings and the windows' moments; the per-path arrays of :func:`run_up`."""
     n_steps = math.ceil(profile.duration / problem.dt - 1e-9)
     t_end = n_steps * problem.dt
+    windows = max(2, int(t_end // (periods * problem.period)))
     if n_steps + 1 < windows:
-        raise ValueError(f"windows={windows} exceeds the {n_steps + 1} step points of a profile of {t_end:g}")
+        raise ValueError(f"the profile of duration {profile.duration:g} is shorter than two steps")
     moments = solvers.Moments(quantities, 0.0, windows, 1)
     crossings = solvers.Crossings(k, (level,), direction)
     bar = ProgressBar.open(progress, problem.n_paths, "run-up")
@@ -143,7 +151,29 @@ def _sweep(problem, profile: Profile, k: int, level: float, direction: str, quan
     return dict(count=count, first=first, last=last, low=low, high=high, mean=mean, middle=middle, status=sol.status)
 
 
-def _dataset(problem, profiles, parts, quantities, level, direction, windows) -> xr.Dataset:
+def _padded(arrays: list, axis: int) -> np.ndarray:
+    """``arrays`` stacked on a new first axis, each padded with NaN along ``axis`` to the longest."""
+    n = max(a.shape[axis] for a in arrays)
+    out = []
+    for a in arrays:
+        pad = [(0, 0)] * a.ndim
+        pad[axis] = (0, n - a.shape[axis])
+        out.append(np.pad(a.astype(float), pad, constant_values=np.nan))
+    return np.stack(out)
+
+
+def _swing_jumps(swing: np.ndarray, window_value: np.ndarray) -> np.ndarray:
+    """The profile's value between the two consecutive windows whose swings differ most, (profile, case,
+    realisation), from the swings (profile, case, realisation, window) and the windows' values (profile, window)."""
+    change = np.abs(np.diff(swing, axis=3))
+    change = np.where(np.isfinite(change), change, -np.inf)
+    where = np.argmax(change, axis=3)  # (profile, case, realisation)
+    between = (window_value[:, :-1] + window_value[:, 1:]) / 2.0  # (profile, window - 1)
+    value = np.take_along_axis(np.broadcast_to(between[:, None, None, :], change.shape), where[..., None], axis=3)
+    return np.where(np.max(change, axis=3) > 0, value[..., 0], np.nan)
+
+
+def _dataset(problem, profiles, parts, quantities, level, direction, window_periods) -> xr.Dataset:
     """The Dataset of :func:`run_up` from the profiles' runs."""
     split = problem.split
     case = problem.case_name
@@ -151,29 +181,32 @@ def _dataset(problem, profiles, parts, quantities, level, direction, windows) ->
     per = ("profile", case, "realisation")
 
     def stack(key, axis=-1):  # numpydoc ignore=GL08
-        return np.stack([split(part[key], axis) for part in parts])
+        return _padded([split(part[key], axis) for part in parts], 2)
 
     def value_at(times):  # numpydoc ignore=GL08
         return np.stack([p.evaluate(np.nan_to_num(t, nan=0.0))[0] for p, t in zip(profiles, times)])
 
-    first, last = stack("first"), stack("last")
+    first, last = np.stack([split(part["first"]) for part in parts]), np.stack([split(part["last"]) for part in parts])
     jump, release = np.where(np.isnan(first), np.nan, value_at(first)), np.where(np.isnan(last), np.nan, value_at(last))
     low, high, mean = (stack(key) for key in ("low", "high", "mean"))  # (profile, case, realisation, window, quantity)
-    middle = np.stack([part["middle"] for part in parts])  # (profile, window)
-    window_value = np.stack([p.evaluate(m)[0] for p, m in zip(profiles, middle)])
+    middle = _padded([part["middle"] for part in parts], 0)  # (profile, window), NaN past a profile's windows
+    window_value = np.stack(
+        [np.where(np.isnan(m), np.nan, p.evaluate(np.nan_to_num(m))[0]) for p, m in zip(profiles, middle)]
+    )
     swing = (high - low) / 2.0
     where = np.nanargmax(np.where(np.isfinite(swing), swing, -np.inf), axis=3)  # (profile, case, real, quantity)
     peak = np.take_along_axis(swing, where[:, :, :, None, :], axis=3)[:, :, :, 0, :]
     values = np.broadcast_to(window_value[:, None, None, :, None], swing.shape)
     peak_value = np.take_along_axis(values, where[:, :, :, None, :], axis=3)[:, :, :, 0, :]
-    status = stack("status", 0)
+    status = np.stack([split(part["status"], 0) for part in parts])
+    swing_jump = _swing_jumps(swing[..., 0], window_value)
     flagged = status != 0
-    peak[flagged], peak_value[flagged] = np.nan, np.nan
+    peak[flagged], peak_value[flagged], swing_jump[flagged] = np.nan, np.nan, np.nan
     coords = problem.coords()
     del coords["state"]
     coords |= {
         "profile": ("profile", np.arange(len(profiles)), {"long_name": "profile index"}),
-        "window": ("window", np.arange(windows), {"long_name": "time window of the envelope"}),
+        "window": ("window", np.arange(window_value.shape[1]), {"long_name": "time window of the envelope"}),
         "quantity": ("quantity", [names[q] for q in quantities], {"long_name": "recorded quantity"}),
     }
     quantity = names[quantities[0]]
@@ -182,7 +215,8 @@ def _dataset(problem, profiles, parts, quantities, level, direction, windows) ->
         "release_time": (per, last, {"long_name": f"last {direction}ward crossing of {level:g} by {quantity}"}),
         "jump_value": (per, jump, {"long_name": "the profile's value at the first crossing"}),
         "release_value": (per, release, {"long_name": "the profile's value at the last crossing"}),
-        "crossings": (per, stack("count"), {"long_name": "crossings counted"}),
+        "crossings": (per, np.stack([split(part["count"]) for part in parts]), {"long_name": "crossings counted"}),
+        "swing_jump_value": (per, swing_jump, {"long_name": "the profile's value where the swing jumps most"}),
         "peak": ((*per, "quantity"), peak, {"long_name": "largest half peak-to-peak amplitude of a window"}),
         "peak_value": ((*per, "quantity"), peak_value, {"long_name": "the profile's value at the peak"}),
         "envelope_low": ((*per, "window", "quantity"), low, {"long_name": "smallest value in the window"}),
@@ -202,7 +236,7 @@ def _dataset(problem, profiles, parts, quantities, level, direction, windows) ->
         level=level,
         coordinate=quantity,
         direction=direction,
-        windows=windows,
+        window_periods=window_periods,
     )
     attrs |= {"level": level, "coordinate": quantity, "direction": direction}
     return stamp(xr.Dataset(data, coords=coords, attrs=attrs))

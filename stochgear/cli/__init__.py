@@ -1,5 +1,5 @@
 """Command line: ``stochgear reproduce | sensitivity | coexistence | compare | sweep | bifurcation | simulate |
-lyapunov | continuation | linear-response | escape | cache | rerun``.
+lyapunov | continuation | linear-response | escape | run-up | crossings | fatigue | cache | rerun``.
 
 Every option can also come from a TOML file (``--config run.toml``): keys are the
 option names (``steps-per-period`` or ``steps_per_period``), at the top level or in
@@ -29,6 +29,9 @@ Examples::
     stochgear continuation --max-period 4 --diagram 401 --out orbits   # fold / PD / NS points located
     stochgear linear-response --eps 0.2 --noise white --sigma 0.01   # the noisy spread without Monte Carlo
     stochgear escape --eps 0.35 --noise coloured --sigma 0.05  # the least action of a switch off the quiet orbit
+    stochgear run-up --span 0.30 0.55 --rates 1e-4 1e-3   # swept through the resonance: where contact loss starts
+    stochgear crossings --eps 0.1 0.3 --noise white --sigma 0.1   # contact-loss rate beside Rice's
+    stochgear fatigue --eps 0.2 0.5                  # damage of the mesh force: rainflow and spectral methods
     stochgear bifurcation --config run.toml --seed 3 # options from run.toml, the seed from the flag
     stochgear cache info                             # where the compiled kernels are, how many, how big, hits
     stochgear cache warm                             # compile the standard kernels once (a cluster image, CI)
@@ -50,6 +53,8 @@ from pathlib import Path
 
 import numpy as np
 
+from stochgear.cli.engineering import COMMANDS as ENGINEERING
+from stochgear.cli.engineering import add_engineering_commands, run_engineering
 from stochgear.cli.escape import add_escape_command, run_escape
 from stochgear.noise.catalogue import READINGS
 
@@ -70,6 +75,9 @@ QUICK = {
     "simulate": {"transient": 100, "periods": 20},
     "lyapunov": {"transient": 100, "periods": 100},
     "continuation": {"max_period": 2},
+    "run-up": {"rates": [1e-3]},
+    "crossings": {"eps": [0.3], "realisations": 8, "transient": 50, "periods": 100},
+    "fatigue": {"eps": [0.2], "transient": 50, "periods": 100},
     "sweep": {
         "eps": [0.3, 0.7, 9],
         "sigmas": [0.03],
@@ -318,6 +326,7 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
     _continuation_command(add)
     _small_noise_command(add)
     add_escape_command(add, _noise_options)
+    add_engineering_commands(add, _noise_options)
     return parser, subs
 
 
@@ -492,6 +501,8 @@ def _run(args, log) -> int:
         return _linear_response(args, log)
     if args.command == "escape":
         return run_escape(args, _noise(args, stochgear.GearParams()), log, BadInput)
+    if args.command in ENGINEERING:
+        return run_engineering(args, _noise(args, stochgear.GearParams()), progress, log, BadInput)
     params = stochgear.GearParams()
     gear = stochgear.Gear(params, model=args.model)
     run = stochgear.Run(

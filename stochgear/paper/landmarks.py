@@ -375,3 +375,70 @@ def located_points_report(ds: xr.Dataset, diagram: xr.Dataset | None = None) -> 
     if ds.attrs.get("failures"):
         lines += ["", f"Not started: {ds.attrs['failures']}."]
     return "\n".join(lines)
+
+
+#: sweeps whose mean section values are closer than this settle on the same response
+SWEEPS_ATOL = 1e-3
+
+
+def sweeps_differ(up, down, *, atol: float = SWEEPS_ATOL) -> np.ndarray:
+    """Where the sweeps up and down settle on different responses: their mean section values apart by
+    more than ``atol``.
+
+    Parameters
+    ----------
+    up, down : xarray.Dataset
+        The sweeps of :func:`stochgear.hysteresis` (the first realisation is compared).
+    atol : float
+        Responses closer than this are the same.
+
+    Returns
+    -------
+    ndarray of bool (n_eps,)
+        On ``up``'s eps.
+    """
+    eps = up.eps.values
+    a = up.poincare.isel(realisation=0).mean("sample").values
+    b = down.sel(eps=eps).poincare.isel(realisation=0).mean("sample").values
+    return np.abs(a - b) > atol
+
+
+def hysteresis_rows(up, down, *, atol: float = SWEEPS_ATOL) -> list[Landmark]:
+    """Coexisting attractors: where the sweeps up and down settle on different responses.
+
+    Parameters
+    ----------
+    up, down : xarray.Dataset
+        The sweeps of :func:`stochgear.hysteresis`.
+    atol : float
+        Responses (mean section value) closer than this are the same.
+
+    Returns
+    -------
+    list of Landmark
+    """
+    eps = up.eps.values
+    differ = sweeps_differ(up, down, atol=atol)
+    if not differ.any():
+        return [
+            Landmark(
+                "coexisting attractors (sweeps up and down differ)",
+                "jump near 0.32",
+                "none found",
+                False,
+                evidence="bifurcation_sweeps.png",
+            )
+        ]
+    idx = np.where(differ)[0]
+    runs = [r for r in regime_runs(eps, differ.astype(int).astype(str)) if r[2] == "1"]
+    text = ", ".join(f"{lo:.3f}-{hi:.3f}" for lo, hi, _ in runs[:6]) + (" ..." if len(runs) > 6 else "")
+    near = bool(np.any((eps[idx] > 0.25) & (eps[idx] < 0.45)))
+    return [
+        Landmark(
+            "coexisting attractors: the sweeps up and down settle differently on",
+            "around the jump at 0.32",
+            text,
+            near,
+            evidence="bifurcation_sweeps.png",
+        )
+    ]

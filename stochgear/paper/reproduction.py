@@ -15,7 +15,9 @@ written into the output folder as soon as it finishes (an interrupted run keeps 
    landmarks (:mod:`stochgear.paper.sensitivity`; the full configuration only);
 7. the coexisting attractors of the hysteresis band: basins, basin fractions across
    eps beside the folds, switching under each reading (:mod:`stochgear.paper.coexistence`;
-   the full configuration only).
+   the full configuration only);
+8. run-up, reliability against contact loss and fatigue (:mod:`stochgear.paper.engineering`; the full
+   configuration only).
 
 Every run integrates the tangent vector with the state (``lyapunov=True``), so the
 whole study needs one compiled kernel per noise kind.
@@ -45,14 +47,18 @@ from stochgear.noise.readings import ConstantSample
 from stochgear.paper.coexistence import FULL as COEXISTENCE
 from stochgear.paper.coexistence import coexistence_study
 from stochgear.paper.comparison import concat_readings, reading_findings
+from stochgear.paper.engineering import engineering_section
 from stochgear.paper.escape_study import escape_after
-from stochgear.paper.landmarks import (
+from stochgear.paper.landmarks import (  # noqa: F401 - SWEEPS_ATOL, sweeps_differ: the study's names too
     CASCADE_WINDOW,
+    SWEEPS_ATOL,
     Landmark,
     format_table,
+    hysteresis_rows,
     located_points_report,
     paper_landmarks,
     regime_runs,
+    sweeps_differ,
 )
 from stochgear.paper.readings import RANDOM_READINGS, onset_by_reading, stats_by_reading
 from stochgear.paper.sensitivity import FULL as SENSITIVITY
@@ -83,6 +89,7 @@ class StudyConfig:
     continuation_max_period: int = 4  # 0: no continuation
     sensitivity: bool = True  # the landmarks against each unknown of the paper (stochgear.paper.sensitivity)
     coexistence: bool = True  # basins, fractions across eps and switching (stochgear.paper.coexistence)
+    engineering: bool = True  # run-up, reliability, fatigue (stochgear.paper.engineering)
 
 
 FULL = StudyConfig()
@@ -108,6 +115,7 @@ QUICK = StudyConfig(
     continuation_max_period=0,
     sensitivity=False,
     coexistence=False,
+    engineering=False,
 )
 
 
@@ -177,6 +185,7 @@ def reproduce(
         sensitivity = study.unknowns()
         coexisting = study.coexisting()
         escaping = coexisting and escape_after(coexisting, study.params, study.folder, study.stage)
+        engineering = cfg.engineering and engineering_section(study.params, study.folder, study.stage, seed=seed)
 
     paper_rows = (
         paper_landmarks(diagram, up=up, down=down)
@@ -202,7 +211,7 @@ def reproduce(
         flagged,
         cont,
     )
-    for part in (small, sensitivity, coexisting, escaping):
+    for part in (small, sensitivity, coexisting, escaping, engineering):
         if part is not None:
             text += "\n\n" + part.report
     study.folder.text("report.md", text)
@@ -226,6 +235,7 @@ def reproduce(
         "sensitivity": sensitivity,
         "coexistence": coexisting,
         "escape": escaping,
+        "engineering": engineering,
     }
 
 
@@ -459,73 +469,6 @@ class _Study:
             for name, ds in stats.items():
                 self.folder.dataset(f"readings_eps_0.2_{name}.nc", ds)
         return onset_eps, onset, stats
-
-
-#: sweeps whose mean section values are closer than this settle on the same response
-SWEEPS_ATOL = 1e-3
-
-
-def sweeps_differ(up, down, *, atol: float = SWEEPS_ATOL) -> np.ndarray:
-    """Where the sweeps up and down settle on different responses: their mean section values apart by
-    more than ``atol``.
-
-    Parameters
-    ----------
-    up, down : xarray.Dataset
-        The sweeps of :func:`stochgear.hysteresis` (the first realisation is compared).
-    atol : float
-        Responses closer than this are the same.
-
-    Returns
-    -------
-    ndarray of bool (n_eps,)
-        On ``up``'s eps.
-    """
-    eps = up.eps.values
-    a = up.poincare.isel(realisation=0).mean("sample").values
-    b = down.sel(eps=eps).poincare.isel(realisation=0).mean("sample").values
-    return np.abs(a - b) > atol
-
-
-def hysteresis_rows(up, down, *, atol: float = SWEEPS_ATOL) -> list[Landmark]:
-    """Coexisting attractors: where the sweeps up and down settle on different responses.
-
-    Parameters
-    ----------
-    up, down : xarray.Dataset
-        The sweeps of :func:`stochgear.hysteresis`.
-    atol : float
-        Responses (mean section value) closer than this are the same.
-
-    Returns
-    -------
-    list of Landmark
-    """
-    eps = up.eps.values
-    differ = sweeps_differ(up, down, atol=atol)
-    if not differ.any():
-        return [
-            Landmark(
-                "coexisting attractors (sweeps up and down differ)",
-                "jump near 0.32",
-                "none found",
-                False,
-                evidence="bifurcation_sweeps.png",
-            )
-        ]
-    idx = np.where(differ)[0]
-    runs = [r for r in regime_runs(eps, differ.astype(int).astype(str)) if r[2] == "1"]
-    text = ", ".join(f"{lo:.3f}-{hi:.3f}" for lo, hi, _ in runs[:6]) + (" ..." if len(runs) > 6 else "")
-    near = bool(np.any((eps[idx] > 0.25) & (eps[idx] < 0.45)))
-    return [
-        Landmark(
-            "coexisting attractors: the sweeps up and down settle differently on",
-            "around the jump at 0.32",
-            text,
-            near,
-            evidence="bifurcation_sweeps.png",
-        )
-    ]
 
 
 def eps02_rows(det, noisy, sigma: float) -> list[Landmark]:
