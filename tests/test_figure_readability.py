@@ -117,6 +117,54 @@ def _band(lost: bool = False) -> tuple:
     return along, diagrams
 
 
+def _rates(scale: float):
+    """A crossing_rate result over four eps, one level."""
+    eps = np.array([0.1, 0.2, 0.3, 0.4])
+    counted = scale * np.array([1e-4, 1e-3, 1e-2, 0.1])[:, None]
+    variables = {
+        "rate_mean": counted,
+        "rate_low": 0.8 * counted,
+        "rate_high": 1.2 * counted,
+        "rice_gaussian": np.full((4, 1), 0.02),
+        "rice_joint": 1.5 * counted,
+        "passage_rate": 0.9 * counted,
+    }
+    return xr.Dataset({k: (("eps", "level"), v) for k, v in variables.items()}, coords={"eps": eps, "level": [1.0]})
+
+
+def _damage(factor: float, realisations: bool = True):
+    """A fatigue result at one eps."""
+    mean = factor * np.array([[1e-26, 2.5e-25, 2.4e-25, 2.3e-25]])
+    spread = 0.1 * mean if realisations else np.full(mean.shape, np.nan)
+    estimates = ["rainflow", "narrowband", "dirlik", "tovo_benasciutti"]
+    variables = {"damage_rate_mean": mean, "damage_rate_low": mean - spread, "damage_rate_high": mean + spread}
+    return xr.Dataset(
+        {k: (("eps", "estimate"), v) for k, v in variables.items()}, coords={"eps": [0.2], "estimate": estimates}
+    )
+
+
+def _sweep(up: bool, realisations: int = 1):
+    """A run_up result of one profile, its swing jumping at 0.82 (up) or 0.68 (down)."""
+    w = np.linspace(0.6, 1.0, 200) if up else np.linspace(1.0, 0.6, 200)
+    swing = np.where((w > 0.82) if up else (w > 0.68), 0.35 - 0.2 * (w - 0.7), 0.05 + 0.08 * (w - 0.6))
+    noise = np.random.default_rng(1).normal(0, 0.002, (realisations, 200))
+    high = (1.1 + swing + noise)[None, None, :, :, None]
+    low = (1.1 - swing + noise)[None, None, :, :, None]
+    dims = ("profile", "eps", "realisation", "window", "quantity")
+    return xr.Dataset(
+        {"envelope_high": (dims, high), "envelope_low": (dims, low), "window_value": (("profile", "window"), w[None])},
+        coords={"eps": [0.2], "quantity": ["x"]},
+    )
+
+
+def _branch():
+    """A softening resonance: the lower branch to a fold at 0.81, back to 0.68, the upper one onwards."""
+    lower, middle, upper = np.linspace(0.6, 0.81, 40), np.linspace(0.81, 0.68, 30), np.linspace(0.68, 1.0, 50)
+    value = np.concatenate([lower, middle, upper])
+    amplitude = np.concatenate([0.05 + 0.3 * (lower - 0.6), np.linspace(0.12, 0.34, 30), 0.35 - 0.2 * (upper - 0.7)])
+    return {"value": value, "amplitude": amplitude, "stable": np.r_[np.ones(40), np.zeros(30), np.ones(50)]}
+
+
 CASES = {
     # the diagram and its exponent
     "bifurcation wide": lambda: figures.plot_bifurcation(data.diagram(WIDE)),
@@ -230,6 +278,18 @@ CASES = {
         {kind: _escape(kind) for kind in ("white", "coloured", "per-cycle")}, data.basins(), scales={"white": 2.0}
     ),
     "escape path alone": lambda: figures.plot_escape({"white": _escape("white")}, periods=2.0),
+    # engineering
+    "run-up over the branch": lambda: figures.plot_run_up(
+        _branch(),
+        {"run-up": (_sweep(True), 0), "coast-down": (_sweep(False), 0)},
+        {"run-up with noise": (_sweep(True, 4), 0)},
+    ),
+    "run-up alone": lambda: figures.plot_run_up(None, {"run-up": (_sweep(True), 0)}),
+    "crossing rates": lambda: figures.plot_crossing_rates({"s = 0.03": _rates(0.1), "s = 0.1": _rates(1.0)}),
+    "crossing rates, one panel": lambda: figures.plot_crossing_rates({"s = 0.1": _rates(1.0)}),
+    "fatigue by reading": lambda: figures.plot_fatigue(
+        {"deterministic": _damage(1.0, False), "constant": _damage(1.05), "white": _damage(20.0)}, "deterministic"
+    ),
     "residence": lambda: figures.plot_residence(
         {
             "per-cycle": (

@@ -17,7 +17,8 @@ def test_readme_has_examples():
 
 # blocks that compile a kernel no fast check needs, continue a branch or minimise an action (seconds) run in
 # the slow set
-OWN_KERNEL = ("sg.first_passage(", 'target="w"', "solvers.System(", 'compile="development"')
+OWN_KERNEL = ("sg.first_passage(", 'target="w"', "solvers.System(", 'compile="development"', "sg.run_up(")
+OWN_KERNEL += ("sg.crossing_rate(", "sg.fatigue(")
 SLOW = (*OWN_KERNEL, "sg.continuation(", "sg.escape(")
 
 

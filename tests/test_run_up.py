@@ -135,3 +135,18 @@ def test_the_normal_forms_escape_is_at_the_zero_of_airy():
     np.testing.assert_allclose(times, zero, rtol=5e-3)
     fit = lag_exponent(rates, lags)
     assert fit["exponent"] == pytest.approx(2 / 3, abs=0.01) and fit["decades"] == pytest.approx(2.0)
+
+
+@njit(inline="always")
+def _ramp_speed(t):
+    # the ramp from 0.6 to 1.0 at 1e-3 as a compiled function of time
+    return 0.6 + 1e-3 * min(max(t, 0.0), 400.0), (1e-3 if 0.0 <= t < 400.0 else 0.0)
+
+
+@pytest.mark.slow
+def test_a_compiled_speed_function_runs_as_the_ramp_it_writes():
+    gear = sg.Gear(sg.GearParams(FT=0.1), "spur-phase")
+    ramp = sg.run_up(gear, [0.2], profiles=sg.Profile.ramp(0.6, 1.0, rate=1e-3))
+    function = sg.run_up(gear, [0.2], profiles=sg.Profile.function(_ramp_speed, 400.0))
+    np.testing.assert_allclose(function.envelope_high.values, ramp.envelope_high.values, rtol=1e-9)
+    assert float(function.swing_jump_value[0, 0, 0]) == pytest.approx(float(ramp.swing_jump_value[0, 0, 0]))

@@ -17,8 +17,9 @@ STORED = sorted((Path(__file__).parent / "data" / "stored").glob("*.nc"))
 OWN_KERNELS = {"duffing_simulate", "duffing_first_passage", "duffing_stationary_statistics"}
 
 
-# the analyses 0.1 did not have: their reruns are checked where they are tested (tests/test_small_noise.py)
-SINCE_0_2 = {"linear_response", "linear_response_along", "escape"}
+# the analyses 0.1 did not have: their reruns are checked where they are tested (tests/test_small_noise.py,
+# tests/test_engineering.py)
+SINCE_0_2 = {"linear_response", "linear_response_along", "escape", "crossing_rate", "fatigue", "run_up"}
 
 
 def test_every_analysis_that_stamps_a_manifest_has_a_stored_result():

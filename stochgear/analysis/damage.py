@@ -252,7 +252,13 @@ def load_history(problem: Problem, quantity: int, start: float, stride: int, poi
     return history, sol
 
 
-@analysis("fatigue")
+def _replay(inputs: dict) -> dict:
+    """A manifest's inputs as :func:`fatigue` takes them: the S-N curve and the scales as their objects."""
+    scales = inputs.get("scales")
+    return inputs | {"sn": SNCurve(*inputs["sn"]), "scales": None if scales is None else Scales(*scales)}
+
+
+@analysis("fatigue", replay=_replay)
 def fatigue(
     system,
     values=None,

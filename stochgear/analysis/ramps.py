@@ -48,7 +48,15 @@ def _profiles(profiles) -> tuple:
     return seq
 
 
-@analysis("run_up")
+def _replay(inputs: dict) -> dict:
+    """A manifest's inputs as :func:`run_up` takes them: the profiles from their knots."""
+    described = inputs["profiles"]
+    if any("times" not in d for d in described):
+        raise ValueError("a run-up with a compiled speed function cannot be rebuilt from its manifest")
+    return inputs | {"profiles": [Profile.table(d["times"], d["values"]) for d in described]}
+
+
+@analysis("run_up", replay=_replay)
 def run_up(
     system,
     values=None,
@@ -127,7 +135,7 @@ def run_up(
         _sweep(problem, profile, k, level, direction, quantities, window_periods, run.progress)
         for problem, profile in zip(problems, profiles)
     ]
-    return _dataset(first, profiles, parts, quantities, level, direction, window_periods)
+    return _dataset(first, profiles, parts, quantities, (level, direction, window_periods, driven))
 
 
 def _sweep(problem, profile: Profile, k: int, level: float, direction: str, quantities: tuple, periods, progress):
@@ -173,8 +181,10 @@ def _swing_jumps(swing: np.ndarray, window_value: np.ndarray) -> np.ndarray:
     return np.where(np.max(change, axis=3) > 0, value[..., 0], np.nan)
 
 
-def _dataset(problem, profiles, parts, quantities, level, direction, window_periods) -> xr.Dataset:
-    """The Dataset of :func:`run_up` from the profiles' runs."""
+def _dataset(problem, profiles, parts, quantities, settings: tuple) -> xr.Dataset:
+    """The Dataset of :func:`run_up` from the profiles' runs; ``settings`` its ``(level, direction,
+    window_periods, driven)``."""
+    level, direction, window_periods, driven = settings
     split = problem.split
     case = problem.case_name
     names = problem.system.quantity_names
@@ -233,6 +243,7 @@ def _dataset(problem, profiles, parts, quantities, level, direction, window_peri
         "run_up",
         "run-up",
         profiles=[p.describe() for p in profiles],
+        driven=driven,
         level=level,
         coordinate=quantity,
         direction=direction,

@@ -200,7 +200,7 @@ def crossing_rate(
         coordinate=names[k],
         velocity=names[v],
         direction=direction,
-        averaging=averaging.to_dict(),
+        **averaging.to_dict(),
         bins=bins,
         points_per_period=points_per_period,
     )

@@ -421,9 +421,10 @@ def _reliability_lines(result: EngineeringResult) -> list:
         "",
         "- Rice's joint-density rate departs from the first-passage hazard by more than "
         f"{DEPARTURE:.0%} at: {'; '.join(departs) if departs else 'none of these'}.",
-        "- The Gaussian formula ignores that x9 is bounded below by the contact: at small noise the response is a "
-        "periodic orbit with small scatter, far from Gaussian, and the formula predicts contact loss that never "
-        "happens (a hazard of 0).",
+        "- At small noise the response is a periodic orbit with a little scatter, far from Gaussian: the Gaussian "
+        "formula, fitted to its variance, puts probability below b where the orbit never goes.",
+        "- The joint-density formula overestimates where contact loss is rare: the level lies in the tail of the "
+        "streamed density, resolved to one histogram bin.",
         "- Where the deterministic orbit itself loses contact every period, the crossings come one or two per "
         "mesh period, not as a Poisson stream, and the first passage comes within the first period.",
     ]

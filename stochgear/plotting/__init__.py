@@ -6,6 +6,7 @@ style of :mod:`stochgear.plotting.style`.
 * :mod:`~stochgear.plotting.attractors`: basins, basin fractions, residence times;
 * :mod:`~stochgear.plotting.predictions`: the small-noise prediction beside Monte Carlo;
 * :mod:`~stochgear.plotting.escapes`: minimum-action escape paths and their noise histories;
+* :mod:`~stochgear.plotting.engineering`: run-up over the frequency response, crossing rates, fatigue damage;
 * :mod:`~stochgear.plotting.axes`: the helpers the figures share.
 """
 
@@ -43,6 +44,7 @@ _EXPORTS = by_module(
         ),
         "predictions": ("plot_spread_against_prediction", "plot_diagrams_over_band"),
         "escapes": ("plot_escape",),
+        "engineering": ("plot_run_up", "plot_crossing_rates", "plot_fatigue"),
         "attractors": ("attractor_colours", "plot_basins", "plot_basin_fractions", "plot_residence"),
     },
 )

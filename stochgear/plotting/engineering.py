@@ -121,16 +121,24 @@ def plot_fatigue(results: dict, reference: str):
     ):
         ax = axes[0, 0]
         width = 0.8 / len(methods)
+        ratios = [
+            float(ds.damage_rate_mean.sel(estimate=method).values[0]) / base
+            for ds in results.values()
+            for method in methods
+        ]
+        floor = 10.0 ** np.floor(np.log10(np.nanmin(ratios) / 2.0))  # the bars rise from here on the log scale
         for m, method in enumerate(methods):
             heights = [float(ds.damage_rate_mean.sel(estimate=method).values[0]) / base for ds in results.values()]
             lows = [float(ds.damage_rate_low.sel(estimate=method).values[0]) / base for ds in results.values()]
             highs = [float(ds.damage_rate_high.sel(estimate=method).values[0]) / base for ds in results.values()]
             x = np.arange(len(results)) + (m - (len(methods) - 1) / 2) * width
             error = np.abs(np.stack([np.subtract(heights, lows), np.subtract(highs, heights)]))
-            ax.bar(x, heights, width, color=colour(m), label=method.replace("_", "-"))
+            ax.bar(x, np.subtract(heights, floor), width, bottom=floor, color=colour(m), label=method.replace("_", "-"))
             ax.errorbar(x, heights, yerr=np.nan_to_num(error), fmt="none", ecolor="0.2", lw=0.8)
         ax.set_xticks(np.arange(len(results)), list(results), rotation=15)
         ax.set_yscale("log")
+        ax.set_ylim(floor, 3.0 * np.nanmax(ratios))
+        ax.set_xlabel("reading")
         ax.set_ylabel(f"damage rate / {reference}'s by rainflow")
         ax.legend(loc="upper left", fontsize="small", ncols=2)
     return fig

@@ -46,10 +46,13 @@ from scipy import stats
 import solvers
 from stochgear.analysis import (  # noqa: F401  (each registers its analyses)
     basin,
+    damage,
     exponents,
     indicators,
     orbits,
     passage,
+    ramps,
+    reliability,
     response,
     small_noise,
     transitions,
