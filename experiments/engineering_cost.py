@@ -64,7 +64,7 @@ def crossing_costs(repeats: int) -> list:
 def fatigue_costs(repeats: int) -> list:
     params, eps = sg.GearParams(), [0.2, 0.5]
     run = sg.Run(realisations=1)
-    counted, ds = best(lambda: fatigue(params, eps, run, transient=50, periods=400), repeats)
+    counted, ds = best(lambda: fatigue(params, eps, run, averaging=sg.Averaging(50, 400)), repeats)
     stored, _ = best(lambda: sg.simulate(params, eps, run, periods=400, transient=50), repeats)
     problem = build_problem(params, eps, run)
     force = problem.system.quantity_index("mesh_force")

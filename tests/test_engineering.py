@@ -66,7 +66,7 @@ def test_the_engineering_commands_give_the_library_results(tmp_path, capsys):
     assert rates.sizes["realisation"] == 8 and "rice_joint" in rates
     assert main(["fatigue", "--quick", "--out", out]) == EXIT_OK
     damage = xr.open_dataset(tmp_path / "fatigue.nc")
-    direct = sg.fatigue(sg.GearParams(), [0.2], transient=50, periods=100)
+    direct = sg.fatigue(sg.GearParams(), [0.2], averaging=sg.Averaging(transient=50, periods=100))
     np.testing.assert_allclose(damage.damage_rate.values, direct.damage_rate.values, rtol=1e-12)
     for name in ("run_up.nc", "crossing_rate.nc", "fatigue.nc"):  # each reruns from its manifest, bitwise
         with xr.open_dataset(tmp_path / name) as stored:

@@ -92,7 +92,7 @@ def test_physical_scales_are_the_mesh_force_and_natural_time():
     [
         ({"quantity": "x", "sn": 3.0}, "sn must be a stochgear.analysis.damage.SNCurve"),
         ({"quantity": "x", "methods": ("palmgren",)}, "methods must be among"),
-        ({"quantity": "x", "periods": 1}, "periods"),
+        ({"quantity": "x", "averaging": (10, 100)}, "averaging must be a stochgear.Averaging"),
         ({"quantity": "x", "scales": (1.0, 1.0)}, "scales must be"),
         ({}, "quantity is required"),
         ({"quantity": "stress"}, "stress"),
@@ -109,7 +109,8 @@ def test_rainflow_and_the_narrow_band_form_agree_on_a_gaussian_narrow_band_proce
     S = stationary_covariance(zeta, sigma, tau)
     sn = SNCurve(exponent=3.0, knee_cycles=1e6, knee_amplitude=1.0)
     run = sg.Run(noise=Coloured(sigma, tau, target="F"), realisations=128, seed=4, steps_per_period=64)
-    ds = fatigue(oscillator(zeta), None, run, quantity="x", sn=sn, transient=30, periods=400, segment_periods=64)
+    averaging = sg.Averaging(transient=30, periods=400)
+    ds = fatigue(oscillator(zeta), None, run, quantity="x", sn=sn, averaging=averaging, segment_periods=64)
     closed = narrow_band_closed_form(S[0, 0], S[1, 1], sn)
     rates = ds.damage_rate_mean.sel(estimate=["rainflow", "narrowband", "dirlik", "tovo_benasciutti"]).values[0]
     np.testing.assert_allclose(rates, closed, rtol=0.05)
@@ -132,3 +133,33 @@ def test_the_gears_streamed_load_is_the_mesh_force_of_its_stored_states():
             for i, t in enumerate(ds.time.values)
         ]
         np.testing.assert_allclose(force[:, c], expected, rtol=1e-12, atol=1e-15)
+
+
+def test_the_spectral_methods_take_a_psd_and_its_narrow_band_form_is_the_closed_form():
+    f = np.linspace(0.0, 5.0, 5001)
+    psd = np.exp(-0.5 * ((f - 1.2) / 0.01) ** 2)  # a narrow band about 1.2 cycles per unit time
+    m0, m2 = np.trapezoid(psd, f), np.trapezoid(f**2 * psd, f)
+    sn = SNCurve(exponent=5.0, knee_cycles=2e6, knee_amplitude=0.5)
+    closed = math.sqrt(m2 / m0) * math.sqrt(2.0 * m0) ** 5 * gamma(3.5) / sn.intercept  # nu0 in cycles per unit time
+    estimated = spectral_damage(sn=sn, psd=psd, frequency=f)
+    assert estimated["narrowband"] == pytest.approx(closed, rel=1e-3)
+    assert estimated["dirlik"] == pytest.approx(closed, rel=0.03)
+    with pytest.raises(ValueError, match="a history with dt, or a psd"):
+        spectral_damage(np.zeros(10), sn=sn)
+    with pytest.raises(ValueError, match="methods must be among"):
+        spectral_damage(sn=sn, psd=psd, frequency=f, methods=("palmgren",))
+
+
+@pytest.mark.slow
+def test_physical_scales_count_newtons_and_give_hours():
+    from stochgear.analysis.damage import Scales
+
+    run = sg.Run(noise=Coloured(0.5, 2.0, target="F"), realisations=4, seed=2, steps_per_period=64)
+    sn = SNCurve(exponent=4.0, knee_cycles=1e6, knee_amplitude=300.0)  # in newtons
+    scales = Scales(force=800.0, time=2e-3)
+    common = dict(quantity="x", averaging=sg.Averaging(transient=10, periods=50), methods=("narrowband",))
+    physical = fatigue(oscillator(0.05), None, run, sn=sn, scales=scales, **common)
+    units = fatigue(oscillator(0.05), None, run, sn=sn.scaled(800.0), **common)
+    np.testing.assert_allclose(physical.damage_rate.values, units.damage_rate.values / 2e-3, rtol=1e-9)
+    np.testing.assert_allclose(physical.life.values, 1.0 / physical.damage_rate_mean.values / 3600.0, rtol=1e-12)
+    assert physical.life.attrs["units"] == "h" and physical.attrs["rate_unit"] == "1/s"

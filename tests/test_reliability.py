@@ -126,3 +126,15 @@ def test_the_counting_recorder_counts_what_a_stored_trajectory_shows(direction):
         ]
         np.testing.assert_allclose(first[i], [v[0] for v in interpolated], rtol=1e-12)
         np.testing.assert_allclose(last[i], [v[-1] for v in interpolated], rtol=1e-12)
+
+
+@pytest.mark.slow
+def test_the_first_crossings_are_first_passages_times(gaussian_rates):
+    ds, _, _ = gaussian_rates
+    level = float(ds.level.values[3])
+    run = sg.Run(noise=Coloured(SIGMA, TAU, target="F"), realisations=256, seed=1, steps_per_period=64)
+    passage = sg.first_passage(
+        oscillator(ZETA), None, run, level=level, coordinate="x", direction="up", periods=600, transient=10
+    )
+    np.testing.assert_allclose(ds.passage_time.values[0, :, 3], passage.time.values[0], rtol=1e-12, equal_nan=True)
+    np.testing.assert_array_equal(ds.survival.values[0, 3], passage.survival.values[0])

@@ -33,12 +33,12 @@ import xarray as xr
 import solvers
 from solvers.checks import check_int, check_real
 from stochgear.analysis import statistics as st
-from stochgear.analysis.exponents import BATCHES, TANGENT_WARMUP, exponents_from_logs, lle_variables
+from stochgear.analysis.exponents import BATCHES, exponents_from_logs, lle_variables
 from stochgear.core.execution import ProgressBar
 from stochgear.core.manifest import stamp
 from stochgear.core.problem import Problem, build_problem
 from stochgear.core.registry import analysis
-from stochgear.core.run import Run, as_run
+from stochgear.core.run import AVERAGING_KEYWORDS, Averaging, Run, as_averaging, as_run
 from stochgear.core.status import status_variable
 
 #: the spectral methods by name, and FLife's class for each
@@ -176,29 +176,58 @@ def rainflow_damage(history, dt: float, sn: SNCurve) -> dict:
     return rates | dict(cycles=amplitudes.size, amplitudes=amplitudes)
 
 
-def spectral_damage(history, dt: float, sn: SNCurve, methods=tuple(SPECTRAL_METHODS), segment: int = 4096) -> dict:
-    """The spectral methods' damage rates from the PSD of a load history (FLife's, Welch's PSD with a Hann window).
+def spectral_damage(
+    history=None,
+    dt: float | None = None,
+    sn: SNCurve = SNCurve(),
+    methods=tuple(SPECTRAL_METHODS),
+    segment: int = 4096,
+    *,
+    psd=None,
+    frequency=None,
+) -> dict:
+    """The spectral methods' damage rates from the PSD of a load (FLife's): of a history (Welch's PSD with a Hann
+    window), or a one-sided PSD given.
 
     Parameters
     ----------
-    history : array_like (n,)
+    history : array_like (n,) or None
         The load at the times ``k dt``; its mean is removed by the PSD.
-    dt : float
+    dt : float or None
+        The sample interval of ``history``.
     sn : SNCurve
     methods : sequence of str
         Keys of :data:`SPECTRAL_METHODS`.
     segment : int
         Samples per Welch segment (at most the history's length).
+    psd, frequency : array_like (m,) or None
+        Instead of a history: the one-sided PSD (load^2 per unit frequency) at the frequencies (cycles per unit
+        time, uniformly spaced from 0).
 
     Returns
     -------
     dict
         ``{method: damage per unit time}``, and ``"moments"``: the spectral moments ``m0, m1, m2, m4`` and
         ``"bandwidth"``: the irregularity factor ``alpha2 = m2 / sqrt(m0 m4)`` (1 narrow band).
+
+    Raises
+    ------
+    ValueError
+        Unless exactly one of a history (with ``dt``) and a PSD (with ``frequency``) is given.
     """
     _, FLife = _fatigue_tools()
-    y = np.asarray(history, dtype=float)
-    data = FLife.SpectralData(input={"time_history": y, "dt": dt}, nperseg=min(segment, y.size))
+    methods = _check_methods(methods)
+    if (
+        (history is None) == (psd is None)
+        or (history is not None and dt is None)
+        or (psd is not None and frequency is None)
+    ):
+        raise ValueError("spectral_damage takes a history with dt, or a psd with its frequency")
+    if history is not None:
+        y = np.asarray(history, dtype=float)
+        data = FLife.SpectralData(input={"time_history": y, "dt": dt}, nperseg=min(segment, y.size))
+    else:
+        data = FLife.SpectralData(input={"PSD": np.asarray(psd, dtype=float), "f": np.asarray(frequency, dtype=float)})
     out = {}
     for method in methods:
         life = getattr(FLife, SPECTRAL_METHODS[method])(data).get_life(C=sn.intercept, k=sn.exponent)
@@ -258,7 +287,7 @@ def _replay(inputs: dict) -> dict:
     return inputs | {"sn": SNCurve(*inputs["sn"]), "scales": None if scales is None else Scales(*scales)}
 
 
-@analysis("fatigue", replay=_replay)
+@analysis("fatigue", replay=_replay, groups={"averaging": (Averaging, AVERAGING_KEYWORDS)})
 def fatigue(
     system,
     values=None,
@@ -268,8 +297,7 @@ def fatigue(
     quantity: str | None = None,
     sn: SNCurve = SNCurve(),
     scales: Scales | None = None,
-    transient: int = 100,
-    periods: int = 500,
+    averaging: Averaging = Averaging(transient=100, periods=500),
     points_per_period: int | None = None,
     methods=tuple(SPECTRAL_METHODS),
     segment_periods: int = 32,
@@ -277,7 +305,8 @@ def fatigue(
 ) -> xr.Dataset:
     """The fatigue damage rate and life of a model's load, by rainflow and Miner and by the spectral methods.
 
-    Each path runs ``transient`` periods; its load is then recorded over ``periods`` more and counted.
+    Each path runs ``averaging.transient`` periods; its load is then recorded over ``averaging.periods`` more
+    and counted.
 
     Parameters
     ----------
@@ -290,8 +319,9 @@ def fatigue(
     scales : Scales or None
         The physical force and time of one unit: the load is multiplied by ``scales.force`` before counting,
         and the rates are per second, the life in hours. ``None``: dimensionless, per unit time.
-    transient, periods : int
-        Forcing periods discarded, then recorded (``>= 2``).
+    averaging : Averaging
+        ``transient`` and ``periods``: the forcing periods discarded, then recorded, and ``confidence``, the level
+        of the intervals (:class:`stochgear.Averaging`).
     points_per_period : int or None
         Load points per period (``None``: every step). A peak between two points is cut, by about
         ``(pi / n)^2 / 2`` of its amplitude for ``n`` points per load cycle.
@@ -301,7 +331,8 @@ def fatigue(
         Periods per Welch segment of the PSD.
     lyapunov : bool
         Also the largest Lyapunov exponent of each path over the recorded periods (as :func:`stochgear.simulate`
-        gives it); its tangent vector rides on the same run.
+        gives it); its tangent vector rides on the same run, from ``averaging.warmup`` periods before the end of
+        the transient.
 
     Returns
     -------
@@ -328,8 +359,8 @@ def fatigue(
     if scales is not None and not isinstance(scales, Scales):
         raise ValueError(f"scales must be a stochgear.analysis.damage.Scales or None; got {type(scales).__name__}")
     methods = _check_methods(methods)
-    transient = check_int(transient, "transient", 0)
-    periods = check_int(periods, "periods", 2)
+    averaging = as_averaging(averaging)
+    transient, periods = averaging.transient, averaging.periods
     segment_periods = check_int(segment_periods, "segment_periods", 1)
     run = as_run(run)
     problem = build_problem(system, values, run, parameter=parameter)
@@ -346,12 +377,13 @@ def fatigue(
     T = problem.period
     if not isinstance(lyapunov, bool):
         raise ValueError(f"lyapunov must be True or False; got {lyapunov!r}")
-    tangent = problem.tangent(1, transient * T, periods, max(0, transient - TANGENT_WARMUP) * T) if lyapunov else None
+    begin = max(0, transient - averaging.warmup) * T  # the tangent vector's warm-up
+    tangent = problem.tangent(1, transient * T, periods, begin) if lyapunov else None
     history, sol = load_history(problem, q, transient * T, stride, points, run.progress, tangent)
     force, time = (1.0, 1.0) if scales is None else (scales.force, scales.time)
     dt = stride * problem.dt * time
     rates, extras = _damage_rates(history * force, dt, sn, methods, segment_periods * points_per_period)
-    data = _variables(problem, rates, extras, scales)
+    data = _variables(problem, rates, extras, scales, averaging.confidence)
     data["status"] = status_variable(problem.split(sol.status, 0), (problem.case_name, "realisation"))
     if lyapunov:
         est = exponents_from_logs(sol.tangent_log, T, BATCHES)
@@ -366,8 +398,7 @@ def fatigue(
         quantity=name,
         sn=[sn.exponent, sn.knee_cycles, sn.knee_amplitude],
         scales=None if scales is None else [scales.force, scales.time],
-        transient=transient,
-        periods=periods,
+        **averaging.to_dict(),
         points_per_period=points_per_period,
         methods=list(methods),
         segment_periods=segment_periods,
@@ -394,11 +425,11 @@ def _damage_rates(history: np.ndarray, dt: float, sn: SNCurve, methods: tuple, s
     return rates, extras
 
 
-def _variables(problem: Problem, rates: np.ndarray, extras: np.ndarray, scales) -> dict:
+def _variables(problem: Problem, rates: np.ndarray, extras: np.ndarray, scales, confidence: float) -> dict:
     """The Dataset variables of :func:`fatigue` but the status."""
     case, split = problem.case_name, problem.split
     per_path = split(rates, 0)  # (case, realisation, estimate)
-    mean, low, high = st.mean_interval(per_path, 1)
+    mean, low, high = st.mean_interval(per_path, 1, confidence)
     with np.errstate(divide="ignore", invalid="ignore"):
         life = 1.0 / mean / (3600.0 if scales is not None else 1.0)
         deviation = mean / mean[:, :1] - 1.0
@@ -408,8 +439,8 @@ def _variables(problem: Problem, rates: np.ndarray, extras: np.ndarray, scales) 
     return {
         "damage_rate": ((*per, "estimate"), per_path, {"long_name": "fatigue damage rate", "units": unit}),
         "damage_rate_mean": ((case, "estimate"), mean, {"long_name": "damage rate, mean over realisations"}),
-        "damage_rate_low": ((case, "estimate"), low, {"long_name": "95% t-interval, low"}),
-        "damage_rate_high": ((case, "estimate"), high, {"long_name": "95% t-interval, high"}),
+        "damage_rate_low": ((case, "estimate"), low, {"long_name": f"{confidence:.0%} t-interval, low"}),
+        "damage_rate_high": ((case, "estimate"), high, {"long_name": f"{confidence:.0%} t-interval, high"}),
         "life": ((case, "estimate"), life, {"long_name": "fatigue life", "units": "h" if scales is not None else "1"}),
         "deviation": ((case, "estimate"), deviation, {"long_name": "mean damage rate over rainflow's, minus 1"}),
         "cycle_rate": (per, cycle_rate, {"long_name": "rainflow cycles per unit time"}),

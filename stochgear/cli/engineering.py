@@ -116,7 +116,8 @@ def run_engineering(args, noise, progress: bool, log, bad_input) -> int:
     else:
         sn = stochgear.SNCurve(args.exponent, args.knee_cycles, args.knee_amplitude)
         gear = stochgear.Gear(params, args.model)
-        ds = stochgear.fatigue(gear, args.eps, run, sn=sn, transient=args.transient, periods=args.periods)
+        averaging = stochgear.Averaging(transient=args.transient, periods=args.periods)
+        ds = stochgear.fatigue(gear, args.eps, run, sn=sn, averaging=averaging)
         for c, e in enumerate(ds.eps.values):
             rates = ", ".join(f"{m} {float(v):.4g}" for m, v in zip(ds.estimate.values, ds.damage_rate_mean.values[c]))
             log(f"eps {e:g}: damage per unit time: {rates}")

@@ -239,7 +239,7 @@ def fatigue_part(cfg: EngineeringConfig, params: GearParams, folder, seed: int) 
         By reading label, and ``"cases"``: the deterministic gear at every ``fatigue_eps``.
     """
     transient, periods = cfg.fatigue_periods
-    common = dict(transient=transient, periods=periods, lyapunov=True, sn=SNCurve())
+    common = dict(averaging=Averaging(transient, periods), lyapunov=True, sn=SNCurve())
     results = {"cases": fatigue(params, list(cfg.fatigue_eps), Run(), **common)}
     for name in READINGS:
         noise = reading(name, cfg.fatigue_sigma, params.period, target="eps")

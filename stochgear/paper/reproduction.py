@@ -185,7 +185,9 @@ def reproduce(
         sensitivity = study.unknowns()
         coexisting = study.coexisting()
         escaping = coexisting and escape_after(coexisting, study.params, study.folder, study.stage)
-        engineering = cfg.engineering and engineering_section(study.params, study.folder, study.stage, seed=seed)
+        engineering = (
+            engineering_section(study.params, study.folder, study.stage, seed=seed) if cfg.engineering else None
+        )
 
     paper_rows = (
         paper_landmarks(diagram, up=up, down=down)
