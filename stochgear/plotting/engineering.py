@@ -36,7 +36,7 @@ def plot_run_up(branch: dict, sweeps: dict, noisy: dict | None = None, *, parame
         The branch (stable solid, unstable dashed) and the sweeps' half swings.
     """
     title = "run-up and coast-down over the steady frequency response"
-    with panels(1, 1, figsize=(9.0, 5.4), title=title) as (fig, axes):
+    with panels(1, 1, figsize=(11.5, 5.4), title=title) as (fig, axes):
         ax = axes[0, 0]
         if branch is not None:
             value, amplitude, stable = (np.asarray(branch[k]) for k in ("value", "amplitude", "stable"))
@@ -53,7 +53,7 @@ def plot_run_up(branch: dict, sweeps: dict, noisy: dict | None = None, *, parame
             ax.plot(x, np.nanmean(swing, axis=0), ":", lw=1.2, color=colour(7 - i), label=label)
         ax.set_xlabel(f"mesh frequency {parameter}")
         ax.set_ylabel("half peak-to-peak amplitude of the mesh displacement")
-        ax.legend(loc="upper left", fontsize="small")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     return fig
 
 
@@ -127,17 +127,20 @@ def plot_fatigue(results: dict, reference: str):
             for method in methods
         ]
         floor = 10.0 ** np.floor(np.log10(np.nanmin(ratios) / 2.0))  # the bars rise from here on the log scale
+        tops = []
         for m, method in enumerate(methods):
             heights = [float(ds.damage_rate_mean.sel(estimate=method).values[0]) / base for ds in results.values()]
             lows = [float(ds.damage_rate_low.sel(estimate=method).values[0]) / base for ds in results.values()]
             highs = [float(ds.damage_rate_high.sel(estimate=method).values[0]) / base for ds in results.values()]
             x = np.arange(len(results)) + (m - (len(methods) - 1) / 2) * width
+            lows = np.clip(np.nan_to_num(lows, nan=floor), floor, None)  # an interval below the floor stops there
             error = np.abs(np.stack([np.subtract(heights, lows), np.subtract(highs, heights)]))
+            tops.append(np.nanmax(highs, initial=np.nanmax(heights)))
             ax.bar(x, np.subtract(heights, floor), width, bottom=floor, color=colour(m), label=method.replace("_", "-"))
             ax.errorbar(x, heights, yerr=np.nan_to_num(error), fmt="none", ecolor="0.2", lw=0.8)
         ax.set_xticks(np.arange(len(results)), list(results), rotation=15)
         ax.set_yscale("log")
-        ax.set_ylim(floor, 3.0 * np.nanmax(ratios))
+        ax.set_ylim(floor, 3.0 * max(np.nanmax(ratios), np.nanmax(tops)))
         ax.set_xlabel("reading")
         ax.set_ylabel(f"damage rate / {reference}'s by rainflow")
         ax.legend(loc="upper left", fontsize="small", ncols=2)
