@@ -124,13 +124,26 @@ def helical_phase_functions(terms):
     """
 
     @njit(inline="always")
-    def drift(t, tt, q, P, X, D, j):  # numpydoc ignore=GL08
+    def drift(t, tt, q, P, X, D, j):
+        """The helical pair's drift of lane ``j`` into ``D[:, j]``, driven by its mesh phase ``theta = x11``.
+
+        Parameters
+        ----------
+        t, tt, q, P, X, D, j : the kernel arguments (the module docstring)
+        """
         ph = terms(t, tt, q, P, X, j)
         helical_drift(t, ph, q, P, X, D, j)
         D[10, j] = ph[4]
 
     @njit(inline="always")
-    def jacobian(t, tt, q, P, X, J, j):  # numpydoc ignore=GL08
+    def jacobian(t, tt, q, P, X, J, j):
+        """The helical form's Jacobian (11 x 11): :func:`helical_jacobian`, the phase column ``d a / d theta`` and
+        a zero phase row.
+
+        Parameters
+        ----------
+        t, tt, q, P, X, J, j : the kernel arguments (the module docstring)
+        """
         ph = terms(t, tt, q, P, X, j)
         helical_jacobian(t, ph, q, P, X, J, j)
         for c in range(11):
@@ -145,7 +158,13 @@ def helical_phase_functions(terms):
         J[9, 10, j] = J[1, 10, j] - J[5, 10, j] - dkf + dfe
 
     @njit(inline="always")
-    def tangent(t, tt, q, P, X, V, out, j):  # numpydoc ignore=GL08
+    def tangent(t, tt, q, P, X, V, out, j):
+        """``out[:, j] = J V[:, j]`` of the helical form (the phase row zero: ``V[10]`` is constant).
+
+        Parameters
+        ----------
+        t, tt, q, P, X, V, out, j : the kernel arguments (the module docstring)
+        """
         ph = terms(t, tt, q, P, X, j)
         helical_tangent(t, ph, q, P, X, V, out, j)
         dkf, dfe = _phase_column(q, P, X, j, 8, ph)
@@ -154,7 +173,14 @@ def helical_phase_functions(terms):
         out[10, j] = 0.0
 
     @njit(inline="always")
-    def noise_direction(t, tt, q, P, X, G, j, k):  # numpydoc ignore=GL08
+    def noise_direction(t, tt, q, P, X, G, j, k):
+        """``G[:, j] = d a / d P[k]``: :func:`helical_noise_direction` for the parameters of the time-forced pair,
+        the unit phase vector ``e_theta`` for ``w`` (row 5).
+
+        Parameters
+        ----------
+        t, tt, q, P, X, G, j, k : the kernel arguments (the module docstring)
+        """
         helical_noise_direction(t, terms(t, tt, q, P, X, j), q, P, X, G, j, k)
         on_phase = k == P_W
         if on_phase:
@@ -162,7 +188,13 @@ def helical_phase_functions(terms):
         G[10, j] = 1.0 if on_phase else 0.0
 
     @njit(inline="always")
-    def noise_direction_jvp(t, tt, q, P, X, V, out, j, k):  # numpydoc ignore=GL08
+    def noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
+        """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]`` of the helical form, the phase derivative included.
+
+        Parameters
+        ----------
+        t, tt, q, P, X, V, out, j, k : the kernel arguments (the module docstring)
+        """
         ph = terms(t, tt, q, P, X, j)
         helical_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
         d, extra = _phase_direction_derivative(q, P, X, j, 8, ph, k)
@@ -188,13 +220,25 @@ def spur_phase_functions(terms):
     """
 
     @njit(inline="always")
-    def drift(t, tt, q, P, X, D, j):  # numpydoc ignore=GL08
+    def drift(t, tt, q, P, X, D, j):
+        """The spur form's drift of lane ``j`` into ``D[:, j]``, driven by its mesh phase ``theta = X[2]``.
+
+        Parameters
+        ----------
+        t, tt, q, P, X, D, j : the kernel arguments (the module docstring)
+        """
         ph = terms(t, tt, q, P, X, j)
         spur_drift(t, ph, q, P, X, D, j)
         D[2, j] = ph[4]
 
     @njit(inline="always")
-    def jacobian(t, tt, q, P, X, J, j):  # numpydoc ignore=GL08
+    def jacobian(t, tt, q, P, X, J, j):
+        """The spur form's Jacobian (3 x 3): :func:`spur_jacobian`, the phase column, a zero phase row.
+
+        Parameters
+        ----------
+        t, tt, q, P, X, J, j : the kernel arguments (the module docstring)
+        """
         ph = terms(t, tt, q, P, X, j)
         spur_jacobian(t, ph, q, P, X, J, j)
         dkf, dfe = _phase_column(q, P, X, j, 0, ph)
@@ -205,7 +249,13 @@ def spur_phase_functions(terms):
         J[2, 2, j] = 0.0
 
     @njit(inline="always")
-    def tangent(t, tt, q, P, X, V, out, j):  # numpydoc ignore=GL08
+    def tangent(t, tt, q, P, X, V, out, j):
+        """``out[:, j] = J V[:, j]`` of the spur form.
+
+        Parameters
+        ----------
+        t, tt, q, P, X, V, out, j : the kernel arguments (the module docstring)
+        """
         ph = terms(t, tt, q, P, X, j)
         spur_tangent(t, ph, q, P, X, V, out, j)
         dkf, dfe = _phase_column(q, P, X, j, 0, ph)
@@ -213,7 +263,13 @@ def spur_phase_functions(terms):
         out[2, j] = 0.0
 
     @njit(inline="always")
-    def noise_direction(t, tt, q, P, X, G, j, k):  # numpydoc ignore=GL08
+    def noise_direction(t, tt, q, P, X, G, j, k):
+        """``G[:, j] = d a / d P[k]`` of the spur form (``e_theta`` for ``w``, row 5).
+
+        Parameters
+        ----------
+        t, tt, q, P, X, G, j, k : the kernel arguments (the module docstring)
+        """
         spur_noise_direction(t, terms(t, tt, q, P, X, j), q, P, X, G, j, k)
         on_phase = k == P_W
         if on_phase:
@@ -221,7 +277,13 @@ def spur_phase_functions(terms):
         G[2, j] = 1.0 if on_phase else 0.0
 
     @njit(inline="always")
-    def noise_direction_jvp(t, tt, q, P, X, V, out, j, k):  # numpydoc ignore=GL08
+    def noise_direction_jvp(t, tt, q, P, X, V, out, j, k):
+        """``out[:, j] = (d/dx  d a / d P[k]) V[:, j]`` of the spur form, the phase derivative included.
+
+        Parameters
+        ----------
+        t, tt, q, P, X, V, out, j, k : the kernel arguments (the module docstring)
+        """
         ph = terms(t, tt, q, P, X, j)
         spur_noise_direction_jvp(t, ph, q, P, X, V, out, j, k)
         d, extra = _phase_direction_derivative(q, P, X, j, 0, ph, k)
