@@ -83,12 +83,15 @@ def _velocity(problem: Problem, k: int, velocity) -> int:
     return v
 
 
-def _pilot_ranges(problem: Problem, quantities: tuple, start: float, levels: np.ndarray) -> tuple:
+def _pilot_ranges(problem: Problem, quantities: tuple, start: float, crossings: solvers.Crossings) -> tuple:
     """Joint-histogram ranges per case, (2, paths) each for low and high: the extremes of realisation 0 over
-    ``PILOT_PERIODS`` periods after ``start``, padded by their span; the coordinate's also covers the levels."""
+    ``PILOT_PERIODS`` periods after ``start``, padded by their span; the coordinate's also covers the levels.
+    The pilot counts the crossings too, so that it runs on the main run's compiled kernel."""
     pilot = dataclasses.replace(problem, realisations=1, first_realisation=0)
     T = problem.period
-    sol = pilot.run(start + PILOT_PERIODS * T, moments=solvers.Moments(quantities, start, 1))
+    moments = solvers.Moments(quantities, start, 1)
+    sol = pilot.run(start + PILOT_PERIODS * T, moments=moments, recorders=[crossings])
+    levels = np.asarray(crossings.levels)
     lo, hi = sol.moments[0, :, 4], sol.moments[0, :, 5]  # (2, cases)
     span = np.where(np.isfinite(hi - lo), hi - lo, 1.0)
     pad = span + 1e-6 * (1.0 + np.abs(np.nan_to_num(hi + lo)))
@@ -214,8 +217,8 @@ def _run(problem: Problem, pair: tuple, levels, direction, averaging: Averaging,
     T = problem.period
     start = averaging.transient * T
     stride = max(1, problem.steps_per_period // points_per_period)
-    low, high = _pilot_ranges(problem, pair, start, levels)
     recorders = [solvers.Crossings(pair[0], tuple(levels), direction, start=start)]
+    low, high = _pilot_ranges(problem, pair, start, recorders[0])
     moments = solvers.Moments(pair, start, averaging.batches, stride)
     histogram = solvers.Histogram(pair, (low[0], low[1]), (high[0], high[1]), (bins, bins), start, stride)
     bar = ProgressBar.open(progress, problem.n_paths, "crossings")
