@@ -139,7 +139,7 @@ class Gear(ModelBase):
         return self.replace(speed=profile)
 
     def replace(self, **changes) -> Gear:
-        """A copy with some of ``params``, ``model``, ``x0`` changed (checked again).
+        """A copy with some of ``params``, ``model``, ``x0``, ``speed`` changed (checked again).
 
         Parameters and returns as :meth:`stochgear.core.model.ModelBase.replace`.
         """
