@@ -136,10 +136,7 @@ def _pilot_ranges(problem: Problem, transient, q_idx, lyapunov):
     )
     n_paths_per_case = problem.realisations
     lo, hi = sol.moments[0, :, 4], sol.moments[0, :, 5]  # (nq, cases)
-    span = np.where(np.isfinite(hi - lo), hi - lo, 1.0)
-    pad = span + 1e-6 * (1.0 + np.abs(np.nan_to_num(hi + lo)))
-    lo = np.where(np.isfinite(lo), lo - pad, -1.0)
-    hi = np.where(np.isfinite(hi), hi + pad, 1.0)
+    lo, hi = st.padded_range(lo, hi)
     return np.repeat(lo, n_paths_per_case, axis=1), np.repeat(hi, n_paths_per_case, axis=1)  # (nq, paths)
 
 

@@ -621,3 +621,22 @@ def mean_interval(values: np.ndarray, axis: int, confidence: float = 0.95) -> tu
         sd = np.nanstd(v, axis=-1, ddof=1)
         half = np.where(n >= 2, stats.t.ppf(0.5 + confidence / 2.0, np.maximum(n - 1, 1)) * sd / np.sqrt(n), np.nan)
     return mean, mean - half, mean + half
+
+
+def padded_range(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A histogram range around observed extremes: ``[low - pad, high + pad]``, ``pad`` the span plus a relative
+    ``1e-6``; ``[-1, 1]`` sides where an extreme is not finite (a diverged pilot).
+
+    Parameters
+    ----------
+    low, high : ndarray
+        The extremes observed.
+
+    Returns
+    -------
+    low, high : ndarray
+        Of the same shape.
+    """
+    span = np.where(np.isfinite(high - low), high - low, 1.0)
+    pad = span + 1e-6 * (1.0 + np.abs(np.nan_to_num(high + low)))
+    return np.where(np.isfinite(low), low - pad, -1.0), np.where(np.isfinite(high), high + pad, 1.0)

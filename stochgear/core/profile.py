@@ -9,6 +9,7 @@ on one kernel per ``n``. A compiled function is part of its kernel, compiled onc
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -128,7 +129,7 @@ class Profile:
             raise ValueError(f"value must be a numba.njit function t -> (p, dp/dt); got {type(value).__name__}")
         duration = check_real(duration, "duration", low=0.0, low_open=True)
         profile = cls(None, None, value, duration)
-        p, dp = profile.evaluate(np.linspace(0.0, duration, FUNCTION_SAMPLES))
+        p, dp = profile._samples
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(dp))):
             raise ValueError("the profile's value and derivative must be finite on [0, duration]")
         return profile
@@ -167,6 +168,12 @@ class Profile:
         segment = np.clip(np.searchsorted(knots_t, t, side="right") - 1, 0, slopes.size - 1)
         return np.interp(t, knots_t, knots_p), np.where(inside, slopes[segment], 0.0)
 
+    @functools.cached_property
+    def _samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """A compiled function's value and derivative at :data:`FUNCTION_SAMPLES` points of ``[0, duration]``,
+        evaluated once (its extremes, rate and checks read them)."""
+        return self.evaluate(np.linspace(0.0, self.duration, FUNCTION_SAMPLES))
+
     @property
     def extremes(self) -> tuple[float, float]:
         """The smallest and largest value over ``[0, duration]`` (a function's on a fine grid).
@@ -177,7 +184,7 @@ class Profile:
         """
         if self.values is not None:
             return min(self.values), max(self.values)
-        p, _ = self.evaluate(np.linspace(0.0, self.duration, FUNCTION_SAMPLES))
+        p, _ = self._samples
         return float(p.min()), float(p.max())
 
     @property
@@ -190,7 +197,7 @@ class Profile:
         """
         if self.values is not None:
             return float(np.max(np.abs(np.diff(self.values) / np.diff(self.times))))
-        _, dp = self.evaluate(np.linspace(0.0, self.duration, FUNCTION_SAMPLES))
+        _, dp = self._samples
         return float(np.max(np.abs(dp)))
 
     def engine(self) -> tuple:
@@ -263,19 +270,6 @@ class Profile:
             raise ValueError(f"{name} must stay > 0 and finite over its profile; its smallest value is {low}")
 
 
-_PIECEWISE: dict = {}
-_COMPILED: dict = {}
-
-
-def _piecewise(n: int):
-    """One compiled ``n``-knot profile per process (so that every ramp's system is the same object)."""
-    if n not in _PIECEWISE:
-        _PIECEWISE[n] = piecewise_linear(n)
-    return _PIECEWISE[n]
-
-
-def _compiled(value):
-    """One compiled profile per function per process."""
-    if value not in _COMPILED:
-        _COMPILED[value] = compiled_function(value)
-    return _COMPILED[value]
+# one compiled profile per knot count (so that every ramp's system is the same object) and per function
+_piecewise = functools.cache(piecewise_linear)
+_compiled = functools.cache(compiled_function)
