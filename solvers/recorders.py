@@ -399,7 +399,8 @@ def _first_passage_record(it, t, h, X, a, m, arrays):
         p = a + j
         d = sign * (X[k, j] - level[p])
         if it > 0 and counting and math.isnan(time[p]) and previous[p] < 0.0 and d >= 0.0:
-            time[p] = t - h * d / (d - previous[p])
+            # a path thrown to infinity within the step crossed in it: its end is the crossing's bound
+            time[p] = t - h * d / (d - previous[p]) if d < math.inf else t
         previous[p] = d
 
 
@@ -412,8 +413,11 @@ class FirstPassage(StepRecorder):
     located by linear interpolation inside the step (error O(h^2) for a smooth path; for a
     diffusion the crossing between the step points is not seen, so the times are biased late by
     O(sqrt(h))). A path that starts beyond the level counts its first crossing after it has come
-    back. ``NaN`` where no crossing happened by the end (the time is censored at ``t1``) or the
-    path was flagged. For the gear, the first downward crossing of the backlash ``b`` by the mesh
+    back. ``NaN`` where no crossing happened by the end (the time is censored at ``t1``) or before the
+    path was stopped: a path stopped by the engine (a blow-up past the bound, or to infinity) keeps a
+    crossing it made on its way out, so that an escape into a potential that falls away is counted;
+    its status tells the two apart (flagged with a time: crossed, then diverged; flagged without one:
+    diverged before it crossed). For the gear, the first downward crossing of the backlash ``b`` by the mesh
     displacement ``x9`` is the time to the first contact loss. The result (``Solution.recorded``)
     is the array of times (n_paths,).
 
@@ -465,23 +469,21 @@ class FirstPassage(StepRecorder):
         return (settings,), per_path
 
     def result(self, per_path: tuple, flagged: np.ndarray) -> np.ndarray:
-        """The first-passage times.
+        """The first-passage times, a flagged path's crossing made before it was stopped kept.
 
         Parameters
         ----------
         per_path : tuple of ndarray
             Level, time and signed distance (n_paths,) each.
         flagged : ndarray of bool (n_paths,)
-            Paths whose status is not ok.
+            Paths whose status is not ok (not used: a crossing recorded before the stop stands).
 
         Returns
         -------
         ndarray (n_paths,)
-            NaN where no crossing happened or the path was flagged.
+            NaN where no crossing happened before the end or the stop.
         """
-        time = per_path[1].copy()
-        time[flagged] = np.nan
-        return time
+        return per_path[1].copy()
 
 
 @njit(inline="always")

@@ -123,3 +123,62 @@ ROCKED = System(
     noise_direction=_rocked_direction,
     writes_every_entry=frozenset({"drift"}),
 )
+
+
+# the overdamped cubic well: x' = -V'(x) + F with V = x^2/2 - x^3/3, a well at 0 and a saddle at 1 beyond which
+# the drift x^2 - x runs away to infinity in finite time (the standard metastable escape)
+@njit(inline="always")
+def _cubic_drift(t, tt, q, P, X, D, j):
+    x = X[0, j]
+    D[0, j] = -x + x * x + P[0, j]
+
+
+@njit(inline="always")
+def _cubic_jacobian(t, tt, q, P, X, J, j):
+    J[0, 0, j] = -1.0 + 2.0 * X[0, j]
+
+
+@njit(inline="always")
+def _cubic_direction(t, tt, q, P, X, G, j, k):
+    G[0, j] = 1.0
+
+
+CUBIC_WELL = System(
+    name="cubic_well",
+    state_names=("x",),
+    param_names=("force",),
+    constant_names=(),
+    drift=_cubic_drift,
+    time_terms=_none,
+    jacobian=_cubic_jacobian,
+    noise_direction=_cubic_direction,
+    writes_every_entry=frozenset({"drift"}),
+)
+
+
+# the underdamped cubic well: x' = v, v' = -gamma v - x + x^2 + F; noise on the force F drives v alone
+@njit(inline="always")
+def _underdamped_cubic_drift(t, tt, q, P, X, D, j):
+    x, v = X[0, j], X[1, j]
+    D[0, j] = v
+    D[1, j] = -P[0, j] * v - x + x * x + P[1, j]
+
+
+@njit(inline="always")
+def _underdamped_cubic_jacobian(t, tt, q, P, X, J, j):
+    J[0, 1, j] = 1.0
+    J[1, 0, j] = -1.0 + 2.0 * X[0, j]
+    J[1, 1, j] = -P[0, j]
+
+
+UNDERDAMPED_CUBIC = System(
+    name="underdamped_cubic_well",
+    state_names=("x", "v"),
+    param_names=("gamma", "force"),
+    constant_names=(),
+    drift=_underdamped_cubic_drift,
+    time_terms=_none,
+    jacobian=_underdamped_cubic_jacobian,
+    noise_direction=_underdamped_direction,
+    writes_every_entry=frozenset({"drift"}),
+)

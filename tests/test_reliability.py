@@ -34,6 +34,26 @@ def test_rice_from_a_sampled_gaussian_joint_density_matches_the_closed_form():
     assert st.rice_rate_from_joint(counts, xe, ve, [5.0])[0] == 0.0  # beyond the histogram: no crossing
 
 
+def test_the_joint_reading_is_marked_unresolved_just_beyond_an_orbits_amplitude():
+    # x = sin(theta), v = cos(theta) with theta uniform: a unit circle, crossed upward once a period 2 pi at every
+    # level inside (-1, 1) and never beyond. Just past the amplitude the interpolation between the dense bin of
+    # the turning point and the empty one beyond reads a large rate where there is none; the samples behind the
+    # reading say so, and inside the orbit both bins are full and the reading is right
+    rng = np.random.default_rng(4)
+    theta = rng.uniform(0.0, 2 * math.pi, 1_000_000)
+    x, v = np.sin(theta), np.cos(theta)
+    xe, ve = np.linspace(-1.2, 1.2, 25), np.linspace(-1.2, 1.2, 241)
+    counts = np.zeros((26, 242))
+    np.add.at(counts, (np.digitize(x, xe), np.digitize(v, ve)), 1.0)
+    inside, beyond = [-0.5, 0.0, 0.6], [1.01, 1.04]
+    np.testing.assert_allclose(st.rice_rate_from_joint(counts, xe, ve, inside), 1 / (2 * math.pi), rtol=0.05)
+    assert np.all(st.joint_samples_at(counts, xe, inside) > 10_000)
+    wrong = st.rice_rate_from_joint(counts, xe, ve, beyond)
+    assert np.all(wrong > 0.01)  # the true rate is 0 there
+    np.testing.assert_array_equal(st.joint_samples_at(counts, xe, beyond), 0.0)
+    assert st.joint_samples_at(counts, xe, [5.0])[0] == 0.0
+
+
 def test_mean_interval_is_the_t_interval_and_leaves_out_flagged_values():
     rng = np.random.default_rng(0)
     values = rng.normal(size=(3, 9))
@@ -99,6 +119,9 @@ def test_a_level_beyond_the_range_warns_and_counts_zero(gaussian_rates):
     assert np.all(ds["count"].values[..., 4] == 0) and ds.rate_mean.values[0, 4] == 0.0
     assert ds.rice_joint.values[0, 4] == 0.0
     assert any("outside the range of x" in str(w.message) for w in caught)
+    # inside the range every level is read from full bins: no unresolved warning for them
+    assert np.all(ds.rice_joint_samples.values[0, :4] >= 100)
+    assert not any("joint density is read from bins" in str(w.message) for w in caught)
     assert np.all(np.isnan(ds.passage_time.values[..., 4])) and np.all(ds.survival.values[0, 4] == 1.0)
 
 

@@ -18,7 +18,7 @@ from stochgear.core.model import state_index
 from stochgear.core.problem import build_problem
 from stochgear.core.registry import analysis
 from stochgear.core.run import Run, as_run
-from stochgear.core.status import status_variable
+from stochgear.core.status import status_variable, warn_diverged_before
 
 
 @analysis("first_passage")
@@ -43,6 +43,12 @@ def first_passage(
     ``periods T``; the survival function ``S(t) = P(T > t)`` is then estimated, without bias, by the
     fraction of realisations that have not crossed by ``t`` (every path is observed to the same time).
 
+    A path that crosses and then diverges (its drift runs away past a saddle, as in a potential that
+    falls away) is stopped and flagged by the engine; its crossing stands, and counts in ``time``,
+    ``survival`` and ``crossed``. A path flagged before it crossed was neither seen to cross nor
+    watched to the end: it is counted apart in ``diverged_before``, left out of the fractions, and
+    named in a :class:`~stochgear.core.status.DivergedBeforeEventWarning`.
+
     Parameters
     ----------
     system, values, run, parameter
@@ -61,11 +67,13 @@ def first_passage(
     Returns
     -------
     xarray.Dataset
-        ``time`` (case, realisation): the first-passage times, NaN where censored or flagged;
-        ``survival`` (case, elapsed): ``S(t)`` at whole periods ``t = k T``, ``k = 0 .. periods``;
-        ``crossed``, ``crossed_ci_low``, ``crossed_ci_high`` (case): the fraction that crossed by the
-        end (of the paths not flagged) and its Wilson interval; ``median_time`` (case): ``S^-1(1/2)``,
-        NaN while fewer than half crossed; ``status`` (case, realisation).
+        ``time`` (case, realisation): the first-passage times, NaN where censored or flagged before
+        the crossing; ``survival`` (case, elapsed): ``S(t)`` at whole periods ``t = k T``,
+        ``k = 0 .. periods``; ``crossed``, ``crossed_ci_low``, ``crossed_ci_high`` (case): the fraction
+        that crossed by the end (of the paths that crossed or were watched to the end) and its Wilson
+        interval; ``median_time`` (case): ``S^-1(1/2)``, NaN while fewer than half crossed;
+        ``diverged_before`` (case): the paths flagged before they crossed; ``status`` (case,
+        realisation).
     """
     periods = check_int(periods, "periods", 1)
     transient = check_int(transient, "transient", 0)
@@ -87,13 +95,23 @@ def first_passage(
     if bar is not None:
         bar.close()
     times = problem.split(sol.recorded[0] - transient * T, 0)  # (case, realisation)
-    ok = problem.split(sol.status == 0, 0)
+    crossed_ok = np.isfinite(times)
+    # observed: crossed (whatever happened after) or watched to the end; a path stopped before it crossed is neither
+    ok = crossed_ok | problem.split(sol.status == 0, 0)
+    diverged_before = (~ok).sum(axis=1)
+    warn_diverged_before(
+        diverged_before,
+        np.full_like(diverged_before, ok.shape[1]),
+        "crossed the level",
+        "first_passage",
+        "diverged_before",
+    )
     elapsed = np.arange(periods + 1) * T
     n_ok = ok.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         crossed_by = (times[:, :, None] <= elapsed[None, None, :]).sum(axis=1)
         survival = 1.0 - crossed_by / n_ok[:, None]
-        crossed = np.isfinite(times).sum(axis=1)
+        crossed = crossed_ok.sum(axis=1)
         fraction = crossed / n_ok
     low, high = binomial_interval(crossed, n_ok, confidence)
     median = np.full(problem.n_cases, np.nan)
@@ -117,6 +135,7 @@ def first_passage(
                 "crossed_ci_low": ((case,), low, {"long_name": f"{confidence:.0%} Wilson interval, low"}),
                 "crossed_ci_high": ((case,), high, {"long_name": f"{confidence:.0%} Wilson interval, high"}),
                 "median_time": ((case,), median, {"long_name": "median first-passage time (NaN: under half crossed)"}),
+                "diverged_before": ((case,), diverged_before, {"long_name": "paths flagged before they crossed"}),
                 "status": status_variable(problem.split(sol.status, 0), (case, "realisation")),
                 **problem.noise_draws(transient + periods),
             },

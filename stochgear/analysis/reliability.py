@@ -39,7 +39,7 @@ from stochgear.core.model import state_index
 from stochgear.core.problem import Problem, build_problem
 from stochgear.core.registry import analysis
 from stochgear.core.run import AVERAGING_KEYWORDS, Averaging, Run, as_averaging, as_run
-from stochgear.core.status import status_variable
+from stochgear.core.status import status_variable, warn_diverged_before
 
 PILOT_PERIODS = 20
 DIRECTIONS = ("up", "down")
@@ -149,8 +149,11 @@ def crossing_rate(
     xarray.Dataset
         ``count``, ``rate`` (case, realisation, level): the crossings counted and per unit time;
         ``rate_mean``, ``rate_low``, ``rate_high`` (case, level): their mean over the realisations and its
-        t-interval; ``rice_gaussian``, ``rice_joint`` (case, level): the predictions; ``passage_time``
-        (case, realisation, level): the first crossing after the transient (NaN: none); ``passage_rate``,
+        t-interval; ``rice_gaussian``, ``rice_joint`` (case, level): the predictions; ``rice_joint_samples``
+        (case, level): the samples behind the joint density's reading at the level
+        (:func:`~stochgear.analysis.statistics.joint_samples_at`); ``passage_time`` (case, realisation, level):
+        the first crossing after the transient (NaN: none; a crossing made before the path diverged stands);
+        ``passage_diverged_before`` (case, level): the paths flagged before they crossed; ``passage_rate``,
         ``passage_rate_low``, ``passage_rate_high`` (case, level): the constant hazard fitted to those times,
         the censored paths counted, with its exact Poisson interval; ``survival``, ``reliability_gaussian``,
         ``reliability_joint`` (case, level, elapsed): the measured ``S(t)`` and ``exp(-nu t)`` at whole periods;
@@ -160,7 +163,11 @@ def crossing_rate(
     Warns
     -----
     RuntimeWarning
-        For a level outside the range the coordinate visited at some case: it counts no crossing there.
+        For a level outside the range the coordinate visited at some case: it counts no crossing there. For a
+        level inside it where the joint density is read from bins of fewer than 100 samples: ``rice_joint`` does
+        not hold there, the counted rate does.
+    DivergedBeforeEventWarning
+        Where paths diverged before their first crossing (reported apart, left out of the survival).
 
     Raises
     ------
@@ -182,6 +189,7 @@ def crossing_rate(
     sol, edges = _run(problem, (k, v), a, direction, averaging, bins, points_per_period, run.progress)
     data = _rates(problem, sol, a, edges, direction, averaging)
     _warn_outside(data, a, problem.system.state_names[k])
+    _warn_unresolved(data, a)
     coords = problem.coords()
     del coords["state"]
     T = problem.period
@@ -235,8 +243,8 @@ def _rates(problem: Problem, sol, levels, edges, direction, averaging: Averaging
     T = problem.period
     duration = averaging.periods * T
     count, first, _ = (a.copy() for a in sol.recorded[0])
-    flagged = sol.status != 0  # a stopped path counted over a shorter time: left out
-    count[:, flagged], first[:, flagged] = np.nan, np.nan
+    flagged = sol.status != 0  # a stopped path counted over a shorter time: left out of the rates
+    count[:, flagged] = np.nan
     count = split(count, 1)  # (case, realisation, level)
     rate = count / duration
     mean, low, high = st.mean_interval(rate, 1, confidence)
@@ -253,10 +261,21 @@ def _rates(problem: Problem, sol, levels, edges, direction, averaging: Averaging
             for c in range(problem.n_cases)
         ]
     )
+    behind = np.stack([st.joint_samples_at(counts[c], edges[0][:, c], levels) for c in range(problem.n_cases)])
+    # a first crossing made before a path was stopped stands; a path stopped before it crossed is neither seen
+    # to cross nor watched to the end: counted apart
     passage = split(first, 1) - averaging.transient * T  # (case, realisation, level)
-    ok = split(sol.status == 0, 0)
+    observed = np.isfinite(passage) | split(sol.status == 0, 0)[..., None]
+    diverged_before = (~observed).sum(axis=1)  # (case, level)
+    warn_diverged_before(
+        diverged_before.max(axis=1),
+        np.full(problem.n_cases, observed.shape[1]),
+        "crossed a level",
+        "crossing_rate",
+        "passage_diverged_before",
+    )
     elapsed = np.arange(averaging.periods + 1) * T
-    survival, hazard = _survival(passage, ok, elapsed, duration, confidence)
+    survival, hazard = _survival(passage, observed, elapsed, duration, confidence)
     dims = (case, "realisation", "level")
     extremes = split(mom["minimum"]).min(axis=1), split(mom["maximum"]).max(axis=1)  # (case, 2)
     return {
@@ -267,8 +286,18 @@ def _rates(problem: Problem, sol, levels, edges, direction, averaging: Averaging
         "rate_high": ((case, "level"), high, {"long_name": f"{confidence:.0%} t-interval, high"}),
         "rice_gaussian": ((case, "level"), gaussian, {"long_name": "Rice's rate of a Gaussian process"}),
         "rice_joint": ((case, "level"), joint, {"long_name": "Rice's rate from the joint density"}),
+        "rice_joint_samples": (
+            (case, "level"),
+            behind,
+            {"long_name": "samples in the joint density's bins read at the level (resolved from 100)"},
+        ),
         "passage_time": (dims, passage, {"long_name": "first crossing after the transient (NaN: none)"}),
         "passage_rate": ((case, "level"), hazard[0], {"long_name": "constant hazard fitted to the first passages"}),
+        "passage_diverged_before": (
+            (case, "level"),
+            diverged_before,
+            {"long_name": "paths flagged before their first crossing"},
+        ),
         "passage_rate_low": ((case, "level"), hazard[1], {"long_name": f"{confidence:.0%} Poisson interval, low"}),
         "passage_rate_high": ((case, "level"), hazard[2], {"long_name": f"{confidence:.0%} Poisson interval, high"}),
         "survival": ((case, "level", "elapsed"), survival, {"long_name": "fraction not yet crossed, S(t)"}),
@@ -290,15 +319,16 @@ def _rates(problem: Problem, sol, levels, edges, direction, averaging: Averaging
     }
 
 
-def _survival(passage: np.ndarray, ok: np.ndarray, elapsed: np.ndarray, duration: float, confidence: float):
-    """``S(t)`` (case, level, elapsed) of the paths not flagged, and the fitted hazard ``(rate, low, high)``
-    (case, level) of :func:`stochgear.analysis.statistics.exponential_rate` (censored at ``duration``)."""
+def _survival(passage: np.ndarray, observed: np.ndarray, elapsed: np.ndarray, duration: float, confidence: float):
+    """``S(t)`` (case, level, elapsed) of the observed paths (crossed, or watched to the end; ``observed`` (case,
+    realisation, level)), and the fitted hazard ``(rate, low, high)`` (case, level) of
+    :func:`stochgear.analysis.statistics.exponential_rate` (censored at ``duration``)."""
     n_cases, _, n_levels = passage.shape
     survival = np.full((n_cases, n_levels, elapsed.size), np.nan)
     hazard = np.full((3, n_cases, n_levels), np.nan)
     for c in range(n_cases):
         for i in range(n_levels):
-            times = passage[c, ok[c], i]
+            times = passage[c, observed[c, :, i], i]
             if times.size == 0:
                 continue
             crossed = np.isfinite(times)
@@ -306,6 +336,27 @@ def _survival(passage: np.ndarray, ok: np.ndarray, elapsed: np.ndarray, duration
             fit = st.exponential_rate(np.where(crossed, times, duration), ~crossed, confidence)
             hazard[:, c, i] = fit["rate"], fit["rate_low"], fit["rate_high"]
     return survival, hazard
+
+
+JOINT_SAMPLES_RESOLVED = 100  # a bin's density to about 10 % (1 / sqrt(n) for independent samples)
+
+
+def _warn_unresolved(data: dict, levels: np.ndarray) -> None:
+    """Warn for the levels inside the visited range where the joint density is read from a bin of fewer than
+    :data:`JOINT_SAMPLES_RESOLVED` samples at some case (the outside ones have their own warning)."""
+    behind = data["rice_joint_samples"][1]
+    low, high = data["minimum"][1][:, None], data["maximum"][1][:, None]
+    unresolved = (behind < JOINT_SAMPLES_RESOLVED) & (levels[None, :] >= low) & (levels[None, :] <= high)
+    if unresolved.any():
+        shown = [float(a) for a in levels[unresolved.any(axis=0)]]
+        warnings.warn(
+            f"crossing_rate: at levels {shown} the joint density is read from bins of fewer than "
+            f"{JOINT_SAMPLES_RESOLVED} samples at some case (rice_joint_samples), where it changes faster than a "
+            "bin resolves (an orbit's turning points, a tail): rice_joint does not hold there; the counted rate "
+            "(rate_mean) does, and rice_gaussian for a Gaussian process; more bins or realisations resolve it",
+            RuntimeWarning,
+            stacklevel=3,
+        )
 
 
 def _warn_outside(data: dict, levels: np.ndarray, name: str) -> None:

@@ -598,6 +598,39 @@ def rice_rate_from_joint(counts: np.ndarray, x_edges: np.ndarray, v_edges: np.nd
     return np.where(inside, rate, 0.0).reshape(flux.shape[:-1] + a.shape)
 
 
+def joint_samples_at(counts: np.ndarray, x_edges: np.ndarray, levels) -> np.ndarray:
+    """The samples behind :func:`rice_rate_from_joint`'s reading at each level: the fewer of the two ``x`` bins
+    (all ``v``) between whose centres it interpolates (the nearest bin's within half a bin of the range's edges;
+    0 beyond them).
+
+    With ``n`` samples a bin's density has a relative sampling error of about ``1 / sqrt(n)`` (for independent
+    samples; more for correlated ones), and where the density changes within a bin (the turning points of an
+    orbit, just beyond its amplitude) the interpolation reads the bulk's flux at a level the process barely
+    reaches: the fewer count of the two bins tells both apart from a resolved reading.
+
+    Parameters
+    ----------
+    counts : ndarray (..., bins_x + 2, bins_v + 2)
+        As :func:`rice_rate_from_joint` takes them.
+    x_edges : ndarray (bins_x + 1,)
+    levels : array_like (n_levels,)
+
+    Returns
+    -------
+    ndarray (..., n_levels)
+        Samples (exact integers, as floats).
+    """
+    per_bin = np.asarray(counts, dtype=float)[..., 1:-1, :].sum(axis=-1)  # (..., bins_x)
+    centres = (x_edges[:-1] + x_edges[1:]) / 2.0
+    a = np.asarray(levels, dtype=float)
+    inside = (a >= x_edges[0]) & (a <= x_edges[-1])
+    right = np.clip(np.searchsorted(centres, a), 0, centres.size - 1)
+    left = np.clip(right - 1, 0, centres.size - 1)
+    left = np.where(a <= centres[0], right, left)
+    fewer = np.minimum(per_bin[..., left], per_bin[..., right])
+    return np.where(inside, fewer, 0.0)
+
+
 def mean_interval(values: np.ndarray, axis: int, confidence: float = 0.95) -> tuple:
     """The mean of the finite values along ``axis`` and its t-interval ``mean -/+ t_{(1+c)/2, n-1} s / sqrt(n)``.
 

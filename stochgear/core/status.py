@@ -10,6 +10,8 @@ unaffected.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 import solvers
@@ -77,3 +79,39 @@ def status_summary(counts: dict) -> str:
     total = sum(counts.values())
     parts = [f"{n} {name}" for name, n in counts.items() if n]
     return f"{total} path{'' if total == 1 else 's'}: " + (", ".join(parts) if parts else "none")
+
+
+class DivergedBeforeEventWarning(UserWarning):
+    """Paths stopped (diverged) before the event an analysis reads from them: neither seen nor censored."""
+
+
+def warn_diverged_before(counts: np.ndarray, totals: np.ndarray, event: str, analysis: str, variable: str) -> None:
+    """Warn, naming how many, where paths were stopped before their first event was seen.
+
+    Such a path is neither an event (it was never seen to happen) nor censored at the end of the run (it
+    was not watched to the end), so an analysis reports it apart and leaves it out of its fractions and
+    survival curves.
+
+    Parameters
+    ----------
+    counts : ndarray of int (n_cases,)
+        Paths per case stopped before the event.
+    totals : ndarray of int (n_cases,)
+        Paths per case.
+    event : str
+        The event, in words (``"crossed the level"``).
+    analysis : str
+        The analysis, named in the message.
+    variable : str
+        The result's variable that holds the counts.
+    """
+    counts, totals = np.asarray(counts).ravel(), np.asarray(totals).ravel()
+    n = int(counts.sum())
+    if n:
+        warnings.warn(
+            f"{analysis}: {n} of {int(totals.sum())} paths diverged (status not ok) before they {event}; "
+            f"they are reported apart ({variable!r}: neither counted nor censored) and left out of the "
+            "fractions and survival curves",
+            DivergedBeforeEventWarning,
+            stacklevel=3,
+        )
