@@ -44,6 +44,10 @@ class Options:
         ``"auto"`` takes the optimised kernel where it is compiled and development mode while the
         system's functions keep changing. ``None``: the environment variable ``STOCHGEAR_COMPILE``, else
         ``"optimised"``.
+    keep_before_stop : bool
+        A path stopped because its state left the bound or went non-finite (status ``nonfinite`` or
+        ``beyond_bound``) keeps the samples it recorded before the stop (NaN after it), for an analysis that
+        reads events up to a divergence (residence times); by default every record of a flagged path is NaN.
     """
 
     rtol: float = 1e-8
@@ -52,6 +56,7 @@ class Options:
     bound: float = 1e6
     chunk_size: int | None = None
     compile: str | None = None
+    keep_before_stop: bool = False
 
 
 class Records(NamedTuple):

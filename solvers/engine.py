@@ -44,6 +44,8 @@ from .arguments import Options, fold_legacy, sort_noise, sort_records
 from .checks import check_int, check_memory, check_real
 from .chunks import LANES, chunk_size_for
 from .kernels import (
+    STATUS_BOUND,
+    STATUS_NONFINITE,
     STATUS_NONFINITE_OUTPUT,
     STATUS_OK,
     Kernel,
@@ -496,16 +498,19 @@ def _tangent_parts(run: _Run, tangent, variational, noises: _Noises) -> tuple[in
     return NV, _Part((V0, begin, interval, skip, force), (log, V_end), True)
 
 
-def _mark_flagged(status: np.ndarray, outputs: tuple, histograms: np.ndarray) -> np.ndarray:
+def _mark_flagged(status: np.ndarray, outputs: tuple, histograms: np.ndarray, keep_before_stop: bool) -> np.ndarray:
     """Flag (:data:`STATUS_NONFINITE_OUTPUT`) the ok paths with a non-finite recorded value; then set every
-    flagged path's records to NaN (its histogram counts to 0). Returns the flagged paths (n,) bool."""
+    flagged path's records to NaN (its histogram counts to 0), but, with ``keep_before_stop``, the samples of
+    a path stopped for its state (NaN from the stop on, by the kernel). Returns the flagged paths (n,) bool."""
     samples, values, times, count = outputs[:4]
     status[(status == STATUS_OK) & _nonfinite_records(samples, values, times, count, *outputs[4:])] = (
         STATUS_NONFINITE_OUTPUT
     )
     bad = status != STATUS_OK
     if bad.any():
-        for arr in (samples, values, times) + outputs[4:]:
+        blanked = bad & ~np.isin(status, (STATUS_NONFINITE, STATUS_BOUND)) if keep_before_stop else bad
+        samples[..., blanked] = np.nan
+        for arr in (values, times) + outputs[4:]:
             if arr is not None:
                 arr[..., bad] = np.nan
         histograms[:, bad] = 0
@@ -650,7 +655,7 @@ def solve(
     mo_out, mo_shift = stats.moments.per_path
     hs_out = stats.histograms.per_path[-1]
     recorded = (S_out, mx_val, mx_time, mx_cnt, tangent_log, V_end) + ((mo_out, mo_shift) if moments else ())
-    bad = _mark_flagged(status, recorded, hs_out)
+    bad = _mark_flagged(status, recorded, hs_out, o.keep_before_stop)
     offsets = sampled.shared[3]
     return Solution(
         samples=[S_out[o : o + smp.count] for o, smp in zip(offsets, samples)],

@@ -74,3 +74,31 @@ def test_a_path_flagged_before_it_crossed_is_reported_apart_with_a_warning():
     assert np.all(np.isnan(fp.time.values[0]))
     # the fractions are of the paths watched to the end, none of which crossed
     assert float(fp.crossed[0]) == 0.0 and float(fp.crossed_ci_high[0]) < 0.5
+
+
+@pytest.mark.slow  # the underdamped cubic well's basins and switching kernels
+def test_stays_up_to_a_divergence_count_and_are_censored_there():
+    # x' = v, v' = -v - x + x^2 + s xi: one attractor, the rest point; every realisation stays on it until it
+    # escapes over the saddle and runs away. Before, a diverged path lost every sample, so no stay was seen
+    from stochgear.analysis.basin import Settle, basins
+    from stochgear.analysis.transitions import switching
+    from tests.test_escape_systems import UNDERDAMPED_CUBIC
+
+    model = sg.Model(UNDERDAMPED_CUBIC, params=(1.0, 0.0), constants=(), period=0.5, x0=[0.0, 0.0])
+    grid = basins(
+        model, x=("x", np.linspace(-0.3, 0.3, 3)), y=("v", np.linspace(-0.3, 0.3, 3)), settle=Settle(transient=40)
+    )
+    assert grid.sizes["attractor"] == 1
+    run = sg.Run(realisations=100, seed=3, method="em", steps_per_period=25)
+    noise = WhiteNoise(0.5, target="force")
+    with pytest.warns(DivergedBeforeEventWarning, match=r"switching: \d+ of 100 paths diverged"):
+        sw = switching(model, run=run, attractors=grid, start=0, noises=noise, periods=400, radius=0.5)
+    diverged = sw.status.values[0] != 0
+    assert int(sw.diverged[0]) == diverged.sum() > 50
+    assert int(sw.switches[0, 0]) == 0  # nowhere to switch to: every stay is censored, none is lost
+    # each path's stay lasts until it runs away: the first passage far past the saddle, on the same noise path,
+    # less the short run from there to infinity (under 2 time units from x = 3 at this damping) and a sample
+    fp = sg.first_passage(model, run=run.replace(noise=noise), level=3.0, coordinate="x", direction="up", periods=400)
+    passage = np.where(np.isfinite(fp.time.values[0]), fp.time.values[0], 400 * 0.5)
+    exposure = float(sw.exposure[0, 0])
+    assert passage.sum() - 0.5 * 100 <= exposure <= passage.sum() + 2.5 * 100, (exposure, passage.sum())

@@ -35,7 +35,7 @@ from stochgear.core.problem import build_problem
 from stochgear.core.profile import Profile
 from stochgear.core.registry import analysis
 from stochgear.core.run import Run, as_run
-from stochgear.core.status import status_variable
+from stochgear.core.status import status_variable, warn_diverged_before
 
 DIRECTIONS = ("up", "down")
 
@@ -98,7 +98,10 @@ def run_up(
     -------
     xarray.Dataset
         ``jump_time``, ``release_time`` (profile, case, realisation): the first and last crossing (NaN: none);
-        ``jump_value``, ``release_value``: the profile's value there; ``crossings``: their number;
+        ``jump_value``, ``release_value``: the profile's value there; ``crossings``: their number (a path
+        that diverged keeps its jump, made before it; its release and count are NaN); ``diverged_before``
+        (profile, case): the paths flagged before their first crossing (with a
+        :class:`~stochgear.core.status.DivergedBeforeEventWarning`);
         ``swing_jump_value`` (profile, case, realisation): the profile's value between the two windows whose
         half peak-to-peak amplitudes of the coordinate differ most;
         ``peak``, ``peak_value`` (profile, case, realisation, quantity): the largest half peak-to-peak amplitude
@@ -212,6 +215,18 @@ def _dataset(problem, profiles, parts, quantities, settings: tuple) -> xr.Datase
     swing_jump = _swing_jumps(swing[..., 0], window_value)
     flagged = status != 0
     peak[flagged], peak_value[flagged], swing_jump[flagged] = np.nan, np.nan, np.nan
+    # a first crossing (the jump) made before a path diverged stands; its last crossing and count do not
+    release[flagged], last[flagged] = np.nan, np.nan
+    count = np.stack([split(part["count"]) for part in parts])
+    count[flagged] = np.nan
+    diverged_before = (flagged & np.isnan(first)).sum(axis=2)  # (profile, case)
+    warn_diverged_before(
+        diverged_before.sum(axis=0),
+        np.full(flagged.shape[1], flagged.shape[0] * flagged.shape[2]),
+        "crossed the level",
+        "run_up",
+        "diverged_before",
+    )
     coords = problem.coords()
     del coords["state"]
     coords |= {
@@ -225,7 +240,8 @@ def _dataset(problem, profiles, parts, quantities, settings: tuple) -> xr.Datase
         "release_time": (per, last, {"long_name": f"last {direction}ward crossing of {level:g} by {quantity}"}),
         "jump_value": (per, jump, {"long_name": "the profile's value at the first crossing"}),
         "release_value": (per, release, {"long_name": "the profile's value at the last crossing"}),
-        "crossings": (per, np.stack([split(part["count"]) for part in parts]), {"long_name": "crossings counted"}),
+        "crossings": (per, count, {"long_name": "crossings counted (NaN: diverged)"}),
+        "diverged_before": (per[:2], diverged_before, {"long_name": "paths flagged before their first crossing"}),
         "swing_jump_value": (per, swing_jump, {"long_name": "the profile's value where the swing jumps most"}),
         "peak": ((*per, "quantity"), peak, {"long_name": "largest half peak-to-peak amplitude of a window"}),
         "peak_value": ((*per, "quantity"), peak_value, {"long_name": "the profile's value at the peak"}),

@@ -22,18 +22,21 @@ Small-noise theory (Freidlin-Wentzell; Kramers for a gradient system) gives the 
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import xarray as xr
 
 from solvers.checks import check_int, check_real
 from stochgear.analysis.attractors import attractors_from_dataset, occupation, residence_intervals
 from stochgear.analysis.statistics import binomial_interval, exponential_rate, survival_curve
-from stochgear.core.execution import ProgressBar, map_chunks, section_points
+from stochgear.core.execution import ProgressBar, map_chunks, section_points_to_stop
 from stochgear.core.manifest import stamp
 from stochgear.core.model import as_model
 from stochgear.core.problem import Problem, build_problem
 from stochgear.core.registry import analysis
 from stochgear.core.run import Run, as_run
+from stochgear.core.status import DivergedBeforeEventWarning
 from stochgear.noise.base import NoiseModel
 from stochgear.noise.catalogue import from_description
 
@@ -147,7 +150,9 @@ def switching(
         (noise, attractor); ``rate``, ``rate_ci_low``, ``rate_ci_high``, ``mean_residence``,
         ``mean_residence_ci_low``, ``mean_residence_ci_high``, ``switches``, ``exposure``
         (noise, attractor); ``survival`` (noise, attractor, elapsed); ``switched`` (noise): the fraction of
-        realisations that left the start; ``status`` (noise, realisation); ``draw`` (noise, realisation):
+        realisations that left the start; ``status`` (noise, realisation); ``diverged`` (noise): the paths
+        that diverged, whose stays count up to the divergence (the one it cut censored there, with a
+        :class:`~stochgear.core.status.DivergedBeforeEventWarning`); ``draw`` (noise, realisation):
         a constant sample's offset of each realisation (NaN for the other readings); ``final_attractor``
         (noise, realisation).
     """
@@ -183,6 +188,14 @@ def switching(
         out["draw"].append(_constant_draws(problem, periods))
     if bar is not None:
         bar.close()
+    diverged = np.array([np.count_nonzero(s != 0) for s in out["status"]])
+    if diverged.any():
+        warnings.warn(
+            f"switching: {int(diverged.sum())} of {sum(p.n_paths for p in problems)} paths diverged (status not "
+            "ok); their stays up to the divergence count, and the stay it cut is censored there ('diverged')",
+            DivergedBeforeEventWarning,
+            stacklevel=2,
+        )
     names = [str(attractors["state"].values[i]) for i in index]
     record = attractor_record(attractors)
     return _dataset(out, models, ids, elapsed, problems[0], start, radius, names, confidence, periods, record)
@@ -218,7 +231,7 @@ def _record(problem: Problem, periods: int, chunk: int, client, bar) -> tuple[np
     """The problem's section states at ``t = kT``, ``k = 0 .. periods``, chunk by chunk (here or on the cluster)."""
     jobs = [(piece, 0, periods + 1, None) for piece in problem.realisation_chunks(chunk)]
     done = None if bar is None else (lambda job: bar.update(job[0].n_paths))
-    results = map_chunks(section_points, jobs, client, done)
+    results = map_chunks(section_points_to_stop, jobs, client, done)  # a stay cut by divergence: censored
     return np.concatenate([r[0] for r in results]), np.concatenate([r[1] for r in results])
 
 
@@ -283,6 +296,11 @@ def _dataset(
                     {"long_name": "fraction of realisations that left the start"},
                 ),
                 "status": (("noise", "realisation"), np.array(out["status"]), {"long_name": "engine status code"}),
+                "diverged": (
+                    ("noise",),
+                    np.array([np.count_nonzero(s != 0) for s in out["status"]]),
+                    {"long_name": "paths that diverged (their stays up to it counted, the one it cut censored)"},
+                ),
                 "final_attractor": (
                     ("noise", "realisation"),
                     np.array(out["last"]),

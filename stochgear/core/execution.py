@@ -66,7 +66,33 @@ def section_points(job: tuple) -> tuple[np.ndarray, np.ndarray]:
         The engine's codes.
     """
     problem, start, count, x0 = job
-    sol = problem.run((start + count - 1) * problem.period, samples=[problem.section(start, count)], x0=x0)
+    return _section(problem, start, count, x0, False)
+
+
+def section_points_to_stop(job: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`section_points`, a diverged path's states kept up to its stop (NaN from there on).
+
+    Parameters
+    ----------
+    job : (Problem, float, int, ndarray (dim, m) or None)
+        As :func:`section_points` takes it.
+
+    Returns
+    -------
+    points : ndarray (m, count, d)
+    status : ndarray (m,)
+    """
+    problem, start, count, x0 = job
+    return _section(problem, start, count, x0, True)
+
+
+def _section(problem, start: int, count: int, x0, keep_before_stop: bool) -> tuple[np.ndarray, np.ndarray]:
+    sol = problem.run(
+        (start + count - 1) * problem.period,
+        samples=[problem.section(start, count)],
+        x0=x0,
+        keep_before_stop=keep_before_stop,
+    )
     return problem.without_phase(np.transpose(sol.samples[0], (2, 0, 1))), sol.status
 
 

@@ -333,6 +333,7 @@ class Problem:
         progress=None,
         cases=None,
         x0=None,
+        keep_before_stop: bool = False,
     ) -> solvers.Solution:
         """Integrate the paths of ``cases`` over ``[0, t_end]`` with the given recorders.
 
@@ -352,6 +353,8 @@ class Problem:
             ``k * R``, case-major.
         x0 : ndarray (dim, k * R) or None
             Initial states per path (default: each case's ``x0``).
+        keep_before_stop : bool
+            A diverged path keeps its samples up to the stop (:class:`solvers.Options`).
 
         Returns
         -------
@@ -374,7 +377,13 @@ class Problem:
             dt=self.dt,
             record=[*samples, maxima, tangent, moments, *histograms, *recorders],
             noise=[x for key in ("noise", "perturbation") for x in _as_sequence(engine.get(key))],
-            options=solvers.Options(rtol=self.rtol, atol=self.atol, bound=self.bound, compile=self.compile),
+            options=solvers.Options(
+                rtol=self.rtol,
+                atol=self.atol,
+                bound=self.bound,
+                compile=self.compile,
+                keep_before_stop=keep_before_stop,
+            ),
             progress=progress,
         )
         if any(on_phase):  # the phase sections back among the samples, in the order given (no fixed times)
