@@ -44,10 +44,9 @@ from .arguments import Options, fold_legacy, sort_noise, sort_records
 from .checks import check_int, check_memory, check_real
 from .chunks import LANES, chunk_size_for
 from .kernels import (
-    STATUS_BOUND,
-    STATUS_NONFINITE,
     STATUS_NONFINITE_OUTPUT,
     STATUS_OK,
+    STATUS_STOPPED,
     Kernel,
     _adaptive_kernel,
     _fixed_step_kernel,
@@ -507,13 +506,10 @@ def _mark_flagged(status: np.ndarray, outputs: tuple, histograms: np.ndarray, ke
         STATUS_NONFINITE_OUTPUT
     )
     bad = status != STATUS_OK
-    if bad.any():
-        blanked = bad & ~np.isin(status, (STATUS_NONFINITE, STATUS_BOUND)) if keep_before_stop else bad
-        samples[..., blanked] = np.nan
-        for arr in (values, times) + outputs[4:]:
-            if arr is not None:
-                arr[..., bad] = np.nan
-        histograms[:, bad] = 0
+    samples[..., bad & ~(keep_before_stop & np.isin(status, STATUS_STOPPED))] = np.nan
+    for arr in (a for a in (values, times) + outputs[4:] if a is not None):
+        arr[..., bad] = np.nan
+    histograms[:, bad] = 0
     return bad
 
 

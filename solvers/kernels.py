@@ -39,6 +39,8 @@ STATUS_NONFINITE_OUTPUT = 5
 
 # CF-convention flag meanings, one word per code 0, 1, 2, ...
 STATUS_MEANINGS = "ok nonfinite beyond_bound step_underflow max_steps nonfinite_output"
+# the codes of a path stopped for its state (NaN from the stop on)
+STATUS_STOPPED = (STATUS_NONFINITE, STATUS_BOUND)
 
 
 from .steps import StepParts, direction_lanes, step_function  # noqa: E402

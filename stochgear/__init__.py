@@ -22,32 +22,29 @@ from importlib import metadata as _metadata
 
 from . import _moved
 from ._lazy import by_module, lazy_exports
+from .analysis import ANALYSES as _ANALYSES
 
-# public name -> the module that defines it
-_EXPORTS = by_module(
+# the analyses that are top-level names (the small-noise response along a branch is reached in its module)
+_PUBLIC_ANALYSES = set(_ANALYSES) - {"linear_response_along"}
+
+# public name -> the module that defines it: every analysis of the analyses' one table, and the rest
+_EXPORTS = {name: f"stochgear.analysis.{module}" for name, module in _ANALYSES.items() if name in _PUBLIC_ANALYSES}
+_EXPORTS |= by_module(
     "stochgear",
     {
         "analysis.chaos": ("zero_one_test",),
-        "analysis.basin": ("basins", "basin_fractions", "Settle"),
-        "analysis.transitions": ("switching",),
-        "analysis.response": ("bifurcation", "hysteresis", "simulate"),
+        "analysis.basin": ("Settle",),
         "core.model": ("Model",),
         "core.run": ("Run", "Averaging"),
         "models.gear.pair": ("Gear",),
-        "analysis.indicators": ("Density", "Joint", "stationary_statistics"),
+        "analysis.indicators": ("Density", "Joint"),
         "core.problem": ("Problem", "build_problem"),
         "analysis.readouts": ("critical_eps", "d_bifurcations", "diagram_indicators", "p_bifurcations", "psd"),
         "paper.readings": ("onset_curve",),
-        "analysis.exponents": ("lyapunov", "two_trajectory_lle"),
         "models.gear.forms": ("HELICAL", "SPUR", "GearModel", "get_model"),
-        "analysis.orbits": ("continuation", "continued_orbit", "periodic_orbit"),
-        "analysis.small_noise": ("linear_response",),
-        "analysis.barriers": ("escape",),
-        "analysis.passage": ("first_passage",),
-        "analysis.reliability": ("crossing_rate",),
-        "analysis.ramps": ("run_up",),
+        "analysis.orbits": ("continued_orbit", "periodic_orbit"),
         "core.profile": ("Profile",),
-        "analysis.damage": ("fatigue", "SNCurve"),
+        "analysis.damage": ("SNCurve",),
         "models.gear.params": ("GearParams",),
         "analysis.periodicity": ("classify",),
         "core.status": ("status_counts",),

@@ -21,7 +21,7 @@ from stochgear.analysis.transitions import arrhenius_fit, switching
 from stochgear.models.examples import double_well
 from stochgear.noise.readings import ConstantSample, PerCycle, WhiteNoise
 from tests.doc_blocks import blocks, run_block
-from tests.test_escape_systems import MAIER_STEIN, ROCKED, UNDERDAMPED
+from tests.test_escape_systems import CUBIC_WELL, MAIER_STEIN, ROCKED, ROTATED_CUBIC, UNDERDAMPED, UNDERDAMPED_CUBIC
 
 pytestmark = pytest.mark.slow
 
@@ -51,6 +51,60 @@ def test_the_underdamped_double_well_with_noise_on_the_velocity_has_barrier_2_ga
     ds = sg.escape(model, run=_white("force"), start=WELL, target=SADDLE, periods=160 if gamma < 1 else 80)
     assert ds.converged == 1
     assert float(ds.barrier) == pytest.approx(gamma / 2, rel=0.01)
+
+
+def test_the_overdamped_cubic_well_whose_far_side_runs_away_has_barrier_2_dV():
+    """x' = -x + x^2 + s xi: past the saddle at 1 the drift throws a trial path to infinity in finite time; such
+    a trial is a step to shorten, and the solve converges on Delta W = 2 (V(1) - V(0)) = 1/3."""
+    model = sg.Model(CUBIC_WELL, params=(0.0,), constants=(), period=0.25, x0=[0.0])
+    ds = sg.escape(model, run=_white("force"), start=[0.0], target=[1.0], periods=80)
+    assert ds.converged == 1, ds.attrs["message"]
+    assert float(ds.barrier) == pytest.approx(1 / 3, rel=0.01)
+    assert ds.sizes["shift"] == 1  # an autonomous system: no retiming by default
+
+
+@pytest.mark.parametrize("gamma", [0.5, 1.0, 2.0])
+def test_the_underdamped_cubic_well_has_barrier_2_gamma_dV(gamma):
+    """x' = v, v' = -gamma v - x + x^2 + s xi, noise on the velocity only: Delta W = 2 gamma dV = gamma / 3."""
+    model = sg.Model(UNDERDAMPED_CUBIC, params=(gamma, 0.0), constants=(), period=0.25, x0=[0.0, 0.0])
+    ds = sg.escape(model, run=_white("force"), start=[0.0, 0.0], target=[1.0, 0.0], periods=160 if gamma < 1 else 80)
+    assert ds.converged == 1, ds.attrs["message"]
+    assert float(ds.barrier) == pytest.approx(gamma / 3, rel=0.01)
+
+
+@pytest.mark.parametrize("alpha", [0.0, 1.0, 3.0])
+def test_a_gradient_field_plus_an_orthogonal_rotation_keeps_the_gradient_barrier(alpha):
+    """b = -grad V + alpha J grad V with (J grad V) . grad V = 0: the quasi-potential is 2 V for every alpha, so
+    Delta W = 2 (V(1, 0) - V(0, 0)) = 1/3, though the escape path spirals out of the focus for alpha > 0."""
+    model = sg.Model(ROTATED_CUBIC, params=(alpha, 0.0, 0.0), constants=(), period=0.25, x0=[0.0, 0.0])
+    run = sg.Run(noise=[WhiteNoise(0.1, target="fx"), WhiteNoise(0.1, target="fy")], steps_per_period=8)
+    ds = sg.escape(model, run=run, start=[0.0, 0.0], target=[1.0, 0.0], periods=80)
+    assert ds.converged == 1, ds.attrs["message"]
+    assert float(ds.barrier) == pytest.approx(1 / 3, rel=0.01)
+    y = ds.path.sel(coordinate="y").values
+    assert (np.max(np.abs(y)) > 0.05) == (alpha > 0)  # off the axis only when the field turns
+
+
+def test_the_descent_backs_off_from_a_trial_past_a_cliff_where_scipys_l_bfgs_b_stops():
+    """f = sum(e^x - 2 x), undefined (inf) past x = 0.8 in any entry: the minimum ln 2 lies just before the cliff.
+    From the flat side the quasi-Newton steps overshoot into it; L-BFGS-B then reports convergence where it
+    stands, far from the minimum (the escape's failure on a well whose far side runs away), and the descent
+    shortens the step instead."""
+    from scipy.optimize import minimize
+
+    from stochgear.analysis.descent import descend
+
+    def f(x):
+        if np.any(x >= 0.8):
+            return np.inf, np.zeros_like(x)
+        return float(np.sum(np.exp(x) - 2 * x)), np.exp(x) - 2
+
+    start = np.array([-5.0, -4.0, -6.0])
+    x, converged, message = descend(f, start)
+    assert converged and "converged" in message
+    np.testing.assert_allclose(x, math.log(2.0), atol=1e-4)
+    stuck = minimize(f, start, jac=True, method="L-BFGS-B")
+    assert stuck.success and np.max(np.abs(stuck.x - math.log(2.0))) > 1.0  # the failure the descent mends
 
 
 def test_the_maier_stein_system_at_beta_1_has_the_gradient_barrier_under_two_noises():

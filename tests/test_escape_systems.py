@@ -182,3 +182,47 @@ UNDERDAMPED_CUBIC = System(
     noise_direction=_underdamped_direction,
     writes_every_entry=frozenset({"drift"}),
 )
+
+
+# a gradient field plus a rotation orthogonal to it: b = -grad V + alpha J grad V, V = x^2/2 - x^3/3 + y^2/2, J the
+# quarter turn; (J grad V) . grad V = 0, so the quasi-potential is 2 V whatever alpha (a non-gradient system
+# with a closed form), the well at 0 a stable focus, the saddle at (1, 0), past which x runs away
+@njit(inline="always")
+def _rotated_drift(t, tt, q, P, X, D, j):
+    x, y, a = X[0, j], X[1, j], P[0, j]
+    vx, vy = x - x * x, y  # grad V
+    D[0, j] = -vx - a * vy + P[1, j]
+    D[1, j] = -vy + a * vx + P[2, j]
+
+
+@njit(inline="always")
+def _rotated_jacobian(t, tt, q, P, X, J, j):
+    x, a = X[0, j], P[0, j]
+    J[0, 0, j] = -(1.0 - 2.0 * x)
+    J[0, 1, j] = -a
+    J[1, 0, j] = a * (1.0 - 2.0 * x)
+    J[1, 1, j] = -1.0
+
+
+@njit(inline="always")
+def _rotated_direction(t, tt, q, P, X, G, j, k):
+    if k == 1:
+        G[0, j] = 1.0
+    elif k == 2:
+        G[1, j] = 1.0
+    else:  # d/d alpha
+        G[0, j] = -X[1, j]
+        G[1, j] = X[0, j] - X[0, j] * X[0, j]
+
+
+ROTATED_CUBIC = System(
+    name="rotated_cubic_well",
+    state_names=("x", "y"),
+    param_names=("alpha", "fx", "fy"),
+    constant_names=(),
+    drift=_rotated_drift,
+    time_terms=_none,
+    jacobian=_rotated_jacobian,
+    noise_direction=_rotated_direction,
+    writes_every_entry=frozenset({"drift"}),
+)

@@ -37,3 +37,72 @@ def test_a_result_stored_by_0_1_reruns_bitwise(path):
         assert json.loads(stored.attrs["manifest"])["versions"]["stochgear"] == "0.1.0"
         again = sg.rerun(stored)
     assert again.bitwise and again.ok
+
+
+def _since_0_2(tmp_path) -> dict:
+    """A small result of each analysis 0.1 did not have, on the models the other tests use, by analysis name."""
+    import numpy as np
+
+    from stochgear.analysis.basin import basins
+    from stochgear.analysis.small_noise import linear_response, linear_response_along
+    from stochgear.analysis.transitions import switching
+    from stochgear.models.examples import double_well
+    from stochgear.noise.readings import Coloured, PerCycle, WhiteNoise
+    from tests.conftest import LINEAR
+    from tests.linear_systems import oscillator
+
+    ou = sg.Model(LINEAR, params=(-0.5, 0.5), constants=(), period=2.0 * np.pi, x0=(0.3,))
+    grid = basins(double_well(), x=("x", np.linspace(-2, 2, 3)), y=("y", np.linspace(-1, 1, 3)))
+    white = sg.Run(noise=WhiteNoise(0.1, target="force"), steps_per_period=8)
+    coloured = sg.Run(noise=Coloured(0.5, 2.0, target="F"), realisations=8, seed=1, steps_per_period=64)
+    return {
+        "linear_response": lambda: linear_response(ou, 0.5, sg.Run(noise=PerCycle(0.2, target="c")), parameter="c"),
+        "linear_response_along": lambda: linear_response_along(
+            ou, [0.4, 0.5], sg.Run(noise=PerCycle(0.2, target="c")), parameter="c", points=16
+        ),
+        "escape": lambda: sg.escape(double_well(), run=white, start=[-1.0, 0.0], target=[0.0, 0.0], periods=24),
+        "crossing_rate": lambda: sg.crossing_rate(
+            oscillator(0.25), None, coloured, levels=[0.0], velocity="v", averaging=sg.Averaging(periods=20)
+        ),
+        "fatigue": lambda: sg.fatigue(sg.GearParams(), [0.2], averaging=sg.Averaging(transient=50, periods=100)),
+        "run_up": lambda: sg.run_up(
+            sg.Gear(sg.GearParams(), "helical-phase"), [0.2], profiles=[sg.Profile.ramp(0.30, 0.55, rate=1e-3)]
+        ),
+        "switching": lambda: switching(
+            double_well(interval=0.01),
+            run=sg.Run(realisations=8, seed=11, method="em", steps_per_period=2),
+            attractors=grid,
+            start=1,
+            noises=[WhiteNoise(0.5, target="force")],
+            periods=100,
+        ),
+    }
+
+
+@pytest.mark.slow  # every analysis' kernels
+def test_a_result_of_every_registered_analysis_reruns_bitwise_in_a_fresh_process(tmp_path):
+    # the fresh process has imported nothing but stochgear: an analysis missing from the analyses' one table is
+    # not registered there, and its result does not rerun
+    import subprocess
+    import sys
+
+    paths = [str(p) for p in STORED]
+    for name, make in _since_0_2(tmp_path).items():
+        make().to_netcdf(tmp_path / f"{name}.nc")
+        paths.append(str(tmp_path / f"{name}.nc"))
+    script = (
+        "import json, sys\nimport xarray as xr\nimport stochgear as sg\n"
+        "from stochgear.core.registry import registered\n"
+        "out = {'registered': sorted(registered()), 'reruns': {}}\n"
+        "for path in sys.argv[1:]:\n"
+        "    with xr.open_dataset(path) as ds:\n"
+        "        name = json.loads(ds.attrs['manifest'])['analysis']\n"
+        "        again = sg.rerun(ds)\n"
+        "    out['reruns'].setdefault(name, []).append(bool(again.bitwise and again.ok))\n"
+        "print(json.dumps(out))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script, *paths], capture_output=True, text=True, timeout=1800)
+    assert done.returncode == 0, done.stderr[-3000:]
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    assert set(out["reruns"]) == set(out["registered"]), "an analysis without a stored result to rerun"
+    assert all(all(ok) for ok in out["reruns"].values()), out["reruns"]

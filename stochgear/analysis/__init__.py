@@ -20,24 +20,41 @@
 
 from stochgear._lazy import by_module, lazy_exports
 
-_EXPORTS = by_module(
-    "stochgear.analysis",
-    {
-        "response": ("simulate", "bifurcation", "hysteresis"),
-        "exponents": ("lyapunov", "two_trajectory_lle"),
-        "indicators": ("stationary_statistics",),
-        "orbits": ("periodic_orbit", "continued_orbit", "continuation"),
-        "small_noise": ("linear_response",),
-        "barriers": ("escape",),
-        "passage": ("first_passage",),
-        "reliability": ("crossing_rate",),
-        "ramps": ("run_up", "lag_exponent"),
-        "damage": ("fatigue", "SNCurve", "Scales"),
-        "basin": ("basins", "basin_fractions"),
-        "transitions": ("switching",),
-        "chaos": ("zero_one_test",),
-        "periodicity": ("classify",),
-    },
+#: Every analysis, declared once: its name (in result manifests, in :func:`stochgear.rerun`'s registry, and as
+#: ``stochgear.<name>``) -> the module of this package that defines it with ``@analysis(name)``. The public names
+#: of :mod:`stochgear` and of this package, and the registry a rerun looks in, are built from it.
+ANALYSES = {
+    "simulate": "response",
+    "bifurcation": "response",
+    "hysteresis": "response",
+    "lyapunov": "exponents",
+    "two_trajectory_lle": "exponents",
+    "stationary_statistics": "indicators",
+    "continuation": "orbits",
+    "linear_response": "small_noise",
+    "linear_response_along": "small_noise",
+    "escape": "barriers",
+    "first_passage": "passage",
+    "crossing_rate": "reliability",
+    "run_up": "ramps",
+    "fatigue": "damage",
+    "basins": "basin",
+    "basin_fractions": "basin",
+    "switching": "transitions",
+}
+
+# the public names that are not analyses: helpers beside them
+_HELPERS = {
+    "exponents": ("two_trajectory_lle",),
+    "orbits": ("periodic_orbit", "continued_orbit"),
+    "ramps": ("lag_exponent",),
+    "damage": ("SNCurve", "Scales"),
+    "chaos": ("zero_one_test",),
+    "periodicity": ("classify",),
+}
+
+_EXPORTS = {name: f"stochgear.analysis.{module}" for name, module in ANALYSES.items()} | by_module(
+    "stochgear.analysis", _HELPERS
 )
 __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -29,11 +29,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from scipy.optimize import minimize
 
 import solvers
 from solvers import kernel_cache
 from solvers.system import column_calls
+from stochgear.analysis.descent import descend
 
 
 @dataclass(frozen=True)
@@ -572,8 +572,9 @@ def least_action(
     r"""Minimise the action over the controls that take ``problem.start`` to ``problem.end``.
 
     The end condition ``c(U) = z_N - end = 0`` is enforced by an augmented Lagrangian: each round minimises
-    ``h/2 |U|^2 + lambda . c + mu/2 |c|^2`` by L-BFGS (scipy) with the adjoint gradient, then updates
-    ``lambda <- lambda + mu c`` and raises ``mu`` tenfold while ``|c|`` did not fall by a quarter.
+    ``h/2 |U|^2 + lambda . c + mu/2 |c|^2`` by L-BFGS with the adjoint gradient
+    (:func:`~stochgear.analysis.descent.descend`, which shortens a step that throws the path to infinity), then
+    updates ``lambda <- lambda + mu c`` and raises ``mu`` tenfold while ``|c|`` did not fall by a quarter.
 
     Parameters
     ----------
@@ -628,16 +629,11 @@ def least_action(
             return np.inf, np.zeros_like(flat)
         return value, flat + problem.gradient(V, stages, problem.pulled_back(lam + mu * c)).ravel() / root
 
+    done = 0
     for _ in range(rounds):
-        result = minimize(
-            objective,
-            root * U.ravel(),
-            jac=True,
-            method="L-BFGS-B",
-            options={"maxiter": 4000, "gtol": 1e-10, "maxcor": 100},
-        )
-        U = result.x.reshape(U.shape) / root
-        inner_ok, message = bool(result.success), str(result.message)
+        done += 1
+        x, inner_ok, message = descend(objective, root * U.ravel())
+        U = x.reshape(U.shape) / root
         end, _, _ = problem.integrate(U)
         c = problem.miss(end)
         residual = float(np.linalg.norm(c))
@@ -651,6 +647,16 @@ def least_action(
     residual = float(np.linalg.norm(problem.miss(end)))
     path = problem.path(stages, end)
     converged = bool(finite and inner_ok and residual <= tol * scale)
+    if not finite:
+        message = "the path found is not finite: the controls throw it where the drift runs away"
+    elif not converged and residual > tol * scale:
+        message = (
+            f"the end condition was not met: its miss {residual:.3g} stayed above the tolerance {tol * scale:.3g} "
+            f"after {done} augmented-Lagrangian rounds (penalty raised to {mu:.3g}); the last inner solve: {message}. "
+            "A longer horizon (periods), a finer resolution or a warm start from a converged escape may help"
+        )
+    elif not converged:
+        message = f"the end condition was met but the last inner solve did not converge: {message}"
     multiplier = lam + mu * problem.miss(end)
     action = 0.5 * h * float(np.sum(U * U))
     return ActionPath(action, U, path, residual, converged, evaluations, message, multiplier, mu)

@@ -99,7 +99,7 @@ def escape(
     target=None,
     periods: int = 20,
     phase: float = 0.0,
-    shifts: int = 4,
+    shifts: int | None = None,
     guess=None,
     fold: float | None = None,
 ) -> xr.Dataset:
@@ -130,8 +130,9 @@ def escape(
         The escape's timing in the forcing period, for white and coloured noise. Both ends are fixed, so the
         first path found may be held against the end at a poor phase of the forcing (a local minimum); its
         noise history is moved earlier by ``j / shifts`` of a forcing period, ``j = 1 .. shifts``, each
-        re-optimised, and the least action among the converged paths is kept (``0``: the first path only; an
-        autonomous system needs none).
+        re-optimised, and the least action among the converged paths is kept (``0``: the first path only).
+        ``None``: 4 for a forced system, 0 for an autonomous one (whose drift does not change with time at
+        the start and the target), which needs none.
     guess : xarray.Dataset, array_like or None
         The first noise history: an earlier escape of the same reading (a shorter horizon or a coarser
         resolution: a warm start), or its ``noise_history`` array, ``(steps, noise)`` over the controlled
@@ -164,7 +165,7 @@ def escape(
         raise ValueError("run.noise is needed: the escape is driven by a noise")
     parts = _parts(run.noise)
     periods = check_int(periods, "periods", 1)
-    shifts = check_int(shifts, "shifts", 0)
+    shifts = None if shifts is None else check_int(shifts, "shifts", 0)
     steps_per_period = check_int(run.steps_per_period, "run.steps_per_period", 8)
     phase = check_real(phase, "phase", low=0.0, high=1.0, high_open=True)
     problem = build_problem(system, None if value is None else [value], run, parameter=parameter)
@@ -175,6 +176,8 @@ def escape(
         raise ValueError("target must be the saddle-type orbit on the basin's boundary; it is stable")
     x_start = _state(start, "start", sys_.dim)
     x_end, monodromy = _saddle(target, sys_.dim)
+    if shifts is None:
+        shifts = 4 if _forced(problem, [x_start] if x_end is None else [x_start, x_end]) else 0
     history = None
     if isinstance(parts[0], ConstantSample):
         result = _constant(parts[0], problem, fold)
@@ -323,6 +326,26 @@ def _continuous(parts, problem, x_start, x_end, periods, steps_per_period, phase
             "noise": labels,
         },
     )
+
+
+def _forced(problem, states) -> bool:
+    """Whether the problem's drift changes with time at the given states (dim,) over a forcing period, evaluated
+    in Python (the system's functions uncompiled; a system whose functions cannot be so called counts as forced)."""
+    system = problem.system
+    P = np.ascontiguousarray(problem.path_parameters()[0][:, :1])
+    q = tuple(float(c) for c in problem.constants)
+    try:
+        values = []
+        for t in np.array([0.0, 0.23, 0.51, 0.77]) * problem.period:
+            tt = system.time_terms.py_func(t, q)
+            for x in states:
+                D = np.zeros((system.dim, 1))
+                system.drift.py_func(t, tt, q, P, np.asarray(x, dtype=float).reshape(-1, 1), D, 0)
+                values.append(D[:, 0])
+    except Exception:  # noqa: BLE001 - a function that is not plain Python: keep the forced default
+        return True
+    values = np.array(values).reshape(4, len(states), -1)
+    return not np.allclose(values, values[:1], rtol=1e-12, atol=1e-14)
 
 
 def _retimed(action: ActionProblem, first: ActionPath, steps_per_period: int, shifts: int):

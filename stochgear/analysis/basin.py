@@ -345,7 +345,6 @@ def basins(
                 "case_value": float(problem.cases[0]),
                 "x_coordinate": xname,
                 "y_coordinate": yname,
-                "mesh_period": problem.period,
             },
         )
     )
@@ -529,7 +528,6 @@ def basin_fractions(
                 ),
                 "case_name": case,
                 "samples": samples,
-                "mesh_period": probe.period,
             },
         )
     )

@@ -299,7 +299,6 @@ def lyapunov(
     options = {name: getattr(averaging, name) for name in AVERAGING_FIELDS}
     attrs = {
         **problem.attrs("lyapunov", "Lyapunov exponents", **options, vectors=k, spectrum=spectrum, zero_one=zero_one),
-        "period": T,
     }
     trace = problem.jacobian_trace
     if trace is not None:

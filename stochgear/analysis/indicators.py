@@ -266,7 +266,6 @@ def stationary_statistics(
         **settings,
     )
     attrs |= {
-        "period": T,
         "density_quantity": names[streams.density],
         "response": names[problem.response],
         "stride": stride,

@@ -154,7 +154,6 @@ def first_passage(
                 "coordinate": name,
                 "level": level,
                 "direction": direction,
-                "mesh_period": T,
             },
         )
     )

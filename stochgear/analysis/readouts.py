@@ -22,6 +22,7 @@ from scipy import signal
 
 from solvers.checks import check_int
 from stochgear.analysis import statistics as st
+from stochgear.core.results import case_dimension
 
 CRITERIA = ("both", "lle", "zero_one")
 
@@ -128,24 +129,32 @@ def critical_eps(
         ``critical`` (realisation; ``inf``: not complex anywhere on the grid), and scalars
         ``critical_eps``, ``ci_low``, ``ci_high``, ``found_fraction``.
     """
-    if "eps" not in ds.dims:
-        raise ValueError("critical_eps needs a Dataset over eps")
+    case = case_dimension(ds)
+    if case not in ds.dims:
+        raise ValueError(f"critical_eps needs a Dataset over the swept parameter; its dimensions are {tuple(ds.dims)}")
     if not 0 < quantile < 1:
         raise ValueError(f"quantile must be in (0, 1); got {quantile}")
     flags = complex_flags(ds, criterion=criterion, z=z, k_min=k_min)
-    order = np.argsort(ds.eps.values)
-    crit = st.first_crossing(flags.values[order], ds.eps.values[order])  # (realisation,)
+    order = np.argsort(ds[case].values)
+    crit = st.first_crossing(flags.values[order], ds[case].values[order])  # (realisation,)
     est, low, high = st.bootstrap_quantile(crit, quantile, confidence=confidence, n_resamples=n_resamples, seed=seed)
     return xr.Dataset(
         {
-            "critical": (("realisation",), crit, {"long_name": "first eps of complex response (inf: none)"}),
-            "critical_eps": ((), est, {"long_name": f"quantile {quantile} of the realisations' critical eps"}),
+            "critical": (("realisation",), crit, {"long_name": f"first {case} of complex response (inf: none)"}),
+            "critical_eps": ((), est, {"long_name": f"quantile {quantile} of the realisations' critical {case}"}),
             "ci_low": ((), low, {"long_name": f"{confidence:.0%} percentile-bootstrap interval"}),
             "ci_high": ((), high, {"long_name": f"{confidence:.0%} percentile-bootstrap interval"}),
             "found_fraction": ((), float(np.isfinite(crit).mean()), {"long_name": "realisations complex somewhere"}),
         },
         coords={"realisation": ds.realisation.values},
-        attrs={"criterion": criterion, "z": z, "k_min": k_min, "quantile": quantile, "confidence": confidence},
+        attrs={
+            "criterion": criterion,
+            "z": z,
+            "k_min": k_min,
+            "quantile": quantile,
+            "confidence": confidence,
+            "case_dimension": case,
+        },
     )
 
 
@@ -171,7 +180,8 @@ def diagram_indicators(diagram: xr.Dataset, reference: xr.Dataset | None = None,
     """
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be > 0; got {tol}")
-    pc = diagram.poincare.values  # (eps, R, sample)
+    case = case_dimension(diagram)
+    pc = diagram.poincare.values  # (case, R, sample)
     names = [str(v) for v in diagram.state.values]
     i = names.index(diagram.attrs.get("response", names[0]))
     pts = diagram.section.values[..., i : i + 2]  # (eps, R, sample, 2)
@@ -180,23 +190,27 @@ def diagram_indicators(diagram: xr.Dataset, reference: xr.Dataset | None = None,
     clusters = np.array([[st.cluster_count(pts[e, r], tol) for r in range(pc.shape[1])] for e in range(pc.shape[0])])
     data = {
         "clusters": (
-            ("eps", "realisation"),
+            (case, "realisation"),
             clusters,
             {"long_name": f"clusters of the section at distance {tol} of its range"},
         ),
-        "clusters_median": (("eps",), np.median(clusters, axis=1), {"long_name": "median cluster count"}),
+        "clusters_median": ((case,), np.median(clusters, axis=1), {"long_name": "median cluster count"}),
     }
     if reference is not None:
-        if reference.eps.size != diagram.eps.size or not np.allclose(reference.eps.values, diagram.eps.values):
-            raise ValueError("reference must be a diagram on the same eps grid")
+        if case not in reference.dims or reference[case].size != diagram[case].size:
+            raise ValueError(f"reference must be a diagram on the same {case} grid")
+        if not np.allclose(reference[case].values, diagram[case].values):
+            raise ValueError(f"reference must be a diagram on the same {case} grid")
         ref = reference.poincare.values
         data["spread"] = (
-            ("eps",),
+            (case,),
             np.array([st.cloud_spread(pc[e], ref[e]) for e in range(pc.shape[0])]),
             {"long_name": "RMS distance of the cloud to the reference diagram", "units": "1"},
         )
     return xr.Dataset(
-        data, coords={"eps": diagram.eps.values, "realisation": diagram.realisation.values}, attrs={"tol": tol}
+        data,
+        coords={case: diagram[case].values, "realisation": diagram.realisation.values},
+        attrs={"tol": tol, "case_dimension": case},
     )
 
 
@@ -214,12 +228,14 @@ def psd(sim: xr.Dataset, *, coordinate: str | None = None, nperseg: int | None =
 
     Returns
     -------
-    xarray.DataArray (eps, frequency)
-        Frequency in cycles per dimensionless time; the attribute ``mesh_frequency`` is ``w / (2 pi)``
-        (the harmonics are its multiples).
+    xarray.DataArray (case, frequency)
+        Frequency in cycles per unit time, over the result's cases (the gear's ``eps``); the attribute
+        ``forcing_frequency`` is ``1 / T`` (the gear's mesh frequency ``w / (2 pi)``; the harmonics are its
+        multiples).
     """
-    coordinate = sim.attrs.get("response", "x9") if coordinate is None else coordinate
-    x = sim.x.sel(state=coordinate).values  # (eps, R, time)
+    coordinate = sim.attrs.get("response", str(sim.state.values[0])) if coordinate is None else coordinate
+    case = case_dimension(sim)
+    x = sim.x.sel(state=coordinate).values  # (case, R, time)
     t = sim.time.values
     if t.size < 16:
         raise ValueError(f"psd needs at least 16 time points; got {t.size}")
@@ -229,14 +245,15 @@ def psd(sim: xr.Dataset, *, coordinate: str | None = None, nperseg: int | None =
     f, p = signal.welch(np.where(ok[..., None], x, 0.0), fs=fs, nperseg=nperseg, axis=-1)
     with np.errstate(invalid="ignore"):
         p = np.nansum(np.where(ok[..., None], p, np.nan), axis=1) / ok.sum(axis=1)[:, None]
-    mesh = 1.0 / float(sim.attrs["mesh_period"])
+    forcing = 1.0 / float(sim.attrs["forcing_period"])
     return xr.DataArray(
         p,
-        dims=("eps", "frequency"),
-        coords={"eps": sim.eps.values, "frequency": ("frequency", f, {"long_name": "frequency", "units": "1 / time"})},
+        dims=(case, "frequency"),
+        coords={case: sim[case].values, "frequency": ("frequency", f, {"long_name": "frequency", "units": "1 / time"})},
         attrs={
             "long_name": f"power spectral density of {coordinate} (Welch)",
-            "mesh_frequency": mesh,
+            "forcing_frequency": forcing,
             "coordinate": coordinate,
+            "case_dimension": case,
         },
     )

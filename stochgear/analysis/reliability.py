@@ -212,7 +212,7 @@ def crossing_rate(
         bins=bins,
         points_per_period=points_per_period,
     )
-    attrs |= {"coordinate": names[k], "velocity": names[v], "direction": direction, "period": T}
+    attrs |= {"coordinate": names[k], "velocity": names[v], "direction": direction}
     return stamp(xr.Dataset(data, coords=coords, attrs=attrs))
 
 

@@ -180,7 +180,6 @@ def simulate(
                     "simulate", "simulation", periods=periods, transient=transient, stride=stride, lyapunov=lyapunov
                 ),
                 "response": problem.response_name,
-                "mesh_period": T,
             },
         )
     )
@@ -509,7 +508,6 @@ def diagram_dataset(plan: DiagramPlan, sol: solvers.Solution, initial: str) -> x
             attrs={
                 **problem.attrs("bifurcation", "bifurcation diagram", initial=initial, **plan.options()),
                 "response": resp,
-                "mesh_period": problem.period,
                 "initial": initial,
             },
         )

@@ -337,7 +337,6 @@ def _dataset(
                 "case_value": float(problem.cases[0]),
                 "start": int(start),
                 "core_coordinates": " ".join(coordinates),
-                "mesh_period": problem.period,
             },
         )
     )

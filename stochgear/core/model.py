@@ -50,6 +50,16 @@ class ModelBase:
         return None
 
     @property
+    def period_name(self) -> str:
+        """What a figure calls the forcing period (the gear: ``"mesh period"``).
+
+        Returns
+        -------
+        str
+        """
+        return "forcing period"
+
+    @property
     def load_quantity(self) -> str | None:
         """The quantity whose fatigue damage the fatigue analysis counts when given none (the gear: its dynamic
         mesh force), or ``None``."""

@@ -511,7 +511,8 @@ class Problem:
         return make_manifest(analysis, **self.inputs, noise=self.noise.describe(), method=self.method, **run, **extra)
 
     def attrs(self, analysis: str, title: str, **extra) -> dict:
-        """The attributes every analysis's Dataset starts from: its title, the model and the manifest.
+        """The attributes every analysis's Dataset starts from: its title, the model, the forcing period, the case
+        dimension and the manifest.
 
         Parameters
         ----------
@@ -525,11 +526,18 @@ class Problem:
         Returns
         -------
         dict
-            ``{"title", "model", "manifest"}``; the analysis adds its own attributes to it.
+            ``{"title", "model", "forcing_period", "period_name", "case_dimension", "manifest"}``
+            (``forcing_period``: the period of the forcing, the section's interval; ``period_name``: what the
+            figures call it, the gear's "mesh period";
+            ``case_dimension``: the name of the cases' dimension, the swept parameter's or ``case``); the
+            analysis adds its own attributes to it.
         """
         return {
             "title": f"stochgear {title}, {self.model}",
             "model": self.model,
+            "forcing_period": float(self.period),
+            "period_name": self.source.period_name,
+            "case_dimension": self.case_name,
             "manifest": self.manifest(analysis, **extra),
         }
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import importlib
 import inspect
 import warnings
 from collections.abc import Callable
@@ -185,11 +186,22 @@ def fold_groups(entry: Analysis, options: dict) -> dict:
 
 
 def registered() -> dict[str, Analysis]:
-    """The analyses imported so far whose results carry a manifest, by name (:mod:`stochgear.runs.regression`
-    imports every analysis module, so that its reruns find them all).
+    """Every analysis whose results carry a manifest, by name: the modules of the analyses' one table
+    (:data:`stochgear.analysis.ANALYSES`) imported first, so that a fresh process finds them all.
 
     Returns
     -------
     dict
+
+    Raises
+    ------
+    RuntimeError
+        Where a module of the table does not register the analysis it is listed with.
     """
+    from stochgear.analysis import ANALYSES as TABLE
+
+    for name, module in TABLE.items():
+        importlib.import_module(f"stochgear.analysis.{module}")
+        if name not in ANALYSES:
+            raise RuntimeError(f"stochgear.analysis.{module} does not register the analysis {name!r} it is listed with")
     return {name: entry for name, entry in ANALYSES.items() if entry.stamps}

@@ -8,6 +8,7 @@ matplotlib.use("Agg", force=False)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from stochgear.core.results import case_dimension  # noqa: E402
 from stochgear.plotting.style import (  # noqa: E402
     frame,
 )
@@ -36,7 +37,7 @@ EPS_LABEL = r"$\varepsilon$ (mesh-stiffness variation amplitude)"
 
 
 def case_dim(ds) -> str:
-    """The case dimension of an analysis result: ``eps`` for the gear, else the swept parameter or ``case``.
+    """The case dimension of an analysis result (:func:`stochgear.core.problem.case_dimension`).
 
     Parameters
     ----------
@@ -46,10 +47,21 @@ def case_dim(ds) -> str:
     -------
     str
     """
-    if "eps" in ds.dims:
-        return "eps"
-    var = ds["status"] if "status" in getattr(ds, "data_vars", {}) else ds
-    return next(d for d in var.dims if d != "realisation")
+    return case_dimension(ds)
+
+
+def period_name(ds) -> str:
+    """What the figures call a result's forcing period: its ``period_name`` (the gear's "mesh period").
+
+    Parameters
+    ----------
+    ds : xarray.Dataset or xarray.DataArray
+
+    Returns
+    -------
+    str
+    """
+    return str(ds.attrs.get("period_name", "forcing period"))
 
 
 def case_label(ds, dim: str) -> str:

@@ -25,6 +25,7 @@ from stochgear.plotting.axes import (
     dimensionless,
     figure_axes,
     legend_beside,
+    period_name,
 )
 from stochgear.plotting.style import (  # noqa: E402
     BACKGROUND,
@@ -344,8 +345,8 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
     resp = det.attrs.get("response", "the response")
     names = [str(s) for s in det.state.values]
     vel = names[names.index(resp) + 1]
-    T = det.attrs["mesh_period"]
-    both = [ds.isel(eps=0) for ds in (det, noisy)]
+    T = det.attrs["forcing_period"]
+    both = [ds.isel({case_dim(ds): 0}) for ds in (det, noisy)]
     trajectory = [np.concatenate([sel.x.sel(state=c).values.ravel() for sel in both]) for c in (resp, vel)]
     section = [np.concatenate([sel.section.sel(state=c).values.ravel() for sel in both]) for c in (resp, vel)]
     for row, (sel, name) in enumerate(zip(both, ("deterministic", label))):
@@ -363,7 +364,7 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
         diverged = int(np.sum(~np.isfinite(sel.lle.values)))
         gone = f", {diverged} diverged" if diverged else ""
         axes[row, 0].set_ylabel(f"{name}\n\n{dimensionless(resp)}")
-        axes[row, 0].set_title(f"time history, last {periods} mesh periods", fontsize="medium")
+        axes[row, 0].set_title(f"time history, last {periods} {period_name(det)}s", fontsize="medium")
         axes[row, 1].set_title("phase portrait" + (f" ({n} realisations{gone})" if n > 1 else gone), fontsize="medium")
         axes[row, 2].set_title("Poincare map (t = kT)", fontsize="medium")
         _lle_by_realisation(axes[row, 3], sel.lle.values, sel.lle_stderr.values)
@@ -598,18 +599,20 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
     """
     own = ax is None
     fig, ax = figure_axes(ax, (9, 5))
-    lo, hi = eps_window if eps_window is not None else (float(cont.eps.min()), float(cont.eps.max()))
+    name = str(cont.attrs.get("parameter", "eps"))  # the continued parameter (the gear's eps)
+    values = cont[name].values
+    lo, hi = eps_window if eps_window is not None else (float(np.nanmin(values)), float(np.nanmax(values)))
     if eps_window is None and diagram is not None:  # the whole of both
-        lo, hi = min(lo, float(diagram.eps.min())), max(hi, float(diagram.eps.max()))
+        lo, hi = min(lo, float(diagram[case_dim(diagram)].min())), max(hi, float(diagram[case_dim(diagram)].max()))
     y_drawn = []
     if diagram is not None:
-        shown = diagram.sel(eps=slice(lo, hi)) if eps_window is not None else diagram
+        shown = diagram.sel({case_dim(diagram): slice(lo, hi)}) if eps_window is not None else diagram
         plot_bifurcation(shown, kind="poincare", ax=ax, color=BACKGROUND)
         y_drawn.append(shown.poincare.values.ravel())
     resp = list(cont.state.values).index(cont.attrs["response"])
     for b in range(cont.sizes["branch"]):
-        sel = (cont.on_branch.values == b) & (cont.eps.values >= lo) & (cont.eps.values <= hi)
-        eps = cont.eps.values[sel]
+        sel = (cont.on_branch.values == b) & (values >= lo) & (values <= hi)
+        eps = values[sel]
         if not eps.size:  # the branch lies outside the window
             continue
         stable = cont.stable.values[sel].astype(bool)
@@ -628,16 +631,16 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
                     ls="-" if stable[a] else "--",
                     label=(f"period-{k} {'stable' if stable[a] else 'unstable'}" if j == 0 else None),
                 )
-    inside = (cont.eps.values >= lo) & (cont.eps.values <= hi)
+    inside = (values >= lo) & (values <= hi)
     y_drawn.append(cont.section.values[inside][..., resp].ravel())
     y_all = np.concatenate(y_drawn)
     y_lo, y_hi = np.nanmin(y_all), np.nanmax(y_all)
     pad = 0.08 * (y_hi - y_lo)
     written = []
-    for i in np.argsort(cont.bifurcation_eps.values):
+    for i in np.argsort(cont[f"bifurcation_{name}"].values):
         kind = str(cont.bifurcation_kind.values[i])
         marker, mark_colour, short = _BIFURCATION_STYLE[kind]
-        e = float(cont.bifurcation_eps.values[i])
+        e = float(cont[f"bifurcation_{name}"].values[i])
         y = float(cont.bifurcation_state.values[i, resp])
         if not lo <= e <= hi:
             continue
@@ -655,7 +658,7 @@ def plot_continuation(cont, *, diagram=None, ax=None, labels: bool = True, eps_w
     for h, n in zip(handles, names):
         seen.setdefault(n, h)
     ax.legend(seen.values(), seen.keys(), loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
-    ax.set_xlabel(EPS_LABEL)
+    ax.set_xlabel(EPS_LABEL if name == "eps" else str(cont[name].attrs.get("long_name", name)))
     ax.set_ylabel(f"{cont.attrs['response']} on the section")
     ax.set_xlim(lo, hi)
     ax.set_ylim(y_lo - pad, y_hi + pad)

@@ -9,7 +9,16 @@ matplotlib.use("Agg", force=False)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from stochgear.plotting.axes import at_label, case_dim, case_of, default_pair, dimensionless, figure_axes, select_case
+from stochgear.plotting.axes import (
+    at_label,
+    case_dim,
+    case_of,
+    default_pair,
+    dimensionless,
+    figure_axes,
+    period_name,
+    select_case,
+)
 from stochgear.plotting.style import (  # noqa: E402
     BACKGROUND,
     colour,
@@ -58,7 +67,7 @@ def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, a
     ax.set_xlabel(dimensionless(x))
     ax.set_ylabel(dimensionless(y))
     n = case.sizes.get("realisation", 1)
-    ax.set_title(f"Poincare map (once a mesh period){f', {n} realisations' if n > 1 else ''}, {at_label(case)}")
+    ax.set_title(f"Poincare map (once a {period_name(ds)}){f', {n} realisations' if n > 1 else ''}, {at_label(case)}")
     return fig
 
 
@@ -156,7 +165,7 @@ def plot_time_history(sim, eps=None, *, coordinate: str | None = None, periods: 
     series = sel.x.sel(state=coordinate)
     if periods is not None:
         t_last = float(series.time[-1])
-        series = series.where(series.time >= t_last - periods * sim.attrs["mesh_period"], drop=True)
+        series = series.where(series.time >= t_last - periods * sim.attrs["forcing_period"], drop=True)
     fig, ax = figure_axes(ax)
     ax.plot(series.time, series, lw=0.7)
     ax.set_xlim(float(series.time[0]), float(series.time[-1]))
@@ -164,7 +173,7 @@ def plot_time_history(sim, eps=None, *, coordinate: str | None = None, periods: 
     note_if_empty(ax)
     ax.set_xlabel("t (dimensionless)")
     ax.set_ylabel(dimensionless(coordinate))
-    shown = f"last {periods} mesh periods" if periods is not None else "the whole record"
+    shown = f"last {periods} {period_name(sim)}s" if periods is not None else "the whole record"
     ax.set_title(f"time history ({shown}), {at_label(sel, sim)}")
     return fig
 
@@ -206,14 +215,14 @@ def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, orders: float
     if series.size > 8:
         window = np.hanning(series.size)
         amp = np.abs(np.fft.rfft((series - series.mean()) * window)) * 2 / window.sum()
-        order = np.fft.rfftfreq(series.size, d=t[1] - t[0]) * sim.attrs["mesh_period"]
+        order = np.fft.rfftfreq(series.size, d=t[1] - t[0]) * sim.attrs["forcing_period"]
         shown = (order > 0) & (order <= orders)
         peak = amp[shown].max(initial=0.0)
         if peak > 0:
             ax.semilogy(order[shown], np.where(amp[shown] >= SPECTRUM_FLOOR * peak, amp[shown], np.nan), lw=0.7)
     ax.set_xlim(0, orders)
     note_if_empty(ax, "no spectrum: the signal is constant or diverged")
-    ax.set_xlabel("frequency / mesh frequency")
+    ax.set_xlabel(f"frequency / {period_name(sim).replace('period', 'frequency')}")
     ax.set_ylabel(f"amplitude of {coordinate} (dimensionless)")
     ax.set_title(f"amplitude spectrum, {at_label(sel, sim)}")
     return fig
@@ -370,7 +379,7 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     sel = case_of(spectrum, eps)
     fig, ax = figure_axes(ax)
     f = spectrum.frequency.values
-    fm = spectrum.attrs["mesh_frequency"]
+    fm = spectrum.attrs["forcing_frequency"]
     shown = (f > 0) & (f <= (harmonics + 0.5) * fm)
     ax.semilogy(f[shown], np.where(sel.values[shown] > 0, sel.values[shown], np.nan), lw=0.8)
     for k in range(1, harmonics + 1):
@@ -379,5 +388,6 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     note_if_empty(ax)
     ax.set_xlabel("frequency (cycles per dimensionless time)")
     ax.set_ylabel(f"PSD of {spectrum.attrs.get('coordinate', 'the coordinate')} (per frequency)")
-    ax.set_title(f"power spectral density (Welch), {dim} = {float(sel[dim]):.3f}; dashed: mesh harmonics")
+    harmonics = period_name(spectrum).replace("period", "frequency")
+    ax.set_title(f"power spectral density (Welch), {dim} = {float(sel[dim]):.3f}; dashed: {harmonics} harmonics")
     return fig

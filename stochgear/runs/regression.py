@@ -44,19 +44,6 @@ from packaging.version import InvalidVersion, Version
 from scipy import stats
 
 import solvers
-from stochgear.analysis import (  # noqa: F401  (each registers its analyses)
-    basin,
-    damage,
-    exponents,
-    indicators,
-    orbits,
-    passage,
-    ramps,
-    reliability,
-    response,
-    small_noise,
-    transitions,
-)
 from stochgear.analysis.periodicity import classify_many
 from stochgear.core.manifest import digest, manifest_digest, package_versions
 from stochgear.core.model import Model

@@ -113,6 +113,14 @@ class Gear(ModelBase):
         return self.params.w if self.speed is None else self.speed.extremes[0]
 
     @property
+    def period_name(self) -> str:
+        """``"mesh period"``: the gear's word for its forcing period.
+
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.period_name`.
+        """
+        return "mesh period"
+
+    @property
     def contact_level(self) -> float:
         """The half-backlash ``b``: ``x9`` below it is contact loss.
 

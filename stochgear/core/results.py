@@ -1,0 +1,26 @@
+"""How an analysis' result is laid out: the attributes every one carries (:meth:`stochgear.core.problem.Problem.attrs`),
+read back without the gear's names."""
+
+from __future__ import annotations
+
+
+def case_dimension(ds) -> str:
+    """The name of a result's cases' dimension: the swept parameter's (the gear's ``eps``), or ``case``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset or xarray.DataArray
+        An analysis' result (its ``case_dimension`` attribute; a result written before it existed: ``eps``
+        where it has that dimension, else its first dimension that is not ``realisation``).
+
+    Returns
+    -------
+    str
+    """
+    name = ds.attrs.get("case_dimension")
+    if name is not None and name in ds.dims:
+        return str(name)
+    if "eps" in ds.dims:
+        return "eps"
+    var = ds["status"] if "status" in getattr(ds, "data_vars", {}) else ds
+    return next(str(d) for d in var.dims if d != "realisation")
