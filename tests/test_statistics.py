@@ -244,7 +244,7 @@ def test_psd_of_the_period_one_response_peaks_at_a_mesh_harmonic():
     sim = stochgear.simulate(params, [0.2], transient=200, periods=64, stride=4)
     p = psd(sim)
     f = p.frequency.values
-    fmesh = p.attrs["mesh_frequency"]
+    fmesh = p.attrs["forcing_frequency"]
     peak = f[np.argmax(p.values[0, 1:]) + 1]
     k = round(peak / fmesh)
     assert k >= 1 and abs(peak - k * fmesh) <= f[1]

@@ -22,7 +22,7 @@ from scipy import signal
 
 from solvers.checks import check_int
 from stochgear.analysis import statistics as st
-from stochgear.core.results import case_dimension
+from stochgear.core.results import case_dimension, forcing_period
 
 CRITERIA = ("both", "lle", "zero_one")
 
@@ -245,7 +245,7 @@ def psd(sim: xr.Dataset, *, coordinate: str | None = None, nperseg: int | None =
     f, p = signal.welch(np.where(ok[..., None], x, 0.0), fs=fs, nperseg=nperseg, axis=-1)
     with np.errstate(invalid="ignore"):
         p = np.nansum(np.where(ok[..., None], p, np.nan), axis=1) / ok.sum(axis=1)[:, None]
-    forcing = 1.0 / float(sim.attrs["forcing_period"])
+    forcing = 1.0 / forcing_period(sim)
     return xr.DataArray(
         p,
         dims=(case, "frequency"),

@@ -24,3 +24,21 @@ def case_dimension(ds) -> str:
         return "eps"
     var = ds["status"] if "status" in getattr(ds, "data_vars", {}) else ds
     return next(str(d) for d in var.dims if d != "realisation")
+
+
+def forcing_period(ds) -> float:
+    """A result's forcing period ``T``: its ``forcing_period`` (a result written before it existed: its
+    ``mesh_period`` or ``period``).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset or xarray.DataArray
+
+    Returns
+    -------
+    float
+    """
+    for name in ("forcing_period", "mesh_period", "period"):
+        if name in ds.attrs:
+            return float(ds.attrs[name])
+    raise ValueError("the result names no forcing period (attribute 'forcing_period'): is it a stochgear result?")

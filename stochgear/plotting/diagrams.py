@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from stochgear.analysis.readouts import d_bifurcations, p_bifurcations  # noqa: E402
+from stochgear.core.results import forcing_period
 from stochgear.plotting.axes import (
     EPS_LABEL,
     around_zero,
@@ -345,7 +346,7 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
     resp = det.attrs.get("response", "the response")
     names = [str(s) for s in det.state.values]
     vel = names[names.index(resp) + 1]
-    T = det.attrs["forcing_period"]
+    T = forcing_period(det)
     both = [ds.isel({case_dim(ds): 0}) for ds in (det, noisy)]
     trajectory = [np.concatenate([sel.x.sel(state=c).values.ravel() for sel in both]) for c in (resp, vel)]
     section = [np.concatenate([sel.section.sel(state=c).values.ravel() for sel in both]) for c in (resp, vel)]

@@ -9,6 +9,7 @@ matplotlib.use("Agg", force=False)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from stochgear.core.results import forcing_period
 from stochgear.plotting.axes import (
     at_label,
     case_dim,
@@ -165,7 +166,7 @@ def plot_time_history(sim, eps=None, *, coordinate: str | None = None, periods: 
     series = sel.x.sel(state=coordinate)
     if periods is not None:
         t_last = float(series.time[-1])
-        series = series.where(series.time >= t_last - periods * sim.attrs["forcing_period"], drop=True)
+        series = series.where(series.time >= t_last - periods * forcing_period(sim), drop=True)
     fig, ax = figure_axes(ax)
     ax.plot(series.time, series, lw=0.7)
     ax.set_xlim(float(series.time[0]), float(series.time[-1]))
@@ -215,7 +216,7 @@ def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, orders: float
     if series.size > 8:
         window = np.hanning(series.size)
         amp = np.abs(np.fft.rfft((series - series.mean()) * window)) * 2 / window.sum()
-        order = np.fft.rfftfreq(series.size, d=t[1] - t[0]) * sim.attrs["forcing_period"]
+        order = np.fft.rfftfreq(series.size, d=t[1] - t[0]) * forcing_period(sim)
         shown = (order > 0) & (order <= orders)
         peak = amp[shown].max(initial=0.0)
         if peak > 0:
@@ -379,7 +380,7 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     sel = case_of(spectrum, eps)
     fig, ax = figure_axes(ax)
     f = spectrum.frequency.values
-    fm = spectrum.attrs["forcing_frequency"]
+    fm = spectrum.attrs.get("forcing_frequency", spectrum.attrs.get("mesh_frequency"))
     shown = (f > 0) & (f <= (harmonics + 0.5) * fm)
     ax.semilogy(f[shown], np.where(sel.values[shown] > 0, sel.values[shown], np.nan), lw=0.8)
     for k in range(1, harmonics + 1):
