@@ -39,7 +39,7 @@ def test_a_result_stored_by_0_1_reruns_bitwise(path):
     assert again.bitwise and again.ok
 
 
-def _since_0_2(tmp_path) -> dict:
+def _since_0_2() -> dict:
     """A small result of each analysis 0.1 did not have, on the models the other tests use, by analysis name."""
     import numpy as np
 
@@ -87,7 +87,7 @@ def test_a_result_of_every_registered_analysis_reruns_bitwise_in_a_fresh_process
     import sys
 
     paths = [str(p) for p in STORED]
-    for name, make in _since_0_2(tmp_path).items():
+    for name, make in _since_0_2().items():
         make().to_netcdf(tmp_path / f"{name}.nc")
         paths.append(str(tmp_path / f"{name}.nc"))
     script = (

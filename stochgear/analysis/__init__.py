@@ -45,7 +45,6 @@ ANALYSES = {
 
 # the public names that are not analyses: helpers beside them
 _HELPERS = {
-    "exponents": ("two_trajectory_lle",),
     "orbits": ("periodic_orbit", "continued_orbit"),
     "ramps": ("lag_exponent",),
     "damage": ("SNCurve", "Scales"),

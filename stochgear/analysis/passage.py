@@ -100,8 +100,8 @@ def first_passage(
     ok = crossed_ok | problem.split(sol.status == 0, 0)
     diverged_before = (~ok).sum(axis=1)
     warn_diverged_before(
-        diverged_before,
-        np.full_like(diverged_before, ok.shape[1]),
+        diverged_before.sum(),
+        ok.size,
         "crossed the level",
         "first_passage",
         "diverged_before",

@@ -221,8 +221,8 @@ def _dataset(problem, profiles, parts, quantities, settings: tuple) -> xr.Datase
     count[flagged] = np.nan
     diverged_before = (flagged & np.isnan(first)).sum(axis=2)  # (profile, case)
     warn_diverged_before(
-        diverged_before.sum(axis=0),
-        np.full(flagged.shape[1], flagged.shape[0] * flagged.shape[2]),
+        diverged_before.sum(),
+        flagged.size,
         "crossed the level",
         "run_up",
         "diverged_before",

@@ -130,8 +130,6 @@ def critical_eps(
         ``critical_eps``, ``ci_low``, ``ci_high``, ``found_fraction``.
     """
     case = case_dimension(ds)
-    if case not in ds.dims:
-        raise ValueError(f"critical_eps needs a Dataset over the swept parameter; its dimensions are {tuple(ds.dims)}")
     if not 0 < quantile < 1:
         raise ValueError(f"quantile must be in (0, 1); got {quantile}")
     flags = complex_flags(ds, criterion=criterion, z=z, k_min=k_min)

@@ -242,7 +242,7 @@ def _rates(problem: Problem, sol, levels, edges, direction, averaging: Averaging
     case, split, confidence = problem.case_name, problem.split, averaging.confidence
     T = problem.period
     duration = averaging.periods * T
-    count, first, _ = (a.copy() for a in sol.recorded[0])
+    count, first = sol.recorded[0][0].copy(), sol.recorded[0][1]
     flagged = sol.status != 0  # a stopped path counted over a shorter time: left out of the rates
     count[:, flagged] = np.nan
     count = split(count, 1)  # (case, realisation, level)
@@ -268,8 +268,8 @@ def _rates(problem: Problem, sol, levels, edges, direction, averaging: Averaging
     observed = np.isfinite(passage) | split(sol.status == 0, 0)[..., None]
     diverged_before = (~observed).sum(axis=1)  # (case, level)
     warn_diverged_before(
-        diverged_before.max(axis=1),
-        np.full(problem.n_cases, observed.shape[1]),
+        diverged_before.max(axis=1).sum(),  # a path stopped before any level's crossing, counted once
+        problem.n_paths,
         "crossed a level",
         "crossing_rate",
         "passage_diverged_before",

@@ -180,7 +180,7 @@ def switching(
     interval = problems[0].period
     elapsed = np.arange(periods + 1) * interval
     bar = ProgressBar.open(run.progress, sum(p.n_paths for p in problems), "switching", client=run.client)
-    out = {k: [] for k in ("occ", "final", "rate", "surv", "status", "switched", "draw", "last")}
+    out = {k: [] for k in ("occ", "final", "rate", "surv", "status", "diverged", "switched", "draw", "last")}
     for problem in problems:
         points, status = _record(problem, periods, chunk, run.client, bar)
         labels = occupation(points[..., index], cores, scale[index], radius)
@@ -188,10 +188,9 @@ def switching(
         out["draw"].append(_constant_draws(problem, periods))
     if bar is not None:
         bar.close()
-    diverged = np.array([np.count_nonzero(s != 0) for s in out["status"]])
-    if diverged.any():
+    if sum(out["diverged"]):
         warnings.warn(
-            f"switching: {int(diverged.sum())} of {sum(p.n_paths for p in problems)} paths diverged (status not "
+            f"switching: {sum(out['diverged'])} of {sum(p.n_paths for p in problems)} paths diverged (status not "
             "ok); their stays up to the divergence count, and the stay it cut is censored there ('diverged')",
             DivergedBeforeEventWarning,
             stacklevel=2,
@@ -251,6 +250,7 @@ def _summarise(out: dict, labels, status, n_att: int, interval: float, elapsed, 
     out["rate"].append(rates)
     out["surv"].append(np.stack(surv))
     out["status"].append(status)
+    out["diverged"].append(int(np.count_nonzero(status != 0)))
     out["switched"].append(np.mean(np.any(labels != labels[:, :1], axis=1)))
     out["last"].append(labels[:, -1])
 
@@ -298,7 +298,7 @@ def _dataset(
                 "status": (("noise", "realisation"), np.array(out["status"]), {"long_name": "engine status code"}),
                 "diverged": (
                     ("noise",),
-                    np.array([np.count_nonzero(s != 0) for s in out["status"]]),
+                    np.array(out["diverged"]),
                     {"long_name": "paths that diverged (their stays up to it counted, the one it cut censored)"},
                 ),
                 "final_attractor": (

@@ -23,7 +23,24 @@ def case_dimension(ds) -> str:
     if "eps" in ds.dims:
         return "eps"
     var = ds["status"] if "status" in getattr(ds, "data_vars", {}) else ds
-    return next(str(d) for d in var.dims if d != "realisation")
+    cases = [str(d) for d in var.dims if d != "realisation"]
+    if not cases:
+        raise ValueError(f"the result has no case dimension (its dimensions are {tuple(ds.dims)})")
+    return cases[0]
+
+
+def period_name(ds) -> str:
+    """What the figures call a result's forcing period: its ``period_name`` (the gear's "mesh period").
+
+    Parameters
+    ----------
+    ds : xarray.Dataset or xarray.DataArray
+
+    Returns
+    -------
+    str
+    """
+    return str(ds.attrs.get("period_name", "forcing period"))
 
 
 def forcing_period(ds) -> float:

@@ -85,7 +85,7 @@ class DivergedBeforeEventWarning(UserWarning):
     """Paths stopped (diverged) before the event an analysis reads from them: neither seen nor censored."""
 
 
-def warn_diverged_before(counts: np.ndarray, totals: np.ndarray, event: str, analysis: str, variable: str) -> None:
+def warn_diverged_before(count: int, total: int, event: str, analysis: str, variable: str) -> None:
     """Warn, naming how many, where paths were stopped before their first event was seen.
 
     Such a path is neither an event (it was never seen to happen) nor censored at the end of the run (it
@@ -94,10 +94,10 @@ def warn_diverged_before(counts: np.ndarray, totals: np.ndarray, event: str, ana
 
     Parameters
     ----------
-    counts : ndarray of int (n_cases,)
-        Paths per case stopped before the event.
-    totals : ndarray of int (n_cases,)
-        Paths per case.
+    count : int
+        Paths stopped before the event.
+    total : int
+        Paths of the run.
     event : str
         The event, in words (``"crossed the level"``).
     analysis : str
@@ -105,11 +105,9 @@ def warn_diverged_before(counts: np.ndarray, totals: np.ndarray, event: str, ana
     variable : str
         The result's variable that holds the counts.
     """
-    counts, totals = np.asarray(counts).ravel(), np.asarray(totals).ravel()
-    n = int(counts.sum())
-    if n:
+    if count:
         warnings.warn(
-            f"{analysis}: {n} of {int(totals.sum())} paths diverged (status not ok) before they {event}; "
+            f"{analysis}: {int(count)} of {int(total)} paths diverged (status not ok) before they {event}; "
             f"they are reported apart ({variable!r}: neither counted nor censored) and left out of the "
             "fractions and survival curves",
             DivergedBeforeEventWarning,

@@ -8,7 +8,8 @@ matplotlib.use("Agg", force=False)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from stochgear.core.results import case_dimension  # noqa: E402
+from stochgear.core.results import case_dimension as case_dim  # noqa: E402 (the figures' name for it)
+from stochgear.core.results import period_name  # noqa: E402, F401
 from stochgear.plotting.style import (  # noqa: E402
     frame,
 )
@@ -34,34 +35,6 @@ def figure_axes(ax, figsize=(6, 4)) -> tuple:
 
 
 EPS_LABEL = r"$\varepsilon$ (mesh-stiffness variation amplitude)"
-
-
-def case_dim(ds) -> str:
-    """The case dimension of an analysis result (:func:`stochgear.core.problem.case_dimension`).
-
-    Parameters
-    ----------
-    ds : xarray.Dataset or xarray.DataArray
-
-    Returns
-    -------
-    str
-    """
-    return case_dimension(ds)
-
-
-def period_name(ds) -> str:
-    """What the figures call a result's forcing period: its ``period_name`` (the gear's "mesh period").
-
-    Parameters
-    ----------
-    ds : xarray.Dataset or xarray.DataArray
-
-    Returns
-    -------
-    str
-    """
-    return str(ds.attrs.get("period_name", "forcing period"))
 
 
 def case_label(ds, dim: str) -> str:
