@@ -54,6 +54,7 @@ from .kernels import (
 from .perturbations import OUParam, WhiteNoiseParam
 from .recorders import Histogram, Maxima, Moments, Variational
 from .schemes import METHOD_TABLE, check_method
+from .solution import Solution
 from .system import System
 
 FIXED_STEP_METHODS = tuple(k for k, v in METHOD_TABLE.items() if not v.adaptive)
@@ -63,59 +64,6 @@ ADAPTIVE_METHODS = tuple(k for k, v in METHOD_TABLE.items() if v.adaptive)
 
 
 METHODS = tuple(METHOD_TABLE)
-
-
-@dataclass
-class Solution:
-    """Raw engine output (numpy arrays; the gear layer turns them into xarray).
-
-    Attributes
-    ----------
-    samples : list of ndarray, each (count, dim, n_paths)
-        One entry per :class:`~solvers.recorders.Samples` recorder, in the order given.
-    sample_times : list of ndarray, each (count,)
-    maxima_values, maxima_times : ndarray (max_count, n_paths) or None
-        NaN-padded local maxima and their times.
-    maxima_count : ndarray (n_paths,) or None
-        Number of maxima found (may exceed ``max_count``; extras are not stored).
-    final_state : ndarray (dim, n_paths)
-    status : ndarray (n_paths,) int8
-        :data:`~solvers.kernels.STATUS_MEANINGS`: 0 ok; 1-4 the state diverged or the step control gave up (final state
-        NaN); 5 a recorded output is not finite (final state kept). Flagged paths have NaN records.
-    steps : ndarray (n_paths,) int64
-        Accepted steps per path.
-    tangent_log : ndarray (count, vectors, n_paths) or None
-        With a :class:`~solvers.recorders.Tangent` recorder: ``log R_ii`` of each recorded interval.
-    variational : ndarray (dim, columns, n_paths) or None
-        With a :class:`~solvers.recorders.Variational` recorder: its columns at ``t1`` (the monodromy
-        ``d x(t1) / d x(t0)`` and, with a parameter, ``d x(t1) / d P[k]`` last).
-    moments : ndarray (batches, n_quantities, 6, n_paths) or None
-        With a :class:`~solvers.recorders.Moments` recorder: per batch ``[S1, S2, S3, S4, min, max]``,
-        ``S_p = sum (y - c)^p`` over the batch's points, ``c = moment_shift``.
-    moment_shift : ndarray (n_quantities, n_paths) or None
-    moment_counts : ndarray (batches,) or None
-        Points per batch.
-    histograms : list of ndarray
-        One per :class:`~solvers.recorders.Histogram` recorder: counts (cells..., n_paths), int64.
-    recorded : list
-        One result per :class:`~solvers.recorders.StepRecorder` given, in order (its ``result``).
-    """
-
-    samples: list
-    sample_times: list
-    maxima_values: np.ndarray | None
-    maxima_times: np.ndarray | None
-    maxima_count: np.ndarray | None
-    final_state: np.ndarray
-    status: np.ndarray
-    steps: np.ndarray
-    tangent_log: np.ndarray | None = None
-    variational: np.ndarray | None = None
-    moments: np.ndarray | None = None
-    moment_shift: np.ndarray | None = None
-    moment_counts: np.ndarray | None = None
-    histograms: list | None = None
-    recorded: list | None = None
 
 
 @dataclass(frozen=True, eq=False)

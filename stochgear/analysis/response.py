@@ -540,41 +540,11 @@ def _continuation(plan: DiagramPlan, directions, progress) -> list[solvers.Solut
             starts.append(start)
         sol = problem.run(plan.t_end, cases=idx, x0=np.concatenate(starts, axis=1), **recorders)
         for k, i in enumerate(idx):
-            part = _paths(sol, slice(k * R, (k + 1) * R))
+            part = sol.take(slice(k * R, (k + 1) * R))
             parts[k][i] = part
             ends[k] = part.final_state
         if bar is not None:
             bar.update(len(orders) * R)
     if bar is not None:
         bar.close()
-    return [_stack([p[i] for i in range(values.size)]) for p in parts]
-
-
-def _paths(sol: solvers.Solution, sl: slice) -> solvers.Solution:
-    """The paths ``sl`` of a solution."""
-    return solvers.Solution(
-        samples=[s[..., sl] for s in sol.samples],
-        sample_times=sol.sample_times,
-        maxima_values=sol.maxima_values[:, sl],
-        maxima_times=sol.maxima_times[:, sl],
-        maxima_count=sol.maxima_count[sl],
-        final_state=sol.final_state[:, sl],
-        status=sol.status[sl],
-        steps=sol.steps[sl],
-        tangent_log=None if sol.tangent_log is None else sol.tangent_log[:, :, sl],
-    )
-
-
-def _stack(seq: list[solvers.Solution]) -> solvers.Solution:
-    """Concatenate solutions along the path axis."""
-    return solvers.Solution(
-        samples=[np.concatenate([s.samples[c] for s in seq], axis=2) for c in range(len(seq[0].samples))],
-        sample_times=seq[0].sample_times,
-        maxima_values=np.concatenate([s.maxima_values for s in seq], axis=1),
-        maxima_times=np.concatenate([s.maxima_times for s in seq], axis=1),
-        maxima_count=np.concatenate([s.maxima_count for s in seq]),
-        final_state=np.concatenate([s.final_state for s in seq], axis=1),
-        status=np.concatenate([s.status for s in seq]),
-        steps=np.concatenate([s.steps for s in seq]),
-        tangent_log=(None if seq[0].tangent_log is None else np.concatenate([s.tangent_log for s in seq], axis=2)),
-    )
+    return [solvers.Solution.concat([p[i] for i in range(values.size)]) for p in parts]
