@@ -128,9 +128,7 @@ def _checked_noises(system: System, method: str, noises: tuple, piecewise: tuple
         needs = ["noise_direction"] + (["noise_direction_jvp"] if method in ("milstein", "srk") else [])
         for attr in needs:
             if getattr(system, attr) is None:
-                raise ValueError(
-                    f"white noise with method {method!r} needs system.{attr}; system {system.name!r} does not define it"
-                )
+                raise ValueError(system.missing(attr, f"white noise with method {method!r}"))
     pieces = found.piecewise
     if any((p.interval, p.start) != (pieces[0].interval, pieces[0].start) for p in pieces):
         raise ValueError("the piecewise perturbations of a run must share their interval and start")
@@ -163,10 +161,7 @@ def _tangent_arguments(system, tangent, variational, method, kind, t0, t1, dt, d
                     f"{system.param_names}; got {variational.parameter}"
                 )
             if system.noise_direction is None:
-                raise ValueError(
-                    f"Variational.parameter needs system.noise_direction (d a / d P[k]); system "
-                    f"{system.name!r} does not define it"
-                )
+                raise ValueError(system.missing("noise_direction", "Variational.parameter"))
             tg_force = int(variational.parameter)
         tg_V0 = variational.initial_columns(dim)
         NV = tg_V0.shape[1]
@@ -178,10 +173,7 @@ def _tangent_arguments(system, tangent, variational, method, kind, t0, t1, dt, d
         if system.tangent is None and system.jacobian is None:
             raise ValueError(f"tangent needs system.tangent or system.jacobian; system {system.name!r} has neither")
         if kind == "white" and system.noise_direction_jvp is None:
-            raise ValueError(
-                "tangent under white noise needs system.noise_direction_jvp "
-                f"(the diffusion's derivative); system {system.name!r} does not define it"
-            )
+            raise ValueError(system.missing("noise_direction_jvp", "a tangent under white noise"))
         tg_V0 = tangent.initial_vectors(dim)
         if dt is None:
             raise ValueError("tangent needs dt")

@@ -24,6 +24,8 @@ numba functions that act on one column ``j`` of that layout:
 ``noise_direction_jvp(t, tt, q, P, X, V, out, j, k)`` (optional; Milstein, srk)
     Writes ``out[:, j] = (d/dx (d a / d P[k])) V[:, j]``, the derivative of that
     direction along ``V``; with ``V = G`` it is the Milstein term ``g' g / s^2``.
+    A system that declares ``noise_structure="additive"`` needs none: its
+    directions do not depend on the state, and the derivative is zero.
 ``observe(t, tt, q, P, X, out, j)`` (optional; with ``observable_names``)
     Writes ``out[i, j]``, ``i < len(observable_names)``: derived quantities that
     the in-kernel statistics (:class:`~solvers.recorders.Moments`,
@@ -69,6 +71,26 @@ import numpy as np
 from numba import njit
 
 COLUMN_FUNCTIONS = ("drift", "jacobian", "tangent", "noise_direction", "noise_direction_jvp", "observe")
+#: what the optional functions that a run may need compute, as an error message names them
+SIGNATURES = {
+    "jacobian": "jacobian(t, tt, q, P, X, J, j) writing J[a, b, j] = d a_a / d x_b",
+    "tangent": "tangent(t, tt, q, P, X, V, out, j) writing out[:, j] = J V[:, j]",
+    "noise_direction": "noise_direction(t, tt, q, P, X, G, j, k) writing G[:, j] = d a / d P[k]",
+    "noise_direction_jvp": (
+        "noise_direction_jvp(t, tt, q, P, X, V, out, j, k) writing out[:, j] = (d/dx (d a / d P[k])) V[:, j]"
+    ),
+}
+#: where the documentation describes them
+GUIDE = "the guide's page 'Your own system on the engine' (docs/guide/own_system.md)"
+
+
+@njit(inline="always")
+def zero_direction_jvp(t, tt, q, P, X, V, out, j, k):
+    """The derivative of a noise direction that does not depend on the state (additive noise): zero, which the
+    engine's zeroed output column already holds."""
+    return
+
+
 #: what a system may declare of its noise directions ``g_c = d a / d P[c]`` (the columns of the diffusion matrix)
 NOISE_STRUCTURES = ("additive", "diagonal", "commutative", "general")
 
@@ -139,6 +161,34 @@ class System:
         object.__setattr__(self, "writes_every_entry", names)
         if self.noise_structure is not None and self.noise_structure not in NOISE_STRUCTURES:
             raise ValueError(f"noise_structure must be one of {NOISE_STRUCTURES} or None; got {self.noise_structure!r}")
+        if self.noise_structure == "additive" and self.noise_direction is not None and self.noise_direction_jvp is None:
+            object.__setattr__(self, "noise_direction_jvp", zero_direction_jvp)  # additive: its derivative is zero
+
+    def missing(self, name: str, needed_by: str) -> str:
+        """The message for a run that needs a function this system does not define: its signature, and where
+        the guide describes it.
+
+        Parameters
+        ----------
+        name : str
+            The function (:data:`SIGNATURES`).
+        needed_by : str
+            What needs it, in words (``"white noise with method 'srk'"``).
+
+        Returns
+        -------
+        str
+        """
+        extra = (
+            "; for additive noise (directions that do not depend on the state) declare "
+            "noise_structure='additive' instead, and its derivative is zero"
+            if name == "noise_direction_jvp"
+            else ""
+        )
+        return (
+            f"{needed_by} needs system.{name}, which system {self.name!r} does not define: a numba function "
+            f"{SIGNATURES[name]} (see {GUIDE}){extra}"
+        )
 
     @property
     def dim(self) -> int:
