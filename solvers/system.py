@@ -87,7 +87,13 @@ GUIDE = "the guide's page 'Your own system on the engine' (docs/guide/own_system
 @njit(inline="always")
 def zero_direction_jvp(t, tt, q, P, X, V, out, j, k):
     """The derivative of a noise direction that does not depend on the state (additive noise): zero, which the
-    engine's zeroed output column already holds."""
+    engine's zeroed output column already holds.
+
+    Parameters
+    ----------
+    t, tt, q, P, X, V, out, j, k
+        As ``noise_direction_jvp`` takes them (module docstring); ``out`` is left as it is.
+    """
     return
 
 
