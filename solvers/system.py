@@ -170,6 +170,29 @@ class System:
         if self.noise_structure == "additive" and self.noise_direction is not None and self.noise_direction_jvp is None:
             object.__setattr__(self, "noise_direction_jvp", zero_direction_jvp)  # additive: its derivative is zero
 
+    def not_a_parameter(self, name: str, role: str) -> str:
+        """The message for a name given where a per-path parameter is needed: a constant is said to be one,
+        with how to make it a parameter; another name gets the parameters listed.
+
+        Parameters
+        ----------
+        name : str
+            The name given.
+        role : str
+            What it was given as (``"noise target"``, ``"parameter"``).
+
+        Returns
+        -------
+        str
+        """
+        if name in self.constant_names:
+            return (
+                f"{role} {name!r} is a constant of system {self.name!r} (constant_names {self.constant_names}: one "
+                f"value shared by every path, fixed for a run), and a {role} must be a per-path parameter: move "
+                f"{name!r} from constant_names to param_names and give its value in the parameters (Model(params=...))"
+            )
+        return f"{role} must be one of the parameters {self.param_names} of {self.name!r}; got {name!r}"
+
     def missing(self, name: str, needed_by: str) -> str:
         """The message for a run that needs a function this system does not define: its signature, and where
         the guide describes it.

@@ -56,3 +56,18 @@ def test_an_additive_system_without_a_jvp_runs_as_one_with_a_hand_written_zero_j
     np.testing.assert_array_equal(mine.samples[0], theirs.samples[0])
     np.testing.assert_array_equal(mine.tangent_log, theirs.tangent_log)
     assert np.all(np.isfinite(mine.tangent_log))
+
+
+def test_a_constant_given_as_a_noise_target_or_a_swept_parameter_is_said_to_be_a_constant():
+    import stochgear as sg
+    from stochgear.noise.readings import WhiteNoise
+    from tests.test_escape_systems import ROCKED  # x' = x - x^3 + A cos(omega t) + F, omega a constant
+
+    model = sg.Model(ROCKED, params=(0.1, 0.0), constants=(1.0,), period=2 * np.pi, x0=[-1.0], check=False)
+    advice = r"'omega' is a constant of system 'rocked_double_well' .* move 'omega' from constant_names to param_names"
+    with pytest.raises(ValueError, match="noise target " + advice):
+        sg.simulate(model, run=sg.Run(noise=WhiteNoise(0.1, target="omega")))
+    with pytest.raises(ValueError, match="parameter " + advice):
+        sg.bifurcation(model, [1.0, 1.2], parameter="omega")
+    with pytest.raises(ValueError, match=r"noise target must be one of the parameters \('amplitude', 'force'\)"):
+        sg.simulate(model, run=sg.Run(noise=WhiteNoise(0.1, target="mass")))

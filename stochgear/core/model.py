@@ -397,7 +397,7 @@ class Model(ModelBase):
         Parameters and returns as :meth:`stochgear.core.model.ModelBase.row`.
         """
         if parameter not in self.system.param_names:
-            raise ValueError(f"parameter must be one of {self.system.param_names}; got {parameter!r}")
+            raise ValueError(self.system.not_a_parameter(parameter, "parameter"))
         return self.system.param_names.index(parameter)
 
     def check_problem(self, problem) -> None:

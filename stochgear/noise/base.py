@@ -87,10 +87,7 @@ class NoiseModel:
         names = system.param_names
         if isinstance(self.target, str):
             if self.target not in names:
-                raise ValueError(
-                    f"noise target must be one of the parameters {names} of {system.name!r} "
-                    f"(or a row index); got {self.target!r}"
-                )
+                raise ValueError(system.not_a_parameter(self.target, "noise target") + " (or a row index)")
             return names.index(self.target)
         if self.target >= len(names):
             raise ValueError(f"noise target row {self.target} is beyond the {len(names)} parameters {names}")
