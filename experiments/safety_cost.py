@@ -48,7 +48,7 @@ t0 = time.perf_counter()
 from solvers.system_check import check_system
 from stochgear.models.examples import duffing
 model = duffing()
-x = np.vstack([model.x0, model.x0 + 0.1])
+x = np.column_stack([model.x0, model.x0 + 0.1])
 check_system(model.system, x, model.params, model.constants)
 checked = time.perf_counter() - t0
 import stochgear as sg

@@ -273,12 +273,14 @@ class System:
 
         Parameters
         ----------
-        states : array_like (n, dim) or (dim,)
-        params : array_like (n, n_params) or (n_params,)
+        states : array_like (dim, n) or (dim,)
+            One state per column, as ``x0``.
+        params : array_like (n_params, n) or (n_params,)
+            Their parameters, one column per state or one for all, as the system's functions see them.
         constants : tuple of float
         t : float
         rows : sequence of int or None
-            The parameter rows whose noise directions are checked (default: all).
+            The parameter rows a noise is on, whose noise directions are checked (``None``: none).
         rtol, atol : float
             The tolerance on each entry.
 

@@ -195,21 +195,24 @@ def check_system(
     * ``noise_direction`` for each parameter row ``k`` of ``rows``: against ``d a / d p_k`` by differences;
     * ``noise_direction_jvp``: ``jvp(V)`` against the differences of ``g_k`` along ``V``.
 
-    Every function runs through a copy compiled with bounds checking.
+    Every function runs through a copy compiled with bounds checking. The arrays are laid out as the engine
+    and the system's functions see them, the paths (here the states) on the last axis; a noise direction is
+    needed, and checked, only for the rows a noise is on (``rows``: a stochgear ``Model`` passes its white
+    noises' rows), so that a direction written for the perturbed parameters alone passes.
 
     Parameters
     ----------
     system : System
-    states : array_like (n, dim) or (dim,)
-        The states to check at (a few: the run's initial states, moved a little).
-    params : array_like (n, n_params) or (n_params,)
-        Their parameters (one row for all, or one per state).
+    states : array_like (dim, n) or (dim,)
+        The states to check at (a few: the run's initial states, moved a little), one per column.
+    params : array_like (n_params, n) or (n_params,)
+        Their parameters (one column for all, or one per state).
     constants : tuple of float
         The system's constants.
     t : float
         The time.
     rows : sequence of int or None
-        The parameter rows whose noise directions are checked (default: every row).
+        The parameter rows whose noise directions are checked (``None``: none).
     rtol, atol : float
         An entry differs when it is farther than ``atol + rtol |difference quotient|`` from both quotients.
 
@@ -224,14 +227,19 @@ def check_system(
         Naming the function, the entry, the state, and both values, for the first entry that differs; or a
         function that indexes outside its arrays.
     """
-    X = np.atleast_2d(np.asarray(states, dtype=float))
-    P = np.atleast_2d(np.asarray(params, dtype=float))
-    if X.shape[1] != system.dim:
-        raise ValueError(f"states must have shape (n, dim={system.dim}); got {X.shape}")
-    if P.shape[1] != len(system.param_names):
-        raise ValueError(f"params must have shape (n, n_params={len(system.param_names)}); got {P.shape}")
-    P = np.broadcast_to(P, (X.shape[0], P.shape[1])) if P.shape[0] == 1 else P
-    rows = range(len(system.param_names)) if rows is None else [int(r) for r in rows]
+    X = np.asarray(states, dtype=float)
+    P = np.asarray(params, dtype=float)
+    X, P = (X[:, None] if X.ndim == 1 else X), (P[:, None] if P.ndim == 1 else P)
+    n_params = len(system.param_names)
+    if X.ndim != 2 or X.shape[0] != system.dim:
+        raise ValueError(f"states must have shape (dim={system.dim}, n) or (dim,), as x0; got {np.shape(states)}")
+    if P.ndim != 2 or P.shape[0] != n_params or P.shape[1] not in (1, X.shape[1]):
+        raise ValueError(
+            f"params must have shape (n_params={n_params}, n={X.shape[1]}), (n_params, 1) or (n_params,), as the "
+            f"system's functions see them; got {np.shape(params)}"
+        )
+    X, P = X.T, np.broadcast_to(P, (n_params, X.shape[1])).T  # one state and its parameters a row, below
+    rows = () if rows is None else [int(r) for r in rows]
     calls = _Calls(system, t, constants)
     rng = np.random.default_rng(12345)
     compared = 0

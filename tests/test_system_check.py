@@ -104,13 +104,15 @@ def damped(**functions):
     )
 
 
-STATES = np.array([[0.3, -0.2], [1.5, 0.7], [-2.0, 0.1]])
+STATES = np.array([[0.3, -0.2], [1.5, 0.7], [-2.0, 0.1]]).T  # (dim, n): one state a column, as x0
 PARAMS = np.array([0.05, 0.2])
 
 
 def test_a_right_system_passes_and_every_derivative_is_compared():
-    assert check_system(damped(), STATES, PARAMS) == 3 * (4 + 2 + 2 * 2 + 2 * 2)
-    assert damped().check(STATES[0], PARAMS, rows=[1]) == 4 + 2 + 2 + 2
+    assert check_system(damped(), STATES, PARAMS, rows=[0, 1]) == 3 * (4 + 2 + 2 * 2 + 2 * 2)
+    assert damped().check(STATES[:, 0], PARAMS, rows=[1]) == 4 + 2 + 2 + 2
+    # the directions are checked only for the rows a noise is on
+    assert check_system(damped(), STATES, PARAMS) == 3 * (4 + 2)
 
 
 @pytest.mark.parametrize(
@@ -125,7 +127,7 @@ def test_a_right_system_passes_and_every_derivative_is_compared():
 )
 def test_a_wrong_derivative_is_named_with_its_entry(functions, message):
     with pytest.raises(SystemCheckError, match=message):
-        check_system(damped(**functions), STATES, PARAMS)
+        check_system(damped(**functions), STATES, PARAMS, rows=[0])
 
 
 @njit(inline="always")
@@ -152,12 +154,12 @@ def test_a_state_on_a_kink_of_a_non_smooth_drift_is_not_held_against_the_jacobia
         time_terms=_time_terms,
         jacobian=_dead_zone_jacobian,
     )
-    assert check_system(system, [[1.0, 0.0], [1.0 + 1e-7, 0.0], [2.0, 0.3], [0.2, 0.1]], [0.0]) == 16
+    assert check_system(system, np.array([[1.0, 0.0], [1.0 + 1e-7, 0.0], [2.0, 0.3], [0.2, 0.1]]).T, [0.0]) == 16
 
 
 def test_the_shared_test_systems_pass():
-    assert check_system(LORENZ, [[1.0, 2.0, 20.0], [-3.0, 1.0, 10.0]], [10.0, 28.0, 8.0 / 3.0]) > 0
-    assert check_system(LINEAR, [[0.7], [-1.2]], [-0.5, 0.3]) > 0
+    assert check_system(LORENZ, np.array([[1.0, 2.0, 20.0], [-3.0, 1.0, 10.0]]).T, [10.0, 28.0, 8.0 / 3.0]) > 0
+    assert check_system(LINEAR, [[0.7, -1.2]], [-0.5, 0.3], rows=[0, 1]) > 0
 
 
 @pytest.mark.slow  # compiles the damped system's tangent kernels
@@ -178,3 +180,13 @@ def test_an_analysis_checks_a_new_system_once_before_any_work_and_check_false_sk
         sg.Model(good, params=PARAMS, period=2 * np.pi, x0=[0.5, 0.0]), averaging=sg.Averaging(periods=40)
     )
     assert float(right.lle_mean.values.ravel()[0]) == pytest.approx(-0.05, abs=0.01)
+
+
+def test_the_arrays_are_laid_out_as_the_systems_functions_see_them():
+    # (dim, n) states and (n_params, n) parameters, as x0 and params; the earlier (n, dim) layout is refused
+    per_state = np.tile(PARAMS[:, None], (1, 3))
+    assert check_system(damped(), STATES, per_state, rows=[1]) == check_system(damped(), STATES, PARAMS, rows=[1])
+    with pytest.raises(ValueError, match=r"states must have shape \(dim=2, n\) or \(dim,\), as x0; got \(3, 3\)"):
+        check_system(damped(), np.zeros((3, 3)), PARAMS)
+    with pytest.raises(ValueError, match=r"params must have shape \(n_params=2, n=3\), .*; got \(3, 2\)"):
+        check_system(damped(), STATES, per_state.T)

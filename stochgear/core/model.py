@@ -245,9 +245,9 @@ def check_user_system(problem) -> None:
     models = noise.models if isinstance(noise, Combined) else (noise,)
     rows = sorted({m.target_row(system) for m in models if m.is_random and m.engine_kind == "white"})
     take = slice(0, min(4, problem.x0.shape[1]))
-    x, p = problem.x0[:, take].T, problem.params[:, take].T
+    x, p = problem.x0[:, take], problem.params[:, take]
     moved = x + 0.05 * (1.0 + np.abs(x)) * np.random.default_rng(7).standard_normal(x.shape)
-    check_once(system, np.vstack([x, moved]), np.vstack([p, p]), problem.constants, rows=rows)
+    check_once(system, np.hstack([x, moved]), np.hstack([p, p]), problem.constants, rows=rows)
 
 
 def as_model(system) -> ModelBase:
