@@ -184,3 +184,41 @@ def test_a_duffing_sweep_over_gamma_in_chunks_and_on_dask_is_bitwise_one_call_pe
 
 def _fields(config):
     return {f.name: getattr(config, f.name) for f in dataclasses.fields(config)}
+
+
+def _at(cont, name, value):
+    """The branch's fixed point at ``value`` of its parameter, interpolated between the points about it."""
+    g, x = cont[name].values, cont.fixed_point.values
+    i = int(np.flatnonzero(np.diff(np.sign(g - value)) != 0)[0])
+    f = (value - g[i]) / (g[i + 1] - g[i])
+    return x[i] + f * (x[i + 1] - x[i])
+
+
+def test_continuation_starts_at_either_end_or_from_a_given_orbit_and_runs_either_way():
+    # Duffing over its forcing amplitude gamma: the period-1 branch continued up from 0.1, down from 0.3, and
+    # down from the orbit Newton finds at 0.2, each passes through that orbit (to the chords' O(ds^2))
+    span = (0.1, 0.3)
+    orbit = sg.periodic_orbit(duffing(), 0.2, parameter="gamma")
+    up = sg.continuation(duffing(), span, parameter="gamma", max_period=1)
+    down = sg.continuation(duffing(), span, parameter="gamma", max_period=1, start="high")
+    middle = sg.continuation(duffing(), span, parameter="gamma", max_period=1, start=orbit, direction=-1)
+    assert up.gamma.values[0] == 0.1 and up.gamma.values[1] > 0.1
+    assert down.gamma.values[0] == 0.3 and down.gamma.values[1] < 0.3
+    assert middle.gamma.values[0] == 0.2 and np.all(np.diff(middle.gamma.values) < 0)
+    for cont in (up, down):
+        np.testing.assert_allclose(_at(cont, "gamma", 0.2), orbit.x, atol=2e-3)
+    np.testing.assert_allclose(middle.fixed_point.values[0], orbit.x, atol=1e-9)
+    # the manifest records the start, so that each reruns
+    assert sg.rerun(middle).bitwise and sg.rerun(down).bitwise
+
+
+def test_a_continuation_that_cannot_start_says_what_to_try():
+    far = duffing(x0=(40.0, 40.0))  # Newton from a state far off the orbit, no simulation first
+    with pytest.raises(ValueError, match=r"could not start: Newton .* Try start='high' .*a longer transient"):
+        sg.continuation(far, (0.1, 0.3), parameter="gamma", max_period=1, transient=0)
+    with pytest.raises(ValueError, match="direction must be 1"):
+        sg.continuation(duffing(), (0.1, 0.3), parameter="gamma", direction=0)
+    with pytest.raises(ValueError, match="start must be 'low', 'high'"):
+        sg.continuation(duffing(), (0.1, 0.3), parameter="gamma", start="middle")
+    with pytest.raises(ValueError, match="start must be a state of 2 finite numbers"):
+        sg.continuation(duffing(), (0.1, 0.3), parameter="gamma", start=[1.0, 2.0, 3.0])

@@ -265,12 +265,15 @@ def continuation(
     atol: float = 1e-12,
     locate_tol: float = 1e-10,
     transient: int = 300,
+    start="low",
+    direction: int | None = None,
 ) -> xr.Dataset:
     """Continue the period-1 branch over ``span`` and the period-doubled branches born from it.
 
-    The period-1 orbit at ``span[0]`` is found from simulation (:func:`periodic_orbit`)
-    and continued by pseudo-arclength (:func:`solvers.periodic.continue_branch`) through its
-    folds until the parameter leaves the range. At each period-doubling point of a period-``k``
+    The first orbit (``start``: the period-1 orbit at either end of ``span``, found from simulation as
+    :func:`periodic_orbit` does, or a given orbit or point) is continued by pseudo-arclength
+    (:func:`solvers.periodic.continue_branch`) through its folds, up or down in the parameter, until the
+    parameter leaves the range. At each period-doubling point of a period-``k``
     branch with ``2k <= max_period`` the period-``2k`` branch is started and continued the
     same way (it stops when it leaves the range or falls back onto its parent).
 
@@ -298,6 +301,14 @@ def continuation(
     transient : int
         Forcing periods simulated from the model's initial state (the gear's static equilibrium) for the first
         orbit's guess.
+    start : {"low", "high"}, solvers.periodic.Orbit, array_like (dim,) or dict
+        Where the first branch starts: the period-1 orbit at ``span[0]`` (``"low"``) or ``span[1]``
+        (``"high"``), found by simulation then Newton; an orbit (:func:`periodic_orbit`, or ``{"x", "value",
+        "period"}``, its record in a manifest) at a value inside ``span``, of any period; or a state on the
+        section, Newton's guess for the period-1 orbit at the end the continuation leaves from.
+    direction : {1, -1} or None
+        Up (``1``) or down (``-1``) in the parameter from the start; ``None``: into the span, up from
+        ``"low"`` (and from an orbit or a point), down from ``"high"``.
 
     Returns
     -------
@@ -313,6 +324,12 @@ def continuation(
         multiplier on the unit circle), ``bifurcation_state``. Attributes: ``parameter``,
         ``response``, ``map_evaluations``, ``failures`` (branches that could not be started)
         and the manifest.
+
+    Raises
+    ------
+    ValueError
+        For a bad span, start or direction, before any work; and where the first orbit is not found, with
+        what to try (the other end, a longer transient, a given orbit).
     """
     target = _target(system, parameter)
     low, high = target.bounds
@@ -329,10 +346,19 @@ def continuation(
     )
     max_points = check_int(max_points, "max_points", 2)
     transient = check_int(transient, "transient", 0)
+    guess, value, period, direction, recorded = _start(start, direction, (lo, hi), target)
     pmap = _period_map(target, phase, rtol, atol)
     kw = dict(steps=ArcSteps(ds=ds, ds_max=ds_max, max_points=max_points), locate_tol=locate_tol)
-    first = _orbit(pmap, target, lo, 1, transient)
-    branches = [continue_branch(pmap, first, (lo, hi), direction=1, **kw)]
+    try:
+        first = _orbit(pmap, target, value, 1, transient) if guess is None else shoot(pmap, guess, value, period)
+    except ShootingError as err:
+        other = "'high'" if value == lo else "'low'"
+        raise ValueError(
+            f"continuation could not start: {err}. Try start={other} (the other end of the span), a longer "
+            f"transient (now {transient}), or start= an orbit of sg.periodic_orbit at a {target.parameter} where "
+            "the response is periodic"
+        ) from None
+    branches = [continue_branch(pmap, first, (lo, hi), direction=direction, **kw)]
     parents = [-1]
     failures = []
     b = 0
@@ -370,9 +396,50 @@ def continuation(
             rtol=rtol,
             atol=atol,
             locate_tol=locate_tol,
+            **recorded,
             **target.inputs,
         ),
     )
+
+
+def _start(start, direction, span: tuple, target) -> tuple:
+    """The first orbit's Newton guess (``None``: from simulation), value, period and the continuation's
+    direction, and what the manifest records of them (nothing for the default, so earlier manifests hold)."""
+    lo, hi = span
+    if isinstance(direction, bool) or (direction is not None and direction not in (1, -1)):
+        raise ValueError(f"direction must be 1 (up), -1 (down) or None; got {direction!r}")
+    recorded = {} if direction is None else {"direction": int(direction)}
+    if isinstance(start, str):
+        if start not in ("low", "high"):
+            raise ValueError(f"start must be 'low', 'high', an Orbit, a state (dim,) or a dict; got {start!r}")
+        default = 1 if start == "low" else -1
+        recorded |= {} if start == "low" else {"start": start}
+        return None, lo if start == "low" else hi, 1, default if direction is None else direction, recorded
+    if isinstance(start, Orbit):
+        start = {"x": start.x, "value": start.p, "period": start.k}
+    if isinstance(start, dict):
+        if set(start) != {"x", "value", "period"}:
+            raise ValueError(f"start as a dict must hold 'x', 'value' and 'period'; got keys {sorted(start)}")
+        value = check_real(start["value"], "start's value", low=lo, high=hi)
+        period = check_int(start["period"], "start's period", 1)
+        guess = _state_of(start["x"], target.system.dim)
+        recorded |= {"start": {"x": guess.tolist(), "value": value, "period": period}}
+        return guess, value, period, 1 if direction is None else direction, recorded
+    guess = _state_of(start, target.system.dim)
+    direction = 1 if direction is None else direction
+    recorded |= {"start": guess.tolist()}
+    return guess, lo if direction == 1 else hi, 1, direction, recorded
+
+
+def _state_of(x, dim: int) -> np.ndarray:
+    """A state (dim,) of finite numbers, or a ValueError naming ``start``."""
+    try:
+        state = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        state = None
+    if state is None or state.shape != (dim,) or not np.all(np.isfinite(state)):
+        raise ValueError(f"start must be a state of {dim} finite numbers on the section; got {x!r}")
+    return state
 
 
 def _passes_by(child: Branch, bif) -> bool:
