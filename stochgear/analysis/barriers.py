@@ -208,7 +208,13 @@ def escape(
         guess=None if history is None else {"history": history, "multiplier": multiplier, "penalty": penalty},
         fold=fold,
     )
-    result.attrs |= {"model": problem.model, "forcing_period": float(T), "value": float(problem.cases[0])}
+    result.attrs |= {
+        "model": problem.model,
+        "forcing_period": float(T),
+        "period_name": problem.source.period_name,
+        "state_units": problem.source.state_units,
+        "value": float(problem.cases[0]),
+    }
     return stamp(result)
 
 

@@ -253,5 +253,6 @@ def psd(sim: xr.Dataset, *, coordinate: str | None = None, nperseg: int | None =
             "forcing_frequency": forcing,
             "coordinate": coordinate,
             "case_dimension": case,
+            **{key: sim.attrs[key] for key in ("period_name", "state_units") if key in sim.attrs},
         },
     )

@@ -296,6 +296,8 @@ def _dataset(problem, orbit, lin, moments, labels, T) -> xr.Dataset:
         "value": float(orbit.p),
         "orbit_period": int(orbit.k),
         "forcing_period": float(T),
+        "period_name": problem.source.period_name,
+        "state_units": problem.source.state_units,
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)
 

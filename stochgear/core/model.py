@@ -50,6 +50,17 @@ class ModelBase:
         return None
 
     @property
+    def state_units(self) -> str:
+        """The unit of the state and time, as the figures write it (the gear: ``"dimensionless"``; ``""``: none
+        given).
+
+        Returns
+        -------
+        str
+        """
+        return ""
+
+    @property
     def period_name(self) -> str:
         """What a figure calls the forcing period (the gear: ``"mesh period"``).
 

@@ -526,9 +526,10 @@ class Problem:
         Returns
         -------
         dict
-            ``{"title", "model", "forcing_period", "period_name", "case_dimension", "manifest"}``
+            ``{"title", "model", "forcing_period", "period_name", "state_units", "case_dimension", "manifest"}``
             (``forcing_period``: the period of the forcing, the section's interval; ``period_name``: what the
-            figures call it, the gear's "mesh period";
+            figures call it, the gear's "mesh period"; ``state_units``: the unit of the state and time, the
+            gear's "dimensionless", empty where none is given;
             ``case_dimension``: the name of the cases' dimension, the swept parameter's or ``case``); the
             analysis adds its own attributes to it.
         """
@@ -537,6 +538,7 @@ class Problem:
             "model": self.model,
             "forcing_period": float(self.period),
             "period_name": self.source.period_name,
+            "state_units": self.source.state_units,
             "case_dimension": self.case_name,
             "manifest": self.manifest(analysis, **extra),
         }

@@ -43,6 +43,70 @@ def period_name(ds) -> str:
     return str(ds.attrs.get("period_name", "forcing period"))
 
 
+def quantity_label(ds, name: str) -> str:
+    """The axis label of a state quantity: ``"name (unit)"`` with the result's ``state_units`` (the gear's
+    ``"x9 (dimensionless)"``), the name alone where the model gives none.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset or xarray.DataArray
+    name : str
+
+    Returns
+    -------
+    str
+    """
+    units = state_units(ds)
+    return f"{name} ({units})" if units else str(name)
+
+
+def time_label(ds) -> str:
+    """The label of time: ``"t (dimensionless)"`` for the gear, ``"t"`` where the model gives no unit.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset or xarray.DataArray
+
+    Returns
+    -------
+    str
+    """
+    return quantity_label(ds, "t")
+
+
+def rate_unit(ds) -> str:
+    """The unit of a rate (a Lyapunov exponent, a frequency): ``"1 / dimensionless time"`` for the gear, ``"1 /
+    time"`` where the model gives no unit.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset or xarray.DataArray
+
+    Returns
+    -------
+    str
+    """
+    units = state_units(ds)
+    return f"1 / {units} time" if units == "dimensionless" else (f"1 / {units}" if units else "1 / time")
+
+
+def state_units(ds) -> str:
+    """The unit of a result's state and time: its ``state_units`` (a result written before it existed: the
+    gear's ``"dimensionless"`` where ``eps`` is among its dimensions, else none, ``""``).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset or xarray.DataArray
+
+    Returns
+    -------
+    str
+    """
+    if "state_units" in ds.attrs:
+        return str(ds.attrs["state_units"])
+    return "dimensionless" if "eps" in ds.dims else ""
+
+
 def forcing_period(ds) -> float:
     """A result's forcing period ``T``: its ``forcing_period`` (a result written before it existed: its
     ``mesh_period`` or ``period``).

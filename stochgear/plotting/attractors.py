@@ -9,7 +9,7 @@ matplotlib.use("Agg", force=False)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from stochgear.plotting.axes import case_label, dimensionless, figure_axes
+from stochgear.plotting.axes import case_label, figure_axes, quantity_label
 from stochgear.plotting.style import (  # noqa: E402
     NEUTRAL,
     colour,
@@ -79,8 +79,8 @@ def plot_basins(ds, *, names=None, colours=None, ax=None, title: str | None = No
     if float(ds["diverged"]) + float(ds["unsettled"]) > 0:
         handles.append(Patch(color=NEUTRAL, label="diverged or unsettled"))
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=8, frameon=False)
-    ax.set_xlabel(f"initial {dimensionless(xname)}")
-    ax.set_ylabel(f"initial {dimensionless(yname)}")
+    ax.set_xlabel(f"initial {quantity_label(ds, xname)}")
+    ax.set_ylabel(f"initial {quantity_label(ds, yname)}")
     case = ds.attrs.get("case_name", "eps")
     ax.set_title(
         title or f"basins at {case} = {ds.attrs['case_value']:.3f} ({ds.sizes[xname]} x {ds.sizes[yname]} starts)"

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from stochgear.core.results import case_dimension as case_dim  # noqa: E402 (the figures' name for it)
-from stochgear.core.results import period_name  # noqa: E402, F401
+from stochgear.core.results import period_name, quantity_label, rate_unit, state_units, time_label  # noqa: E402, F401
 from stochgear.plotting.style import (  # noqa: E402
     frame,
 )
@@ -142,20 +142,6 @@ def legend_beside(ax, **kwargs) -> None:
         For ``Axes.legend``.
     """
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, **kwargs)
-
-
-def dimensionless(name: str) -> str:
-    """``"name (dimensionless)"``, the axis label of a state coordinate.
-
-    Parameters
-    ----------
-    name : str
-
-    Returns
-    -------
-    str
-    """
-    return f"{name} (dimensionless)"
 
 
 def default_pair(ds, x, y) -> tuple[str, str]:

@@ -23,10 +23,13 @@ from stochgear.plotting.axes import (
     case_dim,
     case_label,
     case_limits,
-    dimensionless,
     figure_axes,
     legend_beside,
     period_name,
+    quantity_label,
+    rate_unit,
+    state_units,
+    time_label,
 )
 from stochgear.plotting.style import (  # noqa: E402
     BACKGROUND,
@@ -74,7 +77,8 @@ def plot_bifurcation(
     ax.plot(cases[keep], values[keep], ",", color=color, markersize=markersize, rasterized=True)
     label = "Poincare samples" if kind == "poincare" else "local maxima"
     ax.set_xlabel(case_label(ds, dim))
-    ax.set_ylabel(f"{ds.attrs.get('response', 'the response')} ({label}, dimensionless)")
+    units = state_units(ds)
+    ax.set_ylabel(f"{ds.attrs.get('response', 'the response')} ({label}{', ' + units if units else ''})")
     case_limits(ax, ds[dim].values)
     frame(ax, [], values[keep], share=0.02)
     note_if_empty(ax)
@@ -124,7 +128,7 @@ def plot_lle(ds, *, ax=None):
     ax.plot(eps, mean, ".-" if eps.size < 3 else "-", color=colour(0), label="mean" if many else "largest exponent")
     ax.axhline(0.0, color=REFERENCE, lw=0.6, ls="--", label="zero")
     ax.set_xlabel(case_label(ds, dim))
-    ax.set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
+    ax.set_ylabel(f"largest Lyapunov exponent\n({rate_unit(ds)})")
     case_limits(ax, eps)
     around_zero(ax, lle)
     if not note_if_empty(ax):
@@ -179,14 +183,14 @@ def _runs(cases: np.ndarray, marked: np.ndarray) -> list[tuple[float, float]]:
 
 @styled
 def plot_sweeps(up, down, *, differ=None, meaning: str = "where they settle differently", kind: str = "poincare"):
-    """The sweeps up and down (each eps continued from its neighbour) one above the other on shared axes,
-    the eps where they settle differently shaded in both.
+    """The sweeps up and down (each case continued from its neighbour) one above the other on shared axes,
+    the cases where they settle differently shaded in both.
 
     Parameters
     ----------
     up, down : xarray.Dataset
-        The sweeps of :func:`stochgear.hysteresis`, on the same eps.
-    differ : array_like of bool (n_eps,) or None
+        The sweeps of :func:`stochgear.hysteresis`, on the same cases (the gear's eps).
+    differ : array_like of bool (n_cases,) or None
         Where the two sweeps differ (for the paper study, :func:`stochgear.paper.reproduction.sweeps_differ`).
     meaning : str
         What ``differ`` marks, for the title.
@@ -197,12 +201,13 @@ def plot_sweeps(up, down, *, differ=None, meaning: str = "where they settle diff
     matplotlib.figure.Figure
         The sweep up on top, the sweep down beneath, on shared axes.
     """
-    eps = up.eps.values
-    if not np.array_equal(eps, down.eps.values):
-        raise ValueError(f"up and down must be on the same eps; got {eps.size} and {down.eps.size} values")
+    dim = case_dim(up)
+    eps = up[dim].values
+    if dim not in down.dims or not np.array_equal(eps, down[dim].values):
+        raise ValueError(f"up and down must be on the same {dim}; got {eps.size} and {down.sizes.get(dim)} values")
     marked = np.zeros(eps.size, dtype=bool) if differ is None else np.asarray(differ, dtype=bool)
     if marked.shape != eps.shape:
-        raise ValueError(f"differ must have one entry per eps ({eps.size}); got shape {marked.shape}")
+        raise ValueError(f"differ must have one entry per {dim} ({eps.size}); got shape {marked.shape}")
     fig, axes = plt.subplots(2, 1, figsize=(8, 6.2), sharex=True, sharey=True, constrained_layout=True)
     step = np.min(np.diff(eps)) if eps.size > 1 else 0.0
     for ax, ds, i, where in ((axes[0], up, 0, "below"), (axes[1], down, 1, "above")):
@@ -210,17 +215,18 @@ def plot_sweeps(up, down, *, differ=None, meaning: str = "where they settle diff
             ax.axvspan(lo - step / 2, hi + step / 2, color=HIGHLIGHT, alpha=0.45, lw=0)
         plot_bifurcation(ds, kind=kind, ax=ax, color=colour(i))
         direction = "up" if i == 0 else "down"
-        ax.set_title(f"sweep {direction}: each eps started from the attractor at the eps {where}", fontsize="medium")
+        started = f"each {dim} started from the attractor at the {dim} {where}"
+        ax.set_title(f"sweep {direction}: {started}", fontsize="medium")
     axes[0].set_xlabel("")
     every = np.concatenate([ds[kind].values.ravel() for ds in (up, down)])
     frame(axes[0], [], every, share=0.02)
     if differ is None:
         said = "where they differ not marked"
     elif marked.any():
-        said = f"shaded: the {int(marked.sum())} eps {meaning}"
+        said = f"shaded: the {int(marked.sum())} {dim} {meaning}"
     else:
-        said = "they agree at every eps"
-    fig.suptitle(f"continuation from the neighbouring eps: sweep up and sweep down\n({said})")
+        said = f"they agree at every {dim}"
+    fig.suptitle(f"continuation from the neighbouring {dim}: sweep up and sweep down\n({said})")
     return fig
 
 
@@ -364,29 +370,31 @@ def plot_noisy_beside_deterministic(det, noisy, *, label: str = "noisy", periods
             axes[row, 2].plot(points.sel(state=resp), points.sel(state=vel), ".", ms=4, color=colour(r))
         diverged = int(np.sum(~np.isfinite(sel.lle.values)))
         gone = f", {diverged} diverged" if diverged else ""
-        axes[row, 0].set_ylabel(f"{name}\n\n{dimensionless(resp)}")
+        axes[row, 0].set_ylabel(f"{name}\n\n{quantity_label(det, resp)}")
         axes[row, 0].set_title(f"time history, last {periods} {period_name(det)}s", fontsize="medium")
         axes[row, 1].set_title("phase portrait" + (f" ({n} realisations{gone})" if n > 1 else gone), fontsize="medium")
         axes[row, 2].set_title("Poincare map (t = kT)", fontsize="medium")
-        _lle_by_realisation(axes[row, 3], sel.lle.values, sel.lle_stderr.values)
+        _lle_by_realisation(axes[row, 3], sel.lle.values, sel.lle_stderr.values, rate_unit(det))
         for ax in axes[row, :3]:
             note_if_empty(ax)
-    axes[1, 0].set_xlabel("t (dimensionless)")
+    axes[1, 0].set_xlabel(time_label(det))
     for ax in axes[1, 1:3]:
-        ax.set_xlabel(dimensionless(resp))
+        ax.set_xlabel(quantity_label(det, resp))
     for ax in axes[:, 1:3].ravel():
-        ax.set_ylabel(dimensionless(vel))
+        ax.set_ylabel(quantity_label(det, vel))
     times = np.concatenate([ds.time.values for ds in (det, noisy)])
     axes[0, 0].set_xlim(times.max() - periods * T, times.max())
     frame(axes[0, 0], [], trajectory[0], share=0.0)
     frame(axes[0, 1], *trajectory, share=0.0)
     frame(axes[0, 2], *section, reference=trajectory)
-    around_zero(axes[0, 3], np.concatenate([sel.lle.values.ravel() for sel in both]))
-    fig.suptitle(f"eps = {float(det.eps[0]):.3f}: deterministic (top) and {label} (bottom), on shared axes")
+    bars = [sel.lle.values.ravel() + sign * 2 * sel.lle_stderr.values.ravel() for sel in both for sign in (-1, 1)]
+    around_zero(axes[0, 3], np.concatenate(bars))  # the error bars' ends in view too
+    dim = case_dim(det)
+    fig.suptitle(f"{dim} = {float(det[dim][0]):.3f}: deterministic (top) and {label} (bottom), on shared axes")
     return fig
 
 
-def _lle_by_realisation(ax, lle, stderr) -> None:
+def _lle_by_realisation(ax, lle, stderr, unit: str) -> None:
     """The largest exponent of each realisation with +- 2 standard errors; one realisation as its value."""
     lle, stderr = np.asarray(lle, dtype=float), np.asarray(stderr, dtype=float)
     n = lle.size
@@ -395,7 +403,7 @@ def _lle_by_realisation(ax, lle, stderr) -> None:
     ax.set_xlim(-0.5, n - 0.5)
     around_zero(ax, lle)
     finite = lle[np.isfinite(lle)]
-    ax.set_ylabel("largest Lyapunov exponent\n(1 / dimensionless time)")
+    ax.set_ylabel(f"largest Lyapunov exponent\n({unit})")
     verdict = ": all < 0, a limit cycle" if finite.size and np.all(finite + 2 * stderr[np.isfinite(lle)] < 0) else ""
     if n == 1:
         ax.set_xticks([])

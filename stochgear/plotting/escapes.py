@@ -12,7 +12,7 @@ import numpy as np  # noqa: E402
 
 from stochgear.analysis.barriers import perturbation_history  # noqa: E402
 from stochgear.plotting.attractors import plot_basins  # noqa: E402
-from stochgear.plotting.axes import dimensionless  # noqa: E402
+from stochgear.plotting.axes import quantity_label  # noqa: E402
 from stochgear.plotting.style import colour, panels, styled  # noqa: E402
 
 #: the paths' colours: apart from the first attractors' (the basins beneath)
@@ -75,8 +75,9 @@ def plot_escape(escapes: dict, basins=None, *, coordinates=("x9", "x10"), period
         pad = np.maximum(high - low, 1e-6)  # the paths' box, doubled: the basins about them
         left.set_xlim(low[0] - pad[0], high[0] + pad[0])
         left.set_ylim(low[1] - pad[1], high[1] + pad[1])
-        left.set_xlabel(dimensionless(xname))
-        left.set_ylabel(dimensionless(yname))
+        first = next(iter(escapes.values()))
+        left.set_xlabel(quantity_label(first, xname))
+        left.set_ylabel(quantity_label(first, yname))
         left.legend(loc="best", fontsize=8)
         for k in range(int(np.ceil(periods)) + 1):
             right.axvline(-k, color="0.7", lw=0.6, ls=":")

@@ -15,10 +15,12 @@ from stochgear.plotting.axes import (
     case_dim,
     case_of,
     default_pair,
-    dimensionless,
     figure_axes,
     period_name,
+    quantity_label,
     select_case,
+    state_units,
+    time_label,
 )
 from stochgear.plotting.style import (  # noqa: E402
     BACKGROUND,
@@ -65,8 +67,8 @@ def plot_poincare(ds, eps=None, *, x: str | None = None, y: str | None = None, a
         reference = (whole.sel(state=x).values, whole.sel(state=y).values)
     frame(ax, xs, ys, reference=reference)
     note_if_empty(ax)
-    ax.set_xlabel(dimensionless(x))
-    ax.set_ylabel(dimensionless(y))
+    ax.set_xlabel(quantity_label(ds, x))
+    ax.set_ylabel(quantity_label(ds, y))
     n = case.sizes.get("realisation", 1)
     ax.set_title(f"Poincare map (once a {period_name(ds)}){f', {n} realisations' if n > 1 else ''}, {at_label(case)}")
     return fig
@@ -100,7 +102,7 @@ def plot_peak_histogram(ds, eps=None, *, ax=None, bins: int = 40):
         ax.hist(peaks, bins=bins, range=(mid - 1.05 * half, mid + 1.05 * half), color=colour(0))
     note_if_empty(ax)
     response = ds.attrs.get("response", "the response")
-    ax.set_xlabel(f"local maxima of {response} (dimensionless)")
+    ax.set_xlabel(quantity_label(ds, f"local maxima of {response}"))
     ax.set_ylabel("count")
     ax.set_title(f"local maxima of {response}, {at_label(case)}")
     return fig
@@ -133,8 +135,8 @@ def plot_phase_portrait(sim, eps=None, *, x: str | None = None, y: str | None = 
     ax.plot(xs, ys, lw=0.5)
     frame(ax, xs, ys, share=0.0)
     note_if_empty(ax)
-    ax.set_xlabel(dimensionless(x))
-    ax.set_ylabel(dimensionless(y))
+    ax.set_xlabel(quantity_label(sim, x))
+    ax.set_ylabel(quantity_label(sim, y))
     ax.set_title(f"phase portrait, {at_label(sel, sim)}")
     return fig
 
@@ -172,8 +174,8 @@ def plot_time_history(sim, eps=None, *, coordinate: str | None = None, periods: 
     ax.set_xlim(float(series.time[0]), float(series.time[-1]))
     frame(ax, [], series.values, share=0.0)
     note_if_empty(ax)
-    ax.set_xlabel("t (dimensionless)")
-    ax.set_ylabel(dimensionless(coordinate))
+    ax.set_xlabel(time_label(sim))
+    ax.set_ylabel(quantity_label(sim, coordinate))
     shown = f"last {periods} {period_name(sim)}s" if periods is not None else "the whole record"
     ax.set_title(f"time history ({shown}), {at_label(sel, sim)}")
     return fig
@@ -224,7 +226,7 @@ def plot_spectrum(sim, eps=None, *, coordinate: str | None = None, orders: float
     ax.set_xlim(0, orders)
     note_if_empty(ax, "no spectrum: the signal is constant or diverged")
     ax.set_xlabel(f"frequency / {period_name(sim).replace('period', 'frequency')}")
-    ax.set_ylabel(f"amplitude of {coordinate} (dimensionless)")
+    ax.set_ylabel(quantity_label(sim, f"amplitude of {coordinate}"))
     ax.set_title(f"amplitude spectrum, {at_label(sel, sim)}")
     return fig
 
@@ -306,8 +308,9 @@ def plot_density(stats, eps=None, *, ax=None):
     if hi > lo:
         ax.set_xlim(lo, hi)
     note_if_empty(ax)
-    ax.set_xlabel(f"{stats.attrs.get('density_quantity', 'the quantity')} (dimensionless)")
-    ax.set_ylabel("stationary density (1 / dimensionless)")
+    units = state_units(stats)
+    ax.set_xlabel(quantity_label(stats, stats.attrs.get("density_quantity", "the quantity")))
+    ax.set_ylabel(f"stationary density (1 / {units})" if units else "stationary density")
     ax.legend(loc="best")
     ax.set_title("stationary density (kernel estimate; histogram as steps)")
     return fig
@@ -351,15 +354,15 @@ def plot_joint_density(stats, eps=None, *, ax=None):
     ax.ticklabel_format(useOffset=False)
     pair = stats.joint_density.attrs.get("long_name", "").rpartition(" of ")[2].strip("()").split(", ")
     first, second = pair if len(pair) == 2 else ("first quantity", "second quantity")
-    ax.set_xlabel(dimensionless(first))
-    ax.set_ylabel(dimensionless(second))
+    ax.set_xlabel(quantity_label(stats, first))
+    ax.set_ylabel(quantity_label(stats, second))
     ax.set_title(f"joint density, {dim} = {float(sel[dim]):.3g}")
     return fig
 
 
 @styled
 def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
-    """Welch PSD (:func:`stochgear.analysis.readouts.psd`) at one eps, mesh harmonics marked.
+    """Welch PSD (:func:`stochgear.analysis.readouts.psd`) at one case, the forcing's harmonics marked.
 
     Parameters
     ----------
@@ -367,14 +370,14 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
     eps : float or None
         The eps drawn (the nearest computed; default the first).
     harmonics : int
-        Mesh harmonics marked.
+        Harmonics of the forcing frequency marked (the gear's mesh harmonics).
     ax : matplotlib.axes.Axes or None
         Draw into it (default: a new figure).
 
     Returns
     -------
     matplotlib.figure.Figure
-        The PSD on a log axis, the mesh harmonics as dashed lines.
+        The PSD on a log axis, the forcing's harmonics as dashed lines.
     """
     dim = case_dim(spectrum)
     sel = case_of(spectrum, eps)
@@ -387,8 +390,9 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
         ax.axvline(k * fm, color=BACKGROUND, lw=0.6, ls="--")
     ax.set_xlim(0, (harmonics + 0.5) * fm)
     note_if_empty(ax)
-    ax.set_xlabel("frequency (cycles per dimensionless time)")
+    units = state_units(spectrum)
+    ax.set_xlabel(f"frequency (cycles per {units + ' ' if units else 'unit of '}time)")
     ax.set_ylabel(f"PSD of {spectrum.attrs.get('coordinate', 'the coordinate')} (per frequency)")
-    harmonics = period_name(spectrum).replace("period", "frequency")
+    harmonics = period_name(spectrum).split()[0]  # the gear's mesh, a forcing's
     ax.set_title(f"power spectral density (Welch), {dim} = {float(sel[dim]):.3f}; dashed: {harmonics} harmonics")
     return fig

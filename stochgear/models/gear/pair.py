@@ -113,6 +113,14 @@ class Gear(ModelBase):
         return self.params.w if self.speed is None else self.speed.extremes[0]
 
     @property
+    def state_units(self) -> str:
+        """``"dimensionless"``: the gear's state is over the half-backlash, its time over ``1 / omega_n``.
+
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.state_units`.
+        """
+        return "dimensionless"
+
+    @property
     def period_name(self) -> str:
         """``"mesh period"``: the gear's word for its forcing period.
 
