@@ -69,7 +69,7 @@ def _escape(kind: str) -> xr.Dataset:
     path = np.zeros((t.size, len(states)))
     path[:, states.index("x9")] = 1.01 + 0.01 * grow * np.cos(np.pi * t)
     path[:, states.index("x10")] = 0.004 * grow * np.sin(np.pi * t)
-    attrs = {"forcing_period": T}
+    attrs = {"forcing_period": T, "response": "x9"}
     if kind == "per-cycle":
         draws = 0.1 * np.sin(np.arange(periods)) * np.exp(0.3 * (np.arange(periods) - periods))
         return xr.Dataset(

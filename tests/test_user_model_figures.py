@@ -134,3 +134,15 @@ def test_a_three_state_system_over_rho_reads_as_its_own():
         plotting.plot_psd(spectrum, 28.0),
     ):
         _reads_as_its_own(fig, ("rho", "x", "z", "forcing"))
+
+
+@pytest.mark.slow  # the double well's controlled RK4 and adjoint (the escape tests' composition)
+def test_an_escape_on_a_user_model_is_drawn_in_its_own_coordinates():
+    from stochgear.models.examples import double_well
+
+    run = sg.Run(noise=WhiteNoise(0.1, target="force"), steps_per_period=8)
+    ds = sg.escape(double_well(), run=run, start=[-1.0, 0.0], target=[0.0, 0.0], periods=24)
+    assert ds.attrs["response"] == "x" and ds.attrs["period_name"] == "forcing period"
+    fig = plotting.plot_escape({"white": ds})
+    assert fig.axes[0].get_xlabel() == "x" and fig.axes[0].get_ylabel() == "y"
+    _reads_as_its_own(fig, ("x", "y"))

@@ -213,6 +213,7 @@ def escape(
         "forcing_period": float(T),
         "period_name": problem.source.period_name,
         "state_units": problem.source.state_units,
+        "response": problem.system.state_names[problem.response],
         "value": float(problem.cases[0]),
     }
     return stamp(result)

@@ -10,6 +10,7 @@ import matplotlib
 matplotlib.use("Agg", force=False)
 import numpy as np  # noqa: E402
 
+from stochgear.plotting.axes import case_dim  # noqa: E402
 from stochgear.plotting.style import colour, panels, styled  # noqa: E402
 
 
@@ -58,15 +59,15 @@ def plot_run_up(branch: dict, sweeps: dict, noisy: dict | None = None, *, parame
 
 
 @styled
-def plot_crossing_rates(rates: dict, *, case: str = "eps"):
+def plot_crossing_rates(rates: dict, *, case: str | None = None):
     """Counted crossing rates beside Rice's predictions and the first-passage hazard, one panel per noise level.
 
     Parameters
     ----------
     rates : dict of str to xarray.Dataset
         ``{label: crossing_rate result}`` over the same cases, one level.
-    case : str
-        The case dimension.
+    case : str or None
+        The case dimension (default: the results', the gear's ``eps``).
 
     Returns
     -------
@@ -82,6 +83,7 @@ def plot_crossing_rates(rates: dict, *, case: str = "eps"):
         axes,
     ):
         for ax, (label, ds) in zip(axes[0], rates.items()):
+            case = case_dim(ds) if case is None else case
             x = ds[case].values
             counted = ds.rate_mean.values[:, 0]
             error = np.abs(np.stack([counted - ds.rate_low.values[:, 0], ds.rate_high.values[:, 0] - counted]))

@@ -19,8 +19,17 @@ from stochgear.plotting.style import colour, panels, styled  # noqa: E402
 PATHS = (colour(7), colour(4), colour(2), colour(3))
 
 
+def _pair(ds) -> tuple[str, str]:
+    """The response coordinate of an escape result and the state after it (the first two where it names none)."""
+    names = [str(n) for n in ds.coordinate.values]
+    i = names.index(ds.attrs["response"]) if ds.attrs.get("response") in names else 0
+    if len(names) < 2:
+        raise ValueError(f"plot_escape draws paths in two coordinates; the system has one ({names[0]!r})")
+    return (names[i], names[i + 1]) if i + 1 < len(names) else (names[i - 1], names[i])
+
+
 @styled
-def plot_escape(escapes: dict, basins=None, *, coordinates=("x9", "x10"), periods: float = 4.0, scales=None):
+def plot_escape(escapes: dict, basins=None, *, coordinates=None, periods: float = 4.0, scales=None):
     """The escape paths over the basins, and each one's perturbation over its last ``periods`` forcing periods.
 
     Parameters
@@ -31,8 +40,9 @@ def plot_escape(escapes: dict, basins=None, *, coordinates=("x9", "x10"), period
     basins : xarray.Dataset or None
         A :func:`stochgear.analysis.basin.basins` result on ``coordinates``, drawn under the paths (default:
         the paths alone).
-    coordinates : tuple of str
-        The two state coordinates the paths are drawn in.
+    coordinates : tuple of str or None
+        The two state coordinates the paths are drawn in (default: the response and the state after it, the
+        gear's ``("x9", "x10")``; a 1-state system's path against time is not drawn here).
     periods : float
         The forcing periods before the end shown in the history panel.
     scales : dict of str to float or None
@@ -47,7 +57,7 @@ def plot_escape(escapes: dict, basins=None, *, coordinates=("x9", "x10"), period
         perturbations against time in forcing periods before the end, the forcing period's boundaries dotted.
     """
     scales = scales or {}
-    xname, yname = coordinates
+    xname, yname = _pair(next(iter(escapes.values()))) if coordinates is None else coordinates
     with panels(1, 2, figsize=(12.5, 5.2), title="most probable escape: path and noise history") as (fig, axes):
         left, right = axes[0]
         if basins is not None:
