@@ -401,10 +401,10 @@ def test_continuation_subcommand(tmp_path, capsys):
 
 def test_continuation_without_a_period1_start_exits_2(tmp_path, capsys, monkeypatch):
     import stochgear.analysis.orbits
-    from solvers.periodic import ShootingError
+    from stochgear.analysis.orbits import ContinuationStartError
 
     def no_orbit(*args, **kwargs):
-        raise ShootingError("Newton on the period-1 map did not converge at p=0.9")
+        raise ContinuationStartError("continuation could not start: Newton on the period-1 map did not converge")
 
     monkeypatch.setattr(stochgear.analysis.orbits, "continuation", no_orbit)
     assert main(["continuation", "--eps-range", "0.9", "1", "--out", str(tmp_path / "o")]) == EXIT_BAD_INPUT

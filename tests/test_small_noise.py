@@ -14,6 +14,7 @@ from scipy.integrate import quad
 
 import solvers
 import stochgear as sg
+from solvers.periodic import ArcSteps
 from stochgear.analysis.linearisation import OrbitFields, linearise, truncated_moments
 from stochgear.analysis.small_noise import level_sigma, linear_response, section_ellipse
 from stochgear.noise.readings import Coloured, ConstantSample, PerCycle, WhiteNoise
@@ -203,7 +204,7 @@ def test_an_orbit_taken_from_a_continuation_point_gives_the_closed_form_spread()
     fixed point -c / lam, and its white-noise variance is s^2 / (2 |lam|)."""
     s, T = 0.1, 2.0 * np.pi
     model = sg.Model(LINEAR, params=(-1.0, 0.5), constants=(), period=T, x0=(0.5,))
-    cont = sg.continuation(model, (-2.0, -0.2), parameter="lam", max_period=1, ds_max=0.2, transient=0)
+    cont = sg.continuation(model, (-2.0, -0.2), parameter="lam", max_period=1, steps=ArcSteps(ds_max=0.2), transient=0)
     run = sg.Run(noise=WhiteNoise(s, target="c"))
     for point in (0, cont.sizes["point"] // 2, cont.sizes["point"] - 1):
         lam = float(cont.lam[point])

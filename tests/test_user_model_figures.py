@@ -3,6 +3,7 @@ dimension, the period's name and the axis labels come from the result, never the
 forcing amplitude gamma (the kernels the Duffing tests compile); the 3-state Lorenz system over rho in the
 slow set (kernels of its own)."""
 
+import dataclasses
 import re
 
 import matplotlib.pyplot as plt
@@ -62,6 +63,16 @@ def test_a_result_names_its_case_dimension_and_its_forcing_period(duffing_result
     assert sim.attrs["period_name"] == "forcing period"
     assert sim.attrs["forcing_period"] == pytest.approx(2 * np.pi)
     assert sg.Gear(sg.GearParams()).period_name == "mesh period" and duffing().period_name == "forcing period"
+    assert sim.attrs["state_units"] == "" and sg.Gear(sg.GearParams()).state_units == "dimensionless"
+    # a model that gives its unit is labelled with it
+    metres = dataclasses.replace(duffing(), units="m")
+    fig = plotting.plot_time_history(sg.simulate(metres, [0.2], parameter="gamma", transient=10, periods=20))
+    try:
+        assert fig.axes[0].get_ylabel() == "x (m)" and fig.axes[0].get_xlabel() == "t"
+    finally:
+        plt.close(fig)
+    with pytest.raises(ValueError, match="units must be a string"):
+        dataclasses.replace(duffing(), units=3)
 
 
 def test_the_spectrum_is_over_the_swept_parameter_with_the_forcing_frequency(duffing_results):

@@ -245,21 +245,30 @@ def continued_orbit(system, continued: xr.Dataset, point: int) -> Orbit:
     return shoot(pmap, at.fixed_point.values, float(at[name]), int(at.period))
 
 
+class ContinuationStartError(ValueError):
+    """The first orbit of a continuation was not found (its message says what to try)."""
+
+
+# the arclength steps' flat keywords of the earlier signature, and of every manifest
+STEP_KEYWORDS = {"ds": "ds", "ds_max": "ds_max", "max_points": "max_points"}
+
+
 def _replay(inputs: dict) -> dict:
-    """A manifest's inputs as :func:`continuation` takes them: the span under its name."""
-    return inputs | {"span": tuple(inputs["eps_range"])}
+    """A manifest's inputs as :func:`continuation` takes them: the span under its name, the steps as one
+    :class:`~solvers.periodic.ArcSteps`."""
+    steps = ArcSteps(**{name: inputs[name] for name in STEP_KEYWORDS})
+    rest = {k: v for k, v in inputs.items() if k not in STEP_KEYWORDS}
+    return rest | {"span": tuple(inputs["eps_range"]), "steps": steps}
 
 
-@analysis("continuation", replay=_replay)
+@analysis("continuation", replay=_replay, groups={"steps": (ArcSteps, STEP_KEYWORDS)})
 def continuation(
     system,
     span=(0.0, 1.0),
     *,
     parameter: str | None = None,
     max_period: int = 4,
-    ds: float = 0.01,
-    ds_max: float = 0.05,
-    max_points: int = 2000,
+    steps: ArcSteps = ArcSteps(),
     phase: float = 0.0,
     rtol: float = 1e-10,
     atol: float = 1e-12,
@@ -288,12 +297,9 @@ def continuation(
         required for a user model).
     max_period : int
         Period-doubled branches are followed up to this period.
-    ds : float
-        First arclength step.
-    ds_max : float
-        Largest arclength step.
-    max_points : int
-        Points per branch at most.
+    steps : solvers.periodic.ArcSteps
+        The first, smallest and largest arclength step and the points per branch at most (``ds``,
+        ``ds_max``, ``max_points`` of the earlier signature fold into it, for one release).
     phase, rtol, atol
         As :func:`periodic_orbit` takes them.
     locate_tol : float
@@ -328,8 +334,10 @@ def continuation(
     Raises
     ------
     ValueError
-        For a bad span, start or direction, before any work; and where the first orbit is not found, with
-        what to try (the other end, a longer transient, a given orbit).
+        For a bad span, start, direction or steps, before any work.
+    ContinuationStartError
+        Where the first orbit is not found, with what to try (the other end, a longer transient, a given
+        orbit).
     """
     target = _target(system, parameter)
     low, high = target.bounds
@@ -340,20 +348,19 @@ def continuation(
     if not lo < hi:
         raise ValueError(f"span must be {allowed}; got {span}")
     max_period = check_int(max_period, "max_period", 1, 64)
-    ds, ds_max, locate_tol = (
-        check_real(v, name, low=0.0, low_open=True)
-        for v, name in ((ds, "ds"), (ds_max, "ds_max"), (locate_tol, "locate_tol"))
-    )
-    max_points = check_int(max_points, "max_points", 2)
+    if not isinstance(steps, ArcSteps):
+        raise ValueError(f"steps must be a solvers.periodic.ArcSteps; got {type(steps).__name__}")
+    locate_tol = check_real(locate_tol, "locate_tol", low=0.0, low_open=True)
+    check_int(steps.max_points, "steps.max_points", 2)
     transient = check_int(transient, "transient", 0)
     guess, value, period, direction, recorded = _start(start, direction, (lo, hi), target)
     pmap = _period_map(target, phase, rtol, atol)
-    kw = dict(steps=ArcSteps(ds=ds, ds_max=ds_max, max_points=max_points), locate_tol=locate_tol)
+    kw = dict(steps=steps, locate_tol=locate_tol)
     try:
         first = _orbit(pmap, target, value, 1, transient) if guess is None else shoot(pmap, guess, value, period)
     except ShootingError as err:
         other = "'high'" if value == lo else "'low'"
-        raise ValueError(
+        raise ContinuationStartError(
             f"continuation could not start: {err}. Try start={other} (the other end of the span), a longer "
             f"transient (now {transient}), or start= an orbit of sg.periodic_orbit at a {target.parameter} where "
             "the response is periodic"
@@ -389,9 +396,9 @@ def continuation(
             eps_range=[lo, hi],  # the span, under its name of the first manifests
             transient=transient,
             max_period=max_period,
-            ds=ds,
-            ds_max=ds_max,
-            max_points=max_points,
+            ds=steps.ds,
+            ds_max=steps.ds_max,
+            max_points=steps.max_points,
             phase=phase,
             rtol=rtol,
             atol=atol,

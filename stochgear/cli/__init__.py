@@ -583,9 +583,9 @@ def _sweep(args, progress, log) -> int:
 
 def _continuation(args, progress, log) -> int:
     import stochgear
-    from solvers.periodic import ShootingError
+    from solvers.periodic import ArcSteps
     from stochgear import plotting as figures
-    from stochgear.analysis.orbits import continuation
+    from stochgear.analysis.orbits import ContinuationStartError, continuation
     from stochgear.core.outputs import OutputFolder
     from stochgear.paper.landmarks import located_points_report
 
@@ -597,9 +597,9 @@ def _continuation(args, progress, log) -> int:
             stochgear.Gear(params, model=args.model),
             tuple(args.eps_range),
             max_period=args.max_period,
-            ds_max=args.ds_max,
+            steps=ArcSteps(ds_max=args.ds_max),
         )
-    except ShootingError as exc:  # no period-1 orbit found at the start (the attractor there is another)
+    except ContinuationStartError as exc:  # no period-1 orbit found at the start (the attractor there is another)
         raise BadInput(
             f"--eps-range: no period-1 orbit to start from at eps = {args.eps_range[0]} ({exc}); "
             "start where the motion is period-1, e.g. 0"

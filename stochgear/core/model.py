@@ -51,8 +51,8 @@ class ModelBase:
 
     @property
     def state_units(self) -> str:
-        """The unit of the state and time, as the figures write it (the gear: ``"dimensionless"``; ``""``: none
-        given).
+        """The unit of the state, as the figures write it (the gear: ``"dimensionless"``, its time too; ``""``:
+        none given).
 
         Returns
         -------
@@ -345,6 +345,8 @@ class Model(ModelBase):
         drift, with bounds-checked copies of its functions, the first time this system is used on this
         machine (:func:`solvers.system_check.check_once`; a wrong derivative is a
         :class:`~solvers.system_check.SystemCheckError` before any work). ``False`` skips it.
+    units : str
+        The unit of the state, as the figures label it (``"x (m)"``; default ``""``: the names alone).
     """
 
     system: solvers.System
@@ -354,9 +356,12 @@ class Model(ModelBase):
     x0: np.ndarray = None
     response: int = 0
     check: bool = True
+    units: str = ""
 
     def __post_init__(self):
         system = self.system
+        if not isinstance(self.units, str):
+            raise ValueError(f"units must be a string (the figures' label of the state's unit); got {self.units!r}")
         if not isinstance(system, solvers.System):
             raise ValueError(f"system must be a solvers.System; got {type(system).__name__}")
         dim, names = system.dim, system.param_names
@@ -401,6 +406,14 @@ class Model(ModelBase):
         Parameters and returns as :meth:`stochgear.core.model.ModelBase.name`.
         """
         return self.system.name
+
+    @property
+    def state_units(self) -> str:
+        """The model's ``units``.
+
+        Parameters and returns as :meth:`stochgear.core.model.ModelBase.state_units`.
+        """
+        return self.units
 
     def row(self, parameter: str) -> int:
         """The row of ``parameter`` in the system's parameters, any of its ``param_names``.

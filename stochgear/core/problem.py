@@ -528,8 +528,8 @@ class Problem:
         dict
             ``{"title", "model", "forcing_period", "period_name", "state_units", "case_dimension", "manifest"}``
             (``forcing_period``: the period of the forcing, the section's interval; ``period_name``: what the
-            figures call it, the gear's "mesh period"; ``state_units``: the unit of the state and time, the
-            gear's "dimensionless", empty where none is given;
+            figures call it, the gear's "mesh period"; ``state_units``: the unit of the state, the gear's
+            "dimensionless", empty where none is given;
             ``case_dimension``: the name of the cases' dimension, the swept parameter's or ``case``); the
             analysis adds its own attributes to it.
         """

@@ -61,7 +61,7 @@ def quantity_label(ds, name: str) -> str:
 
 
 def time_label(ds) -> str:
-    """The label of time: ``"t (dimensionless)"`` for the gear, ``"t"`` where the model gives no unit.
+    """The label of time: ``"t (dimensionless)"`` for a dimensionless model (the gear), else ``"t"``.
 
     Parameters
     ----------
@@ -71,12 +71,12 @@ def time_label(ds) -> str:
     -------
     str
     """
-    return quantity_label(ds, "t")
+    return "t (dimensionless)" if state_units(ds) == "dimensionless" else "t"
 
 
 def rate_unit(ds) -> str:
-    """The unit of a rate (a Lyapunov exponent, a frequency): ``"1 / dimensionless time"`` for the gear, ``"1 /
-    time"`` where the model gives no unit.
+    """The unit of a rate (a Lyapunov exponent): ``"1 / dimensionless time"`` for a dimensionless model (the
+    gear), else ``"1 / time"``.
 
     Parameters
     ----------
@@ -86,12 +86,11 @@ def rate_unit(ds) -> str:
     -------
     str
     """
-    units = state_units(ds)
-    return f"1 / {units} time" if units == "dimensionless" else (f"1 / {units}" if units else "1 / time")
+    return "1 / dimensionless time" if state_units(ds) == "dimensionless" else "1 / time"
 
 
 def state_units(ds) -> str:
-    """The unit of a result's state and time: its ``state_units`` (a result written before it existed: the
+    """The unit of a result's state: its ``state_units`` (a result written before it existed: the
     gear's ``"dimensionless"`` where ``eps`` is among its dimensions, else none, ``""``).
 
     Parameters

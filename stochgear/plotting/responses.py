@@ -390,8 +390,8 @@ def plot_psd(spectrum, eps=None, *, harmonics: int = 6, ax=None):
         ax.axvline(k * fm, color=BACKGROUND, lw=0.6, ls="--")
     ax.set_xlim(0, (harmonics + 0.5) * fm)
     note_if_empty(ax)
-    units = state_units(spectrum)
-    ax.set_xlabel(f"frequency (cycles per {units + ' ' if units else 'unit of '}time)")
+    dimensionless = state_units(spectrum) == "dimensionless"
+    ax.set_xlabel(f"frequency (cycles per {'dimensionless' if dimensionless else 'unit of'} time)")
     ax.set_ylabel(f"PSD of {spectrum.attrs.get('coordinate', 'the coordinate')} (per frequency)")
     harmonics = period_name(spectrum).split()[0]  # the gear's mesh, a forcing's
     ax.set_title(f"power spectral density (Welch), {dim} = {float(sel[dim]):.3f}; dashed: {harmonics} harmonics")
