@@ -2,6 +2,7 @@
 against solve_ivp and the brute-force sweeps."""
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -10,6 +11,7 @@ import xarray as xr
 from scipy.integrate import solve_ivp
 
 import stochgear as sg
+from solvers.periodic import ArcSteps
 from stochgear.models.examples import duffing
 from stochgear.runs.sweep import SweepConfig, run_sweep
 from tests.doc_blocks import blocks
@@ -222,3 +224,10 @@ def test_a_continuation_that_cannot_start_says_what_to_try():
         sg.continuation(duffing(), (0.1, 0.3), parameter="gamma", start="middle")
     with pytest.raises(ValueError, match="start must be a state of 2 finite numbers"):
         sg.continuation(duffing(), (0.1, 0.3), parameter="gamma", start=[1.0, 2.0, 3.0])
+
+
+def test_a_continuation_with_its_own_steps_reruns_from_its_manifest():
+    steps = ArcSteps(ds=0.02, ds_min=1e-5, ds_max=0.04, max_points=50)
+    cont = sg.continuation(duffing(), (0.1, 0.3), parameter="gamma", max_period=1, steps=steps)
+    assert json.loads(cont.attrs["manifest"])["inputs"]["ds_min"] == 1e-5
+    assert sg.rerun(cont).bitwise

@@ -256,8 +256,8 @@ STEP_KEYWORDS = {"ds": "ds", "ds_max": "ds_max", "max_points": "max_points"}
 def _replay(inputs: dict) -> dict:
     """A manifest's inputs as :func:`continuation` takes them: the span under its name, the steps as one
     :class:`~solvers.periodic.ArcSteps`."""
-    steps = ArcSteps(**{name: inputs[name] for name in STEP_KEYWORDS})
-    rest = {k: v for k, v in inputs.items() if k not in STEP_KEYWORDS}
+    steps = ArcSteps(**{name: inputs[name] for name in (*STEP_KEYWORDS, "ds_min") if name in inputs})
+    rest = {k: v for k, v in inputs.items() if k not in STEP_KEYWORDS and k != "ds_min"}
     return rest | {"span": tuple(inputs["eps_range"]), "steps": steps}
 
 
@@ -399,6 +399,7 @@ def continuation(
             ds=steps.ds,
             ds_max=steps.ds_max,
             max_points=steps.max_points,
+            **({} if steps.ds_min == ArcSteps.ds_min else {"ds_min": steps.ds_min}),  # earlier manifests hold
             phase=phase,
             rtol=rtol,
             atol=atol,
