@@ -5,6 +5,7 @@ signatures), for the gear and for ``stochgear.examples:DUFFING``."""
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 
@@ -32,11 +33,28 @@ def test_every_analysis_that_stamps_a_manifest_has_a_stored_result():
     [pytest.param(p, marks=pytest.mark.slow) if p.stem in OWN_KERNELS else p for p in STORED],
     ids=lambda p: p.stem,
 )
-def test_a_result_stored_by_0_1_reruns_bitwise(path):
+def test_a_result_stored_by_0_1_reruns_bitwise_or_to_its_last_bits_on_another_cpu(path):
     with xr.open_dataset(path) as stored:
         assert json.loads(stored.attrs["manifest"])["versions"]["stochgear"] == "0.1.0"
         again = sg.rerun(stored)
-    assert again.bitwise and again.ok
+        assert again.ok and (again.bitwise or last_bits_apart(stored, again.result))
+
+
+def last_bits_apart(stored: xr.Dataset, new: xr.Dataset) -> bool:
+    """Whether two results differ only in the last bits of their floating-point arrays (within 1e-14 relative,
+    1e-16 absolute), every other array equal: numpy sums in an order that follows the CPU's vector width, so
+    the statistics it derives from the engine's streamed sums (a batch-means interval) can differ by an ulp
+    on a machine unlike the one that stored them. Prints what differs."""
+    for name in stored.data_vars:
+        a, b = stored[name].values, new[name].values
+        if a.dtype.kind == "f" and a.shape == b.shape:
+            if not np.allclose(a, b, rtol=1e-14, atol=1e-16, equal_nan=True):
+                print(name, "differs beyond the last bits")
+                return False
+        elif not np.array_equal(a, b):
+            print(name, "differs")
+            return False
+    return True
 
 
 def _since_0_2() -> dict:
@@ -80,13 +98,14 @@ def _since_0_2() -> dict:
 
 
 @pytest.mark.slow  # every analysis' kernels
-def test_a_result_of_every_registered_analysis_reruns_bitwise_in_a_fresh_process(tmp_path):
+def test_a_result_of_every_registered_analysis_reruns_in_a_fresh_process(tmp_path):
     # the fresh process has imported nothing but stochgear: an analysis missing from the analyses' one table is
     # not registered there, and its result does not rerun
+    import shutil
     import subprocess
     import sys
 
-    paths = [str(p) for p in STORED]
+    paths = [shutil.copy(p, tmp_path / p.name) for p in STORED]  # the reruns are written beside them
     for name, make in _since_0_2().items():
         make().to_netcdf(tmp_path / f"{name}.nc")
         paths.append(str(tmp_path / f"{name}.nc"))
@@ -98,11 +117,15 @@ def test_a_result_of_every_registered_analysis_reruns_bitwise_in_a_fresh_process
         "    with xr.open_dataset(path) as ds:\n"
         "        name = json.loads(ds.attrs['manifest'])['analysis']\n"
         "        again = sg.rerun(ds)\n"
-        "    out['reruns'].setdefault(name, []).append(bool(again.bitwise and again.ok))\n"
+        "        again.result.to_netcdf(path + '.again.nc')\n"
+        "    out['reruns'].setdefault(name, []).append([path, bool(again.ok), bool(again.bitwise)])\n"
         "print(json.dumps(out))\n"
     )
     done = subprocess.run([sys.executable, "-c", script, *paths], capture_output=True, text=True, timeout=1800)
     assert done.returncode == 0, done.stderr[-3000:]
     out = json.loads(done.stdout.strip().splitlines()[-1])
     assert set(out["reruns"]) == set(out["registered"]), "an analysis without a stored result to rerun"
-    assert all(all(ok) for ok in out["reruns"].values()), out["reruns"]
+    for runs in out["reruns"].values():
+        for path, ok, bitwise in runs:
+            with xr.open_dataset(path) as stored, xr.open_dataset(path + ".again.nc") as again:
+                assert ok and (bitwise or last_bits_apart(stored, again)), path
