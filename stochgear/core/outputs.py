@@ -47,6 +47,15 @@ def _why(err: OSError, folder: Path) -> str:
     return f"{err.strerror or err} ({folder})"
 
 
+def _full(folder: Path) -> bool:
+    """Whether the file system of ``folder`` has no room left (under two blocks, or 64 KiB)."""
+    try:
+        st = os.statvfs(folder)
+    except OSError:
+        return False
+    return st.f_bavail * st.f_frsize < max(65536, 2 * st.f_frsize)
+
+
 def writable_folder(path: str | Path, name: str = "out", create: bool = True) -> Path:
     """Check that files can be written in the folder ``path`` (a probe file, removed at once), creating it
     when ``create``; else probing the nearest folder above it that exists, where it will be made.
@@ -187,7 +196,12 @@ class OutputFolder:
         tmp = self.path / f".{name}{_unique()}{PARTIAL_SUFFIX}"
         with signals_held(str(final)):
             try:
-                write(tmp)
+                try:
+                    write(tmp)
+                except RuntimeError as err:  # the netCDF library's "HDF error" when the disk fills as it closes
+                    if not _full(self.path):
+                        raise
+                    raise OSError(errno.ENOSPC, f"{os.strerror(errno.ENOSPC)} ({err})") from err
                 _fsync(tmp)  # on disk before the rename, so a crash cannot leave the name on an empty file
                 os.replace(tmp, final)
             except OSError as err:
